@@ -1,0 +1,151 @@
+"""``impswitch``: the command line. The only module that knows argv, output files and exit codes.
+
+Exit codes: 0 ok; 1 the check failed (a sliding regime was found, a run could not finish);
+2 bad input (one line on stderr naming the field, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from hybrid import EventLimitError, HybridModelError, Scenario, ScenarioError, load_scenario, simulate
+
+from .examples_index import example_names, load_example
+from .tables import sliding_table, summary
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class UsageError(Exception):
+    """Bad command-line arguments (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, no usage block
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _scenario(arg: str) -> Scenario:
+    if arg.startswith("example:"):
+        return load_example(arg.removeprefix("example:"))
+    return load_scenario(arg)
+
+
+def _json_default(obj: Any) -> Any:
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _clean(obj: Any) -> Any:
+    """Replace non-finite floats by None so that the output is strict JSON."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def _write_json(doc: dict, target: str) -> None:
+    text = json.dumps(_clean(doc), indent=2, default=_json_default, allow_nan=False) + "\n"
+    if target == "-":
+        sys.stdout.write(text)
+    else:
+        Path(target).write_text(text, encoding="utf-8")
+
+
+def _out_path(field: str, value: str | None) -> None:
+    if value is None or value == "-":
+        return
+    parent = Path(value).expanduser().resolve().parent
+    if not parent.is_dir():
+        raise UsageError(f"{field}: expected a path in an existing directory, got '{value}'")
+    if Path(value).is_dir():
+        raise UsageError(f"{field}: expected a file path, got the directory '{value}'")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    _out_path("--json", args.json)
+    _out_path("--plot", args.plot)
+    scenario = _scenario(args.scenario)
+    traj = simulate(scenario)
+    if args.json != "-":
+        print(summary(traj))
+    if args.json:
+        _write_json(traj.to_dict(), args.json)
+    if args.plot:
+        from .plotting import plot_trajectory
+
+        plot_trajectory(traj, args.plot)
+    return EXIT_OK
+
+
+def _cmd_sliding(args: argparse.Namespace) -> int:
+    _out_path("--json", args.json)
+    scenario = _scenario(args.scenario)
+    traj = simulate(scenario)
+    if args.json != "-":
+        if scenario.stiffness_law:
+            print("note: law (52) needs K_e and is analysis only: a real controller cannot run it")
+        print(sliding_table(traj))
+        disagree = [e for e in traj.events if e.predicted_sliding is not None
+                    and e.predicted_sliding != e.filippov_sliding]
+        print(f"analytic and Filippov verdicts {'DISAGREE at ' + str(len(disagree)) + ' instants' if disagree else 'agree at every instant'}")
+        print(summary(traj))
+    if args.json:
+        _write_json(traj.to_dict(), args.json)
+    return EXIT_CHECK_FAILED if traj.sliding is not None else EXIT_OK
+
+
+def _cmd_examples(args: argparse.Namespace) -> int:
+    for name in example_names():
+        print(f"example:{name}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="impswitch", description="Impedance control with switched parameters.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = sub.add_parser("simulate", help="exact event-driven simulation of a scenario")
+    p.add_argument("scenario", help="scenario TOML file, or example:NAME")
+    p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
+    p.add_argument("--plot", metavar="OUT.png", help="write a figure")
+    p.set_defaults(func=_cmd_simulate)
+    p = sub.add_parser("sliding", help="sliding-regime check: exit 1 when a sliding regime occurs")
+    p.add_argument("scenario", help="scenario TOML file, or example:NAME")
+    p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
+    p.set_defaults(func=_cmd_sliding)
+    p = sub.add_parser("examples", help="list the embedded example scenarios")
+    p.set_defaults(func=_cmd_examples)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``impswitch`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    try:
+        args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
+        return int(args.func(args))
+    except UsageError as err:
+        print(f"impswitch: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ScenarioError as err:
+        print(f"impswitch: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (EventLimitError, HybridModelError) as err:
+        print(f"impswitch: run failed: {err}", file=sys.stderr)
+        return EXIT_CHECK_FAILED
+    except OSError as err:
+        print(f"impswitch: error: {err.filename or ''}: {err.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

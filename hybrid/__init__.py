@@ -1,0 +1,69 @@
+"""hybrid: the impedance model of the paper as an exact, event-driven hybrid automaton.
+
+The public API (everything else is private)::
+
+    from hybrid import load_scenario, build_automaton, simulate
+
+Imports only numpy and scipy; nothing here knows about argv, files other than scenario
+TOML, or exit codes.
+"""
+
+from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton
+from .errors import EventLimitError, HybridModelError, ScenarioError
+from .flows import AffineFlow, homogeneous_zeros
+from .model import (
+    CONTACT_MODELS,
+    SLIDING_POLICIES,
+    Environment,
+    FeedforwardSwitching,
+    Impedance,
+    MassSwitching,
+    StiffnessSwitching,
+)
+from .scenario import Scenario, load_scenario, scenario_from_dict
+from .simulate import Event, EventKind, Peak, Segment, SlidingMode, State, Trajectory, simulate
+from .sliding import (
+    Verdict,
+    feedforward_sliding_margin,
+    predicts_acceleration_surface_sliding,
+    predicts_velocity_surface_sliding,
+    switch_verdict,
+)
+
+__all__ = [
+    "AffineFlow",
+    "CONTACT_MODELS",
+    "Environment",
+    "Event",
+    "EventKind",
+    "EventLimitError",
+    "FeedforwardSwitching",
+    "Guard",
+    "HybridAutomaton",
+    "HybridModelError",
+    "Impedance",
+    "MassSwitching",
+    "Mode",
+    "Peak",
+    "SLIDING_POLICIES",
+    "Scenario",
+    "ScenarioError",
+    "Segment",
+    "Selection",
+    "SlidingMode",
+    "State",
+    "StiffnessSwitching",
+    "Surface",
+    "Trajectory",
+    "Transition",
+    "Verdict",
+    "build_automaton",
+    "feedforward_sliding_margin",
+    "homogeneous_zeros",
+    "load_scenario",
+    "predicts_acceleration_surface_sliding",
+    "predicts_velocity_surface_sliding",
+    "scenario_from_dict",
+    "simulate",
+    "switch_verdict",
+]

@@ -1,0 +1,44 @@
+"""Small validators shared by the model dataclasses and the TOML loader."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+from .errors import ScenarioError
+
+
+def number(field: str, value: object, *, positive: bool = False, nonnegative: bool = False) -> float:
+    """Return ``value`` as a finite float, or raise :class:`ScenarioError` naming ``field``."""
+    if positive:
+        expected = "a finite number > 0"
+    elif nonnegative:
+        expected = "a finite number >= 0"
+    else:
+        expected = "a finite number"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(field, expected, f"{type(value).__name__} {value!r}"[:200])
+    x = float(value)
+    if not math.isfinite(x):
+        raise ScenarioError(field, expected, value)
+    if positive and not x > 0.0:
+        raise ScenarioError(field, expected, value)
+    if nonnegative and not x >= 0.0:
+        raise ScenarioError(field, expected, value)
+    return x
+
+
+def choice(field: str, value: object, options: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``options`` (strings), else raise."""
+    options = tuple(options)
+    listed = " | ".join(f'"{o}"' for o in options)
+    if not isinstance(value, str) or value not in options:
+        shown = value if not isinstance(value, str) else f'"{value[:60]}"'
+        raise ScenarioError(field, f"one of {listed}", shown)
+    return value
+
+
+def ordered(field_min: str, lo: float, field_max: str, hi: float) -> None:
+    """Require ``lo <= hi``."""
+    if not lo <= hi:
+        raise ScenarioError(field_min, f"a value <= {field_max} = {hi!r}", lo)

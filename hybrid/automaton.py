@@ -1,0 +1,450 @@
+"""The hybrid automaton of a scenario: modes, affine flows, guards, transitions.
+
+A *mode* is a discrete state: contact or free motion (eqs. 16 / 22) times the state of
+each switching law (mass (39), feedforward (56), stiffness (52)). Each mode has an affine
+flow ``zdot = A_q z + b_q`` on ``z = (x, xdot)`` and a list of *guards*, affine functions
+``h(z) = cx x + cv xdot + d`` whose zero sets are the surfaces of the model:
+
+======== ============================================ =====================================
+surface  guard                                        used by
+======== ============================================ =====================================
+``v=0``  ``xdot``                                     laws (39), (52), (56); eq. (45) S_1
+``a=0``  ``xddot`` of the mode (affine in z)          law (39); eq. (45) S_2
+``x=xe`` ``x - x_e``                                  contact and free motion (eq. 15)
+``f=0``  ``K_e (x - x_e) + B_e xdot``                 unilateral contact only
+``x=xk`` ``x - M_d (ff + K_e x_e) / (K_d + K_e)^2``   law (52), from eq. (51)
+======== ============================================ =====================================
+
+Resets are the identity (position and velocity are continuous across every switch).
+
+The mode that follows an event is chosen as the unique *consistent* mode: the mode whose
+own flow, leaving the event state, produces the signs of ``xdot``, ``xddot``, ``x - x_e``,
+... from which the switching laws select that same mode (signs are taken from the first
+non-vanishing time derivative, so a state on a surface leaves it the way the flow goes).
+No consistent mode on ``xdot = 0`` is a Filippov sliding regime.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .flows import AffineFlow
+from .model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
+from .scenario import Scenario
+
+__all__ = ["Surface", "Mode", "Guard", "Transition", "HybridAutomaton", "build_automaton", "Selection"]
+
+_EPS = float(np.finfo(float).eps)
+_ZERO_TOL = 64.0 * _EPS
+
+
+class Surface(str, Enum):
+    """The surfaces on which events happen (their JSON names are the values)."""
+
+    VELOCITY = "v=0"
+    ACCELERATION = "a=0"
+    CONTACT = "x=xe"
+    FORCE = "f=0"
+    STIFFNESS = "x=xk"
+
+
+@dataclass(frozen=True)
+class Mode:
+    """A discrete state of the automaton.
+
+    Attributes
+    ----------
+    contact
+        ``True`` in contact (eq. 16), ``False`` in free motion (eq. 22).
+    mass, feedforward, stiffness
+        The active M_d, ff and K_d.
+    mass_state, feedforward_state, stiffness_state
+        ``"min"`` / ``"max"`` (``"readjusted"`` for a feedforward changed by a readjust
+        policy), or ``None`` when that parameter is not switched.
+    """
+
+    contact: bool
+    mass: float
+    feedforward: float
+    stiffness: float
+    mass_state: str | None = None
+    feedforward_state: str | None = None
+    stiffness_state: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "contact": self.contact,
+            "mass": self.mass,
+            "feedforward": self.feedforward,
+            "stiffness": self.stiffness,
+            "mass_state": self.mass_state,
+            "feedforward_state": self.feedforward_state,
+            "stiffness_state": self.stiffness_state,
+        }
+
+    @property
+    def label(self) -> str:
+        parts = ["contact" if self.contact else "free"]
+        for name, value, state in (
+            ("M", self.mass, self.mass_state),
+            ("ff", self.feedforward, self.feedforward_state),
+            ("K", self.stiffness, self.stiffness_state),
+        ):
+            if state is not None:
+                parts.append(f"{name}={value:g}({state})")
+        return " ".join(parts)
+
+
+@dataclass(frozen=True)
+class Guard:
+    """An affine guard ``h(z) = cx x + cv xdot + d`` of one mode.
+
+    ``homogeneous`` is ``True`` when ``h`` is a linear function of ``zdot`` (``xdot`` and
+    ``xddot``): along the flow ``zdot(t) = exp(A t) zdot(0)``, so ``h(t)`` solves the
+    homogeneous equation and its zeros are known in closed form.
+    """
+
+    surface: Surface
+    cx: float
+    cv: float
+    d: float
+    homogeneous: bool = False
+
+    def value(self, x: float, v: float) -> float:
+        return self.cx * x + self.cv * v + self.d
+
+
+@dataclass(frozen=True)
+class Transition:
+    """Crossing ``surface`` from ``source`` so that its guard takes the sign ``direction``
+    (+1 or -1) leads to ``target``; the reset is the identity."""
+
+    source: Mode
+    surface: Surface
+    direction: int
+    target: Mode
+
+    reset = staticmethod(lambda x, v: (x, v))
+
+
+class Signs(NamedTuple):
+    """Signs (+1, 0, -1) just after an instant of the signals the laws read."""
+
+    v: int
+    a: int
+    xe: int
+    f: int
+    psi: int
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The outcome of choosing the mode after an event.
+
+    ``mode`` is ``None`` when no mode is consistent (a sliding regime); ``action`` is
+    ``"skipped"`` or ``"readjusted"`` when a feedforward sliding policy acted.
+    """
+
+    mode: Mode | None
+    action: str | None = None
+
+
+def _sign(x: float) -> int:
+    return (x > 0.0) - (x < 0.0)
+
+
+@dataclass(frozen=True)
+class HybridAutomaton:
+    """The hybrid automaton of a :class:`~hybrid.Scenario` (see the module docstring).
+
+    Attributes
+    ----------
+    scenario
+        The scenario it was built from.
+    modes
+        The nominal modes (a readjusted feedforward creates further modes at run time).
+    transitions
+        For every mode, guard and crossing direction, the mode the laws select, assuming a
+        single, transversal crossing.
+    """
+
+    scenario: Scenario
+    modes: tuple[Mode, ...] = field(init=False)
+    transitions: tuple[Transition, ...] = field(init=False)
+    _flows: dict = field(init=False, repr=False, compare=False)
+    _guards: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_flows", {})
+        object.__setattr__(self, "_guards", {})
+        object.__setattr__(self, "modes", tuple(self._nominal_modes()))
+        object.__setattr__(self, "transitions", tuple(self._transition_table()))
+
+    # -- modes and flows --------------------------------------------------------------------
+    def _component_options(self) -> tuple[list, list, list]:
+        imp = self.scenario.impedance
+        ml: MassSwitching | None = self.scenario.mass_law
+        fl: FeedforwardSwitching | None = self.scenario.feedforward_law
+        kl: StiffnessSwitching | None = self.scenario.stiffness_law
+        masses = [(ml.m_min, "min"), (ml.m_max, "max")] if ml else [(imp.mass, None)]
+        ffs = [(fl.ff_min, "min"), (fl.ff_max, "max")] if fl else [(imp.feedforward, None)]
+        ks = [(kl.k_min, "min"), (kl.k_max, "max")] if kl else [(imp.stiffness, None)]
+        return masses, ffs, ks
+
+    def _nominal_modes(self) -> list[Mode]:
+        masses, ffs, ks = self._component_options()
+        modes = []
+        for contact, (m, ms), (ff, fs), (k, ks_) in itertools.product((False, True), masses, ffs, ks):
+            if not contact and ks_ == "max":
+                continue  # law (52) acts in contact only; free motion uses k_min
+            modes.append(Mode(contact, m, ff, k, ms, fs, ks_))
+        return modes
+
+    def flow(self, mode: Mode) -> AffineFlow:
+        """The affine flow of ``mode`` (eq. 16 in contact, eq. 22 in free motion)."""
+        flow = self._flows.get(mode)
+        if flow is None:
+            imp, env = self.scenario.impedance, self.scenario.environment
+            K, B, c = mode.stiffness, imp.damping, mode.feedforward
+            if mode.contact:
+                K, B, c = K + env.stiffness, B + env.damping, c + env.stiffness * env.surface
+            flow = AffineFlow(K / mode.mass, B / mode.mass, c / mode.mass)
+            self._flows[mode] = flow
+        return flow
+
+    def stiffness_surface(self, mode: Mode) -> float:
+        """``x_K = M_d (ff + K_e x_e) / (K_d + K_e)^2``, where sigma_K of (51) changes sign."""
+        env = self.scenario.environment
+        total = mode.stiffness + env.stiffness
+        if total <= 0.0:
+            return math.inf
+        return mode.mass * (mode.feedforward + env.stiffness * env.surface) / (total * total)
+
+    def guards(self, mode: Mode) -> tuple[Guard, ...]:
+        """The guards active in ``mode`` (closed-form ones first)."""
+        guards = self._guards.get(mode)
+        if guards is None:
+            sc, env = self.scenario, self.scenario.environment
+            flow = self.flow(mode)
+            out = []
+            # xdot and xddot are components of zdot(t) = exp(A t) zdot(0): homogeneous
+            if sc.switching:
+                out.append(Guard(Surface.VELOCITY, 0.0, 1.0, 0.0, True))
+            if sc.mass_law:
+                out.append(Guard(Surface.ACCELERATION, -flow.k, -flow.beta, flow.u, True))
+            out.append(Guard(Surface.CONTACT, 1.0, 0.0, -env.surface))
+            if env.contact == "unilateral":
+                out.append(Guard(Surface.FORCE, env.stiffness, env.damping, -env.stiffness * env.surface))
+            if sc.stiffness_law and mode.contact:
+                out.append(Guard(Surface.STIFFNESS, 1.0, 0.0, -self.stiffness_surface(mode)))
+            guards = tuple(out)
+            self._guards[mode] = guards
+        return guards
+
+    # -- the laws ---------------------------------------------------------------------------
+    def _signs(self, mode: Mode, ref: Mode | None, x: float, v: float, on: frozenset,
+               forced: dict | None) -> Signs:
+        """Signs just after the instant, along the flow of ``mode``."""
+        env = self.scenario.environment
+        flow = self.flow(mode)
+        # xddot = g / M_d with g independent of M_d: the surface a = 0 is shared by modes
+        # that differ only in their mass
+        same_a = ref is not None and (ref.contact, ref.feedforward, ref.stiffness) == (
+            mode.contact, mode.feedforward, mode.stiffness)
+        a0 = flow.acceleration(x, v)
+        psi_mode = ref if ref is not None and ref.contact else mode
+        xk = self.stiffness_surface(psi_mode) if self.scenario.stiffness_law else math.inf
+        items = {
+            "v": (0.0, 1.0, v, Surface.VELOCITY in on),
+            "a": (-flow.k, -flow.beta, a0, Surface.ACCELERATION in on and same_a),
+            "xe": (1.0, 0.0, x - env.surface, Surface.CONTACT in on),
+            "f": (env.stiffness, env.damping, env.force(x, v), Surface.FORCE in on),
+            "psi": (-1.0, 0.0, xk - x, Surface.STIFFNESS in on),
+        }
+        out = {}
+        for name, (cx, cv, h0, on_surface) in items.items():
+            if forced and name in forced:
+                out[name] = forced[name]
+            else:
+                out[name] = sign_after(flow, cx, cv, 0.0 if on_surface else h0, x, v)
+        return Signs(**out)
+
+    def _law(self, prev: Mode | None, s: Signs, x: float, v: float, nominal: bool) -> tuple[Mode, str | None]:
+        """The mode the switching laws select for the signs ``s`` (and the policy's action)."""
+        sc, env, imp = self.scenario, self.scenario.environment, self.scenario.impedance
+        if s.xe == 0 and (env.contact == "linear" or s.f == 0):
+            contact = prev.contact if prev is not None else False
+        elif env.contact == "linear":
+            contact = s.xe > 0
+        else:
+            contact = s.xe > 0 and s.f > 0
+        mass, mass_state = imp.mass, None
+        if sc.mass_law:
+            prod = s.v * s.a
+            mass_state = "max" if prod > 0 else "min" if prod < 0 else (prev.mass_state if prev else "min")
+            mass = sc.mass_law.m_max if mass_state == "max" else sc.mass_law.m_min
+        k, k_state = imp.stiffness, None
+        if sc.stiffness_law:
+            sigma = s.v * s.psi
+            k_state = "max" if sigma < 0 else "min" if sigma > 0 else (prev.stiffness_state if prev else "min")
+            if not contact:
+                k_state = "min"
+            k = sc.stiffness_law.k_max if k_state == "max" else sc.stiffness_law.k_min
+        ff, ff_state, action = imp.feedforward, None, None
+        fl = sc.feedforward_law
+        if fl:
+            prev_family = None
+            if prev is not None:
+                prev_family = "min" if prev.feedforward_state == "min" else "max"
+            want = "max" if s.v < 0 else "min" if s.v > 0 else (prev_family or "min")
+            ff_state = want
+            ff = fl.ff_max if want == "max" else fl.ff_min
+            if prev is not None and want == prev_family:
+                ff, ff_state = prev.feedforward, prev.feedforward_state  # no switch: keep the value
+            elif prev is not None and not nominal and fl.sliding != "allow":
+                f_env = env.stiffness * (x - env.surface) if contact else 0.0
+                margin = ff - k * x - f_env  # M_d xddot(t_sw+) on xdot = 0: (63), (68)
+                side_before = 1 if want == "max" else -1
+                if _sign(margin) == side_before:  # sliding predicted
+                    if fl.sliding == "skip":
+                        ff, ff_state, action = prev.feedforward, prev.feedforward_state, "skipped"
+                    elif want == "max":
+                        f = f_env
+                        ff = (f - fl.ff_min) / 2.0 if fl.sliding == "readjust-paper" else (f + fl.ff_min) / 2.0
+                        ff_state, action = "readjusted", "readjusted"
+        return Mode(contact, mass, ff, k, mass_state, ff_state, k_state), action
+
+    def select(self, prev: Mode | None, x: float, v: float, on: frozenset = frozenset(), *,
+               nominal: bool = False, forced: dict | None = None) -> Selection:
+        """Choose the mode that follows the state ``(x, v)`` reached in mode ``prev``.
+
+        Parameters
+        ----------
+        prev
+            The mode before the instant (``None`` at the start of a run).
+        on
+            The surfaces the state is on (their guards are taken as exactly zero).
+        nominal
+            Apply the laws without the feedforward sliding policy (the law's own switch).
+        forced
+            Signs imposed on some signals (used to evaluate the mode across a surface).
+        """
+        consistent: list[tuple[Mode, str | None]] = []
+        for cand in self._candidates(prev, x, v, nominal):
+            chosen, action = self._law(prev, self._signs(cand, prev, x, v, on, forced), x, v, nominal)
+            if chosen == cand:
+                consistent.append((chosen, action))
+        if not consistent:
+            return Selection(None)
+        for mode, action in consistent:
+            if mode == prev:
+                return Selection(mode, action)
+        return Selection(*consistent[0])
+
+    def _candidates(self, prev: Mode | None, x: float, v: float, nominal: bool) -> list[Mode]:
+        masses, ffs, ks = self._component_options()
+        fl = self.scenario.feedforward_law
+        if fl and prev is not None:
+            if prev.feedforward_state == "readjusted":
+                ffs = [*ffs, (prev.feedforward, "readjusted")]
+            if not nominal and fl.sliding.startswith("readjust"):
+                env = self.scenario.environment
+                for contact in (False, True):
+                    f = env.stiffness * (x - env.surface) if contact else 0.0
+                    value = (f - fl.ff_min) / 2.0 if fl.sliding == "readjust-paper" else (f + fl.ff_min) / 2.0
+                    ffs = [*ffs, (value, "readjusted")]
+        out = []
+        for contact, (m, ms), (ff, fs), (k, kst) in itertools.product((False, True), masses, ffs, ks):
+            if not contact and kst == "max":
+                continue
+            out.append(Mode(contact, m, ff, k, ms, fs, kst))
+        return out
+
+    # -- static transition table ------------------------------------------------------------
+    def _transition_table(self) -> list[Transition]:
+        out: set[Transition] = set()
+        order = {m: i for i, m in enumerate(self.modes)}
+        for mode in self.modes:
+            for guard in self.guards(mode):
+                name = {Surface.VELOCITY: "v", Surface.ACCELERATION: "a", Surface.CONTACT: "xe",
+                        Surface.FORCE: "f", Surface.STIFFNESS: "psi"}[guard.surface]
+                flip = -1 if guard.surface is Surface.STIFFNESS else 1  # psi = -(x - x_K)
+                for pattern in itertools.product((-1, 1), repeat=5):
+                    s = Signs(*pattern)
+                    law_mode, _ = self._law(mode, s, 0.0, 0.0, True)
+                    if law_mode != mode:
+                        continue  # the pattern is not a region of this mode
+                    for direction in (-1, 1):
+                        if getattr(s, name) == flip * direction:
+                            continue
+                        s2 = s._replace(**{name: flip * direction})
+                        target, _ = self._law(mode, s2, 0.0, 0.0, True)
+                        if target != mode:
+                            out.add(Transition(mode, guard.surface, direction, target))
+        return sorted(out, key=lambda t: (order.get(t.source, 99), t.surface.value, t.direction,
+                                          order.get(t.target, 99)))
+
+    def describe(self) -> str:
+        """A human-readable listing of modes, flows, guards and transitions."""
+        lines = []
+        for mode in self.modes:
+            flow = self.flow(mode)
+            lines.append(f"mode [{mode.label}]: xddot = {flow.u:.6g} - {flow.k:.6g} x - {flow.beta:.6g} xdot")
+            for g in self.guards(mode):
+                lines.append(f"  guard {g.surface.value}: {g.cx:.6g} x + {g.cv:.6g} xdot + {g.d:.6g}")
+        for tr in self.transitions:
+            arrow = "rises" if tr.direction > 0 else "falls"
+            lines.append(f"[{tr.source.label}] --{tr.surface.value} {arrow}--> [{tr.target.label}]")
+        return "\n".join(lines)
+
+
+def _derivatives_with_tolerance(flow: AffineFlow, cx: float, cv: float, x: float, v: float):
+    """First three time derivatives of ``cx x + cv xdot`` at ``(x, v)``, each with its
+    rounding-level tolerance, as ``((d1, tol1), (d2, tol2), (d3, tol3))``."""
+    a = flow.acceleration(x, v)
+    j = -flow.k * v - flow.beta * a
+    a_scale = abs(flow.u) + abs(flow.k * x) + abs(flow.beta * v)
+    j_scale = abs(flow.k * v) + flow.beta * a_scale
+    s_scale = flow.k * a_scale + flow.beta * j_scale
+    return (
+        (cx * v + cv * a, _ZERO_TOL * (abs(cx * v) + abs(cv) * a_scale)),
+        (cx * a + cv * j, _ZERO_TOL * (abs(cx) * a_scale + abs(cv) * j_scale)),
+        (cx * j + cv * (-flow.k * a - flow.beta * j), _ZERO_TOL * (abs(cx) * j_scale + abs(cv) * s_scale)),
+    )
+
+
+def sign_after(flow: AffineFlow, cx: float, cv: float, h0: float, x: float, v: float) -> int:
+    """Sign of ``h = cx x + cv xdot + d`` just after the instant, along ``flow``.
+
+    ``h0`` is the value of ``h`` now (pass 0 for a state on the surface). When it is zero
+    the first derivative that does not vanish (to rounding) decides; all vanishing means
+    that ``h`` stays identically zero (2x2 linear flow), and 0 is returned.
+    """
+    if h0 != 0.0:
+        return _sign(h0)
+    for d, tol in _derivatives_with_tolerance(flow, cx, cv, x, v):
+        if abs(d) > tol:
+            return _sign(d)
+    return 0
+
+
+def sign_before(flow: AffineFlow, cx: float, cv: float, h0: float, x: float, v: float) -> int:
+    """Sign of ``h`` just before the instant, along ``flow`` (odd derivatives flip)."""
+    if h0 != 0.0:
+        return _sign(h0)
+    for order, (d, tol) in enumerate(_derivatives_with_tolerance(flow, cx, cv, x, v), start=1):
+        if abs(d) > tol:
+            return _sign(d) * (-1 if order % 2 else 1)
+    return 0
+
+
+def build_automaton(scenario: Scenario) -> HybridAutomaton:
+    """Build the :class:`HybridAutomaton` of ``scenario``."""
+    return HybridAutomaton(scenario)
+

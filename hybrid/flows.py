@@ -1,0 +1,246 @@
+"""Closed-form solutions of the 2x2 affine flows and rigorous root isolation on them.
+
+Every mode of the model is ``zdot = A z + b`` with ``z = (x, xdot)`` and::
+
+    A = [[0, 1], [-k, -beta]],  b = [0, u],   k = K/M,  beta = B/M,  u = c/M
+
+(eq. 16 in contact, eq. 22 in free motion). With ``sigma = -beta/2`` and
+``mu2 = beta^2/4 - k`` (the discriminant (18) over ``4 M^2``) the matrix exponential is,
+for every case (under-, critically and over-damped, ``k = 0``, ``beta = 0``)::
+
+    exp(A t) = exp(sigma t) [ C(t) I + S(t) (A - sigma I) ]
+
+with ``C = cos(w t), S = sin(w t)/w`` (``mu2 = -w^2 < 0``), ``C = cosh(m t),
+S = sinh(m t)/m`` (``mu2 = m^2 > 0``) or ``C = 1, S = t`` (``mu2 = 0``). These forms have no
+cancellation near critical damping.
+
+A guard ``h(z) = cx x + cv v + d`` evaluated along the flow is
+``h(t) = h_p + exp(sigma t) (C q0 + S q1)`` when ``k > 0`` (``h_p`` its value at the
+equilibrium), and its derivative ``h'(t) = c^T exp(A t) zdot(0)`` is a homogeneous solution
+of the same form in every case. The zeros of such a homogeneous solution are known in
+closed form, so the critical points of ``h`` are exact; between two consecutive critical
+points ``h`` is monotone, and a sign change brackets exactly one root.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+__all__ = ["AffineFlow", "homogeneous_zeros"]
+
+_EPS = float(np.finfo(float).eps)
+_RTOL = 4.0 * _EPS
+
+
+def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) -> Iterator[float]:
+    """Zeros in ``(lo, hi)`` of ``g(t) = C(t) q0 + S(t) q1``, in increasing order.
+
+    ``C`` and ``S`` are the functions of the module docstring for the given ``mu2``. The
+    positive factor ``exp(sigma t)`` of a homogeneous solution does not change its zeros.
+    ``g`` identically zero yields nothing.
+    """
+    if q0 == 0.0 and q1 == 0.0:
+        return
+    if mu2 < 0.0:
+        w = math.sqrt(-mu2)
+        phi = math.atan2(q1 / w, q0)  # g = R cos(w t - phi)
+        base = phi + 0.5 * math.pi
+        k = math.ceil((w * lo - base) / math.pi)
+        while True:
+            t = (base + k * math.pi) / w
+            if t > lo:
+                if t >= hi:
+                    return
+                yield t
+            k += 1
+    elif mu2 > 0.0:
+        m = math.sqrt(mu2)
+        if q1 == 0.0:
+            return
+        r = -q0 * m / q1  # tanh(m t) = r
+        if -1.0 < r < 1.0:
+            t = math.atanh(r) / m
+            if lo < t < hi:
+                yield t
+    else:
+        if q1 == 0.0:
+            return
+        t = -q0 / q1
+        if lo < t < hi:
+            yield t
+
+
+@dataclass(frozen=True)
+class AffineFlow:
+    """The flow ``xddot = u - k x - beta xdot`` of one mode, solved in closed form.
+
+    Parameters
+    ----------
+    k, beta, u
+        ``K/M``, ``B/M`` and ``c/M`` of the mode (``k, beta >= 0``).
+    """
+
+    k: float
+    beta: float
+    u: float
+    sigma: float = field(init=False)
+    mu2: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sigma", -0.5 * self.beta)
+        object.__setattr__(self, "mu2", 0.25 * self.beta * self.beta - self.k)
+
+    # -- matrices, for inspection and the certificate code --------------------------------
+    @property
+    def A(self) -> np.ndarray:
+        """The flow matrix ``A_q``."""
+        return np.array([[0.0, 1.0], [-self.k, -self.beta]])
+
+    @property
+    def b(self) -> np.ndarray:
+        """The affine term ``b_q``."""
+        return np.array([0.0, self.u])
+
+    @property
+    def equilibrium(self) -> tuple[float, float] | None:
+        """``(u/k, 0)`` when ``k > 0``; ``None`` when the mode has no equilibrium point."""
+        return (self.u / self.k, 0.0) if self.k > 0.0 else None
+
+    # -- pointwise quantities ---------------------------------------------------------------
+    def acceleration(self, x: float, v: float) -> float:
+        """``xddot = u - k x - beta v``."""
+        return self.u - self.k * x - self.beta * v
+
+    def _cs(self, t: float) -> tuple[float, float]:
+        mu2 = self.mu2
+        if mu2 < 0.0:
+            w = math.sqrt(-mu2)
+            return math.cos(w * t), math.sin(w * t) / w
+        if mu2 > 0.0:
+            m = math.sqrt(mu2)
+            return math.cosh(m * t), math.sinh(m * t) / m
+        return 1.0, t
+
+    def state(self, x0: float, v0: float, t: float) -> tuple[float, float]:
+        """``z(t)`` from ``z(0) = (x0, v0)``."""
+        if self.k > 0.0:
+            xp = self.u / self.k
+            wx, wv = x0 - xp, v0
+            c, s = self._cs(t)
+            e = math.exp(self.sigma * t)
+            h = 0.5 * self.beta  # A - sigma I = [[h, 1], [-k, -h]]
+            return (xp + e * (c * wx + s * (h * wx + wv)), e * (c * wv + s * (-self.k * wx - h * wv)))
+        if self.beta > 0.0:
+            vinf = self.u / self.beta
+            decay = -math.expm1(-self.beta * t)  # 1 - exp(-beta t)
+            return (x0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay)
+        return (x0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t)
+
+    def states(self, x0: float, v0: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised :meth:`state` over an array of times."""
+        t = np.asarray(t, dtype=float)
+        if self.k > 0.0:
+            xp = self.u / self.k
+            wx, wv = x0 - xp, v0
+            mu2 = self.mu2
+            if mu2 < 0.0:
+                w = math.sqrt(-mu2)
+                c, s = np.cos(w * t), np.sin(w * t) / w
+            elif mu2 > 0.0:
+                m = math.sqrt(mu2)
+                c, s = np.cosh(m * t), np.sinh(m * t) / m
+            else:
+                c, s = np.ones_like(t), t
+            e = np.exp(self.sigma * t)
+            h = 0.5 * self.beta
+            return xp + e * (c * wx + s * (h * wx + wv)), e * (c * wv + s * (-self.k * wx - h * wv))
+        if self.beta > 0.0:
+            vinf = self.u / self.beta
+            decay = -np.expm1(-self.beta * t)
+            return x0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay
+        return x0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t
+
+    # -- signals along the flow ------------------------------------------------------------
+    def derivatives(self, cx: float, cv: float, x: float, v: float) -> tuple[float, float, float]:
+        """``h'``, ``h''``, ``h'''`` at ``z`` of the linear part ``cx x + cv v`` of a guard."""
+        a = self.acceleration(x, v)
+        j = -self.k * v - self.beta * a  # jerk
+        s = -self.k * a - self.beta * j  # snap
+        return cx * v + cv * a, cx * a + cv * j, cx * j + cv * s
+
+    def critical_points(self, cx: float, cv: float, x0: float, v0: float, hi: float) -> Iterator[float]:
+        """Zeros in ``(0, hi)`` of ``h'(t)`` for ``h = cx x + cv v + d`` started at ``(x0, v0)``."""
+        d1, d2, _ = self.derivatives(cx, cv, x0, v0)
+        # h'(t) = exp(sigma t) (C r0 + S r1) with r0 = h'(0), r1 = h''(0) - sigma h'(0)
+        return homogeneous_zeros(self.mu2, d1, d2 - self.sigma * d1, 0.0, hi)
+
+    def first_root(
+        self,
+        cx: float,
+        cv: float,
+        d: float,
+        x0: float,
+        v0: float,
+        hi: float,
+        *,
+        homogeneous: bool = False,
+        on_surface: bool = False,
+    ) -> float | None:
+        """The first time in ``(0, hi]`` at which ``h = cx x + cv v + d`` changes sign.
+
+        Parameters
+        ----------
+        homogeneous
+            ``True`` when ``h`` is a linear function of ``zdot`` (``xdot``, and ``xddot`` of this
+            mode, with ``d`` the matching constant): ``h(t) = c^T exp(A t) zdot(0)`` then
+            solves the homogeneous equation and its zeros are computed in closed form.
+        on_surface
+            ``True`` when the run starts on ``h = 0`` (after an event on it, or at ``t = 0``):
+            the departure from the surface is not a root, and ``h`` is monotone up to its
+            first critical point, so the search starts there.
+
+        Returns
+        -------
+        float or None
+            The root, or ``None`` when ``h`` keeps its sign on ``(0, hi]``.
+        """
+        if homogeneous:
+            d1, _, _ = self.derivatives(cx, cv, x0, v0)
+            q0 = 0.0 if on_surface else cx * x0 + cv * v0 + d  # h(0), a linear function of zdot(0)
+            q1 = d1 - self.sigma * q0
+            if on_surface:
+                if self.mu2 < 0.0:  # skip the zero at t = 0: the next one is pi / w later
+                    lo = 0.5 * math.pi / math.sqrt(-self.mu2)
+                    return next(homogeneous_zeros(self.mu2, q0, q1, lo, hi), None)
+                return None  # a non-oscillating homogeneous solution has at most one zero
+            t = next(homogeneous_zeros(self.mu2, q0, q1, 0.0, math.inf), None)
+            return t if t is not None and t <= hi else None
+        return self._bracketed_root(cx, cv, d, x0, v0, hi, on_surface)
+
+    def _h(self, t: float, cx: float, cv: float, d: float, x0: float, v0: float) -> float:
+        x, v = self.state(x0, v0, t)
+        return cx * x + cv * v + d
+
+    def _bracketed_root(
+        self, cx: float, cv: float, d: float, x0: float, v0: float, hi: float, on_surface: bool
+    ) -> float | None:
+        left = 0.0
+        h_left = 0.0 if on_surface else self._h(0.0, cx, cv, d, x0, v0)
+        skip_first = on_surface
+        for right in [*self.critical_points(cx, cv, x0, v0, hi), hi]:
+            h_right = self._h(right, cx, cv, d, x0, v0)
+            if skip_first:
+                skip_first = False
+            elif h_right == 0.0 and right > 0.0:
+                return right
+            elif (h_left < 0.0 < h_right) or (h_right < 0.0 < h_left):
+                return brentq(self._h, left, right, args=(cx, cv, d, x0, v0), xtol=1e-300, rtol=_RTOL)
+            left, h_left = right, h_right
+            if right >= hi:
+                break
+        return None

@@ -1,0 +1,211 @@
+"""The 1-DOF impedance model of the paper and its switching laws.
+
+Every class is a frozen dataclass that validates itself on construction, so an object
+that exists is valid.
+
+Conventions (paper, section 2.2 and 3): positive position points into the environment,
+whose surface is at ``x_e``. The impedance (11) with the environment force (15) gives, in
+contact, eq. (16)::
+
+    M_d xddot + (B_d + B_e) xdot + (K_d + K_e) x = ff + K_e x_e
+
+and in free motion eq. (22)::
+
+    M_d xddot + B_d xdot + K_d x = ff.
+
+The contact force on the environment is ``f = K_e (x - x_e) + B_e xdot`` (the negative of
+the reaction (15)) in contact and 0 in free motion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import _validate as check
+
+__all__ = [
+    "Impedance",
+    "Environment",
+    "MassSwitching",
+    "FeedforwardSwitching",
+    "StiffnessSwitching",
+    "SwitchingLaw",
+    "CONTACT_MODELS",
+    "SLIDING_POLICIES",
+]
+
+CONTACT_MODELS = ("linear", "unilateral")
+SLIDING_POLICIES = ("allow", "skip", "readjust-paper", "readjust-midpoint")
+
+
+@dataclass(frozen=True)
+class Impedance:
+    """Desired impedance of eq. (11): ``F = M_d xddot + B_d xdot + K_d x - FF``.
+
+    Parameters
+    ----------
+    mass
+        M_d > 0 [kg]. Replaced by the law's values when the mass is switched (law 39).
+    damping
+        B_d >= 0 [N s/m].
+    stiffness
+        K_d >= 0 [N/m]. Replaced by the law's values under :class:`StiffnessSwitching`.
+    feedforward
+        ff [N], the feedforward term FF of eq. (11). Replaced by the law's values when the
+        feedforward is switched (law 56).
+    """
+
+    mass: float
+    damping: float
+    stiffness: float
+    feedforward: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mass", check.number("impedance.mass", self.mass, positive=True))
+        object.__setattr__(
+            self, "damping", check.number("impedance.damping", self.damping, nonnegative=True)
+        )
+        object.__setattr__(
+            self, "stiffness", check.number("impedance.stiffness", self.stiffness, nonnegative=True)
+        )
+        object.__setattr__(self, "feedforward", check.number("impedance.feedforward", self.feedforward))
+
+
+@dataclass(frozen=True)
+class Environment:
+    """The environment of eq. (15): a spring-damper whose surface is at ``x_e``.
+
+    Parameters
+    ----------
+    stiffness
+        K_e >= 0 [N/m].
+    damping
+        B_e >= 0 [N s/m].
+    surface
+        x_e [m]; contact while ``x > x_e``.
+    contact
+        ``"linear"``: eq. (15) as in the paper, active while ``x > x_e`` (the environment may
+        pull while the robot withdraws with ``B_e xdot < -K_e (x - x_e)``).
+        ``"unilateral"``: the environment can only push; contact ends when
+        ``K_e (x - x_e) + B_e xdot`` reaches 0 and resumes when it becomes positive again
+        with ``x > x_e``.
+    """
+
+    stiffness: float
+    damping: float
+    surface: float = 0.0
+    contact: str = "linear"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "stiffness", check.number("environment.stiffness", self.stiffness, nonnegative=True)
+        )
+        object.__setattr__(
+            self, "damping", check.number("environment.damping", self.damping, nonnegative=True)
+        )
+        object.__setattr__(self, "surface", check.number("environment.surface", self.surface))
+        check.choice("environment.contact", self.contact, CONTACT_MODELS)
+
+    def force(self, x: float, v: float) -> float:
+        """Contact force on the environment, ``K_e (x - x_e) + B_e v`` (contact assumed)."""
+        return self.stiffness * (x - self.surface) + self.damping * v
+
+
+@dataclass(frozen=True)
+class MassSwitching:
+    """Mass switching law (39), with the product the derivation (38) actually gives.
+
+    ``M_d = m_min`` while ``xdot * xddot < 0`` (kinetic energy decreasing) and ``m_max``
+    while ``xdot * xddot > 0``. The switching surfaces are ``xdot = 0`` and ``xddot = 0``
+    (eq. 45). While the product is identically zero the mass keeps its previous value
+    (``m_min`` at the start of a run).
+
+    Parameters
+    ----------
+    m_min, m_max
+        0 < m_min <= m_max [kg].
+    """
+
+    m_min: float
+    m_max: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "m_min", check.number("switching.mass.min", self.m_min, positive=True))
+        object.__setattr__(self, "m_max", check.number("switching.mass.max", self.m_max, positive=True))
+        check.ordered("switching.mass.min", self.m_min, "switching.mass.max", self.m_max)
+
+
+@dataclass(frozen=True)
+class FeedforwardSwitching:
+    """Feedforward switching law (56): ``ff_max`` while ``xdot < 0``, ``ff_min`` while ``xdot > 0``.
+
+    Parameters
+    ----------
+    ff_min, ff_max
+        ff_min <= ff_max [N].
+    sliding
+        What to do when the analytic conditions (63) / (68) predict a sliding regime at a
+        switching instant:
+
+        ``"allow"``
+            switch anyway (Fig. 10): the state is caught on ``xdot = 0``;
+        ``"skip"``
+            do not switch at that instant (Fig. 11);
+        ``"readjust-paper"``
+            at a ``+ -> -`` crossing, use ``ff_max = (f - ff_min) / 2``, eq. (69) exactly as
+            printed, for this half-cycle;
+        ``"readjust-midpoint"``
+            at a ``+ -> -`` crossing, use ``ff_max = (f + ff_min) / 2``, which lies between
+            ``ff_min`` and the force and so always avoids the sliding regime (63).
+
+        The readjust policies change ``ff_max`` only, as the paper does: a sliding regime
+        predicted by (68) at a ``- -> +`` crossing is not prevented by them (it is reported).
+    """
+
+    ff_min: float
+    ff_max: float
+    sliding: str = "allow"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ff_min", check.number("switching.feedforward.min", self.ff_min))
+        object.__setattr__(self, "ff_max", check.number("switching.feedforward.max", self.ff_max))
+        check.ordered("switching.feedforward.min", self.ff_min, "switching.feedforward.max", self.ff_max)
+        check.choice("switching.feedforward.sliding", self.sliding, SLIDING_POLICIES)
+
+
+@dataclass(frozen=True)
+class StiffnessSwitching:
+    """Stiffness switching law (52). **Analysis only**: it needs K_e, which a real controller
+    does not know (the paper's own conclusion, section 3.2.2).
+
+    ``K_d = k_max`` while ``sigma_K < 0`` and ``k_min`` while ``sigma_K > 0``, with the
+    switching function (51)::
+
+        sigma_K = xdot * ( (ff + K_e x_e) / (K_d + K_e)^2 - x / M_d ).
+
+    The function depends on the active K_d itself, so the law is implemented with
+    hysteresis: it is evaluated with the stiffness of the mode that is active, and the
+    surfaces are ``xdot = 0`` and ``x = M_d (ff + K_e x_e) / (K_d + K_e)^2``.
+
+    Parameters
+    ----------
+    k_min, k_max
+        0 <= k_min <= k_max [N/m].
+    """
+
+    k_min: float
+    k_max: float
+
+    analysis_only = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "k_min", check.number("switching.stiffness.min", self.k_min, nonnegative=True)
+        )
+        object.__setattr__(
+            self, "k_max", check.number("switching.stiffness.max", self.k_max, nonnegative=True)
+        )
+        check.ordered("switching.stiffness.min", self.k_min, "switching.stiffness.max", self.k_max)
+
+
+SwitchingLaw = MassSwitching | FeedforwardSwitching | StiffnessSwitching

@@ -1,0 +1,234 @@
+"""Scenarios: the model, its switching laws and the run, read from TOML and validated.
+
+The TOML schema (every table and key is checked; unknown names are rejected with the
+closest valid name)::
+
+    [impedance]              # M_d, B_d, K_d, ff (eq. 11)
+    mass, damping, stiffness, feedforward
+    [environment]            # K_e, B_e, x_e (eq. 15)
+    stiffness, damping, surface, contact = "linear" | "unilateral"
+    [switching.mass]         # law (39), optional
+    min, max
+    [switching.feedforward]  # law (56), optional
+    min, max, sliding = "allow" | "skip" | "readjust-paper" | "readjust-midpoint"
+    [switching.stiffness]    # law (52), optional, analysis only
+    min, max
+    [simulation]
+    duration, initial_position, initial_velocity
+"""
+
+from __future__ import annotations
+
+import difflib
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import _validate as check
+from .errors import ScenarioError
+from .model import (
+    Environment,
+    FeedforwardSwitching,
+    Impedance,
+    MassSwitching,
+    StiffnessSwitching,
+    SwitchingLaw,
+)
+
+__all__ = ["Scenario", "load_scenario", "scenario_from_dict"]
+
+_LAW_TABLES = {"mass": MassSwitching, "feedforward": FeedforwardSwitching, "stiffness": StiffnessSwitching}
+_SCHEMA: dict[str, tuple[str, ...]] = {
+    "impedance": ("mass", "damping", "stiffness", "feedforward"),
+    "environment": ("stiffness", "damping", "surface", "contact"),
+    "switching.mass": ("min", "max"),
+    "switching.feedforward": ("min", "max", "sliding"),
+    "switching.stiffness": ("min", "max"),
+    "simulation": ("duration", "initial_position", "initial_velocity"),
+}
+_REQUIRED: dict[str, tuple[str, ...]] = {
+    "impedance": ("mass", "damping", "stiffness", "feedforward"),
+    "environment": ("stiffness", "damping"),
+    "switching.mass": ("min", "max"),
+    "switching.feedforward": ("min", "max"),
+    "switching.stiffness": ("min", "max"),
+    "simulation": ("duration",),
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run of the 1-DOF model: impedance, environment, switching laws, initial state.
+
+    Parameters
+    ----------
+    impedance, environment
+        The model of eqs. (11) and (15).
+    switching
+        The switching laws, at most one per parameter (mass, feedforward, stiffness); they
+        compose (e.g. mass and feedforward switched together). Empty for no switching.
+    duration
+        Length of the run [s], > 0.
+    initial_position, initial_velocity
+        x(0) [m] and xdot(0) [m/s]. The paper's runs start at rest on the surface.
+    """
+
+    impedance: Impedance
+    environment: Environment
+    switching: tuple[SwitchingLaw, ...] = field(default=())
+    duration: float = 0.5
+    initial_position: float = 0.0
+    initial_velocity: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.impedance, Impedance):
+            raise ScenarioError("impedance", "an Impedance", type(self.impedance).__name__)
+        if not isinstance(self.environment, Environment):
+            raise ScenarioError("environment", "an Environment", type(self.environment).__name__)
+        laws = tuple(self.switching) if isinstance(self.switching, Sequence) else (self.switching,)
+        seen: set[type] = set()
+        for law in laws:
+            if not isinstance(law, (MassSwitching, FeedforwardSwitching, StiffnessSwitching)):
+                raise ScenarioError("switching", "MassSwitching, FeedforwardSwitching or StiffnessSwitching",
+                                    type(law).__name__)
+            if type(law) in seen:
+                raise ScenarioError("switching", "at most one law per parameter", f"two {type(law).__name__}")
+            seen.add(type(law))
+        object.__setattr__(self, "switching", laws)
+        object.__setattr__(self, "duration", check.number("simulation.duration", self.duration, positive=True))
+        object.__setattr__(
+            self, "initial_position", check.number("simulation.initial_position", self.initial_position)
+        )
+        object.__setattr__(
+            self, "initial_velocity", check.number("simulation.initial_velocity", self.initial_velocity)
+        )
+
+    def law(self, kind: type) -> Any:
+        """The switching law of class ``kind``, or ``None``."""
+        for law in self.switching:
+            if isinstance(law, kind):
+                return law
+        return None
+
+    @property
+    def mass_law(self) -> MassSwitching | None:
+        return self.law(MassSwitching)
+
+    @property
+    def feedforward_law(self) -> FeedforwardSwitching | None:
+        return self.law(FeedforwardSwitching)
+
+    @property
+    def stiffness_law(self) -> StiffnessSwitching | None:
+        return self.law(StiffnessSwitching)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as the nested dict of its TOML schema."""
+        imp, env = self.impedance, self.environment
+        switching: dict[str, Any] = {}
+        if self.mass_law:
+            switching["mass"] = {"min": self.mass_law.m_min, "max": self.mass_law.m_max}
+        if self.feedforward_law:
+            law = self.feedforward_law
+            switching["feedforward"] = {"min": law.ff_min, "max": law.ff_max, "sliding": law.sliding}
+        if self.stiffness_law:
+            switching["stiffness"] = {"min": self.stiffness_law.k_min, "max": self.stiffness_law.k_max}
+        out: dict[str, Any] = {
+            "impedance": {"mass": imp.mass, "damping": imp.damping, "stiffness": imp.stiffness,
+                          "feedforward": imp.feedforward},
+            "environment": {"stiffness": env.stiffness, "damping": env.damping, "surface": env.surface,
+                            "contact": env.contact},
+        }
+        if switching:
+            out["switching"] = switching
+        out["simulation"] = {"duration": self.duration, "initial_position": self.initial_position,
+                             "initial_velocity": self.initial_velocity}
+        return out
+
+
+def _reject_unknown(table: str, given: Mapping[str, Any], allowed: Sequence[str]) -> None:
+    for key in given:
+        if key not in allowed:
+            name = f"{table}.{key}" if table else key
+            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.5)
+            hint = f"did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(name, "one of " + ", ".join(allowed), "an unknown key", hint)
+
+
+def _table(data: Mapping[str, Any], name: str, required: bool) -> Mapping[str, Any] | None:
+    value = data.get(name.split(".")[-1])
+    if value is None:
+        if required:
+            raise ScenarioError(f"[{name}]", "a table", "nothing (the table is missing)")
+        return None
+    if not isinstance(value, Mapping):
+        raise ScenarioError(name, "a table", type(value).__name__)
+    _reject_unknown(name, value, _SCHEMA[name])
+    for key in _REQUIRED[name]:
+        if key not in value:
+            raise ScenarioError(f"{name}.{key}", "a value", "nothing (the key is missing)")
+    return value
+
+
+def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
+    """Build a :class:`Scenario` from the nested dict of the TOML schema, validating it all.
+
+    Raises
+    ------
+    ScenarioError
+        On the first invalid field, naming it, what was expected and what was given.
+    """
+    if not isinstance(data, Mapping):
+        raise ScenarioError("scenario", "a table", type(data).__name__)
+    _reject_unknown("", data, ("impedance", "environment", "switching", "simulation"))
+    imp = _table(data, "impedance", True)
+    env = _table(data, "environment", True)
+    sim = _table(data, "simulation", True)
+    assert imp is not None and env is not None and sim is not None
+    impedance = Impedance(imp["mass"], imp["damping"], imp["stiffness"], imp["feedforward"])
+    environment = Environment(env["stiffness"], env["damping"], env.get("surface", 0.0),
+                              env.get("contact", "linear"))
+    laws: list[SwitchingLaw] = []
+    switching = data.get("switching")
+    if switching is not None:
+        if not isinstance(switching, Mapping):
+            raise ScenarioError("switching", "a table of laws", type(switching).__name__)
+        _reject_unknown("switching", switching, tuple(_LAW_TABLES))
+        for kind in _LAW_TABLES:
+            table = _table(switching, f"switching.{kind}", False)
+            if table is None:
+                continue
+            if kind == "feedforward":
+                laws.append(FeedforwardSwitching(table["min"], table["max"], table.get("sliding", "allow")))
+            else:
+                laws.append(_LAW_TABLES[kind](table["min"], table["max"]))
+    return Scenario(impedance, environment, tuple(laws), sim["duration"],
+                    sim.get("initial_position", 0.0), sim.get("initial_velocity", 0.0))
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Raises
+    ------
+    ScenarioError
+        When the file cannot be read, is not valid UTF-8 TOML, or any field is invalid.
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise ScenarioError("scenario file", "a readable file", f"'{path}' ({err.strerror})") from err
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ScenarioError("scenario file", "UTF-8 text", f"'{path}' (invalid byte at {err.start})") from err
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError("scenario file", "valid TOML", f"'{path}' ({err})") from err
+    except RecursionError as err:
+        raise ScenarioError("scenario file", "TOML of reasonable nesting depth", f"'{path}'") from err
+    return scenario_from_dict(data)

@@ -1,0 +1,336 @@
+"""The exact event-driven simulation of the hybrid automaton.
+
+Within a mode the solution is closed form (:mod:`hybrid.flows`); the next event is the
+earliest root of the mode's guards, isolated rigorously (no time step, so no missed or
+doubled events); at an event the next mode is the consistent one
+(:meth:`HybridAutomaton.select`), and when there is none on ``xdot = 0`` the run continues
+on the Filippov sliding dynamics, which on ``xdot = 0`` is a rest point: ``x`` is constant
+(``xdot = 0``) and the equivalent feedforward ``ff_eq = K_d x + f`` lies between the two
+values of the law.
+"""
+
+from __future__ import annotations
+
+import collections
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from .automaton import HybridAutomaton, Mode, Surface, build_automaton, sign_after, sign_before
+from .errors import EventLimitError, HybridModelError
+from .flows import AffineFlow
+from .scenario import Scenario
+from .sliding import switch_verdict
+
+__all__ = ["simulate", "Trajectory", "Event", "EventKind", "Segment", "SlidingMode", "Peak", "State"]
+
+_EPS = float(np.finfo(float).eps)
+DEFAULT_MAX_EVENTS = 100_000
+
+
+class EventKind(str, Enum):
+    SWITCH = "switch"
+    CONTACT = "contact"
+    SEPARATION = "separation"
+    SLIDING_START = "sliding_start"
+    SLIDING_END = "sliding_end"
+
+
+@dataclass(frozen=True)
+class SlidingMode:
+    """The Filippov sliding regime on ``xdot = 0`` between two modes.
+
+    ``minus`` is the mode the law selects for ``xdot < 0``, ``plus`` for ``xdot > 0``;
+    ``equivalent_feedforward`` is the convex combination of their feedforwards that keeps
+    ``xddot = 0``.
+    """
+
+    surface: Surface
+    minus: Mode
+    plus: Mode
+    equivalent_feedforward: float
+    contact: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"sliding_on": self.surface.value, "contact": self.contact,
+                "equivalent_feedforward": self.equivalent_feedforward,
+                "mode_minus": self.minus.to_dict(), "mode_plus": self.plus.to_dict()}
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A piece of the run in one mode (``flow`` is ``None`` on a sliding segment)."""
+
+    t0: float
+    t1: float
+    x0: float
+    v0: float
+    mode: Mode | SlidingMode
+    flow: AffineFlow | None
+
+
+@dataclass(frozen=True)
+class Event:
+    """One event of the run. ``direction`` is the sign of the surface's guard after it."""
+
+    t: float
+    kind: EventKind
+    surface: Surface
+    mode_before: Mode | SlidingMode
+    mode_after: Mode | SlidingMode
+    position: float
+    velocity: float
+    force: float
+    direction: int
+    predicted_sliding: bool | None = None
+    predicted_by: str | None = None
+    filippov_sliding: bool | None = None
+    action: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "t": self.t, "kind": self.kind.value, "surface": self.surface.value,
+            "direction": "+" if self.direction > 0 else "-" if self.direction < 0 else "0",
+            "mode_before": self.mode_before.to_dict(), "mode_after": self.mode_after.to_dict(),
+            "position": self.position, "velocity": self.velocity, "force": self.force,
+            "predicted_sliding": self.predicted_sliding, "predicted_by": self.predicted_by,
+            "filippov_sliding": self.filippov_sliding, "action": self.action,
+        }
+
+
+@dataclass(frozen=True)
+class Peak:
+    t: float
+    force: float
+
+
+@dataclass(frozen=True)
+class State:
+    t: float
+    position: float
+    velocity: float
+    force: float
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """The result of :func:`simulate`: segments, events, force peaks, sliding, final state."""
+
+    scenario: Scenario
+    segments: tuple[Segment, ...]
+    events: tuple[Event, ...]
+    peaks: tuple[Peak, ...]
+    sliding: State | None
+    final: State
+
+    def sample(self, t: np.ndarray | float) -> dict[str, np.ndarray]:
+        """Dense output at times ``t``: position, velocity, acceleration, force, mass, feedforward.
+
+        At an event time the value of the segment that starts there is returned.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = {k: np.full(t.shape, np.nan) for k in
+               ("position", "velocity", "acceleration", "force", "mass", "feedforward")}
+        env = self.scenario.environment
+        starts = np.array([s.t0 for s in self.segments])
+        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.segments) - 1)
+        for i in np.unique(index):
+            seg = self.segments[i]
+            sel = index == i
+            tau = t[sel] - seg.t0
+            if seg.flow is None:
+                assert isinstance(seg.mode, SlidingMode)
+                x = np.full(tau.shape, seg.x0)
+                v = np.zeros(tau.shape)
+                a = np.zeros(tau.shape)
+                contact, mass, ff = seg.mode.contact, seg.mode.plus.mass, seg.mode.equivalent_feedforward
+            else:
+                x, v = seg.flow.states(seg.x0, seg.v0, tau)
+                a = seg.flow.u - seg.flow.k * x - seg.flow.beta * v
+                assert isinstance(seg.mode, Mode)
+                contact, mass, ff = seg.mode.contact, seg.mode.mass, seg.mode.feedforward
+            out["position"][sel], out["velocity"][sel], out["acceleration"][sel] = x, v, a
+            out["force"][sel] = env.stiffness * (x - env.surface) + env.damping * v if contact else 0.0
+            out["mass"][sel], out["feedforward"][sel] = mass, ff
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of ``impswitch simulate`` / ``impswitch sliding``."""
+        return {
+            "scenario": self.scenario.to_dict(),
+            "events": [e.to_dict() for e in self.events],
+            "peaks": [{"t": p.t, "force": p.force} for p in self.peaks],
+            "sliding": None if self.sliding is None else
+            {"t": self.sliding.t, "position": self.sliding.position, "force": self.sliding.force},
+            "final": {"t": self.final.t, "position": self.final.position,
+                      "velocity": self.final.velocity, "force": self.final.force},
+        }
+
+
+def _force(auto: HybridAutomaton, contact: bool, x: float, v: float) -> float:
+    return auto.scenario.environment.force(x, v) if contact else 0.0
+
+
+def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MAX_EVENTS) -> Trajectory:
+    """Simulate a scenario exactly, event by event.
+
+    Parameters
+    ----------
+    system
+        A :class:`~hybrid.Scenario` or the :class:`~hybrid.HybridAutomaton` built from one.
+    max_events
+        Bound on the number of events; exceeding it raises :class:`EventLimitError`, which
+        names the surface where the events accumulate.
+
+    Returns
+    -------
+    Trajectory
+    """
+    if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
+        raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
+    auto = system if isinstance(system, HybridAutomaton) else build_automaton(system)
+    sc = auto.scenario
+    env = sc.environment
+    T = sc.duration
+    t, x, v = 0.0, sc.initial_position, sc.initial_velocity
+    segments: list[Segment] = []
+    events: list[Event] = []
+    on: frozenset = frozenset()
+    sel = auto.select(None, x, v, on)
+    mode = sel.mode
+    sliding_state: State | None = None
+    if mode is None:  # caught on xdot = 0 from the start
+        sliding_state = _start_sliding(auto, None, x, v, 0.0, segments, events, T)
+        return _finish(auto, segments, events, sliding_state)
+    while True:
+        flow = auto.flow(mode)
+        horizon = T - t
+        best: float = horizon
+        hits: list = []
+        for g in auto.guards(mode):
+            on_surface = g.surface in on or g.value(x, v) == 0.0
+            r = flow.first_root(g.cx, g.cv, g.d, x, v, best, homogeneous=g.homogeneous, on_surface=on_surface)
+            if r is None:
+                continue
+            if r < best - 4.0 * _EPS * (t + best):
+                best, hits = r, [g]
+            elif r <= best + 4.0 * _EPS * (t + best):
+                hits.append(g)
+        t_end = t + best if hits else T
+        segments.append(Segment(t, t_end, x, v, mode, flow))
+        x, v = flow.state(x, v, best)
+        if not hits:
+            t = T
+            break
+        t = t_end
+        on = frozenset(g.surface for g in hits)
+        if Surface.VELOCITY in on:
+            v = 0.0
+        if Surface.CONTACT in on:
+            x = env.surface
+        new_mode, sliding_state = _event(auto, mode, x, v, t, on, events, segments, T)
+        if sliding_state is not None:
+            break
+        assert new_mode is not None
+        if len(events) > max_events:
+            counts = collections.Counter(e.surface.value for e in list(events)[-100:])
+            window = t - events[-min(100, len(events))].t
+            raise EventLimitError(max_events, counts.most_common(1)[0][0], t, window)
+        mode = new_mode
+        if t >= T:
+            break
+    return _finish(auto, segments, events, sliding_state)
+
+
+def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, t: float, on: frozenset,
+           events: list[Event], segments: list[Segment], T: float) -> tuple[Mode | None, State | None]:
+    """Handle the event at ``(t, x, v)``; return the new mode, or the sliding state."""
+    sel = auto.select(before, x, v, on)
+    after = sel.mode
+    flow_before = auto.flow(before)
+    switching = [s for s in (Surface.VELOCITY, Surface.ACCELERATION, Surface.STIFFNESS) if s in on]
+    contact_surfaces = [s for s in (Surface.CONTACT, Surface.FORCE) if s in on]
+    if after is not None and after.contact != before.contact:
+        surface = contact_surfaces[0] if contact_surfaces else next(iter(on))
+        kind = EventKind.CONTACT if after.contact else EventKind.SEPARATION
+        guard = next(g for g in auto.guards(after) if g.surface is surface) \
+            if any(g.surface is surface for g in auto.guards(after)) else None
+        direction = sign_after(auto.flow(after), guard.cx, guard.cv, 0.0, x, v) if guard else 0
+        events.append(Event(t, kind, surface, before, after, x, v, _force(auto, after.contact, x, v), direction))
+        return after, None
+    for surface in switching:
+        guard = next(g for g in auto.guards(before) if g.surface is surface)
+        side = sign_before(flow_before, guard.cx, guard.cv, 0.0, x, v)
+        if side == 0:
+            continue
+        verdict = switch_verdict(auto, before, surface, x, v, side, on)
+        law_switches = verdict.nominal_after is not None and verdict.nominal_after != before
+        if after is None or law_switches or after != before:
+            shown_after = after if after is not None else (verdict.nominal_after or before)
+            events.append(Event(t, EventKind.SWITCH, surface, before, shown_after, x, v,
+                                _force(auto, before.contact, x, v), -side, verdict.predicted,
+                                verdict.equation, verdict.filippov, sel.action))
+            break
+    if after is not None:
+        return after, None
+    if Surface.VELOCITY not in on:
+        raise HybridModelError(
+            f"no consistent mode after the event at t = {t:.12g} s on {sorted(s.value for s in on)} "
+            f"from mode [{before.label}], and the state is not on xdot = 0 (no sliding regime)")
+    return None, _start_sliding(auto, before, x, 0.0, t, segments, events, T)
+
+
+def _start_sliding(auto: HybridAutomaton, before: Mode | None, x: float, v: float, t: float,
+                   segments: list[Segment], events: list[Event], T: float) -> State:
+    env = auto.scenario.environment
+    minus = auto.select(before, x, v, frozenset({Surface.VELOCITY}), nominal=True, forced={"v": -1}).mode
+    plus = auto.select(before, x, v, frozenset({Surface.VELOCITY}), nominal=True, forced={"v": 1}).mode
+    if minus is None or plus is None:
+        raise HybridModelError(f"sliding on xdot = 0 at t = {t:.12g} s without two modes either side")
+    contact = plus.contact
+    f = env.stiffness * (x - env.surface) if contact else 0.0
+    ff_eq = plus.stiffness * x + f
+    sliding = SlidingMode(Surface.VELOCITY, minus, plus, ff_eq, contact)
+    events.append(Event(t, EventKind.SLIDING_START, Surface.VELOCITY, before or plus, sliding, x, 0.0, f, 0))
+    segments.append(Segment(t, T, x, 0.0, sliding, None))
+    return State(t, x, 0.0, f)
+
+
+def _finish(auto: HybridAutomaton, segments: list[Segment], events: list[Event],
+            sliding: State | None) -> Trajectory:
+    sc = auto.scenario
+    last = segments[-1]
+    if last.flow is None:
+        x, v = last.x0, 0.0
+        contact = last.mode.contact
+    else:
+        x, v = last.flow.state(last.x0, last.v0, last.t1 - last.t0)
+        contact = last.mode.contact
+    final = State(sc.duration, x, v, _force(auto, contact, x, v))
+    return Trajectory(sc, tuple(segments), tuple(events), tuple(_peaks(auto, segments)), sliding, final)
+
+
+def _peaks(auto: HybridAutomaton, segments: list[Segment]) -> list[Peak]:
+    """Local maxima of the contact force, from the closed-form critical points."""
+    env = auto.scenario.environment
+    cx, cv, d = env.stiffness, env.damping, -env.stiffness * env.surface
+    peaks: list[Peak] = []
+    prev_slope: float | None = None
+    for seg in segments:
+        if seg.flow is None or not seg.mode.contact:
+            prev_slope = None
+            continue
+        flow, length = seg.flow, seg.t1 - seg.t0
+        start_slope = flow.derivatives(cx, cv, seg.x0, seg.v0)[0]
+        if prev_slope is not None and prev_slope > 0.0 > start_slope:
+            peaks.append(Peak(seg.t0, env.force(seg.x0, seg.v0)))
+        for tc in flow.critical_points(cx, cv, seg.x0, seg.v0, length):
+            x, v = flow.state(seg.x0, seg.v0, tc)
+            if flow.derivatives(cx, cv, x, v)[1] < 0.0:
+                peaks.append(Peak(seg.t0 + tc, cx * x + cv * v + d))
+        xe, ve = flow.state(seg.x0, seg.v0, length)
+        prev_slope = flow.derivatives(cx, cv, xe, ve)[0]
+    return peaks
+
