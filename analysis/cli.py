@@ -98,7 +98,10 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
         print(sliding_table(traj))
         disagree = [e for e in traj.events if e.predicted_sliding is not None
                     and e.predicted_sliding != e.filippov_sliding]
-        print(f"analytic and Filippov verdicts {'DISAGREE at ' + str(len(disagree)) + ' instants' if disagree else 'agree at every instant'}")
+        if disagree:
+            print(f"analytic and Filippov verdicts DISAGREE at {len(disagree)} instants")
+        else:
+            print("analytic and Filippov verdicts agree at every instant")
         print(summary(traj))
     if args.json:
         _write_json(traj.to_dict(), args.json)

@@ -29,7 +29,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -44,7 +44,7 @@ _EPS = float(np.finfo(float).eps)
 _ZERO_TOL = 64.0 * _EPS
 
 
-class Surface(str, Enum):
+class Surface(StrEnum):
     """The surfaces on which events happen (their JSON names are the values)."""
 
     VELOCITY = "v=0"
@@ -119,6 +119,11 @@ class Guard:
     def value(self, x: float, v: float) -> float:
         return self.cx * x + self.cv * v + self.d
 
+    def is_zero_at(self, x: float, v: float) -> bool:
+        """``h(x, v)`` vanishes to rounding (relative to the size of its terms)."""
+        terms = abs(self.cx * x) + abs(self.cv * v) + abs(self.d)
+        return abs(self.value(x, v)) <= _ZERO_TOL * terms
+
 
 @dataclass(frozen=True)
 class Transition:
@@ -177,10 +182,21 @@ class HybridAutomaton:
     scenario: Scenario
     modes: tuple[Mode, ...] = field(init=False)
     transitions: tuple[Transition, ...] = field(init=False)
+    _mass_law: MassSwitching | None = field(init=False, repr=False, compare=False)
+    _ff_law: FeedforwardSwitching | None = field(init=False, repr=False, compare=False)
+    _stiffness_law: StiffnessSwitching | None = field(init=False, repr=False, compare=False)
+    _reads_v: bool = field(init=False, repr=False, compare=False)
+    _unilateral: bool = field(init=False, repr=False, compare=False)
     _flows: dict = field(init=False, repr=False, compare=False)
     _guards: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        sc = self.scenario
+        object.__setattr__(self, "_mass_law", sc.mass_law)
+        object.__setattr__(self, "_ff_law", sc.feedforward_law)
+        object.__setattr__(self, "_stiffness_law", sc.stiffness_law)
+        object.__setattr__(self, "_reads_v", bool(sc.switching))
+        object.__setattr__(self, "_unilateral", sc.environment.contact == "unilateral")
         object.__setattr__(self, "_flows", {})
         object.__setattr__(self, "_guards", {})
         object.__setattr__(self, "modes", tuple(self._nominal_modes()))
@@ -188,6 +204,9 @@ class HybridAutomaton:
 
     # -- modes and flows --------------------------------------------------------------------
     def _component_options(self) -> tuple[list, list, list]:
+        cached = self.__dict__.get("_options")
+        if cached is not None:
+            return cached
         imp = self.scenario.impedance
         ml: MassSwitching | None = self.scenario.mass_law
         fl: FeedforwardSwitching | None = self.scenario.feedforward_law
@@ -195,6 +214,7 @@ class HybridAutomaton:
         masses = [(ml.m_min, "min"), (ml.m_max, "max")] if ml else [(imp.mass, None)]
         ffs = [(fl.ff_min, "min"), (fl.ff_max, "max")] if fl else [(imp.feedforward, None)]
         ks = [(kl.k_min, "min"), (kl.k_max, "max")] if kl else [(imp.stiffness, None)]
+        object.__setattr__(self, "_options", (masses, ffs, ks))
         return masses, ffs, ks
 
     def _nominal_modes(self) -> list[Mode]:
@@ -250,59 +270,77 @@ class HybridAutomaton:
     # -- the laws ---------------------------------------------------------------------------
     def _signs(self, mode: Mode, ref: Mode | None, x: float, v: float, on: frozenset,
                forced: dict | None) -> Signs:
-        """Signs just after the instant, along the flow of ``mode``."""
+        """Signs just after the instant, along the flow of ``mode`` (0 for unread signals)."""
         env = self.scenario.environment
         flow = self.flow(mode)
-        # xddot = g / M_d with g independent of M_d: the surface a = 0 is shared by modes
-        # that differ only in their mass
-        same_a = ref is not None and (ref.contact, ref.feedforward, ref.stiffness) == (
-            mode.contact, mode.feedforward, mode.stiffness)
-        a0 = flow.acceleration(x, v)
-        psi_mode = ref if ref is not None and ref.contact else mode
-        xk = self.stiffness_surface(psi_mode) if self.scenario.stiffness_law else math.inf
-        items = {
-            "v": (0.0, 1.0, v, Surface.VELOCITY in on),
-            "a": (-flow.k, -flow.beta, a0, Surface.ACCELERATION in on and same_a),
-            "xe": (1.0, 0.0, x - env.surface, Surface.CONTACT in on),
-            "f": (env.stiffness, env.damping, env.force(x, v), Surface.FORCE in on),
-            "psi": (-1.0, 0.0, xk - x, Surface.STIFFNESS in on),
-        }
-        out = {}
-        for name, (cx, cv, h0, on_surface) in items.items():
-            if forced and name in forced:
-                out[name] = forced[name]
-            else:
-                out[name] = sign_after(flow, cx, cv, 0.0 if on_surface else h0, x, v)
-        return Signs(**out)
+        sv = sa = sf = spsi = 0
+        if self._reads_v:
+            sv = sign_after(flow, 0.0, 1.0, 0.0 if Surface.VELOCITY in on else v, x, v)
+        if self._mass_law is not None:
+            # xddot = g / M_d with g independent of M_d: the surface a = 0 is shared by modes
+            # that differ only in their mass
+            same_a = Surface.ACCELERATION in on and ref is not None and (
+                ref.contact, ref.feedforward, ref.stiffness
+            ) == (mode.contact, mode.feedforward, mode.stiffness)
+            a0 = flow.acceleration(x, v)
+            if abs(a0) <= _ZERO_TOL * (abs(flow.u) + abs(flow.k * x) + abs(flow.beta * v)):
+                a0 = 0.0  # on xddot = 0 to rounding: the derivatives decide
+            sa = sign_after(flow, -flow.k, -flow.beta, 0.0 if same_a else a0, x, v)
+        gap = x - env.surface
+        if abs(gap) <= _ZERO_TOL * (abs(x) + abs(env.surface)):
+            gap = 0.0
+        sxe = sign_after(flow, 1.0, 0.0, 0.0 if Surface.CONTACT in on else gap, x, v)
+        if self._unilateral:
+            sf = sign_after(flow, env.stiffness, env.damping,
+                            0.0 if Surface.FORCE in on else env.force(x, v), x, v)
+        if self._stiffness_law is not None:
+            psi_mode = ref if ref is not None and ref.contact else mode
+            xk = self.stiffness_surface(psi_mode)
+            spsi = sign_after(flow, -1.0, 0.0, 0.0 if Surface.STIFFNESS in on else xk - x, x, v)
+        signs = Signs(sv, sa, sxe, sf, spsi)
+        if forced:
+            signs = signs._replace(**forced)
+        return signs
 
-    def _law(self, prev: Mode | None, s: Signs, x: float, v: float, nominal: bool) -> tuple[Mode, str | None]:
-        """The mode the switching laws select for the signs ``s`` (and the policy's action)."""
-        sc, env, imp = self.scenario, self.scenario.environment, self.scenario.impedance
+    def _law(self, prev: Mode | None, s: Signs, x: float, v: float, nominal: bool,
+             cand: Mode | None = None) -> tuple[Mode, str | None]:
+        """The mode the switching laws select for the signs ``s`` (and the policy's action).
+
+        A component whose signal stays identically zero is not decided by the law: it keeps
+        the value of ``prev`` (hysteresis), or at the start of a run that of ``cand`` (any
+        value is then consistent; candidates come with min and free motion first).
+        """
+        keep = prev if prev is not None else cand
+        env, imp = self.scenario.environment, self.scenario.impedance
         if s.xe == 0 and (env.contact == "linear" or s.f == 0):
-            contact = prev.contact if prev is not None else False
+            contact = keep.contact if keep is not None else False
         elif env.contact == "linear":
             contact = s.xe > 0
         else:
             contact = s.xe > 0 and s.f > 0
         mass, mass_state = imp.mass, None
-        if sc.mass_law:
+        ml = self._mass_law
+        if ml is not None:
             prod = s.v * s.a
-            mass_state = "max" if prod > 0 else "min" if prod < 0 else (prev.mass_state if prev else "min")
-            mass = sc.mass_law.m_max if mass_state == "max" else sc.mass_law.m_min
+            mass_state = "max" if prod > 0 else "min" if prod < 0 else (keep.mass_state if keep else "min")
+            mass = ml.m_max if mass_state == "max" else ml.m_min
         k, k_state = imp.stiffness, None
-        if sc.stiffness_law:
+        kl = self._stiffness_law
+        if kl is not None:
             sigma = s.v * s.psi
-            k_state = "max" if sigma < 0 else "min" if sigma > 0 else (prev.stiffness_state if prev else "min")
+            undecided = keep.stiffness_state if keep else "min"
+            k_state = "max" if sigma < 0 else "min" if sigma > 0 else undecided
             if not contact:
                 k_state = "min"
-            k = sc.stiffness_law.k_max if k_state == "max" else sc.stiffness_law.k_min
+            k = kl.k_max if k_state == "max" else kl.k_min
         ff, ff_state, action = imp.feedforward, None, None
-        fl = sc.feedforward_law
+        fl = self._ff_law
         if fl:
             prev_family = None
             if prev is not None:
                 prev_family = "min" if prev.feedforward_state == "min" else "max"
-            want = "max" if s.v < 0 else "min" if s.v > 0 else (prev_family or "min")
+            keep_family = None if keep is None else ("min" if keep.feedforward_state == "min" else "max")
+            want = "max" if s.v < 0 else "min" if s.v > 0 else (keep_family or "min")
             ff_state = want
             ff = fl.ff_max if want == "max" else fl.ff_min
             if prev is not None and want == prev_family:
@@ -315,8 +353,7 @@ class HybridAutomaton:
                     if fl.sliding == "skip":
                         ff, ff_state, action = prev.feedforward, prev.feedforward_state, "skipped"
                     elif want == "max":
-                        f = f_env
-                        ff = (f - fl.ff_min) / 2.0 if fl.sliding == "readjust-paper" else (f + fl.ff_min) / 2.0
+                        ff = readjusted_feedforward(fl, f_env)
                         ff_state, action = "readjusted", "readjusted"
         return Mode(contact, mass, ff, k, mass_state, ff_state, k_state), action
 
@@ -336,8 +373,8 @@ class HybridAutomaton:
             Signs imposed on some signals (used to evaluate the mode across a surface).
         """
         consistent: list[tuple[Mode, str | None]] = []
-        for cand in self._candidates(prev, x, v, nominal):
-            chosen, action = self._law(prev, self._signs(cand, prev, x, v, on, forced), x, v, nominal)
+        for cand in self._candidates(prev, x, v, on, nominal):
+            chosen, action = self._law(prev, self._signs(cand, prev, x, v, on, forced), x, v, nominal, cand)
             if chosen == cand:
                 consistent.append((chosen, action))
         if not consistent:
@@ -347,7 +384,8 @@ class HybridAutomaton:
                 return Selection(mode, action)
         return Selection(*consistent[0])
 
-    def _candidates(self, prev: Mode | None, x: float, v: float, nominal: bool) -> list[Mode]:
+    def _candidates(self, prev: Mode | None, x: float, v: float, on: frozenset,
+                    nominal: bool) -> list[Mode]:
         masses, ffs, ks = self._component_options()
         fl = self.scenario.feedforward_law
         if fl and prev is not None:
@@ -357,10 +395,16 @@ class HybridAutomaton:
                 env = self.scenario.environment
                 for contact in (False, True):
                     f = env.stiffness * (x - env.surface) if contact else 0.0
-                    value = (f - fl.ff_min) / 2.0 if fl.sliding == "readjust-paper" else (f + fl.ff_min) / 2.0
-                    ffs = [*ffs, (value, "readjusted")]
+                    ffs = [*ffs, (readjusted_feedforward(fl, f), "readjusted")]
+        env = self.scenario.environment
+        contacts: tuple[bool, ...] = (False, True)
+        if Surface.CONTACT not in on and x != env.surface:  # contact is then decided by x alone
+            if not self._unilateral:
+                contacts = (x > env.surface,)
+            elif Surface.FORCE not in on and env.force(x, v) != 0.0:
+                contacts = (x > env.surface and env.force(x, v) > 0.0,)
         out = []
-        for contact, (m, ms), (ff, fs), (k, kst) in itertools.product((False, True), masses, ffs, ks):
+        for contact, (m, ms), (ff, fs), (k, kst) in itertools.product(contacts, masses, ffs, ks):
             if not contact and kst == "max":
                 continue
             out.append(Mode(contact, m, ff, k, ms, fs, kst))
@@ -442,6 +486,14 @@ def sign_before(flow: AffineFlow, cx: float, cv: float, h0: float, x: float, v: 
         if abs(d) > tol:
             return _sign(d) * (-1 if order % 2 else 1)
     return 0
+
+
+def readjusted_feedforward(law: FeedforwardSwitching, force: float) -> float:
+    """ff_max of a readjust policy: eq. (69) as printed, ``(f - ff_min)/2``, or the midpoint
+    ``(f + ff_min)/2``."""
+    if law.sliding == "readjust-paper":
+        return (force - law.ff_min) / 2.0
+    return (force + law.ff_min) / 2.0
 
 
 def build_automaton(scenario: Scenario) -> HybridAutomaton:

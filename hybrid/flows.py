@@ -239,7 +239,8 @@ class AffineFlow:
             elif h_right == 0.0 and right > 0.0:
                 return right
             elif (h_left < 0.0 < h_right) or (h_right < 0.0 < h_left):
-                return brentq(self._h, left, right, args=(cx, cv, d, x0, v0), xtol=1e-300, rtol=_RTOL)
+                return brentq(self._h, left, right, args=(cx, cv, d, x0, v0),
+                              xtol=max(1e-300, 1e-6 * _EPS * right), rtol=_RTOL, maxiter=400)
             left, h_left = right, h_right
             if right >= hi:
                 break

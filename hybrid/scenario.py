@@ -97,7 +97,8 @@ class Scenario:
                 raise ScenarioError("switching", "at most one law per parameter", f"two {type(law).__name__}")
             seen.add(type(law))
         object.__setattr__(self, "switching", laws)
-        object.__setattr__(self, "duration", check.number("simulation.duration", self.duration, positive=True))
+        duration = check.number("simulation.duration", self.duration, positive=True)
+        object.__setattr__(self, "duration", duration)
         object.__setattr__(
             self, "initial_position", check.number("simulation.initial_position", self.initial_position)
         )

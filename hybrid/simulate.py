@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import collections
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -30,7 +30,7 @@ _EPS = float(np.finfo(float).eps)
 DEFAULT_MAX_EVENTS = 100_000
 
 
-class EventKind(str, Enum):
+class EventKind(StrEnum):
     SWITCH = "switch"
     CONTACT = "contact"
     SEPARATION = "separation"
@@ -210,7 +210,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         best: float = horizon
         hits: list = []
         for g in auto.guards(mode):
-            on_surface = g.surface in on or g.value(x, v) == 0.0
+            on_surface = g.surface in on or g.is_zero_at(x, v)
             r = flow.first_root(g.cx, g.cv, g.d, x, v, best, homogeneous=g.homogeneous, on_surface=on_surface)
             if r is None:
                 continue
@@ -258,14 +258,15 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, t: float, on
         guard = next(g for g in auto.guards(after) if g.surface is surface) \
             if any(g.surface is surface for g in auto.guards(after)) else None
         direction = sign_after(auto.flow(after), guard.cx, guard.cv, 0.0, x, v) if guard else 0
-        events.append(Event(t, kind, surface, before, after, x, v, _force(auto, after.contact, x, v), direction))
+        force = _force(auto, after.contact, x, v)
+        events.append(Event(t, kind, surface, before, after, x, v, force, direction))
         return after, None
     for surface in switching:
         guard = next(g for g in auto.guards(before) if g.surface is surface)
         side = sign_before(flow_before, guard.cx, guard.cv, 0.0, x, v)
         if side == 0:
             continue
-        verdict = switch_verdict(auto, before, surface, x, v, side, on)
+        verdict = switch_verdict(auto, before, surface, x, v, side, on, sel)
         law_switches = verdict.nominal_after is not None and verdict.nominal_after != before
         if after is None or law_switches or after != before:
             shown_after = after if after is not None else (verdict.nominal_after or before)

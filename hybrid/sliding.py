@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .automaton import HybridAutomaton, Mode, Surface, sign_after
+from .automaton import HybridAutomaton, Mode, Selection, Surface, sign_after
 
 __all__ = [
     "feedforward_sliding_margin",
@@ -43,7 +43,8 @@ def _sign(x: float) -> int:
     return (x > 0.0) - (x < 0.0)
 
 
-def feedforward_sliding_margin(ff_after: float, position: float, stiffness_d: float, env_force: float) -> float:
+def feedforward_sliding_margin(ff_after: float, position: float, stiffness_d: float,
+                               env_force: float) -> float:
     """``M_d xddot(t_sw+)`` on ``xdot = 0``: ``ff_after - K_d x - f`` (general (63), (68)).
 
     Parameters
@@ -99,16 +100,20 @@ class Verdict:
 
 
 def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x: float, v: float,
-                   side_before: int, on: frozenset) -> Verdict:
+                   side_before: int, on: frozenset, actual: Selection | None = None) -> Verdict:
     """Analytic prediction and Filippov verdict for the law's switch at ``(x, v)``.
 
-    ``side_before`` is the sign of the surface's guard before the instant.
+    ``side_before`` is the sign of the surface's guard before the instant. ``actual`` is
+    the selection already made for the run; when no sliding policy acted in it, its mode is
+    the law's own choice and is reused.
     """
-    name = {Surface.VELOCITY: "v", Surface.ACCELERATION: "a", Surface.STIFFNESS: "psi"}[surface]
-    flip = -1 if surface is Surface.STIFFNESS else 1
-    forced = {name: -side_before * flip}
-    sel = automaton.select(before, x, v, on, nominal=True, forced=forced)
-    after = sel.mode
+    if actual is not None and actual.mode is not None and actual.action is None:
+        after: Mode | None = actual.mode
+    else:
+        name = {Surface.VELOCITY: "v", Surface.ACCELERATION: "a", Surface.STIFFNESS: "psi"}[surface]
+        flip = -1 if surface is Surface.STIFFNESS else 1
+        forced = {name: -side_before * flip}
+        after = automaton.select(before, x, v, on, nominal=True, forced=forced).mode
     guard = next(g for g in automaton.guards(before) if g.surface is surface)
     filippov = False
     if after is not None:

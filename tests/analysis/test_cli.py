@@ -1,0 +1,68 @@
+"""The CLI: exit codes, one-line errors without traceback, JSON output."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from analysis.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "analysis.cli", *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+
+
+def test_sliding_exit_codes_gate_ci() -> None:
+    assert main(["sliding", "example:fig06b_mmax20"]) == 0  # mass law: never slides
+    assert main(["sliding", "example:fig09b_ffmax1200"]) == 1
+    assert main(["sliding", "example:fig11_skip"]) == 0
+
+
+def test_sliding_json_to_stdout(capsys: pytest.CaptureFixture) -> None:
+    assert main(["sliding", "example:fig09c_ffmax2000", "--json", "-"]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    first = doc["events"][0]
+    assert first["kind"] == "switch" and first["surface"] == "v=0"
+    assert first["predicted_sliding"] is True and first["filippov_sliding"] is True
+    assert doc["sliding"]["t"] == first["t"]
+
+
+def test_simulate_writes_json_and_plot(tmp_path: Path) -> None:
+    out, png = tmp_path / "run.json", tmp_path / "run.png"
+    assert main(["simulate", str(ROOT / "examples" / "paper_mass.toml"), "--json", str(out),
+                 "--plot", str(png)]) == 0
+    doc = json.loads(out.read_text())
+    assert len(doc["events"]) > 10 and doc["sliding"] is None
+    assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["simulate", "nope.toml"], "scenario file"),
+    (["simulate", "example:fig9"], "example"),
+    (["frobnicate"], "invalid choice"),
+    (["sliding"], "required"),
+    (["simulate", "example:paper_mass", "--json", "/nonexistent-dir/x.json"], "--json"),
+])
+def test_bad_input_exits_2_with_one_line(args, needle) -> None:
+    proc = run(*args)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0]
+
+
+def test_invalid_field_in_file_exits_2(tmp_path: Path) -> None:
+    text = (ROOT / "examples" / "paper_mass.toml").read_text().replace("mass = 10.0", "masss = 10.0", 1)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    proc = run("sliding", str(bad))
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == ("impswitch: error: impedance.masss: expected one of mass, damping, "
+                                   "stiffness, feedforward, got an unknown key (did you mean 'mass'?)")

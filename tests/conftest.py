@@ -1,0 +1,23 @@
+"""Shared fixtures: the paper's parameter set (section 3.2.1)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hybrid import Environment, Impedance, Scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+
+
+def paper_scenario(*laws, duration: float = 0.5, **sim) -> Scenario:
+    """M_d = 10, B_d = 10, K_d = 0, ff = 1000, K_e = 1e5, B_e = 10, x_e = 0, from rest at the surface."""
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), tuple(laws),
+                    duration, sim.get("x0", 0.0), sim.get("v0", 0.0))
+
+
+@pytest.fixture
+def examples_dir() -> Path:
+    return EXAMPLES

@@ -1,0 +1,125 @@
+"""Every validator: the message names the field, what was expected and what was given."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from hybrid import (
+    Environment,
+    FeedforwardSwitching,
+    Impedance,
+    MassSwitching,
+    Scenario,
+    ScenarioError,
+    StiffnessSwitching,
+    load_scenario,
+    scenario_from_dict,
+)
+
+GOOD = {
+    "impedance": {"mass": 10.0, "damping": 10.0, "stiffness": 0.0, "feedforward": 1000.0},
+    "environment": {"stiffness": 1.0e5, "damping": 10.0, "surface": 0.0, "contact": "linear"},
+    "switching": {"mass": {"min": 10.0, "max": 20.0},
+                  "feedforward": {"min": 1000.0, "max": 1200.0, "sliding": "allow"}},
+    "simulation": {"duration": 0.5, "initial_position": 0.0, "initial_velocity": 0.0},
+}
+
+
+def _with(path: str, value):
+    import copy
+
+    doc = copy.deepcopy(GOOD)
+    node = doc
+    *parents, last = path.split(".")
+    for p in parents:
+        node = node[p]
+    if value is KeyError:
+        del node[last]
+    else:
+        node[last] = value
+    return doc
+
+
+def test_good_document_round_trips() -> None:
+    sc = scenario_from_dict(GOOD)
+    assert sc.mass_law == MassSwitching(10.0, 20.0)
+    assert scenario_from_dict(sc.to_dict()) == sc
+
+
+@pytest.mark.parametrize("path,value,field,expected", [
+    ("impedance.mass", 0.0, "impedance.mass", "> 0"),
+    ("impedance.mass", -1.0, "impedance.mass", "> 0"),
+    ("impedance.mass", math.nan, "impedance.mass", "finite"),
+    ("impedance.damping", -0.1, "impedance.damping", ">= 0"),
+    ("impedance.stiffness", math.inf, "impedance.stiffness", "finite"),
+    ("impedance.feedforward", "1000", "impedance.feedforward", "finite number"),
+    ("impedance.feedforward", True, "impedance.feedforward", "finite number"),
+    ("environment.stiffness", -5.0, "environment.stiffness", ">= 0"),
+    ("environment.contact", "sticky", "environment.contact", '"linear" | "unilateral"'),
+    ("switching.mass.min", 30.0, "switching.mass.min", "<= switching.mass.max"),
+    ("switching.mass.max", -1.0, "switching.mass.max", "> 0"),
+    ("switching.feedforward.sliding", "maybe", "switching.feedforward.sliding", '"allow"'),
+    ("switching.feedforward.min", 1300.0, "switching.feedforward.min", "<="),
+    ("simulation.duration", 0.0, "simulation.duration", "> 0"),
+    ("simulation.initial_velocity", -math.inf, "simulation.initial_velocity", "finite"),
+    ("impedance.mass", KeyError, "impedance.mass", "a value"),
+    ("simulation", KeyError, "[simulation]", "a table"),
+    ("impedance", 3, "impedance", "a table"),
+])
+def test_invalid_field_is_named(path, value, field, expected) -> None:
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(_with(path, value))
+    msg = str(info.value)
+    assert msg.startswith(field + ":") and expected in msg and "got" in msg
+    assert "\n" not in msg
+
+
+@pytest.mark.parametrize("path,suggested", [
+    ("impedance.masss", "mass"), ("environment.stifness", "stiffness"),
+    ("switching.feedfoward", "feedforward"), ("simulaton", None)])
+def test_unknown_keys_are_rejected_with_the_closest_name(path, suggested) -> None:
+    doc = _with(path, 1.0)
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(doc)
+    msg = str(info.value)
+    assert msg.startswith(path + ":") and "unknown key" in msg
+    if suggested:
+        assert f"did you mean '{suggested}'" in msg
+
+
+def test_dataclasses_validate_themselves() -> None:
+    with pytest.raises(ScenarioError, match="impedance.mass"):
+        Impedance(-1, 0, 0, 0)
+    with pytest.raises(ScenarioError, match="environment.damping"):
+        Environment(1.0, -1.0)
+    with pytest.raises(ScenarioError, match="switching.stiffness.min"):
+        StiffnessSwitching(2.0, 1.0)
+    with pytest.raises(ScenarioError, match="switching.feedforward.sliding"):
+        FeedforwardSwitching(1.0, 2.0, "never")
+    with pytest.raises(ScenarioError, match="at most one law per parameter"):
+        Scenario(Impedance(1, 0, 0, 0), Environment(1, 0), (MassSwitching(1, 2), MassSwitching(1, 3)))
+    with pytest.raises(ScenarioError, match="switching"):
+        Scenario(Impedance(1, 0, 0, 0), Environment(1, 0), ("mass",))
+
+
+def test_files(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match="scenario file: expected a readable file"):
+        load_scenario(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[impedance\nmass = 1\n")
+    with pytest.raises(ScenarioError, match="valid TOML"):
+        load_scenario(bad)
+    binary = tmp_path / "bin.toml"
+    binary.write_bytes(b"\xff\xfe[impedance]")
+    with pytest.raises(ScenarioError, match="UTF-8"):
+        load_scenario(binary)
+
+
+def test_every_example_loads(examples_dir: Path) -> None:
+    files = sorted(examples_dir.glob("*.toml"))
+    assert len(files) >= 19
+    for f in files:
+        load_scenario(f)

@@ -1,0 +1,40 @@
+"""Imports point one way (analysis -> proofs -> hybrid); hybrid needs only numpy and scipy."""
+
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+ALLOWED = {
+    "hybrid": {"numpy", "scipy", "hybrid"},
+    "proofs": {"numpy", "scipy", "sympy", "cvxpy", "clarabel", "hybrid", "proofs", "mpmath"},
+    "analysis": None,  # may import anything
+}
+
+
+def _imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module.split(".")[0])
+    return names
+
+
+def test_import_direction() -> None:
+    stdlib = set(sys.stdlib_module_names) | {"__future__"}
+    checked = 0
+    for package, allowed in ALLOWED.items():
+        for path in (ROOT / package).rglob("*.py"):
+            imported = _imports(path) - stdlib
+            checked += 1
+            if package == "hybrid":
+                assert imported <= allowed, (path, imported - allowed)
+            if package == "proofs":
+                assert "analysis" not in imported, path
+                assert imported <= allowed | {"numpy"}, (path, imported - allowed)
+    assert checked >= 10
