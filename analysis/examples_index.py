@@ -12,7 +12,12 @@ __all__ = ["example_names", "example_path", "load_example"]
 
 
 def _folder() -> Path:
-    return Path(str(resources.files("analysis.examples")))
+    """The installed package ``analysis.examples``, or ``examples/`` of a source checkout
+    (where ``analysis`` is imported from the working tree and the mapped package is absent)."""
+    try:
+        return Path(str(resources.files("analysis.examples")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[1] / "examples"
 
 
 def example_names() -> list[str]:

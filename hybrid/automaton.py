@@ -76,6 +76,15 @@ class Mode:
     mass_state: str | None = None
     feedforward_state: str | None = None
     stiffness_state: str | None = None
+    _hash: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_hash", hash((self.contact, self.mass, self.feedforward, self.stiffness,
+                                                self.mass_state, self.feedforward_state,
+                                                self.stiffness_state)))
+
+    def __hash__(self) -> int:
+        return self._hash
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -119,6 +128,10 @@ class Guard:
     def value(self, x: float, v: float) -> float:
         return self.cx * x + self.cv * v + self.d
 
+    def offset_in(self, flow: AffineFlow) -> float:
+        """The constant of the guard in the deviation coordinates of ``flow``."""
+        return 0.0 if self.homogeneous and flow.k > 0.0 else self.d + self.cx * flow.origin
+
     def is_zero_at(self, x: float, v: float) -> bool:
         """``h(x, v)`` vanishes to rounding (relative to the size of its terms)."""
         terms = abs(self.cx * x) + abs(self.cv * v) + abs(self.d)
@@ -148,8 +161,7 @@ class Signs(NamedTuple):
     psi: int
 
 
-@dataclass(frozen=True)
-class Selection:
+class Selection(NamedTuple):
     """The outcome of choosing the mode after an event.
 
     ``mode`` is ``None`` when no mode is consistent (a sliding regime); ``action`` is
@@ -158,6 +170,7 @@ class Selection:
 
     mode: Mode | None
     action: str | None = None
+    memo_key: tuple | None = None
 
 
 def _sign(x: float) -> int:
@@ -176,18 +189,20 @@ class HybridAutomaton:
         The nominal modes (a readjusted feedforward creates further modes at run time).
     transitions
         For every mode, guard and crossing direction, the mode the laws select, assuming a
-        single, transversal crossing.
+        single, transversal crossing (a property, computed on first use).
     """
 
     scenario: Scenario
     modes: tuple[Mode, ...] = field(init=False)
-    transitions: tuple[Transition, ...] = field(init=False)
     _mass_law: MassSwitching | None = field(init=False, repr=False, compare=False)
     _ff_law: FeedforwardSwitching | None = field(init=False, repr=False, compare=False)
     _stiffness_law: StiffnessSwitching | None = field(init=False, repr=False, compare=False)
     _reads_v: bool = field(init=False, repr=False, compare=False)
     _unilateral: bool = field(init=False, repr=False, compare=False)
     _flows: dict = field(init=False, repr=False, compare=False)
+    _intern: dict = field(init=False, repr=False, compare=False)
+    _selections: dict = field(init=False, repr=False, compare=False)
+    memo: dict = field(init=False, repr=False, compare=False)  # for the engine's own memos
     _guards: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -198,9 +213,11 @@ class HybridAutomaton:
         object.__setattr__(self, "_reads_v", bool(sc.switching))
         object.__setattr__(self, "_unilateral", sc.environment.contact == "unilateral")
         object.__setattr__(self, "_flows", {})
+        object.__setattr__(self, "_intern", {})
+        object.__setattr__(self, "_selections", {})
+        object.__setattr__(self, "memo", {})
         object.__setattr__(self, "_guards", {})
         object.__setattr__(self, "modes", tuple(self._nominal_modes()))
-        object.__setattr__(self, "transitions", tuple(self._transition_table()))
 
     # -- modes and flows --------------------------------------------------------------------
     def _component_options(self) -> tuple[list, list, list]:
@@ -223,8 +240,19 @@ class HybridAutomaton:
         for contact, (m, ms), (ff, fs), (k, ks_) in itertools.product((False, True), masses, ffs, ks):
             if not contact and ks_ == "max":
                 continue  # law (52) acts in contact only; free motion uses k_min
-            modes.append(Mode(contact, m, ff, k, ms, fs, ks_))
+            modes.append(self.mode(contact, m, ff, k, ms, fs, ks_))
         return modes
+
+    def mode(self, contact: bool, mass: float, feedforward: float, stiffness: float,
+             mass_state: str | None = None, feedforward_state: str | None = None,
+             stiffness_state: str | None = None) -> Mode:
+        """The (interned) :class:`Mode` with these values: equal modes are the same object."""
+        key = (contact, mass, feedforward, stiffness, mass_state, feedforward_state, stiffness_state)
+        mode = self._intern.get(key)
+        if mode is None:
+            mode = Mode(*key)
+            self._intern[key] = mode
+        return mode
 
     def flow(self, mode: Mode) -> AffineFlow:
         """The affine flow of ``mode`` (eq. 16 in contact, eq. 22 in free motion)."""
@@ -234,7 +262,7 @@ class HybridAutomaton:
             K, B, c = mode.stiffness, imp.damping, mode.feedforward
             if mode.contact:
                 K, B, c = K + env.stiffness, B + env.damping, c + env.stiffness * env.surface
-            flow = AffineFlow(K / mode.mass, B / mode.mass, c / mode.mass)
+            flow = AffineFlow(K / mode.mass, B / mode.mass, c / mode.mass, c / K if K > 0.0 else None)
             self._flows[mode] = flow
         return flow
 
@@ -269,34 +297,42 @@ class HybridAutomaton:
 
     # -- the laws ---------------------------------------------------------------------------
     def _signs(self, mode: Mode, ref: Mode | None, x: float, v: float, on: frozenset,
-               forced: dict | None) -> Signs:
-        """Signs just after the instant, along the flow of ``mode`` (0 for unread signals)."""
+               forced: dict | None, base: tuple[float, float] | None) -> Signs:
+        """Signs just after the instant, along the flow of ``mode`` (0 for unread signals).
+
+        ``base = (origin, w)`` is the state as a deviation ``w`` from ``origin`` (exact when
+        the run carried it), from which the deviation in this mode's coordinates is formed.
+        """
         env = self.scenario.environment
         flow = self.flow(mode)
+        if base is None:
+            w = x - flow.origin
+        else:
+            w = base[1] if base[0] == flow.origin else (base[0] - flow.origin) + base[1]
         sv = sa = sf = spsi = 0
         if self._reads_v:
-            sv = sign_after(flow, 0.0, 1.0, 0.0 if Surface.VELOCITY in on else v, x, v)
+            sv = sign_after(flow, 0.0, 1.0, 0.0 if Surface.VELOCITY in on else v, w, v)
         if self._mass_law is not None:
             # xddot = g / M_d with g independent of M_d: the surface a = 0 is shared by modes
             # that differ only in their mass
             same_a = Surface.ACCELERATION in on and ref is not None and (
                 ref.contact, ref.feedforward, ref.stiffness
             ) == (mode.contact, mode.feedforward, mode.stiffness)
-            a0 = flow.acceleration(x, v)
-            if abs(a0) <= _ZERO_TOL * (abs(flow.u) + abs(flow.k * x) + abs(flow.beta * v)):
+            a0 = flow.accel_rel(w, v)
+            if abs(a0) <= _ZERO_TOL * _accel_scale(flow, w, v):
                 a0 = 0.0  # on xddot = 0 to rounding: the derivatives decide
-            sa = sign_after(flow, -flow.k, -flow.beta, 0.0 if same_a else a0, x, v)
+            sa = sign_after(flow, -flow.k, -flow.beta, 0.0 if same_a else a0, w, v)
         gap = x - env.surface
         if abs(gap) <= _ZERO_TOL * (abs(x) + abs(env.surface)):
             gap = 0.0
-        sxe = sign_after(flow, 1.0, 0.0, 0.0 if Surface.CONTACT in on else gap, x, v)
+        sxe = sign_after(flow, 1.0, 0.0, 0.0 if Surface.CONTACT in on else gap, w, v)
         if self._unilateral:
             sf = sign_after(flow, env.stiffness, env.damping,
-                            0.0 if Surface.FORCE in on else env.force(x, v), x, v)
+                            0.0 if Surface.FORCE in on else env.force(x, v), w, v)
         if self._stiffness_law is not None:
             psi_mode = ref if ref is not None and ref.contact else mode
             xk = self.stiffness_surface(psi_mode)
-            spsi = sign_after(flow, -1.0, 0.0, 0.0 if Surface.STIFFNESS in on else xk - x, x, v)
+            spsi = sign_after(flow, -1.0, 0.0, 0.0 if Surface.STIFFNESS in on else xk - x, w, v)
         signs = Signs(sv, sa, sxe, sf, spsi)
         if forced:
             signs = signs._replace(**forced)
@@ -355,10 +391,11 @@ class HybridAutomaton:
                     elif want == "max":
                         ff = readjusted_feedforward(fl, f_env)
                         ff_state, action = "readjusted", "readjusted"
-        return Mode(contact, mass, ff, k, mass_state, ff_state, k_state), action
+        return self.mode(contact, mass, ff, k, mass_state, ff_state, k_state), action
 
     def select(self, prev: Mode | None, x: float, v: float, on: frozenset = frozenset(), *,
-               nominal: bool = False, forced: dict | None = None) -> Selection:
+               nominal: bool = False, forced: dict | None = None,
+               base: tuple[float, float] | None = None) -> Selection:
         """Choose the mode that follows the state ``(x, v)`` reached in mode ``prev``.
 
         Parameters
@@ -371,16 +408,49 @@ class HybridAutomaton:
             Apply the laws without the feedforward sliding policy (the law's own switch).
         forced
             Signs imposed on some signals (used to evaluate the mode across a surface).
+        base
+            ``(origin, w)``: the state as the deviation ``w = x - origin`` the run carries, so
+            that modes with the same equilibrium see it without rounding.
         """
+        memo_key = None
+        if prev is not None and self._ff_law is None and self._stiffness_law is None:
+            # every candidate then differs from prev in the mass alone (contact is decided by
+            # the position away from x = x_e): the outcome is a function of the signs along
+            # prev's flow, and is memoised on them
+            env = self.scenario.environment
+            if Surface.CONTACT not in on and Surface.FORCE not in on and x != env.surface and (
+                    not self._unilateral or env.force(x, v) != 0.0):
+                signs = self._signs(prev, prev, x, v, on, forced, base)
+                memo_key = (prev, on, signs, nominal, tuple(sorted(forced.items())) if forced else None)
+                hit = self._selections.get(memo_key)
+                if hit is not None:
+                    return hit
+        selection = self._select(prev, x, v, on, nominal, forced, base)
+        if memo_key is not None:
+            selection = Selection(selection.mode, selection.action, memo_key)
+            self._selections[memo_key] = selection
+        return selection
+
+    def _select(self, prev: Mode | None, x: float, v: float, on: frozenset, nominal: bool,
+                forced: dict | None, base: tuple[float, float] | None) -> Selection:
         consistent: list[tuple[Mode, str | None]] = []
+        # the signs do not depend on the mass (xddot = g / M_d, and its derivatives scale
+        # with powers of 1 / M_d), except through the force and stiffness surfaces
+        memo: dict | None = {} if Surface.FORCE not in on and self._stiffness_law is None else None
         for cand in self._candidates(prev, x, v, on, nominal):
-            chosen, action = self._law(prev, self._signs(cand, prev, x, v, on, forced), x, v, nominal, cand)
-            if chosen == cand:
+            key = (cand.contact, cand.feedforward, cand.stiffness)
+            signs = memo.get(key) if memo is not None else None
+            if signs is None:
+                signs = self._signs(cand, prev, x, v, on, forced, base)
+                if memo is not None:
+                    memo[key] = signs
+            chosen, action = self._law(prev, signs, x, v, nominal, cand)
+            if chosen is cand:
                 consistent.append((chosen, action))
         if not consistent:
             return Selection(None)
         for mode, action in consistent:
-            if mode == prev:
+            if mode is prev:
                 return Selection(mode, action)
         return Selection(*consistent[0])
 
@@ -407,10 +477,20 @@ class HybridAutomaton:
         for contact, (m, ms), (ff, fs), (k, kst) in itertools.product(contacts, masses, ffs, ks):
             if not contact and kst == "max":
                 continue
-            out.append(Mode(contact, m, ff, k, ms, fs, kst))
+            out.append(self.mode(contact, m, ff, k, ms, fs, kst))
         return out
 
     # -- static transition table ------------------------------------------------------------
+    @property
+    def transitions(self) -> tuple[Transition, ...]:
+        """For every mode, guard and crossing direction, the mode the laws select, assuming a
+        single, transversal crossing (computed on first use)."""
+        table = self.__dict__.get("_transitions")
+        if table is None:
+            table = tuple(self._transition_table())
+            object.__setattr__(self, "_transitions", table)
+        return table
+
     def _transition_table(self) -> list[Transition]:
         out: set[Transition] = set()
         order = {m: i for i, m in enumerate(self.modes)}
@@ -448,44 +528,52 @@ class HybridAutomaton:
         return "\n".join(lines)
 
 
-def _derivatives_with_tolerance(flow: AffineFlow, cx: float, cv: float, x: float, v: float):
-    """First three time derivatives of ``cx x + cv xdot`` at ``(x, v)``, each with its
-    rounding-level tolerance, as ``((d1, tol1), (d2, tol2), (d3, tol3))``."""
-    a = flow.acceleration(x, v)
+def _accel_scale(flow: AffineFlow, w: float, v: float) -> float:
+    """Sum of the magnitudes of the terms of ``xddot`` (its rounding scale)."""
+    if flow.k > 0.0:
+        return abs(flow.k * w) + abs(flow.beta * v)
+    return abs(flow.u) + abs(flow.beta * v)
+
+
+def _first_nonzero_derivative(flow: AffineFlow, cx: float, cv: float, w: float, v: float) -> tuple[int, int]:
+    """``(order, sign)`` of the first of the three first time derivatives of ``cx x + cv xdot``
+    that exceeds its rounding level, at deviation ``w`` and velocity ``v``; ``(0, 0)`` if none."""
+    a = flow.accel_rel(w, v)
+    a_scale = _accel_scale(flow, w, v)
+    d = cx * v + cv * a
+    if abs(d) > _ZERO_TOL * (abs(cx * v) + abs(cv) * a_scale):
+        return 1, _sign(d)
     j = -flow.k * v - flow.beta * a
-    a_scale = abs(flow.u) + abs(flow.k * x) + abs(flow.beta * v)
     j_scale = abs(flow.k * v) + flow.beta * a_scale
+    d = cx * a + cv * j
+    if abs(d) > _ZERO_TOL * (abs(cx) * a_scale + abs(cv) * j_scale):
+        return 2, _sign(d)
     s_scale = flow.k * a_scale + flow.beta * j_scale
-    return (
-        (cx * v + cv * a, _ZERO_TOL * (abs(cx * v) + abs(cv) * a_scale)),
-        (cx * a + cv * j, _ZERO_TOL * (abs(cx) * a_scale + abs(cv) * j_scale)),
-        (cx * j + cv * (-flow.k * a - flow.beta * j), _ZERO_TOL * (abs(cx) * j_scale + abs(cv) * s_scale)),
-    )
+    d = cx * j + cv * (-flow.k * a - flow.beta * j)
+    if abs(d) > _ZERO_TOL * (abs(cx) * j_scale + abs(cv) * s_scale):
+        return 3, _sign(d)
+    return 0, 0
 
 
-def sign_after(flow: AffineFlow, cx: float, cv: float, h0: float, x: float, v: float) -> int:
+def sign_after(flow: AffineFlow, cx: float, cv: float, h0: float, w: float, v: float) -> int:
     """Sign of ``h = cx x + cv xdot + d`` just after the instant, along ``flow``.
 
-    ``h0`` is the value of ``h`` now (pass 0 for a state on the surface). When it is zero
-    the first derivative that does not vanish (to rounding) decides; all vanishing means
-    that ``h`` stays identically zero (2x2 linear flow), and 0 is returned.
+    ``w`` is the deviation of the state from ``flow.origin``. ``h0`` is the value of ``h``
+    now (pass 0 for a state on the surface). When it is zero the first derivative that does
+    not vanish (to rounding) decides; all vanishing means that ``h`` stays identically zero
+    (2x2 linear flow), and 0 is returned.
     """
     if h0 != 0.0:
         return _sign(h0)
-    for d, tol in _derivatives_with_tolerance(flow, cx, cv, x, v):
-        if abs(d) > tol:
-            return _sign(d)
-    return 0
+    return _first_nonzero_derivative(flow, cx, cv, w, v)[1]
 
 
-def sign_before(flow: AffineFlow, cx: float, cv: float, h0: float, x: float, v: float) -> int:
+def sign_before(flow: AffineFlow, cx: float, cv: float, h0: float, w: float, v: float) -> int:
     """Sign of ``h`` just before the instant, along ``flow`` (odd derivatives flip)."""
     if h0 != 0.0:
         return _sign(h0)
-    for order, (d, tol) in enumerate(_derivatives_with_tolerance(flow, cx, cv, x, v), start=1):
-        if abs(d) > tol:
-            return _sign(d) * (-1 if order % 2 else 1)
-    return 0
+    order, sign = _first_nonzero_derivative(flow, cx, cv, w, v)
+    return -sign if order % 2 else sign
 
 
 def readjusted_feedforward(law: FeedforwardSwitching, force: float) -> float:

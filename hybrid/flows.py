@@ -14,6 +14,11 @@ with ``C = cos(w t), S = sin(w t)/w`` (``mu2 = -w^2 < 0``), ``C = cosh(m t),
 S = sinh(m t)/m`` (``mu2 = m^2 > 0``) or ``C = 1, S = t`` (``mu2 = 0``). These forms have no
 cancellation near critical damping.
 
+States are carried as the deviation ``w = x - x_p`` from the mode's equilibrium
+``x_p = c/K`` (``x_p = 0`` when ``k = 0``): the acceleration is then ``-k w - beta v``, with
+no cancellation however small the motion, and modes with the same equilibrium (a mass
+switch) hand the deviation over exactly.
+
 A guard ``h(z) = cx x + cv v + d`` evaluated along the flow is
 ``h(t) = h_p + exp(sigma t) (C q0 + S q1)`` when ``k > 0`` (``h_p`` its value at the
 equilibrium), and its derivative ``h'(t) = c^T exp(A t) zdot(0)`` is a homogeneous solution
@@ -75,6 +80,21 @@ def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) ->
             yield t
 
 
+def first_homogeneous_zero(mu2: float, q0: float, q1: float, lo: float, hi: float) -> float | None:
+    """The first zero in ``(lo, hi)`` of ``C(t) q0 + S(t) q1`` (see :func:`homogeneous_zeros`)."""
+    if q0 == 0.0 and q1 == 0.0:
+        return None
+    if mu2 < 0.0:
+        w = math.sqrt(-mu2)
+        base = math.atan2(q1 / w, q0) + 0.5 * math.pi
+        k = math.ceil((w * lo - base) / math.pi)
+        t = (base + k * math.pi) / w
+        if t <= lo:
+            t = (base + (k + 1) * math.pi) / w
+        return t if t < hi else None
+    return next(homogeneous_zeros(mu2, q0, q1, lo, hi), None)
+
+
 @dataclass(frozen=True)
 class AffineFlow:
     """The flow ``xddot = u - k x - beta xdot`` of one mode, solved in closed form.
@@ -83,17 +103,32 @@ class AffineFlow:
     ----------
     k, beta, u
         ``K/M``, ``B/M`` and ``c/M`` of the mode (``k, beta >= 0``).
+    xp
+        The equilibrium position ``c/K`` computed from the unscaled parameters (so that modes
+        that differ only in their mass have the same one); defaults to ``u/k``. Ignored when
+        ``k = 0``.
+
+    Notes
+    -----
+    Methods whose names end in ``_rel`` take and return the deviation ``w = x - origin``
+    (``origin = xp`` when ``k > 0``, else 0); the others take absolute positions.
     """
 
     k: float
     beta: float
     u: float
+    xp: float | None = None
     sigma: float = field(init=False)
     mu2: float = field(init=False)
+    origin: float = field(init=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma", -0.5 * self.beta)
         object.__setattr__(self, "mu2", 0.25 * self.beta * self.beta - self.k)
+        if self.k > 0.0:
+            object.__setattr__(self, "origin", self.u / self.k if self.xp is None else float(self.xp))
+        else:
+            object.__setattr__(self, "origin", 0.0)
 
     # -- matrices, for inspection and the certificate code --------------------------------
     @property
@@ -108,13 +143,15 @@ class AffineFlow:
 
     @property
     def equilibrium(self) -> tuple[float, float] | None:
-        """``(u/k, 0)`` when ``k > 0``; ``None`` when the mode has no equilibrium point."""
-        return (self.u / self.k, 0.0) if self.k > 0.0 else None
+        """``(x_p, 0)`` when ``k > 0``; ``None`` when the mode has no equilibrium point."""
+        return (self.origin, 0.0) if self.k > 0.0 else None
 
-    # -- pointwise quantities ---------------------------------------------------------------
-    def acceleration(self, x: float, v: float) -> float:
-        """``xddot = u - k x - beta v``."""
-        return self.u - self.k * x - self.beta * v
+    # -- relative coordinates (the engine's) ----------------------------------------------
+    def accel_rel(self, w: float, v: float) -> float:
+        """``xddot`` at deviation ``w``: ``-k w - beta v`` (``u - beta v`` when ``k = 0``)."""
+        if self.k > 0.0:
+            return -self.k * w - self.beta * v
+        return self.u - self.beta * v
 
     def _cs(self, t: float) -> tuple[float, float]:
         mu2 = self.mu2
@@ -126,27 +163,23 @@ class AffineFlow:
             return math.cosh(m * t), math.sinh(m * t) / m
         return 1.0, t
 
-    def state(self, x0: float, v0: float, t: float) -> tuple[float, float]:
-        """``z(t)`` from ``z(0) = (x0, v0)``."""
+    def advance_rel(self, w0: float, v0: float, t: float) -> tuple[float, float]:
+        """``(w(t), v(t))`` from ``(w0, v0)``."""
         if self.k > 0.0:
-            xp = self.u / self.k
-            wx, wv = x0 - xp, v0
             c, s = self._cs(t)
             e = math.exp(self.sigma * t)
             h = 0.5 * self.beta  # A - sigma I = [[h, 1], [-k, -h]]
-            return (xp + e * (c * wx + s * (h * wx + wv)), e * (c * wv + s * (-self.k * wx - h * wv)))
+            return e * (c * w0 + s * (h * w0 + v0)), e * (c * v0 + s * (-self.k * w0 - h * v0))
         if self.beta > 0.0:
             vinf = self.u / self.beta
             decay = -math.expm1(-self.beta * t)  # 1 - exp(-beta t)
-            return (x0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay)
-        return (x0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t)
+            return w0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay
+        return w0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t
 
-    def states(self, x0: float, v0: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Vectorised :meth:`state` over an array of times."""
+    def advance_many_rel(self, w0: float, v0: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised :meth:`advance_rel` over an array of times."""
         t = np.asarray(t, dtype=float)
         if self.k > 0.0:
-            xp = self.u / self.k
-            wx, wv = x0 - xp, v0
             mu2 = self.mu2
             if mu2 < 0.0:
                 w = math.sqrt(-mu2)
@@ -158,47 +191,49 @@ class AffineFlow:
                 c, s = np.ones_like(t), t
             e = np.exp(self.sigma * t)
             h = 0.5 * self.beta
-            return xp + e * (c * wx + s * (h * wx + wv)), e * (c * wv + s * (-self.k * wx - h * wv))
+            return e * (c * w0 + s * (h * w0 + v0)), e * (c * v0 + s * (-self.k * w0 - h * v0))
         if self.beta > 0.0:
             vinf = self.u / self.beta
             decay = -np.expm1(-self.beta * t)
-            return x0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay
-        return x0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t
+            return w0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay
+        return w0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t
 
-    # -- signals along the flow ------------------------------------------------------------
-    def derivatives(self, cx: float, cv: float, x: float, v: float) -> tuple[float, float, float]:
-        """``h'``, ``h''``, ``h'''`` at ``z`` of the linear part ``cx x + cv v`` of a guard."""
-        a = self.acceleration(x, v)
+    def derivatives_rel(self, cx: float, cv: float, w: float, v: float) -> tuple[float, float, float]:
+        """First three time derivatives of the linear part ``cx x + cv v`` of a guard."""
+        a = self.accel_rel(w, v)
         j = -self.k * v - self.beta * a  # jerk
         s = -self.k * a - self.beta * j  # snap
         return cx * v + cv * a, cx * a + cv * j, cx * j + cv * s
 
-    def critical_points(self, cx: float, cv: float, x0: float, v0: float, hi: float) -> Iterator[float]:
-        """Zeros in ``(0, hi)`` of ``h'(t)`` for ``h = cx x + cv v + d`` started at ``(x0, v0)``."""
-        d1, d2, _ = self.derivatives(cx, cv, x0, v0)
+    def critical_points_rel(self, cx: float, cv: float, w0: float, v0: float, hi: float) -> Iterator[float]:
+        """Zeros in ``(0, hi)`` of the time derivative of ``h = cx x + cv v + d``."""
+        d1, d2, _ = self.derivatives_rel(cx, cv, w0, v0)
         # h'(t) = exp(sigma t) (C r0 + S r1) with r0 = h'(0), r1 = h''(0) - sigma h'(0)
         return homogeneous_zeros(self.mu2, d1, d2 - self.sigma * d1, 0.0, hi)
 
-    def first_root(
+    def first_root_rel(
         self,
         cx: float,
         cv: float,
-        d: float,
-        x0: float,
+        d_rel: float,
+        w0: float,
         v0: float,
         hi: float,
         *,
         homogeneous: bool = False,
         on_surface: bool = False,
     ) -> float | None:
-        """The first time in ``(0, hi]`` at which ``h = cx x + cv v + d`` changes sign.
+        """The first time in ``(0, hi]`` at which ``h = cx w + cv v + d_rel`` changes sign.
 
         Parameters
         ----------
+        d_rel
+            The guard's constant in relative coordinates, ``d + cx origin``.
         homogeneous
             ``True`` when ``h`` is a linear function of ``zdot`` (``xdot``, and ``xddot`` of this
-            mode, with ``d`` the matching constant): ``h(t) = c^T exp(A t) zdot(0)`` then
-            solves the homogeneous equation and its zeros are computed in closed form.
+            mode): ``h(t) = c^T exp(A t) zdot(0)`` then solves the homogeneous equation and its
+            zeros are computed in closed form. With ``k > 0``, ``d_rel`` is then zero in exact
+            arithmetic and is not used.
         on_surface
             ``True`` when the run starts on ``h = 0`` (after an event on it, or at ``t = 0``):
             the departure from the surface is not a root, and ``h`` is monotone up to its
@@ -210,38 +245,73 @@ class AffineFlow:
             The root, or ``None`` when ``h`` keeps its sign on ``(0, hi]``.
         """
         if homogeneous:
-            d1, _, _ = self.derivatives(cx, cv, x0, v0)
-            q0 = 0.0 if on_surface else cx * x0 + cv * v0 + d  # h(0), a linear function of zdot(0)
-            q1 = d1 - self.sigma * q0
+            d1 = cx * v0 + cv * self.accel_rel(w0, v0)
             if on_surface:
                 if self.mu2 < 0.0:  # skip the zero at t = 0: the next one is pi / w later
                     lo = 0.5 * math.pi / math.sqrt(-self.mu2)
-                    return next(homogeneous_zeros(self.mu2, q0, q1, lo, hi), None)
+                    return first_homogeneous_zero(self.mu2, 0.0, d1, lo, hi)
                 return None  # a non-oscillating homogeneous solution has at most one zero
-            t = next(homogeneous_zeros(self.mu2, q0, q1, 0.0, math.inf), None)
+            q0 = cx * w0 + cv * v0 + (0.0 if self.k > 0.0 else d_rel)
+            t = first_homogeneous_zero(self.mu2, q0, d1 - self.sigma * q0, 0.0, math.inf)
             return t if t is not None and t <= hi else None
-        return self._bracketed_root(cx, cv, d, x0, v0, hi, on_surface)
+        if self.k > 0.0 and self.beta >= 0.0:
+            # E = v^2/2 + k w^2/2 never increases, so |w| <= sqrt(2E/k) and |v| <= sqrt(2E):
+            # a guard whose constant exceeds that reach has no root (a rigorous exclusion)
+            e2 = v0 * v0 + self.k * w0 * w0
+            reach = abs(cx) * math.sqrt(e2 / self.k) + abs(cv) * math.sqrt(e2)
+            if abs(d_rel) > reach * (1.0 + 1e-12) and not on_surface:
+                return None
+        return self._bracketed_root(cx, cv, d_rel, w0, v0, hi, on_surface)
 
-    def _h(self, t: float, cx: float, cv: float, d: float, x0: float, v0: float) -> float:
-        x, v = self.state(x0, v0, t)
-        return cx * x + cv * v + d
+    def _h(self, t: float, cx: float, cv: float, d: float, w0: float, v0: float) -> float:
+        w, v = self.advance_rel(w0, v0, t)
+        return cx * w + cv * v + d
 
     def _bracketed_root(
-        self, cx: float, cv: float, d: float, x0: float, v0: float, hi: float, on_surface: bool
+        self, cx: float, cv: float, d: float, w0: float, v0: float, hi: float, on_surface: bool
     ) -> float | None:
         left = 0.0
-        h_left = 0.0 if on_surface else self._h(0.0, cx, cv, d, x0, v0)
+        h_left = 0.0 if on_surface else self._h(0.0, cx, cv, d, w0, v0)
         skip_first = on_surface
-        for right in [*self.critical_points(cx, cv, x0, v0, hi), hi]:
-            h_right = self._h(right, cx, cv, d, x0, v0)
+        for right in [*self.critical_points_rel(cx, cv, w0, v0, hi), hi]:
+            h_right = self._h(right, cx, cv, d, w0, v0)
             if skip_first:
                 skip_first = False
             elif h_right == 0.0 and right > 0.0:
                 return right
             elif (h_left < 0.0 < h_right) or (h_right < 0.0 < h_left):
-                return brentq(self._h, left, right, args=(cx, cv, d, x0, v0),
+                return brentq(self._h, left, right, args=(cx, cv, d, w0, v0),
                               xtol=max(1e-300, 1e-6 * _EPS * right), rtol=_RTOL, maxiter=400)
             left, h_left = right, h_right
             if right >= hi:
                 break
         return None
+
+    # -- absolute coordinates (convenience) ------------------------------------------------
+    def acceleration(self, x: float, v: float) -> float:
+        """``xddot = u - k x - beta v`` at the absolute position ``x``."""
+        return self.accel_rel(x - self.origin, v)
+
+    def state(self, x0: float, v0: float, t: float) -> tuple[float, float]:
+        """``z(t)`` from ``z(0) = (x0, v0)``, absolute positions."""
+        w, v = self.advance_rel(x0 - self.origin, v0, t)
+        return self.origin + w, v
+
+    def states(self, x0: float, v0: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised :meth:`state`."""
+        w, v = self.advance_many_rel(x0 - self.origin, v0, t)
+        return self.origin + w, v
+
+    def derivatives(self, cx: float, cv: float, x: float, v: float) -> tuple[float, float, float]:
+        """:meth:`derivatives_rel` at the absolute position ``x``."""
+        return self.derivatives_rel(cx, cv, x - self.origin, v)
+
+    def critical_points(self, cx: float, cv: float, x0: float, v0: float, hi: float) -> Iterator[float]:
+        """:meth:`critical_points_rel` from the absolute position ``x0``."""
+        return self.critical_points_rel(cx, cv, x0 - self.origin, v0, hi)
+
+    def first_root(self, cx: float, cv: float, d: float, x0: float, v0: float, hi: float, *,
+                   homogeneous: bool = False, on_surface: bool = False) -> float | None:
+        """:meth:`first_root_rel` for ``h = cx x + cv v + d`` from the absolute position ``x0``."""
+        return self.first_root_rel(cx, cv, d + cx * self.origin, x0 - self.origin, v0, hi,
+                                   homogeneous=homogeneous, on_surface=on_surface)

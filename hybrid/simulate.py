@@ -14,7 +14,7 @@ from __future__ import annotations
 import collections
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -59,9 +59,11 @@ class SlidingMode:
                 "mode_minus": self.minus.to_dict(), "mode_plus": self.plus.to_dict()}
 
 
-@dataclass(frozen=True)
-class Segment:
-    """A piece of the run in one mode (``flow`` is ``None`` on a sliding segment)."""
+class Segment(NamedTuple):
+    """A piece of the run in one mode (``flow`` is ``None`` on a sliding segment).
+
+    Immutable records of the run are named tuples: cheap to create in the event loop.
+    """
 
     t0: float
     t1: float
@@ -69,10 +71,17 @@ class Segment:
     v0: float
     mode: Mode | SlidingMode
     flow: AffineFlow | None
+    w0: float = 0.0  # x0 as a deviation from flow.origin, exact as the run carried it
+
+    def end_state(self) -> tuple[float, float]:
+        """``(x, v)`` at ``t1``."""
+        if self.flow is None:
+            return self.x0, 0.0
+        w, v = self.flow.advance_rel(self.w0, self.v0, self.t1 - self.t0)
+        return self.flow.origin + w, v
 
 
-@dataclass(frozen=True)
-class Event:
+class Event(NamedTuple):
     """One event of the run. ``direction`` is the sign of the surface's guard after it."""
 
     t: float
@@ -100,14 +109,16 @@ class Event:
         }
 
 
-@dataclass(frozen=True)
-class Peak:
+class Peak(NamedTuple):
+    """A local maximum of the contact force."""
+
     t: float
     force: float
 
 
-@dataclass(frozen=True)
-class State:
+class State(NamedTuple):
+    """A state of the run with its contact force."""
+
     t: float
     position: float
     velocity: float
@@ -147,8 +158,9 @@ class Trajectory:
                 a = np.zeros(tau.shape)
                 contact, mass, ff = seg.mode.contact, seg.mode.plus.mass, seg.mode.equivalent_feedforward
             else:
-                x, v = seg.flow.states(seg.x0, seg.v0, tau)
-                a = seg.flow.u - seg.flow.k * x - seg.flow.beta * v
+                w, v = seg.flow.advance_many_rel(seg.w0, seg.v0, tau)
+                x = seg.flow.origin + w
+                a = -seg.flow.k * w - seg.flow.beta * v if seg.flow.k > 0.0 else seg.flow.u - seg.flow.beta * v
                 assert isinstance(seg.mode, Mode)
                 contact, mass, ff = seg.mode.contact, seg.mode.mass, seg.mode.feedforward
             out["position"][sel], out["velocity"][sel], out["acceleration"][sel] = x, v, a
@@ -187,6 +199,12 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     Returns
     -------
     Trajectory
+
+    Notes
+    -----
+    The state is carried as the deviation ``w`` from the equilibrium of the active mode
+    (:class:`~hybrid.AffineFlow`), so that a long decay keeps its relative precision and a
+    mass switch (same equilibrium) hands the state over without rounding.
     """
     if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
         raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
@@ -198,20 +216,21 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     segments: list[Segment] = []
     events: list[Event] = []
     on: frozenset = frozenset()
-    sel = auto.select(None, x, v, on)
-    mode = sel.mode
-    sliding_state: State | None = None
+    mode = auto.select(None, x, v, on).mode
     if mode is None:  # caught on xdot = 0 from the start
         sliding_state = _start_sliding(auto, None, x, v, 0.0, segments, events, T)
         return _finish(auto, segments, events, sliding_state)
+    flow = auto.flow(mode)
+    origin, w = flow.origin, x - flow.origin
+    sliding_state: State | None = None
     while True:
-        flow = auto.flow(mode)
-        horizon = T - t
-        best: float = horizon
+        best: float = T - t
         hits: list = []
         for g in auto.guards(mode):
+            d_rel = g.offset_in(flow)
             on_surface = g.surface in on or g.is_zero_at(x, v)
-            r = flow.first_root(g.cx, g.cv, g.d, x, v, best, homogeneous=g.homogeneous, on_surface=on_surface)
+            r = flow.first_root_rel(g.cx, g.cv, d_rel, w, v, best, homogeneous=g.homogeneous,
+                                    on_surface=on_surface)
             if r is None:
                 continue
             if r < best - 4.0 * _EPS * (t + best):
@@ -219,35 +238,45 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
             elif r <= best + 4.0 * _EPS * (t + best):
                 hits.append(g)
         t_end = t + best if hits else T
-        segments.append(Segment(t, t_end, x, v, mode, flow))
-        x, v = flow.state(x, v, best)
+        segments.append(Segment(t, t_end, x, v, mode, flow, w))
+        w, v = flow.advance_rel(w, v, best)
+        x = origin + w
         if not hits:
-            t = T
             break
         t = t_end
         on = frozenset(g.surface for g in hits)
         if Surface.VELOCITY in on:
             v = 0.0
         if Surface.CONTACT in on:
-            x = env.surface
-        new_mode, sliding_state = _event(auto, mode, x, v, t, on, events, segments, T)
+            x, w = env.surface, env.surface - origin
+        new_mode, sliding_state = _event(auto, mode, x, v, (origin, w), t, on, events, segments, T)
         if sliding_state is not None:
             break
         assert new_mode is not None
         if len(events) > max_events:
-            counts = collections.Counter(e.surface.value for e in list(events)[-100:])
+            counts = collections.Counter(e.surface.value for e in events[-100:])
             window = t - events[-min(100, len(events))].t
             raise EventLimitError(max_events, counts.most_common(1)[0][0], t, window)
-        mode = new_mode
+        if new_mode != mode:
+            mode, flow = new_mode, auto.flow(new_mode)
+            if flow.origin != origin:
+                w = (origin - flow.origin) + w
+                origin = flow.origin
         if t >= T:
             break
     return _finish(auto, segments, events, sliding_state)
 
 
-def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, t: float, on: frozenset,
-           events: list[Event], segments: list[Segment], T: float) -> tuple[Mode | None, State | None]:
+def _rel(flow: AffineFlow, base: tuple[float, float]) -> float:
+    """The deviation of the state ``base = (origin, w)`` in the coordinates of ``flow``."""
+    return base[1] if base[0] == flow.origin else (base[0] - flow.origin) + base[1]
+
+
+def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[float, float], t: float,
+           on: frozenset, events: list[Event], segments: list[Segment],
+           T: float) -> tuple[Mode | None, State | None]:
     """Handle the event at ``(t, x, v)``; return the new mode, or the sliding state."""
-    sel = auto.select(before, x, v, on)
+    sel = auto.select(before, x, v, on, base=base)
     after = sel.mode
     flow_before = auto.flow(before)
     switching = [s for s in (Surface.VELOCITY, Surface.ACCELERATION, Surface.STIFFNESS) if s in on]
@@ -255,18 +284,24 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, t: float, on
     if after is not None and after.contact != before.contact:
         surface = contact_surfaces[0] if contact_surfaces else next(iter(on))
         kind = EventKind.CONTACT if after.contact else EventKind.SEPARATION
-        guard = next(g for g in auto.guards(after) if g.surface is surface) \
-            if any(g.surface is surface for g in auto.guards(after)) else None
-        direction = sign_after(auto.flow(after), guard.cx, guard.cv, 0.0, x, v) if guard else 0
+        guard = next((g for g in auto.guards(after) if g.surface is surface), None)
+        flow_after = auto.flow(after)
+        direction = sign_after(flow_after, guard.cx, guard.cv, 0.0, _rel(flow_after, base), v) if guard else 0
         force = _force(auto, after.contact, x, v)
         events.append(Event(t, kind, surface, before, after, x, v, force, direction))
         return after, None
     for surface in switching:
         guard = next(g for g in auto.guards(before) if g.surface is surface)
-        side = sign_before(flow_before, guard.cx, guard.cv, 0.0, x, v)
+        side = sign_before(flow_before, guard.cx, guard.cv, 0.0, _rel(flow_before, base), v)
         if side == 0:
             continue
-        verdict = switch_verdict(auto, before, surface, x, v, side, on, sel)
+        # with a memoised selection the verdict depends on the same signs: memoise it too
+        vkey = None if sel.memo_key is None else (sel.memo_key, surface, side)
+        verdict = auto.memo.get(vkey) if vkey is not None else None
+        if verdict is None:
+            verdict = switch_verdict(auto, before, surface, x, v, side, on, sel, base)
+            if vkey is not None:
+                auto.memo[vkey] = verdict
         law_switches = verdict.nominal_after is not None and verdict.nominal_after != before
         if after is None or law_switches or after != before:
             shown_after = after if after is not None else (verdict.nominal_after or before)
@@ -295,7 +330,7 @@ def _start_sliding(auto: HybridAutomaton, before: Mode | None, x: float, v: floa
     ff_eq = plus.stiffness * x + f
     sliding = SlidingMode(Surface.VELOCITY, minus, plus, ff_eq, contact)
     events.append(Event(t, EventKind.SLIDING_START, Surface.VELOCITY, before or plus, sliding, x, 0.0, f, 0))
-    segments.append(Segment(t, T, x, 0.0, sliding, None))
+    segments.append(Segment(t, T, x, 0.0, sliding, None, 0.0))
     return State(t, x, 0.0, f)
 
 
@@ -303,20 +338,15 @@ def _finish(auto: HybridAutomaton, segments: list[Segment], events: list[Event],
             sliding: State | None) -> Trajectory:
     sc = auto.scenario
     last = segments[-1]
-    if last.flow is None:
-        x, v = last.x0, 0.0
-        contact = last.mode.contact
-    else:
-        x, v = last.flow.state(last.x0, last.v0, last.t1 - last.t0)
-        contact = last.mode.contact
-    final = State(sc.duration, x, v, _force(auto, contact, x, v))
+    x, v = last.end_state()
+    final = State(sc.duration, x, v, _force(auto, last.mode.contact, x, v))
     return Trajectory(sc, tuple(segments), tuple(events), tuple(_peaks(auto, segments)), sliding, final)
 
 
 def _peaks(auto: HybridAutomaton, segments: list[Segment]) -> list[Peak]:
     """Local maxima of the contact force, from the closed-form critical points."""
     env = auto.scenario.environment
-    cx, cv, d = env.stiffness, env.damping, -env.stiffness * env.surface
+    cx, cv = env.stiffness, env.damping
     peaks: list[Peak] = []
     prev_slope: float | None = None
     for seg in segments:
@@ -324,14 +354,13 @@ def _peaks(auto: HybridAutomaton, segments: list[Segment]) -> list[Peak]:
             prev_slope = None
             continue
         flow, length = seg.flow, seg.t1 - seg.t0
-        start_slope = flow.derivatives(cx, cv, seg.x0, seg.v0)[0]
+        start_slope = flow.derivatives_rel(cx, cv, seg.w0, seg.v0)[0]
         if prev_slope is not None and prev_slope > 0.0 > start_slope:
             peaks.append(Peak(seg.t0, env.force(seg.x0, seg.v0)))
-        for tc in flow.critical_points(cx, cv, seg.x0, seg.v0, length):
-            x, v = flow.state(seg.x0, seg.v0, tc)
-            if flow.derivatives(cx, cv, x, v)[1] < 0.0:
-                peaks.append(Peak(seg.t0 + tc, cx * x + cv * v + d))
-        xe, ve = flow.state(seg.x0, seg.v0, length)
-        prev_slope = flow.derivatives(cx, cv, xe, ve)[0]
+        for tc in flow.critical_points_rel(cx, cv, seg.w0, seg.v0, length):
+            w, v = flow.advance_rel(seg.w0, seg.v0, tc)
+            if flow.derivatives_rel(cx, cv, w, v)[1] < 0.0:
+                peaks.append(Peak(seg.t0 + tc, env.force(flow.origin + w, v)))
+        we, ve = flow.advance_rel(seg.w0, seg.v0, length)
+        prev_slope = flow.derivatives_rel(cx, cv, we, ve)[0]
     return peaks
-

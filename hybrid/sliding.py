@@ -76,6 +76,14 @@ def predicts_acceleration_surface_sliding(total_stiffness: float, velocity: floa
     return before != 0 and after == -before
 
 
+def _deviation(flow, x: float, base: tuple[float, float] | None) -> float:
+    """``x - flow.origin``, from the run's ``base = (origin, w)`` when given (no rounding when
+    the origins agree)."""
+    if base is None:
+        return x - flow.origin
+    return base[1] if base[0] == flow.origin else (base[0] - flow.origin) + base[1]
+
+
 @dataclass(frozen=True)
 class Verdict:
     """Both verdicts on one switching instant.
@@ -100,12 +108,14 @@ class Verdict:
 
 
 def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x: float, v: float,
-                   side_before: int, on: frozenset, actual: Selection | None = None) -> Verdict:
+                   side_before: int, on: frozenset, actual: Selection | None = None,
+                   base: tuple[float, float] | None = None) -> Verdict:
     """Analytic prediction and Filippov verdict for the law's switch at ``(x, v)``.
 
     ``side_before`` is the sign of the surface's guard before the instant. ``actual`` is
     the selection already made for the run; when no sliding policy acted in it, its mode is
-    the law's own choice and is reused.
+    the law's own choice and is reused. ``base = (origin, w)`` is the state as the run
+    carries it (see :meth:`HybridAutomaton.select`).
     """
     if actual is not None and actual.mode is not None and actual.action is None:
         after: Mode | None = actual.mode
@@ -113,17 +123,23 @@ def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x
         name = {Surface.VELOCITY: "v", Surface.ACCELERATION: "a", Surface.STIFFNESS: "psi"}[surface]
         flip = -1 if surface is Surface.STIFFNESS else 1
         forced = {name: -side_before * flip}
-        after = automaton.select(before, x, v, on, nominal=True, forced=forced).mode
+        after = automaton.select(before, x, v, on, nominal=True, forced=forced, base=base).mode
     guard = next(g for g in automaton.guards(before) if g.surface is surface)
     filippov = False
     if after is not None:
-        filippov = sign_after(automaton.flow(after), guard.cx, guard.cv, 0.0, x, v) == side_before
+        flow = automaton.flow(after)
+        filippov = sign_after(flow, guard.cx, guard.cv, 0.0, _deviation(flow, x, base), v) == side_before
     env = automaton.scenario.environment
     predicted: bool | None = None
     equation: str | None = None
     if after is not None and surface is Surface.VELOCITY:
         f_env = env.stiffness * (x - env.surface) if after.contact else 0.0
         margin = feedforward_sliding_margin(after.feedforward, x, after.stiffness, f_env)
+        flow_after = automaton.flow(after)
+        if flow_after.k > 0.0 and base is not None:
+            # the same number without cancellation: ff - K_d x - f = -(K_d + K_e)(x - x_inf)
+            total = after.stiffness + (env.stiffness if after.contact else 0.0)
+            margin = -total * _deviation(flow_after, x, base)
         if after.feedforward != before.feedforward:
             equation = "(63)" if side_before > 0 else "(68)"
         else:

@@ -55,8 +55,15 @@ def test_mode_matches_python_control_forced_response() -> None:
     assert np.max(np.abs(resp.states[1] - v)) < 1e-9 * 2.0
 
 
+def _not_tiny(q: float) -> bool:
+    """Exclude magnitudes at which the dense-sampling oracle itself underflows or cannot
+    resolve the sign (a start within rounding of a surface counts as on it)."""
+    return q == 0.0 or abs(q) > 1e-9
+
+
 @settings(max_examples=200, deadline=None)
-@given(mu2=st.sampled_from([-4.0e4, -1.0, 0.0, 1.0, 2.5e3]), q0=st.floats(-5, 5), q1=st.floats(-50, 50))
+@given(mu2=st.sampled_from([-4.0e4, -1.0, 0.0, 1.0, 2.5e3]), q0=st.floats(-5, 5).filter(_not_tiny),
+       q1=st.floats(-50, 50).filter(_not_tiny))
 def test_homogeneous_zeros_are_zeros_and_none_is_missed(mu2: float, q0: float, q1: float) -> None:
     def g(t: np.ndarray) -> np.ndarray:
         if mu2 < 0:
@@ -81,7 +88,8 @@ def test_homogeneous_zeros_are_zeros_and_none_is_missed(mu2: float, q0: float, q
 
 @settings(max_examples=150, deadline=None)
 @given(case=st.sampled_from(CASES), x0=st.floats(-0.05, 0.05), v0=st.floats(-1, 1),
-       cx=st.floats(-1, 1), cv=st.floats(-1, 1), d=st.floats(-0.05, 0.05))
+       cx=st.floats(-1, 1).filter(_not_tiny), cv=st.floats(-1, 1).filter(_not_tiny),
+       d=st.floats(-0.05, 0.05).filter(_not_tiny))
 def test_first_root_is_the_first_sign_change(case, x0, v0, cx, cv, d) -> None:
     """Against dense sampling: the first sign change of h(t) on (0, 0.1] is the root returned."""
     flow = AffineFlow(*case)
