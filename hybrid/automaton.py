@@ -130,7 +130,7 @@ class Guard:
 
     def offset_in(self, flow: AffineFlow) -> float:
         """The constant of the guard in the deviation coordinates of ``flow``."""
-        return 0.0 if self.homogeneous and flow.k > 0.0 else self.d + self.cx * flow.origin
+        return 0.0 if self.homogeneous and flow.relative else self.d + self.cx * flow.origin
 
     def is_zero_at(self, x: float, v: float) -> bool:
         """``h(x, v)`` vanishes to rounding (relative to the size of its terms)."""
@@ -202,6 +202,7 @@ class HybridAutomaton:
     _flows: dict = field(init=False, repr=False, compare=False)
     _intern: dict = field(init=False, repr=False, compare=False)
     _selections: dict = field(init=False, repr=False, compare=False)
+    _specs: dict = field(init=False, repr=False, compare=False)
     memo: dict = field(init=False, repr=False, compare=False)  # for the engine's own memos
     _guards: dict = field(init=False, repr=False, compare=False)
 
@@ -215,6 +216,7 @@ class HybridAutomaton:
         object.__setattr__(self, "_flows", {})
         object.__setattr__(self, "_intern", {})
         object.__setattr__(self, "_selections", {})
+        object.__setattr__(self, "_specs", {})
         object.__setattr__(self, "memo", {})
         object.__setattr__(self, "_guards", {})
         object.__setattr__(self, "modes", tuple(self._nominal_modes()))
@@ -260,9 +262,13 @@ class HybridAutomaton:
         if flow is None:
             imp, env = self.scenario.impedance, self.scenario.environment
             K, B, c = mode.stiffness, imp.damping, mode.feedforward
+            xp = c / K if K > 0.0 else None
             if mode.contact:
                 K, B, c = K + env.stiffness, B + env.damping, c + env.stiffness * env.surface
-            flow = AffineFlow(K / mode.mass, B / mode.mass, c / mode.mass, c / K if K > 0.0 else None)
+                # x_inf = (ff + K_e x_e)/(K_d + K_e), written as an offset from the surface so
+                # that its rounding cannot put it on the wrong side of x_e
+                xp = env.surface + (mode.feedforward - mode.stiffness * env.surface) / K if K > 0.0 else None
+            flow = AffineFlow(K / mode.mass, B / mode.mass, c / mode.mass, xp)
             self._flows[mode] = flow
         return flow
 
@@ -294,6 +300,16 @@ class HybridAutomaton:
             guards = tuple(out)
             self._guards[mode] = guards
         return guards
+
+    def root_specs(self, mode: Mode) -> tuple:
+        """``(guard, cx, cv, d, d_rel, homogeneous)`` per guard of ``mode``, ``d_rel`` being the
+        constant in the deviation coordinates of its flow (for the event loop)."""
+        specs = self._specs.get(mode)
+        if specs is None:
+            flow = self.flow(mode)
+            specs = tuple((g, g.cx, g.cv, g.d, g.offset_in(flow), g.homogeneous) for g in self.guards(mode))
+            self._specs[mode] = specs
+        return specs
 
     # -- the laws ---------------------------------------------------------------------------
     def _signs(self, mode: Mode, ref: Mode | None, x: float, v: float, on: frozenset,
@@ -530,9 +546,9 @@ class HybridAutomaton:
 
 def _accel_scale(flow: AffineFlow, w: float, v: float) -> float:
     """Sum of the magnitudes of the terms of ``xddot`` (its rounding scale)."""
-    if flow.k > 0.0:
+    if flow.relative:
         return abs(flow.k * w) + abs(flow.beta * v)
-    return abs(flow.u) + abs(flow.beta * v)
+    return abs(flow.u) + abs(flow.k * w) + abs(flow.beta * v)
 
 
 def _first_nonzero_derivative(flow: AffineFlow, cx: float, cv: float, w: float, v: float) -> tuple[int, int]:

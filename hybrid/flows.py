@@ -34,12 +34,14 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import expm
 from scipy.optimize import brentq
 
 __all__ = ["AffineFlow", "homogeneous_zeros"]
 
 _EPS = float(np.finfo(float).eps)
 _RTOL = 4.0 * _EPS
+FAR_EQUILIBRIUM = 1.0e6  # beyond |x_p| = 1e6 (m) the deviation coordinates would lose precision
 
 
 def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) -> Iterator[float]:
@@ -110,8 +112,11 @@ class AffineFlow:
 
     Notes
     -----
-    Methods whose names end in ``_rel`` take and return the deviation ``w = x - origin``
-    (``origin = xp`` when ``k > 0``, else 0); the others take absolute positions.
+    Methods whose names end in ``_rel`` take and return the deviation ``w = x - origin``;
+    the others take absolute positions. ``origin`` is the equilibrium when the flow has one
+    within :data:`FAR_EQUILIBRIUM` (``relative`` is then ``True``); otherwise (a tiny ``k``,
+    whose equilibrium is far away) it is 0 and the affine solution is the exponential of the
+    augmented matrix, which costs no precision in ``k`` (slower; such modes are rare).
     """
 
     k: float
@@ -121,14 +126,15 @@ class AffineFlow:
     sigma: float = field(init=False)
     mu2: float = field(init=False)
     origin: float = field(init=False)
+    relative: bool = field(init=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma", -0.5 * self.beta)
         object.__setattr__(self, "mu2", 0.25 * self.beta * self.beta - self.k)
-        if self.k > 0.0:
-            object.__setattr__(self, "origin", self.u / self.k if self.xp is None else float(self.xp))
-        else:
-            object.__setattr__(self, "origin", 0.0)
+        xp = (self.u / self.k if self.xp is None else float(self.xp)) if self.k > 0.0 else math.inf
+        relative = math.isfinite(xp) and abs(xp) <= FAR_EQUILIBRIUM
+        object.__setattr__(self, "relative", relative)
+        object.__setattr__(self, "origin", xp if relative else 0.0)
 
     # -- matrices, for inspection and the certificate code --------------------------------
     @property
@@ -144,14 +150,16 @@ class AffineFlow:
     @property
     def equilibrium(self) -> tuple[float, float] | None:
         """``(x_p, 0)`` when ``k > 0``; ``None`` when the mode has no equilibrium point."""
-        return (self.origin, 0.0) if self.k > 0.0 else None
+        if self.k <= 0.0:
+            return None
+        return (self.origin if self.relative else self.u / self.k), 0.0
 
     # -- relative coordinates (the engine's) ----------------------------------------------
     def accel_rel(self, w: float, v: float) -> float:
-        """``xddot`` at deviation ``w``: ``-k w - beta v`` (``u - beta v`` when ``k = 0``)."""
-        if self.k > 0.0:
+        """``xddot`` at deviation ``w``: ``-k w - beta v`` (``u - k x - beta v`` without origin)."""
+        if self.relative:
             return -self.k * w - self.beta * v
-        return self.u - self.beta * v
+        return self.u - self.k * w - self.beta * v
 
     def _cs(self, t: float) -> tuple[float, float]:
         mu2 = self.mu2
@@ -163,13 +171,23 @@ class AffineFlow:
             return math.cosh(m * t), math.sinh(m * t) / m
         return 1.0, t
 
+    def _advance_far(self, x0: float, v0: float, t: float) -> tuple[float, float]:
+        """Absolute-coordinate solution when the equilibrium is far or at infinity (tiny k):
+        the exponential of the augmented matrix ``[[A, b], [0, 0]] t`` (scipy's expm), which
+        has no cancellation in ``k``."""
+        m = np.array([[0.0, t, 0.0], [-self.k * t, -self.beta * t, self.u * t], [0.0, 0.0, 0.0]])
+        x, v, _ = expm(m) @ np.array([x0, v0, 1.0])
+        return float(x), float(v)
+
     def advance_rel(self, w0: float, v0: float, t: float) -> tuple[float, float]:
         """``(w(t), v(t))`` from ``(w0, v0)``."""
-        if self.k > 0.0:
+        if self.relative:
             c, s = self._cs(t)
             e = math.exp(self.sigma * t)
             h = 0.5 * self.beta  # A - sigma I = [[h, 1], [-k, -h]]
             return e * (c * w0 + s * (h * w0 + v0)), e * (c * v0 + s * (-self.k * w0 - h * v0))
+        if self.k > 0.0:
+            return self._advance_far(w0, v0, t)
         if self.beta > 0.0:
             vinf = self.u / self.beta
             decay = -math.expm1(-self.beta * t)  # 1 - exp(-beta t)
@@ -179,6 +197,10 @@ class AffineFlow:
     def advance_many_rel(self, w0: float, v0: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Vectorised :meth:`advance_rel` over an array of times."""
         t = np.asarray(t, dtype=float)
+        if self.k > 0.0 and not self.relative:
+            pairs = [self._advance_far(w0, v0, float(ti)) for ti in t.ravel()]
+            return (np.array([p[0] for p in pairs]).reshape(t.shape),
+                    np.array([p[1] for p in pairs]).reshape(t.shape))
         if self.k > 0.0:
             mu2 = self.mu2
             if mu2 < 0.0:
@@ -251,10 +273,10 @@ class AffineFlow:
                     lo = 0.5 * math.pi / math.sqrt(-self.mu2)
                     return first_homogeneous_zero(self.mu2, 0.0, d1, lo, hi)
                 return None  # a non-oscillating homogeneous solution has at most one zero
-            q0 = cx * w0 + cv * v0 + (0.0 if self.k > 0.0 else d_rel)
+            q0 = cx * w0 + cv * v0 + (0.0 if self.relative else d_rel)
             t = first_homogeneous_zero(self.mu2, q0, d1 - self.sigma * q0, 0.0, math.inf)
             return t if t is not None and t <= hi else None
-        if self.k > 0.0 and self.beta >= 0.0:
+        if self.relative and self.beta >= 0.0:
             # E = v^2/2 + k w^2/2 never increases, so |w| <= sqrt(2E/k) and |v| <= sqrt(2E):
             # a guard whose constant exceeds that reach has no root (a rigorous exclusion)
             e2 = v0 * v0 + self.k * w0 * w0

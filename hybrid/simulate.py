@@ -27,6 +27,7 @@ from .sliding import switch_verdict
 __all__ = ["simulate", "Trajectory", "Event", "EventKind", "Segment", "SlidingMode", "Peak", "State"]
 
 _EPS = float(np.finfo(float).eps)
+_ZERO_TOL = 64.0 * _EPS  # as Guard.is_zero_at
 DEFAULT_MAX_EVENTS = 100_000
 
 
@@ -160,7 +161,7 @@ class Trajectory:
             else:
                 w, v = seg.flow.advance_many_rel(seg.w0, seg.v0, tau)
                 x = seg.flow.origin + w
-                a = -seg.flow.k * w - seg.flow.beta * v if seg.flow.k > 0.0 else seg.flow.u - seg.flow.beta * v
+                a = -seg.flow.k * w - seg.flow.beta * v + (0.0 if seg.flow.relative else seg.flow.u)
                 assert isinstance(seg.mode, Mode)
                 contact, mass, ff = seg.mode.contact, seg.mode.mass, seg.mode.feedforward
             out["position"][sel], out["velocity"][sel], out["acceleration"][sel] = x, v, a
@@ -226,11 +227,10 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     while True:
         best: float = T - t
         hits: list = []
-        for g in auto.guards(mode):
-            d_rel = g.offset_in(flow)
-            on_surface = g.surface in on or g.is_zero_at(x, v)
-            r = flow.first_root_rel(g.cx, g.cv, d_rel, w, v, best, homogeneous=g.homogeneous,
-                                    on_surface=on_surface)
+        for g, cx, cv, d, d_rel, homogeneous in auto.root_specs(mode):
+            h = cx * x + cv * v + d
+            on_surface = g.surface in on or abs(h) <= _ZERO_TOL * (abs(cx * x) + abs(cv * v) + abs(d))
+            r = flow.first_root_rel(cx, cv, d_rel, w, v, best, homogeneous=homogeneous, on_surface=on_surface)
             if r is None:
                 continue
             if r < best - 4.0 * _EPS * (t + best):

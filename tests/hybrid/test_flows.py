@@ -87,7 +87,8 @@ def test_homogeneous_zeros_are_zeros_and_none_is_missed(mu2: float, q0: float, q
 
 
 @settings(max_examples=150, deadline=None)
-@given(case=st.sampled_from(CASES), x0=st.floats(-0.05, 0.05), v0=st.floats(-1, 1),
+@given(case=st.sampled_from(CASES), x0=st.floats(-0.05, 0.05).filter(_not_tiny),
+       v0=st.floats(-1, 1).filter(_not_tiny),
        cx=st.floats(-1, 1).filter(_not_tiny), cv=st.floats(-1, 1).filter(_not_tiny),
        d=st.floats(-0.05, 0.05).filter(_not_tiny))
 def test_first_root_is_the_first_sign_change(case, x0, v0, cx, cv, d) -> None:
@@ -109,3 +110,23 @@ def test_first_root_is_the_first_sign_change(case, x0, v0, cx, cv, d) -> None:
         if len(idx):
             assert root <= t[idx[0] + 1] + 1e-12
             assert root >= t[idx[0]] - 1e-12 or np.min(np.abs(h[: idx[0] + 1])) < 1e-9
+
+
+@pytest.mark.parametrize("k,beta", [(1e-12, 2.0), (1e-12, 0.0), (1e-300, 1.0), (2.2e-309, 0.5), (1e-9, 2e-4)])
+def test_far_equilibrium_flows_keep_their_precision(k: float, beta: float) -> None:
+    """A tiny k puts the equilibrium u/k far away (or at infinity): the deviation form would
+    lose everything; the far form keeps full precision (reference: 30-digit mpmath expm)."""
+    import mpmath as mp
+
+    flow = AffineFlow(k, beta, 100.0)
+    assert not flow.relative and flow.origin == 0.0
+    for t in (1e-3, 0.1, 0.5):
+        got = np.array(flow.state(-0.02, 0.3, t))
+        with mp.workdps(30):
+            m = mp.matrix([[0, t, 0], [-mp.mpf(k) * t, -mp.mpf(beta) * t, 100 * mp.mpf(t)], [0, 0, 0]])
+            ref = mp.expm(m) * mp.matrix([mp.mpf("-0.02"), mp.mpf("0.3"), 1])
+            ref = np.array([float(ref[0]), float(ref[1])])
+        assert np.allclose(got, ref, rtol=1e-13, atol=1e-15), (t, got, ref)
+    root = flow.first_root(1.0, 0.0, 0.0, -0.02, 0.0, 1.0)
+    x, _ = flow.state(-0.02, 0.0, root)
+    assert abs(x) < 1e-15

@@ -145,12 +145,14 @@ def test_energy_never_increases_under_the_mass_law(m_min, ratio, B, Ke, ff, v0) 
 
 
 @settings(max_examples=60, deadline=None)
-@given(ff_min=st.floats(0.0, 1500.0), spread=st.floats(0.0, 1500.0), Kd=st.floats(0.0, 5.0e4),
-       xe=st.floats(-0.01, 0.01), Bd=st.floats(0.0, 50.0), policy=st.sampled_from(["allow", "skip"]))
+@given(ff_min=st.one_of(st.just(0.0), st.floats(1.0, 1500.0)), spread=st.floats(0.0, 1500.0),
+       Kd=st.one_of(st.just(0.0), st.floats(1.0, 5.0e4)), xe=st.floats(-0.01, 0.01), Bd=st.floats(0.0, 50.0),
+       policy=st.sampled_from(["allow", "skip"]))
 def test_filippov_verdict_agrees_with_the_general_prediction(ff_min, spread, Kd, xe, Bd, policy) -> None:
     """(63)/(68) in general form (any K_d, x_e) against the Filippov vector-field test, and both
     against what the run does: after a crossing the velocity has the new sign, after a sliding
-    verdict the state rests."""
+    verdict the state rests. (Forces and stiffnesses of physical size here; rounding-level
+    regimes are the reliability suite's.)"""
     sc = Scenario(Impedance(10.0, Bd, Kd, 1000.0), Environment(1.0e5, 10.0, xe),
                   (FeedforwardSwitching(ff_min, ff_min + spread, policy),), 0.3, xe, 0.0)
     traj = simulate(sc)
