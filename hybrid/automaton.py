@@ -203,6 +203,7 @@ class HybridAutomaton:
     _intern: dict = field(init=False, repr=False, compare=False)
     _selections: dict = field(init=False, repr=False, compare=False)
     _specs: dict = field(init=False, repr=False, compare=False)
+    _by_surface: dict = field(init=False, repr=False, compare=False)
     memo: dict = field(init=False, repr=False, compare=False)  # for the engine's own memos
     _guards: dict = field(init=False, repr=False, compare=False)
 
@@ -217,6 +218,7 @@ class HybridAutomaton:
         object.__setattr__(self, "_intern", {})
         object.__setattr__(self, "_selections", {})
         object.__setattr__(self, "_specs", {})
+        object.__setattr__(self, "_by_surface", {})
         object.__setattr__(self, "memo", {})
         object.__setattr__(self, "_guards", {})
         object.__setattr__(self, "modes", tuple(self._nominal_modes()))
@@ -300,6 +302,14 @@ class HybridAutomaton:
             guards = tuple(out)
             self._guards[mode] = guards
         return guards
+
+    def guard(self, mode: Mode, surface: Surface) -> Guard:
+        """The guard of ``mode`` on ``surface`` (``KeyError`` if the mode has none)."""
+        table = self._by_surface.get(mode)
+        if table is None:
+            table = {g.surface: g for g in self.guards(mode)}
+            self._by_surface[mode] = table
+        return table[surface]
 
     def root_specs(self, mode: Mode) -> tuple:
         """``(guard, cx, cv, d, d_rel, homogeneous)`` per guard of ``mode``, ``d_rel`` being the

@@ -28,6 +28,7 @@ __all__ = ["simulate", "Trajectory", "Event", "EventKind", "Segment", "SlidingMo
 
 _EPS = float(np.finfo(float).eps)
 _ZERO_TOL = 64.0 * _EPS  # as Guard.is_zero_at
+_SWITCHING = (Surface.VELOCITY, Surface.ACCELERATION, Surface.STIFFNESS)
 DEFAULT_MAX_EVENTS = 100_000
 
 
@@ -257,7 +258,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
             counts = collections.Counter(e.surface.value for e in events[-100:])
             window = t - events[-min(100, len(events))].t
             raise EventLimitError(max_events, counts.most_common(1)[0][0], t, window)
-        if new_mode != mode:
+        if new_mode is not mode:  # modes are interned
             mode, flow = new_mode, auto.flow(new_mode)
             if flow.origin != origin:
                 w = (origin - flow.origin) + w
@@ -279,9 +280,8 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[
     sel = auto.select(before, x, v, on, base=base)
     after = sel.mode
     flow_before = auto.flow(before)
-    switching = [s for s in (Surface.VELOCITY, Surface.ACCELERATION, Surface.STIFFNESS) if s in on]
-    contact_surfaces = [s for s in (Surface.CONTACT, Surface.FORCE) if s in on]
     if after is not None and after.contact != before.contact:
+        contact_surfaces = [s for s in (Surface.CONTACT, Surface.FORCE) if s in on]
         surface = contact_surfaces[0] if contact_surfaces else next(iter(on))
         kind = EventKind.CONTACT if after.contact else EventKind.SEPARATION
         guard = next((g for g in auto.guards(after) if g.surface is surface), None)
@@ -290,8 +290,10 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[
         force = _force(auto, after.contact, x, v)
         events.append(Event(t, kind, surface, before, after, x, v, force, direction))
         return after, None
-    for surface in switching:
-        guard = next(g for g in auto.guards(before) if g.surface is surface)
+    for surface in _SWITCHING:
+        if surface not in on:
+            continue
+        guard = auto.guard(before, surface)
         side = sign_before(flow_before, guard.cx, guard.cv, 0.0, _rel(flow_before, base), v)
         if side == 0:
             continue

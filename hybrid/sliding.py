@@ -124,7 +124,7 @@ def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x
         flip = -1 if surface is Surface.STIFFNESS else 1
         forced = {name: -side_before * flip}
         after = automaton.select(before, x, v, on, nominal=True, forced=forced, base=base).mode
-    guard = next(g for g in automaton.guards(before) if g.surface is surface)
+    guard = automaton.guard(before, surface)
     filippov = False
     if after is not None:
         flow = automaton.flow(after)
