@@ -18,7 +18,7 @@ def _verdict(value: bool | None) -> str:
 def sliding_table(traj: Trajectory) -> str:
     """One row per switching instant: the analytic prediction beside the Filippov verdict."""
     head = (f"{'t [s]':>13}  {'surface':7}  {'dir':3}  {'mode before':28}  {'mode after':28}  "
-            f"{'force [N]':>10}  {'analytic':14}  {'Filippov':9}  action")
+            f"{'force [N]':>10}  {'analytic':19}  {'Filippov':9}  action")
     rows = [head, "-" * len(head)]
     for e in traj.events:
         if e.kind is not EventKind.SWITCH:
@@ -26,7 +26,7 @@ def sliding_table(traj: Trajectory) -> str:
         direction = "+-" if e.direction < 0 else "-+" if e.direction > 0 else "0"
         analytic = _verdict(e.predicted_sliding) + (f" {e.predicted_by}" if e.predicted_by else "")
         rows.append(f"{e.t:13.9f}  {e.surface.value:7}  {direction:3}  {_label(e.mode_before):28}  "
-                    f"{_label(e.mode_after):28}  {e.force:10.3f}  {analytic:14}  "
+                    f"{_label(e.mode_after):28}  {e.force:10.3f}  {analytic:19}  "
                     f"{_verdict(e.filippov_sliding):9}  {e.action or ''}")
     if len(rows) == 2:
         rows.append("(no switching instant)")
