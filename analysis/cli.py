@@ -14,7 +14,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from hybrid import EventLimitError, HybridModelError, Scenario, ScenarioError, load_scenario, simulate
+from hybrid import (
+    EventLimitError,
+    HybridModelError,
+    Scenario,
+    ScenarioError,
+    load_scenario,
+    load_scenario_box,
+    simulate,
+)
 
 from .examples_index import example_names, load_example
 from .tables import sliding_table, summary
@@ -108,6 +116,26 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
     return EXIT_CHECK_FAILED if traj.sliding is not None else EXIT_OK
 
 
+def _cmd_certify(args: argparse.Namespace) -> int:
+    _out_path("--json", args.json)
+    if args.sectors < 4 or args.sectors % 4:
+        raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
+    if args.scenario.startswith("example:"):
+        from .examples_index import example_path
+
+        scenario, box = load_scenario_box(example_path(args.scenario.removeprefix("example:")))
+    else:
+        scenario, box = load_scenario_box(args.scenario)
+    from proofs.certify import certify
+
+    cert = certify(scenario, box, sectors=args.sectors)
+    if args.json != "-":
+        print(cert.summary)
+    if args.json:
+        _write_json(cert.document, args.json)
+    return EXIT_OK if cert.certified else EXIT_CHECK_FAILED
+
+
 def _cmd_examples(args: argparse.Namespace) -> int:
     for name in example_names():
         print(f"example:{name}")
@@ -126,6 +154,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
     p.set_defaults(func=_cmd_sliding)
+    p = sub.add_parser("certify", help="stability certificate by LMI search, exactly re-verified: "
+                       "exit 0 certified, 1 not certified")
+    p.add_argument("scenario", help="scenario TOML file (environment stiffness/damping may be intervals "
+                   "[lo, hi]), or example:NAME")
+    p.add_argument("--sectors", type=int, default=32, metavar="N", help="number of sectors (multiple of 4)")
+    p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
+    p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("examples", help="list the embedded example scenarios")
     p.set_defaults(func=_cmd_examples)
     return parser

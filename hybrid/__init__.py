@@ -20,7 +20,15 @@ from .model import (
     MassSwitching,
     StiffnessSwitching,
 )
-from .scenario import Scenario, load_scenario, scenario_from_dict
+from .return_map import HalfCycle, half_cycle_map
+from .scenario import (
+    EnvironmentBox,
+    Scenario,
+    load_scenario,
+    load_scenario_box,
+    scenario_box_from_dict,
+    scenario_from_dict,
+)
 from .simulate import Event, EventKind, Peak, Segment, SlidingMode, State, Trajectory, simulate
 from .sliding import (
     Verdict,
@@ -34,11 +42,13 @@ __all__ = [
     "AffineFlow",
     "CONTACT_MODELS",
     "Environment",
+    "EnvironmentBox",
     "Event",
     "EventKind",
     "EventLimitError",
     "FeedforwardSwitching",
     "Guard",
+    "HalfCycle",
     "HybridAutomaton",
     "HybridModelError",
     "Impedance",
@@ -59,10 +69,13 @@ __all__ = [
     "Verdict",
     "build_automaton",
     "feedforward_sliding_margin",
+    "half_cycle_map",
     "homogeneous_zeros",
     "load_scenario",
+    "load_scenario_box",
     "predicts_acceleration_surface_sliding",
     "predicts_velocity_surface_sliding",
+    "scenario_box_from_dict",
     "scenario_from_dict",
     "simulate",
     "switch_verdict",

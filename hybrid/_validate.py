@@ -16,6 +16,9 @@ def number(field: str, value: object, *, positive: bool = False, nonnegative: bo
         expected = "a finite number >= 0"
     else:
         expected = "a finite number"
+    if isinstance(value, list) and len(value) == 2:
+        raise ScenarioError(field, expected, f"the interval {value!r}"[:200],
+                            "intervals are accepted by `impswitch certify` only")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(field, expected, f"{type(value).__name__} {value!r}"[:200])
     x = float(value)

@@ -37,7 +37,8 @@ from .model import (
     SwitchingLaw,
 )
 
-__all__ = ["Scenario", "load_scenario", "scenario_from_dict"]
+__all__ = ["Scenario", "EnvironmentBox", "load_scenario", "load_scenario_box", "scenario_from_dict",
+           "scenario_box_from_dict"]
 
 _LAW_TABLES = {"mass": MassSwitching, "feedforward": FeedforwardSwitching, "stiffness": StiffnessSwitching}
 _SCHEMA: dict[str, tuple[str, ...]] = {
@@ -149,6 +150,38 @@ class Scenario:
         return out
 
 
+@dataclass(frozen=True)
+class EnvironmentBox:
+    """Intervals of environment stiffness and damping, for robust certificates.
+
+    Written in the scenario as ``stiffness = [1.0e4, 1.0e6]`` (a number is a degenerate
+    interval). ``vertices`` are the four corners ``(K_e, B_e)``.
+    """
+
+    stiffness: tuple[float, float]
+    damping: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness", "damping"):
+            lo, hi = getattr(self, name)
+            lo = check.number(f"environment.{name}[0]", lo, nonnegative=True)
+            hi = check.number(f"environment.{name}[1]", hi, nonnegative=True)
+            check.ordered(f"environment.{name}[0]", lo, f"environment.{name}[1]", hi)
+            object.__setattr__(self, name, (lo, hi))
+
+    @property
+    def vertices(self) -> tuple[tuple[float, float], ...]:
+        (k0, k1), (b0, b1) = self.stiffness, self.damping
+        return tuple(dict.fromkeys(((k0, b0), (k0, b1), (k1, b0), (k1, b1))))
+
+    @property
+    def is_point(self) -> bool:
+        return self.stiffness[0] == self.stiffness[1] and self.damping[0] == self.damping[1]
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {"stiffness": list(self.stiffness), "damping": list(self.damping)}
+
+
 def _reject_unknown(table: str, given: Mapping[str, Any], allowed: Sequence[str]) -> None:
     for key in given:
         if key not in allowed:
@@ -209,15 +242,35 @@ def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
                     sim.get("initial_position", 0.0), sim.get("initial_velocity", 0.0))
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file.
+def scenario_box_from_dict(data: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
+    """Like :func:`scenario_from_dict`, but ``environment.stiffness`` and ``damping`` may be
+    intervals ``[lo, hi]``. The scenario gets the nominal values (geometric mean of a positive
+    stiffness interval, midpoint of the damping interval)."""
+    env = data.get("environment") if isinstance(data, Mapping) else None
+    if not isinstance(env, Mapping):
+        scenario_from_dict(data)  # raises the error of the missing or invalid table
+        raise ScenarioError("[environment]", "a table", "nothing")
+    env = dict(env)
+    bounds = {}
+    for name in ("stiffness", "damping"):
+        value = env.get(name)
+        if isinstance(value, list):
+            if len(value) != 2:
+                raise ScenarioError(f"environment.{name}", "a number or an interval [lo, hi]",
+                                    f"a list of {len(value)} items")
+            bounds[name] = (value[0], value[1])
+        elif value is not None:
+            bounds[name] = (value, value)
+    box = EnvironmentBox(bounds.get("stiffness", (0.0, 0.0)), bounds.get("damping", (0.0, 0.0)))
+    (k0, k1), (b0, b1) = box.stiffness, box.damping
+    if "stiffness" in bounds:
+        env["stiffness"] = (k0 * k1) ** 0.5 if k0 > 0.0 else 0.5 * (k0 + k1)
+    if "damping" in bounds:
+        env["damping"] = 0.5 * (b0 + b1)
+    return scenario_from_dict({**data, "environment": env}), box
 
-    Raises
-    ------
-    ScenarioError
-        When the file cannot be read, is not valid UTF-8 TOML, or any field is invalid.
-    """
-    path = Path(path)
+
+def _read_toml(path: Path) -> dict:
     try:
         raw = path.read_bytes()
     except OSError as err:
@@ -227,9 +280,24 @@ def load_scenario(path: str | Path) -> Scenario:
     except UnicodeDecodeError as err:
         raise ScenarioError("scenario file", "UTF-8 text", f"'{path}' (invalid byte at {err.start})") from err
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError("scenario file", "valid TOML", f"'{path}' ({err})") from err
     except RecursionError as err:
         raise ScenarioError("scenario file", "TOML of reasonable nesting depth", f"'{path}'") from err
-    return scenario_from_dict(data)
+
+
+def load_scenario_box(path: str | Path) -> tuple[Scenario, EnvironmentBox]:
+    """Read a scenario whose environment stiffness and damping may be intervals."""
+    return scenario_box_from_dict(_read_toml(Path(path)))
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Raises
+    ------
+    ScenarioError
+        When the file cannot be read, is not valid UTF-8 TOML, or any field is invalid.
+    """
+    return scenario_from_dict(_read_toml(Path(path)))

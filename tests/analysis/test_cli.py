@@ -58,6 +58,25 @@ def test_bad_input_exits_2_with_one_line(args, needle) -> None:
     assert len(lines) == 1 and needle in lines[0]
 
 
+def test_certify_exit_codes_and_document(tmp_path: Path) -> None:
+    out = tmp_path / "cert.json"
+    assert main(["certify", "example:paper_mass", "--sectors", "16", "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "certified" and doc["exact_check"]["ok"]
+    assert {"coordinates", "lyapunov", "alpha", "exact_rate", "solver", "solver_status", "margins", "cqlf",
+            "zeta"} <= set(doc)
+    sector = doc["lyapunov"]["sectors"][0]
+    assert {"rays", "P", "P_float", "mu", "vertices", "lambda", "mode"} <= set(sector)
+    assert main(["certify", "example:fig09b_ffmax1200"]) == 0  # the band certificate
+    both = tmp_path / "both.toml"
+    text = (ROOT / "examples" / "paper_mass.toml").read_text()
+    both.write_text(text + "\n[switching.feedforward]\nmin = 1000.0\nmax = 1200.0\n")
+    assert main(["certify", str(both)]) == 1  # not covered: inconclusive, exit 1
+    assert run("certify", "example:paper_mass", "--sectors", "6").returncode == 2
+    proc = run("simulate", "example:paper_mass_robust")
+    assert proc.returncode == 2 and "intervals are accepted by `impswitch certify` only" in proc.stderr
+
+
 def test_invalid_field_in_file_exits_2(tmp_path: Path) -> None:
     text = (ROOT / "examples" / "paper_mass.toml").read_text().replace("mass = 10.0", "masss = 10.0", 1)
     bad = tmp_path / "bad.toml"

@@ -16,6 +16,8 @@ from hybrid import (
     ScenarioError,
     StiffnessSwitching,
     load_scenario,
+    load_scenario_box,
+    scenario_box_from_dict,
     scenario_from_dict,
 )
 
@@ -120,6 +122,27 @@ def test_files(tmp_path: Path) -> None:
 
 def test_every_example_loads(examples_dir: Path) -> None:
     files = sorted(examples_dir.glob("*.toml"))
-    assert len(files) >= 19
+    assert len(files) >= 20
     for f in files:
-        load_scenario(f)
+        if f.stem.endswith("_robust"):
+            with pytest.raises(ScenarioError, match="intervals are accepted by `impswitch certify` only"):
+                load_scenario(f)
+            _, box = load_scenario_box(f)
+            assert not box.is_point and len(box.vertices) == 4
+        else:
+            load_scenario(f)
+
+
+def test_interval_validation() -> None:
+    import copy
+
+    doc = copy.deepcopy(GOOD)
+    doc["environment"]["stiffness"] = [1.0e6, 1.0e4]
+    with pytest.raises(ScenarioError, match=r"environment.stiffness\[0\]: expected a value <="):
+        scenario_box_from_dict(doc)
+    doc["environment"]["stiffness"] = [1.0, 2.0, 3.0]
+    with pytest.raises(ScenarioError, match="a list of 3 items"):
+        scenario_box_from_dict(doc)
+    doc["environment"]["stiffness"] = [1.0e4, 1.0e6]
+    sc, box = scenario_box_from_dict(doc)
+    assert sc.environment.stiffness == pytest.approx(1.0e5) and box.stiffness == (1.0e4, 1.0e6)

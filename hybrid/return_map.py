@@ -1,0 +1,87 @@
+"""The exact half-cycle return map of the mass-switched contact dynamics (law 39).
+
+In the coordinates ``(xdot, xddot)`` the contact flow of either mass is linear,
+``d/dt (v, a) = A_i (v, a)`` with ``A_i = [[0, 1], [-K/M_i, -B/M_i]]``; the law uses ``m_max`` in
+the quadrants where ``v a > 0`` and ``m_min`` in the others, and ``a`` jumps by
+``m_min / m_max`` where ``v`` changes sign (``M a`` is continuous). Trajectories turn
+clockwise; starting on the positive ``a`` axis just after a switch to ``m_max``:
+
+1. flow with ``m_max`` until ``a = 0``: ``tau_1 = atan2(w_1, beta_1/2) / w_1``;
+2. flow with ``m_min`` until ``v = 0``: ``tau_2 = (pi - atan2(w_2, beta_2/2)) / w_2``;
+3. jump ``a -> (m_min / m_max) a``.
+
+The state is then on the negative ``a`` axis, scaled by ``-rho``: the map is linear and
+ray-to-ray, so every half cycle multiplies the state by ``rho`` and lasts ``tau_1 + tau_2``,
+and the exact exponential rate of the switched system is ``-ln(rho) / (tau_1 + tau_2)``.
+Both modes must oscillate (otherwise the trajectory does not cycle).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["HalfCycle", "half_cycle_map"]
+
+
+@dataclass(frozen=True)
+class HalfCycle:
+    """The exact half-cycle return map.
+
+    Attributes
+    ----------
+    tau_max, tau_min
+        Time spent with ``m_max`` (from ``v = 0`` to ``a = 0``) and with ``m_min``.
+    rho
+        Contraction factor of the state per half cycle (after the jump).
+    period
+        ``tau_max + tau_min``.
+    rate
+        ``-ln(rho) / period``: the exact exponential decay rate of the state [1/s].
+    """
+
+    tau_max: float
+    tau_min: float
+    rho: float
+    period: float
+    rate: float
+
+
+def _mode(K: float, B: float, M: float) -> tuple[float, float, float]:
+    k, beta = K / M, B / M
+    mu2 = k - 0.25 * beta * beta
+    if not mu2 > 0.0:
+        raise ValueError(f"mass {M:g}: the contact mode does not oscillate (B^2 >= 4 K M); "
+                         f"the switched trajectory does not cycle and has no half-cycle map")
+    return k, beta, math.sqrt(mu2)
+
+
+def half_cycle_map(m_min: float, m_max: float, stiffness: float, damping: float) -> HalfCycle:
+    """The half-cycle map of law (39) in contact.
+
+    Parameters
+    ----------
+    m_min, m_max
+        The mass used while ``v a < 0`` and while ``v a > 0``. Law (39) has ``m_min <= m_max``;
+        the reversed law (``m_min > m_max``) gives ``rho > 1``: a negative rate, unstable.
+    stiffness, damping
+        ``K = K_d + K_e`` and ``B = B_d + B_e`` of the contact mode (eq. 16).
+
+    Raises
+    ------
+    ValueError
+        When a mode does not oscillate.
+    """
+    if not (m_min > 0.0 and m_max > 0.0):
+        raise ValueError(f"masses: expected positive masses, got {m_min!r}, {m_max!r}")
+    k1, b1, w1 = _mode(stiffness, damping, m_max)
+    k2, b2, w2 = _mode(stiffness, damping, m_min)
+    # phase 1, m_max from (v, a) = (0, a0): a(t) = a0 e^{-b t/2} (cos wt - b/2 sin(wt)/w)
+    tau1 = math.atan2(w1, 0.5 * b1) / w1
+    v1 = math.exp(-0.5 * b1 * tau1) * math.sin(w1 * tau1) / w1  # per unit a0
+    # phase 2, m_min from (v1, 0): v(t) = v1 e^{-b t/2} (cos wt + b/2 sin(wt)/w)
+    tau2 = (math.pi - math.atan2(w2, 0.5 * b2)) / w2
+    a2 = -k2 * math.exp(-0.5 * b2 * tau2) * math.sin(w2 * tau2) / w2 * v1
+    rho = abs(a2) * m_min / m_max
+    period = tau1 + tau2
+    return HalfCycle(tau1, tau2, rho, period, -math.log(rho) / period)

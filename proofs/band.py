@@ -1,0 +1,88 @@
+"""Convergence of the feedforward law (56) to its sliding band, by an energy argument.
+
+With a constant mass, law (56) reads ``ff = ff_mid - Delta sign(xdot)`` with
+``ff_mid = (ff_max + ff_min)/2`` and ``Delta = (ff_max - ff_min)/2``: the contact dynamics (16)
+is a spring-mass-damper with **Coulomb friction** ``Delta``::
+
+    M xddot + B xdot + K (x - x_mid) = -Delta sign(xdot),   K x_mid = ff_mid + K_e x_e - ...
+
+The energy ``E = M xdot^2 / 2 + K (x - x_mid)^2 / 2`` satisfies, in each mode (exactly, by
+the algebra below, checked in sympy)::
+
+    dE/dt = -B xdot^2 - Delta |xdot| <= 0.
+
+By the invariance principle for Filippov systems (Shevitz & Paden 1994), every trajectory
+converges to the largest weakly invariant set in ``{dE/dt = 0} = {xdot = 0}``, which is the
+band ``{xdot = 0, |K (x - x_mid)| <= Delta}``: the contact force at rest lies between
+``ff_min - K_d x`` and ``ff_max - K_d x``. Outside the band on ``xdot = 0`` the state leaves
+the axis. Every point of the band is a rest point (a Filippov sliding equilibrium), so no
+function can certify convergence to a single point: a Lyapunov function for a point ``p``
+would have to decrease along the constant solutions at the other band points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import sympy as sp
+
+from hybrid import EnvironmentBox, Scenario
+
+__all__ = ["BandCertificate", "certify_feedforward_band"]
+
+
+@dataclass(frozen=True)
+class BandCertificate:
+    """The energy certificate of convergence to the sliding band of law (56)."""
+
+    status: str
+    reason: str
+    energy: str
+    derivative: dict[str, str]
+    band: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"status": self.status, "reason": self.reason, "energy": self.energy,
+                "dEdt": self.derivative, "band": self.band}
+
+
+def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = None) -> BandCertificate:
+    """Check ``dE/dt = -B xdot^2 - Delta |xdot|`` symbolically in both modes (any K, B >= 0 of
+    the box: the identity is exact in K and B) and describe the band."""
+    law = scenario.feedforward_law
+    if law is None:
+        raise ValueError("switching.feedforward: expected a feedforward law for a band certificate")
+    imp, env = scenario.impedance, scenario.environment
+    box = box or EnvironmentBox((env.stiffness, env.stiffness), (env.damping, env.damping))
+    M, B, K, x, v, xe, Ke = sp.symbols("M B K x v x_e K_e", real=True)
+    ffmin, ffmax = sp.Rational(law.ff_min), sp.Rational(law.ff_max)
+    mid, delta = (ffmax + ffmin) / 2, (ffmax - ffmin) / 2
+    # total stiffness K = K_d + K_e; c = ff + K_e x_e; x_mid = (ff_mid + K_e x_e) / K
+    x_mid = (mid + Ke * xe) / K
+    energy = M * v**2 / 2 + K * (x - x_mid) ** 2 / 2
+    derivative = {}
+    ok = True
+    for name, ff, sign in (("xdot > 0 (ff_min)", ffmin, 1), ("xdot < 0 (ff_max)", ffmax, -1)):
+        a = (ff + Ke * xe - B * v - K * x) / M  # eq. (34)
+        dEdt = sp.diff(energy, v) * a + sp.diff(energy, x) * v
+        expected = -B * v**2 - delta * sign * v  # -B v^2 - Delta |v| on that side
+        ok &= sp.simplify(dEdt - expected) == 0
+        derivative[name] = sp.sstr(sp.factor(sp.expand(dEdt)))
+    if delta < 0:
+        ok = False
+    Kd = float(imp.stiffness)
+    band = {
+        "set": "xdot = 0 and ff_min <= K_d x + K_e (x - x_e) <= ff_max",
+        "force_interval_when_Kd_is_0": [law.ff_min, law.ff_max],
+        "K_d": Kd,
+        "environment_box": box.to_dict(),
+    }
+    if not ok:
+        return BandCertificate("inconclusive", "the energy identity did not simplify to -B v^2 - Delta |v|",
+                               sp.sstr(energy), derivative, band)
+    reason = ("energy E = M xdot^2/2 + K (x - x_mid)^2/2 has dE/dt = -B xdot^2 - Delta |xdot| <= 0 in both "
+              "modes (exact, for every K, B in the box); by the invariance principle for Filippov systems "
+              "the state converges to the band, every point of which is a rest point, so convergence to a "
+              "single point cannot be certified")
+    return BandCertificate("certified", reason, sp.sstr(energy), derivative, band)

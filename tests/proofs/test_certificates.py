@@ -1,0 +1,148 @@
+"""LMI certificates: the normalized oracle, exact re-checks, rates, robustness, honesty."""
+
+from __future__ import annotations
+
+import copy
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from conftest import paper_scenario
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hybrid import EnvironmentBox, FeedforwardSwitching, MassSwitching, half_cycle_map, simulate
+from proofs.certificates import MassSwitchingProblem, build_problem, exact_rate, search_cqlf, search_pwq
+from proofs.certify import certify, check_along_trajectory, lyapunov_value
+from proofs.exact import frac_matrix, verify_certificate
+
+PAPER = paper_scenario(MassSwitching(10.0, 20.0))
+
+
+def _problem(mu: float, zeta: float, sectors: int = 8) -> MassSwitchingProblem:
+    z = Fraction(zeta)
+    return MassSwitchingProblem(Fraction(1), Fraction(mu), (z, z), (1.0, 1.0), (2 * zeta, 2 * zeta), sectors)
+
+
+@settings(max_examples=25, deadline=None)
+@given(mu=st.floats(1.0, 4.0), zeta=st.floats(0.0, 0.6))
+def test_cqlf_exists_iff_mu_below_one_plus_two_zeta_squared(mu: float, zeta: float) -> None:
+    """Normalized oracle: a common quadratic function exists iff mu < (1 + 2 zeta)^2 (from
+    Shorten-Narendra: A1 A2 has a negative real eigenvalue iff sqrt(mu) - 1 >= 2 zeta)."""
+    bound = (1 + 2 * zeta) ** 2
+    if abs(mu - bound) < 0.02 * bound:
+        return  # too close to the boundary for a numerical SDP to decide
+    res = search_cqlf(_problem(mu, zeta))
+    assert res.analytic_exists is (mu < bound)
+    assert res.sdp_exists is (mu < bound)
+
+
+def test_paper_parameters_certified_at_90_percent_of_the_exact_rate_with_no_cqlf() -> None:
+    cert = certify(PAPER, sectors=32)
+    doc = cert.document
+    assert cert.certified and doc["exact_check"]["ok"]
+    assert doc["exact_rate"] == pytest.approx(half_cycle_map(10, 20, 1e5, 20).rate, rel=1e-12)
+    assert 0.9 * doc["exact_rate"] <= doc["alpha"] <= doc["exact_rate"]
+    assert doc["cqlf"]["sdp_exists"] is False and doc["cqlf"]["analytic_exists"] is False
+    assert verify_certificate(doc["lyapunov"]).ok  # independent re-check of the document
+    assert check_along_trajectory(PAPER, cert) <= 1.0 + 1e-9  # V decays at least at the rate
+
+
+def test_refinement_never_lowers_alpha() -> None:
+    """The sector sets are nested (4 | 8 | 16), so the feasible sets are too; bisection
+    resolves alpha to 1e-3 relative."""
+    alphas = [search_pwq(build_problem(PAPER, sectors=n)).alpha for n in (4, 8, 16)]
+    for coarse, fine in zip(alphas, alphas[1:], strict=False):
+        assert fine >= coarse * (1 - 2e-3)
+    assert alphas[-1] <= exact_rate(build_problem(PAPER)) / build_problem(PAPER).worst_time_scale
+
+
+def test_reversed_law_is_unstable_and_never_certified() -> None:
+    """m_max while decelerating: the half-cycle factor exceeds 1, and no certificate is found."""
+    assert half_cycle_map(20.0, 10.0, 1e5, 20.0).rate < 0
+    problem = build_problem(PAPER, sectors=16)
+    reversed_problem = MassSwitchingProblem(problem.m_max, problem.m_min, problem.zeta, problem.stiffness,
+                                            problem.damping, 16)
+    res = search_pwq(reversed_problem)
+    assert res.status == "infeasible" and res.alpha is None
+
+
+def test_perturbed_certificate_fails_the_exact_check() -> None:
+    doc = certify(PAPER, sectors=8).document["lyapunov"]
+    assert verify_certificate(doc).ok
+    bad = copy.deepcopy(doc)
+    P = frac_matrix(bad["sectors"][3]["P"])
+    bad["sectors"][3]["P"][1][1] = str(P[1][1] * Fraction(1, 3))
+    assert not verify_certificate(bad).ok
+    bad = copy.deepcopy(doc)
+    bad["alpha"] = str(Fraction(bad["alpha"]) * 3)
+    assert not verify_certificate(bad).ok
+    bad = copy.deepcopy(doc)
+    bad["continuity"][0]["ray"] = ["1", "1/7"]  # a ray the matrices were not built to agree on
+    assert not verify_certificate(bad).ok
+
+
+def test_robust_certificate_over_the_environment_box_holds_on_a_fine_grid() -> None:
+    """K_e in [1e4, 1e6], B_e in [5, 50]: certified at the two ends of the zeta interval; the
+    decrease conditions are then checked exactly at a 7 x 7 grid of the box, and the rate along
+    simulated runs at corners of the box."""
+    box = EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0))
+    cert = certify(PAPER, box, sectors=32)
+    assert cert.certified, cert.summary
+    doc = cert.document
+    lyap = doc["lyapunov"]
+    problem = build_problem(PAPER, box, sectors=32)
+    alpha = Fraction(lyap["alpha"])
+    for Ke in np.geomspace(1e4, 1e6, 7):
+        for Be in np.linspace(5.0, 50.0, 7):
+            zeta = Fraction((10.0 + Be) / (2 * math.sqrt(Ke * 10.0)))
+            assert problem.zeta[0] <= zeta <= problem.zeta[1]
+            grid_doc = copy.deepcopy(lyap)
+            for s in grid_doc["sectors"]:
+                lam_lo, lam_hi = (Fraction(x) for x in s["lambda"])
+                w = (zeta - problem.zeta[0]) / (problem.zeta[1] - problem.zeta[0])
+                A = frac_matrix(s["vertices"][0])
+                r = -A[1][0]
+                s["vertices"] = [[["0", "1"], [str(-r), str(-2 * zeta * r)]]]
+                s["lambda"] = [str((1 - w) * lam_lo + w * lam_hi)]
+            assert verify_certificate(grid_doc).ok, (Ke, Be)
+    assert alpha > 0
+    for Ke, Be in ((1.0e4, 5.0), (1.0e6, 50.0), (1.0e5, 5.0)):
+        sc = paper_scenario(MassSwitching(10.0, 20.0))
+        sc = type(sc)(sc.impedance, type(sc.environment)(Ke, Be, 0.0), sc.switching, 0.3, 0.0, 0.0)
+        assert check_along_trajectory(sc, cert) <= 1.0 + 1e-9
+
+
+def test_solver_statuses_are_mapped_honestly(monkeypatch: pytest.MonkeyPatch) -> None:
+    from proofs import certificates
+
+    problem = build_problem(PAPER, sectors=8)
+    for status in ("optimal_inaccurate", "infeasible", "solver_error: boom"):
+        monkeypatch.setattr(certificates._Compiled, "solve", lambda self, a, s=status: (s, 1.0))
+        res = search_pwq(problem)
+        assert res.status != "certified" and res.alpha is None and res.document is None
+        expected = "infeasible" if status == "infeasible" else "inconclusive"
+        assert res.status == expected, status
+
+
+def test_feedforward_law_gets_the_band_certificate() -> None:
+    cert = certify(paper_scenario(FeedforwardSwitching(1000.0, 1200.0)))
+    assert cert.certified and cert.kind == "feedforward-band"
+    assert "cannot be certified" in cert.summary  # no certificate of convergence to a point
+    # the run ends on the band: force between ff_min and ff_max at rest
+    traj = simulate(paper_scenario(FeedforwardSwitching(1000.0, 1200.0), duration=2.0))
+    assert traj.sliding is not None and 1000.0 <= traj.sliding.force <= 1200.0
+
+
+def test_lyapunov_value_is_continuous_across_internal_rays() -> None:
+    """Evaluated by sector lookup on either side of every internal ray, V agrees (the exact
+    check proves it on the ray); across the axes it may drop (the decrease conditions)."""
+    cert = certify(PAPER, sectors=16)
+    lyap = cert.document["lyapunov"]
+    for c in lyap["continuity"]:
+        phi = math.atan2(float(Fraction(c["ray"][1])), float(Fraction(c["ray"][0])))
+        V = lyapunov_value(lyap, 1.0, np.cos([phi - 1e-9, phi + 1e-9]), np.sin([phi - 1e-9, phi + 1e-9]))
+        assert V[0] > 0 and V[0] == pytest.approx(V[1], rel=1e-7)
+    theta = np.linspace(0, 2 * np.pi, 2001)
+    assert np.all(lyapunov_value(lyap, 1.0, np.cos(theta), np.sin(theta)) > 0)
