@@ -12,6 +12,7 @@ values of the law.
 from __future__ import annotations
 
 import collections
+import functools
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any, NamedTuple
@@ -19,8 +20,10 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .automaton import HybridAutomaton, Mode, Surface, build_automaton, sign_after, sign_before
+from .cycles import fast_forward as _fast_forward
 from .errors import EventLimitError, HybridModelError
 from .flows import AffineFlow
+from .model import Environment
 from .scenario import Scenario
 from .sliding import switch_verdict
 
@@ -129,14 +132,22 @@ class State(NamedTuple):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """The result of :func:`simulate`: segments, events, force peaks, sliding, final state."""
+    """The result of :func:`simulate`: segments, events, force peaks, sliding, final state.
+
+    ``peaks`` (the local maxima of the contact force, from the closed-form critical points
+    of each segment) are computed on first access.
+    """
 
     scenario: Scenario
     segments: tuple[Segment, ...]
     events: tuple[Event, ...]
-    peaks: tuple[Peak, ...]
     sliding: State | None
     final: State
+
+    @functools.cached_property
+    def peaks(self) -> tuple[Peak, ...]:
+        """Local maxima of the contact force, in time order."""
+        return tuple(_peaks(self.scenario.environment, self.segments))
 
     def sample(self, t: np.ndarray | float) -> dict[str, np.ndarray]:
         """Dense output at times ``t``: position, velocity, acceleration, force, mass, feedforward.
@@ -187,7 +198,8 @@ def _force(auto: HybridAutomaton, contact: bool, x: float, v: float) -> float:
     return auto.scenario.environment.force(x, v) if contact else 0.0
 
 
-def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MAX_EVENTS) -> Trajectory:
+def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MAX_EVENTS,
+             fast_forward: bool = True) -> Trajectory:
     """Simulate a scenario exactly, event by event.
 
     Parameters
@@ -197,6 +209,9 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     max_events
         Bound on the number of events; exceeding it raises :class:`EventLimitError`, which
         names the surface where the events accumulate.
+    fast_forward
+        Complete the run by exact scaling once it repeats a cycle of linear homogeneous
+        dynamics (:mod:`hybrid.cycles`); ``False`` computes every event from its predecessor.
 
     Returns
     -------
@@ -225,6 +240,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     flow = auto.flow(mode)
     origin, w = flow.origin, x - flow.origin
     sliding_state: State | None = None
+    cycles: dict = {}
     while True:
         best: float = T - t
         hits: list = []
@@ -250,10 +266,20 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
             v = 0.0
         if Surface.CONTACT in on:
             x, w = env.surface, env.surface - origin
+        n_events = len(events)
         new_mode, sliding_state = _event(auto, mode, x, v, (origin, w), t, on, events, segments, T)
         if sliding_state is not None:
             break
         assert new_mode is not None
+        if fast_forward and len(events) > n_events and len(on) == 1 and new_mode.contact:
+            key = (new_mode, next(iter(on)))
+            earlier = cycles.get(key)
+            flow_new = auto.flow(new_mode)
+            w_new = w if flow_new.origin == origin else (origin - flow_new.origin) + w
+            if earlier is not None and _fast_forward(auto, events, segments, earlier, w_new, v, T, max_events,
+                                                     Event, Segment):
+                break
+            cycles[key] = (len(events) - 1, len(segments), w_new, v)
         if len(events) > max_events:
             counts = collections.Counter(e.surface.value for e in events[-100:])
             window = t - events[-min(100, len(events))].t
@@ -342,12 +368,11 @@ def _finish(auto: HybridAutomaton, segments: list[Segment], events: list[Event],
     last = segments[-1]
     x, v = last.end_state()
     final = State(sc.duration, x, v, _force(auto, last.mode.contact, x, v))
-    return Trajectory(sc, tuple(segments), tuple(events), tuple(_peaks(auto, segments)), sliding, final)
+    return Trajectory(sc, tuple(segments), tuple(events), sliding, final)
 
 
-def _peaks(auto: HybridAutomaton, segments: list[Segment]) -> list[Peak]:
+def _peaks(env: Environment, segments: tuple[Segment, ...]) -> list[Peak]:
     """Local maxima of the contact force, from the closed-form critical points."""
-    env = auto.scenario.environment
     cx, cv = env.stiffness, env.damping
     peaks: list[Peak] = []
     prev_slope: float | None = None

@@ -120,7 +120,8 @@ def test_mass_law_transitions_follow_tables_1_to_4() -> None:
 
 _stable = dict(
     m_min=st.floats(0.5, 20.0), ratio=st.floats(1.0, 10.0), B=st.floats(0.0, 200.0),
-    Ke=st.floats(1.0e3, 1.0e6), ff=st.floats(10.0, 2000.0), v0=st.floats(-0.9, 0.9),
+    Ke=st.floats(1.0e3, 1.0e6), ff=st.floats(10.0, 2000.0),
+    v0=st.floats(-0.9, 0.9).filter(lambda v: v == 0.0 or abs(v) > 1e-6),  # amplitudes above rounding of x
 )
 
 
@@ -139,8 +140,9 @@ def test_energy_never_increases_under_the_mass_law(m_min, ratio, B, Ke, ff, v0) 
     s = traj.sample(t)
     x_inf = ff / Ke
     energy = 0.5 * s["mass"] * s["velocity"] ** 2 + 0.5 * Ke * (s["position"] - x_inf) ** 2
-    scale = energy[0] + 1e-12 * 0.5 * Ke * x_inf**2  # rounding level of x near x_inf
-    assert np.all(np.diff(energy) <= 1e-10 * scale)
+    # the sampled positions are absolute: (x - x_inf)^2 carries their rounding, ~ Ke |x - x_inf| ulp(x)
+    rounding = 8 * Ke * np.max(np.abs(s["position"] - x_inf)) * np.spacing(x_inf)
+    assert np.all(np.diff(energy) <= 1e-10 * energy[0] + rounding)
     assert all(e.predicted_sliding is False and e.filippov_sliding is False for e in traj.events)
 
 
@@ -246,3 +248,33 @@ def test_json_document_has_the_documented_keys() -> None:
     assert {e["kind"] for e in doc["events"]} == {"switch", "sliding_start"}
     assert set(doc["sliding"]) == {"t", "position", "force"}
     assert set(doc["final"]) == {"t", "position", "velocity", "force"}
+
+
+@pytest.mark.parametrize("name", ["paper_mass", "fig05c_mmin1", "fig06c_mmax50", "full_task_switching"])
+def test_fast_forward_equals_stepping_event_by_event(name: str) -> None:
+    """The cycle fast-forward (exact by linearity and the scale invariance of law (39)) gives
+    the same events as computing each event from its predecessor."""
+    from hybrid import load_scenario
+
+    sc = load_scenario(f"examples/{name}.toml")
+    fast, slow = simulate(sc), simulate(sc, fast_forward=False)
+    assert len(fast.events) == len(slow.events) and len(fast.segments) == len(slow.segments)
+    for a, b in zip(fast.events, slow.events, strict=True):
+        assert (a.kind, a.surface, a.mode_after, a.direction) == (b.kind, b.surface, b.mode_after, b.direction)
+        assert a.t == pytest.approx(b.t, abs=1e-14)
+        assert a.velocity == pytest.approx(b.velocity, rel=1e-9, abs=1e-15)
+        assert a.position == pytest.approx(b.position, rel=1e-13, abs=1e-17)
+    assert fast.final.position == pytest.approx(slow.final.position, rel=1e-13)
+    assert fast.final.velocity == pytest.approx(slow.final.velocity, rel=1e-9, abs=1e-15)
+    assert [p.t for p in fast.peaks] == pytest.approx([p.t for p in slow.peaks], abs=1e-13)
+
+
+def test_fast_forward_does_not_apply_when_a_guard_could_fire() -> None:
+    """Contact loss possible (amplitude reaches x = x_e): the run is stepped throughout and
+    still matches the stepped run."""
+    sc = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
+                  (MassSwitching(10.0, 20.0),), 0.5, 0.0, 1.5)
+    fast, slow = simulate(sc), simulate(sc, fast_forward=False)
+    assert any(e.kind is EventKind.SEPARATION for e in slow.events)
+    assert [(e.kind, e.surface) for e in fast.events] == [(e.kind, e.surface) for e in slow.events]
+    assert [e.t for e in fast.events] == pytest.approx([e.t for e in slow.events], abs=1e-14)
