@@ -126,7 +126,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         scenario, box = load_scenario_box(example_path(args.scenario.removeprefix("example:")))
     else:
         scenario, box = load_scenario_box(args.scenario)
-    from proofs.certify import certify
+    from proofs import certify
 
     cert = certify(scenario, box, sectors=args.sectors)
     if args.json != "-":
@@ -154,6 +154,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
     p.set_defaults(func=_cmd_sliding)
+    from .derive_cmd import add_derive_parser
+
+    add_derive_parser(sub)
     p = sub.add_parser("certify", help="stability certificate by LMI search, exactly re-verified: "
                        "exit 0 certified, 1 not certified")
     p.add_argument("scenario", help="scenario TOML file (environment stiffness/damping may be intervals "

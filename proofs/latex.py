@@ -1,0 +1,375 @@
+"""Rendering: ``derivations.tex`` (and its PDF) and ``errata.json`` from the verdicts.
+
+Rendering is kept apart from the algebra: this module only formats a
+:class:`proofs.verdicts.Report`. Both outputs are deterministic (same bytes on every run):
+no timestamps, fixed orders (equations by number, claims by first equation then id).
+
+The LaTeX needs only the ``article`` class and ``amsmath``.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy as sp
+
+from .compare import Verdict
+from .errors import LatexError
+from .symbols import (
+    S_dot,
+    S_dot1,
+    S_dot2,
+    X_s,
+    Xddot,
+    Xddot_d,
+    Xddot_ref,
+    Xdot,
+    Xdot_ref,
+    eps,
+    f_inf,
+    x3,
+    x_inf,
+    xddot,
+    xdot,
+    xdot_inf,
+    xdot_max,
+)
+from .verdicts import EquationVerdict, Report, check_all
+
+__all__ = ["Outputs", "to_latex", "render_tex", "render_errata", "compile_pdf", "write_outputs"]
+
+_NAMES = {
+    xdot: r"\dot{x}",
+    xddot: r"\ddot{x}",
+    x3: r"\dddot{x}",
+    x_inf: r"x_\infty",
+    f_inf: r"f_\infty",
+    xdot_inf: r"\dot{x}_\infty",
+    xdot_max: r"\dot{x}_{max}",
+    S_dot: r"\dot{S}",
+    S_dot1: r"\dot{S}_1",
+    S_dot2: r"\dot{S}_2",
+    Xdot: r"\dot{X}",
+    Xddot: r"\ddot{X}",
+    Xddot_d: r"\ddot{X}_d",
+    Xdot_ref: r"\dot{X}_{ref}",
+    Xddot_ref: r"\ddot{X}_{ref}",
+    X_s: "X(s)",
+    eps: r"\epsilon",
+}
+
+
+def to_latex(obj: sp.Basic | None) -> str:
+    """LaTeX of a derived object: tuples joined by ``\\quad``, ``Eq`` as ``lhs = rhs``."""
+    if obj is None:
+        return ""
+    if isinstance(obj, sp.Tuple):
+        return r",\quad ".join(to_latex(part) for part in obj)
+    if isinstance(obj, sp.Equality):
+        return f"{to_latex(obj.lhs)} = {to_latex(obj.rhs)}"
+    return sp.latex(obj, symbol_names=_NAMES, ln_notation=True)
+
+
+_TEXT_ESCAPES = {
+    "\\": r"\textbackslash{}",
+    "_": r"\_",
+    "^": r"\^{}",
+    "&": r"\&",
+    "%": r"\%",
+    "#": r"\#",
+    "$": r"\$",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\~{}",
+    "<": r"$<$",
+    ">": r"$>$",
+    "|": r"$|$",
+}
+
+
+def escape(text: str) -> str:
+    """Plain text to LaTeX text mode."""
+    return "".join(_TEXT_ESCAPES.get(ch, ch) for ch in text)
+
+
+_LHS: dict[int, str] = {
+    8: "M(q)",
+    9: "Z(s)",
+    15: "f",
+    17: "s_{1,2}",
+    18: r"\Delta",
+    19: r"x_\infty",
+    20: r"f_\infty",
+    21: r"f_\infty",
+    23: r"(x_\infty,\ \dot{x}_\infty)",
+    24: "B_d",
+    26: "E",
+    27: "E",
+    28: r"x_{extreme}",
+    29: "E",
+    30: r"\dot{x}_{extreme}",
+    31: "V",
+    32: r"\dot{V}",
+    34: r"\ddot{x}",
+    35: r"\dot{V}",
+    36: r"\dot{V}",
+    37: r"\frac{\partial \dot{V}}{\partial M_d}",
+    38: r"\frac{\partial \dot{V}}{\partial M_d}",
+    39: "M_d",
+    45: r"(S_1,\ S_2)",
+    48: r"\dot{S}_2\big|_{\ddot{x} = 0}",
+    50: "N",
+    51: r"\frac{\partial \dot{V}}{\partial K_d}",
+    52: "K_d",
+    53: r"\frac{\partial \dot{V}}{\partial B_d}",
+    54: r"\frac{\partial \dot{V}}{\partial ff}",
+    55: r"\frac{\partial \dot{V}}{\partial ff}",
+    56: "ff",
+    57: "S",
+    60: r"(ff(t_{sw-}),\ ff(t_{sw+}))",
+    61: r"\ddot{x}(t_{sw-})",
+    62: r"\ddot{x}(t_{sw+})",
+    63: r"\ddot{x}(t_{sw+})\big|_{\dot{x}=0,\,K_d=0}",
+    65: r"(ff(t_{sw-}),\ ff(t_{sw+}))",
+    66: r"\ddot{x}(t_{sw-})",
+    67: r"\ddot{x}(t_{sw+})",
+    68: r"\ddot{x}(t_{sw+})\big|_{\dot{x}=0,\,K_d=0}",
+    69: r"ff_{max}",
+}
+"""Left sides of the derived values (the transcription keeps them in its LaTeX only)."""
+
+
+def derived_latex(ev: EquationVerdict) -> str:
+    """LaTeX of the derived form of an equation, with its left side where it is a value."""
+    if ev.derivation is None or ev.derivation.expression is None:
+        return ""
+    expr = ev.derivation.expression
+    body = to_latex(expr)
+    if isinstance(expr, sp.Expr) and expr.is_number and not expr.is_Integer:
+        body += rf" \approx {float(expr):.6g}"
+    lhs = _LHS.get(ev.number)
+    return f"{lhs} = {body}" if lhs else body
+
+
+def _verdict_word(v: str) -> str:
+    return escape(v.replace("_", " "))
+
+
+def _equation_block(ev: EquationVerdict) -> list[str]:
+    n = ev.number
+    lines = [rf"\paragraph{{Equation ({n}): {_verdict_word(ev.verdict.value)}.}}"]
+    derived = derived_latex(ev)
+    if ev.verdict is Verdict.VERIFIED:
+        lines += [r"\begin{equation}", derived, rf"\tag{{{n}}}", r"\end{equation}"]
+    elif ev.verdict is Verdict.DIFFERS:
+        lines += [
+            r"Derived:",
+            r"\begin{equation}",
+            derived,
+            rf"\tag{{{n}}}",
+            r"\end{equation}",
+            r"As printed:",
+            r"\begin{equation*}",
+            ev.printed.latex,
+            rf"\tag*{{({n}) printed}}",
+            r"\end{equation*}",
+        ]
+    else:
+        lines += [
+            r"As printed:",
+            r"\begin{equation*}",
+            ev.printed.latex,
+            rf"\tag*{{({n})}}",
+            r"\end{equation*}",
+        ]
+        if derived:
+            lines += [r"What the model gives:", r"\begin{equation*}", derived, r"\end{equation*}"]
+    lines += [escape(ev.note), ""]
+    return lines
+
+
+def render_tex(report: Report) -> str:
+    """The complete ``derivations.tex``."""
+    counts = {v: len(report.numbers(v)) for v in Verdict}
+    differs = ", ".join(f"({n})" for n in report.numbers(Verdict.DIFFERS))
+    out = [
+        r"\documentclass[a4paper,10pt]{article}",
+        r"\usepackage{amsmath}",
+        r"\setlength{\parindent}{0pt}",
+        r"\setlength{\parskip}{4pt}",
+        r"\title{Adjusting the parameters of the mechanical impedance: derivations and errata}",
+        r"\author{impedance-switching, package \texttt{proofs}}",
+        r"\date{}",
+        r"\begin{document}",
+        r"\maketitle",
+        r"\section*{Summary}",
+        escape(
+            f"Every numbered equation of the paper was derived from the model (impedance (11), environment "
+            f"(15), 1-DOF; a generic 2-joint robot for section 2) with sympy and compared with its "
+            f"transcription: {counts[Verdict.VERIFIED]} verified, {counts[Verdict.DIFFERS]} differ, "
+            f"{counts[Verdict.NOT_CHECKABLE]} not checkable. Differing: "
+        )
+        + differs
+        + ".",
+        "",
+        escape(
+            "Conventions: x is positive into the environment, whose surface is x_e; F is the external force "
+            "on "
+            "the robot, f the contact force on the environment, f = K_e (x - x_e) + B_e xdot in contact. "
+            "'verified' means an exact symbolic identity; 'differs' comes with a numeric counterexample at "
+            "rational parameter values."
+        ),
+        r"\section*{Equations}",
+    ]
+    for ev in report.equations:
+        out += _equation_block(ev)
+    out += [
+        r"\section*{Claims}",
+        escape(
+            "Verdicts: confirmed (proved as written), contradicted (its negation is proved), refined (true "
+            "only with an added condition, or in a corrected form), not checkable."
+        ),
+    ]
+    for claim in report.claims:
+        eqs = ", ".join(f"({n})" for n in claim.equations)
+        out += [
+            rf"\paragraph{{{escape(claim.id)} {eqs}: {_verdict_word(claim.verdict.value)}.}}",
+            r"\emph{" + escape(claim.statement) + "}",
+            "",
+            r"\begin{equation*}",
+            claim.derived,
+            r"\end{equation*}",
+            escape(claim.note),
+            "",
+        ]
+    out += [r"\end{document}", ""]
+    return "\n".join(out)
+
+
+def _number(value: int) -> int:
+    return int(value)
+
+
+def render_errata(report: Report) -> str:
+    """The ``errata.json`` text (deterministic, ends with a newline)."""
+    equations = []
+    for ev in report.equations:
+        derived = derived_latex(ev)
+        equations.append(
+            {
+                "number": _number(ev.number),
+                "verdict": ev.verdict.value,
+                "printed": ev.printed.latex,
+                "derived": derived,
+                "note": ev.note,
+            }
+        )
+    claims = [
+        {
+            "id": c.id,
+            "equations": [int(n) for n in c.equations],
+            "verdict": c.verdict.value,
+            "statement": c.statement,
+            "derived": c.derived,
+            "note": c.note,
+        }
+        for c in report.claims
+    ]
+    doc = {"equations": sorted(equations, key=lambda e: e["number"]), "claims": claims}
+    return json.dumps(doc, indent=2, ensure_ascii=True) + "\n"
+
+
+def _first_error(log: str) -> str:
+    return next(
+        (line for line in log.splitlines() if line.startswith("!")), "no line starting with '!' in the log"
+    )
+
+
+def compile_pdf(tex: str, target: Path, *, pdflatex: str = "pdflatex") -> Path:
+    """Compile ``tex`` twice in a temporary directory and copy the PDF to ``target``.
+
+    Raises
+    ------
+    LatexError
+        If ``pdflatex`` fails; the message holds the first log line starting with ``!``.
+    """
+    with tempfile.TemporaryDirectory(prefix="derivations-") as tmp:
+        src = Path(tmp) / "derivations.tex"
+        src.write_text(tex, encoding="utf-8")
+        cmd = [pdflatex, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", src.name]
+        for _ in range(2):
+            done = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, errors="replace", check=False)
+            if done.returncode != 0:
+                log_path = Path(tmp) / "derivations.log"
+                log = log_path.read_text(errors="replace") if log_path.exists() else done.stdout
+                raise LatexError(f"pdflatex failed (exit {done.returncode}): {_first_error(log)}")
+        shutil.copyfile(Path(tmp) / "derivations.pdf", target)
+    return target
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """What :func:`write_outputs` wrote.
+
+    Attributes
+    ----------
+    tex, errata
+        Paths of ``derivations.tex`` and ``errata.json``.
+    pdf
+        Path of ``derivations.pdf``, or ``None`` when it was not written.
+    pdf_message
+        ``"PDF written"``, ``"PDF not requested"`` or ``"pdflatex not found: PDF skipped"``.
+    report
+        The verdicts that were rendered.
+    """
+
+    tex: Path
+    errata: Path
+    pdf: Path | None
+    pdf_message: str
+    report: Report
+
+
+def write_outputs(out_dir: str | Path, *, pdf: bool = True, report: Report | None = None) -> Outputs:
+    """Write ``derivations.tex``, ``errata.json`` and (with ``pdflatex`` on PATH) ``derivations.pdf``.
+
+    Parameters
+    ----------
+    out_dir
+        Output directory; created if missing.
+    pdf
+        Compile the PDF when ``pdflatex`` is available. Without ``pdflatex`` the rest is written
+        and ``pdf_message`` says so.
+    report
+        Verdicts to render (default: :func:`proofs.verdicts.check_all`).
+
+    Raises
+    ------
+    NotADirectoryError
+        If ``out_dir`` exists and is not a directory.
+    LatexError
+        If ``pdflatex`` is found but fails.
+    """
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"out_dir: expected a directory, got the file '{out}'")
+    out.mkdir(parents=True, exist_ok=True)
+    report = report if report is not None else check_all()
+    tex = render_tex(report)
+    tex_path, errata_path = out / "derivations.tex", out / "errata.json"
+    tex_path.write_text(tex, encoding="utf-8")
+    errata_path.write_text(render_errata(report), encoding="utf-8")
+    pdf_path: Path | None = None
+    if not pdf:
+        message = "PDF not requested"
+    elif shutil.which("pdflatex") is None:
+        message = "pdflatex not found: PDF skipped"
+    else:
+        pdf_path = compile_pdf(tex, out / "derivations.pdf")
+        message = "PDF written"
+    return Outputs(tex_path, errata_path, pdf_path, message, report)
