@@ -136,6 +136,30 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     return EXIT_OK if cert.certified else EXIT_CHECK_FAILED
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    out = Path(args.out).expanduser()
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out: expected a directory, got the file '{args.out}'")
+    if not out.exists() and not out.resolve().parent.is_dir():
+        raise UsageError(f"--out: expected a directory whose parent exists, got '{args.out}'")
+    from .report import reproduce
+
+    rep = reproduce(out, quick=args.quick, pdf=not args.no_pdf, noise=_noise_study())
+    counts = {v: sum(c.verdict == v for c in rep.claims) for v in ("confirmed", "contradicted", "refined")}
+    print(f"claims: {counts['confirmed']} confirmed, {counts['contradicted']} contradicted, "
+          f"{counts['refined']} refined; {len(rep.figures)} figures")
+    print(f"wrote {out / 'report.html'} and {out / 'report.md'}")
+    return EXIT_OK
+
+
+def _noise_study():
+    try:
+        from .noise_study import noise_study
+    except ImportError:  # the sampled-data engine is not part of this installation
+        return None
+    return noise_study
+
+
 def _cmd_examples(args: argparse.Namespace) -> int:
     for name in example_names():
         print(f"example:{name}")
@@ -164,6 +188,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sectors", type=int, default=32, metavar="N", help="number of sectors (multiple of 4)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     p.set_defaults(func=_cmd_certify)
+    p = sub.add_parser("reproduce", help="run every study of the paper and write the report")
+    p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
+    p.add_argument("--quick", action="store_true", help="a fast subset (no PDF, 8 sectors, fewer runs)")
+    p.add_argument("--no-pdf", action="store_true", help="do not compile the derivations PDF")
+    p.set_defaults(func=_cmd_reproduce)
     p = sub.add_parser("examples", help="list the embedded example scenarios")
     p.set_defaults(func=_cmd_examples)
     return parser

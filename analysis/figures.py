@@ -1,0 +1,283 @@
+"""The paper's figures (2-6, 8-17) and ours, as PNG with the data as CSV next to each.
+
+Every function takes the output directory, writes ``figNN_*.png`` and ``figNN_*.csv`` and
+returns a :class:`Figure` record (paths, caption) for the report.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hybrid import FeedforwardSwitching, MassSwitching, Trajectory, simulate
+
+from .studies import ReboundRow, ellipse, paper_case, quadrant_switching_portrait
+
+__all__ = ["Figure", "write_csv", "force_cases", "phase_ellipses", "quadrant_portrait", "feedforward_policy",
+           "rebound_figure", "sliding_phase_plane", "certified_decay", "noise_figure", "PAPER_FORCE_CASES"]
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A written figure: its PNG, its CSV and a caption."""
+
+    name: str
+    png: Path
+    csv: Path
+    caption: str
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def write_csv(path: Path, columns: dict[str, Sequence[float]]) -> Path:
+    """Columns of equal length (padded with empty cells) as CSV."""
+    names = list(columns)
+    n = max(len(c) for c in columns.values())
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for i in range(n):
+            w.writerow([f"{columns[k][i]:.12g}" if i < len(columns[k]) else "" for k in names])
+    return path
+
+
+_MARKERS = ["-", "o", "x", "D", "s"]
+
+
+def _plot_cases(ax, t: np.ndarray, series: list[tuple[str, np.ndarray]], markevery: int) -> None:
+    for i, (label, y) in enumerate(series):
+        style = _MARKERS[i % len(_MARKERS)]
+        if style == "-":
+            ax.plot(t, y, "-", lw=1.4, label=label)
+        else:
+            ax.plot(t, y, "-", lw=0.8, marker=style, markevery=markevery, ms=4, mfc="none", label=label)
+
+
+PAPER_FORCE_CASES = {
+    "fig05": ("Fig. 5: force when switching m_min (m_max = 10 kg)",
+              [("a) m_min = 10", MassSwitching(10.0, 10.0)), ("b) m_min = 5", MassSwitching(5.0, 10.0)),
+               ("c) m_min = 1", MassSwitching(1.0, 10.0))]),
+    "fig06": ("Fig. 6: force when switching m_max (m_min = 10 kg)",
+              [("a) m_max = 10", MassSwitching(10.0, 10.0)), ("b) m_max = 20", MassSwitching(10.0, 20.0)),
+               ("c) m_max = 50", MassSwitching(10.0, 50.0))]),
+    "fig09": ("Fig. 9: force when switching ff_max (ff_min = 1000 N)",
+              [("a) ff_max = 1000", FeedforwardSwitching(1000.0, 1000.0)),
+               ("b) ff_max = 1200", FeedforwardSwitching(1000.0, 1200.0)),
+               ("c) ff_max = 2000", FeedforwardSwitching(1000.0, 2000.0))]),
+    "fig13": ("Fig. 13: force when switching ff_min (ff_max = 1000 N)",
+              [("a) ff_min = 1000", FeedforwardSwitching(1000.0, 1000.0)),
+               ("b) ff_min = 800", FeedforwardSwitching(800.0, 1000.0)),
+               ("c) ff_min = 600", FeedforwardSwitching(600.0, 1000.0))]),
+}
+
+
+def force_cases(out: Path, name: str, *, duration: float = 0.5, points: int = 5001) -> tuple[Figure, dict]:
+    """Figs. 5, 6, 9, 13: the contact force of the paper's cases. Returns the trajectories too."""
+    plt = _plt()
+    title, cases = PAPER_FORCE_CASES[name]
+    t = np.linspace(0.0, duration, points)
+    trajs = {label: simulate(paper_case(law, duration=duration)) for label, law in cases}
+    series = [(label, traj.sample(t)["force"]) for label, traj in trajs.items()]
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
+    _plot_cases(ax, t * 1e3, series, markevery=points // 60)
+    for label, traj in trajs.items():
+        if traj.sliding is not None:
+            ax.annotate(f"sliding ({label.split(')')[0]})", (traj.sliding.t * 1e3, traj.sliding.force),
+                        xytext=(10, 18), textcoords="offset points", arrowprops={"arrowstyle": "->"}, fontsize=8)
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("contact force [N]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    png = out / f"{name}_force.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    csv_path = write_csv(out / f"{name}_force.csv", {"t_s": t, **{label: y for label, y in series}})
+    return Figure(name, png, csv_path, title), trajs
+
+
+def phase_ellipses(out: Path) -> list[Figure]:
+    """Figs. 2-3: phase ellipses (26)-(30) for three energies, stiffness above / below the mass."""
+    plt = _plt()
+    figs = []
+    for name, k, m, title in (("fig02", 4.0, 1.0, "Fig. 2: stiffness higher than the mass (k = 4, m = 1)"),
+                              ("fig03", 1.0, 4.0, "Fig. 3: mass higher than the stiffness (k = 1, m = 4)")):
+        fig, ax = plt.subplots(figsize=(5.2, 4.6), constrained_layout=True)
+        cols = {}
+        for E in (0.5, 1.0, 2.0):
+            x, v = ellipse(E, k, m)
+            ax.plot(x, v, label=f"E = {E:g}")
+            cols[f"x_E{E:g}"], cols[f"xdot_E{E:g}"] = x, v
+        ax.set_xlabel("position x (normalised)")
+        ax.set_ylabel("velocity xdot (normalised)")
+        ax.set_aspect("equal")
+        ax.axhline(0, color="0.7", lw=0.5)
+        ax.axvline(0, color="0.7", lw=0.5)
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=8)
+        png = out / f"{name}_ellipses.png"
+        fig.savefig(png, dpi=110)
+        plt.close(fig)
+        figs.append(Figure(name, png, write_csv(out / f"{name}_ellipses.csv", cols), title))
+    return figs
+
+
+def quadrant_portrait(out: Path) -> Figure:
+    """Fig. 4: quadrant switching of mass and stiffness makes a conservative system dissipative."""
+    plt = _plt()
+    x, v, crossings = quadrant_switching_portrait(4.0, 1.0, 4.0, 1.0, 0.0, 0.1)
+    title = ("Fig. 4: high mass and low stiffness in the even quadrants (k=1, m=4),\n"
+             "the opposite in the odd ones (k=4, m=1); start (0, 0.1)")
+    fig, ax = plt.subplots(figsize=(5.6, 4.8), constrained_layout=True)
+    ax.plot(x, v, lw=1.2)
+    ax.plot([c[0] for c in crossings], [c[1] for c in crossings], "o", ms=4, label="axis crossings")
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.axvline(0, color="0.7", lw=0.5)
+    ax.set_xlabel("position x (normalised)")
+    ax.set_ylabel("velocity xdot (normalised)")
+    ax.set_title(title, fontsize=8)
+    ax.legend(fontsize=8)
+    png = out / "fig04_quadrant_switching.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return Figure("fig04", png, write_csv(out / "fig04_quadrant_switching.csv", {"x": x, "xdot": v}), title)
+
+
+def feedforward_policy(out: Path, name: str, policy: str, title: str, *, duration: float = 0.5,
+                       points: int = 5001) -> tuple[Figure, Trajectory]:
+    """Figs. 10-12: force and feedforward for ff 1000/1200 N under a sliding policy."""
+    plt = _plt()
+    traj = simulate(paper_case(FeedforwardSwitching(1000.0, 1200.0, policy), duration=duration))
+    t = np.union1d(np.linspace(0.0, duration, points), [e.t for e in traj.events])
+    s = traj.sample(t)
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
+    ax.plot(t * 1e3, s["force"], "--", lw=1.2, label="contact force")
+    ax.plot(t * 1e3, s["feedforward"], "-", lw=1.2, label="feedforward")
+    if traj.sliding is not None:
+        ax.axvline(traj.sliding.t * 1e3, color="r", lw=0.8, ls=":", label=f"sliding from {traj.sliding.t*1e3:.1f} ms")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("force [N]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    png = out / f"{name}.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    cols = {"t_s": t, "force_N": s["force"], "feedforward_N": s["feedforward"]}
+    return Figure(name.split("_")[0], png, write_csv(out / f"{name}.csv", cols), title), traj
+
+
+def rebound_figure(out: Path, name: str, rows: list[ReboundRow], title: str, unit: str) -> Figure:
+    """Figs. 14-17: velocity from the contact loss at -0.1 m/s to the next impact."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.2, 4.2), constrained_layout=True)
+    cols: dict[str, Sequence[float]] = {}
+    for i, r in enumerate(rows):
+        hit = r.return_time_sim
+        t = np.linspace(0.0, hit, 400)
+        v = r.trajectory.sample(t)["velocity"]
+        style = _MARKERS[i % len(_MARKERS)]
+        label = f"{r.label} = {r.parameter:g} {unit}: impact {r.impact_velocity_sim:.4f} m/s"
+        if style == "-":
+            ax.plot(t * 1e3, v, "-", lw=1.4, label=label)
+        else:
+            ax.plot(t * 1e3, v, "-", lw=0.8, marker=style, markevery=40, ms=4, mfc="none", label=label)
+        cols[f"t_s_{r.parameter:g}"], cols[f"v_{r.parameter:g}"] = t, v
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.set_xlabel("time since the contact loss [ms]")
+    ax.set_ylabel("velocity [m/s]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7)
+    png = out / f"{name}.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return Figure(name.split("_")[0], png, write_csv(out / f"{name}.csv", cols), title)
+
+
+def sliding_phase_plane(out: Path, traj: Trajectory) -> Figure:
+    """Ours: the Fig. 9b run on the phase plane, with the sliding band of law (56)."""
+    plt = _plt()
+    sc = traj.scenario
+    law = sc.feedforward_law
+    K = sc.impedance.stiffness + sc.environment.stiffness
+    t = np.union1d(np.linspace(0.0, sc.duration, 8001), [e.t for e in traj.events])
+    s = traj.sample(t)
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), constrained_layout=True)
+    ax.plot(s["position"] * 1e3, s["velocity"], lw=1.0, label="trajectory")
+    lo, hi = law.ff_min / K, law.ff_max / K  # K_d = 0, x_e = 0: force between ff_min and ff_max
+    ax.plot([lo * 1e3, hi * 1e3], [0, 0], lw=5, alpha=0.4, color="r", label="sliding band (rest points)")
+    if traj.sliding is not None:
+        ax.plot(traj.sliding.position * 1e3, 0, "k*", ms=10, label=f"caught at t = {traj.sliding.t*1e3:.1f} ms")
+    ax.set_xlabel("position [mm]")
+    ax.set_ylabel("velocity [m/s]")
+    title = "Sliding regime of law (56) on the phase plane (ff 1000/1200 N, Fig. 9b)"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    png = out / "sliding_phase_plane.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    cols = {"t_s": t, "position_m": s["position"], "velocity_m_s": s["velocity"]}
+    return Figure("sliding", png, write_csv(out / "sliding_phase_plane.csv", cols), title)
+
+
+def certified_decay(out: Path, cert_doc: dict, traj: Trajectory) -> Figure:
+    """Ours: the certified Lyapunov function along the paper's mass run, against the
+    certified bound ``V(0) exp(-2 alpha t)`` and the exact rate of the half-cycle map."""
+    from proofs import lyapunov_value
+
+    plt = _plt()
+    sc = traj.scenario
+    w_K = np.sqrt((sc.impedance.stiffness + sc.environment.stiffness) / cert_doc["m_min"])
+    t = np.linspace(0.0, sc.duration, 4001)[1:]
+    s = traj.sample(t)
+    V = lyapunov_value(cert_doc["lyapunov"], float(w_K), s["velocity"], s["acceleration"])
+    alpha = cert_doc["alpha_normalized"] * w_K
+    bound = V[0] * np.exp(-2 * alpha * (t - t[0]))
+    exact = V[0] * np.exp(-2 * cert_doc["exact_rate"] * (t - t[0]))
+    fig, ax = plt.subplots(figsize=(7.2, 4.2), constrained_layout=True)
+    ax.semilogy(t * 1e3, V, lw=1.2, label="V along the run (certificate)")
+    ax.semilogy(t * 1e3, bound, "--", label=f"certified bound, alpha = {alpha:.3f} 1/s")
+    ax.semilogy(t * 1e3, exact, ":", label=f"exact rate {cert_doc['exact_rate']:.3f} 1/s (half-cycle map)")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("V (normalised)")
+    title = "Energy decay of the mass-switched run (m 10/20 kg) with the certified rate"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    png = out / "certified_decay.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    cols = {"t_s": t, "V": V, "certified_bound": bound, "exact_rate_envelope": exact}
+    return Figure("decay", png, write_csv(out / "certified_decay.csv", cols), title)
+
+
+def noise_figure(out: Path, t: np.ndarray, ideal: np.ndarray, noisy_mean: np.ndarray, noisy_lo: np.ndarray,
+                 noisy_hi: np.ndarray, no_switch: np.ndarray, seeds: int, bandwidth: float) -> Figure:
+    """Fig. 8: force of the ideal switched run, the noisy runs (mean and spread over seeds),
+    and the unswitched run."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
+    ax.plot(t * 1e3, ideal, "-", lw=1.3, label="ideal (no noise), m 10/20 kg")
+    ax.fill_between(t * 1e3, noisy_lo, noisy_hi, alpha=0.3, color="C1", label=f"noise, min-max over {seeds} seeds")
+    ax.plot(t * 1e3, noisy_mean, "x", ms=3, markevery=max(1, len(t) // 80), color="C1",
+            label=f"noise {bandwidth/1e6:g} MHz, mean")
+    ax.plot(t * 1e3, no_switch, ":", lw=1.2, label="no switching (10 kg)")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("contact force [N]")
+    title = f"Fig. 8: accelerometer noise (ADXL330 z, {bandwidth:g} Hz) on the mass switching"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    png = out / "fig08_noise.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    cols = {"t_s": t, "ideal_N": ideal, "noisy_mean_N": noisy_mean, "noisy_min_N": noisy_lo,
+            "noisy_max_N": noisy_hi, "no_switching_N": no_switch}
+    return Figure("fig08", png, write_csv(out / "fig08_noise.csv", cols), title)

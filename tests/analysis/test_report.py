@@ -1,0 +1,50 @@
+"""`impswitch reproduce --quick`: every figure, its data, the certificates and the report."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from analysis.cli import main
+
+FIGURES = ["fig02_ellipses", "fig03_ellipses", "fig04_quadrant_switching", "fig05_force", "fig06_force",
+           "fig09_force", "fig10_allow", "fig11_skip", "fig12_readjust_paper", "fig12_readjust_midpoint",
+           "fig13_force", "fig14_rebound_mmax", "fig15_rebound_mmin", "fig16_rebound_ffmin", "fig17_rebound_ffmax",
+           "sliding_phase_plane", "certified_decay"]
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("report")
+    assert main(["reproduce", "--out", str(out), "--quick"]) == 0
+    return out
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_every_figure_and_its_data_are_written(report_dir: Path, name: str) -> None:
+    png, data = report_dir / f"{name}.png", report_dir / f"{name}.csv"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    with data.open() as fh:
+        rows = list(csv.reader(fh))
+    assert len(rows) > 10 and all(rows[0])
+
+
+def test_report_pages_and_certificates(report_dir: Path) -> None:
+    md = (report_dir / "report.md").read_text()
+    html = (report_dir / "report.html").read_text()
+    assert "## The paper's claims" in md and "| verdict |" in md
+    for verdict in ("confirmed", "contradicted", "refined"):
+        assert f"| {verdict} |" in md
+    assert html.count("data:image/png;base64,") >= len(FIGURES)  # self-contained
+    assert "src='fig" not in html and 'src="fig' not in html
+    for cert in ("paper_mass.json", "feedforward_band.json"):
+        assert (report_dir / "certificates" / cert).stat().st_size > 500
+    assert (report_dir / "derivations" / "errata.json").exists()
+
+
+def test_bad_output_directory_is_refused(tmp_path: Path) -> None:
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    assert main(["reproduce", "--out", str(f)]) == 2
