@@ -331,10 +331,7 @@ class HybridAutomaton:
         """
         env = self.scenario.environment
         flow = self.flow(mode)
-        if base is None:
-            w = x - flow.origin
-        else:
-            w = base[1] if base[0] == flow.origin else (base[0] - flow.origin) + base[1]
+        w = flow.deviation(x, base)
         sv = sa = sf = spsi = 0
         if self._reads_v:
             sv = sign_after(flow, 0.0, 1.0, 0.0 if Surface.VELOCITY in on else v, w, v)

@@ -309,6 +309,13 @@ class AffineFlow:
                 break
         return None
 
+    def deviation(self, x: float, base: tuple[float, float] | None = None) -> float:
+        """The state's deviation from :attr:`origin`: from ``base = (origin, w)``, the deviation a
+        run carries (exact when the origins agree, e.g. across a mass switch), else ``x - origin``."""
+        if base is None:
+            return x - self.origin
+        return base[1] if base[0] == self.origin else (base[0] - self.origin) + base[1]
+
     # -- absolute coordinates (convenience) ------------------------------------------------
     def acceleration(self, x: float, v: float) -> float:
         """``xddot = u - k x - beta v`` at the absolute position ``x``."""

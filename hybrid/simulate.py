@@ -294,11 +294,6 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     return _finish(auto, segments, events, sliding_state)
 
 
-def _rel(flow: AffineFlow, base: tuple[float, float]) -> float:
-    """The deviation of the state ``base = (origin, w)`` in the coordinates of ``flow``."""
-    return base[1] if base[0] == flow.origin else (base[0] - flow.origin) + base[1]
-
-
 def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[float, float], t: float,
            on: frozenset, events: list[Event], segments: list[Segment],
            T: float) -> tuple[Mode | None, State | None]:
@@ -312,7 +307,7 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[
         kind = EventKind.CONTACT if after.contact else EventKind.SEPARATION
         guard = next((g for g in auto.guards(after) if g.surface is surface), None)
         flow_after = auto.flow(after)
-        direction = sign_after(flow_after, guard.cx, guard.cv, 0.0, _rel(flow_after, base), v) if guard else 0
+        direction = sign_after(flow_after, guard.cx, guard.cv, 0.0, flow_after.deviation(x, base), v) if guard else 0
         force = _force(auto, after.contact, x, v)
         events.append(Event(t, kind, surface, before, after, x, v, force, direction))
         return after, None
@@ -320,7 +315,7 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[
         if surface not in on:
             continue
         guard = auto.guard(before, surface)
-        side = sign_before(flow_before, guard.cx, guard.cv, 0.0, _rel(flow_before, base), v)
+        side = sign_before(flow_before, guard.cx, guard.cv, 0.0, flow_before.deviation(x, base), v)
         if side == 0:
             continue
         # with a memoised selection the verdict depends on the same signs: memoise it too

@@ -76,14 +76,6 @@ def predicts_acceleration_surface_sliding(total_stiffness: float, velocity: floa
     return before != 0 and after == -before
 
 
-def _deviation(flow, x: float, base: tuple[float, float] | None) -> float:
-    """``x - flow.origin``, from the run's ``base = (origin, w)`` when given (no rounding when
-    the origins agree)."""
-    if base is None:
-        return x - flow.origin
-    return base[1] if base[0] == flow.origin else (base[0] - flow.origin) + base[1]
-
-
 @dataclass(frozen=True)
 class Verdict:
     """Both verdicts on one switching instant.
@@ -128,7 +120,7 @@ def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x
     filippov = False
     if after is not None:
         flow = automaton.flow(after)
-        filippov = sign_after(flow, guard.cx, guard.cv, 0.0, _deviation(flow, x, base), v) == side_before
+        filippov = sign_after(flow, guard.cx, guard.cv, 0.0, flow.deviation(x, base), v) == side_before
     env = automaton.scenario.environment
     predicted: bool | None = None
     equation: str | None = None
@@ -139,7 +131,7 @@ def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x
         if flow_after.k > 0.0 and base is not None:
             # the same number without cancellation: ff - K_d x - f = -(K_d + K_e)(x - x_inf)
             total = after.stiffness + (env.stiffness if after.contact else 0.0)
-            margin = -total * _deviation(flow_after, x, base)
+            margin = -total * flow_after.deviation(x, base)
         if after.feedforward != before.feedforward:
             equation = "(63)" if side_before > 0 else "(68)"
         else:
