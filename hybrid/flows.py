@@ -161,15 +161,23 @@ class AffineFlow:
             return -self.k * w - self.beta * v
         return self.u - self.k * w - self.beta * v
 
-    def _cs(self, t: float) -> tuple[float, float]:
-        mu2 = self.mu2
+    def _ecs(self, t: float) -> tuple[float, float]:
+        """``exp(sigma t) C(t)`` and ``exp(sigma t) S(t)``. Overdamped, for ``m t > 1``, as
+        ``(e^{(sigma+m)t} +- e^{(sigma-m)t}) / 2`` (``cosh`` alone overflows for ``m t > 710``
+        while the product is small)."""
+        mu2, sigma = self.mu2, self.sigma
         if mu2 < 0.0:
             w = math.sqrt(-mu2)
-            return math.cos(w * t), math.sin(w * t) / w
+            e = math.exp(sigma * t)
+            return e * math.cos(w * t), e * math.sin(w * t) / w
         if mu2 > 0.0:
             m = math.sqrt(mu2)
-            return math.cosh(m * t), math.sinh(m * t) / m
-        return 1.0, t
+            if m * t <= 1.0:
+                e = math.exp(sigma * t)
+                return e * math.cosh(m * t), e * math.sinh(m * t) / m
+            e1, e2 = math.exp((sigma + m) * t), math.exp((sigma - m) * t)
+            return 0.5 * (e1 + e2), 0.5 * (e1 - e2) / m
+        return math.exp(sigma * t), t * math.exp(sigma * t)
 
     def _advance_far(self, x0: float, v0: float, t: float) -> tuple[float, float]:
         """Absolute-coordinate solution when the equilibrium is far or at infinity (tiny k):
@@ -182,10 +190,9 @@ class AffineFlow:
     def advance_rel(self, w0: float, v0: float, t: float) -> tuple[float, float]:
         """``(w(t), v(t))`` from ``(w0, v0)``."""
         if self.relative:
-            c, s = self._cs(t)
-            e = math.exp(self.sigma * t)
+            c, s = self._ecs(t)
             h = 0.5 * self.beta  # A - sigma I = [[h, 1], [-k, -h]]
-            return e * (c * w0 + s * (h * w0 + v0)), e * (c * v0 + s * (-self.k * w0 - h * v0))
+            return c * w0 + s * (h * w0 + v0), c * v0 + s * (-self.k * w0 - h * v0)
         if self.k > 0.0:
             return self._advance_far(w0, v0, t)
         if self.beta > 0.0:
@@ -202,18 +209,24 @@ class AffineFlow:
             return (np.array([p[0] for p in pairs]).reshape(t.shape),
                     np.array([p[1] for p in pairs]).reshape(t.shape))
         if self.k > 0.0:
-            mu2 = self.mu2
+            mu2, sigma = self.mu2, self.sigma
             if mu2 < 0.0:
                 w = math.sqrt(-mu2)
-                c, s = np.cos(w * t), np.sin(w * t) / w
+                e = np.exp(sigma * t)
+                c, s = e * np.cos(w * t), e * np.sin(w * t) / w
             elif mu2 > 0.0:
                 m = math.sqrt(mu2)
-                c, s = np.cosh(m * t), np.sinh(m * t) / m
+                small = m * t <= 1.0
+                ts = np.where(small, t, 0.0)
+                e = np.exp(sigma * ts)
+                e1, e2 = np.exp((sigma + m) * t), np.exp((sigma - m) * t)
+                c = np.where(small, e * np.cosh(m * ts), 0.5 * (e1 + e2))
+                s = np.where(small, e * np.sinh(m * ts) / m, 0.5 * (e1 - e2) / m)
             else:
-                c, s = np.ones_like(t), t
-            e = np.exp(self.sigma * t)
+                e = np.exp(sigma * t)
+                c, s = e, t * e
             h = 0.5 * self.beta
-            return e * (c * w0 + s * (h * w0 + v0)), e * (c * v0 + s * (-self.k * w0 - h * v0))
+            return c * w0 + s * (h * w0 + v0), c * v0 + s * (-self.k * w0 - h * v0)
         if self.beta > 0.0:
             vinf = self.u / self.beta
             decay = -np.expm1(-self.beta * t)

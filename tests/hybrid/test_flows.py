@@ -130,3 +130,15 @@ def test_far_equilibrium_flows_keep_their_precision(k: float, beta: float) -> No
     root = flow.first_root(1.0, 0.0, 0.0, -0.02, 0.0, 1.0)
     x, _ = flow.state(-0.02, 0.0, root)
     assert abs(x) < 1e-15
+
+
+def test_long_overdamped_segments_do_not_overflow() -> None:
+    """cosh(m t) overflows beyond m t = 710 while exp(sigma t) cosh(m t) is tiny: the
+    exponential form must be used (found on a 10 s overdamped contact of a design)."""
+    flow = AffineFlow(1.0e5 / 5.0, 2010.0 / 5.0, 100.0 / 5.0)  # m = ~346 1/s
+    x, v = flow.state(0.0, 0.05, 10.0)
+    assert x == pytest.approx(100.0 / 1.0e5, rel=1e-12) and abs(v) < 1e-300 + 1e-12
+    xs, vs = flow.states(0.0, 0.05, np.array([1e-4, 0.5, 10.0]))
+    ref = expm_state(flow.k, flow.beta, flow.u, 0.0, 0.05, 1e-4)
+    assert np.allclose([xs[0], vs[0]], ref, rtol=1e-12)
+    assert xs[2] == pytest.approx(x, rel=1e-15)
