@@ -94,11 +94,16 @@ def _derivations(rep: Report, pdf: bool) -> None:
 
 
 def _sliding_checks(rep: Report) -> None:
-    rows, agree, instants = [], 0, 0
+    from hybrid import ScenarioError
+
+    rows, agree, instants, other = [], 0, 0, []
     for name in example_names():
-        if name.endswith("_robust"):
+        try:
+            scenario = load_example(name)
+        except ScenarioError:  # intervals (certify) or a [robot] table (arm): not a 1-DOF simulation
+            other.append(name)
             continue
-        traj = simulate(load_example(name))
+        traj = simulate(scenario)
         switches = [e for e in traj.events if e.kind is EventKind.SWITCH]
         both = [e for e in switches if e.predicted_sliding is not None]
         instants += len(both)
@@ -109,7 +114,8 @@ def _sliding_checks(rep: Report) -> None:
     rep.tables["Sliding checks (impswitch sliding) on every example"] = (
         ["example", "switches", "sliding regime", "analytic = Filippov"], rows)
     rep.notes.append(f"Sliding checks: the analytic prediction ((63), (68), (46), (47)-(48)) and the Filippov "
-                     f"verdict agree at {agree} of {instants} switching instants over {len(rows)} examples.")
+                     f"verdict agree at {agree} of {instants} switching instants over {len(rows)} examples"
+                     + (f" (not 1-DOF simulations, checked elsewhere: {', '.join(other)})." if other else "."))
 
 
 def _certificates(rep: Report, sectors: int, robust: bool) -> dict:

@@ -20,7 +20,19 @@ from .model import (
     MassSwitching,
     StiffnessSwitching,
 )
+from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms
 from .return_map import HalfCycle, half_cycle_map
+from .sampled import (
+    ModeStability,
+    MonteCarlo,
+    SampledDataWarning,
+    SampledTrajectory,
+    Sampling,
+    Stability,
+    noise_monte_carlo,
+    sampled_stability,
+    simulate_sampled,
+)
 from .scenario import (
     EnvironmentBox,
     Scenario,
@@ -39,6 +51,8 @@ from .sliding import (
 )
 
 __all__ = [
+    "ADXL330_DENSITY",
+    "AccelerometerNoise",
     "AffineFlow",
     "CONTACT_MODELS",
     "Environment",
@@ -54,13 +68,20 @@ __all__ = [
     "Impedance",
     "MassSwitching",
     "Mode",
+    "ModeStability",
+    "MonteCarlo",
     "Peak",
     "SLIDING_POLICIES",
+    "STANDARD_GRAVITY",
+    "SampledDataWarning",
+    "SampledTrajectory",
+    "Sampling",
     "Scenario",
     "ScenarioError",
     "Segment",
     "Selection",
     "SlidingMode",
+    "Stability",
     "State",
     "StiffnessSwitching",
     "Surface",
@@ -73,10 +94,14 @@ __all__ = [
     "homogeneous_zeros",
     "load_scenario",
     "load_scenario_box",
+    "noise_monte_carlo",
+    "noise_rms",
     "predicts_acceleration_surface_sliding",
     "predicts_velocity_surface_sliding",
+    "sampled_stability",
     "scenario_box_from_dict",
     "scenario_from_dict",
     "simulate",
+    "simulate_sampled",
     "switch_verdict",
 ]

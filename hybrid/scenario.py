@@ -15,6 +15,9 @@ closest valid name)::
     min, max
     [simulation]
     duration, initial_position, initial_velocity
+    sample_rate, robot_mass  # optional: the sampled-data loop (hybrid.sampled), together
+    [noise]                  # optional, needs sample_rate: accelerometer noise, eq. (49)
+    axis = "x" | "y" | "z", bandwidth, seed, density (optional)
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from . import _validate as check
 from .errors import ScenarioError
@@ -36,6 +39,10 @@ from .model import (
     StiffnessSwitching,
     SwitchingLaw,
 )
+from .noise import AccelerometerNoise
+
+if TYPE_CHECKING:
+    from .sampled import Sampling
 
 __all__ = ["Scenario", "EnvironmentBox", "load_scenario", "load_scenario_box", "scenario_from_dict",
            "scenario_box_from_dict"]
@@ -47,7 +54,8 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "switching.mass": ("min", "max"),
     "switching.feedforward": ("min", "max", "sliding"),
     "switching.stiffness": ("min", "max"),
-    "simulation": ("duration", "initial_position", "initial_velocity"),
+    "simulation": ("duration", "initial_position", "initial_velocity", "sample_rate", "robot_mass"),
+    "noise": ("axis", "bandwidth", "seed", "density"),
 }
 _REQUIRED: dict[str, tuple[str, ...]] = {
     "impedance": ("mass", "damping", "stiffness", "feedforward"),
@@ -56,7 +64,9 @@ _REQUIRED: dict[str, tuple[str, ...]] = {
     "switching.feedforward": ("min", "max"),
     "switching.stiffness": ("min", "max"),
     "simulation": ("duration",),
+    "noise": ("axis", "bandwidth", "seed"),
 }
+_TOP_LEVEL = ("impedance", "environment", "switching", "simulation", "noise")
 
 
 @dataclass(frozen=True)
@@ -74,6 +84,13 @@ class Scenario:
         Length of the run [s], > 0.
     initial_position, initial_velocity
         x(0) [m] and xdot(0) [m/s]. The paper's runs start at rest on the surface.
+    sampling
+        A :class:`~hybrid.sampled.Sampling` (sample rate and the robot's real inertia) to run
+        the sampled-data loop of :mod:`hybrid.sampled` instead of the ideal impedance;
+        ``None`` (the default) for the ideal, continuous model.
+    noise
+        An :class:`~hybrid.noise.AccelerometerNoise` on the sampled acceleration; needs
+        ``sampling``.
     """
 
     impedance: Impedance
@@ -82,6 +99,8 @@ class Scenario:
     duration: float = 0.5
     initial_position: float = 0.0
     initial_velocity: float = 0.0
+    sampling: Sampling | None = None
+    noise: AccelerometerNoise | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.impedance, Impedance):
@@ -106,6 +125,18 @@ class Scenario:
         object.__setattr__(
             self, "initial_velocity", check.number("simulation.initial_velocity", self.initial_velocity)
         )
+        if self.sampling is not None:
+            from .sampled import Sampling  # lazily: hybrid.sampled imports the engine, which imports us
+
+            if not isinstance(self.sampling, Sampling):
+                raise ScenarioError("sampling", "a Sampling", type(self.sampling).__name__)
+            self.sampling.check_laws(laws)
+        if self.noise is not None:
+            if not isinstance(self.noise, AccelerometerNoise):
+                raise ScenarioError("noise", "an AccelerometerNoise", type(self.noise).__name__)
+            if self.sampling is None:
+                raise ScenarioError("noise", "no noise without simulation.sample_rate (the noise is that of the "
+                                    "sampled acceleration measurement)", "a noise table")
 
     def law(self, kind: type) -> Any:
         """The switching law of class ``kind``, or ``None``."""
@@ -147,6 +178,10 @@ class Scenario:
             out["switching"] = switching
         out["simulation"] = {"duration": self.duration, "initial_position": self.initial_position,
                              "initial_velocity": self.initial_velocity}
+        if self.sampling is not None:
+            out["simulation"].update(self.sampling.to_dict())
+        if self.noise is not None:
+            out["noise"] = self.noise.to_dict()
         return out
 
 
@@ -216,7 +251,7 @@ def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", "a table", type(data).__name__)
-    _reject_unknown("", data, ("impedance", "environment", "switching", "simulation"))
+    _reject_unknown("", data, _TOP_LEVEL)
     imp = _table(data, "impedance", True)
     env = _table(data, "environment", True)
     sim = _table(data, "simulation", True)
@@ -238,8 +273,33 @@ def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
                 laws.append(FeedforwardSwitching(table["min"], table["max"], table.get("sliding", "allow")))
             else:
                 laws.append(_LAW_TABLES[kind](table["min"], table["max"]))
+    sampling, noise = _sampling(data, sim)
     return Scenario(impedance, environment, tuple(laws), sim["duration"],
-                    sim.get("initial_position", 0.0), sim.get("initial_velocity", 0.0))
+                    sim.get("initial_position", 0.0), sim.get("initial_velocity", 0.0), sampling, noise)
+
+
+def _sampling(data: Mapping[str, Any], sim: Mapping[str, Any]) -> tuple[Any, AccelerometerNoise | None]:
+    """The optional ``simulation.sample_rate`` / ``robot_mass`` pair and the ``[noise]`` table."""
+    rate, robot_mass = sim.get("sample_rate"), sim.get("robot_mass")
+    sampling = None
+    if rate is None:
+        if robot_mass is not None:
+            raise ScenarioError("simulation.robot_mass", "no robot_mass without simulation.sample_rate (the robot's "
+                                "real inertia enters the sampled-data loop only)", robot_mass)
+    else:
+        from .sampled import Sampling  # lazily, see Scenario.__post_init__
+
+        if robot_mass is None:
+            raise ScenarioError("simulation.robot_mass", "a finite number > 0 (the robot's real inertia along the "
+                                "normal, needed with sample_rate)", "nothing (the key is missing)")
+        sampling = Sampling(rate, robot_mass)
+    table = _table(data, "noise", False)
+    if table is None:
+        return sampling, None
+    if sampling is None:
+        raise ScenarioError("noise", "no [noise] table without simulation.sample_rate (the noise is that of the "
+                            "sampled acceleration measurement)", "a [noise] table")
+    return sampling, AccelerometerNoise(table["axis"], table["bandwidth"], table["seed"], table.get("density"))
 
 
 def scenario_box_from_dict(data: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:

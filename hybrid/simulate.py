@@ -223,6 +223,9 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     (:class:`~hybrid.AffineFlow`), so that a long decay keeps its relative precision and a
     mass switch (same equilibrium) hands the state over without rounding.
     """
+    if isinstance(system, Scenario) and system.sampling is not None:
+        from .sampled import simulate_sampled
+        return simulate_sampled(system, max_events=max_events)
     if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
         raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
     auto = system if isinstance(system, HybridAutomaton) else build_automaton(system)
