@@ -12,7 +12,7 @@ from analysis.cli import main
 FIGURES = ["fig02_ellipses", "fig03_ellipses", "fig04_quadrant_switching", "fig05_force", "fig06_force",
            "fig09_force", "fig10_allow", "fig11_skip", "fig12_readjust_paper", "fig12_readjust_midpoint",
            "fig13_force", "fig14_rebound_mmax", "fig15_rebound_mmin", "fig16_rebound_ffmin", "fig17_rebound_ffmax",
-           "sliding_phase_plane", "certified_decay"]
+           "sliding_phase_plane", "certified_decay", "fig08_noise"]
 
 
 @pytest.fixture(scope="module")
