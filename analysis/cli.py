@@ -24,16 +24,14 @@ from hybrid import (
     simulate,
 )
 
+from .errors import OutputError, UsageError
 from .examples_index import example_names, load_example
+from .outputs import check_output_dir, check_output_file
 from .tables import sliding_table, summary
 
 __all__ = ["main"]
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-
-
-class UsageError(Exception):
-    """Bad command-line arguments (exit 2)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -70,19 +68,20 @@ def _write_json(doc: dict, target: str) -> None:
         Path(target).write_text(text, encoding="utf-8")
 
 
-def _out_path(field: str, value: str | None) -> None:
-    if value is None or value == "-":
-        return
-    parent = Path(value).expanduser().resolve().parent
-    if not parent.is_dir():
-        raise UsageError(f"{field}: expected a path in an existing directory, got '{value}'")
-    if Path(value).is_dir():
-        raise UsageError(f"{field}: expected a file path, got the directory '{value}'")
+def _out_path(field: str, value: str | None, kind: str = "json", overwrite: bool = False) -> None:
+    """Refuse unsafe output paths (see :mod:`analysis.outputs`)."""
+    check_output_file(field, value, kind, overwrite=overwrite)
+
+
+def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> None:
+    names = ("--overwrite", "--force") if force_alias else ("--overwrite",)
+    p.add_argument(*names, dest="overwrite", action="store_true",
+                   help="replace an existing file that is not an earlier output of this command")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    _out_path("--json", args.json)
-    _out_path("--plot", args.plot)
+    _out_path("--json", args.json, "json", args.overwrite)
+    _out_path("--plot", args.plot, "png", args.overwrite)
     scenario = _scenario(args.scenario)
     traj = simulate(scenario)
     if args.json != "-":
@@ -97,7 +96,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_sliding(args: argparse.Namespace) -> int:
-    _out_path("--json", args.json)
+    _out_path("--json", args.json, "json", args.overwrite)
     scenario = _scenario(args.scenario)
     traj = simulate(scenario)
     if args.json != "-":
@@ -117,7 +116,7 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    _out_path("--json", args.json)
+    _out_path("--json", args.json, "json", args.overwrite)
     if args.sectors < 4 or args.sectors % 4:
         raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
     if args.scenario.startswith("example:"):
@@ -137,11 +136,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    out = Path(args.out).expanduser()
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out: expected a directory, got the file '{args.out}'")
-    if not out.exists() and not out.resolve().parent.is_dir():
-        raise UsageError(f"--out: expected a directory whose parent exists, got '{args.out}'")
+    out = check_output_dir("--out", args.out, overwrite=args.overwrite)
     from .report import reproduce
 
     rep = reproduce(out, quick=args.quick, pdf=not args.no_pdf, noise=_noise_study())
@@ -173,10 +168,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
     p.add_argument("--plot", metavar="OUT.png", help="write a figure")
+    _add_overwrite(p)
     p.set_defaults(func=_cmd_simulate)
     p = sub.add_parser("sliding", help="sliding-regime check: exit 1 when a sliding regime occurs")
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
+    _add_overwrite(p)
     p.set_defaults(func=_cmd_sliding)
     from .derive_cmd import add_derive_parser
     from .design_cmd import add_design_parser
@@ -189,11 +186,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "[lo, hi]), or example:NAME")
     p.add_argument("--sectors", type=int, default=32, metavar="N", help="number of sectors (multiple of 4)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
+    _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("reproduce", help="run every study of the paper and write the report")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     p.add_argument("--quick", action="store_true", help="a fast subset (no PDF, 8 sectors, fewer runs)")
     p.add_argument("--no-pdf", action="store_true", help="do not compile the derivations PDF")
+    _add_overwrite(p)
     p.set_defaults(func=_cmd_reproduce)
     p = sub.add_parser("examples", help="list the embedded example scenarios")
     p.set_defaults(func=_cmd_examples)
@@ -205,7 +204,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
         return int(args.func(args))
-    except UsageError as err:
+    except (UsageError, OutputError) as err:
         print(f"impswitch: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except ScenarioError as err:

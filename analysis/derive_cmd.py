@@ -38,20 +38,16 @@ def add_derive_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     p.add_argument("--no-pdf", action="store_true", help="do not compile derivations.pdf")
+    p.add_argument("--overwrite", "--force", dest="overwrite", action="store_true",
+                   help="write through a symbolic link")
     p.set_defaults(func=run_derive)
     return p
 
 
-def _check_out(value: str) -> Path:
-    from .cli import UsageError
+def _check_out(value: str, overwrite: bool = False) -> Path:
+    from .outputs import check_output_dir
 
-    out = Path(value).expanduser()
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out: expected a directory, got the file '{value}'")
-    parent = out.resolve().parent
-    if not out.exists() and not parent.is_dir():
-        raise UsageError(f"--out: expected a directory whose parent exists, got '{value}'")
-    return out
+    return check_output_dir("--out", value, overwrite=overwrite)
 
 
 def run_derive(args: argparse.Namespace) -> int:
@@ -70,7 +66,7 @@ def run_derive(args: argparse.Namespace) -> int:
     import proofs
     from proofs import Verdict
 
-    out = _check_out(args.out)
+    out = _check_out(args.out, getattr(args, "overwrite", False))
     result = proofs.write_outputs(out, pdf=not args.no_pdf)
     report = result.report
     counts = {v: len(report.numbers(v)) for v in Verdict}

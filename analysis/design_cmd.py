@@ -64,6 +64,8 @@ def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scenario", metavar="OUT.toml",
                    help="write the scenario of the full task (approach, impact, force regulation) to OUT.toml "
                    "('-' for stdout); needs --env-stiffness")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing file that is not an earlier output (--force is the force reference here)")
     p.set_defaults(func=run_design)
     return p
 
@@ -143,8 +145,9 @@ def run_design(args: argparse.Namespace) -> int:
 
     if args.json == "-" and args.scenario == "-":
         raise UsageError("--scenario: expected a file when --json writes to stdout, got '-'")
-    _out_path("--json", args.json)
-    _out_path("--scenario", args.scenario)
+    overwrite = getattr(args, "overwrite", False)
+    _out_path("--json", args.json, "json", overwrite)
+    _out_path("--scenario", args.scenario, "toml", overwrite)
     if args.scenario is not None and args.env_stiffness is None:
         raise UsageError("--env-stiffness: expected a value to write --scenario (the run needs K_e), got nothing")
     try:

@@ -85,3 +85,29 @@ def test_invalid_field_in_file_exits_2(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert proc.stderr.strip() == ("impswitch: error: impedance.masss: expected one of mass, damping, "
                                    "stiffness, feedforward, got an unknown key (did you mean 'mass'?)")
+
+
+def test_outputs_never_clobber_a_non_output_file(tmp_path: Path) -> None:
+    """A scenario (or any file that is not an earlier output of the kind) is not overwritten
+    without --overwrite; an earlier output is; symbolic links are refused."""
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text((ROOT / "examples" / "paper_mass.toml").read_text())
+    before = scenario.read_text()
+    proc = run("simulate", "example:paper_mass", "--json", str(scenario))
+    assert proc.returncode == 2 and "--overwrite" in proc.stderr and scenario.read_text() == before
+    out = tmp_path / "run.json"
+    assert main(["simulate", "example:paper_mass", "--json", str(out)]) == 0
+    assert main(["simulate", "example:paper_mass", "--json", str(out)]) == 0  # an earlier output: fine
+    notes = tmp_path / "notes.json"
+    notes.write_text("not json at all")
+    assert main(["sliding", "example:paper_mass", "--json", str(notes)]) == 2
+    assert main(["sliding", "example:paper_mass", "--json", str(notes), "--overwrite"]) == 0
+    link = tmp_path / "link.json"
+    link.symlink_to(out)
+    assert main(["simulate", "example:paper_mass", "--json", str(link)]) == 2
+    png = tmp_path / "fig.png"
+    png.write_text("text, not a png")
+    assert main(["simulate", "example:paper_mass", "--plot", str(png)]) == 2
+    assert main(["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5",
+                 "--scenario", str(scenario)]) == 2
+    assert scenario.read_text() == before
