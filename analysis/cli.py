@@ -23,6 +23,7 @@ from hybrid import (
     load_scenario_box,
     simulate,
 )
+from hybrid.errors import one_line
 
 from .errors import OutputError, UsageError
 from .examples_index import example_names, load_example
@@ -204,17 +205,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
         return int(args.func(args))
-    except (UsageError, OutputError) as err:
-        print(f"impswitch: error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except ScenarioError as err:
-        print(f"impswitch: error: {err}", file=sys.stderr)
+    except (UsageError, OutputError, ScenarioError) as err:
+        print(one_line(f"impswitch: error: {err}"), file=sys.stderr)
         return EXIT_BAD_INPUT
     except (EventLimitError, HybridModelError) as err:
-        print(f"impswitch: run failed: {err}", file=sys.stderr)
+        print(one_line(f"impswitch: run failed: {err}"), file=sys.stderr)
         return EXIT_CHECK_FAILED
     except OSError as err:
-        print(f"impswitch: error: {err.filename or ''}: {err.strerror}", file=sys.stderr)
+        print(one_line(f"impswitch: error: {err.filename or ''}: {err.strerror}"), file=sys.stderr)
         return EXIT_BAD_INPUT
 
 

@@ -7,7 +7,13 @@ what was expected and what was given, on one line.
 
 from __future__ import annotations
 
-__all__ = ["ScenarioError", "EventLimitError", "HybridModelError"]
+__all__ = ["ScenarioError", "EventLimitError", "HybridModelError", "one_line"]
+
+
+def one_line(text: str) -> str:
+    """``text`` with every control character escaped (a message stays on one line)."""
+    return "".join(ch if ch.isprintable() or ch == " " else ch.encode("unicode_escape").decode("ascii")
+                   for ch in text)
 
 
 class ScenarioError(ValueError):
@@ -33,7 +39,7 @@ class ScenarioError(ValueError):
         message = f"{field}: expected {expected}, got {shown}"
         if hint:
             message += f" ({hint})"
-        super().__init__(message)
+        super().__init__(one_line(message))
 
 
 class EventLimitError(RuntimeError):

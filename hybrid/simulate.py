@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import collections
 import functools
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any, NamedTuple
@@ -21,7 +22,7 @@ import numpy as np
 
 from .automaton import HybridAutomaton, Mode, Surface, build_automaton, sign_after, sign_before
 from .cycles import fast_forward as _fast_forward
-from .errors import EventLimitError, HybridModelError
+from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import AffineFlow
 from .model import Environment
 from .scenario import Scenario
@@ -194,6 +195,28 @@ class Trajectory:
         }
 
 
+_MAX_MAGNITUDE = 1e150  # terms whose products with the model's coefficients stay far from overflow
+
+
+def _check_magnitudes(sc: Scenario) -> None:
+    """Every term of the dynamics at the start must be representable with room to spare:
+    a scenario whose forces or accelerations overflow double precision is bad input."""
+    imp, env = sc.impedance, sc.environment
+    x, v = sc.initial_position, sc.initial_velocity
+    masses = [imp.mass] + ([sc.mass_law.m_min] if sc.mass_law else [])
+    terms = {"K_e (x - x_e)": env.stiffness * abs(x - env.surface), "K_d x": imp.stiffness * abs(x),
+             "B xdot": (imp.damping + env.damping) * abs(v), "ff": abs(imp.feedforward), "x": abs(x),
+             "xdot": abs(v), "K_e x_e": env.stiffness * abs(env.surface)}
+    force = sum(terms.values())
+    accel = force / min(masses)
+    if not (math.isfinite(accel) and force <= _MAX_MAGNITUDE and accel <= _MAX_MAGNITUDE
+            and all(t <= _MAX_MAGNITUDE for t in terms.values())):
+        worst = max(terms, key=lambda k: terms[k])
+        raise ScenarioError("simulation", f"magnitudes whose forces and accelerations stay below "
+                            f"{_MAX_MAGNITUDE:g} (double precision)", f"{worst} = {terms[worst]:.3g}, "
+                            f"acceleration {accel:.3g}")
+
+
 def _force(auto: HybridAutomaton, contact: bool, x: float, v: float) -> float:
     return auto.scenario.environment.force(x, v) if contact else 0.0
 
@@ -233,6 +256,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     env = sc.environment
     T = sc.duration
     t, x, v = 0.0, sc.initial_position, sc.initial_velocity
+    _check_magnitudes(sc)
     segments: list[Segment] = []
     events: list[Event] = []
     on: frozenset = frozenset()
@@ -261,6 +285,9 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         segments.append(Segment(t, t_end, x, v, mode, flow, w))
         w, v = flow.advance_rel(w, v, best)
         x = origin + w
+        if not (math.isfinite(x) and math.isfinite(v)):
+            raise HybridModelError(f"the state is no longer a finite number at t = {t_end:.9g} s in mode "
+                                   f"[{mode.label}]: the magnitudes exceed double precision")
         if not hits:
             break
         t = t_end
