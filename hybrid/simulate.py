@@ -103,6 +103,7 @@ class Event(NamedTuple):
     predicted_by: str | None = None
     filippov_sliding: bool | None = None
     action: str | None = None
+    t_error_bound: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -112,6 +113,7 @@ class Event(NamedTuple):
             "position": self.position, "velocity": self.velocity, "force": self.force,
             "predicted_sliding": self.predicted_sliding, "predicted_by": self.predicted_by,
             "filippov_sliding": self.filippov_sliding, "action": self.action,
+            "t_error_bound": self.t_error_bound,
         }
 
 
@@ -291,6 +293,14 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         if not hits:
             break
         t = t_end
+        # a-posteriori bound on the root: the rounding of h over its slope (a condition number);
+        # a grazing crossing (slope ~ 0) gets an infinite bound: exactness is then not claimed
+        bound = 4.0 * _EPS * t_end
+        for g in hits:
+            d_rel = g.offset_in(flow)
+            slope = abs(flow.derivatives_rel(g.cx, g.cv, w, v)[0])
+            terms = abs(g.cx * w) + abs(g.cv * v) + abs(d_rel) + abs(g.cv * flow.accel_rel(w, v)) * best
+            bound += 16.0 * _EPS * terms / slope if slope > 0.0 else math.inf
         on = frozenset(g.surface for g in hits)
         if Surface.VELOCITY in on:
             v = 0.0
@@ -298,6 +308,8 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
             x, w = env.surface, env.surface - origin
         n_events = len(events)
         new_mode, sliding_state = _event(auto, mode, x, v, (origin, w), t, on, events, segments, T)
+        for i in range(n_events, len(events)):
+            events[i] = events[i]._replace(t_error_bound=bound)
         if sliding_state is not None:
             break
         assert new_mode is not None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 import sys
 from pathlib import Path
 
@@ -12,6 +13,8 @@ ALLOWED = {
     "proofs": {"numpy", "scipy", "sympy", "cvxpy", "clarabel", "hybrid", "proofs", "mpmath"},
     "analysis": None,  # may import anything
 }
+# the optional `robot` extra, imported on first use (importlib) by hybrid/arm.py alone
+OPTIONAL = {"hybrid/arm.py": {"pinocchio", "mujoco", "example_robot_data"}}
 
 
 def _imports(path: Path) -> set[str]:
@@ -34,6 +37,9 @@ def test_import_direction() -> None:
             checked += 1
             if package == "hybrid":
                 assert imported <= allowed, (path, imported - allowed)
+                dynamic = set(re.findall(r'_import\("([a-z_]+)"', path.read_text(encoding="utf-8")))
+                extra = OPTIONAL.get(str(path.relative_to(ROOT)), set())
+                assert dynamic <= extra, (path, dynamic - extra)
             if package == "proofs":
                 assert "analysis" not in imported, path
                 assert imported <= allowed | {"numpy"}, (path, imported - allowed)

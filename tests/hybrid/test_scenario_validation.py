@@ -124,7 +124,13 @@ def test_every_example_loads(examples_dir: Path) -> None:
     files = sorted(examples_dir.glob("*.toml"))
     assert len(files) >= 20
     for f in files:
-        if f.stem.endswith("_robust"):
+        if f.stem.startswith("arm_"):  # the n-DOF task: a [robot] table on top of the scenario
+            with pytest.raises(ScenarioError, match="robot"):
+                load_scenario(f)
+            from hybrid.arm import load_arm_task
+
+            load_arm_task(f)
+        elif f.stem.endswith("_robust"):
             with pytest.raises(ScenarioError, match="intervals are accepted by `impswitch certify` only"):
                 load_scenario(f)
             _, box = load_scenario_box(f)

@@ -1,0 +1,191 @@
+"""``impswitch arm``: the contact task on a robot arm under eq. (14), with its two checks.
+
+Wiring (to be done in :mod:`analysis.cli`)::
+
+    from .arm_cmd import add_arm_parser
+    add_arm_parser(sub)
+
+The scenario is a TOML file (or ``example:NAME``) with the tables of :func:`hybrid.load_scenario`
+plus a ``[robot]`` table, read by :func:`hybrid.arm.arm_task_from_dict`::
+
+    [robot]
+    name = "planar2"              # planar2 | panda | ur5 (or --robot)
+    q0 = [0.2, 1.4]               # initial configuration [rad]
+    normal = [0.0, 0.0, -1.0]     # plane normal, pointing into the environment
+    point = [0.48, 0.0, -0.5]     # optional: a point of the plane
+    [robot.tangential]            # optional: mass, damping, stiffness of the tangential hold
+    [robot.nullspace]             # optional: stiffness, damping of the posture term (redundant arms)
+
+Exit codes: 0 both checks passed; 1 a check failed (decoupling beyond 1e-6, MuJoCo beyond its
+tolerance) or the run could not finish (singular configuration); 2 bad input, or the ``robot``
+extra is not installed. ``analysis.cli`` is imported lazily, so this module can be imported by
+``analysis.cli`` itself without an import cycle.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_arm_parser", "run_arm", "format_arm", "document", "plot_arm"]
+
+
+def add_arm_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``arm`` subcommand to ``subparsers``.
+
+    ``impswitch arm SCENARIO.toml [--robot planar2|ur5|panda] [--json OUT|-] [--plot OUT.png]
+    [--mujoco] [--timestep DT]``
+
+    Parameters
+    ----------
+    subparsers
+        The object returned by ``ArgumentParser.add_subparsers``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser (its ``func`` default is :func:`run_arm`).
+    """
+    p = subparsers.add_parser(
+        "arm",
+        help="the contact task on a robot arm (Pinocchio) under eq. (14): decoupling check against the "
+        "1-DOF model, optionally the same task in MuJoCo; exit 1 when a check fails",
+    )
+    p.add_argument("scenario", help="scenario TOML file with a [robot] table, or example:NAME")
+    p.add_argument("--robot", choices=("planar2", "ur5", "panda"),
+                   help="the robot (default: the scenario's robot.name; both given must agree)")
+    p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
+    p.add_argument("--plot", metavar="OUT.png", help="write a figure")
+    p.add_argument("--mujoco", action="store_true", help="also run the task in MuJoCo and compare (check 2)")
+    p.add_argument("--timestep", type=float, default=1.0e-5, metavar="DT",
+                   help="MuJoCo time step [s] (default 1e-5)")
+    p.set_defaults(func=run_arm)
+    return p
+
+
+def _task(arg: str, robot: str | None) -> Any:
+    from hybrid.arm import load_arm_task
+
+    if arg.startswith("example:"):
+        from .examples_index import example_path
+
+        return load_arm_task(example_path(arg.removeprefix("example:")), robot=robot)
+    return load_arm_task(arg, robot=robot)
+
+
+def run_arm(args: argparse.Namespace) -> int:
+    """Simulate the arm, check it against :func:`hybrid.simulate` (and MuJoCo), print and write.
+
+    Returns
+    -------
+    int
+        0 when every check passed, 1 otherwise.
+
+    Raises
+    ------
+    analysis.cli.UsageError
+        For bad output paths, a non-positive ``--timestep`` or a missing ``robot`` extra.
+    """
+    from .cli import UsageError, _out_path, _write_json
+
+    _out_path("--json", args.json)
+    _out_path("--plot", args.plot)
+    if not args.timestep > 0.0:
+        raise UsageError(f"--timestep: expected a number > 0, got {args.timestep}")
+    try:
+        from hybrid.arm import MujocoSettings, run_checks
+
+        task = _task(args.scenario, args.robot)
+        result = run_checks(task, mujoco=MujocoSettings(timestep=args.timestep) if args.mujoco else None)
+    except ImportError as err:
+        raise UsageError(str(err)) from err
+    if args.json != "-":
+        print(format_arm(result))
+    if args.json:
+        _write_json(document(result), args.json)
+    if args.plot:
+        plot_arm(result, args.plot)
+    ok = result["decoupling"].passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)
+    return 0 if ok else 1
+
+
+def document(result: dict[str, Any]) -> dict[str, Any]:
+    """The JSON document of ``impswitch arm``."""
+    arm, dec = result["arm"], result["decoupling"]
+    doc = arm.to_dict()
+    doc["tangential_deviation"] = dec.tangential_deviation
+    doc["decoupling"] = dec.to_dict()
+    if "mujoco" in result:
+        run = result["mujoco"]
+        doc["mujoco"] = {
+            "settings": {"timestep": run.settings.timestep, "impedance": run.settings.impedance,
+                         "radius": run.settings.radius, "integrator": run.settings.integrator},
+            "comparison": result["mujoco_comparison"].to_dict(),
+            "inertia_mismatch": run.inertia_mismatch, "bias_mismatch": run.bias_mismatch,
+            "force_law_error": run.force_law_error, "solref_calibration": run.calibration,
+            "tangential_deviation": run.tangential_deviation, "switches": len(run.switch_times),
+            "time_per_simulated_second": run.time_per_simulated_second,
+        }
+    return doc
+
+
+def format_arm(result: dict[str, Any]) -> str:
+    """A short text summary of the run and its checks."""
+    arm, dec = result["arm"], result["decoupling"]
+    lines = [f"robot {arm.task.robot}: {len(arm.events)} events, {len(arm.peaks)} force peaks"
+             + (f" (first {arm.peaks[0].force:.6g} N at {arm.peaks[0].t * 1e3:.4f} ms)" if arm.peaks else ""),
+             f"final force {arm.final.force:.6g} N"
+             + ("" if arm.sliding is None else f"; sliding from {arm.sliding.t * 1e3:.4f} ms"),
+             f"decoupling vs the 1-DOF model: position {dec.position_error:.2e}, velocity {dec.velocity_error:.2e}, "
+             f"event times {dec.event_time_error:.2e}, peaks {dec.peak_force_error:.2e} (relative; tolerance "
+             f"{dec.tolerance:g}), events {'match' if dec.events_matched else 'DIFFER'} "
+             f"({dec.events_arm} vs {dec.events_reference}"
+             + (f"; {dec.events_beyond_resolution} below the resolution not compared" if dec.events_beyond_resolution
+                else "") + f"): {'passed' if dec.passed else 'FAILED'}",
+             f"tangential deviation {dec.tangential_deviation:.2e} m; "
+             f"{arm.time_per_simulated_second:.3g} s per simulated second"]
+    if "mujoco" in result:
+        run, cmp = result["mujoco"], result["mujoco_comparison"]
+        onset = "no sliding" if cmp.sliding_onset_reference is None and cmp.sliding_onset_mujoco is None else (
+            f"sliding onset {_ms(cmp.sliding_onset_mujoco)} vs {_ms(cmp.sliding_onset_reference)} ms")
+        lines.append(f"MuJoCo (dt = {run.settings.timestep:g} s): peak forces within {cmp.peak_error:.2e} "
+                     f"(tolerance {cmp.peak_tolerance:g}), {onset}: {'passed' if cmp.passed else 'FAILED'}; "
+                     f"{run.time_per_simulated_second:.3g} s per simulated second")
+    return "\n".join(lines)
+
+
+def _ms(t: float | None) -> str:
+    return "-" if t is None else f"{t * 1e3:.4f}"
+
+
+def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) -> Path:
+    """Normal position and force of the arm, the 1-DOF model (and MuJoCo), tangential deviation."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    arm, ref = result["arm"], result["reference"]
+    t = np.linspace(0.0, arm.task.scenario.duration, points)
+    a, r = arm.sample(t), ref.sample(t)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
+    run = result.get("mujoco")
+    for ax, key, unit, scale in ((axes[0], "position", "mm", 1e3), (axes[1], "force", "N", 1.0)):
+        ax.plot(t * 1e3, r[key] * scale, lw=2.5, color="0.75", label="1-DOF model (hybrid.simulate)")
+        ax.plot(t * 1e3, a[key] * scale, lw=1.0, label=f"{arm.task.robot} (eq. 14)")
+        if run is not None:
+            ax.plot(run.t * 1e3, getattr(run, key) * scale, lw=0.8, ls="--", label="MuJoCo")
+        ax.set_xlabel("time [ms]")
+        ax.set_ylabel(f"normal {key} [{unit}]")
+        ax.legend(fontsize=8)
+    ax = axes[2]
+    dev = np.linalg.norm(a["tangential"], axis=1) if a["tangential"].size else np.zeros_like(t)
+    ax.semilogy(t * 1e3, np.maximum(dev, 1e-18), lw=1.0)
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("tangential deviation [m]")
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
