@@ -270,6 +270,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     origin, w = flow.origin, x - flow.origin
     sliding_state: State | None = None
     cycles: dict = {}
+    x_scale = abs(x)
     while True:
         best: float = T - t
         hits: list = []
@@ -295,11 +296,17 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         t = t_end
         # a-posteriori bound on the root: the rounding of h over its slope (a condition number);
         # a grazing crossing (slope ~ 0) gets an infinite bound: exactness is then not claimed
+        x_scale = max(x_scale, abs(x), abs(segments[-1].x0), abs(flow.origin))
         bound = 4.0 * _EPS * t_end
-        for g in hits:
+        for g in auto.guards(mode):
+            if g not in hits and not g.is_zero_at(x, v):
+                continue
             d_rel = g.offset_in(flow)
             slope = abs(flow.derivatives_rel(g.cx, g.cv, w, v)[0])
-            terms = abs(g.cx * w) + abs(g.cv * v) + abs(d_rel) + abs(g.cv * flow.accel_rel(w, v)) * best
+            seg = segments[-1]  # the rounding of h: the size of its terms over the segment
+            terms = max(abs(g.cx * w) + abs(g.cv * v), abs(g.cx * seg.w0) + abs(g.cv * seg.v0)) + abs(d_rel)
+            if not g.homogeneous:  # the distance to a surface inherits the rounding of the positions
+                terms += abs(g.cx) * x_scale
             bound += 16.0 * _EPS * terms / slope if slope > 0.0 else math.inf
         on = frozenset(g.surface for g in hits)
         if Surface.VELOCITY in on:
