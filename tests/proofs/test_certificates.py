@@ -146,3 +146,34 @@ def test_lyapunov_value_is_continuous_across_internal_rays() -> None:
         assert V[0] > 0 and V[0] == pytest.approx(V[1], rel=1e-7)
     theta = np.linspace(0, 2 * np.pi, 2001)
     assert np.all(lyapunov_value(lyap, 1.0, np.cos(theta), np.sin(theta)) > 0)
+
+
+def test_missing_solver_is_reported_and_no_success_is_claimed(monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
+    import json
+
+    from analysis.cli import main
+    from proofs import certificates
+
+    monkeypatch.setattr(certificates, "SOLVER", "NO_SUCH_SOLVER")
+    out = tmp_path / "cert.json"
+    assert main(["certify", "example:paper_mass", "--sectors", "8", "--json", str(out)]) == 1
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "inconclusive" and "NO_SUCH_SOLVER" in doc["solver_status"]
+    assert doc["lyapunov"] is None and doc["alpha"] is None
+
+
+def test_results_do_not_depend_on_the_units() -> None:
+    """Lengths in mm instead of m (masses, dampings and stiffnesses / 1000 in N, mm, s): the
+    normalised problem is the same, and so are the certified and exact rates. The ill-scaled
+    K_e = 1e9, M = 1e-3 is certified as well (the time scale w_K normalises it)."""
+    from hybrid import Environment, Impedance, Scenario
+
+    si = certify(PAPER, sectors=16).document
+    mm = Scenario(Impedance(10e-3, 10e-3, 0.0, 1000.0), Environment(1e2, 10e-3, 0.0), (MassSwitching(10e-3, 20e-3),),
+                  0.5)
+    doc = certify(mm, sectors=16).document
+    assert doc["alpha"] == pytest.approx(si["alpha"], rel=1e-9)
+    assert doc["exact_rate"] == pytest.approx(si["exact_rate"], rel=1e-9)
+    stiff = Scenario(Impedance(1e-3, 0.1, 0.0, 1.0), Environment(1e9, 0.1, 0.0), (MassSwitching(1e-3, 2e-3),), 1e-3)
+    doc = certify(stiff, sectors=16).document
+    assert doc["status"] == "certified" and doc["alpha"] <= doc["exact_rate"]
