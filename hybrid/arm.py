@@ -39,6 +39,7 @@ they are imported on first use only.
 from __future__ import annotations
 
 import functools
+import importlib
 import math
 import time
 import xml.etree.ElementTree as ET
@@ -105,12 +106,17 @@ class SingularConfigurationError(HybridModelError):
                          f"choose q0 or the plane away from the singularity")
 
 
+_OPTIONAL_MODULES = frozenset({"pinocchio", "mujoco", "example_robot_data"})
+
+
 def _import(name: str) -> Any:
     """Import an optional dependency (the ``robot`` extra) on first use, so that ``import hybrid.arm``
     needs numpy and scipy only. (A dynamic import: the static check of tests/test_architecture.py
     does not see it; pinocchio and mujoco are used by this module alone.)"""
+    if name not in _OPTIONAL_MODULES:  # never a name from the user's input
+        raise ValueError(f"module: expected one of {sorted(_OPTIONAL_MODULES)}, got {name!r}")
     try:
-        return __import__(name)
+        return importlib.import_module(name)
     except ImportError as err:
         raise ImportError(f"hybrid.arm needs the Python package '{name}': {_EXTRA}") from err
 
