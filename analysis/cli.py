@@ -179,10 +179,12 @@ def build_parser() -> argparse.ArgumentParser:
     from .arm_cmd import add_arm_parser
     from .derive_cmd import add_derive_parser
     from .design_cmd import add_design_parser
+    from .sweep_cmd import add_sweep_parser
 
     add_derive_parser(sub)
     add_design_parser(sub)
     add_arm_parser(sub)
+    add_sweep_parser(sub)
     p = sub.add_parser("certify", help="stability certificate by LMI search, exactly re-verified: "
                        "exit 0 certified, 1 not certified")
     p.add_argument("scenario", help="scenario TOML file (environment stiffness/damping may be intervals "

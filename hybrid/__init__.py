@@ -9,6 +9,7 @@ TOML, or exit codes.
 """
 
 from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton
+from .batch import BatchResult, simulate_batch
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import AffineFlow, homogeneous_zeros
 from .model import (
@@ -51,6 +52,8 @@ from .sliding import (
 )
 
 __all__ = [
+    "BatchResult",
+    "simulate_batch",
     "ADXL330_DENSITY",
     "AccelerometerNoise",
     "AffineFlow",

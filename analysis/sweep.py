@@ -1,0 +1,709 @@
+"""Parameter sweeps over a base scenario, run in chunks through the batched exact engine.
+
+A sweep edits the nested dict of a base scenario (:meth:`hybrid.Scenario.to_dict`) at dotted keys
+(``switching.feedforward.max``) over linear grids, rebuilds every scenario with
+:func:`hybrid.scenario_from_dict` (an invalid combination, e.g. ``min > max``, becomes a row of NaN
+with the reason), runs the valid ones in chunks through :func:`hybrid.batch.simulate_batch` and
+computes per run:
+
+================== ====== ==========================================================================
+metric             unit   definition
+================== ====== ==========================================================================
+first_peak         N      the first local maximum of the contact force (``Trajectory.peaks[0]``)
+sliding_time       s      onset of a sliding regime on ``xdot = 0``; NaN if none
+settling_time      s      the last time the contact force is outside the band ``|f - f(T)| <=
+                          0.05 |f(T)|`` (0 if never, about the duration if never settled); NaN if
+                          ``f(T) = 0``. Computed **exactly from the peaks and troughs**
+                          (:meth:`hybrid.batch.BatchResult.settling_times`): the last force
+                          extremum (closed-form critical points) or contact change outside the
+                          band, then the crossing of the band's edge on the monotone stretch after
+                          it, a root of the closed form to machine precision -- no dense sampling
+final_force_error  1      ``|f(T) - ff| / |ff|``, ``ff`` = ``impedance.feedforward`` (the force
+                          reference of section 2.4, reached when ``K_d = 0``, eq. 21)
+certified_rate     1/s    the decay rate certified by a piecewise-quadratic Lyapunov function for
+                          the mass law (39) (:mod:`proofs.certificates`, exactly re-checked):
+                          ``alpha sqrt((K_d + K_e) / m_min)``; NaN without a mass law or when not
+                          certified
+================== ====== ==========================================================================
+
+The chunks are the same whatever runs them (serially, in local processes, on a dask cluster) and
+every run of a batch is computed independently of the others, so the results do not depend on the
+executor. The certificates of a process reuse one compiled cvxpy problem whose data (the vertex
+matrices of law (39) and the jump where ``xdot`` changes sign) are Parameters
+(:class:`CertificateSolver`).
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import io
+import itertools
+import math
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hybrid import Scenario, ScenarioError, scenario_from_dict
+from hybrid.batch import BatchResult, simulate_batch
+
+__all__ = ["METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult", "parse_vary", "sweep",
+           "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
+           "certified_rates"]
+
+METRICS: dict[str, str] = {
+    "first_peak": "N",
+    "sliding_time": "s",
+    "settling_time": "s",
+    "final_force_error": "1",
+    "certified_rate": "1/s",
+}
+"""The metrics and their units (see the module docstring)."""
+DEFAULT_METRICS = ("first_peak", "sliding_time", "settling_time", "final_force_error")
+KEY_UNITS: dict[str, str] = {
+    "impedance.mass": "kg", "impedance.damping": "N s/m", "impedance.stiffness": "N/m",
+    "impedance.feedforward": "N", "environment.stiffness": "N/m", "environment.damping": "N s/m",
+    "environment.surface": "m", "switching.mass.min": "kg", "switching.mass.max": "kg",
+    "switching.feedforward.min": "N", "switching.feedforward.max": "N", "switching.stiffness.min": "N/m",
+    "switching.stiffness.max": "N/m", "simulation.duration": "s", "simulation.initial_position": "m",
+    "simulation.initial_velocity": "m/s", "simulation.sample_rate": "Hz", "simulation.robot_mass": "kg",
+    "noise.bandwidth": "Hz", "noise.density": "ug/sqrt(Hz)",
+}
+"""Units of the numeric keys of the scenario schema (for axis labels)."""
+SETTLING_BAND = 0.05
+CHUNK_SIZE = 1024
+MAX_POINTS = 10_000_000
+DASK_TIMEOUT = 20  # s to connect to a scheduler
+
+
+# -- the grid --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Axis:
+    """A linear grid ``numpy.linspace(start, stop, num)`` of one dotted key of the scenario."""
+
+    key: str
+    start: float
+    stop: float
+    num: int
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.linspace(self.start, self.stop, self.num)
+
+    @property
+    def unit(self) -> str:
+        return KEY_UNITS.get(self.key, "")
+
+    @property
+    def label(self) -> str:
+        return f"{self.key} [{self.unit}]" if self.unit else self.key
+
+
+def _numeric_leaves(doc: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
+    out: dict[str, float] = {}
+    for name, value in doc.items():
+        key = f"{prefix}{name}"
+        if isinstance(value, Mapping):
+            out.update(_numeric_leaves(value, key + "."))
+        elif isinstance(value, int | float) and not isinstance(value, bool):
+            out[key] = value
+    return out
+
+
+def _number(text: str, what: str, spec: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise ValueError(f"--vary: expected a finite number for {what} in '{spec}', got '{text}'")
+    return value
+
+
+def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
+    """Parse ``KEY=START:STOP:NUM`` against the base scenario's dict.
+
+    Parameters
+    ----------
+    text
+        The argument of ``--vary``: a dotted key of the scenario's TOML document that holds a
+        number in ``base`` (``switching.feedforward.max``), and a linear grid, both ends included.
+    base
+        ``Scenario.to_dict()`` of the base scenario.
+
+    Raises
+    ------
+    ValueError
+        One line naming ``--vary``, what was expected and what was given.
+    """
+    key, sep, spec = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ValueError(f"--vary: expected KEY=START:STOP:NUM, got '{text}'")
+    leaves = _numeric_leaves(base)
+    if key not in leaves:
+        close = difflib.get_close_matches(key, list(leaves), n=1, cutoff=0.6)
+        hint = f" (did you mean '{close[0]}'?)" if close else f" (one of {', '.join(sorted(leaves))})"
+        raise ValueError(f"--vary: expected a numeric key of the base scenario, got '{key}'{hint}")
+    parts = spec.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"--vary: expected START:STOP:NUM after '{key}=', got '{spec}'")
+    start, stop = _number(parts[0], "START", text), _number(parts[1], "STOP", text)
+    try:
+        num = int(parts[2])
+    except ValueError:
+        raise ValueError(f"--vary: expected an integer NUM >= 1 in '{text}', got '{parts[2]}'") from None
+    if num < 1:
+        raise ValueError(f"--vary: expected an integer NUM >= 1 in '{text}', got {num}")
+    if num == 1 and start != stop:
+        raise ValueError(f"--vary: expected START == STOP with NUM = 1 in '{text}', got {start:g} and {stop:g}")
+    return Axis(key, start, stop, num)
+
+
+def _edit(base: Mapping[str, Any], keys: Sequence[str], values: Sequence[float]) -> dict[str, Any]:
+    """A copy of ``base`` with ``values`` at the dotted ``keys`` (the tables on the paths copied)."""
+    doc = dict(base)
+    for key, value in zip(keys, values, strict=True):
+        *path, leaf = key.split(".")
+        table = doc
+        for name in path:
+            table[name] = dict(table[name])
+            table = table[name]
+        table[leaf] = float(value)
+    return doc
+
+
+# -- one chunk ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Chunk:
+    """A slice of the grid: what one worker runs (picklable)."""
+
+    base: Mapping[str, Any]
+    keys: tuple[str, ...]
+    points: tuple[tuple[float, ...], ...]
+    metrics: tuple[str, ...]
+    sectors: int = 16
+
+
+def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
+    """Build and run the scenarios of ``chunk``; one ``(metric values, status)`` per point.
+
+    ``status`` is ``"ok"``, ``"invalid: <reason>"`` (the edited document is not a valid scenario)
+    or ``"failed: <reason>"`` (the run could not finish, e.g. an event limit).
+    """
+    nan = tuple(math.nan for _ in chunk.metrics)
+    rows: list[tuple[tuple[float, ...], str]] = [(nan, "")] * len(chunk.points)
+    scenarios, index = [], []
+    for j, point in enumerate(chunk.points):
+        try:
+            scenarios.append(scenario_from_dict(_edit(chunk.base, chunk.keys, point)))
+        except ScenarioError as err:
+            rows[j] = (nan, f"invalid: {err}")
+            continue
+        index.append(j)
+    if scenarios:
+        res = simulate_batch(scenarios, errors="record", extrema="settling_time" in chunk.metrics)
+        values = compute_metrics(res, chunk.metrics, sectors=chunk.sectors)
+        for k, j in enumerate(index):
+            status = "ok" if res.status[k] == "ok" else f"failed: {res.status[k]}"
+            rows[j] = (tuple(float(values[m][k]) for m in chunk.metrics), status)
+    return rows
+
+
+def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 16) -> dict[str, np.ndarray]:
+    """The ``metrics`` of every run of ``res`` (``settling_time`` needs ``extrema=True``)."""
+    out: dict[str, np.ndarray] = {}
+    for name in metrics:
+        if name == "first_peak":
+            out[name] = res.first_peak_force.copy()
+        elif name == "sliding_time":
+            out[name] = res.sliding_t.copy()
+        elif name == "settling_time":
+            out[name] = settling_times(res)
+        elif name == "final_force_error":
+            ff = np.array([sc.impedance.feedforward for sc in res.scenarios])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out[name] = np.where(ff != 0.0, np.abs(res.final_force - ff) / np.abs(ff), np.nan)
+        elif name == "certified_rate":
+            out[name] = certified_rates(res.scenarios, sectors=sectors)
+        else:
+            raise ValueError(f"metrics: expected names from {', '.join(METRICS)}, got '{name}'")
+    ok = res.ok
+    for value in out.values():
+        value[~ok] = np.nan
+    return out
+
+
+# -- settling time ------------------------------------------------------------------------------------
+def settling_times(res: BatchResult, band: float = SETTLING_BAND) -> np.ndarray:
+    """The exact settling time of every run of ``res`` (recorded with ``extrema=True``): the last
+    time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0`` or the run failed
+    (:meth:`hybrid.batch.BatchResult.settling_times`)."""
+    if res.extrema_counts is None:
+        raise ValueError("res: expected a BatchResult recorded with extrema=True, got one without extrema")
+    return res.settling_times(band)
+
+
+# -- certificates of law (39) with one compiled problem ------------------------------------------------
+class _Values:
+    __slots__ = ("value",)
+
+    def __init__(self, value: Any) -> None:
+        self.value = value
+
+
+class CertificateSolver:
+    """The piecewise-quadratic certificate search of :func:`proofs.certificates.search_pwq` on ONE
+    compiled cvxpy problem for every ``(m_min, m_max, K, B)``.
+
+    The problem is that of ``proofs.certificates._Compiled`` with its data as Parameters: the
+    decay rate ``alpha``; per vertex ``v`` of the ``zeta`` interval the entries of
+    ``A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]]`` (``2 zeta_v`` for ``m_min``,
+    ``m_min/m_max`` and ``2 zeta_v m_min/m_max`` for ``m_max``); and the square of the jump
+    ``m_min/m_max`` across ``xdot = 0``. It is DPP, so cvxpy compiles it once and each solve only
+    maps the Parameters into the solver's data. The bisection and the exact re-check are those of
+    ``search_pwq``; results are memoised per problem.
+
+    Parameters
+    ----------
+    sectors
+        Number of sectors (a multiple of 4, >= 4).
+    vertices
+        The number of distinct ends of the ``zeta`` enclosure: 2 (``build_problem`` encloses even a
+        point environment outwards), 1 when they coincide.
+    """
+
+    def __init__(self, sectors: int = 16, vertices: int = 2) -> None:
+        import cvxpy as cp
+
+        from proofs.certificates import MassSwitchingProblem, _ray_basis, _sym
+        from proofs.exact import cone_matrix
+
+        if isinstance(sectors, bool) or not isinstance(sectors, int) or sectors < 4 or sectors % 4:
+            raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {sectors!r}")
+        if vertices not in (1, 2):
+            raise ValueError(f"vertices: expected 1 or 2, got {vertices!r}")
+        self.sectors, self.vertices = sectors, vertices
+        probe = MassSwitchingProblem(Fraction(1), Fraction(1), (Fraction(1), Fraction(1)), (1.0, 1.0), (1.0, 1.0),
+                                     sectors)  # the rays depend on the number of sectors only
+        self._probe = probe
+        N, n = sectors, sectors // 4
+        self.alpha_hat = cp.Parameter(nonneg=True)
+        self.rho = cp.Parameter(nonneg=True)
+        self.jump2 = cp.Parameter(nonneg=True)
+        self.b = {(q, v): cp.Parameter() for q in (0, 1) for v in range(vertices)}  # q: 0 m_max, 1 m_min
+        self.t = cp.Variable()
+        self.P0 = [cp.Variable((2, 2), symmetric=True) for _ in range(4)]
+        self.ab = [[cp.Variable(2) for _ in range(n - 1)] for _ in range(4)]
+        self.mu = cp.Variable(N, nonneg=True)
+        self.lam = [cp.Variable(vertices, nonneg=True) for _ in range(N)]
+        I2 = np.eye(2)
+        self.P: list[Any] = []
+        for q in range(4):
+            P = self.P0[q]
+            self.P.append(P)
+            for j in range(1, n):
+                S1, S2 = _ray_basis(probe.rays[q * n + j])
+                a, b = self.ab[q][j - 1][0], self.ab[q][j - 1][1]
+                P = P + a * S1 + b * S2
+                self.P.append(P)
+        cons = [self.t <= 1]
+        for s in range(N):
+            r1, r2 = probe.sector_rays(s)
+            E = np.array(cone_matrix(r1, r2), dtype=float)
+            P = self.P[s]
+            cons += [cp.trace(P) <= 1, _sym(P - self.mu[s] * E) >> self.t * I2]
+            q = (s // n) % 2  # law (39): m_max in quadrants 0 and 2
+            for v in range(vertices):
+                A = cp.bmat([[0.0, 1.0], [-self.rho if q == 0 else -1.0, -self.b[(q, v)]]])
+                L = A.T @ P + P @ A + 2 * self.alpha_hat * P
+                cons.append(_sym(-L - self.lam[s][v] * E) >> self.t * I2)
+        for b in _boundaries(n):
+            r = np.array(b["ray"], dtype=float)
+            if b["jump"]:  # J = diag(1, m_min / m_max) on xdot = 0: (J r)^T P (J r) = jump^2 P_11
+                cons.append(r @ self.P[b["before"]] @ r - self.jump2 * self.P[b["after"]][1, 1] >= self.t)
+            else:
+                cons.append(r @ self.P[b["before"]] @ r - r @ self.P[b["after"]] @ r >= self.t)
+        self.cp_problem = cp.Problem(cp.Maximize(self.t), cons)
+        self.memo: dict[tuple, float | None] = {}
+        self.solves = 0
+
+    def _load(self, problem: Any) -> None:
+        if problem.sectors != self.sectors:
+            raise ValueError(f"problem.sectors: expected {self.sectors}, got {problem.sectors}")
+        zetas = list(dict.fromkeys(problem.zeta))  # as MassSwitchingProblem.vertex_matrices
+        if len(zetas) != self.vertices:
+            raise ValueError(f"problem.zeta: expected {self.vertices} distinct end(s), got {len(zetas)}")
+        r = problem.m_min / problem.m_max
+        self.rho.value = float(r)
+        jump = float(problem.jump)
+        self.jump2.value = jump * jump
+        for v, z in enumerate(zetas):
+            self.b[(1, v)].value = float(2 * z)
+            self.b[(0, v)].value = float(2 * z * r)
+
+    def _solve(self, alpha_hat: float) -> tuple[str, float]:
+        import cvxpy as cp
+
+        from proofs.certificates import SOLVER
+
+        self.alpha_hat.value = alpha_hat
+        self.solves += 1
+        try:
+            self.cp_problem.solve(solver=SOLVER)
+        except cp.SolverError as err:
+            return f"solver_error: {err}", math.nan
+        t = self.t.value
+        return self.cp_problem.status, float(t) if t is not None else math.nan
+
+    def alpha(self, problem: Any, *, rel_tol: float = 1e-3, max_solves: int = 60) -> float | None:
+        """The certified ``alpha`` of ``problem`` (a :class:`proofs.certificates.MassSwitchingProblem`)
+        by the bisection of ``search_pwq``, exactly re-checked; ``None`` if not certified."""
+        key = (problem.m_min, problem.m_max, problem.zeta, problem.stiffness, rel_tol, max_solves)
+        if key in self.memo:
+            return self.memo[key]
+        from proofs.certificates import _document, exact_rate
+        from proofs.exact import verify_certificate
+
+        self._load(problem)
+        solves = 1
+        status, margin = self._solve(0.0)
+        result: float | None = None
+        if status == "optimal" and margin > 1e-9:
+            rate = exact_rate(problem)
+            hi = 1.05 * rate / problem.worst_time_scale if rate else 10.0
+            lo = 0.0
+            while solves < max_solves and hi - lo > rel_tol * max(hi, 1e-12):
+                mid = 0.5 * (lo + hi)
+                status, margin = self._solve(mid)
+                solves += 1
+                if status == "optimal" and margin > 1e-9:
+                    lo = mid
+                else:
+                    hi = mid
+            candidate = lo
+            n = problem.sectors // 4
+            view = _DocumentView(self, [problem.vertex_matrices(problem.quadrant_mass(s // n))
+                                        for s in range(problem.sectors)])
+            for _ in range(6):
+                alpha_hat = Fraction(candidate).limit_denominator(10**9)
+                if alpha_hat > Fraction(candidate):
+                    alpha_hat -= Fraction(1, 10**9)
+                alpha_hat = max(alpha_hat, Fraction(0))
+                status, margin = self._solve(float(alpha_hat))
+                if status == "optimal" and margin > 1e-9 and verify_certificate(_document(problem, view, alpha_hat)).ok:
+                    result = float(alpha_hat)
+                    break
+                candidate *= 0.98
+        self.memo[key] = result
+        return result
+
+
+class _DocumentView:
+    """What ``proofs.certificates._document`` reads of a compiled problem."""
+
+    def __init__(self, solver: CertificateSolver, vertices: list) -> None:
+        self.P0, self.ab, self.mu, self.vertices = solver.P0, solver.ab, solver.mu, vertices
+        self._lam, self._k = solver.lam, [len(v) for v in vertices]
+
+    @property
+    def lam(self) -> list[_Values]:
+        return [_Values(lam.value[:k]) for lam, k in zip(self._lam, self._k, strict=True)]
+
+
+def _boundaries(n: int) -> list[dict[str, Any]]:
+    """The switching rays of ``proofs.certificates._boundaries``: ray, sectors before and after,
+    and whether ``xddot`` jumps (``xdot`` changes sign)."""
+    last = n - 1
+    return [{"ray": (1, 0), "before": 0, "after": 3 * n + last, "jump": False},
+            {"ray": (0, 1), "before": n, "after": last, "jump": True},
+            {"ray": (-1, 0), "before": 2 * n, "after": n + last, "jump": False},
+            {"ray": (0, -1), "before": 3 * n, "after": 2 * n + last, "jump": True}]
+
+
+_SOLVERS: dict[tuple[int, int], CertificateSolver] = {}
+
+
+def _solver(sectors: int, vertices: int = 2) -> CertificateSolver:
+    """The process's compiled problem for ``sectors`` (compiled on first use)."""
+    solver = _SOLVERS.get((sectors, vertices))
+    if solver is None:
+        solver = _SOLVERS[(sectors, vertices)] = CertificateSolver(sectors, vertices)
+    return solver
+
+
+def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.ndarray:
+    """``certified_rate`` [1/s] of each scenario: ``alpha sqrt((K_d + K_e) / m_min)`` for the mass
+    law (39), NaN without a mass law, when not certified, or with ``K_d + K_e = 0``."""
+    from proofs.certificates import build_problem
+
+    out = np.full(len(scenarios), np.nan)
+    for i, sc in enumerate(scenarios):
+        if sc.mass_law is None or not sc.impedance.stiffness + sc.environment.stiffness > 0.0:
+            continue
+        problem = build_problem(sc, sectors=sectors)
+        alpha = _solver(sectors, len(set(problem.zeta))).alpha(problem)
+        if alpha is not None:
+            out[i] = alpha * problem.worst_time_scale
+    return out
+
+
+def certificate_map(base_scenario: Scenario, m_min_values: Sequence[float], m_max_values: Sequence[float], *,
+                    sectors: int = 16) -> np.ndarray:
+    """The certified ``alpha`` (normalised time, as ``search_pwq(...).alpha``) over a grid of the
+    masses of law (39), on one compiled problem.
+
+    Parameters
+    ----------
+    base_scenario
+        Gives the impedance and the environment (its own switching laws are replaced).
+    m_min_values, m_max_values
+        The grid; ``out[i, j]`` is for ``(m_min_values[i], m_max_values[j])``.
+    sectors
+        Number of sectors of the piecewise-quadratic function.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(len(m_min_values), len(m_max_values))``; NaN where ``m_min > m_max``, a mass is not
+        positive, or nothing was certified.
+    """
+    from hybrid import MassSwitching
+    from proofs.certificates import build_problem
+
+    out = np.full((len(m_min_values), len(m_max_values)), np.nan)
+    others = tuple(law for law in base_scenario.switching if not isinstance(law, MassSwitching))
+    for i, m_min in enumerate(m_min_values):
+        for j, m_max in enumerate(m_max_values):
+            try:
+                sc = Scenario(base_scenario.impedance, base_scenario.environment,
+                              (MassSwitching(float(m_min), float(m_max)), *others), base_scenario.duration)
+            except ScenarioError:
+                continue
+            problem = build_problem(sc, sectors=sectors)
+            alpha = _solver(sectors, len(set(problem.zeta))).alpha(problem)
+            if alpha is not None:
+                out[i, j] = alpha
+    return out
+
+
+# -- the sweep -------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepResult:
+    """The rows of a sweep in grid order (the first axis varies slowest)."""
+
+    axes: tuple[Axis, ...]
+    metrics: tuple[str, ...]
+    points: np.ndarray
+    values: np.ndarray
+    status: tuple[str, ...]
+    seconds: float = field(default=0.0, compare=False)
+
+    def column(self, metric: str) -> np.ndarray:
+        return self.values[:, self.metrics.index(metric)]
+
+    def grid(self, metric: str) -> np.ndarray:
+        """The metric as an array of shape ``(num_0, num_1, ...)``."""
+        return self.column(metric).reshape(tuple(a.num for a in self.axes))
+
+    def csv_text(self) -> str:
+        """The CSV document: one row per parameter set (the varied values, the metrics, the status)."""
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow([a.key for a in self.axes] + list(self.metrics) + ["status"])
+        for point, values, status in zip(self.points, self.values, self.status, strict=True):
+            writer.writerow([repr(float(x)) for x in point] + [repr(float(x)) for x in values] + [status])
+        return buf.getvalue()
+
+    def write_csv(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_bytes(self.csv_text().encode("utf-8"))
+        return path
+
+    def write_heatmaps(self, directory: str | Path) -> list[Path]:
+        """One PNG per metric: a heatmap over the first two axes (a line over one axis; further axes
+        at their first value)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        directory = Path(directory)
+        paths = []
+        for metric in self.metrics:
+            unit = METRICS[metric]
+            data = self.grid(metric)
+            extra = self.axes[2:]
+            if extra:
+                data = data[(slice(None), slice(None)) + (0,) * len(extra)]
+            fig, ax = plt.subplots(figsize=(7.0, 5.0))
+            fig.subplots_adjust(left=0.14, right=0.97, bottom=0.11, top=0.92)
+            if len(self.axes) == 1:
+                ax.plot(self.axes[0].values, data, marker=".", lw=1.0)
+                ax.set_xlabel(self.axes[0].label)
+                ax.set_ylabel(f"{metric} [{unit}]")
+            else:
+                a0, a1 = self.axes[0], self.axes[1]
+                e0, e1 = _edges(a0.values), _edges(a1.values)  # linear grids: cells of equal size
+                cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")  # NaN: invalid, failed, no value
+                image = ax.imshow(np.ma.masked_invalid(data.T), origin="lower", aspect="auto", interpolation="nearest",
+                                  extent=(e0[0], e0[-1], e1[0], e1[-1]), cmap=cmap)
+                fig.colorbar(image, ax=ax, label=f"{metric} [{unit}]")
+                ax.set_xlabel(a0.label)
+                ax.set_ylabel(a1.label)
+            title = metric
+            if extra:
+                title += " at " + ", ".join(f"{a.key} = {a.values[0]:g}" for a in extra)
+            ax.set_title(title)
+            path = directory / f"{metric}.png"
+            fig.savefig(path, dpi=110)
+            plt.close(fig)
+            paths.append(path)
+        return paths
+
+
+def _edges(values: np.ndarray) -> np.ndarray:
+    """Cell edges around grid values (a unit cell for a single value)."""
+    if values.size == 1:
+        return np.array([values[0] - 0.5, values[0] + 0.5])
+    mid = 0.5 * (values[1:] + values[:-1])
+    return np.concatenate([[2 * values[0] - mid[0]], mid, [2 * values[-1] - mid[-1]]])
+
+
+class _Progress:
+    """A progress bar on stderr, shown once a run has lasted ``delay`` seconds."""
+
+    def __init__(self, total: int, *, stream: Any = None, delay: float = 0.5, enabled: bool = True) -> None:
+        self.total, self.stream, self.delay, self.enabled = total, stream or sys.stderr, delay, enabled
+        self.start = time.perf_counter()
+        self.shown = False
+        self.last = 0.0
+
+    def update(self, done: int) -> None:
+        now = time.perf_counter()
+        if not self.enabled or now - self.start < self.delay or (now - self.last < 0.1 and done < self.total):
+            return
+        self.last = now
+        frac = done / self.total if self.total else 1.0
+        bar = "#" * int(30 * frac)
+        self.stream.write(f"\rsweep [{bar:<30}] {100 * frac:5.1f}% {done}/{self.total} points "
+                          f"{now - self.start:6.1f} s")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFAULT_METRICS,
+          workers: int | None = None, dask: Any = None, chunk_size: int = CHUNK_SIZE, sectors: int = 16,
+          progress: bool = True) -> SweepResult:
+    """Run the grid of ``axes`` over ``base`` in chunks and compute ``metrics``.
+
+    Parameters
+    ----------
+    base
+        The base scenario; its structure must be one :func:`hybrid.batch.simulate_batch` supports.
+    axes
+        The varied keys (distinct), e.g. from :func:`parse_vary`.
+    metrics
+        Names from :data:`METRICS`.
+    workers
+        Run the chunks in this many local processes (``concurrent.futures.ProcessPoolExecutor``).
+    dask
+        A scheduler address (``tcp://host:port``) or a ``distributed.Client``: run the chunks on
+        that dask cluster.
+    chunk_size
+        Grid points per chunk (the chunks, hence the results, do not depend on the executor).
+    sectors
+        Sectors of the certificates (``certified_rate``).
+    progress
+        Show a progress bar on stderr for runs longer than half a second.
+
+    Raises
+    ------
+    ValueError
+        On an unsupported base scenario or invalid settings (one line naming the argument).
+    """
+    axes = tuple(axes)
+    metrics = tuple(metrics)
+    if not axes:
+        raise ValueError("axes: expected at least one --vary KEY=START:STOP:NUM, got none")
+    keys = tuple(a.key for a in axes)
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise ValueError(f"--vary: expected distinct keys, got '{dup}' twice")
+    bad = [m for m in metrics if m not in METRICS]
+    if bad or not metrics:
+        raise ValueError(f"--metric: expected names from {', '.join(METRICS)}, got '{bad[0] if bad else ''}'")
+    if len(set(metrics)) != len(metrics):
+        raise ValueError("--metric: expected distinct names, got a repeated one")
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ValueError(f"--chunk-size: expected an integer >= 1, got {chunk_size!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"--workers: expected an integer >= 1, got {workers!r}")
+    if workers is not None and dask is not None:
+        raise ValueError("--workers/--dask: expected one executor, got both")
+    total = math.prod(a.num for a in axes)
+    if total > MAX_POINTS:
+        raise ValueError(f"--vary: expected at most {MAX_POINTS} grid points in all, got {total}")
+    simulate_batch([base], max_events=1, errors="record")  # raises ValueError on an unsupported structure
+    doc = base.to_dict()
+    grid = list(itertools.product(*(a.values.tolist() for a in axes)))
+    chunks = [Chunk(doc, keys, tuple(grid[k:k + chunk_size]), metrics, sectors)
+              for k in range(0, len(grid), chunk_size)]
+    start = time.perf_counter()
+    bar = _Progress(total, enabled=progress and len(chunks) > 1)
+    results = _execute(chunks, workers, dask, bar)
+    bar.close()
+    rows = [row for chunk_rows in results for row in chunk_rows]
+    values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
+    return SweepResult(axes, metrics, np.array(grid, dtype=float).reshape(total, len(axes)), values,
+                       tuple(r[1] for r in rows), time.perf_counter() - start)
+
+
+def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: _Progress) -> list:
+    results: list = [None] * len(chunks)
+    done_points = 0
+    if dask is not None:
+        import distributed
+
+        client = distributed.Client(dask, timeout=DASK_TIMEOUT) if isinstance(dask, str) else dask
+        as_completed = distributed.as_completed
+        try:
+            futures = client.map(run_chunk, chunks, pure=False)
+            index = {f.key: k for k, f in enumerate(futures)}
+            for future in as_completed(futures):
+                k = index[future.key]
+                results[k] = future.result()
+                done_points += len(chunks[k].points)
+                bar.update(done_points)
+        finally:
+            if client is not dask:
+                client.close()
+        return results
+    if workers is not None:
+        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures import as_completed as completed
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(run_chunk, chunk): k for k, chunk in enumerate(chunks)}
+            for future in completed(futures):
+                k = futures[future]
+                results[k] = future.result()
+                done_points += len(chunks[k].points)
+                bar.update(done_points)
+        return results
+    for k, chunk in enumerate(chunks):
+        results[k] = run_chunk(chunk)
+        done_points += len(chunk.points)
+        bar.update(done_points)
+    return results

@@ -1,0 +1,137 @@
+"""``impswitch sweep``: parameter sweeps over a base scenario (:mod:`analysis.sweep`).
+
+Wiring (done in :mod:`analysis.cli`)::
+
+    from .sweep_cmd import add_sweep_parser
+    add_sweep_parser(sub)
+
+``analysis.cli`` is not imported here, so this module can be imported by ``analysis.cli``
+itself without an import cycle.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from hybrid import load_scenario
+
+from .errors import OutputError, UsageError
+from .outputs import check_output_dir
+from .sweep import CHUNK_SIZE, DEFAULT_METRICS, METRICS, parse_vary, sweep
+
+__all__ = ["add_sweep_parser", "run_sweep"]
+
+
+def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``sweep`` subcommand to ``subparsers``.
+
+    ``impswitch sweep BASE.toml --vary KEY=START:STOP:NUM [--vary ...] [--metric NAME ...]
+    [--workers N | --dask ADDRESS] [--chunk-size N] [--sectors N] [--quiet] --out DIR``
+
+    Parameters
+    ----------
+    subparsers
+        The object returned by ``ArgumentParser.add_subparsers``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The new subparser (its ``func`` default is :func:`run_sweep`).
+    """
+    p = subparsers.add_parser(
+        "sweep",
+        help="sweep parameters of a scenario over linear grids with the batched exact engine; write "
+        "sweep.csv and one heatmap PNG per metric",
+    )
+    p.add_argument("scenario", help="base scenario TOML file, or example:NAME")
+    p.add_argument("--vary", action="append", metavar="KEY=START:STOP:NUM", required=True,
+                   help="a dotted key of the scenario (e.g. switching.feedforward.max) over "
+                   "numpy.linspace(START, STOP, NUM); repeat for more axes (heatmaps over the first two)")
+    p.add_argument("--metric", action="append", choices=list(METRICS), metavar="NAME",
+                   help=f"a metric to compute, repeatable: {', '.join(METRICS)} "
+                   f"(default: {', '.join(DEFAULT_METRICS)})")
+    executor = p.add_mutually_exclusive_group()
+    executor.add_argument("--workers", type=int, metavar="N", help="run the chunks in N local processes")
+    executor.add_argument("--dask", metavar="ADDRESS", help="run the chunks on the dask.distributed scheduler at "
+                          "ADDRESS (e.g. tcp://127.0.0.1:8786)")
+    p.add_argument("--chunk-size", type=int, default=CHUNK_SIZE, metavar="N",
+                   help=f"grid points per chunk (default {CHUNK_SIZE}; results do not depend on it)")
+    p.add_argument("--sectors", type=int, default=16, metavar="N",
+                   help="sectors of the certificates of certified_rate (a multiple of 4)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
+    p.set_defaults(func=run_sweep)
+    return p
+
+
+def _scenario(arg: str) -> Any:
+    if arg.startswith("example:"):
+        from .examples_index import load_example
+
+        return load_example(arg.removeprefix("example:"))
+    return load_scenario(arg)
+
+
+def _check_files(out: Path, names: list[str]) -> None:
+    for name in names:
+        path = out / name
+        if path.is_symlink() or (path.exists() and not path.is_file()):
+            raise OutputError(f"--out: expected '{name}' in '{out}' to be a regular file or absent, got "
+                              f"{'a symbolic link' if path.is_symlink() else 'a directory'}")
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """Run the sweep of ``args``; write ``DIR/sweep.csv`` and ``DIR/<metric>.png``.
+
+    Returns
+    -------
+    int
+        0 (rows that are invalid or failed are recorded with their reason, not errors).
+
+    Raises
+    ------
+    analysis.errors.UsageError
+        On a bad ``--vary``, ``--metric``, ``--workers``, ``--chunk-size``, ``--sectors`` or
+        ``--dask`` (exit 2), or an unsupported base scenario.
+    hybrid.ScenarioError
+        If the base scenario is invalid (exit 2).
+    """
+    out = check_output_dir("--out", args.out)
+    metrics = tuple(dict.fromkeys(args.metric or DEFAULT_METRICS))
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: expected an integer >= 1, got {args.workers}")
+    if args.chunk_size < 1:
+        raise UsageError(f"--chunk-size: expected an integer >= 1, got {args.chunk_size}")
+    if args.sectors < 4 or args.sectors % 4:
+        raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
+    if args.dask is not None and not args.dask.strip():
+        raise UsageError("--dask: expected a scheduler address such as tcp://127.0.0.1:8786, got ''")
+    base = _scenario(args.scenario)
+    doc = base.to_dict()
+    try:
+        axes = [parse_vary(text, doc) for text in args.vary]
+    except ValueError as err:
+        raise UsageError(str(err)) from err
+    _check_files(out, ["sweep.csv", *(f"{m}.png" for m in metrics)])
+    try:
+        result = sweep(base, axes, metrics=metrics, workers=args.workers, dask=args.dask,
+                       chunk_size=args.chunk_size, sectors=args.sectors, progress=not args.quiet)
+    except (OSError, TimeoutError) as err:
+        if args.dask is None:
+            raise
+        raise UsageError(f"--dask: expected a reachable dask scheduler, got '{args.dask}' ({err})") from err
+    except ValueError as err:
+        raise UsageError(f"{args.scenario}: {err}" if str(err).startswith("scenarios[0]") else str(err)) from err
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = result.write_csv(out / "sweep.csv")
+    result.write_heatmaps(out)
+    counts: dict[str, int] = {}
+    for status in result.status:
+        word = status.split(":", 1)[0]
+        counts[word] = counts.get(word, 0) + 1
+    summary = ", ".join(f"{n} {word}" for word, n in sorted(counts.items()))
+    print(f"{len(result.status)} parameter sets ({summary}) in {result.seconds:.2f} s")
+    print(f"wrote {csv_path} and {len(metrics)} heatmap(s) in {out}")
+    return 0

@@ -1,0 +1,257 @@
+"""Sweeps: the grid syntax, invalid rows, metrics against the scalar engine, executors, certificates."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+import pytest
+
+from analysis.errors import UsageError
+from analysis.sweep import (
+    Axis,
+    certificate_map,
+    certified_rates,
+    parse_vary,
+    settling_times,
+    sweep,
+)
+from analysis.sweep_cmd import add_sweep_parser
+from hybrid import MassSwitching, Scenario, ScenarioError, load_scenario, simulate
+from hybrid.batch import simulate_batch
+
+ROOT = Path(__file__).resolve().parents[2]
+FF = ROOT / "examples" / "fig09b_ffmax1200.toml"
+MASS = ROOT / "examples" / "paper_mass.toml"
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def impswitch(*argv: str) -> int:
+    """``impswitch`` with the sweep subcommand: ``analysis.cli.main`` once it is wired there, else
+    the same parser and exit codes (2 for bad input) around :func:`add_sweep_parser`."""
+    from analysis import cli
+
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    if "sweep" in sub.choices:
+        return cli.main(list(argv))
+    parser = _Parser(prog="impswitch")
+    add_sweep_parser(parser.add_subparsers(dest="command", required=True, parser_class=_Parser))
+    try:
+        args = parser.parse_args(list(argv))
+        return int(args.func(args))
+    except (UsageError, ScenarioError) as err:
+        print(f"impswitch: error: {err}", file=sys.stderr)
+        return 2
+
+
+# -- the grid ----------------------------------------------------------------------------------------
+def test_vary_parses_a_linear_grid_both_ends_included() -> None:
+    axis = parse_vary("switching.feedforward.max=1000:2000:101", load_scenario(FF).to_dict())
+    assert axis == Axis("switching.feedforward.max", 1000.0, 2000.0, 101)
+    assert axis.values[0] == 1000.0 and axis.values[-1] == 2000.0 and axis.values[1] == 1010.0
+    assert axis.label == "switching.feedforward.max [N]"
+
+
+@pytest.mark.parametrize("text,message", [
+    ("switching.feedforward.max", "--vary: expected KEY=START:STOP:NUM, got 'switching.feedforward.max'"),
+    ("switching.feedforward.mx=1:2:3", "--vary: expected a numeric key of the base scenario, got "
+                                       "'switching.feedforward.mx' (did you mean 'switching.feedforward.max'?)"),
+    ("environment.contact=1:2:3", "--vary: expected a numeric key of the base scenario, got 'environment.contact'"),
+    ("switching.mass.min=1:2:3", "--vary: expected a numeric key of the base scenario, got 'switching.mass.min'"),
+    ("impedance.mass=1:2", "--vary: expected START:STOP:NUM after 'impedance.mass=', got '1:2'"),
+    ("impedance.mass=a:2:3", "--vary: expected a finite number for START in 'impedance.mass=a:2:3', got 'a'"),
+    ("impedance.mass=1:inf:3", "--vary: expected a finite number for STOP in 'impedance.mass=1:inf:3', got 'inf'"),
+    ("impedance.mass=1:2:0", "--vary: expected an integer NUM >= 1 in 'impedance.mass=1:2:0', got 0"),
+    ("impedance.mass=1:2:2.5", "--vary: expected an integer NUM >= 1 in 'impedance.mass=1:2:2.5', got '2.5'"),
+    ("impedance.mass=1:2:1", "--vary: expected START == STOP with NUM = 1 in 'impedance.mass=1:2:1', got 1 and 2"),
+])
+def test_vary_errors_are_one_line(text: str, message: str) -> None:
+    with pytest.raises(ValueError) as err:
+        parse_vary(text, load_scenario(FF).to_dict())
+    assert str(err.value).startswith(message) and "\n" not in str(err.value)
+
+
+def test_invalid_combinations_are_nan_rows_with_the_reason() -> None:
+    base = load_scenario(FF)
+    res = sweep(base, [Axis("switching.feedforward.min", 900.0, 1300.0, 3)], progress=False)
+    assert res.status[:2] == ("ok", "ok")
+    assert res.status[2].startswith("invalid: switching.feedforward.min: expected a value <= "
+                                    "switching.feedforward.max = 1200.0, got 1300.0")
+    assert np.isnan(res.values[2]).all() and np.isfinite(res.column("first_peak")[:2]).all()
+
+
+def test_sweep_rows_equal_the_scalar_engine() -> None:
+    """Every metric of a row is the one of ``simulate`` for the same edited scenario."""
+    base = load_scenario(FF)
+    axes = [Axis("switching.feedforward.max", 1000.0, 2000.0, 4), Axis("switching.feedforward.min", 600.0, 1000.0, 3)]
+    res = sweep(base, axes, chunk_size=5, progress=False)
+    assert res.status == ("ok",) * 12
+    for (ff_max, ff_min), row in zip(res.points, res.values, strict=True):
+        law = base.feedforward_law
+        sc = Scenario(base.impedance, base.environment, (type(law)(ff_min, ff_max, law.sliding),), base.duration)
+        traj = simulate(sc)
+        peak, sliding, settling, error = row
+        assert peak == pytest.approx(traj.peaks[0].force, rel=1e-9)
+        assert (math.isnan(sliding) and traj.sliding is None) or sliding == pytest.approx(traj.sliding.t, abs=1e-12)
+        assert error == pytest.approx(abs(traj.final.force - 1000.0) / 1000.0, rel=1e-9, abs=1e-12)
+        assert 0.0 <= settling <= sc.duration
+
+
+def test_settling_time_is_the_last_exit_from_the_band() -> None:
+    """Against a dense sampling of the scalar trajectory: the exact time lies between the last
+    sample outside the 5 % band and the next sample."""
+    scs = [load_scenario(ROOT / "examples" / f"{n}.toml") for n in ("paper_mass", "fig05c_mmin1", "fig06c_mmax50")]
+    scs.append(Scenario(scs[0].impedance, scs[0].environment, (MassSwitching(10.0, 20.0),), 0.5, 0.0, -0.8))
+    res = simulate_batch(scs, extrema=True)
+    exact = settling_times(res)
+    for sc, ts in zip(scs, exact, strict=True):
+        traj = simulate(sc)
+        t = np.union1d(np.linspace(0.0, sc.duration, 100_001), [e.t for e in traj.events])
+        f = traj.sample(t)["force"]
+        k = np.flatnonzero(np.abs(f - traj.final.force) > 0.05 * abs(traj.final.force))[-1]
+        assert t[k] - 1e-12 <= ts <= t[k + 1] + 1e-12
+    with pytest.raises(ValueError, match="extrema=True"):
+        settling_times(simulate_batch(scs[:1]))
+
+
+# -- the command -------------------------------------------------------------------------------------
+def test_sweep_command_writes_csv_and_heatmaps(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "out"
+    assert impswitch("sweep", str(FF), "--vary", "switching.feedforward.max=1000:2000:11",
+                     "--vary", "switching.feedforward.min=500:1300:5", "--out", str(out), "--quiet") == 0
+    lines = (out / "sweep.csv").read_text().splitlines()
+    assert lines[0] == ("switching.feedforward.max,switching.feedforward.min,first_peak,sliding_time,"
+                        "settling_time,final_force_error,status")
+    assert len(lines) == 1 + 55
+    assert lines[1].startswith("1000.0,500.0,") and lines[1].endswith(",ok")
+    rows = list(csv.reader(lines[1:]))
+    assert sum(r[-1].startswith("invalid: switching.feedforward.min: expected a value <=") for r in rows) == 4
+    assert all(r[2:6] == ["nan"] * 4 for r in rows if r[-1].startswith("invalid"))
+    for metric in ("first_peak", "sliding_time", "settling_time", "final_force_error"):
+        assert (out / f"{metric}.png").read_bytes().startswith(PNG)
+    assert "55 parameter sets" in capsys.readouterr().out
+
+
+def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
+    assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=10:50:5", "--metric", "first_peak",
+                     "--out", str(tmp_path), "--quiet") == 0
+    assert (tmp_path / "first_peak.png").read_bytes().startswith(PNG)
+    assert not (tmp_path / "sliding_time.png").exists()
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--vary", "switching.feedforward.mx=1:2:3"], "did you mean 'switching.feedforward.max'"),
+    (["--vary", "impedance.mass=1:2:0"], "--vary: expected an integer NUM >= 1"),
+    (["--vary", "impedance.mass=1:2:3", "--vary", "impedance.mass=1:2:3"], "--vary: expected distinct keys"),
+    (["--vary", "impedance.mass=1:2:3", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
+    (["--vary", "impedance.mass=1:2:3", "--metric", "peak"], "argument --metric: invalid choice: 'peak'"),
+    (["--vary", "impedance.mass=1:2:3", "--workers", "2", "--dask", "tcp://127.0.0.1:1"], "not allowed with"),
+    (["--vary", "impedance.mass=1:2:3", "--sectors", "6"], "--sectors: expected a multiple of 4"),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture, args: list[str],
+                                         message: str) -> None:
+    assert impswitch("sweep", str(FF), *args, "--out", str(tmp_path / "o")) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_unsupported_or_missing_base_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    skip = ROOT / "examples" / "fig11_skip.toml"
+    assert impswitch("sweep", str(skip), "--vary", "impedance.mass=1:2:3", "--out", str(tmp_path)) == 2
+    assert 'expected "allow"' in capsys.readouterr().err
+    assert impswitch("sweep", str(tmp_path / "none.toml"), "--vary", "impedance.mass=1:2:3",
+                     "--out", str(tmp_path)) == 2
+
+
+def _csv(tmp_path: Path, name: str, *executor: str) -> bytes:
+    out = tmp_path / name
+    assert impswitch("sweep", str(FF), "--vary", "switching.feedforward.max=1000:2000:9",
+                     "--vary", "switching.feedforward.min=600:1100:6", "--chunk-size", "7", "--quiet",
+                     *executor, "--out", str(out)) == 0
+    return (out / "sweep.csv").read_bytes()
+
+
+def test_results_do_not_depend_on_the_executor(tmp_path: Path) -> None:
+    serial = _csv(tmp_path, "serial")
+    assert _csv(tmp_path, "workers", "--workers", "2") == serial
+
+
+@pytest.mark.slow
+def test_dask_cluster_gives_the_same_bytes(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    serial = _csv(tmp_path, "serial")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        assert _csv(tmp_path, "dask", "--dask", cluster.scheduler_address) == serial
+
+
+def test_unreachable_dask_scheduler_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch) -> None:
+    def refuse(*_args, **_kwargs):
+        raise OSError("Timed out trying to connect to tcp://127.0.0.1:9")
+
+    pytest.importorskip("distributed")
+    monkeypatch.setattr("distributed.Client", refuse)
+    assert impswitch("sweep", str(FF), "--vary", "impedance.mass=1:2:2", "--dask", "tcp://127.0.0.1:9",
+                     "--out", str(tmp_path), "--quiet") == 2
+    assert "--dask: expected a reachable dask scheduler, got 'tcp://127.0.0.1:9'" in capsys.readouterr().err
+
+
+# -- certificates ---------------------------------------------------------------------------------------
+def test_certificate_map_equals_search_pwq_point_by_point() -> None:
+    """One compiled problem for the grid gives the alpha of a fresh search per point, within the
+    bisection tolerance (rel_tol 1e-3 of the initial bracket)."""
+    from proofs.certificates import build_problem, search_pwq
+
+    base = load_scenario(MASS)
+    m_min, m_max = [2.0, 5.0, 10.0], [10.0, 20.0, 50.0]
+    alpha = certificate_map(base, m_min, m_max, sectors=8)
+    for i, a in enumerate(m_min):
+        for j, b in enumerate(m_max):
+            sc = Scenario(base.impedance, base.environment, (MassSwitching(a, b),), base.duration)
+            problem = build_problem(sc, sectors=8)
+            ref = search_pwq(problem)
+            assert ref.status == "certified"
+            hi = 1.05 * half_cycle_rate(problem) / problem.worst_time_scale
+            assert abs(alpha[i, j] - ref.alpha) <= 2e-3 * hi
+    assert np.isnan(certificate_map(base, [20.0], [10.0], sectors=8)).all()  # m_min > m_max
+
+
+def half_cycle_rate(problem) -> float:
+    from proofs.certificates import exact_rate
+
+    return exact_rate(problem)
+
+
+def test_certified_rate_metric_is_alpha_times_the_time_scale() -> None:
+    from proofs.certificates import build_problem, search_pwq
+
+    base = load_scenario(MASS)
+    rates = certified_rates([base, load_scenario(FF)], sectors=8)
+    problem = build_problem(base, sectors=8)
+    assert rates[0] == pytest.approx(search_pwq(problem).alpha * problem.worst_time_scale, rel=2e-3)
+    assert math.isnan(rates[1])  # no mass law
+    res = sweep(base, [Axis("switching.mass.max", 20.0, 20.0, 1)], metrics=("certified_rate",), sectors=8,
+                progress=False)
+    assert res.column("certified_rate")[0] == rates[0]
+
+
+def test_certified_rates_do_not_depend_on_the_executor(tmp_path: Path) -> None:
+    """Each process compiles its own problem; the solves, hence the bytes, are the same."""
+    args = ("sweep", str(MASS), "--vary", "switching.mass.min=5:10:2", "--vary", "switching.mass.max=20:30:2",
+            "--metric", "certified_rate", "--metric", "first_peak", "--sectors", "8", "--chunk-size", "2", "--quiet")
+    assert impswitch(*args, "--out", str(tmp_path / "a")) == 0
+    assert impswitch(*args, "--workers", "2", "--out", str(tmp_path / "b")) == 0
+    a, b = (tmp_path / "a" / "sweep.csv").read_bytes(), (tmp_path / "b" / "sweep.csv").read_bytes()
+    assert a == b
+    rates = [float(r[2]) for r in csv.reader(a.decode().splitlines()[1:])]
+    assert all(r > 0 for r in rates)
