@@ -46,6 +46,21 @@ def main() -> None:
     for _ in range(solves):
         compiled.solve(0.05)
     reused = time.perf_counter() - t0
+    # certificate map: one compiled problem for the whole (m_min, m_max) grid, vs a problem per point
+    from analysis.sweep import certificate_map
+    from hybrid import MassSwitching
+    from proofs.certificates import search_pwq
+
+    m_min, m_max = [5.0, 10.0, 15.0, 20.0], [20.0, 30.0, 40.0, 50.0]
+    t0 = time.perf_counter()
+    grid = certificate_map(sc, m_min, m_max, sectors=16)
+    map_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for a in m_min[:2]:
+        for b in m_max[:2]:
+            search_pwq(build_problem(type(sc)(sc.impedance, sc.environment, (MassSwitching(a, b),), 0.5),
+                                     sectors=16))
+    per_point = (time.perf_counter() - t0) / 4
     print(json.dumps({
         "scenario": "examples/paper_mass.toml",
         "rows": rows,
@@ -54,6 +69,10 @@ def main() -> None:
         "bisection_32_rebuilt_each_step_s": rebuilt,
         "bisection_32_compiled_once_s": reused,
         "ratio_rebuilt_over_compiled": rebuilt / reused,
+        "certificate_map_16_sectors": {"points": grid.size, "seconds": map_s, "points_per_second": grid.size / map_s,
+                                       "certified": int((grid == grid).sum()),
+                                       "baseline_per_point_search_s": per_point,
+                                       "ratio_baseline_over_map_per_point": per_point / (map_s / grid.size)},
     }, indent=2))
 
 
