@@ -2,7 +2,9 @@
 
 Prints one JSON object: the median wall times, their ratio, the number of switching events
 each found and the largest absolute event-time error of each against the 40-digit mpmath
-reference (``tests/reference_mpmath.py``).
+reference (``tests/reference_mpmath.py``). ``simulate`` is timed as a user calls it repeatedly
+(the automaton of a scenario is cached, ``hybrid.simulate.automaton_for``), cold (cache
+cleared at every run) and without the exact cycle fast-forward.
 
 Usage (from the repository root)::
 
@@ -130,7 +132,16 @@ def main() -> None:
     ours = [(e.t, e.surface.value, e.mode_after.mass) for e in simulate(sc).events
             if e.kind is EventKind.SWITCH]
     theirs = baseline(sc)
-    t_ours = _median_time(lambda: simulate(sc), REPEATS_SIMULATE)
+    from hybrid.simulate import automaton_for
+
+    t_ours = _median_time(lambda: simulate(sc), REPEATS_SIMULATE)  # automaton cached after the first run
+
+    def cold() -> None:
+        automaton_for.cache_clear()  # rebuild the automaton and its memos at every run
+        simulate(sc)
+
+    t_cold = _median_time(cold, REPEATS_SIMULATE)
+    t_stepped = _median_time(lambda: simulate(sc, fast_forward=False), REPEATS_SIMULATE // 4)
     t_theirs = _median_time(lambda: baseline(sc), REPEATS_BASELINE)
     ratio = t_theirs / t_ours
     out = {
@@ -142,6 +153,10 @@ def main() -> None:
         "baseline_method": f"solve_ivp DOP853 rtol={RTOL:g} atol={ATOL:g}, directional terminal events, "
                            "restarted at each event",
         "ratio_baseline_over_simulate": ratio,
+        "simulate_cold_median_s": t_cold,
+        "ratio_baseline_over_simulate_cold": t_theirs / t_cold,
+        "simulate_no_fast_forward_median_s": t_stepped,
+        "ratio_baseline_over_simulate_no_fast_forward": t_theirs / t_stepped,
         "target_ratio": TARGET_RATIO,
         "meets_target": bool(math.isfinite(ratio) and ratio >= TARGET_RATIO),
         "events_reference": len(reference),

@@ -91,25 +91,32 @@ def fast_forward(auto: HybridAutomaton, events: list, segments: list, start: tup
     env = auto.scenario.environment
     origin = cycle_segments[0].flow.origin
     m = len(cycle_segments)
+    ke, be, xe = env.stiffness, env.damping, env.surface
+    # per step j of the cycle: its segment, and the event that ends it with the state just after
+    # it (the start of the next segment, of the next cycle for the last one: one more factor lam)
+    plan = []
+    for j, (seg, e) in enumerate(zip(cycle_segments, cycle_events, strict=True)):
+        nxt = cycle_segments[j + 1] if j + 1 < m else cycle_segments[0]
+        extra = 1.0 if j + 1 < m else lam
+        plan.append((seg.t0, seg.t1, seg.w0, seg.v0, seg.mode, seg.flow, e, extra * nxt.w0, extra * nxt.v0,
+                     e.mode_before.contact))
     n = 1
     while True:
         scale, shift = lam**n, n * period
-        for j, seg in enumerate(cycle_segments):
-            t0, t_end = seg.t0 + shift, seg.t1 + shift
-            if t0 >= T:
+        flip = scale < 0.0
+        for t0, t1, w0, v0, mode, flow, e, we, ve, contact in plan:
+            t_start, t_end = t0 + shift, t1 + shift
+            if t_start >= T:
                 return True
-            segments.append(segment_type(t0, min(t_end, T), origin + scale * seg.w0, scale * seg.v0, seg.mode,
-                                         seg.flow, scale * seg.w0))
+            segments.append(segment_type(t_start, min(t_end, T), origin + scale * w0, scale * v0, mode, flow,
+                                         scale * w0))
             if t_end > T:
                 return True
-            nxt = cycle_segments[j + 1] if j + 1 < m else cycle_segments[0]
-            s_next = scale if j + 1 < m else lam ** (n + 1)
-            we, ve = s_next * nxt.w0, s_next * nxt.v0  # the state just after event j
-            e = cycle_events[j]
-            pos = origin + we
-            force = env.force(pos, ve) if e.mode_before.contact else 0.0
-            direction = e.direction if scale > 0 else -e.direction
-            events.append(e._replace(t=t_end, position=pos, velocity=ve, force=force, direction=direction))
+            pos, vel = origin + scale * we, scale * ve
+            force = ke * (pos - xe) + be * vel if contact else 0.0
+            events.append(event_type(t_end, e.kind, e.surface, e.mode_before, e.mode_after, pos, vel, force,
+                                     -e.direction if flip else e.direction, e.predicted_sliding, e.predicted_by,
+                                     e.filippov_sliding, e.action, e.t_error_bound))
             if len(events) > max_events:
                 from .errors import EventLimitError
 

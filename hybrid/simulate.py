@@ -197,6 +197,13 @@ class Trajectory:
         }
 
 
+@functools.lru_cache(maxsize=256)
+def automaton_for(scenario: Scenario) -> HybridAutomaton:
+    """The automaton of ``scenario``, cached: it is a pure function of the frozen scenario, and
+    its selection memos then serve every run of the same scenario."""
+    return build_automaton(scenario)
+
+
 _MAX_MAGNITUDE = 1e150  # terms whose products with the model's coefficients stay far from overflow
 
 
@@ -253,7 +260,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         return simulate_sampled(system, max_events=max_events)
     if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
         raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
-    auto = system if isinstance(system, HybridAutomaton) else build_automaton(system)
+    auto = system if isinstance(system, HybridAutomaton) else automaton_for(system)
     sc = auto.scenario
     env = sc.environment
     T = sc.duration
