@@ -44,7 +44,6 @@ import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -251,190 +250,38 @@ def settling_times(res: BatchResult, band: float = SETTLING_BAND) -> np.ndarray:
 
 
 # -- certificates of law (39) with one compiled problem ------------------------------------------------
-class _Values:
-    __slots__ = ("value",)
-
-    def __init__(self, value: Any) -> None:
-        self.value = value
-
-
 class CertificateSolver:
-    """The piecewise-quadratic certificate search of :func:`proofs.certificates.search_pwq` on ONE
-    compiled cvxpy problem for every ``(m_min, m_max, K, B)``.
+    """Certified rates over many problems of one sector count, on one compiled cvxpy problem.
 
-    The problem is that of ``proofs.certificates._Compiled`` with its data as Parameters: the
-    decay rate ``alpha``; per vertex ``v`` of the ``zeta`` interval the entries of
-    ``A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]]`` (``2 zeta_v`` for ``m_min``,
-    ``m_min/m_max`` and ``2 zeta_v m_min/m_max`` for ``m_max``); and the square of the jump
-    ``m_min/m_max`` across ``xdot = 0``. It is DPP, so cvxpy compiles it once and each solve only
-    maps the Parameters into the solver's data. The bisection and the exact re-check are those of
-    ``search_pwq``; results are memoised per problem.
-
-    Parameters
-    ----------
-    sectors
-        Number of sectors (a multiple of 4, >= 4).
-    vertices
-        The number of distinct ends of the ``zeta`` enclosure: 2 (``build_problem`` encloses even a
-        point environment outwards), 1 when they coincide.
+    ``proofs.certificates.search_pwq`` runs on :func:`proofs.certificates.compiled_problem`, whose
+    data (masses, damping ends, jump) are cvxpy Parameters: every problem of a grid reuses the
+    same compiled problem (compiled once per process); results are memoised per problem.
     """
 
-    def __init__(self, sectors: int = 16, vertices: int = 2) -> None:
-        import cvxpy as cp
-
-        from proofs.certificates import MassSwitchingProblem, _ray_basis, _sym
-        from proofs.exact import cone_matrix
-
+    def __init__(self, sectors: int = 16) -> None:
         if isinstance(sectors, bool) or not isinstance(sectors, int) or sectors < 4 or sectors % 4:
             raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {sectors!r}")
-        if vertices not in (1, 2):
-            raise ValueError(f"vertices: expected 1 or 2, got {vertices!r}")
-        self.sectors, self.vertices = sectors, vertices
-        probe = MassSwitchingProblem(Fraction(1), Fraction(1), (Fraction(1), Fraction(1)), (1.0, 1.0), (1.0, 1.0),
-                                     sectors)  # the rays depend on the number of sectors only
-        self._probe = probe
-        N, n = sectors, sectors // 4
-        self.alpha_hat = cp.Parameter(nonneg=True)
-        self.rho = cp.Parameter(nonneg=True)
-        self.jump2 = cp.Parameter(nonneg=True)
-        self.b = {(q, v): cp.Parameter() for q in (0, 1) for v in range(vertices)}  # q: 0 m_max, 1 m_min
-        self.t = cp.Variable()
-        self.P0 = [cp.Variable((2, 2), symmetric=True) for _ in range(4)]
-        self.ab = [[cp.Variable(2) for _ in range(n - 1)] for _ in range(4)]
-        self.mu = cp.Variable(N, nonneg=True)
-        self.lam = [cp.Variable(vertices, nonneg=True) for _ in range(N)]
-        I2 = np.eye(2)
-        self.P: list[Any] = []
-        for q in range(4):
-            P = self.P0[q]
-            self.P.append(P)
-            for j in range(1, n):
-                S1, S2 = _ray_basis(probe.rays[q * n + j])
-                a, b = self.ab[q][j - 1][0], self.ab[q][j - 1][1]
-                P = P + a * S1 + b * S2
-                self.P.append(P)
-        cons = [self.t <= 1]
-        for s in range(N):
-            r1, r2 = probe.sector_rays(s)
-            E = np.array(cone_matrix(r1, r2), dtype=float)
-            P = self.P[s]
-            cons += [cp.trace(P) <= 1, _sym(P - self.mu[s] * E) >> self.t * I2]
-            q = (s // n) % 2  # law (39): m_max in quadrants 0 and 2
-            for v in range(vertices):
-                A = cp.bmat([[0.0, 1.0], [-self.rho if q == 0 else -1.0, -self.b[(q, v)]]])
-                L = A.T @ P + P @ A + 2 * self.alpha_hat * P
-                cons.append(_sym(-L - self.lam[s][v] * E) >> self.t * I2)
-        for b in _boundaries(n):
-            r = np.array(b["ray"], dtype=float)
-            if b["jump"]:  # J = diag(1, m_min / m_max) on xdot = 0: (J r)^T P (J r) = jump^2 P_11
-                cons.append(r @ self.P[b["before"]] @ r - self.jump2 * self.P[b["after"]][1, 1] >= self.t)
-            else:
-                cons.append(r @ self.P[b["before"]] @ r - r @ self.P[b["after"]] @ r >= self.t)
-        self.cp_problem = cp.Problem(cp.Maximize(self.t), cons)
+        self.sectors = sectors
         self.memo: dict[tuple, float | None] = {}
-        self.solves = 0
 
-    def _load(self, problem: Any) -> None:
-        if problem.sectors != self.sectors:
-            raise ValueError(f"problem.sectors: expected {self.sectors}, got {problem.sectors}")
-        zetas = list(dict.fromkeys(problem.zeta))  # as MassSwitchingProblem.vertex_matrices
-        if len(zetas) != self.vertices:
-            raise ValueError(f"problem.zeta: expected {self.vertices} distinct end(s), got {len(zetas)}")
-        r = problem.m_min / problem.m_max
-        self.rho.value = float(r)
-        jump = float(problem.jump)
-        self.jump2.value = jump * jump
-        for v, z in enumerate(zetas):
-            self.b[(1, v)].value = float(2 * z)
-            self.b[(0, v)].value = float(2 * z * r)
+    def alpha(self, problem: Any) -> float | None:
+        """The certified ``alpha`` of ``problem`` (normalised time), exactly re-checked; ``None`` if not."""
+        from proofs.certificates import compiled_problem, search_pwq
 
-    def _solve(self, alpha_hat: float) -> tuple[str, float]:
-        import cvxpy as cp
-
-        from proofs.certificates import SOLVER
-
-        self.alpha_hat.value = alpha_hat
-        self.solves += 1
-        try:
-            self.cp_problem.solve(solver=SOLVER)
-        except cp.SolverError as err:
-            return f"solver_error: {err}", math.nan
-        t = self.t.value
-        return self.cp_problem.status, float(t) if t is not None else math.nan
-
-    def alpha(self, problem: Any, *, rel_tol: float = 1e-3, max_solves: int = 60) -> float | None:
-        """The certified ``alpha`` of ``problem`` (a :class:`proofs.certificates.MassSwitchingProblem`)
-        by the bisection of ``search_pwq``, exactly re-checked; ``None`` if not certified."""
-        key = (problem.m_min, problem.m_max, problem.zeta, problem.stiffness, rel_tol, max_solves)
-        if key in self.memo:
-            return self.memo[key]
-        from proofs.certificates import _document, exact_rate
-        from proofs.exact import verify_certificate
-
-        self._load(problem)
-        solves = 1
-        status, margin = self._solve(0.0)
-        result: float | None = None
-        if status == "optimal" and margin > 1e-9:
-            rate = exact_rate(problem)
-            hi = 1.05 * rate / problem.worst_time_scale if rate else 10.0
-            lo = 0.0
-            while solves < max_solves and hi - lo > rel_tol * max(hi, 1e-12):
-                mid = 0.5 * (lo + hi)
-                status, margin = self._solve(mid)
-                solves += 1
-                if status == "optimal" and margin > 1e-9:
-                    lo = mid
-                else:
-                    hi = mid
-            candidate = lo
-            n = problem.sectors // 4
-            view = _DocumentView(self, [problem.vertex_matrices(problem.quadrant_mass(s // n))
-                                        for s in range(problem.sectors)])
-            for _ in range(6):
-                alpha_hat = Fraction(candidate).limit_denominator(10**9)
-                if alpha_hat > Fraction(candidate):
-                    alpha_hat -= Fraction(1, 10**9)
-                alpha_hat = max(alpha_hat, Fraction(0))
-                status, margin = self._solve(float(alpha_hat))
-                if status == "optimal" and margin > 1e-9 and verify_certificate(_document(problem, view, alpha_hat)).ok:
-                    result = float(alpha_hat)
-                    break
-                candidate *= 0.98
-        self.memo[key] = result
-        return result
+        key = (problem.m_min, problem.m_max, problem.zeta, problem.stiffness)
+        if key not in self.memo:
+            compiled = compiled_problem(problem.sectors, len(dict.fromkeys(problem.zeta)))
+            self.memo[key] = search_pwq(problem, compiled=compiled).alpha
+        return self.memo[key]
 
 
-class _DocumentView:
-    """What ``proofs.certificates._document`` reads of a compiled problem."""
-
-    def __init__(self, solver: CertificateSolver, vertices: list) -> None:
-        self.P0, self.ab, self.mu, self.vertices = solver.P0, solver.ab, solver.mu, vertices
-        self._lam, self._k = solver.lam, [len(v) for v in vertices]
-
-    @property
-    def lam(self) -> list[_Values]:
-        return [_Values(lam.value[:k]) for lam, k in zip(self._lam, self._k, strict=True)]
+_SOLVERS: dict[int, CertificateSolver] = {}
 
 
-def _boundaries(n: int) -> list[dict[str, Any]]:
-    """The switching rays of ``proofs.certificates._boundaries``: ray, sectors before and after,
-    and whether ``xddot`` jumps (``xdot`` changes sign)."""
-    last = n - 1
-    return [{"ray": (1, 0), "before": 0, "after": 3 * n + last, "jump": False},
-            {"ray": (0, 1), "before": n, "after": last, "jump": True},
-            {"ray": (-1, 0), "before": 2 * n, "after": n + last, "jump": False},
-            {"ray": (0, -1), "before": 3 * n, "after": 2 * n + last, "jump": True}]
-
-
-_SOLVERS: dict[tuple[int, int], CertificateSolver] = {}
-
-
-def _solver(sectors: int, vertices: int = 2) -> CertificateSolver:
-    """The process's compiled problem for ``sectors`` (compiled on first use)."""
-    solver = _SOLVERS.get((sectors, vertices))
+def _solver(sectors: int) -> CertificateSolver:
+    solver = _SOLVERS.get(sectors)
     if solver is None:
-        solver = _SOLVERS[(sectors, vertices)] = CertificateSolver(sectors, vertices)
+        solver = _SOLVERS[sectors] = CertificateSolver(sectors)
     return solver
 
 
@@ -448,7 +295,7 @@ def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.n
         if sc.mass_law is None or not sc.impedance.stiffness + sc.environment.stiffness > 0.0:
             continue
         problem = build_problem(sc, sectors=sectors)
-        alpha = _solver(sectors, len(set(problem.zeta))).alpha(problem)
+        alpha = _solver(sectors).alpha(problem)
         if alpha is not None:
             out[i] = alpha * problem.worst_time_scale
     return out
@@ -487,7 +334,7 @@ def certificate_map(base_scenario: Scenario, m_min_values: Sequence[float], m_ma
             except ScenarioError:
                 continue
             problem = build_problem(sc, sectors=sectors)
-            alpha = _solver(sectors, len(set(problem.zeta))).alpha(problem)
+            alpha = _solver(sectors).alpha(problem)
             if alpha is not None:
                 out[i, j] = alpha
     return out

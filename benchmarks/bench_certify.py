@@ -38,10 +38,11 @@ def main() -> None:
     problem = build_problem(sc, sectors=32)
     solves = rows[-1]["solves"]
     t0 = time.perf_counter()
+    nverts = len(dict.fromkeys(problem.zeta))
     for _ in range(solves):
-        _Compiled(problem).solve(0.05)
+        _Compiled(problem.sectors, nverts, problem).solve(0.05)
     rebuilt = time.perf_counter() - t0
-    compiled = _Compiled(problem)
+    compiled = _Compiled(problem.sectors, nverts, problem)
     t0 = time.perf_counter()
     for _ in range(solves):
         compiled.solve(0.05)

@@ -47,6 +47,7 @@ margins maximised). The solution counts only after the exact re-check of :mod:`p
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -257,43 +258,82 @@ class PwqResult:
 
 
 class _Compiled:
-    """The cvxpy problem with ``alpha_hat`` as a Parameter, compiled once."""
+    """The cvxpy problem of a sector count, compiled once, ``alpha_hat`` a Parameter.
 
-    def __init__(self, problem: MassSwitchingProblem) -> None:
-        self.problem = problem
-        N, n = problem.sectors, problem.sectors // 4
+    With ``problem`` the data are constants (the fastest compile, for one certificate); without,
+    the stiffness ratio ``m_min / M`` of the ``m_max`` quadrants, the damping entries
+    ``2 zeta m_min / M`` of every mode and vertex and the squared jump are cvxpy Parameters (DPP):
+    one compiled problem then serves every ``(m_min, m_max, zeta)`` of a certificate map or a sweep
+    (:meth:`load` sets them). The constraints are built by the same code either way.
+    """
+
+    def __init__(self, sectors: int, vertices: int, problem: MassSwitchingProblem | None = None) -> None:
+        probe = MassSwitchingProblem(Fraction(1), Fraction(1), (Fraction(1), Fraction(1)), (1.0, 1.0), (1.0, 1.0),
+                                     sectors)  # the rays depend on the number of sectors only
+        self.sectors, self.n_vertices = sectors, vertices
+        N, n = sectors, sectors // 4
         self.alpha = cp.Parameter(nonneg=True)
+        self.rho = cp.Parameter(nonneg=True)
+        self.jump2 = cp.Parameter(nonneg=True)
+        self.damping = {(q, v): cp.Parameter() for q in (0, 1) for v in range(vertices)}  # q 0: m_max, 1: m_min
         self.t = cp.Variable()
         self.P0 = [cp.Variable((2, 2), symmetric=True) for _ in range(4)]
         self.ab = [[cp.Variable(2) for _ in range(n - 1)] for _ in range(4)]
         self.mu = cp.Variable(N, nonneg=True)
-        self.vertices = [problem.vertex_matrices(problem.quadrant_mass(s // n)) for s in range(N)]
-        self.lam = [cp.Variable(len(v), nonneg=True) for v in self.vertices]
+        self.lam = [cp.Variable(vertices, nonneg=True) for _ in range(N)]
+        self.vertices: list = []
         I2 = np.eye(2)
         self.P: list[Any] = []
         for q in range(4):
             P = self.P0[q]
             self.P.append(P)
             for j in range(1, n):
-                S1, S2 = _ray_basis(problem.rays[q * n + j])
+                S1, S2 = _ray_basis(probe.rays[q * n + j])
                 a, b = self.ab[q][j - 1][0], self.ab[q][j - 1][1]
                 P = P + a * S1 + b * S2
                 self.P.append(P)
         cons = [self.t <= 1]
         for s in range(N):
-            r1, r2 = problem.sector_rays(s)
+            r1, r2 = probe.sector_rays(s)
             E = np.array(cone_matrix(r1, r2), dtype=float)
             P = self.P[s]
             cons += [cp.trace(P) <= 1, _sym(P - self.mu[s] * E) >> self.t * I2]
-            for v, A in enumerate(self.vertices[s]):
-                A = np.array(A, dtype=float)
+            q = (s // n) % 2  # law (39): m_max in quadrants 0 and 2
+            for v in range(vertices):
+                A = self._A(q, v, problem)
                 L = A.T @ P + P @ A + 2 * self.alpha * P
                 cons.append(_sym(-L - self.lam[s][v] * E) >> self.t * I2)
-        for b in _boundaries(problem):
+        for b in _boundaries(probe):
             r = np.array(b["ray"], dtype=float)
-            jr = np.array(b["J"], dtype=float) @ r
-            cons.append(r @ self.P[b["before"]] @ r - jr @ self.P[b["after"]] @ jr >= self.t)
+            if b["ray"][0] == 0:  # on xdot = 0, J = diag(1, m_min / m_max): (J r)^T P (J r) = jump^2 P_11
+                jump2 = self.jump2 if problem is None else float(problem.jump) ** 2
+                cons.append(r @ self.P[b["before"]] @ r - jump2 * self.P[b["after"]][1, 1] >= self.t)
+            else:
+                cons.append(r @ self.P[b["before"]] @ r - r @ self.P[b["after"]] @ r >= self.t)
         self.cp_problem = cp.Problem(cp.Maximize(self.t), cons)
+        if problem is not None:
+            self.vertices = [problem.vertex_matrices(problem.quadrant_mass(s // n)) for s in range(N)]
+
+    def _A(self, q: int, v: int, problem: MassSwitchingProblem | None) -> Any:
+        """The mode matrix of quadrant parity ``q`` (0: m_max, 1: m_min) at zeta end ``v``."""
+        if problem is not None:
+            return np.array(problem.vertex_matrices(problem.m_max if q == 0 else problem.m_min)[v], dtype=float)
+        return cp.bmat([[0.0, 1.0], [-self.rho if q == 0 else -1.0, -self.damping[(q, v)]]])
+
+    def load(self, problem: MassSwitchingProblem) -> None:
+        """Set the Parameters from ``problem`` (same sectors and number of zeta ends)."""
+        zetas = list(dict.fromkeys(problem.zeta))  # as MassSwitchingProblem.vertex_matrices
+        if problem.sectors != self.sectors or len(zetas) != self.n_vertices:
+            raise ValueError(f"problem: expected {self.sectors} sectors and {self.n_vertices} zeta ends, got "
+                             f"{problem.sectors} and {len(zetas)}")
+        r = problem.m_min / problem.m_max
+        self.rho.value = float(r)
+        self.jump2.value = float(problem.jump) ** 2
+        for v, z in enumerate(zetas):
+            self.damping[(1, v)].value = float(2 * z)
+            self.damping[(0, v)].value = float(2 * z * r)
+        n = problem.sectors // 4
+        self.vertices = [problem.vertex_matrices(problem.quadrant_mass(s // n)) for s in range(problem.sectors)]
 
     def solve(self, alpha_hat: float) -> tuple[str, float]:
         self.alpha.value = alpha_hat
@@ -303,6 +343,13 @@ class _Compiled:
             return f"solver_error: {err}", float("nan")
         t = self.t.value
         return self.cp_problem.status, float(t) if t is not None else float("nan")
+
+
+@functools.lru_cache(maxsize=16)
+def compiled_problem(sectors: int, vertices: int) -> _Compiled:
+    """The parametric compiled problem for ``sectors`` and ``vertices`` zeta ends, built once per
+    process (certificate maps and sweeps; see :func:`search_pwq`'s ``compiled``)."""
+    return _Compiled(sectors, vertices)
 
 
 def _sym(M: Any) -> Any:
@@ -372,7 +419,8 @@ def _document(problem: MassSwitchingProblem, comp: _Compiled, alpha_hat: Fractio
     return {"alpha": _s(alpha_hat), "sectors": sectors, "boundaries": boundaries, "continuity": continuity}
 
 
-def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solves: int = 60) -> PwqResult:
+def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solves: int = 60,
+               compiled: _Compiled | None = None) -> PwqResult:
     """Largest certified decay rate of a piecewise-quadratic function, exactly verified.
 
     Bisection on ``alpha`` over one compiled problem; a step counts as feasible only when the
@@ -381,7 +429,11 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
     binary values of the solution), a slightly smaller ``alpha`` is tried.
     """
     start = time.perf_counter()
-    comp = _Compiled(problem)
+    if compiled is None:
+        comp = _Compiled(problem.sectors, len(dict.fromkeys(problem.zeta)), problem)
+    else:
+        comp = compiled
+        comp.load(problem)
     solves = 0
     status, margin = comp.solve(0.0)
     solves += 1

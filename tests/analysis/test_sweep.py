@@ -255,3 +255,17 @@ def test_certified_rates_do_not_depend_on_the_executor(tmp_path: Path) -> None:
     assert a == b
     rates = [float(r[2]) for r in csv.reader(a.decode().splitlines()[1:])]
     assert all(r > 0 for r in rates)
+
+
+def test_certificate_map_compiles_one_problem() -> None:
+    """Every point of a map reuses the compiled problem of its sector count (Parameters)."""
+    from analysis.sweep import certificate_map
+    from hybrid import Environment, Impedance, Scenario
+    from proofs.certificates import compiled_problem
+
+    base = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (), 0.5)
+    compiled_problem.cache_clear()
+    grid = certificate_map(base, [5.0, 10.0], [20.0, 40.0], sectors=8)
+    assert grid.shape == (2, 2) and (grid > 0).all()
+    info = compiled_problem.cache_info()
+    assert info.misses == 1 and info.hits >= 3
