@@ -264,7 +264,10 @@ def test_certificate_map_compiles_one_problem() -> None:
     from proofs.certificates import compiled_problem
 
     base = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (), 0.5)
+    from analysis import sweep
+
     compiled_problem.cache_clear()
+    sweep._SOLVERS.clear()  # the per-problem memo of earlier tests
     grid = certificate_map(base, [5.0, 10.0], [20.0, 40.0], sectors=8)
     assert grid.shape == (2, 2) and (grid > 0).all()
     info = compiled_problem.cache_info()
