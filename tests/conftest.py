@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from hybrid import Environment, Impedance, Scenario
+
+# CI runs the property tests on a fixed, reproducible set of examples (the same as `CI=true pytest`
+# locally); elsewhere hypothesis explores new examples on every run.
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+if os.environ.get("CI") == "true":
+    settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
