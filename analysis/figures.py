@@ -52,6 +52,15 @@ def write_csv(path: Path, columns: dict[str, Sequence[float]]) -> Path:
     return path
 
 
+def _save(fig, out: Path, stem: str, name: str, title: str, columns: dict[str, Sequence[float]]) -> Figure:
+    """Write ``stem.png`` and its data ``stem.csv``, close the figure, return its record."""
+    plt = _plt()
+    png = out / f"{stem}.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return Figure(name, png, write_csv(out / f"{stem}.csv", columns), title)
+
+
 _MARKERS = ["-", "o", "x", "D", "s"]
 
 
@@ -99,11 +108,7 @@ def force_cases(out: Path, name: str, *, duration: float = 0.5, points: int = 50
     ax.set_ylabel("contact force [N]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    png = out / f"{name}_force.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    csv_path = write_csv(out / f"{name}_force.csv", {"t_s": t, **{label: y for label, y in series}})
-    return Figure(name, png, csv_path, title), trajs
+    return _save(fig, out, f"{name}_force", name, title, {"t_s": t, **dict(series)}), trajs
 
 
 def phase_ellipses(out: Path) -> list[Figure]:
@@ -125,10 +130,7 @@ def phase_ellipses(out: Path) -> list[Figure]:
         ax.axvline(0, color="0.7", lw=0.5)
         ax.set_title(title, fontsize=10)
         ax.legend(fontsize=8)
-        png = out / f"{name}_ellipses.png"
-        fig.savefig(png, dpi=110)
-        plt.close(fig)
-        figs.append(Figure(name, png, write_csv(out / f"{name}_ellipses.csv", cols), title))
+        figs.append(_save(fig, out, f"{name}_ellipses", name, title, cols))
     return figs
 
 
@@ -147,10 +149,7 @@ def quadrant_portrait(out: Path) -> Figure:
     ax.set_ylabel("velocity xdot (normalised)")
     ax.set_title(title, fontsize=8)
     ax.legend(fontsize=8)
-    png = out / "fig04_quadrant_switching.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    return Figure("fig04", png, write_csv(out / "fig04_quadrant_switching.csv", {"x": x, "xdot": v}), title)
+    return _save(fig, out, "fig04_quadrant_switching", "fig04", title, {"x": x, "xdot": v})
 
 
 def feedforward_policy(out: Path, name: str, policy: str, title: str, *, duration: float = 0.5,
@@ -169,11 +168,8 @@ def feedforward_policy(out: Path, name: str, policy: str, title: str, *, duratio
     ax.set_ylabel("force [N]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    png = out / f"{name}.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
     cols = {"t_s": t, "force_N": s["force"], "feedforward_N": s["feedforward"]}
-    return Figure(name.split("_")[0], png, write_csv(out / f"{name}.csv", cols), title), traj
+    return _save(fig, out, name, name.split("_")[0], title, cols), traj
 
 
 def rebound_figure(out: Path, name: str, rows: list[ReboundRow], title: str, unit: str) -> Figure:
@@ -197,10 +193,7 @@ def rebound_figure(out: Path, name: str, rows: list[ReboundRow], title: str, uni
     ax.set_ylabel("velocity [m/s]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7)
-    png = out / f"{name}.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    return Figure(name.split("_")[0], png, write_csv(out / f"{name}.csv", cols), title)
+    return _save(fig, out, name, name.split("_")[0], title, cols)
 
 
 def sliding_phase_plane(out: Path, traj: Trajectory) -> Figure:
@@ -222,11 +215,8 @@ def sliding_phase_plane(out: Path, traj: Trajectory) -> Figure:
     title = "Sliding regime of law (56) on the phase plane (ff 1000/1200 N, Fig. 9b)"
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    png = out / "sliding_phase_plane.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
     cols = {"t_s": t, "position_m": s["position"], "velocity_m_s": s["velocity"]}
-    return Figure("sliding", png, write_csv(out / "sliding_phase_plane.csv", cols), title)
+    return _save(fig, out, "sliding_phase_plane", "sliding", title, cols)
 
 
 def certified_decay(out: Path, cert_doc: dict, traj: Trajectory) -> Figure:
@@ -252,11 +242,8 @@ def certified_decay(out: Path, cert_doc: dict, traj: Trajectory) -> Figure:
     title = "Energy decay of the mass-switched run (m 10/20 kg) with the certified rate"
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    png = out / "certified_decay.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
     cols = {"t_s": t, "V": V, "certified_bound": bound, "exact_rate_envelope": exact}
-    return Figure("decay", png, write_csv(out / "certified_decay.csv", cols), title)
+    return _save(fig, out, "certified_decay", "decay", title, cols)
 
 
 def noise_figure(out: Path, t: np.ndarray, ideal: np.ndarray, noisy_mean: np.ndarray, noisy_lo: np.ndarray,
@@ -275,9 +262,6 @@ def noise_figure(out: Path, t: np.ndarray, ideal: np.ndarray, noisy_mean: np.nda
     title = f"Fig. 8: accelerometer noise (ADXL330 z, {bandwidth:g} Hz) on the mass switching"
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    png = out / "fig08_noise.png"
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
     cols = {"t_s": t, "ideal_N": ideal, "noisy_mean_N": noisy_mean, "noisy_min_N": noisy_lo,
             "noisy_max_N": noisy_hi, "no_switching_N": no_switch}
-    return Figure("fig08", png, write_csv(out / "fig08_noise.csv", cols), title)
+    return _save(fig, out, "fig08_noise", "fig08", title, cols)

@@ -73,8 +73,7 @@ def _fmt(x: float | None, digits: int = 4) -> str:
 def _derivations(rep: Report, pdf: bool) -> None:
     from proofs import write_outputs
 
-    result = write_outputs(rep.out / "derivations", pdf=pdf)
-    report = result.report
+    write_outputs(rep.out / "derivations", pdf=pdf)
     doc = json.loads((rep.out / "derivations" / "errata.json").read_text())
     counts: dict[str, int] = {}
     for e in doc["equations"]:
@@ -90,7 +89,6 @@ def _derivations(rep: Report, pdf: bool) -> None:
         eqs = ", ".join(f"({n})" for n in c.get("equations", [])) or "text"
         rep.claims.append(Claim(f"[{c['id']}] (algebra)", eqs, c["statement"][:240], c.get("note", "")[:300],
                                 mapping.get(c["verdict"], c["verdict"])))
-    _ = report
 
 
 def _sliding_checks(rep: Report) -> None:

@@ -20,6 +20,23 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+def edited(base: dict, path: str, value: object) -> dict:
+    """A deep copy of the scenario document ``base`` with the dotted ``path`` set to ``value``
+    (deleted when ``value`` is ``KeyError``)."""
+    import copy
+
+    doc = copy.deepcopy(base)
+    node = doc
+    *parents, last = path.split(".")
+    for p in parents:
+        node = node[p]
+    if value is KeyError:
+        del node[last]
+    else:
+        node[last] = value
+    return doc
+
+
 def paper_scenario(*laws, duration: float = 0.5, **sim) -> Scenario:
     """M_d = 10, B_d = 10, K_d = 0, ff = 1000, K_e = 1e5, B_e = 10, x_e = 0, from rest at the surface."""
     return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), tuple(laws),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 import warnings
@@ -11,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import edited
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
@@ -300,16 +300,7 @@ GOOD = {
 
 
 def _with(path: str, value) -> dict:
-    doc = copy.deepcopy(GOOD)
-    node = doc
-    *parents, last = path.split(".")
-    for p in parents:
-        node = node[p]
-    if value is KeyError:
-        del node[last]
-    else:
-        node[last] = value
-    return doc
+    return edited(GOOD, path, value)
 
 
 def test_round_trip_with_sampling_and_noise() -> None:

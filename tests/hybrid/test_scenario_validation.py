@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import pytest
+from conftest import edited
 
 from hybrid import (
     Environment,
@@ -30,19 +31,8 @@ GOOD = {
 }
 
 
-def _with(path: str, value):
-    import copy
-
-    doc = copy.deepcopy(GOOD)
-    node = doc
-    *parents, last = path.split(".")
-    for p in parents:
-        node = node[p]
-    if value is KeyError:
-        del node[last]
-    else:
-        node[last] = value
-    return doc
+def _with(path: str, value) -> dict:
+    return edited(GOOD, path, value)
 
 
 def test_good_document_round_trips() -> None:
