@@ -1,10 +1,27 @@
 """analysis: the paper's studies built on :mod:`hybrid` and :mod:`proofs`, and the CLI.
 
-Only :mod:`analysis.cli` knows about argv, output files and exit codes.
+Only :mod:`analysis.cli` knows about argv, output files and exit codes. The names are imported
+lazily, on first use (``impswitch verify`` must not import matplotlib, sympy or cvxpy).
 """
 
-from .examples_index import example_names, example_path, load_example
-from .plotting import plot_trajectory
-from .tables import sliding_table
+from __future__ import annotations
 
-__all__ = ["example_names", "example_path", "load_example", "plot_trajectory", "sliding_table"]
+from typing import TYPE_CHECKING
+
+from hybrid.lazy import lazy_exports
+
+_EXPORTS = {
+    "example_names": "examples_index",
+    "example_path": "examples_index",
+    "load_example": "examples_index",
+    "plot_trajectory": "plotting",
+    "sliding_table": "tables",
+}
+
+__all__ = list(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:  # static analysers see the eager imports
+    from .examples_index import example_names, example_path, load_example  # noqa: F401
+    from .plotting import plot_trajectory  # noqa: F401
+    from .tables import sliding_table  # noqa: F401

@@ -6,105 +6,117 @@ The public API (everything else is private)::
 
 Imports only numpy and scipy; nothing here knows about argv, files other than scenario
 TOML, or exit codes.
+
+The names are imported lazily, on first use (:mod:`hybrid.lazy`).
 """
 
-from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton
-from .batch import BatchResult, simulate_batch
-from .errors import EventLimitError, HybridModelError, ScenarioError
-from .flows import AffineFlow, homogeneous_zeros
-from .model import (
-    CONTACT_MODELS,
-    SLIDING_POLICIES,
-    Environment,
-    FeedforwardSwitching,
-    Impedance,
-    MassSwitching,
-    StiffnessSwitching,
-)
-from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms
-from .return_map import HalfCycle, half_cycle_map
-from .sampled import (
-    ModeStability,
-    MonteCarlo,
-    SampledDataWarning,
-    SampledTrajectory,
-    Sampling,
-    Stability,
-    noise_monte_carlo,
-    sampled_stability,
-    simulate_sampled,
-)
-from .scenario import (
-    EnvironmentBox,
-    Scenario,
-    load_scenario,
-    load_scenario_box,
-    scenario_box_from_dict,
-    scenario_from_dict,
-)
-from .simulate import Event, EventKind, Peak, Segment, SlidingMode, State, Trajectory, simulate
-from .sliding import (
-    Verdict,
-    feedforward_sliding_margin,
-    predicts_acceleration_surface_sliding,
-    predicts_velocity_surface_sliding,
-    switch_verdict,
-)
+from __future__ import annotations
 
-__all__ = [
-    "BatchResult",
-    "simulate_batch",
-    "ADXL330_DENSITY",
-    "AccelerometerNoise",
-    "AffineFlow",
-    "CONTACT_MODELS",
-    "Environment",
-    "EnvironmentBox",
-    "Event",
-    "EventKind",
-    "EventLimitError",
-    "FeedforwardSwitching",
-    "Guard",
-    "HalfCycle",
-    "HybridAutomaton",
-    "HybridModelError",
-    "Impedance",
-    "MassSwitching",
-    "Mode",
-    "ModeStability",
-    "MonteCarlo",
-    "Peak",
-    "SLIDING_POLICIES",
-    "STANDARD_GRAVITY",
-    "SampledDataWarning",
-    "SampledTrajectory",
-    "Sampling",
-    "Scenario",
-    "ScenarioError",
-    "Segment",
-    "Selection",
-    "SlidingMode",
-    "Stability",
-    "State",
-    "StiffnessSwitching",
-    "Surface",
-    "Trajectory",
-    "Transition",
-    "Verdict",
-    "build_automaton",
-    "feedforward_sliding_margin",
-    "half_cycle_map",
-    "homogeneous_zeros",
-    "load_scenario",
-    "load_scenario_box",
-    "noise_monte_carlo",
-    "noise_rms",
-    "predicts_acceleration_surface_sliding",
-    "predicts_velocity_surface_sliding",
-    "sampled_stability",
-    "scenario_box_from_dict",
-    "scenario_from_dict",
-    "simulate",
-    "simulate_sampled",
-    "switch_verdict",
-]
+from typing import TYPE_CHECKING
+
+from .lazy import lazy_exports
+
+_EXPORTS = {
+    "BatchResult": "batch",
+    "simulate_batch": "batch",
+    "ADXL330_DENSITY": "noise",
+    "AccelerometerNoise": "noise",
+    "AffineFlow": "flows",
+    "CONTACT_MODELS": "model",
+    "Environment": "model",
+    "EnvironmentBox": "scenario",
+    "Event": "simulate",
+    "EventKind": "simulate",
+    "EventLimitError": "errors",
+    "FeedforwardSwitching": "model",
+    "Guard": "automaton",
+    "HalfCycle": "return_map",
+    "HybridAutomaton": "automaton",
+    "HybridModelError": "errors",
+    "Impedance": "model",
+    "MassSwitching": "model",
+    "Mode": "automaton",
+    "ModeStability": "sampled",
+    "MonteCarlo": "sampled",
+    "Peak": "simulate",
+    "SLIDING_POLICIES": "model",
+    "STANDARD_GRAVITY": "noise",
+    "SampledDataWarning": "sampled",
+    "SampledTrajectory": "sampled",
+    "Sampling": "model",
+    "Scenario": "scenario",
+    "ScenarioError": "errors",
+    "Segment": "simulate",
+    "Selection": "automaton",
+    "SlidingMode": "simulate",
+    "Stability": "sampled",
+    "State": "simulate",
+    "StiffnessSwitching": "model",
+    "Surface": "automaton",
+    "Trajectory": "simulate",
+    "Transition": "automaton",
+    "Verdict": "sliding",
+    "build_automaton": "automaton",
+    "feedforward_sliding_margin": "sliding",
+    "half_cycle_map": "return_map",
+    "homogeneous_zeros": "flows",
+    "load_scenario": "scenario",
+    "load_scenario_box": "scenario",
+    "noise_monte_carlo": "sampled",
+    "noise_rms": "noise",
+    "predicts_acceleration_surface_sliding": "sliding",
+    "predicts_velocity_surface_sliding": "sliding",
+    "sampled_stability": "sampled",
+    "scenario_box_from_dict": "scenario",
+    "scenario_from_dict": "scenario",
+    "simulate": "simulate",
+    "simulate_sampled": "sampled",
+    "switch_verdict": "sliding",
+}
+
+__all__ = list(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:  # static analysers see the eager imports
+    from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton  # noqa: F401
+    from .batch import BatchResult, simulate_batch  # noqa: F401
+    from .errors import EventLimitError, HybridModelError, ScenarioError  # noqa: F401
+    from .flows import AffineFlow, homogeneous_zeros  # noqa: F401
+    from .model import (  # noqa: F401
+        CONTACT_MODELS,
+        SLIDING_POLICIES,
+        Environment,
+        FeedforwardSwitching,
+        Impedance,
+        MassSwitching,
+        Sampling,
+        StiffnessSwitching,
+    )
+    from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms  # noqa: F401
+    from .return_map import HalfCycle, half_cycle_map  # noqa: F401
+    from .sampled import (  # noqa: F401
+        ModeStability,
+        MonteCarlo,
+        SampledDataWarning,
+        SampledTrajectory,
+        Stability,
+        noise_monte_carlo,
+        sampled_stability,
+        simulate_sampled,
+    )
+    from .scenario import (  # noqa: F401
+        EnvironmentBox,
+        Scenario,
+        load_scenario,
+        load_scenario_box,
+        scenario_box_from_dict,
+        scenario_from_dict,
+    )
+    from .simulate import Event, EventKind, Peak, Segment, SlidingMode, State, Trajectory, simulate  # noqa: F401
+    from .sliding import (  # noqa: F401
+        Verdict,
+        feedforward_sliding_margin,
+        predicts_acceleration_surface_sliding,
+        predicts_velocity_surface_sliding,
+        switch_verdict,
+    )

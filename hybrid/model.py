@@ -19,11 +19,15 @@ the reaction (15)) in contact and 0 in free motion.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from . import _validate as check
+from .errors import ScenarioError
 
 __all__ = [
+    "Sampling",
     "Impedance",
     "Environment",
     "MassSwitching",
@@ -209,3 +213,46 @@ class StiffnessSwitching:
 
 
 SwitchingLaw = MassSwitching | FeedforwardSwitching | StiffnessSwitching
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """The sampled-data loop: sample rate and the robot's real inertia along the normal.
+
+    Parameters
+    ----------
+    rate
+        1/T_s > 0 [Hz], ``simulation.sample_rate``.
+    robot_mass
+        m_r > 0 [kg], ``simulation.robot_mass``: the inertia the actuator force drives (the
+        impedance mass M_d is only the controller's target, eq. 12).
+    """
+
+    rate: float
+    robot_mass: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rate", check.number("simulation.sample_rate", self.rate, positive=True))
+        object.__setattr__(self, "robot_mass", check.number("simulation.robot_mass", self.robot_mass,
+                                                            positive=True))
+
+    @property
+    def period(self) -> float:
+        """T_s = 1 / rate [s]."""
+        return 1.0 / self.rate
+
+    def check_laws(self, laws: Sequence[Any]) -> None:
+        """Raise :class:`ScenarioError` for a law the sampled loop does not implement."""
+        for law in laws:
+            if isinstance(law, StiffnessSwitching):
+                raise ScenarioError("switching.stiffness", "no stiffness law with simulation.sample_rate (law (52) "
+                                    "needs K_e, which the sampled controller does not know)",
+                                    "a [switching.stiffness] table")
+            if isinstance(law, FeedforwardSwitching) and law.sliding != "allow":
+                raise ScenarioError("switching.feedforward.sliding", '"allow" with simulation.sample_rate (a '
+                                    "sampled loop chatters about xdot = 0 instead of sliding; the policies act on "
+                                    "the continuous predictions (63), (68))", f'"{law.sliding}"')
+
+    def to_dict(self) -> dict[str, float]:
+        """The keys of the ``[simulation]`` table."""
+        return {"sample_rate": self.rate, "robot_mass": self.robot_mass}

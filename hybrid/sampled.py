@@ -69,11 +69,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.linalg import expm
 
-from . import _validate as check
 from .automaton import Mode, Surface, sign_after
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import AffineFlow
-from .model import FeedforwardSwitching, StiffnessSwitching
+from .model import Sampling
 from .simulate import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State
 
 if TYPE_CHECKING:
@@ -104,49 +103,6 @@ CHATTER_FRACTION = 0.9  # of consecutive samples with a switch
 
 class SampledDataWarning(UserWarning):
     """The sampled loop is unstable or marginally stable in contact at the given sample rate."""
-
-
-@dataclass(frozen=True)
-class Sampling:
-    """The sampled-data loop: sample rate and the robot's real inertia along the normal.
-
-    Parameters
-    ----------
-    rate
-        1/T_s > 0 [Hz], ``simulation.sample_rate``.
-    robot_mass
-        m_r > 0 [kg], ``simulation.robot_mass``: the inertia the actuator force drives (the
-        impedance mass M_d is only the controller's target, eq. 12).
-    """
-
-    rate: float
-    robot_mass: float
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "rate", check.number("simulation.sample_rate", self.rate, positive=True))
-        object.__setattr__(self, "robot_mass", check.number("simulation.robot_mass", self.robot_mass,
-                                                            positive=True))
-
-    @property
-    def period(self) -> float:
-        """T_s = 1 / rate [s]."""
-        return 1.0 / self.rate
-
-    def check_laws(self, laws: Sequence[Any]) -> None:
-        """Raise :class:`ScenarioError` for a law the sampled loop does not implement."""
-        for law in laws:
-            if isinstance(law, StiffnessSwitching):
-                raise ScenarioError("switching.stiffness", "no stiffness law with simulation.sample_rate (law (52) "
-                                    "needs K_e, which the sampled controller does not know)",
-                                    "a [switching.stiffness] table")
-            if isinstance(law, FeedforwardSwitching) and law.sliding != "allow":
-                raise ScenarioError("switching.feedforward.sliding", '"allow" with simulation.sample_rate (a '
-                                    "sampled loop chatters about xdot = 0 instead of sliding; the policies act on "
-                                    "the continuous predictions (63), (68))", f'"{law.sliding}"')
-
-    def to_dict(self) -> dict[str, float]:
-        """The keys of the ``[simulation]`` table."""
-        return {"sample_rate": self.rate, "robot_mass": self.robot_mass}
 
 
 # -- stability of the loop in contact --------------------------------------------------------

@@ -27,7 +27,7 @@ import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from . import _validate as check
 from .errors import ScenarioError
@@ -36,13 +36,11 @@ from .model import (
     FeedforwardSwitching,
     Impedance,
     MassSwitching,
+    Sampling,
     StiffnessSwitching,
     SwitchingLaw,
 )
 from .noise import AccelerometerNoise
-
-if TYPE_CHECKING:
-    from .sampled import Sampling
 
 __all__ = ["Scenario", "EnvironmentBox", "load_scenario", "load_scenario_box", "scenario_from_dict",
            "scenario_box_from_dict"]
@@ -126,7 +124,6 @@ class Scenario:
             self, "initial_velocity", check.number("simulation.initial_velocity", self.initial_velocity)
         )
         if self.sampling is not None:
-            from .sampled import Sampling  # lazily: hybrid.sampled imports the engine, which imports us
 
             if not isinstance(self.sampling, Sampling):
                 raise ScenarioError("sampling", "a Sampling", type(self.sampling).__name__)
@@ -287,7 +284,6 @@ def _sampling(data: Mapping[str, Any], sim: Mapping[str, Any]) -> tuple[Any, Acc
             raise ScenarioError("simulation.robot_mass", "no robot_mass without simulation.sample_rate (the robot's "
                                 "real inertia enters the sampled-data loop only)", robot_mass)
     else:
-        from .sampled import Sampling  # lazily, see Scenario.__post_init__
 
         if robot_mass is None:
             raise ScenarioError("simulation.robot_mass", "a finite number > 0 (the robot's real inertia along the "

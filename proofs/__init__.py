@@ -15,81 +15,93 @@ it with the printed transcription and renders the result::
 
     report = check_all()                 # verdicts on equations (1)-(70) and on the claims
     write_outputs("out", pdf=True)       # derivations.tex, errata.json (, derivations.pdf)
+
+The names are imported lazily, on first use: ``import proofs`` imports neither sympy nor cvxpy.
 """
 
-from .band import BandCertificate, certify_feedforward_band
-from .certificates import (
-    CqlfResult,
-    MassSwitchingProblem,
-    PwqResult,
-    build_problem,
-    exact_rate,
-    search_cqlf,
-    search_pwq,
-    shorten_narendra,
-)
-from .certify import Certificate, certify, check_along_trajectory, lyapunov_value
-from .claims import Claim, ClaimVerdict, check_claims, sign_table
-from .compare import Counterexample, Outcome, Verdict, compare
-from .derivations import Derivation, derive, derive_all, feedforward_sliding_margin_symbolic
-from .errors import LatexError
-from .exact import ExactCheck, verify_certificate
-from .latex import Outputs, compile_pdf, render_errata, render_tex, to_latex, write_outputs
-from .paper import EQUATIONS, QUOTES, TABLES, Printed, PrintedTable, printed
-from .rebound import Rebound, feedforward_rebound, impact_velocity, mass_rebound, phase1, rebound
-from .verdicts import EquationVerdict, Report, check_all, check_equation, check_equations
+from __future__ import annotations
 
-__all__ = [
-    "BandCertificate",
-    "Certificate",
-    "CqlfResult",
-    "ExactCheck",
-    "MassSwitchingProblem",
-    "PwqResult",
-    "build_problem",
-    "certify",
-    "certify_feedforward_band",
-    "check_along_trajectory",
-    "exact_rate",
-    "lyapunov_value",
-    "search_cqlf",
-    "search_pwq",
-    "shorten_narendra",
-    "verify_certificate",
-    "Claim",
-    "ClaimVerdict",
-    "Counterexample",
-    "Derivation",
-    "EQUATIONS",
-    "EquationVerdict",
-    "LatexError",
-    "Outcome",
-    "Outputs",
-    "Printed",
-    "PrintedTable",
-    "QUOTES",
-    "Rebound",
-    "Report",
-    "TABLES",
-    "Verdict",
-    "check_all",
-    "check_claims",
-    "check_equation",
-    "check_equations",
-    "compare",
-    "compile_pdf",
-    "derive",
-    "derive_all",
-    "feedforward_rebound",
-    "feedforward_sliding_margin_symbolic",
-    "impact_velocity",
-    "mass_rebound",
-    "phase1",
-    "printed",
-    "rebound",
-    "render_errata",
-    "render_tex",
-    "sign_table",
-    "to_latex",
-    "write_outputs",
-]
+from typing import TYPE_CHECKING
+
+from hybrid.lazy import lazy_exports
+
+_EXPORTS = {
+    "BandCertificate": "band",
+    "Certificate": "certify",
+    "CqlfResult": "certificates",
+    "ExactCheck": "exact",
+    "MassSwitchingProblem": "certificates",
+    "PwqResult": "certificates",
+    "build_problem": "certificates",
+    "certify": "certify",
+    "certify_feedforward_band": "band",
+    "check_along_trajectory": "certify",
+    "exact_rate": "certificates",
+    "lyapunov_value": "certify",
+    "search_cqlf": "certificates",
+    "search_pwq": "certificates",
+    "shorten_narendra": "certificates",
+    "verify_certificate": "exact",
+    "Claim": "claims",
+    "ClaimVerdict": "claims",
+    "Counterexample": "compare",
+    "Derivation": "derivations",
+    "EQUATIONS": "paper",
+    "EquationVerdict": "verdicts",
+    "LatexError": "errors",
+    "Outcome": "compare",
+    "Outputs": "latex",
+    "Printed": "paper",
+    "PrintedTable": "paper",
+    "QUOTES": "paper",
+    "Rebound": "rebound",
+    "Report": "verdicts",
+    "TABLES": "paper",
+    "Verdict": "compare",
+    "check_all": "verdicts",
+    "check_claims": "claims",
+    "check_equation": "verdicts",
+    "check_equations": "verdicts",
+    "compare": "compare",
+    "compile_pdf": "latex",
+    "derive": "derivations",
+    "derive_all": "derivations",
+    "feedforward_rebound": "rebound",
+    "feedforward_sliding_margin_symbolic": "derivations",
+    "impact_velocity": "rebound",
+    "mass_rebound": "rebound",
+    "phase1": "rebound",
+    "printed": "paper",
+    "rebound": "rebound",
+    "render_errata": "latex",
+    "render_tex": "latex",
+    "sign_table": "claims",
+    "to_latex": "latex",
+    "write_outputs": "latex",
+}
+
+__all__ = list(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:  # static analysers see the eager imports
+    from .band import BandCertificate, certify_feedforward_band  # noqa: F401
+    from .certificates import (  # noqa: F401
+        CqlfResult,
+        MassSwitchingProblem,
+        PwqResult,
+        build_problem,
+        exact_rate,
+        search_cqlf,
+        search_pwq,
+        shorten_narendra,
+    )
+    from .certify import Certificate, certify, check_along_trajectory, lyapunov_value  # noqa: F401
+    from .claims import Claim, ClaimVerdict, check_claims, sign_table  # noqa: F401
+    from .compare import Counterexample, Outcome, Verdict, compare  # noqa: F401
+    from .derivations import Derivation, derive, derive_all, feedforward_sliding_margin_symbolic  # noqa: F401
+    from .errors import LatexError  # noqa: F401
+    from .exact import ExactCheck, verify_certificate  # noqa: F401
+    from .latex import Outputs, compile_pdf, render_errata, render_tex, to_latex, write_outputs  # noqa: F401
+    from .paper import EQUATIONS, QUOTES, TABLES, Printed, PrintedTable, printed  # noqa: F401
+    from .rebound import Rebound, feedforward_rebound, impact_velocity, mass_rebound, phase1, rebound  # noqa: F401
+    from .verdicts import EquationVerdict, Report, check_all, check_equation, check_equations  # noqa: F401

@@ -59,7 +59,16 @@ import numpy as np
 
 from hybrid import EnvironmentBox, Scenario, half_cycle_map
 
-from .exact import ExactCheck, cone_matrix, frac, verify_certificate
+from .exact import (
+    ExactCheck,
+    Matrix,
+    check_lyapunov,
+    cone_matrix,
+    float_toward_zero,
+    frac,
+    is_positive_definite,
+    zeta_enclosure,
+)
 
 __all__ = ["MassSwitchingProblem", "PwqResult", "CqlfResult", "build_problem", "search_pwq",
            "search_cqlf", "shorten_narendra", "exact_rate"]
@@ -140,12 +149,6 @@ class MassSwitchingProblem:
         return self.time_scale(self.stiffness[0])
 
 
-def _enclose(x: float, up: bool) -> Fraction:
-    """A rational bound of the real that the float ``x`` rounds: outward by a relative 1e-12,
-    far above the rounding of the square root and division that produced ``x``."""
-    return Fraction(x * (1 + 1e-12) if up else x * (1 - 1e-12))
-
-
 def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
                   sectors: int = 32) -> MassSwitchingProblem:
     """The certificate problem of ``scenario``'s contact dynamics over the environment ``box``.
@@ -160,8 +163,7 @@ def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
     B = (imp.damping + box.damping[0], imp.damping + box.damping[1])
     if not K[0] > 0:
         raise ValueError("environment.stiffness: expected K_d + K_e > 0 for a contact certificate, got 0")
-    m = float(m_min)
-    zeta = (_enclose(B[0] / (2 * math.sqrt(K[1] * m)), up=False), _enclose(B[1] / (2 * math.sqrt(K[0] * m)), up=True))
+    zeta = zeta_enclosure(K, B, m_min)  # rational, rounded outwards (re-checked exactly by proofs.exact)
     return MassSwitchingProblem(m_min, m_max, zeta, K, B, sectors)
 
 
@@ -178,41 +180,106 @@ def exact_rate(problem: MassSwitchingProblem, grid: int = 1) -> float | None:
                 rates.append(half_cycle_map(float(problem.m_min), float(problem.m_max), float(K), float(B)).rate)
             except ValueError:
                 return None
-    return min(rates)
+    return min(rates) + 0.0  # an undamped case has rate 0, never -0.0
 
 
 # -- common quadratic Lyapunov function -------------------------------------------------------
+CQLF_TOLERANCE = 1e-7
+"""SDP margins within this distance of zero are solver noise: the SDP alone is then undecided."""
+
+
 @dataclass(frozen=True)
 class CqlfResult:
-    """One ``P`` for all modes and vertices: the SDP verdict beside the analytic test."""
+    """Does one ``P`` serve every mode at every vertex? The SDP beside the exact pairwise test.
 
-    sdp_exists: bool
+    Attributes
+    ----------
+    verdict
+        ``"exists"``, ``"none"`` or ``"undecided"``: ``exists`` only when a solution passes the
+        exact rational check (or the exact Shorten-Narendra test proves it for a single pair),
+        ``none`` only when the exact Shorten-Narendra test fails for a vertex pair, ``undecided``
+        when the SDP and the exact test disagree, or neither decides.
+    sdp_verdict
+        The SDP alone: ``exists`` (margin above :data:`CQLF_TOLERANCE` and exactly re-checked),
+        ``none`` (margin below ``-CQLF_TOLERANCE``) or ``undecided``.
+    analytic_verdict
+        Shorten-Narendra in rational arithmetic on each vertex pair (``m_max``, ``m_min``):
+        ``none`` if one pair has no common function; ``exists`` if the only pair has one; else
+        ``undecided`` (the pairwise test does not decide four matrices).
+    """
+
+    verdict: str
+    sdp_verdict: str
     sdp_status: str
     margin: float
-    analytic_exists: bool
+    analytic_verdict: str
     analytic_detail: str
-    normalized: dict[str, float]
+    normalized: dict[str, Any]
+
+    @property
+    def sdp_exists(self) -> bool:
+        return self.sdp_verdict == "exists"
+
+    @property
+    def summary(self) -> str:
+        """One clause for the certificate's summary."""
+        head = {"exists": "a common quadratic function exists",
+                "none": "no common quadratic function exists",
+                "undecided": "whether a common quadratic function exists is undecided"}[self.verdict]
+        sdp = (f"SDP margin {self.margin:.2g}" + (", within solver tolerance" if self.sdp_verdict == "undecided"
+                                                   else "") + f": {self.sdp_verdict}")
+        return f"{head} (exact Shorten-Narendra: {self.analytic_verdict}; {sdp}; {self.normalized['oracle']})"
 
     def to_dict(self) -> dict[str, Any]:
-        return {"sdp_exists": self.sdp_exists, "sdp_status": self.sdp_status, "margin": self.margin,
-                "analytic_exists": self.analytic_exists, "analytic": self.analytic_detail,
+        return {"verdict": self.verdict, "sdp_verdict": self.sdp_verdict, "sdp_status": self.sdp_status,
+                "margin": self.margin, "analytic_verdict": self.analytic_verdict, "analytic": self.analytic_detail,
                 "normalized": self.normalized}
 
 
-def shorten_narendra(A1: np.ndarray, A2: np.ndarray) -> bool:
+def _has_negative_real_eigenvalue(M: Matrix) -> bool:
+    """Exactly, for a rational 2x2 matrix: real roots of ``s^2 - tr s + det`` with one below 0."""
+    tr, det = M[0][0] + M[1][1], M[0][0] * M[1][1] - M[0][1] * M[1][0]
+    return tr * tr - 4 * det >= 0 and (det < 0 or tr < 0)
+
+
+def _inverse(A: Matrix) -> Matrix:
+    det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+    return (A[1][1] / det, -A[0][1] / det), (-A[1][0] / det, A[0][0] / det)
+
+
+def _matmul(A: Matrix, B: Matrix) -> Matrix:
+    return tuple(tuple(sum(A[i][k] * B[k][j] for k in range(2)) for j in range(2)) for i in range(2))  # type: ignore[return-value]
+
+
+def shorten_narendra(A1: Any, A2: Any) -> bool:
     """Shorten-Narendra: two Hurwitz 2x2 matrices have a common quadratic Lyapunov function iff
-    ``A1 A2`` and ``A1 A2^{-1}`` have no negative real eigenvalue."""
-    for M in (A1 @ A2, A1 @ np.linalg.inv(A2)):
-        eig = np.linalg.eigvals(M)
-        if any(abs(e.imag) <= 1e-12 * (1 + abs(e.real)) and e.real < 0 for e in eig):
+    ``A1 A2`` and ``A1 A2^{-1}`` have no negative real eigenvalue. Decided in rational
+    arithmetic on the exact values of the entries (floats are taken as their binary values)."""
+    M1 = tuple(tuple(frac(float(x)) if not isinstance(x, Fraction) else x for x in row) for row in A1)
+    M2 = tuple(tuple(frac(float(x)) if not isinstance(x, Fraction) else x for x in row) for row in A2)
+    return not any(_has_negative_real_eigenvalue(M) for M in (_matmul(M1, M2), _matmul(M1, _inverse(M2))))
+
+
+def _exact_cqlf(P_float: np.ndarray, mats: list[Matrix]) -> bool:
+    """The SDP's ``P`` (its binary values) is a common quadratic Lyapunov function, exactly."""
+    p00, p01, p11 = (frac(float(P_float[i, j])) for i, j in ((0, 0), (0, 1), (1, 1)))
+    P = ((p00, p01), (p01, p11))
+    if not is_positive_definite(P):
+        return False
+    for A in mats:
+        L = _matmul(((A[0][0], A[1][0]), (A[0][1], A[1][1])), P)  # A^T P
+        R = _matmul(P, A)
+        neg = tuple(tuple(-(L[i][j] + R[i][j]) for j in range(2)) for i in range(2))
+        if not is_positive_definite(neg):
             return False
     return True
 
 
 def search_cqlf(problem: MassSwitchingProblem) -> CqlfResult:
-    """SDP for a common quadratic ``V = y^T P y`` of every mode at every vertex (maximised margin),
-    and the analytic test for each pair of masses at each vertex."""
-    mats = [np.array(A, dtype=float) for q in (0, 1) for A in problem.vertex_matrices(problem.quadrant_mass(q))]
+    """SDP for a common quadratic ``V = y^T P y`` of every mode at every vertex (maximised margin,
+    exactly re-checked), and the exact Shorten-Narendra test for each pair of masses at each vertex."""
+    exact_mats = [A for q in (0, 1) for A in problem.vertex_matrices(problem.quadrant_mass(q))]
+    mats = [np.array(A, dtype=float) for A in exact_mats]
     P = cp.Variable((2, 2), symmetric=True)
     t = cp.Variable()
     cons = [P >> t * np.eye(2), cp.trace(P) <= 1]
@@ -225,16 +292,32 @@ def search_cqlf(problem: MassSwitchingProblem) -> CqlfResult:
         status = prob.status
     except cp.SolverError as err:
         status = f"solver_error: {err}"
-    exists = status == "optimal" and t.value is not None and t.value > 1e-9
-    pairs = []
-    for A_hi, A_lo in zip(problem.vertex_matrices(problem.m_max), problem.vertex_matrices(problem.m_min), strict=True):
-        pairs.append(shorten_narendra(np.array(A_hi, dtype=float), np.array(A_lo, dtype=float)))
-    mu = float(problem.m_max / problem.m_min)
-    zeta = float(problem.zeta[0])
-    detail = (f"Shorten-Narendra on each vertex pair (m_max, m_min): {pairs}; normalized oracle "
-              f"mu = {mu:.6g} < (1 + 2 zeta)^2 = {(1 + 2 * zeta) ** 2:.6g} (worst vertex)")
-    return CqlfResult(bool(exists), str(status), float(t.value) if t.value is not None else float("nan"),
-                      all(pairs), detail, {"mu": mu, "zeta": zeta, "bound": (1 + 2 * zeta) ** 2})
+    margin = float(t.value) if status == "optimal" and t.value is not None else float("nan")
+    if status == "optimal" and margin > CQLF_TOLERANCE and _exact_cqlf(P.value, exact_mats):
+        sdp = "exists"
+    elif status == "optimal" and margin < -CQLF_TOLERANCE:
+        sdp = "none"
+    else:
+        sdp = "undecided"
+    pairs = [shorten_narendra(A_hi, A_lo) for A_hi, A_lo in
+             zip(problem.vertex_matrices(problem.m_max), problem.vertex_matrices(problem.m_min), strict=True)]
+    if not all(pairs):
+        analytic = "none"
+    elif len(pairs) == 1 or problem.m_min == problem.m_max:
+        analytic = "exists"
+    else:
+        analytic = "undecided"
+    decisive = {v for v in (sdp, analytic) if v != "undecided"}
+    verdict = decisive.pop() if len(decisive) == 1 else "undecided"
+    mu = problem.m_max / problem.m_min
+    zeta = problem.zeta[0]
+    bound = (1 + 2 * zeta) ** 2
+    relation = "<" if mu < bound else ">="
+    oracle = (f"normalized oracle at the worst vertex: mu = m_max/m_min = {float(mu):.6g} {relation} "
+              f"(1 + 2 zeta)^2 = {float(bound):.6g}")
+    detail = f"Shorten-Narendra (exact) on each vertex pair (m_max, m_min): {pairs}"
+    return CqlfResult(verdict, sdp, str(status), margin, analytic, detail,
+                      {"mu": float(mu), "zeta": float(zeta), "bound": float(bound), "oracle": oracle})
 
 
 # -- piecewise quadratic ----------------------------------------------------------------------
@@ -255,6 +338,7 @@ class PwqResult:
     solver_status: str
     solves: int
     seconds: float
+    alpha_exact: Fraction | None = None
 
 
 class _Compiled:
@@ -466,11 +550,10 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
         solves += 1
         if status == "optimal" and margin > 1e-9:
             doc = _document(problem, comp, alpha_hat)
-            check = verify_certificate(doc)
+            check = check_lyapunov(doc, problem.m_min, problem.m_max, problem.zeta)
             if check.ok:
-                alpha = float(alpha_hat)
-                return PwqResult("certified", "exactly verified", alpha, doc, check, str(status), solves,
-                                 time.perf_counter() - start)
+                return PwqResult("certified", "exactly verified", float_toward_zero(alpha_hat), doc, check,
+                                 str(status), solves, time.perf_counter() - start, alpha_hat)
         candidate *= 0.98
     return PwqResult("inconclusive", f"inconclusive: no solution passed the exact re-check (last solver status "
                      f"{last_status})", None, None, None, str(last_status), solves, time.perf_counter() - start)

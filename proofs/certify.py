@@ -1,16 +1,23 @@
 """``certify``: the certificate of a scenario, as a self-contained document.
 
-Which certificate a scenario gets:
+Which certificate a scenario gets is decided in one place, :func:`proofs.scope.certificate_scope`:
 
 * mass law (39) alone, or no switching: a piecewise-quadratic Lyapunov function of the
   contact dynamics with a certified decay rate (:mod:`proofs.certificates`), exactly
-  re-verified, beside the common-quadratic-function search and the exact rate;
-* feedforward law (56) alone: convergence to the sliding band by the energy argument
-  (:mod:`proofs.band`) -- there is no certificate of convergence to a point;
-* anything else (mass and feedforward together, the analysis-only stiffness law): not
-  covered, reported as inconclusive.
+  re-verified by the model-bound checker :func:`proofs.exact.verify_certificate`, beside the
+  common-quadratic-function verdict and the exact rate;
+* feedforward law (56) alone with the ``allow`` policy and ``B > 0`` or a band > 0: convergence
+  to the band of rest points by the energy argument (:mod:`proofs.band`);
+* an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
+* anything else (both laws together, law (52), the sampled-data loop, the skip/readjust
+  policies): not covered -- "cannot decide", never a certificate of a different system.
 
-Certificates cover the contact dynamics (eq. 16): contact loss is not part of them.
+Every certificate covers the contact dynamics (16) only; the document's ``covers`` says what
+it is about and what it leaves out (free motion, contact loss).
+
+Statuses and the exit codes of ``impswitch certify``: ``certified`` 0; ``infeasible`` (no
+function of this form exists for these sectors) and ``not-stable`` 1; ``inconclusive`` (solver
+failure) and ``not-covered`` 3.
 """
 
 from __future__ import annotations
@@ -25,9 +32,13 @@ from hybrid import EnvironmentBox, Scenario, simulate
 
 from .band import certify_feedforward_band
 from .certificates import SOLVER, build_problem, exact_rate, search_cqlf, search_pwq
-from .exact import frac
+from .exact import float_toward_zero, frac, rate_lower_bound, verify_certificate
+from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
 
-__all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory"]
+__all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory", "EXIT_CODES"]
+
+EXIT_CODES = {"certified": 0, "infeasible": 1, "not-stable": 1, "inconclusive": 3, "not-covered": 3}
+"""Exit code of ``impswitch certify`` for each status (0 passed, 1 failed, 3 cannot decide)."""
 
 
 @dataclass(frozen=True)
@@ -37,13 +48,15 @@ class Certificate:
     Attributes
     ----------
     status
-        ``"certified"`` (exactly verified), ``"infeasible"`` or ``"inconclusive"``.
+        ``"certified"`` (exactly verified), ``"infeasible"``, ``"not-stable"``, ``"inconclusive"``
+        (solver failure) or ``"not-covered"`` (out of scope).
     kind
         ``"piecewise-quadratic"``, ``"feedforward-band"`` or ``"not-covered"``.
     summary
-        What was proved, for which parameter box, with which rate (or why not).
+        What was proved, for which system and parameter box, with which rate (or why not), and
+        what is not covered.
     document
-        The JSON document (self-contained; see :mod:`proofs.exact` to re-verify).
+        The JSON document (self-contained; :func:`proofs.verify_certificate` re-checks it).
     """
 
     status: str
@@ -55,10 +68,26 @@ class Certificate:
     def certified(self) -> bool:
         return self.status == "certified"
 
+    @property
+    def exit_code(self) -> int:
+        """0 certified, 1 not (infeasible, not stable), 3 cannot decide (solver failure, out of scope)."""
+        return EXIT_CODES[self.status]
+
 
 def _box_text(box: EnvironmentBox) -> str:
     return (f"K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
             f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m")
+
+
+def _sampled_note(scenario: Scenario) -> str:
+    """What the exact one-sample maps say about the sampled loop's modes (information only)."""
+    from hybrid import sampled_stability
+
+    parts = []
+    for mode in sampled_stability(scenario):
+        parts.append(f"M_d = {mode.mass:g} kg: {mode.status.value} (spectral radius {mode.spectral_radius:.6g} "
+                     "per sample)")
+    return "; the modes of the sampled loop in contact: " + ", ".join(parts)
 
 
 def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: int = 32) -> Certificate:
@@ -72,57 +101,73 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
         Intervals of K_e and B_e; default the scenario's point values.
     sectors
         Number of sectors of the piecewise-quadratic function (a multiple of 4).
+
+    Returns
+    -------
+    Certificate
+        Its ``status`` (see :data:`EXIT_CODES`), ``summary`` and JSON ``document``.
     """
-    env = scenario.environment
-    box = box or EnvironmentBox((env.stiffness, env.stiffness), (env.damping, env.damping))
+    box = box or point_box(scenario)
+    scope = certificate_scope(scenario, box)
+    left_out = "; not covered: " + "; ".join(scope.not_covered)
     base = {"scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": SOLVER,
-            "covers": "the contact dynamics (eq. 16); contact loss is not covered"}
-    laws = {type(law).__name__ for law in scenario.switching}
-    if laws == {"FeedforwardSwitching"}:
+            "covers": scope.to_dict(), "scope": scope.reason}
+    if not scope.covered:
+        status = "not-stable" if scope.verdict == "not-stable" else "not-covered"
+        reason = scope.reason + (_sampled_note(scenario) if scenario.sampling is not None else "")
+        word = "not stable" if status == "not-stable" else "cannot decide"
+        summary = f"{word}: {reason}"
+        return Certificate(status, "not-covered", summary, {**base, "kind": "not-covered", "status": status,
+                                                           "reason": reason})
+    if scope.kind == FEEDFORWARD_BAND:
         band = certify_feedforward_band(scenario, box)
-        doc = {**base, "kind": "feedforward-band", "status": band.status, **band.to_dict()}
+        doc = {**base, "kind": FEEDFORWARD_BAND, "status": band.status, **band.to_dict()}
         summary = (f"{band.status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
-                   f"{scenario.feedforward_law.ff_max:g}] N, {_box_text(box)}: {band.reason}")
-        return Certificate(band.status, "feedforward-band", summary, doc)
-    if laws - {"MassSwitching"}:
-        reason = ("inconclusive: certificates cover law (39) alone, law (56) alone, or no switching; "
-                  f"this scenario switches {sorted(laws)}")
-        return Certificate("inconclusive", "not-covered", reason, {**base, "kind": "not-covered",
-                                                                     "status": "inconclusive", "reason": reason})
+                   f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {_box_text(box)}: "
+                   f"{band.reason}{left_out}")
+        return Certificate(band.status, FEEDFORWARD_BAND, summary, doc)
+    assert scope.kind == PIECEWISE_QUADRATIC
     problem = build_problem(scenario, box, sectors=sectors)
     cqlf = search_cqlf(problem)
     result = search_pwq(problem)
     rate = exact_rate(problem, grid=9 if not box.is_point else 1)
     alpha_n = result.alpha
-    alpha = alpha_n * problem.worst_time_scale if alpha_n is not None else None
+    bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, problem.stiffness[0],
+                                                                      problem.m_min)
+    alpha = None if bound is None else float_toward_zero(bound)
     m_text = (f"law (39) with m_min = {float(problem.m_min):g}, m_max = {float(problem.m_max):g} kg"
               if scenario.mass_law else f"constant mass {float(problem.m_min):g} kg")
-    cqlf_text = ("a common quadratic function exists" if cqlf.sdp_exists else
-                 "no common quadratic function exists (SDP margin "
-                 f"{cqlf.margin:.2g}; Shorten-Narendra {'agrees' if not cqlf.analytic_exists else 'DISAGREES'})")
-    doc = {**base, "kind": "piecewise-quadratic", "status": result.status, "reason": result.reason,
+    doc = {**base, "kind": PIECEWISE_QUADRATIC, "status": result.status, "reason": result.reason,
            "coordinates": ("w_K = sqrt((K_d + K_e) / m_min), tau = w_K t, y = (xdot, xddot / w_K); "
                            "dy/dtau = A(mode, zeta) y with A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]], "
                            "zeta = (B_d + B_e) / (2 sqrt((K_d + K_e) m_min)); V(y) = y^T P_s y on sector s"),
            "zeta": [f"{z.numerator}/{z.denominator}" for z in problem.zeta],
            "zeta_float": [float(z) for z in problem.zeta],
            "m_min": float(problem.m_min), "m_max": float(problem.m_max),
-           "sectors": sectors, "alpha_normalized": alpha_n, "alpha": alpha, "exact_rate": rate,
-           "rate_ratio": (alpha / rate) if alpha and rate else None,
+           "sectors": sectors, "alpha_normalized": alpha_n, "alpha": alpha,
+           "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
+           "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
            "cqlf": cqlf.to_dict(), "lyapunov": result.document,
            "margins": dict(result.check.margins) if result.check else None,
-           "exact_check": None if result.check is None else {"ok": result.check.ok,
-                                                            "conditions": result.check.checked}}
-    if result.status == "certified":
+           "exact_check": None}
+    status = result.status
+    if status == "certified":  # the model-bound checker on the finished document, as `impswitch verify` runs it
+        check = verify_certificate(doc, scenario, box)
+        doc["exact_check"] = {"ok": check.ok, "conditions": check.checked, "failures": list(check.failures)}
+        if not check.ok:
+            status = doc["status"] = "inconclusive"
+            doc["reason"] = "inconclusive: the document failed the model-bound re-check: " + "; ".join(check.failures)
+    if status == "certified":
         ratio = f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s)" if rate else ""
-        summary = (f"certified and exactly verified ({result.check.checked} conditions in rational "
-                   f"arithmetic): {m_text}, every constant environment with {_box_text(box)}: "
-                   f"V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s{ratio} "
-                   f"(normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf_text}")
+        summary = (f"certified and exactly verified ({doc['exact_check']['conditions']} conditions in rational "
+                   f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
+                   f"environment with {_box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
+                   f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}{left_out}")
     else:
-        summary = f"{result.reason}; {m_text}, {_box_text(box)}; {cqlf_text}"
-    return Certificate(result.status, "piecewise-quadratic", summary, doc)
+        rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s"
+        summary = f"{doc['reason']}; {m_text}, {_box_text(box)}{rate_text}; {cqlf.summary}"
+    return Certificate(status, PIECEWISE_QUADRATIC, summary, doc)
 
 
 def lyapunov_value(lyapunov: dict[str, Any], w_K: float, v: np.ndarray, a: np.ndarray) -> np.ndarray:

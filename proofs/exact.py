@@ -1,47 +1,121 @@
-"""Exact re-verification of a piecewise-quadratic certificate, in rational arithmetic.
+"""The model-bound checker of a certificate, in exact rational arithmetic, with no solver.
 
-Works on the certificate *document* only (the dict written as JSON by ``impswitch certify``),
-so a reviewer can re-run it with no other code of this package: every matrix is given as
-exact rationals (strings ``"p/q"``), and every condition is checked with
-:class:`fractions.Fraction`:
+:func:`verify_certificate` takes the whole certificate document written by ``impswitch
+certify`` and trusts none of the problem data it carries. It **rebuilds** from the model:
+
+* the scenario and the environment box (from the document's ``scenario`` and
+  ``environment_box``, validated like a scenario file) and what certificate covers them
+  (:func:`proofs.scope.certificate_scope`);
+* ``m_min`` and ``m_max`` from the mass law (or the constant mass);
+* the normalised-damping range ``zeta = (B_d + B_e) / (2 sqrt((K_d + K_e) m_min))`` of the box,
+  which the document's rational interval must enclose (decided without a square root:
+  ``4 zeta_lo^2 K_hi m_min <= B_lo^2`` and ``4 zeta_hi^2 K_lo m_min >= B_hi^2``);
+* the mode matrices ``A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]]`` at the ends of the
+  zeta interval, the mode of every sector (``m_max`` where ``xdot xddot > 0``, law 39);
+* the sectors: consecutive, each opening in ``(0, pi)``, together turning once around the
+  origin, the four switching rays (the axes ``xdot = 0`` and ``xddot = 0``) among their rays;
+* the switching rays with the sectors before and after them in the direction of the flow
+  (clockwise) and the jump ``J = diag(1, M_before / M_after)`` on ``xdot = 0`` (``M xddot`` is
+  continuous), ``J = I`` on ``xddot = 0``; the internal rays with the two sectors they join;
+* the physical rate: ``alpha sqrt((K_d + K_e,lo) / m_min)`` as a rational bound rounded toward
+  zero (:func:`rate_lower_bound`); the document's float ``alpha`` may not exceed it.
+
+Anything missing, extra or different in the document is a failure naming it. Then every
+condition is checked with :class:`fractions.Fraction`:
 
 * ``positive``   ``P_s - mu_s E_s`` is positive definite (leading minors), ``mu_s >= 0``;
-* ``decrease``   ``-(A^T P_s + P_s A + 2 alpha P_s) - lambda E_s`` is positive definite for every
-  vertex matrix ``A`` of the sector's mode, ``lambda >= 0``;
-* ``boundary``   ``r^T P_before r - (J r)^T P_after (J r) > 0`` on every switching ray;
+* ``decrease``   ``-(A^T P_s + P_s A + 2 alpha P_s) - lambda E_s`` is positive semidefinite for
+  every rebuilt vertex matrix ``A`` of the sector's mode, ``lambda >= 0``;
+* ``boundary``   ``r^T P_before r - (J r)^T P_after (J r) >= 0`` on every switching ray;
 * ``continuity`` ``r^T P_j r = r^T P_k r`` on every internal ray (exact equality);
 
 where ``E_s = (n1 n2^T + n2 n1^T) / 2`` is the S-procedure matrix of the cone ``s`` between
 its rays ``r1, r2`` (``n1 = (-r1_y, r1_x)``, ``n2 = (r2_y, -r2_x)``), so ``z^T E_s z >= 0`` on it.
+Together: ``V(t) <= V(0) exp(-2 alpha w_K t)`` along every solution of the contact dynamics,
+for every constant environment of the box (see :mod:`proofs.certificates` for why the ends of
+the zeta interval suffice).
+
+This module imports only the standard library and :mod:`hybrid.scenario` (numpy), so that
+``impswitch verify`` re-checks a stored certificate in well under a second.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-__all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite", "ExactCheck",
-           "verify_certificate"]
+from hybrid.errors import ScenarioError
+from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
+
+from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
+
+__all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite", "is_positive_semidefinite",
+           "ExactCheck", "CertificateFormatError", "verify_certificate", "check_lyapunov", "sqrt_bounds",
+           "zeta_enclosure", "encloses_zeta", "rate_lower_bound", "float_toward_zero", "masses",
+           "mode_matrix", "KINDS"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+Ray = tuple[Fraction, Fraction]
+
+KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, "not-covered")
+"""The values of a certificate document's ``kind``."""
+
+_AXES: tuple[Ray, ...] = tuple((Fraction(a), Fraction(b)) for a, b in ((1, 0), (0, 1), (-1, 0), (0, -1)))
+_SECTOR_KEYS = {"rays", "mode", "P", "P_float", "mu", "vertices", "lambda"}
+_BOUNDARY_KEYS = {"ray", "before", "after", "J"}
+_CONTINUITY_KEYS = {"ray", "left", "right"}
+_LYAPUNOV_KEYS = {"alpha", "sectors", "boundaries", "continuity"}
+ZETA_DIGITS = 12  # the zeta enclosure is rounded outwards to this many decimals
 
 
+class CertificateFormatError(ValueError):
+    """The input is not a certificate document at all (``impswitch verify`` exits 2)."""
+
+
+class _Bad(Exception):
+    """A failure found while rebuilding: the document is not a valid certificate."""
+
+
+# -- exact numbers ---------------------------------------------------------------------------
 def frac(value: Any) -> Fraction:
     """A :class:`Fraction` from ``"p/q"``, an int, or a float (its exact binary value)."""
     if isinstance(value, Fraction):
         return value
     if isinstance(value, bool):
         raise TypeError("a boolean is not a number")
-    if isinstance(value, (int, float, str)):
+    if isinstance(value, float) and not math.isfinite(value):
+        raise TypeError(f"expected a finite number, got {value}")
+    if isinstance(value, (int, float)):
         return Fraction(value)
+    if isinstance(value, str):
+        if len(value) > 10_000:
+            raise TypeError("expected a rational number, got a string of over 10,000 characters")
+        try:
+            return Fraction(value)
+        except (ValueError, ZeroDivisionError) as err:
+            raise TypeError(f"expected a rational number 'p/q', got '{value[:40]}'") from err
     raise TypeError(f"expected a rational number, got {type(value).__name__}")
 
 
-def frac_matrix(rows: Sequence[Sequence[Any]]) -> Matrix:
+def frac_matrix(rows: Any) -> Matrix:
+    """A 2x2 matrix of :class:`Fraction` from nested lists of numbers or ``"p/q"`` strings."""
+    if not (isinstance(rows, Sequence) and len(rows) == 2
+            and all(isinstance(r, Sequence) and not isinstance(r, str) and len(r) == 2 for r in rows)):
+        raise TypeError("expected a 2x2 matrix [[a, b], [c, d]]")
     (a, b), (c, d) = rows
     return (frac(a), frac(b)), (frac(c), frac(d))
+
+
+def _ray(value: Any) -> Ray:
+    if not (isinstance(value, Sequence) and not isinstance(value, str) and len(value) == 2):
+        raise TypeError("expected a ray [x, y]")
+    r = (frac(value[0]), frac(value[1]))
+    if r == (0, 0):
+        raise TypeError("expected a non-zero ray, got [0, 0]")
+    return r
 
 
 def _mul(A: Matrix, B: Matrix) -> Matrix:
@@ -60,6 +134,25 @@ def _quad(P: Matrix, r: Sequence[Fraction]) -> Fraction:
     return sum(r[i] * P[i][j] * r[j] for i in range(2) for j in range(2))
 
 
+def _cross(a: Ray, b: Ray) -> Fraction:
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def _same_direction(a: Ray, b: Ray) -> bool:
+    return _cross(a, b) == 0 and a[0] * b[0] + a[1] * b[1] > 0
+
+
+def _half_turn(r: Ray) -> int:
+    """0 for angles in [0, pi), 1 for [pi, 2 pi): with the cross product, an exact angular order."""
+    return 0 if r[1] > 0 or (r[1] == 0 and r[0] > 0) else 1
+
+
+def _angle_before(a: Ray, b: Ray) -> bool:
+    """``angle(a) < angle(b)`` in ``[0, 2 pi)``, exactly."""
+    ha, hb = _half_turn(a), _half_turn(b)
+    return ha < hb or (ha == hb and _cross(a, b) > 0)
+
+
 def cone_matrix(r1: Sequence[Fraction], r2: Sequence[Fraction]) -> Matrix:
     """``E`` with ``z^T E z = (n1 . z)(n2 . z) >= 0`` on the cone from ``r1`` to ``r2``."""
     n1 = (-r1[1], r1[0])
@@ -74,71 +167,501 @@ def is_positive_definite(M: Matrix) -> bool:
     return M[0][1] == M[1][0] and M[0][0] > 0 and M[0][0] * M[1][1] - M[0][1] * M[1][0] > 0
 
 
+def is_positive_semidefinite(M: Matrix) -> bool:
+    """Exact test of a symmetric 2x2 rational matrix (all principal minors >= 0)."""
+    return M[0][1] == M[1][0] and M[0][0] >= 0 and M[1][1] >= 0 and M[0][0] * M[1][1] - M[0][1] * M[1][0] >= 0
+
+
 def _min_eig(M: Matrix) -> float:
     a, b, d = float(M[0][0]), float(M[0][1]), float(M[1][1])
     return 0.5 * (a + d) - (0.25 * (a - d) ** 2 + b * b) ** 0.5
 
 
+def sqrt_bounds(q: Fraction, digits: int = 18) -> tuple[Fraction, Fraction]:
+    """Rationals ``lo <= sqrt(q) <= hi`` with ``hi - lo = 10**-digits`` (integer square root)."""
+    if q < 0:
+        raise ValueError(f"expected q >= 0, got {q}")
+    scale = 10**digits
+    n = q.numerator * scale * scale // q.denominator
+    r = math.isqrt(n)
+    return Fraction(r, scale), Fraction(r + 1, scale)
+
+
+def _floor(x: Fraction, digits: int) -> Fraction:
+    return Fraction(math.floor(x * 10**digits), 10**digits)
+
+
+def _ceil(x: Fraction, digits: int) -> Fraction:
+    return Fraction(math.ceil(x * 10**digits), 10**digits)
+
+
+def float_toward_zero(x: Fraction) -> float:
+    """The float nearest to ``x`` that does not exceed it in magnitude (0 stays 0.0, never -0.0)."""
+    f = float(x)
+    if abs(Fraction(f)) > abs(x):
+        f = math.nextafter(f, 0.0)
+    return f + 0.0
+
+
+def rate_lower_bound(alpha_normalized: Fraction, stiffness: float, m_min: float | Fraction) -> Fraction:
+    """``alpha sqrt(K / m_min)`` [1/s] rounded toward zero: the physical rate that a normalised
+    rate ``alpha`` certifies for a contact stiffness ``K = K_d + K_e`` (never a float product)."""
+    lo, _ = sqrt_bounds(Fraction(stiffness) / Fraction(m_min))
+    return alpha_normalized * lo
+
+
+def zeta_enclosure(stiffness: tuple[float, float], damping: tuple[float, float],
+                   m_min: float | Fraction) -> tuple[Fraction, Fraction]:
+    """A rational interval that encloses ``B / (2 sqrt(K m_min))`` for every ``K`` in
+    ``stiffness`` (> 0) and ``B`` in ``damping`` (>= 0), rounded outwards to :data:`ZETA_DIGITS`."""
+    m = Fraction(m_min)
+    (K_lo, K_hi), (B_lo, B_hi) = (Fraction(k) for k in stiffness), (Fraction(b) for b in damping)
+    _, hi_root = sqrt_bounds(K_hi * m)
+    lo_root, _ = sqrt_bounds(K_lo * m)
+    if not lo_root > 0:
+        raise ValueError("stiffness: expected K_d + K_e > 0 for a contact certificate")
+    return _floor(B_lo / (2 * hi_root), ZETA_DIGITS), _ceil(B_hi / (2 * lo_root), ZETA_DIGITS)
+
+
+def encloses_zeta(zeta: tuple[Fraction, Fraction], stiffness: tuple[float, float], damping: tuple[float, float],
+                  m_min: float | Fraction) -> bool:
+    """Exactly: ``zeta[0] <= B_lo / (2 sqrt(K_hi m)) and zeta[1] >= B_hi / (2 sqrt(K_lo m))``
+    (squared, no square root)."""
+    m = Fraction(m_min)
+    (K_lo, K_hi), (B_lo, B_hi) = (Fraction(k) for k in stiffness), (Fraction(b) for b in damping)
+    low_ok = zeta[0] <= 0 or 4 * zeta[0] ** 2 * K_hi * m <= B_lo**2
+    high_ok = zeta[1] >= 0 and 4 * zeta[1] ** 2 * K_lo * m >= B_hi**2
+    return low_ok and high_ok and zeta[0] <= zeta[1]
+
+
+def masses(scenario: Scenario) -> tuple[float, float]:
+    """``(m_min, m_max)`` of law (39), or the constant mass twice."""
+    law = scenario.mass_law
+    return (law.m_min, law.m_max) if law else (scenario.impedance.mass, scenario.impedance.mass)
+
+
+def mode_matrix(m_min: Fraction, mass: Fraction, zeta: Fraction) -> Matrix:
+    """``A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]]``: the contact flow in normalised time."""
+    r = m_min / mass
+    return (Fraction(0), Fraction(1)), (-r, -2 * zeta * r)
+
+
+# -- the result --------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ExactCheck:
-    """The outcome of :func:`verify_certificate`: ``ok`` when every condition holds exactly."""
+    """The outcome of :func:`verify_certificate` / :func:`check_lyapunov`.
+
+    Attributes
+    ----------
+    ok
+        Every rebuilt item agrees with the document and every condition holds exactly.
+    checked
+        The number of exact conditions evaluated.
+    failures
+        One sentence per failure, naming the item.
+    margins
+        The smallest eigenvalue (float, for information) of each kind of condition.
+    conditions
+        Every condition: ``{"condition", "ok", "margin"}``.
+    rate
+        The certified physical rate [1/s] (a rational rounded toward zero) of the document's
+        own environment box, or ``None``.
+    scenario_rate
+        The same for the ``scenario`` given to :func:`verify_certificate`, or ``None``.
+    covers
+        What the certificate is about (:meth:`proofs.scope.Scope.to_dict`), once rebuilt.
+    """
 
     ok: bool
     checked: int
     failures: tuple[str, ...] = field(default=())
     margins: Mapping[str, float] = field(default_factory=dict)
+    conditions: tuple[dict[str, Any], ...] = field(default=(), compare=False)
+    rate: Fraction | None = None
+    scenario_rate: Fraction | None = None
+    covers: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON: ``verified``, ``failures``, ``margins``, ``conditions``, ``rate`` (float toward zero)."""
+        def rate(x: Fraction | None) -> Any:
+            return None if x is None else {"lower_bound": f"{x.numerator}/{x.denominator}",
+                                           "float": float_toward_zero(x)}
+        return {"verified": self.ok, "checked": self.checked, "failures": list(self.failures),
+                "margins": dict(self.margins), "rate": rate(self.rate), "scenario_rate": rate(self.scenario_rate),
+                "covers": dict(self.covers), "conditions": list(self.conditions)}
 
 
-def verify_certificate(doc: Mapping[str, Any]) -> ExactCheck:
-    """Check every condition of a certificate document exactly (see the module docstring).
+class _Collector:
+    def __init__(self) -> None:
+        self.failures: list[str] = []
+        self.conditions: list[dict[str, Any]] = []
+        self.margins: dict[str, float] = {}
+
+    def fail(self, text: str) -> None:
+        self.failures.append(text)
+
+    def condition(self, name: str, kind: str, ok: bool, margin: float, failure: str) -> None:
+        self.conditions.append({"condition": name, "ok": ok, "margin": margin})
+        self.margins[kind] = min(self.margins.get(kind, math.inf), margin)
+        if not ok:
+            self.failures.append(failure)
+
+
+def _keys(what: str, given: Any, expected: set[str], out: _Collector) -> bool:
+    if not isinstance(given, Mapping):
+        out.fail(f"{what}: expected an object, got {type(given).__name__}")
+        return False
+    missing, extra = sorted(expected - set(given)), sorted(set(given) - expected)
+    if missing:
+        out.fail(f"{what}: missing {', '.join(missing)}")
+    if extra:
+        out.fail(f"{what}: unexpected {', '.join(map(str, extra))}")
+    return not missing
+
+
+def _index(value: Any, n: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < n:
+        raise TypeError(f"expected a sector index 0..{n - 1}, got {value!r}")
+    return value
+
+
+# -- the piecewise-quadratic function ----------------------------------------------------------
+def check_lyapunov(lyapunov: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
+                   ) -> ExactCheck:
+    """Rebuild the structure of a piecewise-quadratic certificate from the model data and check it.
+
+    Parameters
+    ----------
+    lyapunov
+        The ``"lyapunov"`` part of a certificate document.
+    m_min, m_max
+        The masses of law (39) (equal: no switching).
+    zeta
+        The normalised-damping interval the certificate must hold on (its ends are the vertices).
+
+    Returns
+    -------
+    ExactCheck
+        ``ok`` when the document's sectors, rays, jumps, vertex matrices and sector pairs are the
+        rebuilt ones and every condition holds exactly.
+    """
+    out = _Collector()
+    try:
+        _check_lyapunov(lyapunov, Fraction(m_min), Fraction(m_max), zeta, out)
+    except (TypeError, KeyError, _Bad) as err:
+        out.fail(f"lyapunov: {err}")
+    return ExactCheck(not out.failures, len(out.conditions), tuple(out.failures), out.margins, tuple(out.conditions))
+
+
+def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction],
+                    out: _Collector) -> None:
+    if not _keys("lyapunov", doc, _LYAPUNOV_KEYS, out):
+        raise _Bad("cannot check an incomplete document")
+    alpha = frac(doc["alpha"])
+    if alpha < 0:
+        out.fail(f"lyapunov.alpha: expected >= 0, got {float(alpha):g}")
+    sectors = doc["sectors"]
+    if not isinstance(sectors, list) or len(sectors) < 4:
+        raise _Bad(f"sectors: expected a list of at least 4 sectors (the axes are switching surfaces), "
+                   f"got {len(sectors) if isinstance(sectors, list) else type(sectors).__name__}")
+    N = len(sectors)
+    rays: list[tuple[Ray, Ray]] = []
+    for i, s in enumerate(sectors):
+        if not _keys(f"sector {i}", s, _SECTOR_KEYS, out):
+            raise _Bad(f"sector {i} is incomplete")
+        if not (isinstance(s["rays"], list) and len(s["rays"]) == 2):
+            raise _Bad(f"sector {i}: expected two rays")
+        rays.append((_ray(s["rays"][0]), _ray(s["rays"][1])))
+    # the sectors: consecutive, openings in (0, pi), one turn, the axes among the rays
+    for i in range(N):
+        r1, r2 = rays[i]
+        if not _cross(r1, r2) > 0:
+            out.fail(f"sector {i}: expected an opening strictly between 0 and pi (counter-clockwise rays), "
+                     f"got rays {_txt(r1)} -> {_txt(r2)}")
+        if rays[(i + 1) % N][0] != r2:
+            out.fail(f"sectors {i} and {(i + 1) % N}: expected consecutive sectors (the end ray of one is the start "
+                     f"ray of the next), got {_txt(r2)} and {_txt(rays[(i + 1) % N][0])}")
+    wraps = sum(1 for i in range(N) if not _angle_before(rays[i][0], rays[(i + 1) % N][0]))
+    if wraps != 1:
+        out.fail(f"sectors: expected to cover the plane exactly once (one turn around the origin), got {wraps} turns")
+    starts = [r[0] for r in rays]
+    axis_at = {}
+    for axis in _AXES:
+        hit = [i for i, r in enumerate(starts) if _same_direction(r, axis)]
+        if len(hit) != 1:
+            out.fail(f"sectors: expected the switching ray {_txt(axis)} (axis of xdot = 0 or xddot = 0) among the rays "
+                     f"once, got it {len(hit)} times")
+        else:
+            axis_at[axis] = hit[0]
+    if out.failures:
+        raise _Bad("the sectors do not cover the plane as required; conditions not checked")
+    # the modes and their vertex matrices, rebuilt
+    zetas = list(dict.fromkeys(zeta))
+    sector_mass, P, E = [], [], []
+    for i, s in enumerate(sectors):
+        mid = (rays[i][0][0] + rays[i][1][0], rays[i][0][1] + rays[i][1][1])
+        mass = m_max if mid[0] * mid[1] > 0 else m_min  # law (39): m_max where xdot xddot > 0
+        sector_mass.append(mass)
+        name = "m_max" if mid[0] * mid[1] > 0 else "m_min"
+        if s["mode"] != name:
+            out.fail(f"sector {i}: expected mode '{name}' (law (39) in its quadrant), got {s['mode']!r}")
+        Pi = frac_matrix(s["P"])
+        if Pi[0][1] != Pi[1][0]:
+            out.fail(f"sector {i}: expected a symmetric P")
+        P.append(Pi)
+        pf = s["P_float"]
+        try:
+            pf_ok = all(abs(float(pf[a][b]) - float(Pi[a][b])) <= 1e-12 * (abs(float(Pi[a][b])) + 1e-300)
+                        for a in range(2) for b in range(2))
+        except (TypeError, ValueError, IndexError, KeyError):
+            pf_ok = False
+        if not pf_ok:
+            out.fail(f"sector {i}: P_float is not the float value of P")
+        E.append(cone_matrix(*rays[i]))
+        expected = [mode_matrix(m_min, mass, z) for z in zetas]
+        given = s["vertices"]
+        if not isinstance(given, list) or [frac_matrix(A) for A in given] != expected:
+            out.fail(f"sector {i}: expected the vertex matrices A({name}, zeta) at zeta = "
+                     f"{', '.join(f'{float(z):.6g}' for z in zetas)} (rebuilt from m_min, m_max and the zeta "
+                     "interval), "
+                     f"got other matrices")
+        if not isinstance(s["lambda"], list) or len(s["lambda"]) != len(zetas):
+            raise _Bad(f"sector {i}: expected one multiplier lambda per vertex ({len(zetas)})")
+    # switching rays and internal rays, rebuilt
+    expected_b = {}
+    for axis, k in axis_at.items():
+        before, after = k, (k - 1) % N  # the flow turns clockwise
+        jump = sector_mass[before] / sector_mass[after] if axis[0] == 0 else Fraction(1)
+        expected_b[axis] = (before, after, ((Fraction(1), Fraction(0)), (Fraction(0), jump)))
+    boundaries = doc["boundaries"]
+    seen = set()
+    if not isinstance(boundaries, list):
+        raise _Bad("boundaries: expected a list")
+    for j, b in enumerate(boundaries):
+        if not _keys(f"boundary {j}", b, _BOUNDARY_KEYS, out):
+            continue
+        r = _ray(b["ray"])
+        axis = next((a for a in _AXES if _same_direction(a, r)), None)
+        if axis is None or axis in seen:
+            out.fail(f"boundary {j}: expected one of the four switching rays, each once, got {_txt(r)}"
+                     + (" again" if axis in seen else ""))
+            continue
+        seen.add(axis)
+        before, after, J = expected_b[axis]
+        if (_index(b["before"], N), _index(b["after"], N)) != (before, after):
+            out.fail(f"boundary {_txt(axis)}: expected the sectors before/after it along the flow ({before}, {after}), "
+                     f"got ({b['before']}, {b['after']})")
+        if frac_matrix(b["J"]) != J:
+            out.fail(f"boundary {_txt(axis)}: expected the jump J = {_mtxt(J)} (M xddot continuous), "
+                     f"got {_mtxt(frac_matrix(b['J']))}")
+    for axis in expected_b:
+        if axis not in seen:
+            out.fail(f"boundaries: missing the switching ray {_txt(axis)}")
+    internal = {i: starts[i] for i in range(N) if i not in axis_at.values()}
+    continuity = doc["continuity"]
+    if not isinstance(continuity, list):
+        raise _Bad("continuity: expected a list")
+    seen_c: set[int] = set()
+    for j, c in enumerate(continuity):
+        if not _keys(f"continuity {j}", c, _CONTINUITY_KEYS, out):
+            continue
+        r = _ray(c["ray"])
+        k = next((i for i, s in internal.items() if s == r), None)
+        if k is None or k in seen_c:
+            out.fail(f"continuity {j}: expected an internal ray shared by two sectors, each once, got {_txt(r)}")
+            continue
+        seen_c.add(k)
+        if (_index(c["left"], N), _index(c["right"], N)) != ((k - 1) % N, k):
+            out.fail(f"continuity {_txt(r)}: expected the sectors ({(k - 1) % N}, {k}) that share it, got "
+                     f"({c['left']}, {c['right']})")
+    for k, r in internal.items():
+        if k not in seen_c:
+            out.fail(f"continuity: missing the internal ray {_txt(r)} between sectors {(k - 1) % N} and {k}")
+    if out.failures:
+        raise _Bad("the document is not the certificate of this model; conditions not checked")
+    # the conditions, on the rebuilt data
+    for i, s in enumerate(sectors):
+        mu = frac(s["mu"])
+        pos = _add((Fraction(1), P[i]), (-mu, E[i]))
+        out.condition(f"sector {i}: P - mu E > 0", "positive", mu >= 0 and is_positive_definite(pos), _min_eig(pos),
+                      f"sector {i}: P - mu E is not positive definite (or mu < 0)")
+        for v, z in enumerate(zetas):
+            A = mode_matrix(m_min, sector_mass[i], z)
+            lam = frac(s["lambda"][v])
+            lyap = _add((Fraction(1), _mul(_t(A), P[i])), (Fraction(1), _mul(P[i], A)), (2 * alpha, P[i]))
+            dec = _add((Fraction(-1), lyap), (-lam, E[i]))
+            out.condition(f"sector {i}, zeta = {float(z):.6g}: -(A^T P + P A + 2 alpha P) - lambda E >= 0", "decrease",
+                          lam >= 0 and is_positive_semidefinite(dec), _min_eig(dec),
+                          f"sector {i}, vertex {v}: -(A^T P + P A + 2 alpha P) - lambda E is not positive "
+                          f"semidefinite (or lambda < 0)")
+    for axis, (before, after, J) in expected_b.items():
+        jr = (J[0][0] * axis[0] + J[0][1] * axis[1], J[1][0] * axis[0] + J[1][1] * axis[1])
+        gap = _quad(P[before], axis) - _quad(P[after], jr)
+        out.condition(f"switching ray {_txt(axis)}: V(r) - V(J r) >= 0", "boundary", gap >= 0, float(gap),
+                      f"switching ray {_txt(axis)}: V increases across the switch ({float(gap):.3g})")
+    for k in sorted(internal):
+        r = internal[k]
+        gap = _quad(P[(k - 1) % N], r) - _quad(P[k], r)
+        out.condition(f"internal ray {_txt(r)}: V continuous", "continuity", gap == 0, abs(float(gap)),
+                      f"internal ray {_txt(r)}: V is not continuous")
+
+
+def _txt(r: Ray) -> str:
+    return f"({float(r[0]):.6g}, {float(r[1]):.6g})"
+
+
+def _mtxt(M: Matrix) -> str:
+    return "[[" + "], [".join(", ".join(f"{float(x):.6g}" for x in row) for row in M) + "]]"
+
+
+# -- the whole document ------------------------------------------------------------------------
+def _document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
+    """The scenario and box the document says it is about, validated as a scenario file is."""
+    data = doc.get("scenario")
+    box_doc = doc.get("environment_box")
+    if not isinstance(data, Mapping) or not isinstance(box_doc, Mapping):
+        raise _Bad("expected the 'scenario' and 'environment_box' the certificate is about")
+    data = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in data.items()}
+    env = dict(data.get("environment", {}))
+    env["stiffness"], env["damping"] = box_doc.get("stiffness"), box_doc.get("damping")
+    data["environment"] = env
+    try:
+        scenario, box = scenario_box_from_dict(data)
+    except ScenarioError as err:
+        raise _Bad(f"the document's scenario is not valid: {err}") from err
+    return scenario, box
+
+
+def verify_certificate(doc: Any, scenario: Scenario | None = None, box: EnvironmentBox | None = None) -> ExactCheck:
+    """Re-check a certificate document against the model it names, and optionally a scenario.
 
     Parameters
     ----------
     doc
-        The ``"lyapunov"`` part of a certificate: ``alpha``, ``sectors`` (each with
-        ``rays``, ``P``, ``mu``, ``vertices`` (its mode's matrices ``A``) and ``lambda`` per
-        vertex), ``boundaries`` (``ray``, ``before``, ``after``, ``J``) and ``continuity``
-        (``ray``, ``left``, ``right``).
+        The whole document written by ``impswitch certify --json`` (not only its ``lyapunov``).
+    scenario
+        A scenario the certificate must cover (law, parameters, loop and environment box).
+    box
+        The environment box of ``scenario`` (default: its own point values).
+
+    Returns
+    -------
+    ExactCheck
+        ``ok`` only when everything rebuilt from the model matches the document, every condition
+        holds exactly and (with ``scenario``) the scenario is covered.
+
+    Raises
+    ------
+    CertificateFormatError
+        If ``doc`` is not a certificate document at all (not an object, no known ``kind``).
     """
-    failures: list[str] = []
-    margins = {"positive": float("inf"), "decrease": float("inf"), "boundary": float("inf")}
+    if not isinstance(doc, Mapping):
+        raise CertificateFormatError(f"expected a certificate document (a JSON object), got {type(doc).__name__}")
+    if "kind" not in doc and "sectors" in doc and "alpha" in doc:
+        raise CertificateFormatError("expected the whole certificate document (with 'kind', 'scenario', "
+                                     "'environment_box', 'zeta', 'lyapunov', ...), got only its 'lyapunov' part")
+    if doc.get("kind") not in KINDS:
+        raise CertificateFormatError(f"kind: expected one of {', '.join(KINDS)}, got {doc.get('kind')!r}")
+    out = _Collector()
+    rate = scenario_rate = None
+    covers: dict[str, Any] = {}
     checked = 0
-    alpha = frac(doc["alpha"])
-    if alpha < 0:
-        failures.append("alpha < 0")
-    sectors = doc["sectors"]
-    P = [frac_matrix(s["P"]) for s in sectors]
-    for i, s in enumerate(sectors):
-        r1, r2 = (tuple(frac(c) for c in r) for r in s["rays"])
-        E = cone_matrix(r1, r2)
-        mu = frac(s["mu"])
-        pos = _add((Fraction(1), P[i]), (-mu, E))
-        checked += 1
-        if mu < 0 or not is_positive_definite(pos):
-            failures.append(f"sector {i}: P - mu E is not positive definite (or mu < 0)")
-        margins["positive"] = min(margins["positive"], _min_eig(pos))
-        for j, (A_rows, lam_s) in enumerate(zip(s["vertices"], s["lambda"], strict=True)):
-            A = frac_matrix(A_rows)
-            lam = frac(lam_s)
-            lyap = _add((Fraction(1), _mul(_t(A), P[i])), (Fraction(1), _mul(P[i], A)), (2 * alpha, P[i]))
-            dec = _add((Fraction(-1), lyap), (-lam, E))
-            checked += 1
-            if lam < 0 or not is_positive_definite(dec):
-                failures.append(f"sector {i}, vertex {j}: -(A^T P + P A + 2 alpha P) - lambda E is not "
-                                f"positive definite (or lambda < 0)")
-            margins["decrease"] = min(margins["decrease"], _min_eig(dec))
-    for b in doc["boundaries"]:
-        r = tuple(frac(c) for c in b["ray"])
-        J = frac_matrix(b["J"])
-        jr = (J[0][0] * r[0] + J[0][1] * r[1], J[1][0] * r[0] + J[1][1] * r[1])
-        gap = _quad(P[b["before"]], r) - _quad(P[b["after"]], jr)
-        checked += 1
-        if not gap > 0:
-            failures.append(f"boundary ray {b['ray']}: V does not decrease across the switch ({float(gap):.3g})")
-        margins["boundary"] = min(margins["boundary"], float(gap))
-    for c in doc["continuity"]:
-        r = tuple(frac(x) for x in c["ray"])
-        checked += 1
-        if _quad(P[c["left"]], r) != _quad(P[c["right"]], r):
-            failures.append(f"internal ray {c['ray']}: V is not continuous")
-    return ExactCheck(not failures, checked, tuple(failures), margins)
+    try:
+        if doc["kind"] == "not-covered":
+            raise _Bad(f"the document certifies nothing (kind 'not-covered': {doc.get('reason', 'no reason given')})")
+        doc_scenario, doc_box = _document_model(doc)
+        scope = certificate_scope(doc_scenario, doc_box)
+        covers = scope.to_dict()
+        if not scope.covered or scope.kind != doc["kind"]:
+            raise _Bad(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
+        if doc["kind"] == PIECEWISE_QUADRATIC:
+            rate, checked = _verify_pwq(doc, doc_scenario, doc_box, out)
+        else:
+            _verify_band(doc, doc_scenario, out)
+        if scenario is not None and not out.failures:
+            scenario_rate = _covers(doc, doc_scenario, doc_box, scenario, box or point_box(scenario), rate, out)
+    except _Bad as err:
+        out.fail(str(err))
+    except (TypeError, KeyError, ValueError) as err:
+        out.fail(f"malformed document: {err}")
+    return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
+                      tuple(out.conditions), rate if not out.failures else None,
+                      scenario_rate if not out.failures else None, covers)
+
+
+def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
+                out: _Collector) -> tuple[Fraction | None, int]:
+    imp = scenario.impedance
+    m_min, m_max = masses(scenario)
+    if doc.get("m_min") != m_min or doc.get("m_max") != m_max:
+        out.fail(f"m_min, m_max: expected {m_min:g}, {m_max:g} kg (from the scenario), got "
+                 f"{doc.get('m_min')!r}, {doc.get('m_max')!r}")
+    z = doc.get("zeta")
+    if not (isinstance(z, list) and len(z) == 2):
+        raise _Bad("zeta: expected the interval [lo, hi] of the normalised damping")
+    zeta = (frac(z[0]), frac(z[1]))
+    K = (imp.stiffness + box.stiffness[0], imp.stiffness + box.stiffness[1])
+    B = (imp.damping + box.damping[0], imp.damping + box.damping[1])
+    if not encloses_zeta(zeta, K, B, m_min):
+        out.fail(f"zeta: the interval [{float(zeta[0]):.9g}, {float(zeta[1]):.9g}] does not enclose the normalised "
+                 f"damping B / (2 sqrt(K m_min)) of the box (K in [{K[0]:g}, {K[1]:g}], B in [{B[0]:g}, {B[1]:g}])")
+    lyap = check_lyapunov(doc.get("lyapunov"), Fraction(m_min), Fraction(m_max), zeta)
+    out.failures += list(lyap.failures)
+    out.conditions += list(lyap.conditions)
+    out.margins.update(lyap.margins)
+    if not lyap.ok:
+        return None, lyap.checked
+    alpha_n = frac(doc["lyapunov"]["alpha"])
+    rate = rate_lower_bound(alpha_n, K[0], m_min)
+    claimed, claimed_n = doc.get("alpha"), doc.get("alpha_normalized")
+    for name, value, bound in (("alpha", claimed, rate), ("alpha_normalized", claimed_n, alpha_n)):
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not frac(value) <= bound:
+            out.fail(f"{name}: the document claims {value!r}, more than the exactly certified "
+                     f"{float(bound):.9g} (rounded toward zero)")
+    return rate, lyap.checked
+
+
+def _verify_band(doc: Mapping[str, Any], scenario: Scenario, out: _Collector) -> None:
+    """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
+    (proved by sympy in :mod:`proofs.band`) and on the preconditions that the scope rebuilds."""
+    law = scenario.feedforward_law
+    assert law is not None
+    band = doc.get("band")
+    if not isinstance(band, Mapping) or band.get("force_interval_when_Kd_is_0") != [law.ff_min, law.ff_max]:
+        out.fail(f"band: expected the force interval [{law.ff_min:g}, {law.ff_max:g}] N of law (56)")
+
+
+def _covers(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
+            box: EnvironmentBox, rate: Fraction | None, out: _Collector) -> Fraction | None:
+    """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box``? Its rate if so."""
+    scope = certificate_scope(scenario, box)
+    if not scope.covered:
+        out.fail(f"SCENARIO is not covered: {scope.reason}")
+        return None
+    if scope.kind != doc["kind"]:
+        out.fail(f"SCENARIO needs a {scope.kind} certificate, the document is a {doc['kind']} certificate")
+        return None
+    if doc["kind"] == FEEDFORWARD_BAND:
+        a, b = doc_scenario.feedforward_law, scenario.feedforward_law
+        assert a is not None and b is not None
+        if (a.ff_min, a.ff_max) != (b.ff_min, b.ff_max):
+            out.fail(f"SCENARIO: expected ff_min, ff_max = {a.ff_min:g}, {a.ff_max:g} N, "
+                     f"got {b.ff_min:g}, {b.ff_max:g}")
+        return None
+    m_min, m_max = masses(scenario)
+    if (m_min, m_max) != masses(doc_scenario):
+        out.fail(f"SCENARIO: expected m_min, m_max = {doc['m_min']:g}, {doc['m_max']:g} kg, got {m_min:g}, {m_max:g}")
+        return None
+    imp = scenario.impedance
+    K = (imp.stiffness + box.stiffness[0], imp.stiffness + box.stiffness[1])
+    B = (imp.damping + box.damping[0], imp.damping + box.damping[1])
+    zeta = (frac(doc["zeta"][0]), frac(doc["zeta"][1]))
+    if not encloses_zeta(zeta, K, B, m_min):
+        out.fail(f"SCENARIO: its environment box (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, B_e in "
+                 f"[{box.damping[0]:g}, {box.damping[1]:g}] N s/m, with K_d = {imp.stiffness:g}, "
+                 f"B_d = {imp.damping:g}) "
+                 f"has normalised damping outside the certificate's [{float(zeta[0]):.6g}, {float(zeta[1]):.6g}]")
+        return None
+    return rate_lower_bound(frac(doc["lyapunov"]["alpha"]), K[0], m_min)

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from hybrid import EnvironmentBox, FeedforwardSwitching, MassSwitching, half_cycle_map, simulate
 from proofs.certificates import MassSwitchingProblem, build_problem, exact_rate, search_cqlf, search_pwq
 from proofs.certify import certify, check_along_trajectory, lyapunov_value
-from proofs.exact import frac_matrix, verify_certificate
+from proofs.exact import check_lyapunov, frac_matrix, verify_certificate
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 
@@ -34,8 +34,11 @@ def test_cqlf_exists_iff_mu_below_one_plus_two_zeta_squared(mu: float, zeta: flo
     if abs(mu - bound) < 0.02 * bound:
         return  # too close to the boundary for a numerical SDP to decide
     res = search_cqlf(_problem(mu, zeta))
-    assert res.analytic_exists is (mu < bound)
-    assert res.sdp_exists is (mu < bound)
+    expected = "exists" if mu < bound else "none"
+    assert res.analytic_verdict == expected  # exact rational Shorten-Narendra: decisive for one pair
+    assert res.sdp_verdict in (expected, "undecided")  # the SDP never contradicts it
+    assert res.verdict == expected
+    assert ("<" if mu < bound else ">=") in res.normalized["oracle"]  # the relation that holds is printed
 
 
 def test_paper_parameters_certified_at_90_percent_of_the_exact_rate_with_no_cqlf() -> None:
@@ -44,8 +47,10 @@ def test_paper_parameters_certified_at_90_percent_of_the_exact_rate_with_no_cqlf
     assert cert.certified and doc["exact_check"]["ok"]
     assert doc["exact_rate"] == pytest.approx(half_cycle_map(10, 20, 1e5, 20).rate, rel=1e-12)
     assert 0.9 * doc["exact_rate"] <= doc["alpha"] <= doc["exact_rate"]
-    assert doc["cqlf"]["sdp_exists"] is False and doc["cqlf"]["analytic_exists"] is False
-    assert verify_certificate(doc["lyapunov"]).ok  # independent re-check of the document
+    # exact Shorten-Narendra proves no CQLF; the SDP margin (-2.6e-11) is solver noise: undecided by itself
+    assert doc["cqlf"]["analytic_verdict"] == "none" and doc["cqlf"]["sdp_verdict"] == "undecided"
+    assert doc["cqlf"]["verdict"] == "none" and "mu = m_max/m_min = 2 >= (1 + 2 zeta)^2 = 1.0404" in cert.summary
+    assert verify_certificate(doc, PAPER).ok  # independent, model-bound re-check of the document
     assert check_along_trajectory(PAPER, cert) <= 1.0 + 1e-9  # V decays at least at the rate
 
 
@@ -69,7 +74,12 @@ def test_reversed_law_is_unstable_and_never_certified() -> None:
 
 
 def test_perturbed_certificate_fails_the_exact_check() -> None:
-    doc = certify(PAPER, sectors=8).document["lyapunov"]
+    full = certify(PAPER, sectors=8).document
+    doc = full["lyapunov"]
+
+    def verify_certificate(lyap):  # the lyapunov part against the rebuilt model of the document
+        return check_lyapunov(lyap, Fraction(10), Fraction(20), tuple(Fraction(z) for z in full["zeta"]))
+
     assert verify_certificate(doc).ok
     bad = copy.deepcopy(doc)
     P = frac_matrix(bad["sectors"][3]["P"])
@@ -100,13 +110,14 @@ def test_robust_certificate_over_the_environment_box_holds_on_a_fine_grid() -> N
             assert problem.zeta[0] <= zeta <= problem.zeta[1]
             grid_doc = copy.deepcopy(lyap)
             for s in grid_doc["sectors"]:
+                s.pop("vertices_note", None)
                 lam_lo, lam_hi = (Fraction(x) for x in s["lambda"])
                 w = (zeta - problem.zeta[0]) / (problem.zeta[1] - problem.zeta[0])
                 A = frac_matrix(s["vertices"][0])
                 r = -A[1][0]
                 s["vertices"] = [[["0", "1"], [str(-r), str(-2 * zeta * r)]]]
                 s["lambda"] = [str((1 - w) * lam_lo + w * lam_hi)]
-            assert verify_certificate(grid_doc).ok, (Ke, Be)
+            assert check_lyapunov(grid_doc, Fraction(10), Fraction(20), (zeta, zeta)).ok, (Ke, Be)
     assert alpha > 0
     for Ke, Be in ((1.0e4, 5.0), (1.0e6, 50.0), (1.0e5, 5.0)):
         sc = paper_scenario(MassSwitching(10.0, 20.0))
@@ -156,7 +167,7 @@ def test_missing_solver_is_reported_and_no_success_is_claimed(monkeypatch: pytes
 
     monkeypatch.setattr(certificates, "SOLVER", "NO_SUCH_SOLVER")
     out = tmp_path / "cert.json"
-    assert main(["certify", "example:paper_mass", "--sectors", "8", "--json", str(out)]) == 1
+    assert main(["certify", "example:paper_mass", "--sectors", "8", "--json", str(out)]) == 3  # cannot decide
     doc = json.loads(out.read_text())
     assert doc["status"] == "inconclusive" and "NO_SUCH_SOLVER" in doc["solver_status"]
     assert doc["lyapunov"] is None and doc["alpha"] is None

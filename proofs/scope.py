@@ -1,0 +1,156 @@
+"""What a certificate can cover: the one place that decides it (``certify``, ``verify``, ``sweep``).
+
+A stability certificate of this package is a statement about one system. The system of a
+scenario is fixed by its switching laws, the sliding policy of law (56), the loop (ideal
+continuous, or sampled with ``simulation.sample_rate``), the contact model and the
+environment box. :func:`certificate_scope` names the certificate that covers that system,
+or says why none does:
+
+=====================  ===========================================================  =========
+scenario               certificate                                                  verdict
+=====================  ===========================================================  =========
+no law, or law (39)    piecewise-quadratic Lyapunov function in normalised time      searched
+law (56) alone         convergence to the band of rest points (energy argument)      proved
+                       -- needs the ``allow`` policy, and ``B > 0`` or a band > 0
+law (56), B = 0 and    none: an undamped oscillator conserves its energy             not stable
+ff_min = ff_max
+anything else          none (both laws together, law (52), the sampled-data loop,    out of scope
+                       the skip/readjust policies, K_d + K_e = 0)
+=====================  ===========================================================  =========
+
+Every certificate covers the contact dynamics (16) only: the phases where the robot is not in
+contact (free motion, contact loss and re-impact) are named in ``not_covered``. This module
+imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), so
+that ``impswitch verify`` can use it without a solver.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
+from hybrid.scenario import EnvironmentBox, Scenario
+
+__all__ = ["Scope", "certificate_scope", "point_box", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND"]
+
+PIECEWISE_QUADRATIC = "piecewise-quadratic"
+FEEDFORWARD_BAND = "feedforward-band"
+
+#: what no certificate of this package covers (yet), whatever the scenario
+CONTACT_ONLY = ("free motion and contact loss: the certificate is a statement about the contact dynamics "
+                "(eq. 16, x > x_e); a trajectory that leaves the surface and re-impacts is not covered")
+
+
+@dataclass(frozen=True)
+class Scope:
+    """The certificate that covers a scenario's system, or why none does.
+
+    Attributes
+    ----------
+    kind
+        ``"piecewise-quadratic"``, ``"feedforward-band"``, or ``None`` when no certificate covers it.
+    verdict
+        ``"covered"`` (a certificate of ``kind`` may be searched or proved), ``"out-of-scope"``
+        (cannot decide: exit 3) or ``"not-stable"`` (proved not to converge: exit 1).
+    reason
+        One sentence: why.
+    covers
+        The system the certificate is about (laws, policy, loop, contact model, environment box).
+    not_covered
+        What the certificate does not cover, in words.
+    """
+
+    kind: str | None
+    verdict: str
+    reason: str
+    covers: dict[str, Any] = field(default_factory=dict)
+    not_covered: tuple[str, ...] = ()
+
+    @property
+    def covered(self) -> bool:
+        return self.verdict == "covered"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.covers, "not_covered": list(self.not_covered)}
+
+
+def point_box(scenario: Scenario) -> EnvironmentBox:
+    """The box of the scenario's own environment (a point)."""
+    env = scenario.environment
+    return EnvironmentBox((env.stiffness, env.stiffness), (env.damping, env.damping))
+
+
+def _laws_text(scenario: Scenario) -> list[str]:
+    out = []
+    for law in scenario.switching:
+        if isinstance(law, MassSwitching):
+            out.append(f"mass law (39): m_min = {law.m_min:g}, m_max = {law.m_max:g} kg")
+        elif isinstance(law, FeedforwardSwitching):
+            out.append(f"feedforward law (56): ff_min = {law.ff_min:g}, ff_max = {law.ff_max:g} N, "
+                       f"policy '{law.sliding}'")
+        elif isinstance(law, StiffnessSwitching):
+            out.append(f"stiffness law (52): k_min = {law.k_min:g}, k_max = {law.k_max:g} N/m")
+    return out or [f"no switching: constant mass {scenario.impedance.mass:g} kg, feedforward "
+                   f"{scenario.impedance.feedforward:g} N"]
+
+
+def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> Scope:
+    """Decide which certificate covers ``scenario``'s system over the environment ``box``.
+
+    Parameters
+    ----------
+    scenario
+        The scenario (its environment is the nominal point of the box).
+    box
+        Intervals of K_e and B_e; default the scenario's point.
+
+    Returns
+    -------
+    Scope
+        The certificate kind and what it covers, or the reason why there is none.
+    """
+    box = box or point_box(scenario)
+    imp = scenario.impedance
+    covers = {
+        "laws": _laws_text(scenario),
+        "loop": "ideal continuous impedance (eq. 11), no sampling",
+        "contact_model": scenario.environment.contact,
+        "phase": "contact dynamics (eq. 16)",
+        "environment_box": box.to_dict(),
+        "K_d": imp.stiffness, "B_d": imp.damping,
+    }
+    not_covered = (CONTACT_ONLY,)
+
+    def refuse(reason: str, verdict: str = "out-of-scope") -> Scope:
+        return Scope(None, verdict, reason, covers, not_covered)
+
+    if scenario.sampling is not None:
+        covers["loop"] = (f"sampled-data loop at {scenario.sampling.rate:g} Hz, robot mass "
+                          f"{scenario.sampling.robot_mass:g} kg")
+        return refuse(f"the sampled-data loop (simulation.sample_rate = {scenario.sampling.rate:g} Hz) is not "
+                      "covered: the certificates are about the ideal continuous loop, whose stability does not "
+                      "imply the sampled loop's")
+    laws = {type(law) for law in scenario.switching}
+    if StiffnessSwitching in laws:
+        return refuse("the stiffness law (52) is analysis only (it needs K_e) and is not covered")
+    if laws == {MassSwitching, FeedforwardSwitching}:
+        return refuse("the mass law (39) and the feedforward law (56) together are not covered (each law alone is)")
+    K_lo = imp.stiffness + box.stiffness[0]
+    B_lo, B_hi = imp.damping + box.damping[0], imp.damping + box.damping[1]
+    if laws == {FeedforwardSwitching}:
+        law = scenario.feedforward_law
+        assert law is not None
+        if law.sliding != "allow":
+            return refuse(f"the band certificate covers the 'allow' policy of law (56) only; policy "
+                          f"'{law.sliding}' changes the feedforward at run time (the robot may leave the surface), "
+                          "which the energy argument does not cover")
+        if not (B_lo > 0 or law.ff_max > law.ff_min):
+            where = "everywhere in the box" if B_hi == 0 else "at B_e = " + f"{box.damping[0]:g} N s/m in the box"
+            return refuse(f"B_d + B_e = 0 {where} and ff_min = ff_max: an undamped oscillator conserves its energy "
+                          "and never converges", verdict="not-stable")
+        return Scope(FEEDFORWARD_BAND, "covered", "law (56) alone with the 'allow' policy, and B > 0 or a band > 0",
+                     covers, not_covered)
+    if not K_lo > 0:
+        return refuse("K_d + K_e = 0 somewhere in the box: the contact certificate needs a positive stiffness")
+    return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
