@@ -28,6 +28,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from .outputs import add_overwrite_option
+
 __all__ = ["add_arm_parser", "run_arm", "format_arm", "document", "plot_arm"]
 
 
@@ -35,7 +37,7 @@ def add_arm_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``arm`` subcommand to ``subparsers``.
 
     ``impswitch arm SCENARIO.toml [--robot planar2|ur5|panda] [--json OUT|-] [--plot OUT.png]
-    [--mujoco] [--timestep DT]``
+    [--mujoco] [--timestep DT] [--overwrite]``
 
     Parameters
     ----------
@@ -60,6 +62,7 @@ def add_arm_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--mujoco", action="store_true", help="also run the task in MuJoCo and compare (check 2)")
     p.add_argument("--timestep", type=float, default=1.0e-5, metavar="DT",
                    help="MuJoCo time step [s] (default 1e-5)")
+    add_overwrite_option(p)
     p.set_defaults(func=run_arm)
     return p
 
@@ -85,12 +88,15 @@ def run_arm(args: argparse.Namespace) -> int:
     Raises
     ------
     analysis.cli.UsageError
-        For bad output paths, a non-positive ``--timestep`` or a missing ``robot`` extra.
+        For bad output paths (an existing file that is not an earlier output of the kind, a
+        symbolic link: refused unless ``--overwrite``), a non-positive ``--timestep`` or a missing
+        ``robot`` extra.
     """
     from .cli import UsageError, _out_path, _write_json
 
-    _out_path("--json", args.json)
-    _out_path("--plot", args.plot)
+    overwrite = getattr(args, "overwrite", False)
+    _out_path("--json", args.json, "json", overwrite)
+    _out_path("--plot", args.plot, "png", overwrite)
     if not args.timestep > 0.0:
         raise UsageError(f"--timestep: expected a number > 0, got {args.timestep}")
     try:

@@ -12,8 +12,10 @@ by ``analysis.cli`` itself without an import cycle.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+import shutil
 from typing import Any
+
+from .outputs import DERIVE_FILES, OutputDir, add_overwrite_option
 
 __all__ = ["add_derive_parser", "run_derive"]
 
@@ -38,16 +40,9 @@ def add_derive_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     p.add_argument("--no-pdf", action="store_true", help="do not compile derivations.pdf")
-    p.add_argument("--overwrite", "--force", dest="overwrite", action="store_true",
-                   help="write through a symbolic link")
+    add_overwrite_option(p)
     p.set_defaults(func=run_derive)
     return p
-
-
-def _check_out(value: str, overwrite: bool = False) -> Path:
-    from .outputs import check_output_dir
-
-    return check_output_dir("--out", value, overwrite=overwrite)
 
 
 def run_derive(args: argparse.Namespace) -> int:
@@ -60,14 +55,19 @@ def run_derive(args: argparse.Namespace) -> int:
 
     Raises
     ------
-    analysis.cli.UsageError
-        If ``--out`` names an existing file, or a directory whose parent does not exist.
+    analysis.errors.OutputError
+        If ``--out`` names an existing file, or a directory whose parent does not exist, or holds a
+        file at an output name that is not an unchanged earlier output of ``derive`` (checked before
+        the derivation and again before anything is moved into place; see :class:`analysis.outputs.OutputDir`).
     """
     import proofs
     from proofs import Verdict
 
-    out = _check_out(args.out, getattr(args, "overwrite", False))
-    result = proofs.write_outputs(out, pdf=not args.no_pdf)
+    out = OutputDir("--out", args.out, "derive", overwrite=getattr(args, "overwrite", False))
+    pdf = not args.no_pdf and shutil.which("pdflatex") is not None  # as proofs.write_outputs decides
+    out.check(DERIVE_FILES if pdf else DERIVE_FILES[:2])
+    with out as stage:
+        result = proofs.write_outputs(stage, pdf=not args.no_pdf)
     report = result.report
     counts = {v: len(report.numbers(v)) for v in Verdict}
     differs = ", ".join(f"({n})" for n in report.numbers(Verdict.DIFFERS)) or "none"
@@ -80,6 +80,6 @@ def run_derive(args: argparse.Namespace) -> int:
     )
     print(f"differing equations: {differs}")
     print("claims: " + ", ".join(f"{n} {word}" for word, n in sorted(claim_counts.items())))
-    print(f"wrote {result.tex} and {result.errata}")
-    print(f"{result.pdf_message}" + (f": {result.pdf}" if result.pdf is not None else ""))
+    print(f"wrote {out.path / result.tex.name} and {out.path / result.errata.name}")
+    print(f"{result.pdf_message}" + (f": {out.path / result.pdf.name}" if result.pdf is not None else ""))
     return 0

@@ -20,6 +20,7 @@ from typing import Any
 from hybrid import ScenarioError
 
 from .design import Design, ModeAnalysis, StepResponse, select_parameters
+from .outputs import add_overwrite_option
 
 __all__ = ["add_design_parser", "run_design", "format_design"]
 
@@ -64,8 +65,8 @@ def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scenario", metavar="OUT.toml",
                    help="write the scenario of the full task (approach, impact, force regulation) to OUT.toml "
                    "('-' for stdout); needs --env-stiffness")
-    p.add_argument("--overwrite", action="store_true",
-                   help="replace an existing file that is not an earlier output (--force is the force reference here)")
+    add_overwrite_option(p, force_alias=False, help="replace an existing file that is not an earlier output of "
+                         "the kind, or a symbolic link (--force is the force reference here)")
     p.set_defaults(func=run_design)
     return p
 

@@ -12,13 +12,12 @@ itself without an import cycle.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from hybrid import load_scenario
 
-from .errors import OutputError, UsageError
-from .outputs import check_output_dir
+from .errors import UsageError
+from .outputs import OutputDir, add_overwrite_option
 from .sweep import CHUNK_SIZE, DEFAULT_METRICS, METRICS, parse_vary, sweep
 
 __all__ = ["add_sweep_parser", "run_sweep"]
@@ -28,7 +27,7 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``sweep`` subcommand to ``subparsers``.
 
     ``impswitch sweep BASE.toml --vary KEY=START:STOP:NUM [--vary ...] [--metric NAME ...]
-    [--workers N | --dask ADDRESS] [--chunk-size N] [--sectors N] [--quiet] --out DIR``
+    [--workers N | --dask ADDRESS] [--chunk-size N] [--sectors N] [--quiet] [--overwrite] --out DIR``
 
     Parameters
     ----------
@@ -62,6 +61,7 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="sectors of the certificates of certified_rate (a multiple of 4)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
+    add_overwrite_option(p)
     p.set_defaults(func=run_sweep)
     return p
 
@@ -74,16 +74,12 @@ def _scenario(arg: str) -> Any:
     return load_scenario(arg)
 
 
-def _check_files(out: Path, names: list[str]) -> None:
-    for name in names:
-        path = out / name
-        if path.is_symlink() or (path.exists() and not path.is_file()):
-            raise OutputError(f"--out: expected '{name}' in '{out}' to be a regular file or absent, got "
-                              f"{'a symbolic link' if path.is_symlink() else 'a directory'}")
-
-
 def run_sweep(args: argparse.Namespace) -> int:
     """Run the sweep of ``args``; write ``DIR/sweep.csv`` and ``DIR/<metric>.png``.
+
+    The files are written in a staging directory and moved into ``DIR`` only when each one is new
+    or an unchanged earlier output of ``sweep`` (:class:`analysis.outputs.OutputDir`); the names are
+    checked before the sweep too.
 
     Returns
     -------
@@ -95,11 +91,15 @@ def run_sweep(args: argparse.Namespace) -> int:
     analysis.errors.UsageError
         On a bad ``--vary``, ``--metric``, ``--workers``, ``--chunk-size``, ``--sectors`` or
         ``--dask`` (exit 2), or an unsupported base scenario.
+    analysis.errors.OutputError
+        If ``--out`` is not a directory, or a file in the way is not an unchanged earlier output of
+        ``sweep`` (exit 2; nothing is written).
     hybrid.ScenarioError
         If the base scenario is invalid (exit 2).
     """
-    out = check_output_dir("--out", args.out)
+    out = OutputDir("--out", args.out, "sweep", overwrite=args.overwrite)
     metrics = tuple(dict.fromkeys(args.metric or DEFAULT_METRICS))
+    out.check(["sweep.csv", *(f"{m}.png" for m in metrics)])  # fail fast: again before anything is moved
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: expected an integer >= 1, got {args.workers}")
     if args.chunk_size < 1:
@@ -114,7 +114,6 @@ def run_sweep(args: argparse.Namespace) -> int:
         axes = [parse_vary(text, doc) for text in args.vary]
     except ValueError as err:
         raise UsageError(str(err)) from err
-    _check_files(out, ["sweep.csv", *(f"{m}.png" for m in metrics)])
     try:
         result = sweep(base, axes, metrics=metrics, workers=args.workers, dask=args.dask,
                        chunk_size=args.chunk_size, sectors=args.sectors, progress=not args.quiet)
@@ -124,14 +123,14 @@ def run_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--dask: expected a reachable dask scheduler, got '{args.dask}' ({err})") from err
     except ValueError as err:
         raise UsageError(f"{args.scenario}: {err}" if str(err).startswith("scenarios[0]") else str(err)) from err
-    out.mkdir(parents=True, exist_ok=True)
-    csv_path = result.write_csv(out / "sweep.csv")
-    result.write_heatmaps(out)
+    with out as stage:
+        result.write_csv(stage / "sweep.csv")
+        result.write_heatmaps(stage)
     counts: dict[str, int] = {}
     for status in result.status:
         word = status.split(":", 1)[0]
         counts[word] = counts.get(word, 0) + 1
     summary = ", ".join(f"{n} {word}" for word, n in sorted(counts.items()))
     print(f"{len(result.status)} parameter sets ({summary}) in {result.seconds:.2f} s")
-    print(f"wrote {csv_path} and {len(metrics)} heatmap(s) in {out}")
+    print(f"wrote {out.path / 'sweep.csv'} and {len(metrics)} heatmap(s) in {out.path}")
     return 0

@@ -48,3 +48,19 @@ def test_bad_output_directory_is_refused(tmp_path: Path) -> None:
     f = tmp_path / "a_file"
     f.write_text("x")
     assert main(["reproduce", "--out", str(f)]) == 2
+
+
+def test_the_manifest_lists_every_file_written(report_dir: Path) -> None:
+    """A real run: every file is recorded with its hash, and the early check knows every name."""
+    import json
+
+    from analysis.outputs import MANIFEST, reproduce_files, sha256_file
+
+    doc = json.loads((report_dir / MANIFEST).read_text(encoding="utf-8"))
+    files = {p.relative_to(report_dir).as_posix() for p in report_dir.rglob("*") if p.is_file()} - {MANIFEST}
+    assert doc["command"] == "reproduce" and set(doc["files"]) == files
+    for name in files:
+        assert doc["files"][name]["sha256"] == sha256_file(report_dir / name)
+        assert doc["files"][name]["command"] == "reproduce"
+    assert files <= set(reproduce_files(quick=True, pdf=False))
+    assert not [p for p in report_dir.iterdir() if p.name.startswith(".impswitch-staging-")]
