@@ -5,22 +5,51 @@
 ``differs``
     the derived form differs, with a numeric counterexample;
 ``not_checkable``
-    a definition, a quotation of the literature or a design choice: nothing to derive
-    (the reason is given).
+    a definition or a quotation of the literature, to which the text attaches no checkable
+    property (the reason is given).
+
+A differing equation has a ``category``: ``"notation"`` when a symbol-level correction named in
+:data:`NOTATION` (the case of a letter, a missing derivative dot, a spurious trailing ``= 0``)
+makes the printed form verified, computed by re-running the comparison; ``"mathematical"``
+otherwise (a wrong term, sign, factor, exponent or value).
+
+Where the text attaches a checkable property to an equation that is itself a definition or
+a design choice ((41)-(44), (59), (64), (69)), the property is checked instead
+(:data:`PROPERTIES`): ``verified`` when proved, ``differs`` with a counterexample, and
+``not_checkable`` only when the algebra cannot decide it.
 
 Claims attached to equations have their own verdicts, in :mod:`proofs.claims`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
+import sympy as sp
+
+from . import claims as _claims
 from .claims import Claim, check_claims
-from .compare import Outcome, Verdict, compare
+from .compare import Counterexample, Outcome, Verdict, compare
 from .derivations import Derivation, derive_all
 from .paper import EQUATIONS, Printed
+from .symbols import S, S_dot, S_dot2, X_dot_vec, X_vec, f, ff_max, ff_min, x3, x_dot_vec, x_vec, xddot
 
-__all__ = ["EquationVerdict", "Report", "check_equation", "check_equations", "check_all", "NOT_CHECKABLE"]
+__all__ = [
+    "EquationVerdict",
+    "Report",
+    "check_equation",
+    "check_equations",
+    "check_all",
+    "NOT_CHECKABLE",
+    "NOTATION",
+    "PROPERTIES",
+    "NOTATION_SLIP",
+    "MATHEMATICAL",
+]
+
+NOTATION_SLIP = "notation"
+MATHEMATICAL = "mathematical"
 
 NOT_CHECKABLE: dict[int, str] = {
     1: "the rigid-body dynamics of the robot, taken from the literature; the 1-DOF model starts at (11). "
@@ -28,23 +57,26 @@ NOT_CHECKABLE: dict[int, str] = {
     "the printed -J^T F holds if F is the force the robot exerts, which is what makes (8) negative.",
     3: "definition of the Jacobian (kinematics).",
     10: "six formulations quoted from the literature (definitions).",
-    40: "definition of the switching surface.",
-    41: "definition of one of four cases (S and Sdot of opposite/equal signs).",
-    42: "definition of one of four cases (S and Sdot of opposite/equal signs).",
-    43: "definition of one of four cases (S and Sdot of opposite/equal signs).",
-    44: "definition of one of four cases (S and Sdot of opposite/equal signs).",
-    49: "the ADXL330 datasheet formula: a fact about the sensor, not about the model; (50) and the 100 kHz / "
-    "1 MHz figures are recomputed from it.",
-    59: "defines the crossing direction (+ to -).",
-    64: "defines the crossing direction (- to +).",
-    69: "a design choice, not a consequence of the model. What the model says: the readjusted ff_max avoids "
-    "sliding (63) iff ff_max < f + K_d x, and keeps law (56) iff ff_max >= ff_min. At a + -> - crossing "
-    "(61) on xdot = 0 gives f + K_d x > ff_min, so the midpoint (f + K_d x + ff_min)/2 (K_d = 0: "
-    "(f + ff_min)/2) always does both; the printed (f - ff_min)/2 avoids sliding iff f > -ff_min - 2 K_d x "
-    "but is below ff_min whenever f < 3 ff_min (K_d = 0), reversing law (56). See the claims on (69).",
+    40: "definition of the switching surface; the text attaches no property to it.",
+    49: "the ADXL330 datasheet formula: a fact about the sensor, not about the model. The properties the text "
+    "attaches to it, the values at 10 kHz (50), 100 kHz and 1 MHz, are checked: (50) and the claims "
+    "noise-100k, noise-1M.",
 }
 
 _EXPLAIN: dict[int, str] = {
+    41: "A definition; the text attaches 'the system tends towards the surface': d/dt (S^2/2) = S Sdot < 0.",
+    42: "A definition; the text attaches 'the system tends towards the surface': d/dt (S^2/2) = S Sdot < 0.",
+    43: "A definition; the text attaches 'the system is moving away from the surface': d/dt (S^2/2) > 0.",
+    44: "A definition; the text attaches 'the system is moving away from the surface': d/dt (S^2/2) > 0.",
+    59: "Defines the crossing direction (+ to -); the text attaches 'xddot < 0, otherwise (59) could not be "
+    "satisfied', proved on the model (see the claim 61-sign).",
+    64: "Defines the crossing direction (- to +); the text attaches 'xddot > 0, otherwise (64) could not be "
+    "satisfied', proved on the model (see the claim 61-sign).",
+    69: "A design choice; the text attaches 'it is always smaller than the actual force, and condition (63) is "
+    "not verified'. At a + -> - crossing (61) on xdot = 0 gives f + K_d x > ff_min; the printed (f - ff_min)/2 "
+    "is below f iff f > -ff_min (K_d = 0): true whenever ff_min >= 0, not always. It is also below ff_min "
+    "whenever f < 3 ff_min, reversing law (56); the midpoint (f + K_d x + ff_min)/2 always does both. See the "
+    "claims on (69).",
     7: "The minus sign is inherited from the sign of J^T F in (1); see the claim on (8).",
     8: "Verified as algebra; about its sign (negative definite), see the claim on (8).",
     13: "The first line is verified; the second line is printed with lower-case x and xdot where (12) and "
@@ -90,9 +122,97 @@ _EXPLAIN: dict[int, str] = {
 }
 
 
+NOTATION: dict[int, tuple[str, Callable[[sp.Basic], sp.Basic]]] = {
+    13: (
+        "lower-case x, xdot in the second line for X, Xdot",
+        lambda e: e.xreplace({x_vec: X_vec, x_dot_vec: X_dot_vec}),
+    ),
+    47: (
+        "a missing dot: the chain Sdot_2 = xddot = ... names the third derivative xddot",
+        lambda e: sp.Tuple(sp.Eq(S_dot2, x3), sp.Eq(x3, e[1].rhs)),
+    ),
+    58: ("a trailing '= 0' (copied from S = xdot = 0 of (57))", lambda e: e[0]),
+}
+"""Symbol-level corrections of differing equations: ``(description, fix)``. An equation is a
+notation slip when ``fix(printed)`` is verified against the derivation (re-checked every run)."""
+
+
+def _distance_rate(s_sign: int, sd_sign: int) -> sp.Expr:
+    p, q = sp.symbols("p q", positive=True)
+    return (S * S_dot).xreplace({S: s_sign * p, S_dot: sd_sign * q})  # d/dt (S^2/2) = S Sdot
+
+
+def _case_property(number: int, s_sign: int, sd_sign: int) -> tuple[Outcome, sp.Basic]:
+    towards = s_sign != sd_sign
+    rate = _distance_rate(s_sign, sd_sign)
+    answer = _claims._neg(rate) if towards else _claims._pos(rate)
+    shown = sp.StrictLessThan(S * S_dot, 0) if towards else sp.StrictGreaterThan(S * S_dot, 0)
+    what = "decreases" if towards else "increases"
+    if answer:
+        return Outcome(Verdict.VERIFIED, f"d/dt (S^2/2) = S Sdot: the distance to the surface {what}"), shown
+    if answer is False:
+        point = (("S", sp.Integer(s_sign)), ("Sdot", sp.Integer(sd_sign)))
+        ce = Counterexample(point, rate.xreplace({s: 1 for s in rate.free_symbols}), sp.Integer(0))
+        return Outcome(Verdict.DIFFERS, f"the distance to the surface does not {what[:-1]}", ce), shown
+    return Outcome(Verdict.NOT_CHECKABLE, _claims.UNDECIDED), shown
+
+
+def _crossing_property(feedforward: sp.Expr, before: int) -> tuple[Outcome, sp.Basic]:
+    proved, _ = _claims.crossing_acceleration(feedforward)
+    shown = sp.StrictLessThan(xddot, 0) if before > 0 else sp.StrictGreaterThan(xddot, 0)
+    if proved:
+        return Outcome(Verdict.VERIFIED, "the velocity along the flow from xdot = 0 is xddot times a fixed function "
+                       "with slope 1: the crossing direction fixes the sign of xddot"), shown
+    return Outcome(Verdict.NOT_CHECKABLE, "the velocity along the flow is not a multiple of xddot"), shown
+
+
+def _smaller_property() -> tuple[Outcome, sp.Basic]:
+    law = EQUATIONS[69].expression
+    below = sp.solve(sp.StrictLessThan(law, f), f)
+    conditions, crossing = _claims._conditions(below), _claims._crossing_force()
+    in_contact = [(">", crossing[f])]  # a compressive force, f > 0
+    shown = sp.StrictLessThan(law, f)
+    counter = _claims._counterexample(
+        conditions, crossing, {ff_min, _claims._P}, domain=in_contact
+    )
+    if counter is None:
+        always = _claims._holds(conditions, crossing)
+        if always:
+            return Outcome(Verdict.VERIFIED, "below the force at every + -> - crossing"), shown
+        return Outcome(Verdict.NOT_CHECKABLE, _claims.UNDECIDED), shown
+    force = crossing[f].xreplace(counter)
+    point = (("f", force), ("ff_min", counter[ff_min]))
+    ce = Counterexample(point, law.xreplace({f: force, ff_min: counter[ff_min]}), force)
+    return Outcome(Verdict.DIFFERS, "at a + -> - crossing with f > 0 the printed ff_max (printed) is not below "
+                   "the force (derived), so (63) can hold", ce), shown
+
+
+PROPERTIES: dict[int, tuple[str, Callable[[], tuple[Outcome, sp.Basic]]]] = {
+    41: ("the system tends towards the surface", lambda: _case_property(41, -1, 1)),
+    42: ("the system tends towards the surface", lambda: _case_property(42, 1, -1)),
+    43: ("the system is moving away from the surface", lambda: _case_property(43, 1, 1)),
+    44: ("the system is moving away from the surface", lambda: _case_property(44, -1, -1)),
+    59: ("xddot < 0, otherwise the first statement could not be satisfied", lambda: _crossing_property(ff_min, 1)),
+    64: ("xddot > 0, otherwise the first statement could not be satisfied", lambda: _crossing_property(ff_max, -1)),
+    69: ("it is always smaller than the actual force, and condition (63) is not verified", _smaller_property),
+}
+"""Checkable properties that the text attaches to equations that are definitions or design choices:
+``(the property as stated, check)``; ``check()`` gives the outcome and the relation that was checked."""
+
+
 @dataclass(frozen=True)
 class EquationVerdict:
-    """The verdict on one printed equation."""
+    """The verdict on one printed equation.
+
+    Attributes
+    ----------
+    number, verdict, printed, derivation, outcome, note
+        The equation, its verdict, the transcription, the derivation (or the checked property),
+        the comparison and the explanation.
+    category
+        For a differing equation: ``"notation"`` or ``"mathematical"`` (see :data:`NOTATION`);
+        ``None`` otherwise.
+    """
 
     number: int
     verdict: Verdict
@@ -100,6 +220,7 @@ class EquationVerdict:
     derivation: Derivation | None
     outcome: Outcome
     note: str
+    category: str | None = None
 
 
 @dataclass(frozen=True)
@@ -109,9 +230,13 @@ class Report:
     equations: tuple[EquationVerdict, ...]
     claims: tuple[Claim, ...]
 
-    def numbers(self, verdict: Verdict) -> list[int]:
-        """Equation numbers with the given verdict."""
-        return [v.number for v in self.equations if v.verdict is verdict]
+    def numbers(self, verdict: Verdict, category: str | None = None) -> list[int]:
+        """Equation numbers with the given verdict (and, for ``differs``, category)."""
+        return [
+            v.number
+            for v in self.equations
+            if v.verdict is verdict and (category is None or v.category == category)
+        ]
 
 
 def _note(number: int, derivation: Derivation | None, outcome: Outcome) -> str:
@@ -124,12 +249,29 @@ def _note(number: int, derivation: Derivation | None, outcome: Outcome) -> str:
     return " ".join(p for p in parts if p)
 
 
+def category(number: int, outcome: Outcome, derivation: Derivation | None) -> str | None:
+    """``"notation"`` if the correction of :data:`NOTATION` makes the printed form verified, else
+    ``"mathematical"`` (``None`` unless ``outcome`` differs)."""
+    if outcome.verdict is not Verdict.DIFFERS:
+        return None
+    if number not in NOTATION or derivation is None:
+        return MATHEMATICAL
+    _, fix = NOTATION[number]
+    fixed = compare(fix(EQUATIONS[number].expression), derivation.expression, given=derivation.given, seed=number)
+    return NOTATION_SLIP if fixed.verdict is Verdict.VERIFIED else MATHEMATICAL
+
+
 def check_equation(number: int) -> EquationVerdict:
     """The verdict on equation ``number`` (1-70)."""
     entry = EQUATIONS[number]
     derivation = derive_all().get(number)
     if number in NOT_CHECKABLE:
         outcome = Outcome(Verdict.NOT_CHECKABLE, NOT_CHECKABLE[number])
+    elif number in PROPERTIES:
+        stated, check = PROPERTIES[number]
+        outcome, relation = check()
+        outcome = Outcome(outcome.verdict, f"property '{stated}': {outcome.reason}", outcome.counterexample)
+        derivation = Derivation(number, relation, note=f"the property the text attaches: {stated}.")
     elif derivation is None:  # pragma: no cover - every other number has a derivation
         outcome = Outcome(Verdict.NOT_CHECKABLE, "no derivation")
     else:
@@ -140,9 +282,11 @@ def check_equation(number: int) -> EquationVerdict:
             decimals=entry.decimals,
             seed=number,
         )
-    return EquationVerdict(
-        number, outcome.verdict, entry, derivation, outcome, _note(number, derivation, outcome)
-    )
+    note = _note(number, derivation, outcome)
+    kind = category(number, outcome, derivation)
+    if kind == NOTATION_SLIP:
+        note = f"Notation slip ({NOTATION[number][0]}); with it corrected the equation is verified. " + note
+    return EquationVerdict(number, outcome.verdict, entry, derivation, outcome, note, kind)
 
 
 def check_equations() -> tuple[EquationVerdict, ...]:

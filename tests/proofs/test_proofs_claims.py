@@ -1,32 +1,23 @@
-"""Claim verdicts, each backed by an independent numeric check where one exists."""
+"""Claim verdicts: each follows from its computation (perturb the input, the verdict moves), an undecided
+sign never decides, and the general claims hold at random rational points (independent of sympy)."""
 
 from __future__ import annotations
 
 import math
+import random
+from fractions import Fraction
 
 import numpy as np
 import pytest
+import sympy as sp
 from scipy.integrate import solve_ivp
 
+import proofs.claims as cl
 from hybrid import AffineFlow
-from proofs import TABLES, ClaimVerdict, check_claims, sign_table
-
-EXPECTED = {
-    "25-underdamped": "contradicted",
-    "39-derivative": "contradicted",
-    "opposite-signs": "contradicted",
-    "63-lower": "contradicted",
-    "69-law": "contradicted",
-    "phase1-duration": "contradicted",
-    "ffmin-time": "contradicted",
-    "8-inertia": "refined",
-    "ellipse-axes": "refined",
-    "31-distance": "refined",
-    "31-any-quadratic": "refined",
-    "55-mass-small": "refined",
-    "69-smaller": "refined",
-    "62-reference": "refined",
-}
+from proofs import derivations as dv
+from proofs import symbols as S
+from proofs.claims import ClaimVerdict, check_claims, sign_table
+from proofs.paper import TABLES
 
 
 @pytest.fixture(scope="module")
@@ -34,17 +25,196 @@ def claims() -> dict:
     return {c.id: c for c in check_claims()}
 
 
-def test_claim_verdicts(claims: dict) -> None:
-    for cid, claim in claims.items():
-        assert claim.verdict.value == EXPECTED.get(cid, "confirmed"), cid
-    assert len(claims) >= 35
-    assert {"table-1", "table-2", "table-3", "table-4", "table-5", "noise-100k", "noise-1M"} <= set(claims)
-
-
-def test_claims_are_sorted_and_quoted(claims: dict) -> None:
+def test_every_claim_is_quoted_sorted_and_explained(claims: dict) -> None:
     ordered = check_claims()
     assert list(ordered) == sorted(ordered, key=lambda c: (c.equations[0], c.id))
     assert all(isinstance(c.verdict, ClaimVerdict) and c.statement and c.note for c in ordered)
+    assert {"table-1", "table-2", "table-3", "table-4", "table-5", "noise-100k", "noise-1M"} <= set(claims)
+    for claim in ordered:  # a reason exactly where the algebra gives no verdict of its own
+        needs_reason = claim.verdict in (ClaimVerdict.NOT_CHECKABLE, ClaimVerdict.EDITORIAL)
+        assert bool(claim.reason) == needs_reason, claim.id
+        assert claim.scope in (cl.GENERAL, cl.PAPER), claim.id
+
+
+def _run_with_sign(monkeypatch: pytest.MonkeyPatch, answer: object) -> tuple[dict, set]:
+    """Every claim with the sign helper forced to ``answer``; also which claims asked it."""
+    callers: set = set()
+    current: list = []
+
+    def forced(expr: sp.Expr, sign: str) -> object:
+        callers.add(current[-1])
+        return answer
+
+    monkeypatch.setattr(cl, "_decide", forced)
+    out = {}
+    for index, check in enumerate(cl._CHECKS):
+        current.append(index)
+        claim = check()
+        out[claim.id] = (index, claim)
+    return out, callers
+
+
+def test_an_undecided_sign_gives_not_checkable_never_a_verdict(
+    claims: dict, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The probe of issue P8: with the sign helper undecided, every claim that asks it is not_checkable
+    (with the reason), and every other claim keeps its verdict."""
+    forced, callers = _run_with_sign(monkeypatch, None)
+    asked = {cid for cid, (index, _) in forced.items() if index in callers}
+    assert {"25-underdamped", "damped-parameters", "63-alternative", "fig9-sliding", "68-avoid"} <= asked
+    for cid, (_, claim) in forced.items():
+        if cid in asked:
+            assert claim.verdict is ClaimVerdict.NOT_CHECKABLE, cid
+            assert claim.reason == cl.UNDECIDED or "decide" in claim.reason, cid
+        else:
+            assert claim.verdict is claims[cid].verdict, cid
+
+
+def test_the_old_false_on_undecided_would_have_flipped_25(claims: dict, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A sign answered False is a proof of the negation; the claims must then still not confirm 25."""
+    forced, _ = _run_with_sign(monkeypatch, False)
+    assert claims["25-underdamped"].verdict is ClaimVerdict.CONTRADICTED
+    assert forced["25-underdamped"][1].verdict is not ClaimVerdict.CONFIRMED
+
+
+def test_every_verdict_word_is_used_and_editorial_has_its_reason(claims: dict) -> None:
+    words = {c.verdict for c in claims.values()}
+    assert words >= {ClaimVerdict.CONFIRMED, ClaimVerdict.CONTRADICTED, ClaimVerdict.REFINED, ClaimVerdict.EDITORIAL}
+    editorial = [c for c in claims.values() if c.verdict is ClaimVerdict.EDITORIAL]
+    assert [c.id for c in editorial] == ["55-mass-small"]
+    assert "practical" in editorial[0].reason and "units" in editorial[0].reason
+    assert "M_d/(K_d + K_e) < 1" in editorial[0].note  # what the model does decide
+
+
+# --- each verdict follows from its computation: perturb the input, the verdict moves ---------------------
+
+
+def test_21_tracking_follows_the_final_force() -> None:
+    assert cl._claim_tracking().verdict is ClaimVerdict.CONFIRMED
+    biased = S.ff * S.K_e / (S.K_e + 1)  # a final force that misses ff even with K_d = 0
+    assert cl._claim_tracking(final_force=biased).verdict is ClaimVerdict.CONTRADICTED
+
+
+def test_25_follows_the_sign_of_the_discriminant(monkeypatch: pytest.MonkeyPatch) -> None:
+    assert cl._claim_underdamped().verdict is ClaimVerdict.CONTRADICTED
+    real = dv.eq_18()
+    monkeypatch.setattr(dv, "eq_18", lambda: dv.Derivation(18, -real.expression))
+    assert cl._claim_underdamped().verdict is ClaimVerdict.CONFIRMED
+
+
+def test_sliding_claims_follow_the_margin(monkeypatch: pytest.MonkeyPatch) -> None:
+    ids = ("63-lower", "63-alternative", "fig9-sliding", "68-avoid")
+    checks = (cl._claim_63_lower, cl._claim_63_alt, cl._claim_fig9, cl._claim_68_avoid)
+    before = [check().verdict for check in checks]
+    assert before == [ClaimVerdict.CONTRADICTED] + [ClaimVerdict.CONFIRMED] * 3, ids
+    real = dv.margin_in_force
+    monkeypatch.setattr(dv, "margin_in_force", lambda after: -real(after))
+    after = [check().verdict for check in checks]
+    assert after == [ClaimVerdict.CONFIRMED] + [ClaimVerdict.CONTRADICTED] * 3, ids
+
+
+def test_61_sign_needs_the_affine_flow(monkeypatch: pytest.MonkeyPatch) -> None:
+    assert cl._claim_61_sign().verdict is ClaimVerdict.CONFIRMED
+    real = cl.model.acceleration
+    monkeypatch.setattr(cl.model, "acceleration", lambda **kw: real(**kw) + S.xdot**2 * S.x)
+    changed = cl._claim_61_sign()
+    assert changed.verdict is ClaimVerdict.NOT_CHECKABLE and changed.reason
+
+
+def test_62_sliding_follows_the_statement() -> None:
+    assert cl._claim_62_sliding().verdict is ClaimVerdict.CONFIRMED
+    assert cl._claim_62_sliding(sign_changes=False).verdict is ClaimVerdict.CONTRADICTED
+
+
+def test_62_reference_follows_the_cited_equation() -> None:
+    assert cl._claim_62_reference().verdict is ClaimVerdict.REFINED  # (62) holds ff_max, not ff_min
+    assert cl._claim_62_reference(cited=68).verdict is ClaimVerdict.CONFIRMED
+
+
+@pytest.mark.parametrize(
+    ("printed", "smaller", "law"),
+    [
+        ((S.f - S.ff_min) / 2, ClaimVerdict.REFINED, ClaimVerdict.CONTRADICTED),  # as printed
+        ((S.f + S.ff_min) / 2, ClaimVerdict.CONFIRMED, ClaimVerdict.CONFIRMED),  # the midpoint
+        (2 * S.f, ClaimVerdict.CONTRADICTED, ClaimVerdict.NOT_CHECKABLE),  # never below a positive force
+    ],
+)
+def test_69_verdicts_follow_below_and_keeps(printed: sp.Expr, smaller: ClaimVerdict, law: ClaimVerdict) -> None:
+    one = cl._claim_69_smaller(printed=printed)
+    assert one.verdict is smaller, one.note
+    assert cl._claim_69_law(printed=printed).verdict is law
+    if smaller is ClaimVerdict.REFINED:
+        assert "fails at" in one.derived and "ff_min >= 0" in one.note
+
+
+def test_paper_value_claims_follow_the_printed_numbers() -> None:
+    assert cl._claim_phase1().verdict is ClaimVerdict.CONTRADICTED
+    assert cl._claim_phase1(printed_ms=1).verdict is ClaimVerdict.CONFIRMED
+    assert cl._claim_constant_acc().verdict is ClaimVerdict.CONFIRMED
+    assert cl._claim_constant_acc(sp.Rational(1, 10**5)).verdict is ClaimVerdict.CONTRADICTED
+
+
+def test_table_verdict_follows_the_printed_cells() -> None:
+    rows = TABLES[1].rows
+    assert cl._claim_table(1).verdict is ClaimVerdict.CONFIRMED
+    flipped = (rows[0], ("Velocity", "<0", "<0"), *rows[2:])
+    assert cl._claim_table(1, printed_rows=flipped).verdict is ClaimVerdict.CONTRADICTED
+
+
+def test_scopes_say_what_a_confirmation_rests_on(claims: dict) -> None:
+    for cid in ("phase1-duration", "constant-acceleration", "69-law"):
+        assert claims[cid].scope == cl.PAPER, cid
+    for cid in ("63-alternative", "fig9-sliding", "68-avoid"):  # proved for every gap p > 0, not one point
+        assert claims[cid].scope == cl.GENERAL and "p > 0" in claims[cid].derived, cid
+
+
+# --- independent evaluation at random rational points ----------------------------------------------------
+
+
+def _contact(rng: random.Random) -> dict:
+    r = lambda lo, hi: Fraction(rng.randint(lo * 8, hi * 8), 8)  # noqa: E731
+    return {"M": r(1, 20), "Ke": r(1, 1000), "xe": r(-2, 2), "x": r(-2, 2), "p": r(1, 50) / 8}
+
+
+def test_feedforward_sliding_claims_at_random_rational_points() -> None:
+    """(63)/(68) with fractions only: M xddot(t_sw+) = ff + K_e x_e - K_e x on xdot = 0 (K_d = 0)."""
+    rng = random.Random(63)
+    for _ in range(300):
+        c = _contact(rng)
+        force = c["Ke"] * (c["x"] - c["xe"])
+
+        def acc(feed: Fraction, c: dict = c) -> Fraction:
+            return (feed + c["Ke"] * c["xe"] - c["Ke"] * c["x"]) / c["M"]
+
+        assert acc(force - c["p"]) < 0  # 63-alternative: ff_max below the force -> no sliding (needs > 0)
+        assert acc(force + c["p"]) > 0  # fig9-sliding: force below ff_max -> sliding at + -> -
+        assert acc(force + c["p"]) > 0  # 68-avoid: ff_min above the force -> no sliding at - -> + (needs < 0)
+        lower = force - c["p"]
+        assert not acc(lower) > 0  # 63-lower is contradicted: lower than the force never slides
+
+
+def test_69_smaller_at_random_rational_crossings() -> None:
+    rng = random.Random(69)
+    failures = 0
+    for _ in range(400):
+        ff_min = Fraction(rng.randint(-40, 40), 4)
+        force = ff_min + Fraction(rng.randint(1, 40), 4)  # (61) at a + -> - crossing: f > ff_min
+        readjusted = (force - ff_min) / 2
+        if ff_min >= 0:
+            assert readjusted < force
+        failures += not readjusted < force
+    assert failures > 0  # "always" fails for some ff_min < 0: refined, not confirmed
+
+
+def test_61_sign_by_integrating_the_flow() -> None:
+    rng = np.random.default_rng(61)
+    for _ in range(30):
+        flow = AffineFlow(k=rng.uniform(10, 1e4), beta=rng.uniform(0.1, 20), u=rng.uniform(-100, 100))
+        x0 = rng.uniform(-0.1, 0.1)
+        a = flow.acceleration(x0, 0.0)
+        h = 1e-6
+        before, after = flow.state(x0, 0.0, -h)[1], flow.state(x0, 0.0, h)[1]
+        assert math.copysign(1, before) == -math.copysign(1, a) and math.copysign(1, after) == math.copysign(1, a)
 
 
 def test_25_is_overdamped_numerically() -> None:

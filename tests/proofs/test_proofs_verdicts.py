@@ -10,21 +10,37 @@ A wrong transcription or a wrong derivation therefore fails a test.
 
 from __future__ import annotations
 
+import functools
 import math
 import random
+from fractions import Fraction
 
 import numpy as np
 import pytest
 import sympy as sp
 
 import proofs
+import proofs.verdicts as pv
 from hybrid import AffineFlow, Environment
-from proofs import EQUATIONS, Verdict, check_equation, compare, derive_all
 from proofs import symbols as S
+from proofs.compare import Verdict, compare
+from proofs.derivations import derive_all
+from proofs.paper import EQUATIONS, Printed
+from proofs.verdicts import check_equation
 
-DIFFERS = {13, 19, 21, 31, 38, 39, 47, 50, 58}
-NOT_CHECKABLE = {1, 3, 10, 40, 41, 42, 43, 44, 49, 59, 64, 69}
+NOT_CHECKABLE = set(pv.NOT_CHECKABLE)  # definitions and quotations, with their reasons
+PROPERTIES = set(pv.PROPERTIES)  # definitions or design choices with a property attached by the text
 RTOL = 1e-8
+
+
+@functools.cache
+def _verdict(number: int) -> pv.EquationVerdict:
+    """The unperturbed verdict (tests that perturb the inputs call ``check_equation`` themselves)."""
+    return check_equation(number)
+
+
+def _differs() -> set:
+    return {n for n in EQUATIONS if _verdict(n).verdict is Verdict.DIFFERS}
 
 
 def _close(a: complex, b: complex) -> bool:
@@ -269,14 +285,89 @@ def _oracle(number: int, p: dict) -> object | None:
     return None
 
 
-SCALAR = sorted(n for n in EQUATIONS if n not in NOT_CHECKABLE and n not in {2, 4, 5, 6, 7, 8, 13, 14})
+SCALAR = sorted(
+    n for n in EQUATIONS if n not in NOT_CHECKABLE | PROPERTIES and n not in {2, 4, 5, 6, 7, 8, 13, 14}
+)
 
 
-def test_verdicts_pinned() -> None:
-    verdicts = {n: check_equation(n).verdict for n in EQUATIONS}
-    assert {n for n, v in verdicts.items() if v is Verdict.DIFFERS} == DIFFERS
-    assert {n for n, v in verdicts.items() if v is Verdict.NOT_CHECKABLE} == NOT_CHECKABLE
+def test_not_checkable_only_with_a_reason_and_no_attached_property() -> None:
+    verdicts = {n: _verdict(n) for n in EQUATIONS}
     assert len(verdicts) == 70
+    for n, ev in verdicts.items():
+        if ev.verdict is Verdict.NOT_CHECKABLE:
+            assert n in NOT_CHECKABLE and n not in PROPERTIES and ev.note, n
+        if n in PROPERTIES:
+            assert ev.verdict is not Verdict.NOT_CHECKABLE, n  # the attached property was decided
+
+
+# --- notation slips vs mathematical errata --------------------------------------------------------------
+
+
+def test_every_differing_equation_has_a_computed_category() -> None:
+    for n in _differs():
+        ev = _verdict(n)
+        assert ev.category in (pv.NOTATION_SLIP, pv.MATHEMATICAL), n
+        if ev.category == pv.NOTATION_SLIP:
+            _, fix = pv.NOTATION[n]
+            d = ev.derivation
+            assert compare(fix(EQUATIONS[n].expression), d.expression, given=d.given).verdict is Verdict.VERIFIED
+            assert ev.note.startswith("Notation slip"), n
+    for n in EQUATIONS:
+        if _verdict(n).verdict is not Verdict.DIFFERS:
+            assert _verdict(n).category is None, n
+    assert {n for n in _differs() if _verdict(n).category == pv.NOTATION_SLIP} == set(pv.NOTATION)
+
+
+@pytest.mark.parametrize("number", sorted(pv.NOTATION))
+def test_a_fix_that_does_not_repair_gives_mathematical(number: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    description, _ = pv.NOTATION[number]
+    monkeypatch.setitem(pv.NOTATION, number, (description, lambda e: e))  # "fix" = the printed form
+    assert check_equation(number).category == pv.MATHEMATICAL
+
+
+# --- properties attached by the text ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("number", "s_sign", "sd_sign"), [(41, -1, 1), (42, 1, -1), (43, 1, 1), (44, -1, -1)])
+def test_surface_cases_numerically(number: int, s_sign: int, sd_sign: int) -> None:
+    """|S| along S(t) = S + Sdot t: decreasing for (41), (42), increasing for (43), (44)."""
+    rng = random.Random(number)
+    towards = s_sign != sd_sign
+    assert check_equation(number).verdict is Verdict.VERIFIED
+    for _ in range(50):
+        s0, sd = s_sign * rng.uniform(0.1, 5), sd_sign * rng.uniform(0.1, 5)
+        h = 1e-3 * abs(s0 / sd)
+        assert (abs(s0 + sd * h) < abs(s0)) == towards
+
+
+def test_69_property_counterexample_reproduces_with_fractions() -> None:
+    ev = check_equation(69)
+    assert ev.verdict is Verdict.DIFFERS and ev.category == pv.MATHEMATICAL
+    point = {name: Fraction(int(v.p), int(v.q)) for name, v in ev.outcome.counterexample.point}
+    force, ff_min = point["f"], point["ff_min"]
+    assert force > 0 and force > ff_min  # a compressive force at a + -> - crossing ((61), K_d = 0)
+    assert not (force - ff_min) / 2 < force  # the printed (69) is not below it: (63) can hold
+
+
+def test_69_property_follows_the_printed_law(monkeypatch: pytest.MonkeyPatch) -> None:
+    old = EQUATIONS[69]
+    midpoint = Printed(69, (S.f + S.ff_min) / 2, old.latex, old.symbols, old.reason)
+    monkeypatch.setitem(EQUATIONS, 69, midpoint)
+    assert check_equation(69).verdict is Verdict.VERIFIED
+
+
+@pytest.mark.parametrize("number", [59, 64])
+def test_crossing_properties_follow_the_flow(number: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert check_equation(number).verdict is Verdict.VERIFIED
+    real = proofs.claims.model.acceleration
+    monkeypatch.setattr(proofs.claims.model, "acceleration", lambda **kw: real(**kw) + S.x**2)
+    assert check_equation(number).verdict is Verdict.NOT_CHECKABLE
+
+
+def test_an_undecided_sign_leaves_a_property_not_checkable(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(proofs.claims, "_decide", lambda expr, sign: None)
+    for n in (41, 42, 43, 44):
+        assert check_equation(n).verdict is Verdict.NOT_CHECKABLE
 
 
 @pytest.mark.parametrize("number", SCALAR)
@@ -425,8 +516,8 @@ def test_robot_equations_against_numpy() -> None:
 
 
 def test_counterexamples_reproduce_numerically() -> None:
-    for number in sorted(DIFFERS):
-        ev = check_equation(number)
+    for number in sorted(_differs()):
+        ev = _verdict(number)
         ce = ev.outcome.counterexample
         assert ce is not None, number
         assert abs(complex(sp.N(ce.printed)) - complex(sp.N(ce.derived))) > 1e-12, number
@@ -463,5 +554,5 @@ def test_a_wrong_transcription_is_caught() -> None:
 
 
 def test_report_api() -> None:
-    assert proofs.check_equation(31).verdict is Verdict.DIFFERS
-    assert set(proofs.derive_all()) >= set(range(2, 71)) - NOT_CHECKABLE - {49}
+    assert check_equation(31).verdict is Verdict.DIFFERS
+    assert set(derive_all()) >= set(range(2, 71)) - NOT_CHECKABLE - PROPERTIES - {49}
