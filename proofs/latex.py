@@ -18,6 +18,7 @@ from pathlib import Path
 
 import sympy as sp
 
+from .claims import Claim, ClaimVerdict
 from .compare import Verdict
 from .errors import LatexError
 from .symbols import (
@@ -39,9 +40,9 @@ from .symbols import (
     xdot_inf,
     xdot_max,
 )
-from .verdicts import EquationVerdict, Report, check_all
+from .verdicts import MATHEMATICAL, NOTATION_SLIP, EquationVerdict, Report, check_all
 
-__all__ = ["Outputs", "to_latex", "render_tex", "render_errata", "compile_pdf", "write_outputs"]
+__all__ = ["Outputs", "to_latex", "render_tex", "render_errata", "compile_pdf", "write_outputs", "claim_counts"]
 
 _NAMES = {
     xdot: r"\dot{x}",
@@ -162,7 +163,8 @@ def _verdict_word(v: str) -> str:
 
 def _equation_block(ev: EquationVerdict) -> list[str]:
     n = ev.number
-    lines = [rf"\paragraph{{Equation ({n}): {_verdict_word(ev.verdict.value)}.}}"]
+    kind = f" ({ev.category})" if ev.category else ""
+    lines = [rf"\paragraph{{Equation ({n}): {_verdict_word(ev.verdict.value)}{escape(kind)}.}}"]
     derived = derived_latex(ev)
     if ev.verdict is Verdict.VERIFIED:
         lines += [r"\begin{equation}", derived, rf"\tag{{{n}}}", r"\end{equation}"]
@@ -193,10 +195,31 @@ def _equation_block(ev: EquationVerdict) -> list[str]:
     return lines
 
 
+def _numbers(report: Report, category: str) -> str:
+    return ", ".join(f"({n})" for n in report.numbers(Verdict.DIFFERS, category)) or "none"
+
+
+def claim_counts(report: Report) -> dict[str, int]:
+    """Number of claims per verdict word (every word of :class:`proofs.claims.ClaimVerdict`)."""
+    return {w.value: sum(c.verdict is w for c in report.claims) for w in ClaimVerdict}
+
+
+def _claim_word(claim: Claim) -> str:
+    word = _verdict_word(claim.verdict.value)
+    if claim.scope != "general" and claim.verdict is ClaimVerdict.CONFIRMED:
+        word += " at the paper's values only"
+    elif claim.scope != "general":
+        word += " (at the paper's values)"
+    return word
+
+
 def render_tex(report: Report) -> str:
     """The complete ``derivations.tex``."""
     counts = {v: len(report.numbers(v)) for v in Verdict}
-    differs = ", ".join(f"({n})" for n in report.numbers(Verdict.DIFFERS))
+    notation, mathematical = _numbers(report, NOTATION_SLIP), _numbers(report, MATHEMATICAL)
+    n_notation = len(report.numbers(Verdict.DIFFERS, NOTATION_SLIP))
+    n_math = len(report.numbers(Verdict.DIFFERS, MATHEMATICAL))
+    words = claim_counts(report)
     out = [
         r"\documentclass[a4paper,10pt]{article}",
         r"\usepackage{amsmath}",
@@ -211,11 +234,18 @@ def render_tex(report: Report) -> str:
         escape(
             f"Every numbered equation of the paper was derived from the model (impedance (11), environment "
             f"(15), 1-DOF; a generic 2-joint robot for section 2) with sympy and compared with its "
-            f"transcription: {counts[Verdict.VERIFIED]} verified, {counts[Verdict.DIFFERS]} differ, "
-            f"{counts[Verdict.NOT_CHECKABLE]} not checkable. Differing: "
+            f"transcription: {counts[Verdict.VERIFIED]} verified, {counts[Verdict.DIFFERS]} differ "
+            f"({n_math} mathematical errata, {n_notation} notation slips), "
+            f"{counts[Verdict.NOT_CHECKABLE]} not checkable. Mathematical errata: "
         )
-        + differs
+        + mathematical
+        + escape(". Notation slips (a symbol-level correction makes them verified): ")
+        + notation
         + ".",
+        "",
+        escape(
+            "Claims: " + ", ".join(f"{n} {w.replace('_', ' ')}" for w, n in words.items()) + "."
+        ),
         "",
         escape(
             "Conventions: x is positive into the environment, whose surface is x_e; F is the external force "
@@ -232,13 +262,16 @@ def render_tex(report: Report) -> str:
         r"\section*{Claims}",
         escape(
             "Verdicts: confirmed (proved as written), contradicted (its negation is proved), refined (true "
-            "only with an added condition, or in a corrected form), not checkable."
+            "only with an added condition, or in a corrected form), not checkable (the algebra cannot decide "
+            "it; the reason is given), editorial (not a mathematical statement; the reason is given). A verdict "
+            "marked 'at the paper's values' rests on the paper's numbers only."
         ),
     ]
     for claim in report.claims:
         eqs = ", ".join(f"({n})" for n in claim.equations)
+        reason = [escape(f"Reason: {claim.reason}."), ""] if claim.reason else []
         out += [
-            rf"\paragraph{{{escape(claim.id)} {eqs}: {_verdict_word(claim.verdict.value)}.}}",
+            rf"\paragraph{{{escape(claim.id)} {eqs}: {_claim_word(claim)}.}}",
             r"\emph{" + escape(claim.statement) + "}",
             "",
             r"\begin{equation*}",
@@ -246,6 +279,7 @@ def render_tex(report: Report) -> str:
             r"\end{equation*}",
             escape(claim.note),
             "",
+            *reason,
         ]
     out += [r"\end{document}", ""]
     return "\n".join(out)
@@ -264,6 +298,7 @@ def render_errata(report: Report) -> str:
             {
                 "number": _number(ev.number),
                 "verdict": ev.verdict.value,
+                "category": ev.category,
                 "printed": ev.printed.latex,
                 "derived": derived,
                 "note": ev.note,
@@ -277,10 +312,20 @@ def render_errata(report: Report) -> str:
             "statement": c.statement,
             "derived": c.derived,
             "note": c.note,
+            "scope": c.scope,
+            "reason": c.reason,
         }
         for c in report.claims
     ]
-    doc = {"equations": sorted(equations, key=lambda e: e["number"]), "claims": claims}
+    counts = {
+        "equations": {
+            **{v.value: len(report.numbers(v)) for v in Verdict},
+            NOTATION_SLIP: len(report.numbers(Verdict.DIFFERS, NOTATION_SLIP)),
+            MATHEMATICAL: len(report.numbers(Verdict.DIFFERS, MATHEMATICAL)),
+        },
+        "claims": claim_counts(report),
+    }
+    doc = {"equations": sorted(equations, key=lambda e: e["number"]), "claims": claims, "counts": counts}
     return json.dumps(doc, indent=2, ensure_ascii=True) + "\n"
 
 

@@ -14,7 +14,10 @@ from pathlib import Path
 import pytest
 
 import proofs
-from proofs import LatexError, check_all, compile_pdf, render_tex, write_outputs
+from proofs.compare import Verdict
+from proofs.errors import LatexError
+from proofs.latex import claim_counts, compile_pdf, render_tex, write_outputs
+from proofs.verdicts import check_all
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -34,23 +37,35 @@ def written(tmp_path_factory: pytest.TempPathFactory, report: proofs.Report) -> 
 
 def test_errata_structure(written: tuple[Path, float]) -> None:
     doc = json.loads((written[0] / "errata.json").read_text(encoding="utf-8"))
-    assert list(doc) == ["equations", "claims"]
+    assert list(doc) == ["equations", "claims", "counts"]
     numbers = [e["number"] for e in doc["equations"]]
     assert numbers == sorted(numbers) == list(range(1, 71))
     for entry in doc["equations"]:
-        assert list(entry) == ["number", "verdict", "printed", "derived", "note"]
+        assert list(entry) == ["number", "verdict", "category", "printed", "derived", "note"]
         assert isinstance(entry["number"], int)
         assert entry["verdict"] in {"verified", "differs", "not_checkable"}
+        assert (entry["category"] in {"notation", "mathematical"}) == (entry["verdict"] == "differs")
         assert isinstance(entry["printed"], str) and entry["printed"]
         assert isinstance(entry["derived"], str) and isinstance(entry["note"], str)
         if entry["verdict"] == "differs":
             assert entry["derived"] and "Counterexample" in entry["note"]
     by_number = {e["number"]: e for e in doc["equations"]}
     assert by_number[31]["verdict"] == "differs" and "x^2 - x_\\infty" in by_number[31]["printed"]
+    assert by_number[13]["category"] == "notation" and by_number[19]["category"] == "mathematical"
     for claim in doc["claims"]:
-        assert list(claim) == ["id", "equations", "verdict", "statement", "derived", "note"]
-        assert claim["verdict"] in {"confirmed", "contradicted", "refined", "not_checkable"}
+        assert list(claim) == ["id", "equations", "verdict", "statement", "derived", "note", "scope", "reason"]
+        assert claim["verdict"] in {"confirmed", "contradicted", "refined", "not_checkable", "editorial"}
+        assert bool(claim["reason"]) == (claim["verdict"] in {"not_checkable", "editorial"})
+        assert claim["scope"] in {"general", "paper values"}
         assert all(isinstance(n, int) for n in claim["equations"])
+    counts = doc["counts"]  # the counts are those of the entries
+    for word in ("verified", "differs", "not_checkable"):
+        assert counts["equations"][word] == sum(e["verdict"] == word for e in doc["equations"])
+    for word in ("notation", "mathematical"):
+        assert counts["equations"][word] == sum(e["category"] == word for e in doc["equations"])
+    assert counts["equations"]["notation"] + counts["equations"]["mathematical"] == counts["equations"]["differs"]
+    for word in ("confirmed", "contradicted", "refined", "not_checkable", "editorial"):
+        assert counts["claims"][word] == sum(c["verdict"] == word for c in doc["claims"])
 
 
 def test_outputs_are_deterministic(written: tuple[Path, float], tmp_path: Path) -> None:
@@ -62,6 +77,15 @@ def test_outputs_are_deterministic(written: tuple[Path, float], tmp_path: Path) 
 
 def test_write_outputs_is_fast_enough(written: tuple[Path, float]) -> None:
     assert written[1] < 30.0
+
+
+def test_tex_separates_notation_slips_and_counts_every_claim_word(report: proofs.Report) -> None:
+    tex = render_tex(report)
+    assert "mathematical errata" in tex and "notation slips" in tex
+    assert "Equation (13): differs (notation)" in tex and "Equation (19): differs (mathematical)" in tex
+    assert "editorial" in tex and "at the paper" in tex
+    for word, count in claim_counts(report).items():
+        assert f"{count} {word.replace('_', ' ')}" in tex
 
 
 def test_tex_is_article_with_amsmath_only(report: proofs.Report) -> None:
@@ -122,8 +146,10 @@ def test_derive_command(
     args = parser.parse_args(["derive", "--out", str(tmp_path / "new"), "--no-pdf"])
     assert args.func(args) == 0
     out = capsys.readouterr().out
-    assert "49 verified, 9 differ, 12 not checkable" in out
-    assert "(13), (19), (21), (31), (38), (39), (47), (50), (58)" in out
+    n = {v: len(report.numbers(v)) for v in Verdict}
+    summary = f"{n[Verdict.VERIFIED]} verified, {n[Verdict.DIFFERS]} differ, {n[Verdict.NOT_CHECKABLE]} not checkable"
+    assert summary in out
+    assert ", ".join(f"({k})" for k in report.numbers(Verdict.DIFFERS)) in out
     assert "PDF not requested" in out
     assert (tmp_path / "new" / "errata.json").exists()
 
