@@ -1,7 +1,11 @@
 """``impswitch``: the command line. The only module that knows argv, output files and exit codes.
 
-Exit codes: 0 ok; 1 the check failed (a sliding regime was found, a run could not finish);
-2 bad input (one line on stderr naming the field, no traceback).
+Exit codes, for every command: 0 the check passed; 1 the check failed (a sliding regime, not
+certified, not verified); 2 bad input (one line on stderr naming the field, no traceback);
+3 could not decide (the run failed, the solver failed, or the question is out of scope).
+
+Each command imports what it needs when it runs: ``impswitch verify`` never imports scipy,
+sympy, cvxpy or matplotlib.
 """
 
 from __future__ import annotations
@@ -12,27 +16,19 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
-from hybrid import (
-    EventLimitError,
-    HybridModelError,
-    Scenario,
-    ScenarioError,
-    load_scenario,
-    load_scenario_box,
-    simulate,
-)
-from hybrid.errors import one_line
+from hybrid.errors import EventLimitError, HybridModelError, ScenarioError, one_line
 
 from .errors import OutputError, UsageError
-from .examples_index import example_names, load_example
 from .outputs import check_output_dir, check_output_file
-from .tables import sliding_table, summary
 
-__all__ = ["main"]
+if TYPE_CHECKING:
+    from hybrid import EnvironmentBox, Scenario
 
-EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+__all__ = ["main", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_UNDECIDED"]
+
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,9 +37,24 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _scenario(arg: str) -> Scenario:
+    from hybrid.scenario import load_scenario
+
+    from .examples_index import load_example
+
     if arg.startswith("example:"):
         return load_example(arg.removeprefix("example:"))
     return load_scenario(arg)
+
+
+def _scenario_box(arg: str) -> tuple[Scenario, EnvironmentBox]:
+    """A scenario whose environment may be intervals (certify, verify)."""
+    from hybrid.scenario import load_scenario_box
+
+    from .examples_index import example_path
+
+    if arg.startswith("example:"):
+        return load_scenario_box(example_path(arg.removeprefix("example:")))
+    return load_scenario_box(arg)
 
 
 def _json_default(obj: Any) -> Any:
@@ -75,14 +86,19 @@ def _out_path(field: str, value: str | None, kind: str = "json", overwrite: bool
 
 
 def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> None:
-    names = ("--overwrite", "--force") if force_alias else ("--overwrite",)
-    p.add_argument(*names, dest="overwrite", action="store_true",
-                   help="replace an existing file that is not an earlier output of this command")
+    """``--overwrite`` (and ``--force``): :func:`analysis.outputs.add_overwrite_option`."""
+    from .outputs import add_overwrite_option
+
+    add_overwrite_option(p, force_alias=force_alias)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     _out_path("--json", args.json, "json", args.overwrite)
     _out_path("--plot", args.plot, "png", args.overwrite)
+    from hybrid.simulate import simulate
+
+    from .tables import summary
+
     scenario = _scenario(args.scenario)
     traj = simulate(scenario)
     if args.json != "-":
@@ -97,6 +113,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_sliding(args: argparse.Namespace) -> int:
+    from hybrid.simulate import simulate
+
+    from .tables import sliding_table, summary
+
     _out_path("--json", args.json, "json", args.overwrite)
     scenario = _scenario(args.scenario)
     traj = simulate(scenario)
@@ -120,31 +140,79 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     _out_path("--json", args.json, "json", args.overwrite)
     if args.sectors < 4 or args.sectors % 4:
         raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
-    if args.scenario.startswith("example:"):
-        from .examples_index import example_path
-
-        scenario, box = load_scenario_box(example_path(args.scenario.removeprefix("example:")))
-    else:
-        scenario, box = load_scenario_box(args.scenario)
-    from proofs import certify
+    scenario, box = _scenario_box(args.scenario)
+    from proofs.certify import certify
 
     cert = certify(scenario, box, sectors=args.sectors)
     if args.json != "-":
         print(cert.summary)
     if args.json:
         _write_json(cert.document, args.json)
-    return EXIT_OK if cert.certified else EXIT_CHECK_FAILED
+    return cert.exit_code
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from proofs.exact import CertificateFormatError, verify_certificate
+
+    _out_path("--json", args.json, "json", args.overwrite)
+    path = Path(args.certificate)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise UsageError(f"CERT: expected a UTF-8 JSON certificate document, got undecodable bytes in "
+                         f"'{args.certificate}'") from err
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise UsageError(f"CERT: expected a JSON certificate document, got invalid JSON in '{args.certificate}' "
+                         f"(line {err.lineno}: {err.msg})") from err
+    except RecursionError as err:
+        raise UsageError(f"CERT: expected a JSON certificate document, got nesting too deep in "
+                         f"'{args.certificate}'") from err
+    scenario, box = _scenario_box(args.scenario) if args.scenario else (None, None)
+    try:
+        check = verify_certificate(doc, scenario, box)
+    except CertificateFormatError as err:
+        raise UsageError(f"CERT: {err}") from err
+    if args.json != "-":
+        if check.ok:
+            print(f"verified: {check.checked} conditions hold exactly, rebuilt from the model ({doc['kind']})")
+            print("covers: " + "; ".join(check.covers.get("laws", [])) + f"; {check.covers.get('loop')}; "
+                  f"{check.covers.get('phase')}")
+            if check.rate is not None:
+                print(f"certified rate: alpha >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero)")
+            if args.scenario:
+                rate = "" if check.scenario_rate is None else f" at alpha >= {float(check.scenario_rate):.9g} 1/s"
+                print(f"covers SCENARIO {args.scenario}{rate}")
+            for item in check.covers.get("not_covered", []):
+                print(f"not covered: {item}")
+        else:
+            print(f"NOT verified: {len(check.failures)} failure(s)")
+            for failure in check.failures:
+                print(f"  {failure}")
+    if args.json:
+        _write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()}, args.json)
+    return EXIT_OK if check.ok else EXIT_CHECK_FAILED
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    out = check_output_dir("--out", args.out, overwrite=args.overwrite)
+    import shutil
+
+    from .outputs import OutputDir, reproduce_files
+
+    check_output_dir("--out", args.out, overwrite=args.overwrite)  # (OutputDir checks it again)
+    out = OutputDir("--out", args.out, "reproduce", overwrite=args.overwrite)
+    noise = _noise_study()
+    pdf = not args.no_pdf and not args.quick and shutil.which("pdflatex") is not None
+    out.check(reproduce_files(quick=args.quick, pdf=pdf, noise=noise is not None))  # fail fast
     from .report import reproduce
 
-    rep = reproduce(out, quick=args.quick, pdf=not args.no_pdf, noise=_noise_study())
+    with out as stage:  # written in DIR/.impswitch-staging-*, moved into DIR when every target may be replaced
+        rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=out.stream(sys.stderr))
     counts = {v: sum(c.verdict == v for c in rep.claims) for v in ("confirmed", "contradicted", "refined")}
     print(f"claims: {counts['confirmed']} confirmed, {counts['contradicted']} contradicted, "
           f"{counts['refined']} refined; {len(rep.figures)} figures")
-    print(f"wrote {out / 'report.html'} and {out / 'report.md'}")
+    print(f"wrote {out.path / 'report.html'} and {out.path / 'report.md'}")
     return EXIT_OK
 
 
@@ -157,6 +225,8 @@ def _noise_study():
 
 
 def _cmd_examples(args: argparse.Namespace) -> int:
+    from .examples_index import example_names
+
     for name in example_names():
         print(f"example:{name}")
     return EXIT_OK
@@ -193,6 +263,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
+    p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "
+                       "exit 0 verified (and covers SCENARIO), 1 not")
+    p.add_argument("certificate", metavar="CERT.json", help="a certificate written by impswitch certify --json")
+    p.add_argument("scenario", metavar="SCENARIO", nargs="?",
+                   help="a scenario (TOML file or example:NAME) that the certificate must cover")
+    p.add_argument("--json", metavar="OUT", help="write the checked conditions, failures and margins to OUT "
+                   "('-' for stdout)")
+    _add_overwrite(p)
+    p.set_defaults(func=_cmd_verify)
     p = sub.add_parser("reproduce", help="run every study of the paper and write the report")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     p.add_argument("--quick", action="store_true", help="a fast subset (no PDF, 8 sectors, fewer runs)")
@@ -213,8 +292,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(one_line(f"impswitch: error: {err}"), file=sys.stderr)
         return EXIT_BAD_INPUT
     except (EventLimitError, HybridModelError) as err:
-        print(one_line(f"impswitch: run failed: {err}"), file=sys.stderr)
-        return EXIT_CHECK_FAILED
+        print(one_line(f"impswitch: cannot decide: the run failed: {err}"), file=sys.stderr)
+        return EXIT_UNDECIDED
     except OSError as err:
         print(one_line(f"impswitch: error: {err.filename or ''}: {err.strerror}"), file=sys.stderr)
         return EXIT_BAD_INPUT

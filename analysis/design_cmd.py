@@ -15,11 +15,12 @@ import argparse
 import re
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from hybrid import ScenarioError
+from hybrid.errors import ScenarioError
 
-from .design import Design, ModeAnalysis, StepResponse, select_parameters
+if TYPE_CHECKING:
+    from .design import Design, ModeAnalysis, StepResponse
 from .outputs import add_overwrite_option
 
 __all__ = ["add_design_parser", "run_design", "format_design"]
@@ -152,6 +153,8 @@ def run_design(args: argparse.Namespace) -> int:
     if args.scenario is not None and args.env_stiffness is None:
         raise UsageError("--env-stiffness: expected a value to write --scenario (the run needs K_e), got nothing")
     try:
+        from .design import select_parameters  # here: building the CLI parser must not import python-control
+
         design = select_parameters(args.force, args.velocity, env_stiffness=args.env_stiffness,
                                    env_damping=args.env_damping, safety_factor=args.safety_factor,
                                    min_mass=args.min_mass)

@@ -20,10 +20,13 @@ settling_time      s      the last time the contact force is outside the band ``
                           it, a root of the closed form to machine precision -- no dense sampling
 final_force_error  1      ``|f(T) - ff| / |ff|``, ``ff`` = ``impedance.feedforward`` (the force
                           reference of section 2.4, reached when ``K_d = 0``, eq. 21)
-certified_rate     1/s    the decay rate certified by a piecewise-quadratic Lyapunov function for
-                          the mass law (39) (:mod:`proofs.certificates`, exactly re-checked):
-                          ``alpha sqrt((K_d + K_e) / m_min)``; NaN without a mass law or when not
-                          certified
+certified_rate     1/s    the decay rate certified by a piecewise-quadratic Lyapunov function of
+                          the contact dynamics, for law (39) or no switching, ideal loop
+                          (:mod:`proofs.certificates`, exactly re-checked): ``alpha sqrt((K_d +
+                          K_e) / m_min)`` rounded toward zero; NaN where ``impswitch certify``
+                          would not give that certificate (the same decision,
+                          :func:`proofs.scope.certificate_scope`) or none is found; the column
+                          ``certified_rate_note`` says which
 ================== ====== ==========================================================================
 
 The chunks are the same whatever runs them (serially, in local processes, on a dask cluster) and
@@ -44,17 +47,21 @@ import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hybrid import Scenario, ScenarioError, scenario_from_dict
-from hybrid.batch import BatchResult, simulate_batch
+from hybrid.errors import ScenarioError
+from hybrid.scenario import Scenario, scenario_from_dict
+
+if TYPE_CHECKING:
+    from hybrid.batch import BatchResult
 
 __all__ = ["METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult", "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
-           "certified_rates"]
+           "certified_rates", "certificate_notes"]
 
 METRICS: dict[str, str] = {
     "first_peak": "N",
@@ -191,27 +198,33 @@ class Chunk:
 
 
 def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
-    """Build and run the scenarios of ``chunk``; one ``(metric values, status)`` per point.
+    """Build and run the scenarios of ``chunk``; one ``(metric values, status, note)`` per point.
+
+    ``note`` says what the ``certified_rate`` is about, or why it is NaN (``""`` without that metric).
 
     ``status`` is ``"ok"``, ``"invalid: <reason>"`` (the edited document is not a valid scenario)
     or ``"failed: <reason>"`` (the run could not finish, e.g. an event limit).
     """
     nan = tuple(math.nan for _ in chunk.metrics)
-    rows: list[tuple[tuple[float, ...], str]] = [(nan, "")] * len(chunk.points)
+    rows: list[tuple[tuple[float, ...], str, str]] = [(nan, "", "")] * len(chunk.points)
     scenarios, index = [], []
     for j, point in enumerate(chunk.points):
         try:
             scenarios.append(scenario_from_dict(_edit(chunk.base, chunk.keys, point)))
         except ScenarioError as err:
-            rows[j] = (nan, f"invalid: {err}")
+            rows[j] = (nan, f"invalid: {err}", "")
             continue
         index.append(j)
     if scenarios:
+        from hybrid.batch import simulate_batch  # here: building the CLI parser must not import the engine
+
         res = simulate_batch(scenarios, errors="record", extrema="settling_time" in chunk.metrics)
         values = compute_metrics(res, chunk.metrics, sectors=chunk.sectors)
+        notes = (certificate_notes(res.scenarios, values["certified_rate"]) if "certified_rate" in chunk.metrics
+                 else [""] * len(index))
         for k, j in enumerate(index):
             status = "ok" if res.status[k] == "ok" else f"failed: {res.status[k]}"
-            rows[j] = (tuple(float(values[m][k]) for m in chunk.metrics), status)
+            rows[j] = (tuple(float(values[m][k]) for m in chunk.metrics), status, notes[k] if status == "ok" else "")
     return rows
 
 
@@ -286,19 +299,43 @@ def _solver(sectors: int) -> CertificateSolver:
 
 
 def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.ndarray:
-    """``certified_rate`` [1/s] of each scenario: ``alpha sqrt((K_d + K_e) / m_min)`` for the mass
-    law (39), NaN without a mass law, when not certified, or with ``K_d + K_e = 0``."""
+    """``certified_rate`` [1/s] of each scenario: the exactly verified ``alpha sqrt((K_d + K_e) /
+    m_min)`` rounded toward zero, NaN where no piecewise-quadratic certificate covers the scenario
+    (decided by :func:`proofs.scope.certificate_scope`, as ``impswitch certify`` decides it) or
+    none was found; :func:`certificate_notes` says which."""
     from proofs.certificates import build_problem
+    from proofs.exact import float_toward_zero, rate_lower_bound
+    from proofs.scope import PIECEWISE_QUADRATIC, certificate_scope
 
     out = np.full(len(scenarios), np.nan)
     for i, sc in enumerate(scenarios):
-        if sc.mass_law is None or not sc.impedance.stiffness + sc.environment.stiffness > 0.0:
+        scope = certificate_scope(sc)
+        if scope.kind != PIECEWISE_QUADRATIC:
             continue
         problem = build_problem(sc, sectors=sectors)
         alpha = _solver(sectors).alpha(problem)
         if alpha is not None:
-            out[i] = alpha * problem.worst_time_scale
+            out[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), problem.stiffness[0], problem.m_min))
     return out
+
+
+def certificate_notes(scenarios: Sequence[Scenario], rates: np.ndarray) -> list[str]:
+    """The CSV note of each ``certified_rate``: ``certified (...)``, ``not certified (...)``, or
+    ``not covered: <reason>`` / ``not stable: <reason>`` from :func:`proofs.scope.certificate_scope`."""
+    from proofs.scope import PIECEWISE_QUADRATIC, certificate_scope
+
+    notes = []
+    for sc, rate in zip(scenarios, rates, strict=True):
+        scope = certificate_scope(sc)
+        if scope.kind == PIECEWISE_QUADRATIC:
+            notes.append("certified: ideal loop, contact dynamics" if math.isfinite(rate)
+                         else "not certified: no piecewise-quadratic function found")
+        elif scope.kind is not None:
+            notes.append(f"not a rate: a {scope.kind} certificate covers this scenario (impswitch certify)")
+        else:
+            word = "not stable" if scope.verdict == "not-stable" else "not covered"
+            notes.append(f"{word}: {scope.reason}")
+    return notes
 
 
 def certificate_map(base_scenario: Scenario, m_min_values: Sequence[float], m_max_values: Sequence[float], *,
@@ -351,6 +388,7 @@ class SweepResult:
     values: np.ndarray
     status: tuple[str, ...]
     seconds: float = field(default=0.0, compare=False)
+    notes: tuple[str, ...] = ()
 
     def column(self, metric: str) -> np.ndarray:
         return self.values[:, self.metrics.index(metric)]
@@ -363,9 +401,13 @@ class SweepResult:
         """The CSV document: one row per parameter set (the varied values, the metrics, the status)."""
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow([a.key for a in self.axes] + list(self.metrics) + ["status"])
-        for point, values, status in zip(self.points, self.values, self.status, strict=True):
-            writer.writerow([repr(float(x)) for x in point] + [repr(float(x)) for x in values] + [status])
+        noted = "certified_rate" in self.metrics
+        writer.writerow([a.key for a in self.axes] + list(self.metrics) + ["status"]
+                        + (["certified_rate_note"] if noted else []))
+        notes = self.notes or ("",) * len(self.status)
+        for point, values, status, note in zip(self.points, self.values, self.status, notes, strict=True):
+            writer.writerow([repr(float(x)) for x in point] + [repr(float(x)) for x in values] + [status]
+                            + ([note] if noted else []))
         return buf.getvalue()
 
     def write_csv(self, path: str | Path) -> Path:
@@ -502,6 +544,8 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     total = math.prod(a.num for a in axes)
     if total > MAX_POINTS:
         raise ValueError(f"--vary: expected at most {MAX_POINTS} grid points in all, got {total}")
+    from hybrid.batch import simulate_batch
+
     simulate_batch([base], max_events=1, errors="record")  # raises ValueError on an unsupported structure
     doc = base.to_dict()
     grid = list(itertools.product(*(a.values.tolist() for a in axes)))
@@ -514,7 +558,7 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     rows = [row for chunk_rows in results for row in chunk_rows]
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
     return SweepResult(axes, metrics, np.array(grid, dtype=float).reshape(total, len(axes)), values,
-                       tuple(r[1] for r in rows), time.perf_counter() - start)
+                       tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows))
 
 
 def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: _Progress) -> list:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from hybrid import load_scenario
+from hybrid.scenario import load_scenario
 
 from .errors import UsageError
 from .outputs import OutputDir, add_overwrite_option

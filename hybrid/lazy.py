@@ -8,6 +8,8 @@ standard library and numpy) never imports the rest (scipy, sympy, cvxpy, matplot
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -41,4 +43,23 @@ def lazy_exports(package: str, exports: Mapping[str, str]) -> tuple[Callable[[st
     def __dir__() -> list[str]:
         return sorted(set(exports) | set(importlib.import_module(package).__dict__))
 
+    module = sys.modules[package]
+    module.__class__ = _LazyPackage
     return __getattr__, __dir__
+
+
+class _LazyPackage(types.ModuleType):
+    """A package whose exported names win over its submodules of the same name.
+
+    Importing ``hybrid.simulate`` (the module) makes the import system set the package's
+    attribute ``simulate`` to that module; with eager imports the package then rebinds it to the
+    function ``simulate``. Here the function is looked up lazily, so that assignment is dropped:
+    ``hybrid.simulate`` is the function, ``sys.modules["hybrid.simulate"]`` the module, as before.
+    """
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        exports = self.__dict__.get("_EXPORTS", {})
+        if (isinstance(value, types.ModuleType) and name in exports and exports[name] == name
+                and value.__name__ == f"{self.__name__}.{name}"):
+            return
+        super().__setattr__(name, value)

@@ -394,7 +394,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
         else:
             axis_at[axis] = hit[0]
     if out.failures:
-        raise _Bad("the sectors do not cover the plane as required; conditions not checked")
+        raise _Bad("the sectors are not a valid cover of the plane for this model; conditions not checked")
     # the modes and their vertex matrices, rebuilt
     zetas = list(dict.fromkeys(zeta))
     sector_mass, P, E = [], [], []
@@ -422,7 +422,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
         given = s["vertices"]
         if not isinstance(given, list) or [frac_matrix(A) for A in given] != expected:
             out.fail(f"sector {i}: expected the vertex matrices A({name}, zeta) at zeta = "
-                     f"{', '.join(f'{float(z):.6g}' for z in zetas)} (rebuilt from m_min, m_max and the zeta "
+                     f"{', '.join(f'{float(z):.12g}' for z in zetas)} (rebuilt from m_min, m_max and the zeta "
                      "interval), "
                      f"got other matrices")
         if not isinstance(s["lambda"], list) or len(s["lambda"]) != len(zetas):

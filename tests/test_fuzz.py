@@ -59,7 +59,7 @@ def run_main(argv: list[str]) -> tuple[int, str, str]:
 
 
 def check_outcome(code: int, err: str) -> None:
-    assert code in (0, 1, 2), code
+    assert code in (0, 1, 2, 3), code
     assert "Traceback" not in err
     if code == 2:
         lines = err.strip().splitlines()
@@ -237,8 +237,8 @@ def _paths(tmp: Path) -> list[str]:
             "example:fig09c_ffmax2000", "example:nope", "example:", ""]
 
 
-TOKENS = ["simulate", "sliding", "certify", "examples", "derive", "design", "reproduce", "sweep", "arm", "bogus",
-          "--json", "--plot", "--sectors", "--out", "--overwrite", "--quick", "--no-pdf", "--force",
+TOKENS = ["simulate", "sliding", "certify", "verify", "examples", "derive", "design", "reproduce", "sweep", "arm",
+          "bogus", "--json", "--plot", "--sectors", "--out", "--overwrite", "--quick", "--no-pdf", "--force",
           "--velocity", "--env-stiffness", "--env-damping", "--safety-factor", "--min-mass", "--scenario",
           "--vary", "--metric", "--workers", "--dask", "--robot", "-h", "--help", "4", "6", "8", "0", "-1", "nan",
           "inf", "1e309", "100", "0.05", "1e5", "abc", "planar2", "x=1:2:3", "switching.mass.max=10:20:3"]
@@ -247,7 +247,7 @@ SAFE_OUT = {"reproduce", "derive", "sweep"}  # heavy when given a valid output d
 
 @st.composite
 def command_lines(draw, paths: list[str]) -> list[str]:
-    argv = [draw(st.sampled_from(TOKENS[:10]))]
+    argv = [draw(st.sampled_from(TOKENS[:11]))]
     argv += draw(st.lists(st.one_of(st.sampled_from(TOKENS), st.sampled_from(paths), st.text(max_size=8)),
                           max_size=6))
     if argv[0] in SAFE_OUT and "--out" in argv:  # only invalid output directories for the heavy commands

@@ -1,0 +1,66 @@
+"""How fast a stored certificate is re-checked, against the search that produced it.
+
+Prints JSON: for 8, 16 and 32 sectors, the median time of the model-bound exact checker
+(``proofs.verify_certificate``, in process), of ``impswitch verify CERT.json SCENARIO`` as a CI
+job runs it (a fresh process: interpreter start, imports, reading, checking), and of
+``impswitch certify`` (the baseline: LMI search, exact check, exact rate), measured in the
+same run, with the ratios. Target: ``impswitch verify`` under 1 s at 32 sectors.
+
+    python benchmarks/bench_verify.py
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hybrid import load_scenario_box  # noqa: E402
+from proofs import certify, verify_certificate  # noqa: E402
+
+
+def _median(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    scenario, box = load_scenario_box(ROOT / "examples" / "paper_mass.toml")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for sectors in (8, 16, 32):
+            cert_time = _median(lambda s=sectors: certify(scenario, box, sectors=s), 3)
+            doc = certify(scenario, box, sectors=sectors).document
+            path = Path(tmp) / f"cert{sectors}.json"
+            path.write_text(json.dumps(doc))
+            check = verify_certificate(doc, scenario, box)
+            assert check.ok, check.failures
+            in_process = _median(lambda d=doc: verify_certificate(d, scenario, box), 20)
+            cmd = [sys.executable, "-m", "analysis.cli", "verify", str(path), "example:paper_mass"]
+
+            def cli(c=cmd) -> None:
+                proc = subprocess.run(c, capture_output=True, cwd=ROOT)
+                assert proc.returncode == 0, proc.stderr
+
+            cli_time = _median(cli, 7)
+            rows.append({"sectors": sectors, "conditions": check.checked, "verify_in_process_s": in_process,
+                         "impswitch_verify_s": cli_time, "impswitch_certify_s": cert_time,
+                         "certify_over_verify_process": cert_time / cli_time,
+                         "certify_over_verify_in_process": cert_time / in_process,
+                         "target_verify_under_1s": cli_time < 1.0})
+    print(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()

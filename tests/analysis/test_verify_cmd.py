@@ -1,0 +1,126 @@
+"""``impswitch verify CERT.json [SCENARIO]``: exit codes, JSON, no solver, the CI story."""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from analysis.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "analysis.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)
+
+
+@pytest.fixture(scope="module")
+def stored(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A certificate committed to a repository, as a CI job would have it."""
+    path = tmp_path_factory.mktemp("ci") / "paper_mass.cert.json"
+    assert main(["certify", "example:paper_mass", "--sectors", "16", "--json", str(path)]) == 0
+    return path
+
+
+def test_a_stored_certificate_is_verified_with_and_without_its_scenario(stored: Path) -> None:
+    proc = run("verify", str(stored))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.startswith("verified: ") and "not covered: free motion" in proc.stdout
+    proc = run("verify", str(stored), "example:paper_mass")
+    assert proc.returncode == 0 and "covers SCENARIO example:paper_mass" in proc.stdout
+
+
+def test_verify_imports_no_solver_and_no_symbolic_algebra(stored: Path) -> None:
+    code = ("import sys\nfrom analysis.cli import main\n"
+            f"rc = main(['verify', {str(stored)!r}, 'example:paper_mass'])\n"
+            "heavy = sorted({m.split('.')[0] for m in sys.modules} & {'cvxpy', 'sympy', 'scipy', 'matplotlib', "
+            "'clarabel', 'control'})\nprint(rc, heavy)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert proc.stdout.strip().splitlines()[-1] == "0 []", proc.stdout + proc.stderr
+
+
+def test_a_tampered_certificate_exits_1_naming_the_failure(stored: Path, tmp_path: Path) -> None:
+    doc = json.loads(stored.read_text())
+    bad = copy.deepcopy(doc)
+    bad["lyapunov"]["sectors"] = bad["lyapunov"]["sectors"][:4]
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(bad))
+    proc = run("verify", str(path))
+    assert proc.returncode == 1 and proc.stdout.startswith("NOT verified") and "consecutive" in proc.stdout
+    assert "Traceback" not in proc.stderr
+
+
+def test_a_scenario_that_is_not_covered_exits_1(stored: Path, tmp_path: Path) -> None:
+    wide = tmp_path / "wide.toml"
+    text = (ROOT / "examples" / "paper_mass.toml").read_text()
+    wide.write_text(text.replace("stiffness = 1.0e5", "stiffness = [1.0e4, 1.0e6]", 1))
+    assert "[1.0e4, 1.0e6]" in wide.read_text()
+    proc = run("verify", str(stored), str(wide))
+    assert proc.returncode == 1 and "SCENARIO" in proc.stdout and "normalised damping" in proc.stdout
+    proc = run("verify", str(stored), "example:fig09b_ffmax1200")
+    assert proc.returncode == 1 and "feedforward-band" in proc.stdout
+
+
+@pytest.mark.parametrize("content,needle", [
+    (None, "No such file"),
+    (b"{not json", "invalid JSON"),
+    (b"\xff\xfe\x00", "UTF-8"),
+    (b"[1, 2, 3]", "expected a certificate document"),
+    (b'{"kind": "magic"}', "kind: expected one of"),
+    (b'{"alpha": "1/2", "sectors": [], "boundaries": [], "continuity": []}', "only its 'lyapunov' part"),
+    (b"[" * 100000 + b"]" * 100000, "JSON"),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path: Path, content: bytes | None, needle: str) -> None:
+    path = tmp_path / "cert.json"
+    if content is not None:
+        path.write_bytes(content)
+    proc = run("verify", str(path))
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in proc.stderr
+
+
+def test_json_gives_the_checked_conditions_failures_and_margins(stored: Path, capsys) -> None:
+    assert main(["verify", str(stored), "--json", "-"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["verified"] is True and doc["failures"] == []
+    assert doc["checked"] == len(doc["conditions"]) == 16 + 2 * 16 + 4 + 12
+    assert set(doc["margins"]) == {"positive", "decrease", "boundary", "continuity"}
+    assert all(c["ok"] for c in doc["conditions"])
+    assert doc["rate"]["float"] <= json.loads(stored.read_text())["exact_rate"]
+
+
+def test_certify_exit_codes_distinguish_failed_from_undecided(tmp_path: Path) -> None:
+    sampled = tmp_path / "sampled.toml"
+    text = (ROOT / "examples" / "paper_mass.toml").read_text()
+    sampled.write_text(text.replace("[simulation]", "[simulation]\nsample_rate = 1000.0\nrobot_mass = 50.0", 1))
+    proc = run("certify", str(sampled), "--sectors", "8")
+    assert proc.returncode == 3 and proc.stdout.startswith("cannot decide: the sampled-data loop")
+    undamped = tmp_path / "undamped.toml"
+    undamped.write_text("[impedance]\nmass = 10.0\ndamping = 0.0\nstiffness = 0.0\nfeedforward = 1000.0\n"
+                        "[environment]\nstiffness = 1.0e5\ndamping = 0.0\n"
+                        "[switching.feedforward]\nmin = 1000.0\nmax = 1000.0\n[simulation]\nduration = 0.5\n")
+    proc = run("certify", str(undamped))
+    assert proc.returncode == 1 and proc.stdout.startswith("not stable"), proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("command", ["sliding", "simulate"])
+def test_a_run_that_cannot_finish_exits_3_not_1(monkeypatch, capsys, command: str) -> None:
+    """Exit 1 means "sliding found"; a run failure is "cannot decide" (3), on one line."""
+    import importlib
+
+    from hybrid import EventLimitError
+
+    def zeno(scenario, **kwargs):
+        raise EventLimitError(100_000, "v=0", 0.25, 1e-12)
+
+    monkeypatch.setattr(importlib.import_module("hybrid.simulate"), "simulate", zeno)
+    assert main([command, "example:fig09b_ffmax1200"]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("impswitch: cannot decide: the run failed:") and "v=0" in err[0]

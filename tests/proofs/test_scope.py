@@ -1,0 +1,129 @@
+"""Scopes that are stated and sound: every defect of the review gives a refusal or an honest
+partial certificate, decided in one place for certify, verify and sweep."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import paper_scenario
+
+from hybrid import (
+    Environment,
+    FeedforwardSwitching,
+    Impedance,
+    MassSwitching,
+    Sampling,
+    Scenario,
+    half_cycle_map,
+    sampled_stability,
+    simulate,
+)
+from proofs.certify import EXIT_CODES, certify
+from proofs.scope import certificate_scope
+
+
+def _sampled(robot_mass: float, rate: float) -> Scenario:
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                    0.5, sampling=Sampling(rate, robot_mass))
+
+
+def test_the_sampled_loop_of_a_50_kg_robot_at_1_khz_is_not_given_the_ideal_certificate() -> None:
+    scenario = _sampled(50.0, 1000.0)
+    modes = {m.mass: m for m in sampled_stability(scenario)}
+    assert modes[10.0].spectral_radius > 1.0  # its m_min mode is unstable there (the reason it matters)
+    cert = certify(scenario, sectors=8)
+    assert cert.status == "not-covered" and cert.exit_code == 3 and not cert.certified
+    assert "sampled-data loop" in cert.summary and "M_d = 10 kg: unstable" in cert.summary
+    assert "lyapunov" not in cert.document and cert.document["kind"] == "not-covered"
+    assert cert.document["covers"]["loop"].startswith("sampled-data loop at 1000 Hz")
+
+
+def test_an_undamped_oscillator_with_a_zero_band_is_not_stable_and_never_certified() -> None:
+    scenario = Scenario(Impedance(10.0, 0.0, 0.0, 1000.0), Environment(1.0e5, 0.0, 0.0),
+                        (FeedforwardSwitching(1000.0, 1000.0),), 2.0, 0.01, 0.1)  # stays in contact
+    cert = certify(scenario)
+    assert cert.status == "not-stable" and cert.exit_code == 1
+    # the oracle: the energy of the undamped oscillator is conserved along the exact run
+    traj = simulate(scenario)
+    s = traj.sample(np.linspace(0.0, 2.0, 2001))
+    energy = 10.0 * s["velocity"] ** 2 / 2 + 1.0e5 * (s["position"] - 0.01) ** 2 / 2
+    assert np.ptp(energy) <= 1e-9 * energy.max()
+    # a band, or damping, is what the proof needs: then it is certified
+    for law, env in ((FeedforwardSwitching(1000.0, 1001.0), Environment(1.0e5, 0.0, 0.0)),
+                     (FeedforwardSwitching(1000.0, 1000.0), Environment(1.0e5, 1.0, 0.0))):
+        ok = Scenario(Impedance(10.0, 0.0, 0.0, 1000.0), env, (law,), 2.0)
+        assert certify(ok).certified, (law, env)
+
+
+@pytest.mark.parametrize("policy", ["skip", "readjust-paper", "readjust-midpoint"])
+def test_the_band_certificate_requires_the_allow_policy(policy: str) -> None:
+    cert = certify(paper_scenario(FeedforwardSwitching(1000.0, 1200.0, policy)))
+    assert cert.status == "not-covered" and cert.exit_code == 3 and "'allow'" in cert.summary
+
+
+def test_readjust_paper_really_leaves_the_surface() -> None:
+    """Why the band certificate must not be issued for it: the robot leaves and re-impacts hard."""
+    traj = simulate(paper_scenario(FeedforwardSwitching(1000.0, 1200.0, "readjust-paper")))
+    assert any(e.kind == "separation" for e in traj.events)
+    assert max(p.force for p in traj.peaks) > 3500.0
+
+
+def test_both_laws_and_the_stiffness_law_are_out_of_scope() -> None:
+    from hybrid import StiffnessSwitching
+
+    both = certify(paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)))
+    assert both.status == "not-covered" and both.exit_code == 3 and "together" in both.summary
+    stiff = certify(paper_scenario(StiffnessSwitching(0.0, 5.0e4)))
+    assert stiff.status == "not-covered" and "(52)" in stiff.summary
+
+
+def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
+    """The mass + feedforward laws: certify refuses, and the sweep gives NaN with certify's reason."""
+    from analysis.sweep import certificate_notes, certified_rates
+
+    scenarios = [paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
+                 paper_scenario(MassSwitching(10.0, 20.0)),
+                 _sampled(50.0, 1000.0)]
+    rates = certified_rates(scenarios, sectors=8)
+    notes = certificate_notes(scenarios, rates)
+    assert math.isnan(rates[0]) and notes[0] == "not covered: " + certificate_scope(scenarios[0]).reason
+    assert rates[1] > 0 and notes[1].startswith("certified")
+    assert rates[1] <= certify(scenarios[1], sectors=8).document["alpha"] * (1 + 1e-12)
+    assert math.isnan(rates[2]) and "sampled-data loop" in notes[2]
+
+
+def test_an_undamped_constant_mass_reports_rate_zero_not_minus_zero() -> None:
+    scenario = Scenario(Impedance(10.0, 0.0, 0.0, 1000.0), Environment(1.0e5, 0.0, 0.0), (), 0.5)
+    assert half_cycle_map(10.0, 10.0, 1.0e5, 0.0).rate == 0.0
+    cert = certify(scenario, sectors=8)
+    rate = cert.document["exact_rate"]
+    assert rate == 0.0 and math.copysign(1.0, rate) == 1.0
+    assert cert.status == "infeasible" and cert.exit_code == 1  # V constant: no decay to certify
+
+
+def test_every_status_has_an_exit_code() -> None:
+    assert EXIT_CODES == {"certified": 0, "infeasible": 1, "not-stable": 1, "inconclusive": 3, "not-covered": 3}
+
+
+def test_the_cqlf_verdict_is_undecided_when_the_sdp_and_the_exact_test_disagree(monkeypatch) -> None:
+    from proofs import certificates
+    from proofs.certificates import build_problem, search_cqlf
+
+    problem = build_problem(paper_scenario(MassSwitching(10.0, 10.2)), sectors=8)  # mu = 1.02 < (1 + 2 zeta)^2
+    honest = search_cqlf(problem)
+    assert honest.verdict == "exists" and honest.sdp_verdict == "exists"  # exactly re-checked P
+    assert honest.analytic_verdict == "undecided"  # two zeta ends (outward rounding): four matrices, not a pair
+    monkeypatch.setattr(certificates, "shorten_narendra", lambda A1, A2: False)
+    forged = search_cqlf(problem)
+    assert forged.analytic_verdict == "none" and forged.sdp_verdict == "exists" and forged.verdict == "undecided"
+    assert forged.summary.startswith("whether a common quadratic function exists is undecided")
+
+
+def test_every_certificate_states_what_it_does_not_cover() -> None:
+    for scenario in (paper_scenario(MassSwitching(10.0, 20.0)), paper_scenario(FeedforwardSwitching(1000.0, 1200.0))):
+        cert = certify(scenario, sectors=8)
+        assert cert.certified
+        assert "not covered: free motion and contact loss" in cert.summary
+        assert cert.document["covers"]["not_covered"] and cert.document["covers"]["loop"].startswith("ideal")
