@@ -449,7 +449,8 @@ def test_a_symbolic_link_file_output_is_refused(tmp_path: Path, capsys: pytest.C
 
 
 # -- the option itself --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("argv", [["simulate", "x"], ["sliding", "x"], ["certify", "x"], ["derive", "--out", "d"],
+@pytest.mark.parametrize("argv", [["simulate", "x"], ["sliding", "x"], ["certify", "x"], ["verify", "c.json"],
+                                  ["derive", "--out", "d"],
                                   ["reproduce", "--out", "d"], ["sweep", "x", "--vary", "a=1:2:2", "--out", "d"],
                                   ["arm", "x"], ["design", "--force", "1", "--velocity", "1"]],
                          ids=lambda a: a[0])
