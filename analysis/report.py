@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -27,18 +28,23 @@ from . import figures as F
 from .examples_index import example_names, load_example
 from .studies import paper_case, rebound_study, summarize
 
-__all__ = ["Claim", "Report", "reproduce"]
+__all__ = ["Claim", "Report", "reproduce", "certificate_verdict", "midpoint_verdict", "mass_impact_verdict",
+           "duration_verdict", "fig13_verdict", "VERDICTS"]
+
+
+VERDICTS = ("confirmed", "contradicted", "refined", "not_checkable", "editorial")
+"""Every verdict word of the report (those of :class:`proofs.claims.ClaimVerdict`)."""
 
 
 @dataclass(frozen=True)
 class Claim:
-    """One row of the claims table."""
+    """One row of the claims table (``verdict`` is one of :data:`VERDICTS`)."""
 
     claim: str
     where: str
     paper: str
     measured: str
-    verdict: str  # confirmed | contradicted | refined
+    verdict: str  # one of VERDICTS
 
 
 @dataclass
@@ -69,6 +75,70 @@ def _fmt(x: float | None, digits: int = 4) -> str:
     return "-" if x is None else f"{x:.{digits}g}"
 
 
+# -- verdicts: pure functions of the measured values that the report prints -------------------
+def certificate_verdict(status: str, alpha: float | None, exact_rate: float | None, baseline_rate: float,
+                        robust_status: str | None = None) -> str:
+    """The claim "switching the mass by (39) dissipates faster, regardless of the environment".
+
+    ``contradicted`` if the exact rate is not above the rate without switching; ``confirmed`` if the
+    certified (lower-bound) rate is above it and the robust certificate, when one was computed, holds too;
+    ``not_checkable`` otherwise (no certificate, or the bound does not separate the two rates).
+    """
+    if exact_rate is not None and exact_rate <= baseline_rate:
+        return "contradicted"
+    certified = status == "certified" and alpha is not None and alpha > baseline_rate
+    if certified and robust_status in (None, "certified"):
+        return "confirmed"
+    return "not_checkable"
+
+
+def midpoint_verdict(sliding_crossing: str | None) -> str:
+    """The claim "the midpoint readjustment avoids the sliding regime", from the measured sliding.
+
+    ``sliding_crossing`` is ``None`` (no sliding), ``"+-"`` (sliding entered at a + -> - switch, the
+    (63) regime that the readjustment targets) or ``"-+"`` (at a - -> + switch, the (68) regime).
+    """
+    return {None: "confirmed", "-+": "refined", "+-": "contradicted"}[sliding_crossing]
+
+
+def _sliding_crossing(traj: Any, ff_min: float) -> str | None:
+    """Direction of the switch at which ``traj`` enters sliding: the mode before it is ff_min at + -> -."""
+    if traj.sliding is None:
+        return None
+    switches = [e for e in traj.events if e.kind is EventKind.SWITCH and e.t <= traj.sliding.t + 1e-12]
+    before = switches[-1].mode_before.feedforward if switches else ff_min
+    return "+-" if abs(before - ff_min) <= 1e-9 * max(1.0, abs(ff_min)) else "-+"
+
+
+def decreasing(values: list[float]) -> bool:
+    """Strictly decreasing (each value below the previous one)."""
+    return all(b < a for a, b in zip(values, values[1:], strict=False))
+
+
+def mass_impact_verdict(v_mmax: list[float], v_mmin: list[float]) -> str:
+    """The impact velocity falls as m_max rises (``v_mmax`` in increasing m_max) and as m_min falls
+    (``v_mmin`` in decreasing m_min): ``confirmed`` iff both sequences decrease."""
+    return "confirmed" if decreasing(v_mmax) and decreasing(v_mmin) else "contradicted"
+
+
+def duration_verdict(measured_ms: float, printed_ms: float, rel_tol: float = 0.1) -> str:
+    """A printed duration against the measured one: ``confirmed`` within ``rel_tol``."""
+    return "confirmed" if abs(measured_ms - printed_ms) <= rel_tol * printed_ms else "contradicted"
+
+
+def fig13_verdict(peaks: list[float], sliding_times: list[float | None]) -> str:
+    """"Decreasing ff_min reduces the peaks, but the system slides sooner" (values in decreasing ff_min).
+
+    ``confirmed`` if the peaks decrease and the sliding starts strictly sooner (never = infinitely late);
+    ``refined`` if only the peaks decrease; ``contradicted`` if they do not.
+    """
+    if not decreasing(peaks):
+        return "contradicted"
+    times = [math.inf if t is None else t for t in sliding_times]
+    sooner = decreasing(times) and math.isfinite(times[-1])
+    return "confirmed" if sooner else "refined"
+
+
 # -- the steps --------------------------------------------------------------------------------
 def _derivations(rep: Report, pdf: bool) -> None:
     from proofs import write_outputs
@@ -78,17 +148,27 @@ def _derivations(rep: Report, pdf: bool) -> None:
     counts: dict[str, int] = {}
     for e in doc["equations"]:
         counts[e["verdict"]] = counts.get(e["verdict"], 0) + 1
-    differs = [str(e["number"]) for e in doc["equations"] if e["verdict"] == "differs"]
+
+    def listed(category: str) -> str:
+        return ", ".join(f"({e['number']})" for e in doc["equations"] if e.get("category") == category) or "none"
+
+    n_math = sum(e.get("category") == "mathematical" for e in doc["equations"])
+    n_notation = sum(e.get("category") == "notation" for e in doc["equations"])
     rep.notes.append(f"Derivations: {counts.get('verified', 0)} equations verified, {counts.get('differs', 0)} differ "
-                     f"({', '.join('(' + d + ')' for d in differs)}), {counts.get('not_checkable', 0)} not checkable; "
+                     f"({n_math} mathematical errata: {listed('mathematical')}; {n_notation} notation slips: "
+                     f"{listed('notation')}), {counts.get('not_checkable', 0)} not checkable; "
                      f"PDF {'written' if (rep.out / 'derivations' / 'derivations.pdf').exists() else 'not written'}.")
-    rows = [[str(e["number"]), e["verdict"], e["note"][:160]] for e in doc["equations"] if e["verdict"] == "differs"]
-    rep.tables["Equations that differ from the derivation"] = (["eq.", "verdict", "note"], rows)
-    mapping = {"confirmed": "confirmed", "contradicted": "contradicted", "refined": "refined"}
+    for category, title in (("mathematical", "Mathematical errata (equations that differ from the derivation)"),
+                            ("notation", "Notation slips (a symbol-level correction makes the equation verified)")):
+        rows = [[str(e["number"]), e["verdict"], e["note"][:160]] for e in doc["equations"]
+                if e.get("category") == category]
+        rep.tables[title] = (["eq.", "verdict", "note"], rows)
     for c in doc["claims"]:
         eqs = ", ".join(f"({n})" for n in c.get("equations", [])) or "text"
-        rep.claims.append(Claim(f"[{c['id']}] (algebra)", eqs, c["statement"][:240], c.get("note", "")[:300],
-                                mapping.get(c["verdict"], c["verdict"])))
+        scope = " [at the paper's values only]" if c.get("scope", "general") != "general" else ""
+        reason = f" [{c['verdict']}: {c['reason']}]" if c.get("reason") else ""
+        rep.claims.append(Claim(f"[{c['id']}] (algebra)", eqs, c["statement"][:240],
+                                c.get("note", "")[:300] + scope + reason, c["verdict"]))
 
 
 def _sliding_checks(rep: Report) -> None:
@@ -140,14 +220,21 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
     rows.append(["feedforward 1000/1200 N (band)", band.status, "-", "-", "-", "-"])
     rep.tables[f"Stability certificates ({sectors} sectors, exactly re-verified)"] = (
         ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V"], rows)
+    from hybrid import half_cycle_map
+
+    baseline = half_cycle_map(10.0, 10.0, 1.0e5, 20.0).rate  # the same contact with M_d = 10 kg, no switching
+    doc = cert.document
+    alpha, exact = doc.get("alpha"), doc.get("exact_rate")
     rep.claims.append(Claim(
         "Switching the mass by (39) dissipates the energy faster, regardless of the environment",
         "3.2.1, 5", "improves the damping regardless of the characteristics of the environment (no proof)",
-        f"certified exponential rate {cert.document['alpha']:.4g} 1/s ({100 * cert.document['rate_ratio']:.1f}% of the "
-        f"exact {cert.document['exact_rate']:.4g} 1/s) vs 1.0 1/s without switching; no common quadratic Lyapunov "
-        f"function exists (SDP and Shorten-Narendra)" + ("; robust certificate over K_e in [1e4, 1e6], B_e in "
-                                                         "[5, 50]: " + rows[1][1] if robust else ""),
-        "confirmed"))
+        f"{cert.status}: certified exponential rate {_fmt(alpha)} 1/s ({_fmt(100 * (doc.get('rate_ratio') or 0), 3)}% "
+        f"of the exact {_fmt(exact)} 1/s) vs {baseline:.4g} 1/s without switching; common quadratic Lyapunov "
+        f"function: {doc['cqlf'].get('verdict', '-')}" + ("; robust certificate over K_e in [1e4, 1e6], B_e in "
+                                                          "[5, 50]: " + rows[1][1] if robust
+                                                          else "; no robust certificate computed: the paper's "
+                                                          "environment only"),
+        certificate_verdict(cert.status, alpha, exact, baseline, rows[1][1] if robust else None)))
     return cert.document
 
 
@@ -210,7 +297,7 @@ def _force_studies(rep: Report) -> dict:
                             "smaller peaks, sooner sliding",
                             f"first peak {' / '.join(f'{p:.0f}' for p in p13)} N; sliding from "
                             + " / ".join("never" if x is None else f"{x * 1e3:.1f} ms" for x in sl13),
-                            "confirmed" if p13[0] > p13[1] > p13[2] else "refined"))
+                            fig13_verdict(p13, sl13)))
     return trajs
 
 
@@ -238,12 +325,15 @@ def _policy_studies(rep: Report) -> dict:
                             f"as printed, (69) gives ff_max = {paper.events[4].mode_after.feedforward:.1f} N at the "
                             f"third peak: {len(seps)} contact losses, re-impact peaks up to {max_paper:.0f} N",
                             "contradicted" if seps else "confirmed"))
+    crossing = _sliding_crossing(mid, 1000.0)
+    measured = {None: "no sliding regime",
+                "-+": "avoids the (63) regime at the third peak, but the next minimum lands inside the band: sliding "
+                      "by (68) at a - -> + switch",
+                "+-": "sliding by (63) at a + -> - switch"}[crossing]
+    if mid.sliding is not None:
+        measured += f", from {mid.sliding.t * 1e3:.1f} ms at {mid.sliding.force:.1f} N"
     rep.claims.append(Claim("The midpoint readjustment (f + ff_min)/2 avoids the sliding regime", "Fig. 12 (corrected)",
-                            "(the paper's intent: ff_min < ff_max < f)",
-                            "avoids the (63) regime at the third peak, but the next minimum lands inside the band: "
-                            + ("sliding by (68) at " + f"{mid.sliding.t * 1e3:.1f} ms, {mid.sliding.force:.1f} N"
-                               if mid.sliding else "no sliding"),
-                            "refined"))
+                            "(the paper's intent: ff_min < ff_max < f)", measured, midpoint_verdict(crossing)))
     return out
 
 
@@ -274,7 +364,8 @@ def _rebound_studies(rep: Report) -> None:
                             f"{results['m_max'][-1].impact_velocity_sim:.4f}; m_min 1: "
                             f"{results['m_min'][-1].impact_velocity_sim:.4f} m/s (closed form agrees to "
                             f"{max(abs(r.impact_velocity_sim / r.impact_velocity_closed - 1) for r in mm):.0e})",
-                            "confirmed"))
+                            mass_impact_verdict([r.impact_velocity_sim for r in results["m_max"]],
+                                                [r.impact_velocity_sim for r in results["m_min"]])))
     t_min = [r.return_time_sim for r in results["m_min"]]
     rep.claims.append(Claim("Decreasing m_min makes the time from contact loss to the new impact shorter", "Fig. 15",
                             "shorter", " / ".join(f"{t * 1e3:.3f}" for t in t_min) + " ms for m_min 10 / 5 / 2 / 1",
@@ -289,7 +380,7 @@ def _rebound_studies(rep: Report) -> None:
     t1 = results["m_max"][0].stop_time_sim
     rep.claims.append(Claim("The first phase of the rebound lasts 1000 ms", "Fig. 14 text", "1000 milliseconds",
                             f"{t1 * 1e3:.4f} ms with the paper's set (M_d = 10 kg, ff = 1000 N, B_d = 10 N s/m)",
-                            "contradicted"))
+                            duration_verdict(t1 * 1e3, 1000.0)))
 
 
 def _design_claim(rep: Report) -> None:
@@ -392,12 +483,16 @@ def _md_table(head: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
+def _claim_summary(claims: list[Claim]) -> str:
+    """``Claims: 20 confirmed, 9 contradicted, ...`` with every verdict word."""
+    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+    return "Claims: " + ", ".join(f"{n} {v.replace('_', ' ')}" for v, n in counts.items()) + "."
+
+
 def _write(rep: Report) -> None:
     claims = [[c.claim, c.where, c.paper, c.measured, c.verdict] for c in rep.claims]
-    counts = {v: sum(c.verdict == v for c in rep.claims) for v in ("confirmed", "contradicted", "refined")}
-    md = ["# impedance-switching: the paper reproduced", "",
-          f"Claims: {counts['confirmed']} confirmed, {counts['contradicted']} contradicted, "
-          f"{counts['refined']} refined.", ""]
+    summary = _claim_summary(rep.claims)
+    md = ["# impedance-switching: the paper reproduced", "", summary, ""]
     md += [f"- {n}" for n in rep.notes] + [""]
     md += ["## The paper's claims", "", _md_table(["claim", "where", "the paper", "measured", "verdict"], claims), ""]
     for title, (head, rows) in rep.tables.items():
@@ -423,10 +518,10 @@ def _write(rep: Report) -> None:
              "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
              "table{border-collapse:collapse;margin:1em 0;font-size:13px}td,th{border:1px solid #ccc;padding:4px 6px;"
              "vertical-align:top}th{background:#f0f0f0}.confirmed{background:#e3f6e3}.contradicted{background:#fbe3e3}"
-             ".refined{background:#fff4d6}img{max-width:100%;border:1px solid #ddd}figure{margin:1.5em 0}",
+             ".refined{background:#fff4d6}.not_checkable,.editorial{background:#eeeeee}"
+             "img{max-width:100%;border:1px solid #ddd}figure{margin:1.5em 0}",
              "</style></head><body>", "<h1>impedance-switching: the paper reproduced</h1>",
-             f"<p>Claims: {counts['confirmed']} confirmed, {counts['contradicted']} contradicted, "
-             f"{counts['refined']} refined.</p><ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in rep.notes)
+             f"<p>{html.escape(summary)}</p><ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in rep.notes)
              + "</ul>", "<h2>The paper's claims</h2>",
              table(["claim", "where", "the paper", "measured", "verdict"], claims, verdict_col=4)]
     for title, (head, rows) in rep.tables.items():
