@@ -192,6 +192,8 @@ def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) ->
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("tangential deviation [m]")
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    from .outputs import PNG_METADATA
+
+    fig.savefig(path, dpi=110, metadata=PNG_METADATA)
     plt.close(fig)
     return path

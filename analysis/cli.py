@@ -73,7 +73,16 @@ def _clean(obj: Any) -> Any:
 
 
 def _write_json(doc: dict, target: str) -> None:
-    text = json.dumps(_clean(doc), indent=2, default=_json_default, allow_nan=False) + "\n"
+    """Write ``doc`` as strict JSON, marked ``"generator": "impswitch <version>"`` (an output)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from .outputs import GENERATOR
+
+    try:
+        mark = f"{GENERATOR} {version('impedance-switching')}"
+    except PackageNotFoundError:  # a source checkout that is not installed
+        mark = GENERATOR
+    text = json.dumps(_clean({"generator": mark, **doc}), indent=2, default=_json_default, allow_nan=False) + "\n"
     if target == "-":
         sys.stdout.write(text)
     else:

@@ -42,10 +42,18 @@ from typing import Any
 
 from .errors import OutputError
 
-__all__ = ["OutputError", "check_output_file", "check_output_dir", "add_overwrite_option", "OutputDir",
+__all__ = ["GENERATOR", "PNG_METADATA", "OutputError", "check_output_file", "check_output_dir", "add_overwrite_option",
+           "OutputDir",
            "MANIFEST", "MANIFEST_FORMAT", "MANIFEST_VERSION", "DERIVE_FILES", "reproduce_files", "sha256_file"]
 
 _PNG = b"\x89PNG\r\n\x1a\n"
+GENERATOR = "impswitch"
+"""The mark of a file output: the ``"generator"`` key of a JSON document, the ``Software`` text
+chunk of a PNG (:data:`PNG_METADATA`), the first line ``# impswitch`` of a TOML scenario. A file
+without it is foreign (a user's ``config.json`` is a JSON object too) and is never replaced
+without ``--overwrite``."""
+PNG_METADATA = {"Software": GENERATOR}
+"""``savefig(..., metadata=PNG_METADATA)`` marks a PNG as an output of this package."""
 
 MANIFEST = ".impswitch-manifest.json"
 MANIFEST_FORMAT = "impswitch-output-manifest"
@@ -115,12 +123,14 @@ def _is_output(path: Path, kind: str) -> bool:
     except OSError:
         return False
     if kind == "png":
-        return path.suffix.lower() == ".png" and head.startswith(_PNG)
+        return (path.suffix.lower() == ".png" and head.startswith(_PNG)
+                and b"tEXtSoftware\x00" + GENERATOR.encode() in head)
     if kind == "json":
         if path.suffix.lower() != ".json":
             return False
         try:
-            return isinstance(json.loads(head.decode("utf-8")), dict)
+            doc = json.loads(head.decode("utf-8"))
+            return isinstance(doc, dict) and str(doc.get("generator", "")).startswith(GENERATOR)
         except (UnicodeDecodeError, json.JSONDecodeError):
             return False
     if kind == "toml":

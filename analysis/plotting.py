@@ -48,6 +48,8 @@ def plot_trajectory(traj: Trajectory, path: str | Path, *, points: int = 4000) -
     ax.set_title("phase plane")
     ax.legend(fontsize=8)
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    from .outputs import PNG_METADATA
+
+    fig.savefig(path, dpi=110, metadata=PNG_METADATA)
     plt.close(fig)
     return path

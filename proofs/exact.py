@@ -606,6 +606,10 @@ def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
         out.fail(f"zeta: the interval [{float(zeta[0]):.9g}, {float(zeta[1]):.9g}] does not enclose the normalised "
                  f"damping B / (2 sqrt(K m_min)) of the box (K in [{K[0]:g}, {K[1]:g}], B in [{B[0]:g}, {B[1]:g}])")
     lyap = check_lyapunov(doc.get("lyapunov"), Fraction(m_min), Fraction(m_max), zeta)
+    count = doc.get("sectors")
+    sectors = doc.get("lyapunov", {}).get("sectors") if isinstance(doc.get("lyapunov"), Mapping) else None
+    if isinstance(sectors, list) and count != len(sectors):
+        out.fail(f"sectors: the document says {count!r} sectors, its Lyapunov function has {len(sectors)}")
     out.failures += list(lyap.failures)
     out.conditions += list(lyap.conditions)
     out.margins.update(lyap.margins)

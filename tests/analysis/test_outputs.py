@@ -360,8 +360,10 @@ def _is_json_object(data: bytes) -> bool:
         return False
 
 
-JSON = FileOutput("--json", "out.json", _is_json_object, b'{"earlier": true}\n', lambda b: b"edited by hand\n" + b)
-PLOT = FileOutput("--plot", "out.png", lambda b: b.startswith(PNG), PNG + b"earlier", lambda b: b"X" + b[1:])
+JSON = FileOutput("--json", "out.json", _is_json_object, b'{"generator": "impswitch 0.1.0", "earlier": true}\n',
+                  lambda b: b"edited by hand\n" + b)
+PLOT = FileOutput("--plot", "out.png", lambda b: b.startswith(PNG), PNG + b"\x00\x00\x00\x12tEXtSoftware\x00impswitch",
+                  lambda b: b"X" + b[1:])
 TOML = FileOutput("--scenario", "out.toml", lambda b: b.startswith(b"# impswitch "), b"# impswitch design: earlier\n",
                   lambda b: b"# my edits\n" + b)
 
@@ -462,3 +464,15 @@ def test_every_writing_command_accepts_overwrite(argv: list[str]) -> None:
         assert parser.parse_args([*argv, "--force"]).overwrite is True
     else:  # there --force is the force reference
         assert parser.parse_args(argv).force == 1.0
+
+
+@pytest.mark.parametrize("foreign", [b'{"my": "config", "gains": [1, 2]}\n', PNG + b"a user's picture"])
+def test_a_users_json_object_or_png_is_not_an_earlier_output(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                                              foreign: bytes) -> None:
+    """Only files marked as outputs of impswitch (the "generator" key, the PNG Software chunk) count."""
+    name = "config.json" if foreign.startswith(b"{") else "picture.png"
+    target = tmp_path / name
+    target.write_bytes(foreign)
+    option = "--json" if name.endswith(".json") else "--plot"
+    code, err = run(capsys, "simulate", "example:paper_mass", option, str(target))
+    assert code == 2 and "--overwrite" in err and target.read_bytes() == foreign
