@@ -207,19 +207,19 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
     (folder / "paper_mass.json").write_text(json.dumps(cert.document, indent=1) + "\n")
     rows = [["paper mass case (m 10/20 kg)", cert.status, _fmt(cert.document.get("alpha")),
              _fmt(cert.document.get("exact_rate")), _fmt(cert.document.get("rate_ratio"), 3),
-             "no" if not cert.document["cqlf"]["sdp_exists"] else "yes"]]
+             cert.document["cqlf"]["verdict"]]]
     if robust:
         box = EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0))
         rc = certify(sc, box, sectors=sectors)
         (folder / "paper_mass_robust.json").write_text(json.dumps(rc.document, indent=1) + "\n")
         rows.append(["K_e in [1e4, 1e6], B_e in [5, 50]", rc.status, _fmt(rc.document.get("alpha")),
                      _fmt(rc.document.get("exact_rate")), _fmt(rc.document.get("rate_ratio"), 3),
-                     "no" if not rc.document["cqlf"]["sdp_exists"] else "yes"])
+                     rc.document["cqlf"]["verdict"]])
     band = certify(paper_case(FeedforwardSwitching(1000.0, 1200.0)))
     (folder / "feedforward_band.json").write_text(json.dumps(band.document, indent=1) + "\n")
     rows.append(["feedforward 1000/1200 N (band)", band.status, "-", "-", "-", "-"])
     rep.tables[f"Stability certificates ({sectors} sectors, exactly re-verified)"] = (
-        ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V"], rows)
+        ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V exists"], rows)
     from hybrid import half_cycle_map
 
     baseline = half_cycle_map(10.0, 10.0, 1.0e5, 20.0).rate  # the same contact with M_d = 10 kg, no switching
