@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from hybrid.errors import EventLimitError, HybridModelError, ScenarioError, one_line
 
 from .errors import OutputError, UsageError
-from .outputs import check_output_dir, check_output_file
+from .outputs import check_output_file
 
 if TYPE_CHECKING:
     from hybrid import EnvironmentBox, Scenario
@@ -209,7 +209,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     from .outputs import OutputDir, reproduce_files
 
-    check_output_dir("--out", args.out, overwrite=args.overwrite)  # (OutputDir checks it again)
     out = OutputDir("--out", args.out, "reproduce", overwrite=args.overwrite)
     noise = _noise_study()
     pdf = not args.no_pdf and not args.quick and shutil.which("pdflatex") is not None
@@ -218,9 +217,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     with out as stage:  # written in DIR/.impswitch-staging-*, moved into DIR when every target may be replaced
         rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=out.stream(sys.stderr))
-    counts = {v: sum(c.verdict == v for c in rep.claims) for v in ("confirmed", "contradicted", "refined")}
-    print(f"claims: {counts['confirmed']} confirmed, {counts['contradicted']} contradicted, "
-          f"{counts['refined']} refined; {len(rep.figures)} figures")
+    counts: dict[str, int] = {}
+    for claim in rep.claims:
+        counts[claim.verdict] = counts.get(claim.verdict, 0) + 1
+    print("claims: " + ", ".join(f"{n} {word.replace('_', ' ')}" for word, n in sorted(counts.items()))
+          + f"; {len(rep.figures)} figures")
     print(f"wrote {out.path / 'report.html'} and {out.path / 'report.md'}")
     return EXIT_OK
 

@@ -74,11 +74,15 @@ def run_derive(args: argparse.Namespace) -> int:
     claim_counts: dict[str, int] = {}
     for claim in report.claims:
         claim_counts[claim.verdict.value] = claim_counts.get(claim.verdict.value, 0) + 1
+    math_slips = report.numbers(Verdict.DIFFERS, "mathematical")
+    notation = report.numbers(Verdict.DIFFERS, "notation")
     print(
-        f"equations: {counts[Verdict.VERIFIED]} verified, {counts[Verdict.DIFFERS]} differ, "
-        f"{counts[Verdict.NOT_CHECKABLE]} not checkable"
+        f"equations: {counts[Verdict.VERIFIED]} verified, {counts[Verdict.DIFFERS]} differ "
+        f"({len(math_slips)} mathematical, {len(notation)} notation), {counts[Verdict.NOT_CHECKABLE]} not checkable"
     )
     print(f"differing equations: {differs}")
+    print("mathematical errata: " + (", ".join(f"({n})" for n in math_slips) or "none")
+          + "; notation slips: " + (", ".join(f"({n})" for n in notation) or "none"))
     print("claims: " + ", ".join(f"{n} {word}" for word, n in sorted(claim_counts.items())))
     print(f"wrote {out.path / result.tex.name} and {out.path / result.errata.name}")
     print(f"{result.pdf_message}" + (f": {out.path / result.pdf.name}" if result.pdf is not None else ""))

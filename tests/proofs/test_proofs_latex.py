@@ -147,8 +147,12 @@ def test_derive_command(
     assert args.func(args) == 0
     out = capsys.readouterr().out
     n = {v: len(report.numbers(v)) for v in Verdict}
-    summary = f"{n[Verdict.VERIFIED]} verified, {n[Verdict.DIFFERS]} differ, {n[Verdict.NOT_CHECKABLE]} not checkable"
+    maths, notation = (report.numbers(Verdict.DIFFERS, c) for c in ("mathematical", "notation"))
+    assert len(maths) + len(notation) == n[Verdict.DIFFERS]
+    summary = (f"{n[Verdict.VERIFIED]} verified, {n[Verdict.DIFFERS]} differ ({len(maths)} mathematical, "
+               f"{len(notation)} notation), {n[Verdict.NOT_CHECKABLE]} not checkable")
     assert summary in out
+    assert "mathematical errata: " + ", ".join(f"({k})" for k in maths) in out
     assert ", ".join(f"({k})" for k in report.numbers(Verdict.DIFFERS)) in out
     assert "PDF not requested" in out
     assert (tmp_path / "new" / "errata.json").exists()
