@@ -61,7 +61,7 @@ if TYPE_CHECKING:
 
 __all__ = ["METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult", "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
-           "certified_rates", "certificate_notes"]
+           "certified_rates", "certificate_notes", "certificate_column"]
 
 METRICS: dict[str, str] = {
     "first_peak": "N",
@@ -220,7 +220,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
 
         res = simulate_batch(scenarios, errors="record", extrema="settling_time" in chunk.metrics)
         values = compute_metrics(res, chunk.metrics, sectors=chunk.sectors)
-        notes = (certificate_notes(res.scenarios, values["certified_rate"]) if "certified_rate" in chunk.metrics
+        notes = (certificate_notes(res.scenarios, sectors=chunk.sectors) if "certified_rate" in chunk.metrics
                  else [""] * len(index))
         for k, j in enumerate(index):
             status = "ok" if res.status[k] == "ok" else f"failed: {res.status[k]}"
@@ -299,43 +299,53 @@ def _solver(sectors: int) -> CertificateSolver:
 
 
 def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.ndarray:
-    """``certified_rate`` [1/s] of each scenario: the exactly verified ``alpha sqrt((K_d + K_e) /
-    m_min)`` rounded toward zero, NaN where no piecewise-quadratic certificate covers the scenario
-    (decided by :func:`proofs.scope.certificate_scope`, as ``impswitch certify`` decides it) or
-    none was found; :func:`certificate_notes` says which."""
+    """``certified_rate`` [1/s] of each scenario (see :func:`certificate_column`)."""
+    return certificate_column(scenarios, sectors=sectors)[0]
+
+
+def certificate_notes(scenarios: Sequence[Scenario], rates: np.ndarray | None = None, *,
+                      sectors: int = 16) -> list[str]:
+    """The ``certified_rate_note`` of each scenario (see :func:`certificate_column`; memoised, so
+    asking after :func:`certified_rates` solves nothing again)."""
+    return certificate_column(scenarios, sectors=sectors)[1]
+
+
+def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> tuple[np.ndarray, list[str]]:
+    """The ``certified_rate`` [1/s] and its note for each scenario.
+
+    The rate is the exactly verified ``alpha sqrt((K_d + K_e) / m_min)``, rounded toward zero. It
+    is NaN where no piecewise-quadratic certificate covers the scenario (decided by
+    :func:`proofs.scope.certificate_scope`, as ``impswitch certify`` decides it), where none is
+    found, or where the normalised problem is beyond the solver (that point only); the note
+    says which: ``certified: ...``, ``not certified: ...``, ``not covered: <reason>``,
+    ``not stable: <reason>``, ``not a rate: ...`` or ``cannot decide: <error>``.
+    """
     from proofs.certificates import build_problem
     from proofs.exact import float_toward_zero, rate_lower_bound
     from proofs.scope import PIECEWISE_QUADRATIC, certificate_scope
 
-    out = np.full(len(scenarios), np.nan)
+    rates, notes = np.full(len(scenarios), np.nan), []
     for i, sc in enumerate(scenarios):
         scope = certificate_scope(sc)
-        if scope.kind != PIECEWISE_QUADRATIC:
+        if scope.kind is None:
+            notes.append(("not stable: " if scope.verdict == "not-stable" else "not covered: ") + scope.reason)
             continue
-        problem = build_problem(sc, sectors=sectors)
-        alpha = _solver(sectors).alpha(problem)
-        if alpha is not None:
-            out[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), problem.stiffness[0], problem.m_min))
-    return out
-
-
-def certificate_notes(scenarios: Sequence[Scenario], rates: np.ndarray) -> list[str]:
-    """The CSV note of each ``certified_rate``: ``certified (...)``, ``not certified (...)``, or
-    ``not covered: <reason>`` / ``not stable: <reason>`` from :func:`proofs.scope.certificate_scope`."""
-    from proofs.scope import PIECEWISE_QUADRATIC, certificate_scope
-
-    notes = []
-    for sc, rate in zip(scenarios, rates, strict=True):
-        scope = certificate_scope(sc)
-        if scope.kind == PIECEWISE_QUADRATIC:
-            notes.append("certified: ideal loop, contact dynamics" if math.isfinite(rate)
-                         else "not certified: no piecewise-quadratic function found")
-        elif scope.kind is not None:
+        if scope.kind != PIECEWISE_QUADRATIC:
             notes.append(f"not a rate: a {scope.kind} certificate covers this scenario (impswitch certify)")
-        else:
-            word = "not stable" if scope.verdict == "not-stable" else "not covered"
-            notes.append(f"{word}: {scope.reason}")
-    return notes
+            continue
+        try:
+            problem = build_problem(sc, sectors=sectors)
+            alpha = _solver(sectors).alpha(problem)
+        except (ArithmeticError, ValueError) as err:  # e.g. a normalised damping beyond double precision
+            notes.append(f"cannot decide: {type(err).__name__}: {err}")
+            continue
+        if alpha is None:
+            notes.append("not certified: no piecewise-quadratic function found")
+            continue
+        K_lo = Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness)
+        rates[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), K_lo, problem.m_min))
+        notes.append("certified: ideal loop, contact dynamics")
+    return rates, notes
 
 
 def certificate_map(base_scenario: Scenario, m_min_values: Sequence[float], m_max_values: Sequence[float], *,

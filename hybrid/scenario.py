@@ -320,9 +320,10 @@ def scenario_box_from_dict(data: Mapping[str, Any]) -> tuple[Scenario, Environme
     box = EnvironmentBox(bounds.get("stiffness", (0.0, 0.0)), bounds.get("damping", (0.0, 0.0)))
     (k0, k1), (b0, b1) = box.stiffness, box.damping
     if "stiffness" in bounds:
-        env["stiffness"] = (k0 * k1) ** 0.5 if k0 > 0.0 else 0.5 * (k0 + k1)
+        # geometric mean, without overflow near 1e308; a point stays exactly itself
+        env["stiffness"] = k0 if k0 == k1 else (k0**0.5 * k1**0.5 if k0 > 0.0 else 0.5 * k0 + 0.5 * k1)
     if "damping" in bounds:
-        env["damping"] = 0.5 * (b0 + b1)
+        env["damping"] = b0 if b0 == b1 else 0.5 * b0 + 0.5 * b1
     return scenario_from_dict({**data, "environment": env}), box
 
 

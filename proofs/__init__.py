@@ -40,7 +40,7 @@ _EXPORTS = {
     "lyapunov_value": "certify",
     "search_cqlf": "certificates",
     "search_pwq": "certificates",
-    "shorten_narendra": "certificates",
+    "shorten_narendra": "exact",
     "verify_certificate": "exact",
     "Claim": "claims",
     "ClaimVerdict": "claims",

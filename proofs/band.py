@@ -29,6 +29,8 @@ import sympy as sp
 
 from hybrid import EnvironmentBox, Scenario
 
+from .scope import band_description
+
 __all__ = ["BandCertificate", "certify_feedforward_band"]
 
 
@@ -53,7 +55,7 @@ def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = No
     law = scenario.feedforward_law
     if law is None:
         raise ValueError("switching.feedforward: expected a feedforward law for a band certificate")
-    imp, env = scenario.impedance, scenario.environment
+    env = scenario.environment
     box = box or EnvironmentBox((env.stiffness, env.stiffness), (env.damping, env.damping))
     M, B, K, x, v, xe, Ke = sp.symbols("M B K x v x_e K_e", real=True)
     ffmin, ffmax = sp.Rational(law.ff_min), sp.Rational(law.ff_max)
@@ -71,13 +73,7 @@ def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = No
         derivative[name] = sp.sstr(sp.factor(sp.expand(dEdt)))
     if delta < 0:
         ok = False
-    Kd = float(imp.stiffness)
-    band = {
-        "set": "xdot = 0 and ff_min <= K_d x + K_e (x - x_e) <= ff_max",
-        "force_interval_when_Kd_is_0": [law.ff_min, law.ff_max],
-        "K_d": Kd,
-        "environment_box": box.to_dict(),
-    }
+    band = band_description(scenario, box)
     if not ok:
         return BandCertificate("inconclusive", "the energy identity did not simplify to -B v^2 - Delta |v|",
                                sp.sstr(energy), derivative, band)

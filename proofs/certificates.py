@@ -57,16 +57,22 @@ from typing import Any
 import cvxpy as cp
 import numpy as np
 
-from hybrid import EnvironmentBox, Scenario, half_cycle_map
+from hybrid import EnvironmentBox, Scenario
+from hybrid.return_map import box_decay_rate
 
 from .exact import (
     ExactCheck,
     Matrix,
+    analytic_cqlf_verdict,
     check_lyapunov,
     cone_matrix,
+    contact_intervals,
+    cqlf_oracle,
+    cqlf_verdict,
     float_toward_zero,
     frac,
-    is_positive_definite,
+    is_common_quadratic,
+    shorten_narendra,
     zeta_enclosure,
 )
 
@@ -155,32 +161,24 @@ def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
 
     Without a mass law the two masses are equal (a single mode).
     """
-    imp, env = scenario.impedance, scenario.environment
+    env = scenario.environment
     law = scenario.mass_law
-    m_min, m_max = (_q(law.m_min), _q(law.m_max)) if law else (_q(imp.mass), _q(imp.mass))
+    m_min, m_max = (_q(law.m_min), _q(law.m_max)) if law else (_q(scenario.impedance.mass),) * 2
     box = box or EnvironmentBox((env.stiffness, env.stiffness), (env.damping, env.damping))
-    K = (imp.stiffness + box.stiffness[0], imp.stiffness + box.stiffness[1])
-    B = (imp.damping + box.damping[0], imp.damping + box.damping[1])
-    if not K[0] > 0:
+    K_exact, B_exact = contact_intervals(scenario, box)  # K_d + K_e, B_d + B_e added exactly
+    if not K_exact[0] > 0:
         raise ValueError("environment.stiffness: expected K_d + K_e > 0 for a contact certificate, got 0")
-    zeta = zeta_enclosure(K, B, m_min)  # rational, rounded outwards (re-checked exactly by proofs.exact)
+    zeta = zeta_enclosure(K_exact, B_exact, m_min)  # rational, rounded outwards (re-checked by proofs.exact)
+    K = (float(K_exact[0]), float(K_exact[1]))
+    B = (float(B_exact[0]), float(B_exact[1]))
     return MassSwitchingProblem(m_min, m_max, zeta, K, B, sectors)
 
 
 def exact_rate(problem: MassSwitchingProblem, grid: int = 1) -> float | None:
     """The exact decay rate (half-cycle map, :func:`hybrid.half_cycle_map`) in 1/s, the
     minimum over a ``grid x grid`` sampling of the box (corners included); ``None`` if a mode
-    does not oscillate somewhere in the box."""
-    Ks = np.geomspace(*problem.stiffness, grid) if grid > 1 else [problem.stiffness[0]]
-    Bs = np.linspace(*problem.damping, grid) if grid > 1 else [problem.damping[0]]
-    rates = []
-    for K in Ks:
-        for B in Bs:
-            try:
-                rates.append(half_cycle_map(float(problem.m_min), float(problem.m_max), float(K), float(B)).rate)
-            except ValueError:
-                return None
-    return min(rates) + 0.0  # an undamped case has rate 0, never -0.0
+    does not oscillate somewhere in the box (:func:`hybrid.return_map.box_decay_rate`)."""
+    return box_decay_rate(float(problem.m_min), float(problem.m_max), problem.stiffness, problem.damping, grid)
 
 
 # -- common quadratic Lyapunov function -------------------------------------------------------
@@ -215,6 +213,7 @@ class CqlfResult:
     analytic_verdict: str
     analytic_detail: str
     normalized: dict[str, Any]
+    P: list[list[str]] | None = None
 
     @property
     def sdp_exists(self) -> bool:
@@ -233,46 +232,12 @@ class CqlfResult:
     def to_dict(self) -> dict[str, Any]:
         return {"verdict": self.verdict, "sdp_verdict": self.sdp_verdict, "sdp_status": self.sdp_status,
                 "margin": self.margin, "analytic_verdict": self.analytic_verdict, "analytic": self.analytic_detail,
-                "normalized": self.normalized}
+                "normalized": self.normalized, "P": self.P}
 
 
-def _has_negative_real_eigenvalue(M: Matrix) -> bool:
-    """Exactly, for a rational 2x2 matrix: real roots of ``s^2 - tr s + det`` with one below 0."""
-    tr, det = M[0][0] + M[1][1], M[0][0] * M[1][1] - M[0][1] * M[1][0]
-    return tr * tr - 4 * det >= 0 and (det < 0 or tr < 0)
-
-
-def _inverse(A: Matrix) -> Matrix:
-    det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
-    return (A[1][1] / det, -A[0][1] / det), (-A[1][0] / det, A[0][0] / det)
-
-
-def _matmul(A: Matrix, B: Matrix) -> Matrix:
-    return tuple(tuple(sum(A[i][k] * B[k][j] for k in range(2)) for j in range(2)) for i in range(2))  # type: ignore[return-value]
-
-
-def shorten_narendra(A1: Any, A2: Any) -> bool:
-    """Shorten-Narendra: two Hurwitz 2x2 matrices have a common quadratic Lyapunov function iff
-    ``A1 A2`` and ``A1 A2^{-1}`` have no negative real eigenvalue. Decided in rational
-    arithmetic on the exact values of the entries (floats are taken as their binary values)."""
-    M1 = tuple(tuple(frac(float(x)) if not isinstance(x, Fraction) else x for x in row) for row in A1)
-    M2 = tuple(tuple(frac(float(x)) if not isinstance(x, Fraction) else x for x in row) for row in A2)
-    return not any(_has_negative_real_eigenvalue(M) for M in (_matmul(M1, M2), _matmul(M1, _inverse(M2))))
-
-
-def _exact_cqlf(P_float: np.ndarray, mats: list[Matrix]) -> bool:
-    """The SDP's ``P`` (its binary values) is a common quadratic Lyapunov function, exactly."""
-    p00, p01, p11 = (frac(float(P_float[i, j])) for i, j in ((0, 0), (0, 1), (1, 1)))
-    P = ((p00, p01), (p01, p11))
-    if not is_positive_definite(P):
-        return False
-    for A in mats:
-        L = _matmul(((A[0][0], A[1][0]), (A[0][1], A[1][1])), P)  # A^T P
-        R = _matmul(P, A)
-        neg = tuple(tuple(-(L[i][j] + R[i][j]) for j in range(2)) for i in range(2))
-        if not is_positive_definite(neg):
-            return False
-    return True
+def _sym_exact(P: np.ndarray) -> Matrix:
+    p00, p01, p11 = (frac(float(P[i, j])) for i, j in ((0, 0), (0, 1), (1, 1)))
+    return (p00, p01), (p01, p11)
 
 
 def search_cqlf(problem: MassSwitchingProblem) -> CqlfResult:
@@ -293,31 +258,18 @@ def search_cqlf(problem: MassSwitchingProblem) -> CqlfResult:
     except cp.SolverError as err:
         status = f"solver_error: {err}"
     margin = float(t.value) if status == "optimal" and t.value is not None else float("nan")
-    if status == "optimal" and margin > CQLF_TOLERANCE and _exact_cqlf(P.value, exact_mats):
+    if status == "optimal" and margin > CQLF_TOLERANCE and is_common_quadratic(_sym_exact(P.value), exact_mats):
         sdp = "exists"
     elif status == "optimal" and margin < -CQLF_TOLERANCE:
         sdp = "none"
     else:
         sdp = "undecided"
-    pairs = [shorten_narendra(A_hi, A_lo) for A_hi, A_lo in
-             zip(problem.vertex_matrices(problem.m_max), problem.vertex_matrices(problem.m_min), strict=True)]
-    if not all(pairs):
-        analytic = "none"
-    elif len(pairs) == 1 or problem.m_min == problem.m_max:
-        analytic = "exists"
-    else:
-        analytic = "undecided"
-    decisive = {v for v in (sdp, analytic) if v != "undecided"}
-    verdict = decisive.pop() if len(decisive) == 1 else "undecided"
-    mu = problem.m_max / problem.m_min
-    zeta = problem.zeta[0]
-    bound = (1 + 2 * zeta) ** 2
-    relation = "<" if mu < bound else ">="
-    oracle = (f"normalized oracle at the worst vertex: mu = m_max/m_min = {float(mu):.6g} {relation} "
-              f"(1 + 2 zeta)^2 = {float(bound):.6g}")
+    analytic, pairs = analytic_cqlf_verdict(problem.m_min, problem.m_max, problem.zeta)
+    verdict = cqlf_verdict(sdp, analytic)
+    normalized = cqlf_oracle(problem.m_min, problem.m_max, problem.zeta[0])
     detail = f"Shorten-Narendra (exact) on each vertex pair (m_max, m_min): {pairs}"
-    return CqlfResult(verdict, sdp, str(status), margin, analytic, detail,
-                      {"mu": float(mu), "zeta": float(zeta), "bound": float(bound), "oracle": oracle})
+    P_exact = None if sdp != "exists" else [[_s(x) for x in row] for row in _sym_exact(P.value)]
+    return CqlfResult(verdict, sdp, str(status), margin, analytic, detail, normalized, P_exact)
 
 
 # -- piecewise quadratic ----------------------------------------------------------------------
@@ -540,12 +492,17 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
         else:
             hi = mid
     last_status = status
+    if not lo > 0:
+        return PwqResult("infeasible", "infeasible: no decay rate alpha > 0 is certified by a piecewise-quadratic "
+                         "function with these sectors (alpha = 0 proves boundedness only)", None, None, None,
+                         str(last_status), solves, time.perf_counter() - start)
     candidate = lo
     for _ in range(6):
         alpha_hat = Fraction(candidate).limit_denominator(10**9)
         if alpha_hat > Fraction(candidate):
             alpha_hat -= Fraction(1, 10**9)
-        alpha_hat = max(alpha_hat, Fraction(0))
+        if not alpha_hat > 0:
+            break  # alpha = 0 proves boundedness, not decay: no certificate
         status, margin = comp.solve(float(alpha_hat))
         solves += 1
         if status == "optimal" and margin > 1e-9:

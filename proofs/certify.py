@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -32,7 +33,7 @@ from hybrid import EnvironmentBox, Scenario, simulate
 
 from .band import certify_feedforward_band
 from .certificates import SOLVER, build_problem, exact_rate, search_cqlf, search_pwq
-from .exact import float_toward_zero, frac, rate_lower_bound, verify_certificate
+from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound, verify_certificate
 from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
 
 __all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory", "EXIT_CODES"]
@@ -127,24 +128,28 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
                    f"{band.reason}{left_out}")
         return Certificate(band.status, FEEDFORWARD_BAND, summary, doc)
     assert scope.kind == PIECEWISE_QUADRATIC
-    problem = build_problem(scenario, box, sectors=sectors)
-    cqlf = search_cqlf(problem)
-    result = search_pwq(problem)
-    rate = exact_rate(problem, grid=9 if not box.is_point else 1)
+    try:
+        problem = build_problem(scenario, box, sectors=sectors)
+        cqlf = search_cqlf(problem)
+        result = search_pwq(problem)
+    except (ArithmeticError, ValueError) as err:  # e.g. a normalised damping beyond double precision
+        reason = (f"cannot decide: the normalised problem is beyond what the solver can represent "
+                  f"({type(err).__name__}: {err})")
+        return Certificate("inconclusive", PIECEWISE_QUADRATIC, reason,
+                           {**base, "kind": "not-covered", "status": "inconclusive", "reason": reason})
+    rate = exact_rate(problem, grid=EXACT_RATE_GRID if not box.is_point else 1)
     alpha_n = result.alpha
-    bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, problem.stiffness[0],
-                                                                      problem.m_min)
+    K_lo = Fraction(scenario.impedance.stiffness) + Fraction(box.stiffness[0])  # exactly, as the checker adds
+    bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, K_lo, problem.m_min)
     alpha = None if bound is None else float_toward_zero(bound)
     m_text = (f"law (39) with m_min = {float(problem.m_min):g}, m_max = {float(problem.m_max):g} kg"
               if scenario.mass_law else f"constant mass {float(problem.m_min):g} kg")
     doc = {**base, "kind": PIECEWISE_QUADRATIC, "status": result.status, "reason": result.reason,
-           "coordinates": ("w_K = sqrt((K_d + K_e) / m_min), tau = w_K t, y = (xdot, xddot / w_K); "
-                           "dy/dtau = A(mode, zeta) y with A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]], "
-                           "zeta = (B_d + B_e) / (2 sqrt((K_d + K_e) m_min)); V(y) = y^T P_s y on sector s"),
+           "coordinates": COORDINATES,
            "zeta": [f"{z.numerator}/{z.denominator}" for z in problem.zeta],
            "zeta_float": [float(z) for z in problem.zeta],
            "m_min": float(problem.m_min), "m_max": float(problem.m_max),
-           "sectors": sectors, "alpha_normalized": alpha_n, "alpha": alpha,
+           "sectors": sectors, "alpha_normalized": alpha_n, "alpha": alpha,  # floats rounded toward zero
            "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
            "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
@@ -153,10 +158,11 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
            "exact_check": None}
     status = result.status
     if status == "certified":  # the model-bound checker on the finished document, as `impswitch verify` runs it
+        doc["exact_check"] = {"ok": True, "conditions": result.check.checked, "failures": []}
         check = verify_certificate(doc, scenario, box)
-        doc["exact_check"] = {"ok": check.ok, "conditions": check.checked, "failures": list(check.failures)}
         if not check.ok:
             status = doc["status"] = "inconclusive"
+            doc["exact_check"] = {"ok": False, "conditions": check.checked, "failures": list(check.failures)}
             doc["reason"] = "inconclusive: the document failed the model-bound re-check: " + "; ".join(check.failures)
     if status == "certified":
         ratio = f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s)" if rate else ""

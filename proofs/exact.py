@@ -33,7 +33,17 @@ where ``E_s = (n1 n2^T + n2 n1^T) / 2`` is the S-procedure matrix of the cone ``
 its rays ``r1, r2`` (``n1 = (-r1_y, r1_x)``, ``n2 = (r2_y, -r2_x)``), so ``z^T E_s z >= 0`` on it.
 Together: ``V(t) <= V(0) exp(-2 alpha w_K t)`` along every solution of the contact dynamics,
 for every constant environment of the box (see :mod:`proofs.certificates` for why the ends of
-the zeta interval suffice).
+the zeta interval suffice). On a switching ray ``V`` has two values, before and after the switch;
+``V`` there is the one before (the larger: the boundary condition), so a start on a surface, such
+as an impact from rest, is covered too.
+
+Every other field the document states (status, covers, scope, coordinates, the float copies,
+the rational rate bound, the exact rate of the half-cycle map, the margins, the exact check, the
+common-quadratic verdict, the band) is rebuilt and compared; only :data:`INFORMATIONAL` fields,
+which record how the certificate was produced, are not. Input is bounded: rationals are plain
+``p/q`` strings of at most :data:`MAX_DIGITS` digits (``Fraction("1e-10000000")`` alone takes
+minutes), at most :data:`MAX_SECTORS` sectors, and :func:`parse_document` refuses repeated keys
+and non-finite constants.
 
 This module imports only the standard library and :mod:`hybrid.scenario` (numpy), so that
 ``impswitch verify`` re-checks a stored certificate in well under a second.
@@ -41,7 +51,9 @@ This module imports only the standard library and :mod:`hybrid.scenario` (numpy)
 
 from __future__ import annotations
 
+import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -50,12 +62,13 @@ from typing import Any
 from hybrid.errors import ScenarioError
 from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 
-from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
+from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, band_description, certificate_scope, point_box
 
 __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite", "is_positive_semidefinite",
            "ExactCheck", "CertificateFormatError", "verify_certificate", "check_lyapunov", "sqrt_bounds",
            "zeta_enclosure", "encloses_zeta", "rate_lower_bound", "float_toward_zero", "masses",
-           "mode_matrix", "KINDS"]
+           "mode_matrix", "KINDS", "contact_intervals", "shorten_narendra", "is_common_quadratic",
+           "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "parse_document"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
@@ -69,6 +82,13 @@ _BOUNDARY_KEYS = {"ray", "before", "after", "J"}
 _CONTINUITY_KEYS = {"ray", "left", "right"}
 _LYAPUNOV_KEYS = {"alpha", "sectors", "boundaries", "continuity"}
 ZETA_DIGITS = 12  # the zeta enclosure is rounded outwards to this many decimals
+MAX_DIGITS = 4000  # the longest rational string accepted (no exponents: '1e-10000000' would take minutes)
+MAX_SECTORS = 4096
+_RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
+COORDINATES = ("w_K = sqrt((K_d + K_e) / m_min), tau = w_K t, y = (xdot, xddot / w_K); "
+               "dy/dtau = A(mode, zeta) y with A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]], "
+               "zeta = (B_d + B_e) / (2 sqrt((K_d + K_e) m_min)); V(y) = y^T P_s y on sector s")
+"""The coordinates of a piecewise-quadratic certificate, as its document states them."""
 
 
 class CertificateFormatError(ValueError):
@@ -91,12 +111,14 @@ def frac(value: Any) -> Fraction:
     if isinstance(value, (int, float)):
         return Fraction(value)
     if isinstance(value, str):
-        if len(value) > 10_000:
-            raise TypeError("expected a rational number, got a string of over 10,000 characters")
+        if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
+            shown = value[:40] + ("..." if len(value) > 40 else "")
+            raise TypeError(f"expected a rational number 'p/q' (integers of at most {MAX_DIGITS} digits), "
+                            f"got '{shown}'")
         try:
             return Fraction(value)
-        except (ValueError, ZeroDivisionError) as err:
-            raise TypeError(f"expected a rational number 'p/q', got '{value[:40]}'") from err
+        except ZeroDivisionError as err:
+            raise TypeError(f"expected a rational number 'p/q' with q != 0, got '{value[:40]}'") from err
     raise TypeError(f"expected a rational number, got {type(value).__name__}")
 
 
@@ -177,14 +199,17 @@ def _min_eig(M: Matrix) -> float:
     return 0.5 * (a + d) - (0.25 * (a - d) ** 2 + b * b) ** 0.5
 
 
-def sqrt_bounds(q: Fraction, digits: int = 18) -> tuple[Fraction, Fraction]:
-    """Rationals ``lo <= sqrt(q) <= hi`` with ``hi - lo = 10**-digits`` (integer square root)."""
+def sqrt_bounds(q: Fraction, digits: int = 20) -> tuple[Fraction, Fraction]:
+    """Rationals ``lo <= sqrt(q) <= hi`` with ``(hi - lo) <= 10**-digits sqrt(q)`` (integer square
+    root of ``p q 4^k / q^2``, with ``k`` chosen for the relative precision; any magnitude)."""
     if q < 0:
         raise ValueError(f"expected q >= 0, got {q}")
-    scale = 10**digits
-    n = q.numerator * scale * scale // q.denominator
-    r = math.isqrt(n)
-    return Fraction(r, scale), Fraction(r + 1, scale)
+    if q == 0:
+        return Fraction(0), Fraction(0)
+    n = q.numerator * q.denominator  # sqrt(q) = sqrt(n) / q.denominator
+    k = max(0, (2 * digits * 3322 // 1000 + 8 - n.bit_length()) // 2 + 1)
+    r = math.isqrt(n << (2 * k))
+    return Fraction(r, q.denominator << k), Fraction(r + 1, q.denominator << k)
 
 
 def _floor(x: Fraction, digits: int) -> Fraction:
@@ -203,28 +228,49 @@ def float_toward_zero(x: Fraction) -> float:
     return f + 0.0
 
 
-def rate_lower_bound(alpha_normalized: Fraction, stiffness: float, m_min: float | Fraction) -> Fraction:
+def contact_intervals(scenario: Scenario, box: EnvironmentBox) -> tuple[tuple[Fraction, Fraction],
+                                                                          tuple[Fraction, Fraction]]:
+    """``K = K_d + K_e`` and ``B = B_d + B_e`` over the box, added exactly (no float rounding)."""
+    imp = scenario.impedance
+    Kd, Bd = Fraction(imp.stiffness), Fraction(imp.damping)
+    return ((Kd + Fraction(box.stiffness[0]), Kd + Fraction(box.stiffness[1])),
+            (Bd + Fraction(box.damping[0]), Bd + Fraction(box.damping[1])))
+
+
+def rate_lower_bound(alpha_normalized: Fraction, stiffness: Fraction | float, m_min: float | Fraction) -> Fraction:
     """``alpha sqrt(K / m_min)`` [1/s] rounded toward zero: the physical rate that a normalised
     rate ``alpha`` certifies for a contact stiffness ``K = K_d + K_e`` (never a float product)."""
     lo, _ = sqrt_bounds(Fraction(stiffness) / Fraction(m_min))
     return alpha_normalized * lo
 
 
-def zeta_enclosure(stiffness: tuple[float, float], damping: tuple[float, float],
+def zeta_enclosure(stiffness: tuple[Fraction | float, Fraction | float],
+                   damping: tuple[Fraction | float, Fraction | float],
                    m_min: float | Fraction) -> tuple[Fraction, Fraction]:
     """A rational interval that encloses ``B / (2 sqrt(K m_min))`` for every ``K`` in
-    ``stiffness`` (> 0) and ``B`` in ``damping`` (>= 0), rounded outwards to :data:`ZETA_DIGITS`."""
+    ``stiffness`` (> 0) and ``B`` in ``damping`` (>= 0), rounded outwards (relative 1e-12)."""
     m = Fraction(m_min)
     (K_lo, K_hi), (B_lo, B_hi) = (Fraction(k) for k in stiffness), (Fraction(b) for b in damping)
+    if not K_lo > 0:
+        raise ValueError("stiffness: expected K_d + K_e > 0 for a contact certificate")
     _, hi_root = sqrt_bounds(K_hi * m)
     lo_root, _ = sqrt_bounds(K_lo * m)
-    if not lo_root > 0:
-        raise ValueError("stiffness: expected K_d + K_e > 0 for a contact certificate")
-    return _floor(B_lo / (2 * hi_root), ZETA_DIGITS), _ceil(B_hi / (2 * lo_root), ZETA_DIGITS)
+    lo, hi = B_lo / (2 * hi_root), B_hi / (2 * lo_root)
+    return _round(lo, down=True), _round(hi, down=False)
 
 
-def encloses_zeta(zeta: tuple[Fraction, Fraction], stiffness: tuple[float, float], damping: tuple[float, float],
-                  m_min: float | Fraction) -> bool:
+def _round(x: Fraction, down: bool) -> Fraction:
+    """``x >= 0`` rounded to about 13 significant decimals, down (``down``) or up."""
+    if x == 0:
+        return x
+    bits = abs(x.numerator).bit_length() - x.denominator.bit_length()  # log2 |x| within 1
+    exponent = bits * 30103 // 100000 - 13
+    scale = Fraction(10) ** -exponent
+    return (_floor if down else _ceil)(x * scale, 0) / scale
+
+
+def encloses_zeta(zeta: tuple[Fraction, Fraction], stiffness: tuple[Fraction | float, Fraction | float],
+                  damping: tuple[Fraction | float, Fraction | float], m_min: float | Fraction) -> bool:
     """Exactly: ``zeta[0] <= B_lo / (2 sqrt(K_hi m)) and zeta[1] >= B_hi / (2 sqrt(K_lo m))``
     (squared, no square root)."""
     m = Fraction(m_min)
@@ -244,6 +290,65 @@ def mode_matrix(m_min: Fraction, mass: Fraction, zeta: Fraction) -> Matrix:
     """``A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]]``: the contact flow in normalised time."""
     r = m_min / mass
     return (Fraction(0), Fraction(1)), (-r, -2 * zeta * r)
+
+
+# -- common quadratic Lyapunov functions, exactly ---------------------------------------------
+def _has_negative_real_eigenvalue(M: Matrix) -> bool:
+    """Exactly, for a rational 2x2 matrix: real roots of ``s^2 - tr s + det`` with one below 0."""
+    tr, det = M[0][0] + M[1][1], M[0][0] * M[1][1] - M[0][1] * M[1][0]
+    return tr * tr - 4 * det >= 0 and (det < 0 or tr < 0)
+
+
+def _inverse(A: Matrix) -> Matrix:
+    det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+    return (A[1][1] / det, -A[0][1] / det), (-A[1][0] / det, A[0][0] / det)
+
+
+def shorten_narendra(A1: Any, A2: Any) -> bool:
+    """Shorten-Narendra: two Hurwitz 2x2 matrices have a common quadratic Lyapunov function iff
+    ``A1 A2`` and ``A1 A2^{-1}`` have no negative real eigenvalue. Decided in rational
+    arithmetic on the exact values of the entries (floats are taken as their binary values)."""
+    M1, M2 = (tuple(tuple(x if isinstance(x, Fraction) else frac(float(x)) for x in row) for row in A)
+              for A in (A1, A2))
+    return not any(_has_negative_real_eigenvalue(M) for M in (_mul(M1, M2), _mul(M1, _inverse(M2))))
+
+
+def is_common_quadratic(P: Matrix, matrices: Sequence[Matrix]) -> bool:
+    """``P > 0`` and ``-(A^T P + P A) > 0`` for every ``A``, exactly."""
+    if not is_positive_definite(P):
+        return False
+    for A in matrices:
+        L = _add((Fraction(1), _mul(_t(A), P)), (Fraction(1), _mul(P, A)))
+        if not is_positive_definite(_add((Fraction(-1), L))):
+            return False
+    return True
+
+
+def analytic_cqlf_verdict(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
+                          ) -> tuple[str, list[bool]]:
+    """Exact Shorten-Narendra on each pair ``(A(m_max, z), A(m_min, z))`` at the zeta ends: ``none``
+    if a pair has no common function, ``exists`` if the only pair has one, else ``undecided``."""
+    zetas = list(dict.fromkeys(zeta))
+    pairs = [shorten_narendra(mode_matrix(m_min, m_max, z), mode_matrix(m_min, m_min, z)) for z in zetas]
+    if not all(pairs):
+        return "none", pairs
+    return ("exists" if len(pairs) == 1 or m_min == m_max else "undecided"), pairs
+
+
+def cqlf_verdict(sdp: str, analytic: str) -> str:
+    """The decisive verdicts must agree; a disagreement, or no decisive verdict, is ``undecided``."""
+    decisive = {v for v in (sdp, analytic) if v != "undecided"}
+    return decisive.pop() if len(decisive) == 1 else "undecided"
+
+
+def cqlf_oracle(m_min: Fraction, m_max: Fraction, zeta_lo: Fraction) -> dict[str, Any]:
+    """The normalized oracle ``mu = m_max/m_min`` against ``(1 + 2 zeta)^2`` at the worst vertex,
+    with the relation that holds."""
+    mu, bound = m_max / m_min, (1 + 2 * zeta_lo) ** 2
+    relation = "<" if mu < bound else ">="
+    return {"mu": float(mu), "zeta": float(zeta_lo), "bound": float(bound),
+            "oracle": f"normalized oracle at the worst vertex: mu = m_max/m_min = {float(mu):.6g} {relation} "
+                      f"(1 + 2 zeta)^2 = {float(bound):.6g}"}
 
 
 # -- the result --------------------------------------------------------------------------------
@@ -358,13 +463,16 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
     if not _keys("lyapunov", doc, _LYAPUNOV_KEYS, out):
         raise _Bad("cannot check an incomplete document")
     alpha = frac(doc["alpha"])
-    if alpha < 0:
-        out.fail(f"lyapunov.alpha: expected >= 0, got {float(alpha):g}")
+    if not alpha > 0:
+        out.fail(f"lyapunov.alpha: expected a decay rate > 0 (alpha = 0 proves boundedness, not convergence), "
+                 f"got {float(alpha):g}")
     sectors = doc["sectors"]
     if not isinstance(sectors, list) or len(sectors) < 4:
         raise _Bad(f"sectors: expected a list of at least 4 sectors (the axes are switching surfaces), "
                    f"got {len(sectors) if isinstance(sectors, list) else type(sectors).__name__}")
     N = len(sectors)
+    if N > MAX_SECTORS:
+        raise _Bad(f"sectors: expected at most {MAX_SECTORS} sectors, got {N}")
     rays: list[tuple[Ray, Ray]] = []
     for i, s in enumerate(sectors):
         if not _keys(f"sector {i}", s, _SECTOR_KEYS, out):
@@ -458,6 +566,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
         if axis not in seen:
             out.fail(f"boundaries: missing the switching ray {_txt(axis)}")
     internal = {i: starts[i] for i in range(N) if i not in axis_at.values()}
+    internal_at = {r: i for i, r in internal.items()}
     continuity = doc["continuity"]
     if not isinstance(continuity, list):
         raise _Bad("continuity: expected a list")
@@ -466,7 +575,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
         if not _keys(f"continuity {j}", c, _CONTINUITY_KEYS, out):
             continue
         r = _ray(c["ray"])
-        k = next((i for i, s in internal.items() if s == r), None)
+        k = internal_at.get(r)
         if k is None or k in seen_c:
             out.fail(f"continuity {j}: expected an internal ray shared by two sectors, each once, got {_txt(r)}")
             continue
@@ -521,14 +630,19 @@ def _document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
     box_doc = doc.get("environment_box")
     if not isinstance(data, Mapping) or not isinstance(box_doc, Mapping):
         raise _Bad("expected the 'scenario' and 'environment_box' the certificate is about")
+    if set(box_doc) != {"stiffness", "damping"}:
+        raise _Bad(f"environment_box: expected the fields damping, stiffness, got {', '.join(map(str, box_doc))}")
     data = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in data.items()}
     env = dict(data.get("environment", {}))
+    stated = (env.get("stiffness"), env.get("damping"))
     env["stiffness"], env["damping"] = box_doc.get("stiffness"), box_doc.get("damping")
     data["environment"] = env
     try:
         scenario, box = scenario_box_from_dict(data)
     except ScenarioError as err:
         raise _Bad(f"the document's scenario is not valid: {err}") from err
+    if stated != (scenario.environment.stiffness, scenario.environment.damping):
+        raise _Bad("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
     return scenario, box
 
 
@@ -575,11 +689,11 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         if not scope.covered or scope.kind != doc["kind"]:
             raise _Bad(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
         if doc["kind"] == PIECEWISE_QUADRATIC:
-            rate, checked = _verify_pwq(doc, doc_scenario, doc_box, out)
+            rate, checked = _verify_pwq(doc, doc_scenario, doc_box, scope, out)
         else:
-            _verify_band(doc, doc_scenario, out)
+            _verify_band(doc, doc_scenario, doc_box, scope, out)
         if scenario is not None and not out.failures:
-            scenario_rate = _covers(doc, doc_scenario, doc_box, scenario, box or point_box(scenario), rate, out)
+            scenario_rate = _covers(doc, doc_scenario, doc_box, scenario, box or point_box(scenario), out)
     except _Bad as err:
         out.fail(str(err))
     except (TypeError, KeyError, ValueError) as err:
@@ -589,9 +703,46 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
                       scenario_rate if not out.failures else None, covers)
 
 
-def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
+PWQ_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
+            "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
+            "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
+            "lyapunov", "margins", "exact_check"}
+BAND_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
+             "energy", "dEdt", "band"}
+INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin",
+                 "cqlf.analytic", "energy", "dEdt", "reason (band)")
+"""Fields that record how the certificate was produced; they claim nothing and are not re-checked."""
+
+
+def _json_equal(a: Any, b: Any) -> bool:
+    return json.loads(json.dumps(a)) == json.loads(json.dumps(b))
+
+
+def _close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
+    if b is None or a is None:
+        return a is None and b is None
+    return (isinstance(a, (int, float)) and not isinstance(a, bool) and math.isfinite(a)
+            and abs(a - b) <= rel * max(abs(b), 1e-300))
+
+
+def _common_fields(doc: Mapping[str, Any], keys: set[str], scope: Any, out: _Collector) -> None:
+    """What every document states about itself must be what the model gives."""
+    extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator"})
+    if extra:
+        out.fail(f"document: unexpected field(s) {', '.join(map(str, extra))}")
+    if missing:
+        out.fail(f"document: missing field(s) {', '.join(missing)}")
+    if doc.get("status") != "certified":
+        out.fail(f"status: the document says {doc.get('status')!r}, a verified certificate is 'certified'")
+    if not _json_equal(doc.get("covers"), scope.to_dict()):
+        out.fail("covers: not what the certificate covers (rebuilt from its scenario and box)")
+    if doc.get("scope") != scope.reason:
+        out.fail(f"scope: expected {scope.reason!r}, got {doc.get('scope')!r}")
+
+
+def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                 out: _Collector) -> tuple[Fraction | None, int]:
-    imp = scenario.impedance
+    _common_fields(doc, PWQ_KEYS, scope, out)
     m_min, m_max = masses(scenario)
     if doc.get("m_min") != m_min or doc.get("m_max") != m_max:
         out.fail(f"m_min, m_max: expected {m_min:g}, {m_max:g} kg (from the scenario), got "
@@ -600,14 +751,18 @@ def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
     if not (isinstance(z, list) and len(z) == 2):
         raise _Bad("zeta: expected the interval [lo, hi] of the normalised damping")
     zeta = (frac(z[0]), frac(z[1]))
-    K = (imp.stiffness + box.stiffness[0], imp.stiffness + box.stiffness[1])
-    B = (imp.damping + box.damping[0], imp.damping + box.damping[1])
+    if doc.get("zeta_float") != [float(zeta[0]), float(zeta[1])]:
+        out.fail("zeta_float: not the float values of zeta")
+    if doc.get("coordinates") != COORDINATES:
+        out.fail("coordinates: not the coordinates of this certificate")
+    K, B = contact_intervals(scenario, box)
     if not encloses_zeta(zeta, K, B, m_min):
         out.fail(f"zeta: the interval [{float(zeta[0]):.9g}, {float(zeta[1]):.9g}] does not enclose the normalised "
-                 f"damping B / (2 sqrt(K m_min)) of the box (K in [{K[0]:g}, {K[1]:g}], B in [{B[0]:g}, {B[1]:g}])")
+                 f"damping B / (2 sqrt(K m_min)) of the box (K in [{float(K[0]):g}, {float(K[1]):g}], "
+                 f"B in [{float(B[0]):g}, {float(B[1]):g}])")
     lyap = check_lyapunov(doc.get("lyapunov"), Fraction(m_min), Fraction(m_max), zeta)
     count = doc.get("sectors")
-    sectors = doc.get("lyapunov", {}).get("sectors") if isinstance(doc.get("lyapunov"), Mapping) else None
+    sectors = doc["lyapunov"].get("sectors") if isinstance(doc.get("lyapunov"), Mapping) else None
     if isinstance(sectors, list) and count != len(sectors):
         out.fail(f"sectors: the document says {count!r} sectors, its Lyapunov function has {len(sectors)}")
     out.failures += list(lyap.failures)
@@ -619,26 +774,80 @@ def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
     rate = rate_lower_bound(alpha_n, K[0], m_min)
     claimed, claimed_n = doc.get("alpha"), doc.get("alpha_normalized")
     for name, value, bound in (("alpha", claimed, rate), ("alpha_normalized", claimed_n, alpha_n)):
-        if value is None:
-            continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not frac(value) <= bound:
-            out.fail(f"{name}: the document claims {value!r}, more than the exactly certified "
+            out.fail(f"{name}: the document claims {value!r}; the exactly certified value is "
                      f"{float(bound):.9g} (rounded toward zero)")
+    if doc.get("alpha_lower_bound") != f"{rate.numerator}/{rate.denominator}":
+        out.fail("alpha_lower_bound: not the rational rate bound rebuilt from alpha, K_d + K_e and m_min")
+    from hybrid.return_map import box_decay_rate  # pure math: the exact rate of the half-cycle map
+
+    exact = box_decay_rate(m_min, m_max, (float(K[0]), float(K[1])), (float(B[0]), float(B[1])),
+                           grid=1 if box.is_point else EXACT_RATE_GRID)
+    if not _close(doc.get("exact_rate"), exact):
+        out.fail(f"exact_rate: the document says {doc.get('exact_rate')!r}, the half-cycle map gives {exact!r}")
+    ratio = (claimed / exact) if isinstance(claimed, (int, float)) and claimed and exact else None
+    if not _close(doc.get("rate_ratio"), ratio):
+        out.fail(f"rate_ratio: the document says {doc.get('rate_ratio')!r}, alpha / exact_rate is {ratio!r}")
+    if not _json_equal(doc.get("margins"), dict(lyap.margins)) and not _margins_close(doc.get("margins"), lyap.margins):
+        out.fail("margins: not the margins of the exact check")
+    if doc.get("exact_check") != {"ok": True, "conditions": lyap.checked, "failures": []}:
+        out.fail(f"exact_check: expected {{'ok': true, 'conditions': {lyap.checked}, 'failures': []}}")
+    if doc.get("reason") != "exactly verified":
+        out.fail(f"reason: expected 'exactly verified', got {doc.get('reason')!r}")
+    _verify_cqlf(doc.get("cqlf"), Fraction(m_min), Fraction(m_max), zeta, out)
     return rate, lyap.checked
 
 
-def _verify_band(doc: Mapping[str, Any], scenario: Scenario, out: _Collector) -> None:
+EXACT_RATE_GRID = 9
+"""The exact rate of a box is the minimum of the half-cycle rate over this grid of it (per axis)."""
+
+
+def _margins_close(given: Any, margins: Mapping[str, float]) -> bool:
+    if not isinstance(given, Mapping) or set(given) != set(margins):
+        return False
+    return all(_close(given[k], margins[k], 1e-9) or given[k] == margins[k] for k in margins)
+
+
+def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction], out: _Collector) -> None:
+    """The common-quadratic verdict: the exact test rebuilt, the SDP's ``exists`` re-checked on its P."""
+    keys = {"verdict", "sdp_verdict", "sdp_status", "margin", "analytic_verdict", "analytic", "normalized", "P"}
+    if not isinstance(doc, Mapping) or set(doc) != keys:
+        out.fail(f"cqlf: expected the fields {', '.join(sorted(keys))}")
+        return
+    analytic, _ = analytic_cqlf_verdict(m_min, m_max, zeta)
+    if doc["analytic_verdict"] != analytic:
+        out.fail(f"cqlf.analytic_verdict: the exact Shorten-Narendra test gives {analytic!r}, the document says "
+                 f"{doc['analytic_verdict']!r}")
+    sdp = doc["sdp_verdict"]
+    if sdp not in ("exists", "none", "undecided"):
+        out.fail(f"cqlf.sdp_verdict: expected exists, none or undecided, got {sdp!r}")
+    elif sdp == "exists":
+        mats = [mode_matrix(m_min, mass, z) for mass in (m_max, m_min) for z in dict.fromkeys(zeta)]
+        try:
+            P = frac_matrix(doc["P"])
+        except TypeError:
+            P = None
+        if P is None or not is_common_quadratic(P, mats):
+            out.fail("cqlf: the SDP's 'exists' is not backed by a P that passes the exact check")
+    if doc["verdict"] != cqlf_verdict(sdp, analytic):
+        out.fail(f"cqlf.verdict: from the SDP ({sdp}) and the exact test ({analytic}) the verdict is "
+                 f"{cqlf_verdict(sdp, analytic)!r}, the document says {doc['verdict']!r}")
+    if not _json_equal(doc["normalized"], cqlf_oracle(m_min, m_max, zeta[0])):
+        out.fail("cqlf.normalized: not the normalized oracle of these masses and zeta")
+
+
+def _verify_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                 out: _Collector) -> None:
     """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
-    (proved by sympy in :mod:`proofs.band`) and on the preconditions that the scope rebuilds."""
-    law = scenario.feedforward_law
-    assert law is not None
-    band = doc.get("band")
-    if not isinstance(band, Mapping) or band.get("force_interval_when_Kd_is_0") != [law.ff_min, law.ff_max]:
-        out.fail(f"band: expected the force interval [{law.ff_min:g}, {law.ff_max:g}] N of law (56)")
+    (proved by sympy in :mod:`proofs.band` when it is issued) and on the preconditions that the
+    scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band)."""
+    _common_fields(doc, BAND_KEYS, scope, out)
+    if not _json_equal(doc.get("band"), band_description(scenario, box)):
+        out.fail("band: not the band of this scenario's law (56) and box")
 
 
 def _covers(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
-            box: EnvironmentBox, rate: Fraction | None, out: _Collector) -> Fraction | None:
+            box: EnvironmentBox, out: _Collector) -> Fraction | None:
     """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box``? Its rate if so."""
     scope = certificate_scope(scenario, box)
     if not scope.covered:
@@ -659,13 +868,45 @@ def _covers(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Environment
         out.fail(f"SCENARIO: expected m_min, m_max = {doc['m_min']:g}, {doc['m_max']:g} kg, got {m_min:g}, {m_max:g}")
         return None
     imp = scenario.impedance
-    K = (imp.stiffness + box.stiffness[0], imp.stiffness + box.stiffness[1])
-    B = (imp.damping + box.damping[0], imp.damping + box.damping[1])
+    K, B = contact_intervals(scenario, box)
     zeta = (frac(doc["zeta"][0]), frac(doc["zeta"][1]))
     if not encloses_zeta(zeta, K, B, m_min):
         out.fail(f"SCENARIO: its environment box (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, B_e in "
                  f"[{box.damping[0]:g}, {box.damping[1]:g}] N s/m, with K_d = {imp.stiffness:g}, "
-                 f"B_d = {imp.damping:g}) "
-                 f"has normalised damping outside the certificate's [{float(zeta[0]):.6g}, {float(zeta[1]):.6g}]")
+                 f"B_d = {imp.damping:g}) has normalised damping outside the certificate's "
+                 f"[{float(zeta[0]):.6g}, {float(zeta[1]):.6g}]")
         return None
     return rate_lower_bound(frac(doc["lyapunov"]["alpha"]), K[0], m_min)
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    seen: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in seen:
+            raise CertificateFormatError(f"expected each key once in a JSON object, got '{key[:40]}' twice "
+                                         "(readers disagree on which one counts)")
+        seen[key] = value
+    return seen
+
+
+def parse_document(text: str) -> Any:
+    """Parse a certificate's JSON text strictly: no repeated keys, no NaN or Infinity, integers of
+    at most 4300 digits, no nesting too deep for the parser.
+
+    Raises
+    ------
+    CertificateFormatError
+        With one sentence saying what is wrong.
+    """
+    def constant(name: str) -> Any:
+        raise CertificateFormatError(f"expected finite numbers, got {name}")
+
+    try:
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=constant)
+    except json.JSONDecodeError as err:
+        raise CertificateFormatError(f"expected a JSON certificate document, got invalid JSON (line {err.lineno}: "
+                                     f"{err.msg})") from err
+    except RecursionError as err:
+        raise CertificateFormatError("expected a JSON certificate document, got nesting too deep") from err
+    except ValueError as err:  # e.g. an integer beyond the conversion limit
+        raise CertificateFormatError(f"expected a JSON certificate document, got {err}") from err

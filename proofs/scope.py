@@ -32,7 +32,7 @@ from typing import Any
 from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
 from hybrid.scenario import EnvironmentBox, Scenario
 
-__all__ = ["Scope", "certificate_scope", "point_box", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND"]
+__all__ = ["Scope", "certificate_scope", "point_box", "band_description", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
@@ -138,6 +138,8 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         return refuse("the mass law (39) and the feedforward law (56) together are not covered (each law alone is)")
     K_lo = imp.stiffness + box.stiffness[0]
     B_lo, B_hi = imp.damping + box.damping[0], imp.damping + box.damping[1]
+    if not K_lo > 0:  # no spring: no equilibrium in contact, the robot drifts at ff / B (no energy function)
+        return refuse("K_d + K_e = 0 somewhere in the box: both certificates need a positive contact stiffness")
     if laws == {FeedforwardSwitching}:
         law = scenario.feedforward_law
         assert law is not None
@@ -151,6 +153,14 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
                           "and never converges", verdict="not-stable")
         return Scope(FEEDFORWARD_BAND, "covered", "law (56) alone with the 'allow' policy, and B > 0 or a band > 0",
                      covers, not_covered)
-    if not K_lo > 0:
-        return refuse("K_d + K_e = 0 somewhere in the box: the contact certificate needs a positive stiffness")
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
+
+
+def band_description(scenario: Scenario, box: EnvironmentBox) -> dict[str, Any]:
+    """The band of rest points of law (56) that the band certificate names (its ``band`` field)."""
+    law = scenario.feedforward_law
+    if law is None:
+        raise ValueError("switching.feedforward: expected a feedforward law for a band certificate")
+    return {"set": "xdot = 0 and ff_min <= K_d x + K_e (x - x_e) <= ff_max",
+            "force_interval_when_Kd_is_0": [law.ff_min, law.ff_max],
+            "K_d": float(scenario.impedance.stiffness), "environment_box": box.to_dict()}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -124,3 +125,47 @@ def test_a_run_that_cannot_finish_exits_3_not_1(monkeypatch, capsys, command: st
     assert main([command, "example:fig09b_ffmax1200"]) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("impswitch: cannot decide: the run failed:") and "v=0" in err[0]
+
+
+@pytest.mark.parametrize("content,needle", [
+    (b'{"kind": "piecewise-quadratic", "kind": "feedforward-band"}', "twice"),
+    (b'{"m_min": ' + b"1" * 5000 + b"}", "JSON"),
+    (b'{"alpha": NaN, "kind": "piecewise-quadratic"}', "finite"),
+])
+def test_ambiguous_json_is_not_a_document(tmp_path: Path, content: bytes, needle: str) -> None:
+    path = tmp_path / "cert.json"
+    path.write_bytes(content)
+    proc = run("verify", str(path))
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and needle in lines[0], proc.stderr
+
+
+def test_a_closed_stdout_is_cannot_decide_not_bad_input(stored: Path, monkeypatch) -> None:
+    class Closed:
+        def write(self, text: str) -> int:
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def flush(self) -> None:
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def fileno(self) -> int:
+            return sys.__stdout__.fileno()
+
+    saved = os.dup(sys.__stdout__.fileno())
+    monkeypatch.setattr(sys, "stdout", Closed())
+    try:
+        code = main(["verify", str(stored)])
+    finally:
+        os.dup2(saved, sys.__stdout__.fileno())
+        os.close(saved)
+    assert code == 3
+
+
+@pytest.mark.parametrize("edit", ["min = 10.0\nmax = 20.0", "damping = 10.0"])
+def test_extreme_magnitudes_give_one_line_and_a_decision(tmp_path: Path, edit: str) -> None:
+    text = (ROOT / "examples" / "paper_mass.toml").read_text()
+    new = {"min = 10.0\nmax = 20.0": "min = 1e-300\nmax = 20.0", "damping = 10.0": "damping = 1e300"}[edit]
+    path = tmp_path / "x.toml"
+    path.write_text(text.replace(edit, new, 1))
+    proc = run("certify", str(path), "--sectors", "8")
+    assert proc.returncode in (0, 1, 2, 3) and "Traceback" not in proc.stderr, proc.stderr

@@ -108,14 +108,14 @@ def test_every_status_has_an_exit_code() -> None:
 
 
 def test_the_cqlf_verdict_is_undecided_when_the_sdp_and_the_exact_test_disagree(monkeypatch) -> None:
-    from proofs import certificates
+    from proofs import exact
     from proofs.certificates import build_problem, search_cqlf
 
     problem = build_problem(paper_scenario(MassSwitching(10.0, 10.2)), sectors=8)  # mu = 1.02 < (1 + 2 zeta)^2
     honest = search_cqlf(problem)
     assert honest.verdict == "exists" and honest.sdp_verdict == "exists"  # exactly re-checked P
     assert honest.analytic_verdict == "undecided"  # two zeta ends (outward rounding): four matrices, not a pair
-    monkeypatch.setattr(certificates, "shorten_narendra", lambda A1, A2: False)
+    monkeypatch.setattr(exact, "shorten_narendra", lambda A1, A2: False)
     forged = search_cqlf(problem)
     assert forged.analytic_verdict == "none" and forged.sdp_verdict == "exists" and forged.verdict == "undecided"
     assert forged.summary.startswith("whether a common quadratic function exists is undecided")

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from hybrid import EnvironmentBox, MassSwitching
 from proofs.certify import certify
-from proofs.exact import CertificateFormatError, verify_certificate
+from proofs.exact import CertificateFormatError, check_lyapunov, verify_certificate
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 
@@ -269,8 +269,8 @@ def test_random_perturbations_are_rejected_exactly_where_a_condition_breaks(cert
         k = int(entry[-1]) % len(s["lambda"])
         s["lambda"][k] = _s(_q(s["lambda"][k]) * (1 + 10 * scale))
     lyap["alpha"] = _s(_q(lyap["alpha"]) * Fraction(alpha_factor).limit_denominator(10**6))
-    doc["alpha"] = doc["alpha_normalized"] = None  # the claims are judged by the other tests
-    check = verify_certificate(doc)
+    # the LMI part against the rebuilt model (the top-level claims that follow alpha are other tests' business)
+    check = check_lyapunov(lyap, Fraction(10), Fraction(20), tuple(_q(z) for z in doc["zeta"]))
     conditions = _float_conditions(doc)
     worst = min(conditions)
     P_scale = max(abs(float(_q(x))) for t in lyap["sectors"] for row in t["P"] for x in row)

@@ -1,0 +1,143 @@
+"""The adversarial review's findings, each a test: forged top-level claims, denial of service,
+exact sums, alpha = 0, a band without a spring, magnitudes at the ends of double precision."""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from fractions import Fraction
+
+import pytest
+from conftest import paper_scenario
+
+from hybrid import Environment, EnvironmentBox, FeedforwardSwitching, Impedance, MassSwitching, Scenario
+from proofs.certify import certify
+from proofs.exact import (
+    CertificateFormatError,
+    contact_intervals,
+    encloses_zeta,
+    parse_document,
+    sqrt_bounds,
+    verify_certificate,
+    zeta_enclosure,
+)
+from proofs.scope import certificate_scope
+
+PAPER = paper_scenario(MassSwitching(10.0, 20.0))
+
+
+@pytest.fixture(scope="module")
+def pwq() -> dict:
+    return json.loads(json.dumps(certify(PAPER, sectors=8).document))
+
+
+@pytest.fixture(scope="module")
+def band() -> dict:
+    return json.loads(json.dumps(certify(paper_scenario(FeedforwardSwitching(1000.0, 1200.0))).document))
+
+
+def _set(doc: dict, path: str, value) -> dict:
+    doc = copy.deepcopy(doc)
+    node = doc
+    *parents, last = path.split(".")
+    for p in parents:
+        node = node[p]
+    if value is KeyError:
+        del node[last]
+    else:
+        node[last] = value
+    return doc
+
+
+@pytest.mark.parametrize("path,value", [
+    ("status", "infeasible"), ("covers.loop", "sampled-data loop at 1000 Hz"), ("scope", "anything"),
+    ("reason", "trust me"), ("coordinates", "polar"), ("alpha_lower_bound", "1000000/1"), ("exact_rate", 1e9),
+    ("rate_ratio", 5.0), ("cqlf.verdict", "exists"), ("cqlf.analytic_verdict", "exists"),
+    ("cqlf.sdp_verdict", "exists"), ("scenario.environment.stiffness", 2.0e5),
+    ("exact_check.conditions", 10**6), ("margins.positive", 123.0), ("zeta_float", [0.0, 1.0]), ("extra", 1),
+    ("alpha", KeyError), ("status", KeyError), ("covers", KeyError), ("cqlf", KeyError), ("margins", KeyError),
+    ("environment_box.stiffness", [1.0e5, 1.0e5, 1.0e5]), ("environment_box.note", "x"),
+])
+def test_every_stated_field_is_rebuilt_or_rejected(pwq: dict, path: str, value) -> None:
+    assert verify_certificate(pwq, PAPER).ok
+    assert not verify_certificate(_set(pwq, path, value)).ok, path
+
+
+@pytest.mark.parametrize("path,value", [
+    ("band.environment_box", {"stiffness": [0.0, 1e9], "damping": [10.0, 10.0]}), ("band.K_d", 5.0),
+    ("band.set", "anything"), ("status", "infeasible"), ("covers.laws", []), ("lyapunov", {}), ("extra", 1),
+])
+def test_band_documents_are_rebuilt_too(band: dict, path: str, value) -> None:
+    assert verify_certificate(band).ok
+    assert not verify_certificate(_set(band, path, value)).ok, path
+
+
+def test_a_band_without_a_spring_is_never_certified(band: dict) -> None:
+    """K_d + K_e = 0: no equilibrium in contact, the robot drifts at ff / B (the review's k0band)."""
+    drifting = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(0.0, 10.0, 0.0),
+                        (FeedforwardSwitching(1000.0, 1000.0),), 0.5)
+    assert not certificate_scope(drifting).covered
+    assert certify(drifting).exit_code == 3
+    forged = _set(band, "scenario.environment.stiffness", 0.0)
+    forged["environment_box"]["stiffness"] = [0.0, 0.0]
+    assert not verify_certificate(forged).ok
+    assert not certificate_scope(paper_scenario(FeedforwardSwitching(1000.0, 1200.0)),
+                                 EnvironmentBox((0.0, 1.0e5), (10.0, 10.0))).covered
+
+
+def test_alpha_zero_proves_no_decay(pwq: dict) -> None:
+    check = verify_certificate(_set(pwq, "lyapunov.alpha", "0"))
+    assert not check.ok and any("decay rate > 0" in f for f in check.failures)
+
+
+@pytest.mark.parametrize("text", ["1e-10000000", "1e5", "0x10", "1_000", " 1", "1/0", "nan", "1." + "0" * 5000])
+def test_rational_strings_are_plain_and_fast(pwq: dict, text: str) -> None:
+    start = time.perf_counter()
+    check = verify_certificate(_set(pwq, "lyapunov.alpha", text))
+    assert not check.ok and time.perf_counter() - start < 2.0
+
+
+def test_many_sectors_are_refused_quickly(pwq: dict) -> None:
+    doc = copy.deepcopy(pwq)
+    doc["lyapunov"]["sectors"] = doc["lyapunov"]["sectors"] * 700  # 5,600 sectors
+    start = time.perf_counter()
+    assert not verify_certificate(doc).ok
+    assert time.perf_counter() - start < 2.0
+
+
+def test_sums_of_the_model_are_exact_not_float() -> None:
+    """B_d = 0.1, B_e = 0.2: the float sum 0.30000000000000004 is above the exact one; a zeta that
+    encloses only the float sum must be rejected (the review's forge_round)."""
+    sc = Scenario(Impedance(1.0, 0.1, 0.0, 1.0), Environment(1.0, 0.2, 0.0), (), 1.0)
+    K, B = contact_intervals(sc, EnvironmentBox((1.0, 1.0), (0.2, 0.2)))
+    assert B[0] == Fraction(0.1) + Fraction(0.2) != Fraction(0.1 + 0.2)
+    z_float = Fraction(0.1 + 0.2) / 2
+    assert not encloses_zeta((z_float, z_float), K, B, 1.0)
+    assert encloses_zeta(zeta_enclosure(K, B, 1.0), K, B, 1.0)
+
+
+@pytest.mark.parametrize("q", [Fraction(10) ** -300 * 3, Fraction(2), Fraction(10) ** 300 * 7, Fraction(1, 3)])
+def test_square_root_bounds_hold_at_every_magnitude(q: Fraction) -> None:
+    lo, hi = sqrt_bounds(q)
+    assert lo * lo <= q <= hi * hi and (hi - lo) <= hi * Fraction(1, 10**19)
+
+
+def test_repeated_keys_and_non_finite_constants_are_not_a_document() -> None:
+    with pytest.raises(CertificateFormatError, match="twice"):
+        parse_document('{"kind": "piecewise-quadratic", "kind": "feedforward-band"}')
+    with pytest.raises(CertificateFormatError, match="finite"):
+        parse_document('{"alpha": NaN}')
+    with pytest.raises(CertificateFormatError, match="JSON"):
+        parse_document('{"m_min": ' + "1" * 5000 + "}")
+
+
+@pytest.mark.parametrize("scenario", [
+    Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(1e-300, 20.0),), 0.5),
+    Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 1e300, 0.0), (MassSwitching(10.0, 20.0),), 0.5),
+])
+def test_magnitudes_at_the_ends_of_double_precision_give_a_verdict_not_a_crash(scenario: Scenario) -> None:
+    cert = certify(scenario, sectors=8)
+    assert cert.exit_code in (0, 1, 3)
+    if cert.certified:
+        assert verify_certificate(json.loads(json.dumps(cert.document)), scenario).ok
