@@ -88,15 +88,14 @@ def run_arm(args: argparse.Namespace) -> int:
     Raises
     ------
     analysis.cli.UsageError
-        For bad output paths (an existing file that is not an earlier output of the kind, a
-        symbolic link: refused unless ``--overwrite``), a non-positive ``--timestep`` or a missing
-        ``robot`` extra.
+        For a non-positive ``--timestep`` or a missing ``robot`` extra.
+    analysis.errors.OutputError
+        For bad output paths (an existing file that is not an unchanged earlier output of ``arm``,
+        a symbolic link: refused unless ``--overwrite``; the scenario itself: always refused).
     """
     from .cli import UsageError, _out_path, _write_json
 
-    overwrite = getattr(args, "overwrite", False)
-    _out_path("--json", args.json, "json", overwrite)
-    _out_path("--plot", args.plot, "png", overwrite)
+    outs = _out_path("arm", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
     if not args.timestep > 0.0:
         raise UsageError(f"--timestep: expected a number > 0, got {args.timestep}")
     try:
@@ -108,10 +107,11 @@ def run_arm(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from err
     if args.json != "-":
         print(format_arm(result))
-    if args.json:
-        _write_json(document(result), args.json)
-    if args.plot:
-        plot_arm(result, args.plot)
+    with outs:  # written next to each target, moved into place when every target may be replaced
+        if args.json:
+            _write_json(document(result), outs.target("--json"))
+        if args.plot:
+            plot_arm(result, outs.target("--plot"))
     ok = result["decoupling"].passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)
     return 0 if ok else 1
 

@@ -66,8 +66,8 @@ def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--scenario", metavar="OUT.toml",
                    help="write the scenario of the full task (approach, impact, force regulation) to OUT.toml "
                    "('-' for stdout); needs --env-stiffness")
-    add_overwrite_option(p, force_alias=False, help="replace an existing file that is not an earlier output of "
-                         "the kind, or a symbolic link (--force is the force reference here)")
+    add_overwrite_option(p, force_alias=False, help="replace an existing file that is not an unchanged earlier "
+                         "output of this command, or a symbolic link (--force is the force reference here)")
     p.set_defaults(func=run_design)
     return p
 
@@ -141,15 +141,16 @@ def run_design(args: argparse.Namespace) -> int:
     ------
     analysis.cli.UsageError
         On invalid input (one line naming the option), ``--scenario`` without ``--env-stiffness``,
-        both outputs on stdout, or an output path in a missing directory.
+        both outputs on stdout.
+    analysis.errors.OutputError
+        For an output path in a missing directory, an existing file that is not an unchanged earlier
+        output of ``design`` or a symbolic link (unless ``--overwrite``), or both outputs at one path.
     """
     from .cli import UsageError, _out_path, _write_json
 
     if args.json == "-" and args.scenario == "-":
         raise UsageError("--scenario: expected a file when --json writes to stdout, got '-'")
-    overwrite = getattr(args, "overwrite", False)
-    _out_path("--json", args.json, "json", overwrite)
-    _out_path("--scenario", args.scenario, "toml", overwrite)
+    outs = _out_path("design", args, ("--json", args.json), ("--scenario", args.scenario))
     if args.scenario is not None and args.env_stiffness is None:
         raise UsageError("--env-stiffness: expected a value to write --scenario (the run needs K_e), got nothing")
     try:
@@ -164,13 +165,14 @@ def run_design(args: argparse.Namespace) -> int:
     quiet = "-" in (args.json, args.scenario)
     if not quiet:
         print(format_design(design))
-    if args.json:
-        _write_json(design.to_dict(), args.json)
-    if toml is not None:
-        if args.scenario == "-":
-            sys.stdout.write(toml)
-        else:
-            Path(args.scenario).write_text(toml, encoding="utf-8")
-            if not quiet:
-                print(f"\nwrote {args.scenario} (run it with `impswitch simulate {args.scenario}`)")
+    with outs:  # written next to each target, moved into place when every target may be replaced
+        if args.json:
+            _write_json(design.to_dict(), outs.target("--json"))
+        if toml is not None:
+            if args.scenario == "-":
+                sys.stdout.write(toml)
+            else:
+                Path(outs.target("--scenario")).write_text(toml, encoding="utf-8")
+    if toml is not None and args.scenario != "-" and not quiet:
+        print(f"\nwrote {args.scenario} (run it with `impswitch simulate {args.scenario}`)")
     return 0

@@ -1,30 +1,35 @@
 """Where the CLI may write: no surprises.
 
-File outputs (``--json OUT``, ``--plot OUT.png``, ``--scenario OUT.toml``)
-    A path is accepted when it is ``-`` (stdout), a new file in an existing directory, or an
-    existing file that is already an output of the same kind (a JSON object, a PNG image, a TOML
-    file written by ``impswitch``). Anything else -- a directory, a symbolic link, or a file that
-    is not such an output (a scenario, a source file, ...) -- is refused with a one-line error
-    unless ``--overwrite`` is given (:func:`check_output_file`).
+Every output -- a directory (``--out DIR``) or a single file (``--json OUT``, ``--plot OUT.png``,
+``--scenario OUT.toml``) -- goes through one mechanism, :class:`OutputDir`: the files are written
+into a staging directory ``.impswitch-staging-*`` inside the target's directory, then checked
+against the manifest ``.impswitch-manifest.json`` of that directory and only then moved into
+place with :func:`os.replace` (which replaces a symbolic link or a file, never writes through
+it). A target may be replaced only when the manifest lists it as written by the same command and
+its content is unchanged since (same SHA-256). A foreign or modified file, a symbolic link, or a
+directory in the way refuses the whole output: nothing is written and the staging directory is
+removed. ``--overwrite`` lifts the rule for foreign and modified files and for symbolic links (a
+link, at the name or as a subdirectory on the way, is replaced, never written through); the files
+are then recorded in the manifest. The names are checked early too, before the computation.
 
 Directory outputs (``--out DIR``)
-    A command writes its files into a staging directory inside ``DIR`` (:class:`OutputDir`).
-    When it has finished, every file is checked against the manifest ``DIR/.impswitch-manifest.json``
-    and only then moved into place with :func:`os.replace`. A target may be replaced only when
-    the manifest lists it as written by the same command and its content is unchanged since
-    (same SHA-256). A foreign or modified file, a symbolic link, or a directory in the way refuses
-    the whole output: nothing is written and the staging directory is removed. ``--overwrite``
-    lifts the rule for foreign and modified files and for symbolic links (a link inside ``DIR`` is
-    replaced, not written through); the files are then recorded in the manifest. Where the names
-    are known before the computation, :meth:`OutputDir.check` refuses early.
+    :class:`OutputDir` on ``DIR``; the manifest is ``DIR/.impswitch-manifest.json``. Where the
+    names are known before the computation, :meth:`OutputDir.check` refuses early.
+
+File outputs (``--json OUT``, ``--plot OUT.png``, ``--scenario OUT.toml``)
+    :class:`FileOutputs`: the file outputs of one command, each recorded in the manifest of its
+    own directory (``dirname(OUT)/.impswitch-manifest.json``) and committed together. ``-``
+    (stdout) is always accepted. A path that is the same file as one of the command's inputs, or
+    as another of its outputs, is refused even with ``--overwrite``. The content marks
+    (:data:`GENERATOR`, :data:`PNG_METADATA`) are still written, but the manifest decides.
 
 The manifest is a JSON object::
 
     {"format": "impswitch-output-manifest", "version": 1, "command": "sweep",
      "files": {"sweep.csv": {"sha256": "<64 hex digits>", "size": 1234, "command": "sweep"}, ...}}
 
-``command`` is the last command that wrote into ``DIR``; each file records the command that wrote
-it. Paths are relative to ``DIR``, with ``/`` separators.
+``command`` is the last command that wrote into the directory; each file records the command that
+wrote it. Paths are relative to the directory, with ``/`` separators.
 """
 
 from __future__ import annotations
@@ -42,16 +47,14 @@ from typing import Any
 
 from .errors import OutputError
 
-__all__ = ["GENERATOR", "PNG_METADATA", "OutputError", "check_output_file", "check_output_dir", "add_overwrite_option",
-           "OutputDir",
+__all__ = ["GENERATOR", "PNG_METADATA", "OutputError", "check_output_dir", "add_overwrite_option",
+           "OutputDir", "FileOutputs",
            "MANIFEST", "MANIFEST_FORMAT", "MANIFEST_VERSION", "DERIVE_FILES", "reproduce_files", "sha256_file"]
 
-_PNG = b"\x89PNG\r\n\x1a\n"
 GENERATOR = "impswitch"
 """The mark of a file output: the ``"generator"`` key of a JSON document, the ``Software`` text
-chunk of a PNG (:data:`PNG_METADATA`), the first line ``# impswitch`` of a TOML scenario. A file
-without it is foreign (a user's ``config.json`` is a JSON object too) and is never replaced
-without ``--overwrite``."""
+chunk of a PNG (:data:`PNG_METADATA`), the first line ``# impswitch`` of a TOML scenario. It tells
+a reader what wrote the file; whether a file may be replaced is decided by the manifest alone."""
 PNG_METADATA = {"Software": GENERATOR}
 """``savefig(..., metadata=PNG_METADATA)`` marks a PNG as an output of this package."""
 
@@ -115,62 +118,6 @@ def add_overwrite_option(parser: argparse.ArgumentParser, *, force_alias: bool =
     parser.add_argument(*names, dest="overwrite", action="store_true",
                         help=help or "replace existing files that are not (unchanged) earlier outputs of this "
                         "command, and symbolic links")
-
-
-def _is_output(path: Path, kind: str) -> bool:
-    try:
-        head = path.read_bytes()[:4096] if kind != "json" else path.read_bytes()
-    except OSError:
-        return False
-    if kind == "png":
-        return (path.suffix.lower() == ".png" and head.startswith(_PNG)
-                and b"tEXtSoftware\x00" + GENERATOR.encode() in head)
-    if kind == "json":
-        if path.suffix.lower() != ".json":
-            return False
-        try:
-            doc = json.loads(head.decode("utf-8"))
-            return isinstance(doc, dict) and str(doc.get("generator", "")).startswith(GENERATOR)
-        except (UnicodeDecodeError, json.JSONDecodeError):
-            return False
-    if kind == "toml":
-        return path.suffix.lower() == ".toml" and head.startswith(b"# impswitch ")
-    return False
-
-
-def check_output_file(option: str, value: str | None, kind: str, *, overwrite: bool = False) -> None:
-    """Refuse an unsafe path for a file output.
-
-    Parameters
-    ----------
-    option
-        The option's name, for the message (``"--json"``).
-    value
-        The path given, ``"-"`` (stdout) or ``None`` (not given): both always accepted.
-    kind
-        ``"json"``, ``"png"`` or ``"toml"``: what an earlier output looks like.
-    overwrite
-        Accept any existing file and write through a symbolic link.
-
-    Raises
-    ------
-    OutputError
-        For a symbolic link or a file that is not an earlier output of ``kind`` (unless
-        ``overwrite``), a directory, or a path in a missing directory.
-    """
-    if value is None or value == "-":
-        return
-    path = Path(value).expanduser()
-    if path.is_symlink() and not overwrite:
-        raise OutputError(f"{option}: expected a regular file path, got the symbolic link '{value}' "
-                          f"(use --overwrite to write through it)")
-    if path.is_dir():
-        raise OutputError(f"{option}: expected a file path, got the directory '{value}'")
-    if not path.resolve().parent.is_dir():
-        raise OutputError(f"{option}: expected a path in an existing directory, got '{value}'")
-    if path.exists() and not overwrite and not _is_output(path, kind):
-        raise OutputError(f"{option}: expected a new file or an earlier {kind.upper()} output, got the existing "
-                          f"file '{value}' (use --overwrite to replace it)")
 
 
 def check_output_dir(option: str, value: str, *, overwrite: bool = False) -> Path:
@@ -247,7 +194,8 @@ class OutputDir:
         as written by this command.
     overwrite
         Replace foreign and modified files and symbolic links too (and accept a symbolic link as
-        ``DIR``, written through). Directories in the way are refused regardless.
+        ``DIR``, written through). A symbolic link as a subdirectory on the way is replaced by a
+        real directory, never written through. Directories in the way are refused regardless.
 
     Raises
     ------
@@ -257,11 +205,22 @@ class OutputDir:
     """
 
     def __init__(self, option: str, value: str, command: str, *, overwrite: bool = False) -> None:
+        self._setup(option, check_output_dir(option, value, overwrite=overwrite), command, overwrite)
+
+    @classmethod
+    def _of_files(cls, option: str, directory: Path, command: str, overwrite: bool) -> OutputDir:
+        """The existing directory of file outputs (see :class:`FileOutputs`), accepted as it is."""
+        self = cls.__new__(cls)
+        self._setup(option, directory, command, overwrite)
+        return self
+
+    def _setup(self, option: str, path: Path, command: str, overwrite: bool) -> None:
         self.option, self.command, self.overwrite = option, command, overwrite
-        self.path = check_output_dir(option, value, overwrite=overwrite)
+        self.path = path
         self.staging: Path | None = None
         self.written: list[Path] = []
         self._created = False
+        self._options: dict[str, str] = {}  # name -> its option, for file outputs
         self._manifest = self._read_manifest()
 
     # -- the manifest -----------------------------------------------------------------------------
@@ -270,9 +229,11 @@ class OutputDir:
         """``DIR/.impswitch-manifest.json``."""
         return self.path / MANIFEST
 
-    def _refuse(self, what: str, expected: str, found: str, *, hint: bool = True) -> OutputError:
+    def _refuse(self, what: str, expected: str, found: str, *, hint: bool = True,
+                name: str | None = None) -> OutputError:
         tail = " (use --overwrite to replace it)" if hint else ""
-        return OutputError(f"{self.option}: expected '{what}' to be {expected}, found {found}{tail}")
+        option = self._options.get(name, self.option) if name is not None else self.option
+        return OutputError(f"{option}: expected '{what}' to be {expected}, found {found}{tail}")
 
     def _read_manifest(self) -> dict[str, dict[str, Any]]:
         path = self.manifest_path
@@ -318,37 +279,38 @@ class OutputDir:
 
     def _check_one(self, name: str) -> None:
         if not _valid_name(name):
-            raise OutputError(f"{self.option}: expected a file name inside the directory, got '{name}'")
+            raise OutputError(f"{self._options.get(name, self.option)}: expected a file name inside the directory "
+                              f"'{self.path}', got '{name}'")
         parts = name.split("/")
         current = self.path
         for part in parts[:-1]:
             current = current / part
             if current.is_symlink():
                 if not self.overwrite:
-                    raise self._refuse(str(current), "a directory or absent", "a symbolic link")
+                    raise self._refuse(str(current), "a directory or absent", "a symbolic link", name=name)
             elif current.exists() and not current.is_dir():
-                raise self._refuse(str(current), "a directory or absent", "a file", hint=False)
+                raise self._refuse(str(current), "a directory or absent", "a file", hint=False, name=name)
         target = self.path / name
         expected = (f"absent or an unchanged earlier output of `impswitch {self.command}` (listed in "
                     f"{self.manifest_path})")
         if target.is_symlink():
             if not self.overwrite:
-                raise self._refuse(str(target), expected, "a symbolic link")
+                raise self._refuse(str(target), expected, "a symbolic link", name=name)
             return
         if not target.exists():
             return
         if not target.is_file():
-            raise self._refuse(str(target), expected, "a directory", hint=False)
+            raise self._refuse(str(target), expected, "a directory", hint=False, name=name)
         if self.overwrite:
             return
         entry = self._manifest.get(name)
         if entry is None:
-            raise self._refuse(str(target), expected, "a file that the manifest does not list")
+            raise self._refuse(str(target), expected, "a file that the manifest does not list", name=name)
         if entry["command"] != self.command:
-            raise self._refuse(str(target), expected, f"an output of `impswitch {entry['command']}`")
+            raise self._refuse(str(target), expected, f"an output of `impswitch {entry['command']}`", name=name)
         if sha256_file(target) != entry["sha256"]:
             raise self._refuse(str(target), expected, "a file modified since it was written (its sha256 differs "
-                               "from the manifest's)")
+                               "from the manifest's)", name=name)
 
     # -- staging and commit -----------------------------------------------------------------------
     def __enter__(self) -> Path:
@@ -404,22 +366,42 @@ class OutputDir:
         OutputError
             If a target may not be replaced (nothing is moved).
         """
+        return self._move(self._prepare())
+
+    def _prepare(self) -> list[str]:
+        """The staged names, each checked against the manifest as it is now (nothing moved)."""
         assert self.staging is not None, "commit() needs the staging directory of `with`"
         names = self._staged_files()
         self._manifest = self._read_manifest()  # as it is now, not as it was before the computation
         self.check(names)
-        entries = {n: e for n, e in self._manifest.items() if (self.path / n).is_file()}
+        return names
+
+    def _make_dirs(self, name: str) -> None:
+        """The subdirectories on the way to ``name``: missing ones created, a symbolic link (accepted
+        by the check only with ``overwrite``) replaced by a real directory, never followed."""
+        current = self.path
+        for part in name.split("/")[:-1]:
+            current = current / part
+            if current.is_symlink():
+                current.unlink()
+            if not current.is_dir():
+                current.mkdir()
+
+    def _move(self, names: list[str]) -> list[Path]:
+        assert self.staging is not None
+        entries: dict[str, dict[str, Any]] = {}
         try:
             for name in names:
                 src, dst = self.staging / name, self.path / name
                 entry = {"sha256": sha256_file(src), "size": src.stat().st_size, "command": self.command}
-                dst.parent.mkdir(parents=True, exist_ok=True)
+                self._make_dirs(name)
                 os.replace(src, dst)
                 entries[name] = entry
                 self.written.append(dst)
         finally:  # record what was moved, even when a move failed half-way
+            kept = {n: e for n, e in self._manifest.items() if n not in entries and _is_regular(self.path, n)}
             doc = {"format": MANIFEST_FORMAT, "version": MANIFEST_VERSION, "command": self.command,
-                   "files": dict(sorted(entries.items()))}
+                   "files": dict(sorted({**kept, **entries}.items()))}
             tmp = self.staging / MANIFEST
             tmp.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
             os.replace(tmp, self.manifest_path)
@@ -430,6 +412,134 @@ class OutputDir:
             shutil.rmtree(self.staging, ignore_errors=True)
         if self._created and self.path.is_dir() and not any(self.path.iterdir()):
             self.path.rmdir()
+
+
+def _is_regular(root: Path, name: str) -> bool:
+    """Whether ``root/name`` is a regular file reached without a symbolic link under ``root``."""
+    current = root
+    for part in name.split("/"):
+        current = current / part
+        if current.is_symlink():
+            return False
+    return current.is_file()
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if os.path.realpath(a) == os.path.realpath(b):
+            return True
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+class FileOutputs:
+    """The file outputs of one command (``--json OUT``, ``--plot OUT.png``, ...), written safely.
+
+    Each output is recorded in the manifest of its own directory (``dirname(OUT)``), by the
+    mechanism of :class:`OutputDir`: :meth:`add` checks a path before the computation; inside
+    ``with`` the command writes to :meth:`target` (a file in a staging directory next to ``OUT``);
+    on a normal exit every output is checked again and, only when all pass, moved into place with
+    :func:`os.replace` (a symbolic link that appeared in the meantime is replaced, never written
+    through) and recorded::
+
+        outs = FileOutputs("certify", overwrite=args.overwrite, inputs=[args.scenario])
+        outs.add("--json", args.json)       # refuses early
+        ...                                 # the computation
+        with outs:
+            write_json(doc, outs.target("--json"))
+
+    Parameters
+    ----------
+    command
+        The writing command (``"certify"``): an existing file may be replaced only when the manifest
+        of its directory lists it as written by this command, unchanged since.
+    overwrite
+        Replace foreign and modified files and symbolic links too.
+    inputs
+        The files the command reads: an output that is the same file as one of them is refused,
+        even with ``overwrite``.
+    """
+
+    def __init__(self, command: str, *, overwrite: bool = False, inputs: Iterable[str | Path] = ()) -> None:
+        self.command, self.overwrite = command, overwrite
+        self.inputs = [Path(p).expanduser() for p in inputs]
+        self._values: dict[str, str] = {}  # option -> value as given
+        self._where: dict[str, tuple[OutputDir, str]] = {}  # option -> (its directory, name)
+        self._dirs: dict[str, OutputDir] = {}
+        self.written: list[Path] = []
+
+    def add(self, option: str, value: str | None) -> None:
+        """Check the output ``option`` (``"--json"``) with the path ``value`` before the work.
+
+        ``None`` (not given) and ``"-"`` (stdout) are always accepted.
+
+        Raises
+        ------
+        OutputError
+            For the same file as an input or another output (always), a path in a missing
+            directory, a directory, or an existing file that is not an unchanged earlier output of
+            the command, or a symbolic link (these two unless ``overwrite``).
+        """
+        self._values[option] = "-" if value == "-" else value or ""
+        if value is None or value == "-":
+            return
+        path = Path(value).expanduser()
+        for given in self.inputs:
+            if _same_file(path, given):
+                raise OutputError(f"{option}: expected a file other than the input '{given}', got '{value}' "
+                                  f"(an input is never replaced, not even with --overwrite)")
+        for other, (out, name) in self._where.items():
+            if _same_file(path, out.path / name):
+                raise OutputError(f"{option}: expected a file other than the {other} output, got '{value}'")
+        parent = path.parent
+        if not parent.is_dir():
+            raise OutputError(f"{option}: expected a path in an existing directory, got '{value}'")
+        key = os.path.realpath(parent)
+        out = self._dirs.get(key)
+        if out is None:
+            out = self._dirs[key] = OutputDir._of_files(option, parent, self.command, self.overwrite)
+        out._options[path.name] = option
+        out._check_one(path.name)
+        self._where[option] = (out, path.name)
+
+    def target(self, option: str) -> str:
+        """Where the command writes ``option`` inside ``with``: ``"-"``, or a staged file."""
+        value = self._values.get(option, "")
+        if value == "-" or option not in self._where:
+            return value
+        out, name = self._where[option]
+        assert out.staging is not None, "target() needs `with`"
+        return str(out.staging / name)
+
+    def __enter__(self) -> FileOutputs:
+        try:
+            for out in self._dirs.values():
+                out.__enter__()
+        except BaseException:
+            self._cleanup()
+            raise
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        try:
+            if exc_type is None:
+                self.commit()
+        finally:
+            self._cleanup()
+
+    def commit(self) -> list[Path]:
+        """Check every written output, then move them all into place (see :meth:`OutputDir.commit`)."""
+        prepared = [(out, out._prepare()) for out in self._dirs.values()]  # every check before the first move
+        for out, names in prepared:
+            if names:
+                self.written += out._move(names)
+        return list(self.written)
+
+    def _cleanup(self) -> None:
+        for out in self._dirs.values():
+            out._cleanup()
 
 
 class _Rewriting:

@@ -2,9 +2,11 @@
 
 Directory outputs (``derive``, ``reproduce``, ``sweep``) are checked against the manifest
 ``DIR/.impswitch-manifest.json`` (sha256 per file, the command that wrote it); file outputs
-(``--json``, ``--plot``, ``--scenario`` of ``simulate``, ``sliding``, ``certify``, ``design``,
-``arm``) against their kind. A refusal is exit 2 with one line naming the file, and leaves every
-file byte-identical and nothing else written.
+(``--json``, ``--plot``, ``--scenario`` of ``simulate``, ``sliding``, ``certify``, ``verify``,
+``design``, ``arm``) against the manifest of their directory, the same way. Every output is
+written next to its target and moved into place with ``os.replace`` (a link is replaced, never
+written through). A refusal is exit 2 with one line naming the file, and leaves every file
+byte-identical and nothing else written.
 """
 
 from __future__ import annotations
@@ -403,12 +405,44 @@ def test_an_earlier_file_output_is_replaced(tmp_path: Path, capsys: pytest.Captu
     argv = _file_argv(command, tmp_path)
     code, err = run(capsys, *argv)
     assert code != 2, err
-    assert output.looks_right((tmp_path / output.filename).read_bytes())
-    (tmp_path / output.filename).write_bytes(output.earlier)
+    path = tmp_path / output.filename
+    assert output.looks_right(path.read_bytes())
+    assert manifest(tmp_path)["files"][output.filename] == {"sha256": sha256_file(path), "size": path.stat().st_size,
+                                                            "command": command}
+    inode = path.stat().st_ino
     code, err = run(capsys, *argv)
     assert code != 2, err
-    again = (tmp_path / output.filename).read_bytes()
-    assert again != output.earlier and output.looks_right(again)
+    assert path.stat().st_ino != inode and output.looks_right(path.read_bytes())  # a new file moved into place
+    assert manifest(tmp_path)["files"][output.filename]["sha256"] == sha256_file(path)
+    outs = {o.filename for o in FILE_COMMANDS[command][1]}
+    assert set(listing(tmp_path)) == outs | {MANIFEST}  # no temporary file left behind
+
+
+@pytest.mark.parametrize("command,output", _file_cases())
+def test_a_marked_file_that_the_manifest_does_not_list_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture, command: str, output: FileOutput) -> None:
+    """The content mark does not make a file replaceable: the manifest decides."""
+    argv = _file_argv(command, tmp_path)
+    (tmp_path / output.filename).write_bytes(output.earlier)
+    code, err = run(capsys, *argv)
+    assert_refused(code, err, output.option, str(tmp_path / output.filename), "the manifest does not list")
+    assert listing(tmp_path) == {output.filename: output.earlier}
+
+
+@pytest.mark.parametrize("command,output", _file_cases())
+def test_an_edited_file_output_that_keeps_its_mark_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture, command: str, output: FileOutput) -> None:
+    """`design --scenario my.toml`, edit my.toml, `design` again: the edits are kept."""
+    argv = _file_argv(command, tmp_path)
+    assert run(capsys, *argv)[0] != 2
+    path = tmp_path / output.filename
+    with path.open("ab") as fh:
+        fh.write(b"\n# my edits\n" if output is TOML else b"\n")
+    assert output.looks_right(path.read_bytes())
+    before = listing(tmp_path)
+    code, err = run(capsys, *argv)
+    assert_refused(code, err, output.option, str(path), "modified since it was written")
+    assert listing(tmp_path) == before
 
 
 @pytest.mark.parametrize("command,output", _file_cases())
@@ -448,6 +482,152 @@ def test_a_symbolic_link_file_output_is_refused(tmp_path: Path, capsys: pytest.C
     code, err = run(capsys, *argv)
     assert_refused(code, err, output.option, "symbolic link")
     assert listing(d) == before and target.read_bytes() == output.earlier
+
+
+def test_an_output_of_another_command_is_refused_as_a_file_output(tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture) -> None:
+    """`simulate --json cert.json` does not replace a certificate with a trajectory."""
+    cert = tmp_path / "cert.json"
+    assert run(capsys, "certify", "example:paper_mass", "--sectors", "4", "--json", cert)[0] == 0
+    before = listing(tmp_path)
+    code, err = run(capsys, "simulate", "example:paper_mass", "--json", cert)
+    assert_refused(code, err, "--json", str(cert), "found an output of `impswitch certify`", "--overwrite")
+    assert listing(tmp_path) == before
+    code, err = run(capsys, "sliding", "example:paper_mass", "--json", cert)
+    assert_refused(code, err, str(cert), "found an output of `impswitch certify`")
+    assert run(capsys, "simulate", "example:paper_mass", "--json", cert, "--overwrite")[0] == 0
+    assert manifest(tmp_path)["files"]["cert.json"]["command"] == "simulate"
+
+
+@pytest.mark.parametrize("overwrite", [[], ["--overwrite"]], ids=["plain", "overwrite"])
+def test_an_input_is_never_an_output(tmp_path: Path, capsys: pytest.CaptureFixture, overwrite: list[str]) -> None:
+    """`verify CERT --json CERT`, `certify S.toml --json S.toml`: refused, even with --overwrite."""
+    cert = tmp_path / "cert.json"
+    assert run(capsys, "certify", "example:paper_mass", "--sectors", "4", "--json", cert)[0] == 0
+    scenario = tmp_path / "s.toml"
+    scenario.write_bytes(MASS.read_bytes())
+    link = tmp_path / "link.json"
+    link.symlink_to(cert)
+    before = listing(tmp_path)
+    for argv, named in ((["verify", cert, "--json", cert], cert),
+                        (["verify", cert, scenario, "--json", scenario], scenario),
+                        (["verify", cert, "--json", link], cert),
+                        (["certify", scenario, "--sectors", "4", "--json", scenario], scenario),
+                        (["simulate", scenario, "--plot", scenario], scenario),
+                        (["sliding", scenario, "--json", scenario], scenario)):
+        code, err = run(capsys, *argv, *overwrite)
+        assert_refused(code, err, "expected a file other than the input", str(named))
+        assert listing(tmp_path) == before
+    assert run(capsys, "verify", cert)[0] == 0  # the certificate is still one
+
+
+def test_two_outputs_at_one_path_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "both"
+    for argv in (["simulate", "example:paper_mass", "--json", out, "--plot", out],
+                 ["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--json", out,
+                  "--scenario", out]):
+        code, err = run(capsys, *argv, "--overwrite")
+        assert_refused(code, err, "expected a file other than the --json output", str(out))
+        assert listing(tmp_path) == {}
+
+
+RACES = {  # a file output, and the computation during which a link may appear at it
+    "simulate--json": (["simulate", "example:paper_mass", "--json"], "hybrid.simulate", "simulate"),
+    "simulate--plot": (["simulate", "example:paper_mass", "--plot"], "hybrid.simulate", "simulate"),
+    "certify--json": (["certify", "example:paper_mass", "--sectors", "4", "--json"], "proofs.certify", "certify"),
+    "design--scenario": (["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--scenario"],
+                         "analysis.design", "select_parameters"),
+}
+
+
+@pytest.mark.parametrize("case", RACES.values(), ids=list(RACES))
+def test_a_link_that_appears_during_the_computation_is_never_written_through(
+        tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch, case: tuple) -> None:
+    """The target is checked again just before the move, and replaced with os.replace."""
+    import importlib
+
+    argv, module, function = case
+    victim = tmp_path / "victim.txt"
+    victim.write_bytes(FOREIGN)
+    suffix = ".png" if "--plot" in argv else ".toml" if "--scenario" in argv else ".json"
+    target = tmp_path / f"race{suffix}"
+    mod = importlib.import_module(module)
+    real = getattr(mod, function)
+
+    def racing(*args, **kwargs):
+        result = real(*args, **kwargs)
+        if target.is_symlink():
+            target.unlink()
+        target.symlink_to(victim)  # after the early check, before the write
+        return result
+
+    monkeypatch.setattr(mod, function, racing)
+    code, err = run(capsys, *argv, target)
+    assert_refused(code, err, str(target), "found a symbolic link")
+    assert listing(tmp_path) == {"victim.txt": FOREIGN, target.name: ("link", str(victim))}
+    code, err = run(capsys, *argv, target, "--overwrite")
+    assert code != 2, err
+    assert victim.read_bytes() == FOREIGN and target.is_file() and not target.is_symlink()
+    assert set(listing(tmp_path)) == {"victim.txt", target.name, MANIFEST}
+
+
+def test_a_refusal_at_the_move_writes_none_of_the_outputs(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib
+
+    mod = importlib.import_module("hybrid.simulate")  # the module (`hybrid.simulate` is also the function)
+    real = mod.simulate
+
+    def racing(*args, **kwargs):
+        (tmp_path / "b.png").write_bytes(FOREIGN)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(mod, "simulate", racing)
+    code, err = run(capsys, "simulate", "example:paper_mass", "--json", tmp_path / "a.json",
+                    "--plot", tmp_path / "b.png")
+    assert_refused(code, err, "--plot", str(tmp_path / "b.png"), "the manifest does not list")
+    assert listing(tmp_path) == {"b.png": FOREIGN}  # a.json was not moved in either
+
+
+# -- symbolic links as subdirectories -----------------------------------------------------------------
+def test_overwrite_replaces_a_linked_subdirectory_instead_of_writing_through_it(tmp_path: Path) -> None:
+    elsewhere = tmp_path / "T"
+    elsewhere.mkdir()
+    (elsewhere / "keep").write_bytes(FOREIGN)
+    d = tmp_path / "d"
+    d.mkdir()
+    (d / "sub").symlink_to(elsewhere, target_is_directory=True)
+    with pytest.raises(OutputError, match=r"'.*sub' to be a directory or absent, found a symbolic link"):
+        with OutputDir("--out", str(d), "reproduce") as stage:
+            (stage / "sub").mkdir()
+            (stage / "sub" / "x.json").write_text("x\n")
+    with OutputDir("--out", str(d), "reproduce", overwrite=True) as stage:
+        (stage / "sub").mkdir()
+        (stage / "sub" / "x.json").write_text("x\n")
+    assert listing(elsewhere) == {"keep": FOREIGN}
+    assert (d / "sub").is_dir() and not (d / "sub").is_symlink() and (d / "sub" / "x.json").read_text() == "x\n"
+    assert set(manifest(d)["files"]) == {"sub/x.json"}
+
+
+def test_reproduce_overwrite_replaces_a_linked_certificates_directory(
+        tmp_path: Path, capsys: pytest.CaptureFixture, cheap: dict[str, int]) -> None:
+    """`ln -s $PWD/T R5/certificates; impswitch reproduce --out R5 --overwrite` leaves T alone."""
+    elsewhere = tmp_path / "T"
+    elsewhere.mkdir()
+    (elsewhere / "keep").write_bytes(b"mine\n")
+    d = tmp_path / "R5"
+    d.mkdir()
+    (d / "certificates").symlink_to(elsewhere, target_is_directory=True)
+    before = listing(d)
+    code, err = run(capsys, *DIR_COMMANDS["reproduce"].argv(d))
+    assert_refused(code, err, str(d / "certificates"), "found a symbolic link")
+    assert listing(d) == before and cheap["reproduce"] == 0
+    code, err = run(capsys, *DIR_COMMANDS["reproduce"].argv(d), "--overwrite")
+    assert code == 0, err
+    assert listing(elsewhere) == {"keep": b"mine\n"}
+    assert not (d / "certificates").is_symlink() and (d / "certificates" / "paper_mass.json").is_file()
+    assert manifest(d)["files"]["certificates/paper_mass.json"]["sha256"] == sha256_file(
+        d / "certificates" / "paper_mass.json")
 
 
 # -- the option itself --------------------------------------------------------------------------------------
