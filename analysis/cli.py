@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -21,10 +22,11 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from hybrid.errors import EventLimitError, HybridModelError, ScenarioError, one_line
 
 from .errors import OutputError, UsageError
-from .outputs import check_output_file
 
 if TYPE_CHECKING:
     from hybrid import EnvironmentBox, Scenario
+
+    from .outputs import FileOutputs
 
 __all__ = ["main", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_UNDECIDED"]
 
@@ -89,9 +91,34 @@ def _write_json(doc: dict, target: str) -> None:
         Path(target).write_text(text, encoding="utf-8")
 
 
-def _out_path(field: str, value: str | None, kind: str = "json", overwrite: bool = False) -> None:
-    """Refuse unsafe output paths (see :mod:`analysis.outputs`)."""
-    check_output_file(field, value, kind, overwrite=overwrite)
+def _input_paths(*args: str | None) -> list[Path]:
+    """The files behind the command's inputs (a path, or ``example:NAME``), to refuse them as outputs."""
+    from .examples_index import example_path
+
+    paths = []
+    for arg in args:
+        if arg is None:
+            continue
+        if not arg.startswith("example:"):
+            paths.append(Path(arg))
+            continue
+        try:
+            paths.append(example_path(arg.removeprefix("example:")))
+        except ScenarioError:  # reported when the scenario is read
+            pass
+    return paths
+
+
+def _out_path(command: str, args: argparse.Namespace, *options: tuple[str, str | None],
+              inputs: Sequence[str | None] = ()) -> FileOutputs:
+    """The file outputs ``(option, path)`` of ``command``, checked before the work; write them inside
+    ``with`` to ``.target(option)`` (see :class:`analysis.outputs.FileOutputs`)."""
+    from .outputs import FileOutputs
+
+    outs = FileOutputs(command, overwrite=getattr(args, "overwrite", False), inputs=_input_paths(*inputs))
+    for option, value in options:
+        outs.add(option, value)
+    return outs
 
 
 def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> None:
@@ -102,8 +129,7 @@ def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> N
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    _out_path("--json", args.json, "json", args.overwrite)
-    _out_path("--plot", args.plot, "png", args.overwrite)
+    outs = _out_path("simulate", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
     from hybrid.simulate import simulate
 
     from .tables import summary
@@ -112,12 +138,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     traj = simulate(scenario)
     if args.json != "-":
         print(summary(traj))
-    if args.json:
-        _write_json(traj.to_dict(), args.json)
-    if args.plot:
-        from .plotting import plot_trajectory
+    with outs:  # written next to each target, moved into place when every target may be replaced
+        if args.json:
+            _write_json(traj.to_dict(), outs.target("--json"))
+        if args.plot:
+            from .plotting import plot_trajectory
 
-        plot_trajectory(traj, args.plot)
+            plot_trajectory(traj, outs.target("--plot"))
     return EXIT_OK
 
 
@@ -126,7 +153,7 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
     from .tables import sliding_table, summary
 
-    _out_path("--json", args.json, "json", args.overwrite)
+    outs = _out_path("sliding", args, ("--json", args.json), inputs=[args.scenario])
     scenario = _scenario(args.scenario)
     traj = simulate(scenario)
     if args.json != "-":
@@ -140,13 +167,14 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
         else:
             print("analytic and Filippov verdicts agree at every instant")
         print(summary(traj))
-    if args.json:
-        _write_json(traj.to_dict(), args.json)
+    with outs:
+        if args.json:
+            _write_json(traj.to_dict(), outs.target("--json"))
     return EXIT_CHECK_FAILED if traj.sliding is not None else EXIT_OK
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    _out_path("--json", args.json, "json", args.overwrite)
+    outs = _out_path("certify", args, ("--json", args.json), inputs=[args.scenario])
     if args.sectors < 4 or args.sectors % 4:
         raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
     scenario, box = _scenario_box(args.scenario)
@@ -155,15 +183,16 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     cert = certify(scenario, box, sectors=args.sectors)
     if args.json != "-":
         print(cert.summary)
-    if args.json:
-        _write_json(cert.document, args.json)
+    with outs:
+        if args.json:
+            _write_json(cert.document, outs.target("--json"))
     return cert.exit_code
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    from proofs.exact import CertificateFormatError, verify_certificate
+    from proofs.exact import INFORMATIONAL, CertificateFormatError, parse_document, verify_certificate
 
-    _out_path("--json", args.json, "json", args.overwrite)
+    outs = _out_path("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
     path = Path(args.certificate)
     try:
         text = path.read_text(encoding="utf-8")
@@ -171,13 +200,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         raise UsageError(f"CERT: expected a UTF-8 JSON certificate document, got undecodable bytes in "
                          f"'{args.certificate}'") from err
     try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise UsageError(f"CERT: expected a JSON certificate document, got invalid JSON in '{args.certificate}' "
-                         f"(line {err.lineno}: {err.msg})") from err
-    except RecursionError as err:
-        raise UsageError(f"CERT: expected a JSON certificate document, got nesting too deep in "
-                         f"'{args.certificate}'") from err
+        doc = parse_document(text)
+    except CertificateFormatError as err:
+        raise UsageError(f"CERT: {err} in '{args.certificate}'") from err
     scenario, box = _scenario_box(args.scenario) if args.scenario else (None, None)
     try:
         check = verify_certificate(doc, scenario, box)
@@ -195,12 +220,15 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                 print(f"covers SCENARIO {args.scenario}{rate}")
             for item in check.covers.get("not_covered", []):
                 print(f"not covered: {item}")
+            print("not re-checked (how it was produced, claims nothing): " + ", ".join(INFORMATIONAL))
         else:
             print(f"NOT verified: {len(check.failures)} failure(s)")
             for failure in check.failures:
                 print(f"  {failure}")
-    if args.json:
-        _write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()}, args.json)
+    with outs:
+        if args.json:
+            _write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()},
+                        outs.target("--json"))
     return EXIT_OK if check.ok else EXIT_CHECK_FAILED
 
 
@@ -303,6 +331,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except (EventLimitError, HybridModelError) as err:
         print(one_line(f"impswitch: cannot decide: the run failed: {err}"), file=sys.stderr)
+        return EXIT_UNDECIDED
+    except BrokenPipeError:  # the reader of stdout went away (`| head`): the result was not delivered
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        print("impswitch: cannot decide: standard output was closed before the result was written", file=sys.stderr)
         return EXIT_UNDECIDED
     except OSError as err:
         print(one_line(f"impswitch: error: {err.filename or ''}: {err.strerror}"), file=sys.stderr)

@@ -641,8 +641,12 @@ def _document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
         scenario, box = scenario_box_from_dict(data)
     except ScenarioError as err:
         raise _Bad(f"the document's scenario is not valid: {err}") from err
-    if stated != (scenario.environment.stiffness, scenario.environment.damping):
-        raise _Bad("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
+    try:
+        inside = (box.stiffness[0] <= stated[0] <= box.stiffness[1] and box.damping[0] <= stated[1] <= box.damping[1])
+    except TypeError:
+        inside = False
+    if not inside:
+        raise _Bad("scenario.environment: its stiffness and damping are not a point of environment_box")
     return scenario, box
 
 
