@@ -31,6 +31,7 @@ if TYPE_CHECKING:
 __all__ = ["main", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_UNDECIDED"]
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
+MAX_CERTIFICATE_BYTES = 32 << 20  # a 128-sector certificate is well under 1 MiB
 
 
 class _Parser(argparse.ArgumentParser):
@@ -175,8 +176,11 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
 def _cmd_certify(args: argparse.Namespace) -> int:
     outs = _out_path("certify", args, ("--json", args.json), inputs=[args.scenario])
-    if args.sectors < 4 or args.sectors % 4:
-        raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
+    from proofs.exact import MAX_SECTORS
+
+    if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
+        raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
+                         f"re-checks), got {args.sectors}")
     scenario, box = _scenario_box(args.scenario)
     from proofs.certify import certify
 
@@ -194,8 +198,15 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
     outs = _out_path("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
     path = Path(args.certificate)
+    if path.is_dir():
+        raise UsageError(f"CERT: expected a certificate file, got the directory '{args.certificate}'")
+    with path.open("rb") as stream:
+        raw = stream.read(MAX_CERTIFICATE_BYTES + 1)
+    if len(raw) > MAX_CERTIFICATE_BYTES:
+        raise UsageError(f"CERT: expected a certificate document of at most {MAX_CERTIFICATE_BYTES >> 20} MiB, got "
+                         f"more in '{args.certificate}'")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
         raise UsageError(f"CERT: expected a UTF-8 JSON certificate document, got undecodable bytes in "
                          f"'{args.certificate}'") from err
@@ -217,7 +228,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                 print(f"certified rate: alpha >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero)")
             if args.scenario:
                 rate = "" if check.scenario_rate is None else f" at alpha >= {float(check.scenario_rate):.9g} 1/s"
-                print(f"covers SCENARIO {args.scenario}{rate}")
+                print(f"covers SCENARIO {args.scenario} (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
+                      f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m){rate}")
             for item in check.covers.get("not_covered", []):
                 print(f"not covered: {item}")
             print("not re-checked (how it was produced, claims nothing): " + ", ".join(INFORMATIONAL))

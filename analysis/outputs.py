@@ -395,7 +395,8 @@ class OutputDir:
                 src, dst = self.staging / name, self.path / name
                 entry = {"sha256": sha256_file(src), "size": src.stat().st_size, "command": self.command}
                 self._make_dirs(name)
-                os.replace(src, dst)
+                self.check([name])  # again, just before the move: a file may have appeared since
+                _place(src, dst)
                 entries[name] = entry
                 self.written.append(dst)
         finally:  # record what was moved, even when a move failed half-way
@@ -412,6 +413,23 @@ class OutputDir:
             shutil.rmtree(self.staging, ignore_errors=True)
         if self._created and self.path.is_dir() and not any(self.path.iterdir()):
             self.path.rmdir()
+
+
+def _place(src: Path, dst: Path) -> None:
+    """Move ``src`` to ``dst``: a new name by a hard link, which fails if a file appeared there
+    (no replacement by surprise), an existing name (already checked) by :func:`os.replace`."""
+    if not os.path.lexists(dst):
+        try:
+            os.link(src, dst)
+        except FileExistsError as err:
+            raise OutputError(f"--out: expected '{dst}' to be absent, found a file created while impswitch was "
+                              "writing (nothing replaced)") from err
+        except OSError:  # no hard links on this file system
+            os.replace(src, dst)
+        else:
+            os.unlink(src)
+        return
+    os.replace(src, dst)
 
 
 def _is_regular(root: Path, name: str) -> bool:
@@ -472,7 +490,7 @@ class FileOutputs:
     def add(self, option: str, value: str | None) -> None:
         """Check the output ``option`` (``"--json"``) with the path ``value`` before the work.
 
-        ``None`` (not given) and ``"-"`` (stdout) are always accepted.
+        ``None`` (not given) and ``"-"`` (stdout) are accepted, except ``--plot -`` (a PNG).
 
         Raises
         ------
@@ -481,6 +499,8 @@ class FileOutputs:
             directory, a directory, or an existing file that is not an unchanged earlier output of
             the command, or a symbolic link (these two unless ``overwrite``).
         """
+        if value == "-" and option == "--plot":
+            raise OutputError("--plot: expected a file path, got '-' (a figure is not written to standard output)")
         self._values[option] = "-" if value == "-" else value or ""
         if value is None or value == "-":
             return

@@ -104,8 +104,11 @@ def run_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--workers: expected an integer >= 1, got {args.workers}")
     if args.chunk_size < 1:
         raise UsageError(f"--chunk-size: expected an integer >= 1, got {args.chunk_size}")
-    if args.sectors < 4 or args.sectors % 4:
-        raise UsageError(f"--sectors: expected a multiple of 4 (>= 4), got {args.sectors}")
+    from proofs.exact import MAX_SECTORS
+
+    if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
+        raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
+                         f"re-checks), got {args.sectors}")
     if args.dask is not None and not args.dask.strip():
         raise UsageError("--dask: expected a scheduler address such as tcp://127.0.0.1:8786, got ''")
     base = _scenario(args.scenario)

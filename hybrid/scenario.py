@@ -213,6 +213,14 @@ class EnvironmentBox:
     def to_dict(self) -> dict[str, list[float]]:
         return {"stiffness": list(self.stiffness), "damping": list(self.damping)}
 
+    def nominal(self) -> tuple[float, float]:
+        """The nominal point ``(K_e, B_e)``: the geometric mean of a positive stiffness interval (the
+        arithmetic one from 0), the midpoint of the damping interval; a point is itself. No overflow
+        near 1e308."""
+        (k0, k1), (b0, b1) = self.stiffness, self.damping
+        K = k0 if k0 == k1 else (k0**0.5 * k1**0.5 if k0 > 0.0 else 0.5 * k0 + 0.5 * k1)
+        return K, (b0 if b0 == b1 else 0.5 * b0 + 0.5 * b1)
+
 
 def _reject_unknown(table: str, given: Mapping[str, Any], allowed: Sequence[str]) -> None:
     for key in given:
@@ -318,20 +326,28 @@ def scenario_box_from_dict(data: Mapping[str, Any]) -> tuple[Scenario, Environme
         elif value is not None:
             bounds[name] = (value, value)
     box = EnvironmentBox(bounds.get("stiffness", (0.0, 0.0)), bounds.get("damping", (0.0, 0.0)))
-    (k0, k1), (b0, b1) = box.stiffness, box.damping
+    nominal = box.nominal()
     if "stiffness" in bounds:
-        # geometric mean, without overflow near 1e308; a point stays exactly itself
-        env["stiffness"] = k0 if k0 == k1 else (k0**0.5 * k1**0.5 if k0 > 0.0 else 0.5 * k0 + 0.5 * k1)
+        env["stiffness"] = nominal[0]
     if "damping" in bounds:
-        env["damping"] = b0 if b0 == b1 else 0.5 * b0 + 0.5 * b1
+        env["damping"] = nominal[1]
     return scenario_from_dict({**data, "environment": env}), box
+
+
+MAX_SCENARIO_BYTES = 16 << 20
+"""A scenario file is read up to this size (``/dev/zero`` is not a scenario)."""
 
 
 def _read_toml(path: Path) -> dict:
     try:
-        raw = path.read_bytes()
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        with path.open("rb") as stream:
+            raw = stream.read(MAX_SCENARIO_BYTES + 1)
     except OSError as err:
         raise ScenarioError("scenario file", "a readable file", f"'{path}' ({err.strerror})") from err
+    if len(raw) > MAX_SCENARIO_BYTES:
+        raise ScenarioError("scenario file", f"at most {MAX_SCENARIO_BYTES >> 20} MiB", f"more in '{path}'")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:

@@ -29,7 +29,7 @@ import sympy as sp
 
 from hybrid import EnvironmentBox, Scenario
 
-from .scope import band_description
+from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description
 
 __all__ = ["BandCertificate", "certify_feedforward_band"]
 
@@ -58,27 +58,19 @@ def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = No
     env = scenario.environment
     box = box or EnvironmentBox((env.stiffness, env.stiffness), (env.damping, env.damping))
     M, B, K, x, v, xe, Ke = sp.symbols("M B K x v x_e K_e", real=True)
-    ffmin, ffmax = sp.Rational(law.ff_min), sp.Rational(law.ff_max)
+    ffmin, ffmax = sp.symbols("ff_min ff_max", real=True)  # symbolic: the identity is parameter-free
     mid, delta = (ffmax + ffmin) / 2, (ffmax - ffmin) / 2
-    # total stiffness K = K_d + K_e; c = ff + K_e x_e; x_mid = (ff_mid + K_e x_e) / K
+    # total stiffness K = K_d + K_e; c = ff + K_e x_e; x_mid = (ff_mid + K_e x_e) / K (BAND_ENERGY)
     x_mid = (mid + Ke * xe) / K
     energy = M * v**2 / 2 + K * (x - x_mid) ** 2 / 2
-    derivative = {}
     ok = True
-    for name, ff, sign in (("xdot > 0 (ff_min)", ffmin, 1), ("xdot < 0 (ff_max)", ffmax, -1)):
+    for ff, sign in ((ffmin, 1), (ffmax, -1)):  # the two lines of BAND_DEDT
         a = (ff + Ke * xe - B * v - K * x) / M  # eq. (34)
         dEdt = sp.diff(energy, v) * a + sp.diff(energy, x) * v
         expected = -B * v**2 - delta * sign * v  # -B v^2 - Delta |v| on that side
         ok &= sp.simplify(dEdt - expected) == 0
-        derivative[name] = sp.sstr(sp.factor(sp.expand(dEdt)))
-    if delta < 0:
-        ok = False
     band = band_description(scenario, box)
     if not ok:
         return BandCertificate("inconclusive", "the energy identity did not simplify to -B v^2 - Delta |v|",
-                               sp.sstr(energy), derivative, band)
-    reason = ("energy E = M xdot^2/2 + K (x - x_mid)^2/2 has dE/dt = -B xdot^2 - Delta |xdot| <= 0 in both "
-              "modes (exact, for every K, B in the box); by the invariance principle for Filippov systems "
-              "the state converges to the band, every point of which is a rest point, so convergence to a "
-              "single point cannot be certified")
-    return BandCertificate("certified", reason, sp.sstr(energy), derivative, band)
+                               BAND_ENERGY, dict(BAND_DEDT), band)
+    return BandCertificate("certified", BAND_REASON, BAND_ENERGY, dict(BAND_DEDT), band)

@@ -111,7 +111,9 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
     left_out = "; not covered: " + "; ".join(scope.not_covered)
-    base = {"scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": SOLVER,
+    stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)
+    stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
+    base = {"scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
             "covers": scope.to_dict(), "scope": scope.reason}
     if not scope.covered:
         status = "not-stable" if scope.verdict == "not-stable" else "not-covered"

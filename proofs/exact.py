@@ -62,7 +62,16 @@ from typing import Any
 from hybrid.errors import ScenarioError
 from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 
-from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, band_description, certificate_scope, point_box
+from .scope import (
+    BAND_DEDT,
+    BAND_ENERGY,
+    BAND_REASON,
+    FEEDFORWARD_BAND,
+    PIECEWISE_QUADRATIC,
+    band_description,
+    certificate_scope,
+    point_box,
+)
 
 __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite", "is_positive_semidefinite",
            "ExactCheck", "CertificateFormatError", "verify_certificate", "check_lyapunov", "sqrt_bounds",
@@ -82,8 +91,9 @@ _BOUNDARY_KEYS = {"ray", "before", "after", "J"}
 _CONTINUITY_KEYS = {"ray", "left", "right"}
 _LYAPUNOV_KEYS = {"alpha", "sectors", "boundaries", "continuity"}
 ZETA_DIGITS = 12  # the zeta enclosure is rounded outwards to this many decimals
-MAX_DIGITS = 4000  # the longest rational string accepted (no exponents: '1e-10000000' would take minutes)
-MAX_SECTORS = 4096
+MAX_DIGITS = 4000  # characters of a rational 'p/q'
+MAX_SECTORS = 128  # as `impswitch certify --sectors` allows
+MAX_COST = 150_000_000  # sum over the sectors' rationals of len^2: the exact arithmetic's cost, about 1.5 s
 _RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
 COORDINATES = ("w_K = sqrt((K_d + K_e) / m_min), tau = w_K t, y = (xdot, xddot / w_K); "
                "dy/dtau = A(mode, zeta) y with A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]], "
@@ -113,7 +123,7 @@ def frac(value: Any) -> Fraction:
     if isinstance(value, str):
         if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
             shown = value[:40] + ("..." if len(value) > 40 else "")
-            raise TypeError(f"expected a rational number 'p/q' (integers of at most {MAX_DIGITS} digits), "
+            raise TypeError(f"expected a rational number 'p/q' (digits only, at most {MAX_DIGITS} characters), "
                             f"got '{shown}'")
         try:
             return Fraction(value)
@@ -336,9 +346,11 @@ def analytic_cqlf_verdict(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction
 
 
 def cqlf_verdict(sdp: str, analytic: str) -> str:
-    """The decisive verdicts must agree; a disagreement, or no decisive verdict, is ``undecided``."""
-    decisive = {v for v in (sdp, analytic) if v != "undecided"}
-    return decisive.pop() if len(decisive) == 1 else "undecided"
+    """``exists`` only from an exactly checked SDP solution or the exact test, ``none`` only from the
+    exact test (an SDP margin below zero is a solver's number, not a proof); a disagreement, or
+    nothing decisive, is ``undecided``."""
+    proved = {v for v in ({"exists"} & {sdp}) | ({analytic} - {"undecided"})}
+    return proved.pop() if len(proved) == 1 else "undecided"
 
 
 def cqlf_oracle(m_min: Fraction, m_max: Fraction, zeta_lo: Fraction) -> dict[str, Any]:
@@ -473,6 +485,10 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
     N = len(sectors)
     if N > MAX_SECTORS:
         raise _Bad(f"sectors: expected at most {MAX_SECTORS} sectors, got {N}")
+    cost = sum(len(x) ** 2 for s in sectors if isinstance(s, Mapping) for x in _strings(s))
+    if cost > MAX_COST:
+        raise _Bad(f"sectors: the rationals are too long to check in reasonable time (cost {cost:.3g} > "
+                   f"{MAX_COST:.3g}: an honest certificate of at most {MAX_SECTORS} sectors stays far below)")
     rays: list[tuple[Ray, Ray]] = []
     for i, s in enumerate(sectors):
         if not _keys(f"sector {i}", s, _SECTOR_KEYS, out):
@@ -615,6 +631,17 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
                       f"internal ray {_txt(r)}: V is not continuous")
 
 
+def _strings(node: Any) -> list[str]:
+    """Every string inside a nested structure of lists and dicts (the rationals of a sector)."""
+    if isinstance(node, str):
+        return [node]
+    if isinstance(node, Mapping):
+        return [x for v in node.values() for x in _strings(v)]
+    if isinstance(node, list):
+        return [x for v in node for x in _strings(v)]
+    return []
+
+
 def _txt(r: Ray) -> str:
     return f"({float(r[0]):.6g}, {float(r[1]):.6g})"
 
@@ -641,12 +668,8 @@ def _document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
         scenario, box = scenario_box_from_dict(data)
     except ScenarioError as err:
         raise _Bad(f"the document's scenario is not valid: {err}") from err
-    try:
-        inside = (box.stiffness[0] <= stated[0] <= box.stiffness[1] and box.damping[0] <= stated[1] <= box.damping[1])
-    except TypeError:
-        inside = False
-    if not inside:
-        raise _Bad("scenario.environment: its stiffness and damping are not a point of environment_box")
+    if stated != box.nominal():
+        raise _Bad("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
     return scenario, box
 
 
@@ -713,9 +736,9 @@ PWQ_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "sco
             "lyapunov", "margins", "exact_check"}
 BAND_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
              "energy", "dEdt", "band"}
-INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin",
-                 "cqlf.analytic", "energy", "dEdt", "reason (band)")
-"""Fields that record how the certificate was produced; they claim nothing and are not re-checked."""
+INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
+"""Fields that record how the certificate was produced and decide nothing (the SDP's margin never
+decides the common-quadratic verdict by itself); they are not re-checked."""
 
 
 def _json_equal(a: Any, b: Any) -> bool:
@@ -818,7 +841,7 @@ def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fractio
     if not isinstance(doc, Mapping) or set(doc) != keys:
         out.fail(f"cqlf: expected the fields {', '.join(sorted(keys))}")
         return
-    analytic, _ = analytic_cqlf_verdict(m_min, m_max, zeta)
+    analytic, pairs = analytic_cqlf_verdict(m_min, m_max, zeta)
     if doc["analytic_verdict"] != analytic:
         out.fail(f"cqlf.analytic_verdict: the exact Shorten-Narendra test gives {analytic!r}, the document says "
                  f"{doc['analytic_verdict']!r}")
@@ -833,6 +856,10 @@ def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fractio
             P = None
         if P is None or not is_common_quadratic(P, mats):
             out.fail("cqlf: the SDP's 'exists' is not backed by a P that passes the exact check")
+    elif doc["P"] is not None:
+        out.fail("cqlf.P: expected null unless the SDP's verdict is 'exists'")
+    if doc["analytic"] != f"Shorten-Narendra (exact) on each vertex pair (m_max, m_min): {pairs}":
+        out.fail("cqlf.analytic: not the exact Shorten-Narendra results of these vertex pairs")
     if doc["verdict"] != cqlf_verdict(sdp, analytic):
         out.fail(f"cqlf.verdict: from the SDP ({sdp}) and the exact test ({analytic}) the verdict is "
                  f"{cqlf_verdict(sdp, analytic)!r}, the document says {doc['verdict']!r}")
@@ -848,6 +875,9 @@ def _verify_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox
     _common_fields(doc, BAND_KEYS, scope, out)
     if not _json_equal(doc.get("band"), band_description(scenario, box)):
         out.fail("band: not the band of this scenario's law (56) and box")
+    for name, expected in (("energy", BAND_ENERGY), ("dEdt", BAND_DEDT), ("reason", BAND_REASON)):
+        if not _json_equal(doc.get(name), expected):
+            out.fail(f"{name}: not the energy argument of the band certificate")
 
 
 def _covers(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,

@@ -32,7 +32,8 @@ from typing import Any
 from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
 from hybrid.scenario import EnvironmentBox, Scenario
 
-__all__ = ["Scope", "certificate_scope", "point_box", "band_description", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND"]
+__all__ = ["Scope", "certificate_scope", "point_box", "band_description", "BAND_ENERGY", "BAND_DEDT",
+           "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
@@ -164,3 +165,18 @@ def band_description(scenario: Scenario, box: EnvironmentBox) -> dict[str, Any]:
     return {"set": "xdot = 0 and ff_min <= K_d x + K_e (x - x_e) <= ff_max",
             "force_interval_when_Kd_is_0": [law.ff_min, law.ff_max],
             "K_d": float(scenario.impedance.stiffness), "environment_box": box.to_dict()}
+
+
+BAND_ENERGY = ("E = M*v**2/2 + K*(x - x_mid)**2/2, K = K_d + K_e, x_mid = (ff_mid + K_e*x_e)/K, "
+               "ff_mid = (ff_min + ff_max)/2")
+"""The energy of the band certificate (parameter-free: the identity below holds for every parameter)."""
+BAND_DEDT = {"xdot > 0 (ff = ff_min)": "dE/dt = -B*v**2 - Delta*v",
+             "xdot < 0 (ff = ff_max)": "dE/dt = -B*v**2 + Delta*v",
+             "where": "B = B_d + B_e, Delta = (ff_max - ff_min)/2, v = xdot"}
+"""Its derivative along each mode of law (56): ``-B xdot^2 - Delta |xdot|`` (proved by sympy in
+:func:`proofs.band.certify_feedforward_band` for symbolic parameters)."""
+BAND_REASON = ("energy E = M xdot^2/2 + K (x - x_mid)^2/2 has dE/dt = -B xdot^2 - Delta |xdot| <= 0 in both modes "
+               "(exact, for every parameter); with K > 0 and B > 0 or Delta > 0, by the invariance principle for "
+               "Filippov systems the state converges to the band, every point of which is a rest point, so "
+               "convergence to a single point cannot be certified")
+"""Why the band certificate holds (its ``reason`` field)."""

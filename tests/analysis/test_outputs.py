@@ -656,3 +656,35 @@ def test_a_users_json_object_or_png_is_not_an_earlier_output(tmp_path: Path, cap
     option = "--json" if name.endswith(".json") else "--plot"
     code, err = run(capsys, "simulate", "example:paper_mass", option, str(target))
     assert code == 2 and "--overwrite" in err and target.read_bytes() == foreign
+
+
+def test_a_file_that_appears_between_the_check_and_its_move_is_not_replaced(tmp_path: Path, monkeypatch) -> None:
+    """The second review's race: a user's file created after the final check of every name, while
+    the earlier names are being moved, must survive (each name is re-checked just before its move,
+    and a new name is placed by a hard link, which fails rather than replace)."""
+    from analysis import outputs
+
+    d = tmp_path / "d"
+    d.mkdir()
+    real_hash = outputs.sha256_file
+
+    def hash_then_race(path: Path) -> str:
+        if Path(path).name == "a.csv" and not (d / "b.csv").exists():
+            (d / "b.csv").write_bytes(FOREIGN)  # appears after the check, before b.csv is moved
+        return real_hash(path)
+
+    monkeypatch.setattr(outputs, "sha256_file", hash_then_race)
+    with pytest.raises(OutputError, match="b.csv"):
+        with OutputDir("--out", str(d), "sweep") as stage:
+            (stage / "a.csv").write_text("mine\n")
+            (stage / "b.csv").write_text("mine\n")
+    assert (d / "b.csv").read_bytes() == FOREIGN
+
+
+def test_a_plot_cannot_go_to_standard_output(tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch) -> None:
+    """`--plot -` used to write ./-.png through any symbolic link of that name."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "victim.txt").write_bytes(FOREIGN)
+    (tmp_path / "-.png").symlink_to(tmp_path / "victim.txt")
+    code, err = run(capsys, "simulate", "example:paper_mass", "--plot", "-")
+    assert code == 2 and "--plot" in err and (tmp_path / "victim.txt").read_bytes() == FOREIGN

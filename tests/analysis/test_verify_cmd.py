@@ -169,3 +169,10 @@ def test_extreme_magnitudes_give_one_line_and_a_decision(tmp_path: Path, edit: s
     path.write_text(text.replace(edit, new, 1))
     proc = run("certify", str(path), "--sectors", "8")
     assert proc.returncode in (0, 1, 2, 3) and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_an_endless_input_is_bad_input_not_a_crash() -> None:
+    for args in (["verify", "/dev/zero"], ["simulate", "/dev/zero"]):
+        proc = run(*args)
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(lines) == 1 and "MiB" in lines[0], proc.stderr

@@ -141,3 +141,44 @@ def test_magnitudes_at_the_ends_of_double_precision_give_a_verdict_not_a_crash(s
     assert cert.exit_code in (0, 1, 3)
     if cert.certified:
         assert verify_certificate(json.loads(json.dumps(cert.document)), scenario).ok
+
+
+# -- the second review ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def heavy_damping() -> tuple[dict, Scenario, EnvironmentBox]:
+    """A box where an SDP finds a common quadratic function and the pairwise exact test is undecided."""
+    box = EnvironmentBox((1.0e5, 2.0e5), (1000.0, 1500.0))
+    cert = certify(PAPER, box, sectors=8)
+    assert cert.certified
+    return json.loads(json.dumps(cert.document)), PAPER, box
+
+
+def test_a_false_no_common_quadratic_verdict_is_rejected(heavy_damping) -> None:
+    doc, scenario, box = heavy_damping
+    assert doc["cqlf"]["analytic_verdict"] == "undecided" and doc["cqlf"]["verdict"] == "exists"
+    assert verify_certificate(doc, scenario, box).ok
+    forged = copy.deepcopy(doc)
+    forged["cqlf"].update(verdict="none", sdp_verdict="none", margin=-0.5, P=None)
+    assert not verify_certificate(forged, scenario, box).ok  # an SDP margin is not a proof of "none"
+    forged = copy.deepcopy(doc)
+    forged["cqlf"].update(verdict="undecided", sdp_verdict="undecided", P=[["-1", "0"], ["0", "-1"]])
+    assert not verify_certificate(forged, scenario, box).ok  # P without an "exists" to back
+    forged = copy.deepcopy(doc)
+    forged["cqlf"]["analytic"] = "anything"
+    assert not verify_certificate(forged, scenario, box).ok
+
+
+@pytest.mark.parametrize("field,value", [("energy", "E = 0"), ("dEdt", {"x": "+v**2"}), ("reason", "no proof")])
+def test_the_band_energy_argument_is_compared_too(band: dict, field: str, value) -> None:
+    assert not verify_certificate(_set(band, field, value)).ok
+
+
+def test_rationals_too_long_to_check_quickly_are_refused(pwq: dict) -> None:
+    doc = copy.deepcopy(pwq)
+    big = "1" * 3900 + "/" + "3" * 90
+    for s in doc["lyapunov"]["sectors"]:
+        s["mu"] = big
+        s["lambda"] = [big for _ in s["lambda"]]
+    start = time.perf_counter()
+    check = verify_certificate(doc)
+    assert not check.ok and time.perf_counter() - start < 2.0
