@@ -300,7 +300,8 @@ class OutputDir:
         if not target.exists():
             return
         if not target.is_file():
-            raise self._refuse(str(target), expected, "a directory", hint=False, name=name)
+            found = "a directory" if target.is_dir() else "a device, pipe or socket (not a regular file)"
+            raise self._refuse(str(target), expected, found, hint=False, name=name)
         if self.overwrite:
             return
         entry = self._manifest.get(name)

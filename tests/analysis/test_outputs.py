@@ -688,3 +688,8 @@ def test_a_plot_cannot_go_to_standard_output(tmp_path: Path, capsys: pytest.Capt
     (tmp_path / "-.png").symlink_to(tmp_path / "victim.txt")
     code, err = run(capsys, "simulate", "example:paper_mass", "--plot", "-")
     assert code == 2 and "--plot" in err and (tmp_path / "victim.txt").read_bytes() == FOREIGN
+
+
+def test_a_device_is_named_as_such(capsys: pytest.CaptureFixture) -> None:
+    code, err = run(capsys, "simulate", "example:paper_mass", "--json", os.devnull)
+    assert code == 2 and "device, pipe or socket" in err
