@@ -93,9 +93,10 @@ def run_arm(args: argparse.Namespace) -> int:
         For bad output paths (an existing file that is not an unchanged earlier output of ``arm``,
         a symbolic link: refused unless ``--overwrite``; the scenario itself: always refused).
     """
-    from .cli import UsageError, _out_path, _write_json
+    from .errors import UsageError
+    from .outputs import file_outputs, write_json
 
-    outs = _out_path("arm", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
+    outs = file_outputs("arm", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
     if not args.timestep > 0.0:
         raise UsageError(f"--timestep: expected a number > 0, got {args.timestep}")
     try:
@@ -109,7 +110,7 @@ def run_arm(args: argparse.Namespace) -> int:
         print(format_arm(result))
     with outs:  # written next to each target, moved into place when every target may be replaced
         if args.json:
-            _write_json(document(result), outs.target("--json"))
+            write_json(document(result), outs.target("--json"))
         if args.plot:
             plot_arm(result, outs.target("--plot"))
     ok = result["decoupling"].passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)

@@ -11,22 +11,19 @@ sympy, cvxpy or matplotlib.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
 from hybrid.errors import EventLimitError, HybridModelError, ScenarioError, one_line
 
 from .errors import OutputError, UsageError
+from .outputs import file_outputs, write_json
 
 if TYPE_CHECKING:
     from hybrid import EnvironmentBox, Scenario
-
-    from .outputs import FileOutputs
 
 __all__ = ["main", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_UNDECIDED"]
 
@@ -60,68 +57,6 @@ def _scenario_box(arg: str) -> tuple[Scenario, EnvironmentBox]:
     return load_scenario_box(arg)
 
 
-def _json_default(obj: Any) -> Any:
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-
-def _clean(obj: Any) -> Any:
-    """Replace non-finite floats by None so that the output is strict JSON."""
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_clean(v) for v in obj]
-    return obj
-
-
-def _write_json(doc: dict, target: str) -> None:
-    """Write ``doc`` as strict JSON, marked ``"generator": "impswitch <version>"`` (an output)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    from .outputs import GENERATOR
-
-    try:
-        mark = f"{GENERATOR} {version('impedance-switching')}"
-    except PackageNotFoundError:  # a source checkout that is not installed
-        mark = GENERATOR
-    text = json.dumps(_clean({"generator": mark, **doc}), indent=2, default=_json_default, allow_nan=False) + "\n"
-    if target == "-":
-        sys.stdout.write(text)
-    else:
-        Path(target).write_text(text, encoding="utf-8")
-
-
-def _input_paths(*args: str | None) -> list[Path]:
-    """The files behind the command's inputs (a path, or ``example:NAME``), to refuse them as outputs."""
-    from .examples_index import example_path
-
-    paths = []
-    for arg in args:
-        if arg is None:
-            continue
-        if not arg.startswith("example:"):
-            paths.append(Path(arg))
-            continue
-        try:
-            paths.append(example_path(arg.removeprefix("example:")))
-        except ScenarioError:  # reported when the scenario is read
-            pass
-    return paths
-
-
-def _out_path(command: str, args: argparse.Namespace, *options: tuple[str, str | None],
-              inputs: Sequence[str | None] = ()) -> FileOutputs:
-    """The file outputs ``(option, path)`` of ``command``, checked before the work; write them inside
-    ``with`` to ``.target(option)`` (see :class:`analysis.outputs.FileOutputs`)."""
-    from .outputs import FileOutputs
-
-    outs = FileOutputs(command, overwrite=getattr(args, "overwrite", False), inputs=_input_paths(*inputs))
-    for option, value in options:
-        outs.add(option, value)
-    return outs
-
-
 def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> None:
     """``--overwrite`` (and ``--force``): :func:`analysis.outputs.add_overwrite_option`."""
     from .outputs import add_overwrite_option
@@ -130,7 +65,7 @@ def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> N
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    outs = _out_path("simulate", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
+    outs = file_outputs("simulate", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
     from hybrid.simulate import simulate
 
     from .tables import summary
@@ -141,7 +76,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         print(summary(traj))
     with outs:  # written next to each target, moved into place when every target may be replaced
         if args.json:
-            _write_json(traj.to_dict(), outs.target("--json"))
+            write_json(traj.to_dict(), outs.target("--json"))
         if args.plot:
             from .plotting import plot_trajectory
 
@@ -154,7 +89,7 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
     from .tables import sliding_table, summary
 
-    outs = _out_path("sliding", args, ("--json", args.json), inputs=[args.scenario])
+    outs = file_outputs("sliding", args, ("--json", args.json), inputs=[args.scenario])
     scenario = _scenario(args.scenario)
     traj = simulate(scenario)
     if args.json != "-":
@@ -170,12 +105,12 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
         print(summary(traj))
     with outs:
         if args.json:
-            _write_json(traj.to_dict(), outs.target("--json"))
+            write_json(traj.to_dict(), outs.target("--json"))
     return EXIT_CHECK_FAILED if traj.sliding is not None else EXIT_OK
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    outs = _out_path("certify", args, ("--json", args.json), inputs=[args.scenario])
+    outs = file_outputs("certify", args, ("--json", args.json), inputs=[args.scenario])
     from proofs.exact import MAX_SECTORS
 
     if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
@@ -189,14 +124,14 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         print(cert.summary)
     with outs:
         if args.json:
-            _write_json(cert.document, outs.target("--json"))
+            write_json(cert.document, outs.target("--json"))
     return cert.exit_code
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
     from proofs.exact import INFORMATIONAL, CertificateFormatError, parse_document, verify_certificate
 
-    outs = _out_path("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
+    outs = file_outputs("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
     path = Path(args.certificate)
     if path.is_dir():
         raise UsageError(f"CERT: expected a certificate file, got the directory '{args.certificate}'")
@@ -239,7 +174,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                 print(f"  {failure}")
     with outs:
         if args.json:
-            _write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()},
+            write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()},
                         outs.target("--json"))
     return EXIT_OK if check.ok else EXIT_CHECK_FAILED
 

@@ -74,7 +74,7 @@ def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def _usage(err: ScenarioError) -> Exception:
     """The error with the argument names replaced by the command-line options."""
-    from .cli import UsageError
+    from .errors import UsageError
 
     text = str(err)
     for name, option in _OPTIONS.items():
@@ -146,11 +146,12 @@ def run_design(args: argparse.Namespace) -> int:
         For an output path in a missing directory, an existing file that is not an unchanged earlier
         output of ``design`` or a symbolic link (unless ``--overwrite``), or both outputs at one path.
     """
-    from .cli import UsageError, _out_path, _write_json
+    from .errors import UsageError
+    from .outputs import file_outputs, write_json
 
     if args.json == "-" and args.scenario == "-":
         raise UsageError("--scenario: expected a file when --json writes to stdout, got '-'")
-    outs = _out_path("design", args, ("--json", args.json), ("--scenario", args.scenario))
+    outs = file_outputs("design", args, ("--json", args.json), ("--scenario", args.scenario))
     if args.scenario is not None and args.env_stiffness is None:
         raise UsageError("--env-stiffness: expected a value to write --scenario (the run needs K_e), got nothing")
     try:
@@ -167,7 +168,7 @@ def run_design(args: argparse.Namespace) -> int:
         print(format_design(design))
     with outs:  # written next to each target, moved into place when every target may be replaced
         if args.json:
-            _write_json(design.to_dict(), outs.target("--json"))
+            write_json(design.to_dict(), outs.target("--json"))
         if toml is not None:
             if args.scenario == "-":
                 sys.stdout.write(toml)

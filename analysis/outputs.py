@@ -37,17 +37,22 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import os
 import shutil
+import sys
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path, PurePosixPath
 from types import TracebackType
 from typing import Any
 
+from hybrid.errors import ScenarioError
+
 from .errors import OutputError
 
-__all__ = ["GENERATOR", "PNG_METADATA", "OutputError", "check_output_dir", "add_overwrite_option",
+__all__ = ["write_json", "input_paths", "file_outputs",
+           "GENERATOR", "PNG_METADATA", "OutputError", "check_output_dir", "add_overwrite_option",
            "OutputDir", "FileOutputs",
            "MANIFEST", "MANIFEST_FORMAT", "MANIFEST_VERSION", "DERIVE_FILES", "reproduce_files", "sha256_file"]
 
@@ -169,7 +174,25 @@ def _valid_entry(entry: Any) -> bool:
             and all(c in "0123456789abcdef" for c in entry["sha256"]) and isinstance(entry.get("command"), str))
 
 
-class OutputDir:
+class _Transaction:
+    """``with``: :meth:`commit` when the block succeeds, :meth:`_cleanup` always."""
+
+    def commit(self) -> list[Path]:
+        raise NotImplementedError
+
+    def _cleanup(self) -> None:
+        raise NotImplementedError
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        try:
+            if exc_type is None:
+                self.commit()
+        finally:
+            self._cleanup()
+
+
+class OutputDir(_Transaction):
     """A directory output written through a staging directory and committed against its manifest.
 
     Use it as a context manager; the body writes into the staging directory that ``with`` returns.
@@ -321,14 +344,6 @@ class OutputDir:
         self.staging = Path(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=self.path))
         return self.staging
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
-        try:
-            if exc_type is None:
-                self.commit()
-        finally:
-            self._cleanup()
-
     def final(self, staged: str | Path) -> Path:
         """The place in ``DIR`` of a file written at ``staged`` in the staging directory."""
         assert self.staging is not None, "final() needs the staging directory of `with`"
@@ -452,7 +467,7 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
-class FileOutputs:
+class FileOutputs(_Transaction):
     """The file outputs of one command (``--json OUT``, ``--plot OUT.png``, ...), written safely.
 
     Each output is recorded in the manifest of its own directory (``dirname(OUT)``), by the
@@ -542,14 +557,6 @@ class FileOutputs:
             raise
         return self
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
-        try:
-            if exc_type is None:
-                self.commit()
-        finally:
-            self._cleanup()
-
     def commit(self) -> list[Path]:
         """Check every written output, then move them all into place (see :meth:`OutputDir.commit`)."""
         prepared = [(out, out._prepare()) for out in self._dirs.values()]  # every check before the first move
@@ -576,3 +583,62 @@ class _Rewriting:
 
     def flush(self) -> None:
         self._stream.flush()
+
+
+# -- what the commands call ------------------------------------------------------------------------
+def _json_default(obj: Any) -> Any:
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _strict(obj: Any) -> Any:
+    """Replace non-finite floats by None so that the output is strict JSON."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_strict(v) for v in obj]
+    return obj
+
+
+def write_json(doc: dict, target: str) -> None:
+    """Write ``doc`` as strict JSON, marked ``"generator": "impswitch <version>"`` (an output)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        mark = f"{GENERATOR} {version('impedance-switching')}"
+    except PackageNotFoundError:  # a source checkout that is not installed
+        mark = GENERATOR
+    text = json.dumps(_strict({"generator": mark, **doc}), indent=2, default=_json_default, allow_nan=False) + "\n"
+    if target == "-":
+        sys.stdout.write(text)
+    else:
+        Path(target).write_text(text, encoding="utf-8")
+
+
+def input_paths(*args: str | None) -> list[Path]:
+    """The files behind the command's inputs (a path, or ``example:NAME``), to refuse them as outputs."""
+    from .examples_index import example_path
+
+    paths = []
+    for arg in args:
+        if arg is None:
+            continue
+        if not arg.startswith("example:"):
+            paths.append(Path(arg))
+            continue
+        try:
+            paths.append(example_path(arg.removeprefix("example:")))
+        except ScenarioError:  # reported when the scenario is read
+            pass
+    return paths
+
+
+def file_outputs(command: str, args: argparse.Namespace, *options: tuple[str, str | None],
+                 inputs: Sequence[str | None] = ()) -> FileOutputs:
+    """The file outputs ``(option, path)`` of ``command``, checked before the work; write them inside
+    ``with`` to ``.target(option)`` (see :class:`analysis.outputs.FileOutputs`)."""
+    outs = FileOutputs(command, overwrite=getattr(args, "overwrite", False), inputs=input_paths(*inputs))
+    for option, value in options:
+        outs.add(option, value)
+    return outs

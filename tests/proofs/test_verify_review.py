@@ -9,6 +9,7 @@ import time
 from fractions import Fraction
 
 import pytest
+from conftest import edited as _set
 from conftest import paper_scenario
 
 from hybrid import Environment, EnvironmentBox, FeedforwardSwitching, Impedance, MassSwitching, Scenario
@@ -35,19 +36,6 @@ def pwq() -> dict:
 @pytest.fixture(scope="module")
 def band() -> dict:
     return json.loads(json.dumps(certify(paper_scenario(FeedforwardSwitching(1000.0, 1200.0))).document))
-
-
-def _set(doc: dict, path: str, value) -> dict:
-    doc = copy.deepcopy(doc)
-    node = doc
-    *parents, last = path.split(".")
-    for p in parents:
-        node = node[p]
-    if value is KeyError:
-        del node[last]
-    else:
-        node[last] = value
-    return doc
 
 
 @pytest.mark.parametrize("path,value", [
