@@ -90,7 +90,6 @@ _SECTOR_KEYS = {"rays", "mode", "P", "P_float", "mu", "vertices", "lambda"}
 _BOUNDARY_KEYS = {"ray", "before", "after", "J"}
 _CONTINUITY_KEYS = {"ray", "left", "right"}
 _LYAPUNOV_KEYS = {"alpha", "sectors", "boundaries", "continuity"}
-ZETA_DIGITS = 12  # the zeta enclosure is rounded outwards to this many decimals
 MAX_DIGITS = 4000  # characters of a rational 'p/q'
 MAX_SECTORS = 128  # as `impswitch certify --sectors` allows
 MAX_COST = 150_000_000  # sum over the sectors' rationals of len^2: the exact arithmetic's cost, about 1.5 s
@@ -222,14 +221,6 @@ def sqrt_bounds(q: Fraction, digits: int = 20) -> tuple[Fraction, Fraction]:
     return Fraction(r, q.denominator << k), Fraction(r + 1, q.denominator << k)
 
 
-def _floor(x: Fraction, digits: int) -> Fraction:
-    return Fraction(math.floor(x * 10**digits), 10**digits)
-
-
-def _ceil(x: Fraction, digits: int) -> Fraction:
-    return Fraction(math.ceil(x * 10**digits), 10**digits)
-
-
 def float_toward_zero(x: Fraction) -> float:
     """The float nearest to ``x`` that does not exceed it in magnitude (0 stays 0.0, never -0.0)."""
     f = float(x)
@@ -276,7 +267,7 @@ def _round(x: Fraction, down: bool) -> Fraction:
     bits = abs(x.numerator).bit_length() - x.denominator.bit_length()  # log2 |x| within 1
     exponent = bits * 30103 // 100000 - 13
     scale = Fraction(10) ** -exponent
-    return (_floor if down else _ceil)(x * scale, 0) / scale
+    return Fraction(math.floor(x * scale) if down else math.ceil(x * scale)) / scale
 
 
 def encloses_zeta(zeta: tuple[Fraction, Fraction], stiffness: tuple[Fraction | float, Fraction | float],
