@@ -61,7 +61,7 @@ if TYPE_CHECKING:
 
 __all__ = ["METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult", "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
-           "certified_rates", "certificate_notes", "certificate_column"]
+           "certified_rates", "certificate_column"]
 
 METRICS: dict[str, str] = {
     "first_peak": "N",
@@ -219,17 +219,21 @@ def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
         from hybrid.batch import simulate_batch  # here: building the CLI parser must not import the engine
 
         res = simulate_batch(scenarios, errors="record", extrema="settling_time" in chunk.metrics)
-        values = compute_metrics(res, chunk.metrics, sectors=chunk.sectors)
-        notes = (certificate_notes(res.scenarios, sectors=chunk.sectors) if "certified_rate" in chunk.metrics
-                 else [""] * len(index))
+        column = (certificate_column(res.scenarios, sectors=chunk.sectors) if "certified_rate" in chunk.metrics
+                  else None)
+        values = compute_metrics(res, chunk.metrics, sectors=chunk.sectors,
+                                 certified=None if column is None else column[0])
+        notes = column[1] if column is not None else [""] * len(index)
         for k, j in enumerate(index):
             status = "ok" if res.status[k] == "ok" else f"failed: {res.status[k]}"
             rows[j] = (tuple(float(values[m][k]) for m in chunk.metrics), status, notes[k] if status == "ok" else "")
     return rows
 
 
-def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 16) -> dict[str, np.ndarray]:
-    """The ``metrics`` of every run of ``res`` (``settling_time`` needs ``extrema=True``)."""
+def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 16,
+                    certified: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """The ``metrics`` of every run of ``res`` (``settling_time`` needs ``extrema=True``);
+    ``certified``: the ``certified_rate`` column when it is already computed."""
     out: dict[str, np.ndarray] = {}
     for name in metrics:
         if name == "first_peak":
@@ -243,7 +247,7 @@ def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[name] = np.where(ff != 0.0, np.abs(res.final_force - ff) / np.abs(ff), np.nan)
         elif name == "certified_rate":
-            out[name] = certified_rates(res.scenarios, sectors=sectors)
+            out[name] = (certified if certified is not None else certified_rates(res.scenarios, sectors=sectors)).copy()
         else:
             raise ValueError(f"metrics: expected names from {', '.join(METRICS)}, got '{name}'")
     ok = res.ok
@@ -301,13 +305,6 @@ def _solver(sectors: int) -> CertificateSolver:
 def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.ndarray:
     """``certified_rate`` [1/s] of each scenario (see :func:`certificate_column`)."""
     return certificate_column(scenarios, sectors=sectors)[0]
-
-
-def certificate_notes(scenarios: Sequence[Scenario], rates: np.ndarray | None = None, *,
-                      sectors: int = 16) -> list[str]:
-    """The ``certified_rate_note`` of each scenario (see :func:`certificate_column`; memoised, so
-    asking after :func:`certified_rates` solves nothing again)."""
-    return certificate_column(scenarios, sectors=sectors)[1]
 
 
 def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> tuple[np.ndarray, list[str]]:

@@ -81,13 +81,13 @@ def test_both_laws_and_the_stiffness_law_are_out_of_scope() -> None:
 
 def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
     """The mass + feedforward laws: certify refuses, and the sweep gives NaN with certify's reason."""
-    from analysis.sweep import certificate_notes, certified_rates
+    from analysis.sweep import certificate_column, certified_rates
 
     scenarios = [paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
                  paper_scenario(MassSwitching(10.0, 20.0)),
                  _sampled(50.0, 1000.0)]
-    rates = certified_rates(scenarios, sectors=8)
-    notes = certificate_notes(scenarios, rates)
+    rates, notes = certificate_column(scenarios, sectors=8)
+    assert np.array_equal(certified_rates(scenarios, sectors=8), rates, equal_nan=True)
     assert math.isnan(rates[0]) and notes[0] == "not covered: " + certificate_scope(scenarios[0]).reason
     assert rates[1] > 0 and notes[1].startswith("certified")
     assert rates[1] <= certify(scenarios[1], sectors=8).document["alpha"] * (1 + 1e-12)
