@@ -29,6 +29,7 @@ points ``h`` is monotone, and a sign change brackets exactly one root.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -36,6 +37,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import brentq
+
+from .errors import HybridModelError
 
 __all__ = ["AffineFlow", "homogeneous_zeros"]
 
@@ -58,11 +61,17 @@ def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) ->
         phi = math.atan2(q1 / w, q0)  # g = R cos(w t - phi)
         base = phi + 0.5 * math.pi
         k = math.ceil((w * lo - base) / math.pi)
+        last = -math.inf
         while True:
             t = (base + k * math.pi) / w
             if t > lo:
                 if t >= hi:
                     return
+                if t <= last:  # pi / w below the spacing of doubles near t: the zeros cannot be told apart
+                    raise HybridModelError(f"an oscillation of half period {math.pi / w:.3g} s at t = {t:.6g} s is "
+                                           "below the resolution of double precision; the exact engine cannot "
+                                           "resolve it (reduce the stiffness-to-mass ratio)")
+                last = t
                 yield t
             k += 1
     elif mu2 > 0.0:
@@ -308,7 +317,7 @@ class AffineFlow:
         left = 0.0
         h_left = 0.0 if on_surface else self._h(0.0, cx, cv, d, w0, v0)
         skip_first = on_surface
-        for right in [*self.critical_points_rel(cx, cv, w0, v0, hi), hi]:
+        for right in itertools.chain(self.critical_points_rel(cx, cv, w0, v0, hi), (hi,)):  # lazily: may be many
             h_right = self._h(right, cx, cv, d, w0, v0)
             if skip_first:
                 skip_first = False

@@ -207,6 +207,9 @@ def automaton_for(scenario: Scenario) -> HybridAutomaton:
 _MAX_MAGNITUDE = 1e150  # terms whose products with the model's coefficients stay far from overflow
 
 
+_EPS_T = 2.220446049250313e-16  # the spacing of doubles relative to t
+
+
 def _check_magnitudes(sc: Scenario) -> None:
     """Every term of the dynamics at the start must be representable with room to spare:
     a scenario whose forces or accelerations overflow double precision is bad input."""
@@ -224,6 +227,15 @@ def _check_magnitudes(sc: Scenario) -> None:
         raise ScenarioError("simulation", f"magnitudes whose forces and accelerations stay below "
                             f"{_MAX_MAGNITUDE:g} (double precision)", f"{worst} = {terms[worst]:.3g}, "
                             f"acceleration {accel:.3g}")
+    # the fastest oscillation must be resolvable: its half period well above the spacing of doubles
+    # near the end time (else its zeros cannot be told apart, and grazing contacts are lost)
+    k_d = max(imp.stiffness, sc.stiffness_law.k_max if sc.stiffness_law else 0.0)
+    w_max = math.sqrt((k_d + env.stiffness) / min(masses))
+    resolution = 64.0 * _EPS_T * sc.duration
+    if w_max > 0.0 and not math.pi / w_max > resolution:
+        raise ScenarioError("environment.stiffness", f"a contact frequency sqrt((K_d + K_e) / M_d) whose half period "
+                            f"exceeds {resolution:.3g} s (64 doubles' spacing at t = {sc.duration:g} s)",
+                            f"{w_max:.3g} rad/s (half period {math.pi / w_max:.3g} s)")
 
 
 def _force(auto: HybridAutomaton, contact: bool, x: float, v: float) -> float:

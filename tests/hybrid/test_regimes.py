@@ -156,3 +156,18 @@ def test_error_bounds_are_reported_and_flag_grazing() -> None:
     graze = Scenario(Impedance(1.0, 0.0, 0.0, 1.0), Environment(1.0e2, 0.0, 0.0), (), 1.0)  # from rest at x_e
     touches = [e for e in simulate(graze).events if e.kind in (EventKind.CONTACT, EventKind.SEPARATION)]
     assert touches and all(e.t_error_bound > 1e-9 for e in touches)
+
+
+def test_an_oscillation_below_double_precision_is_refused_not_simulated() -> None:
+    """K_e = 1e308 with M_d = 10: a half period of 1e-153 s at t ~ 0.2 s cannot be resolved. It
+    used to exhaust the memory listing its zeros (found by the fuzz suite's time limit)."""
+    import time
+
+    from hybrid import Environment, Impedance, Scenario, ScenarioError, simulate
+
+    sc = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1e308, 10.0, 0.0), (), 0.2)
+    start = time.perf_counter()
+    with pytest.raises(ScenarioError, match="half period"):
+        simulate(sc)
+    assert time.perf_counter() - start < 1.0
+    simulate(Scenario(Impedance(1e-3, 0.1, 0.0, 1.0), Environment(1e9, 0.1, 0.0), (), 1e-3))  # 1e6 rad/s: fine
