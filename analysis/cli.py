@@ -129,7 +129,9 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    from proofs.exact import INFORMATIONAL, CertificateFormatError, parse_document, verify_certificate
+    from proofs.checking import CertificateFormatError, parse_document
+    from proofs.exact import INFORMATIONAL
+    from proofs.verify import verify_certificate
 
     outs = file_outputs("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
     path = Path(args.certificate)

@@ -41,7 +41,7 @@ _EXPORTS = {
     "search_cqlf": "certificates",
     "search_pwq": "certificates",
     "shorten_narendra": "exact",
-    "verify_certificate": "exact",
+    "verify_certificate": "verify",
     "Claim": "claims",
     "ClaimVerdict": "claims",
     "Counterexample": "compare",
@@ -100,8 +100,9 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .compare import Counterexample, Outcome, Verdict, compare  # noqa: F401
     from .derivations import Derivation, derive, derive_all, feedforward_sliding_margin_symbolic  # noqa: F401
     from .errors import LatexError  # noqa: F401
-    from .exact import ExactCheck, verify_certificate  # noqa: F401
+    from .exact import ExactCheck  # noqa: F401
     from .latex import Outputs, compile_pdf, render_errata, render_tex, to_latex, write_outputs  # noqa: F401
     from .paper import EQUATIONS, QUOTES, TABLES, Printed, PrintedTable, printed  # noqa: F401
     from .rebound import Rebound, feedforward_rebound, impact_velocity, mass_rebound, phase1, rebound  # noqa: F401
     from .verdicts import EquationVerdict, Report, check_all, check_equation, check_equations  # noqa: F401
+    from .verify import verify_certificate  # noqa: F401

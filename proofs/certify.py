@@ -23,7 +23,7 @@ failure) and ``not-covered`` 3.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
@@ -33,52 +33,12 @@ from hybrid import EnvironmentBox, Scenario, simulate
 
 from .band import certify_feedforward_band
 from .certificates import SOLVER, build_problem, exact_rate, search_cqlf, search_pwq
-from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound, verify_certificate
-from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
+from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound
+from .outcome import EXIT_CODES, Certificate, box_text
+from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, Scope, certificate_scope, point_box
+from .verify import verify_certificate
 
 __all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory", "EXIT_CODES"]
-
-EXIT_CODES = {"certified": 0, "infeasible": 1, "not-stable": 1, "inconclusive": 3, "not-covered": 3}
-"""Exit code of ``impswitch certify`` for each status (0 passed, 1 failed, 3 cannot decide)."""
-
-
-@dataclass(frozen=True)
-class Certificate:
-    """The result of :func:`certify`.
-
-    Attributes
-    ----------
-    status
-        ``"certified"`` (exactly verified), ``"infeasible"``, ``"not-stable"``, ``"inconclusive"``
-        (solver failure) or ``"not-covered"`` (out of scope).
-    kind
-        ``"piecewise-quadratic"``, ``"feedforward-band"`` or ``"not-covered"``.
-    summary
-        What was proved, for which system and parameter box, with which rate (or why not), and
-        what is not covered.
-    document
-        The JSON document (self-contained; :func:`proofs.verify_certificate` re-checks it).
-    """
-
-    status: str
-    kind: str
-    summary: str
-    document: dict[str, Any]
-
-    @property
-    def certified(self) -> bool:
-        return self.status == "certified"
-
-    @property
-    def exit_code(self) -> int:
-        """0 certified, 1 not (infeasible, not stable), 3 cannot decide (solver failure, out of scope)."""
-        return EXIT_CODES[self.status]
-
-
-def _box_text(box: EnvironmentBox) -> str:
-    return (f"K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
-            f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m")
-
 
 def _sampled_note(scenario: Scenario) -> str:
     """What the exact one-sample maps say about the sampled loop's modes (information only)."""
@@ -110,11 +70,10 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
     """
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
-    left_out = "; not covered: " + "; ".join(scope.not_covered)
     stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)
     stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
     base = {"scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
-            "covers": scope.to_dict(), "scope": scope.reason}
+            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
     if not scope.covered:
         status = "not-stable" if scope.verdict == "not-stable" else "not-covered"
         reason = scope.reason + (_sampled_note(scenario) if scenario.sampling is not None else "")
@@ -122,14 +81,29 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
         summary = f"{word}: {reason}"
         return Certificate(status, "not-covered", summary, {**base, "kind": "not-covered", "status": status,
                                                            "reason": reason})
-    if scope.kind == FEEDFORWARD_BAND:
-        band = certify_feedforward_band(scenario, box)
-        doc = {**base, "kind": FEEDFORWARD_BAND, "status": band.status, **band.to_dict()}
-        summary = (f"{band.status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
-                   f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {_box_text(box)}: "
-                   f"{band.reason}{left_out}")
-        return Certificate(band.status, FEEDFORWARD_BAND, summary, doc)
-    assert scope.kind == PIECEWISE_QUADRATIC
+    if scope.kind not in ISSUERS:
+        reason = f"cannot decide: no issuer of {scope.kind} certificates is installed"
+        return Certificate("not-covered", "not-covered", reason, {**base, "kind": "not-covered",
+                                                                  "status": "not-covered", "reason": reason})
+    return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
+
+
+def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
+                sectors: int) -> Certificate:
+    """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.band`)."""
+    left_out = "; not covered: " + "; ".join(scope.not_covered)
+    band = certify_feedforward_band(scenario, box)
+    doc = {**base, "kind": FEEDFORWARD_BAND, "status": band.status, **band.to_dict()}
+    summary = (f"{band.status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
+               f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {box_text(box)}: "
+               f"{band.reason}{left_out}")
+    return Certificate(band.status, FEEDFORWARD_BAND, summary, doc)
+
+
+def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
+               sectors: int) -> Certificate:
+    """Law (39) alone or no switching: a piecewise-quadratic function by LMI (:mod:`proofs.certificates`)."""
+    left_out = "; not covered: " + "; ".join(scope.not_covered)
     try:
         problem = build_problem(scenario, box, sectors=sectors)
         cqlf = search_cqlf(problem)
@@ -170,12 +144,19 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
         ratio = f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s)" if rate else ""
         summary = (f"certified and exactly verified ({doc['exact_check']['conditions']} conditions in rational "
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
-                   f"environment with {_box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
+                   f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
                    f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}{left_out}")
     else:
         rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s"
-        summary = f"{doc['reason']}; {m_text}, {_box_text(box)}{rate_text}; {cqlf.summary}"
+        summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"
     return Certificate(status, PIECEWISE_QUADRATIC, summary, doc)
+
+
+Issuer = Callable[..., Certificate]
+ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band}
+"""For each certificate kind of :func:`proofs.scope.certificate_scope`: the function that issues it,
+``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every
+document has (scenario, environment_box, solver, covers, covers_contact_loss, scope)."""
 
 
 def lyapunov_value(lyapunov: dict[str, Any], w_K: float, v: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -51,86 +51,61 @@ This module imports only the standard library and :mod:`hybrid.scenario` (numpy)
 
 from __future__ import annotations
 
-import json
 import math
-import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from hybrid.errors import ScenarioError
-from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
+from hybrid.scenario import EnvironmentBox, Scenario
 
+from .checking import (
+    MAX_DIGITS,
+    CertificateFormatError,
+    Collector,
+    ExactCheck,
+    Rejected,
+    check_common_fields,
+    check_keys,
+    close,
+    float_toward_zero,
+    frac,
+    index_in,
+    json_equal,
+    rate_lower_bound,
+    sqrt_bounds,
+)
 from .scope import (
     BAND_DEDT,
     BAND_ENERGY,
     BAND_REASON,
-    FEEDFORWARD_BAND,
-    PIECEWISE_QUADRATIC,
     band_description,
-    certificate_scope,
-    point_box,
 )
 
 __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite", "is_positive_semidefinite",
-           "ExactCheck", "CertificateFormatError", "verify_certificate", "check_lyapunov", "sqrt_bounds",
+           "ExactCheck", "CertificateFormatError", "check_lyapunov", "sqrt_bounds", "MAX_DIGITS",
            "zeta_enclosure", "encloses_zeta", "rate_lower_bound", "float_toward_zero", "masses",
-           "mode_matrix", "KINDS", "contact_intervals", "shorten_narendra", "is_common_quadratic",
-           "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "parse_document"]
+           "mode_matrix", "contact_intervals", "shorten_narendra", "is_common_quadratic",
+           "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "check_piecewise_quadratic",
+           "covers_piecewise_quadratic", "check_feedforward_band", "covers_feedforward_band", "PWQ_KEYS",
+           "BAND_KEYS", "INFORMATIONAL"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
-
-KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, "not-covered")
-"""The values of a certificate document's ``kind``."""
 
 _AXES: tuple[Ray, ...] = tuple((Fraction(a), Fraction(b)) for a, b in ((1, 0), (0, 1), (-1, 0), (0, -1)))
 _SECTOR_KEYS = {"rays", "mode", "P", "P_float", "mu", "vertices", "lambda"}
 _BOUNDARY_KEYS = {"ray", "before", "after", "J"}
 _CONTINUITY_KEYS = {"ray", "left", "right"}
 _LYAPUNOV_KEYS = {"alpha", "sectors", "boundaries", "continuity"}
-MAX_DIGITS = 4000  # characters of a rational 'p/q'
 MAX_SECTORS = 128  # as `impswitch certify --sectors` allows
 MAX_COST = 150_000_000  # sum over the sectors' rationals of len^2: the exact arithmetic's cost, about 1.5 s
-_RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
 COORDINATES = ("w_K = sqrt((K_d + K_e) / m_min), tau = w_K t, y = (xdot, xddot / w_K); "
                "dy/dtau = A(mode, zeta) y with A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]], "
                "zeta = (B_d + B_e) / (2 sqrt((K_d + K_e) m_min)); V(y) = y^T P_s y on sector s")
 """The coordinates of a piecewise-quadratic certificate, as its document states them."""
 
 
-class CertificateFormatError(ValueError):
-    """The input is not a certificate document at all (``impswitch verify`` exits 2)."""
-
-
-class _Bad(Exception):
-    """A failure found while rebuilding: the document is not a valid certificate."""
-
-
 # -- exact numbers ---------------------------------------------------------------------------
-def frac(value: Any) -> Fraction:
-    """A :class:`Fraction` from ``"p/q"``, an int, or a float (its exact binary value)."""
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, bool):
-        raise TypeError("a boolean is not a number")
-    if isinstance(value, float) and not math.isfinite(value):
-        raise TypeError(f"expected a finite number, got {value}")
-    if isinstance(value, (int, float)):
-        return Fraction(value)
-    if isinstance(value, str):
-        if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
-            shown = value[:40] + ("..." if len(value) > 40 else "")
-            raise TypeError(f"expected a rational number 'p/q' (digits only, at most {MAX_DIGITS} characters), "
-                            f"got '{shown}'")
-        try:
-            return Fraction(value)
-        except ZeroDivisionError as err:
-            raise TypeError(f"expected a rational number 'p/q' with q != 0, got '{value[:40]}'") from err
-    raise TypeError(f"expected a rational number, got {type(value).__name__}")
-
-
 def frac_matrix(rows: Any) -> Matrix:
     """A 2x2 matrix of :class:`Fraction` from nested lists of numbers or ``"p/q"`` strings."""
     if not (isinstance(rows, Sequence) and len(rows) == 2
@@ -208,27 +183,6 @@ def _min_eig(M: Matrix) -> float:
     return 0.5 * (a + d) - (0.25 * (a - d) ** 2 + b * b) ** 0.5
 
 
-def sqrt_bounds(q: Fraction, digits: int = 20) -> tuple[Fraction, Fraction]:
-    """Rationals ``lo <= sqrt(q) <= hi`` with ``(hi - lo) <= 10**-digits sqrt(q)`` (integer square
-    root of ``p q 4^k / q^2``, with ``k`` chosen for the relative precision; any magnitude)."""
-    if q < 0:
-        raise ValueError(f"expected q >= 0, got {q}")
-    if q == 0:
-        return Fraction(0), Fraction(0)
-    n = q.numerator * q.denominator  # sqrt(q) = sqrt(n) / q.denominator
-    k = max(0, (2 * digits * 3322 // 1000 + 8 - n.bit_length()) // 2 + 1)
-    r = math.isqrt(n << (2 * k))
-    return Fraction(r, q.denominator << k), Fraction(r + 1, q.denominator << k)
-
-
-def float_toward_zero(x: Fraction) -> float:
-    """The float nearest to ``x`` that does not exceed it in magnitude (0 stays 0.0, never -0.0)."""
-    f = float(x)
-    if abs(Fraction(f)) > abs(x):
-        f = math.nextafter(f, 0.0)
-    return f + 0.0
-
-
 def contact_intervals(scenario: Scenario, box: EnvironmentBox) -> tuple[tuple[Fraction, Fraction],
                                                                           tuple[Fraction, Fraction]]:
     """``K = K_d + K_e`` and ``B = B_d + B_e`` over the box, added exactly (no float rounding)."""
@@ -236,13 +190,6 @@ def contact_intervals(scenario: Scenario, box: EnvironmentBox) -> tuple[tuple[Fr
     Kd, Bd = Fraction(imp.stiffness), Fraction(imp.damping)
     return ((Kd + Fraction(box.stiffness[0]), Kd + Fraction(box.stiffness[1])),
             (Bd + Fraction(box.damping[0]), Bd + Fraction(box.damping[1])))
-
-
-def rate_lower_bound(alpha_normalized: Fraction, stiffness: Fraction | float, m_min: float | Fraction) -> Fraction:
-    """``alpha sqrt(K / m_min)`` [1/s] rounded toward zero: the physical rate that a normalised
-    rate ``alpha`` certifies for a contact stiffness ``K = K_d + K_e`` (never a float product)."""
-    lo, _ = sqrt_bounds(Fraction(stiffness) / Fraction(m_min))
-    return alpha_normalized * lo
 
 
 def zeta_enclosure(stiffness: tuple[Fraction | float, Fraction | float],
@@ -354,85 +301,6 @@ def cqlf_oracle(m_min: Fraction, m_max: Fraction, zeta_lo: Fraction) -> dict[str
                       f"(1 + 2 zeta)^2 = {float(bound):.6g}"}
 
 
-# -- the result --------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ExactCheck:
-    """The outcome of :func:`verify_certificate` / :func:`check_lyapunov`.
-
-    Attributes
-    ----------
-    ok
-        Every rebuilt item agrees with the document and every condition holds exactly.
-    checked
-        The number of exact conditions evaluated.
-    failures
-        One sentence per failure, naming the item.
-    margins
-        The smallest eigenvalue (float, for information) of each kind of condition.
-    conditions
-        Every condition: ``{"condition", "ok", "margin"}``.
-    rate
-        The certified physical rate [1/s] (a rational rounded toward zero) of the document's
-        own environment box, or ``None``.
-    scenario_rate
-        The same for the ``scenario`` given to :func:`verify_certificate`, or ``None``.
-    covers
-        What the certificate is about (:meth:`proofs.scope.Scope.to_dict`), once rebuilt.
-    """
-
-    ok: bool
-    checked: int
-    failures: tuple[str, ...] = field(default=())
-    margins: Mapping[str, float] = field(default_factory=dict)
-    conditions: tuple[dict[str, Any], ...] = field(default=(), compare=False)
-    rate: Fraction | None = None
-    scenario_rate: Fraction | None = None
-    covers: Mapping[str, Any] = field(default_factory=dict, compare=False)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON: ``verified``, ``failures``, ``margins``, ``conditions``, ``rate`` (float toward zero)."""
-        def rate(x: Fraction | None) -> Any:
-            return None if x is None else {"lower_bound": f"{x.numerator}/{x.denominator}",
-                                           "float": float_toward_zero(x)}
-        return {"verified": self.ok, "checked": self.checked, "failures": list(self.failures),
-                "margins": dict(self.margins), "rate": rate(self.rate), "scenario_rate": rate(self.scenario_rate),
-                "covers": dict(self.covers), "conditions": list(self.conditions)}
-
-
-class _Collector:
-    def __init__(self) -> None:
-        self.failures: list[str] = []
-        self.conditions: list[dict[str, Any]] = []
-        self.margins: dict[str, float] = {}
-
-    def fail(self, text: str) -> None:
-        self.failures.append(text)
-
-    def condition(self, name: str, kind: str, ok: bool, margin: float, failure: str) -> None:
-        self.conditions.append({"condition": name, "ok": ok, "margin": margin})
-        self.margins[kind] = min(self.margins.get(kind, math.inf), margin)
-        if not ok:
-            self.failures.append(failure)
-
-
-def _keys(what: str, given: Any, expected: set[str], out: _Collector) -> bool:
-    if not isinstance(given, Mapping):
-        out.fail(f"{what}: expected an object, got {type(given).__name__}")
-        return False
-    missing, extra = sorted(expected - set(given)), sorted(set(given) - expected)
-    if missing:
-        out.fail(f"{what}: missing {', '.join(missing)}")
-    if extra:
-        out.fail(f"{what}: unexpected {', '.join(map(str, extra))}")
-    return not missing
-
-
-def _index(value: Any, n: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < n:
-        raise TypeError(f"expected a sector index 0..{n - 1}, got {value!r}")
-    return value
-
-
 # -- the piecewise-quadratic function ----------------------------------------------------------
 def check_lyapunov(lyapunov: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
                    ) -> ExactCheck:
@@ -453,39 +321,39 @@ def check_lyapunov(lyapunov: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[
         ``ok`` when the document's sectors, rays, jumps, vertex matrices and sector pairs are the
         rebuilt ones and every condition holds exactly.
     """
-    out = _Collector()
+    out = Collector()
     try:
         _check_lyapunov(lyapunov, Fraction(m_min), Fraction(m_max), zeta, out)
-    except (TypeError, KeyError, _Bad) as err:
+    except (TypeError, KeyError, Rejected) as err:
         out.fail(f"lyapunov: {err}")
     return ExactCheck(not out.failures, len(out.conditions), tuple(out.failures), out.margins, tuple(out.conditions))
 
 
 def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction],
-                    out: _Collector) -> None:
-    if not _keys("lyapunov", doc, _LYAPUNOV_KEYS, out):
-        raise _Bad("cannot check an incomplete document")
+                    out: Collector) -> None:
+    if not check_keys("lyapunov", doc, _LYAPUNOV_KEYS, out):
+        raise Rejected("cannot check an incomplete document")
     alpha = frac(doc["alpha"])
     if not alpha > 0:
         out.fail(f"lyapunov.alpha: expected a decay rate > 0 (alpha = 0 proves boundedness, not convergence), "
                  f"got {float(alpha):g}")
     sectors = doc["sectors"]
     if not isinstance(sectors, list) or len(sectors) < 4:
-        raise _Bad(f"sectors: expected a list of at least 4 sectors (the axes are switching surfaces), "
+        raise Rejected(f"sectors: expected a list of at least 4 sectors (the axes are switching surfaces), "
                    f"got {len(sectors) if isinstance(sectors, list) else type(sectors).__name__}")
     N = len(sectors)
     if N > MAX_SECTORS:
-        raise _Bad(f"sectors: expected at most {MAX_SECTORS} sectors, got {N}")
+        raise Rejected(f"sectors: expected at most {MAX_SECTORS} sectors, got {N}")
     cost = sum(len(x) ** 2 for s in sectors if isinstance(s, Mapping) for x in _strings(s))
     if cost > MAX_COST:
-        raise _Bad(f"sectors: the rationals are too long to check in reasonable time (cost {cost:.3g} > "
+        raise Rejected(f"sectors: the rationals are too long to check in reasonable time (cost {cost:.3g} > "
                    f"{MAX_COST:.3g}: an honest certificate of at most {MAX_SECTORS} sectors stays far below)")
     rays: list[tuple[Ray, Ray]] = []
     for i, s in enumerate(sectors):
-        if not _keys(f"sector {i}", s, _SECTOR_KEYS, out):
-            raise _Bad(f"sector {i} is incomplete")
+        if not check_keys(f"sector {i}", s, _SECTOR_KEYS, out):
+            raise Rejected(f"sector {i} is incomplete")
         if not (isinstance(s["rays"], list) and len(s["rays"]) == 2):
-            raise _Bad(f"sector {i}: expected two rays")
+            raise Rejected(f"sector {i}: expected two rays")
         rays.append((_ray(s["rays"][0]), _ray(s["rays"][1])))
     # the sectors: consecutive, openings in (0, pi), one turn, the axes among the rays
     for i in range(N):
@@ -509,7 +377,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
         else:
             axis_at[axis] = hit[0]
     if out.failures:
-        raise _Bad("the sectors are not a valid cover of the plane for this model; conditions not checked")
+        raise Rejected("the sectors are not a valid cover of the plane for this model; conditions not checked")
     # the modes and their vertex matrices, rebuilt
     zetas = list(dict.fromkeys(zeta))
     sector_mass, P, E = [], [], []
@@ -541,7 +409,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
                      "interval), "
                      f"got other matrices")
         if not isinstance(s["lambda"], list) or len(s["lambda"]) != len(zetas):
-            raise _Bad(f"sector {i}: expected one multiplier lambda per vertex ({len(zetas)})")
+            raise Rejected(f"sector {i}: expected one multiplier lambda per vertex ({len(zetas)})")
     # switching rays and internal rays, rebuilt
     expected_b = {}
     for axis, k in axis_at.items():
@@ -551,9 +419,9 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
     boundaries = doc["boundaries"]
     seen = set()
     if not isinstance(boundaries, list):
-        raise _Bad("boundaries: expected a list")
+        raise Rejected("boundaries: expected a list")
     for j, b in enumerate(boundaries):
-        if not _keys(f"boundary {j}", b, _BOUNDARY_KEYS, out):
+        if not check_keys(f"boundary {j}", b, _BOUNDARY_KEYS, out):
             continue
         r = _ray(b["ray"])
         axis = next((a for a in _AXES if _same_direction(a, r)), None)
@@ -563,7 +431,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
             continue
         seen.add(axis)
         before, after, J = expected_b[axis]
-        if (_index(b["before"], N), _index(b["after"], N)) != (before, after):
+        if (index_in(b["before"], N), index_in(b["after"], N)) != (before, after):
             out.fail(f"boundary {_txt(axis)}: expected the sectors before/after it along the flow ({before}, {after}), "
                      f"got ({b['before']}, {b['after']})")
         if frac_matrix(b["J"]) != J:
@@ -576,10 +444,10 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
     internal_at = {r: i for i, r in internal.items()}
     continuity = doc["continuity"]
     if not isinstance(continuity, list):
-        raise _Bad("continuity: expected a list")
+        raise Rejected("continuity: expected a list")
     seen_c: set[int] = set()
     for j, c in enumerate(continuity):
-        if not _keys(f"continuity {j}", c, _CONTINUITY_KEYS, out):
+        if not check_keys(f"continuity {j}", c, _CONTINUITY_KEYS, out):
             continue
         r = _ray(c["ray"])
         k = internal_at.get(r)
@@ -587,14 +455,14 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
             out.fail(f"continuity {j}: expected an internal ray shared by two sectors, each once, got {_txt(r)}")
             continue
         seen_c.add(k)
-        if (_index(c["left"], N), _index(c["right"], N)) != ((k - 1) % N, k):
+        if (index_in(c["left"], N), index_in(c["right"], N)) != ((k - 1) % N, k):
             out.fail(f"continuity {_txt(r)}: expected the sectors ({(k - 1) % N}, {k}) that share it, got "
                      f"({c['left']}, {c['right']})")
     for k, r in internal.items():
         if k not in seen_c:
             out.fail(f"continuity: missing the internal ray {_txt(r)} between sectors {(k - 1) % N} and {k}")
     if out.failures:
-        raise _Bad("the document is not the certificate of this model; conditions not checked")
+        raise Rejected("the document is not the certificate of this model; conditions not checked")
     # the conditions, on the rebuilt data
     for i, s in enumerate(sectors):
         mu = frac(s["mu"])
@@ -641,133 +509,29 @@ def _mtxt(M: Matrix) -> str:
     return "[[" + "], [".join(", ".join(f"{float(x):.6g}" for x in row) for row in M) + "]]"
 
 
-# -- the whole document ------------------------------------------------------------------------
-def _document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
-    """The scenario and box the document says it is about, validated as a scenario file is."""
-    data = doc.get("scenario")
-    box_doc = doc.get("environment_box")
-    if not isinstance(data, Mapping) or not isinstance(box_doc, Mapping):
-        raise _Bad("expected the 'scenario' and 'environment_box' the certificate is about")
-    if set(box_doc) != {"stiffness", "damping"}:
-        raise _Bad(f"environment_box: expected the fields damping, stiffness, got {', '.join(map(str, box_doc))}")
-    data = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in data.items()}
-    env = dict(data.get("environment", {}))
-    stated = (env.get("stiffness"), env.get("damping"))
-    env["stiffness"], env["damping"] = box_doc.get("stiffness"), box_doc.get("damping")
-    data["environment"] = env
-    try:
-        scenario, box = scenario_box_from_dict(data)
-    except ScenarioError as err:
-        raise _Bad(f"the document's scenario is not valid: {err}") from err
-    if stated != box.nominal():
-        raise _Bad("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
-    return scenario, box
-
-
-def verify_certificate(doc: Any, scenario: Scenario | None = None, box: EnvironmentBox | None = None) -> ExactCheck:
-    """Re-check a certificate document against the model it names, and optionally a scenario.
-
-    Parameters
-    ----------
-    doc
-        The whole document written by ``impswitch certify --json`` (not only its ``lyapunov``).
-    scenario
-        A scenario the certificate must cover (law, parameters, loop and environment box).
-    box
-        The environment box of ``scenario`` (default: its own point values).
-
-    Returns
-    -------
-    ExactCheck
-        ``ok`` only when everything rebuilt from the model matches the document, every condition
-        holds exactly and (with ``scenario``) the scenario is covered.
-
-    Raises
-    ------
-    CertificateFormatError
-        If ``doc`` is not a certificate document at all (not an object, no known ``kind``).
-    """
-    if not isinstance(doc, Mapping):
-        raise CertificateFormatError(f"expected a certificate document (a JSON object), got {type(doc).__name__}")
-    if "kind" not in doc and "sectors" in doc and "alpha" in doc:
-        raise CertificateFormatError("expected the whole certificate document (with 'kind', 'scenario', "
-                                     "'environment_box', 'zeta', 'lyapunov', ...), got only its 'lyapunov' part")
-    if doc.get("kind") not in KINDS:
-        raise CertificateFormatError(f"kind: expected one of {', '.join(KINDS)}, got {doc.get('kind')!r}")
-    out = _Collector()
-    rate = scenario_rate = None
-    covers: dict[str, Any] = {}
-    checked = 0
-    try:
-        if doc["kind"] == "not-covered":
-            raise _Bad(f"the document certifies nothing (kind 'not-covered': {doc.get('reason', 'no reason given')})")
-        doc_scenario, doc_box = _document_model(doc)
-        scope = certificate_scope(doc_scenario, doc_box)
-        covers = scope.to_dict()
-        if not scope.covered or scope.kind != doc["kind"]:
-            raise _Bad(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
-        if doc["kind"] == PIECEWISE_QUADRATIC:
-            rate, checked = _verify_pwq(doc, doc_scenario, doc_box, scope, out)
-        else:
-            _verify_band(doc, doc_scenario, doc_box, scope, out)
-        if scenario is not None and not out.failures:
-            scenario_rate = _covers(doc, doc_scenario, doc_box, scenario, box or point_box(scenario), out)
-    except _Bad as err:
-        out.fail(str(err))
-    except (TypeError, KeyError, ValueError) as err:
-        out.fail(f"malformed document: {err}")
-    return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
-                      tuple(out.conditions), rate if not out.failures else None,
-                      scenario_rate if not out.failures else None, covers)
-
-
-PWQ_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
+PWQ_KEYS = {"generator", "covers_contact_loss",
+            "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
             "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
             "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
             "lyapunov", "margins", "exact_check"}
-BAND_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
+BAND_KEYS = {"generator", "covers_contact_loss",
+             "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
              "energy", "dEdt", "band"}
 INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
 """Fields that record how the certificate was produced and decide nothing (the SDP's margin never
 decides the common-quadratic verdict by itself); they are not re-checked."""
 
 
-def _json_equal(a: Any, b: Any) -> bool:
-    return json.loads(json.dumps(a)) == json.loads(json.dumps(b))
-
-
-def _close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
-    if b is None or a is None:
-        return a is None and b is None
-    return (isinstance(a, (int, float)) and not isinstance(a, bool) and math.isfinite(a)
-            and abs(a - b) <= rel * max(abs(b), 1e-300))
-
-
-def _common_fields(doc: Mapping[str, Any], keys: set[str], scope: Any, out: _Collector) -> None:
-    """What every document states about itself must be what the model gives."""
-    extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator"})
-    if extra:
-        out.fail(f"document: unexpected field(s) {', '.join(map(str, extra))}")
-    if missing:
-        out.fail(f"document: missing field(s) {', '.join(missing)}")
-    if doc.get("status") != "certified":
-        out.fail(f"status: the document says {doc.get('status')!r}, a verified certificate is 'certified'")
-    if not _json_equal(doc.get("covers"), scope.to_dict()):
-        out.fail("covers: not what the certificate covers (rebuilt from its scenario and box)")
-    if doc.get("scope") != scope.reason:
-        out.fail(f"scope: expected {scope.reason!r}, got {doc.get('scope')!r}")
-
-
-def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                out: _Collector) -> tuple[Fraction | None, int]:
-    _common_fields(doc, PWQ_KEYS, scope, out)
+def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                out: Collector) -> tuple[Fraction | None, int]:
+    check_common_fields(doc, PWQ_KEYS, scope, out)
     m_min, m_max = masses(scenario)
     if doc.get("m_min") != m_min or doc.get("m_max") != m_max:
         out.fail(f"m_min, m_max: expected {m_min:g}, {m_max:g} kg (from the scenario), got "
                  f"{doc.get('m_min')!r}, {doc.get('m_max')!r}")
     z = doc.get("zeta")
     if not (isinstance(z, list) and len(z) == 2):
-        raise _Bad("zeta: expected the interval [lo, hi] of the normalised damping")
+        raise Rejected("zeta: expected the interval [lo, hi] of the normalised damping")
     zeta = (frac(z[0]), frac(z[1]))
     if doc.get("zeta_float") != [float(zeta[0]), float(zeta[1])]:
         out.fail("zeta_float: not the float values of zeta")
@@ -801,12 +565,12 @@ def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
 
     exact = box_decay_rate(m_min, m_max, (float(K[0]), float(K[1])), (float(B[0]), float(B[1])),
                            grid=1 if box.is_point else EXACT_RATE_GRID)
-    if not _close(doc.get("exact_rate"), exact):
+    if not close(doc.get("exact_rate"), exact):
         out.fail(f"exact_rate: the document says {doc.get('exact_rate')!r}, the half-cycle map gives {exact!r}")
     ratio = (claimed / exact) if isinstance(claimed, (int, float)) and claimed and exact else None
-    if not _close(doc.get("rate_ratio"), ratio):
+    if not close(doc.get("rate_ratio"), ratio):
         out.fail(f"rate_ratio: the document says {doc.get('rate_ratio')!r}, alpha / exact_rate is {ratio!r}")
-    if not _json_equal(doc.get("margins"), dict(lyap.margins)) and not _margins_close(doc.get("margins"), lyap.margins):
+    if not json_equal(doc.get("margins"), dict(lyap.margins)) and not _marginsclose(doc.get("margins"), lyap.margins):
         out.fail("margins: not the margins of the exact check")
     if doc.get("exact_check") != {"ok": True, "conditions": lyap.checked, "failures": []}:
         out.fail(f"exact_check: expected {{'ok': true, 'conditions': {lyap.checked}, 'failures': []}}")
@@ -820,13 +584,13 @@ EXACT_RATE_GRID = 9
 """The exact rate of a box is the minimum of the half-cycle rate over this grid of it (per axis)."""
 
 
-def _margins_close(given: Any, margins: Mapping[str, float]) -> bool:
+def _marginsclose(given: Any, margins: Mapping[str, float]) -> bool:
     if not isinstance(given, Mapping) or set(given) != set(margins):
         return False
-    return all(_close(given[k], margins[k], 1e-9) or given[k] == margins[k] for k in margins)
+    return all(close(given[k], margins[k], 1e-9) or given[k] == margins[k] for k in margins)
 
 
-def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction], out: _Collector) -> None:
+def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction], out: Collector) -> None:
     """The common-quadratic verdict: the exact test rebuilt, the SDP's ``exists`` re-checked on its P."""
     keys = {"verdict", "sdp_verdict", "sdp_status", "margin", "analytic_verdict", "analytic", "normalized", "P"}
     if not isinstance(doc, Mapping) or set(doc) != keys:
@@ -854,40 +618,38 @@ def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fractio
     if doc["verdict"] != cqlf_verdict(sdp, analytic):
         out.fail(f"cqlf.verdict: from the SDP ({sdp}) and the exact test ({analytic}) the verdict is "
                  f"{cqlf_verdict(sdp, analytic)!r}, the document says {doc['verdict']!r}")
-    if not _json_equal(doc["normalized"], cqlf_oracle(m_min, m_max, zeta[0])):
+    if not json_equal(doc["normalized"], cqlf_oracle(m_min, m_max, zeta[0])):
         out.fail("cqlf.normalized: not the normalized oracle of these masses and zeta")
 
 
-def _verify_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                 out: _Collector) -> None:
+def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                 out: Collector) -> None:
     """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
     (proved by sympy in :mod:`proofs.band` when it is issued) and on the preconditions that the
     scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band)."""
-    _common_fields(doc, BAND_KEYS, scope, out)
-    if not _json_equal(doc.get("band"), band_description(scenario, box)):
+    check_common_fields(doc, BAND_KEYS, scope, out)
+    if not json_equal(doc.get("band"), band_description(scenario, box)):
         out.fail("band: not the band of this scenario's law (56) and box")
     for name, expected in (("energy", BAND_ENERGY), ("dEdt", BAND_DEDT), ("reason", BAND_REASON)):
-        if not _json_equal(doc.get(name), expected):
+        if not json_equal(doc.get(name), expected):
             out.fail(f"{name}: not the energy argument of the band certificate")
 
 
-def _covers(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
-            box: EnvironmentBox, out: _Collector) -> Fraction | None:
-    """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box``? Its rate if so."""
-    scope = certificate_scope(scenario, box)
-    if not scope.covered:
-        out.fail(f"SCENARIO is not covered: {scope.reason}")
-        return None
-    if scope.kind != doc["kind"]:
-        out.fail(f"SCENARIO needs a {scope.kind} certificate, the document is a {doc['kind']} certificate")
-        return None
-    if doc["kind"] == FEEDFORWARD_BAND:
-        a, b = doc_scenario.feedforward_law, scenario.feedforward_law
-        assert a is not None and b is not None
-        if (a.ff_min, a.ff_max) != (b.ff_min, b.ff_max):
-            out.fail(f"SCENARIO: expected ff_min, ff_max = {a.ff_min:g}, {a.ff_max:g} N, "
-                     f"got {b.ff_min:g}, {b.ff_max:g}")
-        return None
+def covers_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
+                            scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """Does the band certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same
+    kind)? The same band: ``ff_min`` and ``ff_max``. No rate (``None``)."""
+    a, b = doc_scenario.feedforward_law, scenario.feedforward_law
+    assert a is not None and b is not None
+    if (a.ff_min, a.ff_max) != (b.ff_min, b.ff_max):
+        out.fail(f"SCENARIO: expected ff_min, ff_max = {a.ff_min:g}, {a.ff_max:g} N, got {b.ff_min:g}, {b.ff_max:g}")
+    return None
+
+
+def covers_piecewise_quadratic(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
+                               scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box`` (already in scope for
+    the same kind)? The same masses and a zeta range inside the certificate's. Its rate if so."""
     m_min, m_max = masses(scenario)
     if (m_min, m_max) != masses(doc_scenario):
         out.fail(f"SCENARIO: expected m_min, m_max = {doc['m_min']:g}, {doc['m_max']:g} kg, got {m_min:g}, {m_max:g}")
@@ -904,34 +666,3 @@ def _covers(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Environment
     return rate_lower_bound(frac(doc["lyapunov"]["alpha"]), K[0], m_min)
 
 
-def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    seen: dict[str, Any] = {}
-    for key, value in pairs:
-        if key in seen:
-            raise CertificateFormatError(f"expected each key once in a JSON object, got '{key[:40]}' twice "
-                                         "(readers disagree on which one counts)")
-        seen[key] = value
-    return seen
-
-
-def parse_document(text: str) -> Any:
-    """Parse a certificate's JSON text strictly: no repeated keys, no NaN or Infinity, integers of
-    at most 4300 digits, no nesting too deep for the parser.
-
-    Raises
-    ------
-    CertificateFormatError
-        With one sentence saying what is wrong.
-    """
-    def constant(name: str) -> Any:
-        raise CertificateFormatError(f"expected finite numbers, got {name}")
-
-    try:
-        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=constant)
-    except json.JSONDecodeError as err:
-        raise CertificateFormatError(f"expected a JSON certificate document, got invalid JSON (line {err.lineno}: "
-                                     f"{err.msg})") from err
-    except RecursionError as err:
-        raise CertificateFormatError("expected a JSON certificate document, got nesting too deep") from err
-    except ValueError as err:  # e.g. an integer beyond the conversion limit
-        raise CertificateFormatError(f"expected a JSON certificate document, got {err}") from err

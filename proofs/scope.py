@@ -33,10 +33,15 @@ from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
 from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "point_box", "band_description", "BAND_ENERGY", "BAND_DEDT",
-           "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND"]
+           "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
+           "MASS_FEEDFORWARD_BAND", "KINDS"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
+SAMPLED_PIECEWISE_QUADRATIC = "sampled-piecewise-quadratic"
+MASS_FEEDFORWARD_BAND = "mass-feedforward-band"
+KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND, "not-covered")
+"""The values of a certificate document's ``kind``."""
 
 #: what no certificate of this package covers (yet), whatever the scenario
 CONTACT_ONLY = ("free motion and contact loss: the certificate is a statement about the contact dynamics "
@@ -60,6 +65,9 @@ class Scope:
         The system the certificate is about (laws, policy, loop, contact model, environment box).
     not_covered
         What the certificate does not cover, in words.
+    covers_contact_loss
+        Whether the certificate's argument covers free motion, contact loss and re-impact (the
+        document's ``covers_contact_loss``); otherwise it is about the contact dynamics only.
     """
 
     kind: str | None
@@ -67,6 +75,7 @@ class Scope:
     reason: str
     covers: dict[str, Any] = field(default_factory=dict)
     not_covered: tuple[str, ...] = ()
+    covers_contact_loss: bool = False
 
     @property
     def covered(self) -> bool:
@@ -126,17 +135,23 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
     def refuse(reason: str, verdict: str = "out-of-scope") -> Scope:
         return Scope(None, verdict, reason, covers, not_covered)
 
+    laws = {type(law) for law in scenario.switching}
     if scenario.sampling is not None:
         covers["loop"] = (f"sampled-data loop at {scenario.sampling.rate:g} Hz, robot mass "
-                          f"{scenario.sampling.robot_mass:g} kg")
-        return refuse(f"the sampled-data loop (simulation.sample_rate = {scenario.sampling.rate:g} Hz) is not "
-                      "covered: the certificates are about the ideal continuous loop, whose stability does not "
-                      "imply the sampled loop's")
-    laws = {type(law) for law in scenario.switching}
+                          f"{scenario.sampling.robot_mass:g} kg (zero-order hold, modes decided from the samples)")
+        if laws - {MassSwitching}:
+            return refuse("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled "
+                          "loop with the feedforward law (56) is not covered")
+        if not box.is_point:
+            return refuse("the sampled-data certificate covers one environment (its one-sample maps depend on K_e "
+                          "and B_e through matrix exponentials, so the ends of a box do not bound its inside); "
+                          "give a point environment")
+        if not imp.stiffness + box.stiffness[0] > 0:
+            return refuse("K_d + K_e = 0: the sampled-data certificate needs a positive contact stiffness")
+        return Scope(SAMPLED_PIECEWISE_QUADRATIC, "covered", "the sampled-data loop in contact, law (39) alone or "
+                     "no switching, one environment", covers, not_covered)
     if StiffnessSwitching in laws:
         return refuse("the stiffness law (52) is analysis only (it needs K_e) and is not covered")
-    if laws == {MassSwitching, FeedforwardSwitching}:
-        return refuse("the mass law (39) and the feedforward law (56) together are not covered (each law alone is)")
     K_lo = imp.stiffness + box.stiffness[0]
     B_lo, B_hi = imp.damping + box.damping[0], imp.damping + box.damping[1]
     if not K_lo > 0:  # no spring: no equilibrium in contact, the robot drifts at ff / B (no energy function)
@@ -154,6 +169,17 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
                           "and never converges", verdict="not-stable")
         return Scope(FEEDFORWARD_BAND, "covered", "law (56) alone with the 'allow' policy, and B > 0 or a band > 0",
                      covers, not_covered)
+    if laws == {MassSwitching, FeedforwardSwitching}:
+        law = scenario.feedforward_law
+        assert law is not None
+        if law.sliding != "allow":
+            return refuse(f"the band certificate of both laws covers the 'allow' policy of law (56) only; policy "
+                          f"'{law.sliding}' changes the feedforward at run time")
+        if not (B_lo > 0 or law.ff_max > law.ff_min):
+            return refuse("both laws with B_d + B_e = 0 and ff_min = ff_max are never certified: law (56) is then a "
+                          "constant feedforward and its band a point (certify law (39) alone instead)")
+        return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
+                     "B > 0 or a band > 0", covers, not_covered)
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
 
 

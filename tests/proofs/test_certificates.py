@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 from hybrid import EnvironmentBox, FeedforwardSwitching, MassSwitching, half_cycle_map, simulate
 from proofs.certificates import MassSwitchingProblem, build_problem, exact_rate, search_cqlf, search_pwq
 from proofs.certify import certify, check_along_trajectory, lyapunov_value
-from proofs.exact import check_lyapunov, frac_matrix, verify_certificate
+from proofs.exact import check_lyapunov, frac_matrix
+from proofs.verify import verify_certificate
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 

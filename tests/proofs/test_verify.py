@@ -17,7 +17,9 @@ from hypothesis import strategies as st
 
 from hybrid import EnvironmentBox, MassSwitching
 from proofs.certify import certify
-from proofs.exact import CertificateFormatError, check_lyapunov, verify_certificate
+from proofs.checking import CertificateFormatError
+from proofs.exact import check_lyapunov
+from proofs.verify import verify_certificate
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 
@@ -200,8 +202,9 @@ def test_scenarios_of_another_system_are_not_covered(cert32) -> None:
     base = PAPER.to_dict()
     base["switching"] = {"mass": {"min": 10.0, "max": 20.0}}
     for path, value, word in (("switching.mass.max", 30.0, "m_min, m_max"),
-                              ("simulation.sample_rate", 1000.0, "sampled-data loop"),
-                              ("switching.feedforward", {"min": 1000.0, "max": 1200.0}, "together")):
+                              ("simulation.sample_rate", 1000.0, "needs a sampled-piecewise-quadratic"),
+                              ("switching.feedforward", {"min": 1000.0, "max": 1200.0},
+                               "needs a mass-feedforward-band")):
         doc = edited(base, path, value)
         if path == "simulation.sample_rate":
             doc["simulation"]["robot_mass"] = 50.0

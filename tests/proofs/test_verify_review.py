@@ -14,16 +14,10 @@ from conftest import paper_scenario
 
 from hybrid import Environment, EnvironmentBox, FeedforwardSwitching, Impedance, MassSwitching, Scenario
 from proofs.certify import certify
-from proofs.exact import (
-    CertificateFormatError,
-    contact_intervals,
-    encloses_zeta,
-    parse_document,
-    sqrt_bounds,
-    verify_certificate,
-    zeta_enclosure,
-)
+from proofs.checking import CertificateFormatError, parse_document, sqrt_bounds
+from proofs.exact import contact_intervals, encloses_zeta, zeta_enclosure
 from proofs.scope import certificate_scope
+from proofs.verify import verify_certificate
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 

@@ -1,0 +1,270 @@
+"""The common toolkit of the exact checkers: rationals, the collector of conditions, the result.
+
+Every certificate kind has its own checker module (:mod:`proofs.exact` for the ideal loop's
+piecewise-quadratic and band certificates, :mod:`proofs.exact_sampled` for the sampled-data loop,
+:mod:`proofs.exact_energy` for the energy certificates of both laws and of contact loss);
+:func:`proofs.verify.verify_certificate` dispatches on the document's ``kind``. What they share is
+here: strict parsing of a document (:func:`parse_document`), rationals from the document's
+``"p/q"`` strings (:func:`frac`, bounded by :data:`MAX_DIGITS`), exact square-root bounds, the
+:class:`Collector` of conditions and failures, the comparison of the fields every document states
+(:func:`check_common_fields`) and the :class:`ExactCheck` result. Standard library and
+:mod:`hybrid.scenario` (numpy) only, so that ``impswitch verify`` needs no solver.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+from hybrid.errors import ScenarioError
+from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
+
+__all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
+           "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
+           "check_common_fields", "parse_document", "MAX_DIGITS"]
+
+MAX_DIGITS = 4000  # characters of a rational 'p/q'
+_RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
+
+
+class CertificateFormatError(ValueError):
+    """The input is not a certificate document at all (``impswitch verify`` exits 2)."""
+
+
+class Rejected(Exception):
+    """A failure found while rebuilding: the document is not a valid certificate."""
+
+
+
+
+def frac(value: Any) -> Fraction:
+    """A :class:`Fraction` from ``"p/q"``, an int, or a float (its exact binary value)."""
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, bool):
+        raise TypeError("a boolean is not a number")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise TypeError(f"expected a finite number, got {value}")
+    if isinstance(value, (int, float)):
+        return Fraction(value)
+    if isinstance(value, str):
+        if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
+            shown = value[:40] + ("..." if len(value) > 40 else "")
+            raise TypeError(f"expected a rational number 'p/q' (digits only, at most {MAX_DIGITS} characters), "
+                            f"got '{shown}'")
+        try:
+            return Fraction(value)
+        except ZeroDivisionError as err:
+            raise TypeError(f"expected a rational number 'p/q' with q != 0, got '{value[:40]}'") from err
+    raise TypeError(f"expected a rational number, got {type(value).__name__}")
+
+
+
+
+def sqrt_bounds(q: Fraction, digits: int = 20) -> tuple[Fraction, Fraction]:
+    """Rationals ``lo <= sqrt(q) <= hi`` with ``(hi - lo) <= 10**-digits sqrt(q)`` (integer square
+    root of ``p q 4^k / q^2``, with ``k`` chosen for the relative precision; any magnitude)."""
+    if q < 0:
+        raise ValueError(f"expected q >= 0, got {q}")
+    if q == 0:
+        return Fraction(0), Fraction(0)
+    n = q.numerator * q.denominator  # sqrt(q) = sqrt(n) / q.denominator
+    k = max(0, (2 * digits * 3322 // 1000 + 8 - n.bit_length()) // 2 + 1)
+    r = math.isqrt(n << (2 * k))
+    return Fraction(r, q.denominator << k), Fraction(r + 1, q.denominator << k)
+
+
+def float_toward_zero(x: Fraction) -> float:
+    """The float nearest to ``x`` that does not exceed it in magnitude (0 stays 0.0, never -0.0)."""
+    f = float(x)
+    if abs(Fraction(f)) > abs(x):
+        f = math.nextafter(f, 0.0)
+    return f + 0.0
+
+
+
+
+def rate_lower_bound(alpha_normalized: Fraction, stiffness: Fraction | float, m_min: float | Fraction) -> Fraction:
+    """``alpha sqrt(K / m_min)`` [1/s] rounded toward zero: the physical rate that a normalised
+    rate ``alpha`` certifies for a contact stiffness ``K = K_d + K_e`` (never a float product)."""
+    lo, _ = sqrt_bounds(Fraction(stiffness) / Fraction(m_min))
+    return alpha_normalized * lo
+
+
+
+
+# -- the result --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ExactCheck:
+    """The outcome of :func:`verify_certificate` / :func:`check_lyapunov`.
+
+    Attributes
+    ----------
+    ok
+        Every rebuilt item agrees with the document and every condition holds exactly.
+    checked
+        The number of exact conditions evaluated.
+    failures
+        One sentence per failure, naming the item.
+    margins
+        The smallest eigenvalue (float, for information) of each kind of condition.
+    conditions
+        Every condition: ``{"condition", "ok", "margin"}``.
+    rate
+        The certified physical rate [1/s] (a rational rounded toward zero) of the document's
+        own environment box, or ``None``.
+    scenario_rate
+        The same for the ``scenario`` given to :func:`verify_certificate`, or ``None``.
+    covers
+        What the certificate is about (:meth:`proofs.scope.Scope.to_dict`), once rebuilt.
+    """
+
+    ok: bool
+    checked: int
+    failures: tuple[str, ...] = field(default=())
+    margins: Mapping[str, float] = field(default_factory=dict)
+    conditions: tuple[dict[str, Any], ...] = field(default=(), compare=False)
+    rate: Fraction | None = None
+    scenario_rate: Fraction | None = None
+    covers: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON: ``verified``, ``failures``, ``margins``, ``conditions``, ``rate`` (float toward zero)."""
+        def rate(x: Fraction | None) -> Any:
+            return None if x is None else {"lower_bound": f"{x.numerator}/{x.denominator}",
+                                           "float": float_toward_zero(x)}
+        return {"verified": self.ok, "checked": self.checked, "failures": list(self.failures),
+                "margins": dict(self.margins), "rate": rate(self.rate), "scenario_rate": rate(self.scenario_rate),
+                "covers": dict(self.covers), "conditions": list(self.conditions)}
+
+
+class Collector:
+    def __init__(self) -> None:
+        self.failures: list[str] = []
+        self.conditions: list[dict[str, Any]] = []
+        self.margins: dict[str, float] = {}
+
+    def fail(self, text: str) -> None:
+        self.failures.append(text)
+
+    def condition(self, name: str, kind: str, ok: bool, margin: float, failure: str) -> None:
+        self.conditions.append({"condition": name, "ok": ok, "margin": margin})
+        self.margins[kind] = min(self.margins.get(kind, math.inf), margin)
+        if not ok:
+            self.failures.append(failure)
+
+
+def check_keys(what: str, given: Any, expected: set[str], out: Collector) -> bool:
+    if not isinstance(given, Mapping):
+        out.fail(f"{what}: expected an object, got {type(given).__name__}")
+        return False
+    missing, extra = sorted(expected - set(given)), sorted(set(given) - expected)
+    if missing:
+        out.fail(f"{what}: missing {', '.join(missing)}")
+    if extra:
+        out.fail(f"{what}: unexpected {', '.join(map(str, extra))}")
+    return not missing
+
+
+def index_in(value: Any, n: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < n:
+        raise TypeError(f"expected a sector index 0..{n - 1}, got {value!r}")
+    return value
+
+
+
+
+# -- the whole document ------------------------------------------------------------------------
+def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
+    """The scenario and box the document says it is about, validated as a scenario file is."""
+    data = doc.get("scenario")
+    box_doc = doc.get("environment_box")
+    if not isinstance(data, Mapping) or not isinstance(box_doc, Mapping):
+        raise Rejected("expected the 'scenario' and 'environment_box' the certificate is about")
+    if set(box_doc) != {"stiffness", "damping"}:
+        raise Rejected(f"environment_box: expected the fields damping, stiffness, got {', '.join(map(str, box_doc))}")
+    data = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in data.items()}
+    env = dict(data.get("environment", {}))
+    stated = (env.get("stiffness"), env.get("damping"))
+    env["stiffness"], env["damping"] = box_doc.get("stiffness"), box_doc.get("damping")
+    data["environment"] = env
+    try:
+        scenario, box = scenario_box_from_dict(data)
+    except ScenarioError as err:
+        raise Rejected(f"the document's scenario is not valid: {err}") from err
+    if stated != box.nominal():
+        raise Rejected("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
+    return scenario, box
+
+
+
+
+def json_equal(a: Any, b: Any) -> bool:
+    return json.loads(json.dumps(a)) == json.loads(json.dumps(b))
+
+
+def close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
+    if b is None or a is None:
+        return a is None and b is None
+    return (isinstance(a, (int, float)) and not isinstance(a, bool) and math.isfinite(a)
+            and abs(a - b) <= rel * max(abs(b), 1e-300))
+
+
+def check_common_fields(doc: Mapping[str, Any], keys: set[str], scope: Any, out: Collector) -> None:
+    """What every document states about itself must be what the model gives."""
+    extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator"})
+    if extra:
+        out.fail(f"document: unexpected field(s) {', '.join(map(str, extra))}")
+    if missing:
+        out.fail(f"document: missing field(s) {', '.join(missing)}")
+    if doc.get("status") != "certified":
+        out.fail(f"status: the document says {doc.get('status')!r}, a verified certificate is 'certified'")
+    if not json_equal(doc.get("covers"), scope.to_dict()):
+        out.fail("covers: not what the certificate covers (rebuilt from its scenario and box)")
+    if doc.get("covers_contact_loss") is not scope.covers_contact_loss:
+        out.fail(f"covers_contact_loss: expected {str(scope.covers_contact_loss).lower()} (rebuilt from the scenario), "
+                 f"got {doc.get('covers_contact_loss')!r}")
+    if doc.get("scope") != scope.reason:
+        out.fail(f"scope: expected {scope.reason!r}, got {doc.get('scope')!r}")
+
+
+
+
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    seen: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in seen:
+            raise CertificateFormatError(f"expected each key once in a JSON object, got '{key[:40]}' twice "
+                                         "(readers disagree on which one counts)")
+        seen[key] = value
+    return seen
+
+
+def parse_document(text: str) -> Any:
+    """Parse a certificate's JSON text strictly: no repeated keys, no NaN or Infinity, integers of
+    at most 4300 digits, no nesting too deep for the parser.
+
+    Raises
+    ------
+    CertificateFormatError
+        With one sentence saying what is wrong.
+    """
+    def constant(name: str) -> Any:
+        raise CertificateFormatError(f"expected finite numbers, got {name}")
+
+    try:
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=constant)
+    except json.JSONDecodeError as err:
+        raise CertificateFormatError(f"expected a JSON certificate document, got invalid JSON (line {err.lineno}: "
+                                     f"{err.msg})") from err
+    except RecursionError as err:
+        raise CertificateFormatError("expected a JSON certificate document, got nesting too deep") from err
+    except ValueError as err:  # e.g. an integer beyond the conversion limit
+        raise CertificateFormatError(f"expected a JSON certificate document, got {err}") from err

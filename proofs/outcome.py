@@ -1,0 +1,51 @@
+"""The outcome of ``certify``: a status, a summary and the certificate document (every kind)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from hybrid.scenario import EnvironmentBox
+
+__all__ = ["Certificate", "EXIT_CODES", "box_text"]
+
+EXIT_CODES = {"certified": 0, "infeasible": 1, "not-stable": 1, "inconclusive": 3, "not-covered": 3}
+"""Exit code of ``impswitch certify`` for each status (0 passed, 1 failed, 3 cannot decide)."""
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The result of :func:`certify`.
+
+    Attributes
+    ----------
+    status
+        ``"certified"`` (exactly verified), ``"infeasible"``, ``"not-stable"``, ``"inconclusive"``
+        (solver failure) or ``"not-covered"`` (out of scope).
+    kind
+        ``"piecewise-quadratic"``, ``"feedforward-band"`` or ``"not-covered"``.
+    summary
+        What was proved, for which system and parameter box, with which rate (or why not), and
+        what is not covered.
+    document
+        The JSON document (self-contained; :func:`proofs.verify_certificate` re-checks it).
+    """
+
+    status: str
+    kind: str
+    summary: str
+    document: dict[str, Any]
+
+    @property
+    def certified(self) -> bool:
+        return self.status == "certified"
+
+    @property
+    def exit_code(self) -> int:
+        """0 certified, 1 not (infeasible, not stable), 3 cannot decide (solver failure, out of scope)."""
+        return EXIT_CODES[self.status]
+
+
+def box_text(box: EnvironmentBox) -> str:
+    return (f"K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
+            f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m")

@@ -1,0 +1,106 @@
+"""``verify_certificate``: re-check any certificate document against the model it names.
+
+The document's ``kind`` picks the checker (:data:`CHECKERS`); each one rebuilds from the model
+everything the document states and checks every condition in exact rational arithmetic, with
+no solver. What this module adds is the part common to every kind: the document is parsed as
+the whole certificate, its own scenario and environment box are validated as a scenario file
+is, the scope of that scenario (:func:`proofs.scope.certificate_scope`) must name the same
+kind, and, when a ``scenario`` is given, that scenario must be in scope for the same kind and
+covered by the certificate (the kind's ``covers`` function).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from fractions import Fraction
+from typing import Any
+
+from hybrid.scenario import EnvironmentBox, Scenario
+
+from . import exact
+from .checking import CertificateFormatError, Collector, ExactCheck, Rejected, document_model
+from .scope import FEEDFORWARD_BAND, KINDS, PIECEWISE_QUADRATIC, certificate_scope, point_box
+
+__all__ = ["verify_certificate", "CHECKERS"]
+
+Check = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Any, Collector], "tuple[Fraction | None, int]"]
+Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, EnvironmentBox, Collector],
+                  "Fraction | None"]
+
+
+def _band_check(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                out: Collector) -> tuple[Fraction | None, int]:
+    exact.check_feedforward_band(doc, scenario, box, scope, out)
+    return None, 0
+
+
+CHECKERS: dict[str, tuple[Check, Covers]] = {
+    PIECEWISE_QUADRATIC: (exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic),
+    FEEDFORWARD_BAND: (_band_check, exact.covers_feedforward_band),
+}
+"""For each certificate kind: the checker of a document of its own scenario (returns the certified
+rate of its box, or ``None``, and the number of exact conditions) and the test that it covers
+another scenario (returns that scenario's certified rate, or ``None``)."""
+
+
+def verify_certificate(doc: Any, scenario: Scenario | None = None, box: EnvironmentBox | None = None) -> ExactCheck:
+    """Re-check a certificate document against the model it names, and optionally a scenario.
+
+    Parameters
+    ----------
+    doc
+        The whole document written by ``impswitch certify --json`` (not only its ``lyapunov``).
+    scenario
+        A scenario the certificate must cover (law, parameters, loop and environment box).
+    box
+        The environment box of ``scenario`` (default: its own point values).
+
+    Returns
+    -------
+    ExactCheck
+        ``ok`` only when everything rebuilt from the model matches the document, every condition
+        holds exactly and (with ``scenario``) the scenario is covered.
+
+    Raises
+    ------
+    CertificateFormatError
+        If ``doc`` is not a certificate document at all (not an object, no known ``kind``).
+    """
+    if not isinstance(doc, Mapping):
+        raise CertificateFormatError(f"expected a certificate document (a JSON object), got {type(doc).__name__}")
+    if "kind" not in doc and "sectors" in doc and "alpha" in doc:
+        raise CertificateFormatError("expected the whole certificate document (with 'kind', 'scenario', "
+                                     "'environment_box', 'zeta', 'lyapunov', ...), got only its 'lyapunov' part")
+    if doc.get("kind") not in KINDS:
+        raise CertificateFormatError(f"kind: expected one of {', '.join(KINDS)}, got {doc.get('kind')!r}")
+    out = Collector()
+    rate = scenario_rate = None
+    covers: dict[str, Any] = {}
+    checked = 0
+    try:
+        if doc["kind"] not in CHECKERS:
+            raise Rejected(f"the document certifies nothing (kind '{doc['kind']}': "
+                           f"{doc.get('reason', 'no reason given')})")
+        check, covered_by = CHECKERS[doc["kind"]]
+        doc_scenario, doc_box = document_model(doc)
+        scope = certificate_scope(doc_scenario, doc_box)
+        covers = scope.to_dict()
+        if not scope.covered or scope.kind != doc["kind"]:
+            raise Rejected(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
+        rate, checked = check(doc, doc_scenario, doc_box, scope, out)
+        if scenario is not None and not out.failures:
+            box = box or point_box(scenario)
+            other = certificate_scope(scenario, box)
+            if not other.covered:
+                out.fail(f"SCENARIO is not covered: {other.reason}")
+            elif other.kind != doc["kind"]:
+                out.fail(f"SCENARIO needs a {other.kind} certificate, the document is a {doc['kind']} certificate")
+            else:
+                scenario_rate = covered_by(doc, doc_scenario, doc_box, scenario, box, out)
+    except Rejected as err:
+        out.fail(str(err))
+    except (TypeError, KeyError, ValueError) as err:
+        out.fail(f"malformed document: {err}")
+    return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
+                      tuple(out.conditions), rate if not out.failures else None,
+                      scenario_rate if not out.failures else None, covers)
