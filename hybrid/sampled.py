@@ -87,6 +87,7 @@ __all__ = [
     "MonteCarlo",
     "simulate_sampled",
     "sampled_stability",
+    "contact_step",
     "noise_monte_carlo",
     "MARGINAL_PER_PERIOD",
     "CHATTER_WINDOW",
@@ -171,6 +172,31 @@ def _closed_loop(scenario: Scenario, mass: float, rate: float) -> np.ndarray:
     lx = ke - mr * (ke + imp.stiffness) / mass
     lv = be - mr * (be + imp.damping) / mass
     return np.array([[p00 + g0 * lx, p01 + g0 * lv], [p10 + g1 * lx, p11 + g1 * lv]])
+
+
+def contact_step(scenario: Scenario, mass: float, rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """The exact one-sample map of the loop in contact with the controller mass ``mass``.
+
+    About the rest point ``y* = (ff - K_d x_e) / (K_d + K_e)`` (the same for every mass of law
+    (39)), with ``x_k = (y_k - y*, v_k)``::
+
+        x_k+1 = A x_k,    a_k+1 = xddot(t_k+1^-) = c . x_k
+
+    ``A = Phi + Gamma L`` (:func:`_closed_loop`: the ZOH step of eq. (15) under the force of
+    eqs. (12), (14)) and ``c = (L - (K_e, B_e) A) / m_r``: the acceleration the next sample
+    measures (before noise, eq. 49) is a linear function of the current state and mode.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``A`` (2x2) and ``c`` (2,).
+    """
+    env, imp, mr = scenario.environment, scenario.impedance, scenario.sampling.robot_mass
+    ke, be = env.stiffness, env.damping
+    A = _closed_loop(scenario, mass, rate)
+    L = np.array([ke - mr * (ke + imp.stiffness) / mass, be - mr * (be + imp.damping) / mass])
+    c = (L - np.array([ke, be]) @ A) / mr
+    return A, c
 
 
 def _mode_verdict(scenario: Scenario, mass: float, rate: float) -> tuple[float, float, float, Stability]:

@@ -1,0 +1,250 @@
+"""Certificates of the sampled-data loop (:mod:`hybrid.sampled`): discrete-time piecewise-quadratic
+Lyapunov functions, found by LMI and re-checked exactly by :mod:`proofs.exact_sampled`.
+
+The system
+----------
+In contact and with the controller mass ``M_k`` the loop of eqs. (12), (14), (15) is, about the
+rest point ``y* = (ff - K_d x_e)/(K_d + K_e)`` and with ``x_k = (y_k - y*, v_k)``, exactly
+(:func:`hybrid.sampled.contact_step`)::
+
+    x_k+1 = A_M x_k,      a_k+1 = xddot(t_k+1^-) = c_M . x_k
+
+so the acceleration measured at ``t_k`` is a linear function of the previous sample and of the
+previous mode. The state of the certificate is ``w_k = x_k-1`` with the discrete state
+``(p, s) = (M_k-1, M_k)``: then ``x_k = A_p w_k``, ``v_k a_k = w^T G_p w`` with
+``G_p = sym(A_p^T e_v c_p^T)``, and law (39) chooses ``s = m_max`` on ``{w^T G_p w >= 0}`` and
+``m_min`` on ``{w^T G_p w <= 0}`` (closed cones: the boundary, where the law keeps the mode,
+belongs to both). The pieces are the four pairs ``(p, s)``; a piece ``(p, s)`` maps ``w`` to
+``A_p w`` in a piece ``(s, s')``. Without a law both masses are ``M_d`` (one mode).
+
+The certificate (Johansson--Rantzer, discrete time)
+---------------------------------------------------
+``V(w) = w^T P_(p,s) w`` on each piece, with, for every piece ``i = (p, s)`` and every ``j = (s, s')``::
+
+    P_i - t_i sg(s) G_p                                                 > 0        (positive)
+    rho^2 P_i - A_p^T P_j A_p - t1 sg(s) G_p - t2 sg(s') A_p^T G_s A_p  >= 0       (decrease)
+
+``t >= 0`` (S-procedure terms of the cones), ``sg(m_max) = +1``, ``sg(m_min) = -1``, and
+``rho^2 = 1 - 2 sigma T_s``. Along every run in contact (from the first sample on, ``k >= 1``,
+where ``a_k`` is the acceleration of an interval of the loop) ``V_k+1 <= rho^2 V_k``, so
+``V_k <= V_1 exp(-2 sigma (t_k - t_1))`` since ``-ln(1 - x) >= x``: the certified rate is
+``sigma`` [1/s] itself. The coordinates are scaled (``w_K = sqrt((K_d + K_e)/m_min)``, position
+times ``w_K``, acceleration over ``w_K``) and the conditions are divided by ``w_K T_s`` (the
+"delta" form), so that the LMIs stay conditioned from 1 Hz to 1e7 Hz; ``sigma`` is bisected, not
+``rho``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
+from hybrid.scenario import Scenario
+
+__all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
+           "MARGIN", "SIGNS"]
+
+SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
+MARGIN = 1e-7  # the solver's margin of every condition (normalised), room for the exact re-check
+
+
+@dataclass(frozen=True)
+class SampledProblem:
+    """The scaled one-sample maps of the loop in contact (floats, for the search)."""
+
+    scenario: Scenario
+    masses: tuple[float, float]  # (m_max, m_min)
+    w: float  # w_K, the scale
+    tn: float  # w_K T_s
+    A: tuple[np.ndarray, np.ndarray]  # scaled A_M, index as masses
+    F: tuple[np.ndarray, np.ndarray]  # (A_M - I) / tn
+    G: tuple[np.ndarray, np.ndarray]  # sym(A^T e_v c^T), scaled
+    mode_rates: tuple[float, float]  # -ln(spectral radius) / T_s of each mode [1/s]
+
+
+def scale_of(scenario: Scenario) -> float:
+    """``w_K = sqrt((K_d + K_e) / m_min)`` rounded to a float: the checker uses the same float."""
+    law = scenario.mass_law
+    m_min = law.m_min if law is not None else scenario.impedance.mass
+    return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / m_min)
+
+
+def build_sampled_problem(scenario: Scenario) -> SampledProblem:
+    """The maps of the sampled loop of ``scenario`` in contact (its own sample rate)."""
+    law = scenario.mass_law
+    masses = (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
+    rate = scenario.sampling.rate
+    w = scale_of(scenario)
+    S, Si = np.diag([w, 1.0]), np.diag([1.0 / w, 1.0])
+    tn = w / rate
+    As, Fs, Gs, rates = [], [], [], []
+    for m in masses:
+        A, c = contact_step(scenario, m, rate)
+        a = S @ A @ Si
+        cs = (c @ Si) / w
+        G = np.outer(a[1], cs)
+        As.append(a)
+        Fs.append((a - np.eye(2)) / tn)
+        Gs.append(0.5 * (G + G.T))
+        rho = float(max(abs(np.linalg.eigvals(A))))
+        rates.append(-math.log(rho) * rate if rho > 0 else math.inf)
+    return SampledProblem(scenario, masses, w, tn, tuple(As), tuple(Fs), tuple(Gs), tuple(rates))
+
+
+PIECES = ((0, 0), (0, 1), (1, 0), (1, 1))  # (p, s): previous and current mode
+
+
+def transitions() -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """Every pair ``(p, s) -> (s, s')`` the law allows."""
+    return [(i, (i[1], s2)) for i in PIECES for s2 in (0, 1)]
+
+
+@dataclass
+class SampledResult:
+    status: str
+    sigma: float | None  # normalised rate sigma / w_K
+    P: dict[tuple[int, int], np.ndarray] | None
+    t_pos: dict[tuple[int, int], float] | None
+    t_dec: dict[tuple[tuple[int, int], tuple[int, int]], tuple[float, float]] | None
+    solves: int
+    seconds: float
+    reason: str
+
+
+def _lmi(problem: SampledProblem, sigma: float) -> tuple[bool, Any]:
+    import cvxpy as cp
+
+    tn = problem.tn
+    P = {i: cp.Variable((2, 2), symmetric=True) for i in PIECES}
+    tp = {i: cp.Variable(nonneg=True) for i in PIECES}
+    td = {ij: (cp.Variable(nonneg=True), cp.Variable(nonneg=True)) for ij in transitions()}
+    cons = []
+    eye = np.eye(2)
+    for i in PIECES:
+        p, s = i
+        cons.append(P[i] - SIGNS[s] * tp[i] * problem.G[p] >> eye)
+        cons.append(P[i] << 1e6 * eye)
+    for (i, j) in transitions():
+        p, s = i
+        s2 = j[1]
+        F, A = problem.F[p], problem.A[p]
+        # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
+        D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
+             - td[(i, j)][0] * SIGNS[s] * problem.G[p] - td[(i, j)][1] * SIGNS[s2] * (A.T @ problem.G[s] @ A))
+        cons.append(0.5 * (D + D.T) >> MARGIN * eye)
+    prob = cp.Problem(cp.Minimize(0), cons)
+    try:
+        prob.solve(solver="CLARABEL")
+    except cp.error.SolverError:
+        return False, None
+    if prob.status not in ("optimal", "optimal_inaccurate") or prob.status == "optimal_inaccurate":
+        return False, None
+    sol = ({i: np.array(P[i].value) for i in PIECES}, {i: float(tp[i].value) for i in PIECES},
+           {ij: (float(a.value), float(b.value)) for ij, (a, b) in td.items()})
+    return True, sol
+
+
+def search_sampled(problem: SampledProblem, *, steps: int = 14,
+                   check: Any = None) -> SampledResult:
+    """Bisect the normalised rate ``sigma`` of the decrease LMIs (relative precision ~ 2^-steps).
+
+    ``check(sigma, sol) -> bool`` (the exact re-check) is applied to each feasible point; only a
+    point it accepts counts as feasible.
+    """
+    start = time.perf_counter()
+    solves = 0
+    hi = max(1e-12, 1.05 * max(r for r in problem.mode_rates) / problem.w)
+    if not math.isfinite(hi):
+        hi = 1.0
+    best = None
+    # the smallest rate tried first: is there any certificate at all?
+    lo = hi * 1e-6
+    ok, sol = _lmi(problem, lo)
+    solves += 1
+    if ok and (check is None or check(lo, sol)):
+        best = (lo, sol)
+    else:
+        reason = ("infeasible: no discrete-time piecewise-quadratic function of this form (4 pieces by the previous "
+                  "and current mode) decreases over every transition the sampled law (39) allows"
+                  if not ok else "inconclusive: the solver's function failed the exact re-check")
+        return SampledResult("infeasible" if not ok else "inconclusive", None, None, None, None, solves,
+                             time.perf_counter() - start, reason)
+    ok, sol = _lmi(problem, hi)
+    solves += 1
+    if ok and (check is None or check(hi, sol)):
+        best = (hi, sol)
+    else:
+        for _ in range(steps):
+            mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
+            ok, sol = _lmi(problem, mid)
+            solves += 1
+            if ok and (check is None or check(mid, sol)):
+                lo, best = mid, (mid, sol)
+            else:
+                hi = mid
+    sigma, (P, tp, td) = best
+    return SampledResult("certified", sigma, P, tp, td, solves, time.perf_counter() - start, "certified")
+
+
+def simulated_rate(scenario: Scenario, *, periods: float = 40.0, max_samples: int = 400_000) -> tuple[float | None, str]:
+    """The decay rate [1/s] of the exact simulation (:func:`hybrid.simulate_sampled`) of ``scenario``
+    (its own initial state), from a least-squares fit of ``ln`` of the energy-like norm
+    ``M v^2 + K (y - y*)^2`` over the run (past the first contact period, down to 1e-24 of its start), halved.
+
+    Returns ``(rate, source)``; ``rate`` is ``None`` (and ``source`` says why) when the run would
+    need more than ``max_samples`` samples to cover ``periods`` contact periods, or leaves contact.
+    """
+    import dataclasses
+
+    rate = scenario.sampling.rate
+    law = scenario.mass_law
+    m_max = law.m_max if law is not None else scenario.impedance.mass
+    K = scenario.impedance.stiffness + scenario.environment.stiffness
+    period = 2 * math.pi * math.sqrt(m_max / K)
+    B = scenario.impedance.damping + scenario.environment.damping
+    duration = max(periods * period, 3.0 * (2 * m_max / B) if B > 0 else 0.0)
+    if duration * rate > max_samples:
+        duration = max_samples / rate
+        if duration < 10 * period:
+            return None, (f"not computed: the simulation would need more than {max_samples} samples to cover 10 "
+                          f"contact periods at {rate:g} Hz")
+    sc = dataclasses.replace(scenario, duration=duration, noise=None)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        traj = simulate_sampled(sc)
+    if not np.all(traj.in_contact):
+        return None, "not computed: the simulated run leaves contact (the certificate covers the contact dynamics)"
+    ystar = (scenario.impedance.feedforward - scenario.impedance.stiffness * scenario.environment.surface) / K
+    y = traj.positions - scenario.environment.surface - ystar
+    E = traj.masses * traj.velocities ** 2 + K * y ** 2
+    t = traj.sample_times
+    with np.errstate(divide="ignore"):
+        logE = np.log(E)
+    # past the first contact period, and above double precision's floor (1e-24 of the start)
+    keep = (t >= period) & np.isfinite(logE) & (logE >= logE[0] - 55.0)
+    idx = np.nonzero(keep)[0]
+    if len(idx) < 10 or t[idx[-1]] - t[idx[0]] < 2.0 * period:
+        return None, "not computed: the simulated energy falls to double precision's floor within two periods"
+    sel = slice(idx[0], idx[-1] + 1)
+    if not np.all(keep[sel]):
+        sel = slice(idx[0], idx[0] + int(np.argmin(keep[idx[0]:])))
+    tt, ll = t[sel], logE[sel]
+    slope = float(np.polyfit(tt, ll, 1)[0])
+    return -0.5 * slope, f"simulation (simulate_sampled, {duration:.4g} s, log-linear fit of the energy-like norm)"
+
+
+def mode_stability_text(scenario: Scenario) -> str:
+    """The modes' spectral radii (information)."""
+    return ", ".join(f"M_d = {m.mass:g} kg: {m.status.value} (spectral radius {m.spectral_radius:.9g} per sample)"
+                     for m in sampled_stability(scenario))
+
+
+def to_fraction(x: float) -> Fraction:
+    return Fraction(float(x))
