@@ -35,7 +35,15 @@ from .band import certify_feedforward_band
 from .certificates import SOLVER, build_problem, exact_rate, search_cqlf, search_pwq
 from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound
 from .outcome import EXIT_CODES, Certificate, box_text
-from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, Scope, certificate_scope, point_box
+from .sampled_certificate import issue_sampled
+from .scope import (
+    FEEDFORWARD_BAND,
+    PIECEWISE_QUADRATIC,
+    SAMPLED_PIECEWISE_QUADRATIC,
+    Scope,
+    certificate_scope,
+    point_box,
+)
 from .verify import verify_certificate
 
 __all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory", "EXIT_CODES"]
@@ -153,7 +161,8 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
 
 
 Issuer = Callable[..., Certificate]
-ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band}
+ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
+                              SAMPLED_PIECEWISE_QUADRATIC: issue_sampled}
 """For each certificate kind of :func:`proofs.scope.certificate_scope`: the function that issues it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every
 document has (scenario, environment_box, solver, covers, covers_contact_loss, scope)."""

@@ -192,7 +192,8 @@ def search_sampled(problem: SampledProblem, *, steps: int = 14,
     return SampledResult("certified", sigma, P, tp, td, solves, time.perf_counter() - start, "certified")
 
 
-def simulated_rate(scenario: Scenario, *, periods: float = 40.0, max_samples: int = 400_000) -> tuple[float | None, str]:
+def simulated_rate(scenario: Scenario, *, periods: float = 40.0,
+                   max_samples: int = 400_000) -> tuple[float | None, str]:
     """The decay rate [1/s] of the exact simulation (:func:`hybrid.simulate_sampled`) of ``scenario``
     (its own initial state), from a least-squares fit of ``ln`` of the energy-like norm
     ``M v^2 + K (y - y*)^2`` over the run (past the first contact period, down to 1e-24 of its start), halved.
@@ -248,3 +249,109 @@ def mode_stability_text(scenario: Scenario) -> str:
 
 def to_fraction(x: float) -> Fraction:
     return Fraction(float(x))
+
+
+# -- the document and the issuer ----------------------------------------------------------------
+def _fr(x: float) -> str:
+    q = Fraction(float(x))
+    return f"{q.numerator}/{q.denominator}"
+
+
+def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
+    """The certificate's own fields (rationals of the solver's floats)."""
+    from .exact_sampled import PIECE_NAMES
+
+    P, tp, td = sol
+    pieces = []
+    for i in PIECES:
+        Pi = P[i]
+        off = 0.5 * (Pi[0, 1] + Pi[1, 0])
+        pieces.append({"previous": PIECE_NAMES[i[0]], "current": PIECE_NAMES[i[1]],
+                       "P": [[_fr(Pi[0, 0]), _fr(off)], [_fr(off), _fr(Pi[1, 1])]], "t": _fr(max(tp[i], 0.0))})
+    trans = []
+    for (i, j) in transitions():
+        a, b = PIECES.index(i), PIECES.index(j)
+        t1, t2 = td[(i, j)]
+        # the LMI is the decrease condition divided by w_K T_s: so are its multipliers
+        trans.append({"from": a, "to": b, "t": [_fr(max(t1, 0.0) * problem.tn), _fr(max(t2, 0.0) * problem.tn)]})
+    trans.sort(key=lambda t: (t["from"], t["to"]))
+    sigma = Fraction(float(sigma_n * problem.w))
+    return {"pieces": pieces, "transitions": trans, "rate_lower_bound": f"{sigma.numerator}/{sigma.denominator}",
+            "P_float": {f"{PIECE_NAMES[i[0]]}->{PIECE_NAMES[i[1]]}": P[i].tolist() for i in PIECES}}
+
+
+def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
+    """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
+
+    ``sectors`` is not used (the pieces are the four (previous, current) mode pairs).
+    """
+    from .checking import Collector, float_toward_zero
+    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, check_sampled
+    from .outcome import Certificate
+    from .scope import SAMPLED_PIECEWISE_QUADRATIC
+
+    smp = scenario.sampling
+    problem = build_sampled_problem(scenario)
+    m_max, m_min = problem.masses
+    modes = mode_stability_text(scenario)
+    head = {**base, "kind": SAMPLED_PIECEWISE_QUADRATIC, "coordinates": COORDINATES, "sample_rate": smp.rate,
+            "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min, "w_K": problem.w,
+            "informational": list(SAMPLED_INFORMATIONAL), "noise_bound": None, "mode_stability": modes}
+
+    def full(sigma_n: float, sol: Any) -> dict[str, Any]:
+        body = _body(problem, sigma_n, sol)
+        sigma = Fraction(body["rate_lower_bound"])
+        return {**head, "status": "certified", "reason": "certified", **body, "rate": float_toward_zero(sigma)}
+
+    def check(sigma_n: float, sol: Any) -> bool:
+        out = Collector()
+        try:
+            check_sampled(full(sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
+        except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
+            return False
+        return not out.failures
+
+    result = search_sampled(problem, check=check)
+    exact, source = simulated_rate(scenario)
+    laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
+            else f"constant mass {m_min:g} kg")
+    loop = f"sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
+    info = {"exact_rate": exact, "exact_rate_source": source, "solver_status": result.status,
+            "solves": result.solves, "seconds": result.seconds}
+    noise_text = ""
+    if scenario.noise is not None:
+        noise_text = ("; accelerometer noise (49) given: NOT certified -- this certificate bounds no noise (no ISS "
+                      "gain or ultimate bound is computed; the noise only flips the mode decision, which the cones "
+                      "of the noise-free law do not cover)")
+    if result.status != "certified":
+        reason = result.reason.removeprefix(result.status + ": ") + f" (modes in contact: {modes})"
+        doc = {**head, "status": result.status, "reason": reason, "pieces": None, "transitions": None,
+               "rate": None, "rate_lower_bound": None, "rate_ratio": None, "exact_check": None, **info}
+        exact_text = "" if exact is None else f"; the simulated loop decays at {exact:.4g} 1/s ({source})"
+        summary = (f"{result.status}: {reason}; {laws}, {loop}{exact_text}; "
+                   "a failed search proves no instability")
+        return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
+    doc = full(result.sigma, (result.P, result.t_pos, result.t_dec))
+    rate = doc["rate"]
+    doc.update(info, rate_ratio=(rate / exact) if exact else None, exact_check=None)
+    out = Collector()
+    check_sampled(doc, scenario, box, scope, out)
+    doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
+    status = "certified" if not out.failures else "inconclusive"
+    doc["status"] = status
+    exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
+    left_out = "; not covered: " + "; ".join(scope.not_covered)
+    if status == "certified":
+        summary = (f"certified and exactly verified ({len(out.conditions)} conditions in rational arithmetic on "
+                   f"rigorous enclosures of the one-sample maps): {laws}, {loop}, K_e = "
+                   f"{scenario.environment.stiffness:g} N/m, B_e = {scenario.environment.damping:g} N s/m: "
+                   f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}; discrete-time "
+                   f"piecewise-quadratic function, 4 pieces (previous, current mode){noise_text}{left_out}")
+    else:
+        doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures)
+        summary = doc["reason"]
+    return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
+
+
+_INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status": "", "solves": 0, "seconds": 0.0,
+                     "rate_ratio": None, "exact_check": None}

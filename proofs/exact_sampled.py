@@ -1,0 +1,293 @@
+"""The exact checker of the sampled-data certificate (kind ``sampled-piecewise-quadratic``).
+
+It rebuilds the one-sample maps of the loop in contact (:mod:`proofs.sampled_certificate`,
+:func:`hybrid.sampled.contact_step`) from the document's own scenario, as rigorous enclosures:
+the zero-order-hold step of eq. (15) is the exponential of the augmented matrix
+``X = [[0, h, 0], [-K_e h/m_r, -B_e h/m_r, h/m_r], [0, 0, 0]]``, ``h = 1/sample_rate`` (exact
+rationals of the scenario's floats). Its enclosure is a midpoint-radius interval matrix with
+rational entries: scaling ``Y = X / 2^s`` (``||Y||_inf <= 1/2``), the Taylor polynomial of degree
+:data:`TAYLOR_DEGREE` with the remainder bound ``||Y||^(N+1)/(N+1)! / (1 - ||Y||/(N+2))`` added to
+every radius, then ``s`` squarings in interval arithmetic; every center is rounded to the dyadic
+grid ``2^-GRID_BITS`` and the rounding error added to the radius (outward), so the Fractions stay
+small. The force of eqs. (12), (14) (``L``), the next measured acceleration ``c`` and the cone
+forms ``G_p`` follow by interval products.
+
+Each condition of the certificate is a 2x2 symmetric matrix ``M(A)`` that must be positive
+definite for every ``A`` of the enclosure: its center ``M_c`` is computed exactly and
+``M_c - r I`` is tested positive definite exactly (leading minors), with ``r`` a rational upper
+bound of the Frobenius norm of the radius matrix (which bounds the spectral norm of the
+perturbation: Weyl). The rate: ``rho^2 = 1 - 2 sigma T_s`` exactly, and ``V_k+1 <= rho^2 V_k``
+gives ``V_k <= V_1 exp(-2 sigma (t_k - t_1))`` because ``-ln(1 - x) >= x`` on ``[0, 1)``: the
+stated rate ``sigma`` is itself the rigorous bound (no logarithm is evaluated).
+
+Standard library and numpy only (no scipy, sympy, cvxpy).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from fractions import Fraction
+from typing import Any
+
+from hybrid.scenario import EnvironmentBox, Scenario
+
+from .checking import Collector, Rejected, check_common_fields, float_toward_zero, frac, json_equal, sqrt_bounds
+
+__all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps",
+           "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES"]
+
+TAYLOR_DEGREE = 26
+GRID_BITS = 110
+PIECE_NAMES = ("m_max", "m_min")
+COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode, "
+               "current mode); x_k = A_p w, v_k a_k = w^T G_p w with the acceleration over w_K")
+SAMPLED_INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "exact_rate",
+                         "exact_rate_source", "rate_ratio", "mode_stability", "P_float", "exact_check")
+"""Fields of a sampled certificate that are not re-checked: how it was produced, and the exact rate
+of the loop, which comes from the simulation (scipy's matrix exponential), for comparison only."""
+SAMPLED_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box", "solver", "covers", "scope",
+                "kind", "status", "reason", "coordinates", "sample_rate", "robot_mass", "m_max", "m_min", "w_K",
+                "pieces", "transitions", "rate", "rate_lower_bound", "exact_rate", "exact_rate_source", "rate_ratio",
+                "mode_stability", "solver_status", "solves", "seconds", "exact_check", "informational",
+                "noise_bound", "P_float"}
+
+Interval = tuple[list[list[Fraction]], list[list[Fraction]]]  # (center, radius)
+_ONE = 1 << GRID_BITS
+
+
+def _round(c: Fraction) -> tuple[Fraction, Fraction]:
+    """``c`` to the grid, and the error (>= 0)."""
+    n = round(c * _ONE)
+    r = Fraction(n, _ONE)
+    return r, abs(c - r)
+
+
+def _up(r: Fraction) -> Fraction:
+    """``r >= 0`` rounded up to the grid."""
+    return Fraction(-((-r.numerator * _ONE) // r.denominator), _ONE)
+
+
+def _tidy(m: Interval) -> Interval:
+    C, R = m
+    Cn = [[Fraction(0)] * len(C[0]) for _ in C]
+    Rn = [[Fraction(0)] * len(C[0]) for _ in C]
+    for i, row in enumerate(C):
+        for j, c in enumerate(row):
+            Cn[i][j], e = _round(c)
+            Rn[i][j] = _up(R[i][j] + e)
+    return Cn, Rn
+
+
+def _mul(a: Interval, b: Interval) -> Interval:
+    (Ac, Ar), (Bc, Br) = a, b
+    n, k, m = len(Ac), len(Bc), len(Bc[0])
+    C = [[sum((Ac[i][t] * Bc[t][j] for t in range(k)), Fraction(0)) for j in range(m)] for i in range(n)]
+    R = [[sum((abs(Ac[i][t]) * Br[t][j] + Ar[i][t] * abs(Bc[t][j]) + Ar[i][t] * Br[t][j] for t in range(k)),
+              Fraction(0)) for j in range(m)] for i in range(n)]
+    return C, R
+
+
+def _add(a: Interval, b: Interval, sb: int = 1) -> Interval:
+    return ([[x + sb * y for x, y in zip(r1, r2, strict=True)] for r1, r2 in zip(a[0], b[0], strict=True)],
+            [[x + y for x, y in zip(r1, r2, strict=True)] for r1, r2 in zip(a[1], b[1], strict=True)])
+
+
+def _scale(a: Interval, q: Fraction) -> Interval:
+    return [[q * x for x in r] for r in a[0]], [[abs(q) * x for x in r] for r in a[1]]
+
+
+def _exact(M: list[list[Fraction]]) -> Interval:
+    return [list(r) for r in M], [[Fraction(0)] * len(M[0]) for _ in M]
+
+
+def _transpose(a: Interval) -> Interval:
+    return [list(r) for r in zip(*a[0], strict=True)], [list(r) for r in zip(*a[1], strict=True)]
+
+
+def expm_enclosure(X: list[list[Fraction]]) -> Interval:
+    """A rigorous interval enclosure of ``exp(X)`` (module docstring)."""
+    n = len(X)
+    norm = max(sum(abs(x) for x in row) for row in X)
+    s = 0
+    while norm / (1 << s) > Fraction(1, 2):
+        s += 1
+    Y = [[x / (1 << s) for x in row] for row in X]
+    ny = norm / (1 << s)
+    eye = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
+    term = _exact(eye)
+    total = _exact(eye)
+    Ye = _exact(Y)
+    for k in range(1, TAYLOR_DEGREE + 1):
+        term = _tidy(_scale(_mul(term, Ye), Fraction(1, k)))
+        total = _add(total, term)
+    N = TAYLOR_DEGREE
+    rem = ny ** (N + 1) / math.factorial(N + 1) / (1 - ny / (N + 2))
+    total = _tidy((total[0], [[r + rem for r in row] for row in total[1]]))
+    for _ in range(s):
+        total = _tidy(_mul(total, total))
+    return total
+
+
+def _masses(scenario: Scenario) -> tuple[float, float]:
+    law = scenario.mass_law
+    return (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
+
+
+def scale_of(scenario: Scenario) -> float:
+    """``w_K = sqrt((K_d + K_e)/m_min)`` as a float (``math.sqrt`` is correctly rounded: deterministic)."""
+    return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / _masses(scenario)[1])
+
+
+def enclosed_maps(scenario: Scenario) -> tuple[list[Interval], list[Interval], Fraction]:
+    """Enclosures of the scaled ``A_M`` and ``G_M`` (index 0 m_max, 1 m_min), and ``T_s``."""
+    env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
+    ke, be, mr = Fraction(env.stiffness), Fraction(env.damping), Fraction(smp.robot_mass)
+    kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
+    h = 1 / Fraction(smp.rate)
+    w = Fraction(scale_of(scenario))
+    E = expm_enclosure([[Fraction(0), h, Fraction(0)], [-ke / mr * h, -be / mr * h, h / mr],
+                        [Fraction(0)] * 3])
+    Phi = ([r[:2] for r in E[0][:2]], [r[:2] for r in E[1][:2]])
+    Gam = ([[r[2]] for r in E[0][:2]], [[r[2]] for r in E[1][:2]])
+    zero, one = Fraction(0), Fraction(1)
+    S, Si = _exact([[w, zero], [zero, one]]), _exact([[1 / w, zero], [zero, one]])
+    As, Gs = [], []
+    for m in _masses(scenario):
+        M = Fraction(m)
+        L = _exact([[ke - mr * (ke + kd) / M, be - mr * (be + bd) / M]])
+        A = _add(Phi, _mul(Gam, L))
+        c = _scale(_add(L, _mul(_exact([[ke, be]]), A), -1), 1 / mr)  # 1x2
+        a_s = _tidy(_mul(_mul(S, A), Si))
+        c_s = _tidy(_scale(_mul(c, Si), 1 / w))
+        row_v = ([a_s[0][1]], [a_s[1][1]])  # 1x2: v_k = e_v^T A w
+        G = _mul(_transpose(row_v), c_s)  # 2x2 outer product
+        Gt = _transpose(G)
+        Gsym = _tidy(_scale(_add(G, Gt), Fraction(1, 2)))
+        As.append(a_s)
+        Gs.append(Gsym)
+    return As, Gs, h
+
+
+def _pd_margin(M: Interval) -> tuple[bool, float]:
+    """Is every symmetric matrix of ``M`` positive definite (sufficient test)? And a float margin."""
+    (C, R) = M
+    rr = sum(r * r for row in R for r in row)
+    r = sqrt_bounds(rr)[1]
+    a, b, d = C[0][0] - r, (C[0][1] + C[1][0]) / 2, C[1][1] - r
+    if C[0][1] != C[1][0]:
+        raise Rejected("internal: an unsymmetric center")
+    ok = a > 0 and a * d - b * b > 0
+    tr, det = float(a + d), float(a * d - b * b)
+    lam = 0.5 * (tr - math.sqrt(max(tr * tr - 4 * det, 0.0)))
+    return ok, lam
+
+
+def _matrix(value: Any, what: str) -> list[list[Fraction]]:
+    if not (isinstance(value, list) and len(value) == 2 and all(isinstance(r, list) and len(r) == 2 for r in value)):
+        raise Rejected(f"{what}: expected a 2x2 matrix of rationals 'p/q'")
+    P = [[frac(x) for x in r] for r in value]
+    if P[0][1] != P[1][0]:
+        raise Rejected(f"{what}: expected a symmetric matrix")
+    return P
+
+
+def _nonneg(value: Any, what: str) -> Fraction:
+    t = frac(value)
+    if t < 0:
+        raise Rejected(f"{what}: expected a multiplier >= 0, got {t}")
+    return t
+
+
+PIECES = ((0, 0), (0, 1), (1, 0), (1, 1))
+SIGNS = (1, -1)
+
+
+def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                  out: Collector) -> tuple[Fraction | None, int]:
+    """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring)."""
+    check_common_fields(doc, SAMPLED_KEYS, scope, out)
+    smp = scenario.sampling
+    m_max, m_min = _masses(scenario)
+    stated = {"sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min,
+              "w_K": scale_of(scenario), "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL)}
+    for key, value in stated.items():
+        if not json_equal(doc.get(key), value):
+            out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
+    if doc.get("noise_bound") is not None:
+        out.fail("noise_bound: this checker re-checks no noise bound (expected null)")
+    pieces = doc.get("pieces")
+    if not isinstance(pieces, list) or len(pieces) != 4:
+        raise Rejected("pieces: expected 4 pieces (previous mode, current mode)")
+    P, tpos = {}, {}
+    for n, (i, piece) in enumerate(zip(PIECES, pieces, strict=True)):
+        if not isinstance(piece, Mapping) or set(piece) != {"previous", "current", "P", "t"}:
+            raise Rejected(f"pieces[{n}]: expected the fields previous, current, P, t")
+        if (piece["previous"], piece["current"]) != (PIECE_NAMES[i[0]], PIECE_NAMES[i[1]]):
+            raise Rejected(f"pieces[{n}]: expected previous {PIECE_NAMES[i[0]]}, current {PIECE_NAMES[i[1]]}")
+        P[i] = _matrix(piece["P"], f"pieces[{n}].P")
+        tpos[i] = _nonneg(piece["t"], f"pieces[{n}].t")
+    trans = doc.get("transitions")
+    expected = [(a, b) for a in range(4) for b in range(4) if PIECES[a][1] == PIECES[b][0]]
+    if not isinstance(trans, list) or len(trans) != len(expected):
+        raise Rejected(f"transitions: expected the {len(expected)} transitions (p, s) -> (s, s') the law allows")
+    tdec = {}
+    for n, (ab, tr) in enumerate(zip(expected, trans, strict=True)):
+        if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
+            raise Rejected(f"transitions[{n}]: expected the fields from, to, t")
+        if (tr["from"], tr["to"]) != ab or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
+            raise Rejected(f"transitions[{n}]: expected from {ab[0]} to {ab[1]} with two multipliers t")
+        tdec[ab] = (_nonneg(tr["t"][0], f"transitions[{n}].t[0]"), _nonneg(tr["t"][1], f"transitions[{n}].t[1]"))
+    sigma = frac(doc.get("rate_lower_bound"))
+    if not sigma > 0:
+        raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
+    if doc.get("rate") != float_toward_zero(sigma):
+        out.fail(f"rate: expected {float_toward_zero(sigma)!r} (rate_lower_bound rounded toward zero), "
+                 f"got {doc.get('rate')!r}")
+    As, Gs, h = enclosed_maps(scenario)
+    rho2 = 1 - 2 * sigma * h
+    if not rho2 > 0:
+        raise Rejected("rate_lower_bound: 2 sigma T_s >= 1 (rho^2 <= 0)")
+    count = 0
+    for i in PIECES:
+        p, s = i
+        M = _add(_exact(P[i]), _scale(Gs[p], -SIGNS[s] * tpos[i]))
+        ok, lam = _pd_margin(M)
+        count += 1
+        out.condition(f"positive {PIECE_NAMES[p]}->{PIECE_NAMES[s]}", "positive", ok, lam,
+                      f"positive: P of piece ({PIECE_NAMES[p]}, {PIECE_NAMES[s]}) is not positive definite on its cone")
+    for (a, b), (t1, t2) in tdec.items():
+        i, j = PIECES[a], PIECES[b]
+        p, s, s2 = i[0], i[1], j[1]
+        A = As[p]
+        At = _transpose(A)
+        APA = _mul(_mul(At, _exact(P[j])), A)
+        AGA = _mul(_mul(At, Gs[s]), A)
+        M = _add(_scale(_exact(P[i]), rho2), APA, -1)
+        M = _add(M, _scale(Gs[p], -SIGNS[s] * t1))
+        M = _add(M, _scale(AGA, -SIGNS[s2] * t2))
+        C, R = M
+        Cs = [[C[0][0], (C[0][1] + C[1][0]) / 2], [(C[0][1] + C[1][0]) / 2, C[1][1]]]
+        asym = abs(C[0][1] - C[1][0]) / 2
+        Rs = [[R[0][0], max(R[0][1], R[1][0]) + asym], [max(R[0][1], R[1][0]) + asym, R[1][1]]]
+        ok, lam = _pd_margin((Cs, Rs))
+        count += 1
+        name = f"({PIECE_NAMES[p]},{PIECE_NAMES[s]})->({PIECE_NAMES[s]},{PIECE_NAMES[s2]})"
+        out.condition(f"decrease {name}", "decrease", ok, lam / float(h),
+                      f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {name}")
+    return sigma, count
+
+
+def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
+                   box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """The certificate covers exactly its own sampled loop: the same maps (the laws' masses, the
+    impedance's K_d and B_d, the point environment, the sample rate and the robot mass)."""
+    a, b = doc_scenario, scenario
+    same = (_masses(a) == _masses(b) and a.impedance.stiffness == b.impedance.stiffness
+            and a.impedance.damping == b.impedance.damping and a.environment.stiffness == b.environment.stiffness
+            and a.environment.damping == b.environment.damping and a.sampling == b.sampling)
+    if not same:
+        out.fail("SCENARIO: not the certificate's sampled loop (masses, K_d, B_d, K_e, B_e, sample rate and robot "
+                 "mass must be the same)")
+        return None
+    return frac(doc["rate_lower_bound"])
