@@ -15,7 +15,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from hybrid.errors import EventLimitError, HybridModelError, ScenarioError, one_line
 
@@ -119,6 +119,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     scenario, box = _scenario_box(args.scenario)
     from proofs.certify import certify
 
+    if args.find_sample_rate:
+        return _find_sample_rate(args, outs, scenario, box)
     cert = certify(scenario, box, sectors=args.sectors)
     if args.json != "-":
         print(cert.summary)
@@ -126,6 +128,54 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         if args.json:
             write_json(cert.document, outs.target("--json"))
     return cert.exit_code
+
+
+def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
+    """``certify --find-sample-rate``: the lowest certified sample rate, then the certificate there."""
+    import dataclasses
+
+    from hybrid.model import Sampling
+    from proofs.certify import certify
+    from proofs.sampled_certificate import find_min_sample_rate
+    from proofs.scope import SAMPLED_PIECEWISE_QUADRATIC, certificate_scope
+
+    if scenario.sampling is None:
+        raise UsageError("--find-sample-rate: expected a scenario of the sampled loop (simulation.sample_rate and "
+                         "simulation.robot_mass), got none")
+    scope = certificate_scope(scenario, box)
+    if scope.kind != SAMPLED_PIECEWISE_QUADRATIC:
+        cert = certify(scenario, box, sectors=args.sectors)
+        doc = {**cert.document, "min_sample_rate": None, "sample_rate_search": None}
+        if args.json != "-":
+            print(cert.summary)
+        with outs:
+            if args.json:
+                write_json(doc, outs.target("--json"))
+        return cert.exit_code
+    search = find_min_sample_rate(scenario)
+    if search.min_sample_rate is None:
+        cert = certify(dataclasses.replace(scenario, sampling=Sampling(1.0e7, scenario.sampling.robot_mass)), box,
+                       sectors=args.sectors)
+        text = ("not certified at any sample rate up to 1e7 Hz (the highest rate of the search is not certified): "
+                + cert.summary)
+        status_code = 1 if cert.exit_code != 0 else 3
+    else:
+        cert = certify(dataclasses.replace(scenario, sampling=Sampling(search.min_sample_rate,
+                                                                       scenario.sampling.robot_mass)),
+                       box, sectors=args.sectors)
+        lo, hi = search.bracket
+        where = ("certified at the lower end of the range, 1 Hz" if lo is None else
+                 f"not certified at {lo:.6g} Hz, certified at {hi:.6g} Hz")
+        text = (f"lowest certified sample rate: {search.min_sample_rate:.6g} Hz ({where}; {search.assumption}); "
+                f"the certificate there: {cert.summary}")
+        status_code = cert.exit_code
+    doc = {**cert.document, "min_sample_rate": search.min_sample_rate, "sample_rate_search": search.to_dict()}
+    if args.json != "-":
+        print(text)
+    with outs:
+        if args.json:
+            write_json(doc, outs.target("--json"))
+    return status_code
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
@@ -248,6 +298,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "[lo, hi]), or example:NAME")
     p.add_argument("--sectors", type=int, default=32, metavar="N", help="number of sectors (multiple of 4)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
+    p.add_argument("--find-sample-rate", action="store_true",
+                   help="sampled loop: search the lowest sample rate in [1, 1e7] Hz (within 5%%) at which it is "
+                   "certified (bisection between a failing and a certified rate; JSON key min_sample_rate [Hz])")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "

@@ -37,6 +37,8 @@ _EXPORTS = {
     "certify_feedforward_band": "band",
     "check_along_trajectory": "certify",
     "exact_rate": "certificates",
+    "find_min_sample_rate": "sampled_certificate",
+    "SampleRateSearch": "sampled_certificate",
     "lyapunov_value": "certify",
     "search_cqlf": "certificates",
     "search_pwq": "certificates",
@@ -104,5 +106,6 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .latex import Outputs, compile_pdf, render_errata, render_tex, to_latex, write_outputs  # noqa: F401
     from .paper import EQUATIONS, QUOTES, TABLES, Printed, PrintedTable, printed  # noqa: F401
     from .rebound import Rebound, feedforward_rebound, impact_velocity, mass_rebound, phase1, rebound  # noqa: F401
+    from .sampled_certificate import SampleRateSearch, find_min_sample_rate  # noqa: F401
     from .verdicts import EquationVerdict, Report, check_all, check_equation, check_equations  # noqa: F401
     from .verify import verify_certificate  # noqa: F401

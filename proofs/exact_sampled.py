@@ -43,9 +43,12 @@ PIECE_NAMES = ("m_max", "m_min")
 COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode, "
                "current mode); x_k = A_p w, v_k a_k = w^T G_p w with the acceleration over w_K")
 SAMPLED_INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "exact_rate",
-                         "exact_rate_source", "rate_ratio", "mode_stability", "P_float", "exact_check")
+                         "exact_rate_source", "rate_ratio", "mode_stability", "P_float", "exact_check",
+                         "sample_rate_search")
 """Fields of a sampled certificate that are not re-checked: how it was produced, and the exact rate
-of the loop, which comes from the simulation (scipy's matrix exponential), for comparison only."""
+of the loop, which comes from the simulation (scipy's matrix exponential), for comparison only, and
+the record of ``--find-sample-rate`` (its failing lower rate is not re-checked; ``min_sample_rate``
+must be the document's own, certified, sample rate)."""
 SAMPLED_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box", "solver", "covers", "scope",
                 "kind", "status", "reason", "coordinates", "sample_rate", "robot_mass", "m_max", "m_min", "w_K",
                 "pieces", "transitions", "rate", "rate_lower_bound", "exact_rate", "exact_rate_source", "rate_ratio",
@@ -206,8 +209,13 @@ SIGNS = (1, -1)
 def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                   out: Collector) -> tuple[Fraction | None, int]:
     """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring)."""
-    check_common_fields(doc, SAMPLED_KEYS, scope, out)
+    search_keys = {"min_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
+    check_common_fields(doc, SAMPLED_KEYS | search_keys, scope, out)
     smp = scenario.sampling
+    if search_keys and (search_keys != {"min_sample_rate", "sample_rate_search"}
+                        or doc["min_sample_rate"] != smp.rate):
+        out.fail("min_sample_rate: expected the document's own sample rate (the rate that --find-sample-rate "
+                 f"certifies), with sample_rate_search; got {doc.get('min_sample_rate')!r}")
     m_max, m_min = _masses(scenario)
     stated = {"sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min,
               "w_K": scale_of(scenario), "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL)}

@@ -48,6 +48,7 @@ from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
 from hybrid.scenario import Scenario
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
+           "find_min_sample_rate", "SampleRateSearch", "is_certifiable", "issue_sampled",
            "MARGIN", "SIGNS"]
 
 SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
@@ -150,12 +151,12 @@ def _lmi(problem: SampledProblem, sigma: float) -> tuple[bool, Any]:
     return True, sol
 
 
-def search_sampled(problem: SampledProblem, *, steps: int = 14,
-                   check: Any = None) -> SampledResult:
+def search_sampled(problem: SampledProblem, *, steps: int = 14, check: Any = None,
+                   bisect: bool = True) -> SampledResult:
     """Bisect the normalised rate ``sigma`` of the decrease LMIs (relative precision ~ 2^-steps).
 
     ``check(sigma, sol) -> bool`` (the exact re-check) is applied to each feasible point; only a
-    point it accepts counts as feasible.
+    point it accepts counts as feasible. With ``bisect=False`` only the smallest rate is tried.
     """
     start = time.perf_counter()
     solves = 0
@@ -175,6 +176,8 @@ def search_sampled(problem: SampledProblem, *, steps: int = 14,
                   if not ok else "inconclusive: the solver's function failed the exact re-check")
         return SampledResult("infeasible" if not ok else "inconclusive", None, None, None, None, solves,
                              time.perf_counter() - start, reason)
+    if not bisect:
+        return SampledResult("certified", lo, *best[1], solves, time.perf_counter() - start, "certified")
     ok, sol = _lmi(problem, hi)
     solves += 1
     if ok and (check is None or check(hi, sol)):
@@ -280,37 +283,77 @@ def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
             "P_float": {f"{PIECE_NAMES[i[0]]}->{PIECE_NAMES[i[1]]}": P[i].tolist() for i in PIECES}}
 
 
+def _head(scenario: Scenario, problem: SampledProblem, base: dict[str, Any]) -> dict[str, Any]:
+    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL
+    from .scope import SAMPLED_PIECEWISE_QUADRATIC
+
+    smp = scenario.sampling
+    m_max, m_min = problem.masses
+    return {**base, "kind": SAMPLED_PIECEWISE_QUADRATIC, "coordinates": COORDINATES, "sample_rate": smp.rate,
+            "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min, "w_K": problem.w,
+            "informational": list(SAMPLED_INFORMATIONAL), "noise_bound": None,
+            "mode_stability": mode_stability_text(scenario)}
+
+
+def _full(problem: SampledProblem, head: dict[str, Any], sigma_n: float, sol: Any) -> dict[str, Any]:
+    from .checking import float_toward_zero
+
+    body = _body(problem, sigma_n, sol)
+    sigma = Fraction(body["rate_lower_bound"])
+    return {**head, "status": "certified", "reason": "certified", **body, "rate": float_toward_zero(sigma)}
+
+
+def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, head: dict[str, Any]) -> Any:
+    """``check(sigma_n, sol)``: does the candidate document pass the exact checker?"""
+    from .checking import Collector
+    from .exact_sampled import check_sampled
+
+    def check(sigma_n: float, sol: Any) -> bool:
+        out = Collector()
+        try:
+            check_sampled(_full(problem, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
+        except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
+            return False
+        return not out.failures
+
+    return check
+
+
+def _base(scenario: Scenario) -> tuple[Any, Any, dict[str, Any]]:
+    from .scope import certificate_scope, point_box
+
+    box = point_box(scenario)
+    scope = certificate_scope(scenario, box)
+    base = {"scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": "CLARABEL",
+            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
+    return box, scope, base
+
+
+def is_certifiable(scenario: Scenario) -> bool:
+    """Whether the sampled loop of ``scenario`` (in scope for this certificate) gets a certificate at
+    some rate ``sigma > 0``: one LMI solve at a small rate and the exact re-check of its document."""
+    box, scope, base = _base(scenario)
+    problem = build_sampled_problem(scenario)
+    check = _checker(scenario, box, scope, problem, _head(scenario, problem, base))
+    return search_sampled(problem, check=check, bisect=False).status == "certified"
+
+
 def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
     """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
 
     ``sectors`` is not used (the pieces are the four (previous, current) mode pairs).
     """
-    from .checking import Collector, float_toward_zero
-    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, check_sampled
+    from .checking import Collector
+    from .exact_sampled import check_sampled
     from .outcome import Certificate
     from .scope import SAMPLED_PIECEWISE_QUADRATIC
 
     smp = scenario.sampling
     problem = build_sampled_problem(scenario)
     m_max, m_min = problem.masses
-    modes = mode_stability_text(scenario)
-    head = {**base, "kind": SAMPLED_PIECEWISE_QUADRATIC, "coordinates": COORDINATES, "sample_rate": smp.rate,
-            "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min, "w_K": problem.w,
-            "informational": list(SAMPLED_INFORMATIONAL), "noise_bound": None, "mode_stability": modes}
-
-    def full(sigma_n: float, sol: Any) -> dict[str, Any]:
-        body = _body(problem, sigma_n, sol)
-        sigma = Fraction(body["rate_lower_bound"])
-        return {**head, "status": "certified", "reason": "certified", **body, "rate": float_toward_zero(sigma)}
-
-    def check(sigma_n: float, sol: Any) -> bool:
-        out = Collector()
-        try:
-            check_sampled(full(sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
-        except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
-            return False
-        return not out.failures
-
+    head = _head(scenario, problem, base)
+    modes = head["mode_stability"]
+    check = _checker(scenario, box, scope, problem, head)
     result = search_sampled(problem, check=check)
     exact, source = simulated_rate(scenario)
     laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
@@ -331,7 +374,7 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
         summary = (f"{result.status}: {reason}; {laws}, {loop}{exact_text}; "
                    "a failed search proves no instability")
         return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
-    doc = full(result.sigma, (result.P, result.t_pos, result.t_dec))
+    doc = _full(problem, head, result.sigma, (result.P, result.t_pos, result.t_dec))
     rate = doc["rate"]
     doc.update(info, rate_ratio=(rate / exact) if exact else None, exact_check=None)
     out = Collector()
@@ -355,3 +398,85 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
 
 _INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status": "", "solves": 0, "seconds": 0.0,
                      "rate_ratio": None, "exact_check": None}
+
+
+# -- the lowest certified sample rate -----------------------------------------------------------
+RATE_RANGE = (1.0, 1.0e7)  # Hz
+RATE_TOLERANCE = 1.05
+
+
+@dataclass(frozen=True)
+class SampleRateSearch:
+    """The result of :func:`find_min_sample_rate`.
+
+    Attributes
+    ----------
+    min_sample_rate
+        The lowest rate [Hz] found at which the sampled loop is certified (``hi`` of the bracket),
+        or ``None`` when even 1e7 Hz is not.
+    bracket
+        ``(lo, hi)``: ``lo`` not certified (``None`` when ``hi`` is the range's lower end 1 Hz),
+        ``hi`` certified, ``hi / lo <= 1.05``.
+    tried
+        Every ``(rate, certified)`` tried, in order.
+    assumption
+        What the search assumes (certification need not be monotone in the rate).
+    """
+
+    min_sample_rate: float | None
+    bracket: tuple[float | None, float | None]
+    tried: tuple[tuple[float, bool], ...]
+    assumption: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"min_sample_rate": self.min_sample_rate, "bracket": list(self.bracket),
+                "tried": [[r, ok] for r, ok in self.tried], "assumption": self.assumption,
+                "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
+
+
+ASSUMPTION = ("geometric bisection between a rate that is not certified and one that is, until their ratio is at "
+              "most 1.05; certification need not be monotone in the rate, so a lower certified rate may exist "
+              "below the bracket: what is proved is that the loop is certified at min_sample_rate (and, for "
+              "the certificate form, not at the bracket's lower end)")
+
+
+def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
+    """The lowest sample rate in [1 Hz, 1e7 Hz] at which the sampled loop of ``scenario`` (law (39)
+    alone or no switching, its robot mass, its environment) is certified, within 5 %.
+
+    Each rate tried is decided by one LMI solve and the exact re-check (:func:`is_certifiable`).
+    The search assumes nothing about monotonicity but reports what it finds as a bracket: see
+    :data:`ASSUMPTION`.
+
+    Raises
+    ------
+    ValueError
+        When the scenario has no sampled loop (``simulation.sample_rate`` and ``robot_mass``).
+    """
+    import dataclasses
+
+    from hybrid.model import Sampling
+
+    if scenario.sampling is None:
+        raise ValueError("simulation.sample_rate: --find-sample-rate needs a sampled loop (sample_rate and "
+                         "robot_mass) in the scenario")
+    tried: list[tuple[float, bool]] = []
+
+    def ok(rate: float) -> bool:
+        sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
+        res = is_certifiable(sc)
+        tried.append((rate, res))
+        return res
+
+    lo, hi = RATE_RANGE
+    if not ok(hi):
+        return SampleRateSearch(None, (hi, None), tuple(tried), ASSUMPTION)
+    if ok(lo):
+        return SampleRateSearch(lo, (None, lo), tuple(tried), ASSUMPTION)
+    while hi / lo > RATE_TOLERANCE:
+        mid = math.sqrt(lo * hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return SampleRateSearch(hi, (lo, hi), tuple(tried), ASSUMPTION)
