@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -102,7 +103,13 @@ def test_certify_exit_codes_distinguish_failed_from_undecided(tmp_path: Path) ->
     text = (ROOT / "examples" / "paper_mass.toml").read_text()
     sampled.write_text(text.replace("[simulation]", "[simulation]\nsample_rate = 1000.0\nrobot_mass = 50.0", 1))
     proc = run("certify", str(sampled), "--sectors", "8")
-    assert proc.returncode == 3 and proc.stdout.startswith("cannot decide: the sampled-data loop")
+    assert proc.returncode == 1 and proc.stdout.startswith("infeasible: "), proc.stdout + proc.stderr
+    assert "sampled-data loop at 1000 Hz" in proc.stdout  # searched (sampled certificate) and not found
+    law56 = tmp_path / "law56.toml"
+    law56.write_text(re.sub(r"\[switching.mass\][^\n]*\nmin = 10.0\nmax = 20.0",
+                            "[switching.feedforward]\nmin = 900.0\nmax = 1000.0", sampled.read_text()))
+    proc = run("certify", str(law56))
+    assert proc.returncode == 3 and proc.stdout.startswith("cannot decide: the sampled-data certificate covers")
     undamped = tmp_path / "undamped.toml"
     undamped.write_text("[impedance]\nmass = 10.0\ndamping = 0.0\nstiffness = 0.0\nfeedforward = 1000.0\n"
                         "[environment]\nstiffness = 1.0e5\ndamping = 0.0\n"

@@ -34,9 +34,11 @@ def test_the_sampled_loop_of_a_50_kg_robot_at_1_khz_is_not_given_the_ideal_certi
     modes = {m.mass: m for m in sampled_stability(scenario)}
     assert modes[10.0].spectral_radius > 1.0  # its m_min mode is unstable there (the reason it matters)
     cert = certify(scenario, sectors=8)
-    assert cert.status == "not-covered" and cert.exit_code == 3 and not cert.certified
+    # the sampled-data certificate is searched, and not found: failed (1), never the ideal loop's certificate
+    assert cert.status == "infeasible" and cert.exit_code == 1 and not cert.certified
+    assert cert.kind == cert.document["kind"] == "sampled-piecewise-quadratic"
     assert "sampled-data loop" in cert.summary and "M_d = 10 kg: unstable" in cert.summary
-    assert "lyapunov" not in cert.document and cert.document["kind"] == "not-covered"
+    assert "lyapunov" not in cert.document and cert.document["pieces"] is None
     assert cert.document["covers"]["loop"].startswith("sampled-data loop at 1000 Hz")
 
 
@@ -91,7 +93,7 @@ def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
     assert math.isnan(rates[0]) and notes[0] == "not covered: " + certificate_scope(scenarios[0]).reason
     assert rates[1] > 0 and notes[1].startswith("certified")
     assert rates[1] <= certify(scenarios[1], sectors=8).document["alpha"] * (1 + 1e-12)
-    assert math.isnan(rates[2]) and "sampled-data loop" in notes[2]
+    assert math.isnan(rates[2]) and "sampled-piecewise-quadratic" in notes[2]  # the sweep gives no sampled rate
 
 
 def test_an_undamped_constant_mass_reports_rate_zero_not_minus_zero() -> None:

@@ -1,0 +1,274 @@
+"""The sampled-data certificate (P9 section 1): discrete-time piecewise-quadratic functions of the
+loop of :mod:`hybrid.sampled`, exactly re-checked on enclosures of its one-sample maps, and
+checked against the exact simulation."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import math
+import re
+import subprocess
+import sys
+import time
+import warnings
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hybrid import (
+    AccelerometerNoise,
+    Environment,
+    FeedforwardSwitching,
+    Impedance,
+    MassSwitching,
+    Sampling,
+    Scenario,
+    sampled_stability,
+    simulate_sampled,
+)
+from hybrid.sampled import contact_step
+from proofs import find_min_sample_rate, verify_certificate
+from proofs.certify import EXIT_CODES, certify
+from proofs.exact_sampled import enclosed_maps
+from proofs.sampled_certificate import is_certifiable
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _sampled(robot_mass: float, rate: float, duration: float = 5.0, **kw) -> Scenario:
+    """The paper's set (M_d in [10, 20] kg by law (39), K_e = 1e5, B_e = 10, B_d = 10, ff = 1000)."""
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                    duration, sampling=Sampling(rate, robot_mass), **kw)
+
+
+@pytest.fixture(scope="module")
+def stable() -> tuple[Scenario, dict]:
+    scenario = _sampled(20.0, 1.0e4)
+    cert = certify(scenario)
+    assert cert.status == "certified", cert.summary
+    return scenario, json.loads(json.dumps(cert.document))
+
+
+def _energy_decay(scenario: Scenario) -> float:
+    """The decay rate [1/s] of ``M v^2 + K (y - y*)^2`` along ``simulate_sampled``, fitted (halved)
+    between one contact period and the float floor: the oracle, independent of the certificate."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        traj = simulate_sampled(scenario)
+    assert traj.in_contact.all()
+    E = traj.masses * traj.velocities ** 2 + 1.0e5 * (traj.positions - 0.01) ** 2
+    t = traj.sample_times
+    keep = (t > 0.1) & (E > 1e-22 * E[0])
+    return -0.5 * float(np.polyfit(t[keep], np.log(E[keep]), 1)[0])
+
+
+def test_a_50_kg_robot_at_1_khz_is_not_certified_and_its_m_min_mode_is_unstable() -> None:
+    scenario = _sampled(50.0, 1000.0)
+    modes = {m.mass: m for m in sampled_stability(scenario)}
+    assert modes[10.0].spectral_radius > 1.0
+    cert = certify(scenario)
+    assert cert.status == "infeasible" and cert.exit_code == 1 == EXIT_CODES["infeasible"]
+    assert cert.document["kind"] == "sampled-piecewise-quadratic" and cert.document["pieces"] is None
+    assert "proves no instability" in cert.summary  # a failed search is not a proof of instability
+    assert "M_d = 10 kg: unstable" in cert.summary
+
+
+def test_a_stable_sampled_loop_is_certified_and_verified(stable) -> None:
+    scenario, doc = stable
+    assert doc["sample_rate"] == 1.0e4 and doc["covers"]["loop"].startswith("sampled-data loop at 10000 Hz")
+    assert doc["covers_contact_loss"] is False
+    start = time.perf_counter()
+    check = verify_certificate(doc)
+    elapsed = time.perf_counter() - start
+    assert check.ok, check.failures
+    assert check.checked == 12 and elapsed < 0.5
+    assert check.rate == Fraction(doc["rate_lower_bound"]) > 0
+    assert verify_certificate(doc, scenario).ok
+    # the certified rate is below the decay of the exact simulation
+    assert 0 < doc["rate"] <= _energy_decay(scenario)
+    assert doc["exact_rate"] is not None and doc["rate"] <= doc["exact_rate"]
+    assert doc["exact_rate_source"].startswith("simulation")
+
+
+def _set(doc: dict, path: tuple, value) -> dict:
+    out = copy.deepcopy(doc)
+    node = out
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value(node[path[-1]]) if callable(value) else value
+    return out
+
+
+def _bump(p: str) -> str:
+    q = Fraction(p) * Fraction(1001, 1000)
+    return f"{q.numerator}/{q.denominator}"
+
+
+@pytest.mark.parametrize("path, value", [
+    (("pieces", 1, "P", 1, 1), lambda p: "1/1000"),  # P not positive on its cone
+    (("pieces", 0, "P", 0, 1), _bump),  # P no longer symmetric
+    (("rate_lower_bound",), "1000/1"),
+    (("rate",), lambda r: r * 2),
+    (("scenario", "simulation", "sample_rate"), 500.0),
+    (("scenario", "simulation", "robot_mass"), 50.0),
+    (("sample_rate",), 2.0e4),
+    (("transitions", 0, "t", 0), "-1/2"),
+])
+def test_tampering_makes_verify_fail(stable, path, value) -> None:
+    _, doc = stable
+    bad = _set(doc, path, value)
+    check = verify_certificate(bad)
+    assert not check.ok, path
+
+
+def test_a_changed_P_fails_a_decrease_or_positivity_condition(stable) -> None:
+    _, doc = stable
+    bad = copy.deepcopy(doc)
+    P = bad["pieces"][0]["P"]
+    P[0][1] = P[1][0] = _bump(_bump(P[0][1]))
+    check = verify_certificate(bad)
+    assert not check.ok and any("decrease" in f or "positive" in f for f in check.failures), check.failures
+
+
+def test_the_certified_scenario_must_be_the_loop(stable) -> None:
+    scenario, doc = stable
+    other = dataclasses.replace(scenario, sampling=Sampling(2.0e4, 20.0))
+    assert not verify_certificate(doc, other).ok
+
+
+def test_the_enclosure_contains_scipys_one_sample_map() -> None:
+    scenario = _sampled(20.0, 1.0e3)
+    As, _, _ = enclosed_maps(scenario)
+    w = math.sqrt(1.0e5 / 10.0)
+    for k, m in enumerate((20.0, 10.0)):
+        A, _ = contact_step(scenario, m, 1.0e3)
+        scaled = np.diag([w, 1.0]) @ A @ np.diag([1 / w, 1.0])
+        C, R = As[k]
+        for i in range(2):
+            for j in range(2):
+                assert abs(float(C[i][j]) - scaled[i, j]) <= float(R[i][j]) + 1e-12 * abs(scaled[i, j])
+                assert float(R[i][j]) < 1e-20
+
+
+@pytest.mark.slow
+def test_no_certificate_where_the_simulated_loop_diverges() -> None:
+    """A grid around the stability boundary: whenever certified, the exact simulation decays; the grid
+    holds diverging loops too (so the test can fail)."""
+    diverging = certified = 0
+    for robot_mass in (20.0, 50.0):
+        for rate in (50.0, 100.0, 400.0, 850.0, 1000.0, 1500.0, 1800.0, 2500.0):
+            scenario = _sampled(robot_mass, rate, duration=3.0, initial_position=0.011)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                lin = _linear_run(scenario, 3.0)
+            grows = lin[-1] > lin[0]
+            diverging += grows
+            if is_certifiable(scenario):
+                certified += 1
+                assert not grows and lin[-1] < 1e-6 * lin[0], (robot_mass, rate)
+    assert certified >= 4 and diverging >= 3
+
+
+def _linear_run(scenario: Scenario, duration: float, states: bool = False) -> np.ndarray:
+    """The energy-like norm along the loop in contact, by the exact one-sample maps (the same
+    numbers as simulate_sampled while in contact) -- it may leave the physical surface."""
+    rate = scenario.sampling.rate
+    maps = {m: contact_step(scenario, m, rate) for m in (10.0, 20.0)}
+    x = np.array([scenario.initial_position - 0.01, scenario.initial_velocity])
+    M, a = 10.0, None
+    out, xs = [], []
+    for _ in range(int(duration * rate)):
+        if a is not None:
+            prod = x[1] * a
+            M = 20.0 if prod > 0 else (10.0 if prod < 0 else M)
+        A, c = maps[M]
+        a = float(c @ x)
+        x = A @ x
+        xs.append(x)
+        out.append(M * x[1] ** 2 + 1.0e5 * x[0] ** 2)
+        if out[-1] > 1e30:
+            break
+    return np.array(xs) if states else np.array(out)
+
+
+def test_the_linear_run_is_simulate_sampled_in_contact() -> None:
+    scenario = _sampled(20.0, 2000.0, duration=0.5, initial_position=0.011)
+    traj = simulate_sampled(scenario)
+    assert traj.in_contact.all()
+    xs = _linear_run(scenario, 0.5, states=True)
+    n = min(len(traj.positions) - 1, len(xs))
+    assert np.allclose(traj.positions[1:n + 1] - 0.01, xs[:n, 0], rtol=0, atol=1e-12)
+    assert np.allclose(traj.velocities[1:n + 1], xs[:n, 1], rtol=0, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_find_sample_rate_gives_a_certified_rate_and_a_failing_one_within_5_percent() -> None:
+    search = find_min_sample_rate(_sampled(20.0, 1000.0))
+    lo, hi = search.bracket
+    assert search.min_sample_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
+    assert is_certifiable(_sampled(20.0, hi)) and not is_certifiable(_sampled(20.0, lo))
+    assert "need not be monotone" in search.assumption
+
+
+def _toml(tmp_path: Path, name: str, extra: str, robot_mass: float = 20.0, law: str = "") -> Path:
+    text = (ROOT / "examples" / "paper_mass.toml").read_text()
+    text = text.replace("[simulation]", f"[simulation]\nsample_rate = 1000.0\nrobot_mass = {robot_mass}", 1)
+    path = tmp_path / name
+    path.write_text(text + law + extra)
+    return path
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "analysis.cli", *args], capture_output=True, text=True, cwd=ROOT,
+                          timeout=600)
+
+
+@pytest.mark.slow
+def test_cli_find_sample_rate_json_and_exit_codes(tmp_path: Path) -> None:
+    path = _toml(tmp_path, "s20.toml", "")
+    out = tmp_path / "cert.json"
+    proc = _run("certify", str(path), "--find-sample-rate", "--json", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert proc.stdout.startswith("lowest certified sample rate: ")
+    doc = json.loads(out.read_text())
+    assert doc["min_sample_rate"] == doc["sample_rate"] and 500.0 < doc["min_sample_rate"] < 1250.0
+    assert doc["sample_rate_search"]["bracket"][1] == doc["min_sample_rate"]
+    proc = _run("verify", str(out))
+    assert proc.returncode == 0, proc.stdout
+    # exit 2: no sampled loop
+    plain = tmp_path / "plain.toml"
+    plain.write_text((ROOT / "examples" / "paper_mass.toml").read_text())
+    assert _run("certify", str(plain), "--find-sample-rate").returncode == 2
+    # exit 3: the sampled loop with law (56) is not covered
+    ff = _toml(tmp_path, "ff.toml", "", law="")
+    ff.write_text(re.sub(r"\[switching.mass\][^\n]*\nmin = 10.0\nmax = 20.0",
+                         "[switching.feedforward]\nmin = 900.0\nmax = 1000.0", ff.read_text()))
+    assert "feedforward" in ff.read_text()
+    assert _run("certify", str(ff), "--find-sample-rate").returncode == 3
+
+
+@pytest.mark.slow
+def test_cli_find_sample_rate_exit_1_when_no_rate_is_certified(tmp_path: Path) -> None:
+    undamped = _toml(tmp_path, "undamped.toml", "")
+    undamped.write_text(undamped.read_text().replace("damping = 10.0", "damping = 0.0"))
+    proc = _run("certify", str(undamped), "--find-sample-rate", "--json", "-")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert json.loads(proc.stdout)["min_sample_rate"] is None
+
+
+def test_noise_is_said_not_to_be_certified() -> None:
+    scenario = _sampled(20.0, 1.0e4, noise=AccelerometerNoise("z", 1.0e4, 1))
+    cert = certify(scenario)
+    assert cert.status == "certified"  # of the noise-free loop
+    assert "accelerometer noise (49) given: NOT certified" in cert.summary
+    assert cert.document["noise_bound"] is None
+
+
+def test_the_sampled_loop_with_law_56_is_not_covered() -> None:
+    scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
+                        (FeedforwardSwitching(900.0, 1000.0),), 0.5, sampling=Sampling(1.0e4, 20.0))
+    assert certify(scenario).exit_code == 3
