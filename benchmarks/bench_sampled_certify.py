@@ -1,0 +1,65 @@
+"""Time of the sampled-data certificate (P9 section 1) on the paper's mass case.
+
+Prints one JSON object: for the paper's set (law (39), M_d in [10, 20] kg, K_e = 1e5 N/m) with a
+robot mass of 20 kg and 50 kg, the wall time of ``certify`` (LMI bisection on the rate with the
+exact re-check of each candidate, the simulated decay rate), of ``verify_certificate`` (the exact
+checker on the JSON document) and of ``find_min_sample_rate``; as a baseline measured in the same
+run, the time of :func:`hybrid.sampled_stability` (the modes' eigenvalues), and the ratios.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+import warnings
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hybrid import Sampling, load_scenario, sampled_stability  # noqa: E402
+from proofs import find_min_sample_rate, verify_certificate  # noqa: E402
+from proofs.certify import certify  # noqa: E402
+
+
+def _timed(fn, *args, repeat: int = 1):  # noqa: ANN001, ANN202
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        best = min(best, time.perf_counter() - t0)
+    return out, best
+
+
+def main() -> None:
+    warnings.simplefilter("ignore")
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    certify(dataclasses.replace(base, sampling=Sampling(1.0e4, 20.0)))  # warm-up: imports, solver loading
+    rows = []
+    for robot_mass, rate in ((20.0, 1.0e4), (20.0, 1.0e3), (50.0, 1.0e3), (50.0, 1.0e4), (20.0, 1.0e7)):
+        sc = dataclasses.replace(base, sampling=Sampling(rate, robot_mass))
+        _, t_eig = _timed(sampled_stability, sc, repeat=5)
+        cert, t_cert = _timed(certify, sc)
+        doc = json.loads(json.dumps(cert.document))
+        row = {"robot_mass": robot_mass, "sample_rate": rate, "status": cert.status, "rate": doc.get("rate"),
+               "exact_rate": doc.get("exact_rate"), "certify_s": t_cert, "eigenvalue_check_s": t_eig,
+               "certify_over_eigenvalues": t_cert / t_eig}
+        if cert.certified:
+            check, t_ver = _timed(verify_certificate, doc, repeat=3)
+            row.update(verify_s=t_ver, verified=check.ok, verify_over_eigenvalues=t_ver / t_eig)
+        rows.append(row)
+    searches = []
+    for robot_mass in (20.0, 50.0):
+        sc = dataclasses.replace(base, sampling=Sampling(1.0e3, robot_mass))
+        search, t_find = _timed(find_min_sample_rate, sc)
+        _, t_eig = _timed(sampled_stability, sc, repeat=5)
+        searches.append({"robot_mass": robot_mass, "min_sample_rate": search.min_sample_rate,
+                         "bracket": search.bracket, "rates_tried": len(search.tried), "seconds": t_find,
+                         "eigenvalue_check_s": t_eig, "ratio": t_find / t_eig})
+    print(json.dumps({"certify": rows, "find_sample_rate": searches}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
