@@ -142,8 +142,9 @@ def scale_of(scenario: Scenario) -> float:
     return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / _masses(scenario)[1])
 
 
-def enclosed_maps(scenario: Scenario) -> tuple[list[Interval], list[Interval], Fraction]:
-    """Enclosures of the scaled ``A_M`` and ``G_M`` (index 0 m_max, 1 m_min), and ``T_s``."""
+def enclosed_maps(scenario: Scenario) -> tuple[list[Interval], list[Interval], Fraction, list[Interval]]:
+    """Enclosures of the scaled ``A_M`` and ``G_M`` (index 0 m_max, 1 m_min), ``T_s``, and the scaled
+    rows ``c_M`` (1x2) of the next measured acceleration."""
     env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
     ke, be, mr = Fraction(env.stiffness), Fraction(env.damping), Fraction(smp.robot_mass)
     kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
@@ -155,7 +156,7 @@ def enclosed_maps(scenario: Scenario) -> tuple[list[Interval], list[Interval], F
     Gam = ([[r[2]] for r in E[0][:2]], [[r[2]] for r in E[1][:2]])
     zero, one = Fraction(0), Fraction(1)
     S, Si = _exact([[w, zero], [zero, one]]), _exact([[1 / w, zero], [zero, one]])
-    As, Gs = [], []
+    As, Gs, Cs = [], [], []
     for m in _masses(scenario):
         M = Fraction(m)
         L = _exact([[ke - mr * (ke + kd) / M, be - mr * (be + bd) / M]])
@@ -169,7 +170,8 @@ def enclosed_maps(scenario: Scenario) -> tuple[list[Interval], list[Interval], F
         Gsym = _tidy(_scale(_add(G, Gt), Fraction(1, 2)))
         As.append(a_s)
         Gs.append(Gsym)
-    return As, Gs, h
+        Cs.append(c_s)
+    return As, Gs, h, Cs
 
 
 def _pd_margin(M: Interval) -> tuple[bool, float]:
@@ -206,6 +208,72 @@ PIECES = ((0, 0), (0, 1), (1, 0), (1, 1))
 SIGNS = (1, -1)
 
 
+def _parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
+    """The pieces' ``P`` and multipliers, and the transitions' multipliers, of ``doc``."""
+    pieces = doc.get("pieces")
+    if not isinstance(pieces, list) or len(pieces) != 4:
+        raise Rejected(f"{where}pieces: expected 4 pieces (previous mode, current mode)")
+    P, tpos = {}, {}
+    for n, (i, piece) in enumerate(zip(PIECES, pieces, strict=True)):
+        if not isinstance(piece, Mapping) or set(piece) != {"previous", "current", "P", "t"}:
+            raise Rejected(f"{where}pieces[{n}]: expected the fields previous, current, P, t")
+        if (piece["previous"], piece["current"]) != (PIECE_NAMES[i[0]], PIECE_NAMES[i[1]]):
+            raise Rejected(f"{where}pieces[{n}]: expected previous {PIECE_NAMES[i[0]]}, current {PIECE_NAMES[i[1]]}")
+        P[i] = _matrix(piece["P"], f"{where}pieces[{n}].P")
+        tpos[i] = _nonneg(piece["t"], f"{where}pieces[{n}].t")
+    trans = doc.get("transitions")
+    expected = [(a, b) for a in range(4) for b in range(4) if PIECES[a][1] == PIECES[b][0]]
+    if not isinstance(trans, list) or len(trans) != len(expected):
+        raise Rejected(f"{where}transitions: expected the {len(expected)} transitions (p, s) -> (s, s') the law "
+                       "allows")
+    tdec = {}
+    for n, (ab, tr) in enumerate(zip(expected, trans, strict=True)):
+        if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
+            raise Rejected(f"{where}transitions[{n}]: expected the fields from, to, t")
+        if (tr["from"], tr["to"]) != ab or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
+            raise Rejected(f"{where}transitions[{n}]: expected from {ab[0]} to {ab[1]} with two multipliers t")
+        tdec[ab] = (_nonneg(tr["t"][0], f"{where}transitions[{n}].t[0]"),
+                    _nonneg(tr["t"][1], f"{where}transitions[{n}].t[1]"))
+    return P, tpos, tdec
+
+
+def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, lam: Fraction, As: list[Interval],
+                Gs: list[Interval], h: Fraction, out: Collector, where: str) -> int:
+    """Positivity (``P_i - t (sg G_p + eps I) - lam I`` > 0) and decrease over every transition, on the
+    cones enlarged by ``eps`` (0: the law's own cones); the number of conditions."""
+    eye = _exact([[Fraction(1), Fraction(0)], [Fraction(0), Fraction(1)]])
+    cone = [[_add(_scale(Gs[p], Fraction(SIGNS[s])), _scale(eye, eps)) for s in (0, 1)] for p in (0, 1)]
+    count = 0
+    for i in PIECES:
+        p, s = i
+        M = _add(_add(_exact(P[i]), _scale(cone[p][s], -tpos[i])), _scale(eye, -lam))
+        ok, margin = _pd_margin(M)
+        count += 1
+        out.condition(f"{where}positive {PIECE_NAMES[p]}->{PIECE_NAMES[s]}", "positive", ok, margin,
+                      f"{where}positive: P of piece ({PIECE_NAMES[p]}, {PIECE_NAMES[s]}) is not positive definite "
+                      "on its cone")
+    for (a, b), (t1, t2) in tdec.items():
+        i, j = PIECES[a], PIECES[b]
+        p, s, s2 = i[0], i[1], j[1]
+        A = As[p]
+        At = _transpose(A)
+        APA = _mul(_mul(At, _exact(P[j])), A)
+        AGA = _mul(_mul(At, cone[s][s2]), A)
+        M = _add(_scale(_exact(P[i]), rho2), APA, -1)
+        M = _add(M, _scale(cone[p][s], -t1))
+        M = _add(M, _scale(AGA, -t2))
+        C, R = M
+        Cs = [[C[0][0], (C[0][1] + C[1][0]) / 2], [(C[0][1] + C[1][0]) / 2, C[1][1]]]
+        asym = abs(C[0][1] - C[1][0]) / 2
+        Rs = [[R[0][0], max(R[0][1], R[1][0]) + asym], [max(R[0][1], R[1][0]) + asym, R[1][1]]]
+        ok, margin = _pd_margin((Cs, Rs))
+        count += 1
+        name = f"({PIECE_NAMES[p]},{PIECE_NAMES[s]})->({PIECE_NAMES[s]},{PIECE_NAMES[s2]})"
+        out.condition(f"{where}decrease {name}", "decrease", ok, margin / float(h),
+                      f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {name}")
+    return count
+
+
 def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                   out: Collector) -> tuple[Fraction | None, int]:
     """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring)."""
@@ -222,67 +290,23 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     for key, value in stated.items():
         if not json_equal(doc.get(key), value):
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
-    if doc.get("noise_bound") is not None:
-        out.fail("noise_bound: this checker re-checks no noise bound (expected null)")
-    pieces = doc.get("pieces")
-    if not isinstance(pieces, list) or len(pieces) != 4:
-        raise Rejected("pieces: expected 4 pieces (previous mode, current mode)")
-    P, tpos = {}, {}
-    for n, (i, piece) in enumerate(zip(PIECES, pieces, strict=True)):
-        if not isinstance(piece, Mapping) or set(piece) != {"previous", "current", "P", "t"}:
-            raise Rejected(f"pieces[{n}]: expected the fields previous, current, P, t")
-        if (piece["previous"], piece["current"]) != (PIECE_NAMES[i[0]], PIECE_NAMES[i[1]]):
-            raise Rejected(f"pieces[{n}]: expected previous {PIECE_NAMES[i[0]]}, current {PIECE_NAMES[i[1]]}")
-        P[i] = _matrix(piece["P"], f"pieces[{n}].P")
-        tpos[i] = _nonneg(piece["t"], f"pieces[{n}].t")
-    trans = doc.get("transitions")
-    expected = [(a, b) for a in range(4) for b in range(4) if PIECES[a][1] == PIECES[b][0]]
-    if not isinstance(trans, list) or len(trans) != len(expected):
-        raise Rejected(f"transitions: expected the {len(expected)} transitions (p, s) -> (s, s') the law allows")
-    tdec = {}
-    for n, (ab, tr) in enumerate(zip(expected, trans, strict=True)):
-        if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
-            raise Rejected(f"transitions[{n}]: expected the fields from, to, t")
-        if (tr["from"], tr["to"]) != ab or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
-            raise Rejected(f"transitions[{n}]: expected from {ab[0]} to {ab[1]} with two multipliers t")
-        tdec[ab] = (_nonneg(tr["t"][0], f"transitions[{n}].t[0]"), _nonneg(tr["t"][1], f"transitions[{n}].t[1]"))
+    P, tpos, tdec = _parse_pieces(doc, "")
     sigma = frac(doc.get("rate_lower_bound"))
     if not sigma > 0:
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
     if doc.get("rate") != float_toward_zero(sigma):
         out.fail(f"rate: expected {float_toward_zero(sigma)!r} (rate_lower_bound rounded toward zero), "
                  f"got {doc.get('rate')!r}")
-    As, Gs, h = enclosed_maps(scenario)
+    As, Gs, h, Cs = enclosed_maps(scenario)
     rho2 = 1 - 2 * sigma * h
     if not rho2 > 0:
         raise Rejected("rate_lower_bound: 2 sigma T_s >= 1 (rho^2 <= 0)")
-    count = 0
-    for i in PIECES:
-        p, s = i
-        M = _add(_exact(P[i]), _scale(Gs[p], -SIGNS[s] * tpos[i]))
-        ok, lam = _pd_margin(M)
-        count += 1
-        out.condition(f"positive {PIECE_NAMES[p]}->{PIECE_NAMES[s]}", "positive", ok, lam,
-                      f"positive: P of piece ({PIECE_NAMES[p]}, {PIECE_NAMES[s]}) is not positive definite on its cone")
-    for (a, b), (t1, t2) in tdec.items():
-        i, j = PIECES[a], PIECES[b]
-        p, s, s2 = i[0], i[1], j[1]
-        A = As[p]
-        At = _transpose(A)
-        APA = _mul(_mul(At, _exact(P[j])), A)
-        AGA = _mul(_mul(At, Gs[s]), A)
-        M = _add(_scale(_exact(P[i]), rho2), APA, -1)
-        M = _add(M, _scale(Gs[p], -SIGNS[s] * t1))
-        M = _add(M, _scale(AGA, -SIGNS[s2] * t2))
-        C, R = M
-        Cs = [[C[0][0], (C[0][1] + C[1][0]) / 2], [(C[0][1] + C[1][0]) / 2, C[1][1]]]
-        asym = abs(C[0][1] - C[1][0]) / 2
-        Rs = [[R[0][0], max(R[0][1], R[1][0]) + asym], [max(R[0][1], R[1][0]) + asym, R[1][1]]]
-        ok, lam = _pd_margin((Cs, Rs))
-        count += 1
-        name = f"({PIECE_NAMES[p]},{PIECE_NAMES[s]})->({PIECE_NAMES[s]},{PIECE_NAMES[s2]})"
-        out.condition(f"decrease {name}", "decrease", ok, lam / float(h),
-                      f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {name}")
+    count = _conditions(P, tpos, tdec, rho2, Fraction(0), Fraction(0), As, Gs, h, out, "")
+    nb = doc.get("noise_bound")
+    if scenario.noise is None and nb is not None:
+        out.fail("noise_bound: expected null (the scenario has no [noise])")
+    elif scenario.noise is not None and nb is not None:
+        count += check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
     return sigma, count
 
 
@@ -299,3 +323,75 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
                  "mass must be the same)")
         return None
     return frac(doc["rate_lower_bound"])
+
+
+# -- the accelerometer noise (49) as a bounded disturbance --------------------------------------
+NOISE_SIGMAS = 3
+NOISE_KEYS = {"noise_rms", "sigmas", "eps", "lambda", "rate_lower_bound", "pieces", "transitions", "radius", "level",
+              "state_bound", "position_bound", "velocity_bound", "acceleration_bound", "statement"}
+NOISE_STATEMENT = ("if every accelerometer noise draw satisfies |n_k| <= 3 sigma (sigma of eq. 49; a Gaussian draw "
+                   "exceeds it with probability 0.27 % per sample, so this is a statement about the bounded noise, "
+                   "not about the Gaussian's tails), every run of the sampled loop that stays in contact enters "
+                   "and stays in {V <= level}: then |y - y*| <= position_bound [m], |v| <= velocity_bound [m/s] "
+                   "and |xddot(t_k^-)| <= acceleration_bound [m/s^2] at the samples (ultimate bound)")
+
+
+def _float_up(q: Fraction) -> float:
+    f = float(q)
+    if Fraction(f) < q:
+        f = math.nextafter(f, math.inf)
+    return f
+
+
+def _frob_up(m: Interval) -> Fraction:
+    """A rational upper bound of the Frobenius norm (so of the spectral norm) of every matrix of ``m``."""
+    C, R = m
+    return sqrt_bounds(sum((abs(c) + r) ** 2 for rc, rr in zip(C, R, strict=True)
+                           for c, r in zip(rc, rr, strict=True)))[1]
+
+
+def noise_bounds(scenario: Scenario, P: dict, eps: Fraction, lam: Fraction, As: list[Interval],
+                 Cs: list[Interval]) -> dict[str, Fraction]:
+    """The rigorous radius, level and bounds of the ultimate-bound argument (rationals).
+
+    With ``c = 3 sigma / w_K`` (the noise in the scaled acceleration), ``|v_k| <= alpha_p |w|``
+    (``alpha_p`` bounds the velocity row of ``A_p``): the noisy decision ``sign(v (a + n))`` lies
+    in the enlarged cone ``{sg w^T G_p w + eps |w|^2 >= 0}`` whenever ``|w| >= R = max alpha_p c / eps``.
+    So ``V_k+1 <= rho^2 V_k`` when ``|w_k|, |w_k+1| >= R``; else ``V_k+1 <= level = R^2 max(max
+    lambda_max(A_p^T P_j A_p), max lambda_max(P_j))``: ``V_k+1 <= max(rho^2 V_k, level)``. On an
+    enlarged cone ``V >= lam |w|^2``, so eventually ``|w| <= max(R, sqrt(level / lam))``.
+    """
+    w = Fraction(scale_of(scenario))
+    c = NOISE_SIGMAS * Fraction(scenario.noise.rms) / w
+    alpha = max(_frob_up(([A[0][1]], [A[1][1]])) for A in As)
+    R = alpha * c / eps
+    beta = Fraction(0)
+    for (p, s) in PIECES:
+        for s2 in (0, 1):
+            A = As[p]
+            beta = max(beta, _frob_up(_mul(_mul(_transpose(A), _exact(P[(s, s2)])), A)))
+    top = max(_frob_up(_exact(P[i])) for i in PIECES)
+    level = R * R * max(beta, top)
+    state = max(R, sqrt_bounds(level / lam)[1])
+    accel = w * max(_frob_up(C) for C in Cs) * state
+    return {"radius": R, "level": level, "state_bound": state, "position_bound": state / w,
+            "velocity_bound": state, "acceleration_bound": accel}
+
+
+def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[Interval], h: Fraction,
+                      Cs: list[Interval], out: Collector) -> int:
+    """Re-check the document's ``noise_bound`` (enlarged-cone conditions and every stated bound)."""
+    if not isinstance(nb, Mapping) or set(nb) != NOISE_KEYS:
+        raise Rejected(f"noise_bound: expected the fields {', '.join(sorted(NOISE_KEYS))}")
+    if nb["noise_rms"] != scenario.noise.rms or nb["sigmas"] != NOISE_SIGMAS or nb["statement"] != NOISE_STATEMENT:
+        out.fail(f"noise_bound: expected noise_rms = {scenario.noise.rms!r} m/s^2 (eq. 49, from the scenario), "
+                 f"sigmas = {NOISE_SIGMAS} and the fixed statement")
+    eps, lam, sigma = frac(nb["eps"]), frac(nb["lambda"]), frac(nb["rate_lower_bound"])
+    if not (eps > 0 and lam > 0 and sigma >= 0 and 2 * sigma * h < 1):
+        raise Rejected("noise_bound: expected eps > 0, lambda > 0 and 0 <= 2 sigma T_s < 1")
+    P, tpos, tdec = _parse_pieces(nb, "noise_bound.")
+    count = _conditions(P, tpos, tdec, 1 - 2 * sigma * h, eps, lam, As, Gs, h, out, "noise_bound.")
+    for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items():
+        if nb[key] != _float_up(value):
+            out.fail(f"noise_bound.{key}: expected {_float_up(value)!r} (rebuilt, rounded up), got {nb[key]!r}")
+    return count

@@ -32,6 +32,21 @@ where ``a_k`` is the acceleration of an interval of the loop) ``V_k+1 <= rho^2 V
 times ``w_K``, acceleration over ``w_K``) and the conditions are divided by ``w_K T_s`` (the
 "delta" form), so that the LMIs stay conditioned from 1 Hz to 1e7 Hz; ``sigma`` is bisected, not
 ``rho``.
+
+Noise (eq. 49)
+--------------
+The accelerometer noise enters only the mode decision, ``sign(v_k (a_k + n_k))``. With
+``|n_k| <= 3 sigma`` the noisy decision lies in the cones enlarged by ``eps |w|^2`` outside a ball
+of radius ``R``; the same conditions on the enlarged cones (a second solve that also minimises the
+condition bound of ``P``) give ``V_k+1 <= max(rho^2 V_k, level)`` and so an ultimate bound of the
+state, exactly re-checked (:func:`proofs.exact_sampled.noise_bounds`). It is a statement about
+noise bounded by 3 sigma, not about the Gaussian's tails.
+
+What a failed search means
+--------------------------
+"infeasible" says that no function of this form was found: it proves no instability (the
+simulated loop of a 50 kg robot at 1 kHz, whose modes are both unstable, converges from the
+paper's initial state); this certificate never issues "not-stable".
 """
 
 from __future__ import annotations
@@ -118,7 +133,10 @@ class SampledResult:
     reason: str
 
 
-def _lmi(problem: SampledProblem, sigma: float) -> tuple[bool, Any]:
+def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:
+    """Feasibility of the conditions at the normalised rate ``sigma``; ``eps > 0`` enlarges every cone
+    ``{sg w^T G w >= 0}`` to ``{sg w^T G w + eps |w|^2 >= 0}`` (the noise bound) and then minimises
+    the condition bound ``kappa`` (``P <= kappa I``), on which the ultimate bound grows."""
     import cvxpy as cp
 
     tn = problem.tn
@@ -127,19 +145,21 @@ def _lmi(problem: SampledProblem, sigma: float) -> tuple[bool, Any]:
     td = {ij: (cp.Variable(nonneg=True), cp.Variable(nonneg=True)) for ij in transitions()}
     cons = []
     eye = np.eye(2)
+    kappa = cp.Variable()
     for i in PIECES:
         p, s = i
-        cons.append(P[i] - SIGNS[s] * tp[i] * problem.G[p] >> eye)
-        cons.append(P[i] << 1e6 * eye)
+        cons.append(P[i] - tp[i] * (SIGNS[s] * problem.G[p] + eps * eye) >> eye)
+        cons.append(P[i] << (kappa if eps > 0 else 1e6) * eye)
     for (i, j) in transitions():
         p, s = i
         s2 = j[1]
         F, A = problem.F[p], problem.A[p]
         # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
         D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
-             - td[(i, j)][0] * SIGNS[s] * problem.G[p] - td[(i, j)][1] * SIGNS[s2] * (A.T @ problem.G[s] @ A))
+             - td[(i, j)][0] * (SIGNS[s] * problem.G[p] + eps * eye)
+             - td[(i, j)][1] * (A.T @ (SIGNS[s2] * problem.G[s] + eps * eye) @ A))
         cons.append(0.5 * (D + D.T) >> MARGIN * eye)
-    prob = cp.Problem(cp.Minimize(0), cons)
+    prob = cp.Problem(cp.Minimize(kappa if eps > 0 else 0), cons + ([kappa <= 1e6] if eps > 0 else []))
     try:
         prob.solve(solver="CLARABEL")
     except cp.error.SolverError:
@@ -362,10 +382,6 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     info = {"exact_rate": exact, "exact_rate_source": source, "solver_status": result.status,
             "solves": result.solves, "seconds": result.seconds}
     noise_text = ""
-    if scenario.noise is not None:
-        noise_text = ("; accelerometer noise (49) given: NOT certified -- this certificate bounds no noise (no ISS "
-                      "gain or ultimate bound is computed; the noise only flips the mode decision, which the cones "
-                      "of the noise-free law do not cover)")
     if result.status != "certified":
         reason = result.reason.removeprefix(result.status + ": ") + f" (modes in contact: {modes})"
         doc = {**head, "status": result.status, "reason": reason, "pieces": None, "transitions": None,
@@ -375,6 +391,17 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
                    "a failed search proves no instability")
         return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
     doc = _full(problem, head, result.sigma, (result.P, result.t_pos, result.t_dec))
+    if scenario.noise is not None:
+        nb = noise_bound_document(problem, scenario, result.sigma)
+        doc["noise_bound"] = nb
+        if nb is None:
+            noise_text = ("; accelerometer noise (49) given: its ultimate bound could NOT be certified (no function "
+                          "of this form decreases on the cones enlarged for the noise's 3-sigma bound)")
+        else:
+            noise_text = (f"; accelerometer noise (49), sigma = {nb['noise_rms']:.4g} m/s^2, bounded by 3 sigma: "
+                          f"ultimate bound |y - y*| <= {nb['position_bound']:.4g} m, |v| <= "
+                          f"{nb['velocity_bound']:.4g} m/s, |a| <= {nb['acceleration_bound']:.4g} m/s^2 (exactly "
+                          "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails)")
     rate = doc["rate"]
     doc.update(info, rate_ratio=(rate / exact) if exact else None, exact_check=None)
     out = Collector()
@@ -480,3 +507,48 @@ def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
         else:
             lo = mid
     return SampleRateSearch(hi, (lo, hi), tuple(tried), ASSUMPTION)
+
+
+# -- the noise of eq. (49) as a bounded disturbance ---------------------------------------------
+NOISE_EPS = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)
+
+
+def noise_bound_document(problem: SampledProblem, scenario: Scenario, sigma_n: float) -> dict[str, Any] | None:
+    """The ultimate bound of the state for accelerometer noise bounded by 3 sigma (eq. 49), or ``None``.
+
+    For each enlargement ``eps`` of :data:`NOISE_EPS` (normalised) the conditions are solved on the
+    enlarged cones (:func:`_lmi`) at a quarter of the noise-free rate; the bounds are computed
+    exactly by :func:`proofs.exact_sampled.noise_bounds` and re-checked; the smallest bound wins.
+    """
+    from .checking import Collector
+    from .exact_sampled import (
+        NOISE_SIGMAS,
+        NOISE_STATEMENT,
+        _float_up,
+        _parse_pieces,
+        check_noise_bound,
+        enclosed_maps,
+        noise_bounds,
+    )
+
+    As, Gs, h, Cs = enclosed_maps(scenario)
+    best = None
+    for eps in NOISE_EPS:
+        ok, sol = _lmi(problem, 0.25 * sigma_n, eps)
+        if not ok:
+            continue
+        body = _body(problem, 0.25 * sigma_n, sol)
+        body.pop("P_float")
+        e, lam = Fraction(eps), Fraction(1, 2)
+        P, _, _ = _parse_pieces(body, "")
+        bounds = noise_bounds(scenario, P, e, lam, As, Cs)
+        nb = {"noise_rms": scenario.noise.rms, "sigmas": NOISE_SIGMAS, "eps": f"{e.numerator}/{e.denominator}",
+              "lambda": "1/2", **body, **{k: _float_up(v) for k, v in bounds.items()}, "statement": NOISE_STATEMENT}
+        out = Collector()
+        try:
+            check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
+        except Exception:  # noqa: BLE001 - a candidate the checker rejects is no bound
+            continue
+        if not out.failures and (best is None or nb["state_bound"] < best["state_bound"]):
+            best = nb
+    return best

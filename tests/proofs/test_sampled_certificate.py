@@ -142,7 +142,7 @@ def test_the_certified_scenario_must_be_the_loop(stable) -> None:
 
 def test_the_enclosure_contains_scipys_one_sample_map() -> None:
     scenario = _sampled(20.0, 1.0e3)
-    As, _, _ = enclosed_maps(scenario)
+    As, _, _, _ = enclosed_maps(scenario)
     w = math.sqrt(1.0e5 / 10.0)
     for k, m in enumerate((20.0, 10.0)):
         A, _ = contact_step(scenario, m, 1.0e3)
@@ -260,12 +260,34 @@ def test_cli_find_sample_rate_exit_1_when_no_rate_is_certified(tmp_path: Path) -
     assert json.loads(proc.stdout)["min_sample_rate"] is None
 
 
-def test_noise_is_said_not_to_be_certified() -> None:
-    scenario = _sampled(20.0, 1.0e4, noise=AccelerometerNoise("z", 1.0e4, 1))
+@pytest.mark.slow
+def test_the_noise_bound_is_stated_verified_and_holds_along_a_noisy_run() -> None:
+    scenario = _sampled(20.0, 1.0e4, duration=3.0, initial_position=0.011,
+                        noise=AccelerometerNoise("z", 1.0e4, 1))  # eq. (50): 0.044272 g
     cert = certify(scenario)
-    assert cert.status == "certified"  # of the noise-free loop
-    assert "accelerometer noise (49) given: NOT certified" in cert.summary
-    assert cert.document["noise_bound"] is None
+    assert cert.status == "certified"
+    assert "accelerometer noise (49)" in cert.summary and "ultimate bound" in cert.summary
+    doc = json.loads(json.dumps(cert.document))
+    nb = doc["noise_bound"]
+    assert nb is not None and nb["noise_rms"] == pytest.approx(0.044272 * 9.80665, rel=1e-4)
+    check = verify_certificate(doc)
+    assert check.ok and check.checked == 24, check.failures
+    # tampering with the bound is caught
+    bad = copy.deepcopy(doc)
+    bad["noise_bound"]["position_bound"] /= 2
+    assert not verify_certificate(bad).ok
+    bad = copy.deepcopy(doc)
+    bad["noise_bound"]["eps"] = "1/1"
+    assert not verify_certificate(bad).ok
+    # the noisy run (simulate_sampled, Gaussian noise) stays within the bound after the transient
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        traj = simulate_sampled(scenario)
+    assert traj.in_contact.all()
+    late = traj.sample_times > 1.0
+    assert np.max(np.abs(traj.positions[late] - 0.01)) <= nb["position_bound"]
+    assert np.max(np.abs(traj.velocities[late])) <= nb["velocity_bound"]
+    assert np.max(np.abs(traj.accelerations[late])) <= nb["acceleration_bound"]
 
 
 def test_the_sampled_loop_with_law_56_is_not_covered() -> None:
