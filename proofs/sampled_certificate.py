@@ -1,0 +1,554 @@
+"""Certificates of the sampled-data loop (:mod:`hybrid.sampled`): discrete-time piecewise-quadratic
+Lyapunov functions, found by LMI and re-checked exactly by :mod:`proofs.exact_sampled`.
+
+The system
+----------
+In contact and with the controller mass ``M_k`` the loop of eqs. (12), (14), (15) is, about the
+rest point ``y* = (ff - K_d x_e)/(K_d + K_e)`` and with ``x_k = (y_k - y*, v_k)``, exactly
+(:func:`hybrid.sampled.contact_step`)::
+
+    x_k+1 = A_M x_k,      a_k+1 = xddot(t_k+1^-) = c_M . x_k
+
+so the acceleration measured at ``t_k`` is a linear function of the previous sample and of the
+previous mode. The state of the certificate is ``w_k = x_k-1`` with the discrete state
+``(p, s) = (M_k-1, M_k)``: then ``x_k = A_p w_k``, ``v_k a_k = w^T G_p w`` with
+``G_p = sym(A_p^T e_v c_p^T)``, and law (39) chooses ``s = m_max`` on ``{w^T G_p w >= 0}`` and
+``m_min`` on ``{w^T G_p w <= 0}`` (closed cones: the boundary, where the law keeps the mode,
+belongs to both). The pieces are the four pairs ``(p, s)``; a piece ``(p, s)`` maps ``w`` to
+``A_p w`` in a piece ``(s, s')``. Without a law both masses are ``M_d`` (one mode).
+
+The certificate (Johansson--Rantzer, discrete time)
+---------------------------------------------------
+``V(w) = w^T P_(p,s) w`` on each piece, with, for every piece ``i = (p, s)`` and every ``j = (s, s')``::
+
+    P_i - t_i sg(s) G_p                                                 > 0        (positive)
+    rho^2 P_i - A_p^T P_j A_p - t1 sg(s) G_p - t2 sg(s') A_p^T G_s A_p  >= 0       (decrease)
+
+``t >= 0`` (S-procedure terms of the cones), ``sg(m_max) = +1``, ``sg(m_min) = -1``, and
+``rho^2 = 1 - 2 sigma T_s``. Along every run in contact (from the first sample on, ``k >= 1``,
+where ``a_k`` is the acceleration of an interval of the loop) ``V_k+1 <= rho^2 V_k``, so
+``V_k <= V_1 exp(-2 sigma (t_k - t_1))`` since ``-ln(1 - x) >= x``: the certified rate is
+``sigma`` [1/s] itself. The coordinates are scaled (``w_K = sqrt((K_d + K_e)/m_min)``, position
+times ``w_K``, acceleration over ``w_K``) and the conditions are divided by ``w_K T_s`` (the
+"delta" form), so that the LMIs stay conditioned from 1 Hz to 1e7 Hz; ``sigma`` is bisected, not
+``rho``.
+
+Noise (eq. 49)
+--------------
+The accelerometer noise enters only the mode decision, ``sign(v_k (a_k + n_k))``. With
+``|n_k| <= 3 sigma`` the noisy decision lies in the cones enlarged by ``eps |w|^2`` outside a ball
+of radius ``R``; the same conditions on the enlarged cones (a second solve that also minimises the
+condition bound of ``P``) give ``V_k+1 <= max(rho^2 V_k, level)`` and so an ultimate bound of the
+state, exactly re-checked (:func:`proofs.exact_sampled.noise_bounds`). It is a statement about
+noise bounded by 3 sigma, not about the Gaussian's tails.
+
+What a failed search means
+--------------------------
+"infeasible" says that no function of this form was found: it proves no instability (the
+simulated loop of a 50 kg robot at 1 kHz, whose modes are both unstable, converges from the
+paper's initial state); this certificate never issues "not-stable".
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
+from hybrid.scenario import Scenario
+
+__all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
+           "find_min_sample_rate", "SampleRateSearch", "is_certifiable", "issue_sampled",
+           "MARGIN", "SIGNS"]
+
+SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
+MARGIN = 1e-7  # the solver's margin of every condition (normalised), room for the exact re-check
+
+
+@dataclass(frozen=True)
+class SampledProblem:
+    """The scaled one-sample maps of the loop in contact (floats, for the search)."""
+
+    scenario: Scenario
+    masses: tuple[float, float]  # (m_max, m_min)
+    w: float  # w_K, the scale
+    tn: float  # w_K T_s
+    A: tuple[np.ndarray, np.ndarray]  # scaled A_M, index as masses
+    F: tuple[np.ndarray, np.ndarray]  # (A_M - I) / tn
+    G: tuple[np.ndarray, np.ndarray]  # sym(A^T e_v c^T), scaled
+    mode_rates: tuple[float, float]  # -ln(spectral radius) / T_s of each mode [1/s]
+
+
+def scale_of(scenario: Scenario) -> float:
+    """``w_K = sqrt((K_d + K_e) / m_min)`` rounded to a float: the checker uses the same float."""
+    law = scenario.mass_law
+    m_min = law.m_min if law is not None else scenario.impedance.mass
+    return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / m_min)
+
+
+def build_sampled_problem(scenario: Scenario) -> SampledProblem:
+    """The maps of the sampled loop of ``scenario`` in contact (its own sample rate)."""
+    law = scenario.mass_law
+    masses = (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
+    rate = scenario.sampling.rate
+    w = scale_of(scenario)
+    S, Si = np.diag([w, 1.0]), np.diag([1.0 / w, 1.0])
+    tn = w / rate
+    As, Fs, Gs, rates = [], [], [], []
+    for m in masses:
+        A, c = contact_step(scenario, m, rate)
+        a = S @ A @ Si
+        cs = (c @ Si) / w
+        G = np.outer(a[1], cs)
+        As.append(a)
+        Fs.append((a - np.eye(2)) / tn)
+        Gs.append(0.5 * (G + G.T))
+        rho = float(max(abs(np.linalg.eigvals(A))))
+        rates.append(-math.log(rho) * rate if rho > 0 else math.inf)
+    return SampledProblem(scenario, masses, w, tn, tuple(As), tuple(Fs), tuple(Gs), tuple(rates))
+
+
+PIECES = ((0, 0), (0, 1), (1, 0), (1, 1))  # (p, s): previous and current mode
+
+
+def transitions() -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """Every pair ``(p, s) -> (s, s')`` the law allows."""
+    return [(i, (i[1], s2)) for i in PIECES for s2 in (0, 1)]
+
+
+@dataclass
+class SampledResult:
+    status: str
+    sigma: float | None  # normalised rate sigma / w_K
+    P: dict[tuple[int, int], np.ndarray] | None
+    t_pos: dict[tuple[int, int], float] | None
+    t_dec: dict[tuple[tuple[int, int], tuple[int, int]], tuple[float, float]] | None
+    solves: int
+    seconds: float
+    reason: str
+
+
+def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:
+    """Feasibility of the conditions at the normalised rate ``sigma``; ``eps > 0`` enlarges every cone
+    ``{sg w^T G w >= 0}`` to ``{sg w^T G w + eps |w|^2 >= 0}`` (the noise bound) and then minimises
+    the condition bound ``kappa`` (``P <= kappa I``), on which the ultimate bound grows."""
+    import cvxpy as cp
+
+    tn = problem.tn
+    P = {i: cp.Variable((2, 2), symmetric=True) for i in PIECES}
+    tp = {i: cp.Variable(nonneg=True) for i in PIECES}
+    td = {ij: (cp.Variable(nonneg=True), cp.Variable(nonneg=True)) for ij in transitions()}
+    cons = []
+    eye = np.eye(2)
+    kappa = cp.Variable()
+    for i in PIECES:
+        p, s = i
+        cons.append(P[i] - tp[i] * (SIGNS[s] * problem.G[p] + eps * eye) >> eye)
+        cons.append(P[i] << (kappa if eps > 0 else 1e6) * eye)
+    for (i, j) in transitions():
+        p, s = i
+        s2 = j[1]
+        F, A = problem.F[p], problem.A[p]
+        # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
+        D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
+             - td[(i, j)][0] * (SIGNS[s] * problem.G[p] + eps * eye)
+             - td[(i, j)][1] * (A.T @ (SIGNS[s2] * problem.G[s] + eps * eye) @ A))
+        cons.append(0.5 * (D + D.T) >> MARGIN * eye)
+    prob = cp.Problem(cp.Minimize(kappa if eps > 0 else 0), cons + ([kappa <= 1e6] if eps > 0 else []))
+    try:
+        prob.solve(solver="CLARABEL")
+    except cp.error.SolverError:
+        return False, None
+    if prob.status not in ("optimal", "optimal_inaccurate") or prob.status == "optimal_inaccurate":
+        return False, None
+    sol = ({i: np.array(P[i].value) for i in PIECES}, {i: float(tp[i].value) for i in PIECES},
+           {ij: (float(a.value), float(b.value)) for ij, (a, b) in td.items()})
+    return True, sol
+
+
+def search_sampled(problem: SampledProblem, *, steps: int = 14, check: Any = None,
+                   bisect: bool = True) -> SampledResult:
+    """Bisect the normalised rate ``sigma`` of the decrease LMIs (relative precision ~ 2^-steps).
+
+    ``check(sigma, sol) -> bool`` (the exact re-check) is applied to each feasible point; only a
+    point it accepts counts as feasible. With ``bisect=False`` only the smallest rate is tried.
+    """
+    start = time.perf_counter()
+    solves = 0
+    hi = max(1e-12, 1.05 * max(r for r in problem.mode_rates) / problem.w)
+    if not math.isfinite(hi):
+        hi = 1.0
+    best = None
+    # the smallest rate tried first: is there any certificate at all?
+    lo = hi * 1e-6
+    ok, sol = _lmi(problem, lo)
+    solves += 1
+    if ok and (check is None or check(lo, sol)):
+        best = (lo, sol)
+    else:
+        reason = ("infeasible: no discrete-time piecewise-quadratic function of this form (4 pieces by the previous "
+                  "and current mode) decreases over every transition the sampled law (39) allows"
+                  if not ok else "inconclusive: the solver's function failed the exact re-check")
+        return SampledResult("infeasible" if not ok else "inconclusive", None, None, None, None, solves,
+                             time.perf_counter() - start, reason)
+    if not bisect:
+        return SampledResult("certified", lo, *best[1], solves, time.perf_counter() - start, "certified")
+    ok, sol = _lmi(problem, hi)
+    solves += 1
+    if ok and (check is None or check(hi, sol)):
+        best = (hi, sol)
+    else:
+        for _ in range(steps):
+            mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
+            ok, sol = _lmi(problem, mid)
+            solves += 1
+            if ok and (check is None or check(mid, sol)):
+                lo, best = mid, (mid, sol)
+            else:
+                hi = mid
+    sigma, (P, tp, td) = best
+    return SampledResult("certified", sigma, P, tp, td, solves, time.perf_counter() - start, "certified")
+
+
+def simulated_rate(scenario: Scenario, *, periods: float = 40.0,
+                   max_samples: int = 400_000) -> tuple[float | None, str]:
+    """The decay rate [1/s] of the exact simulation (:func:`hybrid.simulate_sampled`) of ``scenario``
+    (its own initial state), from a least-squares fit of ``ln`` of the energy-like norm
+    ``M v^2 + K (y - y*)^2`` over the run (past the first contact period, down to 1e-24 of its start), halved.
+
+    Returns ``(rate, source)``; ``rate`` is ``None`` (and ``source`` says why) when the run would
+    need more than ``max_samples`` samples to cover ``periods`` contact periods, or leaves contact.
+    """
+    import dataclasses
+
+    rate = scenario.sampling.rate
+    law = scenario.mass_law
+    m_max = law.m_max if law is not None else scenario.impedance.mass
+    K = scenario.impedance.stiffness + scenario.environment.stiffness
+    period = 2 * math.pi * math.sqrt(m_max / K)
+    B = scenario.impedance.damping + scenario.environment.damping
+    duration = max(periods * period, 3.0 * (2 * m_max / B) if B > 0 else 0.0)
+    if duration * rate > max_samples:
+        duration = max_samples / rate
+        if duration < 10 * period:
+            return None, (f"not computed: the simulation would need more than {max_samples} samples to cover 10 "
+                          f"contact periods at {rate:g} Hz")
+    sc = dataclasses.replace(scenario, duration=duration, noise=None)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        traj = simulate_sampled(sc)
+    if not np.all(traj.in_contact):
+        return None, "not computed: the simulated run leaves contact (the certificate covers the contact dynamics)"
+    ystar = (scenario.impedance.feedforward - scenario.impedance.stiffness * scenario.environment.surface) / K
+    y = traj.positions - scenario.environment.surface - ystar
+    E = traj.masses * traj.velocities ** 2 + K * y ** 2
+    t = traj.sample_times
+    with np.errstate(divide="ignore"):
+        logE = np.log(E)
+    # past the first contact period, and above double precision's floor (1e-24 of the start)
+    keep = (t >= period) & np.isfinite(logE) & (logE >= logE[0] - 55.0)
+    idx = np.nonzero(keep)[0]
+    if len(idx) < 10 or t[idx[-1]] - t[idx[0]] < 2.0 * period:
+        return None, "not computed: the simulated energy falls to double precision's floor within two periods"
+    sel = slice(idx[0], idx[-1] + 1)
+    if not np.all(keep[sel]):
+        sel = slice(idx[0], idx[0] + int(np.argmin(keep[idx[0]:])))
+    tt, ll = t[sel], logE[sel]
+    slope = float(np.polyfit(tt, ll, 1)[0])
+    return -0.5 * slope, f"simulation (simulate_sampled, {duration:.4g} s, log-linear fit of the energy-like norm)"
+
+
+def mode_stability_text(scenario: Scenario) -> str:
+    """The modes' spectral radii (information)."""
+    return ", ".join(f"M_d = {m.mass:g} kg: {m.status.value} (spectral radius {m.spectral_radius:.9g} per sample)"
+                     for m in sampled_stability(scenario))
+
+
+def to_fraction(x: float) -> Fraction:
+    return Fraction(float(x))
+
+
+# -- the document and the issuer ----------------------------------------------------------------
+def _fr(x: float) -> str:
+    q = Fraction(float(x))
+    return f"{q.numerator}/{q.denominator}"
+
+
+def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
+    """The certificate's own fields (rationals of the solver's floats)."""
+    from .exact_sampled import PIECE_NAMES
+
+    P, tp, td = sol
+    pieces = []
+    for i in PIECES:
+        Pi = P[i]
+        off = 0.5 * (Pi[0, 1] + Pi[1, 0])
+        pieces.append({"previous": PIECE_NAMES[i[0]], "current": PIECE_NAMES[i[1]],
+                       "P": [[_fr(Pi[0, 0]), _fr(off)], [_fr(off), _fr(Pi[1, 1])]], "t": _fr(max(tp[i], 0.0))})
+    trans = []
+    for (i, j) in transitions():
+        a, b = PIECES.index(i), PIECES.index(j)
+        t1, t2 = td[(i, j)]
+        # the LMI is the decrease condition divided by w_K T_s: so are its multipliers
+        trans.append({"from": a, "to": b, "t": [_fr(max(t1, 0.0) * problem.tn), _fr(max(t2, 0.0) * problem.tn)]})
+    trans.sort(key=lambda t: (t["from"], t["to"]))
+    sigma = Fraction(float(sigma_n * problem.w))
+    return {"pieces": pieces, "transitions": trans, "rate_lower_bound": f"{sigma.numerator}/{sigma.denominator}",
+            "P_float": {f"{PIECE_NAMES[i[0]]}->{PIECE_NAMES[i[1]]}": P[i].tolist() for i in PIECES}}
+
+
+def _head(scenario: Scenario, problem: SampledProblem, base: dict[str, Any]) -> dict[str, Any]:
+    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL
+    from .scope import SAMPLED_PIECEWISE_QUADRATIC
+
+    smp = scenario.sampling
+    m_max, m_min = problem.masses
+    return {**base, "kind": SAMPLED_PIECEWISE_QUADRATIC, "coordinates": COORDINATES, "sample_rate": smp.rate,
+            "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min, "w_K": problem.w,
+            "informational": list(SAMPLED_INFORMATIONAL), "noise_bound": None,
+            "mode_stability": mode_stability_text(scenario)}
+
+
+def _full(problem: SampledProblem, head: dict[str, Any], sigma_n: float, sol: Any) -> dict[str, Any]:
+    from .checking import float_toward_zero
+
+    body = _body(problem, sigma_n, sol)
+    sigma = Fraction(body["rate_lower_bound"])
+    return {**head, "status": "certified", "reason": "certified", **body, "rate": float_toward_zero(sigma)}
+
+
+def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, head: dict[str, Any]) -> Any:
+    """``check(sigma_n, sol)``: does the candidate document pass the exact checker?"""
+    from .checking import Collector
+    from .exact_sampled import check_sampled
+
+    def check(sigma_n: float, sol: Any) -> bool:
+        out = Collector()
+        try:
+            check_sampled(_full(problem, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
+        except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
+            return False
+        return not out.failures
+
+    return check
+
+
+def _base(scenario: Scenario) -> tuple[Any, Any, dict[str, Any]]:
+    from .scope import certificate_scope, point_box
+
+    box = point_box(scenario)
+    scope = certificate_scope(scenario, box)
+    base = {"scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": "CLARABEL",
+            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
+    return box, scope, base
+
+
+def is_certifiable(scenario: Scenario) -> bool:
+    """Whether the sampled loop of ``scenario`` (in scope for this certificate) gets a certificate at
+    some rate ``sigma > 0``: one LMI solve at a small rate and the exact re-check of its document."""
+    box, scope, base = _base(scenario)
+    problem = build_sampled_problem(scenario)
+    check = _checker(scenario, box, scope, problem, _head(scenario, problem, base))
+    return search_sampled(problem, check=check, bisect=False).status == "certified"
+
+
+def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
+    """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
+
+    ``sectors`` is not used (the pieces are the four (previous, current) mode pairs).
+    """
+    from .checking import Collector
+    from .exact_sampled import check_sampled
+    from .outcome import Certificate
+    from .scope import SAMPLED_PIECEWISE_QUADRATIC
+
+    smp = scenario.sampling
+    problem = build_sampled_problem(scenario)
+    m_max, m_min = problem.masses
+    head = _head(scenario, problem, base)
+    modes = head["mode_stability"]
+    check = _checker(scenario, box, scope, problem, head)
+    result = search_sampled(problem, check=check)
+    exact, source = simulated_rate(scenario)
+    laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
+            else f"constant mass {m_min:g} kg")
+    loop = f"sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
+    info = {"exact_rate": exact, "exact_rate_source": source, "solver_status": result.status,
+            "solves": result.solves, "seconds": result.seconds}
+    noise_text = ""
+    if result.status != "certified":
+        reason = result.reason.removeprefix(result.status + ": ") + f" (modes in contact: {modes})"
+        doc = {**head, "status": result.status, "reason": reason, "pieces": None, "transitions": None,
+               "rate": None, "rate_lower_bound": None, "rate_ratio": None, "exact_check": None, **info}
+        exact_text = "" if exact is None else f"; the simulated loop decays at {exact:.4g} 1/s ({source})"
+        summary = (f"{result.status}: {reason}; {laws}, {loop}{exact_text}; "
+                   "a failed search proves no instability")
+        return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
+    doc = _full(problem, head, result.sigma, (result.P, result.t_pos, result.t_dec))
+    if scenario.noise is not None:
+        nb = noise_bound_document(problem, scenario, result.sigma)
+        doc["noise_bound"] = nb
+        if nb is None:
+            noise_text = ("; accelerometer noise (49) given: its ultimate bound could NOT be certified (no function "
+                          "of this form decreases on the cones enlarged for the noise's 3-sigma bound)")
+        else:
+            noise_text = (f"; accelerometer noise (49), sigma = {nb['noise_rms']:.4g} m/s^2, bounded by 3 sigma: "
+                          f"ultimate bound |y - y*| <= {nb['position_bound']:.4g} m, |v| <= "
+                          f"{nb['velocity_bound']:.4g} m/s, |a| <= {nb['acceleration_bound']:.4g} m/s^2 (exactly "
+                          "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails)")
+    rate = doc["rate"]
+    doc.update(info, rate_ratio=(rate / exact) if exact else None, exact_check=None)
+    out = Collector()
+    check_sampled(doc, scenario, box, scope, out)
+    doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
+    status = "certified" if not out.failures else "inconclusive"
+    doc["status"] = status
+    exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
+    left_out = "; not covered: " + "; ".join(scope.not_covered)
+    if status == "certified":
+        summary = (f"certified and exactly verified ({len(out.conditions)} conditions in rational arithmetic on "
+                   f"rigorous enclosures of the one-sample maps): {laws}, {loop}, K_e = "
+                   f"{scenario.environment.stiffness:g} N/m, B_e = {scenario.environment.damping:g} N s/m: "
+                   f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}; discrete-time "
+                   f"piecewise-quadratic function, 4 pieces (previous, current mode){noise_text}{left_out}")
+    else:
+        doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures)
+        summary = doc["reason"]
+    return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
+
+
+_INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status": "", "solves": 0, "seconds": 0.0,
+                     "rate_ratio": None, "exact_check": None}
+
+
+# -- the lowest certified sample rate -----------------------------------------------------------
+RATE_RANGE = (1.0, 1.0e7)  # Hz
+RATE_TOLERANCE = 1.05
+
+
+@dataclass(frozen=True)
+class SampleRateSearch:
+    """The result of :func:`find_min_sample_rate`.
+
+    Attributes
+    ----------
+    min_sample_rate
+        The lowest rate [Hz] found at which the sampled loop is certified (``hi`` of the bracket),
+        or ``None`` when even 1e7 Hz is not.
+    bracket
+        ``(lo, hi)``: ``lo`` not certified (``None`` when ``hi`` is the range's lower end 1 Hz),
+        ``hi`` certified, ``hi / lo <= 1.05``.
+    tried
+        Every ``(rate, certified)`` tried, in order.
+    assumption
+        What the search assumes (certification need not be monotone in the rate).
+    """
+
+    min_sample_rate: float | None
+    bracket: tuple[float | None, float | None]
+    tried: tuple[tuple[float, bool], ...]
+    assumption: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"min_sample_rate": self.min_sample_rate, "bracket": list(self.bracket),
+                "tried": [[r, ok] for r, ok in self.tried], "assumption": self.assumption,
+                "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
+
+
+ASSUMPTION = ("geometric bisection between a rate that is not certified and one that is, until their ratio is at "
+              "most 1.05; certification need not be monotone in the rate, so a lower certified rate may exist "
+              "below the bracket: what is proved is that the loop is certified at min_sample_rate (and, for "
+              "the certificate form, not at the bracket's lower end)")
+
+
+def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
+    """The lowest sample rate in [1 Hz, 1e7 Hz] at which the sampled loop of ``scenario`` (law (39)
+    alone or no switching, its robot mass, its environment) is certified, within 5 %.
+
+    Each rate tried is decided by one LMI solve and the exact re-check (:func:`is_certifiable`).
+    The search assumes nothing about monotonicity but reports what it finds as a bracket: see
+    :data:`ASSUMPTION`.
+
+    Raises
+    ------
+    ValueError
+        When the scenario has no sampled loop (``simulation.sample_rate`` and ``robot_mass``).
+    """
+    import dataclasses
+
+    from hybrid.model import Sampling
+
+    if scenario.sampling is None:
+        raise ValueError("simulation.sample_rate: --find-sample-rate needs a sampled loop (sample_rate and "
+                         "robot_mass) in the scenario")
+    tried: list[tuple[float, bool]] = []
+
+    def ok(rate: float) -> bool:
+        sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
+        res = is_certifiable(sc)
+        tried.append((rate, res))
+        return res
+
+    lo, hi = RATE_RANGE
+    if not ok(hi):
+        return SampleRateSearch(None, (hi, None), tuple(tried), ASSUMPTION)
+    if ok(lo):
+        return SampleRateSearch(lo, (None, lo), tuple(tried), ASSUMPTION)
+    while hi / lo > RATE_TOLERANCE:
+        mid = math.sqrt(lo * hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return SampleRateSearch(hi, (lo, hi), tuple(tried), ASSUMPTION)
+
+
+# -- the noise of eq. (49) as a bounded disturbance ---------------------------------------------
+NOISE_EPS = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)
+
+
+def noise_bound_document(problem: SampledProblem, scenario: Scenario, sigma_n: float) -> dict[str, Any] | None:
+    """The ultimate bound of the state for accelerometer noise bounded by 3 sigma (eq. 49), or ``None``.
+
+    For each enlargement ``eps`` of :data:`NOISE_EPS` (normalised) the conditions are solved on the
+    enlarged cones (:func:`_lmi`) at a quarter of the noise-free rate; the bounds are computed
+    exactly by :func:`proofs.exact_sampled.noise_bounds` and re-checked; the smallest bound wins.
+    """
+    from .checking import Collector
+    from .exact_sampled import (
+        NOISE_SIGMAS,
+        NOISE_STATEMENT,
+        _float_up,
+        _parse_pieces,
+        check_noise_bound,
+        enclosed_maps,
+        noise_bounds,
+    )
+
+    As, Gs, h, Cs = enclosed_maps(scenario)
+    best = None
+    for eps in NOISE_EPS:
+        ok, sol = _lmi(problem, 0.25 * sigma_n, eps)
+        if not ok:
+            continue
+        body = _body(problem, 0.25 * sigma_n, sol)
+        body.pop("P_float")
+        e, lam = Fraction(eps), Fraction(1, 2)
+        P, _, _ = _parse_pieces(body, "")
+        bounds = noise_bounds(scenario, P, e, lam, As, Cs)
+        nb = {"noise_rms": scenario.noise.rms, "sigmas": NOISE_SIGMAS, "eps": f"{e.numerator}/{e.denominator}",
+              "lambda": "1/2", **body, **{k: _float_up(v) for k, v in bounds.items()}, "statement": NOISE_STATEMENT}
+        out = Collector()
+        try:
+            check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
+        except Exception:  # noqa: BLE001 - a candidate the checker rejects is no bound
+            continue
+        if not out.failures and (best is None or nb["state_bound"] < best["state_bound"]):
+            best = nb
+    return best
