@@ -31,7 +31,7 @@ from hybrid import EnvironmentBox, Scenario
 
 from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description
 
-__all__ = ["BandCertificate", "certify_feedforward_band"]
+__all__ = ["BandCertificate", "certify_feedforward_band", "certify_mass_feedforward_band", "energy_identities_hold"]
 
 
 @dataclass(frozen=True)
@@ -74,3 +74,62 @@ def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = No
         return BandCertificate("inconclusive", "the energy identity did not simplify to -B v^2 - Delta |v|",
                                BAND_ENERGY, dict(BAND_DEDT), band)
     return BandCertificate("certified", BAND_REASON, BAND_ENERGY, dict(BAND_DEDT), band)
+
+
+def energy_identities_hold() -> dict[str, bool]:
+    """The identities of the energy certificate of both laws (:mod:`proofs.exact_energy`), in sympy
+    with every parameter symbolic (the mass ``M`` included: they hold for ``m_min`` and ``m_max``).
+
+    Returns
+    -------
+    dict
+        ``contact``: ``dE/dt = -B v^2 - Delta |v|`` in the four modes of laws (39) x (56) (eq. 16);
+        ``free``: ``dE/dt = -B_d v^2 - Delta |v|`` in free flight with ``K_d = 0`` (eq. 70, ``x < x_e``);
+        ``free_inside``: ``dE/dt = -B_d v^2 - Delta |v| + K_e (x - x_e) v`` in unilateral free motion
+        with ``x > x_e`` (environment spring counted in ``U``, no force);
+        ``jump_slope``: ``d(M xddot)/dt = -K xdot`` on ``xddot = 0`` (the direction of the mass jumps).
+    """
+    M, B, Bd, K, x, v, xe, Ke = sp.symbols("M B B_d K x v x_e K_e", real=True)
+    ffmin, ffmax = sp.symbols("ff_min ff_max", real=True)
+    mid, delta = (ffmax + ffmin) / 2, (ffmax - ffmin) / 2
+    energy = M * v**2 / 2 + K * (x - (mid + Ke * xe) / K) ** 2 / 2
+    loss_energy = M * v**2 / 2 - mid * x + Ke * (x - xe) ** 2 / 2  # x > x_e branch of U
+    ok = {"contact": True, "free": True, "free_inside": True, "jump_slope": True}
+    for ff, sign in ((ffmin, 1), (ffmax, -1)):
+        a = (ff + Ke * xe - B * v - K * x) / M  # eq. (16)
+        ok["contact"] &= sp.simplify(sp.diff(energy, v) * a + sp.diff(energy, x) * v + B * v**2 + delta * sign * v) == 0
+        a_free = (ff - Bd * v) / M  # eq. (70)
+        free_U = M * v**2 / 2 - mid * x
+        ok["free"] &= sp.simplify(sp.diff(free_U, v) * a_free + sp.diff(free_U, x) * v + Bd * v**2
+                                  + delta * sign * v) == 0
+        ok["free_inside"] &= sp.simplify(sp.diff(loss_energy, v) * a_free + sp.diff(loss_energy, x) * v + Bd * v**2
+                                         + delta * sign * v - Ke * (x - xe) * v) == 0
+        g = ff + Ke * xe - B * v - K * x  # M xddot, continuous across a mass jump
+        gdot = sp.diff(g, x) * v + sp.diff(g, v) * (g / M)
+        ok["jump_slope"] &= sp.simplify(gdot.subs(g, 0) + K * v) == 0 and sp.simplify(
+            gdot.subs(x, (ff + Ke * xe - B * v) / K) + K * v) == 0
+    return ok
+
+
+def certify_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Any) -> tuple[str, dict[str, Any]]:
+    """Both laws (39) and (56): the energy certificate of convergence to the band, extended over
+    contact loss when ``scope.covers_contact_loss`` (:mod:`proofs.exact_energy` has the argument).
+
+    Returns
+    -------
+    tuple
+        The status (``"certified"`` when the symbolic identities and every exact condition hold,
+        else ``"inconclusive"``) and the document's fields of this kind.
+    """
+    from .exact_energy import energy_fields
+
+    fields = energy_fields(scenario, box, scope)
+    identities = energy_identities_hold()
+    needed = ["contact", "jump_slope"] + (["free", "free_inside"] if scope.covers_contact_loss else [])
+    required = [c for c in fields["conditions"]
+                if not c["condition"].startswith("contact loss: ") or scope.covers_contact_loss]
+    if not all(identities[k] for k in needed) or not all(c["holds"] for c in required):
+        failed = [k for k in needed if not identities[k]] + [c["condition"] for c in required if not c["holds"]]
+        fields["reason"] = "inconclusive: " + "; ".join(failed)
+        return "inconclusive", fields
+    return "certified", fields

@@ -34,8 +34,9 @@ from hybrid import EnvironmentBox, Scenario, simulate
 from .band import certify_feedforward_band
 from .certificates import SOLVER, build_problem, exact_rate, search_cqlf, search_pwq
 from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound
+from .exact_energy import MFB_RATE
 from .outcome import EXIT_CODES, Certificate, box_text
-from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, Scope, certificate_scope, point_box
+from .scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, Scope, certificate_scope, point_box
 from .verify import verify_certificate
 
 __all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory", "EXIT_CODES"]
@@ -100,6 +101,38 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
     return Certificate(band.status, FEEDFORWARD_BAND, summary, doc)
 
 
+def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
+                                 sectors: int) -> Certificate:
+    """Laws (39) and (56) together: convergence to the band by the energy argument with the active mass
+    (:func:`proofs.band.certify_mass_feedforward_band`), over contact loss when the scope says so; the
+    finished document is re-checked by :func:`verify_certificate`, as ``impswitch verify`` does."""
+    from .band import certify_mass_feedforward_band
+
+    status, fields = certify_mass_feedforward_band(scenario, box, scope)
+    doc = {**base, "kind": MASS_FEEDFORWARD_BAND, "status": status, **fields}
+    if status == "certified":
+        check = verify_certificate(doc, scenario, box)
+        if not check.ok:
+            status = doc["status"] = "inconclusive"
+            doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
+    ml, fl = scenario.mass_law, scenario.feedforward_law
+    laws = (f"laws (39) and (56): M in {{{ml.m_min:g}, {ml.m_max:g}}} kg, ff in [{fl.ff_min:g}, {fl.ff_max:g}] N, "
+            f"policy 'allow', ideal continuous loop, {box_text(box)}")
+    if status != "certified":
+        return Certificate(status, MASS_FEEDFORWARD_BAND, f"{doc['reason']}; {laws}", doc)
+    loss = doc["contact_loss"]
+    if loss is not None:
+        f = loss["factor_per_impact"]
+        tail = (f"; covers contact loss ({loss['contact_model']} contact): impact velocities decrease at least "
+                f"geometrically, v_(n+1) <= r v_n with r = sqrt(m_min ff_min/(m_max ff_max)) <= "
+                f"{f['r_upper_float']:.6g} per impact")
+    else:
+        tail = "; covers_contact_loss: false"
+    summary = (f"certified: convergence to the band {{{doc['band']['set']}}} (a set of rest points, {MFB_RATE}), "
+               f"{laws}: {doc['reason']}{tail}; not covered: {'; '.join(scope.not_covered)}")
+    return Certificate(status, MASS_FEEDFORWARD_BAND, summary, doc)
+
+
 def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                sectors: int) -> Certificate:
     """Law (39) alone or no switching: a piecewise-quadratic function by LMI (:mod:`proofs.certificates`)."""
@@ -153,7 +186,8 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
 
 
 Issuer = Callable[..., Certificate]
-ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band}
+ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
+                              MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band}
 """For each certificate kind of :func:`proofs.scope.certificate_scope`: the function that issues it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every
 document has (scenario, environment_box, solver, covers, covers_contact_loss, scope)."""

@@ -27,6 +27,7 @@ that ``impswitch verify`` can use it without a solver.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
@@ -34,7 +35,7 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "point_box", "band_description", "BAND_ENERGY", "BAND_DEDT",
            "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "KINDS"]
+           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
@@ -46,6 +47,43 @@ KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MAS
 #: what no certificate of this package covers (yet), whatever the scenario
 CONTACT_ONLY = ("free motion and contact loss: the certificate is a statement about the contact dynamics "
                 "(eq. 16, x > x_e); a trajectory that leaves the surface and re-impacts is not covered")
+INCOMPLETE = ("solutions with infinitely many events in finite time (Zeno): the argument is about complete "
+              "solutions (defined for all t >= 0), as the hybrid engine computes them")
+
+
+def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
+    """The exact preconditions of the contact-loss extension of the band certificate of both laws.
+
+    Each entry is ``(condition, holds, value)`` with the value in exact rationals (the floats of
+    the scenario read exactly). Laws (39) and (56) are assumed present.
+
+    Parameters
+    ----------
+    scenario
+        The scenario (law (39) and law (56) present).
+    box
+        Intervals of K_e and B_e.
+
+    Returns
+    -------
+    list of tuple
+        ``K_d = 0`` (the free flight of eq. 70), ``ff_min > 0`` (the feedforward brings the robot back),
+        ``K_e > 0`` over the box (the environment's spring), dissipation in free flight, and the
+        per-impact factor ``r^2 = m_min ff_min / (m_max ff_max) < 1`` of section 4.
+    """
+    ml, fl = scenario.mass_law, scenario.feedforward_law
+    assert ml is not None and fl is not None
+    K_d, B_d = Fraction(scenario.impedance.stiffness), Fraction(scenario.impedance.damping)
+    ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
+    r2 = Fraction(ml.m_min) * ff_min / (Fraction(ml.m_max) * ff_max) if ff_max > 0 else Fraction(1)
+    return [
+        ("K_d = 0 (free flight M xddot + B_d xdot = ff, eq. 70)", K_d == 0, K_d),
+        ("ff_min > 0 (law 56 brings the robot back to the surface)", ff_min > 0, ff_min),
+        ("K_e > 0 over the box (the environment's spring)", Fraction(box.stiffness[0]) > 0, Fraction(box.stiffness[0])),
+        ("ff_max - ff_min > 0 or B_d > 0 (dissipation in free flight)", ff_max > ff_min or B_d > 0,
+         max(ff_max - ff_min, B_d)),
+        ("r^2 = m_min ff_min / (m_max ff_max) < 1 (impact velocities decrease geometrically)", r2 < 1, r2),
+    ]
 
 
 @dataclass(frozen=True)
@@ -174,12 +212,21 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         assert law is not None
         if law.sliding != "allow":
             return refuse(f"the band certificate of both laws covers the 'allow' policy of law (56) only; policy "
-                          f"'{law.sliding}' changes the feedforward at run time")
+                          f"'{law.sliding}' changes ff_max at run time from the history of the run (eq. 69), "
+                          "which the energy argument does not cover")
         if not (B_lo > 0 or law.ff_max > law.ff_min):
             return refuse("both laws with B_d + B_e = 0 and ff_min = ff_max are never certified: law (56) is then a "
                           "constant feedforward and its band a point (certify law (39) alone instead)")
+        loss = all(ok for _, ok, _ in contact_loss_conditions(scenario, box))
+        if loss:
+            covers["phase"] = ("contact (eq. 16), free motion (eq. 70), contact loss and re-impact, contact model "
+                               f"'{scenario.environment.contact}'")
+            left: tuple[str, ...] = (INCOMPLETE,)
+        else:
+            failed = [name for name, ok, _ in contact_loss_conditions(scenario, box) if not ok]
+            left = (CONTACT_ONLY + " (the contact-loss extension needs: " + "; ".join(failed) + ")",)
         return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
-                     "B > 0 or a band > 0", covers, not_covered)
+                     "B > 0 or a band > 0", covers, left, covers_contact_loss=loss)
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
 
 

@@ -17,9 +17,9 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from . import exact
+from . import exact, exact_energy
 from .checking import CertificateFormatError, Collector, ExactCheck, Rejected, document_model
-from .scope import FEEDFORWARD_BAND, KINDS, PIECEWISE_QUADRATIC, certificate_scope, point_box
+from .scope import FEEDFORWARD_BAND, KINDS, MASS_FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
 
 __all__ = ["verify_certificate", "CHECKERS"]
 
@@ -37,6 +37,7 @@ def _band_check(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
 CHECKERS: dict[str, tuple[Check, Covers]] = {
     PIECEWISE_QUADRATIC: (exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic),
     FEEDFORWARD_BAND: (_band_check, exact.covers_feedforward_band),
+    MASS_FEEDFORWARD_BAND: (exact_energy.check_mass_feedforward_band, exact_energy.covers_mass_feedforward_band),
 }
 """For each certificate kind: the checker of a document of its own scenario (returns the certified
 rate of its box, or ``None``, and the number of exact conditions) and the test that it covers

@@ -71,16 +71,24 @@ def test_readjust_paper_really_leaves_the_surface() -> None:
 
 
 def test_both_laws_and_the_stiffness_law_are_out_of_scope() -> None:
+    """Both laws together have their own kind now (the band, by the energy argument); law (52) stays
+    out of scope, and both laws with no damping and a zero band are never certified."""
     from hybrid import StiffnessSwitching
 
     both = certify(paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)))
-    assert both.status == "not-covered" and both.exit_code == 3 and "together" in both.summary
+    assert both.status == "certified" and both.exit_code == 0 and both.kind == "mass-feedforward-band"
+    assert "band" in both.summary and both.document["rate"] == "no rate: convergence only"
+    bare = Scenario(Impedance(10.0, 0.0, 0.0, 1000.0), Environment(1.0e5, 0.0, 0.0),
+                    (MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1000.0)), 0.5)
+    refused = certify(bare)
+    assert refused.status == "not-covered" and refused.exit_code == 3 and "never certified" in refused.summary
     stiff = certify(paper_scenario(StiffnessSwitching(0.0, 5.0e4)))
     assert stiff.status == "not-covered" and "(52)" in stiff.summary
 
 
 def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
-    """The mass + feedforward laws: certify refuses, and the sweep gives NaN with certify's reason."""
+    """The mass + feedforward laws: a band certificate, so the sweep gives NaN (no rate) with a note
+    naming the kind; the sampled loop: NaN with certify's reason."""
     from analysis.sweep import certificate_column, certified_rates
 
     scenarios = [paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
@@ -88,10 +96,11 @@ def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
                  _sampled(50.0, 1000.0)]
     rates, notes = certificate_column(scenarios, sectors=8)
     assert np.array_equal(certified_rates(scenarios, sectors=8), rates, equal_nan=True)
-    assert math.isnan(rates[0]) and notes[0] == "not covered: " + certificate_scope(scenarios[0]).reason
+    assert certificate_scope(scenarios[0]).kind == "mass-feedforward-band"
+    assert math.isnan(rates[0]) and "mass-feedforward-band" in notes[0] and "not a rate" in notes[0]
     assert rates[1] > 0 and notes[1].startswith("certified")
     assert rates[1] <= certify(scenarios[1], sectors=8).document["alpha"] * (1 + 1e-12)
-    assert math.isnan(rates[2]) and "sampled-data loop" in notes[2]
+    assert math.isnan(rates[2]) and "sampled" in notes[2]  # the sampled-data kind (its issuer: another branch)
 
 
 def test_an_undamped_constant_mass_reports_rate_zero_not_minus_zero() -> None:

@@ -1,0 +1,241 @@
+"""The energy certificate of both laws, (39) and (56), and of contact loss: its document and its checker.
+
+The argument (:mod:`proofs.band` proves the identities symbolically when it issues the document;
+this module rebuilds every stated field from the document's scenario and box and re-checks every
+condition in exact rational arithmetic; standard library only, no solver).
+
+**Contact (eq. 16), both laws.** ``E = M xdot^2/2 + K (x - x_mid)^2/2`` with the *active* mass
+``M`` of law (39), ``K = K_d + K_e`` and ``x_mid = (ff_mid + K_e x_e)/K``:
+
+1. Flows. In each of the four modes ``(M, ff)``, ``M xddot = ff + K_e x_e - B xdot - K x`` gives
+   ``dE/dt = -B xdot^2 + (ff - ff_mid) xdot = -B xdot^2 - Delta |xdot|`` (law 56:
+   ``ff = ff_min`` for ``xdot > 0``, ``ff_max`` for ``xdot < 0``; ``Delta = (ff_max - ff_min)/2``).
+2. Jumps of the mass on ``xdot = 0`` leave ``E`` unchanged (the kinetic term vanishes).
+3. Jumps on ``xddot = 0`` with ``xdot != 0``: ``g = M xddot`` is continuous across a mass jump
+   and ``dg/dt = -B xddot - K xdot = -K xdot`` there, so for ``K >= K_lo > 0`` the crossing is
+   transversal and ``xdot xddot`` goes from ``> 0`` to ``< 0``: always ``m_max -> m_min``, and
+   ``E`` drops by ``(m_max - m_min) xdot^2/2 >= 0``. The "rise at ``xddot = 0`` in an overdamped
+   mode" cannot happen in contact: whatever the damping, ``g`` changes sign from ``sign(xdot)``
+   to ``-sign(xdot)``. (Law 56's jumps happen on ``xdot = 0`` only, and a Filippov sliding on
+   ``xdot = 0`` is a rest point, ``xdot`` staying 0.)
+4. Convergence (Barbalat, no invariance principle needed): ``E`` is non-increasing and radially
+   unbounded (``K > 0``, ``M >= m_min > 0``), so the state is bounded, ``xddot`` is bounded and
+   ``xdot`` is Lipschitz; ``int (B xdot^2 + Delta |xdot|) dt <= E(0) - inf E`` is finite, so
+   ``xdot -> 0``. Then ``x -> x*`` (finite variation if ``Delta > 0``; a level set of a strictly
+   convex ``U`` if ``Delta = 0``, ``B > 0``), and ``K x* - K_e x_e`` outside ``[ff_min, ff_max]``
+   would keep ``xddot`` of one sign, bounded away from 0, contradicting ``xdot -> 0``. So every
+   complete solution converges to a point of the **band** ``{xdot = 0, ff_min <= K_d x +
+   K_e (x - x_e) <= ff_max}``. No rate: convergence only (every band point is a rest point).
+
+**Contact loss** (when :func:`proofs.scope.contact_loss_conditions` all hold: ``K_d = 0``,
+``ff_min > 0``, ``K_e > 0``, dissipation in free flight, ``r < 1``): ``E = M xdot^2/2 + U(x)``
+with ``U(x) = -ff_mid x + K_e max(x - x_e, 0)^2/2``:
+
+5. Flows: ``dE/dt = -B xdot^2 - Delta |xdot|`` in contact, ``-B_d xdot^2 - Delta |xdot|`` in free
+   motion with ``x < x_e``, and ``-B_d xdot^2 - Delta |xdot| + K_e (x - x_e) xdot`` in the
+   unilateral model's free motion with ``x > x_e``, where ``K_e (x - x_e) + B_e xdot < 0`` forces
+   ``xdot < 0``: the last term is ``<= 0``. ``E`` is continuous across contact events.
+6. Jumps: in free flight ``g = ff - B_d xdot`` (``K_d = 0``) never changes sign within a mode;
+   at an impact (``x = x_e``, ``xdot > 0``) ``g`` drops by ``B_e xdot`` (only ``max -> min``);
+   at a unilateral separation (force 0) ``g`` is continuous; at a linear separation
+   (``x = x_e``, ``xdot < 0``) ``g_free = ff_max - B_d xdot > 0`` keeps ``m_min``. So no
+   ``m_min -> m_max`` jump with ``xdot != 0``: ``E`` is non-increasing, bounded below
+   (``ff_mid > 0``), and step 4 applies to the rest set ``{xdot = 0, ff_min <= K_e (x - x_e)^+
+   <= ff_max}``, the same band (inside the environment).
+7. Impacts: between two impacts, with ``phi_c(y) = K_e y^2/2 - c y`` (``y = x - x_e``):
+   the energies ``M xdot^2/2 + phi_c(y)`` with ``c = ff_min`` (``xdot > 0``) and ``c = ff_max``
+   (``xdot < 0``) are non-increasing on their half-cycles; ``phi_min`` of the peaks of compression
+   is non-increasing; the last expansion starts in ``m_max``, drops to ``m_min`` at its one
+   ``xddot = 0`` (where the speed is largest), so the exit velocity at ``x = x_e`` has
+   ``m_max v_e^2/2 <= phi_max(peak) <= phi_min(first peak) <= m_max v_n^2/2``: ``|v_e| <= v_n``.
+   The flight away (``m_min``, ``ff_max``): ``ff_max d <= m_min v_e^2/2``; back from rest
+   (``m_max``, ``ff_min``): ``m_max v_{n+1}^2/2 <= ff_min d``. Hence ``v_{n+1} <= r v_n`` with
+   ``r = sqrt(m_min ff_min/(m_max ff_max))``: the small-damping limit of section 4's Lambert-W
+   closed form (:mod:`proofs.rebound`), which bounds it for every ``v0`` and ``B_d``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from fractions import Fraction
+from typing import Any
+
+from hybrid.scenario import EnvironmentBox, Scenario
+
+from .checking import Collector, check_common_fields, frac, json_equal, sqrt_bounds
+from .scope import band_description, contact_loss_conditions
+
+__all__ = ["MFB_KEYS", "MFB_ENERGY", "MFB_DEDT", "MFB_JUMPS", "MFB_REASON", "MFB_RATE", "LOSS_ENERGY",
+           "LOSS_STEPS", "energy_fields", "exact_conditions", "check_mass_feedforward_band",
+           "covers_mass_feedforward_band"]
+
+MFB_ENERGY = ("E = M*v**2/2 + K*(x - x_mid)**2/2, M the active mass of law (39), K = K_d + K_e, "
+              "x_mid = (ff_mid + K_e*x_e)/K, ff_mid = (ff_min + ff_max)/2")
+MFB_DEDT = {"xdot > 0 (ff = ff_min), M = m_min or m_max": "dE/dt = -B*v**2 - Delta*v",
+            "xdot < 0 (ff = ff_max), M = m_min or m_max": "dE/dt = -B*v**2 + Delta*v",
+            "where": "B = B_d + B_e, Delta = (ff_max - ff_min)/2, v = xdot"}
+MFB_JUMPS = {"xdot = 0": "any mass jump: Delta E = (M+ - M-)*v**2/2 = 0",
+             "xddot = 0, xdot != 0": ("g = M*xddot is continuous and dg/dt = -K*v there (K >= K_lo > 0): the "
+                                      "crossing is transversal from v*a > 0 to v*a < 0, i.e. m_max -> m_min only; "
+                                      "Delta E = (m_min - m_max)*v**2/2 <= 0"),
+             "law (56)": "ff jumps on xdot = 0 only (E does not depend on the active ff)"}
+MFB_REASON = ("energy with the active mass, E = M xdot^2/2 + K (x - x_mid)^2/2: dE/dt = -B xdot^2 - Delta |xdot| "
+              "<= 0 along the four modes, unchanged by mass jumps on xdot = 0, lowered by those on xddot = 0 (only "
+              "m_max -> m_min there, since dg/dt = -K xdot with K > 0); E bounded and non-increasing, xdot "
+              "Lipschitz and its dissipation integrable, so xdot -> 0 (Barbalat) and x converges to a rest point: "
+              "the state converges to the band, a set of rest points, not to one point")
+MFB_RATE = "no rate: convergence only"
+LOSS_ENERGY = ("E = M*v**2/2 + U(x), U(x) = -ff_mid*x + K_e*max(x - x_e, 0)**2/2 (K_d = 0): the feedforward's "
+               "potential and the environment's spring where x > x_e")
+LOSS_STEPS = (
+    "flows: dE/dt = -B*v**2 - Delta*|v| in contact, -B_d*v**2 - Delta*|v| in free motion (x < x_e), and "
+    "-B_d*v**2 - Delta*|v| + K_e*(x - x_e)*v <= 0 in unilateral free motion with x > x_e (force < 0 forces v < 0)",
+    "jumps: in free flight g = ff - B_d*v never changes sign (K_d = 0); an impact lowers g by B_e*v (max -> min "
+    "only); a unilateral separation keeps g; a linear one keeps m_min (g = ff_max - B_d*v > 0): E non-increasing",
+    "convergence: E bounded below (ff_mid > 0), radially unbounded; Barbalat gives xdot -> 0 and x converges to a "
+    "rest point, all of which lie in the band inside the environment",
+    "impacts: |v_exit| <= v_n (energies M v^2/2 + K_e y^2/2 - ff y per half-cycle, the one m_max -> m_min jump of "
+    "the last expansion at its largest speed); flight: ff_max d <= m_min v_exit^2/2 and m_max v_{n+1}^2/2 <= ff_min "
+    "d; so v_{n+1} <= r v_n, r = sqrt(m_min ff_min/(m_max ff_max)) (section 4, the B_d -> 0 limit of the Lambert-W "
+    "closed form, which it bounds)",
+)
+MFB_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box", "solver", "covers", "scope", "kind",
+            "status", "reason", "energy", "dEdt", "jumps", "conditions", "band", "rate", "contact_loss"}
+_DIGITS = 17
+
+
+def _q(x: Fraction) -> str:
+    return f"{x.numerator}/{x.denominator}"
+
+
+def exact_conditions(scenario: Scenario, box: EnvironmentBox) -> list[dict[str, Any]]:
+    """Every condition of the argument, evaluated in exact rationals from the scenario and box.
+
+    Parameters
+    ----------
+    scenario
+        Laws (39) and (56) with the ``allow`` policy.
+    box
+        Intervals of K_e and B_e.
+
+    Returns
+    -------
+    list of dict
+        ``{"condition", "value", "holds"}`` (value a ``"p/q"`` string): the contact conditions, the
+        flow identities at the corners of the box (coefficients of ``v^2``, ``x v`` and ``v`` of
+        ``dE/dt`` minus its claimed value, all zero), and the contact-loss preconditions.
+    """
+    ml, fl = scenario.mass_law, scenario.feedforward_law
+    assert ml is not None and fl is not None
+    imp, x_e = scenario.impedance, Fraction(scenario.environment.surface)
+    m_min, m_max = Fraction(ml.m_min), Fraction(ml.m_max)
+    ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
+    K_d, B_d = Fraction(imp.stiffness), Fraction(imp.damping)
+    K_lo, B_lo = K_d + Fraction(box.stiffness[0]), B_d + Fraction(box.damping[0])
+    delta, mid = (ff_max - ff_min) / 2, (ff_max + ff_min) / 2
+    out = [
+        {"condition": "K_lo = K_d + K_e,lo > 0 (E radially unbounded; xddot = 0 crossings transversal, m_max -> m_min)",
+         "value": _q(K_lo), "holds": K_lo > 0},
+        {"condition": "m_min > 0 (E positive definite in v)", "value": _q(m_min), "holds": m_min > 0},
+        {"condition": "m_max - m_min >= 0 (the jump on xddot = 0 lowers E)", "value": _q(m_max - m_min),
+         "holds": m_max >= m_min},
+        {"condition": "B_lo > 0 or Delta > 0 (dissipation where xdot != 0)", "value": _q(max(B_lo, delta)),
+         "holds": B_lo > 0 or delta > 0},
+    ]
+    if K_lo > 0:
+        for K_e in sorted({Fraction(box.stiffness[0]), Fraction(box.stiffness[1])}):
+            for B_e in sorted({Fraction(box.damping[0]), Fraction(box.damping[1])}):
+                K, B = K_d + K_e, B_d + B_e
+                x_mid = (mid + K_e * x_e) / K
+                for ff, side in ((ff_min, 1), (ff_max, -1)):
+                    # M a = c - B v - K x with c = ff + K_e x_e; dE/dt = v (M a) + K (x - x_mid) v
+                    c = ff + K_e * x_e
+                    residual = (-B - (-B), -K + K, c - K * x_mid - (-delta * side))  # v^2, x v, v
+                    out.append({"condition": f"dE/dt + B v^2 + Delta |v| = 0 identically, ff = "
+                                f"{'ff_min' if side > 0 else 'ff_max'}, K_e = {float(K_e):g}, B_e = {float(B_e):g}",
+                                "value": _q(max(abs(r) for r in residual)), "holds": all(r == 0 for r in residual)})
+    for name, holds, value in contact_loss_conditions(scenario, box):
+        out.append({"condition": "contact loss: " + name, "value": _q(value), "holds": holds})
+    return out
+
+
+def _factor(scenario: Scenario) -> dict[str, Any]:
+    ml, fl = scenario.mass_law, scenario.feedforward_law
+    assert ml is not None and fl is not None
+    r2 = Fraction(ml.m_min) * Fraction(fl.ff_min) / (Fraction(ml.m_max) * Fraction(fl.ff_max))
+    lo, hi = sqrt_bounds(r2, _DIGITS)
+    return {"formula": "r = sqrt(m_min*ff_min/(m_max*ff_max)), v_{n+1} <= r*v_n per impact",
+            "r_squared": _q(r2), "r_upper": _q(hi), "r_upper_float": _float_up(hi),
+            "phases": {"away": "m_min, ff_max", "back": "m_max, ff_min"}}
+
+
+def _float_up(x: Fraction) -> float:
+    f = float(x)
+    return math.nextafter(f, math.inf) if Fraction(f) < x else f
+
+
+def energy_fields(scenario: Scenario, box: EnvironmentBox, scope: Any) -> dict[str, Any]:
+    """The fields of the document that follow from the scenario and box (the checker rebuilds them)."""
+    loss = None
+    if scope.covers_contact_loss:
+        loss = {"energy": LOSS_ENERGY, "steps": list(LOSS_STEPS), "factor_per_impact": _factor(scenario),
+                "rest_set": "xdot = 0 and ff_min <= K_e (x - x_e) <= ff_max (in contact, K_d = 0)",
+                "contact_model": scenario.environment.contact}
+    return {"energy": MFB_ENERGY, "dEdt": dict(MFB_DEDT), "jumps": dict(MFB_JUMPS),
+            "conditions": exact_conditions(scenario, box), "band": band_description(scenario, box),
+            "rate": MFB_RATE, "contact_loss": loss, "reason": MFB_REASON}
+
+
+def check_mass_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                                out: Collector) -> tuple[Fraction | None, int]:
+    """Re-check a ``mass-feedforward-band`` document: every stated field rebuilt and compared, every
+    condition evaluated again exactly (no rate: returns ``None``)."""
+    check_common_fields(doc, MFB_KEYS, scope, out)
+    fields = energy_fields(scenario, box, scope)
+    for name, expected in fields.items():
+        if name == "conditions":
+            continue
+        if not json_equal(doc.get(name), expected):
+            out.fail(f"{name}: not what the energy argument gives for this scenario and box")
+    conditions = fields["conditions"]
+    if not json_equal(doc.get("conditions"), conditions):
+        out.fail("conditions: not the exact conditions of this scenario and box")
+    required = [c for c in conditions if not c["condition"].startswith("contact loss: ") or scope.covers_contact_loss]
+    for c in required:
+        out.condition(c["condition"], "energy", bool(c["holds"]), float(frac(c["value"])),
+                      f"condition fails exactly: {c['condition']} (value {c['value']})")
+    loss = fields["contact_loss"]
+    if loss is not None:  # the factor, once more from its square: r_upper >= sqrt(r^2) and r^2 < 1
+        r2, hi = frac(loss["factor_per_impact"]["r_squared"]), frac(loss["factor_per_impact"]["r_upper"])
+        out.condition("r_upper^2 >= r^2 (the stated factor bounds the proved one)", "factor", hi * hi >= r2,
+                      float(hi * hi - r2), "contact_loss.factor_per_impact: r_upper does not bound sqrt(r^2)")
+        out.condition("r_upper_float >= r_upper", "factor", Fraction(loss["factor_per_impact"]["r_upper_float"]) >= hi,
+                      0.0, "contact_loss.factor_per_impact: its float is below the bound")
+    return None, len(required) + (2 if loss is not None else 0)
+
+
+def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
+                                 scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """Does the certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same kind)?
+    The same laws (masses and band), ``K_d``, ``B_d`` and contact model, an environment box inside the
+    certificate's, and the same coverage of contact loss. No rate."""
+    from .scope import certificate_scope
+
+    a, b = (doc_scenario.mass_law, doc_scenario.feedforward_law), (scenario.mass_law, scenario.feedforward_law)
+    assert a[0] and a[1] and b[0] and b[1]
+    if (a[0].m_min, a[0].m_max, a[1].ff_min, a[1].ff_max) != (b[0].m_min, b[0].m_max, b[1].ff_min, b[1].ff_max):
+        out.fail(f"SCENARIO: expected m_min, m_max = {a[0].m_min:g}, {a[0].m_max:g} kg and ff_min, ff_max = "
+                 f"{a[1].ff_min:g}, {a[1].ff_max:g} N, got {b[0].m_min:g}, {b[0].m_max:g}, {b[1].ff_min:g}, "
+                 f"{b[1].ff_max:g}")
+    imp, doc_imp = scenario.impedance, doc_scenario.impedance
+    if (imp.stiffness, imp.damping, scenario.environment.contact) != (doc_imp.stiffness, doc_imp.damping,
+                                                                      doc_scenario.environment.contact):
+        out.fail(f"SCENARIO: expected K_d = {doc_imp.stiffness:g}, B_d = {doc_imp.damping:g} and contact model "
+                 f"'{doc_scenario.environment.contact}'")
+    if not (doc_box.stiffness[0] <= box.stiffness[0] <= box.stiffness[1] <= doc_box.stiffness[1]
+            and doc_box.damping[0] <= box.damping[0] <= box.damping[1] <= doc_box.damping[1]):
+        out.fail("SCENARIO: its environment box is not inside the certificate's")
+    if certificate_scope(scenario, box).covers_contact_loss is not doc.get("covers_contact_loss"):
+        out.fail("SCENARIO: its coverage of contact loss differs from the certificate's")
+    return None
