@@ -35,6 +35,7 @@ _EXPORTS = {
     "build_problem": "certificates",
     "certify": "certify",
     "certify_feedforward_band": "band",
+    "certify_mass_feedforward_band": "band",
     "check_along_trajectory": "certify",
     "exact_rate": "certificates",
     "lyapunov_value": "certify",
@@ -84,7 +85,7 @@ __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 if TYPE_CHECKING:  # static analysers see the eager imports
-    from .band import BandCertificate, certify_feedforward_band  # noqa: F401
+    from .band import BandCertificate, certify_feedforward_band, certify_mass_feedforward_band  # noqa: F401
     from .certificates import (  # noqa: F401
         CqlfResult,
         MassSwitchingProblem,

@@ -8,12 +8,15 @@ Which certificate a scenario gets is decided in one place, :func:`proofs.scope.c
   common-quadratic-function verdict and the exact rate;
 * feedforward law (56) alone with the ``allow`` policy and ``B > 0`` or a band > 0: convergence
   to the band of rest points by the energy argument (:mod:`proofs.band`);
+* laws (39) and (56) together, same conditions: convergence to the band by the energy with
+  the active mass (:mod:`proofs.exact_energy`, issued by :mod:`proofs.band`); no rate;
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
-* anything else (both laws together, law (52), the sampled-data loop, the skip/readjust
-  policies): not covered -- "cannot decide", never a certificate of a different system.
+* anything else (law (52), the skip/readjust policies): not covered -- "cannot decide", never
+  a certificate of a different system.
 
-Every certificate covers the contact dynamics (16) only; the document's ``covers`` says what
-it is about and what it leaves out (free motion, contact loss).
+The document's ``covers`` says what a certificate is about and what it leaves out; the band
+certificates extend over contact loss and re-impact where :func:`proofs.scope.contact_loss_conditions`
+hold (``covers_contact_loss``), with the factor per impact of section 4.
 
 Statuses and the exit codes of ``impswitch certify``: ``certified`` 0; ``infeasible`` (no
 function of this form exists for these sectors) and ``not-stable`` 1; ``inconclusive`` (solver
@@ -93,12 +96,22 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
                 sectors: int) -> Certificate:
     """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.band`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
+    from .band import energy_identities_hold
+    from .exact_energy import contact_loss_fields
+
     band = certify_feedforward_band(scenario, box)
-    doc = {**base, "kind": FEEDFORWARD_BAND, "status": band.status, **band.to_dict()}
-    summary = (f"{band.status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
+    loss = contact_loss_fields(scenario, scope)
+    status = band.status
+    if loss is not None and not all(energy_identities_hold()[k] for k in ("free", "free_inside")):
+        status = "inconclusive"  # pragma: no cover - the identities are parameter-free
+    doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss}
+    tail = ("" if loss is None else f"; covers contact loss ({loss['contact_model']} contact): impact velocities "
+            f"decrease at least geometrically, v_(n+1) <= r v_n with r = sqrt(ff_min/ff_max) <= "
+            f"{loss['factor_per_impact']['r_upper_float']:.6g} per impact")
+    summary = (f"{status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
                f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {box_text(box)}: "
-               f"{band.reason}{left_out}")
-    return Certificate(band.status, FEEDFORWARD_BAND, summary, doc)
+               f"{band.reason}{tail}{left_out}")
+    return Certificate(status, FEEDFORWARD_BAND, summary, doc)
 
 
 def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,

@@ -516,7 +516,7 @@ PWQ_KEYS = {"generator", "covers_contact_loss",
             "lyapunov", "margins", "exact_check"}
 BAND_KEYS = {"generator", "covers_contact_loss",
              "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
-             "energy", "dEdt", "band"}
+             "energy", "dEdt", "band", "contact_loss"}
 INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
 """Fields that record how the certificate was produced and decide nothing (the SDP's margin never
 decides the common-quadratic verdict by itself); they are not re-checked."""
@@ -623,16 +623,21 @@ def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fractio
 
 
 def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                 out: Collector) -> None:
+                 out: Collector) -> int:
     """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
     (proved by sympy in :mod:`proofs.band` when it is issued) and on the preconditions that the
-    scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band)."""
+    scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band); its
+    ``contact_loss`` extension is re-checked exactly (:func:`proofs.exact_energy.check_contact_loss`).
+    Returns the number of exact conditions."""
     check_common_fields(doc, BAND_KEYS, scope, out)
     if not json_equal(doc.get("band"), band_description(scenario, box)):
         out.fail("band: not the band of this scenario's law (56) and box")
     for name, expected in (("energy", BAND_ENERGY), ("dEdt", BAND_DEDT), ("reason", BAND_REASON)):
         if not json_equal(doc.get(name), expected):
             out.fail(f"{name}: not the energy argument of the band certificate")
+    from .exact_energy import check_contact_loss  # the contact-loss extension (section 3), shared by both kinds
+
+    return check_contact_loss(doc, scenario, box, scope, out)
 
 
 def covers_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,

@@ -67,7 +67,8 @@ from .checking import Collector, check_common_fields, frac, json_equal, sqrt_bou
 from .scope import band_description, contact_loss_conditions
 
 __all__ = ["MFB_KEYS", "MFB_ENERGY", "MFB_DEDT", "MFB_JUMPS", "MFB_REASON", "MFB_RATE", "LOSS_ENERGY",
-           "LOSS_STEPS", "energy_fields", "exact_conditions", "check_mass_feedforward_band",
+           "LOSS_STEPS", "energy_fields", "contact_loss_fields", "check_contact_loss",
+           "exact_conditions", "check_mass_feedforward_band",
            "covers_mass_feedforward_band"]
 
 MFB_ENERGY = ("E = M*v**2/2 + K*(x - x_mid)**2/2, M the active mass of law (39), K = K_d + K_e, "
@@ -91,8 +92,9 @@ LOSS_ENERGY = ("E = M*v**2/2 + U(x), U(x) = -ff_mid*x + K_e*max(x - x_e, 0)**2/2
 LOSS_STEPS = (
     "flows: dE/dt = -B*v**2 - Delta*|v| in contact, -B_d*v**2 - Delta*|v| in free motion (x < x_e), and "
     "-B_d*v**2 - Delta*|v| + K_e*(x - x_e)*v <= 0 in unilateral free motion with x > x_e (force < 0 forces v < 0)",
-    "jumps: in free flight g = ff - B_d*v never changes sign (K_d = 0); an impact lowers g by B_e*v (max -> min "
-    "only); a unilateral separation keeps g; a linear one keeps m_min (g = ff_max - B_d*v > 0): E non-increasing",
+    "mass jumps (law 39, when present): in free flight g = ff - B_d*v never changes sign (K_d = 0); an impact "
+    "lowers g by B_e*v (max -> min only); a unilateral separation keeps g; a linear one keeps m_min "
+    "(g = ff_max - B_d*v > 0): E non-increasing",
     "convergence: E bounded below (ff_mid > 0), radially unbounded; Barbalat gives xdot -> 0 and x converges to a "
     "rest point, all of which lie in the band inside the environment",
     "impacts: |v_exit| <= v_n (energies M v^2/2 + K_e y^2/2 - ff y per half-cycle, the one m_max -> m_min jump of "
@@ -162,8 +164,9 @@ def exact_conditions(scenario: Scenario, box: EnvironmentBox) -> list[dict[str, 
 
 def _factor(scenario: Scenario) -> dict[str, Any]:
     ml, fl = scenario.mass_law, scenario.feedforward_law
-    assert ml is not None and fl is not None
-    r2 = Fraction(ml.m_min) * Fraction(fl.ff_min) / (Fraction(ml.m_max) * Fraction(fl.ff_max))
+    assert fl is not None
+    m_min, m_max = (ml.m_min, ml.m_max) if ml is not None else (scenario.impedance.mass, scenario.impedance.mass)
+    r2 = Fraction(m_min) * Fraction(fl.ff_min) / (Fraction(m_max) * Fraction(fl.ff_max))
     lo, hi = sqrt_bounds(r2, _DIGITS)
     return {"formula": "r = sqrt(m_min*ff_min/(m_max*ff_max)), v_{n+1} <= r*v_n per impact",
             "r_squared": _q(r2), "r_upper": _q(hi), "r_upper_float": _float_up(hi),
@@ -175,13 +178,40 @@ def _float_up(x: Fraction) -> float:
     return math.nextafter(f, math.inf) if Fraction(f) < x else f
 
 
+def contact_loss_fields(scenario: Scenario, scope: Any) -> dict[str, Any] | None:
+    """The document's ``contact_loss`` field (both band kinds): the energy over free motion, the
+    steps, the factor per impact and the rest set, or ``None`` when the scope does not cover it."""
+    if not scope.covers_contact_loss:
+        return None
+    return {"energy": LOSS_ENERGY, "steps": list(LOSS_STEPS), "factor_per_impact": _factor(scenario),
+            "rest_set": "xdot = 0 and ff_min <= K_e (x - x_e) <= ff_max (in contact, K_d = 0)",
+            "contact_model": scenario.environment.contact}
+
+
+def check_contact_loss(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                       out: Collector) -> int:
+    """Compare the document's ``contact_loss`` with the rebuilt one and, when covered, re-check its
+    preconditions and factor exactly; returns the number of exact conditions."""
+    loss = contact_loss_fields(scenario, scope)
+    if not json_equal(doc.get("contact_loss"), loss):
+        out.fail("contact_loss: not what the energy argument gives for this scenario (factor, steps, rest set)")
+    if loss is None:
+        return 0
+    for name, holds, value in contact_loss_conditions(scenario, box):
+        out.condition("contact loss: " + name, "energy", holds, float(value),
+                      f"condition fails exactly: contact loss: {name} (value {_q(value)})")
+    f = loss["factor_per_impact"]
+    r2, hi = frac(f["r_squared"]), frac(f["r_upper"])
+    out.condition("r_upper^2 >= r^2 (the stated factor bounds the proved one)", "factor", hi * hi >= r2,
+                  float(hi * hi - r2), "contact_loss.factor_per_impact: r_upper does not bound sqrt(r^2)")
+    out.condition("r_upper_float >= r_upper", "factor", Fraction(f["r_upper_float"]) >= hi, 0.0,
+                  "contact_loss.factor_per_impact: its float is below the bound")
+    return len(contact_loss_conditions(scenario, box)) + 2
+
+
 def energy_fields(scenario: Scenario, box: EnvironmentBox, scope: Any) -> dict[str, Any]:
     """The fields of the document that follow from the scenario and box (the checker rebuilds them)."""
-    loss = None
-    if scope.covers_contact_loss:
-        loss = {"energy": LOSS_ENERGY, "steps": list(LOSS_STEPS), "factor_per_impact": _factor(scenario),
-                "rest_set": "xdot = 0 and ff_min <= K_e (x - x_e) <= ff_max (in contact, K_d = 0)",
-                "contact_model": scenario.environment.contact}
+    loss = contact_loss_fields(scenario, scope)
     return {"energy": MFB_ENERGY, "dEdt": dict(MFB_DEDT), "jumps": dict(MFB_JUMPS),
             "conditions": exact_conditions(scenario, box), "band": band_description(scenario, box),
             "rate": MFB_RATE, "contact_loss": loss, "reason": MFB_REASON}
@@ -194,25 +224,18 @@ def check_mass_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box:
     check_common_fields(doc, MFB_KEYS, scope, out)
     fields = energy_fields(scenario, box, scope)
     for name, expected in fields.items():
-        if name == "conditions":
+        if name in ("conditions", "contact_loss"):
             continue
         if not json_equal(doc.get(name), expected):
             out.fail(f"{name}: not what the energy argument gives for this scenario and box")
     conditions = fields["conditions"]
     if not json_equal(doc.get("conditions"), conditions):
         out.fail("conditions: not the exact conditions of this scenario and box")
-    required = [c for c in conditions if not c["condition"].startswith("contact loss: ") or scope.covers_contact_loss]
+    required = [c for c in conditions if not c["condition"].startswith("contact loss: ")]
     for c in required:
         out.condition(c["condition"], "energy", bool(c["holds"]), float(frac(c["value"])),
                       f"condition fails exactly: {c['condition']} (value {c['value']})")
-    loss = fields["contact_loss"]
-    if loss is not None:  # the factor, once more from its square: r_upper >= sqrt(r^2) and r^2 < 1
-        r2, hi = frac(loss["factor_per_impact"]["r_squared"]), frac(loss["factor_per_impact"]["r_upper"])
-        out.condition("r_upper^2 >= r^2 (the stated factor bounds the proved one)", "factor", hi * hi >= r2,
-                      float(hi * hi - r2), "contact_loss.factor_per_impact: r_upper does not bound sqrt(r^2)")
-        out.condition("r_upper_float >= r_upper", "factor", Fraction(loss["factor_per_impact"]["r_upper_float"]) >= hi,
-                      0.0, "contact_loss.factor_per_impact: its float is below the bound")
-    return None, len(required) + (2 if loss is not None else 0)
+    return None, len(required) + check_contact_loss(doc, scenario, box, scope, out)
 
 
 def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,

@@ -12,14 +12,20 @@ scenario               certificate                                              
 no law, or law (39)    piecewise-quadratic Lyapunov function in normalised time      searched
 law (56) alone         convergence to the band of rest points (energy argument)      proved
                        -- needs the ``allow`` policy, and ``B > 0`` or a band > 0
+laws (39) and (56)     convergence to the band (energy with the active mass,         proved
+                       :mod:`proofs.exact_energy`) -- the same conditions
 law (56), B = 0 and    none: an undamped oscillator conserves its energy             not stable
 ff_min = ff_max
-anything else          none (both laws together, law (52), the sampled-data loop,    out of scope
-                       the skip/readjust policies, K_d + K_e = 0)
+anything else          none (law (52), the skip/readjust policies, whose ff_max      out of scope
+                       depends on the run's history, K_d + K_e = 0)
 =====================  ===========================================================  =========
 
-Every certificate covers the contact dynamics (16) only: the phases where the robot is not in
-contact (free motion, contact loss and re-impact) are named in ``not_covered``. This module
+The piecewise-quadratic certificates cover the contact dynamics (16) only: the phases where the
+robot is not in contact (free motion, contact loss and re-impact) are named in ``not_covered``.
+The two band certificates extend over contact loss (``covers_contact_loss``) when every condition
+of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
+dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
+contact dynamics only. This module
 imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), so
 that ``impswitch verify`` can use it without a solver.
 """
@@ -52,10 +58,11 @@ INCOMPLETE = ("solutions with infinitely many events in finite time (Zeno): the 
 
 
 def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
-    """The exact preconditions of the contact-loss extension of the band certificate of both laws.
+    """The exact preconditions of the contact-loss extension of the band certificates (law (56), alone
+    or with law (39); without law (39) ``m_min = m_max = M_d``).
 
     Each entry is ``(condition, holds, value)`` with the value in exact rationals (the floats of
-    the scenario read exactly). Laws (39) and (56) are assumed present.
+    the scenario read exactly). Law (56) is assumed present.
 
     Parameters
     ----------
@@ -72,10 +79,11 @@ def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tup
         per-impact factor ``r^2 = m_min ff_min / (m_max ff_max) < 1`` of section 4.
     """
     ml, fl = scenario.mass_law, scenario.feedforward_law
-    assert ml is not None and fl is not None
+    assert fl is not None
+    m_min, m_max = (ml.m_min, ml.m_max) if ml is not None else (scenario.impedance.mass, scenario.impedance.mass)
     K_d, B_d = Fraction(scenario.impedance.stiffness), Fraction(scenario.impedance.damping)
     ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
-    r2 = Fraction(ml.m_min) * ff_min / (Fraction(ml.m_max) * ff_max) if ff_max > 0 else Fraction(1)
+    r2 = Fraction(m_min) * ff_min / (Fraction(m_max) * ff_max) if ff_max > 0 else Fraction(1)
     return [
         ("K_d = 0 (free flight M xddot + B_d xdot = ff, eq. 70)", K_d == 0, K_d),
         ("ff_min > 0 (law 56 brings the robot back to the surface)", ff_min > 0, ff_min),
@@ -205,8 +213,9 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
             where = "everywhere in the box" if B_hi == 0 else "at B_e = " + f"{box.damping[0]:g} N s/m in the box"
             return refuse(f"B_d + B_e = 0 {where} and ff_min = ff_max: an undamped oscillator conserves its energy "
                           "and never converges", verdict="not-stable")
+        loss, left = _contact_loss(scenario, box, covers)
         return Scope(FEEDFORWARD_BAND, "covered", "law (56) alone with the 'allow' policy, and B > 0 or a band > 0",
-                     covers, not_covered)
+                     covers, left, covers_contact_loss=loss)
     if laws == {MassSwitching, FeedforwardSwitching}:
         law = scenario.feedforward_law
         assert law is not None
@@ -217,17 +226,22 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         if not (B_lo > 0 or law.ff_max > law.ff_min):
             return refuse("both laws with B_d + B_e = 0 and ff_min = ff_max are never certified: law (56) is then a "
                           "constant feedforward and its band a point (certify law (39) alone instead)")
-        loss = all(ok for _, ok, _ in contact_loss_conditions(scenario, box))
-        if loss:
-            covers["phase"] = ("contact (eq. 16), free motion (eq. 70), contact loss and re-impact, contact model "
-                               f"'{scenario.environment.contact}'")
-            left: tuple[str, ...] = (INCOMPLETE,)
-        else:
-            failed = [name for name, ok, _ in contact_loss_conditions(scenario, box) if not ok]
-            left = (CONTACT_ONLY + " (the contact-loss extension needs: " + "; ".join(failed) + ")",)
+        loss, left = _contact_loss(scenario, box, covers)
         return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
                      "B > 0 or a band > 0", covers, left, covers_contact_loss=loss)
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
+
+
+def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:
+    """Whether the energy certificate extends over contact loss (all of :func:`contact_loss_conditions`),
+    with the phase it covers written into ``covers``, and what it leaves out."""
+    conditions = contact_loss_conditions(scenario, box)
+    if all(ok for _, ok, _ in conditions):
+        covers["phase"] = ("contact (eq. 16), free motion (eq. 70), contact loss and re-impact, contact model "
+                           f"'{scenario.environment.contact}'")
+        return True, (INCOMPLETE,)
+    failed = [name for name, ok, _ in conditions if not ok]
+    return False, (CONTACT_ONLY + " (the contact-loss extension needs: " + "; ".join(failed) + ")",)
 
 
 def band_description(scenario: Scenario, box: EnvironmentBox) -> dict[str, Any]:

@@ -30,8 +30,7 @@ Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, Enviro
 
 def _band_check(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                 out: Collector) -> tuple[Fraction | None, int]:
-    exact.check_feedforward_band(doc, scenario, box, scope, out)
-    return None, 0
+    return None, exact.check_feedforward_band(doc, scenario, box, scope, out)
 
 
 CHECKERS: dict[str, tuple[Check, Covers]] = {

@@ -349,3 +349,41 @@ def test_the_energy_checker_imports_no_solver_and_no_symbolic_algebra() -> None:
             "bad = [m for m in ('sympy', 'cvxpy', 'scipy') if m in sys.modules]; assert not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert proc.returncode == 0, proc.stderr
+
+
+# -- law (56) alone: the same extension over contact loss -----------------------------------------
+@pytest.mark.parametrize("contact", ["unilateral", "linear"])
+def test_law_56_alone_covers_contact_loss_with_the_factor_sqrt_ff_min_over_ff_max(contact: str) -> None:
+    scenario = bouncing(contact, laws=(FeedforwardSwitching(20.0, 40.0),))
+    cert = certify(scenario)
+    assert cert.certified and cert.kind == "feedforward-band" and cert.document["covers_contact_loss"] is True
+    r = cert.document["contact_loss"]["factor_per_impact"]["r_upper_float"]
+    assert r == pytest.approx(math.sqrt(0.5), rel=1e-15)
+    assert verify_certificate(cert.document, scenario).ok
+    assert largest_rise(scenario) <= 1e-12
+    v = impact_velocities(scenario)
+    assert len(v) >= 3 and max(b / a for a, b in itertools.pairwise(v)) <= r
+    for path, value in (("covers_contact_loss", False), ("contact_loss.factor_per_impact.r_squared", "1/4"),
+                        ("contact_loss", None)):
+        assert not verify_certificate(_edit(cert.document, path, value)).ok, path
+
+
+def test_fig10_is_certified_over_contact_loss_and_fig11_12_are_refused() -> None:
+    fig10 = certify(load_scenario(EXAMPLES / "fig10_allow.toml"))
+    assert fig10.certified and fig10.document["covers_contact_loss"] is True
+    for name in ("fig11_skip", "fig12_readjust_paper", "fig12_readjust_midpoint"):
+        assert certify(load_scenario(EXAMPLES / f"{name}.toml")).exit_code == 3, name
+
+
+def test_the_factor_per_impact_is_nearly_attained_without_damping() -> None:
+    """Law (56) alone, B_d = B_e = 0 (certified: the band dissipates): the engine's ratios of impact
+    velocities lie in [0.98 r, r], so the reported factor is a sharp bound, not a loose one."""
+    scenario = Scenario(Impedance(1.0, 0.0, 0.0, 20.0), Environment(1.0e6, 0.0, 0.0, "unilateral"),
+                        (FeedforwardSwitching(20.0, 40.0),), 2.0, -0.001, 2.0)
+    cert = certify(scenario)
+    assert cert.certified and cert.document["covers_contact_loss"] is True
+    r = cert.document["contact_loss"]["factor_per_impact"]["r_upper_float"]
+    v = impact_velocities(scenario)
+    ratios = [b / a for a, b in itertools.pairwise(v)]
+    assert len(ratios) >= 5 and max(ratios) <= r and ratios[0] >= 0.98 * r, (ratios, r)
+    assert largest_rise(scenario) <= 1e-12
