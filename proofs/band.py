@@ -18,6 +18,11 @@ band ``{xdot = 0, |K (x - x_mid)| <= Delta}``: the contact force at rest lies be
 the axis. Every point of the band is a rest point (a Filippov sliding equilibrium), so no
 function can certify convergence to a single point: a Lyapunov function for a point ``p``
 would have to decrease along the constant solutions at the other band points.
+
+Both laws together, (39) with (56), and the extension over contact loss and re-impact (section 4,
+``K_d = 0``): the energy with the *active* mass, whose argument, document fields and exact checker
+are in :mod:`proofs.exact_energy`; this module proves its identities symbolically
+(:func:`energy_identities_hold`) and issues it (:func:`certify_mass_feedforward_band`).
 """
 
 from __future__ import annotations

@@ -207,8 +207,9 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         assert law is not None
         if law.sliding != "allow":
             return refuse(f"the band certificate covers the 'allow' policy of law (56) only; policy "
-                          f"'{law.sliding}' changes the feedforward at run time (the robot may leave the surface), "
-                          "which the energy argument does not cover")
+                          f"'{law.sliding}' changes ff_max at run time from the history of the run (eq. 69; "
+                          "'readjust-paper' can even make it smaller than ff_min), which the energy argument does "
+                          "not cover")
         if not (B_lo > 0 or law.ff_max > law.ff_min):
             where = "everywhere in the box" if B_hi == 0 else "at B_e = " + f"{box.damping[0]:g} N s/m in the box"
             return refuse(f"B_d + B_e = 0 {where} and ff_min = ff_max: an undamped oscillator conserves its energy "
