@@ -6,29 +6,13 @@ continuous, or sampled with ``simulation.sample_rate``), the contact model and t
 environment box. :func:`certificate_scope` names the certificate that covers that system,
 or says why none does:
 
-=======================  =========================================================  ==========
-scenario                 certificate (kind)                                         verdict
-=======================  =========================================================  ==========
-no law, or law (39),     piecewise-quadratic Lyapunov function in normalised time   searched
-ideal loop               (``piecewise-quadratic``), every constant environment of
-                         a box
-law (56) alone, ideal    convergence to the band of rest points, energy argument    proved
-loop                     (``feedforward-band``) -- needs the ``allow`` policy, and
-                         ``B > 0`` or a band > 0
-laws (39) and (56),      convergence to the band, energy argument with the active   proved
-ideal loop               mass (``mass-feedforward-band``), same conditions
-sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
-(``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
-                         (39) alone or no law, one environment
-law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
-ff_min = ff_max
-anything else            none (law (52), the sampled loop with law (56) or a box,   out of
-                         policies not proved, both laws with B = 0 and a zero        scope
-                         band, K_d + K_e = 0)
-=======================  =========================================================  ==========
-
-Every certificate covers the contact dynamics (16) only: the phases where the robot is not in
-contact (free motion, contact loss and re-impact) are named in ``not_covered``. This module
+=======================  =========================================================  ===
+The piecewise-quadratic certificates cover the contact dynamics (16) only: the phases where the
+robot is not in contact (free motion, contact loss and re-impact) are named in ``not_covered``.
+The two band certificates extend over contact loss (``covers_contact_loss``) when every condition
+of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
+dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
+contact dynamics only. This module
 imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), so
 that ``impswitch verify`` can use it without a solver.
 """
@@ -36,6 +20,7 @@ that ``impswitch verify`` can use it without a solver.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
@@ -43,7 +28,7 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "point_box", "band_description", "BAND_ENERGY", "BAND_DEDT",
            "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "KINDS"]
+           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
@@ -55,6 +40,45 @@ KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MAS
 #: what no certificate of this package covers (yet), whatever the scenario
 CONTACT_ONLY = ("free motion and contact loss: the certificate is a statement about the contact dynamics "
                 "(eq. 16, x > x_e); a trajectory that leaves the surface and re-impacts is not covered")
+INCOMPLETE = ("solutions with infinitely many events in finite time (Zeno): the argument is about complete "
+              "solutions (defined for all t >= 0), as the hybrid engine computes them")
+
+
+def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
+    """The exact preconditions of the contact-loss extension of the band certificates (law (56), alone
+    or with law (39); without law (39) ``m_min = m_max = M_d``).
+
+    Each entry is ``(condition, holds, value)`` with the value in exact rationals (the floats of
+    the scenario read exactly). Law (56) is assumed present.
+
+    Parameters
+    ----------
+    scenario
+        The scenario (law (39) and law (56) present).
+    box
+        Intervals of K_e and B_e.
+
+    Returns
+    -------
+    list of tuple
+        ``K_d = 0`` (the free flight of eq. 70), ``ff_min > 0`` (the feedforward brings the robot back),
+        ``K_e > 0`` over the box (the environment's spring), dissipation in free flight, and the
+        per-impact factor ``r^2 = m_min ff_min / (m_max ff_max) < 1`` of section 4.
+    """
+    ml, fl = scenario.mass_law, scenario.feedforward_law
+    assert fl is not None
+    m_min, m_max = (ml.m_min, ml.m_max) if ml is not None else (scenario.impedance.mass, scenario.impedance.mass)
+    K_d, B_d = Fraction(scenario.impedance.stiffness), Fraction(scenario.impedance.damping)
+    ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
+    r2 = Fraction(m_min) * ff_min / (Fraction(m_max) * ff_max) if ff_max > 0 else Fraction(1)
+    return [
+        ("K_d = 0 (free flight M xddot + B_d xdot = ff, eq. 70)", K_d == 0, K_d),
+        ("ff_min > 0 (law 56 brings the robot back to the surface)", ff_min > 0, ff_min),
+        ("K_e > 0 over the box (the environment's spring)", Fraction(box.stiffness[0]) > 0, Fraction(box.stiffness[0])),
+        ("ff_max - ff_min > 0 or B_d > 0 (dissipation in free flight)", ff_max > ff_min or B_d > 0,
+         max(ff_max - ff_min, B_d)),
+        ("r^2 = m_min ff_min / (m_max ff_max) < 1 (impact velocities decrease geometrically)", r2 < 1, r2),
+    ]
 
 
 @dataclass(frozen=True)
@@ -170,26 +194,42 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         assert law is not None
         if law.sliding != "allow":
             return refuse(f"the band certificate covers the 'allow' policy of law (56) only; policy "
-                          f"'{law.sliding}' changes the feedforward at run time (the robot may leave the surface), "
-                          "which the energy argument does not cover")
+                          f"'{law.sliding}' changes ff_max at run time from the history of the run (eq. 69; "
+                          "'readjust-paper' can even make it smaller than ff_min), which the energy argument does "
+                          "not cover")
         if not (B_lo > 0 or law.ff_max > law.ff_min):
             where = "everywhere in the box" if B_hi == 0 else "at B_e = " + f"{box.damping[0]:g} N s/m in the box"
             return refuse(f"B_d + B_e = 0 {where} and ff_min = ff_max: an undamped oscillator conserves its energy "
                           "and never converges", verdict="not-stable")
+        loss, left = _contact_loss(scenario, box, covers)
         return Scope(FEEDFORWARD_BAND, "covered", "law (56) alone with the 'allow' policy, and B > 0 or a band > 0",
-                     covers, not_covered)
+                     covers, left, covers_contact_loss=loss)
     if laws == {MassSwitching, FeedforwardSwitching}:
         law = scenario.feedforward_law
         assert law is not None
         if law.sliding != "allow":
             return refuse(f"the band certificate of both laws covers the 'allow' policy of law (56) only; policy "
-                          f"'{law.sliding}' changes the feedforward at run time")
+                          f"'{law.sliding}' changes ff_max at run time from the history of the run (eq. 69), "
+                          "which the energy argument does not cover")
         if not (B_lo > 0 or law.ff_max > law.ff_min):
             return refuse("both laws with B_d + B_e = 0 and ff_min = ff_max are never certified: law (56) is then a "
                           "constant feedforward and its band a point (certify law (39) alone instead)")
+        loss, left = _contact_loss(scenario, box, covers)
         return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
-                     "B > 0 or a band > 0", covers, not_covered)
+                     "B > 0 or a band > 0", covers, left, covers_contact_loss=loss)
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
+
+
+def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:
+    """Whether the energy certificate extends over contact loss (all of :func:`contact_loss_conditions`),
+    with the phase it covers written into ``covers``, and what it leaves out."""
+    conditions = contact_loss_conditions(scenario, box)
+    if all(ok for _, ok, _ in conditions):
+        covers["phase"] = ("contact (eq. 16), free motion (eq. 70), contact loss and re-impact, contact model "
+                           f"'{scenario.environment.contact}'")
+        return True, (INCOMPLETE,)
+    failed = [name for name, ok, _ in conditions if not ok]
+    return False, (CONTACT_ONLY + " (the contact-loss extension needs: " + "; ".join(failed) + ")",)
 
 
 def band_description(scenario: Scenario, box: EnvironmentBox) -> dict[str, Any]:

@@ -17,11 +17,12 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from . import exact, exact_sampled
+from . import exact, exact_energy, exact_sampled
 from .checking import CertificateFormatError, Collector, ExactCheck, Rejected, document_model
 from .scope import (
     FEEDFORWARD_BAND,
     KINDS,
+    MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
     SAMPLED_PIECEWISE_QUADRATIC,
     certificate_scope,
@@ -37,14 +38,14 @@ Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, Enviro
 
 def _band_check(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                 out: Collector) -> tuple[Fraction | None, int]:
-    exact.check_feedforward_band(doc, scenario, box, scope, out)
-    return None, 0
+    return None, exact.check_feedforward_band(doc, scenario, box, scope, out)
 
 
 CHECKERS: dict[str, tuple[Check, Covers]] = {
     PIECEWISE_QUADRATIC: (exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic),
     FEEDFORWARD_BAND: (_band_check, exact.covers_feedforward_band),
     SAMPLED_PIECEWISE_QUADRATIC: (exact_sampled.check_sampled, exact_sampled.covers_sampled),
+    MASS_FEEDFORWARD_BAND: (exact_energy.check_mass_feedforward_band, exact_energy.covers_mass_feedforward_band),
 }
 """For each certificate kind: the checker of a document of its own scenario (returns the certified
 rate of its box, or ``None``, and the number of exact conditions) and the test that it covers
