@@ -6,7 +6,29 @@ continuous, or sampled with ``simulation.sample_rate``), the contact model and t
 environment box. :func:`certificate_scope` names the certificate that covers that system,
 or says why none does:
 
-=======================  =========================================================  ===
+=======================  =========================================================  ==========
+scenario                 certificate (kind)                                         verdict
+=======================  =========================================================  ==========
+no law, or law (39),     piecewise-quadratic Lyapunov function in normalised time   searched
+ideal loop               (``piecewise-quadratic``), every constant environment of
+                         a box
+law (56) alone, ideal    convergence to the band of rest points, energy argument    proved
+loop                     (``feedforward-band``) -- needs the ``allow`` policy, and
+                         ``B > 0`` or a band > 0
+laws (39) and (56),      convergence to the band, energy argument with the active   proved
+ideal loop               mass (``mass-feedforward-band``, :mod:`proofs.exact_energy`),
+                         same conditions
+sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
+(``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
+                         (39) alone or no law, one environment
+law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
+ff_min = ff_max
+anything else            none (law (52), the sampled loop with law (56) or a box,   out of
+                         the skip/readjust policies, whose ff_max depends on the    scope
+                         run's history, both laws with B = 0 and a zero band,
+                         K_d + K_e = 0)
+=======================  =========================================================  ==========
+
 The piecewise-quadratic certificates cover the contact dynamics (16) only: the phases where the
 robot is not in contact (free motion, contact loss and re-impact) are named in ``not_covered``.
 The two band certificates extend over contact loss (``covers_contact_loss``) when every condition
