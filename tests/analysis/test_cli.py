@@ -71,7 +71,8 @@ def test_certify_exit_codes_and_document(tmp_path: Path) -> None:
     both = tmp_path / "both.toml"
     text = (ROOT / "examples" / "paper_mass.toml").read_text()
     both.write_text(text + "\n[switching.feedforward]\nmin = 1000.0\nmax = 1200.0\n")
-    assert main(["certify", str(both)]) == 3  # not covered: cannot decide, exit 3
+    assert main(["certify", str(both)]) == 0  # both laws: the band certificate with the active mass
+    assert main(["certify", "example:fig12_readjust_paper"]) == 3  # a history-dependent ff_max: cannot decide
     assert run("certify", "example:paper_mass", "--sectors", "6").returncode == 2
     proc = run("simulate", "example:paper_mass_robust")
     assert proc.returncode == 2 and "intervals are accepted by `impswitch certify` only" in proc.stderr
