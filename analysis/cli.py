@@ -180,8 +180,7 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
 
 def _cmd_verify(args: argparse.Namespace) -> int:
     from proofs.checking import CertificateFormatError, parse_document
-    from proofs.exact import INFORMATIONAL
-    from proofs.verify import verify_certificate
+    from proofs.verify import CHECKERS, verify_certificate
 
     outs = file_outputs("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
     path = Path(args.certificate)
@@ -212,14 +211,16 @@ def _cmd_verify(args: argparse.Namespace) -> int:
             print("covers: " + "; ".join(check.covers.get("laws", [])) + f"; {check.covers.get('loop')}; "
                   f"{check.covers.get('phase')}")
             if check.rate is not None:
-                print(f"certified rate: alpha >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero)")
+                print(f"certified rate: >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero)")
             if args.scenario:
-                rate = "" if check.scenario_rate is None else f" at alpha >= {float(check.scenario_rate):.9g} 1/s"
+                rate = "" if check.scenario_rate is None else f" at a rate >= {float(check.scenario_rate):.9g} 1/s"
                 print(f"covers SCENARIO {args.scenario} (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
                       f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m){rate}")
+            print("covers contact loss and re-impact: " + ("yes" if doc["covers_contact_loss"] else "no"))
             for item in check.covers.get("not_covered", []):
                 print(f"not covered: {item}")
-            print("not re-checked (how it was produced, claims nothing): " + ", ".join(INFORMATIONAL))
+            print("not re-checked (how it was produced, claims nothing): "
+                  + ", ".join(CHECKERS[doc["kind"]].informational))
         else:
             print(f"NOT verified: {len(check.failures)} failure(s)")
             for failure in check.failures:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from fractions import Fraction
-from typing import Any
+from typing import Any, NamedTuple
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
@@ -29,7 +29,7 @@ from .scope import (
     point_box,
 )
 
-__all__ = ["verify_certificate", "CHECKERS"]
+__all__ = ["verify_certificate", "CHECKERS", "KindChecker"]
 
 Check = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Any, Collector], "tuple[Fraction | None, int]"]
 Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, EnvironmentBox, Collector],
@@ -41,15 +41,30 @@ def _band_check(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
     return None, exact.check_feedforward_band(doc, scenario, box, scope, out)
 
 
-CHECKERS: dict[str, tuple[Check, Covers]] = {
-    PIECEWISE_QUADRATIC: (exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic),
-    FEEDFORWARD_BAND: (_band_check, exact.covers_feedforward_band),
-    SAMPLED_PIECEWISE_QUADRATIC: (exact_sampled.check_sampled, exact_sampled.covers_sampled),
-    MASS_FEEDFORWARD_BAND: (exact_energy.check_mass_feedforward_band, exact_energy.covers_mass_feedforward_band),
+class KindChecker(NamedTuple):
+    """How one certificate kind is re-checked."""
+
+    check: Check
+    """``check(doc, doc_scenario, doc_box, scope, out) -> (rate of its box or None, number of exact conditions)``"""
+    covers: Covers
+    """``covers(doc, doc_scenario, doc_box, scenario, box, out) -> rate of that scenario or None`` (in scope
+    for the same kind already)"""
+    informational: tuple[str, ...]
+    """The fields that record how the certificate was produced and decide nothing: not re-checked."""
+
+
+_PRODUCED = ("generator", "solver")
+CHECKERS: dict[str, KindChecker] = {
+    PIECEWISE_QUADRATIC: KindChecker(exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic,
+                                     exact.INFORMATIONAL),
+    FEEDFORWARD_BAND: KindChecker(_band_check, exact.covers_feedforward_band, _PRODUCED),
+    SAMPLED_PIECEWISE_QUADRATIC: KindChecker(exact_sampled.check_sampled, exact_sampled.covers_sampled,
+                                             exact_sampled.SAMPLED_INFORMATIONAL),
+    MASS_FEEDFORWARD_BAND: KindChecker(exact_energy.check_mass_feedforward_band,
+                                       exact_energy.covers_mass_feedforward_band, _PRODUCED),
 }
-"""For each certificate kind: the checker of a document of its own scenario (returns the certified
-rate of its box, or ``None``, and the number of exact conditions) and the test that it covers
-another scenario (returns that scenario's certified rate, or ``None``)."""
+"""For each certificate kind: its checker, its coverage test and its informational fields."""
+
 
 
 def verify_certificate(doc: Any, scenario: Scenario | None = None, box: EnvironmentBox | None = None) -> ExactCheck:
@@ -90,7 +105,7 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         if doc["kind"] not in CHECKERS:
             raise Rejected(f"the document certifies nothing (kind '{doc['kind']}': "
                            f"{doc.get('reason', 'no reason given')})")
-        check, covered_by = CHECKERS[doc["kind"]]
+        check, covered_by, _ = CHECKERS[doc["kind"]]
         doc_scenario, doc_box = document_model(doc)
         scope = certificate_scope(doc_scenario, doc_box)
         covers = scope.to_dict()
