@@ -14,6 +14,15 @@ The state is then on the negative ``a`` axis, scaled by ``-rho``: the map is lin
 ray-to-ray, so every half cycle multiplies the state by ``rho`` and lasts ``tau_1 + tau_2``,
 and the exact exponential rate of the switched system is ``-ln(rho) / (tau_1 + tau_2)``.
 Both modes must oscillate (otherwise the trajectory does not cycle).
+
+When the ``m_min`` mode does not oscillate (``B^2 >= 4 K m_min``) its real eigenvectors
+``(1, lambda)``, ``lambda < 0``, lie in the quadrants where ``v a < 0`` -- its own. A trajectory
+that enters such a quadrant across ``a = 0`` turns clockwise towards the slow eigenvector, which it
+cannot cross (it is invariant), so it stays there and decays at the slow eigenvalue
+``(B - sqrt(B^2 - 4 K m_min)) / (2 m_min)``; every trajectory off the fast eigenvector gets there
+within one turn (the ``m_max`` mode's eigenvectors are not in its quadrants, so it never stops
+turning). That is the exact rate then (:func:`exact_decay_rate`), and it is continuous with the
+half-cycle rate at ``B^2 = 4 K m_min`` (both are ``sqrt(K / m_min)``).
 """
 
 from __future__ import annotations
@@ -21,7 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["HalfCycle", "half_cycle_map"]
+__all__ = ["HalfCycle", "half_cycle_map", "exact_decay_rate", "box_exact_rate"]
 
 
 @dataclass(frozen=True)
@@ -109,3 +118,49 @@ def box_decay_rate(m_min: float, m_max: float, stiffness: tuple[float, float], d
             except ValueError:
                 return None
     return min(rates) + 0.0
+
+
+HALF_CYCLE = "half-cycle map"
+SLOW_EIGENVALUE = "slow eigenvalue"
+
+
+def exact_decay_rate(m_min: float, m_max: float, stiffness: float, damping: float) -> tuple[float, str] | None:
+    """The exact decay rate [1/s] of law (39) in contact and where it comes from.
+
+    ``(rate, "half-cycle map")`` when both modes oscillate (:func:`half_cycle_map`);
+    ``(rate, "slow eigenvalue")`` when the ``m_min`` mode does not (``B^2 >= 4 K m_min``: the
+    trajectory ends in an ``m_min`` quadrant on the slow eigenvector, see the module docstring;
+    ``rate = 2 K / (B + sqrt(B^2 - 4 K m_min))``, the slow eigenvalue written without
+    cancellation); ``None`` otherwise (only the reversed law, ``m_max < m_min``, can have an
+    oscillating ``m_min`` mode and a non-oscillating ``m_max`` mode).
+    """
+    try:
+        return half_cycle_map(m_min, m_max, stiffness, damping).rate, HALF_CYCLE
+    except ValueError:
+        disc = damping * damping - 4.0 * stiffness * m_min
+        if not (m_min > 0.0 and stiffness > 0.0 and disc >= 0.0 and damping > 0.0):
+            return None
+        return 2.0 * stiffness / (damping + math.sqrt(disc)), SLOW_EIGENVALUE
+
+
+def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], damping: tuple[float, float],
+                   grid: int = 1) -> tuple[float | None, str | None]:
+    """The smallest :func:`exact_decay_rate` over the grid of :func:`box_decay_rate` and its source:
+    ``"half-cycle map"``, ``"slow eigenvalue"``, or both joined by ``" and "`` when the grid has
+    points of either kind; ``(None, None)`` if a grid point has neither."""
+    def points(lo: float, hi: float, geometric: bool) -> list[float]:
+        if grid <= 1 or lo == hi:
+            return [lo]
+        if geometric and lo > 0:
+            return [lo * (hi / lo) ** (i / (grid - 1)) for i in range(grid)]
+        return [lo + (hi - lo) * i / (grid - 1) for i in range(grid)]
+
+    rates, sources = [], []
+    for K in points(*stiffness, geometric=True):
+        for B in points(*damping, geometric=False):
+            found = exact_decay_rate(m_min, m_max, K, B)
+            if found is None:
+                return None, None
+            rates.append(found[0])
+            sources.append(found[1])
+    return min(rates) + 0.0, " and ".join(s for s in (HALF_CYCLE, SLOW_EIGENVALUE) if s in sources)

@@ -58,14 +58,13 @@ import cvxpy as cp
 import numpy as np
 
 from hybrid import EnvironmentBox, Scenario
-from hybrid.return_map import box_decay_rate
+from hybrid.return_map import box_exact_rate
 
 from .exact import (
     ExactCheck,
     Matrix,
     analytic_cqlf_verdict,
     check_lyapunov,
-    cone_matrix,
     contact_intervals,
     cqlf_oracle,
     cqlf_verdict,
@@ -77,7 +76,7 @@ from .exact import (
 )
 
 __all__ = ["MassSwitchingProblem", "PwqResult", "CqlfResult", "build_problem", "search_pwq",
-           "search_cqlf", "shorten_narendra", "exact_rate"]
+           "search_cqlf", "shorten_narendra", "exact_rate", "exact_rate_and_source", "place_rays", "ray_scales"]
 
 SOLVER = "CLARABEL"
 
@@ -89,6 +88,150 @@ def _q(x: float) -> Fraction:
 def _s(x: Fraction) -> str:
     return f"{x.numerator}/{x.denominator}"
 
+
+RAY_DENOMINATOR = 10**6
+"""Rays are rationals within ``1 / RAY_DENOMINATOR`` of the angle placed (only exactness matters)."""
+
+FLOW_FLOOR = 0.005
+"""The angular speed of the flow is floored at this fraction of its maximum over the quadrant
+before it is inverted into a ray density (a mode with a real eigenvector stops turning there)."""
+
+_QUADRATURE = 512
+
+
+def angular_speed(theta: np.ndarray, r: float, zeta: float) -> np.ndarray:
+    """``-dtheta/dtau`` of the flow ``dy/dtau = A(M, zeta) y`` at the angle ``theta`` of ``y``.
+
+    With ``y = (cos theta, sin theta)`` and ``r = m_min / M``:
+    ``omega = r cos^2 + 2 zeta r sin cos + sin^2`` (positive: clockwise; zero on a real eigenvector).
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    return r * c * c + 2.0 * zeta * r * s * c + s * s
+
+
+def quadrant_split(sectors: int, placement: str = "adaptive") -> tuple[int, int]:
+    """Sectors per quadrant ``(n_max, n_min)`` for ``m_max`` (quadrants 0, 2) and ``m_min`` (1, 3).
+
+    ``"uniform"``: ``N / 4`` each. ``"adaptive"``: three fifths of each half turn to the ``m_max``
+    quadrants, ``n_max = floor((3 N / 2 + 2) / 5)`` (32 sectors: 10 and 6; 40: 12 and 8), where a
+    large mass ratio makes the function vary fastest (:func:`ray_scales`). A function of the
+    sector count only, so one compiled problem serves every ``(m_min, m_max, zeta)`` of a sector
+    count (the rays themselves are Parameters of it)."""
+    if sectors < 4 or sectors % 4:
+        raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {sectors}")
+    half = sectors // 2
+    if placement == "uniform":
+        return half // 2, half // 2
+    n_max = (3 * half + 2) // 5
+    return n_max, half - n_max
+
+
+def place_rays(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction], sectors: int,
+               placement: str = "adaptive") -> tuple[tuple[Fraction, Fraction], ...]:
+    """The rays of the ``sectors`` cones, counter-clockwise from ``(1, 0)``, exact rationals.
+
+    ``"uniform"``: equal angles. ``"adaptive"``: in each quadrant the rays split the *flow time*
+    of the quadrant's mode (law (39)) into equal parts: the angular density is
+    ``1 / max(|omega(theta)|, FLOW_FLOOR max omega)`` with :func:`angular_speed` ``omega``
+    (the largest over the ends of the ``zeta`` interval), so the rays crowd where the flow turns
+    slowly -- near ``xddot = 0`` in the ``m_max`` quadrants of a large mass ratio, near a real or
+    almost real eigenvector of a (nearly) overdamped ``m_min`` mode. The four axes are always rays.
+    """
+    n_max, n_min = quadrant_split(sectors, placement)
+    axes = ((Fraction(1), Fraction(0)), (Fraction(0), Fraction(1)), (Fraction(-1), Fraction(0)),
+            (Fraction(0), Fraction(-1)))
+    rays: list[tuple[Fraction, Fraction]] = []
+    for q in range(4):
+        n = n_max if q % 2 == 0 else n_min
+        rays.append(axes[q])
+        if n == 1:
+            continue
+        base = q * math.pi / 2
+        if placement == "uniform":
+            angles = base + np.arange(1, n) * (math.pi / 2) / n
+        elif placement == "adaptive":
+            r = float(m_min / (m_max if q % 2 == 0 else m_min))
+            grid = base + np.linspace(0.0, math.pi / 2, _QUADRATURE + 1)
+            speed = np.min([np.abs(angular_speed(grid, r, float(z))) for z in dict.fromkeys(zeta)], axis=0)
+            density = 1.0 / np.maximum(speed, FLOW_FLOOR * float(speed.max()))
+            mid = 0.5 * (density[1:] + density[:-1])
+            cum = np.concatenate(([0.0], np.cumsum(mid)))
+            angles = np.interp(np.arange(1, n) / n * cum[-1], cum, grid)
+        else:
+            raise ValueError(f"placement: expected 'adaptive' or 'uniform', got {placement!r}")
+        for theta in angles:
+            rays.append((Fraction(math.cos(theta)).limit_denominator(RAY_DENOMINATOR),
+                         Fraction(math.sin(theta)).limit_denominator(RAY_DENOMINATOR)))
+    return tuple(rays)
+
+
+
+def _log_scale(theta: np.ndarray, r: float, zeta: float, alpha: float, floor: float) -> np.ndarray:
+    """``d ln l / d(-theta)`` of :func:`ray_scales` on a quadrant grid (``theta`` increasing)."""
+    c, s = np.cos(theta), np.sin(theta)
+    growth = (1.0 - r) * s * c - 2.0 * zeta * r * s * s  # u^T A u: d ln|y| / dtau on the direction u
+    speed = np.abs(angular_speed(theta, r, zeta))
+    return (growth + alpha) / np.maximum(speed, floor * float(speed.max()))
+
+
+def ray_scales(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction], split: tuple[int, int],
+               rays: tuple[tuple[Fraction, Fraction], ...]) -> tuple[tuple[Fraction, Fraction], ...]:
+    """Lengths ``(l_1, l_2)`` of the first and last ray of each sector for the solver's coordinates.
+
+    The solver writes sector ``s``'s function in the coordinates ``y = c_1 l_1 r_1 + c_2 l_2 r_2``
+    (:class:`_Compiled`). Any positive lengths give the same certificates; these make ``V`` of
+    order one on every scaled ray, so that one absolute margin suits every sector (the function
+    of a large mass ratio varies by many orders of magnitude around the circle). They follow
+    the half cycle of law (39) from ``(0, 1)``: ``ln l = ln|y| + alpha tau`` along the flow
+    (``d ln|y| / dtau = u^T A u`` on the direction ``u``, ``dtau = d(-theta) / omega``, ``omega``
+    floored as in :func:`place_rays`), the jump ``m_min / m_max`` on ``xdot = 0`` included, with the
+    ``alpha`` that closes the half cycle (for an oscillating pair of modes the exact rate). The
+    lengths are powers of two (short exact rationals); ``l_2`` differs from the next sector's
+    ``l_1`` only on an axis (the jump).
+    """
+    z = float(sum(dict.fromkeys(zeta), Fraction(0))) / len(dict.fromkeys(zeta))
+    grid = np.linspace(0.0, math.pi / 2, _QUADRATURE + 1)
+    parts = []
+    for q, mass in ((0, m_max), (3, m_min)):  # the half cycle: quadrant 0 (m_max), then 3 (m_min)
+        theta = q * math.pi / 2 + grid
+        r = float(m_min / mass)
+        parts.append((theta, r))
+
+    def integrals(alpha: float) -> list[np.ndarray]:
+        out = []
+        for theta, r in parts:
+            f = _log_scale(theta, r, z, alpha, FLOW_FLOOR)
+            step = 0.5 * (f[1:] + f[:-1]) * (theta[1] - theta[0])
+            out.append(np.concatenate((np.cumsum(step[::-1])[::-1], [0.0])))  # from theta to the top
+        return out
+
+    jump = math.log(float(m_min / m_max))
+    lo, hi = integrals(0.0), integrals(1.0)
+    total = lambda ints: ints[0][0] + ints[1][0]  # noqa: E731  ln l at the end of the half cycle, before the jump
+    slope = total(hi) - total(lo)
+    alpha = -(total(lo) + jump) / slope if slope else 0.0
+    ints = integrals(alpha)
+    q0 = ints[0]  # quadrant 0 from its top (0, 1), ln l = 0 there
+    q3 = q0[0] + ints[1]  # quadrant 3 from its top (1, 0)
+
+    def log_length(ray: tuple[Fraction, Fraction], side_of: int) -> float:
+        theta = math.atan2(float(ray[1]), float(ray[0])) % (2 * math.pi)
+        q = side_of
+        local = theta - q * math.pi / 2
+        if q % 2 == 0:  # quadrants 0 and 2 (m_max), the same by symmetry
+            return float(np.interp(min(max(local, 0.0), math.pi / 2), grid, q0))
+        return float(np.interp(min(max(local, 0.0), math.pi / 2), grid, q3))  # 1 and 3 (m_min)
+
+    def power_of_two(x: float) -> Fraction:
+        return Fraction(2) ** int(round(min(max(x, -40.0), 40.0) / math.log(2)))
+
+    quadrants = _sector_quadrants(split)
+    out = []
+    N = len(rays)
+    for s in range(N):
+        q = quadrants[s]
+        out.append((power_of_two(log_length(rays[s], q)), power_of_two(log_length(rays[(s + 1) % N], q))))
+    return tuple(out)
 
 @dataclass(frozen=True)
 class MassSwitchingProblem:
@@ -104,6 +247,12 @@ class MassSwitchingProblem:
         The box of the contact ``K = K_d + K_e`` and ``B = B_d + B_e`` (floats, for rates).
     sectors
         Total number of sectors ``N`` (a multiple of 4).
+    placement
+        How the rays are placed (:func:`place_rays`): ``"adaptive"`` (equal flow time of each
+        quadrant's mode, the default) or ``"uniform"`` (equal angles).
+    rays
+        The ``N`` rays, counter-clockwise from ``(1, 0)``, computed from the above: sector ``s``
+        is the cone from ``rays[s]`` to ``rays[s + 1]``.
     """
 
     m_min: Fraction
@@ -112,22 +261,23 @@ class MassSwitchingProblem:
     stiffness: tuple[float, float]
     damping: tuple[float, float]
     sectors: int
+    placement: str = "adaptive"
     rays: tuple[tuple[Fraction, Fraction], ...] = field(init=False)
+    scales: tuple[tuple[Fraction, Fraction], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if self.sectors < 4 or self.sectors % 4:
-            raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {self.sectors}")
-        n = self.sectors // 4
-        rays = []
-        for q in range(4):
-            for j in range(n):
-                theta = (q + j / n) * math.pi / 2
-                if j == 0:
-                    rays.append(((1, 0), (0, 1), (-1, 0), (0, -1))[q])
-                else:  # a rational ray near the angle: only its exactness matters
-                    rays.append((Fraction(math.cos(theta)).limit_denominator(10**6),
-                                 Fraction(math.sin(theta)).limit_denominator(10**6)))
-        object.__setattr__(self, "rays", tuple((Fraction(a), Fraction(b)) for a, b in rays))
+        rays = place_rays(self.m_min, self.m_max, self.zeta, self.sectors, self.placement)
+        object.__setattr__(self, "rays", rays)
+        object.__setattr__(self, "scales", ray_scales(self.m_min, self.m_max, self.zeta, self.split, rays))
+
+    @property
+    def split(self) -> tuple[int, int]:
+        """Sectors per quadrant of ``m_max`` and of ``m_min`` (:func:`quadrant_split`)."""
+        return quadrant_split(self.sectors, self.placement)
+
+    def sector_quadrant(self, s: int) -> int:
+        """The quadrant (0..3, counter-clockwise from ``(1, 0)``) of sector ``s``."""
+        return _sector_quadrants(self.split)[s]
 
     def quadrant_mass(self, q: int) -> Fraction:
         """Law (39): ``m_max`` in quadrants 0 and 2 (``v a > 0``), ``m_min`` in 1 and 3."""
@@ -155,11 +305,18 @@ class MassSwitchingProblem:
         return self.time_scale(self.stiffness[0])
 
 
+DEFAULT_SECTORS = 40
+"""The default number of sectors: with the adaptive rays at least 90 % of the exact rate for every
+``m_max / m_min <= 50`` and ``zeta <= 2`` (32 sectors reach 88 % at ``mu = 50, zeta = 0.99``;
+``benchmarks/bench_certify.py``)."""
+
+
 def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
-                  sectors: int = 32) -> MassSwitchingProblem:
+                  sectors: int = DEFAULT_SECTORS, placement: str = "adaptive") -> MassSwitchingProblem:
     """The certificate problem of ``scenario``'s contact dynamics over the environment ``box``.
 
-    Without a mass law the two masses are equal (a single mode).
+    Without a mass law the two masses are equal (a single mode). ``placement``: the rays
+    (:func:`place_rays`).
     """
     env = scenario.environment
     law = scenario.mass_law
@@ -171,14 +328,21 @@ def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
     zeta = zeta_enclosure(K_exact, B_exact, m_min)  # rational, rounded outwards (re-checked by proofs.exact)
     K = (float(K_exact[0]), float(K_exact[1]))
     B = (float(B_exact[0]), float(B_exact[1]))
-    return MassSwitchingProblem(m_min, m_max, zeta, K, B, sectors)
+    return MassSwitchingProblem(m_min, m_max, zeta, K, B, sectors, placement)
 
 
 def exact_rate(problem: MassSwitchingProblem, grid: int = 1) -> float | None:
-    """The exact decay rate (half-cycle map, :func:`hybrid.half_cycle_map`) in 1/s, the
-    minimum over a ``grid x grid`` sampling of the box (corners included); ``None`` if a mode
-    does not oscillate somewhere in the box (:func:`hybrid.return_map.box_decay_rate`)."""
-    return box_decay_rate(float(problem.m_min), float(problem.m_max), problem.stiffness, problem.damping, grid)
+    """The exact decay rate in 1/s, the minimum over a ``grid x grid`` sampling of the box (corners
+    included): of the half-cycle map (:func:`hybrid.half_cycle_map`) where both modes oscillate,
+    the slow eigenvalue of the ``m_min`` mode where it does not
+    (:func:`hybrid.return_map.exact_decay_rate`); ``None`` if neither applies somewhere."""
+    return exact_rate_and_source(problem, grid)[0]
+
+
+def exact_rate_and_source(problem: MassSwitchingProblem, grid: int = 1) -> tuple[float | None, str | None]:
+    """:func:`exact_rate` and its source (``"half-cycle map"``, ``"slow eigenvalue"`` or both,
+    :func:`hybrid.return_map.box_exact_rate`): the document's ``exact_rate_source``."""
+    return box_exact_rate(float(problem.m_min), float(problem.m_max), problem.stiffness, problem.damping, grid)
 
 
 # -- common quadratic Lyapunov function -------------------------------------------------------
@@ -293,83 +457,121 @@ class PwqResult:
     alpha_exact: Fraction | None = None
 
 
+def _sector_quadrants(split: tuple[int, int]) -> tuple[int, ...]:
+    """The quadrant of each sector for ``split = (n_max, n_min)`` sectors per quadrant."""
+    return tuple(q for q in range(4) for _ in range(split[q % 2]))
+
+
+def _axis_sectors(split: tuple[int, int]) -> tuple[int, int, int, int]:
+    """The sector that starts on each axis ``(1, 0), (0, 1), (-1, 0), (0, -1)``."""
+    n_max, n_min = split
+    return 0, n_max, n_max + n_min, 2 * n_max + n_min
+
+
+def _ray_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) -> tuple[Matrix, Matrix, Fraction]:
+    """``R = [r1 r2]`` (columns), ``R^{-1}`` and ``det R`` (``> 0``: an opening in ``(0, pi)``), exactly."""
+    det = r1[0] * r2[1] - r2[0] * r1[1]
+    R = ((r1[0], r2[0]), (r1[1], r2[1]))
+    Rinv = ((r2[1] / det, -r2[0] / det), (-r1[1] / det, r1[0] / det))
+    return R, Rinv, det
+
+
+def _sector_flow(problem: MassSwitchingProblem, s: int) -> list[np.ndarray]:
+    """``(R L)^{-1} A (R L)`` of sector ``s`` at each ``zeta`` end, ``L = diag(l_1, l_2)``
+    (:func:`ray_scales`): the flow in the sector's scaled ray coordinates."""
+    R, Rinv, _ = _ray_matrix(*problem.sector_rays(s))
+    lengths = np.array([float(x) for x in problem.scales[s]])
+    Rf, Rif = np.array(R, dtype=float) * lengths, np.array(Rinv, dtype=float) / lengths[:, None]
+    return [Rif @ np.array(A, dtype=float) @ Rf
+            for A in problem.vertex_matrices(problem.quadrant_mass(problem.sector_quadrant(s)))]
+
+
+def _boundary_gains(problem: MassSwitchingProblem) -> np.ndarray:
+    """``(j l_1(k) / l_2(k - 1))^2`` on each axis (sector ``k`` starts there, ``j`` the jump of the
+    ray): ``V_k(r) >= V_{k-1}(J r)`` is ``d_k >= gain e_{k-1}`` in the scaled coordinates."""
+    N = problem.sectors
+    out = []
+    for q, k in enumerate(_axis_sectors(problem.split)):
+        j = problem.jump if q % 2 else Fraction(1)
+        out.append(float((j * problem.scales[k][0] / problem.scales[(k - 1) % N][1]) ** 2))
+    return np.array(out)
+
+
+_CONE = np.array([[0.0, 0.5], [0.5, 0.0]])
+"""The cone of a sector in its ray coordinates ``c`` (``y = c_1 r_1 + c_2 r_2``): ``c_1 c_2 >= 0``."""
+
+
 class _Compiled:
     """The cvxpy problem of a sector count, compiled once, ``alpha_hat`` a Parameter.
 
-    With ``problem`` the data are constants (the fastest compile, for one certificate); without,
-    the stiffness ratio ``m_min / M`` of the ``m_max`` quadrants, the damping entries
-    ``2 zeta m_min / M`` of every mode and vertex and the squared jump are cvxpy Parameters (DPP):
-    one compiled problem then serves every ``(m_min, m_max, zeta)`` of a certificate map or a sweep
-    (:meth:`load` sets them). The constraints are built by the same code either way.
+    Every sector's function is written in its own ray coordinates, ``y = c_1 r_1 + c_2 r_2``
+    (``R = [r_1 r_2]``): ``V = c^T Q_s c`` with ``Q_s = [[d_s, p_s], [p_s, e_s]]``, so ``d_s = V(r_1)``
+    and ``e_s = V(r_2)``; continuity across an internal ray is the *shared variable*
+    ``e_s = d_{s+1}`` (exact by construction), the cone is ``c_1 c_2 >= 0`` (a constant matrix) and
+    the flow ``dc/dtau = R^{-1} A R c``. The rays then enter only through the flow matrices
+    ``R^{-1} A(M, zeta) R`` of each sector and vertex, which are cvxpy Parameters (DPP: Parameter
+    times Variable) when no ``problem`` is given: one compiled problem serves every ``(m_min,
+    m_max, zeta)`` and every ray placement of a sector count (:meth:`load` sets them). With
+    ``problem`` they are constants (the fastest compile, for one certificate). The constraints are
+    built by the same code either way. :func:`_document` maps the solution back to
+    ``P_s = R^{-T} Q_s R^{-1}`` exactly (a congruence: definiteness is preserved exactly).
     """
 
-    def __init__(self, sectors: int, vertices: int, problem: MassSwitchingProblem | None = None) -> None:
-        probe = MassSwitchingProblem(Fraction(1), Fraction(1), (Fraction(1), Fraction(1)), (1.0, 1.0), (1.0, 1.0),
-                                     sectors)  # the rays depend on the number of sectors only
+    def __init__(self, sectors: int, vertices: int, problem: MassSwitchingProblem | None = None,
+                 placement: str = "adaptive") -> None:
         self.sectors, self.n_vertices = sectors, vertices
-        N, n = sectors, sectors // 4
+        split = problem.split if problem is not None else quadrant_split(sectors, placement)
+        self.split = split
+        N = sectors
+        quadrants, axes = _sector_quadrants(split), _axis_sectors(split)
         self.alpha = cp.Parameter(nonneg=True)
-        self.rho = cp.Parameter(nonneg=True)
-        self.jump2 = cp.Parameter(nonneg=True)
-        self.damping = {(q, v): cp.Parameter() for q in (0, 1) for v in range(vertices)}  # q 0: m_max, 1: m_min
+        self.gain = cp.Parameter(4, nonneg=True)
+        if problem is None:
+            self.flow: list[list[Any]] = [[cp.Parameter((2, 2)) for _ in range(vertices)] for _ in range(N)]
+        else:
+            self.flow = [_sector_flow(problem, s) for s in range(N)]
         self.t = cp.Variable()
-        self.P0 = [cp.Variable((2, 2), symmetric=True) for _ in range(4)]
-        self.ab = [[cp.Variable(2) for _ in range(n - 1)] for _ in range(4)]
+        self.d = cp.Variable(N)  # V on the first ray of each sector
+        self.p = cp.Variable(N)
+        self.e_axis = cp.Variable(4)  # V on each axis, seen from the sector that ends there
         self.mu = cp.Variable(N, nonneg=True)
         self.lam = [cp.Variable(vertices, nonneg=True) for _ in range(N)]
         self.vertices: list = []
         I2 = np.eye(2)
-        self.P: list[Any] = []
-        for q in range(4):
-            P = self.P0[q]
-            self.P.append(P)
-            for j in range(1, n):
-                S1, S2 = _ray_basis(probe.rays[q * n + j])
-                a, b = self.ab[q][j - 1][0], self.ab[q][j - 1][1]
-                P = P + a * S1 + b * S2
-                self.P.append(P)
+        self.Q: list[Any] = []
+        for s in range(N):
+            k = (s + 1) % N
+            end = self.e_axis[axes.index(k)] if k in axes else self.d[k]
+            self.Q.append(cp.bmat([[self.d[s], self.p[s]], [self.p[s], end]]))
         cons = [self.t <= 1]
         for s in range(N):
-            r1, r2 = probe.sector_rays(s)
-            E = np.array(cone_matrix(r1, r2), dtype=float)
-            P = self.P[s]
-            cons += [cp.trace(P) <= 1, _sym(P - self.mu[s] * E) >> self.t * I2]
-            q = (s // n) % 2  # law (39): m_max in quadrants 0 and 2
+            Q = self.Q[s]
+            cons += [cp.trace(Q) <= 1, Q - self.mu[s] * _CONE >> self.t * I2]
             for v in range(vertices):
-                A = self._A(q, v, problem)
-                L = A.T @ P + P @ A + 2 * self.alpha * P
-                cons.append(_sym(-L - self.lam[s][v] * E) >> self.t * I2)
-        for b in _boundaries(probe):
-            r = np.array(b["ray"], dtype=float)
-            if b["ray"][0] == 0:  # on xdot = 0, J = diag(1, m_min / m_max): (J r)^T P (J r) = jump^2 P_11
-                jump2 = self.jump2 if problem is None else float(problem.jump) ** 2
-                cons.append(r @ self.P[b["before"]] @ r - jump2 * self.P[b["after"]][1, 1] >= self.t)
-            else:
-                cons.append(r @ self.P[b["before"]] @ r - r @ self.P[b["after"]] @ r >= self.t)
+                F = self.flow[s][v]
+                L = F.T @ Q + Q @ F + 2 * self.alpha * Q
+                cons.append(_sym(-L - self.lam[s][v] * _CONE) >> self.t * I2)
+        for q, k in enumerate(axes):  # the flow turns clockwise: from sector k across its first ray into k - 1
+            # on xdot = 0, J = diag(1, m_min / m_max) maps the ray to jump times itself; on xddot = 0, J = I
+            gain = self.gain[q] if problem is None else _boundary_gains(problem)[q]
+            cons.append(self.d[k] - gain * self.e_axis[q] >= self.t)
         self.cp_problem = cp.Problem(cp.Maximize(self.t), cons)
+        self.quadrants = quadrants
         if problem is not None:
-            self.vertices = [problem.vertex_matrices(problem.quadrant_mass(s // n)) for s in range(N)]
-
-    def _A(self, q: int, v: int, problem: MassSwitchingProblem | None) -> Any:
-        """The mode matrix of quadrant parity ``q`` (0: m_max, 1: m_min) at zeta end ``v``."""
-        if problem is not None:
-            return np.array(problem.vertex_matrices(problem.m_max if q == 0 else problem.m_min)[v], dtype=float)
-        return cp.bmat([[0.0, 1.0], [-self.rho if q == 0 else -1.0, -self.damping[(q, v)]]])
+            self.vertices = [problem.vertex_matrices(problem.quadrant_mass(quadrants[s])) for s in range(N)]
 
     def load(self, problem: MassSwitchingProblem) -> None:
         """Set the Parameters from ``problem`` (same sectors and number of zeta ends)."""
         zetas = list(dict.fromkeys(problem.zeta))  # as MassSwitchingProblem.vertex_matrices
-        if problem.sectors != self.sectors or len(zetas) != self.n_vertices:
-            raise ValueError(f"problem: expected {self.sectors} sectors and {self.n_vertices} zeta ends, got "
-                             f"{problem.sectors} and {len(zetas)}")
-        r = problem.m_min / problem.m_max
-        self.rho.value = float(r)
-        self.jump2.value = float(problem.jump) ** 2
-        for v, z in enumerate(zetas):
-            self.damping[(1, v)].value = float(2 * z)
-            self.damping[(0, v)].value = float(2 * z * r)
-        n = problem.sectors // 4
-        self.vertices = [problem.vertex_matrices(problem.quadrant_mass(s // n)) for s in range(problem.sectors)]
+        if problem.sectors != self.sectors or len(zetas) != self.n_vertices or problem.split != self.split:
+            raise ValueError(f"problem: expected {self.sectors} sectors ({self.split} per quadrant) and "
+                             f"{self.n_vertices} zeta ends, got {problem.sectors} ({problem.split}) and {len(zetas)}")
+        self.gain.value = _boundary_gains(problem)
+        for s in range(problem.sectors):
+            for param, F in zip(self.flow[s], _sector_flow(problem, s), strict=True):
+                param.value = F
+        self.vertices = [problem.vertex_matrices(problem.quadrant_mass(self.quadrants[s]))
+                         for s in range(problem.sectors)]
 
     def solve(self, alpha_hat: float) -> tuple[str, float]:
         self.alpha.value = alpha_hat
@@ -382,76 +584,70 @@ class _Compiled:
 
 
 @functools.lru_cache(maxsize=16)
-def compiled_problem(sectors: int, vertices: int) -> _Compiled:
+def compiled_problem(sectors: int, vertices: int, placement: str = "adaptive") -> _Compiled:
     """The parametric compiled problem for ``sectors`` and ``vertices`` zeta ends, built once per
-    process (certificate maps and sweeps; see :func:`search_pwq`'s ``compiled``)."""
-    return _Compiled(sectors, vertices)
+    process (certificate maps and sweeps; see :func:`search_pwq`'s ``compiled``). The rays are
+    data of it (the flow Parameters), so it serves every problem of ``sectors`` and ``placement``
+    (the placement fixes the sectors per quadrant, :func:`quadrant_split`)."""
+    return _Compiled(sectors, vertices, placement=placement)
 
 
 def _sym(M: Any) -> Any:
     return (M + M.T) / 2
 
 
-def _ray_basis(r: tuple[Fraction, Fraction]) -> tuple[np.ndarray, np.ndarray]:
-    """``S1 = r p^T + p r^T``, ``S2 = p p^T`` with ``p`` normal to ``r``: ``r^T S r = 0``."""
-    R = np.array([float(r[0]), float(r[1])])
-    p = np.array([-R[1], R[0]])
-    return np.outer(R, p) + np.outer(p, R), np.outer(p, p)
-
-
-def _ray_basis_exact(r: tuple[Fraction, Fraction]) -> tuple[Any, Any]:
-    p = (-r[1], r[0])
-    S1 = tuple(tuple(r[i] * p[j] + p[i] * r[j] for j in range(2)) for i in range(2))
-    S2 = tuple(tuple(p[i] * p[j] for j in range(2)) for i in range(2))
-    return S1, S2
-
-
 def _boundaries(problem: MassSwitchingProblem) -> list[dict[str, Any]]:
     """The four switching rays with the sectors before and after (clockwise flow) and the jump."""
-    N, n = problem.sectors, problem.sectors // 4
+    N = problem.sectors
     one, zero, jump = Fraction(1), Fraction(0), problem.jump
     J_v = ((one, zero), (zero, jump))  # xdot changes sign: xddot scales by m_min / m_max
     J_a = ((one, zero), (zero, one))
-    last = n - 1
-    return [
-        # ray, from (clockwise) sector, to sector, jump
-        {"ray": (one, zero), "before": 0, "after": 3 * n + last, "J": J_a},            # a: + to -
-        {"ray": (zero, one), "before": n, "after": last, "J": J_v},                   # v: - to +
-        {"ray": (-one, zero), "before": 2 * n, "after": n + last, "J": J_a},          # a: - to +
-        {"ray": (zero, -one), "before": 3 * n, "after": 2 * n + last, "J": J_v},      # v: + to -
-    ][: 4 if N else 0]
+    rays = ((one, zero), (zero, one), (-one, zero), (zero, -one))  # a: + to -, v: - to +, a: - to +, v: + to -
+    return [{"ray": rays[q], "before": k, "after": (k - 1) % N, "J": J_v if q % 2 else J_a}
+            for q, k in enumerate(_axis_sectors(problem.split))]
+
+
+def _mat_mul(A: Matrix, B: Matrix) -> Matrix:
+    return tuple(tuple(sum((A[i][k] * B[k][j] for k in range(2)), Fraction(0)) for j in range(2))
+                 for i in range(2))  # type: ignore[return-value]
 
 
 def _document(problem: MassSwitchingProblem, comp: _Compiled, alpha_hat: Fraction) -> dict[str, Any]:
-    """The exact certificate document from the float solution (its exact binary values)."""
-    N, n = problem.sectors, problem.sectors // 4
-    P_exact = []
-    for q in range(4):
-        P = tuple(tuple(frac(float(x)) for x in row) for row in comp.P0[q].value)
-        P = ((P[0][0], P[0][1]), (P[0][1], P[1][1]))  # symmetric by construction
-        P_exact.append(P)
-        for j in range(1, n):
-            S1, S2 = _ray_basis_exact(problem.rays[q * n + j])
-            a, b = (frac(float(x)) for x in comp.ab[q][j - 1].value)
-            P = tuple(tuple(P[i][k] + a * S1[i][k] + b * S2[i][k] for k in range(2)) for i in range(2))
-            P_exact.append(P)
+    """The exact certificate document from the float solution (its exact binary values).
+
+    With ``L = diag(l_1, l_2)`` the ray lengths: ``P_s = R^{-T} L^{-1} Q_s L^{-1} R^{-1}`` and the
+    multipliers divided by ``l_1 l_2 det(R)^2`` (``(R L)^T E (R L) = l_1 l_2 det(R)^2`` times the cone
+    matrix of the ray coordinates, ``E`` = :func:`proofs.exact.cone_matrix`).
+    """
+    N = problem.sectors
+    d, p, e_axis = (np.asarray(x.value, dtype=float) for x in (comp.d, comp.p, comp.e_axis))
+    axes = _axis_sectors(problem.split)
     sectors = []
     for s in range(N):
         r1, r2 = problem.sector_rays(s)
-        lam = comp.lam[s].value
+        k = (s + 1) % N
+        end = e_axis[axes.index(k)] if k in axes else d[k]
+        l1, l2 = problem.scales[s]
+        Q = ((frac(float(d[s])) / (l1 * l1), frac(float(p[s])) / (l1 * l2)),
+             (frac(float(p[s])) / (l1 * l2), frac(float(end)) / (l2 * l2)))  # V in the unscaled ray coordinates
+        _, Rinv, det = _ray_matrix(r1, r2)
+        RinvT = ((Rinv[0][0], Rinv[1][0]), (Rinv[0][1], Rinv[1][1]))
+        P = _mat_mul(_mat_mul(RinvT, Q), Rinv)
+        P = ((P[0][0], P[0][1]), (P[0][1], P[1][1]))  # symmetric: a congruence of a symmetric matrix
+        det2 = det * det * l1 * l2
         sectors.append({
             "rays": [[_s(r1[0]), _s(r1[1])], [_s(r2[0]), _s(r2[1])]],
-            "mode": "m_max" if (s // n) % 2 == 0 else "m_min",
-            "P": [[_s(x) for x in row] for row in P_exact[s]],
-            "P_float": [[float(x) for x in row] for row in P_exact[s]],
-            "mu": _s(frac(max(float(comp.mu.value[s]), 0.0))),
+            "mode": "m_max" if problem.sector_quadrant(s) % 2 == 0 else "m_min",
+            "P": [[_s(x) for x in row] for row in P],
+            "P_float": [[float(x) for x in row] for row in P],
+            "mu": _s(frac(max(float(comp.mu.value[s]), 0.0)) / det2),
             "vertices": [[[_s(x) for x in row] for row in A] for A in comp.vertices[s]],
-            "lambda": [_s(frac(max(float(x), 0.0))) for x in lam],
+            "lambda": [_s(frac(max(float(x), 0.0)) / det2) for x in comp.lam[s].value],
         })
     boundaries = [{"ray": [_s(b["ray"][0]), _s(b["ray"][1])], "before": b["before"], "after": b["after"],
                    "J": [[_s(x) for x in row] for row in b["J"]]} for b in _boundaries(problem)]
-    continuity = [{"ray": [_s(problem.rays[q * n + j][0]), _s(problem.rays[q * n + j][1])],
-                   "left": q * n + j - 1, "right": q * n + j} for q in range(4) for j in range(1, n)]
+    continuity = [{"ray": [_s(problem.rays[k][0]), _s(problem.rays[k][1])], "left": k - 1, "right": k}
+                  for k in range(N) if k not in axes]
     return {"alpha": _s(alpha_hat), "sectors": sectors, "boundaries": boundaries, "continuity": continuity}
 
 

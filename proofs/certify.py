@@ -32,7 +32,7 @@ import numpy as np
 from hybrid import EnvironmentBox, Scenario, simulate
 
 from .band import certify_feedforward_band
-from .certificates import SOLVER, build_problem, exact_rate, search_cqlf, search_pwq
+from .certificates import DEFAULT_SECTORS, SOLVER, build_problem, exact_rate_and_source, search_cqlf, search_pwq
 from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound, verify_certificate
 from .scope import FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope, point_box
 
@@ -91,7 +91,8 @@ def _sampled_note(scenario: Scenario) -> str:
     return "; the modes of the sampled loop in contact: " + ", ".join(parts)
 
 
-def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: int = 32) -> Certificate:
+def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
+            sectors: int = DEFAULT_SECTORS) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
@@ -139,7 +140,7 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
                   f"({type(err).__name__}: {err})")
         return Certificate("inconclusive", PIECEWISE_QUADRATIC, reason,
                            {**base, "kind": "not-covered", "status": "inconclusive", "reason": reason})
-    rate = exact_rate(problem, grid=EXACT_RATE_GRID if not box.is_point else 1)
+    rate, rate_source = exact_rate_and_source(problem, grid=EXACT_RATE_GRID if not box.is_point else 1)
     alpha_n = result.alpha
     K_lo = Fraction(scenario.impedance.stiffness) + Fraction(box.stiffness[0])  # exactly, as the checker adds
     bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, K_lo, problem.m_min)
@@ -154,6 +155,7 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *, sectors: i
            "sectors": sectors, "alpha_normalized": alpha_n, "alpha": alpha,  # floats rounded toward zero
            "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
            "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
+           "exact_rate_source": rate_source,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
            "cqlf": cqlf.to_dict(), "lyapunov": result.document,
            "margins": dict(result.check.margins) if result.check else None,

@@ -724,7 +724,7 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
 PWQ_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
             "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
             "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
-            "lyapunov", "margins", "exact_check"}
+            "lyapunov", "margins", "exact_check", "exact_rate_source"}
 BAND_KEYS = {"generator", "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
              "energy", "dEdt", "band"}
 INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
@@ -797,12 +797,14 @@ def _verify_pwq(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
                      f"{float(bound):.9g} (rounded toward zero)")
     if doc.get("alpha_lower_bound") != f"{rate.numerator}/{rate.denominator}":
         out.fail("alpha_lower_bound: not the rational rate bound rebuilt from alpha, K_d + K_e and m_min")
-    from hybrid.return_map import box_decay_rate  # pure math: the exact rate of the half-cycle map
+    from hybrid.return_map import box_exact_rate  # pure math: half-cycle map, or the slow eigenvalue
 
-    exact = box_decay_rate(m_min, m_max, (float(K[0]), float(K[1])), (float(B[0]), float(B[1])),
-                           grid=1 if box.is_point else EXACT_RATE_GRID)
+    exact, source = box_exact_rate(m_min, m_max, (float(K[0]), float(K[1])), (float(B[0]), float(B[1])),
+                                   grid=1 if box.is_point else EXACT_RATE_GRID)
     if not _close(doc.get("exact_rate"), exact):
-        out.fail(f"exact_rate: the document says {doc.get('exact_rate')!r}, the half-cycle map gives {exact!r}")
+        out.fail(f"exact_rate: the document says {doc.get('exact_rate')!r}, the {source} gives {exact!r}")
+    if doc.get("exact_rate_source") != source:
+        out.fail(f"exact_rate_source: the document says {doc.get('exact_rate_source')!r}, expected {source!r}")
     ratio = (claimed / exact) if isinstance(claimed, (int, float)) and claimed and exact else None
     if not _close(doc.get("rate_ratio"), ratio):
         out.fail(f"rate_ratio: the document says {doc.get('rate_ratio')!r}, alpha / exact_rate is {ratio!r}")

@@ -55,9 +55,9 @@ def test_paper_parameters_certified_at_90_percent_of_the_exact_rate_with_no_cqlf
 
 
 def test_refinement_never_lowers_alpha() -> None:
-    """The sector sets are nested (4 | 8 | 16), so the feasible sets are too; bisection
-    resolves alpha to 1e-3 relative."""
-    alphas = [search_pwq(build_problem(PAPER, sectors=n)).alpha for n in (4, 8, 16)]
+    """The uniform sector sets are nested (4 | 8 | 16), so the feasible sets are too; bisection
+    resolves alpha to 1e-3 relative (the adaptive rays of different counts are not nested)."""
+    alphas = [search_pwq(build_problem(PAPER, sectors=n, placement="uniform")).alpha for n in (4, 8, 16)]
     for coarse, fine in zip(alphas, alphas[1:], strict=False):
         assert fine >= coarse * (1 - 2e-3)
     assert alphas[-1] <= exact_rate(build_problem(PAPER)) / build_problem(PAPER).worst_time_scale
@@ -188,3 +188,124 @@ def test_results_do_not_depend_on_the_units() -> None:
     stiff = Scenario(Impedance(1e-3, 0.1, 0.0, 1.0), Environment(1e9, 0.1, 0.0), (MassSwitching(1e-3, 2e-3),), 1e-3)
     doc = certify(stiff, sectors=16).document
     assert doc["status"] == "certified" and doc["alpha"] <= doc["exact_rate"]
+
+
+# -- P9 section 4: adaptive rays at large mass ratios, the exact rate beyond critical damping --------
+def _mass_ratio_scenario(mu: float, zeta: float, duration: float = 0.5):
+    """The paper's impedance with m_min = 10, m_max = 10 mu and B_e set for ``zeta = B / (2 sqrt(K m_min))``
+    (K = 1e5 N/m: w_K = 100 1/s)."""
+    from hybrid import Environment, Impedance, Scenario
+
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 2000.0 * zeta - 10.0, 0.0),
+                    (MassSwitching(10.0, 10.0 * mu),), duration)
+
+
+@pytest.mark.parametrize(("mu", "zeta", "uniform_ratio"), [
+    (50, 0.01, 0.578), (50, 0.5, 0.474), (20, 0.99, 0.421),  # the measured hard points of the issue
+    (50, 0.99, None), (20, 1.5, None), (50, 2.0, None),       # the hardest, and two beyond critical damping
+])
+def test_default_certificate_reaches_90_percent_of_the_exact_rate_at_large_mass_ratios(
+        mu: float, zeta: float, uniform_ratio: float | None) -> None:
+    cert = certify(_mass_ratio_scenario(mu, zeta))
+    doc = cert.document
+    assert cert.certified and doc["exact_check"]["ok"], cert.summary
+    assert doc["exact_rate_source"] == ("half-cycle map" if zeta < 1 else "slow eigenvalue")
+    assert 0.9 * doc["exact_rate"] <= doc["alpha"] <= doc["exact_rate"]
+    assert verify_certificate(doc, _mass_ratio_scenario(mu, zeta)).ok
+    if uniform_ratio is not None:  # the old equal angles at 32 sectors, for comparison
+        problem = build_problem(_mass_ratio_scenario(mu, zeta), sectors=32, placement="uniform")
+        old = search_pwq(problem).alpha * problem.worst_time_scale / doc["exact_rate"]
+        assert old == pytest.approx(uniform_ratio, abs=0.01)
+
+
+def test_beyond_critical_damping_the_exact_rate_is_the_slow_eigenvalue_of_the_simulation() -> None:
+    """zeta = 1.5, mu = 20: the m_min mode does not oscillate, the half-cycle map does not exist, and
+    the trajectory ends on the slow eigenvector of the m_min mode: the state's decay over the end of
+    a simulated run is the slow eigenvalue; the certified rate is below it and V decays at least at
+    the certified rate along the run."""
+    sc = _mass_ratio_scenario(20, 1.5, duration=0.3)
+    cert = certify(sc)
+    doc = cert.document
+    slow = 100.0 * (1.5 - math.sqrt(1.5 ** 2 - 1.0))  # w_K (zeta - sqrt(zeta^2 - 1))
+    assert doc["exact_rate"] == pytest.approx(slow, rel=1e-12) and doc["exact_rate_source"] == "slow eigenvalue"
+    traj = simulate(sc)
+    t = np.array([0.2, 0.3])  # after the m_max phase (about 0.07 s) and the fast mode's transient
+    s = traj.sample(t)
+    norm = np.hypot(s["velocity"], s["acceleration"] / 100.0)
+    simulated = -math.log(norm[1] / norm[0]) / (t[1] - t[0])
+    assert simulated == pytest.approx(slow, rel=1e-6)
+    assert doc["alpha"] <= simulated
+    assert check_along_trajectory(sc, cert) <= 1.0 + 1e-9
+
+
+def test_checker_rebuilds_the_exact_rate_source() -> None:
+    sc = _mass_ratio_scenario(20, 1.5)
+    doc = certify(sc, sectors=8).document
+    assert verify_certificate(doc).ok
+    for wrong in ("half-cycle map", None, "simulation"):
+        bad = copy.deepcopy(doc)
+        bad["exact_rate_source"] = wrong
+        check = verify_certificate(bad)
+        assert not check.ok and any("exact_rate_source" in f for f in check.failures)
+    bad = copy.deepcopy(doc)
+    del bad["exact_rate_source"]
+    assert not verify_certificate(bad).ok
+
+
+@pytest.mark.parametrize(("m_max", "box", "source"), [
+    (200.0, EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0)), "half-cycle map"),
+    (200.0, EnvironmentBox((1.0e5, 4.0e5), (1500.0, 3000.0)), "half-cycle map and slow eigenvalue"),
+])
+def test_robust_box_loses_no_more_than_the_box_forces(m_max: float, box: EnvironmentBox, source: str) -> None:
+    """The certified normalised rate is at least 90 % of the least exact normalised rate over the
+    box's zeta interval (which every zeta of the interval attains: what the box forces on one
+    certificate for the box), and the physical rate is below the exact rate minimum over the box."""
+    from hybrid.return_map import exact_decay_rate
+
+    sc = paper_scenario(MassSwitching(10.0, m_max))
+    cert = certify(sc, box)
+    doc = cert.document
+    assert cert.certified and doc["exact_rate_source"] == source, cert.summary
+    problem = build_problem(sc, box)
+    mu = float(problem.m_max / problem.m_min)
+    zetas = np.linspace(float(problem.zeta[0]), float(problem.zeta[1]), 401)
+    forced = min(exact_decay_rate(1.0, mu, 1.0, 2.0 * z)[0] for z in zetas)
+    assert 0.9 * forced <= doc["alpha_normalized"] <= forced
+    assert doc["exact_rate"] == pytest.approx(exact_rate(problem, grid=9), rel=1e-12)
+    assert doc["alpha"] <= doc["exact_rate"]
+    assert verify_certificate(doc, sc, box).ok
+
+
+@settings(max_examples=40, deadline=None)
+@given(mu=st.floats(1.0, 200.0), zeta=st.floats(0.0, 5.0), width=st.floats(0.0, 2.0),
+       sectors=st.sampled_from([4, 8, 12, 32, 40, 64]), placement=st.sampled_from(["adaptive", "uniform"]))
+def test_rays_are_exact_consecutive_and_contain_the_axes(mu: float, zeta: float, width: float, sectors: int,
+                                                         placement: str) -> None:
+    z = (Fraction(zeta), Fraction(zeta + width))
+    problem = MassSwitchingProblem(Fraction(1), Fraction(mu), z, (1.0, 1.0), (1.0, 1.0), sectors, placement)
+    rays = problem.rays
+    assert len(rays) == sectors and all(isinstance(c, Fraction) for r in rays for c in r)
+    angles = [math.atan2(float(r[1]), float(r[0])) % (2 * math.pi) for r in rays]
+    assert angles == sorted(angles) and angles[0] == 0.0
+    n_max, n_min = problem.split
+    assert 2 * (n_max + n_min) == sectors and n_max >= 1 and n_min >= 1
+    for k, axis in zip((0, n_max, n_max + n_min, 2 * n_max + n_min), ((1, 0), (0, 1), (-1, 0), (0, -1)), strict=True):
+        assert rays[k] == axis
+    for s in range(sectors):
+        (a, b), (c, d) = problem.sector_rays(s)
+        assert a * d - b * c > 0  # an opening in (0, pi)
+    assert all(lo > 0 and hi > 0 for lo, hi in problem.scales)
+
+
+def test_one_compiled_problem_serves_every_ray_placement() -> None:
+    """The rays are Parameters of the compiled problem: a problem of another mass ratio and damping
+    (other rays) on the cached compiled problem gives the certificate of its own compiled problem."""
+    from proofs.certificates import compiled_problem
+
+    comp = compiled_problem(16, 1)
+    for mu, zeta in ((50, 0.5), (2, 1.5)):
+        problem = _problem(mu, zeta, sectors=16)
+        on_cache, own = search_pwq(problem, compiled=comp), search_pwq(problem)
+        assert on_cache.status == own.status == "certified"
+        assert on_cache.alpha == pytest.approx(own.alpha, rel=3e-3)
+        assert check_lyapunov(on_cache.document, problem.m_min, problem.m_max, problem.zeta).ok
