@@ -20,7 +20,7 @@ For fixed ``P``, ``alpha`` and multiplier the decrease condition
 ``-(A^T P + P A + 2 alpha P) - lambda E >= 0`` is affine in ``(A, lambda)``, and ``A`` is affine in
 ``zeta``: holding at ``zeta_lo`` and ``zeta_hi`` (multipliers ``lambda_lo, lambda_hi``) it holds
 at every ``zeta`` in between (multiplier the same convex combination: a sum of positive
-semidefinite matrices). Everything else -- the sectors (axes and fixed rays), the crossing
+semidefinite matrices). Everything else -- the sectors (the axes and rays, fixed once for the whole box), the crossing
 directions (``dv/dtau = y_2`` on ``v = 0``; ``dy_2/dtau = -(m_min/M) v`` on ``y_2 = 0``), the jumps
 and positivity -- does not depend on the environment. Every ``(K_e, B_e)`` of the box maps to a
 ``zeta`` in ``[B_lo / (2 sqrt(K_hi m_min)), B_hi / (2 sqrt(K_lo m_min))]`` (enclosed by
@@ -36,13 +36,41 @@ is the physical question (an unknown but fixed environment).
 
 Certificate
 -----------
-A piecewise-quadratic ``V(y) = y^T P_s y`` on ``N`` sectors (each quadrant split into ``N / 4``
-cones), Johansson-Rantzer style: positive on each cone and decreasing at rate ``2 alpha`` by
-the S-procedure; continuous across the rays inside a quadrant -- exactly, by construction: the
-next matrix is the previous one plus ``a S1(r) + b S2(r)``, which vanish on the ray ``r``; and
-not increasing across each switching ray in the direction of the flow, jump included. The
-largest ``alpha`` is found by bisection on one compiled cvxpy problem (``alpha`` a Parameter,
-margins maximised). The solution counts only after the exact re-check of :mod:`proofs.exact`.
+A piecewise-quadratic ``V(y) = y^T P_s y`` on ``N`` sectors (each quadrant split into cones),
+Johansson-Rantzer style: positive on each cone and decreasing at rate ``2 alpha`` by the
+S-procedure; continuous across the rays inside a quadrant; and not increasing across each
+switching ray in the direction of the flow, jump included. The largest ``alpha`` is found by
+bisection on one compiled cvxpy problem (``alpha`` a Parameter, margins maximised). The solution
+counts only after the exact re-check of :mod:`proofs.exact`.
+
+Rays (issue P9, large mass ratios)
+----------------------------------
+With ``mu = m_max / m_min`` large the ``m_max`` mode is strongly anisotropic in ``y``: near
+``xddot = 0`` its flow turns at angular speed ``m_min / m_max`` against about 1 elsewhere, and a
+(nearly) overdamped ``m_min`` mode almost stops turning near its (almost) real eigenvector. Equal
+angles then waste most sectors (at 32 sectors 42-58 % of the exact rate for ``mu >= 20``). The
+default rays (:func:`place_rays`) split each quadrant into equal *flow times* of its own mode
+(law 39), the four axes always among them, and give three fifths of each half turn to the
+``m_max`` quadrants (:func:`quadrant_split`); with the default :data:`DEFAULT_SECTORS` = 40 the
+certified rate is at least 90 % of the exact one for every ``mu <= 50`` and ``zeta <= 2``
+(``benchmarks/bench_certify.py``; 32 sectors reach 88 % at ``mu = 50, zeta = 0.99``).
+
+The LMIs are written in each sector's own ray coordinates ``y = c_1 l_1 r_1 + c_2 l_2 r_2``
+(:class:`_Compiled`): the cone is then a constant matrix, continuity a shared variable (exact by
+construction) and the rays enter only through the flow matrices ``(R L)^{-1} A (R L)``, which are
+cvxpy Parameters -- one compiled problem of a sector count serves every mass ratio, damping and
+placement of a sweep. The lengths ``l`` (:func:`ray_scales`, powers of two) follow the growth of
+the state along the half cycle, so that ``V`` is of order one on every scaled ray: for a large
+``mu``, ``V`` on the unit circle spans many orders of magnitude, and one absolute margin would
+otherwise drown the small sectors in solver noise. The document states ``P_s`` in ``y``
+(``P_s = R^{-T} L^{-1} Q_s L^{-1} R^{-1}``, exactly): its format is unchanged.
+
+Exact rate
+----------
+:func:`exact_rate` is the half-cycle map where both modes oscillate and, where the ``m_min`` mode
+does not (``zeta >= 1``), the slow eigenvalue of the ``m_min`` mode: the trajectory then ends in
+an ``m_min`` quadrant on that eigenvector (:mod:`hybrid.return_map`). The document says which
+(``exact_rate_source``); the checker rebuilds both.
 """
 
 from __future__ import annotations
@@ -185,7 +213,7 @@ def ray_scales(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
     the half cycle of law (39) from ``(0, 1)``: ``ln l = ln|y| + alpha tau`` along the flow
     (``d ln|y| / dtau = u^T A u`` on the direction ``u``, ``dtau = d(-theta) / omega``, ``omega``
     floored as in :func:`place_rays`), the jump ``m_min / m_max`` on ``xdot = 0`` included, with the
-    ``alpha`` that closes the half cycle (for an oscillating pair of modes the exact rate). The
+    ``alpha`` that closes the half cycle (for an oscillating pair of modes close to the exact rate). The
     lengths are powers of two (short exact rationals); ``l_2`` differs from the next sector's
     ``l_1`` only on an axis (the jump).
     """
@@ -205,22 +233,24 @@ def ray_scales(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
             out.append(np.concatenate((np.cumsum(step[::-1])[::-1], [0.0])))  # from theta to the top
         return out
 
+    def total(ints: list[np.ndarray]) -> float:
+        """``ln l`` at the end of the half cycle, before the jump (linear in ``alpha``)."""
+        return float(ints[0][0] + ints[1][0])
+
     jump = math.log(float(m_min / m_max))
-    lo, hi = integrals(0.0), integrals(1.0)
-    total = lambda ints: ints[0][0] + ints[1][0]  # noqa: E731  ln l at the end of the half cycle, before the jump
-    slope = total(hi) - total(lo)
-    alpha = -(total(lo) + jump) / slope if slope else 0.0
+    lo, hi = total(integrals(0.0)), total(integrals(1.0))
+    alpha = -(lo + jump) / (hi - lo) if hi != lo else 0.0
     ints = integrals(alpha)
     q0 = ints[0]  # quadrant 0 from its top (0, 1), ln l = 0 there
     q3 = q0[0] + ints[1]  # quadrant 3 from its top (1, 0)
 
-    def log_length(ray: tuple[Fraction, Fraction], side_of: int) -> float:
-        theta = math.atan2(float(ray[1]), float(ray[0])) % (2 * math.pi)
-        q = side_of
-        local = theta - q * math.pi / 2
-        if q % 2 == 0:  # quadrants 0 and 2 (m_max), the same by symmetry
-            return float(np.interp(min(max(local, 0.0), math.pi / 2), grid, q0))
-        return float(np.interp(min(max(local, 0.0), math.pi / 2), grid, q3))  # 1 and 3 (m_min)
+    def log_length(ray: tuple[Fraction, Fraction], q: int) -> float:
+        """``ln l`` of ``ray`` seen from quadrant ``q`` (an axis: the end of the quadrant it bounds)."""
+        local = (math.atan2(float(ray[1]), float(ray[0])) - q * math.pi / 2) % (2 * math.pi)
+        if local > math.pi:  # just below the quadrant's first axis by rounding
+            local -= 2 * math.pi
+        local = min(max(local, 0.0), math.pi / 2)
+        return float(np.interp(local, grid, q0 if q % 2 == 0 else q3))  # quadrants 0, 2 and 1, 3 alike
 
     def power_of_two(x: float) -> Fraction:
         return Fraction(2) ** int(round(min(max(x, -40.0), 40.0) / math.log(2)))
@@ -232,6 +262,7 @@ def ray_scales(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
         q = quadrants[s]
         out.append((power_of_two(log_length(rays[s], q)), power_of_two(log_length(rays[(s + 1) % N], q))))
     return tuple(out)
+
 
 @dataclass(frozen=True)
 class MassSwitchingProblem:
