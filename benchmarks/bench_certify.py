@@ -4,7 +4,7 @@ Prints one JSON object: for N = 4, 8, 16, 32 sectors the wall time of the whole 
 (CQLF search, compiled rate bisection, exact rational re-check, exact rate), the number of
 solves, the certified rate and its ratio to the exact rate; and, as a baseline measured in the
 same run, the bisection with the problem rebuilt at every step (no cvxpy Parameter) at 32
-sectors. Target: 32 sectors in under 2 s.
+sectors (and the default, 40). Target: the default sectors in under 2 s.
 
 Issue P9 section 4 (strength at large mass ratios): the certified / exact rate ratio over the grid
 zeta in {0.01, 0.1, 0.5, 0.99, 1.5, 2} x mu = m_max / m_min in {1, 2, 5, 10, 20, 50} (normalised
@@ -174,8 +174,8 @@ def main() -> None:
         "robust_boxes": boxes,
         "scenario": "examples/paper_mass.toml",
         "rows": rows,
-        "target_seconds_32_sectors": 2.0,
-        "meets_target": rows[-1]["seconds"] < 2.0,
+        "target_seconds_default_sectors": 2.0,
+        "meets_target": rows[-1]["seconds"] < 2.0,  # the whole certify (CQLF, compile, bisection, checks)
         "bisection_32_rebuilt_each_step_s": rebuilt,
         "bisection_32_compiled_once_s": reused,
         "ratio_rebuilt_over_compiled": rebuilt / reused,
