@@ -297,7 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "exit 0 certified, 1 not certified")
     p.add_argument("scenario", help="scenario TOML file (environment stiffness/damping may be intervals "
                    "[lo, hi]), or example:NAME")
-    p.add_argument("--sectors", type=int, default=32, metavar="N", help="number of sectors (multiple of 4)")
+    p.add_argument("--sectors", type=int, default=40, metavar="N",
+                   help="number of sectors of a piecewise-quadratic function (multiple of 4; default 40)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search the lowest sample rate in [1, 1e7] Hz (within 5%%) at which it is "
