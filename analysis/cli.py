@@ -111,8 +111,9 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
 def _cmd_certify(args: argparse.Namespace) -> int:
     outs = file_outputs("certify", args, ("--json", args.json), inputs=[args.scenario])
-    from proofs.exact import MAX_SECTORS
+    from proofs.exact import DEFAULT_SECTORS, MAX_SECTORS
 
+    args.sectors = DEFAULT_SECTORS if args.sectors is None else args.sectors
     if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
                          f"re-checks), got {args.sectors}")
@@ -297,8 +298,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "exit 0 certified, 1 not certified")
     p.add_argument("scenario", help="scenario TOML file (environment stiffness/damping may be intervals "
                    "[lo, hi]), or example:NAME")
-    p.add_argument("--sectors", type=int, default=40, metavar="N",
-                   help="number of sectors of a piecewise-quadratic function (multiple of 4; default 40)")
+    p.add_argument("--sectors", type=int, default=None, metavar="N",
+                   help="number of sectors of a piecewise-quadratic function (multiple of 4; default "
+                        "proofs.exact.DEFAULT_SECTORS, 40: 90 %% of the exact rate up to m_max/m_min = 50)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search the lowest sample rate in [1, 1e7] Hz (within 5%%) at which it is "

@@ -6,7 +6,7 @@ Stability certificates of the contact dynamics (LMI search with cvxpy + Clarabel
 rational re-check)::
 
     from proofs import certify
-    cert = certify(scenario, box, sectors=32)   # .status, .summary, .document (JSON)
+    cert = certify(scenario, box)   # .status, .summary, .document (JSON)
 
 The symbolic part re-derives every numbered equation of the paper from the model, compares
 it with the printed transcription and renders the result::

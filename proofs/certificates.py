@@ -89,6 +89,7 @@ from hybrid import EnvironmentBox, Scenario
 from hybrid.return_map import box_exact_rate
 
 from .exact import (
+    DEFAULT_SECTORS,
     ExactCheck,
     Matrix,
     analytic_cqlf_verdict,
@@ -104,7 +105,8 @@ from .exact import (
 )
 
 __all__ = ["MassSwitchingProblem", "PwqResult", "CqlfResult", "build_problem", "search_pwq",
-           "search_cqlf", "shorten_narendra", "exact_rate", "exact_rate_and_source", "place_rays", "ray_scales"]
+           "search_cqlf", "shorten_narendra", "exact_rate", "exact_rate_and_source", "place_rays", "ray_scales",
+           "DEFAULT_SECTORS"]
 
 SOLVER = "CLARABEL"
 
@@ -334,12 +336,6 @@ class MassSwitchingProblem:
     @property
     def worst_time_scale(self) -> float:
         return self.time_scale(self.stiffness[0])
-
-
-DEFAULT_SECTORS = 40
-"""The default number of sectors: with the adaptive rays at least 90 % of the exact rate for every
-``m_max / m_min <= 50`` and ``zeta <= 2`` (32 sectors reach 88 % at ``mu = 50, zeta = 0.99``;
-``benchmarks/bench_certify.py``)."""
 
 
 def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,

@@ -87,7 +87,7 @@ __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite
            "mode_matrix", "contact_intervals", "shorten_narendra", "is_common_quadratic",
            "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "check_piecewise_quadratic",
            "covers_piecewise_quadratic", "check_feedforward_band", "covers_feedforward_band", "PWQ_KEYS",
-           "BAND_KEYS", "INFORMATIONAL"]
+           "BAND_KEYS", "INFORMATIONAL", "DEFAULT_SECTORS", "MAX_SECTORS"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
@@ -98,6 +98,10 @@ _BOUNDARY_KEYS = {"ray", "before", "after", "J"}
 _CONTINUITY_KEYS = {"ray", "left", "right"}
 _LYAPUNOV_KEYS = {"alpha", "sectors", "boundaries", "continuity"}
 MAX_SECTORS = 128  # as `impswitch certify --sectors` allows
+DEFAULT_SECTORS = 40
+"""The default number of sectors: with the adaptive rays at least 90 % of the exact rate for every
+``m_max / m_min <= 50`` and ``zeta <= 2`` (32 sectors reach 88 % at ``mu = 50, zeta = 0.99``;
+``benchmarks/bench_certify.py``)."""
 MAX_COST = 150_000_000  # sum over the sectors' rationals of len^2: the exact arithmetic's cost, about 1.5 s
 COORDINATES = ("w_K = sqrt((K_d + K_e) / m_min), tau = w_K t, y = (xdot, xddot / w_K); "
                "dy/dtau = A(mode, zeta) y with A(M, zeta) = [[0, 1], [-m_min/M, -2 zeta m_min/M]], "
