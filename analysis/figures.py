@@ -236,7 +236,8 @@ def certified_decay(out: Path, cert_doc: dict, traj: Trajectory) -> Figure:
     fig, ax = plt.subplots(figsize=(7.2, 4.2), constrained_layout=True)
     ax.semilogy(t * 1e3, V, lw=1.2, label="V along the run (certificate)")
     ax.semilogy(t * 1e3, bound, "--", label=f"certified bound, alpha = {alpha:.3f} 1/s")
-    ax.semilogy(t * 1e3, exact, ":", label=f"exact rate {cert_doc['exact_rate']:.3f} 1/s ({cert_doc['exact_rate_source']})")
+    source = cert_doc["exact_rate_source"]
+    ax.semilogy(t * 1e3, exact, ":", label=f"exact rate {cert_doc['exact_rate']:.3f} 1/s ({source})")
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("V (normalised)")
     title = "Energy decay of the mass-switched run (m 10/20 kg) with the certified rate"
