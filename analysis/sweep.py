@@ -310,8 +310,10 @@ def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.n
 def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> tuple[np.ndarray, list[str]]:
     """The ``certified_rate`` [1/s] and its note for each scenario.
 
-    The rate is the exactly verified ``alpha sqrt((K_d + K_e) / m_min)``, rounded toward zero. It
-    is NaN where no piecewise-quadratic certificate covers the scenario (decided by
+    The rate is the exactly verified ``alpha sqrt((K_d + K_e) / m_min)``, rounded toward zero, of the
+    piecewise-quadratic function of the masses: the certificate's rate for law (39) or no law, its
+    rate toward the band (``rate_to_band``) for law (56) alone or with law (39). It is NaN where no
+    such certificate covers the scenario (decided by
     :func:`proofs.scope.certificate_scope`, as ``impswitch certify`` decides it), where none is
     found, or where the normalised problem is beyond the solver (that point only); the note
     says which: ``certified: ...``, ``not certified: ...``, ``not covered: <reason>``,
@@ -319,7 +321,7 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
     """
     from proofs.certificates import build_problem
     from proofs.exact import float_toward_zero, rate_lower_bound
-    from proofs.scope import PIECEWISE_QUADRATIC, certificate_scope
+    from proofs.scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope
 
     rates, notes = np.full(len(scenarios), np.nan), []
     for i, sc in enumerate(scenarios):
@@ -327,7 +329,7 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
         if scope.kind is None:
             notes.append(("not stable: " if scope.verdict == "not-stable" else "not covered: ") + scope.reason)
             continue
-        if scope.kind != PIECEWISE_QUADRATIC:
+        if scope.kind not in (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND):
             notes.append(f"not a rate: a {scope.kind} certificate covers this scenario (impswitch certify)")
             continue
         try:
@@ -341,7 +343,8 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
             continue
         K_lo = Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness)
         rates[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), K_lo, problem.m_min))
-        notes.append("certified: ideal loop, contact dynamics")
+        notes.append("certified: ideal loop, contact dynamics" + ("" if scope.kind == PIECEWISE_QUADRATIC else
+                                                                   ", the rate toward the band"))
     return rates, notes
 
 

@@ -35,9 +35,17 @@ import numpy as np
 from hybrid import EnvironmentBox, Scenario, simulate
 
 from .band import certify_feedforward_band
-from .certificates import DEFAULT_SECTORS, SOLVER, build_problem, exact_rate_and_source, search_cqlf, search_pwq
-from .exact import COORDINATES, EXACT_RATE_GRID, float_toward_zero, frac, rate_lower_bound
-from .exact_energy import MFB_RATE
+from .certificates import (
+    DEFAULT_SECTORS,
+    SOLVER,
+    MassSwitchingProblem,
+    PwqResult,
+    build_problem,
+    exact_rate_and_source,
+    search_cqlf,
+    search_pwq,
+)
+from .exact import BAND_RATE, COORDINATES, EXACT_RATE_GRID, NO_BAND_RATE, float_toward_zero, frac, rate_lower_bound
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled_certificate import issue_sampled
 from .scope import (
@@ -102,6 +110,46 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
 
 
+def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int
+                 ) -> tuple[MassSwitchingProblem, PwqResult, dict[str, Any]]:
+    """Search the piecewise-quadratic function of the contact dynamics of law (39) (or the constant
+    mass) over ``box`` and return the problem, the result and the document's fields of the function
+    (:data:`proofs.exact.PWQ_FUNCTION_KEYS`; the rates are ``None`` unless certified)."""
+    problem = build_problem(scenario, box, sectors=sectors)
+    result = search_pwq(problem)
+    K_lo = Fraction(scenario.impedance.stiffness) + Fraction(box.stiffness[0])  # exactly, as the checker adds
+    bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, K_lo, problem.m_min)
+    function = {"coordinates": COORDINATES,
+                "zeta": [f"{z.numerator}/{z.denominator}" for z in problem.zeta],
+                "zeta_float": [float(z) for z in problem.zeta],
+                "m_min": float(problem.m_min), "m_max": float(problem.m_max), "sectors": sectors,
+                "alpha_normalized": result.alpha,  # floats rounded toward zero
+                "alpha": None if bound is None else float_toward_zero(bound),
+                "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
+                "lyapunov": result.document, "margins": dict(result.check.margins) if result.check else None}
+    return problem, result, function
+
+
+def band_rate(scenario: Scenario, box: EnvironmentBox, sectors: int) -> dict[str, Any]:
+    """The ``rate_to_band`` of the band certificates: the piecewise-quadratic function of law (39)'s
+    masses (or the constant mass), which also bounds the decay toward the band of law (56)
+    (:data:`proofs.exact.BAND_RATE`), or ``{"statement": "no rate: ..."}`` when none is found."""
+    try:
+        _, result, function = pwq_function(scenario, box, sectors)
+    except (ArithmeticError, ValueError) as err:
+        return {"statement": f"{NO_BAND_RATE} (the rate search failed: {type(err).__name__}: {err})"}
+    if result.status != "certified":
+        return {"statement": f"{NO_BAND_RATE} ({result.reason})"}
+    return {"statement": BAND_RATE, **function}
+
+
+def _rate_text(part: dict[str, Any]) -> str:
+    if "alpha" not in part:
+        return part["statement"]
+    return (f"toward the band at a rate >= {part['alpha']:.6g} 1/s in contact ({part['sectors']} sectors, "
+            "the piecewise-quadratic function of the masses, exactly verified)")
+
+
 def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                 sectors: int) -> Certificate:
     """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.band`)."""
@@ -114,13 +162,19 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
     status = band.status
     if loss is not None and not all(energy_identities_hold()[k] for k in ("free", "free_inside")):
         status = "inconclusive"  # pragma: no cover - the identities are parameter-free
-    doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss}
+    doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss,
+           "rate_to_band": band_rate(scenario, box, sectors)}
+    if status == "certified":
+        check = verify_certificate(doc, scenario, box)
+        if not check.ok:
+            status = doc["status"] = "inconclusive"
+            doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
     tail = ("" if loss is None else f"; covers contact loss ({loss['contact_model']} contact): impact velocities "
             f"decrease at least geometrically, v_(n+1) <= r v_n with r = sqrt(ff_min/ff_max) <= "
             f"{loss['factor_per_impact']['r_upper_float']:.6g} per impact")
     summary = (f"{status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
                f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {box_text(box)}: "
-               f"{band.reason}{tail}{left_out}")
+               f"{doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{left_out}")
     return Certificate(status, FEEDFORWARD_BAND, summary, doc)
 
 
@@ -132,7 +186,8 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     from .band import certify_mass_feedforward_band
 
     status, fields = certify_mass_feedforward_band(scenario, box, scope)
-    doc = {**base, "kind": MASS_FEEDFORWARD_BAND, "status": status, **fields}
+    doc = {**base, "kind": MASS_FEEDFORWARD_BAND, "status": status, **fields,
+           "rate_to_band": band_rate(scenario, box, sectors)}
     if status == "certified":
         check = verify_certificate(doc, scenario, box)
         if not check.ok:
@@ -151,8 +206,9 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
                 f"{f['r_upper_float']:.6g} per impact")
     else:
         tail = "; covers_contact_loss: false"
-    summary = (f"certified: convergence to the band {{{doc['band']['set']}}} (a set of rest points, {MFB_RATE}), "
-               f"{laws}: {doc['reason']}{tail}; not covered: {'; '.join(scope.not_covered)}")
+    summary = (f"certified: convergence to the band {{{doc['band']['set']}}} (a set of rest points), "
+               f"{laws}: {doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}; "
+               f"not covered: {'; '.join(scope.not_covered)}")
     return Certificate(status, MASS_FEEDFORWARD_BAND, summary, doc)
 
 
@@ -161,34 +217,22 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
     """Law (39) alone or no switching: a piecewise-quadratic function by LMI (:mod:`proofs.certificates`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     try:
-        problem = build_problem(scenario, box, sectors=sectors)
+        problem, result, function = pwq_function(scenario, box, sectors)
         cqlf = search_cqlf(problem)
-        result = search_pwq(problem)
     except (ArithmeticError, ValueError) as err:  # e.g. a normalised damping beyond double precision
         reason = (f"cannot decide: the normalised problem is beyond what the solver can represent "
                   f"({type(err).__name__}: {err})")
         return Certificate("inconclusive", PIECEWISE_QUADRATIC, reason,
                            {**base, "kind": "not-covered", "status": "inconclusive", "reason": reason})
     rate, rate_source = exact_rate_and_source(problem, grid=EXACT_RATE_GRID if not box.is_point else 1)
-    alpha_n = result.alpha
-    K_lo = Fraction(scenario.impedance.stiffness) + Fraction(box.stiffness[0])  # exactly, as the checker adds
-    bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, K_lo, problem.m_min)
-    alpha = None if bound is None else float_toward_zero(bound)
+    alpha_n, alpha = function["alpha_normalized"], function["alpha"]
     m_text = (f"law (39) with m_min = {float(problem.m_min):g}, m_max = {float(problem.m_max):g} kg"
               if scenario.mass_law else f"constant mass {float(problem.m_min):g} kg")
-    doc = {**base, "kind": PIECEWISE_QUADRATIC, "status": result.status, "reason": result.reason,
-           "coordinates": COORDINATES,
-           "zeta": [f"{z.numerator}/{z.denominator}" for z in problem.zeta],
-           "zeta_float": [float(z) for z in problem.zeta],
-           "m_min": float(problem.m_min), "m_max": float(problem.m_max),
-           "sectors": sectors, "alpha_normalized": alpha_n, "alpha": alpha,  # floats rounded toward zero
-           "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
+    doc = {**base, "kind": PIECEWISE_QUADRATIC, "status": result.status, "reason": result.reason, **function,
            "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
            "exact_rate_source": rate_source,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
-           "cqlf": cqlf.to_dict(), "lyapunov": result.document,
-           "margins": dict(result.check.margins) if result.check else None,
-           "exact_check": None}
+           "cqlf": cqlf.to_dict(), "exact_check": None}
     status = result.status
     if status == "certified":  # the model-bound checker on the finished document, as `impswitch verify` runs it
         doc["exact_check"] = {"ok": True, "conditions": result.check.checked, "failures": []}
@@ -236,12 +280,16 @@ def lyapunov_value(lyapunov: dict[str, Any], w_K: float, v: np.ndarray, a: np.nd
 def check_along_trajectory(scenario: Scenario, cert: Certificate, *, points: int = 4000) -> float:
     """Simulate ``scenario`` (its environment must lie in the certificate's box) with
     :func:`hybrid.simulate` and return the largest ``V(t) / (V(0) exp(-2 alpha w_K t))`` along
-    the run: at most 1 when the certified rate holds."""
+    the run: at most 1 when the certified rate holds. For a band certificate the function is its
+    ``rate_to_band`` (``V`` of the active mode's acceleration, 0 at rest in the band)."""
     doc = cert.document
+    part = doc.get("rate_to_band", doc)
+    if "lyapunov" not in part:
+        raise ValueError(f"certificate: expected a certified rate, got {part.get('statement', doc['status'])!r}")
     imp, env = scenario.impedance, scenario.environment
-    w_K = math.sqrt((imp.stiffness + env.stiffness) / doc["m_min"])
+    w_K = math.sqrt((imp.stiffness + env.stiffness) / part["m_min"])
     traj = simulate(scenario)
     t = np.linspace(0.0, scenario.duration, points)[1:]
     s = traj.sample(t)
-    V = lyapunov_value(doc["lyapunov"], w_K, s["velocity"], s["acceleration"])
-    return float(np.max(V / (V[0] * np.exp(-2 * doc["alpha_normalized"] * w_K * (t - t[0])))))
+    V = lyapunov_value(part["lyapunov"], w_K, s["velocity"], s["acceleration"])
+    return float(np.max(V / (V[0] * np.exp(-2 * part["alpha_normalized"] * w_K * (t - t[0])))))

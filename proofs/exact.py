@@ -74,20 +74,14 @@ from .checking import (
     rate_lower_bound,
     sqrt_bounds,
 )
-from .scope import (
-    BAND_DEDT,
-    BAND_ENERGY,
-    BAND_REASON,
-    band_description,
-)
 
 __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite", "is_positive_semidefinite",
            "ExactCheck", "CertificateFormatError", "check_lyapunov", "sqrt_bounds", "MAX_DIGITS",
            "zeta_enclosure", "encloses_zeta", "rate_lower_bound", "float_toward_zero", "masses",
            "mode_matrix", "contact_intervals", "shorten_narendra", "is_common_quadratic",
            "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "check_piecewise_quadratic",
-           "covers_piecewise_quadratic", "check_feedforward_band", "covers_feedforward_band", "PWQ_KEYS",
-           "BAND_KEYS", "INFORMATIONAL", "DEFAULT_SECTORS", "MAX_SECTORS"]
+           "covers_piecewise_quadratic", "PWQ_KEYS", "INFORMATIONAL", "DEFAULT_SECTORS", "MAX_SECTORS",
+           "PWQ_FUNCTION_KEYS", "check_pwq_function", "check_band_rate", "BAND_RATE", "NO_BAND_RATE"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
@@ -518,53 +512,111 @@ PWQ_KEYS = {"generator", "covers_contact_loss",
             "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
             "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
             "lyapunov", "margins", "exact_check", "exact_rate_source"}
-BAND_KEYS = {"generator", "covers_contact_loss",
-             "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
-             "energy", "dEdt", "band", "contact_loss"}
 INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
 """Fields that record how the certificate was produced and decide nothing (the SDP's margin never
 decides the common-quadratic verdict by itself); they are not re-checked."""
 
 
-def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                out: Collector) -> tuple[Fraction | None, int]:
-    check_common_fields(doc, PWQ_KEYS, scope, out)
+PWQ_FUNCTION_KEYS = {"coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
+                     "alpha_lower_bound", "lyapunov", "margins"}
+"""The fields of a piecewise-quadratic function with its certified rate, in a ``piecewise-quadratic``
+document and in the ``rate`` part of the band certificates."""
+
+
+def check_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector
+                       ) -> tuple[Fraction | None, ExactCheck | None, tuple[Fraction, Fraction]]:
+    """Rebuild and check a piecewise-quadratic function of the contact dynamics (the fields of
+    :data:`PWQ_FUNCTION_KEYS`): masses, the zeta enclosure of the box, the coordinates, the
+    Lyapunov function (:func:`check_lyapunov`), the rate bound and the margins.
+
+    Returns
+    -------
+    rate, lyapunov check, zeta
+        The certified physical rate (``None`` when a condition fails), the exact check of the
+        function and the zeta interval it holds on.
+    """
     m_min, m_max = masses(scenario)
-    if doc.get("m_min") != m_min or doc.get("m_max") != m_max:
+    if part.get("m_min") != m_min or part.get("m_max") != m_max:
         out.fail(f"m_min, m_max: expected {m_min:g}, {m_max:g} kg (from the scenario), got "
-                 f"{doc.get('m_min')!r}, {doc.get('m_max')!r}")
-    z = doc.get("zeta")
+                 f"{part.get('m_min')!r}, {part.get('m_max')!r}")
+    z = part.get("zeta")
     if not (isinstance(z, list) and len(z) == 2):
         raise Rejected("zeta: expected the interval [lo, hi] of the normalised damping")
     zeta = (frac(z[0]), frac(z[1]))
-    if doc.get("zeta_float") != [float(zeta[0]), float(zeta[1])]:
+    if part.get("zeta_float") != [float(zeta[0]), float(zeta[1])]:
         out.fail("zeta_float: not the float values of zeta")
-    if doc.get("coordinates") != COORDINATES:
+    if part.get("coordinates") != COORDINATES:
         out.fail("coordinates: not the coordinates of this certificate")
     K, B = contact_intervals(scenario, box)
     if not encloses_zeta(zeta, K, B, m_min):
         out.fail(f"zeta: the interval [{float(zeta[0]):.9g}, {float(zeta[1]):.9g}] does not enclose the normalised "
                  f"damping B / (2 sqrt(K m_min)) of the box (K in [{float(K[0]):g}, {float(K[1]):g}], "
                  f"B in [{float(B[0]):g}, {float(B[1]):g}])")
-    lyap = check_lyapunov(doc.get("lyapunov"), Fraction(m_min), Fraction(m_max), zeta)
-    count = doc.get("sectors")
-    sectors = doc["lyapunov"].get("sectors") if isinstance(doc.get("lyapunov"), Mapping) else None
+    lyap = check_lyapunov(part.get("lyapunov"), Fraction(m_min), Fraction(m_max), zeta)
+    count = part.get("sectors")
+    sectors = part["lyapunov"].get("sectors") if isinstance(part.get("lyapunov"), Mapping) else None
     if isinstance(sectors, list) and count != len(sectors):
         out.fail(f"sectors: the document says {count!r} sectors, its Lyapunov function has {len(sectors)}")
     out.failures += list(lyap.failures)
     out.conditions += list(lyap.conditions)
     out.margins.update(lyap.margins)
     if not lyap.ok:
-        return None, lyap.checked
-    alpha_n = frac(doc["lyapunov"]["alpha"])
+        return None, lyap, zeta
+    alpha_n = frac(part["lyapunov"]["alpha"])
     rate = rate_lower_bound(alpha_n, K[0], m_min)
-    claimed, claimed_n = doc.get("alpha"), doc.get("alpha_normalized")
-    for name, value, bound in (("alpha", claimed, rate), ("alpha_normalized", claimed_n, alpha_n)):
+    for name, bound in (("alpha", rate), ("alpha_normalized", alpha_n)):
+        value = part.get(name)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not frac(value) <= bound:
             out.fail(f"{name}: the document claims {value!r}; the exactly certified value is "
                      f"{float(bound):.9g} (rounded toward zero)")
-    if doc.get("alpha_lower_bound") != f"{rate.numerator}/{rate.denominator}":
+    if part.get("alpha_lower_bound") != f"{rate.numerator}/{rate.denominator}":
         out.fail("alpha_lower_bound: not the rational rate bound rebuilt from alpha, K_d + K_e and m_min")
+    if not json_equal(part.get("margins"), dict(lyap.margins)) and not _margins_close(part.get("margins"),
+                                                                                     lyap.margins):
+        out.fail("margins: not the margins of the exact check")
+    return rate, lyap, zeta
+
+
+BAND_RATE = ("in contact, with a = (ff + K_e x_e - B xdot - K x)/M the acceleration of the active mode (ff and "
+             "M of laws (56) and (39)) and y = (xdot, a/w_K): V(y) <= V(y_0) exp(-2 alpha t) until the state rests "
+             "in the band (V = 0 there). The (xdot, a) flow is the one of law (39) alone; where xdot changes sign, "
+             "M a jumps by 2 Delta toward 0 (or the state comes to rest), which only lowers V on that axis "
+             "(V = P_22 a^2 there, P_22 > 0). The distance of K_d x + K_e (x - x_e) = ff - B xdot - M a to "
+             "[ff_min, ff_max] is at most B |xdot| + M |a|: it decays at the rate alpha")
+"""The statement of the rate toward the band (``rate_to_band``) of the two band certificates."""
+NO_BAND_RATE = "no rate: convergence only"
+
+
+def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector
+                    ) -> tuple[Fraction | None, int]:
+    """The ``rate_to_band`` of a band certificate: ``{"statement": "no rate: ..."}``, which claims
+    nothing, or the :data:`BAND_RATE` statement with a piecewise-quadratic function of the masses of
+    law (39) (or the constant mass) re-checked by :func:`check_pwq_function`."""
+    part = doc.get("rate_to_band")
+    if not isinstance(part, Mapping):
+        out.fail("rate_to_band: expected an object")
+        return None, 0
+    if set(part) == {"statement"} and isinstance(part["statement"], str) and part["statement"].startswith(
+            NO_BAND_RATE):
+        return None, 0
+    if not check_keys("rate_to_band", part, PWQ_FUNCTION_KEYS | {"statement"}, out):
+        return None, 0
+    if part["statement"] != BAND_RATE:
+        out.fail("rate_to_band.statement: not the statement of the rate toward the band")
+    rate, lyap, _ = check_pwq_function(part, scenario, box, out)
+    return rate, lyap.checked if lyap else 0
+
+
+def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                              out: Collector) -> tuple[Fraction | None, int]:
+    """The ``piecewise-quadratic`` document: its function (:func:`check_pwq_function`), the exact rate
+    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict."""
+    check_common_fields(doc, PWQ_KEYS, scope, out)
+    rate, lyap, zeta = check_pwq_function(doc, scenario, box, out)
+    if rate is None:
+        return None, lyap.checked if lyap else 0
+    m_min, m_max = masses(scenario)
+    K, B = contact_intervals(scenario, box)
     from hybrid.return_map import box_exact_rate  # pure math: half-cycle map, or the slow eigenvalue
 
     exact, source = box_exact_rate(m_min, m_max, (float(K[0]), float(K[1])), (float(B[0]), float(B[1])),
@@ -573,11 +625,10 @@ def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: E
         out.fail(f"exact_rate: the document says {doc.get('exact_rate')!r}, the {source} gives {exact!r}")
     if doc.get("exact_rate_source") != source:
         out.fail(f"exact_rate_source: the document says {doc.get('exact_rate_source')!r}, expected {source!r}")
+    claimed = doc.get("alpha")
     ratio = (claimed / exact) if isinstance(claimed, (int, float)) and claimed and exact else None
     if not close(doc.get("rate_ratio"), ratio):
         out.fail(f"rate_ratio: the document says {doc.get('rate_ratio')!r}, alpha / exact_rate is {ratio!r}")
-    if not json_equal(doc.get("margins"), dict(lyap.margins)) and not _marginsclose(doc.get("margins"), lyap.margins):
-        out.fail("margins: not the margins of the exact check")
     if doc.get("exact_check") != {"ok": True, "conditions": lyap.checked, "failures": []}:
         out.fail(f"exact_check: expected {{'ok': true, 'conditions': {lyap.checked}, 'failures': []}}")
     if doc.get("reason") != "exactly verified":
@@ -590,7 +641,7 @@ EXACT_RATE_GRID = 9
 """The exact rate of a box is the minimum of the half-cycle rate over this grid of it (per axis)."""
 
 
-def _marginsclose(given: Any, margins: Mapping[str, float]) -> bool:
+def _margins_close(given: Any, margins: Mapping[str, float]) -> bool:
     if not isinstance(given, Mapping) or set(given) != set(margins):
         return False
     return all(close(given[k], margins[k], 1e-9) or given[k] == margins[k] for k in margins)
@@ -626,35 +677,6 @@ def _verify_cqlf(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Fractio
                  f"{cqlf_verdict(sdp, analytic)!r}, the document says {doc['verdict']!r}")
     if not json_equal(doc["normalized"], cqlf_oracle(m_min, m_max, zeta[0])):
         out.fail("cqlf.normalized: not the normalized oracle of these masses and zeta")
-
-
-def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                 out: Collector) -> int:
-    """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
-    (proved by sympy in :mod:`proofs.band` when it is issued) and on the preconditions that the
-    scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band); its
-    ``contact_loss`` extension is re-checked exactly (:func:`proofs.exact_energy.check_contact_loss`).
-    Returns the number of exact conditions."""
-    check_common_fields(doc, BAND_KEYS, scope, out)
-    if not json_equal(doc.get("band"), band_description(scenario, box)):
-        out.fail("band: not the band of this scenario's law (56) and box")
-    for name, expected in (("energy", BAND_ENERGY), ("dEdt", BAND_DEDT), ("reason", BAND_REASON)):
-        if not json_equal(doc.get(name), expected):
-            out.fail(f"{name}: not the energy argument of the band certificate")
-    from .exact_energy import check_contact_loss  # the contact-loss extension (section 3), shared by both kinds
-
-    return check_contact_loss(doc, scenario, box, scope, out)
-
-
-def covers_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
-                            scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
-    """Does the band certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same
-    kind)? The same band: ``ff_min`` and ``ff_max``. No rate (``None``)."""
-    a, b = doc_scenario.feedforward_law, scenario.feedforward_law
-    assert a is not None and b is not None
-    if (a.ff_min, a.ff_max) != (b.ff_min, b.ff_max):
-        out.fail(f"SCENARIO: expected ff_min, ff_max = {a.ff_min:g}, {a.ff_max:g} N, got {b.ff_min:g}, {b.ff_max:g}")
-    return None
 
 
 def covers_piecewise_quadratic(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,

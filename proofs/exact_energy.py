@@ -64,9 +64,11 @@ from typing import Any
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from .checking import Collector, check_common_fields, frac, json_equal, sqrt_bounds
-from .scope import band_description, contact_loss_conditions
+from .exact import check_band_rate
+from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description, contact_loss_conditions
 
-__all__ = ["MFB_KEYS", "MFB_ENERGY", "MFB_DEDT", "MFB_JUMPS", "MFB_REASON", "MFB_RATE", "LOSS_ENERGY",
+__all__ = ["BAND_KEYS", "check_feedforward_band", "covers_feedforward_band",
+           "MFB_KEYS", "MFB_ENERGY", "MFB_DEDT", "MFB_JUMPS", "MFB_REASON", "LOSS_ENERGY",
            "LOSS_STEPS", "energy_fields", "contact_loss_fields", "check_contact_loss",
            "exact_conditions", "check_mass_feedforward_band",
            "covers_mass_feedforward_band"]
@@ -86,7 +88,6 @@ MFB_REASON = ("energy with the active mass, E = M xdot^2/2 + K (x - x_mid)^2/2: 
               "m_max -> m_min there, since dg/dt = -K xdot with K > 0); E bounded and non-increasing, xdot "
               "Lipschitz and its dissipation integrable, so xdot -> 0 (Barbalat) and x converges to a rest point: "
               "the state converges to the band, a set of rest points, not to one point")
-MFB_RATE = "no rate: convergence only"
 LOSS_ENERGY = ("E = M*v**2/2 + U(x), U(x) = -ff_mid*x + K_e*max(x - x_e, 0)**2/2 (K_d = 0): the feedforward's "
                "potential and the environment's spring where x > x_e")
 LOSS_STEPS = (
@@ -103,7 +104,7 @@ LOSS_STEPS = (
     "closed form, which it bounds)",
 )
 MFB_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box", "solver", "covers", "scope", "kind",
-            "status", "reason", "energy", "dEdt", "jumps", "conditions", "band", "rate", "contact_loss"}
+            "status", "reason", "energy", "dEdt", "jumps", "conditions", "band", "rate_to_band", "contact_loss"}
 _DIGITS = 17
 
 
@@ -214,7 +215,7 @@ def energy_fields(scenario: Scenario, box: EnvironmentBox, scope: Any) -> dict[s
     loss = contact_loss_fields(scenario, scope)
     return {"energy": MFB_ENERGY, "dEdt": dict(MFB_DEDT), "jumps": dict(MFB_JUMPS),
             "conditions": exact_conditions(scenario, box), "band": band_description(scenario, box),
-            "rate": MFB_RATE, "contact_loss": loss, "reason": MFB_REASON}
+            "contact_loss": loss, "reason": MFB_REASON}
 
 
 def check_mass_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
@@ -235,7 +236,8 @@ def check_mass_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box:
     for c in required:
         out.condition(c["condition"], "energy", bool(c["holds"]), float(frac(c["value"])),
                       f"condition fails exactly: {c['condition']} (value {c['value']})")
-    return None, len(required) + check_contact_loss(doc, scenario, box, scope, out)
+    rate, n = check_band_rate(doc, scenario, box, out)
+    return rate, len(required) + n + check_contact_loss(doc, scenario, box, scope, out)
 
 
 def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
@@ -261,4 +263,37 @@ def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario,
         out.fail("SCENARIO: its environment box is not inside the certificate's")
     if certificate_scope(scenario, box).covers_contact_loss is not doc.get("covers_contact_loss"):
         out.fail("SCENARIO: its coverage of contact loss differs from the certificate's")
+    return None
+
+
+BAND_KEYS = {"generator", "covers_contact_loss",
+             "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
+             "energy", "dEdt", "band", "contact_loss", "rate_to_band"}
+
+
+def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                           out: Collector) -> tuple[Fraction | None, int]:
+    """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
+    (proved by sympy in :mod:`proofs.band` when it is issued) and on the preconditions that the
+    scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band); its
+    ``contact_loss`` extension is re-checked exactly (:func:`check_contact_loss`).
+    Returns the certified rate toward the band (or ``None``) and the number of exact conditions."""
+    check_common_fields(doc, BAND_KEYS, scope, out)
+    if not json_equal(doc.get("band"), band_description(scenario, box)):
+        out.fail("band: not the band of this scenario's law (56) and box")
+    for name, expected in (("energy", BAND_ENERGY), ("dEdt", BAND_DEDT), ("reason", BAND_REASON)):
+        if not json_equal(doc.get(name), expected):
+            out.fail(f"{name}: not the energy argument of the band certificate")
+    rate, n = check_band_rate(doc, scenario, box, out)
+    return rate, n + check_contact_loss(doc, scenario, box, scope, out)
+
+
+def covers_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
+                            scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """Does the band certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same
+    kind)? The same band: ``ff_min`` and ``ff_max``. No rate (``None``)."""
+    a, b = doc_scenario.feedforward_law, scenario.feedforward_law
+    assert a is not None and b is not None
+    if (a.ff_min, a.ff_max) != (b.ff_min, b.ff_max):
+        out.fail(f"SCENARIO: expected ff_min, ff_max = {a.ff_min:g}, {a.ff_max:g} N, got {b.ff_min:g}, {b.ff_max:g}")
     return None

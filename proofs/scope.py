@@ -148,7 +148,8 @@ def point_box(scenario: Scenario) -> EnvironmentBox:
 
 def _laws_text(scenario: Scenario) -> list[str]:
     out = []
-    for law in scenario.switching:
+    order = (MassSwitching, FeedforwardSwitching, StiffnessSwitching)  # as a scenario file orders them
+    for law in sorted(scenario.switching, key=lambda law: order.index(type(law))):
         if isinstance(law, MassSwitching):
             out.append(f"mass law (39): m_min = {law.m_min:g}, m_max = {law.m_max:g} kg")
         elif isinstance(law, FeedforwardSwitching):

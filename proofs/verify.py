@@ -36,11 +36,6 @@ Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, Enviro
                   "Fraction | None"]
 
 
-def _band_check(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                out: Collector) -> tuple[Fraction | None, int]:
-    return None, exact.check_feedforward_band(doc, scenario, box, scope, out)
-
-
 class KindChecker(NamedTuple):
     """How one certificate kind is re-checked."""
 
@@ -57,7 +52,8 @@ _PRODUCED = ("generator", "solver")
 CHECKERS: dict[str, KindChecker] = {
     PIECEWISE_QUADRATIC: KindChecker(exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic,
                                      exact.INFORMATIONAL),
-    FEEDFORWARD_BAND: KindChecker(_band_check, exact.covers_feedforward_band, _PRODUCED),
+    FEEDFORWARD_BAND: KindChecker(exact_energy.check_feedforward_band, exact_energy.covers_feedforward_band,
+                                  _PRODUCED),
     SAMPLED_PIECEWISE_QUADRATIC: KindChecker(exact_sampled.check_sampled, exact_sampled.covers_sampled,
                                              exact_sampled.SAMPLED_INFORMATIONAL),
     MASS_FEEDFORWARD_BAND: KindChecker(exact_energy.check_mass_feedforward_band,

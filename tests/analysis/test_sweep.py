@@ -234,12 +234,14 @@ def half_cycle_rate(problem) -> float:
 
 def test_certified_rate_metric_is_alpha_times_the_time_scale() -> None:
     from proofs.certificates import build_problem, search_pwq
+    from proofs.certify import certify
 
     base = load_scenario(MASS)
     rates = certified_rates([base, load_scenario(FF)], sectors=8)
     problem = build_problem(base, sectors=8)
     assert rates[0] == pytest.approx(search_pwq(problem).alpha * problem.worst_time_scale, rel=2e-3)
-    assert math.isnan(rates[1])  # no mass law
+    ff = load_scenario(FF)  # law (56) alone: the rate toward the band, of the constant mass M_d
+    assert rates[1] == pytest.approx(certify(ff, sectors=8).document["rate_to_band"]["alpha"], rel=2e-3)
     res = sweep(base, [Axis("switching.mass.max", 20.0, 20.0, 1)], metrics=("certified_rate",), sectors=8,
                 progress=False)
     assert res.column("certified_rate")[0] == rates[0]

@@ -13,6 +13,7 @@ import json
 import math
 import subprocess
 import sys
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -101,7 +102,7 @@ def test_both_laws_are_certified_and_the_energy_never_increases_along_the_exact_
     scenario = make()
     cert = certify(scenario)
     assert cert.certified and cert.exit_code == 0 and cert.kind == MASS_FEEDFORWARD_BAND
-    assert cert.document["rate"] == "no rate: convergence only" and "band" in cert.summary
+    assert "band" in cert.summary and "toward the band at a rate >=" in cert.summary
     assert cert.document["covers_contact_loss"] is True
     check = verify_certificate(cert.document, scenario)
     assert check.ok, check.failures
@@ -302,7 +303,10 @@ def issued() -> dict:
     ("conditions.0.holds", False),
     ("conditions.4.value", "1/1"),
     ("dEdt.where", "B = B_d"),
-    ("rate", 100.0),
+    ("rate_to_band.alpha", 1.0e6),
+    ("rate_to_band.statement", "V decays"),
+    ("rate_to_band.lyapunov.alpha", "1000"),
+    ("rate_to_band.m_max", 2.0),
     ("status", "inconclusive"),
 ])
 def test_an_edited_document_is_rejected(issued: dict, path: str, value) -> None:
@@ -387,3 +391,34 @@ def test_the_factor_per_impact_is_nearly_attained_without_damping() -> None:
     ratios = [b / a for a, b in itertools.pairwise(v)]
     assert len(ratios) >= 5 and max(ratios) <= r and ratios[0] >= 0.98 * r, (ratios, r)
     assert largest_rise(scenario) <= 1e-12
+
+
+# -- the rate toward the band (the piecewise-quadratic function of the masses) -------------------
+@pytest.mark.parametrize("laws", [(FeedforwardSwitching(1000.0, 1200.0),),
+                                  (MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
+                                  (MassSwitching(10.0, 20.0), FeedforwardSwitching(600.0, 2000.0))])
+def test_the_rate_toward_the_band_holds_along_the_exact_run_and_a_faster_one_does_not(laws) -> None:
+    from proofs.certify import check_along_trajectory
+
+    scenario = dataclasses.replace(paper_scenario(*laws), duration=0.5)
+    cert = certify(scenario)
+    part = cert.document["rate_to_band"]
+    assert cert.certified and part["alpha"] > 0 and verify_certificate(cert.document, scenario).ok
+    assert check_along_trajectory(scenario, cert) <= 1.0 + 1e-9  # V(t) <= V(0) exp(-2 alpha t) along the run
+    faster = copy.deepcopy(cert)
+    faster.document["rate_to_band"]["alpha_normalized"] *= 3.0  # the oracle can fail: a rate 3x too fast
+    assert check_along_trajectory(scenario, faster) > 1.0
+    # the (xdot, a) flow is law (39)'s alone: the rate is at most its exact rate (half-cycle map)
+    mass_only = dataclasses.replace(scenario, switching=tuple(law for law in laws if isinstance(law, MassSwitching)))
+    assert part["alpha"] <= certify(mass_only, sectors=8).document["exact_rate"]
+    assert verify_certificate(cert.document).rate == Fraction(part["alpha_lower_bound"])
+
+
+def test_without_a_certified_function_the_band_certificate_claims_no_rate() -> None:
+    from proofs.exact import NO_BAND_RATE
+
+    scenario = paper_scenario(FeedforwardSwitching(1000.0, 1200.0))
+    doc = certify(scenario).document
+    stripped = {**doc, "rate_to_band": {"statement": NO_BAND_RATE}}
+    check = verify_certificate(stripped)
+    assert check.ok and check.rate is None  # claiming less is allowed; it then claims no rate

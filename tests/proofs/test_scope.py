@@ -79,7 +79,7 @@ def test_both_laws_and_the_stiffness_law_are_out_of_scope() -> None:
 
     both = certify(paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)))
     assert both.status == "certified" and both.exit_code == 0 and both.kind == "mass-feedforward-band"
-    assert "band" in both.summary and both.document["rate"] == "no rate: convergence only"
+    assert "band" in both.summary and both.document["rate_to_band"]["alpha"] > 0
     bare = Scenario(Impedance(10.0, 0.0, 0.0, 1000.0), Environment(1.0e5, 0.0, 0.0),
                     (MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1000.0)), 0.5)
     refused = certify(bare)
@@ -89,8 +89,8 @@ def test_both_laws_and_the_stiffness_law_are_out_of_scope() -> None:
 
 
 def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
-    """The mass + feedforward laws: a band certificate, so the sweep gives NaN (no rate) with a note
-    naming the kind; the sampled loop: NaN with certify's reason."""
+    """The mass + feedforward laws: a band certificate, whose rate toward the band the sweep gives
+    (at most certify's); the sampled loop: NaN with a note naming its kind."""
     from analysis.sweep import certificate_column, certified_rates
 
     scenarios = [paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
@@ -99,7 +99,8 @@ def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
     rates, notes = certificate_column(scenarios, sectors=8)
     assert np.array_equal(certified_rates(scenarios, sectors=8), rates, equal_nan=True)
     assert certificate_scope(scenarios[0]).kind == "mass-feedforward-band"
-    assert math.isnan(rates[0]) and "mass-feedforward-band" in notes[0] and "not a rate" in notes[0]
+    band = certify(scenarios[0], sectors=8).document["rate_to_band"]
+    assert 0 < rates[0] <= band["alpha"] * (1 + 1e-12) and notes[0].endswith("the rate toward the band")
     assert rates[1] > 0 and notes[1].startswith("certified")
     assert rates[1] <= certify(scenarios[1], sectors=8).document["alpha"] * (1 + 1e-12)
     assert math.isnan(rates[2]) and "sampled-piecewise-quadratic" in notes[2]  # the sweep gives no sampled rate
