@@ -40,8 +40,10 @@ __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sam
 TAYLOR_DEGREE = 26
 GRID_BITS = 110
 PIECE_NAMES = ("m_max", "m_min")
-COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode, "
-               "current mode); x_k = A_p w, v_k a_k = w^T G_p w with the acceleration over w_K")
+COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode "
+               "p, double-cone sector of the measured plane u = (v_k, a_k / w_K) = H_p w, H_p = [e_v^T A_p; c_p]), "
+               "index p * N/2 + sector; x_k = A_p w; the noise bound's pieces: (previous mode, current mode), "
+               "v_k a_k = w^T G_p w")
 SAMPLED_INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "exact_rate",
                          "exact_rate_source", "rate_ratio", "mode_stability", "P_float", "exact_check",
                          "sample_rate_search")
@@ -53,7 +55,7 @@ SAMPLED_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box
                 "kind", "status", "reason", "coordinates", "sample_rate", "robot_mass", "m_max", "m_min", "w_K",
                 "pieces", "transitions", "rate", "rate_lower_bound", "exact_rate", "exact_rate_source", "rate_ratio",
                 "mode_stability", "solver_status", "solves", "seconds", "exact_check", "informational",
-                "noise_bound", "P_float"}
+                "noise_bound", "P_float", "sectors", "rays"}
 
 Interval = tuple[list[list[Fraction]], list[list[Fraction]]]  # (center, radius)
 _ONE = 1 << GRID_BITS
@@ -290,7 +292,8 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     for key, value in stated.items():
         if not json_equal(doc.get(key), value):
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
-    P, tpos, tdec = _parse_pieces(doc, "")
+    n, rays = parse_rays(doc)
+    P, tpos, tdec = parse_sector_pieces(doc, n)
     sigma = frac(doc.get("rate_lower_bound"))
     if not sigma > 0:
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
@@ -301,7 +304,12 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     rho2 = 1 - 2 * sigma * h
     if not rho2 > 0:
         raise Rejected("rate_lower_bound: 2 sigma T_s >= 1 (rho^2 <= 0)")
-    count = _conditions(P, tpos, tdec, rho2, Fraction(0), Fraction(0), As, Gs, h, out, "")
+    Hs = h_rows(As, Cs)
+    missing = sorted(required_transitions(n, rays, As, Hs) - set(tdec))
+    if missing:
+        out.fail(f"transitions: {len(missing)} transitions a map of the enclosure may make are not listed, e.g. "
+                 f"{missing[0][0]} -> {missing[0][1]}")
+    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out)
     nb = doc.get("noise_bound")
     if scenario.noise is None and nb is not None:
         out.fail("noise_bound: expected null (the scenario has no [noise])")
@@ -394,4 +402,205 @@ def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[
     for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items():
         if nb[key] != _float_up(value):
             out.fail(f"noise_bound.{key}: expected {_float_up(value)!r} (rebuilt, rounded up), got {nb[key]!r}")
+    return count
+
+
+# -- the sectors of the measured plane u = (v_k, a_k / w_K) --------------------------------------
+def h_rows(As: list[Interval], Cs: list[Interval]) -> list[Interval]:
+    """``H_p = [e_v^T A_p ; c_p]`` (2x2): ``u_k = (v_k, a_k / w_K) = H_p x_(k-1)`` (scaled)."""
+    return [([list(A[0][1]), list(C[0][0])], [list(A[1][1]), list(C[1][0])]) for A, C in zip(As, Cs, strict=True)]
+
+
+def _cross_exact(r: tuple[Fraction, Fraction], d: tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+                 ) -> tuple[Fraction, Fraction]:
+    """``r x d = r0 d1 - r1 d0`` for the exact ray ``r`` and the interval vector ``d = (center, radius)``:
+    (center, radius)."""
+    (c0, c1), (e0, e1) = d
+    return r[0] * c1 - r[1] * c0, abs(r[0]) * e1 + abs(r[1]) * e0
+
+
+def parse_rays(doc: Mapping[str, Any]) -> tuple[int, list[tuple[Fraction, Fraction]]]:
+    """The sectors' structure: ``N`` (a multiple of 4, >= 4) and the ``N`` rays of the measured plane,
+    the document's ``N/2`` rays of the upper half plane and their negatives (the pieces are double
+    cones: ``V`` is quadratic and the maps linear). The rays must be the axes at the indices 0 and
+    ``N/4``, lie strictly inside their quadrants otherwise, and turn counterclockwise with each
+    opening in (0, pi): then they cover the plane once and law (39) is constant on every sector."""
+    n = doc.get("sectors")
+    if not (isinstance(n, int) and not isinstance(n, bool) and n >= 4 and n % 4 == 0):
+        raise Rejected(f"sectors: expected a multiple of 4 (>= 4), got {n!r}")
+    raw = doc.get("rays")
+    if not (isinstance(raw, list) and len(raw) == n // 2
+            and all(isinstance(r, list) and len(r) == 2 for r in raw)):
+        raise Rejected(f"rays: expected the {n // 2} rays (v, a / w_K) of the upper half plane as pairs 'p/q'")
+    half = [(frac(r[0]), frac(r[1])) for r in raw]
+    q = n // 4
+    if half[0] != (1, 0) or half[q] != (0, 1):
+        raise Rejected(f"rays: expected the axes (1, 0) at index 0 and (0, 1) at index {q}")
+    for k, (a, b) in enumerate(half):
+        if k not in (0, q) and not ((a > 0 if k < q else a < 0) and b > 0):
+            raise Rejected(f"rays[{k}]: expected a ray strictly inside quadrant {0 if k < q else 1}")
+    rays = half + [(-a, -b) for a, b in half]
+    for k in range(n):
+        r1, r2 = rays[k], rays[(k + 1) % n]
+        if not r1[0] * r2[1] - r1[1] * r2[0] > 0:
+            raise Rejected(f"rays: the sector {k} does not open counterclockwise in (0, pi)")
+    return n, rays
+
+
+def sector_mode(n: int, sector: int) -> int:
+    """Law (39) on the sector (of the upper half plane; its negative has the same mode): ``v a >= 0``
+    in quadrant 0 (``m_max``, index 0), ``<= 0`` in quadrant 1 (``m_min``, index 1)."""
+    return 0 if (sector % (n // 2)) < n // 4 else 1
+
+
+def _imul(x: tuple[Fraction, Fraction], y: tuple[Fraction, Fraction]) -> tuple[Fraction, Fraction]:
+    return x[0] * y[0], abs(x[0]) * y[1] + x[1] * abs(y[0]) + x[1] * y[1]
+
+
+def _det(M: Interval) -> tuple[Fraction, Fraction]:
+    (C, R) = M
+    a, b = _imul((C[0][0], R[0][0]), (C[1][1], R[1][1])), _imul((C[0][1], R[0][1]), (C[1][0], R[1][0]))
+    return a[0] - b[0], a[1] + b[1]
+
+
+def _excludes_zero(x: tuple[Fraction, Fraction]) -> int:
+    """The sign of every value of the interval, 0 when it may vanish."""
+    return 1 if x[0] > x[1] else -1 if x[0] < -x[1] else 0
+
+
+def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list[Interval],
+                         Hs: list[Interval]) -> set[tuple[int, int]]:
+    """Every transition ``(p, sector) -> (s, sector')`` that a map of the enclosure may make: piece
+    index ``p * N/2 + sector``, ``s`` the sector's mode.
+
+    With ``F = H_s A_p H_p^-1`` (``u_k+1 = F u_k``) the image of the sector ``cone(r1, r2)`` is the cone
+    spanned by ``F' r1, F' r2``, ``F' = H_s A_p adj(H_p) = det(H_p) F`` (the same double cone), turning
+    counterclockwise from ``F' r1`` when ``det F' > 0`` and from ``F' r2`` else (the sign must be
+    certain). Two closed convex cones meet iff the start ray of one lies in the other, and a ray
+    ``d`` lies in ``cone(a, b)`` iff ``a x d >= 0`` and ``d x b >= 0``: each test is done on the
+    enclosure (interval cross products), and a test that may hold counts as holding, so every
+    possible transition is listed (and some impossible ones may be)."""
+    half = n // 2
+    adj = []
+    for p, H in enumerate(Hs):
+        if _excludes_zero(_det(H)) == 0:
+            raise Rejected(f"H_{PIECE_NAMES[p]} = [e_v^T A; c] may be singular on the enclosure")
+        (C, R) = H
+        adj.append(([[C[1][1], -C[0][1]], [-C[1][0], C[0][0]]], [[R[1][1], R[0][1]], [R[1][0], R[0][0]]]))
+    need: set[tuple[int, int]] = set()
+    for p in (0, 1):
+        for s in (0, 1):
+            Fp = _tidy(_mul(_mul(Hs[s], As[p]), adj[p]))
+            orient = _excludes_zero(_det(Fp))
+            if orient == 0:
+                raise Rejected("the one-sample map of the measured plane may be singular on the enclosure")
+            for sec in range(half):
+                if sector_mode(n, sec) != s:
+                    continue
+                imgs = []
+                for r in (rays[sec], rays[sec + 1]):
+                    (C, R) = Fp
+                    c = (C[0][0] * r[0] + C[0][1] * r[1], C[1][0] * r[0] + C[1][1] * r[1])
+                    e = (R[0][0] * abs(r[0]) + R[0][1] * abs(r[1]), R[1][0] * abs(r[0]) + R[1][1] * abs(r[1]))
+                    imgs.append((c, e))
+                start, end = imgs if orient > 0 else imgs[::-1]
+                for j in range(n):
+                    a, b = rays[j], rays[(j + 1) % n]
+                    # start in cone(a, b): a x start >= 0 and start x b >= 0 (may hold)
+                    x1, x2 = _cross_exact(a, start), _cross_exact(b, start)
+                    hit = x1[0] + x1[1] >= 0 and -x2[0] + x2[1] >= 0
+                    if not hit:  # a in cone(start, end): start x a >= 0 and a x end >= 0
+                        y1, y2 = _cross_exact(a, start), _cross_exact(a, end)
+                        hit = -y1[0] + y1[1] >= 0 and y2[0] + y2[1] >= 0
+                    if hit:
+                        need.add((p * half + sec, s * half + j % half))
+    return need
+
+
+def _sector_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) -> list[list[Fraction]]:
+    """``E`` with ``u^T E u = (n1 . u)(n2 . u) >= 0`` exactly on the double cone of ``r1, r2``."""
+    n1, n2 = (-r1[1], r1[0]), (r2[1], -r2[0])
+    off = (n1[0] * n2[1] + n1[1] * n2[0]) / 2
+    return [[n1[0] * n2[0], off], [off, n1[1] * n2[1]]]
+
+
+def sector_cones(n: int, rays: list[tuple[Fraction, Fraction]], Hs: list[Interval]) -> list[Interval]:
+    """The pieces' cones in the certificate's state ``w = x_(k-1)``: ``H_p^T E_sector H_p``."""
+    out = []
+    for p in (0, 1):
+        Ht = _transpose(Hs[p])
+        for sec in range(n // 2):
+            out.append(_tidy(_mul(_mul(Ht, _exact(_sector_matrix(rays[sec], rays[sec + 1]))), Hs[p])))
+    return out
+
+
+def _sym_interval(M: Interval) -> Interval:
+    C, R = M
+    off = (C[0][1] + C[1][0]) / 2
+    asym = abs(C[0][1] - C[1][0]) / 2
+    ro = max(R[0][1], R[1][0]) + asym
+    return [[C[0][0], off], [off, C[1][1]]], [[R[0][0], ro], [ro, R[1][1]]]
+
+
+def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dict]:
+    """The pieces' ``P`` and multipliers, and the listed transitions with theirs."""
+    half = n // 2
+    pieces = doc.get("pieces")
+    if not isinstance(pieces, list) or len(pieces) != n:
+        raise Rejected(f"pieces: expected {n} pieces (previous mode, sector of the measured plane)")
+    P, tpos = [], []
+    for i, piece in enumerate(pieces):
+        p, sec = divmod(i, half)
+        if not isinstance(piece, Mapping) or set(piece) != {"previous", "sector", "current", "P", "t"}:
+            raise Rejected(f"pieces[{i}]: expected the fields previous, sector, current, P, t")
+        want = (PIECE_NAMES[p], sec, PIECE_NAMES[sector_mode(n, sec)])
+        if (piece["previous"], piece["sector"], piece["current"]) != want:
+            raise Rejected(f"pieces[{i}]: expected previous {want[0]}, sector {want[1]}, current {want[2]}")
+        P.append(_matrix(piece["P"], f"pieces[{i}].P"))
+        tpos.append(_nonneg(piece["t"], f"pieces[{i}].t"))
+    trans = doc.get("transitions")
+    if not isinstance(trans, list):
+        raise Rejected("transitions: expected a list")
+    tdec: dict[tuple[int, int], tuple[Fraction, Fraction]] = {}
+    for k, tr in enumerate(trans):
+        if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
+            raise Rejected(f"transitions[{k}]: expected the fields from, to, t")
+        a, b = tr["from"], tr["to"]
+        if not (isinstance(a, int) and isinstance(b, int) and 0 <= a < n and 0 <= b < n) or (a, b) in tdec:
+            raise Rejected(f"transitions[{k}]: expected distinct piece indices in [0, {n})")
+        if b // half != sector_mode(n, a % half):
+            raise Rejected(f"transitions[{k}]: the piece {b} does not have the current mode of {a} as its previous")
+        if not isinstance(tr["t"], list) or len(tr["t"]) != 2:
+            raise Rejected(f"transitions[{k}]: expected two multipliers t")
+        tdec[(a, b)] = (_nonneg(tr["t"][0], f"transitions[{k}].t[0]"), _nonneg(tr["t"][1], f"transitions[{k}].t[1]"))
+    return P, tpos, tdec
+
+
+def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list[Interval],
+                      cones: list[Interval], h: Fraction, out: Collector) -> int:
+    """Positivity of every piece on its cone and the decrease over every listed transition."""
+    half = n // 2
+    count = 0
+    for i in range(n):
+        ok, margin = _pd_margin(_sym_interval(_add(_exact(P[i]), _scale(cones[i], -tpos[i]))))
+        count += 1
+        out.condition(f"positive {i}", "positive", ok, margin,
+                      f"positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
+                      "positive definite on its cone")
+    apa: dict[tuple[int, int], Interval] = {}
+    aea: dict[tuple[int, int], Interval] = {}
+    for (a, b), (t1, t2) in sorted(tdec.items()):
+        p = a // half
+        A = As[p]
+        if (p, b) not in apa:
+            At = _transpose(A)
+            apa[(p, b)] = _tidy(_mul(_mul(At, _exact(P[b])), A))
+            aea[(p, b)] = _tidy(_mul(_mul(At, cones[b]), A))
+        M = _add(_scale(_exact(P[a]), rho2), apa[(p, b)], -1)
+        M = _add(M, _scale(cones[a], -t1))
+        M = _add(M, _scale(aea[(p, b)], -t2))
+        ok, margin = _pd_margin(_sym_interval(M))
+        count += 1
+        out.condition(f"decrease {a}->{b}", "decrease", ok, margin / float(h),
+                      f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
     return count

@@ -64,7 +64,7 @@ from hybrid.scenario import Scenario
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
            "find_min_sample_rate", "SampleRateSearch", "is_certifiable", "issue_sampled",
-           "MARGIN", "SIGNS"]
+           "MARGIN", "SIGNS", "SECTORS", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
 
 SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
 MARGIN = 1e-7  # the solver's margin of every condition (normalised), room for the exact re-check
@@ -121,16 +121,156 @@ def transitions() -> list[tuple[tuple[int, int], tuple[int, int]]]:
     return [(i, (i[1], s2)) for i in PIECES for s2 in (0, 1)]
 
 
+# -- the sector certificate (pieces: previous mode x double-cone sector of the measured plane) ---------
+SECTORS = 32  # default number of sectors of the measured plane (a multiple of 4)
+
+
+def half_rays(sectors: int) -> list[tuple[Fraction, Fraction]]:
+    """The ``N/2`` rays of the upper half of the measured plane ``u = (v, a / w_K)``: uniform angles
+    ``2 pi k / N`` with the axes exact at ``k = 0`` and ``N/4``, others rational (denominators <= 10^6)
+    near the angle -- only their exactness matters (the placement of the ideal certificate,
+    :class:`proofs.certificates.MassSwitchingProblem`); the lower half are their negatives."""
+    if sectors < 4 or sectors % 4:
+        raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {sectors}")
+    out = []
+    for k in range(sectors // 2):
+        if k == 0:
+            out.append((Fraction(1), Fraction(0)))
+        elif 4 * k == sectors:
+            out.append((Fraction(0), Fraction(1)))
+        else:
+            th = 2 * math.pi * k / sectors
+            out.append((Fraction(math.cos(th)).limit_denominator(10**6),
+                        Fraction(math.sin(th)).limit_denominator(10**6)))
+    return out
+
+
+@dataclass(frozen=True)
+class SectorLayout:
+    """The pieces of the sector certificate: ``N`` sectors, the listed transitions (the exact
+    checker's own :func:`proofs.exact_sampled.required_transitions`), the cones in ``w`` (floats)."""
+
+    sectors: int
+    rays: tuple[tuple[Fraction, Fraction], ...]  # the N/2 rays of the upper half plane
+    transitions: tuple[tuple[int, int], ...]
+    cones: tuple[np.ndarray, ...]  # H_p^T E H_p, piece order p * N/2 + sector
+
+
+def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
+    from .exact_sampled import enclosed_maps, h_rows, parse_rays, required_transitions, sector_cones
+
+    half = half_rays(sectors)
+    doc = {"sectors": sectors, "rays": [[_fr_q(a), _fr_q(b)] for a, b in half]}
+    n, rays = parse_rays(doc)
+    As, _, _, Cs = enclosed_maps(scenario)
+    Hs = h_rows(As, Cs)
+    trans = tuple(sorted(required_transitions(n, rays, As, Hs)))
+    cones = tuple(np.array([[float(x) for x in row] for row in c[0]]) for c in sector_cones(n, rays, Hs))
+    return SectorLayout(n, tuple(half), trans, cones)
+
+
+def _fr_q(q: Fraction) -> str:
+    return f"{q.numerator}/{q.denominator}"
+
+
+class _SectorLMI:
+    """The sector conditions, compiled once with the rate ``sigma`` as a parameter (DPP)."""
+
+    def __init__(self, problem: SampledProblem, layout: SectorLayout) -> None:
+        import cvxpy as cp
+
+        n, half, tn = layout.sectors, layout.sectors // 2, problem.tn
+        eye = np.eye(2)
+        self.sigma = cp.Parameter(nonneg=True)
+        self.P = [cp.Variable((2, 2), symmetric=True) for _ in range(n)]
+        self.tp = [cp.Variable(nonneg=True) for _ in range(n)]
+        self.td = {ij: (cp.Variable(nonneg=True), cp.Variable(nonneg=True)) for ij in layout.transitions}
+        cons = []
+        for i in range(n):
+            cons += [self.P[i] - self.tp[i] * layout.cones[i] >> eye, self.P[i] << 1e6 * eye]
+        for (a, b) in layout.transitions:
+            p = a // half
+            F, A = problem.F[p], problem.A[p]
+            Pa, Pb = self.P[a], self.P[b]
+            D = ((Pa - Pb) / tn - F.T @ Pb - Pb @ F - tn * (F.T @ Pb @ F) - 2 * self.sigma * Pa
+                 - self.td[(a, b)][0] * layout.cones[a] - self.td[(a, b)][1] * (A.T @ layout.cones[b] @ A))
+            cons.append(0.5 * (D + D.T) >> MARGIN * eye)
+        self.prob = cp.Problem(cp.Minimize(0), cons)
+
+    def solve(self, sigma: float) -> tuple[bool, Any]:
+        import cvxpy as cp
+
+        self.sigma.value = sigma
+        try:
+            self.prob.solve(solver="CLARABEL")
+        except cp.error.SolverError:
+            return False, None
+        if self.prob.status != "optimal":
+            return False, None
+        return True, ([np.array(P.value) for P in self.P], [float(t.value) for t in self.tp],
+                      {ij: (float(a.value), float(b.value)) for ij, (a, b) in self.td.items()})
+
+
 @dataclass
 class SampledResult:
     status: str
     sigma: float | None  # normalised rate sigma / w_K
-    P: dict[tuple[int, int], np.ndarray] | None
-    t_pos: dict[tuple[int, int], float] | None
-    t_dec: dict[tuple[tuple[int, int], tuple[int, int]], tuple[float, float]] | None
+    P: list[np.ndarray] | None  # piece order p * N/2 + sector
+    t_pos: list[float] | None
+    t_dec: dict[tuple[int, int], tuple[float, float]] | None
     solves: int
     seconds: float
     reason: str
+
+
+def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int = 8, check: Any = None,
+                   bisect: bool = True) -> SampledResult:
+    """The largest normalised rate ``sigma`` of the sector conditions: one solve at a tiny rate, then
+    doubling from 1 1/s and ``steps`` bisections (relative precision ~ 2^-steps), the rate a
+    parameter of the compiled problem.
+
+    ``check(sigma, sol) -> bool`` (the exact re-check) is applied to the best feasible point, then
+    to the lower ones if it fails. With ``bisect=False`` only the smallest rate is tried.
+    """
+    start = time.perf_counter()
+    lmi = _SectorLMI(problem, layout)
+    solves = 1
+    lo = 1e-6 / problem.w
+    ok, sol = lmi.solve(lo)
+    feasible = [(lo, sol)] if ok else []
+    if ok and bisect:
+        cap = 0.5 / problem.tn * (1 - 1e-9)  # rho^2 = 1 - 2 sigma T_s > 0
+        hi = min(1.0 / problem.w, cap)
+        while True:
+            ok2, sol2 = lmi.solve(hi)
+            solves += 1
+            if not ok2:
+                break
+            feasible.append((hi, sol2))
+            lo = hi
+            if hi >= cap:
+                break
+            hi = min(2 * hi, cap)
+        if not ok2:
+            for _ in range(steps):
+                mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
+                ok2, sol2 = lmi.solve(mid)
+                solves += 1
+                if ok2:
+                    lo = mid
+                    feasible.append((mid, sol2))
+                else:
+                    hi = mid
+    if not feasible:
+        return SampledResult("infeasible", None, None, None, None, solves, time.perf_counter() - start,
+                             "infeasible: no discrete-time piecewise-quadratic function of this form "
+                             f"({layout.sectors} pieces by the previous mode and the sector of the measured plane) "
+                             "decreases over every transition the sampled law (39) allows")
+    for sigma, sol in sorted(feasible, key=lambda f: -f[0])[:4]:
+        if check is None or check(sigma, sol):
+            return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - start, "certified")
+    return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - start,
+                         "inconclusive: the solver's function failed the exact re-check")
 
 
 def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:
@@ -171,48 +311,24 @@ def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool,
     return True, sol
 
 
-def search_sampled(problem: SampledProblem, *, steps: int = 14, check: Any = None,
-                   bisect: bool = True) -> SampledResult:
-    """Bisect the normalised rate ``sigma`` of the decrease LMIs (relative precision ~ 2^-steps).
-
-    ``check(sigma, sol) -> bool`` (the exact re-check) is applied to each feasible point; only a
-    point it accepts counts as feasible. With ``bisect=False`` only the smallest rate is tried.
-    """
-    start = time.perf_counter()
-    solves = 0
+def four_piece_rate(problem: SampledProblem, *, steps: int = 14) -> float | None:
+    """The normalised rate of the 4-piece form (pieces (previous, current mode), :func:`_lmi`), by
+    bisection, not re-checked: the starting point of the noise bound, and the earlier form's figure."""
     hi = max(1e-12, 1.05 * max(r for r in problem.mode_rates) / problem.w)
     if not math.isfinite(hi):
         hi = 1.0
-    best = None
-    # the smallest rate tried first: is there any certificate at all?
     lo = hi * 1e-6
-    ok, sol = _lmi(problem, lo)
-    solves += 1
-    if ok and (check is None or check(lo, sol)):
-        best = (lo, sol)
-    else:
-        reason = ("infeasible: no discrete-time piecewise-quadratic function of this form (4 pieces by the previous "
-                  "and current mode) decreases over every transition the sampled law (39) allows"
-                  if not ok else "inconclusive: the solver's function failed the exact re-check")
-        return SampledResult("infeasible" if not ok else "inconclusive", None, None, None, None, solves,
-                             time.perf_counter() - start, reason)
-    if not bisect:
-        return SampledResult("certified", lo, *best[1], solves, time.perf_counter() - start, "certified")
-    ok, sol = _lmi(problem, hi)
-    solves += 1
-    if ok and (check is None or check(hi, sol)):
-        best = (hi, sol)
-    else:
-        for _ in range(steps):
-            mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
-            ok, sol = _lmi(problem, mid)
-            solves += 1
-            if ok and (check is None or check(mid, sol)):
-                lo, best = mid, (mid, sol)
-            else:
-                hi = mid
-    sigma, (P, tp, td) = best
-    return SampledResult("certified", sigma, P, tp, td, solves, time.perf_counter() - start, "certified")
+    if not _lmi(problem, lo)[0]:
+        return None
+    if _lmi(problem, hi)[0]:
+        return hi
+    for _ in range(steps):
+        mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
+        if _lmi(problem, mid)[0]:
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 def simulated_rate(scenario: Scenario, *, periods: float = 40.0,
@@ -280,8 +396,30 @@ def _fr(x: float) -> str:
     return f"{q.numerator}/{q.denominator}"
 
 
-def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
+def _sector_body(problem: SampledProblem, layout: SectorLayout, sigma_n: float, sol: Any) -> dict[str, Any]:
     """The certificate's own fields (rationals of the solver's floats)."""
+    from .exact_sampled import PIECE_NAMES, sector_mode
+
+    P, tp, td = sol
+    n, half = layout.sectors, layout.sectors // 2
+    pieces = []
+    for i, Pi in enumerate(P):
+        off = 0.5 * (Pi[0, 1] + Pi[1, 0])
+        pieces.append({"previous": PIECE_NAMES[i // half], "sector": i % half,
+                       "current": PIECE_NAMES[sector_mode(n, i % half)],
+                       "P": [[_fr(Pi[0, 0]), _fr(off)], [_fr(off), _fr(Pi[1, 1])]], "t": _fr(max(tp[i], 0.0))})
+    # the LMI is the decrease condition divided by w_K T_s: so are its multipliers
+    trans = [{"from": a, "to": b, "t": [_fr(max(td[(a, b)][0], 0.0) * problem.tn),
+                                        _fr(max(td[(a, b)][1], 0.0) * problem.tn)]}
+             for (a, b) in layout.transitions]
+    sigma = Fraction(float(sigma_n * problem.w))
+    return {"sectors": n, "rays": [[_fr_q(a), _fr_q(b)] for a, b in layout.rays], "pieces": pieces,
+            "transitions": trans, "rate_lower_bound": f"{sigma.numerator}/{sigma.denominator}",
+            "P_float": [Pi.tolist() for Pi in P]}
+
+
+def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
+    """The noise bound's fields, 4-piece form (rationals of the solver's floats)."""
     from .exact_sampled import PIECE_NAMES
 
     P, tp, td = sol
@@ -315,15 +453,17 @@ def _head(scenario: Scenario, problem: SampledProblem, base: dict[str, Any]) -> 
             "mode_stability": mode_stability_text(scenario)}
 
 
-def _full(problem: SampledProblem, head: dict[str, Any], sigma_n: float, sol: Any) -> dict[str, Any]:
+def _full(problem: SampledProblem, layout: SectorLayout, head: dict[str, Any], sigma_n: float,
+          sol: Any) -> dict[str, Any]:
     from .checking import float_toward_zero
 
-    body = _body(problem, sigma_n, sol)
+    body = _sector_body(problem, layout, sigma_n, sol)
     sigma = Fraction(body["rate_lower_bound"])
     return {**head, "status": "certified", "reason": "certified", **body, "rate": float_toward_zero(sigma)}
 
 
-def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, head: dict[str, Any]) -> Any:
+def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, layout: SectorLayout,
+             head: dict[str, Any]) -> Any:
     """``check(sigma_n, sol)``: does the candidate document pass the exact checker?"""
     from .checking import Collector
     from .exact_sampled import check_sampled
@@ -331,7 +471,7 @@ def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, 
     def check(sigma_n: float, sol: Any) -> bool:
         out = Collector()
         try:
-            check_sampled(_full(problem, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
+            check_sampled(_full(problem, layout, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
         except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
             return False
         return not out.failures
@@ -349,19 +489,21 @@ def _base(scenario: Scenario) -> tuple[Any, Any, dict[str, Any]]:
     return box, scope, base
 
 
-def is_certifiable(scenario: Scenario) -> bool:
+def is_certifiable(scenario: Scenario, sectors: int = SECTORS) -> bool:
     """Whether the sampled loop of ``scenario`` (in scope for this certificate) gets a certificate at
     some rate ``sigma > 0``: one LMI solve at a small rate and the exact re-check of its document."""
     box, scope, base = _base(scenario)
     problem = build_sampled_problem(scenario)
-    check = _checker(scenario, box, scope, problem, _head(scenario, problem, base))
-    return search_sampled(problem, check=check, bisect=False).status == "certified"
+    layout = build_layout(scenario, sectors)
+    check = _checker(scenario, box, scope, problem, layout, _head(scenario, problem, base))
+    return search_sampled(problem, layout, check=check, bisect=False).status == "certified"
 
 
 def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
     """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
 
-    ``sectors`` is not used (the pieces are the four (previous, current) mode pairs).
+    ``sectors``: the number of sectors of the measured plane (a multiple of 4; pieces: previous mode x
+    double-cone sector, ``sectors`` in all).
     """
     from .checking import Collector
     from .exact_sampled import check_sampled
@@ -373,8 +515,9 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     m_max, m_min = problem.masses
     head = _head(scenario, problem, base)
     modes = head["mode_stability"]
-    check = _checker(scenario, box, scope, problem, head)
-    result = search_sampled(problem, check=check)
+    layout = build_layout(scenario, sectors)
+    check = _checker(scenario, box, scope, problem, layout, head)
+    result = search_sampled(problem, layout, check=check)
     exact, source = simulated_rate(scenario)
     laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
             else f"constant mass {m_min:g} kg")
@@ -384,15 +527,16 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     noise_text = ""
     if result.status != "certified":
         reason = result.reason.removeprefix(result.status + ": ") + f" (modes in contact: {modes})"
-        doc = {**head, "status": result.status, "reason": reason, "pieces": None, "transitions": None,
+        doc = {**head, "status": result.status, "reason": reason, "sectors": sectors, "rays": None, "pieces": None,
+               "transitions": None,
                "rate": None, "rate_lower_bound": None, "rate_ratio": None, "exact_check": None, **info}
         exact_text = "" if exact is None else f"; the simulated loop decays at {exact:.4g} 1/s ({source})"
         summary = (f"{result.status}: {reason}; {laws}, {loop}{exact_text}; "
                    "a failed search proves no instability")
         return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
-    doc = _full(problem, head, result.sigma, (result.P, result.t_pos, result.t_dec))
+    doc = _full(problem, layout, head, result.sigma, (result.P, result.t_pos, result.t_dec))
     if scenario.noise is not None:
-        nb = noise_bound_document(problem, scenario, result.sigma)
+        nb = noise_bound_document(problem, scenario)
         doc["noise_bound"] = nb
         if nb is None:
             noise_text = ("; accelerometer noise (49) given: its ultimate bound could NOT be certified (no function "
@@ -416,7 +560,8 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
                    f"rigorous enclosures of the one-sample maps): {laws}, {loop}, K_e = "
                    f"{scenario.environment.stiffness:g} N/m, B_e = {scenario.environment.damping:g} N s/m: "
                    f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}; discrete-time "
-                   f"piecewise-quadratic function, 4 pieces (previous, current mode){noise_text}{left_out}")
+                   f"piecewise-quadratic function, {layout.sectors} pieces (previous mode x double-cone sector of the "
+                   f"measured plane (v_k, a_k / w_K)){noise_text}{left_out}")
     else:
         doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures)
         summary = doc["reason"]
@@ -513,11 +658,13 @@ def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
 NOISE_EPS = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)
 
 
-def noise_bound_document(problem: SampledProblem, scenario: Scenario, sigma_n: float) -> dict[str, Any] | None:
+def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[str, Any] | None:
     """The ultimate bound of the state for accelerometer noise bounded by 3 sigma (eq. 49), or ``None``.
 
-    For each enlargement ``eps`` of :data:`NOISE_EPS` (normalised) the conditions are solved on the
-    enlarged cones (:func:`_lmi`) at a quarter of the noise-free rate; the bounds are computed
+    The 4-piece form (pieces (previous, current mode), :func:`_lmi`): the sector pieces do not carry
+    the noise (the noisy decision is not constant on a sector next to ``a = 0``). For each
+    enlargement ``eps`` of :data:`NOISE_EPS` (normalised) the conditions are solved on the enlarged
+    cones at a quarter of the 4-piece form's noise-free rate; the bounds are computed
     exactly by :func:`proofs.exact_sampled.noise_bounds` and re-checked; the smallest bound wins.
     """
     from .checking import Collector
@@ -533,6 +680,9 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario, sigma_n: f
 
     As, Gs, h, Cs = enclosed_maps(scenario)
     best = None
+    sigma_n = four_piece_rate(problem)
+    if sigma_n is None:
+        return None
     for eps in NOISE_EPS:
         ok, sol = _lmi(problem, 0.25 * sigma_n, eps)
         if not ok:
