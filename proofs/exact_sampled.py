@@ -12,6 +12,13 @@ grid ``2^-GRID_BITS`` and the rounding error added to the radius (outward), so t
 small. The force of eqs. (12), (14) (``L``), the next measured acceleration ``c`` and the cone
 forms ``G_p`` follow by interval products.
 
+The sectors (:func:`parse_rays`): the document's ``N/2`` rays of the measured plane's upper half
+(the axes among them, each strictly inside its quadrant otherwise, turning counterclockwise, every
+opening in (0, pi)) and their negatives; the modes follow from the quadrants (:func:`sector_mode`);
+the pieces' cones ``H_p^T E H_p`` are enclosed; and every transition a map of the enclosure may
+make must be listed (:func:`required_transitions`: interval cross products of the image rays
+against the sector rays, conservative).
+
 Each condition of the certificate is a 2x2 symmetric matrix ``M(A)`` that must be positive
 definite for every ``A`` of the enclosure: its center ``M_c`` is computed exactly and
 ``M_c - r I`` is tested positive definite exactly (leading minors), with ``r`` a rational upper
@@ -35,7 +42,8 @@ from hybrid.scenario import EnvironmentBox, Scenario
 from .checking import Collector, Rejected, check_common_fields, float_toward_zero, frac, json_equal, sqrt_bounds
 
 __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps",
-           "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES"]
+           "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
+           "required_transitions", "sector_cones", "h_rows"]
 
 TAYLOR_DEGREE = 26
 GRID_BITS = 110

@@ -19,26 +19,40 @@ belongs to both). The pieces are the four pairs ``(p, s)``; a piece ``(p, s)`` m
 
 The certificate (Johansson--Rantzer, discrete time)
 ---------------------------------------------------
-``V(w) = w^T P_(p,s) w`` on each piece, with, for every piece ``i = (p, s)`` and every ``j = (s, s')``::
+Law (39) decides in the plane of the MEASURED samples ``u_k = (v_k, a_k / w_K) = H_p w_k`` with
+``H_p = [e_v^T A_p ; c_p]`` (invertible), and ``u_k+1 = F_(p,s) u_k`` with ``F_(p,s) = H_s A_p H_p^-1``.
+That plane is cut into ``N`` sectors by rays that include the four axes (:func:`half_rays`:
+uniform angles, the ideal certificate's placement, exact rationals), so the mode ``s`` is constant
+on each sector. ``V`` and the maps are even, so a sector and its negative are one piece (a double
+cone, matrix ``E`` with ``u^T E u = (n1 . u)(n2 . u)``): the pieces are ``i = (p, sector)``, ``p``
+the previous mode, ``sector`` one of the ``N/2`` of the upper half plane, ``N`` pieces in all, with
+``V(w) = w^T P_i w`` and the cone ``{w^T C_i w >= 0}``, ``C_i = H_p^T E_sector H_p``. A piece ``i``
+may be followed by ``j = (s, sector')`` when the image cone ``F(sector)`` meets ``sector'`` (closed
+cones; :func:`proofs.exact_sampled.required_transitions` lists every such ``j`` for every map of
+the rigorous enclosure, and the issuer uses that same list). For every piece and listed ``i -> j``::
 
-    P_i - t_i sg(s) G_p                                                 > 0        (positive)
-    rho^2 P_i - A_p^T P_j A_p - t1 sg(s) G_p - t2 sg(s') A_p^T G_s A_p  >= 0       (decrease)
+    P_i - t_i C_i                                                 > 0        (positive)
+    rho^2 P_i - A_p^T P_j A_p - t1 C_i - t2 A_p^T C_j A_p        >= 0       (decrease)
 
-``t >= 0`` (S-procedure terms of the cones), ``sg(m_max) = +1``, ``sg(m_min) = -1``, and
-``rho^2 = 1 - 2 sigma T_s``. Along every run in contact (from the first sample on, ``k >= 1``,
-where ``a_k`` is the acceleration of an interval of the loop) ``V_k+1 <= rho^2 V_k``, so
-``V_k <= V_1 exp(-2 sigma (t_k - t_1))`` since ``-ln(1 - x) >= x``: the certified rate is
-``sigma`` [1/s] itself. The coordinates are scaled (``w_K = sqrt((K_d + K_e)/m_min)``, position
-times ``w_K``, acceleration over ``w_K``) and the conditions are divided by ``w_K T_s`` (the
-"delta" form), so that the LMIs stay conditioned from 1 Hz to 1e7 Hz; ``sigma`` is bisected, not
-``rho``.
+``t >= 0`` (S-procedure terms) and ``rho^2 = 1 - 2 sigma T_s``. In discrete time no continuity
+across the rays is needed. Along every run in contact (from the first sample on, ``k >= 1``, where
+``a_k`` is the acceleration of an interval of the loop) the piece of sample ``k`` is ``(M_k-1, a
+sector of u_k whose mode is M_k)`` (on an axis the law keeps the mode, and one of the two sectors
+has it) and ``V_k+1 <= rho^2 V_k``, so ``V_k <= V_1 exp(-2 sigma (t_k - t_1))`` since
+``-ln(1 - x) >= x``: the certified rate is ``sigma`` [1/s] itself. The coordinates are scaled
+(``w_K = sqrt((K_d + K_e)/m_min)``, position times ``w_K``, acceleration over ``w_K``) and the
+conditions are divided by ``w_K T_s`` (the "delta" form), so that the LMIs stay conditioned from
+1 Hz to 1e7 Hz; ``sigma`` is bisected (a parameter of the problem compiled once), not ``rho``.
 
 Noise (eq. 49)
 --------------
 The accelerometer noise enters only the mode decision, ``sign(v_k (a_k + n_k))``. With
 ``|n_k| <= 3 sigma`` the noisy decision lies in the cones enlarged by ``eps |w|^2`` outside a ball
-of radius ``R``; the same conditions on the enlarged cones (a second solve that also minimises the
-condition bound of ``P``) give ``V_k+1 <= max(rho^2 V_k, level)`` and so an ultimate bound of the
+of radius ``R``; on the 4-piece form (pieces (previous, current mode), cones ``{sg(s) w^T G_p w >= 0}``,
+``G_p = sym(A_p^T e_v c_p^T)``, :func:`_lmi`: the noisy decision is not constant on the sectors next
+to ``a = 0``, so the sector pieces do not carry the noise) the same conditions on the enlarged
+cones (a second solve that also minimises the condition bound of ``P``, at a quarter of the 4-piece
+form's own rate) give ``V_k+1 <= max(rho^2 V_k, level)`` and so an ultimate bound of the
 state, exactly re-checked (:func:`proofs.exact_sampled.noise_bounds`). It is a statement about
 noise bounded by 3 sigma, not about the Gaussian's tails.
 

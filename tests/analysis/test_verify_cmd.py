@@ -101,10 +101,10 @@ def test_json_gives_the_checked_conditions_failures_and_margins(stored: Path, ca
 def test_certify_exit_codes_distinguish_failed_from_undecided(tmp_path: Path) -> None:
     sampled = tmp_path / "sampled.toml"
     text = (ROOT / "examples" / "paper_mass.toml").read_text()
-    sampled.write_text(text.replace("[simulation]", "[simulation]\nsample_rate = 1000.0\nrobot_mass = 50.0", 1))
+    sampled.write_text(text.replace("[simulation]", "[simulation]\nsample_rate = 100.0\nrobot_mass = 50.0", 1))
     proc = run("certify", str(sampled), "--sectors", "8")
     assert proc.returncode == 1 and proc.stdout.startswith("infeasible: "), proc.stdout + proc.stderr
-    assert "sampled-data loop at 1000 Hz" in proc.stdout  # searched (sampled certificate) and not found
+    assert "sampled-data loop at 100 Hz" in proc.stdout  # searched (sampled certificate) and not found
     law56 = tmp_path / "law56.toml"
     law56.write_text(re.sub(r"\[switching.mass\][^\n]*\nmin = 10.0\nmax = 20.0",
                             "[switching.feedforward]\nmin = 900.0\nmax = 1000.0", sampled.read_text()))

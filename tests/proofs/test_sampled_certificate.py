@@ -66,10 +66,10 @@ def _energy_decay(scenario: Scenario) -> float:
     return -0.5 * float(np.polyfit(t[keep], np.log(E[keep]), 1)[0])
 
 
-def test_a_50_kg_robot_at_1_khz_is_not_certified_and_its_m_min_mode_is_unstable() -> None:
-    scenario = _sampled(50.0, 1000.0)
+def test_a_50_kg_robot_at_100_hz_is_not_certified_and_its_modes_are_unstable() -> None:
+    scenario = _sampled(50.0, 100.0)
     modes = {m.mass: m for m in sampled_stability(scenario)}
-    assert modes[10.0].spectral_radius > 1.0
+    assert modes[10.0].spectral_radius > 1.0 and modes[20.0].spectral_radius > 1.0
     cert = certify(scenario)
     assert cert.status == "infeasible" and cert.exit_code == 1 == EXIT_CODES["infeasible"]
     assert cert.document["kind"] == "sampled-piecewise-quadratic" and cert.document["pieces"] is None
@@ -77,21 +77,107 @@ def test_a_50_kg_robot_at_1_khz_is_not_certified_and_its_m_min_mode_is_unstable(
     assert "M_d = 10 kg: unstable" in cert.summary
 
 
+def _u_map(scenario: Scenario, p: float, s: float) -> np.ndarray:
+    """``F_(p,s) = H_s A_p H_p^-1``: ``u_k+1 = F u_k`` for the measured samples ``u = (v, a)`` (unscaled)."""
+    rate = scenario.sampling.rate
+    H = {m: np.vstack([contact_step(scenario, m, rate)[0][1], contact_step(scenario, m, rate)[1]]) for m in (p, s)}
+    return H[s] @ contact_step(scenario, p, rate)[0] @ np.linalg.inv(H[p])
+
+
+def test_the_measured_samples_follow_F_along_simulate_sampled() -> None:
+    """The map of the pieces, derived from contact_step, against the exact simulation in contact."""
+    scenario = _sampled(20.0, 2000.0, duration=0.3, initial_position=0.011)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        traj = simulate_sampled(scenario)
+    assert traj.in_contact.all()
+    u = np.column_stack([traj.velocities, traj.accelerations])
+    M = traj.masses  # M[k] is decided at t_k from v_k a_k and held over [t_k, t_k+1)
+    maps = {(p, s): _u_map(scenario, p, s) for p in (10.0, 20.0) for s in (10.0, 20.0)}
+    switches = 0
+    for k in range(1, len(M) - 1):
+        F = maps[(M[k - 1], M[k])]
+        assert np.allclose(F @ u[k], u[k + 1], rtol=1e-7, atol=1e-9 * np.abs(u[k]).max()), k
+        switches += M[k - 1] != M[k]
+    assert switches > 10
+
+
+def _V_along_run(doc: dict, scenario: Scenario, x0: np.ndarray, samples: int) -> np.ndarray:
+    """``V_k`` of the document's pieces along the exact one-sample maps (independent of the checker):
+    the piece of sample ``k`` is (M_k-1, the sector of u_k whose mode is M_k)."""
+    rate, w = scenario.sampling.rate, doc["w_K"]
+    n, half = doc["sectors"], doc["sectors"] // 2
+    rays = [np.array([float(Fraction(a)), float(Fraction(b))]) for a, b in doc["rays"]]
+    rays = rays + [-r for r in rays]
+    P = [np.array([[float(Fraction(x)) for x in row] for row in pc["P"]]) for pc in doc["pieces"]]
+    maps = {m: contact_step(scenario, m, rate) for m in (20.0, 10.0)}
+    idx = {20.0: 0, 10.0: 1}
+    S = np.diag([w, 1.0])
+    x, M, Mprev = x0.copy(), 10.0, None
+    out = []
+    for _ in range(samples):
+        if Mprev is not None:
+            A, c = maps[Mprev]
+            xn = A @ x
+            u = np.array([xn[1], (c @ x) / w])
+            M = 20.0 if u[0] * u[1] > 0 else (10.0 if u[0] * u[1] < 0 else M)
+            cands = [j for j in range(n) if np.cross(rays[j], u) >= -1e-15 * np.linalg.norm(u)
+                     and np.cross(u, rays[(j + 1) % n]) >= -1e-15 * np.linalg.norm(u)
+                     and (0 if (j % half) < n // 4 else 1) == idx[M]]
+            assert cands
+            piece = idx[Mprev] * half + cands[0] % half
+            ws = S @ x
+            out.append(ws @ P[piece] @ ws)
+            x = xn
+        Mprev = M
+    return np.array(out)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot_mass, rate", [(50.0, 1000.0), (20.0, 1.0e4)])
+def test_V_decreases_along_the_exact_maps_by_the_certified_rate(robot_mass, rate) -> None:
+    """50 kg at 1 kHz: both modes are unstable, the switched loop is not -- and now certified."""
+    scenario = _sampled(robot_mass, rate)
+    if robot_mass == 50.0:
+        assert all(m.spectral_radius > 1.0 for m in sampled_stability(scenario))
+    cert = certify(scenario)
+    assert cert.status == "certified" and cert.exit_code == 0, cert.summary
+    doc = json.loads(json.dumps(cert.document))
+    assert verify_certificate(doc).ok
+    assert 0.8 * doc["exact_rate"] <= doc["rate"] <= doc["exact_rate"]
+    rho2 = 1 - 2 * doc["rate"] / rate
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        V = _V_along_run(doc, scenario, rng.normal(size=2) * np.array([1e-3, 0.1]), int(0.05 * rate))
+        assert np.all(V[1:] <= rho2 * V[:-1] * (1 + 1e-9) + 1e-300)
+
+
 def test_a_stable_sampled_loop_is_certified_and_verified(stable) -> None:
     scenario, doc = stable
     assert doc["sample_rate"] == 1.0e4 and doc["covers"]["loop"].startswith("sampled-data loop at 10000 Hz")
     assert doc["covers_contact_loss"] is False
+    assert doc["sectors"] == 32 and len(doc["pieces"]) == 32 and len(doc["rays"]) == 16
     start = time.perf_counter()
     check = verify_certificate(doc)
     elapsed = time.perf_counter() - start
     assert check.ok, check.failures
-    assert check.checked == 12 and elapsed < 0.5
+    assert check.checked == 32 + len(doc["transitions"]) and elapsed < 1.0
     assert check.rate == Fraction(doc["rate_lower_bound"]) > 0
     assert verify_certificate(doc, scenario).ok
-    # the certified rate is below the decay of the exact simulation
-    assert 0 < doc["rate"] <= _energy_decay(scenario)
+    # the certified rate is below the decay of the exact simulation, and close to it (the 4 pieces gave 0.667)
+    decay = _energy_decay(scenario)
+    assert 0.8 * decay <= doc["rate"] <= decay
     assert doc["exact_rate"] is not None and doc["rate"] <= doc["exact_rate"]
     assert doc["exact_rate_source"].startswith("simulation")
+
+
+@pytest.mark.slow
+def test_the_rate_approaches_the_ideal_loops_certificate_as_the_sample_time_vanishes() -> None:
+    scenario = _sampled(20.0, 1.0e5)
+    cert = certify(scenario)
+    ideal = certify(dataclasses.replace(scenario, sampling=None))
+    assert cert.status == ideal.status == "certified"
+    assert 0.95 * ideal.document["alpha"] <= cert.document["rate"] <= cert.document["exact_rate"]
 
 
 def _set(doc: dict, path: tuple, value) -> dict:
@@ -108,6 +194,15 @@ def _bump(p: str) -> str:
     return f"{q.numerator}/{q.denominator}"
 
 
+def _move_ray(k: int, by: Fraction):  # noqa: ANN202
+    def move(doc_rays: list) -> list:
+        rays = copy.deepcopy(doc_rays)
+        a, b = Fraction(rays[k][0]), Fraction(rays[k][1])
+        rays[k] = [str(a * by), str(b)]
+        return rays
+    return move
+
+
 @pytest.mark.parametrize("path, value", [
     (("pieces", 1, "P", 1, 1), lambda p: "1/1000"),  # P not positive on its cone
     (("pieces", 0, "P", 0, 1), _bump),  # P no longer symmetric
@@ -117,6 +212,14 @@ def _bump(p: str) -> str:
     (("scenario", "simulation", "robot_mass"), 50.0),
     (("sample_rate",), 2.0e4),
     (("transitions", 0, "t", 0), "-1/2"),
+    (("transitions",), lambda t: t[1:]),  # a transition removed
+    (("transitions",), lambda t: t[:5] + t[6:]),
+    (("rays",), _move_ray(3, Fraction(3, 2))),  # a ray moved (the sectors change)
+    (("rays",), _move_ray(5, Fraction(1, 2))),
+    (("rays", 8), ["1/1000", "1"]),  # the axis a = 0 moved off
+    (("rays",), lambda r: r[1:] + r[:1]),  # the rays out of order
+    (("sectors",), 16),
+    (("pieces", 3, "current"), "m_min"),  # the law's mode of the sector
 ])
 def test_tampering_makes_verify_fail(stable, path, value) -> None:
     _, doc = stable
@@ -235,7 +338,8 @@ def test_cli_find_sample_rate_json_and_exit_codes(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.startswith("lowest certified sample rate: ")
     doc = json.loads(out.read_text())
-    assert doc["min_sample_rate"] == doc["sample_rate"] and 500.0 < doc["min_sample_rate"] < 1250.0
+    # (the 4-piece form's lowest rate was above 500 Hz; the sector pieces certify ~124 Hz)
+    assert doc["min_sample_rate"] == doc["sample_rate"] and 100.0 < doc["min_sample_rate"] < 160.0
     assert doc["sample_rate_search"]["bracket"][1] == doc["min_sample_rate"]
     proc = _run("verify", str(out))
     assert proc.returncode == 0, proc.stdout
@@ -253,8 +357,12 @@ def test_cli_find_sample_rate_json_and_exit_codes(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_cli_find_sample_rate_exit_1_when_no_rate_is_certified(tmp_path: Path) -> None:
+    """No damping and no switching (law (39) alone dissipates, and is certified undamped): the
+    sampled loop of a lossless oscillator has no certified rate."""
     undamped = _toml(tmp_path, "undamped.toml", "")
-    undamped.write_text(undamped.read_text().replace("damping = 10.0", "damping = 0.0"))
+    undamped.write_text(re.sub(r"\[switching.mass\][^\n]*\nmin = 10.0\nmax = 20.0\n", "",
+                               undamped.read_text().replace("damping = 10.0", "damping = 0.0")))
+    assert "switching" not in undamped.read_text()
     proc = _run("certify", str(undamped), "--find-sample-rate", "--json", "-")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert json.loads(proc.stdout)["min_sample_rate"] is None
@@ -271,7 +379,7 @@ def test_the_noise_bound_is_stated_verified_and_holds_along_a_noisy_run() -> Non
     nb = doc["noise_bound"]
     assert nb is not None and nb["noise_rms"] == pytest.approx(0.044272 * 9.80665, rel=1e-4)
     check = verify_certificate(doc)
-    assert check.ok and check.checked == 24, check.failures
+    assert check.ok and check.checked == 32 + len(doc["transitions"]) + 12, check.failures  # noise: 4-piece form
     # tampering with the bound is caught
     bad = copy.deepcopy(doc)
     bad["noise_bound"]["position_bound"] /= 2

@@ -29,8 +29,9 @@ def _sampled(robot_mass: float, rate: float) -> Scenario:
                     0.5, sampling=Sampling(rate, robot_mass))
 
 
-def test_the_sampled_loop_of_a_50_kg_robot_at_1_khz_is_not_given_the_ideal_certificate() -> None:
-    scenario = _sampled(50.0, 1000.0)
+def test_the_sampled_loop_of_a_50_kg_robot_at_100_hz_is_not_given_the_ideal_certificate() -> None:
+    # (at 1 kHz the sector certificate now proves the switched loop stable, though both modes are unstable)
+    scenario = _sampled(50.0, 100.0)
     modes = {m.mass: m for m in sampled_stability(scenario)}
     assert modes[10.0].spectral_radius > 1.0  # its m_min mode is unstable there (the reason it matters)
     cert = certify(scenario, sectors=8)
@@ -39,7 +40,7 @@ def test_the_sampled_loop_of_a_50_kg_robot_at_1_khz_is_not_given_the_ideal_certi
     assert cert.kind == cert.document["kind"] == "sampled-piecewise-quadratic"
     assert "sampled-data loop" in cert.summary and "M_d = 10 kg: unstable" in cert.summary
     assert "lyapunov" not in cert.document and cert.document["pieces"] is None
-    assert cert.document["covers"]["loop"].startswith("sampled-data loop at 1000 Hz")
+    assert cert.document["covers"]["loop"].startswith("sampled-data loop at 100 Hz")
 
 
 def test_an_undamped_oscillator_with_a_zero_band_is_not_stable_and_never_certified() -> None:
@@ -87,7 +88,7 @@ def test_sweep_and_certify_decide_coverage_in_the_same_place() -> None:
 
     scenarios = [paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
                  paper_scenario(MassSwitching(10.0, 20.0)),
-                 _sampled(50.0, 1000.0)]
+                 _sampled(50.0, 100.0)]
     rates, notes = certificate_column(scenarios, sectors=8)
     assert np.array_equal(certified_rates(scenarios, sectors=8), rates, equal_nan=True)
     assert math.isnan(rates[0]) and notes[0] == "not covered: " + certificate_scope(scenarios[0]).reason
