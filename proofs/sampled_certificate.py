@@ -67,6 +67,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -216,7 +217,9 @@ class _SectorLMI:
 
         self.sigma.value = sigma
         try:
-            self.prob.solve(solver="CLARABEL")
+            with warnings.catch_warnings():  # an inaccurate solve is a failed step: its status says so
+                warnings.simplefilter("ignore", UserWarning)
+                self.prob.solve(solver="CLARABEL")
         except cp.error.SolverError:
             return False, None
         if self.prob.status != "optimal":

@@ -156,12 +156,15 @@ def test_a_stable_sampled_loop_is_certified_and_verified(stable) -> None:
     scenario, doc = stable
     assert doc["sample_rate"] == 1.0e4 and doc["covers"]["loop"].startswith("sampled-data loop at 10000 Hz")
     assert doc["covers_contact_loss"] is False
-    assert doc["sectors"] == 32 and len(doc["pieces"]) == 32 and len(doc["rays"]) == 16
+    from proofs.exact import DEFAULT_SECTORS
+
+    n = DEFAULT_SECTORS
+    assert doc["sectors"] == n and len(doc["pieces"]) == n and len(doc["rays"]) == n // 2
     start = time.perf_counter()
     check = verify_certificate(doc)
     elapsed = time.perf_counter() - start
     assert check.ok, check.failures
-    assert check.checked == 32 + len(doc["transitions"]) and elapsed < 1.0
+    assert check.checked == n + len(doc["transitions"]) and elapsed < 1.0
     assert check.rate == Fraction(doc["rate_lower_bound"]) > 0
     assert verify_certificate(doc, scenario).ok
     # the certified rate is below the decay of the exact simulation, and close to it (the 4 pieces gave 0.667)
@@ -379,7 +382,7 @@ def test_the_noise_bound_is_stated_verified_and_holds_along_a_noisy_run() -> Non
     nb = doc["noise_bound"]
     assert nb is not None and nb["noise_rms"] == pytest.approx(0.044272 * 9.80665, rel=1e-4)
     check = verify_certificate(doc)
-    assert check.ok and check.checked == 32 + len(doc["transitions"]) + 12, check.failures  # noise: 4-piece form
+    assert check.ok and check.checked == doc["sectors"] + len(doc["transitions"]) + 12, check.failures  # noise: 4-piece form
     # tampering with the bound is caught
     bad = copy.deepcopy(doc)
     bad["noise_bound"]["position_bound"] /= 2
