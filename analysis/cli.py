@@ -212,7 +212,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
             print("covers: " + "; ".join(check.covers.get("laws", [])) + f"; {check.covers.get('loop')}; "
                   f"{check.covers.get('phase')}")
             if check.rate is not None:
-                print(f"certified rate: >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero)")
+                print(f"certified rate of its own scenario and box: >= {float(check.rate):.9g} 1/s (rational bound "
+                      "rounded toward zero)")
             if args.scenario:
                 rate = "" if check.scenario_rate is None else f" at a rate >= {float(check.scenario_rate):.9g} 1/s"
                 print(f"covers SCENARIO {args.scenario} (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "

@@ -21,7 +21,10 @@ def number(field: str, value: object, *, positive: bool = False, nonnegative: bo
                             "intervals are accepted by `impswitch certify` only")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(field, expected, f"{type(value).__name__} {value!r}"[:200])
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond double precision
+        raise ScenarioError(field, expected, f"an integer of {len(str(abs(value)))} digits") from None
     if not math.isfinite(x):
         raise ScenarioError(field, expected, value)
     if positive and not x > 0.0:

@@ -204,8 +204,18 @@ def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
 
 
 
+def _typed(node: Any) -> Any:
+    """``node`` with each scalar tagged by its JSON type: ``false`` is not ``0``, ``1`` is not ``true``."""
+    if isinstance(node, dict):
+        return {k: _typed(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_typed(v) for v in node]
+    return (type(node).__name__ if not isinstance(node, (int, float)) or isinstance(node, bool) else "number", node)
+
+
 def json_equal(a: Any, b: Any) -> bool:
-    return json.loads(json.dumps(a)) == json.loads(json.dumps(b))
+    """Equal as JSON values, type included (``false != 0``, ``1 != true``; ``1 == 1.0``, as JSON numbers)."""
+    return _typed(json.loads(json.dumps(a))) == _typed(json.loads(json.dumps(b)))
 
 
 def close(a: Any, b: float | None, rel: float = 1e-12) -> bool:

@@ -81,7 +81,8 @@ __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite
            "mode_matrix", "contact_intervals", "shorten_narendra", "is_common_quadratic",
            "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "check_piecewise_quadratic",
            "covers_piecewise_quadratic", "PWQ_KEYS", "INFORMATIONAL", "DEFAULT_SECTORS", "MAX_SECTORS",
-           "PWQ_FUNCTION_KEYS", "check_pwq_function", "check_band_rate", "BAND_RATE", "NO_BAND_RATE"]
+           "PWQ_FUNCTION_KEYS", "check_pwq_function", "covers_pwq_function", "check_band_rate", "BAND_RATE",
+           "NO_BAND_RATE"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
@@ -683,19 +684,28 @@ def covers_piecewise_quadratic(doc: Mapping[str, Any], doc_scenario: Scenario, d
                                scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
     """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box`` (already in scope for
     the same kind)? The same masses and a zeta range inside the certificate's. Its rate if so."""
-    m_min, m_max = masses(scenario)
-    if (m_min, m_max) != masses(doc_scenario):
+    if masses(scenario) != masses(doc_scenario):
+        m_min, m_max = masses(scenario)
         out.fail(f"SCENARIO: expected m_min, m_max = {doc['m_min']:g}, {doc['m_max']:g} kg, got {m_min:g}, {m_max:g}")
         return None
+    return covers_pwq_function(doc, scenario, box, out)
+
+
+def covers_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector
+                        ) -> Fraction | None:
+    """The rate that a checked piecewise-quadratic function (:data:`PWQ_FUNCTION_KEYS`) of the same
+    masses certifies for ``scenario`` over ``box``: ``None``, with a failure, if the box's zeta range
+    is not inside the function's."""
+    m_min = masses(scenario)[0]
     imp = scenario.impedance
     K, B = contact_intervals(scenario, box)
-    zeta = (frac(doc["zeta"][0]), frac(doc["zeta"][1]))
+    zeta = (frac(part["zeta"][0]), frac(part["zeta"][1]))
     if not encloses_zeta(zeta, K, B, m_min):
         out.fail(f"SCENARIO: its environment box (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, B_e in "
                  f"[{box.damping[0]:g}, {box.damping[1]:g}] N s/m, with K_d = {imp.stiffness:g}, "
                  f"B_d = {imp.damping:g}) has normalised damping outside the certificate's "
                  f"[{float(zeta[0]):.6g}, {float(zeta[1]):.6g}]")
         return None
-    return rate_lower_bound(frac(doc["lyapunov"]["alpha"]), K[0], m_min)
+    return rate_lower_bound(frac(part["lyapunov"]["alpha"]), K[0], m_min)
 
 

@@ -242,17 +242,20 @@ def check_mass_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box:
 
 def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
                                  scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
-    """Does the certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same kind)?
-    The same laws (masses and band), ``K_d``, ``B_d`` and contact model, an environment box inside the
-    certificate's, and the same coverage of contact loss. No rate."""
+    """Does the band certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same
+    kind; both band kinds)? The same laws (masses of law (39) or the constant mass, and the band),
+    ``K_d``, ``B_d`` and contact model, an environment box inside the certificate's, and the same
+    coverage of contact loss. Returns the rate toward the band of ``scenario`` (its zeta range inside
+    the certificate's), or ``None`` when the document states no rate."""
+    from .exact import covers_pwq_function, masses
     from .scope import certificate_scope
 
-    a, b = (doc_scenario.mass_law, doc_scenario.feedforward_law), (scenario.mass_law, scenario.feedforward_law)
-    assert a[0] and a[1] and b[0] and b[1]
-    if (a[0].m_min, a[0].m_max, a[1].ff_min, a[1].ff_max) != (b[0].m_min, b[0].m_max, b[1].ff_min, b[1].ff_max):
-        out.fail(f"SCENARIO: expected m_min, m_max = {a[0].m_min:g}, {a[0].m_max:g} kg and ff_min, ff_max = "
-                 f"{a[1].ff_min:g}, {a[1].ff_max:g} N, got {b[0].m_min:g}, {b[0].m_max:g}, {b[1].ff_min:g}, "
-                 f"{b[1].ff_max:g}")
+    ff_a, ff_b = doc_scenario.feedforward_law, scenario.feedforward_law
+    assert ff_a is not None and ff_b is not None
+    (m_a, M_a), (m_b, M_b) = masses(doc_scenario), masses(scenario)
+    if (m_a, M_a, ff_a.ff_min, ff_a.ff_max) != (m_b, M_b, ff_b.ff_min, ff_b.ff_max):
+        out.fail(f"SCENARIO: expected masses {m_a:g}, {M_a:g} kg and ff_min, ff_max = {ff_a.ff_min:g}, "
+                 f"{ff_a.ff_max:g} N, got {m_b:g}, {M_b:g}, {ff_b.ff_min:g}, {ff_b.ff_max:g}")
     imp, doc_imp = scenario.impedance, doc_scenario.impedance
     if (imp.stiffness, imp.damping, scenario.environment.contact) != (doc_imp.stiffness, doc_imp.damping,
                                                                       doc_scenario.environment.contact):
@@ -263,7 +266,11 @@ def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario,
         out.fail("SCENARIO: its environment box is not inside the certificate's")
     if certificate_scope(scenario, box).covers_contact_loss is not doc.get("covers_contact_loss"):
         out.fail("SCENARIO: its coverage of contact loss differs from the certificate's")
-    return None
+    part = doc.get("rate_to_band")
+    if out.failures or not isinstance(part, Mapping) or "lyapunov" not in part:
+        return None
+    return covers_pwq_function(part, scenario, box, out)
+
 
 
 BAND_KEYS = {"generator", "covers_contact_loss",
@@ -288,12 +295,5 @@ def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: Envi
     return rate, n + check_contact_loss(doc, scenario, box, scope, out)
 
 
-def covers_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
-                            scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
-    """Does the band certificate of ``doc_scenario`` cover ``scenario`` (already in scope for the same
-    kind)? The same band: ``ff_min`` and ``ff_max``. No rate (``None``)."""
-    a, b = doc_scenario.feedforward_law, scenario.feedforward_law
-    assert a is not None and b is not None
-    if (a.ff_min, a.ff_max) != (b.ff_min, b.ff_max):
-        out.fail(f"SCENARIO: expected ff_min, ff_max = {a.ff_min:g}, {a.ff_max:g} N, got {b.ff_min:g}, {b.ff_max:g}")
-    return None
+covers_feedforward_band = covers_mass_feedforward_band
+"""Law (56) alone: the same coverage test (the masses are the constant ``M_d`` twice)."""

@@ -121,6 +121,8 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         out.fail(str(err))
     except (TypeError, KeyError, ValueError) as err:
         out.fail(f"malformed document: {err}")
+    except ArithmeticError as err:  # e.g. a value beyond double precision where a float is needed
+        out.fail(f"a value of the document is out of range: {type(err).__name__}: {err}")
     return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
                       tuple(out.conditions), rate if not out.failures else None,
                       scenario_rate if not out.failures else None, covers)

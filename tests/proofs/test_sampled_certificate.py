@@ -382,7 +382,8 @@ def test_the_noise_bound_is_stated_verified_and_holds_along_a_noisy_run() -> Non
     nb = doc["noise_bound"]
     assert nb is not None and nb["noise_rms"] == pytest.approx(0.044272 * 9.80665, rel=1e-4)
     check = verify_certificate(doc)
-    assert check.ok and check.checked == doc["sectors"] + len(doc["transitions"]) + 12, check.failures  # noise: 4-piece form
+    noise_conditions = 12  # the 4-piece form of the noise bound
+    assert check.ok and check.checked == doc["sectors"] + len(doc["transitions"]) + noise_conditions, check.failures
     # tampering with the bound is caught
     bad = copy.deepcopy(doc)
     bad["noise_bound"]["position_bound"] /= 2

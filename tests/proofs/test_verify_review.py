@@ -4,6 +4,7 @@ exact sums, alpha = 0, a band without a spring, magnitudes at the ends of double
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import time
 from fractions import Fraction
@@ -164,3 +165,39 @@ def test_rationals_too_long_to_check_quickly_are_refused(pwq: dict) -> None:
     start = time.perf_counter()
     check = verify_certificate(doc)
     assert not check.ok and time.perf_counter() - start < 2.0
+
+
+# -- the third review (P9: the energy certificates) ------------------------------------------------
+@pytest.mark.parametrize("change", [
+    {"impedance": Impedance(10.0, 10.0, 5000.0, 1000.0)},  # K_d > 0: contact loss no longer covered
+    {"impedance": Impedance(10.0, 30.0, 0.0, 1000.0)},  # another B_d
+    {"environment": Environment(1.0e5, 10.0, 0.0, "unilateral")},  # another contact model
+    {"environment": Environment(1.0e5, 10.0, 1.0)},  # moved surface: same system, covered (control case)
+])
+def test_a_band_certificate_covers_a_scenario_only_with_its_own_parameters(band: dict, change: dict) -> None:
+    """The review's ffother2: a feedforward-band certificate was carried over to another K_d (and its
+    claim over contact loss with it): only ff_min, ff_max were compared."""
+    other = dataclasses.replace(paper_scenario(FeedforwardSwitching(1000.0, 1200.0)), **change)
+    check = verify_certificate(band, other)
+    if "environment" in change and change["environment"].surface == 1.0:
+        assert check.ok and check.scenario_rate == check.rate  # the same system, moved: the same rate
+    else:
+        assert not check.ok and any(f.startswith("SCENARIO") for f in check.failures), check.failures
+
+
+def test_a_band_certificate_does_not_cover_a_wider_box(band: dict) -> None:
+    wide = EnvironmentBox((1.0, 1.0e9), (10.0, 10.0))
+    check = verify_certificate(band, paper_scenario(FeedforwardSwitching(1000.0, 1200.0)), wide)
+    assert not check.ok and "not inside the certificate's" in " ".join(check.failures)
+
+
+@pytest.mark.parametrize("path,value", [("covers.K_d", False), ("band.K_d", False), ("covers_contact_loss", 1)])
+def test_json_types_count_in_rebuilt_fields(band: dict, path: str, value) -> None:
+    """``false`` is not ``0`` and ``1`` is not ``true`` in a rebuilt field (Python's ``==`` says they are)."""
+    assert not verify_certificate(_set(band, path, value)).ok, path
+
+
+def test_an_integer_beyond_double_precision_is_a_failure_not_a_traceback(band: dict) -> None:
+    doc = _set(band, "scenario.impedance.mass", 10**400)
+    check = verify_certificate(doc)
+    assert not check.ok and "not valid" in check.failures[0] and "401 digits" in check.failures[0]
