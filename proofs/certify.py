@@ -1,22 +1,30 @@
 """``certify``: the certificate of a scenario, as a self-contained document.
 
-Which certificate a scenario gets is decided in one place, :func:`proofs.scope.certificate_scope`:
+Which certificate a scenario gets is decided in one place, :func:`proofs.scope.certificate_scope`,
+and issued by the kind's function in :data:`ISSUERS`:
 
 * mass law (39) alone, or no switching: a piecewise-quadratic Lyapunov function of the
-  contact dynamics with a certified decay rate (:mod:`proofs.certificates`), exactly
-  re-verified by the model-bound checker :func:`proofs.exact.verify_certificate`, beside the
+  contact dynamics with a certified decay rate (:mod:`proofs.certificates`), beside the
   common-quadratic-function verdict and the exact rate;
 * feedforward law (56) alone with the ``allow`` policy and ``B > 0`` or a band > 0: convergence
   to the band of rest points by the energy argument (:mod:`proofs.band`);
 * laws (39) and (56) together, same conditions: convergence to the band by the energy with
-  the active mass (:mod:`proofs.exact_energy`, issued by :mod:`proofs.band`); no rate;
+  the active mass (:mod:`proofs.exact_energy`, issued by :mod:`proofs.band`);
+* both band kinds carry a rate toward the band (``rate_to_band``, :func:`band_rate`): the
+  piecewise-quadratic function of law (39)'s masses (or the constant mass);
+* the sampled-data loop (``simulation.sample_rate``) with law (39) alone or no law, one
+  environment: a discrete-time piecewise-quadratic function of the exact one-sample maps
+  (:mod:`proofs.sampled_certificate`);
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
-* anything else (law (52), the skip/readjust policies): not covered -- "cannot decide", never
-  a certificate of a different system.
+* anything else (law (52), the skip/readjust policies, the sampled loop with law (56) or a box):
+  not covered -- "cannot decide", never a certificate of a different system.
 
-The document's ``covers`` says what a certificate is about and what it leaves out; the band
-certificates extend over contact loss and re-impact where :func:`proofs.scope.contact_loss_conditions`
-hold (``covers_contact_loss``), with the factor per impact of section 4.
+Every finished document is re-checked by the model-bound checker
+:func:`proofs.verify.verify_certificate` (what ``impswitch verify`` runs) before it is called
+certified. The document's ``covers`` says what a certificate is about and what it leaves out; the
+band certificates extend over contact loss and re-impact where
+:func:`proofs.scope.contact_loss_conditions` hold (``covers_contact_loss``), with the factor per
+impact of section 4.
 
 Statuses and the exit codes of ``impswitch certify``: ``certified`` 0; ``infeasible`` (no
 function of this form exists for these sectors) and ``not-stable`` 1; ``inconclusive`` (solver
