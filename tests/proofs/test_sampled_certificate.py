@@ -102,6 +102,11 @@ def test_the_measured_samples_follow_F_along_simulate_sampled() -> None:
     assert switches > 10
 
 
+def _cross(a, b) -> float:
+    """The z component of the cross product of two plane vectors."""
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
 def _V_along_run(doc: dict, scenario: Scenario, x0: np.ndarray, samples: int) -> np.ndarray:
     """``V_k`` of the document's pieces along the exact one-sample maps (independent of the checker):
     the piece of sample ``k`` is (M_k-1, the sector of u_k whose mode is M_k)."""
@@ -121,8 +126,8 @@ def _V_along_run(doc: dict, scenario: Scenario, x0: np.ndarray, samples: int) ->
             xn = A @ x
             u = np.array([xn[1], (c @ x) / w])
             M = 20.0 if u[0] * u[1] > 0 else (10.0 if u[0] * u[1] < 0 else M)
-            cands = [j for j in range(n) if np.cross(rays[j], u) >= -1e-15 * np.linalg.norm(u)
-                     and np.cross(u, rays[(j + 1) % n]) >= -1e-15 * np.linalg.norm(u)
+            cands = [j for j in range(n) if _cross(rays[j], u) >= -1e-15 * np.linalg.norm(u)
+                     and _cross(u, rays[(j + 1) % n]) >= -1e-15 * np.linalg.norm(u)
                      and (0 if (j % half) < n // 4 else 1) == idx[M]]
             assert cands
             piece = idx[Mprev] * half + cands[0] % half
