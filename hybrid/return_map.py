@@ -96,30 +96,6 @@ def half_cycle_map(m_min: float, m_max: float, stiffness: float, damping: float)
     return HalfCycle(tau1, tau2, rho, period, -math.log(rho) / period)
 
 
-def box_decay_rate(m_min: float, m_max: float, stiffness: tuple[float, float], damping: tuple[float, float],
-                   grid: int = 1) -> float | None:
-    """The smallest exact decay rate [1/s] of :func:`half_cycle_map` over a ``grid x grid``
-    sampling of a box of contact stiffness ``K = K_d + K_e`` (geometric) and damping
-    ``B = B_d + B_e`` (linear), corners included (``grid = 1``: the corner ``(K_lo, B_lo)``);
-    ``None`` if a mode does not oscillate somewhere on the grid. ``0.0``, never ``-0.0``, for an
-    undamped contact."""
-    def points(lo: float, hi: float, geometric: bool) -> list[float]:
-        if grid <= 1 or lo == hi:
-            return [lo]
-        if geometric and lo > 0:
-            return [lo * (hi / lo) ** (i / (grid - 1)) for i in range(grid)]
-        return [lo + (hi - lo) * i / (grid - 1) for i in range(grid)]
-
-    rates = []
-    for K in points(*stiffness, geometric=True):
-        for B in points(*damping, geometric=False):
-            try:
-                rates.append(half_cycle_map(m_min, m_max, K, B).rate)
-            except ValueError:
-                return None
-    return min(rates) + 0.0
-
-
 HALF_CYCLE = "half-cycle map"
 SLOW_EIGENVALUE = "slow eigenvalue"
 
@@ -145,7 +121,9 @@ def exact_decay_rate(m_min: float, m_max: float, stiffness: float, damping: floa
 
 def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], damping: tuple[float, float],
                    grid: int = 1) -> tuple[float | None, str | None]:
-    """The smallest :func:`exact_decay_rate` over the grid of :func:`box_decay_rate` and its source:
+    """The smallest :func:`exact_decay_rate` over a ``grid x grid`` sampling of a box of contact
+    stiffness ``K = K_d + K_e`` (geometric) and damping ``B = B_d + B_e`` (linear), corners included
+    (``grid = 1``: the corner ``(K_lo, B_lo)``), and its source:
     ``"half-cycle map"``, ``"slow eigenvalue"``, or both joined by ``" and "`` when the grid has
     points of either kind; ``(None, None)`` if a grid point has neither."""
     def points(lo: float, hi: float, geometric: bool) -> list[float]:

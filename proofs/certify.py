@@ -158,6 +158,17 @@ def _rate_text(part: dict[str, Any]) -> str:
             "the piecewise-quadratic function of the masses, exactly verified)")
 
 
+def _rechecked(doc: dict[str, Any], scenario: Scenario, box: EnvironmentBox) -> str:
+    """The status of a finished document once :func:`verify_certificate` has re-checked it, as
+    ``impswitch verify`` does: a certified document that fails it is ``inconclusive`` (with why)."""
+    if doc["status"] == "certified":
+        check = verify_certificate(doc, scenario, box)
+        if not check.ok:
+            doc["status"] = "inconclusive"
+            doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
+    return doc["status"]
+
+
 def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                 sectors: int) -> Certificate:
     """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.band`)."""
@@ -172,11 +183,7 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
         status = "inconclusive"  # pragma: no cover - the identities are parameter-free
     doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss,
            "rate_to_band": band_rate(scenario, box, sectors)}
-    if status == "certified":
-        check = verify_certificate(doc, scenario, box)
-        if not check.ok:
-            status = doc["status"] = "inconclusive"
-            doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
+    status = _rechecked(doc, scenario, box)
     tail = ("" if loss is None else f"; covers contact loss ({loss['contact_model']} contact): impact velocities "
             f"decrease at least geometrically, v_(n+1) <= r v_n with r = sqrt(ff_min/ff_max) <= "
             f"{loss['factor_per_impact']['r_upper_float']:.6g} per impact")
@@ -196,11 +203,7 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     status, fields = certify_mass_feedforward_band(scenario, box, scope)
     doc = {**base, "kind": MASS_FEEDFORWARD_BAND, "status": status, **fields,
            "rate_to_band": band_rate(scenario, box, sectors)}
-    if status == "certified":
-        check = verify_certificate(doc, scenario, box)
-        if not check.ok:
-            status = doc["status"] = "inconclusive"
-            doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
+    status = _rechecked(doc, scenario, box)
     ml, fl = scenario.mass_law, scenario.feedforward_law
     laws = (f"laws (39) and (56): M in {{{ml.m_min:g}, {ml.m_max:g}}} kg, ff in [{fl.ff_min:g}, {fl.ff_max:g}] N, "
             f"policy 'allow', ideal continuous loop, {box_text(box)}")
