@@ -284,11 +284,23 @@ def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, 
     return count
 
 
+NOISE_FREE_KEYS = {"rate_without_noise", "rate_lower_bound_without_noise"}
+"""With ``[noise]`` the sector function's rate holds for noise-free decisions only: it is stated under
+these keys (re-checked as the noise-free loop's rate, information about the noisy loop), and
+``rate`` / ``rate_lower_bound`` are null: the noisy loop's certificate is its ultimate bound."""
+
+
 def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                  out: Collector) -> tuple[Fraction | None, int]:
-    """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring)."""
+                  out: Collector, *, sector_only: bool = False) -> tuple[Fraction | None, int]:
+    """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring).
+
+    The returned rate is the exponential rate of the loop; with accelerometer noise (``[noise]``) it
+    is ``None``: the document must then carry a verified ``noise_bound`` (ultimate bound), and the
+    sector rate, which holds for noise-free decisions only, is under :data:`NOISE_FREE_KEYS`.
+    ``sector_only`` (the issuer's search): re-check the sector function alone, as if noise-free."""
+    noisy = scenario.noise is not None and not sector_only
     search_keys = {"min_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
-    check_common_fields(doc, SAMPLED_KEYS | search_keys, scope, out)
+    check_common_fields(doc, SAMPLED_KEYS | search_keys | (NOISE_FREE_KEYS if noisy else set()), scope, out)
     smp = scenario.sampling
     if search_keys and (search_keys != {"min_sample_rate", "sample_rate_search"}
                         or doc["min_sample_rate"] != smp.rate):
@@ -302,12 +314,20 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
     n, rays = parse_rays(doc)
     P, tpos, tdec = parse_sector_pieces(doc, n)
-    sigma = frac(doc.get("rate_lower_bound"))
+    if noisy:
+        if doc.get("rate") is not None or doc.get("rate_lower_bound") is not None:
+            out.fail("rate: expected null with accelerometer noise (49) (the sector function's rate holds for "
+                     "noise-free decisions only: rate_without_noise; the noisy loop's certificate is noise_bound)")
+        sigma = frac(doc.get("rate_lower_bound_without_noise"))
+        rate_key, rate = "rate_without_noise", doc.get("rate_without_noise")
+    else:
+        sigma = frac(doc.get("rate_lower_bound"))
+        rate_key, rate = "rate", doc.get("rate")
     if not sigma > 0:
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
-    if doc.get("rate") != float_toward_zero(sigma):
-        out.fail(f"rate: expected {float_toward_zero(sigma)!r} (rate_lower_bound rounded toward zero), "
-                 f"got {doc.get('rate')!r}")
+    if rate != float_toward_zero(sigma):
+        out.fail(f"{rate_key}: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
+                 f"got {rate!r}")
     As, Gs, h, Cs = enclosed_maps(scenario)
     rho2 = 1 - 2 * sigma * h
     if not rho2 > 0:
@@ -319,11 +339,16 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
                  f"{missing[0][0]} -> {missing[0][1]}")
     count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out)
     nb = doc.get("noise_bound")
+    if sector_only:
+        return sigma, count
     if scenario.noise is None and nb is not None:
         out.fail("noise_bound: expected null (the scenario has no [noise])")
-    elif scenario.noise is not None and nb is not None:
+    elif scenario.noise is not None and nb is None:
+        out.fail("noise_bound: the scenario has accelerometer noise (49) in the mode decision: without an ultimate "
+                 "bound the noisy loop is not certified (the sector rate holds for noise-free decisions only)")
+    elif scenario.noise is not None:
         count += check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
-    return sigma, count
+    return (None if noisy else sigma), count
 
 
 def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
@@ -338,7 +363,13 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
         out.fail("SCENARIO: not the certificate's sampled loop (masses, K_d, B_d, K_e, B_e, sample rate and robot "
                  "mass must be the same)")
         return None
-    return frac(doc["rate_lower_bound"])
+    # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
+    # axis, bandwidth and density); the seed (which draws) is irrelevant
+    if (a.noise is None) != (b.noise is None) or (a.noise is not None and a.noise.rms != b.noise.rms):
+        out.fail("SCENARIO: not the certificate's noise (the accelerometer noise (49) must be absent in both or have "
+                 "the same sigma: axis, bandwidth and density; the seed does not matter)")
+        return None
+    return None if a.noise is not None else frac(doc["rate_lower_bound"])
 
 
 # -- the accelerometer noise (49) as a bounded disturbance --------------------------------------

@@ -488,7 +488,8 @@ def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, 
     def check(sigma_n: float, sol: Any) -> bool:
         out = Collector()
         try:
-            check_sampled(_full(problem, layout, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
+            check_sampled(_full(problem, layout, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out,
+                          sector_only=True)
         except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
             return False
         return not out.failures
@@ -564,7 +565,21 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
                           f"{nb['velocity_bound']:.4g} m/s, |a| <= {nb['acceleration_bound']:.4g} m/s^2 (exactly "
                           "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails)")
     rate = doc["rate"]
-    doc.update(info, rate_ratio=(rate / exact) if exact else None, exact_check=None)
+    if scenario.noise is not None:
+        # the sector function's rate holds for noise-free decisions only: kept as information, labelled
+        doc["rate_without_noise"] = rate
+        doc["rate_lower_bound_without_noise"] = doc["rate_lower_bound"]
+        doc["rate"] = doc["rate_lower_bound"] = None
+        if doc["noise_bound"] is None:
+            reason = (f"infeasible: the noise-free loop would be certified at sigma = {rate:.6g} 1/s, but the noisy "
+                      "loop (accelerometer noise (49) in the mode decision) is not: no ultimate bound of this form "
+                      "was found on the cones enlarged for the noise's 3-sigma bound")
+            doc.update(info, status="infeasible", reason=reason, rate_ratio=None, exact_check=None,
+                       pieces=None, transitions=None, rays=None, rate_without_noise=None,
+                       rate_lower_bound_without_noise=None, P_float=None)
+            return Certificate("infeasible", SAMPLED_PIECEWISE_QUADRATIC,
+                               f"{reason}; {laws}, {loop}; a failed search proves no instability", doc)
+    doc.update(info, rate_ratio=(rate / exact) if exact and scenario.noise is None else None, exact_check=None)
     out = Collector()
     check_sampled(doc, scenario, box, scope, out)
     doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
@@ -573,10 +588,17 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     if status == "certified":
+        if scenario.noise is None:
+            rate_text = f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}"
+        else:
+            outside = float(Fraction(doc["noise_bound"]["rate_lower_bound"]))
+            rate_text = (f"with the noise, only the ultimate bound below (V decays at {outside:.6g} 1/s outside its "
+                         "ball); no exponential rate of the noisy loop is claimed (rate: null); without the noise "
+                         f"V would decay at sigma = {rate:.6g} 1/s (rate_without_noise, information)")
         summary = (f"certified and exactly verified ({len(out.conditions)} conditions in rational arithmetic on "
                    f"rigorous enclosures of the one-sample maps): {laws}, {loop}, K_e = "
                    f"{scenario.environment.stiffness:g} N/m, B_e = {scenario.environment.damping:g} N s/m: "
-                   f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}; discrete-time "
+                   f"{rate_text}; discrete-time "
                    f"piecewise-quadratic function, {layout.sectors} pieces (previous mode x double-cone sector of the "
                    f"measured plane (v_k, a_k / w_K)){noise_text}{left_out}")
     else:

@@ -411,3 +411,49 @@ def test_the_sampled_loop_with_law_56_is_not_covered() -> None:
     scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
                         (FeedforwardSwitching(900.0, 1000.0),), 0.5, sampling=Sampling(1.0e4, 20.0))
     assert certify(scenario).exit_code == 3
+
+
+_NOISE = '[noise]\naxis = "z"\nbandwidth = 1000.0\nseed = 3\ndensity = 350.0\n'
+
+
+def test_with_noise_the_noise_free_rate_is_not_claimed(tmp_path: Path) -> None:
+    """The reviewer's case: the sector rate holds for noise-free decisions only; without an ultimate
+    bound the noisy loop is not certified (exit 1)."""
+    path = _toml(tmp_path, "noisy.toml", _NOISE, robot_mass=50.0)
+    proc = _run("certify", str(path), "--json", "-")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["status"] == "infeasible" and doc["rate"] is None and doc["noise_bound"] is None
+    assert "noise-free loop would be certified at sigma" in doc["reason"] and "noisy loop" in doc["reason"]
+
+
+def test_a_noise_free_document_with_noise_added_fails_verify(stable) -> None:
+    _, doc = stable
+    forged = copy.deepcopy(doc)
+    forged["scenario"]["noise"] = {"axis": "z", "bandwidth": 1000.0, "seed": 3, "density": 350.0}
+    check = verify_certificate(forged)
+    assert not check.ok and check.rate is None
+    # even labelled as the noisy form, a null noise_bound certifies nothing
+    forged["rate_without_noise"], forged["rate_lower_bound_without_noise"] = forged["rate"], forged["rate_lower_bound"]
+    forged["rate"] = forged["rate_lower_bound"] = None
+    check = verify_certificate(forged)
+    assert not check.ok and any("noise_bound" in f for f in check.failures), check.failures
+
+
+@pytest.mark.slow
+def test_with_a_noise_bound_only_the_bound_is_claimed_and_covers_needs_the_same_noise() -> None:
+    noise = AccelerometerNoise("z", 1.0e4, 1)
+    scenario = _sampled(20.0, 1.0e4, duration=3.0, initial_position=0.011, noise=noise)
+    cert = certify(scenario)
+    assert cert.status == "certified" and cert.document["noise_bound"] is not None
+    doc = json.loads(json.dumps(cert.document))
+    assert doc["rate"] is None and doc["rate_lower_bound"] is None and doc["rate_without_noise"] > 0
+    check = verify_certificate(doc)
+    assert check.ok and check.rate is None, check.failures
+    assert "no exponential rate of the noisy loop is claimed" in cert.summary
+    assert verify_certificate(doc, dataclasses.replace(scenario, noise=AccelerometerNoise("z", 1.0e4, 7))).ok
+    assert not verify_certificate(doc, dataclasses.replace(scenario, noise=None)).ok
+    assert not verify_certificate(doc, dataclasses.replace(scenario, noise=AccelerometerNoise("z", 2.0e4, 1))).ok
+    bad = copy.deepcopy(doc)
+    bad["rate"] = bad["rate_without_noise"]
+    assert not verify_certificate(bad).ok
