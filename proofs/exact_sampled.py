@@ -464,9 +464,19 @@ def parse_rays(doc: Mapping[str, Any]) -> tuple[int, list[tuple[Fraction, Fracti
     cones: ``V`` is quadratic and the maps linear). The rays must be the axes at the indices 0 and
     ``N/4``, lie strictly inside their quadrants otherwise, and turn counterclockwise with each
     opening in (0, pi): then they cover the plane once and law (39) is constant on every sector."""
+    from .exact import MAX_COST, MAX_SECTORS
+
     n = doc.get("sectors")
     if not (isinstance(n, int) and not isinstance(n, bool) and n >= 4 and n % 4 == 0):
         raise Rejected(f"sectors: expected a multiple of 4 (>= 4), got {n!r}")
+    if n > MAX_SECTORS:
+        raise Rejected(f"sectors: expected at most {MAX_SECTORS} sectors (what impswitch certify --sectors "
+                       f"allows), got {n}")
+    cost = sum(len(x) ** 2 for key in ("rays", "pieces", "transitions", "noise_bound") for x in _strings(doc.get(key)))
+    if cost > MAX_COST:
+        raise Rejected(f"rays, pieces, transitions: the rationals are too long to check in reasonable time (cost "
+                       f"{cost:.3g} > {MAX_COST:.3g}: an honest certificate of at most {MAX_SECTORS} sectors stays "
+                       "far below)")
     raw = doc.get("rays")
     if not (isinstance(raw, list) and len(raw) == n // 2
             and all(isinstance(r, list) and len(r) == 2 for r in raw)):
@@ -484,6 +494,20 @@ def parse_rays(doc: Mapping[str, Any]) -> tuple[int, list[tuple[Fraction, Fracti
         if not r1[0] * r2[1] - r1[1] * r2[0] > 0:
             raise Rejected(f"rays: the sector {k} does not open counterclockwise in (0, pi)")
     return n, rays
+
+
+def _strings(value: Any) -> list[str]:
+    """Every string inside ``value`` (lists and objects, iteratively)."""
+    out, stack = [], [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, str):
+            out.append(v)
+        elif isinstance(v, Mapping):
+            stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+    return out
 
 
 def sector_mode(n: int, sector: int) -> int:

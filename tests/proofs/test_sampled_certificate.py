@@ -457,3 +457,25 @@ def test_with_a_noise_bound_only_the_bound_is_claimed_and_covers_needs_the_same_
     bad = copy.deepcopy(doc)
     bad["rate"] = bad["rate_without_noise"]
     assert not verify_certificate(bad).ok
+
+
+def test_a_forged_document_of_2048_sectors_is_rejected_fast(stable) -> None:
+    from proofs.sampled_certificate import half_rays
+
+    _, doc = stable
+    forged = copy.deepcopy(doc)
+    n = 2048
+    forged["sectors"] = n
+    forged["rays"] = [[f"{a.numerator}/{a.denominator}", f"{b.numerator}/{b.denominator}"] for a, b in half_rays(n)]
+    forged["pieces"] = [dict(doc["pieces"][0], sector=i % (n // 2)) for i in range(n)]
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    assert time.perf_counter() - start < 1.0
+    assert not check.ok and any("at most 128 sectors" in f for f in check.failures), check.failures
+    # long rationals within the sector bound: rejected by the cost bound, fast
+    forged = copy.deepcopy(doc)
+    forged["pieces"][0]["t"] = "1" * 20000 + "/" + "3" * 20000
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    assert time.perf_counter() - start < 1.0
+    assert not check.ok and any("too long" in f for f in check.failures), check.failures
