@@ -47,6 +47,7 @@ __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sam
 
 TAYLOR_DEGREE = 26
 GRID_BITS = 110
+MAX_STEP_NORM = 2**40  # of the augmented step matrix: beyond, exp(X) is not enclosed (2^40 squarings' cost)
 PIECE_NAMES = ("m_max", "m_min")
 COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode "
                "p, double-cone sector of the measured plane u = (v_k, a_k / w_K) = H_p w, H_p = [e_v^T A_p; c_p]), "
@@ -122,6 +123,9 @@ def expm_enclosure(X: list[list[Fraction]]) -> Interval:
     """A rigorous interval enclosure of ``exp(X)`` (module docstring)."""
     n = len(X)
     norm = max(sum(abs(x) for x in row) for row in X)
+    if norm > MAX_STEP_NORM:
+        raise Rejected(f"the one-sample map: ||X||_inf = {float(norm):.3g} > {MAX_STEP_NORM:.3g} (sample time, "
+                       "stiffness or damping over the robot mass too large to enclose exp(X) reliably)")
     s = 0
     while norm / (1 << s) > Fraction(1, 2):
         s += 1

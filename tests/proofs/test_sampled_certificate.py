@@ -479,3 +479,31 @@ def test_a_forged_document_of_2048_sectors_is_rejected_fast(stable) -> None:
     check = verify_certificate(forged)
     assert time.perf_counter() - start < 1.0
     assert not check.ok and any("too long" in f for f in check.failures), check.failures
+
+
+@pytest.mark.parametrize("old, new", [("robot_mass = 20.0", "robot_mass = 1e300"),
+                                      ("damping = 10.0\nstiffness = 0.0", "damping = 1e300\nstiffness = 0.0"),
+                                      ("sample_rate = 1000.0", "sample_rate = 1e-300"),
+                                      ("stiffness = 1.0e5", "stiffness = 1e300")])
+def test_extreme_parameters_cannot_be_decided_without_a_traceback(tmp_path: Path, old: str, new: str) -> None:
+    path = _toml(tmp_path, "s10k.toml", "")
+    text = path.read_text().replace("sample_rate = 1000.0", "sample_rate = 10000.0")
+    text = text.replace("sample_rate = 10000.0", "sample_rate = 1000.0") if "sample_rate" in old else text
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+    out = tmp_path / "cert.json"
+    proc = _run("certify", str(path), "--json", str(out))
+    assert proc.returncode == 3 and "Traceback" not in proc.stderr, proc.stdout + proc.stderr
+    assert proc.stdout.startswith("cannot decide: ")
+    proc = _run("verify", str(out))
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("key, value", [("robot_mass", 1e300), ("sample_rate", 1e-300)])
+def test_verify_of_a_forged_extreme_document_fails_cleanly(stable, key, value) -> None:
+    _, doc = stable
+    forged = copy.deepcopy(doc)
+    forged["scenario"]["simulation"][key] = value
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    assert not check.ok and time.perf_counter() - start < 30
