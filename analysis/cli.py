@@ -164,10 +164,9 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
         cert = certify(dataclasses.replace(scenario, sampling=Sampling(search.min_sample_rate,
                                                                        scenario.sampling.robot_mass)),
                        box, sectors=args.sectors)
-        lo, hi = search.bracket
-        where = ("certified at the lower end of the range, 1 Hz" if lo is None else
-                 f"not certified at {lo:.6g} Hz, certified at {hi:.6g} Hz")
-        text = (f"lowest certified sample rate: {search.min_sample_rate:.6g} Hz ({where}; {search.assumption}); "
+        from proofs.sampled_certificate import search_statement
+
+        text = (f"lowest certified sample rate: {search.min_sample_rate:.6g} Hz ({search_statement(search)}); "
                 f"the certificate there: {cert.summary}")
         status_code = cert.exit_code
     doc = {**cert.document, "min_sample_rate": search.min_sample_rate, "sample_rate_search": search.to_dict()}
@@ -305,7 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search the lowest sample rate in [1, 1e7] Hz (within 5%%) at which it is "
-                   "certified (bisection between a failing and a certified rate; JSON key min_sample_rate [Hz])")
+                   "certified (grid 1, 2, 4, ... Hz upward, then bisection to 5%%; JSON key min_sample_rate [Hz])")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "

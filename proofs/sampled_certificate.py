@@ -664,10 +664,24 @@ class SampleRateSearch:
                 "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
 
 
-ASSUMPTION = ("geometric bisection between a rate that is not certified and one that is, until their ratio is at "
-              "most 1.05; certification need not be monotone in the rate, so a lower certified rate may exist "
-              "below the bracket: what is proved is that the loop is certified at min_sample_rate (and, for "
-              "the certificate form, not at the bracket's lower end)")
+ASSUMPTION = ("scan upward from 1 Hz on the geometric grid 1, 2, 4, ... Hz (ratio 2, up to 1e7 Hz), stopping at the "
+              "first certified point, then geometric bisection between it and the previous (not certified) grid "
+              "point until their ratio is at most 1.05; certification is not monotone in general: what is "
+              "proved is that the loop is certified at min_sample_rate, and that this certificate form fails at "
+              "the bracket's lower end and at every grid point below it; rates between grid points below the "
+              "bracket were not tried")
+
+
+def search_statement(search: SampleRateSearch) -> str:
+    """Exactly what the search proves (its own record)."""
+    lo, hi = search.bracket
+    if hi is None:
+        return "not certified at any grid point 1, 2, 4, ... Hz up to 1e7 Hz"
+    if lo is None:
+        return f"certified at {hi:.6g} Hz, the lower end of the range"
+    return (f"certified at {hi:.6g} Hz; not certified at {lo:.6g} Hz (>= {hi:.6g}/1.05 Hz: within 5 %) and at every "
+            f"grid point 1, 2, 4, ... Hz below {lo:.6g} Hz; certification is not monotone in general, rates "
+            f"between grid points below {lo:.6g} Hz were not tried")
 
 
 def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
@@ -698,11 +712,16 @@ def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
         tried.append((rate, res))
         return res
 
-    lo, hi = RATE_RANGE
-    if not ok(hi):
-        return SampleRateSearch(None, (hi, None), tuple(tried), ASSUMPTION)
-    if ok(lo):
-        return SampleRateSearch(lo, (None, lo), tuple(tried), ASSUMPTION)
+    prev, rate = None, RATE_RANGE[0]
+    while True:
+        if ok(rate):
+            break
+        if rate >= RATE_RANGE[1]:
+            return SampleRateSearch(None, (rate, None), tuple(tried), ASSUMPTION)
+        prev, rate = rate, min(2 * rate, RATE_RANGE[1])
+    if prev is None:
+        return SampleRateSearch(rate, (None, rate), tuple(tried), ASSUMPTION)
+    lo, hi = prev, rate
     while hi / lo > RATE_TOLERANCE:
         mid = math.sqrt(lo * hi)
         if ok(mid):

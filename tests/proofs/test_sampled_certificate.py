@@ -322,7 +322,11 @@ def test_find_sample_rate_gives_a_certified_rate_and_a_failing_one_within_5_perc
     lo, hi = search.bracket
     assert search.min_sample_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
     assert is_certifiable(_sampled(20.0, hi)) and not is_certifiable(_sampled(20.0, lo))
-    assert "need not be monotone" in search.assumption
+    assert "not monotone in general" in search.assumption
+    # the scan from 1 Hz on the grid of ratio 2: every grid point below the bracket was tried and failed
+    grid = [r for r, _ in search.tried if math.log2(r).is_integer()]
+    assert grid[0] == 1.0 and all(not ok for r, ok in search.tried if r in grid and r < hi)
+    assert lo in grid or any(r == lo for r, _ in search.tried)
 
 
 def _toml(tmp_path: Path, name: str, extra: str, robot_mass: float = 20.0, law: str = "") -> Path:
