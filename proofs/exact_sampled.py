@@ -47,6 +47,7 @@ __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sam
 
 TAYLOR_DEGREE = 26
 GRID_BITS = 110
+MAX_STEP_NORM = 2**40  # of the augmented step matrix: beyond, exp(X) is not enclosed (2^40 squarings' cost)
 PIECE_NAMES = ("m_max", "m_min")
 COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode "
                "p, double-cone sector of the measured plane u = (v_k, a_k / w_K) = H_p w, H_p = [e_v^T A_p; c_p]), "
@@ -122,6 +123,9 @@ def expm_enclosure(X: list[list[Fraction]]) -> Interval:
     """A rigorous interval enclosure of ``exp(X)`` (module docstring)."""
     n = len(X)
     norm = max(sum(abs(x) for x in row) for row in X)
+    if norm > MAX_STEP_NORM:
+        raise Rejected(f"the one-sample map: ||X||_inf = {float(norm):.3g} > {MAX_STEP_NORM:.3g} (sample time, "
+                       "stiffness or damping over the robot mass too large to enclose exp(X) reliably)")
     s = 0
     while norm / (1 << s) > Fraction(1, 2):
         s += 1
@@ -284,11 +288,23 @@ def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, 
     return count
 
 
+NOISE_FREE_KEYS = {"rate_without_noise", "rate_lower_bound_without_noise"}
+"""With ``[noise]`` the sector function's rate holds for noise-free decisions only: it is stated under
+these keys (re-checked as the noise-free loop's rate, information about the noisy loop), and
+``rate`` / ``rate_lower_bound`` are null: the noisy loop's certificate is its ultimate bound."""
+
+
 def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                  out: Collector) -> tuple[Fraction | None, int]:
-    """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring)."""
+                  out: Collector, *, sector_only: bool = False) -> tuple[Fraction | None, int]:
+    """Re-check a ``sampled-piecewise-quadratic`` document against its own scenario (module docstring).
+
+    The returned rate is the exponential rate of the loop; with accelerometer noise (``[noise]``) it
+    is ``None``: the document must then carry a verified ``noise_bound`` (ultimate bound), and the
+    sector rate, which holds for noise-free decisions only, is under :data:`NOISE_FREE_KEYS`.
+    ``sector_only`` (the issuer's search): re-check the sector function alone, as if noise-free."""
+    noisy = scenario.noise is not None and not sector_only
     search_keys = {"min_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
-    check_common_fields(doc, SAMPLED_KEYS | search_keys, scope, out)
+    check_common_fields(doc, SAMPLED_KEYS | search_keys | (NOISE_FREE_KEYS if noisy else set()), scope, out)
     smp = scenario.sampling
     if search_keys and (search_keys != {"min_sample_rate", "sample_rate_search"}
                         or doc["min_sample_rate"] != smp.rate):
@@ -302,12 +318,20 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
     n, rays = parse_rays(doc)
     P, tpos, tdec = parse_sector_pieces(doc, n)
-    sigma = frac(doc.get("rate_lower_bound"))
+    if noisy:
+        if doc.get("rate") is not None or doc.get("rate_lower_bound") is not None:
+            out.fail("rate: expected null with accelerometer noise (49) (the sector function's rate holds for "
+                     "noise-free decisions only: rate_without_noise; the noisy loop's certificate is noise_bound)")
+        sigma = frac(doc.get("rate_lower_bound_without_noise"))
+        rate_key, rate = "rate_without_noise", doc.get("rate_without_noise")
+    else:
+        sigma = frac(doc.get("rate_lower_bound"))
+        rate_key, rate = "rate", doc.get("rate")
     if not sigma > 0:
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
-    if doc.get("rate") != float_toward_zero(sigma):
-        out.fail(f"rate: expected {float_toward_zero(sigma)!r} (rate_lower_bound rounded toward zero), "
-                 f"got {doc.get('rate')!r}")
+    if rate != float_toward_zero(sigma):
+        out.fail(f"{rate_key}: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
+                 f"got {rate!r}")
     As, Gs, h, Cs = enclosed_maps(scenario)
     rho2 = 1 - 2 * sigma * h
     if not rho2 > 0:
@@ -319,11 +343,16 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
                  f"{missing[0][0]} -> {missing[0][1]}")
     count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out)
     nb = doc.get("noise_bound")
+    if sector_only:
+        return sigma, count
     if scenario.noise is None and nb is not None:
         out.fail("noise_bound: expected null (the scenario has no [noise])")
-    elif scenario.noise is not None and nb is not None:
+    elif scenario.noise is not None and nb is None:
+        out.fail("noise_bound: the scenario has accelerometer noise (49) in the mode decision: without an ultimate "
+                 "bound the noisy loop is not certified (the sector rate holds for noise-free decisions only)")
+    elif scenario.noise is not None:
         count += check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
-    return sigma, count
+    return (None if noisy else sigma), count
 
 
 def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
@@ -338,7 +367,13 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
         out.fail("SCENARIO: not the certificate's sampled loop (masses, K_d, B_d, K_e, B_e, sample rate and robot "
                  "mass must be the same)")
         return None
-    return frac(doc["rate_lower_bound"])
+    # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
+    # axis, bandwidth and density); the seed (which draws) is irrelevant
+    if (a.noise is None) != (b.noise is None) or (a.noise is not None and a.noise.rms != b.noise.rms):
+        out.fail("SCENARIO: not the certificate's noise (the accelerometer noise (49) must be absent in both or have "
+                 "the same sigma: axis, bandwidth and density; the seed does not matter)")
+        return None
+    return None if a.noise is not None else frac(doc["rate_lower_bound"])
 
 
 # -- the accelerometer noise (49) as a bounded disturbance --------------------------------------
@@ -433,9 +468,19 @@ def parse_rays(doc: Mapping[str, Any]) -> tuple[int, list[tuple[Fraction, Fracti
     cones: ``V`` is quadratic and the maps linear). The rays must be the axes at the indices 0 and
     ``N/4``, lie strictly inside their quadrants otherwise, and turn counterclockwise with each
     opening in (0, pi): then they cover the plane once and law (39) is constant on every sector."""
+    from .exact import MAX_COST, MAX_SECTORS
+
     n = doc.get("sectors")
     if not (isinstance(n, int) and not isinstance(n, bool) and n >= 4 and n % 4 == 0):
         raise Rejected(f"sectors: expected a multiple of 4 (>= 4), got {n!r}")
+    if n > MAX_SECTORS:
+        raise Rejected(f"sectors: expected at most {MAX_SECTORS} sectors (what impswitch certify --sectors "
+                       f"allows), got {n}")
+    cost = sum(len(x) ** 2 for key in ("rays", "pieces", "transitions", "noise_bound") for x in _strings(doc.get(key)))
+    if cost > MAX_COST:
+        raise Rejected(f"rays, pieces, transitions: the rationals are too long to check in reasonable time (cost "
+                       f"{cost:.3g} > {MAX_COST:.3g}: an honest certificate of at most {MAX_SECTORS} sectors stays "
+                       "far below)")
     raw = doc.get("rays")
     if not (isinstance(raw, list) and len(raw) == n // 2
             and all(isinstance(r, list) and len(r) == 2 for r in raw)):
@@ -453,6 +498,20 @@ def parse_rays(doc: Mapping[str, Any]) -> tuple[int, list[tuple[Fraction, Fracti
         if not r1[0] * r2[1] - r1[1] * r2[0] > 0:
             raise Rejected(f"rays: the sector {k} does not open counterclockwise in (0, pi)")
     return n, rays
+
+
+def _strings(value: Any) -> list[str]:
+    """Every string inside ``value`` (lists and objects, iteratively)."""
+    out, stack = [], [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, str):
+            out.append(v)
+        elif isinstance(v, Mapping):
+            stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+    return out
 
 
 def sector_mode(n: int, sector: int) -> int:

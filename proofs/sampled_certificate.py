@@ -488,7 +488,8 @@ def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, 
     def check(sigma_n: float, sol: Any) -> bool:
         out = Collector()
         try:
-            check_sampled(_full(problem, layout, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out)
+            check_sampled(_full(problem, layout, head, sigma_n, sol) | _INFO_PLACEHOLDER, scenario, box, scope, out,
+                          sector_only=True)
         except Exception:  # noqa: BLE001 - a rejected candidate is simply not feasible
             return False
         return not out.failures
@@ -520,8 +521,27 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
 
     ``sectors``: the number of sectors of the measured plane (a multiple of 4; pieces: previous mode x
-    double-cone sector, ``sectors`` in all).
+    double-cone sector, ``sectors`` in all). Parameters beyond what the maps can be computed for
+    (e.g. 1e300, a singular measured plane on the enclosure) give "inconclusive" (cannot decide).
     """
+    from .checking import Rejected
+    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS
+    from .outcome import Certificate
+    from .scope import SAMPLED_PIECEWISE_QUADRATIC
+
+    try:
+        with np.errstate(all="ignore"):
+            return _issue_sampled(scenario, box, scope, base, sectors=sectors)
+    except (Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
+        reason = (f"inconclusive: the one-sample maps of this sampled loop cannot be computed or enclosed reliably "
+                  f"({type(err).__name__}: {err}); parameters this extreme are out of the certificate's reach")
+        doc = {key: None for key in SAMPLED_KEYS} | base | {
+            "kind": SAMPLED_PIECEWISE_QUADRATIC, "status": "inconclusive", "reason": reason,
+            "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL), "sectors": sectors}
+        return Certificate("inconclusive", SAMPLED_PIECEWISE_QUADRATIC, "cannot decide: " + reason, doc)
+
+
+def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
     from .checking import Collector
     from .exact_sampled import check_sampled
     from .outcome import Certificate
@@ -564,7 +584,21 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
                           f"{nb['velocity_bound']:.4g} m/s, |a| <= {nb['acceleration_bound']:.4g} m/s^2 (exactly "
                           "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails)")
     rate = doc["rate"]
-    doc.update(info, rate_ratio=(rate / exact) if exact else None, exact_check=None)
+    if scenario.noise is not None:
+        # the sector function's rate holds for noise-free decisions only: kept as information, labelled
+        doc["rate_without_noise"] = rate
+        doc["rate_lower_bound_without_noise"] = doc["rate_lower_bound"]
+        doc["rate"] = doc["rate_lower_bound"] = None
+        if doc["noise_bound"] is None:
+            reason = (f"infeasible: the noise-free loop would be certified at sigma = {rate:.6g} 1/s, but the noisy "
+                      "loop (accelerometer noise (49) in the mode decision) is not: no ultimate bound of this form "
+                      "was found on the cones enlarged for the noise's 3-sigma bound")
+            doc.update(info, status="infeasible", reason=reason, rate_ratio=None, exact_check=None,
+                       pieces=None, transitions=None, rays=None, rate_without_noise=None,
+                       rate_lower_bound_without_noise=None, P_float=None)
+            return Certificate("infeasible", SAMPLED_PIECEWISE_QUADRATIC,
+                               f"{reason}; {laws}, {loop}; a failed search proves no instability", doc)
+    doc.update(info, rate_ratio=(rate / exact) if exact and scenario.noise is None else None, exact_check=None)
     out = Collector()
     check_sampled(doc, scenario, box, scope, out)
     doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
@@ -573,10 +607,17 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     if status == "certified":
+        if scenario.noise is None:
+            rate_text = f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}"
+        else:
+            outside = float(Fraction(doc["noise_bound"]["rate_lower_bound"]))
+            rate_text = (f"with the noise, only the ultimate bound below (V decays at {outside:.6g} 1/s outside its "
+                         "ball); no exponential rate of the noisy loop is claimed (rate: null); without the noise "
+                         f"V would decay at sigma = {rate:.6g} 1/s (rate_without_noise, information)")
         summary = (f"certified and exactly verified ({len(out.conditions)} conditions in rational arithmetic on "
                    f"rigorous enclosures of the one-sample maps): {laws}, {loop}, K_e = "
                    f"{scenario.environment.stiffness:g} N/m, B_e = {scenario.environment.damping:g} N s/m: "
-                   f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {rate:.6g} 1/s{exact_text}; discrete-time "
+                   f"{rate_text}; discrete-time "
                    f"piecewise-quadratic function, {layout.sectors} pieces (previous mode x double-cone sector of the "
                    f"measured plane (v_k, a_k / w_K)){noise_text}{left_out}")
     else:
@@ -623,10 +664,24 @@ class SampleRateSearch:
                 "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
 
 
-ASSUMPTION = ("geometric bisection between a rate that is not certified and one that is, until their ratio is at "
-              "most 1.05; certification need not be monotone in the rate, so a lower certified rate may exist "
-              "below the bracket: what is proved is that the loop is certified at min_sample_rate (and, for "
-              "the certificate form, not at the bracket's lower end)")
+ASSUMPTION = ("scan upward from 1 Hz on the geometric grid 1, 2, 4, ... Hz (ratio 2, up to 1e7 Hz), stopping at the "
+              "first certified point, then geometric bisection between it and the previous (not certified) grid "
+              "point until their ratio is at most 1.05; certification is not monotone in general: what is "
+              "proved is that the loop is certified at min_sample_rate, and that this certificate form fails at "
+              "the bracket's lower end and at every grid point below it; rates between grid points below the "
+              "bracket were not tried")
+
+
+def search_statement(search: SampleRateSearch) -> str:
+    """Exactly what the search proves (its own record)."""
+    lo, hi = search.bracket
+    if hi is None:
+        return "not certified at any grid point 1, 2, 4, ... Hz up to 1e7 Hz"
+    if lo is None:
+        return f"certified at {hi:.6g} Hz, the lower end of the range"
+    return (f"certified at {hi:.6g} Hz; not certified at {lo:.6g} Hz (>= {hi:.6g}/1.05 Hz: within 5 %) and at every "
+            f"grid point 1, 2, 4, ... Hz below {lo:.6g} Hz; certification is not monotone in general, rates "
+            f"between grid points below {lo:.6g} Hz were not tried")
 
 
 def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
@@ -657,11 +712,16 @@ def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
         tried.append((rate, res))
         return res
 
-    lo, hi = RATE_RANGE
-    if not ok(hi):
-        return SampleRateSearch(None, (hi, None), tuple(tried), ASSUMPTION)
-    if ok(lo):
-        return SampleRateSearch(lo, (None, lo), tuple(tried), ASSUMPTION)
+    prev, rate = None, RATE_RANGE[0]
+    while True:
+        if ok(rate):
+            break
+        if rate >= RATE_RANGE[1]:
+            return SampleRateSearch(None, (rate, None), tuple(tried), ASSUMPTION)
+        prev, rate = rate, min(2 * rate, RATE_RANGE[1])
+    if prev is None:
+        return SampleRateSearch(rate, (None, rate), tuple(tried), ASSUMPTION)
+    lo, hi = prev, rate
     while hi / lo > RATE_TOLERANCE:
         mid = math.sqrt(lo * hi)
         if ok(mid):

@@ -322,7 +322,11 @@ def test_find_sample_rate_gives_a_certified_rate_and_a_failing_one_within_5_perc
     lo, hi = search.bracket
     assert search.min_sample_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
     assert is_certifiable(_sampled(20.0, hi)) and not is_certifiable(_sampled(20.0, lo))
-    assert "need not be monotone" in search.assumption
+    assert "not monotone in general" in search.assumption
+    # the scan from 1 Hz on the grid of ratio 2: every grid point below the bracket was tried and failed
+    grid = [r for r, _ in search.tried if math.log2(r).is_integer()]
+    assert grid[0] == 1.0 and all(not ok for r, ok in search.tried if r in grid and r < hi)
+    assert lo in grid or any(r == lo for r, _ in search.tried)
 
 
 def _toml(tmp_path: Path, name: str, extra: str, robot_mass: float = 20.0, law: str = "") -> Path:
@@ -411,3 +415,99 @@ def test_the_sampled_loop_with_law_56_is_not_covered() -> None:
     scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
                         (FeedforwardSwitching(900.0, 1000.0),), 0.5, sampling=Sampling(1.0e4, 20.0))
     assert certify(scenario).exit_code == 3
+
+
+_NOISE = '[noise]\naxis = "z"\nbandwidth = 1000.0\nseed = 3\ndensity = 350.0\n'
+
+
+def test_with_noise_the_noise_free_rate_is_not_claimed(tmp_path: Path) -> None:
+    """The reviewer's case: the sector rate holds for noise-free decisions only; without an ultimate
+    bound the noisy loop is not certified (exit 1)."""
+    path = _toml(tmp_path, "noisy.toml", _NOISE, robot_mass=50.0)
+    proc = _run("certify", str(path), "--json", "-")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc["status"] == "infeasible" and doc["rate"] is None and doc["noise_bound"] is None
+    assert "noise-free loop would be certified at sigma" in doc["reason"] and "noisy loop" in doc["reason"]
+
+
+def test_a_noise_free_document_with_noise_added_fails_verify(stable) -> None:
+    _, doc = stable
+    forged = copy.deepcopy(doc)
+    forged["scenario"]["noise"] = {"axis": "z", "bandwidth": 1000.0, "seed": 3, "density": 350.0}
+    check = verify_certificate(forged)
+    assert not check.ok and check.rate is None
+    # even labelled as the noisy form, a null noise_bound certifies nothing
+    forged["rate_without_noise"], forged["rate_lower_bound_without_noise"] = forged["rate"], forged["rate_lower_bound"]
+    forged["rate"] = forged["rate_lower_bound"] = None
+    check = verify_certificate(forged)
+    assert not check.ok and any("noise_bound" in f for f in check.failures), check.failures
+
+
+@pytest.mark.slow
+def test_with_a_noise_bound_only_the_bound_is_claimed_and_covers_needs_the_same_noise() -> None:
+    noise = AccelerometerNoise("z", 1.0e4, 1)
+    scenario = _sampled(20.0, 1.0e4, duration=3.0, initial_position=0.011, noise=noise)
+    cert = certify(scenario)
+    assert cert.status == "certified" and cert.document["noise_bound"] is not None
+    doc = json.loads(json.dumps(cert.document))
+    assert doc["rate"] is None and doc["rate_lower_bound"] is None and doc["rate_without_noise"] > 0
+    check = verify_certificate(doc)
+    assert check.ok and check.rate is None, check.failures
+    assert "no exponential rate of the noisy loop is claimed" in cert.summary
+    assert verify_certificate(doc, dataclasses.replace(scenario, noise=AccelerometerNoise("z", 1.0e4, 7))).ok
+    assert not verify_certificate(doc, dataclasses.replace(scenario, noise=None)).ok
+    assert not verify_certificate(doc, dataclasses.replace(scenario, noise=AccelerometerNoise("z", 2.0e4, 1))).ok
+    bad = copy.deepcopy(doc)
+    bad["rate"] = bad["rate_without_noise"]
+    assert not verify_certificate(bad).ok
+
+
+def test_a_forged_document_of_2048_sectors_is_rejected_fast(stable) -> None:
+    from proofs.sampled_certificate import half_rays
+
+    _, doc = stable
+    forged = copy.deepcopy(doc)
+    n = 2048
+    forged["sectors"] = n
+    forged["rays"] = [[f"{a.numerator}/{a.denominator}", f"{b.numerator}/{b.denominator}"] for a, b in half_rays(n)]
+    forged["pieces"] = [dict(doc["pieces"][0], sector=i % (n // 2)) for i in range(n)]
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    assert time.perf_counter() - start < 1.0
+    assert not check.ok and any("at most 128 sectors" in f for f in check.failures), check.failures
+    # long rationals within the sector bound: rejected by the cost bound, fast
+    forged = copy.deepcopy(doc)
+    forged["pieces"][0]["t"] = "1" * 20000 + "/" + "3" * 20000
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    assert time.perf_counter() - start < 1.0
+    assert not check.ok and any("too long" in f for f in check.failures), check.failures
+
+
+@pytest.mark.parametrize("old, new", [("robot_mass = 20.0", "robot_mass = 1e300"),
+                                      ("damping = 10.0\nstiffness = 0.0", "damping = 1e300\nstiffness = 0.0"),
+                                      ("sample_rate = 1000.0", "sample_rate = 1e-300"),
+                                      ("stiffness = 1.0e5", "stiffness = 1e300")])
+def test_extreme_parameters_cannot_be_decided_without_a_traceback(tmp_path: Path, old: str, new: str) -> None:
+    path = _toml(tmp_path, "s10k.toml", "")
+    text = path.read_text().replace("sample_rate = 1000.0", "sample_rate = 10000.0")
+    text = text.replace("sample_rate = 10000.0", "sample_rate = 1000.0") if "sample_rate" in old else text
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+    out = tmp_path / "cert.json"
+    proc = _run("certify", str(path), "--json", str(out))
+    assert proc.returncode == 3 and "Traceback" not in proc.stderr, proc.stdout + proc.stderr
+    assert proc.stdout.startswith("cannot decide: ")
+    proc = _run("verify", str(out))
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("key, value", [("robot_mass", 1e300), ("sample_rate", 1e-300)])
+def test_verify_of_a_forged_extreme_document_fails_cleanly(stable, key, value) -> None:
+    _, doc = stable
+    forged = copy.deepcopy(doc)
+    forged["scenario"]["simulation"][key] = value
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    assert not check.ok and time.perf_counter() - start < 30
