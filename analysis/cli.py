@@ -220,7 +220,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
             print("covers contact loss and re-impact: " + ("yes" if doc["covers_contact_loss"] else "no"))
             for item in check.covers.get("not_covered", []):
                 print(f"not covered: {item}")
-            print("not re-checked (how it was produced, claims nothing): "
+            print("not re-checked (records of the solver, the search or the simulation; they prove nothing): "
                   + ", ".join(CHECKERS[doc["kind"]].informational))
         else:
             print(f"NOT verified: {len(check.failures)} failure(s)")

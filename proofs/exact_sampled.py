@@ -54,8 +54,7 @@ COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K
                "index p * N/2 + sector; x_k = A_p w; the noise bound's pieces: (previous mode, current mode), "
                "v_k a_k = w^T G_p w")
 SAMPLED_INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "exact_rate",
-                         "exact_rate_source", "rate_ratio", "mode_stability", "P_float", "exact_check",
-                         "sample_rate_search")
+                         "exact_rate_source", "rate_ratio", "mode_stability", "sample_rate_search")
 """Fields of a sampled certificate that are not re-checked: how it was produced, and the exact rate
 of the loop, which comes from the simulation (scipy's matrix exponential), for comparison only, and
 the record of ``--find-sample-rate`` (its failing lower rate is not re-checked; ``min_sample_rate``
@@ -352,6 +351,13 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
                  "bound the noisy loop is not certified (the sector rate holds for noise-free decisions only)")
     elif scenario.noise is not None:
         count += check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
+    if not json_equal(doc.get("P_float"), [[[float(x) for x in row] for row in Pi] for Pi in P]):
+        out.fail("P_float: not the float values of the pieces' P")
+    stated = doc.get("exact_check")  # null claims nothing; a stated check must be this one
+    if stated is not None and stated != {"ok": not out.failures, "conditions": len(out.conditions),
+                                         "failures": list(out.failures)}:
+        out.fail(f"exact_check: expected {{'ok': true, 'conditions': {len(out.conditions)}, 'failures': []}} "
+                 "(as this check finds it)")
     return (None if noisy else sigma), count
 
 

@@ -511,3 +511,16 @@ def test_verify_of_a_forged_extreme_document_fails_cleanly(stable, key, value) -
     start = time.perf_counter()
     check = verify_certificate(forged)
     assert not check.ok and time.perf_counter() - start < 30
+
+
+@pytest.mark.parametrize("field,value", [
+    ("exact_check", {"ok": False, "conditions": 1, "failures": ["forged"]}),
+    ("exact_check", {"ok": True, "conditions": 10**6, "failures": []}),
+    ("P_float", []),
+])
+def test_the_exact_check_and_the_float_copy_are_rebuilt(stable, field, value) -> None:
+    """The review: these fields were informational although they state something."""
+    scenario, doc = stable
+    assert verify_certificate(doc, scenario).ok
+    forged = {**doc, field: value}
+    assert not verify_certificate(forged, scenario).ok
