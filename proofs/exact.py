@@ -39,11 +39,16 @@ as an impact from rest, is covered too.
 
 Every other field the document states (status, covers, scope, coordinates, the float copies,
 the rational rate bound, the exact rate of the half-cycle map, the margins, the exact check, the
-common-quadratic verdict, the band) is rebuilt and compared; only :data:`INFORMATIONAL` fields,
+common-quadratic verdict) is rebuilt and compared; only :data:`INFORMATIONAL` fields,
 which record how the certificate was produced, are not. Input is bounded: rationals are plain
 ``p/q`` strings of at most :data:`MAX_DIGITS` digits (``Fraction("1e-10000000")`` alone takes
 minutes), at most :data:`MAX_SECTORS` sectors, and :func:`parse_document` refuses repeated keys
 and non-finite constants.
+
+The same function check (:func:`check_pwq_function`) re-checks the rate toward the band of the
+band certificates (``rate_to_band``, :data:`BAND_RATE`); their energy argument is checked by
+:mod:`proofs.exact_energy`, the sampled-data loop's certificate by :mod:`proofs.exact_sampled`, and
+:func:`proofs.verify.verify_certificate` dispatches on the kind.
 
 This module imports only the standard library and :mod:`hybrid.scenario` (numpy), so that
 ``impswitch verify`` re-checks a stored certificate in well under a second.
