@@ -1,7 +1,9 @@
-"""The model-bound checker of a certificate, in exact rational arithmetic, with no solver.
+"""The model-bound checker of the ideal loop's piecewise-quadratic certificate, in exact rational
+arithmetic, with no solver.
 
-:func:`verify_certificate` takes the whole certificate document written by ``impswitch
-certify`` and trusts none of the problem data it carries. It **rebuilds** from the model:
+:func:`check_piecewise_quadratic` (called by :func:`proofs.verify.verify_certificate` with the
+whole document written by ``impswitch certify``) trusts none of the problem data it carries. It
+**rebuilds** from the model:
 
 * the scenario and the environment box (from the document's ``scenario`` and
   ``environment_box``, validated like a scenario file) and what certificate covers them
