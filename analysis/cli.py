@@ -37,23 +37,16 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _scenario(arg: str) -> Scenario:
+    """A scenario file, or ``example:NAME``."""
     from hybrid.scenario import load_scenario
 
-    from .examples_index import load_example
-
-    if arg.startswith("example:"):
-        return load_example(arg.removeprefix("example:"))
     return load_scenario(arg)
 
 
 def _scenario_box(arg: str) -> tuple[Scenario, EnvironmentBox]:
-    """A scenario whose environment may be intervals (certify, verify)."""
+    """A scenario whose environment may be intervals (certify, verify), or ``example:NAME``."""
     from hybrid.scenario import load_scenario_box
 
-    from .examples_index import example_path
-
-    if arg.startswith("example:"):
-        return load_scenario_box(example_path(arg.removeprefix("example:")))
     return load_scenario_box(arg)
 
 
@@ -264,15 +257,31 @@ def _noise_study():
 
 
 def _cmd_examples(args: argparse.Namespace) -> int:
-    from .examples_index import example_names
+    from hybrid.example_files import example_description, example_names, example_path
 
-    for name in example_names():
-        print(f"example:{name}")
+    if args.show:
+        print(example_path(args.show).read_text(encoding="utf-8"), end="")
+        return EXIT_OK
+    names = example_names()
+    width = max(len(n) for n in names) + len("example:")
+    for name in names:
+        print(f"{'example:' + name:<{width}}  {example_description(name)}")
     return EXIT_OK
+
+
+def _version() -> str:
+    """The installed distribution's version (``impedance-switching``)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("impedance-switching")
+    except PackageNotFoundError:  # a source checkout that was never installed
+        return "unknown (not installed)"
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="impswitch", description="Impedance control with switched parameters.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     p = sub.add_parser("simulate", help="exact event-driven simulation of a scenario")
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
@@ -322,7 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-pdf", action="store_true", help="do not compile the derivations PDF")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_reproduce)
-    p = sub.add_parser("examples", help="list the embedded example scenarios")
+    p = sub.add_parser("examples", help="list the embedded example scenarios with their descriptions")
+    p.add_argument("--show", metavar="NAME", help="print the TOML of the example NAME (or example:NAME)")
     p.set_defaults(func=_cmd_examples)
     return parser
 

@@ -24,8 +24,6 @@ import numpy as np
 from mpmath import mp
 from scipy.integrate import solve_ivp
 
-# hybrid is imported before tests/ goes on sys.path: tests/hybrid (a test folder without
-# __init__.py) would otherwise shadow the editable-installed package as a namespace package.
 from hybrid import EventKind, Scenario, load_scenario, simulate
 
 ROOT = Path(__file__).resolve().parents[1]

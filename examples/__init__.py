@@ -1,1 +1,1 @@
-"""The paper's scenarios as TOML files, installed as the package ``analysis.examples``."""
+"""The paper's scenarios as TOML files, installed as the package ``hybrid.examples``."""

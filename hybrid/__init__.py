@@ -61,6 +61,9 @@ _EXPORTS = {
     "half_cycle_map": "return_map",
     "homogeneous_zeros": "flows",
     "load_scenario": "scenario",
+    "load_example": "scenario",
+    "example_names": "example_files",
+    "example_path": "example_files",
     "load_scenario_box": "scenario",
     "noise_monte_carlo": "sampled",
     "noise_rms": "noise",
@@ -81,6 +84,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton  # noqa: F401
     from .batch import BatchResult, simulate_batch  # noqa: F401
     from .errors import EventLimitError, HybridModelError, ScenarioError  # noqa: F401
+    from .example_files import example_names, example_path  # noqa: F401
     from .flows import AffineFlow, homogeneous_zeros  # noqa: F401
     from .model import (  # noqa: F401
         CONTACT_MODELS,
@@ -107,6 +111,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .scenario import (  # noqa: F401
         EnvironmentBox,
         Scenario,
+        load_example,
         load_scenario,
         load_scenario_box,
         scenario_box_from_dict,

@@ -31,6 +31,7 @@ from typing import Any
 
 from . import _validate as check
 from .errors import ScenarioError
+from .example_files import EXAMPLE_PREFIX, example_path
 from .model import (
     Environment,
     FeedforwardSwitching,
@@ -360,17 +361,32 @@ def _read_toml(path: Path) -> dict:
         raise ScenarioError("scenario file", "TOML of reasonable nesting depth", f"'{path}'") from err
 
 
+def _source(path: str | Path) -> Path:
+    """The file of ``path``, or of the embedded example ``"example:NAME"``."""
+    if isinstance(path, str) and path.startswith(EXAMPLE_PREFIX):
+        return example_path(path)
+    return Path(path)
+
+
 def load_scenario_box(path: str | Path) -> tuple[Scenario, EnvironmentBox]:
-    """Read a scenario whose environment stiffness and damping may be intervals."""
-    return scenario_box_from_dict(_read_toml(Path(path)))
+    """Read a scenario whose environment stiffness and damping may be intervals (a file, or
+    ``"example:NAME"``)."""
+    return scenario_box_from_dict(_read_toml(_source(path)))
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file.
+    """Read and validate a scenario TOML file, or the embedded example ``"example:NAME"``
+    (``impswitch examples`` lists them).
 
     Raises
     ------
     ScenarioError
-        When the file cannot be read, is not valid UTF-8 TOML, or any field is invalid.
+        When the file cannot be read, is not valid UTF-8 TOML, any field is invalid, or there is
+        no example of that name.
     """
-    return scenario_from_dict(_read_toml(Path(path)))
+    return scenario_from_dict(_read_toml(_source(path)))
+
+
+def load_example(name: str) -> Scenario:
+    """Load the embedded example ``name`` (``load_scenario("example:" + name)``)."""
+    return load_scenario(EXAMPLE_PREFIX + name.removeprefix(EXAMPLE_PREFIX))

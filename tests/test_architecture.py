@@ -44,3 +44,16 @@ def test_import_direction() -> None:
                 assert "analysis" not in imported, path
                 assert imported <= allowed | {"numpy"}, (path, imported - allowed)
     assert checked >= 10
+
+
+def test_bare_pytest_collects_the_suite() -> None:
+    """``pytest`` (the entry point, without ``python -m``, so the working tree is not on sys.path)
+    must import the packages, not a test folder of the same name (P10)."""
+    import subprocess
+    import sys
+
+    pytest_bin = Path(sys.executable).with_name("pytest")
+    proc = subprocess.run([str(pytest_bin), "--collect-only", "-q", "-p", "no:cacheprovider", "tests"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert " tests collected" in proc.stdout or "tests collected" in proc.stdout

@@ -112,3 +112,37 @@ def test_outputs_never_clobber_a_non_output_file(tmp_path: Path) -> None:
     assert main(["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5",
                  "--scenario", str(scenario)]) == 2
     assert scenario.read_text() == before
+
+
+# -- P10 habits: --version, examples with descriptions, example:NAME in Python ---------------------
+def test_version_is_the_installed_distributions() -> None:
+    from importlib.metadata import version
+
+    proc = run("--version")
+    assert proc.returncode == 0 and proc.stdout.strip() == f"impswitch {version('impedance-switching')}"
+
+
+def test_examples_lists_each_example_with_its_description_and_shows_its_toml() -> None:
+    from hybrid import example_names
+
+    proc = run("examples")
+    lines = proc.stdout.splitlines()
+    assert proc.returncode == 0 and len(lines) == len(example_names()) == len(list((ROOT / "examples").glob("*.toml")))
+    for line, name in zip(lines, example_names(), strict=True):
+        first = (ROOT / "examples" / f"{name}.toml").read_text().splitlines()[0].lstrip("#").strip()
+        assert line.startswith(f"example:{name} ") and first in line
+    shown = run("examples", "--show", "example:paper_mass")
+    assert shown.returncode == 0 and shown.stdout == (ROOT / "examples" / "paper_mass.toml").read_text()
+    bad = run("examples", "--show", "paper_mas")
+    assert bad.returncode == 2 and "did you mean 'paper_mass'?" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_load_scenario_reads_an_embedded_example_by_name() -> None:
+    from hybrid import ScenarioError, load_example, load_scenario, load_scenario_box
+
+    by_name = load_scenario("example:paper_mass")
+    assert by_name == load_scenario(ROOT / "examples" / "paper_mass.toml") == load_example("paper_mass")
+    scenario, box = load_scenario_box("example:paper_mass_robust")
+    assert box.stiffness[0] < box.stiffness[1]
+    with pytest.raises(ScenarioError, match="example: expected the name of an embedded example"):
+        load_scenario("example:nope")
