@@ -26,14 +26,14 @@ from .outputs import add_overwrite_option
 __all__ = ["add_design_parser", "run_design", "format_design"]
 
 # argument names of select_parameters / Design.to_scenario -> command-line options
-_OPTIONS = {"force_ref": "--force", "velocity_ref": "--velocity", "env_stiffness": "--env-stiffness",
+_OPTIONS = {"force_ref": "--force-ref", "velocity_ref": "--velocity", "env_stiffness": "--env-stiffness",
             "env_damping": "--env-damping", "safety_factor": "--safety-factor", "min_mass": "--min-mass"}
 
 
 def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``design`` subcommand to ``subparsers``.
 
-    ``impswitch design --force F --velocity V [--env-stiffness K] [--env-damping B]
+    ``impswitch design --force-ref F --velocity V [--env-stiffness K] [--env-damping B]
     [--safety-factor S] [--min-mass M] [--json OUT|-] [--scenario OUT.toml|-]``
 
     Parameters
@@ -51,7 +51,9 @@ def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="impedance parameters by the rules of section 2.4 (ff, K_d = 0, B_d by eq. 24, M_d by eq. 25), "
         "with the linear analysis of free motion and contact; optionally a scenario TOML of the full task",
     )
-    p.add_argument("--force", type=float, required=True, metavar="F", help="force reference F_ref > 0 [N]")
+    p.add_argument("--force-ref", type=float, metavar="F", help="force reference F_ref > 0 [N] (required)")
+    p.add_argument("--force", type=float, dest="force_deprecated", metavar="F",
+                   help="deprecated spelling of --force-ref (elsewhere --force means --overwrite; it will here too)")
     p.add_argument("--velocity", type=float, required=True, metavar="V",
                    help="approach speed v_ref > 0 [m/s] (B_d = F_ref / v_ref, eq. 24)")
     p.add_argument("--env-stiffness", type=float, metavar="K",
@@ -67,7 +69,7 @@ def add_design_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="write the scenario of the full task (approach, impact, force regulation) to OUT.toml "
                    "('-' for stdout); needs --env-stiffness")
     add_overwrite_option(p, force_alias=False, help="replace an existing file that is not an unchanged earlier "
-                         "output of this command, or a symbolic link (--force is the force reference here)")
+                         "output of this command, or a symbolic link")
     p.set_defaults(func=run_design)
     return p
 
@@ -149,6 +151,14 @@ def run_design(args: argparse.Namespace) -> int:
     from .errors import UsageError
     from .outputs import file_outputs, write_json
 
+    if args.force_deprecated is not None:
+        if args.force_ref is not None:
+            raise UsageError("--force: expected only --force-ref (--force is its deprecated spelling), got both")
+        print("impswitch: warning: design --force is deprecated, use --force-ref (in every other command --force "
+              "means --overwrite, and it will here too)", file=sys.stderr)
+        args.force_ref = args.force_deprecated
+    if args.force_ref is None:
+        raise UsageError("--force-ref: expected the force reference F_ref > 0 [N], got nothing")
     if args.json == "-" and args.scenario == "-":
         raise UsageError("--scenario: expected a file when --json writes to stdout, got '-'")
     outs = file_outputs("design", args, ("--json", args.json), ("--scenario", args.scenario))
@@ -157,7 +167,7 @@ def run_design(args: argparse.Namespace) -> int:
     try:
         from .design import select_parameters  # here: building the CLI parser must not import python-control
 
-        design = select_parameters(args.force, args.velocity, env_stiffness=args.env_stiffness,
+        design = select_parameters(args.force_ref, args.velocity, env_stiffness=args.env_stiffness,
                                    env_damping=args.env_damping, safety_factor=args.safety_factor,
                                    min_mass=args.min_mass)
         toml = None if args.scenario is None else design.to_toml()

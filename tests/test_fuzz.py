@@ -268,7 +268,7 @@ def test_fuzz_command_lines(tmp_path_factory: pytest.TempPathFactory, data: st.D
 
 
 @pytest.mark.parametrize("argv", [["simulate", "/nonexistent.toml"], ["sliding"], ["certify", "x", "--sectors", "5"],
-                                  ["design", "--force", "nan", "--velocity", "1"], ["reproduce"], ["bogus"],
+                                  ["design", "--force-ref", "nan", "--velocity", "1"], ["reproduce"], ["bogus"],
                                   ["simulate", "example:fig9"]])
 def test_real_processes_exit_2_with_one_line(argv: list[str]) -> None:
     proc = subprocess.run([sys.executable, "-m", "analysis.cli", *argv], capture_output=True, text=True,

@@ -109,7 +109,7 @@ def test_outputs_never_clobber_a_non_output_file(tmp_path: Path) -> None:
     png = tmp_path / "fig.png"
     png.write_text("text, not a png")
     assert main(["simulate", "example:paper_mass", "--plot", str(png)]) == 2
-    assert main(["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5",
+    assert main(["design", "--force-ref", "100", "--velocity", "0.05", "--env-stiffness", "1e5",
                  "--scenario", str(scenario)]) == 2
     assert scenario.read_text() == before
 

@@ -6,6 +6,8 @@ import argparse
 import cmath
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -238,7 +240,7 @@ def _run(*argv: str) -> int:
     return run_design(args)
 
 
-EX_ARGS = ("--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--env-damping", "10")
+EX_ARGS = ("--force-ref", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--env-damping", "10")
 
 
 def test_design_command_prints_writes_json_and_scenario(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -258,15 +260,15 @@ def test_design_command_json_to_stdout_is_only_json(capsys: pytest.CaptureFixtur
 
 
 @pytest.mark.parametrize("argv,needle", [
-    (("--force", "100", "--velocity", "0"), "--velocity: expected a finite number > 0"),
-    (("--force", "100", "--velocity", "0.05"), "--min-mass: expected a value when --env-stiffness is unknown"),
-    (("--force", "100", "--velocity", "0.05", "--min-mass", "1", "--scenario", "x.toml"),
+    (("--force-ref", "100", "--velocity", "0"), "--velocity: expected a finite number > 0"),
+    (("--force-ref", "100", "--velocity", "0.05"), "--min-mass: expected a value when --env-stiffness is unknown"),
+    (("--force-ref", "100", "--velocity", "0.05", "--min-mass", "1", "--scenario", "x.toml"),
      "--env-stiffness: expected a value to write --scenario"),
     ((*EX_ARGS, "--safety-factor", "0.5"), "--safety-factor: expected a finite number > 1, got 0.5"),
     ((*EX_ARGS, "--json", "-", "--scenario", "-"), "--scenario: expected a file"),
     ((*EX_ARGS, "--json", "/nonexistent-dir/d.json"), "--json"),
-    (("--force", "abc", "--velocity", "0.05"), "invalid float value"),
-    (("--velocity", "0.05",), "required"),
+    (("--force-ref", "abc", "--velocity", "0.05"), "invalid float value"),
+    (("--velocity", "0.05",), "--force-ref: expected the force reference"),
 ])
 def test_design_command_bad_input_is_a_usage_error(argv: tuple[str, ...], needle: str) -> None:
     with pytest.raises(UsageError) as err:
@@ -280,9 +282,24 @@ def _wired() -> bool:
 
 @pytest.mark.skipif(not _wired(), reason="`design` is not wired into analysis.cli.build_parser yet")
 def test_main_maps_design_errors_to_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    assert analysis.cli.main(["design", "--force", "100", "--velocity", "0"]) == 2
+    assert analysis.cli.main(["design", "--force-ref", "100", "--velocity", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--velocity" in err[0]
     toml = tmp_path / "d.toml"
     assert analysis.cli.main(["design", *EX_ARGS, "--scenario", str(toml)]) == 0
     assert analysis.cli.main(["simulate", str(toml)]) == 0
+
+
+def test_force_is_a_deprecated_spelling_of_force_ref() -> None:
+    """``--force`` means ``--overwrite`` everywhere else; in design it is kept for one release."""
+    new = subprocess.run([sys.executable, "-m", "analysis.cli", "design", "--force-ref", "100", "--velocity", "0.05",
+                          "--min-mass", "1"], capture_output=True, text=True)
+    old = subprocess.run([sys.executable, "-m", "analysis.cli", "design", "--force", "100", "--velocity", "0.05",
+                          "--min-mass", "1"], capture_output=True, text=True)
+    assert new.returncode == old.returncode == 0 and new.stdout == old.stdout and new.stderr == ""
+    assert old.stderr.strip().splitlines() == ["impswitch: warning: design --force is deprecated, use --force-ref "
+                                               "(in every other command --force means --overwrite, and it will "
+                                               "here too)"]
+    both = subprocess.run([sys.executable, "-m", "analysis.cli", "design", "--force", "1", "--force-ref", "1",
+                           "--velocity", "1", "--min-mass", "1"], capture_output=True, text=True)
+    assert both.returncode == 2 and "got both" in both.stderr and "Traceback" not in both.stderr

@@ -373,7 +373,7 @@ FILE_COMMANDS: dict[str, tuple[list[str], tuple[FileOutput, ...]]] = {
     "simulate": (["simulate", "example:paper_mass"], (JSON, PLOT)),
     "sliding": (["sliding", "example:paper_mass"], (JSON,)),
     "certify": (["certify", "example:paper_mass", "--sectors", "4"], (JSON,)),
-    "design": (["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5"], (JSON, TOML)),
+    "design": (["design", "--force-ref", "100", "--velocity", "0.05", "--env-stiffness", "1e5"], (JSON, TOML)),
     "arm": (["arm", str(ARM)], (JSON, PLOT)),
 }
 
@@ -524,7 +524,7 @@ def test_an_input_is_never_an_output(tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_two_outputs_at_one_path_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "both"
     for argv in (["simulate", "example:paper_mass", "--json", out, "--plot", out],
-                 ["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--json", out,
+                 ["design", "--force-ref", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--json", out,
                   "--scenario", out]):
         code, err = run(capsys, *argv, "--overwrite")
         assert_refused(code, err, "expected a file other than the --json output", str(out))
@@ -535,7 +535,7 @@ RACES = {  # a file output, and the computation during which a link may appear a
     "simulate--json": (["simulate", "example:paper_mass", "--json"], "hybrid.simulate", "simulate"),
     "simulate--plot": (["simulate", "example:paper_mass", "--plot"], "hybrid.simulate", "simulate"),
     "certify--json": (["certify", "example:paper_mass", "--sectors", "4", "--json"], "proofs.certify", "certify"),
-    "design--scenario": (["design", "--force", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--scenario"],
+    "design--scenario": (["design", "--force-ref", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--scenario"],
                          "analysis.design", "select_parameters"),
 }
 
@@ -634,7 +634,7 @@ def test_reproduce_overwrite_replaces_a_linked_certificates_directory(
 @pytest.mark.parametrize("argv", [["simulate", "x"], ["sliding", "x"], ["certify", "x"], ["verify", "c.json"],
                                   ["derive", "--out", "d"],
                                   ["reproduce", "--out", "d"], ["sweep", "x", "--vary", "a=1:2:2", "--out", "d"],
-                                  ["arm", "x"], ["design", "--force", "1", "--velocity", "1"]],
+                                  ["arm", "x"], ["design", "--force-ref", "1", "--velocity", "1"]],
                          ids=lambda a: a[0])
 def test_every_writing_command_accepts_overwrite(argv: list[str]) -> None:
     parser = build_parser()
@@ -642,8 +642,9 @@ def test_every_writing_command_accepts_overwrite(argv: list[str]) -> None:
     assert parser.parse_args([*argv, "--overwrite"]).overwrite is True
     if argv[0] != "design":
         assert parser.parse_args([*argv, "--force"]).overwrite is True
-    else:  # there --force is the force reference
-        assert parser.parse_args(argv).force == 1.0
+    else:  # there --force is the deprecated spelling of --force-ref (for one release)
+        assert parser.parse_args(argv).force_ref == 1.0
+        assert parser.parse_args([*argv[:1], "--force", "2", *argv[3:]]).force_deprecated == 2.0
 
 
 @pytest.mark.parametrize("foreign", [b'{"my": "config", "gains": [1, 2]}\n', PNG + b"a user's picture"])
