@@ -32,8 +32,9 @@ MAX_CERTIFICATE_BYTES = 32 << 20  # a 128-sector certificate is well under 1 MiB
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:  # one line, no usage block
-        raise UsageError(f"{self.prog}: {message}")
+    def error(self, message: str) -> NoReturn:  # one line, no usage block, no second "impswitch:" prefix
+        command = self.prog.removeprefix("impswitch").strip()
+        raise UsageError(f"{command}: {message}" if command else message)
 
 
 def _scenario(arg: str) -> Scenario:

@@ -146,3 +146,11 @@ def test_load_scenario_reads_an_embedded_example_by_name() -> None:
     assert box.stiffness[0] < box.stiffness[1]
     with pytest.raises(ScenarioError, match="example: expected the name of an embedded example"):
         load_scenario("example:nope")
+
+
+@pytest.mark.parametrize("argv", [["certify"], ["bogus"], ["simulate", "example:paper_mass", "--nope"]])
+def test_usage_errors_have_one_prefix(argv: list[str]) -> None:
+    """Not ``impswitch: error: impswitch certify: ...`` (P10)."""
+    proc = run(*argv)
+    assert proc.returncode == 2 and proc.stderr.count("impswitch") == 1, proc.stderr
+    assert proc.stderr.startswith("impswitch: error: ") and len(proc.stderr.strip().splitlines()) == 1
