@@ -235,11 +235,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = OutputDir("--out", args.out, "reproduce", overwrite=args.overwrite)
     noise = _noise_study()
     pdf = not args.no_pdf and not args.quick and shutil.which("pdflatex") is not None
+    if not args.no_pdf and not args.quick and not pdf and not args.quiet:
+        print("impswitch: note: pdflatex is not installed: derivations.pdf is skipped (derivations.tex is written; "
+              "install it with e.g. apt-get install texlive-latex-base, or pass --no-pdf)", file=sys.stderr)
     out.check(reproduce_files(quick=args.quick, pdf=pdf, noise=noise is not None))  # fail fast
     from .report import reproduce
 
     with out as stage:  # written in DIR/.impswitch-staging-*, moved into DIR when every target may be replaced
-        rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=out.stream(sys.stderr))
+        progress = None if args.quiet else out.stream(sys.stderr)
+        rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=progress)
     counts: dict[str, int] = {}
     for claim in rep.claims:
         counts[claim.verdict] = counts.get(claim.verdict, 0) + 1
@@ -330,6 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     p.add_argument("--quick", action="store_true", help="a fast subset (no PDF, 8 sectors, fewer runs)")
     p.add_argument("--no-pdf", action="store_true", help="do not compile the derivations PDF")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_reproduce)
     p = sub.add_parser("examples", help="list the embedded example scenarios with their descriptions")

@@ -60,15 +60,22 @@ class Report:
     seconds: dict[str, float] = field(default_factory=dict)
 
 
-class _Progress:
+class StepProgress:
     def __init__(self, steps: int, stream: Any) -> None:
         self.steps, self.done, self.stream, self.t0 = steps, 0, stream, time.perf_counter()
 
+    def start(self, what: str) -> None:
+        """A line when a step starts (the first ones take seconds before anything ends)."""
+        self._line(self.done + 1, f"{what} ...")
+
     def __call__(self, what: str) -> None:
         self.done += 1
+        self._line(self.done, f"{what}: done")
+
+    def _line(self, step: int, text: str) -> None:
         if self.stream is not None:
             elapsed = time.perf_counter() - self.t0
-            print(f"[{self.done:2d}/{self.steps}] {elapsed:6.1f} s  {what}", file=self.stream, flush=True)
+            print(f"[{step:2d}/{self.steps}] {elapsed:6.1f} s  {text}", file=self.stream, flush=True)
 
 
 def _fmt(x: float | None, digits: int = 4) -> str:
@@ -463,8 +470,9 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
     ]
     if noise is not None:
         steps.append(("accelerometer noise and sampled-data control: Fig. 8", lambda: noise(rep, quick)))
-    tick = _Progress(len(steps) + 1, progress)
+    tick = StepProgress(len(steps) + 1, progress)
     for what, fn in steps:
+        tick.start(what)
         t0 = time.perf_counter()
         fn()
         rep.seconds[what] = time.perf_counter() - t0

@@ -64,3 +64,23 @@ def test_the_manifest_lists_every_file_written(report_dir: Path) -> None:
         assert doc["files"][name]["command"] == "reproduce"
     assert files <= set(reproduce_files(quick=True, pdf=False))
     assert not [p for p in report_dir.iterdir() if p.name.startswith(".impswitch-staging-")]
+
+
+def test_progress_says_when_a_step_starts_and_when_it_ends() -> None:
+    """``reproduce`` used to print nothing for the first 15 s: a line only when a step ended (P10)."""
+    import io
+
+    from analysis.report import StepProgress
+
+    stream = io.StringIO()
+    tick = StepProgress(2, stream)
+    tick.start("derivations")
+    assert stream.getvalue().splitlines()[-1].endswith("derivations ...")
+    tick("derivations")
+    tick.start("sliding")
+    lines = stream.getvalue().splitlines()
+    assert [line[:7] for line in lines] == ["[ 1/2] ", "[ 1/2] ", "[ 2/2] "]
+    assert lines[1].endswith("derivations: done") and lines[2].endswith("sliding ...")
+    quiet = StepProgress(2, None)
+    quiet.start("x")
+    quiet("x")  # no stream: nothing, and no error
