@@ -88,7 +88,9 @@ class Segment(NamedTuple):
 
 
 class Event(NamedTuple):
-    """One event of the run. ``direction`` is the sign of the surface's guard after it."""
+    """One event of the run. ``direction`` is the sign of the surface's guard just after it: ``+1``,
+    ``-1``, or ``0`` when the state stays on the surface (a ``sliding_start``); JSON ``"+"``, ``"-"``,
+    ``"0"``."""
 
     t: float
     kind: EventKind
