@@ -195,6 +195,6 @@ def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) ->
     path = Path(path)
     from .outputs import PNG_METADATA
 
-    fig.savefig(path, dpi=110, metadata=PNG_METADATA)
+    fig.savefig(path, dpi=110, format="png", metadata=PNG_METADATA)  # the name as given, extension or not
     plt.close(fig)
     return path

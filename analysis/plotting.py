@@ -50,6 +50,6 @@ def plot_trajectory(traj: Trajectory, path: str | Path, *, points: int = 4000) -
     path = Path(path)
     from .outputs import PNG_METADATA
 
-    fig.savefig(path, dpi=110, metadata=PNG_METADATA)
+    fig.savefig(path, dpi=110, format="png", metadata=PNG_METADATA)  # the name as given, extension or not
     plt.close(fig)
     return path

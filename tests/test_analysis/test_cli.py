@@ -154,3 +154,10 @@ def test_usage_errors_have_one_prefix(argv: list[str]) -> None:
     proc = run(*argv)
     assert proc.returncode == 2 and proc.stderr.count("impswitch") == 1, proc.stderr
     assert proc.stderr.startswith("impswitch: error: ") and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_a_plot_name_without_extension_is_kept(tmp_path: Path) -> None:
+    """``--plot noext`` writes ``noext`` (a PNG), not ``noext.png`` beside the name the user gave (P10)."""
+    out = tmp_path / "noext"
+    assert main(["simulate", "example:paper_mass", "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not (tmp_path / "noext.png").exists()
