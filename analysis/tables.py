@@ -38,7 +38,8 @@ def summary(traj: Trajectory) -> str:
     kinds: dict[str, int] = {}
     for e in traj.events:
         kinds[e.kind.value] = kinds.get(e.kind.value, 0) + 1
-    lines = [f"events: {len(traj.events)} " + (str(kinds) if kinds else "")]
+    counts = ", ".join(f"{n} {kind}" for kind, n in kinds.items())
+    lines = [f"events: {len(traj.events)}" + (f" ({counts})" if counts else "")]
     if traj.peaks:
         p = traj.peaks[0]
         lines.append(f"first force peak: {p.force:.6g} N at t = {p.t:.9g} s ({len(traj.peaks)} peaks)")

@@ -161,3 +161,10 @@ def test_a_plot_name_without_extension_is_kept(tmp_path: Path) -> None:
     out = tmp_path / "noext"
     assert main(["simulate", "example:paper_mass", "--plot", str(out)]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not (tmp_path / "noext.png").exists()
+
+
+def test_human_output_has_no_python_reprs() -> None:
+    """``events: 26 (26 switch)``, not ``events: 26 {'switch': 26}`` (P10)."""
+    proc = run("simulate", "example:fig09b_ffmax1200")
+    assert proc.returncode == 0 and proc.stdout.startswith("events: ")
+    assert not any(c in proc.stdout for c in "{}'"), proc.stdout
