@@ -18,8 +18,9 @@ plus a ``[robot]`` table, read by :func:`hybrid.arm.arm_task_from_dict`::
 
 Exit codes: 0 both checks passed; 1 a check failed (decoupling beyond 1e-6, MuJoCo beyond its
 tolerance) or the run could not finish (singular configuration); 2 bad input, or the ``robot``
-extra is not installed. ``analysis.cli`` is imported lazily, so this module can be imported by
-``analysis.cli`` itself without an import cycle.
+extra is not installed; 3 the end effector never reached the surface, so the contact phase was not
+checked (a check that did not happen is not a pass). ``analysis.cli`` is imported lazily, so
+this module can be imported by ``analysis.cli`` itself without an import cycle.
 """
 
 from __future__ import annotations
@@ -83,7 +84,7 @@ def run_arm(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        0 when every check passed, 1 otherwise.
+        0 when every check passed, 1 when one failed, 3 when the surface was never reached.
 
     Raises
     ------
@@ -106,15 +107,24 @@ def run_arm(args: argparse.Namespace) -> int:
         result = run_checks(task, mujoco=MujocoSettings(timestep=args.timestep) if args.mujoco else None)
     except ImportError as err:
         raise UsageError(str(err)) from err
+    from hybrid.simulate import EventKind
+
+    touched = any(e.kind is EventKind.CONTACT for e in result["arm"].events)
     if args.json != "-":
         print(format_arm(result))
+        if not touched:
+            duration = result["arm"].task.scenario.duration
+            print(f"cannot decide: the end effector never reached the surface in {duration:g} s "
+                  "(no contact event): the checks compared free motion only, so the contact phase was not checked")
     with outs:  # written next to each target, moved into place when every target may be replaced
         if args.json:
             write_json(document(result), outs.target("--json"))
         if args.plot:
             plot_arm(result, outs.target("--plot"))
     ok = result["decoupling"].passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)
-    return 0 if ok else 1
+    if not ok:
+        return 1
+    return 0 if touched else 3  # a check that did not happen is not a pass
 
 
 def document(result: dict[str, Any]) -> dict[str, Any]:

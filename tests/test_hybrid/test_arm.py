@@ -219,3 +219,19 @@ def test_cli_arm_writes_json(pin, tmp_path: Path, capsys: pytest.CaptureFixture)
     wrong = parser.parse_args(["arm", str(ROOT / "examples" / "arm_planar2.toml"), "--robot", "ur5"])
     with pytest.raises(ScenarioError, match="--robot: expected the scenario's robot.name 'planar2'"):
         wrong.func(wrong)
+
+
+def test_cli_arm_that_never_touches_the_surface_cannot_decide(pin, tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture) -> None:
+    """A check that did not happen is not a pass (P10): the plane out of reach in the run's 0.25 s."""
+    from analysis.arm_cmd import add_arm_parser
+    from analysis.cli import _Parser
+
+    far = tmp_path / "far.toml"
+    far.write_text((ROOT / "examples" / "arm_planar2.toml").read_text().replace(
+        "point = [0.45, 0.0, -0.5012]", "point = [0.45, 0.0, -0.6]"))
+    parser = _Parser(prog="impswitch")
+    add_arm_parser(parser.add_subparsers(dest="command", required=True, parser_class=_Parser))
+    args = parser.parse_args(["arm", str(far)])
+    assert args.func(args) == 3
+    assert "cannot decide: the end effector never reached the surface" in capsys.readouterr().out
