@@ -158,6 +158,13 @@ def _rate_text(part: dict[str, Any]) -> str:
             "the piecewise-quadratic function of the masses, exactly verified)")
 
 
+def _loss_text(loss: dict[str, Any], formula: str) -> str:
+    """The summary's clause on contact loss: the factor per impact of section 4."""
+    return (f"; covers contact loss ({loss['contact_model']} contact): impact velocities decrease at least "
+            f"geometrically, v_(n+1) <= r v_n with r = {formula} <= "
+            f"{loss['factor_per_impact']['r_upper_float']:.6g} per impact")
+
+
 def _rechecked(doc: dict[str, Any], scenario: Scenario, box: EnvironmentBox) -> str:
     """The status of a finished document once :func:`verify_certificate` has re-checked it, as
     ``impswitch verify`` does: a certified document that fails it is ``inconclusive`` (with why)."""
@@ -184,9 +191,7 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
     doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss,
            "rate_to_band": band_rate(scenario, box, sectors)}
     status = _rechecked(doc, scenario, box)
-    tail = ("" if loss is None else f"; covers contact loss ({loss['contact_model']} contact): impact velocities "
-            f"decrease at least geometrically, v_(n+1) <= r v_n with r = sqrt(ff_min/ff_max) <= "
-            f"{loss['factor_per_impact']['r_upper_float']:.6g} per impact")
+    tail = "" if loss is None else _loss_text(loss, "sqrt(ff_min/ff_max)")
     summary = (f"{status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
                f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {box_text(box)}: "
                f"{doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{left_out}")
@@ -210,13 +215,7 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     if status != "certified":
         return Certificate(status, MASS_FEEDFORWARD_BAND, f"{doc['reason']}; {laws}", doc)
     loss = doc["contact_loss"]
-    if loss is not None:
-        f = loss["factor_per_impact"]
-        tail = (f"; covers contact loss ({loss['contact_model']} contact): impact velocities decrease at least "
-                f"geometrically, v_(n+1) <= r v_n with r = sqrt(m_min ff_min/(m_max ff_max)) <= "
-                f"{f['r_upper_float']:.6g} per impact")
-    else:
-        tail = "; covers_contact_loss: false"
+    tail = "; covers_contact_loss: false" if loss is None else _loss_text(loss, "sqrt(m_min ff_min/(m_max ff_max))")
     summary = (f"certified: convergence to the band {{{doc['band']['set']}}} (a set of rest points), "
                f"{laws}: {doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}; "
                f"not covered: {'; '.join(scope.not_covered)}")
