@@ -13,6 +13,7 @@ from hybrid.noise import AccelerometerNoise, noise_rms
 from hybrid.sampled import Sampling, noise_monte_carlo, sampled_stability
 
 from . import figures as F
+from .progress import progress_bar
 from .report import Claim, Report
 from .studies import paper_case
 
@@ -29,7 +30,12 @@ def noise_study(rep: Report, quick: bool) -> None:
     duration = 0.15 if quick else 0.5
     base = paper_case(MassSwitching(10.0, 20.0), duration=duration)
     noisy = replace(base, sampling=Sampling(1.0e6, 10.0), noise=AccelerometerNoise("z", 1.0e6, 0))
-    mc = noise_monte_carlo(noisy, seeds, record_every=20)
+    with progress_bar(1, "Monte Carlo", unit="samples", enabled=rep.live_progress) as bar:
+        def advance(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        mc = noise_monte_carlo(noisy, seeds, record_every=20, progress=advance)
     t = mc.t
     ideal = simulate(base).sample(t)["force"]
     unswitched = simulate(paper_case(duration=duration)).sample(t)["force"]

@@ -58,6 +58,7 @@ class Report:
     notes: list[str] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
     seconds: dict[str, float] = field(default_factory=dict)
+    live_progress: bool = True  # live bars (the noise Monte Carlo) on stderr; False with --quiet
 
 
 class StepProgress:
@@ -454,7 +455,7 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    rep = Report(out)
+    rep = Report(out, live_progress=progress is not None)
     state: dict[str, Any] = {}
     steps: list[Step] = [
         ("derivations (sympy) and errata", lambda: _derivations(rep, pdf and not quick)),

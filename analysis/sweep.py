@@ -43,7 +43,6 @@ import difflib
 import io
 import itertools
 import math
-import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -55,6 +54,8 @@ import numpy as np
 
 from hybrid.errors import ScenarioError
 from hybrid.scenario import Scenario, scenario_from_dict
+
+from .progress import progress_bar
 
 if TYPE_CHECKING:
     from hybrid.batch import BatchResult
@@ -475,33 +476,6 @@ def _edges(values: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * values[0] - mid[0]], mid, [2 * values[-1] - mid[-1]]])
 
 
-class _Progress:
-    """A progress bar on stderr, shown once a run has lasted ``delay`` seconds."""
-
-    def __init__(self, total: int, *, stream: Any = None, delay: float = 0.5, enabled: bool = True) -> None:
-        self.total, self.stream, self.delay, self.enabled = total, stream or sys.stderr, delay, enabled
-        self.start = time.perf_counter()
-        self.shown = False
-        self.last = 0.0
-
-    def update(self, done: int) -> None:
-        now = time.perf_counter()
-        if not self.enabled or now - self.start < self.delay or (now - self.last < 0.1 and done < self.total):
-            return
-        self.last = now
-        frac = done / self.total if self.total else 1.0
-        bar = "#" * int(30 * frac)
-        self.stream.write(f"\rsweep [{bar:<30}] {100 * frac:5.1f}% {done}/{self.total} points "
-                          f"{now - self.start:6.1f} s")
-        self.stream.flush()
-        self.shown = True
-
-    def close(self) -> None:
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
 def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFAULT_METRICS,
           workers: int | None = None, dask: Any = None, chunk_size: int = CHUNK_SIZE, sectors: int = 16,
           progress: bool = True) -> SweepResult:
@@ -562,18 +536,16 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     chunks = [Chunk(doc, keys, tuple(grid[k:k + chunk_size]), metrics, sectors)
               for k in range(0, len(grid), chunk_size)]
     start = time.perf_counter()
-    bar = _Progress(total, enabled=progress and len(chunks) > 1)
-    results = _execute(chunks, workers, dask, bar)
-    bar.close()
+    with progress_bar(total, "sweep", unit="points", enabled=progress and len(chunks) > 1) as bar:
+        results = _execute(chunks, workers, dask, bar)
     rows = [row for chunk_rows in results for row in chunk_rows]
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
     return SweepResult(axes, metrics, np.array(grid, dtype=float).reshape(total, len(axes)), values,
                        tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows))
 
 
-def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: _Progress) -> list:
+def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: Any) -> list:
     results: list = [None] * len(chunks)
-    done_points = 0
     if dask is not None:
         import distributed
 
@@ -585,8 +557,7 @@ def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: _Progress
             for future in as_completed(futures):
                 k = index[future.key]
                 results[k] = future.result()
-                done_points += len(chunks[k].points)
-                bar.update(done_points)
+                bar.update(len(chunks[k].points))
         finally:
             if client is not dask:
                 client.close()
@@ -600,11 +571,9 @@ def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: _Progress
             for future in completed(futures):
                 k = futures[future]
                 results[k] = future.result()
-                done_points += len(chunks[k].points)
-                bar.update(done_points)
+                bar.update(len(chunks[k].points))
         return results
     for k, chunk in enumerate(chunks):
         results[k] = run_chunk(chunk)
-        done_points += len(chunk.points)
-        bar.update(done_points)
+        bar.update(len(chunk.points))
     return results

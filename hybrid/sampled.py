@@ -61,7 +61,7 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
@@ -789,7 +789,7 @@ def _check_seeds(seeds: Sequence[int] | np.ndarray) -> tuple[int, ...]:
 
 
 def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
-                      record_every: int = 1) -> MonteCarlo:
+                      record_every: int = 1, progress: Callable[[int, int], None] | None = None) -> MonteCarlo:
     """Run the sampled loop for every seed at once, vectorised over the seeds.
 
     Each seed's run is :func:`simulate_sampled` of the scenario with ``noise.seed = seed``
@@ -805,6 +805,9 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         Non-empty sequence of integers >= 0.
     record_every
         Record every this many samples (>= 1); the loop runs at every sample regardless.
+    progress
+        Called as ``progress(done, total)`` with the samples done after each block of samples
+        (e.g. to drive a progress bar); ``None`` for none.
 
     Raises
     ------
@@ -887,6 +890,8 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         rows = ks[keep] // record_every
         rec["y"][rows], rec["v"][rows] = Yb[:size][keep], Vb[:size][keep]
         rec["m"][rows], rec["ff"][rows] = Mb[:size][keep], FFb[:size][keep]
+        if progress is not None:
+            progress(c_end, n)
     ys, vs, ms, ffs = (np.ascontiguousarray(rec[s].T) for s in ("y", "v", "m", "ff"))
     total = kd + ke
     dev = ys - (ffs - kd * xe) / total if total > 0.0 else np.zeros_like(ys)

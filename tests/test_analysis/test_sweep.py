@@ -84,11 +84,14 @@ def test_vary_errors_are_one_line(text: str, message: str) -> None:
 
 def test_invalid_combinations_are_nan_rows_with_the_reason() -> None:
     base = load_scenario(FF)
-    res = sweep(base, [Axis("switching.feedforward.min", 900.0, 1300.0, 3)], progress=False)
+    res = sweep(base, [Axis("switching.feedforward.min", 700.0, 1300.0, 4)], progress=False)
     assert res.status[:2] == ("ok", "ok")
-    assert res.status[2].startswith("invalid: switching.feedforward.min: expected a value <= "
+    # the force reference impedance.feedforward = 1000 N leaves the band [1100, 1200]
+    assert res.status[2].startswith("invalid: impedance.feedforward: expected the force reference inside the band "
+                                    "of [switching.feedforward], 1100 <= feedforward <= 1200 N")
+    assert res.status[3].startswith("invalid: switching.feedforward.min: expected a value <= "
                                     "switching.feedforward.max = 1200.0, got 1300.0")
-    assert np.isnan(res.values[2]).all() and np.isfinite(res.column("first_peak")[:2]).all()
+    assert np.isnan(res.values[2:]).all() and np.isfinite(res.column("first_peak")[:2]).all()
 
 
 def test_sweep_rows_equal_the_scalar_engine() -> None:

@@ -97,7 +97,10 @@ def paper_family(draw: st.DrawFn) -> list[Scenario]:
             switching.append(MassSwitching(m_min, m_min * draw(st.floats(1.0, 5.0))))
         if laws in ("feedforward", "both"):
             ff_min = draw(st.floats(400.0, 1500.0))
-            switching.append(FeedforwardSwitching(ff_min, ff_min + draw(st.floats(0.0, 1000.0))))
+            spread = draw(st.floats(0.0, 1000.0))
+            switching.append(FeedforwardSwitching(ff_min, ff_min + spread))
+            ff = ff_min + draw(st.floats(0.0, 1.0)) * spread  # the force reference lies in the band
+            ff = min(max(ff, ff_min), ff_min + spread)
         start = draw(st.sampled_from(["rest", "rebound", "approach"]))
         x0, v0 = 0.0, 0.0
         if start == "rebound":  # leaves the surface at once or after the first oscillation
@@ -129,7 +132,10 @@ def test_random_batches_cover_sliding_mass_and_contact_loss() -> None:
             ff_min = rng.uniform(400, 1500)
             sw = (MassSwitching(m_min, m_min * rng.uniform(1, 5)),) if law == "mass" else \
                 (FeedforwardSwitching(ff_min, ff_min + rng.uniform(0, 1000)),)
-            batches[law].append(Scenario(Impedance(10.0, rng.uniform(5, 40), 0.0, rng.uniform(500, 2000)),
+            ff = rng.uniform(500, 2000)
+            if law == "feedforward":  # the force reference lies in the band (law (56) sets the feedforward)
+                ff = min(max(ff, sw[0].ff_min), sw[0].ff_max)
+            batches[law].append(Scenario(Impedance(10.0, rng.uniform(5, 40), 0.0, ff),
                                          Environment(10 ** rng.uniform(4, 6), rng.uniform(2, 40), 0.0),
                                          sw, 0.5, 0.0, rng.choice([0.0, rng.uniform(-1.5, 1.5)])))
     seen = set()

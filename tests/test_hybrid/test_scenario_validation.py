@@ -55,6 +55,9 @@ def test_good_document_round_trips() -> None:
     ("switching.mass.max", -1.0, "switching.mass.max", "> 0"),
     ("switching.feedforward.sliding", "maybe", "switching.feedforward.sliding", '"allow"'),
     ("switching.feedforward.min", 1300.0, "switching.feedforward.min", "<="),
+    ("impedance.feedforward", 900.0, "impedance.feedforward", "inside the band of [switching.feedforward], 1000 <="),
+    ("impedance.feedforward", 1200.5, "impedance.feedforward", "<= 1200 N"),
+    ("switching.feedforward.min", 1100.0, "impedance.feedforward", "inside the band"),
     ("simulation.duration", 0.0, "simulation.duration", "> 0"),
     ("simulation.initial_velocity", -math.inf, "simulation.initial_velocity", "finite"),
     ("impedance.mass", KeyError, "impedance.mass", "a value"),
@@ -95,6 +98,10 @@ def test_dataclasses_validate_themselves() -> None:
         Scenario(Impedance(1, 0, 0, 0), Environment(1, 0), (MassSwitching(1, 2), MassSwitching(1, 3)))
     with pytest.raises(ScenarioError, match="switching"):
         Scenario(Impedance(1, 0, 0, 0), Environment(1, 0), ("mass",))
+    with pytest.raises(ScenarioError, match="impedance.feedforward: expected the force reference inside the band"):
+        Scenario(Impedance(1, 0, 0, 5000.0), Environment(1, 0), (FeedforwardSwitching(1000.0, 1200.0),))
+    for ff in (1000.0, 1100.0, 1200.0):  # the band's ends included
+        Scenario(Impedance(1, 0, 0, ff), Environment(1, 0), (FeedforwardSwitching(1000.0, 1200.0),))
 
 
 def test_files(tmp_path: Path) -> None:

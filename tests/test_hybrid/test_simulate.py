@@ -155,7 +155,7 @@ def test_filippov_verdict_agrees_with_the_general_prediction(ff_min, spread, Kd,
     against what the run does: after a crossing the velocity has the new sign, after a sliding
     verdict the state rests. (Forces and stiffnesses of physical size here; rounding-level
     regimes are the reliability suite's.)"""
-    sc = Scenario(Impedance(10.0, Bd, Kd, 1000.0), Environment(1.0e5, 10.0, xe),
+    sc = Scenario(Impedance(10.0, Bd, Kd, ff_min), Environment(1.0e5, 10.0, xe),  # law (56) sets the feedforward
                   (FeedforwardSwitching(ff_min, ff_min + spread, policy),), 0.3, xe, 0.0)
     traj = simulate(sc)
     for e in traj.events:
