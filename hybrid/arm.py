@@ -213,10 +213,12 @@ class Robot:
 
     @property
     def nv(self) -> int:
+        """Number of velocity coordinates (joints) of the Pinocchio model."""
         return int(self.model.nv)
 
     @property
     def task_axes(self) -> np.ndarray:
+        """The robot's task axes (``spec.task_axes``) as the rows of an array."""
         return np.array(self.spec.task_axes, dtype=float)
 
     def kinematics(self, q: np.ndarray, v: np.ndarray) -> Kinematics:
@@ -400,6 +402,7 @@ class ArmTask:
                                 f"x(q0) = {x0:.9g} m", "omit robot.point to place the plane from the scenario")
 
     def robot_axes(self) -> list[tuple[float, ...]]:
+        """The task axes of the task's robot, as given in :data:`ROBOTS` (for messages)."""
         return list(ROBOTS[self.robot].task_axes)
 
     def frame(self) -> TaskFrame:
@@ -418,6 +421,27 @@ class TaskFrame:
 
     @staticmethod
     def build(n: np.ndarray, point: np.ndarray, spec: RobotSpec, surface: float) -> TaskFrame:
+        """Build the task frame of the normal ``n`` from the task axes of ``spec``.
+
+        The tangents are an orthonormal basis (by SVD, so deterministic) of the task axes with ``n``
+        projected out, each signed so that its largest component is positive.
+
+        Parameters
+        ----------
+        n
+            The unit normal of the contact plane; it must lie in the span of ``spec.task_axes``.
+        point
+            A point of the plane [m].
+        spec
+            The robot whose task axes span the frame.
+        surface
+            ``x_e``: the normal coordinate of the plane [m].
+
+        Returns
+        -------
+        TaskFrame
+            Rows ``n, t_1, ...``: one per task axis.
+        """
         axes = np.array(spec.task_axes, dtype=float)
         rest = axes - np.outer(axes @ n, n)  # project out n, then orthonormalise (SVD: deterministic)
         u, s, vt = np.linalg.svd(rest)
@@ -428,6 +452,7 @@ class TaskFrame:
         return TaskFrame(np.vstack([n, tangents]), point, surface)
 
     def normal_position(self, p: np.ndarray) -> float:
+        """The normal coordinate ``x = n . (p - point) + x_e`` of the end-effector position ``p`` [m]."""
         return float(self.E[0] @ (p - self.point)) + self.surface
 
 
@@ -611,6 +636,7 @@ class ArmTrajectory:
 
     @property
     def time_per_simulated_second(self) -> float:
+        """Integration wall time per second of simulated time [s/s]."""
         return self.wall_time / self.task.scenario.duration
 
     def sample(self, t: np.ndarray | float) -> dict[str, np.ndarray]:
@@ -642,6 +668,7 @@ class ArmTrajectory:
         return float(np.max(np.linalg.norm(tan, axis=1))) if tan.size else 0.0
 
     def to_dict(self) -> dict[str, Any]:
+        """The run as JSON: task, events, force peaks, sliding and final states, resolution and timing."""
         return {
             "robot": self.task.robot, "q0": list(self.task.q0),
             "plane": {"normal": list(self.task.plane.normal), "point": list(self.task.plane.point)},
@@ -881,10 +908,12 @@ class DecouplingReport:
 
     @property
     def passed(self) -> bool:
+        """The events matched and the position, velocity, event-time and peak-force errors are within ``tolerance``."""
         return self.events_matched and max(self.position_error, self.velocity_error, self.event_time_error,
                                            self.peak_force_error) <= self.tolerance
 
     def to_dict(self) -> dict[str, Any]:
+        """The report as JSON: every field and :attr:`passed`."""
         return {"position_error": self.position_error, "velocity_error": self.velocity_error,
                 "event_time_error": self.event_time_error, "event_time_max": self.event_time_max,
                 "peak_force_error": self.peak_force_error, "events_arm": self.events_arm,
@@ -1019,6 +1048,7 @@ class MujocoRun:
 
     @property
     def time_per_simulated_second(self) -> float:
+        """MuJoCo's wall time per second of simulated time [s/s]."""
         return self.wall_time / float(self.t[-1] + self.settings.timestep)
 
 
@@ -1189,11 +1219,16 @@ class MujocoComparison:
 
     @property
     def passed(self) -> bool:
+        """Every compared peak within ``peak_tolerance`` and the sliding onsets agree.
+
+        Either both runs slide, with onsets within ``onset_tolerance``, or neither does.
+        """
         onset_ok = (self.sliding_onset_reference is None) == (self.sliding_onset_mujoco is None) and (
             self.sliding_onset_error is None or self.sliding_onset_error <= self.onset_tolerance)
         return self.peak_error <= self.peak_tolerance and onset_ok
 
     def to_dict(self) -> dict[str, Any]:
+        """The comparison as JSON: the peak rows by name, the errors, tolerances and :attr:`passed`."""
         return {"peaks": [dict(zip(("t_reference", "force_reference", "t_mujoco", "force_mujoco", "relative_error"),
                                    row, strict=True)) for row in self.peaks],
                 "peak_error": self.peak_error, "peak_tolerance": self.peak_tolerance,

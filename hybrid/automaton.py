@@ -87,6 +87,7 @@ class Mode:
         return self._hash
 
     def to_dict(self) -> dict[str, Any]:
+        """The mode as JSON: contact, the active parameters and their switching states."""
         return {
             "contact": self.contact,
             "mass": self.mass,
@@ -99,6 +100,10 @@ class Mode:
 
     @property
     def label(self) -> str:
+        """A short text for messages, e.g. ``"contact M=20(max) ff=1000(min)"``.
+
+        Only the switched parameters are shown.
+        """
         parts = ["contact" if self.contact else "free"]
         for name, value, state in (
             ("M", self.mass, self.mass_state),
@@ -126,6 +131,7 @@ class Guard:
     homogeneous: bool = False
 
     def value(self, x: float, v: float) -> float:
+        """The guard ``h = cx x + cv xdot + d`` at position ``x`` and velocity ``v``."""
         return self.cx * x + self.cv * v + self.d
 
     def offset_in(self, flow: AffineFlow) -> float:

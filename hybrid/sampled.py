@@ -1,7 +1,7 @@
 """The sampled-data impedance loop: a real robot inertia driven by a zero-order-hold force.
 
 Physical model (1 DOF along the contact normal, section 2.2; ``y = x - x_e``)
-------------------------------------------------------------------------------
+-----------------------------------------------------------------------------
 The robot has its real inertia ``m_r`` (``simulation.robot_mass``) and is driven by the
 actuator force ``tau_k``, held constant on ``[t_k, t_k+1)``, ``t_k = k T_s``. The
 environment (15) acts continuously::
@@ -148,6 +148,7 @@ class ModeStability:
     stable_rate: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The verdict as JSON (``status`` by its value)."""
         return {"mass": self.mass, "spectral_radius": self.spectral_radius, "figure": self.figure,
                 "per_period": self.per_period, "status": self.status.value, "stable_rate": self.stable_rate}
 
@@ -579,6 +580,7 @@ class SampledTrajectory:
 
     @property
     def sampling(self) -> Sampling:
+        """The scenario's :class:`~hybrid.Sampling` (sample rate and robot mass)."""
         return self.scenario.sampling
 
     # -- events --------------------------------------------------------------------------

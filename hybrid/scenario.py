@@ -145,14 +145,17 @@ class Scenario:
 
     @property
     def mass_law(self) -> MassSwitching | None:
+        """The mass law (39), or ``None`` when the mass is not switched."""
         return self.law(MassSwitching)
 
     @property
     def feedforward_law(self) -> FeedforwardSwitching | None:
+        """The feedforward law (56), or ``None`` when the feedforward is not switched."""
         return self.law(FeedforwardSwitching)
 
     @property
     def stiffness_law(self) -> StiffnessSwitching | None:
+        """The stiffness law (52), or ``None`` when the stiffness is not switched."""
         return self.law(StiffnessSwitching)
 
     def to_dict(self) -> dict[str, Any]:
@@ -204,14 +207,17 @@ class EnvironmentBox:
 
     @property
     def vertices(self) -> tuple[tuple[float, float], ...]:
+        """The corners ``(K_e, B_e)`` of the box, duplicates removed (one for a point)."""
         (k0, k1), (b0, b1) = self.stiffness, self.damping
         return tuple(dict.fromkeys(((k0, b0), (k0, b1), (k1, b0), (k1, b1))))
 
     @property
     def is_point(self) -> bool:
+        """Both intervals are degenerate: the box is a single environment."""
         return self.stiffness[0] == self.stiffness[1] and self.damping[0] == self.damping[1]
 
     def to_dict(self) -> dict[str, list[float]]:
+        """The box as JSON: ``{"stiffness": [lo, hi], "damping": [lo, hi]}``."""
         return {"stiffness": list(self.stiffness), "damping": list(self.damping)}
 
     def nominal(self) -> tuple[float, float]:

@@ -37,6 +37,13 @@ DEFAULT_MAX_EVENTS = 100_000
 
 
 class EventKind(StrEnum):
+    """The kind of an :class:`Event` (its JSON name is the value).
+
+    ``switch``: a parameter switches on a switching surface; ``contact`` and ``separation``: contact
+    begins or is lost; ``sliding_start``: a Filippov sliding regime begins on ``xdot = 0`` and lasts
+    to the end of the run, so :func:`simulate` never emits ``sliding_end``.
+    """
+
     SWITCH = "switch"
     CONTACT = "contact"
     SEPARATION = "separation"
@@ -60,6 +67,7 @@ class SlidingMode:
     contact: bool
 
     def to_dict(self) -> dict[str, Any]:
+        """The sliding regime as JSON: surface, contact, equivalent feedforward and the two modes."""
         return {"sliding_on": self.surface.value, "contact": self.contact,
                 "equivalent_feedforward": self.equivalent_feedforward,
                 "mode_minus": self.minus.to_dict(), "mode_plus": self.plus.to_dict()}
@@ -108,6 +116,7 @@ class Event(NamedTuple):
     t_error_bound: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The event as JSON (``direction`` as ``"+"``, ``"-"`` or ``"0"``, modes as dicts)."""
         return {
             "t": self.t, "kind": self.kind.value, "surface": self.surface.value,
             "direction": "+" if self.direction > 0 else "-" if self.direction < 0 else "0",
