@@ -50,6 +50,7 @@ class BandCertificate:
     band: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """The certificate as JSON (``derivative`` under the key ``dEdt``)."""
         return {"status": self.status, "reason": self.reason, "energy": self.energy,
                 "dEdt": self.derivative, "band": self.band}
 

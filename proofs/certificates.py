@@ -15,7 +15,7 @@ quadrants (``xdot xddot > 0``), ``m_min`` in the others; the flow turns clockwis
 ``xddot`` changes sign nothing jumps.
 
 Why conditions at the ends of the ``zeta`` interval are exact for the whole box
---------------------------------------------------------------------------
+-------------------------------------------------------------------------------
 For fixed ``P``, ``alpha`` and multiplier the decrease condition
 ``-(A^T P + P A + 2 alpha P) - lambda E >= 0`` is affine in ``(A, lambda)``, and ``A`` is affine in
 ``zeta``: holding at ``zeta_lo`` and ``zeta_hi`` (multipliers ``lambda_lo, lambda_hi``) it holds
@@ -322,6 +322,7 @@ class MassSwitchingProblem:
         return [((Fraction(0), Fraction(1)), (-r, -2 * z * r)) for z in dict.fromkeys(self.zeta)]
 
     def sector_rays(self, s: int) -> tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]:
+        """The two rays that bound sector ``s``: ``rays[s]`` and ``rays[s + 1]`` (cyclically)."""
         return self.rays[s], self.rays[(s + 1) % self.sectors]
 
     @property
@@ -335,6 +336,9 @@ class MassSwitchingProblem:
 
     @property
     def worst_time_scale(self) -> float:
+        """``w_K`` at the box's lowest stiffness: a normalised rate ``alpha`` is a physical rate of at
+        least ``alpha`` times this [1/s].
+        """
         return self.time_scale(self.stiffness[0])
 
 
@@ -408,6 +412,7 @@ class CqlfResult:
 
     @property
     def sdp_exists(self) -> bool:
+        """The SDP alone found a common quadratic function (``sdp_verdict == "exists"``)."""
         return self.sdp_verdict == "exists"
 
     @property
@@ -421,6 +426,7 @@ class CqlfResult:
         return f"{head} (exact Shorten-Narendra: {self.analytic_verdict}; {sdp}; {self.normalized['oracle']})"
 
     def to_dict(self) -> dict[str, Any]:
+        """The result as JSON (``analytic_detail`` under the key ``analytic``)."""
         return {"verdict": self.verdict, "sdp_verdict": self.sdp_verdict, "sdp_status": self.sdp_status,
                 "margin": self.margin, "analytic_verdict": self.analytic_verdict, "analytic": self.analytic_detail,
                 "normalized": self.normalized, "P": self.P}

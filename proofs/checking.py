@@ -144,15 +144,37 @@ class ExactCheck:
 
 
 class Collector:
+    """The conditions an exact checker evaluates and the failures it finds.
+
+    ``failures`` holds one sentence per failure, ``conditions`` every condition as
+    ``{"condition", "ok", "margin"}`` and ``margins`` the smallest margin of each kind.
+    """
+
     def __init__(self) -> None:
         self.failures: list[str] = []
         self.conditions: list[dict[str, Any]] = []
         self.margins: dict[str, float] = {}
 
     def fail(self, text: str) -> None:
+        """Record a failure: ``text`` is one sentence naming the item."""
         self.failures.append(text)
 
     def condition(self, name: str, kind: str, ok: bool, margin: float, failure: str) -> None:
+        """Record one exact condition, and its failure when it does not hold.
+
+        Parameters
+        ----------
+        name
+            The condition, as listed in ``conditions``.
+        kind
+            Its kind: the key of ``margins``, which keeps the smallest margin of each kind.
+        ok
+            Whether the condition holds exactly.
+        margin
+            Its margin (a float, for information).
+        failure
+            The sentence recorded in ``failures`` when ``ok`` is false.
+        """
         self.conditions.append({"condition": name, "ok": ok, "margin": margin})
         self.margins[kind] = min(self.margins.get(kind, math.inf), margin)
         if not ok:
@@ -160,6 +182,25 @@ class Collector:
 
 
 def check_keys(what: str, given: Any, expected: set[str], out: Collector) -> bool:
+    """Check that ``given`` is an object with exactly the keys ``expected``.
+
+    Parameters
+    ----------
+    what
+        The item's name, for the failure messages.
+    given
+        The parsed JSON value.
+    expected
+        The keys it must have.
+    out
+        Where a non-object, a missing key or an unexpected key is recorded as a failure.
+
+    Returns
+    -------
+    bool
+        ``given`` is an object and no key is missing (so its fields can be read); unexpected keys
+        are failures but do not stop the check.
+    """
     if not isinstance(given, Mapping):
         out.fail(f"{what}: expected an object, got {type(given).__name__}")
         return False
@@ -172,6 +213,13 @@ def check_keys(what: str, given: Any, expected: set[str], out: Collector) -> boo
 
 
 def index_in(value: Any, n: int) -> int:
+    """Return ``value`` when it is an integer index ``0 <= value < n`` (a boolean is not).
+
+    Raises
+    ------
+    TypeError
+        When ``value`` is not such an index.
+    """
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < n:
         raise TypeError(f"expected a sector index 0..{n - 1}, got {value!r}")
     return value
@@ -219,6 +267,11 @@ def json_equal(a: Any, b: Any) -> bool:
 
 
 def close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
+    """Whether the stated value ``a`` equals the computed ``b`` to the relative precision ``rel``.
+
+    Two ``None`` are equal; otherwise ``a`` must be a finite JSON number (not a boolean) with
+    ``|a - b| <= rel max(|b|, 1e-300)``.
+    """
     if b is None or a is None:
         return a is None and b is None
     return (isinstance(a, (int, float)) and not isinstance(a, bool) and math.isfinite(a)

@@ -169,6 +169,10 @@ def margin_in_force(ff_after: sp.Expr) -> sp.Expr:
 
 
 def eq_9() -> Derivation:
+    """Derive (9): the impedance ``Z = M s + B + K/s``.
+
+    The Laplace transform of ``M xddot + B xdot + K x = f`` from rest, divided by ``s X(s)``.
+    """
     xf = sp.Function("x")
     motion = M * xf(t).diff(t, 2) + B * xf(t).diff(t) + K * xf(t)  # = f(t)
     rest = {xf(0): 0, sp.Subs(xf(t).diff(t), t, 0): 0}
@@ -182,6 +186,10 @@ def eq_9() -> Derivation:
 
 
 def eq_11() -> Derivation:
+    """Derive (11): the feedforward ``FF = M_d Xddot_ref + B_d Xdot_ref + K_d X_ref``.
+
+    The first formulation of (10) expanded, ``F = M_d Xddot + B_d Xdot + K_d X - FF``.
+    """
     feed = M_d * Xddot_ref + B_d * Xdot_ref + K_d * X_ref
     first = M_d * (Xddot - Xddot_ref) + B_d * (Xdot - Xdot_ref) + K_d * (X - X_ref)
     return Derivation(
@@ -193,6 +201,10 @@ def eq_11() -> Derivation:
 
 
 def eq_12() -> Derivation:
+    """Derive (12): the commanded acceleration ``Xddot_d = (F_ext + FF - B_d Xdot - K_d X) / M_d``.
+
+    (11) with ``F = F_ext`` solved for the acceleration.
+    """
     (acc,) = sp.solve(sp.Eq(F_ext, M_d * Xddot + B_d * Xdot + K_d * X - FF), Xddot)
     return Derivation(
         12,
@@ -203,6 +215,7 @@ def eq_12() -> Derivation:
 
 
 def eq_15() -> Derivation:
+    """Derive (15): the environment's reaction on the robot, ``-K_e (x - x_e) - B_e xdot``."""
     return Derivation(
         15,
         model.environment_reaction(),
@@ -212,6 +225,7 @@ def eq_15() -> Derivation:
 
 
 def eq_16() -> Derivation:
+    """Derive (16): the contact dynamics ``M_d xddot + (B_d + B_e) xdot + (K_d + K_e) x = ff + K_e x_e``."""
     balance = sp.expand(model.impedance_force() - model.environment_reaction())  # = 0
     lhs = sp.collect(balance + ff + K_e * x_e, [xddot, xdot, x])
     return Derivation(
@@ -229,6 +243,7 @@ def _char_poly() -> sp.Poly:
 
 
 def eq_17() -> Derivation:
+    """Derive (17): the roots of the characteristic polynomial of (16)."""
     return Derivation(
         17,
         sp.FiniteSet(*sp.solve(_char_poly().as_expr(), s)),
@@ -237,6 +252,7 @@ def eq_17() -> Derivation:
 
 
 def eq_18() -> Derivation:
+    """Derive (18): the discriminant ``(B_d + B_e)^2 - 4 (K_d + K_e) M_d`` of the characteristic polynomial of (16)."""
     return Derivation(
         18,
         sp.factor_terms(sp.discriminant(_char_poly(), s)),
@@ -245,6 +261,7 @@ def eq_18() -> Derivation:
 
 
 def eq_19() -> Derivation:
+    """Derive (19): the final position ``x_inf = (ff + K_e x_e) / (K_d + K_e)`` in contact, for every ``K_d >= 0``."""
     return Derivation(
         19,
         final_position(),
@@ -254,6 +271,7 @@ def eq_19() -> Derivation:
 
 
 def eq_20() -> Derivation:
+    """Derive (20): the force on the environment at rest at ``x_inf``, ``K_e (x_inf - x_e)``."""
     return Derivation(
         20, model.contact_force().subs({x: x_inf, xdot: 0}), note="force on the environment at rest at x_inf."
     )
@@ -266,16 +284,22 @@ def final_force() -> sp.Expr:
 
 
 def eq_21() -> Derivation:
+    """Derive (21): the final force ``K_e (ff - K_d x_e) / (K_d + K_e)``, (20) with the derived (19)."""
     return Derivation(21, final_force(), note="(20) with the derived (19): K_e (ff - K_d x_e)/(K_d + K_e).")
 
 
 def eq_22() -> Derivation:
+    """Derive (22): the free-motion dynamics ``M_d xddot + B_d xdot + K_d x = ff``, (11) with ``F = 0``."""
     balance = sp.expand(model.impedance_force())  # F = 0 in free motion
     lhs = sp.collect(balance + ff, [xddot, xdot, x])
     return Derivation(22, sp.Eq(lhs, ff), given=model.state_relations(contact=False), note="(11) with F = 0.")
 
 
 def eq_23() -> Derivation:
+    """Derive (23): the final state in free motion.
+
+    The position ``ff / K_d`` when ``K_d != 0``; the velocity ``ff / B_d`` when ``K_d = 0``.
+    """
     a = model.acceleration(contact=False)
     (x_eq,) = sp.solve(sp.Eq(a.subs(xdot, 0), 0), x)
     (v_eq,) = sp.solve(sp.Eq(a.subs(K_d, 0), 0), xdot)
@@ -287,12 +311,20 @@ def eq_23() -> Derivation:
 
 
 def eq_24() -> Derivation:
+    """Derive (24): the damping ``B_d = ff / v_ref`` that makes the final velocity of (23) ``v_ref``."""
     v_eq = eq_23().expression[1]
     (b,) = sp.solve(sp.Eq(v_eq, v_ref), B_d)
     return Derivation(24, b, note="the final velocity of (23) set to v_ref.")
 
 
 def eq_25() -> Derivation:
+    """Derive (25): the overdamping condition ``M_d < (B_d + B_e)^2 / (4 (K_d + K_e))``, i.e. (18) > 0.
+
+    Raises
+    ------
+    ArithmeticError
+        If (18) were not decreasing in ``M_d`` (excluded by the symbols' assumptions).
+    """
     disc = eq_18().expression
     slope = sp.diff(disc, M_d)
     if not slope.is_negative:  # pragma: no cover - guarded by the assumptions on K_d, K_e
@@ -320,22 +352,27 @@ def energy() -> sp.Expr:
 
 
 def eq_26() -> Derivation:
+    """Derive (26): the energy ``E = k x^2 / 2 + m xdot^2 / 2``, a first integral of ``m xddot + k x = 0``."""
     return Derivation(26, energy(), note="conserved along m xddot + k x = 0.")
 
 
 def eq_27() -> Derivation:
+    """Derive (27): the energy at a turning point (``xdot = 0``), ``k x_max^2 / 2``."""
     return Derivation(27, energy().subs({xdot: 0, x: x_max}), note="(26) at a turning point, xdot = 0.")
 
 
 def eq_28() -> Derivation:
+    """Derive (28): the extreme positions ``+-sqrt(2 E / k)``, (27) solved."""
     return Derivation(28, sp.FiniteSet(*sp.solve(sp.Eq(eq_27().expression, E), x_max)), note="(27) solved.")
 
 
 def eq_29() -> Derivation:
+    """Derive (29): the energy at the equilibrium (``x = 0``), ``m xdot_max^2 / 2``."""
     return Derivation(29, energy().subs({x: 0, xdot: xdot_max}), note="(26) at the equilibrium, x = 0.")
 
 
 def eq_30() -> Derivation:
+    """Derive (30): the extreme velocities ``+-sqrt(2 E / m)``, (29) solved."""
     return Derivation(
         30, sp.FiniteSet(*sp.solve(sp.Eq(eq_29().expression, E), xdot_max)), note="(29) solved."
     )
@@ -346,6 +383,10 @@ def eq_30() -> Derivation:
 
 
 def eq_31() -> Derivation:
+    """Derive (31), corrected: ``V = (x - x_inf)^2 / 2 + xdot^2 / 2``.
+
+    Half the squared distance from ``(x_inf, 0)``; the print has the term ``(x^2 - x_inf)^2``.
+    """
     return Derivation(
         31,
         lyapunov(),
@@ -355,26 +396,31 @@ def eq_31() -> Derivation:
 
 
 def eq_32() -> Derivation:
+    """Derive (32): ``Vdot = xdot xddot + xdot (x - x_inf)``, the derivative of (31) with ``x_inf`` constant."""
     return Derivation(
         32, lyapunov_derivative(substituted=False), note="d/dt of the corrected (31), x_inf constant."
     )
 
 
 def eq_33() -> Derivation:
+    """Derive (33): the contact dynamics, the same relation as (16)."""
     d16 = eq_16()
     return Derivation(33, d16.expression, given=d16.given, note="the contact dynamics (16).")
 
 
 def eq_34() -> Derivation:
+    """Derive (34): the contact acceleration ``xddot(x, xdot)``, (16) solved for ``xddot``."""
     return Derivation(34, model.acceleration(), note="(16) solved for xddot.")
 
 
 def eq_35() -> Derivation:
+    """Derive (35): ``Vdot`` of (32) with the acceleration (34) substituted."""
     v = sp.expand(lyapunov_derivative(substituted=False).subs(xddot, model.acceleration()))
     return Derivation(35, v, note="(34) in (32).")
 
 
 def eq_36() -> Derivation:
+    """Derive (36): ``Vdot`` with the acceleration (34) and the derived final position (19) substituted."""
     return Derivation(
         36,
         lyapunov_derivative(),
@@ -395,10 +441,12 @@ def _in_acceleration(expr: sp.Expr) -> sp.Expr:
 
 
 def eq_37() -> Derivation:
+    """Derive (37): ``d Vdot / d M_d`` of (36) at a fixed state ``(x, xdot)``."""
     return Derivation(37, _partial(M_d), note="partial derivative of (36) in M_d at fixed state (x, xdot).")
 
 
 def eq_38() -> Derivation:
+    """Derive (38), corrected: (37) written as ``-xdot xddot / M_d`` (the print omits the factor ``xdot``)."""
     return Derivation(
         38,
         _in_acceleration(_partial(M_d)),
@@ -414,6 +462,10 @@ def mass_law() -> sp.Piecewise:
 
 
 def eq_39() -> Derivation:
+    """Derive (39): the mass law that minimises ``Vdot`` by (38).
+
+    ``m_max`` where ``xdot xddot > 0``, ``m_min`` where ``xdot xddot < 0``.
+    """
     return Derivation(
         39,
         mass_law(),
@@ -423,6 +475,7 @@ def eq_39() -> Derivation:
 
 
 def eq_45() -> Derivation:
+    """Derive (45): the switching surfaces ``S_1 = xdot`` and ``S_2 = xddot`` of law (39)."""
     return Derivation(
         45,
         sp.Tuple(*_surfaces(switching_function(mass_law()))),
@@ -431,6 +484,7 @@ def eq_45() -> Derivation:
 
 
 def eq_46() -> Derivation:
+    """Derive (46): ``Sdot_1 = xddot``, the contact acceleration (34)."""
     return Derivation(
         46,
         sp.Tuple(sp.Eq(S_dot1, xddot), sp.Eq(xddot, model.acceleration())),
@@ -440,6 +494,7 @@ def eq_46() -> Derivation:
 
 
 def eq_47() -> Derivation:
+    """Derive (47), corrected: ``Sdot_2`` is the third derivative of ``x``, written with ``xdot`` and ``xddot``."""
     return Derivation(
         47,
         sp.Tuple(sp.Eq(S_dot2, x3), sp.Eq(x3, model.jerk_in_acceleration())),
@@ -449,6 +504,7 @@ def eq_47() -> Derivation:
 
 
 def eq_48() -> Derivation:
+    """Derive (48): ``Sdot_2 = -(K_d + K_e) xdot / M_d`` on ``S_2 = 0``, exact there."""
     return Derivation(
         48,
         model.jerk_in_acceleration().subs(xddot, 0),
@@ -458,6 +514,7 @@ def eq_48() -> Derivation:
 
 
 def eq_49() -> Derivation:
+    """Record (49) without a derivation: the datasheet's noise ``N = N_0 sqrt(1.6 B)`` is taken as given."""
     return Derivation(49, None, note="datasheet formula, taken as given for (50).")
 
 
@@ -467,29 +524,41 @@ def noise(density: sp.Expr, band: sp.Expr) -> sp.Expr:
 
 
 def eq_50() -> Derivation:
+    """Derive (50): the r.m.s. noise ``350e-6 sqrt(1.6 * 10000) g = 7 sqrt(10) / 500 g``.
+
+    That is 0.04427 g; the print has 0.04272 g.
+    """
     value = noise(sp.Rational(350, 10**6), 10000)
     return Derivation(50, value, note="350e-6 sqrt(16000) = 7 sqrt(10)/500 = 0.0442719 g.")
 
 
 def eq_51() -> Derivation:
+    """Derive (51): ``d Vdot / d K_d`` of (36), the dependence of ``x_inf`` on ``K_d`` included."""
     return Derivation(
         51, _partial(K_d), note="partial derivative of (36) in K_d, x_inf = x_inf(K_d) included."
     )
 
 
 def eq_52() -> Derivation:
+    """Derive (52): the stiffness law that minimises ``Vdot`` by (51).
+
+    ``k_max`` where (51) is negative, ``k_min`` where it is positive.
+    """
     return Derivation(52, switching_law(eq_51().expression, k_min, k_max), note="minimise Vdot with (51).")
 
 
 def eq_53() -> Derivation:
+    """Derive (53): ``d Vdot / d B_d = -xdot^2 / M_d`` of (36)."""
     return Derivation(53, _partial(B_d), note="partial derivative of (36) in B_d.")
 
 
 def eq_54() -> Derivation:
+    """Derive (54): ``d Vdot / d ff = xdot / M_d - xdot / (K_d + K_e)`` of (36)."""
     return Derivation(54, _partial(ff), note="partial derivative of (36) in ff (x_inf = x_inf(ff) included).")
 
 
 def eq_55() -> Derivation:
+    """Derive (55): the leading term ``xdot / M_d`` of (54) as ``M_d / (K_d + K_e) -> 0``."""
     exact = eq_54().expression
     scale = xdot / M_d
     relative = sp.simplify((exact / scale).subs(K_e, M_d / eps - K_d))  # = 1 - eps, eps = M_d/(K_d+K_e)
@@ -509,6 +578,10 @@ def feedforward_law() -> sp.Piecewise:
 
 
 def eq_56() -> Derivation:
+    """Derive (56): the feedforward law that minimises ``Vdot`` by (55).
+
+    ``ff_max`` where ``xdot < 0``, ``ff_min`` where ``xdot > 0``.
+    """
     return Derivation(56, feedforward_law(), note="minimise Vdot with (55).")
 
 
@@ -521,6 +594,7 @@ def _surfaces(g: sp.Expr) -> list[sp.Expr]:
 
 
 def eq_57() -> Derivation:
+    """Derive (57): the switching surface ``S = xdot`` of law (56)."""
     return Derivation(
         57,
         _surfaces(switching_function(feedforward_law()))[0],
@@ -529,6 +603,7 @@ def eq_57() -> Derivation:
 
 
 def eq_58() -> Derivation:
+    """Derive (58), corrected: ``Sdot = xddot``, the acceleration (34) on ``S = 0``, which is not 0 there."""
     on_surface = model.acceleration().subs(xdot, 0)
     return Derivation(
         58,
@@ -543,6 +618,7 @@ def _law_at(law: sp.Piecewise, velocity: int) -> sp.Expr:
 
 
 def eq_60() -> Derivation:
+    """Derive (60): the feedforward of law (56) before and after ``xdot`` changes from + to -: ``(ff_min, ff_max)``."""
     law = feedforward_law()
     return Derivation(
         60, sp.Tuple(_law_at(law, 1), _law_at(law, -1)), note="(56) before (xdot > 0), after (< 0)."
@@ -550,6 +626,7 @@ def eq_60() -> Derivation:
 
 
 def eq_65() -> Derivation:
+    """Derive (65): the feedforward of law (56) before and after ``xdot`` changes from - to +: ``(ff_max, ff_min)``."""
     law = feedforward_law()
     return Derivation(
         65, sp.Tuple(_law_at(law, -1), _law_at(law, 1)), note="(56) before (xdot < 0), after (> 0)."
@@ -572,6 +649,10 @@ def _sliding_value(feed: sp.Expr, number: int) -> Derivation:
 
 
 def eq_69() -> Derivation:
+    """Derive (69) as derived: the readjusted ``ff_max = (f + K_d x + ff_min) / 2``, a design choice.
+
+    It avoids (63) and keeps law (56) (``ff_max >= ff_min``); the print has ``(f - ff_min) / 2``.
+    """
     return Derivation(
         69,
         (f + K_d * x + ff_min) / 2,
@@ -582,6 +663,7 @@ def eq_69() -> Derivation:
 
 
 def eq_70() -> Derivation:
+    """Derive (70): the free-motion dynamics with ``K_d = 0``, ``M_d xddot + B_d xdot = ff``."""
     lhs = sp.collect(sp.expand(model.impedance_force().subs(K_d, 0)) + ff, [xddot, xdot])
     return Derivation(
         70,

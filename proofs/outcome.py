@@ -38,6 +38,7 @@ class Certificate:
 
     @property
     def certified(self) -> bool:
+        """The status is ``"certified"``: the certificate was exactly verified."""
         return self.status == "certified"
 
     @property
@@ -47,5 +48,6 @@ class Certificate:
 
 
 def box_text(box: EnvironmentBox) -> str:
+    """The environment box in words: ``K_e in [lo, hi] N/m, B_e in [lo, hi] N s/m``."""
     return (f"K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
             f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m")

@@ -172,6 +172,26 @@ class SectorLayout:
 
 
 def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
+    """The sector layout of the sampled loop of ``scenario``.
+
+    Parameters
+    ----------
+    scenario
+        A scenario with a sample rate (the loop of :mod:`hybrid.sampled`).
+    sectors
+        ``N``, the number of sectors of the measured plane: a multiple of 4.
+
+    Returns
+    -------
+    SectorLayout
+        The rays of :func:`half_rays`, and the transitions and cones exactly as the checker
+        (:mod:`proofs.exact_sampled`) derives them from those rays.
+
+    Raises
+    ------
+    ValueError
+        When ``sectors`` is not a multiple of 4 (at least 4).
+    """
     from .exact_sampled import enclosed_maps, h_rows, parse_rays, required_transitions, sector_cones
 
     half = half_rays(sectors)
@@ -230,6 +250,26 @@ class _SectorLMI:
 
 @dataclass
 class SampledResult:
+    """The outcome of :func:`search_sampled`.
+
+    Attributes
+    ----------
+    status
+        ``"certified"``, ``"infeasible"`` or ``"inconclusive"`` (the exact re-check failed).
+    sigma
+        The certified normalised rate (the physical rate divided by ``w_K``), or ``None``.
+    P, t_pos, t_dec
+        The solver's solution, or ``None``: the matrix of each piece (order ``p * N/2 + sector``),
+        the multiplier of each positivity condition, and the two multipliers of the decrease
+        condition of each listed transition (of the conditions divided by ``w_K T_s``).
+    solves
+        The number of SDP solves.
+    seconds
+        Wall time of the search [s].
+    reason
+        One sentence: what was found, or why not.
+    """
+
     status: str
     sigma: float | None  # normalised rate sigma / w_K
     P: list[np.ndarray] | None  # piece order p * N/2 + sector
@@ -404,6 +444,7 @@ def mode_stability_text(scenario: Scenario) -> str:
 
 
 def to_fraction(x: float) -> Fraction:
+    """The exact rational value of the float ``x``."""
     return Fraction(float(x))
 
 
@@ -659,6 +700,7 @@ class SampleRateSearch:
     assumption: str
 
     def to_dict(self) -> dict[str, Any]:
+        """The search as JSON, with the scanned range and the bracket's ratio tolerance."""
         return {"min_sample_rate": self.min_sample_rate, "bracket": list(self.bracket),
                 "tried": [[r, ok] for r, ok in self.tried], "assumption": self.assumption,
                 "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
