@@ -285,6 +285,10 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``impswitch`` argument parser: one subcommand per command, its handler as ``func``.
+
+    A usage error raises :class:`UsageError` with a one-line message instead of exiting.
+    """
     parser = _Parser(prog="impswitch", description="Impedance control with switched parameters.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)

@@ -60,6 +60,8 @@ _GRID_MIN, _GRID_MAX = 4_001, 100_001  # points of the uniform time grid of a re
 
 
 class Phase(StrEnum):
+    """The phase of a mode: free motion, eq. (22), or contact, eq. (16)."""
+
     FREE = "free motion"
     CONTACT = "contact"
 
@@ -121,6 +123,7 @@ class StepResponse:
     horizon: float
 
     def to_dict(self) -> dict[str, Any]:
+        """Every field as JSON."""
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
@@ -179,6 +182,7 @@ class ModeAnalysis:
         return self.regime is Damping.OVERDAMPED
 
     def to_dict(self) -> dict[str, Any]:
+        """The analysis as JSON: poles as ``[re, im]`` pairs, non-finite damping ratios as ``None``."""
         return {
             "phase": self.phase.value, "equation": self.equation,
             "polynomial": {"mass": self.mass, "damping": self.damping, "stiffness": self.stiffness},

@@ -61,6 +61,18 @@ class Report:
 
 
 class StepProgress:
+    """Progress lines of :func:`reproduce`, ``[ k/N] elapsed s  text``, as the steps start and end.
+
+    :meth:`start` announces the next step; calling the object with the step's name marks it done.
+
+    Parameters
+    ----------
+    steps
+        ``N``, the number of steps.
+    stream
+        Where the lines go (flushed at once); ``None`` for none.
+    """
+
     def __init__(self, steps: int, stream: Any) -> None:
         self.steps, self.done, self.stream, self.t0 = steps, 0, stream, time.perf_counter()
 

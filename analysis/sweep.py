@@ -100,14 +100,17 @@ class Axis:
 
     @property
     def values(self) -> np.ndarray:
+        """The grid values ``numpy.linspace(start, stop, num)``."""
         return np.linspace(self.start, self.stop, self.num)
 
     @property
     def unit(self) -> str:
+        """The unit of ``key`` (:data:`KEY_UNITS`), ``""`` when it has none."""
         return KEY_UNITS.get(self.key, "")
 
     @property
     def label(self) -> str:
+        """The axis label ``key [unit]``, or ``key`` alone without a unit."""
         return f"{self.key} [{self.unit}]" if self.unit else self.key
 
 
@@ -401,6 +404,13 @@ class SweepResult:
     notes: tuple[str, ...] = ()
 
     def column(self, metric: str) -> np.ndarray:
+        """The values of ``metric``, one per parameter set, in grid order.
+
+        Raises
+        ------
+        ValueError
+            When ``metric`` is not one of ``metrics``.
+        """
         return self.values[:, self.metrics.index(metric)]
 
     def grid(self, metric: str) -> np.ndarray:
@@ -421,6 +431,7 @@ class SweepResult:
         return buf.getvalue()
 
     def write_csv(self, path: str | Path) -> Path:
+        """Write :meth:`csv_text` to ``path`` (UTF-8) and return the path."""
         path = Path(path)
         path.write_bytes(self.csv_text().encode("utf-8"))
         return path
