@@ -16,6 +16,10 @@ plus a ``[robot]`` table, read by :func:`hybrid.arm.arm_task_from_dict`::
     [robot.tangential]            # optional: mass, damping, stiffness of the tangential hold
     [robot.nullspace]             # optional: stiffness, damping of the posture term (redundant arms)
 
+or, for one's own robot, ``urdf = "my_arm.urdf"`` (relative to the scenario file), ``frame``
+(the end-effector link), ``q0`` (both required), ``task_axes`` and ``locked`` (optional), with
+``name`` a label: ``examples/template_own_robot.toml``.
+
 Exit codes: 0 both checks passed; 1 a check failed (decoupling beyond 1e-6, MuJoCo beyond its
 tolerance) or the run could not finish (singular configuration); 2 bad input, or the ``robot``
 extra is not installed; 3 the end effector never reached the surface, so the contact phase was not
@@ -71,11 +75,7 @@ def add_arm_parser(subparsers: Any) -> argparse.ArgumentParser:
 def _task(arg: str, robot: str | None) -> Any:
     from hybrid.arm import load_arm_task
 
-    if arg.startswith("example:"):
-        from .examples_index import example_path
-
-        return load_arm_task(example_path(arg.removeprefix("example:")), robot=robot)
-    return load_arm_task(arg, robot=robot)
+    return load_arm_task(arg, robot=robot)  # a file or example:NAME
 
 
 def run_arm(args: argparse.Namespace) -> int:
@@ -109,7 +109,9 @@ def run_arm(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from err
     from hybrid.simulate import EventKind
 
-    touched = any(e.kind is EventKind.CONTACT for e in result["arm"].events)
+    arm = result["arm"]  # in contact from the start (at rest on the plane) or a contact event
+    touched = bool(arm.segments and arm.segments[0].mode.contact) or any(
+        e.kind is EventKind.CONTACT for e in arm.events)
     if args.json != "-":
         print(format_arm(result))
         if not touched:
@@ -150,7 +152,7 @@ def document(result: dict[str, Any]) -> dict[str, Any]:
 def format_arm(result: dict[str, Any]) -> str:
     """A short text summary of the run and its checks."""
     arm, dec = result["arm"], result["decoupling"]
-    lines = [f"robot {arm.task.robot}: {len(arm.events)} events, {len(arm.peaks)} force peaks"
+    lines = [f"robot {arm.task.robot_name}: {len(arm.events)} events, {len(arm.peaks)} force peaks"
              + (f" (first {arm.peaks[0].force:.6g} N at {arm.peaks[0].t * 1e3:.4f} ms)" if arm.peaks else ""),
              f"final force {arm.final.force:.6g} N"
              + ("" if arm.sliding is None else f"; sliding from {arm.sliding.t * 1e3:.4f} ms"),
@@ -191,7 +193,7 @@ def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) ->
     run = result.get("mujoco")
     for ax, key, unit, scale in ((axes[0], "position", "mm", 1e3), (axes[1], "force", "N", 1.0)):
         ax.plot(t * 1e3, r[key] * scale, lw=2.5, color="0.75", label="1-DOF model (hybrid.simulate)")
-        ax.plot(t * 1e3, a[key] * scale, lw=1.0, label=f"{arm.task.robot} (eq. 14)")
+        ax.plot(t * 1e3, a[key] * scale, lw=1.0, label=f"{arm.task.robot_name} (eq. 14)")
         if run is not None:
             ax.plot(run.t * 1e3, getattr(run, key) * scale, lw=0.8, ls="--", label="MuJoCo")
         ax.set_xlabel("time [ms]")

@@ -32,6 +32,9 @@ compares the result with :func:`hybrid.simulate` (section 2.1: the controlled ar
 model along the normal). :func:`simulate_mujoco` runs the same task in MuJoCo as an independent
 physics check, and :func:`compare_mujoco` compares its force peaks and sliding onset.
 
+A robot is a name of :data:`ROBOTS` or a :class:`RobotSpec` of one's own URDF
+(:func:`urdf_robot`, ``[robot] urdf = "my_arm.urdf"`` in a scenario file).
+
 Pinocchio (``pin``), ``example-robot-data`` and ``mujoco`` are the optional ``robot`` extra;
 they are imported on first use only.
 """
@@ -41,6 +44,7 @@ from __future__ import annotations
 import functools
 import importlib
 import math
+import os
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
@@ -54,7 +58,7 @@ from scipy.integrate import solve_ivp
 from . import _validate as check
 from .automaton import HybridAutomaton, Mode, Signs, Surface, build_automaton, sign_after
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .scenario import Scenario, _read_toml, _reject_unknown, scenario_from_dict
+from .scenario import Scenario, _read_toml, _reject_unknown, _source, scenario_from_dict
 from .simulate import Event, Peak, SlidingMode, State, Trajectory, _event, _start_sliding, simulate
 
 __all__ = [
@@ -80,6 +84,7 @@ __all__ = [
     "run_checks",
     "simulate_arm",
     "simulate_mujoco",
+    "urdf_robot",
 ]
 
 _ROBOT_DIR = Path(__file__).resolve().parent / "robots"
@@ -129,9 +134,10 @@ class RobotSpec:
     Parameters
     ----------
     name
-        The name used by ``--robot`` and ``[robot].name``.
+        The name used by ``--robot`` and ``[robot].name`` (for one's own URDF, a label).
     urdf
-        A file of ``hybrid/robots/`` or ``"example-robot-data:<path under robots/>"``.
+        A file of ``hybrid/robots/``, ``"example-robot-data:<path under robots/>"``, or the
+        absolute path of one's own URDF (:func:`urdf_robot`).
     end_effector
         The Pinocchio frame whose origin is the task point.
     task_axes
@@ -173,9 +179,47 @@ def _urdf_text(spec: RobotSpec) -> str:
         except md.PackageNotFoundError as err:
             raise ImportError(f"robot '{spec.name}' needs the package 'example-robot-data': {_EXTRA}") from err
         path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))) / spec.urdf[len(_ERD):]
+    elif Path(spec.urdf).is_absolute():  # one's own URDF (urdf_robot): its errors are the input's
+        return _user_urdf_text(spec)
     else:
         path = _ROBOT_DIR / spec.urdf
-    root = ET.fromstring(path.read_text(encoding="utf-8"))
+    return _strip_urdf(ET.fromstring(path.read_text(encoding="utf-8")), spec)
+
+
+MAX_URDF_BYTES = 16 << 20
+
+
+def _user_urdf_text(spec: RobotSpec) -> str:
+    """:func:`_urdf_text` of a user's file, every problem a :class:`ScenarioError` of ``robot.urdf``."""
+    path = Path(spec.urdf)
+    try:
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        with path.open("rb") as stream:
+            raw = stream.read(MAX_URDF_BYTES + 1)
+    except OSError as err:
+        raise ScenarioError("robot.urdf", "a readable URDF file", f"'{path}' ({err.strerror})") from err
+    if len(raw) > MAX_URDF_BYTES:
+        raise ScenarioError("robot.urdf", f"a URDF file of at most {MAX_URDF_BYTES >> 20} MiB", f"more in '{path}'")
+    try:
+        root = ET.fromstring(raw)
+    except ET.ParseError as err:
+        raise ScenarioError("robot.urdf", "a URDF file (XML)", f"'{path}' ({err})") from err
+    if root.tag != "robot":
+        raise ScenarioError("robot.urdf", "a URDF file (root element <robot>)", f"'{path}' (root <{root.tag}>)")
+    joints = [j.get("name") for j in root.findall("joint")]
+    for i, name in enumerate(spec.locked):
+        if name not in joints:
+            import difflib
+
+            close = difflib.get_close_matches(name, [j for j in joints if j], n=1)
+            raise ScenarioError(f"robot.locked[{i}]", f"a joint of '{path.name}'", repr(name),
+                                f"did you mean '{close[0]}'?" if close else "")
+    return _strip_urdf(root, spec)
+
+
+def _strip_urdf(root: ET.Element, spec: RobotSpec) -> str:
+    """The URDF text without geometry, transmissions and joint dynamics; locked joints fixed."""
     for parent in list(root.iter()):
         for child in list(parent):
             if child.tag in ("visual", "collision", "transmission", "gazebo") or (
@@ -253,16 +297,23 @@ class Robot:
         raise HybridModelError(f"robot '{self.spec.name}': no link for joint {frame.parentJoint}")
 
 
-def load_robot(name: str) -> Robot:
-    """Load the robot ``name`` of :data:`ROBOTS` (``planar2``, ``panda``, ``ur5``) into Pinocchio.
+def load_robot(name: str | RobotSpec) -> Robot:
+    """Load the robot ``name`` of :data:`ROBOTS` (``planar2``, ``panda``, ``ur5``), or a
+    :class:`RobotSpec` (one's own URDF, :func:`urdf_robot`), into Pinocchio.
 
     Raises
     ------
     ScenarioError
-        For an unknown name (the closest one is suggested).
+        For an unknown name (the closest one is suggested); for one's own URDF, a file that
+        cannot be read or loaded, an unknown end-effector frame or locked joint, or more task
+        axes than joints (``robot.urdf``, ``robot.frame``, ``robot.locked``, ``robot.task_axes``).
     ImportError
         When Pinocchio (or example-robot-data for a real arm) is not installed.
     """
+    if isinstance(name, RobotSpec):
+        if name.name in ROBOTS and ROBOTS[name.name] == name:
+            return _load_robot(name.name)
+        return _load_spec(name)
     spec = ROBOTS.get(name) if isinstance(name, str) else None
     if spec is None:
         import difflib
@@ -271,6 +322,137 @@ def load_robot(name: str) -> Robot:
         raise ScenarioError("robot.name", "one of " + ", ".join(ROBOTS), repr(name)[:80],
                             f"did you mean '{close[0]}'?" if close else "")
     return _load_robot(name)
+
+
+def _spec(robot: str | RobotSpec) -> RobotSpec:
+    """The :class:`RobotSpec` of a name of :data:`ROBOTS` or of a spec."""
+    return robot if isinstance(robot, RobotSpec) else load_robot(robot).spec
+
+
+def urdf_robot(urdf: str | Path, frame: str, q0: Sequence[float], *, name: str | None = None,
+               task_axes: Sequence[Sequence[float]] = _I3, locked: Sequence[str] = (),
+               base: str | Path | None = None) -> RobotSpec:
+    """The :class:`RobotSpec` of one's own URDF (``[robot] urdf = ...`` of a scenario file).
+
+    Parameters
+    ----------
+    urdf
+        Path of the URDF file; a relative path is resolved against ``base`` (the scenario
+        file's directory; default the working directory). Meshes are not needed: visual and
+        collision geometry is dropped (eq. 1 needs the kinematics and the ``<inertial>`` data).
+    frame
+        The link (or joint) whose origin is the task point, the end effector.
+    q0
+        The initial configuration [rad, m], one value per moving joint (the URDF's order).
+    name
+        A label for the outputs (default: the file's stem).
+    task_axes
+        Orthonormal world directions spanned by the task coordinates (default the identity,
+        a spatial arm; ``[[1, 0, 0], [0, 0, 1]]`` for an arm moving in the x-z plane).
+    locked
+        Joints made fixed before loading (grippers, fingers).
+
+    Returns
+    -------
+    RobotSpec
+        Checked when loaded (:func:`load_robot`, done by :class:`ArmTask`).
+    """
+    if not isinstance(urdf, (str, Path)) or not str(urdf).strip():
+        raise ScenarioError("robot.urdf", "the path of a URDF file (a string)", repr(urdf)[:200])
+    path = Path(urdf).expanduser()
+    if not path.is_absolute():
+        path = Path(base if base is not None else Path.cwd()) / path
+    path = Path(os.path.abspath(path))
+    if not isinstance(frame, str) or not frame:
+        raise ScenarioError("robot.frame", "the name of the end-effector link (a string)", repr(frame)[:200])
+    if name is None:
+        name = path.stem
+    elif not isinstance(name, str) or not name.strip():
+        raise ScenarioError("robot.name", "a label for the robot (a string)", repr(name)[:200])
+    if isinstance(locked, str) or not isinstance(locked, Sequence) or not all(
+            isinstance(j, str) for j in locked):
+        raise ScenarioError("robot.locked", "a list of joint names (strings)", repr(locked)[:200])
+    if isinstance(task_axes, np.ndarray):
+        task_axes = task_axes.tolist()
+    if isinstance(task_axes, str) or not isinstance(task_axes, Sequence) or not 1 <= len(task_axes) <= 3:
+        raise ScenarioError("robot.task_axes", "a list of 1 to 3 directions (lists of 3 numbers)",
+                            repr(task_axes)[:200])
+    axes = np.array([_vector(f"robot.task_axes[{i}]", a, 3) for i, a in enumerate(task_axes)])
+    if np.max(np.abs(axes @ axes.T - np.eye(len(axes)))) > 1e-9:
+        raise ScenarioError("robot.task_axes", "orthonormal directions (unit length, mutually perpendicular)",
+                            np.array2string(axes, precision=4).replace("\n", ""))
+    return RobotSpec(name, str(path), frame, tuple(tuple(float(c) for c in a) for a in axes),
+                     _vector("robot.q0", q0), tuple(locked))
+
+
+def _load_spec(spec: RobotSpec) -> Robot:
+    """One's own URDF, loaded again when the file changed (cached on its path, size and time)."""
+    try:
+        st = Path(spec.urdf).stat()
+        stamp = (st.st_size, st.st_mtime_ns)
+    except OSError:
+        stamp = None  # _user_urdf_text reports it
+    return _load_user_robot(spec, stamp)
+
+
+class _StderrCapture:
+    """Redirect file descriptor 2 (what C++ libraries print) into a temporary file while active;
+    ``text`` is then the first ``Error:`` line (or the first line) of what was printed."""
+
+    text = ""
+
+    def __enter__(self) -> _StderrCapture:
+        import sys
+        import tempfile
+
+        sys.stderr.flush()
+        self._tmp = tempfile.TemporaryFile()
+        self._saved = os.dup(2)
+        os.dup2(self._tmp.fileno(), 2)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        lines = [ln.strip() for ln in self._tmp.read(1 << 16).decode("utf-8", "replace").splitlines() if ln.strip()]
+        self._tmp.close()
+        errors = [ln for ln in lines if ln.startswith("Error:")]
+        self.text = (errors or lines or [""])[0].removeprefix("Error:").strip()[:200]
+
+
+@functools.lru_cache(maxsize=8)
+def _load_user_robot(spec: RobotSpec, stamp: tuple[int, int] | None) -> Robot:
+    pin = _import("pinocchio")
+    urdf = _urdf_text(spec)
+    try:
+        with _StderrCapture() as said:  # urdfdom prints its diagnosis on the C stderr: into the one line
+            model = pin.buildModelFromXML(urdf)
+    except (RuntimeError, ValueError) as err:
+        why = "; ".join(filter(None, [said.text, str(err)]))
+        raise ScenarioError("robot.urdf", "a URDF that Pinocchio loads", f"'{spec.urdf}' ({why})") from err
+    frames = [f.name for f in model.frames]
+    if not model.existFrame(spec.end_effector):
+        import difflib
+
+        close = difflib.get_close_matches(spec.end_effector, frames, n=1)
+        raise ScenarioError("robot.frame", f"a link or joint of '{Path(spec.urdf).name}'", repr(spec.end_effector),
+                            f"did you mean '{close[0]}'?" if close else "")
+    if len(spec.task_axes) > model.nv:
+        raise ScenarioError("robot.task_axes", f"at most {model.nv} axes (the robot's joints)",
+                            f"{len(spec.task_axes)} axes")
+    if model.nq != model.nv:
+        raise ScenarioError("robot.urdf", "a URDF of revolute and prismatic joints (one coordinate each)",
+                            f"'{spec.urdf}' ({model.nq} coordinates, {model.nv} velocities: a continuous, "
+                            "spherical or free joint)")
+    robot = Robot(spec, urdf, model, model.createData(), int(model.getFrameId(spec.end_effector)))
+    D, _ = robot.dynamics(np.array(spec.q0, dtype=float) if len(spec.q0) == model.nv else
+                          pin.neutral(model), np.zeros(model.nv))
+    if not np.all(np.linalg.eigvalsh(D) > 1e-12 * max(1.0, float(np.max(np.abs(D))))):
+        raise ScenarioError("robot.urdf", "a URDF whose joint-space inertia D(q) is positive definite "
+                            "(an <inertial> with a positive mass and inertia on every moving link)",
+                            f"'{spec.urdf}'")
+    return robot
 
 
 @functools.lru_cache(maxsize=8)
@@ -360,7 +542,7 @@ class ArmTask:
         ``initial_position`` must be the arm's: ``n . (p(q0) - point) + x_e`` (to 1e-9 m); its
         ``initial_velocity`` is given to the end effector along n (``qdot_0 = Jbar n v_0``).
     robot
-        A name of :data:`ROBOTS`.
+        A name of :data:`ROBOTS`, or a :class:`RobotSpec` (one's own URDF, :func:`urdf_robot`).
     q0
         Initial configuration [rad], one value per joint.
     plane
@@ -371,7 +553,7 @@ class ArmTask:
     """
 
     scenario: Scenario
-    robot: str
+    robot: str | RobotSpec
     q0: tuple[float, ...]
     plane: Plane
     tangential: TaskImpedance = field(default_factory=TaskImpedance)
@@ -391,7 +573,7 @@ class ArmTask:
         axes = rob.task_axes
         n = np.array(self.plane.normal)
         if np.linalg.norm(n - axes.T @ (axes @ n)) > 1e-9:
-            raise ScenarioError("robot.normal", f"a direction in the span of the task axes of '{self.robot}' "
+            raise ScenarioError("robot.normal", f"a direction in the span of the task axes of '{self.robot_name}' "
                                 f"({', '.join(str(list(a)) for a in self.robot_axes())})", list(self.plane.normal))
         x0 = self.frame().normal_position(rob.kinematics(np.array(self.q0), np.zeros(rob.nv)).p)
         if abs(x0 - self.scenario.initial_position) > 1e-9:
@@ -399,12 +581,22 @@ class ArmTask:
                                 f"simulation.initial_position = {self.scenario.initial_position:.9g} m",
                                 f"x(q0) = {x0:.9g} m", "omit robot.point to place the plane from the scenario")
 
+    @property
+    def spec(self) -> RobotSpec:
+        """The robot's :class:`RobotSpec`."""
+        return _spec(self.robot)
+
+    @property
+    def robot_name(self) -> str:
+        """The robot's name (for one's own URDF, its label)."""
+        return self.spec.name
+
     def robot_axes(self) -> list[tuple[float, ...]]:
-        return list(ROBOTS[self.robot].task_axes)
+        return list(self.spec.task_axes)
 
     def frame(self) -> TaskFrame:
         """The task frame (rows ``n, t_1, ...``) of this task."""
-        return TaskFrame.build(np.array(self.plane.normal), np.array(self.plane.point), ROBOTS[self.robot],
+        return TaskFrame.build(np.array(self.plane.normal), np.array(self.plane.point), self.spec,
                                self.scenario.environment.surface)
 
 
@@ -431,7 +623,7 @@ class TaskFrame:
         return float(self.E[0] @ (p - self.point)) + self.surface
 
 
-def place_plane(robot: str, q0: Sequence[float], normal: Sequence[float], scenario: Scenario) -> Plane:
+def place_plane(robot: str | RobotSpec, q0: Sequence[float], normal: Sequence[float], scenario: Scenario) -> Plane:
     """The plane of normal ``normal`` at which the arm at ``q0`` starts at ``scenario.initial_position``."""
     rob = load_robot(robot)
     n = np.array(Plane(tuple(normal), (0.0, 0.0, 0.0)).normal)
@@ -440,11 +632,14 @@ def place_plane(robot: str, q0: Sequence[float], normal: Sequence[float], scenar
     return Plane(tuple(n), tuple(float(c) for c in p0 - n * offset))
 
 
-_ROBOT_KEYS = ("name", "q0", "normal", "point", "singular_threshold", "tangential", "nullspace")
+_ROBOT_KEYS = ("name", "urdf", "frame", "task_axes", "locked", "q0", "normal", "point", "singular_threshold",
+               "tangential", "nullspace")
+_URDF_KEYS = ("frame", "task_axes", "locked")
 _SUB_KEYS = {"tangential": ("mass", "damping", "stiffness"), "nullspace": ("stiffness", "damping")}
 
 
-def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None) -> ArmTask:
+def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
+                       base: str | Path | None = None) -> ArmTask:
     """An :class:`ArmTask` from a scenario dict with a ``[robot]`` table.
 
     The ``[robot]`` table: ``name`` (or the ``robot`` argument), ``q0`` (default: the robot's),
@@ -453,6 +648,11 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None) -> 
     ``singular_threshold``, ``[robot.tangential]`` (mass, damping, stiffness) and
     ``[robot.nullspace]`` (stiffness, damping). The rest goes to :func:`hybrid.scenario_from_dict`.
     Unknown keys are rejected with the closest name.
+
+    One's own robot: ``urdf`` (a path, relative to ``base``: the scenario file's directory),
+    ``frame`` (the end-effector link, required), ``q0`` (required), ``task_axes`` (default the
+    identity) and ``locked`` (joints made fixed); ``name`` is then a label (default the file's
+    stem). See :func:`urdf_robot` and ``examples/template_own_robot.toml``.
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", "a table", type(data).__name__)
@@ -467,34 +667,49 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None) -> 
             if not isinstance(table[sub], Mapping):
                 raise ScenarioError(f"robot.{sub}", "a table", type(table[sub]).__name__)
             _reject_unknown(f"robot.{sub}", table[sub], keys)
-    name = table.get("name", robot)
-    if robot is not None and name != robot:
-        raise ScenarioError("--robot", f"the scenario's robot.name '{name}'", f"'{robot}'")
-    if name is None:
-        raise ScenarioError("robot.name", "a robot name (" + ", ".join(ROBOTS) + ")", "nothing (the key is missing)")
-    load_robot(name)  # rejects an unknown name
-    spec_q0 = ROBOTS[name].q0
-    q0 = table.get("q0", spec_q0)
+    which: str | RobotSpec | None
+    if "urdf" in table:
+        for key, what in (("frame", "the end-effector link"), ("q0", "the initial configuration")):
+            if key not in table:
+                raise ScenarioError(f"robot.{key}", f"a value with robot.urdf ({what})", "nothing (the key is missing)")
+        which = urdf_robot(table["urdf"], table["frame"], table["q0"], name=table.get("name"),
+                           task_axes=table.get("task_axes", _I3), locked=table.get("locked", ()), base=base)
+        label: object = which.name
+    else:
+        for key in _URDF_KEYS:
+            if key in table:
+                raise ScenarioError(f"robot.{key}", "no such key without robot.urdf (the named robots define it)",
+                                    repr(table[key])[:80], "add robot.urdf to load your own robot")
+        which = label = table.get("name", robot)
+    if robot is not None and label != robot:
+        raise ScenarioError("--robot", f"the scenario's robot.name '{label}'", f"'{robot}'")
+    if which is None:
+        raise ScenarioError("robot.name", "a robot name (" + ", ".join(ROBOTS) + ") or robot.urdf",
+                            "nothing (the key is missing)")
+    spec = load_robot(which).spec  # rejects an unknown name, a bad URDF
+    q0 = table.get("q0", spec.q0)
     if "normal" not in table:
         raise ScenarioError("robot.normal", "the plane's normal, a list of 3 numbers", "nothing (the key is missing)")
     sim = data.get("simulation")
     if "point" in table and isinstance(sim, Mapping) and "initial_position" not in sim:
         plane = Plane(table["normal"], table["point"])
-        frame = TaskFrame.build(np.array(plane.normal), np.array(plane.point), ROBOTS[name],
+        frame = TaskFrame.build(np.array(plane.normal), np.array(plane.point), spec,
                                 float((data.get("environment") or {}).get("surface", 0.0)))
-        rob = load_robot(name)
+        rob = load_robot(which)
         x0 = frame.normal_position(rob.kinematics(np.array(_vector("robot.q0", q0, rob.nv)), np.zeros(rob.nv)).p)
         data["simulation"] = {**sim, "initial_position": x0}
     scenario = scenario_from_dict(data)
     plane = Plane(table["normal"], table["point"]) if "point" in table else place_plane(
-        name, q0, table["normal"], scenario)
-    return ArmTask(scenario, name, q0, plane, TaskImpedance(**table.get("tangential", {})),
+        which, q0, table["normal"], scenario)
+    return ArmTask(scenario, which, q0, plane, TaskImpedance(**table.get("tangential", {})),
                    Posture(**table.get("nullspace", {})), table.get("singular_threshold", 1.0e-3))
 
 
 def load_arm_task(path: str | Path, *, robot: str | None = None) -> ArmTask:
-    """Read an arm scenario TOML file (a scenario with a ``[robot]`` table, :func:`arm_task_from_dict`)."""
-    return arm_task_from_dict(_read_toml(Path(path)), robot=robot)
+    """Read an arm scenario TOML file (a scenario with a ``[robot]`` table, :func:`arm_task_from_dict`),
+    or the embedded example ``"example:NAME"``; ``robot.urdf`` is relative to the file's directory."""
+    source = _source(path)
+    return arm_task_from_dict(_read_toml(source), robot=robot, base=source.resolve().parent)
 
 
 # -- the controller of eq. (14) -----------------------------------------------------------------
@@ -643,7 +858,7 @@ class ArmTrajectory:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "robot": self.task.robot, "q0": list(self.task.q0),
+            "robot": self.task.robot_name, "q0": list(self.task.q0),
             "plane": {"normal": list(self.task.plane.normal), "point": list(self.task.plane.point)},
             "scenario": self.task.scenario.to_dict(),
             "events": [e.to_dict() for e in self.events],
@@ -1026,11 +1241,14 @@ def _mujoco_model(task: ArmTask, robot: Robot, frame: TaskFrame, settings: Mujoc
     """MuJoCo's import of the robot's URDF text, with the end-effector sphere and the plane geom
     (the only two geoms: nothing else collides). solref is set later (calibration)."""
     mj = _import("mujoco")
-    spec = mj.MjSpec.from_string(robot.urdf)
+    try:
+        spec = mj.MjSpec.from_string(robot.urdf)
+    except ValueError as err:  # only one's own URDF can be refused: the shipped ones load
+        raise ScenarioError("robot.urdf", "a URDF that MuJoCo loads", f"'{robot.spec.urdf}' ({err})") from err
     link, offset = robot.link_of_frame()
     body = spec.body(link)
     if body is None:
-        raise HybridModelError(f"robot '{task.robot}': MuJoCo has no body '{link}' for the end effector")
+        raise HybridModelError(f"robot '{task.robot_name}': MuJoCo has no body '{link}' for the end effector")
     n = frame.E[0]
     sphere = body.add_geom()
     sphere.type, sphere.size = mj.mjtGeom.mjGEOM_SPHERE, [settings.radius, 0.0, 0.0]
@@ -1048,7 +1266,10 @@ def _mujoco_model(task: ArmTask, robot: Robot, frame: TaskFrame, settings: Mujoc
         g.solref = [-1.0, -1.0]
     spec.option.timestep = settings.timestep
     spec.option.integrator = getattr(mj.mjtIntegrator, f"mjINT_{settings.integrator.upper()}")
-    model = spec.compile()
+    try:
+        model = spec.compile()
+    except ValueError as err:
+        raise ScenarioError("robot.urdf", "a URDF that MuJoCo compiles", f"'{robot.spec.urdf}' ({err})") from err
     return mj, model, model.body(link).id, offset
 
 

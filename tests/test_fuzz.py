@@ -103,7 +103,8 @@ def _toml(doc: dict, prefix: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-_BASES = [tomllib.loads(p.read_text()) for p in EXAMPLES if "robust" not in p.stem and "arm" not in p.stem]
+_BASES = [doc for doc in (tomllib.loads(p.read_text()) for p in EXAMPLES if "robust" not in p.stem)
+          if "robot" not in doc]  # the arm tasks (a [robot] table): not 1-DOF scenarios
 _KEYS = sorted({k for doc in _BASES for table in doc.values() if isinstance(table, dict) for k in table}
                | {"mass", "min", "max", "duration", "sliding", "contact", "robot", "seed", "sample_rate"})
 values = st.one_of(

@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -235,3 +236,218 @@ def test_cli_arm_that_never_touches_the_surface_cannot_decide(pin, tmp_path: Pat
     args = parser.parse_args(["arm", str(far)])
     assert args.func(args) == 3
     assert "cannot decide: the end effector never reached the surface" in capsys.readouterr().out
+
+
+def test_cli_arm_at_rest_on_the_plane_is_in_contact_from_the_start(pin, tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture) -> None:
+    """Starting on the plane (x0 = x_e, as example:arm_panda) there is no contact *event*, but the
+    contact phase is all of the run: checked, exit 0, not 3."""
+    from analysis.cli import main
+
+    path = tmp_path / "on_plane.toml"
+    path.write_text(ON_PLANE)
+    assert main(["arm", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "sliding from" in out and "cannot decide" not in out
+
+
+ON_PLANE = """[robot]
+name = "planar2"
+normal = [0.0, 0.0, -1.0]
+[impedance]
+mass = 1.0
+damping = 1.0
+stiffness = 0.0
+feedforward = 100.0
+[environment]
+stiffness = 1.0e4
+damping = 1.0
+[switching.feedforward]
+min = 100.0
+max = 120.0
+sliding = "allow"
+[simulation]
+duration = 0.2
+initial_position = 0.0
+"""
+
+
+# -- the shipped arm examples and one's own URDF (P10, section 5) -----------------------------------
+def _arm_json(tmp_path: Path, *argv: str) -> tuple[int, dict]:
+    from analysis.cli import main
+
+    out = tmp_path / "arm.json"
+    code = main(["arm", *argv, "--json", str(out)])
+    return code, json.loads(out.read_text())
+
+
+def test_ur5_example_makes_contact_and_slides_as_its_comment_says(pin, tmp_path: Path) -> None:
+    """example:arm_ur5: at rest 2 mm above the plane, contact at 6.33 ms at 0.63 m/s, five crossing
+    switches of law (56) on xdot = 0, the sixth (a force minimum, (68)) slides at 113.05 N."""
+    _need_distribution("example-robot-data")
+    code, doc = _arm_json(tmp_path, "example:arm_ur5")
+    assert code == 0 and doc["robot"] == "ur5" and doc["decoupling"]["passed"] is True
+    kinds = [e["kind"] for e in doc["events"]]
+    assert kinds == ["contact"] + ["switch"] * 6 + ["sliding_start"]
+    contact = doc["events"][0]
+    assert contact["t"] == pytest.approx(6.33e-3, abs=5e-6) and contact["velocity"] == pytest.approx(0.631, abs=1e-3)
+    switches = doc["events"][1:7]
+    assert all(e["surface"] == "v=0" for e in switches)
+    assert [e["filippov_sliding"] for e in switches] == [False] * 5 + [True]
+    assert [e["predicted_sliding"] for e in switches] == [False] * 5 + [True]
+    assert switches[-1]["predicted_by"] == "(68)" and switches[-1]["direction"] == "+"
+    assert [round(p["force"], 1) for p in doc["peaks"]] == [214.7, 169.6, 127.2]
+    assert doc["sliding"]["t"] == pytest.approx(0.18918, abs=1e-5)
+    assert doc["sliding"]["force"] == pytest.approx(113.05, abs=0.01) == doc["final"]["force"]
+    # the q0 of the comment: tool0's z axis straight down, far from a singularity
+    from hybrid.arm import load_arm_task, load_robot
+
+    task, rob = load_arm_task("example:arm_ur5"), load_robot("ur5")
+    q0 = np.array(task.q0)
+    rob.kinematics(q0, np.zeros(rob.nv))
+    z_tool = rob.data.oMf[rob.frame_id].rotation[:, 2]
+    assert z_tool @ np.array([0.0, 0.0, -1.0]) > 1.0 - 1e-11
+    sigma = np.linalg.svd(task.frame().E @ rob.kinematics(q0, np.zeros(rob.nv)).J, compute_uv=False)
+    np.testing.assert_allclose(sigma, [0.768, 0.628, 0.290], atol=5e-4)
+    assert sigma[0] / sigma[-1] < 2.7
+
+
+@pytest.mark.slow
+def test_ur5_example_matches_mujoco(pin, mujoco, tmp_path: Path) -> None:
+    _need_distribution("example-robot-data")
+    code, doc = _arm_json(tmp_path, "example:arm_ur5", "--mujoco")
+    cmp = doc["mujoco"]["comparison"]
+    assert code == 0 and cmp["passed"] is True and len(cmp["peaks"]) == 3
+    assert cmp["sliding_onset_mujoco"] == pytest.approx(cmp["sliding_onset_reference"], abs=cmp["onset_tolerance"])
+    assert doc["mujoco"]["inertia_mismatch"] < 1e-12 and doc["mujoco"]["bias_mismatch"] < 1e-12
+
+
+TEMPLATE = ROOT / "examples" / "template_own_robot.toml"
+
+
+def test_template_own_robot_runs_as_shipped(pin, tmp_path: Path) -> None:
+    """The template loads its own URDF (relative to the file), locks the finger, and passes."""
+    from hybrid.arm import ROBOTS, load_arm_task, load_robot
+    from hybrid.example_files import example_description
+
+    code, doc = _arm_json(tmp_path, "example:template_own_robot")
+    assert code == 0 and doc["robot"] == "my_arm" and doc["decoupling"]["passed"] is True
+    assert doc["events"][0]["kind"] == "contact" and doc["final"]["force"] == pytest.approx(10.0, rel=1e-4)
+    task = load_arm_task("example:template_own_robot")
+    assert task.spec.urdf == str((ROOT / "examples" / "template_own_robot.urdf").resolve())
+    assert task.spec.locked == ("finger_joint",) and load_robot(task.robot).nv == 3  # the finger is locked
+    assert task.robot_name == "my_arm" and "my_arm" not in ROBOTS
+    description = example_description("template_own_robot")
+    assert description.startswith("Template for your own robot") and len(description) < 250
+
+
+def test_template_explains_every_key() -> None:
+    """Every key of the [robot] table (and of the scenario tables it uses) appears in the template,
+    set or commented out, with a comment."""
+    from hybrid.arm import _ROBOT_KEYS, _SUB_KEYS
+
+    lines = TEMPLATE.read_text().splitlines()
+    for key in (*_ROBOT_KEYS, *(k for keys in _SUB_KEYS.values() for k in keys)):
+        if key in _SUB_KEYS:
+            assert f"[robot.{key}]" in {ln.split("#")[0].strip() for ln in lines}, key
+            continue
+        hits = [ln for ln in lines if ln.lstrip("# ").startswith(f"{key} =")]
+        assert hits and all("#" in ln.lstrip("# ") for ln in hits), key
+
+
+def _own(tmp_path: Path, *edits: tuple[str, str]) -> Path:
+    """The template and its URDF copied to tmp_path/robot/, the TOML lines starting with each
+    ``old`` replaced by ``new`` ("" deletes the line)."""
+    folder = tmp_path / "robot"
+    folder.mkdir(exist_ok=True)
+    (folder / "template_own_robot.urdf").write_text((ROOT / "examples" / "template_own_robot.urdf").read_text())
+    lines = TEMPLATE.read_text().splitlines()
+    for old, new in edits:
+        hits = [i for i, ln in enumerate(lines) if ln.startswith(old)]
+        assert len(hits) == 1, old
+        lines[hits[0]] = new
+    path = folder / "my_robot.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_own_urdf_is_found_relative_to_the_scenario_file(pin, tmp_path: Path, monkeypatch) -> None:
+    from hybrid.arm import load_arm_task
+
+    path = _own(tmp_path)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    task = load_arm_task(Path("..") / "robot" / "my_robot.toml")
+    assert task.spec.urdf == str((tmp_path / "robot" / "template_own_robot.urdf").resolve())
+    absolute = _own(tmp_path, ("urdf = ", f'urdf = "{tmp_path / "robot" / "template_own_robot.urdf"}"'))
+    assert load_arm_task(absolute).spec.urdf == task.spec.urdf
+    assert load_arm_task(path).frame().E.shape == (2, 3)  # task_axes x, z
+
+
+def _xml(tmp_path: Path, name: str, text: str) -> tuple[str, str]:
+    (tmp_path / "robot").mkdir(exist_ok=True)
+    (tmp_path / "robot" / name).write_text(text)
+    return ("urdf = ", f'urdf = "{name}"')
+
+
+URDF_TEXT = (ROOT / "examples" / "template_own_robot.urdf").read_text()
+OWN_ERRORS = {
+    "missing file": ([("urdf = ", 'urdf = "nowhere.urdf"')],
+                     r"robot.urdf: expected a readable URDF file, got '.*nowhere"),
+    "not a string": ([("urdf = ", "urdf = 3")], "robot.urdf: expected the path of a URDF file"),
+    "frame typo": ([("frame = ", 'frame = "tol"')], "robot.frame: .*did you mean 'tool'"),
+    "frame missing": ([("frame = ", "")], "robot.frame: expected a value with robot.urdf"),
+    "q0 missing": ([("q0 = ", "")], "robot.q0: expected a value with robot.urdf"),
+    "q0 length": ([("q0 = ", "q0 = [0.2, 1.0]")], "robot.q0: expected a list of 3 numbers"),
+    "finger not locked": ([("locked = ", "")], "robot.q0: expected a list of 4 numbers"),
+    "locked typo": ([("locked = ", 'locked = ["fingerjoint"]')], r"robot.locked\[0\]: .*did you mean 'finger_joint'"),
+    "locked string": ([("locked = ", 'locked = "finger_joint"')], "robot.locked: expected a list of joint names"),
+    "axes skew": ([("task_axes = ", "task_axes = [[1.0, 0.0, 0.0], [0.0, 0.5, 1.0]]")],
+                  "robot.task_axes: expected orthonormal"),
+    "axes count": ([("task_axes = ", "task_axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1, 0, 0]]")],
+                   "robot.task_axes: expected a list of 1 to 3"),
+    "axes numbers": ([("task_axes = ", 'task_axes = [[1.0, 0.0, "z"]]')], r"robot.task_axes\[0\]\[2\]: expected"),
+    "frame without urdf": ([("urdf = ", ""), ("name = ", 'name = "planar2"'), ("task_axes = ", ""), ("locked = ", "")],
+                           "robot.frame: expected no such key without robot.urdf"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(OWN_ERRORS))
+def test_own_urdf_errors_are_one_line_naming_the_field(pin, tmp_path: Path, capfd: pytest.CaptureFixture,
+                                                        case: str) -> None:
+    from analysis.cli import main
+
+    edits, needle = OWN_ERRORS[case]
+    assert main(["arm", str(_own(tmp_path, *edits))]) == 2
+    err = capfd.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert re.search(needle, err), err
+
+
+@pytest.mark.parametrize("case,text,needle", [
+    ("not xml", "<robot", r"robot.urdf: expected a URDF file \(XML\)"),
+    ("not urdf", "<robots/>", r"robot.urdf: expected a URDF file \(root element <robot>\), got .*<robots>"),
+    ("pinocchio refuses", URDF_TEXT.replace('<joint name="joint2"', '<joint namex="joint2"'),
+     "robot.urdf: expected a URDF that Pinocchio loads, got .*unnamed joint"),
+    ("continuous joint", URDF_TEXT.replace('name="joint3" type="revolute"', 'name="joint3" type="continuous"'),
+     "robot.urdf: expected a URDF of revolute and prismatic joints"),
+    ("massless link", re.sub(r'<link name="(link3|finger)">.*?</link>', r'<link name="\1"/>', URDF_TEXT, flags=re.S),
+     "robot.urdf: expected a URDF whose joint-space inertia D.q. is positive definite"),  # joint3 moves nothing
+])
+def test_bad_urdf_files_are_one_line_naming_the_field(pin, tmp_path: Path, capfd: pytest.CaptureFixture,
+                                                      case: str, text: str, needle: str) -> None:
+    """Including what Pinocchio's URDF parser prints on the C stderr: it goes into the one line."""
+    from analysis.cli import main
+
+    assert main(["arm", str(_own(tmp_path, _xml(tmp_path, "bad.urdf", text)))]) == 2
+    err = capfd.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert re.search(needle, err), err
+
+
+@pytest.mark.slow
+def test_template_own_robot_matches_mujoco(pin, mujoco, tmp_path: Path) -> None:
+    code, doc = _arm_json(tmp_path, "example:template_own_robot", "--mujoco")
+    assert code == 0 and doc["mujoco"]["comparison"]["passed"] is True
+    assert doc["mujoco"]["inertia_mismatch"] < 1e-12  # the locked finger is rigid in both

@@ -114,7 +114,7 @@ def test_every_example_loads(examples_dir: Path) -> None:
     files = sorted(examples_dir.glob("*.toml"))
     assert len(files) >= 20
     for f in files:
-        if f.stem.startswith("arm_"):  # the n-DOF task: a [robot] table on top of the scenario
+        if "[robot]" in f.read_text().splitlines():  # the n-DOF task: a [robot] table on top of the scenario
             with pytest.raises(ScenarioError, match="robot"):
                 load_scenario(f)
             from hybrid.arm import load_arm_task
