@@ -2,6 +2,11 @@
 
 Every function takes the output directory, writes ``figNN_*.png`` and ``figNN_*.csv`` and
 returns a :class:`Figure` record (paths, caption) for the report.
+
+The CSV columns (:func:`write_csv`) follow the convention of :mod:`analysis.columns`: snake_case
+with the unit as suffix, SI symbols in their own case (``time_s``, ``force_m_min_5_N``,
+``velocity_m_max_20_m_per_s``), ``_norm`` for a normalised (dimensionless) quantity. Every value
+in a legend carries its unit (``m_min = 5 kg``, ``ff_max = 1200 N``).
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import numpy as np
 
 from hybrid import FeedforwardSwitching, MassSwitching, Trajectory, simulate
 
+from .columns import check_columns, column
 from .studies import ReboundRow, ellipse, paper_case, quadrant_switching_portrait
 
 __all__ = ["Figure", "write_csv", "force_cases", "phase_ellipses", "quadrant_portrait", "feedforward_policy",
@@ -41,8 +47,12 @@ def _plt():
 
 
 def write_csv(path: Path, columns: dict[str, Sequence[float]]) -> Path:
-    """Columns of equal length (padded with empty cells) as CSV."""
-    names = list(columns)
+    """Columns of equal length (padded with empty cells) as CSV.
+
+    The names must follow :mod:`analysis.columns` (snake_case, the unit as suffix: ``time_s``,
+    ``force_N``, ``velocity_m_per_s``); :func:`analysis.columns.check_columns` raises otherwise.
+    """
+    names = check_columns(columns)
     n = max(len(c) for c in columns.values())
     with path.open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
@@ -58,7 +68,7 @@ def _save(fig, out: Path, stem: str, name: str, title: str, columns: dict[str, S
     png = out / f"{stem}.png"
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    return Figure(name, png, write_csv(out / f"{stem}.csv", columns), title)
+    return Figure(name, png, write_csv(out / f"{stem}.csv", columns), " ".join(title.split()))  # one line
 
 
 _MARKERS = ["-", "o", "x", "D", "s"]
@@ -73,22 +83,30 @@ def _plot_cases(ax, t: np.ndarray, series: list[tuple[str, np.ndarray]], markeve
             ax.plot(t, y, "-", lw=0.8, marker=style, markevery=markevery, ms=4, mfc="none", label=label)
 
 
+def _case(letter: str, param: str, value: float, unit: str, law) -> tuple[str, object, str]:
+    """``(legend label with the unit, law, CSV column)`` of one case of Figs. 5, 6, 9, 13."""
+    return f"{letter}) {param} = {value:g} {unit}", law, column(f"force {param} {value:g}", "N")
+
+
 PAPER_FORCE_CASES = {
     "fig05": ("Fig. 5: force when switching m_min (m_max = 10 kg)",
-              [("a) m_min = 10", MassSwitching(10.0, 10.0)), ("b) m_min = 5", MassSwitching(5.0, 10.0)),
-               ("c) m_min = 1", MassSwitching(1.0, 10.0))]),
+              [_case("a", "m_min", 10, "kg", MassSwitching(10.0, 10.0)),
+               _case("b", "m_min", 5, "kg", MassSwitching(5.0, 10.0)),
+               _case("c", "m_min", 1, "kg", MassSwitching(1.0, 10.0))]),
     "fig06": ("Fig. 6: force when switching m_max (m_min = 10 kg)",
-              [("a) m_max = 10", MassSwitching(10.0, 10.0)), ("b) m_max = 20", MassSwitching(10.0, 20.0)),
-               ("c) m_max = 50", MassSwitching(10.0, 50.0))]),
+              [_case("a", "m_max", 10, "kg", MassSwitching(10.0, 10.0)),
+               _case("b", "m_max", 20, "kg", MassSwitching(10.0, 20.0)),
+               _case("c", "m_max", 50, "kg", MassSwitching(10.0, 50.0))]),
     "fig09": ("Fig. 9: force when switching ff_max (ff_min = 1000 N)",
-              [("a) ff_max = 1000", FeedforwardSwitching(1000.0, 1000.0)),
-               ("b) ff_max = 1200", FeedforwardSwitching(1000.0, 1200.0)),
-               ("c) ff_max = 2000", FeedforwardSwitching(1000.0, 2000.0))]),
+              [_case("a", "ff_max", 1000, "N", FeedforwardSwitching(1000.0, 1000.0)),
+               _case("b", "ff_max", 1200, "N", FeedforwardSwitching(1000.0, 1200.0)),
+               _case("c", "ff_max", 2000, "N", FeedforwardSwitching(1000.0, 2000.0))]),
     "fig13": ("Fig. 13: force when switching ff_min (ff_max = 1000 N)",
-              [("a) ff_min = 1000", FeedforwardSwitching(1000.0, 1000.0)),
-               ("b) ff_min = 800", FeedforwardSwitching(800.0, 1000.0)),
-               ("c) ff_min = 600", FeedforwardSwitching(600.0, 1000.0))]),
+              [_case("a", "ff_min", 1000, "N", FeedforwardSwitching(1000.0, 1000.0)),
+               _case("b", "ff_min", 800, "N", FeedforwardSwitching(800.0, 1000.0)),
+               _case("c", "ff_min", 600, "N", FeedforwardSwitching(600.0, 1000.0))]),
 }
+"""Per figure: its title and its cases ``(legend label, switching law, CSV column)``."""
 
 
 def force_cases(out: Path, name: str, *, duration: float = 0.5, points: int = 5001) -> tuple[Figure, dict]:
@@ -96,8 +114,8 @@ def force_cases(out: Path, name: str, *, duration: float = 0.5, points: int = 50
     plt = _plt()
     title, cases = PAPER_FORCE_CASES[name]
     t = np.linspace(0.0, duration, points)
-    trajs = {label: simulate(paper_case(law, duration=duration)) for label, law in cases}
-    series = [(label, traj.sample(t)["force"]) for label, traj in trajs.items()]
+    trajs = {label: simulate(paper_case(law, duration=duration)) for label, law, _ in cases}
+    series = [(label, trajs[label].sample(t)["force"]) for label, _, _ in cases]
     fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
     _plot_cases(ax, t * 1e3, series, markevery=points // 60)
     for label, traj in trajs.items():
@@ -108,21 +126,23 @@ def force_cases(out: Path, name: str, *, duration: float = 0.5, points: int = 50
     ax.set_ylabel("contact force [N]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    return _save(fig, out, f"{name}_force", name, title, {"t_s": t, **dict(series)}), trajs
+    cols = {"time_s": t, **{col: y for (_, _, col), (_, y) in zip(cases, series, strict=True)}}
+    return _save(fig, out, f"{name}_force", name, title, cols), trajs
 
 
 def phase_ellipses(out: Path) -> list[Figure]:
     """Figs. 2-3: phase ellipses (26)-(30) for three energies, stiffness above / below the mass."""
     plt = _plt()
     figs = []
-    for name, k, m, title in (("fig02", 4.0, 1.0, "Fig. 2: stiffness higher than the mass (k = 4, m = 1)"),
-                              ("fig03", 1.0, 4.0, "Fig. 3: mass higher than the stiffness (k = 1, m = 4)")):
-        fig, ax = plt.subplots(figsize=(5.2, 4.6), constrained_layout=True)
+    for name, k, m, title, size in (
+            ("fig02", 4.0, 1.0, "Fig. 2: stiffness higher than the mass (k = 4, m = 1)", (5.2, 4.6)),
+            ("fig03", 1.0, 4.0, "Fig. 3: mass higher than the stiffness (k = 1, m = 4)", (6.4, 3.8))):  # wide
+        fig, ax = plt.subplots(figsize=size, constrained_layout=True)
         cols = {}
         for E in (0.5, 1.0, 2.0):
             x, v = ellipse(E, k, m)
-            ax.plot(x, v, label=f"E = {E:g}")
-            cols[f"x_E{E:g}"], cols[f"xdot_E{E:g}"] = x, v
+            ax.plot(x, v, label=f"E = {E:g} (normalised)")
+            cols[column(f"position energy {E:g} norm")], cols[column(f"velocity energy {E:g} norm")] = x, v
         ax.set_xlabel("position x (normalised)")
         ax.set_ylabel("velocity xdot (normalised)")
         ax.set_aspect("equal")
@@ -138,8 +158,8 @@ def quadrant_portrait(out: Path) -> Figure:
     """Fig. 4: quadrant switching of mass and stiffness makes a conservative system dissipative."""
     plt = _plt()
     x, v, crossings = quadrant_switching_portrait(4.0, 1.0, 4.0, 1.0, 0.0, 0.1)
-    title = ("Fig. 4: high mass and low stiffness in the even quadrants (k=1, m=4),\n"
-             "the opposite in the odd ones (k=4, m=1); start (0, 0.1)")
+    title = ("Fig. 4: high mass and low stiffness in the even quadrants (k = 1, m = 4),\n"
+             "the opposite in the odd ones (k = 4, m = 1); start (0, 0.1)")  # the caption is one line (_save)
     fig, ax = plt.subplots(figsize=(5.6, 4.8), constrained_layout=True)
     ax.plot(x, v, lw=1.2)
     ax.plot([c[0] for c in crossings], [c[1] for c in crossings], "o", ms=4, label="axis crossings")
@@ -149,7 +169,7 @@ def quadrant_portrait(out: Path) -> Figure:
     ax.set_ylabel("velocity xdot (normalised)")
     ax.set_title(title, fontsize=8)
     ax.legend(fontsize=8)
-    return _save(fig, out, "fig04_quadrant_switching", "fig04", title, {"x": x, "xdot": v})
+    return _save(fig, out, "fig04_quadrant_switching", "fig04", title, {"position_norm": x, "velocity_norm": v})
 
 
 def feedforward_policy(out: Path, name: str, policy: str, title: str, *, duration: float = 0.5,
@@ -168,7 +188,7 @@ def feedforward_policy(out: Path, name: str, policy: str, title: str, *, duratio
     ax.set_ylabel("force [N]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    cols = {"t_s": t, "force_N": s["force"], "feedforward_N": s["feedforward"]}
+    cols = {"time_s": t, "force_N": s["force"], "feedforward_N": s["feedforward"]}
     return _save(fig, out, name, name.split("_")[0], title, cols), traj
 
 
@@ -187,7 +207,8 @@ def rebound_figure(out: Path, name: str, rows: list[ReboundRow], title: str, uni
             ax.plot(t * 1e3, v, "-", lw=1.4, label=label)
         else:
             ax.plot(t * 1e3, v, "-", lw=0.8, marker=style, markevery=40, ms=4, mfc="none", label=label)
-        cols[f"t_s_{r.parameter:g}"], cols[f"v_{r.parameter:g}"] = t, v
+        cols[column(f"time {r.label} {r.parameter:g}", "s")] = t
+        cols[column(f"velocity {r.label} {r.parameter:g}", "m/s")] = v
     ax.axhline(0, color="0.7", lw=0.5)
     ax.set_xlabel("time since the contact loss [ms]")
     ax.set_ylabel("velocity [m/s]")
@@ -215,7 +236,7 @@ def sliding_phase_plane(out: Path, traj: Trajectory) -> Figure:
     title = "Sliding regime of law (56) on the phase plane (ff 1000/1200 N, Fig. 9b)"
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    cols = {"t_s": t, "position_m": s["position"], "velocity_m_s": s["velocity"]}
+    cols = {"time_s": t, "position_m": s["position"], "velocity_m_per_s": s["velocity"]}
     return _save(fig, out, "sliding_phase_plane", "sliding", title, cols)
 
 
@@ -243,7 +264,7 @@ def certified_decay(out: Path, cert_doc: dict, traj: Trajectory) -> Figure:
     title = "Energy decay of the mass-switched run (m 10/20 kg) with the certified rate"
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    cols = {"t_s": t, "V": V, "certified_bound": bound, "exact_rate_envelope": exact}
+    cols = {"time_s": t, "lyapunov_norm": V, "certified_bound_norm": bound, "exact_rate_envelope_norm": exact}
     return _save(fig, out, "certified_decay", "decay", title, cols)
 
 
@@ -260,9 +281,9 @@ def noise_figure(out: Path, t: np.ndarray, ideal: np.ndarray, noisy_mean: np.nda
     ax.plot(t * 1e3, no_switch, ":", lw=1.2, label="no switching (10 kg)")
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("contact force [N]")
-    title = f"Fig. 8: accelerometer noise (ADXL330 z, {bandwidth:g} Hz) on the mass switching"
+    title = f"Fig. 8: accelerometer noise (ADXL330 z, {bandwidth / 1e6:g} MHz) on the mass switching"
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    cols = {"t_s": t, "ideal_N": ideal, "noisy_mean_N": noisy_mean, "noisy_min_N": noisy_lo,
-            "noisy_max_N": noisy_hi, "no_switching_N": no_switch}
+    cols = {"time_s": t, "force_ideal_N": ideal, "force_noisy_mean_N": noisy_mean, "force_noisy_min_N": noisy_lo,
+            "force_noisy_max_N": noisy_hi, "force_no_switching_N": no_switch}
     return _save(fig, out, "fig08_noise", "fig08", title, cols)

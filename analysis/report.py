@@ -28,7 +28,8 @@ from . import figures as F
 from .examples_index import example_names, load_example
 from .studies import paper_case, rebound_study, summarize
 
-__all__ = ["Claim", "Report", "reproduce", "certificate_verdict", "midpoint_verdict", "mass_impact_verdict",
+__all__ = ["Claim", "Report", "reproduce", "render_markdown", "render_html", "certificate_verdict",
+           "midpoint_verdict", "mass_impact_verdict",
            "duration_verdict", "fig13_verdict", "VERDICTS"]
 
 
@@ -167,15 +168,15 @@ def _derivations(rep: Report, pdf: bool) -> None:
                      f"PDF {'written' if (rep.out / 'derivations' / 'derivations.pdf').exists() else 'not written'}.")
     for category, title in (("mathematical", "Mathematical errata (equations that differ from the derivation)"),
                             ("notation", "Notation slips (a symbol-level correction makes the equation verified)")):
-        rows = [[str(e["number"]), e["verdict"], e["note"][:160]] for e in doc["equations"]
+        rows = [[str(e["number"]), e["verdict"], e["note"]] for e in doc["equations"]
                 if e.get("category") == category]
         rep.tables[title] = (["eq.", "verdict", "note"], rows)
     for c in doc["claims"]:
         eqs = ", ".join(f"({n})" for n in c.get("equations", [])) or "text"
         scope = " [at the paper's values only]" if c.get("scope", "general") != "general" else ""
         reason = f" [{c['verdict']}: {c['reason']}]" if c.get("reason") else ""
-        rep.claims.append(Claim(f"[{c['id']}] (algebra)", eqs, c["statement"][:240],
-                                c.get("note", "")[:300] + scope + reason, c["verdict"]))
+        rep.claims.append(Claim(f"[{c['id']}] (algebra)", eqs, c["statement"],  # never shortened (P10)
+                                c.get("note", "") + scope + reason, c["verdict"]))
 
 
 def _sliding_checks(rep: Report) -> None:
@@ -482,12 +483,90 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
     return rep
 
 
-def _md_table(head: list[str], rows: list[list[str]]) -> str:
-    def esc(s: str) -> str:
-        return str(s).replace("|", "\\|").replace("\n", " ")
+FOLD = 240
+"""Cells longer than this many characters are folded: ``<details><summary>first sentence</summary>full
+text</details>`` (HTML, and the Markdown, where GitHub renders it); the text is never shortened."""
 
-    lines = ["| " + " | ".join(esc(h) for h in head) + " |", "|" + "---|" * len(head)]
-    lines += ["| " + " | ".join(esc(c) for c in row) + " |" for row in rows]
+SECTIONS = (("claims", "Claims"), ("errata", "Errata"), ("sliding-checks", "Sliding checks"),
+            ("certificates", "Certificates"), ("studies", "Studies"), ("figures", "Figures"),
+            ("time", "Time per step"))
+"""The navigation bar of ``report.html``: section id and link text."""
+_TABLE_IDS = (("Mathematical errata", "errata"), ("Notation slips", "notation-slips"),
+              ("Sliding checks", "sliding-checks"), ("Stability certificates", "certificates"),
+              ("Force studies", "studies"))
+
+CSV_NOTE = ("Every figure's data is in the CSV file named under it. CSV column names are snake_case with the "
+            "unit as suffix, SI symbols in their own case: time_s, force_N, velocity_m_per_s, "
+            "force_m_min_5_N (the force of the case m_min = 5 kg); a normalised (dimensionless) quantity ends "
+            "in _norm (analysis.columns).")
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line (a heading, a caption): every run of whitespace, newlines too, as one space."""
+    return " ".join(str(text).split())
+
+
+def _slug(title: str) -> str:
+    """The id of a section from its title (a table of :attr:`Report.tables`)."""
+    for prefix, ident in _TABLE_IDS:
+        if title.startswith(prefix):
+            return ident
+    head = title.split("(")[0]
+    return "-".join("".join(ch if ch.isalnum() else " " for ch in head.lower()).split()) or "section"
+
+
+def _figure_order(fig: F.Figure) -> tuple[int, int]:
+    """The paper's figures in its order (Fig. 2, 3, 4, ..., 17; a variant after its figure), then ours."""
+    name = fig.name
+    if name.startswith("fig") and name[3:5].isdigit():
+        return 0, int(name[3:5])
+    return 1, 0
+
+
+_ABBREVIATIONS = ("e.g", "i.e", "Fig", "Figs", "Eq", "Eqs", "vs", "cf", "approx")
+
+
+def _summary(text: str) -> str:
+    """The first sentence of ``text`` (the summary of a folded cell): up to the first ``. `` or ``; ``
+    outside parentheses, after 40 characters, that is not an abbreviation (``e.g.``, ``Fig.``) or an
+    ellipsis; the first words and "..." when no sentence ends early enough. The cell's full text follows
+    it in the ``<details>``: the summary is a preview, not a shortened text."""
+    depth = 0
+    for i, ch in enumerate(text):
+        depth += (ch in "([") - (ch in ")]")
+        if depth or i < 40 or ch not in ".;" or text[i + 1:i + 2] != " " or text[i - 1] == ".":
+            continue
+        if ch == "." and text[:i].split()[-1].lstrip("(") in _ABBREVIATIONS:
+            continue
+        if i + 1 <= 0.8 * len(text):
+            return text[:i + 1]
+        break
+    out = ""
+    for w in text.split():
+        if len(out) + len(w) + 1 > 120:
+            break
+        out = f"{out} {w}" if out else w
+    return out + " ..."
+
+
+def _md_cell(text: str) -> str:
+    text = _one_line(text).replace("|", "\\|")
+    if len(text) <= FOLD:
+        return text
+    return f"<details><summary>{_summary(text)}</summary>{text}</details>"
+
+
+def _html_cell(text: str) -> str:
+    text = _one_line(text)
+    if len(text) <= FOLD:
+        return html.escape(text)
+    return (f"<details><summary><span>{html.escape(_summary(text))}</span></summary>"
+            f"{html.escape(text)}</details>")
+
+
+def _md_table(head: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(_md_cell(h) for h in head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
@@ -497,19 +576,46 @@ def _claim_summary(claims: list[Claim]) -> str:
     return "Claims: " + ", ".join(f"{n} {v.replace('_', ' ')}" for v, n in counts.items()) + "."
 
 
-def _write(rep: Report) -> None:
+_CLAIM_HEAD = ["claim", "where", "the paper", "measured", "verdict"]
+TITLE = "impedance-switching: the paper reproduced"
+
+
+def render_markdown(rep: Report) -> str:
+    """``report.md``: every heading on one line, every cell in full (long ones folded), the figures in
+    the paper's order."""
     claims = [[c.claim, c.where, c.paper, c.measured, c.verdict] for c in rep.claims]
-    summary = _claim_summary(rep.claims)
-    md = ["# impedance-switching: the paper reproduced", "", summary, ""]
-    md += [f"- {n}" for n in rep.notes] + [""]
-    md += ["## The paper's claims", "", _md_table(["claim", "where", "the paper", "measured", "verdict"], claims), ""]
+    md = [f"# {TITLE}", "", _claim_summary(rep.claims), ""]
+    md += [f"- {_one_line(n)}" for n in rep.notes] + [""]
+    md += ["## The paper's claims", "", _md_table(_CLAIM_HEAD, claims), ""]
     for title, (head, rows) in rep.tables.items():
-        md += [f"## {title}", "", _md_table(head, rows), ""]
-    md += ["## Figures", ""]
-    for f in rep.figures:
-        md += [f"### {f.caption}", "", f"![{f.name}]({f.png.name})", "", f"Data: `{f.csv.name}`", ""]
+        md += [f"## {_one_line(title)}", "", _md_table(head, rows), ""]
+    md += ["## Figures", "", CSV_NOTE, ""]
+    for f in sorted(rep.figures, key=_figure_order):
+        md += [f"### {_one_line(f.caption)}", "", f"![{f.name}]({f.png.name})", "", f"Data: `{f.csv.name}`", ""]
     md += ["## Time per step", "", _md_table(["step", "seconds"], [[k, f"{v:.1f}"] for k, v in rep.seconds.items()])]
-    (rep.out / "report.md").write_text("\n".join(md) + "\n", encoding="utf-8")
+    return "\n".join(md) + "\n"
+
+
+_CSS = (
+    "html{scroll-padding-top:3.5em}"
+    "body{font-family:sans-serif;max-width:1200px;margin:0 auto;padding:0 1em 2em;color:#222;line-height:1.4}"
+    "nav{position:sticky;top:0;z-index:1;background:#fff;border-bottom:1px solid #ccc;padding:.6em 0;"
+    "display:flex;flex-wrap:wrap;gap:.3em 1.2em;font-size:14px}"
+    "nav a{color:#1a4f8b;text-decoration:none}nav a:hover{text-decoration:underline}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:13px}table.wide{width:100%}"
+    "td,th{border:1px solid #ccc;padding:4px 6px;vertical-align:top;text-align:left;overflow-wrap:break-word}"
+    "th{background:#f0f0f0}td.verdict{white-space:nowrap}.confirmed{background:#e3f6e3}.contradicted{background:#fbe3e3}"
+    ".refined{background:#fff4d6}.not_checkable,.editorial{background:#eeeeee}"
+    "summary{cursor:pointer}summary::after{content:' more';color:#1a4f8b}"
+    "details[open] summary span{display:none}details[open] summary::after{content:'less'}"
+    "img{max-width:100%;height:auto;border:1px solid #ddd}figure{margin:1.5em 0}"
+    "figcaption{font-size:14px;margin-top:.3em}"
+)
+
+
+def render_html(rep: Report) -> str:
+    """``report.html``: self-contained (figures embedded), a navigation bar to the sections, every cell in
+    full (long ones folded in ``<details>``), the figures in the paper's order."""
 
     def table(head: list[str], rows: list[list[str]], verdict_col: int | None = None) -> str:
         h = "".join(f"<th>{html.escape(x)}</th>" for x in head)
@@ -517,27 +623,42 @@ def _write(rep: Report) -> None:
         for row in rows:
             cells = []
             for i, c in enumerate(row):
-                cls = f' class="{html.escape(c)}"' if i == verdict_col else ""
-                cells.append(f"<td{cls}>{html.escape(str(c))}</td>")
+                cls = f' class="verdict {html.escape(c)}"' if i == verdict_col else ""
+                cells.append(f"<td{cls}>{_html_cell(str(c))}</td>")
             body.append("<tr>" + "".join(cells) + "</tr>")
-        return f"<table><tr>{h}</tr>{''.join(body)}</table>"
+        wide = any(len(str(c)) > 60 for row in rows for c in row)  # prose: the full width; numbers: their own
+        return f"<table{' class=wide' if wide else ''}><tr>{h}</tr>{''.join(body)}</table>"
 
-    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>impedance-switching report</title><style>",
-             "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
-             "table{border-collapse:collapse;margin:1em 0;font-size:13px}td,th{border:1px solid #ccc;padding:4px 6px;"
-             "vertical-align:top}th{background:#f0f0f0}.confirmed{background:#e3f6e3}.contradicted{background:#fbe3e3}"
-             ".refined{background:#fff4d6}.not_checkable,.editorial{background:#eeeeee}"
-             "img{max-width:100%;border:1px solid #ddd}figure{margin:1.5em 0}",
-             "</style></head><body>", "<h1>impedance-switching: the paper reproduced</h1>",
-             f"<p>{html.escape(summary)}</p><ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in rep.notes)
-             + "</ul>", "<h2>The paper's claims</h2>",
-             table(["claim", "where", "the paper", "measured", "verdict"], claims, verdict_col=4)]
+    claims = [[c.claim, c.where, c.paper, c.measured, c.verdict] for c in rep.claims]
+    ids = {_slug(t) for t in rep.tables} | {"claims", "figures", "time"}
+    nav = "".join(f"<a href='#{i}'>{html.escape(text)}</a>" for i, text in SECTIONS if i in ids)
+    parts = [f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(TITLE)}</title>"
+             "<meta name='viewport' content='width=device-width, initial-scale=1'>",
+             f"<style>{_CSS}</style></head><body>", f"<nav aria-label='sections'>{nav}</nav>",
+             f"<h1>{html.escape(TITLE)}</h1>",
+             f"<p>{html.escape(_claim_summary(rep.claims))}</p><ul>"
+             + "".join(f"<li>{html.escape(_one_line(n))}</li>" for n in rep.notes) + "</ul>",
+             "<section id='claims'><h2>The paper's claims</h2>", table(_CLAIM_HEAD, claims, verdict_col=4),
+             "</section>"]
+    seen: set[str] = set()
     for title, (head, rows) in rep.tables.items():
-        parts += [f"<h2>{html.escape(title)}</h2>", table(head, rows)]
-    parts.append("<h2>Figures</h2>")
-    for f in rep.figures:
+        ident = _slug(title)
+        attr = "" if ident in seen else f" id='{ident}'"  # the first section of a kind (ids are unique)
+        seen.add(ident)
+        parts += [f"<section{attr}><h2>{html.escape(_one_line(title))}</h2>", table(head, rows), "</section>"]
+    parts.append(f"<section id='figures'><h2>Figures</h2><p>{html.escape(CSV_NOTE)}</p>")
+    for f in sorted(rep.figures, key=_figure_order):
         data = base64.b64encode(f.png.read_bytes()).decode("ascii")
-        parts.append(f"<figure><img alt='{html.escape(f.name)}' src='data:image/png;base64,{data}'>"
-                     f"<figcaption>{html.escape(f.caption)} (data: {html.escape(f.csv.name)})</figcaption></figure>")
+        caption = html.escape(_one_line(f.caption))
+        parts.append(f"<figure><img alt='{html.escape(f.name)}: {caption}' src='data:image/png;base64,{data}'>"
+                     f"<figcaption>{caption} (data: {html.escape(f.csv.name)})</figcaption></figure>")
+    parts.append("</section><section id='time'><h2>Time per step</h2>"
+                 + table(["step", "seconds"], [[k, f"{v:.1f}"] for k, v in rep.seconds.items()]) + "</section>")
     parts.append("</body></html>")
-    (rep.out / "report.html").write_text("\n".join(parts), encoding="utf-8")
+    return "\n".join(parts) + "\n"
+
+
+def _write(rep: Report) -> None:
+    rep.figures[:] = sorted(rep.figures, key=_figure_order)
+    (rep.out / "report.md").write_text(render_markdown(rep), encoding="utf-8")
+    (rep.out / "report.html").write_text(render_html(rep), encoding="utf-8")

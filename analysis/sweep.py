@@ -29,6 +29,14 @@ certified_rate     1/s    the decay rate certified by a piecewise-quadratic Lyap
                           ``certified_rate_note`` says which
 ================== ====== ==========================================================================
 
+The CSV (:meth:`SweepResult.csv_text`) has one row per parameter set; its column names follow
+:mod:`analysis.columns` (snake_case, the unit as suffix): the ``--vary`` keys with ``.`` as ``_``
+and their unit (``switching.feedforward.max`` -> ``switching_feedforward_max_N``), the metrics with
+theirs (``first_peak_N``, ``sliding_time_s``, ``settling_time_s``, ``final_force_error``,
+``certified_rate_per_s``), then ``status`` and ``certified_rate_note``. In a heatmap a grey cell is
+NaN, and the legend under it says why (an invalid parameter set, a failed run, or the metric's own
+reason: no peak, no sliding regime, ``f(T) = 0``, ``ff = 0``, no certificate).
+
 The chunks are the same whatever runs them (serially, in local processes, on a dask cluster) and
 every run of a batch is computed independently of the others, so the results do not depend on the
 executor. The certificates of a process reuse one compiled cvxpy problem whose data (the vertex
@@ -44,6 +52,7 @@ import io
 import itertools
 import math
 import sys
+import textwrap
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -407,13 +416,22 @@ class SweepResult:
         """The metric as an array of shape ``(num_0, num_1, ...)``."""
         return self.column(metric).reshape(tuple(a.num for a in self.axes))
 
+    def columns(self) -> list[str]:
+        """The CSV header (:mod:`analysis.columns`): the axes and the metrics with their units, ``status``
+        and, with ``certified_rate``, ``certified_rate_note``."""
+        from .columns import check_columns, column
+
+        noted = "certified_rate" in self.metrics
+        return check_columns([column(a.key, a.unit) for a in self.axes]
+                             + [column(m, METRICS[m]) for m in self.metrics] + ["status"]
+                             + (["certified_rate_note"] if noted else []))
+
     def csv_text(self) -> str:
         """The CSV document: one row per parameter set (the varied values, the metrics, the status)."""
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         noted = "certified_rate" in self.metrics
-        writer.writerow([a.key for a in self.axes] + list(self.metrics) + ["status"]
-                        + (["certified_rate_note"] if noted else []))
+        writer.writerow(self.columns())
         notes = self.notes or ("",) * len(self.status)
         for point, values, status, note in zip(self.points, self.values, self.status, notes, strict=True):
             writer.writerow([repr(float(x)) for x in point] + [repr(float(x)) for x in values] + [status]
@@ -425,46 +443,96 @@ class SweepResult:
         path.write_bytes(self.csv_text().encode("utf-8"))
         return path
 
+    def nan_reasons(self, metric: str) -> list[str]:
+        """Why the metric is NaN where it is (the grey cells of its heatmap): one phrase per reason
+        present, in a fixed order; ``[]`` if it is never NaN. Over the whole grid (see :meth:`write_heatmaps`
+        for the plotted slice)."""
+        return _nan_reasons(metric, self.column(metric), self.status, self.notes)
+
     def write_heatmaps(self, directory: str | Path) -> list[Path]:
         """One PNG per metric: a heatmap over the first two axes (a line over one axis; further axes
-        at their first value)."""
+        at their first value). Grey cells (gaps in a line) are NaN; a legend under the plot says why."""
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        from matplotlib.patches import Patch
 
         directory = Path(directory)
         paths = []
+        shape = tuple(a.num for a in self.axes)
+        status = np.array(self.status, dtype=object).reshape(shape)
+        notes = np.array(self.notes or ("",) * len(self.status), dtype=object).reshape(shape)
         for metric in self.metrics:
             unit = METRICS[metric]
             data = self.grid(metric)
             extra = self.axes[2:]
+            shown_status, shown_notes = status, notes
             if extra:
-                data = data[(slice(None), slice(None)) + (0,) * len(extra)]
+                where = (slice(None), slice(None)) + (0,) * len(extra)
+                data, shown_status, shown_notes = data[where], status[where], notes[where]
+            reasons = _nan_reasons(metric, data.ravel(), tuple(shown_status.ravel()), tuple(shown_notes.ravel()))
             fig, ax = plt.subplots(figsize=(7.0, 5.0))
-            fig.subplots_adjust(left=0.14, right=0.97, bottom=0.11, top=0.92)
+            fig.subplots_adjust(left=0.14, right=0.97, bottom=0.11 + 0.04 * (1 + len(reasons)) if reasons else 0.11,
+                                top=0.92)
             if len(self.axes) == 1:
                 ax.plot(self.axes[0].values, data, marker=".", lw=1.0)
                 ax.set_xlabel(self.axes[0].label)
                 ax.set_ylabel(f"{metric} [{unit}]")
+                what = "gaps (NaN)"
             else:
                 a0, a1 = self.axes[0], self.axes[1]
                 e0, e1 = _edges(a0.values), _edges(a1.values)  # linear grids: cells of equal size
-                cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")  # NaN: invalid, failed, no value
+                cmap = matplotlib.colormaps["viridis"].with_extremes(bad=NAN_GREY)  # NaN: see the legend
                 image = ax.imshow(np.ma.masked_invalid(data.T), origin="lower", aspect="auto", interpolation="nearest",
                                   extent=(e0[0], e0[-1], e1[0], e1[-1]), cmap=cmap)
                 fig.colorbar(image, ax=ax, label=f"{metric} [{unit}]")
                 ax.set_xlabel(a0.label)
                 ax.set_ylabel(a1.label)
+                what = "grey (NaN)"
+            if reasons:
+                text = "\n".join([f"{what}:", *(textwrap.fill(r, 95) for r in reasons)])
+                ax.legend(handles=[Patch(facecolor=NAN_GREY, edgecolor="0.5", label=text)], loc="upper left",
+                          bbox_to_anchor=(-0.12, -0.11), fontsize=8, frameon=False, handlelength=1.5)
             title = metric
             if extra:
-                title += " at " + ", ".join(f"{a.key} = {a.values[0]:g}" for a in extra)
+                title += " at " + ", ".join(f"{a.key} = {a.values[0]:g} {a.unit}".rstrip() for a in extra)
             ax.set_title(title)
             path = directory / f"{metric}.png"
             fig.savefig(path, dpi=110)
             plt.close(fig)
             paths.append(path)
         return paths
+
+
+NAN_GREY = "0.85"
+"""The colour of a NaN cell in a heatmap."""
+_NAN_MEANING = {
+    "first_peak": "no force peak in the run",
+    "sliding_time": "no sliding regime in the run",
+    "settling_time": "final force f(T) = 0 N (no band to settle in)",
+    "final_force_error": "ff = 0 N (no relative error)",
+    "certified_rate": "no certificate (the reason is in the CSV column certified_rate_note)",
+}
+
+
+def _nan_reasons(metric: str, values: np.ndarray, status: Sequence[str], notes: Sequence[str]) -> list[str]:
+    """The reasons of the NaN ``values`` of ``metric``: one phrase per kind present, with its count
+    (for ``certified_rate``, the kinds of ``notes``: ``not covered``, ``not certified``, ...)."""
+    counts: dict[str, int] = {}
+    for value, st, note in zip(values, status, notes, strict=True):
+        if not math.isnan(value):
+            continue
+        if st.startswith("invalid"):
+            kind = "invalid parameter set (e.g. min > max; CSV column status)"
+        elif st.startswith("failed"):
+            kind = "the run failed (CSV column status)"
+        elif metric == "certified_rate" and note:
+            kind = f"{note.split(':')[0]} (CSV column certified_rate_note)"
+        else:
+            kind = _NAN_MEANING.get(metric, "no value")
+        counts[kind] = counts.get(kind, 0) + 1
+    return [f"{kind}: {n} cell{'s' if n > 1 else ''}" for kind, n in counts.items()]
 
 
 def _edges(values: np.ndarray) -> np.ndarray:

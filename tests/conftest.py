@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -46,3 +47,55 @@ def paper_scenario(*laws, duration: float = 0.5, **sim) -> Scenario:
 @pytest.fixture
 def examples_dir() -> Path:
     return EXAMPLES
+
+
+# -- one `impswitch reproduce --quick` for the session (the report tests, the browser test) ----------------
+# While it runs, every matplotlib figure that is closed has its legend texts recorded (the report's
+# figures are closed right after they are saved), so the legend tests read the very figures that the
+# report shows, at no extra cost.
+
+
+@dataclass
+class Reproduced:
+    """The output directory of the session's ``reproduce --quick`` and what its figures showed."""
+
+    out: Path
+    legends: dict[str, list[str]] = field(default_factory=dict)  # axes title -> legend texts
+
+
+def legend_texts(fig) -> dict[str, list[str]]:
+    """``{axes title: legend texts}`` of every axes of ``fig`` that has a legend."""
+    out = {}
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None:
+            out[ax.get_title() or f"axes {len(out)}"] = [t.get_text() for t in legend.get_texts()]
+    return out
+
+
+@pytest.fixture(scope="session")
+def reproduced(tmp_path_factory: pytest.TempPathFactory) -> Reproduced:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from analysis.cli import main
+
+    rep = Reproduced(tmp_path_factory.mktemp("report"))
+    real_close = plt.close
+
+    def close(fig=None):
+        if fig is not None and hasattr(fig, "axes"):
+            rep.legends.update(legend_texts(fig))
+        return real_close(fig)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(plt, "close", close)
+        assert main(["reproduce", "--out", str(rep.out), "--quick", "--quiet"]) == 0
+    return rep
+
+
+@pytest.fixture(scope="session")
+def report_dir(reproduced: Reproduced) -> Path:
+    return reproduced.out

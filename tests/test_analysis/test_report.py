@@ -15,11 +15,7 @@ FIGURES = ["fig02_ellipses", "fig03_ellipses", "fig04_quadrant_switching", "fig0
            "sliding_phase_plane", "certified_decay", "fig08_noise"]
 
 
-@pytest.fixture(scope="module")
-def report_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("report")
-    assert main(["reproduce", "--out", str(out), "--quick"]) == 0
-    return out
+# ``report_dir``: one ``reproduce --quick`` for the session (tests/conftest.py)
 
 
 @pytest.mark.parametrize("name", FIGURES)

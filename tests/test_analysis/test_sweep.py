@@ -131,8 +131,8 @@ def test_sweep_command_writes_csv_and_heatmaps(tmp_path: Path, capsys: pytest.Ca
     assert impswitch("sweep", str(FF), "--vary", "switching.feedforward.max=1000:2000:11",
                      "--vary", "switching.feedforward.min=500:1300:5", "--out", str(out), "--quiet") == 0
     lines = (out / "sweep.csv").read_text().splitlines()
-    assert lines[0] == ("switching.feedforward.max,switching.feedforward.min,first_peak,sliding_time,"
-                        "settling_time,final_force_error,status")
+    assert lines[0] == ("switching_feedforward_max_N,switching_feedforward_min_N,first_peak_N,sliding_time_s,"
+                        "settling_time_s,final_force_error,status")  # analysis.columns: the unit as suffix
     assert len(lines) == 1 + 55
     assert lines[1].startswith("1000.0,500.0,") and lines[1].endswith(",ok")
     rows = list(csv.reader(lines[1:]))
