@@ -21,7 +21,7 @@ __all__ = ["add_derive_parser", "run_derive"]
 
 
 def add_derive_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Add the ``derive`` subcommand (``--out DIR`` required, ``--no-pdf``) to ``subparsers``.
+    """Add the ``derive`` subcommand (``--out DIR`` required, ``--no-pdf``, ``--quiet``) to ``subparsers``.
 
     Parameters
     ----------
@@ -40,9 +40,34 @@ def add_derive_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     p.add_argument("--no-pdf", action="store_true", help="do not compile derivations.pdf")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     add_overwrite_option(p)
     p.set_defaults(func=run_derive)
     return p
+
+
+class _StepBar:
+    """A tqdm bar on stderr over the steps of :func:`proofs.write_outputs` (every equation, every
+    claim, the files, the PDF); the label of the step under way is shown after the bar.
+    ``quiet`` disables it (nothing is written)."""
+
+    def __init__(self, total: int, *, quiet: bool) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, desc="derive", unit="step", disable=quiet, dynamic_ncols=True)
+        self.started = False
+
+    def __call__(self, label: str) -> None:
+        """A step starts: the previous one is done."""
+        if self.started:
+            self.bar.update()
+        self.started = True
+        self.bar.set_postfix_str(label)
+
+    def close(self) -> None:
+        if self.started:
+            self.bar.update()
+        self.bar.close()
 
 
 def run_derive(args: argparse.Namespace) -> int:
@@ -66,8 +91,12 @@ def run_derive(args: argparse.Namespace) -> int:
     out = OutputDir("--out", args.out, "derive", overwrite=getattr(args, "overwrite", False))
     pdf = not args.no_pdf and shutil.which("pdflatex") is not None  # as proofs.write_outputs decides
     out.check(DERIVE_FILES if pdf else DERIVE_FILES[:2])
-    with out as stage:
-        result = proofs.write_outputs(stage, pdf=not args.no_pdf)
+    bar = _StepBar(proofs.output_steps(pdf=not args.no_pdf), quiet=getattr(args, "quiet", False))
+    try:
+        with out as stage:
+            result = proofs.write_outputs(stage, pdf=not args.no_pdf, progress=bar)
+    finally:
+        bar.close()
     report = result.report
     counts = {v: len(report.numbers(v)) for v in Verdict}
     differs = ", ".join(f"({n})" for n in report.numbers(Verdict.DIFFERS)) or "none"

@@ -81,6 +81,7 @@ _EXPORTS = {
     "sign_table": "claims",
     "to_latex": "latex",
     "write_outputs": "latex",
+    "output_steps": "latex",
 }
 
 __all__ = list(_EXPORTS)
@@ -104,7 +105,15 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .derivations import Derivation, derive, derive_all, feedforward_sliding_margin_symbolic  # noqa: F401
     from .errors import LatexError  # noqa: F401
     from .exact import ExactCheck  # noqa: F401
-    from .latex import Outputs, compile_pdf, render_errata, render_tex, to_latex, write_outputs  # noqa: F401
+    from .latex import (  # noqa: F401
+        Outputs,
+        compile_pdf,
+        output_steps,
+        render_errata,
+        render_tex,
+        to_latex,
+        write_outputs,
+    )
     from .paper import EQUATIONS, QUOTES, TABLES, Printed, PrintedTable, printed  # noqa: F401
     from .rebound import Rebound, feedforward_rebound, impact_velocity, mass_rebound, phase1, rebound  # noqa: F401
     from .sampled_certificate import SampleRateSearch, find_min_sample_rate  # noqa: F401

@@ -693,7 +693,7 @@ def _claim_61_sign() -> Claim:
         r"\dot{x}(t) = \ddot{x}(t_{sw})\,\varphi(t - t_{sw}),\ \varphi(0) = 0,\ \varphi'(0) = 1:\ "
         r"\dot{x}(t_{sw-}) > 0 > \dot{x}(t_{sw+}) \Leftrightarrow \ddot{x}(t_{sw}) < 0",
         "The flow is affine; from a state on xdot = 0 the velocity is xddot(t_sw) times one fixed function "
-        f"phi of the elapsed time (on the surface x - x_inf = {_L(sp.cancel((x - sp.solve(a, x)[0]) / a))} "
+        f"phi of the elapsed time (on the surface x - x_inf = {sp.sstr(sp.cancel((x - sp.solve(a, x)[0]) / a))} "
         "xddot). So a + -> - crossing needs xddot < 0 and a - -> + crossing xddot > 0 (66); xddot = 0 on the "
         "surface is the rest point, which does not cross.",
         reason="" if proved else "the velocity along the flow is not a multiple of xddot on the surface",
@@ -1134,7 +1134,18 @@ _CHECKS: tuple[Callable[[], Claim], ...] = (
 )
 
 
-def check_claims() -> tuple[Claim, ...]:
-    """Every claim, sorted by first equation number, then id."""
-    claims = [check() for check in _CHECKS]
+N_CLAIMS = len(_CHECKS)
+"""How many claims :func:`check_claims` checks."""
+
+
+def check_claims(progress: Callable[[str], None] | None = None) -> tuple[Claim, ...]:
+    """Every claim, sorted by first equation number, then id.
+
+    ``progress``, if given, is called with a label (``"claim 3/39"``) as each check starts.
+    """
+    claims = []
+    for number, check in enumerate(_CHECKS, 1):
+        if progress is not None:
+            progress(f"claim {number}/{N_CLAIMS}")
+        claims.append(check())
     return tuple(sorted(claims, key=lambda c: (c.equations[0], c.id)))

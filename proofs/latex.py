@@ -4,20 +4,27 @@ Rendering is kept apart from the algebra: this module only formats a
 :class:`proofs.verdicts.Report`. Both outputs are deterministic (same bytes on every run):
 no timestamps, fixed orders (equations by number, claims by first equation then id).
 
-The LaTeX needs only the ``article`` class and ``amsmath``.
+The LaTeX needs only the ``article`` class and ``amsmath``. What is printed stays what was
+checked: a long derived formula is cut into the lines of an amsmath ``split`` between its
+tokens (:func:`proofs.texlayout.break_math`: the lines joined are ``to_latex`` of the checked
+object), and the symbols that the notes name in plain text (``K_e``, ``xdot``) are set as math
+in the PDF only; ``errata.json`` keeps the plain text and the unbroken LaTeX.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import sympy as sp
 
+from . import symbols as _symbols
 from .claims import Claim, ClaimVerdict
 from .compare import Verdict
 from .errors import LatexError
@@ -40,9 +47,22 @@ from .symbols import (
     xdot_inf,
     xdot_max,
 )
-from .verdicts import MATHEMATICAL, NOTATION_SLIP, EquationVerdict, Report, check_all
+from .texlayout import display_body, escape
+from .texlayout import prose as _prose
+from .verdicts import MATHEMATICAL, N_STEPS, NOTATION_SLIP, EquationVerdict, Report, check_all
 
-__all__ = ["Outputs", "to_latex", "render_tex", "render_errata", "compile_pdf", "write_outputs", "claim_counts"]
+__all__ = [
+    "Outputs",
+    "to_latex",
+    "prose",
+    "display",
+    "render_tex",
+    "render_errata",
+    "compile_pdf",
+    "write_outputs",
+    "output_steps",
+    "claim_counts",
+]
 
 _NAMES = {
     xdot: r"\dot{x}",
@@ -76,26 +96,38 @@ def to_latex(obj: sp.Basic | None) -> str:
     return sp.latex(obj, symbol_names=_NAMES, ln_notation=True)
 
 
-_TEXT_ESCAPES = {
-    "\\": r"\textbackslash{}",
-    "_": r"\_",
-    "^": r"\^{}",
-    "&": r"\&",
-    "%": r"\%",
-    "#": r"\#",
-    "$": r"\$",
-    "{": r"\{",
-    "}": r"\}",
-    "~": r"\~{}",
-    "<": r"$<$",
-    ">": r"$>$",
-    "|": r"$|$",
-}
+def _prose_names() -> dict[str, str]:
+    """Written names of the symbols of :mod:`proofs.symbols` (``x_inf``, ``Sdot_2``) to their LaTeX."""
+    names = {}
+    for name in _symbols.__all__:
+        obj = getattr(_symbols, name)
+        if isinstance(obj, sp.Symbol | sp.MatrixSymbol) and re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", obj.name):
+            names[obj.name] = to_latex(obj)
+    return names
 
 
-def escape(text: str) -> str:
-    """Plain text to LaTeX text mode."""
-    return "".join(_TEXT_ESCAPES.get(ch, ch) for ch in text)
+_PROSE_NAMES = _prose_names()
+
+
+def prose(text: str) -> str:
+    """A note or a quoted sentence in LaTeX text mode, its formulas and symbols as math
+    (``K_e (x - x_e)`` as ``$K_{e} (x - x_{e})$``); see :func:`proofs.texlayout.prose`."""
+    return _prose(text, _PROSE_NAMES)
+
+
+WIDTH_TAGGED = 295.0
+"""Width (pt, estimated) of a displayed equation numbered ``(n)``: the text width less the tag."""
+WIDTH_PRINTED = 255.0
+"""Width of a displayed equation tagged ``(n) printed``."""
+WIDTH_UNTAGGED = 325.0
+"""Width of an unnumbered display."""
+
+
+def display(env: str, tex: str, tag: str | None, width: float) -> list[str]:
+    """A displayed formula in ``env`` (``equation`` or ``equation*``), ``tag`` (a full ``\\tag``
+    command) below it; broken into a ``split`` when wider than ``width`` (see
+    :func:`proofs.texlayout.display_body`; the lines joined are ``tex``)."""
+    return [rf"\begin{{{env}}}", display_body(tex, width), *([tag] if tag else []), rf"\end{{{env}}}"]
 
 
 _LHS: dict[int, str] = {
@@ -167,31 +199,19 @@ def _equation_block(ev: EquationVerdict) -> list[str]:
     lines = [rf"\paragraph{{Equation ({n}): {_verdict_word(ev.verdict.value)}{escape(kind)}.}}"]
     derived = derived_latex(ev)
     if ev.verdict is Verdict.VERIFIED:
-        lines += [r"\begin{equation}", derived, rf"\tag{{{n}}}", r"\end{equation}"]
+        lines += display("equation", derived, rf"\tag{{{n}}}", WIDTH_TAGGED)
     elif ev.verdict is Verdict.DIFFERS:
         lines += [
             r"Derived:",
-            r"\begin{equation}",
-            derived,
-            rf"\tag{{{n}}}",
-            r"\end{equation}",
+            *display("equation", derived, rf"\tag{{{n}}}", WIDTH_TAGGED),
             r"As printed:",
-            r"\begin{equation*}",
-            ev.printed.latex,
-            rf"\tag*{{({n}) printed}}",
-            r"\end{equation*}",
+            *display("equation*", ev.printed.latex, rf"\tag*{{({n}) printed}}", WIDTH_PRINTED),
         ]
     else:
-        lines += [
-            r"As printed:",
-            r"\begin{equation*}",
-            ev.printed.latex,
-            rf"\tag*{{({n})}}",
-            r"\end{equation*}",
-        ]
+        lines += [r"As printed:", *display("equation*", ev.printed.latex, rf"\tag*{{({n})}}", WIDTH_TAGGED)]
         if derived:
-            lines += [r"What the model gives:", r"\begin{equation*}", derived, r"\end{equation*}"]
-    lines += [escape(ev.note), ""]
+            lines += [r"What the model gives:", *display("equation*", derived, None, WIDTH_UNTAGGED)]
+    lines += [prose(ev.note), ""]
     return lines
 
 
@@ -225,13 +245,14 @@ def render_tex(report: Report) -> str:
         r"\usepackage{amsmath}",
         r"\setlength{\parindent}{0pt}",
         r"\setlength{\parskip}{4pt}",
+        r"\setlength{\emergencystretch}{3em}",  # long formulas in the notes: stretch lines, not overfill them
         r"\title{Adjusting the parameters of the mechanical impedance: derivations and errata}",
         r"\author{impedance-switching, package \texttt{proofs}}",
         r"\date{}",
         r"\begin{document}",
         r"\maketitle",
         r"\section*{Summary}",
-        escape(
+        prose(
             f"Every numbered equation of the paper was derived from the model (impedance (11), environment "
             f"(15), 1-DOF; a generic 2-joint robot for section 2) with sympy and compared with its "
             f"transcription: {counts[Verdict.VERIFIED]} verified, {counts[Verdict.DIFFERS]} differ "
@@ -247,7 +268,7 @@ def render_tex(report: Report) -> str:
             "Claims: " + ", ".join(f"{n} {w.replace('_', ' ')}" for w, n in words.items()) + "."
         ),
         "",
-        escape(
+        prose(
             "Conventions: x is positive into the environment, whose surface is x_e; F is the external force "
             "on "
             "the robot, f the contact force on the environment, f = K_e (x - x_e) + B_e xdot in contact. "
@@ -269,15 +290,13 @@ def render_tex(report: Report) -> str:
     ]
     for claim in report.claims:
         eqs = ", ".join(f"({n})" for n in claim.equations)
-        reason = [escape(f"Reason: {claim.reason}."), ""] if claim.reason else []
+        reason = [prose(f"Reason: {claim.reason}."), ""] if claim.reason else []
         out += [
             rf"\paragraph{{{escape(claim.id)} {eqs}: {_claim_word(claim)}.}}",
-            r"\emph{" + escape(claim.statement) + "}",
+            r"\emph{" + prose(claim.statement) + "}",
             "",
-            r"\begin{equation*}",
-            claim.derived,
-            r"\end{equation*}",
-            escape(claim.note),
+            *display("equation*", claim.derived, None, WIDTH_UNTAGGED),
+            prose(claim.note),
             "",
             *reason,
         ]
@@ -335,8 +354,10 @@ def _first_error(log: str) -> str:
     )
 
 
-def compile_pdf(tex: str, target: Path, *, pdflatex: str = "pdflatex") -> Path:
-    """Compile ``tex`` twice in a temporary directory and copy the PDF to ``target``.
+def compile_pdf(tex: str, target: Path, *, pdflatex: str = "pdflatex", log: Path | None = None) -> Path:
+    """Compile ``tex`` twice in a temporary directory and copy the PDF to ``target`` (and the
+    log of the second run to ``log``, if given: its ``Overfull \\hbox`` warnings tell which lines
+    run off the page).
 
     Raises
     ------
@@ -354,6 +375,8 @@ def compile_pdf(tex: str, target: Path, *, pdflatex: str = "pdflatex") -> Path:
                 log = log_path.read_text(errors="replace") if log_path.exists() else done.stdout
                 raise LatexError(f"pdflatex failed (exit {done.returncode}): {_first_error(log)}")
         shutil.copyfile(Path(tmp) / "derivations.pdf", target)
+        if log is not None:
+            shutil.copyfile(Path(tmp) / "derivations.log", log)
     return target
 
 
@@ -380,7 +403,19 @@ class Outputs:
     report: Report
 
 
-def write_outputs(out_dir: str | Path, *, pdf: bool = True, report: Report | None = None) -> Outputs:
+def output_steps(*, pdf: bool = True, report: Report | None = None) -> int:
+    """How many times :func:`write_outputs` with these arguments calls its ``progress``."""
+    compiles = pdf and shutil.which("pdflatex") is not None
+    return (N_STEPS if report is None else 0) + 1 + compiles
+
+
+def write_outputs(
+    out_dir: str | Path,
+    *,
+    pdf: bool = True,
+    report: Report | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Outputs:
     """Write ``derivations.tex``, ``errata.json`` and (with ``pdflatex`` on PATH) ``derivations.pdf``.
 
     Parameters
@@ -392,6 +427,9 @@ def write_outputs(out_dir: str | Path, *, pdf: bool = True, report: Report | Non
         and ``pdf_message`` says so.
     report
         Verdicts to render (default: :func:`proofs.verdicts.check_all`).
+    progress
+        Called with a label as each step starts: every equation and claim (when ``report`` is not
+        given), writing the files, compiling the PDF; :func:`output_steps` calls in all.
 
     Raises
     ------
@@ -404,7 +442,12 @@ def write_outputs(out_dir: str | Path, *, pdf: bool = True, report: Report | Non
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"out_dir: expected a directory, got the file '{out}'")
     out.mkdir(parents=True, exist_ok=True)
-    report = report if report is not None else check_all()
+    def step(label: str) -> None:
+        if progress is not None:
+            progress(label)
+
+    report = report if report is not None else check_all(progress)
+    step("derivations.tex, errata.json")
     tex = render_tex(report)
     tex_path, errata_path = out / "derivations.tex", out / "errata.json"
     tex_path.write_text(tex, encoding="utf-8")
@@ -415,6 +458,7 @@ def write_outputs(out_dir: str | Path, *, pdf: bool = True, report: Report | Non
     elif shutil.which("pdflatex") is None:
         message = "pdflatex not found: PDF skipped"
     else:
+        step("derivations.pdf (pdflatex)")
         pdf_path = compile_pdf(tex, out / "derivations.pdf")
         message = "PDF written"
     return Outputs(tex_path, errata_path, pdf_path, message, report)

@@ -289,11 +289,22 @@ def check_equation(number: int) -> EquationVerdict:
     return EquationVerdict(number, outcome.verdict, entry, derivation, outcome, note, kind)
 
 
-def check_equations() -> tuple[EquationVerdict, ...]:
-    """Verdicts on (1)-(70), in order."""
-    return tuple(check_equation(n) for n in sorted(EQUATIONS))
+def check_equations(progress: Callable[[str], None] | None = None) -> tuple[EquationVerdict, ...]:
+    """Verdicts on (1)-(70), in order; ``progress`` (if given) is called with ``"equation (n)"``
+    as each one starts."""
+    verdicts = []
+    for n in sorted(EQUATIONS):
+        if progress is not None:
+            progress(f"equation ({n})")
+        verdicts.append(check_equation(n))
+    return tuple(verdicts)
 
 
-def check_all() -> Report:
-    """Every equation verdict and every claim verdict."""
-    return Report(check_equations(), check_claims())
+def check_all(progress: Callable[[str], None] | None = None) -> Report:
+    """Every equation verdict and every claim verdict (``progress``: see :func:`check_equations`
+    and :func:`proofs.claims.check_claims`; :data:`N_STEPS` calls in all)."""
+    return Report(check_equations(progress), check_claims(progress))
+
+
+N_STEPS = len(EQUATIONS) + _claims.N_CLAIMS
+"""How many times :func:`check_all` calls its ``progress``."""

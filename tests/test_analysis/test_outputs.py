@@ -194,9 +194,9 @@ def cheap(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
         calls["sweep"] += 1
         return real_sweep(*args, **kwargs)
 
-    def derive(out: Path, pdf: bool = True):
+    def derive(out: Path, pdf: bool = True, progress=None):
         calls["derive"] += 1
-        return write_outputs(out, pdf=pdf, report=Report([], []))
+        return write_outputs(out, pdf=pdf, report=Report([], []), progress=progress)
 
     def reproduce(out: Path, *, quick: bool = False, pdf: bool = True, progress=None, noise=None):
         calls["reproduce"] += 1

@@ -16,7 +16,8 @@ import pytest
 import proofs
 from proofs.compare import Verdict
 from proofs.errors import LatexError
-from proofs.latex import claim_counts, compile_pdf, render_tex, write_outputs
+from proofs.latex import claim_counts, compile_pdf, prose, render_tex, write_outputs
+from proofs.texlayout import escape
 from proofs.verdicts import check_all
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -116,15 +117,54 @@ def test_out_dir_must_not_be_a_file(tmp_path: Path, report: proofs.Report) -> No
 
 def _need_pdflatex() -> None:
     if shutil.which("pdflatex") is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("pdflatex not found on PATH, but CI=true: CI must install texlive-latex-base")
+        if os.environ.get("CI"):
+            pytest.fail(f"pdflatex not found on PATH, but CI={os.environ['CI']}: CI must install texlive-latex-base")
         pytest.skip("pdflatex not found on PATH: install texlive-latex-base to compile derivations.tex")
 
 
-def test_tex_compiles_to_pdf(tmp_path: Path, report: proofs.Report) -> None:
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory: pytest.TempPathFactory, report: proofs.Report) -> tuple[Path, str]:
+    """derivations.pdf of the full report, and the pdflatex log of its last run."""
     _need_pdflatex()
-    pdf = compile_pdf(render_tex(report), tmp_path / "derivations.pdf")
-    assert pdf.read_bytes().startswith(b"%PDF")
+    out = tmp_path_factory.mktemp("pdf")
+    pdf = compile_pdf(render_tex(report), out / "derivations.pdf", log=out / "derivations.log")
+    return pdf, (out / "derivations.log").read_text(encoding="latin-1")
+
+
+OVERFULL = re.compile(r"Overfull \\hbox \((\d+(?:\.\d+)?)pt too wide\)([^\n]*)")
+MAX_OVERFULL_PT = 10.0
+
+
+def overfull(log: str, limit: float = MAX_OVERFULL_PT) -> list[str]:
+    """The ``Overfull \\hbox`` warnings of a pdflatex log wider than ``limit`` pt."""
+    return [m.group(0) for m in OVERFULL.finditer(log) if float(m.group(1)) > limit]
+
+
+def test_tex_compiles_to_pdf(compiled: tuple[Path, str]) -> None:
+    assert compiled[0].read_bytes().startswith(b"%PDF")
+
+
+def test_no_line_runs_off_the_page(compiled: tuple[Path, str]) -> None:
+    """Every formula, note and heading of derivations.pdf fits the text width (10 pt of slack)."""
+    log = compiled[1]
+    assert "Output written on derivations.pdf" in log  # the log of the run that wrote the PDF
+    assert not overfull(log), "\n".join(overfull(log))
+
+
+def test_overfull_check_catches_a_line_off_the_page(tmp_path: Path) -> None:
+    """The check above can fail: the log of the PDF before the line breaking (eq. (17) unbroken, 178 pt
+    too wide), and a display that is too wide, compiled as derivations.pdf is."""
+    before = ("Overfull \\hbox (177.58858pt too wide) detected at line 142\n"
+              "Overfull \\hbox (22.52313pt too wide) in paragraph at lines 389--391\n"
+              "Overfull \\hbox (3.63419pt too wide) in paragraph at lines 857--858\n")
+    assert [w.split(")")[0] for w in overfull(before)] == ["Overfull \\hbox (177.58858pt too wide",
+                                                            "Overfull \\hbox (22.52313pt too wide"]
+    _need_pdflatex()
+    wide = " + ".join(f"K_{{{k}}} x^{{{k}}}" for k in range(40))
+    tex = ("\\documentclass[a4paper,10pt]{article}\\usepackage{amsmath}\\begin{document}\n"
+           f"\\begin{{equation}}\n{wide}\n\\end{{equation}}\n\\end{{document}}\n")
+    compile_pdf(tex, tmp_path / "x.pdf", log=tmp_path / "x.log")
+    assert overfull((tmp_path / "x.log").read_text(encoding="latin-1"))
 
 
 def test_failed_compile_reports_the_first_error_line(tmp_path: Path) -> None:
@@ -140,7 +180,8 @@ def test_derive_command(
 ) -> None:
     from analysis.derive_cmd import add_derive_parser
 
-    monkeypatch.setattr(proofs, "write_outputs", lambda out, pdf: write_outputs(out, pdf=pdf, report=report))
+    monkeypatch.setattr(proofs, "write_outputs",
+                        lambda out, pdf, progress=None: write_outputs(out, pdf=pdf, report=report, progress=progress))
     parser = argparse.ArgumentParser(prog="impswitch")
     add_derive_parser(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(["derive", "--out", str(tmp_path / "new"), "--no-pdf"])
@@ -194,3 +235,104 @@ def test_public_api() -> None:
         assert name in proofs.__all__ and callable(getattr(proofs, name))
     assert sorted(proofs.__all__) == sorted(set(proofs.__all__))
     assert proofs.__doc__ and proofs.__doc__.startswith("proofs: symbolic derivations")
+SYMBOLS_AS_TEXT = re.compile(r"\\_|\\\^\{\}|\\textbackslash|\b[A-Za-z]d?dot\b")
+"""What a symbol looks like when it was escaped as text: ``K\\_e``, ``J\\^{}T``, ``xdot``."""
+
+
+def outside_math(tex: str) -> str:
+    """``tex`` without its displays and its inline math (the text that is set as text)."""
+    body = tex[tex.index(r"\begin{document}"):] if r"\begin{document}" in tex else tex
+    body = re.sub(r"\\begin\{(equation\*?)\}.*?\\end\{\1\}", " ", body, flags=re.S)
+    return re.sub(r"\$[^$]*\$", " ", body)
+
+
+def symbols_as_text(tex: str) -> list[str]:
+    """Places outside math where a symbol is written as escaped text."""
+    text = outside_math(tex)
+    return [text[max(0, m.start() - 30):m.end() + 30] for m in SYMBOLS_AS_TEXT.finditer(text)]
+
+
+def test_the_scan_finds_symbols_written_as_text() -> None:
+    """The check of the PDF's prose can fail: the old rendering (escape) is caught."""
+    old = escape("f = K_e (x - x_e) + B_e xdot; virtual work gives tau + J^T F.")
+    assert len(symbols_as_text(old)) == 5  # K\_e, x\_e, B\_e, xdot, J\^{}T
+    assert not symbols_as_text(prose("f = K_e (x - x_e) + B_e xdot; virtual work gives tau + J^T F."))
+
+
+
+def test_prose_of_the_tex_sets_symbols_as_math(report: proofs.Report) -> None:
+    """No ``K\\_e``, ``xdot`` or ``J\\^{}T`` in the text of derivations.tex: symbols are math there."""
+    tex = render_tex(report)
+    assert not symbols_as_text(tex), symbols_as_text(tex)[:10]
+    assert "$f = K_{e} (x - x_{e}) + B_{e} \\dot{x}$ in contact" in tex
+
+
+_MARKUP = re.compile(r"\\begin\{split\}|\\end\{split\}|^&\\qquad |^& |\\left\. |\\right\.| \\\\$|^\{\} ", re.M)
+_SPACING = re.compile(r"\s+|\\quad|\\qquad|\\[ ,;:]")
+
+
+def _unbroken(body: str) -> str:
+    """A display body with the markup of the line breaking removed (and the spacing, which may
+    move to a line end and be dropped there)."""
+    while True:
+        stripped = _MARKUP.sub("", body)
+        if stripped == body:
+            return _SPACING.sub("", body)
+        body = "\n".join(line.strip() for line in stripped.splitlines())
+
+
+def _display_before(tex: str, tag: str) -> str:
+    end = tex.index(tag)
+    start = tex.rindex("\\begin{equation", 0, end)
+    return tex[tex.index("\n", start) + 1:end]
+
+
+def test_each_printed_equation_is_the_checked_one(report: proofs.Report) -> None:
+    """The line breaking only cuts: each derived equation of the PDF, its lines joined, is the LaTeX
+    of the sympy object that was compared (and each transcription the transcription's LaTeX)."""
+    from proofs.latex import derived_latex
+
+    tex = render_tex(report)
+    assert "\\begin{split}" in _display_before(tex, "\\tag{17}")  # the widest one is broken
+    for ev in report.equations:
+        if ev.verdict is Verdict.NOT_CHECKABLE:
+            assert _unbroken(_display_before(tex, f"\\tag*{{({ev.number})}}")) == _unbroken(ev.printed.latex)
+            continue
+        shown = _display_before(tex, f"\\tag{{{ev.number}}}")
+        assert _unbroken(shown) == _unbroken(derived_latex(ev)), ev.number
+        if ev.verdict is Verdict.DIFFERS:
+            printed = _display_before(tex, f"\\tag*{{({ev.number}) printed}}")
+            assert _unbroken(printed) == _unbroken(ev.printed.latex), ev.number
+
+
+def _fast_check_all(report: proofs.Report):
+    """check_all with the verdicts already computed, calling its progress as often as the real one."""
+
+    def check_all(progress=None):
+        for k in range(proofs.verdicts.N_STEPS):
+            if progress is not None:
+                progress(f"step {k}")
+        return report
+
+    return check_all
+
+
+@pytest.mark.parametrize("quiet", [True, False], ids=["quiet", "progress"])
+def test_derive_progress_bar_on_stderr(tmp_path: Path, capsys: pytest.CaptureFixture[str], report: proofs.Report,
+                                       monkeypatch: pytest.MonkeyPatch, quiet: bool) -> None:
+    """`impswitch derive` shows a tqdm bar on stderr over every equation and claim; --quiet none."""
+    import proofs.latex
+    from analysis.cli import main
+
+    monkeypatch.setattr(proofs.latex, "check_all", _fast_check_all(report))
+    code = main(["derive", "--out", str(tmp_path / "d"), "--no-pdf", *(["--quiet"] if quiet else [])])
+    captured = capsys.readouterr()
+    assert code == 0 and "verified" in captured.out
+    if quiet:
+        assert captured.err == ""
+    else:
+        total = proofs.output_steps(pdf=False)
+        assert total == len(report.equations) + len(report.claims) + 1
+        final = captured.err.replace("\r", "\n").strip().splitlines()[-1]
+        assert final.startswith("derive: 100%") and f"{total}/{total}" in final, final
+        assert "derivations.tex, errata.json" in final
