@@ -1,0 +1,479 @@
+"""Sphinx helpers of the impedance-switching documentation: everything the pages show that the
+package itself can produce is produced by it at build time, never copied by hand.
+
+* the API pages (``api/generated/<package>.rst``) list every name of ``hybrid.__all__``,
+  ``proofs.__all__`` and ``analysis.__all__`` (the lazily exported ``_EXPORTS``), so a new public
+  name appears without editing the docs;
+* ``generated/errata.json`` is written by :func:`proofs.render_errata` (what ``impswitch derive``
+  writes) and rendered as the tables of the findings page (``generated/findings_tables.md``);
+* the directive ``impswitch-run`` runs the ``impswitch`` command line in-process and shows its
+  real output and exit code (``--help`` texts, the examples list, sliding tables, JSON documents);
+* the scenario page must name every table and key that the scenario reader accepts
+  (:data:`hybrid.scenario._SCHEMA`, the ``[robot]`` keys of :mod:`hybrid.arm`): a key that is
+  missing from it is a build warning (an error under ``-W``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib
+import inspect
+import io
+import json
+import os
+import re
+import shlex
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from docutils import nodes
+from docutils.parsers.rst import directives
+from sphinx.application import Sphinx
+from sphinx.util import logging
+from sphinx.util.docutils import SphinxDirective
+
+logger = logging.getLogger(__name__)
+
+PACKAGES = ("hybrid", "proofs", "analysis")
+"""The packages of the API reference, each with its lazily exported ``__all__``."""
+
+MODULES = {
+    "hybrid": ("hybrid.arm",),
+    "proofs": ("proofs.scope",),
+    "analysis": ("analysis.sweep", "analysis.cli"),
+}
+"""Public modules documented beside the package names (their own ``__all__``): the arm, the scope of
+the certificates, the sweeps and the exit codes of the command line."""
+
+FILENAME_MAP = {"proofs.rebound": "proofs.rebound-function", "proofs.printed": "proofs.printed-function"}
+"""Stub names that differ only in case from another one (``Rebound``/``rebound``): distinct files on a
+case-insensitive file system too."""
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+# -- the API pages ---------------------------------------------------------------------------------------
+def _kind(obj: Any) -> str:
+    if inspect.isclass(obj):
+        return "Exceptions and warnings" if issubclass(obj, BaseException) else "Classes"
+    if callable(obj):
+        return "Functions"
+    return "Constants"
+
+
+def api_page(package: str) -> str:
+    """The reST page of ``package``: its docstring and an autosummary table per kind of name."""
+    pkg = importlib.import_module(package)
+    groups: dict[str, list[str]] = {}
+    for name in pkg.__all__:
+        groups.setdefault(_kind(getattr(pkg, name)), []).append(name)
+    title = f"``{package}``"
+    out = [title, "=" * len(title), "", f".. automodule:: {package}", "", f".. currentmodule:: {package}", ""]
+    for kind in ("Functions", "Classes", "Exceptions and warnings", "Constants"):
+        names = sorted(groups.get(kind, ()), key=str.lower)
+        if not names:
+            continue
+        out += [kind, "-" * len(kind), "", ".. autosummary::", "   :toctree: .", "   :nosignatures:", ""]
+        out += [f"   {name}" for name in names] + [""]
+    return "\n".join(out)
+
+
+def modules_page() -> str:
+    """The reST page of the public modules that the packages do not re-export (:data:`MODULES`)."""
+    title = "Public modules"
+    out = [title, "=" * len(title), "",
+           "Modules with a public ``__all__`` of their own, whose names the packages do not re-export: the arm "
+           "(``robot`` extra), the scope of the certificates, the sweeps and the command line's exit codes.", "",
+           ".. autosummary::", "   :toctree: .", ""]
+    out += [f"   {module}" for package in PACKAGES for module in MODULES.get(package, ())]
+    return "\n".join(out + [""])
+
+
+def write_api_pages(srcdir: Path) -> None:
+    target = srcdir / "api" / "generated"
+    target.mkdir(parents=True, exist_ok=True)
+    for package in PACKAGES:
+        _write_if_changed(target / f"{package}.rst", api_page(package))
+    _write_if_changed(target / "modules.rst", modules_page())
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    """Write ``text`` unless the file already holds it (keeps Sphinx's incremental rebuilds quiet)."""
+    if not path.exists() or path.read_text(encoding="utf-8") != text:
+        path.write_text(text, encoding="utf-8")
+
+
+def _export_module(name: str) -> str | None:
+    """``hybrid.simulate`` -> ``hybrid.simulate`` (the module that defines the lazily exported name)."""
+    package, _, attr = name.rpartition(".")
+    if package not in PACKAGES:
+        return None
+    module = importlib.import_module(package).__dict__.get("_EXPORTS", {}).get(attr)
+    return None if module is None else f"{package}.{module}"
+
+
+def _process_docstring(app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]) -> None:
+    """Constants re-exported by a package get the doc comment of their defining module (not the
+    docstring of their type, ``tuple`` or ``float``), and a short value; named-tuple fields lose
+    ``Alias for field number N``."""
+    if what == "data":
+        module = _export_module(name)
+        if module is not None:
+            from sphinx.pycode import ModuleAnalyzer
+
+            attr = name.rpartition(".")[2]
+            try:
+                doc = ModuleAnalyzer.for_module(module).find_attr_docs().get(("", attr))
+            except Exception:  # no source: no comment  # noqa: BLE001
+                doc = None
+            lines[:] = list(doc) if doc else []
+            text = repr(obj)
+            if len(text) <= 160:
+                lines += ["", f"Value: ``{text}``"]
+            lines += ["", f"Defined in :mod:`{module}`."]
+    elif what in ("attribute", "property") and len(lines) == 1 and re.fullmatch(r"Alias for field number \d+",
+                                                                               lines[0].strip()):
+        lines[:] = []
+    for i, line in enumerate(lines):
+        lines[i] = _FIELD_NAMES.sub(_join_names, line)
+
+
+_FIELD_NAMES = re.compile(r"^(\s*:(?:ivar|param|vartype|type) )([^:`]+?, [^:`]+?)(:)")
+
+
+def _join_names(match: re.Match) -> str:
+    """``:ivar t, position: ...`` (numpydoc's several names of one entry, from napoleon) would be read by
+    Sphinx as ``:ivar TYPE NAME:``, the names before the last taken as a type and cross-referenced; join
+    them with a zero-width space after each comma, which is not white space, so they stay one name."""
+    return match.group(1) + match.group(2).replace(", ", ",\u200b") + match.group(3)
+
+
+# -- the findings of the paper (errata.json) -----------------------------------------------------------
+def _source_hash() -> str:
+    """The hash of every source file the verdicts depend on (the model and the derivations)."""
+    digest = hashlib.sha256()
+    for package in ("hybrid", "proofs"):
+        for path in sorted((ROOT / package).rglob("*.py")):
+            digest.update(path.relative_to(ROOT).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def write_errata(srcdir: Path) -> dict[str, Any]:
+    """``generated/errata.json`` as :func:`proofs.write_outputs` writes it (``impswitch derive``).
+
+    The verdicts take some 20 s to compute; they are recomputed whenever a source file of
+    ``hybrid`` or ``proofs`` changed since the last build (the hash is kept beside the file).
+    """
+    out = srcdir / "generated"
+    out.mkdir(parents=True, exist_ok=True)
+    path, stamp = out / "errata.json", out / "errata.sha256"
+    key = _source_hash()
+    if not (path.exists() and stamp.exists() and stamp.read_text().strip() == key):
+        from proofs import check_all, render_errata
+
+        logger.info("impswitch_docs: computing the verdicts of the paper (proofs.check_all) ...")
+        path.write_text(render_errata(check_all()), encoding="utf-8")
+        stamp.write_text(key + "\n")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>()#+\-.!|~$&^=:\"'%@])")
+
+
+def md(text: str | None) -> str:
+    """Plain text as Markdown that renders literally (every ASCII punctuation escaped, one line)."""
+    if not text:
+        return ""
+    return _MD_SPECIAL.sub(r"\\\1", " ".join(str(text).split()))
+
+
+def math(latex: str | None) -> str:
+    """A LaTeX fragment as the MyST math role (empty for none)."""
+    if not latex:
+        return ""
+    latex = " ".join(latex.split())
+    if "`" in latex:
+        return md(latex)
+    return "{math}`" + latex + "`"
+
+
+def _list_table(headers: list[str], rows: list[list[str]], widths: str) -> list[str]:
+    out = ["```{list-table}", ":header-rows: 1", f":widths: {widths}", ":class: findings", ""]
+    for row in [headers, *rows]:
+        for i, cell in enumerate(row):
+            out.append(("* - " if i == 0 else "  - ") + (cell or " "))
+    return out + ["```", ""]
+
+
+_VERDICT_WORDS = {"verified": "verified", "differs": "differs", "not_checkable": "not checkable",
+                  "confirmed": "confirmed", "contradicted": "contradicted", "refined": "refined",
+                  "editorial": "editorial"}
+
+
+def _verdict(value: str, category: str | None = None) -> str:
+    word = _VERDICT_WORDS.get(value, value.replace("_", " "))
+    strong = value in ("differs", "contradicted")
+    text = f"**{md(word)}**" if strong else md(word)
+    return text + (f" ({md(category)})" if category else "")
+
+
+def findings_tables(doc: dict[str, Any]) -> str:
+    """The Markdown tables of the findings page, from the ``errata.json`` document."""
+    counts = doc["counts"]
+    eq, cl = counts["equations"], counts["claims"]
+    out = ["<!-- generated by docs/_ext/impswitch_docs.py from generated/errata.json: do not edit -->", ""]
+    out += ["## Counts", ""]
+    out += _list_table(["", *[md(k.replace("_", " ")) for k in eq]], [["equations", *[str(v) for v in eq.values()]]],
+                       " ".join(["2"] + ["1"] * len(eq)))
+    out += _list_table(["", *[md(k.replace("_", " ")) for k in cl]], [["claims", *[str(v) for v in cl.values()]]],
+                       " ".join(["2"] + ["1"] * len(cl)))
+    errata = [e for e in doc["equations"] if e["verdict"] == "differs"]
+    out += ["## Errata: equations that differ from their derivation", "",
+            "What the paper prints, what the derivation from the model gives, and why. A *notation* slip is "
+            "an equation that a named symbol-level correction makes verified; anything else is a "
+            "*mathematical* erratum.", ""]
+    out += _list_table(["eq.", "the paper prints", "derived (correct)", "verdict", "evidence"],
+                       [[f"({e['number']})", math(e["printed"]), math(e["derived"]),
+                         _verdict(e["verdict"], e["category"]), md(e["note"])] for e in errata], "1 4 4 2 6")
+    out += ["## Claims of the text", "",
+            "Each sentence of the paper that states a checkable property, with the equations it is about, "
+            "what the model says instead (or confirms), and the verdict. *Scope* says whether the verdict "
+            "holds in general or only at the paper's parameter values.", ""]
+    rows = []
+    for c in doc["claims"]:
+        eqs = ", ".join(f"({n})" for n in c["equations"])
+        evidence = md(c["note"])
+        if c.get("reason"):
+            evidence += " " + md(f"({c['reason']})")
+        rows.append([f"`{c['id']}`", md(eqs), md(c["statement"]), math(c["derived"]),
+                     _verdict(c["verdict"]), md(c["scope"]), evidence])
+    out += _list_table(["id", "eq.", "the paper says", "derived", "verdict", "scope", "evidence"], rows,
+                       "2 1 4 4 2 1 5")
+    out += ["## Every numbered equation", "",
+            "The verdict on each of the paper's numbered equations: *verified* (the derivation from the model "
+            "gives it), *differs* (above), or *not checkable* (a definition or a quotation with nothing "
+            "attached).", ""]
+    out += _list_table(["eq.", "the paper prints", "derived", "verdict", "note"],
+                       [[f"({e['number']})", math(e["printed"]), math(e["derived"]),
+                         _verdict(e["verdict"], e["category"]), md(e["note"])] for e in doc["equations"]],
+                       "1 4 4 2 5")
+    return "\n".join(out)
+
+
+def write_findings(srcdir: Path) -> None:
+    doc = write_errata(srcdir)
+    _write_if_changed(srcdir / "generated" / "findings_tables.md", findings_tables(doc))
+
+
+# -- impswitch-run: the command line's real output ---------------------------------------------------------
+def _truncate(doc: Any, keep: int) -> Any:
+    """Lists longer than ``keep`` items are cut to ``keep`` and a string saying how many were left out."""
+    if isinstance(doc, dict):
+        return {k: _truncate(v, keep) for k, v in doc.items()}
+    if isinstance(doc, list):
+        head = [_truncate(v, keep) for v in doc[:keep]]
+        return head + ([f"... {len(doc) - keep} more"] if len(doc) > keep else [])
+    return doc
+
+
+class ImpswitchRun(SphinxDirective):
+    """Run ``impswitch ARGS`` in this process and show the command, its output and its exit code.
+
+    Options: ``:exit:`` the expected exit code (another one is a build error), ``:json:`` the output
+    is a JSON document whose lists are cut to N items, ``:lines:`` keep the first N lines,
+    ``:setup:`` another ``impswitch`` command line run first, silently (e.g. writing a certificate),
+    ``:write: NAME`` the directive's content is written to ``{tmp}/NAME`` first and shown (``cat``).
+    ``{tmp}`` in the arguments is a temporary directory of the build, the same for every directive.
+    """
+
+    required_arguments = 1
+    final_argument_whitespace = True
+    has_content = True
+    option_spec = {"exit": directives.nonnegative_int, "json": directives.nonnegative_int,
+                   "lines": directives.positive_int, "setup": directives.unchanged, "write": directives.unchanged}
+    _tmp: tempfile.TemporaryDirectory | None = None
+    _done: set[str] = set()  # the setups already run in this build (their outputs are in tmp)
+
+    @classmethod
+    def tmp(cls) -> str:
+        if cls._tmp is None:
+            cls._tmp = tempfile.TemporaryDirectory(prefix="impswitch-docs-")
+        return cls._tmp.name
+
+    def _run(self, argv: list[str]) -> tuple[int, str, str]:
+        from analysis.cli import main
+
+        out, err = io.StringIO(), io.StringIO()
+        old = os.environ.get("COLUMNS")
+        os.environ["COLUMNS"] = "100"  # argparse wraps the --help texts at the terminal's width
+        try:
+            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                try:
+                    code = main(argv)
+                except SystemExit as done:  # --help, --version
+                    code = int(done.code or 0)
+        finally:
+            if old is None:
+                os.environ.pop("COLUMNS", None)
+            else:
+                os.environ["COLUMNS"] = old
+        return code, out.getvalue(), err.getvalue()
+
+    def run(self) -> list[nodes.Node]:
+        tmp = self.tmp()
+        shown = self.arguments[0]
+        block = ""
+        if "write" in self.options:
+            name = self.options["write"]
+            if "/" in name or name.startswith("."):
+                raise self.error(f"impswitch-run :write: expected a plain file name, got {name!r}")
+            content = "\n".join(self.content) + "\n"
+            Path(tmp, name).write_text(content, encoding="utf-8")
+            block = f"$ cat {name}\n{content}"
+        if "setup" in self.options and self.options["setup"] not in self._done:
+            setup = [a.replace("{tmp}", tmp) for a in shlex.split(self.options["setup"])]
+            code, _, err = self._run(setup)
+            if code not in (0, 1):
+                raise self.error(f"impswitch-run setup {self.options['setup']!r} exited {code}: {err.strip()}")
+            self._done.add(self.options["setup"])
+        argv = [a.replace("{tmp}", tmp) for a in shlex.split(shown)]
+        code, stdout, stderr = self._run(argv)
+        expected = self.options.get("exit", 0)
+        if code != expected:
+            raise self.error(f"impswitch {shown} exited {code}, expected {expected}: {stderr.strip()[:500]}")
+        text = stdout
+        if "json" in self.options:
+            text = json.dumps(_truncate(json.loads(stdout), self.options["json"]), indent=2) + "\n"
+        if "lines" in self.options:
+            lines = text.splitlines()
+            keep = self.options["lines"]
+            text = "\n".join(lines[:keep] + ([f"... ({len(lines) - keep} more lines)"] if len(lines) > keep else []))
+        shown_cmd = shown.replace("{tmp}/", "")
+        block += f"$ impswitch {shown_cmd}\n" + (f"{text.rstrip()}\n" if text.strip() else "")
+        if stderr.strip():
+            block += stderr.rstrip() + "\n"
+        block += f"$ echo $?\n{code}\n"
+        node = nodes.literal_block(block, block)
+        node["language"] = "console"
+        return [node]
+
+
+STATUS_MEANINGS = {
+    "certified": "a certificate was found and the finished document passed the exact, model-bound re-check",
+    "infeasible": "no function of this form exists for these sectors (the LMIs are infeasible); proves no instability",
+    "not-stable": "an undamped oscillator (law (56) with B = 0 and ff_min = ff_max): no certificate can exist",
+    "inconclusive": "the solver failed, was missing or inaccurate, or the re-check rejected the document",
+    "not-covered": "the scenario is outside what any certificate of the package covers (the reason is printed)",
+}
+"""What each status of :data:`proofs.outcome.EXIT_CODES` means (a status without one is a build warning)."""
+
+
+class CertifyStatuses(SphinxDirective):
+    """The table status -> exit code of ``impswitch certify``, from :data:`proofs.outcome.EXIT_CODES`."""
+
+    def run(self) -> list[nodes.Node]:
+        from proofs.outcome import EXIT_CODES
+
+        rows = []
+        for status, code in EXIT_CODES.items():
+            meaning = STATUS_MEANINGS.get(status)
+            if meaning is None:
+                logger.warning("certify status %r has no description in docs/_ext/impswitch_docs.py", status,
+                               location=self.get_location())
+            rows.append([status, str(code), meaning or ""])
+        return [_table(["status", "exit", "meaning"], rows, literal_columns=(0, 1))]
+
+
+def _table(headers: list[str], rows: list[list[str]], *, literal_columns: tuple[int, ...] = ()) -> nodes.table:
+    table = nodes.table()
+    group = nodes.tgroup(cols=len(headers))
+    table += group
+    for _ in headers:
+        group += nodes.colspec(colwidth=1)
+
+    def row(cells: list[str], header: bool) -> nodes.row:
+        out = nodes.row()
+        for i, cell in enumerate(cells):
+            text = nodes.literal(cell, cell) if i in literal_columns and not header else nodes.Text(cell)
+            out += nodes.entry("", nodes.paragraph("", "", text))
+        return out
+
+    head = nodes.thead()
+    head += row(headers, True)
+    body = nodes.tbody()
+    for cells in rows:
+        body += row(cells, False)
+    group += head
+    group += body
+    return table
+
+
+class ReproduceFiles(SphinxDirective):
+    """The files that ``impswitch reproduce`` writes (:func:`analysis.outputs.reproduce_files`), as a list;
+    the option ``:quick:`` for ``--quick``."""
+
+    option_spec = {"quick": directives.flag}
+
+    def run(self) -> list[nodes.Node]:
+        from analysis.outputs import reproduce_files
+
+        names = reproduce_files(quick="quick" in self.options, pdf="quick" not in self.options)
+        figures = sorted({n.rsplit(".", 1)[0] for n in names if n.endswith((".png", ".csv"))})
+        listing = nodes.bullet_list()
+        for name in [n for n in names if not n.endswith((".png", ".csv"))]:
+            listing += nodes.list_item("", nodes.paragraph("", "", nodes.literal(name, name)))
+        item = nodes.paragraph("", f"{len(figures)} figures, each as PNG and the CSV of its data: ")
+        for i, stem in enumerate(figures):
+            item += nodes.literal(stem, f"{stem}.png/.csv")
+            if i + 1 < len(figures):
+                item += nodes.Text(", ")
+        listing += nodes.list_item("", item)
+        return [listing]
+
+
+# -- the scenario page names every key ---------------------------------------------------------------------
+SCENARIO_PAGE = "guide/scenarios"
+
+
+def scenario_keys() -> list[str]:
+    """Every dotted key the scenario readers accept: :func:`hybrid.scenario_from_dict` and the
+    ``[robot]`` table of :func:`hybrid.arm.arm_task_from_dict`."""
+    from hybrid import arm, scenario
+
+    keys = [f"{table}.{key}" for table, names in scenario._SCHEMA.items() for key in names]
+    for key in arm._ROBOT_KEYS:
+        if key in arm._SUB_KEYS:
+            keys += [f"robot.{key}.{sub}" for sub in arm._SUB_KEYS[key]]
+        else:
+            keys.append(f"robot.{key}")
+    return keys
+
+
+def _check_scenario_page(app: Sphinx, doctree: nodes.document) -> None:
+    if app.env.docname != SCENARIO_PAGE:
+        return
+    literals = {node.astext() for node in doctree.findall(nodes.literal)}
+    missing = [key for key in scenario_keys() if key not in literals]
+    if missing:
+        logger.warning("the scenario page does not document the keys %s (add them to docs/%s.md)",
+                       ", ".join(missing), SCENARIO_PAGE, location=SCENARIO_PAGE)
+
+
+# -- set-up ------------------------------------------------------------------------------------------------
+def _generate(app: Sphinx, config: Any) -> None:
+    srcdir = Path(app.srcdir)
+    write_api_pages(srcdir)
+    write_findings(srcdir)
+
+
+def setup(app: Sphinx) -> dict[str, Any]:
+    app.connect("config-inited", _generate)
+    app.connect("autodoc-process-docstring", _process_docstring)
+    app.connect("doctree-read", _check_scenario_page)
+    app.add_directive("impswitch-run", ImpswitchRun)
+    app.add_directive("reproduce-files", ReproduceFiles)
+    app.add_directive("certify-statuses", CertifyStatuses)
+    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
