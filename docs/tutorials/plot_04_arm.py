@@ -1,0 +1,92 @@
+"""
+An arm in MuJoCo
+================
+
+Section 2.1 of the paper argues that the inverse-dynamics controller of eq. (14) makes a robot
+arm behave, along each task axis, exactly as the 1-DOF impedance of eq. (11), so that the rest
+of the paper can study one axis. :mod:`hybrid.arm` checks that claim twice on real rigid-body
+models (the ``robot`` extra: Pinocchio, example-robot-data, MuJoCo): the arm under eq. (14),
+integrated with its own dynamics, against :func:`hybrid.simulate` (*decoupling*), and the same
+task in MuJoCo, an independent physics engine with its own import of the URDF and a soft contact
+(*cross-check*) -- what ``impswitch arm SCENARIO --mujoco`` runs.
+"""
+
+# %%
+# The task
+# --------
+# ``example:arm_planar2`` is a planar two-link arm that approaches a horizontal plane 2.04 mm
+# below its end effector at the free speed ``ff / B_d = 0.25 m/s``, impacts, and regulates the
+# force at ``ff = 10 N`` with the mass switched by law (39). Its ``[robot]`` table gives the
+# robot, the initial configuration, the plane (normal into the environment and a point) and the
+# tangential hold; the other tables are a scenario of the normal axis.
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from hybrid import example_path
+from hybrid.arm import MujocoSettings, load_arm_task, run_checks
+
+print(example_path("arm_planar2").read_text(encoding="utf-8").split("[impedance]")[0])
+task = load_arm_task(example_path("arm_planar2"))
+print("robot:", task.robot, "q0 =", task.q0, "plane normal", task.plane.normal, "point", task.plane.point)
+print("normal axis:", task.scenario.impedance, task.scenario.switching)
+
+# %%
+# Both checks
+# -----------
+# :func:`hybrid.arm.run_checks` simulates the arm (Pinocchio's dynamics, eq. (14), events on the
+# arm's own normal-axis state, modes chosen by the scenario's automaton), the 1-DOF reference,
+# and, with :class:`~hybrid.arm.MujocoSettings`, the task in MuJoCo at a time step of 10 us.
+start = time.perf_counter()
+result = run_checks(task, mujoco=MujocoSettings(timestep=1.0e-5))
+print(f"ran in {time.perf_counter() - start:.1f} s")
+arm, ref, dec = result["arm"], result["reference"], result["decoupling"]
+print(f"decoupling: position {dec.position_error:.2e}, velocity {dec.velocity_error:.2e}, "
+      f"event times {dec.event_time_error:.2e}, peaks {dec.peak_force_error:.2e} (relative; tolerance "
+      f"{dec.tolerance:g}); events {dec.events_arm} vs {dec.events_reference}: "
+      f"{'passed' if dec.passed else 'FAILED'}")
+cmp = result["mujoco_comparison"]
+print(f"MuJoCo: peak forces within {cmp.peak_error:.2e} (tolerance {cmp.peak_tolerance:g}): "
+      f"{'passed' if cmp.passed else 'FAILED'}")
+for t_ref, f_ref, t_mj, f_mj, rel in cmp.peaks:
+    print(f"  peak at {t_ref * 1e3:8.4f} ms: {f_ref:9.5f} N (arm, eq. 14) vs {f_mj:9.5f} N at {t_mj * 1e3:8.4f} ms "
+          "(MuJoCo), "
+          f"relative {rel:.1e}")
+assert dec.passed and cmp.passed
+ff = task.scenario.impedance.feedforward
+print(f"first force peak {arm.peaks[0].force:.4g} N against the reference ff = {ff:g} N; "
+      f"final force {arm.final.force:.6g} N")
+
+# %%
+# The mass law damps the impact, but the contact is still underdamped: the first peak overshoots
+# the force reference. The three runs on one figure, and the difference between the arm and the
+# 1-DOF model (the errors printed above are relative; here absolute), which stays at the level of
+# the integrator's tolerance while the tangential hold stays at rounding level:
+print(f"largest tangential deviation {dec.tangential_deviation:.2e} m")
+t = np.linspace(0.0, task.scenario.duration, 2000)
+a, r = arm.sample(t), ref.sample(t)
+run = result["mujoco"]
+fig, axs = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
+for ax, key, unit, scale in ((axs[0], "position", "mm", 1e3), (axs[1], "force", "N", 1.0)):
+    ax.plot(t * 1e3, r[key] * scale, lw=3, color="0.75", label="1-DOF model (hybrid.simulate)")
+    ax.plot(t * 1e3, a[key] * scale, lw=1.0, label="planar arm, eq. (14) (Pinocchio)")
+    ax.plot(run.t * 1e3, getattr(run, key) * scale, lw=0.8, ls="--", label="MuJoCo")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel(f"normal {key} [{unit}]")
+    ax.legend(fontsize=8)
+axs[1].set_xlim(0, 120)
+axs[2].semilogy(t * 1e3, np.maximum(np.abs(a["position"] - r["position"]), 1e-18), lw=0.8)
+axs[2].set_xlabel("time [ms]")
+axs[2].set_ylabel("|x_arm - x_model| [m]")
+axs[2].set_title("the arm against the 1-DOF model")
+plt.show()
+
+# %%
+# The same on the command line, with its exit code (0: both checks pass; 1: one fails; 3: the
+# end effector never reached the surface, so the contact phase was not checked)::
+#
+#     impswitch arm example:arm_planar2 --mujoco --plot arm.png
+#
+# ``example:arm_panda`` runs the 7-joint Franka Panda (dynamically consistent inverse and a
+# null-space posture term) with the feedforward law (56) and its sliding regime.
