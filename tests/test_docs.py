@@ -1,0 +1,86 @@
+"""The documentation: it builds with warnings as errors, lists the API, runs every tutorial.
+
+The build (``python -m sphinx -W -b html docs OUT``) needs the ``docs`` extra (and the ``robot``
+extra for the arm tutorial). Where Sphinx is missing the build test is skipped with the reason,
+except in CI (``CI`` set), where a missing documentation toolchain is a failure: CI installs
+``.[test,robot,docs]``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+
+
+def _require(module: str, extra: str) -> None:
+    if importlib.util.find_spec(module) is not None:
+        return
+    message = f"{module} is not installed: pip install '.[{extra}]' to build the documentation"
+    if os.environ.get("CI"):
+        pytest.fail(f"CI must build the documentation, but {message}")
+    pytest.skip(message)
+
+
+def test_scenario_page_documents_every_key() -> None:
+    """Every table and key the scenario readers accept is named on the scenario page (the build
+    checks it too; this is the fast form of the check)."""
+    from hybrid import arm, scenario
+
+    keys = [f"{table}.{key}" for table, names in scenario._SCHEMA.items() for key in names]
+    for key in arm._ROBOT_KEYS:
+        keys += [f"robot.{key}.{sub}" for sub in arm._SUB_KEYS[key]] if key in arm._SUB_KEYS else [f"robot.{key}"]
+    page = (DOCS / "guide" / "scenarios.md").read_text(encoding="utf-8")
+    missing = [key for key in keys if f"`{key}`" not in page]
+    assert not missing, f"docs/guide/scenarios.md does not document {missing}"
+
+
+def test_every_tutorial_is_a_gallery_example() -> None:
+    """sphinx-gallery runs ``docs/tutorials/plot_*.py`` (its ``filename_pattern``); a tutorial named
+    otherwise would be rendered without being run."""
+    scripts = sorted(p.name for p in (DOCS / "tutorials").glob("*.py"))
+    assert scripts and all(re.fullmatch(r"plot_\d\d_\w+\.py", name) for name in scripts), scripts
+    assert (DOCS / "tutorials" / "README.rst").is_file()
+
+
+@pytest.mark.slow
+def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
+    for module in ("sphinx", "furo", "myst_parser", "sphinx_gallery"):
+        _require(module, "docs")
+    _require("pinocchio", "robot")  # the arm tutorial runs hybrid.arm
+    out = tmp_path / "html"
+    cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-j", "1", "-b", "html",
+           "-d", str(tmp_path / "doctrees"), "-D", "sphinx_gallery_conf.run_stale_examples=True",
+           str(DOCS), str(out)]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800, check=False,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert done.returncode == 0, f"sphinx failed (exit {done.returncode}):\n{done.stderr[-6000:]}"
+
+    api = (out / "api" / "generated" / "hybrid.html").read_text(encoding="utf-8")
+    for name in ("hybrid.simulate", "hybrid.load_scenario", "hybrid.Scenario", "hybrid.switch_verdict"):
+        assert name in api, f"the API page of hybrid does not list {name}"
+    for package in ("proofs", "analysis"):
+        page = (out / "api" / "generated" / f"{package}.html").read_text(encoding="utf-8")
+        pkg = __import__(package)
+        missing = [name for name in pkg.__all__ if f"{package}.{name}" not in page]
+        assert not missing, f"the API page of {package} does not list {missing}"
+    assert (out / "api" / "generated" / "proofs.certify.html").is_file()
+
+    tutorials = sorted((DOCS / "tutorials").glob("plot_*.py"))
+    assert len(tutorials) >= 4
+    for script in tutorials:
+        images = sorted((out / "_images").glob(f"sphx_glr_{script.stem}_[0-9][0-9][0-9].png"))
+        assert images, f"the tutorial {script.name} produced no figure"
+        page = (out / "auto_tutorials" / f"{script.stem}.html").read_text(encoding="utf-8")
+        assert images[0].name in page
+
+    findings = (out / "findings.html").read_text(encoding="utf-8")
+    assert "(39)" in findings and "contradicted" in findings  # the errata tables, generated from errata.json
