@@ -150,6 +150,15 @@ def _join_names(match: re.Match) -> str:
     return match.group(1) + match.group(2).replace(", ", ",\u200b") + match.group(3)
 
 
+def _process_signature(app: Sphinx, what: str, name: str, obj: Any, options: Any, signature: str | None,
+                       return_annotation: str | None) -> tuple[str | None, str | None] | None:
+    """A dataclass field with a ``default_factory`` shows as ``<factory>``, which is not Python: the
+    domain could not parse the signature and would print it raw (``~numpy.ndarray``). Show ``...``."""
+    if signature and "<factory>" in signature:
+        return signature.replace("<factory>", "..."), return_annotation
+    return None
+
+
 # -- the findings of the paper (errata.json) -----------------------------------------------------------
 def _source_hash() -> str:
     """The hash of every source file the verdicts depend on (the model and the derivations)."""
@@ -412,19 +421,23 @@ def _table(headers: list[str], rows: list[list[str]], *, literal_columns: tuple[
 
 
 class ReproduceFiles(SphinxDirective):
-    """The files that ``impswitch reproduce`` writes (:func:`analysis.outputs.reproduce_files`), as a list;
-    the option ``:quick:`` for ``--quick``."""
-
-    option_spec = {"quick": directives.flag}
+    """The files that ``impswitch reproduce`` writes (:func:`analysis.outputs.reproduce_files`), as a list,
+    with the ones that ``--quick`` and ``--no-pdf`` leave out marked."""
 
     def run(self) -> list[nodes.Node]:
         from analysis.outputs import reproduce_files
 
-        names = reproduce_files(quick="quick" in self.options, pdf="quick" not in self.options)
+        names = reproduce_files(quick=False, pdf=True)
+        quick, no_pdf = set(reproduce_files(quick=True, pdf=False)), set(reproduce_files(quick=False, pdf=False))
         figures = sorted({n.rsplit(".", 1)[0] for n in names if n.endswith((".png", ".csv"))})
         listing = nodes.bullet_list()
         for name in [n for n in names if not n.endswith((".png", ".csv"))]:
-            listing += nodes.list_item("", nodes.paragraph("", "", nodes.literal(name, name)))
+            item = nodes.paragraph("", "", nodes.literal(name, name))
+            if name not in no_pdf:
+                item += nodes.Text(" (needs pdflatex; not with --no-pdf or --quick)")
+            elif name not in quick:
+                item += nodes.Text(" (not with --quick)")
+            listing += nodes.list_item("", item)
         item = nodes.paragraph("", f"{len(figures)} figures, each as PNG and the CSV of its data: ")
         for i, stem in enumerate(figures):
             item += nodes.literal(stem, f"{stem}.png/.csv")
@@ -472,6 +485,7 @@ def _generate(app: Sphinx, config: Any) -> None:
 def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("config-inited", _generate)
     app.connect("autodoc-process-docstring", _process_docstring)
+    app.connect("autodoc-process-signature", _process_signature)
     app.connect("doctree-read", _check_scenario_page)
     app.add_directive("impswitch-run", ImpswitchRun)
     app.add_directive("reproduce-files", ReproduceFiles)
