@@ -279,12 +279,14 @@ def write_findings(srcdir: Path) -> None:
 
 # -- impswitch-run: the command line's real output ---------------------------------------------------------
 def _truncate(doc: Any, keep: int) -> Any:
-    """Lists longer than ``keep`` items are cut to ``keep`` and a string saying how many were left out."""
+    """Lists of more than 4 items (not an interval or a row of a matrix) are cut to ``keep`` items and a
+    string saying how many were left out."""
     if isinstance(doc, dict):
         return {k: _truncate(v, keep) for k, v in doc.items()}
     if isinstance(doc, list):
-        head = [_truncate(v, keep) for v in doc[:keep]]
-        return head + ([f"... {len(doc) - keep} more"] if len(doc) > keep else [])
+        if len(doc) <= max(keep, 4):
+            return [_truncate(v, keep) for v in doc]
+        return [_truncate(v, keep) for v in doc[:keep]] + [f"... {len(doc) - keep} more"]
     return doc
 
 

@@ -84,9 +84,11 @@ print("covers K_e = 5e6:", verify_certificate(doc, stiffer).failures[:1])
 # ------------------------------------
 # In the coordinates ``y = (xdot, xddot / w_K)``, ``w_K = sqrt((K_d + K_e) / m_min)``, the
 # function ``V`` is quadratic on each sector of the plane. Along a run in any environment of the
-# box, ``V(t) <= V(0) exp(-2 alpha w_K t / w_K_lo)``, so at least ``exp(-2 alpha t)`` with the
-# physical rate ``alpha`` of the worst stiffness. Simulated at the four corners of the box
-# (:func:`hybrid.simulate`) and measured with :func:`proofs.lyapunov_value`:
+# box, ``V(t) <= V(0) exp(-2 alpha_normalized w_K t)``; the stiffest environments have the
+# largest ``w_K``, so every run decays at least as ``exp(-2 alpha t)``, ``alpha`` the physical
+# rate of the document (``alpha_normalized`` times the ``w_K`` of the lowest stiffness).
+# Simulated at the four corners of the box (:func:`hybrid.simulate`) and measured with
+# :func:`proofs.lyapunov_value`:
 fig, ax0 = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
 t = np.linspace(0.0, scenario.duration, 3000)[1:]
 for K_e, B_e in box.vertices:
