@@ -334,6 +334,7 @@ class ImpswitchRun(SphinxDirective):
         return code, out.getvalue(), err.getvalue()
 
     def run(self) -> list[nodes.Node]:
+        self.env.note_reread()  # the output is the program's: re-run on every build, never cached
         tmp = self.tmp()
         shown = self.arguments[0]
         block = ""
@@ -386,6 +387,7 @@ class CertifyStatuses(SphinxDirective):
     """The table status -> exit code of ``impswitch certify``, from :data:`proofs.outcome.EXIT_CODES`."""
 
     def run(self) -> list[nodes.Node]:
+        self.env.note_reread()
         from proofs.outcome import EXIT_CODES
 
         rows = []
@@ -427,6 +429,7 @@ class ReproduceFiles(SphinxDirective):
     with the ones that ``--quick`` and ``--no-pdf`` leave out marked."""
 
     def run(self) -> list[nodes.Node]:
+        self.env.note_reread()
         from analysis.outputs import reproduce_files
 
         names = reproduce_files(quick=False, pdf=True)
