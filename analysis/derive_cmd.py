@@ -52,9 +52,9 @@ class _StepBar:
     ``quiet`` disables it (nothing is written)."""
 
     def __init__(self, total: int, *, quiet: bool) -> None:
-        from tqdm import tqdm
+        from .progress import progress_bar
 
-        self.bar = tqdm(total=total, desc="derive", unit="step", disable=quiet, dynamic_ncols=True)
+        self.bar = progress_bar(total, "derive", unit="step", enabled=not quiet)
         self.started = False
 
     def __call__(self, label: str) -> None:
