@@ -192,8 +192,9 @@ def test_a_heatmap_says_what_its_grey_cells_are(tmp_path: Path, monkeypatch: pyt
     real = plt.close
     monkeypatch.setattr(plt, "close", lambda fig=None: (figs.__setitem__(fig.axes[0].get_title(), fig), real(fig)))
     base = load_scenario(FF)
-    res = sweep(base, [Axis("switching.feedforward.max", 1000.0, 2000.0, 11),
-                       Axis("switching.feedforward.min", 500.0, 1300.0, 5)], progress=False)
+    # ff_max = 900 N leaves the force reference (1000 N) outside the band: invalid; small ff_min: no sliding
+    res = sweep(base, [Axis("switching.feedforward.max", 900.0, 2000.0, 12),
+                       Axis("switching.feedforward.min", 0.0, 1000.0, 5)], progress=False)
     res.write_heatmaps(tmp_path)
     legend = figs["sliding_time"].axes[0].get_legend()
     text = "\n".join(t.get_text() for t in legend.get_texts())
@@ -204,7 +205,8 @@ def test_a_heatmap_says_what_its_grey_cells_are(tmp_path: Path, monkeypatch: pyt
     patch = legend.legend_handles[0]
     assert mcolors.to_hex(patch.get_facecolor()) == mcolors.to_hex(NAN_GREY)  # the patch is the cells' grey
     assert res.nan_reasons("first_peak") == [f"invalid parameter set (e.g. min > max; CSV column status): "
-                                             f"{invalid} cells"]
+                                             f"{invalid} cells",
+                                             "no force peak in the run: 11 cells"]  # ff_min = 0: rests at 0 N
     figs.clear()
     ok = sweep(base, [Axis("switching.feedforward.max", 1200.0, 2000.0, 3),
                       Axis("switching.feedforward.min", 500.0, 1000.0, 2)], metrics=("first_peak",), progress=False)
