@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from pathlib import Path
 
 from .errors import ScenarioError
 
@@ -48,3 +49,32 @@ def ordered(field_min: str, lo: float, field_max: str, hi: float) -> None:
     """Require ``lo <= hi``."""
     if not lo <= hi:
         raise ScenarioError(field_min, f"a value <= {field_max} = {hi!r}", lo)
+
+
+def read_bounded(path: Path, field: str, what: str, limit: int) -> bytes:
+    """The bytes of the file ``path``, at most ``limit`` of them (``/dev/zero`` is not an input).
+
+    Parameters
+    ----------
+    path
+        The file to read.
+    field, what
+        The field the message names and what the file should be (``"file"``, ``"URDF file"``).
+    limit
+        The largest size accepted [bytes].
+
+    Raises
+    ------
+    ScenarioError
+        When ``path`` is a directory, cannot be read, or holds more than ``limit`` bytes.
+    """
+    try:
+        if path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        with path.open("rb") as stream:
+            raw = stream.read(limit + 1)
+    except OSError as err:
+        raise ScenarioError(field, f"a readable {what}", f"'{path}' ({err.strerror})") from err
+    if len(raw) > limit:
+        raise ScenarioError(field, f"a {what} of at most {limit >> 20} MiB", f"more in '{path}'")
+    return raw

@@ -192,15 +192,7 @@ MAX_URDF_BYTES = 16 << 20
 def _user_urdf_text(spec: RobotSpec) -> str:
     """:func:`_urdf_text` of a user's file, every problem a :class:`ScenarioError` of ``robot.urdf``."""
     path = Path(spec.urdf)
-    try:
-        if path.is_dir():
-            raise IsADirectoryError(21, "Is a directory")
-        with path.open("rb") as stream:
-            raw = stream.read(MAX_URDF_BYTES + 1)
-    except OSError as err:
-        raise ScenarioError("robot.urdf", "a readable URDF file", f"'{path}' ({err.strerror})") from err
-    if len(raw) > MAX_URDF_BYTES:
-        raise ScenarioError("robot.urdf", f"a URDF file of at most {MAX_URDF_BYTES >> 20} MiB", f"more in '{path}'")
+    raw = check.read_bounded(path, "robot.urdf", "URDF file", MAX_URDF_BYTES)
     try:
         root = ET.fromstring(raw)
     except ET.ParseError as err:

@@ -360,15 +360,7 @@ MAX_SCENARIO_BYTES = 16 << 20
 
 
 def _read_toml(path: Path) -> dict:
-    try:
-        if path.is_dir():
-            raise IsADirectoryError(21, "Is a directory")
-        with path.open("rb") as stream:
-            raw = stream.read(MAX_SCENARIO_BYTES + 1)
-    except OSError as err:
-        raise ScenarioError("scenario file", "a readable file", f"'{path}' ({err.strerror})") from err
-    if len(raw) > MAX_SCENARIO_BYTES:
-        raise ScenarioError("scenario file", f"at most {MAX_SCENARIO_BYTES >> 20} MiB", f"more in '{path}'")
+    raw = check.read_bounded(path, "scenario file", "file", MAX_SCENARIO_BYTES)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
