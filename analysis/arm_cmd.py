@@ -107,7 +107,7 @@ def run_arm(args: argparse.Namespace) -> int:
         result = run_checks(task, mujoco=MujocoSettings(timestep=args.timestep) if args.mujoco else None)
     except ImportError as err:
         raise UsageError(str(err)) from err
-    from hybrid.simulate import EventKind
+    from hybrid.records import EventKind
 
     arm = result["arm"]  # in contact from the start (at rest on the plane) or a contact event
     touched = bool(arm.segments and arm.segments[0].mode.contact) or any(

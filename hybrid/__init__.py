@@ -25,8 +25,8 @@ _EXPORTS = {
     "CONTACT_MODELS": "model",
     "Environment": "model",
     "EnvironmentBox": "scenario",
-    "Event": "simulate",
-    "EventKind": "simulate",
+    "Event": "records",
+    "EventKind": "records",
     "EventLimitError": "errors",
     "FeedforwardSwitching": "model",
     "Guard": "automaton",
@@ -38,7 +38,7 @@ _EXPORTS = {
     "Mode": "automaton",
     "ModeStability": "sampled",
     "MonteCarlo": "sampled",
-    "Peak": "simulate",
+    "Peak": "records",
     "SLIDING_POLICIES": "model",
     "STANDARD_GRAVITY": "noise",
     "SampledDataWarning": "sampled",
@@ -46,11 +46,11 @@ _EXPORTS = {
     "Sampling": "model",
     "Scenario": "scenario",
     "ScenarioError": "errors",
-    "Segment": "simulate",
+    "Segment": "records",
     "Selection": "automaton",
-    "SlidingMode": "simulate",
+    "SlidingMode": "records",
     "Stability": "sampled",
-    "State": "simulate",
+    "State": "records",
     "StiffnessSwitching": "model",
     "Surface": "automaton",
     "Trajectory": "simulate",
@@ -97,6 +97,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
         StiffnessSwitching,
     )
     from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms  # noqa: F401
+    from .records import Event, EventKind, Peak, Segment, SlidingMode, State  # noqa: F401
     from .return_map import HalfCycle, half_cycle_map  # noqa: F401
     from .sampled import (  # noqa: F401
         ModeStability,
@@ -117,7 +118,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
         scenario_box_from_dict,
         scenario_from_dict,
     )
-    from .simulate import Event, EventKind, Peak, Segment, SlidingMode, State, Trajectory, simulate  # noqa: F401
+    from .simulate import Trajectory, simulate  # noqa: F401
     from .sliding import (  # noqa: F401
         Verdict,
         feedforward_sliding_margin,

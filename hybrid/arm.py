@@ -55,11 +55,12 @@ from typing import Any, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _validate as check
+from . import validate as check
 from .automaton import HybridAutomaton, Mode, Signs, Surface, build_automaton, sign_after
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .scenario import Scenario, _read_toml, _reject_unknown, _source, scenario_from_dict
-from .simulate import Event, Peak, SlidingMode, State, Trajectory, _event, _start_sliding, simulate
+from .records import Event, Peak, SlidingMode, State
+from .scenario import Scenario, read_toml, scenario_from_dict, scenario_source
+from .simulate import Trajectory, handle_event, simulate, start_sliding
 
 __all__ = [
     "ROBOTS",
@@ -678,12 +679,12 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     if not isinstance(table, Mapping):
         raise ScenarioError("[robot]", "a table", "nothing (the table is missing)" if table is None
                             else type(table).__name__)
-    _reject_unknown("robot", table, _ROBOT_KEYS)
+    check.reject_unknown("robot", table, _ROBOT_KEYS)
     for sub, keys in _SUB_KEYS.items():
         if sub in table:
             if not isinstance(table[sub], Mapping):
                 raise ScenarioError(f"robot.{sub}", "a table", type(table[sub]).__name__)
-            _reject_unknown(f"robot.{sub}", table[sub], keys)
+            check.reject_unknown(f"robot.{sub}", table[sub], keys)
     which: str | RobotSpec | None
     if "urdf" in table:
         for key, what in (("frame", "the end-effector link"), ("q0", "the initial configuration")):
@@ -725,8 +726,8 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
 def load_arm_task(path: str | Path, *, robot: str | None = None) -> ArmTask:
     """Read an arm scenario TOML file (a scenario with a ``[robot]`` table, :func:`arm_task_from_dict`),
     or the embedded example ``"example:NAME"``; ``robot.urdf`` is relative to the file's directory."""
-    source = _source(path)
-    return arm_task_from_dict(_read_toml(source), robot=robot, base=source.resolve().parent)
+    source = scenario_source(path)
+    return arm_task_from_dict(read_toml(source), robot=robot, base=source.resolve().parent)
 
 
 # -- the controller of eq. (14) -----------------------------------------------------------------
@@ -1036,7 +1037,7 @@ def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14,
         x = env.surface if Surface.CONTACT in on else before.x
         v = 0.0 if Surface.VELOCITY in on else before.v
         flow = auto.flow(mode)
-        new_mode, sliding = _event(auto, mode, x, v, (flow.origin, x - flow.origin), t, on, events, scratch, T)
+        new_mode, sliding = handle_event(auto, mode, x, v, (flow.origin, x - flow.origin), t, on, events, scratch, T)
         if sliding is not None:
             new_mode = scratch[-1].mode
         assert new_mode is not None
@@ -1061,7 +1062,7 @@ def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14,
 
 def _sliding_mode(auto: HybridAutomaton, before: Mode | None, x: float, v: float, t: float, events: list,
                   scratch: list, T: float) -> SlidingMode:
-    _start_sliding(auto, before, x, v, t, scratch, events, T)
+    start_sliding(auto, before, x, v, t, scratch, events, T)
     return scratch[-1].mode
 
 

@@ -47,19 +47,9 @@ from .automaton import Mode, Surface, build_automaton
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import FAR_EQUILIBRIUM
 from .model import FeedforwardSwitching, MassSwitching
+from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, SlidingMode, State
 from .scenario import Scenario
-from .simulate import (
-    _MAX_MAGNITUDE,
-    DEFAULT_MAX_EVENTS,
-    Event,
-    EventKind,
-    Peak,
-    SlidingMode,
-    State,
-    _check_magnitudes,
-    _event,
-    _start_sliding,
-)
+from .simulate import MAX_MAGNITUDE, check_magnitudes, handle_event, start_sliding
 
 __all__ = ["BatchResult", "simulate_batch", "SURFACES", "KINDS", "EQUATIONS", "SLIDING_CODE"]
 
@@ -209,14 +199,14 @@ def _tables(scenarios: tuple[Scenario, ...]) -> _Tables:
             P[_ORIGIN, :, c], P[_REL, :, c] = np.where(rel, xp, 0.0), rel
             P[_OM, :, c], P[_CLS, :, c] = np.sqrt(np.abs(mu2)), cls
             P[_MASS, :, c], P[_FF, :, c], P[_CONTACT, :, c] = M, FF, contact
-        # simulate._check_magnitudes: every term of the dynamics at the start far from overflow
+        # simulate.check_magnitudes: every term of the dynamics at the start far from overflow
         terms = [Ke * np.abs(x0 - xe), Kd * np.abs(x0), (Bd + Be) * np.abs(v0), np.abs(ff_nom), np.abs(x0),
                  np.abs(v0), Ke * np.abs(xe)]
         force = sum(terms)
         accel = force / (np.minimum(M_nom, m_lo) if has_mass else M_nom)
-        sane = np.isfinite(accel) & (force <= _MAX_MAGNITUDE) & (accel <= _MAX_MAGNITUDE)
+        sane = np.isfinite(accel) & (force <= MAX_MAGNITUDE) & (accel <= MAX_MAGNITUDE)
         for term in terms:
-            sane &= term <= _MAX_MAGNITUDE
+            sane &= term <= MAX_MAGNITUDE
     return _Tables(P.reshape(12, n * _NCODE), Ke, Be, xe, Kd, T, has_mass, has_ff, contact_model == "unilateral",
                    x0, v0, sane)
 
@@ -612,7 +602,7 @@ class BatchResult:
     t, position, velocity, force
         Time [s], position [m], velocity [m/s] and contact force [N] at each event.
     kind, surface, direction, mode_before, mode_after, predicted, equation, filippov
-        The other fields of :class:`hybrid.simulate.Event`, as codes.
+        The other fields of :class:`hybrid.records.Event`, as codes.
     t_error_bound
         ``Event.t_error_bound`` [s]: the a-posteriori bound on the event time of ``simulate``
         (rounding of the guards over their slopes; infinite at a grazing crossing; NaN for none).
@@ -702,7 +692,7 @@ class BatchResult:
         return Mode(bool(code & 4), mass, ff, imp.stiffness, mass_state, ff_state, None)
 
     def events(self, i: int) -> tuple[Event, ...]:
-        """The events of run ``i`` as the :class:`hybrid.simulate.Event` records of :func:`~hybrid.simulate`."""
+        """The events of run ``i`` as the :class:`hybrid.records.Event` records of :func:`~hybrid.simulate`."""
         out = []
         for j in range(int(self.counts[i])):
             exact = self._exact.get((i, j))
@@ -1040,7 +1030,7 @@ class _Run:
         started = np.ones(n, dtype=bool)
         for g in np.flatnonzero(~tb.sane):  # as simulate: magnitudes beyond double precision are bad input
             try:
-                _check_magnitudes(self.scenarios[g])
+                check_magnitudes(self.scenarios[g])
             except ScenarioError as err:
                 self._fail(int(g), err)
                 started[g] = False
@@ -1054,7 +1044,7 @@ class _Run:
             events: list[Event] = []
             segments: list = []
             try:
-                state = _start_sliding(self._auto(g), None, float(x[j]), float(v[j]), 0.0, segments, events,
+                state = start_sliding(self._auto(g), None, float(x[j]), float(v[j]), 0.0, segments, events,
                                        float(tb.T[g]))
             except HybridModelError as err:
                 self._fail(g, err)
@@ -1166,7 +1156,7 @@ class _Run:
             events: list[Event] = []
             segments: list = []
             try:
-                mode, state = _event(self._auto(g), self._mode(g, int(code[j])), float(x1[j]), float(v1[j]),
+                mode, state = handle_event(self._auto(g), self._mode(g, int(code[j])), float(x1[j]), float(v1[j]),
                                      (float(origin[j]), float(w1[j])), float(t_end[j]), on_set, events, segments,
                                      float(T[j]))
             except HybridModelError as err:
@@ -1209,7 +1199,7 @@ class _Run:
 
     def _record(self, f: _Flow, gi: np.ndarray, before: np.ndarray, after: np.ndarray, t: np.ndarray, x: np.ndarray,
                 v: np.ndarray, w: np.ndarray, origin: np.ndarray, on: np.ndarray, bound: np.ndarray) -> None:
-        """The records of ``simulate._event`` for single-surface events with a consistent mode."""
+        """The records of ``simulate.handle_event`` for single-surface events with a consistent mode."""
         tb = self.tb
         if gi.size == 0:
             return
@@ -1264,7 +1254,7 @@ class _Run:
     def _slide_onset(self, f: _Flow, i: np.ndarray, gi: np.ndarray, code: np.ndarray, t: np.ndarray, x: np.ndarray,
                      v: np.ndarray, w: np.ndarray, origin: np.ndarray, on: np.ndarray, T: np.ndarray,
                      bound: np.ndarray) -> np.ndarray:
-        """``simulate._event`` then ``_start_sliding`` where no mode is consistent after a single
+        """``simulate.handle_event`` then ``start_sliding`` where no mode is consistent after a single
         event on ``xdot = 0``: the law's switch (with both verdicts) and the sliding start. Returns
         where it was done; the rest (a degenerate side, a missing mode) goes to the scalar code."""
         tb = self.tb

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from . import _validate as check
+from . import validate as check
 from .errors import ScenarioError
 
 __all__ = [

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate as check
+from . import validate as check
 from .errors import ScenarioError
 
 __all__ = ["ADXL330_DENSITY", "STANDARD_GRAVITY", "AXES", "AccelerometerNoise", "noise_rms"]

@@ -73,7 +73,7 @@ from .automaton import Mode, Surface, sign_after
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import AffineFlow
 from .model import Sampling
-from .simulate import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State
+from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State
 
 if TYPE_CHECKING:
     from .scenario import Scenario

@@ -22,14 +22,13 @@ closest valid name)::
 
 from __future__ import annotations
 
-import difflib
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import _validate as check
+from . import validate as check
 from .errors import ScenarioError
 from .example_files import EXAMPLE_PREFIX, example_path
 from .model import (
@@ -230,15 +229,6 @@ class EnvironmentBox:
         return K, (b0 if b0 == b1 else 0.5 * b0 + 0.5 * b1)
 
 
-def _reject_unknown(table: str, given: Mapping[str, Any], allowed: Sequence[str]) -> None:
-    for key in given:
-        if key not in allowed:
-            name = f"{table}.{key}" if table else key
-            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.5)
-            hint = f"did you mean '{close[0]}'?" if close else ""
-            raise ScenarioError(name, "one of " + ", ".join(allowed), "an unknown key", hint)
-
-
 def _table(data: Mapping[str, Any], name: str, required: bool) -> Mapping[str, Any] | None:
     value = data.get(name.split(".")[-1])
     if value is None:
@@ -247,7 +237,7 @@ def _table(data: Mapping[str, Any], name: str, required: bool) -> Mapping[str, A
         return None
     if not isinstance(value, Mapping):
         raise ScenarioError(name, "a table", type(value).__name__)
-    _reject_unknown(name, value, _SCHEMA[name])
+    check.reject_unknown(name, value, _SCHEMA[name])
     for key in _REQUIRED[name]:
         if key not in value:
             raise ScenarioError(f"{name}.{key}", "a value", "nothing (the key is missing)")
@@ -277,7 +267,7 @@ def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", "a table", type(data).__name__)
-    _reject_unknown("", data, _TOP_LEVEL)
+    check.reject_unknown("", data, _TOP_LEVEL)
     imp = _table(data, "impedance", True)
     env = _table(data, "environment", True)
     sim = _table(data, "simulation", True)
@@ -290,7 +280,7 @@ def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
     if switching is not None:
         if not isinstance(switching, Mapping):
             raise ScenarioError("switching", "a table of laws", type(switching).__name__)
-        _reject_unknown("switching", switching, tuple(_LAW_TABLES))
+        check.reject_unknown("switching", switching, tuple(_LAW_TABLES))
         for kind in _LAW_TABLES:
             table = _table(switching, f"switching.{kind}", False)
             if table is None:
@@ -359,7 +349,14 @@ MAX_SCENARIO_BYTES = 16 << 20
 """A scenario file is read up to this size (``/dev/zero`` is not a scenario)."""
 
 
-def _read_toml(path: Path) -> dict:
+def read_toml(path: Path) -> dict:
+    """The TOML document of the file ``path`` (UTF-8, at most :data:`MAX_SCENARIO_BYTES`).
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``scenario file``: unreadable, too large, not UTF-8, not TOML, or nested too deeply.
+    """
     raw = check.read_bounded(path, "scenario file", "file", MAX_SCENARIO_BYTES)
     try:
         text = raw.decode("utf-8")
@@ -373,7 +370,7 @@ def _read_toml(path: Path) -> dict:
         raise ScenarioError("scenario file", "TOML of reasonable nesting depth", f"'{path}'") from err
 
 
-def _source(path: str | Path) -> Path:
+def scenario_source(path: str | Path) -> Path:
     """The file of ``path``, or of the embedded example ``"example:NAME"``."""
     if isinstance(path, str) and path.startswith(EXAMPLE_PREFIX):
         return example_path(path)
@@ -383,7 +380,7 @@ def _source(path: str | Path) -> Path:
 def load_scenario_box(path: str | Path) -> tuple[Scenario, EnvironmentBox]:
     """Read a scenario whose environment stiffness and damping may be intervals (a file, or
     ``"example:NAME"``)."""
-    return scenario_box_from_dict(_read_toml(_source(path)))
+    return scenario_box_from_dict(read_toml(scenario_source(path)))
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -396,7 +393,7 @@ def load_scenario(path: str | Path) -> Scenario:
         When the file cannot be read, is not valid UTF-8 TOML, any field is invalid, or there is
         no example of that name.
     """
-    return scenario_from_dict(_read_toml(_source(path)))
+    return scenario_from_dict(read_toml(scenario_source(path)))
 
 
 def load_example(name: str) -> Scenario:

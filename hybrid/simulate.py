@@ -15,135 +15,24 @@ import collections
 import functools
 import math
 from dataclasses import dataclass
-from enum import StrEnum
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
 from .automaton import HybridAutomaton, Mode, Surface, build_automaton, sign_after, sign_before
 from .cycles import fast_forward as _fast_forward
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .flows import AffineFlow
 from .model import Environment
+from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, Segment, SlidingMode, State
 from .scenario import Scenario
 from .sliding import switch_verdict
 
-__all__ = ["simulate", "Trajectory", "Event", "EventKind", "Segment", "SlidingMode", "Peak", "State"]
+__all__ = ["simulate", "Trajectory", "automaton_for", "check_magnitudes", "handle_event", "start_sliding",
+           "MAX_MAGNITUDE"]
 
 _EPS = float(np.finfo(float).eps)
 _ZERO_TOL = 64.0 * _EPS  # as Guard.is_zero_at
 _SWITCHING = (Surface.VELOCITY, Surface.ACCELERATION, Surface.STIFFNESS)
-DEFAULT_MAX_EVENTS = 100_000
-
-
-class EventKind(StrEnum):
-    """The kind of an :class:`Event` (its JSON name is the value).
-
-    ``switch``: a parameter switches on a switching surface; ``contact`` and ``separation``: contact
-    begins or is lost; ``sliding_start``: a Filippov sliding regime begins on ``xdot = 0`` and lasts
-    to the end of the run, so :func:`simulate` never emits ``sliding_end``.
-    """
-
-    SWITCH = "switch"
-    CONTACT = "contact"
-    SEPARATION = "separation"
-    SLIDING_START = "sliding_start"
-    SLIDING_END = "sliding_end"
-
-
-@dataclass(frozen=True)
-class SlidingMode:
-    """The Filippov sliding regime on ``xdot = 0`` between two modes.
-
-    ``minus`` is the mode the law selects for ``xdot < 0``, ``plus`` for ``xdot > 0``;
-    ``equivalent_feedforward`` is the convex combination of their feedforwards that keeps
-    ``xddot = 0``.
-    """
-
-    surface: Surface
-    minus: Mode
-    plus: Mode
-    equivalent_feedforward: float
-    contact: bool
-
-    def to_dict(self) -> dict[str, Any]:
-        """The sliding regime as JSON: surface, contact, equivalent feedforward and the two modes."""
-        return {"sliding_on": self.surface.value, "contact": self.contact,
-                "equivalent_feedforward": self.equivalent_feedforward,
-                "mode_minus": self.minus.to_dict(), "mode_plus": self.plus.to_dict()}
-
-
-class Segment(NamedTuple):
-    """A piece of the run in one mode (``flow`` is ``None`` on a sliding segment).
-
-    Immutable records of the run are named tuples: cheap to create in the event loop.
-    """
-
-    t0: float
-    t1: float
-    x0: float
-    v0: float
-    mode: Mode | SlidingMode
-    flow: AffineFlow | None
-    w0: float = 0.0  # x0 as a deviation from flow.origin, exact as the run carried it
-
-    def end_state(self) -> tuple[float, float]:
-        """``(x, v)`` at ``t1``."""
-        if self.flow is None:
-            return self.x0, 0.0
-        w, v = self.flow.advance_rel(self.w0, self.v0, self.t1 - self.t0)
-        return self.flow.origin + w, v
-
-
-class Event(NamedTuple):
-    """One event of the run. ``direction`` is the sign of the surface's guard just after it: ``+1``,
-    ``-1``, or ``0`` when the state stays on the surface (a ``sliding_start``); JSON ``"+"``, ``"-"``,
-    ``"0"``."""
-
-    t: float
-    kind: EventKind
-    surface: Surface
-    mode_before: Mode | SlidingMode
-    mode_after: Mode | SlidingMode
-    position: float
-    velocity: float
-    force: float
-    direction: int
-    predicted_sliding: bool | None = None
-    predicted_by: str | None = None
-    filippov_sliding: bool | None = None
-    action: str | None = None
-    t_error_bound: float | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        """The event as JSON (``direction`` as ``"+"``, ``"-"`` or ``"0"``, modes as dicts)."""
-        return {
-            "t": self.t, "kind": self.kind.value, "surface": self.surface.value,
-            "direction": "+" if self.direction > 0 else "-" if self.direction < 0 else "0",
-            "mode_before": self.mode_before.to_dict(), "mode_after": self.mode_after.to_dict(),
-            "position": self.position, "velocity": self.velocity, "force": self.force,
-            "predicted_sliding": self.predicted_sliding, "predicted_by": self.predicted_by,
-            "filippov_sliding": self.filippov_sliding, "action": self.action,
-            "t_error_bound": self.t_error_bound,
-        }
-
-
-class Peak(NamedTuple):
-    """A local maximum of the contact force."""
-
-    t: float
-    force: float
-
-
-class State(NamedTuple):
-    """A state of the run with its contact force."""
-
-    t: float
-    position: float
-    velocity: float
-    force: float
-
-
 @dataclass(frozen=True)
 class Trajectory:
     """The result of :func:`simulate`: segments, events, force peaks, sliding, final state.
@@ -215,13 +104,13 @@ def automaton_for(scenario: Scenario) -> HybridAutomaton:
     return build_automaton(scenario)
 
 
-_MAX_MAGNITUDE = 1e150  # terms whose products with the model's coefficients stay far from overflow
+MAX_MAGNITUDE = 1e150  # terms whose products with the model's coefficients stay far from overflow
 
 
 _EPS_T = 2.220446049250313e-16  # the spacing of doubles relative to t
 
 
-def _check_magnitudes(sc: Scenario) -> None:
+def check_magnitudes(sc: Scenario) -> None:
     """Every term of the dynamics at the start must be representable with room to spare:
     a scenario whose forces or accelerations overflow double precision is bad input."""
     imp, env = sc.impedance, sc.environment
@@ -232,11 +121,11 @@ def _check_magnitudes(sc: Scenario) -> None:
              "xdot": abs(v), "K_e x_e": env.stiffness * abs(env.surface)}
     force = sum(terms.values())
     accel = force / min(masses)
-    if not (math.isfinite(accel) and force <= _MAX_MAGNITUDE and accel <= _MAX_MAGNITUDE
-            and all(t <= _MAX_MAGNITUDE for t in terms.values())):
+    if not (math.isfinite(accel) and force <= MAX_MAGNITUDE and accel <= MAX_MAGNITUDE
+            and all(t <= MAX_MAGNITUDE for t in terms.values())):
         worst = max(terms, key=lambda k: terms[k])
         raise ScenarioError("simulation", f"magnitudes whose forces and accelerations stay below "
-                            f"{_MAX_MAGNITUDE:g} (double precision)", f"{worst} = {terms[worst]:.3g}, "
+                            f"{MAX_MAGNITUDE:g} (double precision)", f"{worst} = {terms[worst]:.3g}, "
                             f"acceleration {accel:.3g}")
     # the fastest oscillation must be resolvable: its half period well above the spacing of doubles
     # near the end time (else its zeros cannot be told apart, and grazing contacts are lost)
@@ -288,13 +177,13 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     env = sc.environment
     T = sc.duration
     t, x, v = 0.0, sc.initial_position, sc.initial_velocity
-    _check_magnitudes(sc)
+    check_magnitudes(sc)
     segments: list[Segment] = []
     events: list[Event] = []
     on: frozenset = frozenset()
     mode = auto.select(None, x, v, on).mode
     if mode is None:  # caught on xdot = 0 from the start
-        sliding_state = _start_sliding(auto, None, x, v, 0.0, segments, events, T)
+        sliding_state = start_sliding(auto, None, x, v, 0.0, segments, events, T)
         return _finish(auto, segments, events, sliding_state)
     flow = auto.flow(mode)
     origin, w = flow.origin, x - flow.origin
@@ -344,7 +233,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         if Surface.CONTACT in on:
             x, w = env.surface, env.surface - origin
         n_events = len(events)
-        new_mode, sliding_state = _event(auto, mode, x, v, (origin, w), t, on, events, segments, T)
+        new_mode, sliding_state = handle_event(auto, mode, x, v, (origin, w), t, on, events, segments, T)
         for i in range(n_events, len(events)):
             events[i] = events[i]._replace(t_error_bound=bound)
         if sliding_state is not None:
@@ -373,10 +262,18 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     return _finish(auto, segments, events, sliding_state)
 
 
-def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[float, float], t: float,
-           on: frozenset, events: list[Event], segments: list[Segment],
-           T: float) -> tuple[Mode | None, State | None]:
-    """Handle the event at ``(t, x, v)``; return the new mode, or the sliding state."""
+def handle_event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[float, float], t: float,
+                 on: frozenset, events: list[Event], segments: list[Segment],
+                 T: float) -> tuple[Mode | None, State | None]:
+    """Handle the event at ``(t, x, v)`` on the surfaces ``on``: select the next mode (with the
+    sliding policies and the (63)/(68)/(46)/(47)-(48) verdicts), append its :class:`Event`.
+
+    Returns
+    -------
+    tuple
+        ``(new mode, None)``, or ``(None, sliding state)`` when a sliding regime starts
+        (:func:`start_sliding`); ``T`` is the end of the run.
+    """
     sel = auto.select(before, x, v, on, base=base)
     after = sel.mode
     flow_before = auto.flow(before)
@@ -417,11 +314,14 @@ def _event(auto: HybridAutomaton, before: Mode, x: float, v: float, base: tuple[
         raise HybridModelError(
             f"no consistent mode after the event at t = {t:.12g} s on {sorted(s.value for s in on)} "
             f"from mode [{before.label}], and the state is not on xdot = 0 (no sliding regime)")
-    return None, _start_sliding(auto, before, x, 0.0, t, segments, events, T)
+    return None, start_sliding(auto, before, x, 0.0, t, segments, events, T)
 
 
-def _start_sliding(auto: HybridAutomaton, before: Mode | None, x: float, v: float, t: float,
-                   segments: list[Segment], events: list[Event], T: float) -> State:
+def start_sliding(auto: HybridAutomaton, before: Mode | None, x: float, v: float, t: float,
+                  segments: list[Segment], events: list[Event], T: float) -> State:
+    """Start the Filippov sliding regime on ``xdot = 0`` at ``(t, x)``: a rest point with the
+    equivalent feedforward between the modes on either side; append the ``sliding_start`` event
+    and the segment that lasts to ``T``. Returns the sliding state."""
     env = auto.scenario.environment
     minus = auto.select(before, x, v, frozenset({Surface.VELOCITY}), nominal=True, forced={"v": -1}).mode
     plus = auto.select(before, x, v, frozenset({Surface.VELOCITY}), nominal=True, forced={"v": 1}).mode

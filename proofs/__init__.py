@@ -48,7 +48,7 @@ _EXPORTS = {
     "Claim": "claims",
     "ClaimVerdict": "claims",
     "Counterexample": "compare",
-    "Derivation": "derivations",
+    "Derivation": "derivation",
     "EQUATIONS": "paper",
     "EquationVerdict": "verdicts",
     "LatexError": "errors",
@@ -102,7 +102,8 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .certify import Certificate, certify, check_along_trajectory, lyapunov_value  # noqa: F401
     from .claims import Claim, ClaimVerdict, check_claims, sign_table  # noqa: F401
     from .compare import Counterexample, Outcome, Verdict, compare  # noqa: F401
-    from .derivations import Derivation, derive, derive_all, feedforward_sliding_margin_symbolic  # noqa: F401
+    from .derivation import Derivation  # noqa: F401
+    from .derivations import derive, derive_all, feedforward_sliding_margin_symbolic  # noqa: F401
     from .errors import LatexError  # noqa: F401
     from .exact import ExactCheck  # noqa: F401
     from .latex import (  # noqa: F401

@@ -87,6 +87,10 @@ def float_toward_zero(x: Fraction) -> float:
     return f + 0.0
 
 
+def float_up(x: Fraction) -> float:
+    """The smallest float not below ``x`` (an upper bound stated as a float stays an upper bound)."""
+    f = float(x)
+    return math.nextafter(f, math.inf) if Fraction(f) < x else f
 
 
 def rate_lower_bound(alpha_normalized: Fraction, stiffness: Fraction | float, m_min: float | Fraction) -> Fraction:

@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import sympy as sp
 
 from . import model
+from .derivation import Derivation
 from .symbols import (
     FF,
     N_0,
@@ -78,30 +78,6 @@ __all__ = [
     "final_position",
     "lyapunov_derivative",
 ]
-
-
-@dataclass(frozen=True)
-class Derivation:
-    """One equation derived from the model.
-
-    Parameters
-    ----------
-    number
-        The paper's equation number.
-    expression
-        The derived object (``None`` when there is nothing to derive).
-    given
-        Relations of the model used to evaluate a printed form on the state space (e.g.
-        ``xddot -> acceleration(x, xdot)``, or ``f -> K_e (x - x_e)``). Keys are symbols or
-        matrix symbols.
-    note
-        How it was derived, and under which assumptions.
-    """
-
-    number: int
-    expression: sp.Basic | None
-    given: dict = field(default_factory=dict)
-    note: str = ""
 
 
 # ---------------------------------------------------------------------------------------------

@@ -56,14 +56,13 @@ with ``U(x) = -ff_mid x + K_e max(x - x_e, 0)^2/2``:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from fractions import Fraction
 from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import Collector, check_common_fields, frac, json_equal, sqrt_bounds
+from .checking import Collector, check_common_fields, float_up, frac, json_equal, sqrt_bounds
 from .exact import check_band_rate
 from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description, contact_loss_conditions
 
@@ -170,13 +169,9 @@ def _factor(scenario: Scenario) -> dict[str, Any]:
     r2 = Fraction(m_min) * Fraction(fl.ff_min) / (Fraction(m_max) * Fraction(fl.ff_max))
     lo, hi = sqrt_bounds(r2, _DIGITS)
     return {"formula": "r = sqrt(m_min*ff_min/(m_max*ff_max)), v_{n+1} <= r*v_n per impact",
-            "r_squared": _q(r2), "r_upper": _q(hi), "r_upper_float": _float_up(hi),
+            "r_squared": _q(r2), "r_upper": _q(hi), "r_upper_float": float_up(hi),
             "phases": {"away": "m_min, ff_max", "back": "m_max, ff_min"}}
 
-
-def _float_up(x: Fraction) -> float:
-    f = float(x)
-    return math.nextafter(f, math.inf) if Fraction(f) < x else f
 
 
 def contact_loss_fields(scenario: Scenario, scope: Any) -> dict[str, Any] | None:

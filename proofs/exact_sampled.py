@@ -39,7 +39,16 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import Collector, Rejected, check_common_fields, float_toward_zero, frac, json_equal, sqrt_bounds
+from .checking import (
+    Collector,
+    Rejected,
+    check_common_fields,
+    float_toward_zero,
+    float_up,
+    frac,
+    json_equal,
+    sqrt_bounds,
+)
 
 __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
@@ -221,8 +230,10 @@ PIECES = ((0, 0), (0, 1), (1, 0), (1, 1))
 SIGNS = (1, -1)
 
 
-def _parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
-    """The pieces' ``P`` and multipliers, and the transitions' multipliers, of ``doc``."""
+def parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
+    """The pieces' ``P`` and multipliers, and the transitions' multipliers, of ``doc``
+    (the ``pieces`` of a sampled certificate or of its ``noise_bound``); ``where`` prefixes the
+    field names in messages. Raises :class:`~proofs.checking.Rejected` on a malformed piece."""
     pieces = doc.get("pieces")
     if not isinstance(pieces, list) or len(pieces) != 4:
         raise Rejected(f"{where}pieces: expected 4 pieces (previous mode, current mode)")
@@ -393,12 +404,6 @@ NOISE_STATEMENT = ("if every accelerometer noise draw satisfies |n_k| <= 3 sigma
                    "and |xddot(t_k^-)| <= acceleration_bound [m/s^2] at the samples (ultimate bound)")
 
 
-def _float_up(q: Fraction) -> float:
-    f = float(q)
-    if Fraction(f) < q:
-        f = math.nextafter(f, math.inf)
-    return f
-
 
 def _frob_up(m: Interval) -> Fraction:
     """A rational upper bound of the Frobenius norm (so of the spectral norm) of every matrix of ``m``."""
@@ -446,11 +451,11 @@ def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[
     eps, lam, sigma = frac(nb["eps"]), frac(nb["lambda"]), frac(nb["rate_lower_bound"])
     if not (eps > 0 and lam > 0 and sigma >= 0 and 2 * sigma * h < 1):
         raise Rejected("noise_bound: expected eps > 0, lambda > 0 and 0 <= 2 sigma T_s < 1")
-    P, tpos, tdec = _parse_pieces(nb, "noise_bound.")
+    P, tpos, tdec = parse_pieces(nb, "noise_bound.")
     count = _conditions(P, tpos, tdec, 1 - 2 * sigma * h, eps, lam, As, Gs, h, out, "noise_bound.")
     for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items():
-        if nb[key] != _float_up(value):
-            out.fail(f"noise_bound.{key}: expected {_float_up(value)!r} (rebuilt, rounded up), got {nb[key]!r}")
+        if nb[key] != float_up(value):
+            out.fail(f"noise_bound.{key}: expected {float_up(value)!r} (rebuilt, rounded up), got {nb[key]!r}")
     return count
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .derivations import Derivation
+from .derivation import Derivation
 from .symbols import (
     N_DOF,
     B_dmat,

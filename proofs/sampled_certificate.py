@@ -786,15 +786,14 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
     cones at a quarter of the 4-piece form's noise-free rate; the bounds are computed
     exactly by :func:`proofs.exact_sampled.noise_bounds` and re-checked; the smallest bound wins.
     """
-    from .checking import Collector
+    from .checking import Collector, float_up
     from .exact_sampled import (
         NOISE_SIGMAS,
         NOISE_STATEMENT,
-        _float_up,
-        _parse_pieces,
         check_noise_bound,
         enclosed_maps,
         noise_bounds,
+        parse_pieces,
     )
 
     As, Gs, h, Cs = enclosed_maps(scenario)
@@ -809,10 +808,10 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
         body = _body(problem, 0.25 * sigma_n, sol)
         body.pop("P_float")
         e, lam = Fraction(eps), Fraction(1, 2)
-        P, _, _ = _parse_pieces(body, "")
+        P, _, _ = parse_pieces(body, "")
         bounds = noise_bounds(scenario, P, e, lam, As, Cs)
         nb = {"noise_rms": scenario.noise.rms, "sigmas": NOISE_SIGMAS, "eps": f"{e.numerator}/{e.denominator}",
-              "lambda": "1/2", **body, **{k: _float_up(v) for k, v in bounds.items()}, "statement": NOISE_STATEMENT}
+              "lambda": "1/2", **body, **{k: float_up(v) for k, v in bounds.items()}, "statement": NOISE_STATEMENT}
         out = Collector()
         try:
             check_noise_bound(nb, scenario, As, Gs, h, Cs, out)

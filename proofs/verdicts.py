@@ -31,7 +31,8 @@ import sympy as sp
 from . import claims as _claims
 from .claims import Claim, check_claims
 from .compare import Counterexample, Outcome, Verdict, compare
-from .derivations import Derivation, derive_all
+from .derivation import Derivation
+from .derivations import derive_all
 from .paper import EQUATIONS, Printed
 from .symbols import S, S_dot, S_dot2, X_dot_vec, X_vec, f, ff_max, ff_min, x3, x_dot_vec, x_vec, xddot
 

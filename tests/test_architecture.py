@@ -129,3 +129,129 @@ def test_public_definitions_have_docstrings() -> None:
             checked += n
     assert checked >= 300, checked
     assert not missing, f"{len(missing)} public definition(s) without a docstring:\n" + "\n".join(missing)
+
+
+# -- no import cycles, no private names across modules (P11) ----------------------------------------
+PACKAGES = ("hybrid", "proofs", "analysis")
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _resolve(module: str, is_package: bool, node: ast.ImportFrom) -> str:
+    """The absolute module an ``ImportFrom`` names (``from .x import y`` inside ``hybrid.z``)."""
+    if node.level == 0:
+        return node.module or ""
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _type_checking_nodes(tree: ast.AST) -> set[int]:
+    """The ids of the nodes inside ``if TYPE_CHECKING:`` blocks (no import at run time)."""
+    inside: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            inside |= {id(n) for stmt in node.body for n in ast.walk(stmt)}
+    return inside
+
+
+def _package_imports(source: str, module: str, is_package: bool, known: set[str]):
+    """``(imported module, names imported from it)`` for every run-time import of a package module,
+    at any depth (a function's lazy import counts: it closes a cycle just the same)."""
+    tree = ast.parse(source)
+    skip = _type_checking_nodes(tree)
+    for node in ast.walk(tree):
+        if id(node) in skip:
+            continue
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name in known:
+                    yield alias.name, ()
+        elif isinstance(node, ast.ImportFrom):
+            target = _resolve(module, is_package, node)
+            for alias in node.names:
+                sub = f"{target}.{alias.name}"
+                if sub in known:  # `from . import scenario`: the module itself (a private one is a private name)
+                    yield sub, (alias.name,) if alias.name.startswith("_") else ()
+                elif target in known:
+                    yield target, (alias.name,)
+
+
+def _graph() -> tuple[dict[str, set[str]], list[tuple[str, str, str]]]:
+    files = {_module_name(p): p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py")}
+    known = set(files)
+    edges: dict[str, set[str]] = {m: set() for m in files}
+    private: list[tuple[str, str, str]] = []
+    for module, path in files.items():
+        is_package = path.name == "__init__.py"
+        for target, names in _package_imports(path.read_text(encoding="utf-8"), module, is_package, known):
+            if target != module:
+                edges[module].add(target)
+            private += [(module, target, n) for n in names if n.startswith("_") and not n.startswith("__")]
+    return edges, private
+
+
+def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in edges.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_cycle_and_private_name_checks_can_fail() -> None:
+    known = {"pkg", "pkg.a", "pkg.b"}
+    got = list(_package_imports("from .b import _hidden, shown\ndef f():\n    from . import a\n", "pkg.a", False,
+                                known))
+    assert got == [("pkg.b", ("_hidden",)), ("pkg.b", ("shown",)), ("pkg.a", ())]
+    assert list(_package_imports("from . import _util as u\n", "pkg.a", False, known | {"pkg._util"})) == [
+        ("pkg._util", ("_util",))]
+    typed = "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .b import X\n"
+    assert list(_package_imports(typed, "pkg.a", False, known)) == []
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycles() -> None:
+    """No two modules of the packages import each other, directly or around a loop, at run time
+    (a lazy import inside a function counts; ``if TYPE_CHECKING`` imports do not)."""
+    edges, _ = _graph()
+    assert sum(len(e) for e in edges.values()) > 50  # the scan sees the imports
+    assert _cycles(edges) == []
+
+
+def test_no_private_names_across_modules() -> None:
+    """A module imports no ``_private`` name (function, constant or module) of another module:
+    what is shared is public, with a docstring."""
+    _, private = _graph()
+    assert private == [], "\n".join(f"{m} imports {t}.{n}" for m, t, n in private)

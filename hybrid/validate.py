@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import difflib
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from .errors import ScenarioError
 
@@ -78,3 +80,28 @@ def read_bounded(path: Path, field: str, what: str, limit: int) -> bytes:
     if len(raw) > limit:
         raise ScenarioError(field, f"a {what} of at most {limit >> 20} MiB", f"more in '{path}'")
     return raw
+
+
+def reject_unknown(table: str, given: Mapping[str, Any], allowed: Sequence[str]) -> None:
+    """Raise on the first key of ``given`` not in ``allowed``, suggesting the closest valid name.
+
+    Parameters
+    ----------
+    table
+        The dotted name of the table (``"impedance"``, ``"robot.nullspace"``; ``""`` for the top level).
+    given
+        The table as read.
+    allowed
+        Its valid keys, in the order the message lists them.
+
+    Raises
+    ------
+    ScenarioError
+        ``table.key: expected one of ..., got an unknown key (did you mean '...'?)``.
+    """
+    for key in given:
+        if key not in allowed:
+            name = f"{table}.{key}" if table else key
+            close = difflib.get_close_matches(str(key), list(allowed), n=1, cutoff=0.5)
+            hint = f"did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(name, "one of " + ", ".join(allowed), "an unknown key", hint)

@@ -1,0 +1,126 @@
+"""The records of a run: its events, segments, peaks and states, and the sliding mode.
+
+Shared by the exact engine (:mod:`hybrid.simulate`), the sampled-data loop (:mod:`hybrid.sampled`),
+the batch engine and the arm; they hold data and know their JSON form, nothing else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any, NamedTuple
+
+from .automaton import Mode, Surface
+from .flows import AffineFlow
+
+__all__ = ["DEFAULT_MAX_EVENTS", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State"]
+
+DEFAULT_MAX_EVENTS = 100_000
+
+
+class EventKind(StrEnum):
+    """The kind of an :class:`Event` (its JSON name is the value).
+
+    ``switch``: a parameter switches on a switching surface; ``contact`` and ``separation``: contact
+    begins or is lost; ``sliding_start``: a Filippov sliding regime begins on ``xdot = 0`` and lasts
+    to the end of the run, so :func:`simulate` never emits ``sliding_end``.
+    """
+
+    SWITCH = "switch"
+    CONTACT = "contact"
+    SEPARATION = "separation"
+    SLIDING_START = "sliding_start"
+    SLIDING_END = "sliding_end"
+
+
+@dataclass(frozen=True)
+class SlidingMode:
+    """The Filippov sliding regime on ``xdot = 0`` between two modes.
+
+    ``minus`` is the mode the law selects for ``xdot < 0``, ``plus`` for ``xdot > 0``;
+    ``equivalent_feedforward`` is the convex combination of their feedforwards that keeps
+    ``xddot = 0``.
+    """
+
+    surface: Surface
+    minus: Mode
+    plus: Mode
+    equivalent_feedforward: float
+    contact: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        """The sliding regime as JSON: surface, contact, equivalent feedforward and the two modes."""
+        return {"sliding_on": self.surface.value, "contact": self.contact,
+                "equivalent_feedforward": self.equivalent_feedforward,
+                "mode_minus": self.minus.to_dict(), "mode_plus": self.plus.to_dict()}
+
+
+class Segment(NamedTuple):
+    """A piece of the run in one mode (``flow`` is ``None`` on a sliding segment).
+
+    Immutable records of the run are named tuples: cheap to create in the event loop.
+    """
+
+    t0: float
+    t1: float
+    x0: float
+    v0: float
+    mode: Mode | SlidingMode
+    flow: AffineFlow | None
+    w0: float = 0.0  # x0 as a deviation from flow.origin, exact as the run carried it
+
+    def end_state(self) -> tuple[float, float]:
+        """``(x, v)`` at ``t1``."""
+        if self.flow is None:
+            return self.x0, 0.0
+        w, v = self.flow.advance_rel(self.w0, self.v0, self.t1 - self.t0)
+        return self.flow.origin + w, v
+
+
+class Event(NamedTuple):
+    """One event of the run. ``direction`` is the sign of the surface's guard just after it: ``+1``,
+    ``-1``, or ``0`` when the state stays on the surface (a ``sliding_start``); JSON ``"+"``, ``"-"``,
+    ``"0"``."""
+
+    t: float
+    kind: EventKind
+    surface: Surface
+    mode_before: Mode | SlidingMode
+    mode_after: Mode | SlidingMode
+    position: float
+    velocity: float
+    force: float
+    direction: int
+    predicted_sliding: bool | None = None
+    predicted_by: str | None = None
+    filippov_sliding: bool | None = None
+    action: str | None = None
+    t_error_bound: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The event as JSON (``direction`` as ``"+"``, ``"-"`` or ``"0"``, modes as dicts)."""
+        return {
+            "t": self.t, "kind": self.kind.value, "surface": self.surface.value,
+            "direction": "+" if self.direction > 0 else "-" if self.direction < 0 else "0",
+            "mode_before": self.mode_before.to_dict(), "mode_after": self.mode_after.to_dict(),
+            "position": self.position, "velocity": self.velocity, "force": self.force,
+            "predicted_sliding": self.predicted_sliding, "predicted_by": self.predicted_by,
+            "filippov_sliding": self.filippov_sliding, "action": self.action,
+            "t_error_bound": self.t_error_bound,
+        }
+
+
+class Peak(NamedTuple):
+    """A local maximum of the contact force."""
+
+    t: float
+    force: float
+
+
+class State(NamedTuple):
+    """A state of the run with its contact force."""
+
+    t: float
+    position: float
+    velocity: float
+    force: float
