@@ -62,7 +62,7 @@ class _StepBar:
         if self.started:
             self.bar.update()
         self.started = True
-        self.bar.set_postfix_str(label)
+        self.bar.set_postfix_str(label, refresh=False)  # drawn with the next update, after the delay
 
     def close(self) -> None:
         if self.started:

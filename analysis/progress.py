@@ -14,7 +14,7 @@ DELAY = 0.5
 
 
 def progress_bar(total: int, desc: str, *, unit: str = "it", enabled: bool = True, stream: Any = None,
-                 delay: float = DELAY) -> Any:
+                 delay: float | None = None) -> Any:
     """A ``tqdm`` bar of ``total`` steps on ``stream`` (stderr by default).
 
     Parameters
@@ -29,7 +29,9 @@ def progress_bar(total: int, desc: str, *, unit: str = "it", enabled: bool = Tru
     enabled
         ``False`` (``--quiet``) for a bar that prints nothing.
     delay
-        Seconds before the bar is first drawn, so that quick runs stay silent.
+        Seconds before the bar is first drawn, so that quick runs stay silent (default
+        :data:`DELAY`). Labels set on the bar must not refresh it (``refresh=False``), or they
+        would draw it before then.
 
     Returns
     -------
@@ -38,5 +40,6 @@ def progress_bar(total: int, desc: str, *, unit: str = "it", enabled: bool = Tru
     """
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit=unit, disable=not enabled, file=stream or sys.stderr, delay=delay,
+    return tqdm(total=total, desc=desc, unit=unit, disable=not enabled, file=stream or sys.stderr,
+                delay=DELAY if delay is None else delay,
                 dynamic_ncols=True, mininterval=0.1)

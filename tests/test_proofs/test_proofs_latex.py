@@ -321,10 +321,12 @@ def _fast_check_all(report: proofs.Report):
 def test_derive_progress_bar_on_stderr(tmp_path: Path, capsys: pytest.CaptureFixture[str], report: proofs.Report,
                                        monkeypatch: pytest.MonkeyPatch, quiet: bool) -> None:
     """`impswitch derive` shows a tqdm bar on stderr over every equation and claim; --quiet none."""
+    import analysis.progress
     import proofs.latex
     from analysis.cli import main
 
     monkeypatch.setattr(proofs.latex, "check_all", _fast_check_all(report))
+    monkeypatch.setattr(analysis.progress, "DELAY", 0.0)  # the fast run would end before the bar's delay
     code = main(["derive", "--out", str(tmp_path / "d"), "--no-pdf", *(["--quiet"] if quiet else [])])
     captured = capsys.readouterr()
     assert code == 0 and "verified" in captured.out
