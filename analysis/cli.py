@@ -264,13 +264,15 @@ def _noise_study():
 def _cmd_examples(args: argparse.Namespace) -> int:
     from hybrid.example_files import example_description, example_names, example_path
 
+    from .text import first_sentence
+
     if args.show:
         print(example_path(args.show).read_text(encoding="utf-8"), end="")
         return EXIT_OK
     names = example_names()
     width = max(len(n) for n in names) + len("example:")
     for name in names:
-        print(f"{'example:' + name:<{width}}  {example_description(name)}")
+        print(f"{'example:' + name:<{width}}  {first_sentence(example_description(name), preview=False)}")
     return EXIT_OK
 
 

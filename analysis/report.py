@@ -27,6 +27,7 @@ from hybrid import EventKind, FeedforwardSwitching, MassSwitching, Scenario, sim
 from . import figures as F
 from .examples_index import example_names, load_example
 from .studies import paper_case, rebound_study, summarize
+from .text import first_sentence
 
 __all__ = ["Claim", "Report", "reproduce", "render_markdown", "render_html", "certificate_verdict",
            "midpoint_verdict", "mass_impact_verdict",
@@ -536,44 +537,18 @@ def _figure_order(fig: F.Figure) -> tuple[int, int]:
     return 1, 0
 
 
-_ABBREVIATIONS = ("e.g", "i.e", "Fig", "Figs", "Eq", "Eqs", "vs", "cf", "approx")
-
-
-def _summary(text: str) -> str:
-    """The first sentence of ``text`` (the summary of a folded cell): up to the first ``. `` or ``; ``
-    outside parentheses, after 40 characters, that is not an abbreviation (``e.g.``, ``Fig.``) or an
-    ellipsis; the first words and "..." when no sentence ends early enough. The cell's full text follows
-    it in the ``<details>``: the summary is a preview, not a shortened text."""
-    depth = 0
-    for i, ch in enumerate(text):
-        depth += (ch in "([") - (ch in ")]")
-        if depth or i < 40 or ch not in ".;" or text[i + 1:i + 2] != " " or text[i - 1] == ".":
-            continue
-        if ch == "." and text[:i].split()[-1].lstrip("(") in _ABBREVIATIONS:
-            continue
-        if i + 1 <= 0.8 * len(text):
-            return text[:i + 1]
-        break
-    out = ""
-    for w in text.split():
-        if len(out) + len(w) + 1 > 120:
-            break
-        out = f"{out} {w}" if out else w
-    return out + " ..."
-
-
 def _md_cell(text: str) -> str:
     text = _one_line(text).replace("|", "\\|")
     if len(text) <= FOLD:
         return text
-    return f"<details><summary>{_summary(text)}</summary>{text}</details>"
+    return f"<details><summary>{first_sentence(text)}</summary>{text}</details>"
 
 
 def _html_cell(text: str) -> str:
     text = _one_line(text)
     if len(text) <= FOLD:
         return html.escape(text)
-    return (f"<details><summary><span>{html.escape(_summary(text))}</span></summary>"
+    return (f"<details><summary><span>{html.escape(first_sentence(text))}</span></summary>"
             f"{html.escape(text)}</details>")
 
 

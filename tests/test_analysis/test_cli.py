@@ -128,9 +128,15 @@ def test_examples_lists_each_example_with_its_description_and_shows_its_toml() -
     proc = run("examples")
     lines = proc.stdout.splitlines()
     assert proc.returncode == 0 and len(lines) == len(example_names()) == len(list((ROOT / "examples").glob("*.toml")))
+    from hybrid.example_files import example_description
+
     for line, name in zip(lines, example_names(), strict=True):
-        first = (ROOT / "examples" / f"{name}.toml").read_text().splitlines()[0].lstrip("#").strip()
-        assert line.startswith(f"example:{name} ") and first in line
+        assert line.startswith(f"example:{name} ")
+        shown, full = line[len(f"example:{name}"):].strip(), example_description(name)
+        # the whole description, or its first sentence: never cut mid-sentence
+        assert shown == full or (full.startswith(shown) and shown.endswith((".", ";"))), (shown, full)
+    full_task = next(line for line in lines if line.startswith("example:full_task "))
+    assert full_task.endswith("impact, force regulation.")  # the first sentence of a paragraph
     shown = run("examples", "--show", "example:paper_mass")
     assert shown.returncode == 0 and shown.stdout == (ROOT / "examples" / "paper_mass.toml").read_text()
     bad = run("examples", "--show", "paper_mas")
