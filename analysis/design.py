@@ -530,6 +530,9 @@ def select_parameters(force_ref: float, velocity_ref: float, *, env_stiffness: f
     S = _number("safety_factor", safety_factor, expected="a finite number > 1", minimum=1.0)
     m_min = None if min_mass is None else _number("min_mass", min_mass, expected="a finite number > 0, or None")
     B_d = F / v  # (24)
+    if not (math.isfinite(B_d) and B_d > 0.0):
+        raise ScenarioError("force_ref", "force_ref / velocity_ref (= B_d, eq. 24) to be a finite number > 0",
+                            f"{F:g} / {v:g} = {B_d:g}", "choose values of ordinary size")
     if K_e is None:
         if m_min is None:
             raise ScenarioError("min_mass", "a value when env_stiffness is unknown (the smallest admissible M_d, "
@@ -541,6 +544,12 @@ def select_parameters(force_ref: float, velocity_ref: float, *, env_stiffness: f
         if m_min is not None and m_min > M_d:
             raise ScenarioError("min_mass", f"a value <= M_crit / safety_factor = {M_d:.6g} kg (eq. 25)", m_min,
                                 f"lower safety_factor to at most {M_crit / m_min:.6g} or min_mass")
+    rates = [] if M_d <= 0.0 else [B_d / M_d, F / M_d] + ([] if K_e is None else [(B_d + B_e) / M_d, K_e / M_d])
+    if not (M_d > 0.0 and all(math.isfinite(r) for r in rates)):
+        raise ScenarioError("env_stiffness" if K_e is not None else "min_mass",
+                            f"values that give a finite model: M_d = {M_d:g} kg (eq. 25) with B_d = {B_d:g} N s/m "
+                            "makes B/M_d, K_e/M_d or F/M_d overflow or M_d vanish", K_e if K_e is not None else m_min,
+                            "choose values of ordinary size")
     free = analyse_free(M_d, B_d, F)
     contact = None if K_e is None else analyse_contact(M_d, B_d, K_e, B_e, F, impact_velocity=v)
     return Design(F, v, K_e, B_e, S, m_min, F, 0.0, B_d, M_d, M_crit, rule, free, contact)

@@ -42,7 +42,7 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path, PurePosixPath
 from types import TracebackType
 from typing import Any
@@ -229,6 +229,7 @@ class OutputDir(_Transaction):
 
     def __init__(self, option: str, value: str, command: str, *, overwrite: bool = False) -> None:
         self._setup(option, check_output_dir(option, value, overwrite=overwrite), command, overwrite)
+        self._prune = True  # DIR is this command's output: its earlier outputs not rewritten are stale
 
     @classmethod
     def _of_files(cls, option: str, directory: Path, command: str, overwrite: bool) -> OutputDir:
@@ -245,6 +246,7 @@ class OutputDir(_Transaction):
         self._created = False
         self._options: dict[str, str] = {}  # name -> its option, for file outputs
         self._manifest = self._read_manifest()
+        self._prune = False  # a directory of file outputs holds independent runs: keep them all
 
     # -- the manifest -----------------------------------------------------------------------------
     @property
@@ -406,6 +408,7 @@ class OutputDir(_Transaction):
     def _move(self, names: list[str]) -> list[Path]:
         assert self.staging is not None
         entries: dict[str, dict[str, Any]] = {}
+        pruned: set[str] = set()
         try:
             for name in names:
                 src, dst = self.staging / name, self.path / name
@@ -415,14 +418,37 @@ class OutputDir(_Transaction):
                 _place(src, dst)
                 entries[name] = entry
                 self.written.append(dst)
+            if self._prune:
+                pruned = self._remove_stale(entries)
         finally:  # record what was moved, even when a move failed half-way
-            kept = {n: e for n, e in self._manifest.items() if n not in entries and _is_regular(self.path, n)}
+            kept = {n: e for n, e in self._manifest.items()
+                    if n not in entries and n not in pruned and _is_regular(self.path, n)}
             doc = {"format": MANIFEST_FORMAT, "version": MANIFEST_VERSION, "command": self.command,
                    "files": dict(sorted({**kept, **entries}.items()))}
             tmp = self.staging / MANIFEST
             tmp.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
             os.replace(tmp, self.manifest_path)
         return list(self.written)
+
+    def _remove_stale(self, written: Mapping[str, Any]) -> set[str]:
+        """Remove this command's earlier outputs that this run did not write (a heatmap of a metric
+        no longer asked for, the PDF of a run with ``--no-pdf``), so that ``DIR`` holds one run's
+        outputs: only files the manifest lists as this command's and unchanged since (a file edited
+        by the user stays, and so does everything else); their emptied subdirectories go too."""
+        removed: set[str] = set()
+        for name, entry in self._manifest.items():
+            if name in written or entry["command"] != self.command or not _is_regular(self.path, name):
+                continue
+            path = self.path / name
+            if sha256_file(path) != entry["sha256"]:
+                continue
+            path.unlink()
+            removed.add(name)
+            parent = path.parent
+            while parent != self.path and not any(parent.iterdir()):
+                parent.rmdir()
+                parent = parent.parent
+        return removed
 
     def _cleanup(self) -> None:
         if self.staging is not None and self.staging.exists():
@@ -531,6 +557,11 @@ class FileOutputs(_Transaction):
         parent = path.parent
         if not parent.is_dir():
             raise OutputError(f"{option}: expected a path in an existing directory, got '{value}'")
+        try:  # the staging directory goes next to the output: find out now, not after the work
+            os.rmdir(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=parent))
+        except OSError as err:
+            raise OutputError(f"{option}: expected a path in a writable directory, got '{value}' "
+                              f"({err.strerror})") from err
         key = os.path.realpath(parent)
         out = self._dirs.get(key)
         if out is None:

@@ -535,8 +535,9 @@ def _nan_reasons(metric: str, values: np.ndarray, status: Sequence[str], notes: 
     for value, st, note in zip(values, status, notes, strict=True):
         if not math.isnan(value):
             continue
-        if st.startswith("invalid"):
-            kind = "invalid parameter set (e.g. min > max; CSV column status)"
+        if st.startswith("invalid"):  # "invalid: FIELD: expected ...": grouped by the field at fault
+            field = st.split(":")[1].strip() if st.count(":") >= 2 else "?"
+            kind = f"invalid parameter set, {field} (CSV column status)"
         elif st.startswith("failed"):
             kind = "the run failed (CSV column status)"
         elif metric == "certified_rate" and note:

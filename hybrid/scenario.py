@@ -252,8 +252,8 @@ def _check_reference_in_band(impedance: Impedance, laws: Sequence[SwitchingLaw])
         if isinstance(law, FeedforwardSwitching) and not law.ff_min <= impedance.feedforward <= law.ff_max:
             raise ScenarioError(
                 "impedance.feedforward",
-                f"the force reference inside the band of [switching.feedforward], {law.ff_min:g} <= feedforward "
-                f"<= {law.ff_max:g} N (law (56) switches between min and max; the feedforward is the reference "
+                f"the force reference inside the band of [switching.feedforward], {law.ff_min:.15g} <= feedforward "
+                f"<= {law.ff_max:.15g} N (law (56) switches between min and max; the feedforward is the reference "
                 "a sweep's final_force_error measures against)", impedance.feedforward)
 
 

@@ -212,6 +212,13 @@ def test_to_dict_is_strict_json() -> None:
     ({"min_mass": -1.0}, "min_mass: expected a finite number > 0, or None, got -1.0"),
     ({"env_stiffness": None}, "min_mass: expected a value when env_stiffness is unknown"),
     ({"min_mass": 6.0}, "min_mass: expected a value <= M_crit / safety_factor = 5.05013 kg (eq. 25), got 6.0"),
+    # values each valid alone whose derived B_d or M_d is not (the inputs are named, not the derived mass)
+    ({"force_ref": 1e-300, "velocity_ref": 1e300}, "force_ref: expected force_ref / velocity_ref (= B_d, eq. 24)"),
+    ({"force_ref": 1e200, "velocity_ref": 1e-200}, "force_ref: expected force_ref / velocity_ref (= B_d, eq. 24)"),
+    ({"force_ref": 1e-150, "velocity_ref": 1e150, "env_stiffness": 1e300},
+     "env_stiffness: expected values that give a finite model: M_d = "),
+    ({"force_ref": 1e-150, "velocity_ref": 1e150, "env_stiffness": 1e300, "env_damping": 0.0},
+     "env_stiffness: expected values that give a finite model: M_d = 0 kg"),
 ])
 def test_validation_names_the_argument(kwargs: dict, message: str) -> None:
     args = {"force_ref": 100.0, "velocity_ref": 0.05, **EXAMPLE, **kwargs}

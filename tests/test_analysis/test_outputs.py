@@ -111,18 +111,45 @@ def test_an_exception_removes_the_staging_directory_and_a_new_directory(tmp_path
     assert listing(tmp_path / "old") == {"keep.txt": FOREIGN}
 
 
-def test_entries_of_other_runs_are_kept_while_their_files_exist(tmp_path: Path) -> None:
+def test_a_run_removes_its_earlier_outputs_that_it_did_not_rewrite(tmp_path: Path) -> None:
+    """DIR holds one run's outputs: a heatmap of a metric no longer asked for goes (with its emptied
+    subdirectory); a file the user edited, a foreign file and another command's output stay."""
     d = tmp_path / "d"
     with OutputDir("--out", str(d), "sweep") as stage:
         (stage / "a.png").write_bytes(PNG)
         (stage / "b.png").write_bytes(PNG + b"b")
-    (d / "b.png").unlink()
+        (stage / "sub").mkdir()
+        (stage / "sub" / "s.csv").write_text("1\n")
+    (d / "b.png").write_bytes(PNG + b"edited")
+    (d / "keep.txt").write_bytes(FOREIGN)
+    doc = manifest(d)
+    doc["files"]["other.json"] = {"sha256": sha256_file(d / "keep.txt"), "size": len(FOREIGN), "command": "derive"}
+    (d / "other.json").write_bytes(FOREIGN)
+    (d / MANIFEST).write_text(json.dumps(doc), encoding="utf-8")
     with OutputDir("--out", str(d), "sweep") as stage:
         (stage / "c.png").write_bytes(PNG + b"c")
-    assert set(manifest(d)["files"]) == {"a.png", "c.png"}
-    with OutputDir("--out", str(d), "sweep") as stage:  # a.png, still unchanged, may be replaced
+    files = {k: v for k, v in listing(d).items() if k != MANIFEST}
+    assert files == {"b.png": PNG + b"edited", "c.png": PNG + b"c", "keep.txt": FOREIGN, "other.json": FOREIGN}
+    assert set(manifest(d)["files"]) == {"b.png", "c.png", "other.json"}
+    with OutputDir("--out", str(d), "sweep") as stage:  # a file that vanished is dropped from the manifest
         (stage / "a.png").write_bytes(PNG + b"new")
-    assert (d / "a.png").read_bytes() == PNG + b"new"
+    assert (d / "a.png").read_bytes() == PNG + b"new" and "c.png" not in manifest(d)["files"]
+
+
+def test_file_outputs_in_one_directory_are_independent_runs(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """Two `simulate --json` outputs side by side: the second run leaves the first one's file."""
+    for name in ("a.json", "b.json"):
+        assert main(["simulate", "example:paper_mass", "--json", str(tmp_path / name)]) == 0
+    assert (tmp_path / "a.json").is_file() and set(manifest(tmp_path)["files"]) == {"a.json", "b.json"}
+
+
+def test_an_unwritable_directory_of_a_file_output_is_refused_before_the_work(
+        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["simulate", "example:paper_mass", "--json", "/proc/impswitch-test.json", "--overwrite"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""  # refused before the run: nothing printed as if it had been written
+    assert captured.err.startswith("impswitch: error: --json: expected a path in a writable directory, got "
+                                   "'/proc/impswitch-test.json'") and captured.err.count("\n") == 1
 
 
 @pytest.mark.parametrize("text", ["not json", json.dumps({"format": MANIFEST_FORMAT, "version": 99, "files": {}}),

@@ -199,13 +199,18 @@ def test_a_heatmap_says_what_its_grey_cells_are(tmp_path: Path, monkeypatch: pyt
     legend = figs["sliding_time"].axes[0].get_legend()
     text = "\n".join(t.get_text() for t in legend.get_texts())
     assert text.startswith("grey (NaN):")
-    assert "invalid parameter set (e.g. min > max; CSV column status): " in text and "no sliding regime" in text
-    invalid = sum(s.startswith("invalid") for s in res.status)
-    assert f"status): {invalid} cells" in text
+    # ff_max = 900 N: the reference 1000 N is outside the band, the field at fault is named
+    assert "invalid parameter set, impedance.feedforward (CSV column status): " in text and "no sliding regime" in text
+    invalid = sum(s.startswith("invalid: impedance.feedforward") for s in res.status)
+    assert invalid == 4 and f"impedance.feedforward (CSV column status): {invalid} cells" in text
+    # ff_min = 1000 > ff_max = 900: the law's own check comes first, and the legend says so
+    assert "invalid parameter set, switching.feedforward.min (CSV column status): 1 cell" in text
     patch = legend.legend_handles[0]
     assert mcolors.to_hex(patch.get_facecolor()) == mcolors.to_hex(NAN_GREY)  # the patch is the cells' grey
-    assert res.nan_reasons("first_peak") == [f"invalid parameter set (e.g. min > max; CSV column status): "
+    assert res.nan_reasons("first_peak") == [f"invalid parameter set, impedance.feedforward (CSV column status): "
                                              f"{invalid} cells",
+                                             "invalid parameter set, switching.feedforward.min (CSV column status): "
+                                             "1 cell",
                                              "no force peak in the run: 11 cells"]  # ff_min = 0: rests at 0 N
     figs.clear()
     ok = sweep(base, [Axis("switching.feedforward.max", 1200.0, 2000.0, 3),
