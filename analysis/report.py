@@ -266,10 +266,10 @@ def _force_studies(rep: Report) -> dict:
         fig, tr = F.force_cases(rep.out, name)
         rep.figures.append(fig)
         trajs[name] = tr
+    summaries = {name: {label: summarize(traj) for label, traj in tr.items()} for name, tr in trajs.items()}
     rows = []
-    for name, tr in trajs.items():
-        for label, traj in tr.items():
-            s = summarize(traj)
+    for name, by_label in summaries.items():
+        for label, s in by_label.items():
             rows.append([name, label, _fmt(s.first_peak, 5), _fmt(s.max_force, 5),
                          "-" if s.settling_time is None else f"{s.settling_time * 1e3:.0f} ms",
                          "-" if s.sliding_t is None else f"{s.sliding_t * 1e3:.1f} ms / {s.sliding_force:.1f} N"])
@@ -277,10 +277,10 @@ def _force_studies(rep: Report) -> dict:
         ["figure", "case", "first peak [N]", "largest peak [N]", "settling (5%)", "sliding"], rows)
 
     def peaks(name: str) -> list[float]:
-        return [summarize(t).first_peak for t in trajs[name].values()]
+        return [s.first_peak for s in summaries[name].values()]
 
     def settle(name: str) -> list[float | None]:
-        return [summarize(t).settling_time for t in trajs[name].values()]
+        return [s.settling_time for s in summaries[name].values()]
 
     p5, s5 = peaks("fig05"), settle("fig05")
     rep.claims.append(Claim("Decreasing m_min reduces the force peaks and speeds up convergence", "Fig. 5",

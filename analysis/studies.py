@@ -59,19 +59,28 @@ class RunSummary:
 
 
 def summarize(traj: Trajectory, *, band: float = 0.05, points: int = 20001) -> RunSummary:
-    """Summary of ``traj``; ``settling_time`` is the last time the force is outside
-    ``band`` (relative) of its final value (``None`` if it never settles in the run)."""
-    t = np.linspace(0.0, traj.scenario.duration, points)
-    f = traj.sample(t)["force"]
+    """Summary of ``traj``.
+
+    ``settling_time`` is the exact settling time of :meth:`hybrid.BatchResult.settling_times` (the
+    one definition, shared with ``impswitch sweep``): the last time the force is outside ``band``
+    (relative) of its final value, from the closed-form force extrema, 0 if never; ``None`` when the
+    final force is 0. ``points`` samples the force only for ``max_force`` of a run without peaks.
+
+    Raises
+    ------
+    ValueError
+        For a scenario the batch engine does not run (policies other than ``allow``, law (52)).
+    """
+    from hybrid.batch import simulate_batch
+
+    settle = float(simulate_batch([traj.scenario], extrema=True).settling_times(band)[0])
+    settling = None if math.isnan(settle) else settle
     final = traj.final.force
-    outside = np.nonzero(np.abs(f - final) > band * max(abs(final), 1e-12))[0]
-    settling = None
-    if len(outside) == 0:
-        settling = 0.0
-    elif outside[-1] < points - 1:
-        settling = float(t[outside[-1] + 1])
     first = traj.peaks[0] if traj.peaks else None
-    peak_max = max([p.force for p in traj.peaks], default=float(np.max(f)))
+    if traj.peaks:
+        peak_max = max(p.force for p in traj.peaks)
+    else:
+        peak_max = float(np.max(traj.sample(np.linspace(0.0, traj.scenario.duration, points))["force"]))
     s = traj.sliding
     return RunSummary(first.force if first else None, first.t if first else None, peak_max, settling,
                       s.t if s else None, s.force if s else None, final, len(traj.events))
