@@ -249,6 +249,17 @@ class AffineFlow:
         s = -self.k * a - self.beta * j  # snap
         return cx * v + cv * a, cx * a + cv * j, cx * j + cv * s
 
+    def maxima_rel(self, cx: float, cv: float, w0: float, v0: float, hi: float) -> list[tuple[float, float, float]]:
+        """The interior local maxima in ``(0, hi)`` of ``cx x + cv v`` (the contact force of the
+        peaks): ``(t, w(t), v(t))`` at each zero of its derivative where the second derivative is
+        negative. The one peak test of the exact engine and of the sampled loop."""
+        out = []
+        for tc in self.critical_points_rel(cx, cv, w0, v0, hi):
+            w, v = self.advance_rel(w0, v0, tc)
+            if self.derivatives_rel(cx, cv, w, v)[1] < 0.0:
+                out.append((tc, w, v))
+        return out
+
     def critical_points_rel(self, cx: float, cv: float, w0: float, v0: float, hi: float) -> Iterator[float]:
         """Zeros in ``(0, hi)`` of the time derivative of ``h = cx x + cv v + d``."""
         d1, d2, _ = self.derivatives_rel(cx, cv, w0, v0)

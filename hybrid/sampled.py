@@ -686,10 +686,8 @@ class SampledTrajectory:
         for i in candidates.tolist():
             flow = lp.flow(float(ptau[i]), True)
             w0 = float(py[i]) - flow.origin
-            for tc in flow.critical_points_rel(ke, be, w0, float(pv[i]), float(length[i])):
-                w, v = flow.advance_rel(w0, float(pv[i]), tc)
-                if flow.derivatives_rel(ke, be, w, v)[1] < 0.0:
-                    found.append(Peak(float(pt[i]) + tc, ke * (flow.origin + w) + be * v))
+            for tc, w, v in flow.maxima_rel(ke, be, w0, float(pv[i]), float(length[i])):
+                found.append(Peak(float(pt[i]) + tc, ke * (flow.origin + w) + be * v))
         found.sort()
         return tuple(found)
 

@@ -358,10 +358,8 @@ def _peaks(env: Environment, segments: tuple[Segment, ...]) -> list[Peak]:
         start_slope = flow.derivatives_rel(cx, cv, seg.w0, seg.v0)[0]
         if prev_slope is not None and prev_slope > 0.0 > start_slope:
             peaks.append(Peak(seg.t0, env.force(seg.x0, seg.v0)))
-        for tc in flow.critical_points_rel(cx, cv, seg.w0, seg.v0, length):
-            w, v = flow.advance_rel(seg.w0, seg.v0, tc)
-            if flow.derivatives_rel(cx, cv, w, v)[1] < 0.0:
-                peaks.append(Peak(seg.t0 + tc, env.force(flow.origin + w, v)))
+        for tc, w, v in flow.maxima_rel(cx, cv, seg.w0, seg.v0, length):
+            peaks.append(Peak(seg.t0 + tc, env.force(flow.origin + w, v)))
         we, ve = flow.advance_rel(seg.w0, seg.v0, length)
         prev_slope = flow.derivatives_rel(cx, cv, we, ve)[0]
     return peaks
