@@ -61,19 +61,12 @@ class RunSummary:
 def summarize(traj: Trajectory, *, band: float = 0.05, points: int = 20001) -> RunSummary:
     """Summary of ``traj``.
 
-    ``settling_time`` is the exact settling time of :meth:`hybrid.BatchResult.settling_times` (the
-    one definition, shared with ``impswitch sweep``): the last time the force is outside ``band``
-    (relative) of its final value, from the closed-form force extrema, 0 if never; ``None`` when the
+    ``settling_time`` is the exact settling time of :meth:`hybrid.Trajectory.settling_time` (the
+    one definition, :func:`hybrid.kernel.settling_time`, shared with ``impswitch sweep``): the last
+    time the force is outside ``band`` (relative) of its final value, 0 if never; ``None`` when the
     final force is 0. ``points`` samples the force only for ``max_force`` of a run without peaks.
-
-    Raises
-    ------
-    ValueError
-        For a scenario the batch engine does not run (policies other than ``allow``, law (52)).
     """
-    from hybrid.batch import simulate_batch
-
-    settle = float(simulate_batch([traj.scenario], extrema=True).settling_times(band)[0])
+    settle = float(traj.settling_time(band))
     settling = None if math.isnan(settle) else settle
     final = traj.final.force
     first = traj.peaks[0] if traj.peaks else None

@@ -17,8 +17,10 @@ from typing import TYPE_CHECKING
 from .lazy import lazy_exports
 
 _EXPORTS = {
-    "BatchResult": "batch",
-    "simulate_batch": "batch",
+    "BatchResult": "grid",
+    "simulate_batch": "grid",
+    "simulate_grid": "grid",
+    "TrajectoryLike": "records",
     "ADXL330_DENSITY": "noise",
     "AccelerometerNoise": "noise",
     "AffineFlow": "flows",
@@ -82,10 +84,10 @@ __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 if TYPE_CHECKING:  # static analysers see the eager imports
     from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton  # noqa: F401
-    from .batch import BatchResult, simulate_batch  # noqa: F401
     from .errors import EventLimitError, HybridModelError, ScenarioError  # noqa: F401
     from .example_files import example_names, example_path  # noqa: F401
     from .flows import AffineFlow, homogeneous_zeros  # noqa: F401
+    from .grid import BatchResult, simulate_batch, simulate_grid  # noqa: F401
     from .model import (  # noqa: F401
         CONTACT_MODELS,
         SLIDING_POLICIES,
@@ -97,7 +99,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
         StiffnessSwitching,
     )
     from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms  # noqa: F401
-    from .records import Event, EventKind, Peak, Segment, SlidingMode, State  # noqa: F401
+    from .records import Event, EventKind, Peak, Segment, SlidingMode, State, TrajectoryLike  # noqa: F401
     from .return_map import HalfCycle, half_cycle_map  # noqa: F401
     from .sampled import (  # noqa: F401
         ModeStability,

@@ -27,21 +27,21 @@ No consistent mode on ``xdot = 0`` is a Filippov sliding regime.
 from __future__ import annotations
 
 import itertools
-import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, NamedTuple
 
-import numpy as np
-
+from . import kernel as K
 from .flows import AffineFlow
-from .model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
+from .model import SLIDING_POLICIES, FeedforwardSwitching, MassSwitching, StiffnessSwitching
+from .rows import scenario_row
 from .scenario import Scenario
 
-__all__ = ["Surface", "Mode", "Guard", "Transition", "HybridAutomaton", "build_automaton", "Selection"]
+__all__ = ["Surface", "Mode", "Guard", "Transition", "HybridAutomaton", "build_automaton", "Selection", "mode_code",
+           "mode_of", "sign_after", "sign_before", "readjusted_feedforward", "Signs"]
 
-_EPS = float(np.finfo(float).eps)
-_ZERO_TOL = 64.0 * _EPS
+_ZERO_TOL = K.ZTOL
 
 
 class Surface(StrEnum):
@@ -136,12 +136,11 @@ class Guard:
 
     def offset_in(self, flow: AffineFlow) -> float:
         """The constant of the guard in the deviation coordinates of ``flow``."""
-        return 0.0 if self.homogeneous and flow.relative else self.d + self.cx * flow.origin
+        return K.offset_in(flow.params, self.cx, self.d, self.homogeneous)
 
     def is_zero_at(self, x: float, v: float) -> bool:
         """``h(x, v)`` vanishes to rounding (relative to the size of its terms)."""
-        terms = abs(self.cx * x) + abs(self.cv * v) + abs(self.d)
-        return abs(self.value(x, v)) <= _ZERO_TOL * terms
+        return K.is_zero_at(self.cx, self.cv, self.d, float(x), float(v))
 
 
 @dataclass(frozen=True)
@@ -176,11 +175,6 @@ class Selection(NamedTuple):
 
     mode: Mode | None
     action: str | None = None
-    memo_key: tuple | None = None
-
-
-def _sign(x: float) -> int:
-    return (x > 0.0) - (x < 0.0)
 
 
 @dataclass(frozen=True)
@@ -200,33 +194,19 @@ class HybridAutomaton:
 
     scenario: Scenario
     modes: tuple[Mode, ...] = field(init=False)
-    _mass_law: MassSwitching | None = field(init=False, repr=False, compare=False)
-    _ff_law: FeedforwardSwitching | None = field(init=False, repr=False, compare=False)
-    _stiffness_law: StiffnessSwitching | None = field(init=False, repr=False, compare=False)
-    _reads_v: bool = field(init=False, repr=False, compare=False)
-    _unilateral: bool = field(init=False, repr=False, compare=False)
     _flows: dict = field(init=False, repr=False, compare=False)
     _intern: dict = field(init=False, repr=False, compare=False)
-    _selections: dict = field(init=False, repr=False, compare=False)
-    _specs: dict = field(init=False, repr=False, compare=False)
     _by_surface: dict = field(init=False, repr=False, compare=False)
-    memo: dict = field(init=False, repr=False, compare=False)  # for the engine's own memos
     _guards: dict = field(init=False, repr=False, compare=False)
+    row: tuple = field(init=False, repr=False, compare=False)  # the kernel's parameter and flag rows
 
     def __post_init__(self) -> None:
         sc = self.scenario
-        object.__setattr__(self, "_mass_law", sc.mass_law)
-        object.__setattr__(self, "_ff_law", sc.feedforward_law)
-        object.__setattr__(self, "_stiffness_law", sc.stiffness_law)
-        object.__setattr__(self, "_reads_v", bool(sc.switching))
-        object.__setattr__(self, "_unilateral", sc.environment.contact == "unilateral")
         object.__setattr__(self, "_flows", {})
         object.__setattr__(self, "_intern", {})
-        object.__setattr__(self, "_selections", {})
-        object.__setattr__(self, "_specs", {})
         object.__setattr__(self, "_by_surface", {})
-        object.__setattr__(self, "memo", {})
         object.__setattr__(self, "_guards", {})
+        object.__setattr__(self, "row", scenario_row(sc))
         object.__setattr__(self, "modes", tuple(self._nominal_modes()))
 
     # -- modes and flows --------------------------------------------------------------------
@@ -265,46 +245,30 @@ class HybridAutomaton:
         return mode
 
     def flow(self, mode: Mode) -> AffineFlow:
-        """The affine flow of ``mode`` (eq. 16 in contact, eq. 22 in free motion)."""
+        """The affine flow of ``mode`` (eq. 16 in contact, eq. 22 in free motion;
+        :func:`hybrid.kernel.mode_flow`)."""
         flow = self._flows.get(mode)
         if flow is None:
-            imp, env = self.scenario.impedance, self.scenario.environment
-            K, B, c = mode.stiffness, imp.damping, mode.feedforward
-            xp = c / K if K > 0.0 else None
-            if mode.contact:
-                K, B, c = K + env.stiffness, B + env.damping, c + env.stiffness * env.surface
-                # x_inf = (ff + K_e x_e)/(K_d + K_e), written as an offset from the surface so
-                # that its rounding cannot put it on the wrong side of x_e
-                xp = env.surface + (mode.feedforward - mode.stiffness * env.surface) / K if K > 0.0 else None
-            flow = AffineFlow(K / mode.mass, B / mode.mass, c / mode.mass, xp)
+            k, beta, u, _, _, origin, rel = K.mode_flow(*self.row, *mode_code(mode))
+            flow = AffineFlow(k, beta, u, origin if rel else None)
             self._flows[mode] = flow
         return flow
 
     def stiffness_surface(self, mode: Mode) -> float:
         """``x_K = M_d (ff + K_e x_e) / (K_d + K_e)^2``, where sigma_K of (51) changes sign."""
-        env = self.scenario.environment
-        total = mode.stiffness + env.stiffness
-        if total <= 0.0:
-            return math.inf
-        return mode.mass * (mode.feedforward + env.stiffness * env.surface) / (total * total)
+        return K.stiffness_surface(*self.row, *mode_code(mode))
 
     def guards(self, mode: Mode) -> tuple[Guard, ...]:
-        """The guards active in ``mode`` (closed-form ones first)."""
+        """The guards active in ``mode`` (closed-form ones first; :func:`hybrid.kernel.guard`)."""
         guards = self._guards.get(mode)
         if guards is None:
-            sc, env = self.scenario, self.scenario.environment
-            flow = self.flow(mode)
+            params = self.flow(mode).params
+            code, ff = mode_code(mode)
             out = []
-            # xdot and xddot are components of zdot(t) = exp(A t) zdot(0): homogeneous
-            if sc.switching:
-                out.append(Guard(Surface.VELOCITY, 0.0, 1.0, 0.0, True))
-            if sc.mass_law:
-                out.append(Guard(Surface.ACCELERATION, -flow.k, -flow.beta, flow.u, True))
-            out.append(Guard(Surface.CONTACT, 1.0, 0.0, -env.surface))
-            if env.contact == "unilateral":
-                out.append(Guard(Surface.FORCE, env.stiffness, env.damping, -env.stiffness * env.surface))
-            if sc.stiffness_law and mode.contact:
-                out.append(Guard(Surface.STIFFNESS, 1.0, 0.0, -self.stiffness_surface(mode)))
+            for i, surface in enumerate(Surface):
+                bit = 1 << i
+                if K.has_guard(*self.row, code, bit):
+                    out.append(Guard(surface, *K.guard(*self.row, code, ff, params, bit)))
             guards = tuple(out)
             self._guards[mode] = guards
         return guards
@@ -317,115 +281,19 @@ class HybridAutomaton:
             self._by_surface[mode] = table
         return table[surface]
 
-    def root_specs(self, mode: Mode) -> tuple:
-        """``(guard, cx, cv, d, d_rel, homogeneous)`` per guard of ``mode``, ``d_rel`` being the
-        constant in the deviation coordinates of its flow (for the event loop)."""
-        specs = self._specs.get(mode)
-        if specs is None:
-            flow = self.flow(mode)
-            specs = tuple((g, g.cx, g.cv, g.d, g.offset_in(flow), g.homogeneous) for g in self.guards(mode))
-            self._specs[mode] = specs
-        return specs
-
-    # -- the laws ---------------------------------------------------------------------------
-    def _signs(self, mode: Mode, ref: Mode | None, x: float, v: float, on: frozenset,
-               forced: dict | None, base: tuple[float, float] | None) -> Signs:
-        """Signs just after the instant, along the flow of ``mode`` (0 for unread signals).
-
-        ``base = (origin, w)`` is the state as a deviation ``w`` from ``origin`` (exact when
-        the run carried it), from which the deviation in this mode's coordinates is formed.
-        """
-        env = self.scenario.environment
-        flow = self.flow(mode)
-        w = flow.deviation(x, base)
-        sv = sa = sf = spsi = 0
-        if self._reads_v:
-            sv = sign_after(flow, 0.0, 1.0, 0.0 if Surface.VELOCITY in on else v, w, v)
-        if self._mass_law is not None:
-            # xddot = g / M_d with g independent of M_d: the surface a = 0 is shared by modes
-            # that differ only in their mass
-            same_a = Surface.ACCELERATION in on and ref is not None and (
-                ref.contact, ref.feedforward, ref.stiffness
-            ) == (mode.contact, mode.feedforward, mode.stiffness)
-            a0 = flow.accel_rel(w, v)
-            if abs(a0) <= _ZERO_TOL * _accel_scale(flow, w, v):
-                a0 = 0.0  # on xddot = 0 to rounding: the derivatives decide
-            sa = sign_after(flow, -flow.k, -flow.beta, 0.0 if same_a else a0, w, v)
-        gap = x - env.surface
-        if abs(gap) <= _ZERO_TOL * (abs(x) + abs(env.surface)):
-            gap = 0.0
-        sxe = sign_after(flow, 1.0, 0.0, 0.0 if Surface.CONTACT in on else gap, w, v)
-        if self._unilateral:
-            sf = sign_after(flow, env.stiffness, env.damping,
-                            0.0 if Surface.FORCE in on else env.force(x, v), w, v)
-        if self._stiffness_law is not None:
-            psi_mode = ref if ref is not None and ref.contact else mode
-            xk = self.stiffness_surface(psi_mode)
-            spsi = sign_after(flow, -1.0, 0.0, 0.0 if Surface.STIFFNESS in on else xk - x, w, v)
-        signs = Signs(sv, sa, sxe, sf, spsi)
-        if forced:
-            signs = signs._replace(**forced)
-        return signs
-
-    def _law(self, prev: Mode | None, s: Signs, x: float, v: float, nominal: bool,
-             cand: Mode | None = None) -> tuple[Mode, str | None]:
-        """The mode the switching laws select for the signs ``s`` (and the policy's action).
-
-        A component whose signal stays identically zero is not decided by the law: it keeps
-        the value of ``prev`` (hysteresis), or at the start of a run that of ``cand`` (any
-        value is then consistent; candidates come with min and free motion first).
-        """
-        keep = prev if prev is not None else cand
-        env, imp = self.scenario.environment, self.scenario.impedance
-        if s.xe == 0 and (env.contact == "linear" or s.f == 0):
-            contact = keep.contact if keep is not None else False
-        elif env.contact == "linear":
-            contact = s.xe > 0
-        else:
-            contact = s.xe > 0 and s.f > 0
-        mass, mass_state = imp.mass, None
-        ml = self._mass_law
-        if ml is not None:
-            prod = s.v * s.a
-            mass_state = "max" if prod > 0 else "min" if prod < 0 else (keep.mass_state if keep else "min")
-            mass = ml.m_max if mass_state == "max" else ml.m_min
-        k, k_state = imp.stiffness, None
-        kl = self._stiffness_law
-        if kl is not None:
-            sigma = s.v * s.psi
-            undecided = keep.stiffness_state if keep else "min"
-            k_state = "max" if sigma < 0 else "min" if sigma > 0 else undecided
-            if not contact:
-                k_state = "min"
-            k = kl.k_max if k_state == "max" else kl.k_min
-        ff, ff_state, action = imp.feedforward, None, None
-        fl = self._ff_law
-        if fl:
-            prev_family = None
-            if prev is not None:
-                prev_family = "min" if prev.feedforward_state == "min" else "max"
-            keep_family = None if keep is None else ("min" if keep.feedforward_state == "min" else "max")
-            want = "max" if s.v < 0 else "min" if s.v > 0 else (keep_family or "min")
-            ff_state = want
-            ff = fl.ff_max if want == "max" else fl.ff_min
-            if prev is not None and want == prev_family:
-                ff, ff_state = prev.feedforward, prev.feedforward_state  # no switch: keep the value
-            elif prev is not None and not nominal and fl.sliding != "allow":
-                f_env = env.stiffness * (x - env.surface) if contact else 0.0
-                margin = ff - k * x - f_env  # M_d xddot(t_sw+) on xdot = 0: (63), (68)
-                side_before = 1 if want == "max" else -1
-                if _sign(margin) == side_before:  # sliding predicted
-                    if fl.sliding == "skip":
-                        ff, ff_state, action = prev.feedforward, prev.feedforward_state, "skipped"
-                    elif want == "max":
-                        ff = readjusted_feedforward(fl, f_env)
-                        ff_state, action = "readjusted", "readjusted"
-        return self.mode(contact, mass, ff, k, mass_state, ff_state, k_state), action
+    # -- the laws (computed by the kernel) ---------------------------------------------------
+    def _law(self, prev: Mode, s: Signs, x: float, v: float, nominal: bool) -> tuple[Mode, str | None]:
+        """The mode the switching laws select from ``prev`` for the signs ``s`` (and the policy's
+        action): :func:`hybrid.kernel.law`."""
+        code, ff = mode_code(prev)
+        ncode, nff, action = K.law(*self.row, True, code, ff, code, ff, tuple(s), float(x), nominal)
+        return mode_of(self.scenario, ncode, nff, self.mode), None if action < 0 else _ACTIONS[action]
 
     def select(self, prev: Mode | None, x: float, v: float, on: frozenset = frozenset(), *,
                nominal: bool = False, forced: dict | None = None,
                base: tuple[float, float] | None = None) -> Selection:
-        """Choose the mode that follows the state ``(x, v)`` reached in mode ``prev``.
+        """Choose the mode that follows the state ``(x, v)`` reached in mode ``prev``
+        (:func:`hybrid.kernel.select`).
 
         Parameters
         ----------
@@ -436,78 +304,24 @@ class HybridAutomaton:
         nominal
             Apply the laws without the feedforward sliding policy (the law's own switch).
         forced
-            Signs imposed on some signals (used to evaluate the mode across a surface).
+            Signs imposed on one signal (``{"v": -1}``; used to evaluate the mode across a surface).
         base
             ``(origin, w)``: the state as the deviation ``w = x - origin`` the run carries, so
             that modes with the same equilibrium see it without rounding.
         """
-        memo_key = None
-        if prev is not None and self._ff_law is None and self._stiffness_law is None:
-            # every candidate then differs from prev in the mass alone (contact is decided by
-            # the position away from x = x_e): the outcome is a function of the signs along
-            # prev's flow, and is memoised on them
-            env = self.scenario.environment
-            if Surface.CONTACT not in on and Surface.FORCE not in on and x != env.surface and (
-                    not self._unilateral or env.force(x, v) != 0.0):
-                signs = self._signs(prev, prev, x, v, on, forced, base)
-                memo_key = (prev, on, signs, nominal, tuple(sorted(forced.items())) if forced else None)
-                hit = self._selections.get(memo_key)
-                if hit is not None:
-                    return hit
-        selection = self._select(prev, x, v, on, nominal, forced, base)
-        if memo_key is not None:
-            selection = Selection(selection.mode, selection.action, memo_key)
-            self._selections[memo_key] = selection
-        return selection
-
-    def _select(self, prev: Mode | None, x: float, v: float, on: frozenset, nominal: bool,
-                forced: dict | None, base: tuple[float, float] | None) -> Selection:
-        consistent: list[tuple[Mode, str | None]] = []
-        # the signs do not depend on the mass (xddot = g / M_d, and its derivatives scale
-        # with powers of 1 / M_d), except through the force and stiffness surfaces
-        memo: dict | None = {} if Surface.FORCE not in on and self._stiffness_law is None else None
-        for cand in self._candidates(prev, x, v, on, nominal):
-            key = (cand.contact, cand.feedforward, cand.stiffness)
-            signs = memo.get(key) if memo is not None else None
-            if signs is None:
-                signs = self._signs(cand, prev, x, v, on, forced, base)
-                if memo is not None:
-                    memo[key] = signs
-            chosen, action = self._law(prev, signs, x, v, nominal, cand)
-            if chosen is cand:
-                consistent.append((chosen, action))
-        if not consistent:
+        pcode, pff = mode_code(prev) if prev is not None else (0, 0.0)
+        index, value = -1, 0
+        if forced:
+            if len(forced) != 1:
+                raise ValueError(f"forced: expected one signal, got {sorted(forced)}")
+            (name, value), = forced.items()
+            index = {"v": 0, "a": 1, "psi": 4}[name]
+        b_origin, b_w = (0.0, float(x)) if base is None else (float(base[0]), float(base[1]))
+        found, code, ff, action = K.select(*self.row, prev is not None, pcode, pff, float(x), float(v),
+                                           surface_bits(on), nominal, index, int(value), b_origin, b_w)
+        if not found:
             return Selection(None)
-        for mode, action in consistent:
-            if mode is prev:
-                return Selection(mode, action)
-        return Selection(*consistent[0])
-
-    def _candidates(self, prev: Mode | None, x: float, v: float, on: frozenset,
-                    nominal: bool) -> list[Mode]:
-        masses, ffs, ks = self._component_options()
-        fl = self.scenario.feedforward_law
-        if fl and prev is not None:
-            if prev.feedforward_state == "readjusted":
-                ffs = [*ffs, (prev.feedforward, "readjusted")]
-            if not nominal and fl.sliding.startswith("readjust"):
-                env = self.scenario.environment
-                for contact in (False, True):
-                    f = env.stiffness * (x - env.surface) if contact else 0.0
-                    ffs = [*ffs, (readjusted_feedforward(fl, f), "readjusted")]
-        env = self.scenario.environment
-        contacts: tuple[bool, ...] = (False, True)
-        if Surface.CONTACT not in on and x != env.surface:  # contact is then decided by x alone
-            if not self._unilateral:
-                contacts = (x > env.surface,)
-            elif Surface.FORCE not in on and env.force(x, v) != 0.0:
-                contacts = (x > env.surface and env.force(x, v) > 0.0,)
-        out = []
-        for contact, (m, ms), (ff, fs), (k, kst) in itertools.product(contacts, masses, ffs, ks):
-            if not contact and kst == "max":
-                continue
-            out.append(self.mode(contact, m, ff, k, ms, fs, kst))
-        return out
+        return Selection(mode_of(self.scenario, code, ff, self.mode), None if action < 0 else _ACTIONS[action])
 
     # -- static transition table ------------------------------------------------------------
     @property
@@ -557,60 +371,56 @@ class HybridAutomaton:
         return "\n".join(lines)
 
 
-def _accel_scale(flow: AffineFlow, w: float, v: float) -> float:
-    """Sum of the magnitudes of the terms of ``xddot`` (its rounding scale)."""
-    if flow.relative:
-        return abs(flow.k * w) + abs(flow.beta * v)
-    return abs(flow.u) + abs(flow.k * w) + abs(flow.beta * v)
+_ACTIONS = ("skipped", "readjusted")
 
 
-def _first_nonzero_derivative(flow: AffineFlow, cx: float, cv: float, w: float, v: float) -> tuple[int, int]:
-    """``(order, sign)`` of the first of the three first time derivatives of ``cx x + cv xdot``
-    that exceeds its rounding level, at deviation ``w`` and velocity ``v``; ``(0, 0)`` if none."""
-    a = flow.accel_rel(w, v)
-    a_scale = _accel_scale(flow, w, v)
-    d = cx * v + cv * a
-    if abs(d) > _ZERO_TOL * (abs(cx * v) + abs(cv) * a_scale):
-        return 1, _sign(d)
-    j = -flow.k * v - flow.beta * a
-    j_scale = abs(flow.k * v) + flow.beta * a_scale
-    d = cx * a + cv * j
-    if abs(d) > _ZERO_TOL * (abs(cx) * a_scale + abs(cv) * j_scale):
-        return 2, _sign(d)
-    s_scale = flow.k * a_scale + flow.beta * j_scale
-    d = cx * j + cv * (-flow.k * a - flow.beta * j)
-    if abs(d) > _ZERO_TOL * (abs(cx) * j_scale + abs(cv) * s_scale):
-        return 3, _sign(d)
-    return 0, 0
+def surface_bits(on: frozenset) -> int:
+    """The kernel's bit set of the surfaces ``on`` (bit ``i`` for the ``i``-th :class:`Surface`)."""
+    bits = 0
+    for i, surface in enumerate(Surface):
+        if surface in on:
+            bits |= 1 << i
+    return bits
+
+
+def mode_code(mode: Mode) -> tuple[int, float]:
+    """The kernel's ``(code, ff)`` of a :class:`Mode` (see :mod:`hybrid.kernel`)."""
+    code = int(mode.contact) | (2 if mode.mass_state == "max" else 0) | (4 if mode.stiffness_state == "max" else 0)
+    code |= {None: 0, "min": 0, "max": 1, "readjusted": 2}[mode.feedforward_state] << 3
+    return code, float(mode.feedforward)
+
+
+def mode_of(sc: Scenario, code: int, ff: float, intern: Callable[..., Mode] = Mode) -> Mode:
+    """The :class:`Mode` of the kernel's mode ``(code, ff)`` in ``sc`` (``intern``: an automaton's
+    :meth:`HybridAutomaton.mode`, so that equal modes are one object)."""
+    imp, ml, fl, kl = sc.impedance, sc.mass_law, sc.feedforward_law, sc.stiffness_law
+    mass, ms = (imp.mass, None) if ml is None else ((ml.m_max, "max") if code & 2 else (ml.m_min, "min"))
+    k, ks = (imp.stiffness, None) if kl is None else ((kl.k_max, "max") if code & 4 else (kl.k_min, "min"))
+    fs = None if fl is None else ("min", "max", "readjusted")[code >> 3]
+    return intern(bool(code & 1), mass, float(ff), k, ms, fs, ks)
 
 
 def sign_after(flow: AffineFlow, cx: float, cv: float, h0: float, w: float, v: float) -> int:
-    """Sign of ``h = cx x + cv xdot + d`` just after the instant, along ``flow``.
+    """Sign of ``h = cx x + cv xdot + d`` just after the instant, along ``flow``
+    (:func:`hybrid.kernel.sign_after`).
 
     ``w`` is the deviation of the state from ``flow.origin``. ``h0`` is the value of ``h``
     now (pass 0 for a state on the surface). When it is zero the first derivative that does
     not vanish (to rounding) decides; all vanishing means that ``h`` stays identically zero
     (2x2 linear flow), and 0 is returned.
     """
-    if h0 != 0.0:
-        return _sign(h0)
-    return _first_nonzero_derivative(flow, cx, cv, w, v)[1]
+    return int(K.sign_after(flow.params, float(cx), float(cv), float(h0), float(w), float(v)))
 
 
 def sign_before(flow: AffineFlow, cx: float, cv: float, h0: float, w: float, v: float) -> int:
     """Sign of ``h`` just before the instant, along ``flow`` (odd derivatives flip)."""
-    if h0 != 0.0:
-        return _sign(h0)
-    order, sign = _first_nonzero_derivative(flow, cx, cv, w, v)
-    return -sign if order % 2 else sign
+    return int(K.sign_before(flow.params, float(cx), float(cv), float(h0), float(w), float(v)))
 
 
 def readjusted_feedforward(law: FeedforwardSwitching, force: float) -> float:
     """ff_max of a readjust policy: eq. (69) as printed, ``(f - ff_min)/2``, or the midpoint
-    ``(f + ff_min)/2``."""
-    if law.sliding == "readjust-paper":
-        return (force - law.ff_min) / 2.0
-    return (force + law.ff_min) / 2.0
+    ``(f + ff_min)/2`` (:func:`hybrid.kernel.readjusted_ff`)."""
+    return K.readjusted_ff(SLIDING_POLICIES.index(law.sliding), law.ff_min, float(force))
 
 
 def build_automaton(scenario: Scenario) -> HybridAutomaton:

@@ -29,22 +29,18 @@ points ``h`` is monotone, and a sign change brackets exactly one root.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import expm
-from scipy.optimize import brentq
 
+from . import kernel as K
 from .errors import HybridModelError
 
 __all__ = ["AffineFlow", "homogeneous_zeros"]
 
-_EPS = float(np.finfo(float).eps)
-_RTOL = 4.0 * _EPS
-FAR_EQUILIBRIUM = 1.0e6  # beyond |x_p| = 1e6 (m) the deviation coordinates would lose precision
+FAR_EQUILIBRIUM = K.FAR_EQUILIBRIUM  # beyond |x_p| = 1e6 (m) the deviation coordinates would lose precision
 
 
 def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) -> Iterator[float]:
@@ -52,58 +48,33 @@ def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) ->
 
     ``C`` and ``S`` are the functions of the module docstring for the given ``mu2``. The
     positive factor ``exp(sigma t)`` of a homogeneous solution does not change its zeros.
-    ``g`` identically zero yields nothing.
+    ``g`` identically zero yields nothing. Each zero is :func:`hybrid.kernel.first_homogeneous_zero`
+    after the previous one.
+
+    Raises
+    ------
+    HybridModelError
+        When two zeros are closer than the spacing of doubles near them.
     """
-    if q0 == 0.0 and q1 == 0.0:
-        return
-    if mu2 < 0.0:
-        w = math.sqrt(-mu2)
-        phi = math.atan2(q1 / w, q0)  # g = R cos(w t - phi)
-        base = phi + 0.5 * math.pi
-        k = math.ceil((w * lo - base) / math.pi)
-        last = -math.inf
-        while True:
-            t = (base + k * math.pi) / w
-            if t > lo:
-                if t >= hi:
-                    return
-                if t <= last:  # pi / w below the spacing of doubles near t: the zeros cannot be told apart
-                    raise HybridModelError(f"an oscillation of half period {math.pi / w:.3g} s at t = {t:.6g} s is "
-                                           "below the resolution of double precision; the exact engine cannot "
-                                           "resolve it (reduce the stiffness-to-mass ratio)")
-                last = t
-                yield t
-            k += 1
-    elif mu2 > 0.0:
-        m = math.sqrt(mu2)
-        if q1 == 0.0:
+    last = lo
+    while True:
+        t = K.first_homogeneous_zero(float(mu2), float(q0), float(q1), float(last), float(hi))
+        if math.isnan(t):
             return
-        r = -q0 * m / q1  # tanh(m t) = r
-        if -1.0 < r < 1.0:
-            t = math.atanh(r) / m
-            if lo < t < hi:
-                yield t
-    else:
-        if q1 == 0.0:
+        if t <= last:  # pi / w below the spacing of doubles near t: the zeros cannot be told apart
+            raise HybridModelError(f"an oscillation of half period {math.pi / math.sqrt(-mu2):.3g} s at t = {t:.6g} s "
+                                   "is below the resolution of double precision; the exact engine cannot resolve it "
+                                   "(reduce the stiffness-to-mass ratio)")
+        yield t
+        last = t
+        if mu2 >= 0.0:  # at most one zero
             return
-        t = -q0 / q1
-        if lo < t < hi:
-            yield t
 
 
 def first_homogeneous_zero(mu2: float, q0: float, q1: float, lo: float, hi: float) -> float | None:
     """The first zero in ``(lo, hi)`` of ``C(t) q0 + S(t) q1`` (see :func:`homogeneous_zeros`)."""
-    if q0 == 0.0 and q1 == 0.0:
-        return None
-    if mu2 < 0.0:
-        w = math.sqrt(-mu2)
-        base = math.atan2(q1 / w, q0) + 0.5 * math.pi
-        k = math.ceil((w * lo - base) / math.pi)
-        t = (base + k * math.pi) / w
-        if t <= lo:
-            t = (base + (k + 1) * math.pi) / w
-        return t if t < hi else None
-    return next(homogeneous_zeros(mu2, q0, q1, lo, hi), None)
+    t = K.first_homogeneous_zero(float(mu2), float(q0), float(q1), float(lo), float(hi))
+    return None if math.isnan(t) else t
 
 
 @dataclass(frozen=True)
@@ -137,13 +108,16 @@ class AffineFlow:
     origin: float = field(init=False)
     relative: bool = field(init=False)
 
+    params: tuple = field(init=False, repr=False, compare=False)
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "sigma", -0.5 * self.beta)
-        object.__setattr__(self, "mu2", 0.25 * self.beta * self.beta - self.k)
-        xp = (self.u / self.k if self.xp is None else float(self.xp)) if self.k > 0.0 else math.inf
-        relative = math.isfinite(xp) and abs(xp) <= FAR_EQUILIBRIUM
-        object.__setattr__(self, "relative", relative)
-        object.__setattr__(self, "origin", xp if relative else 0.0)
+        xp = 0.0 if self.xp is None else float(self.xp)
+        params = K.make_flow(float(self.k), float(self.beta), float(self.u), xp, self.xp is not None)
+        object.__setattr__(self, "params", params)  # the kernel's flow tuple
+        object.__setattr__(self, "sigma", params[3])
+        object.__setattr__(self, "mu2", params[4])
+        object.__setattr__(self, "origin", params[5])
+        object.__setattr__(self, "relative", params[6] != 0.0)
 
     # -- matrices, for inspection and the certificate code --------------------------------
     @property
@@ -163,96 +137,31 @@ class AffineFlow:
             return None
         return (self.origin if self.relative else self.u / self.k), 0.0
 
-    # -- relative coordinates (the engine's) ----------------------------------------------
+    # -- relative coordinates (the engine's), computed by the kernel ---------------------
     def accel_rel(self, w: float, v: float) -> float:
         """``xddot`` at deviation ``w``: ``-k w - beta v`` (``u - k x - beta v`` without origin)."""
-        if self.relative:
-            return -self.k * w - self.beta * v
-        return self.u - self.k * w - self.beta * v
-
-    def _ecs(self, t: float) -> tuple[float, float]:
-        """``exp(sigma t) C(t)`` and ``exp(sigma t) S(t)``. Overdamped, for ``m t > 1``, as
-        ``(e^{(sigma+m)t} +- e^{(sigma-m)t}) / 2`` (``cosh`` alone overflows for ``m t > 710``
-        while the product is small)."""
-        mu2, sigma = self.mu2, self.sigma
-        if mu2 < 0.0:
-            w = math.sqrt(-mu2)
-            e = math.exp(sigma * t)
-            return e * math.cos(w * t), e * math.sin(w * t) / w
-        if mu2 > 0.0:
-            m = math.sqrt(mu2)
-            if m * t <= 1.0:
-                e = math.exp(sigma * t)
-                return e * math.cosh(m * t), e * math.sinh(m * t) / m
-            e1, e2 = math.exp((sigma + m) * t), math.exp((sigma - m) * t)
-            return 0.5 * (e1 + e2), 0.5 * (e1 - e2) / m
-        return math.exp(sigma * t), t * math.exp(sigma * t)
-
-    def _advance_far(self, x0: float, v0: float, t: float) -> tuple[float, float]:
-        """Absolute-coordinate solution when the equilibrium is far or at infinity (tiny k):
-        the exponential of the augmented matrix ``[[A, b], [0, 0]] t`` (scipy's expm), which
-        has no cancellation in ``k``."""
-        m = np.array([[0.0, t, 0.0], [-self.k * t, -self.beta * t, self.u * t], [0.0, 0.0, 0.0]])
-        x, v, _ = expm(m) @ np.array([x0, v0, 1.0])
-        return float(x), float(v)
+        return K.accel(self.params, float(w), float(v))
 
     def advance_rel(self, w0: float, v0: float, t: float) -> tuple[float, float]:
-        """``(w(t), v(t))`` from ``(w0, v0)``."""
-        if self.relative:
-            c, s = self._ecs(t)
-            h = 0.5 * self.beta  # A - sigma I = [[h, 1], [-k, -h]]
-            return c * w0 + s * (h * w0 + v0), c * v0 + s * (-self.k * w0 - h * v0)
-        if self.k > 0.0:
-            return self._advance_far(w0, v0, t)
-        if self.beta > 0.0:
-            vinf = self.u / self.beta
-            decay = -math.expm1(-self.beta * t)  # 1 - exp(-beta t)
-            return w0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay
-        return w0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t
+        """``(w(t), v(t))`` from ``(w0, v0)`` (:func:`hybrid.kernel.advance`)."""
+        return K.advance(self.params, float(w0), float(v0), float(t))
 
     def advance_many_rel(self, w0: float, v0: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Vectorised :meth:`advance_rel` over an array of times."""
         t = np.asarray(t, dtype=float)
-        if self.k > 0.0 and not self.relative:
-            pairs = [self._advance_far(w0, v0, float(ti)) for ti in t.ravel()]
-            return (np.array([p[0] for p in pairs]).reshape(t.shape),
-                    np.array([p[1] for p in pairs]).reshape(t.shape))
-        if self.k > 0.0:
-            mu2, sigma = self.mu2, self.sigma
-            if mu2 < 0.0:
-                w = math.sqrt(-mu2)
-                e = np.exp(sigma * t)
-                c, s = e * np.cos(w * t), e * np.sin(w * t) / w
-            elif mu2 > 0.0:
-                m = math.sqrt(mu2)
-                small = m * t <= 1.0
-                ts = np.where(small, t, 0.0)
-                e = np.exp(sigma * ts)
-                e1, e2 = np.exp((sigma + m) * t), np.exp((sigma - m) * t)
-                c = np.where(small, e * np.cosh(m * ts), 0.5 * (e1 + e2))
-                s = np.where(small, e * np.sinh(m * ts) / m, 0.5 * (e1 - e2) / m)
-            else:
-                e = np.exp(sigma * t)
-                c, s = e, t * e
-            h = 0.5 * self.beta
-            return c * w0 + s * (h * w0 + v0), c * v0 + s * (-self.k * w0 - h * v0)
-        if self.beta > 0.0:
-            vinf = self.u / self.beta
-            decay = -np.expm1(-self.beta * t)
-            return w0 + vinf * t + (v0 - vinf) * decay / self.beta, v0 + (vinf - v0) * decay
-        return w0 + v0 * t + 0.5 * self.u * t * t, v0 + self.u * t
+        flat = np.ascontiguousarray(t.ravel())
+        w, v = np.empty(flat.shape), np.empty(flat.shape)
+        K.advance_many(self.params, float(w0), float(v0), flat, w, v)
+        return w.reshape(t.shape), v.reshape(t.shape)
 
     def derivatives_rel(self, cx: float, cv: float, w: float, v: float) -> tuple[float, float, float]:
         """First three time derivatives of the linear part ``cx x + cv v`` of a guard."""
-        a = self.accel_rel(w, v)
-        j = -self.k * v - self.beta * a  # jerk
-        s = -self.k * a - self.beta * j  # snap
-        return cx * v + cv * a, cx * a + cv * j, cx * j + cv * s
+        return K.derivatives(self.params, float(cx), float(cv), float(w), float(v))
 
     def maxima_rel(self, cx: float, cv: float, w0: float, v0: float, hi: float) -> list[tuple[float, float, float]]:
         """The interior local maxima in ``(0, hi)`` of ``cx x + cv v`` (the contact force of the
         peaks): ``(t, w(t), v(t))`` at each zero of its derivative where the second derivative is
-        negative. The one peak test of the exact engine and of the sampled loop."""
+        negative (the test of :func:`hybrid.kernel.segment_peaks`)."""
         out = []
         for tc in self.critical_points_rel(cx, cv, w0, v0, hi):
             w, v = self.advance_rel(w0, v0, tc)
@@ -261,24 +170,25 @@ class AffineFlow:
         return out
 
     def critical_points_rel(self, cx: float, cv: float, w0: float, v0: float, hi: float) -> Iterator[float]:
-        """Zeros in ``(0, hi)`` of the time derivative of ``h = cx x + cv v + d``."""
-        d1, d2, _ = self.derivatives_rel(cx, cv, w0, v0)
-        # h'(t) = exp(sigma t) (C r0 + S r1) with r0 = h'(0), r1 = h''(0) - sigma h'(0)
-        return homogeneous_zeros(self.mu2, d1, d2 - self.sigma * d1, 0.0, hi)
+        """Zeros in ``(0, hi)`` of the time derivative of ``h = cx x + cv v + d``
+        (:func:`hybrid.kernel.crit_next`)."""
+        state = K.crit_start(self.params, float(cx), float(cv), float(w0), float(v0), float(hi))
+        last = -math.inf
+        while True:
+            t, state, bad = K.crit_next(state, float(hi), last)
+            if bad:
+                raise HybridModelError(f"an oscillation of half period {math.pi / state[1]:.3g} s at t = {t:.6g} s is "
+                                       "below the resolution of double precision; the exact engine cannot resolve "
+                                       "it (reduce the stiffness-to-mass ratio)")
+            if math.isnan(t):
+                return
+            yield t
+            last = t
 
-    def first_root_rel(
-        self,
-        cx: float,
-        cv: float,
-        d_rel: float,
-        w0: float,
-        v0: float,
-        hi: float,
-        *,
-        homogeneous: bool = False,
-        on_surface: bool = False,
-    ) -> float | None:
-        """The first time in ``(0, hi]`` at which ``h = cx w + cv v + d_rel`` changes sign.
+    def first_root_rel(self, cx: float, cv: float, d_rel: float, w0: float, v0: float, hi: float, *,
+                       homogeneous: bool = False, on_surface: bool = False) -> float | None:
+        """The first time in ``(0, hi]`` at which ``h = cx w + cv v + d_rel`` changes sign
+        (:func:`hybrid.kernel.first_root`).
 
         Parameters
         ----------
@@ -299,48 +209,15 @@ class AffineFlow:
         float or None
             The root, or ``None`` when ``h`` keeps its sign on ``(0, hi]``.
         """
-        if homogeneous:
-            d1 = cx * v0 + cv * self.accel_rel(w0, v0)
-            if on_surface:
-                if self.mu2 < 0.0:  # skip the zero at t = 0: the next one is pi / w later
-                    lo = 0.5 * math.pi / math.sqrt(-self.mu2)
-                    return first_homogeneous_zero(self.mu2, 0.0, d1, lo, hi)
-                return None  # a non-oscillating homogeneous solution has at most one zero
-            q0 = cx * w0 + cv * v0 + (0.0 if self.relative else d_rel)
-            t = first_homogeneous_zero(self.mu2, q0, d1 - self.sigma * q0, 0.0, math.inf)
-            return t if t is not None and t <= hi else None
-        if self.relative and self.beta >= 0.0:
-            # E = v^2/2 + k w^2/2 never increases, so |w| <= sqrt(2E/k) and |v| <= sqrt(2E):
-            # a guard whose constant exceeds that reach has no root (a rigorous exclusion)
-            e2 = v0 * v0 + self.k * w0 * w0
-            reach = abs(cx) * math.sqrt(e2 / self.k) + abs(cv) * math.sqrt(e2)
-            if abs(d_rel) > reach * (1.0 + 1e-12) and not on_surface:
-                return None
-        return self._bracketed_root(cx, cv, d_rel, w0, v0, hi, on_surface)
-
-    def _h(self, t: float, cx: float, cv: float, d: float, w0: float, v0: float) -> float:
-        w, v = self.advance_rel(w0, v0, t)
-        return cx * w + cv * v + d
-
-    def _bracketed_root(
-        self, cx: float, cv: float, d: float, w0: float, v0: float, hi: float, on_surface: bool
-    ) -> float | None:
-        left = 0.0
-        h_left = 0.0 if on_surface else self._h(0.0, cx, cv, d, w0, v0)
-        skip_first = on_surface
-        for right in itertools.chain(self.critical_points_rel(cx, cv, w0, v0, hi), (hi,)):  # lazily: may be many
-            h_right = self._h(right, cx, cv, d, w0, v0)
-            if skip_first:
-                skip_first = False
-            elif h_right == 0.0 and right > 0.0:
-                return right
-            elif (h_left < 0.0 < h_right) or (h_right < 0.0 < h_left):
-                return brentq(self._h, left, right, args=(cx, cv, d, w0, v0),
-                              xtol=max(1e-300, 1e-6 * _EPS * right), rtol=_RTOL, maxiter=400)
-            left, h_left = right, h_right
-            if right >= hi:
-                break
-        return None
+        r, status = K.first_root(self.params, float(cx), float(cv), float(d_rel), float(w0), float(v0), float(hi),
+                                 bool(homogeneous), bool(on_surface))
+        if status == K.E_RESOLUTION:
+            raise HybridModelError(f"an oscillation of half period {r:.3g} s is below the resolution of double "
+                                   "precision; the exact engine cannot resolve it (reduce the stiffness-to-mass "
+                                   "ratio)")
+        if status != K.E_OK:
+            raise HybridModelError("the root isolation of a guard did not converge")
+        return None if math.isnan(r) else r
 
     def deviation(self, x: float, base: tuple[float, float] | None = None) -> float:
         """The state's deviation from :attr:`origin`: from ``base = (origin, w)``, the deviation a

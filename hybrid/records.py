@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 from .automaton import Mode, Surface
 from .flows import AffineFlow
 
-__all__ = ["DEFAULT_MAX_EVENTS", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State"]
+__all__ = ["DEFAULT_MAX_EVENTS", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State", "TrajectoryLike"]
 
 DEFAULT_MAX_EVENTS = 100_000
 
@@ -124,3 +124,36 @@ class State(NamedTuple):
     position: float
     velocity: float
     force: float
+
+
+@runtime_checkable
+class TrajectoryLike(Protocol):
+    """What every result of a run offers, whichever engine made it: :class:`hybrid.Trajectory`
+    (:func:`hybrid.simulate`), :class:`hybrid.SampledTrajectory` (the sampled-data loop) and a row
+    ``result[i]`` of a :class:`hybrid.BatchResult`.
+
+    ``events`` in time order; ``peaks``: the local maxima of the contact force from the one peak
+    finder (:func:`hybrid.kernel.segment_peaks`); ``sliding``: the onset of a sliding regime or
+    ``None``; ``final``: the state at the end; :meth:`settling_time`: the one exact definition
+    (:func:`hybrid.kernel.settling_time`); :meth:`sample`: dense output; :meth:`to_dict`: JSON.
+    """
+
+    scenario: Any
+
+    @property
+    def events(self) -> tuple[Event, ...]: ...
+
+    @property
+    def peaks(self) -> tuple[Peak, ...]: ...
+
+    @property
+    def sliding(self) -> State | None: ...
+
+    @property
+    def final(self) -> State: ...
+
+    def settling_time(self, band: float = 0.05) -> float: ...
+
+    def sample(self, t: Any) -> dict[str, Any]: ...
+
+    def to_dict(self) -> dict[str, Any]: ...

@@ -28,7 +28,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .automaton import HybridAutomaton, Mode, Selection, Surface, sign_after
+from . import kernel as K
+from .automaton import HybridAutomaton, Mode, Selection, Surface, mode_code, mode_of, surface_bits
+
+EQUATIONS = ("(63)", "(68)", "(46)", "(47)-(48)")
+"""The equations of the analytic predictions by their kernel code."""
 
 __all__ = [
     "feedforward_sliding_margin",
@@ -37,10 +41,6 @@ __all__ = [
     "Verdict",
     "switch_verdict",
 ]
-
-
-def _sign(x: float) -> int:
-    return (x > 0.0) - (x < 0.0)
 
 
 def feedforward_sliding_margin(ff_after: float, position: float, stiffness_d: float,
@@ -58,22 +58,21 @@ def feedforward_sliding_margin(ff_after: float, position: float, stiffness_d: fl
     env_force
         ``K_e (x - x_e)`` in contact, 0 in free motion.
     """
-    return ff_after - stiffness_d * position - env_force
+    return K.feedforward_sliding_margin(float(ff_after), float(position), float(stiffness_d), float(env_force))
 
 
 def predicts_velocity_surface_sliding(side_before: int, margin: float) -> bool:
     """Sliding on ``xdot = 0`` iff the acceleration after the switch (``margin / M_d``)
     pushes back to the side the state came from: (63) for ``side_before = +1``, (68) for -1."""
-    return _sign(margin) == side_before
+    return bool(K.predicts_velocity_surface_sliding(int(side_before), float(margin)))
 
 
 def predicts_acceleration_surface_sliding(total_stiffness: float, velocity: float,
                                           m_before: float, m_after: float) -> bool:
     """Eqs. (47)-(48): ``Sdot_2 ~ -(K_d + K_e) xdot / M_d`` before and after a mass switch;
     sliding would need the two signs to differ, which positive masses never allow."""
-    before = _sign(-total_stiffness * velocity / m_before)
-    after = _sign(-total_stiffness * velocity / m_after)
-    return before != 0 and after == -before
+    return bool(K.predicts_acceleration_surface_sliding(float(total_stiffness), float(velocity), float(m_before),
+                                                        float(m_after)))
 
 
 @dataclass(frozen=True)
@@ -109,36 +108,14 @@ def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x
     the law's own choice and is reused. ``base = (origin, w)`` is the state as the run
     carries it (see :meth:`HybridAutomaton.select`).
     """
-    if actual is not None and actual.mode is not None and actual.action is None:
-        after: Mode | None = actual.mode
-    else:
-        name = {Surface.VELOCITY: "v", Surface.ACCELERATION: "a", Surface.STIFFNESS: "psi"}[surface]
-        flip = -1 if surface is Surface.STIFFNESS else 1
-        forced = {name: -side_before * flip}
-        after = automaton.select(before, x, v, on, nominal=True, forced=forced, base=base).mode
-    guard = automaton.guard(before, surface)
-    filippov = False
-    if after is not None:
-        flow = automaton.flow(after)
-        filippov = sign_after(flow, guard.cx, guard.cv, 0.0, flow.deviation(x, base), v) == side_before
-    env = automaton.scenario.environment
-    predicted: bool | None = None
-    equation: str | None = None
-    if after is not None and surface is Surface.VELOCITY:
-        f_env = env.stiffness * (x - env.surface) if after.contact else 0.0
-        margin = feedforward_sliding_margin(after.feedforward, x, after.stiffness, f_env)
-        flow_after = automaton.flow(after)
-        if flow_after.k > 0.0 and base is not None:
-            # the same number without cancellation: ff - K_d x - f = -(K_d + K_e)(x - x_inf)
-            total = after.stiffness + (env.stiffness if after.contact else 0.0)
-            margin = -total * flow_after.deviation(x, base)
-        if after.feedforward != before.feedforward:
-            equation = "(63)" if side_before > 0 else "(68)"
-        else:
-            equation = "(46)"
-        predicted = predicts_velocity_surface_sliding(side_before, margin)
-    elif after is not None and surface is Surface.ACCELERATION:
-        total = after.stiffness + (env.stiffness if after.contact else 0.0)
-        predicted = predicts_acceleration_surface_sliding(total, v, before.mass, after.mass)
-        equation = "(47)-(48)"
-    return Verdict(predicted, equation, filippov, after)
+    row = automaton.row
+    bcode, bff = mode_code(before)
+    has_actual = actual is not None and actual.mode is not None
+    acode, aff = mode_code(actual.mode) if has_actual else (0, 0.0)
+    aact = -1 if not has_actual or actual.action is None else ("skipped", "readjusted").index(actual.action)
+    b_origin, b_w = (0.0, float(x)) if base is None else (float(base[0]), float(base[1]))
+    bit = 1 << list(Surface).index(surface)
+    pred, eq, fil, found, ncode, nff = K.switch_verdict(*row, bcode, bff, bit, float(x), float(v), int(side_before),
+                                                        surface_bits(on), has_actual, acode, aff, aact, b_origin, b_w)
+    after = mode_of(automaton.scenario, ncode, nff, automaton.mode) if found else None
+    return Verdict(None if pred < 0 else bool(pred), None if eq < 0 else EQUATIONS[eq], bool(fil), after)

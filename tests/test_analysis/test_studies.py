@@ -32,7 +32,7 @@ def test_quadrant_switching_contracts_by_the_closed_form_factor() -> None:
         assert b == pytest.approx(a * factor, rel=1e-12)
 
 
-@pytest.mark.parametrize("name", ["fig05c_mmin1", "fig06c_mmax50", "fig09b_ffmax1200", "fig13c_ffmin600"])
+@pytest.mark.parametrize("name", ["fig05c_mmin1", "fig06c_mmax50", "fig09b_ffmax1200", "fig13c_ffmin600", "fig11_skip"])
 def test_the_report_settling_time_is_the_exact_one_of_sweeps(name: str) -> None:
     """One settling-time definition (P11): the report's summary gives the sweep's exact value, which
     lies within one step below the old 20,001-point grid estimate (the first sample back in the band)."""
@@ -40,20 +40,14 @@ def test_the_report_settling_time_is_the_exact_one_of_sweeps(name: str) -> None:
 
     from analysis.studies import summarize
     from hybrid import load_scenario, simulate
-    from hybrid.batch import simulate_batch
+    from hybrid import simulate_batch
 
     sc = load_scenario(f"example:{name}")
     traj = simulate(sc)
-    exact = float(simulate_batch([sc], extrema=True).settling_times()[0])
+    exact = float(simulate_batch([sc], record=False, settling_band=0.05).settling_time[0])  # in the batch kernel
     assert summarize(traj).settling_time == exact
     t = np.linspace(0.0, sc.duration, 20001)
     outside = np.flatnonzero(np.abs(traj.sample(t)["force"] - traj.final.force) > 0.05 * abs(traj.final.force))
     assert t[outside[-1]] <= exact <= t[outside[-1] + 1]
 
 
-def test_summarize_refuses_what_the_exact_settling_time_does_not_cover() -> None:
-    from analysis.studies import summarize
-    from hybrid import load_scenario, simulate
-
-    with pytest.raises(ValueError):
-        summarize(simulate(load_scenario("example:fig11_skip")))

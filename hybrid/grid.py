@@ -1,0 +1,430 @@
+"""Many runs at once: :func:`simulate_batch` over scenarios and :func:`simulate_grid` over columns.
+
+Both run the one engine (:func:`hybrid.kernel.run_rows`, compiled, a ``prange`` over rows) that
+:func:`hybrid.simulate` runs for one scenario, so a row of a batch is the same run, event by event,
+bit for bit. Every feature is on every path: the mass (39), feedforward (56) and stiffness (52)
+laws, every sliding policy, linear and unilateral contact; scenarios of different structures may
+share a batch. The sampled-data loop is :func:`hybrid.simulate_sampled`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import kernel as K
+from .automaton import Mode, mode_of
+from .engine import (
+    KINDS,
+    SURFACES,
+    RunArrays,
+    build_events,
+    run_table,
+    settling_of,
+    sliding_mode_of,
+    status_error,
+)
+from .errors import EventLimitError, HybridModelError, ScenarioError
+from .records import DEFAULT_MAX_EVENTS, Event, Peak, SlidingMode, State
+from .rows import scenario_row
+from .scenario import Scenario
+from .sliding import EQUATIONS
+
+__all__ = ["BatchResult", "simulate_batch", "simulate_grid", "SURFACES", "KINDS", "EQUATIONS", "SLIDING_CODE"]
+
+SLIDING_CODE = K.SLIDING
+"""The mode code of a Filippov sliding regime (``mode_after`` of a sliding start)."""
+SETTLING_BAND = 0.05
+
+
+def _int(a: np.ndarray, fill: int = -1) -> np.ndarray:
+    out = np.where(np.isnan(a), fill, a)
+    return out.astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """The outcome of :func:`simulate_batch` or :func:`simulate_grid`: one row per run.
+
+    Per-run columns (length ``N``) are properties: ``first_peak_t``, ``first_peak_force``,
+    ``sliding_t``, ``sliding_position``, ``sliding_force``, ``final_position``, ``final_velocity``,
+    ``final_force``, ``settling_time`` (with a settling band), ``start_mode``. With the events
+    recorded (``record=True``), ``(N, E)`` arrays padded with NaN (floats) or -1 (codes) beyond
+    ``counts[i]``: ``t``, ``kind`` (into :data:`KINDS`), ``surface`` (into :data:`SURFACES`),
+    ``position``, ``velocity``, ``force``, ``direction``, ``mode_before``, ``mode_after`` (the
+    kernel's mode codes, :mod:`hybrid.kernel`; :data:`SLIDING_CODE` for a sliding regime),
+    ``predicted``, ``equation`` (into :data:`EQUATIONS`), ``filippov`` (1 / 0, -1 for none),
+    ``t_error_bound``; and the segments ``segment_t0``, ``segment_t1``, ``segment_x0``,
+    ``segment_w0``, ``segment_v0``, ``segment_mode``.
+
+    ``result[i]`` is the :class:`~hybrid.Trajectory` of run ``i`` (run again with its records
+    when they were not kept): every row satisfies the :class:`~hybrid.TrajectoryLike` protocol.
+
+    Attributes
+    ----------
+    status
+        ``"ok"``, or the message of the error that stopped the run (with ``errors="record"``;
+        its results are then NaN), or ``"invalid: ..."`` for a grid row that is not a valid scenario.
+    """
+
+    P: np.ndarray
+    F: np.ndarray
+    OUT: np.ndarray
+    status: tuple[str, ...]
+    scenario_of: Callable[[int], Scenario] = field(repr=False)
+    EV: np.ndarray | None = field(default=None, repr=False)
+    SG: np.ndarray | None = field(default=None, repr=False)
+    settling_band: float | None = None
+    max_events: int = DEFAULT_MAX_EVENTS
+    fast_forward: bool = True
+    _scenarios: tuple[Scenario, ...] | None = field(default=None, repr=False)
+
+    def __len__(self) -> int:
+        return int(self.OUT.shape[0])
+
+    @property
+    def scenarios(self) -> tuple[Scenario, ...]:
+        """The scenarios, in order (built on demand for a grid; ``None`` for its invalid rows)."""
+        if self._scenarios is not None:
+            return self._scenarios
+        return tuple(self.scenario_of(i) if self.status[i] != "invalid" and not self.status[i].startswith("invalid")
+                     else None for i in range(len(self)))
+
+    def scenario(self, i: int) -> Scenario:
+        """The scenario of run ``i``."""
+        return self._scenarios[i] if self._scenarios is not None else self.scenario_of(i)
+
+    @property
+    def ok(self) -> np.ndarray:
+        """``True`` for the runs that completed."""
+        return np.array([s == "ok" for s in self.status], dtype=bool)
+
+    def _col(self, c: int) -> np.ndarray:
+        return self.OUT[:, c].copy()
+
+    first_peak_t = property(lambda self: self._col(K.O_PKT), doc="The first force peak's time [s] (NaN if none).")
+    first_peak_force = property(lambda self: self._col(K.O_PKF), doc="The first force peak [N] (NaN if none).")
+    sliding_t = property(lambda self: self._col(K.O_SLT), doc="The onset of a sliding regime [s] (NaN if none).")
+    sliding_position = property(lambda self: self._col(K.O_SLX), doc="The position of the sliding onset [m].")
+    sliding_force = property(lambda self: self._col(K.O_SLF), doc="The contact force at the sliding onset [N].")
+    final_position = property(lambda self: self._col(K.O_XT), doc="The position at the end [m].")
+    final_velocity = property(lambda self: self._col(K.O_VT), doc="The velocity at the end [m/s].")
+    final_force = property(lambda self: self._col(K.O_FT), doc="The contact force at the end [N].")
+    sliding_equivalent_feedforward = property(lambda self: self._col(K.O_SLFFEQ),
+                                              doc="The equivalent feedforward of the sliding regime [N].")
+    sliding_minus = property(lambda self: _int(self.OUT[:, K.O_SLMC]), doc="The mode code below xdot = 0.")
+    sliding_plus = property(lambda self: _int(self.OUT[:, K.O_SLPC]), doc="The mode code above xdot = 0.")
+    sliding_contact = property(lambda self: self.OUT[:, K.O_SLCON] == 1.0, doc="Sliding in contact.")
+    start_mode = property(lambda self: _int(self.OUT[:, K.O_SCODE]), doc="The start mode code (-1: sliding).")
+
+    @property
+    def settling_time(self) -> np.ndarray:
+        """The exact settling time of every run for :attr:`settling_band` (see :meth:`settling_times`)."""
+        return self.settling_times(SETTLING_BAND if self.settling_band is None else self.settling_band)
+
+    # -- recorded events and segments --------------------------------------------------------------
+    def _need(self, what: str) -> tuple[np.ndarray, np.ndarray]:
+        if self.EV is None or self.SG is None:
+            raise ValueError(f"{what}: expected a BatchResult with its events recorded (record=True), got one "
+                             "without; result[i] runs one row again with them")
+        return self.EV, self.SG
+
+    @property
+    def counts(self) -> np.ndarray:
+        """Number of events per run."""
+        return np.nan_to_num(self.OUT[:, K.O_NEV]).astype(np.int64)
+
+    @property
+    def segment_counts(self) -> np.ndarray:
+        """Number of segments per run."""
+        return np.nan_to_num(self.OUT[:, K.O_NSG]).astype(np.int64)
+
+    def _ev(self, c: int) -> np.ndarray:
+        return self._need("events")[0][:, :, c].copy()
+
+    t = property(lambda self: self._ev(K.EV_T), doc="Event times [s].")
+    position = property(lambda self: self._ev(K.EV_X), doc="Positions at the events [m].")
+    velocity = property(lambda self: self._ev(K.EV_V), doc="Velocities at the events [m/s].")
+    force = property(lambda self: self._ev(K.EV_F), doc="Contact forces at the events [N].")
+    t_error_bound = property(lambda self: self._ev(K.EV_BOUND), doc="A-posteriori bounds on the event times [s].")
+    kind = property(lambda self: _int(self._ev(K.EV_KIND)), doc="Event kinds, into KINDS.")
+    direction = property(lambda self: _int(self._ev(K.EV_DIR), 0), doc="Signs of the guards after the events.")
+    mode_before = property(lambda self: _int(self._ev(K.EV_BCODE)), doc="Mode codes before the events.")
+    mode_after = property(lambda self: _int(self._ev(K.EV_ACODE)), doc="Mode codes after the events.")
+    predicted = property(lambda self: _int(self._ev(K.EV_PRED)), doc="Analytic predictions (1/0, -1 none).")
+    equation = property(lambda self: _int(self._ev(K.EV_EQ)), doc="Equations of the predictions, into EQUATIONS.")
+    filippov = property(lambda self: _int(self._ev(K.EV_FIL)), doc="Filippov verdicts (1/0, -1 none).")
+
+    @property
+    def surface(self) -> np.ndarray:
+        """Event surfaces, into :data:`SURFACES`."""
+        bits = _int(self._ev(K.EV_SURF), 0)
+        out = np.full(bits.shape, -1, dtype=np.int64)
+        for i in range(len(SURFACES)):
+            out[bits == (1 << i)] = i
+        return out
+
+    def _sg(self, c: int) -> np.ndarray:
+        return self._need("segments")[1][:, :, c].copy()
+
+    segment_t0 = property(lambda self: self._sg(K.SG_T0), doc="Segment start times [s].")
+    segment_t1 = property(lambda self: self._sg(K.SG_T1), doc="Segment end times [s].")
+    segment_x0 = property(lambda self: self._sg(K.SG_X0), doc="Segment start positions [m].")
+    segment_w0 = property(lambda self: self._sg(K.SG_W0), doc="Segment start deviations from the equilibrium [m].")
+    segment_v0 = property(lambda self: self._sg(K.SG_V0), doc="Segment start velocities [m/s].")
+    segment_mode = property(lambda self: _int(self._sg(K.SG_CODE)), doc="Segment mode codes.")
+
+    # -- records of one run ----------------------------------------------------------------------
+    def _arrays(self, i: int) -> RunArrays:
+        if self.EV is not None and self.SG is not None:
+            ne, ns = int(self.OUT[i, K.O_NEV]), int(self.OUT[i, K.O_NSG])
+            return RunArrays(self.P[i], self.F[i], self.EV[i, :ne], self.SG[i, :ns], self.OUT[i])
+        from .engine import run_scenario
+
+        return run_scenario(self.scenario(i), max_events=self.max_events, fast_forward=self.fast_forward)
+
+    def __getitem__(self, i: int) -> Any:
+        """The :class:`~hybrid.Trajectory` of run ``i``."""
+        from .simulate import Trajectory, automaton_for
+
+        if self.status[i] != "ok":
+            raise ValueError(f"result[{i}]: expected a run that completed, got status '{self.status[i]}'")
+        sc = self.scenario(i)
+        return Trajectory(sc, self._arrays(i), automaton_for(sc))
+
+    def mode(self, i: int, code: int, ff: float | None = None) -> Mode:
+        """The :class:`~hybrid.Mode` of run ``i`` with the mode code ``code`` (``ff``: its feedforward,
+        needed for a readjusted one)."""
+        sc = self.scenario(i)
+        if ff is None:
+            fl = sc.feedforward_law
+            ff = sc.impedance.feedforward if fl is None else (fl.ff_max if (code >> 3) == 1 else fl.ff_min)
+        return mode_of(sc, int(code), float(ff))
+
+    def events(self, i: int) -> tuple[Event, ...]:
+        """The events of run ``i`` as the :class:`hybrid.records.Event` records of :func:`~hybrid.simulate`."""
+        run = self._arrays(i)
+        sc = self.scenario(i)
+        return build_events(sc, run.ev, sliding_mode_of(sc, run.out), Mode)
+
+    def sliding_mode(self, i: int) -> SlidingMode | None:
+        """The :class:`~hybrid.SlidingMode` run ``i`` ends in, or ``None``."""
+        return sliding_mode_of(self.scenario(i), self.OUT[i])
+
+    def settling_times(self, band: float = SETTLING_BAND) -> np.ndarray:
+        """The exact settling time of every run (:func:`hybrid.kernel.settling_time`, the one
+        definition): the last time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0`` or
+        the run failed."""
+        if not (isinstance(band, int | float) and not isinstance(band, bool) and 0.0 < band < 1.0):
+            raise ValueError(f"band: expected a number in (0, 1), got {band!r}")
+        if self.settling_band is not None and float(band) == self.settling_band:
+            return self.OUT[:, K.O_SETTLE].copy()
+        out = np.full(len(self), np.nan)
+        for i in np.flatnonzero(self.ok):
+            out[i] = settling_of(self._arrays(int(i)), float(band))
+        return out
+
+    def first_peak(self, i: int) -> Peak | None:
+        """The first force peak of run ``i`` (``Trajectory.peaks[0]``), or ``None``."""
+        t = float(self.OUT[i, K.O_PKT])
+        return None if math.isnan(t) else Peak(t, float(self.OUT[i, K.O_PKF]))
+
+    def sliding(self, i: int) -> State | None:
+        """The sliding onset of run ``i`` (``Trajectory.sliding``), or ``None``."""
+        t = float(self.OUT[i, K.O_SLT])
+        return None if math.isnan(t) else State(t, float(self.OUT[i, K.O_SLX]), 0.0, float(self.OUT[i, K.O_SLF]))
+
+    def final_t_array(self) -> np.ndarray:
+        """The end time of every run [s]."""
+        return self.P[:, K.P_T].copy()
+
+    def final(self, i: int) -> State:
+        """The final state of run ``i`` (``Trajectory.final``)."""
+        return State(float(self.P[i, K.P_T]), float(self.OUT[i, K.O_XT]), float(self.OUT[i, K.O_VT]),
+                     float(self.OUT[i, K.O_FT]))
+
+
+def _check_settings(max_events: Any, errors: Any, flags: Mapping[str, Any]) -> None:
+    if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
+        raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
+    if errors not in ("raise", "record"):
+        raise ValueError(f'errors: expected "raise" or "record", got {errors!r}')
+    for name, value in flags.items():
+        if not isinstance(value, bool):
+            raise ValueError(f"{name}: expected True or False, got {value!r}")
+
+
+def _statuses(OUT: np.ndarray, EV: np.ndarray | None, max_events: int, errors: str,
+              scenario_of: Callable[[int], Scenario], invalid: Sequence[str] | None = None) -> tuple[str, ...]:
+    status = []
+    for i, code in enumerate(OUT[:, K.O_STATUS].tolist()):
+        if invalid is not None and invalid[i]:
+            status.append(invalid[i])
+            continue
+        if code == K.E_OK:
+            status.append("ok")
+            continue
+        ev = EV[i, :int(OUT[i, K.O_NEV])] if EV is not None else np.empty((0, K.NEV))
+        if code == K.E_LIMIT and EV is None:  # the surface of the limit needs the events: run it again
+            from .engine import run_scenario
+
+            try:
+                run_scenario(scenario_of(i), max_events=max_events, fast_forward=True)
+            except (EventLimitError, HybridModelError, ScenarioError) as err:
+                if errors == "raise":
+                    raise
+                status.append(str(err))
+                continue
+        err = status_error(int(code), OUT[i], ev, max_events, scenario_of(i))
+        if errors == "raise":
+            raise err
+        status.append(str(err))
+    return tuple(status)
+
+
+def simulate_batch(scenarios: Sequence[Scenario], *, max_events: int = DEFAULT_MAX_EVENTS, fast_forward: bool = True,
+                   errors: str = "raise", record: bool = True, settling_band: float | None = None,
+                   extrema: bool = False) -> BatchResult:
+    """Simulate N scenarios exactly, event by event, in parallel (the engine of :func:`hybrid.simulate`).
+
+    Parameters
+    ----------
+    scenarios
+        The scenarios; any structure (laws, policies, contact models) and any mix of them, without
+        a sample rate.
+    max_events
+        Bound on the number of events of each run (as :func:`hybrid.simulate`).
+    fast_forward
+        Complete a run by exact scaling once it repeats a cycle (:mod:`hybrid.cycles`).
+    errors
+        ``"raise"``: the first run that fails raises; ``"record"``: its message goes to
+        :attr:`BatchResult.status` and its results are NaN, the other runs go on.
+    record
+        Keep every run's events and segments (``False``: the summaries only, for large batches).
+    settling_band
+        Also compute the exact settling time in the run for this band (e.g. 0.05).
+    extrema
+        Kept for compatibility: the settling time of any band is computed from the recorded segments.
+
+    Raises
+    ------
+    ValueError
+        On invalid settings or a scenario with a sample rate.
+    TypeError
+        If an element is not a :class:`~hybrid.Scenario`.
+    """
+    _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record, "extrema": extrema})
+    scs = tuple(scenarios)
+    if not scs:
+        raise ValueError("scenarios: expected at least one Scenario, got an empty sequence")
+    for i, sc in enumerate(scs):
+        if not isinstance(sc, Scenario):
+            raise TypeError(f"scenarios[{i}]: expected a Scenario, got {type(sc).__name__}")
+        if sc.sampling is not None:
+            raise ValueError(f"scenarios[{i}]: expected a scenario without simulation.sample_rate (the exact engine; "
+                             "the sampled-data loop is hybrid.simulate_sampled), got one at "
+                             f"{sc.sampling.rate:g} Hz")
+    band = _band(settling_band)
+    rows = [scenario_row(sc) for sc in scs]
+    P = np.array([r[0] for r in rows])
+    F = np.array([r[1] for r in rows])
+    OUT, EV, SG = run_table(P, F, max_events=max_events, fast_forward=fast_forward, band=band or 0.0, record=record)
+    status = _statuses(OUT, EV, max_events, errors, scs.__getitem__)
+    return BatchResult(P, F, OUT, status, scs.__getitem__, EV, SG, band, max_events, fast_forward, scs)
+
+
+def _band(settling_band: Any) -> float | None:
+    if settling_band is None:
+        return None
+    if isinstance(settling_band, bool) or not isinstance(settling_band, int | float) or not 0.0 < settling_band < 1.0:
+        raise ValueError(f"settling_band: expected a number in (0, 1), got {settling_band!r}")
+    return float(settling_band)
+
+
+def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_events: int = DEFAULT_MAX_EVENTS,
+                  fast_forward: bool = True, errors: str = "record", settling_band: float | None = SETTLING_BAND,
+                  record: bool = False) -> BatchResult:
+    """Simulate ``base`` at N points given as columns, without building a scenario per point.
+
+    Parameters
+    ----------
+    base
+        The base scenario (its structure: laws, policy, contact model).
+    values
+        Dotted scenario keys, as ``impswitch sweep --vary`` takes them (``impedance.mass``,
+        ``environment.stiffness``, ``switching.mass.max``, ...), each with an array of N values.
+    max_events, fast_forward, errors, record
+        As :func:`simulate_batch` (``errors`` defaults to ``"record"``).
+    settling_band
+        The band of the exact settling time computed in the run (``None``: none).
+
+    Returns
+    -------
+    BatchResult
+        One row per point; an invalid point has the status ``"invalid: <the message of the field
+        at fault>"`` (validated in a vectorised pass, with the messages of the scenario's own checks).
+    """
+    from .rules import validate_columns
+
+    _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record})
+    if not isinstance(base, Scenario):
+        raise TypeError(f"base: expected a Scenario, got {type(base).__name__}")
+    if base.sampling is not None:
+        raise ValueError("base: expected a scenario without simulation.sample_rate (the exact engine), got one at "
+                         f"{base.sampling.rate:g} Hz")
+    band = _band(settling_band)
+    cols = validate_columns(base, values)
+    P, F = _grid_rows(base, cols.columns, len(cols.valid))
+    valid = np.asarray(cols.valid, dtype=bool)
+    OUT = np.full((len(valid), K.NOUT), np.nan)
+    EV = SG = None
+    idx = np.flatnonzero(valid)
+    if idx.size:
+        sub_out, sub_ev, sub_sg = run_table(np.ascontiguousarray(P[idx]), np.ascontiguousarray(F[idx]),
+                                            max_events=max_events, fast_forward=fast_forward, band=band or 0.0,
+                                            record=record)
+        OUT[idx] = sub_out
+        if record:
+            assert sub_ev is not None and sub_sg is not None
+            EV = np.full((len(valid),) + sub_ev.shape[1:], np.nan)
+            SG = np.full((len(valid),) + sub_sg.shape[1:], np.nan)
+            EV[idx], SG[idx] = sub_ev, sub_sg
+    invalid = [("" if ok else f"invalid: {msg}") for ok, msg in zip(valid.tolist(), cols.messages, strict=True)]
+
+    def scenario_of(i: int) -> Scenario:
+        return cols.scenario(i)
+
+    status = _statuses(OUT, EV, max_events, errors, scenario_of, invalid)
+    return BatchResult(P, F, OUT, status, scenario_of, EV, SG, band, max_events, fast_forward)
+
+
+_COLUMN_OF = {"impedance.mass": K.P_M, "impedance.damping": K.P_B, "impedance.stiffness": K.P_K,
+              "impedance.feedforward": K.P_FF, "switching.mass.min": K.P_MMIN, "switching.mass.max": K.P_MMAX,
+              "switching.feedforward.min": K.P_FFMIN, "switching.feedforward.max": K.P_FFMAX,
+              "switching.stiffness.min": K.P_KMIN, "switching.stiffness.max": K.P_KMAX,
+              "environment.stiffness": K.P_KE, "environment.damping": K.P_BE, "environment.surface": K.P_XE,
+              "simulation.initial_position": K.P_X0, "simulation.initial_velocity": K.P_V0,
+              "simulation.duration": K.P_T}
+
+
+def _grid_rows(base: Scenario, columns: Mapping[str, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The parameter table of the full columns (a law's columns default to the impedance's values
+    when the law is absent, as :func:`hybrid.rows.scenario_row`)."""
+    p0, f0 = scenario_row(base)
+    P = np.repeat(p0[None, :], n, axis=0)
+    for key, col in _COLUMN_OF.items():
+        if key in columns:
+            P[:, col] = columns[key]
+    if base.mass_law is None:
+        P[:, K.P_MMIN] = P[:, K.P_MMAX] = P[:, K.P_M]
+    if base.feedforward_law is None:
+        P[:, K.P_FFMIN] = P[:, K.P_FFMAX] = P[:, K.P_FF]
+    if base.stiffness_law is None:
+        P[:, K.P_KMIN] = P[:, K.P_KMAX] = P[:, K.P_K]
+    P = np.where(np.isfinite(P), P, 0.0)  # invalid rows are not run
+    return np.ascontiguousarray(P), np.ascontiguousarray(np.repeat(f0[None, :], n, axis=0))
+
