@@ -1,4 +1,4 @@
-"""The batched engine against the scalar one: event by event, first peak, sliding, final state."""
+"""One kernel called two ways: a row of ``simulate_batch`` is the run of ``simulate``, bit for bit."""
 
 from __future__ import annotations
 
@@ -11,94 +11,70 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hybrid import (
+    BatchResult,
     Environment,
     EventKind,
     EventLimitError,
     FeedforwardSwitching,
+    HybridModelError,
     Impedance,
     MassSwitching,
     Scenario,
-    SlidingMode,
     StiffnessSwitching,
     Trajectory,
     load_scenario,
     simulate,
+    simulate_batch,
 )
-from hybrid.batch import SURFACES, BatchResult, simulate_batch
+from hybrid.grid import SURFACES
 
 T_TOL = 1e-12  # s
-REL = 1e-9
-
-
-def _close(a: float, b: float, scale: float) -> bool:
-    return abs(a - b) <= REL * max(abs(a), abs(b)) + 1e-12 * scale
 
 
 def assert_same_run(res: BatchResult, i: int, traj: Trajectory) -> None:
-    """Event by event (count, kinds, surfaces, modes, verdicts; times to 1e-12 s, states to 1e-9
-    relative), then the first peak, the sliding onset and the final state."""
-    ours, theirs = res.events(i), traj.events
-    assert [(e.kind, e.surface) for e in ours] == [(e.kind, e.surface) for e in theirs]
-    v_scale = max([abs(e.velocity) for e in theirs] + [abs(traj.scenario.initial_velocity), 1e-3])
-    x_scale = max([abs(e.position) for e in theirs] + [abs(traj.final.position), 1e-3])
-    f_scale = max([abs(e.force) for e in theirs] + [abs(traj.final.force), 1.0])
-    for a, b in zip(ours, theirs, strict=True):
-        assert a.mode_before == b.mode_before
-        if isinstance(b.mode_after, SlidingMode):
-            assert (a.mode_after.minus, a.mode_after.plus, a.mode_after.contact) == \
-                (b.mode_after.minus, b.mode_after.plus, b.mode_after.contact)
-            assert _close(a.mode_after.equivalent_feedforward, b.mode_after.equivalent_feedforward, f_scale)
-        else:
-            assert a.mode_after == b.mode_after
-        assert (a.direction, a.predicted_sliding, a.predicted_by, a.filippov_sliding, a.action) == \
-            (b.direction, b.predicted_sliding, b.predicted_by, b.filippov_sliding, b.action)
-        assert abs(a.t - b.t) <= T_TOL
-        assert (a.t_error_bound is None) == (b.t_error_bound is None)
-        if b.t_error_bound is not None:  # simulate's a-posteriori bound, from rounding-level terms
-            assert a.t_error_bound == pytest.approx(b.t_error_bound, rel=1e-6)
-        assert _close(a.position, b.position, x_scale), (a, b)
-        assert _close(a.velocity, b.velocity, v_scale), (a, b)
-        assert _close(a.force, b.force, f_scale), (a, b)
+    """One kernel called two ways: the row of the batch is the run of ``simulate``, bit for bit --
+    events (every field, the modes and verdicts included), segments, peaks, sliding, final state,
+    settling time."""
+    assert res.events(i) == traj.events
+    row = res[i]
+    assert row.events == traj.events and row.segments == traj.segments
+    assert row.to_dict() == traj.to_dict()
     peak = res.first_peak(i)
     assert (peak is None) == (not traj.peaks)
     if peak is not None:
-        assert abs(peak.t - traj.peaks[0].t) <= T_TOL
-        assert _close(peak.force, traj.peaks[0].force, f_scale)
-    sliding = res.sliding(i)
-    assert (sliding is None) == (traj.sliding is None)
-    if sliding is not None:
-        assert abs(sliding.t - traj.sliding.t) <= T_TOL
-        assert _close(sliding.position, traj.sliding.position, x_scale)
-        assert _close(sliding.force, traj.sliding.force, f_scale)
-    final = res.final(i)
-    assert final.t == traj.final.t
-    assert _close(final.position, traj.final.position, x_scale)
-    assert _close(final.velocity, traj.final.velocity, v_scale)
-    assert _close(final.force, traj.final.force, f_scale)
+        assert peak == traj.peaks[0]
+    assert res.sliding(i) == traj.sliding
+    assert res.final(i) == traj.final
+    s_batch, s_run = res.settling_times(0.05)[i], traj.settling_time(0.05)
+    assert s_batch == s_run or (math.isnan(s_batch) and math.isnan(s_run))
 
 
 # -- random batches of the paper's families (section 3.2.1 and 3.2.4 parameter sets) ---------------
 @st.composite
 def paper_family(draw: st.DrawFn) -> list[Scenario]:
-    """A batch of one structure: the mass law (39), the feedforward law (56) (policy "allow", often
-    sliding), both, or none; linear or unilateral contact; from rest on the surface, or with a
-    velocity that loses contact, or approaching in free motion."""
-    laws = draw(st.sampled_from(["mass", "feedforward", "both", "none"]))
-    contact = draw(st.sampled_from(["linear", "unilateral"]))
+    """A batch of mixed structures: the mass law (39), the feedforward law (56) under every sliding
+    policy (often sliding), the stiffness law (52), several, or none; linear or unilateral contact;
+    from rest on the surface, or with a velocity that loses contact, or approaching in free motion."""
     n = draw(st.integers(1, 6))
     out = []
     for _ in range(n):
+        laws = draw(st.sampled_from(["mass", "feedforward", "both", "none", "stiffness", "all"]))
+        contact = draw(st.sampled_from(["linear", "unilateral"]))
+        policy = draw(st.sampled_from(["allow", "skip", "readjust-paper", "readjust-midpoint"]))
         Bd, Be = draw(st.floats(5.0, 40.0)), draw(st.floats(2.0, 40.0))
         Ke = 10.0 ** draw(st.floats(4.0, 6.0))
         ff = draw(st.floats(500.0, 2000.0))
         switching: list = []
-        if laws in ("mass", "both"):
+        if laws in ("mass", "both", "all"):
             m_min = draw(st.floats(1.0, 20.0))
             switching.append(MassSwitching(m_min, m_min * draw(st.floats(1.0, 5.0))))
-        if laws in ("feedforward", "both"):
+        if laws in ("stiffness", "all"):
+            k_min = draw(st.floats(0.0, 1e4))
+            switching.append(StiffnessSwitching(k_min, k_min + draw(st.floats(0.0, 5e4))))
+        if laws in ("feedforward", "both", "all"):
             ff_min = draw(st.floats(400.0, 1500.0))
             spread = draw(st.floats(0.0, 1000.0))
-            switching.append(FeedforwardSwitching(ff_min, ff_min + spread))
+            switching.append(FeedforwardSwitching(ff_min, ff_min + spread, policy))
             ff = ff_min + draw(st.floats(0.0, 1.0)) * spread  # the force reference lies in the band
             ff = min(max(ff, ff_min), ff_min + spread)
         start = draw(st.sampled_from(["rest", "rebound", "approach"]))
@@ -115,9 +91,13 @@ def paper_family(draw: st.DrawFn) -> list[Scenario]:
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(batch=paper_family())
 def test_batch_equals_simulate_event_by_event(batch: list[Scenario]) -> None:
-    res = simulate_batch(batch)
-    assert res.ok.all()
+    res = simulate_batch(batch, errors="record")
     for i, sc in enumerate(batch):
+        if res.status[i] != "ok":  # the same failure, with the same message
+            with pytest.raises((EventLimitError, HybridModelError)) as err:
+                simulate(sc)
+            assert str(err.value) == res.status[i]
+            continue
         assert_same_run(res, i, simulate(sc))
 
 
@@ -151,7 +131,8 @@ def test_random_batches_cover_sliding_mass_and_contact_loss() -> None:
 
 @pytest.mark.parametrize("name", ["paper_mass", "fig05c_mmin1", "fig06c_mmax50", "fig09b_ffmax1200",
                                   "fig09c_ffmax2000", "fig10_allow", "fig13c_ffmin600", "full_task",
-                                  "full_task_switching"])
+                                  "full_task_switching", "fig11_skip", "fig12_readjust_midpoint",
+                                  "fig12_readjust_paper"])
 def test_examples_equal_simulate(name: str) -> None:
     sc = load_scenario(EXAMPLES / f"{name}.toml")
     res = simulate_batch([sc])
@@ -159,7 +140,7 @@ def test_examples_equal_simulate(name: str) -> None:
     assert_same_run(res, 0, traj)
     assert res.segment_counts[0] == len(traj.segments)
     n = len(traj.segments)
-    assert np.allclose(res.segment_t0[0, :n], [s.t0 for s in traj.segments], rtol=0, atol=T_TOL)
+    assert res.segment_t0[0, :n].tolist() == [s.t0 for s in traj.segments]
 
 
 def test_fig10_sliding_onset_and_verdicts() -> None:
@@ -198,15 +179,21 @@ def test_a_run_does_not_depend_on_its_batch() -> None:
             assert getattr(alone, name)[0] == getattr(together, name)[i]
 
 
-def test_force_extrema_contain_the_peaks() -> None:
-    sc = load_scenario(EXAMPLES / "paper_mass.toml")
-    res = simulate_batch([sc], extrema=True)
-    traj = simulate(sc)
-    n = res.extrema_counts[0]
-    kinds, times = res.extrema_kind[0, :n], res.extrema_t[0, :n]
-    assert np.all(np.diff(times) > 0) and set(np.unique(kinds)) == {-1, 1}
-    assert np.allclose(times[kinds == 1], [p.t for p in traj.peaks], rtol=0, atol=T_TOL)
-    assert np.allclose(res.extrema_force[0, :n][kinds == 1], [p.force for p in traj.peaks], rtol=1e-9)
+def test_every_feature_runs_in_one_batch() -> None:
+    """Mixed structures in one batch (the stiffness law, the skip and readjust policies, unilateral
+    contact), each row equal to its own ``simulate``: the features the old batch engine refused."""
+    scs = [paper_scenario(StiffnessSwitching(0.0, 5.0e4), v0=0.5),
+           paper_scenario(FeedforwardSwitching(1000.0, 1200.0, "skip"), v0=0.5),
+           paper_scenario(FeedforwardSwitching(1000.0, 1200.0, "readjust-midpoint"), v0=0.5),
+           Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0, "unilateral"),
+                    (MassSwitching(10.0, 20.0),), 0.3, 0.0, -1.0),
+           paper_scenario(MassSwitching(10.0, 20.0))]
+    res = simulate_batch(scs)
+    assert res.ok.all()
+    for i, sc in enumerate(scs):
+        assert_same_run(res, i, simulate(sc))
+    kinds = {e.kind for i in range(len(scs)) for e in res.events(i)}
+    assert EventKind.SEPARATION in kinds and EventKind.SWITCH in kinds
 
 
 def test_event_limit_is_raised_or_recorded() -> None:
@@ -218,17 +205,15 @@ def test_event_limit_is_raised_or_recorded() -> None:
     assert not res.ok[0] and math.isnan(res.final_position[0]) and not math.isnan(res.final_position[1])
 
 
-@pytest.mark.parametrize("scenarios,match", [
-    ([paper_scenario(MassSwitching(10.0, 20.0)), paper_scenario(FeedforwardSwitching(1000.0, 1200.0))],
-     r"scenarios\[1\]: expected the structure of scenarios\[0\] \(laws mass, linear contact\), got laws feedforward"),
-    ([paper_scenario(StiffnessSwitching(0.0, 5.0e4))], r"scenarios\[0\]\.switching: .*stiffness law \(52\)"),
-    ([paper_scenario(FeedforwardSwitching(1000.0, 1200.0, "skip"))],
-     r'scenarios\[0\]\.switching\.feedforward\.sliding: expected "allow".*got "skip"'),
-    ([], r"scenarios: expected at least one Scenario, got an empty sequence"),
-])
-def test_unsupported_batches_raise_one_line(scenarios: list, match: str) -> None:
-    with pytest.raises(ValueError, match=match):
-        simulate_batch(scenarios)
+def test_unsupported_input_raises_one_line() -> None:
+    from hybrid import Sampling
+
+    with pytest.raises(ValueError, match=r"scenarios: expected at least one Scenario, got an empty sequence"):
+        simulate_batch([])
+    sampled = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0), (MassSwitching(10.0, 20.0),),
+                       0.01, sampling=Sampling(1.0e4, 10.0))
+    with pytest.raises(ValueError, match=r"scenarios\[0\]: expected a scenario without simulation.sample_rate"):
+        simulate_batch([sampled])
 
 
 def test_settings_are_checked() -> None:
@@ -237,8 +222,10 @@ def test_settings_are_checked() -> None:
         simulate_batch(sc, max_events=0)
     with pytest.raises(ValueError, match='errors: expected "raise" or "record", got \'ignore\''):
         simulate_batch(sc, errors="ignore")
-    with pytest.raises(ValueError, match="extrema: expected True or False, got 1"):
-        simulate_batch(sc, extrema=1)
+    with pytest.raises(ValueError, match="record: expected True or False, got 1"):
+        simulate_batch(sc, record=1)
+    with pytest.raises(ValueError, match=r"settling_band: expected a number in \(0, 1\), got 2"):
+        simulate_batch(sc, settling_band=2)
     with pytest.raises(TypeError, match=r"scenarios\[0\]: expected a Scenario, got dict"):
         simulate_batch([{}])
 
