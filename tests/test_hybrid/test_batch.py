@@ -193,7 +193,7 @@ def test_every_feature_runs_in_one_batch() -> None:
     for i, sc in enumerate(scs):
         assert_same_run(res, i, simulate(sc))
     kinds = {e.kind for i in range(len(scs)) for e in res.events(i)}
-    assert EventKind.SEPARATION in kinds and EventKind.SWITCH in kinds
+    assert {EventKind.CONTACT, EventKind.SWITCH, EventKind.SLIDING_START} <= kinds
 
 
 def test_event_limit_is_raised_or_recorded() -> None:
