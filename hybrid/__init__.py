@@ -75,6 +75,8 @@ _EXPORTS = {
     "simulate": "simulate",
     "simulate_sampled": "sampled",
     "switch_verdict": "sliding",
+    "Columns": "rules",
+    "validate_columns": "rules",
 }
 
 __all__ = list(_EXPORTS)
@@ -99,6 +101,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms  # noqa: F401
     from .records import Event, EventKind, Peak, Segment, SlidingMode, State  # noqa: F401
     from .return_map import HalfCycle, half_cycle_map  # noqa: F401
+    from .rules import Columns, validate_columns  # noqa: F401
     from .sampled import (  # noqa: F401
         ModeStability,
         MonteCarlo,

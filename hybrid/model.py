@@ -1,7 +1,8 @@
 """The 1-DOF impedance model of the paper and its switching laws.
 
 Every class is a frozen dataclass that validates itself on construction, so an object
-that exists is valid.
+that exists is valid. The rules on the numbers are those of :data:`hybrid.rules.RULES`
+(:func:`hybrid.rules.apply`), the ones :func:`hybrid.rules.validate_columns` evaluates on columns.
 
 Conventions (paper, section 2.2 and 3): positive position points into the environment,
 whose surface is at ``x_e``. The impedance (11) with the environment force (15) gives, in
@@ -23,6 +24,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from . import rules
 from . import validate as check
 from .errors import ScenarioError
 
@@ -65,14 +67,7 @@ class Impedance:
     feedforward: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mass", check.number("impedance.mass", self.mass, positive=True))
-        object.__setattr__(
-            self, "damping", check.number("impedance.damping", self.damping, nonnegative=True)
-        )
-        object.__setattr__(
-            self, "stiffness", check.number("impedance.stiffness", self.stiffness, nonnegative=True)
-        )
-        object.__setattr__(self, "feedforward", check.number("impedance.feedforward", self.feedforward))
+        rules.apply(self, "Impedance")
 
 
 @dataclass(frozen=True)
@@ -101,13 +96,7 @@ class Environment:
     contact: str = "linear"
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "stiffness", check.number("environment.stiffness", self.stiffness, nonnegative=True)
-        )
-        object.__setattr__(
-            self, "damping", check.number("environment.damping", self.damping, nonnegative=True)
-        )
-        object.__setattr__(self, "surface", check.number("environment.surface", self.surface))
+        rules.apply(self, "Environment")
         check.choice("environment.contact", self.contact, CONTACT_MODELS)
 
     def force(self, x: float, v: float) -> float:
@@ -134,9 +123,7 @@ class MassSwitching:
     m_max: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "m_min", check.number("switching.mass.min", self.m_min, positive=True))
-        object.__setattr__(self, "m_max", check.number("switching.mass.max", self.m_max, positive=True))
-        check.ordered("switching.mass.min", self.m_min, "switching.mass.max", self.m_max)
+        rules.apply(self, "MassSwitching")
 
 
 @dataclass(frozen=True)
@@ -171,9 +158,7 @@ class FeedforwardSwitching:
     sliding: str = "allow"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "ff_min", check.number("switching.feedforward.min", self.ff_min))
-        object.__setattr__(self, "ff_max", check.number("switching.feedforward.max", self.ff_max))
-        check.ordered("switching.feedforward.min", self.ff_min, "switching.feedforward.max", self.ff_max)
+        rules.apply(self, "FeedforwardSwitching")
         check.choice("switching.feedforward.sliding", self.sliding, SLIDING_POLICIES)
 
 
@@ -203,13 +188,7 @@ class StiffnessSwitching:
     analysis_only = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "k_min", check.number("switching.stiffness.min", self.k_min, nonnegative=True)
-        )
-        object.__setattr__(
-            self, "k_max", check.number("switching.stiffness.max", self.k_max, nonnegative=True)
-        )
-        check.ordered("switching.stiffness.min", self.k_min, "switching.stiffness.max", self.k_max)
+        rules.apply(self, "StiffnessSwitching")
 
 
 SwitchingLaw = MassSwitching | FeedforwardSwitching | StiffnessSwitching
@@ -232,9 +211,7 @@ class Sampling:
     robot_mass: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "rate", check.number("simulation.sample_rate", self.rate, positive=True))
-        object.__setattr__(self, "robot_mass", check.number("simulation.robot_mass", self.robot_mass,
-                                                            positive=True))
+        rules.apply(self, "Sampling")
 
     @property
     def period(self) -> float:

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from . import rules
 from . import validate as check
-from .errors import ScenarioError
 
 __all__ = ["ADXL330_DENSITY", "STANDARD_GRAVITY", "AXES", "AccelerometerNoise", "noise_rms"]
 
@@ -50,8 +50,8 @@ def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> floa
         N [g]. ``noise_rms("z", 1e4)`` is eq. (50), 0.044272 g.
     """
     check.choice("noise.axis", axis, AXES)
-    bandwidth = check.number("noise.bandwidth", bandwidth, positive=True)
-    n0 = ADXL330_DENSITY[axis] if density is None else check.number("noise.density", density, positive=True)
+    bandwidth = rules.number("noise.bandwidth", bandwidth)
+    n0 = ADXL330_DENSITY[axis] if density is None else rules.number("noise.density", density)
     return n0 * 1.0e-6 * math.sqrt(1.6 * bandwidth)  # (49), ug -> g
 
 
@@ -84,12 +84,7 @@ class AccelerometerNoise:
 
     def __post_init__(self) -> None:
         check.choice("noise.axis", self.axis, AXES)
-        object.__setattr__(self, "bandwidth", check.number("noise.bandwidth", self.bandwidth, positive=True))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise ScenarioError("noise.seed", "an integer >= 0", f"{type(self.seed).__name__} {self.seed!r}"[:200])
-        object.__setattr__(self, "seed", int(self.seed))
-        if self.density is not None:
-            object.__setattr__(self, "density", check.number("noise.density", self.density, positive=True))
+        rules.apply(self, "AccelerometerNoise")  # bandwidth, seed, density
 
     @property
     def rms_g(self) -> float:

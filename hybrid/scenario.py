@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from . import rules
 from . import validate as check
 from .errors import ScenarioError
 from .example_files import EXAMPLE_PREFIX, example_path
@@ -115,15 +116,12 @@ class Scenario:
                 raise ScenarioError("switching", "at most one law per parameter", f"two {type(law).__name__}")
             seen.add(type(law))
         object.__setattr__(self, "switching", laws)
-        _check_reference_in_band(self.impedance, laws)
-        duration = check.number("simulation.duration", self.duration, positive=True)
-        object.__setattr__(self, "duration", duration)
-        object.__setattr__(
-            self, "initial_position", check.number("simulation.initial_position", self.initial_position)
-        )
-        object.__setattr__(
-            self, "initial_velocity", check.number("simulation.initial_velocity", self.initial_velocity)
-        )
+        # the force reference in the band of law (56), the duration, the initial state (hybrid.rules)
+        known = {"impedance.feedforward": self.impedance.feedforward}
+        ff_law = self.feedforward_law
+        if ff_law is not None:
+            known.update({"switching.feedforward.min": ff_law.ff_min, "switching.feedforward.max": ff_law.ff_max})
+        rules.apply(self, "Scenario", known)
         if self.sampling is not None:
 
             if not isinstance(self.sampling, Sampling):
@@ -242,19 +240,6 @@ def _table(data: Mapping[str, Any], name: str, required: bool) -> Mapping[str, A
         if key not in value:
             raise ScenarioError(f"{name}.{key}", "a value", "nothing (the key is missing)")
     return value
-
-
-def _check_reference_in_band(impedance: Impedance, laws: Sequence[SwitchingLaw]) -> None:
-    """``[impedance].feedforward`` is the force reference (section 2.4, eq. 21); under law (56) it
-    must lie in the band ``[ff_min, ff_max]`` that the law switches between, the only forces the
-    switched loop can settle at (a sliding regime on ``xdot = 0`` holds any force of the band)."""
-    for law in laws:
-        if isinstance(law, FeedforwardSwitching) and not law.ff_min <= impedance.feedforward <= law.ff_max:
-            raise ScenarioError(
-                "impedance.feedforward",
-                f"the force reference inside the band of [switching.feedforward], {law.ff_min:.15g} <= feedforward "
-                f"<= {law.ff_max:.15g} N (law (56) switches between min and max; the feedforward is the reference "
-                "a sweep's final_force_error measures against)", impedance.feedforward)
 
 
 def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
