@@ -12,6 +12,8 @@ __all__ = ["ScenarioError", "EventLimitError", "HybridModelError", "one_line"]
 
 def one_line(text: str) -> str:
     """``text`` with every control character escaped (a message stays on one line)."""
+    if text.isprintable():  # the common case, at C speed: nothing to escape
+        return text
     return "".join(ch if ch.isprintable() or ch == " " else ch.encode("unicode_escape").decode("ascii")
                    for ch in text)
 

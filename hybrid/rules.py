@@ -225,7 +225,7 @@ def number(field: str, value: object) -> Any:
     return rule.kind.number(field, value)
 
 
-def apply(obj: Any, part: str, known: Mapping[str, float] | None = None) -> None:
+def apply(obj: Any, part: str, known: dict[str, Any] | None = None) -> None:
     """Apply the rules of ``part`` to the dataclass ``obj``, in table order; store the converted values.
 
     Parameters
@@ -237,25 +237,39 @@ def apply(obj: Any, part: str, known: Mapping[str, float] | None = None) -> None
     known
         Values of fields of other parts that a rule of this one reads (the :class:`Band` of
         ``Scenario``); a rule whose fields are not all known is skipped (no feedforward law, no band).
+        The converted values of this part are added to it.
 
     Raises
     ------
     ScenarioError
         The error of the first rule that fails.
     """
-    values: dict[str, Any] = dict(known or {})
-    for rule in _BY_PART[part]:
-        if isinstance(rule, Check):
-            raw = getattr(obj, rule.attr)
-            if raw is None and rule.optional:
+    values: dict[str, Any] = {} if known is None else known
+    for attr, field, number_or_holds, optional, error in _PLANS[part]:
+        if attr:  # a Check: convert, store
+            raw = getattr(obj, attr)
+            if raw is None and optional:
                 continue
-            value = rule.kind.number(rule.field, raw)
-            object.__setattr__(obj, rule.attr, value)
-            values[rule.field] = value
-        elif all(f in values for f in rule.fields):
-            args = [values[f] for f in rule.fields]
-            if not rule.holds(*args):
-                raise rule.error(*args)
+            values[field] = value = number_or_holds(field, raw)
+            object.__setattr__(obj, attr, value)
+            continue
+        try:  # a relation between fields
+            args = tuple(map(values.__getitem__, field))
+        except KeyError:  # a field this object does not have (no feedforward law: no band)
+            continue
+        if not number_or_holds(*args):
+            raise error(*args)
+
+
+def _plan(rule: Rule) -> tuple[Any, ...]:
+    """What :func:`apply` needs of ``rule``, looked up once: ``(attr, field, kind.number, optional, None)``
+    for a :class:`Check`, ``("", fields, holds, False, error)`` for a relation."""
+    if isinstance(rule, Check):
+        return rule.attr, rule.field, rule.kind.number, rule.optional, None
+    return "", rule.fields, rule.holds, False, rule.error
+
+
+_PLANS = {part: tuple(_plan(rule) for rule in rules) for part, rules in _BY_PART.items()}
 
 
 # -- columns ------------------------------------------------------------------------------------------------
@@ -410,14 +424,19 @@ def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Column
             fault[valid & ~ok] = index
             valid &= ok
     invalid = np.flatnonzero(~valid)
-    messages: list[str] = []
-    faults: list[str] = []
-    for row in invalid.tolist():
-        rule = RULES[int(fault[row])]
-        if isinstance(rule, Check):
-            err = rule.error(raw[rule.field][row].item())
-        else:
-            err = rule.error(*(float(columns[f][row]) for f in rule.fields))
-        messages.append(str(err))
-        faults.append(err.field)
+    messages: list[str] = [""] * invalid.size
+    faults: list[str] = [""] * invalid.size
+    at_fault = fault[invalid]
+    for index in np.unique(at_fault).tolist():  # the rules that some row fails first, one gather each
+        rule = RULES[index]
+        where = np.flatnonzero(at_fault == index)
+        rows = invalid[where]
+        if isinstance(rule, Check):  # the value as given (an int stays an int), as the document holds it
+            args = [raw[rule.field][rows].tolist()]
+        else:  # the values as the dataclasses convert them
+            args = [columns[f][rows].tolist() for f in rule.fields]
+        for k, row_args in zip(where.tolist(), zip(*args, strict=True), strict=True):
+            err = rule.error(*row_args)
+            messages[k] = str(err)
+            faults[k] = err.field
     return Columns(columns, valid, invalid, tuple(messages), tuple(faults))

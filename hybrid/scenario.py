@@ -118,9 +118,9 @@ class Scenario:
         object.__setattr__(self, "switching", laws)
         # the force reference in the band of law (56), the duration, the initial state (hybrid.rules)
         known = {"impedance.feedforward": self.impedance.feedforward}
-        ff_law = self.feedforward_law
-        if ff_law is not None:
-            known.update({"switching.feedforward.min": ff_law.ff_min, "switching.feedforward.max": ff_law.ff_max})
+        for law in laws:
+            if isinstance(law, FeedforwardSwitching):
+                known["switching.feedforward.min"], known["switching.feedforward.max"] = law.ff_min, law.ff_max
         rules.apply(self, "Scenario", known)
         if self.sampling is not None:
 
