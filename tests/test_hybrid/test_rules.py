@@ -195,6 +195,22 @@ def test_every_rule_is_met_and_broken_as_the_scalar_path_says(index: int) -> Non
     assert disagreements(base, values) == []
 
 
+def test_invalid_rows_read_as_a_sweep_reports_them() -> None:
+    """``impswitch sweep``'s chunks (:func:`analysis.sweep.run_chunk`) say ``invalid: <message>`` for
+    exactly the rows ``validate_columns`` marks invalid, with its messages."""
+    from analysis.sweep import Chunk, run_chunk
+
+    base = load_scenario(EXAMPLES / "fig09b_ffmax1200.toml")
+    ff_max, ke = np.meshgrid(np.linspace(800.0, 1400.0, 4), np.array([-1.0, 0.0, 1.0e5]), indexing="ij")
+    values = {"switching.feedforward.max": ff_max.ravel(), "environment.stiffness": ke.ravel()}
+    points = tuple(zip(*(v.tolist() for v in values.values()), strict=True))
+    rows = run_chunk(Chunk(base.to_dict(), tuple(values), points, ("final_force_error",)))
+    cols = validate_columns(base, values)
+    assert [status for _, status, _ in rows] == ["ok" if cols.valid[i] else f"invalid: {cols.message(i)}"
+                                                 for i in range(len(cols))]
+    assert 0 < cols.invalid.size < len(cols)
+
+
 def test_examples_every_numeric_leaf_is_a_column() -> None:
     """The table covers every number a sweep can vary (``parse_vary``'s keys), for each example."""
     for path in _EXAMPLE_FILES:
