@@ -1,10 +1,10 @@
-"""Parameter sweeps over a base scenario, run in chunks through the batched exact engine.
+"""Parameter sweeps over a base scenario, run in chunks through the exact engine as columns.
 
-A sweep edits the nested dict of a base scenario (:meth:`hybrid.Scenario.to_dict`) at dotted keys
-(``switching.feedforward.max``) over linear grids, rebuilds every scenario with
-:func:`hybrid.scenario_from_dict` (an invalid combination, e.g. ``min > max``, becomes a row of NaN
-with the reason), runs the valid ones in chunks through :func:`hybrid.batch.simulate_batch` and
-computes per run:
+A sweep varies a base scenario (:meth:`hybrid.Scenario.to_dict`) at dotted keys
+(``switching.feedforward.max``) over linear grids and runs each chunk of points as columns through
+:func:`hybrid.simulate_grid`: the scenario's own rules validate the columns in one vectorised pass
+(:func:`hybrid.validate_columns`; an invalid combination, e.g. ``min > max``, becomes a row of NaN
+with the reason), the compiled kernel runs the valid rows, and per run it computes:
 
 ================== ====== ==========================================================================
 metric             unit   definition
@@ -13,11 +13,11 @@ first_peak         N      the first local maximum of the contact force (``Trajec
 sliding_time       s      onset of a sliding regime on ``xdot = 0``; NaN if none
 settling_time      s      the last time the contact force is outside the band ``|f - f(T)| <=
                           0.05 |f(T)|`` (0 if never, about the duration if never settled); NaN if
-                          ``f(T) = 0``. Computed **exactly from the peaks and troughs**
-                          (:meth:`hybrid.batch.BatchResult.settling_times`): the last force
-                          extremum (closed-form critical points) or contact change outside the
-                          band, then the crossing of the band's edge on the monotone stretch after
-                          it, a root of the closed form to machine precision -- no dense sampling
+                          ``f(T) = 0``. Computed **exactly** in the run
+                          (:func:`hybrid.kernel.settling_time`): the segments walked backwards,
+                          the monotone stretches between the closed-form critical points, and the
+                          crossing of the band's edge a root of the closed form to machine
+                          precision -- no dense sampling
 final_force_error  1      ``|f(T) - ff| / |ff|``, ``ff`` = ``impedance.feedforward`` (the force
                           reference of section 2.4, reached when ``K_d = 0``, eq. 21)
 certified_rate     1/s    the decay rate certified by a piecewise-quadratic Lyapunov function of
@@ -67,7 +67,7 @@ from hybrid.scenario import Scenario, scenario_from_dict
 from .progress import progress_bar
 
 if TYPE_CHECKING:
-    from hybrid.batch import BatchResult
+    from hybrid.grid import BatchResult
 
 __all__ = ["METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult", "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
@@ -185,19 +185,6 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
     return Axis(key, start, stop, num)
 
 
-def _edit(base: Mapping[str, Any], keys: Sequence[str], values: Sequence[float]) -> dict[str, Any]:
-    """A copy of ``base`` with ``values`` at the dotted ``keys`` (the tables on the paths copied)."""
-    doc = dict(base)
-    for key, value in zip(keys, values, strict=True):
-        *path, leaf = key.split(".")
-        table = doc
-        for name in path:
-            table[name] = dict(table[name])
-            table = table[name]
-        table[leaf] = float(value)
-    return doc
-
-
 # -- one chunk ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Chunk:
@@ -211,41 +198,41 @@ class Chunk:
 
 
 def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
-    """Build and run the scenarios of ``chunk``; one ``(metric values, status, note)`` per point.
+    """Run the points of ``chunk`` as columns through :func:`hybrid.simulate_grid` (validated in
+    one vectorised pass, no scenario built per point); one ``(metric values, status, note)`` per point.
 
     ``note`` says what the ``certified_rate`` is about, or why it is NaN (``""`` without that metric).
 
     ``status`` is ``"ok"``, ``"invalid: <reason>"`` (the edited document is not a valid scenario)
     or ``"failed: <reason>"`` (the run could not finish, e.g. an event limit).
     """
-    nan = tuple(math.nan for _ in chunk.metrics)
-    rows: list[tuple[tuple[float, ...], str, str]] = [(nan, "", "")] * len(chunk.points)
-    scenarios, index = [], []
-    for j, point in enumerate(chunk.points):
-        try:
-            scenarios.append(scenario_from_dict(_edit(chunk.base, chunk.keys, point)))
-        except ScenarioError as err:
-            rows[j] = (nan, f"invalid: {err}", "")
-            continue
-        index.append(j)
-    if scenarios:
-        from hybrid.batch import simulate_batch  # here: building the CLI parser must not import the engine
+    from hybrid.grid import simulate_grid  # here: building the CLI parser must not import the engine
 
-        res = simulate_batch(scenarios, errors="record", extrema="settling_time" in chunk.metrics)
-        column = (certificate_column(res.scenarios, sectors=chunk.sectors) if "certified_rate" in chunk.metrics
-                  else None)
-        values = compute_metrics(res, chunk.metrics, sectors=chunk.sectors,
-                                 certified=None if column is None else column[0])
-        notes = column[1] if column is not None else [""] * len(index)
-        for k, j in enumerate(index):
-            status = "ok" if res.status[k] == "ok" else f"failed: {res.status[k]}"
-            rows[j] = (tuple(float(values[m][k]) for m in chunk.metrics), status, notes[k] if status == "ok" else "")
+    base = scenario_from_dict(chunk.base)
+    values = {key: np.array([point[k] for point in chunk.points], dtype=float) for k, key in enumerate(chunk.keys)}
+    res = simulate_grid(base, values, settling_band=SETTLING_BAND if "settling_time" in chunk.metrics else None)
+    n = len(chunk.points)
+    certified, notes = None, [""] * n
+    if "certified_rate" in chunk.metrics:
+        certified = np.full(n, np.nan)
+        ok = [i for i in range(n) if res.status[i] == "ok"]
+        rates, ok_notes = certificate_column([res.scenario(i) for i in ok], sectors=chunk.sectors)
+        certified[ok] = rates
+        for i, note in zip(ok, ok_notes, strict=True):
+            notes[i] = note
+    values_out = compute_metrics(res, chunk.metrics, sectors=chunk.sectors, certified=certified)
+    rows = []
+    for i in range(n):
+        status = res.status[i]
+        if status != "ok" and not status.startswith("invalid: "):
+            status = f"failed: {status}"
+        rows.append((tuple(float(values_out[m][i]) for m in chunk.metrics), status, notes[i]))
     return rows
 
 
 def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 16,
                     certified: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """The ``metrics`` of every run of ``res`` (``settling_time`` needs ``extrema=True``);
+    """The ``metrics`` of every run of ``res`` (``settling_time`` for ``res.settling_band``, or 0.05);
     ``certified``: the ``certified_rate`` column when it is already computed."""
     out: dict[str, np.ndarray] = {}
     for name in metrics:
@@ -256,7 +243,7 @@ def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 
         elif name == "settling_time":
             out[name] = settling_times(res)
         elif name == "final_force_error":
-            ff = np.array([sc.impedance.feedforward for sc in res.scenarios])
+            ff = res.force_reference
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[name] = np.where(ff != 0.0, np.abs(res.final_force - ff) / np.abs(ff), np.nan)
         elif name == "certified_rate":
@@ -271,11 +258,9 @@ def compute_metrics(res: BatchResult, metrics: Sequence[str], *, sectors: int = 
 
 # -- settling time ------------------------------------------------------------------------------------
 def settling_times(res: BatchResult, band: float = SETTLING_BAND) -> np.ndarray:
-    """The exact settling time of every run of ``res`` (recorded with ``extrema=True``): the last
-    time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0`` or the run failed
-    (:meth:`hybrid.batch.BatchResult.settling_times`)."""
-    if res.extrema_counts is None:
-        raise ValueError("res: expected a BatchResult recorded with extrema=True, got one without extrema")
+    """The exact settling time of every run of ``res``: the last time ``|f - f(T)| > band |f(T)|``,
+    0 if never, NaN if ``f(T) = 0`` or the run failed (:meth:`hybrid.BatchResult.settling_times`,
+    the one definition, :func:`hybrid.kernel.settling_time`)."""
     return res.settling_times(band)
 
 
@@ -564,7 +549,7 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     Parameters
     ----------
     base
-        The base scenario; its structure must be one :func:`hybrid.batch.simulate_batch` supports.
+        The base scenario; its structure must be one :func:`hybrid.simulate_grid` supports.
     axes
         The varied keys (distinct), e.g. from :func:`parse_vary`.
     metrics
@@ -608,9 +593,9 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     total = math.prod(a.num for a in axes)
     if total > MAX_POINTS:
         raise ValueError(f"--vary: expected at most {MAX_POINTS} grid points in all, got {total}")
-    from hybrid.batch import simulate_batch
-
-    simulate_batch([base], max_events=1, errors="record")  # raises ValueError on an unsupported structure
+    if base.sampling is not None:
+        raise ValueError("base: expected a scenario without simulation.sample_rate (sweeps run the exact engine), "
+                         f"got one at {base.sampling.rate:g} Hz")
     doc = base.to_dict()
     grid = list(itertools.product(*(a.values.tolist() for a in axes)))
     chunks = [Chunk(doc, keys, tuple(grid[k:k + chunk_size]), metrics, sectors)

@@ -31,7 +31,7 @@ from .engine import (
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .records import DEFAULT_MAX_EVENTS, Event, Peak, SlidingMode, State
 from .rows import scenario_row
-from .scenario import Scenario
+from .scenario import Scenario, edit_document, scenario_from_dict
 from .sliding import EQUATIONS
 
 __all__ = ["BatchResult", "simulate_batch", "simulate_grid", "SURFACES", "KINDS", "EQUATIONS", "SLIDING_CODE"]
@@ -119,6 +119,8 @@ class BatchResult:
     sliding_minus = property(lambda self: _int(self.OUT[:, K.O_SLMC]), doc="The mode code below xdot = 0.")
     sliding_plus = property(lambda self: _int(self.OUT[:, K.O_SLPC]), doc="The mode code above xdot = 0.")
     sliding_contact = property(lambda self: self.OUT[:, K.O_SLCON] == 1.0, doc="Sliding in contact.")
+    force_reference = property(lambda self: self.P[:, K.P_FF].copy(),
+                               doc="The force reference [N] (impedance.feedforward).")
     start_mode = property(lambda self: _int(self.OUT[:, K.O_SCODE]), doc="The start mode code (-1: sliding).")
 
     @property
@@ -393,10 +395,15 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
             EV = np.full((len(valid),) + sub_ev.shape[1:], np.nan)
             SG = np.full((len(valid),) + sub_sg.shape[1:], np.nan)
             EV[idx], SG[idx] = sub_ev, sub_sg
-    invalid = [("" if ok else f"invalid: {msg}") for ok, msg in zip(valid.tolist(), cols.messages, strict=True)]
+    invalid = [""] * len(valid)
+    for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):
+        invalid[i] = f"invalid: {msg}"
+    doc = base.to_dict()
+    arrays = {key: np.asarray(col) for key, col in values.items()}
 
     def scenario_of(i: int) -> Scenario:
-        return cols.scenario(i)
+        """The scenario of row ``i``, built on demand (its document edited at the varied keys)."""
+        return scenario_from_dict(edit_document(doc, {key: col[i].item() for key, col in arrays.items()}))
 
     status = _statuses(OUT, EV, max_events, errors, scenario_of, invalid)
     return BatchResult(P, F, OUT, status, scenario_of, EV, SG, band, max_events, fast_forward)

@@ -44,7 +44,7 @@ from .model import (
 from .noise import AccelerometerNoise
 
 __all__ = ["Scenario", "EnvironmentBox", "load_scenario", "load_scenario_box", "scenario_from_dict",
-           "scenario_box_from_dict"]
+           "scenario_box_from_dict", "edit_document"]
 
 _LAW_TABLES = {"mass": MassSwitching, "feedforward": FeedforwardSwitching, "stiffness": StiffnessSwitching}
 _SCHEMA: dict[str, tuple[str, ...]] = {
@@ -240,6 +240,20 @@ def _table(data: Mapping[str, Any], name: str, required: bool) -> Mapping[str, A
         if key not in value:
             raise ScenarioError(f"{name}.{key}", "a value", "nothing (the key is missing)")
     return value
+
+
+def edit_document(doc: Mapping[str, Any], edits: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of the scenario document ``doc`` (:meth:`Scenario.to_dict`) with the values of
+    ``edits`` at their dotted keys (``"impedance.mass"``); the tables on the paths are copied."""
+    out = dict(doc)
+    for key, value in edits.items():
+        *path, leaf = key.split(".")
+        table = out
+        for name in path:
+            table[name] = dict(table[name])
+            table = table[name]
+        table[leaf] = value
+    return out
 
 
 def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:

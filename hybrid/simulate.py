@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import kernel as K
-from .automaton import HybridAutomaton, Mode, Surface, build_automaton, mode_code, mode_of, surface_bits
+from .automaton import HybridAutomaton, Mode, build_automaton, mode_code, mode_of, surface_bits
 from .engine import (
     RunArrays,
     build_events,
@@ -32,8 +32,8 @@ from .engine import (
     sliding_mode_of,
     status_error,
 )
-from .rows import scenario_row
 from .records import DEFAULT_MAX_EVENTS, Event, Peak, Segment, SlidingMode, State
+from .rows import scenario_row
 from .scenario import Scenario
 
 __all__ = ["simulate", "Trajectory", "automaton_for", "check_magnitudes", "handle_event", "start_sliding",

@@ -39,8 +39,7 @@ def test_the_report_settling_time_is_the_exact_one_of_sweeps(name: str) -> None:
     import numpy as np
 
     from analysis.studies import summarize
-    from hybrid import load_scenario, simulate
-    from hybrid import simulate_batch
+    from hybrid import load_scenario, simulate, simulate_batch
 
     sc = load_scenario(f"example:{name}")
     traj = simulate(sc)

@@ -23,7 +23,7 @@ from analysis.sweep import (
 )
 from analysis.sweep_cmd import add_sweep_parser
 from hybrid import MassSwitching, Scenario, ScenarioError, load_scenario, simulate
-from hybrid.batch import simulate_batch
+from hybrid import simulate_batch, simulate_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 FF = ROOT / "examples" / "fig09b_ffmax1200.toml"
@@ -116,16 +116,35 @@ def test_settling_time_is_the_last_exit_from_the_band() -> None:
     sample outside the 5 % band and the next sample."""
     scs = [load_scenario(ROOT / "examples" / f"{n}.toml") for n in ("paper_mass", "fig05c_mmin1", "fig06c_mmax50")]
     scs.append(Scenario(scs[0].impedance, scs[0].environment, (MassSwitching(10.0, 20.0),), 0.5, 0.0, -0.8))
-    res = simulate_batch(scs, extrema=True)
+    res = simulate_batch(scs)
     exact = settling_times(res)
+    in_run = simulate_batch(scs, record=False, settling_band=0.05).settling_time  # the same kernel in the run
+    assert exact.tolist() == in_run.tolist()
     for sc, ts in zip(scs, exact, strict=True):
         traj = simulate(sc)
         t = np.union1d(np.linspace(0.0, sc.duration, 100_001), [e.t for e in traj.events])
         f = traj.sample(t)["force"]
         k = np.flatnonzero(np.abs(f - traj.final.force) > 0.05 * abs(traj.final.force))[-1]
         assert t[k] - 1e-12 <= ts <= t[k + 1] + 1e-12
-    with pytest.raises(ValueError, match="extrema=True"):
-        settling_times(simulate_batch(scs[:1]))
+    with pytest.raises(ValueError, match=r"band: expected a number in \(0, 1\), got 1.5"):
+        settling_times(res, 1.5)
+
+
+def test_grid_rows_are_the_runs_of_their_scenarios() -> None:
+    """simulate_grid over columns: each valid row is simulate of the scenario the row stands for,
+    bit for bit; invalid rows carry the scenario's own message; no scenario is built to run."""
+    base = load_scenario(ROOT / "examples" / "fig09b_ffmax1200.toml")
+    values = {"switching.feedforward.max": np.array([1100.0, 1500.0, 900.0, 2000.0]),
+              "environment.stiffness": np.array([1.0e5, 3.0e5, 1.0e5, -1.0])}
+    res = simulate_grid(base, values)
+    assert res.status[2].startswith("invalid: switching.feedforward.min: expected a value <= switching.feedforward.max")
+    assert res.status[3] == "invalid: environment.stiffness: expected a finite number >= 0, got -1.0"
+    for i in (0, 1):
+        assert res.status[i] == "ok"
+        traj = simulate(res.scenario(i))
+        assert res[i].to_dict() == traj.to_dict()
+        assert res.first_peak(i) == traj.peaks[0] and res.settling_time[i] == traj.settling_time(0.05)
+    assert np.isnan(res.final_force[2:]).all()
 
 
 # -- the command -------------------------------------------------------------------------------------
@@ -170,9 +189,19 @@ def test_bad_input_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureF
 
 
 def test_unsupported_or_missing_base_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    sampled = tmp_path / "sampled.toml"
+    sampled.write_text((ROOT / "examples" / "paper_mass.toml").read_text(encoding="utf-8").replace(
+        "[simulation]", "[simulation]\nsample_rate = 10000.0\nrobot_mass = 10.0"), encoding="utf-8")
+    assert impswitch("sweep", str(sampled), "--vary", "impedance.mass=1:2:3", "--out", str(tmp_path)) == 2
+    assert "without simulation.sample_rate" in capsys.readouterr().err
+
+
+def test_every_policy_and_the_stiffness_law_sweep(tmp_path: Path) -> None:
+    """The sweep runs the features the old batch engine refused (the skip policy of Fig. 11)."""
     skip = ROOT / "examples" / "fig11_skip.toml"
-    assert impswitch("sweep", str(skip), "--vary", "impedance.mass=1:2:3", "--out", str(tmp_path)) == 2
-    assert 'expected "allow"' in capsys.readouterr().err
+    assert impswitch("sweep", str(skip), "--vary", "impedance.mass=5:15:3", "--out", str(tmp_path), "--quiet") == 0
+    rows = (tmp_path / "sweep.csv").read_text(encoding="utf-8").splitlines()
+    assert len(rows) == 4 and all(",ok," in r or r.endswith(",ok") or ",ok" in r for r in rows[1:])
     assert impswitch("sweep", str(tmp_path / "none.toml"), "--vary", "impedance.mass=1:2:3",
                      "--out", str(tmp_path)) == 2
 
