@@ -22,8 +22,7 @@ from analysis.sweep import (
     sweep,
 )
 from analysis.sweep_cmd import add_sweep_parser
-from hybrid import MassSwitching, Scenario, ScenarioError, load_scenario, simulate
-from hybrid import simulate_batch, simulate_grid
+from hybrid import MassSwitching, Scenario, ScenarioError, load_scenario, simulate, simulate_batch, simulate_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 FF = ROOT / "examples" / "fig09b_ffmax1200.toml"
