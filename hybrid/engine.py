@@ -60,15 +60,17 @@ def first_capacity(max_events: int) -> int:
     return min(max_events + 2, 256)
 
 
-def run_scenario(sc: Scenario, *, max_events: int, fast_forward: bool) -> RunArrays:
-    """Run ``sc`` through :func:`hybrid.kernel.run_one`, growing the arrays until the run fits.
+def run_scenario(sc: Scenario, *, max_events: int, fast_forward: bool,
+                 row: tuple[np.ndarray, np.ndarray] | None = None) -> RunArrays:
+    """Run ``sc`` through :func:`hybrid.kernel.run_one`, growing the arrays until the run fits
+    (``row``: its parameter and flag rows, when already built).
 
     Raises
     ------
     ScenarioError, EventLimitError, HybridModelError
         As the kernel's status says (:func:`status_error`).
     """
-    p, flags = scenario_row(sc)
+    p, flags = scenario_row(sc) if row is None else row
     cap = first_capacity(max_events)
     out = np.empty(K.NOUT)
     while True:

@@ -619,31 +619,45 @@ def law(p, fl, has_prev: bool, pcode: int, pff: float, kcode: int, kff: float, s
 
 
 @_jit
+def ff_option(p, fl, has_prev: bool, pcode: int, pff: float, x: float, nominal: bool, j: int) -> tuple:
+    """The ``j``-th feedforward candidate ``(ff, state)`` of :func:`select` (``state`` -1: no more):
+    ff_min, ff_max, the previous readjusted value, and a readjust policy's values in free motion
+    and in contact; the impedance's feedforward without law (56)."""
+    if not fl[F_FF]:
+        return (p[P_FF], 0) if j == 0 else (0.0, -1)
+    if j == 0:
+        return p[P_FFMIN], 0
+    if j == 1:
+        return p[P_FFMAX], 1
+    j -= 2
+    if has_prev and (pcode >> 3) == 2:
+        if j == 0:
+            return pff, 2
+        j -= 1
+    if has_prev and not nominal and (fl[F_POLICY] == POLICY_PAPER or fl[F_POLICY] == POLICY_MIDPOINT) and j < 2:
+        force = p[P_KE] * (x - p[P_XE]) if j == 1 else 0.0
+        return readjusted_ff(fl[F_POLICY], p[P_FFMIN], force), 2
+    return 0.0, -1
+
+
+@_jit
+def _encode(s: tuple) -> int:
+    return 1 + (s[0] + 1) + 3 * (s[1] + 1) + 9 * (s[2] + 1) + 27 * (s[3] + 1) + 81 * (s[4] + 1)
+
+
+@_jit
+def _decode(c: int) -> tuple:
+    c -= 1
+    return c % 3 - 1, (c // 3) % 3 - 1, (c // 9) % 3 - 1, (c // 27) % 3 - 1, (c // 81) % 3 - 1
+
+
+@_jit
 def select(p, fl, has_prev: bool, pcode: int, pff: float, x: float, v: float, on: int, nominal: bool,
            forced: int, forced_value: int, b_origin: float, b_w: float) -> tuple:
     """The consistent mode after the state ``(x, v)`` reached in the mode ``(pcode, pff)``:
     ``(found, code, ff, action)``. The candidates come in the order of ``HybridAutomaton`` (free
     motion, min values first); the previous mode wins among several consistent ones."""
     xe = p[P_XE]
-    ffs = np.empty(5)
-    fstates = np.empty(5, dtype=np.int64)
-    nff = 0
-    if fl[F_FF]:
-        ffs[0], fstates[0] = p[P_FFMIN], 0
-        ffs[1], fstates[1] = p[P_FFMAX], 1
-        nff = 2
-        if has_prev:
-            if (pcode >> 3) == 2:
-                ffs[nff], fstates[nff] = pff, 2
-                nff += 1
-            if not nominal and (fl[F_POLICY] == POLICY_PAPER or fl[F_POLICY] == POLICY_MIDPOINT):
-                for contact in range(2):
-                    force = p[P_KE] * (x - xe) if contact else 0.0
-                    ffs[nff], fstates[nff] = readjusted_ff(fl[F_POLICY], p[P_FFMIN], force), 2
-                    nff += 1
-    else:
-        ffs[0], fstates[0] = p[P_FF], 0
-        nff = 1
     c_lo, c_hi = 0, 1
     if (on & S_C) == 0 and x != xe:  # contact is then decided by x alone
         force = p[P_KE] * (x - xe) + p[P_BE] * v
@@ -653,39 +667,30 @@ def select(p, fl, has_prev: bool, pcode: int, pff: float, x: float, v: float, on
             c_lo = c_hi = 1 if (x > xe and force > 0.0) else 0
     nm = 2 if fl[F_MASS] else 1
     nk = 2 if fl[F_STIFF] else 1
-    # the signs do not depend on the mass except through the force and stiffness surfaces: memoised
+    # the signs do not depend on the mass except through the force and stiffness surfaces: those
+    # of the first mass serve the others (one byte per feedforward candidate)
     use_memo = (on & S_F) == 0 and fl[F_STIFF] == 0
-    memo_key = np.empty((40, 3))
-    memo_val = np.empty((40, 5), dtype=np.int64)
-    n_memo = 0
     found = False
     first_code, first_ff, first_act = 0, 0.0, -1
     for contact in range(c_lo, c_hi + 1):
+        memo = 0
         for im in range(nm):
-            for jf in range(nff):
+            for jf in range(5):
+                ff, state = ff_option(p, fl, has_prev, pcode, pff, x, nominal, jf)
+                if state < 0:
+                    break
                 for ik in range(nk):
                     if contact == 0 and ik == 1:
                         continue
-                    code = contact | (2 * im) | (4 * ik) | (fstates[jf] << 3)
-                    ff = ffs[jf]
-                    kval = mode_stiffness(p, fl, code)
-                    hit = -1
-                    if use_memo:
-                        for q in range(n_memo):
-                            if memo_key[q, 0] == contact and memo_key[q, 1] == ff and memo_key[q, 2] == kval:
-                                hit = q
-                                break
-                    if hit >= 0:
-                        s = (memo_val[hit, 0], memo_val[hit, 1], memo_val[hit, 2], memo_val[hit, 3],
-                             memo_val[hit, 4])
+                    code = contact | (2 * im) | (4 * ik) | (state << 3)
+                    cached = (memo >> (8 * jf)) & 255 if use_memo else 0
+                    if cached:
+                        s = _decode(cached)
                     else:
                         s = signs(p, fl, code, ff, has_prev, pcode, pff, x, v, on, forced, forced_value,
                                   b_origin, b_w)
-                        if use_memo and n_memo < 40:
-                            memo_key[n_memo, 0], memo_key[n_memo, 1], memo_key[n_memo, 2] = contact, ff, kval
-                            for r in range(5):
-                                memo_val[n_memo, r] = s[r]
-                            n_memo += 1
+                        if use_memo:
+                            memo |= _encode(s) << (8 * jf)
                     if has_prev:
                         ccode, cff, act = law(p, fl, True, pcode, pff, pcode, pff, s, x, nominal)
                     else:
@@ -1154,27 +1159,33 @@ def _close(p, fl, ev, sg, ne: int, ns: int, status: int, out) -> int:
 
 
 # -- peaks and settling ----------------------------------------------------------------------------
+PK_T0, PK_T1, PK_X0, PK_W0, PK_V0, PK_FLOW, PK_CONTACT = 0, 1, 2, 3, 4, 5, 12
+NPK = 13  # the columns of a peak table: times, start state, the flow tuple (NaN: sliding), contact
+
+
 @_jit
-def segment_peaks(t0s, t1s, x0s, w0s, v0s, flows, contact, ke: float, be: float, xe: float, pk_t, pk_f) -> int:
-    """The local maxima of the contact force ``K_e (x - x_e) + B_e xdot`` over segments (closed-form
+def segment_peaks(table, ke: float, be: float, xe: float, pk_t, pk_f) -> int:
+    """The local maxima of the contact force ``K_e (x - x_e) + B_e xdot`` over the segments of
+    ``table`` (rows: ``PK_*`` columns; any engine's segments), in time order: the closed-form
     critical points with the second-derivative test, and the joints where the slope turns from
-    rising to falling). ``flows[i]`` is the flow of segment ``i`` as an array row (NaN row: sliding).
-    Writes up to ``pk_t.size`` peaks; returns how many there are."""
+    rising to falling. The one peak finder. Writes up to ``pk_t.size`` peaks; returns how many."""
     n = 0
     has_prev = False
     prev_slope = 0.0
-    for i in range(t0s.size):
-        if math.isnan(flows[i, 0]) or not contact[i]:
+    for i in range(table.shape[0]):
+        row = table[i]
+        if math.isnan(row[PK_FLOW]) or row[PK_CONTACT] == 0.0:
             has_prev = False
             continue
-        row = flows[i]
-        f = (row[0], row[1], row[2], row[3], row[4], row[5], row[6])
-        w0, v0, length = w0s[i], v0s[i], t1s[i] - t0s[i]
+        f = (row[5], row[6], row[7], row[8], row[9], row[10], row[11])
+        w0, v0, length = row[PK_W0], row[PK_V0], row[PK_T1] - row[PK_T0]
         start_slope = derivatives(f, ke, be, w0, v0)[0]
         if has_prev and prev_slope > 0.0 > start_slope:
             if n < pk_t.size:
-                pk_t[n], pk_f[n] = t0s[i], ke * (x0s[i] - xe) + be * v0
+                pk_t[n], pk_f[n] = row[PK_T0], ke * (row[PK_X0] - xe) + be * v0
             n += 1
+            if n >= pk_t.size == 1:
+                return n
         state = crit_start(f, ke, be, w0, v0, length)
         last = -INF
         while True:
@@ -1185,8 +1196,10 @@ def segment_peaks(t0s, t1s, x0s, w0s, v0s, flows, contact, ke: float, be: float,
             w, v = advance(f, w0, v0, tc)
             if derivatives(f, ke, be, w, v)[1] < 0.0:
                 if n < pk_t.size:
-                    pk_t[n], pk_f[n] = t0s[i] + tc, ke * (f[5] + w - xe) + be * v
+                    pk_t[n], pk_f[n] = row[PK_T0] + tc, ke * (f[5] + w - xe) + be * v
                 n += 1
+                if n >= pk_t.size == 1:
+                    return n
         we, ve = advance(f, w0, v0, length)
         prev_slope = derivatives(f, ke, be, we, ve)[0]
         has_prev = True
@@ -1194,26 +1207,28 @@ def segment_peaks(t0s, t1s, x0s, w0s, v0s, flows, contact, ke: float, be: float,
 
 
 @_jit
-def _segment_flows(p, fl, sg, ns: int):
-    flows = np.empty((ns, 7))
+def peak_table(p, fl, sg, ns: int):
+    """The peak table (``PK_*`` columns) of a run's segments."""
+    table = np.empty((ns, NPK))
     for i in range(ns):
         code = int(sg[i, SG_CODE])
+        row = table[i]
+        row[PK_T0], row[PK_T1], row[PK_X0], row[PK_W0], row[PK_V0] = (sg[i, SG_T0], sg[i, SG_T1], sg[i, SG_X0],
+                                                                      sg[i, SG_W0], sg[i, SG_V0])
+        row[PK_CONTACT] = sg[i, SG_CONTACT]
         if code == SLIDING:
-            flows[i, :] = NAN
+            row[PK_FLOW:PK_CONTACT] = NAN
         else:
             f = mode_flow(p, fl, code, sg[i, SG_FF])
             for j in range(7):
-                flows[i, j] = f[j]
-    return flows
+                row[PK_FLOW + j] = f[j]
+    return table
 
 
 @_jit
 def run_peaks(p, fl, sg, ns: int, pk_t, pk_f) -> int:
-    """:func:`segment_peaks` of a run of the exact engine."""
-    flows = _segment_flows(p, fl, sg, ns)
-    contact = sg[:ns, SG_CONTACT] != 0.0
-    return segment_peaks(sg[:ns, SG_T0].copy(), sg[:ns, SG_T1].copy(), sg[:ns, SG_X0].copy(), sg[:ns, SG_W0].copy(),
-                         sg[:ns, SG_V0].copy(), flows, contact, p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f)
+    """:func:`segment_peaks` of a run of the exact engine (a one-element ``pk_t``: the first only)."""
+    return segment_peaks(peak_table(p, fl, sg, ns), p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f)
 
 
 @_jit
@@ -1302,17 +1317,3 @@ def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: i
             out[O_PKT], out[O_PKF] = pk_t[0], pk_f[0]
         if band > 0.0:
             out[O_SETTLE] = settling_time(P[i], F[i], sg, ns, out[O_FT], band)
-
-
-def compile_all() -> float:
-    """Compile (or load from numba's cache) every kernel on a tiny run; the seconds it took."""
-    import time
-
-    start = time.perf_counter()
-    p = np.array([1.0, 1.0, 0.0, 1.0, 1.0, 2.0, 1.0, 1.0, 0.0, 0.0, 100.0, 0.0, 0.0, 0.0, 0.1, 0.01])
-    fl = np.array([1, 0, 0, 0, 0], dtype=np.int64)
-    out = np.empty((1, NOUT))
-    run_rows(p[None, :], fl[None, :], 1000, True, 64, 64, 0.05, False, np.empty((1, 1, NEV)),
-             np.empty((1, 1, NSG)), out)
-    return time.perf_counter() - start
-

@@ -187,7 +187,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
         raise ValueError(f"fast_forward: expected True or False, got {fast_forward!r}")
     auto = system if isinstance(system, HybridAutomaton) else automaton_for(system)
     sc = auto.scenario
-    return Trajectory(sc, run_scenario(sc, max_events=max_events, fast_forward=fast_forward), auto)
+    return Trajectory(sc, run_scenario(sc, max_events=max_events, fast_forward=fast_forward, row=auto.row), auto)
 
 
 # -- the kernel's event step, for engines of their own (the arm) ------------------------------------

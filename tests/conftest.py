@@ -21,6 +21,15 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Compile the engine's kernels once, in the main process, before the workers start: they and
+    the CLI processes the tests start then load them from numba's cache instead of each compiling."""
+    if not hasattr(config, "workerinput"):
+        from hybrid.warmup import warm_up
+
+        warm_up()
+
+
 def edited(base: dict, path: str, value: object) -> dict:
     """A deep copy of the scenario document ``base`` with the dotted ``path`` set to ``value``
     (deleted when ``value`` is ``KeyError``)."""

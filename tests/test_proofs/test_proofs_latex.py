@@ -31,9 +31,9 @@ def report() -> proofs.Report:
 @pytest.fixture(scope="module")
 def written(tmp_path_factory: pytest.TempPathFactory, report: proofs.Report) -> tuple[Path, float]:
     out = tmp_path_factory.mktemp("derive")
-    from hybrid.kernel import compile_all
+    from hybrid.warmup import warm_up
 
-    compile_all()  # the engine's one-off compilation (or cache load) is not the derivations' time
+    warm_up()  # the engine's one-off compilation (or cache load) is not the derivations' time
     start = time.perf_counter()
     write_outputs(out, pdf=False)  # a full run: verdicts recomputed
     return out, time.perf_counter() - start
