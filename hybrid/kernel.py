@@ -104,6 +104,7 @@ def make_flow(k: float, beta: float, u: float, xp: float, has_xp: bool) -> tuple
 
 @_jit
 def mode_mass(p, fl, code: int) -> float:
+    """M_d of the mode ``code`` (law (39)'s m_min or m_max, or the impedance's mass)."""
     if fl[F_MASS]:
         return p[P_MMAX] if code & 2 else p[P_MMIN]
     return p[P_M]
@@ -111,6 +112,7 @@ def mode_mass(p, fl, code: int) -> float:
 
 @_jit
 def mode_stiffness(p, fl, code: int) -> float:
+    """K_d of the mode ``code`` (law (52)'s k_min or k_max, or the impedance's stiffness)."""
     if fl[F_STIFF]:
         return p[P_KMAX] if code & 4 else p[P_KMIN]
     return p[P_K]
@@ -144,6 +146,7 @@ def accel(f, w: float, v: float) -> float:
 
 @_jit
 def accel_scale(f, w: float, v: float) -> float:
+    """The sum of the magnitudes of the terms of ``xddot`` (its rounding scale)."""
     if f[6] != 0.0:
         return abs(f[0] * w) + abs(f[1] * v)
     return abs(f[2]) + abs(f[0] * w) + abs(f[1] * v)
@@ -437,6 +440,8 @@ def stiffness_surface(p, fl, code: int, ff: float) -> float:
 
 @_jit
 def has_guard(p, fl, code: int, surface: int) -> bool:
+    """Whether the mode ``code`` has a guard on ``surface`` (``xdot = 0`` with any law, ``xddot = 0``
+    with law (39), ``x = x_e`` always, ``f = 0`` in unilateral contact, ``x = x_K`` in contact under (52))."""
     if surface == S_V:
         return fl[F_MASS] != 0 or fl[F_FF] != 0 or fl[F_STIFF] != 0
     if surface == S_A:
@@ -471,6 +476,7 @@ def offset_in(f, cx: float, d: float, homogeneous: bool) -> float:
 
 @_jit
 def is_zero_at(cx: float, cv: float, d: float, x: float, v: float) -> bool:
+    """``cx x + cv v + d`` vanishes to rounding (relative to the size of its terms)."""
     return abs(cx * x + cv * v + d) <= ZTOL * (abs(cx * x) + abs(cv * v) + abs(d))
 
 
@@ -1232,9 +1238,10 @@ def run_peaks(p, fl, sg, ns: int, pk_t, pk_f) -> int:
 
 
 @_jit
-def settling_time(p, fl, sg, ns: int, f_end: float, band: float) -> float:
-    """The exact settling time: the last time ``|f - f(T)| > band |f(T)|`` for the contact force
-    ``f`` (0 out of contact), 0 if never, NaN if ``f(T)`` is 0 or not finite.
+def table_settling_time(table, ke: float, be: float, xe: float, f_end: float, band: float) -> float:
+    """The exact settling time over the segments of a peak table (``PK_*`` columns; any engine's
+    segments): the last time ``|f - f(T)| > band |f(T)|`` for the contact force ``f`` (0 out of
+    contact), 0 if never, NaN if ``f(T)`` is 0 or not finite. The one definition.
 
     Walks the segments backwards: a segment whose end is outside the band ends the search at its
     end; inside a contact segment the monotone pieces between the closed-form critical points are
@@ -1244,19 +1251,18 @@ def settling_time(p, fl, sg, ns: int, f_end: float, band: float) -> float:
     if not math.isfinite(f_end) or f_end == 0.0:
         return NAN
     width = band * abs(f_end)
-    ke, be, xe = p[P_KE], p[P_BE], p[P_XE]
     crit = np.empty(16)
-    for i in range(ns - 1, -1, -1):
-        t0, t1 = sg[i, SG_T0], sg[i, SG_T1]
-        code = int(sg[i, SG_CODE])
-        contact = sg[i, SG_CONTACT] != 0.0
-        if code == SLIDING or not contact:
-            fc = ke * (sg[i, SG_X0] - xe) if (code == SLIDING and contact) else 0.0
+    for i in range(table.shape[0] - 1, -1, -1):
+        row = table[i]
+        t0, t1 = row[PK_T0], row[PK_T1]
+        contact = row[PK_CONTACT] != 0.0
+        if math.isnan(row[PK_FLOW]) or not contact:  # a rest point (sliding) or free motion: constant
+            fc = ke * (row[PK_X0] - xe) if contact else 0.0
             if abs(fc - f_end) > width:
                 return t1
             continue
-        f = mode_flow(p, fl, code, sg[i, SG_FF])
-        w0, v0, length = sg[i, SG_W0], sg[i, SG_V0], t1 - t0
+        f = (row[5], row[6], row[7], row[8], row[9], row[10], row[11])
+        w0, v0, length = row[PK_W0], row[PK_V0], t1 - t0
         d = ke * (f[5] - xe)  # force = ke w + be v + d
         we, ve = advance(f, w0, v0, length)
         if abs(ke * we + be * ve + d - f_end) > width:
@@ -1282,13 +1288,18 @@ def settling_time(p, fl, sg, ns: int, f_end: float, band: float) -> float:
             fa = ke * wa + be * va + d
             if abs(fa - f_end) > width:
                 level = f_end + (width if fa > f_end else -width)
-                hb = _h(f, b, ke, be, d - level, w0, v0)
-                if hb == 0.0:
+                if _h(f, b, ke, be, d - level, w0, v0) == 0.0:
                     return t0 + b
                 root, _ = brent(f, ke, be, d - level, w0, v0, a, b, max(1e-300, 1e-6 * EPS * b), RTOL, 400)
                 return t0 + root
             b = a
     return 0.0
+
+
+@_jit
+def settling_time(p, fl, sg, ns: int, f_end: float, band: float) -> float:
+    """:func:`table_settling_time` of a run of the exact engine."""
+    return table_settling_time(peak_table(p, fl, sg, ns), p[P_KE], p[P_BE], p[P_XE], f_end, band)
 
 
 # -- many rows -------------------------------------------------------------------------------------
@@ -1310,10 +1321,11 @@ def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: i
         status = run_one(P[i], F[i], max_events, fast, ev, sg, out)
         if status != E_OK:
             continue
-        ns = int(out[O_NSG])
+        p = P[i]
+        table = peak_table(p, F[i], sg, int(out[O_NSG]))
         pk_t = np.empty(1)
         pk_f = np.empty(1)
-        if run_peaks(P[i], F[i], sg, ns, pk_t, pk_f) > 0:
+        if segment_peaks(table, p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f) > 0:
             out[O_PKT], out[O_PKF] = pk_t[0], pk_f[0]
         if band > 0.0:
-            out[O_SETTLE] = settling_time(P[i], F[i], sg, ns, out[O_FT], band)
+            out[O_SETTLE] = table_settling_time(table, p[P_KE], p[P_BE], p[P_XE], out[O_FT], band)

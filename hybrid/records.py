@@ -141,19 +141,26 @@ class TrajectoryLike(Protocol):
     scenario: Any
 
     @property
-    def events(self) -> tuple[Event, ...]: ...
+    def events(self) -> tuple[Event, ...]:
+        """The events, in time order."""
 
     @property
-    def peaks(self) -> tuple[Peak, ...]: ...
+    def peaks(self) -> tuple[Peak, ...]:
+        """The local maxima of the contact force, in time order."""
 
     @property
-    def sliding(self) -> State | None: ...
+    def sliding(self) -> State | None:
+        """The onset of a sliding regime, or ``None``."""
 
     @property
-    def final(self) -> State: ...
+    def final(self) -> State:
+        """The state at the end of the run."""
 
-    def settling_time(self, band: float = 0.05) -> float: ...
+    def settling_time(self, band: float = 0.05) -> float:
+        """The exact settling time for the relative ``band``."""
 
-    def sample(self, t: Any) -> dict[str, Any]: ...
+    def sample(self, t: Any) -> dict[str, Any]:
+        """Dense output at the times ``t``."""
 
-    def to_dict(self) -> dict[str, Any]: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of the run."""

@@ -10,7 +10,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ALLOWED = {
-    "hybrid": {"numpy", "scipy", "hybrid"},
+    "hybrid": {"numpy", "scipy", "numba", "hybrid"},
     "proofs": {"numpy", "scipy", "sympy", "cvxpy", "clarabel", "hybrid", "proofs", "mpmath"},
     "analysis": None,  # may import anything
 }

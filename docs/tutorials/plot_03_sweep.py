@@ -4,9 +4,9 @@ Sweep a design space
 
 Which pair ``(ff_min, ff_max)`` of the feedforward law (56) limits the force peaks without
 falling into a sliding regime, and how fast does the contact settle? :func:`analysis.sweep.sweep`
-edits a base scenario at dotted keys over linear grids, runs every parameter set through the
-batched exact engine (:func:`hybrid.simulate_batch`: the same closed forms, root isolation and
-Filippov handling as :func:`hybrid.simulate`, numpy over the batch) and computes the metrics of
+varies a base scenario at dotted keys over linear grids, runs every parameter set as columns
+through :func:`hybrid.simulate_grid` (the compiled engine of :func:`hybrid.simulate`, run over the
+rows in parallel) and computes the metrics of
 :data:`analysis.sweep.METRICS` -- what ``impswitch sweep`` writes as ``sweep.csv`` and heatmaps.
 """
 
