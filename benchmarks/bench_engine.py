@@ -131,8 +131,15 @@ def main() -> None:
     start = time.perf_counter()
     res = simulate_grid(sc, values)
     t_grid = time.perf_counter() - start
-    sample = rng.choice(N_GRID, 5, replace=False)
-    t_ivp_grid = statistics.median(_median(lambda i=i: baseline(res.scenario(int(i))), 1) for i in sample)
+    ivp_times, ivp_failures = [], 0
+    for i in rng.choice(N_GRID, 40, replace=False):  # solve_ivp per trajectory on a random sample
+        if len(ivp_times) == 5:
+            break
+        try:
+            ivp_times.append(_median(lambda i=i: baseline(res.scenario(int(i))), 1))
+        except AssertionError:  # the baseline re-triggered an event at a restart: not a correct run
+            ivp_failures += 1
+    t_ivp_grid = statistics.median(ivp_times)
 
     with tempfile.TemporaryDirectory() as cache:
         cold = _first_call(cache)
@@ -151,6 +158,8 @@ def main() -> None:
         "grid_seconds_end_to_end": t_grid,
         "grid_seconds_per_trajectory": t_grid / N_GRID,
         "solve_ivp_seconds_per_grid_trajectory": t_ivp_grid,
+        "solve_ivp_grid_sample": len(ivp_times),
+        "solve_ivp_grid_sample_failures": ivp_failures,
         "ratio_solve_ivp_over_grid_per_trajectory": t_ivp_grid / (t_grid / N_GRID),
         "max_event_time_error_simulate_s": _max_error(ours, reference),
         "max_event_time_error_hand_closed_form_s": _max_error(hand, reference),

@@ -101,7 +101,7 @@ class BatchResult:
     @property
     def ok(self) -> np.ndarray:
         """``True`` for the runs that completed."""
-        return np.array([s == "ok" for s in self.status], dtype=bool)
+        return self.OUT[:, K.O_STATUS] == K.E_OK
 
     def _col(self, c: int) -> np.ndarray:
         return self.OUT[:, c].copy()
@@ -262,16 +262,16 @@ def _check_settings(max_events: Any, errors: Any, flags: Mapping[str, Any]) -> N
 
 def _statuses(OUT: np.ndarray, EV: np.ndarray | None, max_events: int, errors: str,
               scenario_of: Callable[[int], Scenario], invalid: Sequence[str] | None = None) -> tuple[str, ...]:
-    status = []
-    for i, code in enumerate(OUT[:, K.O_STATUS].tolist()):
+    """``"ok"`` per completed run, else the message of its error (raised with ``errors="raise"``);
+    the rows with a message in ``invalid`` keep it. Only the rows that are not ok cost Python work."""
+    status = ["ok"] * OUT.shape[0]
+    bad = np.flatnonzero(OUT[:, K.O_STATUS] != K.E_OK)
+    for i in bad.tolist():
         if invalid is not None and invalid[i]:
-            status.append(invalid[i])
+            status[i] = invalid[i]
             continue
-        if code == K.E_OK:
-            status.append("ok")
-            continue
-        ev = EV[i, :int(OUT[i, K.O_NEV])] if EV is not None else np.empty((0, K.NEV))
-        if code == K.E_LIMIT and EV is None:  # the surface of the limit needs the events: run it again
+        code = int(OUT[i, K.O_STATUS])
+        if EV is None and code == K.E_LIMIT:  # the surface of the limit needs the events: run it again
             from .engine import run_scenario
 
             try:
@@ -279,12 +279,13 @@ def _statuses(OUT: np.ndarray, EV: np.ndarray | None, max_events: int, errors: s
             except (EventLimitError, HybridModelError, ScenarioError) as err:
                 if errors == "raise":
                     raise
-                status.append(str(err))
-                continue
-        err = status_error(int(code), OUT[i], ev, max_events, scenario_of(i))
+                status[i] = str(err)
+            continue
+        ev = EV[i, :int(OUT[i, K.O_NEV])] if EV is not None else np.empty((0, K.NEV))
+        err = status_error(code, OUT[i], ev, max_events, scenario_of(i))
         if errors == "raise":
             raise err
-        status.append(str(err))
+        status[i] = str(err)
     return tuple(status)
 
 
@@ -383,6 +384,7 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     P, F = _grid_rows(base, cols.columns, len(cols.valid))
     valid = np.asarray(cols.valid, dtype=bool)
     OUT = np.full((len(valid), K.NOUT), np.nan)
+    OUT[~valid, K.O_STATUS] = -1.0  # not run
     EV = SG = None
     idx = np.flatnonzero(valid)
     if idx.size:
@@ -395,7 +397,7 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
             EV = np.full((len(valid),) + sub_ev.shape[1:], np.nan)
             SG = np.full((len(valid),) + sub_sg.shape[1:], np.nan)
             EV[idx], SG[idx] = sub_ev, sub_sg
-    invalid = [""] * len(valid)
+    invalid = [""] * len(valid)  # the messages of the invalid rows (the others are "")
     for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):
         invalid[i] = f"invalid: {msg}"
     doc = base.to_dict()

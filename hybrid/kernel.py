@@ -1216,6 +1216,13 @@ def segment_peaks(table, ke: float, be: float, xe: float, pk_t, pk_f) -> int:
 def peak_table(p, fl, sg, ns: int):
     """The peak table (``PK_*`` columns) of a run's segments."""
     table = np.empty((ns, NPK))
+    fill_peak_table(p, fl, sg, ns, table)
+    return table
+
+
+@_jit
+def fill_peak_table(p, fl, sg, ns: int, table) -> None:
+    """Write the peak table of a run's segments into the first ``ns`` rows of ``table``."""
     for i in range(ns):
         code = int(sg[i, SG_CODE])
         row = table[i]
@@ -1228,7 +1235,6 @@ def peak_table(p, fl, sg, ns: int):
             f = mode_flow(p, fl, code, sg[i, SG_FF])
             for j in range(7):
                 row[PK_FLOW + j] = f[j]
-    return table
 
 
 @_jit
@@ -1308,24 +1314,31 @@ def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: i
              EV, SG, OUT) -> None:
     """:func:`run_one` on every row of ``P`` / ``F`` in parallel, with the first force peak and (with
     ``band > 0``) the settling time in the summary ``OUT``; with ``record`` the events and segments
-    go to ``EV[i]`` / ``SG[i]`` (a run that does not fit them has the status :data:`E_CAPACITY`)."""
+    go to ``EV[i]`` / ``SG[i]`` (a run that does not fit them has the status :data:`E_CAPACITY`).
+
+    The rows are cut into blocks, one scratch space per block (a ``prange`` over the blocks)."""
     n = P.shape[0]
-    for i in prange(n):
-        if record:
-            ev = EV[i]
-            sg = SG[i]
-        else:
-            ev = np.empty((cap_events, NEV))
-            sg = np.empty((cap_segments, NSG))
-        out = OUT[i]
-        status = run_one(P[i], F[i], max_events, fast, ev, sg, out)
-        if status != E_OK:
-            continue
-        p = P[i]
-        table = peak_table(p, F[i], sg, int(out[O_NSG]))
+    blocks = min(n, 64)
+    for b in prange(blocks):
+        ev_scratch = np.empty((cap_events, NEV))
+        sg_scratch = np.empty((cap_segments, NSG))
+        table = np.empty((cap_segments, NPK))
         pk_t = np.empty(1)
         pk_f = np.empty(1)
-        if segment_peaks(table, p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f) > 0:
-            out[O_PKT], out[O_PKF] = pk_t[0], pk_f[0]
-        if band > 0.0:
-            out[O_SETTLE] = table_settling_time(table, p[P_KE], p[P_BE], p[P_XE], out[O_FT], band)
+        for i in range(b * n // blocks, (b + 1) * n // blocks):
+            ev = EV[i] if record else ev_scratch
+            sg = SG[i] if record else sg_scratch
+            out = OUT[i]
+            status = run_one(P[i], F[i], max_events, fast, ev, sg, out)
+            if status != E_OK:
+                continue
+            p = P[i]
+            ns = int(out[O_NSG])
+            if ns > table.shape[0]:
+                table = np.empty((ns, NPK))
+            fill_peak_table(p, F[i], sg, ns, table)
+            rows = table[:ns]
+            if segment_peaks(rows, p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f) > 0:
+                out[O_PKT], out[O_PKF] = pk_t[0], pk_f[0]
+            if band > 0.0:
+                out[O_SETTLE] = table_settling_time(rows, p[P_KE], p[P_BE], p[P_XE], out[O_FT], band)
