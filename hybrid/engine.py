@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import collections
 import math
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -18,6 +17,7 @@ import numpy as np
 from . import kernel as K
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import AffineFlow
+from .jit import PARALLEL_LOCK
 from .records import Event, EventKind, Peak, Segment, SlidingMode
 from .rows import scenario_row
 from .scenario import Scenario
@@ -128,9 +128,6 @@ def _surface(code: int) -> str:
     return SURFACES[_BIT_INDEX[code]].value
 
 
-_PARALLEL = threading.Lock()  # one parallel kernel at a time per process (numba's work queue)
-
-
 def run_table(P: np.ndarray, F: np.ndarray, *, max_events: int, fast_forward: bool, band: float = 0.0,
               record: bool = False) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """Run every row of the parameter table ``P`` (flags ``F``) in parallel.
@@ -147,13 +144,13 @@ def run_table(P: np.ndarray, F: np.ndarray, *, max_events: int, fast_forward: bo
     cap = first_capacity(max_events)
     OUT = np.empty((n, K.NOUT))
     dummy_ev, dummy_sg = np.empty((1, 1, K.NEV)), np.empty((1, 1, K.NSG))
-    with _PARALLEL:
+    with PARALLEL_LOCK:
         K.run_rows(P, F, max_events, fast_forward, cap, cap + 2, band, False, dummy_ev, dummy_sg, OUT)
     big = np.flatnonzero(OUT[:, K.O_STATUS] == K.E_CAPACITY)
     while big.size:  # the runs that did not fit, again with room
         cap = 4 * cap
         sub = np.empty((big.size, K.NOUT))
-        with _PARALLEL:
+        with PARALLEL_LOCK:
             K.run_rows(P[big], F[big], max_events, fast_forward, cap, cap + 2, band, False, dummy_ev, dummy_sg, sub)
         OUT[big] = sub
         big = big[sub[:, K.O_STATUS] == K.E_CAPACITY]
@@ -164,7 +161,7 @@ def run_table(P: np.ndarray, F: np.ndarray, *, max_events: int, fast_forward: bo
     EV = np.full((n, E, K.NEV), np.nan)
     SG = np.full((n, S, K.NSG), np.nan)
     OUT2 = np.empty_like(OUT)
-    with _PARALLEL:
+    with PARALLEL_LOCK:
         K.run_rows(P, F, max_events, fast_forward, E, S, band, True, EV, SG, OUT2)
     return OUT2, EV, SG
 

@@ -29,14 +29,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numba import njit, prange
 
-# numba's own work queue runs the prange loops: unlike GNU OpenMP it survives a fork (sweeps run
-# chunks in forked processes); it is not re-entrant, so hybrid.engine serialises the calls
-if numba.config.THREADING_LAYER == "default":
-    numba.config.THREADING_LAYER = "workqueue"
+from .jit import jit as _jit
 
 __all__ = ["P_NAMES", "run_one", "run_rows", "NEV", "NSG", "NOUT"]
 
@@ -82,7 +78,6 @@ NAN = math.nan
 INF = math.inf
 PI = math.pi
 
-_jit = njit(cache=True, nogil=True)
 
 
 @_jit
