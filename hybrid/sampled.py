@@ -11,10 +11,20 @@ environment (15) acts continuously::
 
 with contact while ``x > x_e`` (``"linear"``) or while ``x > x_e`` and the force
 ``K_e (x - x_e) + B_e xdot > 0`` (``"unilateral"``). Each interval is solved in closed form
-(:class:`~hybrid.flows.AffineFlow`: ``k = K_e/m_r``, ``beta = B_e/m_r``, ``u = tau_k/m_r``
-about the surface, or ``k = beta = 0`` in free motion), and a change of contact inside an
-interval is located exactly (the first root of ``x - x_e``, or of the force) and the flow
-switched there.
+(the 2x2 affine flow of :mod:`hybrid.flows`: ``k = K_e/m_r``, ``beta = B_e/m_r``,
+``u = tau_k/m_r`` about the surface, or ``k = beta = 0`` in free motion), and a change of
+contact inside an interval is located exactly (the first root of ``x - x_e``, or of the force)
+and the flow switched there.
+
+One stepper
+-----------
+The loop runs in the compiled kernel :func:`hybrid.sampled_kernel.run_block` (numba): the
+controller at each sample, the closed-form interval and the exact contact changes, with the
+kernel's own scalar flow helpers (the formulas of :class:`~hybrid.flows.AffineFlow`). The
+peaks (:func:`~hybrid.sampled_kernel.piece_maxima`) and the dense output
+(:func:`~hybrid.sampled_kernel.dense`) use the same helpers. The first call in a fresh
+environment compiles the kernels (tens of seconds); they are cached on disk (``__pycache__``,
+or ``NUMBA_CACHE_DIR``) and load in about a second afterwards.
 
 The controller (eqs. 12, 14, 15 at the samples)
 -----------------------------------------------
@@ -51,9 +61,9 @@ order in ``w T_s``; 1250 Hz for the paper's set with r = 2).
 
 Monte Carlo
 -----------
-:func:`noise_monte_carlo` runs many noise seeds at once, vectorised over the seeds, with the
-same arithmetic as :func:`simulate_sampled` (so each seed gives the same numbers), for runs
-that stay in contact.
+:func:`noise_monte_carlo` runs many noise seeds in parallel (``numba.prange`` over the
+seeds), each by the stepper of :func:`simulate_sampled` on the same noise stream, so each seed
+gives the same numbers, bit for bit; for runs that stay in contact.
 """
 
 from __future__ import annotations
@@ -62,6 +72,7 @@ import functools
 import math
 import warnings
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
@@ -69,9 +80,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.linalg import expm
 
-from .automaton import Mode, Surface, sign_after
+from . import sampled_kernel as K
+from .automaton import Mode, Surface
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .flows import AffineFlow
 from .model import Sampling
 from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State
 
@@ -90,13 +101,12 @@ __all__ = [
     "contact_step",
     "noise_monte_carlo",
     "MARGINAL_PER_PERIOD",
+    "MC_BLOCK",
     "CHATTER_WINDOW",
     "CHATTER_FRACTION",
 ]
 
-_EPS = float(np.finfo(float).eps)
-_ZERO_TOL = 64.0 * _EPS  # as Guard.is_zero_at
-_MAX_SUBPIECES = 1000  # contact changes within one sample interval before giving up
+MC_BLOCK = 4096  # samples per block of the Monte Carlo (noise drawn for all seeds, then one kernel call)
 MARGINAL_PER_PERIOD = 0.999  # amplitude factor per contact oscillation period at or above which a mode is marginal
 CHATTER_WINDOW = 20  # samples
 CHATTER_FRACTION = 0.9  # of consecutive samples with a switch
@@ -288,7 +298,7 @@ def _require_sampling(scenario: Scenario) -> Sampling:
 
 # -- the loop ----------------------------------------------------------------------------------
 class _Loop:
-    """The constants of one scenario's loop, precomputed for the per-sample work."""
+    """The constants of one scenario's loop, for the kernel (:data:`params`) and the summaries."""
 
     def __init__(self, sc: Scenario) -> None:
         sampling = _require_sampling(sc)
@@ -311,105 +321,60 @@ class _Loop:
         self.n = n
         self.last = sc.duration - (n - 1) / self.rate  # length of the last interval
         self.last_full = abs(self.last - self.ts) <= 1e-9 * self.ts
-        self.step = _transition(self.ke, self.be, self.mr, self.ts)
-        self.step_last = self.step if self.last_full else _transition(self.ke, self.be, self.mr, self.last)
         k, beta = self.ke / self.mr, self.be / self.mr
         mu2 = 0.25 * beta * beta - k
         # the velocity (and the force slope) are homogeneous solutions: zeros pi/w apart, so at
         # most one in an interval shorter than pi/w, and at most one anyway when not oscillating
         self.half_period = math.pi / math.sqrt(-mu2) if mu2 < 0.0 else math.inf
         self.one_zero = self.ts < self.half_period
-        self.guard_cx, self.guard_cv = (self.ke, self.be) if self.unilateral else (1.0, 0.0)
-        self.rms = sc.noise.rms if sc.noise is not None else 0.0
 
-    @functools.lru_cache(maxsize=64)  # noqa: B019 - a loop lives as long as its run
-    def flow(self, tau: float, contact: bool) -> AffineFlow:
-        """The flow of one interval, positions about the surface (``y = x - x_e``)."""
-        if contact:
-            return AffineFlow(self.ke / self.mr, self.be / self.mr, tau / self.mr,
-                              tau / self.ke if self.ke > 0.0 else None)
-        return AffineFlow(0.0, 0.0, tau / self.mr)
+    @functools.cached_property
+    def params(self) -> np.ndarray:
+        """The constants as the kernel's array ``p`` (:mod:`hybrid.sampled_kernel`, ``P_*``)."""
+        p = np.zeros(K.N_PARAMS)
+        p[K.P_KE], p[K.P_BE], p[K.P_XE], p[K.P_MR], p[K.P_BD], p[K.P_KD] = (self.ke, self.be, self.xe, self.mr,
+                                                                            self.bd, self.kd)
+        p[K.P_M_LO], p[K.P_M_HI], p[K.P_FF_LO], p[K.P_FF_HI] = self.m_lo, self.m_hi, self.ff_lo, self.ff_hi
+        p[K.P_RATE], p[K.P_TS], p[K.P_LAST], p[K.P_LAST_FULL], p[K.P_N] = (self.rate, self.ts, self.last,
+                                                                           self.last_full, self.n)
+        p[K.P_UNILATERAL], p[K.P_MASS_LAW], p[K.P_FF_LAW], p[K.P_ONE_ZERO] = (self.unilateral, self.mass_law,
+                                                                              self.ff_law, self.one_zero)
+        return p
 
-    def guards(self, contact: bool) -> tuple[tuple[Surface, float, float], ...]:
-        """``(surface, cx, cv)`` of the guards ``cx y + cv v`` whose roots may change the contact."""
-        if not self.unilateral:
-            return ((Surface.CONTACT, 1.0, 0.0),)
-        if contact:
-            return ((Surface.FORCE, self.ke, self.be),)
-        return ((Surface.CONTACT, 1.0, 0.0), (Surface.FORCE, self.ke, self.be))
-
-    def on_surfaces(self, y: float, v: float) -> frozenset:
-        """The contact surfaces the state is on (to rounding)."""
-        on = set()
-        if y == 0.0:
-            on.add(Surface.CONTACT)
-        if self.unilateral:
-            h = self.ke * y + self.be * v
-            if abs(h) <= _ZERO_TOL * (abs(self.ke * y) + abs(self.be * v)):
-                on.add(Surface.FORCE)
-        return frozenset(on)
-
-    def contact_after(self, y: float, v: float, tau: float, on: frozenset) -> bool:
-        """Whether the robot is in contact just after the instant, with the actuator force ``tau``.
-
-        Off the surfaces the signs decide; on one, the first non-vanishing time derivative
-        along the contact flow (at ``x = x_e`` the contact and free flows agree to the order
-        that decides, and at ``f = 0`` they coincide).
-        """
-        flow = self.flow(tau, True)
-        w = y - flow.origin
-        sy = sign_after(flow, 1.0, 0.0, 0.0, w, v) if Surface.CONTACT in on else (y > 0.0) - (y < 0.0)
-        if not self.unilateral or sy <= 0:
-            return sy > 0
-        h = self.ke * y + self.be * v
-        sf = sign_after(flow, self.ke, self.be, 0.0, w, v) if Surface.FORCE in on else (h > 0.0) - (h < 0.0)
-        return sf > 0
+    def initial_state(self) -> np.ndarray:
+        """The kernel's carried state at the start (:func:`~hybrid.sampled_kernel.init_state`)."""
+        st = np.empty(K.N_STATE)
+        K.init_state(self.params, float(self.sc.initial_position - self.xe), float(self.sc.initial_velocity), st)
+        return st
 
 
-def _interval(lp: _Loop, k: int, t0: float, length: float, y: float, v: float, tau: float, contact: bool,
-              on: frozenset, fast_end: tuple[float, float] | None, pieces: list, changes: list,
-              ) -> tuple[float, float, bool, frozenset]:
-    """Integrate one sample interval exactly, switching the flow at every change of contact.
+_SURFACES = {K.ON_CONTACT: Surface.CONTACT, K.ON_FORCE: Surface.FORCE}
 
-    Returns the state at the end of the interval, the contact, and the surfaces it ends on.
-    ``fast_end`` is the exact one-step result for an interval without contact change (used
-    when none is found, so that the state is the same number the Monte Carlo computes).
-    """
-    t = 0.0
-    for piece in range(_MAX_SUBPIECES):
-        flow = lp.flow(tau, contact)
-        rem = length - t
-        best, hit = rem, None
-        for surface, cx, cv in lp.guards(contact):
-            h = cx * y + cv * v
-            on_s = surface in on or abs(h) <= _ZERO_TOL * (abs(cx * y) + abs(cv * v))
-            r = flow.first_root(cx, cv, 0.0, y, v, best, on_surface=on_s)
-            if r is not None and (hit is None or r < best):
-                best, hit = r, surface
-        if hit is None:
-            if piece == 0 and fast_end is not None:
-                return fast_end[0], fast_end[1], contact, frozenset()
-            y, v = flow.state(y, v, rem)
-            return y, v, contact, frozenset()
-        at_end = rem - best <= 4.0 * _EPS * (t0 + length)
-        y, v = flow.state(y, v, rem if at_end else best)
-        t = length if at_end else t + best
-        if hit is Surface.CONTACT:
-            y = 0.0
-        on = lp.on_surfaces(y, v) | {hit}
-        after = lp.contact_after(y, v, tau, on)
-        if after != contact:
-            changes.append((t0 + t, k, contact, after, hit, y, v))
-            contact = after
-        if at_end:
-            return y, v, contact, on
-        pieces.append((t0 + t, y, v, tau, contact, k))
-    raise HybridModelError(f"more than {_MAX_SUBPIECES} contact changes within the sample interval starting at "
-                           f"t = {t0:.12g} s: a Zeno-like accumulation inside one sample")
+
+def _raise_status(status: int, st: np.ndarray) -> None:
+    """Raise the error a kernel reported (``st``: its carried state, with the ``S_INFO_*`` slots)."""
+    if status == K.STATUS_OK:
+        return
+    t = float(st[K.S_INFO_T])
+    if status == K.STATUS_ZENO:
+        raise HybridModelError(f"more than {K.MAX_SUBPIECES} contact changes within the sample interval starting "
+                               f"at t = {t:.12g} s: a Zeno-like accumulation inside one sample")
+    if status == K.STATUS_RESOLUTION:
+        raise HybridModelError(f"an oscillation of half period {float(st[K.S_INFO_X]):.3g} s at t = {t:.6g} s is "
+                               "below the resolution of double precision; the exact engine cannot resolve it "
+                               "(reduce the stiffness-to-mass ratio)")
+    if status == K.STATUS_NO_CONVERGENCE:
+        raise RuntimeError(f"the root of a contact guard in the sample interval {int(st[K.S_INFO_K])} did not "
+                           f"converge after {K.BRENT_MAXITER} iterations")
+    raise HybridModelError(f"the sampled-loop kernel stopped with status {status} at t = {t:.9g} s")
 
 
 def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS) -> SampledTrajectory:
     """Simulate the sampled-data loop of ``scenario`` (module docstring), exactly between samples.
+
+    The samples are advanced by the compiled stepper :func:`hybrid.sampled_kernel.run_block`
+    (eqs. 12, 14, 15, laws (39) and (56) at the samples, the closed-form flow between them),
+    the one :func:`noise_monte_carlo` runs for every seed.
 
     Parameters
     ----------
@@ -436,106 +401,47 @@ def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS
     lp = _Loop(scenario)
     stability = tuple(sampled_stability(scenario))
     _warn_stability(scenario, stability)
-    n, ke, be, xe, mr, bd, kd = lp.n, lp.ke, lp.be, lp.xe, lp.mr, lp.bd, lp.kd
-    m_lo, m_hi, ff_lo, ff_hi = lp.m_lo, lp.m_hi, lp.ff_lo, lp.ff_hi
-    mass_law, ff_law, unilateral, one_zero = lp.mass_law, lp.ff_law, lp.unilateral, lp.one_zero
-    p00, p01, p10, p11, g0, g1 = lp.step
-    ts = lp.ts
-    noise = scenario.noise.samples(n).tolist() if scenario.noise is not None else [0.0] * n
-    out = {name: np.empty(n) for name in ("y", "v", "f", "a", "am", "m", "ff", "u", "tau")}
-    touch = np.empty(n, dtype=bool)
-    Y, V, F, A, AM, MM, FF, U, TAU = (out[s] for s in ("y", "v", "f", "a", "am", "m", "ff", "u", "tau"))
-    pieces: list = []
-    changes: list = []
-    y, v = scenario.initial_position - xe, scenario.initial_velocity
-    contact = y > 0.0 and (not unilateral or ke * y + be * v > 0.0)
-    on = lp.on_surfaces(y, v)
-    tau_prev = 0.0
-    M = m_lo
-    ff = ff_hi if v < 0.0 else ff_lo
-    rate = lp.rate
-    for k in range(n):
-        f = ke * y + be * v if contact else 0.0
-        a = (tau_prev - f) / mr
-        am = a + noise[k]
-        if k:
-            if mass_law:
-                prod = v * am
-                if prod > 0.0:
-                    M = m_hi
-                elif prod < 0.0:
-                    M = m_lo
-            if ff_law:
-                if v < 0.0:
-                    ff = ff_hi
-                elif v > 0.0:
-                    ff = ff_lo
-        u = (ff - f - bd * v - kd * (xe + y)) / M
-        tau = mr * u + f
-        t0 = k / rate
-        if on:
-            after = lp.contact_after(y, v, tau, on)
-            if after != contact:
-                if k:
-                    changes.append((t0, k, contact, after, Surface.CONTACT if Surface.CONTACT in on
-                                    else Surface.FORCE, y, v))
-                contact = after
-                f = ke * y + be * v if contact else 0.0
-                if not k:
-                    a = (tau_prev - f) / mr
-                    am = a + noise[k]
-                u = (ff - f - bd * v - kd * (xe + y)) / M
-                tau = mr * u + f
-        Y[k], V[k], F[k], A[k], AM[k], MM[k], FF[k], U[k], TAU[k], touch[k] = y, v, f, a, am, M, ff, u, tau, contact
-        full = k < n - 1 or lp.last_full
-        if contact and full:
-            y1 = p00 * y + p01 * v + g0 * tau
-            v1 = p10 * y + p11 * v + g1 * tau
-            if one_zero and not on:
-                if unilateral:
-                    f1 = ke * y1 + be * v1
-                    s0 = ke * v + be * ((tau - f) / mr)
-                    s1 = ke * v1 + be * ((tau - f1) / mr)
-                    inside = f1 > 0.0 and not (s0 < 0.0 <= s1)
-                else:
-                    inside = y1 > 0.0 and not (v < 0.0 <= v1)
-                if inside:  # no root of the contact guard on [t_k, t_k+1]: rigorous (one extremum at most)
-                    y, v, tau_prev = y1, v1, tau
-                    continue
-            fast = (y1, v1)
-        elif full and not on:
-            acc = tau / mr  # free motion: y(t) = y + v t + acc t^2 / 2, as AffineFlow(0, 0, acc)
-            y1 = y + v * ts + 0.5 * acc * ts * ts
-            top = max(y, y1, y - v * v / (2.0 * acc) if acc < 0.0 < v < -acc * ts else y)
-            if top < -4.0 * _EPS * (abs(y) + abs(v * ts) + abs(acc * ts * ts)):  # no root of x - x_e: rigorous
-                y, v, tau_prev = y1, v + acc * ts, tau
-                continue
-            fast = None
-        else:
-            fast = None
-        n_changes = len(changes)
-        y, v, contact, on = _interval(lp, k, t0, lp.ts if full else lp.last, y, v, tau, contact, on, fast,
-                                      pieces, changes)
-        if len(changes) > max_events and len(changes) > n_changes:
-            last = changes[-1]
-            window = last[0] - changes[-min(100, len(changes))][0]
-            raise EventLimitError(max_events, last[4].value, last[0], window)
-        tau_prev = tau
+    n, ke, be, xe = lp.n, lp.ke, lp.be, lp.xe
+    noise = scenario.noise.samples(n) if scenario.noise is not None else np.zeros(n)
+    st = lp.initial_state()
+    rec = np.empty((K.N_FIELDS, n))
+    room = 2 * (K.MAX_SUBPIECES + 2)
+    ch, pc = np.empty((room, K.N_CHANGE)), np.empty((room, K.N_PIECE))
+    k, n_ch, n_pc = 0, 0, 0
+    while True:
+        status, n_ch, n_pc = K.run_block(lp.params, st, k, n, noise[k:], 1, rec, ch, n_ch, pc, n_pc, max_events,
+                                         K.MODE_SIMULATE)
+        if status != K.STATUS_BUFFERS_FULL:
+            break
+        k = int(st[K.S_INFO_K])  # resume there with twice the room
+        ch = np.concatenate([ch, np.empty_like(ch)]) if len(ch) - n_ch <= K.MAX_SUBPIECES + 1 else ch
+        pc = np.concatenate([pc, np.empty_like(pc)]) if len(pc) - n_pc <= K.MAX_SUBPIECES else pc
+    changes = tuple((float(c[K.C_T]), int(c[K.C_K]), bool(c[K.C_BEFORE]), bool(c[K.C_AFTER]),
+                     _SURFACES[int(c[K.C_SURFACE])], float(c[K.C_Y]), float(c[K.C_V])) for c in ch[:n_ch])
+    if status == K.STATUS_EVENT_LIMIT:
+        last = changes[-1]
+        window = last[0] - changes[-min(100, len(changes))][0]
+        raise EventLimitError(max_events, last[4].value, last[0], window)
+    _raise_status(status, st)
+    y, v, contact = float(st[K.S_Y]), float(st[K.S_V]), bool(st[K.S_CONTACT])
     f_end = ke * y + be * v if contact else 0.0
     final = State(scenario.duration, xe + y, v, f_end)
-    times = np.arange(n) / rate
-    if pieces:
-        extra = np.array([p[:4] for p in pieces], dtype=float).T
-        pt = np.concatenate([times, extra[0]])
+    Y, V, F, A, AM, MM, FF, U, TAU = (rec[i] for i in (K.R_Y, K.R_V, K.R_F, K.R_A, K.R_AM, K.R_M, K.R_FF, K.R_U,
+                                                       K.R_TAU))
+    touch = rec[K.R_CONTACT] != 0.0
+    times = np.arange(n) / lp.rate
+    if n_pc:
+        extra = pc[:n_pc].T
+        pt = np.concatenate([times, extra[K.Q_T]])
         order = np.argsort(pt, kind="stable")
-        pc = np.concatenate([touch, np.array([p[4] for p in pieces], dtype=bool)])[order]
-        pk = np.concatenate([np.arange(n), np.array([p[5] for p in pieces], dtype=np.int64)])[order]
-        piece_arrays = (pt[order], np.concatenate([Y, extra[1]])[order], np.concatenate([V, extra[2]])[order],
-                        np.concatenate([TAU, extra[3]])[order], pc, pk)
+        pc_ = np.concatenate([touch, extra[K.Q_CONTACT] != 0.0])[order]
+        pk = np.concatenate([np.arange(n), extra[K.Q_K].astype(np.int64)])[order]
+        piece_arrays = (pt[order], np.concatenate([Y, extra[K.Q_Y]])[order], np.concatenate([V, extra[K.Q_V]])[order],
+                        np.concatenate([TAU, extra[K.Q_TAU]])[order], pc_, pk)
     else:
         piece_arrays = (times, Y, V, TAU, touch, np.arange(n))
     return SampledTrajectory(scenario, times, xe + Y, V, F, A, AM, MM, FF, U, TAU, touch, final, stability,
-                             piece_arrays, tuple(changes), (y, v))
+                             piece_arrays, changes, (y, v))
 
 
 @dataclass(frozen=True, eq=False)
@@ -683,11 +589,12 @@ class SampledTrajectory:
             candidates = np.flatnonzero(pc & (s0 > 0.0) & (s1 < 0.0))
         else:
             candidates = np.flatnonzero(pc)
-        for i in candidates.tolist():
-            flow = lp.flow(float(ptau[i]), True)
-            w0 = float(py[i]) - flow.origin
-            for tc, w, v in flow.maxima_rel(ke, be, w0, float(pv[i]), float(length[i])):
-                found.append(Peak(float(pt[i]) + tc, ke * (flow.origin + w) + be * v))
+        if candidates.size:
+            t_max, f_max, status = K.piece_maxima(ke, be, mr, pt, py, pv, ptau, length, candidates.astype(np.int64))
+            if status != K.STATUS_OK:
+                raise HybridModelError("the force maxima of the sampled run: an oscillation below the resolution "
+                                       "of double precision (reduce the stiffness-to-mass ratio)")
+            found += [Peak(t, f) for t, f in zip(t_max.tolist(), f_max.tolist(), strict=True)]
         found.sort()
         return tuple(found)
 
@@ -703,32 +610,11 @@ class SampledTrajectory:
         env, mr = self.scenario.environment, self.scenario.sampling.robot_mass
         ke, be = env.stiffness, env.damping
         idx = np.clip(np.searchsorted(pt, t, side="right") - 1, 0, len(pt) - 1)
-        tau = t - pt[idx]
-        y0, v0, force, contact = py[idx], pv[idx], ptau[idx], pc[idx]
-        y, v, a = np.empty_like(t), np.empty_like(t), np.empty_like(t)
-        free = ~contact
-        u = force[free] / mr
-        y[free] = y0[free] + v0[free] * tau[free] + 0.5 * u * tau[free] ** 2
-        v[free] = v0[free] + u * tau[free]
-        a[free] = u
-        sel = np.flatnonzero(contact)
-        if sel.size and ke > 0.0:
-            template = AffineFlow(ke / mr, be / mr, 0.0, 0.0)  # the homogeneous part, shared by all pieces
-            cww, cvw = template.advance_many_rel(1.0, 0.0, tau[sel])
-            cwv, cvv = template.advance_many_rel(0.0, 1.0, tau[sel])
-            origin = force[sel] / ke
-            w0 = y0[sel] - origin
-            w = cww * w0 + cwv * v0[sel]
-            v[sel] = cvw * w0 + cvv * v0[sel]
-            y[sel] = origin + w
-            a[sel] = -template.k * w - template.beta * v[sel]
-        elif sel.size:
-            lp = _Loop(self.scenario)
-            for j in sel.tolist():
-                flow = lp.flow(float(force[j]), True)
-                y[j], v[j] = flow.state(float(y0[j]), float(v0[j]), float(tau[j]))
-                a[j] = flow.acceleration(y[j], v[j])
-        f = np.where(contact, ke * y + be * v, 0.0)
+        shape = t.shape
+        flat = idx.ravel()
+        y, v, a = K.dense(ke, be, mr, py[flat], pv[flat], ptau[flat], pc[flat], (t - pt[idx]).ravel())
+        y, v, a = y.reshape(shape), v.reshape(shape), a.reshape(shape)
+        f = np.where(pc[idx], ke * y + be * v, 0.0)
         return {"position": env.surface + y, "velocity": v, "acceleration": a, "force": f,
                 "mass": self.masses[pk[idx]], "feedforward": self.feedforwards[pk[idx]]}
 
@@ -790,12 +676,15 @@ def _check_seeds(seeds: Sequence[int] | np.ndarray) -> tuple[int, ...]:
 
 def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
                       record_every: int = 1, progress: Callable[[int, int], None] | None = None) -> MonteCarlo:
-    """Run the sampled loop for every seed at once, vectorised over the seeds.
+    """Run the sampled loop for every seed, in parallel over the seeds.
 
-    Each seed's run is :func:`simulate_sampled` of the scenario with ``noise.seed = seed``
-    (same noise stream, same arithmetic, so the same numbers), for runs that stay in contact:
-    the step is the exact ZOH transition ``z_k+1 = Phi z_k + Gamma tau_k`` of the contact flow
-    (``z = (x - x_e, xdot)``, :func:`_transition`).
+    Each seed's run is :func:`simulate_sampled` of the scenario with ``noise.seed = seed``: the
+    same compiled stepper (:func:`hybrid.sampled_kernel.run_block`, called per seed by
+    :func:`hybrid.sampled_kernel.run_seeds` with ``numba.prange``) on the same noise stream, so
+    the same numbers, for runs that stay in contact. The noise is drawn in blocks of
+    ``MC_BLOCK`` samples for all seeds (the stream of :meth:`AccelerometerNoise.samples`: numpy's
+    generators fill arrays draw by draw), the next block in a thread while the kernel runs the
+    current one, which bounds the memory beyond the recorded arrays to two blocks.
 
     Parameters
     ----------
@@ -812,9 +701,8 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
     Raises
     ------
     HybridModelError
-        When a seed leaves contact: checked at every sample and, within every interval, at
-        the only interior extremum the guard can have (located exactly where the endpoint
-        slopes allow one).
+        When the run starts in free motion, or a seed leaves contact (the stepper's exact
+        contact change: at a sample, or inside an interval at a root of the contact guard).
     ScenarioError
         Without ``sampling`` or ``noise``, or on invalid ``seeds`` / ``record_every``.
     """
@@ -826,105 +714,56 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         raise ScenarioError("noise", "a noise table (the Monte Carlo draws one noise stream per seed)",
                             "nothing (the table is missing)")
     _warn_stability(scenario, tuple(sampled_stability(scenario)))
-    n, ke, be, xe, mr, bd, kd = lp.n, lp.ke, lp.be, lp.xe, lp.mr, lp.bd, lp.kd
-    m_lo, m_hi, ff_lo, ff_hi = lp.m_lo, lp.m_hi, lp.ff_lo, lp.ff_hi
+    n, ke, xe, kd = lp.n, lp.ke, lp.xe, lp.kd
     n_s = len(seeds)
-    y0, v0 = scenario.initial_position - xe, scenario.initial_velocity
-    ff0 = ff_hi if v0 < 0.0 else ff_lo
-    # the start is the same for every seed (M_0 = m_min, ff_0 by the sign of v_0): decide the contact as the engine does
-    on0 = lp.on_surfaces(y0, v0)
-    c0 = y0 > 0.0 and (not lp.unilateral or ke * y0 + be * v0 > 0.0)
-    if on0:
-        f_guess = ke * y0 + be * v0 if c0 else 0.0
-        tau_guess = mr * ((ff0 - f_guess - bd * v0 - kd * (xe + y0)) / m_lo) + f_guess
-        c0 = lp.contact_after(y0, v0, tau_guess, on0)
-    if not c0:
-        raise HybridModelError("noise_monte_carlo: the run starts in free motion; it needs runs that stay in contact "
-                               "(use simulate_sampled)")
-    y = np.full(n_s, y0)
-    v = np.full(n_s, v0)
-    tau = np.zeros(n_s)  # the actuator force before the start
-    M = np.full(n_s, m_lo)
-    ff: np.ndarray | float = np.full(n_s, ff0) if lp.ff_law else ff0
+    st = np.empty((n_s, K.N_STATE))
+    st[:] = lp.initial_state()  # the same start for every seed
+    n_t = (n - 1) // record_every + 1
+    rec = np.empty((n_s, K.N_MC_FIELDS, n_t))
     gens = [np.random.default_rng(s) for s in seeds]
     rms = scenario.noise.rms
-    n_t = (n - 1) // record_every + 1
-    rec = {name: np.empty((n_t, n_s)) for name in ("y", "v", "m", "ff")}
-    chunk = 4096
-    Yb, Vb, Tb = np.empty((chunk + 1, n_s)), np.empty((chunk + 1, n_s)), np.empty((chunk, n_s))
-    Mb, FFb = np.full((chunk, n_s), m_lo), np.full((chunk, n_s), ff0)
-    mass_law, ff_law = lp.mass_law, lp.ff_law
-    for c_start in range(0, n, chunk):
-        c_end = min(n, c_start + chunk)
-        size = c_end - c_start
-        Z = np.empty((size, n_s))
+    buffers = (np.empty((n_s, MC_BLOCK)), np.empty((n_s, MC_BLOCK)))
+    starts = range(0, n, MC_BLOCK)
+
+    def draw(b: int) -> None:  # the noise of block b [m/s^2]: the next draws of each seed's stream
+        size = min(n, starts[b] + MC_BLOCK) - starts[b]
+        noise = buffers[b % 2]
         for j, g in enumerate(gens):
-            Z[:, j] = g.standard_normal(size)
-        Z *= rms
-        Yb[0], Vb[0] = y, v
-        for j in range(size):
-            k = c_start + j
-            p00, p01, p10, p11, g0, g1 = lp.step if (k < n - 1 or lp.last_full) else lp.step_last
-            f = ke * y + be * v
-            am = (tau - f) / mr + Z[j]
-            if k:
-                if mass_law:
-                    prod = v * am
-                    M = np.where(prod > 0.0, m_hi, np.where(prod < 0.0, m_lo, M))
-                if ff_law:
-                    ff = np.where(v < 0.0, ff_hi, np.where(v > 0.0, ff_lo, ff))
-            if kd:
-                u = (ff - f - bd * v - kd * (xe + y)) / M
-            else:  # the same number: subtracting K_d x = 0 changes nothing
-                u = (ff - f - bd * v) / M
-            tau = mr * u + f
-            y, v = p00 * y + p01 * v + g0 * tau, p10 * y + p11 * v + g1 * tau
-            Yb[j + 1], Vb[j + 1], Tb[j] = y, v, tau
-            if mass_law:
-                Mb[j] = M
-            if ff_law:
-                FFb[j] = ff
-        _check_contact(lp, seeds, c_start, Yb[:size + 1], Vb[:size + 1], Tb[:size])
-        ks = np.arange(c_start, c_end)
-        keep = ks % record_every == 0
-        rows = ks[keep] // record_every
-        rec["y"][rows], rec["v"][rows] = Yb[:size][keep], Vb[:size][keep]
-        rec["m"][rows], rec["ff"][rows] = Mb[:size][keep], FFb[:size][keep]
-        if progress is not None:
-            progress(c_end, n)
-    ys, vs, ms, ffs = (np.ascontiguousarray(rec[s].T) for s in ("y", "v", "m", "ff"))
+            g.standard_normal(size, out=noise[j, :size])
+            noise[j, :size] *= rms
+
+    draw(0)
+    # the next block's noise is drawn (numpy releases the GIL while it fills) while the kernel runs this one
+    with ThreadPoolExecutor(1) as pool, K.parallel_chunksize(1):  # seeds handed out one by one: no thread idles
+        for b, c_start in enumerate(starts):
+            ahead = pool.submit(draw, b + 1) if b + 1 < len(starts) else None
+            c_end = min(n, c_start + MC_BLOCK)
+            K.run_seeds(lp.params, st, c_start, c_end, buffers[b % 2], record_every, rec)
+            if ahead is not None:
+                ahead.result()
+            _check_seed_status(seeds, st)
+            if progress is not None:
+                progress(c_end, n)
+    ys, vs, fs, ms, ffs = (rec[:, i] for i in (K.R_Y, K.R_V, K.R_F, K.R_M, K.R_FF))
     total = kd + ke
     dev = ys - (ffs - kd * xe) / total if total > 0.0 else np.zeros_like(ys)
     energy = 0.5 * ms * vs * vs + 0.5 * total * dev * dev
     t = np.arange(0, n, record_every) / lp.rate
-    return MonteCarlo(seeds, t, xe + ys, vs, ke * ys + be * vs, ms, ffs, energy)
+    return MonteCarlo(seeds, t, xe + ys, vs, fs, ms, ffs, energy)
 
 
-def _check_contact(lp: _Loop, seeds: tuple[int, ...], k0: int, Y: np.ndarray, V: np.ndarray,
-                   T: np.ndarray) -> None:
-    """Raise if a seed leaves contact in intervals ``k0 ..``: rows of ``Y``, ``V`` are the states at
-    the samples (one more than ``T``, the actuator forces)."""
-    ke, be, mr = lp.ke, lp.be, lp.mr
-    if lp.unilateral:
-        h = ke * Y + be * V
-        s0 = ke * V[:-1] + be * ((T - h[:-1]) / mr)
-        s1 = ke * V[1:] + be * ((T - h[1:]) / mr)
-        bad = (h[1:] <= 0.0) | ((s0 < 0.0) & (s1 >= 0.0))
-    else:
-        bad = (Y[1:] <= 0.0) | ((V[:-1] < 0.0) & (V[1:] >= 0.0))
-    if not lp.one_zero:
-        bad[:] = True
-    for j, s in zip(*np.nonzero(bad), strict=True):
-        k = k0 + int(j)
-        length = lp.ts if (k < lp.n - 1 or lp.last_full) else lp.last
-        y, v = float(Y[j, s]), float(V[j, s])
-        flow = lp.flow(float(T[j, s]), True)
-        h0 = lp.guard_cx * y + lp.guard_cv * v
-        root = flow.first_root(lp.guard_cx, lp.guard_cv, 0.0, y, v, length,
-                               on_surface=abs(h0) <= _ZERO_TOL * (abs(lp.guard_cx * y) + abs(lp.guard_cv * v)))
-        end = lp.guard_cx * float(Y[j + 1, s]) + lp.guard_cv * float(V[j + 1, s])
-        if root is not None or end <= 0.0:
-            t = k / lp.rate + (root if root is not None else length)
-            raise HybridModelError(f"noise_monte_carlo: seed {seeds[s]} leaves contact at t = {t:.9g} s (in the "
-                                   f"sample interval {k}); the vectorised Monte Carlo needs runs that stay in contact "
-                                   "(use simulate_sampled for this seed)")
+def _check_seed_status(seeds: tuple[int, ...], st: np.ndarray) -> None:
+    """Raise for the seed that stopped first (the earliest sample interval, then the seed order)."""
+    status = st[:, K.S_STATUS]
+    bad = np.flatnonzero(status != K.STATUS_OK)
+    if not bad.size:
+        return
+    if np.any(status[bad] == K.STATUS_STARTS_FREE):
+        raise HybridModelError("noise_monte_carlo: the run starts in free motion; it needs runs that stay in contact "
+                               "(use simulate_sampled)")
+    s = int(bad[np.argmin(st[bad, K.S_INFO_K])])  # argmin: the first of equal intervals, in seed order
+    if status[s] != K.STATUS_LEFT_CONTACT:
+        _raise_status(int(status[s]), st[s])
+    raise HybridModelError(f"noise_monte_carlo: seed {seeds[s]} leaves contact at t = {st[s, K.S_INFO_T]:.9g} s (in "
+                           f"the sample interval {int(st[s, K.S_INFO_K])}); the Monte Carlo needs runs that stay in "
+                           "contact (use simulate_sampled for this seed)")

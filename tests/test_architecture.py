@@ -1,4 +1,5 @@
-"""Imports point one way (analysis -> proofs -> hybrid); hybrid needs only numpy and scipy."""
+"""Imports point one way (analysis -> proofs -> hybrid); hybrid needs only numpy, scipy and numba (its compiled
+kernels)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ALLOWED = {
-    "hybrid": {"numpy", "scipy", "hybrid"},
+    "hybrid": {"numpy", "scipy", "numba", "hybrid"},
     "proofs": {"numpy", "scipy", "sympy", "cvxpy", "clarabel", "hybrid", "proofs", "mpmath"},
     "analysis": None,  # may import anything
 }
