@@ -3,10 +3,11 @@
 Prints one JSON object:
 
 * ``mc_seconds``: the wall time of `noise_monte_carlo` (the compiled stepper, `numba.prange` over the
-  seeds), noise generation included, best of ``--repeat`` warm runs (all runs listed), against the
-  target of 2 s on 2 cores (``meets_target``);
-* ``noise_seconds``: the noise generation alone, drawn as the Monte Carlo draws it (blocks of
-  `MC_BLOCK` samples, one thread per numba thread), and ``noise_seconds_serial`` on one thread;
+  seeds), noise generation included, best of ``--repeat`` warm runs (all runs listed, with the
+  process's CPU time), against the target of 2 s on 2 cores (``meets_target``);
+* ``noise_seconds_serial``: the noise generation alone, drawn in the Monte Carlo's chunks on one
+  thread (the Monte Carlo draws on one thread, overlapped with the kernel), and
+  ``noise_seconds_parallel`` on one thread per numba thread;
 * ``first_call``: the compile cost, in fresh processes: with an empty `NUMBA_CACHE_DIR` (cold: the
   compilation) and again with that cache filled (warm: loading it), first call minus second call of
   `simulate_sampled` (+ peaks, dense output) and of `noise_monte_carlo`;
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -38,7 +40,14 @@ sys.path.insert(0, str(ROOT))
 
 from hybrid import Environment, Impedance, MassSwitching, Scenario  # noqa: E402
 from hybrid.noise import AccelerometerNoise  # noqa: E402
-from hybrid.sampled import MC_BLOCK, Sampling, noise_monte_carlo, simulate_sampled  # noqa: E402
+from hybrid.sampled import (  # noqa: E402
+    MC_BLOCK,
+    MC_CHUNK_BLOCKS,
+    MC_NOISE_BYTES,
+    Sampling,
+    noise_monte_carlo,
+    simulate_sampled,
+)
 
 TARGET_SECONDS = 2.0
 SEEDS = 100
@@ -56,11 +65,12 @@ def first_peaks(t: np.ndarray, force: np.ndarray) -> np.ndarray:
     return force[:, t <= 0.06].max(axis=1)
 
 
-def noise_draws(seeds: list[int], n: int, rms: float, workers: int) -> float:
-    """Seconds to draw every seed's stream as the Monte Carlo does (blocks, ``workers`` threads)."""
+def noise_draws(seeds: list[int], n: int, rms: float, threads: int) -> float:
+    """Seconds to draw every seed's stream in the Monte Carlo's chunks, on ``threads`` threads."""
+    chunk = MC_BLOCK * max(1, min(MC_CHUNK_BLOCKS, MC_NOISE_BYTES // (2 * 8 * len(seeds) * MC_BLOCK)))
     gens = [np.random.default_rng(s) for s in seeds]
-    noise = np.empty((len(seeds), MC_BLOCK))
-    parts = [range(i * len(seeds) // workers, (i + 1) * len(seeds) // workers) for i in range(workers)]
+    noise = np.empty((len(seeds), chunk))
+    parts = [range(i * len(seeds) // threads, (i + 1) * len(seeds) // threads) for i in range(threads)]
 
     def draw(rows: range, size: int) -> None:
         for j in rows:
@@ -68,9 +78,9 @@ def noise_draws(seeds: list[int], n: int, rms: float, workers: int) -> float:
             noise[j, :size] *= rms
 
     start = time.perf_counter()
-    with ThreadPoolExecutor(workers) as pool:
-        for c in range(0, n, MC_BLOCK):
-            for done in [pool.submit(draw, rows, min(n, c + MC_BLOCK) - c) for rows in parts]:
+    with ThreadPoolExecutor(threads) as pool:
+        for c in range(0, n, chunk):
+            for done in [pool.submit(draw, rows, min(n, c + chunk) - c) for rows in parts]:
                 done.result()
     return time.perf_counter() - start
 
@@ -167,12 +177,14 @@ def main() -> None:
     t0 = time.perf_counter()
     noise_monte_carlo(scenario(0.01), [0, 1])  # this process's first call: the cache load
     in_process_first = time.perf_counter() - t0
-    runs = []
+    runs, cpus = [], []
     for _ in range(args.repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         mc = noise_monte_carlo(sc, seeds, record_every=1000)
         runs.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
     best = min(runs)
+    peak_rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # the Monte Carlo's, before the baselines
     threads = numba.get_num_threads()
     noise_par = noise_draws(seeds, n, sc.noise.rms, max(1, min(threads, len(seeds))))
     noise_ser = noise_draws(seeds, n, sc.noise.rms, 1)
@@ -188,9 +200,10 @@ def main() -> None:
         "case": "Fig. 8: m 10/20 kg, robot 10 kg, 1 MHz sampling, ADXL330 z noise at 1 MHz bandwidth",
         "seeds": len(seeds), "duration_s": 0.5, "samples_per_seed": n,
         "mc_seconds": best, "mc_seconds_runs": runs, "ns_per_sample_step": best / (len(seeds) * n) * 1e9,
+        "mc_cpu_seconds_runs": cpus, "peak_rss_mb_after_mc": peak_rss_mb,
         "target_seconds": TARGET_SECONDS, "meets_target": best <= TARGET_SECONDS,
         "noise_included_in_mc_seconds": True,
-        "noise_seconds": noise_par, "noise_seconds_serial": noise_ser,
+        "noise_seconds_serial": noise_ser, "noise_seconds_parallel": noise_par,
         "first_call": {**first, "this_process_first_call_s": in_process_first,
                        "note": "first_call_cost_s = first call - second call in a fresh process; cold_compile "
                                "with an empty NUMBA_CACHE_DIR, warm_cache_load with the cache it filled"},

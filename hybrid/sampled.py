@@ -102,11 +102,15 @@ __all__ = [
     "noise_monte_carlo",
     "MARGINAL_PER_PERIOD",
     "MC_BLOCK",
+    "MC_CHUNK_BLOCKS",
+    "MC_NOISE_BYTES",
     "CHATTER_WINDOW",
     "CHATTER_FRACTION",
 ]
 
-MC_BLOCK = 4096  # samples per block of the Monte Carlo (noise drawn for all seeds, then one kernel call)
+MC_BLOCK = 4096  # samples per progress report of the Monte Carlo
+MC_CHUNK_BLOCKS = 8  # blocks per kernel call (one parallel region), as the noise buffers' memory allows
+MC_NOISE_BYTES = 64 * 2**20  # bound on the two noise buffers of the Monte Carlo
 MARGINAL_PER_PERIOD = 0.999  # amplitude factor per contact oscillation period at or above which a mode is marginal
 CHATTER_WINDOW = 20  # samples
 CHATTER_FRACTION = 0.9  # of consecutive samples with a switch
@@ -681,10 +685,11 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
     Each seed's run is :func:`simulate_sampled` of the scenario with ``noise.seed = seed``: the
     same compiled stepper (:func:`hybrid.sampled_kernel.run_block`, called per seed by
     :func:`hybrid.sampled_kernel.run_seeds` with ``numba.prange``) on the same noise stream, so
-    the same numbers, for runs that stay in contact. The noise is drawn in blocks of
-    ``MC_BLOCK`` samples for all seeds (the stream of :meth:`AccelerometerNoise.samples`: numpy's
-    generators fill arrays draw by draw), the next block in a thread while the kernel runs the
-    current one, which bounds the memory beyond the recorded arrays to two blocks.
+    the same numbers, for runs that stay in contact. The samples are run in chunks of up to
+    ``MC_CHUNK_BLOCKS`` blocks of ``MC_BLOCK`` samples (two chunks of noise within
+    ``MC_NOISE_BYTES``): one kernel call per chunk, whose noise for all seeds (the stream of
+    :meth:`AccelerometerNoise.samples`: numpy's generators fill arrays draw by draw) is drawn in
+    a thread while the kernel runs the chunk before.
 
     Parameters
     ----------
@@ -695,8 +700,9 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
     record_every
         Record every this many samples (>= 1); the loop runs at every sample regardless.
     progress
-        Called as ``progress(done, total)`` with the samples done after each block of samples
-        (e.g. to drive a progress bar); ``None`` for none.
+        Called as ``progress(done, total)`` with the samples done, once per block of
+        ``MC_BLOCK`` samples (after the chunk that holds it; e.g. to drive a progress bar);
+        ``None`` for none.
 
     Raises
     ------
@@ -722,28 +728,32 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
     rec = np.empty((n_s, K.N_MC_FIELDS, n_t))
     gens = [np.random.default_rng(s) for s in seeds]
     rms = scenario.noise.rms
-    buffers = (np.empty((n_s, MC_BLOCK)), np.empty((n_s, MC_BLOCK)))
-    starts = range(0, n, MC_BLOCK)
+    # the samples of one kernel call: whole blocks, up to MC_CHUNK_BLOCKS (fewer parallel regions: numba's idle
+    # threads spin between regions), as the two noise buffers fit in MC_NOISE_BYTES
+    chunk = MC_BLOCK * max(1, min(MC_CHUNK_BLOCKS, MC_NOISE_BYTES // (2 * 8 * n_s * MC_BLOCK)))
+    buffers = (np.empty((n_s, chunk)), np.empty((n_s, chunk)))
+    starts = range(0, n, chunk)
 
-    def draw(b: int) -> None:  # the noise of block b [m/s^2]: the next draws of each seed's stream
-        size = min(n, starts[b] + MC_BLOCK) - starts[b]
+    def draw(b: int) -> None:  # the noise of chunk b [m/s^2]: the next draws of each seed's stream
+        size = min(n, starts[b] + chunk) - starts[b]
         noise = buffers[b % 2]
         for j, g in enumerate(gens):
             g.standard_normal(size, out=noise[j, :size])
             noise[j, :size] *= rms
 
     draw(0)
-    # the next block's noise is drawn (numpy releases the GIL while it fills) while the kernel runs this one
+    # the next chunk's noise is drawn (numpy releases the GIL while it fills) while the kernel runs this one
     with ThreadPoolExecutor(1) as pool, K.parallel_chunksize(1):  # seeds handed out one by one: no thread idles
         for b, c_start in enumerate(starts):
             ahead = pool.submit(draw, b + 1) if b + 1 < len(starts) else None
-            c_end = min(n, c_start + MC_BLOCK)
+            c_end = min(n, c_start + chunk)
             K.run_seeds(lp.params, st, c_start, c_end, buffers[b % 2], record_every, rec)
             if ahead is not None:
                 ahead.result()
             _check_seed_status(seeds, st)
             if progress is not None:
-                progress(c_end, n)
+                for done in range(c_start + MC_BLOCK, c_end + MC_BLOCK, MC_BLOCK):
+                    progress(min(done, c_end), n)
     ys, vs, fs, ms, ffs = (rec[:, i] for i in (K.R_Y, K.R_V, K.R_F, K.R_M, K.R_FF))
     total = kd + ke
     dev = ys - (ffs - kd * xe) / total if total > 0.0 else np.zeros_like(ys)
