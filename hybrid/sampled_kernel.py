@@ -601,8 +601,11 @@ def run_block(p: np.ndarray, st: np.ndarray, k0: int, k1: int, noise: np.ndarray
 
     The interval is the closed-form flow (eq. 15): in contact, when the endpoint slopes exclude
     a root of the contact guard (one extremum at most in an interval shorter than half the
-    contact period), one step; in free motion, when the parabola stays below the surface, one
-    step; otherwise :func:`_interval` locates the contact changes exactly.
+    contact period), one step ``P z + g tau_k`` of the closed form of :func:`advance` over
+    ``T_s`` (its ``C``, ``S`` from :func:`ecs` computed once; equal to :func:`advance` to
+    rounding, see the comment in the code); in free motion, when the parabola stays below the
+    surface, one step; otherwise :func:`_interval` locates the contact changes exactly with
+    :func:`first_root` and :func:`advance`.
 
     Parameters
     ----------
@@ -640,10 +643,19 @@ def run_block(p: np.ndarray, st: np.ndarray, k0: int, k1: int, noise: np.ndarray
     unilateral, mass_law, ff_law = p[P_UNILATERAL] != 0.0, p[P_MASS_LAW] != 0.0, p[P_FF_LAW] != 0.0
     one_zero = p[P_ONE_ZERO] != 0.0
     n_fields = rec.shape[0]
-    # the homogeneous part of the contact flow over a full interval, shared by the steps in contact
+    # a full interval in contact: the closed form about the equilibrium origin = tau/K_e (advance()),
+    #   y1 = origin + p00 (y - origin) + p01 v,   v1 = p10 (y - origin) + p11 v,
+    # P = exp(A T_s) = exp(sigma T_s) [C I + S (A - sigma I)] (ecs), written as y1 = p00 y + p01 v + g0 tau,
+    # v1 = p10 y + p11 v + g1 tau with g0 = (1 - p00)/K_e and g1 = S/m_r (= -p10/K_e): 1 - p00 is exact for
+    # p00 in [1/2, 1] and consistent with the rounded p00, so the equilibrium is a fixed point to rounding,
+    # and the step needs no division by K_e after tau (the loop's critical path)
     kc, betac = ke / mr, be / mr
     c_full, s_full = ecs(kc, betac, ts)
     h_full = 0.5 * betac
+    p00, p01 = c_full + s_full * h_full, s_full
+    p10, p11 = -kc * s_full, c_full - s_full * h_full
+    g0 = (1.0 - p00) / ke if kc > 0.0 else 0.0
+    g1 = s_full / mr
     y, v, tau_prev, M, ff = st[S_Y], st[S_V], st[S_TAU], st[S_M], st[S_FF]
     contact, on = st[S_CONTACT] != 0.0, int(st[S_ON])
     status = STATUS_OK
@@ -706,12 +718,11 @@ def run_block(p: np.ndarray, st: np.ndarray, k0: int, k1: int, noise: np.ndarray
         full = kk < n - 1 or last_full
         if full and not on:
             if contact:
-                k, beta, uf, origin, relative = flow_of(True, ke, be, mr, tau)
-                if relative:  # advance() over T_s, with its C, S computed once
-                    w0 = y - origin
-                    y1 = origin + (c_full * w0 + s_full * (h_full * w0 + v))
-                    v1 = c_full * v + s_full * (-k * w0 - h_full * v)
+                if kc > 0.0 and abs(tau / ke) <= FAR_EQUILIBRIUM:  # flow_of's relative flow: the form above
+                    y1 = p00 * y + p01 * v + g0 * tau
+                    v1 = p10 * y + p11 * v + g1 * tau
                 else:
+                    k, beta, uf, origin, relative = flow_of(True, ke, be, mr, tau)
                     w1, v1 = advance(k, beta, uf, relative, y - origin, v, ts)
                     y1 = origin + w1
                 if one_zero:
