@@ -1304,7 +1304,7 @@ def settling_time(p, fl, sg, ns: int, f_end: float, band: float) -> float:
 
 
 # -- many rows -------------------------------------------------------------------------------------
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: int, band: float, record: bool,
              EV, SG, OUT) -> None:
     """:func:`run_one` on every row of ``P`` / ``F`` in parallel, with the first force peak and (with

@@ -34,4 +34,14 @@ def warm_up() -> float:
         _ = auto.transitions
     simulate_batch(scs, settling_band=0.05)
     simulate_batch(scs, record=False)
+    from dataclasses import replace
+
+    from .model import Sampling
+    from .noise import AccelerometerNoise
+    from .sampled import noise_monte_carlo
+
+    sampled = replace(scs[0], duration=0.002, sampling=Sampling(1.0e5, 10.0))
+    traj = simulate(sampled)
+    _ = traj.peaks, traj.settling_time(0.05), traj.sample([0.0, 0.001])
+    noise_monte_carlo(replace(sampled, noise=AccelerometerNoise("z", 1.0e5, 0)), [0, 1])
     return time.perf_counter() - start

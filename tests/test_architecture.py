@@ -1,4 +1,5 @@
-"""Imports point one way (analysis -> proofs -> hybrid); hybrid needs only numpy and scipy."""
+"""Imports point one way (analysis -> proofs -> hybrid); hybrid needs only numpy, scipy and numba (its compiled
+kernels)."""
 
 from __future__ import annotations
 
