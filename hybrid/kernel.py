@@ -414,13 +414,20 @@ def first_root(f, cx: float, cv: float, d_rel: float, w0: float, v0: float, hi: 
         q0 = cx * w0 + cv * v0 + (0.0 if f[6] != 0.0 else d_rel)
         t = first_homogeneous_zero(mu2, q0, d1 - f[3] * q0, 0.0, INF)
         return (t if t <= hi else NAN), E_OK
-    if f[6] != 0.0 and f[1] >= 0.0:
-        # E = v^2/2 + k w^2/2 never increases: |w| <= sqrt(2E/k), |v| <= sqrt(2E) (a rigorous exclusion)
-        e2 = v0 * v0 + f[0] * w0 * w0
-        reach = abs(cx) * math.sqrt(e2 / f[0]) + abs(cv) * math.sqrt(e2)
-        if abs(d_rel) > reach * (1.0 + 1e-12) and not on_surface:
-            return NAN, E_OK
+    if not on_surface and abs(d_rel) > energy_reach(f, cx, cv, w0, v0) * (1.0 + 1e-12):
+        return NAN, E_OK
     return bracketed_root(f, cx, cv, d_rel, w0, v0, hi, on_surface)
+
+
+@_jit
+def energy_reach(f, cx: float, cv: float, w0: float, v0: float) -> float:
+    """A bound on ``|cx w + cv v|`` for all later times of the flow from ``(w0, v0)`` (infinite when
+    there is none): with an equilibrium and ``beta >= 0``, ``E = v^2/2 + k w^2/2`` never increases,
+    so ``|w| <= sqrt(2E/k)`` and ``|v| <= sqrt(2E)``. The one energy exclusion (roots, settling)."""
+    if f[6] == 0.0 or f[1] < 0.0:
+        return INF
+    e2 = v0 * v0 + f[0] * w0 * w0
+    return abs(cx) * math.sqrt(e2 / f[0]) + abs(cv) * math.sqrt(e2)
 
 
 # -- guards ----------------------------------------------------------------------------------------
@@ -1265,6 +1272,8 @@ def table_settling_time(table, ke: float, be: float, xe: float, f_end: float, ba
         f = (row[5], row[6], row[7], row[8], row[9], row[10], row[11])
         w0, v0, length = row[PK_W0], row[PK_V0], t1 - t0
         d = ke * (f[5] - xe)  # force = ke w + be v + d
+        if abs(d - f_end) + energy_reach(f, ke, be, w0, v0) * (1.0 + 1e-12) <= width * (1.0 - 1e-12):
+            continue  # the whole segment stays in the band (no transcendental call needed)
         we, ve = advance(f, w0, v0, length)
         if abs(ke * we + be * ve + d - f_end) > width:
             return t1
