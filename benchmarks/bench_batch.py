@@ -1,4 +1,4 @@
-"""Benchmark: batched exact simulation (``hybrid.batch.simulate_batch``) against a loop of ``simulate``.
+"""Benchmark: batched exact simulation (``hybrid.simulate_batch``) against a loop of ``simulate``.
 
 The paper's 0.5 s mass case (law (39), m_min = 10, m_max = 20; M_d, B_d, ff, K_e, B_e of section
 3.2.1) with every parameter perturbed by up to +-1 % (seeded), so that no two trajectories are the
@@ -23,8 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from hybrid import Environment, Impedance, MassSwitching, Scenario, simulate
-from hybrid.batch import simulate_batch
+from hybrid import Environment, Impedance, MassSwitching, Scenario, simulate, simulate_batch
 
 PROCESSES = 2
 PER_PROCESS = 40_000

@@ -128,9 +128,12 @@ def main() -> None:
               "environment.stiffness": 10.0 ** rng.uniform(4.0, 6.0, N_GRID)}
     values["switching.mass.max"] = values["switching.mass.min"] * rng.uniform(1.0, 5.0, N_GRID)
     simulate_grid(sc, {k: v[:100] for k, v in values.items()})  # warm-up (compiled kernels loaded)
-    start = time.perf_counter()
-    res = simulate_grid(sc, values)
-    t_grid = time.perf_counter() - start
+    grid_times = []
+    for _ in range(3):  # the median of three end-to-end runs
+        start = time.perf_counter()
+        res = simulate_grid(sc, values)
+        grid_times.append(time.perf_counter() - start)
+    t_grid = statistics.median(grid_times)
     ivp_times, ivp_failures = [], 0
     for i in rng.choice(N_GRID, 40, replace=False):  # solve_ivp per trajectory on a random sample
         if len(ivp_times) == 5:

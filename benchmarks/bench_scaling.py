@@ -1,4 +1,4 @@
-"""Benchmark: how the cost of ``hybrid.batch.simulate_batch`` grows with duration, events and batch size.
+"""Benchmark: how the cost of ``hybrid.simulate_batch`` grows with duration, events and batch size.
 
 Three tables on one core, each row with the baseline (a loop of ``hybrid.simulate`` over a sample
 of the same scenarios) measured in the same run:
@@ -25,8 +25,7 @@ import time
 
 import numpy as np
 
-from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Scenario, simulate
-from hybrid.batch import simulate_batch
+from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Scenario, simulate, simulate_batch
 
 N_DURATION = 2_000
 BASELINE_SAMPLE = 200

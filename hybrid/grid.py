@@ -383,20 +383,24 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     cols = validate_columns(base, values)
     P, F = _grid_rows(base, cols.columns, len(cols.valid))
     valid = np.asarray(cols.valid, dtype=bool)
-    OUT = np.full((len(valid), K.NOUT), np.nan)
-    OUT[~valid, K.O_STATUS] = -1.0  # not run
     EV = SG = None
-    idx = np.flatnonzero(valid)
-    if idx.size:
-        sub_out, sub_ev, sub_sg = run_table(np.ascontiguousarray(P[idx]), np.ascontiguousarray(F[idx]),
-                                            max_events=max_events, fast_forward=fast_forward, band=band or 0.0,
-                                            record=record)
-        OUT[idx] = sub_out
-        if record:
-            assert sub_ev is not None and sub_sg is not None
-            EV = np.full((len(valid),) + sub_ev.shape[1:], np.nan)
-            SG = np.full((len(valid),) + sub_sg.shape[1:], np.nan)
-            EV[idx], SG[idx] = sub_ev, sub_sg
+    if valid.all():  # the common case: no copies of the tables
+        OUT, EV, SG = run_table(P, F, max_events=max_events, fast_forward=fast_forward, band=band or 0.0,
+                                record=record)
+    else:
+        OUT = np.full((len(valid), K.NOUT), np.nan)
+        OUT[~valid, K.O_STATUS] = -1.0  # not run
+        idx = np.flatnonzero(valid)
+        if idx.size:
+            sub_out, sub_ev, sub_sg = run_table(np.ascontiguousarray(P[idx]), np.ascontiguousarray(F[idx]),
+                                                max_events=max_events, fast_forward=fast_forward, band=band or 0.0,
+                                                record=record)
+            OUT[idx] = sub_out
+            if record:
+                assert sub_ev is not None and sub_sg is not None
+                EV = np.full((len(valid),) + sub_ev.shape[1:], np.nan)
+                SG = np.full((len(valid),) + sub_sg.shape[1:], np.nan)
+                EV[idx], SG[idx] = sub_ev, sub_sg
     invalid = [""] * len(valid)  # the messages of the invalid rows (the others are "")
     for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):
         invalid[i] = f"invalid: {msg}"
@@ -434,6 +438,6 @@ def _grid_rows(base: Scenario, columns: Mapping[str, np.ndarray], n: int) -> tup
         P[:, K.P_FFMIN] = P[:, K.P_FFMAX] = P[:, K.P_FF]
     if base.stiffness_law is None:
         P[:, K.P_KMIN] = P[:, K.P_KMAX] = P[:, K.P_K]
-    P = np.where(np.isfinite(P), P, 0.0)  # invalid rows are not run
-    return np.ascontiguousarray(P), np.ascontiguousarray(np.repeat(f0[None, :], n, axis=0))
+    P[~np.isfinite(P)] = 0.0  # invalid rows are not run
+    return P, np.ascontiguousarray(np.broadcast_to(f0, (n, f0.size)))
 

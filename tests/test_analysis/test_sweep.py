@@ -144,6 +144,9 @@ def test_grid_rows_are_the_runs_of_their_scenarios() -> None:
         assert res[i].to_dict() == traj.to_dict()
         assert res.first_peak(i) == traj.peaks[0] and res.settling_time[i] == traj.settling_time(0.05)
     assert np.isnan(res.final_force[2:]).all()
+    full = simulate_grid(base, {k: v[:2] for k, v in values.items()}, record=True)  # all valid: no row copies
+    for i in (0, 1):
+        assert full[i].to_dict() == res[i].to_dict() and full.settling_time[i] == res.settling_time[i]
 
 
 # -- the command -------------------------------------------------------------------------------------
