@@ -13,9 +13,12 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 from .automaton import Mode, Surface
 from .flows import AffineFlow
 
-__all__ = ["DEFAULT_MAX_EVENTS", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State", "TrajectoryLike"]
+__all__ = ["DEFAULT_MAX_EVENTS", "MAX_EVENTS_LIMIT", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State",
+           "TrajectoryLike"]
 
 DEFAULT_MAX_EVENTS = 100_000
+MAX_EVENTS_LIMIT = 2**62
+"""The largest ``max_events`` accepted (the kernels count events in 64-bit integers)."""
 
 
 class EventKind(StrEnum):

@@ -87,7 +87,7 @@ from .automaton import Mode, Surface
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .jit import PARALLEL_LOCK
 from .model import Sampling
-from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State
+from .records import DEFAULT_MAX_EVENTS, MAX_EVENTS_LIMIT, Event, EventKind, Peak, State
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -403,8 +403,8 @@ def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS
         Before running, when a mode of the loop in contact is unstable or marginal
         (:func:`sampled_stability`), with the rate above which it is stable.
     """
-    if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
-        raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
+    if isinstance(max_events, bool) or not isinstance(max_events, int) or not 1 <= max_events <= MAX_EVENTS_LIMIT:
+        raise ValueError(f"max_events: expected an integer from 1 to 2**62, got {max_events!r}")
     lp = _Loop(scenario)
     stability = tuple(sampled_stability(scenario))
     _warn_stability(scenario, stability)

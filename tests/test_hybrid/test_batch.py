@@ -19,12 +19,15 @@ from hybrid import (
     HybridModelError,
     Impedance,
     MassSwitching,
+    Sampling,
     Scenario,
     StiffnessSwitching,
     Trajectory,
     load_scenario,
     simulate,
     simulate_batch,
+    simulate_grid,
+    simulate_sampled,
 )
 from hybrid.grid import SURFACES
 
@@ -218,7 +221,7 @@ def test_unsupported_input_raises_one_line() -> None:
 
 def test_settings_are_checked() -> None:
     sc = [paper_scenario()]
-    with pytest.raises(ValueError, match="max_events: expected an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match=r"max_events: expected an integer from 1 to 2\*\*62, got 0"):
         simulate_batch(sc, max_events=0)
     with pytest.raises(ValueError, match='errors: expected "raise" or "record", got \'ignore\''):
         simulate_batch(sc, errors="ignore")
@@ -228,6 +231,19 @@ def test_settings_are_checked() -> None:
         simulate_batch(sc, settling_band=2)
     with pytest.raises(TypeError, match=r"scenarios\[0\]: expected a Scenario, got dict"):
         simulate_batch([{}])
+
+
+def test_a_max_events_beyond_64_bits_is_bad_input() -> None:
+    """Every engine refuses a max_events the kernels cannot count to (it was an OverflowError from numba)."""
+    sc = paper_scenario()
+    sampled = Scenario(sc.impedance, sc.environment, (), 0.01, sampling=Sampling(1000.0, 5.0))
+    runs = (lambda n: simulate(sc, max_events=n), lambda n: simulate_batch([sc], max_events=n),
+            lambda n: simulate_grid(sc, {"impedance.damping": np.array([10.0])}, max_events=n),
+            lambda n: simulate_sampled(sampled, max_events=n))
+    for run in runs:
+        for n in (2**62 + 1, 10**30):
+            with pytest.raises(ValueError, match=rf"max_events: expected an integer from 1 to 2\*\*62, got {n}"):
+                run(n)
 
 
 def test_codes_name_the_surfaces() -> None:
