@@ -140,8 +140,11 @@ def check_output_dir(option: str, value: str, *, overwrite: bool = False) -> Pat
     Raises
     ------
     OutputError
-        For a symbolic link (unless ``overwrite``), a file, or a missing parent.
+        For an empty ``value`` (not the current directory), a symbolic link (unless ``overwrite``),
+        a file, or a missing parent.
     """
+    if not value.strip():
+        raise OutputError(f"{option}: expected a directory, got {value!r}")
     path = Path(value).expanduser()
     if path.is_symlink() and not overwrite:
         raise OutputError(f"{option}: expected a directory, got the symbolic link '{value}' "

@@ -327,6 +327,18 @@ def test_a_symbolic_link_as_the_directory_is_refused(tmp_path: Path, capsys: pyt
     assert not any(real.iterdir())
 
 
+@pytest.mark.parametrize("value", ["", " "])
+@pytest.mark.parametrize("command", DIR_COMMANDS.values(), ids=list(DIR_COMMANDS))
+def test_an_empty_directory_name_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                           monkeypatch: pytest.MonkeyPatch, cheap: dict[str, int],
+                                           command: DirCommand, value: str) -> None:
+    """``--out ''`` is not the current directory (it was: the outputs went there, silently)."""
+    monkeypatch.chdir(tmp_path)
+    code, err = run(capsys, *command.argv(value), "--overwrite")
+    assert_refused(code, err, f"--out: expected a directory, got {value!r}")
+    assert not any(tmp_path.iterdir()) and cheap[command.name] == 0
+
+
 def test_an_output_of_another_command_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture,
                                                  cheap: dict[str, int]) -> None:
     d = tmp_path / "out"
