@@ -391,6 +391,8 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
         OUT = np.full((len(valid), K.NOUT), np.nan)
         OUT[~valid, K.O_STATUS] = -1.0  # not run
         idx = np.flatnonzero(valid)
+        if record:  # no valid row: no events, but recorded (the arrays of run_table for no events)
+            EV, SG = np.full((len(valid), 1, K.NEV), np.nan), np.full((len(valid), 1, K.NSG), np.nan)
         if idx.size:
             sub_out, sub_ev, sub_sg = run_table(np.ascontiguousarray(P[idx]), np.ascontiguousarray(F[idx]),
                                                 max_events=max_events, fast_forward=fast_forward, band=band or 0.0,

@@ -149,6 +149,16 @@ def test_grid_rows_are_the_runs_of_their_scenarios() -> None:
         assert full[i].to_dict() == res[i].to_dict() and full.settling_time[i] == res.settling_time[i]
 
 
+def test_a_grid_of_invalid_rows_is_recorded_when_asked() -> None:
+    """record=True keeps the (empty) event arrays even when no row is valid (they were None: the
+    result said it was one "without its events recorded (record=True)")."""
+    base = load_scenario(ROOT / "examples" / "fig09b_ffmax1200.toml")
+    res = simulate_grid(base, {"environment.stiffness": np.array([-1.0, -2.0])}, record=True)
+    assert all(s.startswith("invalid: environment.stiffness") for s in res.status)
+    assert res.t.shape == (2, 1) and np.isnan(res.t).all() and (res.counts == 0).all()
+    assert (res.kind == -1).all() and np.isnan(res.segment_t0).all()
+
+
 # -- the command -------------------------------------------------------------------------------------
 def test_sweep_command_writes_csv_and_heatmaps(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "out"
