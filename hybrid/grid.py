@@ -407,7 +407,7 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):
         invalid[i] = f"invalid: {msg}"
     doc = base.to_dict()
-    arrays = {key: np.asarray(col) for key, col in values.items()}
+    arrays = {key: np.array(col) for key, col in values.items()}  # a copy: the caller may reuse its arrays
 
     def scenario_of(i: int) -> Scenario:
         """The scenario of row ``i``, built on demand (its document edited at the varied keys)."""

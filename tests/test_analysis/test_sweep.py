@@ -149,6 +149,20 @@ def test_grid_rows_are_the_runs_of_their_scenarios() -> None:
         assert full[i].to_dict() == res[i].to_dict() and full.settling_time[i] == res.settling_time[i]
 
 
+def test_a_grid_result_does_not_follow_the_callers_arrays() -> None:
+    """The rows are the values at the call: a caller that reuses its array afterwards changes
+    neither ``scenario(i)`` nor the runs ``result[i]`` and ``settling_times`` make again (they
+    read the caller's array: another scenario than the one the summary is of)."""
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    damping = np.array([10.0, 2000.0])
+    res = simulate_grid(base, {"impedance.damping": damping})
+    damping[:] = 500.0
+    for i, d in enumerate((10.0, 2000.0)):
+        traj = simulate(res.scenario(i))
+        assert res.scenario(i).impedance.damping == d
+        assert res[i].final.force == res.final_force[i] == traj.final.force
+        assert res.settling_times(0.1)[i] == traj.settling_time(0.1)
+
 def test_a_grid_of_invalid_rows_is_recorded_when_asked() -> None:
     """record=True keeps the (empty) event arrays even when no row is valid (they were None: the
     result said it was one "without its events recorded (record=True)")."""
