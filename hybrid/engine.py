@@ -118,10 +118,20 @@ def status_error(status: int, out: np.ndarray, ev: np.ndarray, max_events: int, 
                              f"{K.MAX_MAGNITUDE:g} (double precision)",
                              f"{names[int(i0)]} = {i1:.3g}, acceleration {i2:.3g}")
     if status == K.E_FREQUENCY:
-        return ScenarioError("environment.stiffness", f"a contact frequency sqrt((K_d + K_e) / M_d) whose half period "
+        return ScenarioError(_fastest_stiffness(sc), f"a contact frequency sqrt((K_d + K_e) / M_d) whose half period "
                              f"exceeds {i1:.3g} s (64 doubles' spacing at t = {i1 / (64.0 * K.EPS):g} s)",
                              f"{i0:.3g} rad/s (half period {math.pi / i0:.3g} s)")
     return HybridModelError(f"the engine stopped with status {status}")
+
+
+def _fastest_stiffness(sc: Scenario) -> str:
+    """The field of the largest stiffness in the fastest oscillation ``sqrt((K_d + K_e) / M_d)``
+    (the ``K_d`` of :func:`hybrid.kernel.check_magnitudes`: the impedance's, or law (52)'s max)."""
+    law = sc.stiffness_law
+    k_d, field = sc.impedance.stiffness, "impedance.stiffness"
+    if law is not None and law.k_max > k_d:
+        k_d, field = law.k_max, "switching.stiffness.max"
+    return field if k_d > sc.environment.stiffness else "environment.stiffness"
 
 
 def _surface(code: int) -> str:

@@ -171,3 +171,21 @@ def test_an_oscillation_below_double_precision_is_refused_not_simulated() -> Non
         simulate(sc)
     assert time.perf_counter() - start < 1.0
     simulate(Scenario(Impedance(1e-3, 0.1, 0.0, 1.0), Environment(1e9, 0.1, 0.0), (), 1e-3))  # 1e6 rad/s: fine
+
+
+@pytest.mark.parametrize("stiffness,law,field", [
+    (0.0, None, "environment.stiffness"),
+    (1e300, None, "impedance.stiffness"),
+    (0.0, (0.0, 1e300), "switching.stiffness.max"),
+])
+def test_an_unresolvable_oscillation_names_the_stiffness_that_makes_it(stiffness: float, law: tuple | None,
+                                                                        field: str) -> None:
+    """The error names the largest stiffness of sqrt((K_d + K_e) / M_d) (it named environment.stiffness
+    when K_d or law (52)'s max was the one)."""
+    from hybrid import Environment, Impedance, Scenario, ScenarioError, StiffnessSwitching, simulate
+
+    laws = () if law is None else (StiffnessSwitching(*law),)
+    sc = Scenario(Impedance(10.0, 10.0, stiffness, 1000.0), Environment(1e300 if field.startswith("env") else 1e5,
+                                                                        10.0, 0.0), laws, 0.5)
+    with pytest.raises(ScenarioError, match=rf"^{field}: expected a contact frequency .* half period"):
+        simulate(sc)
