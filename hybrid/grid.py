@@ -182,7 +182,7 @@ class BatchResult:
 
     # -- records of one run ----------------------------------------------------------------------
     def _arrays(self, i: int) -> RunArrays:
-        if self.EV is not None and self.SG is not None:
+        if self.EV is not None and self.SG is not None and not self.status[i].startswith("invalid: "):
             ne, ns = int(self.OUT[i, K.O_NEV]), int(self.OUT[i, K.O_NSG])
             return RunArrays(self.P[i], self.F[i], self.EV[i, :ne], self.SG[i, :ns], self.OUT[i])
         from .engine import run_scenario

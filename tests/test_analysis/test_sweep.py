@@ -171,6 +171,9 @@ def test_a_grid_of_invalid_rows_is_recorded_when_asked() -> None:
     assert all(s.startswith("invalid: environment.stiffness") for s in res.status)
     assert res.t.shape == (2, 1) and np.isnan(res.t).all() and (res.counts == 0).all()
     assert (res.kind == -1).all() and np.isnan(res.segment_t0).all()
+    for i in (0, 1):  # the records of a row that is not a scenario: its error, as without record
+        with pytest.raises(ScenarioError, match=r"^environment.stiffness: expected a finite number >= 0"):
+            res.events(i)
 
 
 # -- the command -------------------------------------------------------------------------------------
