@@ -716,8 +716,10 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         Without ``sampling`` or ``noise``, or on invalid ``seeds`` / ``record_every``.
     """
     seeds = _check_seeds(seeds)
-    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
-        raise ScenarioError("record_every", "an integer >= 1", record_every)
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or not 1 <= record_every <= MAX_EVENTS_LIMIT:
+        raise ScenarioError("record_every", "an integer from 1 to 2**62", record_every)
+    if progress is not None and not callable(progress):
+        raise ScenarioError("progress", "a function progress(done, total), or None", type(progress).__name__)
     lp = _Loop(scenario)
     if scenario.noise is None:
         raise ScenarioError("noise", "a noise table (the Monte Carlo draws one noise stream per seed)",

@@ -156,8 +156,11 @@ def test_monte_carlo_validation() -> None:
         noise_monte_carlo(sc, [])
     with pytest.raises(ScenarioError, match="seeds: expected integers >= 0"):
         noise_monte_carlo(sc, [1, -2])
-    with pytest.raises(ScenarioError, match="record_every: expected an integer >= 1"):
-        noise_monte_carlo(sc, [1], record_every=0)
+    for every in (0, 10**30):  # 10**30 was numba's OverflowError
+        with pytest.raises(ScenarioError, match=rf"record_every: expected an integer from 1 to 2\*\*62, got {every}"):
+            noise_monte_carlo(sc, [1], record_every=every)
+    with pytest.raises(ScenarioError, match="progress: expected a function progress"):  # was a TypeError after a chunk
+        noise_monte_carlo(sc, [1], progress=3)
     with pytest.raises(ScenarioError, match="noise: expected a noise table"):
         noise_monte_carlo(replace(sc, noise=None), [1])
     with pytest.raises(ScenarioError, match="simulation.sample_rate: expected a sample rate"):
