@@ -29,7 +29,7 @@ from .engine import (
     status_error,
 )
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .records import DEFAULT_MAX_EVENTS, Event, Peak, SlidingMode, State
+from .records import DEFAULT_MAX_EVENTS, MAX_EVENTS_LIMIT, Event, Peak, SlidingMode, State
 from .rows import scenario_row
 from .scenario import Scenario, edit_document, scenario_from_dict
 from .sliding import EQUATIONS
@@ -182,7 +182,7 @@ class BatchResult:
 
     # -- records of one run ----------------------------------------------------------------------
     def _arrays(self, i: int) -> RunArrays:
-        if self.EV is not None and self.SG is not None:
+        if self.EV is not None and self.SG is not None and not self.status[i].startswith("invalid: "):
             ne, ns = int(self.OUT[i, K.O_NEV]), int(self.OUT[i, K.O_NSG])
             return RunArrays(self.P[i], self.F[i], self.EV[i, :ne], self.SG[i, :ns], self.OUT[i])
         from .engine import run_scenario
@@ -251,8 +251,8 @@ class BatchResult:
 
 
 def _check_settings(max_events: Any, errors: Any, flags: Mapping[str, Any]) -> None:
-    if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
-        raise ValueError(f"max_events: expected an integer >= 1, got {max_events!r}")
+    if isinstance(max_events, bool) or not isinstance(max_events, int) or not 1 <= max_events <= MAX_EVENTS_LIMIT:
+        raise ValueError(f"max_events: expected an integer from 1 to 2**62, got {max_events!r}")
     if errors not in ("raise", "record"):
         raise ValueError(f'errors: expected "raise" or "record", got {errors!r}')
     for name, value in flags.items():
@@ -391,6 +391,8 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
         OUT = np.full((len(valid), K.NOUT), np.nan)
         OUT[~valid, K.O_STATUS] = -1.0  # not run
         idx = np.flatnonzero(valid)
+        if record:  # no valid row: no events, but recorded (the arrays of run_table for no events)
+            EV, SG = np.full((len(valid), 1, K.NEV), np.nan), np.full((len(valid), 1, K.NSG), np.nan)
         if idx.size:
             sub_out, sub_ev, sub_sg = run_table(np.ascontiguousarray(P[idx]), np.ascontiguousarray(F[idx]),
                                                 max_events=max_events, fast_forward=fast_forward, band=band or 0.0,
@@ -405,7 +407,7 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):
         invalid[i] = f"invalid: {msg}"
     doc = base.to_dict()
-    arrays = {key: np.asarray(col) for key, col in values.items()}
+    arrays = {key: np.array(col) for key, col in values.items()}  # a copy: the caller may reuse its arrays
 
     def scenario_of(i: int) -> Scenario:
         """The scenario of row ``i``, built on demand (its document edited at the varied keys)."""

@@ -149,6 +149,33 @@ def test_grid_rows_are_the_runs_of_their_scenarios() -> None:
         assert full[i].to_dict() == res[i].to_dict() and full.settling_time[i] == res.settling_time[i]
 
 
+def test_a_grid_result_does_not_follow_the_callers_arrays() -> None:
+    """The rows are the values at the call: a caller that reuses its array afterwards changes
+    neither ``scenario(i)`` nor the runs ``result[i]`` and ``settling_times`` make again (they
+    read the caller's array: another scenario than the one the summary is of)."""
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    damping = np.array([10.0, 2000.0])
+    res = simulate_grid(base, {"impedance.damping": damping})
+    damping[:] = 500.0
+    for i, d in enumerate((10.0, 2000.0)):
+        traj = simulate(res.scenario(i))
+        assert res.scenario(i).impedance.damping == d
+        assert res[i].final.force == res.final_force[i] == traj.final.force
+        assert res.settling_times(0.1)[i] == traj.settling_time(0.1)
+
+def test_a_grid_of_invalid_rows_is_recorded_when_asked() -> None:
+    """record=True keeps the (empty) event arrays even when no row is valid (they were None: the
+    result said it was one "without its events recorded (record=True)")."""
+    base = load_scenario(ROOT / "examples" / "fig09b_ffmax1200.toml")
+    res = simulate_grid(base, {"environment.stiffness": np.array([-1.0, -2.0])}, record=True)
+    assert all(s.startswith("invalid: environment.stiffness") for s in res.status)
+    assert res.t.shape == (2, 1) and np.isnan(res.t).all() and (res.counts == 0).all()
+    assert (res.kind == -1).all() and np.isnan(res.segment_t0).all()
+    for i in (0, 1):  # the records of a row that is not a scenario: its error, as without record
+        with pytest.raises(ScenarioError, match=r"^environment.stiffness: expected a finite number >= 0"):
+            res.events(i)
+
+
 # -- the command -------------------------------------------------------------------------------------
 def test_sweep_command_writes_csv_and_heatmaps(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "out"
