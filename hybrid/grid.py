@@ -29,7 +29,7 @@ from .engine import (
     status_error,
 )
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .records import DEFAULT_MAX_EVENTS, MAX_EVENTS_LIMIT, Event, Peak, SlidingMode, State
+from .records import DEFAULT_MAX_EVENTS, Event, Peak, SlidingMode, State, check_count
 from .rows import scenario_row
 from .scenario import Scenario, edit_document, scenario_from_dict
 from .sliding import EQUATIONS
@@ -251,8 +251,7 @@ class BatchResult:
 
 
 def _check_settings(max_events: Any, errors: Any, flags: Mapping[str, Any]) -> None:
-    if isinstance(max_events, bool) or not isinstance(max_events, int) or not 1 <= max_events <= MAX_EVENTS_LIMIT:
-        raise ValueError(f"max_events: expected an integer from 1 to 2**62, got {max_events!r}")
+    check_count("max_events", max_events)
     if errors not in ("raise", "record"):
         raise ValueError(f'errors: expected "raise" or "record", got {errors!r}')
     for name, value in flags.items():

@@ -11,14 +11,24 @@ from enum import StrEnum
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 from .automaton import Mode, Surface
+from .errors import ScenarioError
 from .flows import AffineFlow
 
 __all__ = ["DEFAULT_MAX_EVENTS", "MAX_EVENTS_LIMIT", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State",
-           "TrajectoryLike"]
+           "TrajectoryLike", "check_count"]
 
 DEFAULT_MAX_EVENTS = 100_000
 MAX_EVENTS_LIMIT = 2**62
-"""The largest ``max_events`` accepted (the kernels count events in 64-bit integers)."""
+"""The largest count accepted (``max_events``, ``record_every``: the kernels count in 64-bit integers)."""
+
+
+def check_count(name: str, value: Any) -> int:
+    """``value`` if it is an integer from 1 to :data:`MAX_EVENTS_LIMIT` (``max_events`` of every
+    engine, ``record_every`` of the Monte Carlo); otherwise a :class:`~hybrid.ScenarioError` (a
+    :class:`ValueError`) naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_EVENTS_LIMIT:
+        raise ScenarioError(name, "an integer from 1 to 2**62", value)
+    return value
 
 
 class EventKind(StrEnum):

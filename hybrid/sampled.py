@@ -87,7 +87,7 @@ from .automaton import Mode, Surface
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .jit import PARALLEL_LOCK
 from .model import Sampling
-from .records import DEFAULT_MAX_EVENTS, MAX_EVENTS_LIMIT, Event, EventKind, Peak, State
+from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State, check_count
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -403,8 +403,7 @@ def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS
         Before running, when a mode of the loop in contact is unstable or marginal
         (:func:`sampled_stability`), with the rate above which it is stable.
     """
-    if isinstance(max_events, bool) or not isinstance(max_events, int) or not 1 <= max_events <= MAX_EVENTS_LIMIT:
-        raise ValueError(f"max_events: expected an integer from 1 to 2**62, got {max_events!r}")
+    check_count("max_events", max_events)
     lp = _Loop(scenario)
     stability = tuple(sampled_stability(scenario))
     _warn_stability(scenario, stability)
@@ -716,8 +715,7 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         Without ``sampling`` or ``noise``, or on invalid ``seeds`` / ``record_every``.
     """
     seeds = _check_seeds(seeds)
-    if isinstance(record_every, bool) or not isinstance(record_every, int) or not 1 <= record_every <= MAX_EVENTS_LIMIT:
-        raise ScenarioError("record_every", "an integer from 1 to 2**62", record_every)
+    check_count("record_every", record_every)
     if progress is not None and not callable(progress):
         raise ScenarioError("progress", "a function progress(done, total), or None", type(progress).__name__)
     lp = _Loop(scenario)

@@ -32,7 +32,7 @@ from .engine import (
     sliding_mode_of,
     status_error,
 )
-from .records import DEFAULT_MAX_EVENTS, MAX_EVENTS_LIMIT, Event, Peak, Segment, SlidingMode, State
+from .records import DEFAULT_MAX_EVENTS, Event, Peak, Segment, SlidingMode, State, check_count
 from .rows import scenario_row
 from .scenario import Scenario
 
@@ -181,8 +181,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     if isinstance(system, Scenario) and system.sampling is not None:
         from .sampled import simulate_sampled
         return simulate_sampled(system, max_events=max_events)
-    if isinstance(max_events, bool) or not isinstance(max_events, int) or not 1 <= max_events <= MAX_EVENTS_LIMIT:
-        raise ValueError(f"max_events: expected an integer from 1 to 2**62, got {max_events!r}")
+    check_count("max_events", max_events)
     if not isinstance(fast_forward, bool):
         raise ValueError(f"fast_forward: expected True or False, got {fast_forward!r}")
     auto = system if isinstance(system, HybridAutomaton) else automaton_for(system)
