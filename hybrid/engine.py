@@ -126,11 +126,10 @@ def status_error(status: int, out: np.ndarray, ev: np.ndarray, max_events: int, 
 
 def _fastest_stiffness(sc: Scenario) -> str:
     """The field of the largest stiffness in the fastest oscillation ``sqrt((K_d + K_e) / M_d)``
-    (the ``K_d`` of :func:`hybrid.kernel.check_magnitudes`: the impedance's, or law (52)'s max)."""
+    (the ``K_d`` of :func:`hybrid.kernel.check_magnitudes`: law (52)'s max, or the impedance's)."""
     law = sc.stiffness_law
-    k_d, field = sc.impedance.stiffness, "impedance.stiffness"
-    if law is not None and law.k_max > k_d:
-        k_d, field = law.k_max, "switching.stiffness.max"
+    k_d, field = (sc.impedance.stiffness, "impedance.stiffness") if law is None else (law.k_max,
+                                                                                       "switching.stiffness.max")
     return field if k_d > sc.environment.stiffness else "environment.stiffness"
 
 

@@ -998,8 +998,10 @@ def check_magnitudes(p, fl, out) -> int:
     """Every term of the dynamics at the start representable with room to spare, and the fastest
     oscillation resolvable at the end time (``hybrid.simulate.check_magnitudes`` words the errors)."""
     x, v = p[P_X0], p[P_V0]
-    m_lo = min(p[P_M], p[P_MMIN]) if fl[F_MASS] else p[P_M]
-    terms = (p[P_KE] * abs(x - p[P_XE]), p[P_K] * abs(x), (p[P_B] + p[P_BE]) * abs(v), abs(p[P_FF]), abs(x),
+    # the masses and stiffnesses the run uses: a law's replace the impedance's
+    m_lo = p[P_MMIN] if fl[F_MASS] else p[P_M]
+    k_d = p[P_KMAX] if fl[F_STIFF] else p[P_K]
+    terms = (p[P_KE] * abs(x - p[P_XE]), k_d * abs(x), (p[P_B] + p[P_BE]) * abs(v), abs(p[P_FF]), abs(x),
              abs(v), p[P_KE] * abs(p[P_XE]))
     force = 0.0
     worst = 0
@@ -1014,7 +1016,6 @@ def check_magnitudes(p, fl, out) -> int:
     if not ok:
         out[O_I0], out[O_I1], out[O_I2] = worst, terms[worst], acc
         return E_MAGNITUDE
-    k_d = max(p[P_K], p[P_KMAX] if fl[F_STIFF] else 0.0)
     w_max = math.sqrt((k_d + p[P_KE]) / m_lo)
     resolution = 64.0 * EPS * p[P_T]
     if w_max > 0.0 and not PI / w_max > resolution:

@@ -263,3 +263,17 @@ def test_magnitudes_beyond_double_precision_are_bad_input_as_in_simulate() -> No
     assert res.status == (str(err.value), "ok")
     with pytest.raises(ScenarioError, match="double precision"):
         simulate_batch([big])
+
+
+def test_the_magnitude_check_sees_only_the_parameters_the_run_uses() -> None:
+    """Under law (39) the impedance's mass is replaced (and under law (52) its stiffness): a value of it
+    at the end of double precision changes nothing, while the same value in the law is refused."""
+    from hybrid import ScenarioError, StiffnessSwitching
+
+    law = (MassSwitching(10.0, 20.0), StiffnessSwitching(0.0, 100.0))
+    used = paper_scenario(*law)
+    unused = Scenario(Impedance(1e-300, 10.0, 1e300, 1000.0), used.environment, law, used.duration)
+    assert simulate(unused).events == simulate(used).events
+    assert simulate_batch([unused]).status == ("ok",)
+    with pytest.raises(ScenarioError, match="double precision"):
+        simulate(Scenario(used.impedance, used.environment, (MassSwitching(1e-300, 20.0), law[1]), used.duration))
