@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import collections
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -167,12 +168,27 @@ def run_table(P: np.ndarray, F: np.ndarray, *, max_events: int, fast_forward: bo
         return OUT, None, None
     E = max(1, int(np.nanmax(OUT[:, K.O_NEV], initial=0)))
     S = max(1, int(np.nanmax(OUT[:, K.O_NSG], initial=0)))
+    _check_record_memory(n, E, S)
     EV = np.full((n, E, K.NEV), np.nan)
     SG = np.full((n, S, K.NSG), np.nan)
     OUT2 = np.empty_like(OUT)
     with PARALLEL_LOCK:
         K.run_rows(P, F, max_events, fast_forward, E, S, band, True, EV, SG, OUT2)
     return OUT2, EV, SG
+
+
+def _check_record_memory(n: int, events: int, segments: int) -> None:
+    """Refuse, with what to do instead, padded tables (every run as wide as the longest) larger than
+    the memory available."""
+    need = 8 * n * (events * K.NEV + segments * K.NSG)
+    try:
+        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # no such query on this system: let numpy try
+        return
+    if need > free:
+        raise MemoryError(f"record=True: the event and segment tables of {n} runs, each as long as the longest "
+                          f"({events} events), need {need / 2**30:.3g} GiB, more than the {free / 2**30:.3g} GiB "
+                          "available; pass record=False (the summaries) and rebuild the runs you need with result[i]")
 
 
 # -- records from the arrays -----------------------------------------------------------------------

@@ -277,3 +277,17 @@ def test_the_magnitude_check_sees_only_the_parameters_the_run_uses() -> None:
     assert simulate_batch([unused]).status == ("ok",)
     with pytest.raises(ScenarioError, match="double precision"):
         simulate(Scenario(used.impedance, used.environment, (MassSwitching(1e-300, 20.0), law[1]), used.duration))
+
+
+def test_recorded_tables_beyond_the_memory_available_are_refused_with_the_way_out(monkeypatch) -> None:
+    """record=True pads every run to the longest: tables that do not fit are refused before they are
+    allocated, with the size and what to pass instead (not numpy's bare MemoryError)."""
+    import hybrid.engine
+
+    sc = paper_scenario(MassSwitching(10.0, 20.0))
+    events = len(simulate(sc).events)
+    monkeypatch.setattr(hybrid.engine.os, "sysconf", lambda name: 1 if name == "SC_AVPHYS_PAGES" else 4096)
+    with pytest.raises(MemoryError, match=rf"record=True: .* 2 runs, each as long as the longest \({events} events\)"
+                                          r".*pass record=False"):
+        simulate_batch([sc, sc])
+    assert simulate_batch([sc, sc], record=False).ok.all()  # the summaries need no padded tables
