@@ -19,7 +19,7 @@ from . import kernel as K
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .flows import AffineFlow
 from .jit import PARALLEL_LOCK
-from .records import Event, EventKind, Peak, Segment, SlidingMode
+from .records import Event, EventKind, Peak, Segment, SlidingMode, check_band
 from .rows import scenario_row
 from .scenario import Scenario
 from .sliding import EQUATIONS
@@ -247,6 +247,5 @@ def peaks_of(run: RunArrays) -> tuple[Peak, ...]:
 
 def settling_of(run: RunArrays, band: float) -> float:
     """The exact settling time of a run (:func:`hybrid.kernel.settling_time`, the one definition)."""
-    if not (isinstance(band, int | float) and not isinstance(band, bool) and 0.0 < band < 1.0):
-        raise ValueError(f"band: expected a number in (0, 1), got {band!r}")
+    band = check_band("band", band)
     return float(K.settling_time(run.p, run.flags, run.sg, len(run.sg), float(run.out[K.O_FT]), float(band)))

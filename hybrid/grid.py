@@ -29,7 +29,7 @@ from .engine import (
     status_error,
 )
 from .errors import EventLimitError, HybridModelError, ScenarioError
-from .records import DEFAULT_MAX_EVENTS, Event, Peak, SlidingMode, State, check_count
+from .records import DEFAULT_MAX_EVENTS, Event, Peak, SlidingMode, State, check_band, check_count
 from .rows import scenario_row
 from .scenario import Scenario, edit_document, scenario_from_dict
 from .sliding import EQUATIONS
@@ -221,8 +221,7 @@ class BatchResult:
         """The exact settling time of every run (:func:`hybrid.kernel.settling_time`, the one
         definition): the last time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0`` or
         the run failed."""
-        if not (isinstance(band, int | float) and not isinstance(band, bool) and 0.0 < band < 1.0):
-            raise ValueError(f"band: expected a number in (0, 1), got {band!r}")
+        band = check_band("band", band)
         if self.settling_band is not None and float(band) == self.settling_band:
             return self.OUT[:, K.O_SETTLE].copy()
         out = np.full(len(self), np.nan)
@@ -250,13 +249,15 @@ class BatchResult:
                      float(self.OUT[i, K.O_FT]))
 
 
-def _check_settings(max_events: Any, errors: Any, flags: Mapping[str, Any]) -> None:
-    check_count("max_events", max_events)
+def _check_settings(max_events: Any, errors: Any, flags: Mapping[str, Any]) -> int:
+    """The settings of a batch checked; returns ``max_events`` as an ``int``."""
+    max_events = check_count("max_events", max_events)
     if errors not in ("raise", "record"):
         raise ValueError(f'errors: expected "raise" or "record", got {errors!r}')
     for name, value in flags.items():
         if not isinstance(value, bool):
             raise ValueError(f"{name}: expected True or False, got {value!r}")
+    return max_events
 
 
 def _statuses(OUT: np.ndarray, EV: np.ndarray | None, max_events: int, errors: str,
@@ -319,7 +320,8 @@ def simulate_batch(scenarios: Sequence[Scenario], *, max_events: int = DEFAULT_M
     TypeError
         If an element is not a :class:`~hybrid.Scenario`.
     """
-    _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record, "extrema": extrema})
+    max_events = _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record,
+                                                      "extrema": extrema})
     scs = tuple(scenarios)
     if not scs:
         raise ValueError("scenarios: expected at least one Scenario, got an empty sequence")
@@ -340,11 +342,7 @@ def simulate_batch(scenarios: Sequence[Scenario], *, max_events: int = DEFAULT_M
 
 
 def _band(settling_band: Any) -> float | None:
-    if settling_band is None:
-        return None
-    if isinstance(settling_band, bool) or not isinstance(settling_band, int | float) or not 0.0 < settling_band < 1.0:
-        raise ValueError(f"settling_band: expected a number in (0, 1), got {settling_band!r}")
-    return float(settling_band)
+    return None if settling_band is None else check_band("settling_band", settling_band)
 
 
 def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_events: int = DEFAULT_MAX_EVENTS,
@@ -372,7 +370,7 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     """
     from .rules import validate_columns
 
-    _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record})
+    max_events = _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record})
     if not isinstance(base, Scenario):
         raise TypeError(f"base: expected a Scenario, got {type(base).__name__}")
     if base.sampling is not None:

@@ -6,6 +6,7 @@ the batch engine and the arm; they hold data and know their JSON form, nothing e
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any, NamedTuple, Protocol, runtime_checkable
@@ -15,7 +16,7 @@ from .errors import ScenarioError
 from .flows import AffineFlow
 
 __all__ = ["DEFAULT_MAX_EVENTS", "MAX_EVENTS_LIMIT", "Event", "EventKind", "Peak", "Segment", "SlidingMode", "State",
-           "TrajectoryLike", "check_count"]
+           "TrajectoryLike", "check_band", "check_count"]
 
 DEFAULT_MAX_EVENTS = 100_000
 MAX_EVENTS_LIMIT = 2**62
@@ -23,12 +24,20 @@ MAX_EVENTS_LIMIT = 2**62
 
 
 def check_count(name: str, value: Any) -> int:
-    """``value`` if it is an integer from 1 to :data:`MAX_EVENTS_LIMIT` (``max_events`` of every
-    engine, ``record_every`` of the Monte Carlo); otherwise a :class:`~hybrid.ScenarioError` (a
-    :class:`ValueError`) naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_EVENTS_LIMIT:
-        raise ScenarioError(name, "an integer from 1 to 2**62", value)
-    return value
+    """``value`` as an ``int`` if it is an integer (numpy's included) from 1 to :data:`MAX_EVENTS_LIMIT`
+    (``max_events`` of every engine, ``record_every`` of the Monte Carlo); otherwise a
+    :class:`~hybrid.ScenarioError` (a :class:`ValueError`) naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 1 <= value <= MAX_EVENTS_LIMIT:
+        raise ScenarioError(name, "an integer from 1 to 2**62", repr(value))
+    return int(value)
+
+
+def check_band(name: str, value: Any) -> float:
+    """``value`` as a ``float`` if it is a real number (numpy's included) in (0, 1): the relative band
+    of a settling time; otherwise a :class:`~hybrid.ScenarioError` (a :class:`ValueError`) naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0.0 < value < 1.0:
+        raise ScenarioError(name, "a number in (0, 1)", repr(value))
+    return float(value)
 
 
 class EventKind(StrEnum):

@@ -87,7 +87,7 @@ from .automaton import Mode, Surface
 from .errors import EventLimitError, HybridModelError, ScenarioError
 from .jit import PARALLEL_LOCK
 from .model import Sampling
-from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State, check_count
+from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State, check_band, check_count
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -403,7 +403,7 @@ def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS
         Before running, when a mode of the loop in contact is unstable or marginal
         (:func:`sampled_stability`), with the rate above which it is stable.
     """
-    check_count("max_events", max_events)
+    max_events = check_count("max_events", max_events)
     lp = _Loop(scenario)
     stability = tuple(sampled_stability(scenario))
     _warn_stability(scenario, stability)
@@ -599,8 +599,7 @@ class SampledTrajectory:
     def settling_time(self, band: float = 0.05) -> float:
         """The exact settling time (:func:`hybrid.kernel.table_settling_time`, the one definition):
         the last time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0``."""
-        if not (isinstance(band, int | float) and not isinstance(band, bool) and 0.0 < band < 1.0):
-            raise ValueError(f"band: expected a number in (0, 1), got {band!r}")
+        band = check_band("band", band)
         lp = _Loop(self.scenario)
         return float(E.table_settling_time(self._peak_table, lp.ke, lp.be, 0.0, float(self.final.force), float(band)))
 
@@ -715,7 +714,7 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         Without ``sampling`` or ``noise``, or on invalid ``seeds`` / ``record_every``.
     """
     seeds = _check_seeds(seeds)
-    check_count("record_every", record_every)
+    record_every = check_count("record_every", record_every)
     if progress is not None and not callable(progress):
         raise ScenarioError("progress", "a function progress(done, total), or None", type(progress).__name__)
     lp = _Loop(scenario)

@@ -181,7 +181,7 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     if isinstance(system, Scenario) and system.sampling is not None:
         from .sampled import simulate_sampled
         return simulate_sampled(system, max_events=max_events)
-    check_count("max_events", max_events)
+    max_events = check_count("max_events", max_events)
     if not isinstance(fast_forward, bool):
         raise ValueError(f"fast_forward: expected True or False, got {fast_forward!r}")
     auto = system if isinstance(system, HybridAutomaton) else automaton_for(system)

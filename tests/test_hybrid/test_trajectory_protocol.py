@@ -112,3 +112,22 @@ def test_largest_dense_force_is_a_reported_peak(results: dict[str, object]) -> N
         top = max(p.force for p in traj.peaks)
         assert top >= f.max() - 1e-9
         assert top <= f.max() * (1 + 1e-3)
+
+
+@pytest.mark.parametrize("name", ["simulate", "sampled", "grid row"])
+def test_one_band_check_on_every_result(results: dict[str, object], name: str) -> None:
+    """numpy's numbers are numbers; anything else is named as given (a string stays quoted)."""
+    traj = results[name]
+    assert traj.settling_time(np.float32(0.25)) == traj.settling_time(float(np.float32(0.25)))
+    for bad, shown in ((1.5, "1.5"), (True, "True"), ("0.1", "'0.1'"), (float("nan"), "nan"), (0.0, "0.0")):
+        with pytest.raises(ValueError, match=rf"^band: expected a number in \(0, 1\), got {shown}$"):
+            traj.settling_time(bad)
+
+
+def test_counts_accept_numpy_integers_and_name_the_rest() -> None:
+    sc = paper_scenario(MassSwitching(1.0, 10.0), duration=0.3)
+    assert simulate(sc, max_events=np.int64(500)).events == simulate(sc, max_events=500).events
+    assert simulate_grid(sc, {"impedance.damping": np.array([10.0])}, max_events=np.uint16(500)).ok.all()
+    for bad, shown in ((0, "0"), (2.0, "2.0"), ("9", "'9'"), (2**63, str(2**63))):
+        with pytest.raises(ValueError, match=rf"^max_events: expected an integer from 1 to 2\*\*62, got {shown}$"):
+            simulate(sc, max_events=bad)
