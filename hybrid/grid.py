@@ -358,7 +358,8 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
         Dotted scenario keys, as ``impswitch sweep --vary`` takes them (``impedance.mass``,
         ``environment.stiffness``, ``switching.mass.max``, ...), each with an array of N values.
     max_events, fast_forward, errors, record
-        As :func:`simulate_batch` (``errors`` defaults to ``"record"``).
+        As :func:`simulate_batch` (``errors`` defaults to ``"record"``; with ``"raise"`` an invalid
+        row raises its :class:`~hybrid.ScenarioError` before anything runs).
     settling_band
         The band of the exact settling time computed in the run (``None``: none).
 
@@ -377,7 +378,19 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
         raise ValueError("base: expected a scenario without simulation.sample_rate (the exact engine), got one at "
                          f"{base.sampling.rate:g} Hz")
     band = _band(settling_band)
+    _refuse_replaced(base, values)
     cols = validate_columns(base, values)
+    if len(cols.valid) == 0:
+        raise ValueError("values: expected columns of at least one value, got columns of length 0")
+    doc = base.to_dict()
+    arrays = {key: np.array(col) for key, col in values.items()}  # a copy: the caller may reuse its arrays
+
+    def scenario_of(i: int) -> Scenario:
+        """The scenario of row ``i``, built on demand (its document edited at the varied keys)."""
+        return scenario_from_dict(edit_document(doc, {key: col[i].item() for key, col in arrays.items()}))
+
+    if errors == "raise" and cols.invalid.size:
+        scenario_of(int(cols.invalid[0]))  # raises the ScenarioError of the first invalid row
     P, F = _grid_rows(base, cols.columns, len(cols.valid))
     valid = np.asarray(cols.valid, dtype=bool)
     EV = SG = None
@@ -403,15 +416,24 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     invalid = [""] * len(valid)  # the messages of the invalid rows (the others are "")
     for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):
         invalid[i] = f"invalid: {msg}"
-    doc = base.to_dict()
-    arrays = {key: np.array(col) for key, col in values.items()}  # a copy: the caller may reuse its arrays
-
-    def scenario_of(i: int) -> Scenario:
-        """The scenario of row ``i``, built on demand (its document edited at the varied keys)."""
-        return scenario_from_dict(edit_document(doc, {key: col[i].item() for key, col in arrays.items()}))
-
     status = _statuses(OUT, EV, max_events, errors, scenario_of, invalid)
     return BatchResult(P, F, OUT, status, scenario_of, EV, SG, band, max_events, fast_forward)
+
+
+_REPLACED_BY = {"impedance.mass": ("mass_law", "law (39)", "switching.mass.min or switching.mass.max"),
+                "impedance.stiffness": ("stiffness_law", "law (52)",
+                                        "switching.stiffness.min or switching.stiffness.max")}
+
+
+def _refuse_replaced(base: Scenario, values: Mapping[str, Any]) -> None:
+    """A column of a parameter the run does not use (a law of the base replaces it) would give rows
+    that differ only in name: refused, with the keys to vary instead."""
+    if not isinstance(values, Mapping):
+        return  # validate_columns names the type
+    for key, (law, name, instead) in _REPLACED_BY.items():
+        if key in values and getattr(base, law) is not None:
+            raise ScenarioError(key, "a parameter the run uses", f"one that {name} of the base scenario replaces",
+                                f"vary {instead}")
 
 
 _COLUMN_OF = {"impedance.mass": K.P_M, "impedance.damping": K.P_B, "impedance.stiffness": K.P_K,

@@ -6,6 +6,7 @@ import argparse
 import csv
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import NoReturn
 
@@ -22,7 +23,16 @@ from analysis.sweep import (
     sweep,
 )
 from analysis.sweep_cmd import add_sweep_parser
-from hybrid import MassSwitching, Scenario, ScenarioError, load_scenario, simulate, simulate_batch, simulate_grid
+from hybrid import (
+    MassSwitching,
+    Scenario,
+    ScenarioError,
+    StiffnessSwitching,
+    load_scenario,
+    simulate,
+    simulate_batch,
+    simulate_grid,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 FF = ROOT / "examples" / "fig09b_ffmax1200.toml"
@@ -144,6 +154,14 @@ def test_grid_rows_are_the_runs_of_their_scenarios() -> None:
         assert res[i].to_dict() == traj.to_dict()
         assert res.first_peak(i) == traj.peaks[0] and res.settling_time[i] == traj.settling_time(0.05)
     assert np.isnan(res.final_force[2:]).all()
+    with pytest.raises(ScenarioError, match=r"^environment.stiffness: expected a finite number >= 0, got -1.0$"):
+        simulate_grid(base, {k: v[3:] for k, v in values.items()}, errors="raise")
+    with pytest.raises(ValueError, match="values: expected columns of at least one value"):
+        simulate_grid(base, {k: v[:0] for k, v in values.items()})
+    with pytest.raises(ScenarioError, match=r"^impedance.stiffness: expected a parameter the run uses, got one that "
+                                            r"law \(52\) of the base scenario replaces \(vary switching.stiffness.min"):
+        simulate_grid(replace(base, switching=base.switching + (StiffnessSwitching(0.0, 10.0),)),
+                      {"impedance.stiffness": np.array([1.0])})
     full = simulate_grid(base, {k: v[:2] for k, v in values.items()}, record=True)  # all valid: no row copies
     for i in (0, 1):
         assert full[i].to_dict() == res[i].to_dict() and full.settling_time[i] == res.settling_time[i]
