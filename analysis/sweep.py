@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hybrid.errors import ScenarioError
+from hybrid.rules import FIELDS
 from hybrid.scenario import Scenario, scenario_from_dict
 
 from .progress import progress_bar
@@ -166,6 +167,9 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
     if not sep or not key:
         raise ValueError(f"--vary: expected KEY=START:STOP:NUM, got '{text}'")
     leaves = _numeric_leaves(base)
+    if key not in leaves and key in FIELDS:
+        raise ValueError(f"--vary: expected a numeric key of the base scenario, got '{key}', a field the base "
+                         f"scenario does not have (add its table to the scenario file)")
     if key not in leaves:
         close = difflib.get_close_matches(key, list(leaves), n=1, cutoff=0.6)
         hint = f" (did you mean '{close[0]}'?)" if close else f" (one of {', '.join(sorted(leaves))})"

@@ -72,7 +72,8 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Set as AbstractSet
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from enum import StrEnum
@@ -665,6 +666,8 @@ class MonteCarlo:
 
 
 def _check_seeds(seeds: Sequence[int] | np.ndarray) -> tuple[int, ...]:
+    if isinstance(seeds, Mapping | AbstractSet):  # no order, or keys that are not the seeds
+        raise ScenarioError("seeds", "a non-empty sequence of integers >= 0", f"{type(seeds).__name__} {seeds!r}"[:200])
     try:
         items = [] if isinstance(seeds, (str, bytes)) else list(seeds)
     except TypeError:

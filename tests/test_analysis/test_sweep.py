@@ -221,6 +221,8 @@ def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("args,message", [
     (["--vary", "switching.feedforward.mx=1:2:3"], "did you mean 'switching.feedforward.max'"),
+    (["--vary", "switching.stiffness.max=1:2:3"], "got 'switching.stiffness.max', a field the base scenario does "
+                                                  "not have"),
     (["--vary", "impedance.mass=1:2:0"], "--vary: expected an integer NUM >= 1"),
     (["--vary", "impedance.mass=1:2:3", "--vary", "impedance.mass=1:2:3"], "--vary: expected distinct keys"),
     (["--vary", "impedance.mass=1:2:3", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),

@@ -156,6 +156,9 @@ def test_monte_carlo_validation() -> None:
         noise_monte_carlo(sc, [])
     with pytest.raises(ScenarioError, match="seeds: expected integers >= 0"):
         noise_monte_carlo(sc, [1, -2])
+    for unordered in ({1: 2}, {3, 4}):  # a mapping's keys, a set's order: not a sequence of seeds
+        with pytest.raises(ScenarioError, match="seeds: expected a non-empty sequence of integers >= 0, got"):
+            noise_monte_carlo(sc, unordered)
     for every in (0, 10**30):  # 10**30 was numba's OverflowError
         with pytest.raises(ScenarioError, match=rf"record_every: expected an integer from 1 to 2\*\*62, got {every}"):
             noise_monte_carlo(sc, [1], record_every=every)
