@@ -1032,6 +1032,13 @@ def run_one(p, fl, max_events: int, fast: bool, ev, sg, out) -> int:
     numbers, start mode, final state, sliding) and returns the status; :data:`E_CAPACITY` when
     ``ev`` or ``sg`` is too short (run again with longer ones).
     """
+    return run_into(p, fl, max_events, fast, ev, sg, out, np.empty((64, 3)), np.empty((64, 4)))
+
+
+@_jit
+def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) -> int:
+    """:func:`run_one` with the scratch tables of the cycle detection given (``64 x 3`` keys,
+    ``64 x 4`` values: a batch allocates them once per block)."""
     out[:] = NAN
     ne = ns = 0
     status = check_magnitudes(p, fl, out)
@@ -1051,8 +1058,6 @@ def run_one(p, fl, max_events: int, fast: bool, ev, sg, out) -> int:
     w = x - origin
     x_scale = abs(x)
     ncyc = 0
-    cyc_key = np.empty((64, 3))
-    cyc_val = np.empty((64, 4))
     while True:
         best = T - t
         hits = 0
@@ -1257,10 +1262,16 @@ def table_settling_time(table, ke: float, be: float, xe: float, f_end: float, ba
     walked backwards, and the first piece that starts outside holds the crossing of the band's
     edge, a root refined by :func:`brent`.
     """
+    return settling_walk(table, ke, be, xe, f_end, band, np.empty(16))
+
+
+@_jit
+def settling_walk(table, ke: float, be: float, xe: float, f_end: float, band: float, crit) -> float:
+    """:func:`table_settling_time` with the scratch array of the critical points given (any size;
+    grown when short: a batch allocates it once per block)."""
     if not math.isfinite(f_end) or f_end == 0.0:
         return NAN
     width = band * abs(f_end)
-    crit = np.empty(16)
     for i in range(table.shape[0] - 1, -1, -1):
         row = table[i]
         t0, t1 = row[PK_T0], row[PK_T1]
@@ -1330,20 +1341,31 @@ def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: i
         table = np.empty((cap_segments, NPK))
         pk_t = np.empty(1)
         pk_f = np.empty(1)
+        # the row's parameters and summary in the block's own arrays: a view P[i] of the shared
+        # tables would touch their reference count, an atomic that the threads fight over
+        cyc_key = np.empty((64, 3))
+        cyc_val = np.empty((64, 4))
+        crit = np.empty(16)
+        p = np.empty(P.shape[1])
+        fl = np.empty(F.shape[1], dtype=F.dtype)
+        out = np.empty(OUT.shape[1])
         for i in range(b * n // blocks, (b + 1) * n // blocks):
+            for j in range(p.size):
+                p[j] = P[i, j]
+            for j in range(fl.size):
+                fl[j] = F[i, j]
             ev = EV[i] if record else ev_scratch
             sg = SG[i] if record else sg_scratch
-            out = OUT[i]
-            status = run_one(P[i], F[i], max_events, fast, ev, sg, out)
-            if status != E_OK:
-                continue
-            p = P[i]
-            ns = int(out[O_NSG])
-            if ns > table.shape[0]:
-                table = np.empty((ns, NPK))
-            fill_peak_table(p, F[i], sg, ns, table)
-            rows = table[:ns]
-            if segment_peaks(rows, p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f) > 0:
-                out[O_PKT], out[O_PKF] = pk_t[0], pk_f[0]
-            if band > 0.0:
-                out[O_SETTLE] = table_settling_time(rows, p[P_KE], p[P_BE], p[P_XE], out[O_FT], band)
+            status = run_into(p, fl, max_events, fast, ev, sg, out, cyc_key, cyc_val)
+            if status == E_OK:
+                ns = int(out[O_NSG])
+                if ns > table.shape[0]:
+                    table = np.empty((ns, NPK))
+                fill_peak_table(p, fl, sg, ns, table)
+                rows = table[:ns]
+                if segment_peaks(rows, p[P_KE], p[P_BE], p[P_XE], pk_t, pk_f) > 0:
+                    out[O_PKT], out[O_PKF] = pk_t[0], pk_f[0]
+                if band > 0.0:
+                    out[O_SETTLE] = settling_walk(rows, p[P_KE], p[P_BE], p[P_XE], out[O_FT], band, crit)
+            for j in range(out.size):
+                OUT[i, j] = out[j]
