@@ -43,6 +43,7 @@ from hybrid import EventKind, load_scenario, simulate, simulate_grid  # noqa: E4
 
 SCENARIO = ROOT / "examples" / "paper_mass.toml"
 N_GRID = 100_000
+GRID_REPEATS = 7
 TARGETS = {"simulate_over_solve_ivp": 300.0, "simulate_over_hand_closed_form_at_most": 5.0,
            "grid_over_solve_ivp_per_trajectory": 5000.0, "event_time_error_s": 1e-15}
 
@@ -129,7 +130,7 @@ def main() -> None:
     values["switching.mass.max"] = values["switching.mass.min"] * rng.uniform(1.0, 5.0, N_GRID)
     simulate_grid(sc, {k: v[:100] for k, v in values.items()})  # warm-up (compiled kernels loaded)
     grid_times = []
-    for _ in range(3):  # the median of three end-to-end runs
+    for _ in range(GRID_REPEATS):  # the median of repeated end-to-end runs (this machine is noisy)
         start = time.perf_counter()
         res = simulate_grid(sc, values)
         grid_times.append(time.perf_counter() - start)
@@ -160,6 +161,8 @@ def main() -> None:
         "grid_ok": int(res.ok.sum()),
         "grid_seconds_end_to_end": t_grid,
         "grid_seconds_per_trajectory": t_grid / N_GRID,
+        "grid_seconds_end_to_end_min_max": [min(grid_times), max(grid_times)],
+        "grid_repeats": GRID_REPEATS,
         "solve_ivp_seconds_per_grid_trajectory": t_ivp_grid,
         "solve_ivp_grid_sample": len(ivp_times),
         "solve_ivp_grid_sample_failures": ivp_failures,
