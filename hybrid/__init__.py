@@ -77,8 +77,8 @@ _EXPORTS = {
     "simulate": "simulate",
     "simulate_sampled": "sampled",
     "switch_verdict": "sliding",
-    "Columns": "rules",
-    "validate_columns": "rules",
+    "Columns": "columns",
+    "validate_columns": "columns",
 }
 
 __all__ = list(_EXPORTS)
@@ -86,6 +86,7 @@ __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 if TYPE_CHECKING:  # static analysers see the eager imports
     from .automaton import Guard, HybridAutomaton, Mode, Selection, Surface, Transition, build_automaton  # noqa: F401
+    from .columns import Columns, validate_columns  # noqa: F401
     from .errors import EventLimitError, HybridModelError, ScenarioError  # noqa: F401
     from .example_files import example_names, example_path  # noqa: F401
     from .flows import AffineFlow, homogeneous_zeros  # noqa: F401
@@ -103,7 +104,6 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .noise import ADXL330_DENSITY, STANDARD_GRAVITY, AccelerometerNoise, noise_rms  # noqa: F401
     from .records import Event, EventKind, Peak, Segment, SlidingMode, State, TrajectoryLike  # noqa: F401
     from .return_map import HalfCycle, half_cycle_map  # noqa: F401
-    from .rules import Columns, validate_columns  # noqa: F401
     from .sampled import (  # noqa: F401
         ModeStability,
         MonteCarlo,

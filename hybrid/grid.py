@@ -18,6 +18,7 @@ import numpy as np
 
 from . import kernel as K
 from .automaton import Mode, mode_of
+from .columns import validate_columns
 from .engine import (
     KINDS,
     SURFACES,
@@ -369,8 +370,6 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
         One row per point; an invalid point has the status ``"invalid: <the message of the field
         at fault>"`` (validated in a vectorised pass, with the messages of the scenario's own checks).
     """
-    from .rules import validate_columns
-
     max_events = _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record})
     if not isinstance(base, Scenario):
         raise TypeError(f"base: expected a Scenario, got {type(base).__name__}")

@@ -2,7 +2,7 @@
 
 Every class is a frozen dataclass that validates itself on construction, so an object
 that exists is valid. The rules on the numbers are those of :data:`hybrid.rules.RULES`
-(:func:`hybrid.rules.apply`), the ones :func:`hybrid.rules.validate_columns` evaluates on columns.
+(:func:`hybrid.rules.apply`), the ones :func:`hybrid.columns.validate_columns` evaluates on columns.
 
 Conventions (paper, section 2.2 and 3): positive position points into the environment,
 whose surface is at ``x_e``. The impedance (11) with the environment force (15) gives, in

@@ -21,7 +21,7 @@ class Kind:
 
     The one predicate of the kind, :meth:`accepts`, is the same expression for a Python float
     and for a float array (``abs``, the comparisons and ``&`` are numpy ufuncs on arrays), so the
-    scalar check of a dataclass and the vectorised check of :func:`hybrid.rules.validate_columns`
+    scalar check of a dataclass and the vectorised check of :func:`hybrid.columns.validate_columns`
     evaluate the very same code.
 
     Parameters
