@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from . import rules
 from . import validate as check
 from .errors import ScenarioError
-from .rules import FIELDS, RULES, Check
 from .scenario import Scenario
 
 __all__ = ["Columns", "validate_columns"]
@@ -81,7 +81,7 @@ def _bad_key(key: object, doc: Mapping[str, Any], present: list[str]) -> Scenari
         if found:
             what = "a table" if isinstance(value, Mapping) else f"{type(value).__name__} {value!r}"[:200]
             return ScenarioError(key, f"a numeric field to vary (one of {listed})", f"{what} in the base scenario")
-        if key in FIELDS:
+        if key in rules.FIELDS:
             return ScenarioError(key, f"a numeric field of the base scenario (one of {listed})",
                                  "a field the base scenario does not have")
     try:
@@ -120,7 +120,7 @@ def _columns_in(values: Mapping[str, Any], doc: Mapping[str, Any], present: list
 
 
 def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Columns:
-    """Validate ``n`` edits of ``base`` at once: :data:`RULES` evaluated on columns.
+    """Validate ``n`` edits of ``base`` at once: :data:`hybrid.rules.RULES` evaluated on columns.
 
     Row ``i`` stands for the document ``base.to_dict()`` with each key of ``values`` set to the
     Python scalar ``values[key][i].item()`` (a float for a float array, an int for an integer one).
@@ -138,7 +138,7 @@ def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Column
     Columns
         Every numeric field of the base as a float64 column, the mask of the valid rows, and for each
         invalid row the message ``str(err)`` of the error ``scenario_from_dict`` raises for its document
-        (the first rule, in :data:`RULES` order, that it fails).
+        (the first rule, in :data:`hybrid.rules.RULES` order, that it fails).
 
     Raises
     ------
@@ -151,7 +151,7 @@ def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Column
         raise ScenarioError("base", "a Scenario", type(base).__name__)
     doc = base.to_dict()
     base_values: dict[str, Any] = {}
-    for field in FIELDS:
+    for field in rules.FIELDS:
         found, value = _leaf(doc, field)
         if found and value is not None:
             base_values[field] = value
@@ -163,10 +163,10 @@ def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Column
     valid = np.ones(n, dtype=bool)
     fault = np.full(n, -1, dtype=np.int64)
     with np.errstate(all="ignore"):
-        for index, rule in enumerate(RULES):
+        for index, rule in enumerate(rules.RULES):
             if not all(f in columns for f in rule.fields) or not any(f in raw for f in rule.fields):
                 continue  # absent from the base, or the base's own values (valid)
-            if isinstance(rule, Check):
+            if isinstance(rule, rules.Check):
                 ok = rule.holds(columns[rule.field], raw[rule.field])
             else:
                 ok = np.asarray(rule.holds(*(columns[f] for f in rule.fields)))
@@ -177,10 +177,10 @@ def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Column
     faults: list[str] = [""] * invalid.size
     at_fault = fault[invalid]
     for index in np.unique(at_fault).tolist():  # the rules that some row fails first, one gather each
-        rule = RULES[index]
+        rule = rules.RULES[index]
         where = np.flatnonzero(at_fault == index)
         rows = invalid[where]
-        if isinstance(rule, Check):  # the value as given (an int stays an int), as the document holds it
+        if isinstance(rule, rules.Check):  # the value as given (an int stays an int), as the document holds it
             args = [raw[rule.field][rows].tolist()]
         else:  # the values as the dataclasses convert them
             args = [columns[f][rows].tolist() for f in rule.fields]
