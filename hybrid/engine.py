@@ -181,14 +181,27 @@ def _check_record_memory(n: int, events: int, segments: int) -> None:
     """Refuse, with what to do instead, padded tables (every run as wide as the longest) larger than
     the memory available."""
     need = 8 * n * (events * K.NEV + segments * K.NSG)
-    try:
-        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):  # no such query on this system: let numpy try
-        return
-    if need > free:
+    free = available_memory()
+    if free is not None and need > free:
         raise MemoryError(f"record=True: the event and segment tables of {n} runs, each as long as the longest "
                           f"({events} events), need {need / 2**30:.3g} GiB, more than the {free / 2**30:.3g} GiB "
                           "available; pass record=False (the summaries) and rebuild the runs you need with result[i]")
+
+
+def available_memory() -> int | None:
+    """The bytes the system can give without swapping: ``MemAvailable`` of ``/proc/meminfo`` (free
+    memory plus the reclaimable caches), else the free pages; ``None`` where neither can be read."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # no such query on this system: let numpy try
+        return None
 
 
 # -- records from the arrays -----------------------------------------------------------------------

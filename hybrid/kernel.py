@@ -1341,8 +1341,8 @@ def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: i
         table = np.empty((cap_segments, NPK))
         pk_t = np.empty(1)
         pk_f = np.empty(1)
-        # the row's parameters and summary in the block's own arrays: a view P[i] of the shared
-        # tables would touch their reference count, an atomic that the threads fight over
+        # the row's parameters and summary copied into the block's own arrays (no view of the shared
+        # tables per row), and the block's own scratch for the cycle table and the critical points
         cyc_key = np.empty((64, 3))
         cyc_val = np.empty((64, 4))
         crit = np.empty(16)

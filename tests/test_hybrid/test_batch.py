@@ -286,7 +286,8 @@ def test_recorded_tables_beyond_the_memory_available_are_refused_with_the_way_ou
 
     sc = paper_scenario(MassSwitching(10.0, 20.0))
     events = len(simulate(sc).events)
-    monkeypatch.setattr(hybrid.engine.os, "sysconf", lambda name: 1 if name == "SC_AVPHYS_PAGES" else 4096)
+    assert hybrid.engine.available_memory() > 2**20  # this machine answers (MemAvailable, or the free pages)
+    monkeypatch.setattr(hybrid.engine, "available_memory", lambda: 4096)
     with pytest.raises(MemoryError, match=rf"record=True: .* 2 runs, each as long as the longest \({events} events\)"
                                           r".*pass record=False"):
         simulate_batch([sc, sc])
