@@ -141,7 +141,7 @@ def check_output_dir(option: str, value: str, *, overwrite: bool = False) -> Pat
     ------
     OutputError
         For an empty ``value`` (not the current directory), a symbolic link (unless ``overwrite``),
-        a file, or a missing parent.
+        a file, a missing parent, or a directory (or parent) that cannot be written.
     """
     if not value.strip():
         raise OutputError(f"{option}: expected a directory, got {value!r}")
@@ -153,6 +153,12 @@ def check_output_dir(option: str, value: str, *, overwrite: bool = False) -> Pat
         raise OutputError(f"{option}: expected a directory, got the file '{value}'")
     if not path.exists() and not path.resolve().parent.is_dir():
         raise OutputError(f"{option}: expected a directory whose parent exists, got '{value}'")
+    where = path if path.exists() else path.resolve().parent
+    try:  # the directory (or its parent) must take the staging directory: find out now, not after the work
+        os.rmdir(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=where))
+    except OSError as err:
+        raise OutputError(f"{option}: expected a directory that can be written, got '{value}' "
+                          f"({err.strerror})") from err
     return path
 
 

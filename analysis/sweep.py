@@ -138,7 +138,7 @@ def _numeric_leaves(doc: Mapping[str, Any], prefix: str = "") -> dict[str, float
 
 def _number(text: str, what: str, spec: str) -> float:
     try:
-        value = float(text)
+        value = math.nan if "_" in text else float(text)  # no Python digit grouping: '1_0' is a typo
     except ValueError:
         value = math.nan
     if not math.isfinite(value):

@@ -339,6 +339,19 @@ def test_an_empty_directory_name_is_refused(tmp_path: Path, capsys: pytest.Captu
     assert not any(tmp_path.iterdir()) and cheap[command.name] == 0
 
 
+@pytest.mark.skipif(not Path("/proc/sys").is_dir(), reason="needs /proc (a tree that takes no new entry)")
+@pytest.mark.parametrize("value", ["/proc/impswitch-out", "/proc/sys"])  # a new directory, an existing one
+@pytest.mark.parametrize("command", DIR_COMMANDS.values(), ids=list(DIR_COMMANDS))
+def test_a_directory_that_cannot_be_written_is_refused_before_the_work(capsys: pytest.CaptureFixture,
+                                                                      cheap: dict[str, int], command: DirCommand,
+                                                                      value: str) -> None:
+    """The output directory (or the parent of a new one) must take the staging directory: checked
+    before the work, and the message names the option (it was a bare 'No such file or directory')."""
+    code, err = run(capsys, *command.argv(value))
+    assert_refused(code, err, f"--out: expected a directory that can be written, got '{value}' (")
+    assert cheap[command.name] == 0
+
+
 def test_an_output_of_another_command_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture,
                                                  cheap: dict[str, int]) -> None:
     d = tmp_path / "out"

@@ -224,6 +224,7 @@ def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
     (["--vary", "switching.stiffness.max=1:2:3"], "got 'switching.stiffness.max', a field the base scenario does "
                                                   "not have"),
     (["--vary", "impedance.mass=1:2:0"], "--vary: expected an integer NUM >= 1"),
+    (["--vary", "switching.feedforward.max=1_000:2000:3"], "--vary: expected a finite number for START in"),
     (["--vary", "impedance.mass=1:2:3", "--vary", "impedance.mass=1:2:3"], "--vary: expected distinct keys"),
     (["--vary", "impedance.mass=1:2:3", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
     (["--vary", "impedance.mass=1:2:3", "--metric", "peak"], "argument --metric: invalid choice: 'peak'"),
