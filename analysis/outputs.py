@@ -153,13 +153,18 @@ def check_output_dir(option: str, value: str, *, overwrite: bool = False) -> Pat
         raise OutputError(f"{option}: expected a directory, got the file '{value}'")
     if not path.exists() and not path.resolve().parent.is_dir():
         raise OutputError(f"{option}: expected a directory whose parent exists, got '{value}'")
-    where = path if path.exists() else path.resolve().parent
-    try:  # the directory (or its parent) must take the staging directory: find out now, not after the work
+    _check_staging(path if path.exists() else path.resolve().parent,
+                   f"{option}: expected a directory that can be written, got '{value}'")
+    return path
+
+
+def _check_staging(where: Path, refusal: str) -> None:
+    """That ``where`` takes a staging directory (created and removed at once): found out before the
+    work, not after it; :class:`OutputError` ``refusal`` with the system's reason otherwise."""
+    try:
         os.rmdir(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=where))
     except OSError as err:
-        raise OutputError(f"{option}: expected a directory that can be written, got '{value}' "
-                          f"({err.strerror})") from err
-    return path
+        raise OutputError(f"{refusal} ({err.strerror})") from err
 
 
 def sha256_file(path: str | Path) -> str:
@@ -566,11 +571,8 @@ class FileOutputs(_Transaction):
         parent = path.parent
         if not parent.is_dir():
             raise OutputError(f"{option}: expected a path in an existing directory, got '{value}'")
-        try:  # the staging directory goes next to the output: find out now, not after the work
-            os.rmdir(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=parent))
-        except OSError as err:
-            raise OutputError(f"{option}: expected a path in a writable directory, got '{value}' "
-                              f"({err.strerror})") from err
+        # the staging directory goes next to the output
+        _check_staging(parent, f"{option}: expected a path in a writable directory, got '{value}'")
         key = os.path.realpath(parent)
         out = self._dirs.get(key)
         if out is None:

@@ -119,19 +119,13 @@ def status_error(status: int, out: np.ndarray, ev: np.ndarray, max_events: int, 
                              f"{K.MAX_MAGNITUDE:g} (double precision)",
                              f"{names[int(i0)]} = {i1:.3g}, acceleration {i2:.3g}")
     if status == K.E_FREQUENCY:
-        return ScenarioError(_fastest_stiffness(sc), f"a contact frequency sqrt((K_d + K_e) / M_d) whose half period "
+        # the larger of K_d (law (52)'s max, or the impedance's) and K_e, as the kernel found it
+        k_d = "impedance.stiffness" if sc.stiffness_law is None else "switching.stiffness.max"
+        dominant = k_d if i2 else "environment.stiffness"
+        return ScenarioError(dominant, f"a contact frequency sqrt((K_d + K_e) / M_d) whose half period "
                              f"exceeds {i1:.3g} s (64 doubles' spacing at t = {i1 / (64.0 * K.EPS):g} s)",
                              f"{i0:.3g} rad/s (half period {math.pi / i0:.3g} s)")
     return HybridModelError(f"the engine stopped with status {status}")
-
-
-def _fastest_stiffness(sc: Scenario) -> str:
-    """The field of the largest stiffness in the fastest oscillation ``sqrt((K_d + K_e) / M_d)``
-    (the ``K_d`` of :func:`hybrid.kernel.check_magnitudes`: law (52)'s max, or the impedance's)."""
-    law = sc.stiffness_law
-    k_d, field = (sc.impedance.stiffness, "impedance.stiffness") if law is None else (law.k_max,
-                                                                                       "switching.stiffness.max")
-    return field if k_d > sc.environment.stiffness else "environment.stiffness"
 
 
 def _surface(code: int) -> str:
@@ -261,4 +255,4 @@ def peaks_of(run: RunArrays) -> tuple[Peak, ...]:
 def settling_of(run: RunArrays, band: float) -> float:
     """The exact settling time of a run (:func:`hybrid.kernel.settling_time`, the one definition)."""
     band = check_band("band", band)
-    return float(K.settling_time(run.p, run.flags, run.sg, len(run.sg), float(run.out[K.O_FT]), float(band)))
+    return float(K.settling_time(run.p, run.flags, run.sg, len(run.sg), float(run.out[K.O_FT]), band))

@@ -223,11 +223,11 @@ class BatchResult:
         definition): the last time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0`` or
         the run failed."""
         band = check_band("band", band)
-        if self.settling_band is not None and float(band) == self.settling_band:
+        if self.settling_band is not None and band == self.settling_band:
             return self.OUT[:, K.O_SETTLE].copy()
         out = np.full(len(self), np.nan)
         for i in np.flatnonzero(self.ok):
-            out[i] = settling_of(self._arrays(int(i)), float(band))
+            out[i] = settling_of(self._arrays(int(i)), band)
         return out
 
     def first_peak(self, i: int) -> Peak | None:
@@ -400,8 +400,7 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
         OUT = np.full((len(valid), K.NOUT), np.nan)
         OUT[~valid, K.O_STATUS] = -1.0  # not run
         idx = np.flatnonzero(valid)
-        if record:  # no valid row: no events, but recorded (the arrays of run_table for no events)
-            EV, SG = np.full((len(valid), 1, K.NEV), np.nan), np.full((len(valid), 1, K.NSG), np.nan)
+        E = S = 1  # the widths of the recorded tables with no valid row (as run_table's for no event)
         if idx.size:
             sub_out, sub_ev, sub_sg = run_table(np.ascontiguousarray(P[idx]), np.ascontiguousarray(F[idx]),
                                                 max_events=max_events, fast_forward=fast_forward, band=band or 0.0,
@@ -409,8 +408,10 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
             OUT[idx] = sub_out
             if record:
                 assert sub_ev is not None and sub_sg is not None
-                EV = np.full((len(valid),) + sub_ev.shape[1:], np.nan)
-                SG = np.full((len(valid),) + sub_sg.shape[1:], np.nan)
+                E, S = sub_ev.shape[1], sub_sg.shape[1]
+        if record:
+            EV, SG = np.full((len(valid), E, K.NEV), np.nan), np.full((len(valid), S, K.NSG), np.nan)
+            if idx.size:
                 EV[idx], SG[idx] = sub_ev, sub_sg
     invalid = [""] * len(valid)  # the messages of the invalid rows (the others are "")
     for i, msg in zip(cols.invalid.tolist(), cols.messages, strict=True):

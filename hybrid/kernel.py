@@ -1019,7 +1019,7 @@ def check_magnitudes(p, fl, out) -> int:
     w_max = math.sqrt((k_d + p[P_KE]) / m_lo)
     resolution = 64.0 * EPS * p[P_T]
     if w_max > 0.0 and not PI / w_max > resolution:
-        out[O_I0], out[O_I1] = w_max, resolution
+        out[O_I0], out[O_I1], out[O_I2] = w_max, resolution, 1.0 if k_d > p[P_KE] else 0.0  # which dominates
         return E_FREQUENCY
     return E_OK
 

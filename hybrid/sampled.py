@@ -602,7 +602,7 @@ class SampledTrajectory:
         the last time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0``."""
         band = check_band("band", band)
         lp = _Loop(self.scenario)
-        return float(E.table_settling_time(self._peak_table, lp.ke, lp.be, 0.0, float(self.final.force), float(band)))
+        return float(E.table_settling_time(self._peak_table, lp.ke, lp.be, 0.0, float(self.final.force), band))
 
     def sample(self, t: np.ndarray | float) -> dict[str, np.ndarray]:
         """Dense output at times ``t``: position, velocity, acceleration, force, mass, feedforward.
