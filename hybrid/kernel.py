@@ -912,9 +912,28 @@ def _reach_ok(p, fl, sg, lo: int, ns: int) -> bool:
 
 @_jit
 def fast_forward(p, fl, ev, ne: int, sg, ns: int, es: int, ss: int, ws: float, vs: float, w: float, v: float,
-                 max_events: int, out) -> tuple:
+                 lo_s: float, lo_e: float, max_events: int, out) -> tuple:
     """Complete the run by repeating the cycle since the event ``es`` / segment ``ss`` scaled by
-    ``lambda`` (:mod:`hybrid.cycles`); ``(done, ne, ns, status)``."""
+    ``lambda`` (:mod:`hybrid.cycles`); ``(done, ne, ns, status)``.
+
+    ``lo_s`` and ``lo_e`` are the low parts of the compensated clock (:func:`run_into`) at the start
+    and at the end of the cycle: the period ``P = (t_e - t_s) + (lo_e - lo_s)`` is the sum of the
+    cycle's roots, not a difference of rounded clock values (whose rounding, ``ulp(t_e)``, would
+    be multiplied by the number of cycles skipped).
+
+    The event-time bound of the ``j``-th event of the ``n``-th repetition, at ``t = T_j + shift``
+    (``shift = fl(n P)``), is that of its model ``T_j`` in the first cycle plus what the repetition
+    adds (``EPS`` the machine epsilon)::
+
+        B = B_j + 4 EPS shift + EPS (n P + 0.5 shift + 0.5 t)
+
+    ``4 EPS shift`` is the error of the ``n`` periods themselves: each period is the cycle's roots
+    summed, so it carries the same per-unit-time error as any stepped run (the ``4 EPS t`` term of
+    the stepped bound), now ``n`` times (it grows with the cycles skipped, it is never copied);
+    ``EPS n P`` bounds the rounding of ``P`` (two subtractions and a sum, at most ``ulp(P)``)
+    multiplied by ``n``; ``0.5 EPS shift`` and ``0.5 EPS t`` the rounding of ``n P`` and of the
+    sum ``T_j + shift``. The local term of ``B_j`` (the rounding of the guard over its slope) is
+    invariant under the scaling ``z -> lambda^n z`` and is kept as is."""
     if fl[F_FF] or fl[F_STIFF]:
         return False, ne, ns, E_OK
     m = ns - ss
@@ -954,6 +973,7 @@ def fast_forward(p, fl, ev, ne: int, sg, ns: int, es: int, ss: int, ws: float, v
     period = t_e - t_s
     if not period > 0.0:
         return False, ne, ns, E_OK
+    period = period + (lo_e - lo_s)
     T = p[P_T]
     ke, be, xe = p[P_KE], p[P_BE], p[P_XE]
     n = 1
@@ -984,6 +1004,7 @@ def fast_forward(p, fl, ev, ne: int, sg, ns: int, es: int, ss: int, ws: float, v
             r = ev[ne]
             r[:] = ev[ei]
             r[EV_T], r[EV_X], r[EV_V], r[EV_F], r[EV_DIR] = t_end, pos, vel, force, -d if flip else d
+            r[EV_BOUND] = ev[ei, EV_BOUND] + 4.0 * EPS * shift + EPS * (n * period + 0.5 * shift + 0.5 * t_end)
             ne += 1
             if ne > max_events:
                 out[O_I0], out[O_I1], out[O_I2] = ev[ei, EV_SURF], t_end, period
@@ -1032,13 +1053,34 @@ def run_one(p, fl, max_events: int, fast: bool, ev, sg, out) -> int:
     numbers, start mode, final state, sliding) and returns the status; :data:`E_CAPACITY` when
     ``ev`` or ``sg`` is too short (run again with longer ones).
     """
-    return run_into(p, fl, max_events, fast, ev, sg, out, np.empty((64, 3)), np.empty((64, 4)))
+    return run_into(p, fl, max_events, fast, ev, sg, out, np.empty((64, 3)), np.empty((64, 5)))
 
 
 @_jit
 def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) -> int:
     """:func:`run_one` with the scratch tables of the cycle detection given (``64 x 3`` keys,
-    ``64 x 4`` values: a batch allocates them once per block)."""
+    ``64 x 5`` values: a batch allocates them once per block).
+
+    The clock is a compensated sum (``t + t_lo`` is the sum of the roots found, exact to about
+    ``EPS^2 t``; ``t`` is reported): its rounding does not accumulate over the events.
+
+    Each event gets an a-posteriori bound on the error of its time::
+
+        B = 4 EPS t + sum over the guards that fire of (16 EPS terms / |h'| + 2 pi EPS / omega)
+
+    The sum is local: the rounding of the guard ``h`` at the root (``terms``, the sum of the
+    magnitudes of its terms at the start and at the end of the segment) over its slope --
+    infinite when grazing (``h' = 0``) --, and for a homogeneous guard of an oscillating flow
+    the rounding of its closed-form zero ``(base + k pi) / omega`` (``base`` is an angle of size
+    ``pi``: an absolute error of a few ``EPS pi / omega`` however early the zero; 0 for the other
+    guards, found by Brent's method to a relative ``RTOL``). The first term is the error carried
+    from the earlier events: every root ``r_i`` is found to a few ``EPS r_i`` (closed-form zeros, or Brent's method to
+    ``RTOL = 4 EPS``), the phase of the state at each event is off by its rounding (a few
+    ``EPS / omega``, less than ``EPS`` times the time to the next zero), and the sum of the
+    roots is kept exactly (the compensated clock) and rounded once (``0.5 EPS t``): summed over the
+    events these give ``c EPS t`` with ``c`` below 4. :func:`fast_forward` extends the bound to
+    the events it writes. Tested against a 40-digit reference on every mass-law example and on
+    drawn cases, with and without the fast-forward (``tests/test_reference_mpmath.py``)."""
     out[:] = NAN
     ne = ns = 0
     status = check_magnitudes(p, fl, out)
@@ -1058,6 +1100,7 @@ def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) 
     w = x - origin
     x_scale = abs(x)
     ncyc = 0
+    t_lo = 0.0  # the low part of the compensated clock
     while True:
         best = T - t
         hits = 0
@@ -1076,7 +1119,13 @@ def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) 
                 best, hits = r, surface
             elif r <= best + 4.0 * EPS * (t + best):
                 hits |= surface
-        t_end = t + best if hits else T
+        t_end, t_end_lo = T, 0.0
+        if hits:  # t + best, compensated (TwoSum, then the low part renormalised)
+            s = t + best
+            bp = s - t
+            lo = t_lo + ((t - (s - bp)) + (best - bp))
+            t_end = s + lo
+            t_end_lo = lo - (t_end - s)
         seg_x0, seg_w0, seg_v0 = x, w, v
         ns = _push_segment(sg, ns, t, t_end, x, v, w, code, ff, (code & 1) != 0)
         w, v = advance(f, w, v, best)
@@ -1086,7 +1135,7 @@ def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) 
             return _close(p, fl, ev, sg, ne, ns, E_NONFINITE, out)
         if not hits:
             break
-        t = t_end
+        t, t_lo = t_end, t_end_lo
         # a-posteriori bound on the root: the rounding of h over its slope; infinite when grazing
         x_scale = max(x_scale, abs(x), abs(seg_x0), abs(origin))
         bound = 4.0 * EPS * t_end
@@ -1102,6 +1151,8 @@ def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) 
             if not homogeneous:
                 terms += abs(cx) * x_scale
             bound += 16.0 * EPS * terms / slope if slope > 0.0 else INF
+            if homogeneous and f[4] < 0.0:  # the closed-form zero (base + k pi) / omega: base ~ pi, rounded
+                bound += 2.0 * PI * EPS / math.sqrt(-f[4])
         on = hits
         if on & S_V:
             v = 0.0
@@ -1127,7 +1178,8 @@ def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) 
                     break
             if q >= 0:
                 done, ne, ns, st = fast_forward(p, fl, ev, ne, sg, ns, int(cyc_val[q, 0]), int(cyc_val[q, 1]),
-                                                cyc_val[q, 2], cyc_val[q, 3], w_new, v, max_events, out)
+                                                cyc_val[q, 2], cyc_val[q, 3], w_new, v, cyc_val[q, 4], t_lo,
+                                                max_events, out)
                 if done:
                     return _close(p, fl, ev, sg, ne, ns, st, out)
             else:
@@ -1137,7 +1189,7 @@ def run_into(p, fl, max_events: int, fast: bool, ev, sg, out, cyc_key, cyc_val) 
                     q = ncyc
                     ncyc += 1
                 cyc_key[q, 0], cyc_key[q, 1], cyc_key[q, 2] = ncode, nff, on
-            cyc_val[q, 0], cyc_val[q, 1], cyc_val[q, 2], cyc_val[q, 3] = ne - 1, ns, w_new, v
+            cyc_val[q, 0], cyc_val[q, 1], cyc_val[q, 2], cyc_val[q, 3], cyc_val[q, 4] = ne - 1, ns, w_new, v, t_lo
         if ne > max_events:
             out[O_I0] = t
             return _close(p, fl, ev, sg, ne, ns, E_LIMIT, out)
@@ -1344,7 +1396,7 @@ def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: i
         # the row's parameters and summary copied into the block's own arrays (no view of the shared
         # tables per row), and the block's own scratch for the cycle table and the critical points
         cyc_key = np.empty((64, 3))
-        cyc_val = np.empty((64, 4))
+        cyc_val = np.empty((64, 5))
         crit = np.empty(16)
         p = np.empty(P.shape[1])
         fl = np.empty(F.shape[1], dtype=F.dtype)

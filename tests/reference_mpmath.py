@@ -132,11 +132,13 @@ def _refine(f, lo, hi, dps: int):
     root = mp.findroot(f, (lo, hi), solver="anderson", tol=mp.mpf(10) ** (-(dps + 5)), maxsteps=500,
                        verify=False)
     root = mp.re(root)
-    if not lo <= root <= hi:
-        raise ArithmeticError(f"findroot left the bracket [{lo}, {hi}]: {root}")
     delta = mp.mpf(10) ** (-(dps - 10))
-    # the bracket [lo, hi] has a sign change, so clamping to it keeps the check valid
-    a, b = max(lo, root - delta), min(hi, root + delta)
+    if not lo - delta <= root <= hi + delta:
+        raise ArithmeticError(f"findroot left the bracket [{lo}, {hi}]: {root}")
+    # a zero on a grid point (f(hi) within rounding of 0) may be found just past the bracket
+    root = min(max(root, lo), hi)
+    # the zeros of xdot and xddot are pi/omega apart: one sign change in root -/+ delta isolates it
+    a, b = root - delta, root + delta
     if f(root) != 0 and _sign(f(a)) == _sign(f(b)):
         raise ArithmeticError(f"root {root} not isolated to {delta}")
     return root
