@@ -3,7 +3,7 @@
 Prints one JSON object:
 
 * ``mc_seconds``: the wall time of `noise_monte_carlo` (the compiled stepper, `numba.prange` over the
-  seeds), noise generation included, best of ``--repeat`` warm runs (all runs listed, with the
+  seeds), noise generation included, the median of ``--repeat`` warm runs with their range (all runs listed, with the
   process's CPU time), against the target of 2 s on 2 cores (``meets_target``);
 * ``noise_seconds_serial``: the noise generation alone, drawn in the Monte Carlo's chunks on one
   thread (the Monte Carlo draws on one thread, overlapped with the kernel), and
@@ -24,6 +24,7 @@ import argparse
 import json
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -161,7 +162,8 @@ def first_call_costs() -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="warm runs of the Monte Carlo (best reported)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="warm runs of the Monte Carlo (median and range reported)")
     parser.add_argument("--compile-probe", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.compile_probe:
@@ -183,7 +185,7 @@ def main() -> None:
         mc = noise_monte_carlo(sc, seeds, record_every=1000)
         runs.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
-    best = min(runs)
+    best = statistics.median(runs)  # the median (the machine may be shared); the range is reported beside it
     peak_rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # the Monte Carlo's, before the baselines
     threads = numba.get_num_threads()
     noise_par = noise_draws(seeds, n, sc.noise.rms, max(1, min(threads, len(seeds))))
@@ -199,7 +201,8 @@ def main() -> None:
     print(json.dumps({
         "case": "Fig. 8: m 10/20 kg, robot 10 kg, 1 MHz sampling, ADXL330 z noise at 1 MHz bandwidth",
         "seeds": len(seeds), "duration_s": 0.5, "samples_per_seed": n,
-        "mc_seconds": best, "mc_seconds_runs": runs, "ns_per_sample_step": best / (len(seeds) * n) * 1e9,
+        "mc_seconds": best, "mc_seconds_min_max": [min(runs), max(runs)],
+        "mc_seconds_runs": runs, "ns_per_sample_step": best / (len(seeds) * n) * 1e9,
         "mc_cpu_seconds_runs": cpus, "peak_rss_mb_after_mc": peak_rss_mb,
         "target_seconds": TARGET_SECONDS, "meets_target": best <= TARGET_SECONDS,
         "noise_included_in_mc_seconds": True,

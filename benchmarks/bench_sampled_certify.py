@@ -25,20 +25,28 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from timing import summary  # noqa: E402
 
 from hybrid import Sampling, load_scenario, sampled_stability  # noqa: E402
 from proofs import find_min_sample_rate, verify_certificate  # noqa: E402
 from proofs.certify import certify  # noqa: E402
 from proofs.sampled_certificate import build_sampled_problem, four_piece_rate  # noqa: E402
 
+RANGES: list[dict] = []
+"""Every timing's median, range and number of runs, in the order measured."""
+
 
 def _timed(fn, *args, repeat: int = 1):  # noqa: ANN001, ANN202
-    best, out = float("inf"), None
+    """``(result, the median time of repeat runs)``; the runs' range goes to ``RANGES``."""
+    runs, out = [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
         out = fn(*args)
-        best = min(best, time.perf_counter() - t0)
-    return out, best
+        runs.append(time.perf_counter() - t0)
+    RANGES.append({"function": getattr(fn, "__name__", "?"), **summary(runs)})
+    return out, summary(runs)["median"]
 
 
 def main() -> None:
@@ -77,7 +85,7 @@ def main() -> None:
         searches.append({"robot_mass": robot_mass, "min_sample_rate": search.min_sample_rate,
                          "bracket": search.bracket, "rates_tried": len(search.tried), "seconds": t_find,
                          "eigenvalue_check_s": t_eig, "ratio": t_find / t_eig})
-    print(json.dumps({"certify": rows, "find_sample_rate": searches}, indent=1))
+    print(json.dumps({"certify": rows, "find_sample_rate": searches, "timings_median_and_range": RANGES}, indent=1))
 
 
 if __name__ == "__main__":

@@ -10,7 +10,8 @@ of the same scenarios) measured in the same run:
 * ``batch_size``: 0.5 s runs of the mass case and of the feedforward case (law (56), sliding),
   from 1 to 30,000 trajectories per call.
 
-Prints one JSON object (times in microseconds per trajectory unless said).
+Prints one JSON object (times in microseconds per trajectory unless said; each timing the median
+of its runs with its range, ``{"median", "min", "max", "runs"}``).
 
 Usage (from the repository root)::
 
@@ -21,9 +22,13 @@ from __future__ import annotations
 
 import json
 import os
-import time
+import sys
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import timed  # noqa: E402
 
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Scenario, simulate, simulate_batch
 
@@ -46,17 +51,14 @@ def feedforward_case(n: int, duration: float, seed: int = 0) -> list[Scenario]:
                      (FeedforwardSwitching(lo, hi),), duration) for lo, hi in zip(ff_min, ff_max, strict=True)]
 
 
-def per_trajectory(fn, n: int, repeats: int = 3) -> float:
-    """Best of ``repeats`` (the machine may be shared), in microseconds per trajectory."""
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return 1e6 * best / n
+def per_trajectory(fn, n: int, repeats: int = 3) -> dict[str, float]:
+    """The median of ``repeats`` runs with its range (the machine may be shared), in microseconds
+    per trajectory: ``{"median", "min", "max", "runs"}``."""
+    t = timed(fn, repeats, warmup=0)
+    return {key: (1e6 * value / n if key != "runs" else value) for key, value in t.items()}
 
 
-def baseline(scs: list[Scenario], **kw) -> float:
+def baseline(scs: list[Scenario], **kw) -> dict[str, float]:
     sample = scs[:BASELINE_SAMPLE]
     return per_trajectory(lambda: [simulate(sc, **kw) for sc in sample], len(sample), repeats=1)
 
@@ -74,10 +76,10 @@ def main() -> None:
         duration_rows.append({"duration_s": duration, "events_per_trajectory": events,
                               "batch_us": fast, "batch_stepped_us": stepped,
                               "simulate_us": loop_fast, "simulate_stepped_us": loop_stepped,
-                              "ratio_simulate_over_batch": loop_fast / fast,
-                              "ratio_stepped": loop_stepped / stepped})
-        event_rows.append({"events_per_trajectory": events, "batch_us_per_event": stepped / events,
-                           "simulate_us_per_event": loop_stepped / events})
+                              "ratio_simulate_over_batch": loop_fast["median"] / fast["median"],
+                              "ratio_stepped": loop_stepped["median"] / stepped["median"]})
+        event_rows.append({"events_per_trajectory": events, "batch_us_per_event": stepped["median"] / events,
+                           "simulate_us_per_event": loop_stepped["median"] / events})
     size_rows = []
     for case, make in (("mass", mass_case), ("feedforward_sliding", feedforward_case)):
         pool = make(30_000, 0.5)
@@ -86,7 +88,7 @@ def main() -> None:
             scs = pool[:n]
             cost = per_trajectory(lambda scs=scs: simulate_batch(scs), n, repeats=3 if n <= 10_000 else 1)
             size_rows.append({"case": case, "batch_size": n, "batch_us": cost, "simulate_us": loop,
-                              "ratio_simulate_over_batch": loop / cost})
+                              "ratio_simulate_over_batch": loop["median"] / cost["median"]})
     print(json.dumps({
         "machine_load_average_1min": os.getloadavg()[0],
         "cores": 1,

@@ -1,6 +1,7 @@
 """Benchmark: ``hybrid.simulate`` against a scipy ``solve_ivp`` baseline on the paper's mass case.
 
-Prints one JSON object: the median wall times, their ratio, the number of switching events
+Writes ``benchmarks/results/bench_simulate.json`` (and prints it): the median wall times (with their
+range), their ratio, the number of switching events
 each found and the largest absolute event-time error of each against the 40-digit mpmath
 reference (``tests/reference_mpmath.py``). ``simulate`` is timed as a user calls it repeatedly
 (the automaton of a scenario is cached, ``hybrid.simulate.automaton_for``), cold (cache
@@ -13,11 +14,8 @@ Usage (from the repository root)::
 
 from __future__ import annotations
 
-import json
 import math
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +26,12 @@ from hybrid import EventKind, Scenario, load_scenario, simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 from reference_mpmath import DPS, VELOCITY, mass_case_event_times  # noqa: E402
+from timing import seconds, timed, write_results  # noqa: E402
+
+TIMINGS: list[dict[str, float]] = []
+"""The median, range and number of runs of every timing of :func:`main`, in order."""
 
 SCENARIO = ROOT / "examples" / "paper_mass.toml"
 REPEATS_SIMULATE = 200
@@ -104,13 +107,10 @@ def baseline(sc: Scenario) -> list[tuple[float, str, float]]:
 
 
 def _median_time(fn, repeats: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    """The median of ``repeats`` runs after a warm-up; the median and range go to ``TIMINGS``."""
+    t = timed(fn, repeats)
+    TIMINGS.append(t)
+    return t["median"]
 
 
 def _max_error(events, reference) -> float | None:
@@ -165,7 +165,14 @@ def main() -> None:
         "masses_match_reference_simulate": [e[2] for e in ours] == [r[2] for r in reference],
         "masses_match_reference_baseline": [e[2] for e in theirs] == [r[2] for r in reference],
     }
-    print(json.dumps(out, indent=2))
+    names = ("simulate", "simulate, automaton rebuilt", "simulate without the fast-forward", "solve_ivp")
+    out["timings_median_and_range"] = dict(zip(names, TIMINGS, strict=True))
+    doc = [(f"`{name}`" if name == "solve_ivp" else name, seconds(t)) for name, t in zip(names, TIMINGS, strict=True)]
+    doc += [("`solve_ivp` / `simulate` (medians)", f"{ratio:,.0f}x"),
+            ("largest event-time error, `simulate` / `solve_ivp`",
+             " / ".join(f"{x:.2g} s" if x is not None else "mismatch" for x in
+                        (out["max_event_time_error_simulate_s"], out["max_event_time_error_baseline_s"])))]
+    write_results("bench_simulate", out, doc)
 
 
 if __name__ == "__main__":

@@ -20,11 +20,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import timed  # noqa: E402
 
 from analysis.sweep import parse_vary, sweep
 from analysis.sweep_cmd import add_sweep_parser
@@ -61,16 +65,12 @@ def loop_estimate(points: int = 300) -> float:
 
 
 def compute_only(**executor) -> float:
-    """The library call alone (grid, scenarios, batched runs, metrics): no CSV, no heatmaps; best of 2."""
+    """The library call alone (grid, scenarios, batched runs, metrics): no CSV, no heatmaps; the
+    median of 3 runs with its range."""
     base = load_scenario(BASE)
     doc = base.to_dict()
     axes = [parse_vary(v, doc) for v in VARY]
-    best = float("inf")
-    for _ in range(2):
-        start = time.perf_counter()
-        sweep(base, axes, progress=False, **executor)
-        best = min(best, time.perf_counter() - start)
-    return best
+    return timed(lambda: sweep(base, axes, progress=False, **executor), 3, warmup=0)
 
 
 def main() -> None:
@@ -100,8 +100,8 @@ def main() -> None:
         "compute_only_serial_s": compute_serial,
         "compute_only_workers_2_s": compute_workers,
         "compute_only_dask_2_s": compute_dask,
-        "compute_only_ratio_serial_over_workers_2": compute_serial / compute_workers,
-        "compute_only_ratio_serial_over_dask": compute_serial / compute_dask,
+        "compute_only_ratio_serial_over_workers_2": compute_serial["median"] / compute_workers["median"],
+        "compute_only_ratio_serial_over_dask": compute_serial["median"] / compute_dask["median"],
         "end_to_end": "impswitch sweep ... --out DIR: load, grid, runs, metrics, sweep.csv and 4 heatmap PNGs",
         "serial_s": serial,
         "workers_2_s": workers,
@@ -117,7 +117,8 @@ def main() -> None:
         "loop_of_simulate_estimate_note": "hybrid.simulate and its peaks only, no other metric, no output",
         "machine_load_average_1min": os.getloadavg()[0],
     }
-    out["ratio_loop_of_simulate_over_compute_only_serial"] = out["loop_of_simulate_estimate_s"] / compute_serial
+    out["ratio_loop_of_simulate_over_compute_only_serial"] = (out["loop_of_simulate_estimate_s"]
+                                                              / compute_serial["median"])
     print(json.dumps(out, indent=2))
 
 

@@ -25,14 +25,22 @@ sys.path.insert(0, str(ROOT))
 from hybrid import load_scenario_box  # noqa: E402
 from proofs import certify, verify_certificate  # noqa: E402
 
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from timing import summary  # noqa: E402
+
+RANGES: list[dict] = []
+"""Every timing's median, range and number of runs, in the order measured."""
+
 
 def _median(fn, repeat: int) -> float:
-    times = []
+    """The median of ``repeat`` runs; its range goes to ``RANGES``."""
+    runs = []
     for _ in range(repeat):
         start = time.perf_counter()
         fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        runs.append(time.perf_counter() - start)
+    RANGES.append(summary(runs))
+    return statistics.median(runs)
 
 
 def main() -> None:
@@ -55,6 +63,7 @@ def main() -> None:
 
             cli_time = _median(cli, 7)
             rows.append({"sectors": sectors, "conditions": check.checked, "verify_in_process_s": in_process,
+                         "median_and_range_certify_verify_cli": RANGES[-3:],
                          "impswitch_verify_s": cli_time, "impswitch_certify_s": cert_time,
                          "certify_over_verify_process": cert_time / cli_time,
                          "certify_over_verify_in_process": cert_time / in_process,

@@ -1,0 +1,53 @@
+"""The figures of ``docs/guide/benchmarks.md`` are those the benchmarks wrote
+(``benchmarks/results/*.json``), laid out by ``benchmarks/render_docs.py``: none is typed in."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import render_docs  # noqa: E402
+
+
+def test_page_figures_are_the_committed_results() -> None:
+    page = render_docs.PAGE.read_text(encoding="utf-8")
+    assert render_docs.BEGIN in page and render_docs.END in page
+    assert render_docs.updated(page, render_docs.render()) == page, "run python benchmarks/render_docs.py"
+
+
+def test_every_results_file_is_a_timed_run_of_a_benchmark() -> None:
+    """Each results file names an existing script and gives its timings as a median with a range."""
+    files = sorted(render_docs.RESULTS.glob("*.json"))
+    assert any(f.stem == "bench_engine" for f in files)
+    for path in files:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+        assert (ROOT / doc["benchmark"]).is_file(), path.name
+        assert doc["doc"], path.name
+        timings = [v for _, v in doc["doc"] if "runs)" in v]
+        assert timings, f"{path.name}: no timing with its range"
+        for value in timings:
+            assert re.fullmatch(r"[\d.,]+ (s|ms|µs) \([\d.,]+-[\d.,]+, \d+ runs\)", value), value
+
+
+def test_no_measured_figure_outside_the_generated_block() -> None:
+    """Outside the generated block the page has no timings or ratios (a number of µs or ms, or a
+    ratio such as ``300x``; durations of the runs, in s, are parameters and may appear)."""
+    page = render_docs.PAGE.read_text(encoding="utf-8")
+    outside = page[:page.find(render_docs.BEGIN)] + page[page.find(render_docs.END):]
+    assert not re.findall(r"\d\s*(?:µs|us|ms)\b|\d[\d,.]*x\b|\babout \d", outside)
+
+
+def test_a_changed_figure_is_detected(tmp_path: Path) -> None:
+    """The check compares figures: a results file with another value renders another page."""
+    for path in render_docs.RESULTS.glob("*.json"):
+        (tmp_path / path.name).write_text(path.read_text(encoding="utf-8"), encoding="utf-8")
+    doc = json.loads((tmp_path / "bench_engine.json").read_text(encoding="utf-8"))
+    doc["doc"][0][1] = "1.0 µs (1.0-1.0, 1 runs)"
+    (tmp_path / "bench_engine.json").write_text(json.dumps(doc), encoding="utf-8")
+    page = render_docs.PAGE.read_text(encoding="utf-8")
+    assert render_docs.updated(page, render_docs.render(tmp_path)) != page
