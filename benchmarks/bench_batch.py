@@ -7,7 +7,9 @@ same. Both are run on 2 cores (two processes, each with its own share): the batc
 The scenarios are built before the clock starts (their validation costs about as much as a batched
 trajectory; it is reported separately). A sample of the batched runs is checked against ``simulate``.
 
-Prints one JSON object. Target: >= 50,000 trajectories per second on 2 cores.
+Each is run ``REPEATS`` times (the seeds differ): the rates are the medians with their range.
+Writes ``benchmarks/results/bench_batch.json`` (and prints it). Target: >= 50,000 trajectories per
+second on 2 cores.
 
 Usage (from the repository root)::
 
@@ -16,14 +18,18 @@ Usage (from the repository root)::
 
 from __future__ import annotations
 
-import json
 import os
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
-from hybrid import Environment, Impedance, MassSwitching, Scenario, simulate, simulate_batch
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import summary, write_results  # noqa: E402
+
+from hybrid import Environment, Impedance, MassSwitching, Scenario, simulate, simulate_batch  # noqa: E402
 
 PROCESSES = 2
 PER_PROCESS = 40_000
@@ -31,6 +37,7 @@ CHUNK = 10_000
 BASELINE_PER_PROCESS = 1_000
 PERTURBATION = 0.01
 TARGET = 50_000.0
+REPEATS = 3
 
 
 def scenarios(seed: int, n: int) -> list[Scenario]:
@@ -86,12 +93,16 @@ def check(seed: int, n: int = 200) -> dict:
 def main() -> None:
     with ProcessPoolExecutor(PROCESSES) as pool:
         list(pool.map(check, [0, 0]))  # start both workers (imports) before timing
-        batch_parts = list(pool.map(batched, range(1, PROCESSES + 1)))
-        loop_parts = list(pool.map(looped, range(101, 101 + PROCESSES)))
+        batch_runs, loop_runs = [], []
+        for r in range(REPEATS):
+            batch_runs.append(list(pool.map(batched, range(1 + 10 * r, PROCESSES + 1 + 10 * r))))
+            loop_runs.append(list(pool.map(looped, range(101 + 10 * r, 101 + PROCESSES + 10 * r))))
+    batch_parts, loop_parts = batch_runs[0], loop_runs[0]
     n_batch = sum(p["n"] for p in batch_parts)
     n_loop = sum(p["n"] for p in loop_parts)
-    batch_rate = n_batch / _wall(batch_parts)
-    loop_rate = n_loop / _wall(loop_parts)
+    batch_rates = summary([n_batch / _wall(parts) for parts in batch_runs])
+    loop_rates = summary([n_loop / _wall(parts) for parts in loop_runs])
+    batch_rate, loop_rate = batch_rates["median"], loop_rates["median"]
     build_rate = n_batch / sum(p["build_seconds"] for p in batch_parts) * PROCESSES
     out = {
         "case": "paper mass case, law (39) m_min=10 m_max=20, 0.5 s, every parameter perturbed by +-1 %",
@@ -99,12 +110,14 @@ def main() -> None:
         "batched_trajectories": n_batch,
         "batched_seconds": _wall(batch_parts),
         "batched_trajectories_per_second": batch_rate,
+        "batched_trajectories_per_second_median_and_range": batch_rates,
         "batched_events_per_trajectory": sum(p["events"] for p in batch_parts) / n_batch,
         "batch_size": CHUNK,
         "baseline": "loop of hybrid.simulate, the same cores",
         "baseline_trajectories": n_loop,
         "baseline_seconds": _wall(loop_parts),
         "baseline_trajectories_per_second": loop_rate,
+        "baseline_trajectories_per_second_median_and_range": loop_rates,
         "ratio_batched_over_baseline": batch_rate / loop_rate,
         "scenario_construction_per_second_2_cores": build_rate,
         "end_to_end_per_second_2_cores": 1.0 / (1.0 / batch_rate + 1.0 / build_rate),
@@ -113,7 +126,16 @@ def main() -> None:
         "check_against_simulate": check(7),
         "machine_load_average_1min": os.getloadavg()[0],
     }
-    print(json.dumps(out, indent=2))
+    def rate(r: dict[str, float]) -> str:
+        return f"{r['median']:,.0f}/s ({r['min']:,.0f}-{r['max']:,.0f}, {r['runs']} runs)"
+
+    doc = [(f"`simulate_batch`, {n_batch:,} trajectories on {PROCESSES} processes (target >= {TARGET:,.0f}/s)",
+            rate(batch_rates)),
+           (f"a loop of `simulate`, {n_loop:,} trajectories on {PROCESSES} processes", rate(loop_rates)),
+           ("batched / loop (medians)", f"{batch_rate / loop_rate:,.1f}x"),
+           ("building the `Scenario` objects (one run)", f"{build_rate:,.0f}/s"),
+           ("a sample of the batched runs equals `simulate`", str(out["check_against_simulate"]["same_events"]))]
+    write_results("bench_batch", out, doc)
 
 
 if __name__ == "__main__":

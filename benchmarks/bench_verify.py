@@ -1,9 +1,10 @@
 """How fast a stored certificate is re-checked, against the search that produced it.
 
-Prints JSON: for 8, 16 and 32 sectors, the median time of the model-bound exact checker
-(``proofs.verify_certificate``, in process), of ``impswitch verify CERT.json SCENARIO`` as a CI
+Writes ``benchmarks/results/bench_verify.json`` (and prints it): for 8, 16 and 32 sectors, the
+median time (with its range) of the model-bound exact checker (``proofs.verify_certificate``, in
+process), of ``impswitch verify CERT.json SCENARIO`` as a CI
 job runs it (a fresh process: interpreter start, imports, reading, checking), and of
-``impswitch certify`` (the baseline: LMI search, exact check, exact rate), measured in the
+``proofs.certify`` in process (the baseline: LMI search, exact check, exact rate), measured in the
 same run, with the ratios. Target: ``impswitch verify`` under 1 s at 32 sectors.
 
     python benchmarks/bench_verify.py
@@ -26,7 +27,7 @@ from hybrid import load_scenario_box  # noqa: E402
 from proofs import certify, verify_certificate  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from timing import summary  # noqa: E402
+from timing import seconds, summary, write_results  # noqa: E402
 
 RANGES: list[dict] = []
 """Every timing's median, range and number of runs, in the order measured."""
@@ -68,7 +69,15 @@ def main() -> None:
                          "certify_over_verify_process": cert_time / cli_time,
                          "certify_over_verify_in_process": cert_time / in_process,
                          "target_verify_under_1s": cli_time < 1.0})
-    print(json.dumps(rows, indent=1))
+    doc = []
+    for row in rows:
+        cert, in_process, cli = row["median_and_range_certify_verify_cli"]
+        n = row["sectors"]
+        doc += [(f"{n} sectors: `verify_certificate` in process", seconds(in_process)),
+                (f"{n} sectors: `impswitch verify CERT.json SCENARIO`, a fresh process"
+                 + (" (target < 1 s)" if n == 32 else ""), seconds(cli)),
+                (f"{n} sectors: `proofs.certify` in process (the baseline)", seconds(cert))]
+    write_results("bench_verify", {"rows": rows}, doc)
 
 
 if __name__ == "__main__":

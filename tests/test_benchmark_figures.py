@@ -31,7 +31,7 @@ def test_every_results_file_is_a_timed_run_of_a_benchmark() -> None:
         timings = [v for _, v in doc["doc"] if "runs)" in v]
         assert timings, f"{path.name}: no timing with its range"
         for value in timings:
-            assert re.fullmatch(r"[\d.,]+ (s|ms|µs) \([\d.,]+-[\d.,]+, \d+ runs\)", value), value
+            assert re.fullmatch(r"[\d.,]+ ?(s|ms|µs|/s) \([\d.,]+-[\d.,]+, \d+ runs\)", value), value
 
 
 def test_no_measured_figure_outside_the_generated_block() -> None:
