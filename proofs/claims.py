@@ -923,16 +923,30 @@ def _claim_69_law(printed: sp.Expr | None = None) -> Claim:
         verdict, scope = X, PAPER
     else:
         general = _decide((law - ff_min).xreplace(_crossing_force()), "nonnegative")
-        verdict, scope = (C if general else None), GENERAL
+        verdict, scope = _pick(general, C, X), GENERAL
     mid = (f + ff_min) / 2
+    crossing = _crossing_force()
+    # at a crossing f = ff_min + p, p > 0: the midpoint is p/2 above ff_min and p/2 below f
+    between = _all(*(_zero((gap - _P / 2).xreplace(crossing)) for gap in (mid - ff_min, f - mid)))
+    paper_values = f"with the paper's ff_min = 1000 and a peak of 1100 it gives {at_paper}"
+    if verdict is X:
+        told = (f"Below ff_min unless {keeps}, which reverses law (56) (less push while moving away): "
+                + (paper_values if scope == PAPER else "proved at every + -> - crossing; " + paper_values) + ".")
+    elif verdict is C:
+        told = f"At least ff_min at every + -> - crossing ({keeps}): law (56) keeps its sense; {paper_values}."
+    else:
+        told = f"At least ff_min iff {keeps}; {paper_values}; no sign was proved for every + -> - crossing."
+    told += " The midpoint (f + ff_min)/2 (in general (f + K_d x + ff_min)/2) " + {
+        True: "lies strictly between ff_min and f at every + -> - crossing.",
+        False: "is not halfway between ff_min and f at a + -> - crossing.",
+        None: "was not proved to lie between ff_min and f.",
+    }[between]
     return _claim(
         "69-law",
         (56, 69),
         verdict,
         _L(law) + r" \ge ff_{min} \Leftrightarrow " + _L(keeps) + r";\ \text{midpoint } " + _L(mid),
-        f"Below ff_min unless {keeps}, which reverses law (56) (less push while moving away): with the paper's "
-        f"ff_min = 1000 and a peak of 1100 it gives {at_paper}. The midpoint (f + ff_min)/2 (in general "
-        "(f + K_d x + ff_min)/2) lies strictly between ff_min and f at every + -> - crossing.",
+        told,
         scope=scope,
         reason="" if verdict else "neither proved for every crossing state nor contradicted at the paper's values",
     )
@@ -1073,24 +1087,50 @@ def _claim_ff_brake() -> Claim:
 
 
 def _claim_ffmin_time() -> Claim:
+    """"Decreasing ff_min reduces both the impact velocity and the time from contact loss to impact" (Fig. 16).
+
+    Both parts are decided by the algebra (phase 1 does not see ff_min, so ``d`` is fixed): the velocity
+    ``v = (ff_min/B) y`` grows with the feedforward at fixed ``d`` (:func:`_velocity_grows_with_feed`); the
+    return time ``(M/B)(c + y)`` grows with ``c`` (:func:`_y_increases`), so it falls with ff_min iff ``c``
+    grows with ff_min. ``confirmed`` when both fall, ``contradicted`` when either is proved not to, and the
+    values printed at ff_min = 500 and 100 must agree with the algebra's direction.
+    """
     r = feedforward_rebound()
     ffm = sp.Symbol("ff_min", positive=True)
     c = sp.simplify(_w_parameter(M_d, ffm))
-    # t_return = (M/B)(1 + c + W0(-e^{-1-c})) = (M/B)(c + y): increasing in c; c decreases with ff_min
     phase1_free = not ({ff_min} & (r.t_stop.free_symbols | r.distance.free_symbols))
-    time_grows = _all(phase1_free, _neg(sp.diff(c, ffm)), _y_increases())
-    t_small = [sp.N(_paper(r.t_stop + r.t_return, ff_max=1000, ff_min=val), 40) for val in (500, 100)]
-    verdict = X if time_grows else None  # the time part is false: the conjunction is contradicted
+    base = _all(phase1_free, _y_increases())
+    c_sign = _sign_of(sp.diff(c, ffm))  # > 0: c (and the time) fall with ff_min
+    time_falls = _all(base, None if c_sign is None else c_sign > 0)
+    velocity_falls = _all(phase1_free, _velocity_grows_with_feed())
+    values = {val: (sp.N(_paper(r.t_stop + r.t_return, ff_max=1000, ff_min=val), 40),
+                    sp.N(_paper(r.impact_velocity, ff_max=1000, ff_min=val), 40)) for val in (500, 100)}
+    (t_500, v_500), (t_100, v_100) = values[500], values[100]
+    at_paper = {"time": bool(t_100 < t_500), "velocity": bool(v_100 < v_500)}
+    disagree = [part for part, answer in (("time", time_falls), ("velocity", velocity_falls))
+                if answer is not None and answer != at_paper[part]]
+    if disagree:
+        verdict: ClaimVerdict | None = None
+        reason = "the algebra and the Fig. 16 values disagree on the " + " and ".join(disagree)
+    else:
+        verdict = _pick(_all(time_falls, velocity_falls), C, X)
+        reason = "" if verdict else "the dependence on ff_min was not decided"
+
+    def part(name: str, answer: Answer) -> str:
+        return {True: f"the {name} falls", False: f"the {name} grows", None: f"the {name} is undecided"}[answer]
+
     return _claim(
         "ffmin-time",
         (56, 70),
         verdict,
         r"t_2 = \frac{M_d}{B_d}\big(1 + c + W_0(-e^{-1-c})\big),\ c = " + _L(c),
-        "Phase 1 does not depend on ff_min and the return time grows as ff_min decreases (c grows, and "
-        "c + 1 + W0 increases with c): less force over the same distance. With the Fig. 16 values the total "
-        f"time is {float(t_small[0]) * 1e3:.4f} ms for ff_min = 500 and {float(t_small[1]) * 1e3:.4f} ms for "
-        "ff_min = 100. The impact velocity does decrease.",
-        reason="" if time_grows else "the dependence of the return time on ff_min was not decided",
+        "Phase 1 does not depend on ff_min; as ff_min decreases "
+        f"{part('impact velocity', velocity_falls)} (at fixed distance v grows with the feedforward) and "
+        f"{part('return time', time_falls)} (c + 1 + W0 increases with c, and c "
+        + {1: "grows", -1: "falls", None: "has an undecided slope"}[c_sign] + " with ff_min). With the Fig. 16 "
+        f"values the total time is {float(t_500) * 1e3:.4f} ms for ff_min = 500 and {float(t_100) * 1e3:.4f} ms "
+        f"for ff_min = 100, the impact velocity {float(v_500):.5f} and {float(v_100):.5f} m/s.",
+        reason=reason,
     )
 
 

@@ -287,3 +287,48 @@ def test_69_readjustment_reverses_the_law_with_the_paper_values() -> None:
     midpoint = (peak + ff_min) / 2
     assert printed < ff_min  # law (56) reversed
     assert ff_min <= midpoint < peak  # keeps the law and avoids (63): ff_max < f
+
+
+# --- ffmin-time and 69-law: every verdict word is reachable from the computation ----------------------
+
+
+def test_ffmin_time_is_confirmed_when_both_parts_fall(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A return time that falls with ff_min, in the algebra (c grows with ff_min) and in the Fig. 16 values
+    (the closed-form time scaled by ff_min/1000), makes the claim confirmed: it is not contradicted by fiat."""
+    real_w, real_rebound = cl._w_parameter, cl.feedforward_rebound
+
+    def rebound() -> object:
+        r = real_rebound()
+        return type(r)(r.t_stop, r.distance, r.t_return * S.ff_min / 1000, r.impact_velocity,
+                       r.small_damping_velocity)
+
+    monkeypatch.setattr(cl, "_w_parameter", lambda mass, feed: real_w(mass, feed) * feed**2)
+    monkeypatch.setattr(cl, "feedforward_rebound", rebound)
+    claim = cl._claim_ffmin_time()
+    assert claim.verdict is ClaimVerdict.CONFIRMED, claim.note
+    assert "the return time falls" in claim.note and "the impact velocity falls" in claim.note
+
+
+def test_ffmin_time_is_not_checkable_when_the_algebra_and_the_printed_values_disagree(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    real_w = cl._w_parameter
+    monkeypatch.setattr(cl, "_w_parameter", lambda mass, feed: real_w(mass, feed) * feed**2)
+    claim = cl._claim_ffmin_time()
+    assert claim.verdict is ClaimVerdict.NOT_CHECKABLE and "disagree on the time" in claim.reason
+
+
+def test_ffmin_time_velocity_part_is_decided(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(cl, "_velocity_grows_with_feed", lambda: None)
+    claim = cl._claim_ffmin_time()  # the time part alone (contradicted) decides the conjunction
+    assert claim.verdict is ClaimVerdict.CONTRADICTED and "the impact velocity is undecided" in claim.note
+
+
+def test_69_law_false_in_general_is_contradicted_not_undecided(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The midpoint passes the paper-values test; a sign proved False at every crossing is a contradiction."""
+    midpoint = (S.f + S.ff_min) / 2
+    assert cl._claim_69_law(printed=midpoint).verdict is ClaimVerdict.CONFIRMED
+    real = cl._decide
+    monkeypatch.setattr(cl, "_decide", lambda e, s: False if s == "nonnegative" else real(e, s))
+    claim = cl._claim_69_law(printed=midpoint)
+    assert claim.verdict is ClaimVerdict.CONTRADICTED and not claim.reason
+    assert "reverses law (56)" in claim.note
