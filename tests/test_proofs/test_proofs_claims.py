@@ -1,16 +1,12 @@
 """Claim verdicts: each follows from its computation (perturb the input, the verdict moves), an undecided
-sign never decides, and the general claims hold at random rational points (independent of sympy)."""
+sign never decides. Each verdict against an independent numerical oracle: ``test_claim_oracles.py``."""
 
 from __future__ import annotations
 
 import math
-import random
-from fractions import Fraction
 
-import numpy as np
 import pytest
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 import proofs.claims as cl
 from hybrid import AffineFlow
@@ -168,64 +164,6 @@ def test_scopes_say_what_a_confirmation_rests_on(claims: dict) -> None:
         assert claims[cid].scope == cl.GENERAL and "p > 0" in claims[cid].derived, cid
 
 
-# --- independent evaluation at random rational points ----------------------------------------------------
-
-
-def _contact(rng: random.Random) -> dict:
-    r = lambda lo, hi: Fraction(rng.randint(lo * 8, hi * 8), 8)  # noqa: E731
-    return {"M": r(1, 20), "Ke": r(1, 1000), "xe": r(-2, 2), "x": r(-2, 2), "p": r(1, 50) / 8}
-
-
-def test_feedforward_sliding_claims_at_random_rational_points() -> None:
-    """(63)/(68) with fractions only: M xddot(t_sw+) = ff + K_e x_e - K_e x on xdot = 0 (K_d = 0)."""
-    rng = random.Random(63)
-    for _ in range(300):
-        c = _contact(rng)
-        force = c["Ke"] * (c["x"] - c["xe"])
-
-        def acc(feed: Fraction, c: dict = c) -> Fraction:
-            return (feed + c["Ke"] * c["xe"] - c["Ke"] * c["x"]) / c["M"]
-
-        assert acc(force - c["p"]) < 0  # 63-alternative: ff_max below the force -> no sliding (needs > 0)
-        assert acc(force + c["p"]) > 0  # fig9-sliding: force below ff_max -> sliding at + -> -
-        assert acc(force + c["p"]) > 0  # 68-avoid: ff_min above the force -> no sliding at - -> + (needs < 0)
-        lower = force - c["p"]
-        assert not acc(lower) > 0  # 63-lower is contradicted: lower than the force never slides
-
-
-def test_69_smaller_at_random_rational_crossings() -> None:
-    rng = random.Random(69)
-    failures = 0
-    for _ in range(400):
-        ff_min = Fraction(rng.randint(-40, 40), 4)
-        force = ff_min + Fraction(rng.randint(1, 40), 4)  # (61) at a + -> - crossing: f > ff_min
-        readjusted = (force - ff_min) / 2
-        if ff_min >= 0:
-            assert readjusted < force
-        failures += not readjusted < force
-    assert failures > 0  # "always" fails for some ff_min < 0: refined, not confirmed
-
-
-def test_61_sign_by_integrating_the_flow() -> None:
-    rng = np.random.default_rng(61)
-    for _ in range(30):
-        flow = AffineFlow(k=rng.uniform(10, 1e4), beta=rng.uniform(0.1, 20), u=rng.uniform(-100, 100))
-        x0 = rng.uniform(-0.1, 0.1)
-        a = flow.acceleration(x0, 0.0)
-        h = 1e-6
-        before, after = flow.state(x0, 0.0, -h)[1], flow.state(x0, 0.0, h)[1]
-        assert math.copysign(1, before) == -math.copysign(1, a) and math.copysign(1, after) == math.copysign(1, a)
-
-
-def test_25_is_overdamped_numerically() -> None:
-    rng = np.random.default_rng(0)
-    for _ in range(100):
-        b, k = rng.uniform(0.1, 10), rng.uniform(0.1, 10)
-        m = rng.uniform(0.01, 0.99) * b**2 / (4 * k)  # inequality (25)
-        roots = np.roots([m, b, k])
-        assert np.all(np.isreal(roots)) and np.all(roots.real < 0) and roots[0] != roots[1]
-
-
 def _state_on(flow: AffineFlow, t: float, x: float, v: float) -> tuple[float, float]:
     return flow.state(x, v, t)
 
@@ -256,37 +194,6 @@ def test_tables_1_to_4_by_simulation(number: int) -> None:
     assert prod == [as_sign[rows[r"\dot{x}\ddot{x}"][1]], as_sign[rows[r"\dot{x}\ddot{x}"][2]]]
     # and the printed values (not the printed row label of tables 3-4) agree
     assert [r[1:] for r in TABLES[number].rows] == [r[1:] for r in derived]
-
-
-def _rebound_time(m: float, ff1: float, ff2: float, b: float = 10.0, v0: float = 0.1) -> float:
-    opts = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-20}
-
-    def stop(t: float, y: np.ndarray) -> float:
-        return y[1]
-
-    def back(t: float, y: np.ndarray) -> float:
-        return y[0]
-
-    stop.terminal = back.terminal = True
-    back.direction = 1
-    one = solve_ivp(lambda t, y: [y[1], (ff1 - b * y[1]) / m], (0, 1), [0.0, -v0], events=stop, **opts)
-    x1 = one.y_events[0][0][0]
-    two = solve_ivp(lambda t, y: [y[1], (ff2 - b * y[1]) / m], (0, 1), [x1, 0.0], events=back, **opts)
-    return one.t_events[0][0] + two.t_events[0][0]
-
-
-def test_phase1_lasts_about_a_millisecond_and_ffmin_lengthens_the_rebound() -> None:
-    t1 = 10 / 10 * math.log(1 + 10 * 0.1 / 1000)
-    assert math.isclose(t1, 1e-3, rel_tol=1e-3)
-    assert _rebound_time(10, 1000, 100) > _rebound_time(10, 1000, 500) > _rebound_time(10, 1000, 1000)
-
-
-def test_69_readjustment_reverses_the_law_with_the_paper_values() -> None:
-    ff_min, peak = 1000.0, 1100.0
-    printed = (peak - ff_min) / 2
-    midpoint = (peak + ff_min) / 2
-    assert printed < ff_min  # law (56) reversed
-    assert ff_min <= midpoint < peak  # keeps the law and avoids (63): ff_max < f
 
 
 # --- ffmin-time and 69-law: every verdict word is reachable from the computation ----------------------
