@@ -30,7 +30,8 @@ from .studies import paper_case, rebound_study, summarize
 from .text import first_sentence
 
 __all__ = ["Claim", "Report", "reproduce", "render_markdown", "render_html", "certificate_verdict",
-           "midpoint_verdict", "mass_impact_verdict",
+           "midpoint_verdict", "mass_impact_verdict", "fig05_verdict", "fig06_verdict", "fig16_verdict",
+           "switch_after_peak", "trend",
            "duration_verdict", "fig13_verdict", "VERDICTS"]
 
 
@@ -135,6 +136,52 @@ def _sliding_crossing(traj: Any, ff_min: float) -> str | None:
 def decreasing(values: list[float]) -> bool:
     """Strictly decreasing (each value below the previous one)."""
     return all(b < a for a, b in zip(values, values[1:], strict=False))
+
+
+def increasing(values: list[float]) -> bool:
+    """Strictly increasing (each value above the previous one)."""
+    return all(b > a for a, b in zip(values, values[1:], strict=False))
+
+
+def trend(values: list[float | None]) -> str:
+    """``"falls"``, ``"grows"`` or ``"is not monotone"`` (``None``, never settled, is infinitely late)."""
+    finite = [math.inf if v is None else v for v in values]
+    return "falls" if decreasing(finite) else "grows" if increasing(finite) else "is not monotone"
+
+
+def fig05_verdict(peaks: list[float], settling: list[float | None]) -> str:
+    """"Decreasing m_min reduces the force peaks and speeds up convergence" (values in decreasing m_min):
+    ``confirmed`` iff the first peaks and the 5% settling times (``None``: never settles) both strictly
+    decrease, ``contradicted`` otherwise."""
+    times = [math.inf if t is None else t for t in settling]
+    return "confirmed" if decreasing(peaks) and decreasing(times) else "contradicted"
+
+
+def fig06_verdict(peaks: list[float], settling: list[float | None], rates: list[float]) -> str:
+    """"Increasing m_max reduces the peaks but slows the convergence" (values in increasing m_max):
+    ``confirmed`` iff the first peaks strictly decrease and the convergence is slower by both measures the
+    report prints, the exact decay rate (strictly falling) and the 5% settling time (strictly growing;
+    ``None``: never settles); ``contradicted`` otherwise."""
+    times = [math.inf if t is None else t for t in settling]
+    slower = decreasing(rates) and increasing(times)
+    return "confirmed" if decreasing(peaks) and slower else "contradicted"
+
+
+def fig16_verdict(velocities: list[float], times: list[float]) -> str:
+    """"Decreasing ff_min reduces the impact velocity and the time between contact loss and impact"
+    (values in decreasing ff_min): ``confirmed`` iff both strictly decrease, ``contradicted`` otherwise (a
+    sequence that is not monotone does not reduce)."""
+    return "confirmed" if decreasing(velocities) and decreasing(times) else "contradicted"
+
+
+def switch_after_peak(traj: Any, n: int) -> Any:
+    """The first switch at or after the ``n``-th force peak (1-based) of ``traj`` and before the next peak;
+    ``None`` when there is no ``n``-th peak or no switch there."""
+    if len(traj.peaks) < n:
+        return None
+    start = traj.peaks[n - 1].t
+    end = traj.peaks[n].t if len(traj.peaks) > n else math.inf
+    return next((e for e in traj.events if e.kind is EventKind.SWITCH and start <= e.t < end), None)
 
 
 def mass_impact_verdict(v_mmax: list[float], v_mmin: list[float]) -> str:
@@ -282,25 +329,27 @@ def _force_studies(rep: Report) -> dict:
     def settle(name: str) -> list[float | None]:
         return [s.settling_time for s in summaries[name].values()]
 
+    def ms(values: list[float | None]) -> str:
+        return " / ".join("-" if x is None else f"{x * 1e3:.0f} ms" for x in values)
+
     p5, s5 = peaks("fig05"), settle("fig05")
     rep.claims.append(Claim("Decreasing m_min reduces the force peaks and speeds up convergence", "Fig. 5",
                             "peaks reduced, faster convergence",
-                            f"first peak {p5[0]:.0f} / {p5[1]:.0f} / {p5[2]:.0f} N for m_min 10 / 5 / 1; settling "
-                            + " / ".join("-" if x is None else f"{x * 1e3:.0f} ms" for x in s5),
-                            "confirmed" if p5[0] > p5[1] > p5[2] else "contradicted"))
+                            f"first peak {p5[0]:.0f} / {p5[1]:.0f} / {p5[2]:.0f} N for m_min 10 / 5 / 1 "
+                            f"({trend(p5)}); 5% settling {ms(s5)} ({trend(s5)})", fig05_verdict(p5, s5)))
     p6, s6 = peaks("fig06"), settle("fig06")
     from hybrid import half_cycle_map
 
     maps = [half_cycle_map(10.0, m, 1.0e5, 20.0) for m in (10.0, 20.0, 50.0)]
-    faster = all(a.rate < b.rate for a, b in zip(maps, maps[1:], strict=False))
+    rates = [m.rate for m in maps]
     rep.claims.append(Claim("Increasing m_max reduces the peaks but slows the convergence", "Fig. 6",
                             "peaks reduced, slower convergence",
-                            f"first peak {p6[0]:.0f} / {p6[1]:.0f} / {p6[2]:.0f} N for m_max 10 / 20 / 50 (reduced); "
-                            "but the exact decay rate (half-cycle map) grows, "
-                            + " / ".join(f"{m.rate:.2f}" for m in maps) + " 1/s, and the 5% settling time falls, "
-                            + " / ".join("-" if x is None else f"{x * 1e3:.0f} ms" for x in s6)
-                            + "; only the half period lengthens, " + " / ".join(f"{m.period * 1e3:.1f}" for m in maps)
-                            + " ms", "contradicted" if faster else "confirmed"))
+                            f"first peak {p6[0]:.0f} / {p6[1]:.0f} / {p6[2]:.0f} N for m_max 10 / 20 / 50 "
+                            f"({trend(p6)}); the exact decay rate (half-cycle map) {trend(rates)}, "
+                            + " / ".join(f"{r:.2f}" for r in rates) + f" 1/s; the 5% settling time {trend(s6)}, "
+                            + ms(s6) + f"; the half period {trend([m.period for m in maps])}, "
+                            + " / ".join(f"{m.period * 1e3:.1f}" for m in maps) + " ms",
+                            fig06_verdict(p6, s6, rates)))
     p9 = peaks("fig09")
     rep.claims.append(Claim("ff_max has no influence on the first peak", "Fig. 9",
                             "not activated until after the first peak",
@@ -342,10 +391,13 @@ def _policy_studies(rep: Report) -> dict:
                             "confirmed" if skip.sliding is None else "contradicted"))
     seps = [e for e in paper.events if e.kind is EventKind.SEPARATION]
     max_paper = max((p.force for p in paper.peaks), default=0.0)
+    third = switch_after_peak(paper, 3)
+    at_third = ("no switch at a third force peak" if third is None else
+                f"as printed, (69) gives ff_max = {third.mode_after.feedforward:.1f} N at the third force peak "
+                f"({paper.peaks[2].force:.1f} N, switch at {third.t * 1e3:.2f} ms)")
     rep.claims.append(Claim("Readjusting ff_max by (69) avoids the sliding regimes and improves the damping",
                             "Fig. 12, (69)", "ff_max = (f - ff_min)/2: always smaller than the force; sliding avoided",
-                            f"as printed, (69) gives ff_max = {paper.events[4].mode_after.feedforward:.1f} N at the "
-                            f"third peak: {len(seps)} contact losses, re-impact peaks up to {max_paper:.0f} N",
+                            f"{at_third}: {len(seps)} contact losses, re-impact peaks up to {max_paper:.0f} N",
                             "contradicted" if seps else "confirmed"))
     crossing = _sliding_crossing(mid, 1000.0)
     measured = {None: "no sliding regime",
@@ -393,12 +445,12 @@ def _rebound_studies(rep: Report) -> None:
                             "shorter", " / ".join(f"{t * 1e3:.3f}" for t in t_min) + " ms for m_min 10 / 5 / 2 / 1",
                             "confirmed" if t_min == sorted(t_min, reverse=True) else "contradicted"))
     t_ff = [r.return_time_sim for r in results["ff_min"]]
+    v_ff = [r.impact_velocity_sim for r in results["ff_min"]]
     rep.claims.append(Claim("Decreasing ff_min reduces the impact velocity and the time between contact loss and "
                             "impact", "Fig. 16", "both reduced",
-                            "impact " + " / ".join(f"{r.impact_velocity_sim:.4f}" for r in results["ff_min"])
-                            + " m/s, time " + " / ".join(f"{t * 1e3:.3f}" for t in t_ff) + " ms for ff_min "
-                            "1000 / 500 / 200 / 100 N: the velocity drops, the time grows",
-                            "contradicted" if t_ff == sorted(t_ff) else "confirmed"))
+                            "impact " + " / ".join(f"{v:.4f}" for v in v_ff) + " m/s, time "
+                            + " / ".join(f"{t * 1e3:.3f}" for t in t_ff) + " ms for ff_min 1000 / 500 / 200 / 100 N: "
+                            f"the velocity {trend(v_ff)}, the time {trend(t_ff)}", fig16_verdict(v_ff, t_ff)))
     t1 = results["m_max"][0].stop_time_sim
     rep.claims.append(Claim("The first phase of the rebound lasts 1000 ms", "Fig. 14 text", "1000 milliseconds",
                             f"{t1 * 1e3:.4f} ms with the paper's set (M_d = 10 kg, ff = 1000 N, B_d = 10 N s/m)",

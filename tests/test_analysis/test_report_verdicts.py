@@ -3,6 +3,9 @@ measurements to the deciding function and the verdict moves."""
 
 from __future__ import annotations
 
+import re
+from collections.abc import Callable
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -61,3 +64,134 @@ def test_summary_counts_every_verdict_word() -> None:
     claims = [R.Claim("a", "", "", "", v) for v in ("confirmed", "confirmed", "editorial", "not_checkable")]
     text = R._claim_summary(claims)
     assert text == "Claims: 2 confirmed, 0 contradicted, 0 refined, 1 not checkable, 1 editorial."
+
+
+# --- Figs. 5, 6, 16: both halves of each claim, from the values printed -----------------------------------
+
+
+def test_fig05_verdict_needs_both_peaks_and_settling() -> None:
+    assert R.fig05_verdict([1969.0, 1680.0, 1296.0], [0.5, 0.2, 0.05]) == "confirmed"
+    assert R.fig05_verdict([1969.0, 1680.0, 1296.0], [0.5, 0.6, 0.05]) == "contradicted"  # slower at 5 kg
+    assert R.fig05_verdict([1969.0, 1680.0, 1296.0], [0.5, 0.2, None]) == "contradicted"  # never settles
+    assert R.fig05_verdict([1969.0, 1990.0, 1296.0], [0.5, 0.2, 0.05]) == "contradicted"
+
+
+def test_fig06_verdict_reads_peaks_rates_and_settling() -> None:
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], [16.0, 9.8, 1.0]) == "confirmed"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.5, 0.3, 0.2], [1.0, 9.8, 16.0]) == "contradicted"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.5, 0.3, 0.2], [16.0, 9.8, 1.0]) == "contradicted"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], [1.0, 9.8, 16.0]) == "contradicted"
+    assert R.fig06_verdict([1969.0, 2000.0, 1437.0], [0.2, 0.3, 0.5], [16.0, 9.8, 1.0]) == "contradicted"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, None], [16.0, 9.8, 1.0]) == "confirmed"
+
+
+def test_fig16_verdict_checks_the_velocity_and_refuses_a_non_monotone_time() -> None:
+    assert R.fig16_verdict([0.1, 0.07, 0.04, 0.03], [4.0, 3.0, 2.0, 1.0]) == "confirmed"
+    assert R.fig16_verdict([0.1, 0.07, 0.04, 0.03], [1.0, 2.0, 3.0, 4.0]) == "contradicted"  # the paper's case
+    assert R.fig16_verdict([0.03, 0.04, 0.07, 0.1], [4.0, 3.0, 2.0, 1.0]) == "contradicted"  # velocity grows
+    assert R.fig16_verdict([0.1, 0.07, 0.04, 0.03], [2.0, 1.0, 3.0, 0.5]) == "contradicted"  # not monotone
+
+
+def test_trend_words() -> None:
+    assert [R.trend(v) for v in ([3, 2, 1], [1, 2, None], [1, 3, 2])] == ["falls", "grows", "is not monotone"]
+
+
+def _peak(t: float) -> SimpleNamespace:
+    return SimpleNamespace(t=t, force=1000.0 + t)
+
+
+def _switch(t: float, kind: EventKind = EventKind.SWITCH) -> SimpleNamespace:
+    return SimpleNamespace(t=t, kind=kind, mode_after=SimpleNamespace(feedforward=t))
+
+
+def test_the_third_peak_is_read_from_the_peaks_not_an_event_index() -> None:
+    """Switches at the peaks and at the minima, a contact event among them: the third peak's switch is the
+    first switch after it, whatever its index."""
+    traj = SimpleNamespace(peaks=[_peak(1.0), _peak(3.0), _peak(5.0), _peak(7.0)],
+                           events=[_switch(0.5, EventKind.CONTACT), _switch(1.01), _switch(2.0), _switch(3.01),
+                                   _switch(4.0), _switch(5.01), _switch(6.0)])
+    assert R.switch_after_peak(traj, 3).t == 5.01
+    assert R.switch_after_peak(traj, 1).t == 1.01
+    assert R.switch_after_peak(SimpleNamespace(peaks=[_peak(1.0)], events=traj.events), 3) is None
+    no_switch = SimpleNamespace(peaks=traj.peaks, events=[_switch(1.01), _switch(3.01), _switch(7.5)])
+    assert R.switch_after_peak(no_switch, 3) is None  # the switch after the 4th peak is not the 3rd's
+
+
+# --- the report's own rows: the verdict is recomputed from the numbers it prints, and follows them ----------
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?", text)]
+
+
+def _force_claims(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, order: Callable[[list], list]) -> dict:
+    """The claims of the force studies, with the cases of each figure in ``order`` (no figure drawn)."""
+    from analysis import figures as F
+    from analysis.studies import paper_case
+    from hybrid import simulate
+
+    def cases(out: Path, name: str) -> tuple[str, dict]:
+        labels = [(label, law) for label, law, _ in F.PAPER_FORCE_CASES[name][1]]
+        trajs = [simulate(paper_case(law, duration=0.5)) for _, law in labels]
+        if name in ("fig05", "fig06"):
+            trajs = order(trajs)
+        return name, {label: traj for (label, _), traj in zip(labels, trajs, strict=True)}
+
+    monkeypatch.setattr(F, "force_cases", cases)
+    rep = R.Report(tmp_path)
+    R._force_studies(rep)
+    return {c.where: c for c in rep.claims}
+
+
+@pytest.mark.parametrize("order", ["as in the paper", "reversed"])
+def test_fig05_fig06_report_verdicts_follow_the_printed_peaks_and_settling(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path, order: str) -> None:
+    claims = _force_claims(monkeypatch, tmp_path, (lambda t: t) if order == "as in the paper" else
+                           (lambda t: t[::-1]))
+    fig5 = claims["Fig. 5"]
+    peaks, settling = fig5.measured.split("5% settling")
+    p5 = _numbers(peaks)[:3]
+    s5 = _numbers(settling)
+    assert fig5.verdict == ("confirmed" if p5[0] > p5[1] > p5[2] and s5[0] > s5[1] > s5[2] else "contradicted")
+    fig6 = claims["Fig. 6"]
+    head, rates, settle, _ = re.split(r"decay rate|settling time|half period", fig6.measured)
+    p6, r6, s6 = _numbers(head)[:3], _numbers(rates)[:3], _numbers(settle)[1:4]  # settle starts with "5%"
+    slower = r6[0] > r6[1] > r6[2] and s6[0] < s6[1] < s6[2]
+    assert fig6.verdict == ("confirmed" if p6[0] > p6[1] > p6[2] and slower else "contradicted")
+    if order == "reversed":  # the peaks now grow: neither claim may stand
+        assert fig5.verdict == fig6.verdict == "contradicted"
+    else:
+        assert fig5.verdict == "confirmed"  # the paper's Fig. 5 cases: lower peaks, faster settling
+
+
+def _fig16_claim(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, order: Callable[[list], list]) -> R.Claim:
+    from analysis import figures as F
+    from analysis import studies
+    from analysis.studies import rebound_study
+
+    # the 50-digit closed form (20 s of sympy) only sets the run's length and the table's comparison column;
+    # the verdict reads the simulated velocities and times
+    monkeypatch.setattr(studies, "_closed_form", lambda kind, m1, ff1, m2, ff2, v0, B: (0.0, 0.1, 1.0, 1.0))
+
+    def study(kind: str, values: tuple) -> list:
+        rows = rebound_study(kind, values)
+        return order(rows) if kind == "ff_min" else rows
+
+    monkeypatch.setattr(R, "rebound_study", study)
+    monkeypatch.setattr(F, "rebound_figure", lambda *args, **kw: None)
+    rep = R.Report(tmp_path)
+    R._rebound_studies(rep)
+    return next(c for c in rep.claims if c.where == "Fig. 16")
+
+
+@pytest.mark.parametrize("order", ["as in the paper", "reversed"])
+def test_fig16_report_verdict_follows_the_printed_velocities_and_times(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path, order: str) -> None:
+    """Reversed, the time falls with ff_min but the velocity grows: a check of the time alone would confirm."""
+    claim = _fig16_claim(monkeypatch, tmp_path, (lambda r: r) if order == "as in the paper" else (lambda r: r[::-1]))
+    velocity, time = claim.measured.split(" m/s, time ")
+    v, t = _numbers(velocity), _numbers(time)[:4]
+    assert claim.verdict == ("confirmed" if v == sorted(v, reverse=True) and len(set(v)) == 4
+                             and t == sorted(t, reverse=True) and len(set(t)) == 4 else "contradicted")
+    assert claim.verdict == "contradicted"  # as the paper's values: the time grows; reversed: the velocity grows
+    assert ("the time grows" if order == "as in the paper" else "the velocity grows") in claim.measured
