@@ -64,63 +64,66 @@ NOT_CHECKABLE: dict[int, str] = {
     "noise-100k, noise-1M.",
 }
 
-_EXPLAIN: dict[int, str] = {
-    41: "A definition; the text attaches 'the system tends towards the surface': d/dt (S^2/2) = S Sdot < 0.",
-    42: "A definition; the text attaches 'the system tends towards the surface': d/dt (S^2/2) = S Sdot < 0.",
-    43: "A definition; the text attaches 'the system is moving away from the surface': d/dt (S^2/2) > 0.",
-    44: "A definition; the text attaches 'the system is moving away from the surface': d/dt (S^2/2) > 0.",
-    59: "Defines the crossing direction (+ to -); the text attaches 'xddot < 0, otherwise (59) could not be "
-    "satisfied', proved on the model (see the claim 61-sign).",
-    64: "Defines the crossing direction (- to +); the text attaches 'xddot > 0, otherwise (64) could not be "
-    "satisfied', proved on the model (see the claim 61-sign).",
-    69: "A design choice; the text attaches 'it is always smaller than the actual force, and condition (63) is "
+V, D = Verdict.VERIFIED, Verdict.DIFFERS
+
+_EXPLAIN: dict[int, dict[Verdict, str]] = {
+    41: {V: "A definition; the text attaches 'the system tends towards the surface': d/dt (S^2/2) = S Sdot < 0."},
+    42: {V: "A definition; the text attaches 'the system tends towards the surface': d/dt (S^2/2) = S Sdot < 0."},
+    43: {V: "A definition; the text attaches 'the system is moving away from the surface': d/dt (S^2/2) > 0."},
+    44: {V: "A definition; the text attaches 'the system is moving away from the surface': d/dt (S^2/2) > 0."},
+    59: {V: "Defines the crossing direction (+ to -); the text attaches 'xddot < 0, otherwise (59) could not be "
+    "satisfied', proved on the model (see the claim 61-sign)."},
+    64: {V: "Defines the crossing direction (- to +); the text attaches 'xddot > 0, otherwise (64) could not be "
+    "satisfied', proved on the model (see the claim 61-sign)."},
+    69: {D: "A design choice; the text attaches 'it is always smaller than the actual force, and condition (63) is "
     "not verified'. At a + -> - crossing (61) on xdot = 0 gives f + K_d x > ff_min; the printed (f - ff_min)/2 "
     "is below f iff f > -ff_min (K_d = 0): true whenever ff_min >= 0, not always. It is also below ff_min "
     "whenever f < 3 ff_min, reversing law (56); the midpoint (f + K_d x + ff_min)/2 always does both. See the "
-    "claims on (69).",
-    7: "The minus sign is inherited from the sign of J^T F in (1); see the claim on (8).",
-    8: "Verified as algebra; about its sign (negative definite), see the claim on (8).",
-    13: "The first line is verified; the second line is printed with lower-case x and xdot where (12) and "
+    "claims on (69)."},
+    7: {V: "The minus sign is inherited from the sign of J^T F in (1); see the claim on (8)."},
+    8: {V: "Verified as algebra; about its sign (negative definite), see the claim on (8)."},
+    13: {D: "The first line is verified; the second line is printed with lower-case x and xdot where (12) and "
         "(14) "
-    "use X and Xdot (a typographic slip: with X it is verified).",
-    15: "The reaction on the robot. From (20) on, and in the simulator, f is the force on the environment, "
-    "K_e (x - x_e) + B_e xdot, the negative of (15).",
-    16: "Follows from (11) and (15); the text says 'from equations (3) and (10)'.",
-    19: "The first printed line adds K_d x_e: equilibrium of (16) is (ff + K_e x_e)/(K_d + K_e) for every "
+    "use X and Xdot (a typographic slip: with X it is verified)."},
+    15: {V: "The reaction on the robot. From (20) on, and in the simulator, f is the force on the environment, "
+    "K_e (x - x_e) + B_e xdot, the negative of (15)."},
+    16: {V: "Follows from (11) and (15); the text says 'from equations (3) and (10)'."},
+    19: {D: "The first printed line adds K_d x_e: equilibrium of (16) is (ff + K_e x_e)/(K_d + K_e) for every "
         "K_d "
-    "(the printed second line is its K_d = 0 value). The two differ unless K_d x_e = 0.",
-    21: "Derived K_e (ff - K_d x_e)/(K_d + K_e): the sign of K_d x_e is wrong in the print (and the printed "
+    "(the printed second line is its K_d = 0 value). The two differ unless K_d x_e = 0."},
+    21: {D: "Derived K_e (ff - K_d x_e)/(K_d + K_e): the sign of K_d x_e is wrong in the print (and the printed "
         "(19) "
-    "would give K_e ff/(K_d + K_e), so (21) follows from neither). K_d = 0 line verified.",
-    25: "The inequality is right and makes (18) positive, i.e. the system OVERdamped; the sentence before it "
-    "says 'underdamped' (see the claims).",
-    31: "Printed (x^2 - x_inf)^2; the text ('the term 1/2 (x - x_inf)^2') and (32), which is the derivative "
+    "would give K_e ff/(K_d + K_e), so (21) follows from neither). K_d = 0 line verified."},
+    25: {V: "The inequality is right and makes (18) positive, i.e. the system OVERdamped; the sentence before it "
+    "says 'underdamped' (see the claims)."},
+    31: {D: "Printed (x^2 - x_inf)^2; the text ('the term 1/2 (x - x_inf)^2') and (32), which is the derivative "
         "of "
-    "the corrected V, use (x - x_inf)^2.",
-    32: "The derivative of the corrected (31) (not of the printed one, whose derivative has 2 x xdot (x^2 - "
-        "x_inf)).",
-    36: "Uses x_inf = (ff + K_e x_e)/(K_d + K_e), the derived (19), not the printed (19).",
-    38: "Derived -xdot xddot / M_d: the factor xdot is missing in the print.",
-    39: "The law that (38) actually gives switches on the sign of xdot xddot (m_min while the kinetic energy "
+    "the corrected V, use (x - x_inf)^2."},
+    32: {V: "The derivative of the corrected (31) (not of the printed one, whose derivative has 2 x xdot (x^2 - "
+        "x_inf))."},
+    36: {V: "Uses x_inf = (ff + K_e x_e)/(K_d + K_e), the derived (19), not the printed (19)."},
+    38: {D: "Derived -xdot xddot / M_d: the factor xdot is missing in the print."},
+    39: {D: "The law that (38) actually gives switches on the sign of xdot xddot (m_min while the kinetic energy "
     "decreases); Tables 1-5 and the text after (39) use the product. With xddot alone, Table 5 would give "
-    "m_max in both phases of a rebound.",
-    47: "The right side is the third derivative of x; the printed chain calls it xddot (Sdot_2 = xddot = "
+    "m_max in both phases of a rebound."},
+    47: {D: "The right side is the third derivative of x; the printed chain calls it xddot (Sdot_2 = xddot = "
         "...), "
-    "which is false on the model.",
-    48: "Exact, not approximate: on S_2 (xddot = 0) the (B_d + B_e) xddot / M_d term is zero.",
-    50: "350e-6 sqrt(1.6 * 10000) = 7 sqrt(10)/500 = 0.044272 g: a digit 4 was dropped in the print "
-    "(0.04272). The figures quoted for 100 kHz (0.14 g) and 1 MHz (0.44272 g) are right.",
-    55: "The leading term of (54) as M_d/(K_d + K_e) -> 0. The comparison M_d << K_d + K_e mixes kg and N/m: "
+    "which is false on the model."},
+    48: {V: "Exact, not approximate: on S_2 (xddot = 0) the (B_d + B_e) xddot / M_d term is zero."},
+    55: {V: "The leading term of (54) as M_d/(K_d + K_e) -> 0. The comparison M_d << K_d + K_e mixes kg and N/m: "
     "it depends on the (unit-dependent) weights of V. The sign of (54), all that (56) uses, equals the "
-    "sign of xdot exactly iff M_d < K_d + K_e in those units.",
-    56: "Derived from (55); exact from (54) iff M_d < K_d + K_e in the units of V.",
-    58: "Sdot = xddot; the trailing '= 0' is false: on the surface xddot = (ff + K_e x_e - (K_d + K_e) "
+    "sign of xdot exactly iff M_d < K_d + K_e in those units."},
+    56: {V: "Derived from (55); exact from (54) iff M_d < K_d + K_e in the units of V."},
+    58: {D: "Sdot = xddot; the trailing '= 0' is false: on the surface xddot = (ff + K_e x_e - (K_d + K_e) "
         "x)/M_d, "
-    "nonzero in general (otherwise the state could not cross the surface).",
-    63: "Exact on xdot = 0 (not only 'near'); general form M_d xddot(t_sw+) = ff_max - K_d x - f with "
-    "f = K_e (x - x_e).",
-    68: "Exact on xdot = 0; general form M_d xddot(t_sw+) = ff_min - K_d x - f.",
+    "nonzero in general (otherwise the state could not cross the surface)."},
+    63: {V: "Exact on xdot = 0 (not only 'near'); general form M_d xddot(t_sw+) = ff_max - K_d x - f with "
+    "f = K_e (x - x_e)."},
+    68: {V: "Exact on xdot = 0; general form M_d xddot(t_sw+) = ff_min - K_d x - f."},
 }
+"""What the text means by an equation, and how it fares, for the verdict each sentence is written for:
+a note is printed only when the computed verdict is that one (:func:`_note`); any other outcome gets the
+derivation's own note and the counterexample. (50) is written from the numbers: :func:`_explain_50`."""
 
 
 NOTATION: dict[int, tuple[str, Callable[[sp.Basic], sp.Basic]]] = {
@@ -240,8 +243,31 @@ class Report:
         ]
 
 
+def _explain_50(outcome: Outcome) -> str:
+    """(50) from the numbers: the derived r.m.s. noise and, when the print differs, how its digits differ."""
+    derived, entry = derive_all()[50].expression, EQUATIONS[50]
+    digits = f"{float(derived):.{entry.decimals + 1}f}"
+    printed = f"{float(entry.expression):.{entry.decimals}f}"
+    text = f"(49) at N_0 = 350 ug/sqrt(Hz) and B = 10 kHz: {sp.sstr(derived)} = {digits} g"
+    if outcome.verdict is Verdict.DIFFERS:
+        dropped = [digits[i] for i in range(len(digits)) if digits[:i] + digits[i + 1:] == printed]
+        text += f"; the print has {printed}" + (f", these digits with a {dropped[0]} dropped" if dropped else "")
+    elif outcome.verdict is Verdict.VERIFIED:
+        text += ", as printed"
+    return text + ". The values quoted for 100 kHz and 1 MHz are the claims noise-100k and noise-1M."
+
+
+_COMPUTED: dict[int, Callable[[Outcome], str]] = {50: _explain_50}
+"""Notes written from the numbers of the outcome rather than typed in."""
+
+
 def _note(number: int, derivation: Derivation | None, outcome: Outcome) -> str:
-    explained = NOT_CHECKABLE.get(number) or _EXPLAIN.get(number, "")
+    """The note of an equation: the prose of :data:`_EXPLAIN` written for the computed verdict (or the
+    computed note of :data:`_COMPUTED`), else the derivation's note; then the counterexample."""
+    if number in _COMPUTED:
+        explained = _COMPUTED[number](outcome)
+    else:
+        explained = NOT_CHECKABLE.get(number) or _EXPLAIN.get(number, {}).get(outcome.verdict, "")
     parts = [explained]
     if not explained and derivation is not None and derivation.note:
         parts.append("Derivation: " + derivation.note)

@@ -556,3 +556,46 @@ def test_a_wrong_transcription_is_caught() -> None:
 def test_report_api() -> None:
     assert check_equation(31).verdict is Verdict.DIFFERS
     assert set(derive_all()) >= set(range(2, 71)) - NOT_CHECKABLE - PROPERTIES - {49}
+
+
+# --- the notes are chosen by the verdict ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("number", sorted(pv._EXPLAIN))
+def test_explanation_is_printed_only_for_the_verdict_it_is_written_for(number: int) -> None:
+    from proofs.compare import Outcome
+
+    for verdict in Verdict:
+        note = pv._note(number, None, Outcome(verdict, "a reason"))
+        for written_for, text in pv._EXPLAIN[number].items():
+            assert (text in note) == (written_for is verdict), (number, verdict, written_for)
+
+
+def test_a_verified_equation_that_comes_out_differing_loses_its_verified_prose(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from proofs.compare import Counterexample, Outcome
+
+    prose = pv._EXPLAIN[48][Verdict.VERIFIED]
+    assert check_equation(48).verdict is Verdict.VERIFIED and prose in check_equation(48).note
+    forced = Outcome(Verdict.DIFFERS, "forced", Counterexample((), sp.Integer(1), sp.Integer(0)))
+    monkeypatch.setattr(pv, "compare", lambda *args, **kw: forced)
+    changed = check_equation(48)
+    assert changed.verdict is Verdict.DIFFERS and prose not in changed.note and "Counterexample" in changed.note
+
+
+def test_the_note_on_50_is_written_from_the_numbers(monkeypatch: pytest.MonkeyPatch) -> None:
+    """(49) at 10 kHz in plain floats, against the printed value of (50); a corrected print is 'as printed'."""
+    import dataclasses
+
+    value = 350e-6 * math.sqrt(1.6 * 1.0e4)
+    entry = EQUATIONS[50]
+    printed = f"{float(entry.expression):.{entry.decimals}f}"
+    note = check_equation(50).note
+    assert f"= {value:.{entry.decimals + 1}f} g" in note and f"the print has {printed}" in note
+    digits = f"{value:.{entry.decimals + 1}f}"
+    dropped = next(d for i, d in enumerate(digits) if digits[:i] + digits[i + 1:] == printed)
+    assert f"with a {dropped} dropped" in note
+    fixed = dataclasses.replace(entry, expression=sp.Rational(round(value * 10**6), 10**6))
+    monkeypatch.setitem(pv.EQUATIONS, 50, fixed)
+    corrected = check_equation(50)
+    assert corrected.verdict is Verdict.VERIFIED and "as printed" in corrected.note and "dropped" not in corrected.note
