@@ -30,9 +30,8 @@ from .studies import paper_case, rebound_study, summarize
 from .text import first_sentence
 
 __all__ = ["Claim", "Report", "reproduce", "render_markdown", "render_html", "certificate_verdict",
-           "midpoint_verdict", "mass_impact_verdict", "fig05_verdict", "fig06_verdict", "fig16_verdict",
-           "switch_after_peak", "trend",
-           "duration_verdict", "fig13_verdict", "VERDICTS"]
+           "midpoint_verdict", "mass_impact_verdict", "fig05_verdict", "fig06_verdict", "fig09_verdict",
+           "fig16_verdict", "switch_after_peak", "trend", "duration_verdict", "fig13_verdict", "VERDICTS"]
 
 
 VERDICTS = ("confirmed", "contradicted", "refined", "not_checkable", "editorial")
@@ -172,6 +171,15 @@ def fig16_verdict(velocities: list[float], times: list[float]) -> str:
     (values in decreasing ff_min): ``confirmed`` iff both strictly decrease, ``contradicted`` otherwise (a
     sequence that is not monotone does not reduce)."""
     return "confirmed" if decreasing(velocities) and decreasing(times) else "contradicted"
+
+
+def fig09_verdict(peaks_1200: int, sliding_ms_1200: float | None, peaks_2000: int, slides_2000: bool) -> str:
+    """"With ff_max = 1200 N the system slides at the third peak (about 150 ms); with 2000 N at the first
+    switch": ``confirmed`` iff the 1200 N run slides after 3 peaks, within 10 % of 150 ms
+    (:func:`duration_verdict`), and the 2000 N run slides after its first peak; ``contradicted`` otherwise."""
+    at_third = sliding_ms_1200 is not None and peaks_1200 == 3 and duration_verdict(sliding_ms_1200, 150.0) == \
+        "confirmed"
+    return "confirmed" if at_third and slides_2000 and peaks_2000 == 1 else "contradicted"
 
 
 def switch_after_peak(traj: Any, n: int) -> Any:
@@ -356,12 +364,21 @@ def _force_studies(rep: Report) -> dict:
                             f"first peaks {' / '.join(f'{p:.3f}' for p in p9)} N",
                             "confirmed" if max(p9) - min(p9) < 1e-6 * max(p9) else "contradicted"))
     b, c = list(trajs["fig09"].values())[1:]
+    imp, env = b.scenario.impedance, b.scenario.environment
+    omega_d = math.sqrt((imp.stiffness + env.stiffness) / imp.mass
+                        - ((imp.damping + env.damping) / (2 * imp.mass)) ** 2)  # the contact's (16)
+
+    def slides(traj: Any) -> str:
+        s = traj.sliding
+        return "no sliding" if s is None else f"sliding from {s.t * 1e3:.2f} ms at {s.force:.1f} N"
+
     rep.claims.append(Claim(
         "With ff_max = 1200 N the system slides at the third peak (about 150 ms); with 2000 N at the first switch",
         "Fig. 9, (63)", "third peak after approximately 150 ms; first switching",
-        f"1200 N: sliding from {b.sliding.t * 1e3:.2f} ms (5 pi / omega_d) at {b.sliding.force:.1f} N after "
-        f"{len(b.peaks)} peaks; 2000 N: from {c.sliding.t * 1e3:.2f} ms at {c.sliding.force:.1f} N",
-        "confirmed" if len(b.peaks) == 3 and len(c.peaks) == 1 else "contradicted"))
+        f"1200 N: {slides(b)} after {len(b.peaks)} peaks (5 pi / omega_d = {5 * math.pi / omega_d * 1e3:.2f} ms); "
+        f"2000 N: {slides(c)} after {len(c.peaks)} peak(s)",
+        fig09_verdict(len(b.peaks), None if b.sliding is None else b.sliding.t * 1e3, len(c.peaks),
+                      c.sliding is not None)))
     p13 = peaks("fig13")
     sl13 = [t.sliding.t if t.sliding else None for t in trajs["fig13"].values()]
     rep.claims.append(Claim("Decreasing ff_min reduces the peaks, but the system slides sooner", "Fig. 13",
@@ -386,7 +403,9 @@ def _policy_studies(rep: Report) -> dict:
     amp = np.ptp(skip.sample(np.linspace(0.4, 0.5, 2001))["force"]) / 2
     rep.claims.append(Claim("Skipping the predicted switches avoids the sliding regime, but the damping is poor",
                             "Fig. 11", "sliding avoided, poor damping",
-                            f"no sliding regime; {sum(e.action == 'skipped' for e in skip.events)} switches skipped; "
+                            ("no sliding regime" if skip.sliding is None else
+                             f"sliding from {skip.sliding.t * 1e3:.1f} ms at {skip.sliding.force:.1f} N")
+                            + f"; {sum(e.action == 'skipped' for e in skip.events)} switches skipped; "
                             f"force amplitude still {amp:.0f} N at 0.4-0.5 s",
                             "confirmed" if skip.sliding is None else "contradicted"))
     seps = [e for e in paper.events if e.kind is EventKind.SEPARATION]
@@ -432,18 +451,20 @@ def _rebound_studies(rep: Report) -> None:
         ["switched", "value", "simulated [m/s]", "closed form [m/s]", "rel. diff.", "loss to impact [ms]",
          "B_d -> 0 limit [m/s]"], rows)
     mm = results["m_max"] + results["m_min"][1:]
+    v_mmax = [r.impact_velocity_sim for r in results["m_max"]]
+    v_mmin = [r.impact_velocity_sim for r in results["m_min"]]
     rep.claims.append(Claim("Switching the mass reduces the impact velocity after a contact loss", "4.1, Figs. 14-15",
                             "increasing m_max and decreasing m_min reduce the impact velocity",
-                            f"impact {results['m_max'][0].impact_velocity_sim:.4f} m/s without switching; m_max 100: "
-                            f"{results['m_max'][-1].impact_velocity_sim:.4f}; m_min 1: "
-                            f"{results['m_min'][-1].impact_velocity_sim:.4f} m/s (closed form agrees to "
+                            "impact " + " / ".join(f"{r.impact_velocity_sim:.4f}" for r in results["m_max"])
+                            + f" m/s for m_max 10 / 20 / 50 / 100 ({trend(v_mmax)}), "
+                            + " / ".join(f"{r.impact_velocity_sim:.4f}" for r in results["m_min"])
+                            + f" m/s for m_min 10 / 5 / 2 / 1 ({trend(v_mmin)}) (closed form agrees to "
                             f"{max(abs(r.impact_velocity_sim / r.impact_velocity_closed - 1) for r in mm):.0e})",
-                            mass_impact_verdict([r.impact_velocity_sim for r in results["m_max"]],
-                                                [r.impact_velocity_sim for r in results["m_min"]])))
+                            mass_impact_verdict(v_mmax, v_mmin)))
     t_min = [r.return_time_sim for r in results["m_min"]]
     rep.claims.append(Claim("Decreasing m_min makes the time from contact loss to the new impact shorter", "Fig. 15",
-                            "shorter", " / ".join(f"{t * 1e3:.3f}" for t in t_min) + " ms for m_min 10 / 5 / 2 / 1",
-                            "confirmed" if t_min == sorted(t_min, reverse=True) else "contradicted"))
+                            "shorter", " / ".join(f"{t * 1e3:.3f}" for t in t_min) + f" ms for m_min 10 / 5 / 2 / 1 "
+                            f"({trend(t_min)})", "confirmed" if decreasing(t_min) else "contradicted"))
     t_ff = [r.return_time_sim for r in results["ff_min"]]
     v_ff = [r.impact_velocity_sim for r in results["ff_min"]]
     rep.claims.append(Claim("Decreasing ff_min reduces the impact velocity and the time between contact loss and "

@@ -195,3 +195,26 @@ def test_fig16_report_verdict_follows_the_printed_velocities_and_times(
                              and t == sorted(t, reverse=True) and len(set(t)) == 4 else "contradicted")
     assert claim.verdict == "contradicted"  # as the paper's values: the time grows; reversed: the velocity grows
     assert ("the time grows" if order == "as in the paper" else "the velocity grows") in claim.measured
+
+
+def test_fig09_verdict_reads_the_peak_counts_and_the_sliding_time() -> None:
+    assert R.fig09_verdict(3, 157.1, 1, True) == "confirmed"
+    assert R.fig09_verdict(3, 200.0, 1, True) == "contradicted"  # not "about 150 ms"
+    assert R.fig09_verdict(2, 157.1, 1, True) == "contradicted"
+    assert R.fig09_verdict(3, None, 1, True) == "contradicted"  # no sliding at 1200 N
+    assert R.fig09_verdict(3, 157.1, 1, False) == "contradicted"
+    assert R.fig09_verdict(3, 157.1, 2, True) == "contradicted"
+
+
+def test_fig09_row_prints_what_decides_it(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """The row's peak counts and sliding time give its verdict; 5 pi / omega_d is computed from the contact
+    (here in plain floats from the scenario of the run)."""
+    claims = _force_claims(monkeypatch, tmp_path, lambda t: t)
+    row = claims["Fig. 9, (63)"]
+    first, second = row.measured.split("; 2000 N: ")
+    sliding_ms, peaks_1200 = (float(x) for x in re.search(r"from (\d+\.\d+) ms at .* after (\d+) peaks",
+                                                              first).groups())
+    peaks_2000 = int(re.search(r"after (\d+) peak", second).group(1))
+    assert row.verdict == R.fig09_verdict(int(peaks_1200), sliding_ms, peaks_2000, "sliding from" in second)
+    omega = (1.0e5 / 10.0 - (20.0 / 20.0) ** 2) ** 0.5  # K_e / M_d - ((B_d + B_e) / 2 M_d)^2 of the paper's set
+    assert f"5 pi / omega_d = {5 * 3.141592653589793 / omega * 1e3:.2f} ms" in first
