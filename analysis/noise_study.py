@@ -83,7 +83,8 @@ def noise_study(rep: Report, quick: bool) -> None:
 
         mc = noise_monte_carlo(noisy, seeds, record_every=20, progress=advance)
     t = mc.t
-    ideal = simulate(base).sample(t)["force"]
+    ideal_run = simulate(base)  # the ideal, continuous model
+    ideal = ideal_run.sample(t)["force"]
     unswitched = simulate(paper_case(duration=duration)).sample(t)["force"]
     mean, lo, hi = mc.force.mean(axis=0), mc.force.min(axis=0), mc.force.max(axis=0)
     rep.figures.append(F.noise_figure(rep.out, t, ideal, mean, lo, hi, unswitched, len(seeds), 1.0e6))
@@ -95,10 +96,9 @@ def noise_study(rep: Report, quick: bool) -> None:
     amp = {name: float(np.ptp(f[late]) / 2) for name, f in (("ideal", ideal), ("none", unswitched))}
     amp_noisy = np.array([np.ptp(f[late]) / 2 for f in mc.force])
     energy_end = mc.energy[:, -1]
-    exact = simulate(base)
-    peak_t = np.array([p.t for p in exact.peaks if p.t <= t[-1]])
-    peak_f = np.array([p.force for p in exact.peaks if p.t <= t[-1]])
-    deviation = [float(d) for d in peak_deviation(t, mc.force, peak_t, peak_f, exact.final.force)]
+    peak_t = np.array([p.t for p in ideal_run.peaks if p.t <= t[-1]])
+    peak_f = np.array([p.force for p in ideal_run.peaks if p.t <= t[-1]])
+    deviation = [float(d) for d in peak_deviation(t, mc.force, peak_t, peak_f, ideal_run.final.force)]
     verdict = noise_verdict(first_change, deviation, float(amp_noisy.mean()), amp["none"])
     better = "below" if amp_noisy.mean() < amp["none"] else "not below"
     rep.claims.append(Claim(
@@ -151,7 +151,7 @@ def noise_study(rep: Report, quick: bool) -> None:
         "a few sampling periods (robot control at 1-10 kHz)", paper_text + joint + light_text, verdict))
 
     conv_rows = []
-    exact = simulate(replace(base, duration=min(duration, 0.2)))  # the ideal model over 0.2 s
+    exact = simulate(replace(base, duration=min(duration, 0.2)))
     tt = np.linspace(0.0, min(duration, 0.2), 4001)
     f_exact = exact.sample(tt)["force"]
     for rate in ((1.0e4, 1.0e5) if quick else (1.0e4, 1.0e5, 1.0e6)):
