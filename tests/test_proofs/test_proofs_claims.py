@@ -1,16 +1,12 @@
 """Claim verdicts: each follows from its computation (perturb the input, the verdict moves), an undecided
-sign never decides, and the general claims hold at random rational points (independent of sympy)."""
+sign never decides. Each verdict against an independent numerical oracle: ``test_claim_oracles.py``."""
 
 from __future__ import annotations
 
 import math
-import random
-from fractions import Fraction
 
-import numpy as np
 import pytest
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 import proofs.claims as cl
 from hybrid import AffineFlow
@@ -168,64 +164,6 @@ def test_scopes_say_what_a_confirmation_rests_on(claims: dict) -> None:
         assert claims[cid].scope == cl.GENERAL and "p > 0" in claims[cid].derived, cid
 
 
-# --- independent evaluation at random rational points ----------------------------------------------------
-
-
-def _contact(rng: random.Random) -> dict:
-    r = lambda lo, hi: Fraction(rng.randint(lo * 8, hi * 8), 8)  # noqa: E731
-    return {"M": r(1, 20), "Ke": r(1, 1000), "xe": r(-2, 2), "x": r(-2, 2), "p": r(1, 50) / 8}
-
-
-def test_feedforward_sliding_claims_at_random_rational_points() -> None:
-    """(63)/(68) with fractions only: M xddot(t_sw+) = ff + K_e x_e - K_e x on xdot = 0 (K_d = 0)."""
-    rng = random.Random(63)
-    for _ in range(300):
-        c = _contact(rng)
-        force = c["Ke"] * (c["x"] - c["xe"])
-
-        def acc(feed: Fraction, c: dict = c) -> Fraction:
-            return (feed + c["Ke"] * c["xe"] - c["Ke"] * c["x"]) / c["M"]
-
-        assert acc(force - c["p"]) < 0  # 63-alternative: ff_max below the force -> no sliding (needs > 0)
-        assert acc(force + c["p"]) > 0  # fig9-sliding: force below ff_max -> sliding at + -> -
-        assert acc(force + c["p"]) > 0  # 68-avoid: ff_min above the force -> no sliding at - -> + (needs < 0)
-        lower = force - c["p"]
-        assert not acc(lower) > 0  # 63-lower is contradicted: lower than the force never slides
-
-
-def test_69_smaller_at_random_rational_crossings() -> None:
-    rng = random.Random(69)
-    failures = 0
-    for _ in range(400):
-        ff_min = Fraction(rng.randint(-40, 40), 4)
-        force = ff_min + Fraction(rng.randint(1, 40), 4)  # (61) at a + -> - crossing: f > ff_min
-        readjusted = (force - ff_min) / 2
-        if ff_min >= 0:
-            assert readjusted < force
-        failures += not readjusted < force
-    assert failures > 0  # "always" fails for some ff_min < 0: refined, not confirmed
-
-
-def test_61_sign_by_integrating_the_flow() -> None:
-    rng = np.random.default_rng(61)
-    for _ in range(30):
-        flow = AffineFlow(k=rng.uniform(10, 1e4), beta=rng.uniform(0.1, 20), u=rng.uniform(-100, 100))
-        x0 = rng.uniform(-0.1, 0.1)
-        a = flow.acceleration(x0, 0.0)
-        h = 1e-6
-        before, after = flow.state(x0, 0.0, -h)[1], flow.state(x0, 0.0, h)[1]
-        assert math.copysign(1, before) == -math.copysign(1, a) and math.copysign(1, after) == math.copysign(1, a)
-
-
-def test_25_is_overdamped_numerically() -> None:
-    rng = np.random.default_rng(0)
-    for _ in range(100):
-        b, k = rng.uniform(0.1, 10), rng.uniform(0.1, 10)
-        m = rng.uniform(0.01, 0.99) * b**2 / (4 * k)  # inequality (25)
-        roots = np.roots([m, b, k])
-        assert np.all(np.isreal(roots)) and np.all(roots.real < 0) and roots[0] != roots[1]
-
-
 def _state_on(flow: AffineFlow, t: float, x: float, v: float) -> tuple[float, float]:
     return flow.state(x, v, t)
 
@@ -258,32 +196,46 @@ def test_tables_1_to_4_by_simulation(number: int) -> None:
     assert [r[1:] for r in TABLES[number].rows] == [r[1:] for r in derived]
 
 
-def _rebound_time(m: float, ff1: float, ff2: float, b: float = 10.0, v0: float = 0.1) -> float:
-    opts = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-20}
-
-    def stop(t: float, y: np.ndarray) -> float:
-        return y[1]
-
-    def back(t: float, y: np.ndarray) -> float:
-        return y[0]
-
-    stop.terminal = back.terminal = True
-    back.direction = 1
-    one = solve_ivp(lambda t, y: [y[1], (ff1 - b * y[1]) / m], (0, 1), [0.0, -v0], events=stop, **opts)
-    x1 = one.y_events[0][0][0]
-    two = solve_ivp(lambda t, y: [y[1], (ff2 - b * y[1]) / m], (0, 1), [x1, 0.0], events=back, **opts)
-    return one.t_events[0][0] + two.t_events[0][0]
+# --- ffmin-time and 69-law: every verdict word is reachable from the computation ----------------------
 
 
-def test_phase1_lasts_about_a_millisecond_and_ffmin_lengthens_the_rebound() -> None:
-    t1 = 10 / 10 * math.log(1 + 10 * 0.1 / 1000)
-    assert math.isclose(t1, 1e-3, rel_tol=1e-3)
-    assert _rebound_time(10, 1000, 100) > _rebound_time(10, 1000, 500) > _rebound_time(10, 1000, 1000)
+def test_ffmin_time_is_confirmed_when_both_parts_fall(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A return time that falls with ff_min, in the algebra (c grows with ff_min) and in the Fig. 16 values
+    (the closed-form time scaled by ff_min/1000), makes the claim confirmed: it is not contradicted by fiat."""
+    real_w, real_rebound = cl._w_parameter, cl.feedforward_rebound
+
+    def rebound() -> object:
+        r = real_rebound()
+        return type(r)(r.t_stop, r.distance, r.t_return * S.ff_min / 1000, r.impact_velocity,
+                       r.small_damping_velocity)
+
+    monkeypatch.setattr(cl, "_w_parameter", lambda mass, feed: real_w(mass, feed) * feed**2)
+    monkeypatch.setattr(cl, "feedforward_rebound", rebound)
+    claim = cl._claim_ffmin_time()
+    assert claim.verdict is ClaimVerdict.CONFIRMED, claim.note
+    assert "the return time falls" in claim.note and "the impact velocity falls" in claim.note
 
 
-def test_69_readjustment_reverses_the_law_with_the_paper_values() -> None:
-    ff_min, peak = 1000.0, 1100.0
-    printed = (peak - ff_min) / 2
-    midpoint = (peak + ff_min) / 2
-    assert printed < ff_min  # law (56) reversed
-    assert ff_min <= midpoint < peak  # keeps the law and avoids (63): ff_max < f
+def test_ffmin_time_is_not_checkable_when_the_algebra_and_the_printed_values_disagree(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    real_w = cl._w_parameter
+    monkeypatch.setattr(cl, "_w_parameter", lambda mass, feed: real_w(mass, feed) * feed**2)
+    claim = cl._claim_ffmin_time()
+    assert claim.verdict is ClaimVerdict.NOT_CHECKABLE and "disagree on the time" in claim.reason
+
+
+def test_ffmin_time_velocity_part_is_decided(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(cl, "_velocity_grows_with_feed", lambda: None)
+    claim = cl._claim_ffmin_time()  # the time part alone (contradicted) decides the conjunction
+    assert claim.verdict is ClaimVerdict.CONTRADICTED and "the impact velocity is undecided" in claim.note
+
+
+def test_69_law_false_in_general_is_contradicted_not_undecided(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The midpoint passes the paper-values test; a sign proved False at every crossing is a contradiction."""
+    midpoint = (S.f + S.ff_min) / 2
+    assert cl._claim_69_law(printed=midpoint).verdict is ClaimVerdict.CONFIRMED
+    real = cl._decide
+    monkeypatch.setattr(cl, "_decide", lambda e, s: False if s == "nonnegative" else real(e, s))
+    claim = cl._claim_69_law(printed=midpoint)
+    assert claim.verdict is ClaimVerdict.CONTRADICTED and not claim.reason
+    assert "reverses law (56)" in claim.note
