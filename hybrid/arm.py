@@ -561,6 +561,13 @@ class ArmTask:
         if self.scenario.stiffness_law is not None:
             raise ScenarioError("switching.stiffness", "no stiffness law on the arm (law 52 needs K_e: analysis only)",
                                 "a [switching.stiffness] table")
+        unsimulated = "the arm runs the continuous controller of eq. (14); the sampled loop is not simulated on the arm"
+        if self.scenario.noise is not None:  # never a silent default: refused until simulated on the arm
+            raise ScenarioError("noise", f"no [noise] table ({unsimulated}, nor its accelerometer noise)",
+                                "a [noise] table")
+        if self.scenario.sampling is not None:
+            raise ScenarioError("simulation.sample_rate", f"no sample_rate ({unsimulated})",
+                                f"{self.scenario.sampling.rate:g} Hz")
         rob = load_robot(self.robot)
         object.__setattr__(self, "q0", _vector("robot.q0", self.q0, rob.nv))
         object.__setattr__(self, "singular_threshold",

@@ -451,3 +451,25 @@ def test_template_own_robot_matches_mujoco(pin, mujoco, tmp_path: Path) -> None:
     code, doc = _arm_json(tmp_path, "example:template_own_robot", "--mujoco")
     assert code == 0 and doc["mujoco"]["comparison"]["passed"] is True
     assert doc["mujoco"]["inertia_mismatch"] < 1e-12  # the locked finger is rigid in both
+
+
+# -- input the arm does not simulate (P12, section 7) ---------------------------------------------
+@pytest.mark.parametrize(("extra", "field"), [
+    ("sample_rate = 1000.0\nrobot_mass = 2.0\n", "simulation.sample_rate"),
+    ("sample_rate = 1000.0\nrobot_mass = 2.0\n[noise]\naxis = \"z\"\nbandwidth = 1000.0\nseed = 0\n", "noise"),
+])
+def test_arm_refuses_the_sampled_loop_and_noise_it_does_not_simulate(pin, tmp_path: Path, extra: str, field: str,
+                                                                     capfd: pytest.CaptureFixture) -> None:
+    """``impswitch arm`` simulates the continuous controller of eq. (14) only: a sample rate or a
+    [noise] table would be silently ignored, so it is bad input (exit 2, one line naming the field)."""
+    from analysis.cli import main
+    from hybrid.arm import arm_task_from_dict
+    from hybrid.scenario import read_toml
+
+    path = tmp_path / "sampled.toml"
+    path.write_text(ON_PLANE + extra)
+    with pytest.raises(ScenarioError, match=rf"^{re.escape(field)}: expected no .*not simulated on the arm"):
+        arm_task_from_dict(read_toml(path))
+    assert main(["arm", str(path)]) == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0] and "Traceback" not in err[0], err
