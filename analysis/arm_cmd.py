@@ -63,7 +63,7 @@ def add_arm_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--robot", choices=("planar2", "ur5", "panda"),
                    help="the robot (default: the scenario's robot.name; both given must agree)")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
-    p.add_argument("--plot", metavar="OUT.png", help="write a figure")
+    p.add_argument("--plot", metavar="OUT.png", help="write a figure (.png, .svg or .pdf, by the extension)")
     p.add_argument("--mujoco", action="store_true", help="also run the task in MuJoCo and compare (check 2)")
     p.add_argument("--timestep", type=float, default=1.0e-5, metavar="DT",
                    help="MuJoCo time step [s] (default 1e-5)")
@@ -179,7 +179,8 @@ def _ms(t: float | None) -> str:
 
 
 def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) -> Path:
-    """Normal position and force of the arm, the 1-DOF model (and MuJoCo), tangential deviation."""
+    """Normal position and force of the arm, the 1-DOF model (and MuJoCo), tangential deviation; PNG, SVG
+    or PDF by the extension of ``path``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -204,9 +205,9 @@ def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) ->
     ax.semilogy(t * 1e3, np.maximum(dev, 1e-18), lw=1.0)
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("tangential deviation [m]")
-    path = Path(path)
-    from .outputs import PNG_METADATA
+    from .outputs import save_figure
 
-    fig.savefig(path, dpi=110, format="png", metadata=PNG_METADATA)  # the name as given, extension or not
-    plt.close(fig)
-    return path
+    try:
+        return save_figure(fig, path)  # png, svg or pdf by the extension of the name as given
+    finally:
+        plt.close(fig)

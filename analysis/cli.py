@@ -297,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="exact event-driven simulation of a scenario")
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
-    p.add_argument("--plot", metavar="OUT.png", help="write a figure")
+    p.add_argument("--plot", metavar="OUT.png", help="write a figure (.png, .svg or .pdf, by the extension)")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_simulate)
     p = sub.add_parser("sliding", help="sliding-regime check: exit 1 when a sliding regime occurs")

@@ -52,7 +52,8 @@ from hybrid.errors import ScenarioError
 from .errors import OutputError
 
 __all__ = ["write_json", "input_paths", "file_outputs",
-           "GENERATOR", "PNG_METADATA", "OutputError", "check_output_dir", "add_overwrite_option",
+           "GENERATOR", "PNG_METADATA", "FIGURE_FORMATS", "figure_format", "save_figure", "OutputError",
+           "check_output_dir", "add_overwrite_option",
            "OutputDir", "FileOutputs",
            "MANIFEST", "MANIFEST_FORMAT", "MANIFEST_VERSION", "DERIVE_FILES", "reproduce_files", "sha256_file"]
 
@@ -62,6 +63,11 @@ chunk of a PNG (:data:`PNG_METADATA`), the first line ``# impswitch`` of a TOML 
 a reader what wrote the file; whether a file may be replaced is decided by the manifest alone."""
 PNG_METADATA = {"Software": GENERATOR}
 """``savefig(..., metadata=PNG_METADATA)`` marks a PNG as an output of this package."""
+
+FIGURE_FORMATS = ("png", "svg", "pdf")
+"""The formats of ``--plot OUT``, chosen by the extension of ``OUT`` (any case); any other is refused."""
+_FIGURE_METADATA = {"png": PNG_METADATA, "svg": {"Creator": GENERATOR, "Date": None},
+                    "pdf": {"Creator": GENERATOR, "CreationDate": None}}
 
 MANIFEST = ".impswitch-manifest.json"
 MANIFEST_FORMAT = "impswitch-output-manifest"
@@ -568,6 +574,8 @@ class FileOutputs(_Transaction):
         for other, (out, name) in self._where.items():
             if _same_file(path, out.path / name):
                 raise OutputError(f"{option}: expected a file other than the {other} output, got '{value}'")
+        if option == "--plot":
+            figure_format(option, value)  # refused before the work
         parent = path.parent
         if not parent.is_dir():
             raise OutputError(f"{option}: expected a path in an existing directory, got '{value}'")
@@ -628,6 +636,34 @@ class _Rewriting:
 
 
 # -- what the commands call ------------------------------------------------------------------------
+def figure_format(option: str, path: str | Path) -> str:
+    """The format of the figure file ``path``, one of :data:`FIGURE_FORMATS`, from its extension.
+
+    Raises
+    ------
+    OutputError
+        For any other extension, or none: a figure is never written in a format its name does not say.
+    """
+    fmt = Path(path).suffix.lower().removeprefix(".")
+    if fmt not in FIGURE_FORMATS:
+        raise OutputError(f"{option}: expected a file name ending in .png, .svg or .pdf (the figure's format), "
+                          f"got '{path}'")
+    return fmt
+
+
+def save_figure(fig: Any, path: str | Path, *, dpi: int = 110) -> Path:
+    """Save the matplotlib figure ``fig`` to ``path`` in the format of its extension, marked as an output.
+
+    Raises
+    ------
+    OutputError
+        For an extension other than those of :data:`FIGURE_FORMATS` (see :func:`figure_format`).
+    """
+    fmt = figure_format("--plot", path)
+    fig.savefig(path, dpi=dpi, format=fmt, metadata=_FIGURE_METADATA[fmt])
+    return Path(path)
+
+
 def _json_default(obj: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 

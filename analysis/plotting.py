@@ -12,7 +12,8 @@ __all__ = ["plot_trajectory"]
 
 
 def plot_trajectory(traj: Trajectory, path: str | Path, *, points: int = 4000) -> Path:
-    """Force, velocity and phase plane of ``traj`` with its events, written as PNG."""
+    """Force, velocity and phase plane of ``traj`` with its events, written as PNG, SVG or PDF by the
+    extension of ``path`` (:func:`analysis.outputs.save_figure`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -47,9 +48,9 @@ def plot_trajectory(traj: Trajectory, path: str | Path, *, points: int = 4000) -
     ax.set_ylabel("velocity [m/s]")
     ax.set_title("phase plane")
     ax.legend(fontsize=8)
-    path = Path(path)
-    from .outputs import PNG_METADATA
+    from .outputs import save_figure
 
-    fig.savefig(path, dpi=110, format="png", metadata=PNG_METADATA)  # the name as given, extension or not
-    plt.close(fig)
-    return path
+    try:
+        return save_figure(fig, path)  # png, svg or pdf by the extension of the name as given
+    finally:
+        plt.close(fig)

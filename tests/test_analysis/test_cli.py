@@ -162,11 +162,32 @@ def test_usage_errors_have_one_prefix(argv: list[str]) -> None:
     assert proc.stderr.startswith("impswitch: error: ") and len(proc.stderr.strip().splitlines()) == 1
 
 
-def test_a_plot_name_without_extension_is_kept(tmp_path: Path) -> None:
-    """``--plot noext`` writes ``noext`` (a PNG), not ``noext.png`` beside the name the user gave (P10)."""
-    out = tmp_path / "noext"
+FIGURE_MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".svg": b"<svg", ".pdf": b"%PDF-"}
+
+
+@pytest.mark.parametrize("suffix", list(FIGURE_MAGIC))
+def test_plot_is_written_in_the_format_its_extension_names(tmp_path: Path, suffix: str) -> None:
+    """``--plot out.svg`` wrote PNG bytes named .svg (P12): the extension chooses the format."""
+    out = tmp_path / f"fig{suffix.upper() if suffix == '.pdf' else suffix}"  # the case of the extension is free
     assert main(["simulate", "example:paper_mass", "--plot", str(out)]) == 0
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and not (tmp_path / "noext.png").exists()
+    data = out.read_bytes()
+    head = data[:8] if suffix == ".png" else data[:5] if suffix == ".pdf" else data[:4096]
+    assert FIGURE_MAGIC[suffix] in head, head[:80]
+    for other, magic in FIGURE_MAGIC.items():
+        if other != suffix:
+            assert not data.startswith(magic)
+
+
+@pytest.mark.parametrize("name", ["fig.jpg", "fig.svgz", "noext"])
+def test_a_plot_name_without_a_figure_extension_is_refused(tmp_path: Path, name: str,
+                                                            capsys: pytest.CaptureFixture) -> None:
+    """Any other extension (or none) is bad input: exit 2, one line naming --plot, nothing written;
+    never a PNG under a name that says otherwise (P12)."""
+    out = tmp_path / name
+    assert main(["simulate", "example:paper_mass", "--plot", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--plot: expected a file name ending in .png, .svg or .pdf" in err[0], err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_human_output_has_no_python_reprs() -> None:

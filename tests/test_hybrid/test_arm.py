@@ -473,3 +473,15 @@ def test_arm_refuses_the_sampled_loop_and_noise_it_does_not_simulate(pin, tmp_pa
     assert main(["arm", str(path)]) == 2
     err = capfd.readouterr().err.strip().splitlines()
     assert len(err) == 1 and field in err[0] and "Traceback" not in err[0], err
+
+
+def test_arm_plot_is_written_in_the_format_its_extension_names(pin, tmp_path: Path) -> None:
+    """``arm --plot out.svg`` wrote PNG bytes named .svg (P12); any other extension is refused early."""
+    from analysis.cli import main
+
+    path = tmp_path / "on_plane.toml"
+    path.write_text(ON_PLANE)
+    assert main(["arm", str(path), "--plot", str(tmp_path / "arm.svg")]) == 0
+    assert b"<svg" in (tmp_path / "arm.svg").read_bytes()[:4096]
+    assert main(["arm", str(path), "--plot", str(tmp_path / "arm.gif")]) == 2
+    assert not (tmp_path / "arm.gif").exists()
