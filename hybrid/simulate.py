@@ -16,6 +16,7 @@ records of a :class:`Trajectory` from its arrays, on first access.
 from __future__ import annotations
 
 import functools
+import os
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,7 @@ from .engine import (
 )
 from .records import DEFAULT_MAX_EVENTS, Event, Peak, Segment, SlidingMode, State, check_count
 from .rows import scenario_row
-from .scenario import Scenario
+from .scenario import Scenario, load_scenario
 
 __all__ = ["simulate", "Trajectory", "automaton_for", "check_magnitudes", "handle_event", "start_sliding",
            "MAX_MAGNITUDE"]
@@ -153,14 +154,15 @@ def check_magnitudes(sc: Scenario) -> None:
         raise status_error(status, out, np.empty((0, K.NEV)), 1, sc)
 
 
-def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MAX_EVENTS,
+def simulate(system: Scenario | HybridAutomaton | str | os.PathLike[str], *, max_events: int = DEFAULT_MAX_EVENTS,
              fast_forward: bool = True) -> Trajectory:
     """Simulate a scenario exactly, event by event.
 
     Parameters
     ----------
     system
-        A :class:`~hybrid.Scenario` or the :class:`~hybrid.HybridAutomaton` built from one.
+        A :class:`~hybrid.Scenario`, the :class:`~hybrid.HybridAutomaton` built from one, or a
+        scenario file path or ``"example:NAME"`` (read by :func:`hybrid.load_scenario`).
     max_events
         Bound on the number of events; exceeding it raises :class:`EventLimitError`, which
         names the surface where the events accumulate.
@@ -172,12 +174,24 @@ def simulate(system: Scenario | HybridAutomaton, *, max_events: int = DEFAULT_MA
     -------
     Trajectory
 
+    Raises
+    ------
+    TypeError
+        When ``system`` is none of these.
+    ScenarioError
+        When the file or example cannot be read or is invalid (:func:`hybrid.load_scenario`).
+
     Notes
     -----
     The state is carried as the deviation ``w`` from the equilibrium of the active mode
     (:class:`~hybrid.AffineFlow`), so that a long decay keeps its relative precision and a
     mass switch (same equilibrium) hands the state over without rounding.
     """
+    if isinstance(system, str | os.PathLike):
+        system = load_scenario(system)
+    elif not isinstance(system, Scenario | HybridAutomaton):
+        raise TypeError(f"system: expected a Scenario, a HybridAutomaton, a scenario file path or 'example:NAME', "
+                        f"got {type(system).__name__}")
     if isinstance(system, Scenario) and system.sampling is not None:
         from .sampled import simulate_sampled
         return simulate_sampled(system, max_events=max_events)

@@ -19,6 +19,7 @@ from hybrid import (
     Impedance,
     MassSwitching,
     Scenario,
+    ScenarioError,
     StiffnessSwitching,
     Surface,
     build_automaton,
@@ -278,3 +279,24 @@ def test_fast_forward_does_not_apply_when_a_guard_could_fire() -> None:
     assert any(e.kind is EventKind.SEPARATION for e in slow.events)
     assert [(e.kind, e.surface) for e in fast.events] == [(e.kind, e.surface) for e in slow.events]
     assert [e.t for e in fast.events] == pytest.approx([e.t for e in slow.events], abs=1e-14)
+
+
+def test_simulate_reads_a_path_or_an_example_name_and_names_what_it_expects() -> None:
+    """``simulate("example:paper_mass")`` raised a raw AttributeError (P12): a str or a path is read
+    as :func:`hybrid.load_scenario` reads it; anything else is a TypeError saying what is expected."""
+    from pathlib import Path
+
+    from hybrid import load_example, load_scenario
+
+    ref = simulate(load_example("paper_mass"))
+    by_name = simulate("example:paper_mass")
+    by_path = simulate(Path(__file__).resolve().parents[2] / "examples" / "paper_mass.toml")
+    for traj in (by_name, by_path):
+        assert traj.scenario == load_scenario("example:paper_mass")
+        assert [e.t for e in traj.events] == [e.t for e in ref.events] and traj.final == ref.final
+    with pytest.raises(ScenarioError, match="example: expected the name of an embedded example"):
+        simulate("example:nope")
+    for bad in (42, None, {"impedance": {}}, b"example:paper_mass"):
+        with pytest.raises(TypeError, match=r"^system: expected a Scenario, a HybridAutomaton, a scenario file path "
+                                            r"or 'example:NAME', got "):
+            simulate(bad)
