@@ -26,7 +26,8 @@ ff_min = ff_max
 anything else            none (law (52), the sampled loop with law (56) or a box,   out of
                          the skip/readjust policies, whose ff_max depends on the    scope
                          run's history, both laws with B = 0 and a zero band,
-                         K_d + K_e = 0)
+                         K_d + K_e = 0, a rest point outside the contact,
+                         x* <= x_e: :func:`rest_point_outside_contact`)
 =======================  =========================================================  ==========
 
 The piecewise-quadratic certificates cover the contact dynamics (16) only: the phases where the
@@ -48,8 +49,8 @@ from typing import Any
 from hybrid.model import FeedforwardSwitching, MassSwitching, StiffnessSwitching
 from hybrid.scenario import EnvironmentBox, Scenario
 
-__all__ = ["Scope", "certificate_scope", "point_box", "band_description", "BAND_ENERGY", "BAND_DEDT",
-           "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
+__all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_box", "band_description", "BAND_ENERGY",
+           "BAND_DEDT", "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
            "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
@@ -163,6 +164,41 @@ def _laws_text(scenario: Scenario) -> list[str]:
                    f"{scenario.impedance.feedforward:g} N"]
 
 
+def rest_point_outside_contact(scenario: Scenario) -> str | None:
+    """Why the set a certificate would name lies (partly) outside the contact region, or ``None``.
+
+    In contact (eq. 16) a rest point with the feedforward ``ff`` has ``K_d x* + K_e (x* - x_e) = ff``,
+    so ``x* - x_e = (ff - K_d x_e) / (K_d + K_e)``: with ``K_d + K_e > 0`` (checked before) it lies
+    inside the contact region ``x > x_e`` exactly when ``ff - K_d x_e > 0``, for every ``K_e`` of a box.
+    The band of law (56) (rest forces in ``[ff_min, ff_max]``) lies inside when ``ff_min - K_d x_e > 0``.
+    Decided exactly (the floats of the scenario read as rationals).
+
+    Parameters
+    ----------
+    scenario
+        The scenario; its feedforward is that of law (56) (``ff_min``) when it has one.
+
+    Returns
+    -------
+    str or None
+        The reason (naming ``x* < x_e`` or ``x* = x_e``), or ``None`` when the set is inside the contact.
+    """
+    law = scenario.feedforward_law
+    ff, what = ((law.ff_min, "the band's lowest rest force ff_min") if law is not None
+                else (scenario.impedance.feedforward, "the feedforward ff"))
+    K_d, x_e = scenario.impedance.stiffness, scenario.environment.surface
+    gap = Fraction(ff) - Fraction(K_d) * Fraction(x_e)  # the sign of x* - x_e
+    if gap > 0:
+        return None
+    where = ("x* < x_e: the rest point lies outside the contact region" if gap < 0 else
+             "x* = x_e: the rest point lies on the surface, with zero contact force, not inside the contact region")
+    partly = law is not None and Fraction(law.ff_max) - Fraction(K_d) * Fraction(x_e) > 0
+    subject = "some rest points of the band lie" if partly else "the rest point lies"
+    return (f"{where} ({what} = {ff:g} N, ff - K_d x_e = {float(gap):g} N <= 0, so x* - x_e = (ff - K_d x_e)/(K_d + "
+            f"K_e) <= 0: {subject} at x <= x_e = {x_e:g} m); the robot leaves the surface, and a certificate of the "
+            "contact dynamics (eq. 16, x > x_e) says nothing about it")
+
+
 def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> Scope:
     """Decide which certificate covers ``scenario``'s system over the environment ``box``.
 
@@ -206,6 +242,8 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
                           "give a point environment")
         if not imp.stiffness + box.stiffness[0] > 0:
             return refuse("K_d + K_e = 0: the sampled-data certificate needs a positive contact stiffness")
+        if (outside := rest_point_outside_contact(scenario)) is not None:
+            return refuse(outside)
         return Scope(SAMPLED_PIECEWISE_QUADRATIC, "covered", "the sampled-data loop in contact, law (39) alone or "
                      "no switching, one environment", covers, not_covered)
     if StiffnessSwitching in laws:
@@ -214,6 +252,8 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
     B_lo, B_hi = imp.damping + box.damping[0], imp.damping + box.damping[1]
     if not K_lo > 0:  # no spring: no equilibrium in contact, the robot drifts at ff / B (no energy function)
         return refuse("K_d + K_e = 0 somewhere in the box: both certificates need a positive contact stiffness")
+    if (outside := rest_point_outside_contact(scenario)) is not None:
+        return refuse(outside)
     if laws == {FeedforwardSwitching}:
         law = scenario.feedforward_law
         assert law is not None

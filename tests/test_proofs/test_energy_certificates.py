@@ -237,7 +237,7 @@ def test_both_laws_without_damping_and_with_a_zero_band_are_never_certified() ->
 
 @pytest.mark.parametrize(("change", "why"), [
     ({"stiffness": 100.0}, "K_d = 0"),
-    ({"ff": (-10.0, 40.0)}, "ff_min > 0"),
+    ({"stiffness": 100.0, "ff": (0.0, 40.0), "surface": -0.5}, "ff_min > 0"),  # in contact: ff_min - K_d x_e = 50 N
     ({"same": True}, "r^2"),
 ])
 def test_contact_loss_is_refused_where_the_factor_is_not_proved(change: dict, why: str) -> None:
@@ -247,7 +247,8 @@ def test_contact_loss_is_refused_where_the_factor_is_not_proved(change: dict, wh
     lo, hi = change.get("ff", (20.0, 40.0))
     laws = (MassSwitching(1.0, 1.0), FeedforwardSwitching(20.0, 20.0)) if "same" in change else (
         MassSwitching(1.0, 4.0), FeedforwardSwitching(lo, hi))
-    scenario = Scenario(imp, Environment(1.0e6, 200.0, 0.0, "unilateral"), laws, 0.5)
+    x_e = change.get("surface", 0.0)
+    scenario = Scenario(imp, Environment(1.0e6, 200.0, x_e, "unilateral"), laws, 0.5, x_e)
     cert = certify(scenario)
     assert cert.certified and cert.document["covers_contact_loss"] is False
     assert cert.document["contact_loss"] is None and "covers_contact_loss: false" in cert.summary

@@ -144,3 +144,73 @@ def test_every_certificate_states_what_it_does_not_cover() -> None:
         else:
             assert "not covered: free motion and contact loss" in cert.summary
         assert cert.document["covers"]["not_covered"] and cert.document["covers"]["loop"].startswith("ideal")
+
+
+# -- a rest point outside the contact region (P12, section 9) -------------------------------------
+def _ff(ff: float, *laws) -> Scenario:
+    """The paper's set with the feedforward ``ff`` [N]."""
+    return Scenario(Impedance(10.0, 10.0, 0.0, ff), Environment(1.0e5, 10.0, 0.0), laws, 0.5)
+
+
+OUTSIDE = {  # each: the certified set would lie (partly) at x <= x_e, where the robot has left the surface
+    "law (39), ff = -1000 N": _ff(-1000.0, MassSwitching(10.0, 20.0)),
+    "no law, ff = -1000 N": _ff(-1000.0),
+    "no law, ff = 0": _ff(0.0),  # x* = x_e: zero force, on the boundary
+    "band [-200, -100] N": _ff(-150.0, FeedforwardSwitching(-200.0, -100.0)),
+    "band [-100, 200] N": _ff(100.0, FeedforwardSwitching(-100.0, 200.0)),  # partly outside
+    "both laws, band [-200, -100] N": _ff(-150.0, MassSwitching(10.0, 20.0), FeedforwardSwitching(-200.0, -100.0)),
+    "K_d x_e > ff": Scenario(Impedance(10.0, 10.0, 1.0e4, 50.0), Environment(1.0e5, 10.0, 0.01),
+                             (MassSwitching(10.0, 20.0),), 0.5),  # ff - K_d x_e = 50 - 100 < 0
+    "sampled, ff = -1000 N": Scenario(Impedance(10.0, 10.0, 0.0, -1000.0), Environment(1.0e5, 10.0, 0.0),
+                                      (MassSwitching(10.0, 20.0),), 0.5, sampling=Sampling(1.0e3, 20.0)),
+}
+
+
+@pytest.mark.parametrize("name", list(OUTSIDE))
+def test_a_rest_point_outside_the_contact_is_refused_not_certified(name: str) -> None:
+    """A negative feedforward was certified (exit 0, "convergence to the band"), though the robot
+    leaves the surface at once: the statement is about the contact dynamics x > x_e only. The
+    oracle: x* - x_e = (ff - K_d x_e)/(K_d + K_e), whose sign is that of ff - K_d x_e."""
+    scenario = OUTSIDE[name]
+    scope = certificate_scope(scenario)
+    assert scope.kind is None and scope.verdict == "out-of-scope", scope
+    assert "x* < x_e" in scope.reason or "x* = x_e" in scope.reason, scope.reason
+    cert = certify(scenario, sectors=8)
+    assert cert.status == "not-covered" and cert.exit_code == 3 and cert.summary.startswith("cannot decide")
+    assert scope.reason in cert.summary
+
+
+def test_the_rest_point_check_is_exact_at_the_boundary() -> None:
+    """``ff = K_d x_e`` (200 N/m x 0.5 m) puts x* on the surface (refused); one ulp more force puts it
+    inside (covered)."""
+    def at(ff: float) -> Scenario:
+        return Scenario(Impedance(10.0, 10.0, 200.0, ff), Environment(1.0e5, 10.0, 0.5),
+                        (MassSwitching(10.0, 20.0),), 0.5, 0.5)
+
+    assert "x* = x_e" in certificate_scope(at(100.0)).reason
+    assert "x* < x_e" in certificate_scope(at(math.nextafter(100.0, 0.0))).reason
+    assert certificate_scope(at(math.nextafter(100.0, math.inf))).covered
+
+
+def test_the_rest_point_refusal_is_shared_by_verify_and_sweep(tmp_path, capsys) -> None:
+    """One place decides it: verify rebuilds the scope from the document's scenario (a certified
+    document whose feedforward is edited to -1000 N is rejected), and the sweep notes it."""
+    from analysis.cli import main
+    from analysis.sweep import certificate_column
+    from proofs import verify_certificate
+
+    doc = certify(paper_scenario(MassSwitching(10.0, 20.0)), sectors=8).document
+    assert doc["status"] == "certified"
+    forged = {**doc, "scenario": {**doc["scenario"], "impedance": {**doc["scenario"]["impedance"],
+                                                                   "feedforward": -1000.0}}}
+    check = verify_certificate(forged)
+    assert not check.ok and any("x* < x_e" in f for f in check.failures), check.failures
+    rates, notes = certificate_column([OUTSIDE["law (39), ff = -1000 N"]], sectors=8)
+    assert math.isnan(rates[0]) and notes[0].startswith("not covered") and "x* < x_e" in notes[0]
+    path = tmp_path / "negative.toml"
+    path.write_text("[impedance]\nmass = 10.0\ndamping = 10.0\nstiffness = 0.0\nfeedforward = -150.0\n"
+                    "[environment]\nstiffness = 1.0e5\ndamping = 10.0\n[switching.feedforward]\nmin = -200.0\n"
+                    "max = -100.0\n[simulation]\nduration = 0.5\n")
+    assert main(["certify", str(path)]) == 3
+    out = capsys.readouterr().out
+    assert out.startswith("cannot decide") and "x* < x_e" in out and "convergence to the band" not in out
