@@ -126,7 +126,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
 
 def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
-    """``certify --find-sample-rate``: the lowest certified sample rate, then the certificate there."""
+    """``certify --find-sample-rate``: a low certified sample rate (not the lowest: certification is
+    not monotone in the rate), the rates tried with their outcomes, then the certificate there."""
     import dataclasses
 
     from hybrid.model import Sampling
@@ -140,30 +141,27 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
     scope = certificate_scope(scenario, box)
     if scope.kind != SAMPLED_PIECEWISE_QUADRATIC:
         cert = certify(scenario, box, sectors=args.sectors)
-        doc = {**cert.document, "min_sample_rate": None, "sample_rate_search": None}
+        doc = {**cert.document, "certified_sample_rate": None, "sample_rate_search": None}
         if args.json != "-":
             print(cert.summary)
         with outs:
             if args.json:
                 write_json(doc, outs.target("--json"))
         return cert.exit_code
-    search = find_min_sample_rate(scenario)
-    if search.min_sample_rate is None:
-        cert = certify(dataclasses.replace(scenario, sampling=Sampling(1.0e7, scenario.sampling.robot_mass)), box,
-                       sectors=args.sectors)
-        text = ("not certified at any sample rate up to 1e7 Hz (the highest rate of the search is not certified): "
-                + cert.summary)
+    search = find_min_sample_rate(scenario, sectors=args.sectors)
+    found = search.certified_rate
+    cert = certify(dataclasses.replace(scenario, sampling=Sampling(1.0e7 if found is None else found,
+                                                                   scenario.sampling.robot_mass)),
+                   box, sectors=args.sectors)
+    if found is None:
+        text = f"{search.statement()}; the certificate at 1e7 Hz: {cert.summary}"
         status_code = 1 if cert.exit_code != 0 else 3
     else:
-        cert = certify(dataclasses.replace(scenario, sampling=Sampling(search.min_sample_rate,
-                                                                       scenario.sampling.robot_mass)),
-                       box, sectors=args.sectors)
-        from proofs.sampled_certificate import search_statement
-
-        text = (f"lowest certified sample rate: {search.min_sample_rate:.6g} Hz ({search_statement(search)}); "
-                f"the certificate there: {cert.summary}")
+        there = "the certificate there" if cert.certified else (
+            f"but the certificate there with --sectors {args.sectors} is not issued")
+        text = f"{search.statement()}; {there}: {cert.summary}"
         status_code = cert.exit_code
-    doc = {**cert.document, "min_sample_rate": search.min_sample_rate, "sample_rate_search": search.to_dict()}
+    doc = {**cert.document, "certified_sample_rate": found, "sample_rate_search": search.to_dict()}
     if args.json != "-":
         print(text)
     with outs:
@@ -323,8 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "proofs.exact.DEFAULT_SECTORS, 40: 90 %% of the exact rate up to m_max/m_min = 50)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     p.add_argument("--find-sample-rate", action="store_true",
-                   help="sampled loop: search the lowest sample rate in [1, 1e7] Hz (within 5%%) at which it is "
-                   "certified (grid 1, 2, 4, ... Hz upward, then bisection to 5%%; JSON key min_sample_rate [Hz])")
+                   help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "
+                   "upward, then bisection to 5%%); not the lowest: certification is not monotone in the rate, so "
+                   "the output lists the rates tried and claims nothing below (JSON key certified_sample_rate [Hz])")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "

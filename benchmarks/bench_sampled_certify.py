@@ -74,7 +74,7 @@ def main() -> None:
         sc = dataclasses.replace(base, sampling=Sampling(1.0e3, robot_mass))
         search, t_find = _timed(find_min_sample_rate, sc)
         _, t_eig = _timed(sampled_stability, sc, repeat=5)
-        searches.append({"robot_mass": robot_mass, "min_sample_rate": search.min_sample_rate,
+        searches.append({"robot_mass": robot_mass, "certified_sample_rate": search.certified_rate,
                          "bracket": search.bracket, "rates_tried": len(search.tried), "seconds": t_find,
                          "eigenvalue_check_s": t_eig, "ratio": t_find / t_eig})
     print(json.dumps({"certify": rows, "find_sample_rate": searches}, indent=1))

@@ -66,7 +66,7 @@ SAMPLED_INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seco
                          "exact_rate_source", "rate_ratio", "mode_stability", "sample_rate_search")
 """Fields of a sampled certificate that are not re-checked: how it was produced, and the exact rate
 of the loop, which comes from the simulation (scipy's matrix exponential), for comparison only, and
-the record of ``--find-sample-rate`` (its failing lower rate is not re-checked; ``min_sample_rate``
+the record of ``--find-sample-rate`` (its failing lower rate is not re-checked; ``certified_sample_rate``
 must be the document's own, certified, sample rate)."""
 SAMPLED_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box", "solver", "covers", "scope",
                 "kind", "status", "reason", "coordinates", "sample_rate", "robot_mass", "m_max", "m_min", "w_K",
@@ -313,13 +313,13 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     sector rate, which holds for noise-free decisions only, is under :data:`NOISE_FREE_KEYS`.
     ``sector_only`` (the issuer's search): re-check the sector function alone, as if noise-free."""
     noisy = scenario.noise is not None and not sector_only
-    search_keys = {"min_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
+    search_keys = {"certified_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
     check_common_fields(doc, SAMPLED_KEYS | search_keys | (NOISE_FREE_KEYS if noisy else set()), scope, out)
     smp = scenario.sampling
-    if search_keys and (search_keys != {"min_sample_rate", "sample_rate_search"}
-                        or doc["min_sample_rate"] != smp.rate):
-        out.fail("min_sample_rate: expected the document's own sample rate (the rate that --find-sample-rate "
-                 f"certifies), with sample_rate_search; got {doc.get('min_sample_rate')!r}")
+    if search_keys and (search_keys != {"certified_sample_rate", "sample_rate_search"}
+                        or doc["certified_sample_rate"] != smp.rate):
+        out.fail("certified_sample_rate: expected the document's own sample rate (the rate that --find-sample-rate "
+                 f"certifies), with sample_rate_search; got {doc.get('certified_sample_rate')!r}")
     m_max, m_min = _masses(scenario)
     stated = {"sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min,
               "w_K": scale_of(scenario), "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL)}

@@ -78,7 +78,7 @@ from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
 from hybrid.scenario import Scenario
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
-           "find_min_sample_rate", "SampleRateSearch", "is_certifiable", "issue_sampled",
+           "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
            "MARGIN", "SIGNS", "SECTORS", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
 
 SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
@@ -671,68 +671,81 @@ _INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status
                      "rate_ratio": None, "exact_check": None}
 
 
-# -- the lowest certified sample rate -----------------------------------------------------------
+# -- a low certified sample rate (not the lowest: certification is not monotone) ---------------------
 RATE_RANGE = (1.0, 1.0e7)  # Hz
 RATE_TOLERANCE = 1.05
 
 
 @dataclass(frozen=True)
 class SampleRateSearch:
-    """The result of :func:`find_min_sample_rate`.
+    """The result of :func:`find_min_sample_rate`: a rate at which the loop is certified, and the
+    rates tried. It is not the lowest certified rate: certification is not monotone in the sample
+    rate (a 20 kg robot is certified at 99.98 Hz and not at 118.4 Hz), and the search tries a few
+    rates only, so lower rates are not claimed (:meth:`statement`).
 
     Attributes
     ----------
-    min_sample_rate
-        The lowest rate [Hz] found at which the sampled loop is certified (``hi`` of the bracket),
-        or ``None`` when even 1e7 Hz is not.
+    certified_rate
+        The lowest rate [Hz] *among those tried* at which the sampled loop is certified (``hi`` of
+        the bracket), or ``None`` when none is (not even 1e7 Hz).
     bracket
-        ``(lo, hi)``: ``lo`` not certified (``None`` when ``hi`` is the range's lower end 1 Hz),
-        ``hi`` certified, ``hi / lo <= 1.05``.
+        ``(lo, hi)``: ``lo`` tried and not certified (``None`` when ``hi`` is the range's lower end
+        1 Hz), ``hi`` certified, ``hi / lo <= 1.05``.
     tried
         Every ``(rate, certified)`` tried, in order.
     assumption
-        What the search assumes (certification need not be monotone in the rate).
+        How the search chooses its rates (:data:`ASSUMPTION`).
     """
 
-    min_sample_rate: float | None
+    certified_rate: float | None
     bracket: tuple[float | None, float | None]
     tried: tuple[tuple[float, bool], ...]
     assumption: str
 
+    def statement(self) -> str:
+        """Exactly what the search proves: "certified at F Hz; the search tried ...; lower rates are
+        not claimed" (never "the lowest")."""
+        tried = ", ".join(f"{r:.6g} Hz ({'certified' if ok else 'not certified'})" for r, ok in self.tried)
+        if self.certified_rate is None:
+            return (f"not certified at any rate the search tried ({tried}); a failed search proves no instability, "
+                    "and rates between those tried are not claimed either way")
+        return (f"certified at {self.certified_rate:.6g} Hz; the search tried {tried}; lower rates are not claimed "
+                "(certification is not monotone in the sample rate: rates between those tried may be certified "
+                "below it, and higher rates may fail)")
+
     def to_dict(self) -> dict[str, Any]:
-        """The search as JSON, with the scanned range and the bracket's ratio tolerance."""
-        return {"min_sample_rate": self.min_sample_rate, "bracket": list(self.bracket),
-                "tried": [[r, ok] for r, ok in self.tried], "assumption": self.assumption,
-                "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
+        """The search as JSON: its statement, every rate tried with its outcome, the bracket, the
+        scanned range and the bracket's ratio tolerance."""
+        return {"statement": self.statement(), "certified_rate": self.certified_rate,
+                "tried": [{"rate": r, "outcome": "certified" if ok else "not certified"} for r, ok in self.tried],
+                "bracket": list(self.bracket), "assumption": self.assumption, "range": list(RATE_RANGE),
+                "tolerance": RATE_TOLERANCE}
 
 
 ASSUMPTION = ("scan upward from 1 Hz on the geometric grid 1, 2, 4, ... Hz (ratio 2, up to 1e7 Hz), stopping at the "
               "first certified point, then geometric bisection between it and the previous (not certified) grid "
-              "point until their ratio is at most 1.05; certification is not monotone in general: what is "
-              "proved is that the loop is certified at min_sample_rate, and that this certificate form fails at "
-              "the bracket's lower end and at every grid point below it; rates between grid points below the "
-              "bracket were not tried")
+              "point until their ratio is at most 1.05. Certification is not monotone in the sample rate: what is "
+              "proved is that the loop is certified at the rate reported (certified_rate); at every other rate "
+              "tried only that this search found no certificate of this form (which proves no instability); "
+              "rates not tried, below or above, are not claimed")
 
 
-def search_statement(search: SampleRateSearch) -> str:
-    """Exactly what the search proves (its own record)."""
-    lo, hi = search.bracket
-    if hi is None:
-        return "not certified at any grid point 1, 2, 4, ... Hz up to 1e7 Hz"
-    if lo is None:
-        return f"certified at {hi:.6g} Hz, the lower end of the range"
-    return (f"certified at {hi:.6g} Hz; not certified at {lo:.6g} Hz (>= {hi:.6g}/1.05 Hz: within 5 %) and at every "
-            f"grid point 1, 2, 4, ... Hz below {lo:.6g} Hz; certification is not monotone in general, rates "
-            f"between grid points below {lo:.6g} Hz were not tried")
+def find_min_sample_rate(scenario: Scenario, *, sectors: int = SECTORS) -> SampleRateSearch:
+    """Search [1 Hz, 1e7 Hz] downward for a low sample rate at which the sampled loop of ``scenario``
+    (law (39) alone or no switching, its robot mass, its environment) is certified.
 
+    It finds a certified rate within 5 % of one the search found not certified, not the lowest
+    certified rate: certification is not monotone in the rate (for a 20 kg robot on the paper's set
+    it returns 107.6 Hz, while 99.98 Hz is certified and 118.4 Hz is not). Each rate tried is
+    decided by one LMI solve and the exact re-check (:func:`is_certifiable`); the rates tried are
+    chosen as :data:`ASSUMPTION` says, and :meth:`SampleRateSearch.statement` says what is proved.
 
-def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
-    """The lowest sample rate in [1 Hz, 1e7 Hz] at which the sampled loop of ``scenario`` (law (39)
-    alone or no switching, its robot mass, its environment) is certified, within 5 %.
-
-    Each rate tried is decided by one LMI solve and the exact re-check (:func:`is_certifiable`).
-    The search assumes nothing about monotonicity but reports what it finds as a bracket: see
-    :data:`ASSUMPTION`.
+    Parameters
+    ----------
+    scenario
+        The scenario of the sampled loop (its own sample rate is not used).
+    sectors
+        The number of sectors of the certificates tried (as ``certify --sectors``).
 
     Raises
     ------
@@ -750,7 +763,7 @@ def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
 
     def ok(rate: float) -> bool:
         sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
-        res = is_certifiable(sc)
+        res = is_certifiable(sc, sectors)
         tried.append((rate, res))
         return res
 

@@ -320,13 +320,68 @@ def test_the_linear_run_is_simulate_sampled_in_contact() -> None:
 def test_find_sample_rate_gives_a_certified_rate_and_a_failing_one_within_5_percent() -> None:
     search = find_min_sample_rate(_sampled(20.0, 1000.0))
     lo, hi = search.bracket
-    assert search.min_sample_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
+    assert search.certified_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
     assert is_certifiable(_sampled(20.0, hi)) and not is_certifiable(_sampled(20.0, lo))
-    assert "not monotone in general" in search.assumption
+    assert "not monotone in the sample rate" in search.assumption
     # the scan from 1 Hz on the grid of ratio 2: every grid point below the bracket was tried and failed
     grid = [r for r, _ in search.tried if math.log2(r).is_integer()]
     assert grid[0] == 1.0 and all(not ok for r, ok in search.tried if r in grid and r < hi)
     assert lo in grid or any(r == lo for r, _ in search.tried)
+
+
+def _oracle(rates: list[float]):
+    """A non-monotone stand-in for :func:`is_certifiable`: certified in [99, 105] Hz and from 125 Hz
+    up (the shape of the 20 kg robot's: 99.98 Hz certified, 118.4 Hz not), recording each rate."""
+    def certifiable(scenario: Scenario, sectors: int = 32) -> bool:
+        rate = scenario.sampling.rate
+        rates.append(rate)
+        return 99.0 <= rate <= 105.0 or rate >= 125.0
+    return certifiable
+
+
+def test_find_sample_rate_states_what_it_proves_never_the_lowest(monkeypatch: pytest.MonkeyPatch) -> None:
+    """--find-sample-rate printed "lowest certified sample rate" though lower rates are certified
+    (P12): the search reports "certified at F", every rate tried with its outcome, and that lower
+    rates are not claimed. With the oracle above it stops at 128 Hz; 100 Hz would be certified."""
+    import proofs.sampled_certificate as sc
+
+    rates: list[float] = []
+    monkeypatch.setattr(sc, "is_certifiable", _oracle(rates))
+    search = find_min_sample_rate(_sampled(20.0, 1000.0))
+    assert search.certified_rate == 128.0 and search.bracket[1] == 128.0
+    assert [r for r, _ in search.tried] == rates and rates[:8] == [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
+    statement = search.statement()
+    assert statement.startswith("certified at 128 Hz; the search tried 1 Hz (not certified), 2 Hz (not certified)")
+    assert "128 Hz (certified)" in statement and "lower rates are not claimed" in statement
+    for rate, ok in search.tried:
+        assert f"{rate:.6g} Hz ({'certified' if ok else 'not certified'})" in statement
+    doc = search.to_dict()
+    assert doc["tried"] == [{"rate": r, "outcome": "certified" if ok else "not certified"} for r, ok in search.tried]
+    assert doc["statement"] == statement and doc["certified_rate"] == 128.0
+    text = json.dumps(doc).lower() + statement.lower() + search.assumption.lower()
+    assert "lowest" not in text and "min_sample_rate" not in text
+
+
+def test_cli_find_sample_rate_never_claims_the_lowest_rate(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                           capsys: pytest.CaptureFixture) -> None:
+    """The CLI's text and JSON: "certified at F Hz; the search tried ...; lower rates are not claimed",
+    the certificate at F verified (the search's oracle stands in for its LMI solves)."""
+    import proofs.sampled_certificate as sc
+    from analysis.cli import main
+
+    monkeypatch.setattr(sc, "is_certifiable", _oracle([]))
+    out = tmp_path / "cert.json"
+    code = main(["certify", str(_toml(tmp_path, "s20.toml", "")), "--find-sample-rate", "--sectors", "16",
+                 "--json", str(out)])
+    text = capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    assert text.startswith("certified at 128 Hz; the search tried 1 Hz (not certified)"), text[:200]
+    assert "lower rates are not claimed" in text and "lowest" not in text.lower()
+    assert "lowest" not in json.dumps(doc["sample_rate_search"]).lower() and "min_sample_rate" not in doc
+    assert doc["certified_sample_rate"] == doc["sample_rate"] == 128.0
+    assert {"rate": 128.0, "outcome": "certified"} in doc["sample_rate_search"]["tried"]
+    assert code == (0 if doc["status"] == "certified" else 1)
+    assert verify_certificate(doc).ok == (doc["status"] == "certified")
 
 
 def _toml(tmp_path: Path, name: str, extra: str, robot_mass: float = 20.0, law: str = "") -> Path:
@@ -348,11 +403,11 @@ def test_cli_find_sample_rate_json_and_exit_codes(tmp_path: Path) -> None:
     out = tmp_path / "cert.json"
     proc = _run("certify", str(path), "--find-sample-rate", "--json", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.startswith("lowest certified sample rate: ")
+    assert proc.stdout.startswith("certified at ") and "lowest" not in proc.stdout
     doc = json.loads(out.read_text())
-    # (the 4-piece form's lowest rate was above 500 Hz; the sector pieces certify ~124 Hz)
-    assert doc["min_sample_rate"] == doc["sample_rate"] and 100.0 < doc["min_sample_rate"] < 160.0
-    assert doc["sample_rate_search"]["bracket"][1] == doc["min_sample_rate"]
+    # (the 4-piece form's lowest rate was above 500 Hz; the sector pieces certify ~108 Hz)
+    assert doc["certified_sample_rate"] == doc["sample_rate"] and 100.0 < doc["certified_sample_rate"] < 160.0
+    assert doc["sample_rate_search"]["bracket"][1] == doc["certified_sample_rate"]
     proc = _run("verify", str(out))
     assert proc.returncode == 0, proc.stdout
     # exit 2: no sampled loop
@@ -377,7 +432,7 @@ def test_cli_find_sample_rate_exit_1_when_no_rate_is_certified(tmp_path: Path) -
     assert "switching" not in undamped.read_text()
     proc = _run("certify", str(undamped), "--find-sample-rate", "--json", "-")
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert json.loads(proc.stdout)["min_sample_rate"] is None
+    assert json.loads(proc.stdout)["certified_sample_rate"] is None
 
 
 @pytest.mark.slow
