@@ -50,7 +50,7 @@ from .checking import (
     sqrt_bounds,
 )
 
-__all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps",
+__all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
            "required_transitions", "sector_cones", "h_rows"]
 
@@ -396,7 +396,8 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
 # -- the accelerometer noise (49) as a bounded disturbance --------------------------------------
 NOISE_SIGMAS = 3
 NOISE_KEYS = {"noise_rms", "sigmas", "eps", "lambda", "rate_lower_bound", "pieces", "transitions", "radius", "level",
-              "state_bound", "position_bound", "velocity_bound", "acceleration_bound", "statement"}
+              "state_bound", "position_bound", "velocity_bound", "acceleration_bound", "statement",
+              "static_penetration", "bound_to_penetration", "leaves_contact"}
 NOISE_STATEMENT = ("if every accelerometer noise draw satisfies |n_k| <= 3 sigma (sigma of eq. 49; a Gaussian draw "
                    "exceeds it with probability 0.27 % per sample, so this is a statement about the bounded noise, "
                    "not about the Gaussian's tails), every run of the sampled loop that stays in contact enters "
@@ -440,6 +441,30 @@ def noise_bounds(scenario: Scenario, P: dict, eps: Fraction, lam: Fraction, As: 
             "velocity_bound": state, "acceleration_bound": accel}
 
 
+def contact_reach(scenario: Scenario, position_bound: float) -> dict[str, Any]:
+    """How far the ultimate bound reaches compared with the contact region (its three fields).
+
+    The rest point lies ``p = y* - x_e = (ff - K_d x_e)/(K_d + K_e) > 0`` inside the surface (the
+    static penetration, ``ff / K_e`` when ``K_d = 0``; :func:`proofs.scope.rest_point_outside_contact`
+    refuses ``p <= 0``). The ball ``|y - y*| <= position_bound`` stays in contact only when
+    ``position_bound < p``; otherwise it leaves the contact region, where the statement (runs that stay in
+    contact) does not apply, and the bound is vacuous for most of the states it contains.
+
+    Returns
+    -------
+    dict
+        ``static_penetration`` [m] (nearest float), ``bound_to_penetration`` (``position_bound / p``,
+        rounded up) and ``leaves_contact`` (``position_bound >= p``, decided exactly).
+    """
+    imp, env = scenario.impedance, scenario.environment
+    p = ((Fraction(imp.feedforward) - Fraction(imp.stiffness) * Fraction(env.surface))
+         / (Fraction(imp.stiffness) + Fraction(env.stiffness)))
+    if not p > 0:
+        raise Rejected("noise_bound: the rest point is not inside the contact region (x* <= x_e)")
+    ratio = Fraction(position_bound) / p
+    return {"static_penetration": float(p), "bound_to_penetration": float_up(ratio), "leaves_contact": ratio >= 1}
+
+
 def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[Interval], h: Fraction,
                       Cs: list[Interval], out: Collector) -> int:
     """Re-check the document's ``noise_bound`` (enlarged-cone conditions and every stated bound)."""
@@ -453,9 +478,14 @@ def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[
         raise Rejected("noise_bound: expected eps > 0, lambda > 0 and 0 <= 2 sigma T_s < 1")
     P, tpos, tdec = parse_pieces(nb, "noise_bound.")
     count = _conditions(P, tpos, tdec, 1 - 2 * sigma * h, eps, lam, As, Gs, h, out, "noise_bound.")
-    for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items():
-        if nb[key] != float_up(value):
-            out.fail(f"noise_bound.{key}: expected {float_up(value)!r} (rebuilt, rounded up), got {nb[key]!r}")
+    bounds = {key: float_up(value) for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items()}
+    for key, value in bounds.items():
+        if nb[key] != value:
+            out.fail(f"noise_bound.{key}: expected {value!r} (rebuilt, rounded up), got {nb[key]!r}")
+    for key, value in contact_reach(scenario, bounds["position_bound"]).items():
+        if not json_equal(nb[key], value):
+            out.fail(f"noise_bound.{key}: expected {value!r} (rebuilt from the scenario and the bound), "
+                     f"got {nb[key]!r}")
     return count
 
 

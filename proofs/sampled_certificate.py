@@ -623,7 +623,8 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
             noise_text = (f"; accelerometer noise (49), sigma = {nb['noise_rms']:.4g} m/s^2, bounded by 3 sigma: "
                           f"ultimate bound |y - y*| <= {nb['position_bound']:.4g} m, |v| <= "
                           f"{nb['velocity_bound']:.4g} m/s, |a| <= {nb['acceleration_bound']:.4g} m/s^2 (exactly "
-                          "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails)")
+                          "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails); "
+                          + reach_text(nb))
     rate = doc["rate"]
     if scenario.noise is not None:
         # the sector function's rate holds for noise-free decisions only: kept as information, labelled
@@ -665,6 +666,17 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
         doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures)
         summary = doc["reason"]
     return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
+
+
+def reach_text(nb: dict[str, Any]) -> str:
+    """The clause on how far the noise bound ``nb`` reaches, with the ratio of the bound to the static
+    penetration (:func:`proofs.exact_sampled.contact_reach`)."""
+    ratio = (f"the bound is {nb['bound_to_penetration']:.3g} times the static penetration y* - x_e = "
+             f"{nb['static_penetration']:.4g} m")
+    if nb["leaves_contact"]:
+        return (f"vacuous: the bound leaves the contact region ({ratio}; nearly every state inside it is out of "
+                "contact, where the statement does not apply)")
+    return f"the bound stays inside the contact region ({ratio})"
 
 
 _INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status": "", "solves": 0, "seconds": 0.0,
@@ -804,6 +816,7 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
         NOISE_SIGMAS,
         NOISE_STATEMENT,
         check_noise_bound,
+        contact_reach,
         enclosed_maps,
         noise_bounds,
         parse_pieces,
@@ -823,8 +836,10 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
         e, lam = Fraction(eps), Fraction(1, 2)
         P, _, _ = parse_pieces(body, "")
         bounds = noise_bounds(scenario, P, e, lam, As, Cs)
+        stated = {k: float_up(v) for k, v in bounds.items()}
         nb = {"noise_rms": scenario.noise.rms, "sigmas": NOISE_SIGMAS, "eps": f"{e.numerator}/{e.denominator}",
-              "lambda": "1/2", **body, **{k: float_up(v) for k, v in bounds.items()}, "statement": NOISE_STATEMENT}
+              "lambda": "1/2", **body, **stated, "statement": NOISE_STATEMENT,
+              **contact_reach(scenario, stated["position_bound"])}
         out = Collector()
         try:
             check_noise_bound(nb, scenario, As, Gs, h, Cs, out)

@@ -579,3 +579,31 @@ def test_the_exact_check_and_the_float_copy_are_rebuilt(stable, field, value) ->
     assert verify_certificate(doc, scenario).ok
     forged = {**doc, field: value}
     assert not verify_certificate(forged, scenario).ok
+
+
+@pytest.mark.slow  # one noisy certificate: about 15 s
+def test_a_noise_bound_larger_than_the_contact_region_is_called_vacuous(tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture) -> None:
+    """20 kg, 1 kHz, 1 MHz noise: |y - y*| <= 0.79 m, about 79 times the static penetration ff / K_e =
+    1 cm (P12): the output says "vacuous: the bound leaves the contact region" with the ratio, and the
+    JSON carries both, rebuilt by the checker (a flipped verdict or ratio is rejected)."""
+    from analysis.cli import main
+
+    path = _toml(tmp_path, "noisy.toml", '[noise]\naxis = "z"\nbandwidth = 1.0e6\nseed = 0\n')
+    out = tmp_path / "cert.json"
+    assert main(["certify", str(path), "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    nb = doc["noise_bound"]
+    penetration = 1000.0 / 1.0e5  # ff / K_e (K_d = 0, x_e = 0): the oracle
+    assert nb["static_penetration"] == pytest.approx(penetration, rel=1e-15)
+    assert nb["position_bound"] > penetration and nb["leaves_contact"] is True
+    assert nb["bound_to_penetration"] == pytest.approx(nb["position_bound"] / penetration, rel=1e-12)
+    assert nb["bound_to_penetration"] > 10.0  # about 79 when measured (P12)
+    assert "vacuous: the bound leaves the contact region" in text
+    assert f"{nb['bound_to_penetration']:.3g} times the static penetration" in text
+    assert verify_certificate(doc).ok
+    for key, value in (("leaves_contact", False), ("bound_to_penetration", 0.5), ("static_penetration", 1.0)):
+        bad = copy.deepcopy(doc)
+        bad["noise_bound"][key] = value
+        assert not verify_certificate(bad).ok, key
