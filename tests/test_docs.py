@@ -84,3 +84,46 @@ def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
 
     findings = (out / "findings.html").read_text(encoding="utf-8")
     assert "(39)" in findings and "contradicted" in findings  # the errata tables, generated from errata.json
+
+
+# -- the figures of the sampled-data certificates (P12: they had gone stale) ----------------------
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?")
+
+
+def figure_mismatches(stated: str, computed: str) -> list[str]:
+    """Where the page's block ``stated`` differs from the block ``computed`` now: the words must be the
+    same, and each number equal within one unit of its last printed digit (so that a figure that
+    sits on a rounding edge does not flake, while a figure off by two units fails)."""
+    out = []
+    if _NUMBER.sub("#", stated) != _NUMBER.sub("#", computed):
+        out.append("the text differs:\n" + stated + "\n---\n" + computed)
+        return out
+    for a, b in zip(_NUMBER.findall(stated), _NUMBER.findall(computed), strict=True):
+        decimals = len(a.split(".")[1].split("e")[0]) if "." in a else 0
+        scale = 10.0 ** int(a.split("e")[1]) if "e" in a else 1.0
+        if abs(float(a) - float(b)) > 1.000001 * 10.0**-decimals * scale:
+            out.append(f"{a} is stated, {b} is computed")
+    return out
+
+
+@pytest.mark.slow  # recomputes the block: about 3 minutes
+def test_the_certificate_figures_are_the_computed_ones() -> None:
+    """Every figure of the generated block of docs/guide/certificates.md is what the code computes now
+    (``python docs/_ext/certificate_figures.py`` rewrites the block)."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import certificate_figures
+
+    computed = certificate_figures.block(certificate_figures.compute())
+    mismatches = figure_mismatches(certificate_figures.stated(), computed)
+    assert not mismatches, "stale figures in docs/guide/certificates.md:\n" + "\n".join(mismatches)
+
+
+def test_the_figure_comparison_catches_a_stale_figure_and_tolerates_a_rounding_edge() -> None:
+    stated = "| 20 kg, 1000 Hz | 9.03 1/s | 1.00050 |"
+    assert figure_mismatches(stated, stated) == []
+    assert figure_mismatches(stated, "| 20 kg, 1000 Hz | 9.04 1/s | 1.00050 |") == []  # one unit: an edge
+    stale = "| 20 kg, 1000 Hz | 9.09 1/s | 1.00050 |"
+    assert figure_mismatches(stated, stale) == ["9.03 is stated, 9.09 is computed"]
+    stale = "| 20 kg, 1000 Hz | 9.03 1/s | 1.00052 |"
+    assert figure_mismatches(stated, stale) == ["1.00050 is stated, 1.00052 is computed"]
+    assert figure_mismatches(stated, "| 20 kg, 1000 Hz | not certified | 1.00050 |")
