@@ -287,7 +287,10 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     parameter of the compiled problem.
 
     ``check(sigma, sol) -> bool`` (the exact re-check) is applied to the best feasible point, then
-    to the lower ones if it fails. With ``bisect=False`` only the smallest rate is tried.
+    to the lower ones if it fails; when a lower one passes, the rates between it and the lowest
+    rejected one are bisected again (``steps`` solves, each re-checked), so that a solver point that
+    fails the check just above the true rate does not leave the result at the first, tiny rate.
+    With ``bisect=False`` only the smallest rate is tried.
     """
     start = time.perf_counter()
     lmi = _SectorLMI(problem, layout)
@@ -323,11 +326,28 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
                              "infeasible: no discrete-time piecewise-quadratic function of this form "
                              f"({layout.sectors} pieces by the previous mode and the sector of the measured plane) "
                              "decreases over every transition the sampled law (39) allows")
+    rejected = None  # the lowest rate whose solver point failed the exact re-check, above the accepted one
     for sigma, sol in sorted(feasible, key=lambda f: -f[0])[:4]:
         if check is None or check(sigma, sol):
-            return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - start, "certified")
-    return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - start,
-                         "inconclusive: the solver's function failed the exact re-check")
+            break
+        rejected = sigma
+    else:
+        return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - start,
+                             "inconclusive: the solver's function failed the exact re-check")
+    if rejected is not None and bisect:
+        # a solver point the exact check rejects (a rate just above the true one, reported optimal) is
+        # no bound: bisect again between the accepted rate and it, each step solved and re-checked, so
+        # that a near-miss at the top does not leave the certificate at the search's floor
+        lo, hi = sigma, rejected
+        for _ in range(steps):
+            mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
+            ok2, sol2 = lmi.solve(mid)
+            solves += 1
+            if ok2 and check(mid, sol2):
+                lo, sigma, sol = mid, mid, sol2
+            else:
+                hi = mid
+    return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - start, "certified")
 
 
 def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:
@@ -647,6 +667,10 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     status = "certified" if not out.failures else "inconclusive"
     doc["status"] = status
     exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
+    if exact is not None and exact > 0 and scenario.noise is None and doc["rate"] is not None:
+        ratio = doc["rate"] / exact
+        exact_text += (f"; certified/simulated = {ratio:.3g}"
+                       + (" (a weak certificate: far below the decay simulated)" if ratio < 0.5 else ""))
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     if status == "certified":
         if scenario.noise is None:

@@ -607,3 +607,41 @@ def test_a_noise_bound_larger_than_the_contact_region_is_called_vacuous(tmp_path
         bad = copy.deepcopy(doc)
         bad["noise_bound"][key] = value
         assert not verify_certificate(bad).ok, key
+
+
+class _FakeLMI:
+    """The sector LMI of a loop whose true rate is 0.9 1/s, with a solver that reports 1.0 1/s
+    'optimal' (a near-miss at the boundary that the exact re-check then rejects)."""
+
+    def __init__(self, problem, layout) -> None:
+        self.w = problem.w
+
+    def solve(self, sigma: float):
+        return sigma * self.w <= 1.0, (sigma * self.w, None, None)  # (P, t_pos, t_dec): here the rate
+
+
+def test_a_rejected_near_miss_does_not_leave_the_rate_at_the_search_floor(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No law, robot mass = M_d, 1 kHz: certified at sigma = 1e-6 1/s while the loop decays at
+    0.9997 1/s (P12). The solver said 'optimal' at 1 1/s, the exact check refused it, and the
+    next candidate was the floor 1e-6: the search now bisects again between the two, each step
+    re-checked."""
+    import proofs.sampled_certificate as sc
+
+    scenario = dataclasses.replace(_sampled(10.0, 1000.0), switching=())
+    problem, layout = sc.build_sampled_problem(scenario), None
+    monkeypatch.setattr(sc, "_SectorLMI", _FakeLMI)
+    result = sc.search_sampled(problem, layout, check=lambda sigma, sol: sol[0] <= 0.9)
+    assert result.status == "certified"
+    assert 0.8 <= result.sigma * problem.w <= 0.9, result.sigma * problem.w
+
+
+@pytest.mark.slow  # one certificate: about 10 s
+def test_the_constant_mass_sampled_loop_is_certified_near_its_true_rate() -> None:
+    """The oracle: one mode, so the loop's exact rate is -ln(spectral radius) / T_s (0.9997 1/s)."""
+    scenario = dataclasses.replace(_sampled(10.0, 1000.0), switching=())
+    (mode,) = sampled_stability(scenario)
+    true_rate = -math.log(mode.spectral_radius) * 1000.0
+    cert = certify(scenario)
+    assert cert.certified
+    assert 0.5 * true_rate <= cert.document["rate"] <= true_rate, (cert.document["rate"], true_rate)
+    assert "certified/simulated = " in cert.summary and "weak" not in cert.summary
