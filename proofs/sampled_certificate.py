@@ -78,7 +78,7 @@ from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
 from hybrid.scenario import Scenario
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
-           "find_min_sample_rate", "SampleRateSearch", "is_certifiable", "issue_sampled",
+           "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
            "MARGIN", "SIGNS", "SECTORS", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
 
 SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
@@ -287,7 +287,10 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     parameter of the compiled problem.
 
     ``check(sigma, sol) -> bool`` (the exact re-check) is applied to the best feasible point, then
-    to the lower ones if it fails. With ``bisect=False`` only the smallest rate is tried.
+    to the lower ones if it fails; when a lower one passes, the rates between it and the lowest
+    rejected one are bisected again (``steps`` solves, each re-checked), so that a solver point that
+    fails the check just above the true rate does not leave the result at the first, tiny rate.
+    With ``bisect=False`` only the smallest rate is tried.
     """
     start = time.perf_counter()
     lmi = _SectorLMI(problem, layout)
@@ -323,11 +326,28 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
                              "infeasible: no discrete-time piecewise-quadratic function of this form "
                              f"({layout.sectors} pieces by the previous mode and the sector of the measured plane) "
                              "decreases over every transition the sampled law (39) allows")
+    rejected = None  # the lowest rate whose solver point failed the exact re-check, above the accepted one
     for sigma, sol in sorted(feasible, key=lambda f: -f[0])[:4]:
         if check is None or check(sigma, sol):
-            return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - start, "certified")
-    return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - start,
-                         "inconclusive: the solver's function failed the exact re-check")
+            break
+        rejected = sigma
+    else:
+        return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - start,
+                             "inconclusive: the solver's function failed the exact re-check")
+    if rejected is not None and bisect:
+        # a solver point the exact check rejects (a rate just above the true one, reported optimal) is
+        # no bound: bisect again between the accepted rate and it, each step solved and re-checked, so
+        # that a near-miss at the top does not leave the certificate at the search's floor
+        lo, hi = sigma, rejected
+        for _ in range(steps):
+            mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
+            ok2, sol2 = lmi.solve(mid)
+            solves += 1
+            if ok2 and check(mid, sol2):
+                lo, sigma, sol = mid, mid, sol2
+            else:
+                hi = mid
+    return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - start, "certified")
 
 
 def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:
@@ -623,7 +643,8 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
             noise_text = (f"; accelerometer noise (49), sigma = {nb['noise_rms']:.4g} m/s^2, bounded by 3 sigma: "
                           f"ultimate bound |y - y*| <= {nb['position_bound']:.4g} m, |v| <= "
                           f"{nb['velocity_bound']:.4g} m/s, |a| <= {nb['acceleration_bound']:.4g} m/s^2 (exactly "
-                          "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails)")
+                          "re-checked; a statement about noise bounded by 3 sigma, not about the Gaussian's tails); "
+                          + reach_text(nb))
     rate = doc["rate"]
     if scenario.noise is not None:
         # the sector function's rate holds for noise-free decisions only: kept as information, labelled
@@ -646,6 +667,10 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     status = "certified" if not out.failures else "inconclusive"
     doc["status"] = status
     exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
+    if exact is not None and exact > 0 and scenario.noise is None and doc["rate"] is not None:
+        ratio = doc["rate"] / exact
+        exact_text += (f"; certified/simulated = {ratio:.3g}"
+                       + (" (a weak certificate: far below the decay simulated)" if ratio < 0.5 else ""))
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     if status == "certified":
         if scenario.noise is None:
@@ -667,72 +692,96 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
 
 
+def reach_text(nb: dict[str, Any]) -> str:
+    """The clause on how far the noise bound ``nb`` reaches, with the ratio of the bound to the static
+    penetration (:func:`proofs.exact_sampled.contact_reach`)."""
+    ratio = (f"the bound is {nb['bound_to_penetration']:.3g} times the static penetration y* - x_e = "
+             f"{nb['static_penetration']:.4g} m")
+    if nb["leaves_contact"]:
+        return (f"vacuous: the bound leaves the contact region ({ratio}; nearly every state inside it is out of "
+                "contact, where the statement does not apply)")
+    return f"the bound stays inside the contact region ({ratio})"
+
+
 _INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status": "", "solves": 0, "seconds": 0.0,
                      "rate_ratio": None, "exact_check": None}
 
 
-# -- the lowest certified sample rate -----------------------------------------------------------
+# -- a low certified sample rate (not the lowest: certification is not monotone) ---------------------
 RATE_RANGE = (1.0, 1.0e7)  # Hz
 RATE_TOLERANCE = 1.05
 
 
 @dataclass(frozen=True)
 class SampleRateSearch:
-    """The result of :func:`find_min_sample_rate`.
+    """The result of :func:`find_min_sample_rate`: a rate at which the loop is certified, and the
+    rates tried. It is not the lowest certified rate: certification is not monotone in the sample
+    rate (a 20 kg robot is certified at 99.98 Hz and not at 118.4 Hz), and the search tries a few
+    rates only, so lower rates are not claimed (:meth:`statement`).
 
     Attributes
     ----------
-    min_sample_rate
-        The lowest rate [Hz] found at which the sampled loop is certified (``hi`` of the bracket),
-        or ``None`` when even 1e7 Hz is not.
+    certified_rate
+        The lowest rate [Hz] *among those tried* at which the sampled loop is certified (``hi`` of
+        the bracket), or ``None`` when none is (not even 1e7 Hz).
     bracket
-        ``(lo, hi)``: ``lo`` not certified (``None`` when ``hi`` is the range's lower end 1 Hz),
-        ``hi`` certified, ``hi / lo <= 1.05``.
+        ``(lo, hi)``: ``lo`` tried and not certified (``None`` when ``hi`` is the range's lower end
+        1 Hz), ``hi`` certified, ``hi / lo <= 1.05``.
     tried
         Every ``(rate, certified)`` tried, in order.
     assumption
-        What the search assumes (certification need not be monotone in the rate).
+        How the search chooses its rates (:data:`ASSUMPTION`).
     """
 
-    min_sample_rate: float | None
+    certified_rate: float | None
     bracket: tuple[float | None, float | None]
     tried: tuple[tuple[float, bool], ...]
     assumption: str
 
+    def statement(self) -> str:
+        """Exactly what the search proves: "certified at F Hz; the search tried ...; lower rates are
+        not claimed" (never "the lowest")."""
+        tried = ", ".join(f"{r:.6g} Hz ({'certified' if ok else 'not certified'})" for r, ok in self.tried)
+        if self.certified_rate is None:
+            return (f"not certified at any rate the search tried ({tried}); a failed search proves no instability, "
+                    "and rates between those tried are not claimed either way")
+        return (f"certified at {self.certified_rate:.6g} Hz; the search tried {tried}; lower rates are not claimed "
+                "(certification is not monotone in the sample rate: rates between those tried may be certified "
+                "below it, and higher rates may fail)")
+
     def to_dict(self) -> dict[str, Any]:
-        """The search as JSON, with the scanned range and the bracket's ratio tolerance."""
-        return {"min_sample_rate": self.min_sample_rate, "bracket": list(self.bracket),
-                "tried": [[r, ok] for r, ok in self.tried], "assumption": self.assumption,
-                "range": list(RATE_RANGE), "tolerance": RATE_TOLERANCE}
+        """The search as JSON: its statement, every rate tried with its outcome, the bracket, the
+        scanned range and the bracket's ratio tolerance."""
+        return {"statement": self.statement(), "certified_rate": self.certified_rate,
+                "tried": [{"rate": r, "outcome": "certified" if ok else "not certified"} for r, ok in self.tried],
+                "bracket": list(self.bracket), "assumption": self.assumption, "range": list(RATE_RANGE),
+                "tolerance": RATE_TOLERANCE}
 
 
 ASSUMPTION = ("scan upward from 1 Hz on the geometric grid 1, 2, 4, ... Hz (ratio 2, up to 1e7 Hz), stopping at the "
               "first certified point, then geometric bisection between it and the previous (not certified) grid "
-              "point until their ratio is at most 1.05; certification is not monotone in general: what is "
-              "proved is that the loop is certified at min_sample_rate, and that this certificate form fails at "
-              "the bracket's lower end and at every grid point below it; rates between grid points below the "
-              "bracket were not tried")
+              "point until their ratio is at most 1.05. Certification is not monotone in the sample rate: what is "
+              "proved is that the loop is certified at the rate reported (certified_rate); at every other rate "
+              "tried only that this search found no certificate of this form (which proves no instability); "
+              "rates not tried, below or above, are not claimed")
 
 
-def search_statement(search: SampleRateSearch) -> str:
-    """Exactly what the search proves (its own record)."""
-    lo, hi = search.bracket
-    if hi is None:
-        return "not certified at any grid point 1, 2, 4, ... Hz up to 1e7 Hz"
-    if lo is None:
-        return f"certified at {hi:.6g} Hz, the lower end of the range"
-    return (f"certified at {hi:.6g} Hz; not certified at {lo:.6g} Hz (>= {hi:.6g}/1.05 Hz: within 5 %) and at every "
-            f"grid point 1, 2, 4, ... Hz below {lo:.6g} Hz; certification is not monotone in general, rates "
-            f"between grid points below {lo:.6g} Hz were not tried")
+def find_min_sample_rate(scenario: Scenario, *, sectors: int = SECTORS) -> SampleRateSearch:
+    """Search [1 Hz, 1e7 Hz] downward for a low sample rate at which the sampled loop of ``scenario``
+    (law (39) alone or no switching, its robot mass, its environment) is certified.
 
+    It finds a certified rate within 5 % of one the search found not certified, not the lowest
+    certified rate: certification is not monotone in the rate (for a 20 kg robot on the paper's set
+    it returns 107.6 Hz, while 99.98 Hz is certified and 118.4 Hz is not). Each rate tried is
+    decided by one LMI solve and the exact re-check (:func:`is_certifiable`); the rates tried are
+    chosen as :data:`ASSUMPTION` says, and :meth:`SampleRateSearch.statement` says what is proved.
 
-def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
-    """The lowest sample rate in [1 Hz, 1e7 Hz] at which the sampled loop of ``scenario`` (law (39)
-    alone or no switching, its robot mass, its environment) is certified, within 5 %.
-
-    Each rate tried is decided by one LMI solve and the exact re-check (:func:`is_certifiable`).
-    The search assumes nothing about monotonicity but reports what it finds as a bracket: see
-    :data:`ASSUMPTION`.
+    Parameters
+    ----------
+    scenario
+        The scenario of the sampled loop (its own sample rate is not used).
+    sectors
+        The number of sectors of the certificates tried (as ``certify --sectors``).
 
     Raises
     ------
@@ -750,7 +799,7 @@ def find_min_sample_rate(scenario: Scenario) -> SampleRateSearch:
 
     def ok(rate: float) -> bool:
         sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
-        res = is_certifiable(sc)
+        res = is_certifiable(sc, sectors)
         tried.append((rate, res))
         return res
 
@@ -791,6 +840,7 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
         NOISE_SIGMAS,
         NOISE_STATEMENT,
         check_noise_bound,
+        contact_reach,
         enclosed_maps,
         noise_bounds,
         parse_pieces,
@@ -810,8 +860,10 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
         e, lam = Fraction(eps), Fraction(1, 2)
         P, _, _ = parse_pieces(body, "")
         bounds = noise_bounds(scenario, P, e, lam, As, Cs)
+        stated = {k: float_up(v) for k, v in bounds.items()}
         nb = {"noise_rms": scenario.noise.rms, "sigmas": NOISE_SIGMAS, "eps": f"{e.numerator}/{e.denominator}",
-              "lambda": "1/2", **body, **{k: float_up(v) for k, v in bounds.items()}, "statement": NOISE_STATEMENT}
+              "lambda": "1/2", **body, **stated, "statement": NOISE_STATEMENT,
+              **contact_reach(scenario, stated["position_bound"])}
         out = Collector()
         try:
             check_noise_bound(nb, scenario, As, Gs, h, Cs, out)

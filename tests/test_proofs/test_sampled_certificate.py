@@ -320,13 +320,68 @@ def test_the_linear_run_is_simulate_sampled_in_contact() -> None:
 def test_find_sample_rate_gives_a_certified_rate_and_a_failing_one_within_5_percent() -> None:
     search = find_min_sample_rate(_sampled(20.0, 1000.0))
     lo, hi = search.bracket
-    assert search.min_sample_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
+    assert search.certified_rate == hi and 1.0 <= hi <= 1.0e7 and hi / lo <= 1.05
     assert is_certifiable(_sampled(20.0, hi)) and not is_certifiable(_sampled(20.0, lo))
-    assert "not monotone in general" in search.assumption
+    assert "not monotone in the sample rate" in search.assumption
     # the scan from 1 Hz on the grid of ratio 2: every grid point below the bracket was tried and failed
     grid = [r for r, _ in search.tried if math.log2(r).is_integer()]
     assert grid[0] == 1.0 and all(not ok for r, ok in search.tried if r in grid and r < hi)
     assert lo in grid or any(r == lo for r, _ in search.tried)
+
+
+def _oracle(rates: list[float]):
+    """A non-monotone stand-in for :func:`is_certifiable`: certified in [99, 105] Hz and from 125 Hz
+    up (the shape of the 20 kg robot's: 99.98 Hz certified, 118.4 Hz not), recording each rate."""
+    def certifiable(scenario: Scenario, sectors: int = 32) -> bool:
+        rate = scenario.sampling.rate
+        rates.append(rate)
+        return 99.0 <= rate <= 105.0 or rate >= 125.0
+    return certifiable
+
+
+def test_find_sample_rate_states_what_it_proves_never_the_lowest(monkeypatch: pytest.MonkeyPatch) -> None:
+    """--find-sample-rate printed "lowest certified sample rate" though lower rates are certified
+    (P12): the search reports "certified at F", every rate tried with its outcome, and that lower
+    rates are not claimed. With the oracle above it stops at 128 Hz; 100 Hz would be certified."""
+    import proofs.sampled_certificate as sc
+
+    rates: list[float] = []
+    monkeypatch.setattr(sc, "is_certifiable", _oracle(rates))
+    search = find_min_sample_rate(_sampled(20.0, 1000.0))
+    assert search.certified_rate == 128.0 and search.bracket[1] == 128.0
+    assert [r for r, _ in search.tried] == rates and rates[:8] == [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
+    statement = search.statement()
+    assert statement.startswith("certified at 128 Hz; the search tried 1 Hz (not certified), 2 Hz (not certified)")
+    assert "128 Hz (certified)" in statement and "lower rates are not claimed" in statement
+    for rate, ok in search.tried:
+        assert f"{rate:.6g} Hz ({'certified' if ok else 'not certified'})" in statement
+    doc = search.to_dict()
+    assert doc["tried"] == [{"rate": r, "outcome": "certified" if ok else "not certified"} for r, ok in search.tried]
+    assert doc["statement"] == statement and doc["certified_rate"] == 128.0
+    text = json.dumps(doc).lower() + statement.lower() + search.assumption.lower()
+    assert "lowest" not in text and "min_sample_rate" not in text
+
+
+def test_cli_find_sample_rate_never_claims_the_lowest_rate(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                           capsys: pytest.CaptureFixture) -> None:
+    """The CLI's text and JSON: "certified at F Hz; the search tried ...; lower rates are not claimed",
+    the certificate at F verified (the search's oracle stands in for its LMI solves)."""
+    import proofs.sampled_certificate as sc
+    from analysis.cli import main
+
+    monkeypatch.setattr(sc, "is_certifiable", _oracle([]))
+    out = tmp_path / "cert.json"
+    code = main(["certify", str(_toml(tmp_path, "s20.toml", "")), "--find-sample-rate", "--sectors", "16",
+                 "--json", str(out)])
+    text = capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    assert text.startswith("certified at 128 Hz; the search tried 1 Hz (not certified)"), text[:200]
+    assert "lower rates are not claimed" in text and "lowest" not in text.lower()
+    assert "lowest" not in json.dumps(doc["sample_rate_search"]).lower() and "min_sample_rate" not in doc
+    assert doc["certified_sample_rate"] == doc["sample_rate"] == 128.0
+    assert {"rate": 128.0, "outcome": "certified"} in doc["sample_rate_search"]["tried"]
+    assert code == (0 if doc["status"] == "certified" else 1)
+    assert verify_certificate(doc).ok == (doc["status"] == "certified")
 
 
 def _toml(tmp_path: Path, name: str, extra: str, robot_mass: float = 20.0, law: str = "") -> Path:
@@ -348,11 +403,11 @@ def test_cli_find_sample_rate_json_and_exit_codes(tmp_path: Path) -> None:
     out = tmp_path / "cert.json"
     proc = _run("certify", str(path), "--find-sample-rate", "--json", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.startswith("lowest certified sample rate: ")
+    assert proc.stdout.startswith("certified at ") and "lowest" not in proc.stdout
     doc = json.loads(out.read_text())
-    # (the 4-piece form's lowest rate was above 500 Hz; the sector pieces certify ~124 Hz)
-    assert doc["min_sample_rate"] == doc["sample_rate"] and 100.0 < doc["min_sample_rate"] < 160.0
-    assert doc["sample_rate_search"]["bracket"][1] == doc["min_sample_rate"]
+    # (the 4-piece form's lowest rate was above 500 Hz; the sector pieces certify ~108 Hz)
+    assert doc["certified_sample_rate"] == doc["sample_rate"] and 100.0 < doc["certified_sample_rate"] < 160.0
+    assert doc["sample_rate_search"]["bracket"][1] == doc["certified_sample_rate"]
     proc = _run("verify", str(out))
     assert proc.returncode == 0, proc.stdout
     # exit 2: no sampled loop
@@ -377,7 +432,7 @@ def test_cli_find_sample_rate_exit_1_when_no_rate_is_certified(tmp_path: Path) -
     assert "switching" not in undamped.read_text()
     proc = _run("certify", str(undamped), "--find-sample-rate", "--json", "-")
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert json.loads(proc.stdout)["min_sample_rate"] is None
+    assert json.loads(proc.stdout)["certified_sample_rate"] is None
 
 
 @pytest.mark.slow
@@ -524,3 +579,69 @@ def test_the_exact_check_and_the_float_copy_are_rebuilt(stable, field, value) ->
     assert verify_certificate(doc, scenario).ok
     forged = {**doc, field: value}
     assert not verify_certificate(forged, scenario).ok
+
+
+@pytest.mark.slow  # one noisy certificate: about 15 s
+def test_a_noise_bound_larger_than_the_contact_region_is_called_vacuous(tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture) -> None:
+    """20 kg, 1 kHz, 1 MHz noise: |y - y*| <= 0.79 m, about 79 times the static penetration ff / K_e =
+    1 cm (P12): the output says "vacuous: the bound leaves the contact region" with the ratio, and the
+    JSON carries both, rebuilt by the checker (a flipped verdict or ratio is rejected)."""
+    from analysis.cli import main
+
+    path = _toml(tmp_path, "noisy.toml", '[noise]\naxis = "z"\nbandwidth = 1.0e6\nseed = 0\n')
+    out = tmp_path / "cert.json"
+    assert main(["certify", str(path), "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    nb = doc["noise_bound"]
+    penetration = 1000.0 / 1.0e5  # ff / K_e (K_d = 0, x_e = 0): the oracle
+    assert nb["static_penetration"] == pytest.approx(penetration, rel=1e-15)
+    assert nb["position_bound"] > penetration and nb["leaves_contact"] is True
+    assert nb["bound_to_penetration"] == pytest.approx(nb["position_bound"] / penetration, rel=1e-12)
+    assert nb["bound_to_penetration"] > 10.0  # about 79 when measured (P12)
+    assert "vacuous: the bound leaves the contact region" in text
+    assert f"{nb['bound_to_penetration']:.3g} times the static penetration" in text
+    assert verify_certificate(doc).ok
+    for key, value in (("leaves_contact", False), ("bound_to_penetration", 0.5), ("static_penetration", 1.0)):
+        bad = copy.deepcopy(doc)
+        bad["noise_bound"][key] = value
+        assert not verify_certificate(bad).ok, key
+
+
+class _FakeLMI:
+    """The sector LMI of a loop whose true rate is 0.9 1/s, with a solver that reports 1.0 1/s
+    'optimal' (a near-miss at the boundary that the exact re-check then rejects)."""
+
+    def __init__(self, problem, layout) -> None:
+        self.w = problem.w
+
+    def solve(self, sigma: float):
+        return sigma * self.w <= 1.0, (sigma * self.w, None, None)  # (P, t_pos, t_dec): here the rate
+
+
+def test_a_rejected_near_miss_does_not_leave_the_rate_at_the_search_floor(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No law, robot mass = M_d, 1 kHz: certified at sigma = 1e-6 1/s while the loop decays at
+    0.9997 1/s (P12). The solver said 'optimal' at 1 1/s, the exact check refused it, and the
+    next candidate was the floor 1e-6: the search now bisects again between the two, each step
+    re-checked."""
+    import proofs.sampled_certificate as sc
+
+    scenario = dataclasses.replace(_sampled(10.0, 1000.0), switching=())
+    problem, layout = sc.build_sampled_problem(scenario), None
+    monkeypatch.setattr(sc, "_SectorLMI", _FakeLMI)
+    result = sc.search_sampled(problem, layout, check=lambda sigma, sol: sol[0] <= 0.9)
+    assert result.status == "certified"
+    assert 0.8 <= result.sigma * problem.w <= 0.9, result.sigma * problem.w
+
+
+@pytest.mark.slow  # one certificate: about 10 s
+def test_the_constant_mass_sampled_loop_is_certified_near_its_true_rate() -> None:
+    """The oracle: one mode, so the loop's exact rate is -ln(spectral radius) / T_s (0.9997 1/s)."""
+    scenario = dataclasses.replace(_sampled(10.0, 1000.0), switching=())
+    (mode,) = sampled_stability(scenario)
+    true_rate = -math.log(mode.spectral_radius) * 1000.0
+    cert = certify(scenario)
+    assert cert.certified
+    assert 0.5 * true_rate <= cert.document["rate"] <= true_rate, (cert.document["rate"], true_rate)
+    assert "certified/simulated = " in cert.summary and "weak" not in cert.summary
