@@ -573,10 +573,11 @@ def check_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: Environ
     alpha_n = frac(part["lyapunov"]["alpha"])
     rate = rate_lower_bound(alpha_n, K[0], m_min)
     for name, bound in (("alpha", rate), ("alpha_normalized", alpha_n)):
-        value = part.get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not frac(value) <= bound:
-            out.fail(f"{name}: the document claims {value!r}; the exactly certified value is "
-                     f"{float(bound):.9g} (rounded toward zero)")
+        value = part.get(name)  # > 0 (bound > 0 by check_lyapunov) and its rational bound's float, as written
+        number = not isinstance(value, bool) and isinstance(value, (int, float))
+        if not (number and 0 < value == float_toward_zero(bound)):
+            out.fail(f"{name}: expected {float_toward_zero(bound)!r} (the exactly certified rate, a rational > 0, "
+                     f"rounded toward zero), the document claims {value!r}")
     if part.get("alpha_lower_bound") != f"{rate.numerator}/{rate.denominator}":
         out.fail("alpha_lower_bound: not the rational rate bound rebuilt from alpha, K_d + K_e and m_min")
     if not json_equal(part.get("margins"), dict(lyap.margins)) and not _margins_close(part.get("margins"),

@@ -339,7 +339,7 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         rate_key, rate = "rate", doc.get("rate")
     if not sigma > 0:
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
-    if rate != float_toward_zero(sigma):
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (0 < rate == float_toward_zero(sigma)):
         out.fail(f"{rate_key}: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
                  f"got {rate!r}")
     As, Gs, h, Cs = enclosed_maps(scenario)
@@ -449,8 +449,9 @@ def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[
         out.fail(f"noise_bound: expected noise_rms = {scenario.noise.rms!r} m/s^2 (eq. 49, from the scenario), "
                  f"sigmas = {NOISE_SIGMAS} and the fixed statement")
     eps, lam, sigma = frac(nb["eps"]), frac(nb["lambda"]), frac(nb["rate_lower_bound"])
-    if not (eps > 0 and lam > 0 and sigma >= 0 and 2 * sigma * h < 1):
-        raise Rejected("noise_bound: expected eps > 0, lambda > 0 and 0 <= 2 sigma T_s < 1")
+    if not (eps > 0 and lam > 0 and sigma > 0 and 2 * sigma * h < 1):  # rho^2 < 1: else no ultimate bound
+        raise Rejected(f"noise_bound: expected eps > 0, lambda > 0 and a rate_lower_bound sigma with "
+                       f"0 < 2 sigma T_s < 1, got eps = {eps}, lambda = {lam}, sigma = {sigma}")
     P, tpos, tdec = parse_pieces(nb, "noise_bound.")
     count = _conditions(P, tpos, tdec, 1 - 2 * sigma * h, eps, lam, As, Gs, h, out, "noise_bound.")
     for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items():
