@@ -56,21 +56,23 @@ with ``U(x) = -ff_mid x + K_e max(x - x_e, 0)^2/2``:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from fractions import Fraction
 from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from .checking import Collector, check_common_fields, float_up, frac, json_equal, sqrt_bounds
-from .exact import check_band_rate
+from .exact import check_band_rate, masses
+from .polynomial import Poly
 from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description, contact_loss_conditions
 
 __all__ = ["BAND_KEYS", "check_feedforward_band", "covers_feedforward_band",
            "MFB_KEYS", "MFB_ENERGY", "MFB_DEDT", "MFB_JUMPS", "MFB_REASON", "LOSS_ENERGY",
            "LOSS_STEPS", "energy_fields", "contact_loss_fields", "check_contact_loss",
            "exact_conditions", "check_mass_feedforward_band",
-           "covers_mass_feedforward_band"]
+           "covers_mass_feedforward_band", "energy_identities", "identity_claims",
+           "mass_times_acceleration", "IDENTITIES", "LOSS_IDENTITIES"]
 
 MFB_ENERGY = ("E = M*v**2/2 + K*(x - x_mid)**2/2, M the active mass of law (39), K = K_d + K_e, "
               "x_mid = (ff_mid + K_e*x_e)/K, ff_mid = (ff_min + ff_max)/2")
@@ -111,6 +113,114 @@ def _q(x: Fraction) -> str:
     return f"{x.numerator}/{x.denominator}"
 
 
+IDENTITIES = ("contact", "jump_slope", "free", "free_inside", "loss_contact")
+"""The identities of the argument that :func:`energy_identities` re-proves from the model:
+``contact`` (step 1), ``jump_slope`` (step 3), and, for contact loss, ``free`` and ``free_inside``
+(step 5 with ``x < x_e`` and ``x > x_e``) and ``loss_contact`` (step 5 in contact, with ``U``)."""
+
+
+def mass_times_acceleration(scenario: Scenario, ff: Fraction, contact: bool) -> Poly:
+    """``M xddot`` of a mode as a polynomial in ``(x, v, K, B)``, from the model's two facts: the
+    impedance (11), ``F = M xddot + B_d v + K_d x - ff``, and the environment (15),
+    ``F = -K_e (x - x_e) - B_e v`` in contact (``K_e = K - K_d``, ``B_e = B - B_d``), ``F = 0`` in
+    free motion. It does not depend on the active mass ``M``."""
+    imp = scenario.impedance
+    K_d, B_d, x_e = Fraction(imp.stiffness), Fraction(imp.damping), Fraction(scenario.environment.surface)
+    x, v, K, B = (Poly.var(n) for n in ("x", "v", "K", "B"))
+    F = -(K - K_d) * (x - x_e) - (B - B_d) * v if contact else Poly.const(0)
+    return F + ff - B_d * v - K_d * x
+
+
+def _along(f: Poly, g: Poly, M: Fraction) -> Poly:
+    """``df/dt = f_x v + f_v xddot`` along the flow with ``M xddot = g``."""
+    return f.diff("x") * Poly.var("v") + f.diff("v") * g * (1 / M)
+
+
+def energy_identities(scenario: Scenario, which: tuple[str, ...] = IDENTITIES) -> list[tuple[str, bool, Fraction]]:
+    """Re-prove the identities of the energy argument (module docstring) for this scenario, exactly.
+
+    For each active mass ``M`` (``m_min`` and ``m_max`` of law (39), or the constant mass) and each
+    side of law (56) (``ff = ff_min`` where ``xdot > 0``, ``ff_max`` where ``xdot < 0``), the
+    derivative along the model's flow (:func:`mass_times_acceleration`) and the stated right side
+    are built as Laurent polynomials in ``x, v, K, 1/K, B`` with the scenario's numbers as rational
+    coefficients (:class:`proofs.polynomial.Poly`), expanded, and subtracted: the identity holds when
+    every coefficient of the difference is 0, for every state and every ``K != 0`` and ``B``, so on
+    the whole environment box (``K >= K_lo > 0`` is a condition of its own). No symbolic algebra.
+
+    Parameters
+    ----------
+    scenario
+        Law (56), with or without law (39).
+    which
+        The identities to re-prove (names of :data:`IDENTITIES`).
+
+    Returns
+    -------
+    list of (condition, holds, value)
+        ``value`` is the largest absolute coefficient of the difference (0 when it holds).
+    """
+    fl = scenario.feedforward_law
+    assert fl is not None
+    ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
+    claims = identity_claims(scenario)
+    out = []
+    for name in which:
+        energy, contact, stated, text = claims[name]
+        for M in sorted({Fraction(m) for m in masses(scenario)}):
+            for ff, side in ((ff_min, 1), (ff_max, -1)):
+                g = mass_times_acceleration(scenario, ff, contact)
+                lhs = _along(g if energy is None else energy(M), g, M)
+                residual = lhs - stated(side, g, M)
+                out.append((f"identity {name}: {text} (ff = {'ff_min, xdot > 0' if side > 0 else 'ff_max, xdot < 0'}"
+                            f", M = {float(M):g}; every coefficient in x, v, K, 1/K, B of the difference is 0)",
+                            residual.is_zero(), residual.largest()))
+    return out
+
+
+Claim = tuple[Callable[[Fraction], Poly] | None, bool, Callable[[int, Poly, Fraction], Poly], str]
+
+
+def identity_claims(scenario: Scenario) -> dict[str, Claim]:
+    """What each identity of :data:`IDENTITIES` states, as polynomials of this scenario's numbers.
+
+    Returns
+    -------
+    dict
+        ``name: (energy, contact, stated, text)``: ``energy(M)`` the function differentiated along
+        the flow (``None``: ``M xddot`` itself), ``contact`` whether the flow is the contact one
+        (else free motion), ``stated(side, g, M)`` the right side claimed for ``side = sign(xdot)``
+        (``g = M xddot``), ``text`` the identity in words.
+    """
+    fl = scenario.feedforward_law
+    assert fl is not None
+    ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
+    mid, delta = (ff_min + ff_max) / 2, (ff_max - ff_min) / 2
+    imp = scenario.impedance
+    K_d, B_d, x_e = Fraction(imp.stiffness), Fraction(imp.damping), Fraction(scenario.environment.surface)
+    x, v, K, B = (Poly.var(n) for n in ("x", "v", "K", "B"))
+    K_e = K - K_d
+    x_mid = (mid + K_e * x_e) * Poly.var("K", -1)
+    U_in = -mid * x + K_e * (x - x_e) ** 2 / 2  # U(x) of contact loss where x > x_e (K_d = 0)
+    return {
+        "contact": (lambda M: M * v ** 2 / 2 + K * (x - x_mid) ** 2 / 2, True,
+                    lambda side, g, M: -B * v ** 2 - delta * side * v,
+                    "dE/dt = -B v^2 - Delta |v| in contact, E = M v^2/2 + K (x - x_mid)^2/2"),
+        "jump_slope": (None, True, lambda side, g, M: -K * v - B * g * (1 / M),
+                       "d(M xddot)/dt = -K v - B xddot, so -K v on xddot = 0"),
+        "free": (lambda M: M * v ** 2 / 2 - mid * x, False, lambda side, g, M: -B_d * v ** 2 - delta * side * v,
+                 "dE/dt = -B_d v^2 - Delta |v| in free motion, x < x_e, E = M v^2/2 - ff_mid x"),
+        "free_inside": (lambda M: M * v ** 2 / 2 + U_in, False,
+                        lambda side, g, M: -B_d * v ** 2 - delta * side * v + K_e * (x - x_e) * v,
+                        "dE/dt = -B_d v^2 - Delta |v| + K_e (x - x_e) v in free motion, x > x_e, E = M v^2/2 + U"),
+        "loss_contact": (lambda M: M * v ** 2 / 2 + U_in, True, lambda side, g, M: -B * v ** 2 - delta * side * v,
+                         "dE/dt = -B v^2 - Delta |v| in contact, E = M v^2/2 + U"),
+    }
+
+
+LOSS_IDENTITIES = ("free", "free_inside", "loss_contact")
+"""The identities that only the extension over contact loss needs."""
+
+
 def exact_conditions(scenario: Scenario, box: EnvironmentBox) -> list[dict[str, Any]]:
     """Every condition of the argument, evaluated in exact rationals from the scenario and box.
 
@@ -125,17 +235,18 @@ def exact_conditions(scenario: Scenario, box: EnvironmentBox) -> list[dict[str, 
     -------
     list of dict
         ``{"condition", "value", "holds"}`` (value a ``"p/q"`` string): the contact conditions, the
-        flow identities at the corners of the box (coefficients of ``v^2``, ``x v`` and ``v`` of
-        ``dE/dt`` minus its claimed value, all zero), and the contact-loss preconditions.
+        identities of the contact flows (:func:`energy_identities`: ``contact`` and ``jump_slope``,
+        re-proved for every ``K`` and ``B``), and the contact-loss preconditions and identities
+        (prefixed ``contact loss: ``).
     """
     ml, fl = scenario.mass_law, scenario.feedforward_law
     assert ml is not None and fl is not None
-    imp, x_e = scenario.impedance, Fraction(scenario.environment.surface)
+    imp = scenario.impedance
     m_min, m_max = Fraction(ml.m_min), Fraction(ml.m_max)
     ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
     K_d, B_d = Fraction(imp.stiffness), Fraction(imp.damping)
     K_lo, B_lo = K_d + Fraction(box.stiffness[0]), B_d + Fraction(box.damping[0])
-    delta, mid = (ff_max - ff_min) / 2, (ff_max + ff_min) / 2
+    delta = (ff_max - ff_min) / 2
     out = [
         {"condition": "K_lo = K_d + K_e,lo > 0 (E radially unbounded; xddot = 0 crossings transversal, m_max -> m_min)",
          "value": _q(K_lo), "holds": K_lo > 0},
@@ -145,21 +256,17 @@ def exact_conditions(scenario: Scenario, box: EnvironmentBox) -> list[dict[str, 
         {"condition": "B_lo > 0 or Delta > 0 (dissipation where xdot != 0)", "value": _q(max(B_lo, delta)),
          "holds": B_lo > 0 or delta > 0},
     ]
-    if K_lo > 0:
-        for K_e in sorted({Fraction(box.stiffness[0]), Fraction(box.stiffness[1])}):
-            for B_e in sorted({Fraction(box.damping[0]), Fraction(box.damping[1])}):
-                K, B = K_d + K_e, B_d + B_e
-                x_mid = (mid + K_e * x_e) / K
-                for ff, side in ((ff_min, 1), (ff_max, -1)):
-                    # M a = c - B v - K x with c = ff + K_e x_e; dE/dt = v (M a) + K (x - x_mid) v
-                    c = ff + K_e * x_e
-                    residual = (-B - (-B), -K + K, c - K * x_mid - (-delta * side))  # v^2, x v, v
-                    out.append({"condition": f"dE/dt + B v^2 + Delta |v| = 0 identically, ff = "
-                                f"{'ff_min' if side > 0 else 'ff_max'}, K_e = {float(K_e):g}, B_e = {float(B_e):g}",
-                                "value": _q(max(abs(r) for r in residual)), "holds": all(r == 0 for r in residual)})
-    for name, holds, value in contact_loss_conditions(scenario, box):
+    for name, holds, value in energy_identities(scenario, ("contact", "jump_slope")):
+        out.append({"condition": name, "value": _q(value), "holds": holds})
+    for name, holds, value in _loss_conditions(scenario, box):
         out.append({"condition": "contact loss: " + name, "value": _q(value), "holds": holds})
     return out
+
+
+def _loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
+    """The preconditions of contact loss (:func:`proofs.scope.contact_loss_conditions`) and the
+    identities of its energy (:data:`LOSS_IDENTITIES`)."""
+    return [*contact_loss_conditions(scenario, box), *energy_identities(scenario, LOSS_IDENTITIES)]
 
 
 def _factor(scenario: Scenario) -> dict[str, Any]:
@@ -193,7 +300,8 @@ def check_contact_loss(doc: Mapping[str, Any], scenario: Scenario, box: Environm
         out.fail("contact_loss: not what the energy argument gives for this scenario (factor, steps, rest set)")
     if loss is None:
         return 0
-    for name, holds, value in contact_loss_conditions(scenario, box):
+    conditions = _loss_conditions(scenario, box)
+    for name, holds, value in conditions:
         out.condition("contact loss: " + name, "energy", holds, float(value),
                       f"condition fails exactly: contact loss: {name} (value {_q(value)})")
     f = loss["factor_per_impact"]
@@ -202,7 +310,7 @@ def check_contact_loss(doc: Mapping[str, Any], scenario: Scenario, box: Environm
                   float(hi * hi - r2), "contact_loss.factor_per_impact: r_upper does not bound sqrt(r^2)")
     out.condition("r_upper_float >= r_upper", "factor", Fraction(f["r_upper_float"]) >= hi, 0.0,
                   "contact_loss.factor_per_impact: its float is below the bound")
-    return len(contact_loss_conditions(scenario, box)) + 2
+    return len(conditions) + 2
 
 
 def energy_fields(scenario: Scenario, box: EnvironmentBox, scope: Any) -> dict[str, Any]:
@@ -275,19 +383,23 @@ BAND_KEYS = {"generator", "covers_contact_loss",
 
 def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                            out: Collector) -> tuple[Fraction | None, int]:
-    """The band certificate rests on the parameter-free identity ``dE/dt = -B xdot^2 - Delta |xdot|``
-    (proved by sympy in :mod:`proofs.band` when it is issued) and on the preconditions that the
-    scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``, ``B > 0`` or a band); its
-    ``contact_loss`` extension is re-checked exactly (:func:`check_contact_loss`).
+    """The band certificate rests on the identity ``dE/dt = -B xdot^2 - Delta |xdot|`` (proved by
+    sympy with every parameter symbolic in :mod:`proofs.band` when it is issued, and re-proved here
+    for this scenario's numbers and every ``K``, ``B`` of the box by :func:`energy_identities`) and on
+    the preconditions that the scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``,
+    ``B > 0`` or a band); its ``contact_loss`` extension is re-checked exactly (:func:`check_contact_loss`).
     Returns the certified rate toward the band (or ``None``) and the number of exact conditions."""
     check_common_fields(doc, BAND_KEYS, scope, out)
+    identities = energy_identities(scenario, ("contact",))
+    for name, holds, value in identities:
+        out.condition(name, "energy", holds, float(value), f"identity fails exactly: {name} (value {_q(value)})")
     if not json_equal(doc.get("band"), band_description(scenario, box)):
         out.fail("band: not the band of this scenario's law (56) and box")
     for name, expected in (("energy", BAND_ENERGY), ("dEdt", BAND_DEDT), ("reason", BAND_REASON)):
         if not json_equal(doc.get(name), expected):
             out.fail(f"{name}: not the energy argument of the band certificate")
     rate, n = check_band_rate(doc, scenario, box, out)
-    return rate, n + check_contact_loss(doc, scenario, box, scope, out)
+    return rate, len(identities) + n + check_contact_loss(doc, scenario, box, scope, out)
 
 
 covers_feedforward_band = covers_mass_feedforward_band
