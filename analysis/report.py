@@ -98,18 +98,23 @@ def _fmt(x: float | None, digits: int = 4) -> str:
 
 
 # -- verdicts: pure functions of the measured values that the report prints -------------------
-def certificate_verdict(status: str, alpha: float | None, exact_rate: float | None, baseline_rate: float,
-                        robust_status: str | None = None) -> str:
+def certificate_verdict(status: str, alpha: float | None, exact_rate: tuple[float, float] | None,
+                        baseline_rate: tuple[float, float], robust_status: str | None = None) -> str:
     """The claim "switching the mass by (39) dissipates faster, regardless of the environment".
 
-    ``contradicted`` if the exact rate is not above the rate without switching; ``confirmed`` if the
-    certified (lower-bound) rate is above it and the robust certificate, when one was computed, holds too;
-    ``not_checkable`` otherwise (no certificate, or the bound does not separate the two rates).
+    ``exact_rate`` and ``baseline_rate`` are rigorous enclosures ``(lo, hi)`` of the exact rates with
+    and without switching (:func:`hybrid.return_map.rate_enclosure`); ``alpha`` is the certified
+    (lower-bound) rate. ``contradicted`` if the exact rate is not above the rate without switching
+    (its enclosure lies at or below the baseline's); ``confirmed`` if the exact rate is above it and
+    the certified rate is above the baseline's enclosure, and the robust certificate, when one was
+    computed, holds too; ``not_checkable`` otherwise (no certificate, enclosures that overlap, or a
+    bound that does not separate the two rates).
     """
-    if exact_rate is not None and exact_rate <= baseline_rate:
+    if exact_rate is not None and exact_rate[1] <= baseline_rate[0]:
         return "contradicted"
-    certified = status == "certified" and alpha is not None and alpha > baseline_rate
-    if certified and robust_status in (None, "certified"):
+    above = exact_rate is not None and exact_rate[0] > baseline_rate[1]
+    certified = status == "certified" and alpha is not None and alpha > baseline_rate[1]
+    if above and certified and robust_status in (None, "certified"):
         return "confirmed"
     return "not_checkable"
 
@@ -231,20 +236,30 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
              _fmt(cert.document.get("exact_rate")), _fmt(cert.document.get("rate_ratio"), 3),
              cert.document["cqlf"]["verdict"]]]
     if robust:
+        from proofs.exact import EXACT_RATE_GRID as GRID
+
         box = EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0))
         rc = certify(sc, box, sectors=sectors)
         (folder / "paper_mass_robust.json").write_text(json.dumps(rc.document, indent=1) + "\n")
         rows.append(["K_e in [1e4, 1e6], B_e in [5, 50]", rc.status, _fmt(rc.document.get("alpha")),
-                     _fmt(rc.document.get("exact_rate")), _fmt(rc.document.get("rate_ratio"), 3),
+                     _fmt(rc.document.get("exact_rate")) + f" (estimated: least over a {GRID} x {GRID} grid)",
+                     _fmt(rc.document.get("rate_ratio"), 3),
                      rc.document["cqlf"]["verdict"]])
     band = certify(paper_case(FeedforwardSwitching(1000.0, 1200.0)))
     (folder / "feedforward_band.json").write_text(json.dumps(band.document, indent=1) + "\n")
     rows.append(["feedforward 1000/1200 N (band)", band.status, "-", "-", "-", "-"])
     rep.tables[f"Stability certificates ({sectors} sectors, exactly re-verified)"] = (
         ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V exists"], rows)
-    from hybrid import half_cycle_map
+    from fractions import Fraction
 
-    baseline = half_cycle_map(10.0, 10.0, 1.0e5, 20.0).rate  # the same contact with M_d = 10 kg, no switching
+    from hybrid.return_map import rate_enclosure
+
+    K, B = (Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness),
+            Fraction(sc.impedance.damping) + Fraction(sc.environment.damping))
+    base = rate_enclosure(10.0, 10.0, K, B)  # the same contact with M_d = 10 kg, no switching
+    switched = rate_enclosure(10.0, 20.0, K, B)
+    assert base is not None and switched is not None
+    baseline = base.hi
     doc = cert.document
     alpha, exact = doc.get("alpha"), doc.get("exact_rate")
     rep.claims.append(Claim(
@@ -256,7 +271,8 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
                                                           "[5, 50]: " + rows[1][1] if robust
                                                           else "; no robust certificate computed: the paper's "
                                                           "environment only"),
-        certificate_verdict(cert.status, alpha, exact, baseline, rows[1][1] if robust else None)))
+        certificate_verdict(cert.status, alpha, (switched.lo, switched.hi), (base.lo, base.hi),
+                            rows[1][1] if robust else None)))
     return cert.document
 
 

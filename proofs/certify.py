@@ -252,15 +252,22 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
             doc["exact_check"] = {"ok": False, "conditions": check.checked, "failures": list(check.failures)}
             doc["reason"] = "inconclusive: the document failed the model-bound re-check: " + "; ".join(check.failures)
     if status == "certified":
-        ratio = f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s)" if rate else ""
+        ratio = f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s{_estimated(box)})" if rate else ""
         summary = (f"certified and exactly verified ({doc['exact_check']['conditions']} conditions in rational "
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
                    f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
                    f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}{left_out}")
     else:
-        rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s"
+        rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box)}"
         summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"
     return Certificate(status, PIECEWISE_QUADRATIC, summary, doc)
+
+
+def _estimated(box: EnvironmentBox) -> str:
+    """The label of the exact rate of a box that is not a point: the minimum over a grid of it
+    (:func:`hybrid.return_map.box_exact_rate`), an estimate of the box's minimum."""
+    return "" if box.is_point else (f", estimated: the least over a {EXACT_RATE_GRID} x {EXACT_RATE_GRID} "
+                                    "grid of the box")
 
 
 Issuer = Callable[..., Certificate]

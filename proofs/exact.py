@@ -647,7 +647,8 @@ def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: E
 
 
 EXACT_RATE_GRID = 9
-"""The exact rate of a box is the minimum of the half-cycle rate over this grid of it (per axis)."""
+"""The exact rate of a box is the minimum of the half-cycle rate over this grid of it (per axis): an
+estimate of the box's minimum (an upper bound of it), informational like the rate itself."""
 
 
 def _margins_close(given: Any, margins: Mapping[str, float]) -> bool:

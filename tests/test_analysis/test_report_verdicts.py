@@ -12,12 +12,13 @@ from hybrid import EventKind
 
 
 def test_certificate_verdict_follows_rates_and_status() -> None:
-    assert R.certificate_verdict("certified", 1.9, 2.0, 1.0) == "confirmed"
-    assert R.certificate_verdict("certified", 1.9, 2.0, 1.0, "certified") == "confirmed"
-    assert R.certificate_verdict("certified", 1.9, 2.0, 1.0, "inconclusive") == "not_checkable"
-    assert R.certificate_verdict("inconclusive", None, 2.0, 1.0) == "not_checkable"
-    assert R.certificate_verdict("certified", 0.5, 2.0, 1.0) == "not_checkable"  # the bound does not separate
-    assert R.certificate_verdict("certified", 0.5, 0.9, 1.0) == "contradicted"  # exact rate below the baseline
+    two, one, below = (2.0, 2.0), (1.0, 1.0), (0.9, 0.9)  # enclosures (lo, hi) of the exact rates
+    assert R.certificate_verdict("certified", 1.9, two, one) == "confirmed"
+    assert R.certificate_verdict("certified", 1.9, two, one, "certified") == "confirmed"
+    assert R.certificate_verdict("certified", 1.9, two, one, "inconclusive") == "not_checkable"
+    assert R.certificate_verdict("inconclusive", None, two, one) == "not_checkable"
+    assert R.certificate_verdict("certified", 0.5, two, one) == "not_checkable"  # the bound does not separate
+    assert R.certificate_verdict("certified", 0.5, below, one) == "contradicted"  # exact rate below the baseline
 
 
 @pytest.mark.parametrize(("crossing", "verdict"), [(None, "confirmed"), ("-+", "refined"), ("+-", "contradicted")])

@@ -124,3 +124,13 @@ def test_a_noise_bound_at_rate_zero_or_below_is_rejected(noisy: dict, value: obj
     for key in ("rate_without_noise", "rate_lower_bound_without_noise"):
         forged = _forge(doc, None, key, 0 if key == "rate_without_noise" else "0")
         assert not verify_certificate(forged).ok, key
+
+
+def test_the_exact_rate_of_a_box_is_labelled_estimated_and_of_a_point_is_not() -> None:
+    """The box's exact rate is the least over a grid: an estimate, said where it is printed."""
+    from hybrid import EnvironmentBox
+
+    box = certify(paper_scenario(MassSwitching(10.0, 20.0)), EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0)), sectors=8)
+    point = certify(paper_scenario(MassSwitching(10.0, 20.0)), sectors=8)
+    assert box.certified and "exact rate" in box.summary and "estimated: the least over a 9 x 9 grid" in box.summary
+    assert point.certified and "exact rate" in point.summary and "estimated" not in point.summary
