@@ -1,8 +1,9 @@
 """The energy certificate of both laws, (39) and (56), and of contact loss: its document and its checker.
 
 The argument (:mod:`proofs.band` proves the identities symbolically when it issues the document;
-this module rebuilds every stated field from the document's scenario and box and re-checks every
-condition in exact rational arithmetic; standard library only, no solver).
+this module rebuilds every stated field from the document's scenario and box, re-proves the
+identities of steps 1, 3 and 5 from the model as exact polynomials (:func:`energy_identities`) and
+re-checks every condition in exact rational arithmetic; standard library only, no solver).
 
 **Contact (eq. 16), both laws.** ``E = M xdot^2/2 + K (x - x_mid)^2/2`` with the *active* mass
 ``M`` of law (39), ``K = K_d + K_e`` and ``x_mid = (ff_mid + K_e x_e)/K``:
