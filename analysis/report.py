@@ -103,7 +103,7 @@ def certificate_verdict(status: str, alpha: float | None, exact_rate: tuple[floa
     """The claim "switching the mass by (39) dissipates faster, regardless of the environment".
 
     ``exact_rate`` and ``baseline_rate`` are rigorous enclosures ``(lo, hi)`` of the exact rates with
-    and without switching (:func:`hybrid.return_map.rate_enclosure`); ``alpha`` is the certified
+    and without switching (:func:`proofs.rates.rate_enclosure`); ``alpha`` is the certified
     (lower-bound) rate. ``contradicted`` if the exact rate is not above the rate without switching
     (its enclosure lies at or below the baseline's); ``confirmed`` if the exact rate is above it and
     the certified rate is above the baseline's enclosure, and the robust certificate, when one was
@@ -252,7 +252,7 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
         ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V exists"], rows)
     from fractions import Fraction
 
-    from hybrid.return_map import rate_enclosure
+    from proofs.rates import rate_enclosure
 
     K, B = (Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness),
             Fraction(sc.impedance.damping) + Fraction(sc.environment.damping))

@@ -14,8 +14,8 @@ The state is then on the negative ``a`` axis, scaled by ``-rho``: the map is lin
 ray-to-ray, so every half cycle multiplies the state by ``rho`` and lasts ``tau_1 + tau_2``,
 and the exact exponential rate of the switched system is ``-ln(rho) / (tau_1 + tau_2)``.
 Both modes must oscillate (otherwise the trajectory does not cycle).
-The float functions have no error bound; :func:`rate_enclosure` evaluates the same formulas
-(:func:`_half_cycle`) in interval arithmetic, a rigorous enclosure of the exact rate.
+The float functions have no error bound; :func:`proofs.rates.rate_enclosure` evaluates the same
+formulas (:func:`half_cycle_formulas`) in interval arithmetic, a rigorous enclosure of the exact rate.
 
 When the ``m_min`` mode does not oscillate (``B^2 >= 4 K m_min``) its real eigenvectors
 ``(1, lambda)``, ``lambda < 0``, lie in the quadrants where ``v a < 0`` -- its own. A trajectory
@@ -31,11 +31,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Any
 
-__all__ = ["HalfCycle", "half_cycle_map", "exact_decay_rate", "box_exact_rate", "RateEnclosure", "rate_enclosure",
-           "box_rate_enclosure", "ENCLOSURE_BITS"]
+__all__ = ["HalfCycle", "half_cycle_map", "half_cycle_formulas", "exact_decay_rate", "box_exact_rate", "grid_points",
+           "HALF_CYCLE", "SLOW_EIGENVALUE"]
 
 
 @dataclass(frozen=True)
@@ -70,7 +69,7 @@ def _mode(K: float, B: float, M: float) -> tuple[float, float, float]:
     return k, beta, math.sqrt(mu2)
 
 
-def _half_cycle(ar: Any, m_min: Any, m_max: Any, stiffness: Any, damping: Any) -> tuple[Any, Any, Any, Any]:
+def half_cycle_formulas(ar: Any, m_min: Any, m_max: Any, stiffness: Any, damping: Any) -> tuple[Any, Any, Any, Any]:
     """``(tau_max, tau_min, rho, rate)`` of the half-cycle map in the arithmetic ``ar`` (:mod:`math`
     on floats, or ``mpmath.iv`` on intervals): the one implementation of the formulas."""
     k1, b1 = stiffness / m_max, damping / m_max
@@ -106,7 +105,7 @@ def half_cycle_map(m_min: float, m_max: float, stiffness: float, damping: float)
         raise ValueError(f"masses: expected positive masses, got {m_min!r}, {m_max!r}")
     _mode(stiffness, damping, m_max)
     _mode(stiffness, damping, m_min)
-    tau1, tau2, rho, rate = _half_cycle(math, m_min, m_max, stiffness, damping)
+    tau1, tau2, rho, rate = half_cycle_formulas(math, m_min, m_max, stiffness, damping)
     return HalfCycle(tau1, tau2, rho, tau1 + tau2, rate)
 
 
@@ -133,13 +132,15 @@ def exact_decay_rate(m_min: float, m_max: float, stiffness: float, damping: floa
         return 2.0 * stiffness / (damping + math.sqrt(disc)), SLOW_EIGENVALUE
 
 
-def _grid(lo: float, hi: float, grid: int, geometric: bool) -> list[float]:
+def grid_points(lo: float, hi: float, grid: int, geometric: bool) -> list[float]:
     """``grid`` points from ``lo`` to ``hi``, both included (geometric when ``lo > 0``)."""
     if grid <= 1 or lo == hi:
         return [lo]
     if geometric and lo > 0:
-        return [lo * (hi / lo) ** (i / (grid - 1)) for i in range(grid)]
-    return [lo + (hi - lo) * i / (grid - 1) for i in range(grid)]
+        points = [lo * (hi / lo) ** (i / (grid - 1)) for i in range(grid)]
+    else:
+        points = [lo + (hi - lo) * i / (grid - 1) for i in range(grid)]
+    return [min(max(p, lo), hi) for p in points]  # rounding never puts a point outside [lo, hi]
 
 
 def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], damping: tuple[float, float],
@@ -149,11 +150,11 @@ def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], d
     (``grid = 1``: the corner ``(K_lo, B_lo)``), and its source:
     ``"half-cycle map"``, ``"slow eigenvalue"``, or both joined by ``" and "`` when the grid has
     points of either kind; ``(None, None)`` if a grid point has neither. A float without an error
-    bound (:func:`box_rate_enclosure` encloses it), and, for ``grid > 1``, an **estimate** of the
+    bound (:func:`proofs.rates.box_rate_enclosure` encloses it), and, for ``grid > 1``, an **estimate** of the
     box's minimum: an upper bound of it, since the grid may miss a lower rate between its points."""
     rates, sources = [], []
-    for K in _grid(*stiffness, grid, geometric=True):
-        for B in _grid(*damping, grid, geometric=False):
+    for K in grid_points(*stiffness, grid, geometric=True):
+        for B in grid_points(*damping, grid, geometric=False):
             found = exact_decay_rate(m_min, m_max, K, B)
             if found is None:
                 return None, None
@@ -161,80 +162,3 @@ def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], d
             sources.append(found[1])
     return min(rates) + 0.0, " and ".join(s for s in (HALF_CYCLE, SLOW_EIGENVALUE) if s in sources)
 
-
-ENCLOSURE_BITS = 80
-"""Working precision [bits] of :func:`rate_enclosure` (``mpmath.iv``; the width of an enclosure is
-then about ``1e-20`` relative; it is an enclosure at any precision)."""
-
-
-@dataclass(frozen=True)
-class RateEnclosure:
-    """A rigorous enclosure ``lo <= rate <= hi`` [1/s] of the exact decay rate and its source."""
-
-    lo: float
-    hi: float
-    source: str
-
-    def __contains__(self, x: float) -> bool:
-        return self.lo <= x <= self.hi
-
-
-def _exact(x: float | Fraction) -> Fraction:
-    return x if isinstance(x, Fraction) else Fraction(x)
-
-
-def rate_enclosure(m_min: float | Fraction, m_max: float | Fraction, stiffness: float | Fraction,
-                   damping: float | Fraction) -> RateEnclosure | None:
-    """The exact decay rate of :func:`exact_decay_rate` as a rigorous enclosure.
-
-    The inputs are taken as exact rationals (a float is its binary value); which formula applies
-    (half-cycle map, or the slow eigenvalue when ``B^2 >= 4 K m_min``) is decided exactly in
-    rationals, and the formula (:func:`_half_cycle`, or ``2 K / (B + sqrt(B^2 - 4 K m_min))``) is
-    evaluated in outward-rounded interval arithmetic (``mpmath.iv`` at :data:`ENCLOSURE_BITS` bits);
-    the bounds are then widened by one float step. So ``lo <= rate <= hi`` holds for the exact rate
-    of these inputs, with ``hi - lo`` a few units in the last place of a double.
-
-    Returns
-    -------
-    RateEnclosure or None
-        ``None`` where :func:`exact_decay_rate` has no rate (a non-oscillating ``m_max`` mode with
-        an oscillating ``m_min`` mode, or masses, ``K`` or ``B`` not positive).
-    """
-    from mpmath import iv
-
-    m1, m2, K, B = (_exact(x) for x in (m_min, m_max, stiffness, damping))
-    if not (m1 > 0 and m2 > 0 and K > 0):
-        return None
-    old = iv.prec
-    iv.prec = ENCLOSURE_BITS
-    try:
-        def q(x: Fraction) -> Any:
-            return iv.mpf(x.numerator) / iv.mpf(x.denominator)
-
-        if 4 * K * m1 > B * B and 4 * K * m2 > B * B:
-            rate, source = _half_cycle(iv, q(m1), q(m2), q(K), q(B))[3], HALF_CYCLE
-        elif B * B >= 4 * K * m1 and B > 0:
-            rate, source = 2 * q(K) / (q(B) + iv.sqrt(q(B * B - 4 * K * m1))), SLOW_EIGENVALUE
-        else:
-            return None
-        lo, hi = float(rate.a), float(rate.b)
-    finally:
-        iv.prec = old
-    return RateEnclosure(math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf), source)
-
-
-def box_rate_enclosure(m_min: float, m_max: float, stiffness: tuple[float, float], damping: tuple[float, float],
-                       grid: int = 1) -> RateEnclosure | None:
-    """The smallest :func:`rate_enclosure` over the grid of :func:`box_exact_rate`: ``lo`` and ``hi``
-    enclose the minimum over the grid points (the sources joined as there). ``hi`` is a rigorous
-    upper bound of the smallest rate of the box; as the box's minimum (``grid > 1``) it is an
-    **estimate** (the grid may miss the minimum between its points); on a point box it is exact."""
-    lo, hi, sources = math.inf, math.inf, []
-    for K in _grid(*stiffness, grid, geometric=True):
-        for B in _grid(*damping, grid, geometric=False):
-            found = rate_enclosure(m_min, m_max, K, B)
-            if found is None:
-                return None
-            lo, hi = min(lo, found.lo), min(hi, found.hi)
-            sources.append(found.source)
-    return RateEnclosure(lo, hi, " and ".join(s for s in (HALF_CYCLE, SLOW_EIGENVALUE) if s in sources))

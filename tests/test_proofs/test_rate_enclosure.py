@@ -13,7 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from mpmath import mp
 
-from hybrid.return_map import box_exact_rate, box_rate_enclosure, exact_decay_rate, rate_enclosure
+from hybrid.return_map import box_exact_rate, exact_decay_rate
+from proofs.rates import box_rate_enclosure, rate_enclosure
 
 
 def reference_rate(m_min: float, m_max: float, K: float, B: float) -> mp.mpf:
