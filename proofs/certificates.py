@@ -366,7 +366,9 @@ def exact_rate(problem: MassSwitchingProblem, grid: int = 1) -> float | None:
     """The exact decay rate in 1/s, the minimum over a ``grid x grid`` sampling of the box (corners
     included): of the half-cycle map (:func:`hybrid.half_cycle_map`) where both modes oscillate,
     the slow eigenvalue of the ``m_min`` mode where it does not
-    (:func:`hybrid.return_map.exact_decay_rate`); ``None`` if neither applies somewhere."""
+    (:func:`hybrid.return_map.exact_decay_rate`); ``None`` if neither applies somewhere. A float for
+    information (no error bound: :func:`proofs.rates.rate_enclosure` encloses it), and for
+    ``grid > 1`` an estimate of the box's minimum (an upper bound of it)."""
     return exact_rate_and_source(problem, grid)[0]
 
 
