@@ -38,6 +38,8 @@ _EXPORTS = {
     "certify_mass_feedforward_band": "band",
     "check_along_trajectory": "certify",
     "exact_rate": "certificates",
+    "RateEnclosure": "rates",
+    "rate_enclosure": "rates",
     "find_min_sample_rate": "sampled_certificate",
     "SampleRateSearch": "sampled_certificate",
     "lyapunov_value": "certify",
@@ -116,6 +118,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
         write_outputs,
     )
     from .paper import EQUATIONS, QUOTES, TABLES, Printed, PrintedTable, printed  # noqa: F401
+    from .rates import RateEnclosure, rate_enclosure  # noqa: F401
     from .rebound import Rebound, feedforward_rebound, impact_velocity, mass_rebound, phase1, rebound  # noqa: F401
     from .sampled_certificate import SampleRateSearch, find_min_sample_rate  # noqa: F401
     from .verdicts import EquationVerdict, Report, check_all, check_equation, check_equations  # noqa: F401
