@@ -252,22 +252,30 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
             doc["exact_check"] = {"ok": False, "conditions": check.checked, "failures": list(check.failures)}
             doc["reason"] = "inconclusive: the document failed the model-bound re-check: " + "; ".join(check.failures)
     if status == "certified":
-        ratio = f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s{_estimated(box)})" if rate else ""
+        ratio = (f" ({100 * alpha / rate:.1f}% of the exact rate {rate:.6g} 1/s{_estimated(box, scenario)})"
+                 if rate else "")
         summary = (f"certified and exactly verified ({doc['exact_check']['conditions']} conditions in rational "
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
                    f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
                    f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}{left_out}")
     else:
-        rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box)}"
+        rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box, scenario)}"
         summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"
     return Certificate(status, PIECEWISE_QUADRATIC, summary, doc)
 
 
-def _estimated(box: EnvironmentBox) -> str:
+def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:
     """The label of the exact rate of a box that is not a point: the minimum over a grid of it
-    (:func:`hybrid.return_map.box_exact_rate`), an estimate of the box's minimum."""
-    return "" if box.is_point else (f", estimated: the least over a {EXACT_RATE_GRID} x {EXACT_RATE_GRID} "
-                                    "grid of the box")
+    (:func:`hybrid.return_map.box_exact_rate`), an estimate of the box's minimum, beside the proven
+    bounds of that minimum (:func:`proofs.rates.box_rate_bounds`)."""
+    if box.is_point:
+        return ""
+    from .exact import contact_intervals, masses
+    from .rates import box_rate_bounds
+
+    bounds = box_rate_bounds(*masses(scenario), *contact_intervals(scenario, box))  # K, B summed exactly
+    proven = "" if bounds is None else f"; the box's least rate is proven in [{bounds[0]:.6g}, {bounds[1]:.6g}]"
+    return f", estimated: the least over a {EXACT_RATE_GRID} x {EXACT_RATE_GRID} grid of the box{proven}"
 
 
 Issuer = Callable[..., Certificate]

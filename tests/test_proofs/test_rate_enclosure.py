@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -96,3 +97,33 @@ def test_the_box_enclosure_is_the_grid_minimum_and_an_upper_bound_of_the_box_min
     # every point of the box has a rate >= the box minimum, so no grid point is below hi's minimum
     ref = min(reference_rate(10.0, 20.0, K, B) for K in (1.0e4, 1.0e6) for B in (5.0, 50.0))
     assert found.lo <= ref or found.hi <= ref
+
+
+@pytest.mark.parametrize(("m_min", "m_max", "K", "B"), [
+    (10.0, 20.0, (1.0e4, 1.0e6), (15.0, 60.0)),
+    (10.0, 200.0, (1.0e5, 4.0e5), (1500.0, 3000.0)),  # both sources: zeta across 1
+    (1.0, 4.0, (0.5, 2.0), (1.9, 2.1)),  # around critical damping of the m_min mode
+])
+def test_the_proven_bounds_of_the_box_minimum_hold_on_a_fine_grid(m_min, m_max, K, B) -> None:
+    from proofs.rates import box_rate_bounds
+
+    lo, hi = box_rate_bounds(m_min, m_max, K, B)
+    assert lo <= hi <= lo * (1 + 2e-3)  # within the requested 1e-3 (and the float steps)
+    points = [rate_enclosure(m_min, m_max, k, b) for k in np.geomspace(*K, 12) for b in np.linspace(*B, 12)]
+    assert all(lo <= p.hi for p in points)  # no point of the box below the proven lower bound
+    ref = reference_rate(m_min, m_max, K[0], B[0])
+    assert lo <= ref
+
+
+def test_the_normalised_lower_bound_is_below_the_reference_near_critical_damping() -> None:
+    from mpmath import iv
+
+    from proofs.rates import ENCLOSURE_BITS, _normalized_rate_lower
+
+    iv.prec = ENCLOSURE_BITS
+    for mu in (2.0, 50.0):
+        for z1, z2 in ((0.99, 1.0), (0.999, 1.01), (1.0, 1.5), (0.0, 0.2)):
+            lower = _normalized_rate_lower(Fraction(mu), Fraction(z1), Fraction(z2))
+            for z in (z1, (z1 + z2) / 2, z2):
+                ref = reference_rate(1.0, mu, 1.0, 2.0 * float(z))
+                assert mp.mpf(lower.numerator) / lower.denominator <= ref + mp.mpf(10) ** -30, (mu, z1, z2, z)

@@ -133,4 +133,6 @@ def test_the_exact_rate_of_a_box_is_labelled_estimated_and_of_a_point_is_not() -
     box = certify(paper_scenario(MassSwitching(10.0, 20.0)), EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0)), sectors=8)
     point = certify(paper_scenario(MassSwitching(10.0, 20.0)), sectors=8)
     assert box.certified and "exact rate" in box.summary and "estimated: the least over a 9 x 9 grid" in box.summary
+    lo, hi = (float(x) for x in box.summary.split("the box's least rate is proven in [")[1].split("]")[0].split(", "))
+    assert lo <= box.document["exact_rate"] * (1 + 1e-6) and lo <= hi and hi >= box.document["alpha"]
     assert point.certified and "exact rate" in point.summary and "estimated" not in point.summary
