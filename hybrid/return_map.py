@@ -14,6 +14,8 @@ The state is then on the negative ``a`` axis, scaled by ``-rho``: the map is lin
 ray-to-ray, so every half cycle multiplies the state by ``rho`` and lasts ``tau_1 + tau_2``,
 and the exact exponential rate of the switched system is ``-ln(rho) / (tau_1 + tau_2)``.
 Both modes must oscillate (otherwise the trajectory does not cycle).
+The float functions have no error bound; :func:`proofs.rates.rate_enclosure` evaluates the same
+formulas (:func:`half_cycle_formulas`) in interval arithmetic, a rigorous enclosure of the exact rate.
 
 When the ``m_min`` mode does not oscillate (``B^2 >= 4 K m_min``) its real eigenvectors
 ``(1, lambda)``, ``lambda < 0``, lie in the quadrants where ``v a < 0`` -- its own. A trajectory
@@ -29,8 +31,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["HalfCycle", "half_cycle_map", "exact_decay_rate", "box_exact_rate"]
+__all__ = ["HalfCycle", "half_cycle_map", "half_cycle_formulas", "exact_decay_rate", "box_exact_rate", "grid_points",
+           "HALF_CYCLE", "SLOW_EIGENVALUE"]
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,22 @@ def _mode(K: float, B: float, M: float) -> tuple[float, float, float]:
     return k, beta, math.sqrt(mu2)
 
 
+def half_cycle_formulas(ar: Any, m_min: Any, m_max: Any, stiffness: Any, damping: Any) -> tuple[Any, Any, Any, Any]:
+    """``(tau_max, tau_min, rho, rate)`` of the half-cycle map in the arithmetic ``ar`` (:mod:`math`
+    on floats, or ``mpmath.iv`` on intervals): the one implementation of the formulas."""
+    k1, b1 = stiffness / m_max, damping / m_max
+    k2, b2 = stiffness / m_min, damping / m_min
+    w1, w2 = ar.sqrt(k1 - b1 * b1 / 4), ar.sqrt(k2 - b2 * b2 / 4)
+    # phase 1, m_max from (v, a) = (0, a0): a(t) = a0 e^{-b t/2} (cos wt - b/2 sin(wt)/w)
+    tau1 = ar.atan2(w1, b1 / 2) / w1
+    v1 = ar.exp(-b1 * tau1 / 2) * ar.sin(w1 * tau1) / w1  # per unit a0
+    # phase 2, m_min from (v1, 0): v(t) = v1 e^{-b t/2} (cos wt + b/2 sin(wt)/w)
+    tau2 = (ar.pi - ar.atan2(w2, b2 / 2)) / w2
+    a2 = k2 * ar.exp(-b2 * tau2 / 2) * ar.sin(w2 * tau2) / w2 * v1  # |a| after phase 2 (sin > 0 on (0, pi))
+    rho = a2 * m_min / m_max
+    return tau1, tau2, rho, -ar.log(rho) / (tau1 + tau2)
+
+
 def half_cycle_map(m_min: float, m_max: float, stiffness: float, damping: float) -> HalfCycle:
     """The half-cycle map of law (39) in contact.
 
@@ -83,17 +103,10 @@ def half_cycle_map(m_min: float, m_max: float, stiffness: float, damping: float)
     """
     if not (m_min > 0.0 and m_max > 0.0):
         raise ValueError(f"masses: expected positive masses, got {m_min!r}, {m_max!r}")
-    k1, b1, w1 = _mode(stiffness, damping, m_max)
-    k2, b2, w2 = _mode(stiffness, damping, m_min)
-    # phase 1, m_max from (v, a) = (0, a0): a(t) = a0 e^{-b t/2} (cos wt - b/2 sin(wt)/w)
-    tau1 = math.atan2(w1, 0.5 * b1) / w1
-    v1 = math.exp(-0.5 * b1 * tau1) * math.sin(w1 * tau1) / w1  # per unit a0
-    # phase 2, m_min from (v1, 0): v(t) = v1 e^{-b t/2} (cos wt + b/2 sin(wt)/w)
-    tau2 = (math.pi - math.atan2(w2, 0.5 * b2)) / w2
-    a2 = -k2 * math.exp(-0.5 * b2 * tau2) * math.sin(w2 * tau2) / w2 * v1
-    rho = abs(a2) * m_min / m_max
-    period = tau1 + tau2
-    return HalfCycle(tau1, tau2, rho, period, -math.log(rho) / period)
+    _mode(stiffness, damping, m_max)
+    _mode(stiffness, damping, m_min)
+    tau1, tau2, rho, rate = half_cycle_formulas(math, m_min, m_max, stiffness, damping)
+    return HalfCycle(tau1, tau2, rho, tau1 + tau2, rate)
 
 
 HALF_CYCLE = "half-cycle map"
@@ -119,26 +132,33 @@ def exact_decay_rate(m_min: float, m_max: float, stiffness: float, damping: floa
         return 2.0 * stiffness / (damping + math.sqrt(disc)), SLOW_EIGENVALUE
 
 
+def grid_points(lo: float, hi: float, grid: int, geometric: bool) -> list[float]:
+    """``grid`` points from ``lo`` to ``hi``, both included (geometric when ``lo > 0``)."""
+    if grid <= 1 or lo == hi:
+        return [lo]
+    if geometric and lo > 0:
+        points = [lo * (hi / lo) ** (i / (grid - 1)) for i in range(grid)]
+    else:
+        points = [lo + (hi - lo) * i / (grid - 1) for i in range(grid)]
+    return [min(max(p, lo), hi) for p in points]  # rounding never puts a point outside [lo, hi]
+
+
 def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], damping: tuple[float, float],
                    grid: int = 1) -> tuple[float | None, str | None]:
     """The smallest :func:`exact_decay_rate` over a ``grid x grid`` sampling of a box of contact
     stiffness ``K = K_d + K_e`` (geometric) and damping ``B = B_d + B_e`` (linear), corners included
     (``grid = 1``: the corner ``(K_lo, B_lo)``), and its source:
     ``"half-cycle map"``, ``"slow eigenvalue"``, or both joined by ``" and "`` when the grid has
-    points of either kind; ``(None, None)`` if a grid point has neither."""
-    def points(lo: float, hi: float, geometric: bool) -> list[float]:
-        if grid <= 1 or lo == hi:
-            return [lo]
-        if geometric and lo > 0:
-            return [lo * (hi / lo) ** (i / (grid - 1)) for i in range(grid)]
-        return [lo + (hi - lo) * i / (grid - 1) for i in range(grid)]
-
+    points of either kind; ``(None, None)`` if a grid point has neither. A float without an error
+    bound (:func:`proofs.rates.box_rate_enclosure` encloses it), and, for ``grid > 1``, an **estimate** of the
+    box's minimum: an upper bound of it, since the grid may miss a lower rate between its points."""
     rates, sources = [], []
-    for K in points(*stiffness, geometric=True):
-        for B in points(*damping, geometric=False):
+    for K in grid_points(*stiffness, grid, geometric=True):
+        for B in grid_points(*damping, grid, geometric=False):
             found = exact_decay_rate(m_min, m_max, K, B)
             if found is None:
                 return None, None
             rates.append(found[0])
             sources.append(found[1])
     return min(rates) + 0.0, " and ".join(s for s in (HALF_CYCLE, SLOW_EIGENVALUE) if s in sources)
+
