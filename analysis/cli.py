@@ -216,6 +216,11 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                 print(f"not covered: {item}")
             print("not re-checked (records of the solver, the search or the simulation; they prove nothing): "
                   + ", ".join(CHECKERS[doc["kind"]].informational))
+        elif check.valid:  # the document is a valid certificate; the scenario given is not one it covers
+            print(f"the certificate is valid; it does not cover {args.scenario} ({len(check.failures)} "
+                  "difference(s)):")
+            for failure in check.failures:
+                print(f"  {failure}")
         else:
             print(f"NOT verified: {len(check.failures)} failure(s)")
             for failure in check.failures:

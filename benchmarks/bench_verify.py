@@ -6,17 +6,27 @@ job runs it (a fresh process: interpreter start, imports, reading, checking), an
 ``impswitch certify`` (the baseline: LMI search, exact check, exact rate), measured in the
 same run, with the ratios. Target: ``impswitch verify`` under 1 s at 32 sectors.
 
+With ``--forgeries``: the time to decide (parse, bound and check, in process; median of 3) 128-sector
+documents, honest and forged (issue 20, section 4): the honest piecewise-quadratic and sampled
+certificates, the honest one with P and its multipliers scaled by 1e160 (still valid), its rays as
+4,000-digit JSON integers, the sampled one with every possible transition listed (8,192) with
+150-digit integer multipliers, one with every rational of its sectors at the 1,024-bit bound, and a
+20 MiB ``generator``. Target: each decided in at most 2 s.
+
     python benchmarks/bench_verify.py
+    python benchmarks/bench_verify.py --forgeries
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from fractions import Fraction
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,5 +72,87 @@ def main() -> None:
     print(json.dumps(rows, indent=1))
 
 
+def _decide(text: str) -> str:
+    from proofs.checking import CertificateFormatError, parse_document
+
+    try:
+        check = verify_certificate(parse_document(text))
+    except CertificateFormatError as err:
+        return f"bad input: {str(err)[:90]}"
+    return "verified" if check.ok else f"rejected: {check.failures[0][:90]}"
+
+
+def _scaled(doc: dict, factor: int) -> dict:
+    doc = copy.deepcopy(doc)
+    for s in doc["lyapunov"]["sectors"]:
+        s["P"] = [[_q(Fraction(x) * factor) for x in row] for row in s["P"]]
+        s["P_float"] = [[float(Fraction(x)) for x in row] for row in s["P"]]
+        s["mu"] = _q(Fraction(s["mu"]) * factor)
+        s["lambda"] = [_q(Fraction(x) * factor) for x in s["lambda"]]
+    doc["margins"] = {k: v * float(factor) for k, v in doc["margins"].items()}
+    return doc
+
+
+def _q(x: Fraction) -> str:
+    return f"{x.numerator}/{x.denominator}"
+
+
+def _integer_rays(doc: dict, digits: int) -> dict:
+    doc = copy.deepcopy(doc)
+    scale = 10 ** (digits - 1)
+    lyap = doc["lyapunov"]
+    for s in lyap["sectors"]:
+        s["rays"] = [[int(Fraction(x) * scale) for x in r] for r in s["rays"]]
+    for item in lyap["boundaries"] + lyap["continuity"]:
+        item["ray"] = [int(Fraction(x) * scale) for x in item["ray"]]
+    return doc
+
+
+def _all_transitions(doc: dict, digits: int) -> dict:
+    from proofs.exact_sampled import sector_mode
+
+    n = doc["sectors"]
+    half = n // 2
+    big = [int("7" * digits), int("3" * digits)]
+    trans = [{"from": a, "to": b, "t": big} for a in range(n)
+             for b in range(sector_mode(n, a % half) * half, (sector_mode(n, a % half) + 1) * half)]
+    return {**doc, "transitions": trans}
+
+
+def _max_bits(doc: dict, bits: int) -> dict:
+    doc = copy.deepcopy(doc)
+    q = (1 << bits) - 1
+    for s in doc["lyapunov"]["sectors"]:
+        s["P"] = [[_q(Fraction(round(Fraction(x) * q), q)) for x in row] for row in s["P"]]
+        s["mu"] = _q(Fraction(round(Fraction(s["mu"]) * q), q))
+        s["lambda"] = [_q(Fraction(round(Fraction(x) * q), q)) for x in s["lambda"]]
+    return doc
+
+
+def forgeries() -> None:
+    from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
+    from proofs.checking import MAX_BITS
+
+    scenario, box = load_scenario_box(ROOT / "examples" / "paper_mass.toml")
+    pwq = json.loads(json.dumps(certify(scenario, box, sectors=128).document))
+    loop = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                    1.0, sampling=Sampling(1.0e4, 20.0))
+    sampled = json.loads(json.dumps(certify(loop, sectors=128).document))
+    docs = {"honest piecewise-quadratic, 128 sectors": pwq,
+            "honest sampled, 128 sectors": sampled,
+            "P and multipliers scaled by 1e160 (valid)": _scaled(pwq, 10**160),
+            "rays as 4,000-digit JSON integers": _integer_rays(pwq, 4000),
+            "8,192 transitions of 150-digit integers": _all_transitions(sampled, 150),
+            f"every sector rational at {MAX_BITS} bits": _max_bits(pwq, MAX_BITS - 1),
+            "a 20 MiB generator": {**pwq, "generator": "x" * (20 << 20)}}
+    rows = []
+    for name, doc in docs.items():
+        text = json.dumps(doc)
+        outcome = _decide(text)
+        rows.append({"document": name, "MiB": round(len(text) / 2**20, 3),
+                     "decide_s": _median(lambda t=text: _decide(t), 3), "outcome": outcome})
+    print(json.dumps(rows, indent=1))
+
+
 if __name__ == "__main__":
-    main()
+    forgeries() if "--forgeries" in sys.argv[1:] else main()

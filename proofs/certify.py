@@ -53,6 +53,7 @@ from .certificates import (
     search_cqlf,
     search_pwq,
 )
+from .checking import FORMAT
 from .exact import BAND_RATE, COORDINATES, EXACT_RATE_GRID, NO_BAND_RATE, float_toward_zero, frac, rate_lower_bound
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled_certificate import issue_sampled
@@ -102,7 +103,7 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
     scope = certificate_scope(scenario, box)
     stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)
     stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
-    base = {"scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
+    base = {"format": FORMAT, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
             "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
     if not scope.covered:
         status = "not-stable" if scope.verdict == "not-stable" else "not-covered"
@@ -141,19 +142,19 @@ def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int
 def band_rate(scenario: Scenario, box: EnvironmentBox, sectors: int) -> dict[str, Any]:
     """The ``rate_to_band`` of the band certificates: the piecewise-quadratic function of law (39)'s
     masses (or the constant mass), which also bounds the decay toward the band of law (56)
-    (:data:`proofs.exact.BAND_RATE`), or ``{"statement": "no rate: ..."}`` when none is found."""
+    (:data:`proofs.exact.BAND_RATE`), or ``{"statement": NO_BAND_RATE, "note": why}`` when none is found."""
     try:
         _, result, function = pwq_function(scenario, box, sectors)
     except (ArithmeticError, ValueError) as err:
-        return {"statement": f"{NO_BAND_RATE} (the rate search failed: {type(err).__name__}: {err})"}
+        return {"statement": NO_BAND_RATE, "note": f"the rate search failed: {type(err).__name__}: {err}"[:4000]}
     if result.status != "certified":
-        return {"statement": f"{NO_BAND_RATE} ({result.reason})"}
+        return {"statement": NO_BAND_RATE, "note": result.reason[:4000]}
     return {"statement": BAND_RATE, **function}
 
 
 def _rate_text(part: dict[str, Any]) -> str:
     if "alpha" not in part:
-        return part["statement"]
+        return f"{part['statement']} ({part['note']})"
     return (f"toward the band at a rate >= {part['alpha']:.6g} 1/s in contact ({part['sectors']} sectors, "
             "the piecewise-quadratic function of the masses, exactly verified)")
 
@@ -269,7 +270,7 @@ ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND:
                               MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band}
 """For each certificate kind of :func:`proofs.scope.certificate_scope`: the function that issues it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every
-document has (scenario, environment_box, solver, covers, covers_contact_loss, scope)."""
+document has (format, scenario, environment_box, solver, covers, covers_contact_loss, scope)."""
 
 
 def lyapunov_value(lyapunov: dict[str, Any], w_K: float, v: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -4,8 +4,10 @@ Every certificate kind has its own checker module (:mod:`proofs.exact` for the i
 piecewise-quadratic and band certificates, :mod:`proofs.exact_sampled` for the sampled-data loop,
 :mod:`proofs.exact_energy` for the energy certificates of both laws and of contact loss);
 :func:`proofs.verify.verify_certificate` dispatches on the document's ``kind``. What they share is
-here: strict parsing of a document (:func:`parse_document`), rationals from the document's
-``"p/q"`` strings (:func:`frac`, bounded by :data:`MAX_DIGITS`), exact square-root bounds, the
+here: strict parsing of a document (:func:`parse_document`), its :data:`FORMAT`
+(:func:`check_format`), the bounds every value of a document keeps (:func:`check_bounds`: integers
+of at most :data:`MAX_BITS` bits, no infinities, texts of at most :data:`MAX_TEXT` characters),
+rationals from the document's ``"p/q"`` strings (:func:`frac`), exact square-root bounds, the
 :class:`Collector` of conditions and failures, the comparison of the fields every document states
 (:func:`check_common_fields`) and the :class:`ExactCheck` result. Standard library and
 :mod:`hybrid.scenario` (numpy) only, so that ``impswitch verify`` needs no solver.
@@ -26,9 +28,19 @@ from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 
 __all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
            "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
-           "check_common_fields", "parse_document", "MAX_DIGITS"]
+           "check_common_fields", "parse_document", "MAX_DIGITS", "MAX_BITS", "MAX_TEXT", "FORMAT", "check_bounds",
+           "check_format", "safe_float", "integer", "differences"]
 
-MAX_DIGITS = 4000  # characters of a rational 'p/q'
+FORMAT = "impswitch-certificate/1"
+"""The format of a certificate document, stated in its ``format`` field; :func:`check_format`
+refuses any other value, and a document without one (written before the format was versioned)."""
+MAX_BITS = 1100
+"""The largest integer of a document, in bits: a JSON integer, or the numerator or the denominator
+of a rational ``"p/q"`` as written. The exact value of every double fits (at most 1,075 bits); an
+honest 128-sector certificate needs about 220, and its P and multipliers scaled by 1e160 about 750."""
+MAX_DIGITS = 4000  # characters of a rational 'p/q' string, checked before its integers are read
+MAX_TEXT = 16384
+"""The longest text of a document, in characters (the longest honest one is a few hundred)."""
 _RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
 
 
@@ -43,25 +55,109 @@ class Rejected(Exception):
 
 
 def frac(value: Any) -> Fraction:
-    """A :class:`Fraction` from ``"p/q"``, an int, or a float (its exact binary value)."""
+    """A :class:`Fraction` from ``"p/q"``, an int, or a float (its exact binary value).
+
+    Raises
+    ------
+    CertificateFormatError
+        For a number that cannot be read: a string that is not ``p/q`` in digits (an exponent such
+        as ``"1e0/1"``, a decimal point), ``q = 0``, an integer of more than :data:`MAX_BITS` bits,
+        an infinity (bad input: ``impswitch verify`` exits 2).
+    TypeError
+        For a value that is not a number at all (a boolean, null, a list): a failure of the document.
+    """
     if isinstance(value, Fraction):
         return value
     if isinstance(value, bool):
         raise TypeError("a boolean is not a number")
     if isinstance(value, float) and not math.isfinite(value):
-        raise TypeError(f"expected a finite number, got {value}")
-    if isinstance(value, (int, float)):
+        raise CertificateFormatError(f"expected a finite number, got {value}")
+    if isinstance(value, int):
+        if value.bit_length() > MAX_BITS:
+            raise CertificateFormatError(f"expected an integer of at most {MAX_BITS} bits, got one of "
+                                         f"{value.bit_length()} bits")
+        return Fraction(value)
+    if isinstance(value, float):
         return Fraction(value)
     if isinstance(value, str):
+        shown = value[:40] + ("..." if len(value) > 40 else "")
         if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
-            shown = value[:40] + ("..." if len(value) > 40 else "")
-            raise TypeError(f"expected a rational number 'p/q' (digits only, at most {MAX_DIGITS} characters), "
-                            f"got '{shown}'")
-        try:
-            return Fraction(value)
-        except ZeroDivisionError as err:
-            raise TypeError(f"expected a rational number 'p/q' with q != 0, got '{value[:40]}'") from err
+            raise CertificateFormatError(f"expected a rational number 'p/q' (digits only, no exponent, at most "
+                                         f"{MAX_DIGITS} characters), got '{shown}'")
+        parts = [int(x) for x in value.lstrip("+-").split("/")]
+        if max(x.bit_length() for x in parts) > MAX_BITS:
+            raise CertificateFormatError(f"expected a rational number 'p/q' with p and q of at most {MAX_BITS} bits, "
+                                         f"got '{shown}' ({max(x.bit_length() for x in parts)} bits)")
+        if len(parts) == 2 and parts[1] == 0:
+            raise CertificateFormatError(f"expected a rational number 'p/q' with q != 0, got '{shown}'")
+        return Fraction(value)
     raise TypeError(f"expected a rational number, got {type(value).__name__}")
+
+
+def safe_float(x: Fraction | int | float) -> float:
+    """``float(x)``, or ``+-inf`` beyond double precision (a margin or a message is information:
+    it never fails a document)."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.copysign(math.inf, x)
+
+
+def check_bounds(doc: Any) -> None:
+    """Refuse a document with a value that no certificate has, whatever its field (informational ones
+    included): an integer of more than :data:`MAX_BITS` bits, a float beyond double precision
+    (``1e400`` reads as infinity), a text of more than :data:`MAX_TEXT` characters, a value that is
+    not JSON. Iterative: any nesting :func:`parse_document` accepts.
+
+    Raises
+    ------
+    CertificateFormatError
+        Naming the field, what was expected and what was given.
+    """
+    stack: list[tuple[str, Any]] = [("document", doc)]
+    while stack:
+        path, value = stack.pop()
+        if isinstance(value, Mapping):
+            for key, item in value.items():
+                if not isinstance(key, str) or len(key) > MAX_TEXT:
+                    raise CertificateFormatError(f"{path}: expected field names of at most {MAX_TEXT} characters")
+                stack.append((key if path == "document" else f"{path}.{key}", item))
+        elif isinstance(value, (list, tuple)):
+            stack.extend((f"{path}[{i}]", item) for i, item in enumerate(value))
+        elif isinstance(value, str):
+            if len(value) > MAX_TEXT:
+                raise CertificateFormatError(f"{path}: expected a text of at most {MAX_TEXT} characters, got "
+                                             f"{len(value)}")
+        elif isinstance(value, bool) or value is None:
+            continue
+        elif isinstance(value, int):
+            if value.bit_length() > MAX_BITS:
+                raise CertificateFormatError(f"{path}: expected an integer of at most {MAX_BITS} bits, got one of "
+                                             f"{value.bit_length()} bits")
+        elif isinstance(value, float):
+            if not math.isfinite(value):
+                raise CertificateFormatError(f"{path}: expected a finite number, got {value} (a number beyond "
+                                             "double precision, such as 1e400, reads as infinity)")
+        else:
+            raise CertificateFormatError(f"{path}: expected a JSON value, got {type(value).__name__}")
+
+
+def check_format(doc: Mapping[str, Any]) -> None:
+    """The document's ``format`` must be :data:`FORMAT`; a document without one was written before the
+    format was versioned and is refused too (issue it again with ``impswitch certify``).
+
+    Raises
+    ------
+    CertificateFormatError
+        For a missing or unknown format.
+    """
+    if "format" not in doc:
+        raise CertificateFormatError(f"format: expected '{FORMAT}', got no format field (a document written before "
+                                     "the format was versioned: issue it again with impswitch certify)")
+    if doc["format"] != FORMAT:
+        shown = repr(doc["format"])[:60]
+        raise CertificateFormatError(f"format: expected '{FORMAT}', got {shown} (a format this version of impswitch "
+                                     "cannot read)")
 
 
 
@@ -126,6 +222,9 @@ class ExactCheck:
         The same for the ``scenario`` given to :func:`verify_certificate`, or ``None``.
     covers
         What the certificate is about (:meth:`proofs.scope.Scope.to_dict`), once rebuilt.
+    valid
+        The document itself is a valid certificate (every failure, if any, is that the ``scenario``
+        given to :func:`verify_certificate` is not covered: one failure per differing field).
     """
 
     ok: bool
@@ -136,14 +235,19 @@ class ExactCheck:
     rate: Fraction | None = None
     scenario_rate: Fraction | None = None
     covers: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    valid: bool = False
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON: ``verified``, ``failures``, ``margins``, ``conditions``, ``rate`` (float toward zero)."""
+        """JSON: ``verified``, ``certificate_valid``, ``failures``, ``margins``, ``conditions``, ``rate``
+        (float toward zero)."""
         def rate(x: Fraction | None) -> Any:
             return None if x is None else {"lower_bound": f"{x.numerator}/{x.denominator}",
                                            "float": float_toward_zero(x)}
-        return {"verified": self.ok, "checked": self.checked, "failures": list(self.failures),
-                "margins": dict(self.margins), "rate": rate(self.rate), "scenario_rate": rate(self.scenario_rate),
+        def margin(x: float) -> float | str:  # beyond double precision: recorded as "inf" / "-inf" (JSON)
+            return x if math.isfinite(x) else str(x)
+        return {"verified": self.ok, "certificate_valid": self.valid, "checked": self.checked,
+                "failures": list(self.failures), "margins": {k: margin(v) for k, v in self.margins.items()},
+                "rate": rate(self.rate), "scenario_rate": rate(self.scenario_rate),
                 "covers": dict(self.covers), "conditions": list(self.conditions)}
 
 
@@ -185,6 +289,15 @@ class Collector:
             self.failures.append(failure)
 
 
+def differences(fields: list[tuple[str, Any, Any]], out: Collector) -> bool:
+    """Record ``SCENARIO: NAME: the certificate's A, SCENARIO's B`` for every ``(NAME, A, B)`` that
+    differs (every one, not only the first); whether none does."""
+    differ = [(name, a, b) for name, a, b in fields if a != b]
+    for name, a, b in differ:
+        out.fail(f"SCENARIO: {name}: the certificate's {a}, SCENARIO's {b}")
+    return not differ
+
+
 def check_keys(what: str, given: Any, expected: set[str], out: Collector) -> bool:
     """Check that ``given`` is an object with exactly the keys ``expected``.
 
@@ -216,17 +329,32 @@ def check_keys(what: str, given: Any, expected: set[str], out: Collector) -> boo
     return not missing
 
 
+def integer(value: Any) -> int | None:
+    """The integer a count or an index of a document states, or ``None`` if it states none.
+
+    One rule for every kind: a JSON number is read by its value, whatever its spelling (``40``,
+    ``40.0`` and ``4e1`` are the count 40); a boolean, a string or a non-integral number is not an
+    integer.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
+        return None
+    return int(value)
+
+
 def index_in(value: Any, n: int) -> int:
-    """Return ``value`` when it is an integer index ``0 <= value < n`` (a boolean is not).
+    """Return ``value`` when it is an integer index ``0 <= value < n`` (by :func:`integer`'s rule).
 
     Raises
     ------
     TypeError
         When ``value`` is not such an index.
     """
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < n:
+    k = integer(value)
+    if k is None or not 0 <= k < n:
         raise TypeError(f"expected a sector index 0..{n - 1}, got {value!r}")
-    return value
+    return k
 
 
 
@@ -257,16 +385,23 @@ def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
 
 
 def _typed(node: Any) -> Any:
-    """``node`` with each scalar tagged by its JSON type: ``false`` is not ``0``, ``1`` is not ``true``."""
+    """``node`` with each scalar tagged by its JSON type: ``false`` is not ``0``, ``1`` is not ``true``;
+    a rational string ``"p/q"`` is tagged with its value (``"2/4"`` is ``"1/2"``)."""
     if isinstance(node, dict):
         return {k: _typed(v) for k, v in node.items()}
     if isinstance(node, list):
         return [_typed(v) for v in node]
+    if isinstance(node, str) and len(node) <= MAX_DIGITS and _RATIONAL.fullmatch(node):
+        try:
+            return ("rational", frac(node))
+        except CertificateFormatError:
+            return ("str", node)
     return (type(node).__name__ if not isinstance(node, (int, float)) or isinstance(node, bool) else "number", node)
 
 
 def json_equal(a: Any, b: Any) -> bool:
-    """Equal as JSON values, type included (``false != 0``, ``1 != true``; ``1 == 1.0``, as JSON numbers)."""
+    """Equal as JSON values, type included (``false != 0``, ``1 != true``), numbers by value (``1 == 1.0``;
+    rationals ``"p/q"`` too: ``"2/4" == "1/2"``)."""
     return _typed(json.loads(json.dumps(a))) == _typed(json.loads(json.dumps(b)))
 
 
@@ -284,6 +419,7 @@ def close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
 
 def check_common_fields(doc: Mapping[str, Any], keys: set[str], scope: Any, out: Collector) -> None:
     """What every document states about itself must be what the model gives."""
+    keys = keys | {"format"}  # checked by check_format before any checker runs
     extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator"})
     if extra:
         out.fail(f"document: unexpected field(s) {', '.join(map(str, extra))}")

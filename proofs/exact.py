@@ -42,10 +42,14 @@ as an impact from rest, is covered too.
 Every other field the document states (status, covers, scope, coordinates, the float copies,
 the rational rate bound, the exact rate of the half-cycle map, the margins, the exact check, the
 common-quadratic verdict) is rebuilt and compared; only :data:`INFORMATIONAL` fields,
-which record how the certificate was produced, are not. Input is bounded: rationals are plain
-``p/q`` strings of at most :data:`MAX_DIGITS` digits (``Fraction("1e-10000000")`` alone takes
-minutes), at most :data:`MAX_SECTORS` sectors, and :func:`parse_document` refuses repeated keys
-and non-finite constants.
+which record how the certificate was produced, are not. Input is bounded before this checker
+runs (:func:`proofs.checking.check_bounds`: integers of at most :data:`proofs.checking.MAX_BITS`
+bits, finite floats, texts of at most :data:`proofs.checking.MAX_TEXT` characters): rationals are
+plain ``p/q`` strings of at most :data:`MAX_DIGITS` characters (``Fraction("1e-10000000")`` alone
+takes minutes), at most :data:`MAX_SECTORS` sectors, and :func:`parse_document` refuses repeated
+keys and non-finite constants. Numbers compare by value (``alpha_lower_bound`` ``"2p/2q"`` is
+``"p/q"``; a count ``8.0`` is 8, :func:`proofs.checking.integer`), and the float margins, which are
+information, are computed without overflow (:func:`_min_eig`).
 
 The same function check (:func:`check_pwq_function`) re-checks the rate toward the band of the
 band certificates (``rate_to_band``, :data:`BAND_RATE`); their energy argument is checked by
@@ -74,11 +78,14 @@ from .checking import (
     check_common_fields,
     check_keys,
     close,
+    differences,
     float_toward_zero,
     frac,
     index_in,
+    integer,
     json_equal,
     rate_lower_bound,
+    safe_float,
     sqrt_bounds,
 )
 
@@ -89,7 +96,7 @@ __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite
            "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "check_piecewise_quadratic",
            "covers_piecewise_quadratic", "PWQ_KEYS", "INFORMATIONAL", "DEFAULT_SECTORS", "MAX_SECTORS",
            "PWQ_FUNCTION_KEYS", "check_pwq_function", "covers_pwq_function", "check_band_rate", "BAND_RATE",
-           "NO_BAND_RATE"]
+           "NO_BAND_RATE", "BAND_INFORMATIONAL"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
@@ -185,8 +192,12 @@ def is_positive_semidefinite(M: Matrix) -> bool:
 
 
 def _min_eig(M: Matrix) -> float:
-    a, b, d = float(M[0][0]), float(M[0][1]), float(M[1][1])
-    return 0.5 * (a + d) - (0.25 * (a - d) ** 2 + b * b) ** 0.5
+    """The smallest eigenvalue of a symmetric 2x2 matrix, as a float (information: a margin). Computed
+    without overflow (``hypot``, halves first); beyond double precision it is ``+-inf``."""
+    a, b, d = (safe_float(x) for x in (M[0][0], M[0][1], M[1][1]))
+    if not all(math.isfinite(x) for x in (a, b, d)):
+        return -math.inf if min(a, d) == -math.inf or not math.isfinite(b) else math.inf
+    return 0.5 * a + 0.5 * d - math.hypot(0.5 * a - 0.5 * d, b)
 
 
 def contact_intervals(scenario: Scenario, box: EnvironmentBox) -> tuple[tuple[Fraction, Fraction],
@@ -487,12 +498,12 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
     for axis, (before, after, J) in expected_b.items():
         jr = (J[0][0] * axis[0] + J[0][1] * axis[1], J[1][0] * axis[0] + J[1][1] * axis[1])
         gap = _quad(P[before], axis) - _quad(P[after], jr)
-        out.condition(f"switching ray {_txt(axis)}: V(r) - V(J r) >= 0", "boundary", gap >= 0, float(gap),
-                      f"switching ray {_txt(axis)}: V increases across the switch ({float(gap):.3g})")
+        out.condition(f"switching ray {_txt(axis)}: V(r) - V(J r) >= 0", "boundary", gap >= 0, safe_float(gap),
+                      f"switching ray {_txt(axis)}: V increases across the switch ({safe_float(gap):.3g})")
     for k in sorted(internal):
         r = internal[k]
         gap = _quad(P[(k - 1) % N], r) - _quad(P[k], r)
-        out.condition(f"internal ray {_txt(r)}: V continuous", "continuity", gap == 0, abs(float(gap)),
+        out.condition(f"internal ray {_txt(r)}: V continuous", "continuity", gap == 0, abs(safe_float(gap)),
                       f"internal ray {_txt(r)}: V is not continuous")
 
 
@@ -508,11 +519,11 @@ def _strings(node: Any) -> list[str]:
 
 
 def _txt(r: Ray) -> str:
-    return f"({float(r[0]):.6g}, {float(r[1]):.6g})"
+    return f"({safe_float(r[0]):.6g}, {safe_float(r[1]):.6g})"
 
 
 def _mtxt(M: Matrix) -> str:
-    return "[[" + "], [".join(", ".join(f"{float(x):.6g}" for x in row) for row in M) + "]]"
+    return "[[" + "], [".join(", ".join(f"{safe_float(x):.6g}" for x in row) for row in M) + "]]"
 
 
 PWQ_KEYS = {"generator", "covers_contact_loss",
@@ -563,7 +574,7 @@ def check_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: Environ
     lyap = check_lyapunov(part.get("lyapunov"), Fraction(m_min), Fraction(m_max), zeta)
     count = part.get("sectors")
     sectors = part["lyapunov"].get("sectors") if isinstance(part.get("lyapunov"), Mapping) else None
-    if isinstance(sectors, list) and count != len(sectors):
+    if isinstance(sectors, list) and integer(count) != len(sectors):
         out.fail(f"sectors: the document says {count!r} sectors, its Lyapunov function has {len(sectors)}")
     out.failures += list(lyap.failures)
     out.conditions += list(lyap.conditions)
@@ -577,7 +588,8 @@ def check_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: Environ
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not frac(value) <= bound:
             out.fail(f"{name}: the document claims {value!r}; the exactly certified value is "
                      f"{float(bound):.9g} (rounded toward zero)")
-    if part.get("alpha_lower_bound") != f"{rate.numerator}/{rate.denominator}":
+    stated = part.get("alpha_lower_bound")
+    if not (isinstance(stated, str) and frac(stated) == rate):  # by value: '2p/2q' is 'p/q
         out.fail("alpha_lower_bound: not the rational rate bound rebuilt from alpha, K_d + K_e and m_min")
     if not json_equal(part.get("margins"), dict(lyap.margins)) and not _margins_close(part.get("margins"),
                                                                                      lyap.margins):
@@ -593,19 +605,27 @@ BAND_RATE = ("in contact, with a = (ff + K_e x_e - B xdot - K x)/M the accelerat
              "[ff_min, ff_max] is at most B |xdot| + M |a|: it decays at the rate alpha")
 """The statement of the rate toward the band (``rate_to_band``) of the two band certificates."""
 NO_BAND_RATE = "no rate: convergence only"
+"""The statement of a ``rate_to_band`` that claims no rate; why the search found none is its ``note``,
+a record that proves nothing (listed in :data:`BAND_INFORMATIONAL`)."""
+BAND_INFORMATIONAL = ("generator", "solver", "rate_to_band.note")
+"""Fields of the band certificates that record how they were produced and decide nothing."""
 
 
 def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector
                     ) -> tuple[Fraction | None, int]:
-    """The ``rate_to_band`` of a band certificate: ``{"statement": "no rate: ..."}``, which claims
-    nothing, or the :data:`BAND_RATE` statement with a piecewise-quadratic function of the masses of
-    law (39) (or the constant mass) re-checked by :func:`check_pwq_function`."""
+    """The ``rate_to_band`` of a band certificate: ``{"statement": NO_BAND_RATE, "note": "..."}``, which
+    claims nothing (the statement compared whole; the note, why no rate was found, is a record), or
+    the :data:`BAND_RATE` statement with a piecewise-quadratic function of the masses of law (39) (or
+    the constant mass) re-checked by :func:`check_pwq_function`."""
     part = doc.get("rate_to_band")
     if not isinstance(part, Mapping):
         out.fail("rate_to_band: expected an object")
         return None, 0
-    if set(part) == {"statement"} and isinstance(part["statement"], str) and part["statement"].startswith(
-            NO_BAND_RATE):
+    if "lyapunov" not in part:
+        if set(part) != {"statement", "note"} or part["statement"] != NO_BAND_RATE or not isinstance(part["note"],
+                                                                                                      str):
+            out.fail(f"rate_to_band: expected {{'statement': {NO_BAND_RATE!r}, 'note': why}} (no rate) or the "
+                     "certified rate's fields")
         return None, 0
     if not check_keys("rate_to_band", part, PWQ_FUNCTION_KEYS | {"statement"}, out):
         return None, 0
@@ -691,11 +711,10 @@ def covers_piecewise_quadratic(doc: Mapping[str, Any], doc_scenario: Scenario, d
                                scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
     """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box`` (already in scope for
     the same kind)? The same masses and a zeta range inside the certificate's. Its rate if so."""
-    if masses(scenario) != masses(doc_scenario):
-        m_min, m_max = masses(scenario)
-        out.fail(f"SCENARIO: expected m_min, m_max = {doc['m_min']:g}, {doc['m_max']:g} kg, got {m_min:g}, {m_max:g}")
-        return None
-    return covers_pwq_function(doc, scenario, box, out)
+    (m_a, M_a), (m_b, M_b) = masses(doc_scenario), masses(scenario)
+    same = differences([("m_min", f"{m_a:g} kg", f"{m_b:g} kg"), ("m_max", f"{M_a:g} kg", f"{M_b:g} kg")], out)
+    rate = covers_pwq_function(doc, scenario, box, out)
+    return rate if same else None
 
 
 def covers_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector

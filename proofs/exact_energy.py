@@ -62,7 +62,7 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import Collector, check_common_fields, float_up, frac, json_equal, sqrt_bounds
+from .checking import Collector, check_common_fields, differences, float_up, frac, json_equal, sqrt_bounds
 from .exact import check_band_rate
 from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description, contact_loss_conditions
 
@@ -248,17 +248,19 @@ def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario,
     ff_a, ff_b = doc_scenario.feedforward_law, scenario.feedforward_law
     assert ff_a is not None and ff_b is not None
     (m_a, M_a), (m_b, M_b) = masses(doc_scenario), masses(scenario)
-    if (m_a, M_a, ff_a.ff_min, ff_a.ff_max) != (m_b, M_b, ff_b.ff_min, ff_b.ff_max):
-        out.fail(f"SCENARIO: expected masses {m_a:g}, {M_a:g} kg and ff_min, ff_max = {ff_a.ff_min:g}, "
-                 f"{ff_a.ff_max:g} N, got {m_b:g}, {M_b:g}, {ff_b.ff_min:g}, {ff_b.ff_max:g}")
     imp, doc_imp = scenario.impedance, doc_scenario.impedance
-    if (imp.stiffness, imp.damping, scenario.environment.contact) != (doc_imp.stiffness, doc_imp.damping,
-                                                                      doc_scenario.environment.contact):
-        out.fail(f"SCENARIO: expected K_d = {doc_imp.stiffness:g}, B_d = {doc_imp.damping:g} and contact model "
-                 f"'{doc_scenario.environment.contact}'")
-    if not (doc_box.stiffness[0] <= box.stiffness[0] <= box.stiffness[1] <= doc_box.stiffness[1]
-            and doc_box.damping[0] <= box.damping[0] <= box.damping[1] <= doc_box.damping[1]):
-        out.fail("SCENARIO: its environment box is not inside the certificate's")
+    differences([("m_min", f"{m_a:g} kg", f"{m_b:g} kg"), ("m_max", f"{M_a:g} kg", f"{M_b:g} kg"),
+                 ("ff_min", f"{ff_a.ff_min:g} N", f"{ff_b.ff_min:g} N"),
+                 ("ff_max", f"{ff_a.ff_max:g} N", f"{ff_b.ff_max:g} N"),
+                 ("K_d", f"{doc_imp.stiffness:g} N/m", f"{imp.stiffness:g} N/m"),
+                 ("B_d", f"{doc_imp.damping:g} N s/m", f"{imp.damping:g} N s/m"),
+                 ("contact model", doc_scenario.environment.contact, scenario.environment.contact)], out)
+    if not (doc_box.stiffness[0] <= box.stiffness[0] <= box.stiffness[1] <= doc_box.stiffness[1]):
+        out.fail(f"SCENARIO: K_e: its box [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m is not inside the "
+                 f"certificate's [{doc_box.stiffness[0]:g}, {doc_box.stiffness[1]:g}] N/m")
+    if not (doc_box.damping[0] <= box.damping[0] <= box.damping[1] <= doc_box.damping[1]):
+        out.fail(f"SCENARIO: B_e: its box [{box.damping[0]:g}, {box.damping[1]:g}] N s/m is not inside the "
+                 f"certificate's [{doc_box.damping[0]:g}, {doc_box.damping[1]:g}] N s/m")
     if certificate_scope(scenario, box).covers_contact_loss is not doc.get("covers_contact_loss"):
         out.fail("SCENARIO: its coverage of contact loss differs from the certificate's")
     part = doc.get("rate_to_band")

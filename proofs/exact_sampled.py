@@ -43,9 +43,11 @@ from .checking import (
     Collector,
     Rejected,
     check_common_fields,
+    differences,
     float_toward_zero,
     float_up,
     frac,
+    integer,
     json_equal,
     sqrt_bounds,
 )
@@ -321,7 +323,8 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         out.fail("min_sample_rate: expected the document's own sample rate (the rate that --find-sample-rate "
                  f"certifies), with sample_rate_search; got {doc.get('min_sample_rate')!r}")
     m_max, m_min = _masses(scenario)
-    stated = {"sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min,
+    stated = {"reason": "certified", "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max,
+              "m_min": m_min,
               "w_K": scale_of(scenario), "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL)}
     for key, value in stated.items():
         if not json_equal(doc.get(key), value):
@@ -347,10 +350,15 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     if not rho2 > 0:
         raise Rejected("rate_lower_bound: 2 sigma T_s >= 1 (rho^2 <= 0)")
     Hs = h_rows(As, Cs)
-    missing = sorted(required_transitions(n, rays, As, Hs) - set(tdec))
+    required = required_transitions(n, rays, As, Hs)
+    missing = sorted(required - set(tdec))
     if missing:
         out.fail(f"transitions: {len(missing)} transitions a map of the enclosure may make are not listed, e.g. "
                  f"{missing[0][0]} -> {missing[0][1]}")
+    extra = sorted(set(tdec) - required)
+    if extra:  # a condition no map needs proves nothing and costs time: the list is the rebuilt one
+        raise Rejected(f"transitions: {len(extra)} listed transitions no map of the enclosure makes (the list must "
+                       f"be the rebuilt one), e.g. {extra[0][0]} -> {extra[0][1]}")
     count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out)
     nb = doc.get("noise_bound")
     if sector_only:
@@ -377,18 +385,24 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
     """The certificate covers exactly its own sampled loop: the same maps (the laws' masses, the
     impedance's K_d and B_d, the point environment, the sample rate and the robot mass)."""
     a, b = doc_scenario, scenario
-    same = (_masses(a) == _masses(b) and a.impedance.stiffness == b.impedance.stiffness
-            and a.impedance.damping == b.impedance.damping and a.environment.stiffness == b.environment.stiffness
-            and a.environment.damping == b.environment.damping and a.sampling == b.sampling)
-    if not same:
-        out.fail("SCENARIO: not the certificate's sampled loop (masses, K_d, B_d, K_e, B_e, sample rate and robot "
-                 "mass must be the same)")
-        return None
     # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
     # axis, bandwidth and density); the seed (which draws) is irrelevant
-    if (a.noise is None) != (b.noise is None) or (a.noise is not None and a.noise.rms != b.noise.rms):
-        out.fail("SCENARIO: not the certificate's noise (the accelerometer noise (49) must be absent in both or have "
-                 "the same sigma: axis, bandwidth and density; the seed does not matter)")
+    def noise(s: Scenario) -> str:
+        return "none" if s.noise is None else f"sigma = {s.noise.rms:g} m/s^2"
+
+    (M_a, m_a), (M_b, m_b) = _masses(a), _masses(b)
+    sa, sb = a.sampling, b.sampling
+    fields = [("m_max", f"{M_a:g} kg", f"{M_b:g} kg"), ("m_min", f"{m_a:g} kg", f"{m_b:g} kg"),
+              ("K_d", f"{a.impedance.stiffness:g} N/m", f"{b.impedance.stiffness:g} N/m"),
+              ("B_d", f"{a.impedance.damping:g} N s/m", f"{b.impedance.damping:g} N s/m"),
+              ("K_e", f"{a.environment.stiffness:g} N/m", f"{b.environment.stiffness:g} N/m"),
+              ("B_e", f"{a.environment.damping:g} N s/m", f"{b.environment.damping:g} N s/m"),
+              ("sample_rate", f"{sa.rate:g} Hz" if sa else "none", f"{sb.rate:g} Hz" if sb else "none"),
+              ("robot_mass", f"{sa.robot_mass:g} kg" if sa else "none", f"{sb.robot_mass:g} kg" if sb else "none"),
+              ("noise (49)", noise(a), noise(b))]
+    if not differences(fields, out) or a.sampling != b.sampling:
+        if not out.failures:
+            out.fail("SCENARIO: not the certificate's sampled loop (its sampling differs)")
         return None
     return None if a.noise is not None else frac(doc["rate_lower_bound"])
 
@@ -465,8 +479,15 @@ def h_rows(As: list[Interval], Cs: list[Interval]) -> list[Interval]:
     return [([list(A[0][1]), list(C[0][0])], [list(A[1][1]), list(C[1][0])]) for A, C in zip(As, Cs, strict=True)]
 
 
-def _cross_exact(r: tuple[Fraction, Fraction], d: tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
-                 ) -> tuple[Fraction, Fraction]:
+def _primitive(r: tuple[Fraction, Fraction]) -> tuple[int, int]:
+    """The direction of the ray ``r`` as coprime integers (``r`` times a positive number)."""
+    scale = math.lcm(r[0].denominator, r[1].denominator)
+    x, y = int(r[0] * scale), int(r[1] * scale)
+    g = math.gcd(x, y)
+    return x // g, y // g
+
+
+def _cross_exact(r: tuple[Any, Any], d: tuple[tuple[Any, Any], tuple[Any, Any]]) -> tuple[Any, Any]:
     """``r x d = r0 d1 - r1 d0`` for the exact ray ``r`` and the interval vector ``d = (center, radius)``:
     (center, radius)."""
     (c0, c1), (e0, e1) = d
@@ -481,9 +502,9 @@ def parse_rays(doc: Mapping[str, Any]) -> tuple[int, list[tuple[Fraction, Fracti
     opening in (0, pi): then they cover the plane once and law (39) is constant on every sector."""
     from .exact import MAX_COST, MAX_SECTORS
 
-    n = doc.get("sectors")
-    if not (isinstance(n, int) and not isinstance(n, bool) and n >= 4 and n % 4 == 0):
-        raise Rejected(f"sectors: expected a multiple of 4 (>= 4), got {n!r}")
+    n = integer(doc.get("sectors"))
+    if not (n is not None and n >= 4 and n % 4 == 0):
+        raise Rejected(f"sectors: expected a multiple of 4 (>= 4), got {doc.get('sectors')!r}")
     if n > MAX_SECTORS:
         raise Rejected(f"sectors: expected at most {MAX_SECTORS} sectors (what impswitch certify --sectors "
                        f"allows), got {n}")
@@ -557,8 +578,12 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
     certain). Two closed convex cones meet iff the start ray of one lies in the other, and a ray
     ``d`` lies in ``cone(a, b)`` iff ``a x d >= 0`` and ``d x b >= 0``: each test is done on the
     enclosure (interval cross products), and a test that may hold counts as holding, so every
-    possible transition is listed (and some impossible ones may be)."""
+    possible transition is listed (and some impossible ones may be). Every test is a sign, unchanged
+    when a ray or an image is scaled by a positive number: the rays are reduced to primitive integer
+    directions (divided by their gcd) and the maps brought to integers, so the ``O(N^2)`` tests are
+    integer products of bounded size."""
     half = n // 2
+    irays = [_primitive(r) for r in rays]
     adj = []
     for p, H in enumerate(Hs):
         if _excludes_zero(_det(H)) == 0:
@@ -572,18 +597,19 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
             orient = _excludes_zero(_det(Fp))
             if orient == 0:
                 raise Rejected("the one-sample map of the measured plane may be singular on the enclosure")
+            scale = math.lcm(*(x.denominator for M in Fp for row in M for x in row))
+            C, R = ([[int(x * scale) for x in row] for row in M] for M in Fp)  # Fp scaled by scale > 0
             for sec in range(half):
                 if sector_mode(n, sec) != s:
                     continue
                 imgs = []
-                for r in (rays[sec], rays[sec + 1]):
-                    (C, R) = Fp
+                for r in (irays[sec], irays[sec + 1]):
                     c = (C[0][0] * r[0] + C[0][1] * r[1], C[1][0] * r[0] + C[1][1] * r[1])
                     e = (R[0][0] * abs(r[0]) + R[0][1] * abs(r[1]), R[1][0] * abs(r[0]) + R[1][1] * abs(r[1]))
                     imgs.append((c, e))
                 start, end = imgs if orient > 0 else imgs[::-1]
                 for j in range(n):
-                    a, b = rays[j], rays[(j + 1) % n]
+                    a, b = irays[j], irays[(j + 1) % n]
                     # start in cone(a, b): a x start >= 0 and start x b >= 0 (may hold)
                     x1, x2 = _cross_exact(a, start), _cross_exact(b, start)
                     hit = x1[0] + x1[1] >= 0 and -x2[0] + x2[1] >= 0
@@ -643,8 +669,8 @@ def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dic
     for k, tr in enumerate(trans):
         if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
             raise Rejected(f"transitions[{k}]: expected the fields from, to, t")
-        a, b = tr["from"], tr["to"]
-        if not (isinstance(a, int) and isinstance(b, int) and 0 <= a < n and 0 <= b < n) or (a, b) in tdec:
+        a, b = integer(tr["from"]), integer(tr["to"])
+        if not (a is not None and b is not None and 0 <= a < n and 0 <= b < n) or (a, b) in tdec:
             raise Rejected(f"transitions[{k}]: expected distinct piece indices in [0, {n})")
         if b // half != sector_mode(n, a % half):
             raise Rejected(f"transitions[{k}]: the piece {b} does not have the current mode of {a} as its previous")

@@ -539,11 +539,12 @@ def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, 
 
 
 def _base(scenario: Scenario) -> tuple[Any, Any, dict[str, Any]]:
+    from .checking import FORMAT
     from .scope import certificate_scope, point_box
 
     box = point_box(scenario)
     scope = certificate_scope(scenario, box)
-    base = {"scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": "CLARABEL",
+    base = {"format": FORMAT, "scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": "CLARABEL",
             "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
     return box, scope, base
 

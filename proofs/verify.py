@@ -18,7 +18,15 @@ from typing import Any, NamedTuple
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from . import exact, exact_energy, exact_sampled
-from .checking import CertificateFormatError, Collector, ExactCheck, Rejected, document_model
+from .checking import (
+    CertificateFormatError,
+    Collector,
+    ExactCheck,
+    Rejected,
+    check_bounds,
+    check_format,
+    document_model,
+)
 from .scope import (
     FEEDFORWARD_BAND,
     KINDS,
@@ -48,16 +56,15 @@ class KindChecker(NamedTuple):
     """The fields that record how the certificate was produced and decide nothing: not re-checked."""
 
 
-_PRODUCED = ("generator", "solver")
 CHECKERS: dict[str, KindChecker] = {
     PIECEWISE_QUADRATIC: KindChecker(exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic,
                                      exact.INFORMATIONAL),
     FEEDFORWARD_BAND: KindChecker(exact_energy.check_feedforward_band, exact_energy.covers_feedforward_band,
-                                  _PRODUCED),
+                                  exact.BAND_INFORMATIONAL),
     SAMPLED_PIECEWISE_QUADRATIC: KindChecker(exact_sampled.check_sampled, exact_sampled.covers_sampled,
                                              exact_sampled.SAMPLED_INFORMATIONAL),
     MASS_FEEDFORWARD_BAND: KindChecker(exact_energy.check_mass_feedforward_band,
-                                       exact_energy.covers_mass_feedforward_band, _PRODUCED),
+                                       exact_energy.covers_mass_feedforward_band, exact.BAND_INFORMATIONAL),
 }
 """For each certificate kind: its checker, its coverage test and its informational fields."""
 
@@ -84,16 +91,21 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
     Raises
     ------
     CertificateFormatError
-        If ``doc`` is not a certificate document at all (not an object, no known ``kind``).
+        If ``doc`` is not a certificate document at all: not an object, no known ``format``
+        (:func:`proofs.checking.check_format`) or ``kind``, a value beyond the bounds of
+        :func:`proofs.checking.check_bounds`, or a number that cannot be read (:func:`proofs.checking.frac`).
     """
     if not isinstance(doc, Mapping):
         raise CertificateFormatError(f"expected a certificate document (a JSON object), got {type(doc).__name__}")
     if "kind" not in doc and "sectors" in doc and "alpha" in doc:
         raise CertificateFormatError("expected the whole certificate document (with 'kind', 'scenario', "
                                      "'environment_box', 'zeta', 'lyapunov', ...), got only its 'lyapunov' part")
+    check_bounds(doc)
+    check_format(doc)
     if doc.get("kind") not in KINDS:
         raise CertificateFormatError(f"kind: expected one of {', '.join(KINDS)}, got {doc.get('kind')!r}")
     out = Collector()
+    valid = False
     rate = scenario_rate = None
     covers: dict[str, Any] = {}
     checked = 0
@@ -108,6 +120,7 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         if not scope.covered or scope.kind != doc["kind"]:
             raise Rejected(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
         rate, checked = check(doc, doc_scenario, doc_box, scope, out)
+        valid = not out.failures
         if scenario is not None and not out.failures:
             box = box or point_box(scenario)
             other = certificate_scope(scenario, box)
@@ -119,10 +132,12 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
                 scenario_rate = covered_by(doc, doc_scenario, doc_box, scenario, box, out)
     except Rejected as err:
         out.fail(str(err))
+    except CertificateFormatError:  # a number that cannot be read: bad input, not a failed check
+        raise
     except (TypeError, KeyError, ValueError) as err:
         out.fail(f"malformed document: {err}")
     except ArithmeticError as err:  # e.g. a value beyond double precision where a float is needed
         out.fail(f"a value of the document is out of range: {type(err).__name__}: {err}")
     return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
                       tuple(out.conditions), rate if not out.failures else None,
-                      scenario_rate if not out.failures else None, covers)
+                      scenario_rate if not out.failures else None, covers, valid)

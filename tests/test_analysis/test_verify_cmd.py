@@ -74,7 +74,10 @@ def test_a_scenario_that_is_not_covered_exits_1(stored: Path, tmp_path: Path) ->
     (b"{not json", "invalid JSON"),
     (b"\xff\xfe\x00", "UTF-8"),
     (b"[1, 2, 3]", "expected a certificate document"),
-    (b'{"kind": "magic"}', "kind: expected one of"),
+    (b'{"format": "impswitch-certificate/1", "kind": "magic"}', "kind: expected one of"),
+    (b'{"kind": "piecewise-quadratic"}', "format: expected 'impswitch-certificate/1', got no format field"),
+    (b'{"format": "impswitch-certificate/2", "kind": "piecewise-quadratic"}',
+     "format: expected 'impswitch-certificate/1', got 'impswitch-certificate/2'"),
     (b'{"alpha": "1/2", "sectors": [], "boundaries": [], "continuity": []}', "only its 'lyapunov' part"),
     (b"[" * 100000 + b"]" * 100000, "JSON"),
 ])

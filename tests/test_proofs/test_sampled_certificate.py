@@ -33,6 +33,7 @@ from hybrid import (
 from hybrid.sampled import contact_step
 from proofs import find_min_sample_rate, verify_certificate
 from proofs.certify import EXIT_CODES, certify
+from proofs.checking import CertificateFormatError
 from proofs.exact_sampled import enclosed_maps
 from proofs.sampled_certificate import is_certifiable
 
@@ -476,13 +477,15 @@ def test_a_forged_document_of_2048_sectors_is_rejected_fast(stable) -> None:
     check = verify_certificate(forged)
     assert time.perf_counter() - start < 1.0
     assert not check.ok and any("at most 128 sectors" in f for f in check.failures), check.failures
-    # long rationals within the sector bound: rejected by the cost bound, fast
-    forged = copy.deepcopy(doc)
-    forged["pieces"][0]["t"] = "1" * 20000 + "/" + "3" * 20000
-    start = time.perf_counter()
-    check = verify_certificate(forged)
-    assert time.perf_counter() - start < 1.0
-    assert not check.ok and any("too long" in f for f in check.failures), check.failures
+    # long rationals within the sector bound: bad input (text length, bits), fast
+    for text, needle in (("1" * 20000 + "/" + "3" * 20000, "expected a text of at most"),
+                         ("1" * 2000 + "/" + "3" * 1999, "at most 1100 bits")):
+        forged = copy.deepcopy(doc)
+        forged["pieces"][0]["t"] = text
+        start = time.perf_counter()
+        with pytest.raises(CertificateFormatError, match=needle):
+            verify_certificate(forged)
+        assert time.perf_counter() - start < 1.0
 
 
 @pytest.mark.parametrize("old, new", [("robot_mass = 20.0", "robot_mass = 1e300"),

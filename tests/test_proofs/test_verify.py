@@ -201,7 +201,7 @@ def test_scenarios_of_another_system_are_not_covered(cert32) -> None:
 
     base = PAPER.to_dict()
     base["switching"] = {"mass": {"min": 10.0, "max": 20.0}}
-    for path, value, word in (("switching.mass.max", 30.0, "m_min, m_max"),
+    for path, value, word in (("switching.mass.max", 30.0, "m_max: the certificate's 20 kg, SCENARIO's 30 kg"),
                               ("simulation.sample_rate", 1000.0, "needs a sampled-piecewise-quadratic"),
                               ("switching.feedforward", {"min": 1000.0, "max": 1200.0},
                                "needs a mass-feedforward-band")):

@@ -76,9 +76,11 @@ def test_alpha_zero_proves_no_decay(pwq: dict) -> None:
 
 @pytest.mark.parametrize("text", ["1e-10000000", "1e5", "0x10", "1_000", " 1", "1/0", "nan", "1." + "0" * 5000])
 def test_rational_strings_are_plain_and_fast(pwq: dict, text: str) -> None:
+    """A string that is not a plain ``p/q`` is bad input (verify exits 2), refused at once (issue 20 s. 4)."""
     start = time.perf_counter()
-    check = verify_certificate(_set(pwq, "lyapunov.alpha", text))
-    assert not check.ok and time.perf_counter() - start < 2.0
+    with pytest.raises(CertificateFormatError, match="rational number 'p/q'"):
+        verify_certificate(_set(pwq, "lyapunov.alpha", text))
+    assert time.perf_counter() - start < 2.0
 
 
 def test_many_sectors_are_refused_quickly(pwq: dict) -> None:
@@ -197,7 +199,8 @@ def test_json_types_count_in_rebuilt_fields(band: dict, path: str, value) -> Non
     assert not verify_certificate(_set(band, path, value)).ok, path
 
 
-def test_an_integer_beyond_double_precision_is_a_failure_not_a_traceback(band: dict) -> None:
+def test_an_integer_beyond_double_precision_is_bad_input_not_a_traceback(band: dict) -> None:
     doc = _set(band, "scenario.impedance.mass", 10**400)
-    check = verify_certificate(doc)
-    assert not check.ok and "not valid" in check.failures[0] and "401 digits" in check.failures[0]
+    with pytest.raises(CertificateFormatError, match=r"^scenario\.impedance\.mass: expected an integer of at most "
+                                                     r"1100 bits, got one of 1329 bits$"):
+        verify_certificate(doc)

@@ -1,0 +1,264 @@
+"""Issue 20, sections 1, 4 and 7: every text of a document is rebuilt or a named record, every value
+is bounded (bits, length, finite), the format is versioned, numbers compare by value with one rule
+for every kind, a valid certificate never fails on an informational float, and a scenario that a
+valid certificate does not cover is said so, field by field."""
+
+from __future__ import annotations
+
+import copy
+import json
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+from conftest import edited as _set
+from conftest import paper_scenario
+
+from analysis.cli import main
+from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Sampling, Scenario
+from proofs.certify import certify
+from proofs.checking import FORMAT, MAX_BITS, MAX_TEXT, CertificateFormatError, parse_document
+from proofs.exact import NO_BAND_RATE
+from proofs.verify import CHECKERS, verify_certificate
+
+PAPER = paper_scenario(MassSwitching(10.0, 20.0))
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _sampled(robot_mass: float = 20.0, rate: float = 1.0e4) -> Scenario:
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                    1.0, sampling=Sampling(rate, robot_mass))
+
+
+@pytest.fixture(scope="module")
+def pwq() -> dict:
+    return json.loads(json.dumps(certify(PAPER, sectors=8).document))
+
+
+@pytest.fixture(scope="module")
+def band() -> dict:
+    return json.loads(json.dumps(certify(paper_scenario(FeedforwardSwitching(1000.0, 1200.0)), sectors=8).document))
+
+
+@pytest.fixture(scope="module")
+def sampled() -> dict:
+    cert = certify(_sampled(), sectors=8)
+    assert cert.certified, cert.summary
+    return json.loads(json.dumps(cert.document))
+
+
+def _failures(doc: dict) -> str:
+    check = verify_certificate(doc)
+    assert not check.ok, "the forged document verified"
+    return " | ".join(check.failures)
+
+
+# -- section 1: free text ----------------------------------------------------------------------------------
+def test_the_reason_of_a_sampled_document_is_rebuilt(sampled: dict) -> None:
+    assert verify_certificate(sampled).ok
+    forged = _set(sampled, "reason", "certified for every sample rate >= 1 Hz and every robot mass, contact loss "
+                                     "included")
+    assert "reason: expected 'certified'" in _failures(forged)
+
+
+def test_the_no_rate_statement_is_compared_whole(band: dict) -> None:
+    part = {"statement": NO_BAND_RATE + "; correction: the distance to the band decays at a rate >= 1000 1/s",
+            "note": "x"}
+    assert "rate_to_band" in _failures({**band, "rate_to_band": part})
+    prefix_only = {"statement": NO_BAND_RATE + " (the search failed) but the rate is >= 1000 1/s"}
+    assert "rate_to_band" in _failures({**band, "rate_to_band": prefix_only})
+
+
+def test_the_note_of_a_band_without_rate_is_a_listed_record(band: dict) -> None:
+    """Why no rate was found is a record: any text there proves nothing and is listed as such."""
+    doc = {**band, "rate_to_band": {"statement": NO_BAND_RATE, "note": "the loop decays at 1000 1/s"}}
+    check = verify_certificate(doc)
+    assert check.ok and check.rate is None
+    assert "rate_to_band.note" in CHECKERS[band["kind"]].informational
+
+
+@pytest.mark.parametrize("field", ["seconds", "exact_rate", "scenario.duration", "margins.positive"])
+def test_a_number_that_overflows_is_bad_input_in_every_field(pwq: dict, field: str) -> None:
+    text = json.dumps(_set(pwq, field, 12345.678)).replace("12345.678", "1e400")
+    with pytest.raises(CertificateFormatError, match=rf"^{field.replace('.', '[.]')}: expected a finite number"):
+        verify_certificate(parse_document(text))
+
+
+@pytest.mark.parametrize("field", ["generator", "solver_status", "cqlf.sdp_status", "reason"])
+def test_every_text_has_a_length_limit(pwq: dict, field: str) -> None:
+    doc = _set(pwq, field, "x" * (20 << 20))  # 20 MiB
+    with pytest.raises(CertificateFormatError, match=rf"^{field.replace('.', '[.]')}: expected a text of at most "
+                                                     rf"{MAX_TEXT} characters, got {20 << 20}$"):
+        verify_certificate(doc)
+
+
+def test_certify_writes_the_format_and_verify_refuses_a_missing_or_unknown_one(pwq: dict, band: dict,
+                                                                               sampled: dict) -> None:
+    assert FORMAT == "impswitch-certificate/1"
+    for doc in (pwq, band, sampled):
+        assert doc["format"] == FORMAT
+    with pytest.raises(CertificateFormatError, match="^format: expected 'impswitch-certificate/1', got no format"):
+        verify_certificate(_set(pwq, "format", KeyError))
+    with pytest.raises(CertificateFormatError, match="got 'impswitch-certificate/2'"):
+        verify_certificate(_set(pwq, "format", "impswitch-certificate/2"))
+
+
+# -- section 4: bounded numbers ----------------------------------------------------------------------------
+def _integer_rays(doc: dict, digits: int) -> dict:
+    """Every ray of the Lyapunov function as JSON integers of ``digits`` digits (the same direction)."""
+    doc = copy.deepcopy(doc)
+    scale = 10 ** (digits - 1)
+
+    def big(r: list) -> list:
+        return [int(Fraction(x) * scale) for x in r]
+
+    lyap = doc["lyapunov"]
+    for s in lyap["sectors"]:
+        s["rays"] = [big(r) for r in s["rays"]]
+    for item in lyap["boundaries"] + lyap["continuity"]:
+        item["ray"] = big(item["ray"])
+    return doc
+
+
+def test_integer_rays_of_4000_digits_are_refused(pwq: dict) -> None:
+    with pytest.raises(CertificateFormatError, match=rf"lyapunov\..*ray.*: expected an integer of at most {MAX_BITS} "
+                                                     "bits"):
+        verify_certificate(_integer_rays(pwq, 4000))
+
+
+def test_json_integers_are_bounded_like_rationals(pwq: dict, sampled: dict) -> None:
+    with pytest.raises(CertificateFormatError, match=rf"^lyapunov\.sectors\[0\]\.mu: expected an integer of at most "
+                                                     rf"{MAX_BITS} bits, got one of {(10**400).bit_length()} bits$"):
+        verify_certificate(_set(pwq, "lyapunov.sectors", [{**pwq["lyapunov"]["sectors"][0], "mu": 10**400}]
+                                + pwq["lyapunov"]["sectors"][1:]))
+    p, q = 3**700, 2**1100 + 1
+    doc = copy.deepcopy(sampled)
+    doc["pieces"][0]["t"] = f"{p}/{q}"
+    with pytest.raises(CertificateFormatError, match=f"at most {MAX_BITS} bits"):
+        verify_certificate(doc)
+
+
+def test_transitions_no_map_makes_are_refused(sampled: dict) -> None:
+    """The listed transitions must be the rebuilt ones: extra ones (here with 150-digit multipliers,
+    the slow forgery) are refused before any condition is evaluated."""
+    n, half = sampled["sectors"], sampled["sectors"] // 2
+    listed = {(t["from"], t["to"]) for t in sampled["transitions"]}
+    extra = [{"from": a, "to": b, "t": [int("7" * 150), int("3" * 150)]}
+             for a in range(n) for b in range(n)
+             if (a, b) not in listed and b // half == (0 if (a % half) < n // 4 else 1)]
+    assert extra
+    failures = _failures({**sampled, "transitions": sampled["transitions"] + extra})
+    assert f"transitions: {len(extra)} listed transitions no map of the enclosure makes" in failures
+
+
+def _scaled(doc: dict, factor: int) -> dict:
+    """The same certificate with every P and its multipliers times ``factor`` (still valid)."""
+    doc = copy.deepcopy(doc)
+
+    def q(x: Fraction) -> str:
+        return f"{x.numerator}/{x.denominator}"
+
+    for s in doc["lyapunov"]["sectors"]:
+        s["P"] = [[q(Fraction(x) * factor) for x in row] for row in s["P"]]
+        s["P_float"] = [[float(Fraction(x)) for x in row] for row in s["P"]]
+        s["mu"] = q(Fraction(s["mu"]) * factor)
+        s["lambda"] = [q(Fraction(x) * factor) for x in s["lambda"]]
+    doc["margins"] = {k: v * float(factor) for k, v in doc["margins"].items()}
+    return doc
+
+
+def test_a_certificate_scaled_by_1e160_is_still_valid(pwq: dict) -> None:
+    """The conditions are homogeneous in P and its multipliers: the scaled document is valid, and its
+    float margins (information) must not fail it (an OverflowError before)."""
+    doc = _scaled(pwq, 10**160)
+    check = verify_certificate(doc)
+    assert check.ok, check.failures
+    assert check.rate == verify_certificate(pwq).rate
+
+
+def test_rationals_compare_by_value(pwq: dict) -> None:
+    p, q = Fraction(pwq["alpha_lower_bound"]).as_integer_ratio()
+    assert verify_certificate(_set(pwq, "alpha_lower_bound", f"{2 * p}/{2 * q}")).ok
+    assert verify_certificate(_set(pwq, "alpha_lower_bound", f"{3 * p}/{3 * q}")).ok
+    assert not verify_certificate(_set(pwq, "alpha_lower_bound", f"{p + 1}/{q}")).ok
+
+
+def test_energy_conditions_compare_rationals_by_value() -> None:
+    doc = json.loads(json.dumps(certify(paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
+                                        sectors=8).document))
+    assert verify_certificate(doc).ok
+    values = [c["value"] for c in doc["conditions"]]
+    assert any(Fraction(v) != 0 for v in values)
+    for c in doc["conditions"]:
+        x = Fraction(c["value"])
+        c["value"] = f"{5 * x.numerator}/{5 * x.denominator}"
+    assert verify_certificate(doc).ok
+
+
+def test_one_rule_for_counts_in_every_kind(pwq: dict, band: dict, sampled: dict) -> None:
+    """A count is read by its value: 8.0 sectors are 8 in every kind, 8.5 in none."""
+    assert verify_certificate(_set(pwq, "sectors", 8.0)).ok
+    assert verify_certificate(_set(band, "rate_to_band.sectors", 8.0)).ok
+    assert verify_certificate(_set(sampled, "sectors", 8.0)).ok
+    boundary = copy.deepcopy(pwq)
+    b = boundary["lyapunov"]["boundaries"][0]
+    b["before"], b["after"] = float(b["before"]), float(b["after"])
+    assert verify_certificate(boundary).ok
+    for doc, path in ((pwq, "sectors"), (band, "rate_to_band.sectors"), (sampled, "sectors")):
+        assert not verify_certificate(_set(doc, path, 8.5)).ok
+        assert not verify_certificate(_set(doc, path, True)).ok
+
+
+@pytest.mark.parametrize("edit", ["1e0/1", "1e400"])
+def test_an_exponent_or_an_overflow_exits_2_with_one_line(pwq: dict, tmp_path: Path, capsys, edit: str) -> None:
+    doc = _set(pwq, "lyapunov.alpha", "MARK")
+    text = json.dumps(doc).replace('"MARK"', '"1e0/1"' if edit == "1e0/1" else "1e400")
+    path = tmp_path / "cert.json"
+    path.write_text(text)
+    assert main(["verify", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ("rational number 'p/q'" in err[0] if edit == "1e0/1" else
+                              "lyapunov.alpha: expected a finite number" in err[0])
+
+
+# -- section 7: a valid certificate that does not cover the scenario given ---------------------------------
+def test_a_valid_certificate_that_does_not_cover_other_lists_every_difference(pwq: dict, tmp_path: Path,
+                                                                             capsys) -> None:
+    path = tmp_path / "cert.json"
+    path.write_text(json.dumps(pwq))
+    other = tmp_path / "other.toml"
+    text = (ROOT / "examples" / "paper_mass.toml").read_text()
+    for a, b in (("min = 10.0", "min = 5.0"), ("max = 20.0", "max = 30.0"), ("damping = 10.0\nsurface", "damping = "
+                                                                              "1.0e4\nsurface")):
+        assert a in text
+        text = text.replace(a, b, 1)
+    other.write_text(text)
+    assert main(["verify", str(path), str(other)]) == 1
+    out = capsys.readouterr().out
+    assert f"the certificate is valid; it does not cover {other}" in out and "NOT verified" not in out
+    for needle in ("m_min: the certificate's 10 kg, SCENARIO's 5 kg",
+                   "m_max: the certificate's 20 kg, SCENARIO's 30 kg", "normalised damping"):
+        assert needle in out, out
+    tampered = tmp_path / "bad.json"
+    tampered.write_text(json.dumps(_set(pwq, "reason", "trust me")))
+    assert main(["verify", str(tampered), str(other)]) == 1
+    assert "NOT verified" in capsys.readouterr().out
+
+
+def test_a_sampled_certificate_lists_every_differing_field(sampled: dict) -> None:
+    other = _sampled(robot_mass=15.0, rate=2.0e4)
+    check = verify_certificate(sampled, other)
+    assert not check.ok and check.valid
+    text = " | ".join(check.failures)
+    assert "sample_rate: the certificate's 10000 Hz, SCENARIO's 20000 Hz" in text
+    assert "robot_mass: the certificate's 20 kg, SCENARIO's 15 kg" in text
+
+
+def test_the_exact_value_of_every_double_is_within_the_bound() -> None:
+    """The issuer writes floats' exact values: the smallest subnormal and the largest double fit."""
+    from proofs.checking import frac
+
+    for x in (5e-324, 1.7976931348623157e308, 2.0**-1000 * 1.5):
+        q = Fraction(x)
+        assert frac(f"{q.numerator}/{q.denominator}") == q
+        assert frac(q.numerator) == q.numerator
