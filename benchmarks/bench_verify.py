@@ -10,8 +10,8 @@ With ``--forgeries``: the time to decide (parse, bound and check, in process; me
 documents, honest and forged (issue 20, section 4): the honest piecewise-quadratic and sampled
 certificates, the honest one with P and its multipliers scaled by 1e160 (still valid), its rays as
 4,000-digit JSON integers, the sampled one with every possible transition listed (8,192) with
-150-digit integer multipliers, one with every rational of its sectors at the 1,024-bit bound, and a
-20 MiB ``generator``. Target: each decided in at most 2 s.
+150-digit integer multipliers, one with every rational of its sectors at the bit bound, one with its
+rays and multipliers as JSON integers at the bound, and a 20 MiB ``generator``. Target: each decided in at most 2 s.
 
     python benchmarks/bench_verify.py
     python benchmarks/bench_verify.py --forgeries
@@ -129,6 +129,32 @@ def _max_bits(doc: dict, bits: int) -> dict:
     return doc
 
 
+def _max_integers(doc: dict, bits: int) -> dict:
+    """Rays, mu and lambda as JSON integers of ``bits`` bits (not counted by MAX_COST, which counts
+    strings): the checker reaches the conditions."""
+    import random
+
+    rnd = random.Random(2)
+    doc = copy.deepcopy(doc)
+    memo: dict = {}
+
+    def ray(r: list) -> list:
+        key = tuple(r)
+        if key not in memo:
+            memo[key] = [int(Fraction(x) * 2 ** (bits - 100)) + (rnd.randrange(1, 2**900) if Fraction(x) else 0)
+                         for x in r]
+        return memo[key]
+
+    lyap = doc["lyapunov"]
+    for s in lyap["sectors"]:
+        s["rays"] = [ray(r) for r in s["rays"]]
+        s["mu"] = rnd.randrange(2 ** (bits - 1), 2**bits)
+        s["lambda"] = [rnd.randrange(2 ** (bits - 1), 2**bits) for _ in s["lambda"]]
+    for item in lyap["boundaries"] + lyap["continuity"]:
+        item["ray"] = ray(item["ray"])
+    return doc
+
+
 def forgeries() -> None:
     from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
     from proofs.checking import MAX_BITS
@@ -144,6 +170,7 @@ def forgeries() -> None:
             "rays as 4,000-digit JSON integers": _integer_rays(pwq, 4000),
             "8,192 transitions of 150-digit integers": _all_transitions(sampled, 150),
             f"every sector rational at {MAX_BITS} bits": _max_bits(pwq, MAX_BITS - 1),
+            f"rays and multipliers as {MAX_BITS - 1}-bit JSON integers": _max_integers(pwq, MAX_BITS - 1),
             "a 20 MiB generator": {**pwq, "generator": "x" * (20 << 20)}}
     rows = []
     for name, doc in docs.items():

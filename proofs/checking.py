@@ -100,7 +100,7 @@ def safe_float(x: Fraction | int | float) -> float:
     try:
         return float(x)
     except OverflowError:
-        return math.copysign(math.inf, x)
+        return math.inf if x > 0 else -math.inf
 
 
 def check_bounds(doc: Any) -> None:

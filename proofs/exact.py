@@ -411,7 +411,7 @@ def _check_lyapunov(doc: Any, m_min: Fraction, m_max: Fraction, zeta: tuple[Frac
         P.append(Pi)
         pf = s["P_float"]
         try:
-            pf_ok = all(abs(float(pf[a][b]) - float(Pi[a][b])) <= 1e-12 * (abs(float(Pi[a][b])) + 1e-300)
+            pf_ok = all(abs(float(pf[a][b]) - safe_float(Pi[a][b])) <= 1e-12 * (abs(safe_float(Pi[a][b])) + 1e-300)
                         for a in range(2) for b in range(2))
         except (TypeError, ValueError, IndexError, KeyError):
             pf_ok = False

@@ -262,3 +262,29 @@ def test_the_exact_value_of_every_double_is_within_the_bound() -> None:
         q = Fraction(x)
         assert frac(f"{q.numerator}/{q.denominator}") == q
         assert frac(q.numerator) == q.numerator
+
+
+def test_a_float_of_information_beyond_double_precision_is_infinite_not_an_error() -> None:
+    from proofs.checking import safe_float
+    from proofs.exact import _min_eig
+
+    big = Fraction(10**400, 3)
+    assert safe_float(big) == float("inf") and safe_float(-big) == float("-inf") and safe_float(Fraction(1, 4)) == 0.25
+    assert _min_eig(((-big, Fraction(0)), (Fraction(0), Fraction(1)))) == float("-inf")
+    assert _min_eig(((big, Fraction(0)), (Fraction(0), big))) == float("inf")
+    assert _min_eig(((Fraction(10**300), Fraction(10**300)), (Fraction(10**300), Fraction(10**300)))) == 0.0
+
+
+@pytest.mark.slow
+def test_the_reason_of_a_noisy_sampled_document_is_rebuilt() -> None:
+    from hybrid import AccelerometerNoise
+
+    scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
+                        (MassSwitching(10.0, 20.0),), 1.0, 0.011, sampling=Sampling(1.0e4, 20.0),
+                        noise=AccelerometerNoise("z", 1.0e4, 1))
+    cert = certify(scenario, sectors=8)
+    assert cert.certified and cert.document["noise_bound"] is not None, cert.summary
+    doc = json.loads(json.dumps(cert.document))
+    assert verify_certificate(doc).ok
+    forged = _set(doc, "reason", "certified for every noise level and every sample rate >= 1 Hz")
+    assert "reason: expected 'certified'" in _failures(forged)
