@@ -11,7 +11,8 @@ documents, honest and forged (issue 20, section 4): the honest piecewise-quadrat
 certificates, the honest one with P and its multipliers scaled by 1e160 (still valid), its rays as
 4,000-digit JSON integers, the sampled one with every possible transition listed (8,192) with
 150-digit integer multipliers, one with every rational of its sectors at the bit bound, one with its
-rays and multipliers as JSON integers at the bound, and a 20 MiB ``generator``. Target: each decided in at most 2 s.
+rays and multipliers as JSON integers at the bound, a 20 MiB ``generator`` and 30 MiB of zeros
+in it. Target: each decided in at most 2 s.
 
     python benchmarks/bench_verify.py
     python benchmarks/bench_verify.py --forgeries
@@ -172,9 +173,12 @@ def forgeries() -> None:
             f"every sector rational at {MAX_BITS} bits": _max_bits(pwq, MAX_BITS - 1),
             f"rays and multipliers as {MAX_BITS - 1}-bit JSON integers": _max_integers(pwq, MAX_BITS - 1),
             "a 20 MiB generator": {**pwq, "generator": "x" * (20 << 20)}}
+    texts = {name: json.dumps(doc) for name, doc in docs.items()}
+    zeros = ",".join(["0"] * 10_000_000)
+    texts["30 MiB of zeros in a record field"] = json.dumps({**pwq, "generator": "ZEROS"}).replace('"ZEROS"',
+                                                                                                 f"[{zeros}]")
     rows = []
-    for name, doc in docs.items():
-        text = json.dumps(doc)
+    for name, text in texts.items():
         outcome = _decide(text)
         rows.append({"document": name, "MiB": round(len(text) / 2**20, 3),
                      "decide_s": _median(lambda t=text: _decide(t), 3), "outcome": outcome})

@@ -29,7 +29,7 @@ from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 __all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
            "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
            "check_common_fields", "parse_document", "MAX_DIGITS", "MAX_BITS", "MAX_TEXT", "FORMAT", "check_bounds",
-           "check_format", "safe_float", "integer", "differences"]
+           "check_format", "safe_float", "integer", "differences", "MAX_VALUES"]
 
 FORMAT = "impswitch-certificate/1"
 """The format of a certificate document, stated in its ``format`` field; :func:`check_format`
@@ -105,41 +105,66 @@ def safe_float(x: Fraction | int | float) -> float:
 
 def check_bounds(doc: Any) -> None:
     """Refuse a document with a value that no certificate has, whatever its field (informational ones
-    included): an integer of more than :data:`MAX_BITS` bits, a float beyond double precision
-    (``1e400`` reads as infinity), a text of more than :data:`MAX_TEXT` characters, a value that is
-    not JSON. Iterative: any nesting :func:`parse_document` accepts.
+    included): more than :data:`MAX_VALUES` values, an integer of more than :data:`MAX_BITS` bits, a
+    float beyond double precision (``1e400`` reads as infinity), a text of more than
+    :data:`MAX_TEXT` characters, a value that is not JSON. Iterative (any nesting
+    :func:`parse_document` accepts) and linear; a field's path is spelled only for its message.
 
     Raises
     ------
     CertificateFormatError
         Naming the field, what was expected and what was given.
     """
-    stack: list[tuple[str, Any]] = [("document", doc)]
+    stack: list[tuple[Any, Any]] = [(None, doc)]  # (path: None, (parent path, key) or a str, value)
+    count = 0
     while stack:
-        path, value = stack.pop()
-        if isinstance(value, Mapping):
-            for key, item in value.items():
-                if not isinstance(key, str) or len(key) > MAX_TEXT:
-                    raise CertificateFormatError(f"{path}: expected field names of at most {MAX_TEXT} characters")
-                stack.append((key if path == "document" else f"{path}.{key}", item))
-        elif isinstance(value, (list, tuple)):
-            stack.extend((f"{path}[{i}]", item) for i, item in enumerate(value))
-        elif isinstance(value, str):
-            if len(value) > MAX_TEXT:
-                raise CertificateFormatError(f"{path}: expected a text of at most {MAX_TEXT} characters, got "
-                                             f"{len(value)}")
-        elif isinstance(value, bool) or value is None:
-            continue
-        elif isinstance(value, int):
-            if value.bit_length() > MAX_BITS:
-                raise CertificateFormatError(f"{path}: expected an integer of at most {MAX_BITS} bits, got one of "
-                                             f"{value.bit_length()} bits")
-        elif isinstance(value, float):
-            if not math.isfinite(value):
-                raise CertificateFormatError(f"{path}: expected a finite number, got {value} (a number beyond "
-                                             "double precision, such as 1e400, reads as infinity)")
-        else:
-            raise CertificateFormatError(f"{path}: expected a JSON value, got {type(value).__name__}")
+        where, node = stack.pop()
+        items = node.items() if isinstance(node, Mapping) else enumerate(node) if isinstance(node, (list, tuple)) \
+            else [(None, node)]
+        for key, value in items:
+            count += 1
+            if count > MAX_VALUES:
+                raise CertificateFormatError(f"document: expected at most {MAX_VALUES} JSON values (an honest "
+                                             "certificate has a few thousand), got more")
+            if isinstance(key, str) and len(key) > MAX_TEXT:
+                raise CertificateFormatError(f"{_path(where)}: expected field names of at most {MAX_TEXT} characters")
+            problem = _out_of_bounds(value)
+            if problem:
+                raise CertificateFormatError(f"{_path((where, key) if key is not None else where)}: {problem}")
+            if isinstance(value, (Mapping, list, tuple)):
+                stack.append(((where, key), value))
+
+
+MAX_VALUES = 250_000
+"""The most JSON values (objects, lists, numbers, texts, ...) of a document: an honest 128-sector
+certificate has a few thousand, the sampled kind with every possible transition about 40,000."""
+
+
+def _out_of_bounds(value: Any) -> str | None:
+    """What is wrong with one value of a document (its children aside), or ``None``."""
+    if isinstance(value, str):
+        return None if len(value) <= MAX_TEXT else f"expected a text of at most {MAX_TEXT} characters, got {len(value)}"
+    if isinstance(value, bool) or value is None or isinstance(value, (Mapping, list, tuple)):
+        return None
+    if isinstance(value, int):
+        bits = value.bit_length()
+        return None if bits <= MAX_BITS else f"expected an integer of at most {MAX_BITS} bits, got one of {bits} bits"
+    if isinstance(value, float):
+        return None if math.isfinite(value) else (f"expected a finite number, got {value} (a number beyond double "
+                                                  "precision, such as 1e400, reads as infinity)")
+    return f"expected a JSON value, got {type(value).__name__}"
+
+
+def _path(where: Any) -> str:
+    """``a.b[3].c`` from the nested ``(parent, key)`` pairs of :func:`check_bounds`."""
+    keys = []
+    while where is not None:
+        where, key = where
+        keys.append(key)
+    out = ""
+    for key in reversed(keys):
+        out += f"[{key}]" if isinstance(key, int) else (f".{key}" if out else str(key))
+    return out or "document"
 
 
 def check_format(doc: Mapping[str, Any]) -> None:
@@ -452,7 +477,9 @@ def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
 
 def parse_document(text: str) -> Any:
     """Parse a certificate's JSON text strictly: no repeated keys, no NaN or Infinity, integers of
-    at most 4300 digits, no nesting too deep for the parser.
+    at most 4300 digits, no nesting too deep for the parser, at most :data:`MAX_VALUES` values
+    (counted by their commas before parsing, so that a file of millions of tiny values is refused
+    at once; :func:`check_bounds` then bounds every value).
 
     Raises
     ------
@@ -461,6 +488,10 @@ def parse_document(text: str) -> Any:
     """
     def constant(name: str) -> Any:
         raise CertificateFormatError(f"expected finite numbers, got {name}")
+
+    if text.count(",") > MAX_VALUES:  # every value after the first of a list or object follows a comma
+        raise CertificateFormatError(f"expected at most {MAX_VALUES} JSON values (an honest certificate has a few "
+                                     "thousand), got more")
 
     try:
         return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=constant)

@@ -288,3 +288,15 @@ def test_the_reason_of_a_noisy_sampled_document_is_rebuilt() -> None:
     assert verify_certificate(doc).ok
     forged = _set(doc, "reason", "certified for every noise level and every sample rate >= 1 Hz")
     assert "reason: expected 'certified'" in _failures(forged)
+
+
+def test_a_document_of_millions_of_tiny_values_is_refused(pwq: dict) -> None:
+    """30 MiB of zeros in a record field (the walk took 69 s and verified the document)."""
+    from proofs.checking import MAX_VALUES
+
+    text = json.dumps(pwq)[:-1] + ', "generator": [' + ",".join(["0"] * 10_000_000) + "]}"
+    with pytest.raises(CertificateFormatError, match=f"expected at most {MAX_VALUES} JSON values"):
+        parse_document(text)
+    doc = {**pwq, "generator": [0] * (MAX_VALUES + 1)}
+    with pytest.raises(CertificateFormatError, match=f"^document: expected at most {MAX_VALUES} JSON values"):
+        verify_certificate(doc)
