@@ -11,7 +11,7 @@ documents, honest and forged (issue 20, section 4): the honest piecewise-quadrat
 certificates, the honest one with P and its multipliers scaled by 1e160 (still valid), its rays as
 4,000-digit JSON integers, the sampled one with every possible transition listed (8,192) with
 150-digit integer multipliers, one with every rational of its sectors at the bit bound, one with its
-rays and multipliers as JSON integers at the bound, a 20 MiB ``generator`` and 30 MiB of zeros
+rays and multipliers as JSON integers at the bound, a 20 MiB ``generator`` and 10 million zeros
 in it. Target: each decided in at most 2 s.
 
     python benchmarks/bench_verify.py
@@ -175,7 +175,7 @@ def forgeries() -> None:
             "a 20 MiB generator": {**pwq, "generator": "x" * (20 << 20)}}
     texts = {name: json.dumps(doc) for name, doc in docs.items()}
     zeros = ",".join(["0"] * 10_000_000)
-    texts["30 MiB of zeros in a record field"] = json.dumps({**pwq, "generator": "ZEROS"}).replace('"ZEROS"',
+    texts["10 million zeros in a record field"] = json.dumps({**pwq, "generator": "ZEROS"}).replace('"ZEROS"',
                                                                                                  f"[{zeros}]")
     rows = []
     for name, text in texts.items():

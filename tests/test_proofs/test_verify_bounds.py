@@ -291,7 +291,7 @@ def test_the_reason_of_a_noisy_sampled_document_is_rebuilt() -> None:
 
 
 def test_a_document_of_millions_of_tiny_values_is_refused(pwq: dict) -> None:
-    """30 MiB of zeros in a record field (the walk took 69 s and verified the document)."""
+    """10 million zeros in a record field (a first version of the walk took 69 s on 16 million)."""
     from proofs.checking import MAX_VALUES
 
     text = json.dumps(pwq)[:-1] + ', "generator": [' + ",".join(["0"] * 10_000_000) + "]}"
