@@ -300,3 +300,40 @@ def test_a_document_of_millions_of_tiny_values_is_refused(pwq: dict) -> None:
     doc = {**pwq, "generator": [0] * (MAX_VALUES + 1)}
     with pytest.raises(CertificateFormatError, match=f"^document: expected at most {MAX_VALUES} JSON values"):
         verify_certificate(doc)
+
+
+def test_the_transitions_are_the_same_for_rays_scaled_by_positive_numbers() -> None:
+    """The transition search reduces each ray to its primitive integer direction: scaling the rays by
+    positive rationals (distinct for each) changes nothing, and the axes' transitions are found."""
+    import random
+
+    from proofs.exact_sampled import enclosed_maps, h_rows, required_transitions
+    from proofs.sampled_certificate import half_rays
+
+    rnd = random.Random(5)
+    scenario = _sampled(rate=300.0)
+    n = 16
+    half = list(half_rays(n))
+    rays = half + [(-a, -b) for a, b in half]
+    As, _, _, Cs = enclosed_maps(scenario)
+    Hs = h_rows(As, Cs)
+    base = required_transitions(n, rays, As, Hs)
+    scaled = [(a * k, b * k) for (a, b), k in
+              ((r, Fraction(rnd.randrange(1, 10**30), rnd.randrange(1, 10**30))) for r in rays)]
+    assert required_transitions(n, scaled, As, Hs) == base
+    # the oracle: the float map of points inside each sector lands in a listed transition
+    import numpy as np
+
+    from proofs.exact_sampled import sector_mode
+
+    angles = [float(np.arctan2(float(b), float(a))) % (2 * np.pi) for a, b in rays]
+    for piece in range(n):
+        p, sec = divmod(piece, n // 2)
+        s = sector_mode(n, sec)
+        H_p, H_s, A_p = (np.array([[float(x) for x in row] for row in M[0]]) for M in (Hs[p], Hs[s], As[p]))
+        for w in (0.1, 0.5, 0.9):
+            u = w * np.array([float(x) for x in rays[sec]]) + (1 - w) * np.array([float(x) for x in rays[sec + 1]])
+            image = H_s @ A_p @ np.linalg.solve(H_p, u)
+            theta = float(np.arctan2(image[1], image[0])) % (2 * np.pi)
+            j = max(k for k in range(n) if angles[k] <= theta) if theta >= angles[0] else n - 1
+            assert (piece, s * (n // 2) + j % (n // 2)) in base, (piece, j)
