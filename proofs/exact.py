@@ -193,11 +193,20 @@ def is_positive_semidefinite(M: Matrix) -> bool:
 
 def _min_eig(M: Matrix) -> float:
     """The smallest eigenvalue of a symmetric 2x2 matrix, as a float (information: a margin). Computed
-    without overflow (``hypot``, halves first); beyond double precision it is ``+-inf``."""
-    a, b, d = (safe_float(x) for x in (M[0][0], M[0][1], M[1][1]))
-    if not all(math.isfinite(x) for x in (a, b, d)):
-        return -math.inf if min(a, d) == -math.inf or not math.isfinite(b) else math.inf
-    return 0.5 * a + 0.5 * d - math.hypot(0.5 * a - 0.5 * d, b)
+    without overflow and without cancellation: the eigenvalue of larger magnitude on the matrix
+    scaled exactly by a power of two ``2^-k`` (entries of magnitude at most 2), the smallest one as
+    ``det / lambda_max`` when the trace is positive; beyond double precision it is ``+-inf``."""
+    a, b, d = (Fraction(M[0][0]), Fraction(M[0][1]), Fraction(M[1][1]))
+    big = max(abs(a), abs(b), abs(d))
+    if big == 0:
+        return 0.0
+    k = big.numerator.bit_length() - big.denominator.bit_length()
+    scale = Fraction(1, 2**k) if k >= 0 else Fraction(2**-k)
+    fa, fb, fd = float(a * scale), float(b * scale), float(d * scale)
+    half, radius = 0.5 * fa + 0.5 * fd, math.hypot(0.5 * fa - 0.5 * fd, fb)
+    if half <= 0:
+        return safe_float(Fraction(half - radius) / scale)
+    return safe_float((a * d - b * b) / (Fraction(half + radius) / scale))
 
 
 def contact_intervals(scenario: Scenario, box: EnvironmentBox) -> tuple[tuple[Fraction, Fraction],
@@ -589,7 +598,7 @@ def check_pwq_function(part: Mapping[str, Any], scenario: Scenario, box: Environ
             out.fail(f"{name}: the document claims {value!r}; the exactly certified value is "
                      f"{float(bound):.9g} (rounded toward zero)")
     stated = part.get("alpha_lower_bound")
-    if not (isinstance(stated, str) and frac(stated) == rate):  # by value: '2p/2q' is 'p/q
+    if not (isinstance(stated, str) and frac(stated) == rate):  # by value: '2p/2q' is 'p/q'
         out.fail("alpha_lower_bound: not the rational rate bound rebuilt from alpha, K_d + K_e and m_min")
     if not json_equal(part.get("margins"), dict(lyap.margins)) and not _margins_close(part.get("margins"),
                                                                                      lyap.margins):

@@ -273,6 +273,8 @@ def test_a_float_of_information_beyond_double_precision_is_infinite_not_an_error
     assert _min_eig(((-big, Fraction(0)), (Fraction(0), Fraction(1)))) == float("-inf")
     assert _min_eig(((big, Fraction(0)), (Fraction(0), big))) == float("inf")
     assert _min_eig(((Fraction(10**300), Fraction(10**300)), (Fraction(10**300), Fraction(10**300)))) == 0.0
+    assert _min_eig(((big, Fraction(0)), (Fraction(0), Fraction(3)))) == 3.0  # one huge entry: the other one
+    assert _min_eig(((Fraction(2), Fraction(1)), (Fraction(1), Fraction(2)))) == pytest.approx(1.0, rel=1e-15)
 
 
 @pytest.mark.slow
