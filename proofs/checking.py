@@ -29,7 +29,7 @@ from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 __all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
            "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
            "check_common_fields", "parse_document", "MAX_DIGITS", "MAX_BITS", "MAX_TEXT", "FORMAT", "check_bounds",
-           "check_format", "safe_float", "integer", "differences", "MAX_VALUES"]
+           "check_format", "safe_float", "integer", "differences", "MAX_VALUES", "min_eigenvalue"]
 
 FORMAT = "impswitch-certificate/1"
 """The format of a certificate document, stated in its ``format`` field; :func:`check_format`
@@ -101,6 +101,24 @@ def safe_float(x: Fraction | int | float) -> float:
         return float(x)
     except OverflowError:
         return math.inf if x > 0 else -math.inf
+
+
+def min_eigenvalue(a: Fraction, b: Fraction, d: Fraction) -> float:
+    """The smallest eigenvalue of the symmetric matrix ``[[a, b], [b, d]]``, as a float (information:
+    a margin). Without overflow and without cancellation: the eigenvalue of larger magnitude on the
+    matrix scaled exactly by a power of two ``2^-k`` (entries of magnitude at most 2), the smaller
+    one as ``det / lambda_max`` when the trace is positive; beyond double precision ``+-inf``."""
+    a, b, d = Fraction(a), Fraction(b), Fraction(d)
+    big = max(abs(a), abs(b), abs(d))
+    if big == 0:
+        return 0.0
+    k = big.numerator.bit_length() - big.denominator.bit_length()
+    scale = Fraction(1, 2**k) if k >= 0 else Fraction(2**-k)
+    fa, fb, fd = float(a * scale), float(b * scale), float(d * scale)
+    half, radius = 0.5 * fa + 0.5 * fd, math.hypot(0.5 * fa - 0.5 * fd, fb)
+    if half <= 0:
+        return safe_float(Fraction(half - radius) / scale)
+    return safe_float((a * d - b * b) / (Fraction(half + radius) / scale))
 
 
 def check_bounds(doc: Any) -> None:

@@ -84,6 +84,7 @@ from .checking import (
     index_in,
     integer,
     json_equal,
+    min_eigenvalue,
     rate_lower_bound,
     safe_float,
     sqrt_bounds,
@@ -192,21 +193,9 @@ def is_positive_semidefinite(M: Matrix) -> bool:
 
 
 def _min_eig(M: Matrix) -> float:
-    """The smallest eigenvalue of a symmetric 2x2 matrix, as a float (information: a margin). Computed
-    without overflow and without cancellation: the eigenvalue of larger magnitude on the matrix
-    scaled exactly by a power of two ``2^-k`` (entries of magnitude at most 2), the smallest one as
-    ``det / lambda_max`` when the trace is positive; beyond double precision it is ``+-inf``."""
-    a, b, d = (Fraction(M[0][0]), Fraction(M[0][1]), Fraction(M[1][1]))
-    big = max(abs(a), abs(b), abs(d))
-    if big == 0:
-        return 0.0
-    k = big.numerator.bit_length() - big.denominator.bit_length()
-    scale = Fraction(1, 2**k) if k >= 0 else Fraction(2**-k)
-    fa, fb, fd = float(a * scale), float(b * scale), float(d * scale)
-    half, radius = 0.5 * fa + 0.5 * fd, math.hypot(0.5 * fa - 0.5 * fd, fb)
-    if half <= 0:
-        return safe_float(Fraction(half - radius) / scale)
-    return safe_float((a * d - b * b) / (Fraction(half + radius) / scale))
+    """The smallest eigenvalue of a symmetric 2x2 matrix, as a float (information: a margin;
+    :func:`proofs.checking.min_eigenvalue`: no overflow, no cancellation)."""
+    return min_eigenvalue(M[0][0], M[0][1], M[1][1])
 
 
 def contact_intervals(scenario: Scenario, box: EnvironmentBox) -> tuple[tuple[Fraction, Fraction],

@@ -62,7 +62,7 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import Collector, check_common_fields, differences, float_up, frac, json_equal, sqrt_bounds
+from .checking import Collector, check_common_fields, differences, float_up, frac, json_equal, safe_float, sqrt_bounds
 from .exact import check_band_rate
 from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description, contact_loss_conditions
 
@@ -194,12 +194,12 @@ def check_contact_loss(doc: Mapping[str, Any], scenario: Scenario, box: Environm
     if loss is None:
         return 0
     for name, holds, value in contact_loss_conditions(scenario, box):
-        out.condition("contact loss: " + name, "energy", holds, float(value),
+        out.condition("contact loss: " + name, "energy", holds, safe_float(value),
                       f"condition fails exactly: contact loss: {name} (value {_q(value)})")
     f = loss["factor_per_impact"]
     r2, hi = frac(f["r_squared"]), frac(f["r_upper"])
     out.condition("r_upper^2 >= r^2 (the stated factor bounds the proved one)", "factor", hi * hi >= r2,
-                  float(hi * hi - r2), "contact_loss.factor_per_impact: r_upper does not bound sqrt(r^2)")
+                  safe_float(hi * hi - r2), "contact_loss.factor_per_impact: r_upper does not bound sqrt(r^2)")
     out.condition("r_upper_float >= r_upper", "factor", Fraction(f["r_upper_float"]) >= hi, 0.0,
                   "contact_loss.factor_per_impact: its float is below the bound")
     return len(contact_loss_conditions(scenario, box)) + 2
@@ -229,7 +229,7 @@ def check_mass_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box:
         out.fail("conditions: not the exact conditions of this scenario and box")
     required = [c for c in conditions if not c["condition"].startswith("contact loss: ")]
     for c in required:
-        out.condition(c["condition"], "energy", bool(c["holds"]), float(frac(c["value"])),
+        out.condition(c["condition"], "energy", bool(c["holds"]), safe_float(frac(c["value"])),
                       f"condition fails exactly: {c['condition']} (value {c['value']})")
     rate, n = check_band_rate(doc, scenario, box, out)
     return rate, len(required) + n + check_contact_loss(doc, scenario, box, scope, out)

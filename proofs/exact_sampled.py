@@ -49,6 +49,8 @@ from .checking import (
     frac,
     integer,
     json_equal,
+    min_eigenvalue,
+    safe_float,
     sqrt_bounds,
 )
 
@@ -207,9 +209,7 @@ def _pd_margin(M: Interval) -> tuple[bool, float]:
     if C[0][1] != C[1][0]:
         raise Rejected("internal: an unsymmetric center")
     ok = a > 0 and a * d - b * b > 0
-    tr, det = float(a + d), float(a * d - b * b)
-    lam = 0.5 * (tr - math.sqrt(max(tr * tr - 4 * det, 0.0)))
-    return ok, lam
+    return ok, min_eigenvalue(a, b, d)  # information: never an overflow
 
 
 def _matrix(value: Any, what: str) -> list[list[Fraction]]:
@@ -295,7 +295,7 @@ def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, 
         ok, margin = _pd_margin((Cs, Rs))
         count += 1
         name = f"({PIECE_NAMES[p]},{PIECE_NAMES[s]})->({PIECE_NAMES[s]},{PIECE_NAMES[s2]})"
-        out.condition(f"{where}decrease {name}", "decrease", ok, margin / float(h),
+        out.condition(f"{where}decrease {name}", "decrease", ok, margin / safe_float(h),
                       f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {name}")
     return count
 
@@ -705,6 +705,6 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         M = _add(M, _scale(aea[(p, b)], -t2))
         ok, margin = _pd_margin(_sym_interval(M))
         count += 1
-        out.condition(f"decrease {a}->{b}", "decrease", ok, margin / float(h),
+        out.condition(f"decrease {a}->{b}", "decrease", ok, margin / safe_float(h),
                       f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
     return count

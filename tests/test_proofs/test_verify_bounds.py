@@ -339,3 +339,22 @@ def test_the_transitions_are_the_same_for_rays_scaled_by_positive_numbers() -> N
             theta = float(np.arctan2(image[1], image[0])) % (2 * np.pi)
             j = max(k for k in range(n) if angles[k] <= theta) if theta >= angles[0] else n - 1
             assert (piece, s * (n // 2) + j % (n // 2)) in base, (piece, j)
+
+
+def test_a_sampled_certificate_scaled_by_1e160_is_still_valid(sampled: dict) -> None:
+    """The sampled conditions are homogeneous in the pieces' P and the multipliers too."""
+    factor = 10**160
+    doc = copy.deepcopy(sampled)
+
+    def q(x: Fraction) -> str:
+        return f"{x.numerator}/{x.denominator}"
+
+    for piece in doc["pieces"]:
+        piece["P"] = [[q(Fraction(x) * factor) for x in row] for row in piece["P"]]
+        piece["t"] = q(Fraction(piece["t"]) * factor)
+    for tr in doc["transitions"]:
+        tr["t"] = [q(Fraction(x) * factor) for x in tr["t"]]
+    doc["P_float"] = [[[float(Fraction(x)) for x in row] for row in piece["P"]] for piece in doc["pieces"]]
+    check = verify_certificate(doc)
+    assert check.ok, check.failures
+    assert check.rate == verify_certificate(sampled).rate
