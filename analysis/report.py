@@ -161,14 +161,23 @@ def fig05_verdict(peaks: list[float], settling: list[float | None]) -> str:
     return "confirmed" if decreasing(peaks) and decreasing(times) else "contradicted"
 
 
-def fig06_verdict(peaks: list[float], settling: list[float | None], rates: list[float]) -> str:
-    """"Increasing m_max reduces the peaks but slows the convergence" (values in increasing m_max):
-    ``confirmed`` iff the first peaks strictly decrease and the convergence is slower by both measures the
-    report prints, the exact decay rate (strictly falling) and the 5% settling time (strictly growing;
-    ``None``: never settles); ``contradicted`` otherwise."""
+def fig06_verdict(peaks: list[float], settling: list[float | None],
+                  rates: list[tuple[float, float]]) -> str:
+    """"Increasing m_max reduces the peaks but slows the convergence" (values in increasing m_max).
+
+    ``rates`` are rigorous enclosures ``(lo, hi)`` of the exact decay rates
+    (:func:`proofs.rates.rate_enclosure`). ``confirmed`` iff the first peaks strictly decrease and the
+    convergence is slower by both measures the report prints: the exact decay rate strictly falling
+    (each enclosure wholly below the previous one) and the 5% settling time strictly growing (``None``:
+    never settles); ``contradicted`` iff the peaks do not decrease, or the settling times do not grow,
+    or an exact rate provably does not fall (an enclosure wholly at or above the previous one);
+    ``not_checkable`` when only overlapping enclosures leave the rate's trend undecided."""
     times = [math.inf if t is None else t for t in settling]
-    slower = decreasing(rates) and increasing(times)
-    return "confirmed" if decreasing(peaks) and slower else "contradicted"
+    falls = all(b[1] < a[0] for a, b in zip(rates, rates[1:], strict=False))
+    not_falling = any(b[0] >= a[1] for a, b in zip(rates, rates[1:], strict=False))
+    if not decreasing(peaks) or not increasing(times) or not_falling:
+        return "contradicted"
+    return "confirmed" if falls else "not_checkable"
 
 
 def fig16_verdict(velocities: list[float], times: list[float]) -> str:
@@ -363,9 +372,11 @@ def _force_studies(rep: Report) -> dict:
                             f"({trend(p5)}); 5% settling {ms(s5)} ({trend(s5)})", fig05_verdict(p5, s5)))
     p6, s6 = peaks("fig06"), settle("fig06")
     from hybrid import half_cycle_map
+    from proofs.rates import rate_enclosure
 
     maps = [half_cycle_map(10.0, m, 1.0e5, 20.0) for m in (10.0, 20.0, 50.0)]
-    rates = [m.rate for m in maps]
+    rates = [m.rate for m in maps]  # printed; the verdict reads their rigorous enclosures
+    enclosures = [rate_enclosure(10.0, m, 1.0e5, 20.0) for m in (10.0, 20.0, 50.0)]
     rep.claims.append(Claim("Increasing m_max reduces the peaks but slows the convergence", "Fig. 6",
                             "peaks reduced, slower convergence",
                             f"first peak {p6[0]:.0f} / {p6[1]:.0f} / {p6[2]:.0f} N for m_max 10 / 20 / 50 "
@@ -373,7 +384,7 @@ def _force_studies(rep: Report) -> dict:
                             + " / ".join(f"{r:.2f}" for r in rates) + f" 1/s; the 5% settling time {trend(s6)}, "
                             + ms(s6) + f"; the half period {trend([m.period for m in maps])}, "
                             + " / ".join(f"{m.period * 1e3:.1f}" for m in maps) + " ms",
-                            fig06_verdict(p6, s6, rates)))
+                            fig06_verdict(p6, s6, [(e.lo, e.hi) for e in enclosures])))
     p9 = peaks("fig09")
     rep.claims.append(Claim("ff_max has no influence on the first peak", "Fig. 9",
                             "not activated until after the first peak",

@@ -78,13 +78,22 @@ def test_fig05_verdict_needs_both_peaks_and_settling() -> None:
 
 
 def test_fig06_verdict_reads_peaks_rates_and_settling() -> None:
-    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], [16.0, 9.8, 1.0]) == "confirmed"
-    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.5, 0.3, 0.2], [1.0, 9.8, 16.0]) == "contradicted"
-    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.5, 0.3, 0.2], [16.0, 9.8, 1.0]) == "contradicted"
-    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], [1.0, 9.8, 16.0]) == "contradicted"
-    assert R.fig06_verdict([1969.0, 2000.0, 1437.0], [0.2, 0.3, 0.5], [16.0, 9.8, 1.0]) == "contradicted"
-    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, None], [16.0, 9.8, 1.0]) == "confirmed"
+    def iv(*rates: float) -> list[tuple[float, float]]:  # tight enclosures of the given rates
+        return [(r * (1 - 1e-15), r * (1 + 1e-15)) for r in rates]
 
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], iv(16.0, 9.8, 1.0)) == "confirmed"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.5, 0.3, 0.2], iv(1.0, 9.8, 16.0)) == "contradicted"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.5, 0.3, 0.2], iv(16.0, 9.8, 1.0)) == "contradicted"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], iv(1.0, 9.8, 16.0)) == "contradicted"
+    assert R.fig06_verdict([1969.0, 2000.0, 1437.0], [0.2, 0.3, 0.5], iv(16.0, 9.8, 1.0)) == "contradicted"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, None], iv(16.0, 9.8, 1.0)) == "confirmed"
+    # the rate's trend decided by the enclosures, not by their floats: overlapping enclosures of a falling
+    # pair of floats leave it undecided (so do two enclosures of one rate); a rate provably rising contradicts
+    overlapping = [(15.0, 17.0), (9.0, 15.5), (0.9, 1.1)]
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], overlapping) == "not_checkable"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], iv(16.0, 16.0, 1.0)) == "not_checkable"
+    assert R.fig06_verdict([1969.0, 1688.0, 1437.0], [0.2, 0.3, 0.5], [(15.0, 17.0), (17.0, 18.0), (0.9, 1.1)]) \
+        == "contradicted"
 
 def test_fig16_verdict_checks_the_velocity_and_refuses_a_non_monotone_time() -> None:
     assert R.fig16_verdict([0.1, 0.07, 0.04, 0.03], [4.0, 3.0, 2.0, 1.0]) == "confirmed"
