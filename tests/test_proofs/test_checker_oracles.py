@@ -1,0 +1,197 @@
+"""Analytic oracles for the exact checkers' building blocks (P12 section 3): each test kills a mutant
+that the rest of the non-slow suite let survive (``tests/test_mutants.py`` applies them).
+
+- the interval enclosure of ``exp(X)`` (:func:`proofs.exact_sampled.expm_enclosure`) must contain
+  the exact exponential of matrices whose exponential is known in closed form (rotation, diagonal,
+  Jordan block), evaluated by mpmath at 300 bits, at every Taylor degree (at a low degree the
+  truncation term, not the grid's rounding, is what the radius has to cover);
+- the one-sample maps (:func:`proofs.exact_sampled.enclosed_maps`) must contain the exact maps,
+  built independently from mpmath's matrix exponential of the augmented ZOH matrix of eq. (15);
+- the sectors' modes (:func:`proofs.exact_sampled.sector_mode`) are law (39): ``m_max`` where
+  ``v a > 0``, decided at each sector's middle ray, at every sector count;
+- a sampled certificate with one required transition deleted is rejected by the transition check
+  itself, also when ``exact_check`` is null (which claims nothing, so no count gives it away).
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import json
+import math
+from fractions import Fraction
+
+import mpmath
+import pytest
+
+from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
+from proofs import exact_sampled
+from proofs.exact_sampled import enclosed_maps, expm_enclosure, scale_of, sector_mode
+from proofs.verify import verify_certificate
+
+PREC = 300  # bits of the oracle: far below the enclosures' grid 2^-110
+
+
+def _mp(q: Fraction) -> mpmath.mpf:
+    return mpmath.mpf(q.numerator) / q.denominator
+
+
+def _assert_encloses(enc, exact) -> None:
+    """``|center - exact| <= radius`` entrywise, evaluated at :data:`PREC` bits."""
+    C, R = enc
+    for i, row in enumerate(exact):
+        for j, e in enumerate(row):
+            err = abs(_mp(C[i][j]) - e)
+            assert err <= _mp(R[i][j]), (i, j, float(err), float(R[i][j]))
+
+
+def _rotation(theta: Fraction):
+    """``X = [[0, t], [-t, 0]]``, ``exp(X) = [[cos t, sin t], [-sin t, cos t]]``."""
+    t = _mp(theta)
+    return [[Fraction(0), theta], [-theta, Fraction(0)]], [[mpmath.cos(t), mpmath.sin(t)],
+                                                           [-mpmath.sin(t), mpmath.cos(t)]]
+
+
+def _diagonal(a: Fraction, b: Fraction):
+    return [[a, Fraction(0)], [Fraction(0), b]], [[mpmath.exp(_mp(a)), 0], [0, mpmath.exp(_mp(b))]]
+
+
+def _jordan(a: Fraction):
+    """``X = [[a, 1], [0, a]]``, ``exp(X) = e^a [[1, 1], [0, 1]]``."""
+    e = mpmath.exp(_mp(a))
+    return [[a, Fraction(1)], [Fraction(0), a]], [[e, e], [0, e]]
+
+
+CLOSED_FORMS = {
+    "rotation 1": lambda: _rotation(Fraction(1)),
+    "rotation 3/2": lambda: _rotation(Fraction(3, 2)),
+    "rotation 20 (6 squarings)": lambda: _rotation(Fraction(20)),
+    "diagonal (1/2, -1/3)": lambda: _diagonal(Fraction(1, 2), Fraction(-1, 3)),
+    "diagonal (1/2, 1/2), no squaring": lambda: _diagonal(Fraction(1, 2), Fraction(1, 2)),
+    "jordan -2": lambda: _jordan(Fraction(-2)),
+    "jordan 3/7": lambda: _jordan(Fraction(3, 7)),
+}
+
+
+@pytest.mark.parametrize("degree", [2, 3, 5, 8, None])
+@pytest.mark.parametrize("name", sorted(CLOSED_FORMS))
+def test_the_interval_exponential_contains_the_closed_form_at_every_taylor_degree(monkeypatch, name, degree) -> None:
+    """At degree 2 the Taylor tail of ``exp(1/2)`` is 0.0237, above the leading term 0.0208 of the
+    remainder bound and far above the grid (2^-110): only the full remainder bound
+    ``||Y||^(N+1)/(N+1)! / (1 - ||Y||/(N+2))`` covers it."""
+    if degree is not None:
+        monkeypatch.setattr(exact_sampled, "TAYLOR_DEGREE", degree)
+    with mpmath.workprec(PREC):
+        X, exact = CLOSED_FORMS[name]()
+        _assert_encloses(expm_enclosure(X), exact)
+
+
+@pytest.mark.parametrize("name", sorted(CLOSED_FORMS))
+def test_the_interval_exponential_is_tight_at_the_default_degree(name) -> None:
+    """Not a trivial enclosure: at degree 26 the radius is within rounding of the grid."""
+    C, R = expm_enclosure(CLOSED_FORMS[name]()[0])
+    scale = max(abs(float(c)) for row in C for c in row)
+    assert max(float(r) for row in R for r in row) < 1e-25 * max(scale, 1.0)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_interval_product_contains_every_product_of_members(seed: int) -> None:
+    """Interval matrices with wide radii (so that no rounding grid hides a missing term): every
+    product of corner members lies in the interval product."""
+    import itertools
+    import random
+
+    rng = random.Random(seed)
+
+    def draw():
+        return ([[Fraction(rng.randint(-9, 9), rng.randint(1, 4)) for _ in range(2)] for _ in range(2)],
+                [[Fraction(rng.randint(0, 9), rng.randint(1, 4)) for _ in range(2)] for _ in range(2)])
+
+    a, b = draw(), draw()
+    C, R = exact_sampled._mul(a, b)
+    signs = list(itertools.product((-1, 1), repeat=4))
+    for sa in signs:
+        A = [[a[0][i][j] + sa[2 * i + j] * a[1][i][j] for j in range(2)] for i in range(2)]
+        for sb in signs:
+            B = [[b[0][i][j] + sb[2 * i + j] * b[1][i][j] for j in range(2)] for i in range(2)]
+            for i in range(2):
+                for j in range(2):
+                    assert abs(A[i][0] * B[0][j] + A[i][1] * B[1][j] - C[i][j]) <= R[i][j]
+
+
+def _sampled(robot_mass: float, rate: float) -> Scenario:
+    """The paper's set (M_d in [10, 20] kg by law (39), K_e = 1e5, B_e = 10, B_d = 10, ff = 1000)."""
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                    1.0, sampling=Sampling(rate, robot_mass))
+
+
+def _exact_maps(scenario: Scenario):
+    """The scaled one-sample maps ``S A_M S^-1`` (``M`` = m_max, m_min), ``S = diag(w_K, 1)``, from
+    mpmath's exponential of the ZOH matrix of eq. (15) and the force law (12), (14): ``F = K_e y + B_e v
+    - m_r a_cmd``, ``a_cmd = (ff - K_d (y - y*) - B_d v - F)/M`` with ``y, v`` deviations,
+    i.e. the input ``u = F - F* = L x`` of ``m_r y'' = -K_e y - B_e y' + u``."""
+    env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
+    ke, be, mr, kd, bd = (mpmath.mpf(x) for x in (env.stiffness, env.damping, smp.robot_mass,
+                                                   imp.stiffness, imp.damping))
+    h = 1 / mpmath.mpf(smp.rate)
+    E = mpmath.expm(mpmath.matrix([[0, h, 0], [-ke / mr * h, -be / mr * h, h / mr], [0, 0, 0]]))
+    w = _mp(Fraction(scale_of(scenario)))
+    out = []
+    for M in (mpmath.mpf(20.0), mpmath.mpf(10.0)):
+        L = (ke - mr * (ke + kd) / M, be - mr * (be + bd) / M)
+        A = [[E[i, j] + E[i, 2] * L[j] for j in range(2)] for i in range(2)]
+        out.append([[A[0][0], A[0][1] * w], [A[1][0] / w, A[1][1]]])
+    return out
+
+
+@pytest.mark.parametrize("robot_mass, rate", [(20.0, 1.0e3), (20.0, 1.0e4), (50.0, 300.0)])
+def test_the_enclosed_one_sample_maps_contain_the_exact_maps(robot_mass, rate) -> None:
+    scenario = _sampled(robot_mass, rate)
+    with mpmath.workprec(PREC):
+        exact = _exact_maps(scenario)
+        As, _, h, _ = enclosed_maps(scenario)
+        assert h == Fraction(1) / Fraction(rate)
+        for enc, ex in zip(As, exact, strict=True):
+            _assert_encloses(enc, ex)
+
+
+@pytest.mark.parametrize("n", [4, 8, 12, 16, 32, 128])
+def test_the_sector_modes_are_law_39_at_the_middle_ray(n: int) -> None:
+    """Sector ``k`` of ``n`` equal sectors spans the angles ``[k, k+1] 2 pi / n`` of the measured plane
+    ``(v, a)``; its middle ray has ``v a > 0`` (m_max, index 0) or ``< 0`` (m_min, index 1)."""
+    for k in range(n):
+        mid = (k + 0.5) * 2 * math.pi / n
+        va = math.cos(mid) * math.sin(mid)
+        assert va != 0
+        assert sector_mode(n, k) == (0 if va > 0 else 1), (n, k)
+
+
+@functools.cache
+def _sampled_document() -> str:
+    from proofs.certify import certify
+
+    cert = certify(_sampled(20.0, 1.0e4))
+    assert cert.status == "certified", cert.summary
+    return json.dumps(cert.document)
+
+
+@pytest.fixture
+def sampled_doc() -> dict:
+    return json.loads(_sampled_document())
+
+
+def test_the_honest_sampled_document_verifies_with_exact_check_null(sampled_doc: dict) -> None:
+    """The premise of the next test: ``exact_check: null`` alone is no failure."""
+    assert verify_certificate({**sampled_doc, "exact_check": None}).ok
+
+
+@pytest.mark.parametrize("which", [0, "middle", -1])
+def test_a_deleted_required_transition_is_named_even_with_exact_check_null(sampled_doc: dict, which) -> None:
+    forged = copy.deepcopy(sampled_doc)
+    k = len(forged["transitions"]) // 2 if which == "middle" else which
+    gone = forged["transitions"].pop(k)
+    forged["exact_check"] = None
+    check = verify_certificate(forged)
+    assert not check.ok
+    assert any("transitions:" in f and "are not listed" in f for f in check.failures), check.failures
+    assert check.checked == len(sampled_doc["pieces"]) + len(forged["transitions"]), (gone, check.checked)
