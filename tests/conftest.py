@@ -28,6 +28,39 @@ def pytest_configure(config: pytest.Config) -> None:
         from hybrid.warmup import warm_up
 
         warm_up()
+    if os.environ.get("IMPSWITCH_MUTATION_RUN") == "1":
+        _memoize_certify()
+
+
+def _memoize_certify() -> None:
+    """Mutation runs only (``IMPSWITCH_MUTATION_RUN=1``, docs/reliability.md "Mutation testing"):
+    ``proofs.certify.certify`` returns a deep copy of its first result for the same arguments. mutmut
+    forks every mutant's test run from the process that ran the unmutated suite, so the mutants'
+    runs re-check the *honest* documents of that run instead of solving the SDPs again (seconds per
+    document and per mutant); a mutant of the checkers is then judged on what it must accept or
+    reject. Off in every other run."""
+    import copy
+    import importlib
+
+    import proofs
+
+    module = importlib.import_module("proofs.certify")  # not proofs.certify: the package exports the function
+
+    original = module.certify
+    if getattr(original, "memoized", False):
+        return
+    memo: dict[str, object] = {}
+
+    def certify(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        key = repr((args, sorted(kwargs.items())))
+        if key not in memo:
+            memo[key] = original(*args, **kwargs)
+        return copy.deepcopy(memo[key])
+
+    certify.memoized = True  # type: ignore[attr-defined]
+    module.certify = certify
+    if callable(proofs.__dict__.get("certify")):  # the package's lazy export, once resolved
+        proofs.certify = certify
 
 
 def edited(base: dict, path: str, value: object) -> dict:

@@ -195,3 +195,59 @@ def test_a_deleted_required_transition_is_named_even_with_exact_check_null(sampl
     assert not check.ok
     assert any("transitions:" in f and "are not listed" in f for f in check.failures), check.failures
     assert check.checked == len(sampled_doc["pieces"]) + len(forged["transitions"]), (gone, check.checked)
+
+
+def _mid_va(r1, r2) -> float:
+    """``v a`` on the middle ray of the sector ``(r1, r2)``: > 0 is m_max's quadrant (law 39)."""
+    return float((r1[0] + r2[0]) * (r1[1] + r2[1]))
+
+
+def _observed_transitions(doc: dict, scenario: Scenario, x0, samples: int) -> list[tuple[set[int], set[int]]]:
+    """Consecutive pieces along the float one-sample maps of :func:`hybrid.sampled.contact_step`
+    (independent of the checker's enclosures): the piece of sample ``k`` is (``M_(k-1)``, the sector
+    of ``u_k = (v_k, a_k / w_K)`` whose mode is ``M_k``, law (39)); each as the set of candidate
+    pieces (two where ``u_k`` lies within rounding of a ray)."""
+    import numpy as np
+
+    from hybrid.sampled import contact_step
+
+    n, half, w = doc["sectors"], doc["sectors"] // 2, doc["w_K"]
+    rays = [np.array([float(Fraction(a)), float(Fraction(b))]) for a, b in doc["rays"]]
+    rays = rays + [-r for r in rays]
+    maps = {m: contact_step(scenario, m, scenario.sampling.rate) for m in (20.0, 10.0)}
+    index = {20.0: 0, 10.0: 1}
+    x, prev, pieces = np.asarray(x0, dtype=float), 10.0, []
+    for _ in range(samples):
+        A, c = maps[prev]
+        xn = A @ x
+        u = np.array([xn[1], (c @ x) / w])
+        M = 20.0 if u[0] * u[1] > 0 else 10.0 if u[0] * u[1] < 0 else prev
+        tol = 1e-12 * float(np.linalg.norm(u))
+        sectors = {j % half for j in range(n) if rays[j][0] * u[1] - rays[j][1] * u[0] >= -tol
+                   and u[0] * rays[(j + 1) % n][1] - u[1] * rays[(j + 1) % n][0] >= -tol
+                   and (0 if _mid_va(rays[j], rays[(j + 1) % n]) > 0 else 1) == index[M]}
+        assert sectors, u
+        pieces.append({index[prev] * half + s for s in sectors})
+        x, prev = xn, M
+    return list(zip(pieces[:-1], pieces[1:], strict=True))
+
+
+def test_every_transition_of_the_simulated_loop_is_required(sampled_doc: dict) -> None:
+    """:func:`proofs.exact_sampled.required_transitions` over-approximates what the loop does: every
+    pair of consecutive pieces along 8 runs of the exact float maps is in the set it requires (a
+    transition it forgot would be a decrease condition nobody checks)."""
+    import numpy as np
+
+    from proofs.exact_sampled import h_rows, parse_rays, required_transitions
+
+    scenario = _sampled(20.0, 1.0e4)
+    n, rays = parse_rays(sampled_doc)
+    As, _, _, Cs = enclosed_maps(scenario)
+    need = required_transitions(n, rays, As, h_rows(As, Cs))
+    rng = np.random.default_rng(7)
+    seen = set()
+    for _ in range(8):
+        for before, after in _observed_transitions(sampled_doc, scenario, rng.normal(size=2) * [1e-3, 0.1], 400):
+            assert any((a, b) in need for a in before for b in after), (before, after)
+            seen |= {(a, b) for a in before for b in after if (a, b) in need}
+    assert len(seen) > n // 2, (len(seen), n)  # the runs visit many transitions, not a few
