@@ -4,6 +4,10 @@ Run from the repository root after ``mutmut run`` (it reads mutmut's results in 
 
     python tests/mutants/score.py              # the table
     python tests/mutants/score.py --survivors  # and the name of every surviving mutant
+    mutmut run $(python tests/mutants/score.py --sample 7)  # every 7th mutant of each module, by name
+
+``--sample K`` prints the names of a reproducible sample (every ``K``-th mutant of each module in
+sorted order, starting at the first) instead of the table; ``--only-sample K`` scores that sample.
 
 ``killed`` counts mutmut's "killed" (a test failed) and "caught by type check"; ``timeout`` is a
 mutant whose tests ran past mutmut's limit (an infinite loop: counted as killed in the score, as
@@ -37,10 +41,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mutants-dir", type=Path, default=Path("mutants"))
     parser.add_argument("--survivors", action="store_true", help="list the surviving mutants")
+    parser.add_argument("--sample", type=int, metavar="K", help="print the names of every K-th mutant")
+    parser.add_argument("--only-sample", type=int, metavar="K", help="score the sample of every K-th mutant")
     args = parser.parse_args()
     table = results(args.mutants_dir)
     if not table:
         raise SystemExit(f"no mutmut results under {args.mutants_dir}/: run 'mutmut run' first")
+    k = args.sample or args.only_sample
+    if k:
+        table = {module: {name: statuses[name] for name in sorted(statuses)[::k]} for module, statuses in table.items()}
+    if args.sample:
+        print("\n".join(name for statuses in table.values() for name in statuses))
+        return
     print("| module | mutants | " + " | ".join(COLUMNS) + " | score (killed + timeout) / run |")
     print("| --- " * (len(COLUMNS) + 3) + "|")
     total: Counter[str] = Counter()

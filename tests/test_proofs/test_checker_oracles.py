@@ -16,6 +16,7 @@ that the rest of the non-slow suite let survive (``tests/test_mutants.py`` appli
 from __future__ import annotations
 
 import copy
+import dataclasses
 import functools
 import json
 import math
@@ -251,3 +252,85 @@ def test_every_transition_of_the_simulated_loop_is_required(sampled_doc: dict) -
             assert any((a, b) in need for a in before for b in after), (before, after)
             seen |= {(a, b) for a in before for b in after if (a, b) in need}
     assert len(seen) > n // 2, (len(seen), n)  # the runs visit many transitions, not a few
+
+
+# -- the exact tests the conditions rest on --------------------------------------------------------
+def _is_pd(M) -> bool:
+    """Leading minors of an exact symmetric 2x2 matrix."""
+    return M[0][0] > 0 and M[0][0] * M[1][1] - M[0][1] * M[1][0] > 0
+
+
+@pytest.mark.parametrize("C, R, expected", [
+    ([[1, 0], [0, 1]], [[0, 0], [0, 0]], True),
+    ([[1, 0], [0, 1]], [[2, 0], [0, 0]], False),  # the member diag(-1, 1)
+    ([[1, 0], [0, 10]], [[2, 0], [0, 0]], False),  # the member diag(-1, 10)
+    ([[10, 0], [0, 1]], [[0, 0], [0, 2]], False),  # the member diag(10, -1)
+    ([[1, 0], [0, 1]], [[0, 1], [1, 0]], False),  # the member [[1, 1], [1, 1]] is singular
+    ([[1, Fraction(11, 10)], [Fraction(11, 10), 1]], [[0, 0], [0, 0]], False),  # det = -21/100
+    ([[1, Fraction(9, 10)], [Fraction(9, 10), 1]], [[0, 0], [0, 0]], True),
+])
+def test_the_interval_positivity_test_at_known_matrices(C, R, expected) -> None:
+    M = ([[Fraction(x) for x in row] for row in C], [[Fraction(x) for x in row] for row in R])
+    assert exact_sampled._pd_margin(M)[0] is expected
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_interval_positivity_test_accepts_only_if_every_member_is_positive_definite(seed: int) -> None:
+    """Soundness against the corners: a symmetric interval matrix accepted by the test has every
+    corner member positive definite (the corners of (a, b, d) include the worst of each minor)."""
+    import itertools
+    import random
+
+    rng = random.Random(seed)
+    accepted = 0
+    for _ in range(50):
+        a, d = (Fraction(rng.randint(1, 40), 4) for _ in range(2))
+        b = Fraction(rng.randint(-40, 40), 8)
+        ra, rb, rd = (Fraction(rng.randint(0, 8), 8) for _ in range(3))
+        ok, _ = exact_sampled._pd_margin(([[a, b], [b, d]], [[ra, rb], [rb, rd]]))
+        corners = [[[a + s0 * ra, b + s1 * rb], [b + s1 * rb, d + s2 * rd]]
+                   for s0, s1, s2 in itertools.product((-1, 1), repeat=3)]
+        if ok:
+            accepted += 1
+            assert all(_is_pd(m) for m in corners), (a, b, d, ra, rb, rd)
+    assert accepted > 0
+
+
+def test_the_common_quadratic_test_at_known_matrices() -> None:
+    """``P > 0`` and ``A^T P + P A < 0``: decided exactly; each failing part alone gives False."""
+    from proofs.exact import is_common_quadratic
+
+    eye = [[Fraction(1), Fraction(0)], [Fraction(0), Fraction(1)]]
+    hurwitz = [[Fraction(-1), Fraction(1)], [Fraction(-1), Fraction(-1)]]  # A^T + A = -2 I
+    lossless = [[Fraction(0), Fraction(1)], [Fraction(-1), Fraction(0)]]  # A^T + A = 0
+    assert is_common_quadratic(eye, [hurwitz])
+    assert not is_common_quadratic([[Fraction(-1), Fraction(0)], [Fraction(0), Fraction(1)]], [hurwitz])
+    assert not is_common_quadratic(eye, [hurwitz, lossless])
+    assert not is_common_quadratic(eye, [lossless, hurwitz])
+
+
+def test_a_sampled_certificate_covers_only_the_same_noise_sigma(sampled_doc: dict) -> None:
+    """The noise bound is for |n_k| <= 3 sigma: a scenario with another sigma is not covered, one
+    that differs only in the seed is."""
+    from hybrid import AccelerometerNoise
+    from proofs.checking import Collector
+    from proofs.exact_sampled import covers_sampled
+    from proofs.scope import point_box
+
+    base = _sampled(20.0, 1.0e4)
+    box = point_box(base)
+    noisy = dataclasses.replace(base, noise=AccelerometerNoise("z", 1.0e4, 1))
+    for other, covered in [(AccelerometerNoise("z", 1.0e4, 7), True), (AccelerometerNoise("z", 2.0e4, 1), False),
+                           (AccelerometerNoise("z", 1.0e4, 1, density=1.0e3), False), (None, False)]:
+        out = Collector()
+        covers_sampled(sampled_doc, noisy, box, dataclasses.replace(base, noise=other), box, out)
+        assert (not out.failures) is covered, (other, out.failures)
+
+
+def test_parse_document_reads_an_honest_document_and_names_invalid_json(sampled_doc: dict) -> None:
+    from proofs.checking import CertificateFormatError, parse_document
+
+    text = json.dumps(sampled_doc)
+    assert parse_document(text) == json.loads(text)
+    with pytest.raises(CertificateFormatError, match=r"invalid JSON \(line 1: "):
+        parse_document('{"kind": ')
