@@ -334,3 +334,25 @@ def test_parse_document_reads_an_honest_document_and_names_invalid_json(sampled_
     assert parse_document(text) == json.loads(text)
     with pytest.raises(CertificateFormatError, match=r"invalid JSON \(line 1: "):
         parse_document('{"kind": ')
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_interval_determinant_and_symmetric_part_contain_every_member(seed: int) -> None:
+    """Wide intervals (no grid): ``det`` and ``(M + M^T)/2`` of every corner member lie in the
+    enclosures :func:`proofs.exact_sampled._det` and ``_sym_interval`` give (the orientation of the
+    image cones and every positivity test rest on them)."""
+    import itertools
+    import random
+
+    rng = random.Random(seed)
+    for _ in range(20):
+        C = [[Fraction(rng.randint(-9, 9), rng.randint(1, 3)) for _ in range(2)] for _ in range(2)]
+        R = [[Fraction(rng.randint(0, 9), rng.randint(1, 3)) for _ in range(2)] for _ in range(2)]
+        (dc, dr) = exact_sampled._det((C, R))
+        Sc, Sr = exact_sampled._sym_interval((C, R))
+        for s in itertools.product((-1, 1), repeat=4):
+            M = [[C[i][j] + s[2 * i + j] * R[i][j] for j in range(2)] for i in range(2)]
+            assert abs(M[0][0] * M[1][1] - M[0][1] * M[1][0] - dc) <= dr
+            for i in range(2):
+                for j in range(2):
+                    assert abs((M[i][j] + M[j][i]) / 2 - Sc[i][j]) <= Sr[i][j]
