@@ -356,3 +356,23 @@ def test_the_interval_determinant_and_symmetric_part_contain_every_member(seed: 
             for i in range(2):
                 for j in range(2):
                     assert abs((M[i][j] + M[j][i]) / 2 - Sc[i][j]) <= Sr[i][j]
+
+
+def test_the_small_helpers_of_the_sampled_checker_at_their_boundaries() -> None:
+    """``_excludes_zero`` (the sign of every member, 0 if it may vanish), ``_nonneg`` (a multiplier
+    >= 0, zero and fractions below 1 included) and ``parse_rays`` at the smallest layout (N = 4:
+    the two axes and their negatives)."""
+    from proofs.checking import Rejected
+    from proofs.exact_sampled import _excludes_zero, _nonneg, parse_rays
+
+    F = Fraction
+    assert [_excludes_zero((F(c), F(r))) for c, r in [(3, 1), (-3, 1), (1, 3), (-1, 3), (1, 1), (0, 0)]] == \
+        [1, -1, 0, 0, 0, 0]
+    assert _nonneg("0", "t") == 0 and _nonneg("1/2", "t") == F(1, 2) and _nonneg(3, "t") == 3
+    with pytest.raises(Rejected, match="t: expected a multiplier >= 0"):
+        _nonneg("-1/1000", "t")
+    n, rays = parse_rays({"sectors": 4, "rays": [["1", "0"], ["0", "1"]]})
+    assert n == 4 and rays == [(1, 0), (0, 1), (-1, 0), (0, -1)]
+    for bad in (0, 2, 6, True, "4"):
+        with pytest.raises(Rejected, match="sectors: expected a multiple of 4"):
+            parse_rays({"sectors": bad, "rays": []})
