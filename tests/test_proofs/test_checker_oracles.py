@@ -376,3 +376,28 @@ def test_the_small_helpers_of_the_sampled_checker_at_their_boundaries() -> None:
     for bad in (0, 2, 6, True, "4"):
         with pytest.raises(Rejected, match="sectors: expected a multiple of 4"):
             parse_rays({"sectors": bad, "rays": []})
+
+
+@pytest.mark.parametrize("change, failing", [
+    ({}, set()),
+    ({"box_stiffness": (0.0, 1.0e5)}, {"K_e > 0"}),  # no spring at the soft end of the box
+    ({"ff": (1000.0, 1000.0), "B_d": 0.0}, {"ff_max - ff_min > 0 or B_d > 0"}),  # no dissipation in free flight
+    ({"ff": (1000.0, 1000.0)}, set()),  # B_d = 10 dissipates
+    ({"K_d": 5.0}, {"K_d = 0"}),
+    ({"ff": (1000.0, 3000.0), "masses": (20.0, 20.0)}, set()),
+    ({"ff": (1500.0, 1500.0), "masses": (20.0, 20.0)}, {"r^2"}),  # r^2 = 1: no geometric decrease
+])
+def test_the_contact_loss_preconditions_fail_exactly_where_their_statement_does(change, failing) -> None:
+    """Each precondition of :func:`proofs.scope.contact_loss_conditions` against its own statement,
+    one broken at a time (values at the ends of the box, not inside)."""
+    from hybrid import EnvironmentBox, FeedforwardSwitching
+    from proofs.scope import contact_loss_conditions
+
+    K_d = change.get("K_d", 0.0)
+    ff = change.get("ff", (1000.0, 1200.0))
+    scenario = Scenario(Impedance(10.0, change.get("B_d", 10.0), K_d, ff[0]), Environment(1.0e5, 10.0, 0.0),
+                        (MassSwitching(*change.get("masses", (10.0, 20.0))),
+                         FeedforwardSwitching(*ff)), 1.0)
+    box = EnvironmentBox(change.get("box_stiffness", (1.0e4, 1.0e5)), (0.0, 10.0))
+    got = {name.split(" (")[0] for name, holds, _ in contact_loss_conditions(scenario, box) if not holds}
+    assert {g for g in got if any(g.startswith(f) for f in failing)} == got and len(got) == len(failing), got
