@@ -401,3 +401,25 @@ def test_the_contact_loss_preconditions_fail_exactly_where_their_statement_does(
     box = EnvironmentBox(change.get("box_stiffness", (1.0e4, 1.0e5)), (0.0, 10.0))
     got = {name.split(" (")[0] for name, holds, _ in contact_loss_conditions(scenario, box) if not holds}
     assert {g for g in got if any(g.startswith(f) for f in failing)} == got and len(got) == len(failing), got
+
+
+def test_index_in_accepts_exactly_the_indices_0_to_n_minus_1() -> None:
+    from proofs.checking import index_in
+
+    assert [index_in(k, 4) for k in range(4)] == [0, 1, 2, 3]
+    for bad in (4, -1, 5, True, False, 1.0, "1", None):
+        with pytest.raises(TypeError, match=r"expected a sector index 0\.\.3"):
+            index_in(bad, 4)
+
+
+def test_the_exact_positive_definite_test_at_known_matrices() -> None:
+    """Leading minors of :func:`proofs.exact.is_positive_definite` against matrices whose
+    eigenvalues are known: ``[[1, b], [b, 1]]`` has ``1 +- b``."""
+    from proofs.exact import is_positive_definite, is_positive_semidefinite
+
+    F = Fraction
+    for b, pd in [(F(9, 10), True), (F(-9, 10), True), (F(11, 10), False), (F(-11, 10), False), (F(1), False)]:
+        assert is_positive_definite([[F(1), b], [b, F(1)]]) is pd, b
+    assert is_positive_semidefinite([[F(1), F(1)], [F(1), F(1)]])
+    assert not is_positive_definite([[F(-1), F(0)], [F(0), F(-1)]])
+    assert not is_positive_definite([[F(1), F(1, 2)], [F(0), F(1)]])  # not symmetric
