@@ -332,12 +332,27 @@ class Collector:
             self.failures.append(failure)
 
 
-def differences(fields: list[tuple[str, Any, Any]], out: Collector) -> bool:
-    """Record ``SCENARIO: NAME: the certificate's A, SCENARIO's B`` for every ``(NAME, A, B)`` that
-    differs (every one, not only the first); whether none does."""
-    differ = [(name, a, b) for name, a, b in fields if a != b]
-    for name, a, b in differ:
-        out.fail(f"SCENARIO: {name}: the certificate's {a}, SCENARIO's {b}")
+def _shown(value: Any, unit: str) -> str:
+    """``value`` with its unit for a message: ``none`` for ``None``, a float in its shortest spelling
+    that reads back to it (``:g`` when that is exact, else ``repr``)."""
+    if value is None:
+        return "none"
+    if isinstance(value, float):
+        text = f"{value:g}" if float(f"{value:g}") == value else repr(value)
+    else:
+        text = str(value)
+    return f"{text} {unit}".rstrip()
+
+
+def differences(fields: list[tuple[str, Any, Any, str]], out: Collector) -> bool:
+    """Record ``SCENARIO: NAME: the certificate's A, SCENARIO's B`` for every ``(NAME, A, B, UNIT)``
+    whose values differ (every one, not only the first); whether none does.
+
+    The values are compared exactly (``A != B``, floats by value, never by their printed text); the
+    message shows each with enough digits to tell them apart."""
+    differ = [(name, a, b, unit) for name, a, b, unit in fields if a != b]
+    for name, a, b, unit in differ:
+        out.fail(f"SCENARIO: {name}: the certificate's {_shown(a, unit)}, SCENARIO's {_shown(b, unit)}")
     return not differ
 
 

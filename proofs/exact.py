@@ -712,7 +712,7 @@ def covers_piecewise_quadratic(doc: Mapping[str, Any], doc_scenario: Scenario, d
     """Does the certificate of ``doc_scenario`` cover ``scenario`` over ``box`` (already in scope for
     the same kind)? The same masses and a zeta range inside the certificate's. Its rate if so."""
     (m_a, M_a), (m_b, M_b) = masses(doc_scenario), masses(scenario)
-    same = differences([("m_min", f"{m_a:g} kg", f"{m_b:g} kg"), ("m_max", f"{M_a:g} kg", f"{M_b:g} kg")], out)
+    same = differences([("m_min", m_a, m_b, "kg"), ("m_max", M_a, M_b, "kg")], out)
     rate = covers_pwq_function(doc, scenario, box, out)
     return rate if same else None
 

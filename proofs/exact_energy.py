@@ -358,12 +358,10 @@ def covers_mass_feedforward_band(doc: Mapping[str, Any], doc_scenario: Scenario,
     assert ff_a is not None and ff_b is not None
     (m_a, M_a), (m_b, M_b) = masses(doc_scenario), masses(scenario)
     imp, doc_imp = scenario.impedance, doc_scenario.impedance
-    differences([("m_min", f"{m_a:g} kg", f"{m_b:g} kg"), ("m_max", f"{M_a:g} kg", f"{M_b:g} kg"),
-                 ("ff_min", f"{ff_a.ff_min:g} N", f"{ff_b.ff_min:g} N"),
-                 ("ff_max", f"{ff_a.ff_max:g} N", f"{ff_b.ff_max:g} N"),
-                 ("K_d", f"{doc_imp.stiffness:g} N/m", f"{imp.stiffness:g} N/m"),
-                 ("B_d", f"{doc_imp.damping:g} N s/m", f"{imp.damping:g} N s/m"),
-                 ("contact model", doc_scenario.environment.contact, scenario.environment.contact)], out)
+    differences([("m_min", m_a, m_b, "kg"), ("m_max", M_a, M_b, "kg"),
+                 ("ff_min", ff_a.ff_min, ff_b.ff_min, "N"), ("ff_max", ff_a.ff_max, ff_b.ff_max, "N"),
+                 ("K_d", doc_imp.stiffness, imp.stiffness, "N/m"), ("B_d", doc_imp.damping, imp.damping, "N s/m"),
+                 ("contact model", doc_scenario.environment.contact, scenario.environment.contact, "")], out)
     if not (doc_box.stiffness[0] <= box.stiffness[0] <= box.stiffness[1] <= doc_box.stiffness[1]):
         out.fail(f"SCENARIO: K_e: its box [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m is not inside the "
                  f"certificate's [{doc_box.stiffness[0]:g}, {doc_box.stiffness[1]:g}] N/m")

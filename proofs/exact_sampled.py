@@ -387,19 +387,16 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
     a, b = doc_scenario, scenario
     # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
     # axis, bandwidth and density); the seed (which draws) is irrelevant
-    def noise(s: Scenario) -> str:
-        return "none" if s.noise is None else f"sigma = {s.noise.rms:g} m/s^2"
-
     (M_a, m_a), (M_b, m_b) = _masses(a), _masses(b)
     sa, sb = a.sampling, b.sampling
-    fields = [("m_max", f"{M_a:g} kg", f"{M_b:g} kg"), ("m_min", f"{m_a:g} kg", f"{m_b:g} kg"),
-              ("K_d", f"{a.impedance.stiffness:g} N/m", f"{b.impedance.stiffness:g} N/m"),
-              ("B_d", f"{a.impedance.damping:g} N s/m", f"{b.impedance.damping:g} N s/m"),
-              ("K_e", f"{a.environment.stiffness:g} N/m", f"{b.environment.stiffness:g} N/m"),
-              ("B_e", f"{a.environment.damping:g} N s/m", f"{b.environment.damping:g} N s/m"),
-              ("sample_rate", f"{sa.rate:g} Hz" if sa else "none", f"{sb.rate:g} Hz" if sb else "none"),
-              ("robot_mass", f"{sa.robot_mass:g} kg" if sa else "none", f"{sb.robot_mass:g} kg" if sb else "none"),
-              ("noise (49)", noise(a), noise(b))]
+    fields = [("m_max", M_a, M_b, "kg"), ("m_min", m_a, m_b, "kg"),
+              ("K_d", a.impedance.stiffness, b.impedance.stiffness, "N/m"),
+              ("B_d", a.impedance.damping, b.impedance.damping, "N s/m"),
+              ("K_e", a.environment.stiffness, b.environment.stiffness, "N/m"),
+              ("B_e", a.environment.damping, b.environment.damping, "N s/m"),
+              ("sample_rate", sa.rate if sa else None, sb.rate if sb else None, "Hz"),
+              ("robot_mass", sa.robot_mass if sa else None, sb.robot_mass if sb else None, "kg"),
+              ("noise (49) sigma", a.noise.rms if a.noise else None, b.noise.rms if b.noise else None, "m/s^2")]
     if not differences(fields, out) or a.sampling != b.sampling:
         if not out.failures:
             out.fail("SCENARIO: not the certificate's sampled loop (its sampling differs)")

@@ -407,7 +407,8 @@ def test_index_in_accepts_exactly_the_indices_0_to_n_minus_1() -> None:
     from proofs.checking import index_in
 
     assert [index_in(k, 4) for k in range(4)] == [0, 1, 2, 3]
-    for bad in (4, -1, 5, True, False, 1.0, "1", None):
+    assert index_in(1.0, 4) == 1  # a number by its value, one rule for every kind (proofs.checking.integer)
+    for bad in (4, -1, 5, 4.0, True, False, 1.5, "1", None):
         with pytest.raises(TypeError, match=r"expected a sector index 0\.\.3"):
             index_in(bad, 4)
 

@@ -358,3 +358,21 @@ def test_a_sampled_certificate_scaled_by_1e160_is_still_valid(sampled: dict) -> 
     check = verify_certificate(doc)
     assert check.ok, check.failures
     assert check.rate == verify_certificate(sampled).rate
+
+
+def test_coverage_compares_values_not_their_printed_text(pwq: dict, band: dict, sampled: dict) -> None:
+    """A scenario that differs from the certificate's in the 7th digit (below what ``:g`` prints) is
+    not covered: the fields compare by value, and the message shows digits enough to tell them apart."""
+    from dataclasses import replace
+
+    near = 1.0e5 * (1 + 1e-9)  # prints as 100000 with :g
+    moved = replace(_sampled(), environment=Environment(near, 10.0, 0.0))
+    check = verify_certificate(sampled, moved)
+    assert check.valid and not check.ok
+    assert f"K_e: the certificate's 100000 N/m, SCENARIO's {near!r} N/m" in " | ".join(check.failures)
+    heavier = paper_scenario(MassSwitching(10.0, 20.0 * (1 + 1e-9)))
+    check = verify_certificate(pwq, heavier)
+    assert check.valid and not check.ok and "m_max" in " | ".join(check.failures)
+    higher = paper_scenario(FeedforwardSwitching(1000.0, 1200.0 * (1 + 1e-9)))
+    check = verify_certificate(band, higher)
+    assert check.valid and not check.ok and "ff_max" in " | ".join(check.failures)
