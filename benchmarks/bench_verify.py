@@ -11,7 +11,9 @@ With ``--forgeries``: the time to decide (parse, bound and check, in process; me
 documents, honest and forged (issue 20, section 4): the honest piecewise-quadratic and sampled
 certificates, the honest one with P and its multipliers scaled by 1e160 (still valid), its rays as
 4,000-digit JSON integers, the sampled one with every possible transition listed (8,192) with
-150-digit integer multipliers, one with every rational of its sectors at the bit bound, one with its
+150-digit integer multipliers, its rays bunched within 1e-42 rad around an eigen-direction of an
+overdamped one-sample map (300 Hz, B_e = 1e4: 2,209 transitions, over the budget), one with every
+rational of its sectors at the bit bound, one with its
 rays and multipliers as JSON integers at the bound, a 20 MiB ``generator`` and 10 million zeros
 in it. Target: each decided in at most 2 s.
 
@@ -30,6 +32,7 @@ import tempfile
 import time
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -174,6 +177,77 @@ def _max_integers(doc: dict, bits: int) -> dict:
     return doc
 
 
+def bunched_rays(scenario, n: int, digits: int = 42) -> list[tuple[Fraction, Fraction]]:
+    """The ``n/2`` upper rays of a forged sector layout: in each open quadrant whose law mode has a
+    one-sample map of the measured plane with a real eigen-direction there, the quadrant's rays
+    bunched within ``10^-digits`` rad around it (the enclosure cannot tell them apart, so every
+    bunched sector may reach every other: issue 20's 3.5 s document at 128 sectors)."""
+    import math
+
+    import mpmath
+
+    from proofs import exact_sampled as es
+
+    As, _, _, Cs = es.enclosed_maps(scenario)
+    Hs = es.h_rows(As, Cs)
+    q = n // 4
+    with mpmath.workdps(120):
+        centre: dict[int, Any] = {}
+        for p in (0, 1):
+            for s in (0, 1):
+                C = Hs[p][0]
+                F = es._mul(es._mul(Hs[s], As[p]), es._exact([[C[1][1], -C[0][1]], [-C[1][0], C[0][0]]]))[0]
+                _, V = mpmath.eig(mpmath.matrix([[mpmath.mpf(x.numerator) / x.denominator for x in r] for r in F]))
+                for i in range(2):
+                    if max(abs(mpmath.im(V[0, i])), abs(mpmath.im(V[1, i]))) > 1e-50:
+                        continue
+                    a = mpmath.atan2(mpmath.re(V[1, i]), mpmath.re(V[0, i]))
+                    a = a + mpmath.pi if a < 0 else a
+                    quad = 0 if a < mpmath.pi / 2 else 1
+                    if quad == s and min(a, abs(a - mpmath.pi / 2), mpmath.pi - a) > 1e-6:
+                        centre.setdefault(quad, a)
+        eps = mpmath.mpf(10) ** -digits
+
+        def quadrant(k: int) -> list[tuple[Fraction, Fraction]]:
+            sign = 1 if k == 0 else -1
+            if k not in centre:
+                return [(Fraction(sign), Fraction(sign * math.tan(math.pi * j / (n // 2))).limit_denominator(10**9))
+                        for j in range(k * q + 1, k * q + q)]
+            return [(Fraction(sign), sign * Fraction(mpmath.nstr(mpmath.tan(centre[k] + (j - (q - 1) // 2) * eps), 70)))
+                    for j in range(q - 1)]
+
+        return [(Fraction(1), Fraction(0)), *quadrant(0), (Fraction(0), Fraction(1)), *quadrant(1)]
+
+
+def _bunched(doc: dict, rate: float, damping: float) -> dict:
+    """The sampled document moved to an overdamped loop (``rate`` Hz, ``damping`` N s/m) with
+    :func:`bunched_rays` and every transition they make listed (identity P, unit multipliers)."""
+    from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
+    from proofs import exact_sampled as es
+
+    n = doc["sectors"]
+    loop = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, damping, 0.0),
+                    (MassSwitching(10.0, 20.0),), 1.0, sampling=Sampling(rate, 20.0))
+    half = bunched_rays(loop, n)
+    rays = half + [(-a, -b) for a, b in half]
+    As, _, _, Cs = es.enclosed_maps(loop)
+    budget, es.MAX_TRANSITIONS_PER_SECTOR = es.MAX_TRANSITIONS_PER_SECTOR, n  # the forger lists them all
+    try:
+        need = es.required_transitions(n, rays, As, es.h_rows(As, Cs))
+    finally:
+        es.MAX_TRANSITIONS_PER_SECTOR = budget
+    doc = copy.deepcopy(doc)
+    doc["scenario"]["simulation"]["sample_rate"] = doc["sample_rate"] = rate
+    doc["scenario"]["environment"]["damping"] = damping
+    doc["environment_box"]["damping"] = [damping, damping]
+    doc["rays"] = [[_q(a), _q(b)] for a, b in half]
+    for piece in doc["pieces"]:
+        piece["P"], piece["t"] = [[1, 0], [0, 1]], 1
+    doc["P_float"] = [[[1.0, 0.0], [0.0, 1.0]]] * n
+    doc["transitions"] = [{"from": a, "to": b, "t": [1, 1]} for a, b in sorted(need)]
+    return doc
+
+
 def forgeries() -> None:
     from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
     from proofs.checking import MAX_BITS
@@ -188,6 +262,7 @@ def forgeries() -> None:
             "P and multipliers scaled by 1e160 (valid)": _scaled(pwq, 10**160),
             "rays as 4,000-digit JSON integers": _integer_rays(pwq, 4000),
             "8,192 transitions of 150-digit integers": _all_transitions(sampled, 150),
+            "rays bunched around an eigen-direction (300 Hz, B_e = 1e4)": _bunched(sampled, 300.0, 1.0e4),
             f"every sector rational at {MAX_BITS} bits": _max_bits(pwq, MAX_BITS - 1),
             f"rays and multipliers as {MAX_BITS - 1}-bit JSON integers": _max_integers(pwq, MAX_BITS - 1),
             "a 20 MiB generator": {**pwq, "generator": "x" * (20 << 20)}}

@@ -56,11 +56,18 @@ from .checking import (
 
 __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
-           "required_transitions", "sector_cones", "h_rows"]
+           "required_transitions", "sector_cones", "h_rows", "MAX_TRANSITIONS_PER_SECTOR", "TransitionBudget"]
 
 TAYLOR_DEGREE = 26
 GRID_BITS = 110
 MAX_STEP_NORM = 2**40  # of the augmented step matrix: beyond, exp(X) is not enclosed (2^40 squarings' cost)
+MAX_TRANSITIONS_PER_SECTOR = 4
+"""The budget of :func:`required_transitions`: at most this many transitions per sector. Each sector's
+image is an arc, and the arcs of a piecewise-linear direction map cover the circle about once, plus
+the boundary overlaps: the issuer's layouts need at most 2.94 N (measured over robot mass 10-50 kg,
+50 Hz-100 kHz, B_e 0-1e5, K_e 1e3-1e5, N = 8, 32, 128). Rays bunched around an eigen-direction of a
+one-sample map make every bunched sector reach every other (N^2 / 8 at 128 sectors, each a full exact
+decrease check): such a layout is refused, by the checker and by the issuer, before any condition."""
 PIECE_NAMES = ("m_max", "m_min")
 COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode "
                "p, double-cone sector of the measured plane u = (v_k, a_k / w_K) = H_p w, H_p = [e_v^T A_p; c_p]), "
@@ -595,6 +602,10 @@ def _excludes_zero(x: tuple[Fraction, Fraction]) -> int:
     return 1 if x[0] > x[1] else -1 if x[0] < -x[1] else 0
 
 
+class TransitionBudget(Rejected):
+    """The rays make more transitions than :data:`MAX_TRANSITIONS_PER_SECTOR` per sector."""
+
+
 def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list[Interval],
                          Hs: list[Interval]) -> set[tuple[int, int]]:
     """Every transition ``(p, sector) -> (s, sector')`` that a map of the enclosure may make: piece
@@ -609,7 +620,13 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
     possible transition is listed (and some impossible ones may be). Every test is a sign, unchanged
     when a ray or an image is scaled by a positive number: the rays are reduced to primitive integer
     directions (divided by their gcd) and the maps brought to integers, so the ``O(N^2)`` tests are
-    integer products of bounded size."""
+    integer products of bounded size.
+
+    Raises
+    ------
+    TransitionBudget
+        When more than ``MAX_TRANSITIONS_PER_SECTOR * n`` transitions are possible.
+    """
     half = n // 2
     irays = [_primitive(r) for r in rays]
     adj = []
@@ -646,6 +663,12 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
                         hit = -y1[0] + y1[1] >= 0 and y2[0] + y2[1] >= 0
                     if hit:
                         need.add((p * half + sec, s * half + j % half))
+    if len(need) > MAX_TRANSITIONS_PER_SECTOR * n:
+        budget = MAX_TRANSITIONS_PER_SECTOR * n
+        raise TransitionBudget(f"transitions: the rays make {len(need)} transitions, over the budget of {budget} "
+                               f"({MAX_TRANSITIONS_PER_SECTOR} per sector, {n} sectors; an honest layout needs about 2 "
+                               "per sector): rays bunched where the maps cannot tell them apart are refused before any "
+                               "condition is checked")
     return need
 
 

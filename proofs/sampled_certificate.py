@@ -587,20 +587,22 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     (e.g. 1e300, a singular measured plane on the enclosure) give "inconclusive" (cannot decide).
     """
     from .checking import Rejected
-    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS
+    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS, TransitionBudget
     from .outcome import Certificate
     from .scope import SAMPLED_PIECEWISE_QUADRATIC
 
     try:
         with np.errstate(all="ignore"):
             return _issue_sampled(scenario, box, scope, base, sectors=sectors)
+    except TransitionBudget as err:  # a layout the checker would refuse is never issued
+        reason = f"inconclusive: the sector layout is not issued: {err}"
     except (Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
         reason = (f"inconclusive: the one-sample maps of this sampled loop cannot be computed or enclosed reliably "
                   f"({type(err).__name__}: {err}); parameters this extreme are out of the certificate's reach")
-        doc = {key: None for key in SAMPLED_KEYS} | base | {
-            "kind": SAMPLED_PIECEWISE_QUADRATIC, "status": "inconclusive", "reason": reason,
-            "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL), "sectors": sectors}
-        return Certificate("inconclusive", SAMPLED_PIECEWISE_QUADRATIC, "cannot decide: " + reason, doc)
+    doc = {key: None for key in SAMPLED_KEYS} | base | {
+        "kind": SAMPLED_PIECEWISE_QUADRATIC, "status": "inconclusive", "reason": reason,
+        "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL), "sectors": sectors}
+    return Certificate("inconclusive", SAMPLED_PIECEWISE_QUADRATIC, "cannot decide: " + reason, doc)
 
 
 def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:

@@ -648,3 +648,43 @@ def test_the_constant_mass_sampled_loop_is_certified_near_its_true_rate() -> Non
     assert cert.certified
     assert 0.5 * true_rate <= cert.document["rate"] <= true_rate, (cert.document["rate"], true_rate)
     assert "certified/simulated = " in cert.summary and "weak" not in cert.summary
+
+
+def _bench_verify():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_verify
+
+    return bench_verify
+
+
+def test_rays_bunched_around_an_eigen_direction_are_refused_before_any_condition(stable) -> None:
+    """Issue 20, section 4: rays bunched within 1e-42 rad around an eigen-direction of an overdamped
+    one-sample map (300 Hz, B_e = 1e4) make every bunched sector reach every other (2,209
+    transitions at 128 sectors, 3.5 s): over the budget of 4 per sector, refused at once."""
+    from proofs.exact_sampled import MAX_TRANSITIONS_PER_SECTOR
+
+    _, doc = stable
+    forged = _bench_verify()._bunched(doc, 300.0, 1.0e4)
+    n = doc["sectors"]
+    assert len(forged["transitions"]) > MAX_TRANSITIONS_PER_SECTOR * n  # the construction exceeds the budget
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    elapsed = time.perf_counter() - start
+    assert not check.ok  # not verified: exit 1
+    assert any(f"make {len(forged['transitions'])} transitions, over the budget of {4 * n}" in f
+               for f in check.failures), check.failures
+    assert not any(c["condition"].startswith("decrease") for c in check.conditions)  # none was checked
+    assert elapsed < 1.0, elapsed
+
+
+def test_the_issuer_never_issues_a_layout_over_the_transition_budget(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The honest layout of 50 kg at 300 Hz, B_e = K_e = 1e5, needs 2.9 transitions per sector
+    (the most measured); with a budget of 2 the issuer refuses it (inconclusive, with the reason)."""
+    import proofs.exact_sampled as es
+
+    monkeypatch.setattr(es, "MAX_TRANSITIONS_PER_SECTOR", 2)
+    scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 1.0e5, 0.0),
+                        (MassSwitching(10.0, 20.0),), 1.0, sampling=Sampling(300.0, 50.0))
+    cert = certify(scenario, sectors=8)
+    assert cert.status == "inconclusive", cert.summary
+    assert "over the budget of 16 (2 per sector, 8 sectors" in cert.document["reason"]
