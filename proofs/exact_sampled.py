@@ -733,13 +733,33 @@ def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dic
 
 def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list[Interval],
                       cones: list[Interval], h: Fraction, out: Collector) -> int:
-    """Positivity of every piece on its cone and the decrease over every listed transition."""
+    """Positivity of every piece on its cone and the decrease over every listed transition.
+
+    Every condition is homogeneous in ``(P, multipliers)``: they are first multiplied by one power of
+    two (exact), chosen so that their largest entry is in ``[1/2, 2)``, so that the products rounded
+    to the grid ``2^-GRID_BITS`` stay far above it whatever the document's scale (a valid certificate
+    divided by 1e35 or multiplied by 1e160 is decided as the original). The margins are reported in
+    the document's units (``inf`` or ``0`` beyond the float range: information only)."""
     half = n // 2
     count = 0
+    entries = [abs(x) for Pi in P for row in Pi for x in row] + list(tpos) + [t for ts in tdec.values() for t in ts]
+    top = max(entries, default=Fraction(0))
+    e = top.numerator.bit_length() - top.denominator.bit_length() if top else 0
+    unit = Fraction(1, 1 << e) if e >= 0 else Fraction(1 << -e)  # 2^-e: the largest entry in [1/2, 2)
+    P = [[[x * unit for x in row] for row in Pi] for Pi in P]
+    tpos = [t * unit for t in tpos]
+    tdec = {ab: (t1 * unit, t2 * unit) for ab, (t1, t2) in tdec.items()}
+
+    def shown(margin: float) -> float:  # the margin of the document's own (unnormalised) conditions
+        try:
+            return math.ldexp(margin, e)
+        except OverflowError:
+            return math.copysign(math.inf, margin)
+
     for i in range(n):
         ok, margin = _pd_margin(_sym_interval(_add(_exact(P[i]), _scale(cones[i], -tpos[i]))))
         count += 1
-        out.condition(f"positive {i}", "positive", ok, margin,
+        out.condition(f"positive {i}", "positive", ok, shown(margin),
                       f"positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
                       "positive definite on its cone")
     apa: dict[tuple[int, int], Interval] = {}
@@ -756,6 +776,6 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         M = _add(M, _scale(aea[(p, b)], -t2))
         ok, margin = _pd_margin(_sym_interval(M))
         count += 1
-        out.condition(f"decrease {a}->{b}", "decrease", ok, margin / safe_float(h),
+        out.condition(f"decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
                       f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
     return count

@@ -688,3 +688,40 @@ def test_the_issuer_never_issues_a_layout_over_the_transition_budget(monkeypatch
     cert = certify(scenario, sectors=8)
     assert cert.status == "inconclusive", cert.summary
     assert "over the budget of 16 (2 per sector, 8 sectors" in cert.document["reason"]
+
+
+def _scaled_sampled(doc: dict, factor: Fraction) -> dict:
+    """The certificate with P and every multiplier multiplied by ``factor``: the same conditions
+    (each is homogeneous in them), so still valid."""
+    def q(x) -> str:
+        v = Fraction(x) * factor
+        return f"{v.numerator}/{v.denominator}"
+
+    doc = copy.deepcopy(doc)
+    for piece in doc["pieces"]:
+        piece["P"] = [[q(x) for x in row] for row in piece["P"]]
+        piece["t"] = q(piece["t"])
+    for tr in doc["transitions"]:
+        tr["t"] = [q(x) for x in tr["t"]]
+    doc["P_float"] = [[[float(Fraction(x)) for x in row] for row in piece["P"]] for piece in doc["pieces"]]
+    return doc
+
+
+@pytest.mark.parametrize("factor", [Fraction(1, 10**35), Fraction(1, 10**160), Fraction(10**160)])
+def test_a_valid_sampled_certificate_scaled_by_any_factor_still_verifies(stable, factor) -> None:
+    """Issue 20, section 4: scaled down by 1e35 it failed 'V does not decrease ... 0 -> 0' (products
+    rounded to the fixed grid 2^-110 became noise); the checker now normalises by a power of two."""
+    _, doc = stable
+    check = verify_certificate(_scaled_sampled(doc, factor))
+    assert check.ok, check.failures[:2]
+
+
+@pytest.mark.parametrize("factor", [Fraction(1, 10**35), Fraction(10**160)])
+def test_a_scaled_sampled_certificate_with_one_entry_changed_is_refused(stable, factor) -> None:
+    _, doc = stable
+    bad = _scaled_sampled(doc, factor)
+    P = bad["pieces"][0]["P"]
+    P[0][0] = f"{-Fraction(P[0][0]).numerator}/{Fraction(P[0][0]).denominator}"  # P_00 < 0: not positive
+    bad["P_float"][0][0][0] = float(Fraction(P[0][0]))
+    check = verify_certificate(bad)
+    assert not check.ok and any("positive" in f or "decrease" in f for f in check.failures), check.failures
