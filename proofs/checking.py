@@ -457,9 +457,29 @@ def _typed(node: Any) -> Any:
     return (type(node).__name__ if not isinstance(node, (int, float)) or isinstance(node, bool) else "number", node)
 
 
+def _same_shape(a: Any, b: Any) -> bool:
+    """Whether ``a`` and ``b`` have the same containers (lists of the same lengths, objects of the same
+    sizes and keys), before any leaf is compared: a document's field stuffed with thousands of values
+    is told apart from the rebuilt one without parsing any of them."""
+    stack = [(a, b)]
+    while stack:
+        x, y = stack.pop()
+        if isinstance(x, (list, tuple)) or isinstance(y, (list, tuple)):
+            if not (isinstance(x, (list, tuple)) and isinstance(y, (list, tuple)) and len(x) == len(y)):
+                return False
+            stack.extend(zip(x, y, strict=True))
+        elif isinstance(x, Mapping) or isinstance(y, Mapping):
+            if not (isinstance(x, Mapping) and isinstance(y, Mapping) and len(x) == len(y)):
+                return False
+            stack.extend((v, y[k]) for k, v in x.items() if k in y)  # other keys: compared below
+    return True
+
+
 def json_equal(a: Any, b: Any) -> bool:
     """Equal as JSON values, type included (``false != 0``, ``1 != true``), numbers by value (``1 == 1.0``;
-    rationals ``"p/q"`` too: ``"2/4" == "1/2"``)."""
+    rationals ``"p/q"`` too: ``"2/4" == "1/2"``). The shapes are compared first (:func:`_same_shape`)."""
+    if not _same_shape(a, b):
+        return False
     return _typed(json.loads(json.dumps(a))) == _typed(json.loads(json.dumps(b)))
 
 

@@ -376,3 +376,25 @@ def test_coverage_compares_values_not_their_printed_text(pwq: dict, band: dict, 
     higher = paper_scenario(FeedforwardSwitching(1000.0, 1200.0 * (1 + 1e-9)))
     check = verify_certificate(band, higher)
     assert check.valid and not check.ok and "ff_max" in " | ".join(check.failures)
+
+
+def test_a_stuffed_field_is_told_apart_from_the_rebuilt_one_without_parsing_it(monkeypatch: pytest.MonkeyPatch,
+                                                                               pwq: dict) -> None:
+    """Issue 20, section 4: ``covers.laws`` stuffed with 47,000 copies of an 1,100-bit rational
+    string (29.9 MiB) took 2.1 s, every copy parsed; the shapes are compared first, so none is."""
+    import proofs.checking as checking
+
+    big = "7" * 330 + "/" + "3" * 330  # a rational-looking string of about 1,100 bits each side
+    stuffed = {**pwq["covers"], "laws": [big] * 5000}
+    rebuilt = pwq["covers"]
+
+    def no_parse(*_args, **_kw):
+        raise AssertionError("a rational of the stuffed field was parsed")
+
+    monkeypatch.setattr(checking, "frac", no_parse)
+    assert not checking.json_equal(stuffed, rebuilt)
+    monkeypatch.undo()
+    assert checking.json_equal({"a": ["2/4", (1, 2.0)]}, {"a": ("1/2", [1.0, 2])})  # still by value
+    assert not checking.json_equal({"a": ["2/4"]}, {"a": ["1/3"]})
+    check = verify_certificate({**pwq, "covers": stuffed})
+    assert not check.ok and any(f.startswith("covers:") for f in check.failures), check.failures
