@@ -56,11 +56,18 @@ from .checking import (
 
 __all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
-           "required_transitions", "sector_cones", "h_rows"]
+           "required_transitions", "sector_cones", "h_rows", "MAX_TRANSITIONS_PER_SECTOR", "TransitionBudget"]
 
 TAYLOR_DEGREE = 26
 GRID_BITS = 110
 MAX_STEP_NORM = 2**40  # of the augmented step matrix: beyond, exp(X) is not enclosed (2^40 squarings' cost)
+MAX_TRANSITIONS_PER_SECTOR = 4
+"""The budget of :func:`required_transitions`: at most this many transitions per sector. Each sector's
+image is an arc, and the arcs of a piecewise-linear direction map cover the circle about once, plus
+the boundary overlaps: the issuer's layouts need at most 2.94 N (measured over robot mass 10-50 kg,
+50 Hz-100 kHz, B_e 0-1e5, K_e 1e3-1e5, N = 8, 32, 128). Rays bunched around an eigen-direction of a
+one-sample map make every bunched sector reach every other (N^2 / 8 at 128 sectors, each a full exact
+decrease check): such a layout is refused, by the checker and by the issuer, before any condition."""
 PIECE_NAMES = ("m_max", "m_min")
 COORDINATES = ("w = x_(k-1) = (w_K (y_(k-1) - y*), v_(k-1)), w_K = sqrt((K_d + K_e)/m_min); pieces (previous mode "
                "p, double-cone sector of the measured plane u = (v_k, a_k / w_K) = H_p w, H_p = [e_v^T A_p; c_p]), "
@@ -595,6 +602,10 @@ def _excludes_zero(x: tuple[Fraction, Fraction]) -> int:
     return 1 if x[0] > x[1] else -1 if x[0] < -x[1] else 0
 
 
+class TransitionBudget(Rejected):
+    """The rays make more transitions than :data:`MAX_TRANSITIONS_PER_SECTOR` per sector."""
+
+
 def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list[Interval],
                          Hs: list[Interval]) -> set[tuple[int, int]]:
     """Every transition ``(p, sector) -> (s, sector')`` that a map of the enclosure may make: piece
@@ -609,7 +620,13 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
     possible transition is listed (and some impossible ones may be). Every test is a sign, unchanged
     when a ray or an image is scaled by a positive number: the rays are reduced to primitive integer
     directions (divided by their gcd) and the maps brought to integers, so the ``O(N^2)`` tests are
-    integer products of bounded size."""
+    integer products of bounded size.
+
+    Raises
+    ------
+    TransitionBudget
+        When more than ``MAX_TRANSITIONS_PER_SECTOR * n`` transitions are possible.
+    """
     half = n // 2
     irays = [_primitive(r) for r in rays]
     adj = []
@@ -646,6 +663,12 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
                         hit = -y1[0] + y1[1] >= 0 and y2[0] + y2[1] >= 0
                     if hit:
                         need.add((p * half + sec, s * half + j % half))
+    if len(need) > MAX_TRANSITIONS_PER_SECTOR * n:
+        budget = MAX_TRANSITIONS_PER_SECTOR * n
+        raise TransitionBudget(f"transitions: the rays make {len(need)} transitions, over the budget of {budget} "
+                               f"({MAX_TRANSITIONS_PER_SECTOR} per sector, {n} sectors; an honest layout needs about 2 "
+                               "per sector): rays bunched where the maps cannot tell them apart are refused before any "
+                               "condition is checked")
     return need
 
 
@@ -710,13 +733,33 @@ def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dic
 
 def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list[Interval],
                       cones: list[Interval], h: Fraction, out: Collector) -> int:
-    """Positivity of every piece on its cone and the decrease over every listed transition."""
+    """Positivity of every piece on its cone and the decrease over every listed transition.
+
+    Every condition is homogeneous in ``(P, multipliers)``: they are first multiplied by one power of
+    two (exact), chosen so that their largest entry is in ``[1/2, 2)``, so that the products rounded
+    to the grid ``2^-GRID_BITS`` stay far above it whatever the document's scale (a valid certificate
+    divided by 1e35 or multiplied by 1e160 is decided as the original). The margins are reported in
+    the document's units (``inf`` or ``0`` beyond the float range: information only)."""
     half = n // 2
     count = 0
+    entries = [abs(x) for Pi in P for row in Pi for x in row] + list(tpos) + [t for ts in tdec.values() for t in ts]
+    top = max(entries, default=Fraction(0))
+    e = top.numerator.bit_length() - top.denominator.bit_length() if top else 0
+    unit = Fraction(1, 1 << e) if e >= 0 else Fraction(1 << -e)  # 2^-e: the largest entry in [1/2, 2)
+    P = [[[x * unit for x in row] for row in Pi] for Pi in P]
+    tpos = [t * unit for t in tpos]
+    tdec = {ab: (t1 * unit, t2 * unit) for ab, (t1, t2) in tdec.items()}
+
+    def shown(margin: float) -> float:  # the margin of the document's own (unnormalised) conditions
+        try:
+            return math.ldexp(margin, e)
+        except OverflowError:
+            return math.copysign(math.inf, margin)
+
     for i in range(n):
         ok, margin = _pd_margin(_sym_interval(_add(_exact(P[i]), _scale(cones[i], -tpos[i]))))
         count += 1
-        out.condition(f"positive {i}", "positive", ok, margin,
+        out.condition(f"positive {i}", "positive", ok, shown(margin),
                       f"positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
                       "positive definite on its cone")
     apa: dict[tuple[int, int], Interval] = {}
@@ -733,6 +776,6 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         M = _add(M, _scale(aea[(p, b)], -t2))
         ok, margin = _pd_margin(_sym_interval(M))
         count += 1
-        out.condition(f"decrease {a}->{b}", "decrease", ok, margin / safe_float(h),
+        out.condition(f"decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
                       f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
     return count

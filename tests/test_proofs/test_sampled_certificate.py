@@ -648,3 +648,80 @@ def test_the_constant_mass_sampled_loop_is_certified_near_its_true_rate() -> Non
     assert cert.certified
     assert 0.5 * true_rate <= cert.document["rate"] <= true_rate, (cert.document["rate"], true_rate)
     assert "certified/simulated = " in cert.summary and "weak" not in cert.summary
+
+
+def _bench_verify():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_verify
+
+    return bench_verify
+
+
+def test_rays_bunched_around_an_eigen_direction_are_refused_before_any_condition(stable) -> None:
+    """Issue 20, section 4: rays bunched within 1e-42 rad around an eigen-direction of an overdamped
+    one-sample map (300 Hz, B_e = 1e4) make every bunched sector reach every other (2,209
+    transitions at 128 sectors, 3.5 s): over the budget of 4 per sector, refused at once."""
+    from proofs.exact_sampled import MAX_TRANSITIONS_PER_SECTOR
+
+    _, doc = stable
+    forged = _bench_verify()._bunched(doc, 300.0, 1.0e4)
+    n = doc["sectors"]
+    assert len(forged["transitions"]) > MAX_TRANSITIONS_PER_SECTOR * n  # the construction exceeds the budget
+    start = time.perf_counter()
+    check = verify_certificate(forged)
+    elapsed = time.perf_counter() - start
+    assert not check.ok  # not verified: exit 1
+    assert any(f"make {len(forged['transitions'])} transitions, over the budget of {4 * n}" in f
+               for f in check.failures), check.failures
+    assert not any(c["condition"].startswith("decrease") for c in check.conditions)  # none was checked
+    assert elapsed < 1.0, elapsed
+
+
+def test_the_issuer_never_issues_a_layout_over_the_transition_budget(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The honest layout of 50 kg at 300 Hz, B_e = K_e = 1e5, needs 2.9 transitions per sector
+    (the most measured); with a budget of 2 the issuer refuses it (inconclusive, with the reason)."""
+    import proofs.exact_sampled as es
+
+    monkeypatch.setattr(es, "MAX_TRANSITIONS_PER_SECTOR", 2)
+    scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 1.0e5, 0.0),
+                        (MassSwitching(10.0, 20.0),), 1.0, sampling=Sampling(300.0, 50.0))
+    cert = certify(scenario, sectors=8)
+    assert cert.status == "inconclusive", cert.summary
+    assert "over the budget of 16 (2 per sector, 8 sectors" in cert.document["reason"]
+
+
+def _scaled_sampled(doc: dict, factor: Fraction) -> dict:
+    """The certificate with P and every multiplier multiplied by ``factor``: the same conditions
+    (each is homogeneous in them), so still valid."""
+    def q(x) -> str:
+        v = Fraction(x) * factor
+        return f"{v.numerator}/{v.denominator}"
+
+    doc = copy.deepcopy(doc)
+    for piece in doc["pieces"]:
+        piece["P"] = [[q(x) for x in row] for row in piece["P"]]
+        piece["t"] = q(piece["t"])
+    for tr in doc["transitions"]:
+        tr["t"] = [q(x) for x in tr["t"]]
+    doc["P_float"] = [[[float(Fraction(x)) for x in row] for row in piece["P"]] for piece in doc["pieces"]]
+    return doc
+
+
+@pytest.mark.parametrize("factor", [Fraction(1, 10**35), Fraction(1, 10**160), Fraction(10**160)])
+def test_a_valid_sampled_certificate_scaled_by_any_factor_still_verifies(stable, factor) -> None:
+    """Issue 20, section 4: scaled down by 1e35 it failed 'V does not decrease ... 0 -> 0' (products
+    rounded to the fixed grid 2^-110 became noise); the checker now normalises by a power of two."""
+    _, doc = stable
+    check = verify_certificate(_scaled_sampled(doc, factor))
+    assert check.ok, check.failures[:2]
+
+
+@pytest.mark.parametrize("factor", [Fraction(1, 10**35), Fraction(10**160)])
+def test_a_scaled_sampled_certificate_with_one_entry_changed_is_refused(stable, factor) -> None:
+    _, doc = stable
+    bad = _scaled_sampled(doc, factor)
+    P = bad["pieces"][0]["P"]
+    P[0][0] = f"{-Fraction(P[0][0]).numerator}/{Fraction(P[0][0]).denominator}"  # P_00 < 0: not positive
+    bad["P_float"][0][0][0] = float(Fraction(P[0][0]))
+    check = verify_certificate(bad)
+    assert not check.ok and any("positive" in f or "decrease" in f for f in check.failures), check.failures
