@@ -383,7 +383,9 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
 def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
                    box: EnvironmentBox, out: Collector) -> Fraction | None:
     """The certificate covers exactly its own sampled loop: the same maps (the laws' masses, the
-    impedance's K_d and B_d, the point environment, the sample rate and the robot mass)."""
+    impedance's K_d and B_d, the point environment, the sample rate and the robot mass). A noise
+    bound covers SCENARIO only where it stays in SCENARIO's contact region (:func:`contact_reach`
+    for SCENARIO's static penetration): else it is vacuous there and SCENARIO is not covered."""
     a, b = doc_scenario, scenario
     # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
     # axis, bandwidth and density); the seed (which draws) is irrelevant
@@ -401,7 +403,16 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
         if not out.failures:
             out.fail("SCENARIO: not the certificate's sampled loop (its sampling differs)")
         return None
-    return None if a.noise is not None else frac(doc["rate_lower_bound"])
+    if a.noise is not None:
+        # the bound is |y - y*| <= position_bound whatever the feedforward and the surface; whether
+        # it stays in contact depends on SCENARIO's static penetration (contact_reach, as for the document)
+        reach = contact_reach(b, doc["noise_bound"]["position_bound"])
+        if reach["leaves_contact"]:
+            out.fail(f"SCENARIO: the noise bound |y - y*| <= {doc['noise_bound']['position_bound']!r} m leaves the "
+                     f"contact region of SCENARIO ({reach['bound_to_penetration']:.3g} times its static penetration "
+                     f"{reach['static_penetration']:.3g} m): vacuous there")
+        return None
+    return frac(doc["rate_lower_bound"])
 
 
 # -- the accelerometer noise (49) as a bounded disturbance --------------------------------------

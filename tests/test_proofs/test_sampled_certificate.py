@@ -648,3 +648,31 @@ def test_the_constant_mass_sampled_loop_is_certified_near_its_true_rate() -> Non
     assert cert.certified
     assert 0.5 * true_rate <= cert.document["rate"] <= true_rate, (cert.document["rate"], true_rate)
     assert "certified/simulated = " in cert.summary and "weak" not in cert.summary
+
+
+def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_region() -> None:
+    """A noisy certificate issued at ff = 5000 N (static penetration ff / K_e = 0.05 m) with the bound
+    |y - y*| <= 0.0199 m stays in contact there; at ff = 1000 N the penetration is 0.01 m and the same
+    bound leaves the contact region (1.99 times it): not covered (P12, finding 3). The oracle is
+    ff / K_e (K_d = 0, x_e = 0), not the checker's own number."""
+    from proofs.checking import Collector
+    from proofs.exact_sampled import covers_sampled
+    from proofs.scope import point_box
+
+    noise = AccelerometerNoise("x", 1.0e3, 2)
+
+    def at(ff: float) -> Scenario:
+        return Scenario(Impedance(10.0, 10.0, 0.0, ff), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                        0.5, sampling=Sampling(1000.0, 20.0), noise=noise)
+
+    bound = 0.0199
+    doc = {"noise_bound": {"position_bound": bound}, "rate_lower_bound": None}
+    issued = at(5000.0)
+    assert bound < 5000.0 / 1.0e5 and bound > 1000.0 / 1.0e5
+    for ff, covered in ((5000.0, True), (4000.0, True), (1000.0, False)):
+        out = Collector()
+        covers_sampled(doc, issued, point_box(issued), at(ff), point_box(at(ff)), out)
+        assert (not out.failures) is covered, (ff, out.failures)
+        if not covered:
+            assert any("leaves the contact region of SCENARIO" in f and "vacuous there" in f
+                       for f in out.failures), out.failures
