@@ -29,7 +29,7 @@ from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 __all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
            "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
            "check_common_fields", "parse_document", "MAX_DIGITS", "MAX_BITS", "MAX_TEXT", "FORMAT", "check_bounds",
-           "check_format", "safe_float", "integer", "differences", "MAX_VALUES", "min_eigenvalue"]
+           "check_format", "field_error", "safe_float", "integer", "differences", "MAX_VALUES", "min_eigenvalue"]
 
 FORMAT = "impswitch-certificate/1"
 """The format of a certificate document, stated in its ``format`` field; :func:`check_format`
@@ -45,7 +45,42 @@ _RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
 
 
 class CertificateFormatError(ValueError):
-    """The input is not a certificate document at all (``impswitch verify`` exits 2)."""
+    """The input is not a certificate document at all (``impswitch verify`` exits 2).
+
+    ``value`` is the value that could not be read (set by :func:`frac`, which knows no field), so that
+    :func:`field_error` can name its field in the document."""
+
+    value: Any = None
+
+
+def _unreadable(message: str, value: Any) -> CertificateFormatError:
+    err = CertificateFormatError(message)
+    err.value = value
+    return err
+
+
+def field_error(doc: Any, err: CertificateFormatError) -> CertificateFormatError:
+    """``err`` with the path of the field holding its unreadable value (``lyapunov.alpha: expected ...``).
+
+    The value raised by :func:`frac` is looked up in ``doc`` (the very object, else the first equal text
+    or number of the same type, in the order of :func:`check_bounds`); ``err`` itself when it carries no
+    value or the value is not found (its message already names the field)."""
+    if err.value is None:
+        return err
+    stack: list[tuple[Any, Any]] = [(None, doc)]
+    equal = None
+    while stack:
+        where, node = stack.pop()
+        items = node.items() if isinstance(node, Mapping) else enumerate(node) if isinstance(node, (list, tuple)) \
+            else []
+        for key, value in items:
+            if value is err.value:
+                return CertificateFormatError(f"{_path((where, key))}: {err}")
+            if equal is None and type(value) is type(err.value) and value == err.value:
+                equal = (where, key)
+            if isinstance(value, (Mapping, list, tuple)):
+                stack.append(((where, key), value))
+    return CertificateFormatError(f"{_path(equal)}: {err}") if equal is not None else err
 
 
 class Rejected(Exception):
@@ -71,25 +106,25 @@ def frac(value: Any) -> Fraction:
     if isinstance(value, bool):
         raise TypeError("a boolean is not a number")
     if isinstance(value, float) and not math.isfinite(value):
-        raise CertificateFormatError(f"expected a finite number, got {value}")
+        raise _unreadable(f"expected a finite number, got {value}", value)
     if isinstance(value, int):
         if value.bit_length() > MAX_BITS:
-            raise CertificateFormatError(f"expected an integer of at most {MAX_BITS} bits, got one of "
-                                         f"{value.bit_length()} bits")
+            raise _unreadable(f"expected an integer of at most {MAX_BITS} bits, got one of "
+                              f"{value.bit_length()} bits", value)
         return Fraction(value)
     if isinstance(value, float):
         return Fraction(value)
     if isinstance(value, str):
         shown = value[:40] + ("..." if len(value) > 40 else "")
         if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
-            raise CertificateFormatError(f"expected a rational number 'p/q' (digits only, no exponent, at most "
-                                         f"{MAX_DIGITS} characters), got '{shown}'")
+            raise _unreadable(f"expected a rational number 'p/q' (digits only, no exponent, at most "
+                              f"{MAX_DIGITS} characters), got '{shown}'", value)
         parts = [int(x) for x in value.lstrip("+-").split("/")]
         if max(x.bit_length() for x in parts) > MAX_BITS:
-            raise CertificateFormatError(f"expected a rational number 'p/q' with p and q of at most {MAX_BITS} bits, "
-                                         f"got '{shown}' ({max(x.bit_length() for x in parts)} bits)")
+            raise _unreadable(f"expected a rational number 'p/q' with p and q of at most {MAX_BITS} bits, "
+                              f"got '{shown}' ({max(x.bit_length() for x in parts)} bits)", value)
         if len(parts) == 2 and parts[1] == 0:
-            raise CertificateFormatError(f"expected a rational number 'p/q' with q != 0, got '{shown}'")
+            raise _unreadable(f"expected a rational number 'p/q' with q != 0, got '{shown}'", value)
         return Fraction(value)
     raise TypeError(f"expected a rational number, got {type(value).__name__}")
 

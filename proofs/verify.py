@@ -26,6 +26,7 @@ from .checking import (
     check_bounds,
     check_format,
     document_model,
+    field_error,
 )
 from .scope import (
     FEEDFORWARD_BAND,
@@ -132,8 +133,8 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
                 scenario_rate = covered_by(doc, doc_scenario, doc_box, scenario, box, out)
     except Rejected as err:
         out.fail(str(err))
-    except CertificateFormatError:  # a number that cannot be read: bad input, not a failed check
-        raise
+    except CertificateFormatError as err:  # a number that cannot be read: bad input, not a failed check
+        raise field_error(doc, err) from None
     except (TypeError, KeyError, ValueError) as err:
         out.fail(f"malformed document: {err}")
     except ArithmeticError as err:  # e.g. a value beyond double precision where a float is needed

@@ -376,3 +376,30 @@ def test_coverage_compares_values_not_their_printed_text(pwq: dict, band: dict, 
     higher = paper_scenario(FeedforwardSwitching(1000.0, 1200.0 * (1 + 1e-9)))
     check = verify_certificate(band, higher)
     assert check.valid and not check.ok and "ff_max" in " | ".join(check.failures)
+
+
+@pytest.mark.parametrize(("kind", "path", "value"), [
+    ("pwq", "lyapunov.alpha", "1e0/1"),               # a scalar of the main part
+    ("pwq", "zeta[1]", "1.5"),                        # an element of a list
+    ("pwq", "lyapunov.sectors[2].mu", "1/0"),         # a field of a list's object
+    ("sampled", "pieces[3].P[1][0]", "2e3/7"),        # a matrix entry
+    ("sampled", "rays[1][0]", "1" * 400 + "/1"),      # too many bits
+])
+def test_an_unreadable_number_names_its_field(request, tmp_path: Path, capsys, kind: str, path: str,
+                                              value: str) -> None:
+    """P12, finding 7: the one line of a bad number (exit 2) starts with the field's path."""
+    import re
+
+    doc = copy.deepcopy(request.getfixturevalue(kind))
+    *keys, last = [int(k) if k.isdigit() else k for k in re.findall(r"[^.\[\]]+", path)]
+    node = doc
+    for key in keys:
+        node = node[key]
+    node[last] = value
+    with pytest.raises(CertificateFormatError, match=r"^" + path.replace("[", r"\[").replace("]", r"\]") + ": "):
+        verify_certificate(doc)
+    file = tmp_path / "cert.json"
+    file.write_text(json.dumps(doc))
+    assert main(["verify", str(file)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{path}: expected" in err[0], err
