@@ -71,6 +71,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from collections.abc import Set as AbstractSet
@@ -89,6 +90,7 @@ from .errors import EventLimitError, HybridModelError, ScenarioError
 from .jit import PARALLEL_LOCK
 from .model import Sampling
 from .records import DEFAULT_MAX_EVENTS, Event, EventKind, Peak, State, check_band, check_count
+from .scenario import as_scenario
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -259,7 +261,7 @@ def _controller_masses(scenario: Scenario) -> tuple[float, ...]:
     return tuple(dict.fromkeys((law.m_min, law.m_max)))
 
 
-def sampled_stability(scenario: Scenario) -> list[ModeStability]:
+def sampled_stability(scenario: Scenario | str | os.PathLike[str]) -> list[ModeStability]:
     """Stability in contact of the sampled loop, one entry per controller mass.
 
     For each M_d (m_min and m_max of law (39), or the fixed M_d) the exact one-sample map of
@@ -269,8 +271,12 @@ def sampled_stability(scenario: Scenario) -> list[ModeStability]:
     Raises
     ------
     ScenarioError
-        When the scenario has no ``simulation.sample_rate``.
+        When the scenario has no ``simulation.sample_rate``, or (a path or ``"example:NAME"``)
+        cannot be read (:func:`hybrid.scenario.as_scenario`).
+    TypeError
+        When ``scenario`` is not a Scenario, a path or ``"example:NAME"``.
     """
+    scenario = as_scenario(scenario)
     sampling = _require_sampling(scenario)
     out = []
     for mass in _controller_masses(scenario):
@@ -377,7 +383,8 @@ def _raise_status(status: int, st: np.ndarray) -> None:
     raise HybridModelError(f"the sampled-loop kernel stopped with status {status} at t = {t:.9g} s")
 
 
-def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS) -> SampledTrajectory:
+def simulate_sampled(scenario: Scenario | str | os.PathLike[str], *,
+                     max_events: int = DEFAULT_MAX_EVENTS) -> SampledTrajectory:
     """Simulate the sampled-data loop of ``scenario`` (module docstring), exactly between samples.
 
     The samples are advanced by the compiled stepper :func:`hybrid.sampled_kernel.run_block`
@@ -388,7 +395,8 @@ def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS
     ----------
     scenario
         A scenario with ``sampling`` (``simulation.sample_rate`` and ``robot_mass``) and,
-        optionally, ``noise``.
+        optionally, ``noise``; or a scenario file path or ``"example:NAME"`` (:func:`hybrid.scenario.as_scenario`:
+        anything else is a TypeError).
     max_events
         Bound on the number of contact / separation events (the exactly located ones);
         exceeding it raises :class:`~hybrid.EventLimitError`. Switches happen at samples only
@@ -404,6 +412,7 @@ def simulate_sampled(scenario: Scenario, *, max_events: int = DEFAULT_MAX_EVENTS
         Before running, when a mode of the loop in contact is unstable or marginal
         (:func:`sampled_stability`), with the rate above which it is stable.
     """
+    scenario = as_scenario(scenario)
     max_events = check_count("max_events", max_events)
     lp = _Loop(scenario)
     stability = tuple(sampled_stability(scenario))

@@ -22,6 +22,7 @@ closest valid name)::
 
 from __future__ import annotations
 
+import os
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -43,7 +44,7 @@ from .model import (
 )
 from .noise import AccelerometerNoise
 
-__all__ = ["Scenario", "EnvironmentBox", "load_scenario", "load_scenario_box", "scenario_from_dict",
+__all__ = ["Scenario", "EnvironmentBox", "as_scenario", "load_scenario", "load_scenario_box", "scenario_from_dict",
            "scenario_box_from_dict", "edit_document"]
 
 _LAW_TABLES = {"mass": MassSwitching, "feedforward": FeedforwardSwitching, "stiffness": StiffnessSwitching}
@@ -393,6 +394,25 @@ def load_scenario(path: str | Path) -> Scenario:
         no example of that name.
     """
     return scenario_from_dict(read_toml(scenario_source(path)))
+
+
+def as_scenario(value: Any, name: str = "scenario", also: tuple[type, ...] = ()) -> Any:
+    """The scenario an entry point is given: a :class:`Scenario` (or an instance of one of ``also``)
+    as it is, a scenario file path or ``"example:NAME"`` read by :func:`load_scenario`.
+
+    Raises
+    ------
+    TypeError
+        For anything else, naming the argument ``name`` and what is expected.
+    ScenarioError
+        When the file or example cannot be read or is invalid (:func:`load_scenario`).
+    """
+    if isinstance(value, str | os.PathLike):
+        return load_scenario(value)
+    if isinstance(value, (Scenario, *also)):
+        return value
+    kinds = ", ".join(["a Scenario", *(f"a {t.__name__}" for t in also)])
+    raise TypeError(f"{name}: expected {kinds}, a scenario file path or 'example:NAME', got {type(value).__name__}")
 
 
 def load_example(name: str) -> Scenario:

@@ -35,7 +35,7 @@ from .engine import (
 )
 from .records import DEFAULT_MAX_EVENTS, Event, Peak, Segment, SlidingMode, State, check_count
 from .rows import scenario_row
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario, as_scenario
 
 __all__ = ["simulate", "Trajectory", "automaton_for", "check_magnitudes", "handle_event", "start_sliding",
            "MAX_MAGNITUDE"]
@@ -187,11 +187,7 @@ def simulate(system: Scenario | HybridAutomaton | str | os.PathLike[str], *, max
     (:class:`~hybrid.AffineFlow`), so that a long decay keeps its relative precision and a
     mass switch (same equilibrium) hands the state over without rounding.
     """
-    if isinstance(system, str | os.PathLike):
-        system = load_scenario(system)
-    elif not isinstance(system, Scenario | HybridAutomaton):
-        raise TypeError(f"system: expected a Scenario, a HybridAutomaton, a scenario file path or 'example:NAME', "
-                        f"got {type(system).__name__}")
+    system = as_scenario(system, "system", (HybridAutomaton,))
     if isinstance(system, Scenario) and system.sampling is not None:
         from .sampled import simulate_sampled
         return simulate_sampled(system, max_events=max_events)

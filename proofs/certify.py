@@ -34,6 +34,7 @@ failure) and ``not-covered`` 3.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
@@ -41,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from hybrid import EnvironmentBox, Scenario, simulate
+from hybrid.scenario import as_scenario
 
 from .band import certify_feedforward_band
 from .certificates import (
@@ -81,14 +83,15 @@ def _sampled_note(scenario: Scenario) -> str:
     return "; the modes of the sampled loop in contact: " + ", ".join(parts)
 
 
-def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
+def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | None = None, *,
             sectors: int = DEFAULT_SECTORS) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
     ----------
     scenario
-        The scenario (its environment is the nominal point of the box).
+        The scenario (its environment is the nominal point of the box), or a scenario file path or
+        ``"example:NAME"`` (:func:`hybrid.scenario.as_scenario`: anything else is a TypeError).
     box
         Intervals of K_e and B_e; default the scenario's point values.
     sectors
@@ -99,6 +102,7 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
     Certificate
         Its ``status`` (see :data:`EXIT_CODES`), ``summary`` and JSON ``document``.
     """
+    scenario = as_scenario(scenario)
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
     stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)

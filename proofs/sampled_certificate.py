@@ -66,6 +66,7 @@ paper's initial state); this certificate never issues "not-stable".
 from __future__ import annotations
 
 import math
+import os
 import time
 import warnings
 from dataclasses import dataclass
@@ -75,7 +76,7 @@ from typing import Any
 import numpy as np
 
 from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
-from hybrid.scenario import Scenario
+from hybrid.scenario import Scenario, as_scenario
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
            "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
@@ -767,7 +768,7 @@ ASSUMPTION = ("scan upward from 1 Hz on the geometric grid 1, 2, 4, ... Hz (rati
               "rates not tried, below or above, are not claimed")
 
 
-def find_min_sample_rate(scenario: Scenario, *, sectors: int = SECTORS) -> SampleRateSearch:
+def find_min_sample_rate(scenario: Scenario | str | os.PathLike[str], *, sectors: int = SECTORS) -> SampleRateSearch:
     """Search [1 Hz, 1e7 Hz] downward for a low sample rate at which the sampled loop of ``scenario``
     (law (39) alone or no switching, its robot mass, its environment) is certified.
 
@@ -780,7 +781,8 @@ def find_min_sample_rate(scenario: Scenario, *, sectors: int = SECTORS) -> Sampl
     Parameters
     ----------
     scenario
-        The scenario of the sampled loop (its own sample rate is not used).
+        The scenario of the sampled loop (its own sample rate is not used), or a scenario file path
+        or ``"example:NAME"`` (:func:`hybrid.scenario.as_scenario`: anything else is a TypeError).
     sectors
         The number of sectors of the certificates tried (as ``certify --sectors``).
 
@@ -793,6 +795,7 @@ def find_min_sample_rate(scenario: Scenario, *, sectors: int = SECTORS) -> Sampl
 
     from hybrid.model import Sampling
 
+    scenario = as_scenario(scenario)
     if scenario.sampling is None:
         raise ValueError("simulation.sample_rate: --find-sample-rate needs a sampled loop (sample_rate and "
                          "robot_mass) in the scenario")

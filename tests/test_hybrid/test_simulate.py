@@ -300,3 +300,46 @@ def test_simulate_reads_a_path_or_an_example_name_and_names_what_it_expects() ->
         with pytest.raises(TypeError, match=r"^system: expected a Scenario, a HybridAutomaton, a scenario file path "
                                             r"or 'example:NAME', got "):
             simulate(bad)
+
+
+def _entry_points():
+    from hybrid import sampled_stability, simulate_sampled
+    from proofs import certify, find_min_sample_rate
+
+    return {"certify": lambda s: certify(s, sectors=4), "find_min_sample_rate": find_min_sample_rate,
+            "simulate_sampled": simulate_sampled, "sampled_stability": sampled_stability}
+
+
+@pytest.mark.parametrize("name", ["certify", "find_min_sample_rate", "simulate_sampled", "sampled_stability"])
+def test_every_entry_point_reads_a_path_or_an_example_and_refuses_anything_else(name: str, tmp_path) -> None:
+    """P12, finding 8: these raised a raw AttributeError for "example:paper_mass" or 42. Now each reads a
+    str or a path as load_scenario does (the same result as for the Scenario read), and anything
+    else is a TypeError naming the argument and what is expected (the one helper of simulate)."""
+    import warnings
+    from pathlib import Path
+
+    from hybrid import load_scenario
+
+    call = _entry_points()[name]
+    for bad in (42, None, b"example:paper_mass"):
+        with pytest.raises(TypeError, match=r"^scenario: expected a Scenario, a scenario file path or "
+                                            r"'example:NAME', got "):
+            call(bad)
+    with pytest.raises(ScenarioError, match="example: expected the name of an embedded example"):
+        call("example:nope")
+    text = (Path(__file__).resolve().parents[2] / "examples" / "paper_mass.toml").read_text()
+    path = tmp_path / "sampled.toml"
+    path.write_text(text.replace("[simulation]", "[simulation]\nsample_rate = 1.0e4\nrobot_mass = 20.0", 1))
+    if name == "find_min_sample_rate":  # a full search is slow: the example is read, and has no sampled loop
+        with pytest.raises(ValueError, match="needs a sampled loop"):
+            call("example:paper_mass")
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        by_path, read = call(path), call(load_scenario(path))
+    if name == "certify":
+        assert by_path.status == read.status == "certified" and by_path.document["rays"] == read.document["rays"]
+    elif name == "simulate_sampled":
+        assert np.array_equal(by_path.positions, read.positions)
+    else:
+        assert by_path == read
