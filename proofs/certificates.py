@@ -90,6 +90,7 @@ from hybrid.return_map import box_exact_rate
 
 from .exact import (
     DEFAULT_SECTORS,
+    NO_RATE_NOTES,
     ExactCheck,
     Matrix,
     analytic_cqlf_verdict,
@@ -705,11 +706,10 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
     status, margin = comp.solve(0.0)
     solves += 1
     if status != "optimal" or not margin > 1e-9:
-        reason = ("infeasible: no piecewise-quadratic function with these sectors decreases along "
-                  f"the flow (solver status {status}, margin {margin:.3g})")
+        reason = NO_RATE_NOTES["no-function"].format(status=status, margin=f"{margin:.3g}")
         verdict = "infeasible" if status in ("optimal", "infeasible", "infeasible_inaccurate") else "inconclusive"
         if verdict == "inconclusive":
-            reason = f"inconclusive: the solver did not reach an optimal solution (status {status})"
+            reason = NO_RATE_NOTES["not-optimal"].format(status=status)
         return PwqResult(verdict, reason, None, None, None, str(status), solves, time.perf_counter() - start)
     rate = exact_rate(problem)
     hi = 1.05 * rate / problem.worst_time_scale if rate else 10.0
@@ -724,8 +724,7 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
             hi = mid
     last_status = status
     if not lo > 0:
-        return PwqResult("infeasible", "infeasible: no decay rate alpha > 0 is certified by a piecewise-quadratic "
-                         "function with these sectors (alpha = 0 proves boundedness only)", None, None, None,
+        return PwqResult("infeasible", NO_RATE_NOTES["no-decay"], None, None, None,
                          str(last_status), solves, time.perf_counter() - start)
     candidate = lo
     for _ in range(6):
@@ -743,5 +742,5 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
                 return PwqResult("certified", "exactly verified", float_toward_zero(alpha_hat), doc, check,
                                  str(status), solves, time.perf_counter() - start, alpha_hat)
         candidate *= 0.98
-    return PwqResult("inconclusive", f"inconclusive: no solution passed the exact re-check (last solver status "
-                     f"{last_status})", None, None, None, str(last_status), solves, time.perf_counter() - start)
+    return PwqResult("inconclusive", NO_RATE_NOTES["rejected"].format(status=last_status), None, None, None,
+                     str(last_status), solves, time.perf_counter() - start)

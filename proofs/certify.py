@@ -56,7 +56,16 @@ from .certificates import (
     search_pwq,
 )
 from .checking import FORMAT
-from .exact import BAND_RATE, COORDINATES, EXACT_RATE_GRID, NO_BAND_RATE, float_toward_zero, frac, rate_lower_bound
+from .exact import (
+    BAND_RATE,
+    COORDINATES,
+    EXACT_RATE_GRID,
+    NO_BAND_RATE,
+    NO_RATE_NOTES,
+    float_toward_zero,
+    frac,
+    rate_lower_bound,
+)
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled_certificate import issue_sampled
 from .scope import (
@@ -150,9 +159,9 @@ def band_rate(scenario: Scenario, box: EnvironmentBox, sectors: int) -> dict[str
     try:
         _, result, function = pwq_function(scenario, box, sectors)
     except (ArithmeticError, ValueError) as err:
-        return {"statement": NO_BAND_RATE, "note": f"the rate search failed: {type(err).__name__}: {err}"[:4000]}
+        return {"statement": NO_BAND_RATE, "note": NO_RATE_NOTES["failed"].format(error=type(err).__name__)}
     if result.status != "certified":
-        return {"statement": NO_BAND_RATE, "note": result.reason[:4000]}
+        return {"statement": NO_BAND_RATE, "note": result.reason}
     return {"statement": BAND_RATE, **function}
 
 

@@ -63,6 +63,7 @@ This module imports only the standard library and :mod:`hybrid.scenario` (numpy)
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
 from fractions import Fraction
 from typing import Any
@@ -97,7 +98,7 @@ __all__ = ["Matrix", "frac", "frac_matrix", "cone_matrix", "is_positive_definite
            "analytic_cqlf_verdict", "cqlf_verdict", "cqlf_oracle", "COORDINATES", "check_piecewise_quadratic",
            "covers_piecewise_quadratic", "PWQ_KEYS", "INFORMATIONAL", "DEFAULT_SECTORS", "MAX_SECTORS",
            "PWQ_FUNCTION_KEYS", "check_pwq_function", "covers_pwq_function", "check_band_rate", "BAND_RATE",
-           "NO_BAND_RATE", "BAND_INFORMATIONAL"]
+           "NO_BAND_RATE", "BAND_INFORMATIONAL", "NO_RATE_NOTES", "is_no_rate_note"]
 
 Matrix = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 Ray = tuple[Fraction, Fraction]
@@ -608,6 +609,29 @@ NO_BAND_RATE = "no rate: convergence only"
 a record that proves nothing (listed in :data:`BAND_INFORMATIONAL`)."""
 BAND_INFORMATIONAL = ("generator", "solver", "rate_to_band.note")
 """Fields of the band certificates that record how they were produced and decide nothing."""
+NO_RATE_NOTES = {
+    "no-function": ("infeasible: no piecewise-quadratic function with these sectors decreases along the flow "
+                    "(solver status {status}, margin {margin})"),
+    "not-optimal": "inconclusive: the solver did not reach an optimal solution (status {status})",
+    "no-decay": ("infeasible: no decay rate alpha > 0 is certified by a piecewise-quadratic function with these "
+                 "sectors (alpha = 0 proves boundedness only)"),
+    "rejected": "inconclusive: no solution passed the exact re-check (last solver status {status})",
+    "failed": "the rate search failed: {error}",
+}
+"""Every reason the rate search can give for finding no rate (the ``note`` of a ``rate_to_band`` without
+rate, and the reason of a piecewise-quadratic search that fails): the issuer formats these, the checker
+accepts a note only of one of these forms (the slots: a solver status, a margin as ``:.3g``, an
+exception's name), so the note can say why no rate was found and nothing else."""
+_NOTE_SLOTS = {"status": r"[A-Za-z_]{1,40}", "margin": r"[-+0-9.e]{1,12}|-?inf|nan",
+               "error": r"[A-Z][A-Za-z]{0,40}"}
+_NOTE_FORMS = [re.compile("".join(f"(?:{_NOTE_SLOTS[part]})" if i % 2 else re.escape(part)
+                                  for i, part in enumerate(re.split(r"\{(\w+)\}", text))))
+               for text in NO_RATE_NOTES.values()]
+
+
+def is_no_rate_note(note: Any) -> bool:
+    """Whether ``note`` is one of :data:`NO_RATE_NOTES` (its slots filled as the issuer fills them)."""
+    return isinstance(note, str) and any(form.fullmatch(note) for form in _NOTE_FORMS)
 
 
 def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector
@@ -621,10 +645,12 @@ def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: Environment
         out.fail("rate_to_band: expected an object")
         return None, 0
     if "lyapunov" not in part:
-        if set(part) != {"statement", "note"} or part["statement"] != NO_BAND_RATE or not isinstance(part["note"],
-                                                                                                      str):
+        if set(part) != {"statement", "note"} or part["statement"] != NO_BAND_RATE:
             out.fail(f"rate_to_band: expected {{'statement': {NO_BAND_RATE!r}, 'note': why}} (no rate) or the "
                      "certified rate's fields")
+        elif not is_no_rate_note(part["note"]):
+            out.fail("rate_to_band.note: expected one of the reasons the rate search gives for finding no rate "
+                     f"(proofs.exact.NO_RATE_NOTES), got {str(part['note'])[:80]!r}")
         return None, 0
     if not check_keys("rate_to_band", part, PWQ_FUNCTION_KEYS | {"statement"}, out):
         return None, 0

@@ -78,6 +78,8 @@ import numpy as np
 from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
 from hybrid.scenario import Scenario, as_scenario
 
+from .rate_search import ASSUMPTION, RATE_RANGE, RATE_TOLERANCE, SampleRateSearch
+
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
            "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
            "MARGIN", "SIGNS", "SECTORS", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
@@ -710,63 +712,6 @@ _INFO_PLACEHOLDER = {"exact_rate": None, "exact_rate_source": "", "solver_status
 
 
 # -- a low certified sample rate (not the lowest: certification is not monotone) ---------------------
-RATE_RANGE = (1.0, 1.0e7)  # Hz
-RATE_TOLERANCE = 1.05
-
-
-@dataclass(frozen=True)
-class SampleRateSearch:
-    """The result of :func:`find_min_sample_rate`: a rate at which the loop is certified, and the
-    rates tried. It is not the lowest certified rate: certification is not monotone in the sample
-    rate (a 20 kg robot is certified at 99.98 Hz and not at 118.4 Hz), and the search tries a few
-    rates only, so lower rates are not claimed (:meth:`statement`).
-
-    Attributes
-    ----------
-    certified_rate
-        The lowest rate [Hz] *among those tried* at which the sampled loop is certified (``hi`` of
-        the bracket), or ``None`` when none is (not even 1e7 Hz).
-    bracket
-        ``(lo, hi)``: ``lo`` tried and not certified (``None`` when ``hi`` is the range's lower end
-        1 Hz), ``hi`` certified, ``hi / lo <= 1.05``.
-    tried
-        Every ``(rate, certified)`` tried, in order.
-    assumption
-        How the search chooses its rates (:data:`ASSUMPTION`).
-    """
-
-    certified_rate: float | None
-    bracket: tuple[float | None, float | None]
-    tried: tuple[tuple[float, bool], ...]
-    assumption: str
-
-    def statement(self) -> str:
-        """Exactly what the search proves: "certified at F Hz; the search tried ...; lower rates are
-        not claimed" (never "the lowest")."""
-        tried = ", ".join(f"{r:.6g} Hz ({'certified' if ok else 'not certified'})" for r, ok in self.tried)
-        if self.certified_rate is None:
-            return (f"not certified at any rate the search tried ({tried}); a failed search proves no instability, "
-                    "and rates between those tried are not claimed either way")
-        return (f"certified at {self.certified_rate:.6g} Hz; the search tried {tried}; lower rates are not claimed "
-                "(certification is not monotone in the sample rate: rates between those tried may be certified "
-                "below it, and higher rates may fail)")
-
-    def to_dict(self) -> dict[str, Any]:
-        """The search as JSON: its statement, every rate tried with its outcome, the bracket, the
-        scanned range and the bracket's ratio tolerance."""
-        return {"statement": self.statement(), "certified_rate": self.certified_rate,
-                "tried": [{"rate": r, "outcome": "certified" if ok else "not certified"} for r, ok in self.tried],
-                "bracket": list(self.bracket), "assumption": self.assumption, "range": list(RATE_RANGE),
-                "tolerance": RATE_TOLERANCE}
-
-
-ASSUMPTION = ("scan upward from 1 Hz on the geometric grid 1, 2, 4, ... Hz (ratio 2, up to 1e7 Hz), stopping at the "
-              "first certified point, then geometric bisection between it and the previous (not certified) grid "
-              "point until their ratio is at most 1.05. Certification is not monotone in the sample rate: what is "
-              "proved is that the loop is certified at the rate reported (certified_rate); at every other rate "
-              "tried only that this search found no certificate of this form (which proves no instability); "
-              "rates not tried, below or above, are not claimed")
-
 
 def find_min_sample_rate(scenario: Scenario | str | os.PathLike[str], *, sectors: int = SECTORS) -> SampleRateSearch:
     """Search [1 Hz, 1e7 Hz] downward for a low sample rate at which the sampled loop of ``scenario``

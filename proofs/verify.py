@@ -28,6 +28,7 @@ from .checking import (
     document_model,
     field_error,
 )
+from .rate_search import check_search_record
 from .scope import (
     FEEDFORWARD_BAND,
     KINDS,
@@ -38,7 +39,7 @@ from .scope import (
     point_box,
 )
 
-__all__ = ["verify_certificate", "CHECKERS", "KindChecker"]
+__all__ = ["verify_certificate", "CHECKERS", "KindChecker", "RECORD_TYPES", "check_records"]
 
 Check = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Any, Collector], "tuple[Fraction | None, int]"]
 Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, EnvironmentBox, Collector],
@@ -68,6 +69,43 @@ CHECKERS: dict[str, KindChecker] = {
                                        exact_energy.covers_mass_feedforward_band, exact.BAND_INFORMATIONAL),
 }
 """For each certificate kind: its checker, its coverage test and its informational fields."""
+
+_NUMBER = (int, float)
+RECORD_TYPES: dict[str, tuple[tuple[type | None, ...], str]] = {
+    "generator": ((str,), "a text ('impswitch VERSION')"), "solver": ((str,), "a text"),
+    "solver_status": ((str,), "a text"), "solves": ((int,), "a count (an integer >= 0)"),
+    "seconds": (_NUMBER, "a number >= 0 [s]"), "exact_rate": ((*_NUMBER, None), "a number [1/s] or null"),
+    "exact_rate_source": ((str,), "a text"), "rate_ratio": ((*_NUMBER, None), "a number or null"),
+    "mode_stability": ((str,), "a text"), "cqlf.sdp_status": ((str,), "a text"),
+    "cqlf.margin": ((*_NUMBER, None), "a number or null"), "rate_to_band.note": ((str,), "a text"),
+    "sample_rate_search": ((dict,), "the record of --find-sample-rate"),
+}
+"""The shape the issuer writes for each informational record (:attr:`KindChecker.informational`): a
+record proves nothing, but it is what the issuer writes or the document is refused."""
+
+
+def check_records(doc: Mapping[str, Any], names: tuple[str, ...], out: Collector) -> None:
+    """Type-check the informational records ``names`` of ``doc`` (:data:`RECORD_TYPES`); the record of
+    ``--find-sample-rate`` is rebuilt whole from its rates tried (:func:`proofs.rate_search.check_search_record`)."""
+    for name in names:
+        *parents, last = name.split(".")
+        node: Any = doc
+        for key in parents:
+            node = node.get(key) if isinstance(node, Mapping) else None
+        if not isinstance(node, Mapping) or last not in node:
+            continue  # a missing record (or its parent) is the checker's business (missing fields)
+        value, (types, expected) = node[last], RECORD_TYPES[name]
+        if name == "sample_rate_search" and doc.get("sample_rate_search") is not None:
+            problem = check_search_record(value, doc.get("certified_sample_rate"))
+            if problem:
+                out.fail(f"sample_rate_search: {problem}")
+            continue
+        if value is None and None in types:
+            continue
+        kinds = tuple(t for t in types if t is not None)
+        if isinstance(value, bool) or not isinstance(value, kinds) or (
+                isinstance(value, _NUMBER) and types[0] is not str and value < 0 and name in ("solves", "seconds")):
+            out.fail(f"{name}: expected {expected} (a record, as the issuer writes it), got {str(value)[:60]!r}")
 
 
 
@@ -121,6 +159,7 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         if not scope.covered or scope.kind != doc["kind"]:
             raise Rejected(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
         rate, checked = check(doc, doc_scenario, doc_box, scope, out)
+        check_records(doc, CHECKERS[doc["kind"]].informational, out)
         valid = not out.failures
         if scenario is not None and not out.failures:
             box = box or point_box(scenario)

@@ -416,10 +416,10 @@ def test_the_rate_toward_the_band_holds_along_the_exact_run_and_a_faster_one_doe
 
 
 def test_without_a_certified_function_the_band_certificate_claims_no_rate() -> None:
-    from proofs.exact import NO_BAND_RATE
+    from proofs.exact import NO_BAND_RATE, NO_RATE_NOTES
 
     scenario = paper_scenario(FeedforwardSwitching(1000.0, 1200.0))
     doc = certify(scenario).document
-    stripped = {**doc, "rate_to_band": {"statement": NO_BAND_RATE, "note": "not searched"}}
+    stripped = {**doc, "rate_to_band": {"statement": NO_BAND_RATE, "note": NO_RATE_NOTES["no-decay"]}}
     check = verify_certificate(stripped)
     assert check.ok and check.rate is None  # claiming less is allowed; it then claims no rate

@@ -69,12 +69,23 @@ def test_the_no_rate_statement_is_compared_whole(band: dict) -> None:
     assert "rate_to_band" in _failures({**band, "rate_to_band": prefix_only})
 
 
-def test_the_note_of_a_band_without_rate_is_a_listed_record(band: dict) -> None:
-    """Why no rate was found is a record: any text there proves nothing and is listed as such."""
-    doc = {**band, "rate_to_band": {"statement": NO_BAND_RATE, "note": "the loop decays at 1000 1/s"}}
-    check = verify_certificate(doc)
-    assert check.ok and check.rate is None
+def test_the_note_of_a_band_without_rate_is_one_the_issuer_writes(band: dict) -> None:
+    """Why no rate was found is a record, but only one of the reasons the search gives (P12, finding 4):
+    a forged note that claims a rate is refused."""
+    from proofs.exact import NO_RATE_NOTES
+
+    honest = [NO_RATE_NOTES["no-function"].format(status="optimal", margin="-2.91e-11"),
+              NO_RATE_NOTES["not-optimal"].format(status="infeasible_inaccurate"), NO_RATE_NOTES["no-decay"],
+              NO_RATE_NOTES["rejected"].format(status="optimal"), NO_RATE_NOTES["failed"].format(error="ValueError")]
+    for note in honest:
+        check = verify_certificate({**band, "rate_to_band": {"statement": NO_BAND_RATE, "note": note}})
+        assert check.ok and check.rate is None, (note, check.failures)
     assert "rate_to_band.note" in CHECKERS[band["kind"]].informational
+    for note in ["the loop decays at 1000 1/s", "correction: the distance to the band decays at a rate >= 1000 1/s "
+                 "(exactly verified)", NO_RATE_NOTES["no-decay"] + "; the rate is >= 1000 1/s",
+                 NO_RATE_NOTES["failed"].format(error="ValueError: but the rate is 1000 1/s"), 3, None]:
+        failures = _failures({**band, "rate_to_band": {"statement": NO_BAND_RATE, "note": note}})
+        assert "rate_to_band" in failures, note
 
 
 @pytest.mark.parametrize("field", ["seconds", "exact_rate", "scenario.duration", "margins.positive"])
@@ -403,3 +414,51 @@ def test_an_unreadable_number_names_its_field(request, tmp_path: Path, capsys, k
     assert main(["verify", str(file)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"{path}: expected" in err[0], err
+
+
+@pytest.mark.parametrize(("kind", "field", "value"), [
+    ("pwq", "generator", {"name": "impswitch"}), ("pwq", "generator", 1.0), ("pwq", "generator", [[["x"]]]),
+    ("sampled", "generator", None), ("pwq", "solver", 3), ("pwq", "solves", "13"), ("pwq", "solves", 2.5),
+    ("pwq", "solves", True), ("pwq", "seconds", "2 s"), ("pwq", "seconds", -1.0), ("pwq", "cqlf.margin", "0"),
+    ("pwq", "cqlf.sdp_status", ["optimal"]), ("sampled", "exact_rate", "9.4"), ("sampled", "rate_ratio", [1]),
+    ("sampled", "mode_stability", {"stable": True}), ("sampled", "exact_rate_source", 0), ("band", "solver", None),
+])
+def test_every_informational_record_has_the_shape_the_issuer_writes(request, kind: str, field: str,
+                                                                    value: object) -> None:
+    """P12, finding 4: a record proves nothing, but a generator that is an object, a number or nested
+    lists is not what the issuer writes ('impswitch VERSION'): refused, naming the field."""
+    doc = request.getfixturevalue(kind)
+    assert verify_certificate(doc).ok
+    assert field in CHECKERS[doc["kind"]].informational
+    assert field + ": expected" in _failures(_set(doc, field, value))
+
+
+def _searched(sampled: dict) -> dict:
+    """The sampled document as --find-sample-rate writes it, its search record built by the issuer's class."""
+    from proofs.rate_search import ASSUMPTION, SampleRateSearch
+
+    rate = sampled["sample_rate"]
+    search = SampleRateSearch(rate, (rate / 1.04, rate), ((rate * 2, True), (rate / 1.04, False), (rate, True)),
+                              ASSUMPTION)
+    return {**sampled, "certified_sample_rate": rate, "sample_rate_search": search.to_dict()}
+
+
+def test_the_statement_of_a_sample_rate_search_is_rebuilt_from_its_rates(sampled: dict) -> None:
+    """P12, finding 4: the statement "lowest certified sample rate ...; every lower rate diverges" was
+    accepted; the record is now rebuilt whole from 'tried' and the certified rate."""
+    doc = _searched(sampled)
+    assert verify_certificate(doc).ok, verify_certificate(doc).failures
+    assert doc["sample_rate_search"]["statement"].startswith(f"certified at {doc['sample_rate']:.6g} Hz")
+    forged = copy.deepcopy(doc)
+    forged["sample_rate_search"]["statement"] = ("lowest certified sample rate: 10000 Hz; every lower rate "
+                                                 "diverges")
+    assert "sample_rate_search" in _failures(forged)
+    for tried in ([], [{"rate": 5000.0, "outcome": "certified"}], [{"rate": "10000", "outcome": "certified"}],
+                  [{"rate": doc["sample_rate"], "outcome": "diverges"}], "all of them"):
+        bad = copy.deepcopy(doc)
+        bad["sample_rate_search"]["tried"] = tried
+        assert "sample_rate_search" in _failures(bad), tried
+    for key, value in (("bracket", [1.0, 2.0]), ("assumption", "every lower rate diverges"), ("range", [1, 2])):
+        bad = copy.deepcopy(doc)
+        bad["sample_rate_search"][key] = value
+        assert "sample_rate_search" in _failures(bad), key
