@@ -127,3 +127,18 @@ def test_the_figure_comparison_catches_a_stale_figure_and_tolerates_a_rounding_e
     stale = "| 20 kg, 1000 Hz | 9.03 1/s | 1.00052 |"
     assert figure_mismatches(stated, stale) == ["1.00050 is stated, 1.00052 is computed"]
     assert figure_mismatches(stated, "| 20 kg, 1000 Hz | not certified | 1.00050 |")
+
+
+def test_the_noise_sentence_names_the_accelerometer_axis() -> None:
+    """P12, finding 9: the noise figure (0.787 m, 78.7 times) depends on the axis's density (eq. 49):
+    the generated sentence and the guide say which axis ("z")."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import certificate_figures
+
+    nb = {"position_bound": 0.787, "bound_to_penetration": 78.7, "static_penetration": 0.01, "leaves_contact": True}
+    text = certificate_figures.block({"rows": [], "ideal_alpha": 1.0, "noise": nb})
+    assert certificate_figures.NOISE_AXIS == "z"
+    assert "With accelerometer noise on the z axis, 1e+06 Hz bandwidth (20 kg, 1000 Hz), the ultimate bound is " \
+           "`|y - y*| <= 0.787 m`, 78.7 times" in text
+    assert "accelerometer noise on the z axis" in certificate_figures.stated()
+    assert "on the z axis" in certificate_figures.block({"rows": [], "ideal_alpha": 1.0, "noise": None})

@@ -28,6 +28,8 @@ CASES = ((20.0, 1.0e3), (20.0, 1.0e4), (20.0, 1.0e5), (50.0, 1.0e3), (50.0, 1.0e
 monotone in the sample rate."""
 NOISE_CASE = (20.0, 1.0e3, 1.0e6)
 """``(robot mass, sample rate, noise bandwidth [Hz])`` of the noise bound's reach."""
+NOISE_AXIS = "z"
+"""The accelerometer axis of the noise (eq. 49): its density is the axis's (``noise.axis``)."""
 
 
 def _down(x: float, digits: int) -> str:
@@ -58,7 +60,8 @@ def compute() -> dict[str, Any]:
                      "radius_m_min": modes[base.mass_law.m_min], "radius_m_max": modes[base.mass_law.m_max]})
     ideal = certify(base).document["alpha"]
     robot_mass, rate, bandwidth = NOISE_CASE
-    noisy = dataclasses.replace(base, sampling=Sampling(rate, robot_mass), noise=AccelerometerNoise("z", bandwidth, 0))
+    noisy = dataclasses.replace(base, sampling=Sampling(rate, robot_mass),
+                                noise=AccelerometerNoise(NOISE_AXIS, bandwidth, 0))
     nb = certify(noisy).document["noise_bound"]
     return {"rows": rows, "ideal_alpha": ideal, "noise": None if nb is None else {
         "position_bound": nb["position_bound"], "static_penetration": nb["static_penetration"],
@@ -90,13 +93,14 @@ def block(figures: dict[str, Any]) -> str:
     nb = figures["noise"]
     robot_mass, rate, bandwidth = NOISE_CASE
     if nb is None:
-        lines += ["", f"With accelerometer noise of {bandwidth:g} Hz bandwidth ({robot_mass:g} kg, {rate:g} Hz) no "
-                  "ultimate bound is certified."]
+        lines += ["", f"With accelerometer noise on the {NOISE_AXIS} axis, {bandwidth:g} Hz bandwidth "
+                  f"({robot_mass:g} kg, {rate:g} Hz), no ultimate bound is certified."]
     else:
         verdict = ("vacuous: the bound leaves the contact region" if nb["leaves_contact"]
                    else "inside the contact region")
-        lines += ["", f"With accelerometer noise of {bandwidth:g} Hz bandwidth ({robot_mass:g} kg, {rate:g} Hz) the "
-                  f"ultimate bound is `|y - y*| <= {nb['position_bound']:.3f} m`, {nb['bound_to_penetration']:.1f} "
+        lines += ["", f"With accelerometer noise on the {NOISE_AXIS} axis, {bandwidth:g} Hz bandwidth "
+                  f"({robot_mass:g} kg, {rate:g} Hz), the ultimate bound is "
+                  f"`|y - y*| <= {nb['position_bound']:.3f} m`, {nb['bound_to_penetration']:.1f} "
                   f"times the static penetration `y* - x_e = {nb['static_penetration']:.3f} m`: {verdict}."]
     return "\n".join(lines)
 
