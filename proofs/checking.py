@@ -479,16 +479,19 @@ def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
 
 def _typed(node: Any) -> Any:
     """``node`` with each scalar tagged by its JSON type: ``false`` is not ``0``, ``1`` is not ``true``;
-    a rational string ``"p/q"`` is tagged with its value (``"2/4"`` is ``"1/2"``)."""
+    a number is tagged with its exact value, whether written as an integer, a float or a rational
+    string ``"p/q"`` (``"2/4"`` is ``"1/2"``, ``100000`` is ``"100000/1"``: one rule, by value)."""
     if isinstance(node, dict):
         return {k: _typed(v) for k, v in node.items()}
     if isinstance(node, list):
         return [_typed(v) for v in node]
     if isinstance(node, str) and len(node) <= MAX_DIGITS and _RATIONAL.fullmatch(node):
         try:
-            return ("rational", frac(node))
+            return ("number", frac(node))
         except CertificateFormatError:
             return ("str", node)
+    if isinstance(node, (int, float)) and not isinstance(node, bool) and math.isfinite(node):
+        return ("number", Fraction(node))
     return (type(node).__name__ if not isinstance(node, (int, float)) or isinstance(node, bool) else "number", node)
 
 

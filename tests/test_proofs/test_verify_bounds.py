@@ -462,3 +462,22 @@ def test_the_statement_of_a_sample_rate_search_is_rebuilt_from_its_rates(sampled
         bad = copy.deepcopy(doc)
         bad["sample_rate_search"][key] = value
         assert "sample_rate_search" in _failures(bad), key
+
+
+def test_a_condition_value_is_compared_by_value_whatever_its_spelling() -> None:
+    """P12, finding 5: in a mass-feedforward-band document the value '100000/1' written as the JSON
+    integer 100000 (accepted for rays and P) was refused; every spelling of the same number is."""
+    doc = json.loads(json.dumps(certify(paper_scenario(MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0,
+                                                                                                       "allow")),
+                                        sectors=8).document))
+    assert doc["kind"] == "mass-feedforward-band" and verify_certificate(doc).ok
+    value = Fraction(doc["conditions"][0]["value"])
+    assert value == 100000  # K_d + K_e,lo = 0 + 1e5: the oracle
+    for spelling in (100000, 100000.0, "200000/2", "+100000"):
+        edited = copy.deepcopy(doc)
+        edited["conditions"][0]["value"] = spelling
+        assert verify_certificate(edited).ok, (spelling, verify_certificate(edited).failures)
+    for wrong in (100001, "100001/1", "1e5/1", True, None):
+        edited = copy.deepcopy(doc)
+        edited["conditions"][0]["value"] = wrong
+        assert not verify_certificate(edited).ok, wrong
