@@ -253,11 +253,13 @@ def parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
         raise Rejected(f"{where}transitions: expected the {len(expected)} transitions (p, s) -> (s, s') the law "
                        "allows")
     tdec = {}
-    for n, (ab, tr) in enumerate(zip(expected, trans, strict=True)):
+    for n, tr in enumerate(trans):  # in any order, as the sector form's transitions (parse_sector_pieces)
         if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
             raise Rejected(f"{where}transitions[{n}]: expected the fields from, to, t")
-        if (tr["from"], tr["to"]) != ab or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
-            raise Rejected(f"{where}transitions[{n}]: expected from {ab[0]} to {ab[1]} with two multipliers t")
+        ab = (integer(tr["from"]), integer(tr["to"]))
+        if ab not in expected or ab in tdec or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
+            raise Rejected(f"{where}transitions[{n}]: expected a transition (from, to) the law allows, each once "
+                           f"({', '.join(f'{a} -> {b}' for a, b in expected)}), with two multipliers t")
         tdec[ab] = (_nonneg(tr["t"][0], f"{where}transitions[{n}].t[0]"),
                     _nonneg(tr["t"][1], f"{where}transitions[{n}].t[1]"))
     return P, tpos, tdec

@@ -676,3 +676,22 @@ def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_regi
         if not covered:
             assert any("leaves the contact region of SCENARIO" in f and "vacuous there" in f
                        for f in out.failures), out.failures
+
+
+def test_the_transitions_of_a_noise_bound_are_read_in_any_order_as_the_main_ones() -> None:
+    """P12, finding 5: reversing the main ``transitions`` was accepted, reversing
+    ``noise_bound.transitions`` failed. One rule: a set of transitions, each once, in any order."""
+    from proofs.checking import Rejected
+    from proofs.exact_sampled import PIECE_NAMES, PIECES, parse_pieces
+
+    pieces = [{"previous": PIECE_NAMES[a], "current": PIECE_NAMES[b], "P": [["1/1", "0/1"], ["0/1", "1/1"]],
+               "t": "0/1"} for a, b in PIECES]
+    allowed = [(a, b) for a in range(4) for b in range(4) if PIECES[a][1] == PIECES[b][0]]
+    trans = [{"from": a, "to": b, "t": [f"{a + 1}/7", f"{b + 1}/9"]} for a, b in allowed]
+    _, _, in_order = parse_pieces({"pieces": pieces, "transitions": trans}, "noise_bound.")
+    assert in_order == {(a, b): (Fraction(a + 1, 7), Fraction(b + 1, 9)) for a, b in allowed}
+    _, _, reversed_ = parse_pieces({"pieces": pieces, "transitions": trans[::-1]}, "noise_bound.")
+    assert reversed_ == in_order
+    for bad in (trans[:-1] + [trans[0]], trans[:-1] + [{"from": 0, "to": 3, "t": ["0/1", "0/1"]}], trans[:-1]):
+        with pytest.raises(Rejected, match="noise_bound.transitions"):
+            parse_pieces({"pieces": pieces, "transitions": bad}, "noise_bound.")
