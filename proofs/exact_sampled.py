@@ -386,8 +386,9 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
                    box: EnvironmentBox, out: Collector) -> Fraction | None:
     """The certificate covers exactly its own sampled loop: the same maps (the laws' masses, the
     impedance's K_d and B_d, the point environment, the sample rate and the robot mass). A noise
-    bound covers SCENARIO only where it stays in SCENARIO's contact region (:func:`contact_reach`
-    for SCENARIO's static penetration): else it is vacuous there and SCENARIO is not covered."""
+    bound that stays in the contact region of its own scenario covers SCENARIO only where it stays
+    in SCENARIO's contact region too (:func:`contact_reach` for SCENARIO's static penetration): else
+    it is vacuous there and SCENARIO is not covered."""
     a, b = doc_scenario, scenario
     # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
     # axis, bandwidth and density); the seed (which draws) is irrelevant
@@ -407,9 +408,11 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
         return None
     if a.noise is not None:
         # the bound is |y - y*| <= position_bound whatever the feedforward and the surface; whether
-        # it stays in contact depends on SCENARIO's static penetration (contact_reach, as for the document)
+        # it stays in contact depends on SCENARIO's static penetration (contact_reach, as for the document):
+        # a document that says it stays in contact covers only a SCENARIO where it does (one that says
+        # "vacuous" states no more for SCENARIO than for itself)
         reach = contact_reach(b, doc["noise_bound"]["position_bound"])
-        if reach["leaves_contact"]:
+        if reach["leaves_contact"] and doc["noise_bound"]["leaves_contact"] is False:
             out.fail(f"SCENARIO: the noise bound |y - y*| <= {doc['noise_bound']['position_bound']!r} m leaves the "
                      f"contact region of SCENARIO ({reach['bound_to_penetration']:.3g} times its static penetration "
                      f"{reach['static_penetration']:.3g} m): vacuous there")

@@ -666,7 +666,7 @@ def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_regi
                         0.5, sampling=Sampling(1000.0, 20.0), noise=noise)
 
     bound = 0.0199
-    doc = {"noise_bound": {"position_bound": bound}, "rate_lower_bound": None}
+    doc = {"noise_bound": {"position_bound": bound, "leaves_contact": False}, "rate_lower_bound": None}
     issued = at(5000.0)
     assert bound < 5000.0 / 1.0e5 and bound > 1000.0 / 1.0e5
     for ff, covered in ((5000.0, True), (4000.0, True), (1000.0, False)):
@@ -676,6 +676,11 @@ def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_regi
         if not covered:
             assert any("leaves the contact region of SCENARIO" in f and "vacuous there" in f
                        for f in out.failures), out.failures
+    # a document that already says "vacuous" (issued at ff = 1000 N) states no more for ff = 1000 N
+    vacuous = {"noise_bound": {"position_bound": bound, "leaves_contact": True}, "rate_lower_bound": None}
+    out = Collector()
+    covers_sampled(vacuous, at(1000.0), point_box(at(1000.0)), at(1000.0), point_box(at(1000.0)), out)
+    assert not out.failures, out.failures
 
 
 def test_the_transitions_of_a_noise_bound_are_read_in_any_order_as_the_main_ones() -> None:
