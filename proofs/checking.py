@@ -454,7 +454,16 @@ def index_in(value: Any, n: int) -> int:
 
 # -- the whole document ------------------------------------------------------------------------
 def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
-    """The scenario and box the document says it is about, validated as a scenario file is."""
+    """The scenario and box the document says it is about, validated as a scenario file is.
+
+    Raises
+    ------
+    Rejected
+        When the document has no scenario or box, or its scenario's environment is not the box's nominal point.
+    CertificateFormatError
+        When a field is invalid as it would be in a scenario file (bad input, exit 2), named by its path
+        in the document (``scenario.noise.seed``, ``environment_box.stiffness``).
+    """
     data = doc.get("scenario")
     box_doc = doc.get("environment_box")
     if not isinstance(data, Mapping) or not isinstance(box_doc, Mapping):
@@ -468,8 +477,13 @@ def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
     data["environment"] = env
     try:
         scenario, box = scenario_box_from_dict(data)
-    except ScenarioError as err:
-        raise Rejected(f"the document's scenario is not valid: {err}") from err
+    except ScenarioError as err:  # bad input, as in a scenario file (exit 2), naming the field of the document
+        text = str(err)
+        for key in ("stiffness", "damping"):  # the environment's values are environment_box's (placed above)
+            text = text.replace(f"environment.{key}:", f"environment_box.{key}:", 1) if text.startswith(
+                f"environment.{key}:") else text
+        where = "" if text.startswith("environment_box.") else "scenario." if text[:1].isalpha() else "scenario: "
+        raise CertificateFormatError(where + text) from None
     if stated != box.nominal():
         raise Rejected("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
     return scenario, box

@@ -481,3 +481,23 @@ def test_a_condition_value_is_compared_by_value_whatever_its_spelling() -> None:
         edited = copy.deepcopy(doc)
         edited["conditions"][0]["value"] = wrong
         assert not verify_certificate(edited).ok, wrong
+
+
+def test_a_count_of_the_documents_scenario_is_read_as_a_scenario_file_reads_it(sampled: dict, tmp_path: Path,
+                                                                                capsys) -> None:
+    """P12, finding 5: ``scenario.noise.seed: 1.0`` gave exit 1 "the document's scenario is not valid";
+    a scenario file refuses a float seed as bad input (exit 2, naming the field): so does verify."""
+    from hybrid.errors import ScenarioError
+    from hybrid.scenario import scenario_from_dict
+
+    doc = copy.deepcopy(sampled)
+    doc["scenario"]["noise"] = {"axis": "x", "bandwidth": 1000.0, "seed": 1.0}
+    with pytest.raises(ScenarioError, match="noise.seed: expected an integer"):
+        scenario_from_dict(doc["scenario"])  # the rule of scenario files
+    with pytest.raises(CertificateFormatError, match=r"^scenario\.noise\.seed: expected an integer >= 0, got float"):
+        verify_certificate(doc)
+    path = tmp_path / "cert.json"
+    path.write_text(json.dumps(doc))
+    assert main(["verify", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "scenario.noise.seed: expected an integer" in err[0], err

@@ -44,6 +44,11 @@ def band() -> dict:
 ])
 def test_every_stated_field_is_rebuilt_or_rejected(pwq: dict, path: str, value) -> None:
     assert verify_certificate(pwq, PAPER).ok
+    if path == "environment_box.stiffness" and isinstance(value, list) and len(value) == 3:
+        # invalid as in a scenario file: bad input naming the field (exit 2), P12 finding 5
+        with pytest.raises(CertificateFormatError, match=r"^environment_box\.stiffness: expected"):
+            verify_certificate(_set(pwq, path, value))
+        return
     assert not verify_certificate(_set(pwq, path, value)).ok, path
 
 
