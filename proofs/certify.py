@@ -34,6 +34,7 @@ failure) and ``not-covered`` 3.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
@@ -41,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from hybrid import EnvironmentBox, Scenario, simulate
+from hybrid.scenario import as_scenario
 
 from .band import certify_feedforward_band
 from .certificates import (
@@ -54,7 +56,16 @@ from .certificates import (
     search_pwq,
 )
 from .checking import FORMAT
-from .exact import BAND_RATE, COORDINATES, EXACT_RATE_GRID, NO_BAND_RATE, float_toward_zero, frac, rate_lower_bound
+from .exact import (
+    BAND_RATE,
+    COORDINATES,
+    EXACT_RATE_GRID,
+    NO_BAND_RATE,
+    NO_RATE_NOTES,
+    float_toward_zero,
+    frac,
+    rate_lower_bound,
+)
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled_certificate import issue_sampled
 from .scope import (
@@ -81,14 +92,15 @@ def _sampled_note(scenario: Scenario) -> str:
     return "; the modes of the sampled loop in contact: " + ", ".join(parts)
 
 
-def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
+def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | None = None, *,
             sectors: int = DEFAULT_SECTORS) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
     ----------
     scenario
-        The scenario (its environment is the nominal point of the box).
+        The scenario (its environment is the nominal point of the box), or a scenario file path or
+        ``"example:NAME"`` (:func:`hybrid.scenario.as_scenario`: anything else is a TypeError).
     box
         Intervals of K_e and B_e; default the scenario's point values.
     sectors
@@ -99,6 +111,7 @@ def certify(scenario: Scenario, box: EnvironmentBox | None = None, *,
     Certificate
         Its ``status`` (see :data:`EXIT_CODES`), ``summary`` and JSON ``document``.
     """
+    scenario = as_scenario(scenario)
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
     stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)
@@ -146,9 +159,9 @@ def band_rate(scenario: Scenario, box: EnvironmentBox, sectors: int) -> dict[str
     try:
         _, result, function = pwq_function(scenario, box, sectors)
     except (ArithmeticError, ValueError) as err:
-        return {"statement": NO_BAND_RATE, "note": f"the rate search failed: {type(err).__name__}: {err}"[:4000]}
+        return {"statement": NO_BAND_RATE, "note": NO_RATE_NOTES["failed"].format(error=type(err).__name__)}
     if result.status != "certified":
-        return {"statement": NO_BAND_RATE, "note": result.reason[:4000]}
+        return {"statement": NO_BAND_RATE, "note": result.reason}
     return {"statement": BAND_RATE, **function}
 
 

@@ -29,7 +29,7 @@ from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 __all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
            "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
            "check_common_fields", "parse_document", "MAX_DIGITS", "MAX_BITS", "MAX_TEXT", "FORMAT", "check_bounds",
-           "check_format", "safe_float", "integer", "differences", "MAX_VALUES", "min_eigenvalue"]
+           "check_format", "field_error", "safe_float", "integer", "differences", "MAX_VALUES", "min_eigenvalue"]
 
 FORMAT = "impswitch-certificate/1"
 """The format of a certificate document, stated in its ``format`` field; :func:`check_format`
@@ -45,7 +45,42 @@ _RATIONAL = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
 
 
 class CertificateFormatError(ValueError):
-    """The input is not a certificate document at all (``impswitch verify`` exits 2)."""
+    """The input is not a certificate document at all (``impswitch verify`` exits 2).
+
+    ``value`` is the value that could not be read (set by :func:`frac`, which knows no field), so that
+    :func:`field_error` can name its field in the document."""
+
+    value: Any = None
+
+
+def _unreadable(message: str, value: Any) -> CertificateFormatError:
+    err = CertificateFormatError(message)
+    err.value = value
+    return err
+
+
+def field_error(doc: Any, err: CertificateFormatError) -> CertificateFormatError:
+    """``err`` with the path of the field holding its unreadable value (``lyapunov.alpha: expected ...``).
+
+    The value raised by :func:`frac` is looked up in ``doc`` (the very object, else the first equal text
+    or number of the same type, in the order of :func:`check_bounds`); ``err`` itself when it carries no
+    value or the value is not found (its message already names the field)."""
+    if err.value is None:
+        return err
+    stack: list[tuple[Any, Any]] = [(None, doc)]
+    equal = None
+    while stack:
+        where, node = stack.pop()
+        items = node.items() if isinstance(node, Mapping) else enumerate(node) if isinstance(node, (list, tuple)) \
+            else []
+        for key, value in items:
+            if value is err.value:
+                return CertificateFormatError(f"{_path((where, key))}: {err}")
+            if equal is None and type(value) is type(err.value) and value == err.value:
+                equal = (where, key)
+            if isinstance(value, (Mapping, list, tuple)):
+                stack.append(((where, key), value))
+    return CertificateFormatError(f"{_path(equal)}: {err}") if equal is not None else err
 
 
 class Rejected(Exception):
@@ -71,25 +106,25 @@ def frac(value: Any) -> Fraction:
     if isinstance(value, bool):
         raise TypeError("a boolean is not a number")
     if isinstance(value, float) and not math.isfinite(value):
-        raise CertificateFormatError(f"expected a finite number, got {value}")
+        raise _unreadable(f"expected a finite number, got {value}", value)
     if isinstance(value, int):
         if value.bit_length() > MAX_BITS:
-            raise CertificateFormatError(f"expected an integer of at most {MAX_BITS} bits, got one of "
-                                         f"{value.bit_length()} bits")
+            raise _unreadable(f"expected an integer of at most {MAX_BITS} bits, got one of "
+                              f"{value.bit_length()} bits", value)
         return Fraction(value)
     if isinstance(value, float):
         return Fraction(value)
     if isinstance(value, str):
         shown = value[:40] + ("..." if len(value) > 40 else "")
         if len(value) > MAX_DIGITS or not _RATIONAL.fullmatch(value):
-            raise CertificateFormatError(f"expected a rational number 'p/q' (digits only, no exponent, at most "
-                                         f"{MAX_DIGITS} characters), got '{shown}'")
+            raise _unreadable(f"expected a rational number 'p/q' (digits only, no exponent, at most "
+                              f"{MAX_DIGITS} characters), got '{shown}'", value)
         parts = [int(x) for x in value.lstrip("+-").split("/")]
         if max(x.bit_length() for x in parts) > MAX_BITS:
-            raise CertificateFormatError(f"expected a rational number 'p/q' with p and q of at most {MAX_BITS} bits, "
-                                         f"got '{shown}' ({max(x.bit_length() for x in parts)} bits)")
+            raise _unreadable(f"expected a rational number 'p/q' with p and q of at most {MAX_BITS} bits, "
+                              f"got '{shown}' ({max(x.bit_length() for x in parts)} bits)", value)
         if len(parts) == 2 and parts[1] == 0:
-            raise CertificateFormatError(f"expected a rational number 'p/q' with q != 0, got '{shown}'")
+            raise _unreadable(f"expected a rational number 'p/q' with q != 0, got '{shown}'", value)
         return Fraction(value)
     raise TypeError(f"expected a rational number, got {type(value).__name__}")
 
@@ -419,7 +454,16 @@ def index_in(value: Any, n: int) -> int:
 
 # -- the whole document ------------------------------------------------------------------------
 def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
-    """The scenario and box the document says it is about, validated as a scenario file is."""
+    """The scenario and box the document says it is about, validated as a scenario file is.
+
+    Raises
+    ------
+    Rejected
+        When the document has no scenario or box, or its scenario's environment is not the box's nominal point.
+    CertificateFormatError
+        When a field is invalid as it would be in a scenario file (bad input, exit 2), named by its path
+        in the document (``scenario.noise.seed``, ``environment_box.stiffness``).
+    """
     data = doc.get("scenario")
     box_doc = doc.get("environment_box")
     if not isinstance(data, Mapping) or not isinstance(box_doc, Mapping):
@@ -433,8 +477,13 @@ def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
     data["environment"] = env
     try:
         scenario, box = scenario_box_from_dict(data)
-    except ScenarioError as err:
-        raise Rejected(f"the document's scenario is not valid: {err}") from err
+    except ScenarioError as err:  # bad input, as in a scenario file (exit 2), naming the field of the document
+        text = str(err)
+        for key in ("stiffness", "damping"):  # the environment's values are environment_box's (placed above)
+            text = text.replace(f"environment.{key}:", f"environment_box.{key}:", 1) if text.startswith(
+                f"environment.{key}:") else text
+        where = "" if text.startswith("environment_box.") else "scenario." if text[:1].isalpha() else "scenario: "
+        raise CertificateFormatError(where + text) from None
     if stated != box.nominal():
         raise Rejected("scenario.environment: its stiffness and damping are not the nominal point of environment_box")
     return scenario, box
@@ -444,16 +493,19 @@ def document_model(doc: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
 
 def _typed(node: Any) -> Any:
     """``node`` with each scalar tagged by its JSON type: ``false`` is not ``0``, ``1`` is not ``true``;
-    a rational string ``"p/q"`` is tagged with its value (``"2/4"`` is ``"1/2"``)."""
+    a number is tagged with its exact value, whether written as an integer, a float or a rational
+    string ``"p/q"`` (``"2/4"`` is ``"1/2"``, ``100000`` is ``"100000/1"``: one rule, by value)."""
     if isinstance(node, dict):
         return {k: _typed(v) for k, v in node.items()}
     if isinstance(node, list):
         return [_typed(v) for v in node]
     if isinstance(node, str) and len(node) <= MAX_DIGITS and _RATIONAL.fullmatch(node):
         try:
-            return ("rational", frac(node))
+            return ("number", frac(node))
         except CertificateFormatError:
             return ("str", node)
+    if isinstance(node, (int, float)) and not isinstance(node, bool) and math.isfinite(node):
+        return ("number", Fraction(node))
     return (type(node).__name__ if not isinstance(node, (int, float)) or isinstance(node, bool) else "number", node)
 
 

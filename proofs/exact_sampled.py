@@ -260,11 +260,13 @@ def parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
         raise Rejected(f"{where}transitions: expected the {len(expected)} transitions (p, s) -> (s, s') the law "
                        "allows")
     tdec = {}
-    for n, (ab, tr) in enumerate(zip(expected, trans, strict=True)):
+    for n, tr in enumerate(trans):  # in any order, as the sector form's transitions (parse_sector_pieces)
         if not isinstance(tr, Mapping) or set(tr) != {"from", "to", "t"}:
             raise Rejected(f"{where}transitions[{n}]: expected the fields from, to, t")
-        if (tr["from"], tr["to"]) != ab or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
-            raise Rejected(f"{where}transitions[{n}]: expected from {ab[0]} to {ab[1]} with two multipliers t")
+        ab = (integer(tr["from"]), integer(tr["to"]))
+        if ab not in expected or ab in tdec or not isinstance(tr["t"], list) or len(tr["t"]) != 2:
+            raise Rejected(f"{where}transitions[{n}]: expected a transition (from, to) the law allows, each once "
+                           f"({', '.join(f'{a} -> {b}' for a, b in expected)}), with two multipliers t")
         tdec[ab] = (_nonneg(tr["t"][0], f"{where}transitions[{n}].t[0]"),
                     _nonneg(tr["t"][1], f"{where}transitions[{n}].t[1]"))
     return P, tpos, tdec
@@ -390,7 +392,10 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
 def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
                    box: EnvironmentBox, out: Collector) -> Fraction | None:
     """The certificate covers exactly its own sampled loop: the same maps (the laws' masses, the
-    impedance's K_d and B_d, the point environment, the sample rate and the robot mass)."""
+    impedance's K_d and B_d, the point environment, the sample rate and the robot mass). A noise
+    bound that stays in the contact region of its own scenario covers SCENARIO only where it stays
+    in SCENARIO's contact region too (:func:`contact_reach` for SCENARIO's static penetration): else
+    it is vacuous there and SCENARIO is not covered."""
     a, b = doc_scenario, scenario
     # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
     # axis, bandwidth and density); the seed (which draws) is irrelevant
@@ -408,7 +413,18 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
         if not out.failures:
             out.fail("SCENARIO: not the certificate's sampled loop (its sampling differs)")
         return None
-    return None if a.noise is not None else frac(doc["rate_lower_bound"])
+    if a.noise is not None:
+        # the bound is |y - y*| <= position_bound whatever the feedforward and the surface; whether
+        # it stays in contact depends on SCENARIO's static penetration (contact_reach, as for the document):
+        # a document that says it stays in contact covers only a SCENARIO where it does (one that says
+        # "vacuous" states no more for SCENARIO than for itself)
+        reach = contact_reach(b, doc["noise_bound"]["position_bound"])
+        if reach["leaves_contact"] and doc["noise_bound"]["leaves_contact"] is False:
+            out.fail(f"SCENARIO: the noise bound |y - y*| <= {doc['noise_bound']['position_bound']!r} m leaves the "
+                     f"contact region of SCENARIO ({reach['bound_to_penetration']:.3g} times its static penetration "
+                     f"{reach['static_penetration']:.3g} m): vacuous there")
+        return None
+    return frac(doc["rate_lower_bound"])
 
 
 # -- the accelerometer noise (49) as a bounded disturbance --------------------------------------

@@ -725,3 +725,55 @@ def test_a_scaled_sampled_certificate_with_one_entry_changed_is_refused(stable, 
     bad["P_float"][0][0][0] = float(Fraction(P[0][0]))
     check = verify_certificate(bad)
     assert not check.ok and any("positive" in f or "decrease" in f for f in check.failures), check.failures
+
+
+def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_region() -> None:
+    """A noisy certificate issued at ff = 5000 N (static penetration ff / K_e = 0.05 m) with the bound
+    |y - y*| <= 0.0199 m stays in contact there; at ff = 1000 N the penetration is 0.01 m and the same
+    bound leaves the contact region (1.99 times it): not covered (P12, finding 3). The oracle is
+    ff / K_e (K_d = 0, x_e = 0), not the checker's own number."""
+    from proofs.checking import Collector
+    from proofs.exact_sampled import covers_sampled
+    from proofs.scope import point_box
+
+    noise = AccelerometerNoise("x", 1.0e3, 2)
+
+    def at(ff: float) -> Scenario:
+        return Scenario(Impedance(10.0, 10.0, 0.0, ff), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
+                        0.5, sampling=Sampling(1000.0, 20.0), noise=noise)
+
+    bound = 0.0199
+    doc = {"noise_bound": {"position_bound": bound, "leaves_contact": False}, "rate_lower_bound": None}
+    issued = at(5000.0)
+    assert bound < 5000.0 / 1.0e5 and bound > 1000.0 / 1.0e5
+    for ff, covered in ((5000.0, True), (4000.0, True), (1000.0, False)):
+        out = Collector()
+        covers_sampled(doc, issued, point_box(issued), at(ff), point_box(at(ff)), out)
+        assert (not out.failures) is covered, (ff, out.failures)
+        if not covered:
+            assert any("leaves the contact region of SCENARIO" in f and "vacuous there" in f
+                       for f in out.failures), out.failures
+    # a document that already says "vacuous" (issued at ff = 1000 N) states no more for ff = 1000 N
+    vacuous = {"noise_bound": {"position_bound": bound, "leaves_contact": True}, "rate_lower_bound": None}
+    out = Collector()
+    covers_sampled(vacuous, at(1000.0), point_box(at(1000.0)), at(1000.0), point_box(at(1000.0)), out)
+    assert not out.failures, out.failures
+
+
+def test_the_transitions_of_a_noise_bound_are_read_in_any_order_as_the_main_ones() -> None:
+    """P12, finding 5: reversing the main ``transitions`` was accepted, reversing
+    ``noise_bound.transitions`` failed. One rule: a set of transitions, each once, in any order."""
+    from proofs.checking import Rejected
+    from proofs.exact_sampled import PIECE_NAMES, PIECES, parse_pieces
+
+    pieces = [{"previous": PIECE_NAMES[a], "current": PIECE_NAMES[b], "P": [["1/1", "0/1"], ["0/1", "1/1"]],
+               "t": "0/1"} for a, b in PIECES]
+    allowed = [(a, b) for a in range(4) for b in range(4) if PIECES[a][1] == PIECES[b][0]]
+    trans = [{"from": a, "to": b, "t": [f"{a + 1}/7", f"{b + 1}/9"]} for a, b in allowed]
+    _, _, in_order = parse_pieces({"pieces": pieces, "transitions": trans}, "noise_bound.")
+    assert in_order == {(a, b): (Fraction(a + 1, 7), Fraction(b + 1, 9)) for a, b in allowed}
+    _, _, reversed_ = parse_pieces({"pieces": pieces, "transitions": trans[::-1]}, "noise_bound.")
+    assert reversed_ == in_order
+    for bad in (trans[:-1] + [trans[0]], trans[:-1] + [{"from": 0, "to": 3, "t": ["0/1", "0/1"]}], trans[:-1]):
+        with pytest.raises(Rejected, match="noise_bound.transitions"):
+            parse_pieces({"pieces": pieces, "transitions": bad}, "noise_bound.")
