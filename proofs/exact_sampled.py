@@ -418,8 +418,12 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
         # it stays in contact depends on SCENARIO's static penetration (contact_reach, as for the document):
         # a document that says it stays in contact covers only a SCENARIO where it does (one that says
         # "vacuous" states no more for SCENARIO than for itself)
-        reach = contact_reach(b, doc["noise_bound"]["position_bound"])
-        if reach["leaves_contact"] and doc["noise_bound"]["leaves_contact"] is False:
+        nb = doc.get("noise_bound")
+        if not isinstance(nb, Mapping):  # a checked noisy document has one; covers claims nothing without it
+            out.fail("SCENARIO: the certificate states no noise bound for its noise (49)")
+            return None
+        reach = contact_reach(b, nb["position_bound"])
+        if reach["leaves_contact"] and nb["leaves_contact"] is False:
             out.fail(f"SCENARIO: the noise bound |y - y*| <= {doc['noise_bound']['position_bound']!r} m leaves the "
                      f"contact region of SCENARIO ({reach['bound_to_penetration']:.3g} times its static penetration "
                      f"{reach['static_penetration']:.3g} m): vacuous there")

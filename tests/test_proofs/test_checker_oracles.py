@@ -320,10 +320,12 @@ def test_a_sampled_certificate_covers_only_the_same_noise_sigma(sampled_doc: dic
     base = _sampled(20.0, 1.0e4)
     box = point_box(base)
     noisy = dataclasses.replace(base, noise=AccelerometerNoise("z", 1.0e4, 1))
+    # a noise bound well inside the contact region (1 um against the 10 mm static penetration)
+    noisy_doc = {**sampled_doc, "noise_bound": {"position_bound": 1.0e-6, "leaves_contact": False}}
     for other, covered in [(AccelerometerNoise("z", 1.0e4, 7), True), (AccelerometerNoise("z", 2.0e4, 1), False),
                            (AccelerometerNoise("z", 1.0e4, 1, density=1.0e3), False), (None, False)]:
         out = Collector()
-        covers_sampled(sampled_doc, noisy, box, dataclasses.replace(base, noise=other), box, out)
+        covers_sampled(noisy_doc, noisy, box, dataclasses.replace(base, noise=other), box, out)
         assert (not out.failures) is covered, (other, out.failures)
 
 
