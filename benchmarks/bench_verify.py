@@ -43,6 +43,10 @@ from proofs import certify, verify_certificate  # noqa: E402
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from timing import seconds, summary, write_results  # noqa: E402
 
+sys.path.insert(0, str(ROOT / "tests"))
+from forgeries import rational_text as _q  # noqa: E402
+from forgeries import scaled_certificate  # noqa: E402
+
 RANGES: list[dict] = []
 """Every timing's median, range and number of runs, in the order measured."""
 
@@ -102,21 +106,6 @@ def _decide(text: str) -> str:
     except CertificateFormatError as err:
         return f"bad input: {str(err)[:90]}"
     return "verified" if check.ok else f"rejected: {check.failures[0][:90]}"
-
-
-def _scaled(doc: dict, factor: int) -> dict:
-    doc = copy.deepcopy(doc)
-    for s in doc["lyapunov"]["sectors"]:
-        s["P"] = [[_q(Fraction(x) * factor) for x in row] for row in s["P"]]
-        s["P_float"] = [[float(Fraction(x)) for x in row] for row in s["P"]]
-        s["mu"] = _q(Fraction(s["mu"]) * factor)
-        s["lambda"] = [_q(Fraction(x) * factor) for x in s["lambda"]]
-    doc["margins"] = {k: v * float(factor) for k, v in doc["margins"].items()}
-    return doc
-
-
-def _q(x: Fraction) -> str:
-    return f"{x.numerator}/{x.denominator}"
 
 
 def _integer_rays(doc: dict, digits: int) -> dict:
@@ -259,7 +248,7 @@ def forgeries() -> None:
     sampled = json.loads(json.dumps(certify(loop, sectors=128).document))
     docs = {"honest piecewise-quadratic, 128 sectors": pwq,
             "honest sampled, 128 sectors": sampled,
-            "P and multipliers scaled by 1e160 (valid)": _scaled(pwq, 10**160),
+            "P and multipliers scaled by 1e160 (valid)": scaled_certificate(pwq, 10**160),
             "rays as 4,000-digit JSON integers": _integer_rays(pwq, 4000),
             "8,192 transitions of 150-digit integers": _all_transitions(sampled, 150),
             "rays bunched around an eigen-direction (300 Hz, B_e = 1e4)": _bunched(sampled, 300.0, 1.0e4),

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from conftest import edited as _set
 from conftest import paper_scenario
+from forgeries import scaled_certificate
 
 from analysis.cli import main
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Sampling, Scenario
@@ -162,26 +163,10 @@ def test_transitions_no_map_makes_are_refused(sampled: dict) -> None:
     assert f"transitions: {len(extra)} listed transitions no map of the enclosure makes" in failures
 
 
-def _scaled(doc: dict, factor: int) -> dict:
-    """The same certificate with every P and its multipliers times ``factor`` (still valid)."""
-    doc = copy.deepcopy(doc)
-
-    def q(x: Fraction) -> str:
-        return f"{x.numerator}/{x.denominator}"
-
-    for s in doc["lyapunov"]["sectors"]:
-        s["P"] = [[q(Fraction(x) * factor) for x in row] for row in s["P"]]
-        s["P_float"] = [[float(Fraction(x)) for x in row] for row in s["P"]]
-        s["mu"] = q(Fraction(s["mu"]) * factor)
-        s["lambda"] = [q(Fraction(x) * factor) for x in s["lambda"]]
-    doc["margins"] = {k: v * float(factor) for k, v in doc["margins"].items()}
-    return doc
-
-
 def test_a_certificate_scaled_by_1e160_is_still_valid(pwq: dict) -> None:
     """The conditions are homogeneous in P and its multipliers: the scaled document is valid, and its
     float margins (information) must not fail it (an OverflowError before)."""
-    doc = _scaled(pwq, 10**160)
+    doc = scaled_certificate(pwq, 10**160)
     check = verify_certificate(doc)
     assert check.ok, check.failures
     assert check.rate == verify_certificate(pwq).rate
