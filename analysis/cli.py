@@ -105,14 +105,14 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
 def _cmd_certify(args: argparse.Namespace) -> int:
     outs = file_outputs("certify", args, ("--json", args.json), inputs=[args.scenario])
-    from proofs.exact import DEFAULT_SECTORS, MAX_SECTORS
+    from proofs.certificates.checkers.exact import DEFAULT_SECTORS, MAX_SECTORS
 
     args.sectors = DEFAULT_SECTORS if args.sectors is None else args.sectors
     if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
                          f"re-checks), got {args.sectors}")
     scenario, box = _scenario_box(args.scenario)
-    from proofs.certify import certify
+    from proofs.certificates.issuers.certify import certify
 
     if args.find_sample_rate:
         return _find_sample_rate(args, outs, scenario, box)
@@ -131,9 +131,9 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
     import dataclasses
 
     from hybrid.model import Sampling
-    from proofs.certify import certify
-    from proofs.sampled_certificate import find_min_sample_rate
-    from proofs.scope import SAMPLED_PIECEWISE_QUADRATIC, certificate_scope
+    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC, certificate_scope
+    from proofs.certificates.issuers.certify import certify
+    from proofs.certificates.issuers.sampled import find_min_sample_rate
 
     if scenario.sampling is None:
         raise UsageError("--find-sample-rate: expected a scenario of the sampled loop (simulation.sample_rate and "
@@ -171,8 +171,8 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    from proofs.checking import CertificateFormatError, parse_document
-    from proofs.verify import CHECKERS, verify_certificate
+    from proofs.certificates.checkers.checking import CertificateFormatError, parse_document
+    from proofs.certificates.checkers.verify import CHECKERS, verify_certificate
 
     outs = file_outputs("verify", args, ("--json", args.json), inputs=[args.certificate, args.scenario])
     path = Path(args.certificate)
@@ -323,7 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "[lo, hi]), or example:NAME")
     p.add_argument("--sectors", type=int, default=None, metavar="N",
                    help="number of sectors of a piecewise-quadratic function (multiple of 4; default "
-                        "proofs.exact.DEFAULT_SECTORS, 40: 90 %% of the exact rate up to m_max/m_min = 50)")
+                        "40: 90 %% of the exact rate up to m_max/m_min = 50)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "

@@ -35,7 +35,7 @@ __all__ = ["Claim", "Report", "reproduce", "render_markdown", "render_html", "ce
 
 
 VERDICTS = ("confirmed", "contradicted", "refined", "not_checkable", "editorial")
-"""Every verdict word of the report (those of :class:`proofs.claims.ClaimVerdict`)."""
+"""Every verdict word of the report (those of :class:`proofs.symbolic.claims.ClaimVerdict`)."""
 
 
 @dataclass(frozen=True)
@@ -103,7 +103,7 @@ def certificate_verdict(status: str, alpha: float | None, exact_rate: tuple[floa
     """The claim "switching the mass by (39) dissipates faster, regardless of the environment".
 
     ``exact_rate`` and ``baseline_rate`` are rigorous enclosures ``(lo, hi)`` of the exact rates with
-    and without switching (:func:`proofs.rates.rate_enclosure`); ``alpha`` is the certified
+    and without switching (:func:`proofs.certificates.checkers.rates.rate_enclosure`); ``alpha`` is the certified
     (lower-bound) rate. ``contradicted`` if the exact rate is not above the rate without switching
     (its enclosure lies at or below the baseline's); ``confirmed`` if the exact rate is above it and
     the certified rate is above the baseline's enclosure, and the robust certificate, when one was
@@ -166,7 +166,8 @@ def fig06_verdict(peaks: list[float], settling: list[float | None],
     """"Increasing m_max reduces the peaks but slows the convergence" (values in increasing m_max).
 
     ``rates`` are rigorous enclosures ``(lo, hi)`` of the exact decay rates
-    (:func:`proofs.rates.rate_enclosure`). ``confirmed`` iff the first peaks strictly decrease and the
+    (:func:`proofs.certificates.checkers.rates.rate_enclosure`). ``confirmed`` iff the first peaks strictly decrease
+    and the
     convergence is slower by both measures the report prints: the exact decay rate strictly falling
     (each enclosure wholly below the previous one) and the 5% settling time strictly growing (``None``:
     never settles); ``contradicted`` iff the peaks do not decrease, or the settling times do not grow,
@@ -300,7 +301,7 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
              _fmt(cert.document.get("exact_rate")), _fmt(cert.document.get("rate_ratio"), 3),
              cert.document["cqlf"]["verdict"]]]
     if robust:
-        from proofs.exact import EXACT_RATE_GRID as GRID
+        from proofs.certificates.checkers.exact import EXACT_RATE_GRID as GRID
 
         box = EnvironmentBox((1.0e4, 1.0e6), (5.0, 50.0))
         rc = certify(sc, box, sectors=sectors)
@@ -316,7 +317,7 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
         ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V exists"], rows)
     from fractions import Fraction
 
-    from proofs.rates import rate_enclosure
+    from proofs.certificates.checkers.rates import rate_enclosure
 
     K, B = (Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness),
             Fraction(sc.impedance.damping) + Fraction(sc.environment.damping))
@@ -372,7 +373,7 @@ def _force_studies(rep: Report) -> dict:
                             f"({trend(p5)}); 5% settling {ms(s5)} ({trend(s5)})", fig05_verdict(p5, s5)))
     p6, s6 = peaks("fig06"), settle("fig06")
     from hybrid import half_cycle_map
-    from proofs.rates import rate_enclosure
+    from proofs.certificates.checkers.rates import rate_enclosure
 
     maps = [half_cycle_map(10.0, m, 1.0e5, 20.0) for m in (10.0, 20.0, 50.0)]
     rates = [m.rate for m in maps]  # printed; the verdict reads their rigorous enclosures

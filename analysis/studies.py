@@ -96,11 +96,11 @@ class ReboundRow:
 
 def _closed_form(kind: str, m1: float, ff1: float, m2: float, ff2: float, v0: float,
                  B: float) -> tuple[float, float, float, float]:
-    """``(t_stop, t_total, v_impact, v_small_damping)`` from :mod:`proofs.rebound` (50 digits)."""
+    """``(t_stop, t_total, v_impact, v_small_damping)`` from :mod:`proofs.symbolic.rebound` (50 digits)."""
     import sympy as sp
 
     from proofs import rebound
-    from proofs import symbols as S
+    from proofs.symbolic import symbols as S
 
     r = rebound(sp.Rational(m1), sp.Rational(ff1), sp.Rational(m2), sp.Rational(ff2))
     subs = {S.B_d: sp.Rational(B), S.v0: sp.Rational(v0)}

@@ -22,10 +22,10 @@ final_force_error  1      ``|f(T) - ff| / |ff|``, ``ff`` = ``impedance.feedforwa
                           reference of section 2.4, reached when ``K_d = 0``, eq. 21)
 certified_rate     1/s    the decay rate certified by a piecewise-quadratic Lyapunov function of
                           the contact dynamics, for law (39) or no switching, ideal loop
-                          (:mod:`proofs.certificates`, exactly re-checked): ``alpha sqrt((K_d +
+                          (:mod:`proofs.certificates.issuers.search`, exactly re-checked): ``alpha sqrt((K_d +
                           K_e) / m_min)`` rounded toward zero; NaN where ``impswitch certify``
                           would not give that certificate (the same decision,
-                          :func:`proofs.scope.certificate_scope`) or none is found; the column
+                          :func:`proofs.certificates.checkers.scope.certificate_scope`) or none is found; the column
                           ``certified_rate_note`` says which
 ================== ====== ==========================================================================
 
@@ -272,7 +272,8 @@ def settling_times(res: BatchResult, band: float = SETTLING_BAND) -> np.ndarray:
 class CertificateSolver:
     """Certified rates over many problems of one sector count, on one compiled cvxpy problem.
 
-    ``proofs.certificates.search_pwq`` runs on :func:`proofs.certificates.compiled_problem`, whose
+    ``proofs.certificates.issuers.search.search_pwq`` runs on
+    :func:`proofs.certificates.issuers.search.compiled_problem`, whose
     data (masses, damping ends, jump) are cvxpy Parameters: every problem of a grid reuses the
     same compiled problem (compiled once per process); results are memoised per problem.
     """
@@ -285,7 +286,7 @@ class CertificateSolver:
 
     def alpha(self, problem: Any) -> float | None:
         """The certified ``alpha`` of ``problem`` (normalised time), exactly re-checked; ``None`` if not."""
-        from proofs.certificates import compiled_problem, search_pwq
+        from proofs.certificates.issuers.search import compiled_problem, search_pwq
 
         key = (problem.m_min, problem.m_max, problem.zeta, problem.stiffness)
         if key not in self.memo:
@@ -316,14 +317,19 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
     piecewise-quadratic function of the masses: the certificate's rate for law (39) or no law, its
     rate toward the band (``rate_to_band``) for law (56) alone or with law (39). It is NaN where no
     such certificate covers the scenario (decided by
-    :func:`proofs.scope.certificate_scope`, as ``impswitch certify`` decides it), where none is
+    :func:`proofs.certificates.checkers.scope.certificate_scope`, as ``impswitch certify`` decides it), where none is
     found, or where the normalised problem is beyond the solver (that point only); the note
     says which: ``certified: ...``, ``not certified: ...``, ``not covered: <reason>``,
     ``not stable: <reason>``, ``not a rate: ...`` or ``cannot decide: <error>``.
     """
-    from proofs.certificates import build_problem
-    from proofs.exact import float_toward_zero, rate_lower_bound
-    from proofs.scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND, PIECEWISE_QUADRATIC, certificate_scope
+    from proofs.certificates.checkers.exact import float_toward_zero, rate_lower_bound
+    from proofs.certificates.checkers.scope import (
+        FEEDFORWARD_BAND,
+        MASS_FEEDFORWARD_BAND,
+        PIECEWISE_QUADRATIC,
+        certificate_scope,
+    )
+    from proofs.certificates.issuers.search import build_problem
 
     rates, notes = np.full(len(scenarios), np.nan), []
     for i, sc in enumerate(scenarios):
@@ -371,7 +377,7 @@ def certificate_map(base_scenario: Scenario, m_min_values: Sequence[float], m_ma
         positive, or nothing was certified.
     """
     from hybrid import MassSwitching
-    from proofs.certificates import build_problem
+    from proofs.certificates.issuers.search import build_problem
 
     out = np.full((len(m_min_values), len(m_max_values)), np.nan)
     others = tuple(law for law in base_scenario.switching if not isinstance(law, MassSwitching))

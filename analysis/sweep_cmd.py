@@ -104,7 +104,7 @@ def run_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--workers: expected an integer >= 1, got {args.workers}")
     if args.chunk_size < 1:
         raise UsageError(f"--chunk-size: expected an integer >= 1, got {args.chunk_size}")
-    from proofs.exact import MAX_SECTORS
+    from proofs.certificates.checkers.exact import MAX_SECTORS
 
     if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "

@@ -32,8 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hybrid import load_scenario  # noqa: E402
-from proofs.certificates import _Compiled, build_problem  # noqa: E402
-from proofs.certify import certify  # noqa: E402
+from proofs.certificates.issuers.certify import certify  # noqa: E402
+from proofs.certificates.issuers.search import _Compiled, build_problem  # noqa: E402
 
 DEFAULT_SECTORS = inspect.signature(certify).parameters["sectors"].default
 
@@ -46,7 +46,7 @@ HARD = ((0.01, 50), (0.5, 50), (0.99, 20), (0.99, 50), (1.5, 50), (2.0, 20))
 def _normalised(mu: float, zeta: float, sectors: int, placement: str):
     from fractions import Fraction
 
-    from proofs.certificates import MassSwitchingProblem
+    from proofs.certificates.issuers.search import MassSwitchingProblem
 
     z = Fraction(zeta)
     return MassSwitchingProblem(Fraction(1), Fraction(mu), (z, z), (1.0, 1.0), (2 * zeta, 2 * zeta), sectors, placement)
@@ -54,7 +54,7 @@ def _normalised(mu: float, zeta: float, sectors: int, placement: str):
 
 def rate_grid(points) -> dict:
     """Certified / exact over ``points`` (zeta, mu): adaptive (default) vs the old uniform rays."""
-    from proofs.certificates import compiled_problem, exact_rate_and_source, search_pwq
+    from proofs.certificates.issuers.search import compiled_problem, exact_rate_and_source, search_pwq
 
     sectors = DEFAULT_SECTORS
     t0 = time.perf_counter()
@@ -93,7 +93,7 @@ def rate_grid(points) -> dict:
 def robust_boxes() -> list[dict]:
     """Boxes of (K_e, B_e) around the paper's scenario with m_max / m_min = 2 and 20."""
     from hybrid import EnvironmentBox, MassSwitching
-    from proofs.certificates import build_problem, exact_rate, search_pwq
+    from proofs.certificates.issuers.search import build_problem, exact_rate, search_pwq
 
     sc = load_scenario(ROOT / "examples" / "paper_mass.toml")
     out = []
@@ -155,7 +155,7 @@ def main() -> None:
     # certificate map: one compiled problem for the whole (m_min, m_max) grid, vs a problem per point
     from analysis.sweep import certificate_map
     from hybrid import MassSwitching
-    from proofs.certificates import search_pwq
+    from proofs.certificates.issuers.search import search_pwq
 
     m_min, m_max = [5.0, 10.0, 15.0, 20.0], [20.0, 30.0, 40.0, 50.0]
     t0 = time.perf_counter()

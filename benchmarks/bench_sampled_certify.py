@@ -8,7 +8,7 @@ run, the time of :func:`hybrid.sampled_stability` (the modes' eigenvalues), and 
 
 The rates: the sector certificate's ``rate`` against the simulated decay (``exact_rate``), the
 ideal (continuous) loop's certificate (``ideal_alpha``, same sectors) and the earlier 4-piece
-form's rate (``four_piece_rate``, :func:`proofs.sampled_certificate.four_piece_rate`, bisection of
+form's rate (``four_piece_rate``, :func:`proofs.certificates.issuers.sampled.four_piece_rate`, bisection of
 its LMI, not re-checked), computed in the same run. The lowest sample rates of the 4-piece form
 (its LMI feasible, bisection to 5 %) were 843 Hz for 20 kg and 1794 Hz for 50 kg; the sector form's
 ``find_sample_rate`` below replaces them.
@@ -31,8 +31,8 @@ from timing import summary  # noqa: E402
 
 from hybrid import Sampling, load_scenario, sampled_stability  # noqa: E402
 from proofs import find_min_sample_rate, verify_certificate  # noqa: E402
-from proofs.certify import certify  # noqa: E402
-from proofs.sampled_certificate import build_sampled_problem, four_piece_rate  # noqa: E402
+from proofs.certificates.issuers.certify import certify  # noqa: E402
+from proofs.certificates.issuers.sampled import build_sampled_problem, four_piece_rate  # noqa: E402
 
 RANGES: list[dict] = []
 """Every timing's median, range and number of runs, in the order measured."""

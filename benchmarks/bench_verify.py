@@ -99,7 +99,7 @@ def main() -> None:
 
 
 def _decide(text: str) -> str:
-    from proofs.checking import CertificateFormatError, parse_document
+    from proofs.certificates.checkers.checking import CertificateFormatError, parse_document
 
     try:
         check = verify_certificate(parse_document(text))
@@ -120,7 +120,7 @@ def _integer_rays(doc: dict, digits: int) -> dict:
 
 
 def _all_transitions(doc: dict, digits: int) -> dict:
-    from proofs.exact_sampled import sector_mode
+    from proofs.certificates.checkers.exact_sampled import sector_mode
 
     n = doc["sectors"]
     half = n // 2
@@ -175,7 +175,7 @@ def bunched_rays(scenario, n: int, digits: int = 42) -> list[tuple[Fraction, Fra
 
     import mpmath
 
-    from proofs import exact_sampled as es
+    from proofs.certificates.checkers import exact_sampled as es
 
     As, _, _, Cs = es.enclosed_maps(scenario)
     Hs = es.h_rows(As, Cs)
@@ -212,7 +212,7 @@ def _bunched(doc: dict, rate: float, damping: float) -> dict:
     """The sampled document moved to an overdamped loop (``rate`` Hz, ``damping`` N s/m) with
     :func:`bunched_rays` and every transition they make listed (identity P, unit multipliers)."""
     from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
-    from proofs import exact_sampled as es
+    from proofs.certificates.checkers import exact_sampled as es
 
     n = doc["sectors"]
     loop = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, damping, 0.0),
@@ -239,7 +239,7 @@ def _bunched(doc: dict, rate: float, damping: float) -> dict:
 
 def forgeries() -> None:
     from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
-    from proofs.checking import MAX_BITS
+    from proofs.certificates.checkers.checking import MAX_BITS
 
     scenario, box = load_scenario_box(ROOT / "examples" / "paper_mass.toml")
     pwq = json.loads(json.dumps(certify(scenario, box, sectors=128).document))

@@ -14,7 +14,7 @@ The state is then on the negative ``a`` axis, scaled by ``-rho``: the map is lin
 ray-to-ray, so every half cycle multiplies the state by ``rho`` and lasts ``tau_1 + tau_2``,
 and the exact exponential rate of the switched system is ``-ln(rho) / (tau_1 + tau_2)``.
 Both modes must oscillate (otherwise the trajectory does not cycle).
-The float functions have no error bound; :func:`proofs.rates.rate_enclosure` evaluates the same
+The float functions have no error bound; :func:`proofs.certificates.checkers.rates.rate_enclosure` evaluates the same
 formulas (:func:`half_cycle_formulas`) in interval arithmetic, a rigorous enclosure of the exact rate.
 
 When the ``m_min`` mode does not oscillate (``B^2 >= 4 K m_min``) its real eigenvectors
@@ -150,7 +150,8 @@ def box_exact_rate(m_min: float, m_max: float, stiffness: tuple[float, float], d
     (``grid = 1``: the corner ``(K_lo, B_lo)``), and its source:
     ``"half-cycle map"``, ``"slow eigenvalue"``, or both joined by ``" and "`` when the grid has
     points of either kind; ``(None, None)`` if a grid point has neither. A float without an error
-    bound (:func:`proofs.rates.box_rate_enclosure` encloses it), and, for ``grid > 1``, an **estimate** of the
+    bound (:func:`proofs.certificates.checkers.rates.box_rate_enclosure` encloses it), and, for ``grid > 1``, an
+    **estimate** of the
     box's minimum: an upper bound of it, since the grid may miss a lower rate between its points."""
     rates, sources = [], []
     for K in grid_points(*stiffness, grid, geometric=True):

@@ -34,7 +34,8 @@ def pytest_configure(config: pytest.Config) -> None:
 
 def _memoize_certify() -> None:
     """Mutation runs only (``IMPSWITCH_MUTATION_RUN=1``, docs/reliability.md "Mutation testing"):
-    ``proofs.certify.certify`` returns a deep copy of its first result for the same arguments. mutmut
+    ``proofs.certificates.issuers.certify.certify`` returns a deep copy of its first result for the same arguments.
+    mutmut
     forks every mutant's test run from the process that ran the unmutated suite, so the mutants'
     runs re-check the *honest* documents of that run instead of solving the SDPs again (seconds per
     document and per mutant); a mutant of the checkers is then judged on what it must accept or
@@ -44,7 +45,7 @@ def _memoize_certify() -> None:
 
     import proofs
 
-    module = importlib.import_module("proofs.certify")  # not proofs.certify: the package exports the function
+    module = importlib.import_module("proofs.certificates.issuers.certify")
 
     original = module.certify
     if getattr(original, "memoized", False):

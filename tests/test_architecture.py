@@ -256,3 +256,48 @@ def test_no_private_names_across_modules() -> None:
     what is shared is public, with a docstring."""
     _, private = _graph()
     assert private == [], "\n".join(f"{m} imports {t}.{n}" for m, t, n in private)
+
+
+# -- the certificates: issuers and checkers (P13) ----------------------------------------------------
+SOLVERS = {"cvxpy", "clarabel", "sympy"}
+CHECKERS = "proofs.certificates.checkers"
+ISSUERS = "proofs.certificates.issuers"
+
+
+def _checker_violations(edges: dict[str, set[str]], third_party: dict[str, set[str]]) -> list[str]:
+    """What a checker module must not do: import a solver or sympy, an issuer, or the symbolic part."""
+    bad = []
+    for module, targets in edges.items():
+        if not module.startswith(CHECKERS):
+            continue
+        bad += [f"{module} imports {t}" for t in sorted(targets)
+                if t.startswith((ISSUERS, "proofs.symbolic")) or t == "proofs"]
+        bad += [f"{module} imports {t}" for t in sorted(third_party.get(module, set()) & SOLVERS)]
+    return bad
+
+
+def test_the_checker_rule_can_fail() -> None:
+    edges = {f"{CHECKERS}.verify": {f"{ISSUERS}.certify", f"{CHECKERS}.exact"}, f"{CHECKERS}.exact": set(),
+             f"{ISSUERS}.search": {CHECKERS}}
+    assert _checker_violations(edges, {f"{CHECKERS}.exact": {"numpy", "cvxpy"}}) == [
+        f"{CHECKERS}.verify imports {ISSUERS}.certify", f"{CHECKERS}.exact imports cvxpy"]
+
+
+def test_checkers_import_no_solver_and_no_issuer() -> None:
+    """The solver-free half of the certificates (``impswitch verify``): no cvxpy, clarabel or sympy,
+    nothing from the issuers or the symbolic subsystem, at run time or lazily inside a function."""
+    edges, _ = _graph()
+    files = {_module_name(p): p for p in (ROOT / "proofs").rglob("*.py")}
+    third_party = {m: _imports(p) for m, p in files.items()}
+    assert sum(m.startswith(CHECKERS) for m in edges) >= 9  # the scan sees the checkers
+    assert _checker_violations(edges, third_party) == []
+
+
+def test_every_package_directory_is_installed() -> None:
+    """Each directory of the three packages with an ``__init__.py`` is listed in pyproject's
+    ``packages`` (setuptools installs only those: a missing one imports in the tree, not in a wheel)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]["packages"])
+    found = {_module_name(p) for pkg in PACKAGES for p in (ROOT / pkg).rglob("__init__.py")}
+    assert found - listed == set()

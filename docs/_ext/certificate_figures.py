@@ -1,7 +1,7 @@
 """The figures of the sampled-data certificates in ``docs/guide/certificates.md``, computed, never typed.
 
 ``python docs/_ext/certificate_figures.py`` recomputes them (``impswitch certify`` on the paper's
-set with law (39), as :func:`proofs.certify.certify` issues it; about 3 minutes) and rewrites the
+set with law (39), as :func:`proofs.certificates.issuers.certify.certify` issues it; about 3 minutes) and rewrites the
 block between :data:`BEGIN` and :data:`END` of that page. ``tests/test_docs.py`` recomputes them
 too and compares each printed figure with its own digits, so the page cannot go stale unnoticed.
 
@@ -39,11 +39,11 @@ def _down(x: float, digits: int) -> str:
 
 
 def compute() -> dict[str, Any]:
-    """Every figure of the block, from :func:`proofs.certify.certify` on the paper's set."""
+    """Every figure of the block, from :func:`proofs.certificates.issuers.certify.certify` on the paper's set."""
     sys.path.insert(0, str(ROOT))
     from hybrid import AccelerometerNoise, Sampling, load_scenario, sampled_stability
-    from proofs.certify import certify
-    from proofs.sampled_certificate import build_sampled_problem, four_piece_rate
+    from proofs.certificates.issuers.certify import certify
+    from proofs.certificates.issuers.sampled import build_sampled_problem, four_piece_rate
 
     warnings.simplefilter("ignore")
     base = load_scenario("example:paper_mass")

@@ -41,7 +41,7 @@ PACKAGES = ("hybrid", "proofs", "analysis")
 
 MODULES = {
     "hybrid": ("hybrid.arm",),
-    "proofs": ("proofs.scope",),
+    "proofs": ("proofs.certificates.checkers.scope",),
     "analysis": ("analysis.sweep", "analysis.cli"),
 }
 """Public modules documented beside the package names (their own ``__all__``): the arm, the scope of
@@ -380,15 +380,17 @@ STATUS_MEANINGS = {
     "inconclusive": "the solver failed, was missing or inaccurate, or the re-check rejected the document",
     "not-covered": "the scenario is outside what any certificate of the package covers (the reason is printed)",
 }
-"""What each status of :data:`proofs.outcome.EXIT_CODES` means (a status without one is a build warning)."""
+"""What each status of :data:`proofs.certificates.issuers.outcome.EXIT_CODES` means (a status without one is a build
+warning)."""
 
 
 class CertifyStatuses(SphinxDirective):
-    """The table status -> exit code of ``impswitch certify``, from :data:`proofs.outcome.EXIT_CODES`."""
+    """The table status -> exit code of ``impswitch certify``, from
+    :data:`proofs.certificates.issuers.outcome.EXIT_CODES`."""
 
     def run(self) -> list[nodes.Node]:
         self.env.note_reread()
-        from proofs.outcome import EXIT_CODES
+        from proofs.certificates.issuers.outcome import EXIT_CODES
 
         rows = []
         for status, code in EXIT_CODES.items():

@@ -586,7 +586,8 @@ def test_two_outputs_at_one_path_are_refused(tmp_path: Path, capsys: pytest.Capt
 RACES = {  # a file output, and the computation during which a link may appear at it
     "simulate--json": (["simulate", "example:paper_mass", "--json"], "hybrid.simulate", "simulate"),
     "simulate--plot": (["simulate", "example:paper_mass", "--plot"], "hybrid.simulate", "simulate"),
-    "certify--json": (["certify", "example:paper_mass", "--sectors", "4", "--json"], "proofs.certify", "certify"),
+    "certify--json": (["certify", "example:paper_mass", "--sectors", "4", "--json"],
+                      "proofs.certificates.issuers.certify", "certify"),
     "design--scenario": (["design", "--force-ref", "100", "--velocity", "0.05", "--env-stiffness", "1e5", "--scenario"],
                          "analysis.design", "select_parameters"),
 }

@@ -8,7 +8,7 @@ import math
 
 from analysis.report import certificate_verdict
 from hybrid.return_map import half_cycle_map
-from proofs.rates import rate_enclosure
+from proofs.certificates.checkers.rates import rate_enclosure
 
 K, B = 1.0e5, 20.0  # the paper's contact: K_d + K_e, B_d + B_e
 

@@ -292,7 +292,7 @@ def test_unreachable_dask_scheduler_exits_2(tmp_path: Path, capsys: pytest.Captu
 def test_certificate_map_equals_search_pwq_point_by_point() -> None:
     """One compiled problem for the grid gives the alpha of a fresh search per point, within the
     bisection tolerance (rel_tol 1e-3 of the initial bracket)."""
-    from proofs.certificates import build_problem, search_pwq
+    from proofs.certificates.issuers.search import build_problem, search_pwq
 
     base = load_scenario(MASS)
     m_min, m_max = [2.0, 5.0, 10.0], [10.0, 20.0, 50.0]
@@ -309,14 +309,14 @@ def test_certificate_map_equals_search_pwq_point_by_point() -> None:
 
 
 def half_cycle_rate(problem) -> float:
-    from proofs.certificates import exact_rate
+    from proofs.certificates.issuers.search import exact_rate
 
     return exact_rate(problem)
 
 
 def test_certified_rate_metric_is_alpha_times_the_time_scale() -> None:
-    from proofs.certificates import build_problem, search_pwq
-    from proofs.certify import certify
+    from proofs.certificates.issuers.certify import certify
+    from proofs.certificates.issuers.search import build_problem, search_pwq
 
     base = load_scenario(MASS)
     rates = certified_rates([base, load_scenario(FF)], sectors=8)
@@ -345,7 +345,7 @@ def test_certificate_map_compiles_one_problem() -> None:
     """Every point of a map reuses the compiled problem of its sector count (Parameters)."""
     from analysis.sweep import certificate_map
     from hybrid import Environment, Impedance, Scenario
-    from proofs.certificates import compiled_problem
+    from proofs.certificates.issuers.search import compiled_problem
 
     base = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (), 0.5)
     from analysis import sweep

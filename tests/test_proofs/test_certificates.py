@@ -13,10 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hybrid import EnvironmentBox, FeedforwardSwitching, MassSwitching, half_cycle_map, simulate
-from proofs.certificates import MassSwitchingProblem, build_problem, exact_rate, search_cqlf, search_pwq
-from proofs.certify import certify, check_along_trajectory, lyapunov_value
-from proofs.exact import check_lyapunov, frac_matrix
-from proofs.verify import verify_certificate
+from proofs.certificates.checkers.exact import check_lyapunov, frac_matrix
+from proofs.certificates.checkers.verify import verify_certificate
+from proofs.certificates.issuers.certify import certify, check_along_trajectory, lyapunov_value
+from proofs.certificates.issuers.search import MassSwitchingProblem, build_problem, exact_rate, search_cqlf, search_pwq
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 
@@ -127,7 +127,7 @@ def test_robust_certificate_over_the_environment_box_holds_on_a_fine_grid() -> N
 
 
 def test_solver_statuses_are_mapped_honestly(monkeypatch: pytest.MonkeyPatch) -> None:
-    from proofs import certificates
+    from proofs.certificates.issuers import search as certificates
 
     problem = build_problem(PAPER, sectors=8)
     for status in ("optimal_inaccurate", "infeasible", "solver_error: boom"):
@@ -164,7 +164,7 @@ def test_missing_solver_is_reported_and_no_success_is_claimed(monkeypatch: pytes
     import json
 
     from analysis.cli import main
-    from proofs import certificates
+    from proofs.certificates.issuers import search as certificates
 
     monkeypatch.setattr(certificates, "SOLVER", "NO_SUCH_SOLVER")
     out = tmp_path / "cert.json"
@@ -301,7 +301,7 @@ def test_rays_are_exact_consecutive_and_contain_the_axes(mu: float, zeta: float,
 def test_one_compiled_problem_serves_every_ray_placement() -> None:
     """The rays are Parameters of the compiled problem: a problem of another mass ratio and damping
     (other rays) on the cached compiled problem gives the certificate of its own compiled problem."""
-    from proofs.certificates import compiled_problem
+    from proofs.certificates.issuers.search import compiled_problem
 
     comp = compiled_problem(16, 1)
     for mu, zeta in ((50, 0.5), (2, 1.5)):

@@ -1,13 +1,13 @@
 """Analytic oracles for the exact checkers' building blocks (P12 section 3): each test kills a mutant
 that the rest of the non-slow suite let survive (``tests/test_mutants.py`` applies them).
 
-- the interval enclosure of ``exp(X)`` (:func:`proofs.exact_sampled.expm_enclosure`) must contain
+- the interval enclosure of ``exp(X)`` (:func:`proofs.certificates.checkers.exact_sampled.expm_enclosure`) must contain
   the exact exponential of matrices whose exponential is known in closed form (rotation, diagonal,
   Jordan block), evaluated by mpmath at 300 bits, at every Taylor degree (at a low degree the
   truncation term, not the grid's rounding, is what the radius has to cover);
-- the one-sample maps (:func:`proofs.exact_sampled.enclosed_maps`) must contain the exact maps,
+- the one-sample maps (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps`) must contain the exact maps,
   built independently from mpmath's matrix exponential of the augmented ZOH matrix of eq. (15);
-- the sectors' modes (:func:`proofs.exact_sampled.sector_mode`) are law (39): ``m_max`` where
+- the sectors' modes (:func:`proofs.certificates.checkers.exact_sampled.sector_mode`) are law (39): ``m_max`` where
   ``v a > 0``, decided at each sector's middle ray, at every sector count;
 - a sampled certificate with one required transition deleted is rejected by the transition check
   itself, also when ``exact_check`` is null (which claims nothing, so no count gives it away).
@@ -26,9 +26,9 @@ import mpmath
 import pytest
 
 from hybrid import Environment, Impedance, MassSwitching, Sampling, Scenario
-from proofs import exact_sampled
-from proofs.exact_sampled import enclosed_maps, expm_enclosure, scale_of, sector_mode
-from proofs.verify import verify_certificate
+from proofs.certificates.checkers import exact_sampled
+from proofs.certificates.checkers.exact_sampled import enclosed_maps, expm_enclosure, scale_of, sector_mode
+from proofs.certificates.checkers.verify import verify_certificate
 
 PREC = 300  # bits of the oracle: far below the enclosures' grid 2^-110
 
@@ -169,7 +169,7 @@ def test_the_sector_modes_are_law_39_at_the_middle_ray(n: int) -> None:
 
 @functools.cache
 def _sampled_document() -> str:
-    from proofs.certify import certify
+    from proofs.certificates.issuers.certify import certify
 
     cert = certify(_sampled(20.0, 1.0e4))
     assert cert.status == "certified", cert.summary
@@ -234,12 +234,13 @@ def _observed_transitions(doc: dict, scenario: Scenario, x0, samples: int) -> li
 
 
 def test_every_transition_of_the_simulated_loop_is_required(sampled_doc: dict) -> None:
-    """:func:`proofs.exact_sampled.required_transitions` over-approximates what the loop does: every
+    """:func:`proofs.certificates.checkers.exact_sampled.required_transitions` over-approximates what the loop does:
+    every
     pair of consecutive pieces along 8 runs of the exact float maps is in the set it requires (a
     transition it forgot would be a decrease condition nobody checks)."""
     import numpy as np
 
-    from proofs.exact_sampled import h_rows, parse_rays, required_transitions
+    from proofs.certificates.checkers.exact_sampled import h_rows, parse_rays, required_transitions
 
     scenario = _sampled(20.0, 1.0e4)
     n, rays = parse_rays(sampled_doc)
@@ -298,7 +299,7 @@ def test_the_interval_positivity_test_accepts_only_if_every_member_is_positive_d
 
 def test_the_common_quadratic_test_at_known_matrices() -> None:
     """``P > 0`` and ``A^T P + P A < 0``: decided exactly; each failing part alone gives False."""
-    from proofs.exact import is_common_quadratic
+    from proofs.certificates.checkers.exact import is_common_quadratic
 
     eye = [[Fraction(1), Fraction(0)], [Fraction(0), Fraction(1)]]
     hurwitz = [[Fraction(-1), Fraction(1)], [Fraction(-1), Fraction(-1)]]  # A^T + A = -2 I
@@ -313,9 +314,9 @@ def test_a_sampled_certificate_covers_only_the_same_noise_sigma(sampled_doc: dic
     """The noise bound is for |n_k| <= 3 sigma: a scenario with another sigma is not covered, one
     that differs only in the seed is."""
     from hybrid import AccelerometerNoise
-    from proofs.checking import Collector
-    from proofs.exact_sampled import covers_sampled
-    from proofs.scope import point_box
+    from proofs.certificates.checkers.checking import Collector
+    from proofs.certificates.checkers.exact_sampled import covers_sampled
+    from proofs.certificates.checkers.scope import point_box
 
     base = _sampled(20.0, 1.0e4)
     box = point_box(base)
@@ -330,7 +331,7 @@ def test_a_sampled_certificate_covers_only_the_same_noise_sigma(sampled_doc: dic
 
 
 def test_parse_document_reads_an_honest_document_and_names_invalid_json(sampled_doc: dict) -> None:
-    from proofs.checking import CertificateFormatError, parse_document
+    from proofs.certificates.checkers.checking import CertificateFormatError, parse_document
 
     text = json.dumps(sampled_doc)
     assert parse_document(text) == json.loads(text)
@@ -341,7 +342,8 @@ def test_parse_document_reads_an_honest_document_and_names_invalid_json(sampled_
 @pytest.mark.parametrize("seed", range(5))
 def test_the_interval_determinant_and_symmetric_part_contain_every_member(seed: int) -> None:
     """Wide intervals (no grid): ``det`` and ``(M + M^T)/2`` of every corner member lie in the
-    enclosures :func:`proofs.exact_sampled._det` and ``_sym_interval`` give (the orientation of the
+    enclosures :func:`proofs.certificates.checkers.exact_sampled._det` and ``_sym_interval`` give (the orientation of
+    the
     image cones and every positivity test rest on them)."""
     import itertools
     import random
@@ -364,8 +366,8 @@ def test_the_small_helpers_of_the_sampled_checker_at_their_boundaries() -> None:
     """``_excludes_zero`` (the sign of every member, 0 if it may vanish), ``_nonneg`` (a multiplier
     >= 0, zero and fractions below 1 included) and ``parse_rays`` at the smallest layout (N = 4:
     the two axes and their negatives)."""
-    from proofs.checking import Rejected
-    from proofs.exact_sampled import _excludes_zero, _nonneg, parse_rays
+    from proofs.certificates.checkers.checking import Rejected
+    from proofs.certificates.checkers.exact_sampled import _excludes_zero, _nonneg, parse_rays
 
     F = Fraction
     assert [_excludes_zero((F(c), F(r))) for c, r in [(3, 1), (-3, 1), (1, 3), (-1, 3), (1, 1), (0, 0)]] == \
@@ -390,10 +392,11 @@ def test_the_small_helpers_of_the_sampled_checker_at_their_boundaries() -> None:
     ({"ff": (1500.0, 1500.0), "masses": (20.0, 20.0)}, {"r^2"}),  # r^2 = 1: no geometric decrease
 ])
 def test_the_contact_loss_preconditions_fail_exactly_where_their_statement_does(change, failing) -> None:
-    """Each precondition of :func:`proofs.scope.contact_loss_conditions` against its own statement,
+    """Each precondition of :func:`proofs.certificates.checkers.scope.contact_loss_conditions` against its own
+    statement,
     one broken at a time (values at the ends of the box, not inside)."""
     from hybrid import EnvironmentBox, FeedforwardSwitching
-    from proofs.scope import contact_loss_conditions
+    from proofs.certificates.checkers.scope import contact_loss_conditions
 
     K_d = change.get("K_d", 0.0)
     ff = change.get("ff", (1000.0, 1200.0))
@@ -406,19 +409,19 @@ def test_the_contact_loss_preconditions_fail_exactly_where_their_statement_does(
 
 
 def test_index_in_accepts_exactly_the_indices_0_to_n_minus_1() -> None:
-    from proofs.checking import index_in
+    from proofs.certificates.checkers.checking import index_in
 
     assert [index_in(k, 4) for k in range(4)] == [0, 1, 2, 3]
-    assert index_in(1.0, 4) == 1  # a number by its value, one rule for every kind (proofs.checking.integer)
+    assert index_in(1.0, 4) == 1  # a number by its value, one rule for every kind (checking.integer)
     for bad in (4, -1, 5, 4.0, True, False, 1.5, "1", None):
         with pytest.raises(TypeError, match=r"expected a sector index 0\.\.3"):
             index_in(bad, 4)
 
 
 def test_the_exact_positive_definite_test_at_known_matrices() -> None:
-    """Leading minors of :func:`proofs.exact.is_positive_definite` against matrices whose
+    """Leading minors of :func:`proofs.certificates.checkers.exact.is_positive_definite` against matrices whose
     eigenvalues are known: ``[[1, b], [b, 1]]`` has ``1 +- b``."""
-    from proofs.exact import is_positive_definite, is_positive_semidefinite
+    from proofs.certificates.checkers.exact import is_positive_definite, is_positive_semidefinite
 
     F = Fraction
     for b, pd in [(F(9, 10), True), (F(-9, 10), True), (F(11, 10), False), (F(-11, 10), False), (F(1), False)]:

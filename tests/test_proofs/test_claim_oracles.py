@@ -1,8 +1,8 @@
-"""Every claim verdict of :mod:`proofs.claims` against an oracle of its own, computed here by another
+"""Every claim verdict of :mod:`proofs.symbolic.claims` against an oracle of its own, computed here by another
 route: numbers instead of sympy (numpy, scipy's ODE solver, fractions, mpmath), the paper's printed
-objects read from :mod:`proofs.paper`, never a verdict copied from the output.
+objects read from :mod:`proofs.symbolic.paper`, never a verdict copied from the output.
 
-Flipping any claim's verdict in :mod:`proofs.claims` fails :func:`test_claim_verdict_matches_its_oracle`
+Flipping any claim's verdict in :mod:`proofs.symbolic.claims` fails :func:`test_claim_verdict_matches_its_oracle`
 for that id; :func:`test_every_claim_id_has_an_oracle` fails when a claim is added without one.
 """
 
@@ -21,9 +21,9 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from hybrid import AffineFlow
-from proofs import derivations as dv
-from proofs.claims import ClaimVerdict, check_claims
-from proofs.paper import EQUATIONS, QUOTES, TABLES
+from proofs.symbolic import derivations as dv
+from proofs.symbolic.claims import ClaimVerdict, check_claims
+from proofs.symbolic.paper import EQUATIONS, QUOTES, TABLES
 
 C, X, R = ClaimVerdict.CONFIRMED, ClaimVerdict.CONTRADICTED, ClaimVerdict.REFINED
 ED = ClaimVerdict.EDITORIAL

@@ -1,7 +1,7 @@
 """The energy certificate of both laws (39) + (56) and of contact loss (P9 sections 2 and 3).
 
 Oracles: the exact hybrid engine (``hybrid.simulate``: the energy along its segments, its events on
-``xddot = 0``, its impact velocities) and section 4's Lambert-W closed form (:mod:`proofs.rebound`).
+``xddot = 0``, its impact velocities) and section 4's Lambert-W closed form (:mod:`proofs.symbolic.rebound`).
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ from hybrid import (
     simulate,
 )
 from proofs import verify_certificate
-from proofs.band import energy_identities_hold
-from proofs.certify import certify
-from proofs.scope import MASS_FEEDFORWARD_BAND, certificate_scope
+from proofs.certificates.checkers.scope import MASS_FEEDFORWARD_BAND, certificate_scope
+from proofs.certificates.issuers.band import energy_identities_hold
+from proofs.certificates.issuers.certify import certify
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -176,8 +176,8 @@ def test_impact_velocities_decrease_at_least_by_the_reported_factor(contact: str
 
 
 def test_the_factor_is_the_small_damping_limit_and_bounds_the_lambert_w_closed_form() -> None:
-    from proofs.rebound import rebound
-    from proofs.symbols import B_d, v0
+    from proofs.symbolic.rebound import rebound
+    from proofs.symbolic.symbols import B_d, v0
 
     m1, ff1, m2, ff2 = 1, 40, 4, 20  # away: m_min, ff_max; back: m_max, ff_min
     rb = rebound(sp.Integer(m1), sp.Integer(ff1), sp.Integer(m2), sp.Integer(ff2))
@@ -195,8 +195,8 @@ def test_the_factor_is_the_small_damping_limit_and_bounds_the_lambert_w_closed_f
 
 def test_one_flight_of_the_engine_matches_the_lambert_w_closed_form() -> None:
     """Leave x = x_e at -v0 in free flight (K_d = 0): the engine's impact velocity is section 4's."""
-    from proofs.rebound import rebound
-    from proofs.symbols import B_d, v0
+    from proofs.symbolic.rebound import rebound
+    from proofs.symbolic.symbols import B_d, v0
 
     rb = rebound(sp.Integer(1), sp.Integer(40), sp.Integer(4), sp.Integer(20))
     for speed, damping in ((0.5, 5.0), (2.0, 0.5), (1.0, 50.0)):
@@ -350,7 +350,7 @@ def test_impswitch_certify_and_verify_issue_and_recheck_the_kind(tmp_path: Path)
 
 
 def test_the_energy_checker_imports_no_solver_and_no_symbolic_algebra() -> None:
-    code = ("import sys, proofs.exact_energy, proofs.verify; "
+    code = ("import sys, proofs.certificates.checkers.exact_energy, proofs.certificates.checkers.verify; "
             "bad = [m for m in ('sympy', 'cvxpy', 'scipy') if m in sys.modules]; assert not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert proc.returncode == 0, proc.stderr
@@ -399,7 +399,7 @@ def test_the_factor_per_impact_is_nearly_attained_without_damping() -> None:
                                   (MassSwitching(10.0, 20.0), FeedforwardSwitching(1000.0, 1200.0)),
                                   (MassSwitching(10.0, 20.0), FeedforwardSwitching(600.0, 2000.0))])
 def test_the_rate_toward_the_band_holds_along_the_exact_run_and_a_faster_one_does_not(laws) -> None:
-    from proofs.certify import check_along_trajectory
+    from proofs.certificates.issuers.certify import check_along_trajectory
 
     scenario = dataclasses.replace(paper_scenario(*laws), duration=0.5)
     cert = certify(scenario)
@@ -416,7 +416,7 @@ def test_the_rate_toward_the_band_holds_along_the_exact_run_and_a_faster_one_doe
 
 
 def test_without_a_certified_function_the_band_certificate_claims_no_rate() -> None:
-    from proofs.exact import NO_BAND_RATE, NO_RATE_NOTES
+    from proofs.certificates.checkers.exact import NO_BAND_RATE, NO_RATE_NOTES
 
     scenario = paper_scenario(FeedforwardSwitching(1000.0, 1200.0))
     doc = certify(scenario).document

@@ -14,11 +14,11 @@ import pytest
 from conftest import paper_scenario
 
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Scenario
-from proofs import exact_energy
-from proofs.certify import certify
-from proofs.exact_energy import IDENTITIES, energy_identities, exact_conditions
-from proofs.polynomial import VARIABLES, Poly
-from proofs.verify import verify_certificate
+from proofs.certificates.checkers import exact_energy
+from proofs.certificates.checkers.exact_energy import IDENTITIES, energy_identities, exact_conditions
+from proofs.certificates.checkers.polynomial import VARIABLES, Poly
+from proofs.certificates.checkers.verify import verify_certificate
+from proofs.certificates.issuers.certify import certify
 
 
 def bouncing(K_d: float = 0.0) -> Scenario:
@@ -173,7 +173,7 @@ def test_the_identities_of_the_document_are_rebuilt_not_read(loss_doc: dict) -> 
 
 
 def _box(scenario: Scenario):  # noqa: ANN202
-    from proofs.scope import point_box
+    from proofs.certificates.checkers.scope import point_box
 
     return point_box(scenario)
 
@@ -182,7 +182,8 @@ def test_the_checker_still_imports_no_symbolic_algebra() -> None:
     import subprocess
     import sys
 
-    code = ("import sys, proofs.exact_energy, proofs.polynomial, proofs.verify; "
+    code = ("import sys, proofs.certificates.checkers.exact_energy, proofs.certificates.checkers.polynomial, "
+            "proofs.certificates.checkers.verify; "
             "bad = [m for m in ('sympy', 'cvxpy', 'scipy') if m in sys.modules]; assert not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr

@@ -8,12 +8,12 @@ import math
 import pytest
 import sympy as sp
 
-import proofs.claims as cl
+import proofs.symbolic.claims as cl
 from hybrid import AffineFlow
-from proofs import derivations as dv
-from proofs import symbols as S
-from proofs.claims import ClaimVerdict, check_claims, sign_table
-from proofs.paper import TABLES
+from proofs.symbolic import derivations as dv
+from proofs.symbolic import symbols as S
+from proofs.symbolic.claims import ClaimVerdict, check_claims, sign_table
+from proofs.symbolic.paper import TABLES
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 
 from hybrid import feedforward_sliding_margin
 from proofs import derive_all, feedforward_rebound, feedforward_sliding_margin_symbolic, mass_rebound, rebound
-from proofs import symbols as S
+from proofs.symbolic import symbols as S
 
 finite = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False, allow_infinity=False)
 positive = st.floats(min_value=1e-3, max_value=1e5, allow_nan=False, allow_infinity=False)

@@ -14,11 +14,11 @@ from pathlib import Path
 import pytest
 
 import proofs
-from proofs.compare import Verdict
-from proofs.errors import LatexError
-from proofs.latex import claim_counts, compile_pdf, prose, render_tex, write_outputs
-from proofs.texlayout import escape
-from proofs.verdicts import check_all
+from proofs.symbolic.compare import Verdict
+from proofs.symbolic.errors import LatexError
+from proofs.symbolic.latex import claim_counts, compile_pdf, prose, render_tex, write_outputs
+from proofs.symbolic.texlayout import escape
+from proofs.symbolic.verdicts import check_all
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -293,7 +293,7 @@ def _display_before(tex: str, tag: str) -> str:
 def test_each_printed_equation_is_the_checked_one(report: proofs.Report) -> None:
     """The line breaking only cuts: each derived equation of the PDF, its lines joined, is the LaTeX
     of the sympy object that was compared (and each transcription the transcription's LaTeX)."""
-    from proofs.latex import derived_latex
+    from proofs.symbolic.latex import derived_latex
 
     tex = render_tex(report)
     assert "\\begin{split}" in _display_before(tex, "\\tag{17}")  # the widest one is broken
@@ -312,7 +312,7 @@ def _fast_check_all(report: proofs.Report):
     """check_all with the verdicts already computed, calling its progress as often as the real one."""
 
     def check_all(progress=None):
-        for k in range(proofs.verdicts.N_STEPS):
+        for k in range(proofs.symbolic.verdicts.N_STEPS):
             if progress is not None:
                 progress(f"step {k}")
         return report
@@ -325,10 +325,10 @@ def test_derive_progress_bar_on_stderr(tmp_path: Path, capsys: pytest.CaptureFix
                                        monkeypatch: pytest.MonkeyPatch, quiet: bool) -> None:
     """`impswitch derive` shows a tqdm bar on stderr over every equation and claim; --quiet none."""
     import analysis.progress
-    import proofs.latex
+    import proofs.symbolic.latex
     from analysis.cli import main
 
-    monkeypatch.setattr(proofs.latex, "check_all", _fast_check_all(report))
+    monkeypatch.setattr(proofs.symbolic.latex, "check_all", _fast_check_all(report))
     monkeypatch.setattr(analysis.progress, "DELAY", 0.0)  # the fast run would end before the bar's delay
     code = main(["derive", "--out", str(tmp_path / "d"), "--no-pdf", *(["--quiet"] if quiet else [])])
     captured = capsys.readouterr()

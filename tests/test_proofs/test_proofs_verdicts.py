@@ -20,13 +20,13 @@ import pytest
 import sympy as sp
 
 import proofs
-import proofs.verdicts as pv
+import proofs.symbolic.verdicts as pv
 from hybrid import AffineFlow, Environment
-from proofs import symbols as S
-from proofs.compare import Verdict, compare
-from proofs.derivations import derive_all
-from proofs.paper import EQUATIONS, Printed
-from proofs.verdicts import check_equation
+from proofs.symbolic import symbols as S
+from proofs.symbolic.compare import Verdict, compare
+from proofs.symbolic.derivations import derive_all
+from proofs.symbolic.paper import EQUATIONS, Printed
+from proofs.symbolic.verdicts import check_equation
 
 NOT_CHECKABLE = set(pv.NOT_CHECKABLE)  # definitions and quotations, with their reasons
 PROPERTIES = set(pv.PROPERTIES)  # definitions or design choices with a property attached by the text
@@ -359,13 +359,13 @@ def test_69_property_follows_the_printed_law(monkeypatch: pytest.MonkeyPatch) ->
 @pytest.mark.parametrize("number", [59, 64])
 def test_crossing_properties_follow_the_flow(number: int, monkeypatch: pytest.MonkeyPatch) -> None:
     assert check_equation(number).verdict is Verdict.VERIFIED
-    real = proofs.claims.model.acceleration
-    monkeypatch.setattr(proofs.claims.model, "acceleration", lambda **kw: real(**kw) + S.x**2)
+    real = proofs.symbolic.claims.model.acceleration
+    monkeypatch.setattr(proofs.symbolic.claims.model, "acceleration", lambda **kw: real(**kw) + S.x**2)
     assert check_equation(number).verdict is Verdict.NOT_CHECKABLE
 
 
 def test_an_undecided_sign_leaves_a_property_not_checkable(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(proofs.claims, "_decide", lambda expr, sign: None)
+    monkeypatch.setattr(proofs.symbolic.claims, "_decide", lambda expr, sign: None)
     for n in (41, 42, 43, 44):
         assert check_equation(n).verdict is Verdict.NOT_CHECKABLE
 
@@ -563,7 +563,7 @@ def test_report_api() -> None:
 
 @pytest.mark.parametrize("number", sorted(pv._EXPLAIN))
 def test_explanation_is_printed_only_for_the_verdict_it_is_written_for(number: int) -> None:
-    from proofs.compare import Outcome
+    from proofs.symbolic.compare import Outcome
 
     for verdict in Verdict:
         note = pv._note(number, None, Outcome(verdict, "a reason"))
@@ -573,7 +573,7 @@ def test_explanation_is_printed_only_for_the_verdict_it_is_written_for(number: i
 
 def test_a_verified_equation_that_comes_out_differing_loses_its_verified_prose(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    from proofs.compare import Counterexample, Outcome
+    from proofs.symbolic.compare import Counterexample, Outcome
 
     prose = pv._EXPLAIN[48][Verdict.VERIFIED]
     assert check_equation(48).verdict is Verdict.VERIFIED and prose in check_equation(48).note

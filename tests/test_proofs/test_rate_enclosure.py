@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from mpmath import mp
 
 from hybrid.return_map import box_exact_rate, exact_decay_rate
-from proofs.rates import box_rate_enclosure, rate_enclosure
+from proofs.certificates.checkers.rates import box_rate_enclosure, rate_enclosure
 
 
 def reference_rate(m_min: float, m_max: float, K: float, B: float) -> mp.mpf:
@@ -105,7 +105,7 @@ def test_the_box_enclosure_is_the_grid_minimum_and_an_upper_bound_of_the_box_min
     (1.0, 4.0, (0.5, 2.0), (1.9, 2.1)),  # around critical damping of the m_min mode
 ])
 def test_the_proven_bounds_of_the_box_minimum_hold_on_a_fine_grid(m_min, m_max, K, B) -> None:
-    from proofs.rates import box_rate_bounds
+    from proofs.certificates.checkers.rates import box_rate_bounds
 
     lo, hi = box_rate_bounds(m_min, m_max, K, B)
     assert lo <= hi <= lo * (1 + 2e-3)  # within the requested 1e-3 (and the float steps)
@@ -118,7 +118,7 @@ def test_the_proven_bounds_of_the_box_minimum_hold_on_a_fine_grid(m_min, m_max, 
 def test_the_normalised_lower_bound_is_below_the_reference_near_critical_damping() -> None:
     from mpmath import iv
 
-    from proofs.rates import ENCLOSURE_BITS, _normalized_rate_lower
+    from proofs.certificates.checkers.rates import ENCLOSURE_BITS, _normalized_rate_lower
 
     iv.prec = ENCLOSURE_BITS
     for mu in (2.0, 50.0):

@@ -21,9 +21,9 @@ from hybrid import (
     Sampling,
     Scenario,
 )
-from proofs.certify import certify
-from proofs.checking import float_toward_zero
-from proofs.verify import verify_certificate
+from proofs.certificates.checkers.checking import float_toward_zero
+from proofs.certificates.checkers.verify import verify_certificate
+from proofs.certificates.issuers.certify import certify
 
 
 def _doc(scenario: Scenario, sectors: int = 8) -> dict:

@@ -32,10 +32,10 @@ from hybrid import (
 )
 from hybrid.sampled import contact_step
 from proofs import find_min_sample_rate, verify_certificate
-from proofs.certify import EXIT_CODES, certify
-from proofs.checking import CertificateFormatError
-from proofs.exact_sampled import enclosed_maps
-from proofs.sampled_certificate import is_certifiable
+from proofs.certificates.checkers.checking import CertificateFormatError
+from proofs.certificates.checkers.exact_sampled import enclosed_maps
+from proofs.certificates.issuers.certify import EXIT_CODES, certify
+from proofs.certificates.issuers.sampled import is_certifiable
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -162,7 +162,7 @@ def test_a_stable_sampled_loop_is_certified_and_verified(stable) -> None:
     scenario, doc = stable
     assert doc["sample_rate"] == 1.0e4 and doc["covers"]["loop"].startswith("sampled-data loop at 10000 Hz")
     assert doc["covers_contact_loss"] is False
-    from proofs.exact import DEFAULT_SECTORS
+    from proofs.certificates.checkers.exact import DEFAULT_SECTORS
 
     n = DEFAULT_SECTORS
     assert doc["sectors"] == n and len(doc["pieces"]) == n and len(doc["rays"]) == n // 2
@@ -344,7 +344,7 @@ def test_find_sample_rate_states_what_it_proves_never_the_lowest(monkeypatch: py
     """--find-sample-rate printed "lowest certified sample rate" though lower rates are certified
     (P12): the search reports "certified at F", every rate tried with its outcome, and that lower
     rates are not claimed. With the oracle above it stops at 128 Hz; 100 Hz would be certified."""
-    import proofs.sampled_certificate as sc
+    import proofs.certificates.issuers.sampled as sc
 
     rates: list[float] = []
     monkeypatch.setattr(sc, "is_certifiable", _oracle(rates))
@@ -367,7 +367,7 @@ def test_cli_find_sample_rate_never_claims_the_lowest_rate(tmp_path: Path, monke
                                                            capsys: pytest.CaptureFixture) -> None:
     """The CLI's text and JSON: "certified at F Hz; the search tried ...; lower rates are not claimed",
     the certificate at F verified (the search's oracle stands in for its LMI solves)."""
-    import proofs.sampled_certificate as sc
+    import proofs.certificates.issuers.sampled as sc
     from analysis.cli import main
 
     monkeypatch.setattr(sc, "is_certifiable", _oracle([]))
@@ -520,7 +520,7 @@ def test_with_a_noise_bound_only_the_bound_is_claimed_and_covers_needs_the_same_
 
 
 def test_a_forged_document_of_2048_sectors_is_rejected_fast(stable) -> None:
-    from proofs.sampled_certificate import half_rays
+    from proofs.certificates.issuers.sampled import half_rays
 
     _, doc = stable
     forged = copy.deepcopy(doc)
@@ -628,7 +628,7 @@ def test_a_rejected_near_miss_does_not_leave_the_rate_at_the_search_floor(monkey
     0.9997 1/s (P12). The solver said 'optimal' at 1 1/s, the exact check refused it, and the
     next candidate was the floor 1e-6: the search now bisects again between the two, each step
     re-checked."""
-    import proofs.sampled_certificate as sc
+    import proofs.certificates.issuers.sampled as sc
 
     scenario = dataclasses.replace(_sampled(10.0, 1000.0), switching=())
     problem, layout = sc.build_sampled_problem(scenario), None
@@ -661,7 +661,7 @@ def test_rays_bunched_around_an_eigen_direction_are_refused_before_any_condition
     """Issue 20, section 4: rays bunched within 1e-42 rad around an eigen-direction of an overdamped
     one-sample map (300 Hz, B_e = 1e4) make every bunched sector reach every other (2,209
     transitions at 128 sectors, 3.5 s): over the budget of 4 per sector, refused at once."""
-    from proofs.exact_sampled import MAX_TRANSITIONS_PER_SECTOR
+    from proofs.certificates.checkers.exact_sampled import MAX_TRANSITIONS_PER_SECTOR
 
     _, doc = stable
     forged = _bench_verify()._bunched(doc, 300.0, 1.0e4)
@@ -680,7 +680,7 @@ def test_rays_bunched_around_an_eigen_direction_are_refused_before_any_condition
 def test_the_issuer_never_issues_a_layout_over_the_transition_budget(monkeypatch: pytest.MonkeyPatch) -> None:
     """The honest layout of 50 kg at 300 Hz, B_e = K_e = 1e5, needs 2.9 transitions per sector
     (the most measured); with a budget of 2 the issuer refuses it (inconclusive, with the reason)."""
-    import proofs.exact_sampled as es
+    import proofs.certificates.checkers.exact_sampled as es
 
     monkeypatch.setattr(es, "MAX_TRANSITIONS_PER_SECTOR", 2)
     scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 1.0e5, 0.0),
@@ -732,9 +732,9 @@ def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_regi
     |y - y*| <= 0.0199 m stays in contact there; at ff = 1000 N the penetration is 0.01 m and the same
     bound leaves the contact region (1.99 times it): not covered (P12, finding 3). The oracle is
     ff / K_e (K_d = 0, x_e = 0), not the checker's own number."""
-    from proofs.checking import Collector
-    from proofs.exact_sampled import covers_sampled
-    from proofs.scope import point_box
+    from proofs.certificates.checkers.checking import Collector
+    from proofs.certificates.checkers.exact_sampled import covers_sampled
+    from proofs.certificates.checkers.scope import point_box
 
     noise = AccelerometerNoise("x", 1.0e3, 2)
 
@@ -763,8 +763,8 @@ def test_a_noise_bound_covers_a_scenario_only_where_it_stays_in_its_contact_regi
 def test_the_transitions_of_a_noise_bound_are_read_in_any_order_as_the_main_ones() -> None:
     """P12, finding 5: reversing the main ``transitions`` was accepted, reversing
     ``noise_bound.transitions`` failed. One rule: a set of transitions, each once, in any order."""
-    from proofs.checking import Rejected
-    from proofs.exact_sampled import PIECE_NAMES, PIECES, parse_pieces
+    from proofs.certificates.checkers.checking import Rejected
+    from proofs.certificates.checkers.exact_sampled import PIECE_NAMES, PIECES, parse_pieces
 
     pieces = [{"previous": PIECE_NAMES[a], "current": PIECE_NAMES[b], "P": [["1/1", "0/1"], ["0/1", "1/1"]],
                "t": "0/1"} for a, b in PIECES]

@@ -20,8 +20,8 @@ from hybrid import (
     sampled_stability,
     simulate,
 )
-from proofs.certify import EXIT_CODES, certify
-from proofs.scope import certificate_scope
+from proofs.certificates.checkers.scope import certificate_scope
+from proofs.certificates.issuers.certify import EXIT_CODES, certify
 
 
 def _sampled(robot_mass: float, rate: float) -> Scenario:
@@ -121,8 +121,8 @@ def test_every_status_has_an_exit_code() -> None:
 
 
 def test_the_cqlf_verdict_is_undecided_when_the_sdp_and_the_exact_test_disagree(monkeypatch) -> None:
-    from proofs import exact
-    from proofs.certificates import build_problem, search_cqlf
+    from proofs.certificates.checkers import exact
+    from proofs.certificates.issuers.search import build_problem, search_cqlf
 
     problem = build_problem(paper_scenario(MassSwitching(10.0, 10.2)), sectors=8)  # mu = 1.02 < (1 + 2 zeta)^2
     honest = search_cqlf(problem)

@@ -7,8 +7,8 @@ import re
 
 import pytest
 
-from proofs.latex import WIDTH_TAGGED, prose
-from proofs.texlayout import break_math, display_body, math_width
+from proofs.symbolic.latex import WIDTH_TAGGED, prose
+from proofs.symbolic.texlayout import break_math, display_body, math_width
 
 
 @pytest.mark.parametrize(

@@ -16,10 +16,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hybrid import EnvironmentBox, MassSwitching
-from proofs.certify import certify
-from proofs.checking import CertificateFormatError
-from proofs.exact import check_lyapunov
-from proofs.verify import verify_certificate
+from proofs.certificates.checkers.checking import CertificateFormatError
+from proofs.certificates.checkers.exact import check_lyapunov
+from proofs.certificates.checkers.verify import verify_certificate
+from proofs.certificates.issuers.certify import certify
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 

@@ -17,10 +17,10 @@ from forgeries import scaled_certificate
 
 from analysis.cli import main
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Sampling, Scenario
-from proofs.certify import certify
-from proofs.checking import FORMAT, MAX_BITS, MAX_TEXT, CertificateFormatError, parse_document
-from proofs.exact import NO_BAND_RATE
-from proofs.verify import CHECKERS, verify_certificate
+from proofs.certificates.checkers.checking import FORMAT, MAX_BITS, MAX_TEXT, CertificateFormatError, parse_document
+from proofs.certificates.checkers.exact import NO_BAND_RATE
+from proofs.certificates.checkers.verify import CHECKERS, verify_certificate
+from proofs.certificates.issuers.certify import certify
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 ROOT = Path(__file__).resolve().parents[2]
@@ -73,7 +73,7 @@ def test_the_no_rate_statement_is_compared_whole(band: dict) -> None:
 def test_the_note_of_a_band_without_rate_is_one_the_issuer_writes(band: dict) -> None:
     """Why no rate was found is a record, but only one of the reasons the search gives (P12, finding 4):
     a forged note that claims a rate is refused."""
-    from proofs.exact import NO_RATE_NOTES
+    from proofs.certificates.checkers.exact import NO_RATE_NOTES
 
     honest = [NO_RATE_NOTES["no-function"].format(status="optimal", margin="-2.91e-11"),
               NO_RATE_NOTES["not-optimal"].format(status="infeasible_inaccurate"), NO_RATE_NOTES["no-decay"],
@@ -252,7 +252,7 @@ def test_a_sampled_certificate_lists_every_differing_field(sampled: dict) -> Non
 
 def test_the_exact_value_of_every_double_is_within_the_bound() -> None:
     """The issuer writes floats' exact values: the smallest subnormal and the largest double fit."""
-    from proofs.checking import frac
+    from proofs.certificates.checkers.checking import frac
 
     for x in (5e-324, 1.7976931348623157e308, 2.0**-1000 * 1.5):
         q = Fraction(x)
@@ -261,8 +261,8 @@ def test_the_exact_value_of_every_double_is_within_the_bound() -> None:
 
 
 def test_a_float_of_information_beyond_double_precision_is_infinite_not_an_error() -> None:
-    from proofs.checking import safe_float
-    from proofs.exact import _min_eig
+    from proofs.certificates.checkers.checking import safe_float
+    from proofs.certificates.checkers.exact import _min_eig
 
     big = Fraction(10**400, 3)
     assert safe_float(big) == float("inf") and safe_float(-big) == float("-inf") and safe_float(Fraction(1, 4)) == 0.25
@@ -290,7 +290,7 @@ def test_the_reason_of_a_noisy_sampled_document_is_rebuilt() -> None:
 
 def test_a_document_of_millions_of_tiny_values_is_refused(pwq: dict) -> None:
     """10 million zeros in a record field (a first version of the walk took 69 s on 16 million)."""
-    from proofs.checking import MAX_VALUES
+    from proofs.certificates.checkers.checking import MAX_VALUES
 
     text = json.dumps(pwq)[:-1] + ', "generator": [' + ",".join(["0"] * 10_000_000) + "]}"
     with pytest.raises(CertificateFormatError, match=f"expected at most {MAX_VALUES} JSON values"):
@@ -305,8 +305,8 @@ def test_the_transitions_are_the_same_for_rays_scaled_by_positive_numbers() -> N
     positive rationals (distinct for each) changes nothing, and the axes' transitions are found."""
     import random
 
-    from proofs.exact_sampled import enclosed_maps, h_rows, required_transitions
-    from proofs.sampled_certificate import half_rays
+    from proofs.certificates.checkers.exact_sampled import enclosed_maps, h_rows, required_transitions
+    from proofs.certificates.issuers.sampled import half_rays
 
     rnd = random.Random(5)
     scenario = _sampled(rate=300.0)
@@ -322,7 +322,7 @@ def test_the_transitions_are_the_same_for_rays_scaled_by_positive_numbers() -> N
     # the oracle: the float map of points inside each sector lands in a listed transition
     import numpy as np
 
-    from proofs.exact_sampled import sector_mode
+    from proofs.certificates.checkers.exact_sampled import sector_mode
 
     angles = [float(np.arctan2(float(b), float(a))) % (2 * np.pi) for a, b in rays]
     for piece in range(n):
@@ -378,7 +378,7 @@ def test_a_stuffed_field_is_told_apart_from_the_rebuilt_one_without_parsing_it(m
                                                                                pwq: dict) -> None:
     """Issue 20, section 4: ``covers.laws`` stuffed with 47,000 copies of an 1,100-bit rational
     string (29.9 MiB) took 2.1 s, every copy parsed; the shapes are compared first, so none is."""
-    import proofs.checking as checking
+    import proofs.certificates.checkers.checking as checking
 
     big = "7" * 330 + "/" + "3" * 330  # a rational-looking string of about 1,100 bits each side
     stuffed = {**pwq["covers"], "laws": [big] * 5000}
@@ -442,7 +442,7 @@ def test_every_informational_record_has_the_shape_the_issuer_writes(request, kin
 
 def _searched(sampled: dict) -> dict:
     """The sampled document as --find-sample-rate writes it, its search record built by the issuer's class."""
-    from proofs.rate_search import ASSUMPTION, SampleRateSearch
+    from proofs.certificates.checkers.rate_search import ASSUMPTION, SampleRateSearch
 
     rate = sampled["sample_rate"]
     search = SampleRateSearch(rate, (rate / 1.04, rate), ((rate * 2, True), (rate / 1.04, False), (rate, True)),

@@ -14,11 +14,11 @@ from conftest import edited as _set
 from conftest import paper_scenario
 
 from hybrid import Environment, EnvironmentBox, FeedforwardSwitching, Impedance, MassSwitching, Scenario
-from proofs.certify import certify
-from proofs.checking import CertificateFormatError, parse_document, sqrt_bounds
-from proofs.exact import contact_intervals, encloses_zeta, zeta_enclosure
-from proofs.scope import certificate_scope
-from proofs.verify import verify_certificate
+from proofs.certificates.checkers.checking import CertificateFormatError, parse_document, sqrt_bounds
+from proofs.certificates.checkers.exact import contact_intervals, encloses_zeta, zeta_enclosure
+from proofs.certificates.checkers.scope import certificate_scope
+from proofs.certificates.checkers.verify import verify_certificate
+from proofs.certificates.issuers.certify import certify
 
 PAPER = paper_scenario(MassSwitching(10.0, 20.0))
 

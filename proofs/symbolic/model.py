@@ -1,7 +1,7 @@
 """The 1-DOF model of :mod:`hybrid` in sympy: the starting point of every derivation.
 
 Only two facts are taken as given (they are the model's conventions, see
-:mod:`hybrid.model`); everything else in :mod:`proofs.derivations` follows from them:
+:mod:`hybrid.model`); everything else in :mod:`proofs.symbolic.derivations` follows from them:
 
 * the impedance (11): ``F = M_d xddot + B_d xdot + K_d x - ff``, with ``F`` the external
   force on the robot;

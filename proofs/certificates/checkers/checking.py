@@ -1,9 +1,9 @@
 """The common toolkit of the exact checkers: rationals, the collector of conditions, the result.
 
-Every certificate kind has its own checker module (:mod:`proofs.exact` for the ideal loop's
-piecewise-quadratic and band certificates, :mod:`proofs.exact_sampled` for the sampled-data loop,
-:mod:`proofs.exact_energy` for the energy certificates of both laws and of contact loss);
-:func:`proofs.verify.verify_certificate` dispatches on the document's ``kind``. What they share is
+Every certificate kind has its own checker module (:mod:`proofs.certificates.checkers.exact` for the ideal loop's
+piecewise-quadratic and band certificates, :mod:`proofs.certificates.checkers.exact_sampled` for the sampled-data loop,
+:mod:`proofs.certificates.checkers.exact_energy` for the energy certificates of both laws and of contact loss);
+:func:`proofs.certificates.checkers.verify.verify_certificate` dispatches on the document's ``kind``. What they share is
 here: strict parsing of a document (:func:`parse_document`), its :data:`FORMAT`
 (:func:`check_format`), the bounds every value of a document keeps (:func:`check_bounds`: integers
 of at most :data:`MAX_BITS` bits, no infinities, texts of at most :data:`MAX_TEXT` characters),
@@ -299,7 +299,7 @@ class ExactCheck:
     scenario_rate
         The same for the ``scenario`` given to :func:`verify_certificate`, or ``None``.
     covers
-        What the certificate is about (:meth:`proofs.scope.Scope.to_dict`), once rebuilt.
+        What the certificate is about (:meth:`proofs.certificates.checkers.scope.Scope.to_dict`), once rebuilt.
     valid
         The document itself is a valid certificate (every failure, if any, is that the ``scenario``
         given to :func:`verify_certificate` is not covered: one failure per differing field).

@@ -1,7 +1,7 @@
 """The multi-DOF algebra of section 2, eqs. (2)-(8), (13), (14), on a generic robot.
 
 The relations are checked on a generic instance with ``N_DOF = 2`` joints: every matrix and
-vector of :mod:`proofs.symbols` is replaced by an explicit matrix of fresh symbols (the joint
+vector of :mod:`proofs.symbolic.symbols` is replaced by an explicit matrix of fresh symbols (the joint
 inertia ``D`` symmetric, the others arbitrary), so that an identity that holds here holds
 for generic 2x2 data; this is an algebraic check, not a proof for every dimension.
 

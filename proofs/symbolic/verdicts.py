@@ -1,7 +1,7 @@
-"""A verdict for every numbered equation: printed (:mod:`proofs.paper`) vs derived.
+"""A verdict for every numbered equation: printed (:mod:`proofs.symbolic.paper`) vs derived.
 
 ``verified``
-    exact symbolic equality (see :mod:`proofs.compare`);
+    exact symbolic equality (see :mod:`proofs.symbolic.compare`);
 ``differs``
     the derived form differs, with a numeric counterexample;
 ``not_checkable``
@@ -18,7 +18,7 @@ a design choice ((41)-(44), (59), (64), (69)), the property is checked instead
 (:data:`PROPERTIES`): ``verified`` when proved, ``differs`` with a counterexample, and
 ``not_checkable`` only when the algebra cannot decide it.
 
-Claims attached to equations have their own verdicts, in :mod:`proofs.claims`.
+Claims attached to equations have their own verdicts, in :mod:`proofs.symbolic.claims`.
 """
 
 from __future__ import annotations
@@ -329,7 +329,7 @@ def check_equations(progress: Callable[[str], None] | None = None) -> tuple[Equa
 
 def check_all(progress: Callable[[str], None] | None = None) -> Report:
     """Every equation verdict and every claim verdict (``progress``: see :func:`check_equations`
-    and :func:`proofs.claims.check_claims`; :data:`N_STEPS` calls in all)."""
+    and :func:`proofs.symbolic.claims.check_claims`; :data:`N_STEPS` calls in all)."""
     return Report(check_equations(progress), check_claims(progress))
 
 

@@ -1,6 +1,6 @@
 """The exact checker of the sampled-data certificate (kind ``sampled-piecewise-quadratic``).
 
-It rebuilds the one-sample maps of the loop in contact (:mod:`proofs.sampled_certificate`,
+It rebuilds the one-sample maps of the loop in contact (:mod:`proofs.certificates.issuers.sampled`,
 :func:`hybrid.sampled.contact_step`) from the document's own scenario, as rigorous enclosures:
 the zero-order-hold step of eq. (15) is the exponential of the augmented matrix
 ``X = [[0, h, 0], [-K_e h/m_r, -B_e h/m_r, h/m_r], [0, 0, 0]]``, ``h = 1/sample_rate`` (exact
@@ -242,7 +242,7 @@ SIGNS = (1, -1)
 def parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
     """The pieces' ``P`` and multipliers, and the transitions' multipliers, of ``doc``
     (the ``pieces`` of a sampled certificate or of its ``noise_bound``); ``where`` prefixes the
-    field names in messages. Raises :class:`~proofs.checking.Rejected` on a malformed piece."""
+    field names in messages. Raises :class:`~proofs.certificates.checkers.checking.Rejected` on a malformed piece."""
     pieces = doc.get("pieces")
     if not isinstance(pieces, list) or len(pieces) != 4:
         raise Rejected(f"{where}pieces: expected 4 pieces (previous mode, current mode)")
@@ -483,7 +483,8 @@ def contact_reach(scenario: Scenario, position_bound: float) -> dict[str, Any]:
     """How far the ultimate bound reaches compared with the contact region (its three fields).
 
     The rest point lies ``p = y* - x_e = (ff - K_d x_e)/(K_d + K_e) > 0`` inside the surface (the
-    static penetration, ``ff / K_e`` when ``K_d = 0``; :func:`proofs.scope.rest_point_outside_contact`
+    static penetration, ``ff / K_e`` when ``K_d = 0``;
+    :func:`proofs.certificates.checkers.scope.rest_point_outside_contact`
     refuses ``p <= 0``). The ball ``|y - y*| <= position_bound`` stays in contact only when
     ``position_bound < p``; otherwise it leaves the contact region, where the statement (runs that stay in
     contact) does not apply, and the bound is vacuous for most of the states it contains.

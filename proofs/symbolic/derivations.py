@@ -1,12 +1,12 @@
 """Derivations FROM THE MODEL of the paper's 1-DOF equations (9), (11)-(58), (60)-(70).
 
 Every function ``eq_N`` derives the sympy object that the paper prints as eq. (N) from
-:mod:`proofs.model` alone (the impedance (11) and the environment (15)); it never looks at
-:mod:`proofs.paper`. :func:`derive_all` collects them, together with the multi-DOF algebra
-of :mod:`proofs.robot` and the rebound of :mod:`proofs.rebound`.
+:mod:`proofs.symbolic.model` alone (the impedance (11) and the environment (15)); it never looks at
+:mod:`proofs.symbolic.paper`. :func:`derive_all` collects them, together with the multi-DOF algebra
+of :mod:`proofs.symbolic.robot` and the rebound of :mod:`proofs.symbolic.rebound`.
 
 Conventions of the derived objects match those of the transcription (see
-:mod:`proofs.paper`): a value is an expression, a relation an ``Eq`` (or a ``Tuple`` of
+:mod:`proofs.symbolic.paper`): a value is an expression, a relation an ``Eq`` (or a ``Tuple`` of
 them), a switching law a ``Piecewise`` on the sign of its switching function.
 """
 
@@ -716,7 +716,7 @@ _CACHE: dict[int, Derivation] = {}
 def derive_all() -> dict[int, Derivation]:
     """Every derivation, keyed by equation number (computed once, then cached).
 
-    Equations (1)-(8), (13), (14) come from :mod:`proofs.robot`; the rest from the 1-DOF
+    Equations (1)-(8), (13), (14) come from :mod:`proofs.symbolic.robot`; the rest from the 1-DOF
     model here. Numbers without a derivation (definitions) are absent.
     """
     if not _CACHE:

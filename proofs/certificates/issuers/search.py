@@ -41,7 +41,7 @@ Johansson-Rantzer style: positive on each cone and decreasing at rate ``2 alpha`
 S-procedure; continuous across the rays inside a quadrant; and not increasing across each
 switching ray in the direction of the flow, jump included. The largest ``alpha`` is found by
 bisection on one compiled cvxpy problem (``alpha`` a Parameter, margins maximised). The solution
-counts only after the exact re-check of :mod:`proofs.exact`.
+counts only after the exact re-check of :mod:`proofs.certificates.checkers.exact`.
 
 Rays (issue P9, large mass ratios)
 ----------------------------------
@@ -88,7 +88,7 @@ import numpy as np
 from hybrid import EnvironmentBox, Scenario
 from hybrid.return_map import box_exact_rate
 
-from .exact import (
+from ..checkers.exact import (
     DEFAULT_SECTORS,
     NO_RATE_NOTES,
     ExactCheck,
@@ -357,7 +357,7 @@ def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
     K_exact, B_exact = contact_intervals(scenario, box)  # K_d + K_e, B_d + B_e added exactly
     if not K_exact[0] > 0:
         raise ValueError("environment.stiffness: expected K_d + K_e > 0 for a contact certificate, got 0")
-    zeta = zeta_enclosure(K_exact, B_exact, m_min)  # rational, rounded outwards (re-checked by proofs.exact)
+    zeta = zeta_enclosure(K_exact, B_exact, m_min)  # rational, rounded outwards (re-checked by checkers.exact)
     K = (float(K_exact[0]), float(K_exact[1]))
     B = (float(B_exact[0]), float(B_exact[1]))
     return MassSwitchingProblem(m_min, m_max, zeta, K, B, sectors, placement)
@@ -368,7 +368,7 @@ def exact_rate(problem: MassSwitchingProblem, grid: int = 1) -> float | None:
     included): of the half-cycle map (:func:`hybrid.half_cycle_map`) where both modes oscillate,
     the slow eigenvalue of the ``m_min`` mode where it does not
     (:func:`hybrid.return_map.exact_decay_rate`); ``None`` if neither applies somewhere. A float for
-    information (no error bound: :func:`proofs.rates.rate_enclosure` encloses it), and for
+    information (no error bound: :func:`proofs.certificates.checkers.rates.rate_enclosure` encloses it), and for
     ``grid > 1`` an estimate of the box's minimum (an upper bound of it)."""
     return exact_rate_and_source(problem, grid)[0]
 
@@ -653,7 +653,7 @@ def _document(problem: MassSwitchingProblem, comp: _Compiled, alpha_hat: Fractio
 
     With ``L = diag(l_1, l_2)`` the ray lengths: ``P_s = R^{-T} L^{-1} Q_s L^{-1} R^{-1}`` and the
     multipliers divided by ``l_1 l_2 det(R)^2`` (``(R L)^T E (R L) = l_1 l_2 det(R)^2`` times the cone
-    matrix of the ray coordinates, ``E`` = :func:`proofs.exact.cone_matrix`).
+    matrix of the ray coordinates, ``E`` = :func:`proofs.certificates.checkers.exact.cone_matrix`).
     """
     N = problem.sectors
     d, p, e_axis = (np.asarray(x.value, dtype=float) for x in (comp.d, comp.p, comp.e_axis))

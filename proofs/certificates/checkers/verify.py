@@ -4,7 +4,7 @@ The document's ``kind`` picks the checker (:data:`CHECKERS`); each one rebuilds 
 everything the document states and checks every condition in exact rational arithmetic, with
 no solver. What this module adds is the part common to every kind: the document is parsed as
 the whole certificate, its own scenario and environment box are validated as a scenario file
-is, the scope of that scenario (:func:`proofs.scope.certificate_scope`) must name the same
+is, the scope of that scenario (:func:`proofs.certificates.checkers.scope.certificate_scope`) must name the same
 kind, and, when a ``scenario`` is given, that scenario must be in scope for the same kind and
 covered by the certificate (the kind's ``covers`` function).
 """
@@ -86,7 +86,8 @@ record proves nothing, but it is what the issuer writes or the document is refus
 
 def check_records(doc: Mapping[str, Any], names: tuple[str, ...], out: Collector) -> None:
     """Type-check the informational records ``names`` of ``doc`` (:data:`RECORD_TYPES`); the record of
-    ``--find-sample-rate`` is rebuilt whole from its rates tried (:func:`proofs.rate_search.check_search_record`)."""
+    ``--find-sample-rate`` is rebuilt whole from its rates tried
+    (:func:`proofs.certificates.checkers.rate_search.check_search_record`)."""
     for name in names:
         *parents, last = name.split(".")
         node: Any = doc
@@ -131,8 +132,9 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
     ------
     CertificateFormatError
         If ``doc`` is not a certificate document at all: not an object, no known ``format``
-        (:func:`proofs.checking.check_format`) or ``kind``, a value beyond the bounds of
-        :func:`proofs.checking.check_bounds`, or a number that cannot be read (:func:`proofs.checking.frac`).
+        (:func:`proofs.certificates.checkers.checking.check_format`) or ``kind``, a value beyond the bounds of
+        :func:`proofs.certificates.checkers.checking.check_bounds`, or a number that cannot be read
+        (:func:`proofs.certificates.checkers.checking.frac`).
     """
     if not isinstance(doc, Mapping):
         raise CertificateFormatError(f"expected a certificate document (a JSON object), got {type(doc).__name__}")

@@ -21,7 +21,7 @@ would have to decrease along the constant solutions at the other band points.
 
 Both laws together, (39) with (56), and the extension over contact loss and re-impact (section 4,
 ``K_d = 0``): the energy with the *active* mass, whose argument, document fields and exact checker
-are in :mod:`proofs.exact_energy`; this module proves its identities symbolically
+are in :mod:`proofs.certificates.checkers.exact_energy`; this module proves its identities symbolically
 (:func:`energy_identities_hold`) and issues it (:func:`certify_mass_feedforward_band`).
 """
 
@@ -34,7 +34,7 @@ import sympy as sp
 
 from hybrid import EnvironmentBox, Scenario
 
-from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description
+from ..checkers.scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description
 
 __all__ = ["BandCertificate", "certify_feedforward_band", "certify_mass_feedforward_band", "energy_identities_hold"]
 
@@ -83,7 +83,8 @@ def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = No
 
 
 def energy_identities_hold() -> dict[str, bool]:
-    """The identities of the energy certificate of both laws (:mod:`proofs.exact_energy`), in sympy
+    """The identities of the energy certificate of both laws (:mod:`proofs.certificates.checkers.exact_energy`), in
+    sympy
     with every parameter symbolic (the mass ``M`` included: they hold for ``m_min`` and ``m_max``).
 
     Returns
@@ -119,7 +120,7 @@ def energy_identities_hold() -> dict[str, bool]:
 
 def certify_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Any) -> tuple[str, dict[str, Any]]:
     """Both laws (39) and (56): the energy certificate of convergence to the band, extended over
-    contact loss when ``scope.covers_contact_loss`` (:mod:`proofs.exact_energy` has the argument).
+    contact loss when ``scope.covers_contact_loss`` (:mod:`proofs.certificates.checkers.exact_energy` has the argument).
 
     Returns
     -------
@@ -127,7 +128,7 @@ def certify_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope
         The status (``"certified"`` when the symbolic identities and every exact condition hold,
         else ``"inconclusive"``) and the document's fields of this kind.
     """
-    from .exact_energy import energy_fields
+    from ..checkers.exact_energy import energy_fields
 
     fields = energy_fields(scenario, box, scope)
     identities = energy_identities_hold()

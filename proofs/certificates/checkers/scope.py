@@ -17,7 +17,7 @@ loop                     (``feedforward-band``) -- needs the ``allow`` policy, a
                          ``B > 0`` or a band > 0
 laws (39) and (56),      convergence to the band, energy argument with the active   proved
 ideal loop               mass (``mass-feedforward-band``,
-                         :mod:`proofs.exact_energy`), same conditions
+                         :mod:`proofs.certificates.checkers.exact_energy`), same conditions
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
                          (39) alone or no law, one environment
@@ -314,7 +314,7 @@ BAND_DEDT = {"xdot > 0 (ff = ff_min)": "dE/dt = -B*v**2 - Delta*v",
              "xdot < 0 (ff = ff_max)": "dE/dt = -B*v**2 + Delta*v",
              "where": "B = B_d + B_e, Delta = (ff_max - ff_min)/2, v = xdot"}
 """Its derivative along each mode of law (56): ``-B xdot^2 - Delta |xdot|`` (proved by sympy in
-:func:`proofs.band.certify_feedforward_band` for symbolic parameters)."""
+:func:`proofs.certificates.issuers.band.certify_feedforward_band` for symbolic parameters)."""
 BAND_REASON = ("energy E = M xdot^2/2 + K (x - x_mid)^2/2 has dE/dt = -B xdot^2 - Delta |xdot| <= 0 in both modes "
                "(exact, for every parameter); with K > 0 and B > 0 or Delta > 0, by the invariance principle for "
                "Filippov systems the state converges to the band, every point of which is a rest point, so "

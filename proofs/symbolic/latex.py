@@ -1,12 +1,12 @@
 """Rendering: ``derivations.tex`` (and its PDF) and ``errata.json`` from the verdicts.
 
 Rendering is kept apart from the algebra: this module only formats a
-:class:`proofs.verdicts.Report`. Both outputs are deterministic (same bytes on every run):
+:class:`proofs.symbolic.verdicts.Report`. Both outputs are deterministic (same bytes on every run):
 no timestamps, fixed orders (equations by number, claims by first equation then id).
 
 The LaTeX needs only the ``article`` class and ``amsmath``. What is printed stays what was
 checked: a long derived formula is cut into the lines of an amsmath ``split`` between its
-tokens (:func:`proofs.texlayout.break_math`: the lines joined are ``to_latex`` of the checked
+tokens (:func:`proofs.symbolic.texlayout.break_math`: the lines joined are ``to_latex`` of the checked
 object), and the symbols that the notes name in plain text (``K_e``, ``xdot``) are set as math
 in the PDF only; ``errata.json`` keeps the plain text and the unbroken LaTeX.
 """
@@ -97,7 +97,7 @@ def to_latex(obj: sp.Basic | None) -> str:
 
 
 def _prose_names() -> dict[str, str]:
-    """Written names of the symbols of :mod:`proofs.symbols` (``x_inf``, ``Sdot_2``) to their LaTeX."""
+    """Written names of the symbols of :mod:`proofs.symbolic.symbols` (``x_inf``, ``Sdot_2``) to their LaTeX."""
     names = {}
     for name in _symbols.__all__:
         obj = getattr(_symbols, name)
@@ -111,7 +111,7 @@ _PROSE_NAMES = _prose_names()
 
 def prose(text: str) -> str:
     """A note or a quoted sentence in LaTeX text mode, its formulas and symbols as math
-    (``K_e (x - x_e)`` as ``$K_{e} (x - x_{e})$``); see :func:`proofs.texlayout.prose`."""
+    (``K_e (x - x_e)`` as ``$K_{e} (x - x_{e})$``); see :func:`proofs.symbolic.texlayout.prose`."""
     return _prose(text, _PROSE_NAMES)
 
 
@@ -126,7 +126,7 @@ WIDTH_UNTAGGED = 325.0
 def display(env: str, tex: str, tag: str | None, width: float) -> list[str]:
     """A displayed formula in ``env`` (``equation`` or ``equation*``), ``tag`` (a full ``\\tag``
     command) below it; broken into a ``split`` when wider than ``width`` (see
-    :func:`proofs.texlayout.display_body`; the lines joined are ``tex``)."""
+    :func:`proofs.symbolic.texlayout.display_body`; the lines joined are ``tex``)."""
     return [rf"\begin{{{env}}}", display_body(tex, width), *([tag] if tag else []), rf"\end{{{env}}}"]
 
 
@@ -220,7 +220,7 @@ def _numbers(report: Report, category: str) -> str:
 
 
 def claim_counts(report: Report) -> dict[str, int]:
-    """Number of claims per verdict word (every word of :class:`proofs.claims.ClaimVerdict`)."""
+    """Number of claims per verdict word (every word of :class:`proofs.symbolic.claims.ClaimVerdict`)."""
     return {w.value: sum(c.verdict is w for c in report.claims) for w in ClaimVerdict}
 
 
@@ -426,7 +426,7 @@ def write_outputs(
         Compile the PDF when ``pdflatex`` is available. Without ``pdflatex`` the rest is written
         and ``pdf_message`` says so.
     report
-        Verdicts to render (default: :func:`proofs.verdicts.check_all`).
+        Verdicts to render (default: :func:`proofs.symbolic.verdicts.check_all`).
     progress
         Called with a label as each step starts: every equation and claim (when ``report`` is not
         given), writing the files, compiling the PDF; :func:`output_steps` calls in all.

@@ -15,9 +15,9 @@ Verdict words (:class:`ClaimVerdict`):
     the algebra applies; the reason is given, and what the model does decide is in the note.
 
 Every verdict is computed: each ``_claim_*`` function derives it with sympy from
-:mod:`proofs.derivations`, :mod:`proofs.model` and :mod:`proofs.rebound`, reading the
-printed objects from :mod:`proofs.paper` (quotes in :data:`proofs.paper.QUOTES`, tables in
-:data:`proofs.paper.TABLES`, equations in :data:`proofs.paper.EQUATIONS`).
+:mod:`proofs.symbolic.derivations`, :mod:`proofs.symbolic.model` and :mod:`proofs.symbolic.rebound`, reading the
+printed objects from :mod:`proofs.symbolic.paper` (quotes in :data:`proofs.symbolic.paper.QUOTES`, tables in
+:data:`proofs.symbolic.paper.TABLES`, equations in :data:`proofs.symbolic.paper.EQUATIONS`).
 
 Signs are three-state (:func:`_decide`): ``True`` (proved), ``False`` (its negation proved)
 or ``None`` (sympy cannot decide). An undecided sign gives ``not_checkable``, never a
@@ -105,7 +105,7 @@ class Claim:
     Attributes
     ----------
     id
-        Key of :data:`proofs.paper.QUOTES` (or ``table-N``).
+        Key of :data:`proofs.symbolic.paper.QUOTES` (or ``table-N``).
     equations
         The equations it is attached to (sorted).
     statement
@@ -1019,7 +1019,7 @@ def _y_increases() -> Answer:
 
 def _w_parameter(mass: sp.Expr, feed: sp.Expr) -> sp.Expr:
     """``c`` of the return phase over a distance ``d`` (a positive symbol), read off the closed form
-    ``t_2 = (m/B)(1 + c + W0(-exp(-1-c)))`` of :func:`proofs.rebound.phase2_time`."""
+    ``t_2 = (m/B)(1 + c + W0(-exp(-1-c)))`` of :func:`proofs.symbolic.rebound.phase2_time`."""
     (w,) = phase2_time(mass, feed).atoms(sp.LambertW)
     return sp.expand_log(sp.log(-1 / w.args[0]), force=True) - 1  # W0(-exp(-1-c))
 

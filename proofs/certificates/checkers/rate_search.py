@@ -1,7 +1,9 @@
-"""The record of ``impswitch certify --find-sample-rate`` (:func:`proofs.sampled_certificate.find_min_sample_rate`):
+"""The record of ``impswitch certify --find-sample-rate``
+(:func:`proofs.certificates.issuers.sampled.find_min_sample_rate`):
 the rates tried and the rate certified, and what they state (:meth:`SampleRateSearch.statement`).
 
-Solver-free, so that :func:`proofs.verify.verify_certificate` rebuilds the record's statement from its
+Solver-free, so that :func:`proofs.certificates.checkers.verify.verify_certificate` rebuilds the record's statement
+from its
 ``tried`` and the certified rate (:func:`check_search_record`) with the very code that wrote it. The
 outcomes of the rates tried other than the document's own are a record that proves nothing (only the
 document's own rate is certified, by the document).
@@ -22,7 +24,7 @@ RATE_TOLERANCE = 1.05
 
 @dataclass(frozen=True)
 class SampleRateSearch:
-    """The result of :func:`proofs.sampled_certificate.find_min_sample_rate`: a rate at which the loop is
+    """The result of :func:`proofs.certificates.issuers.sampled.find_min_sample_rate`: a rate at which the loop is
     certified, and the rates tried. It is not the lowest certified rate: certification is not monotone in the sample
     rate (a 20 kg robot is certified at 99.98 Hz and not at 118.4 Hz), and the search tries a few
     rates only, so lower rates are not claimed (:meth:`statement`).

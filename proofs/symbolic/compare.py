@@ -1,6 +1,6 @@
 """Comparing a printed sympy object with a derived one: exact checks and counterexamples.
 
-The kind of comparison follows from the printed object (see :mod:`proofs.paper`):
+The kind of comparison follows from the printed object (see :mod:`proofs.symbolic.paper`):
 
 ========================  ===================================================================
 printed                   verified iff

@@ -1,6 +1,6 @@
 """Laurent polynomials with rational coefficients: the exact algebra of the energy identities.
 
-The checker of the energy certificates (:mod:`proofs.exact_energy`) re-proves their identities
+The checker of the energy certificates (:mod:`proofs.certificates.checkers.exact_energy`) re-proves their identities
 without a symbolic-algebra package: each side is built from the model as a polynomial in the state
 ``(x, v)`` and the total contact stiffness and damping ``(K, B)``, with ``K^-1`` allowed (the rest
 position ``x_mid = (ff_mid + K_e x_e) / K``), the scenario's numbers as :class:`fractions.Fraction`

@@ -1,5 +1,5 @@
-"""The record of one derived equation, shared by the paper's derivations (:mod:`proofs.derivations`)
-and the n-DOF ones (:mod:`proofs.robot`)."""
+"""The record of one derived equation, shared by the paper's derivations (:mod:`proofs.symbolic.derivations`)
+and the n-DOF ones (:mod:`proofs.symbolic.robot`)."""
 
 from __future__ import annotations
 

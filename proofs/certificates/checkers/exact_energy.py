@@ -1,6 +1,6 @@
 """The energy certificate of both laws, (39) and (56), and of contact loss: its document and its checker.
 
-The argument (:mod:`proofs.band` proves the identities symbolically when it issues the document;
+The argument (:mod:`proofs.certificates.issuers.band` proves the identities symbolically when it issues the document;
 this module rebuilds every stated field from the document's scenario and box, re-proves the
 identities of steps 1, 3 and 5 from the model as exact polynomials (:func:`energy_identities`) and
 re-checks every condition in exact rational arithmetic; standard library only, no solver).
@@ -28,7 +28,7 @@ re-checks every condition in exact rational arithmetic; standard library only, n
    complete solution converges to a point of the **band** ``{xdot = 0, ff_min <= K_d x +
    K_e (x - x_e) <= ff_max}``. No rate: convergence only (every band point is a rest point).
 
-**Contact loss** (when :func:`proofs.scope.contact_loss_conditions` all hold: ``K_d = 0``,
+**Contact loss** (when :func:`proofs.certificates.checkers.scope.contact_loss_conditions` all hold: ``K_d = 0``,
 ``ff_min > 0``, ``K_e > 0``, dissipation in free flight, ``r < 1``): ``E = M xdot^2/2 + U(x)``
 with ``U(x) = -ff_mid x + K_e max(x - x_e, 0)^2/2``:
 
@@ -52,7 +52,7 @@ with ``U(x) = -ff_mid x + K_e max(x - x_e, 0)^2/2``:
    The flight away (``m_min``, ``ff_max``): ``ff_max d <= m_min v_e^2/2``; back from rest
    (``m_max``, ``ff_min``): ``m_max v_{n+1}^2/2 <= ff_min d``. Hence ``v_{n+1} <= r v_n`` with
    ``r = sqrt(m_min ff_min/(m_max ff_max))``: the small-damping limit of section 4's Lambert-W
-   closed form (:mod:`proofs.rebound`), which bounds it for every ``v0`` and ``B_d``.
+   closed form (:mod:`proofs.symbolic.rebound`), which bounds it for every ``v0`` and ``B_d``.
 """
 
 from __future__ import annotations
@@ -144,7 +144,8 @@ def energy_identities(scenario: Scenario, which: tuple[str, ...] = IDENTITIES) -
     side of law (56) (``ff = ff_min`` where ``xdot > 0``, ``ff_max`` where ``xdot < 0``), the
     derivative along the model's flow (:func:`mass_times_acceleration`) and the stated right side
     are built as Laurent polynomials in ``x, v, K, 1/K, B`` with the scenario's numbers as rational
-    coefficients (:class:`proofs.polynomial.Poly`), expanded, and subtracted: the identity holds when
+    coefficients (:class:`proofs.certificates.checkers.polynomial.Poly`), expanded, and subtracted: the identity holds
+    when
     every coefficient of the difference is 0, for every state and every ``K != 0`` and ``B``, so on
     the whole environment box (``K >= K_lo > 0`` is a condition of its own). No symbolic algebra.
 
@@ -265,7 +266,7 @@ def exact_conditions(scenario: Scenario, box: EnvironmentBox) -> list[dict[str, 
 
 
 def _loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
-    """The preconditions of contact loss (:func:`proofs.scope.contact_loss_conditions`) and the
+    """The preconditions of contact loss (:func:`proofs.certificates.checkers.scope.contact_loss_conditions`) and the
     identities of its energy (:data:`LOSS_IDENTITIES`)."""
     return [*contact_loss_conditions(scenario, box), *energy_identities(scenario, LOSS_IDENTITIES)]
 
@@ -385,7 +386,7 @@ BAND_KEYS = {"generator", "covers_contact_loss",
 def check_feedforward_band(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                            out: Collector) -> tuple[Fraction | None, int]:
     """The band certificate rests on the identity ``dE/dt = -B xdot^2 - Delta |xdot|`` (proved by
-    sympy with every parameter symbolic in :mod:`proofs.band` when it is issued, and re-proved here
+    sympy with every parameter symbolic in :mod:`proofs.certificates.issuers.band` when it is issued, and re-proved here
     for this scenario's numbers and every ``K``, ``B`` of the box by :func:`energy_identities`) and on
     the preconditions that the scope rebuilds (law (56) alone, policy ``allow``, ideal loop, ``K > 0``,
     ``B > 0`` or a band); its ``contact_loss`` extension is re-checked exactly (:func:`check_contact_loss`).

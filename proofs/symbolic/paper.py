@@ -1,8 +1,8 @@
 """The paper AS PRINTED: its equations, tables and checkable sentences, as data.
 
 Nothing here is derived. Each entry transcribes one numbered equation exactly as printed,
-mistakes included, with sympy constructors (no string parsing); :mod:`proofs.derivations`
-derives the same objects from the model and :mod:`proofs.verdicts` compares the two.
+mistakes included, with sympy constructors (no string parsing); :mod:`proofs.symbolic.derivations`
+derives the same objects from the model and :mod:`proofs.symbolic.verdicts` compares the two.
 A transcription is never edited to make a check pass.
 
 How an equation is transcribed

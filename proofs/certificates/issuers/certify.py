@@ -1,29 +1,29 @@
 """``certify``: the certificate of a scenario, as a self-contained document.
 
-Which certificate a scenario gets is decided in one place, :func:`proofs.scope.certificate_scope`,
+Which certificate a scenario gets is decided in one place, :func:`proofs.certificates.checkers.scope.certificate_scope`,
 and issued by the kind's function in :data:`ISSUERS`:
 
 * mass law (39) alone, or no switching: a piecewise-quadratic Lyapunov function of the
-  contact dynamics with a certified decay rate (:mod:`proofs.certificates`), beside the
+  contact dynamics with a certified decay rate (:mod:`proofs.certificates.issuers.search`), beside the
   common-quadratic-function verdict and the exact rate;
 * feedforward law (56) alone with the ``allow`` policy and ``B > 0`` or a band > 0: convergence
-  to the band of rest points by the energy argument (:mod:`proofs.band`);
+  to the band of rest points by the energy argument (:mod:`proofs.certificates.issuers.band`);
 * laws (39) and (56) together, same conditions: convergence to the band by the energy with
-  the active mass (:mod:`proofs.exact_energy`, issued by :mod:`proofs.band`);
+  the active mass (:mod:`proofs.certificates.checkers.exact_energy`, issued by :mod:`proofs.certificates.issuers.band`);
 * both band kinds carry a rate toward the band (``rate_to_band``, :func:`band_rate`): the
   piecewise-quadratic function of law (39)'s masses (or the constant mass);
 * the sampled-data loop (``simulation.sample_rate``) with law (39) alone or no law, one
   environment: a discrete-time piecewise-quadratic function of the exact one-sample maps
-  (:mod:`proofs.sampled_certificate`);
+  (:mod:`proofs.certificates.issuers.sampled`);
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
 * anything else (law (52), the skip/readjust policies, the sampled loop with law (56) or a box):
   not covered -- "cannot decide", never a certificate of a different system.
 
 Every finished document is re-checked by the model-bound checker
-:func:`proofs.verify.verify_certificate` (what ``impswitch verify`` runs) before it is called
+:func:`proofs.certificates.checkers.verify.verify_certificate` (what ``impswitch verify`` runs) before it is called
 certified. The document's ``covers`` says what a certificate is about and what it leaves out; the
 band certificates extend over contact loss and re-impact where
-:func:`proofs.scope.contact_loss_conditions` hold (``covers_contact_loss``), with the factor per
+:func:`proofs.certificates.checkers.scope.contact_loss_conditions` hold (``covers_contact_loss``), with the factor per
 impact of section 4.
 
 Statuses and the exit codes of ``impswitch certify``: ``certified`` 0; ``infeasible`` (no
@@ -44,19 +44,8 @@ import numpy as np
 from hybrid import EnvironmentBox, Scenario, simulate
 from hybrid.scenario import as_scenario
 
-from .band import certify_feedforward_band
-from .certificates import (
-    DEFAULT_SECTORS,
-    SOLVER,
-    MassSwitchingProblem,
-    PwqResult,
-    build_problem,
-    exact_rate_and_source,
-    search_cqlf,
-    search_pwq,
-)
-from .checking import FORMAT
-from .exact import (
+from ..checkers.checking import FORMAT
+from ..checkers.exact import (
     BAND_RATE,
     COORDINATES,
     EXACT_RATE_GRID,
@@ -66,9 +55,7 @@ from .exact import (
     frac,
     rate_lower_bound,
 )
-from .outcome import EXIT_CODES, Certificate, box_text
-from .sampled_certificate import issue_sampled
-from .scope import (
+from ..checkers.scope import (
     FEEDFORWARD_BAND,
     MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
@@ -77,7 +64,20 @@ from .scope import (
     certificate_scope,
     point_box,
 )
-from .verify import verify_certificate
+from ..checkers.verify import verify_certificate
+from .band import certify_feedforward_band
+from .outcome import EXIT_CODES, Certificate, box_text
+from .sampled import issue_sampled
+from .search import (
+    DEFAULT_SECTORS,
+    SOLVER,
+    MassSwitchingProblem,
+    PwqResult,
+    build_problem,
+    exact_rate_and_source,
+    search_cqlf,
+    search_pwq,
+)
 
 __all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory", "EXIT_CODES"]
 
@@ -136,7 +136,7 @@ def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int
                  ) -> tuple[MassSwitchingProblem, PwqResult, dict[str, Any]]:
     """Search the piecewise-quadratic function of the contact dynamics of law (39) (or the constant
     mass) over ``box`` and return the problem, the result and the document's fields of the function
-    (:data:`proofs.exact.PWQ_FUNCTION_KEYS`; the rates are ``None`` unless certified)."""
+    (:data:`proofs.certificates.checkers.exact.PWQ_FUNCTION_KEYS`; the rates are ``None`` unless certified)."""
     problem = build_problem(scenario, box, sectors=sectors)
     result = search_pwq(problem)
     K_lo = Fraction(scenario.impedance.stiffness) + Fraction(box.stiffness[0])  # exactly, as the checker adds
@@ -155,7 +155,8 @@ def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int
 def band_rate(scenario: Scenario, box: EnvironmentBox, sectors: int) -> dict[str, Any]:
     """The ``rate_to_band`` of the band certificates: the piecewise-quadratic function of law (39)'s
     masses (or the constant mass), which also bounds the decay toward the band of law (56)
-    (:data:`proofs.exact.BAND_RATE`), or ``{"statement": NO_BAND_RATE, "note": why}`` when none is found."""
+    (:data:`proofs.certificates.checkers.exact.BAND_RATE`), or ``{"statement": NO_BAND_RATE, "note": why}`` when none
+    is found."""
     try:
         _, result, function = pwq_function(scenario, box, sectors)
     except (ArithmeticError, ValueError) as err:
@@ -192,10 +193,10 @@ def _rechecked(doc: dict[str, Any], scenario: Scenario, box: EnvironmentBox) -> 
 
 def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                 sectors: int) -> Certificate:
-    """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.band`)."""
+    """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.certificates.issuers.band`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
+    from ..checkers.exact_energy import contact_loss_fields
     from .band import energy_identities_hold
-    from .exact_energy import contact_loss_fields
 
     band = certify_feedforward_band(scenario, box)
     loss = contact_loss_fields(scenario, scope)
@@ -215,7 +216,8 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
 def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                                  sectors: int) -> Certificate:
     """Laws (39) and (56) together: convergence to the band by the energy argument with the active mass
-    (:func:`proofs.band.certify_mass_feedforward_band`), over contact loss when the scope says so; the
+    (:func:`proofs.certificates.issuers.band.certify_mass_feedforward_band`), over contact loss when the scope says
+    so; the
     finished document is re-checked by :func:`verify_certificate`, as ``impswitch verify`` does."""
     from .band import certify_mass_feedforward_band
 
@@ -238,7 +240,8 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
 
 def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                sectors: int) -> Certificate:
-    """Law (39) alone or no switching: a piecewise-quadratic function by LMI (:mod:`proofs.certificates`)."""
+    """Law (39) alone or no switching: a piecewise-quadratic function by LMI
+    (:mod:`proofs.certificates.issuers.search`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     try:
         problem, result, function = pwq_function(scenario, box, sectors)
@@ -281,11 +284,11 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
 def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:
     """The label of the exact rate of a box that is not a point: the minimum over a grid of it
     (:func:`hybrid.return_map.box_exact_rate`), an estimate of the box's minimum, beside the proven
-    bounds of that minimum (:func:`proofs.rates.box_rate_bounds`)."""
+    bounds of that minimum (:func:`proofs.certificates.checkers.rates.box_rate_bounds`)."""
     if box.is_point:
         return ""
-    from .exact import contact_intervals, masses
-    from .rates import box_rate_bounds
+    from ..checkers.exact import contact_intervals, masses
+    from ..checkers.rates import box_rate_bounds
 
     bounds = box_rate_bounds(*masses(scenario), *contact_intervals(scenario, box))  # K, B summed exactly
     proven = "" if bounds is None else f"; the box's least rate is proven in [{bounds[0]:.6g}, {bounds[1]:.6g}]"
@@ -296,7 +299,8 @@ Issuer = Callable[..., Certificate]
 ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
                               SAMPLED_PIECEWISE_QUADRATIC: issue_sampled,
                               MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band}
-"""For each certificate kind of :func:`proofs.scope.certificate_scope`: the function that issues it,
+"""For each certificate kind of :func:`proofs.certificates.checkers.scope.certificate_scope`: the function that issues
+it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every
 document has (format, scenario, environment_box, solver, covers, covers_contact_loss, scope)."""
 

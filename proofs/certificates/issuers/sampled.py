@@ -1,5 +1,5 @@
 """Certificates of the sampled-data loop (:mod:`hybrid.sampled`): discrete-time piecewise-quadratic
-Lyapunov functions, found by LMI and re-checked exactly by :mod:`proofs.exact_sampled`.
+Lyapunov functions, found by LMI and re-checked exactly by :mod:`proofs.certificates.checkers.exact_sampled`.
 
 The system
 ----------
@@ -28,7 +28,7 @@ cone, matrix ``E`` with ``u^T E u = (n1 . u)(n2 . u)``): the pieces are ``i = (p
 the previous mode, ``sector`` one of the ``N/2`` of the upper half plane, ``N`` pieces in all, with
 ``V(w) = w^T P_i w`` and the cone ``{w^T C_i w >= 0}``, ``C_i = H_p^T E_sector H_p``. A piece ``i``
 may be followed by ``j = (s, sector')`` when the image cone ``F(sector)`` meets ``sector'`` (closed
-cones; :func:`proofs.exact_sampled.required_transitions` lists every such ``j`` for every map of
+cones; :func:`proofs.certificates.checkers.exact_sampled.required_transitions` lists every such ``j`` for every map of
 the rigorous enclosure, and the issuer uses that same list). For every piece and listed ``i -> j``::
 
     P_i - t_i C_i                                                 > 0        (positive)
@@ -53,7 +53,7 @@ of radius ``R``; on the 4-piece form (pieces (previous, current mode), cones ``{
 to ``a = 0``, so the sector pieces do not carry the noise) the same conditions on the enlarged
 cones (a second solve that also minimises the condition bound of ``P``, at a quarter of the 4-piece
 form's own rate) give ``V_k+1 <= max(rho^2 V_k, level)`` and so an ultimate bound of the
-state, exactly re-checked (:func:`proofs.exact_sampled.noise_bounds`). It is a statement about
+state, exactly re-checked (:func:`proofs.certificates.checkers.exact_sampled.noise_bounds`). It is a statement about
 noise bounded by 3 sigma, not about the Gaussian's tails.
 
 What a failed search means
@@ -78,7 +78,7 @@ import numpy as np
 from hybrid.sampled import contact_step, sampled_stability, simulate_sampled
 from hybrid.scenario import Scenario, as_scenario
 
-from .rate_search import ASSUMPTION, RATE_RANGE, RATE_TOLERANCE, SampleRateSearch
+from ..checkers.rate_search import ASSUMPTION, RATE_RANGE, RATE_TOLERANCE, SampleRateSearch
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
            "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
@@ -147,7 +147,7 @@ def half_rays(sectors: int) -> list[tuple[Fraction, Fraction]]:
     """The ``N/2`` rays of the upper half of the measured plane ``u = (v, a / w_K)``: uniform angles
     ``2 pi k / N`` with the axes exact at ``k = 0`` and ``N/4``, others rational (denominators <= 10^6)
     near the angle -- only their exactness matters (the placement of the ideal certificate,
-    :class:`proofs.certificates.MassSwitchingProblem`); the lower half are their negatives."""
+    :class:`proofs.certificates.issuers.search.MassSwitchingProblem`); the lower half are their negatives."""
     if sectors < 4 or sectors % 4:
         raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {sectors}")
     out = []
@@ -166,7 +166,8 @@ def half_rays(sectors: int) -> list[tuple[Fraction, Fraction]]:
 @dataclass(frozen=True)
 class SectorLayout:
     """The pieces of the sector certificate: ``N`` sectors, the listed transitions (the exact
-    checker's own :func:`proofs.exact_sampled.required_transitions`), the cones in ``w`` (floats)."""
+    checker's own :func:`proofs.certificates.checkers.exact_sampled.required_transitions`), the cones in ``w``
+    (floats)."""
 
     sectors: int
     rays: tuple[tuple[Fraction, Fraction], ...]  # the N/2 rays of the upper half plane
@@ -188,14 +189,14 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
     -------
     SectorLayout
         The rays of :func:`half_rays`, and the transitions and cones exactly as the checker
-        (:mod:`proofs.exact_sampled`) derives them from those rays.
+        (:mod:`proofs.certificates.checkers.exact_sampled`) derives them from those rays.
 
     Raises
     ------
     ValueError
         When ``sectors`` is not a multiple of 4 (at least 4).
     """
-    from .exact_sampled import enclosed_maps, h_rows, parse_rays, required_transitions, sector_cones
+    from ..checkers.exact_sampled import enclosed_maps, h_rows, parse_rays, required_transitions, sector_cones
 
     half = half_rays(sectors)
     doc = {"sectors": sectors, "rays": [[_fr_q(a), _fr_q(b)] for a, b in half]}
@@ -479,7 +480,7 @@ def _fr(x: float) -> str:
 
 def _sector_body(problem: SampledProblem, layout: SectorLayout, sigma_n: float, sol: Any) -> dict[str, Any]:
     """The certificate's own fields (rationals of the solver's floats)."""
-    from .exact_sampled import PIECE_NAMES, sector_mode
+    from ..checkers.exact_sampled import PIECE_NAMES, sector_mode
 
     P, tp, td = sol
     n, half = layout.sectors, layout.sectors // 2
@@ -501,7 +502,7 @@ def _sector_body(problem: SampledProblem, layout: SectorLayout, sigma_n: float, 
 
 def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
     """The noise bound's fields, 4-piece form (rationals of the solver's floats)."""
-    from .exact_sampled import PIECE_NAMES
+    from ..checkers.exact_sampled import PIECE_NAMES
 
     P, tp, td = sol
     pieces = []
@@ -523,8 +524,8 @@ def _body(problem: SampledProblem, sigma_n: float, sol: Any) -> dict[str, Any]:
 
 
 def _head(scenario: Scenario, problem: SampledProblem, base: dict[str, Any]) -> dict[str, Any]:
-    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL
-    from .scope import SAMPLED_PIECEWISE_QUADRATIC
+    from ..checkers.exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL
+    from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC
 
     smp = scenario.sampling
     m_max, m_min = problem.masses
@@ -536,7 +537,7 @@ def _head(scenario: Scenario, problem: SampledProblem, base: dict[str, Any]) -> 
 
 def _full(problem: SampledProblem, layout: SectorLayout, head: dict[str, Any], sigma_n: float,
           sol: Any) -> dict[str, Any]:
-    from .checking import float_toward_zero
+    from ..checkers.checking import float_toward_zero
 
     body = _sector_body(problem, layout, sigma_n, sol)
     sigma = Fraction(body["rate_lower_bound"])
@@ -546,8 +547,8 @@ def _full(problem: SampledProblem, layout: SectorLayout, head: dict[str, Any], s
 def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, layout: SectorLayout,
              head: dict[str, Any]) -> Any:
     """``check(sigma_n, sol)``: does the candidate document pass the exact checker?"""
-    from .checking import Collector
-    from .exact_sampled import check_sampled
+    from ..checkers.checking import Collector
+    from ..checkers.exact_sampled import check_sampled
 
     def check(sigma_n: float, sol: Any) -> bool:
         out = Collector()
@@ -562,8 +563,8 @@ def _checker(scenario: Scenario, box: Any, scope: Any, problem: SampledProblem, 
 
 
 def _base(scenario: Scenario) -> tuple[Any, Any, dict[str, Any]]:
-    from .checking import FORMAT
-    from .scope import certificate_scope, point_box
+    from ..checkers.checking import FORMAT
+    from ..checkers.scope import certificate_scope, point_box
 
     box = point_box(scenario)
     scope = certificate_scope(scenario, box)
@@ -589,10 +590,10 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     double-cone sector, ``sectors`` in all). Parameters beyond what the maps can be computed for
     (e.g. 1e300, a singular measured plane on the enclosure) give "inconclusive" (cannot decide).
     """
-    from .checking import Rejected
-    from .exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS, TransitionBudget
+    from ..checkers.checking import Rejected
+    from ..checkers.exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS, TransitionBudget
+    from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC
     from .outcome import Certificate
-    from .scope import SAMPLED_PIECEWISE_QUADRATIC
 
     try:
         with np.errstate(all="ignore"):
@@ -609,10 +610,10 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
 
 
 def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
-    from .checking import Collector
-    from .exact_sampled import check_sampled
+    from ..checkers.checking import Collector
+    from ..checkers.exact_sampled import check_sampled
+    from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC
     from .outcome import Certificate
-    from .scope import SAMPLED_PIECEWISE_QUADRATIC
 
     smp = scenario.sampling
     problem = build_sampled_problem(scenario)
@@ -700,7 +701,7 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
 
 def reach_text(nb: dict[str, Any]) -> str:
     """The clause on how far the noise bound ``nb`` reaches, with the ratio of the bound to the static
-    penetration (:func:`proofs.exact_sampled.contact_reach`)."""
+    penetration (:func:`proofs.certificates.checkers.exact_sampled.contact_reach`)."""
     ratio = (f"the bound is {nb['bound_to_penetration']:.3g} times the static penetration y* - x_e = "
              f"{nb['static_penetration']:.4g} m")
     if nb["leaves_contact"]:
@@ -784,10 +785,10 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
     the noise (the noisy decision is not constant on a sector next to ``a = 0``). For each
     enlargement ``eps`` of :data:`NOISE_EPS` (normalised) the conditions are solved on the enlarged
     cones at a quarter of the 4-piece form's noise-free rate; the bounds are computed
-    exactly by :func:`proofs.exact_sampled.noise_bounds` and re-checked; the smallest bound wins.
+    exactly by :func:`proofs.certificates.checkers.exact_sampled.noise_bounds` and re-checked; the smallest bound wins.
     """
-    from .checking import Collector, float_up
-    from .exact_sampled import (
+    from ..checkers.checking import Collector, float_up
+    from ..checkers.exact_sampled import (
         NOISE_SIGMAS,
         NOISE_STATEMENT,
         check_noise_bound,

@@ -1,13 +1,13 @@
 """The model-bound checker of the ideal loop's piecewise-quadratic certificate, in exact rational
 arithmetic, with no solver.
 
-:func:`check_piecewise_quadratic` (called by :func:`proofs.verify.verify_certificate` with the
+:func:`check_piecewise_quadratic` (called by :func:`proofs.certificates.checkers.verify.verify_certificate` with the
 whole document written by ``impswitch certify``) trusts none of the problem data it carries. It
 **rebuilds** from the model:
 
 * the scenario and the environment box (from the document's ``scenario`` and
   ``environment_box``, validated like a scenario file) and what certificate covers them
-  (:func:`proofs.scope.certificate_scope`);
+  (:func:`proofs.certificates.checkers.scope.certificate_scope`);
 * ``m_min`` and ``m_max`` from the mass law (or the constant mass);
 * the normalised-damping range ``zeta = (B_d + B_e) / (2 sqrt((K_d + K_e) m_min))`` of the box,
   which the document's rational interval must enclose (decided without a square root:
@@ -34,7 +34,7 @@ condition is checked with :class:`fractions.Fraction`:
 where ``E_s = (n1 n2^T + n2 n1^T) / 2`` is the S-procedure matrix of the cone ``s`` between
 its rays ``r1, r2`` (``n1 = (-r1_y, r1_x)``, ``n2 = (r2_y, -r2_x)``), so ``z^T E_s z >= 0`` on it.
 Together: ``V(t) <= V(0) exp(-2 alpha w_K t)`` along every solution of the contact dynamics,
-for every constant environment of the box (see :mod:`proofs.certificates` for why the ends of
+for every constant environment of the box (see :mod:`proofs.certificates.issuers.search` for why the ends of
 the zeta interval suffice). On a switching ray ``V`` has two values, before and after the switch;
 ``V`` there is the one before (the larger: the boundary condition), so a start on a surface, such
 as an impact from rest, is covered too.
@@ -43,18 +43,21 @@ Every other field the document states (status, covers, scope, coordinates, the f
 the rational rate bound, the exact rate of the half-cycle map, the margins, the exact check, the
 common-quadratic verdict) is rebuilt and compared; only :data:`INFORMATIONAL` fields,
 which record how the certificate was produced, are not. Input is bounded before this checker
-runs (:func:`proofs.checking.check_bounds`: integers of at most :data:`proofs.checking.MAX_BITS`
-bits, finite floats, texts of at most :data:`proofs.checking.MAX_TEXT` characters): rationals are
+runs (:func:`proofs.certificates.checkers.checking.check_bounds`: integers of at most
+:data:`proofs.certificates.checkers.checking.MAX_BITS`
+bits, finite floats, texts of at most :data:`proofs.certificates.checkers.checking.MAX_TEXT` characters): rationals are
 plain ``p/q`` strings of at most :data:`MAX_DIGITS` characters (``Fraction("1e-10000000")`` alone
 takes minutes), at most :data:`MAX_SECTORS` sectors, and :func:`parse_document` refuses repeated
 keys and non-finite constants. Numbers compare by value (``alpha_lower_bound`` ``"2p/2q"`` is
-``"p/q"``; a count ``8.0`` is 8, :func:`proofs.checking.integer`), and the float margins, which are
+``"p/q"``; a count ``8.0`` is 8, :func:`proofs.certificates.checkers.checking.integer`), and the float margins, which
+are
 information, are computed without overflow (:func:`_min_eig`).
 
 The same function check (:func:`check_pwq_function`) re-checks the rate toward the band of the
 band certificates (``rate_to_band``, :data:`BAND_RATE`); their energy argument is checked by
-:mod:`proofs.exact_energy`, the sampled-data loop's certificate by :mod:`proofs.exact_sampled`, and
-:func:`proofs.verify.verify_certificate` dispatches on the kind.
+:mod:`proofs.certificates.checkers.exact_energy`, the sampled-data loop's certificate by
+:mod:`proofs.certificates.checkers.exact_sampled`, and
+:func:`proofs.certificates.checkers.verify.verify_certificate` dispatches on the kind.
 
 This module imports only the standard library and :mod:`hybrid.scenario` (numpy), so that
 ``impswitch verify`` re-checks a stored certificate in well under a second.
@@ -195,7 +198,7 @@ def is_positive_semidefinite(M: Matrix) -> bool:
 
 def _min_eig(M: Matrix) -> float:
     """The smallest eigenvalue of a symmetric 2x2 matrix, as a float (information: a margin;
-    :func:`proofs.checking.min_eigenvalue`: no overflow, no cancellation)."""
+    :func:`proofs.certificates.checkers.checking.min_eigenvalue`: no overflow, no cancellation)."""
     return min_eigenvalue(M[0][0], M[0][1], M[1][1])
 
 
@@ -650,7 +653,7 @@ def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: Environment
                      "certified rate's fields")
         elif not is_no_rate_note(part["note"]):
             out.fail("rate_to_band.note: expected one of the reasons the rate search gives for finding no rate "
-                     f"(proofs.exact.NO_RATE_NOTES), got {str(part['note'])[:80]!r}")
+                     f"(proofs.certificates.checkers.exact.NO_RATE_NOTES), got {str(part['note'])[:80]!r}")
         return None, 0
     if not check_keys("rate_to_band", part, PWQ_FUNCTION_KEYS | {"statement"}, out):
         return None, 0
