@@ -17,7 +17,7 @@ loop                     (``feedforward-band``) -- needs the ``allow`` policy, a
                          ``B > 0`` or a band > 0
 laws (39) and (56),      convergence to the band, energy argument with the active   proved
 ideal loop               mass (``mass-feedforward-band``,
-                         :mod:`proofs.certificates.checkers.exact_energy`), same conditions
+                         :mod:`.exact_energy`), same conditions
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
                          (39) alone or no law, one environment
