@@ -142,3 +142,18 @@ def test_the_noise_sentence_names_the_accelerometer_axis() -> None:
            "`|y - y*| <= 0.787 m`, 78.7 times" in text
     assert "accelerometer noise on the z axis" in certificate_figures.stated()
     assert "on the z axis" in certificate_figures.block({"rows": [], "ideal_alpha": 1.0, "noise": None})
+
+
+def test_a_stale_api_stub_of_a_previous_build_is_removed(tmp_path: Path) -> None:
+    """A stub that autosummary wrote for a module that has since moved (``proofs.scope`` before P13)
+    fails ``sphinx -W``: the API pages' generation removes every stub it does not write, and keeps
+    its own pages."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    target = tmp_path / "api" / "generated"
+    target.mkdir(parents=True)
+    (target / "proofs.scope.rst").write_text("proofs.scope\n============\n", encoding="utf-8")
+    impswitch_docs.write_api_pages(tmp_path)
+    assert sorted(p.name for p in target.iterdir()) == sorted(
+        [f"{p}.rst" for p in impswitch_docs.PACKAGES] + ["modules.rst"])

@@ -94,6 +94,10 @@ def modules_page() -> str:
 def write_api_pages(srcdir: Path) -> None:
     target = srcdir / "api" / "generated"
     target.mkdir(parents=True, exist_ok=True)
+    ours = {f"{package}.rst" for package in PACKAGES} | {"modules.rst"}
+    for stale in target.glob("*.rst"):  # autosummary's stubs of a previous build: a moved module's would
+        if stale.name not in ours:      # fail the build (it regenerates the ones the pages still name)
+            stale.unlink()
     for package in PACKAGES:
         _write_if_changed(target / f"{package}.rst", api_page(package))
     _write_if_changed(target / "modules.rst", modules_page())

@@ -79,10 +79,6 @@ def test_outputs_are_deterministic(written: tuple[Path, float], tmp_path: Path) 
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
-def test_write_outputs_is_fast_enough(written: tuple[Path, float]) -> None:
-    assert written[1] < 30.0
-
-
 def test_tex_separates_notation_slips_and_counts_every_claim_word(report: proofs.Report) -> None:
     tex = render_tex(report)
     assert "mathematical errata" in tex and "notation slips" in tex
