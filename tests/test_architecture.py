@@ -15,8 +15,15 @@ ALLOWED = {
     "proofs": {"numpy", "scipy", "sympy", "cvxpy", "clarabel", "hybrid", "proofs", "mpmath"},
     "analysis": None,  # may import anything
 }
-# the optional `robot` extra, imported on first use (importlib) by hybrid/arm.py alone
-OPTIONAL = {"hybrid/arm.py": {"pinocchio", "mujoco", "example_robot_data"}}
+# the optional `robot` extra, imported on first use (hybrid.arm.robots.optional_import) by these modules alone
+OPTIONAL = {"hybrid/arm/robots.py": {"pinocchio"}, "hybrid/arm/mujoco.py": {"mujoco"}}
+# a dynamic import of a literal name: the helper of hybrid.arm, importlib's, or the builtin
+_DYNAMIC = re.compile(r"""\b(?:optional_import|import_module|__import__)\(\s*["']([\w.]+)["']""")
+
+
+def _dynamic_imports(source: str) -> set[str]:
+    """The top-level packages a module imports dynamically by a literal name (the static scan misses them)."""
+    return {name.split(".")[0] for name in _DYNAMIC.findall(source)}
 
 
 def _imports(path: Path) -> set[str]:
@@ -33,19 +40,28 @@ def _imports(path: Path) -> set[str]:
 def test_import_direction() -> None:
     stdlib = set(sys.stdlib_module_names) | {"__future__"}
     checked = 0
+    seen_optional: set[str] = set()
     for package, allowed in ALLOWED.items():
         for path in (ROOT / package).rglob("*.py"):
             imported = _imports(path) - stdlib
             checked += 1
             if package == "hybrid":
                 assert imported <= allowed, (path, imported - allowed)
-                dynamic = set(re.findall(r'_import\("([a-z_]+)"', path.read_text(encoding="utf-8")))
-                extra = OPTIONAL.get(str(path.relative_to(ROOT)), set())
-                assert dynamic <= extra, (path, dynamic - extra)
+                dynamic = _dynamic_imports(path.read_text(encoding="utf-8"))
+                extra = OPTIONAL.get(path.relative_to(ROOT).as_posix(), set())
+                assert dynamic == extra, (path, dynamic ^ extra)  # no other, and the list is not stale
+                seen_optional.add(path.relative_to(ROOT).as_posix())
             if package == "proofs":
                 assert "analysis" not in imported, path
                 assert imported <= allowed | {"numpy"}, (path, imported - allowed)
     assert checked >= 10
+    assert set(OPTIONAL) <= seen_optional, set(OPTIONAL) - seen_optional  # every listed module exists
+
+
+def test_the_dynamic_import_scan_can_fail() -> None:
+    source = ('pin = optional_import("pinocchio")\nmj = importlib.import_module( "mujoco.viewer")\n'
+              'x = __import__(\'example_robot_data\')\ny = importlib.import_module(f"{package}.{module}")\n')
+    assert _dynamic_imports(source) == {"pinocchio", "mujoco", "example_robot_data"}
 
 
 def test_bare_pytest_collects_the_suite() -> None:
@@ -256,3 +272,14 @@ def test_no_private_names_across_modules() -> None:
     what is shared is public, with a docstring."""
     _, private = _graph()
     assert private == [], "\n".join(f"{m} imports {t}.{n}" for m, t, n in private)
+
+
+def test_every_package_is_listed_for_the_wheel() -> None:
+    """pyproject.toml lists the packages explicitly (``[tool.setuptools] packages``): a subpackage
+    missing from the list is missing from the wheel (P13: ``hybrid.arm``, the subpackages of ``proofs``)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]["packages"])
+    found = {_module_name(path) for package in PACKAGES for path in (ROOT / package).rglob("__init__.py")}
+    assert "hybrid.arm" in found
+    assert found <= listed, f"not in pyproject.toml's packages: {sorted(found - listed)}"

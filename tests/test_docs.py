@@ -33,7 +33,8 @@ def _require(module: str, extra: str) -> None:
 def test_scenario_page_documents_every_key() -> None:
     """Every table and key the scenario readers accept is named on the scenario page (the build
     checks it too; this is the fast form of the check)."""
-    from hybrid import arm, scenario
+    from hybrid import scenario
+    from hybrid.arm import task as arm
 
     keys = [f"{table}.{key}" for table, names in scenario._SCHEMA.items() for key in names]
     for key in arm._ROBOT_KEYS:

@@ -9,7 +9,7 @@ package itself can produce is produced by it at build time, never copied by hand
 * the directive ``impswitch-run`` runs the ``impswitch`` command line in-process and shows its
   real output and exit code (``--help`` texts, the examples list, sliding tables, JSON documents);
 * the scenario page must name every table and key that the scenario reader accepts
-  (:data:`hybrid.scenario._SCHEMA`, the ``[robot]`` keys of :mod:`hybrid.arm`): a key that is
+  (:data:`hybrid.scenario._SCHEMA`, the ``[robot]`` keys of :mod:`hybrid.arm.task`): a key that is
   missing from it is a build warning (an error under ``-W``).
 """
 
@@ -459,7 +459,8 @@ SCENARIO_PAGE = "guide/scenarios"
 def scenario_keys() -> list[str]:
     """Every dotted key the scenario readers accept: :func:`hybrid.scenario_from_dict` and the
     ``[robot]`` table of :func:`hybrid.arm.arm_task_from_dict`."""
-    from hybrid import arm, scenario
+    from hybrid import scenario
+    from hybrid.arm import task as arm
 
     keys = [f"{table}.{key}" for table, names in scenario._SCHEMA.items() for key in names]
     for key in arm._ROBOT_KEYS:

@@ -344,7 +344,7 @@ def test_template_own_robot_runs_as_shipped(pin, tmp_path: Path) -> None:
 def test_template_explains_every_key() -> None:
     """Every key of the [robot] table (and of the scenario tables it uses) appears in the template,
     set or commented out, with a comment."""
-    from hybrid.arm import _ROBOT_KEYS, _SUB_KEYS
+    from hybrid.arm.task import _ROBOT_KEYS, _SUB_KEYS
 
     lines = TEMPLATE.read_text().splitlines()
     for key in (*_ROBOT_KEYS, *(k for keys in _SUB_KEYS.values() for k in keys)):
@@ -485,3 +485,31 @@ def test_arm_plot_is_written_in_the_format_its_extension_names(pin, tmp_path: Pa
     assert b"<svg" in (tmp_path / "arm.svg").read_bytes()[:4096]
     assert main(["arm", str(path), "--plot", str(tmp_path / "arm.gif")]) == 2
     assert not (tmp_path / "arm.gif").exists()
+
+
+def test_the_arm_package_reexports_its_modules() -> None:
+    """hybrid.arm (a subpackage since P13) gives every name of its ``__all__`` as the object of the
+    module that defines it; every public definition of those modules is in its module's ``__all__``."""
+    import ast
+    import pkgutil
+
+    import hybrid.arm as arm
+
+    modules = [importlib.import_module(f"hybrid.arm.{m.name}") for m in pkgutil.iter_modules(arm.__path__)]
+    assert {m.__name__.rsplit(".", 1)[1] for m in modules} >= {"robots", "task", "controller", "run", "mujoco",
+                                                                 "checks"}
+    owner = {}
+    for module in modules:
+        tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+        defined = {n.name for n in tree.body if isinstance(n, ast.FunctionDef | ast.ClassDef)}
+        defined |= {t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)}
+        defined |= {n.target.id for n in tree.body if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)}
+        public = {name for name in defined if not name.startswith("_")}
+        assert public == set(module.__all__), (module.__name__, public ^ set(module.__all__))
+        owner |= dict.fromkeys(module.__all__, module)
+    missing = [name for name in arm.__all__ if name not in owner or getattr(arm, name, None) is not getattr(
+        owner[name], name)]
+    assert not missing, f"hybrid.arm does not re-export {missing}"
+    namespace: dict = {}
+    exec("from hybrid.arm import *", namespace)  # what a user's star import gets
+    assert set(arm.__all__) <= set(namespace)
