@@ -23,6 +23,10 @@ sampled-data loop        discrete-time piecewise-quadratic function of the exact
                          (39) alone or no law, one environment
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
+sampled loop with law    none of convergence to the band: the loop has a period-2   out of
+(56) alone               orbit (ff alternates every sample, ``v_k = +-v*`` never 0,  scope
+                         :mod:`proofs.sampled_orbit`, proved exactly), stated with
+                         its numbers in the reason
 anything else            none (law (52), the sampled loop with law (56) or a box,   out of
                          the skip/readjust policies, whose ff_max depends on the    scope
                          run's history, both laws with B = 0 and a zero band,
@@ -36,7 +40,8 @@ The two band certificates extend over contact loss (``covers_contact_loss``) whe
 of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
 dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
 contact dynamics only. This module
-imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), so
+imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), and, for the
+sampled loop with law (56), the solver-free :mod:`proofs.sampled_orbit` when it is called, so
 that ``impswitch verify`` can use it without a solver.
 """
 
@@ -234,8 +239,7 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         covers["loop"] = (f"sampled-data loop at {scenario.sampling.rate:g} Hz, robot mass "
                           f"{scenario.sampling.robot_mass:g} kg (zero-order hold, modes decided from the samples)")
         if laws - {MassSwitching}:
-            return refuse("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled "
-                          "loop with the feedforward law (56) is not covered")
+            return refuse(_sampled_feedforward_reason(scenario))
         if not box.is_point:
             return refuse("the sampled-data certificate covers one environment (its one-sample maps depend on K_e "
                           "and B_e through matrix exponentials, so the ends of a box do not bound its inside); "
@@ -283,6 +287,24 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
                      "B > 0 or a band > 0", covers, left, covers_contact_loss=loss)
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
+
+
+def _sampled_feedforward_reason(scenario: Scenario) -> str:
+    """Why no certificate covers the sampled loop with law (56): with law (56) alone, its period-2 orbit
+    (:func:`proofs.sampled_orbit.period_two_orbit`, proved exactly) when there is one, so that no
+    certificate of convergence to the band of rest points exists; otherwise that it is not covered."""
+    general = ("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled loop with the "
+               "feedforward law (56) is not covered")
+    if scenario.mass_law is not None:
+        return general + " (with law (39) too, M_d switches: no period-2 orbit of law (56) alone is sought)"
+    from .sampled_orbit import period_two_orbit  # lazy: loading this module needs only hybrid.model, hybrid.scenario
+
+    orbit = period_two_orbit(scenario)
+    if orbit is None:
+        return general + (" (nor is a period-2 orbit of it proved at this rate: v* <= 0, det(I + A) may vanish, or the "
+                          "contact throughout it is not proved)")
+    env = scenario.environment
+    return orbit.reason() + f" (K_e = {env.stiffness:g} N/m, B_e = {env.damping:g} N s/m)"
 
 
 def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:
