@@ -18,9 +18,9 @@ from mpmath import mp, mpf
 from analysis.cli import main
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Sampling, Scenario, simulate_sampled
 from hybrid.sampled import contact_step
-from proofs.certify import certify
-from proofs.sampled_orbit import period_two_orbit
-from proofs.scope import certificate_scope
+from proofs import certify
+from proofs.certificates.checkers.sampled_orbit import period_two_orbit
+from proofs.certificates.checkers.scope import certificate_scope
 
 
 def _paper(robot_mass: float, rate: float, duration: float = 0.5, **kw) -> Scenario:

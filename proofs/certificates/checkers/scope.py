@@ -24,9 +24,9 @@ sampled-data loop        discrete-time piecewise-quadratic function of the exact
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
 sampled loop with law    none of convergence to the band: the loop has a period-2   out of
-(56) alone               orbit (ff alternates every sample, ``v_k = +-v*`` never 0,  scope
-                         :mod:`proofs.sampled_orbit`, proved exactly), stated with
-                         its numbers in the reason
+(56) alone               orbit (ff alternates every sample, ``v_k = +-v*`` never    scope
+                         0: ``period_two_orbit`` of the ``sampled_orbit`` checker,
+                         proved exactly), stated with its numbers in the reason
 anything else            none (law (52), the sampled loop with law (56) or a box,   out of
                          the skip/readjust policies, whose ff_max depends on the    scope
                          run's history, both laws with B = 0 and a zero band,
@@ -40,9 +40,10 @@ The two band certificates extend over contact loss (``covers_contact_loss``) whe
 of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
 dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
 contact dynamics only. This module
-imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), and, for the
-sampled loop with law (56), the solver-free :mod:`proofs.sampled_orbit` when it is called, so
-that ``impswitch verify`` can use it without a solver.
+imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), and, for
+the sampled loop with law (56), the solver-free checker
+:mod:`proofs.certificates.checkers.sampled_orbit` when it is called, so that ``impswitch verify``
+can use it without a solver.
 """
 
 from __future__ import annotations
@@ -290,9 +291,10 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
 
 
 def _sampled_feedforward_reason(scenario: Scenario) -> str:
-    """Why no certificate covers the sampled loop with law (56): with law (56) alone, its period-2 orbit
-    (:func:`proofs.sampled_orbit.period_two_orbit`, proved exactly) when there is one, so that no
-    certificate of convergence to the band of rest points exists; otherwise that it is not covered."""
+    """Why no certificate covers the sampled loop with law (56): with law (56) alone, its period-2
+    orbit (:func:`proofs.certificates.checkers.sampled_orbit.period_two_orbit`, proved exactly) when
+    there is one, so that no certificate of convergence to the band of rest points exists; otherwise
+    that it is not covered."""
     general = ("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled loop with the "
                "feedforward law (56) is not covered")
     if scenario.mass_law is not None:

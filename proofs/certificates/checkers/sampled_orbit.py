@@ -30,7 +30,7 @@ orbit, not to the band) and repelling when it is above.
 What is proved, and how
 -----------------------
 Everything is decided in exact rational arithmetic from the scenario's floats read exactly: the
-enclosure of ``exp`` of the augmented ZOH matrix (:func:`proofs.exact_sampled.expm_enclosure`),
+enclosure of ``exp`` of the augmented ZOH matrix (:func:`proofs.certificates.checkers.exact_sampled.expm_enclosure`),
 interval products for ``A``, ``g``, ``det(I + A)`` and the adjugate; ``v* > 0`` on the whole
 enclosure; the stability of ``A`` by the Jury conditions (``|det A| < 1`` and
 ``|tr A| < 1 + det A``: attracting; ``det A > 1`` or ``|tr A| > 1 + det A``: repelling, every
@@ -144,7 +144,8 @@ class PeriodTwoOrbit:
                 f"{self.ff_max:g} N at every sample, v_k = +-{v:.6g} m/s, contact force "
                 f"{float(self.force_mid):.6g} +- {float(self.force_swing):.3g} N at the samples, in contact "
                 f"throughout: x - x_e >= {float(self.contact_margin):.3g} m), {how}; proved in rational interval "
-                "arithmetic (z* = Delta (I + A)^-1 g of the exact one-sample map, proofs.sampled_orbit)")
+                "arithmetic (z* = Delta (I + A)^-1 g of the exact one-sample map, "
+                "proofs.certificates.checkers.sampled_orbit)")
 
 
 def _maps(scenario: Scenario) -> tuple[list[list[Scalar]], list[Scalar]]:
