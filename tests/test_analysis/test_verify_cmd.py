@@ -113,7 +113,7 @@ def test_certify_exit_codes_distinguish_failed_from_undecided(tmp_path: Path) ->
                             "[switching.feedforward]\nmin = 900.0\nmax = 1000.0", sampled.read_text()))
     proc = run("certify", str(law56))
     assert proc.returncode == 3 and proc.stdout.startswith("cannot decide: no certificate of convergence to the band")
-    assert "at 100 Hz it has a period-2 orbit" in proc.stdout  # sampled_orbit: why no band certificate
+    assert "at 100 Hz it has a period-2 orbit" in proc.stdout  # exact_sampled_band: why no band certificate
     undamped = tmp_path / "undamped.toml"
     undamped.write_text("[impedance]\nmass = 10.0\ndamping = 0.0\nstiffness = 0.0\nfeedforward = 1000.0\n"
                         "[environment]\nstiffness = 1.0e5\ndamping = 0.0\n"

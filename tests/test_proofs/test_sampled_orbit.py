@@ -19,7 +19,7 @@ from analysis.cli import main
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Sampling, Scenario, simulate_sampled
 from hybrid.sampled import contact_step
 from proofs import certify
-from proofs.certificates.checkers.sampled_orbit import period_two_orbit
+from proofs.certificates.checkers.exact_sampled_band import period_two_orbit
 from proofs.certificates.checkers.scope import certificate_scope
 
 
@@ -124,7 +124,7 @@ def test_no_orbit_is_claimed_where_the_independent_loop_has_none(robot_mass: flo
     z = mp.lu_solve(mp.eye(2) + A, mp.matrix([E[0, 2], E[1, 2]]) * (mr / M) * 100)
     assert z[1] < 0
     assert period_two_orbit(sc) is None
-    assert "not covered" in certificate_scope(sc).reason
+    assert "no period-2 orbit is proved at this rate" in certificate_scope(sc).reason
 
 
 def test_the_engine_converges_to_the_orbit_not_to_the_band_at_the_rate_of_the_map() -> None:
@@ -169,6 +169,8 @@ def test_certify_refuses_with_the_orbit_and_exits_3(tmp_path, capsys) -> None:
     assert cert.status == "not-covered" and cert.exit_code == 3
     orbit = period_two_orbit(sc)
     assert cert.document["reason"].startswith(orbit.reason())
+    assert "nor is an ultimate bound certified: the one-sample map in contact is not proved stable (Jury test: " \
+           "repelling)" in cert.summary  # the 20 kg robot's map is unstable at 1 kHz: no quadratic bound exists
     assert "period-2 orbit" in cert.summary and f"+-{float(orbit.velocity[0]):.6g} m/s" in cert.summary
     assert "\n" not in cert.summary
     path = tmp_path / "law56.toml"
@@ -187,4 +189,5 @@ def test_both_laws_sampled_stay_not_covered_without_an_orbit_claim() -> None:
                                                                FeedforwardSwitching(1000.0, 1200.0, "allow")))
     assert period_two_orbit(sc) is None
     scope = certificate_scope(sc)
-    assert scope.verdict == "out-of-scope" and "period-2 orbit" not in scope.reason.split("(with law (39)")[0]
+    assert scope.verdict == "out-of-scope" and "period-2 orbit that" not in scope.reason
+    assert scope.reason.endswith("(M_d switches too: no period-2 orbit of law (56) alone is sought)")

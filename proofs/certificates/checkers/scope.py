@@ -25,7 +25,7 @@ law (56), B = 0 and      none: an undamped oscillator conserves its energy      
 ff_min = ff_max
 sampled loop with law    none of convergence to the band: the loop has a period-2   out of
 (56) alone               orbit (ff alternates every sample, ``v_k = +-v*`` never    scope
-                         0: ``period_two_orbit`` of the ``sampled_orbit`` checker,
+                         0: ``period_two_orbit`` of the ``exact_sampled_band`` checker,
                          proved exactly), stated with its numbers in the reason
 anything else            none (law (52), the sampled loop with law (56) or a box,   out of
                          the skip/readjust policies, whose ff_max depends on the    scope
@@ -42,7 +42,7 @@ dissipation in free flight, a factor per impact ``r < 1``); otherwise they too a
 contact dynamics only. This module
 imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), and, for
 the sampled loop with law (56), the solver-free checker
-:mod:`proofs.certificates.checkers.sampled_orbit` when it is called, so that ``impswitch verify``
+:mod:`proofs.certificates.checkers.exact_sampled_band` when it is called, so that ``impswitch verify``
 can use it without a solver.
 """
 
@@ -57,13 +57,15 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_box", "band_description", "BAND_ENERGY",
            "BAND_DEDT", "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
+           "MASS_FEEDFORWARD_BAND", "SAMPLED_FEEDFORWARD_BOUND", "KINDS", "contact_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
 SAMPLED_PIECEWISE_QUADRATIC = "sampled-piecewise-quadratic"
 MASS_FEEDFORWARD_BAND = "mass-feedforward-band"
-KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND, "not-covered")
+SAMPLED_FEEDFORWARD_BOUND = "sampled-feedforward-bound"
+KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND,
+         SAMPLED_FEEDFORWARD_BOUND, "not-covered")
 """The values of a certificate document's ``kind``."""
 
 #: what no certificate of this package covers (yet), whatever the scenario
@@ -240,7 +242,7 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         covers["loop"] = (f"sampled-data loop at {scenario.sampling.rate:g} Hz, robot mass "
                           f"{scenario.sampling.robot_mass:g} kg (zero-order hold, modes decided from the samples)")
         if laws - {MassSwitching}:
-            return refuse(_sampled_feedforward_reason(scenario))
+            return _sampled_feedforward_scope(scenario, box, covers, not_covered)
         if not box.is_point:
             return refuse("the sampled-data certificate covers one environment (its one-sample maps depend on K_e "
                           "and B_e through matrix exponentials, so the ends of a box do not bound its inside); "
@@ -290,23 +292,43 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
 
 
-def _sampled_feedforward_reason(scenario: Scenario) -> str:
-    """Why no certificate covers the sampled loop with law (56): with law (56) alone, its period-2
-    orbit (:func:`proofs.certificates.checkers.sampled_orbit.period_two_orbit`, proved exactly) when
-    there is one, so that no certificate of convergence to the band of rest points exists; otherwise
-    that it is not covered."""
-    general = ("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled loop with the "
-               "feedforward law (56) is not covered")
-    if scenario.mass_law is not None:
-        return general + " (with law (39) too, M_d switches: no period-2 orbit of law (56) alone is sought)"
-    from .sampled_orbit import period_two_orbit  # lazy: loading this module needs only hybrid.model, hybrid.scenario
+def _sampled_feedforward_scope(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any],
+                               not_covered: tuple[str, ...]) -> Scope:
+    """The sampled loop with law (56). With law (56) alone, one environment, ``K_d + K_e > 0``, the rest
+    points inside the contact and a stable one-sample map (Jury, exactly): an ultimate bound
+    (``sampled-feedforward-bound``). Never convergence to the band: the reason gives the loop's
+    period-2 orbit (:func:`proofs.certificates.checkers.exact_sampled_band.period_two_orbit`, proved
+    exactly) when there is one. Otherwise out of scope, saying why."""
+    from .exact_sampled_band import map_stability, one_sample_maps, period_two_orbit  # lazy: see the module docstring
 
+    def refuse(reason: str) -> Scope:
+        return Scope(None, "out-of-scope", reason, covers, not_covered)
+
+    general = ("the sampled-data certificates cover law (39) alone, no switching, or law (56) alone; the sampled loop "
+               "with both laws (39) and (56) is not covered")
+    if scenario.mass_law is not None:
+        return refuse(general + " (M_d switches too: no period-2 orbit of law (56) alone is sought)")
     orbit = period_two_orbit(scenario)
-    if orbit is None:
-        return general + (" (nor is a period-2 orbit of it proved at this rate: v* <= 0, det(I + A) may vanish, or the "
-                          "contact throughout it is not proved)")
     env = scenario.environment
-    return orbit.reason() + f" (K_e = {env.stiffness:g} N/m, B_e = {env.damping:g} N s/m)"
+    band = (orbit.reason() + f" (K_e = {env.stiffness:g} N/m, B_e = {env.damping:g} N s/m)" if orbit is not None else
+            "the sampled loop with the feedforward law (56) is not certified to converge to the band (no period-2 "
+            "orbit is proved at this rate either: v* <= 0, det(I + A) may vanish, or the contact throughout it is not "
+            "proved)")
+    if not box.is_point:
+        return refuse(band + "; the ultimate bound of the sampled loop covers one environment: give a point "
+                      "environment")
+    if not scenario.impedance.stiffness + box.stiffness[0] > 0:
+        return refuse(band + "; K_d + K_e = 0: the ultimate bound needs a positive contact stiffness")
+    if (outside := rest_point_outside_contact(scenario)) is not None:
+        return refuse(band + "; " + outside)
+    stability = map_stability(one_sample_maps(scenario)[0])
+    if stability != "attracting":
+        return refuse(band + "; nor is an ultimate bound certified: the one-sample map in contact is not proved stable "
+                      f"(Jury test: {stability}), and a quadratic V with V(A z - Delta g) <= lambda V(z) + mu on a "
+                      "half-plane needs A^T P A <= lambda P, lambda < 1")
+    return Scope(SAMPLED_FEEDFORWARD_BOUND, "covered", "the sampled-data loop in contact with law (56) alone, one "
+                 "environment, a stable one-sample map: an ultimate bound, not convergence to the band; " + band,
+                 covers, not_covered)
 
 
 def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from . import exact, exact_energy, exact_sampled
+from . import exact, exact_energy, exact_sampled, exact_sampled_band
 from .checking import (
     CertificateFormatError,
     Collector,
@@ -34,6 +34,7 @@ from .scope import (
     KINDS,
     MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
+    SAMPLED_FEEDFORWARD_BOUND,
     SAMPLED_PIECEWISE_QUADRATIC,
     certificate_scope,
     point_box,
@@ -67,6 +68,9 @@ CHECKERS: dict[str, KindChecker] = {
                                              exact_sampled.SAMPLED_INFORMATIONAL),
     MASS_FEEDFORWARD_BAND: KindChecker(exact_energy.check_mass_feedforward_band,
                                        exact_energy.covers_mass_feedforward_band, exact.BAND_INFORMATIONAL),
+    SAMPLED_FEEDFORWARD_BOUND: KindChecker(exact_sampled_band.check_sampled_bound,
+                                           exact_sampled_band.covers_sampled_bound,
+                                           exact_sampled_band.BOUND_INFORMATIONAL),
 }
 """For each certificate kind: its checker, its coverage test and its informational fields."""
 

@@ -59,6 +59,7 @@ from ..checkers.scope import (
     FEEDFORWARD_BAND,
     MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
+    SAMPLED_FEEDFORWARD_BOUND,
     SAMPLED_PIECEWISE_QUADRATIC,
     Scope,
     certificate_scope,
@@ -68,6 +69,7 @@ from ..checkers.verify import verify_certificate
 from .band import certify_feedforward_band
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled import issue_sampled
+from .sampled_band import issue_sampled_bound
 from .search import (
     DEFAULT_SECTORS,
     SOLVER,
@@ -298,7 +300,8 @@ def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:
 Issuer = Callable[..., Certificate]
 ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
                               SAMPLED_PIECEWISE_QUADRATIC: issue_sampled,
-                              MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band}
+                              MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band,
+                              SAMPLED_FEEDFORWARD_BOUND: issue_sampled_bound}
 """For each certificate kind of :func:`proofs.certificates.checkers.scope.certificate_scope`: the function that issues
 it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every

@@ -44,16 +44,20 @@ and :mod:`hybrid.scenario` only (no solver).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any
 
 from hybrid.model import MassSwitching
-from hybrid.scenario import Scenario
+from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import sqrt_bounds
+from .checking import Collector, Rejected, check_common_fields, differences, float_up, frac, json_equal, sqrt_bounds
 from .exact_sampled import Interval, expm_enclosure
 
-__all__ = ["PeriodTwoOrbit", "period_two_orbit"]
+__all__ = ["PeriodTwoOrbit", "period_two_orbit", "one_sample_maps", "map_stability", "check_sampled_bound",
+           "covers_sampled_bound", "BOUND_KEYS", "BOUND_INFORMATIONAL", "BOUND_COORDINATES", "BOUND_STATEMENT",
+           "bound_fields"]
 
 Scalar = tuple[Fraction, Fraction]
 """A rational interval as ``(center, radius)``."""
@@ -145,10 +149,10 @@ class PeriodTwoOrbit:
                 f"{float(self.force_mid):.6g} +- {float(self.force_swing):.3g} N at the samples, in contact "
                 f"throughout: x - x_e >= {float(self.contact_margin):.3g} m), {how}; proved in rational interval "
                 "arithmetic (z* = Delta (I + A)^-1 g of the exact one-sample map, "
-                "proofs.certificates.checkers.sampled_orbit)")
+                "proofs.certificates.checkers.exact_sampled_band)")
 
 
-def _maps(scenario: Scenario) -> tuple[list[list[Scalar]], list[Scalar]]:
+def one_sample_maps(scenario: Scenario) -> tuple[list[list[Scalar]], list[Scalar]]:
     """Enclosures of ``A`` (2x2) and ``g`` (2) of the loop in contact with the fixed ``M_d``, entry by entry."""
     env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
     ke, be, mr = Fraction(env.stiffness), Fraction(env.damping), Fraction(smp.robot_mass)
@@ -162,7 +166,9 @@ def _maps(scenario: Scenario) -> tuple[list[list[Scalar]], list[Scalar]]:
     return A, [_smul(entry[i][2], mr / M) for i in range(2)]
 
 
-def _jury(A: list[list[Scalar]]) -> str:
+def map_stability(A: list[list[Scalar]]) -> str:
+    """``"attracting"`` when every map of the enclosure has spectral radius < 1 (Jury: ``|det A| < 1``,
+    ``|tr A| < 1 + det A``), ``"repelling"`` when every one has it > 1, else ``"undecided"``."""
     tr = _sadd(A[0][0], A[1][1])
     det = _sadd(_sprod(A[0][0], A[1][1]), _sprod(A[0][1], A[1][0]), -1)
     dlo, dhi = _lohi(det)
@@ -221,7 +227,7 @@ def period_two_orbit(scenario: Scenario) -> PeriodTwoOrbit | None:
     delta, mid = (ff_hi - ff_lo) / 2, (ff_hi + ff_lo) / 2
     if not delta > 0:
         return None
-    A, g = _maps(scenario)
+    A, g = one_sample_maps(scenario)
     one = (Fraction(1), Fraction(0))
     n00, n01 = _sadd(one, A[0][0]), A[0][1]
     n10, n11 = A[1][0], _sadd(one, A[1][1])
@@ -246,5 +252,155 @@ def period_two_orbit(scenario: Scenario) -> PeriodTwoOrbit | None:
 
     rho = float(max(abs(np.linalg.eigvals(np.array([[float(x[0]) for x in r] for r in A])))))
     swing = ke * _absmax(zy) + abs(Fraction(env.damping)) * _absmax(zv)
-    return PeriodTwoOrbit(smp.rate, law.ff_min, law.ff_max, _lohi(zv), _lohi(zy), ke * y_mid, swing, _jury(A), rho,
-                          y_margin, f_margin)
+    return PeriodTwoOrbit(smp.rate, law.ff_min, law.ff_max, _lohi(zv), _lohi(zy), ke * y_mid, swing,
+                          map_stability(A), rho, y_margin, f_margin)
+
+
+# -- the certificate of the larger set: an ultimate bound (kind ``sampled-feedforward-bound``) ---------
+BOUND_COORDINATES = ("z = (x - x_e - y_mid, xdot) at the samples, y_mid = (ff_mid - K_d x_e)/(K_d + K_e), "
+                     "ff_mid = (ff_min + ff_max)/2")
+"""The coordinates of the bound's quadratic function (about the midpoint rest point, unscaled)."""
+BOUND_STATEMENT = ("V(z) = z^T P z satisfies V_(k+1) <= lambda V_k + mu at every sample of the loop in contact "
+                   "(S-procedure on the sign of v_k, which law (56) reads: Q >= 0 on the enclosure of the one-sample "
+                   "map), so V_k - level <= lambda^k (V_0 - level), level = mu / (1 - lambda): every trajectory that "
+                   "stays in contact enters every set V <= c with c > level, and V <= level is invariant; there, at "
+                   "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_bound (f = K_e (x - x_e) + B_e "
+                   "xdot). Not convergence to the band: see no_convergence_to_band")
+"""What a ``sampled-feedforward-bound`` document proves (its ``statement``)."""
+BOUND_INFORMATIONAL = ("generator", "solver", "solver_status", "seconds")
+"""The fields that record how the bound was found and decide nothing."""
+BOUND_KEYS = {"kind", "status", "reason", "scenario", "environment_box", "solver", "covers", "covers_contact_loss",
+              "scope", "generator", "coordinates", "statement", "sample_rate", "robot_mass", "M_d", "P", "lambda",
+              "mu", "tau", "level", "velocity_bound", "force_mid", "force_bound", "inside_contact",
+              "no_convergence_to_band", "informational", "solver_status", "seconds", "exact_check"}
+"""The fields of a ``sampled-feedforward-bound`` document (``format`` besides)."""
+
+
+def _q(x: Fraction) -> str:
+    return f"{x.numerator}/{x.denominator}"
+
+
+def _bound_matrix(scenario: Scenario, P: list[list[Fraction]], lam: Fraction, mu: Fraction,
+                  tau: Fraction) -> tuple[list[list[Fraction]], list[list[Fraction]]]:
+    """Center and radius of ``Q = [[lam P - A^T P A, Delta A^T P g - tau e_v / 2], [., mu - Delta^2 g^T P g]]``
+    over the enclosure of ``(A, g)`` (3x3, symmetric)."""
+    law = scenario.feedforward_law
+    assert law is not None
+    delta = (Fraction(law.ff_max) - Fraction(law.ff_min)) / 2
+    A, g = one_sample_maps(scenario)
+    zero: Scalar = (Fraction(0), Fraction(0))
+    PA = [[_sadd(_smul(A[0][j], P[i][0]), _smul(A[1][j], P[i][1])) for j in range(2)] for i in range(2)]
+    APA = [[_sadd(_sprod(A[0][i], PA[0][j]), _sprod(A[1][i], PA[1][j])) for j in range(2)] for i in range(2)]
+    Pg = [_sadd(_smul(g[0], P[i][0]), _smul(g[1], P[i][1])) for i in range(2)]
+    APg = [_sadd(_sprod(A[0][i], Pg[0]), _sprod(A[1][i], Pg[1])) for i in range(2)]
+    gPg = _sadd(_sprod(g[0], Pg[0]), _sprod(g[1], Pg[1]))
+    Q: list[list[Scalar]] = [[zero] * 3 for _ in range(3)]
+    for i in range(2):
+        for j in range(2):
+            Q[i][j] = _sadd((lam * P[i][j], Fraction(0)), APA[min(i, j)][max(i, j)], -1)
+        Q[i][2] = Q[2][i] = _sadd(_smul(APg[i], delta), (tau / 2 if i == 1 else Fraction(0), Fraction(0)), -1)
+    Q[2][2] = _sadd((mu, Fraction(0)), _smul(gPg, delta * delta), -1)
+    return [[q[0] for q in row] for row in Q], [[q[1] for q in row] for row in Q]
+
+
+def _minors_positive(M: list[list[Fraction]]) -> tuple[bool, float]:
+    """Whether the symmetric 3x3 ``M`` is positive definite (leading principal minors, exactly), and
+    the smallest minor scaled by its order as a margin (information)."""
+    m1 = M[0][0]
+    m2 = M[0][0] * M[1][1] - M[0][1] * M[1][0]
+    m3 = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0])
+          + M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]))
+    return m1 > 0 and m2 > 0 and m3 > 0, float(min(m1, m2 / max(abs(m1), Fraction(1)), m3 / max(abs(m2), Fraction(1))))
+
+
+def bound_fields(scenario: Scenario, P: list[list[Fraction]], lam: Fraction, mu: Fraction) -> dict[str, Any]:
+    """The fields a bound document states that follow from ``P``, ``lambda`` and ``mu`` (rebuilt by the
+    checker, written by the issuer: one implementation): ``level``, ``velocity_bound``, ``force_mid``,
+    ``force_bound`` (upper bounds rounded up to floats), ``inside_contact`` and ``no_convergence_to_band``."""
+    env, imp = scenario.environment, scenario.impedance
+    law = scenario.feedforward_law
+    assert law is not None
+    ke, be, kd, xe = (Fraction(env.stiffness), Fraction(env.damping), Fraction(imp.stiffness),
+                      Fraction(env.surface))
+    y_mid = ((Fraction(law.ff_min) + Fraction(law.ff_max)) / 2 - kd * xe) / (kd + ke)
+    level = mu / (1 - lam)
+    det = P[0][0] * P[1][1] - P[0][1] * P[1][0]
+    inv_yy, inv_vv, inv_yv = P[1][1] / det, P[0][0] / det, -P[0][1] / det
+    kk = ke * ke * inv_yy + 2 * ke * be * inv_yv + be * be * inv_vv  # k^T P^-1 k, k = (K_e, B_e)
+    v_hi = sqrt_bounds(level * inv_vv)[1]
+    f_hi = sqrt_bounds(level * kk)[1]
+    y_hi = sqrt_bounds(level * inv_yy)[1]
+    inside = y_mid - y_hi > 0 and (env.contact != "unilateral" or ke * y_mid - f_hi > 0)
+    orbit = period_two_orbit(scenario)
+    return {"level": _q(level), "velocity_bound": float_up(v_hi), "force_mid": float(ke * y_mid),
+            "force_bound": float_up(f_hi), "inside_contact": inside,
+            "no_convergence_to_band": None if orbit is None else orbit.reason()}
+
+
+def check_sampled_bound(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                        out: Collector) -> tuple[Fraction | None, int]:
+    """Re-check a ``sampled-feedforward-bound`` document against its own scenario.
+
+    Everything is rebuilt: the stated texts, the sample rate, robot mass and ``M_d``; ``P``
+    symmetric positive definite, ``0 < lambda < 1``, ``mu >= 0``, ``tau >= 0``; the condition
+    ``Q >= 0`` (:func:`_bound_matrix`) for every one-sample map of the enclosure: its center minus
+    the Frobenius norm of its radius (Weyl) is positive definite, exactly; and every field of
+    :func:`bound_fields`. The document states no rate (``None``: an ultimate bound).
+    """
+    check_common_fields(doc, BOUND_KEYS, scope, out)
+    smp, imp = scenario.sampling, scenario.impedance
+    stated = {"reason": "certified", "coordinates": BOUND_COORDINATES, "statement": BOUND_STATEMENT,
+              "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "M_d": imp.mass,
+              "informational": list(BOUND_INFORMATIONAL)}
+    for key, value in stated.items():
+        if not json_equal(doc.get(key), value):
+            out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
+    rows = doc.get("P")
+    if not (isinstance(rows, list) and len(rows) == 2 and all(isinstance(r, list) and len(r) == 2 for r in rows)):
+        raise Rejected(f"P: expected a 2x2 matrix of rationals 'p/q', got {str(rows)[:80]!r}")
+    P = [[frac(x) for x in r] for r in rows]
+    lam, mu, tau = frac(doc.get("lambda")), frac(doc.get("mu")), frac(doc.get("tau"))
+    if P[0][1] != P[1][0] or not (P[0][0] > 0 and P[0][0] * P[1][1] - P[0][1] ** 2 > 0):
+        raise Rejected("P: expected a symmetric positive definite matrix")
+    if not 0 < lam < 1:
+        raise Rejected(f"lambda: expected 0 < lambda < 1, got {lam}")
+    if mu < 0 or tau < 0:
+        raise Rejected(f"mu, tau: expected both >= 0, got {mu}, {tau}")
+    C, R = _bound_matrix(scenario, P, lam, mu, tau)
+    r = sqrt_bounds(sum((x * x for row in R for x in row), Fraction(0)))[1]
+    ok, margin = _minors_positive([[C[i][j] - (r if i == j else 0) for j in range(3)] for i in range(3)])
+    out.condition("Q(A, g) >= 0 on the enclosure (V_(k+1) <= lambda V_k + mu, both signs of v_k)", "bound", ok,
+                  margin, "Q: not positive definite on the enclosure of the one-sample map (the stated P, lambda, mu "
+                  "and tau do not bound V_(k+1) by lambda V_k + mu)")
+    for key, value in bound_fields(scenario, P, lam, mu).items():
+        if not json_equal(doc.get(key), value):
+            out.fail(f"{key}: expected {value!r} (rebuilt from P, lambda, mu and the scenario), got {doc.get(key)!r}")
+    check = doc.get("exact_check")
+    if check is not None and check != {"ok": not out.failures, "conditions": len(out.conditions),
+                                       "failures": list(out.failures)}:
+        out.fail(f"exact_check: expected {{'ok': true, 'conditions': {len(out.conditions)}, 'failures': []}} "
+                 "(as this check finds it)")
+    return None, len(out.conditions)
+
+
+def covers_sampled_bound(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
+                         scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """The bound covers exactly its own sampled loop: the same maps and band (``M_d``, ``K_d``, ``B_d``,
+    ``ff_min``, ``ff_max``, the point environment and surface, the sample rate and the robot mass, the
+    contact model). No rate (``None``)."""
+    a, b = doc_scenario, scenario
+    la, lb = a.feedforward_law, b.feedforward_law
+    fields = [("M_d", a.impedance.mass, b.impedance.mass, "kg"),
+              ("K_d", a.impedance.stiffness, b.impedance.stiffness, "N/m"),
+              ("B_d", a.impedance.damping, b.impedance.damping, "N s/m"),
+              ("ff_min", la.ff_min if la else None, lb.ff_min if lb else None, "N"),
+              ("ff_max", la.ff_max if la else None, lb.ff_max if lb else None, "N"),
+              ("K_e", a.environment.stiffness, b.environment.stiffness, "N/m"),
+              ("B_e", a.environment.damping, b.environment.damping, "N s/m"),
+              ("x_e", a.environment.surface, b.environment.surface, "m"),
+              ("contact", a.environment.contact, b.environment.contact, ""),
+              ("sample_rate", a.sampling.rate if a.sampling else None, b.sampling.rate if b.sampling else None, "Hz"),
+              ("robot_mass", a.sampling.robot_mass if a.sampling else None,
+               b.sampling.robot_mass if b.sampling else None, "kg")]
+    differences(fields, out)
+    return None

@@ -1,0 +1,171 @@
+"""The ultimate bound of the sampled loop with law (56) (kind ``sampled-feedforward-bound``, P13
+section 4): the larger set that is certified where convergence to the band is not.
+
+Oracles: the inequality ``V_k+1 <= lambda V_k + mu`` sample by sample along the exact engine from
+many states, the rest points of the sampled loop (``v = 0``, ``f = ff_min`` or ``ff_max``:
+invariant, so inside every ultimate bound) and its period-2 orbit; every stated field tampered with.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from analysis.cli import main
+from hybrid import Environment, FeedforwardSwitching, Impedance, Sampling, Scenario, simulate_sampled
+from proofs import certify, verify_certificate
+from proofs.certificates.checkers.exact_sampled_band import bound_fields, period_two_orbit
+from proofs.certificates.checkers.scope import SAMPLED_FEEDFORWARD_BOUND, certificate_scope
+
+
+def _paper(robot_mass: float, rate: float, duration: float = 0.5, **kw) -> Scenario:
+    """The paper's law (56) set (Fig. 10), sampled; the robot's inertia is M_d (10 kg) unless given."""
+    return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
+                    (FeedforwardSwitching(1000.0, 1200.0, "allow"),), duration,
+                    sampling=Sampling(rate, robot_mass), **kw)
+
+
+@pytest.fixture(scope="module")
+def issued() -> tuple[Scenario, dict]:
+    scenario = _paper(10.0, 1000.0)
+    cert = certify(scenario)
+    assert cert.status == "certified" and cert.kind == SAMPLED_FEEDFORWARD_BOUND, cert.summary
+    return scenario, json.loads(json.dumps(cert.document))
+
+
+def _P(doc: dict) -> np.ndarray:
+    return np.array([[float(Fraction(x)) for x in row] for row in doc["P"]])
+
+
+def test_the_scope_covers_the_stable_map_only() -> None:
+    assert certificate_scope(_paper(10.0, 1000.0)).kind == SAMPLED_FEEDFORWARD_BOUND
+    refused = certificate_scope(_paper(20.0, 1000.0))  # spectral radius 1.00025: no quadratic bound exists
+    assert refused.kind is None and "Jury test: repelling" in refused.reason
+
+
+def test_v_decreases_by_lambda_plus_mu_at_every_sample_of_the_engine(issued) -> None:
+    """From 12 states, up to 0.3 m/s (within contact), along the exact engine: ``V_k+1 <= lambda V_k +
+    mu`` at every sample (the float tolerance is 1e-9 of V), and the runs end inside the stated bounds."""
+    scenario, doc = issued
+    P, lam, mu = _P(doc), float(Fraction(doc["lambda"])), float(Fraction(doc["mu"]))
+    rng = np.random.default_rng(7)
+    y_mid = 0.011
+    for y0, v0 in zip(y_mid + rng.uniform(-0.003, 0.003, 12), rng.uniform(-0.3, 0.3, 12), strict=True):
+        run = simulate_sampled(dataclasses.replace(scenario, duration=8.0, initial_position=float(y0),
+                                                   initial_velocity=float(v0)))
+        assert run.in_contact.all()
+        z = np.stack([run.positions - y_mid, run.velocities])
+        V = np.einsum("ik,ij,jk->k", z, P, z)
+        assert np.all(V[1:] <= lam * V[:-1] + mu + 1e-9 * V[:-1]), (y0, v0)
+        tail = slice(-500, None)
+        assert np.abs(run.velocities[tail]).max() <= doc["velocity_bound"]
+        assert np.abs(run.forces[tail] - doc["force_mid"]).max() <= doc["force_bound"]
+
+
+def test_the_bound_holds_the_sampled_rest_points_and_the_orbit(issued) -> None:
+    """The sampled loop rests at ``v = 0`` with ``f = ff_min`` or ``ff_max`` (the held ff balances the
+    force): those points are invariant, so every ultimate bound contains them, ``|f - f_mid| = Delta =
+    100 N``; and the period-2 orbit, ``|v| = v*``."""
+    scenario, doc = issued
+    P, level = _P(doc), float(Fraction(doc["level"]))
+    for f in (1000.0, 1200.0):
+        z = np.array([f / 1.0e5 - 0.011, 0.0])
+        assert z @ P @ z <= level
+    assert doc["force_bound"] >= 100.0
+    orbit = period_two_orbit(scenario)
+    assert doc["velocity_bound"] >= float(orbit.velocity[1])
+    assert doc["no_convergence_to_band"] == orbit.reason()
+
+
+def test_verify_rechecks_the_issued_bound_and_the_cli_agrees(issued, tmp_path, capsys) -> None:
+    scenario, doc = issued
+    check = verify_certificate(doc, scenario)
+    assert check.ok and check.rate is None
+    path = tmp_path / "bound.json"
+    path.write_text(json.dumps(doc))
+    assert main(["verify", str(path)]) == 0
+    assert "sampled-feedforward-bound" in capsys.readouterr().out
+
+
+def _set(path: tuple, value):
+    def tamper(doc: dict) -> None:
+        node = doc
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value(node[path[-1]]) if callable(value) else value
+    return tamper
+
+
+def _scaled(q: str, factor: Fraction) -> str:
+    x = Fraction(q) * factor
+    return f"{x.numerator}/{x.denominator}"
+
+
+TAMPERS = {
+    "P entry": _set(("P", 0, 0), lambda q: _scaled(q, Fraction(101, 100))),
+    "P off-diagonal (both)": lambda d: [_set(("P", i, j), lambda q: _scaled(q, Fraction(11, 10)))(d)
+                                        for i, j in ((0, 1), (1, 0))],
+    "lambda lowered": _set(("lambda",), lambda q: _scaled(q, Fraction(999, 1000))),
+    "lambda raised": _set(("lambda",), lambda q: _scaled(q, Fraction(10001, 10000))),
+    "mu lowered": _set(("mu",), lambda q: _scaled(q, Fraction(1, 2))),
+    "tau": _set(("tau",), lambda q: _scaled(q, Fraction(3))),
+    "level lowered": _set(("level",), lambda q: _scaled(q, Fraction(9, 10))),
+    "velocity_bound lowered": _set(("velocity_bound",), lambda x: x / 2),
+    "force_bound lowered": _set(("force_bound",), lambda x: x / 2),
+    "force_mid": _set(("force_mid",), 1000.0),
+    "inside_contact flipped": _set(("inside_contact",), lambda b: not b),
+    "no_convergence_to_band dropped": _set(("no_convergence_to_band",), None),
+    "statement": _set(("statement",), "V converges to the band"),
+    "coordinates": _set(("coordinates",), "z = (x, xdot)"),
+    "sample_rate": _set(("sample_rate",), 2000.0),
+    "robot_mass": _set(("robot_mass",), 20.0),
+    "M_d": _set(("M_d",), 20.0),
+    "reason": _set(("reason",), "proved"),
+    "status": _set(("status",), "infeasible"),
+    "covers_contact_loss flipped": _set(("covers_contact_loss",), True),
+    "covers": _set(("covers", "phase"), "contact, free motion and re-impact"),
+    "scope": _set(("scope",), "convergence to the band"),
+    "exact_check": _set(("exact_check",), {"ok": True, "conditions": 7, "failures": []}),
+    "the document's scenario (robot mass)": _set(("scenario", "simulation", "robot_mass"), 20.0),
+    "the document's scenario (ff_max)": _set(("scenario", "switching", "feedforward", "max"), 1300.0),
+    "an extra field": _set(("rate",), 9.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(TAMPERS))
+def test_every_stated_field_is_rechecked(issued, name: str) -> None:
+    _, doc = issued
+    forged = copy.deepcopy(doc)
+    TAMPERS[name](forged)
+    assert forged != doc
+    check = verify_certificate(forged)
+    assert not check.ok, name
+
+
+def test_a_consistent_forgery_with_a_smaller_mu_fails_the_exact_condition(issued) -> None:
+    """Halve mu and restate every field that follows from it (level, the bounds): only the condition
+    ``Q >= 0`` on the enclosure can catch it, and it does."""
+    scenario, doc = issued
+    forged = copy.deepcopy(doc)
+    P = [[Fraction(x) for x in row] for row in doc["P"]]
+    lam, mu = Fraction(doc["lambda"]), Fraction(doc["mu"]) / 2
+    forged["mu"] = f"{mu.numerator}/{mu.denominator}"
+    forged.update(bound_fields(scenario, P, lam, mu))
+    forged["exact_check"] = None
+    check = verify_certificate(forged)
+    assert not check.ok and len(check.failures) == 1 and check.failures[0].startswith("Q: not positive definite")
+
+
+def test_it_covers_its_own_loop_only(issued) -> None:
+    scenario, doc = issued
+    assert verify_certificate(doc, dataclasses.replace(scenario, duration=3.0)).ok
+    other = dataclasses.replace(scenario, switching=(FeedforwardSwitching(1000.0, 1300.0, "allow"),))
+    check = verify_certificate(doc, other)
+    assert not check.ok and any("ff_max" in f for f in check.failures)
+    unstable = verify_certificate(doc, _paper(20.0, 1000.0))  # the 20 kg robot: refused by the scope
+    assert not unstable.ok and any("SCENARIO is not covered" in f for f in unstable.failures)
