@@ -169,3 +169,15 @@ def test_it_covers_its_own_loop_only(issued) -> None:
     assert not check.ok and any("ff_max" in f for f in check.failures)
     unstable = verify_certificate(doc, _paper(20.0, 1000.0))  # the 20 kg robot: refused by the scope
     assert not unstable.ok and any("SCENARIO is not covered" in f for f in unstable.failures)
+
+
+def test_the_guide_states_the_issued_bound(issued) -> None:
+    """docs/guide/certificates.md gives the paper's 10 kg figures: they are the issued ones, at their digits."""
+    from pathlib import Path
+
+    _, doc = issued
+    text = (Path(__file__).resolve().parents[2] / "docs" / "guide" / "certificates.md").read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| 10 kg (= `M_d`) | certified"))
+    assert f"`\\|xdot\\| <= {doc['velocity_bound']:.4g}` m/s" in row
+    assert f"`\\|f - 1100 N\\| <= {doc['force_bound']:.4g}` N" in row and doc["force_mid"] == 1100.0
+    assert f"`lambda = {float(Fraction(doc['lambda'])):.9g}` per sample" in row and doc["inside_contact"] is True

@@ -1,4 +1,5 @@
-"""Why no band certificate covers the sampled loop with law (56): its period-2 orbit (exact).
+"""The sampled loop with law (56): its period-2 orbit (no convergence to the band), and the exact
+checker of its ultimate bound (kind ``sampled-feedforward-bound``).
 
 The band certificate of the ideal loop (``feedforward-band``) states that every trajectory
 in contact converges to the band of rest points ``xdot = 0``, ``ff_min <= K_d x + K_e (x - x_e)
@@ -38,8 +39,27 @@ value of the enclosure); and contact throughout each sample interval: the flow
 ``s' = F s + c`` of one interval has ``s' (t) = exp(F t) s'(0)``, so in the weighted norm
 ``max(w |y|, |v|)`` the state moves by at most ``T_s ||s'(0)|| / (1 - theta)``,
 ``theta = T_s ||F||`` (``e^theta <= 1/(1 - theta)``, ``theta < 1``), which bounds ``y(t)``
-(and, unilateral, the force ``K_e y + B_e v``) from below over the interval. Standard library
-and :mod:`hybrid.scenario` only (no solver).
+(and, unilateral, the force ``K_e y + B_e v``) from below over the interval.
+
+The ultimate bound (the larger set)
+-----------------------------------
+What is certified instead is that the loop stays near the band. A ``sampled-feedforward-bound``
+document states a quadratic ``V(z) = z^T P z`` and rationals ``lambda``, ``mu``, ``tau`` with
+
+    Q = [[lambda P - A^T P A,  Delta A^T P g - tau e_v / 2],
+         [        .         ,  mu - Delta^2 g^T P g       ]]  >= 0
+
+for every map ``(A, g)`` of the enclosure. For ``v_k >= 0`` (law (56) holds ``ff_min``) this gives
+``lambda V(z) + mu - V(A z - Delta g) >= tau v_k >= 0`` (S-procedure). For ``v_k <= 0`` the map is
+the mirror image (odd), and ``v_k = 0`` lies in both half-planes. So ``V_k+1 <= lambda V_k + mu``
+at every sample in contact, and ``V_k - level <= lambda^k (V_0 - level)`` with
+``level = mu / (1 - lambda)``. On ``V <= level`` the samples have ``|xdot| <= sqrt(level (P^-1)_vv)``
+and ``|f - K_e y_mid| <= sqrt(level k^T P^-1 k)``, ``k = (K_e, B_e)``. :func:`check_sampled_bound`
+checks ``Q`` on the enclosure (its center minus the Frobenius norm of its radius, positive definite
+by leading minors, exactly) and rebuilds every stated field (:func:`bound_fields`). Such a ``V``
+exists only when ``A`` is stable (``A^T P A <= lambda P`` is needed for large ``z``): the scope
+asks the Jury test first. The accelerometer noise (49) does not enter law (56), which reads
+``v_k`` only. Standard library and :mod:`hybrid.scenario` only (no solver).
 """
 
 from __future__ import annotations

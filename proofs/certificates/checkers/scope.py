@@ -23,13 +23,17 @@ sampled-data loop        discrete-time piecewise-quadratic function of the exact
                          (39) alone or no law, one environment
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
-sampled loop with law    none of convergence to the band: the loop has a period-2   out of
-(56) alone               orbit (ff alternates every sample, ``v_k = +-v*`` never    scope
-                         0: ``period_two_orbit`` of the ``exact_sampled_band`` checker,
-                         proved exactly), stated with its numbers in the reason
-anything else            none (law (52), the sampled loop with law (56) or a box,   out of
-                         the skip/readjust policies, whose ff_max depends on the    scope
-                         run's history, both laws with B = 0 and a zero band,
+sampled loop with law    an ultimate bound (``sampled-feedforward-bound``): a        searched
+(56) alone, one          quadratic V with V_k+1 <= lambda V_k + mu; never
+environment, a stable    convergence to the band: the loop has a period-2 orbit
+one-sample map (Jury)    (``period_two_orbit``, proved exactly), in the reason
+sampled loop with law    none: the orbit (no convergence to the band) and, with an  out of
+(56) alone, map not      unstable map, no quadratic bound exists either             scope
+proved stable
+anything else            none (law (52), the sampled loop with laws (39) and (56),  out of
+                         or a box, the skip/readjust policies, whose ff_max         scope
+                         depends on the run's history, both laws with B = 0 and a
+                         zero band,
                          K_d + K_e = 0, a rest point outside the contact,
                          x* <= x_e: :func:`rest_point_outside_contact`)
 =======================  =========================================================  ==========

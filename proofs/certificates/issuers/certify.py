@@ -15,9 +15,13 @@ and issued by the kind's function in :data:`ISSUERS`:
 * the sampled-data loop (``simulation.sample_rate``) with law (39) alone or no law, one
   environment: a discrete-time piecewise-quadratic function of the exact one-sample maps
   (:mod:`proofs.certificates.issuers.sampled`);
+* the sampled-data loop with law (56) alone, one environment, a stable one-sample map: an
+  ultimate bound, never convergence to the band (the loop's period-2 orbit;
+  :mod:`proofs.certificates.issuers.sampled_band`);
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
-* anything else (law (52), the skip/readjust policies, the sampled loop with law (56) or a box):
-  not covered -- "cannot decide", never a certificate of a different system.
+* anything else (law (52), the skip/readjust policies, the sampled loop with both laws, with law
+  (56) and an unstable map, or a box): not covered -- "cannot decide", never a certificate of a
+  different system.
 
 Every finished document is re-checked by the model-bound checker
 :func:`proofs.certificates.checkers.verify.verify_certificate` (what ``impswitch verify`` runs) before it is called
