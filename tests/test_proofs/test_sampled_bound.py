@@ -90,6 +90,8 @@ def test_verify_rechecks_the_issued_bound_and_the_cli_agrees(issued, tmp_path, c
     path.write_text(json.dumps(doc))
     assert main(["verify", str(path)]) == 0
     assert "sampled-feedforward-bound" in capsys.readouterr().out
+    # --find-sample-rate searches sampled-piecewise-quadratic rates only: it states none here, and verify agrees
+    assert verify_certificate({**doc, "certified_sample_rate": None, "sample_rate_search": None}).ok
 
 
 def _set(path: tuple, value):
@@ -134,6 +136,7 @@ TAMPERS = {
     "the document's scenario (robot mass)": _set(("scenario", "simulation", "robot_mass"), 20.0),
     "the document's scenario (ff_max)": _set(("scenario", "switching", "feedforward", "max"), 1300.0),
     "an extra field": _set(("rate",), 9.0),
+    "a search record claimed": _set(("certified_sample_rate",), 1000.0),
 }
 
 

@@ -367,7 +367,12 @@ def check_sampled_bound(doc: Mapping[str, Any], scenario: Scenario, box: Environ
     the Frobenius norm of its radius (Weyl) is positive definite, exactly; and every field of
     :func:`bound_fields`. The document states no rate (``None``: an ultimate bound).
     """
-    check_common_fields(doc, BOUND_KEYS, scope, out)
+    search_keys = {"certified_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
+    check_common_fields(doc, BOUND_KEYS | search_keys, scope, out)
+    for key in sorted(search_keys):
+        if doc[key] is not None:
+            out.fail(f"{key}: expected null (--find-sample-rate searches the rates of sampled-piecewise-quadratic "
+                     f"certificates only; this bound is at the document's own rate), got {str(doc[key])[:60]!r}")
     smp, imp = scenario.sampling, scenario.impedance
     stated = {"reason": "certified", "coordinates": BOUND_COORDINATES, "statement": BOUND_STATEMENT,
               "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "M_d": imp.mass,
