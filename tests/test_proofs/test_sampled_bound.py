@@ -184,3 +184,11 @@ def test_the_guide_states_the_issued_bound(issued) -> None:
     assert f"`\\|xdot\\| <= {doc['velocity_bound']:.4g}` m/s" in row
     assert f"`\\|f - 1100 N\\| <= {doc['force_bound']:.4g}` N" in row and doc["force_mid"] == 1100.0
     assert f"`lambda = {float(Fraction(doc['lambda'])):.9g}` per sample" in row and doc["inside_contact"] is True
+
+
+def test_extreme_parameters_are_refused_in_one_line_not_raised() -> None:
+    """K_e = 1e15 N/m at 10 Hz with a 1 g robot: exp of the one-sample matrix cannot be enclosed; the
+    scope says so (exit 3), no exception."""
+    sc = dataclasses.replace(_paper(1.0e-3, 10.0), environment=Environment(1.0e15, 10.0, 0.0))
+    cert = certify(sc)
+    assert cert.exit_code == 3 and "cannot be enclosed reliably" in cert.summary and "\n" not in cert.summary

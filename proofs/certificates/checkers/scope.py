@@ -303,7 +303,8 @@ def _sampled_feedforward_scope(scenario: Scenario, box: EnvironmentBox, covers: 
     (``sampled-feedforward-bound``). Never convergence to the band: the reason gives the loop's
     period-2 orbit (:func:`proofs.certificates.checkers.exact_sampled_band.period_two_orbit`, proved
     exactly) when there is one. Otherwise out of scope, saying why."""
-    from .exact_sampled_band import map_stability, one_sample_maps, period_two_orbit  # lazy: see the module docstring
+    from .checking import Rejected  # lazy, as the module below: see the module docstring
+    from .exact_sampled_band import map_stability, one_sample_maps, period_two_orbit
 
     def refuse(reason: str) -> Scope:
         return Scope(None, "out-of-scope", reason, covers, not_covered)
@@ -312,7 +313,13 @@ def _sampled_feedforward_scope(scenario: Scenario, box: EnvironmentBox, covers: 
                "with both laws (39) and (56) is not covered")
     if scenario.mass_law is not None:
         return refuse(general + " (M_d switches too: no period-2 orbit of law (56) alone is sought)")
-    orbit = period_two_orbit(scenario)
+    try:
+        orbit = period_two_orbit(scenario)
+        stability = map_stability(one_sample_maps(scenario)[0])
+    except (Rejected, ArithmeticError, ValueError) as err:  # e.g. exp(X) beyond a reliable enclosure
+        return refuse(general.replace("; the sampled loop with both laws (39) and (56) is not covered", "") +
+                      f"; the one-sample map of this sampled loop cannot be enclosed reliably ({err}): parameters "
+                      "this extreme are out of reach")
     env = scenario.environment
     band = (orbit.reason() + f" (K_e = {env.stiffness:g} N/m, B_e = {env.damping:g} N s/m)" if orbit is not None else
             "the sampled loop with the feedforward law (56) is not certified to converge to the band (no period-2 "
@@ -325,7 +332,6 @@ def _sampled_feedforward_scope(scenario: Scenario, box: EnvironmentBox, covers: 
         return refuse(band + "; K_d + K_e = 0: the ultimate bound needs a positive contact stiffness")
     if (outside := rest_point_outside_contact(scenario)) is not None:
         return refuse(band + "; " + outside)
-    stability = map_stability(one_sample_maps(scenario)[0])
     if stability != "attracting":
         return refuse(band + "; nor is an ultimate bound certified: the one-sample map in contact is not proved stable "
                       f"(Jury test: {stability}), and a quadratic V with V(A z - Delta g) <= lambda V(z) + mu on a "

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from fractions import Fraction
 from typing import Any
 
@@ -74,8 +75,10 @@ def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | N
         cons = [(M + M.T) / 2 << 0, P >> 0, cp.bmat([[P, ev], [ev.T, cp.reshape(s, (1, 1), order="C")]]) >> 0]
         prob = cp.Problem(cp.Minimize(s), cons)
         try:
-            prob.solve(solver="CLARABEL")
-        except cp.SolverError:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # an inaccurate solve is not used (status below)
+                prob.solve(solver="CLARABEL")
+        except (cp.SolverError, ArithmeticError, ValueError):
             continue
         if prob.status != "optimal" or P.value is None or not np.all(np.linalg.eigvalsh(P.value) > 0):
             continue
@@ -103,6 +106,24 @@ def issue_sampled_bound(scenario: Scenario, box: EnvironmentBox, scope: Any, bas
     ``impswitch verify`` does; a search that finds no bound gives ``infeasible`` (exit 1), which
     proves no instability.
     """
+    from ..checkers.checking import Rejected
+
+    try:
+        with np.errstate(all="ignore"):
+            return _issue(scenario, box, scope, base)
+    except (Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
+        reason = (f"inconclusive: the bound of this sampled loop cannot be computed or checked reliably "
+                  f"({type(err).__name__}: {err}); parameters this extreme are out of the certificate's reach")
+    from ..checkers.exact_sampled_band import BOUND_KEYS
+    from ..checkers.scope import SAMPLED_FEEDFORWARD_BOUND
+    from .outcome import Certificate
+
+    doc = {key: None for key in BOUND_KEYS - {"generator"}} | base | {
+        "kind": SAMPLED_FEEDFORWARD_BOUND, "status": "inconclusive", "reason": reason}
+    return Certificate("inconclusive", SAMPLED_FEEDFORWARD_BOUND, "cannot decide: " + reason, doc)
+
+
+def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any]) -> Any:
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled_band import (
         BOUND_COORDINATES,
