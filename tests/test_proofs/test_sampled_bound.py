@@ -137,6 +137,8 @@ TAMPERS = {
     "the document's scenario (ff_max)": _set(("scenario", "switching", "feedforward", "max"), 1300.0),
     "an extra field": _set(("rate",), 9.0),
     "a search record claimed": _set(("certified_sample_rate",), 1000.0),
+    "kind": _set(("kind",), "sampled-piecewise-quadratic"),
+    "informational (a field hidden among the records)": _set(("informational",), ["generator", "solver", "P"]),
 }
 
 
