@@ -23,9 +23,17 @@ sampled-data loop        discrete-time piecewise-quadratic function of the exact
                          (39) alone or no law, one environment
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
-anything else            none (law (52), the sampled loop with law (56) or a box,   out of
-                         the skip/readjust policies, whose ff_max depends on the    scope
-                         run's history, both laws with B = 0 and a zero band,
+sampled loop with law    an ultimate bound (``sampled-feedforward-bound``): a        searched
+(56) alone, one          quadratic V with V_k+1 <= lambda V_k + mu; never
+environment, a stable    convergence to the band: the loop has a period-2 orbit
+one-sample map (Jury)    (``period_two_orbit``, proved exactly), in the reason
+sampled loop with law    none: the orbit (no convergence to the band) and, with an  out of
+(56) alone, map not      unstable map, no quadratic bound exists either             scope
+proved stable
+anything else            none (law (52), the sampled loop with laws (39) and (56),  out of
+                         or a box, the skip/readjust policies, whose ff_max         scope
+                         depends on the run's history, both laws with B = 0 and a
+                         zero band,
                          K_d + K_e = 0, a rest point outside the contact,
                          x* <= x_e: :func:`rest_point_outside_contact`)
 =======================  =========================================================  ==========
@@ -36,8 +44,10 @@ The two band certificates extend over contact loss (``covers_contact_loss``) whe
 of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
 dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
 contact dynamics only. This module
-imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), so
-that ``impswitch verify`` can use it without a solver.
+imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), and, for
+the sampled loop with law (56), the solver-free checker
+:mod:`proofs.certificates.checkers.exact_sampled_band` when it is called, so that ``impswitch verify``
+can use it without a solver.
 """
 
 from __future__ import annotations
@@ -51,13 +61,15 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_box", "band_description", "BAND_ENERGY",
            "BAND_DEDT", "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
+           "MASS_FEEDFORWARD_BAND", "SAMPLED_FEEDFORWARD_BOUND", "KINDS", "contact_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
 SAMPLED_PIECEWISE_QUADRATIC = "sampled-piecewise-quadratic"
 MASS_FEEDFORWARD_BAND = "mass-feedforward-band"
-KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND, "not-covered")
+SAMPLED_FEEDFORWARD_BOUND = "sampled-feedforward-bound"
+KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND,
+         SAMPLED_FEEDFORWARD_BOUND, "not-covered")
 """The values of a certificate document's ``kind``."""
 
 #: what no certificate of this package covers (yet), whatever the scenario
@@ -234,8 +246,7 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         covers["loop"] = (f"sampled-data loop at {scenario.sampling.rate:g} Hz, robot mass "
                           f"{scenario.sampling.robot_mass:g} kg (zero-order hold, modes decided from the samples)")
         if laws - {MassSwitching}:
-            return refuse("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled "
-                          "loop with the feedforward law (56) is not covered")
+            return _sampled_feedforward_scope(scenario, box, covers, not_covered)
         if not box.is_point:
             return refuse("the sampled-data certificate covers one environment (its one-sample maps depend on K_e "
                           "and B_e through matrix exponentials, so the ends of a box do not bound its inside); "
@@ -283,6 +294,51 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
                      "B > 0 or a band > 0", covers, left, covers_contact_loss=loss)
     return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
+
+
+def _sampled_feedforward_scope(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any],
+                               not_covered: tuple[str, ...]) -> Scope:
+    """The sampled loop with law (56). With law (56) alone, one environment, ``K_d + K_e > 0``, the rest
+    points inside the contact and a stable one-sample map (Jury, exactly): an ultimate bound
+    (``sampled-feedforward-bound``). Never convergence to the band: the reason gives the loop's
+    period-2 orbit (:func:`proofs.certificates.checkers.exact_sampled_band.period_two_orbit`, proved
+    exactly) when there is one. Otherwise out of scope, saying why."""
+    from .checking import Rejected  # lazy, as the module below: see the module docstring
+    from .exact_sampled_band import map_stability, one_sample_maps, period_two_orbit
+
+    def refuse(reason: str) -> Scope:
+        return Scope(None, "out-of-scope", reason, covers, not_covered)
+
+    general = ("the sampled-data certificates cover law (39) alone, no switching, or law (56) alone; the sampled loop "
+               "with both laws (39) and (56) is not covered")
+    if scenario.mass_law is not None:
+        return refuse(general + " (M_d switches too: no period-2 orbit of law (56) alone is sought)")
+    try:
+        orbit = period_two_orbit(scenario)
+        stability = map_stability(one_sample_maps(scenario)[0])
+    except (Rejected, ArithmeticError, ValueError) as err:  # e.g. exp(X) beyond a reliable enclosure
+        return refuse(general.replace("; the sampled loop with both laws (39) and (56) is not covered", "") +
+                      f"; the one-sample map of this sampled loop cannot be enclosed reliably ({err}): parameters "
+                      "this extreme are out of reach")
+    env = scenario.environment
+    band = (orbit.reason() + f" (K_e = {env.stiffness:g} N/m, B_e = {env.damping:g} N s/m)" if orbit is not None else
+            "the sampled loop with the feedforward law (56) is not certified to converge to the band (no period-2 "
+            "orbit is proved at this rate either: v* <= 0, det(I + A) may vanish, or the contact throughout it is not "
+            "proved)")
+    if not box.is_point:
+        return refuse(band + "; the ultimate bound of the sampled loop covers one environment: give a point "
+                      "environment")
+    if not scenario.impedance.stiffness + box.stiffness[0] > 0:
+        return refuse(band + "; K_d + K_e = 0: the ultimate bound needs a positive contact stiffness")
+    if (outside := rest_point_outside_contact(scenario)) is not None:
+        return refuse(band + "; " + outside)
+    if stability != "attracting":
+        return refuse(band + "; nor is an ultimate bound certified: the one-sample map in contact is not proved stable "
+                      f"(Jury test: {stability}), and a quadratic V with V(A z - Delta g) <= lambda V(z) + mu on a "
+                      "half-plane needs A^T P A <= lambda P, lambda < 1")
+    return Scope(SAMPLED_FEEDFORWARD_BOUND, "covered", "the sampled-data loop in contact with law (56) alone, one "
+                 "environment, a stable one-sample map: an ultimate bound, not convergence to the band; " + band,
+                 covers, not_covered)
 
 
 def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:

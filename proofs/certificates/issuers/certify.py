@@ -15,9 +15,13 @@ and issued by the kind's function in :data:`ISSUERS`:
 * the sampled-data loop (``simulation.sample_rate``) with law (39) alone or no law, one
   environment: a discrete-time piecewise-quadratic function of the exact one-sample maps
   (:mod:`proofs.certificates.issuers.sampled`);
+* the sampled-data loop with law (56) alone, one environment, a stable one-sample map: an
+  ultimate bound, never convergence to the band (the loop's period-2 orbit;
+  :mod:`proofs.certificates.issuers.sampled_band`);
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
-* anything else (law (52), the skip/readjust policies, the sampled loop with law (56) or a box):
-  not covered -- "cannot decide", never a certificate of a different system.
+* anything else (law (52), the skip/readjust policies, the sampled loop with both laws, with law
+  (56) and an unstable map, or a box): not covered -- "cannot decide", never a certificate of a
+  different system.
 
 Every finished document is re-checked by the model-bound checker
 :func:`proofs.certificates.checkers.verify.verify_certificate` (what ``impswitch verify`` runs) before it is called
@@ -59,6 +63,7 @@ from ..checkers.scope import (
     FEEDFORWARD_BAND,
     MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
+    SAMPLED_FEEDFORWARD_BOUND,
     SAMPLED_PIECEWISE_QUADRATIC,
     Scope,
     certificate_scope,
@@ -68,6 +73,7 @@ from ..checkers.verify import verify_certificate
 from .band import certify_feedforward_band
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled import issue_sampled
+from .sampled_band import issue_sampled_bound
 from .search import (
     DEFAULT_SECTORS,
     SOLVER,
@@ -298,7 +304,8 @@ def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:
 Issuer = Callable[..., Certificate]
 ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
                               SAMPLED_PIECEWISE_QUADRATIC: issue_sampled,
-                              MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band}
+                              MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band,
+                              SAMPLED_FEEDFORWARD_BOUND: issue_sampled_bound}
 """For each certificate kind of :func:`proofs.certificates.checkers.scope.certificate_scope`: the function that issues
 it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every
