@@ -16,7 +16,7 @@ ALLOWED = {
     "analysis": None,  # may import anything
 }
 # the optional `robot` extra, imported on first use (hybrid.arm.robots.optional_import) by these modules alone
-OPTIONAL = {"hybrid/arm/robots.py": {"pinocchio"}, "hybrid/arm/mujoco.py": {"mujoco"}}
+OPTIONAL = {"hybrid/arm/robots.py": {"pinocchio"}, "hybrid/arm/mujoco_run.py": {"mujoco"}}
 # a dynamic import of a literal name: the helper of hybrid.arm, importlib's, or the builtin
 _DYNAMIC = re.compile(r"""\b(?:optional_import|import_module|__import__)\(\s*["']([\w.]+)["']""")
 

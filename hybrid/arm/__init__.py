@@ -44,7 +44,7 @@ The subpackage, by what each module does (each imports only the ones above it):
 * :mod:`hybrid.arm.task`: the contact task, its plane and task frame, and the ``[robot]`` table;
 * :mod:`hybrid.arm.controller`: the controller of eq. (14), shared by both runs;
 * :mod:`hybrid.arm.run`: the Pinocchio run, :func:`simulate_arm`;
-* :mod:`hybrid.arm.mujoco`: the MuJoCo run and its comparison (check 2);
+* :mod:`hybrid.arm.mujoco_run`: the MuJoCo run and its comparison (check 2);
 * :mod:`hybrid.arm.checks`: the decoupling check (check 1) and :func:`run_checks` (both).
 
 The names of ``__all__`` are importable from ``hybrid.arm`` itself, as before the split, and so are
@@ -56,7 +56,7 @@ from __future__ import annotations
 
 from .checks import DecouplingReport, check_decoupling, run_checks
 from .controller import SingularConfigurationError
-from .mujoco import MujocoComparison, MujocoRun, MujocoSettings, compare_mujoco, simulate_mujoco
+from .mujoco_run import MujocoComparison, MujocoRun, MujocoSettings, compare_mujoco, simulate_mujoco
 from .robots import MAX_URDF_BYTES as MAX_URDF_BYTES
 from .robots import ROBOTS, Robot, RobotSpec, load_robot, urdf_robot
 from .robots import Kinematics as Kinematics

@@ -1,6 +1,6 @@
 """The checks of :mod:`hybrid.arm`: the decoupling of the arm's normal axis from the rest (check 1,
 :func:`check_decoupling`, against :func:`hybrid.simulate`), and :func:`run_checks`, which runs it with
-the MuJoCo comparison (check 2, :mod:`hybrid.arm.mujoco`).
+the MuJoCo comparison (check 2, :mod:`hybrid.arm.mujoco_run`).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import numpy as np
 from ..automaton import Surface
 from ..records import Event, Peak
 from ..simulate import Trajectory, simulate
-from .mujoco import MujocoSettings, compare_mujoco, simulate_mujoco
+from .mujoco_run import MujocoSettings, compare_mujoco, simulate_mujoco
 from .run import ArmTrajectory, simulate_arm
 from .task import ArmTask
 

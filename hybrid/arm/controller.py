@@ -1,7 +1,7 @@
 """The controller of eq. (14) of :mod:`hybrid.arm`, on given D, H + G, J and Jdot qdot.
 
 One implementation for both runs: :mod:`hybrid.arm.run` feeds it Pinocchio's model,
-:mod:`hybrid.arm.mujoco` MuJoCo's. It also gives the initial state of a task
+:mod:`hybrid.arm.mujoco_run` MuJoCo's. It also gives the initial state of a task
 (:func:`initial_state`) and raises :class:`SingularConfigurationError` where eq. (13) has no
 well-defined ``J^-1``.
 """

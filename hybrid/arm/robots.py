@@ -53,7 +53,7 @@ def optional_import(name: str) -> Any:
 
     A dynamic import: the static check of tests/test_architecture.py does not see it, and lists the
     modules of :mod:`hybrid.arm` that call it with each name (pinocchio: :mod:`hybrid.arm.robots`;
-    mujoco: :mod:`hybrid.arm.mujoco`).
+    mujoco: :mod:`hybrid.arm.mujoco_run`).
 
     Parameters
     ----------
