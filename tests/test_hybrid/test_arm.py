@@ -496,7 +496,7 @@ def test_the_arm_package_reexports_its_modules() -> None:
     import hybrid.arm as arm
 
     modules = [importlib.import_module(f"hybrid.arm.{m.name}") for m in pkgutil.iter_modules(arm.__path__)]
-    assert {m.__name__.rsplit(".", 1)[1] for m in modules} >= {"robots", "task", "controller", "run", "mujoco",
+    assert {m.__name__.rsplit(".", 1)[1] for m in modules} >= {"robots", "task", "controller", "run", "mujoco_run",
                                                                  "checks"}
     owner = {}
     for module in modules:
