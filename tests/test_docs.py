@@ -73,7 +73,7 @@ def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
         pkg = __import__(package)
         missing = [name for name in pkg.__all__ if f"{package}.{name}" not in page]
         assert not missing, f"the API page of {package} does not list {missing}"
-    assert (out / "api" / "generated" / "proofs.certificates.issuers.certify.html").is_file()
+    assert (out / "api" / "generated" / "proofs.certify.html").is_file()
 
     tutorials = sorted((DOCS / "tutorials").glob("plot_*.py"))
     assert len(tutorials) >= 4
