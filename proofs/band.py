@@ -36,7 +36,8 @@ from hybrid import EnvironmentBox, Scenario
 
 from .scope import BAND_DEDT, BAND_ENERGY, BAND_REASON, band_description
 
-__all__ = ["BandCertificate", "certify_feedforward_band", "certify_mass_feedforward_band", "energy_identities_hold"]
+__all__ = ["BandCertificate", "certify_feedforward_band", "certify_mass_feedforward_band", "energy_identities_hold",
+           "fixed_mass_identities_hold"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +116,35 @@ def energy_identities_hold() -> dict[str, bool]:
         ok["jump_slope"] &= sp.simplify(gdot.subs(g, 0) + K * v) == 0 and sp.simplify(
             gdot.subs(x, (ff + Ke * xe - B * v) / K) + K * v) == 0
     return ok
+
+
+def fixed_mass_identities_hold() -> dict[str, bool]:
+    """The identities of the contact-loss argument of law (39) alone (:mod:`proofs.exact_loss`, step 1),
+    in sympy with every parameter symbolic: for a constant ``M`` and the active mass ``M'``,
+    ``E_M = M v^2/2 - ff y + K_e max(y, 0)^2/2`` (``y = x - x_e``, ``K_d = 0``) has, along
+    ``M' xddot = ff - B_d v - F`` (eqs. 11, 15, 70),
+
+    Returns
+    -------
+    dict
+        ``contact``: ``dE_M/dt = (M - M') v a - B v^2`` (``F = K_e y + B_e v``, ``B = B_d + B_e``);
+        ``free``: ``(M - M') v a - B_d v^2`` (``F = 0``, ``y < 0``);
+        ``free_inside``: ``(M - M') v a - B_d v^2 + K_e y v`` (``F = 0``, ``y > 0``, unilateral);
+        ``jump_slope``: ``d(M' a)/dt = -K_e v`` on ``a = 0`` in contact (the direction of the jumps).
+    """
+    M, Ma, Bd, Be, x, v, xe, Ke, ff = sp.symbols("M M' B_d B_e x v x_e K_e ff", real=True)
+    y = x - xe
+    out = {}
+    for name, force, spring, rest in (("contact", Ke * y + Be * v, Ke * y**2 / 2, -(Bd + Be) * v**2),
+                                      ("free", 0, 0, -Bd * v**2),
+                                      ("free_inside", 0, Ke * y**2 / 2, -Bd * v**2 + Ke * y * v)):
+        a = (ff - Bd * v - force) / Ma
+        energy = M * v**2 / 2 - ff * y + spring
+        out[name] = sp.simplify(sp.diff(energy, v) * a + sp.diff(energy, x) * v - ((M - Ma) * v * a + rest)) == 0
+    g = ff - Bd * v - Ke * y - Be * v  # M' a in contact, continuous across a mass jump
+    gdot = sp.diff(g, x) * v + sp.diff(g, v) * g / Ma
+    out["jump_slope"] = sp.simplify(gdot.subs(x, sp.solve(g, x)[0]) + Ke * v) == 0
+    return out
 
 
 def certify_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Any) -> tuple[str, dict[str, Any]]:

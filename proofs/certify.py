@@ -256,7 +256,7 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
            "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
            "exact_rate_source": rate_source,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
-           "cqlf": cqlf.to_dict(), "exact_check": None}
+           "cqlf": cqlf.to_dict(), "exact_check": None, "contact_loss": _mass_loss(scenario, box, scope)}
     status = result.status
     if status == "certified":  # the model-bound checker on the finished document, as `impswitch verify` runs it
         doc["exact_check"] = {"ok": True, "conditions": result.check.checked, "failures": []}
@@ -271,11 +271,35 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
         summary = (f"certified and exactly verified ({doc['exact_check']['conditions']} conditions in rational "
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
                    f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
-                   f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}{left_out}")
+                   f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}"
+                   f"{_mass_loss_text(doc['contact_loss'])}{left_out}")
     else:
         rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box, scenario)}"
         summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"
     return Certificate(status, PIECEWISE_QUADRATIC, summary, doc)
+
+
+def _mass_loss(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any] | None:
+    """The ``contact_loss`` of a ``piecewise-quadratic`` document (law (39) alone,
+    :mod:`proofs.exact_loss`), once the identities of its argument are proved in sympy with every
+    parameter symbolic (:func:`proofs.band.fixed_mass_identities_hold`)."""
+    from .band import fixed_mass_identities_hold
+    from .exact_loss import mass_loss_fields
+
+    loss = mass_loss_fields(scenario, box, scope)
+    if loss is not None and not all(fixed_mass_identities_hold().values()):  # pragma: no cover - parameter-free
+        loss["steps"] = ["inconclusive: the identities of step 1 did not simplify in sympy"]  # the re-check fails
+    return loss
+
+
+def _mass_loss_text(loss: dict[str, Any] | None) -> str:
+    """The summary's clause on contact loss under law (39) alone."""
+    if loss is None:
+        return "; covers_contact_loss: false"
+    f, v0 = loss["factor_per_impact"], loss["no_loss_below"]
+    return (f"; covers contact loss ({loss['contact_model']} contact): v_(n+1) <= r v_n per impact with "
+            f"r = m_min/m_max = {f['r_float']:.6g}, no contact loss after an impact below "
+            f"{v0['V0_float']:.6g} m/s, convergence to the rest point in contact")
 
 
 def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:

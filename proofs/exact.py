@@ -529,7 +529,7 @@ PWQ_KEYS = {"generator", "covers_contact_loss",
             "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
             "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
             "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
-            "lyapunov", "margins", "exact_check", "exact_rate_source"}
+            "lyapunov", "margins", "exact_check", "exact_rate_source", "contact_loss"}
 INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
 """Fields that record how the certificate was produced and decide nothing (the SDP's margin never
 decides the common-quadratic verdict by itself); they are not re-checked."""
@@ -663,8 +663,12 @@ def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: Environment
 def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                               out: Collector) -> tuple[Fraction | None, int]:
     """The ``piecewise-quadratic`` document: its function (:func:`check_pwq_function`), the exact rate
-    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict."""
+    of the half-cycle map (or the slow eigenvalue) beside it, the common-quadratic verdict, and its
+    ``contact_loss`` (:func:`proofs.exact_loss.check_mass_loss`: ``null`` unless the scope covers it)."""
+    from .exact_loss import check_mass_loss  # contact loss under law (39) alone (it imports this module)
+
     check_common_fields(doc, PWQ_KEYS, scope, out)
+    loss = check_mass_loss(doc, scenario, box, scope, out)
     rate, lyap, zeta = check_pwq_function(doc, scenario, box, out)
     if rate is None:
         return None, lyap.checked if lyap else 0
@@ -687,7 +691,7 @@ def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: E
     if doc.get("reason") != "exactly verified":
         out.fail(f"reason: expected 'exactly verified', got {doc.get('reason')!r}")
     _verify_cqlf(doc.get("cqlf"), Fraction(m_min), Fraction(m_max), zeta, out)
-    return rate, lyap.checked
+    return rate, lyap.checked + loss
 
 
 EXACT_RATE_GRID = 9

@@ -42,6 +42,7 @@ that ``impswitch verify`` can use it without a solver.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
@@ -51,7 +52,8 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_box", "band_description", "BAND_ENERGY",
            "BAND_DEDT", "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
+           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions",
+           "mass_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
@@ -65,6 +67,16 @@ CONTACT_ONLY = ("free motion and contact loss: the certificate is a statement ab
                 "(eq. 16, x > x_e); a trajectory that leaves the surface and re-impacts is not covered")
 INCOMPLETE = ("solutions with infinitely many events in finite time (Zeno): the argument is about complete "
               "solutions (defined for all t >= 0), as the hybrid engine computes them")
+
+
+def _free_flight(scenario: Scenario) -> tuple[str, bool, Fraction]:
+    K_d = Fraction(scenario.impedance.stiffness)
+    return ("K_d = 0 (free flight M xddot + B_d xdot = ff, eq. 70)", K_d == 0, K_d)
+
+
+def _spring(box: EnvironmentBox) -> tuple[str, bool, Fraction]:
+    K_lo = Fraction(box.stiffness[0])
+    return ("K_e > 0 over the box (the environment's spring)", K_lo > 0, K_lo)
 
 
 def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
@@ -91,16 +103,51 @@ def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tup
     ml, fl = scenario.mass_law, scenario.feedforward_law
     assert fl is not None
     m_min, m_max = (ml.m_min, ml.m_max) if ml is not None else (scenario.impedance.mass, scenario.impedance.mass)
-    K_d, B_d = Fraction(scenario.impedance.stiffness), Fraction(scenario.impedance.damping)
+    B_d = Fraction(scenario.impedance.damping)
     ff_min, ff_max = Fraction(fl.ff_min), Fraction(fl.ff_max)
     r2 = Fraction(m_min) * ff_min / (Fraction(m_max) * ff_max) if ff_max > 0 else Fraction(1)
     return [
-        ("K_d = 0 (free flight M xddot + B_d xdot = ff, eq. 70)", K_d == 0, K_d),
+        _free_flight(scenario),
         ("ff_min > 0 (law 56 brings the robot back to the surface)", ff_min > 0, ff_min),
-        ("K_e > 0 over the box (the environment's spring)", Fraction(box.stiffness[0]) > 0, Fraction(box.stiffness[0])),
+        _spring(box),
         ("ff_max - ff_min > 0 or B_d > 0 (dissipation in free flight)", ff_max > ff_min or B_d > 0,
          max(ff_max - ff_min, B_d)),
         ("r^2 = m_min ff_min / (m_max ff_max) < 1 (impact velocities decrease geometrically)", r2 < 1, r2),
+    ]
+
+
+def mass_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
+    """The exact preconditions of the contact-loss extension of the piecewise-quadratic certificate:
+    law (39) alone with a constant feedforward (the sibling of :func:`contact_loss_conditions`; the
+    argument is in :mod:`proofs.exact_loss`).
+
+    Parameters
+    ----------
+    scenario
+        A scenario of the ideal loop without law (56) or (52) (law (39) or no switching).
+    box
+        Intervals of K_e and B_e.
+
+    Returns
+    -------
+    list of tuple
+        ``(condition, holds, value)``, values exact rationals: law (39) present, ``K_d = 0``
+        (eq. 70), the constant feedforward ``ff > 0`` (it brings the robot back), ``K_e > 0`` over
+        the box, and the factor per impact ``r = m_min / m_max < 1`` (no damping is needed: the
+        switching of (39) dissipates on its own). Without law (39) ``m_min = m_max = M_d`` and the
+        factor is 1.
+    """
+    ml = scenario.mass_law
+    m_min, m_max = (ml.m_min, ml.m_max) if ml is not None else (scenario.impedance.mass, scenario.impedance.mass)
+    ff = Fraction(scenario.impedance.feedforward)
+    r = Fraction(m_min) / Fraction(m_max)
+    return [
+        ("law (39) switches the mass (the argument is about its two masses)", ml is not None,
+         Fraction(int(ml is not None))),
+        _free_flight(scenario),
+        ("ff > 0 (the constant feedforward brings the robot back to the surface)", ff > 0, ff),
+        _spring(box),
+        ("r = m_min / m_max < 1 (impact velocities decrease geometrically, v_(n+1) <= r v_n)", r < 1, r),
     ]
 
 
@@ -282,13 +329,20 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         loss, left = _contact_loss(scenario, box, covers)
         return Scope(MASS_FEEDFORWARD_BAND, "covered", "laws (39) and (56) together with the 'allow' policy, and "
                      "B > 0 or a band > 0", covers, left, covers_contact_loss=loss)
-    return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, not_covered)
+    loss, left = _contact_loss(scenario, box, covers, mass_loss_conditions)
+    return Scope(PIECEWISE_QUADRATIC, "covered", "law (39) alone, or no switching, in contact", covers, left,
+                 covers_contact_loss=loss)
 
 
-def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any]) -> tuple[bool, tuple[str, ...]]:
-    """Whether the energy certificate extends over contact loss (all of :func:`contact_loss_conditions`),
-    with the phase it covers written into ``covers``, and what it leaves out."""
-    conditions = contact_loss_conditions(scenario, box)
+Conditions = Callable[[Scenario, EnvironmentBox], list[tuple[str, bool, Fraction]]]
+
+
+def _contact_loss(scenario: Scenario, box: EnvironmentBox, covers: dict[str, Any],
+                  preconditions: Conditions = contact_loss_conditions) -> tuple[bool, tuple[str, ...]]:
+    """Whether the certificate extends over contact loss (all of ``preconditions``: those of the band
+    kinds, :func:`contact_loss_conditions`, or of law (39) alone, :func:`mass_loss_conditions`), with
+    the phase it covers written into ``covers``, and what it leaves out."""
+    conditions = preconditions(scenario, box)
     if all(ok for _, ok, _ in conditions):
         covers["phase"] = ("contact (eq. 16), free motion (eq. 70), contact loss and re-impact, contact model "
                            f"'{scenario.environment.contact}'")
