@@ -36,6 +36,7 @@ REFERENCE_EXAMPLES = ["paper_mass", "fig05a_mmin10", "fig05b_mmin5", "fig05c_mmi
                       "fig06b_mmax20", "fig06c_mmax50"]
 OUT_OF_REFERENCE = {"full_task_switching": "free motion before the contact, unilateral, overdamped at m_min",
                     "paper_mass_robust": "an interval environment: certified, not simulated",
+                    "paper_mass_unilateral": "unilateral contact (the reference is the linear model)",
                     "arm_planar2": "a robot arm (the joint-space model, not the 1-DOF one)",
                     "template_own_robot": "a robot arm (the joint-space model, not the 1-DOF one)"}
 
