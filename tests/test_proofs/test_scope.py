@@ -138,8 +138,8 @@ def test_every_certificate_states_what_it_does_not_cover() -> None:
     for scenario in (paper_scenario(MassSwitching(10.0, 20.0)), paper_scenario(FeedforwardSwitching(1000.0, 1200.0))):
         cert = certify(scenario, sectors=8)
         assert cert.certified
-        if cert.document["covers_contact_loss"]:  # the band certificate's extension (K_d = 0, ff_min > 0): P9 §3
-            assert cert.kind == "feedforward-band"
+        if cert.document["covers_contact_loss"]:  # K_d = 0, ff > 0: the band's extension (P9 §3), law (39)'s (P13 §3)
+            assert cert.kind in ("feedforward-band", "piecewise-quadratic")
             assert "not covered: solutions with infinitely many events" in cert.summary
         else:
             assert "not covered: free motion and contact loss" in cert.summary
