@@ -5,7 +5,9 @@ and issued by the kind's function in :data:`ISSUERS`:
 
 * mass law (39) alone, or no switching: a piecewise-quadratic Lyapunov function of the
   contact dynamics with a certified decay rate (:mod:`proofs.certificates`), beside the
-  common-quadratic-function verdict and the exact rate;
+  common-quadratic-function verdict and the exact rate; for law (39) with ``K_d = 0`` and a
+  constant ``ff > 0`` also over contact loss (``contact_loss``, :mod:`proofs.exact_loss`: the
+  factor ``m_min/m_max`` per impact);
 * feedforward law (56) alone with the ``allow`` policy and ``B > 0`` or a band > 0: convergence
   to the band of rest points by the energy argument (:mod:`proofs.band`);
 * laws (39) and (56) together, same conditions: convergence to the band by the energy with

@@ -12,6 +12,9 @@ scenario                 certificate (kind)                                     
 no law, or law (39),     piecewise-quadratic Lyapunov function in normalised time   searched
 ideal loop               (``piecewise-quadratic``), every constant environment of
                          a box
+law (39) alone,          the same, over contact loss (``covers_contact_loss``):     searched
+K_d = 0, ff > 0,         fixed-mass energies, r = m_min/m_max per impact
+m_min < m_max            (:func:`mass_loss_conditions`, :mod:`proofs.exact_loss`)
 law (56) alone, ideal    convergence to the band of rest points, energy argument    proved
 loop                     (``feedforward-band``) -- needs the ``allow`` policy, and
                          ``B > 0`` or a band > 0
@@ -30,12 +33,16 @@ anything else            none (law (52), the sampled loop with law (56) or a box
                          x* <= x_e: :func:`rest_point_outside_contact`)
 =======================  =========================================================  ==========
 
-The piecewise-quadratic certificates cover the contact dynamics (16) only: the phases where the
-robot is not in contact (free motion, contact loss and re-impact) are named in ``not_covered``.
+The piecewise-quadratic certificates cover the contact dynamics (16): the phases where the
+robot is not in contact (free motion, contact loss and re-impact) are named in ``not_covered``,
+except that the certificate of law (39) alone extends over them when every condition of
+:func:`mass_loss_conditions` holds exactly (law (39), ``K_d = 0``, a constant ``ff > 0``,
+``K_e > 0`` over the box, ``r = m_min/m_max < 1``; the argument: :mod:`proofs.exact_loss`).
 The two band certificates extend over contact loss (``covers_contact_loss``) when every condition
 of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
 dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
-contact dynamics only. This module
+contact dynamics only. The preconditions the two lists share (``K_d = 0``, ``K_e > 0``) have one
+implementation each. This module
 imports only :mod:`hybrid.model` and :mod:`hybrid.scenario` (standard library and numpy), so
 that ``impswitch verify`` can use it without a solver.
 """
