@@ -4,10 +4,11 @@ Runs ``hybrid.simulate`` on a grid of multi-impact scenarios (law (39) alone, ``
 constant ``ff > 0``, ``K_e = 1e6`` N/m): masses ``(m_min, m_max)``, ``ff``, ``B_d``, ``B_e``, the
 contact model and the first impact velocity. For every pair of consecutive impacts it takes the
 ratio ``v_(n+1)/v_n`` and reports the worst one against the certified factor ``r = m_min/m_max``
-(the factor the scope decides on, :func:`proofs.scope.mass_loss_conditions`), separately for the
+(the factor the scope decides on, :func:`proofs.certificates.checkers.scope.mass_loss_conditions`), separately for the
 undamped runs (``B_d = B_e = 0``, where the theory says it is approached) and the damped ones, and
 against ``sqrt(m_min/m_max)`` (the factor of the flight alone). It also checks the stated bound on
-the number of impacts, ``2 + ln(v_1/V_0)/ln(1/r)`` (:func:`proofs.exact_loss.no_loss_speed_squared`).
+the number of impacts, ``2 + ln(v_1/V_0)/ln(1/r)``
+(:func:`proofs.certificates.checkers.exact_loss.no_loss_speed_squared`).
 Writes ``benchmarks/results/bench_contact_loss.json`` (and prints it).
 
     python benchmarks/bench_contact_loss.py
@@ -27,8 +28,8 @@ sys.path.insert(0, str(ROOT))
 from timing import seconds, timed, write_results  # noqa: E402
 
 from hybrid import Environment, EventKind, Impedance, MassSwitching, Scenario, simulate  # noqa: E402
-from proofs.exact_loss import no_loss_speed_squared  # noqa: E402
-from proofs.scope import mass_loss_conditions, point_box  # noqa: E402
+from proofs.certificates.checkers.exact_loss import no_loss_speed_squared  # noqa: E402
+from proofs.certificates.checkers.scope import mass_loss_conditions, point_box  # noqa: E402
 
 MASSES = ((1.0, 4.0), (1.0, 2.0), (2.0, 3.0), (1.0, 10.0))
 FF = (10.0, 20.0, 60.0)

@@ -22,10 +22,10 @@ import pytest
 
 from hybrid import Environment, EventKind, Impedance, MassSwitching, Scenario, load_scenario, simulate
 from proofs import verify_certificate
-from proofs.band import fixed_mass_identities_hold
-from proofs.certify import certify
-from proofs.exact_loss import fixed_mass_identities, no_loss_speed_squared
-from proofs.scope import certificate_scope, mass_loss_conditions, point_box
+from proofs.certificates.checkers.exact_loss import fixed_mass_identities, no_loss_speed_squared
+from proofs.certificates.checkers.scope import certificate_scope, mass_loss_conditions, point_box
+from proofs.certificates.issuers.band import fixed_mass_identities_hold
+from proofs.certificates.issuers.certify import certify
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "paper_mass_unilateral.toml"
@@ -159,7 +159,7 @@ def test_contact_loss_is_not_covered_where_a_precondition_fails(change: dict, fa
 
 
 def test_the_checker_of_contact_loss_imports_no_solver() -> None:
-    code = ("import sys, proofs.exact_loss, proofs.verify; "
+    code = ("import sys, proofs.certificates.checkers.exact_loss, proofs.certificates.checkers.verify; "
             "bad = [m for m in ('sympy', 'cvxpy', 'scipy', 'clarabel') if m in sys.modules]; assert not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert proc.returncode == 0, proc.stderr

@@ -14,13 +14,13 @@ ideal loop               (``piecewise-quadratic``), every constant environment o
                          a box
 law (39) alone,          the same, over contact loss (``covers_contact_loss``):     searched
 K_d = 0, ff > 0,         fixed-mass energies, r = m_min/m_max per impact
-m_min < m_max            (:func:`mass_loss_conditions`, :mod:`proofs.exact_loss`)
+m_min < m_max            (:func:`mass_loss_conditions`, :mod:`proofs.certificates.checkers.exact_loss`)
 law (56) alone, ideal    convergence to the band of rest points, energy argument    proved
 loop                     (``feedforward-band``) -- needs the ``allow`` policy, and
                          ``B > 0`` or a band > 0
 laws (39) and (56),      convergence to the band, energy argument with the active   proved
 ideal loop               mass (``mass-feedforward-band``,
-                         :mod:`proofs.exact_energy`), same conditions
+                         :mod:`proofs.certificates.checkers.exact_energy`), same conditions
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
                          (39) alone or no law, one environment
@@ -37,7 +37,7 @@ The piecewise-quadratic certificates cover the contact dynamics (16): the phases
 robot is not in contact (free motion, contact loss and re-impact) are named in ``not_covered``,
 except that the certificate of law (39) alone extends over them when every condition of
 :func:`mass_loss_conditions` holds exactly (law (39), ``K_d = 0``, a constant ``ff > 0``,
-``K_e > 0`` over the box, ``r = m_min/m_max < 1``; the argument: :mod:`proofs.exact_loss`).
+``K_e > 0`` over the box, ``r = m_min/m_max < 1``; the argument: :mod:`proofs.certificates.checkers.exact_loss`).
 The two band certificates extend over contact loss (``covers_contact_loss``) when every condition
 of :func:`contact_loss_conditions` holds exactly (``K_d = 0``, ``ff_min > 0``, ``K_e > 0``,
 dissipation in free flight, a factor per impact ``r < 1``); otherwise they too are about the
@@ -126,7 +126,7 @@ def contact_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tup
 def mass_loss_conditions(scenario: Scenario, box: EnvironmentBox) -> list[tuple[str, bool, Fraction]]:
     """The exact preconditions of the contact-loss extension of the piecewise-quadratic certificate:
     law (39) alone with a constant feedforward (the sibling of :func:`contact_loss_conditions`; the
-    argument is in :mod:`proofs.exact_loss`).
+    argument is in :mod:`proofs.certificates.checkers.exact_loss`).
 
     Parameters
     ----------
@@ -375,7 +375,7 @@ BAND_DEDT = {"xdot > 0 (ff = ff_min)": "dE/dt = -B*v**2 - Delta*v",
              "xdot < 0 (ff = ff_max)": "dE/dt = -B*v**2 + Delta*v",
              "where": "B = B_d + B_e, Delta = (ff_max - ff_min)/2, v = xdot"}
 """Its derivative along each mode of law (56): ``-B xdot^2 - Delta |xdot|`` (proved by sympy in
-:func:`proofs.band.certify_feedforward_band` for symbolic parameters)."""
+:func:`proofs.certificates.issuers.band.certify_feedforward_band` for symbolic parameters)."""
 BAND_REASON = ("energy E = M xdot^2/2 + K (x - x_mid)^2/2 has dE/dt = -B xdot^2 - Delta |xdot| <= 0 in both modes "
                "(exact, for every parameter); with K > 0 and B > 0 or Delta > 0, by the invariance principle for "
                "Filippov systems the state converges to the band, every point of which is a rest point, so "

@@ -1,8 +1,8 @@
 """Contact loss under law (39) alone: the extension of the piecewise-quadratic certificate over free
 flight and re-impact, its document field and its exact checker.
 
-The piecewise-quadratic certificate (:mod:`proofs.exact`) proves the decay of the contact dynamics
-(16). When every condition of :func:`proofs.scope.mass_loss_conditions` holds exactly (law (39),
+The piecewise-quadratic certificate (:mod:`proofs.certificates.checkers.exact`) proves the decay of the contact dynamics
+(16). When every condition of :func:`proofs.certificates.checkers.scope.mass_loss_conditions` holds exactly (law (39),
 ``K_d = 0``, a constant feedforward ``ff > 0``, ``K_e > 0`` over the box, ``r = m_min/m_max < 1``;
 the ideal loop; linear or unilateral contact), the document also carries ``contact_loss`` and
 ``covers_contact_loss: true``, by the following argument (``y = x - x_e``, ``v = xdot``,
@@ -62,7 +62,7 @@ constant environment of the box, with any initial state: finitely many impacts, 
 decreasing at least by ``r`` each, convergence to the rest point in contact, and the certified rate
 once the state stays in contact. The identities of step 1 are re-proved here as exact polynomials
 (:func:`fixed_mass_identities`), and in sympy with every parameter symbolic when the certificate is
-issued (:func:`proofs.band.fixed_mass_identities_hold`). Standard library only, no solver.
+issued (:func:`proofs.certificates.issuers.band.fixed_mass_identities_hold`). Standard library only, no solver.
 """
 
 from __future__ import annotations
@@ -126,7 +126,8 @@ def fixed_mass_identities(scenario: Scenario) -> list[tuple[str, bool, Fraction]
     For each energy mass ``M`` and each active mass ``M'`` (both in ``{m_min, m_max}``: the
     identities are affine in ``M``, so they hold on the whole interval) and each flow (contact,
     free motion with ``x < x_e``, the unilateral free motion with ``x > x_e``), ``dE_M/dt`` along
-    ``M' xddot = g`` (:func:`proofs.exact_energy.mass_times_acceleration`, from eqs. 11 and 15) and
+    ``M' xddot = g`` (:func:`proofs.certificates.checkers.exact_energy.mass_times_acceleration`, from
+    eqs. 11 and 15) and
     the stated right side of :data:`MASS_LOSS_FLOWS` are expanded as Laurent polynomials in
     ``x, v, K, B`` with rational coefficients and subtracted.
 
@@ -171,8 +172,8 @@ def no_loss_speed_squared(scenario: Scenario, box: EnvironmentBox) -> Fraction:
 
 def mass_loss_fields(scenario: Scenario, box: EnvironmentBox, scope: Any) -> dict[str, Any] | None:
     """The ``contact_loss`` field of a ``piecewise-quadratic`` document, rebuilt from the scenario and
-    box: ``None`` unless ``scope.covers_contact_loss`` (every :func:`proofs.scope.mass_loss_conditions`
-    holds)."""
+    box: ``None`` unless ``scope.covers_contact_loss`` (every
+    :func:`proofs.certificates.checkers.scope.mass_loss_conditions` holds)."""
     if not scope.covers_contact_loss:
         return None
     m_min, m_max = (Fraction(m) for m in masses(scenario))
