@@ -279,3 +279,15 @@ def test_an_impact_below_the_stated_threshold_is_the_last(B_d: float, B_e: float
         assert exact == pytest.approx(V0 * math.sqrt(1 + m_min / m_max), rel=1e-12)
         above = dataclasses.replace(below, initial_velocity=1.001 * exact)
         assert events(above, EventKind.SEPARATION)
+
+
+def test_a_certificate_over_contact_loss_covers_only_scenarios_that_meet_its_preconditions(paper) -> None:
+    """K_d = 1e-9 N/m: the same function still holds in contact (its zeta range encloses the scenario's),
+    but contact loss is not covered for it, so the document's claim does not cover that scenario."""
+    scenario, doc, _ = paper
+    assert verify_certificate(doc, dataclasses.replace(scenario, initial_velocity=0.1)).ok
+    other = dataclasses.replace(scenario, impedance=Impedance(10.0, 10.0, 1e-9, 1000.0))
+    check = verify_certificate(doc, other)
+    assert not check.ok and check.valid
+    assert check.failures == ("SCENARIO: the certificate covers contact loss, the scenario does not meet its "
+                              "preconditions (proofs.certificates.checkers.scope.mass_loss_conditions)",)

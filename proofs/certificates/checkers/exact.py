@@ -666,13 +666,9 @@ def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: Environment
 def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                               out: Collector) -> tuple[Fraction | None, int]:
     """The ``piecewise-quadratic`` document: its function (:func:`check_pwq_function`), the exact rate
-    of the half-cycle map (or the slow eigenvalue) beside it, the common-quadratic verdict, and its
-    ``contact_loss`` (:func:`proofs.certificates.checkers.exact_loss.check_mass_loss`: ``null`` unless
-    the scope covers it)."""
-    from .exact_loss import check_mass_loss  # contact loss under law (39) alone (it imports this module)
-
+    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict (its
+    ``contact_loss``: :func:`proofs.certificates.checkers.exact_loss.check_with_contact_loss`)."""
     check_common_fields(doc, PWQ_KEYS, scope, out)
-    loss = check_mass_loss(doc, scenario, box, scope, out)
     rate, lyap, zeta = check_pwq_function(doc, scenario, box, out)
     if rate is None:
         return None, lyap.checked if lyap else 0
@@ -695,7 +691,7 @@ def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: E
     if doc.get("reason") != "exactly verified":
         out.fail(f"reason: expected 'exactly verified', got {doc.get('reason')!r}")
     _verify_cqlf(doc.get("cqlf"), Fraction(m_min), Fraction(m_max), zeta, out)
-    return rate, lyap.checked + loss
+    return rate, lyap.checked
 
 
 EXACT_RATE_GRID = 9

@@ -74,13 +74,13 @@ from typing import Any
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from .checking import Collector, float_toward_zero, float_up, frac, json_equal, safe_float, sqrt_bounds
-from .exact import masses
+from .exact import check_piecewise_quadratic, covers_piecewise_quadratic, masses
 from .exact_energy import mass_times_acceleration
 from .polynomial import Poly
 from .scope import mass_loss_conditions
 
 __all__ = ["MASS_LOSS_ENERGY", "MASS_LOSS_STEPS", "MASS_LOSS_FLOWS", "fixed_mass_identities", "no_loss_speed_squared",
-           "mass_loss_fields", "check_mass_loss"]
+           "mass_loss_fields", "check_mass_loss", "check_with_contact_loss", "covers_with_contact_loss"]
 
 MASS_LOSS_ENERGY = ("E_M = M*v**2/2 + U(x) for every constant M in [m_min, m_max], U(x) = -ff*(x - x_e) + "
                     "K_e*max(x - x_e, 0)**2/2 (K_d = 0): the feedforward's potential and the environment's spring")
@@ -227,3 +227,28 @@ def check_mass_loss(doc: Mapping[str, Any], scenario: Scenario, box: Environment
                   Fraction(v0["V0_float"]) ** 2 <= frac(v0["V0_squared"]), 0.0,
                   "contact_loss.no_loss_below: its float exceeds the threshold")
     return len(conditions) + 2
+
+
+def check_with_contact_loss(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
+                            out: Collector) -> tuple[Fraction | None, int]:
+    """The checker of the ``piecewise-quadratic`` kind (:data:`proofs.certificates.checkers.verify.CHECKERS`):
+    the function, rates and verdicts (:func:`proofs.certificates.checkers.exact.check_piecewise_quadratic`)
+    and its ``contact_loss`` (:func:`check_mass_loss`). Returns the rate and the number of exact conditions."""
+    rate, checked = check_piecewise_quadratic(doc, scenario, box, scope, out)
+    return rate, checked + check_mass_loss(doc, scenario, box, scope, out)
+
+
+def covers_with_contact_loss(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox,
+                             scenario: Scenario, box: EnvironmentBox, out: Collector) -> Fraction | None:
+    """Does the ``piecewise-quadratic`` certificate of ``doc_scenario`` cover ``scenario`` over ``box``?
+    The function's test (:func:`proofs.certificates.checkers.exact.covers_piecewise_quadratic`), and a
+    document that claims contact loss covers only a scenario whose own scope covers it too (the factor
+    ``m_min/m_max`` is then the same: the masses are); one that claims less covers any in scope."""
+    from .scope import certificate_scope
+
+    rate = covers_piecewise_quadratic(doc, doc_scenario, doc_box, scenario, box, out)
+    if doc.get("covers_contact_loss") is True and not certificate_scope(scenario, box).covers_contact_loss:
+        out.fail("SCENARIO: the certificate covers contact loss, the scenario does not meet its preconditions "
+                 "(proofs.certificates.checkers.scope.mass_loss_conditions)")
+        return None
+    return rate

@@ -14,13 +14,13 @@ ideal loop               (``piecewise-quadratic``), every constant environment o
                          a box
 law (39) alone,          the same, over contact loss (``covers_contact_loss``):     searched
 K_d = 0, ff > 0,         fixed-mass energies, r = m_min/m_max per impact
-m_min < m_max            (:func:`mass_loss_conditions`, :mod:`proofs.certificates.checkers.exact_loss`)
+m_min < m_max            (:func:`mass_loss_conditions`, :mod:`.exact_loss`)
 law (56) alone, ideal    convergence to the band of rest points, energy argument    proved
 loop                     (``feedforward-band``) -- needs the ``allow`` policy, and
                          ``B > 0`` or a band > 0
 laws (39) and (56),      convergence to the band, energy argument with the active   proved
 ideal loop               mass (``mass-feedforward-band``,
-                         :mod:`proofs.certificates.checkers.exact_energy`), same conditions
+                         :mod:`.exact_energy`), same conditions
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
                          (39) alone or no law, one environment

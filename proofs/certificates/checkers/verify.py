@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from . import exact, exact_energy, exact_sampled
+from . import exact, exact_energy, exact_loss, exact_sampled
 from .checking import (
     CertificateFormatError,
     Collector,
@@ -59,7 +59,7 @@ class KindChecker(NamedTuple):
 
 
 CHECKERS: dict[str, KindChecker] = {
-    PIECEWISE_QUADRATIC: KindChecker(exact.check_piecewise_quadratic, exact.covers_piecewise_quadratic,
+    PIECEWISE_QUADRATIC: KindChecker(exact_loss.check_with_contact_loss, exact_loss.covers_with_contact_loss,
                                      exact.INFORMATIONAL),
     FEEDFORWARD_BAND: KindChecker(exact_energy.check_feedforward_band, exact_energy.covers_feedforward_band,
                                   exact.BAND_INFORMATIONAL),
