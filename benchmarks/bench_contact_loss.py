@@ -7,7 +7,7 @@ ratio ``v_(n+1)/v_n`` and reports the worst one against the certified factor ``r
 (the factor the scope decides on, :func:`proofs.certificates.checkers.scope.mass_loss_conditions`), separately for the
 undamped runs (``B_d = B_e = 0``, where the theory says it is approached) and the damped ones, and
 against ``sqrt(m_min/m_max)`` (the factor of the flight alone). It also checks the stated bound on
-the number of impacts, ``2 + ln(v_1/V_0)/ln(1/r)``
+the number of impacts, ``2 + max(0, ln(v_1/V_0))/ln(1/r)``
 (:func:`proofs.certificates.checkers.exact_loss.no_loss_speed_squared`).
 Writes ``benchmarks/results/bench_contact_loss.json`` (and prints it).
 
@@ -70,7 +70,7 @@ def main() -> None:
            ("worst v_(n+1)/v_n over r = m_min/m_max, B_d = B_e = 0 (sharp: approaches 1)", f"{worst['undamped']:.6f}"),
            ("worst v_(n+1)/v_n over r, damped", f"{worst['damped']:.6f}"),
            ("worst v_(n+1)/v_n over sqrt(m_min/m_max) (the flight's factor alone)", f"{worst_sqrt:.6f}"),
-           ("runs with more impacts than 2 + ln(v_1/V_0)/ln(1/r)", str(count_violations)),
+           ("runs with more impacts than 2 + max(0, ln(v_1/V_0))/ln(1/r)", str(count_violations)),
            ("one multi-impact run (simulate, m 1..4 kg, unilateral, v_1 = 3 m/s)", seconds(per_run))]
     write_results("bench_contact_loss", figures, doc)
     assert worst["undamped"] <= 1.0 and worst["damped"] <= 1.0 and count_violations == 0

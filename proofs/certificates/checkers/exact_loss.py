@@ -43,7 +43,7 @@ the ideal loop; linear or unilateral contact), the document also carries ``conta
    ``E_max(s) <= m_min v_n^2/2`` and ``E_min(s) >= E_min(exit) >= 0``:
    ``v_n^2 >= ff^2 (m_max - m_min) / (m_min (K_e m_min + B^2))``, smallest at the box's largest
    ``K_e`` and ``B``: an impact below that speed ``V_0`` is the last, and with ``v_1`` the first
-   impact velocity there are at most ``2 + ln(v_1/V_0)/ln(1/r)`` impacts (no accumulation of
+   impact velocity there are at most ``2 + max(0, ln(v_1/V_0))/ln(1/r)`` impacts (no accumulation of
    impacts: no Zeno of impacts).
 5. **Convergence.** ``E_min + E_max`` is bounded below and its derivative is at most
    ``-(m_max - m_min) |v a| = -(m_max - m_min) |d(v^2/2)/dt|``, so ``v^2`` has bounded variation and
@@ -104,7 +104,7 @@ MASS_LOSS_STEPS = (
     "factor: v_(n+1) <= r v_n with r = m_min/m_max (sharp: with B_d = B_e = 0 the ratio tends to r as "
     "ff^2/(K_e m_min v_n^2) -> 0)",
     "finitely many impacts: an impact with v_n^2 < V_0^2 = ff^2 (m_max - m_min)/(m_min (K_e m_min + B^2)) (K_e, B "
-    "the box's largest) is the last; at most 2 + ln(v_1/V_0)/ln(1/r) impacts after a first one at v_1",
+    "the box's largest) is the last; at most 2 + max(0, ln(v_1/V_0))/ln(1/r) impacts, v_1 the first",
     "convergence: E_min + E_max decreases at least by (m_max - m_min)|d(v^2/2)/dt|, so v^2 has bounded variation, "
     "v -> 0 (the state is bounded) and x -> x* = x_e + ff/K_e, in contact; after the last impact the certified rate "
     "holds in contact (unilateral: separations inside the surface need E_min >= -ff^2 B_e^2/(2 K_e (m_min K_e + "
