@@ -33,7 +33,8 @@ def stored(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_a_stored_certificate_is_verified_with_and_without_its_scenario(stored: Path) -> None:
     proc = run("verify", str(stored))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert proc.stdout.startswith("verified: ") and "not covered: free motion" in proc.stdout
+    assert proc.stdout.startswith("verified: ") and "not covered: solutions with infinitely many events" in proc.stdout
+    assert "covers contact loss and re-impact: yes" in proc.stdout  # law (39), K_d = 0, ff > 0 (P13 section 3)
     proc = run("verify", str(stored), "example:paper_mass")
     assert proc.returncode == 0 and "covers SCENARIO example:paper_mass" in proc.stdout
 
@@ -95,8 +96,10 @@ def test_json_gives_the_checked_conditions_failures_and_margins(stored: Path, ca
     assert main(["verify", str(stored), "--json", "-"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["verified"] is True and doc["failures"] == []
-    assert doc["checked"] == len(doc["conditions"]) == 16 + 2 * 16 + 4 + 12
-    assert set(doc["margins"]) == {"positive", "decrease", "boundary", "continuity"}
+    # sectors, decrease at two zeta ends, switching rays, continuity rays; contact loss: 5 preconditions,
+    # 12 identities, the factor's and the threshold's floats
+    assert doc["checked"] == len(doc["conditions"]) == 16 + 2 * 16 + 4 + 12 + (5 + 12 + 2)
+    assert set(doc["margins"]) == {"positive", "decrease", "boundary", "continuity", "energy", "factor"}
     assert all(c["ok"] for c in doc["conditions"])
     assert doc["rate"]["float"] <= json.loads(stored.read_text())["exact_rate"]
 

@@ -142,10 +142,11 @@ def fixed_mass_identities_hold() -> dict[str, bool]:
                                       ("free_inside", 0, Ke * y**2 / 2, -Bd * v**2 + Ke * y * v)):
         a = (ff - Bd * v - force) / Ma
         energy = M * v**2 / 2 - ff * y + spring
-        out[name] = sp.simplify(sp.diff(energy, v) * a + sp.diff(energy, x) * v - ((M - Ma) * v * a + rest)) == 0
+        residual = sp.diff(energy, v) * a + sp.diff(energy, x) * v - ((M - Ma) * v * a + rest)
+        out[name] = sp.expand(residual * Ma) == 0  # a polynomial once cleared of 1/M': expanded, not simplified
     g = ff - Bd * v - Ke * y - Be * v  # M' a in contact, continuous across a mass jump
     gdot = sp.diff(g, x) * v + sp.diff(g, v) * g / Ma
-    out["jump_slope"] = sp.simplify(gdot.subs(x, sp.solve(g, x)[0]) + Ke * v) == 0
+    out["jump_slope"] = sp.expand((gdot.subs(x, sp.solve(g, x)[0]) + Ke * v) * Ma) == 0
     return out
 
 

@@ -292,8 +292,9 @@ def _mass_loss(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[st
     from .band import fixed_mass_identities_hold
 
     loss = mass_loss_fields(scenario, box, scope)
-    if loss is not None and not all(fixed_mass_identities_hold().values()):  # pragma: no cover - parameter-free
-        loss["steps"] = ["inconclusive: the identities of step 1 did not simplify in sympy"]  # the re-check fails
+    failed = [] if loss is None else [k for k, ok in fixed_mass_identities_hold().items() if not ok]
+    if failed:  # pragma: no cover - polynomial identities in symbolic parameters
+        loss["steps"] = ["inconclusive: sympy did not prove the identities " + ", ".join(failed)]  # re-check fails
     return loss
 
 
