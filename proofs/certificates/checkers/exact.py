@@ -666,8 +666,9 @@ def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: Environment
 def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                               out: Collector) -> tuple[Fraction | None, int]:
     """The ``piecewise-quadratic`` document: its function (:func:`check_pwq_function`), the exact rate
-    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict (its
-    ``contact_loss``: :func:`proofs.certificates.checkers.exact_loss.check_with_contact_loss`)."""
+    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict. Its
+    ``contact_loss`` is checked by the kind's checker,
+    :func:`proofs.certificates.checkers.exact_loss.check_with_contact_loss`, which calls this one."""
     check_common_fields(doc, PWQ_KEYS, scope, out)
     rate, lyap, zeta = check_pwq_function(doc, scenario, box, out)
     if rate is None:
