@@ -8,7 +8,7 @@ the ideal loop; linear or unilateral contact), the document also carries ``conta
 ``covers_contact_loss: true``, by the following argument (``y = x - x_e``, ``v = xdot``,
 ``a = xddot``, ``U(x) = -ff y + K_e max(y, 0)^2/2``, ``B = B_d + B_e``).
 
-1. **Every fixed-mass energy decreases.** For each *constant* ``M`` in ``[m_min, m_max]`` let
+1. **No fixed-mass energy increases.** For each *constant* ``M`` in ``[m_min, m_max]`` let
    ``E_M = M v^2/2 + U``. Along a mode of active mass ``M'`` (``M' a = ff - B_d v - F``, ``F`` the
    environment's force, eq. 15, 0 in free motion):
    ``dE_M/dt = (M - M') v a - B v^2`` in contact, ``(M - M') v a - B_d v^2`` in free motion with
@@ -62,7 +62,10 @@ constant environment of the box, with any initial state: finitely many impacts, 
 decreasing at least by ``r`` each, convergence to the rest point in contact, and the certified rate
 once the state stays in contact. The identities of step 1 are re-proved here as exact polynomials
 (:func:`fixed_mass_identities`), and in sympy with every parameter symbolic when the certificate is
-issued (:func:`proofs.certificates.issuers.band.fixed_mass_identities_hold`). Standard library only, no solver.
+issued (:func:`proofs.certificates.issuers.band.fixed_mass_identities_hold`). The kind's checker in
+:data:`proofs.certificates.checkers.verify.CHECKERS` is :func:`check_with_contact_loss` (the
+function's checks, then :func:`check_mass_loss`). Standard library and :mod:`hybrid.scenario` only, no
+solver.
 """
 
 from __future__ import annotations
