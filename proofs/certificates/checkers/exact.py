@@ -532,7 +532,7 @@ PWQ_KEYS = {"generator", "covers_contact_loss",
             "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
             "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
             "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
-            "lyapunov", "margins", "exact_check", "exact_rate_source"}
+            "lyapunov", "margins", "exact_check", "exact_rate_source", "contact_loss"}
 INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
 """Fields that record how the certificate was produced and decide nothing (the SDP's margin never
 decides the common-quadratic verdict by itself); they are not re-checked."""
@@ -666,7 +666,9 @@ def check_band_rate(doc: Mapping[str, Any], scenario: Scenario, box: Environment
 def check_piecewise_quadratic(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
                               out: Collector) -> tuple[Fraction | None, int]:
     """The ``piecewise-quadratic`` document: its function (:func:`check_pwq_function`), the exact rate
-    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict."""
+    of the half-cycle map (or the slow eigenvalue) beside it, and the common-quadratic verdict. Its
+    ``contact_loss`` is checked by the kind's checker,
+    :func:`proofs.certificates.checkers.exact_loss.check_with_contact_loss`, which calls this one."""
     check_common_fields(doc, PWQ_KEYS, scope, out)
     rate, lyap, zeta = check_pwq_function(doc, scenario, box, out)
     if rate is None:
