@@ -194,3 +194,16 @@ def test_extreme_parameters_are_refused_in_one_line_not_raised() -> None:
     sc = dataclasses.replace(_paper(1.0e-3, 10.0), environment=Environment(1.0e15, 10.0, 0.0))
     cert = certify(sc)
     assert cert.exit_code == 3 and "cannot be enclosed reliably" in cert.summary and "\n" not in cert.summary
+
+
+def test_a_stable_map_whose_best_grid_point_rounds_badly_is_still_certified() -> None:
+    """The paper's set at 100 Hz with ``m_r = M_d``: the one-sample map is stable (Jury; spectral radius
+    0.9908 by the eigenvalues), so a bound exists (the LMI is homogeneous in ``(P, mu, tau)`` and, for any
+    ``lambda`` in ``(rho^2, 1)``, a Lyapunov ``P`` with a large ``mu`` satisfies it). The solver's best grid
+    point lies on the boundary ``lambda P = A^T P A`` and fails the exact check once rounded; the other
+    feasible points of the grid must be tried before "infeasible" is said."""
+    sc = _paper(10.0, 100.0)
+    assert certificate_scope(sc).kind == SAMPLED_FEEDFORWARD_BOUND
+    cert = certify(sc)
+    assert cert.status == "certified" and cert.exit_code == 0, cert.summary
+    assert verify_certificate(json.loads(json.dumps(cert.document)), sc).ok

@@ -14,7 +14,7 @@ sign of ``v`` (a multiplier ``tau >= 0`` of the linear constraint ``v >= 0``), i
 which is linear in ``(P, mu, tau)`` for a fixed ``lambda``. Then ``V_k - level <= lambda^k (V_0 -
 level)`` with ``level = mu / (1 - lambda)``. The search fixes ``level = 1`` (``mu = 1 - lambda``)
 and minimises ``(P^-1)_vv``, the square of the bound on ``|xdot|``, over a grid of ``lambda`` in
-``(rho(A)^2, 1)``. The solution is rounded to rationals, and ``mu`` is raised until the exact
+``(rho(A)^2, 1)``. The solutions, best first, are rounded to rationals, and ``mu`` is raised until the exact
 checker (:func:`proofs.certificates.checkers.exact_sampled_band.check_sampled_bound`) accepts the
 document. A bound exists only when ``A`` is stable, because ``A^T P A <= lambda P`` is needed; the
 scope checks this (Jury) before any search.
@@ -53,9 +53,11 @@ def _scaled(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, float, float]:
     return A, g, delta, w
 
 
-def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | None:
-    """The best ``(P, lambda, tau, solver status)`` of the grid (``P`` unscaled, for ``level = 1``), or
-    ``None`` when no ``lambda`` of the grid is feasible."""
+def search_bound(scenario: Scenario) -> list[tuple[np.ndarray, float, float, str]]:
+    """The feasible ``(P, lambda, tau, solver status)`` of the grid (``P`` unscaled, for ``level = 1``),
+    best first (least ``(P^-1)_vv``); empty when no ``lambda`` of the grid is feasible. The issuer tries
+    them in this order: an optimum on the boundary ``lambda P = A^T P A`` may fail the exact check once
+    rounded where another point of the grid passes."""
     import cvxpy as cp
 
     A, g, delta, w = _scaled(scenario)
@@ -63,7 +65,7 @@ def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | N
     As, gs = S @ A @ np.linalg.inv(S), S @ g
     rho2 = float(max(abs(np.linalg.eigvals(A)))) ** 2
     ev = np.array([[0.0], [1.0]])
-    best = None
+    found = []
     for t in LAMBDA_GRID:
         lam = rho2 + t * (1.0 - rho2)
         P = cp.Variable((2, 2), symmetric=True)
@@ -82,9 +84,8 @@ def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | N
             continue
         if prob.status != "optimal" or P.value is None or not np.all(np.linalg.eigvalsh(P.value) > 0):
             continue
-        if best is None or s.value < best[0]:
-            best = (float(s.value), S @ P.value @ S, lam, max(0.0, float(tau.value)), prob.status)
-    return None if best is None else best[1:]
+        found.append((float(s.value), S @ P.value @ S, lam, max(0.0, float(tau.value)), prob.status))
+    return [f[1:] for f in sorted(found, key=lambda f: f[0])]
 
 
 def _mu_needed(scenario: Scenario, P: np.ndarray, lam: float, tau: float) -> float | None:
@@ -145,8 +146,7 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
         "informational": list(BOUND_INFORMATIONAL)}
     loop = f"law (56) alone, sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
     found = search_bound(scenario)
-    if found is not None:
-        P_f, lam_f, tau_f, status = found
+    for P_f, lam_f, tau_f, status in found:
         P = [[Fraction(float(P_f[0, 0])), Fraction(float(P_f[0, 1]))],
              [Fraction(float(P_f[0, 1])), Fraction(float(P_f[1, 1]))]]
         lam, tau = Fraction(lam_f).limit_denominator(10**15), Fraction(tau_f)
@@ -179,5 +179,5 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
     reason = ("infeasible: no quadratic ultimate bound found on the grid of lambda (a failed search proves no "
               "instability)")
     doc = head | {"status": "infeasible", "reason": reason, "seconds": time.perf_counter() - t0,
-                  "solver_status": "infeasible" if found is None else "rounding failed"}
+                  "solver_status": "rounding failed" if found else "infeasible"}
     return Certificate("infeasible", SAMPLED_FEEDFORWARD_BOUND, f"{reason}; {loop}", doc)
