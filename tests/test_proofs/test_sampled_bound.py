@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from analysis.cli import main
-from hybrid import Environment, FeedforwardSwitching, Impedance, Sampling, Scenario, simulate_sampled
+from hybrid import Environment, EventKind, FeedforwardSwitching, Impedance, Sampling, Scenario, simulate_sampled
 from proofs import certify, verify_certificate
 from proofs.certificates.checkers.exact_sampled_band import bound_fields, period_two_orbit
 from proofs.certificates.checkers.scope import SAMPLED_FEEDFORWARD_BOUND, certificate_scope
@@ -207,3 +207,50 @@ def test_a_stable_map_whose_best_grid_point_rounds_badly_is_still_certified() ->
     cert = certify(sc)
     assert cert.status == "certified" and cert.exit_code == 0, cert.summary
     assert verify_certificate(json.loads(json.dumps(cert.document)), sc).ok
+
+
+def test_inside_contact_holds_between_the_samples_too() -> None:
+    """``inside_contact: true`` says that the set ``V <= level`` lies in the contact region, so that it is
+    invariant for the loop itself (the one-sample map is that of the contact). At 3 Hz (the paper's set, ``m_r =
+    M_d``), with the band placed so that the set's lowest sample lies 0.05 % above the surface, a trajectory
+    that starts inside the set leaves the surface between the first two samples (the exact engine): the flag
+    must then be false. It is computed with the Gronwall bound of the flow over one sample (as the orbit's
+    contact margin is)."""
+    def scenario(mid: float) -> Scenario:
+        return Scenario(Impedance(10.0, 10.0, 0.0, mid - 100.0), Environment(1.0e5, 10.0, 0.0),
+                        (FeedforwardSwitching(mid - 100.0, mid + 100.0, "allow"),), 2.0,
+                        sampling=Sampling(3.0, 10.0))
+
+    first = certify(scenario(1100.0)).document  # A, g and Delta do not depend on ff_mid (x_e = 0): nor does P
+    P, level = _P(first), float(Fraction(first["level"]))
+    y_low = float(np.sqrt(level * np.linalg.inv(P)[0, 0]))
+    mid = 1.0e5 * y_low * 1.0005
+    sc = scenario(mid)
+    cert = certify(sc)
+    assert cert.status == "certified", cert.summary
+    doc = cert.document
+    P, level = _P(doc), float(Fraction(doc["level"]))
+    z0 = np.linalg.cholesky(np.linalg.inv(P)) @ np.array([1.0, 0.0]) * np.sqrt(level) * 0.99999  # V(z0) < level
+    assert z0 @ P @ z0 < level
+    run = simulate_sampled(dataclasses.replace(sc, initial_position=mid / 1.0e5 + float(z0[0]),
+                                               initial_velocity=float(z0[1])))
+    assert run.in_contact[0] and run.in_contact[1]  # the samples are in contact, the flow between them is not:
+    assert any(e.kind == EventKind.SEPARATION and e.t < 1 / 3.0 for e in run.events)  # in the first interval
+    assert doc["inside_contact"] is False
+    assert "(inside the contact" not in cert.summary and "not proved inside the contact region" in cert.summary
+
+
+def test_inside_contact_is_kept_by_the_engine_from_the_set_at_1_khz(issued) -> None:
+    """The paper's 10 kg bound at 1 kHz is inside the contact, samples and flow: from 24 points of the
+    boundary ``V = level`` the exact engine never leaves the surface, and stays in the set at the samples."""
+    scenario, doc = issued
+    assert doc["inside_contact"] is True
+    P, level = _P(doc), float(Fraction(doc["level"]))
+    chol = np.linalg.cholesky(np.linalg.inv(P))
+    for th in np.linspace(0.0, 2.0 * np.pi, 24, endpoint=False):
+        z0 = chol @ np.array([np.cos(th), np.sin(th)]) * np.sqrt(level) * (1 - 1e-9)
+        run = simulate_sampled(dataclasses.replace(scenario, duration=0.3, initial_position=0.011 + float(z0[0]),
+                                                   initial_velocity=float(z0[1])))
+        assert not any(e.kind == EventKind.SEPARATION for e in run.events) and run.in_contact.all(), th
+        z = np.stack([run.positions - 0.011, run.velocities])
+        assert np.einsum("ik,ij,jk->k", z, P, z).max() <= level * (1 + 1e-9), th

@@ -54,7 +54,11 @@ for every map ``(A, g)`` of the enclosure. For ``v_k >= 0`` (law (56) holds ``ff
 the mirror image (odd), and ``v_k = 0`` lies in both half-planes. So ``V_k+1 <= lambda V_k + mu``
 at every sample in contact, and ``V_k - level <= lambda^k (V_0 - level)`` with
 ``level = mu / (1 - lambda)``. On ``V <= level`` the samples have ``|xdot| <= sqrt(level (P^-1)_vv)``
-and ``|f - K_e y_mid| <= sqrt(level k^T P^-1 k)``, ``k = (K_e, B_e)``. :func:`check_sampled_bound`
+and ``|f - K_e y_mid| <= sqrt(level k^T P^-1 k)``, ``k = (K_e, B_e)``. ``inside_contact`` is true when
+the set and the flow of one sample from any of its points (the Gronwall bound above, with either ``ff``)
+lie in the contact region: then a trajectory that starts in ``V <= level`` keeps contact and stays in
+the set, since the one-sample map applies; the samples alone would not do (between two samples in
+contact the flow may leave the surface). :func:`check_sampled_bound`
 checks ``Q`` on the enclosure (its center minus the Frobenius norm of its radius, positive definite
 by leading minors, exactly) and rebuilds every stated field (:func:`bound_fields`). Such a ``V``
 exists only when ``A`` is stable (``A^T P A <= lambda P`` is needed for large ``z``): the scope
@@ -285,7 +289,9 @@ BOUND_STATEMENT = ("V(z) = z^T P z satisfies V_(k+1) <= lambda V_k + mu at every
                    "map), so V_k - level <= lambda^k (V_0 - level), level = mu / (1 - lambda): every trajectory that "
                    "stays in contact enters every set V <= c with c > level, and V <= level is invariant; there, at "
                    "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_bound (f = K_e (x - x_e) + B_e "
-                   "xdot). Not convergence to the band: see no_convergence_to_band")
+                   "xdot). When inside_contact, V <= level and the flow over one sample from it lie in the contact "
+                   "region (a Gronwall bound between the samples), so a trajectory that starts in V <= level keeps "
+                   "contact and stays in it. Not convergence to the band: see no_convergence_to_band")
 """What a ``sampled-feedforward-bound`` document proves (its ``statement``)."""
 BOUND_INFORMATIONAL = ("generator", "solver", "solver_status", "seconds")
 """The fields that record how the bound was found and decide nothing."""
@@ -336,7 +342,9 @@ def _minors_positive(M: list[list[Fraction]]) -> tuple[bool, float]:
 def bound_fields(scenario: Scenario, P: list[list[Fraction]], lam: Fraction, mu: Fraction) -> dict[str, Any]:
     """The fields a bound document states that follow from ``P``, ``lambda`` and ``mu`` (rebuilt by the
     checker, written by the issuer: one implementation): ``level``, ``velocity_bound``, ``force_mid``,
-    ``force_bound`` (upper bounds rounded up to floats), ``inside_contact`` and ``no_convergence_to_band``."""
+    ``force_bound`` (upper bounds rounded up to floats), ``inside_contact`` (the set ``V <= level`` and the
+    flow of one sample from it in the contact region: :func:`_interval_drift` with ``ff_min`` and ``ff_max``
+    from the box of the set) and ``no_convergence_to_band``."""
     env, imp = scenario.environment, scenario.impedance
     law = scenario.feedforward_law
     assert law is not None
@@ -351,6 +359,9 @@ def bound_fields(scenario: Scenario, P: list[list[Fraction]], lam: Fraction, mu:
     f_hi = sqrt_bounds(level * kk)[1]
     y_hi = sqrt_bounds(level * inv_yy)[1]
     inside = y_mid - y_hi > 0 and (env.contact != "unilateral" or ke * y_mid - f_hi > 0)
+    for ff in (Fraction(law.ff_min), Fraction(law.ff_max)) if inside else ():  # and the flow of one sample from it
+        drift = _interval_drift(scenario, (y_mid, y_hi), (Fraction(0), v_hi), ff)
+        inside = inside and drift is not None and drift[0] > 0 and (env.contact != "unilateral" or drift[1] > 0)
     orbit = period_two_orbit(scenario)
     return {"level": _q(level), "velocity_bound": float_up(v_hi), "force_mid": float(ke * y_mid),
             "force_bound": float_up(f_hi), "inside_contact": inside,

@@ -168,7 +168,9 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
                 doc["status"] = "inconclusive"
                 doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
                 return Certificate("inconclusive", SAMPLED_FEEDFORWARD_BOUND, f"cannot decide: {doc['reason']}", doc)
-            where = "inside the contact" if doc["inside_contact"] else "reaching out of the contact region: vacuous"
+            where = ("inside the contact, at the samples and between them" if doc["inside_contact"] else
+                     "not proved inside the contact region, at the samples or between them: the bound is for "
+                     "trajectories that stay in contact")
             summary = (f"certified: an ultimate bound, not convergence to the band ({loop}): every trajectory that "
                        f"stays in contact ends with |xdot| <= {doc['velocity_bound']:.4g} m/s and |f - "
                        f"{doc['force_mid']:g} N| <= {doc['force_bound']:.4g} N at the samples ({where}); "
