@@ -254,3 +254,31 @@ def test_inside_contact_is_kept_by_the_engine_from_the_set_at_1_khz(issued) -> N
         assert not any(e.kind == EventKind.SEPARATION for e in run.events) and run.in_contact.all(), th
         z = np.stack([run.positions - 0.011, run.velocities])
         assert np.einsum("ik,ij,jk->k", z, P, z).max() <= level * (1 + 1e-9), th
+
+
+def _stability_edge(robot_mass: float) -> float:
+    """The sample rate above which the paper's set with this robot has a stable one-sample map (bisection of
+    the spectral radius of :func:`hybrid.sampled.contact_step`, scipy's expm: 1250.08 Hz for 20 kg)."""
+    from hybrid.sampled import contact_step
+
+    lo, hi = 100.0, 1.0e5
+    for _ in range(60):
+        mid = (lo * hi) ** 0.5
+        sc = _paper(robot_mass, mid)
+        rho = max(abs(np.linalg.eigvals(contact_step(sc, 10.0, mid)[0])))
+        lo, hi = (mid, hi) if rho > 1 else (lo, mid)
+    return hi
+
+
+@pytest.mark.parametrize("factor", [1.01, 1.1])
+def test_a_stable_map_near_the_stability_edge_is_certified(factor: float) -> None:
+    """The 20 kg robot just above the rate where its map becomes stable: a bound exists (homogeneous LMI, a
+    Lyapunov P and a large mu), the solver finds it, but every optimum sits on ``lambda P = A^T P A`` and
+    fails the exact check once rounded; a margin in the search must recover it."""
+    edge = _stability_edge(20.0)
+    assert 1250.0 < edge < 1250.2
+    sc = _paper(20.0, edge * factor)
+    assert certificate_scope(sc).kind == SAMPLED_FEEDFORWARD_BOUND
+    cert = certify(sc)
+    assert cert.status == "certified", cert.summary
+    assert verify_certificate(json.loads(json.dumps(cert.document)), sc).ok

@@ -36,6 +36,8 @@ __all__ = ["issue_sampled_bound", "search_bound", "LAMBDA_GRID"]
 
 LAMBDA_GRID = (0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7)
 """The fractions ``t`` of ``lambda = rho^2 + t (1 - rho^2)`` the search tries."""
+SEARCH_MARGINS = (0.0, 0.05, 0.2, 0.5)
+"""The margins of :func:`search_bound`, tried in turn (each only when no point of the previous ones passes)."""
 MU_RAISES = (1 + 1e-9, 1 + 1e-6, 1 + 1e-4, 1 + 1e-2, 1.1, 1.5)
 """The factors by which ``mu`` is raised over the float Schur bound until the exact check passes."""
 
@@ -53,11 +55,14 @@ def _scaled(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, float, float]:
     return A, g, delta, w
 
 
-def search_bound(scenario: Scenario) -> list[tuple[np.ndarray, float, float, str]]:
+def search_bound(scenario: Scenario, margin: float = 0.0) -> list[tuple[np.ndarray, float, float, str]]:
     """The feasible ``(P, lambda, tau, solver status)`` of the grid (``P`` unscaled, for ``level = 1``),
     best first (least ``(P^-1)_vv``); empty when no ``lambda`` of the grid is feasible. The issuer tries
     them in this order: an optimum on the boundary ``lambda P = A^T P A`` may fail the exact check once
-    rounded where another point of the grid passes."""
+    rounded where another point of the grid passes. With ``margin > 0`` the LMI is solved at
+    ``lambda - margin (lambda - rho^2)`` and ``lambda`` is returned: ``lambda P - A^T P A`` is then at
+    least ``margin (lambda - rho^2) P``, which survives the rounding (near the stability edge every
+    optimum of the grid lies on the boundary)."""
     import cvxpy as cp
 
     A, g, delta, w = _scaled(scenario)
@@ -68,12 +73,13 @@ def search_bound(scenario: Scenario) -> list[tuple[np.ndarray, float, float, str
     found = []
     for t in LAMBDA_GRID:
         lam = rho2 + t * (1.0 - rho2)
+        lam_solve = lam - margin * (lam - rho2)
         P = cp.Variable((2, 2), symmetric=True)
         tau = cp.Variable(nonneg=True)
         s = cp.Variable()
         q = -delta * As.T @ P @ gs.reshape(2, 1) + tau * ev / 2
-        M = cp.bmat([[As.T @ P @ As - lam * P, q], [q.T, delta**2 * gs.reshape(1, 2) @ P @ gs.reshape(2, 1)
-                                                      - (1.0 - lam) * np.ones((1, 1))]])
+        M = cp.bmat([[As.T @ P @ As - lam_solve * P, q], [q.T, delta**2 * gs.reshape(1, 2) @ P @ gs.reshape(2, 1)
+                                                            - (1.0 - lam) * np.ones((1, 1))]])
         cons = [(M + M.T) / 2 << 0, P >> 0, cp.bmat([[P, ev], [ev.T, cp.reshape(s, (1, 1), order="C")]]) >> 0]
         prob = cp.Problem(cp.Minimize(s), cons)
         try:
@@ -124,6 +130,15 @@ def issue_sampled_bound(scenario: Scenario, box: EnvironmentBox, scope: Any, bas
     return Certificate("inconclusive", SAMPLED_FEEDFORWARD_BOUND, "cannot decide: " + reason, doc)
 
 
+def _candidates(scenario: Scenario, found: list[tuple[np.ndarray, float, float, str]]) -> Any:
+    """The points of :func:`search_bound`, margin after margin of :data:`SEARCH_MARGINS` (the next margin's
+    search runs only when the issuer asks for more), each also appended to ``found``."""
+    for margin in SEARCH_MARGINS:
+        for point in search_bound(scenario, margin):
+            found.append(point)
+            yield point
+
+
 def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any]) -> Any:
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled_band import (
@@ -145,8 +160,8 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
         "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "M_d": scenario.impedance.mass,
         "informational": list(BOUND_INFORMATIONAL)}
     loop = f"law (56) alone, sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
-    found = search_bound(scenario)
-    for P_f, lam_f, tau_f, status in found:
+    found: list[tuple[np.ndarray, float, float, str]] = []
+    for P_f, lam_f, tau_f, status in _candidates(scenario, found):
         P = [[Fraction(float(P_f[0, 0])), Fraction(float(P_f[0, 1]))],
              [Fraction(float(P_f[0, 1])), Fraction(float(P_f[1, 1]))]]
         lam, tau = Fraction(lam_f).limit_denominator(10**15), Fraction(tau_f)
