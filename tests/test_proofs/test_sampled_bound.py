@@ -15,6 +15,9 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from mpmath import mp, mpf
 
 from analysis.cli import main
 from hybrid import Environment, EventKind, FeedforwardSwitching, Impedance, Sampling, Scenario, simulate_sampled
@@ -282,3 +285,63 @@ def test_a_stable_map_near_the_stability_edge_is_certified(factor: float) -> Non
     cert = certify(sc)
     assert cert.status == "certified", cert.summary
     assert verify_certificate(json.loads(json.dumps(cert.document)), sc).ok
+
+
+
+@st.composite
+def random_loops(draw) -> Scenario:
+    """A sampled loop with law (56) drawn from wide ranges (robot heavier or lighter than ``M_d``)."""
+    M = draw(st.floats(2.0, 20.0))
+    ff_min = draw(st.floats(200.0, 1500.0))
+    return Scenario(Impedance(M, draw(st.floats(0.0, 50.0)), draw(st.sampled_from([0.0, 300.0, 5000.0])), ff_min),
+                    Environment(10 ** draw(st.floats(4.0, 6.0)), draw(st.floats(0.0, 50.0)), 0.0,
+                                draw(st.sampled_from(["linear", "unilateral"]))),
+                    (FeedforwardSwitching(ff_min, ff_min + draw(st.floats(0.0, 400.0)), "allow"),), 1.0,
+                    sampling=Sampling(10 ** draw(st.floats(2.5, 4.0)), M * draw(st.floats(0.5, 1.8))))
+
+
+def test_the_bound_holds_one_sample_of_an_independent_40_digit_loop_on_random_loops() -> None:
+    """Random loops; where a bound is issued, one sample of the 40-digit loop (``mpmath.expm`` of the
+    augmented matrix, the controller of eqs. (12), (14) and law (56) written again) from 40 states, both
+    signs of ``v`` and ``v = 0`` with either held ``ff``, out to 10 times the level: ``V_k+1 <= lambda V_k +
+    mu``. An independent oracle of the enclosure, the S-procedure and the mirror argument together."""
+    seen = []
+
+    @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(random_loops())
+    def run(sc: Scenario) -> None:
+        cert = certify(sc)
+        if cert.status != "certified":
+            return
+        seen.append(sc)
+        doc = cert.document
+        mp.dps = 40
+        P = [[mpf(Fraction(x).numerator) / Fraction(x).denominator for x in row] for row in doc["P"]]
+        lam, mu = (mpf(Fraction(doc[k]).numerator) / Fraction(doc[k]).denominator for k in ("lambda", "mu"))
+        env, imp, smp, law = sc.environment, sc.impedance, sc.sampling, sc.feedforward_law
+        ke, be, mr, M = mpf(env.stiffness), mpf(env.damping), mpf(smp.robot_mass), mpf(imp.mass)
+        bd, kd = mpf(imp.damping), mpf(imp.stiffness)
+        h = 1 / mpf(smp.rate)
+        E = mp.expm(mp.matrix([[0, h, 0], [-ke / mr * h, -be / mr * h, h / mr], [0, 0, 0]]))
+        y_mid = (mpf(law.ff_min) + mpf(law.ff_max)) / 2 / (kd + ke)
+
+        def V(y, v):
+            return P[0][0] * y * y + 2 * P[0][1] * y * v + P[1][1] * v * v
+
+        rng = np.random.default_rng(len(seen))
+        chol = np.linalg.cholesky(np.linalg.inv(_P(doc)))
+        level = float(Fraction(doc["level"]))
+        for i in range(40):
+            z = chol @ rng.normal(size=2) * np.sqrt(level) * rng.uniform(0.0, 10.0)
+            if i % 10 == 0:
+                z[1] = 0.0
+            y, v = y_mid + mpf(float(z[0])), mpf(float(z[1]))
+            for ff in ([law.ff_max] if v < 0 else [law.ff_min] if v > 0 else [law.ff_min, law.ff_max]):
+                f = ke * y + be * v
+                tau = mr * (mpf(ff) - f - bd * v - kd * y) / M + f  # x_e = 0
+                y1 = E[0, 0] * y + E[0, 1] * v + E[0, 2] * tau
+                v1 = E[1, 0] * y + E[1, 1] * v + E[1, 2] * tau
+                assert V(y1 - y_mid, v1) <= lam * V(y - y_mid, v) + mu, (sc, z, ff)
+
+    run()
+    assert len(seen) >= 3  # the draws certify often enough for the property to be exercised
