@@ -192,7 +192,13 @@ def _closed_loop(scenario: Scenario, mass: float, rate: float) -> np.ndarray:
     p00, p01, p10, p11, g0, g1 = _transition(ke, be, mr, 1.0 / rate)
     lx = ke - mr * (ke + imp.stiffness) / mass
     lv = be - mr * (be + imp.damping) / mass
-    return np.array([[p00 + g0 * lx, p01 + g0 * lv], [p10 + g1 * lx, p11 + g1 * lv]])
+    A = np.array([[p00 + g0 * lx, p01 + g0 * lv], [p10 + g1 * lx, p11 + g1 * lv]])
+    if not np.all(np.isfinite(A)):
+        raise ScenarioError("simulation.sample_rate", "a rate at which the exact one-sample map of the loop in contact "
+                            "is finite in floating point (T_s sqrt(K_e / robot_mass) far below 700)",
+                            f"{rate:g} Hz (K_e = {ke:g} N/m, robot_mass = {mr:g} kg, M_d = {mass:g} kg: the map "
+                            "overflows)")
+    return A
 
 
 def contact_step(scenario: Scenario, mass: float, rate: float) -> tuple[np.ndarray, np.ndarray]:
@@ -272,7 +278,8 @@ def sampled_stability(scenario: Scenario | str | os.PathLike[str]) -> list[ModeS
     ------
     ScenarioError
         When the scenario has no ``simulation.sample_rate``, or (a path or ``"example:NAME"``)
-        cannot be read (:func:`hybrid.scenario.as_scenario`).
+        cannot be read (:func:`hybrid.scenario.as_scenario`), or when the one-sample map overflows
+        the floats (``T_s sqrt(K_e / m_r)`` far beyond 1).
     TypeError
         When ``scenario`` is not a Scenario, a path or ``"example:NAME"``.
     """

@@ -345,3 +345,28 @@ def test_the_bound_holds_one_sample_of_an_independent_40_digit_loop_on_random_lo
 
     run()
     assert len(seen) >= 3  # the draws certify often enough for the property to be exercised
+
+
+@pytest.mark.parametrize("field, value", [("sample_rate", "1.0e-300"), ("robot_mass", "1.0e-300"),
+                                          ("K_e", "1.0e300")])
+def test_a_one_sample_map_that_overflows_is_one_line_not_a_traceback(tmp_path, capsys, field: str,
+                                                                     value: str) -> None:
+    """``T_s sqrt(K_e / m_r)`` beyond the floats (the ZOH step overflows to inf): ``certify`` refuses in one
+    line (exit 3, the scope's reason and that the modes cannot be computed), ``simulate`` is a one-line
+    error naming the sample rate (exit 2)."""
+    text = ("[impedance]\nmass = 10.0\ndamping = 10.0\nstiffness = 0.0\nfeedforward = 1000.0\n"
+            "[environment]\nstiffness = 1.0e5\ndamping = 10.0\n"
+            "[switching.feedforward]\nmin = 1000.0\nmax = 1200.0\nsliding = \"allow\"\n"
+            "[simulation]\nduration = 0.01\nsample_rate = 1000.0\nrobot_mass = 10.0\n")
+    old = {"sample_rate": "sample_rate = 1000.0", "robot_mass": "robot_mass = 10.0",
+           "K_e": "stiffness = 1.0e5"}[field]
+    path = tmp_path / "extreme.toml"
+    path.write_text(text.replace(old, old.split(" = ")[0] + " = " + value))
+    assert main(["certify", str(path)]) == 3
+    out = capsys.readouterr()
+    lines = out.out.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cannot decide: ") and "Traceback" not in out.err
+    assert "the modes of the sampled loop in contact cannot be computed" in lines[0]
+    assert main(["simulate", str(path), "--json", str(tmp_path / "run.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "simulation.sample_rate: expected" in err[0], err

@@ -89,10 +89,14 @@ __all__ = ["Certificate", "certify", "lyapunov_value", "check_along_trajectory",
 
 def _sampled_note(scenario: Scenario) -> str:
     """What the exact one-sample maps say about the sampled loop's modes (information only)."""
-    from hybrid import sampled_stability
+    from hybrid import ScenarioError, sampled_stability
 
+    try:
+        modes = sampled_stability(scenario)
+    except ScenarioError as err:
+        return f"; the modes of the sampled loop in contact cannot be computed ({err})"
     parts = []
-    for mode in sampled_stability(scenario):
+    for mode in modes:
         parts.append(f"M_d = {mode.mass:g} kg: {mode.status.value} (spectral radius {mode.spectral_radius:.6g} "
                      "per sample)")
     return "; the modes of the sampled loop in contact: " + ", ".join(parts)
