@@ -169,6 +169,22 @@ def test_a_consistent_forgery_with_a_smaller_mu_fails_the_exact_condition(issued
     assert not check.ok and len(check.failures) == 1 and check.failures[0].startswith("Q: not positive definite")
 
 
+@pytest.mark.parametrize("factor", [Fraction(9999, 10000), Fraction(1, 2)])
+def test_a_consistent_forgery_with_a_smaller_lambda_fails_the_exact_condition(issued, factor: Fraction) -> None:
+    """A faster decay claimed (``lambda`` lowered, ``mu`` raised to keep the stated level, every derived field
+    restated): only ``Q >= 0`` can catch it, and it does."""
+    scenario, doc = issued
+    forged = copy.deepcopy(doc)
+    P = [[Fraction(x) for x in row] for row in doc["P"]]
+    lam = Fraction(doc["lambda"]) * factor
+    mu = Fraction(doc["level"]) * (1 - lam)
+    forged["lambda"], forged["mu"] = f"{lam.numerator}/{lam.denominator}", f"{mu.numerator}/{mu.denominator}"
+    forged.update(bound_fields(scenario, P, lam, mu))
+    assert forged["level"] == doc["level"]
+    check = verify_certificate(forged)
+    assert not check.ok and any(f.startswith("Q: not positive definite") for f in check.failures)
+
+
 def test_it_covers_its_own_loop_only(issued) -> None:
     scenario, doc = issued
     assert verify_certificate(doc, dataclasses.replace(scenario, duration=3.0)).ok
