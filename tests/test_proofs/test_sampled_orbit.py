@@ -191,3 +191,22 @@ def test_both_laws_sampled_stay_not_covered_without_an_orbit_claim() -> None:
     scope = certificate_scope(sc)
     assert scope.verdict == "out-of-scope" and "period-2 orbit that" not in scope.reason
     assert scope.reason.endswith("(M_d switches too: no period-2 orbit of law (56) alone is sought)")
+
+
+def test_a_zero_band_is_named_as_such_not_as_a_missing_orbit() -> None:
+    """``ff_min = ff_max``: law (56) is a constant feedforward, the loop in contact is linear, and with a stable
+    map it converges to its one rest point (the exact engine, 1 kHz, m_r = M_d: ``|v_k|`` falls by the spectral
+    radius 0.999 per sample, to below 1e-3 of its start in 8 s). The texts must say that there is no
+    switching, not that an orbit failed to be proved (``v* <= 0`` ...), and must not deny convergence."""
+    sc = dataclasses.replace(_paper(10.0, 1000.0, duration=8.0), impedance=Impedance(10.0, 10.0, 0.0, 1100.0),
+                             switching=(FeedforwardSwitching(1100.0, 1100.0, "allow"),))
+    run = simulate_sampled(dataclasses.replace(sc, initial_position=0.012, initial_velocity=0.05))
+    head, tail = np.abs(run.velocities[:100]).max(), np.abs(run.velocities[-100:]).max()
+    assert tail < 1e-3 * head  # it converges: the band is the point f = 1100 N
+    assert period_two_orbit(sc) is None
+    cert = certify(sc)
+    assert cert.status == "certified", cert.summary
+    assert "ff_min = ff_max" in cert.summary and "not convergence to the band" not in cert.summary
+    unstable = dataclasses.replace(sc, sampling=Sampling(1000.0, 20.0))  # the 20 kg robot's map: unstable
+    reason = certificate_scope(unstable).reason
+    assert "ff_min = ff_max" in reason and "v* <= 0" not in reason

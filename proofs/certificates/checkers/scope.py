@@ -320,8 +320,10 @@ def _sampled_feedforward_scope(scenario: Scenario, box: EnvironmentBox, covers: 
         return refuse(general.replace("; the sampled loop with both laws (39) and (56) is not covered", "") +
                       f"; the one-sample map of this sampled loop cannot be enclosed reliably ({err}): parameters "
                       "this extreme are out of reach")
-    env = scenario.environment
+    env, law = scenario.environment, scenario.feedforward_law
     band = (orbit.reason() + f" (K_e = {env.stiffness:g} N/m, B_e = {env.damping:g} N s/m)" if orbit is not None else
+            "ff_min = ff_max: law (56) is then a constant feedforward, with no switching and no period-2 orbit"
+            if law.ff_min == law.ff_max else
             "the sampled loop with the feedforward law (56) is not certified to converge to the band (no period-2 "
             "orbit is proved at this rate either: v* <= 0, det(I + A) may vanish, or the contact throughout it is not "
             "proved)")

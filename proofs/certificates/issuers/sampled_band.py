@@ -186,12 +186,17 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
             where = ("inside the contact, at the samples and between them" if doc["inside_contact"] else
                      "not proved inside the contact region, at the samples or between them: the bound is for "
                      "trajectories that stay in contact")
-            summary = (f"certified: an ultimate bound, not convergence to the band ({loop}): every trajectory that "
+            law = scenario.feedforward_law
+            zero_band = law.ff_min == law.ff_max
+            what = ("an ultimate bound (ff_min = ff_max: law (56) is a constant feedforward, no switching and no "
+                    "period-2 orbit; the convergence to the rest point is not what this kind states)" if zero_band
+                    else "an ultimate bound, not convergence to the band")
+            orbit = doc["no_convergence_to_band"] or ("" if zero_band else "no period-2 orbit is proved")
+            summary = (f"certified: {what} ({loop}): every trajectory that "
                        f"stays in contact ends with |xdot| <= {doc['velocity_bound']:.4g} m/s and |f - "
                        f"{doc['force_mid']:g} N| <= {doc['force_bound']:.4g} N at the samples ({where}); "
                        f"V_k - level <= lambda^k (V_0 - level), lambda = {float(lam):.9g} per sample; "
-                       + (doc["no_convergence_to_band"] or "no period-2 orbit is proved")
-                       + "; not covered: " + "; ".join(scope.not_covered))
+                       + (orbit + "; " if orbit else "") + "not covered: " + "; ".join(scope.not_covered))
             return Certificate("certified", SAMPLED_FEEDFORWARD_BOUND, summary, doc)
     reason = ("infeasible: no quadratic ultimate bound found on the grid of lambda (a failed search proves no "
               "instability)")
