@@ -15,7 +15,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from mpmath import mp, mpf
 
@@ -386,3 +386,48 @@ def test_a_one_sample_map_that_overflows_is_one_line_not_a_traceback(tmp_path, c
     assert main(["simulate", str(path), "--json", str(tmp_path / "run.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "simulation.sample_rate: expected" in err[0], err
+
+
+@pytest.mark.slow
+def test_the_bound_holds_along_the_engine_on_random_loops() -> None:
+    """Random loops (:func:`random_loops`); where a bound is issued, the exact engine from 4 states on and out
+    to 3 times the level set: ``V_k+1 <= lambda V_k + mu`` at every sample whose interval is in contact, and,
+    where ``inside_contact``, a run that starts in ``V <= level`` never leaves the surface."""
+    import warnings
+
+    seen = []
+
+    @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+              phases=[Phase.explicit, Phase.reuse, Phase.generate])  # no shrinking: each example runs the engine
+    @given(random_loops(), st.integers(0, 2**31))
+    def run(sc: Scenario, seed: int) -> None:
+        cert = certify(sc)
+        if cert.status != "certified":
+            return
+        seen.append(sc)
+        doc = cert.document
+        P, level = _P(doc), float(Fraction(doc["level"]))
+        lam, mu = float(Fraction(doc["lambda"])), float(Fraction(doc["mu"]))
+        law = sc.feedforward_law
+        y_mid = (law.ff_min + law.ff_max) / 2 / (sc.impedance.stiffness + sc.environment.stiffness)
+        rng = np.random.default_rng(seed)
+        chol = np.linalg.cholesky(np.linalg.inv(P))
+        for scale in (1.0 - 1e-9, 1.0 - 1e-9, 2.0, 3.0):
+            th = rng.uniform(0.0, 2.0 * np.pi)
+            z0 = chol @ np.array([np.cos(th), np.sin(th)]) * np.sqrt(level * scale)
+            if y_mid + z0[0] <= 0:
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                tr = simulate_sampled(dataclasses.replace(sc, initial_position=y_mid + float(z0[0]),
+                                                          initial_velocity=float(z0[1])))
+            left = [e.t for e in tr.events if e.kind == EventKind.SEPARATION]
+            assert not (doc["inside_contact"] and scale < 1 and left), (sc, z0)
+            k_end = min(int(np.floor(left[0] * sc.sampling.rate)) if left else len(tr.velocities) - 1,
+                        int(np.argmin(tr.in_contact)) - 1 if not tr.in_contact.all() else len(tr.velocities) - 1)
+            z = np.stack([tr.positions - y_mid, tr.velocities])
+            V = np.einsum("ik,ij,jk->k", z, P, z)
+            assert np.all(V[1:k_end + 1] <= lam * V[:k_end] + mu + 1e-9 * np.maximum(V[:k_end], level)), (sc, z0)
+
+    run()
+    assert len(seen) >= 3
