@@ -467,10 +467,15 @@ def test_the_noise_bound_is_stated_verified_and_holds_along_a_noisy_run() -> Non
     assert np.max(np.abs(traj.accelerations[late])) <= nb["acceleration_bound"]
 
 
-def test_the_sampled_loop_with_law_56_is_not_covered() -> None:
+def test_the_sampled_loop_with_law_56_is_never_certified_to_converge_to_the_band() -> None:
+    """Law (56) sampled (10 kHz, 20 kg: a stable one-sample map) gets the ultimate bound
+    (``sampled-feedforward-bound``, tests/test_proofs/test_sampled_bound.py), never a convergence
+    certificate: the summary says so and carries the period-2 orbit."""
     scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
                         (FeedforwardSwitching(900.0, 1000.0),), 0.5, sampling=Sampling(1.0e4, 20.0))
-    assert certify(scenario).exit_code == 3
+    cert = certify(scenario)
+    assert cert.kind == "sampled-feedforward-bound" and cert.exit_code == 0, cert.summary
+    assert "not convergence to the band" in cert.summary and "period-2 orbit that never rests" in cert.summary
 
 
 _NOISE = '[noise]\naxis = "z"\nbandwidth = 1000.0\nseed = 3\ndensity = 350.0\n'
