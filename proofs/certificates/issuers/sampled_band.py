@@ -14,7 +14,7 @@ sign of ``v`` (a multiplier ``tau >= 0`` of the linear constraint ``v >= 0``), i
 which is linear in ``(P, mu, tau)`` for a fixed ``lambda``. Then ``V_k - level <= lambda^k (V_0 -
 level)`` with ``level = mu / (1 - lambda)``. The search fixes ``level = 1`` (``mu = 1 - lambda``)
 and minimises ``(P^-1)_vv``, the square of the bound on ``|xdot|``, over a grid of ``lambda`` in
-``(rho(A)^2, 1)``. The solution is rounded to rationals, and ``mu`` is raised until the exact
+``(rho(A)^2, 1)``. The solutions, best first, are rounded to rationals, and ``mu`` is raised until the exact
 checker (:func:`proofs.certificates.checkers.exact_sampled_band.check_sampled_bound`) accepts the
 document. A bound exists only when ``A`` is stable, because ``A^T P A <= lambda P`` is needed; the
 scope checks this (Jury) before any search.
@@ -36,6 +36,8 @@ __all__ = ["issue_sampled_bound", "search_bound", "LAMBDA_GRID"]
 
 LAMBDA_GRID = (0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7)
 """The fractions ``t`` of ``lambda = rho^2 + t (1 - rho^2)`` the search tries."""
+SEARCH_MARGINS = (0.0, 0.05, 0.2, 0.5)
+"""The margins of :func:`search_bound`, tried in turn (each only when no point of the previous ones passes)."""
 MU_RAISES = (1 + 1e-9, 1 + 1e-6, 1 + 1e-4, 1 + 1e-2, 1.1, 1.5)
 """The factors by which ``mu`` is raised over the float Schur bound until the exact check passes."""
 
@@ -53,9 +55,14 @@ def _scaled(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, float, float]:
     return A, g, delta, w
 
 
-def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | None:
-    """The best ``(P, lambda, tau, solver status)`` of the grid (``P`` unscaled, for ``level = 1``), or
-    ``None`` when no ``lambda`` of the grid is feasible."""
+def search_bound(scenario: Scenario, margin: float = 0.0) -> list[tuple[np.ndarray, float, float, str]]:
+    """The feasible ``(P, lambda, tau, solver status)`` of the grid (``P`` unscaled, for ``level = 1``),
+    best first (least ``(P^-1)_vv``); empty when no ``lambda`` of the grid is feasible. The issuer tries
+    them in this order: an optimum on the boundary ``lambda P = A^T P A`` may fail the exact check once
+    rounded where another point of the grid passes. With ``margin > 0`` the LMI is solved at
+    ``lambda - margin (lambda - rho^2)`` and ``lambda`` is returned: ``lambda P - A^T P A`` is then at
+    least ``margin (lambda - rho^2) P``, which survives the rounding (near the stability edge every
+    optimum of the grid lies on the boundary)."""
     import cvxpy as cp
 
     A, g, delta, w = _scaled(scenario)
@@ -63,15 +70,16 @@ def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | N
     As, gs = S @ A @ np.linalg.inv(S), S @ g
     rho2 = float(max(abs(np.linalg.eigvals(A)))) ** 2
     ev = np.array([[0.0], [1.0]])
-    best = None
+    found = []
     for t in LAMBDA_GRID:
         lam = rho2 + t * (1.0 - rho2)
+        lam_solve = lam - margin * (lam - rho2)
         P = cp.Variable((2, 2), symmetric=True)
         tau = cp.Variable(nonneg=True)
         s = cp.Variable()
         q = -delta * As.T @ P @ gs.reshape(2, 1) + tau * ev / 2
-        M = cp.bmat([[As.T @ P @ As - lam * P, q], [q.T, delta**2 * gs.reshape(1, 2) @ P @ gs.reshape(2, 1)
-                                                      - (1.0 - lam) * np.ones((1, 1))]])
+        M = cp.bmat([[As.T @ P @ As - lam_solve * P, q], [q.T, delta**2 * gs.reshape(1, 2) @ P @ gs.reshape(2, 1)
+                                                            - (1.0 - lam) * np.ones((1, 1))]])
         cons = [(M + M.T) / 2 << 0, P >> 0, cp.bmat([[P, ev], [ev.T, cp.reshape(s, (1, 1), order="C")]]) >> 0]
         prob = cp.Problem(cp.Minimize(s), cons)
         try:
@@ -82,9 +90,8 @@ def search_bound(scenario: Scenario) -> tuple[np.ndarray, float, float, str] | N
             continue
         if prob.status != "optimal" or P.value is None or not np.all(np.linalg.eigvalsh(P.value) > 0):
             continue
-        if best is None or s.value < best[0]:
-            best = (float(s.value), S @ P.value @ S, lam, max(0.0, float(tau.value)), prob.status)
-    return None if best is None else best[1:]
+        found.append((float(s.value), S @ P.value @ S, lam, max(0.0, float(tau.value)), prob.status))
+    return [f[1:] for f in sorted(found, key=lambda f: f[0])]
 
 
 def _mu_needed(scenario: Scenario, P: np.ndarray, lam: float, tau: float) -> float | None:
@@ -123,6 +130,15 @@ def issue_sampled_bound(scenario: Scenario, box: EnvironmentBox, scope: Any, bas
     return Certificate("inconclusive", SAMPLED_FEEDFORWARD_BOUND, "cannot decide: " + reason, doc)
 
 
+def _candidates(scenario: Scenario, found: list[tuple[np.ndarray, float, float, str]]) -> Any:
+    """The points of :func:`search_bound`, margin after margin of :data:`SEARCH_MARGINS` (the next margin's
+    search runs only when the issuer asks for more), each also appended to ``found``."""
+    for margin in SEARCH_MARGINS:
+        for point in search_bound(scenario, margin):
+            found.append(point)
+            yield point
+
+
 def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any]) -> Any:
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled_band import (
@@ -144,9 +160,8 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
         "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "M_d": scenario.impedance.mass,
         "informational": list(BOUND_INFORMATIONAL)}
     loop = f"law (56) alone, sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
-    found = search_bound(scenario)
-    if found is not None:
-        P_f, lam_f, tau_f, status = found
+    found: list[tuple[np.ndarray, float, float, str]] = []
+    for P_f, lam_f, tau_f, status in _candidates(scenario, found):
         P = [[Fraction(float(P_f[0, 0])), Fraction(float(P_f[0, 1]))],
              [Fraction(float(P_f[0, 1])), Fraction(float(P_f[1, 1]))]]
         lam, tau = Fraction(lam_f).limit_denominator(10**15), Fraction(tau_f)
@@ -168,16 +183,23 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
                 doc["status"] = "inconclusive"
                 doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
                 return Certificate("inconclusive", SAMPLED_FEEDFORWARD_BOUND, f"cannot decide: {doc['reason']}", doc)
-            where = "inside the contact" if doc["inside_contact"] else "reaching out of the contact region: vacuous"
-            summary = (f"certified: an ultimate bound, not convergence to the band ({loop}): every trajectory that "
+            where = ("inside the contact, at the samples and between them" if doc["inside_contact"] else
+                     "not proved inside the contact region, at the samples or between them: the bound is for "
+                     "trajectories that stay in contact")
+            law = scenario.feedforward_law
+            zero_band = law.ff_min == law.ff_max
+            what = ("an ultimate bound (ff_min = ff_max: law (56) is a constant feedforward, no switching and no "
+                    "period-2 orbit; the convergence to the rest point is not what this kind states)" if zero_band
+                    else "an ultimate bound, not convergence to the band")
+            orbit = doc["no_convergence_to_band"] or ("" if zero_band else "no period-2 orbit is proved")
+            summary = (f"certified: {what} ({loop}): every trajectory that "
                        f"stays in contact ends with |xdot| <= {doc['velocity_bound']:.4g} m/s and |f - "
                        f"{doc['force_mid']:g} N| <= {doc['force_bound']:.4g} N at the samples ({where}); "
                        f"V_k - level <= lambda^k (V_0 - level), lambda = {float(lam):.9g} per sample; "
-                       + (doc["no_convergence_to_band"] or "no period-2 orbit is proved")
-                       + "; not covered: " + "; ".join(scope.not_covered))
+                       + (orbit + "; " if orbit else "") + "not covered: " + "; ".join(scope.not_covered))
             return Certificate("certified", SAMPLED_FEEDFORWARD_BOUND, summary, doc)
     reason = ("infeasible: no quadratic ultimate bound found on the grid of lambda (a failed search proves no "
               "instability)")
     doc = head | {"status": "infeasible", "reason": reason, "seconds": time.perf_counter() - t0,
-                  "solver_status": "infeasible" if found is None else "rounding failed"}
+                  "solver_status": "rounding failed" if found else "infeasible"}
     return Certificate("infeasible", SAMPLED_FEEDFORWARD_BOUND, f"{reason}; {loop}", doc)
