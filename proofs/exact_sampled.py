@@ -138,22 +138,25 @@ def _transpose(a: Interval) -> Interval:
     return [list(r) for r in zip(*a[0], strict=True)], [list(r) for r in zip(*a[1], strict=True)]
 
 
-def expm_enclosure(X: list[list[Fraction]]) -> Interval:
-    """A rigorous interval enclosure of ``exp(X)`` (module docstring)."""
+def expm_enclosure(X: list[list[Fraction]], radius: list[list[Fraction]] | None = None) -> Interval:
+    """A rigorous interval enclosure of ``exp(X)`` for every matrix within ``radius`` (entrywise) of
+    the center ``X`` (module docstring; ``radius`` None: the point ``X``). The Taylor terms are
+    interval products, so they enclose every matrix of the input; the remainder is bounded with the
+    norm of ``|X| + radius``, which bounds every matrix of the input."""
     n = len(X)
-    norm = max(sum(abs(x) for x in row) for row in X)
+    R = radius if radius is not None else [[Fraction(0)] * n for _ in range(n)]
+    norm = max(sum(abs(x) + r for x, r in zip(row, rr, strict=True)) for row, rr in zip(X, R, strict=True))
     if norm > MAX_STEP_NORM:
         raise Rejected(f"the one-sample map: ||X||_inf = {float(norm):.3g} > {MAX_STEP_NORM:.3g} (sample time, "
                        "stiffness or damping over the robot mass too large to enclose exp(X) reliably)")
     s = 0
     while norm / (1 << s) > Fraction(1, 2):
         s += 1
-    Y = [[x / (1 << s) for x in row] for row in X]
+    Ye = ([[x / (1 << s) for x in row] for row in X], [[r / (1 << s) for r in row] for row in R])
     ny = norm / (1 << s)
     eye = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
     term = _exact(eye)
     total = _exact(eye)
-    Ye = _exact(Y)
     for k in range(1, TAYLOR_DEGREE + 1):
         term = _tidy(_scale(_mul(term, Ye), Fraction(1, k)))
         total = _add(total, term)
@@ -175,26 +178,52 @@ def scale_of(scenario: Scenario) -> float:
     return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / _masses(scenario)[1])
 
 
-def enclosed_maps(scenario: Scenario) -> tuple[list[Interval], list[Interval], Fraction, list[Interval]]:
+Cell = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+"""A cell of environments: ``((K_lo, K_hi), (B_lo, B_hi))``, exact rationals [N/m], [N s/m]."""
+
+
+def cell_scale(scenario: Scenario, k_lo: Fraction) -> float:
+    """``w_K`` of a cell: ``sqrt((K_d + K_lo)/m_min)`` as a float, ``K_lo`` the cell's lowest stiffness
+    (a float's exact value: the issuer's bounds are floats). Any fixed scale is a change of coordinates;
+    this one keeps the conditions conditioned on the cell."""
+    return math.sqrt((scenario.impedance.stiffness + float(k_lo)) / _masses(scenario)[1])
+
+
+def enclosed_maps(scenario: Scenario, cell: Cell | None = None
+                  ) -> tuple[list[Interval], list[Interval], Fraction, list[Interval]]:
     """Enclosures of the scaled ``A_M`` and ``G_M`` (index 0 m_max, 1 m_min), ``T_s``, and the scaled
-    rows ``c_M`` (1x2) of the next measured acceleration."""
+    rows ``c_M`` (1x2) of the next measured acceleration.
+
+    With ``cell`` (``((K_lo, K_hi), (B_lo, B_hi))``) every map of every environment of the cell is
+    enclosed: ``K_e`` and ``B_e`` enter the midpoint-radius arithmetic as the intervals of the cell
+    (center and radius), through the matrix exponential (:func:`expm_enclosure`), the force ``L`` and
+    the acceleration row ``c``; the scale is :func:`cell_scale`. Without it, the scenario's own
+    environment (a point) and :func:`scale_of`."""
     env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
-    ke, be, mr = Fraction(env.stiffness), Fraction(env.damping), Fraction(smp.robot_mass)
+    zero, one = Fraction(0), Fraction(1)
+    if cell is None:
+        ke, be, rk, rb = Fraction(env.stiffness), Fraction(env.damping), zero, zero
+        w = Fraction(scale_of(scenario))
+    else:
+        (k0, k1), (b0, b1) = cell
+        ke, be, rk, rb = (k0 + k1) / 2, (b0 + b1) / 2, (k1 - k0) / 2, (b1 - b0) / 2
+        w = Fraction(cell_scale(scenario, k0))
+    mr = Fraction(smp.robot_mass)
     kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
     h = 1 / Fraction(smp.rate)
-    w = Fraction(scale_of(scenario))
-    E = expm_enclosure([[Fraction(0), h, Fraction(0)], [-ke / mr * h, -be / mr * h, h / mr],
-                        [Fraction(0)] * 3])
+    E = expm_enclosure([[zero, h, zero], [-ke / mr * h, -be / mr * h, h / mr], [zero] * 3],
+                       [[zero] * 3, [rk / mr * h, rb / mr * h, zero], [zero] * 3])
     Phi = ([r[:2] for r in E[0][:2]], [r[:2] for r in E[1][:2]])
     Gam = ([[r[2]] for r in E[0][:2]], [[r[2]] for r in E[1][:2]])
-    zero, one = Fraction(0), Fraction(1)
     S, Si = _exact([[w, zero], [zero, one]]), _exact([[1 / w, zero], [zero, one]])
+    KB = ([[ke, be]], [[rk, rb]])  # the environment's row (K_e, B_e), an interval on a cell
     As, Gs, Cs = [], [], []
     for m in _masses(scenario):
         M = Fraction(m)
-        L = _exact([[ke - mr * (ke + kd) / M, be - mr * (be + bd) / M]])
+        q = 1 - mr / M  # L = (K_e, B_e) (1 - m_r/M) - m_r (K_d, B_d)/M
+        L = _add(_scale(KB, q), _exact([[-mr * kd / M, -mr * bd / M]]))
         A = _add(Phi, _mul(Gam, L))
-        c = _scale(_add(L, _mul(_exact([[ke, be]]), A), -1), 1 / mr)  # 1x2
+        c = _scale(_add(L, _mul(KB, A), -1), 1 / mr)  # 1x2
         a_s = _tidy(_mul(_mul(S, A), Si))
         c_s = _tidy(_scale(_mul(c, Si), 1 / w))
         row_v = ([a_s[0][1]], [a_s[1][1]])  # 1x2: v_k = e_v^T A w
@@ -338,8 +367,6 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     for key, value in stated.items():
         if not json_equal(doc.get(key), value):
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
-    n, rays = parse_rays(doc)
-    P, tpos, tdec = parse_sector_pieces(doc, n)
     if noisy:
         if doc.get("rate") is not None or doc.get("rate_lower_bound") is not None:
             out.fail("rate: expected null with accelerometer noise (49) (the sector function's rate holds for "
@@ -355,20 +382,7 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         out.fail(f"{rate_key}: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
                  f"got {rate!r}")
     As, Gs, h, Cs = enclosed_maps(scenario)
-    rho2 = 1 - 2 * sigma * h
-    if not rho2 > 0:
-        raise Rejected("rate_lower_bound: 2 sigma T_s >= 1 (rho^2 <= 0)")
-    Hs = h_rows(As, Cs)
-    required = required_transitions(n, rays, As, Hs)
-    missing = sorted(required - set(tdec))
-    if missing:
-        out.fail(f"transitions: {len(missing)} transitions a map of the enclosure may make are not listed, e.g. "
-                 f"{missing[0][0]} -> {missing[0][1]}")
-    extra = sorted(set(tdec) - required)
-    if extra:  # a condition no map needs proves nothing and costs time: the list is the rebuilt one
-        raise Rejected(f"transitions: {len(extra)} listed transitions no map of the enclosure makes (the list must "
-                       f"be the rebuilt one), e.g. {extra[0][0]} -> {extra[0][1]}")
-    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out)
+    count, P = check_sector_function(doc, sigma, As, Cs, h, out)
     nb = doc.get("noise_bound")
     if sector_only:
         return sigma, count
@@ -387,6 +401,37 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         out.fail(f"exact_check: expected {{'ok': true, 'conditions': {len(out.conditions)}, 'failures': []}} "
                  "(as this check finds it)")
     return (None if noisy else sigma), count
+
+
+def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Interval], Cs: list[Interval],
+                          h: Fraction, out: Collector, where: str = "") -> tuple[int, list]:
+    """Re-check the sector function of ``part`` (its ``sectors``, ``rays``, ``pieces`` and ``transitions``)
+    at the rate ``sigma`` on the enclosed maps ``As``, ``Cs`` (of one environment, or of every
+    environment of a cell): the rays (:func:`parse_rays`), the listed transitions against the rebuilt
+    ones (:func:`required_transitions`) and every condition (:func:`sector_conditions`). ``where``
+    prefixes the failures (a cell of a box). Returns the number of conditions and the pieces' ``P``."""
+    try:
+        n, rays = parse_rays(part)
+        P, tpos, tdec = parse_sector_pieces(part, n)
+        rho2 = 1 - 2 * sigma * h
+        if not rho2 > 0:
+            raise Rejected("rate_lower_bound: 2 sigma T_s >= 1 (rho^2 <= 0)")
+        Hs = h_rows(As, Cs)
+        required = required_transitions(n, rays, As, Hs)
+    except TransitionBudget as err:
+        raise TransitionBudget(where + str(err)) from None
+    except Rejected as err:
+        raise Rejected(where + str(err)) from None
+    missing = sorted(required - set(tdec))
+    if missing:
+        out.fail(f"{where}transitions: {len(missing)} transitions a map of the enclosure may make are not listed, "
+                 f"e.g. {missing[0][0]} -> {missing[0][1]}")
+    extra = sorted(set(tdec) - required)
+    if extra:  # a condition no map needs proves nothing and costs time: the list is the rebuilt one
+        raise Rejected(f"{where}transitions: {len(extra)} listed transitions no map of the enclosure makes (the list "
+                       f"must be the rebuilt one), e.g. {extra[0][0]} -> {extra[0][1]}")
+    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out, where)
+    return count, P
 
 
 def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: EnvironmentBox, scenario: Scenario,
@@ -752,7 +797,7 @@ def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dic
 
 
 def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list[Interval],
-                      cones: list[Interval], h: Fraction, out: Collector) -> int:
+                      cones: list[Interval], h: Fraction, out: Collector, where: str = "") -> int:
     """Positivity of every piece on its cone and the decrease over every listed transition.
 
     Every condition is homogeneous in ``(P, multipliers)``: they are first multiplied by one power of
@@ -779,8 +824,8 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
     for i in range(n):
         ok, margin = _pd_margin(_sym_interval(_add(_exact(P[i]), _scale(cones[i], -tpos[i]))))
         count += 1
-        out.condition(f"positive {i}", "positive", ok, shown(margin),
-                      f"positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
+        out.condition(f"{where}positive {i}", "positive", ok, shown(margin),
+                      f"{where}positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
                       "positive definite on its cone")
     apa: dict[tuple[int, int], Interval] = {}
     aea: dict[tuple[int, int], Interval] = {}
@@ -796,6 +841,6 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         M = _add(M, _scale(aea[(p, b)], -t2))
         ok, margin = _pd_margin(_sym_interval(M))
         count += 1
-        out.condition(f"decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
-                      f"decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
+        out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
+                      f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
     return count
