@@ -67,12 +67,14 @@ from .exact import (
     rate_lower_bound,
 )
 from .outcome import EXIT_CODES, Certificate, box_text
+from .sampled_box import issue_sampled_box
 from .sampled_certificate import issue_sampled
 from .scope import (
     FEEDFORWARD_BAND,
     MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
     SAMPLED_PIECEWISE_QUADRATIC,
+    SAMPLED_PIECEWISE_QUADRATIC_BOX,
     Scope,
     certificate_scope,
     point_box,
@@ -295,6 +297,7 @@ def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:
 Issuer = Callable[..., Certificate]
 ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
                               SAMPLED_PIECEWISE_QUADRATIC: issue_sampled,
+                              SAMPLED_PIECEWISE_QUADRATIC_BOX: issue_sampled_box,
                               MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band}
 """For each certificate kind of :func:`proofs.scope.certificate_scope`: the function that issues it,
 ``issue(scenario, box, scope, base, *, sectors) -> Certificate``; ``base`` holds the fields every

@@ -9,7 +9,7 @@ from hybrid.scenario import EnvironmentBox
 
 __all__ = ["Certificate", "EXIT_CODES", "box_text"]
 
-EXIT_CODES = {"certified": 0, "infeasible": 1, "not-stable": 1, "inconclusive": 3, "not-covered": 3}
+EXIT_CODES = {"certified": 0, "infeasible": 1, "not-stable": 1, "partial": 1, "inconclusive": 3, "not-covered": 3}
 """Exit code of ``impswitch certify`` for each status (0 passed, 1 failed, 3 cannot decide)."""
 
 
@@ -20,8 +20,9 @@ class Certificate:
     Attributes
     ----------
     status
-        ``"certified"`` (exactly verified), ``"infeasible"``, ``"not-stable"``, ``"inconclusive"``
-        (solver failure) or ``"not-covered"`` (out of scope).
+        ``"certified"`` (exactly verified), ``"infeasible"``, ``"not-stable"``, ``"partial"`` (a box
+        certificate of the sampled loop with cells not certified: the certified part is exactly
+        verified, the box is not), ``"inconclusive"`` (solver failure) or ``"not-covered"`` (out of scope).
     kind
         ``"piecewise-quadratic"``, ``"feedforward-band"`` or ``"not-covered"``.
     summary

@@ -109,12 +109,13 @@ def scale_of(scenario: Scenario) -> float:
     return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / m_min)
 
 
-def build_sampled_problem(scenario: Scenario) -> SampledProblem:
-    """The maps of the sampled loop of ``scenario`` in contact (its own sample rate)."""
+def build_sampled_problem(scenario: Scenario, w: float | None = None) -> SampledProblem:
+    """The maps of the sampled loop of ``scenario`` in contact (its own sample rate), scaled by ``w``
+    (default :func:`scale_of`; a cell of a box uses its own, :func:`proofs.exact_sampled.cell_scale`)."""
     law = scenario.mass_law
     masses = (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
     rate = scenario.sampling.rate
-    w = scale_of(scenario)
+    w = scale_of(scenario) if w is None else w
     S, Si = np.diag([w, 1.0]), np.diag([1.0 / w, 1.0])
     tn = w / rate
     As, Fs, Gs, rates = [], [], [], []
@@ -174,7 +175,7 @@ class SectorLayout:
     cones: tuple[np.ndarray, ...]  # H_p^T E H_p, piece order p * N/2 + sector
 
 
-def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
+def build_layout(scenario: Scenario, sectors: int = SECTORS, cell: Any = None) -> SectorLayout:
     """The sector layout of the sampled loop of ``scenario``.
 
     Parameters
@@ -183,6 +184,9 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
         A scenario with a sample rate (the loop of :mod:`hybrid.sampled`).
     sectors
         ``N``, the number of sectors of the measured plane: a multiple of 4.
+    cell
+        ``((K_lo, K_hi), (B_lo, B_hi))`` (rationals): the transitions and cones of every map of the
+        cell's enclosure (:func:`proofs.exact_sampled.enclosed_maps`); default the scenario's point.
 
     Returns
     -------
@@ -200,7 +204,7 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
     half = half_rays(sectors)
     doc = {"sectors": sectors, "rays": [[_fr_q(a), _fr_q(b)] for a, b in half]}
     n, rays = parse_rays(doc)
-    As, _, _, Cs = enclosed_maps(scenario)
+    As, _, _, Cs = enclosed_maps(scenario, cell)
     Hs = h_rows(As, Cs)
     trans = tuple(sorted(required_transitions(n, rays, As, Hs)))
     cones = tuple(np.array([[float(x) for x in row] for row in c[0]]) for c in sector_cones(n, rays, Hs))
@@ -214,7 +218,9 @@ def _fr_q(q: Fraction) -> str:
 class _SectorLMI:
     """The sector conditions, compiled once with the rate ``sigma`` as a parameter (DPP)."""
 
-    def __init__(self, problem: SampledProblem, layout: SectorLayout) -> None:
+    def __init__(self, problem: SampledProblem, layout: SectorLayout,
+                 points: tuple[tuple[SampledProblem, tuple[np.ndarray, ...]], ...] = (),
+                 margin: float = MARGIN) -> None:
         import cvxpy as cp
 
         n, half, tn = layout.sectors, layout.sectors // 2, problem.tn
@@ -226,13 +232,17 @@ class _SectorLMI:
         cons = []
         for i in range(n):
             cons += [self.P[i] - self.tp[i] * layout.cones[i] >> eye, self.P[i] << 1e6 * eye]
-        for (a, b) in layout.transitions:
-            p = a // half
-            F, A = problem.F[p], problem.A[p]
-            Pa, Pb = self.P[a], self.P[b]
-            D = ((Pa - Pb) / tn - F.T @ Pb - Pb @ F - tn * (F.T @ Pb @ F) - 2 * self.sigma * Pa
-                 - self.td[(a, b)][0] * layout.cones[a] - self.td[(a, b)][1] * (A.T @ layout.cones[b] @ A))
-            cons.append(0.5 * (D + D.T) >> MARGIN * eye)
+            cons += [self.P[i] - self.tp[i] * cones[i] >> eye for _, cones in points]
+        # the maps of the layout (one environment, or a cell's center), then those of the extra points
+        # (environments of a cell, each with its own cones, the same function and multipliers)
+        for pr, cones in ((problem, layout.cones), *points):
+            for (a, b) in layout.transitions:
+                p = a // half
+                F, A = pr.F[p], pr.A[p]
+                Pa, Pb = self.P[a], self.P[b]
+                D = ((Pa - Pb) / tn - F.T @ Pb - Pb @ F - tn * (F.T @ Pb @ F) - 2 * self.sigma * Pa
+                     - self.td[(a, b)][0] * cones[a] - self.td[(a, b)][1] * (A.T @ cones[b] @ A))
+                cons.append(0.5 * (D + D.T) >> margin * eye)
         self.prob = cp.Problem(cp.Minimize(0), cons)
 
     def solve(self, sigma: float) -> tuple[bool, Any]:
@@ -284,7 +294,7 @@ class SampledResult:
 
 
 def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int = 8, check: Any = None,
-                   bisect: bool = True) -> SampledResult:
+                   bisect: bool = True, points: tuple = (), margin: float = MARGIN) -> SampledResult:
     """The largest normalised rate ``sigma`` of the sector conditions: one solve at a tiny rate, then
     doubling from 1 1/s and ``steps`` bisections (relative precision ~ 2^-steps), the rate a
     parameter of the compiled problem.
@@ -293,10 +303,13 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     to the lower ones if it fails; when a lower one passes, the rates between it and the lowest
     rejected one are bisected again (``steps`` solves, each re-checked), so that a solver point that
     fails the check just above the true rate does not leave the result at the first, tiny rate.
-    With ``bisect=False`` only the smallest rate is tried.
+    With ``bisect=False`` only the smallest rate is tried. ``points``: the maps of more environments
+    (a cell of a box, :mod:`proofs.sampled_box`), each ``(problem, cones)``, on which the same function
+    must decrease too; ``margin``: of every decrease condition (normalised), room for an enclosure's
+    radius.
     """
     start = time.perf_counter()
-    lmi = _SectorLMI(problem, layout)
+    lmi = _SectorLMI(problem, layout, points, margin)
     solves = 1
     lo = 1e-6 / problem.w
     ok, sol = lmi.solve(lo)

@@ -20,12 +20,15 @@ ideal loop               mass (``mass-feedforward-band``,
                          :mod:`proofs.exact_energy`), same conditions
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
-                         (39) alone or no law, one environment
+                         (39) alone or no law, one environment; over a box
+                         (``sampled-piecewise-quadratic-box``): cells, one function
+                         each over an enclosure of the cell's maps, no noise
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
-anything else            none (law (52), the sampled loop with law (56) or a box,   out of
-                         the skip/readjust policies, whose ff_max depends on the    scope
-                         run's history, both laws with B = 0 and a zero band,
+anything else            none (law (52), the sampled loop with law (56), or with    out of
+                         noise on a box, the skip/readjust policies, whose ff_max   scope
+                         depends on the run's history, both laws with B = 0 and a
+                         zero band,
                          K_d + K_e = 0, a rest point outside the contact,
                          x* <= x_e: :func:`rest_point_outside_contact`)
 =======================  =========================================================  ==========
@@ -51,13 +54,15 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_box", "band_description", "BAND_ENERGY",
            "BAND_DEDT", "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "KINDS", "contact_loss_conditions"]
+           "MASS_FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC_BOX", "KINDS", "contact_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
 SAMPLED_PIECEWISE_QUADRATIC = "sampled-piecewise-quadratic"
+SAMPLED_PIECEWISE_QUADRATIC_BOX = "sampled-piecewise-quadratic-box"
 MASS_FEEDFORWARD_BAND = "mass-feedforward-band"
-KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND, "not-covered")
+KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND,
+         SAMPLED_PIECEWISE_QUADRATIC_BOX, "not-covered")
 """The values of a certificate document's ``kind``."""
 
 #: what no certificate of this package covers (yet), whatever the scenario
@@ -236,14 +241,20 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
         if laws - {MassSwitching}:
             return refuse("the sampled-data certificate covers the mass law (39) alone or no switching; the sampled "
                           "loop with the feedforward law (56) is not covered")
-        if not box.is_point:
-            return refuse("the sampled-data certificate covers one environment (its one-sample maps depend on K_e "
-                          "and B_e through matrix exponentials, so the ends of a box do not bound its inside); "
-                          "give a point environment")
         if not imp.stiffness + box.stiffness[0] > 0:
             return refuse("K_d + K_e = 0: the sampled-data certificate needs a positive contact stiffness")
         if (outside := rest_point_outside_contact(scenario)) is not None:
             return refuse(outside)
+        if not box.is_point:
+            if scenario.noise is not None:
+                return refuse("the sampled-data certificate over an environment box is noise-free: the ultimate "
+                              "bound of the accelerometer noise (49) is certified for one environment only")
+            if not box.stiffness[0] > 0 and box.stiffness[0] < box.stiffness[1]:
+                return refuse("K_e = 0 at the end of an interval of K_e: the box certificate measures its cells in "
+                              "log K_e (give K_e > 0)")
+            return Scope(SAMPLED_PIECEWISE_QUADRATIC_BOX, "covered", "the sampled-data loop in contact, law (39) "
+                         "alone or no switching, every constant environment of the box (cells, each over an "
+                         "enclosure of its one-sample maps)", covers, not_covered)
         return Scope(SAMPLED_PIECEWISE_QUADRATIC, "covered", "the sampled-data loop in contact, law (39) alone or "
                      "no switching, one environment", covers, not_covered)
     if StiffnessSwitching in laws:

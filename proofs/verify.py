@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from . import exact, exact_energy, exact_sampled
+from . import exact, exact_energy, exact_sampled, exact_sampled_box
 from .checking import (
     CertificateFormatError,
     Collector,
@@ -35,6 +35,7 @@ from .scope import (
     MASS_FEEDFORWARD_BAND,
     PIECEWISE_QUADRATIC,
     SAMPLED_PIECEWISE_QUADRATIC,
+    SAMPLED_PIECEWISE_QUADRATIC_BOX,
     certificate_scope,
     point_box,
 )
@@ -67,6 +68,9 @@ CHECKERS: dict[str, KindChecker] = {
                                              exact_sampled.SAMPLED_INFORMATIONAL),
     MASS_FEEDFORWARD_BAND: KindChecker(exact_energy.check_mass_feedforward_band,
                                        exact_energy.covers_mass_feedforward_band, exact.BAND_INFORMATIONAL),
+    SAMPLED_PIECEWISE_QUADRATIC_BOX: KindChecker(exact_sampled_box.check_sampled_box,
+                                                 exact_sampled_box.covers_sampled_box,
+                                                 exact_sampled_box.BOX_INFORMATIONAL),
 }
 """For each certificate kind: its checker, its coverage test and its informational fields."""
 
@@ -79,6 +83,8 @@ RECORD_TYPES: dict[str, tuple[tuple[type | None, ...], str]] = {
     "mode_stability": ((str,), "a text"), "cqlf.sdp_status": ((str,), "a text"),
     "cqlf.margin": ((*_NUMBER, None), "a number or null"), "rate_to_band.note": ((str,), "a text"),
     "sample_rate_search": ((dict,), "the record of --find-sample-rate"),
+    "min_width": ((dict,), "the record of the cover's branch and bound"),
+    "cell_seconds": ((list,), "a list of the cells' times [s]"),
 }
 """The shape the issuer writes for each informational record (:attr:`KindChecker.informational`): a
 record proves nothing, but it is what the issuer writes or the document is refused."""
@@ -166,7 +172,8 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
             other = certificate_scope(scenario, box)
             if not other.covered:
                 out.fail(f"SCENARIO is not covered: {other.reason}")
-            elif other.kind != doc["kind"]:
+            elif other.kind != doc["kind"] and not (doc["kind"] == SAMPLED_PIECEWISE_QUADRATIC_BOX
+                                                    and other.kind == SAMPLED_PIECEWISE_QUADRATIC):
                 out.fail(f"SCENARIO needs a {other.kind} certificate, the document is a {doc['kind']} certificate")
             else:
                 scenario_rate = covered_by(doc, doc_scenario, doc_box, scenario, box, out)

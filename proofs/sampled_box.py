@@ -1,0 +1,392 @@
+"""The sampled-data certificate over an environment box (kind ``sampled-piecewise-quadratic-box``).
+
+The one-sample maps of the sampled loop (:mod:`proofs.sampled_certificate`) depend on ``K_e`` and
+``B_e`` through matrix exponentials: not affinely, so the corners of a box do not bound its inside.
+The box is covered by cells of rational bounds (the floats of a split, read exactly):
+
+1. the box is cut into :attr:`BoxOptions.initial` cells, evenly in ``log K_e`` (and in ``B_e``);
+2. each cell is certified by :func:`certify_cell`, a pure function of ``(scenario, cell, options)``
+   (picklable: the cells can run in parallel, ``map`` of :func:`issue_sampled_box`): its own
+   discrete-time piecewise-quadratic function (valid since the environment is constant along a run),
+   searched by LMI on the maps of the cell's center and corners (the same function and multipliers,
+   a decrease margin for the enclosure's radius, :func:`proofs.sampled_certificate.search_sampled`) and
+   accepted only when the exact checker (:func:`proofs.exact_sampled_box.check_cell`) passes it on the
+   enclosure of EVERY map of the cell (the cell's intervals as inputs of the midpoint-radius interval
+   matrix exponential);
+3. a cell that fails is split in two (branch and bound) along its wider side, measured by
+   :func:`cell_width` (``ln(K_hi/K_lo)`` against ``(B_hi - B_lo)/(m_min w_K)``), down to
+   :attr:`BoxOptions.min_width`; a cell that fails at the minimum width is simulated
+   (:func:`hybrid.simulate_sampled`) at its corners and center: "diverges in simulation at K_e = ...,
+   B_e = ..." when a run there grows, else "not certified at the minimum width".
+
+The document states the cells (bounds, functions, rates), the box's rate (the least over the
+certified cells), the certified fraction of the box's area in ``log K_e`` x ``B_e`` (a rigorous
+rational lower bound, :mod:`proofs.exact_sampled_box`) and the uncertified cells with their reasons;
+``status`` is ``certified`` when every cell is, ``partial`` otherwise (exit 1). A cell with a diverging
+environment is never certified: its maps are in the enclosure, and no function decreases along a
+run that grows.
+"""
+
+from __future__ import annotations
+
+import builtins
+import dataclasses
+import math
+import time
+import warnings
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from hybrid.sampled import contact_step, simulate_sampled
+from hybrid.scenario import EnvironmentBox, Scenario
+
+__all__ = ["BoxOptions", "certify_cell", "issue_sampled_box", "cell_width", "initial_cells", "split_cell",
+           "diverges", "box_certifiable"]
+
+Cell = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+
+
+@dataclass(frozen=True)
+class BoxOptions:
+    """How the box is covered.
+
+    Attributes
+    ----------
+    sectors
+        Sectors of each cell's function (a multiple of 4).
+    initial
+        Cells of the first cover: along ``log K_e``, along ``B_e``.
+    min_width
+        A failing cell is split while :func:`cell_width` exceeds this (the stated minimum width).
+    margin
+        The decrease margin (normalised) of the LMI on the cell's points, room for the enclosure.
+    steps
+        Bisection steps of the LMI's rate (:func:`proofs.sampled_certificate.search_sampled`).
+    backoff
+        Exact checks of the solver's function at lower rates when it fails at its own.
+    """
+
+    sectors: int = 16
+    initial: tuple[int, int] = (8, 1)
+    min_width: float = 1.0 / 64
+    margin: float = 1e-4
+    steps: int = 6
+    backoff: int = 8
+
+    def __post_init__(self) -> None:
+        if self.sectors < 4 or self.sectors % 4:
+            raise ValueError(f"sectors: expected a multiple of 4 (>= 4), got {self.sectors}")
+        if not (len(self.initial) == 2 and all(isinstance(n, int) and n >= 1 for n in self.initial)):
+            raise ValueError(f"initial: expected two counts >= 1, got {self.initial!r}")
+        if not (self.min_width > 0 and math.isfinite(self.min_width)):
+            raise ValueError(f"min_width: expected a number > 0, got {self.min_width!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The options as JSON (the document's record ``min_width``)."""
+        return {"min_width": self.min_width, "width": "max(ln(K_hi/K_lo), (B_hi - B_lo)/(m_min w_K))",
+                "initial": list(self.initial), "sectors": self.sectors}
+
+
+def _masses(scenario: Scenario) -> tuple[float, float]:
+    law = scenario.mass_law
+    return (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
+
+
+def cell_width(scenario: Scenario, cell: Cell) -> tuple[float, float]:
+    """The cell's widths ``(ln(K_hi/K_lo), (B_hi - B_lo)/(m_min w_K))``, ``w_K`` of the cell's ``K_lo``:
+    how much the normalised maps change across the cell along each axis."""
+    (k0, k1), (b0, b1) = cell
+    w = math.sqrt((scenario.impedance.stiffness + float(k0)) / _masses(scenario)[1])
+    dk = math.log(float(k1) / float(k0)) if k0 > 0 and k1 > k0 else 0.0
+    return dk, float(b1 - b0) / (_masses(scenario)[1] * w)
+
+
+def _grid(lo: float, hi: float, n: int, log: bool) -> list[Fraction]:
+    if lo == hi:
+        return [Fraction(lo), Fraction(hi)]
+    pts = np.geomspace(lo, hi, n + 1) if log else np.linspace(lo, hi, n + 1)
+    pts[0], pts[-1] = lo, hi
+    return [Fraction(float(x)) for x in pts]
+
+
+def initial_cells(box: EnvironmentBox, options: BoxOptions) -> list[Cell]:
+    """The first cover: ``options.initial`` cells, even in ``log K_e`` and in ``B_e`` (float bounds,
+    read exactly; a degenerate interval is one cell wide)."""
+    ks = _grid(*box.stiffness, options.initial[0] if box.stiffness[0] < box.stiffness[1] else 1, True)
+    bs = _grid(*box.damping, options.initial[1] if box.damping[0] < box.damping[1] else 1, False)
+    return [((ks[i], ks[i + 1]), (bs[j], bs[j + 1])) for i in range(len(ks) - 1) for j in range(len(bs) - 1)]
+
+
+def split_cell(scenario: Scenario, cell: Cell) -> tuple[Cell, Cell]:
+    """The cell cut in two along its wider side (:func:`cell_width`): at the geometric mean of ``K_e``
+    or the midpoint of ``B_e``, rounded to a float strictly inside."""
+    (k0, k1), (b0, b1) = cell
+    dk, db = cell_width(scenario, cell)
+    if dk >= db:
+        mid = Fraction(math.sqrt(float(k0)) * math.sqrt(float(k1)))
+        if not k0 < mid < k1:
+            mid = (k0 + k1) / 2
+        return ((k0, mid), (b0, b1)), ((mid, k1), (b0, b1))
+    mid = Fraction(0.5 * float(b0) + 0.5 * float(b1))
+    if not b0 < mid < b1:
+        mid = (b0 + b1) / 2
+    return ((k0, k1), (b0, mid)), ((k0, k1), (mid, b1))
+
+
+def _at(scenario: Scenario, ke: float, be: float) -> Scenario:
+    return dataclasses.replace(scenario, environment=dataclasses.replace(scenario.environment, stiffness=ke,
+                                                                        damping=be), noise=None)
+
+
+def _points(cell: Cell) -> list[tuple[float, float]]:
+    """The cell's corners (floats), duplicates removed."""
+    (k0, k1), (b0, b1) = ((float(a), float(b)) for a, b in cell)
+    return list(dict.fromkeys((k, b) for k in (k0, k1) for b in (b0, b1)))
+
+
+def _fr(q: Fraction) -> str:
+    return f"{q.numerator}/{q.denominator}"
+
+
+def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[str, Any]:
+    """Certify one cell of the box: a pure function of its arguments (picklable), for any executor.
+
+    Returns
+    -------
+    dict
+        The cell's document (:data:`proofs.exact_sampled_box.CERTIFIED_CELL_KEYS`) with ``status``
+        ``"certified"`` (exactly re-checked on the enclosure of the cell's maps), or
+        ``{"stiffness", "damping", "status": "failed", "note": why, "seconds": ...}`` (the issuer
+        splits it or gives its reason).
+    """
+    from .checking import Collector, Rejected, float_toward_zero
+    from .exact_sampled import TransitionBudget, cell_scale
+    from .exact_sampled_box import check_cell
+    from .sampled_certificate import _sector_body, build_layout, build_sampled_problem, search_sampled
+
+    start = time.perf_counter()
+    bounds = {"stiffness": [_fr(cell[0][0]), _fr(cell[0][1])], "damping": [_fr(cell[1][0]), _fr(cell[1][1])]}
+    w = cell_scale(scenario, cell[0][0])
+    (k0, k1), (b0, b1) = ((float(a), float(b)) for a, b in cell)
+    center = _at(scenario, math.sqrt(k0 * k1), 0.5 * (b0 + b1))
+
+    def failed(note: str) -> dict[str, Any]:
+        return {**bounds, "status": "failed", "note": note, "seconds": time.perf_counter() - start}
+
+    try:
+        with np.errstate(all="ignore"):
+            problem = build_sampled_problem(center, w)
+            layout = build_layout(center, options.sectors, cell)
+            points = tuple((build_sampled_problem(_at(scenario, k, b), w), _cones(_at(scenario, k, b), w, problem,
+                                                                               layout))
+                           for k, b in _points(cell))
+    except (TransitionBudget, Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
+        return failed(f"the cell's maps are not enclosed or laid out ({type(err).__name__}: {err})")
+
+    def document(sigma_n: float, sol: Any) -> dict[str, Any]:
+        body = _sector_body(problem, layout, sigma_n, sol)
+        body.pop("P_float")
+        sigma = Fraction(body["rate_lower_bound"])
+        return {**bounds, "status": "certified", "w_K": w, **body, "rate": float_toward_zero(sigma)}
+
+    def check(sigma_n: float, sol: Any) -> bool:
+        out = Collector()
+        try:
+            check_cell(scenario, document(sigma_n, sol), cell, out, "")
+        except Exception:  # noqa: BLE001 - a rejected candidate is simply not a certificate
+            return False
+        return not out.failures
+
+    result = search_sampled(problem, layout, points=points, margin=options.margin, steps=options.steps)
+    if result.status != "certified":
+        return failed(result.reason)
+    # the solver's function at its best rate, then the rate backed off (the same function and
+    # multipliers hold at any lower rate) until the exact check on the whole enclosure passes:
+    # exact checks only (no solve), bisection of the fraction of the rate kept
+    sol = (result.P, result.t_pos, result.t_dec)
+    lo, hi, best = 0.0, 1.0, None
+    if check(result.sigma, sol):
+        best = 1.0
+    else:
+        for _ in range(options.backoff):
+            mid = 0.5 * (lo + hi) if lo > 0 else hi / 4
+            if check(mid * result.sigma, sol):
+                lo, best = mid, mid
+            else:
+                hi = mid
+            if lo > 0 and hi - lo < 0.02:
+                break
+    if best is None:
+        return failed("the solver's function fails the exact check on the enclosure of the cell's maps, even at "
+                      f"{hi / 4 if lo == 0 else lo:.3g} of its rate")
+    doc = document(best * result.sigma, sol)
+    return {**doc, "seconds": time.perf_counter() - start, "solves": result.solves}
+
+
+def _cones(scenario: Scenario, w: float, problem: Any, layout: Any) -> tuple[np.ndarray, ...]:
+    """The pieces' cones ``H_p^T E H_p`` of one environment's maps (floats, scaled by ``w``)."""
+    from .exact_sampled import _sector_matrix
+
+    half = layout.sectors // 2
+    rays = list(layout.rays) + [(-a, -b) for a, b in layout.rays]
+    out = []
+    Si = np.diag([1.0 / w, 1.0])
+    for p, m in enumerate(problem.masses):
+        A, c = contact_step(scenario, m, scenario.sampling.rate)
+        a_s = np.diag([w, 1.0]) @ A @ Si
+        c_s = (c @ Si) / w
+        H = np.array([a_s[1], c_s])
+        for sec in range(half):
+            E = np.array([[float(x) for x in row] for row in _sector_matrix(rays[sec], rays[sec + 1])])
+            out.append(H.T @ E @ H)
+        del p
+    return tuple(out)
+
+
+def diverges(scenario: Scenario, periods: float = 60.0) -> bool:
+    """Whether the simulated sampled loop of ``scenario`` (:func:`hybrid.simulate_sampled`, its own
+    initial state) grows: the energy-like norm ``M v^2 + K (y - y*)^2`` at the end of ``periods``
+    contact periods exceeds 100 times its largest value over the first two, or the run fails."""
+    law = scenario.mass_law
+    m_max = law.m_max if law is not None else scenario.impedance.mass
+    K = scenario.impedance.stiffness + scenario.environment.stiffness
+    period = 2 * math.pi * math.sqrt(m_max / K)
+    duration = min(periods * period, 200_000 / scenario.sampling.rate)
+    sc = dataclasses.replace(scenario, duration=duration, noise=None)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            traj = simulate_sampled(sc)
+    except Exception:  # noqa: BLE001 - a run that fails (overflow, event limit) is not bounded
+        return True
+    ystar = (scenario.impedance.feedforward - scenario.impedance.stiffness * scenario.environment.surface) / K
+    y = traj.positions - scenario.environment.surface - ystar
+    E = traj.masses * traj.velocities ** 2 + K * y ** 2
+    if not np.all(np.isfinite(E)):
+        return True
+    early = E[traj.sample_times <= 2 * period]
+    return bool(E[-1] > 100 * max(float(np.max(early)), 1e-300))
+
+
+def _reason(scenario: Scenario, cell: Cell) -> str:
+    (k0, k1), (b0, b1) = ((float(a), float(b)) for a, b in cell)
+    for k, b in [(math.sqrt(k0 * k1), 0.5 * (b0 + b1)), *_points(cell)]:
+        if diverges(_at(scenario, k, b)):
+            return f"diverges in simulation at K_e = {k:.6g} N/m, B_e = {b:.6g} N s/m"
+    return (f"not certified at the minimum width (no function of this form was found on the enclosure of the "
+            f"cell's maps; the simulated loop does not grow at its corners and center)")
+
+
+def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
+           map: Callable[..., Iterable[Any]] | None) -> tuple[list[dict[str, Any]], int]:
+    """Branch and bound: certify the cells, split the failing ones down to the minimum width; the
+    finished cells in the order of the box, and the number of cells tried."""
+    mapper = map if map is not None else builtins.map
+    pending = initial_cells(box, options)
+    done: list[dict[str, Any]] = []
+    tried = 0
+    while pending:
+        results = list(mapper(certify_cell, [scenario] * len(pending), pending, [options] * len(pending)))
+        tried += len(pending)
+        nxt = []
+        for cell, res in zip(pending, results, strict=True):
+            if res["status"] == "certified":
+                done.append(res)
+            elif max(cell_width(scenario, cell)) > options.min_width:
+                nxt.extend(split_cell(scenario, cell))
+            else:
+                done.append({"stiffness": res["stiffness"], "damping": res["damping"], "status": "not certified",
+                             "reason": _reason(scenario, cell), "seconds": res["seconds"]})
+        pending = nxt
+    done.sort(key=lambda c: (Fraction(c["stiffness"][0]), Fraction(c["damping"][0])))
+    return done, tried
+
+
+def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any], *, sectors: int,
+                      map: Callable[..., Iterable[Any]] | None = None, options: BoxOptions | None = None) -> Any:
+    """The sampled-data loop over an environment box, law (39) alone or no law (module docstring).
+
+    Parameters
+    ----------
+    scenario, box, scope, base
+        As every issuer of :data:`proofs.certify.ISSUERS`.
+    sectors
+        Sectors of each cell's function (``options.sectors`` wins when ``options`` is given).
+    map
+        ``map(f, scenarios, cells, options) -> results`` in order (the builtin by default): a process
+        pool's ``map`` or a Dask client's, to run the cells in parallel (``impswitch certify --workers N``
+        or ``--dask ADDRESS``).
+    options
+        :class:`BoxOptions` (default: ``sectors`` and the defaults).
+    """
+    from .checking import Collector, float_toward_zero
+    from .exact_sampled_box import (
+        BOX_COORDINATES,
+        BOX_INFORMATIONAL,
+        FRACTION_MEASURE,
+        box_cell,
+        cell_bounds,
+        check_sampled_box,
+        covered_fraction,
+    )
+    from .outcome import Certificate, box_text
+    from .sampled_certificate import mode_stability_text
+    from .scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
+
+    options = options or BoxOptions(sectors=sectors)
+    start = time.perf_counter()
+    cells, tried = _cover(scenario, box, options, map)
+    seconds = time.perf_counter() - start
+    cell_seconds = [c.pop("seconds") for c in cells]
+    solves = sum(c.pop("solves", 0) for c in cells)
+    certified = [c["status"] == "certified" for c in cells]
+    sigmas = [Fraction(c["rate_lower_bound"]) for c in cells if c["status"] == "certified"]
+    least = min(sigmas) if sigmas else None
+    fraction = covered_fraction([cell_bounds(c, "") for c in cells], certified, box_cell(box))
+    m_max, m_min = _masses(scenario)
+    smp = scenario.sampling
+    status = "certified" if all(certified) else "partial"
+    open_cells = [c for c in cells if c["status"] != "certified"]
+    reason = "certified" if status == "certified" else (
+        f"{len(open_cells)} of {len(cells)} cells not certified: " + "; ".join(
+            f"K_e in [{float(Fraction(c['stiffness'][0])):.6g}, {float(Fraction(c['stiffness'][1])):.6g}], B_e in "
+            f"[{float(Fraction(c['damping'][0])):.6g}, {float(Fraction(c['damping'][1])):.6g}]: {c['reason']}"
+            for c in open_cells[:5]) + ("; ..." if len(open_cells) > 5 else ""))
+    doc = {**base, "kind": SAMPLED_PIECEWISE_QUADRATIC_BOX, "status": status, "reason": reason,
+           "coordinates": BOX_COORDINATES, "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max,
+           "m_min": m_min, "cells": cells, "rate": None if least is None else float_toward_zero(least),
+           "rate_lower_bound": None if least is None else _fr(least),
+           "covered_fraction": float_toward_zero(fraction), "covered_fraction_lower_bound": _fr(fraction),
+           "fraction_measure": FRACTION_MEASURE, "exact_check": None, "informational": list(BOX_INFORMATIONAL),
+           "solves": solves, "seconds": seconds, "mode_stability": mode_stability_text(scenario),
+           "min_width": {**options.to_dict(), "cells_tried": tried}, "cell_seconds": cell_seconds}
+    out = Collector()
+    check_sampled_box(doc, scenario, box, scope, out)
+    doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
+    if out.failures:
+        doc["status"] = status = "inconclusive"
+        doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures[:5])
+    laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
+            else f"constant mass {m_min:g} kg")
+    loop = f"sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
+    rate_text = ("no cell certified" if least is None else
+                 f"V_k <= V_1 exp(-2 sigma (t_k - t_1)) with sigma = {float_toward_zero(least):.6g} 1/s (the least "
+                 "over the certified cells)")
+    summary = (f"{status}: {laws}, {loop}, {box_text(box)}: {len(cells)} cells ({sum(certified)} certified, each "
+               f"exactly verified on an enclosure of its one-sample maps, {len(out.conditions)} conditions in all), "
+               f"{rate_text}; certified part >= {float_toward_zero(fraction):.6g} of the box's area in log K_e x B_e"
+               + ("" if status == "certified" else f"; {reason}")
+               + "; not covered: " + "; ".join(scope.not_covered))
+    return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC_BOX, summary, doc)
+
+
+def box_certifiable(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
+                    map: Callable[..., Iterable[Any]] | None = None) -> bool:
+    """Whether the whole box is certified at the scenario's sample rate (the test of
+    ``--find-sample-rate`` with a box): the branch and bound of :func:`issue_sampled_box`."""
+    cells, _ = _cover(dataclasses.replace(scenario, noise=None), box, options, map)
+    return all(c["status"] == "certified" for c in cells)
