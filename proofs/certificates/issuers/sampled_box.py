@@ -1,6 +1,6 @@
 """The sampled-data certificate over an environment box (kind ``sampled-piecewise-quadratic-box``).
 
-The one-sample maps of the sampled loop (:mod:`proofs.sampled_certificate`) depend on ``K_e`` and
+The one-sample maps of the sampled loop (:mod:`proofs.certificates.issuers.sampled`) depend on ``K_e`` and
 ``B_e`` through matrix exponentials: not affinely, so the corners of a box do not bound its inside.
 The box is covered by cells of rational bounds (the floats of a split, read exactly):
 
@@ -9,9 +9,9 @@ The box is covered by cells of rational bounds (the floats of a split, read exac
    (picklable: the cells can run in parallel, ``map`` of :func:`issue_sampled_box`): its own
    discrete-time piecewise-quadratic function (valid since the environment is constant along a run),
    searched by LMI on the maps of the cell's center and corners (the same function and multipliers,
-   a decrease margin for the enclosure's radius, :func:`proofs.sampled_certificate.search_sampled`) and
-   accepted only when the exact checker (:func:`proofs.exact_sampled_box.check_cell`) passes it on the
-   enclosure of EVERY map of the cell (the cell's intervals as inputs of the midpoint-radius interval
+   a decrease margin for the enclosure's radius, :func:`proofs.certificates.issuers.sampled.search_sampled`) and
+   accepted only when the exact checker
+   (:func:`proofs.certificates.checkers.exact_sampled_box.check_cell`) passes it on the enclosure of EVERY map of the cell (the cell's intervals as inputs of the midpoint-radius interval
    matrix exponential);
 3. a cell that fails is split in two (branch and bound) along its wider side, measured by
    :func:`cell_width` (``ln(K_hi/K_lo)`` against ``(B_hi - B_lo)/(m_min w_K)``), down to
@@ -21,7 +21,8 @@ The box is covered by cells of rational bounds (the floats of a split, read exac
 
 The document states the cells (bounds, functions, rates), the box's rate (the least over the
 certified cells), the certified fraction of the box's area in ``log K_e`` x ``B_e`` (a rigorous
-rational lower bound, :mod:`proofs.exact_sampled_box`) and the uncertified cells with their reasons;
+rational lower bound, :mod:`proofs.certificates.checkers.exact_sampled_box`) and the uncertified
+cells with their reasons;
 ``status`` is ``certified`` when every cell is, ``partial`` otherwise (exit 1). A cell with a diverging
 environment is never certified: its maps are in the enclosure, and no function decreases along a
 run that grows.
@@ -65,7 +66,7 @@ class BoxOptions:
     margin
         The decrease margin (normalised) of the LMI on the cell's points, room for the enclosure.
     steps
-        Bisection steps of the LMI's rate (:func:`proofs.sampled_certificate.search_sampled`).
+        Bisection steps of the LMI's rate (:func:`proofs.certificates.issuers.sampled.search_sampled`).
     backoff
         Exact checks of the solver's function at lower rates when it fails at its own.
     """
@@ -158,15 +159,15 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
     Returns
     -------
     dict
-        The cell's document (:data:`proofs.exact_sampled_box.CERTIFIED_CELL_KEYS`) with ``status``
+        The cell's document (:data:`proofs.certificates.checkers.exact_sampled_box.CERTIFIED_CELL_KEYS`) with ``status``
         ``"certified"`` (exactly re-checked on the enclosure of the cell's maps), or
         ``{"stiffness", "damping", "status": "failed", "note": why, "seconds": ...}`` (the issuer
         splits it or gives its reason).
     """
-    from .checking import Collector, Rejected, float_toward_zero
-    from .exact_sampled import TransitionBudget, cell_scale
-    from .exact_sampled_box import check_cell
-    from .sampled_certificate import _sector_body, build_layout, build_sampled_problem, search_sampled
+    from ..checkers.checking import Collector, Rejected, float_toward_zero
+    from ..checkers.exact_sampled import TransitionBudget, cell_scale
+    from ..checkers.exact_sampled_box import check_cell
+    from .sampled import build_layout, build_sampled_problem, search_sampled, sector_body
 
     start = time.perf_counter()
     bounds = {"stiffness": [_fr(cell[0][0]), _fr(cell[0][1])], "damping": [_fr(cell[1][0]), _fr(cell[1][1])]}
@@ -188,7 +189,7 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
         return failed(f"the cell's maps are not enclosed or laid out ({type(err).__name__}: {err})")
 
     def document(sigma_n: float, sol: Any) -> dict[str, Any]:
-        body = _sector_body(problem, layout, sigma_n, sol)
+        body = sector_body(problem, layout, sigma_n, sol)
         body.pop("P_float")
         sigma = Fraction(body["rate_lower_bound"])
         return {**bounds, "status": "certified", "w_K": w, **body, "rate": float_toward_zero(sigma)}
@@ -229,7 +230,7 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
 
 def _cones(scenario: Scenario, w: float, problem: Any, layout: Any) -> tuple[np.ndarray, ...]:
     """The pieces' cones ``H_p^T E H_p`` of one environment's maps (floats, scaled by ``w``)."""
-    from .exact_sampled import _sector_matrix
+    from ..checkers.exact_sampled import sector_matrix
 
     half = layout.sectors // 2
     rays = list(layout.rays) + [(-a, -b) for a, b in layout.rays]
@@ -241,7 +242,7 @@ def _cones(scenario: Scenario, w: float, problem: Any, layout: Any) -> tuple[np.
         c_s = (c @ Si) / w
         H = np.array([a_s[1], c_s])
         for sec in range(half):
-            E = np.array([[float(x) for x in row] for row in _sector_matrix(rays[sec], rays[sec + 1])])
+            E = np.array([[float(x) for x in row] for row in sector_matrix(rays[sec], rays[sec + 1])])
             out.append(H.T @ E @ H)
         del p
     return tuple(out)
@@ -277,8 +278,8 @@ def _reason(scenario: Scenario, cell: Cell) -> str:
     for k, b in [(math.sqrt(k0 * k1), 0.5 * (b0 + b1)), *_points(cell)]:
         if diverges(_at(scenario, k, b)):
             return f"diverges in simulation at K_e = {k:.6g} N/m, B_e = {b:.6g} N s/m"
-    return (f"not certified at the minimum width (no function of this form was found on the enclosure of the "
-            f"cell's maps; the simulated loop does not grow at its corners and center)")
+    return ("not certified at the minimum width (no function of this form was found on the enclosure of the "
+            "cell's maps; the simulated loop does not grow at its corners and center)")
 
 
 def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
@@ -313,7 +314,7 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
     Parameters
     ----------
     scenario, box, scope, base
-        As every issuer of :data:`proofs.certify.ISSUERS`.
+        As every issuer of :data:`proofs.certificates.issuers.certify.ISSUERS`.
     sectors
         Sectors of each cell's function (``options.sectors`` wins when ``options`` is given).
     map
@@ -323,8 +324,8 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
     options
         :class:`BoxOptions` (default: ``sectors`` and the defaults).
     """
-    from .checking import Collector, float_toward_zero
-    from .exact_sampled_box import (
+    from ..checkers.checking import Collector, float_toward_zero
+    from ..checkers.exact_sampled_box import (
         BOX_COORDINATES,
         BOX_INFORMATIONAL,
         FRACTION_MEASURE,
@@ -333,9 +334,9 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
         check_sampled_box,
         covered_fraction,
     )
+    from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
     from .outcome import Certificate, box_text
-    from .sampled_certificate import mode_stability_text
-    from .scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
+    from .sampled import mode_stability_text
 
     options = options or BoxOptions(sectors=sectors)
     start = time.perf_counter()

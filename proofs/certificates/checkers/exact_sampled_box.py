@@ -5,8 +5,8 @@ The one-sample maps of the sampled loop are not affine in ``K_e`` and ``B_e`` (m
 exponentials), so the corners of a box do not bound its inside. The document covers the box with
 cells of rational bounds ``[K_lo, K_hi] x [B_lo, B_hi]``; each certified cell carries its own
 discrete-time piecewise-quadratic function (valid since the environment is constant along a run),
-checked exactly as the point certificate (:func:`proofs.exact_sampled.check_sector_function`) on the
-enclosure of the maps of EVERY environment of the cell (:func:`proofs.exact_sampled.enclosed_maps`
+checked exactly as the point certificate
+(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) on the enclosure of the maps of EVERY environment of the cell (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps`
 with the cell: the intervals enter the midpoint-radius matrix exponential).
 
 What this checker rebuilds (never trusting the document):
@@ -41,7 +41,7 @@ from typing import Any
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from .checking import Collector, Rejected, check_common_fields, differences, float_toward_zero, frac, json_equal
-from .exact_sampled import Cell, _masses, cell_scale, check_sector_function, enclosed_maps
+from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_maps, masses_of
 
 __all__ = ["BOX_KEYS", "BOX_INFORMATIONAL", "CERTIFIED_CELL_KEYS", "OPEN_CELL_KEYS", "check_sampled_box",
            "covers_sampled_box", "log_bounds", "cell_bounds", "check_cell", "check_cover", "covered_fraction",
@@ -212,7 +212,7 @@ def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: C
 
 
 def _reference(scenario: Scenario) -> dict[str, Any]:
-    m_max, m_min = _masses(scenario)
+    m_max, m_min = masses_of(scenario)
     smp = scenario.sampling
     return {"sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min,
             "coordinates": BOX_COORDINATES, "informational": list(BOX_INFORMATIONAL),
@@ -293,7 +293,7 @@ def covers_sampled_box(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: 
     certified cells (decided exactly: every piece of SCENARIO's box between the cells' edges lies in a
     certified cell). Returns the least rate of the certified cells that meet SCENARIO's box."""
     a, b = doc_scenario, scenario
-    (M_a, m_a), (M_b, m_b) = _masses(a), _masses(b)
+    (M_a, m_a), (M_b, m_b) = masses_of(a), masses_of(b)
     fields = [("m_max", M_a, M_b, "kg"), ("m_min", m_a, m_b, "kg"),
               ("K_d", a.impedance.stiffness, b.impedance.stiffness, "N/m"),
               ("B_d", a.impedance.damping, b.impedance.damping, "N s/m"),

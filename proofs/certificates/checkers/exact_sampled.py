@@ -1,6 +1,6 @@
 """The exact checker of the sampled-data certificate (kind ``sampled-piecewise-quadratic``).
 
-It rebuilds the one-sample maps of the loop in contact (:mod:`proofs.sampled_certificate`,
+It rebuilds the one-sample maps of the loop in contact (:mod:`proofs.certificates.issuers.sampled`,
 :func:`hybrid.sampled.contact_step`) from the document's own scenario, as rigorous enclosures:
 the zero-order-hold step of eq. (15) is the exponential of the augmented matrix
 ``X = [[0, h, 0], [-K_e h/m_r, -B_e h/m_r, h/m_r], [0, 0, 0]]``, ``h = 1/sample_rate`` (exact
@@ -168,14 +168,15 @@ def expm_enclosure(X: list[list[Fraction]], radius: list[list[Fraction]] | None 
     return total
 
 
-def _masses(scenario: Scenario) -> tuple[float, float]:
+def masses_of(scenario: Scenario) -> tuple[float, float]:
+    """The masses ``(m_max, m_min)`` of law (39), or the constant mass twice."""
     law = scenario.mass_law
     return (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
 
 
 def scale_of(scenario: Scenario) -> float:
     """``w_K = sqrt((K_d + K_e)/m_min)`` as a float (``math.sqrt`` is correctly rounded: deterministic)."""
-    return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / _masses(scenario)[1])
+    return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / masses_of(scenario)[1])
 
 
 Cell = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
@@ -186,7 +187,7 @@ def cell_scale(scenario: Scenario, k_lo: Fraction) -> float:
     """``w_K`` of a cell: ``sqrt((K_d + K_lo)/m_min)`` as a float, ``K_lo`` the cell's lowest stiffness
     (a float's exact value: the issuer's bounds are floats). Any fixed scale is a change of coordinates;
     this one keeps the conditions conditioned on the cell."""
-    return math.sqrt((scenario.impedance.stiffness + float(k_lo)) / _masses(scenario)[1])
+    return math.sqrt((scenario.impedance.stiffness + float(k_lo)) / masses_of(scenario)[1])
 
 
 def enclosed_maps(scenario: Scenario, cell: Cell | None = None
@@ -218,7 +219,7 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None
     S, Si = _exact([[w, zero], [zero, one]]), _exact([[1 / w, zero], [zero, one]])
     KB = ([[ke, be]], [[rk, rb]])  # the environment's row (K_e, B_e), an interval on a cell
     As, Gs, Cs = [], [], []
-    for m in _masses(scenario):
+    for m in masses_of(scenario):
         M = Fraction(m)
         q = 1 - mr / M  # L = (K_e, B_e) (1 - m_r/M) - m_r (K_d, B_d)/M
         L = _add(_scale(KB, q), _exact([[-mr * kd / M, -mr * bd / M]]))
@@ -271,7 +272,7 @@ SIGNS = (1, -1)
 def parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
     """The pieces' ``P`` and multipliers, and the transitions' multipliers, of ``doc``
     (the ``pieces`` of a sampled certificate or of its ``noise_bound``); ``where`` prefixes the
-    field names in messages. Raises :class:`~proofs.checking.Rejected` on a malformed piece."""
+    field names in messages. Raises :class:`~proofs.certificates.checkers.checking.Rejected` on a malformed piece."""
     pieces = doc.get("pieces")
     if not isinstance(pieces, list) or len(pieces) != 4:
         raise Rejected(f"{where}pieces: expected 4 pieces (previous mode, current mode)")
@@ -360,7 +361,7 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
                         or doc["certified_sample_rate"] != smp.rate):
         out.fail("certified_sample_rate: expected the document's own sample rate (the rate that --find-sample-rate "
                  f"certifies), with sample_rate_search; got {doc.get('certified_sample_rate')!r}")
-    m_max, m_min = _masses(scenario)
+    m_max, m_min = masses_of(scenario)
     stated = {"reason": "certified", "sample_rate": smp.rate, "robot_mass": smp.robot_mass, "m_max": m_max,
               "m_min": m_min,
               "w_K": scale_of(scenario), "coordinates": COORDINATES, "informational": list(SAMPLED_INFORMATIONAL)}
@@ -444,7 +445,7 @@ def covers_sampled(doc: Mapping[str, Any], doc_scenario: Scenario, doc_box: Envi
     a, b = doc_scenario, scenario
     # the noise: the bound is for |n_k| <= 3 sigma, so what must agree is sigma of eq. (49) (rms, from
     # axis, bandwidth and density); the seed (which draws) is irrelevant
-    (M_a, m_a), (M_b, m_b) = _masses(a), _masses(b)
+    (M_a, m_a), (M_b, m_b) = masses_of(a), masses_of(b)
     sa, sb = a.sampling, b.sampling
     fields = [("m_max", M_a, M_b, "kg"), ("m_min", m_a, m_b, "kg"),
               ("K_d", a.impedance.stiffness, b.impedance.stiffness, "N/m"),
@@ -528,7 +529,8 @@ def contact_reach(scenario: Scenario, position_bound: float) -> dict[str, Any]:
     """How far the ultimate bound reaches compared with the contact region (its three fields).
 
     The rest point lies ``p = y* - x_e = (ff - K_d x_e)/(K_d + K_e) > 0`` inside the surface (the
-    static penetration, ``ff / K_e`` when ``K_d = 0``; :func:`proofs.scope.rest_point_outside_contact`
+    static penetration, ``ff / K_e`` when ``K_d = 0``;
+    :func:`proofs.certificates.checkers.scope.rest_point_outside_contact`
     refuses ``p <= 0``). The ball ``|y - y*| <= position_bound`` stays in contact only when
     ``position_bound < p``; otherwise it leaves the contact region, where the statement (runs that stay in
     contact) does not apply, and the bound is vacuous for most of the states it contains.
@@ -737,7 +739,7 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
     return need
 
 
-def _sector_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) -> list[list[Fraction]]:
+def sector_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) -> list[list[Fraction]]:
     """``E`` with ``u^T E u = (n1 . u)(n2 . u) >= 0`` exactly on the double cone of ``r1, r2``."""
     n1, n2 = (-r1[1], r1[0]), (r2[1], -r2[0])
     off = (n1[0] * n2[1] + n1[1] * n2[0]) / 2
@@ -750,7 +752,7 @@ def sector_cones(n: int, rays: list[tuple[Fraction, Fraction]], Hs: list[Interva
     for p in (0, 1):
         Ht = _transpose(Hs[p])
         for sec in range(n // 2):
-            out.append(_tidy(_mul(_mul(Ht, _exact(_sector_matrix(rays[sec], rays[sec + 1]))), Hs[p])))
+            out.append(_tidy(_mul(_mul(Ht, _exact(sector_matrix(rays[sec], rays[sec + 1]))), Hs[p])))
     return out
 
 
