@@ -6,8 +6,9 @@ exponentials), so the corners of a box do not bound its inside. The document cov
 cells of rational bounds ``[K_lo, K_hi] x [B_lo, B_hi]``; each certified cell carries its own
 discrete-time piecewise-quadratic function (valid since the environment is constant along a run),
 checked exactly as the point certificate
-(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) on the enclosure of the maps of EVERY environment of the cell (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps`
-with the cell: the intervals enter the midpoint-radius matrix exponential).
+(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) on the enclosure of
+the maps of EVERY environment of the cell
+(:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with the cell: the intervals enter the midpoint-radius matrix exponential).
 
 What this checker rebuilds (never trusting the document):
 
