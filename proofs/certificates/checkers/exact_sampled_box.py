@@ -8,7 +8,8 @@ discrete-time piecewise-quadratic function (valid since the environment is const
 checked exactly as the point certificate
 (:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) on the enclosure of
 the maps of EVERY environment of the cell
-(:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with the cell: the intervals enter the midpoint-radius matrix exponential).
+(:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with
+the cell: the intervals enter the midpoint-radius matrix exponential).
 
 What this checker rebuilds (never trusting the document):
 
