@@ -104,7 +104,8 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    outs = file_outputs("certify", args, ("--json", args.json), inputs=[args.scenario])
+    outs = file_outputs("certify", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
+    _executor_args(args)
     from proofs.certificates.checkers.exact import DEFAULT_SECTORS, MAX_SECTORS
 
     args.sectors = DEFAULT_SECTORS if args.sectors is None else args.sectors
@@ -112,17 +113,61 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
                          f"re-checks), got {args.sectors}")
     scenario, box = _scenario_box(args.scenario)
-    from proofs.certificates.issuers.certify import certify
 
     if args.find_sample_rate:
         return _find_sample_rate(args, outs, scenario, box)
-    cert = certify(scenario, box, sectors=args.sectors)
+    cert = _certify_box_aware(args, scenario, box)
     if args.json != "-":
         print(cert.summary)
     with outs:
         if args.json:
             write_json(cert.document, outs.target("--json"))
+        if args.plot:
+            _plot_certificate(args, cert, outs.target("--plot"))
     return cert.exit_code
+
+
+def _executor_args(args: argparse.Namespace) -> None:
+    """Validate ``--workers`` / ``--dask`` as ``sweep`` does (exit 2 naming the option)."""
+    from .sweep import check_executor
+
+    try:
+        check_executor(args.workers, args.dask)
+    except ValueError as err:
+        raise UsageError(str(err)) from err
+
+
+def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any:
+    """``certify`` with the cells of a sampled box run by ``--workers N`` / ``--dask ADDRESS``."""
+    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX, certificate_scope
+    from proofs.certificates.issuers.certify import certify
+
+    if certificate_scope(scenario, box).kind != SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        if args.workers is not None or args.dask is not None:
+            raise UsageError("--workers/--dask: expected a sampled loop over an environment box (its cells run in "
+                             "parallel), got a scenario whose certificate has no cells")
+        return certify(scenario, box, sectors=args.sectors)
+    from .sweep import parallel_map
+
+    try:
+        with parallel_map(args.workers, args.dask) as cells_map:
+            return certify(scenario, box, sectors=args.sectors, map=cells_map)
+    except (OSError, TimeoutError) as err:
+        if args.dask is None:
+            raise
+        raise UsageError(f"--dask: expected a reachable dask scheduler, got '{args.dask}' ({err})") from err
+
+
+def _plot_certificate(args: argparse.Namespace, cert: Any, path: Any) -> None:
+    """``certify --plot``: the map of a box certificate of the sampled loop (:func:`analysis.figures.box_map`)."""
+    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
+
+    if cert.document.get("kind") != SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        raise UsageError(f"--plot: expected a sampled loop over an environment box (a map of its cells), got a "
+                         f"{cert.document.get('kind')} certificate")
+    from .figures import box_map
+
+    box_map(cert.document, path)
 
 
 def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
@@ -329,6 +374,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "
                    "upward, then bisection to 5%%); not the lowest: certification is not monotone in the rate, so "
                    "the output lists the rates tried and claims nothing below (JSON key certified_sample_rate [Hz])")
+    p.add_argument("--plot", metavar="OUT.png", help="sampled loop over an environment box: write the map of its "
+                   "cells (log K_e x B_e, coloured by the certified rate, the uncertified cells hatched)")
+    executor = p.add_mutually_exclusive_group()
+    executor.add_argument("--workers", type=int, metavar="N", help="sampled loop over a box: certify its cells in N "
+                          "local processes")
+    executor.add_argument("--dask", metavar="ADDRESS", help="sampled loop over a box: certify its cells on the "
+                          "dask.distributed scheduler at ADDRESS (e.g. tcp://127.0.0.1:8786)")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "

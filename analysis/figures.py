@@ -24,7 +24,8 @@ from .columns import check_columns, column
 from .studies import ReboundRow, ellipse, paper_case, quadrant_switching_portrait
 
 __all__ = ["Figure", "write_csv", "force_cases", "phase_ellipses", "quadrant_portrait", "feedforward_policy",
-           "rebound_figure", "sliding_phase_plane", "certified_decay", "noise_figure", "PAPER_FORCE_CASES"]
+           "rebound_figure", "sliding_phase_plane", "certified_decay", "noise_figure", "PAPER_FORCE_CASES",
+           "box_map"]
 
 
 @dataclass(frozen=True)
@@ -287,3 +288,63 @@ def noise_figure(out: Path, t: np.ndarray, ideal: np.ndarray, noisy_mean: np.nda
     cols = {"time_s": t, "force_ideal_N": ideal, "force_noisy_mean_N": noisy_mean, "force_noisy_min_N": noisy_lo,
             "force_noisy_max_N": noisy_hi, "force_no_switching_N": no_switch}
     return _save(fig, out, "fig08_noise", "fig08", title, cols)
+
+
+def box_map(doc: dict, path: str | Path) -> Path:
+    """The map of a box certificate of the sampled loop (``sampled-piecewise-quadratic-box``): the box
+    in ``log K_e`` x ``B_e``, each certified cell coloured by its certified rate [1/s], each uncertified
+    cell hatched (``xx`` where it diverges in simulation, ``//`` where it is not certified at the
+    minimum width), with the box's rate and certified fraction in the title. Written with
+    :func:`analysis.outputs.save_figure` (the format of the extension)."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.patches import Rectangle
+
+    from .outputs import save_figure
+
+    plt = _plt()
+    from fractions import Fraction
+
+    def span(pair: list) -> tuple[float, float]:
+        return float(Fraction(pair[0])), float(Fraction(pair[1]))
+
+    cells = doc["cells"]
+    rates = [c["rate"] for c in cells if c["status"] == "certified"]
+    norm = LogNorm(vmin=min(rates), vmax=max(rates) if max(rates) > min(rates) else min(rates) * 1.01) if rates \
+        else None
+    cmap = plt.get_cmap("viridis")
+    fig, ax = plt.subplots(figsize=(7.2, 4.4), constrained_layout=True)
+    kb, bb = doc["environment_box"]["stiffness"], doc["environment_box"]["damping"]
+    flat = bb[0] == bb[1]
+    for c in cells:
+        (k0, k1), (b0, b1) = span(c["stiffness"]), span(c["damping"])
+        if flat:
+            b0, b1 = 0.0, 1.0
+        if c["status"] == "certified":
+            ax.add_patch(Rectangle((k0, b0), k1 - k0, b1 - b0, facecolor=cmap(norm(c["rate"])), edgecolor="white",
+                                   lw=0.4))
+        else:
+            hatch = "xx" if c["reason"].startswith("diverges") else "//"
+            ax.add_patch(Rectangle((k0, b0), k1 - k0, b1 - b0, facecolor="0.85", edgecolor="0.3", hatch=hatch,
+                                   lw=0.4))
+    ax.set_xscale("log")
+    ax.set_xlim(kb[0], kb[1])
+    ax.set_ylim(*((0.0, 1.0) if flat else bb))
+    ax.set_xlabel("environment stiffness K_e [N/m] (log)")
+    ax.set_ylabel("B_e = %g N s/m (a point)" % bb[0] if flat else "environment damping B_e [N s/m]")
+    if flat:
+        ax.set_yticks([])
+    if norm is not None:
+        bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax)
+        bar.set_label("certified rate sigma of the cell [1/s]")
+    from matplotlib.patches import Patch
+
+    handles = [Patch(facecolor="0.85", hatch="xx", label="not certified: diverges in simulation"),
+               Patch(facecolor="0.85", hatch="//", label="not certified at the minimum width")]
+    if any(c["status"] != "certified" for c in cells):
+        ax.legend(handles=handles, fontsize=8, loc="upper left")
+    rate = "none" if doc.get("rate") is None else f"{doc['rate']:.4g} 1/s"
+    ax.set_title(f"Sampled loop at {doc['sample_rate']:g} Hz, robot {doc['robot_mass']:g} kg: {len(cells)} cells, box "
+                 f"rate {rate}, certified part >= {doc['covered_fraction']:.4g} (log K_e x B_e)", fontsize=9)
+    out = save_figure(fig, path)
+    plt.close(fig)
+    return out

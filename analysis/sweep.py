@@ -53,7 +53,8 @@ import itertools
 import math
 import textwrap
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -70,7 +71,8 @@ from .progress import progress_bar
 if TYPE_CHECKING:
     from hybrid.grid import BatchResult
 
-__all__ = ["METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult", "parse_vary", "sweep",
+__all__ = ["parallel_map", "check_executor", "METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult",
+           "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
            "certified_rates", "certificate_column"]
 
@@ -596,10 +598,7 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
         raise ValueError("--metric: expected distinct names, got a repeated one")
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"--chunk-size: expected an integer >= 1, got {chunk_size!r}")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"--workers: expected an integer >= 1, got {workers!r}")
-    if workers is not None and dask is not None:
-        raise ValueError("--workers/--dask: expected one executor, got both")
+    check_executor(workers, dask)
     total = math.prod(a.num for a in axes)
     if total > MAX_POINTS:
         raise ValueError(f"--vary: expected at most {MAX_POINTS} grid points in all, got {total}")
@@ -617,6 +616,53 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
     return SweepResult(axes, metrics, np.array(grid, dtype=float).reshape(total, len(axes)), values,
                        tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows))
+
+
+def check_executor(workers: Any, dask: Any) -> None:
+    """Validate ``--workers`` / ``--dask`` (the messages of ``sweep`` and ``certify``).
+
+    Raises
+    ------
+    ValueError
+        On a count that is not an integer >= 1, both executors, or an empty scheduler address.
+    """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"--workers: expected an integer >= 1, got {workers!r}")
+    if workers is not None and dask is not None:
+        raise ValueError("--workers/--dask: expected one executor, got both")
+    if isinstance(dask, str) and not dask.strip():
+        raise ValueError("--dask: expected a scheduler address such as tcp://127.0.0.1:8786, got ''")
+
+
+@contextmanager
+def parallel_map(workers: int | None = None, dask: Any = None) -> Iterator[Callable[..., list]]:
+    """A ``map(f, *iterables) -> list`` (results in order) that runs the calls in ``workers`` local
+    processes (``concurrent.futures.ProcessPoolExecutor``), on the dask.distributed scheduler ``dask``
+    (an address or a ``distributed.Client``), or serially when both are ``None``: the executors of
+    ``sweep``, for any pure picklable function (the cells of ``certify`` over an environment box).
+
+    Raises
+    ------
+    ValueError
+        On invalid settings (:func:`check_executor`).
+    """
+    check_executor(workers, dask)
+    if dask is not None:
+        import distributed
+
+        client = distributed.Client(dask, timeout=DASK_TIMEOUT) if isinstance(dask, str) else dask
+        try:
+            yield lambda f, *its: client.gather(client.map(f, *its, pure=False))
+        finally:
+            if client is not dask:
+                client.close()
+    elif workers is not None:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            yield lambda f, *its: list(pool.map(f, *its))
+    else:
+        yield lambda f, *its: list(map(f, *its))
 
 
 def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: Any) -> list:

@@ -95,7 +95,7 @@ def _sampled_note(scenario: Scenario) -> str:
 
 
 def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | None = None, *,
-            sectors: int = DEFAULT_SECTORS) -> Certificate:
+            sectors: int = DEFAULT_SECTORS, map: Callable[..., Any] | None = None) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
@@ -107,6 +107,9 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         Intervals of K_e and B_e; default the scenario's point values.
     sectors
         Number of sectors of the piecewise-quadratic function (a multiple of 4).
+    map
+        The sampled loop over a box only: ``map(f, *iterables) -> list`` that runs its cells (a process
+        pool's or a Dask client's, e.g. :func:`analysis.sweep.parallel_map`); default the builtin.
 
     Returns
     -------
@@ -131,6 +134,8 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         reason = f"cannot decide: no issuer of {scope.kind} certificates is installed"
         return Certificate("not-covered", "not-covered", reason, {**base, "kind": "not-covered",
                                                                   "status": "not-covered", "reason": reason})
+    if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
 
 

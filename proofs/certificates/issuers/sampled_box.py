@@ -74,7 +74,7 @@ class BoxOptions:
     """
 
     sectors: int = 16
-    initial: tuple[int, int] = (8, 1)
+    initial: tuple[int, int] = (4, 1)
     min_width: float = 1.0 / 64
     margin: float = 1e-4
     steps: int = 6
