@@ -330,7 +330,7 @@ def box_map(doc: dict, path: str | Path) -> Path:
     ax.set_xlim(kb[0], kb[1])
     ax.set_ylim(*((0.0, 1.0) if flat else bb))
     ax.set_xlabel("environment stiffness K_e [N/m] (log)")
-    ax.set_ylabel("B_e = %g N s/m (a point)" % bb[0] if flat else "environment damping B_e [N s/m]")
+    ax.set_ylabel(f"B_e = {bb[0]:g} N s/m (a point)" if flat else "environment damping B_e [N s/m]")
     if flat:
         ax.set_yticks([])
     if norm is not None:
@@ -344,7 +344,8 @@ def box_map(doc: dict, path: str | Path) -> Path:
         ax.legend(handles=handles, fontsize=8, loc="upper left")
     rate = "none" if doc.get("rate") is None else f"{doc['rate']:.4g} 1/s"
     ax.set_title(f"Sampled loop at {doc['sample_rate']:g} Hz, robot {doc['robot_mass']:g} kg: {len(cells)} cells, box "
-                 f"rate {rate}, certified part >= {doc['covered_fraction']:.4g} (log K_e x B_e)", fontsize=9)
+                 f"rate {rate},\ncertified part >= {doc['covered_fraction']:.4g} of the area in log K_e x B_e",
+                 fontsize=9)
     out = save_figure(fig, path)
     plt.close(fig)
     return out

@@ -119,10 +119,7 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     scenario = as_scenario(scenario)
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
-    stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)
-    stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
-    base = {"format": FORMAT, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
-            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
+    base = document_base(scenario, box, scope)
     if not scope.covered:
         status = "not-stable" if scope.verdict == "not-stable" else "not-covered"
         reason = scope.reason + (_sampled_note(scenario) if scenario.sampling is not None else "")
@@ -137,6 +134,15 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
         return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
+
+
+def document_base(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any]:
+    """The fields every document has (format, scenario, environment_box, solver, covers,
+    covers_contact_loss, scope); the scenario states the box's nominal point (the box is what counts)."""
+    stated = scenario.to_dict()
+    stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
+    return {"format": FORMAT, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
+            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
 
 
 def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int

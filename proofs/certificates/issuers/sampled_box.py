@@ -279,7 +279,9 @@ def _reason(scenario: Scenario, cell: Cell) -> str:
     (k0, k1), (b0, b1) = ((float(a), float(b)) for a, b in cell)
     for k, b in [(math.sqrt(k0 * k1), 0.5 * (b0 + b1)), *_points(cell)]:
         if diverges(_at(scenario, k, b)):
-            return f"diverges in simulation at K_e = {k:.6g} N/m, B_e = {b:.6g} N s/m"
+            return (f"diverges in simulation at K_e = {k:.6g} N/m, B_e = {b:.6g} N s/m (simulate_sampled from the "
+                    "scenario's initial state: the norm M v^2 + K (y - y*)^2 grows more than 100-fold over 60 contact "
+                    "periods)")
     return ("not certified at the minimum width (no function of this form was found on the enclosure of the "
             "cell's maps; the simulated loop does not grow at its corners and center)")
 
