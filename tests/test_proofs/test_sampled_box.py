@@ -1,0 +1,228 @@
+"""The sampled-data certificate over an environment box (kind ``sampled-piecewise-quadratic-box``).
+
+Oracles: the exact one-sample maps of :func:`hybrid.sampled.contact_step` (scipy's matrix exponential)
+must lie in the cell's interval enclosure; logarithms against mpmath at 50 digits; covers of hand-made
+tilings; a constant-mass loop whose one-sample map has spectral radius > 1 over the whole cell
+(so it diverges: no Lyapunov function exists) is never certified. The issued document is attacked by
+the tamperings of the issue (a cell removed, a cell widened, a rate raised, the covered fraction raised).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import warnings
+from fractions import Fraction
+
+import mpmath
+import numpy as np
+import pytest
+
+from analysis.cli import main
+from hybrid import EnvironmentBox, Sampling, load_scenario, sampled_stability
+from hybrid.sampled import contact_step
+from proofs import verify_certificate
+from proofs.certificates.checkers.checking import Collector
+from proofs.certificates.checkers.exact_sampled import cell_scale, enclosed_maps
+from proofs.certificates.checkers.exact_sampled_box import check_cover, covered_fraction, log_bounds
+from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX, certificate_scope
+from proofs.certificates.issuers.certify import document_base
+from proofs.certificates.issuers.sampled_box import BoxOptions, issue_sampled_box
+
+F = Fraction
+
+
+def _paper(rate: float = 1e3, **changes: object) -> object:
+    base = load_scenario("example:paper_mass")
+    return dataclasses.replace(base, sampling=Sampling(rate, 20.0), **changes)
+
+
+def _at(sc: object, ke: float, be: float) -> object:
+    return dataclasses.replace(sc, environment=dataclasses.replace(sc.environment, stiffness=ke, damping=be))
+
+
+def test_the_enclosure_of_a_cell_holds_every_map_of_the_cell() -> None:
+    """The exact maps at points inside the cell lie in the interval enclosure (and the enclosure of the
+    cell's center alone does not hold the corners' maps: the cell's radius is what encloses them)."""
+    sc = _paper()
+    cell = ((F(1e4), F(1.03e4)), (F(0), F(20)))
+    As, _, _, Cs = enclosed_maps(sc, cell)
+    w = cell_scale(sc, cell[0][0])
+    S = np.diag([w, 1.0])
+    mid = _at(sc, float(sum(cell[0]) / 2), float(sum(cell[1]) / 2))
+    point_A, _, _, _ = enclosed_maps(dataclasses.replace(mid, sampling=sc.sampling))
+    outside = 0
+    for ke in np.linspace(1e4, 1.03e4, 5):
+        for be in np.linspace(0.0, 20.0, 3):
+            for p, m in enumerate((20.0, 10.0)):
+                A, c = contact_step(_at(sc, ke, be), m, 1e3)
+                a = S @ A @ np.linalg.inv(S)
+                C = np.array([[float(x) for x in r] for r in As[p][0]])
+                R = np.array([[float(x) for x in r] for r in As[p][1]])
+                assert np.all(np.abs(a - C) <= R * (1 + 1e-9) + 1e-15), (ke, be, m)
+                cc = (c @ np.linalg.inv(S)) / w
+                Cc, Rc = (np.array([[float(x) for x in r] for r in M]) for M in Cs[p])
+                assert np.all(np.abs(cc - Cc[0]) <= Rc[0] * (1 + 1e-9) + 1e-15)
+                Cp = np.array([[float(x) for x in r] for r in point_A[p][0]])
+                Rp = np.array([[float(x) for x in r] for r in point_A[p][1]])
+                outside += not np.all(np.abs(a - Cp) <= Rp + 1e-15)
+    assert outside > 0
+
+
+@pytest.mark.parametrize("q", [F(100), F(2), F(101, 100), F(10**6, 3), F(1), F(7, 4), F(3, 2)])
+def test_log_bounds_enclose_the_logarithm(q: Fraction) -> None:
+    lo, hi = log_bounds(q)
+    with mpmath.workdps(60):
+        exact = mpmath.log(mpmath.mpf(q.numerator) / q.denominator)
+        assert mpmath.mpf(lo.numerator) / lo.denominator <= exact <= mpmath.mpf(hi.numerator) / hi.denominator
+    assert hi - lo < F(1, 2**80)
+
+
+def test_the_cover_is_decided_exactly() -> None:
+    box = ((F(1), F(4)), (F(0), F(2)))
+    tiling = [((F(1), F(2)), (F(0), F(2))), ((F(2), F(4)), (F(0), F(1))), ((F(2), F(4)), (F(1), F(2)))]
+    out = Collector()
+    check_cover(tiling, box, out)
+    assert not out.failures
+    gap = Collector()
+    check_cover(tiling[:2], box, gap)
+    assert any("gap" in f for f in gap.failures)
+    overlap = Collector()
+    check_cover([tiling[0], ((F(2) - F(1, 10**9), F(4)), (F(0), F(1))), tiling[2]], box, overlap)
+    assert any("overlap" in f for f in overlap.failures)
+    outside = Collector()
+    check_cover([((F(1), F(2)), (F(0), F(2))), ((F(2), F(5)), (F(0), F(2)))], box, outside)
+    assert any("inside the box" in f for f in outside.failures)
+    # the fraction in log K_e x B_e: ln 2 * 2 of ln 4 * 2 is exactly 1/2; its lower bound is just below
+    half = covered_fraction(tiling, [True, False, False], box)
+    assert F(1, 2) - F(1, 2**70) < half <= F(1, 2)
+    assert covered_fraction(tiling, [True, True, True], box) == 1
+
+
+def _issue(sc: object, box: EnvironmentBox, options: BoxOptions) -> object:
+    scope = certificate_scope(sc, box)
+    assert scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return issue_sampled_box(sc, box, scope, document_base(sc, box, scope), sectors=options.sectors,
+                                 options=options)
+
+
+@pytest.fixture(scope="module")
+def two_cells() -> tuple[object, dict]:
+    """A certified box of two cells (the paper's set, 20 kg robot, 1 kHz, K_e in [1e4, 1.01e4])."""
+    sc = _paper()
+    box = EnvironmentBox((1.0e4, 1.01e4), (0.0, 1.0))
+    cert = _issue(sc, box, BoxOptions(sectors=8, initial=(2, 1), min_width=1.0))
+    return sc, json.loads(json.dumps(cert.document))
+
+
+def test_a_small_box_is_certified_and_verified(two_cells: tuple[object, dict]) -> None:
+    _, doc = two_cells
+    assert doc["status"] == "certified" and len(doc["cells"]) == 2
+    check = verify_certificate(doc)
+    assert check.ok, check.failures
+    assert check.rate == min(Fraction(c["rate_lower_bound"]) for c in doc["cells"])
+    assert doc["covered_fraction_lower_bound"] == "1/1"
+
+
+def _tampered(doc: dict, how: str) -> dict:
+    bad = copy.deepcopy(doc)
+    cells = bad["cells"]
+    if how == "cell removed":
+        cells.pop()
+    elif how == "cell widened":  # the first cell's upper stiffness moved into the second cell
+        k0, k1 = (Fraction(x) for x in cells[0]["stiffness"])
+        wide = k1 + (k1 - k0) / 2
+        cells[0]["stiffness"][1] = f"{wide.numerator}/{wide.denominator}"
+        cells[1]["stiffness"][0] = cells[0]["stiffness"][1]
+    elif how == "cell widened beyond the box":
+        k0, k1 = (Fraction(x) for x in cells[-1]["stiffness"])
+        wide = k1 * 2
+        cells[-1]["stiffness"][1] = f"{wide.numerator}/{wide.denominator}"
+    elif how == "rate raised":
+        for c in cells:
+            sigma = Fraction(c["rate_lower_bound"]) * 3
+            c["rate_lower_bound"], c["rate"] = f"{sigma.numerator}/{sigma.denominator}", float(sigma)
+        sigma = min(Fraction(c["rate_lower_bound"]) for c in cells)
+        bad["rate_lower_bound"], bad["rate"] = f"{sigma.numerator}/{sigma.denominator}", float(sigma)
+    elif how == "box rate raised":
+        sigma = Fraction(bad["rate_lower_bound"]) * 2
+        bad["rate_lower_bound"], bad["rate"] = f"{sigma.numerator}/{sigma.denominator}", float(sigma)
+    elif how == "fraction raised":  # one cell marked not certified, the fraction still stated as 1
+        cells[1] = {"stiffness": cells[1]["stiffness"], "damping": cells[1]["damping"], "status": "not certified",
+                    "reason": "not certified at the minimum width"}
+        bad["status"] = "partial"
+        bad["rate_lower_bound"], bad["rate"] = cells[0]["rate_lower_bound"], cells[0]["rate"]
+    bad["exact_check"] = None
+    return bad
+
+
+@pytest.mark.parametrize("how", ["cell removed", "cell widened", "cell widened beyond the box", "rate raised",
+                                 "box rate raised", "fraction raised"])
+def test_tampering_fails_verify(two_cells: tuple[object, dict], how: str, tmp_path: object) -> None:
+    _, doc = two_cells
+    bad = _tampered(doc, how)
+    check = verify_certificate(bad)
+    assert not check.ok, how
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(bad))
+    assert main(["verify", str(path)]) == 1
+
+
+def test_an_honest_partial_document_verifies_with_its_fraction(two_cells: tuple[object, dict]) -> None:
+    """The certified part of a box (one cell of two) with the fraction rebuilt: verified; its fraction is
+    the log-measure of the first cell over the box's, as a rigorous lower bound (mpmath oracle)."""
+    _, doc = two_cells
+    bad = _tampered(doc, "fraction raised")
+    cells = [tuple(tuple(Fraction(x) for x in c[k]) for k in ("stiffness", "damping")) for c in bad["cells"]]
+    box = ((F(1e4), F(1.01e4)), (F(0), F(1)))
+    frac = covered_fraction(cells, [True, False], box)
+    bad["covered_fraction_lower_bound"] = f"{frac.numerator}/{frac.denominator}"
+    from proofs.certificates.checkers.checking import float_toward_zero
+
+    bad["covered_fraction"] = float_toward_zero(frac)
+    check = verify_certificate(bad)
+    assert check.ok, check.failures
+    with mpmath.workdps(50):
+        k0, k1 = cells[0][0]
+        exact = mpmath.log(mpmath.mpf(k1.numerator) / k1.denominator * k0.denominator / k0.numerator) / mpmath.log(
+            mpmath.mpf("1.01"))
+        assert exact - mpmath.mpf(10) ** -20 < frac.numerator / mpmath.mpf(frac.denominator) <= exact
+
+
+def test_a_diverging_environment_is_never_certified() -> None:
+    """A constant mass of 10 kg on a 20 kg robot at 1 kHz with K_e in [5e5, 1e6]: the one-sample map has
+    spectral radius > 1 at the cell's corners (so the loop in contact diverges there and no Lyapunov
+    function exists); the cell is not certified and its reason is the simulated divergence."""
+    sc = _paper(switching=())
+    for ke in (5e5, 1e6):
+        assert all(m.spectral_radius > 1 for m in sampled_stability(_at(sc, ke, 0.0)))
+    box = EnvironmentBox((5.0e5, 1.0e6), (0.0, 0.0))
+    cert = _issue(sc, box, BoxOptions(sectors=8, initial=(1, 1), min_width=1.0))
+    doc = json.loads(json.dumps(cert.document))
+    assert cert.status == "partial" and cert.exit_code == 1
+    assert [c["status"] for c in doc["cells"]] == ["not certified"]
+    assert doc["cells"][0]["reason"].startswith("diverges in simulation at K_e = ")
+    assert doc["rate"] is None and doc["covered_fraction_lower_bound"] == "0/1"
+    assert verify_certificate(doc).ok
+
+
+def test_an_uncovered_box_scenario_is_refused(tmp_path: object) -> None:
+    """The sampled loop with law (56) over a box: cannot decide (exit 3)."""
+    path = tmp_path / "s.toml"
+    path.write_text(
+        "[impedance]\nmass = 10.0\ndamping = 10.0\nstiffness = 0.0\nfeedforward = 1000.0\n"
+        "[environment]\nstiffness = [1.0e4, 1.0e5]\ndamping = [0.0, 10.0]\nsurface = 0.0\n"
+        "[switching.feedforward]\nmin = 1000.0\nmax = 1200.0\n"
+        "[simulation]\nduration = 0.5\ninitial_position = 0.0\ninitial_velocity = 0.0\nsample_rate = 1000.0\n"
+        "robot_mass = 20.0\n")
+    assert main(["certify", str(path)]) == 3
+
+
+def test_workers_are_validated_as_in_sweep(tmp_path: object, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["certify", "example:paper_mass", "--workers", "0"]) == 2
+    assert "--workers: expected an integer >= 1, got 0" in capsys.readouterr().err
+    assert main(["certify", "example:paper_mass", "--dask", " "]) == 2
+    assert "--dask: expected a scheduler address" in capsys.readouterr().err
