@@ -176,7 +176,11 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
     import dataclasses
 
     from hybrid.model import Sampling
-    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC, certificate_scope
+    from proofs.certificates.checkers.scope import (
+        SAMPLED_PIECEWISE_QUADRATIC,
+        SAMPLED_PIECEWISE_QUADRATIC_BOX,
+        certificate_scope,
+    )
     from proofs.certificates.issuers.certify import certify
     from proofs.certificates.issuers.sampled import find_min_sample_rate
 
@@ -184,6 +188,8 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
         raise UsageError("--find-sample-rate: expected a scenario of the sampled loop (simulation.sample_rate and "
                          "simulation.robot_mass), got none")
     scope = certificate_scope(scenario, box)
+    if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        return _find_box_sample_rate(args, outs, scenario, box)
     if scope.kind != SAMPLED_PIECEWISE_QUADRATIC:
         cert = certify(scenario, box, sectors=args.sectors)
         doc = {**cert.document, "certified_sample_rate": None, "sample_rate_search": None}
@@ -207,6 +213,43 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
         text = f"{search.statement()}; {there}: {cert.summary}"
         status_code = cert.exit_code
     doc = {**cert.document, "certified_sample_rate": found, "sample_rate_search": search.to_dict()}
+    if args.json != "-":
+        print(text)
+    with outs:
+        if args.json:
+            write_json(doc, outs.target("--json"))
+    return status_code
+
+
+def _find_box_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
+    """``certify --find-sample-rate`` over an environment box: ``min_sample_rate``, the lowest rate tried
+    at which the whole box is certified (the rates tried and the bracket; rates below it and between
+    the rates tried are not claimed), then the box certificate there (cells run by ``--workers`` /
+    ``--dask``)."""
+    import dataclasses
+
+    from hybrid.model import Sampling
+    from proofs.certificates.issuers.certify import certify
+    from proofs.certificates.issuers.sampled_box import BoxOptions, find_min_box_sample_rate
+
+    from .sweep import parallel_map
+
+    with parallel_map(args.workers, args.dask) as cells_map:
+        search = find_min_box_sample_rate(scenario, box, BoxOptions(sectors=args.sectors), cells_map)
+        found = search.certified_rate
+        at = dataclasses.replace(scenario, sampling=Sampling(1.0e7 if found is None else found,
+                                                             scenario.sampling.robot_mass))
+        cert = certify(at, box, sectors=args.sectors, map=cells_map)
+    if found is None:
+        text = f"{search.statement()}; the box certificate at 1e7 Hz: {cert.summary}"
+        status_code = 1 if cert.exit_code != 0 else 3
+    else:
+        text = (f"min_sample_rate = {found:.6g} Hz (the lowest rate tried at which the whole box is certified; "
+                f"rates below it and between the rates tried are not claimed): {search.statement()}; the box "
+                f"certificate there: {cert.summary}")
+        status_code = cert.exit_code
+    doc = {**cert.document, "min_sample_rate": found if cert.certified else None,
+           "sample_rate_search": search.to_dict()}
     if args.json != "-":
         print(text)
     with outs:
@@ -373,7 +416,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "
                    "upward, then bisection to 5%%); not the lowest: certification is not monotone in the rate, so "
-                   "the output lists the rates tried and claims nothing below (JSON key certified_sample_rate [Hz])")
+                   "the output lists the rates tried and claims nothing below (JSON key certified_sample_rate [Hz]; "
+                   "over an environment box: min_sample_rate [Hz], the lowest rate tried at which the whole box is "
+                   "certified)")
     p.add_argument("--plot", metavar="OUT.png", help="sampled loop over an environment box: write the map of its "
                    "cells (log K_e x B_e, coloured by the certified rate, the uncertified cells hatched)")
     executor = p.add_mutually_exclusive_group()

@@ -227,7 +227,13 @@ def check_sampled_box(doc: Mapping[str, Any], scenario: Scenario, box: Environme
     docstring). Returns the box's rate over its certified part (``None`` when no cell is certified)
     and the number of exact conditions."""
     status = doc.get("status")
-    check_common_fields({**doc, "status": "certified"} if status == "partial" else doc, BOX_KEYS, scope, out)
+    search_keys = {"min_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
+    check_common_fields({**doc, "status": "certified"} if status == "partial" else doc, BOX_KEYS | search_keys,
+                        scope, out)
+    if search_keys and (search_keys != {"min_sample_rate", "sample_rate_search"}
+                        or doc["min_sample_rate"] != scenario.sampling.rate or status != "certified"):
+        out.fail("min_sample_rate: expected the document's own sample rate, at which the whole box is certified "
+                 f"(the rate --find-sample-rate reports), with sample_rate_search; got {doc.get('min_sample_rate')!r}")
     for key, value in _reference(scenario).items():
         if not json_equal(doc.get(key), value):
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")

@@ -103,7 +103,7 @@ def check_records(doc: Mapping[str, Any], names: tuple[str, ...], out: Collector
             continue  # a missing record (or its parent) is the checker's business (missing fields)
         value, (types, expected) = node[last], RECORD_TYPES[name]
         if name == "sample_rate_search" and doc.get("sample_rate_search") is not None:
-            problem = check_search_record(value, doc.get("certified_sample_rate"))
+            problem = check_search_record(value, doc.get("certified_sample_rate", doc.get("min_sample_rate")))
             if problem:
                 out.fail(f"sample_rate_search: {problem}")
             continue

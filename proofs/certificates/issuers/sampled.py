@@ -82,7 +82,7 @@ from ..checkers.rate_search import ASSUMPTION, RATE_RANGE, RATE_TOLERANCE, Sampl
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
            "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
-           "MARGIN", "SIGNS", "SECTORS", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
+           "MARGIN", "SIGNS", "SECTORS", "scan_rates", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
 
 SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
 MARGIN = 1e-7  # the solver's margin of every condition (normalised), room for the exact re-check
@@ -760,11 +760,22 @@ def find_min_sample_rate(scenario: Scenario | str | os.PathLike[str], *, sectors
     if scenario.sampling is None:
         raise ValueError("simulation.sample_rate: --find-sample-rate needs a sampled loop (sample_rate and "
                          "robot_mass) in the scenario")
+    def ok(rate: float) -> bool:
+        sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
+        return is_certifiable(sc, sectors)
+
+    return scan_rates(ok)
+
+
+def scan_rates(certified: Any) -> SampleRateSearch:
+    """The search of :data:`ASSUMPTION` over [1 Hz, 1e7 Hz] with ``certified(rate) -> bool`` deciding
+    each rate tried (a point's certificate, :func:`find_min_sample_rate`, or a whole box's,
+    :func:`proofs.certificates.issuers.sampled_box.find_min_box_sample_rate`): the record of the rates
+    tried, the bracket and the lowest certified rate among them."""
     tried: list[tuple[float, bool]] = []
 
     def ok(rate: float) -> bool:
-        sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
-        res = is_certifiable(sc, sectors)
+        res = bool(certified(rate))
         tried.append((rate, res))
         return res
 

@@ -48,7 +48,7 @@ from hybrid.sampled import contact_step, simulate_sampled
 from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["BoxOptions", "certify_cell", "issue_sampled_box", "cell_width", "initial_cells", "split_cell",
-           "diverges", "box_certifiable"]
+           "diverges", "box_certifiable", "find_min_box_sample_rate"]
 
 Cell = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
 
@@ -287,9 +287,10 @@ def _reason(scenario: Scenario, cell: Cell) -> str:
 
 
 def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
-           map: Callable[..., Iterable[Any]] | None) -> tuple[list[dict[str, Any]], int]:
+           map: Callable[..., Iterable[Any]] | None, stop: bool = False) -> tuple[list[dict[str, Any]], int]:
     """Branch and bound: certify the cells, split the failing ones down to the minimum width; the
-    finished cells in the order of the box, and the number of cells tried."""
+    finished cells in the order of the box, and the number of cells tried. ``stop``: return at the
+    first cell that fails at the minimum width (without its reason; the box is not certified)."""
     mapper = map if map is not None else builtins.map
     pending = initial_cells(box, options)
     done: list[dict[str, Any]] = []
@@ -303,6 +304,8 @@ def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
                 done.append(res)
             elif max(cell_width(scenario, cell)) > options.min_width:
                 nxt.extend(split_cell(scenario, cell))
+            elif stop:
+                return [*done, {**res, "status": "not certified"}], tried
             else:
                 done.append({"stiffness": res["stiffness"], "damping": res["damping"], "status": "not certified",
                              "reason": _reason(scenario, cell), "seconds": res["seconds"]})
@@ -392,6 +395,32 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
 def box_certifiable(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
                     map: Callable[..., Iterable[Any]] | None = None) -> bool:
     """Whether the whole box is certified at the scenario's sample rate (the test of
-    ``--find-sample-rate`` with a box): the branch and bound of :func:`issue_sampled_box`."""
-    cells, _ = _cover(dataclasses.replace(scenario, noise=None), box, options, map)
+    ``--find-sample-rate`` with a box): first the point certificate at each corner
+    (:func:`proofs.certificates.issuers.sampled.is_certifiable`, one solve each: a corner without one
+    ends the test), then the branch and bound of :func:`issue_sampled_box`, stopped at the first
+    cell that fails at the minimum width."""
+    from .sampled import is_certifiable
+
+    scenario = dataclasses.replace(scenario, noise=None)
+    for k, b in box.vertices:
+        if not is_certifiable(_at(scenario, k, b), options.sectors):
+            return False
+    cells, _ = _cover(scenario, box, options, map, stop=True)
     return all(c["status"] == "certified" for c in cells)
+
+
+def find_min_box_sample_rate(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
+                             map: Callable[..., Iterable[Any]] | None = None) -> Any:
+    """``--find-sample-rate`` over a box: the search of
+    :data:`proofs.certificates.checkers.rate_search.ASSUMPTION`
+    (:func:`proofs.certificates.issuers.sampled.scan_rates`), each rate tried decided by
+    :func:`box_certifiable`. Its ``certified_rate`` is the document's ``min_sample_rate``: the lowest
+    rate TRIED at which the whole box is certified; rates below it and between the rates tried are not
+    claimed (certification is not monotone in the rate), as its ``statement`` says."""
+    from hybrid.model import Sampling
+
+    from .sampled import scan_rates
+
+    robot = scenario.sampling.robot_mass
+    return scan_rates(lambda rate: box_certifiable(dataclasses.replace(scenario, sampling=Sampling(rate, robot)),
+                                                   box, options, map))
