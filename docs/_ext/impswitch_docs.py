@@ -377,6 +377,8 @@ STATUS_MEANINGS = {
     "certified": "a certificate was found and the finished document passed the exact, model-bound re-check",
     "infeasible": "no function of this form exists for these sectors (the LMIs are infeasible); proves no instability",
     "not-stable": "an undamped oscillator (law (56) with B = 0 and ff_min = ff_max): no certificate can exist",
+    "partial": "the sampled loop over an environment box: some cells are not certified (their reasons are listed); "
+               "the certified cells are exactly verified, the box is not",
     "inconclusive": "the solver failed, was missing or inaccurate, or the re-check rejected the document",
     "not-covered": "the scenario is outside what any certificate of the package covers (the reason is printed)",
 }

@@ -1,0 +1,165 @@
+"""The sampled-data certificate over an environment box (P13 sections 1 and 2).
+
+Section 1: the paper's set (law (39), M_d in [10, 20] kg, B_d = 10 N s/m, ff = 1000 N), a robot of
+20 kg sampled at 1 kHz, ``K_e`` in [1e4, 1e6] N/m, ``B_e`` in [0, 100] N s/m: the box certificate
+(:func:`proofs.certificates.issuers.sampled_box.issue_sampled_box`, cells run in ``--workers``
+processes), its cell count, time per cell, box rate and certified fraction, against the least decay
+rate of the simulated loop (:func:`proofs.certificates.issuers.sampled.simulated_rate`) over a 20 x 5
+grid of the box (20 K_e log-spaced, 5 B_e), measured in the same run; the issue's targets (120 s on 2
+cores; box rate >= 90 % of that least decay, or the uncertified cells shown to diverge) are printed
+beside the figures as reached or not.
+
+Section 2 (``--rates``): over ``K_e`` in [1e4, 1e6] N/m (``B_e`` = 10 N s/m, the paper's), the
+box's ``min_sample_rate`` (:func:`proofs.certificates.issuers.sampled_box.find_min_box_sample_rate`)
+against the point answer at each corner (:func:`proofs.find_min_sample_rate`) and the per-mode
+eigenvalue rule (the lowest rate at which every mode's one-sample map has spectral radius < 1 at both
+corners, :func:`hybrid.sampled_stability`: neither necessary nor sufficient for the switched loop).
+
+Usage: ``python benchmarks/bench_sampled_box.py [--workers N] [--sectors N] [--min-width W] [--rates]``;
+prints one JSON object and writes it to ``benchmarks/results/bench_sampled_box.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+import warnings
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from analysis.sweep import parallel_map  # noqa: E402
+from hybrid import EnvironmentBox, Sampling, load_scenario, sampled_stability  # noqa: E402
+from proofs import find_min_sample_rate, verify_certificate  # noqa: E402
+from proofs.certificates.checkers.scope import certificate_scope  # noqa: E402
+from proofs.certificates.issuers.certify import document_base  # noqa: E402
+from proofs.certificates.issuers.sampled import simulated_rate  # noqa: E402
+from proofs.certificates.issuers.sampled_box import (  # noqa: E402
+    BoxOptions,
+    find_min_box_sample_rate,
+    issue_sampled_box,
+)
+
+OUT = ROOT / "benchmarks" / "results" / "bench_sampled_box.json"
+
+
+def _at(sc, ke: float, be: float):  # noqa: ANN001, ANN202
+    return dataclasses.replace(sc, environment=dataclasses.replace(sc.environment, stiffness=ke, damping=be))
+
+
+def simulated_least(sc, box: EnvironmentBox, nk: int = 20, nb: int = 5) -> dict:  # noqa: ANN001
+    """The least simulated decay rate over an nk x nb grid of the box (log K_e, linear B_e)."""
+    grid = []
+    for ke in np.geomspace(*box.stiffness, nk):
+        for be in np.linspace(*box.damping, nb):
+            rate, _ = simulated_rate(_at(sc, float(ke), float(be)))
+            grid.append((float(ke), float(be), rate))
+    valid = [g for g in grid if g[2] is not None]
+    least = min(valid, key=lambda g: g[2]) if valid else None
+    return {"grid": f"{nk} x {nb}", "computed": len(valid), "least_rate": None if least is None else least[2],
+            "at": None if least is None else {"K_e": least[0], "B_e": least[1]}}
+
+
+def section1(args: argparse.Namespace) -> dict:
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
+    box = EnvironmentBox((1.0e4, 1.0e6), (0.0, 100.0))
+    options = BoxOptions(sectors=args.sectors, initial=(args.initial, 2), min_width=args.min_width)
+    scope = certificate_scope(sc, box)
+    t0 = time.perf_counter()
+    with parallel_map(args.workers) as cells_map:
+        cert = issue_sampled_box(sc, box, scope, document_base(sc, box, scope), sectors=args.sectors,
+                                 map=cells_map, options=options)
+    seconds = time.perf_counter() - t0
+    doc = json.loads(json.dumps(cert.document))
+    t1 = time.perf_counter()
+    check = verify_certificate(doc)
+    verify_s = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    sim = simulated_least(sc, box)
+    sim_s = time.perf_counter() - t2
+    cells = doc["cells"]
+    open_cells = [c for c in cells if c["status"] != "certified"]
+    ratio = (doc["rate"] / sim["least_rate"]) if doc["rate"] and sim["least_rate"] else None
+    diverging = [c for c in open_cells if c["reason"].startswith("diverges")]
+    return {
+        "scenario": "paper's set (law (39), 10/20 kg), robot 20 kg, 1 kHz, K_e in [1e4, 1e6] N/m, "
+                    "B_e in [0, 100] N s/m",
+        "options": options.to_dict(), "workers": args.workers, "status": cert.status, "cells": len(cells),
+        "cells_tried": doc["min_width"]["cells_tried"], "certified_cells": len(cells) - len(open_cells),
+        "uncertified_cells": len(open_cells), "uncertified_diverging": len(diverging),
+        "box_rate": doc["rate"], "covered_fraction": doc["covered_fraction"], "certify_s": seconds,
+        "s_per_cell_tried": seconds / doc["min_width"]["cells_tried"],
+        "cell_cpu_s_mean": float(np.mean(doc["cell_seconds"])), "verify_s": verify_s, "verified": check.ok,
+        "conditions": check.checked, "simulated": sim, "simulation_s": sim_s,
+        "box_rate_over_least_simulated": ratio,
+        "targets": {"within_120_s": seconds <= 120.0,
+                    "rate_at_least_90_percent": ratio is not None and ratio >= 0.9 and not open_cells,
+                    "uncertified_shown_to_diverge": bool(open_cells) and len(diverging) == len(open_cells)},
+        "cell_rates": [[float(Fraction(c["stiffness"][0])), float(Fraction(c["damping"][0])), c.get("rate")]
+                       for c in cells],
+    }
+
+
+def eigenvalue_rule(sc, corners) -> float | None:  # noqa: ANN001
+    """The lowest rate (on a geometric grid from 1 Hz, ratio 1.05) at which every mode's one-sample map has
+    spectral radius < 1 at every corner."""
+    rate = 1.0
+    while rate < 1e7:
+        if all(m.spectral_radius < 1 for k, b in corners
+               for m in sampled_stability(dataclasses.replace(_at(sc, k, b), sampling=Sampling(rate, 20.0)))):
+            return rate
+        rate *= 1.05
+    return None
+
+
+def section2(args: argparse.Namespace) -> dict:
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
+    box = EnvironmentBox((1.0e4, 1.0e6), (10.0, 10.0))
+    options = BoxOptions(sectors=args.sectors, initial=(args.initial, 1), min_width=args.min_width)
+    t0 = time.perf_counter()
+    with parallel_map(args.workers) as cells_map:
+        search = find_min_box_sample_rate(sc, box, options, cells_map)
+    box_s = time.perf_counter() - t0
+    corners = {}
+    for k, b in box.vertices:
+        t = time.perf_counter()
+        s = find_min_sample_rate(_at(sc, k, b), sectors=args.sectors)
+        corners[f"K_e = {k:g}"] = {"certified_rate": s.certified_rate, "bracket": list(s.bracket),
+                                   "seconds": time.perf_counter() - t}
+    warnings.simplefilter("ignore")
+    return {"box": "K_e in [1e4, 1e6] N/m, B_e = 10 N s/m", "min_sample_rate": search.certified_rate,
+            "bracket": list(search.bracket), "tried": search.to_dict()["tried"], "statement": search.statement(),
+            "box_search_s": box_s, "corners": corners, "eigenvalue_rule_rate": eigenvalue_rule(sc, box.vertices)}
+
+
+def main() -> None:
+    warnings.simplefilter("ignore")
+    p = argparse.ArgumentParser()
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--sectors", type=int, default=8)
+    p.add_argument("--min-width", type=float, default=1.0 / 64)
+    p.add_argument("--initial", type=int, default=8)
+    p.add_argument("--rates", action="store_true", help="also section 2 (minutes)")
+    p.add_argument("--no-box", action="store_true", help="skip section 1")
+    args = p.parse_args()
+    out = json.loads(OUT.read_text()) if OUT.exists() else {}
+    if not args.no_box:
+        out["box"] = section1(args)
+    if args.rates:
+        out["sample_rate"] = section2(args)
+    text = json.dumps(out, indent=2)
+    print(text)
+    OUT.write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
