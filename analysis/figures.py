@@ -25,7 +25,7 @@ from .studies import ReboundRow, ellipse, paper_case, quadrant_switching_portrai
 
 __all__ = ["Figure", "write_csv", "force_cases", "phase_ellipses", "quadrant_portrait", "feedforward_policy",
            "rebound_figure", "sliding_phase_plane", "certified_decay", "noise_figure", "PAPER_FORCE_CASES",
-           "box_map"]
+           "box_map", "sampled_box_figure"]
 
 
 @dataclass(frozen=True)
@@ -349,3 +349,26 @@ def box_map(doc: dict, path: str | Path) -> Path:
     out = save_figure(fig, path)
     plt.close(fig)
     return out
+
+
+def sampled_box_figure(out: Path, doc: dict) -> Figure:
+    """Ours: the map of a box certificate of the sampled loop (:func:`box_map`) as a report figure,
+    with its cells as CSV (bounds, status, certified rate)."""
+    from fractions import Fraction
+
+    png = box_map(doc, out / "sampled_box_map.png")
+    cells = doc["cells"]
+
+    def bound(c: dict, key: str, i: int) -> float:
+        return float(Fraction(c[key][i]))
+
+    cols = {"stiffness_lo_N_per_m": [bound(c, "stiffness", 0) for c in cells],
+            "stiffness_hi_N_per_m": [bound(c, "stiffness", 1) for c in cells],
+            "damping_lo_N_s_per_m": [bound(c, "damping", 0) for c in cells],
+            "damping_hi_N_s_per_m": [bound(c, "damping", 1) for c in cells],
+            "certified_norm": [float(c["status"] == "certified") for c in cells],
+            "rate_per_s": [c.get("rate") if c.get("rate") is not None else float("nan") for c in cells]}
+    title = (f"Certificate of the sampled loop ({doc['sample_rate']:g} Hz, robot {doc['robot_mass']:g} kg) over "
+             f"an environment box: {len(cells)} cells, box rate {doc.get('rate')} 1/s, certified part >= "
+             f"{doc['covered_fraction']:.4g}")
+    return Figure("sampled_box_map", png, write_csv(out / "sampled_box_map.csv", cols), title)

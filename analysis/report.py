@@ -10,6 +10,7 @@ refined).
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import json
 import math
@@ -313,6 +314,16 @@ def _certificates(rep: Report, sectors: int, robust: bool) -> dict:
     band = certify(paper_case(FeedforwardSwitching(1000.0, 1200.0)))
     (folder / "feedforward_band.json").write_text(json.dumps(band.document, indent=1) + "\n")
     rows.append(["feedforward 1000/1200 N (band)", band.status, "-", "-", "-", "-"])
+    if robust:  # the sampled loop over a small box of environments: its map (cells, rates) is a figure
+        from hybrid import Sampling
+
+        sampled = dataclasses.replace(sc, sampling=Sampling(1.0e3, 20.0))
+        sbox = EnvironmentBox((1.0e4, 1.02e4), (0.0, 2.0))
+        sb = certify(sampled, sbox, sectors=8)
+        (folder / "sampled_box.json").write_text(json.dumps(sb.document, indent=1) + "\n")
+        rows.append(["sampled 1 kHz, robot 20 kg, K_e in [1e4, 1.02e4], B_e in [0, 2]", sb.status,
+                     _fmt(sb.document.get("rate")), "-", "-", "-"])
+        rep.figures.append(F.sampled_box_figure(rep.out, sb.document))
     rep.tables[f"Stability certificates ({sectors} sectors, exactly re-verified)"] = (
         ["system", "status", "certified rate [1/s]", "exact rate [1/s]", "ratio", "common quadratic V exists"], rows)
     from fractions import Fraction
