@@ -117,7 +117,8 @@ def test_an_undamped_constant_mass_reports_rate_zero_not_minus_zero() -> None:
 
 
 def test_every_status_has_an_exit_code() -> None:
-    assert EXIT_CODES == {"certified": 0, "infeasible": 1, "not-stable": 1, "inconclusive": 3, "not-covered": 3}
+    assert EXIT_CODES == {"certified": 0, "infeasible": 1, "not-stable": 1, "partial": 1, "inconclusive": 3,
+                          "not-covered": 3}
 
 
 def test_the_cqlf_verdict_is_undecided_when_the_sdp_and_the_exact_test_disagree(monkeypatch) -> None:
