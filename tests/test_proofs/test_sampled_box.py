@@ -226,3 +226,15 @@ def test_workers_are_validated_as_in_sweep(tmp_path: object, capsys: pytest.Capt
     assert "--workers: expected an integer >= 1, got 0" in capsys.readouterr().err
     assert main(["certify", "example:paper_mass", "--dask", " "]) == 2
     assert "--dask: expected a scheduler address" in capsys.readouterr().err
+
+
+def test_the_scope_of_a_sampled_box() -> None:
+    """A box of the sampled loop is the box kind (a point stays the point kind); with noise it is refused."""
+    from hybrid import AccelerometerNoise
+
+    sc = _paper()
+    assert certificate_scope(sc, EnvironmentBox((1e4, 1e5), (0.0, 10.0))).kind == SAMPLED_PIECEWISE_QUADRATIC_BOX
+    assert certificate_scope(sc).kind == "sampled-piecewise-quadratic"
+    noisy = dataclasses.replace(sc, noise=AccelerometerNoise("z", 1e3, 1))
+    refused = certificate_scope(noisy, EnvironmentBox((1e4, 1e5), (0.0, 10.0)))
+    assert not refused.covered and "noise-free" in refused.reason
