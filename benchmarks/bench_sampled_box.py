@@ -108,6 +108,29 @@ def section1(args: argparse.Namespace) -> dict:
     }
 
 
+def cell_scaling(args: argparse.Namespace) -> dict:
+    """How the certified rate of one cell falls with its width: cells [K, K (1 + r)] x [0, b] at K = 1e4, 1e5,
+    1e6 N/m, against the point certificate's rate at (K, 0) (same sectors), with the time of each cell."""
+    from proofs.certificates.issuers.certify import certify
+    from proofs.certificates.issuers.sampled_box import certify_cell
+
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
+    options = BoxOptions(sectors=args.sectors)
+    rows = []
+    for ke in (1.0e4, 1.0e5, 1.0e6):
+        point = certify(_at(sc, ke, 0.0), sectors=args.sectors).document.get("rate")
+        for rel, b in ((0.0025, 0.5), (0.01, 2.0), (0.04, 8.0)):
+            cell = ((Fraction(ke), Fraction(ke * (1 + rel))), (Fraction(0.0), Fraction(b)))
+            t = time.perf_counter()
+            res = certify_cell(sc, cell, options)
+            rows.append({"K_e": ke, "relative_width": rel, "B_e_width": b, "status": res["status"],
+                         "rate": res.get("rate"), "point_rate": point,
+                         "kept": (res["rate"] / point) if res.get("rate") and point else None,
+                         "seconds": time.perf_counter() - t})
+    return {"sectors": args.sectors, "rows": rows}
+
+
 def eigenvalue_rule(sc, corners) -> float | None:  # noqa: ANN001
     """The lowest rate (on a geometric grid from 1 Hz, ratio 1.05) at which every mode's one-sample map has
     spectral radius < 1 at every corner."""
@@ -141,6 +164,24 @@ def section2(args: argparse.Namespace) -> dict:
             "box_search_s": box_s, "corners": corners, "eigenvalue_rule_rate": eigenvalue_rule(sc, box.vertices)}
 
 
+def corners_only(args: argparse.Namespace) -> dict:
+    """Section 2 without the box's search: the point answer at each corner of K_e in [1e4, 1e6] (B_e = 10)
+    and the per-mode eigenvalue rule."""
+    base = load_scenario(ROOT / "examples" / "paper_mass.toml")
+    sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
+    box = EnvironmentBox((1.0e4, 1.0e6), (10.0, 10.0))
+    corners = {}
+    for k, b in box.vertices:
+        t = time.perf_counter()
+        s = find_min_sample_rate(_at(sc, k, b), sectors=args.sectors)
+        corners[f"K_e = {k:g}"] = {"certified_rate": s.certified_rate, "bracket": list(s.bracket),
+                                   "seconds": time.perf_counter() - t}
+    return {"box": "K_e in [1e4, 1e6] N/m, B_e = 10 N s/m", "corners": corners,
+            "eigenvalue_rule_rate": eigenvalue_rule(sc, box.vertices),
+            "min_sample_rate": "not computed: the whole box is not certified at 1 kHz at the minimum width tried "
+                               "(section 1), so the box's search has no certified rate to find in this budget"}
+
+
 def main() -> None:
     warnings.simplefilter("ignore")
     p = argparse.ArgumentParser()
@@ -150,12 +191,19 @@ def main() -> None:
     p.add_argument("--initial", type=int, default=8)
     p.add_argument("--rates", action="store_true", help="also section 2 (minutes)")
     p.add_argument("--no-box", action="store_true", help="skip section 1")
+    p.add_argument("--cells", action="store_true", help="the rate of one cell against its width")
+    p.add_argument("--corners", action="store_true", help="section 2 without the box search: the point answer "
+                   "at each corner and the eigenvalue rule")
     args = p.parse_args()
     out = json.loads(OUT.read_text()) if OUT.exists() else {}
     if not args.no_box:
         out["box"] = section1(args)
+    if args.cells:
+        out["cell_scaling"] = cell_scaling(args)
     if args.rates:
         out["sample_rate"] = section2(args)
+    elif args.corners:
+        out["sample_rate_corners"] = corners_only(args)
     text = json.dumps(out, indent=2)
     print(text)
     OUT.write_text(text + "\n")

@@ -238,3 +238,22 @@ def test_the_scope_of_a_sampled_box() -> None:
     noisy = dataclasses.replace(sc, noise=AccelerometerNoise("z", 1e3, 1))
     refused = certificate_scope(noisy, EnvironmentBox((1e4, 1e5), (0.0, 10.0)))
     assert not refused.covered and "noise-free" in refused.reason
+
+
+def test_certify_reads_the_box_of_a_scenario_file(tmp_path: object) -> None:
+    """``proofs.certify(path)`` takes the intervals of the file as its box: a constant 10 kg mass on a 20 kg
+    robot at 1 kHz, K_e in [5e5, 5.05e5] (spectral radius > 1: never certified)."""
+    from proofs import certify
+
+    path = tmp_path / "box.toml"
+    path.write_text(
+        "[impedance]\nmass = 10.0\ndamping = 10.0\nstiffness = 0.0\nfeedforward = 1000.0\n"
+        "[environment]\nstiffness = [5.0e5, 5.05e5]\ndamping = 0.0\nsurface = 0.0\n"
+        "[simulation]\nduration = 0.5\ninitial_position = 0.0\ninitial_velocity = 0.0\nsample_rate = 1000.0\n"
+        "robot_mass = 20.0\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cert = certify(path, sectors=8)
+    assert cert.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX and cert.status == "partial"
+    assert cert.document["environment_box"]["stiffness"] == [5.0e5, 5.05e5]
+    assert all(c["status"] == "not certified" for c in cert.document["cells"])

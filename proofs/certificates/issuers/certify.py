@@ -104,7 +104,8 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         The scenario (its environment is the nominal point of the box), or a scenario file path or
         ``"example:NAME"`` (:func:`hybrid.scenario.as_scenario`: anything else is a TypeError).
     box
-        Intervals of K_e and B_e; default the scenario's point values.
+        Intervals of K_e and B_e; default the intervals of the scenario file (``environment.stiffness`` /
+        ``damping`` as ``[lo, hi]``), else the scenario's point values.
     sectors
         Number of sectors of the piecewise-quadratic function (a multiple of 4).
     map
@@ -116,6 +117,10 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     Certificate
         Its ``status`` (see :data:`EXIT_CODES`), ``summary`` and JSON ``document``.
     """
+    if isinstance(scenario, str | os.PathLike) and box is None:  # a file's intervals are its box
+        from hybrid.scenario import load_scenario_box
+
+        scenario, box = load_scenario_box(scenario)
     scenario = as_scenario(scenario)
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
