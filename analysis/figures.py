@@ -296,8 +296,9 @@ def box_map(doc: dict, path: str | Path) -> Path:
     cell hatched (``xx`` where it diverges in simulation, ``//`` where it is not certified at the
     minimum width), with the box's rate and certified fraction in the title. Written with
     :func:`analysis.outputs.save_figure` (the format of the extension)."""
-    from matplotlib.colors import LogNorm
+    from matplotlib.colors import Normalize
     from matplotlib.patches import Rectangle
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
     from .outputs import save_figure
 
@@ -309,7 +310,7 @@ def box_map(doc: dict, path: str | Path) -> Path:
 
     cells = doc["cells"]
     rates = [c["rate"] for c in cells if c["status"] == "certified"]
-    norm = LogNorm(vmin=min(rates), vmax=max(rates) if max(rates) > min(rates) else min(rates) * 1.01) if rates \
+    norm = Normalize(vmin=min(rates), vmax=max(rates) if max(rates) > min(rates) else min(rates) * 1.01) if rates \
         else None
     cmap = plt.get_cmap("viridis")
     fig, ax = plt.subplots(figsize=(7.2, 4.4), constrained_layout=True)
@@ -328,6 +329,10 @@ def box_map(doc: dict, path: str | Path) -> Path:
                                    lw=0.4))
     ax.set_xscale("log")
     ax.set_xlim(kb[0], kb[1])
+    ticks = np.geomspace(kb[0], kb[1], 5)
+    ax.set_xticks(ticks)
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:.4g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_ylim(*((0.0, 1.0) if flat else bb))
     ax.set_xlabel("environment stiffness K_e [N/m] (log)")
     ax.set_ylabel(f"B_e = {bb[0]:g} N s/m (a point)" if flat else "environment damping B_e [N s/m]")
