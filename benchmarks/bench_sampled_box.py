@@ -131,22 +131,23 @@ def cell_scaling(args: argparse.Namespace) -> dict:
     return {"sectors": args.sectors, "rows": rows}
 
 
-def eigenvalue_rule(sc, corners) -> float | None:  # noqa: ANN001
-    """The lowest rate (on a geometric grid from 1 Hz, ratio 1.05) at which every mode's one-sample map has
-    spectral radius < 1 at every corner."""
-    rate = 1.0
-    while rate < 1e7:
-        if all(m.spectral_radius < 1 for k, b in corners
-               for m in sampled_stability(dataclasses.replace(_at(sc, k, b), sampling=Sampling(rate, 20.0)))):
-            return rate
-        rate *= 1.05
-    return None
+def eigenvalue_rule(sc, corners) -> dict:  # noqa: ANN001
+    """The per-mode eigenvalue rule: for each corner and mode, the sample rate at and above which that
+    mode's one-sample map alone is stable (:attr:`hybrid.ModeStability.stable_rate`, bisection upward
+    from 1 Hz; a mode already stable at 1 Hz needs no more), and their largest: the rate the rule asks."""
+    per = {}
+    for k, b in corners:
+        for m in sampled_stability(dataclasses.replace(_at(sc, k, b), sampling=Sampling(1.0, 20.0))):
+            per[f"K_e = {k:g}, M_d = {m.mass:g} kg"] = m.stable_rate if m.stable_rate is not None else 1.0
+    return {"per_mode": per, "rate": max(per.values())}
 
 
-def section2(args: argparse.Namespace) -> dict:
+def section2(args: argparse.Namespace, stiffness: tuple[float, float] = (1.0e4, 1.0e6)) -> dict:
+    """``min_sample_rate`` of the box ``K_e`` in ``stiffness``, ``B_e`` = 10 N s/m, against the point answer
+    at each corner and the per-mode eigenvalue rule."""
     base = load_scenario(ROOT / "examples" / "paper_mass.toml")
     sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
-    box = EnvironmentBox((1.0e4, 1.0e6), (10.0, 10.0))
+    box = EnvironmentBox(stiffness, (10.0, 10.0))
     options = BoxOptions(sectors=args.sectors, initial=(args.initial, 1), min_width=args.min_width)
     t0 = time.perf_counter()
     with parallel_map(args.workers) as cells_map:
@@ -159,7 +160,8 @@ def section2(args: argparse.Namespace) -> dict:
         corners[f"K_e = {k:g}"] = {"certified_rate": s.certified_rate, "bracket": list(s.bracket),
                                    "seconds": time.perf_counter() - t}
     warnings.simplefilter("ignore")
-    return {"box": "K_e in [1e4, 1e6] N/m, B_e = 10 N s/m", "min_sample_rate": search.certified_rate,
+    return {"box": f"K_e in [{stiffness[0]:g}, {stiffness[1]:g}] N/m, B_e = 10 N s/m",
+            "min_sample_rate": search.certified_rate,
             "bracket": list(search.bracket), "tried": search.to_dict()["tried"], "statement": search.statement(),
             "box_search_s": box_s, "corners": corners, "eigenvalue_rule_rate": eigenvalue_rule(sc, box.vertices)}
 
@@ -190,7 +192,8 @@ def main() -> None:
     p.add_argument("--min-width", type=float, default=1.0 / 64)
     p.add_argument("--initial", type=int, default=8)
     p.add_argument("--rates", action="store_true", help="also section 2 (minutes)")
-    p.add_argument("--no-box", action="store_true", help="skip section 1")
+    p.add_argument("--no-box", action="store_true", help="skip section 1 (keep its stored result)")
+    p.add_argument("--subbox", action="store_true", help="section 2 on K_e in [1e4, 1.01e4] (about a minute)")
     p.add_argument("--cells", action="store_true", help="the rate of one cell against its width")
     p.add_argument("--corners", action="store_true", help="section 2 without the box search: the point answer "
                    "at each corner and the eigenvalue rule")
@@ -204,6 +207,8 @@ def main() -> None:
         out["sample_rate"] = section2(args)
     elif args.corners:
         out["sample_rate_corners"] = corners_only(args)
+    if args.subbox:
+        out["sample_rate_subbox"] = section2(args, (1.0e4, 1.01e4))
     text = json.dumps(out, indent=2)
     print(text)
     OUT.write_text(text + "\n")
