@@ -616,7 +616,7 @@ class _FakeLMI:
     """The sector LMI of a loop whose true rate is 0.9 1/s, with a solver that reports 1.0 1/s
     'optimal' (a near-miss at the boundary that the exact re-check then rejects)."""
 
-    def __init__(self, problem, layout) -> None:
+    def __init__(self, problem, layout, *extra) -> None:  # extra: the points and margin of a box cell
         self.w = problem.w
 
     def solve(self, sigma: float):
