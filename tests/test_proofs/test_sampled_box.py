@@ -257,3 +257,16 @@ def test_certify_reads_the_box_of_a_scenario_file(tmp_path: object) -> None:
     assert cert.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX and cert.status == "partial"
     assert cert.document["environment_box"]["stiffness"] == [5.0e5, 5.05e5]
     assert all(c["status"] == "not certified" for c in cert.document["cells"])
+
+
+def test_verify_covers_a_scenario_inside_the_certified_cells(two_cells: tuple[object, dict]) -> None:
+    """A point or a sub-box of the certified cells is covered, with the rate of the cells holding it; a point
+    outside the box, or another robot mass, is not."""
+    sc, doc = two_cells
+    inside = verify_certificate(doc, _at(sc, 1.003e4, 0.5))
+    assert inside.ok and inside.scenario_rate is not None
+    sub = verify_certificate(doc, sc, EnvironmentBox((1.0e4, 1.008e4), (0.0, 1.0)))
+    assert sub.ok and sub.scenario_rate == min(Fraction(c["rate_lower_bound"]) for c in doc["cells"])
+    assert not verify_certificate(doc, _at(sc, 1.02e4, 0.5)).ok
+    heavier = dataclasses.replace(_at(sc, 1.003e4, 0.5), sampling=Sampling(1e3, 30.0))
+    assert not verify_certificate(doc, heavier).ok
