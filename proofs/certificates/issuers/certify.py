@@ -14,9 +14,13 @@ and issued by the kind's function in :data:`ISSUERS`:
   piecewise-quadratic function of law (39)'s masses (or the constant mass);
 * the sampled-data loop (``simulation.sample_rate``) with law (39) alone or no law, one
   environment: a discrete-time piecewise-quadratic function of the exact one-sample maps
-  (:mod:`proofs.certificates.issuers.sampled`);
+  (:mod:`proofs.certificates.issuers.sampled`); over an environment box, cells of rational
+  bounds, each with its own function checked on an enclosure of every map of the cell
+  (:mod:`proofs.certificates.issuers.sampled_box`; status ``partial`` when some cells are not
+  certified);
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
-* anything else (law (52), the skip/readjust policies, the sampled loop with law (56) or a box):
+* anything else (law (52), the skip/readjust policies, the sampled loop with law (56), or with noise
+  over a box):
   not covered -- "cannot decide", never a certificate of a different system.
 
 Every finished document is re-checked by the model-bound checker
