@@ -270,3 +270,26 @@ def test_verify_covers_a_scenario_inside_the_certified_cells(two_cells: tuple[ob
     assert not verify_certificate(doc, _at(sc, 1.02e4, 0.5)).ok
     heavier = dataclasses.replace(_at(sc, 1.003e4, 0.5), sampling=Sampling(1e3, 30.0))
     assert not verify_certificate(doc, heavier).ok
+
+
+def test_the_box_sample_rate_search_is_the_point_search(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``find_min_box_sample_rate`` runs the search of ``find_min_sample_rate`` (scan 1, 2, 4, ... Hz, then
+    bisection to 5 %), each rate decided for the whole box: with an oracle certifying from 100 Hz it
+    brackets 100 Hz, and its record is the one the checker rebuilds (``check_search_record``)."""
+    import proofs.certificates.issuers.sampled_box as sb
+    from proofs.certificates.checkers.rate_search import check_search_record
+
+    seen: list[float] = []
+
+    def oracle(scenario: object, box: object, options: object, map: object = None) -> bool:
+        seen.append(scenario.sampling.rate)
+        return scenario.sampling.rate >= 100.0
+
+    monkeypatch.setattr(sb, "box_certifiable", oracle)
+    search = sb.find_min_box_sample_rate(_paper(), EnvironmentBox((1e4, 1e6), (10.0, 10.0)), BoxOptions())
+    lo, hi = search.bracket
+    assert search.certified_rate == hi and 100.0 <= hi and lo < 100.0 and hi / lo <= 1.05
+    assert seen[:8] == [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]
+    assert "lower rates are not claimed" in search.statement()
+    assert check_search_record(search.to_dict(), hi) is None
+    assert check_search_record(search.to_dict(), lo) is not None
