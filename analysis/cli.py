@@ -292,7 +292,13 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                   f"{check.covers.get('phase')}")
             if check.rate is not None:
                 print(f"certified rate of its own scenario and box: >= {float(check.rate):.9g} 1/s (rational bound "
-                      "rounded toward zero)")
+                      "rounded toward zero)" + (" over its certified cells" if "cells" in doc else ""))
+            if "cells" in doc:  # a box of the sampled loop: what part of it is certified
+                open_cells = sum(c.get("status") != "certified" for c in doc["cells"])
+                print(f"certified part of the box: >= {doc['covered_fraction']:.9g} of its area in log K_e x B_e "
+                      f"({len(doc['cells']) - open_cells} of {len(doc['cells'])} cells)"
+                      + ("" if not open_cells else f"; status partial: the box is NOT certified ({open_cells} cells "
+                         "are not)"))
             if args.scenario:
                 rate = "" if check.scenario_rate is None else f" at a rate >= {float(check.scenario_rate):.9g} 1/s"
                 print(f"covers SCENARIO {args.scenario} (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "

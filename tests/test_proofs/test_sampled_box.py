@@ -171,7 +171,8 @@ def test_tampering_fails_verify(two_cells: tuple[object, dict], how: str, tmp_pa
     assert main(["verify", str(path)]) == 1
 
 
-def test_an_honest_partial_document_verifies_with_its_fraction(two_cells: tuple[object, dict]) -> None:
+def test_an_honest_partial_document_verifies_with_its_fraction(two_cells: tuple[object, dict], tmp_path: object,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
     """The certified part of a box (one cell of two) with the fraction rebuilt: verified; its fraction is
     the log-measure of the first cell over the box's, as a rigorous lower bound (mpmath oracle)."""
     _, doc = two_cells
@@ -185,6 +186,10 @@ def test_an_honest_partial_document_verifies_with_its_fraction(two_cells: tuple[
     bad["covered_fraction"] = float_toward_zero(frac)
     check = verify_certificate(bad)
     assert check.ok, check.failures
+    path = tmp_path / "partial.json"
+    path.write_text(json.dumps(bad))
+    assert main(["verify", str(path)]) == 0
+    assert "status partial: the box is NOT certified (1 cells are not)" in capsys.readouterr().out
     with mpmath.workdps(50):
         k0, k1 = cells[0][0]
         exact = mpmath.log(mpmath.mpf(k1.numerator) / k1.denominator * k0.denominator / k0.numerator) / mpmath.log(
