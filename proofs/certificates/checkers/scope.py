@@ -21,8 +21,9 @@ ideal loop               mass (``mass-feedforward-band``,
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
                          (39) alone or no law, one environment; over a box
-                         (``sampled-piecewise-quadratic-box``): cells, one function
-                         each over an enclosure of the cell's maps, no noise
+                         (``sampled-piecewise-quadratic-box``): cells, one
+                         function each over an enclosure of the cell's maps, no
+                         noise
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
 anything else            none (law (52), the sampled loop with law (56), or with    out of
