@@ -104,7 +104,8 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    outs = file_outputs("certify", args, ("--json", args.json), inputs=[args.scenario])
+    outs = file_outputs("certify", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
+    _executor_args(args)
     from proofs.certificates.checkers.exact import DEFAULT_SECTORS, MAX_SECTORS
 
     args.sectors = DEFAULT_SECTORS if args.sectors is None else args.sectors
@@ -112,17 +113,61 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
                          f"re-checks), got {args.sectors}")
     scenario, box = _scenario_box(args.scenario)
-    from proofs.certificates.issuers.certify import certify
 
     if args.find_sample_rate:
         return _find_sample_rate(args, outs, scenario, box)
-    cert = certify(scenario, box, sectors=args.sectors)
+    cert = _certify_box_aware(args, scenario, box)
     if args.json != "-":
         print(cert.summary)
     with outs:
         if args.json:
             write_json(cert.document, outs.target("--json"))
+        if args.plot:
+            _plot_certificate(args, cert, outs.target("--plot"))
     return cert.exit_code
+
+
+def _executor_args(args: argparse.Namespace) -> None:
+    """Validate ``--workers`` / ``--dask`` as ``sweep`` does (exit 2 naming the option)."""
+    from .sweep import check_executor
+
+    try:
+        check_executor(args.workers, args.dask)
+    except ValueError as err:
+        raise UsageError(str(err)) from err
+
+
+def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any:
+    """``certify`` with the cells of a sampled box run by ``--workers N`` / ``--dask ADDRESS``."""
+    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX, certificate_scope
+    from proofs.certificates.issuers.certify import certify
+
+    if certificate_scope(scenario, box).kind != SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        if args.workers is not None or args.dask is not None:
+            raise UsageError("--workers/--dask: expected a sampled loop over an environment box (its cells run in "
+                             "parallel), got a scenario whose certificate has no cells")
+        return certify(scenario, box, sectors=args.sectors)
+    from .sweep import parallel_map
+
+    try:
+        with parallel_map(args.workers, args.dask) as cells_map:
+            return certify(scenario, box, sectors=args.sectors, map=cells_map)
+    except (OSError, TimeoutError) as err:
+        if args.dask is None:
+            raise
+        raise UsageError(f"--dask: expected a reachable dask scheduler, got '{args.dask}' ({err})") from err
+
+
+def _plot_certificate(args: argparse.Namespace, cert: Any, path: Any) -> None:
+    """``certify --plot``: the map of a box certificate of the sampled loop (:func:`analysis.figures.box_map`)."""
+    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
+
+    if cert.document.get("kind") != SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        raise UsageError(f"--plot: expected a sampled loop over an environment box (a map of its cells), got a "
+                         f"{cert.document.get('kind')} certificate")
+    from .figures import box_map
+
+    box_map(cert.document, path)
 
 
 def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
@@ -131,7 +176,11 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
     import dataclasses
 
     from hybrid.model import Sampling
-    from proofs.certificates.checkers.scope import SAMPLED_PIECEWISE_QUADRATIC, certificate_scope
+    from proofs.certificates.checkers.scope import (
+        SAMPLED_PIECEWISE_QUADRATIC,
+        SAMPLED_PIECEWISE_QUADRATIC_BOX,
+        certificate_scope,
+    )
     from proofs.certificates.issuers.certify import certify
     from proofs.certificates.issuers.sampled import find_min_sample_rate
 
@@ -139,6 +188,8 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
         raise UsageError("--find-sample-rate: expected a scenario of the sampled loop (simulation.sample_rate and "
                          "simulation.robot_mass), got none")
     scope = certificate_scope(scenario, box)
+    if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        return _find_box_sample_rate(args, outs, scenario, box)
     if scope.kind != SAMPLED_PIECEWISE_QUADRATIC:
         cert = certify(scenario, box, sectors=args.sectors)
         doc = {**cert.document, "certified_sample_rate": None, "sample_rate_search": None}
@@ -162,6 +213,43 @@ def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: A
         text = f"{search.statement()}; {there}: {cert.summary}"
         status_code = cert.exit_code
     doc = {**cert.document, "certified_sample_rate": found, "sample_rate_search": search.to_dict()}
+    if args.json != "-":
+        print(text)
+    with outs:
+        if args.json:
+            write_json(doc, outs.target("--json"))
+    return status_code
+
+
+def _find_box_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
+    """``certify --find-sample-rate`` over an environment box: ``min_sample_rate``, the lowest rate tried
+    at which the whole box is certified (the rates tried and the bracket; rates below it and between
+    the rates tried are not claimed), then the box certificate there (cells run by ``--workers`` /
+    ``--dask``)."""
+    import dataclasses
+
+    from hybrid.model import Sampling
+    from proofs.certificates.issuers.certify import certify
+    from proofs.certificates.issuers.sampled_box import BoxOptions, find_min_box_sample_rate
+
+    from .sweep import parallel_map
+
+    with parallel_map(args.workers, args.dask) as cells_map:
+        search = find_min_box_sample_rate(scenario, box, BoxOptions(sectors=args.sectors), cells_map)
+        found = search.certified_rate
+        at = dataclasses.replace(scenario, sampling=Sampling(1.0e7 if found is None else found,
+                                                             scenario.sampling.robot_mass))
+        cert = certify(at, box, sectors=args.sectors, map=cells_map)
+    if found is None:
+        text = f"{search.statement()}; the box certificate at 1e7 Hz: {cert.summary}"
+        status_code = 1 if cert.exit_code != 0 else 3
+    else:
+        text = (f"min_sample_rate = {found:.6g} Hz (the lowest rate tried at which the whole box is certified; "
+                f"rates below it and between the rates tried are not claimed): {search.statement()}; the box "
+                f"certificate there: {cert.summary}")
+        status_code = cert.exit_code
+    doc = {**cert.document, "min_sample_rate": found if cert.certified else None,
+           "sample_rate_search": search.to_dict()}
     if args.json != "-":
         print(text)
     with outs:
@@ -204,7 +292,13 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                   f"{check.covers.get('phase')}")
             if check.rate is not None:
                 print(f"certified rate of its own scenario and box: >= {float(check.rate):.9g} 1/s (rational bound "
-                      "rounded toward zero)")
+                      "rounded toward zero)" + (" over its certified cells" if "cells" in doc else ""))
+            if "cells" in doc:  # a box of the sampled loop: what part of it is certified
+                open_cells = sum(c.get("status") != "certified" for c in doc["cells"])
+                print(f"certified part of the box: >= {doc['covered_fraction']:.9g} of its area in log K_e x B_e "
+                      f"({len(doc['cells']) - open_cells} of {len(doc['cells'])} cells)"
+                      + ("" if not open_cells else f"; status partial: the box is NOT certified ({open_cells} cells "
+                         "are not)"))
             if args.scenario:
                 rate = "" if check.scenario_rate is None else f" at a rate >= {float(check.scenario_rate):.9g} 1/s"
                 print(f"covers SCENARIO {args.scenario} (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
@@ -328,7 +422,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "
                    "upward, then bisection to 5%%); not the lowest: certification is not monotone in the rate, so "
-                   "the output lists the rates tried and claims nothing below (JSON key certified_sample_rate [Hz])")
+                   "the output lists the rates tried and claims nothing below (JSON key certified_sample_rate [Hz]; "
+                   "over an environment box: min_sample_rate [Hz], the lowest rate tried at which the whole box is "
+                   "certified)")
+    p.add_argument("--plot", metavar="OUT.png", help="sampled loop over an environment box: write the map of its "
+                   "cells (log K_e x B_e, coloured by the certified rate, the uncertified cells hatched)")
+    executor = p.add_mutually_exclusive_group()
+    executor.add_argument("--workers", type=int, metavar="N", help="sampled loop over a box: certify its cells in N "
+                          "local processes")
+    executor.add_argument("--dask", metavar="ADDRESS", help="sampled loop over a box: certify its cells on the "
+                          "dask.distributed scheduler at ADDRESS (e.g. tcp://127.0.0.1:8786)")
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "

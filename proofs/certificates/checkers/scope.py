@@ -23,7 +23,10 @@ ideal loop               mass (``mass-feedforward-band``,
                          :mod:`.exact_energy`), same conditions
 sampled-data loop        discrete-time piecewise-quadratic function of the exact    searched
 (``sample_rate``)        one-sample maps (``sampled-piecewise-quadratic``): law
-                         (39) alone or no law, one environment
+                         (39) alone or no law, one environment; over a box
+                         (``sampled-piecewise-quadratic-box``): cells, one
+                         function each over an enclosure of the cell's maps, no
+                         noise
 law (56), B = 0 and      none: an undamped oscillator conserves its energy          not stable
 ff_min = ff_max
 sampled loop with law    an ultimate bound (``sampled-feedforward-bound``): a        searched
@@ -34,7 +37,8 @@ sampled loop with law    none: the orbit (no convergence to the band) and, with 
 (56) alone, map not      unstable map, no quadratic bound exists either             scope
 proved stable
 anything else            none (law (52), the sampled loop with laws (39) and (56),  out of
-                         or a box, the skip/readjust policies, whose ff_max         scope
+                         with law (56) on a box, or with noise on a box, the        scope
+                         skip/readjust policies, whose ff_max
                          depends on the run's history, both laws with B = 0 and a
                          zero band,
                          K_d + K_e = 0, a rest point outside the contact,
@@ -69,16 +73,17 @@ from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_box", "band_description", "BAND_ENERGY",
            "BAND_DEDT", "BAND_REASON", "PIECEWISE_QUADRATIC", "FEEDFORWARD_BAND", "SAMPLED_PIECEWISE_QUADRATIC",
-           "MASS_FEEDFORWARD_BAND", "SAMPLED_FEEDFORWARD_BOUND", "KINDS", "contact_loss_conditions",
-           "mass_loss_conditions"]
+           "MASS_FEEDFORWARD_BAND", "SAMPLED_FEEDFORWARD_BOUND", "SAMPLED_PIECEWISE_QUADRATIC_BOX", "KINDS",
+           "contact_loss_conditions", "mass_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
 FEEDFORWARD_BAND = "feedforward-band"
 SAMPLED_PIECEWISE_QUADRATIC = "sampled-piecewise-quadratic"
+SAMPLED_PIECEWISE_QUADRATIC_BOX = "sampled-piecewise-quadratic-box"
 MASS_FEEDFORWARD_BAND = "mass-feedforward-band"
 SAMPLED_FEEDFORWARD_BOUND = "sampled-feedforward-bound"
 KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND,
-         SAMPLED_FEEDFORWARD_BOUND, "not-covered")
+         SAMPLED_FEEDFORWARD_BOUND, SAMPLED_PIECEWISE_QUADRATIC_BOX, "not-covered")
 """The values of a certificate document's ``kind``."""
 
 #: what no certificate of this package covers (yet), whatever the scenario
@@ -301,14 +306,20 @@ def certificate_scope(scenario: Scenario, box: EnvironmentBox | None = None) -> 
                           f"{scenario.sampling.robot_mass:g} kg (zero-order hold, modes decided from the samples)")
         if laws - {MassSwitching}:
             return _sampled_feedforward_scope(scenario, box, covers, not_covered)
-        if not box.is_point:
-            return refuse("the sampled-data certificate covers one environment (its one-sample maps depend on K_e "
-                          "and B_e through matrix exponentials, so the ends of a box do not bound its inside); "
-                          "give a point environment")
         if not imp.stiffness + box.stiffness[0] > 0:
             return refuse("K_d + K_e = 0: the sampled-data certificate needs a positive contact stiffness")
         if (outside := rest_point_outside_contact(scenario)) is not None:
             return refuse(outside)
+        if not box.is_point:
+            if scenario.noise is not None:
+                return refuse("the sampled-data certificate over an environment box is noise-free: the ultimate "
+                              "bound of the accelerometer noise (49) is certified for one environment only")
+            if not box.stiffness[0] > 0 and box.stiffness[0] < box.stiffness[1]:
+                return refuse("K_e = 0 at the end of an interval of K_e: the box certificate measures its cells in "
+                              "log K_e (give K_e > 0)")
+            return Scope(SAMPLED_PIECEWISE_QUADRATIC_BOX, "covered", "the sampled-data loop in contact, law (39) "
+                         "alone or no switching, every constant environment of the box (cells, each over an "
+                         "enclosure of its one-sample maps)", covers, not_covered)
         return Scope(SAMPLED_PIECEWISE_QUADRATIC, "covered", "the sampled-data loop in contact, law (39) alone or "
                      "no switching, one environment", covers, not_covered)
     if StiffnessSwitching in laws:

@@ -16,14 +16,17 @@ and issued by the kind's function in :data:`ISSUERS`:
   piecewise-quadratic function of law (39)'s masses (or the constant mass);
 * the sampled-data loop (``simulation.sample_rate``) with law (39) alone or no law, one
   environment: a discrete-time piecewise-quadratic function of the exact one-sample maps
-  (:mod:`proofs.certificates.issuers.sampled`);
+  (:mod:`proofs.certificates.issuers.sampled`); over an environment box, cells of rational
+  bounds, each with its own function checked on an enclosure of every map of the cell
+  (:mod:`proofs.certificates.issuers.sampled_box`; status ``partial`` when some cells are not
+  certified);
 * the sampled-data loop with law (56) alone, one environment, a stable one-sample map: an
   ultimate bound, never convergence to the band (the loop's period-2 orbit;
   :mod:`proofs.certificates.issuers.sampled_band`);
 * an undamped oscillator (law (56) with ``B = 0`` and ``ff_min = ff_max``): not stable;
 * anything else (law (52), the skip/readjust policies, the sampled loop with both laws, with law
-  (56) and an unstable map, or a box): not covered -- "cannot decide", never a certificate of a
-  different system.
+  (56) and an unstable map or a box, the sampled loop with noise over a box): not covered --
+  "cannot decide", never a certificate of a different system.
 
 Every finished document is re-checked by the model-bound checker
 :func:`proofs.certificates.checkers.verify.verify_certificate` (what ``impswitch verify`` runs) before it is called
@@ -67,6 +70,7 @@ from ..checkers.scope import (
     PIECEWISE_QUADRATIC,
     SAMPLED_FEEDFORWARD_BOUND,
     SAMPLED_PIECEWISE_QUADRATIC,
+    SAMPLED_PIECEWISE_QUADRATIC_BOX,
     Scope,
     certificate_scope,
     point_box,
@@ -76,6 +80,7 @@ from .band import certify_feedforward_band
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled import issue_sampled
 from .sampled_band import issue_sampled_bound
+from .sampled_box import issue_sampled_box
 from .search import (
     DEFAULT_SECTORS,
     SOLVER,
@@ -105,7 +110,7 @@ def _sampled_note(scenario: Scenario) -> str:
 
 
 def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | None = None, *,
-            sectors: int = DEFAULT_SECTORS) -> Certificate:
+            sectors: int = DEFAULT_SECTORS, map: Callable[..., Any] | None = None) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
@@ -114,22 +119,27 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         The scenario (its environment is the nominal point of the box), or a scenario file path or
         ``"example:NAME"`` (:func:`hybrid.scenario.as_scenario`: anything else is a TypeError).
     box
-        Intervals of K_e and B_e; default the scenario's point values.
+        Intervals of K_e and B_e; default the intervals of the scenario file (``environment.stiffness`` /
+        ``damping`` as ``[lo, hi]``), else the scenario's point values.
     sectors
         Number of sectors of the piecewise-quadratic function (a multiple of 4).
+    map
+        The sampled loop over a box only: ``map(f, *iterables) -> list`` that runs its cells (a process
+        pool's or a Dask client's, e.g. :func:`analysis.sweep.parallel_map`); default the builtin.
 
     Returns
     -------
     Certificate
         Its ``status`` (see :data:`EXIT_CODES`), ``summary`` and JSON ``document``.
     """
+    if isinstance(scenario, str | os.PathLike) and box is None:  # a file's intervals are its box
+        from hybrid.scenario import load_scenario_box
+
+        scenario, box = load_scenario_box(scenario)
     scenario = as_scenario(scenario)
     box = box or point_box(scenario)
     scope = certificate_scope(scenario, box)
-    stated = scenario.to_dict()  # the environment it states is the box's nominal point (the box is what counts)
-    stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
-    base = {"format": FORMAT, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
-            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
+    base = document_base(scenario, box, scope)
     if not scope.covered:
         status = "not-stable" if scope.verdict == "not-stable" else "not-covered"
         reason = scope.reason + (_sampled_note(scenario) if scenario.sampling is not None else "")
@@ -141,7 +151,18 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         reason = f"cannot decide: no issuer of {scope.kind} certificates is installed"
         return Certificate("not-covered", "not-covered", reason, {**base, "kind": "not-covered",
                                                                   "status": "not-covered", "reason": reason})
+    if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
+        return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
+
+
+def document_base(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any]:
+    """The fields every document has (format, scenario, environment_box, solver, covers,
+    covers_contact_loss, scope); the scenario states the box's nominal point (the box is what counts)."""
+    stated = scenario.to_dict()
+    stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
+    return {"format": FORMAT, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
+            "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
 
 
 def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int
@@ -335,6 +356,7 @@ def _estimated(box: EnvironmentBox, scenario: Scenario) -> str:
 Issuer = Callable[..., Certificate]
 ISSUERS: dict[str, Issuer] = {PIECEWISE_QUADRATIC: _issue_pwq, FEEDFORWARD_BAND: _issue_band,
                               SAMPLED_PIECEWISE_QUADRATIC: issue_sampled,
+                              SAMPLED_PIECEWISE_QUADRATIC_BOX: issue_sampled_box,
                               MASS_FEEDFORWARD_BAND: _issue_mass_feedforward_band,
                               SAMPLED_FEEDFORWARD_BOUND: issue_sampled_bound}
 """For each certificate kind of :func:`proofs.certificates.checkers.scope.certificate_scope`: the function that issues

@@ -82,7 +82,7 @@ from ..checkers.rate_search import ASSUMPTION, RATE_RANGE, RATE_TOLERANCE, Sampl
 
 __all__ = ["SampledProblem", "SampledResult", "build_sampled_problem", "search_sampled", "simulated_rate",
            "find_min_sample_rate", "SampleRateSearch", "ASSUMPTION", "is_certifiable", "issue_sampled",
-           "MARGIN", "SIGNS", "SECTORS", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
+           "MARGIN", "SIGNS", "SECTORS", "scan_rates", "half_rays", "build_layout", "SectorLayout", "four_piece_rate"]
 
 SIGNS = (1, -1)  # sg(m_max), sg(m_min): the index 0 is m_max, 1 is m_min
 MARGIN = 1e-7  # the solver's margin of every condition (normalised), room for the exact re-check
@@ -109,12 +109,13 @@ def scale_of(scenario: Scenario) -> float:
     return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / m_min)
 
 
-def build_sampled_problem(scenario: Scenario) -> SampledProblem:
-    """The maps of the sampled loop of ``scenario`` in contact (its own sample rate)."""
+def build_sampled_problem(scenario: Scenario, w: float | None = None) -> SampledProblem:
+    """The maps of the sampled loop of ``scenario`` in contact (its own sample rate), scaled by ``w``
+    (default :func:`scale_of`; a cell of a box uses its own, :func:`proofs.exact_sampled.cell_scale`)."""
     law = scenario.mass_law
     masses = (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
     rate = scenario.sampling.rate
-    w = scale_of(scenario)
+    w = scale_of(scenario) if w is None else w
     S, Si = np.diag([w, 1.0]), np.diag([1.0 / w, 1.0])
     tn = w / rate
     As, Fs, Gs, rates = [], [], [], []
@@ -175,7 +176,7 @@ class SectorLayout:
     cones: tuple[np.ndarray, ...]  # H_p^T E H_p, piece order p * N/2 + sector
 
 
-def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
+def build_layout(scenario: Scenario, sectors: int = SECTORS, cell: Any = None) -> SectorLayout:
     """The sector layout of the sampled loop of ``scenario``.
 
     Parameters
@@ -184,6 +185,9 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
         A scenario with a sample rate (the loop of :mod:`hybrid.sampled`).
     sectors
         ``N``, the number of sectors of the measured plane: a multiple of 4.
+    cell
+        ``((K_lo, K_hi), (B_lo, B_hi))`` (rationals): the transitions and cones of every map of the
+        cell's enclosure (:func:`proofs.exact_sampled.enclosed_maps`); default the scenario's point.
 
     Returns
     -------
@@ -201,7 +205,7 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS) -> SectorLayout:
     half = half_rays(sectors)
     doc = {"sectors": sectors, "rays": [[_fr_q(a), _fr_q(b)] for a, b in half]}
     n, rays = parse_rays(doc)
-    As, _, _, Cs = enclosed_maps(scenario)
+    As, _, _, Cs = enclosed_maps(scenario, cell)
     Hs = h_rows(As, Cs)
     trans = tuple(sorted(required_transitions(n, rays, As, Hs)))
     cones = tuple(np.array([[float(x) for x in row] for row in c[0]]) for c in sector_cones(n, rays, Hs))
@@ -215,7 +219,9 @@ def _fr_q(q: Fraction) -> str:
 class _SectorLMI:
     """The sector conditions, compiled once with the rate ``sigma`` as a parameter (DPP)."""
 
-    def __init__(self, problem: SampledProblem, layout: SectorLayout) -> None:
+    def __init__(self, problem: SampledProblem, layout: SectorLayout,
+                 points: tuple[tuple[SampledProblem, tuple[np.ndarray, ...]], ...] = (),
+                 margin: float = MARGIN) -> None:
         import cvxpy as cp
 
         n, half, tn = layout.sectors, layout.sectors // 2, problem.tn
@@ -227,13 +233,17 @@ class _SectorLMI:
         cons = []
         for i in range(n):
             cons += [self.P[i] - self.tp[i] * layout.cones[i] >> eye, self.P[i] << 1e6 * eye]
-        for (a, b) in layout.transitions:
-            p = a // half
-            F, A = problem.F[p], problem.A[p]
-            Pa, Pb = self.P[a], self.P[b]
-            D = ((Pa - Pb) / tn - F.T @ Pb - Pb @ F - tn * (F.T @ Pb @ F) - 2 * self.sigma * Pa
-                 - self.td[(a, b)][0] * layout.cones[a] - self.td[(a, b)][1] * (A.T @ layout.cones[b] @ A))
-            cons.append(0.5 * (D + D.T) >> MARGIN * eye)
+            cons += [self.P[i] - self.tp[i] * cones[i] >> eye for _, cones in points]
+        # the maps of the layout (one environment, or a cell's center), then those of the extra points
+        # (environments of a cell, each with its own cones, the same function and multipliers)
+        for pr, cones in ((problem, layout.cones), *points):
+            for (a, b) in layout.transitions:
+                p = a // half
+                F, A = pr.F[p], pr.A[p]
+                Pa, Pb = self.P[a], self.P[b]
+                D = ((Pa - Pb) / tn - F.T @ Pb - Pb @ F - tn * (F.T @ Pb @ F) - 2 * self.sigma * Pa
+                     - self.td[(a, b)][0] * cones[a] - self.td[(a, b)][1] * (A.T @ cones[b] @ A))
+                cons.append(0.5 * (D + D.T) >> margin * eye)
         self.prob = cp.Problem(cp.Minimize(0), cons)
 
     def solve(self, sigma: float) -> tuple[bool, Any]:
@@ -285,7 +295,7 @@ class SampledResult:
 
 
 def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int = 8, check: Any = None,
-                   bisect: bool = True) -> SampledResult:
+                   bisect: bool = True, points: tuple = (), margin: float = MARGIN) -> SampledResult:
     """The largest normalised rate ``sigma`` of the sector conditions: one solve at a tiny rate, then
     doubling from 1 1/s and ``steps`` bisections (relative precision ~ 2^-steps), the rate a
     parameter of the compiled problem.
@@ -294,10 +304,13 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     to the lower ones if it fails; when a lower one passes, the rates between it and the lowest
     rejected one are bisected again (``steps`` solves, each re-checked), so that a solver point that
     fails the check just above the true rate does not leave the result at the first, tiny rate.
-    With ``bisect=False`` only the smallest rate is tried.
+    With ``bisect=False`` only the smallest rate is tried. ``points``: the maps of more environments
+    (a cell of a box, :mod:`proofs.sampled_box`), each ``(problem, cones)``, on which the same function
+    must decrease too; ``margin``: of every decrease condition (normalised), room for an enclosure's
+    radius.
     """
     start = time.perf_counter()
-    lmi = _SectorLMI(problem, layout)
+    lmi = _SectorLMI(problem, layout, points, margin)
     solves = 1
     lo = 1e-6 / problem.w
     ok, sol = lmi.solve(lo)
@@ -478,7 +491,7 @@ def _fr(x: float) -> str:
     return f"{q.numerator}/{q.denominator}"
 
 
-def _sector_body(problem: SampledProblem, layout: SectorLayout, sigma_n: float, sol: Any) -> dict[str, Any]:
+def sector_body(problem: SampledProblem, layout: SectorLayout, sigma_n: float, sol: Any) -> dict[str, Any]:
     """The certificate's own fields (rationals of the solver's floats)."""
     from ..checkers.exact_sampled import PIECE_NAMES, sector_mode
 
@@ -539,7 +552,7 @@ def _full(problem: SampledProblem, layout: SectorLayout, head: dict[str, Any], s
           sol: Any) -> dict[str, Any]:
     from ..checkers.checking import float_toward_zero
 
-    body = _sector_body(problem, layout, sigma_n, sol)
+    body = sector_body(problem, layout, sigma_n, sol)
     sigma = Fraction(body["rate_lower_bound"])
     return {**head, "status": "certified", "reason": "certified", **body, "rate": float_toward_zero(sigma)}
 
@@ -747,11 +760,22 @@ def find_min_sample_rate(scenario: Scenario | str | os.PathLike[str], *, sectors
     if scenario.sampling is None:
         raise ValueError("simulation.sample_rate: --find-sample-rate needs a sampled loop (sample_rate and "
                          "robot_mass) in the scenario")
+    def ok(rate: float) -> bool:
+        sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
+        return is_certifiable(sc, sectors)
+
+    return scan_rates(ok)
+
+
+def scan_rates(certified: Any) -> SampleRateSearch:
+    """The search of :data:`ASSUMPTION` over [1 Hz, 1e7 Hz] with ``certified(rate) -> bool`` deciding
+    each rate tried (a point's certificate, :func:`find_min_sample_rate`, or a whole box's,
+    :func:`proofs.certificates.issuers.sampled_box.find_min_box_sample_rate`): the record of the rates
+    tried, the bracket and the lowest certified rate among them."""
     tried: list[tuple[float, bool]] = []
 
     def ok(rate: float) -> bool:
-        sc = dataclasses.replace(scenario, sampling=Sampling(rate, scenario.sampling.robot_mass), noise=None)
-        res = is_certifiable(sc, sectors)
+        res = bool(certified(rate))
         tried.append((rate, res))
         return res
 
