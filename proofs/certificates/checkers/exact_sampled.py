@@ -32,6 +32,7 @@ Standard library and numpy only (no scipy, sympy, cvxpy).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from fractions import Fraction
@@ -237,6 +238,209 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None
     return As, Gs, h, Cs
 
 
+# -- the first-order (mean-value) enclosure of a cell's maps ----------------------------------------
+Form = tuple[list[list[Fraction]], tuple[list[list[Fraction]], ...], Interval]
+"""A first-order form ``(C, (G_K, G_B), Z)`` of a matrix function ``X(theta)`` of the cell's environment
+``theta = (K_e, B_e)``: for every environment of the cell, ``X(theta) = C + e_K G_K + e_B G_B + z`` with
+``e = ((K_e - K_c) / r_K, (B_e - B_c) / r_B)`` in ``[-1, 1]^2`` (the environment's offset from the cell's
+centre ``(K_c, B_c)`` over the cell's radii; ``e = 0`` along a point axis) and some ``z`` in the interval
+matrix ``Z`` (center, radius). ``C`` and ``G`` are point matrices: the dependence on ``theta`` is kept
+to first order exactly (affine arithmetic in the two symbols ``e``), and only what is ``O(r^2)``
+(products of two symbols, the enclosure of the Jacobians' variation over the cell) goes into ``Z``."""
+
+
+def _zeros(n: int, m: int) -> list[list[Fraction]]:
+    return [[Fraction(0)] * m for _ in range(n)]
+
+
+def _pmul(a: list[list[Fraction]], b: list[list[Fraction]]) -> list[list[Fraction]]:
+    return [[sum((a[i][t] * b[t][j] for t in range(len(b))), Fraction(0)) for j in range(len(b[0]))]
+            for i in range(len(a))]
+
+
+def _padd(a: list[list[Fraction]], b: list[list[Fraction]], sb: int = 1) -> list[list[Fraction]]:
+    return [[x + sb * y for x, y in zip(r1, r2, strict=True)] for r1, r2 in zip(a, b, strict=True)]
+
+
+def _pabs(a: list[list[Fraction]]) -> list[list[Fraction]]:
+    return [[abs(x) for x in row] for row in a]
+
+
+def _f_point(M: list[list[Fraction]]) -> Form:
+    n, m = len(M), len(M[0])
+    return [list(r) for r in M], (_zeros(n, m), _zeros(n, m)), (_zeros(n, m), _zeros(n, m))
+
+
+def _f_add(a: Form, b: Form, sb: int = 1) -> Form:
+    return (_padd(a[0], b[0], sb), tuple(_padd(x, y, sb) for x, y in zip(a[1], b[1], strict=True)),
+            _add(a[2], b[2], sb))
+
+
+def _f_scale(a: Form, q: Fraction) -> Form:
+    return [[q * x for x in r] for r in a[0]], tuple([[q * x for x in r] for r in g] for g in a[1]), _scale(a[2], q)
+
+
+def _f_transpose(a: Form) -> Form:
+    def t(m: list[list[Fraction]]) -> list[list[Fraction]]:
+        return [list(r) for r in zip(*m, strict=True)]
+
+    return t(a[0]), tuple(t(g) for g in a[1]), (t(a[2][0]), t(a[2][1]))
+
+
+def _f_block(a: Form, rows: slice, cols: slice) -> Form:
+    def b(m: list[list[Fraction]]) -> list[list[Fraction]]:
+        return [r[cols] for r in m[rows]]
+
+    return b(a[0]), tuple(b(g) for g in a[1]), (b(a[2][0]), b(a[2][1]))
+
+
+def _f_hull(a: Form) -> Interval:
+    """The interval hull of the affine part ``C + e_K G_K + e_B G_B`` over ``e`` in ``[-1, 1]^2``."""
+    R = _zeros(len(a[0]), len(a[0][0]))
+    for g in a[1]:
+        R = _padd(R, _pabs(g))
+    return [list(r) for r in a[0]], R
+
+
+def _f_mul(a: Form, b: Form) -> Form:
+    """The product of two forms: the affine part exactly, ``C_a C_b + e_i (C_a G_b,i + G_a,i C_b)``; into
+    ``Z``: the products of two symbols (``e_i^2`` in ``[0, 1]``, ``e_K e_B`` in ``[-1, 1]``) and every
+    product with a remainder (``A_a Z_b + Z_a A_b + Z_a Z_b``, ``A`` the affine part as its hull)."""
+    (Ca, Ga, Za), (Cb, Gb, Zb) = a, b
+    n, m = len(Ca), len(Cb[0])
+    C = _pmul(Ca, Cb)
+    G = tuple(_padd(_pmul(Ca, gb), _pmul(ga, Cb)) for ga, gb in zip(Ga, Gb, strict=True))
+    Qc, Qr = _zeros(n, m), _zeros(n, m)
+    half = Fraction(1, 2)
+    for i, (ga, gb) in enumerate(zip(Ga, Gb, strict=True)):  # e_i^2 in [0, 1]: center 1/2, radius 1/2
+        sq = _pmul(ga, gb)
+        Qc = _padd(Qc, [[half * x for x in r] for r in sq])
+        Qr = _padd(Qr, [[half * abs(x) for x in r] for r in sq])
+        for j in range(i + 1, len(Ga)):  # e_i e_j in [-1, 1]
+            Qr = _padd(Qr, _pabs(_padd(_pmul(ga, Gb[j]), _pmul(Ga[j], gb))))
+    Z = _add(_add(_add((Qc, Qr), _mul(_f_hull(a), Zb)), _mul(Za, _f_hull(b))), _mul(Za, Zb))
+    return C, G, Z
+
+
+def _f_tidy(a: Form) -> Form:
+    """Every center rounded to the grid; the errors added to the radius of ``Z`` (``|e| <= 1``)."""
+    C, G, (Zc, Zr) = a
+    Cn, Gn, Zcn, Zrn = _zeros(len(C), len(C[0])), [], _zeros(len(C), len(C[0])), _zeros(len(C), len(C[0]))
+    extra = _zeros(len(C), len(C[0]))
+    for g in G:
+        gn = _zeros(len(C), len(C[0]))
+        for i, row in enumerate(g):
+            for j, x in enumerate(row):
+                gn[i][j], e = _round(x)
+                extra[i][j] += e
+        Gn.append(gn)
+    for i, row in enumerate(C):
+        for j, c in enumerate(row):
+            Cn[i][j], e1 = _round(c)
+            Zcn[i][j], e2 = _round(Zc[i][j])
+            Zrn[i][j] = _up(Zr[i][j] + e1 + e2 + extra[i][j])
+    return Cn, tuple(Gn), (Zcn, Zrn)
+
+
+def expm_derivative_enclosure(X: list[list[Fraction]], radius: list[list[Fraction]],
+                              V: list[list[Fraction]]) -> Interval:
+    """A rigorous enclosure of the derivative ``d/ds exp(Y + s V)`` at ``s = 0`` for every matrix ``Y``
+    within ``radius`` (entrywise) of ``X``: Van Loan's block form (C. F. Van Loan, Computing integrals
+    involving the matrix exponential, IEEE TAC 23, 1978), the top-right block of
+    ``exp([[Y, V], [0, Y]])``, enclosed by :func:`expm_enclosure` of the doubled matrix with ``radius`` on
+    both diagonal blocks (which holds every ``[[Y, V], [0, Y']]``, so ``Y' = Y`` too)."""
+    n = len(X)
+    zero = _zeros(n, n)
+    big = [X[i] + V[i] for i in range(n)] + [zero[i] + X[i] for i in range(n)]
+    rad = [radius[i] + zero[i] for i in range(n)] + [zero[i] + radius[i] for i in range(n)]
+    E = expm_enclosure(big, rad)
+    return [row[n:] for row in E[0][:n]], [row[n:] for row in E[1][:n]]
+
+
+def first_order_maps(scenario: Scenario, cell: Cell) -> tuple[list[Form], list[Form]]:
+    """First-order forms (:data:`Form`) of the scaled ``A_M`` and ``c_M`` (index 0 m_max, 1 m_min) over
+    every environment of ``cell``, in the coordinates of :func:`enclosed_maps` with the cell.
+
+    The step's exponential ``E(theta) = exp(X(theta))`` (module docstring: ``X`` affine in ``K_e``,
+    ``B_e``) by the mean-value theorem: ``E(theta) - E(theta_c) = int_0^1 (d_K dE/dK + d_B dE/dB)(theta_c +
+    s d) ds`` lies in ``d_K [J_K] + d_B [J_B]`` for every ``theta = theta_c + d`` of the cell, where the
+    intervals ``[J]`` enclose the Jacobians over the WHOLE cell (:func:`expm_derivative_enclosure` with the
+    cell's radii, the interval of a convex set holding the integral's mean). With ``e = d / r`` and
+    ``[J] = J_c +- J_r``: ``E = E_c + e_K r_K J_K,c + e_B r_B J_B,c + z``, ``|z| <= rad(E_c) + r_K J_K,r +
+    r_B J_B,r`` (``O(r^2)``). ``Phi`` and ``Gam`` are its blocks; ``L`` (eqs. 12, 14) and the row
+    ``(K_e, B_e)`` are affine in ``e``; ``A = Phi + Gam L``, ``c = (L - (K_e, B_e) A) / m_r`` and the scaling
+    ``S A S^-1`` follow by the products of forms (:func:`_f_mul`), all rigorous."""
+    env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
+    del env
+    zero, one = Fraction(0), Fraction(1)
+    (k0, k1), (b0, b1) = cell
+    ke, be, rk, rb = (k0 + k1) / 2, (b0 + b1) / 2, (k1 - k0) / 2, (b1 - b0) / 2
+    w = Fraction(cell_scale(scenario, k0))
+    mr = Fraction(smp.robot_mass)
+    kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
+    h = 1 / Fraction(smp.rate)
+    X = [[zero, h, zero], [-ke / mr * h, -be / mr * h, h / mr], [zero] * 3]
+    R = [[zero] * 3, [rk / mr * h, rb / mr * h, zero], [zero] * 3]
+    E0 = expm_enclosure(X)
+    G, Zr = [], E0[1]
+    for r, col in ((rk, 0), (rb, 1)):
+        V = _zeros(3, 3)
+        V[1][col] = -r / mr * h  # r dX/dK_e (or dX/dB_e): the derivative in e
+        if r == 0:
+            G.append(_zeros(3, 3))
+            continue
+        Jc, Jr = expm_derivative_enclosure(X, R, V)
+        G.append(Jc)
+        Zr = _padd(Zr, Jr)
+    E = _f_tidy((E0[0], tuple(G), (_zeros(3, 3), Zr)))
+    Phi, Gam = _f_block(E, slice(0, 2), slice(0, 2)), _f_block(E, slice(0, 2), slice(2, 3))
+    KB = ([[ke, be]], ([[rk, zero]], [[zero, rb]]), (_zeros(1, 2), _zeros(1, 2)))
+    S, Si = _f_point([[w, zero], [zero, one]]), _f_point([[1 / w, zero], [zero, one]])
+    As, Cs = [], []
+    for m in masses_of(scenario):
+        M = Fraction(m)
+        q = 1 - mr / M  # L = (K_e, B_e) (1 - m_r/M) - m_r (K_d, B_d)/M
+        L = _f_add(_f_scale(KB, q), _f_point([[-mr * kd / M, -mr * bd / M]]))
+        A = _f_tidy(_f_add(Phi, _f_mul(Gam, L)))
+        c = _f_scale(_f_add(L, _f_mul(KB, A), -1), 1 / mr)  # 1x2
+        As.append(_f_tidy(_f_mul(_f_mul(S, A), Si)))
+        Cs.append(_f_tidy(_f_scale(_f_mul(c, Si), 1 / w)))
+    return As, Cs
+
+
+def _f_vertex_pd(M: Form) -> tuple[bool, float]:
+    """Is every symmetric matrix ``M(e) = C + e_K G_K + e_B G_B + z`` (``e`` in ``[-1, 1]^2``, ``z`` in ``Z``)
+    positive definite? Sufficient test: the interval test (:func:`_pd_margin`) of ``C + v_K G_K + v_B G_B +
+    Z`` at the vertices ``v`` in ``{-1, 1}^2`` (of the symbols that occur). For each fixed ``z`` the smallest
+    eigenvalue of the symmetric part of ``C + e G + z``, affine in ``e``, is concave in ``e``: positive at the
+    vertices, it is positive on their hull. The float margin is the least over the vertices."""
+    C, G, (Zc, Zr) = M
+    active = [g for g in G if any(x for row in g for x in row)]
+    ok_all, low = True, math.inf
+    for signs in itertools.product((1, -1), repeat=len(active)):
+        center = _padd(C, Zc)
+        for s, g in zip(signs, active, strict=True):
+            center = _padd(center, g, s)
+        ok, margin = _pd_margin(_sym_interval((center, Zr)))
+        ok_all, low = ok_all and ok, min(low, margin)
+    return ok_all, low
+
+
+def first_order_cones(n: int, rays: list[tuple[Fraction, Fraction]], As: list[Form], Cs: list[Form]
+                      ) -> list[Form]:
+    """The pieces' cones ``H_p^T E_sector H_p`` as forms (:func:`sector_cones` on :func:`first_order_maps`),
+    ``H_p = [e_v^T A_p ; c_p]``."""
+    out = []
+    for A, c in zip(As, Cs, strict=True):
+        H = (_f_block(A, slice(1, 2), slice(0, 2)), c)
+        Hf = ([H[0][0][0], H[1][0][0]], tuple([g1[0], g2[0]] for g1, g2 in zip(H[0][1], H[1][1], strict=True)),
+              ([H[0][2][0][0], H[1][2][0][0]], [H[0][2][1][0], H[1][2][1][0]]))
+        Ht = _f_transpose(Hf)
+        for sec in range(n // 2):
+            out.append(_f_tidy(_f_mul(_f_mul(Ht, _f_point(sector_matrix(rays[sec], rays[sec + 1]))), Hf)))
+    return out
+
+
 def _pd_margin(M: Interval) -> tuple[bool, float]:
     """Is every symmetric matrix of ``M`` positive definite (sufficient test)? And a float margin."""
     (C, R) = M
@@ -405,12 +609,16 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
 
 
 def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Interval], Cs: list[Interval],
-                          h: Fraction, out: Collector, where: str = "") -> tuple[int, list]:
+                          h: Fraction, out: Collector, where: str = "",
+                          first_order: tuple[list[Form], list[Form]] | None = None) -> tuple[int, list]:
     """Re-check the sector function of ``part`` (its ``sectors``, ``rays``, ``pieces`` and ``transitions``)
     at the rate ``sigma`` on the enclosed maps ``As``, ``Cs`` (of one environment, or of every
     environment of a cell): the rays (:func:`parse_rays`), the listed transitions against the rebuilt
     ones (:func:`required_transitions`) and every condition (:func:`sector_conditions`). ``where``
-    prefixes the failures (a cell of a box). Returns the number of conditions and the pieces' ``P``."""
+    prefixes the failures (a cell of a box). ``first_order`` (a cell: :func:`first_order_maps`): the
+    conditions are checked on these forms at the cell's vertices (:func:`_f_vertex_pd`), the transitions
+    still on the box enclosure ``As``, ``Cs`` (conservative: more transitions listed). Returns the number of
+    conditions and the pieces' ``P``."""
     try:
         n, rays = parse_rays(part)
         P, tpos, tdec = parse_sector_pieces(part, n)
@@ -431,7 +639,10 @@ def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Int
     if extra:  # a condition no map needs proves nothing and costs time: the list is the rebuilt one
         raise Rejected(f"{where}transitions: {len(extra)} listed transitions no map of the enclosure makes (the list "
                        f"must be the rebuilt one), e.g. {extra[0][0]} -> {extra[0][1]}")
-    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out, where)
+    forms = None
+    if first_order is not None:
+        forms = (first_order[0], first_order_cones(n, rays, *first_order))
+    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out, where, forms)
     return count, P
 
 
@@ -799,8 +1010,14 @@ def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dic
 
 
 def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list[Interval],
-                      cones: list[Interval], h: Fraction, out: Collector, where: str = "") -> int:
+                      cones: list[Interval], h: Fraction, out: Collector, where: str = "",
+                      forms: tuple[list[Form], list[Form]] | None = None) -> int:
     """Positivity of every piece on its cone and the decrease over every listed transition.
+
+    ``forms`` (a cell of a box): the maps ``A_p`` and the cones as first-order forms
+    (:func:`first_order_maps`, :func:`first_order_cones`); every condition ``M(theta)`` is then built as a
+    form (affine in the normalised environment ``e``, the ``O(r^2)`` rest in ``Z``) and tested at the
+    vertices of the cell (:func:`_f_vertex_pd`) instead of on the interval box of ``As`` and ``cones``.
 
     Every condition is homogeneous in ``(P, multipliers)``: they are first multiplied by one power of
     two (exact), chosen so that their largest entry is in ``[1/2, 2)``, so that the products rounded
@@ -823,6 +1040,8 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         except OverflowError:
             return math.copysign(math.inf, margin)
 
+    if forms is not None:
+        return count + _form_conditions(n, P, tpos, tdec, rho2, forms, h, out, where, shown)
     for i in range(n):
         ok, margin = _pd_margin(_sym_interval(_add(_exact(P[i]), _scale(cones[i], -tpos[i]))))
         count += 1
@@ -842,6 +1061,38 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         M = _add(M, _scale(cones[a], -t1))
         M = _add(M, _scale(aea[(p, b)], -t2))
         ok, margin = _pd_margin(_sym_interval(M))
+        count += 1
+        out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
+                      f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
+    return count
+
+
+def _form_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, forms: tuple[list[Form], list[Form]],
+                     h: Fraction, out: Collector, where: str, shown: Any) -> int:
+    """The conditions of :func:`sector_conditions` on first-order forms (its ``forms``; ``P`` and the
+    multipliers already normalised), each tested at the cell's vertices; the same names and messages."""
+    half = n // 2
+    As, cones = forms
+    count = 0
+    for i in range(n):
+        ok, margin = _f_vertex_pd(_f_add(_f_point(P[i]), _f_scale(cones[i], -tpos[i])))
+        count += 1
+        out.condition(f"{where}positive {i}", "positive", ok, shown(margin),
+                      f"{where}positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
+                      "positive definite on its cone")
+    apa: dict[tuple[int, int], Form] = {}
+    aea: dict[tuple[int, int], Form] = {}
+    for (a, b), (t1, t2) in sorted(tdec.items()):
+        p = a // half
+        A = As[p]
+        if (p, b) not in apa:
+            At = _f_transpose(A)
+            apa[(p, b)] = _f_tidy(_f_mul(_f_mul(At, _f_point(P[b])), A))
+            aea[(p, b)] = _f_tidy(_f_mul(_f_mul(At, cones[b]), A))
+        M = _f_add(_f_scale(_f_point(P[a]), rho2), apa[(p, b)], -1)
+        M = _f_add(M, _f_scale(cones[a], -t1))
+        M = _f_add(M, _f_scale(aea[(p, b)], -t2))
+        ok, margin = _f_vertex_pd(M)
         count += 1
         out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
                       f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")

@@ -43,7 +43,7 @@ from typing import Any
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from .checking import Collector, Rejected, check_common_fields, differences, float_toward_zero, frac, json_equal
-from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_maps, masses_of
+from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_maps, first_order_maps, masses_of
 
 __all__ = ["BOX_KEYS", "BOX_INFORMATIONAL", "CERTIFIED_CELL_KEYS", "OPEN_CELL_KEYS", "check_sampled_box",
            "covers_sampled_box", "log_bounds", "cell_bounds", "check_cell", "check_cover", "covered_fraction",
@@ -207,9 +207,10 @@ def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: C
                  f"got {rate!r}")
     try:
         As, _, h, Cs = enclosed_maps(scenario, bounds)
+        first_order = first_order_maps(scenario, bounds)
     except ArithmeticError as err:
         raise Rejected(f"{where}the maps of the cell cannot be enclosed ({err})") from None
-    count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where)
+    count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where, first_order)
     return sigma, count
 
 
