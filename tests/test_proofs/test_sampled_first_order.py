@@ -198,3 +198,36 @@ def test_a_widened_cell_whose_function_fails_inside_fails_the_vertex_test() -> N
                       (As, first_order_cones(n, rays, As, Cs)))
     failed = {c["condition"] for c in out.conditions if not c["ok"]}
     assert set(bad) <= failed, (hi, bad, failed)
+
+
+def test_a_diverging_environment_of_the_paper_set_is_never_certified_in_a_cell() -> None:
+    """The paper's set at 1 kHz (law 39, robot 20 kg) diverges in simulation at K_e = 5e7 N/m (and its
+    m_max mode's one-sample map has spectral radius > 1): a cell around it is not certified, and the
+    function of a certified cell [1e6, 1.05e6] fails the check on that cell widened up to 5e7 (refused:
+    there the box enclosure of the transitions may be singular; the vertex test's own soundness on a
+    failing interior point is the widened-cell test above)."""
+    from hybrid import sampled_stability
+    from proofs.certificates.checkers.checking import Rejected
+    from proofs.certificates.issuers.sampled_box import diverges
+
+    sc = _paper()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert diverges(_at(sc, 5e7, 0.0))
+        assert sampled_stability(_at(sc, 5e7, 0.0))[0].spectral_radius > 1
+        around = certify_cell(sc, ((F(4 * 10**7), F(6 * 10**7)), (F(0), F(0))), BoxOptions(sectors=8))
+        assert around["status"] == "failed"
+        cell = ((F(10**6), F(105 * 10**4)), (F(0), F(0)))
+        doc = json.loads(json.dumps(certify_cell(sc, cell, BoxOptions(sectors=8))))
+    assert doc["status"] == "certified"
+    doc.pop("seconds"), doc.pop("solves")
+    out = Collector()
+    check_cell(sc, doc, cell, out, "")
+    assert not out.failures
+    for hi in (2 * 10**6, 5 * 10**7):
+        out = Collector()
+        try:
+            check_cell(sc, doc, ((F(10**6), F(hi)), (F(0), F(0))), out, "")
+        except Rejected:
+            continue
+        assert out.failures, hi

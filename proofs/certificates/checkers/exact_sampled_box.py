@@ -34,6 +34,7 @@ library and numpy only.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Mapping
@@ -47,7 +48,7 @@ from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_map
 
 __all__ = ["BOX_KEYS", "BOX_INFORMATIONAL", "CERTIFIED_CELL_KEYS", "OPEN_CELL_KEYS", "check_sampled_box",
            "covers_sampled_box", "log_bounds", "cell_bounds", "check_cell", "check_cover", "covered_fraction",
-           "FRACTION_MEASURE", "REASON_FORMS", "LOG_BITS", "box_cell"]
+           "FRACTION_MEASURE", "REASON_FORMS", "LOG_BITS", "box_cell", "cell_maps"]
 
 LOG_BITS = 96
 CERTIFIED_CELL_KEYS = {"stiffness", "damping", "status", "w_K", "sectors", "rays", "pieces", "transitions",
@@ -191,6 +192,16 @@ def covered_fraction(cells: list[Cell], certified: list[bool], box: Cell) -> Fra
     return min(part / _measure(box, box, True), Fraction(1))
 
 
+@functools.lru_cache(maxsize=4)
+def cell_maps(scenario: Scenario, bounds: Cell) -> tuple[list, Fraction, list, tuple[list, list]]:
+    """The cell's box enclosure (``A``, ``T_s``, ``c``: :func:`enclosed_maps`, for the transitions) and its
+    first-order forms (:func:`first_order_maps`, for the conditions): a pure function of the scenario
+    and the bounds, cached (the issuer checks one cell's candidates at several rates; nothing mutates the
+    results)."""
+    As, _, h, Cs = enclosed_maps(scenario, bounds)
+    return As, h, Cs, first_order_maps(scenario, bounds)
+
+
 def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: Collector,
                where: str) -> tuple[Fraction, int]:
     """Re-check one certified cell: its scale, its rate, and its sector function on the enclosure of
@@ -206,8 +217,7 @@ def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: C
         out.fail(f"{where}rate: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
                  f"got {rate!r}")
     try:
-        As, _, h, Cs = enclosed_maps(scenario, bounds)
-        first_order = first_order_maps(scenario, bounds)
+        As, h, Cs, first_order = cell_maps(scenario, bounds)
     except ArithmeticError as err:
         raise Rejected(f"{where}the maps of the cell cannot be enclosed ({err})") from None
     count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where, first_order)
