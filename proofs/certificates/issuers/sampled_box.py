@@ -209,25 +209,39 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
         return failed(result.reason)
     # the solver's function at its best rate, then the rate backed off (the same function and
     # multipliers hold at any lower rate) until the exact check on the whole enclosure passes:
-    # exact checks only (no solve), bisection of the fraction of the rate kept
+    # exact checks only (no solve). The first-order enclosure loses little (a few per cent), so the
+    # fractions of the rate kept are tried from the top (BACKOFF), then bisected between the last
+    # failing and the first passing one, ``options.backoff`` checks in all
     sol = (result.P, result.t_pos, result.t_dec)
-    lo, hi, best = 0.0, 1.0, None
+    lo, hi, best, left = 0.0, 1.0, None, options.backoff
     if check(result.sigma, sol):
         best = 1.0
     else:
-        for _ in range(options.backoff):
-            mid = 0.5 * (lo + hi) if lo > 0 else hi / 4
+        for kept in BACKOFF:
+            if left == 0:
+                break
+            left -= 1
+            if check(kept * result.sigma, sol):
+                lo, best = kept, kept
+                break
+            hi = kept
+        while best is not None and left > 0 and hi - lo >= 0.02:
+            left -= 1
+            mid = 0.5 * (lo + hi)
             if check(mid * result.sigma, sol):
                 lo, best = mid, mid
             else:
                 hi = mid
-            if lo > 0 and hi - lo < 0.02:
-                break
     if best is None:
         return failed("the solver's function fails the exact check on the enclosure of the cell's maps, even at "
-                      f"{hi / 4 if lo == 0 else lo:.3g} of its rate")
+                      f"{hi:.3g} of its rate")
     doc = document(best * result.sigma, sol)
     return {**doc, "seconds": time.perf_counter() - start, "solves": result.solves}
+
+
+BACKOFF = (0.97, 0.9, 0.75, 0.5, 0.25, 1 / 16, 1 / 256)
+"""The fractions of the solver's rate :func:`certify_cell` checks, from the top, when the exact check fails
+at the solver's own rate (then it bisects between the last failing and the first passing one)."""
 
 
 def _cones(scenario: Scenario, w: float, problem: Any, layout: Any) -> tuple[np.ndarray, ...]:
