@@ -12,6 +12,13 @@ grid ``2^-GRID_BITS`` and the rounding error added to the radius (outward), so t
 small. The force of eqs. (12), (14) (``L``), the next measured acceleration ``c`` and the cone
 forms ``G_p`` follow by interval products.
 
+Over a cell of environments (the box kind, :mod:`proofs.certificates.checkers.exact_sampled_box`) the
+maps are also enclosed to first order (:func:`first_order_maps`, :data:`Form`): the mean-value theorem
+with the Jacobians of ``exp(X)`` in ``K_e`` and ``B_e`` enclosed over the whole cell
+(:func:`expm_derivative_enclosure`, Van Loan's block exponential), carried through ``Phi``, ``Gam``,
+``L``, ``c`` and the scaling by affine arithmetic in the two normalised offsets ``e``; the conditions
+are then tested at the cell's vertices (:func:`vertex_positive_definite`).
+
 The sectors (:func:`parse_rays`): the document's ``N/2`` rays of the measured plane's upper half
 (the axes among them, each strictly inside its quadrant otherwise, turning counterclockwise, every
 opening in (0, pi)) and their negatives; the modes follow from the quadrants (:func:`sector_mode`);
@@ -55,7 +62,8 @@ from .checking import (
     sqrt_bounds,
 )
 
-__all__ = ["SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
+__all__ = ["Form", "first_order_maps", "first_order_cones", "expm_derivative_enclosure", "vertex_positive_definite",
+           "SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
            "required_transitions", "sector_cones", "h_rows", "MAX_TRANSITIONS_PER_SECTOR", "TransitionBudget"]
 
@@ -408,7 +416,7 @@ def first_order_maps(scenario: Scenario, cell: Cell) -> tuple[list[Form], list[F
     return As, Cs
 
 
-def _f_vertex_pd(M: Form) -> tuple[bool, float]:
+def vertex_positive_definite(M: Form) -> tuple[bool, float]:
     """Is every symmetric matrix ``M(e) = C + e_K G_K + e_B G_B + z`` (``e`` in ``[-1, 1]^2``, ``z`` in ``Z``)
     positive definite? Sufficient test: the interval test (:func:`_pd_margin`) of ``C + v_K G_K + v_B G_B +
     Z`` at the vertices ``v`` in ``{-1, 1}^2`` (of the symbols that occur). For each fixed ``z`` the smallest
@@ -616,7 +624,7 @@ def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Int
     environment of a cell): the rays (:func:`parse_rays`), the listed transitions against the rebuilt
     ones (:func:`required_transitions`) and every condition (:func:`sector_conditions`). ``where``
     prefixes the failures (a cell of a box). ``first_order`` (a cell: :func:`first_order_maps`): the
-    conditions are checked on these forms at the cell's vertices (:func:`_f_vertex_pd`), the transitions
+    conditions are checked on these forms at the cell's vertices (:func:`vertex_positive_definite`), the transitions
     still on the box enclosure ``As``, ``Cs`` (conservative: more transitions listed). Returns the number of
     conditions and the pieces' ``P``."""
     try:
@@ -1017,7 +1025,7 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
     ``forms`` (a cell of a box): the maps ``A_p`` and the cones as first-order forms
     (:func:`first_order_maps`, :func:`first_order_cones`); every condition ``M(theta)`` is then built as a
     form (affine in the normalised environment ``e``, the ``O(r^2)`` rest in ``Z``) and tested at the
-    vertices of the cell (:func:`_f_vertex_pd`) instead of on the interval box of ``As`` and ``cones``.
+    vertices of the cell (:func:`vertex_positive_definite`) instead of on the interval box of ``As`` and ``cones``.
 
     Every condition is homogeneous in ``(P, multipliers)``: they are first multiplied by one power of
     two (exact), chosen so that their largest entry is in ``[1/2, 2)``, so that the products rounded
@@ -1075,7 +1083,7 @@ def _form_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, fo
     As, cones = forms
     count = 0
     for i in range(n):
-        ok, margin = _f_vertex_pd(_f_add(_f_point(P[i]), _f_scale(cones[i], -tpos[i])))
+        ok, margin = vertex_positive_definite(_f_add(_f_point(P[i]), _f_scale(cones[i], -tpos[i])))
         count += 1
         out.condition(f"{where}positive {i}", "positive", ok, shown(margin),
                       f"{where}positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
@@ -1092,7 +1100,7 @@ def _form_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, fo
         M = _f_add(_f_scale(_f_point(P[a]), rho2), apa[(p, b)], -1)
         M = _f_add(M, _f_scale(cones[a], -t1))
         M = _f_add(M, _f_scale(aea[(p, b)], -t2))
-        ok, margin = _f_vertex_pd(M)
+        ok, margin = vertex_positive_definite(M)
         count += 1
         out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
                       f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")

@@ -6,10 +6,20 @@ exponentials), so the corners of a box do not bound its inside. The document cov
 cells of rational bounds ``[K_lo, K_hi] x [B_lo, B_hi]``; each certified cell carries its own
 discrete-time piecewise-quadratic function (valid since the environment is constant along a run),
 checked exactly as the point certificate
-(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) on the enclosure of
-the maps of EVERY environment of the cell
-(:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with
-the cell: the intervals enter the midpoint-radius matrix exponential).
+(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) for the maps of EVERY
+environment of the cell:
+
+* the transitions on the interval box of the maps
+  (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with the cell: the intervals enter
+  the midpoint-radius matrix exponential; conservative, more transitions are listed);
+* the positivity and decrease conditions on the first-order (mean-value) enclosure
+  (:func:`proofs.certificates.checkers.exact_sampled.first_order_maps`): every map is
+  ``A_c + e_K G_K + e_B G_B + z`` at its own normalised offset ``e`` from the cell's centre, with the
+  Jacobians enclosed over the whole cell (Van Loan) and only the ``O(r^2)`` rest ``z`` in an interval;
+  each condition, built in that form, is tested at the cell's vertices
+  (:func:`proofs.certificates.checkers.exact_sampled.vertex_positive_definite`: for each ``z`` the least eigenvalue
+  is concave in ``e``). The box of the maps treats every entry as independent and loses most of the
+  per-sample margin; this keeps the dependence on ``(K_e, B_e)`` to first order.
 
 What this checker rebuilds (never trusting the document):
 

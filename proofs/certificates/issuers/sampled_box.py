@@ -12,9 +12,9 @@ The box is covered by cells of rational bounds (the floats of a split, read exac
    a decrease margin for the enclosure's radius,
    :func:`proofs.certificates.issuers.sampled.search_sampled`) and
    accepted only when the exact checker
-   (:func:`proofs.certificates.checkers.exact_sampled_box.check_cell`) passes it on the enclosure
-   of EVERY map of the cell (the cell's intervals as inputs of the midpoint-radius interval matrix
-   exponential);
+   (:func:`proofs.certificates.checkers.exact_sampled_box.check_cell`) passes it for EVERY map of the
+   cell (transitions on the interval box of the maps, conditions on their first-order enclosure at the
+   cell's vertices, :func:`proofs.certificates.checkers.exact_sampled.first_order_maps`);
 3. a cell that fails is split in two (branch and bound) along its wider side, measured by
    :func:`cell_width` (``ln(K_hi/K_lo)`` against ``(B_hi - B_lo)/(m_min w_K)``), down to
    :attr:`BoxOptions.min_width`; a cell that fails at the minimum width is simulated
