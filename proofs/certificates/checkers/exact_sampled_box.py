@@ -6,10 +6,20 @@ exponentials), so the corners of a box do not bound its inside. The document cov
 cells of rational bounds ``[K_lo, K_hi] x [B_lo, B_hi]``; each certified cell carries its own
 discrete-time piecewise-quadratic function (valid since the environment is constant along a run),
 checked exactly as the point certificate
-(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) on the enclosure of
-the maps of EVERY environment of the cell
-(:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with
-the cell: the intervals enter the midpoint-radius matrix exponential).
+(:func:`proofs.certificates.checkers.exact_sampled.check_sector_function`) for the maps of EVERY
+environment of the cell:
+
+* the transitions on the interval box of the maps
+  (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with the cell: the intervals enter
+  the midpoint-radius matrix exponential; conservative, more transitions are listed);
+* the positivity and decrease conditions on the first-order (mean-value) enclosure
+  (:func:`proofs.certificates.checkers.exact_sampled.first_order_maps`): every map is
+  ``A_c + e_K G_K + e_B G_B + z`` at its own normalised offset ``e`` from the cell's centre, with the
+  Jacobians enclosed over the whole cell (Van Loan) and only the ``O(r^2)`` rest ``z`` in an interval;
+  each condition, built in that form, is tested at the cell's vertices
+  (:func:`proofs.certificates.checkers.exact_sampled.vertex_positive_definite`: for each ``z`` the least eigenvalue
+  is concave in ``e``). The box of the maps treats every entry as independent and loses most of the
+  per-sample margin; this keeps the dependence on ``(K_e, B_e)`` to first order.
 
 What this checker rebuilds (never trusting the document):
 
@@ -34,6 +44,7 @@ library and numpy only.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Mapping
@@ -43,11 +54,11 @@ from typing import Any
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from .checking import Collector, Rejected, check_common_fields, differences, float_toward_zero, frac, json_equal
-from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_maps, masses_of
+from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_maps, first_order_maps, masses_of
 
 __all__ = ["BOX_KEYS", "BOX_INFORMATIONAL", "CERTIFIED_CELL_KEYS", "OPEN_CELL_KEYS", "check_sampled_box",
            "covers_sampled_box", "log_bounds", "cell_bounds", "check_cell", "check_cover", "covered_fraction",
-           "FRACTION_MEASURE", "REASON_FORMS", "LOG_BITS", "box_cell"]
+           "FRACTION_MEASURE", "REASON_FORMS", "LOG_BITS", "box_cell", "cell_maps"]
 
 LOG_BITS = 96
 CERTIFIED_CELL_KEYS = {"stiffness", "damping", "status", "w_K", "sectors", "rays", "pieces", "transitions",
@@ -191,6 +202,16 @@ def covered_fraction(cells: list[Cell], certified: list[bool], box: Cell) -> Fra
     return min(part / _measure(box, box, True), Fraction(1))
 
 
+@functools.lru_cache(maxsize=4)
+def cell_maps(scenario: Scenario, bounds: Cell) -> tuple[list, Fraction, list, tuple[list, list]]:
+    """The cell's box enclosure (``A``, ``T_s``, ``c``: :func:`enclosed_maps`, for the transitions) and its
+    first-order forms (:func:`first_order_maps`, for the conditions): a pure function of the scenario
+    and the bounds, cached (the issuer checks one cell's candidates at several rates; nothing mutates the
+    results)."""
+    As, _, h, Cs = enclosed_maps(scenario, bounds)
+    return As, h, Cs, first_order_maps(scenario, bounds)
+
+
 def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: Collector,
                where: str) -> tuple[Fraction, int]:
     """Re-check one certified cell: its scale, its rate, and its sector function on the enclosure of
@@ -206,10 +227,10 @@ def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: C
         out.fail(f"{where}rate: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
                  f"got {rate!r}")
     try:
-        As, _, h, Cs = enclosed_maps(scenario, bounds)
+        As, h, Cs, first_order = cell_maps(scenario, bounds)
     except ArithmeticError as err:
         raise Rejected(f"{where}the maps of the cell cannot be enclosed ({err})") from None
-    count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where)
+    count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where, first_order)
     return sigma, count
 
 
