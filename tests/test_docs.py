@@ -158,3 +158,20 @@ def test_a_stale_api_stub_of_a_previous_build_is_removed(tmp_path: Path) -> None
     impswitch_docs.write_api_pages(tmp_path)
     assert sorted(p.name for p in target.iterdir()) == sorted(
         [f"{p}.rst" for p in impswitch_docs.PACKAGES] + ["modules.rst"])
+
+
+@pytest.mark.slow  # issues the worked example's box certificate again: about a minute
+def test_the_box_example_states_the_computed_figures() -> None:
+    """The worked example of the box certificate (docs/guide/certificates.md, written by
+    ``python docs/_ext/box_figure.py``) states what the issuer and the checker compute now: status,
+    cells, uncertified cells, box rate, certified fraction, verdict and condition count (the time
+    excepted: it is a measurement)."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import box_figure
+
+    page = box_figure.PAGE.read_text(encoding="utf-8")
+    stated = page.split(box_figure.BEGIN, 1)[1].split(box_figure.END, 1)[0].strip()
+    figures = box_figure.compute()
+    computed = box_figure.block({**figures, "seconds": 0.0})
+    timing = re.compile(r", \d+ s on 2 processes")
+    assert timing.sub("", stated) == timing.sub("", computed)
