@@ -298,3 +298,54 @@ def test_the_box_sample_rate_search_is_the_point_search(monkeypatch: pytest.Monk
     assert "lower rates are not claimed" in search.statement()
     assert check_search_record(search.to_dict(), hi) is None
     assert check_search_record(search.to_dict(), lo) is not None
+
+
+def _fake_certifier(rate_of: object) -> object:
+    """A stand-in for ``certify_cell``: certified at ``rate_of(cell)`` (or failed when it is None)."""
+
+    def certify(scenario: object, cell: object, options: object) -> dict:
+        bounds = {"stiffness": [str(cell[0][0]), str(cell[0][1])], "damping": [str(cell[1][0]), str(cell[1][1])]}
+        rate = rate_of(cell)
+        if rate is None:
+            return {**bounds, "status": "failed", "note": "fake", "seconds": 0.0}
+        return {**bounds, "status": "certified", "rate": rate, "seconds": 0.0}
+
+    return certify
+
+
+def test_the_target_rate_splits_slow_certified_cells_and_never_loses_one(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``BoxOptions.target_rate``: a certified cell below it is split while wider than ``min_width``;
+    its halves replace it only when both are certified faster than it (the box's rate never drops,
+    no certified cell is lost); without a target the branch and bound splits only failing cells."""
+    import math
+
+    from proofs.certificates.issuers import sampled_box
+
+    sc = _paper()
+    box = EnvironmentBox((1.0e4, 1.0e4 * math.e), (0.0, 0.0))  # log width 1: splits at 1/2, 1/4, 1/8
+
+    def narrow_is_fast(cell: tuple) -> float:  # the rate grows as the cell narrows, as a cell's function does
+        return 1.0 / float(sampled_box.cell_width(sc, cell)[0]) ** 0.5
+
+    monkeypatch.setattr(sampled_box, "certify_cell", _fake_certifier(narrow_is_fast))
+    plain, _ = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2), None)
+    assert len(plain) == 1 and plain[0]["rate"] == pytest.approx(1.0)
+    split, tried = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None)
+    assert len(split) == 8 and tried == 1 + 2 + 4 + 8  # down to 1/8 (< 0.2): each half faster than its parent
+    assert min(c["rate"] for c in split) == pytest.approx(8 ** 0.5)
+    widths = [math.log(Fraction(c["stiffness"][1]) / Fraction(c["stiffness"][0])) for c in split]
+    assert sum(widths) == pytest.approx(1.0)  # the halves tile the box
+
+    def halves_fail(cell: tuple) -> float | None:  # a narrower cell fails: the parent is kept
+        return 1.0 if float(sampled_box.cell_width(sc, cell)[0]) > 0.9 else None
+
+    monkeypatch.setattr(sampled_box, "certify_cell", _fake_certifier(halves_fail))
+    kept, tried = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None)
+    assert tried == 3 and len(kept) == 1 and kept[0]["status"] == "certified" and kept[0]["rate"] == 1.0
+
+    def halves_slower(cell: tuple) -> float:  # narrower but slower: the parent is kept too
+        return float(sampled_box.cell_width(sc, cell)[0])
+
+    monkeypatch.setattr(sampled_box, "certify_cell", _fake_certifier(halves_slower))
+    kept, _ = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None)
+    assert len(kept) == 1 and kept[0]["rate"] == pytest.approx(1.0)

@@ -71,6 +71,11 @@ class BoxOptions:
         Bisection steps of the LMI's rate (:func:`proofs.certificates.issuers.sampled.search_sampled`).
     backoff
         Exact checks of the solver's function at lower rates when it fails at its own.
+    target_rate
+        [1/s] or ``None``. A certified cell whose rate is below it is split again while it is wider
+        than ``min_width`` (the box's rate is the least over its cells, and one function per cell
+        costs rate as the cell widens); the halves replace it only when both are certified at a
+        higher rate than it, so a split never loses a certified cell nor lowers the box's rate.
     """
 
     sectors: int = 16
@@ -79,6 +84,7 @@ class BoxOptions:
     margin: float = 1e-4
     steps: int = 6
     backoff: int = 8
+    target_rate: float | None = None
 
     def __post_init__(self) -> None:
         if self.sectors < 4 or self.sectors % 4:
@@ -87,11 +93,13 @@ class BoxOptions:
             raise ValueError(f"initial: expected two counts >= 1, got {self.initial!r}")
         if not (self.min_width > 0 and math.isfinite(self.min_width)):
             raise ValueError(f"min_width: expected a number > 0, got {self.min_width!r}")
+        if self.target_rate is not None and not (self.target_rate > 0 and math.isfinite(self.target_rate)):
+            raise ValueError(f"target_rate: expected a rate > 0 [1/s] or None, got {self.target_rate!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """The options as JSON (the document's record ``min_width``)."""
         return {"min_width": self.min_width, "width": "max(ln(K_hi/K_lo), (B_hi - B_lo)/(m_min w_K))",
-                "initial": list(self.initial), "sectors": self.sectors}
+                "initial": list(self.initial), "sectors": self.sectors, "target_rate": self.target_rate}
 
 
 def _masses(scenario: Scenario) -> tuple[float, float]:
@@ -307,23 +315,44 @@ def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
     first cell that fails at the minimum width (without its reason; the box is not certified)."""
     mapper = map if map is not None else builtins.map
     pending = initial_cells(box, options)
+    parents: list[dict[str, Any] | None] = [None] * len(pending)  # a certified cell split for its rate
     done: list[dict[str, Any]] = []
     tried = 0
+    target = options.target_rate
     while pending:
         results = list(mapper(certify_cell, [scenario] * len(pending), pending, [options] * len(pending)))
         tried += len(pending)
-        nxt = []
+        # the halves of a certified parent replace it only if both are certified at a higher rate (else the
+        # parent stays: a split never lowers the box's rate nor loses a certified cell)
+        for k in range(0, len(pending)):
+            parent = parents[k]
+            if parent is not None and k % 2 == 0:
+                pair = results[k:k + 2]
+                better = all(r["status"] == "certified" for r in pair) and min(r["rate"] for r in pair) > parent["rate"]
+                if not better:
+                    done.append(parent)
+                    results[k] = results[k + 1] = None  # type: ignore[call-overload]
+        nxt: list[Cell] = []
+        nxt_parents: list[dict[str, Any] | None] = []
         for cell, res in zip(pending, results, strict=True):
+            if res is None:
+                continue
+            wide = max(cell_width(scenario, cell)) > options.min_width
             if res["status"] == "certified":
-                done.append(res)
-            elif max(cell_width(scenario, cell)) > options.min_width:
+                if target is not None and res["rate"] < target and wide:
+                    nxt.extend(split_cell(scenario, cell))
+                    nxt_parents += [res, res]
+                else:
+                    done.append(res)
+            elif wide:
                 nxt.extend(split_cell(scenario, cell))
+                nxt_parents += [None, None]
             elif stop:
                 return [*done, {**res, "status": "not certified"}], tried
             else:
                 done.append({"stiffness": res["stiffness"], "damping": res["damping"], "status": "not certified",
                              "reason": _reason(scenario, cell), "seconds": res["seconds"]})
-        pending = nxt
+        pending, parents = nxt, nxt_parents
     done.sort(key=lambda c: (Fraction(c["stiffness"][0]), Fraction(c["damping"][0])))
     return done, tried
 
