@@ -71,7 +71,12 @@ def section1(args: argparse.Namespace) -> dict:
     base = load_scenario(ROOT / "examples" / "paper_mass.toml")
     sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
     box = EnvironmentBox((1.0e4, 1.0e6), (0.0, 100.0))
-    options = BoxOptions(sectors=args.sectors, initial=(args.initial, 2), min_width=args.min_width)
+    t2 = time.perf_counter()
+    sim = simulated_least(sc, box)  # first: the target rate of the split is 90 % of it (--target)
+    sim_s = time.perf_counter() - t2
+    target = args.target * sim["least_rate"] if args.target else None
+    options = BoxOptions(sectors=args.sectors, initial=(args.initial, 2), min_width=args.min_width,
+                         target_rate=target)
     scope = certificate_scope(sc, box)
     t0 = time.perf_counter()
     with parallel_map(args.workers) as cells_map:
@@ -82,9 +87,6 @@ def section1(args: argparse.Namespace) -> dict:
     t1 = time.perf_counter()
     check = verify_certificate(doc)
     verify_s = time.perf_counter() - t1
-    t2 = time.perf_counter()
-    sim = simulated_least(sc, box)
-    sim_s = time.perf_counter() - t2
     cells = doc["cells"]
     open_cells = [c for c in cells if c["status"] != "certified"]
     ratio = (doc["rate"] / sim["least_rate"]) if doc["rate"] and sim["least_rate"] else None
@@ -191,6 +193,8 @@ def main() -> None:
     p.add_argument("--sectors", type=int, default=8)
     p.add_argument("--min-width", type=float, default=1.0 / 64)
     p.add_argument("--initial", type=int, default=8)
+    p.add_argument("--target", type=float, default=0.0, metavar="F",
+                   help="split certified cells slower than F times the least simulated decay (BoxOptions.target_rate)")
     p.add_argument("--rates", action="store_true", help="also section 2 (minutes)")
     p.add_argument("--no-box", action="store_true", help="skip section 1 (keep its stored result)")
     p.add_argument("--subbox", action="store_true", help="section 2 on K_e in [1e4, 1.01e4] (about a minute)")
