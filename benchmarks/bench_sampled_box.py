@@ -34,6 +34,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from timing import write_results  # noqa: E402
 
 from analysis.sweep import parallel_map  # noqa: E402
 from hybrid import EnvironmentBox, Sampling, load_scenario, sampled_stability  # noqa: E402
@@ -202,7 +205,8 @@ def main() -> None:
     p.add_argument("--corners", action="store_true", help="section 2 without the box search: the point answer "
                    "at each corner and the eigenvalue rule")
     args = p.parse_args()
-    out = json.loads(OUT.read_text()) if OUT.exists() else {}
+    stored = json.loads(OUT.read_text()) if OUT.exists() else {}
+    out = stored.get("figures", stored)  # the sections measured before (write_results's shape, or bare)
     if not args.no_box:
         out["box"] = section1(args)
     if args.cells:
@@ -213,9 +217,38 @@ def main() -> None:
         out["sample_rate_corners"] = corners_only(args)
     if args.subbox:
         out["sample_rate_subbox"] = section2(args, (1.0e4, 1.01e4))
-    text = json.dumps(out, indent=2)
-    print(text)
-    OUT.write_text(text + "\n")
+    write_results("bench_sampled_box", out, doc_rows(out))
+
+
+def doc_rows(out: dict) -> list[tuple[str, str]]:
+    """The rows of docs/guide/benchmarks.md (benchmarks/render_docs.py) from the stored sections."""
+    rows = []
+    box = out.get("box")
+    if box:
+        o = box["options"]
+        ratio = box["box_rate_over_least_simulated"]
+        rows += [
+            (f"paper's box, {o['sectors']} sectors, {o['initial'][0]}x{o['initial'][1]} initial cells, min width "
+             f"{o['min_width']:g}, target rate {o.get('target_rate') or 'none'}",
+             f"{box['certified_cells']} of {box['cells']} cells certified ({box['cells_tried']} tried), fraction "
+             f">= {box['covered_fraction']:.4g}, verified: {box['verified']}"),
+            ("box rate vs the least simulated decay (20 x 5 grid)",
+             f"{box['box_rate'] or 0:.4g} vs {box['simulated']['least_rate']:.4g} 1/s"
+             + (f" ({100 * ratio:.1f} %; target >= 90 %)" if ratio is not None else " (target >= 90 %)")),
+            (f"certify on {box['workers']} processes (target <= 120 s)",
+             f"{box['certify_s']:.0f} s, {box['s_per_cell_tried']:.2f} s per cell tried, "
+             f"{box['cell_cpu_s_mean']:.2f} s CPU per cell; verify {box['verify_s']:.1f} s"),
+        ]
+    corners = out.get("sample_rate_corners")
+    if corners:
+        rows.append(("K_e in [1e4, 1e6]: point answer at the corners; per-mode eigenvalue rule",
+                     ", ".join(f"{k}: {v['certified_rate']:.4g} Hz" for k, v in corners["corners"].items())
+                     + f"; {corners['eigenvalue_rule_rate']['rate']:.4g} Hz"))
+    sub = out.get("sample_rate_subbox")
+    if sub:
+        rows.append(("min_sample_rate of the sub-box K_e in [1e4, 1.01e4] (B_e = 10)",
+                     f"{sub.get('min_sample_rate')} Hz (search {sub.get('box_search_s', 0):.0f} s)"))
+    return rows
 
 
 if __name__ == "__main__":
