@@ -36,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from timing import write_results  # noqa: E402
+from timing import seconds, write_results  # noqa: E402
 
 from analysis.sweep import parallel_map  # noqa: E402
 from hybrid import EnvironmentBox, Sampling, load_scenario, sampled_stability  # noqa: E402
@@ -220,6 +220,11 @@ def main() -> None:
     write_results("bench_sampled_box", out, doc_rows(out))
 
 
+def one(s: float) -> dict[str, float]:
+    """One measured run as a timing (the box is certified once: its range is the run)."""
+    return {"median": s, "min": s, "max": s, "runs": 1}
+
+
 def doc_rows(out: dict) -> list[tuple[str, str]]:
     """The rows of docs/guide/benchmarks.md (benchmarks/render_docs.py) from the stored sections."""
     rows = []
@@ -235,9 +240,10 @@ def doc_rows(out: dict) -> list[tuple[str, str]]:
             ("box rate vs the least simulated decay (20 x 5 grid)",
              f"{box['box_rate'] or 0:.4g} vs {box['simulated']['least_rate']:.4g} 1/s"
              + (f" ({100 * ratio:.1f} %; target >= 90 %)" if ratio is not None else " (target >= 90 %)")),
-            (f"certify on {box['workers']} processes (target <= 120 s)",
-             f"{box['certify_s']:.0f} s, {box['s_per_cell_tried']:.2f} s per cell tried, "
-             f"{box['cell_cpu_s_mean']:.2f} s CPU per cell; verify {box['verify_s']:.1f} s"),
+            (f"certify on {box['workers']} processes (target <= 120 s)", seconds(one(box["certify_s"]))),
+            ("certify: per cell tried (wall), CPU per cell", f"{box['s_per_cell_tried']:.2f} s, "
+             f"{box['cell_cpu_s_mean']:.2f} s"),
+            ("verify the box document", seconds(one(box["verify_s"]))),
         ]
     corners = out.get("sample_rate_corners")
     if corners:
