@@ -41,9 +41,9 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from fractions import Fraction
-from typing import Any
+from typing import Any, NamedTuple
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
@@ -1032,8 +1032,6 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
     to the grid ``2^-GRID_BITS`` stay far above it whatever the document's scale (a valid certificate
     divided by 1e35 or multiplied by 1e160 is decided as the original). The margins are reported in
     the document's units (``inf`` or ``0`` beyond the float range: information only)."""
-    half = n // 2
-    count = 0
     entries = [abs(x) for Pi in P for row in Pi for x in row] + list(tpos) + [t for ts in tdec.values() for t in ts]
     top = max(entries, default=Fraction(0))
     e = top.numerator.bit_length() - top.denominator.bit_length() if top else 0
@@ -1048,60 +1046,61 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
         except OverflowError:
             return math.copysign(math.inf, margin)
 
-    if forms is not None:
-        return count + _form_conditions(n, P, tpos, tdec, rho2, forms, h, out, where, shown)
-    for i in range(n):
-        ok, margin = _pd_margin(_sym_interval(_add(_exact(P[i]), _scale(cones[i], -tpos[i]))))
-        count += 1
-        out.condition(f"{where}positive {i}", "positive", ok, shown(margin),
-                      f"{where}positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
-                      "positive definite on its cone")
-    apa: dict[tuple[int, int], Interval] = {}
-    aea: dict[tuple[int, int], Interval] = {}
-    for (a, b), (t1, t2) in sorted(tdec.items()):
-        p = a // half
-        A = As[p]
-        if (p, b) not in apa:
-            At = _transpose(A)
-            apa[(p, b)] = _tidy(_mul(_mul(At, _exact(P[b])), A))
-            aea[(p, b)] = _tidy(_mul(_mul(At, cones[b]), A))
-        M = _add(_scale(_exact(P[a]), rho2), apa[(p, b)], -1)
-        M = _add(M, _scale(cones[a], -t1))
-        M = _add(M, _scale(aea[(p, b)], -t2))
-        ok, margin = _pd_margin(_sym_interval(M))
-        count += 1
-        out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
-                      f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
-    return count
+    if forms is None:
+        return _piece_conditions(INTERVALS, n, P, tpos, tdec, rho2, As, cones, h, out, where, shown)
+    return _piece_conditions(FORMS, n, P, tpos, tdec, rho2, forms[0], forms[1], h, out, where, shown)
 
 
-def _form_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, forms: tuple[list[Form], list[Form]],
-                     h: Fraction, out: Collector, where: str, shown: Any) -> int:
-    """The conditions of :func:`sector_conditions` on first-order forms (its ``forms``; ``P`` and the
-    multipliers already normalised), each tested at the cell's vertices; the same names and messages."""
+class Algebra(NamedTuple):
+    """The operations the conditions of :func:`sector_conditions` are written in: midpoint-radius
+    interval matrices (:data:`INTERVALS`, one environment, or a cell's box enclosure), or first-order
+    forms over a cell tested at its vertices (:data:`FORMS`)."""
+
+    point: Callable[[list[list[Fraction]]], Any]
+    add: Callable[..., Any]
+    scale: Callable[[Any, Fraction], Any]
+    mul: Callable[[Any, Any], Any]
+    transpose: Callable[[Any], Any]
+    tidy: Callable[[Any], Any]
+    positive_definite: Callable[[Any], tuple[bool, float]]
+
+
+def _interval_positive_definite(M: Interval) -> tuple[bool, float]:
+    return _pd_margin(_sym_interval(M))
+
+
+def _piece_conditions(alg: Algebra, n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list, cones: list,
+                      h: Fraction, out: Collector, where: str, shown: Any) -> int:
+    """The conditions of :func:`sector_conditions` in the algebra ``alg`` (``P`` and the multipliers
+    already normalised): positivity of every piece on its cone, decrease over every transition."""
     half = n // 2
-    As, cones = forms
     count = 0
     for i in range(n):
-        ok, margin = vertex_positive_definite(_f_add(_f_point(P[i]), _f_scale(cones[i], -tpos[i])))
+        ok, margin = alg.positive_definite(alg.add(alg.point(P[i]), alg.scale(cones[i], -tpos[i])))
         count += 1
         out.condition(f"{where}positive {i}", "positive", ok, shown(margin),
                       f"{where}positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
                       "positive definite on its cone")
-    apa: dict[tuple[int, int], Form] = {}
-    aea: dict[tuple[int, int], Form] = {}
+    apa: dict[tuple[int, int], Any] = {}
+    aea: dict[tuple[int, int], Any] = {}
     for (a, b), (t1, t2) in sorted(tdec.items()):
         p = a // half
         A = As[p]
         if (p, b) not in apa:
-            At = _f_transpose(A)
-            apa[(p, b)] = _f_tidy(_f_mul(_f_mul(At, _f_point(P[b])), A))
-            aea[(p, b)] = _f_tidy(_f_mul(_f_mul(At, cones[b]), A))
-        M = _f_add(_f_scale(_f_point(P[a]), rho2), apa[(p, b)], -1)
-        M = _f_add(M, _f_scale(cones[a], -t1))
-        M = _f_add(M, _f_scale(aea[(p, b)], -t2))
-        ok, margin = vertex_positive_definite(M)
+            At = alg.transpose(A)
+            apa[(p, b)] = alg.tidy(alg.mul(alg.mul(At, alg.point(P[b])), A))
+            aea[(p, b)] = alg.tidy(alg.mul(alg.mul(At, cones[b]), A))
+        M = alg.add(alg.scale(alg.point(P[a]), rho2), apa[(p, b)], -1)
+        M = alg.add(M, alg.scale(cones[a], -t1))
+        M = alg.add(M, alg.scale(aea[(p, b)], -t2))
+        ok, margin = alg.positive_definite(M)
         count += 1
         out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),
                       f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {a} -> {b}")
     return count
+
+
+INTERVALS = Algebra(_exact, _add, _scale, _mul, _transpose, _tidy, _interval_positive_definite)
+"""Midpoint-radius interval matrices, the positive-definite test on the symmetric part."""
+FORMS = Algebra(_f_point, _f_add, _f_scale, _f_mul, _f_transpose, _f_tidy, vertex_positive_definite)
+"""First-order forms over a cell, the positive-definite test at the cell's vertices."""
