@@ -249,9 +249,9 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
 def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
                                  sectors: int) -> Certificate:
     """Laws (39) and (56) together: convergence to the band by the energy argument with the active mass
-    (:func:`proofs.certificates.issuers.band.certify_mass_feedforward_band`), over contact loss when the scope says
-    so; the
-    finished document is re-checked by :func:`verify_certificate`, as ``impswitch verify`` does."""
+    (:func:`proofs.certificates.issuers.band.certify_mass_feedforward_band`), over contact loss when the
+    scope says so; the finished document is re-checked by :func:`verify_certificate`, as ``impswitch
+    verify`` does."""
     from .band import certify_mass_feedforward_band
 
     status, fields = certify_mass_feedforward_band(scenario, box, scope)
