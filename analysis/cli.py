@@ -309,8 +309,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
             print("not re-checked (records of the solver, the search or the simulation; they prove nothing): "
                   + ", ".join(CHECKERS[doc["kind"]].informational))
         elif check.valid:  # the document is a valid certificate; the scenario given is not one it covers
-            print(f"the certificate is valid; it does not cover {args.scenario} ({len(check.failures)} "
-                  "difference(s)):")
+            print(f"cannot decide: the certificate is valid; it does not cover {args.scenario} "
+                  f"({len(check.failures)} difference(s)), so it says nothing about it:")
             for failure in check.failures:
                 print(f"  {failure}")
         else:
@@ -321,7 +321,10 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         if args.json:
             write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()},
                         outs.target("--json"))
-    return EXIT_OK if check.ok else EXIT_CHECK_FAILED
+    if check.ok:
+        return EXIT_OK
+    # a valid certificate of another scenario proves nothing, either way, about SCENARIO: not decided
+    return EXIT_UNDECIDED if check.valid else EXIT_CHECK_FAILED
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -435,7 +438,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_overwrite(p)
     p.set_defaults(func=_cmd_certify)
     p = sub.add_parser("verify", help="re-check a stored certificate exactly, from the model, without a solver: "
-                       "exit 0 verified (and covers SCENARIO), 1 not")
+                       "exit 0 verified (and covers SCENARIO), 1 not verified, 3 valid but SCENARIO not covered "
+                       "(cannot decide)")
     p.add_argument("certificate", metavar="CERT.json", help="a certificate written by impswitch certify --json")
     p.add_argument("scenario", metavar="SCENARIO", nargs="?",
                    help="a scenario (TOML file or example:NAME) that the certificate must cover")

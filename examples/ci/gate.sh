@@ -21,13 +21,14 @@
 #   0  pass          sliding: no sliding regime; certify: certified and exactly verified;
 #                    verify: the certificate is verified and covers SCENARIO
 #   1  check failed  sliding: a sliding regime occurs; certify: infeasible or not stable;
-#                    verify: NOT verified (edited), or "the certificate is valid; it does not
-#                    cover SCENARIO" (with every differing field)
+#                    verify: NOT verified (a document that fails its own exact re-check)
 #   2  bad input     one line on stderr naming the field: a typo in the scenario, a missing or
 #                    unreadable certificate, a file that is not a certificate (or of an unknown or
 #                    no "format": certify again), a wrong argument
 #   3  cannot decide sliding: the run failed (e.g. an accumulation of events); certify: the solver
-#                    failed, or the scenario is outside what a certificate covers
+#                    failed, or the scenario is outside what a certificate covers; verify:
+#                    "cannot decide: the certificate is valid; it does not cover SCENARIO"
+#                    (with every differing field: certify again)
 # A scenario that slides on purpose (e.g. `sliding = "allow"` as in Fig. 10) exits 1 from `sliding`
 # by design: gate it on `certify`/`verify` only (SKIP_SLIDING=1).
 set -u -o pipefail

@@ -87,7 +87,8 @@ def test_gate_stores_once_verifies_every_run_and_catches_tampering(tmp_path: Pat
     assert gate(tmp_path, SCENARIO, "cert.json").returncode == 2
     cert.write_text(text)
     other = gate(tmp_path, "example:fig06c_mmax50", "cert.json")  # the scenario changed: not covered
-    assert other.returncode == 1 and "gate: sliding: pass" in other.stdout
+    assert other.returncode == 3 and "gate: sliding: pass" in other.stdout
+    assert "gate: verify: cannot decide (exit 3)" in other.stdout
     slides = gate(tmp_path, "example:fig10_allow", "cert.json")  # a sliding regime fails the gate
     assert slides.returncode == 1 and "gate: sliding: check FAILED (exit 1)" in slides.stdout
 

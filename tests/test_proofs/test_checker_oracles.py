@@ -68,6 +68,8 @@ CLOSED_FORMS = {
     "rotation 3/2": lambda: _rotation(Fraction(3, 2)),
     "rotation 20 (6 squarings)": lambda: _rotation(Fraction(20)),
     "diagonal (1/2, -1/3)": lambda: _diagonal(Fraction(1, 2), Fraction(-1, 3)),
+    "diagonal (1/1000, -1/3000), an early stop": lambda: _diagonal(Fraction(1, 1000), Fraction(-1, 3000)),
+    "rotation 1/50 (a sample of the loop), an early stop": lambda: _rotation(Fraction(1, 50)),
     "diagonal (1/2, 1/2), no squaring": lambda: _diagonal(Fraction(1, 2), Fraction(1, 2)),
     "jordan -2": lambda: _jordan(Fraction(-2)),
     "jordan 3/7": lambda: _jordan(Fraction(3, 7)),
@@ -85,6 +87,23 @@ def test_the_interval_exponential_contains_the_closed_form_at_every_taylor_degre
     with mpmath.workprec(PREC):
         X, exact = CLOSED_FORMS[name]()
         _assert_encloses(expm_enclosure(X), exact)
+
+
+def test_a_small_exponential_stops_early_below_the_grid(monkeypatch) -> None:
+    """A small ``||Y||`` (1/50, a sample of the loop) stops at the first degree whose tail bound is below
+    :data:`TAIL_FLOOR` (fewer products than the 26 of the full degree), and the result is the full
+    degree's to within that floor."""
+    X = CLOSED_FORMS["rotation 1/50 (a sample of the loop), an early stop"]()[0]
+    calls = []
+    real = exact_sampled._mul
+    monkeypatch.setattr(exact_sampled, "_mul", lambda a, b: calls.append(1) or real(a, b))
+    early = expm_enclosure(X)
+    assert len(calls) < exact_sampled.TAYLOR_DEGREE
+    monkeypatch.setattr(exact_sampled, "TAIL_FLOOR", Fraction(0))
+    full = expm_enclosure(X)
+    rows = zip(*early, *full, strict=True)
+    for Ce, Re, Cf, Rf in ((a, b, c, d) for ra, rb, rc, rd in rows for a, b, c, d in zip(ra, rb, rc, rd, strict=True)):
+        assert abs(Ce - Cf) <= 2 * exact_sampled.TAIL_FLOOR and Re <= Rf + 2 * exact_sampled.TAIL_FLOOR
 
 
 @pytest.mark.parametrize("name", sorted(CLOSED_FORMS))

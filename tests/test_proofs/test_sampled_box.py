@@ -315,8 +315,9 @@ def _fake_certifier(rate_of: object) -> object:
 
 def test_the_target_rate_splits_slow_certified_cells_and_never_loses_one(monkeypatch: pytest.MonkeyPatch) -> None:
     """``BoxOptions.target_rate``: a certified cell below it is split while wider than ``min_width``;
-    its halves replace it only when both are certified faster than it (the box's rate never drops,
-    no certified cell is lost); without a target the branch and bound splits only failing cells."""
+    every cell under it replaces it only when all are certified at a higher least rate (the box's rate
+    never drops, no certified cell is lost); without a target the branch and bound splits only failing
+    cells."""
     import math
 
     from proofs.certificates.issuers import sampled_box
@@ -341,7 +342,21 @@ def test_the_target_rate_splits_slow_certified_cells_and_never_loses_one(monkeyp
 
     monkeypatch.setattr(sampled_box, "certify_cell", _fake_certifier(halves_fail))
     kept, tried = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None)
-    assert tried == 3 and len(kept) == 1 and kept[0]["status"] == "certified" and kept[0]["rate"] == 1.0
+    assert tried == 15 and len(kept) == 1 and kept[0]["status"] == "certified" and kept[0]["rate"] == 1.0
+    # a failing half of a certified cell is split on; its halves, certified faster, then replace it
+    # (and the parent): the least rate over the eight cells of width 1/8 beats the parent's
+
+    def quarter_fails(cell: tuple) -> float | None:
+        width = float(sampled_box.cell_width(sc, cell)[0])
+        return None if 0.3 < width < 0.7 else 1.0 / width ** 0.5
+
+    monkeypatch.setattr(sampled_box, "certify_cell", _fake_certifier(quarter_fails))
+    deep, tried = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None)
+    assert tried == 15 and len(deep) == 8 and min(c["rate"] for c in deep) == pytest.approx(8 ** 0.5)
+    # with stop (the test of --find-sample-rate), a failing cell under a certified one does not stop the search
+    stopped, _ = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None,
+                                    stop=True)
+    assert len(stopped) == 8 and all(c["status"] == "certified" for c in stopped)
 
     def halves_slower(cell: tuple) -> float:  # narrower but slower: the parent is kept too
         return float(sampled_box.cell_width(sc, cell)[0])
@@ -349,3 +364,49 @@ def test_the_target_rate_splits_slow_certified_cells_and_never_loses_one(monkeyp
     monkeypatch.setattr(sampled_box, "certify_cell", _fake_certifier(halves_slower))
     kept, _ = sampled_box._cover(sc, box, BoxOptions(initial=(1, 1), min_width=0.2, target_rate=10.0), None)
     assert len(kept) == 1 and kept[0]["rate"] == pytest.approx(1.0)
+
+
+def test_the_backed_off_rates_pass_and_the_secant_is_near_the_least_failing_one() -> None:
+    """From a check that fails at 1.5 times the solver's rate: :func:`backed_off` (Weyl: lowering the rate
+    adds ``2 (sigma - sigma') T_s P_a`` to each decrease condition) passes the exact check, and the root
+    of :func:`secant_rate` between the two checks (each margin is concave in the rate) passes too and lies
+    within 10 % below the lowest failing rate found by bisection of exact checks."""
+    import math
+
+    from proofs.certificates.checkers.exact_sampled_box import check_cell
+    from proofs.certificates.issuers import sampled_box
+    from proofs.certificates.issuers.sampled import build_layout, build_sampled_problem, search_sampled, sector_body
+
+    sc = _paper()
+    cell = ((F(1e4), F(1.02e4)), (F(0), F(2)))
+    w = cell_scale(sc, cell[0][0])
+    center = _at(sc, math.sqrt(1e4 * 1.02e4), 1.0)
+    problem, layout = build_sampled_problem(center, w), build_layout(center, 8, cell)
+    points = tuple((build_sampled_problem(_at(sc, k, b), w), sampled_box._cones(_at(sc, k, b), w, problem, layout))
+                   for k, b in sampled_box._points(cell))
+    res = search_sampled(problem, layout, points=points, margin=1e-4, steps=6)
+    sol = (res.P, res.t_pos, res.t_dec)
+
+    def checked(rate: float) -> tuple[bool, dict, Collector]:
+        body = sector_body(problem, layout, rate / w, sol)
+        body.pop("P_float")
+        doc = {**body, "w_K": w, "rate": float(F(body["rate_lower_bound"]))}
+        out = Collector()
+        check_cell(sc, doc, cell, out, "")
+        return not out.failures, doc, out
+
+    top = 1.5 * res.sigma * w
+    ok, doc, out = checked(top)
+    assert not ok and all(c["condition"].startswith("decrease") for c in out.conditions if not c["ok"])
+    predicted = sampled_box.backed_off(doc, out.conditions, top)
+    passed, _, out1 = checked(predicted)
+    assert 0 < predicted < top and passed
+    secant = sampled_box.secant_rate((top, out.conditions), (predicted, out1.conditions))
+    assert predicted < secant < top and checked(secant)[0]
+    lo, hi = secant, top  # the lowest failing rate, by bisection
+    for _ in range(7):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if checked(mid)[0] else (lo, mid)
+    assert secant >= 0.9 * hi, (predicted, secant, hi)
+    positivity = [{"condition": "positive 0", "ok": False, "margin": -1.0}]
+    assert sampled_box.backed_off(doc, positivity, top) == 0.0

@@ -229,9 +229,9 @@ def test_a_valid_certificate_that_does_not_cover_other_lists_every_difference(pw
         assert a in text
         text = text.replace(a, b, 1)
     other.write_text(text)
-    assert main(["verify", str(path), str(other)]) == 1
+    assert main(["verify", str(path), str(other)]) == 3
     out = capsys.readouterr().out
-    assert f"the certificate is valid; it does not cover {other}" in out and "NOT verified" not in out
+    assert f"cannot decide: the certificate is valid; it does not cover {other}" in out and "NOT verified" not in out
     for needle in ("m_min: the certificate's 10 kg, SCENARIO's 5 kg",
                    "m_max: the certificate's 20 kg, SCENARIO's 30 kg", "normalised damping"):
         assert needle in out, out

@@ -6,8 +6,10 @@ the zero-order-hold step of eq. (15) is the exponential of the augmented matrix
 ``X = [[0, h, 0], [-K_e h/m_r, -B_e h/m_r, h/m_r], [0, 0, 0]]``, ``h = 1/sample_rate`` (exact
 rationals of the scenario's floats). Its enclosure is a midpoint-radius interval matrix with
 rational entries: scaling ``Y = X / 2^s`` (``||Y||_inf <= 1/2``), the Taylor polynomial of degree
-:data:`TAYLOR_DEGREE` with the remainder bound ``||Y||^(N+1)/(N+1)! / (1 - ||Y||/(N+2))`` added to
-every radius, then ``s`` squarings in interval arithmetic; every center is rounded to the dyadic
+:data:`TAYLOR_DEGREE` (or lower: the first degree whose tail bound is below :data:`TAIL_FLOOR`,
+``2^-(GRID_BITS + 8)``, for a small ``||Y||``) with the remainder bound
+``||Y||^(N+1)/(N+1)! / (1 - ||Y||/(N+2))`` added to every radius,
+then ``s`` squarings in interval arithmetic; every center is rounded to the dyadic
 grid ``2^-GRID_BITS`` and the rounding error added to the radius (outward), so the Fractions stay
 small. The force of eqs. (12), (14) (``L``), the next measured acceleration ``c`` and the cone
 forms ``G_p`` follow by interval products.
@@ -69,6 +71,7 @@ __all__ = ["Form", "first_order_maps", "first_order_cones", "expm_derivative_enc
 
 TAYLOR_DEGREE = 26
 GRID_BITS = 110
+TAIL_FLOOR = Fraction(1, 1 << (GRID_BITS + 8))  # the Taylor series stops once its tail bound is below it
 MAX_STEP_NORM = 2**40  # of the augmented step matrix: beyond, exp(X) is not enclosed (2^40 squarings' cost)
 MAX_TRANSITIONS_PER_SECTOR = 4
 """The budget of :func:`required_transitions`: at most this many transitions per sector. Each sector's
@@ -166,11 +169,18 @@ def expm_enclosure(X: list[list[Fraction]], radius: list[list[Fraction]] | None 
     eye = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
     term = _exact(eye)
     total = _exact(eye)
+
+    def tail(k: int) -> Fraction:  # the bound of the Taylor tail after degree k
+        return ny ** (k + 1) / math.factorial(k + 1) / (1 - ny / (k + 2))
+
+    N = TAYLOR_DEGREE
     for k in range(1, TAYLOR_DEGREE + 1):
         term = _tidy(_scale(_mul(term, Ye), Fraction(1, k)))
         total = _add(total, term)
-    N = TAYLOR_DEGREE
-    rem = ny ** (N + 1) / math.factorial(N + 1) / (1 - ny / (N + 2))
+        if tail(k) <= TAIL_FLOOR:  # the rest is below the grid: more terms would not narrow the result
+            N = k
+            break
+    rem = tail(N)
     total = _tidy((total[0], [[r + rem for r in row] for row in total[1]]))
     for _ in range(s):
         total = _tidy(_mul(total, total))
@@ -618,7 +628,8 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
 
 def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Interval], Cs: list[Interval],
                           h: Fraction, out: Collector, where: str = "",
-                          first_order: tuple[list[Form], list[Form]] | None = None) -> tuple[int, list]:
+                          first_order: tuple[list[Form], list[Form]] | None = None,
+                          memo: dict | None = None) -> tuple[int, list]:
     """Re-check the sector function of ``part`` (its ``sectors``, ``rays``, ``pieces`` and ``transitions``)
     at the rate ``sigma`` on the enclosed maps ``As``, ``Cs`` (of one environment, or of every
     environment of a cell): the rays (:func:`parse_rays`), the listed transitions against the rebuilt
@@ -626,7 +637,7 @@ def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Int
     prefixes the failures (a cell of a box). ``first_order`` (a cell: :func:`first_order_maps`): the
     conditions are checked on these forms at the cell's vertices (:func:`vertex_positive_definite`), the transitions
     still on the box enclosure ``As``, ``Cs`` (conservative: more transitions listed). Returns the number of
-    conditions and the pieces' ``P``."""
+    conditions and the pieces' ``P``. ``memo``: see :func:`sector_conditions`."""
     try:
         n, rays = parse_rays(part)
         P, tpos, tdec = parse_sector_pieces(part, n)
@@ -649,8 +660,13 @@ def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Int
                        f"must be the rebuilt one), e.g. {extra[0][0]} -> {extra[0][1]}")
     forms = None
     if first_order is not None:
-        forms = (first_order[0], first_order_cones(n, rays, *first_order))
-    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out, where, forms)
+        key = ("cones", n, tuple(rays))
+        if memo is None or key not in memo:
+            cones = first_order_cones(n, rays, *first_order)
+            if memo is not None:
+                memo[key] = cones
+        forms = (first_order[0], cones if memo is None else memo[key])
+    count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out, where, forms, memo)
     return count, P
 
 
@@ -1019,7 +1035,7 @@ def parse_sector_pieces(doc: Mapping[str, Any], n: int) -> tuple[list, list, dic
 
 def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list[Interval],
                       cones: list[Interval], h: Fraction, out: Collector, where: str = "",
-                      forms: tuple[list[Form], list[Form]] | None = None) -> int:
+                      forms: tuple[list[Form], list[Form]] | None = None, memo: dict | None = None) -> int:
     """Positivity of every piece on its cone and the decrease over every listed transition.
 
     ``forms`` (a cell of a box): the maps ``A_p`` and the cones as first-order forms
@@ -1031,7 +1047,11 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
     two (exact), chosen so that their largest entry is in ``[1/2, 2)``, so that the products rounded
     to the grid ``2^-GRID_BITS`` stay far above it whatever the document's scale (a valid certificate
     divided by 1e35 or multiplied by 1e160 is decided as the original). The margins are reported in
-    the document's units (``inf`` or ``0`` beyond the float range: information only)."""
+    the document's units (``inf`` or ``0`` beyond the float range: information only).
+
+    ``memo`` (the issuer's own checks of ONE cell's candidates at several rates): a dict that keeps the
+    products ``A_p^T P_b A_p`` (keyed by ``P_b``'s exact entries) and ``A_p^T C_b A_p`` between calls on
+    the same maps and rays; only the rate differs from one call to the next. ``verify`` passes none."""
     entries = [abs(x) for Pi in P for row in Pi for x in row] + list(tpos) + [t for ts in tdec.values() for t in ts]
     top = max(entries, default=Fraction(0))
     e = top.numerator.bit_length() - top.denominator.bit_length() if top else 0
@@ -1047,8 +1067,8 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
             return math.copysign(math.inf, margin)
 
     if forms is None:
-        return _piece_conditions(INTERVALS, n, P, tpos, tdec, rho2, As, cones, h, out, where, shown)
-    return _piece_conditions(FORMS, n, P, tpos, tdec, rho2, forms[0], forms[1], h, out, where, shown)
+        return _piece_conditions(INTERVALS, n, P, tpos, tdec, rho2, As, cones, h, out, where, shown, memo)
+    return _piece_conditions(FORMS, n, P, tpos, tdec, rho2, forms[0], forms[1], h, out, where, shown, memo)
 
 
 class Algebra(NamedTuple):
@@ -1070,7 +1090,7 @@ def _interval_positive_definite(M: Interval) -> tuple[bool, float]:
 
 
 def _piece_conditions(alg: Algebra, n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list, cones: list,
-                      h: Fraction, out: Collector, where: str, shown: Any) -> int:
+                      h: Fraction, out: Collector, where: str, shown: Any, memo: dict | None = None) -> int:
     """The conditions of :func:`sector_conditions` in the algebra ``alg`` (``P`` and the multipliers
     already normalised): positivity of every piece on its cone, decrease over every transition."""
     half = n // 2
@@ -1081,18 +1101,19 @@ def _piece_conditions(alg: Algebra, n: int, P: list, tpos: list, tdec: dict, rho
         out.condition(f"{where}positive {i}", "positive", ok, shown(margin),
                       f"{where}positive: P of piece {i} (previous {PIECE_NAMES[i // half]}, sector {i % half}) is not "
                       "positive definite on its cone")
-    apa: dict[tuple[int, int], Any] = {}
-    aea: dict[tuple[int, int], Any] = {}
+    kept: dict = {} if memo is None else memo
     for (a, b), (t1, t2) in sorted(tdec.items()):
         p = a // half
         A = As[p]
-        if (p, b) not in apa:
-            At = alg.transpose(A)
-            apa[(p, b)] = alg.tidy(alg.mul(alg.mul(At, alg.point(P[b])), A))
-            aea[(p, b)] = alg.tidy(alg.mul(alg.mul(At, cones[b]), A))
-        M = alg.add(alg.scale(alg.point(P[a]), rho2), apa[(p, b)], -1)
+        apa_key = ("apa", alg.point.__name__, p, b, tuple(x for row in P[b] for x in row))
+        aea_key = ("aea", alg.point.__name__, p, b)
+        if apa_key not in kept:
+            kept[apa_key] = alg.tidy(alg.mul(alg.mul(alg.transpose(A), alg.point(P[b])), A))
+        if aea_key not in kept:
+            kept[aea_key] = alg.tidy(alg.mul(alg.mul(alg.transpose(A), cones[b]), A))
+        M = alg.add(alg.scale(alg.point(P[a]), rho2), kept[apa_key], -1)
         M = alg.add(M, alg.scale(cones[a], -t1))
-        M = alg.add(M, alg.scale(aea[(p, b)], -t2))
+        M = alg.add(M, alg.scale(kept[aea_key], -t2))
         ok, margin = alg.positive_definite(M)
         count += 1
         out.condition(f"{where}decrease {a}->{b}", "decrease", ok, shown(margin) / safe_float(h),

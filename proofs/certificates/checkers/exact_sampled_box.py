@@ -44,10 +44,11 @@ library and numpy only.
 
 from __future__ import annotations
 
+import builtins
 import functools
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from fractions import Fraction
 from typing import Any
 
@@ -213,9 +214,11 @@ def cell_maps(scenario: Scenario, bounds: Cell) -> tuple[list, Fraction, list, t
 
 
 def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: Collector,
-               where: str) -> tuple[Fraction, int]:
+               where: str, memo: dict | None = None) -> tuple[Fraction, int]:
     """Re-check one certified cell: its scale, its rate, and its sector function on the enclosure of
-    every map of the cell (rebuilt from the scenario and the cell's bounds). Returns ``(sigma, count)``."""
+    every map of the cell (rebuilt from the scenario and the cell's bounds). Returns ``(sigma, count)``.
+    ``memo``: the issuer's, for its checks of one cell's candidates at several rates
+    (:func:`proofs.certificates.checkers.exact_sampled.sector_conditions`)."""
     w = cell_scale(scenario, bounds[0][0])
     if not json_equal(cell.get("w_K"), w):
         out.fail(f"{where}w_K: expected {w!r} (sqrt((K_d + K_lo)/m_min), rebuilt), got {cell.get('w_K')!r}")
@@ -230,7 +233,7 @@ def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: C
         As, h, Cs, first_order = cell_maps(scenario, bounds)
     except ArithmeticError as err:
         raise Rejected(f"{where}the maps of the cell cannot be enclosed ({err})") from None
-    count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where, first_order)
+    count, _ = check_sector_function(cell, sigma, As, Cs, h, out, where, first_order, memo)
     return sigma, count
 
 
@@ -242,11 +245,24 @@ def _reference(scenario: Scenario) -> dict[str, Any]:
             "fraction_measure": FRACTION_MEASURE}
 
 
+def checked_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, where: str
+                 ) -> tuple[Fraction | None, int, Collector, str | None]:
+    """:func:`check_cell` as a job of its own (picklable, for any executor's ``map``): ``(sigma, count,
+    its collector, None)``, or ``(None, 0, collector, why)`` when the cell is rejected outright."""
+    part = Collector()
+    try:
+        sigma, n = check_cell(scenario, cell, bounds, part, where)
+    except Rejected as err:
+        return None, 0, part, str(err)
+    return sigma, n, part, None
+
+
 def check_sampled_box(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, scope: Any,
-                      out: Collector) -> tuple[Fraction | None, int]:
+                      out: Collector, map: Callable[..., Iterable[Any]] | None = None) -> tuple[Fraction | None, int]:
     """Re-check a ``sampled-piecewise-quadratic-box`` document against its own scenario and box (module
     docstring). Returns the box's rate over its certified part (``None`` when no cell is certified)
-    and the number of exact conditions."""
+    and the number of exact conditions. ``map``: how the cells' checks run (the builtin by default;
+    the issuer passes its process pool's, :func:`checked_cell` being one job per cell)."""
     status = doc.get("status")
     search_keys = {"min_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
     check_common_fields({**doc, "status": "certified"} if status == "partial" else doc, BOX_KEYS | search_keys,
@@ -284,11 +300,19 @@ def check_sampled_box(doc: Mapping[str, Any], scenario: Scenario, box: Environme
     check_cover(cells, whole, out)
     if out.failures:
         return None, count
-    for k, (cell, bounds, ok) in enumerate(zip(raw, cells, certified, strict=True)):
-        if ok:
-            sigma, n = check_cell(scenario, cell, bounds, out, f"cells[{k}].")
-            sigmas.append(sigma)
-            count += n
+    jobs = [(cell, bounds, f"cells[{k}].") for k, (cell, bounds, ok) in enumerate(zip(raw, cells, certified,
+                                                                                      strict=True)) if ok]
+    mapper = map if map is not None else builtins.map
+    results = mapper(checked_cell, [scenario] * len(jobs), *zip(*jobs, strict=True)) if jobs else ()
+    for sigma, n, part, rejected in results:
+        if rejected is not None:
+            raise Rejected(rejected)
+        out.failures.extend(part.failures)
+        out.conditions.extend(part.conditions)
+        for kind, margin in part.margins.items():
+            out.margins[kind] = min(out.margins.get(kind, math.inf), margin)
+        sigmas.append(sigma)
+        count += n
     want = "certified" if all(certified) else "partial"
     if status != want:
         out.fail(f"status: expected {want!r} ({sum(certified)} of {len(cells)} cells certified), got {status!r}")

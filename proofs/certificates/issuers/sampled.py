@@ -216,8 +216,26 @@ def _fr_q(q: Fraction) -> str:
     return f"{q.numerator}/{q.denominator}"
 
 
+_BASIS = (np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([[0.0, 1.0], [1.0, 0.0]]), np.array([[0.0, 0.0], [0.0, 1.0]]))
+"""The basis of the symmetric 2x2 matrices: ``P = p0 E0 + p1 E1 + p2 E2``."""
+
+
+def _soc_rows(M: np.ndarray) -> tuple[float, float, float]:
+    """The second-order-cone rows of a symmetric 2x2 matrix: ``M >= 0`` iff ``t >= |(x1, x2)|`` with
+    ``t = m11 + m22``, ``x = (m11 - m22, 2 m12)`` (its eigenvalues are ``(t +- |x|) / 2``)."""
+    S = 0.5 * (M + M.T)
+    return S[0, 0] + S[1, 1], S[0, 0] - S[1, 1], 2.0 * S[0, 1]
+
+
 class _SectorLMI:
-    """The sector conditions, compiled once with the rate ``sigma`` as a parameter (DPP)."""
+    """The sector conditions, compiled once with the rate ``sigma`` as a parameter (DPP).
+
+    Every condition is a symmetric 2x2 matrix affine in the unknowns (the entries of each ``P_i`` and
+    the multipliers), ``M = M0 + sum_k z_k M_k``; ``M >= margin I`` is written as the second-order cone
+    of :func:`_soc_rows` (equivalent for 2x2 matrices), and all the conditions as ONE cone constraint
+    on a stacked affine expression: the problem compiles in a few matrix products, whatever the
+    number of points and transitions (one 2x2 PSD constraint per condition compiled ~20 times slower).
+    """
 
     def __init__(self, problem: SampledProblem, layout: SectorLayout,
                  points: tuple[tuple[SampledProblem, tuple[np.ndarray, ...]], ...] = (),
@@ -225,26 +243,52 @@ class _SectorLMI:
         import cvxpy as cp
 
         n, half, tn = layout.sectors, layout.sectors // 2, problem.tn
+        trans = list(layout.transitions)
+        nz = 3 * n + n + 2 * len(trans)  # P entries, positivity multipliers, decrease multipliers
+        tp0, td0 = 3 * n, 4 * n
+        rows0: list[np.ndarray] = []  # per condition: 3 x nz coefficients (t, x1, x2) in the unknowns
+        rows1: list[np.ndarray] = []  # the coefficients of sigma (the rate term)
+        consts: list[tuple[float, float, float]] = []
+        zero = np.zeros((3, nz))
+
+        def add(terms: list[tuple[int, np.ndarray]], const: np.ndarray, sigma_terms: list[tuple[int, np.ndarray]] = ()
+                ) -> None:
+            r0, r1 = zero.copy(), zero.copy()
+            for k, M in terms:
+                r0[:, k] += _soc_rows(M)
+            for k, M in sigma_terms:
+                r1[:, k] += _soc_rows(M)
+            rows0.append(r0)
+            rows1.append(r1)
+            consts.append(_soc_rows(const))
+
         eye = np.eye(2)
-        self.sigma = cp.Parameter(nonneg=True)
-        self.P = [cp.Variable((2, 2), symmetric=True) for _ in range(n)]
-        self.tp = [cp.Variable(nonneg=True) for _ in range(n)]
-        self.td = {ij: (cp.Variable(nonneg=True), cp.Variable(nonneg=True)) for ij in layout.transitions}
-        cons = []
         for i in range(n):
-            cons += [self.P[i] - self.tp[i] * layout.cones[i] >> eye, self.P[i] << 1e6 * eye]
-            cons += [self.P[i] - self.tp[i] * cones[i] >> eye for _, cones in points]
+            for cones in (layout.cones, *(c for _, c in points)):
+                # P_i - tp_i C_i >= I
+                add([(3 * i + k, E) for k, E in enumerate(_BASIS)] + [(tp0 + i, -cones[i])], -eye)
+            add([(3 * i + k, -E) for k, E in enumerate(_BASIS)], 1e6 * eye)  # P_i <= 1e6 I
         # the maps of the layout (one environment, or a cell's center), then those of the extra points
-        # (environments of a cell, each with its own cones, the same function and multipliers)
+        # (environments of a cell, each with its own cones, the same function and multipliers):
+        # (P_a - P_b)/tn - F^T P_b - P_b F - tn F^T P_b F - 2 sigma P_a - t1 C_a - t2 A^T C_b A >= margin I
         for pr, cones in ((problem, layout.cones), *points):
-            for (a, b) in layout.transitions:
-                p = a // half
-                F, A = pr.F[p], pr.A[p]
-                Pa, Pb = self.P[a], self.P[b]
-                D = ((Pa - Pb) / tn - F.T @ Pb - Pb @ F - tn * (F.T @ Pb @ F) - 2 * self.sigma * Pa
-                     - self.td[(a, b)][0] * cones[a] - self.td[(a, b)][1] * (A.T @ cones[b] @ A))
-                cons.append(0.5 * (D + D.T) >> margin * eye)
-        self.prob = cp.Problem(cp.Minimize(0), cons)
+            for m, (a, b) in enumerate(trans):
+                F, A = pr.F[a // half], pr.A[a // half]
+                terms = [(3 * a + k, E / tn) for k, E in enumerate(_BASIS)]
+                terms += [(3 * b + k, -(E / tn + F.T @ E + E @ F + tn * (F.T @ E @ F))) for k, E in enumerate(_BASIS)]
+                terms += [(td0 + 2 * m, -cones[a]), (td0 + 2 * m + 1, -(A.T @ cones[b] @ A))]
+                add(terms, -margin * eye, [(3 * a + k, -2.0 * E) for k, E in enumerate(_BASIS)])
+        L0, L1, c0 = np.vstack(rows0), np.vstack(rows1), np.array(consts).reshape(-1)
+        self.n, self.trans = n, trans
+        self.sigma = cp.Parameter(nonneg=True)
+        self.p = cp.Variable(3 * n)
+        self.t = cp.Variable(n + 2 * len(trans), nonneg=True)
+        z = cp.hstack([self.p, self.t])
+        expr = L0 @ z + self.sigma * (L1 @ z) + c0  # (t, x1, x2) of each condition, interleaved
+        count = len(consts)
+        idx = np.arange(count) * 3
+        soc = cp.SOC(expr[idx], cp.vstack([expr[idx + 1], expr[idx + 2]]), axis=0)
+        self.prob = cp.Problem(cp.Minimize(0), [soc])
 
     def solve(self, sigma: float) -> tuple[bool, Any]:
         import cvxpy as cp
@@ -258,8 +302,10 @@ class _SectorLMI:
             return False, None
         if self.prob.status != "optimal":
             return False, None
-        return True, ([np.array(P.value) for P in self.P], [float(t.value) for t in self.tp],
-                      {ij: (float(a.value), float(b.value)) for ij, (a, b) in self.td.items()})
+        p, t, n = np.asarray(self.p.value), np.asarray(self.t.value), self.n
+        Ps = [np.array([[p[3 * i], p[3 * i + 1]], [p[3 * i + 1], p[3 * i + 2]]]) for i in range(n)]
+        return True, (Ps, [float(x) for x in t[:n]],
+                      {ij: (float(t[n + 2 * m]), float(t[n + 2 * m + 1])) for m, ij in enumerate(self.trans)})
 
 
 @dataclass

@@ -204,47 +204,122 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
         sigma = Fraction(body["rate_lower_bound"])
         return {**bounds, "status": "certified", "w_K": w, **body, "rate": float_toward_zero(sigma)}
 
-    def check(sigma_n: float, sol: Any) -> bool:
+    def check(sigma_n: float, sol: Any) -> tuple[bool, dict[str, Any] | None, list[dict[str, Any]]]:
+        """The exact check of the candidate at the normalised rate ``sigma_n``: passed, the document, the
+        checked conditions with their margins (empty when the document was rejected outright)."""
         out = Collector()
+        doc = document(sigma_n, sol)
         try:
-            check_cell(scenario, document(sigma_n, sol), cell, out, "")
+            check_cell(scenario, doc, cell, out, "", memo)
         except Exception:  # noqa: BLE001 - a rejected candidate is simply not a certificate
-            return False
-        return not out.failures
+            return False, None, []
+        return not out.failures, doc, out.conditions
 
     result = search_sampled(problem, layout, points=points, margin=options.margin, steps=options.steps)
     if result.status != "certified":
         return failed(result.reason)
-    # the solver's function at its best rate, then the rate backed off (the same function and
-    # multipliers hold at any lower rate) until the exact check on the whole enclosure passes:
-    # exact checks only (no solve). The first-order enclosure loses little (a few per cent), so the
-    # fractions of the rate kept are tried from the top (BACKOFF), then bisected between the last
-    # failing and the first passing one, ``options.backoff`` checks in all
+    # the solver's function at its best rate; when the exact check on the whole enclosure fails, the rate
+    # is lowered (the same function and multipliers hold at any lower rate, with more room): to the
+    # rate the failed check's margins guarantee to the first order (:func:`backed_off`), then up to the
+    # secant's root between the two checks (:func:`secant_rate`); when that path fails, down the
+    # fractions of BACKOFF, bisected between the last failing and the first passing one: exact checks
+    # only (no solve), ``options.backoff`` in all
     sol = (result.P, result.t_pos, result.t_dec)
+    sigma = result.sigma
+    memo: dict = {}  # the products of the checks of this one candidate, kept from one rate to the next
     lo, hi, best, left = 0.0, 1.0, None, options.backoff
-    if check(result.sigma, sol):
+    ok, doc, conditions = check(sigma, sol)
+    if ok:
         best = 1.0
-    else:
+    elif doc is not None:
+        first = backed_off(doc, conditions, sigma * w) / w
+        if 0 < first < sigma:
+            left -= 1
+            ok1, _, conditions1 = check(first, sol)
+            if ok1:
+                lo, best = first / sigma, first / sigma
+                second = secant_rate((sigma * w, conditions), (first * w, conditions1)) / w
+                if first < second < sigma and left > 0:
+                    left -= 1
+                    if check(second, sol)[0]:
+                        lo, best = second / sigma, second / sigma
+                    else:
+                        hi = second / sigma
+            else:
+                hi = first / sigma
+    if best is None:
         for kept in BACKOFF:
             if left == 0:
                 break
+            if kept >= hi:
+                continue
             left -= 1
-            if check(kept * result.sigma, sol):
+            if check(kept * sigma, sol)[0]:
                 lo, best = kept, kept
                 break
             hi = kept
         while best is not None and left > 0 and hi - lo >= 0.02:
             left -= 1
             mid = 0.5 * (lo + hi)
-            if check(mid * result.sigma, sol):
+            if check(mid * sigma, sol)[0]:
                 lo, best = mid, mid
             else:
                 hi = mid
     if best is None:
         return failed("the solver's function fails the exact check on the enclosure of the cell's maps, even at "
                       f"{hi:.3g} of its rate")
-    doc = document(best * result.sigma, sol)
+    doc = document(best * sigma, sol)
     return {**doc, "seconds": time.perf_counter() - start, "solves": result.solves}
+
+
+def backed_off(doc: dict[str, Any], conditions: list[dict[str, Any]], sigma: float) -> float:
+    """A rate [1/s] below ``sigma`` at which the failed decrease conditions of ``doc`` (its exact check's
+    ``conditions``, margins in the checker's units: the least eigenvalue of the tested matrix over ``T_s``)
+    pass, or ``0`` when a positivity condition failed (the rate does not help it).
+
+    Lowering the rate to ``sigma'`` adds ``2 (sigma - sigma') T_s P_a`` to the matrix of every decrease
+    condition ``a -> b`` (``rho^2 = 1 - 2 sigma T_s``), so its least eigenvalue rises by at least
+    ``2 (sigma - sigma') T_s lambda_min(P_a)`` (Weyl): ``sigma' = sigma - 1.05 max(-margin / (2 lambda_min(P_a)))``
+    over the failed ones (5 % for the rounding of the enclosure). Conservative (the least eigenvectors
+    of the condition and of ``P_a`` differ): :func:`secant_rate` then tightens it. A prediction only:
+    the exact check decides."""
+    need = 0.0
+    for c in conditions:
+        if c["ok"]:
+            continue
+        name = c["condition"]
+        if not name.startswith("decrease "):
+            return 0.0
+        a = int(name.split()[1].split("->")[0])
+        P = np.array([[float(Fraction(x)) for x in row] for row in doc["pieces"][a]["P"]])
+        low = float(np.linalg.eigvalsh(P)[0])
+        if not (low > 0 and math.isfinite(c["margin"])):
+            return 0.0
+        need = max(need, -c["margin"] / (2 * low))
+    return max(sigma - 1.05 * need, 0.0)
+
+
+def secant_rate(failing: tuple[float, list[dict[str, Any]]], passing: tuple[float, list[dict[str, Any]]]) -> float:
+    """The rate [1/s] between a failing check ``(sigma_f, conditions)`` and a passing one of the same
+    function at ``sigma_p < sigma_f``, at which every condition failing at ``sigma_f`` passes.
+
+    Each margin (the least eigenvalue of a matrix affine in the rate, least over the cell's vertices) is
+    CONCAVE in the rate, so it lies above its secant between the two checks: the secant's root is a rate
+    at which the condition holds. The least of the roots over the failed conditions, moved 1 % toward
+    ``sigma_p`` (the margins are floats); ``sigma_p`` when a failed condition is missing from the passing
+    check. A prediction only: the exact check decides."""
+    (sf, cf), (sp, cp_) = failing, passing
+    margins = {c["condition"]: c["margin"] for c in cp_}
+    out = sf
+    for c in cf:
+        if c["ok"]:
+            continue
+        mp = margins.get(c["condition"])
+        if mp is None or not (mp > 0 and math.isfinite(mp) and math.isfinite(c["margin"])):
+            return sp
+        root = sf - (sf - sp) * (-c["margin"]) / (mp - c["margin"])
+        out = min(out, root)
+    return sp + 0.99 * (out - sp)
 
 
 BACKOFF = (0.97, 0.9, 0.75, 0.5, 0.25, 1 / 16, 1 / 256)
@@ -308,51 +383,71 @@ def _reason(scenario: Scenario, cell: Cell) -> str:
             "cell's maps; the simulated loop does not grow at its corners and center)")
 
 
+@dataclass
+class _Node:
+    """A cell of the branch and bound: its result, and its two halves once split."""
+
+    cell: Cell
+    result: dict[str, Any] | None = None
+    halves: tuple[_Node, _Node] | None = None
+    covered: bool = False  # a certified ancestor (or itself) covers it: its failure does not open the box
+
+
+def _best(node: _Node) -> tuple[bool, float, list[dict[str, Any]]]:
+    """The best cover of ``node``'s cell from its tree: ``(all certified, least rate, cells)``. A cover
+    with every cell certified beats one without; among those, the higher least rate wins; the node's own
+    certificate wins a tie (fewer cells). A failed leaf is a "not certified" cell, its ``reason`` its bounds
+    until :func:`_cover` simulates the chosen ones (:func:`_reason`)."""
+    res = node.result
+    own = None
+    if res is not None and res["status"] == "certified":
+        own = (True, res["rate"], [res])
+    if node.halves is None:
+        if own is not None:
+            return own
+        assert res is not None
+        return False, -math.inf, [{"stiffness": res["stiffness"], "damping": res["damping"],
+                                   "status": "not certified", "reason": node.cell, "seconds": res["seconds"]}]
+    a, b = (_best(h) for h in node.halves)
+    split = (a[0] and b[0], min(a[1], b[1]), a[2] + b[2])
+    if own is not None and not (split[0] and split[1] > own[1]):
+        return own
+    return split
+
+
 def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
            map: Callable[..., Iterable[Any]] | None, stop: bool = False) -> tuple[list[dict[str, Any]], int]:
-    """Branch and bound: certify the cells, split the failing ones down to the minimum width; the
-    finished cells in the order of the box, and the number of cells tried. ``stop``: return at the
-    first cell that fails at the minimum width (without its reason; the box is not certified)."""
+    """Branch and bound: certify the cells, split the failing ones down to the minimum width (and, with
+    ``options.target_rate``, the certified ones below it), then take the best cover of each initial cell
+    from its tree (:func:`_best`: the halves of a certified cell replace it only when every cell under it
+    is certified at a higher least rate, so a split never lowers the box's rate nor loses a certified
+    cell; a failing half of a certified cell is split on, as any failing cell). The finished cells in
+    the order of the box, and the number of cells tried. ``stop``: return at the first cell that fails
+    at the minimum width with no certified cell above it (without its reason; the box is not certified)."""
     mapper = map if map is not None else builtins.map
-    pending = initial_cells(box, options)
-    parents: list[dict[str, Any] | None] = [None] * len(pending)  # a certified cell split for its rate
-    done: list[dict[str, Any]] = []
+    roots = [_Node(c) for c in initial_cells(box, options)]
+    pending = list(roots)
     tried = 0
     target = options.target_rate
     while pending:
-        results = list(mapper(certify_cell, [scenario] * len(pending), pending, [options] * len(pending)))
+        results = list(mapper(certify_cell, [scenario] * len(pending), [n.cell for n in pending],
+                              [options] * len(pending)))
         tried += len(pending)
-        # the halves of a certified parent replace it only if both are certified at a higher rate (else the
-        # parent stays: a split never lowers the box's rate nor loses a certified cell)
-        for k in range(0, len(pending)):
-            parent = parents[k]
-            if parent is not None and k % 2 == 0:
-                pair = results[k:k + 2]
-                better = all(r["status"] == "certified" for r in pair) and min(r["rate"] for r in pair) > parent["rate"]
-                if not better:
-                    done.append(parent)
-                    results[k] = results[k + 1] = None  # type: ignore[call-overload]
-        nxt: list[Cell] = []
-        nxt_parents: list[dict[str, Any] | None] = []
-        for cell, res in zip(pending, results, strict=True):
-            if res is None:
-                continue
-            wide = max(cell_width(scenario, cell)) > options.min_width
-            if res["status"] == "certified":
-                if target is not None and res["rate"] < target and wide:
-                    nxt.extend(split_cell(scenario, cell))
-                    nxt_parents += [res, res]
-                else:
-                    done.append(res)
-            elif wide:
-                nxt.extend(split_cell(scenario, cell))
-                nxt_parents += [None, None]
-            elif stop:
-                return [*done, {**res, "status": "not certified"}], tried
-            else:
-                done.append({"stiffness": res["stiffness"], "damping": res["damping"], "status": "not certified",
-                             "reason": _reason(scenario, cell), "seconds": res["seconds"]})
-        pending, parents = nxt, nxt_parents
+        nxt: list[_Node] = []
+        for node, res in zip(pending, results, strict=True):
+            node.result = res
+            ok = res["status"] == "certified"
+            wide = max(cell_width(scenario, node.cell)) > options.min_width
+            if wide and (not ok or (target is not None and res["rate"] < target)):
+                node.halves = tuple(_Node(c, covered=node.covered or ok) for c in split_cell(scenario, node.cell))
+                nxt.extend(node.halves)
+            elif not ok and stop and not node.covered:
+                return [{**res, "status": "not certified"}], tried
+        pending = nxt
+    done = [c for root in roots for c in _best(root)[2]]
+    for c in done:
+        if c["status"] == "not certified":
+            c["reason"] = _reason(scenario, c["reason"])
     done.sort(key=lambda c: (Fraction(c["stiffness"][0]), Fraction(c["damping"][0])))
     return done, tried
 
@@ -416,7 +511,7 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
            "solves": solves, "seconds": seconds, "mode_stability": mode_stability_text(scenario),
            "min_width": {**options.to_dict(), "cells_tried": tried}, "cell_seconds": cell_seconds}
     out = Collector()
-    check_sampled_box(doc, scenario, box, scope, out)
+    check_sampled_box(doc, scenario, box, scope, out, map)  # the cells' checks on the same executor
     doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
     if out.failures:
         doc["status"] = status = "inconclusive"
