@@ -78,7 +78,7 @@ def section1(args: argparse.Namespace) -> dict:
     sim = simulated_least(sc, box)  # first: the target rate of the split is 90 % of it (--target)
     sim_s = time.perf_counter() - t2
     target = args.target * sim["least_rate"] if args.target else None
-    options = BoxOptions(sectors=args.sectors, initial=(args.initial, 2), min_width=args.min_width,
+    options = BoxOptions(sectors=args.sectors, initial=_initial(args.initial), min_width=args.min_width,
                          target_rate=target)
     scope = certificate_scope(sc, box)
     t0 = time.perf_counter()
@@ -153,7 +153,7 @@ def section2(args: argparse.Namespace, stiffness: tuple[float, float] = (1.0e4, 
     base = load_scenario(ROOT / "examples" / "paper_mass.toml")
     sc = dataclasses.replace(base, sampling=Sampling(1.0e3, 20.0))
     box = EnvironmentBox(stiffness, (10.0, 10.0))
-    options = BoxOptions(sectors=args.sectors, initial=(args.initial, 1), min_width=args.min_width)
+    options = BoxOptions(sectors=args.sectors, initial=(_initial(args.initial)[0], 1), min_width=args.min_width)
     t0 = time.perf_counter()
     with parallel_map(args.workers) as cells_map:
         search = find_min_box_sample_rate(sc, box, options, cells_map)
@@ -193,10 +193,10 @@ def main() -> None:
     warnings.simplefilter("ignore")
     p = argparse.ArgumentParser()
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--sectors", type=int, default=8)
-    p.add_argument("--min-width", type=float, default=1.0 / 64)
-    p.add_argument("--initial", type=int, default=8)
-    p.add_argument("--target", type=float, default=0.0, metavar="F",
+    p.add_argument("--sectors", type=int, default=16)
+    p.add_argument("--min-width", type=float, default=1.0 / 128)
+    p.add_argument("--initial", default="32x4", metavar="KxB", help="initial cells along log K_e and B_e")
+    p.add_argument("--target", type=float, default=0.9, metavar="F",
                    help="split certified cells slower than F times the least simulated decay (BoxOptions.target_rate)")
     p.add_argument("--rates", action="store_true", help="also section 2 (minutes)")
     p.add_argument("--no-box", action="store_true", help="skip section 1 (keep its stored result)")
@@ -218,6 +218,11 @@ def main() -> None:
     if args.subbox:
         out["sample_rate_subbox"] = section2(args, (1.0e4, 1.01e4))
     write_results("bench_sampled_box", out, doc_rows(out))
+
+
+def _initial(text: str) -> tuple[int, int]:
+    k, _, b = text.partition("x")
+    return int(k), int(b or 1)
 
 
 def one(s: float) -> dict[str, float]:

@@ -303,7 +303,7 @@ def test_the_box_sample_rate_search_is_the_point_search(monkeypatch: pytest.Monk
 def _fake_certifier(rate_of: object) -> object:
     """A stand-in for ``certify_cell``: certified at ``rate_of(cell)`` (or failed when it is None)."""
 
-    def certify(scenario: object, cell: object, options: object) -> dict:
+    def certify(scenario: object, cell: object, options: object, start: float | None = None) -> dict:
         bounds = {"stiffness": [str(cell[0][0]), str(cell[0][1])], "damping": [str(cell[1][0]), str(cell[1][1])]}
         rate = rate_of(cell)
         if rate is None:
@@ -410,3 +410,26 @@ def test_the_backed_off_rates_pass_and_the_secant_is_near_the_least_failing_one(
     assert secant >= 0.9 * hi, (predicted, secant, hi)
     positivity = [{"condition": "positive 0", "ok": False, "margin": -1.0}]
     assert sampled_box.backed_off(doc, positivity, top) == 0.0
+
+
+@pytest.mark.parametrize("factor", [0.8, 1.7])
+def test_a_started_search_finds_the_same_rate_in_fewer_solves(factor: float) -> None:
+    """``search_sampled(start=...)`` (a half's search starts at its parent's rate): from below (feasible,
+    doubled once) or above (infeasible, halved), the rate is the unstarted search's within the bisection's
+    precision (2 %), in fewer solves."""
+    import math
+
+    from proofs.certificates.issuers import sampled_box
+    from proofs.certificates.issuers.sampled import build_layout, build_sampled_problem, search_sampled
+
+    sc = _paper()
+    cell = ((F(1e5), F(1.05e5)), (F(0), F(5)))
+    w = cell_scale(sc, cell[0][0])
+    center = _at(sc, math.sqrt(1e5 * 1.05e5), 2.5)
+    problem, layout = build_sampled_problem(center, w), build_layout(center, 8, cell)
+    points = tuple((build_sampled_problem(_at(sc, k, b), w), sampled_box._cones(_at(sc, k, b), w, problem, layout))
+                   for k, b in sampled_box._points(cell))
+    plain = search_sampled(problem, layout, points=points, margin=1e-4, steps=6)
+    started = search_sampled(problem, layout, points=points, margin=1e-4, steps=6, start=factor * plain.sigma * w)
+    assert started.status == plain.status == "certified"
+    assert started.sigma == pytest.approx(plain.sigma, rel=0.02) and started.solves < plain.solves

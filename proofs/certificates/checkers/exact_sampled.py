@@ -125,11 +125,28 @@ def _tidy(m: Interval) -> Interval:
 
 
 def _mul(a: Interval, b: Interval) -> Interval:
+    """The product of two interval matrices: center ``Ac Bc``, radius ``|Ac| Br + Ar |Bc| + Ar Br``; the
+    zero entries are skipped (the step matrices are sparse: a row of zeros, Van Loan's zero block)."""
     (Ac, Ar), (Bc, Br) = a, b
     n, k, m = len(Ac), len(Bc), len(Bc[0])
-    C = [[sum((Ac[i][t] * Bc[t][j] for t in range(k)), Fraction(0)) for j in range(m)] for i in range(n)]
-    R = [[sum((abs(Ac[i][t]) * Br[t][j] + Ar[i][t] * abs(Bc[t][j]) + Ar[i][t] * Br[t][j] for t in range(k)),
-              Fraction(0)) for j in range(m)] for i in range(n)]
+    zero = Fraction(0)
+    C = [[zero] * m for _ in range(n)]
+    R = [[zero] * m for _ in range(n)]
+    for i in range(n):
+        Ci, Ri = C[i], R[i]
+        for t in range(k):
+            ac, ar = Ac[i][t], Ar[i][t]
+            if not (ac or ar):
+                continue
+            aa = abs(ac)
+            Bct, Brt = Bc[t], Br[t]
+            for j in range(m):
+                bc, br = Bct[j], Brt[j]
+                if bc:
+                    Ci[j] += ac * bc
+                    Ri[j] += ar * abs(bc)
+                if br:
+                    Ri[j] += (aa + ar) * br
     return C, R
 
 
@@ -272,12 +289,23 @@ def _zeros(n: int, m: int) -> list[list[Fraction]]:
 
 
 def _pmul(a: list[list[Fraction]], b: list[list[Fraction]]) -> list[list[Fraction]]:
-    return [[sum((a[i][t] * b[t][j] for t in range(len(b))), Fraction(0)) for j in range(len(b[0]))]
-            for i in range(len(a))]
+    """The exact product of two rational matrices, the zero entries skipped."""
+    m = len(b[0])
+    out = [[Fraction(0)] * m for _ in a]
+    for row, orow in zip(a, out, strict=True):
+        for x, brow in zip(row, b, strict=True):
+            if x:
+                for j, y in enumerate(brow):
+                    if y:
+                        orow[j] += x * y
+    return out
 
 
 def _padd(a: list[list[Fraction]], b: list[list[Fraction]], sb: int = 1) -> list[list[Fraction]]:
-    return [[x + sb * y for x, y in zip(r1, r2, strict=True)] for r1, r2 in zip(a, b, strict=True)]
+    if sb not in (1, -1):
+        return [[x + sb * y for x, y in zip(r1, r2, strict=True)] for r1, r2 in zip(a, b, strict=True)]
+    return [[(x + y if sb == 1 else x - y) if y else x for x, y in zip(r1, r2, strict=True)]
+            for r1, r2 in zip(a, b, strict=True)]
 
 
 def _pabs(a: list[list[Fraction]]) -> list[list[Fraction]]:

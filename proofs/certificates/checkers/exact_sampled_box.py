@@ -203,12 +203,12 @@ def covered_fraction(cells: list[Cell], certified: list[bool], box: Cell) -> Fra
     return min(part / _measure(box, box, True), Fraction(1))
 
 
-@functools.lru_cache(maxsize=4)
+@functools.lru_cache(maxsize=512)
 def cell_maps(scenario: Scenario, bounds: Cell) -> tuple[list, Fraction, list, tuple[list, list]]:
     """The cell's box enclosure (``A``, ``T_s``, ``c``: :func:`enclosed_maps`, for the transitions) and its
     first-order forms (:func:`first_order_maps`, for the conditions): a pure function of the scenario
-    and the bounds, cached (the issuer checks one cell's candidates at several rates; nothing mutates the
-    results)."""
+    and the bounds, cached (the issuer checks one cell's candidates at several rates, then the whole document
+    on the same processes; nothing mutates the results)."""
     As, _, h, Cs = enclosed_maps(scenario, bounds)
     return As, h, Cs, first_order_maps(scenario, bounds)
 

@@ -341,7 +341,8 @@ class SampledResult:
 
 
 def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int = 8, check: Any = None,
-                   bisect: bool = True, points: tuple = (), margin: float = MARGIN) -> SampledResult:
+                   bisect: bool = True, points: tuple = (), margin: float = MARGIN,
+                   start: float | None = None) -> SampledResult:
     """The largest normalised rate ``sigma`` of the sector conditions: one solve at a tiny rate, then
     doubling from 1 1/s and ``steps`` bisections (relative precision ~ 2^-steps), the rate a
     parameter of the compiled problem.
@@ -353,28 +354,44 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     With ``bisect=False`` only the smallest rate is tried. ``points``: the maps of more environments
     (a cell of a box, :mod:`proofs.sampled_box`), each ``(problem, cones)``, on which the same function
     must decrease too; ``margin``: of every decrease condition (normalised), room for an enclosure's
-    radius.
+    radius. ``start`` [1/s]: a rate the search tries first (a cell's parent's): feasible, the doubling
+    starts there; infeasible, the rate is halved from there until feasible (each then bisected).
     """
-    start = time.perf_counter()
+    began = time.perf_counter()
     lmi = _SectorLMI(problem, layout, points, margin)
-    solves = 1
-    lo = 1e-6 / problem.w
-    ok, sol = lmi.solve(lo)
+    cap = 0.5 / problem.tn * (1 - 1e-9)  # rho^2 = 1 - 2 sigma T_s > 0
+    floor = 1e-6 / problem.w
+    solves = 0
+    ok, sol, hi = False, None, None
+    if start is not None and bisect and floor < start / problem.w < cap:
+        top = start / problem.w  # halve from the hint down to the first feasible rate
+        while top > floor:
+            ok, sol = lmi.solve(top)
+            solves += 1
+            if ok:
+                break
+            hi, top = top, 0.5 * top
+        lo = top
+    if not ok:
+        lo, hi = floor, None
+        ok, sol = lmi.solve(lo)
+        solves += 1
     feasible = [(lo, sol)] if ok else []
     if ok and bisect:
-        cap = 0.5 / problem.tn * (1 - 1e-9)  # rho^2 = 1 - 2 sigma T_s > 0
-        hi = min(1.0 / problem.w, cap)
-        while True:
-            ok2, sol2 = lmi.solve(hi)
-            solves += 1
-            if not ok2:
-                break
-            feasible.append((hi, sol2))
-            lo = hi
-            if hi >= cap:
-                break
-            hi = min(2 * hi, cap)
-        if not ok2:
+        if hi is None:  # no bracket yet: double from the feasible rate (from 1 1/s above the floor)
+            hi = min(2 * lo, cap) if lo > floor else min(1.0 / problem.w, cap)
+            while True:
+                ok2, sol2 = lmi.solve(hi)
+                solves += 1
+                if not ok2:
+                    break
+                feasible.append((hi, sol2))
+                lo = hi
+                if hi >= cap:
+                    hi = None  # feasible up to rho^2 -> 0: nothing to bisect
+                    break
+                hi = min(2 * hi, cap)
+        if hi is not None:
             for _ in range(steps):
                 mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
                 ok2, sol2 = lmi.solve(mid)
@@ -385,7 +402,7 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
                 else:
                     hi = mid
     if not feasible:
-        return SampledResult("infeasible", None, None, None, None, solves, time.perf_counter() - start,
+        return SampledResult("infeasible", None, None, None, None, solves, time.perf_counter() - began,
                              "infeasible: no discrete-time piecewise-quadratic function of this form "
                              f"({layout.sectors} pieces by the previous mode and the sector of the measured plane) "
                              "decreases over every transition the sampled law (39) allows")
@@ -395,7 +412,7 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
             break
         rejected = sigma
     else:
-        return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - start,
+        return SampledResult("inconclusive", None, None, None, None, solves, time.perf_counter() - began,
                              "inconclusive: the solver's function failed the exact re-check")
     if rejected is not None and bisect:
         # a solver point the exact check rejects (a rate just above the true one, reported optimal) is
@@ -410,7 +427,7 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
                 lo, sigma, sol = mid, mid, sol2
             else:
                 hi = mid
-    return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - start, "certified")
+    return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - began, "certified")
 
 
 def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:

@@ -70,7 +70,9 @@ class BoxOptions:
     steps
         Bisection steps of the LMI's rate (:func:`proofs.certificates.issuers.sampled.search_sampled`).
     backoff
-        Exact checks of the solver's function at lower rates when it fails at its own.
+        Exact checks of the solver's function at lower rates when it fails at its own (at most 3, the
+        predicted ones, for a cell wider than ``min_width`` when ``target_rate`` is set: it is split
+        anyway when its rate falls far below the target).
     target_rate
         [1/s] or ``None``. A certified cell whose rate is below it is split again while it is wider
         than ``min_width`` (the box's rate is the least over its cells, and one function per cell
@@ -163,8 +165,10 @@ def _fr(q: Fraction) -> str:
     return f"{q.numerator}/{q.denominator}"
 
 
-def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[str, Any]:
+def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions, start: float | None = None) -> dict[str, Any]:
     """Certify one cell of the box: a pure function of its arguments (picklable), for any executor.
+    ``start`` [1/s]: the rate the LMI's search tries first (the certified rate of the cell's parent: a
+    half's is near it), or ``None``.
 
     Returns
     -------
@@ -215,7 +219,8 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
             return False, None, []
         return not out.failures, doc, out.conditions
 
-    result = search_sampled(problem, layout, points=points, margin=options.margin, steps=options.steps)
+    result = search_sampled(problem, layout, points=points, margin=options.margin, steps=options.steps,
+                            start=start)
     if result.status != "certified":
         return failed(result.reason)
     # the solver's function at its best rate; when the exact check on the whole enclosure fails, the rate
@@ -227,7 +232,10 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
     sol = (result.P, result.t_pos, result.t_dec)
     sigma = result.sigma
     memo: dict = {}  # the products of the checks of this one candidate, kept from one rate to the next
-    lo, hi, best, left = 0.0, 1.0, None, options.backoff
+    # a cell that would be split anyway for its rate (a target, and wider than the minimum) gets the two
+    # predicted checks only: a rate found further down the ladder would be below the target
+    wide = options.target_rate is not None and max(cell_width(scenario, cell)) > options.min_width
+    lo, hi, best, left = 0.0, 1.0, None, (min(options.backoff, 3) if wide else options.backoff)
     ok, doc, conditions = check(sigma, sol)
     if ok:
         best = 1.0
@@ -247,7 +255,7 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions) -> dict[st
                         hi = second / sigma
             else:
                 hi = first / sigma
-    if best is None:
+    if best is None and not wide:
         for kept in BACKOFF:
             if left == 0:
                 break
@@ -391,6 +399,7 @@ class _Node:
     result: dict[str, Any] | None = None
     halves: tuple[_Node, _Node] | None = None
     covered: bool = False  # a certified ancestor (or itself) covers it: its failure does not open the box
+    start: float | None = None  # the parent's certified rate: where the search of its LMI starts
 
 
 def _best(node: _Node) -> tuple[bool, float, list[dict[str, Any]]]:
@@ -431,7 +440,7 @@ def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
     target = options.target_rate
     while pending:
         results = list(mapper(certify_cell, [scenario] * len(pending), [n.cell for n in pending],
-                              [options] * len(pending)))
+                              [options] * len(pending), [n.start for n in pending]))
         tried += len(pending)
         nxt: list[_Node] = []
         for node, res in zip(pending, results, strict=True):
@@ -439,7 +448,9 @@ def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
             ok = res["status"] == "certified"
             wide = max(cell_width(scenario, node.cell)) > options.min_width
             if wide and (not ok or (target is not None and res["rate"] < target)):
-                node.halves = tuple(_Node(c, covered=node.covered or ok) for c in split_cell(scenario, node.cell))
+                start = res["rate"] if ok else None
+                node.halves = tuple(_Node(c, covered=node.covered or ok, start=start)
+                                    for c in split_cell(scenario, node.cell))
                 nxt.extend(node.halves)
             elif not ok and stop and not node.covered:
                 return [{**res, "status": "not certified"}], tried
