@@ -24,6 +24,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
+import resource
 import sys
 import time
 import warnings
@@ -81,11 +83,12 @@ def section1(args: argparse.Namespace) -> dict:
     options = BoxOptions(sectors=args.sectors, initial=_initial(args.initial), min_width=args.min_width,
                          target_rate=target)
     scope = certificate_scope(sc, box)
-    t0 = time.perf_counter()
-    with parallel_map(args.workers) as cells_map:
+    t0, cpu0, load0 = time.perf_counter(), _cpu(), os.getloadavg()[0]
+    with parallel_map(args.workers) as cells_map:  # its processes end here: their CPU time is counted
         cert = issue_sampled_box(sc, box, scope, document_base(sc, box, scope), sectors=args.sectors,
                                  map=cells_map, options=options)
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, _cpu() - cpu0
+    load = max(load0, os.getloadavg()[0])
     doc = json.loads(json.dumps(cert.document))
     t1 = time.perf_counter()
     check = verify_certificate(doc)
@@ -101,16 +104,36 @@ def section1(args: argparse.Namespace) -> dict:
         "cells_tried": doc["min_width"]["cells_tried"], "certified_cells": len(cells) - len(open_cells),
         "uncertified_cells": len(open_cells), "uncertified_diverging": len(diverging),
         "box_rate": doc["rate"], "covered_fraction": doc["covered_fraction"], "certify_s": seconds,
+        "certify_cpu_s": cpu, "certify_cpu_s_over_cores": cpu / args.workers,
+        "load_average_1min": load,
         "s_per_cell_tried": seconds / doc["min_width"]["cells_tried"],
         "cell_cpu_s_mean": float(np.mean(doc["cell_seconds"])), "verify_s": verify_s, "verified": check.ok,
         "conditions": check.checked, "simulated": sim, "simulation_s": sim_s,
         "box_rate_over_least_simulated": ratio,
-        "targets": {"within_120_s": seconds <= 120.0,
+        "targets": {"within_120_s": seconds <= 120.0, "cpu_over_cores_within_120_s": cpu / args.workers <= 120.0,
                     "rate_at_least_90_percent": ratio is not None and ratio >= 0.9 and not open_cells,
                     "uncertified_shown_to_diverge": bool(open_cells) and len(diverging) == len(open_cells)},
+        "cell_widths": _widths(cells),
         "cell_rates": [[float(Fraction(c["stiffness"][0])), float(Fraction(c["damping"][0])), c.get("rate")]
                        for c in cells],
     }
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its ended children (the cells' worker processes)."""
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _widths(cells: list[dict]) -> dict:
+    """The narrowest and the widest cell along ``K_e`` (``K_hi/K_lo - 1``) with where they lie."""
+    def one(c: dict) -> dict:
+        k0, k1 = (float(Fraction(x)) for x in c["stiffness"])
+        b0, b1 = (float(Fraction(x)) for x in c["damping"])
+        return {"K_e": [k0, k1], "B_e": [b0, b1], "relative_width_K_e": k1 / k0 - 1, "rate": c.get("rate")}
+
+    rel = sorted(cells, key=lambda c: Fraction(c["stiffness"][1]) / Fraction(c["stiffness"][0]))
+    return {"narrowest": one(rel[0]), "widest": one(rel[-1])}
 
 
 def cell_scaling(args: argparse.Namespace) -> dict:
@@ -165,7 +188,7 @@ def section2(args: argparse.Namespace, stiffness: tuple[float, float] = (1.0e4, 
         corners[f"K_e = {k:g}"] = {"certified_rate": s.certified_rate, "bracket": list(s.bracket),
                                    "seconds": time.perf_counter() - t}
     warnings.simplefilter("ignore")
-    return {"box": f"K_e in [{stiffness[0]:g}, {stiffness[1]:g}] N/m, B_e = 10 N s/m",
+    return {"box": f"K_e in [{stiffness[0]:g}, {stiffness[1]:g}] N/m, B_e = 10 N s/m", "sectors": args.sectors,
             "min_sample_rate": search.certified_rate,
             "bracket": list(search.bracket), "tried": search.to_dict()["tried"], "statement": search.statement(),
             "box_search_s": box_s, "corners": corners, "eigenvalue_rule_rate": eigenvalue_rule(sc, box.vertices)}
@@ -246,12 +269,29 @@ def doc_rows(out: dict) -> list[tuple[str, str]]:
              f"{box['box_rate'] or 0:.4g} vs {box['simulated']['least_rate']:.4g} 1/s"
              + (f" ({100 * ratio:.1f} %; target >= 90 %)" if ratio is not None else " (target >= 90 %)")),
             (f"certify on {box['workers']} processes (target <= 120 s)", seconds(one(box["certify_s"]))),
+            ("certify: CPU time over the processes (the wall time on idle cores), load average during the run",
+             f"{box.get('certify_cpu_s_over_cores', 0):.0f} s, {box.get('load_average_1min', 0):.1f}"),
             ("certify: per cell tried (wall), CPU per cell", f"{box['s_per_cell_tried']:.2f} s, "
              f"{box['cell_cpu_s_mean']:.2f} s"),
             ("verify the box document", seconds(one(box["verify_s"]))),
         ]
+        widths = box.get("cell_widths")
+        if widths:
+            rows += [(f"{name} cell in K_e", f"{100 * w['relative_width_K_e']:.3g} % wide at K_e = {w['K_e'][0]:.4g} "
+                      f"N/m, B_e in [{w['B_e'][0]:g}, {w['B_e'][1]:g}] N s/m, rate {w['rate']:.4g} 1/s")
+                     for name, w in widths.items()]
+    whole = out.get("sample_rate")
+    if whole:
+        rows.append(("min_sample_rate of the box K_e in [1e4, 1e6] N/m (B_e = 10), "
+                     f"{whole.get('sectors', 8)} sectors",
+                     f"{whole['min_sample_rate']:.4g} Hz, bracket [{whole['bracket'][0]:.4g}, "
+                     f"{whole['bracket'][1]:.4g}] Hz (search {whole['box_search_s']:.0f} s)"
+                     if isinstance(whole.get("min_sample_rate"), float) else str(whole.get("min_sample_rate"))))
+        rows.append(("the same box: point answer at the corners; per-mode eigenvalue rule",
+                     ", ".join(f"{k}: {v['certified_rate']:.4g} Hz" for k, v in whole["corners"].items())
+                     + f"; {whole['eigenvalue_rule_rate']['rate']:.4g} Hz"))
     corners = out.get("sample_rate_corners")
-    if corners:
+    if corners and not whole:
         rows.append(("K_e in [1e4, 1e6]: point answer at the corners; per-mode eigenvalue rule",
                      ", ".join(f"{k}: {v['certified_rate']:.4g} Hz" for k, v in corners["corners"].items())
                      + f"; {corners['eigenvalue_rule_rate']['rate']:.4g} Hz"))

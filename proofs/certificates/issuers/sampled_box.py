@@ -17,7 +17,9 @@ The box is covered by cells of rational bounds (the floats of a split, read exac
    cell's vertices, :func:`proofs.certificates.checkers.exact_sampled.first_order_maps`);
 3. a cell that fails is split in two (branch and bound) along its wider side, measured by
    :func:`cell_width` (``ln(K_hi/K_lo)`` against ``(B_hi - B_lo)/(m_min w_K)``), down to
-   :attr:`BoxOptions.min_width`; a cell that fails at the minimum width is simulated
+   :attr:`BoxOptions.min_width`; with :attr:`BoxOptions.target_rate`, so is a certified cell slower
+   than the target, and the cells under it replace it only when all are certified at a higher least
+   rate (:func:`_best` over the tree of splits); a cell that fails at the minimum width is simulated
    (:func:`hybrid.simulate_sampled`) at its corners and center: "diverges in simulation at K_e = ...,
    B_e = ..." when a run there grows, else "not certified at the minimum width".
 
