@@ -262,16 +262,18 @@ def doc_rows(out: dict) -> list[tuple[str, str]]:
         ratio = box["box_rate_over_least_simulated"]
         rows += [
             (f"paper's box, {o['sectors']} sectors, {o['initial'][0]}x{o['initial'][1]} initial cells, min width "
-             f"{o['min_width']:g}, target rate {o.get('target_rate') or 'none'}",
+             f"{o['min_width']:g}, target rate "
+             + (f"{o['target_rate']:.4g} 1/s" if o.get("target_rate") else "none"),
              f"{box['certified_cells']} of {box['cells']} cells certified ({box['cells_tried']} tried), fraction "
              f">= {box['covered_fraction']:.4g}, verified: {box['verified']}"),
             ("box rate vs the least simulated decay (20 x 5 grid)",
              f"{box['box_rate'] or 0:.4g} vs {box['simulated']['least_rate']:.4g} 1/s"
              + (f" ({100 * ratio:.1f} %; target >= 90 %)" if ratio is not None else " (target >= 90 %)")),
             (f"certify on {box['workers']} processes (target <= 120 s)", seconds(one(box["certify_s"]))),
-            ("certify: CPU time over the processes (the wall time on idle cores), load average during the run",
+            ("certify: its CPU time (all processes) over the 2 processes, and the load average during the run",
              f"{box.get('certify_cpu_s_over_cores', 0):.0f} s, {box.get('load_average_1min', 0):.1f}"),
-            ("certify: per cell tried (wall), CPU per cell", f"{box['s_per_cell_tried']:.2f} s, "
+            ("certify: per cell tried (the run's wall time over the cells tried), per cell in its process (wall)",
+             f"{box['s_per_cell_tried']:.2f} s, "
              f"{box['cell_cpu_s_mean']:.2f} s"),
             ("verify the box document", seconds(one(box["verify_s"]))),
         ]
