@@ -66,3 +66,12 @@ def test_each_listed_mutant_is_killed_by_its_guarding_tests(mutant: dict, tmp_pa
     assert proc.returncode == 1 and " failed" in proc.stdout, (
         f"{mutant['id']} ({mutant['breaks']}) survived its guarding tests (exit {proc.returncode}):\n"
         f"{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
+
+
+def test_the_reliability_page_states_the_number_of_mutants() -> None:
+    """docs/reliability.md says how many mutants the kill run applies: the committed list's length."""
+    import re
+
+    page = (ROOT / "docs" / "reliability.md").read_text(encoding="utf-8")
+    stated = [int(n) for n in re.findall(r"\((\d+) mutants,", page)]
+    assert stated == [len(MUTANTS)], stated

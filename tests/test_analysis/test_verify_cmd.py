@@ -59,15 +59,18 @@ def test_a_tampered_certificate_exits_1_naming_the_failure(stored: Path, tmp_pat
     assert "Traceback" not in proc.stderr
 
 
-def test_a_scenario_that_is_not_covered_exits_1(stored: Path, tmp_path: Path) -> None:
+def test_a_scenario_that_is_not_covered_exits_3(stored: Path, tmp_path: Path) -> None:
+    """A valid certificate of another scenario decides nothing about SCENARIO: exit 3 ("cannot decide"),
+    with every differing field; exit 1 is for a document that fails its own re-check."""
     wide = tmp_path / "wide.toml"
     text = (ROOT / "examples" / "paper_mass.toml").read_text()
     wide.write_text(text.replace("stiffness = 1.0e5", "stiffness = [1.0e4, 1.0e6]", 1))
     assert "[1.0e4, 1.0e6]" in wide.read_text()
     proc = run("verify", str(stored), str(wide))
-    assert proc.returncode == 1 and "SCENARIO" in proc.stdout and "normalised damping" in proc.stdout
+    assert proc.returncode == 3 and "SCENARIO" in proc.stdout and "normalised damping" in proc.stdout
+    assert proc.stdout.startswith("cannot decide: the certificate is valid; it does not cover")
     proc = run("verify", str(stored), "example:fig09b_ffmax1200")
-    assert proc.returncode == 1 and "feedforward-band" in proc.stdout
+    assert proc.returncode == 3 and "feedforward-band" in proc.stdout
 
 
 @pytest.mark.parametrize("content,needle", [

@@ -139,6 +139,17 @@ def test_the_interval_product_contains_every_product_of_members(seed: int) -> No
                     assert abs(A[i][0] * B[0][j] + A[i][1] * B[1][j] - C[i][j]) <= R[i][j]
 
 
+def test_the_interval_product_keeps_the_radius_of_a_zero_center() -> None:
+    """The product skips zero entries (the step matrices are sparse), but not an entry whose center is
+    zero and whose radius is not: ``[0 +- 1] [3 +- 0]`` is ``[0 +- 3]``, and ``[2 +- 0] [0 +- 1/2]``
+    is ``[0 +- 1]``."""
+    zero, one = Fraction(0), Fraction(1)
+    C, R = exact_sampled._mul(([[zero]], [[one]]), ([[Fraction(3)]], [[zero]]))
+    assert C == [[0]] and R == [[3]]
+    C, R = exact_sampled._mul(([[Fraction(2)]], [[zero]]), ([[zero]], [[Fraction(1, 2)]]))
+    assert C == [[0]] and R == [[1]]
+
+
 def _sampled(robot_mass: float, rate: float) -> Scenario:
     """The paper's set (M_d in [10, 20] kg by law (39), K_e = 1e5, B_e = 10, B_d = 10, ff = 1000)."""
     return Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),),
