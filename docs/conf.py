@@ -8,6 +8,10 @@ Build from the repository root (warnings are errors)::
 At build time ``_ext/impswitch_docs.py`` writes the API pages from the packages' ``__all__``
 (``api/generated/``) and the findings of the paper from :func:`proofs.render_errata`
 (``generated/``), and sphinx-gallery runs the tutorials of ``tutorials/`` (``auto_tutorials/``).
+
+The built site needs no network: the math is typeset by the copy of MathJax that
+``sphinx-mathjax-offline`` puts in ``_static/mathjax/`` (``tests/test_docs.py`` opens the theory and
+findings pages with every outside request blocked).
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",  # MathJax 3 copied into _static/mathjax: the math renders without a network
     "myst_parser",
     "sphinx_gallery.gen_gallery",
     "impswitch_docs",

@@ -8,13 +8,17 @@ except in CI (``CI`` set), where a missing documentation toolchain is a failure:
 
 from __future__ import annotations
 
+import fcntl
 import importlib.util
+import json
 import os
 import re
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
+import chromium
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,18 +56,57 @@ def test_every_tutorial_is_a_gallery_example() -> None:
     assert (DOCS / "tutorials" / "README.rst").is_file()
 
 
-@pytest.mark.slow
-def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
-    for module in ("sphinx", "furo", "myst_parser", "sphinx_gallery"):
+@dataclass(frozen=True)
+class Build:
+    """The documentation built once per test session: ``out`` the HTML, the exit code and stderr of sphinx."""
+
+    out: Path
+    returncode: int
+    stderr: str
+
+
+@pytest.fixture(scope="session")
+def docs_build(tmp_path_factory: pytest.TempPathFactory) -> Build:
+    """``python -m sphinx -W -b html docs OUT``, once for all the tests that read the built site (the
+    xdist workers of one run share it, under a lock)."""
+    for module in ("sphinx", "furo", "myst_parser", "sphinx_gallery", "sphinx-mathjax-offline"):
         _require(module, "docs")
     _require("pinocchio", "robot")  # the arm tutorial runs hybrid.arm
-    out = tmp_path / "html"
-    cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-j", "1", "-b", "html",
-           "-d", str(tmp_path / "doctrees"), "-D", "sphinx_gallery_conf.run_stale_examples=True",
-           str(DOCS), str(out)]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800, check=False,
-                          env={**os.environ, "MPLBACKEND": "Agg"})
-    assert done.returncode == 0, f"sphinx failed (exit {done.returncode}):\n{done.stderr[-6000:]}"
+    base = tmp_path_factory.getbasetemp()
+    root = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "docs-build"
+    root.mkdir(exist_ok=True)
+    out, status = root / "html", root / "status.json"
+    with open(root / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # one worker builds, the others wait for its result
+        if not status.exists():
+            cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-j", "1", "-b", "html",
+                   "-d", str(root / "doctrees"), "-D", "sphinx_gallery_conf.run_stale_examples=True",
+                   str(DOCS), str(out)]
+            done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800, check=False,
+                                  env={**os.environ, "MPLBACKEND": "Agg"})
+            status.write_text(json.dumps({"returncode": done.returncode, "stderr": done.stderr[-6000:]}))
+    result = json.loads(status.read_text())
+    return Build(out, result["returncode"], result["stderr"])
+
+
+@pytest.fixture(scope="session")
+def docs_site(request: pytest.FixtureRequest) -> Path:
+    """The built HTML that the page checks read: ``IMPSWITCH_DOCS_HTML`` names an already built site
+    (e.g. ``/tmp/html`` of ``python -m sphinx -b html docs /tmp/html``), else the session's build,
+    which must have succeeded."""
+    named = os.environ.get("IMPSWITCH_DOCS_HTML")
+    if named:
+        return Path(named)
+    build = request.getfixturevalue("docs_build")
+    if build.returncode != 0:
+        pytest.fail(f"the documentation did not build (sphinx exit {build.returncode}):\n{build.stderr}")
+    return build.out
+
+
+@pytest.mark.slow
+def test_docs_build_with_warnings_as_errors(docs_build: Build) -> None:
+    out = docs_build.out
+    assert docs_build.returncode == 0, f"sphinx failed (exit {docs_build.returncode}):\n{docs_build.stderr}"
 
     api = (out / "api" / "generated" / "hybrid.html").read_text(encoding="utf-8")
     for name in ("hybrid.simulate", "hybrid.load_scenario", "hybrid.Scenario", "hybrid.switch_verdict"):
@@ -175,3 +218,49 @@ def test_the_box_example_states_the_computed_figures() -> None:
     computed = box_figure.block({**figures, "seconds": 0.0})
     timing = re.compile(r", \d+ s on 2 processes")
     assert timing.sub("", stated) == timing.sub("", computed)
+
+
+# -- P14: the built site in a browser, offline --------------------------------------------------------
+MATH_PAGES = ("theory.html", "findings.html")
+"""The pages whose math must render with the network blocked: the model and the errata tables."""
+
+RAW_TEX = ("\\begin", "\\frac", "\\(")
+"""TeX that a reader sees only when the math renderer did not run."""
+
+@pytest.fixture(scope="module")
+def browser():
+    yield from chromium.launch()
+
+
+def math_problems(browser, page_path: Path) -> list[str]:
+    """What a reader of ``page_path`` sees wrong with no network: requests that would leave the machine,
+    raw TeX in the visible text, math elements that were not typeset, TeX errors."""
+    page = chromium.open_offline(browser, page_path)
+    try:
+        text = page.inner_text("body")
+        found = page.evaluate("""() => {
+            const math = Array.from(document.querySelectorAll('.math'));
+            return {math: math.length,
+                    typeset: math.filter(e => e.querySelector('mjx-container')).length,
+                    errors: Array.from(document.querySelectorAll('mjx-merror'), e => e.textContent)};
+        }""")
+        problems = [f"a request leaves the machine: {url}" for url in page.blocked]
+        problems += [f"raw {tex!r} visible: ...{text[text.index(tex) - 40:text.index(tex) + 40]!r}..."
+                     for tex in RAW_TEX if tex in text]
+        if found["math"] == 0:
+            problems.append("no math element (.math) on the page")
+        if found["typeset"] < found["math"]:
+            problems.append(f"{found['math'] - found['typeset']} of {found['math']} math elements not rendered")
+        problems += [f"TeX error: {e}" for e in found["errors"]]
+        return problems
+    finally:
+        page.close()
+
+
+@pytest.mark.slow  # the documentation's build: about 3 minutes
+@pytest.mark.parametrize("name", MATH_PAGES)
+def test_math_renders_with_the_network_blocked(browser, docs_site: Path, name: str) -> None:
+    """P14: the theory page and the findings tables show typeset math, not ``\\begin{equation}``, with
+    every request that would leave the machine aborted: the renderer is in the built site."""
+    problems = math_problems(browser, docs_site / name)
+    assert not problems, f"{name}:\n" + "\n".join(problems)

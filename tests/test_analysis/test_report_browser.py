@@ -4,52 +4,23 @@ must show no error, the navigation links must lead to their sections, a folded c
 screenshot is kept in the test's tmp dir.
 
 Without Chromium or Playwright the tests are skipped with the reason, except in CI (``CI`` set), where
-they fail: a check that did not run is not a pass. ``IMPSWITCH_CHROMIUM`` names another executable.
+they fail: a check that did not run is not a pass (``tests/chromium.py`` launches the browser).
 """
 
 from __future__ import annotations
 
-import os
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import chromium
 import pytest
 
-BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 PNG = b"\x89PNG\r\n\x1a\n"
-
-
-def _missing(reason: str) -> None:
-    if os.environ.get("CI"):
-        pytest.fail(f"{reason} (CI is set: the browser test must run there; .ci/run installs chromium)")
-    pytest.skip(reason)
-
-
-def _executable() -> str | None:
-    named = os.environ.get("IMPSWITCH_CHROMIUM")
-    if named:
-        return named if Path(named).exists() else None
-    return next((path for name in BROWSERS if (path := shutil.which(name))), None)
 
 
 @pytest.fixture(scope="module")
 def browser():
-    executable = _executable()
-    if executable is None:
-        _missing(f"no Chromium found (looked for {', '.join(BROWSERS)} on PATH and IMPSWITCH_CHROMIUM); "
-                 "apt-get install chromium")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        _missing("playwright is not installed: pip install -e '.[test]'")
-    with sync_playwright() as pw:
-        # the system's Chromium (no browser download); as root it needs --no-sandbox
-        b = pw.chromium.launch(executable_path=executable, args=["--no-sandbox", "--disable-gpu"])
-        try:
-            yield b
-        finally:
-            b.close()
+    yield from chromium.launch()
 
 
 @dataclass
@@ -128,3 +99,30 @@ def test_the_check_fails_on_a_broken_image_and_a_console_error(browser, request:
     assert "image not loaded: 'missing'" in problems
     assert "console: a deliberate error" in problems
     assert len([p for p in problems if p.startswith("image")]) == 1  # the report's own images loaded
+
+
+RAW_TEX = ("\\begin", "\\frac", "\\(", "$")
+
+
+def offline_problems(browser, page_path: Path) -> list[str]:
+    """``report.html`` is read offline too (P14): no request may leave the machine, and it shows no TeX
+    that only a math renderer would have turned into formulas (the report has no renderer)."""
+    page = chromium.open_offline(browser, page_path)
+    try:
+        text = page.inner_text("body")
+        return ([f"a request leaves the machine: {url}" for url in page.blocked]
+                + [f"raw {tex!r} visible" for tex in RAW_TEX if tex in text])
+    finally:
+        page.close()
+
+
+def test_report_html_needs_no_network(browser, request: pytest.FixtureRequest, tmp_path: Path) -> None:
+    report = _report(request) / "report.html"
+    assert offline_problems(browser, report) == []
+    # the check can fail: a script from a CDN and a formula left for it to typeset
+    page = report.read_text(encoding="utf-8").replace(
+        "</body>", "<p>\\(\\frac{1}{2}\\)</p><script src='https://cdn.example.org/tex.js'></script></body>")
+    (tmp_path / "online.html").write_text(page, encoding="utf-8")
+    assert offline_problems(browser, tmp_path / "online.html") == [
+        "a request leaves the machine: https://cdn.example.org/tex.js", "raw '\\\\frac' visible",
+        "raw '\\\\(' visible"]
