@@ -264,3 +264,27 @@ def test_math_renders_with_the_network_blocked(browser, docs_site: Path, name: s
     every request that would leave the machine aborted: the renderer is in the built site."""
     problems = math_problems(browser, docs_site / name)
     assert not problems, f"{name}:\n" + "\n".join(problems)
+
+
+@pytest.mark.slow  # the documentation's build
+def test_each_equation_shows_the_papers_number_once(browser, docs_site: Path) -> None:
+    """P14: a formula of the theory page carries the paper's ``\\tag{11}`` and nothing else: Sphinx adds no
+    ``(2)`` of its own (which an untagged formula would show, read as the paper's equation 2), and the
+    rendered page shows exactly one label for each ``\\tag`` of docs/theory.md."""
+    page_html = (docs_site / "theory.html").read_text(encoding="utf-8")
+    blocks = re.findall(r'<div class="[^"]*\bamsmath math\b[^"]*"[^>]*>(.*?)</div>', page_html, flags=re.S)
+    source_tags = re.findall(r"\\tag\{([^}]*)\}", (DOCS / "theory.md").read_text(encoding="utf-8"))
+    assert len(source_tags) >= 15 and len(blocks) >= len(source_tags)
+    sphinx_numbers = [re.sub(r"<[^>]+>|¶", "", m) for b in blocks for m in re.findall(
+        r'<span class="eqno">(.*?)</span>', b, flags=re.S)]
+    assert not sphinx_numbers, f"Sphinx numbers the paper's equations too: {sphinx_numbers[:5]}"
+    tags = [len(re.findall(r"\\tag\{", b)) for b in blocks]
+    assert sum(tags) == len(source_tags) and max(tags) == 1
+
+    page = chromium.open_offline(browser, docs_site / "theory.html")
+    try:
+        shown = page.evaluate("() => Array.from(document.querySelectorAll('div.math.amsmath'), "
+                              "d => Array.from(d.querySelectorAll('mjx-labels mjx-mtd'), l => l.textContent))")
+    finally:
+        page.close()
+    assert [len(labels) for labels in shown] == tags  # one label for each \\tag, none for an untagged formula

@@ -8,6 +8,7 @@ package itself can produce is produced by it at build time, never copied by hand
   writes) and rendered as the tables of the findings page (``generated/findings_tables.md``);
 * the directive ``impswitch-run`` runs the ``impswitch`` command line in-process and shows its
   real output and exit code (``--help`` texts, the examples list, sliding tables, JSON documents);
+* Sphinx adds no equation number of its own: the pages carry the paper's, as ``\\tag``;
 * the scenario page must name every table and key that the scenario reader accepts
   (:data:`hybrid.scenario._SCHEMA`, the ``[robot]`` keys of :mod:`hybrid.arm.task`): a key that is
   missing from it is a build warning (an error under ``-W``).
@@ -489,6 +490,18 @@ def _check_scenario_page(app: Sphinx, doctree: nodes.document) -> None:
                        ", ".join(missing), SCENARIO_PAGE, location=SCENARIO_PAGE)
 
 
+# -- equation numbers: the paper's only --------------------------------------------------------------------
+def _paper_numbers_only(app: Sphinx, doctree: nodes.document) -> None:
+    """MyST gives every unstarred amsmath environment (``\\begin{equation}``) a label of its own, and Sphinx
+    numbers it: a formula tagged with the paper's ``\\tag{11}`` showed ``(11)`` and a second number of
+    Sphinx's, and an untagged one a Sphinx number that reads like one of the paper's. The equation numbers
+    of these pages are the paper's, written with ``\\tag``: Sphinx's are removed (those labels are random
+    and cannot be referenced)."""
+    for node in doctree.findall(nodes.math_block):
+        if "amsmath" in node.get("classes", []):
+            node["number"] = None
+
+
 # -- set-up ------------------------------------------------------------------------------------------------
 def _generate(app: Sphinx, config: Any) -> None:
     srcdir = Path(app.srcdir)
@@ -501,6 +514,7 @@ def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("autodoc-process-docstring", _process_docstring)
     app.connect("autodoc-process-signature", _process_signature)
     app.connect("doctree-read", _check_scenario_page)
+    app.connect("doctree-read", _paper_numbers_only)
     app.add_directive("impswitch-run", ImpswitchRun)
     app.add_directive("reproduce-files", ReproduceFiles)
     app.add_directive("certify-statuses", CertifyStatuses)
