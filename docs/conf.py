@@ -100,5 +100,6 @@ sphinx_gallery_conf = {
 # -- HTML --------------------------------------------------------------------------------------------------
 html_theme = "furo"
 html_title = f"impedance-switching {release}"
-html_static_path: list[str] = []
+html_static_path = ["_static"]
+html_css_files = ["code.css"]  # code blocks wrap rather than overflow the page
 pygments_style = "sphinx"

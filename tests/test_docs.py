@@ -9,6 +9,7 @@ except in CI (``CI`` set), where a missing documentation toolchain is a failure:
 from __future__ import annotations
 
 import fcntl
+import html
 import importlib.util
 import json
 import os
@@ -227,6 +228,12 @@ MATH_PAGES = ("theory.html", "findings.html")
 RAW_TEX = ("\\begin", "\\frac", "\\(")
 """TeX that a reader sees only when the math renderer did not run."""
 
+CODE_PAGES = ("getting-started.html", "guide/cli.html", "guide/ci.html",
+              "guide/json.html", "guide/scenarios.html", "guide/certificates.html", "guide/sweeps.html",
+              "auto_tutorials/plot_01_sliding.html")
+"""Pages with long code blocks (the command line's output among them)."""
+
+
 @pytest.fixture(scope="module")
 def browser():
     yield from chromium.launch()
@@ -264,6 +271,70 @@ def test_math_renders_with_the_network_blocked(browser, docs_site: Path, name: s
     every request that would leave the machine aborted: the renderer is in the built site."""
     problems = math_problems(browser, docs_site / name)
     assert not problems, f"{name}:\n" + "\n".join(problems)
+
+
+def test_the_command_line_output_is_wrapped_to_the_code_width() -> None:
+    """``impswitch-run`` wraps what it shows as a terminal of :data:`CODE_WIDTH` columns would: no line
+    is longer, no word is lost or reordered, a continued line is indented, a command stays one command
+    (`` \\``), a table's rule is cut."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    width = impswitch_docs.CODE_WIDTH
+    words = [f"w{i:03d}" for i in range(60)]
+    text = "\n".join(["$ impswitch sweep " + " ".join(words[:30]), "  " + " ".join(words[30:]), "-" * 140,
+                      "short", "x" * (width + 7)])
+    wrapped = impswitch_docs.wrap_output(text, width)
+    lines = wrapped.split("\n")
+    assert max(map(len, lines)) == width
+    assert [w for w in wrapped.split() if w.startswith("w")] == words  # every word, in order
+    command = wrapped.split("\n  w030")[0]
+    assert command.startswith("$ impswitch sweep w000") and all(line.endswith(" \\") for line in command.split(
+        "\n")[:-1]) and all(line.startswith("    ") for line in command.split("\n")[1:])
+    i = next(k for k, line in enumerate(lines) if line.startswith("  w030"))
+    assert lines[i + 1].startswith("    w")  # continued: two more spaces than its line
+    assert "-" * width in lines and "-" * (width + 1) not in wrapped
+    assert "short" in lines and lines[-2:] == ["x" * width, "  " + "x" * 7]
+    assert impswitch_docs.wrap_output("a b\n", width) == "a b\n"
+
+
+@pytest.mark.slow  # the documentation's build
+def test_no_command_output_is_wider_than_the_page(docs_site: Path) -> None:
+    """P14: every code line of the command-line and JSON guides, and every line the command line prints
+    on any page (``impswitch-run``), fits :data:`CODE_WIDTH` characters: the content column of the
+    theme, where a longer line would scroll sideways (``_static/code.css`` wraps any other)."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    width = impswitch_docs.CODE_WIDTH
+    too_long = []
+    for path in sorted(docs_site.rglob("*.html")):
+        name = path.relative_to(docs_site).as_posix()
+        text = path.read_text(encoding="utf-8")
+        blocks = re.findall(r"<pre[^>]*>(.*?)</pre>", text, flags=re.S)
+        for block in blocks:
+            lines = html.unescape(re.sub(r"<[^>]+>", "", block)).split("\n")
+            if name in ("guide/cli.html", "guide/json.html", *MATH_PAGES) or lines[0].startswith("$ impswitch"):
+                too_long += [f"{name}: {len(line)} characters: {line[:60]}..." for line in lines if len(line) > width]
+    assert not too_long, "\n".join(too_long)
+
+
+@pytest.mark.slow  # the documentation's build
+@pytest.mark.parametrize("width", [1280, 390])  # a desktop screen, a phone
+def test_no_code_block_overflows_the_page(browser, docs_site: Path, width: int) -> None:
+    """P14: no code block of the pages with long ones scrolls sideways (its content is no wider than the
+    block) on a desktop screen or a phone."""
+    overflowing = []
+    for name in CODE_PAGES:
+        page = chromium.open_offline(browser, docs_site / name, width=width)
+        try:
+            found = page.evaluate("() => Array.from(document.querySelectorAll('pre'), p => "
+                                  "[p.scrollWidth, p.clientWidth, p.textContent.split('\\n')[0].slice(0, 50)])")
+        finally:
+            page.close()
+        assert found, f"{name} has no code block"
+        overflowing += [f"{name}: {s} px in {c} px: {first!r}" for s, c, first in found if s > c + 1]
+    assert not overflowing, "\n".join(overflowing)
 
 
 @pytest.mark.slow  # the documentation's build

@@ -7,7 +7,8 @@ package itself can produce is produced by it at build time, never copied by hand
 * ``generated/errata.json`` is written by :func:`proofs.render_errata` (what ``impswitch derive``
   writes) and rendered as the tables of the findings page (``generated/findings_tables.md``);
 * the directive ``impswitch-run`` runs the ``impswitch`` command line in-process and shows its
-  real output and exit code (``--help`` texts, the examples list, sliding tables, JSON documents);
+  real output and exit code (``--help`` texts, the examples list, sliding tables, JSON documents),
+  wrapped to :data:`CODE_WIDTH` characters a line;
 * Sphinx adds no equation number of its own: the pages carry the paper's, as ``\\tag``;
 * the scenario page must name every table and key that the scenario reader accepts
   (:data:`hybrid.scenario._SCHEMA`, the ``[robot]`` keys of :mod:`hybrid.arm.task`): a key that is
@@ -26,6 +27,7 @@ import os
 import re
 import shlex
 import tempfile
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -283,6 +285,35 @@ def write_findings(srcdir: Path) -> None:
 
 
 # -- impswitch-run: the command line's real output ---------------------------------------------------------
+CODE_WIDTH = 88
+"""The characters of a code line that fit the content column of the theme on a desktop screen (furo:
+708 px inside a code block's padding, 7.8 px a monospace character): the output of ``impswitch-run`` is
+wrapped to it (``--help`` by argparse, through ``COLUMNS``), and longer lines of other code blocks wrap
+on the page (``_static/code.css``)."""
+
+
+def wrap_output(text: str, width: int = CODE_WIDTH) -> str:
+    """``text`` with every line longer than ``width`` broken at spaces (a word longer than a line is cut),
+    as a terminal of that width shows it: the continuation lines are indented two spaces more than the
+    line they continue; a shell command (``$ ...``) is continued with `` \\`` and stays one command; a
+    table's rule (``----``) is cut."""
+    out = []
+    for line in text.split("\n"):
+        if len(line) <= width:
+            out.append(line)
+            continue
+        indent = " " * (len(line) - len(line.lstrip(" ")))
+        if set(line.strip()) <= set("-="):  # a table's rule
+            out.append(line[:width])
+        elif line.startswith("$ "):
+            parts = textwrap.wrap(line, width - 2, subsequent_indent="    ", break_long_words=False,
+                                  break_on_hyphens=False)
+            out.append(" \\\n".join(parts))
+        else:
+            out += textwrap.wrap(line, width, subsequent_indent=indent + "  ", break_on_hyphens=False)
+    return "\n".join(out)
+
+
 def _truncate(doc: Any, keep: int) -> Any:
     """Lists of more than 4 items (not an interval or a row of a matrix) are cut to ``keep`` items and a
     string saying how many were left out."""
@@ -324,7 +355,7 @@ class ImpswitchRun(SphinxDirective):
 
         out, err = io.StringIO(), io.StringIO()
         old = os.environ.get("COLUMNS")
-        os.environ["COLUMNS"] = "100"  # argparse wraps the --help texts at the terminal's width
+        os.environ["COLUMNS"] = str(CODE_WIDTH)  # argparse wraps the --help texts at the terminal's width
         try:
             with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
                 try:
@@ -369,10 +400,10 @@ class ImpswitchRun(SphinxDirective):
             keep = self.options["lines"]
             text = "\n".join(lines[:keep] + ([f"... ({len(lines) - keep} more lines)"] if len(lines) > keep else []))
         shown_cmd = shown.replace("{tmp}/", "")
-        block += f"$ impswitch {shown_cmd}\n" + (f"{text.rstrip()}\n" if text.strip() else "")
+        shown_out = f"$ impswitch {shown_cmd}\n" + (f"{text.rstrip()}\n" if text.strip() else "")
         if stderr.strip():
-            block += stderr.rstrip() + "\n"
-        block += f"$ echo $?\n{code}\n"
+            shown_out += stderr.rstrip() + "\n"
+        block += wrap_output(shown_out) + f"$ echo $?\n{code}\n"  # a file shown by :write: is shown as it is
         node = nodes.literal_block(block, block)
         node["language"] = "console"
         return [node]
