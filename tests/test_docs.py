@@ -3,7 +3,9 @@
 The build (``python -m sphinx -W -b html docs OUT``) needs the ``docs`` extra (and the ``robot``
 extra for the arm tutorial). Where Sphinx is missing the build test is skipped with the reason,
 except in CI (``CI`` set), where a missing documentation toolchain is a failure: CI installs
-``.[test,robot,docs]``.
+``.[test,robot,docs]``. The site is built once per test session; the checks of its pages in headless
+Chromium (``tests/chromium.py``: math typeset with the network blocked, one equation number, no code
+block wider than the page) read it, or the site that ``IMPSWITCH_DOCS_HTML`` names.
 """
 
 from __future__ import annotations
