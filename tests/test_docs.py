@@ -95,7 +95,7 @@ def docs_build(tmp_path_factory: pytest.TempPathFactory) -> Build:
 @pytest.fixture(scope="session")
 def docs_site(request: pytest.FixtureRequest) -> Path:
     """The built HTML that the page checks read: ``IMPSWITCH_DOCS_HTML`` names an already built site
-    (e.g. ``/tmp/html`` of ``python -m sphinx -b html docs /tmp/html``), else the session's build,
+    (the ``OUT`` of ``python -m sphinx -b html docs OUT``), else the session's build,
     which must have succeeded."""
     named = os.environ.get("IMPSWITCH_DOCS_HTML")
     if named:
