@@ -3,18 +3,25 @@
 The build (``python -m sphinx -W -b html docs OUT``) needs the ``docs`` extra (and the ``robot``
 extra for the arm tutorial). Where Sphinx is missing the build test is skipped with the reason,
 except in CI (``CI`` set), where a missing documentation toolchain is a failure: CI installs
-``.[test,robot,docs]``.
+``.[test,robot,docs]``. The site is built once per test session; the checks of its pages in headless
+Chromium (``tests/chromium.py``: math typeset with the network blocked, one equation number, no code
+block wider than the page) read it, or the site that ``IMPSWITCH_DOCS_HTML`` names.
 """
 
 from __future__ import annotations
 
+import fcntl
+import html
 import importlib.util
+import json
 import os
 import re
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
+import chromium
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,18 +59,57 @@ def test_every_tutorial_is_a_gallery_example() -> None:
     assert (DOCS / "tutorials" / "README.rst").is_file()
 
 
-@pytest.mark.slow
-def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
-    for module in ("sphinx", "furo", "myst_parser", "sphinx_gallery"):
+@dataclass(frozen=True)
+class Build:
+    """The documentation built once per test session: ``out`` the HTML, the exit code and stderr of sphinx."""
+
+    out: Path
+    returncode: int
+    stderr: str
+
+
+@pytest.fixture(scope="session")
+def docs_build(tmp_path_factory: pytest.TempPathFactory) -> Build:
+    """``python -m sphinx -W -b html docs OUT``, once for all the tests that read the built site (the
+    xdist workers of one run share it, under a lock)."""
+    for module in ("sphinx", "furo", "myst_parser", "sphinx_gallery", "sphinx-mathjax-offline"):
         _require(module, "docs")
     _require("pinocchio", "robot")  # the arm tutorial runs hybrid.arm
-    out = tmp_path / "html"
-    cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-j", "1", "-b", "html",
-           "-d", str(tmp_path / "doctrees"), "-D", "sphinx_gallery_conf.run_stale_examples=True",
-           str(DOCS), str(out)]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800, check=False,
-                          env={**os.environ, "MPLBACKEND": "Agg"})
-    assert done.returncode == 0, f"sphinx failed (exit {done.returncode}):\n{done.stderr[-6000:]}"
+    base = tmp_path_factory.getbasetemp()
+    root = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "docs-build"
+    root.mkdir(exist_ok=True)
+    out, status = root / "html", root / "status.json"
+    with open(root / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # one worker builds, the others wait for its result
+        if not status.exists():
+            cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-j", "1", "-b", "html",
+                   "-d", str(root / "doctrees"), "-D", "sphinx_gallery_conf.run_stale_examples=True",
+                   str(DOCS), str(out)]
+            done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800, check=False,
+                                  env={**os.environ, "MPLBACKEND": "Agg"})
+            status.write_text(json.dumps({"returncode": done.returncode, "stderr": done.stderr[-6000:]}))
+    result = json.loads(status.read_text())
+    return Build(out, result["returncode"], result["stderr"])
+
+
+@pytest.fixture(scope="session")
+def docs_site(request: pytest.FixtureRequest) -> Path:
+    """The built HTML that the page checks read: ``IMPSWITCH_DOCS_HTML`` names an already built site
+    (the ``OUT`` of ``python -m sphinx -b html docs OUT``), else the session's build,
+    which must have succeeded."""
+    named = os.environ.get("IMPSWITCH_DOCS_HTML")
+    if named:
+        return Path(named)
+    build = request.getfixturevalue("docs_build")
+    if build.returncode != 0:
+        pytest.fail(f"the documentation did not build (sphinx exit {build.returncode}):\n{build.stderr}")
+    return build.out
+
+
+@pytest.mark.slow
+def test_docs_build_with_warnings_as_errors(docs_build: Build) -> None:
+    out = docs_build.out
+    assert docs_build.returncode == 0, f"sphinx failed (exit {docs_build.returncode}):\n{docs_build.stderr}"
 
     api = (out / "api" / "generated" / "hybrid.html").read_text(encoding="utf-8")
     for name in ("hybrid.simulate", "hybrid.load_scenario", "hybrid.Scenario", "hybrid.switch_verdict"):
@@ -175,3 +221,143 @@ def test_the_box_example_states_the_computed_figures() -> None:
     computed = box_figure.block({**figures, "seconds": 0.0})
     timing = re.compile(r", \d+ s on 2 processes")
     assert timing.sub("", stated) == timing.sub("", computed)
+
+
+# -- P14: the built site in a browser, offline --------------------------------------------------------
+MATH_PAGES = ("theory.html", "findings.html")
+"""The pages whose math must render with the network blocked: the model and the errata tables."""
+
+RAW_TEX = ("\\begin", "\\frac", "\\(")
+"""TeX that a reader sees only when the math renderer did not run."""
+
+CODE_PAGES = ("getting-started.html", "guide/cli.html", "guide/ci.html",
+              "guide/json.html", "guide/scenarios.html", "guide/certificates.html", "guide/sweeps.html",
+              "auto_tutorials/plot_01_sliding.html")
+"""Pages with long code blocks (the command line's output among them)."""
+
+
+@pytest.fixture(scope="module")
+def browser():
+    yield from chromium.launch()
+
+
+def math_problems(browser, page_path: Path) -> list[str]:
+    """What a reader of ``page_path`` sees wrong with no network: requests that would leave the machine,
+    raw TeX in the visible text, math elements that were not typeset, TeX errors."""
+    page = chromium.open_offline(browser, page_path)
+    try:
+        text = page.inner_text("body")
+        found = page.evaluate("""() => {
+            const math = Array.from(document.querySelectorAll('.math'));
+            return {math: math.length,
+                    typeset: math.filter(e => e.querySelector('mjx-container')).length,
+                    errors: Array.from(document.querySelectorAll('mjx-merror'), e => e.textContent)};
+        }""")
+        problems = [f"a request leaves the machine: {url}" for url in page.blocked]
+        problems += [f"raw {tex!r} visible: ...{text[text.index(tex) - 40:text.index(tex) + 40]!r}..."
+                     for tex in RAW_TEX if tex in text]
+        if found["math"] == 0:
+            problems.append("no math element (.math) on the page")
+        if found["typeset"] < found["math"]:
+            problems.append(f"{found['math'] - found['typeset']} of {found['math']} math elements not rendered")
+        problems += [f"TeX error: {e}" for e in found["errors"]]
+        return problems
+    finally:
+        page.close()
+
+
+@pytest.mark.slow  # the documentation's build: about 3 minutes
+@pytest.mark.parametrize("name", MATH_PAGES)
+def test_math_renders_with_the_network_blocked(browser, docs_site: Path, name: str) -> None:
+    """P14: the theory page and the findings tables show typeset math, not ``\\begin{equation}``, with
+    every request that would leave the machine aborted: the renderer is in the built site."""
+    problems = math_problems(browser, docs_site / name)
+    assert not problems, f"{name}:\n" + "\n".join(problems)
+
+
+def test_the_command_line_output_is_wrapped_to_the_code_width() -> None:
+    """``impswitch-run`` wraps what it shows as a terminal of :data:`CODE_WIDTH` columns would: no line
+    is longer, no word is lost or reordered, a continued line is indented, a command stays one command
+    (`` \\``), a table's rule is cut."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    width = impswitch_docs.CODE_WIDTH
+    words = [f"w{i:03d}" for i in range(60)]
+    text = "\n".join(["$ impswitch sweep " + " ".join(words[:30]), "  " + " ".join(words[30:]), "-" * 140,
+                      "short", "x" * (width + 7)])
+    wrapped = impswitch_docs.wrap_output(text, width)
+    lines = wrapped.split("\n")
+    assert max(map(len, lines)) == width
+    assert [w for w in wrapped.split() if w.startswith("w")] == words  # every word, in order
+    command = wrapped.split("\n  w030")[0]
+    assert command.startswith("$ impswitch sweep w000") and all(line.endswith(" \\") for line in command.split(
+        "\n")[:-1]) and all(line.startswith("    ") for line in command.split("\n")[1:])
+    i = next(k for k, line in enumerate(lines) if line.startswith("  w030"))
+    assert lines[i + 1].startswith("    w")  # continued: two more spaces than its line
+    assert "-" * width in lines and "-" * (width + 1) not in wrapped
+    assert "short" in lines and lines[-2:] == ["x" * width, "  " + "x" * 7]
+    assert impswitch_docs.wrap_output("a b\n", width) == "a b\n"
+
+
+@pytest.mark.slow  # the documentation's build
+def test_no_command_output_is_wider_than_the_page(docs_site: Path) -> None:
+    """P14: every code line of the command-line and JSON guides, and every line the command line prints
+    on any page (``impswitch-run``), fits :data:`CODE_WIDTH` characters: the content column of the
+    theme, where a longer line would scroll sideways (``_static/code.css`` wraps any other)."""
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    width = impswitch_docs.CODE_WIDTH
+    too_long = []
+    for path in sorted(docs_site.rglob("*.html")):
+        name = path.relative_to(docs_site).as_posix()
+        text = path.read_text(encoding="utf-8")
+        blocks = re.findall(r"<pre[^>]*>(.*?)</pre>", text, flags=re.S)
+        for block in blocks:
+            lines = html.unescape(re.sub(r"<[^>]+>", "", block)).split("\n")
+            if name in ("guide/cli.html", "guide/json.html", *MATH_PAGES) or lines[0].startswith("$ impswitch"):
+                too_long += [f"{name}: {len(line)} characters: {line[:60]}..." for line in lines if len(line) > width]
+    assert not too_long, "\n".join(too_long)
+
+
+@pytest.mark.slow  # the documentation's build
+@pytest.mark.parametrize("width", [1280, 390])  # a desktop screen, a phone
+def test_no_code_block_overflows_the_page(browser, docs_site: Path, width: int) -> None:
+    """P14: no code block of the pages with long ones scrolls sideways (its content is no wider than the
+    block) on a desktop screen or a phone."""
+    overflowing = []
+    for name in CODE_PAGES:
+        page = chromium.open_offline(browser, docs_site / name, width=width)
+        try:
+            found = page.evaluate("() => Array.from(document.querySelectorAll('pre'), p => "
+                                  "[p.scrollWidth, p.clientWidth, p.textContent.split('\\n')[0].slice(0, 50)])")
+        finally:
+            page.close()
+        assert found, f"{name} has no code block"
+        overflowing += [f"{name}: {s} px in {c} px: {first!r}" for s, c, first in found if s > c + 1]
+    assert not overflowing, "\n".join(overflowing)
+
+
+@pytest.mark.slow  # the documentation's build
+def test_each_equation_shows_the_papers_number_once(browser, docs_site: Path) -> None:
+    """P14: a formula of the theory page carries the paper's ``\\tag{11}`` and nothing else: Sphinx adds no
+    ``(2)`` of its own (which an untagged formula would show, read as the paper's equation 2), and the
+    rendered page shows exactly one label for each ``\\tag`` of docs/theory.md."""
+    page_html = (docs_site / "theory.html").read_text(encoding="utf-8")
+    blocks = re.findall(r'<div class="[^"]*\bamsmath math\b[^"]*"[^>]*>(.*?)</div>', page_html, flags=re.S)
+    source_tags = re.findall(r"\\tag\{([^}]*)\}", (DOCS / "theory.md").read_text(encoding="utf-8"))
+    assert len(source_tags) >= 15 and len(blocks) >= len(source_tags)
+    sphinx_numbers = [re.sub(r"<[^>]+>|¶", "", m) for b in blocks for m in re.findall(
+        r'<span class="eqno">(.*?)</span>', b, flags=re.S)]
+    assert not sphinx_numbers, f"Sphinx numbers the paper's equations too: {sphinx_numbers[:5]}"
+    tags = [len(re.findall(r"\\tag\{", b)) for b in blocks]
+    assert sum(tags) == len(source_tags) and max(tags) == 1
+
+    page = chromium.open_offline(browser, docs_site / "theory.html")
+    try:
+        shown = page.evaluate("() => Array.from(document.querySelectorAll('div.math.amsmath'), "
+                              "d => Array.from(d.querySelectorAll('mjx-labels mjx-mtd'), l => l.textContent))")
+    finally:
+        page.close()
+    assert [len(labels) for labels in shown] == tags  # one label for each \\tag, none for an untagged formula
