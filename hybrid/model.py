@@ -46,7 +46,7 @@ SLIDING_POLICIES = ("allow", "skip", "readjust-paper", "readjust-midpoint")
 
 @dataclass(frozen=True)
 class Impedance:
-    """Desired impedance of eq. (11): ``F = M_d xddot + B_d xdot + K_d x - FF``.
+    """The desired impedance of equation (11): ``F = M_d xddot + B_d xdot + K_d x - FF``.
 
     Parameters
     ----------
@@ -72,7 +72,7 @@ class Impedance:
 
 @dataclass(frozen=True)
 class Environment:
-    """The environment of eq. (15): a spring-damper whose surface is at ``x_e``.
+    """The environment of equation (15): a spring-damper whose surface is at ``x_e``.
 
     Parameters
     ----------

@@ -33,7 +33,7 @@ ADXL330_DENSITY = {"x": 280.0, "y": 280.0, "z": 350.0}  # N0 [ug/sqrt(Hz)], sect
 
 
 def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> float:
-    """The r.m.s. noise of eq. (49), ``N = N0 sqrt(1.6 B)``, in g.
+    """The root-mean-square noise of equation (49), ``N = N0 sqrt(1.6 B)``, in units of ``g``.
 
     Parameters
     ----------
@@ -57,7 +57,7 @@ def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> floa
 
 @dataclass(frozen=True)
 class AccelerometerNoise:
-    """Gaussian noise of the measured acceleration, of the r.m.s. of eq. (49).
+    """Gaussian noise of the measured acceleration, its root-mean-square value that of equation (49).
 
     Parameters
     ----------

@@ -69,8 +69,10 @@ def predicts_velocity_surface_sliding(side_before: int, margin: float) -> bool:
 
 def predicts_acceleration_surface_sliding(total_stiffness: float, velocity: float,
                                           m_before: float, m_after: float) -> bool:
-    """Eqs. (47)-(48): ``Sdot_2 ~ -(K_d + K_e) xdot / M_d`` before and after a mass switch;
-    sliding would need the two signs to differ, which positive masses never allow."""
+    """Whether the state slides on the acceleration surface at a mass switch (never, by equations (47)-(48)).
+
+    ``Sdot_2 ~ -(K_d + K_e) xdot / M_d`` before and after a mass switch; sliding would need the
+    two signs to differ, which positive masses never allow."""
     return bool(K.predicts_acceleration_surface_sliding(float(total_stiffness), float(velocity), float(m_before),
                                                         float(m_after)))
 

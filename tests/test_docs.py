@@ -157,7 +157,7 @@ def test_a_stale_api_stub_of_a_previous_build_is_removed(tmp_path: Path) -> None
     (target / "proofs.scope.rst").write_text("proofs.scope\n============\n", encoding="utf-8")
     impswitch_docs.write_api_pages(tmp_path)
     assert sorted(p.name for p in target.iterdir()) == sorted(
-        [f"{p}.rst" for p in impswitch_docs.PACKAGES] + ["modules.rst"])
+        [f"{p}.rst" for p in impswitch_docs.PACKAGES] + ["modules.rst", "tasks.rst.inc"])
 
 
 @pytest.mark.slow  # issues the worked example's box certificate again: about a minute

@@ -53,6 +53,102 @@ case-insensitive file system too."""
 
 ROOT = Path(__file__).resolve().parents[2]
 
+TASKS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("Scenarios and examples",
+     "Read, build and validate a parameter set (the TOML schema of the scenario guide), or take an embedded example.",
+     ("hybrid.load_scenario", "hybrid.scenario_from_dict", "hybrid.load_scenario_box", "hybrid.scenario_box_from_dict",
+      "hybrid.load_example", "hybrid.example_names", "hybrid.example_path", "hybrid.Scenario", "hybrid.EnvironmentBox",
+      "hybrid.Impedance", "hybrid.Environment", "hybrid.MassSwitching", "hybrid.FeedforwardSwitching",
+      "hybrid.StiffnessSwitching", "hybrid.Sampling", "hybrid.CONTACT_MODELS", "hybrid.SLIDING_POLICIES",
+      "hybrid.ScenarioError", "analysis.load_example", "analysis.example_names", "analysis.example_path")),
+    ("Simulate",
+     "Run the exact event-driven simulation of one scenario, or of many as columns, and read its result.",
+     ("hybrid.simulate", "hybrid.Trajectory", "hybrid.simulate_grid", "hybrid.simulate_batch", "hybrid.BatchResult",
+      "hybrid.TrajectoryLike", "hybrid.validate_columns", "hybrid.Columns", "analysis.plot_trajectory",
+      "hybrid.Event", "hybrid.EventKind", "hybrid.Segment", "hybrid.Peak", "hybrid.State", "hybrid.SlidingMode",
+      "hybrid.build_automaton", "hybrid.HybridAutomaton", "hybrid.Mode", "hybrid.Guard", "hybrid.Transition",
+      "hybrid.Surface", "hybrid.Selection", "hybrid.AffineFlow", "hybrid.homogeneous_zeros",
+      "hybrid.EventLimitError", "hybrid.HybridModelError")),
+    ("Check sliding",
+     "Predict a sliding regime at a switching instant with the paper's conditions (63)/(68) and compare it with "
+     "the Filippov verdict (what ``impswitch sliding`` prints).",
+     ("hybrid.switch_verdict", "hybrid.Verdict", "analysis.sliding_table", "hybrid.feedforward_sliding_margin",
+      "hybrid.predicts_velocity_surface_sliding", "hybrid.predicts_acceleration_surface_sliding")),
+    ("Sampled data and sensor noise",
+     "The loop as a controller runs it: sampled at a finite rate, with a noisy accelerometer.",
+     ("hybrid.simulate_sampled", "hybrid.SampledTrajectory", "hybrid.sampled_stability", "hybrid.Stability",
+      "hybrid.ModeStability", "hybrid.noise_monte_carlo", "hybrid.MonteCarlo", "hybrid.noise_rms",
+      "hybrid.AccelerometerNoise", "hybrid.ADXL330_DENSITY", "hybrid.STANDARD_GRAVITY", "hybrid.SampledDataWarning")),
+    ("Certify and verify",
+     "Issue a stability certificate (LMI search) and re-check one exactly, without a solver (what "
+     "``impswitch certify`` and ``impswitch verify`` run).",
+     ("proofs.certify", "proofs.Certificate", "proofs.verify_certificate", "proofs.ExactCheck",
+      "proofs.lyapunov_value", "proofs.check_along_trajectory", "proofs.certify_feedforward_band",
+      "proofs.certify_mass_feedforward_band", "proofs.BandCertificate", "proofs.find_min_sample_rate",
+      "proofs.SampleRateSearch", "proofs.exact_rate", "proofs.rate_enclosure", "proofs.RateEnclosure",
+      "hybrid.half_cycle_map", "hybrid.HalfCycle", "proofs.build_problem", "proofs.MassSwitchingProblem",
+      "proofs.search_pwq", "proofs.PwqResult", "proofs.search_cqlf", "proofs.CqlfResult", "proofs.shorten_narendra",
+      *(f"proofs.certificates.checkers.scope.{name}" for name in (
+          "certificate_scope", "Scope", "point_box", "band_description", "rest_point_outside_contact",
+          "contact_loss_conditions", "mass_loss_conditions", "KINDS", "PIECEWISE_QUADRATIC",
+          "SAMPLED_PIECEWISE_QUADRATIC", "SAMPLED_PIECEWISE_QUADRATIC_BOX", "FEEDFORWARD_BAND", "MASS_FEEDFORWARD_BAND",
+          "SAMPLED_FEEDFORWARD_BOUND", "BAND_ENERGY", "BAND_DEDT", "BAND_REASON")))),
+    ("Derive",
+     "Re-derive the paper's equations from the model, compare them with the printed ones, and write the LaTeX "
+     "document and ``errata.json`` (what ``impswitch derive`` runs).",
+     ("proofs.check_all", "proofs.check_equation", "proofs.check_equations", "proofs.check_claims", "proofs.derive",
+      "proofs.derive_all", "proofs.write_outputs", "proofs.output_steps", "proofs.render_tex", "proofs.render_errata",
+      "proofs.compile_pdf", "proofs.to_latex", "proofs.compare", "proofs.printed", "proofs.sign_table",
+      "proofs.rebound", "proofs.mass_rebound", "proofs.feedforward_rebound", "proofs.impact_velocity", "proofs.phase1",
+      "proofs.feedforward_sliding_margin_symbolic", "proofs.Report", "proofs.EquationVerdict", "proofs.Verdict",
+      "proofs.Outcome", "proofs.Counterexample", "proofs.Derivation", "proofs.Claim", "proofs.ClaimVerdict",
+      "proofs.Printed", "proofs.PrintedTable", "proofs.Rebound", "proofs.Outputs", "proofs.EQUATIONS",
+      "proofs.QUOTES", "proofs.TABLES", "proofs.LatexError")),
+    ("Sweep",
+     "Vary a scenario over a grid of parameters and compute metrics per point, locally or on a Dask cluster "
+     "(what ``impswitch sweep`` runs).",
+     ("analysis.sweep.sweep", "analysis.sweep.parse_vary", "analysis.sweep.SweepResult", "analysis.sweep.Axis",
+      "analysis.sweep.METRICS", "analysis.sweep.DEFAULT_METRICS", "analysis.sweep.KEY_UNITS",
+      "analysis.sweep.certified_rates", "analysis.sweep.certificate_column", "analysis.sweep.certificate_map",
+      "analysis.sweep.CertificateSolver", "analysis.sweep.parallel_map", "analysis.sweep.check_executor",
+      "analysis.sweep.run_chunk", "analysis.sweep.Chunk", "analysis.sweep.compute_metrics",
+      "analysis.sweep.settling_times")),
+    ("Arms",
+     "The controller of eq. (14) on rigid-body robot models, against the 1-DOF model and in MuJoCo (the ``robot`` "
+     "extra; what ``impswitch arm`` runs).",
+     ("hybrid.arm.load_arm_task", "hybrid.arm.arm_task_from_dict", "hybrid.arm.simulate_arm", "hybrid.arm.run_checks",
+      "hybrid.arm.check_decoupling", "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco",
+      "hybrid.arm.load_robot", "hybrid.arm.urdf_robot", "hybrid.arm.place_plane", "hybrid.arm.ArmTask",
+      "hybrid.arm.ArmTrajectory", "hybrid.arm.DecouplingReport", "hybrid.arm.MujocoSettings", "hybrid.arm.MujocoRun",
+      "hybrid.arm.MujocoComparison", "hybrid.arm.Plane", "hybrid.arm.Posture", "hybrid.arm.TaskImpedance",
+      "hybrid.arm.Robot", "hybrid.arm.RobotSpec", "hybrid.arm.ROBOTS", "hybrid.arm.SingularConfigurationError")),
+)
+"""The names of the API index page, grouped by task (title, one sentence, names): every name of the packages'
+``__all__`` and of the public modules' (:data:`MODULES`, the command line excepted) in exactly one group
+(``tests/test_api_reference.py`` checks it)."""
+
+EXAMPLED: tuple[str, ...] = (
+    "hybrid.load_scenario", "hybrid.scenario_from_dict", "hybrid.load_scenario_box", "hybrid.scenario_box_from_dict",
+    "hybrid.load_example", "hybrid.example_names", "hybrid.example_path", "hybrid.Scenario",
+    "hybrid.simulate", "hybrid.Trajectory", "hybrid.simulate_grid", "hybrid.simulate_batch", "hybrid.BatchResult",
+    "hybrid.validate_columns", "hybrid.build_automaton", "analysis.plot_trajectory",
+    "hybrid.switch_verdict", "analysis.sliding_table", "hybrid.feedforward_sliding_margin",
+    "hybrid.predicts_velocity_surface_sliding", "hybrid.predicts_acceleration_surface_sliding",
+    "hybrid.simulate_sampled", "hybrid.sampled_stability", "hybrid.noise_monte_carlo", "hybrid.noise_rms",
+    "proofs.certify", "proofs.Certificate", "proofs.verify_certificate", "proofs.lyapunov_value",
+    "proofs.check_along_trajectory", "proofs.certify_feedforward_band", "proofs.find_min_sample_rate",
+    "proofs.exact_rate", "hybrid.half_cycle_map",
+    "proofs.check_all", "proofs.check_equation", "proofs.derive", "proofs.write_outputs", "proofs.rebound",
+    "analysis.sweep.sweep", "analysis.sweep.parse_vary", "analysis.sweep.SweepResult",
+    "hybrid.arm.load_arm_task", "hybrid.arm.simulate_arm", "hybrid.arm.run_checks", "hybrid.arm.check_decoupling",
+    "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco",
+)
+"""The names a user calls first: each docstring has an Examples section (run as doctests by
+``tests/test_api_reference.py``) and a See Also section."""
+
+TASKS_INCLUDE = "generated/tasks.rst.inc"
+"""The task tables of the API index page (``api/index.md`` includes this file; not a page of its own)."""
+
 
 # -- the API pages ---------------------------------------------------------------------------------------
 def _kind(obj: Any) -> str:
@@ -91,6 +187,16 @@ def modules_page() -> str:
     return "\n".join(out + [""])
 
 
+def tasks_page() -> str:
+    """The reST of the task tables of the API index page (:data:`TASKS`), one autosummary table per task whose
+    entries link to the pages of the package pages' stubs."""
+    out = []
+    for title, sentence, names in TASKS:
+        out += [title, "-" * len(title), "", sentence, "", ".. autosummary::", "   :nosignatures:", ""]
+        out += [f"   {name}" for name in names] + [""]
+    return "\n".join(out)
+
+
 def write_api_pages(srcdir: Path) -> None:
     target = srcdir / "api" / "generated"
     target.mkdir(parents=True, exist_ok=True)
@@ -101,6 +207,7 @@ def write_api_pages(srcdir: Path) -> None:
     for package in PACKAGES:
         _write_if_changed(target / f"{package}.rst", api_page(package))
     _write_if_changed(target / "modules.rst", modules_page())
+    _write_if_changed(srcdir / "api" / TASKS_INCLUDE, tasks_page())
 
 
 def _write_if_changed(path: Path, text: str) -> None:

@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 class SingularConfigurationError(HybridModelError):
-    """The task Jacobian is (near) singular: eq. (13) has no well-defined ``J^-1``.
+    """The task Jacobian is (near) singular: equation (13) has no well-defined ``J^-1``.
 
     Attributes
     ----------

@@ -129,7 +129,7 @@ def _mujoco_model(task: ArmTask, robot: Robot, frame: TaskFrame, settings: Mujoc
 
 
 def simulate_mujoco(task: ArmTask, settings: MujocoSettings | None = None) -> MujocoRun:
-    """Run the task in MuJoCo with the controller of eq. (14) in MuJoCo's loop.
+    """Run the task in MuJoCo with the controller of equation (14) in MuJoCo's loop.
 
     The robot is MuJoCo's own import of the same URDF text that Pinocchio loads; the controller
     uses **MuJoCo's** D (``mj_fullM``), H + G (``qfrc_bias``), J (``mj_jac``) and Jdot

@@ -189,7 +189,7 @@ class Kinematics(NamedTuple):
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """A URDF loaded into Pinocchio: the D, H + G, J and Jdot qdot of eqs. (1)-(4).
+    """A URDF loaded into Pinocchio: the D, H + G, J and Jdot qdot of equations (1)-(4).
 
     Build with :func:`load_robot`. ``data`` is Pinocchio's workspace (mutated by every call).
     """

@@ -145,7 +145,7 @@ def _guard_value(g: Any, ev: _Eval) -> float:
 
 def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14, resolution: float = 1.0e-9,
                  max_events: int = 10_000) -> ArmTrajectory:
-    """Integrate the arm under eq. (14) through the events of the scenario's hybrid automaton.
+    """Integrate the arm under equation (14) through the events of the scenario's hybrid automaton.
 
     Parameters
     ----------

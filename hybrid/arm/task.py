@@ -39,9 +39,11 @@ def _spec(robot: str | RobotSpec) -> RobotSpec:
 
 @dataclass(frozen=True)
 class Plane:
-    """The contact plane: ``normal`` n points **into** the environment (the direction of approach),
-    ``point`` lies on its surface; the normal coordinate of the end effector is
-    ``x = n . (p - point) + x_e`` (``x_e``: the scenario's ``environment.surface``)."""
+    """The contact plane: a unit ``normal`` into the environment and a ``point`` on its surface.
+
+    The normal ``n`` points **into** the environment (the direction of approach); the normal
+    coordinate of the end effector is ``x = n . (p - point) + x_e`` (``x_e``: the scenario's
+    ``environment.surface``)."""
 
     normal: tuple[float, float, float]
     point: tuple[float, float, float]
@@ -57,7 +59,7 @@ class Plane:
 
 @dataclass(frozen=True)
 class TaskImpedance:
-    """The impedance of the tangential axes (eq. 12 with ``X_ref`` their initial position).
+    """The impedance of the tangential axes (equation (12) with ``X_ref`` their initial position).
 
     Defaults: a stiff, critically damped position hold, ``M = 1 kg``, ``K = 1e4 N/m``,
     ``B = 2 sqrt(K M) = 200 N s/m``. The plane is frictionless, so ``F_ext`` is 0 on these axes.

@@ -100,7 +100,7 @@ class ClaimVerdict(StrEnum):
 
 @dataclass(frozen=True)
 class Claim:
-    """One checked claim.
+    """One claim of the paper, as checked.
 
     Attributes
     ----------

@@ -75,7 +75,7 @@ class Counterexample:
 
 @dataclass(frozen=True)
 class Outcome:
-    """Result of :func:`compare`."""
+    """The result of :func:`compare`: a verdict and its reason."""
 
     verdict: Verdict
     reason: str

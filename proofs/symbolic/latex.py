@@ -234,7 +234,7 @@ def _claim_word(claim: Claim) -> str:
 
 
 def render_tex(report: Report) -> str:
-    """The complete ``derivations.tex``."""
+    """The complete text of ``derivations.tex``, every derivation and verdict."""
     counts = {v: len(report.numbers(v)) for v in Verdict}
     notation, mathematical = _numbers(report, NOTATION_SLIP), _numbers(report, MATHEMATICAL)
     n_notation = len(report.numbers(Verdict.DIFFERS, NOTATION_SLIP))
@@ -382,7 +382,7 @@ def compile_pdf(tex: str, target: Path, *, pdflatex: str = "pdflatex", log: Path
 
 @dataclass(frozen=True)
 class Outputs:
-    """What :func:`write_outputs` wrote.
+    """The files that :func:`write_outputs` wrote.
 
     Attributes
     ----------
