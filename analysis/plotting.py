@@ -13,7 +13,21 @@ __all__ = ["plot_trajectory"]
 
 def plot_trajectory(traj: Trajectory, path: str | Path, *, points: int = 4000) -> Path:
     """Force, velocity and phase plane of ``traj`` with its events, written as PNG, SVG or PDF by the
-    extension of ``path`` (:func:`analysis.outputs.save_figure`)."""
+    extension of ``path`` (:func:`analysis.outputs.save_figure`).
+
+    See Also
+    --------
+    hybrid.simulate : The run it draws.
+    hybrid.Trajectory.sample : The samples it plots.
+
+    Examples
+    --------
+    >>> from analysis import plot_trajectory
+    >>> from hybrid import load_scenario, simulate
+    >>> path = plot_trajectory(simulate(load_scenario("example:paper_mass")), "paper_mass.png")
+    >>> path.name, path.stat().st_size > 0
+    ('paper_mass.png', True)
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -163,6 +163,25 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
     ------
     ValueError
         One line naming ``--vary``, what was expected and what was given.
+
+    See Also
+    --------
+    analysis.sweep.sweep : Runs the axes.
+    analysis.sweep.Axis : The result.
+
+    Examples
+    --------
+    >>> from analysis.sweep import parse_vary
+    >>> from hybrid import load_scenario
+    >>> keys = load_scenario("example:fig09b_ffmax1200").to_dict()
+    >>> parse_vary("switching.feedforward.max=1000:2000:3", keys)
+    Axis(key='switching.feedforward.max', start=1000.0, stop=2000.0, num=3)
+    >>> try:
+    ...     parse_vary("switching.feedforward.maxx=1000:2000:3", keys)
+    ... except ValueError as error:
+    ...     print(error)
+    --vary: expected a numeric key of the base scenario, got 'switching.feedforward.maxx'
+    (did you mean 'switching.feedforward.max'?)
     """
     key, sep, spec = text.partition("=")
     key = key.strip()
@@ -400,7 +419,25 @@ def certificate_map(base_scenario: Scenario, m_min_values: Sequence[float], m_ma
 # -- the sweep -------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SweepResult:
-    """The rows of a sweep in grid order (the first axis varies slowest)."""
+    """The rows of a sweep in grid order (the first axis varies slowest).
+
+    See Also
+    --------
+    analysis.sweep.sweep : What returns it.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from analysis.sweep import parse_vary, sweep
+    >>> from hybrid import load_scenario
+    >>> base = dataclasses.replace(load_scenario("example:fig09b_ffmax1200"), duration=0.1)
+    >>> axis = parse_vary("switching.feedforward.max=1000:2000:3", base.to_dict())
+    >>> result = sweep(base, [axis], metrics=["first_peak", "sliding_time"], progress=False)
+    >>> print(result.csv_text().splitlines()[0])
+    switching_feedforward_max_N,first_peak_N,sliding_time_s,status
+    >>> result.grid("sliding_time").shape
+    (3,)
+    """
 
     axes: tuple[Axis, ...]
     metrics: tuple[str, ...]
@@ -582,6 +619,27 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     ------
     ValueError
         On an unsupported base scenario or invalid settings (one line naming the argument).
+
+    See Also
+    --------
+    analysis.sweep.parse_vary : An axis from ``KEY=START:STOP:NUM``.
+    analysis.sweep.SweepResult : The result.
+    hybrid.simulate_grid : The engine it runs the points on.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from analysis.sweep import parse_vary, sweep
+    >>> from hybrid import load_scenario
+    >>> base = dataclasses.replace(load_scenario("example:fig09b_ffmax1200"), duration=0.1)
+    >>> axis = parse_vary("switching.feedforward.max=1000:2000:3", base.to_dict())
+    >>> result = sweep(base, [axis], metrics=["first_peak", "sliding_time"], progress=False)
+    >>> result.status
+    ('ok', 'ok', 'ok')
+    >>> result.grid("first_peak").round(1)  # [N]: law (56) acts after the first peak
+    array([1969.1, 1969.1, 1969.1])
+    >>> result.grid("sliding_time").round(4)  # [s]: no regime without a band; a wider band slides sooner
+    array([   nan, 0.0628, 0.0314])
     """
     axes = tuple(axes)
     metrics = tuple(metrics)

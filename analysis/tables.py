@@ -16,7 +16,23 @@ def _verdict(value: bool | None) -> str:
 
 
 def sliding_table(traj: Trajectory) -> str:
-    """One row per switching instant: the analytic prediction beside the Filippov verdict."""
+    """One row per switching instant: the analytic prediction beside the Filippov verdict.
+
+    See Also
+    --------
+    hybrid.switch_verdict : The two verdicts of one row.
+    hybrid.simulate : The run it tabulates.
+
+    Examples
+    --------
+    >>> from analysis import sliding_table
+    >>> from hybrid import load_scenario, simulate
+    >>> rows = sliding_table(simulate(load_scenario("example:fig10_allow"))).splitlines()
+    >>> rows[0].split()[:4]
+    ['t', '[s]', 'surface', 'dir']
+    >>> "SLIDING (63)" in rows[-1]  # the last switch is caught on xdot = 0
+    True
+    """
     head = (f"{'t [s]':>13}  {'surface':7}  {'dir':3}  {'mode before':28}  {'mode after':28}  "
             f"{'force [N]':>10}  {'analytic':19}  {'Filippov':9}  action")
     rows = [head, "-" * len(head)]

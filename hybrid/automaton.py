@@ -424,6 +424,19 @@ def readjusted_feedforward(law: FeedforwardSwitching, force: float) -> float:
 
 
 def build_automaton(scenario: Scenario) -> HybridAutomaton:
-    """Build the :class:`HybridAutomaton` of ``scenario``."""
+    """Build the :class:`HybridAutomaton` of ``scenario``.
+
+    See Also
+    --------
+    hybrid.simulate : Runs the automaton.
+    hybrid.switch_verdict : The verdicts at one switching instant of it.
+
+    Examples
+    --------
+    >>> from hybrid import build_automaton, load_scenario
+    >>> automaton = build_automaton(load_scenario("example:paper_mass"))
+    >>> [(mode.contact, mode.mass) for mode in automaton.modes]
+    [(False, 10.0), (False, 20.0), (True, 10.0), (True, 20.0)]
+    """
     return HybridAutomaton(scenario)
 

@@ -146,6 +146,22 @@ def validate_columns(base: Scenario, values: Mapping[str, np.ndarray]) -> Column
         (a ``ValueError``) One line naming the key: an unknown key (with the closest numeric field),
         one that is not numeric (``environment.contact``) or that the base does not have, an array that
         is not 1-D, not of an integer or float dtype, or not of the length of the first.
+
+    See Also
+    --------
+    hybrid.simulate_grid : Runs the valid rows of the same columns.
+    hybrid.scenario_from_dict : The same rules, for one scenario.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybrid import load_scenario, validate_columns
+    >>> columns = validate_columns(load_scenario("example:paper_mass"),
+    ...                            {"environment.stiffness": np.array([1.0e5, -1.0])})
+    >>> columns.valid.tolist()
+    [True, False]
+    >>> columns.messages
+    ('environment.stiffness: expected a finite number >= 0, got -1.0',)
     """
     if not callable(getattr(base, "to_dict", None)) or not hasattr(base, "switching"):
         raise ScenarioError("base", "a Scenario", type(base).__name__)

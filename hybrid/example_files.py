@@ -25,13 +25,42 @@ def _folder() -> Path:
 
 
 def example_names() -> list[str]:
-    """Names of the embedded examples (file stems), sorted."""
+    """Names of the embedded examples (file stems), sorted.
+
+    See Also
+    --------
+    hybrid.example_path : The file of one example.
+    hybrid.load_example : Load one example.
+
+    Examples
+    --------
+    >>> from hybrid import example_names
+    >>> names = example_names()
+    >>> "paper_mass" in names and "fig10_allow" in names
+    True
+    >>> names == sorted(names)
+    True
+    """
     return sorted(p.stem for p in _folder().glob("*.toml"))
 
 
 def example_path(name: str) -> Path:
     """Path of the embedded example ``name`` (with or without the ``example:`` prefix);
-    :class:`ScenarioError` if there is none."""
+    :class:`ScenarioError` if there is none.
+
+    See Also
+    --------
+    hybrid.example_names : The names it accepts.
+    hybrid.load_scenario : Read the file.
+
+    Examples
+    --------
+    >>> from hybrid import example_path
+    >>> example_path("example:paper_mass").name
+    'paper_mass.toml'
+    >>> example_path("paper_mass") == example_path("example:paper_mass")
+    True
+    """
     name = name.removeprefix(EXAMPLE_PREFIX)
     path = _folder() / f"{name}.toml"
     if not path.is_file():

@@ -70,6 +70,23 @@ class BatchResult:
     status
         ``"ok"``, or the message of the error that stopped the run (with ``errors="record"``;
         its results are then NaN), or ``"invalid: ..."`` for a grid row that is not a valid scenario.
+
+    See Also
+    --------
+    hybrid.simulate_grid : What returns it, for columns of one scenario.
+    hybrid.simulate_batch : What returns it, for a list of scenarios.
+    hybrid.Trajectory : The result of one run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybrid import load_scenario, simulate_grid
+    >>> result = simulate_grid(load_scenario("example:paper_mass"), {"switching.mass.max": np.array([20.0, 50.0])})
+    >>> len(result), result.ok.tolist()
+    (2, [True, True])
+    >>> row = result[0]  # one run, with the interface of a Trajectory
+    >>> round(row.peaks[0].force, 1)
+    1688.4
     """
 
     P: np.ndarray
@@ -320,6 +337,23 @@ def simulate_batch(scenarios: Sequence[Scenario], *, max_events: int = DEFAULT_M
         On invalid settings or a scenario with a sample rate.
     TypeError
         If an element is not a :class:`~hybrid.Scenario`.
+
+    See Also
+    --------
+    hybrid.simulate_grid : Many points of one scenario, without building the scenarios.
+    hybrid.simulate : One run.
+    hybrid.BatchResult : The result.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from hybrid import load_scenario, simulate_batch
+    >>> base = load_scenario("example:paper_mass")
+    >>> batch = simulate_batch([dataclasses.replace(base, duration=d) for d in (0.02, 0.05)])
+    >>> batch.status
+    ('ok', 'ok')
+    >>> [round(batch[i].final.t, 3) for i in range(len(batch))]
+    [0.02, 0.05]
     """
     max_events = _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record,
                                                       "extrema": extrema})
@@ -369,6 +403,26 @@ def simulate_grid(base: Scenario, values: Mapping[str, np.ndarray], *, max_event
     BatchResult
         One row per point; an invalid point has the status ``"invalid: <the message of the field
         at fault>"`` (validated in a vectorised pass, with the messages of the scenario's own checks).
+
+    See Also
+    --------
+    hybrid.simulate : One run, with its full record.
+    hybrid.simulate_batch : A list of scenarios.
+    hybrid.validate_columns : The validation of the columns, on its own.
+    analysis.sweep.sweep : Grids of dotted keys, with metrics, on many processes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybrid import load_scenario, simulate, simulate_grid
+    >>> base = load_scenario("example:paper_mass")
+    >>> result = simulate_grid(base, {"environment.stiffness": np.array([1.0e4, 1.0e5, 1.0e6])})
+    >>> result.status
+    ('ok', 'ok', 'ok')
+    >>> result.first_peak_force.round(1)  # [N]: a stiffer environment, a higher first peak
+    array([1649.6, 1688.4, 1701.1])
+    >>> result[1].final == simulate(base).final  # a row is the run of that point
+    True
     """
     max_events = _check_settings(max_events, errors, {"fast_forward": fast_forward, "record": record})
     if not isinstance(base, Scenario):

@@ -48,6 +48,19 @@ def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> floa
     -------
     float
         N [g]. ``noise_rms("z", 1e4)`` is eq. (50), 0.044272 g.
+
+    See Also
+    --------
+    hybrid.AccelerometerNoise : The noise it sets.
+    hybrid.noise_monte_carlo : Runs with that noise.
+
+    Examples
+    --------
+    >>> from hybrid import noise_rms
+    >>> round(noise_rms("z", 1.0e6), 4)  # [g] at a bandwidth of 1 MHz
+    0.4427
+    >>> round(noise_rms("z", 4.0e6) / noise_rms("z", 1.0e6), 12)  # grows as the root of the bandwidth
+    2.0
     """
     check.choice("noise.axis", axis, AXES)
     bandwidth = rules.number("noise.bandwidth", bandwidth)

@@ -100,6 +100,21 @@ def half_cycle_map(m_min: float, m_max: float, stiffness: float, damping: float)
     ------
     ValueError
         When a mode does not oscillate.
+
+    See Also
+    --------
+    proofs.exact_rate : The decay rate over a box, from this map.
+    proofs.certify : A certified lower bound of the rate.
+
+    Examples
+    --------
+    >>> import math
+    >>> from hybrid import half_cycle_map
+    >>> cycle = half_cycle_map(10.0, 20.0, 1.0e5, 10.0)
+    >>> round(cycle.rho, 4), round(cycle.period, 5)
+    (0.6977, 0.03792)
+    >>> math.isclose(cycle.rate, -math.log(cycle.rho) / cycle.period)
+    True
     """
     if not (m_min > 0.0 and m_max > 0.0):
         raise ValueError(f"masses: expected positive masses, got {m_min!r}, {m_max!r}")

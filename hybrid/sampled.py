@@ -282,6 +282,23 @@ def sampled_stability(scenario: Scenario | str | os.PathLike[str]) -> list[ModeS
         the floats (``T_s sqrt(K_e / m_r)`` far beyond 1).
     TypeError
         When ``scenario`` is not a Scenario, a path or ``"example:NAME"``.
+
+    See Also
+    --------
+    hybrid.simulate_sampled : Runs the sampled loop (and warns when it is unstable).
+    proofs.find_min_sample_rate : A sample rate at which the loop is certified.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["simulation"].update(sample_rate=1000.0, robot_mass=20.0, duration=0.05)
+    >>> from hybrid import sampled_stability
+    >>> modes = sampled_stability(scenario_from_dict(doc))
+    >>> [(mode.mass, mode.status.value) for mode in modes]
+    [(10.0, 'unstable'), (20.0, 'stable')]
+    >>> round(modes[0].stable_rate)  # [Hz]
+    1270
     """
     scenario = as_scenario(scenario)
     sampling = _require_sampling(scenario)
@@ -418,6 +435,22 @@ def simulate_sampled(scenario: Scenario | str | os.PathLike[str], *,
     SampledDataWarning
         Before running, when a mode of the loop in contact is unstable or marginal
         (:func:`sampled_stability`), with the rate above which it is stable.
+
+    See Also
+    --------
+    hybrid.sampled_stability : Whether the loop is stable in contact at its sample rate.
+    hybrid.noise_monte_carlo : Many noise seeds.
+    hybrid.simulate : The ideal continuous loop.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["simulation"].update(sample_rate=2000.0, robot_mass=20.0, duration=0.05)
+    >>> from hybrid import simulate_sampled
+    >>> run = simulate_sampled(scenario_from_dict(doc))
+    >>> round(run.peaks[0].force, 1)  # the ideal loop's first peak is 1688.4 N
+    1696.0
     """
     scenario = as_scenario(scenario)
     max_events = check_count("max_events", max_events)
@@ -731,6 +764,24 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
         contact change: at a sample, or inside an interval at a root of the contact guard).
     ScenarioError
         Without ``sampling`` or ``noise``, or on invalid ``seeds`` / ``record_every``.
+
+    See Also
+    --------
+    hybrid.simulate_sampled : One run of the sampled loop.
+    hybrid.noise_rms : The noise level of equation (49).
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["simulation"].update(sample_rate=2000.0, robot_mass=20.0, duration=0.05)
+    >>> doc["noise"] = {"axis": "z", "bandwidth": 1.0e6, "seed": 0}
+    >>> from hybrid import noise_monte_carlo
+    >>> runs = noise_monte_carlo(scenario_from_dict(doc), [1, 2, 3])
+    >>> runs.seeds, runs.force.shape  # one row per seed
+    ((1, 2, 3), (3, 100))
+    >>> bool(runs.force[:, -1].std() > 0)  # the seeds give different runs
+    True
     """
     seeds = _check_seeds(seeds)
     record_every = check_count("record_every", record_every)

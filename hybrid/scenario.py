@@ -91,6 +91,22 @@ class Scenario:
     noise
         An :class:`~hybrid.noise.AccelerometerNoise` on the sampled acceleration; needs
         ``sampling``.
+
+    See Also
+    --------
+    hybrid.load_scenario : A scenario from a TOML file.
+    hybrid.scenario_from_dict : A scenario from the dict of the TOML tables.
+    hybrid.simulate : Run it.
+
+    Examples
+    --------
+    >>> from hybrid import Environment, Impedance, MassSwitching, Scenario, load_scenario
+    >>> scenario = Scenario(Impedance(mass=10.0, damping=10.0, stiffness=0.0, feedforward=1000.0),
+    ...                     Environment(stiffness=1.0e5, damping=10.0), (MassSwitching(10.0, 20.0),))
+    >>> scenario == load_scenario("example:paper_mass")
+    True
+    >>> scenario.to_dict()["switching"]
+    {'mass': {'min': 10.0, 'max': 20.0}}
     """
 
     impedance: Impedance
@@ -264,6 +280,25 @@ def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
     ------
     ScenarioError
         On the first invalid field, naming it, what was expected and what was given.
+
+    See Also
+    --------
+    hybrid.load_scenario : The same, from a TOML file or an embedded example.
+    hybrid.Scenario.to_dict : The inverse: the dict of a scenario.
+    hybrid.scenario_box_from_dict : A dict whose environment may be intervals.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["switching"]["mass"]["max"] = 50.0
+    >>> scenario_from_dict(doc).switching
+    (MassSwitching(m_min=10.0, m_max=50.0),)
+    >>> doc["environment"]["stiffness"] = -1.0
+    >>> scenario_from_dict(doc)
+    Traceback (most recent call last):
+        ...
+    hybrid.errors.ScenarioError: environment.stiffness: expected a finite number >= 0, got -1.0
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", "a table", type(data).__name__)
@@ -320,7 +355,24 @@ def _sampling(data: Mapping[str, Any], sim: Mapping[str, Any]) -> tuple[Any, Acc
 def scenario_box_from_dict(data: Mapping[str, Any]) -> tuple[Scenario, EnvironmentBox]:
     """Like :func:`scenario_from_dict`, but ``environment.stiffness`` and ``damping`` may be
     intervals ``[lo, hi]``. The scenario gets the nominal values (geometric mean of a positive
-    stiffness interval, midpoint of the damping interval)."""
+    stiffness interval, midpoint of the damping interval).
+
+    See Also
+    --------
+    hybrid.load_scenario_box : The same, from a TOML file or an embedded example.
+    hybrid.scenario_from_dict : A dict with one environment.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, scenario_box_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["environment"]["stiffness"] = [1.0e4, 1.0e6]
+    >>> scenario, box = scenario_box_from_dict(doc)
+    >>> box.stiffness, box.damping
+    ((10000.0, 1000000.0), (10.0, 10.0))
+    >>> round(scenario.environment.stiffness)  # the geometric mean of the stiffness interval
+    100000
+    """
     env = data.get("environment") if isinstance(data, Mapping) else None
     if not isinstance(env, Mapping):
         scenario_from_dict(data)  # raises the error of the missing or invalid table
@@ -379,7 +431,23 @@ def scenario_source(path: str | Path) -> Path:
 
 def load_scenario_box(path: str | Path) -> tuple[Scenario, EnvironmentBox]:
     """Read a scenario whose environment stiffness and damping may be intervals (a file, or
-    ``"example:NAME"``)."""
+    ``"example:NAME"``).
+
+    See Also
+    --------
+    hybrid.scenario_box_from_dict : The same, from a dict.
+    hybrid.load_scenario : A scenario with one environment.
+    proofs.certify : Certify a scenario over its box.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario_box
+    >>> scenario, box = load_scenario_box("example:paper_mass_robust")
+    >>> box
+    EnvironmentBox(stiffness=(10000.0, 1000000.0), damping=(5.0, 50.0))
+    >>> scenario.environment.stiffness, scenario.environment.damping  # the box's nominal point
+    (100000.0, 27.5)
+    """
     return scenario_box_from_dict(read_toml(scenario_source(path)))
 
 
@@ -392,6 +460,31 @@ def load_scenario(path: str | Path) -> Scenario:
     ScenarioError
         When the file cannot be read, is not valid UTF-8 TOML, any field is invalid, or there is
         no example of that name.
+
+    See Also
+    --------
+    hybrid.scenario_from_dict : The same validation, of a dict of the TOML tables.
+    hybrid.load_scenario_box : A scenario whose environment is a box of intervals.
+    hybrid.example_names : The names of the embedded examples.
+    hybrid.simulate : Run the scenario.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> scenario = load_scenario("example:paper_mass")
+    >>> scenario.impedance
+    Impedance(mass=10.0, damping=10.0, stiffness=0.0, feedforward=1000.0)
+    >>> scenario.switching
+    (MassSwitching(m_min=10.0, m_max=20.0),)
+
+    A misspelt name is refused with one line that names the field:
+
+    >>> from hybrid import ScenarioError
+    >>> try:
+    ...     load_scenario("example:paper_mas")
+    ... except ScenarioError as error:
+    ...     print(error)
+    example: expected the name of an embedded example, got 'paper_mas' (did you mean 'paper_mass'?)
     """
     return scenario_from_dict(read_toml(scenario_source(path)))
 
@@ -416,5 +509,17 @@ def as_scenario(value: Any, name: str = "scenario", also: tuple[type, ...] = ())
 
 
 def load_example(name: str) -> Scenario:
-    """Load the embedded example ``name`` (``load_scenario("example:" + name)``)."""
+    """Load the embedded example ``name`` (``load_scenario("example:" + name)``).
+
+    See Also
+    --------
+    hybrid.load_scenario : Files and ``"example:NAME"`` alike.
+    hybrid.example_names : The names it accepts.
+
+    Examples
+    --------
+    >>> from hybrid import load_example, load_scenario
+    >>> load_example("paper_mass") == load_scenario("example:paper_mass")
+    True
+    """
     return load_scenario(EXAMPLE_PREFIX + name.removeprefix(EXAMPLE_PREFIX))

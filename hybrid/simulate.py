@@ -49,6 +49,27 @@ class Trajectory:
     ``segments``, ``events`` and ``peaks`` (the local maxima of the contact force, from the
     closed-form critical points of each segment) are built from the engine's arrays on first
     access.
+
+    See Also
+    --------
+    hybrid.simulate : What returns it.
+    hybrid.BatchResult : The results of many runs, as arrays.
+    hybrid.TrajectoryLike : The interface it shares with the other results.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybrid import load_scenario, simulate
+    >>> traj = simulate(load_scenario("example:fig10_allow"))
+    >>> round(traj.sliding.t, 5), round(traj.sliding.force, 1)  # caught on xdot = 0
+    (0.15709, 1114.6)
+    >>> [event.kind.value for event in traj.events][:2]
+    ['switch', 'switch']
+    >>> samples = traj.sample(np.linspace(0.0, 0.5, 3))
+    >>> sorted(samples)
+    ['acceleration', 'feedforward', 'force', 'mass', 'position', 'velocity']
+    >>> samples["force"].round(1)
+    array([   0. , 1114.6, 1114.6])
     """
 
     __slots__ = ("scenario", "_run", "_auto", "sliding", "final", "__dict__")
@@ -186,6 +207,25 @@ def simulate(system: Scenario | HybridAutomaton | str | os.PathLike[str], *, max
     The state is carried as the deviation ``w`` from the equilibrium of the active mode
     (:class:`~hybrid.AffineFlow`), so that a long decay keeps its relative precision and a
     mass switch (same equilibrium) hands the state over without rounding.
+
+    See Also
+    --------
+    hybrid.simulate_grid : Many parameter sets of one scenario, as columns, in parallel.
+    hybrid.simulate_batch : A list of scenarios, in parallel.
+    hybrid.simulate_sampled : The sampled-data loop.
+    hybrid.Trajectory : The result.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, simulate
+    >>> traj = simulate(load_scenario("example:paper_mass"))
+    >>> first = traj.peaks[0]
+    >>> round(first.t, 5), round(first.force, 1)  # the first force peak [s, N]
+    (0.03782, 1688.4)
+    >>> round(traj.final.force, 1)  # at t = 0.5 s, converging to the feedforward, 1000 N
+    1006.8
+    >>> traj.sliding is None  # law (39) never slides
+    True
     """
     system = as_scenario(system, "system", (HybridAutomaton,))
     if isinstance(system, Scenario) and system.sampling is not None:

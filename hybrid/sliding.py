@@ -57,13 +57,38 @@ def feedforward_sliding_margin(ff_after: float, position: float, stiffness_d: fl
         K_d after the switch.
     env_force
         ``K_e (x - x_e)`` in contact, 0 in free motion.
+
+    See Also
+    --------
+    hybrid.predicts_velocity_surface_sliding : The prediction from this margin.
+    proofs.feedforward_sliding_margin_symbolic : The same expression, derived with sympy.
+
+    Examples
+    --------
+    >>> from hybrid import feedforward_sliding_margin
+    >>> round(feedforward_sliding_margin(1200.0, 0.01, 0.0, 1114.6), 6)  # ff_after - K_d x - f [N]
+    85.4
     """
     return K.feedforward_sliding_margin(float(ff_after), float(position), float(stiffness_d), float(env_force))
 
 
 def predicts_velocity_surface_sliding(side_before: int, margin: float) -> bool:
     """Sliding on ``xdot = 0`` iff the acceleration after the switch (``margin / M_d``)
-    pushes back to the side the state came from: (63) for ``side_before = +1``, (68) for -1."""
+    pushes back to the side the state came from: (63) for ``side_before = +1``, (68) for -1.
+
+    See Also
+    --------
+    hybrid.feedforward_sliding_margin : The margin it reads.
+    hybrid.switch_verdict : The prediction beside the Filippov verdict.
+
+    Examples
+    --------
+    >>> from hybrid import predicts_velocity_surface_sliding
+    >>> predicts_velocity_surface_sliding(+1, 85.4)  # from xdot > 0, pushed back up: (63) slides
+    True
+    >>> predicts_velocity_surface_sliding(-1, 85.4)  # from xdot < 0, pushed on: a crossing
+    False
+    """
     return bool(K.predicts_velocity_surface_sliding(int(side_before), float(margin)))
 
 
@@ -72,7 +97,21 @@ def predicts_acceleration_surface_sliding(total_stiffness: float, velocity: floa
     """Whether the state slides on the acceleration surface at a mass switch (never, by equations (47)-(48)).
 
     ``Sdot_2 ~ -(K_d + K_e) xdot / M_d`` before and after a mass switch; sliding would need the
-    two signs to differ, which positive masses never allow."""
+    two signs to differ, which positive masses never allow.
+
+    See Also
+    --------
+    hybrid.predicts_velocity_surface_sliding : The feedforward law's surface, where sliding happens.
+    hybrid.switch_verdict : Both verdicts at a switching instant.
+
+    Examples
+    --------
+    >>> from hybrid import predicts_acceleration_surface_sliding
+    >>> predicts_acceleration_surface_sliding(1.0e5, 0.1, 10.0, 20.0)
+    False
+    >>> predicts_acceleration_surface_sliding(1.0e5, -0.1, 20.0, 10.0)
+    False
+    """
     return bool(K.predicts_acceleration_surface_sliding(float(total_stiffness), float(velocity), float(m_before),
                                                         float(m_after)))
 
@@ -109,6 +148,23 @@ def switch_verdict(automaton: HybridAutomaton, before: Mode, surface: Surface, x
     the selection already made for the run; when no sliding policy acted in it, its mode is
     the law's own choice and is reused. ``base = (origin, w)`` is the state as the run
     carries it (see :meth:`HybridAutomaton.select`).
+
+    See Also
+    --------
+    hybrid.predicts_velocity_surface_sliding : The analytic prediction, conditions (63)/(68).
+    hybrid.feedforward_sliding_margin : The number behind the prediction.
+    analysis.sliding_table : Both verdicts for every switching instant of a run.
+
+    Examples
+    --------
+    >>> from hybrid import EventKind, build_automaton, load_scenario, simulate, switch_verdict
+    >>> scenario = load_scenario("example:fig10_allow")
+    >>> traj, automaton = simulate(scenario), build_automaton(scenario)
+    >>> last = [e for e in traj.events if e.kind is EventKind.SWITCH][-1]
+    >>> verdict = switch_verdict(automaton, last.mode_before, last.surface, last.position, last.velocity,
+    ...                          -last.direction, frozenset({last.surface}))
+    >>> verdict.predicted, verdict.equation, verdict.filippov
+    (True, '(63)', True)
     """
     row = automaton.row
     bcode, bff = mode_code(before)

@@ -26,8 +26,9 @@ sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 
 import impswitch_docs  # noqa: E402
 
-SLOW_EXAMPLES = {"hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco", "hybrid.arm.run_checks", "proofs.check_all"}
-"""Examples that take more than a few seconds (MuJoCo at a 10 us step, every equation of the paper)."""
+SLOW_EXAMPLES = {"proofs.check_all", "proofs.write_outputs", "proofs.find_min_sample_rate"}
+"""Examples that take more than a few seconds: every equation of the paper (about 30 s), a search over
+sample rates (about 10 s)."""
 
 ROBOT_EXAMPLES = {name for name in impswitch_docs.EXAMPLED if name.startswith("hybrid.arm.")}
 """Examples that need the ``robot`` extra (Pinocchio, MuJoCo)."""

@@ -106,6 +106,24 @@ def check_decoupling(arm: ArmTrajectory, reference: Trajectory | None = None, *,
 
     Positions and velocities on ``samples`` times, the events (the same sequence of kinds and
     surfaces, and their times) and the force peaks (their number, forces and times).
+
+    See Also
+    --------
+    hybrid.arm.simulate_arm : The arm's run.
+    hybrid.simulate : The 1-DOF reference.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task = dataclasses.replace(task, scenario=dataclasses.replace(task.scenario, duration=0.05))  # quick
+    >>> from hybrid.arm import check_decoupling, simulate_arm
+    >>> report = check_decoupling(simulate_arm(task))
+    >>> report.passed, report.events_arm == report.events_reference
+    (True, True)
+    >>> report.position_error < report.tolerance
+    True
     """
     ref = reference if reference is not None else simulate(arm.task.scenario)
     T = arm.task.scenario.duration
@@ -133,7 +151,26 @@ def check_decoupling(arm: ArmTrajectory, reference: Trajectory | None = None, *,
 
 
 def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[str, Any]:
-    """Both checks on ``task``: the arm, its decoupling report and (when ``mujoco``) the MuJoCo comparison."""
+    """Both checks on ``task``: the arm, its decoupling report and (when ``mujoco``) the MuJoCo comparison.
+
+    See Also
+    --------
+    hybrid.arm.check_decoupling : The decoupling check.
+    hybrid.arm.compare_mujoco : The MuJoCo cross-check.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task = dataclasses.replace(task, scenario=dataclasses.replace(task.scenario, duration=0.05))  # quick
+    >>> from hybrid.arm import run_checks
+    >>> result = run_checks(task)  # without MujocoSettings: the decoupling check only
+    >>> sorted(result)
+    ['arm', 'decoupling', 'reference']
+    >>> result["decoupling"].passed
+    True
+    """
     arm = simulate_arm(task)
     ref = simulate(task.scenario)
     out: dict[str, Any] = {"arm": arm, "reference": ref, "decoupling": check_decoupling(arm, ref)}

@@ -148,6 +148,22 @@ def simulate_mujoco(task: ArmTask, settings: MujocoSettings | None = None) -> Mu
     (N per m/s^2, not eq. 15); with ``s = K_e c, B_e c``, ``c = (1 - d) A~ + d A(q0)`` (the
     ``calibration``) and the smallest ``d`` (1e-4) the contact force is eq. (15) up to
     ``O(d)``. MuJoCo's contact is unilateral (it cannot pull), like ``contact = "unilateral"``.
+
+    See Also
+    --------
+    hybrid.arm.compare_mujoco : The run against a reference.
+    hybrid.arm.MujocoSettings : The time step and contact model.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task = dataclasses.replace(task, scenario=dataclasses.replace(task.scenario, duration=0.05))  # quick
+    >>> from hybrid.arm import MujocoSettings, simulate_mujoco
+    >>> run = simulate_mujoco(task, MujocoSettings(timestep=1.0e-5))
+    >>> round(float(run.t[-1]), 3)
+    0.05
     """
     settings = settings or MujocoSettings()
     start = time.perf_counter()
@@ -304,6 +320,22 @@ def compare_mujoco(reference: Trajectory | ArmTrajectory, run: MujocoRun, *, pea
     * sliding onset, ``10 dt + 1e-4 T``: the discrete law sees ``xdot = 0`` within a step, the
       chattering is recognised at the first switch of the regime, and the trajectory itself is
       ``O(dt)`` away from the exact one.
+
+    See Also
+    --------
+    hybrid.arm.simulate_mujoco : The MuJoCo run.
+    hybrid.arm.run_checks : Both checks of a task.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task = dataclasses.replace(task, scenario=dataclasses.replace(task.scenario, duration=0.05))  # quick
+    >>> from hybrid.arm import MujocoSettings, compare_mujoco, simulate_arm, simulate_mujoco
+    >>> comparison = compare_mujoco(simulate_arm(task), simulate_mujoco(task, MujocoSettings(timestep=1.0e-5)), peaks=1)
+    >>> comparison.passed, bool(comparison.peak_error < comparison.peak_tolerance)
+    (True, True)
     """
     T = float(run.t[-1] + run.settings.timestep)
     ref_peaks = list(reference.peaks)[:peaks]

@@ -183,6 +183,22 @@ def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14,
     contact guards are watched. Force maxima with ``|xddot| < resolution * max|xddot|`` are not
     reported either. (The exact engine :func:`hybrid.simulate` goes on switching on ever smaller
     oscillations; :func:`check_decoupling` leaves those events out, by the same criterion.)
+
+    See Also
+    --------
+    hybrid.arm.check_decoupling : The run against the 1-DOF model.
+    hybrid.arm.run_checks : Both checks of a task.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task = dataclasses.replace(task, scenario=dataclasses.replace(task.scenario, duration=0.05))  # quick
+    >>> from hybrid.arm import simulate_arm
+    >>> arm = simulate_arm(task)
+    >>> round(arm.peaks[0].force, 2)  # [N]: above the reference ff = 10 N
+    18.16
     """
     eta = check.number("resolution", resolution, positive=True)
     start = time.perf_counter()

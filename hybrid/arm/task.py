@@ -299,7 +299,20 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
 
 def load_arm_task(path: str | Path, *, robot: str | None = None) -> ArmTask:
     """Read an arm scenario TOML file (a scenario with a ``[robot]`` table, :func:`arm_task_from_dict`),
-    or the embedded example ``"example:NAME"``; ``robot.urdf`` is relative to the file's directory."""
+    or the embedded example ``"example:NAME"``; ``robot.urdf`` is relative to the file's directory.
+
+    See Also
+    --------
+    hybrid.arm.arm_task_from_dict : The same, from a dict.
+    hybrid.arm.run_checks : Run the task's checks.
+
+    Examples
+    --------
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task.robot, task.scenario.impedance.feedforward
+    ('planar2', 10.0)
+    """
     source = scenario_source(path)
     return arm_task_from_dict(read_toml(source), robot=robot, base=source.resolve().parent)
 

@@ -706,7 +706,20 @@ _ONE_DOF: dict[int, Callable[[], Derivation]] = {
 
 
 def derive(number: int) -> Derivation:
-    """The derivation of equation ``number`` (see :func:`derive_all`)."""
+    """The derivation of equation ``number`` (see :func:`derive_all`).
+
+    See Also
+    --------
+    proofs.derive_all : Every derivation.
+    proofs.check_equation : The derivation against the printed equation.
+
+    Examples
+    --------
+    >>> from proofs import derive
+    >>> derivation = derive(39)  # the mass law that (38) gives
+    >>> derivation.expression
+    Piecewise((m_max, xddot*xdot/M_d > 0), (m_min, xddot*xdot/M_d < 0))
+    """
     return derive_all()[number]
 
 

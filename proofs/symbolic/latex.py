@@ -437,6 +437,18 @@ def write_outputs(
         If ``out_dir`` exists and is not a directory.
     LatexError
         If ``pdflatex`` is found but fails.
+
+    See Also
+    --------
+    proofs.check_all : The report it writes.
+    proofs.render_errata : The ``errata.json`` text alone.
+
+    Examples
+    --------
+    >>> from proofs import write_outputs
+    >>> outputs = write_outputs("derivations", pdf=False)  # checks every equation first: about half a minute
+    >>> outputs.tex.name, outputs.errata.name, outputs.pdf
+    ('derivations.tex', 'errata.json', None)
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():

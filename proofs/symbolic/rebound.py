@@ -164,6 +164,19 @@ def rebound(m1: sp.Expr, ff1: sp.Expr, m2: sp.Expr, ff2: sp.Expr) -> Rebound:
 
     The feedforwards must be positive (they push the robot back to the surface); real
     symbols among them are treated as positive.
+
+    See Also
+    --------
+    proofs.mass_rebound : The rebound of the mass law (39).
+    proofs.feedforward_rebound : The rebound of the feedforward law (56).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from proofs import rebound
+    >>> m, ff = sympy.symbols("m ff", positive=True)
+    >>> rebound(m, ff, m, ff).small_damping_velocity  # no switching: the impact speed comes back
+    v_0
     """
     free = (sp.Tuple(ff1, ff2).free_symbols) - {
         sym for sym in sp.Tuple(ff1, ff2).free_symbols if sym.is_positive

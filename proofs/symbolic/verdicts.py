@@ -289,7 +289,22 @@ def category(number: int, outcome: Outcome, derivation: Derivation | None) -> st
 
 
 def check_equation(number: int) -> EquationVerdict:
-    """The verdict on equation ``number`` (1-70)."""
+    """The verdict on equation ``number`` (1-70).
+
+    See Also
+    --------
+    proofs.check_all : Every equation and claim.
+    proofs.derive : The derivation alone.
+
+    Examples
+    --------
+    >>> from proofs import check_equation
+    >>> verdict = check_equation(39)
+    >>> verdict.verdict.value, verdict.category
+    ('differs', 'mathematical')
+    >>> verdict.outcome.reason
+    'the condition of m_min differs (xddot < 0 vs xddot*xdot/M_d < 0)'
+    """
     entry = EQUATIONS[number]
     derivation = derive_all().get(number)
     if number in NOT_CHECKABLE:
@@ -329,7 +344,22 @@ def check_equations(progress: Callable[[str], None] | None = None) -> tuple[Equa
 
 def check_all(progress: Callable[[str], None] | None = None) -> Report:
     """Every equation verdict and every claim verdict (``progress``: see :func:`check_equations`
-    and :func:`proofs.symbolic.claims.check_claims`; :data:`N_STEPS` calls in all)."""
+    and :func:`proofs.symbolic.claims.check_claims`; :data:`N_STEPS` calls in all).
+
+    See Also
+    --------
+    proofs.check_equation : One equation.
+    proofs.write_outputs : The LaTeX document and ``errata.json`` of the report.
+
+    Examples
+    --------
+    >>> from proofs import Verdict, check_all
+    >>> report = check_all()  # every equation and claim: about half a minute
+    >>> len(report.equations)
+    70
+    >>> 39 in report.numbers(Verdict.DIFFERS)
+    True
+    """
     return Report(check_equations(progress), check_claims(progress))
 
 

@@ -145,6 +145,34 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         (:func:`proofs.certificates.checkers.checking.check_format`) or ``kind``, a value beyond the bounds of
         :func:`proofs.certificates.checkers.checking.check_bounds`, or a number that cannot be read
         (:func:`proofs.certificates.checkers.checking.frac`).
+
+    See Also
+    --------
+    proofs.certify : Issues the documents it checks.
+    proofs.ExactCheck : The result.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import certify
+    >>> scenario = load_scenario("example:paper_mass")
+    >>> cert = certify(scenario, sectors=8)  # 8 sectors: quick; the default is 40
+    >>> import json
+    >>> from fractions import Fraction
+    >>> from proofs import verify_certificate
+    >>> doc = json.loads(json.dumps(cert.document))  # a plain JSON document
+    >>> check = verify_certificate(doc, scenario)
+    >>> check.ok, float(check.rate) <= doc["alpha"]
+    (True, True)
+
+    A forged document fails: one sector's matrix halved breaks its exact conditions.
+
+    >>> sector = doc["lyapunov"]["sectors"][3]
+    >>> sector["P"] = [[str(Fraction(c) / 2) for c in row] for row in sector["P"]]
+    >>> sector["P_float"] = [[float(Fraction(c)) for c in row] for row in sector["P"]]
+    >>> forged = verify_certificate(doc)
+    >>> forged.ok, len(forged.failures) > 0
+    (False, True)
     """
     if not isinstance(doc, Mapping):
         raise CertificateFormatError(f"expected a certificate document (a JSON object), got {type(doc).__name__}")

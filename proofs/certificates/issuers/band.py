@@ -58,7 +58,23 @@ class BandCertificate:
 
 def certify_feedforward_band(scenario: Scenario, box: EnvironmentBox | None = None) -> BandCertificate:
     """Check ``dE/dt = -B xdot^2 - Delta |xdot|`` symbolically in both modes (any K, B >= 0 of
-    the box: the identity is exact in K and B) and describe the band."""
+    the box: the identity is exact in K and B) and describe the band.
+
+    See Also
+    --------
+    proofs.certify : Issues this certificate for the feedforward law.
+    proofs.certify_mass_feedforward_band : Both laws (39) and (56).
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import certify_feedforward_band
+    >>> band = certify_feedforward_band(load_scenario("example:fig09b_ffmax1200"))
+    >>> band.status
+    'certified'
+    >>> band.band["force_interval_when_Kd_is_0"]  # [N]: the rest points of law (56)
+    [1000.0, 1200.0]
+    """
     law = scenario.feedforward_law
     if law is None:
         raise ValueError("switching.feedforward: expected a feedforward law for a band certificate")

@@ -131,6 +131,23 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     -------
     Certificate
         Its ``status`` (see :data:`EXIT_CODES`), ``summary`` and JSON ``document``.
+
+    See Also
+    --------
+    proofs.verify_certificate : The exact re-check of the document, without a solver.
+    proofs.Certificate : The result.
+    hybrid.load_scenario_box : A scenario with an environment box.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import certify
+    >>> scenario = load_scenario("example:paper_mass")
+    >>> cert = certify(scenario, sectors=8)  # 8 sectors: quick; the default is 40
+    >>> cert.status, cert.kind, cert.exit_code
+    ('certified', 'piecewise-quadratic', 0)
+    >>> round(cert.document["alpha"], 1), round(cert.document["exact_rate"], 1)  # [1/s]
+    (7.9, 9.8)
     """
     if isinstance(scenario, str | os.PathLike) and box is None:  # a file's intervals are its box
         from hybrid.scenario import load_scenario_box
@@ -366,7 +383,25 @@ document has (format, scenario, environment_box, solver, covers, covers_contact_
 
 
 def lyapunov_value(lyapunov: dict[str, Any], w_K: float, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """``V(y)`` of a piecewise-quadratic certificate at ``y = (v, a / w_K)`` (floats)."""
+    """``V(y)`` of a piecewise-quadratic certificate at ``y = (v, a / w_K)`` (floats).
+
+    See Also
+    --------
+    proofs.check_along_trajectory : The value along a simulated run.
+    proofs.certify : Issues the function.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import certify
+    >>> scenario = load_scenario("example:paper_mass")
+    >>> cert = certify(scenario, sectors=8)  # 8 sectors: quick; the default is 40
+    >>> import numpy as np
+    >>> from proofs import lyapunov_value
+    >>> V = lyapunov_value(cert.document["lyapunov"], 1.0, np.array([1.0, 2.0]), np.array([0.0, 0.0]))
+    >>> round(float(V[1] / V[0]), 9)  # quadratic on each sector: V(2 y) = 4 V(y)
+    4.0
+    """
     y1, y2 = np.asarray(v, float), np.asarray(a, float) / w_K
     rays = [[float(frac(c)) for c in s["rays"][0]] for s in lyapunov["sectors"]]
     angles = np.array([math.atan2(r[1], r[0]) % (2 * math.pi) for r in rays])
@@ -384,7 +419,24 @@ def check_along_trajectory(scenario: Scenario, cert: Certificate, *, points: int
     """Simulate ``scenario`` (its environment must lie in the certificate's box) with
     :func:`hybrid.simulate` and return the largest ``V(t) / (V(0) exp(-2 alpha w_K t))`` along
     the run: at most 1 when the certified rate holds. For a band certificate the function is its
-    ``rate_to_band`` (``V`` of the active mode's acceleration, 0 at rest in the band)."""
+    ``rate_to_band`` (``V`` of the active mode's acceleration, 0 at rest in the band).
+
+    See Also
+    --------
+    proofs.lyapunov_value : The function it evaluates.
+    hybrid.simulate : The run.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import certify
+    >>> scenario = load_scenario("example:paper_mass")
+    >>> cert = certify(scenario, sectors=8)  # 8 sectors: quick; the default is 40
+    >>> import dataclasses
+    >>> from proofs import check_along_trajectory
+    >>> check_along_trajectory(dataclasses.replace(scenario, duration=0.1), cert, points=400) <= 1.0
+    True
+    """
     doc = cert.document
     part = doc.get("rate_to_band", doc)
     if "lyapunov" not in part:

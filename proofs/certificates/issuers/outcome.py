@@ -30,6 +30,24 @@ class Certificate:
         what is not covered.
     document
         The JSON document (self-contained; :func:`proofs.verify_certificate` re-checks it).
+
+    See Also
+    --------
+    proofs.certify : What returns it.
+    proofs.verify_certificate : Re-check its document.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import certify
+    >>> scenario = load_scenario("example:paper_mass")
+    >>> cert = certify(scenario, sectors=8)  # 8 sectors: quick; the default is 40
+    >>> cert.summary.startswith("certified and exactly verified")
+    True
+    >>> "not covered:" in cert.summary  # it says what it does not prove
+    True
+    >>> cert.document["kind"], cert.document["sectors"]
+    ('piecewise-quadratic', 8)
     """
 
     status: str

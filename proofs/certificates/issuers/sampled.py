@@ -814,6 +814,23 @@ def find_min_sample_rate(scenario: Scenario | str | os.PathLike[str], *, sectors
     ------
     ValueError
         When the scenario has no sampled loop (``simulation.sample_rate`` and ``robot_mass``).
+
+    See Also
+    --------
+    hybrid.sampled_stability : The spectral verdict at one sample rate.
+    proofs.certify : Certifies the loop at the scenario's own sample rate.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["simulation"].update(sample_rate=1000.0, robot_mass=20.0, duration=0.05)
+    >>> from proofs import find_min_sample_rate
+    >>> search = find_min_sample_rate(scenario_from_dict(doc), sectors=8)
+    >>> search.tried[-1][1], search.certified_rate == search.tried[-1][0]
+    (True, True)
+    >>> round(search.certified_rate)  # [Hz]
+    134
     """
     import dataclasses
 

@@ -369,7 +369,20 @@ def exact_rate(problem: MassSwitchingProblem, grid: int = 1) -> float | None:
     the slow eigenvalue of the ``m_min`` mode where it does not
     (:func:`hybrid.return_map.exact_decay_rate`); ``None`` if neither applies somewhere. A float for
     information (no error bound: :func:`proofs.certificates.checkers.rates.rate_enclosure` encloses it), and for
-    ``grid > 1`` an estimate of the box's minimum (an upper bound of it)."""
+    ``grid > 1`` an estimate of the box's minimum (an upper bound of it).
+
+    See Also
+    --------
+    proofs.rate_enclosure : A rigorous enclosure of the same rate.
+    hybrid.half_cycle_map : The return map it reads.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import build_problem, exact_rate
+    >>> round(exact_rate(build_problem(load_scenario("example:paper_mass"), None)), 3)  # [1/s]
+    9.847
+    """
     return exact_rate_and_source(problem, grid)[0]
 
 
