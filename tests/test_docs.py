@@ -87,6 +87,53 @@ def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
     assert "(39)" in findings and "contradicted" in findings  # the errata tables, generated from errata.json
 
 
+# -- the tutorials assert what they print (P14) -------------------------------------------------------
+def _run_tutorial(script: Path) -> None:
+    import runpy
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        plt.close("all")
+
+
+@pytest.mark.slow  # 3 to 10 s each
+@pytest.mark.parametrize("script", sorted((DOCS / "tutorials").glob("plot_*.py")), ids=lambda p: p.stem)
+def test_a_tutorial_runs_and_its_printed_claims_hold(script: Path, tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every tutorial asserts each fact it prints (a forged certificate fails, a scenario outside the box
+    is not covered, the two verdicts agree in every run, the CSV is identical on 2 processes, ...) before
+    printing it: running it here runs those asserts, as the documentation build does."""
+    if script.stem == "plot_04_arm":
+        _require("pinocchio", "robot")
+        _require("mujoco", "robot")
+    monkeypatch.chdir(tmp_path)
+    _run_tutorial(script)
+
+
+@pytest.mark.slow  # issues the tutorial's box certificate: about 7 s
+def test_a_verifier_that_accepts_forgeries_breaks_the_certify_tutorial(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The tutorial's "a forged certificate fails" is asserted, not only printed: with a verifier that
+    calls every document valid the tutorial stops with an AssertionError."""
+    import dataclasses
+
+    import proofs
+
+    real = proofs.verify_certificate
+
+    def accepts_everything(*args: object, **kwargs: object) -> object:
+        return dataclasses.replace(real(*args, **kwargs), ok=True, valid=True, failures=())
+
+    monkeypatch.setattr(proofs, "verify_certificate", accepts_everything)
+    with pytest.raises(AssertionError):
+        _run_tutorial(DOCS / "tutorials" / "plot_02_certify.py")
+
+
 # -- the figures of the sampled-data certificates (P12: they had gone stale) ----------------------
 _NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[+-]?\d+)?")
 

@@ -20,6 +20,8 @@ Filippov verdict computed from the vector fields at every switching instant -- w
 # embedded as ``example:fig10_allow``; here it is built from the dict of its TOML tables, as
 # :func:`hybrid.scenario_from_dict` validates it (an invalid field raises
 # :class:`hybrid.ScenarioError` naming it).
+from pprint import pprint
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -40,7 +42,7 @@ mine = scenario_from_dict({
     "simulation": {"duration": 0.5},
 })
 assert mine == load_scenario("example:fig10_allow")
-print(mine.to_dict())
+pprint(mine.to_dict(), width=88, sort_dicts=False)
 
 # %%
 # Simulate, and compare the two verdicts
@@ -67,11 +69,13 @@ for e in traj.events:
                                         mine.impedance.stiffness, e.force)
     assert (verdict.predicted, verdict.equation, verdict.filippov) == (
         e.predicted_sliding, e.predicted_by, e.filippov_sliding)
-    rows.append((e.t, e.force, verdict.predicted, verdict.filippov))
+    rows.append((e.t, e.force, verdict.predicted, verdict.filippov, side_before))
     word = "SLIDING" if verdict.predicted else "crossing"
     print(f"{e.t * 1e3:9.4f} {'+-' if side_before > 0 else '-+':>4} {e.force:10.3f} "
           f"{verdict.nominal_after.feedforward:9.1f} {margin:11.3f} {word + ' ' + verdict.equation:>14} "
           f"{'SLIDING' if verdict.filippov else 'crossing':>9}")
+assert traj.sliding is not None and traj.sliding.t == rows[-1][0]  # the regime starts at the last switch
+assert [predicted for _, _, predicted, _, _ in rows] == [False] * (len(rows) - 1) + [True]
 print("sliding regime:", traj.sliding)
 
 # %%
@@ -81,7 +85,7 @@ print("sliding regime:", traj.sliding)
 # sentence after (63) says sliding happens when the feedforward is *lower* than the force; the
 # algebra and the simulation say higher (see :doc:`/findings`).
 last = rows[-1]
-assert last[2] and last[3] and last[1] < mine.feedforward_law.ff_max
+assert last[2] and last[3] and last[4] > 0 and last[1] < mine.feedforward_law.ff_max  # + -> -, f < ff_max
 print(f"caught at t = {last[0] * 1e3:.4f} ms with f = {last[1]:.2f} N < ff_max = {mine.feedforward_law.ff_max:g} N")
 
 # %%
@@ -91,7 +95,7 @@ s = traj.sample(t)
 fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
 ax0.plot(t * 1e3, s["force"], lw=1.2, label="contact force")
 ax0.plot(t * 1e3, s["feedforward"], lw=1.0, ls="--", label="feedforward")
-for t_sw, f_sw, predicted, _ in rows:
+for t_sw, f_sw, predicted, _, _ in rows:
     ax0.plot(t_sw * 1e3, f_sw, "o", color="tab:red" if predicted else "tab:green", ms=6)
 ax0.plot([], [], "o", color="tab:green", label="switch: crossing")
 ax0.plot([], [], "o", color="tab:red", label="switch: sliding")
@@ -118,7 +122,8 @@ plt.show()
 # policies ``skip`` and ``readjust-midpoint`` of :class:`hybrid.FeedforwardSwitching` avoid the
 # regime (63) instead of entering it. (At ``ff_max = ff_min = 1000 N`` nothing switches and there
 # is no regime: no point on the curve. Any band ``ff_max > ff_min`` is entered eventually, since
-# the force converges to ``ff`` inside it; a larger band is entered sooner.)
+# the force converges to ``ff`` inside it, but the narrowest ones, ``ff_max`` up to 1050 N, not
+# within the run's 0.5 s; a larger band is entered sooner.)
 ff_max_values = np.linspace(1000.0, 2000.0, 41)
 onset, agree = [], True
 for ff_max in ff_max_values:
@@ -127,10 +132,15 @@ for ff_max in ff_max_values:
     run = simulate(scenario_from_dict(doc))
     onset.append(np.nan if run.sliding is None else run.sliding.t)
     agree &= all(e.predicted_sliding == e.filippov_sliding for e in run.events if e.kind is EventKind.SWITCH)
+assert agree
+onset = np.array(onset)
+entered = ff_max_values > 1050.0
+assert np.isnan(onset[~entered]).all() and np.isfinite(onset[entered]).all()  # none in 0.5 s up to 1050 N
+assert np.all(np.diff(onset[entered]) <= 0)  # a larger band is entered sooner
 print("analytic and Filippov verdicts agree in every run:", agree)
 
 fig, ax = plt.subplots(figsize=(6, 3.6), constrained_layout=True)
-ax.plot(ff_max_values, np.array(onset) * 1e3, ".-")
+ax.plot(ff_max_values, onset * 1e3, ".-")
 ax.set_xlabel("ff_max [N] (ff_min = 1000 N)")
 ax.set_ylabel("onset of sliding [ms]")
 ax.set_title("sliding onset against ff_max")

@@ -42,9 +42,12 @@ print("nominal environment:", scenario.environment)
 # which rate, beside the exact rate of the worst environment, and what is *not* covered.
 start = time.perf_counter()
 cert = certify(scenario, box)
+assert (cert.status, cert.exit_code, cert.kind) == ("certified", 0, "piecewise-quadratic")
 print(f"{cert.status} (exit {cert.exit_code}, kind {cert.kind}) in {time.perf_counter() - start:.1f} s")
 print(cert.summary)
 doc = cert.document
+assert cert.summary.startswith("certified and exactly verified") and "not covered:" in cert.summary
+assert 0 < doc["alpha"] <= doc["exact_rate"] and math.isclose(doc["rate_ratio"], doc["alpha"] / doc["exact_rate"])
 print(f"alpha = {doc['alpha']:.6g} 1/s, the exact rate of the worst vertex {doc['exact_rate']:.6g} 1/s "
       f"({100 * doc['rate_ratio']:.1f} %), {doc['sectors']} sectors")
 
@@ -58,8 +61,12 @@ print(f"alpha = {doc['alpha']:.6g} 1/s, the exact rate of the worst vertex {doc[
 text = json.dumps(doc)
 start = time.perf_counter()
 check = verify_certificate(json.loads(text), scenario, box)
+assert check.ok and check.valid and check.checked > 0
+# the exact rate is the document's rational bound; its float "alpha" is that rational rounded toward zero
+assert check.rate == Fraction(doc["alpha_lower_bound"]) and 0 < Fraction(doc["alpha"]) <= check.rate
 print(f"verified: {check.ok}, {check.checked} exact conditions, {time.perf_counter() - start:.2f} s")
-print(f"certified rate >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero: {check.rate})")
+print(f"certified rate >= {check.rate} 1/s exactly, {float(check.rate):.9g} 1/s "
+      f"(the document's alpha = {doc['alpha']!r} is this rational rounded toward zero)")
 
 # %%
 # A forged certificate fails, naming what is wrong. Here one sector's matrix is scaled down
@@ -70,6 +77,9 @@ sector = forged["lyapunov"]["sectors"][3]
 sector["P"] = [[str(Fraction(c) / 2) for c in row] for row in sector["P"]]
 sector["P_float"] = [[float(Fraction(c)) for c in row] for row in sector["P"]]
 bad = verify_certificate(forged)
+assert not bad.ok and not bad.valid and bad.failures
+assert any(failure.startswith("sector 3") for failure in bad.failures)  # it names the forged sector
+assert any("not continuous" in failure for failure in bad.failures)  # and the broken continuity of V
 print(f"verified: {bad.ok}; {len(bad.failures)} failure(s), e.g.:")
 for failure in bad.failures[:3]:
     print("  ", failure)
@@ -77,7 +87,11 @@ for failure in bad.failures[:3]:
 # %%
 # And a scenario outside the box is not covered (a stiffer environment than 1e6 N/m):
 stiffer = dataclasses.replace(scenario, environment=Environment(5.0e6, 10.0))
-print("covers K_e = 5e6:", verify_certificate(doc, stiffer).failures[:1])
+outside = verify_certificate(doc, stiffer)
+# the certificate itself is valid; what fails is only that it does not cover this scenario
+assert not outside.ok and outside.valid and outside.failures
+assert all(failure.startswith("SCENARIO:") for failure in outside.failures)
+print("covers K_e = 5e6:", outside.failures[:1])
 
 # %%
 # The certificate along simulated runs
@@ -96,6 +110,8 @@ for K_e, B_e in box.vertices:
     s = run.sample(t)
     w_K = math.sqrt((scenario.impedance.stiffness + K_e) / doc["m_min"])
     V = lyapunov_value(doc["lyapunov"], w_K, s["velocity"], s["acceleration"])
+    bound = np.exp(-2.0 * doc["alpha"] * (t - t[0]))
+    assert np.all(V / V[0] <= bound * (1 + 1e-9)), (K_e, B_e)  # the certified decay holds at this corner
     ax0.semilogy(t, V / V[0], lw=0.8, label=f"K_e = {K_e:.0e}, B_e = {B_e:g}")
 ax0.semilogy(t, np.exp(-2.0 * doc["alpha"] * (t - t[0])), "k--", lw=1.5, label="certified bound exp(-2 alpha t)")
 ax0.set_ylim(1e-6, 3)

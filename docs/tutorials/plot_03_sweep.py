@@ -32,6 +32,7 @@ print({m: METRICS[m] for m in metrics})
 
 start = time.perf_counter()
 result = sweep(base, axes, metrics=metrics, progress=False)
+assert len(result.status) == 41 * 21 and set(result.status) == {"ok"}
 print(f"{len(result.status)} parameter sets in {time.perf_counter() - start:.2f} s; "
       f"statuses: {sorted(set(result.status))}")
 
@@ -39,6 +40,7 @@ print(f"{len(result.status)} parameter sets in {time.perf_counter() - start:.2f}
 # The same chunks run in local processes (``--workers N``) or on a dask cluster
 # (``--dask tcp://scheduler:8786``) give the same rows, byte for byte:
 parallel = sweep(base, axes, metrics=metrics, progress=False, workers=2, chunk_size=256)
+assert parallel.csv_text() == result.csv_text()
 print("CSV identical with 2 worker processes:", parallel.csv_text() == result.csv_text())
 print(result.csv_text().splitlines()[0])
 print(result.csv_text().splitlines()[1])
@@ -48,10 +50,18 @@ print(result.csv_text().splitlines()[1])
 # --------
 # :meth:`analysis.sweep.SweepResult.grid` reshapes a metric to the grid. The first force peak
 # does not depend on ``ff_max`` (law (56) acts only after the first velocity reversal) and
-# falls with ``ff_min``; the sliding regime starts earlier the wider the band; grey cells have
-# no value (no sliding regime in 0.5 s).
+# rises with ``ff_min`` (the feedforward while the robot presses in); the sliding regime starts
+# earlier the wider the band; grey cells have no value (no sliding regime in 0.5 s: the
+# narrowest bands, at most 50 N wide).
 peaks = result.grid("first_peak")
 assert np.allclose(peaks, peaks[:1, :], rtol=1e-12)  # the same along the ff_max axis
+assert np.all(np.diff(peaks[0]) > 0)  # rises with ff_min
+onset = result.grid("sliding_time")
+caught = np.isfinite(onset)
+assert np.all(np.diff(onset, axis=0)[caught[1:] & caught[:-1]] <= 0)  # earlier as ff_max grows
+assert np.all(np.diff(onset, axis=1)[caught[:, 1:] & caught[:, :-1]] >= 0)  # later as ff_min grows
+band = axes[0].values[:, None] - axes[1].values[None, :]
+assert (~caught).any() and np.all(band[~caught] <= 50.0)  # the grey cells: the narrowest bands
 f0, f1 = axes[0].values, axes[1].values
 extent = (f0[0], f0[-1], f1[0], f1[-1])
 fig, axs = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
@@ -79,6 +89,9 @@ mass_keys = mass_base.to_dict()
 mass_axes = [parse_vary("switching.mass.max=10:50:5", mass_keys), parse_vary("environment.damping=0:100:3", mass_keys)]
 start = time.perf_counter()
 rates = sweep(mass_base, mass_axes, metrics=["certified_rate", "settling_time"], progress=False)
+certified = rates.grid("certified_rate")
+assert set(rates.notes) == {"certified: ideal loop, contact dynamics"} and np.isfinite(certified).all()
+assert np.all(np.diff(certified, axis=0) > 0)  # a larger m_max speeds up the certified decay (title below)
 print(f"{len(rates.status)} certificates in {time.perf_counter() - start:.1f} s; notes: {sorted(set(rates.notes))}")
 
 fig, ax = plt.subplots(figsize=(6.5, 4), constrained_layout=True)

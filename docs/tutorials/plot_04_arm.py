@@ -55,6 +55,8 @@ for t_ref, f_ref, t_mj, f_mj, rel in cmp.peaks:
           f"relative {rel:.1e}")
 assert dec.passed and cmp.passed
 ff = task.scenario.impedance.feedforward
+assert arm.peaks[0].force > ff  # the first peak overshoots the force reference (below)
+assert abs(arm.final.force - ff) < 1e-3 * ff
 print(f"first force peak {arm.peaks[0].force:.4g} N against the reference ff = {ff:g} N; "
       f"final force {arm.final.force:.6g} N")
 
@@ -63,9 +65,11 @@ print(f"first force peak {arm.peaks[0].force:.4g} N against the reference ff = {
 # the force reference. The three runs on one figure, and the difference between the arm and the
 # 1-DOF model (the errors printed above are relative; here absolute), which stays at the level of
 # the integrator's tolerance while the tangential hold stays at rounding level:
+assert dec.position_error < dec.tolerance and dec.tangential_deviation < 1e-12  # tolerance / rounding level
 print(f"largest tangential deviation {dec.tangential_deviation:.2e} m")
 t = np.linspace(0.0, task.scenario.duration, 2000)
 a, r = arm.sample(t), ref.sample(t)
+assert np.max(np.abs(a["position"] - r["position"])) <= dec.tolerance * np.max(np.abs(r["position"]))
 run = result["mujoco"]
 fig, axs = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
 for ax, key, unit, scale in ((axs[0], "position", "mm", 1e3), (axs[1], "force", "N", 1.0)):

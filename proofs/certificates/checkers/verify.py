@@ -162,7 +162,7 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
     >>> from proofs import verify_certificate
     >>> doc = json.loads(json.dumps(cert.document))  # a plain JSON document
     >>> check = verify_certificate(doc, scenario)
-    >>> check.ok, float(check.rate) <= doc["alpha"]
+    >>> check.ok, Fraction(doc["alpha"]) <= check.rate  # alpha: the exact rational rate rounded toward zero
     (True, True)
 
     A forged document fails: one sector's matrix halved breaks its exact conditions.
