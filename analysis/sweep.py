@@ -85,6 +85,7 @@ METRICS: dict[str, str] = {
 }
 """The metrics and their units (see the module docstring)."""
 DEFAULT_METRICS = ("first_peak", "sliding_time", "settling_time", "final_force_error")
+"""The metrics of a sweep when none is named (``impswitch sweep`` without ``--metric``)."""
 KEY_UNITS: dict[str, str] = {
     "impedance.mass": "kg", "impedance.damping": "N s/m", "impedance.stiffness": "N/m",
     "impedance.feedforward": "N", "environment.stiffness": "N/m", "environment.damping": "N s/m",

@@ -55,6 +55,18 @@ def homogeneous_zeros(mu2: float, q0: float, q1: float, lo: float, hi: float) ->
     ------
     HybridModelError
         When two zeros are closer than the spacing of doubles near them.
+
+    See Also
+    --------
+    hybrid.AffineFlow : The closed-form flow whose events it finds.
+
+    Examples
+    --------
+    >>> import math
+    >>> from hybrid import homogeneous_zeros
+    >>> zeros = list(homogeneous_zeros(-4.0, 1.0, 0.0, 0.0, 4.0))  # cos(2 t) on (0, 4)
+    >>> [round(t / math.pi, 12) for t in zeros]
+    [0.25, 0.75, 1.25]
     """
     last = lo
     while True:

@@ -59,6 +59,18 @@ class Impedance:
     feedforward
         ff [N], the feedforward term FF of eq. (11). Replaced by the law's values when the
         feedforward is switched (law 56).
+
+    See Also
+    --------
+    hybrid.Scenario : The scenario it is part of.
+    hybrid.Environment : The other side of the contact.
+
+    Examples
+    --------
+    >>> from hybrid import Impedance
+    >>> impedance = Impedance(mass=10.0, damping=10.0, stiffness=0.0, feedforward=1000.0)
+    >>> impedance.feedforward / impedance.damping  # the free approach speed ff / B_d [m/s]
+    100.0
     """
 
     mass: float
@@ -88,6 +100,17 @@ class Environment:
         ``"unilateral"``: the environment can only push; contact ends when
         ``K_e (x - x_e) + B_e xdot`` reaches 0 and resumes when it becomes positive again
         with ``x > x_e``.
+
+    See Also
+    --------
+    hybrid.EnvironmentBox : Intervals of stiffness and damping.
+    hybrid.Scenario : The scenario it is part of.
+
+    Examples
+    --------
+    >>> from hybrid import Environment
+    >>> Environment(stiffness=1.0e5, damping=10.0)
+    Environment(stiffness=100000.0, damping=10.0, surface=0.0, contact='linear')
     """
 
     stiffness: float
@@ -117,6 +140,18 @@ class MassSwitching:
     ----------
     m_min, m_max
         0 < m_min <= m_max [kg].
+
+    See Also
+    --------
+    hybrid.FeedforwardSwitching : Law (56).
+    hybrid.StiffnessSwitching : Law (52).
+    proofs.certify : Certifies the contact dynamics of this law.
+
+    Examples
+    --------
+    >>> from hybrid import MassSwitching, load_scenario
+    >>> load_scenario("example:paper_mass").switching == (MassSwitching(m_min=10.0, m_max=20.0),)
+    True
     """
 
     m_min: float
@@ -151,6 +186,18 @@ class FeedforwardSwitching:
 
         The readjust policies change ``ff_max`` only, as the paper does: a sliding regime
         predicted by (68) at a ``- -> +`` crossing is not prevented by them (it is reported).
+
+    See Also
+    --------
+    hybrid.MassSwitching : Law (39).
+    hybrid.switch_verdict : Whether a switch of this law slides.
+
+    Examples
+    --------
+    >>> from hybrid import FeedforwardSwitching, load_scenario
+    >>> law = load_scenario("example:fig10_allow").feedforward_law
+    >>> law == FeedforwardSwitching(ff_min=1000.0, ff_max=1200.0, sliding="allow")
+    True
     """
 
     ff_min: float
@@ -180,6 +227,19 @@ class StiffnessSwitching:
     ----------
     k_min, k_max
         0 <= k_min <= k_max [N/m].
+
+    See Also
+    --------
+    hybrid.MassSwitching : Law (39).
+    hybrid.scenario_from_dict : The ``[switching.stiffness]`` table.
+
+    Examples
+    --------
+    >>> from hybrid import StiffnessSwitching, load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["switching"] = {"stiffness": {"min": 100.0, "max": 400.0}}
+    >>> scenario_from_dict(doc).switching == (StiffnessSwitching(k_min=100.0, k_max=400.0),)
+    True
     """
 
     k_min: float
@@ -205,6 +265,19 @@ class Sampling:
     robot_mass
         m_r > 0 [kg], ``simulation.robot_mass``: the inertia the actuator force drives (the
         impedance mass M_d is only the controller's target, eq. 12).
+
+    See Also
+    --------
+    hybrid.simulate_sampled : Runs the sampled loop.
+    hybrid.sampled_stability : Its stability in contact.
+
+    Examples
+    --------
+    >>> from hybrid import Sampling, load_scenario, scenario_from_dict
+    >>> doc = load_scenario("example:paper_mass").to_dict()
+    >>> doc["simulation"].update(sample_rate=1000.0, robot_mass=20.0)
+    >>> scenario_from_dict(doc).sampling == Sampling(rate=1000.0, robot_mass=20.0)
+    True
     """
 
     rate: float

@@ -88,6 +88,18 @@ class AccelerometerNoise:
     -----
     The draws are independent from sample to sample (white noise of the filtered r.m.s.),
     which is what the paper simulates with the bandwidth equal to the sample rate.
+
+    See Also
+    --------
+    hybrid.noise_rms : The level of equation (49).
+    hybrid.noise_monte_carlo : Runs with the noise.
+
+    Examples
+    --------
+    >>> from hybrid import AccelerometerNoise, noise_rms
+    >>> noise = AccelerometerNoise(axis="z", bandwidth=1.0e6, seed=0)
+    >>> noise.axis, noise.bandwidth
+    ('z', 1000000.0)
     """
 
     axis: str

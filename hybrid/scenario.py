@@ -207,6 +207,18 @@ class EnvironmentBox:
 
     Written in the scenario as ``stiffness = [1.0e4, 1.0e6]`` (a number is a degenerate
     interval). ``vertices`` are the four corners ``(K_e, B_e)``.
+
+    See Also
+    --------
+    hybrid.load_scenario_box : A scenario with its box.
+    proofs.certify : Certifies every environment of the box.
+
+    Examples
+    --------
+    >>> from hybrid import EnvironmentBox
+    >>> box = EnvironmentBox(stiffness=(1.0e4, 1.0e6), damping=(5.0, 50.0))
+    >>> len(box.vertices)
+    4
     """
 
     stiffness: tuple[float, float]

@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 
 import impswitch_docs  # noqa: E402
 
-SLOW_EXAMPLES = {"proofs.check_all", "proofs.write_outputs", "proofs.find_min_sample_rate"}
+SLOW_EXAMPLES = {"proofs.check_all", "proofs.check_equations", "proofs.write_outputs", "proofs.find_min_sample_rate"}
 """Examples that take more than a few seconds: every equation of the paper (about 30 s), a search over
 sample rates (about 10 s)."""
 

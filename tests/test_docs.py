@@ -74,6 +74,16 @@ def test_docs_build_with_warnings_as_errors(tmp_path: Path) -> None:
         missing = [name for name in pkg.__all__ if f"{package}.{name}" not in page]
         assert not missing, f"the API page of {package} does not list {missing}"
     assert (out / "api" / "generated" / "proofs.certify.html").is_file()
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    index = (out / "api" / "index.html").read_text(encoding="utf-8")
+    for title, _, names in impswitch_docs.TASKS:  # the index page: one table per task, every name linked
+        assert f"{title}<a class=\"headerlink\"" in index, title
+        unlinked = [name for name in names if f'#{name}"' not in index]
+        assert not unlinked, f"the task table {title!r} does not link {unlinked}"
+    page = (out / "api" / "generated" / "hybrid.simulate.html").read_text(encoding="utf-8")
+    assert "See also" in page and "Examples" in page and "&gt;&gt;&gt;" in page
 
     tutorials = sorted((DOCS / "tutorials").glob("plot_*.py"))
     assert len(tutorials) >= 4

@@ -24,6 +24,7 @@ import json
 import os
 import re
 import shlex
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -142,9 +143,21 @@ EXAMPLED: tuple[str, ...] = (
     "analysis.sweep.sweep", "analysis.sweep.parse_vary", "analysis.sweep.SweepResult",
     "hybrid.arm.load_arm_task", "hybrid.arm.simulate_arm", "hybrid.arm.run_checks", "hybrid.arm.check_decoupling",
     "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco",
+    "analysis.load_example", "analysis.example_names", "analysis.example_path",
+    "hybrid.Impedance", "hybrid.Environment", "hybrid.MassSwitching", "hybrid.FeedforwardSwitching",
+    "hybrid.StiffnessSwitching", "hybrid.EnvironmentBox", "hybrid.Sampling", "hybrid.AccelerometerNoise",
+    "hybrid.homogeneous_zeros",
+    "proofs.build_problem", "proofs.search_pwq", "proofs.search_cqlf", "proofs.shorten_narendra",
+    "proofs.rate_enclosure", "proofs.derive_all", "proofs.check_claims", "proofs.check_equations", "proofs.compare",
+    "proofs.printed", "proofs.sign_table", "proofs.to_latex", "proofs.render_errata", "proofs.render_tex",
+    "proofs.mass_rebound", "proofs.feedforward_rebound", "proofs.impact_velocity", "proofs.phase1",
+    "proofs.feedforward_sliding_margin_symbolic", "proofs.output_steps",
 )
-"""The names a user calls first: each docstring has an Examples section (run as doctests by
-``tests/test_api_reference.py``) and a See Also section."""
+"""The names a user calls: each docstring has an Examples section (run as doctests by
+``tests/test_api_reference.py``) and a See Also section. Every public function of the three packages is
+here but two helpers that others call for the user: :func:`proofs.compile_pdf` (needs ``pdflatex``; what
+:func:`proofs.write_outputs` calls) and :func:`proofs.certify_mass_feedforward_band` (what
+:func:`proofs.certify` calls with the scope it decided)."""
 
 TASKS_INCLUDE = "generated/tasks.rst.inc"
 """The task tables of the API index page (``api/index.md`` includes this file; not a page of its own)."""
@@ -184,7 +197,29 @@ def modules_page() -> str:
            "(``robot`` extra), the scope of the certificates, the sweeps and the command line's exit codes.", "",
            ".. autosummary::", "   :toctree: .", ""]
     out += [f"   {module}" for package in PACKAGES for module in MODULES.get(package, ())]
+    imported = imported_constants()
+    if imported:  # automodule documents only data with a doc comment in the module itself
+        title = "Constants of these modules defined in their submodules"
+        out += ["", title, "-" * len(title), "", ".. autosummary::", "   :toctree: .", ""]
+        out += [f"   {name}" for name in imported]
     return "\n".join(out + [""])
+
+
+def imported_constants() -> list[str]:
+    """The constants of the public modules' ``__all__`` (:data:`MODULES`) that a module imports from one of its
+    submodules (``hybrid.arm.ROBOTS``): ``automodule`` would not document them, so they get stubs of their own."""
+    out = []
+    for package in PACKAGES:
+        for module in MODULES.get(package, ()):
+            mod = importlib.import_module(module)
+            for name in getattr(mod, "__all__", ()):
+                obj = getattr(mod, name)
+                if inspect.isclass(obj) or callable(obj) or inspect.ismodule(obj):
+                    continue
+                source = _export_module(f"{module}.{name}")
+                if source is not None and source != module:
+                    out.append(f"{module}.{name}")
+    return out
 
 
 def tasks_page() -> str:
@@ -217,8 +252,16 @@ def _write_if_changed(path: Path, text: str) -> None:
 
 
 def _export_module(name: str) -> str | None:
-    """``hybrid.simulate`` -> ``hybrid.simulate`` (the module that defines the lazily exported name)."""
+    """``hybrid.simulate`` -> ``hybrid.simulate`` (the module that defines the lazily exported name);
+    ``hybrid.arm.ROBOTS`` -> ``hybrid.arm.robots`` (a public module of :data:`MODULES` that imports the name
+    from one of its submodules, as the task tables of the index page name it)."""
     package, _, attr = name.rpartition(".")
+    if any(package in modules for modules in MODULES.values()):
+        obj = importlib.import_module(package).__dict__.get(attr)
+        for module_name, module in sorted(sys.modules.items()):
+            if module_name.startswith(package + ".") and module is not None and module.__dict__.get(attr) is obj:
+                return module_name
+        return None
     if package not in PACKAGES:
         return None
     module = importlib.import_module(package).__dict__.get("_EXPORTS", {}).get(attr)

@@ -118,6 +118,8 @@ ROBOTS: dict[str, RobotSpec] = {
     "ur5": RobotSpec("ur5", _ERD + "ur_description/urdf/ur5_robot.urdf", "tool0", SPATIAL_AXES,
                      (0.0, -1.2, 1.6, -1.97, -1.5708, 0.0)),
 }
+"""The named robots of ``[robot] name`` (:func:`load_robot`): the planar two-link arm shipped with the
+package, and the Franka Panda and the UR5 of example-robot-data."""
 
 
 def _urdf_text(spec: RobotSpec) -> str:

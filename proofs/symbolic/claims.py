@@ -475,6 +475,16 @@ def sign_table(number: int) -> tuple[tuple[str, str, str], ...]:
 
     The third row is the sign of ``xdot xddot``; the mass follows the derived law (39). A cell
     is ``"?"`` where sympy cannot decide the sign.
+
+    See Also
+    --------
+    proofs.check_claims : The claims the tables support.
+
+    Examples
+    --------
+    >>> from proofs import sign_table
+    >>> sign_table(1)[-1]  # Table 1, the mass row
+    ('mass', 'm_max', 'm_min')
     """
     law = dv.mass_law()
 
@@ -1182,6 +1192,18 @@ def check_claims(progress: Callable[[str], None] | None = None) -> tuple[Claim, 
     """Every claim, sorted by first equation number, then id.
 
     ``progress``, if given, is called with a label (``"claim 3/39"``) as each check starts.
+
+    See Also
+    --------
+    proofs.check_all : The claims and the equations.
+    proofs.ClaimVerdict : The verdicts.
+
+    Examples
+    --------
+    >>> from proofs import check_claims
+    >>> claims = check_claims()
+    >>> claims[0].id, claims[0].verdict.value
+    ('8-inertia', 'refined')
     """
     claims = []
     for number, check in enumerate(_CHECKS, 1):

@@ -356,6 +356,21 @@ def compare(
         For a printed number: how many decimals were printed.
     seed
         Seed of the counterexample search (deterministic output).
+
+    See Also
+    --------
+    proofs.check_equation : Compares a printed equation with its derivation.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from proofs import compare
+    >>> x = sympy.Symbol("x")
+    >>> compare(x**2 - 1, (x - 1) * (x + 1)).verdict.value
+    'verified'
+    >>> outcome = compare(x**2 + 1, (x - 1) * (x + 1))
+    >>> outcome.verdict.value, outcome.counterexample.point
+    ('differs', (('x', -7/4),))
     """
     given = dict(given or {})
     rng = random.Random(seed)

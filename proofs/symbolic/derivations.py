@@ -130,6 +130,16 @@ def feedforward_sliding_margin_symbolic(ff_after: sp.Expr = ff, *, contact: bool
     i.e. ``ff_after - K_d x - f`` with ``f = K_e (x - x_e)`` (0 in free motion). On the surface
     the damping terms vanish exactly. Sliding iff the sign is that of the side the state came
     from: ``> 0`` at a ``+ -> -`` crossing (63), ``< 0`` at a ``- -> +`` crossing (68).
+
+    See Also
+    --------
+    hybrid.feedforward_sliding_margin : The same margin, as a float.
+
+    Examples
+    --------
+    >>> from proofs import feedforward_sliding_margin_symbolic
+    >>> feedforward_sliding_margin_symbolic()
+    -K_d*x - K_e*x + K_e*x_e + ff
     """
     return sp.expand(M_d * model.acceleration(contact=contact, feedforward=ff_after).subs(xdot, 0))
 
@@ -731,6 +741,18 @@ def derive_all() -> dict[int, Derivation]:
 
     Equations (1)-(8), (13), (14) come from :mod:`proofs.symbolic.robot`; the rest from the 1-DOF
     model here. Numbers without a derivation (definitions) are absent.
+
+    See Also
+    --------
+    proofs.derive : One derivation.
+    proofs.check_all : The derivations against the printed equations.
+
+    Examples
+    --------
+    >>> from proofs import derive_all
+    >>> derivations = derive_all()
+    >>> derivations[39].number, 39 in derivations
+    (39, True)
     """
     if not _CACHE:
         from .robot import derive_robot

@@ -86,7 +86,19 @@ _NAMES = {
 
 
 def to_latex(obj: sp.Basic | None) -> str:
-    """LaTeX of a derived object: tuples joined by ``\\quad``, ``Eq`` as ``lhs = rhs``."""
+    """LaTeX of a derived object: tuples joined by ``\\quad``, ``Eq`` as ``lhs = rhs``.
+
+    See Also
+    --------
+    proofs.render_tex : The whole LaTeX document.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from proofs import to_latex
+    >>> print(to_latex(sympy.Symbol("m_min") / sympy.Symbol("m_max")))
+    \\frac{m_{min}}{m_{max}}
+    """
     if obj is None:
         return ""
     if isinstance(obj, sp.Tuple):
@@ -234,7 +246,20 @@ def _claim_word(claim: Claim) -> str:
 
 
 def render_tex(report: Report) -> str:
-    """The complete text of ``derivations.tex``, every derivation and verdict."""
+    """The complete text of ``derivations.tex``, every derivation and verdict.
+
+    See Also
+    --------
+    proofs.write_outputs : Writes it as ``derivations.tex``.
+    proofs.to_latex : The LaTeX of one expression.
+
+    Examples
+    --------
+    >>> from proofs import Report, check_equation, render_tex
+    >>> tex = render_tex(Report(equations=(check_equation(39),), claims=()))  # a report of one equation
+    >>> tex.startswith(r"\\documentclass"), tex.rstrip().endswith(r"\\end{document}")
+    (True, True)
+    """
     counts = {v: len(report.numbers(v)) for v in Verdict}
     notation, mathematical = _numbers(report, NOTATION_SLIP), _numbers(report, MATHEMATICAL)
     n_notation = len(report.numbers(Verdict.DIFFERS, NOTATION_SLIP))
@@ -309,7 +334,22 @@ def _number(value: int) -> int:
 
 
 def render_errata(report: Report) -> str:
-    """The ``errata.json`` text (deterministic, ends with a newline)."""
+    """The ``errata.json`` text (deterministic, ends with a newline).
+
+    See Also
+    --------
+    proofs.write_outputs : Writes it as ``errata.json``.
+    proofs.check_all : The report it renders.
+
+    Examples
+    --------
+    >>> import json
+    >>> from proofs import Report, check_equation, render_errata
+    >>> report = Report(equations=(check_equation(39),), claims=())  # a report of one equation
+    >>> errata = json.loads(render_errata(report))
+    >>> errata["counts"]["equations"]["differs"], errata["equations"][0]["number"]
+    (1, 39)
+    """
     equations = []
     for ev in report.equations:
         derived = derived_latex(ev)
@@ -404,7 +444,18 @@ class Outputs:
 
 
 def output_steps(*, pdf: bool = True, report: Report | None = None) -> int:
-    """How many times :func:`write_outputs` with these arguments calls its ``progress``."""
+    """How many times :func:`write_outputs` with these arguments calls its ``progress``.
+
+    See Also
+    --------
+    proofs.write_outputs : Calls ``progress`` this many times.
+
+    Examples
+    --------
+    >>> from proofs import output_steps
+    >>> output_steps(pdf=True) - output_steps(pdf=False)  # the PDF is one more step
+    1
+    """
     compiles = pdf and shutil.which("pdflatex") is not None
     return (N_STEPS if report is None else 0) + 1 + compiles
 

@@ -795,6 +795,17 @@ def printed(number: int) -> Printed:
     ------
     KeyError
         If the paper has no equation ``number`` (it has (1)-(70)).
+
+    See Also
+    --------
+    proofs.derive : The derivation of the same equation.
+    proofs.check_equation : The two compared.
+
+    Examples
+    --------
+    >>> from proofs import printed
+    >>> printed(39).expression  # law (39) as printed: on the sign of xddot alone
+    Piecewise((m_min, xddot < 0), (m_max, xddot > 0))
     """
     try:
         return EQUATIONS[number]

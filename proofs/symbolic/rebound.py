@@ -84,6 +84,20 @@ def phase1(mass: sp.Expr, feed: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     Solved with ``dsolve``/``solve``/``integrate`` and returned in the canonical forms
     ``(m/B) log(1 + B v0/ff)`` and ``m v0/B - (ff m/B^2) log(1 + B v0/ff)`` after checking
     that they are equal.
+
+    See Also
+    --------
+    proofs.impact_velocity : The second phase.
+    proofs.rebound : The whole rebound.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from proofs import phase1
+    >>> m, ff = sympy.symbols("m ff", positive=True)
+    >>> t_stop, distance = phase1(m, ff)
+    >>> t_stop
+    m*log(B_d*v_0/ff + 1)/B_d
     """
     vel = _velocity_solution(mass, feed, -v0)
     (t_stop,) = [sol for sol in sp.solve(sp.Eq(vel, 0), t) if sol.is_real is not False]
@@ -134,7 +148,21 @@ def phase2_time(mass: sp.Expr, feed: sp.Expr, distance: sp.Expr = d) -> sp.Expr:
 
 
 def impact_velocity(mass: sp.Expr, feed: sp.Expr, distance: sp.Expr = d) -> sp.Expr:
-    """Velocity after covering ``distance`` from rest: ``(ff/B)(1 + W0(-exp(-1 - c)))``."""
+    """Velocity after covering ``distance`` from rest: ``(ff/B)(1 + W0(-exp(-1 - c)))``.
+
+    See Also
+    --------
+    proofs.phase1 : The first phase of a rebound.
+    proofs.rebound : The whole rebound.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from proofs import impact_velocity
+    >>> m, ff = sympy.symbols("m ff", positive=True)
+    >>> impact_velocity(m, ff)
+    ff*(LambertW(-exp(-B_d**2*d/(ff*m) - 1)) + 1)/B_d
+    """
     c, z = _w_argument(mass, feed, distance)
     vel = _velocity_solution(mass, feed, 0).subs(t, phase2_time(mass, feed, distance))
     canon = feed / B_d * (1 + W(z))
@@ -197,11 +225,35 @@ def rebound(m1: sp.Expr, ff1: sp.Expr, m2: sp.Expr, ff2: sp.Expr) -> Rebound:
 
 @functools.cache
 def mass_rebound() -> Rebound:
-    """Switched mass (Table 5): ``m_min`` moving away, ``m_max`` returning; constant ``ff > 0``."""
+    """Switched mass (Table 5): ``m_min`` moving away, ``m_max`` returning; constant ``ff > 0``.
+
+    See Also
+    --------
+    proofs.rebound : Any pair of phase values.
+    proofs.feedforward_rebound : Law (56).
+
+    Examples
+    --------
+    >>> from proofs import mass_rebound
+    >>> mass_rebound().small_damping_velocity  # the impact speed comes back scaled by sqrt(m_min/m_max)
+    sqrt(m_min)*v_0/sqrt(m_max)
+    """
     return rebound(m_min, ff, m_max, ff)
 
 
 @functools.cache
 def feedforward_rebound() -> Rebound:
-    """Switched feedforward (56): ``ff_max`` moving away, ``ff_min`` returning; constant ``M_d``."""
+    """Switched feedforward (56): ``ff_max`` moving away, ``ff_min`` returning; constant ``M_d``.
+
+    See Also
+    --------
+    proofs.rebound : Any pair of phase values.
+    proofs.mass_rebound : Law (39).
+
+    Examples
+    --------
+    >>> from proofs import feedforward_rebound
+    >>> sorted(str(s) for s in feedforward_rebound().t_stop.free_symbols)  # phase 1 with ff_max
+    ['B_d', 'M_d', 'ff_max', 'v_0']
+    """
     return rebound(M_d, ff_max, M_d, ff_min)

@@ -333,7 +333,20 @@ def check_equation(number: int) -> EquationVerdict:
 
 def check_equations(progress: Callable[[str], None] | None = None) -> tuple[EquationVerdict, ...]:
     """Verdicts on (1)-(70), in order; ``progress`` (if given) is called with ``"equation (n)"``
-    as each one starts."""
+    as each one starts.
+
+    See Also
+    --------
+    proofs.check_equation : One equation.
+    proofs.check_all : The equations and the claims.
+
+    Examples
+    --------
+    >>> from proofs import check_equations
+    >>> verdicts = check_equations()  # every equation: about half a minute
+    >>> [v.number for v in verdicts] == list(range(1, 71))
+    True
+    """
     verdicts = []
     for n in sorted(EQUATIONS):
         if progress is not None:

@@ -274,7 +274,21 @@ def _inverse(A: Matrix) -> Matrix:
 def shorten_narendra(A1: Any, A2: Any) -> bool:
     """Shorten-Narendra: two Hurwitz 2x2 matrices have a common quadratic Lyapunov function iff
     ``A1 A2`` and ``A1 A2^{-1}`` have no negative real eigenvalue. Decided in rational
-    arithmetic on the exact values of the entries (floats are taken as their binary values)."""
+    arithmetic on the exact values of the entries (floats are taken as their binary values).
+
+    See Also
+    --------
+    proofs.search_cqlf : Uses it on each pair of modes.
+
+    Examples
+    --------
+    >>> from proofs import shorten_narendra
+    >>> A = [[0, 1], [-1, -1]]
+    >>> shorten_narendra(A, A)
+    True
+    >>> shorten_narendra([[0, 1], [-1, -0.01]], [[0, 1], [-100, -0.01]])  # light damping, far apart
+    False
+    """
     M1, M2 = (tuple(tuple(x if isinstance(x, Fraction) else frac(float(x)) for x in row) for row in A)
               for A in (A1, A2))
     return not any(_has_negative_real_eigenvalue(M) for M in (_mul(M1, M2), _mul(M1, _inverse(M2))))

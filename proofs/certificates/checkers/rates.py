@@ -54,6 +54,18 @@ def rate_enclosure(m_min: float | Fraction, m_max: float | Fraction, stiffness: 
     RateEnclosure or None
         ``None`` where :func:`hybrid.return_map.exact_decay_rate` has no rate (a non-oscillating ``m_max`` mode with
         an oscillating ``m_min`` mode, or masses, ``K`` or ``B`` not positive).
+
+    See Also
+    --------
+    proofs.exact_rate : The same rate over a box, as a float.
+    hybrid.half_cycle_map : The map whose rate it encloses.
+
+    Examples
+    --------
+    >>> from proofs import rate_enclosure
+    >>> enclosure = rate_enclosure(10.0, 20.0, 1.0e5, 10.0)
+    >>> enclosure.source, enclosure.lo <= enclosure.hi, round(enclosure.lo, 6)
+    ('half-cycle map', True, 9.492828)
     """
     from mpmath import iv
 

@@ -77,11 +77,17 @@ __all__ = ["Scope", "certificate_scope", "rest_point_outside_contact", "point_bo
            "contact_loss_conditions", "mass_loss_conditions"]
 
 PIECEWISE_QUADRATIC = "piecewise-quadratic"
+"""The ``kind`` of the piecewise-quadratic certificate of law (39) or a constant mass, ideal continuous loop."""
 FEEDFORWARD_BAND = "feedforward-band"
+"""The ``kind`` of the energy certificate of convergence to the sliding band of law (56)."""
 SAMPLED_PIECEWISE_QUADRATIC = "sampled-piecewise-quadratic"
+"""The ``kind`` of the piecewise-quadratic certificate of the sampled-data loop in one environment."""
 SAMPLED_PIECEWISE_QUADRATIC_BOX = "sampled-piecewise-quadratic-box"
+"""The ``kind`` of the piecewise-quadratic certificate of the sampled-data loop over an environment box."""
 MASS_FEEDFORWARD_BAND = "mass-feedforward-band"
+"""The ``kind`` of the energy certificate of convergence to the band of laws (39) and (56) together."""
 SAMPLED_FEEDFORWARD_BOUND = "sampled-feedforward-bound"
+"""The ``kind`` of the ultimate bound of the sampled-data loop under law (56) alone, in one environment."""
 KINDS = (PIECEWISE_QUADRATIC, FEEDFORWARD_BAND, SAMPLED_PIECEWISE_QUADRATIC, MASS_FEEDFORWARD_BAND,
          SAMPLED_FEEDFORWARD_BOUND, SAMPLED_PIECEWISE_QUADRATIC_BOX, "not-covered")
 """The values of a certificate document's ``kind``."""

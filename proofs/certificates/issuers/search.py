@@ -349,6 +349,19 @@ def build_problem(scenario: Scenario, box: EnvironmentBox | None = None, *,
 
     Without a mass law the two masses are equal (a single mode). ``placement``: the rays
     (:func:`place_rays`).
+
+    See Also
+    --------
+    proofs.search_pwq : The search on the problem.
+    proofs.certify : The whole certificate.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import build_problem
+    >>> problem = build_problem(load_scenario("example:paper_mass"), sectors=8)
+    >>> problem.m_min, problem.m_max, problem.sectors
+    (Fraction(10, 1), Fraction(20, 1), 8)
     """
     env = scenario.environment
     law = scenario.mass_law
@@ -455,7 +468,21 @@ def _sym_exact(P: np.ndarray) -> Matrix:
 
 def search_cqlf(problem: MassSwitchingProblem) -> CqlfResult:
     """SDP for a common quadratic ``V = y^T P y`` of every mode at every vertex (maximised margin,
-    exactly re-checked), and the exact Shorten-Narendra test for each pair of masses at each vertex."""
+    exactly re-checked), and the exact Shorten-Narendra test for each pair of masses at each vertex.
+
+    See Also
+    --------
+    proofs.shorten_narendra : The exact pairwise test.
+    proofs.search_pwq : The piecewise-quadratic search, which succeeds where this fails.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import build_problem, search_cqlf
+    >>> result = search_cqlf(build_problem(load_scenario("example:paper_mass"), sectors=8))
+    >>> result.verdict, result.analytic_verdict  # no common quadratic function for the paper's masses
+    ('none', 'none')
+    """
     exact_mats = [A for q in (0, 1) for A in problem.vertex_matrices(problem.quadrant_mass(q))]
     mats = [np.array(A, dtype=float) for A in exact_mats]
     P = cp.Variable((2, 2), symmetric=True)
@@ -708,6 +735,19 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
     solver reports ``optimal`` (not ``optimal_inaccurate``) with a positive margin. The best
     solution is re-checked exactly; if rounding-free re-checking fails (it uses the exact
     binary values of the solution), a slightly smaller ``alpha`` is tried.
+
+    See Also
+    --------
+    proofs.build_problem : The problem it searches.
+    proofs.certify : The search and the final exact check.
+
+    Examples
+    --------
+    >>> from hybrid import load_scenario
+    >>> from proofs import build_problem, search_pwq
+    >>> result = search_pwq(build_problem(load_scenario("example:paper_mass"), sectors=8))
+    >>> result.status, round(result.alpha, 3)  # the rate in units of w_K
+    ('certified', 0.079)
     """
     start = time.perf_counter()
     if compiled is None:
