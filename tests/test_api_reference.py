@@ -26,9 +26,9 @@ sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 
 import impswitch_docs  # noqa: E402
 
-SLOW_EXAMPLES = {"proofs.check_all", "proofs.check_equations", "proofs.write_outputs", "proofs.find_min_sample_rate"}
-"""Examples that take more than a few seconds: every equation of the paper (about 30 s), a search over
-sample rates (about 10 s)."""
+SLOW_EXAMPLES = {"proofs.check_all", "proofs.check_equations", "proofs.find_min_sample_rate"}
+"""Examples that take more than a few seconds: every equation of the paper (10 to 30 s), a search over
+sample rates (about 5 s)."""
 
 ROBOT_EXAMPLES = {name for name in impswitch_docs.EXAMPLED if name.startswith("hybrid.arm.")}
 """Examples that need the ``robot`` extra (Pinocchio, MuJoCo)."""
@@ -173,6 +173,20 @@ def test_every_listed_name_has_examples_and_see_also(name: str) -> None:
     assert ">>>" in sections.get("Examples", ""), f"{name}: no Examples section with a >>> example"
     see_also = sections.get("See Also", "")
     assert re.search(r"^\S", see_also, re.MULTILINE), f"{name}: no See Also section naming a related name"
+
+
+def test_every_public_function_of_the_packages_has_examples_or_a_reason() -> None:
+    """A new public function of ``hybrid``, ``proofs`` or ``analysis`` needs Examples (:data:`EXAMPLED`) or
+    a stated reason (:data:`NOT_EXAMPLED`)."""
+    functions = [f"{package}.{name}" for package in impswitch_docs.PACKAGES
+                 for name in importlib.import_module(package).__all__
+                 if inspect.isfunction(obj := getattr(importlib.import_module(package), name))
+                 or hasattr(obj, "cache_info")]  # functools.lru_cache wrappers (proofs.rebound)
+    assert "proofs.rebound" in functions and "hybrid.simulate" in functions
+    missing = sorted(set(functions) - set(impswitch_docs.EXAMPLED) - set(impswitch_docs.NOT_EXAMPLED))
+    assert not missing, f"public functions without Examples (docs/_ext/impswitch_docs.py EXAMPLED): {missing}"
+    assert set(impswitch_docs.NOT_EXAMPLED) <= set(functions)
+    assert not set(impswitch_docs.NOT_EXAMPLED) & set(impswitch_docs.EXAMPLED)
 
 
 def _run_examples(name: str) -> None:

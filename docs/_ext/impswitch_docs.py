@@ -155,9 +155,13 @@ EXAMPLED: tuple[str, ...] = (
 )
 """The names a user calls: each docstring has an Examples section (run as doctests by
 ``tests/test_api_reference.py``) and a See Also section. Every public function of the three packages is
-here but two helpers that others call for the user: :func:`proofs.compile_pdf` (needs ``pdflatex``; what
-:func:`proofs.write_outputs` calls) and :func:`proofs.certify_mass_feedforward_band` (what
-:func:`proofs.certify` calls with the scope it decided)."""
+here, but those of :data:`NOT_EXAMPLED`."""
+
+NOT_EXAMPLED: dict[str, str] = {
+    "proofs.compile_pdf": "a helper of proofs.write_outputs, which calls it; it needs pdflatex",
+    "proofs.certify_mass_feedforward_band": "a helper of proofs.certify, which calls it with the scope it decided",
+}
+"""The public functions of the three packages without Examples, each with the reason."""
 
 TASKS_INCLUDE = "generated/tasks.rst.inc"
 """The task tables of the API index page (``api/index.md`` includes this file; not a page of its own)."""

@@ -496,10 +496,15 @@ def write_outputs(
 
     Examples
     --------
-    >>> from proofs import write_outputs
-    >>> outputs = write_outputs("derivations", pdf=False)  # checks every equation first: about half a minute
+    Without ``report`` it runs :func:`check_all` first (about half a minute); here a report of one
+    equation:
+
+    >>> from proofs import Report, check_equation, write_outputs
+    >>> outputs = write_outputs("derivations", pdf=False, report=Report(equations=(check_equation(39),), claims=()))
     >>> outputs.tex.name, outputs.errata.name, outputs.pdf
     ('derivations.tex', 'errata.json', None)
+    >>> outputs.tex.is_file() and outputs.errata.is_file()
+    True
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
