@@ -142,7 +142,7 @@ EXAMPLED: tuple[str, ...] = (
     "proofs.check_all", "proofs.check_equation", "proofs.derive", "proofs.write_outputs", "proofs.rebound",
     "analysis.sweep.sweep", "analysis.sweep.parse_vary", "analysis.sweep.SweepResult",
     "hybrid.arm.load_arm_task", "hybrid.arm.simulate_arm", "hybrid.arm.run_checks", "hybrid.arm.check_decoupling",
-    "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco",
+    "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco", "hybrid.arm.load_robot", "hybrid.arm.arm_task_from_dict",
     "analysis.load_example", "analysis.example_names", "analysis.example_path",
     "hybrid.Impedance", "hybrid.Environment", "hybrid.MassSwitching", "hybrid.FeedforwardSwitching",
     "hybrid.StiffnessSwitching", "hybrid.EnvironmentBox", "hybrid.Sampling", "hybrid.AccelerometerNoise",

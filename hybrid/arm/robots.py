@@ -258,6 +258,18 @@ def load_robot(name: str | RobotSpec) -> Robot:
         axes than joints (``robot.urdf``, ``robot.frame``, ``robot.locked``, ``robot.task_axes``).
     ImportError
         When Pinocchio (or example-robot-data for a real arm) is not installed.
+
+    See Also
+    --------
+    hybrid.arm.ROBOTS : The named robots.
+    hybrid.arm.urdf_robot : One's own URDF.
+
+    Examples
+    --------
+    >>> from hybrid.arm import load_robot
+    >>> robot = load_robot("planar2")
+    >>> robot.spec.name, robot.nv  # two joints
+    ('planar2', 2)
     """
     if isinstance(name, RobotSpec):
         if name.name in ROBOTS and ROBOTS[name.name] == name:

@@ -245,6 +245,23 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     ``frame`` (the end-effector link, required), ``q0`` (required), ``task_axes`` (default the
     identity) and ``locked`` (joints made fixed); ``name`` is then a label (default the file's
     stem). See :func:`urdf_robot` and ``examples/template_own_robot.toml``.
+
+    See Also
+    --------
+    hybrid.arm.load_arm_task : The same, from a TOML file or an embedded example.
+    hybrid.scenario_from_dict : The 1-DOF part of the dict.
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> from hybrid import example_path
+    >>> from hybrid.arm import arm_task_from_dict, load_arm_task
+    >>> doc = tomllib.loads(example_path("arm_planar2").read_text(encoding="utf-8"))
+    >>> task = arm_task_from_dict(doc)
+    >>> task.robot, task.q0
+    ('planar2', (0.2, 1.4))
+    >>> task == load_arm_task("example:arm_planar2")
+    True
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", "a table", type(data).__name__)
