@@ -70,7 +70,7 @@ def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> floa
 
 @dataclass(frozen=True)
 class AccelerometerNoise:
-    """Gaussian noise of the measured acceleration, its root-mean-square value that of equation (49).
+    """Gaussian noise of the measured acceleration, with the root-mean-square value of equation (49).
 
     Parameters
     ----------
