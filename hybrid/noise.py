@@ -33,7 +33,7 @@ ADXL330_DENSITY = {"x": 280.0, "y": 280.0, "z": 350.0}  # N0 [ug/sqrt(Hz)], sect
 
 
 def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> float:
-    """The r.m.s. noise of eq. (49), ``N = N0 sqrt(1.6 B)``, in g.
+    """The root-mean-square noise of equation (49), ``N = N0 sqrt(1.6 B)``, in units of ``g``.
 
     Parameters
     ----------
@@ -48,6 +48,19 @@ def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> floa
     -------
     float
         N [g]. ``noise_rms("z", 1e4)`` is eq. (50), 0.044272 g.
+
+    See Also
+    --------
+    hybrid.AccelerometerNoise : The noise it sets.
+    hybrid.noise_monte_carlo : Runs with that noise.
+
+    Examples
+    --------
+    >>> from hybrid import noise_rms
+    >>> round(noise_rms("z", 1.0e6), 4)  # [g] at a bandwidth of 1 MHz
+    0.4427
+    >>> round(noise_rms("z", 4.0e6) / noise_rms("z", 1.0e6), 12)  # grows as the root of the bandwidth
+    2.0
     """
     check.choice("noise.axis", axis, AXES)
     bandwidth = rules.number("noise.bandwidth", bandwidth)
@@ -57,7 +70,7 @@ def noise_rms(axis: str, bandwidth: float, density: float | None = None) -> floa
 
 @dataclass(frozen=True)
 class AccelerometerNoise:
-    """Gaussian noise of the measured acceleration, of the r.m.s. of eq. (49).
+    """Gaussian noise of the measured acceleration, with the root-mean-square value of equation (49).
 
     Parameters
     ----------
@@ -75,6 +88,18 @@ class AccelerometerNoise:
     -----
     The draws are independent from sample to sample (white noise of the filtered r.m.s.),
     which is what the paper simulates with the bandwidth equal to the sample rate.
+
+    See Also
+    --------
+    hybrid.noise_rms : The level of equation (49).
+    hybrid.noise_monte_carlo : Runs with the noise.
+
+    Examples
+    --------
+    >>> from hybrid import AccelerometerNoise, noise_rms
+    >>> noise = AccelerometerNoise(axis="z", bandwidth=1.0e6, seed=0)
+    >>> noise.axis, noise.bandwidth
+    ('z', 1000000.0)
     """
 
     axis: str

@@ -120,6 +120,16 @@ def test_docs_build_with_warnings_as_errors(docs_build: Build) -> None:
         missing = [name for name in pkg.__all__ if f"{package}.{name}" not in page]
         assert not missing, f"the API page of {package} does not list {missing}"
     assert (out / "api" / "generated" / "proofs.certify.html").is_file()
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import impswitch_docs
+
+    index = (out / "api" / "index.html").read_text(encoding="utf-8")
+    for title, _, names in impswitch_docs.TASKS:  # the index page: one table per task, every name linked
+        assert f"{title}<a class=\"headerlink\"" in index, title
+        unlinked = [name for name in names if f'#{name}"' not in index]
+        assert not unlinked, f"the task table {title!r} does not link {unlinked}"
+    page = (out / "api" / "generated" / "hybrid.simulate.html").read_text(encoding="utf-8")
+    assert "See also" in page and "Examples" in page and "&gt;&gt;&gt;" in page
 
     tutorials = sorted((DOCS / "tutorials").glob("plot_*.py"))
     assert len(tutorials) >= 4
@@ -131,6 +141,53 @@ def test_docs_build_with_warnings_as_errors(docs_build: Build) -> None:
 
     findings = (out / "findings.html").read_text(encoding="utf-8")
     assert "(39)" in findings and "contradicted" in findings  # the errata tables, generated from errata.json
+
+
+# -- the tutorials assert what they print (P14) -------------------------------------------------------
+def _run_tutorial(script: Path) -> None:
+    import runpy
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        plt.close("all")
+
+
+@pytest.mark.slow  # 3 to 10 s each
+@pytest.mark.parametrize("script", sorted((DOCS / "tutorials").glob("plot_*.py")), ids=lambda p: p.stem)
+def test_a_tutorial_runs_and_its_printed_claims_hold(script: Path, tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every tutorial asserts each fact it prints (a forged certificate fails, a scenario outside the box
+    is not covered, the two verdicts agree in every run, the CSV is identical on 2 processes, ...) before
+    printing it: running it here runs those asserts, as the documentation build does."""
+    if script.stem == "plot_04_arm":
+        _require("pinocchio", "robot")
+        _require("mujoco", "robot")
+    monkeypatch.chdir(tmp_path)
+    _run_tutorial(script)
+
+
+@pytest.mark.slow  # issues the tutorial's box certificate: about 7 s
+def test_a_verifier_that_accepts_forgeries_breaks_the_certify_tutorial(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The tutorial's "a forged certificate fails" is asserted, not only printed: with a verifier that
+    calls every document valid the tutorial stops with an AssertionError."""
+    import dataclasses
+
+    import proofs
+
+    real = proofs.verify_certificate
+
+    def accepts_everything(*args: object, **kwargs: object) -> object:
+        return dataclasses.replace(real(*args, **kwargs), ok=True, valid=True, failures=())
+
+    monkeypatch.setattr(proofs, "verify_certificate", accepts_everything)
+    with pytest.raises(AssertionError):
+        _run_tutorial(DOCS / "tutorials" / "plot_02_certify.py")
 
 
 # -- the figures of the sampled-data certificates (P12: they had gone stale) ----------------------
@@ -203,7 +260,7 @@ def test_a_stale_api_stub_of_a_previous_build_is_removed(tmp_path: Path) -> None
     (target / "proofs.scope.rst").write_text("proofs.scope\n============\n", encoding="utf-8")
     impswitch_docs.write_api_pages(tmp_path)
     assert sorted(p.name for p in target.iterdir()) == sorted(
-        [f"{p}.rst" for p in impswitch_docs.PACKAGES] + ["modules.rst"])
+        [f"{p}.rst" for p in impswitch_docs.PACKAGES] + ["modules.rst", "tasks.rst.inc"])
 
 
 @pytest.mark.slow  # issues the worked example's box certificate again: about a minute

@@ -118,6 +118,8 @@ ROBOTS: dict[str, RobotSpec] = {
     "ur5": RobotSpec("ur5", _ERD + "ur_description/urdf/ur5_robot.urdf", "tool0", SPATIAL_AXES,
                      (0.0, -1.2, 1.6, -1.97, -1.5708, 0.0)),
 }
+"""The named robots of ``[robot] name`` (:func:`load_robot`): the planar two-link arm shipped with the
+package, and the Franka Panda and the UR5 of example-robot-data."""
 
 
 def _urdf_text(spec: RobotSpec) -> str:
@@ -189,7 +191,7 @@ class Kinematics(NamedTuple):
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """A URDF loaded into Pinocchio: the D, H + G, J and Jdot qdot of eqs. (1)-(4).
+    """A URDF loaded into Pinocchio: the D, H + G, J and Jdot qdot of equations (1)-(4).
 
     Build with :func:`load_robot`. ``data`` is Pinocchio's workspace (mutated by every call).
     """
@@ -256,6 +258,18 @@ def load_robot(name: str | RobotSpec) -> Robot:
         axes than joints (``robot.urdf``, ``robot.frame``, ``robot.locked``, ``robot.task_axes``).
     ImportError
         When Pinocchio (or example-robot-data for a real arm) is not installed.
+
+    See Also
+    --------
+    hybrid.arm.ROBOTS : The named robots.
+    hybrid.arm.urdf_robot : One's own URDF.
+
+    Examples
+    --------
+    >>> from hybrid.arm import load_robot
+    >>> robot = load_robot("planar2")
+    >>> robot.spec.name, robot.nv  # two joints
+    ('planar2', 2)
     """
     if isinstance(name, RobotSpec):
         if name.name in ROBOTS and ROBOTS[name.name] == name:

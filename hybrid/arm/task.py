@@ -39,9 +39,11 @@ def _spec(robot: str | RobotSpec) -> RobotSpec:
 
 @dataclass(frozen=True)
 class Plane:
-    """The contact plane: ``normal`` n points **into** the environment (the direction of approach),
-    ``point`` lies on its surface; the normal coordinate of the end effector is
-    ``x = n . (p - point) + x_e`` (``x_e``: the scenario's ``environment.surface``)."""
+    """The contact plane: a unit ``normal`` into the environment and a ``point`` on its surface.
+
+    The normal ``n`` points **into** the environment (the direction of approach); the normal
+    coordinate of the end effector is ``x = n . (p - point) + x_e`` (``x_e``: the scenario's
+    ``environment.surface``)."""
 
     normal: tuple[float, float, float]
     point: tuple[float, float, float]
@@ -57,7 +59,7 @@ class Plane:
 
 @dataclass(frozen=True)
 class TaskImpedance:
-    """The impedance of the tangential axes (eq. 12 with ``X_ref`` their initial position).
+    """The impedance of the tangential axes (equation (12) with ``X_ref`` their initial position).
 
     Defaults: a stiff, critically damped position hold, ``M = 1 kg``, ``K = 1e4 N/m``,
     ``B = 2 sqrt(K M) = 200 N s/m``. The plane is frictionless, so ``F_ext`` is 0 on these axes.
@@ -243,6 +245,23 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     ``frame`` (the end-effector link, required), ``q0`` (required), ``task_axes`` (default the
     identity) and ``locked`` (joints made fixed); ``name`` is then a label (default the file's
     stem). See :func:`urdf_robot` and ``examples/template_own_robot.toml``.
+
+    See Also
+    --------
+    hybrid.arm.load_arm_task : The same, from a TOML file or an embedded example.
+    hybrid.scenario_from_dict : The 1-DOF part of the dict.
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> from hybrid import example_path
+    >>> from hybrid.arm import arm_task_from_dict, load_arm_task
+    >>> doc = tomllib.loads(example_path("arm_planar2").read_text(encoding="utf-8"))
+    >>> task = arm_task_from_dict(doc)
+    >>> task.robot, task.q0
+    ('planar2', (0.2, 1.4))
+    >>> task == load_arm_task("example:arm_planar2")
+    True
     """
     if not isinstance(data, Mapping):
         raise ScenarioError("scenario", "a table", type(data).__name__)
@@ -297,7 +316,20 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
 
 def load_arm_task(path: str | Path, *, robot: str | None = None) -> ArmTask:
     """Read an arm scenario TOML file (a scenario with a ``[robot]`` table, :func:`arm_task_from_dict`),
-    or the embedded example ``"example:NAME"``; ``robot.urdf`` is relative to the file's directory."""
+    or the embedded example ``"example:NAME"``; ``robot.urdf`` is relative to the file's directory.
+
+    See Also
+    --------
+    hybrid.arm.arm_task_from_dict : The same, from a dict.
+    hybrid.arm.run_checks : Run the task's checks.
+
+    Examples
+    --------
+    >>> from hybrid.arm import load_arm_task
+    >>> task = load_arm_task("example:arm_planar2")
+    >>> task.robot, task.scenario.impedance.feedforward
+    ('planar2', 10.0)
+    """
     source = scenario_source(path)
     return arm_task_from_dict(read_toml(source), robot=robot, base=source.resolve().parent)
 

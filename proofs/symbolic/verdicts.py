@@ -289,7 +289,22 @@ def category(number: int, outcome: Outcome, derivation: Derivation | None) -> st
 
 
 def check_equation(number: int) -> EquationVerdict:
-    """The verdict on equation ``number`` (1-70)."""
+    """The verdict on equation ``number`` (1-70).
+
+    See Also
+    --------
+    proofs.check_all : Every equation and claim.
+    proofs.derive : The derivation alone.
+
+    Examples
+    --------
+    >>> from proofs import check_equation
+    >>> verdict = check_equation(39)
+    >>> verdict.verdict.value, verdict.category
+    ('differs', 'mathematical')
+    >>> verdict.outcome.reason
+    'the condition of m_min differs (xddot < 0 vs xddot*xdot/M_d < 0)'
+    """
     entry = EQUATIONS[number]
     derivation = derive_all().get(number)
     if number in NOT_CHECKABLE:
@@ -318,7 +333,20 @@ def check_equation(number: int) -> EquationVerdict:
 
 def check_equations(progress: Callable[[str], None] | None = None) -> tuple[EquationVerdict, ...]:
     """Verdicts on (1)-(70), in order; ``progress`` (if given) is called with ``"equation (n)"``
-    as each one starts."""
+    as each one starts.
+
+    See Also
+    --------
+    proofs.check_equation : One equation.
+    proofs.check_all : The equations and the claims.
+
+    Examples
+    --------
+    >>> from proofs import check_equations
+    >>> verdicts = check_equations()  # every equation: about half a minute
+    >>> [v.number for v in verdicts] == list(range(1, 71))
+    True
+    """
     verdicts = []
     for n in sorted(EQUATIONS):
         if progress is not None:
@@ -329,7 +357,22 @@ def check_equations(progress: Callable[[str], None] | None = None) -> tuple[Equa
 
 def check_all(progress: Callable[[str], None] | None = None) -> Report:
     """Every equation verdict and every claim verdict (``progress``: see :func:`check_equations`
-    and :func:`proofs.symbolic.claims.check_claims`; :data:`N_STEPS` calls in all)."""
+    and :func:`proofs.symbolic.claims.check_claims`; :data:`N_STEPS` calls in all).
+
+    See Also
+    --------
+    proofs.check_equation : One equation.
+    proofs.write_outputs : The LaTeX document and ``errata.json`` of the report.
+
+    Examples
+    --------
+    >>> from proofs import Verdict, check_all
+    >>> report = check_all()  # every equation and claim: about half a minute
+    >>> len(report.equations)
+    70
+    >>> 39 in report.numbers(Verdict.DIFFERS)
+    True
+    """
     return Report(check_equations(progress), check_claims(progress))
 
 
