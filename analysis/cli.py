@@ -36,6 +36,16 @@ class _Parser(argparse.ArgumentParser):
         command = self.prog.removeprefix("impswitch").strip()
         raise UsageError(f"{command}: {message}" if command else message)
 
+    def _check_value(self, action: argparse.Action, value: Any) -> None:  # a mistyped command: as keys are
+        if isinstance(action, argparse._SubParsersAction) and value not in action.choices:
+            import difflib
+
+            close = difflib.get_close_matches(value, list(action.choices), n=1, cutoff=0.6)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise argparse.ArgumentError(None, f"command: expected one of {', '.join(action.choices)}, "
+                                         f"got '{value}'{hint}")
+        super()._check_value(action, value)
+
 
 def _scenario(arg: str) -> Scenario:
     """A scenario file, or ``example:NAME``."""

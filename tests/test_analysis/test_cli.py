@@ -46,7 +46,7 @@ def test_simulate_writes_json_and_plot(tmp_path: Path) -> None:
 @pytest.mark.parametrize("args,needle", [
     (["simulate", "nope.toml"], "scenario file"),
     (["simulate", "example:fig9"], "example"),
-    (["frobnicate"], "invalid choice"),
+    (["frobnicate"], "command: expected one of"),
     (["sliding"], "required"),
     (["simulate", "example:paper_mass", "--json", "/nonexistent-dir/x.json"], "--json"),
 ])
@@ -195,3 +195,16 @@ def test_human_output_has_no_python_reprs() -> None:
     proc = run("simulate", "example:fig09b_ffmax1200")
     assert proc.returncode == 0 and proc.stdout.startswith("events: ")
     assert not any(c in proc.stdout for c in "{}'"), proc.stdout
+
+
+def test_a_mistyped_command_gets_did_you_mean(capsys: pytest.CaptureFixture) -> None:
+    """``impswitch slide`` is answered like a mistyped key: one line naming the command, what was expected
+    and what was given, with the closest command; exit 2, no usage block."""
+    assert main(["slide", "example:paper_mass"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("impswitch: error: command: expected one of simulate, sliding")
+    assert err.rstrip().endswith("got 'slide' (did you mean 'sliding'?)"), err
+    assert main(["verfy"]) == 2 and "(did you mean 'verify'?)" in capsys.readouterr().err
+    assert main(["qqqq"]) == 2
+    far = capsys.readouterr().err
+    assert "got 'qqqq'" in far and "did you mean" not in far and far.count("\n") == 1
