@@ -1,7 +1,7 @@
 """Parameter sweeps over a base scenario, run in chunks through the exact engine as columns.
 
 A sweep varies a base scenario (:meth:`hybrid.Scenario.to_dict`) at dotted keys
-(``switching.feedforward.max``) over linear grids and runs each chunk of points as columns through
+(``switching.feedforward.max``) over linear or log-spaced grids and runs each chunk of points as columns through
 :func:`hybrid.simulate_grid`: the scenario's own rules validate the columns in one vectorised pass
 (:func:`hybrid.validate_columns`; an invalid combination, e.g. ``min > max``, becomes a row of NaN
 with the reason), the compiled kernel runs the valid rows, and per run it computes:
@@ -71,7 +71,7 @@ from .progress import progress_bar
 if TYPE_CHECKING:
     from hybrid.grid import BatchResult
 
-__all__ = ["parallel_map", "check_executor", "METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult",
+__all__ = ["parallel_map", "check_executor", "METRICS", "DEFAULT_METRICS", "KEY_UNITS", "SCALES", "Axis", "SweepResult",
            "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
            "certified_rates", "certificate_column"]
@@ -102,18 +102,27 @@ DASK_TIMEOUT = 20  # s to connect to a scheduler
 
 
 # -- the grid --------------------------------------------------------------------------------------
+SCALES = ("linear", "log")
+"""The spacings of an axis: ``KEY=START:STOP:NUM`` (linear) and ``KEY=START:STOP:NUM:log``."""
+
+
 @dataclass(frozen=True)
 class Axis:
-    """A linear grid ``numpy.linspace(start, stop, num)`` of one dotted key of the scenario."""
+    """A grid of one dotted key of the scenario: linear, ``numpy.linspace(start, stop, num)``, or
+    log-spaced, ``numpy.geomspace(start, stop, num)`` (``scale="log"``; both ends positive)."""
 
     key: str
     start: float
     stop: float
     num: int
+    scale: str = "linear"
 
     @property
     def values(self) -> np.ndarray:
-        """The grid values ``numpy.linspace(start, stop, num)``."""
+        """The grid values, both ends included: ``numpy.linspace(start, stop, num)``, or for a log axis
+        ``numpy.geomspace(start, stop, num)`` (a constant ratio ``(stop/start)^(1/(num-1))``)."""
+        if self.scale == "log":
+            return np.geomspace(self.start, self.stop, self.num)
         return np.linspace(self.start, self.stop, self.num)
 
     @property
@@ -149,13 +158,15 @@ def _number(text: str, what: str, spec: str) -> float:
 
 
 def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
-    """Parse ``KEY=START:STOP:NUM`` against the base scenario's dict.
+    """Parse ``KEY=START:STOP:NUM`` or ``KEY=START:STOP:NUM:log`` against the base scenario's dict.
 
     Parameters
     ----------
     text
         The argument of ``--vary``: a dotted key of the scenario's TOML document that holds a
-        number in ``base`` (``switching.feedforward.max``), and a linear grid, both ends included.
+        number in ``base`` (``switching.feedforward.max``), and a grid, both ends included: linear,
+        or with ``:log`` log-spaced (``START`` and ``STOP`` > 0; e.g. ``environment.stiffness=1e3:1e7:5:log``,
+        the powers of ten).
     base
         ``Scenario.to_dict()`` of the base scenario.
 
@@ -167,7 +178,7 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
     key, sep, spec = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise ValueError(f"--vary: expected KEY=START:STOP:NUM, got '{text}'")
+        raise ValueError(f"--vary: expected KEY=START:STOP:NUM or KEY=START:STOP:NUM:log, got '{text}'")
     leaves = _numeric_leaves(base)
     if key not in leaves and key in FIELDS:
         raise ValueError(f"--vary: expected a numeric key of the base scenario, got '{key}', a field the base "
@@ -177,9 +188,18 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
         hint = f" (did you mean '{close[0]}'?)" if close else f" (one of {', '.join(sorted(leaves))})"
         raise ValueError(f"--vary: expected a numeric key of the base scenario, got '{key}'{hint}")
     parts = spec.split(":")
-    if len(parts) != 3:
-        raise ValueError(f"--vary: expected START:STOP:NUM after '{key}=', got '{spec}'")
+    if len(parts) not in (3, 4):
+        raise ValueError(f"--vary: expected START:STOP:NUM or START:STOP:NUM:log after '{key}=', got '{spec}'")
+    scale = "linear"
+    if len(parts) == 4:
+        if parts[3] != "log":
+            raise ValueError(f"--vary: expected SCALE 'log' (or nothing, a linear grid) in '{text}', got '{parts[3]}'")
+        scale = "log"
     start, stop = _number(parts[0], "START", text), _number(parts[1], "STOP", text)
+    if scale == "log":
+        for name, value in (("START", start), ("STOP", stop)):
+            if value <= 0:
+                raise ValueError(f"--vary: expected {name} > 0 for a log grid in '{text}', got {value:g}")
     try:
         num = int(parts[2])
     except ValueError:
@@ -188,7 +208,7 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
         raise ValueError(f"--vary: expected an integer NUM >= 1 in '{text}', got {num}")
     if num == 1 and start != stop:
         raise ValueError(f"--vary: expected START == STOP with NUM = 1 in '{text}', got {start:g} and {stop:g}")
-    return Axis(key, start, stop, num)
+    return Axis(key, start, stop, num, scale)
 
 
 # -- one chunk ---------------------------------------------------------------------------------------
@@ -486,15 +506,21 @@ class SweepResult:
                                 top=0.92)
             if len(self.axes) == 1:
                 ax.plot(self.axes[0].values, data, marker=".", lw=1.0)
+                ax.set_xscale(self.axes[0].scale)
                 ax.set_xlabel(self.axes[0].label)
                 ax.set_ylabel(f"{metric} [{unit}]")
                 what = "gaps (NaN)"
             else:
                 a0, a1 = self.axes[0], self.axes[1]
-                e0, e1 = _edges(a0.values), _edges(a1.values)  # linear grids: cells of equal size
+                e0, e1 = _edges(a0.values, a0.scale), _edges(a1.values, a1.scale)  # cells of equal size on the scale
                 cmap = matplotlib.colormaps["viridis"].with_extremes(bad=NAN_GREY)  # NaN: see the legend
-                image = ax.imshow(np.ma.masked_invalid(data.T), origin="lower", aspect="auto", interpolation="nearest",
-                                  extent=(e0[0], e0[-1], e1[0], e1[-1]), cmap=cmap)
+                if a0.scale == a1.scale == "linear":
+                    image = ax.imshow(np.ma.masked_invalid(data.T), origin="lower", aspect="auto",
+                                      interpolation="nearest", extent=(e0[0], e0[-1], e1[0], e1[-1]), cmap=cmap)
+                else:  # a log axis: cells between the geometric midpoints, on log-scaled axes
+                    image = ax.pcolormesh(e0, e1, np.ma.masked_invalid(data.T), cmap=cmap)
+                    ax.set_xscale(a0.scale)
+                    ax.set_yscale(a1.scale)
                 fig.colorbar(image, ax=ax, label=f"{metric} [{unit}]")
                 ax.set_xlabel(a0.label)
                 ax.set_ylabel(a1.label)
@@ -545,8 +571,11 @@ def _nan_reasons(metric: str, values: np.ndarray, status: Sequence[str], notes: 
     return [f"{kind}: {n} cell{'s' if n > 1 else ''}" for kind, n in counts.items()]
 
 
-def _edges(values: np.ndarray) -> np.ndarray:
-    """Cell edges around grid values (a unit cell for a single value)."""
+def _edges(values: np.ndarray, scale: str = "linear") -> np.ndarray:
+    """Cell edges around grid values (a unit cell for a single value); on a log axis the edges of the
+    logarithms (geometric midpoints; a factor 10 about a single value)."""
+    if scale == "log":
+        return 10.0 ** _edges(np.log10(values))
     if values.size == 1:
         return np.array([values[0] - 0.5, values[0] + 0.5])
     mid = 0.5 * (values[1:] + values[:-1])
@@ -587,6 +616,9 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     metrics = tuple(metrics)
     if not axes:
         raise ValueError("axes: expected at least one --vary KEY=START:STOP:NUM, got none")
+    for a in axes:
+        if a.scale not in SCALES or (a.scale == "log" and not (a.start > 0 and a.stop > 0)):
+            raise ValueError(f"axes: expected a linear axis or a log axis of positive ends, got {a}")
     keys = tuple(a.key for a in axes)
     if len(set(keys)) != len(keys):
         dup = next(k for k in keys if keys.count(k) > 1)

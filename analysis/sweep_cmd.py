@@ -26,7 +26,7 @@ __all__ = ["add_sweep_parser", "run_sweep"]
 def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``sweep`` subcommand to ``subparsers``.
 
-    ``impswitch sweep BASE.toml --vary KEY=START:STOP:NUM [--vary ...] [--metric NAME ...]
+    ``impswitch sweep BASE.toml --vary KEY=START:STOP:NUM[:log] [--vary ...] [--metric NAME ...]
     [--workers N | --dask ADDRESS] [--chunk-size N] [--sectors N] [--quiet] [--overwrite] --out DIR``
 
     Parameters
@@ -41,13 +41,14 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
     """
     p = subparsers.add_parser(
         "sweep",
-        help="sweep parameters of a scenario over linear grids with the batched exact engine; write "
+        help="sweep parameters of a scenario over linear or log-spaced grids with the batched exact engine; write "
         "sweep.csv and one heatmap PNG per metric",
     )
     p.add_argument("scenario", help="base scenario TOML file, or example:NAME")
-    p.add_argument("--vary", action="append", metavar="KEY=START:STOP:NUM", required=True,
+    p.add_argument("--vary", action="append", metavar="KEY=START:STOP:NUM[:log]", required=True,
                    help="a dotted key of the scenario (e.g. switching.feedforward.max) over "
-                   "numpy.linspace(START, STOP, NUM); repeat for more axes (heatmaps over the first two)")
+                   "numpy.linspace(START, STOP, NUM), or with :log over numpy.geomspace(START, STOP, NUM) "
+                   "(e.g. environment.stiffness=1e3:1e7:5:log); repeat for more axes (heatmaps over the first two)")
     p.add_argument("--metric", action="append", choices=list(METRICS), metavar="NAME",
                    help=f"a metric to compute, repeatable: {', '.join(METRICS)} "
                    f"(default: {', '.join(DEFAULT_METRICS)})")

@@ -72,18 +72,41 @@ def test_vary_parses_a_linear_grid_both_ends_included() -> None:
     assert axis.label == "switching.feedforward.max [N]"
 
 
+def test_vary_parses_a_log_grid_both_ends_included() -> None:
+    """``KEY=START:STOP:NUM:log``: ``NUM`` values of constant ratio ``(STOP/START)^(1/(NUM-1))``, the
+    ends exact (``K_e`` over four decades, 1e3 ... 1e7 N/m: the powers of ten)."""
+    axis = parse_vary("environment.stiffness=1e3:1e7:5:log", load_scenario(FF).to_dict())
+    assert axis == Axis("environment.stiffness", 1e3, 1e7, 5, "log")
+    assert axis.values.tolist()[0] == 1e3 and axis.values.tolist()[-1] == 1e7
+    assert np.allclose(axis.values, [1e3, 1e4, 1e5, 1e6, 1e7], rtol=1e-14, atol=0)
+    fine = parse_vary("environment.stiffness=2e4:5e6:33:log", load_scenario(FF).to_dict()).values
+    ratios = fine[1:] / fine[:-1]
+    assert np.allclose(ratios, (5e6 / 2e4) ** (1 / 32), rtol=1e-13, atol=0)
+    assert parse_vary("environment.stiffness=1e5:1e5:1:log", load_scenario(FF).to_dict()).values.tolist() == [1e5]
+    linear = parse_vary("environment.stiffness=1e3:1e7:5", load_scenario(FF).to_dict())
+    assert linear.scale == "linear" and linear.values[1] == 1e3 + 0.25 * (1e7 - 1e3)
+
+
 @pytest.mark.parametrize("text,message", [
-    ("switching.feedforward.max", "--vary: expected KEY=START:STOP:NUM, got 'switching.feedforward.max'"),
+    ("switching.feedforward.max", "--vary: expected KEY=START:STOP:NUM or KEY=START:STOP:NUM:log, got "
+                                 "'switching.feedforward.max'"),
     ("switching.feedforward.mx=1:2:3", "--vary: expected a numeric key of the base scenario, got "
                                        "'switching.feedforward.mx' (did you mean 'switching.feedforward.max'?)"),
     ("environment.contact=1:2:3", "--vary: expected a numeric key of the base scenario, got 'environment.contact'"),
     ("switching.mass.min=1:2:3", "--vary: expected a numeric key of the base scenario, got 'switching.mass.min'"),
-    ("impedance.mass=1:2", "--vary: expected START:STOP:NUM after 'impedance.mass=', got '1:2'"),
+    ("impedance.mass=1:2", "--vary: expected START:STOP:NUM or START:STOP:NUM:log after 'impedance.mass=', "
+                           "got '1:2'"),
     ("impedance.mass=a:2:3", "--vary: expected a finite number for START in 'impedance.mass=a:2:3', got 'a'"),
     ("impedance.mass=1:inf:3", "--vary: expected a finite number for STOP in 'impedance.mass=1:inf:3', got 'inf'"),
     ("impedance.mass=1:2:0", "--vary: expected an integer NUM >= 1 in 'impedance.mass=1:2:0', got 0"),
     ("impedance.mass=1:2:2.5", "--vary: expected an integer NUM >= 1 in 'impedance.mass=1:2:2.5', got '2.5'"),
     ("impedance.mass=1:2:1", "--vary: expected START == STOP with NUM = 1 in 'impedance.mass=1:2:1', got 1 and 2"),
+    ("impedance.mass=1:2:3:lg", "--vary: expected SCALE 'log' (or nothing, a linear grid) in "
+                                "'impedance.mass=1:2:3:lg', got 'lg'"),
+    ("impedance.mass=0:2:3:log", "--vary: expected START > 0 for a log grid in 'impedance.mass=0:2:3:log', got 0"),
+    ("impedance.mass=1:-2:3:log", "--vary: expected STOP > 0 for a log grid in 'impedance.mass=1:-2:3:log', got -2"),
+    ("impedance.mass=1:2:3:log:x", "--vary: expected START:STOP:NUM or START:STOP:NUM:log after 'impedance.mass=', "
+                                   "got '1:2:3:log:x'"),
 ])
 def test_vary_errors_are_one_line(text: str, message: str) -> None:
     with pytest.raises(ValueError) as err:
@@ -212,6 +235,21 @@ def test_sweep_command_writes_csv_and_heatmaps(tmp_path: Path, capsys: pytest.Ca
     assert "55 parameter sets" in capsys.readouterr().out
 
 
+def test_a_log_axis_sweeps_its_values(tmp_path: Path) -> None:
+    """A log axis runs the geometric grid (the CSV's values) and plots it on a log scale."""
+    out = tmp_path / "log"
+    assert impswitch("sweep", str(MASS), "--vary", "environment.stiffness=1e4:1e6:3:log", "--metric", "first_peak",
+                     "--out", str(out), "--quiet") == 0
+    rows = list(csv.reader((out / "sweep.csv").read_text().splitlines()[1:]))
+    assert [float(r[0]) for r in rows] == pytest.approx([1e4, 1e5, 1e6], rel=1e-14)
+    assert (out / "first_peak.png").read_bytes().startswith(PNG)
+    two = tmp_path / "two"
+    assert impswitch("sweep", str(MASS), "--vary", "environment.stiffness=1e4:1e6:3:log",
+                     "--vary", "switching.mass.max=20:40:2", "--metric", "first_peak",
+                     "--out", str(two), "--quiet") == 0
+    assert (two / "first_peak.png").read_bytes().startswith(PNG)
+
+
 def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
     assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=10:50:5", "--metric", "first_peak",
                      "--out", str(tmp_path), "--quiet") == 0
@@ -224,6 +262,7 @@ def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
     (["--vary", "switching.stiffness.max=1:2:3"], "got 'switching.stiffness.max', a field the base scenario does "
                                                   "not have"),
     (["--vary", "impedance.mass=1:2:0"], "--vary: expected an integer NUM >= 1"),
+    (["--vary", "environment.stiffness=0:1e6:3:log"], "--vary: expected START > 0 for a log grid"),
     (["--vary", "switching.feedforward.max=1_000:2000:3"], "--vary: expected a finite number for START in"),
     (["--vary", "impedance.mass=1:2:3", "--vary", "impedance.mass=1:2:3"], "--vary: expected distinct keys"),
     (["--vary", "impedance.mass=1:2:3", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
