@@ -429,6 +429,17 @@ class SweepResult:
     status: tuple[str, ...]
     seconds: float = field(default=0.0, compare=False)
     notes: tuple[str, ...] = ()
+    name: str = field(default="(unnamed)", compare=False)
+    """How the titles name the base scenario (``sweep(name=...)``; the CLI: its SCENARIO argument)."""
+
+    def title(self, metric: str) -> str:
+        """The title of ``metric``'s heatmap: the metric with its unit, the base scenario, and the value
+        of every axis after the first two (the plotted slice)."""
+        title = f"{metric} [{METRICS[metric]}], base scenario {self.name}"
+        extra = self.axes[2:]
+        if extra:
+            title += " at " + ", ".join(f"{a.key} = {a.values[0]:g} {a.unit}".rstrip() for a in extra)
+        return title
 
     def column(self, metric: str) -> np.ndarray:
         """The values of ``metric``, one per parameter set, in grid order.
@@ -529,10 +540,7 @@ class SweepResult:
                 text = "\n".join([f"{what}:", *(textwrap.fill(r, 95) for r in reasons)])
                 ax.legend(handles=[Patch(facecolor=NAN_GREY, edgecolor="0.5", label=text)], loc="upper left",
                           bbox_to_anchor=(-0.12, -0.11), fontsize=8, frameon=False, handlelength=1.5)
-            title = metric
-            if extra:
-                title += " at " + ", ".join(f"{a.key} = {a.values[0]:g} {a.unit}".rstrip() for a in extra)
-            ax.set_title(title)
+            ax.set_title(self.title(metric), fontsize=10)
             path = directory / f"{metric}.png"
             fig.savefig(path, dpi=110)
             plt.close(fig)
@@ -584,7 +592,7 @@ def _edges(values: np.ndarray, scale: str = "linear") -> np.ndarray:
 
 def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFAULT_METRICS,
           workers: int | None = None, dask: Any = None, chunk_size: int = CHUNK_SIZE, sectors: int = 16,
-          progress: bool = True) -> SweepResult:
+          progress: bool = True, name: str = "(unnamed)") -> SweepResult:
     """Run the grid of ``axes`` over ``base`` in chunks and compute ``metrics``.
 
     Parameters
@@ -606,6 +614,9 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
         Sectors of the certificates (``certified_rate``).
     progress
         Show a progress bar on stderr for runs longer than half a second.
+    name
+        How the heatmaps' titles name the base scenario (``impswitch sweep``: ``example:NAME`` or the
+        file's name).
 
     Raises
     ------
@@ -647,7 +658,7 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     rows = [row for chunk_rows in results for row in chunk_rows]
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
     return SweepResult(axes, metrics, np.array(grid, dtype=float).reshape(total, len(axes)), values,
-                       tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows))
+                       tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows), name)
 
 
 def check_executor(workers: Any, dask: Any) -> None:

@@ -12,6 +12,7 @@ itself without an import cycle.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 from hybrid.scenario import load_scenario
@@ -120,7 +121,8 @@ def run_sweep(args: argparse.Namespace) -> int:
         raise UsageError(str(err)) from err
     try:
         result = sweep(base, axes, metrics=metrics, workers=args.workers, dask=args.dask,
-                       chunk_size=args.chunk_size, sectors=args.sectors, progress=not args.quiet)
+                       chunk_size=args.chunk_size, sectors=args.sectors, progress=not args.quiet,
+                       name=args.scenario if args.scenario.startswith("example:") else Path(args.scenario).name)
     except (OSError, TimeoutError) as err:
         if args.dask is None:
             raise

@@ -395,3 +395,27 @@ def test_certificate_map_compiles_one_problem() -> None:
     assert grid.shape == (2, 2) and (grid > 0).all()
     info = compiled_problem.cache_info()
     assert info.misses == 1 and info.hits >= 3
+
+
+def test_heatmap_titles_name_the_metric_with_its_unit_and_the_base(tmp_path: Path, monkeypatch) -> None:
+    """Each heatmap's title is its metric with the unit and the base scenario as the command was given it
+    (a file by its name, an example as example:NAME), and the value of a further axis."""
+    import matplotlib.axes
+
+    titles: list[str] = []
+    original = matplotlib.axes.Axes.set_title
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_title",
+                        lambda self, label, *a, **k: (titles.append(label), original(self, label, *a, **k))[1])
+    assert impswitch("sweep", str(FF), "--vary", "switching.feedforward.max=1100:1300:3",
+                     "--vary", "switching.feedforward.min=900:1000:2", "--vary", "environment.damping=10:20:2",
+                     "--metric", "first_peak", "--metric", "sliding_time", "--out", str(tmp_path / "a"),
+                     "--quiet") == 0
+    assert titles == ["first_peak [N], base scenario fig09b_ffmax1200.toml at environment.damping = 10 N s/m",
+                      "sliding_time [s], base scenario fig09b_ffmax1200.toml at environment.damping = 10 N s/m"]
+    titles.clear()
+    assert impswitch("sweep", "example:paper_mass", "--vary", "switching.mass.max=20:30:2", "--metric",
+                     "final_force_error", "--out", str(tmp_path / "b"), "--quiet") == 0
+    assert titles == ["final_force_error [1], base scenario example:paper_mass"]
+    res = sweep(load_scenario(MASS), [Axis("switching.mass.max", 20.0, 30.0, 2)], metrics=["first_peak"],
+                progress=False)
+    assert res.title("first_peak") == "first_peak [N], base scenario (unnamed)"
