@@ -71,7 +71,8 @@ from .progress import progress_bar
 if TYPE_CHECKING:
     from hybrid.grid import BatchResult
 
-__all__ = ["parallel_map", "check_executor", "METRICS", "DEFAULT_METRICS", "KEY_UNITS", "SCALES", "Axis", "SweepResult",
+__all__ = ["parallel_map", "check_executor", "METRICS", "CERTIFIED_CHUNK_SIZE",
+           "CERTIFIED_RATE_SECONDS", "DEFAULT_METRICS", "KEY_UNITS", "SCALES", "Axis", "SweepResult",
            "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
            "certified_rates", "certificate_column"]
@@ -97,6 +98,12 @@ KEY_UNITS: dict[str, str] = {
 """Units of the numeric keys of the scenario schema (for axis labels)."""
 SETTLING_BAND = 0.05
 CHUNK_SIZE = 1024
+CERTIFIED_CHUNK_SIZE = 16
+"""Grid points per chunk with ``certified_rate`` by default: an LMI search a point, so that local processes
+and a cluster share the work and report progress in small steps."""
+CERTIFIED_RATE_SECONDS = 0.2
+"""About what one point of ``certified_rate`` costs at 16 sectors (one LMI search, bisected), on one core:
+an estimate shown with the progress bar, not a measurement (the bar measures it)."""
 MAX_POINTS = 10_000_000
 DASK_TIMEOUT = 20  # s to connect to a scheduler
 
@@ -223,9 +230,12 @@ class Chunk:
     sectors: int = 16
 
 
-def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
+def run_chunk(chunk: Chunk, on_points: Callable[[int], Any] | None = None) -> list[tuple[tuple[float, ...], str]]:
     """Run the points of ``chunk`` as columns through :func:`hybrid.simulate_grid` (validated in
     one vectorised pass, no scenario built per point); one ``(metric values, status, note)`` per point.
+
+    ``on_points(n)`` is told of every ``n`` points done (after each certificate, with
+    ``certified_rate``; the progress bar of a serial sweep): ``len(chunk.points)`` in all.
 
     ``note`` says what the ``certified_rate`` is about, or why it is NaN (``""`` without that metric).
 
@@ -242,7 +252,8 @@ def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
     if "certified_rate" in chunk.metrics:
         certified = np.full(n, np.nan)
         ok = [i for i in range(n) if res.status[i] == "ok"]
-        rates, ok_notes = certificate_column([res.scenario(i) for i in ok], sectors=chunk.sectors)
+        rates, ok_notes = certificate_column([res.scenario(i) for i in ok], sectors=chunk.sectors,
+                                             on_point=(lambda: on_points(1)) if on_points else None)
         certified[ok] = rates
         for i, note in zip(ok, ok_notes, strict=True):
             notes[i] = note
@@ -253,6 +264,8 @@ def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
         if status != "ok" and not status.startswith("invalid: "):
             status = f"failed: {status}"
         rows.append((tuple(float(values_out[m][i]) for m in chunk.metrics), status, notes[i]))
+    if on_points is not None:
+        on_points(n - (len(ok) if certified is not None else 0))
     return rows
 
 
@@ -332,8 +345,9 @@ def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.n
     return certificate_column(scenarios, sectors=sectors)[0]
 
 
-def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> tuple[np.ndarray, list[str]]:
-    """The ``certified_rate`` [1/s] and its note for each scenario.
+def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16,
+                       on_point: Callable[[], Any] | None = None) -> tuple[np.ndarray, list[str]]:
+    """The ``certified_rate`` [1/s] and its note for each scenario (``on_point()`` after each one).
 
     The rate is the exactly verified ``alpha sqrt((K_d + K_e) / m_min)``, rounded toward zero, of the
     piecewise-quadratic function of the masses: the certificate's rate for law (39) or no law, its
@@ -341,8 +355,10 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
     such certificate covers the scenario (decided by
     :func:`proofs.certificates.checkers.scope.certificate_scope`, as ``impswitch certify`` decides it), where none is
     found, or where the normalised problem is beyond the solver (that point only); the note
-    says which: ``certified: ...``, ``not certified: ...``, ``not covered: <reason>``,
-    ``not stable: <reason>``, ``not a rate: ...`` or ``cannot decide: <error>``.
+    says which: ``certified: ...`` (with the number of sectors: fewer than the 40 of ``impswitch
+    certify`` by default, so a lower rate than ``certify`` gives for the same scenario), ``not certified:
+    ...``, ``not covered: <reason>``, ``not stable: <reason>``, ``not a rate: ...`` or ``cannot decide:
+    <error>``.
     """
     from proofs.certificates.checkers.exact import float_toward_zero, rate_lower_bound
     from proofs.certificates.checkers.scope import (
@@ -355,6 +371,8 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
 
     rates, notes = np.full(len(scenarios), np.nan), []
     for i, sc in enumerate(scenarios):
+        if i and on_point is not None:
+            on_point()
         scope = certificate_scope(sc)
         if scope.kind is None:
             notes.append(("not stable: " if scope.verdict == "not-stable" else "not covered: ") + scope.reason)
@@ -374,7 +392,10 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
         K_lo = Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness)
         rates[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), K_lo, problem.m_min))
         notes.append("certified: ideal loop, contact dynamics" + ("" if scope.kind == PIECEWISE_QUADRATIC else
-                                                                   ", the rate toward the band"))
+                                                                   ", the rate toward the band")
+                     + f", {sectors} sectors")
+    if scenarios and on_point is not None:
+        on_point()
     return rates, notes
 
 
@@ -591,7 +612,7 @@ def _edges(values: np.ndarray, scale: str = "linear") -> np.ndarray:
 
 
 def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFAULT_METRICS,
-          workers: int | None = None, dask: Any = None, chunk_size: int = CHUNK_SIZE, sectors: int = 16,
+          workers: int | None = None, dask: Any = None, chunk_size: int | None = None, sectors: int = 16,
           progress: bool = True, name: str = "(unnamed)") -> SweepResult:
     """Run the grid of ``axes`` over ``base`` in chunks and compute ``metrics``.
 
@@ -609,7 +630,9 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
         A scheduler address (``tcp://host:port``) or a ``distributed.Client``: run the chunks on
         that dask cluster.
     chunk_size
-        Grid points per chunk (the chunks, hence the results, do not depend on the executor).
+        Grid points per chunk (the chunks, hence the results, do not depend on the executor); default
+        :data:`CHUNK_SIZE`, or :data:`CERTIFIED_CHUNK_SIZE` with ``certified_rate``. The results do not
+        depend on it either.
     sectors
         Sectors of the certificates (``certified_rate``).
     progress
@@ -639,6 +662,8 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
         raise ValueError(f"--metric: expected names from {', '.join(METRICS)}, got '{bad[0] if bad else ''}'")
     if len(set(metrics)) != len(metrics):
         raise ValueError("--metric: expected distinct names, got a repeated one")
+    if chunk_size is None:
+        chunk_size = CERTIFIED_CHUNK_SIZE if "certified_rate" in metrics else CHUNK_SIZE
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"--chunk-size: expected an integer >= 1, got {chunk_size!r}")
     check_executor(workers, dask)
@@ -653,7 +678,10 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     chunks = [Chunk(doc, keys, tuple(grid[k:k + chunk_size]), metrics, sectors)
               for k in range(0, len(grid), chunk_size)]
     start = time.perf_counter()
-    with progress_bar(total, "sweep", unit="points", enabled=progress and len(chunks) > 1) as bar:
+    certifying = "certified_rate" in metrics
+    desc = ("sweep (certified_rate: an LMI search a point, about "
+            f"{CERTIFIED_RATE_SECONDS:g} s each at 16 sectors)" if certifying else "sweep")
+    with progress_bar(total, desc, unit="points", enabled=progress and (len(chunks) > 1 or certifying)) as bar:
         results = _execute(chunks, workers, dask, bar)
     rows = [row for chunk_rows in results for row in chunk_rows]
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
@@ -738,6 +766,5 @@ def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: Any) -> l
                 bar.update(len(chunks[k].points))
         return results
     for k, chunk in enumerate(chunks):
-        results[k] = run_chunk(chunk)
-        bar.update(len(chunk.points))
+        results[k] = run_chunk(chunk, bar.update)  # point by point: a certificate takes a while
     return results

@@ -19,7 +19,7 @@ from hybrid.scenario import load_scenario
 
 from .errors import UsageError
 from .outputs import OutputDir, add_overwrite_option
-from .sweep import CHUNK_SIZE, DEFAULT_METRICS, METRICS, parse_vary, sweep
+from .sweep import CERTIFIED_CHUNK_SIZE, CHUNK_SIZE, DEFAULT_METRICS, METRICS, parse_vary, sweep
 
 __all__ = ["add_sweep_parser", "run_sweep"]
 
@@ -57,8 +57,9 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
     executor.add_argument("--workers", type=int, metavar="N", help="run the chunks in N local processes")
     executor.add_argument("--dask", metavar="ADDRESS", help="run the chunks on the dask.distributed scheduler at "
                           "ADDRESS (e.g. tcp://127.0.0.1:8786)")
-    p.add_argument("--chunk-size", type=int, default=CHUNK_SIZE, metavar="N",
-                   help=f"grid points per chunk (default {CHUNK_SIZE}; results do not depend on it)")
+    p.add_argument("--chunk-size", type=int, default=None, metavar="N",
+                   help=f"grid points per chunk (default {CHUNK_SIZE}, {CERTIFIED_CHUNK_SIZE} with certified_rate; "
+                   "results do not depend on it)")
     p.add_argument("--sectors", type=int, default=16, metavar="N",
                    help="sectors of the certificates of certified_rate (a multiple of 4)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
@@ -104,9 +105,9 @@ def run_sweep(args: argparse.Namespace) -> int:
     out.check(["sweep.csv", *(f"{m}.png" for m in metrics)])  # fail fast: again before anything is moved
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: expected an integer >= 1, got {args.workers}")
-    if args.chunk_size < 1:
+    if args.chunk_size is not None and args.chunk_size < 1:
         raise UsageError(f"--chunk-size: expected an integer >= 1, got {args.chunk_size}")
-    from proofs.certificates.checkers.exact import MAX_SECTORS
+    from proofs.certificates.checkers.exact import DEFAULT_SECTORS, MAX_SECTORS
 
     if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
@@ -138,5 +139,12 @@ def run_sweep(args: argparse.Namespace) -> int:
         counts[word] = counts.get(word, 0) + 1
     summary = ", ".join(f"{n} {word}" for word, n in sorted(counts.items()))
     print(f"{len(result.status)} parameter sets ({summary}) in {result.seconds:.2f} s")
+    if "certified_rate" in metrics:
+        compared = ("so certify's rate of the same scenario is higher" if args.sectors < DEFAULT_SECTORS else
+                    "as many as certify's" if args.sectors == DEFAULT_SECTORS else
+                    "so certify's rate of the same scenario is lower")
+        print(f"certified_rate: certificates of {args.sectors} sectors (--sectors); impswitch certify uses "
+              f"{DEFAULT_SECTORS} by default, and more sectors certify a higher rate (closer to the exact one): "
+              f"{compared}")
     print(f"wrote {out.path / 'sweep.csv'} and {len(metrics)} heatmap(s) in {out.path}")
     return 0

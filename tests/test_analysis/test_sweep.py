@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import re
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -419,3 +420,47 @@ def test_heatmap_titles_name_the_metric_with_its_unit_and_the_base(tmp_path: Pat
     res = sweep(load_scenario(MASS), [Axis("switching.mass.max", 20.0, 30.0, 2)], metrics=["first_peak"],
                 progress=False)
     assert res.title("first_peak") == "first_peak [N], base scenario (unnamed)"
+
+
+def test_certified_rate_shows_its_cost_in_a_bar_with_an_eta(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                                            monkeypatch) -> None:
+    """certified_rate costs an LMI search a point: the bar says so, advances point by point within a
+    chunk (here one chunk of 3 points) and shows the time left."""
+    monkeypatch.setattr("analysis.progress.DELAY", 0.0)
+    assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=15:25:3", "--metric", "certified_rate",
+                     "--sectors", "8", "--chunk-size", "1024", "--out", str(tmp_path)) == 0
+    err = capsys.readouterr().err
+    assert "certified_rate: an LMI search a point, about 0.2 s each" in err
+    assert re.search(r"\b1/3 \[", err) and re.search(r"\b3/3 \[", err), err  # inside the one chunk
+    assert re.search(r"<\d\d:\d\d", err)  # tqdm's time left
+    capsys.readouterr()
+    assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=15:25:3", "--metric", "first_peak",
+                     "--out", str(tmp_path / "q"), "--quiet") == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_certified_rate_names_its_sectors_and_why_certify_gives_more(tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture) -> None:
+    """The same scenario gives a lower certified rate in a sweep (16 sectors) than from ``certify`` (40):
+    the note says the sector count, and the sweep's rate is certify's at the same sector count."""
+    import json
+
+    from analysis.cli import main
+
+    assert impswitch("sweep", "example:paper_mass", "--vary", "switching.mass.max=20:20:1", "--metric",
+                     "certified_rate", "--out", str(tmp_path / "s"), "--quiet") == 0
+    out = capsys.readouterr().out
+    row = next(csv.DictReader((tmp_path / "s" / "sweep.csv").read_text().splitlines()))
+    assert "16 sectors" in row["certified_rate_note"], row
+    swept = float(row["certified_rate_per_s"])
+    assert ("certified_rate: certificates of 16 sectors (--sectors); impswitch certify uses 40 by default, "
+            "and more sectors certify a higher rate (closer to the exact one): so certify's rate of the same scenario "
+            "is higher") in out
+    rates = {}
+    for sectors in (16, 40):
+        assert main(["certify", "example:paper_mass", "--sectors", str(sectors), "--json",
+                     str(tmp_path / f"c{sectors}.json")]) == 0
+        rates[sectors] = json.loads((tmp_path / f"c{sectors}.json").read_text())["alpha"]
+    capsys.readouterr()
+    # the sweep's compiled problem and certify's own search agree to the bisection's last digits
+    assert swept == pytest.approx(rates[16], rel=1e-9) and rates[40] > 1.01 * swept, (swept, rates)
