@@ -391,9 +391,8 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16,
             continue
         K_lo = Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness)
         rates[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), K_lo, problem.m_min))
-        notes.append("certified: ideal loop, contact dynamics" + ("" if scope.kind == PIECEWISE_QUADRATIC else
-                                                                   ", the rate toward the band")
-                     + f", {sectors} sectors")
+        notes.append(f"certified: ideal loop, contact dynamics, {sectors} sectors"
+                     + ("" if scope.kind == PIECEWISE_QUADRATIC else ", the rate toward the band"))
     if scenarios and on_point is not None:
         on_point()
     return rates, notes

@@ -420,6 +420,7 @@ def test_without_a_certified_function_the_band_certificate_claims_no_rate() -> N
 
     scenario = paper_scenario(FeedforwardSwitching(1000.0, 1200.0))
     doc = certify(scenario).document
-    stripped = {**doc, "rate_to_band": {"statement": NO_BAND_RATE, "note": NO_RATE_NOTES["no-decay"]}}
+    stripped = {**doc, "rate": None, "rate_to_band": {"statement": NO_BAND_RATE, "note": NO_RATE_NOTES["no-decay"]}}
     check = verify_certificate(stripped)
-    assert check.ok and check.rate is None  # claiming less is allowed; it then claims no rate
+    assert check.ok and check.rate is None  # claiming less is allowed; it then claims no rate (rate: null)
+    assert not verify_certificate({**stripped, "rate": doc["rate"]}).ok  # the common rate claims one: refused

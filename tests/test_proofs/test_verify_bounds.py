@@ -79,7 +79,7 @@ def test_the_note_of_a_band_without_rate_is_one_the_issuer_writes(band: dict) ->
               NO_RATE_NOTES["not-optimal"].format(status="infeasible_inaccurate"), NO_RATE_NOTES["no-decay"],
               NO_RATE_NOTES["rejected"].format(status="optimal"), NO_RATE_NOTES["failed"].format(error="ValueError")]
     for note in honest:
-        check = verify_certificate({**band, "rate_to_band": {"statement": NO_BAND_RATE, "note": note}})
+        check = verify_certificate({**band, "rate": None, "rate_to_band": {"statement": NO_BAND_RATE, "note": note}})
         assert check.ok and check.rate is None, (note, check.failures)
     assert "rate_to_band.note" in CHECKERS[band["kind"]].informational
     for note in ["the loop decays at 1000 1/s", "correction: the distance to the band decays at a rate >= 1000 1/s "

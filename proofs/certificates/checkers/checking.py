@@ -26,7 +26,8 @@ from typing import Any
 from hybrid.errors import ScenarioError
 from hybrid.scenario import EnvironmentBox, Scenario, scenario_box_from_dict
 
-__all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "rate_lower_bound",
+__all__ = ["CertificateFormatError", "Rejected", "frac", "sqrt_bounds", "float_toward_zero", "check_stated_rate",
+           "rate_lower_bound",
            "ExactCheck", "Collector", "check_keys", "index_in", "document_model", "json_equal", "close",
            "check_common_fields", "parse_document", "MAX_DIGITS", "MAX_BITS", "MAX_TEXT", "FORMAT", "check_bounds",
            "check_format", "field_error", "safe_float", "integer", "differences", "MAX_VALUES", "min_eigenvalue"]
@@ -259,6 +260,21 @@ def float_toward_zero(x: Fraction) -> float:
     if abs(Fraction(f)) > abs(x):
         f = math.nextafter(f, 0.0)
     return f + 0.0
+
+
+def check_stated_rate(key: str, stated: Any, bound: Fraction | None, out: Collector) -> None:
+    """A stated rate [1/s] is the float rounded toward zero of the rational lower bound ``bound`` that the
+    checker rebuilt (:func:`float_toward_zero`), or null where it rebuilt none (no rate is claimed): the
+    common ``rate`` of every kind, and the kinds' own float rates (a cell's ``rate``, ``rate_without_noise``)."""
+    expected = None if bound is None else float_toward_zero(bound)
+    if expected is None:
+        ok = stated is None
+    else:
+        ok = not isinstance(stated, bool) and isinstance(stated, int | float) and stated == expected
+    if not ok:
+        what = ("null (no rate is claimed)" if expected is None else
+                f"{expected!r} (the rebuilt rational lower bound rounded toward zero)")
+        out.fail(f"{key}: expected {what}, got {stated!r}")
 
 
 def float_up(x: Fraction) -> float:
@@ -549,8 +565,8 @@ def close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
 
 def check_common_fields(doc: Mapping[str, Any], keys: set[str], scope: Any, out: Collector) -> None:
     """What every document states about itself must be what the model gives."""
-    keys = keys | {"format"}  # checked by check_format before any checker runs
-    extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator"})
+    keys = keys | {"format", "rate"}  # checked by check_format before any checker runs; `rate` by verify_certificate
+    extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator", "rate"})
     if extra:
         out.fail(f"document: unexpected field(s) {', '.join(map(str, extra))}")
     if missing:

@@ -53,8 +53,8 @@ from .checking import (
     Collector,
     Rejected,
     check_common_fields,
+    check_stated_rate,
     differences,
-    float_toward_zero,
     float_up,
     frac,
     integer,
@@ -618,20 +618,19 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     for key, value in stated.items():
         if not json_equal(doc.get(key), value):
             out.fail(f"{key}: expected {value!r} (rebuilt from the scenario), got {doc.get(key)!r}")
+    # the top-level `rate` is the common one: checked against the returned rate by verify_certificate
     if noisy:
-        if doc.get("rate") is not None or doc.get("rate_lower_bound") is not None:
-            out.fail("rate: expected null with accelerometer noise (49) (the sector function's rate holds for "
-                     "noise-free decisions only: rate_without_noise; the noisy loop's certificate is noise_bound)")
+        if doc.get("rate_lower_bound") is not None:
+            out.fail("rate_lower_bound: expected null with accelerometer noise (49) (the sector function's rate "
+                     "holds for noise-free decisions only: rate_without_noise; the noisy loop's certificate is "
+                     "noise_bound)")
         sigma = frac(doc.get("rate_lower_bound_without_noise"))
-        rate_key, rate = "rate_without_noise", doc.get("rate_without_noise")
     else:
         sigma = frac(doc.get("rate_lower_bound"))
-        rate_key, rate = "rate", doc.get("rate")
     if not sigma > 0:
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
-    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (0 < rate == float_toward_zero(sigma)):
-        out.fail(f"{rate_key}: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
-                 f"got {rate!r}")
+    if noisy:
+        check_stated_rate("rate_without_noise", doc.get("rate_without_noise"), sigma, out)
     As, Gs, h, Cs = enclosed_maps(scenario)
     count, P = check_sector_function(doc, sigma, As, Cs, h, out)
     nb = doc.get("noise_bound")

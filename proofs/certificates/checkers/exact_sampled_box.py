@@ -54,7 +54,16 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import Collector, Rejected, check_common_fields, differences, float_toward_zero, frac, json_equal
+from .checking import (
+    Collector,
+    Rejected,
+    check_common_fields,
+    check_stated_rate,
+    differences,
+    float_toward_zero,
+    frac,
+    json_equal,
+)
 from .exact_sampled import Cell, cell_scale, check_sector_function, enclosed_maps, first_order_maps, masses_of
 
 __all__ = ["BOX_KEYS", "BOX_INFORMATIONAL", "CERTIFIED_CELL_KEYS", "OPEN_CELL_KEYS", "check_sampled_box",
@@ -225,10 +234,7 @@ def check_cell(scenario: Scenario, cell: Mapping[str, Any], bounds: Cell, out: C
     sigma = frac(cell.get("rate_lower_bound"))
     if not sigma > 0:
         raise Rejected(f"{where}rate_lower_bound: expected a rate > 0, got {sigma}")
-    rate = cell.get("rate")
-    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or rate != float_toward_zero(sigma):
-        out.fail(f"{where}rate: expected {float_toward_zero(sigma)!r} (its rational bound rounded toward zero), "
-                 f"got {rate!r}")
+    check_stated_rate(f"{where}rate", cell.get("rate"), sigma, out)
     try:
         As, h, Cs, first_order = cell_maps(scenario, bounds)
     except ArithmeticError as err:
@@ -321,9 +327,7 @@ def check_sampled_box(doc: Mapping[str, Any], scenario: Scenario, box: Environme
     if not json_equal(doc.get("rate_lower_bound"), stated):
         out.fail(f"rate_lower_bound: expected {stated!r} (the least over the certified cells, rebuilt), got "
                  f"{doc.get('rate_lower_bound')!r}")
-    if doc.get("rate") != (None if least is None else float_toward_zero(least)):
-        out.fail(f"rate: expected {None if least is None else float_toward_zero(least)!r} (rate_lower_bound "
-                 f"rounded toward zero), got {doc.get('rate')!r}")
+    # the top-level `rate` (the least rounded toward zero) is the common one, checked by verify_certificate
     fraction = covered_fraction(cells, certified, whole)
     if not json_equal(doc.get("covered_fraction_lower_bound"), f"{fraction.numerator}/{fraction.denominator}"):
         out.fail(f"covered_fraction_lower_bound: expected {fraction.numerator}/{fraction.denominator} (rebuilt from "

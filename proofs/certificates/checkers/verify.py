@@ -25,6 +25,7 @@ from .checking import (
     Rejected,
     check_bounds,
     check_format,
+    check_stated_rate,
     document_model,
     field_error,
 )
@@ -41,7 +42,7 @@ from .scope import (
     point_box,
 )
 
-__all__ = ["verify_certificate", "CHECKERS", "KindChecker", "RECORD_TYPES", "check_records"]
+__all__ = ["verify_certificate", "CHECKERS", "KindChecker", "RECORD_TYPES", "check_records", "check_rate"]
 
 Check = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Any, Collector], "tuple[Fraction | None, int]"]
 Covers = Callable[[Mapping[str, Any], Scenario, EnvironmentBox, Scenario, EnvironmentBox, Collector],
@@ -120,6 +121,16 @@ def check_records(doc: Mapping[str, Any], names: tuple[str, ...], out: Collector
 
 
 
+def check_rate(doc: Mapping[str, Any], rate: Fraction | None, out: Collector) -> None:
+    """The common ``rate`` [1/s] of every kind: present, and the float rounded toward zero of the rate the
+    kind's checker rebuilt from the model (``rate``, its rational lower bound), or null where the kind claims
+    none (:func:`proofs.certificates.checkers.checking.check_stated_rate`)."""
+    if "rate" not in doc:
+        out.fail("rate: missing (the certified rate [1/s], or null where none is claimed)")
+    else:
+        check_stated_rate("rate", doc["rate"], rate, out)
+
+
 def verify_certificate(doc: Any, scenario: Scenario | None = None, box: EnvironmentBox | None = None) -> ExactCheck:
     """Re-check a certificate document against the model it names, and optionally a scenario.
 
@@ -171,6 +182,7 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
         if not scope.covered or scope.kind != doc["kind"]:
             raise Rejected(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
         rate, checked = check(doc, doc_scenario, doc_box, scope, out)
+        check_rate(doc, rate, out)
         check_records(doc, CHECKERS[doc["kind"]].informational, out)
         valid = not out.failures
         if scenario is not None and not out.failures:

@@ -157,11 +157,17 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
 
 
 def document_base(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any]:
-    """The fields every document has (format, scenario, environment_box, solver, covers,
-    covers_contact_loss, scope); the scenario states the box's nominal point (the box is what counts)."""
+    """The fields every document has (format, rate, scenario, environment_box, solver, covers,
+    covers_contact_loss, scope); the scenario states the box's nominal point (the box is what counts).
+
+    ``rate`` [1/s] is the one name of the certified rate across kinds, null here: a kind that claims a
+    rate sets it to the float rounded toward zero of its rational lower bound (``alpha`` of a
+    piecewise-quadratic function, ``rate_to_band.alpha`` of the band kinds, ``rate`` of the sampled
+    kinds), and ``verify`` checks it against the rate it rebuilds
+    (:func:`proofs.certificates.checkers.verify.check_rate`)."""
     stated = scenario.to_dict()
     stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
-    return {"format": FORMAT, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
+    return {"format": FORMAT, "rate": None, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
             "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
 
 
@@ -238,6 +244,7 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
         status = "inconclusive"  # pragma: no cover - the identities are parameter-free
     doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss,
            "rate_to_band": band_rate(scenario, box, sectors)}
+    doc["rate"] = doc["rate_to_band"].get("alpha")  # the rate toward the band, or null (convergence only)
     status = _rechecked(doc, scenario, box)
     tail = "" if loss is None else _loss_text(loss, "sqrt(ff_min/ff_max)")
     summary = (f"{status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
@@ -257,6 +264,7 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     status, fields = certify_mass_feedforward_band(scenario, box, scope)
     doc = {**base, "kind": MASS_FEEDFORWARD_BAND, "status": status, **fields,
            "rate_to_band": band_rate(scenario, box, sectors)}
+    doc["rate"] = doc["rate_to_band"].get("alpha")  # the rate toward the band, or null (convergence only)
     status = _rechecked(doc, scenario, box)
     ml, fl = scenario.mass_law, scenario.feedforward_law
     laws = (f"laws (39) and (56): M in {{{ml.m_min:g}, {ml.m_max:g}}} kg, ff in [{fl.ff_min:g}, {fl.ff_max:g}] N, "
@@ -288,7 +296,8 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
     alpha_n, alpha = function["alpha_normalized"], function["alpha"]
     m_text = (f"law (39) with m_min = {float(problem.m_min):g}, m_max = {float(problem.m_max):g} kg"
               if scenario.mass_law else f"constant mass {float(problem.m_min):g} kg")
-    doc = {**base, "kind": PIECEWISE_QUADRATIC, "status": result.status, "reason": result.reason, **function,
+    doc = {**base, "rate": alpha, "kind": PIECEWISE_QUADRATIC, "status": result.status, "reason": result.reason,
+           **function,
            "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
            "exact_rate_source": rate_source,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
