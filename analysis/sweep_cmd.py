@@ -61,7 +61,8 @@ def add_sweep_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help=f"grid points per chunk (default {CHUNK_SIZE}, {CERTIFIED_CHUNK_SIZE} with certified_rate; "
                    "results do not depend on it)")
     p.add_argument("--sectors", type=int, default=16, metavar="N",
-                   help="sectors of the certificates of certified_rate (a multiple of 4)")
+                   help="sectors of the certificates of certified_rate (a multiple of 4; default 16; impswitch "
+                   "certify uses 40: more sectors certify a higher rate, and cost more)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory (created if missing)")
     add_overwrite_option(p)
