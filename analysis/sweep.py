@@ -1,7 +1,7 @@
 """Parameter sweeps over a base scenario, run in chunks through the exact engine as columns.
 
 A sweep varies a base scenario (:meth:`hybrid.Scenario.to_dict`) at dotted keys
-(``switching.feedforward.max``) over linear grids and runs each chunk of points as columns through
+(``switching.feedforward.max``) over linear or log-spaced grids and runs each chunk of points as columns through
 :func:`hybrid.simulate_grid`: the scenario's own rules validate the columns in one vectorised pass
 (:func:`hybrid.validate_columns`; an invalid combination, e.g. ``min > max``, becomes a row of NaN
 with the reason), the compiled kernel runs the valid rows, and per run it computes:
@@ -71,7 +71,8 @@ from .progress import progress_bar
 if TYPE_CHECKING:
     from hybrid.grid import BatchResult
 
-__all__ = ["parallel_map", "check_executor", "METRICS", "DEFAULT_METRICS", "KEY_UNITS", "Axis", "SweepResult",
+__all__ = ["parallel_map", "check_executor", "METRICS", "CERTIFIED_CHUNK_SIZE",
+           "CERTIFIED_RATE_SECONDS", "DEFAULT_METRICS", "KEY_UNITS", "SCALES", "Axis", "SweepResult",
            "parse_vary", "sweep",
            "run_chunk", "Chunk", "compute_metrics", "settling_times", "CertificateSolver", "certificate_map",
            "certified_rates", "certificate_column"]
@@ -98,23 +99,38 @@ KEY_UNITS: dict[str, str] = {
 """Units of the numeric keys of the scenario schema (for axis labels)."""
 SETTLING_BAND = 0.05
 CHUNK_SIZE = 1024
+CERTIFIED_CHUNK_SIZE = 16
+"""Grid points per chunk with ``certified_rate`` by default: an LMI search a point, so that local processes
+and a cluster share the work and report progress in small steps."""
+CERTIFIED_RATE_SECONDS = 0.2
+"""About what one point of ``certified_rate`` costs at 16 sectors (one LMI search, bisected), on one core:
+an estimate shown with the progress bar, not a measurement (the bar measures it)."""
 MAX_POINTS = 10_000_000
 DASK_TIMEOUT = 20  # s to connect to a scheduler
 
 
 # -- the grid --------------------------------------------------------------------------------------
+SCALES = ("linear", "log")
+"""The spacings of an axis: ``KEY=START:STOP:NUM`` (linear) and ``KEY=START:STOP:NUM:log``."""
+
+
 @dataclass(frozen=True)
 class Axis:
-    """A linear grid ``numpy.linspace(start, stop, num)`` of one dotted key of the scenario."""
+    """A grid of one dotted key of the scenario: linear, ``numpy.linspace(start, stop, num)``, or
+    log-spaced, ``numpy.geomspace(start, stop, num)`` (``scale="log"``; both ends positive)."""
 
     key: str
     start: float
     stop: float
     num: int
+    scale: str = "linear"
 
     @property
     def values(self) -> np.ndarray:
-        """The grid values ``numpy.linspace(start, stop, num)``."""
+        """The grid values, both ends included: ``numpy.linspace(start, stop, num)``, or for a log axis
+        ``numpy.geomspace(start, stop, num)`` (a constant ratio ``(stop/start)^(1/(num-1))``)."""
+        if self.scale == "log":
+            return np.geomspace(self.start, self.stop, self.num)
         return np.linspace(self.start, self.stop, self.num)
 
     @property
@@ -150,13 +166,15 @@ def _number(text: str, what: str, spec: str) -> float:
 
 
 def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
-    """Parse ``KEY=START:STOP:NUM`` against the base scenario's dict.
+    """Parse ``KEY=START:STOP:NUM`` or ``KEY=START:STOP:NUM:log`` against the base scenario's dict.
 
     Parameters
     ----------
     text
         The argument of ``--vary``: a dotted key of the scenario's TOML document that holds a
-        number in ``base`` (``switching.feedforward.max``), and a linear grid, both ends included.
+        number in ``base`` (``switching.feedforward.max``), and a grid, both ends included: linear,
+        or with ``:log`` log-spaced (``START`` and ``STOP`` > 0; e.g. ``environment.stiffness=1e3:1e7:5:log``,
+        the powers of ten).
     base
         ``Scenario.to_dict()`` of the base scenario.
 
@@ -187,7 +205,7 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
     key, sep, spec = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise ValueError(f"--vary: expected KEY=START:STOP:NUM, got '{text}'")
+        raise ValueError(f"--vary: expected KEY=START:STOP:NUM or KEY=START:STOP:NUM:log, got '{text}'")
     leaves = _numeric_leaves(base)
     if key not in leaves and key in FIELDS:
         raise ValueError(f"--vary: expected a numeric key of the base scenario, got '{key}', a field the base "
@@ -197,9 +215,18 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
         hint = f" (did you mean '{close[0]}'?)" if close else f" (one of {', '.join(sorted(leaves))})"
         raise ValueError(f"--vary: expected a numeric key of the base scenario, got '{key}'{hint}")
     parts = spec.split(":")
-    if len(parts) != 3:
-        raise ValueError(f"--vary: expected START:STOP:NUM after '{key}=', got '{spec}'")
+    if len(parts) not in (3, 4):
+        raise ValueError(f"--vary: expected START:STOP:NUM or START:STOP:NUM:log after '{key}=', got '{spec}'")
+    scale = "linear"
+    if len(parts) == 4:
+        if parts[3] != "log":
+            raise ValueError(f"--vary: expected SCALE 'log' (or nothing, a linear grid) in '{text}', got '{parts[3]}'")
+        scale = "log"
     start, stop = _number(parts[0], "START", text), _number(parts[1], "STOP", text)
+    if scale == "log":
+        for name, value in (("START", start), ("STOP", stop)):
+            if value <= 0:
+                raise ValueError(f"--vary: expected {name} > 0 for a log grid in '{text}', got {value:g}")
     try:
         num = int(parts[2])
     except ValueError:
@@ -208,7 +235,7 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
         raise ValueError(f"--vary: expected an integer NUM >= 1 in '{text}', got {num}")
     if num == 1 and start != stop:
         raise ValueError(f"--vary: expected START == STOP with NUM = 1 in '{text}', got {start:g} and {stop:g}")
-    return Axis(key, start, stop, num)
+    return Axis(key, start, stop, num, scale)
 
 
 # -- one chunk ---------------------------------------------------------------------------------------
@@ -223,9 +250,12 @@ class Chunk:
     sectors: int = 16
 
 
-def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
+def run_chunk(chunk: Chunk, on_points: Callable[[int], Any] | None = None) -> list[tuple[tuple[float, ...], str]]:
     """Run the points of ``chunk`` as columns through :func:`hybrid.simulate_grid` (validated in
     one vectorised pass, no scenario built per point); one ``(metric values, status, note)`` per point.
+
+    ``on_points(n)`` is told of every ``n`` points done (after each certificate, with
+    ``certified_rate``; the progress bar of a serial sweep): ``len(chunk.points)`` in all.
 
     ``note`` says what the ``certified_rate`` is about, or why it is NaN (``""`` without that metric).
 
@@ -242,7 +272,8 @@ def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
     if "certified_rate" in chunk.metrics:
         certified = np.full(n, np.nan)
         ok = [i for i in range(n) if res.status[i] == "ok"]
-        rates, ok_notes = certificate_column([res.scenario(i) for i in ok], sectors=chunk.sectors)
+        rates, ok_notes = certificate_column([res.scenario(i) for i in ok], sectors=chunk.sectors,
+                                             on_point=(lambda: on_points(1)) if on_points else None)
         certified[ok] = rates
         for i, note in zip(ok, ok_notes, strict=True):
             notes[i] = note
@@ -253,6 +284,8 @@ def run_chunk(chunk: Chunk) -> list[tuple[tuple[float, ...], str]]:
         if status != "ok" and not status.startswith("invalid: "):
             status = f"failed: {status}"
         rows.append((tuple(float(values_out[m][i]) for m in chunk.metrics), status, notes[i]))
+    if on_points is not None:
+        on_points(n - (len(ok) if certified is not None else 0))
     return rows
 
 
@@ -332,8 +365,9 @@ def certified_rates(scenarios: Sequence[Scenario], *, sectors: int = 16) -> np.n
     return certificate_column(scenarios, sectors=sectors)[0]
 
 
-def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> tuple[np.ndarray, list[str]]:
-    """The ``certified_rate`` [1/s] and its note for each scenario.
+def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16,
+                       on_point: Callable[[], Any] | None = None) -> tuple[np.ndarray, list[str]]:
+    """The ``certified_rate`` [1/s] and its note for each scenario (``on_point()`` after each one).
 
     The rate is the exactly verified ``alpha sqrt((K_d + K_e) / m_min)``, rounded toward zero, of the
     piecewise-quadratic function of the masses: the certificate's rate for law (39) or no law, its
@@ -341,8 +375,10 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
     such certificate covers the scenario (decided by
     :func:`proofs.certificates.checkers.scope.certificate_scope`, as ``impswitch certify`` decides it), where none is
     found, or where the normalised problem is beyond the solver (that point only); the note
-    says which: ``certified: ...``, ``not certified: ...``, ``not covered: <reason>``,
-    ``not stable: <reason>``, ``not a rate: ...`` or ``cannot decide: <error>``.
+    says which: ``certified: ...`` (with the number of sectors: fewer than the 40 of ``impswitch
+    certify`` by default, so a lower rate than ``certify`` gives for the same scenario), ``not certified:
+    ...``, ``not covered: <reason>``, ``not stable: <reason>``, ``not a rate: ...`` or ``cannot decide:
+    <error>``.
     """
     from proofs.certificates.checkers.exact import float_toward_zero, rate_lower_bound
     from proofs.certificates.checkers.scope import (
@@ -355,6 +391,8 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
 
     rates, notes = np.full(len(scenarios), np.nan), []
     for i, sc in enumerate(scenarios):
+        if i and on_point is not None:
+            on_point()
         scope = certificate_scope(sc)
         if scope.kind is None:
             notes.append(("not stable: " if scope.verdict == "not-stable" else "not covered: ") + scope.reason)
@@ -373,8 +411,10 @@ def certificate_column(scenarios: Sequence[Scenario], *, sectors: int = 16) -> t
             continue
         K_lo = Fraction(sc.impedance.stiffness) + Fraction(sc.environment.stiffness)
         rates[i] = float_toward_zero(rate_lower_bound(Fraction(alpha), K_lo, problem.m_min))
-        notes.append("certified: ideal loop, contact dynamics" + ("" if scope.kind == PIECEWISE_QUADRATIC else
-                                                                   ", the rate toward the band"))
+        notes.append(f"certified: ideal loop, contact dynamics, {sectors} sectors"
+                     + ("" if scope.kind == PIECEWISE_QUADRATIC else ", the rate toward the band"))
+    if scenarios and on_point is not None:
+        on_point()
     return rates, notes
 
 
@@ -447,6 +487,17 @@ class SweepResult:
     status: tuple[str, ...]
     seconds: float = field(default=0.0, compare=False)
     notes: tuple[str, ...] = ()
+    name: str = field(default="(unnamed)", compare=False)
+    """How the titles name the base scenario (``sweep(name=...)``; the CLI: its SCENARIO argument)."""
+
+    def title(self, metric: str) -> str:
+        """The title of ``metric``'s heatmap: the metric with its unit, the base scenario, and the value
+        of every axis after the first two (the plotted slice)."""
+        title = f"{metric} [{METRICS[metric]}], base scenario {self.name}"
+        extra = self.axes[2:]
+        if extra:
+            title += " at " + ", ".join(f"{a.key} = {a.values[0]:g} {a.unit}".rstrip() for a in extra)
+        return title
 
     def column(self, metric: str) -> np.ndarray:
         """The values of ``metric``, one per parameter set, in grid order.
@@ -524,15 +575,21 @@ class SweepResult:
                                 top=0.92)
             if len(self.axes) == 1:
                 ax.plot(self.axes[0].values, data, marker=".", lw=1.0)
+                ax.set_xscale(self.axes[0].scale)
                 ax.set_xlabel(self.axes[0].label)
                 ax.set_ylabel(f"{metric} [{unit}]")
                 what = "gaps (NaN)"
             else:
                 a0, a1 = self.axes[0], self.axes[1]
-                e0, e1 = _edges(a0.values), _edges(a1.values)  # linear grids: cells of equal size
+                e0, e1 = _edges(a0.values, a0.scale), _edges(a1.values, a1.scale)  # cells of equal size on the scale
                 cmap = matplotlib.colormaps["viridis"].with_extremes(bad=NAN_GREY)  # NaN: see the legend
-                image = ax.imshow(np.ma.masked_invalid(data.T), origin="lower", aspect="auto", interpolation="nearest",
-                                  extent=(e0[0], e0[-1], e1[0], e1[-1]), cmap=cmap)
+                if a0.scale == a1.scale == "linear":
+                    image = ax.imshow(np.ma.masked_invalid(data.T), origin="lower", aspect="auto",
+                                      interpolation="nearest", extent=(e0[0], e0[-1], e1[0], e1[-1]), cmap=cmap)
+                else:  # a log axis: cells between the geometric midpoints, on log-scaled axes
+                    image = ax.pcolormesh(e0, e1, np.ma.masked_invalid(data.T), cmap=cmap)
+                    ax.set_xscale(a0.scale)
+                    ax.set_yscale(a1.scale)
                 fig.colorbar(image, ax=ax, label=f"{metric} [{unit}]")
                 ax.set_xlabel(a0.label)
                 ax.set_ylabel(a1.label)
@@ -541,10 +598,7 @@ class SweepResult:
                 text = "\n".join([f"{what}:", *(textwrap.fill(r, 95) for r in reasons)])
                 ax.legend(handles=[Patch(facecolor=NAN_GREY, edgecolor="0.5", label=text)], loc="upper left",
                           bbox_to_anchor=(-0.12, -0.11), fontsize=8, frameon=False, handlelength=1.5)
-            title = metric
-            if extra:
-                title += " at " + ", ".join(f"{a.key} = {a.values[0]:g} {a.unit}".rstrip() for a in extra)
-            ax.set_title(title)
+            ax.set_title(self.title(metric), fontsize=10)
             path = directory / f"{metric}.png"
             fig.savefig(path, dpi=110)
             plt.close(fig)
@@ -583,8 +637,11 @@ def _nan_reasons(metric: str, values: np.ndarray, status: Sequence[str], notes: 
     return [f"{kind}: {n} cell{'s' if n > 1 else ''}" for kind, n in counts.items()]
 
 
-def _edges(values: np.ndarray) -> np.ndarray:
-    """Cell edges around grid values (a unit cell for a single value)."""
+def _edges(values: np.ndarray, scale: str = "linear") -> np.ndarray:
+    """Cell edges around grid values (a unit cell for a single value); on a log axis the edges of the
+    logarithms (geometric midpoints; a factor 10 about a single value)."""
+    if scale == "log":
+        return 10.0 ** _edges(np.log10(values))
     if values.size == 1:
         return np.array([values[0] - 0.5, values[0] + 0.5])
     mid = 0.5 * (values[1:] + values[:-1])
@@ -592,8 +649,8 @@ def _edges(values: np.ndarray) -> np.ndarray:
 
 
 def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFAULT_METRICS,
-          workers: int | None = None, dask: Any = None, chunk_size: int = CHUNK_SIZE, sectors: int = 16,
-          progress: bool = True) -> SweepResult:
+          workers: int | None = None, dask: Any = None, chunk_size: int | None = None, sectors: int = 16,
+          progress: bool = True, name: str = "(unnamed)") -> SweepResult:
     """Run the grid of ``axes`` over ``base`` in chunks and compute ``metrics``.
 
     Parameters
@@ -610,11 +667,16 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
         A scheduler address (``tcp://host:port``) or a ``distributed.Client``: run the chunks on
         that dask cluster.
     chunk_size
-        Grid points per chunk (the chunks, hence the results, do not depend on the executor).
+        Grid points per chunk (the chunks, hence the results, do not depend on the executor); default
+        :data:`CHUNK_SIZE`, or :data:`CERTIFIED_CHUNK_SIZE` with ``certified_rate``. The results do not
+        depend on it either.
     sectors
         Sectors of the certificates (``certified_rate``).
     progress
         Show a progress bar on stderr for runs longer than half a second.
+    name
+        How the heatmaps' titles name the base scenario (``impswitch sweep``: ``example:NAME`` or the
+        file's name).
 
     Raises
     ------
@@ -646,6 +708,9 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     metrics = tuple(metrics)
     if not axes:
         raise ValueError("axes: expected at least one --vary KEY=START:STOP:NUM, got none")
+    for a in axes:
+        if a.scale not in SCALES or (a.scale == "log" and not (a.start > 0 and a.stop > 0)):
+            raise ValueError(f"axes: expected a linear axis or a log axis of positive ends, got {a}")
     keys = tuple(a.key for a in axes)
     if len(set(keys)) != len(keys):
         dup = next(k for k in keys if keys.count(k) > 1)
@@ -655,6 +720,8 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
         raise ValueError(f"--metric: expected names from {', '.join(METRICS)}, got '{bad[0] if bad else ''}'")
     if len(set(metrics)) != len(metrics):
         raise ValueError("--metric: expected distinct names, got a repeated one")
+    if chunk_size is None:
+        chunk_size = CERTIFIED_CHUNK_SIZE if "certified_rate" in metrics else CHUNK_SIZE
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"--chunk-size: expected an integer >= 1, got {chunk_size!r}")
     check_executor(workers, dask)
@@ -669,12 +736,15 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     chunks = [Chunk(doc, keys, tuple(grid[k:k + chunk_size]), metrics, sectors)
               for k in range(0, len(grid), chunk_size)]
     start = time.perf_counter()
-    with progress_bar(total, "sweep", unit="points", enabled=progress and len(chunks) > 1) as bar:
+    certifying = "certified_rate" in metrics
+    desc = ("sweep (certified_rate: an LMI search a point, about "
+            f"{CERTIFIED_RATE_SECONDS:g} s each at 16 sectors)" if certifying else "sweep")
+    with progress_bar(total, desc, unit="points", enabled=progress and (len(chunks) > 1 or certifying)) as bar:
         results = _execute(chunks, workers, dask, bar)
     rows = [row for chunk_rows in results for row in chunk_rows]
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))
     return SweepResult(axes, metrics, np.array(grid, dtype=float).reshape(total, len(axes)), values,
-                       tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows))
+                       tuple(r[1] for r in rows), time.perf_counter() - start, tuple(r[2] for r in rows), name)
 
 
 def check_executor(workers: Any, dask: Any) -> None:
@@ -754,6 +824,5 @@ def _execute(chunks: list[Chunk], workers: int | None, dask: Any, bar: Any) -> l
                 bar.update(len(chunks[k].points))
         return results
     for k, chunk in enumerate(chunks):
-        results[k] = run_chunk(chunk)
-        bar.update(len(chunk.points))
+        results[k] = run_chunk(chunk, bar.update)  # point by point: a certificate takes a while
     return results

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import re
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -72,18 +73,41 @@ def test_vary_parses_a_linear_grid_both_ends_included() -> None:
     assert axis.label == "switching.feedforward.max [N]"
 
 
+def test_vary_parses_a_log_grid_both_ends_included() -> None:
+    """``KEY=START:STOP:NUM:log``: ``NUM`` values of constant ratio ``(STOP/START)^(1/(NUM-1))``, the
+    ends exact (``K_e`` over four decades, 1e3 ... 1e7 N/m: the powers of ten)."""
+    axis = parse_vary("environment.stiffness=1e3:1e7:5:log", load_scenario(FF).to_dict())
+    assert axis == Axis("environment.stiffness", 1e3, 1e7, 5, "log")
+    assert axis.values.tolist()[0] == 1e3 and axis.values.tolist()[-1] == 1e7
+    assert np.allclose(axis.values, [1e3, 1e4, 1e5, 1e6, 1e7], rtol=1e-14, atol=0)
+    fine = parse_vary("environment.stiffness=2e4:5e6:33:log", load_scenario(FF).to_dict()).values
+    ratios = fine[1:] / fine[:-1]
+    assert np.allclose(ratios, (5e6 / 2e4) ** (1 / 32), rtol=1e-13, atol=0)
+    assert parse_vary("environment.stiffness=1e5:1e5:1:log", load_scenario(FF).to_dict()).values.tolist() == [1e5]
+    linear = parse_vary("environment.stiffness=1e3:1e7:5", load_scenario(FF).to_dict())
+    assert linear.scale == "linear" and linear.values[1] == 1e3 + 0.25 * (1e7 - 1e3)
+
+
 @pytest.mark.parametrize("text,message", [
-    ("switching.feedforward.max", "--vary: expected KEY=START:STOP:NUM, got 'switching.feedforward.max'"),
+    ("switching.feedforward.max", "--vary: expected KEY=START:STOP:NUM or KEY=START:STOP:NUM:log, got "
+                                 "'switching.feedforward.max'"),
     ("switching.feedforward.mx=1:2:3", "--vary: expected a numeric key of the base scenario, got "
                                        "'switching.feedforward.mx' (did you mean 'switching.feedforward.max'?)"),
     ("environment.contact=1:2:3", "--vary: expected a numeric key of the base scenario, got 'environment.contact'"),
     ("switching.mass.min=1:2:3", "--vary: expected a numeric key of the base scenario, got 'switching.mass.min'"),
-    ("impedance.mass=1:2", "--vary: expected START:STOP:NUM after 'impedance.mass=', got '1:2'"),
+    ("impedance.mass=1:2", "--vary: expected START:STOP:NUM or START:STOP:NUM:log after 'impedance.mass=', "
+                           "got '1:2'"),
     ("impedance.mass=a:2:3", "--vary: expected a finite number for START in 'impedance.mass=a:2:3', got 'a'"),
     ("impedance.mass=1:inf:3", "--vary: expected a finite number for STOP in 'impedance.mass=1:inf:3', got 'inf'"),
     ("impedance.mass=1:2:0", "--vary: expected an integer NUM >= 1 in 'impedance.mass=1:2:0', got 0"),
     ("impedance.mass=1:2:2.5", "--vary: expected an integer NUM >= 1 in 'impedance.mass=1:2:2.5', got '2.5'"),
     ("impedance.mass=1:2:1", "--vary: expected START == STOP with NUM = 1 in 'impedance.mass=1:2:1', got 1 and 2"),
+    ("impedance.mass=1:2:3:lg", "--vary: expected SCALE 'log' (or nothing, a linear grid) in "
+                                "'impedance.mass=1:2:3:lg', got 'lg'"),
+    ("impedance.mass=0:2:3:log", "--vary: expected START > 0 for a log grid in 'impedance.mass=0:2:3:log', got 0"),
+    ("impedance.mass=1:-2:3:log", "--vary: expected STOP > 0 for a log grid in 'impedance.mass=1:-2:3:log', got -2"),
+    ("impedance.mass=1:2:3:log:x", "--vary: expected START:STOP:NUM or START:STOP:NUM:log after 'impedance.mass=', "
+                                   "got '1:2:3:log:x'"),
 ])
 def test_vary_errors_are_one_line(text: str, message: str) -> None:
     with pytest.raises(ValueError) as err:
@@ -212,6 +236,21 @@ def test_sweep_command_writes_csv_and_heatmaps(tmp_path: Path, capsys: pytest.Ca
     assert "55 parameter sets" in capsys.readouterr().out
 
 
+def test_a_log_axis_sweeps_its_values(tmp_path: Path) -> None:
+    """A log axis runs the geometric grid (the CSV's values) and plots it on a log scale."""
+    out = tmp_path / "log"
+    assert impswitch("sweep", str(MASS), "--vary", "environment.stiffness=1e4:1e6:3:log", "--metric", "first_peak",
+                     "--out", str(out), "--quiet") == 0
+    rows = list(csv.reader((out / "sweep.csv").read_text().splitlines()[1:]))
+    assert [float(r[0]) for r in rows] == pytest.approx([1e4, 1e5, 1e6], rel=1e-14)
+    assert (out / "first_peak.png").read_bytes().startswith(PNG)
+    two = tmp_path / "two"
+    assert impswitch("sweep", str(MASS), "--vary", "environment.stiffness=1e4:1e6:3:log",
+                     "--vary", "switching.mass.max=20:40:2", "--metric", "first_peak",
+                     "--out", str(two), "--quiet") == 0
+    assert (two / "first_peak.png").read_bytes().startswith(PNG)
+
+
 def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
     assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=10:50:5", "--metric", "first_peak",
                      "--out", str(tmp_path), "--quiet") == 0
@@ -224,6 +263,7 @@ def test_one_axis_gives_line_plots(tmp_path: Path) -> None:
     (["--vary", "switching.stiffness.max=1:2:3"], "got 'switching.stiffness.max', a field the base scenario does "
                                                   "not have"),
     (["--vary", "impedance.mass=1:2:0"], "--vary: expected an integer NUM >= 1"),
+    (["--vary", "environment.stiffness=0:1e6:3:log"], "--vary: expected START > 0 for a log grid"),
     (["--vary", "switching.feedforward.max=1_000:2000:3"], "--vary: expected a finite number for START in"),
     (["--vary", "impedance.mass=1:2:3", "--vary", "impedance.mass=1:2:3"], "--vary: expected distinct keys"),
     (["--vary", "impedance.mass=1:2:3", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
@@ -356,3 +396,71 @@ def test_certificate_map_compiles_one_problem() -> None:
     assert grid.shape == (2, 2) and (grid > 0).all()
     info = compiled_problem.cache_info()
     assert info.misses == 1 and info.hits >= 3
+
+
+def test_heatmap_titles_name_the_metric_with_its_unit_and_the_base(tmp_path: Path, monkeypatch) -> None:
+    """Each heatmap's title is its metric with the unit and the base scenario as the command was given it
+    (a file by its name, an example as example:NAME), and the value of a further axis."""
+    import matplotlib.axes
+
+    titles: list[str] = []
+    original = matplotlib.axes.Axes.set_title
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_title",
+                        lambda self, label, *a, **k: (titles.append(label), original(self, label, *a, **k))[1])
+    assert impswitch("sweep", str(FF), "--vary", "switching.feedforward.max=1100:1300:3",
+                     "--vary", "switching.feedforward.min=900:1000:2", "--vary", "environment.damping=10:20:2",
+                     "--metric", "first_peak", "--metric", "sliding_time", "--out", str(tmp_path / "a"),
+                     "--quiet") == 0
+    assert titles == ["first_peak [N], base scenario fig09b_ffmax1200.toml at environment.damping = 10 N s/m",
+                      "sliding_time [s], base scenario fig09b_ffmax1200.toml at environment.damping = 10 N s/m"]
+    titles.clear()
+    assert impswitch("sweep", "example:paper_mass", "--vary", "switching.mass.max=20:30:2", "--metric",
+                     "final_force_error", "--out", str(tmp_path / "b"), "--quiet") == 0
+    assert titles == ["final_force_error [1], base scenario example:paper_mass"]
+    res = sweep(load_scenario(MASS), [Axis("switching.mass.max", 20.0, 30.0, 2)], metrics=["first_peak"],
+                progress=False)
+    assert res.title("first_peak") == "first_peak [N], base scenario (unnamed)"
+
+
+def test_certified_rate_shows_its_cost_in_a_bar_with_an_eta(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                                            monkeypatch) -> None:
+    """certified_rate costs an LMI search a point: the bar says so, advances point by point within a
+    chunk (here one chunk of 3 points) and shows the time left."""
+    monkeypatch.setattr("analysis.progress.DELAY", 0.0)
+    assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=15:25:3", "--metric", "certified_rate",
+                     "--sectors", "8", "--chunk-size", "1024", "--out", str(tmp_path)) == 0
+    err = capsys.readouterr().err
+    assert "certified_rate: an LMI search a point, about 0.2 s each" in err
+    assert re.search(r"\b1/3 \[", err) and re.search(r"\b3/3 \[", err), err  # inside the one chunk
+    assert re.search(r"<\d\d:\d\d", err)  # tqdm's time left
+    capsys.readouterr()
+    assert impswitch("sweep", str(MASS), "--vary", "switching.mass.max=15:25:3", "--metric", "first_peak",
+                     "--out", str(tmp_path / "q"), "--quiet") == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_certified_rate_names_its_sectors_and_why_certify_gives_more(tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture) -> None:
+    """The same scenario gives a lower certified rate in a sweep (16 sectors) than from ``certify`` (40):
+    the note says the sector count, and the sweep's rate is certify's at the same sector count."""
+    import json
+
+    from analysis.cli import main
+
+    assert impswitch("sweep", "example:paper_mass", "--vary", "switching.mass.max=20:20:1", "--metric",
+                     "certified_rate", "--out", str(tmp_path / "s"), "--quiet") == 0
+    out = capsys.readouterr().out
+    row = next(csv.DictReader((tmp_path / "s" / "sweep.csv").read_text().splitlines()))
+    assert "16 sectors" in row["certified_rate_note"], row
+    swept = float(row["certified_rate_per_s"])
+    assert ("certified_rate: certificates of 16 sectors (--sectors); impswitch certify uses 40 by default, "
+            "and more sectors certify a higher rate (closer to the exact one): so certify's rate of the same scenario "
+            "is higher") in out
+    rates = {}
+    for sectors in (16, 40):
+        assert main(["certify", "example:paper_mass", "--sectors", str(sectors), "--json",
+                     str(tmp_path / f"c{sectors}.json")]) == 0
+        rates[sectors] = json.loads((tmp_path / f"c{sectors}.json").read_text())["alpha"]
+    capsys.readouterr()
+    # the sweep's compiled problem and certify's own search agree to the bisection's last digits
+    assert swept == pytest.approx(rates[16], rel=1e-9) and rates[40] > 1.01 * swept, (swept, rates)
