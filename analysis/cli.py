@@ -58,6 +58,22 @@ def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> N
     add_overwrite_option(p, force_alias=force_alias)
 
 
+def _announce_compile(args: argparse.Namespace, entry: str) -> None:
+    """Say on stderr that the engine's kernels are about to be compiled (numba's cache has no
+    version of the kernels ``entry`` needs: :func:`hybrid.warmup.needs_compile`); ``--quiet``
+    silences it."""
+    if getattr(args, "quiet", False):
+        return
+    from hybrid.warmup import compile_message, needs_compile
+
+    if needs_compile(entry):
+        print(compile_message(entry), file=sys.stderr, flush=True)
+
+
+def _add_quiet(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quiet", action="store_true", help="no note on stderr when the engine is compiled")
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     outs = file_outputs("simulate", args, ("--json", args.json), ("--plot", args.plot), inputs=[args.scenario])
     from hybrid.simulate import simulate
@@ -65,6 +81,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .tables import summary
 
     scenario = _scenario(args.scenario)
+    _announce_compile(args, "simulate" if scenario.sampling is None else "sampled")
     traj = simulate(scenario)
     if args.json != "-":
         print(summary(traj))
@@ -85,6 +102,7 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
     outs = file_outputs("sliding", args, ("--json", args.json), inputs=[args.scenario])
     scenario = _scenario(args.scenario)
+    _announce_compile(args, "simulate" if scenario.sampling is None else "sampled")
     traj = simulate(scenario)
     if args.json != "-":
         if scenario.stiffness_law:
@@ -341,6 +359,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out.check(reproduce_files(quick=args.quick, pdf=pdf, noise=noise is not None))  # fail fast
     from .report import reproduce
 
+    _announce_compile(args, "all")
     with out as stage:  # written in DIR/.impswitch-staging-*, moved into DIR when every target may be replaced
         progress = None if args.quiet else out.stream(sys.stderr)
         rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=progress)
@@ -350,6 +369,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     print("claims: " + ", ".join(f"{n} {word.replace('_', ' ')}" for word, n in sorted(counts.items()))
           + f"; {len(rep.figures)} figures")
     print(f"wrote {out.path / 'report.html'} and {out.path / 'report.md'}")
+    return EXIT_OK
+
+
+def _cmd_warmup(args: argparse.Namespace) -> int:
+    from hybrid.warmup import cache_dirs, needs_compile, warm_up
+
+    compiling = needs_compile("all")
+    if compiling:
+        _announce_compile(args, "all")
+    seconds = warm_up()
+    print(f"{'compiled' if compiling else 'loaded from the cache'}: every kernel of the engine in {seconds:.1f} s")
+    print("numba cache: " + ", ".join(cache_dirs())
+          + (" (NUMBA_CACHE_DIR)" if os.environ.get("NUMBA_CACHE_DIR") else
+             " (next to the sources; set NUMBA_CACHE_DIR to put it elsewhere, e.g. a CI cache)"))
     return EXIT_OK
 
 
@@ -398,11 +431,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
     p.add_argument("--plot", metavar="OUT.png", help="write a figure (.png, .svg or .pdf, by the extension)")
+    _add_quiet(p)
     _add_overwrite(p)
     p.set_defaults(func=_cmd_simulate)
     p = sub.add_parser("sliding", help="sliding-regime check: exit 1 when a sliding regime occurs")
     p.add_argument("scenario", help="scenario TOML file, or example:NAME")
     p.add_argument("--json", metavar="OUT", help="write the JSON result to OUT ('-' for stdout)")
+    _add_quiet(p)
     _add_overwrite(p)
     p.set_defaults(func=_cmd_sliding)
     from .arm_cmd import add_arm_parser
@@ -457,6 +492,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("examples", help="list the embedded example scenarios with their descriptions")
     p.add_argument("--show", metavar="NAME", help="print the TOML of the example NAME (or example:NAME)")
     p.set_defaults(func=_cmd_examples)
+    p = sub.add_parser("warmup", help="compile every kernel of the engine now (once per install), report the time "
+                       "and where numba's cache lives")
+    _add_quiet(p)
+    p.set_defaults(func=_cmd_warmup)
     return parser
 
 

@@ -1,21 +1,91 @@
 """Compile (or load from numba's cache) the engine's kernels before they are first needed.
 
-The kernels of :mod:`hybrid.kernel` are compiled on first use and cached on disk (``cache=True``):
-the first process after an install pays the compilation (about a minute on 2 cores), every later
-one loads them (a fraction of a second). :func:`warm_up` runs each entry point once on tiny runs,
-so that a test session or a service can pay that cost up front, once.
+The kernels of :mod:`hybrid.kernel` and :mod:`hybrid.sampled_kernel` are compiled on first use
+and cached on disk (``cache=True``): the first process after an install pays the compilation,
+every later one loads them (a fraction of a second). Each entry point compiles only what it
+calls: one exact run (:func:`hybrid.simulate`, ``impswitch sliding``) compiles
+:func:`hybrid.kernel.run_one` and its callees, never the ``prange`` batch kernel
+:func:`hybrid.kernel.run_rows` of :func:`hybrid.simulate_batch`.
+
+* :func:`warm_up` runs every entry point once on tiny runs (``impswitch warmup``, the test
+  session), so that a CI job or a service pays that cost up front, once;
+* :func:`needs_compile` tells, from numba's cache index files, whether an entry point's kernels
+  are cached for this machine and this source (``impswitch`` then says so on stderr);
+* :func:`cache_dirs` names where the cache lives: ``NUMBA_CACHE_DIR`` when set, otherwise the
+  ``__pycache__`` folders next to the kernels' sources (numba's default, or a folder in the
+  user's cache directory when those are not writable).
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib
 import time
+from typing import Any
 
-__all__ = ["warm_up"]
+__all__ = ["warm_up", "needs_compile", "cache_dirs", "ENTRY_POINTS", "COMPILE_SECONDS", "compile_message"]
+
+ENTRY_POINTS: dict[str, tuple[str, ...]] = {
+    "simulate": ("hybrid.kernel:run_one", "hybrid.kernel:run_peaks"),
+    "sampled": ("hybrid.sampled_kernel:init_state", "hybrid.sampled_kernel:run_block",
+                "hybrid.sampled_kernel:peak_table"),
+    "batch": ("hybrid.kernel:run_rows",),
+}
+"""The kernels each entry point calls from Python (``module:name``): ``simulate``, one exact run
+(the peaks included: ``impswitch sliding``); ``sampled``, one sampled-data run; ``batch``,
+:func:`hybrid.simulate_batch` and :func:`hybrid.simulate_grid`."""
+
+COMPILE_SECONDS: dict[str, int] = {"simulate": 30, "sampled": 15, "batch": 20, "all": 60}
+"""Measured first-compile times on 2 busy cores (``benchmarks/bench_cold_start.py``), rounded up:
+the ``N`` of :func:`compile_message`."""
+
+
+def _kernel(ref: str) -> Any:
+    module, name = ref.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _cached(disp: Any) -> bool:
+    """Whether ``disp`` has a version in memory, or one in numba's disk cache index for this
+    machine (the codegen's magic tuple: CPU name and features) and this source (the index's
+    source stamp, checked by numba, and the bytecode's hash in the key)."""
+    if disp.signatures:
+        return True
+    cache_file = getattr(getattr(disp, "_cache", None), "_cache_file", None)
+    if cache_file is None:  # caching off (NUMBA_DISABLE_JIT, or a kernel without cache=True)
+        return False
+    index = cache_file._load_index()  # {} when missing, of another numba version, or stale
+    magic = disp.targetctx.codegen().magic_tuple()
+    code = hashlib.sha256(disp.py_func.__code__.co_code).hexdigest()
+    return any(key[1] == magic and key[2][0] == code for key in index)
+
+
+def needs_compile(entry: str) -> bool:
+    """Whether the entry point ``entry`` (a key of :data:`ENTRY_POINTS`, or ``"all"``) will compile
+    a kernel: one of its kernels is neither compiled in this process nor in numba's cache."""
+    names = [n for refs in ENTRY_POINTS.values() for n in refs] if entry == "all" else ENTRY_POINTS[entry]
+    return not all(_cached(_kernel(ref)) for ref in names)
+
+
+def compile_message(entry: str) -> str:
+    """The line ``impswitch`` prints on stderr before a compile."""
+    return f"impswitch: compiling the engine (once per install, about {COMPILE_SECONDS[entry]} s)"
+
+
+def cache_dirs() -> list[str]:
+    """The folders of numba's cache of the engine's kernels (``NUMBA_CACHE_DIR`` when set)."""
+    dirs = []
+    for refs in ENTRY_POINTS.values():
+        for ref in refs:
+            path = _kernel(ref)._cache.cache_path
+            if path not in dirs:
+                dirs.append(path)
+    return dirs
 
 
 def warm_up() -> float:
-    """Run every compiled entry point once (the exact engine, a batch, the object layer's calls);
-    returns the seconds it took."""
+    """Run every compiled entry point once (the exact engine, a batch, the object layer's calls,
+    a sampled run and a noise Monte Carlo); returns the seconds it took."""
     from .automaton import build_automaton
     from .grid import simulate_batch
     from .model import Environment, FeedforwardSwitching, Impedance, MassSwitching

@@ -22,14 +22,39 @@ EXAMPLES = ROOT / "examples"
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    """Compile the engine's kernels once, in the main process, before the workers start: they and
-    the CLI processes the tests start then load them from numba's cache instead of each compiling."""
-    if not hasattr(config, "workerinput"):
-        from hybrid.warmup import warm_up
-
-        warm_up()
     if os.environ.get("IMPSWITCH_MUTATION_RUN") == "1":
         _memoize_certify()
+
+
+def _warm_up(config: pytest.Config) -> None:
+    """Compile the engine's kernels once, in the main process, after pytest's header and before
+    the xdist workers start: they and the CLI processes the tests start then load them from
+    numba's cache instead of each compiling. One progress line (a compile takes about a minute)."""
+    if hasattr(config, "workerinput") or getattr(config, "_impswitch_warm", False):
+        return
+    config._impswitch_warm = True  # type: ignore[attr-defined]
+    from hybrid.warmup import COMPILE_SECONDS, cache_dirs, needs_compile, warm_up
+
+    reporter = config.pluginmanager.get_plugin("terminalreporter")
+    compiling = needs_compile("all")
+    line = (f"engine: compiling the kernels into numba's cache {', '.join(cache_dirs())} (once per install, about "
+            f"{COMPILE_SECONDS['all']} s) ..." if compiling else "engine: loading the kernels from numba's cache ...")
+    if reporter is not None:
+        reporter.write(line, flush=True)
+    seconds = warm_up()
+    if reporter is not None:
+        reporter.write_line(f" {seconds:.1f} s")
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_setupnodes(config: pytest.Config, specs: list) -> None:
+    """With xdist: the warm-up, before the workers are created (after the header)."""
+    _warm_up(config)
+
+
+def pytest_collection(session: pytest.Session) -> None:
+    """Without xdist: the warm-up, after the header, before the collection."""
+    _warm_up(session.config)
 
 
 def _memoize_certify() -> None:
