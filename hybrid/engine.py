@@ -63,8 +63,9 @@ def first_capacity(max_events: int) -> int:
 
 def run_scenario(sc: Scenario, *, max_events: int, fast_forward: bool,
                  row: tuple[np.ndarray, np.ndarray] | None = None) -> RunArrays:
-    """Run ``sc`` through :func:`hybrid.kernel.run_one`, growing the arrays until the run fits
-    (``row``: its parameter and flag rows, when already built).
+    """Run ``sc`` through :func:`hybrid.kernel.run_into` (:func:`~hybrid.kernel.run_one` with its
+    scratch tables allocated here: one compiled entry point less on a cold start), growing the
+    arrays until the run fits (``row``: its parameter and flag rows, when already built).
 
     Raises
     ------
@@ -74,10 +75,11 @@ def run_scenario(sc: Scenario, *, max_events: int, fast_forward: bool,
     p, flags = scenario_row(sc) if row is None else row
     cap = first_capacity(max_events)
     out = np.empty(K.NOUT)
+    cyc_key, cyc_val = np.empty((64, 3)), np.empty((64, 5))  # the cycle table (run_one's scratch)
     while True:
         ev = np.empty((cap, K.NEV))
         sg = np.empty((cap + 2, K.NSG))
-        status = K.run_one(p, flags, max_events, fast_forward, ev, sg, out)
+        status = K.run_into(p, flags, max_events, fast_forward, ev, sg, out, cyc_key, cyc_val)
         if status != K.E_CAPACITY:
             break
         cap = min(2 * cap, max_events + 2) if cap < max_events + 2 else 2 * cap

@@ -9,10 +9,11 @@ verdicts (63), (68), (46), (47)-(48) and Filippov's, the sliding start, the exac
 fast-forward (:mod:`hybrid.cycles` explains it), the a-posteriori event-time bounds, the force
 peaks and the exact settling time.
 
-:func:`hybrid.simulate` runs :func:`run_one` on one parameter row and builds its records from the
-arrays; :func:`hybrid.simulate_batch` and :func:`hybrid.simulate_grid` run :func:`run_rows`, a
-``prange`` over rows. The object layer (:class:`~hybrid.HybridAutomaton`, :class:`~hybrid.AffineFlow`,
-:func:`~hybrid.switch_verdict`) calls the same functions.
+:func:`hybrid.simulate` runs :func:`run_into` (:func:`run_one` with its scratch tables given) on
+one parameter row and builds its records from the arrays; :func:`hybrid.simulate_batch` and
+:func:`hybrid.simulate_grid` run :func:`run_rows`, a ``prange`` over rows. The object layer
+(:class:`~hybrid.HybridAutomaton`, :class:`~hybrid.AffineFlow`, :func:`~hybrid.switch_verdict`)
+calls the same functions.
 
 Conventions
 -----------

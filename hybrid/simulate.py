@@ -8,7 +8,7 @@ on the Filippov sliding dynamics, which on ``xdot = 0`` is a rest point: ``x`` i
 (``xdot = 0``) and the equivalent feedforward ``ff_eq = K_d x + f`` lies between the two
 values of the law.
 
-The run itself is :func:`hybrid.kernel.run_one` (compiled, the one implementation that
+The run itself is :func:`hybrid.kernel.run_into` (compiled, the one implementation that
 :func:`hybrid.simulate_batch` and :func:`hybrid.simulate_grid` run too); this module builds the
 records of a :class:`Trajectory` from its arrays, on first access.
 """

@@ -4,7 +4,7 @@ The kernels of :mod:`hybrid.kernel` and :mod:`hybrid.sampled_kernel` are compile
 and cached on disk (``cache=True``): the first process after an install pays the compilation,
 every later one loads them (a fraction of a second). Each entry point compiles only what it
 calls: one exact run (:func:`hybrid.simulate`, ``impswitch sliding``) compiles
-:func:`hybrid.kernel.run_one` and its callees, never the ``prange`` batch kernel
+:func:`hybrid.kernel.run_into` and its callees, never the ``prange`` batch kernel
 :func:`hybrid.kernel.run_rows` of :func:`hybrid.simulate_batch`.
 
 * :func:`warm_up` runs every entry point once on tiny runs (``impswitch warmup``, the test
@@ -26,7 +26,7 @@ from typing import Any
 __all__ = ["warm_up", "needs_compile", "cache_dirs", "ENTRY_POINTS", "COMPILE_SECONDS", "compile_message"]
 
 ENTRY_POINTS: dict[str, tuple[str, ...]] = {
-    "simulate": ("hybrid.kernel:run_one", "hybrid.kernel:run_peaks"),
+    "simulate": ("hybrid.kernel:run_into", "hybrid.kernel:run_peaks"),
     "sampled": ("hybrid.sampled_kernel:init_state", "hybrid.sampled_kernel:run_block",
                 "hybrid.sampled_kernel:peak_table"),
     "batch": ("hybrid.kernel:run_rows",),

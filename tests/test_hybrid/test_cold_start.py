@@ -51,7 +51,7 @@ def test_one_run_does_not_run_the_batch_kernel() -> None:
     batch kernel is neither compiled nor loaded in that process."""
     code = ("import io, contextlib, json; from analysis.cli import main; import hybrid.kernel as K\n"
             "with contextlib.redirect_stdout(io.StringIO()): main(['sliding', 'example:paper_mass', '--quiet'])\n"
-            "print(json.dumps({'rows': len(K.run_rows.signatures), 'one': len(K.run_one.signatures)}))")
+            "print(json.dumps({'rows': len(K.run_rows.signatures), 'one': len(K.run_into.signatures)}))")
     proc = _python(code)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout.splitlines()[-1]) == {"rows": 0, "one": 1}
@@ -95,8 +95,8 @@ def test_warmup_reports_the_time_and_the_cache(capsys: pytest.CaptureFixture[str
     out = capsys.readouterr().out
     assert re.search(r"every kernel of the engine in \d+\.\d s", out)
     folder = re.search(r"^numba cache: (.+?) \(", out, re.M).group(1)
-    assert folder == K.run_one._cache.cache_path
-    assert list(Path(folder).glob("kernel.run_one-*.nbi"))
+    assert folder == K.run_into._cache.cache_path
+    assert list(Path(folder).glob("kernel.run_into-*.nbi"))
 
 
 def test_pytest_prints_its_header_before_the_compile() -> None:
