@@ -35,7 +35,7 @@ ENTRY_POINTS: dict[str, tuple[str, ...]] = {
 (the peaks included: ``impswitch sliding``); ``sampled``, one sampled-data run; ``batch``,
 :func:`hybrid.simulate_batch` and :func:`hybrid.simulate_grid`."""
 
-COMPILE_SECONDS: dict[str, int] = {"simulate": 30, "sampled": 15, "batch": 20, "all": 60}
+COMPILE_SECONDS: dict[str, int] = {"simulate": 25, "sampled": 15, "batch": 20, "all": 60}
 """Measured first-compile times on 2 busy cores (``benchmarks/bench_cold_start.py``), rounded up:
 the ``N`` of :func:`compile_message`."""
 

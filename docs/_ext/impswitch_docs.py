@@ -496,8 +496,18 @@ def _generate(app: Sphinx, config: Any) -> None:
     write_findings(srcdir)
 
 
+def _warm_up(app: Sphinx) -> None:
+    """Compile (or load) the engine before the first ``impswitch-run``: a build on an empty numba
+    cache would otherwise show the compile note (``impswitch: compiling the engine ...``) in the
+    output of whichever command runs first."""
+    from hybrid.warmup import warm_up
+
+    warm_up()
+
+
 def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("config-inited", _generate)
+    app.connect("builder-inited", _warm_up)
     app.connect("autodoc-process-docstring", _process_docstring)
     app.connect("autodoc-process-signature", _process_signature)
     app.connect("doctree-read", _check_scenario_page)
