@@ -116,7 +116,8 @@ TASKS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
       "analysis.sweep.certified_rates", "analysis.sweep.certificate_column", "analysis.sweep.certificate_map",
       "analysis.sweep.CertificateSolver", "analysis.sweep.parallel_map", "analysis.sweep.check_executor",
       "analysis.sweep.run_chunk", "analysis.sweep.Chunk", "analysis.sweep.compute_metrics",
-      "analysis.sweep.settling_times")),
+      "analysis.sweep.settling_times", "analysis.sweep.SCALES", "analysis.sweep.CERTIFIED_CHUNK_SIZE",
+      "analysis.sweep.CERTIFIED_RATE_SECONDS")),
     ("Arms",
      "The controller of eq. (14) on rigid-body robot models, against the 1-DOF model and in MuJoCo (the ``robot`` "
      "extra; what ``impswitch arm`` runs).",
