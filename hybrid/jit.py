@@ -39,7 +39,9 @@ class KernelDispatcher(CPUDispatcher):
     same: the literal versions differ only in which branches the compiler saw as dead.
     """
 
-    def get_call_template(self, args: tuple, kws: dict) -> tuple:  # noqa: D102 (numba's)
+    def get_call_template(self, args: tuple, kws: dict) -> tuple:
+        """numba's call template for ``args`` and ``kws`` with every literal type replaced by its plain
+        type (:func:`numba.core.types.unliteral`): one compiled version per plain signature."""
         return super().get_call_template(tuple(types.unliteral(a) for a in args),
                                          {k: types.unliteral(v) for k, v in kws.items()})
 
