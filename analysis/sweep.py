@@ -195,7 +195,7 @@ def parse_vary(text: str, base: Mapping[str, Any]) -> Axis:
     >>> keys = load_scenario("example:fig09b_ffmax1200").to_dict()
     >>> parse_vary("switching.feedforward.max=1000:2000:3", keys)
     Axis(key='switching.feedforward.max', start=1000.0, stop=2000.0, num=3, scale='linear')
-    >>> parse_vary("environment.stiffness=1e4:1e6:3:log", keys).values().tolist()
+    >>> parse_vary("environment.stiffness=1e4:1e6:3:log", keys).values.tolist()
     [10000.0, 100000.0, 1000000.0]
     >>> try:
     ...     parse_vary("switching.feedforward.maxx=1000:2000:3", keys)
