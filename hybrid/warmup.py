@@ -62,9 +62,14 @@ def _cached(disp: Any) -> bool:
 
 def needs_compile(entry: str) -> bool:
     """Whether the entry point ``entry`` (a key of :data:`ENTRY_POINTS`, or ``"all"``) will compile
-    a kernel: one of its kernels is neither compiled in this process nor in numba's cache."""
+    a kernel: one of its kernels is neither compiled in this process nor in numba's cache. The index is
+    read through numba's private cache objects: if a numba version changes them, the answer is
+    ``False`` (the note is information only; a command never fails for it)."""
     names = [n for refs in ENTRY_POINTS.values() for n in refs] if entry == "all" else ENTRY_POINTS[entry]
-    return not all(_cached(_kernel(ref)) for ref in names)
+    try:
+        return not all(_cached(_kernel(ref)) for ref in names)
+    except (AttributeError, TypeError, IndexError, KeyError, OSError, ValueError):
+        return False
 
 
 def compile_message(entry: str) -> str:
