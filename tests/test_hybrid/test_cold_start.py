@@ -128,3 +128,15 @@ def test_a_cold_sliding_says_it_compiles_once(tmp_path: Path) -> None:
     loud = run(cache=tmp_path / "b")
     assert loud.returncode == 0
     assert MESSAGE.fullmatch(loud.stderr.strip()), loud.stderr
+
+
+def test_a_changed_numba_cache_api_gives_no_note_and_no_failure(monkeypatch) -> None:
+    """``needs_compile`` reads numba's private cache objects; if a numba version changes them, it says
+    ``False`` (no note) instead of failing the command."""
+    from hybrid import warmup
+
+    def changed(disp):  # noqa: ANN001, ANN202
+        raise AttributeError("'Dispatcher' object has no attribute '_cache'")
+
+    monkeypatch.setattr(warmup, "_cached", changed)
+    assert warmup.needs_compile("simulate") is False
