@@ -90,7 +90,7 @@ mass_axes = [parse_vary("switching.mass.max=10:50:5", mass_keys), parse_vary("en
 start = time.perf_counter()
 rates = sweep(mass_base, mass_axes, metrics=["certified_rate", "settling_time"], progress=False)
 certified = rates.grid("certified_rate")
-assert set(rates.notes) == {"certified: ideal loop, contact dynamics"} and np.isfinite(certified).all()
+assert set(rates.notes) == {"certified: ideal loop, contact dynamics, 16 sectors"} and np.isfinite(certified).all()
 assert np.all(np.diff(certified, axis=0) > 0)  # a larger m_max speeds up the certified decay (title below)
 print(f"{len(rates.status)} certificates in {time.perf_counter() - start:.1f} s; notes: {sorted(set(rates.notes))}")
 

@@ -196,7 +196,10 @@ def test_a_heatmap_says_what_its_grey_cells_are(tmp_path: Path, monkeypatch: pyt
     res = sweep(base, [Axis("switching.feedforward.max", 900.0, 2000.0, 12),
                        Axis("switching.feedforward.min", 0.0, 1000.0, 5)], progress=False)
     res.write_heatmaps(tmp_path)
-    legend = figs["sliding_time"].axes[0].get_legend()
+    def titled(metric: str) -> object:  # a title names the metric with its unit, then the base scenario
+        return next(fig for title, fig in figs.items() if title.split(" [")[0].split(",")[0] == metric)
+
+    legend = titled("sliding_time").axes[0].get_legend()
     text = "\n".join(t.get_text() for t in legend.get_texts())
     assert text.startswith("grey (NaN):")
     # ff_max = 900 N: the reference 1000 N is outside the band, the field at fault is named
@@ -216,7 +219,7 @@ def test_a_heatmap_says_what_its_grey_cells_are(tmp_path: Path, monkeypatch: pyt
     ok = sweep(base, [Axis("switching.feedforward.max", 1200.0, 2000.0, 3),
                       Axis("switching.feedforward.min", 500.0, 1000.0, 2)], metrics=("first_peak",), progress=False)
     ok.write_heatmaps(tmp_path)
-    assert figs["first_peak"].axes[0].get_legend() is None  # no grey cell, nothing to explain
+    assert titled("first_peak").axes[0].get_legend() is None  # no grey cell, nothing to explain
 
 
 # -- 7. navigation ---------------------------------------------------------------------------------------------------
