@@ -51,3 +51,16 @@ def test_a_changed_figure_is_detected(tmp_path: Path) -> None:
     (tmp_path / "bench_engine.json").write_text(json.dumps(doc), encoding="utf-8")
     page = render_docs.PAGE.read_text(encoding="utf-8")
     assert render_docs.updated(page, render_docs.render(tmp_path)) != page
+
+
+def test_the_ci_guide_states_the_measured_gate_times() -> None:
+    """docs/guide/ci.md states the cold and warm times of ``gate.sh`` that bench_cold_start.py measured
+    (medians, rounded as printed)."""
+    page = (ROOT / "docs" / "guide" / "ci.md").read_text(encoding="utf-8")
+    gate = json.loads((render_docs.RESULTS / "bench_cold_start.json").read_text(encoding="utf-8"))
+    gate = gate["figures"]["commands"]["gate.sh"]
+    text = " ".join(page.split())
+    stated = re.search(r"took (\d+) s with an empty `NUMBA_CACHE_DIR` and ([\d.]+) s with the cache", text)
+    assert stated, "ci.md: the sentence with the gate's cold and warm times"
+    assert int(stated.group(1)) == round(gate["cold_s"]["median"])
+    assert float(stated.group(2)) == round(gate["warm_s"]["median"], 1)
