@@ -2,7 +2,7 @@
 # Gate a CI job on a scenario: its sliding check and its stored stability certificate.
 #
 #   gate.sh SCENARIO CERT.json          every CI run: `impswitch sliding`, then `impswitch verify`
-#                                       of the stored certificate against SCENARIO (no solver; about 3 s once
+#                                       of the stored certificate against SCENARIO (no solver; about 2 s once
 #                                       the engine is compiled: docs/guide/ci.md)
 #   gate.sh --store SCENARIO CERT.json  once, on your machine: `impswitch certify` writes CERT.json
 #                                       (LMI search with cvxpy + Clarabel, seconds to minutes), which is
