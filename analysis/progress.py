@@ -14,7 +14,7 @@ DELAY = 0.5
 
 
 def progress_bar(total: int, desc: str, *, unit: str = "it", enabled: bool = True, stream: Any = None,
-                 delay: float | None = None) -> Any:
+                 delay: float | None = None, every_step: bool = False) -> Any:
     """A ``tqdm`` bar of ``total`` steps on ``stream`` (stderr by default).
 
     Parameters
@@ -32,6 +32,9 @@ def progress_bar(total: int, desc: str, *, unit: str = "it", enabled: bool = Tru
         Seconds before the bar is first drawn, so that quick runs stay silent (default
         :data:`DELAY`). Labels set on the bar must not refresh it (``refresh=False``), or they
         would draw it before then.
+    every_step
+        Redraw at every step (for steps that each take a good fraction of a second, e.g. one LMI
+        search a point), instead of at most every 0.1 s.
 
     Returns
     -------
@@ -42,4 +45,4 @@ def progress_bar(total: int, desc: str, *, unit: str = "it", enabled: bool = Tru
 
     return tqdm(total=total, desc=desc, unit=unit, disable=not enabled, file=stream or sys.stderr,
                 delay=DELAY if delay is None else delay,
-                dynamic_ncols=True, mininterval=0.1)
+                dynamic_ncols=True, mininterval=0.0 if every_step else 0.1, miniters=1 if every_step else None)

@@ -741,7 +741,8 @@ def sweep(base: Scenario, axes: Sequence[Axis], *, metrics: Sequence[str] = DEFA
     certifying = "certified_rate" in metrics
     desc = ("sweep (certified_rate: an LMI search a point, about "
             f"{CERTIFIED_RATE_SECONDS:g} s each at 16 sectors)" if certifying else "sweep")
-    with progress_bar(total, desc, unit="points", enabled=progress and (len(chunks) > 1 or certifying)) as bar:
+    with progress_bar(total, desc, unit="points", enabled=progress and (len(chunks) > 1 or certifying),
+                      every_step=certifying) as bar:
         results = _execute(chunks, workers, dask, bar)
     rows = [row for chunk_rows in results for row in chunk_rows]
     values = np.array([r[0] for r in rows], dtype=float).reshape(total, len(metrics))

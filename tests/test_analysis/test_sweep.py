@@ -464,3 +464,21 @@ def test_certified_rate_names_its_sectors_and_why_certify_gives_more(tmp_path: P
     capsys.readouterr()
     # the sweep's compiled problem and certify's own search agree to the bisection's last digits
     assert swept == pytest.approx(rates[16], rel=1e-9) and rates[40] > 1.01 * swept, (swept, rates)
+
+
+def test_a_bar_of_costly_steps_redraws_at_every_step() -> None:
+    """``progress_bar(every_step=True)`` (certified_rate: an LMI search a point) draws each step even when
+    steps come faster than tqdm's 0.1 s refresh; the default bar skips them (why the sweep asks for it)."""
+    import io
+
+    from analysis.progress import progress_bar
+
+    def drawn(every_step: bool) -> str:
+        out = io.StringIO()
+        with progress_bar(3, "sweep", unit="points", stream=out, delay=0.0, every_step=every_step) as bar:
+            for _ in range(3):
+                bar.update(1)
+        return out.getvalue()
+
+    assert all(f"{k}/3 [" in drawn(True) for k in (1, 2, 3))
+    assert "1/3 [" not in drawn(False)
