@@ -68,16 +68,13 @@ def _add_overwrite(p: argparse.ArgumentParser, *, force_alias: bool = True) -> N
     add_overwrite_option(p, force_alias=force_alias)
 
 
-def _announce_compile(args: argparse.Namespace, entry: str) -> None:
-    """Say on stderr that the engine's kernels are about to be compiled (numba's cache has no
-    version of the kernels ``entry`` needs: :func:`hybrid.warmup.needs_compile`); ``--quiet``
-    silences it."""
-    if getattr(args, "quiet", False):
-        return
-    from hybrid.warmup import compile_message, needs_compile
+def _say_compiling(kernel: object) -> None:
+    """The note on stderr just before a command compiles its first kernel (one numba's cache does
+    not hold, called once the interpreted budget of :mod:`hybrid.jit` is spent): the compile time
+    of the kernel's entry point."""
+    from hybrid.warmup import compile_message, entry_of
 
-    if needs_compile(entry):
-        print(compile_message(entry), file=sys.stderr, flush=True)
+    print(compile_message(entry_of(kernel)), file=sys.stderr, flush=True)
 
 
 def _add_quiet(p: argparse.ArgumentParser) -> None:
@@ -91,7 +88,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .tables import summary
 
     scenario = _scenario(args.scenario)
-    _announce_compile(args, "simulate" if scenario.sampling is None else "sampled")
     traj = simulate(scenario)
     if args.json != "-":
         print(summary(traj))
@@ -112,7 +108,6 @@ def _cmd_sliding(args: argparse.Namespace) -> int:
 
     outs = file_outputs("sliding", args, ("--json", args.json), inputs=[args.scenario])
     scenario = _scenario(args.scenario)
-    _announce_compile(args, "simulate" if scenario.sampling is None else "sampled")
     traj = simulate(scenario)
     if args.json != "-":
         if scenario.stiffness_law:
@@ -369,7 +364,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out.check(reproduce_files(quick=args.quick, pdf=pdf, noise=noise is not None))  # fail fast
     from .report import reproduce
 
-    _announce_compile(args, "all")
     with out as stage:  # written in DIR/.impswitch-staging-*, moved into DIR when every target may be replaced
         progress = None if args.quiet else out.stream(sys.stderr)
         rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=progress)
@@ -383,11 +377,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_warmup(args: argparse.Namespace) -> int:
-    from hybrid.warmup import cache_dirs, needs_compile, warm_up
+    from hybrid.runtime import set_compile_notice
+    from hybrid.warmup import cache_dirs, compile_message, needs_compile, warm_up
 
+    set_compile_notice(None)  # one note, for every kernel
     compiling = needs_compile("all")
-    if compiling:
-        _announce_compile(args, "all")
+    if compiling and not args.quiet:
+        print(compile_message("all"), file=sys.stderr, flush=True)
     seconds = warm_up()
     print(f"{'compiled' if compiling else 'loaded from the cache'}: every kernel of the engine in {seconds:.1f} s")
     print("numba cache: " + ", ".join(cache_dirs())
@@ -511,8 +507,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``impswitch`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
+    from hybrid.runtime import tier_variable, set_compile_notice
+
     try:
         args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
+        try:
+            tier_variable()
+        except ValueError as err:
+            raise UsageError(str(err)) from None
+        set_compile_notice(None if getattr(args, "quiet", False) else _say_compiling)
         return int(args.func(args))
     except (UsageError, OutputError, ScenarioError) as err:
         print(one_line(f"impswitch: error: {err}"), file=sys.stderr)
@@ -528,6 +531,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as err:
         print(one_line(f"impswitch: error: {err.filename or ''}: {err.strerror}"), file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        set_compile_notice(None)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,15 +1,21 @@
 """The first ten minutes: the commands a newcomer runs first, with an empty numba cache and again.
 
 Each measurement runs in a fresh process with its own temporary ``NUMBA_CACHE_DIR``: *cold*
-starts from an empty one (every kernel the command needs is compiled), *warm* runs again on the
-cache the cold run left. The commands, as the README and docs/guide/ci.md print them:
+starts from an empty one, *warm* runs again on the cache the cold run left. Each command runs in
+the default tier (``auto``: :mod:`hybrid.jit` interprets the kernels' source while compiling would
+cost more, so a one-shot command compiles nothing) and, for the cost it avoids, in the compiled
+tier (``IMPSWITCH_TIER=compiled``: every kernel the command needs is compiled first). The
+commands, as the README and docs/guide/ci.md print them:
 
 * ``impswitch sliding example:paper_mass``;
 * a first ``hybrid.simulate(load_scenario("example:paper_mass"))`` in Python;
 * ``examples/ci/gate.sh example:paper_mass CERT.json`` (``IMPSWITCH="python -m analysis.cli"``;
   the certificate is stored first with ``gate.sh --store``, as the docs say, on its own cache).
 
-Then where a cold compile goes: each kernel numba compiles for one exact run and for one batch
+Then the two tiers' speed: one run of the paper's mass case interpreted and compiled (in one
+process, the compiled kernel loaded), their ratio, and a loop of :data:`LOOP` runs in a fresh
+process on an empty cache in each tier (what the automatic tier saves a short loop). Then where a
+cold compile goes: each kernel numba compiles for one exact run and for one batch
 (:func:`hybrid.simulate_batch`, the ``prange`` kernel), with its signature, whether it is
 ``parallel=True``, and its own compile time (the time of the kernels it calls excluded), from
 numba's ``numba:compile`` events. Goals of P14 on 2 cores: cold sliding and simulate at most 10 s,
@@ -35,12 +41,30 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from timing import seconds, summary, write_results  # noqa: E402
+from timing import ratio, seconds, summary, times, write_results  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 GOALS_COLD = {"sliding": 10.0, "simulate": 10.0, "gate.sh": 15.0}
 GOALS_WARM = {"sliding": 1.0}
 SIMULATE = "import hybrid; hybrid.simulate(hybrid.load_scenario('example:paper_mass'))"
+LOOP = 2000
+LOOP_CODE = (f"import hybrid; sc = hybrid.load_scenario('example:paper_mass')\n"
+             f"for _ in range({LOOP}): hybrid.simulate(sc)")
+SPEED = r"""
+import json, time
+import hybrid
+from hybrid.jit import tier
+sc = hybrid.load_scenario("example:paper_mass")
+out = {}
+for mode, n in (("compiled", 2000), ("interpreted", 200)):
+    with tier(mode):
+        hybrid.simulate(sc)
+        times = []
+        for _ in range(n):
+            t = time.perf_counter(); hybrid.simulate(sc); times.append(time.perf_counter() - t)
+    out[mode] = times
+print(json.dumps(out))
+"""
 
 BREAKDOWN = r"""
 import json, sys, time
@@ -81,11 +105,12 @@ def _children_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def _run(argv: list[str], cache: str, source: Path, cwd: Path) -> tuple[float, subprocess.CompletedProcess]:
-    """Wall seconds and the process of ``argv`` on the numba cache ``cache`` (its CPU seconds, its
-    children's included, appended to :data:`CPU`)."""
+def _run(argv: list[str], cache: str, source: Path, cwd: Path, tier: str = "auto"
+         ) -> tuple[float, subprocess.CompletedProcess]:
+    """Wall seconds and the process of ``argv`` on the numba cache ``cache`` in the tier ``tier``
+    (its CPU seconds, its children's included, appended to :data:`CPU`)."""
     env = {**os.environ, "NUMBA_CACHE_DIR": cache, "PYTHONPATH": str(source),
-           "IMPSWITCH": f"{sys.executable} -m analysis.cli"}
+           "IMPSWITCH": f"{sys.executable} -m analysis.cli", "IMPSWITCH_TIER": tier}
     cpu = _children_cpu()
     start = time.perf_counter()
     proc = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=cwd, check=False)
@@ -110,12 +135,41 @@ def doc_rows(figures: dict) -> list[tuple[str, str]]:
         doc.append((f"{label[name]}, cold, CPU", seconds(r["cold_cpu_s"])))
         doc.append((f"{label[name]}, warm" + (f" (goal at most {GOALS_WARM[name]:g} s)" if name in GOALS_WARM else ""),
                     seconds(r["warm_s"])))
+        doc.append((f"{label[name]}, cold, compiled tier (`IMPSWITCH_TIER=compiled`: the compile it avoids)",
+                    seconds(r["cold_compiled_s"])))
+    sp = figures["tiers"]
+    doc.append(("one run of the mass case, compiled (kernel loaded)", seconds(sp["run_compiled_s"])))
+    doc.append(("one run of the mass case, interpreted", seconds(sp["run_interpreted_s"])))
+    doc.append(("interpreted / compiled (medians)", times(sp["interpreted_over_compiled"])))
+    doc.append((f"{LOOP:,} runs in a fresh process, empty cache, default tier", seconds(sp["loop_auto_s"])))
+    doc.append((f"{LOOP:,} runs in a fresh process, empty cache, compiled tier", seconds(sp["loop_compiled_s"])))
     c = figures["compile"]
     doc.append((f"cold compile of one exact run, then of a batch (`prange`; load {c['load_average_1min']})",
                 f"{c['phases_s']['simulate']:.1f} s, then {c['phases_s']['simulate_batch']:.1f} s; "
                 f"{c['compiles']} compiles; the batch kernel compiled by the one run: "
                 f"{'yes' if c['batch_kernel_compiled_by_one_run'] else 'no'}"))
     return doc
+
+
+def _tiers(py: str, tmp: str, source: Path) -> dict:
+    """One run interpreted and compiled (one warm process), and :data:`LOOP` runs in a fresh process
+    on an empty cache in each tier."""
+    _, proc = _run([py, "-c", SPEED], str(Path(tmp) / "speed"), source, source)
+    if proc.returncode != 0:
+        raise SystemExit(f"tiers: exit {proc.returncode}: {proc.stderr.strip()}")
+    runs = json.loads(proc.stdout.strip().splitlines()[-1])
+    compiled, interpreted = summary(runs["compiled"]), summary(runs["interpreted"])
+    loops = {}
+    for mode in ("auto", "compiled"):
+        dt, proc = _run([py, "-c", LOOP_CODE], str(Path(tmp) / f"loop-{mode}"), source, source, mode)
+        if proc.returncode != 0:
+            raise SystemExit(f"loop ({mode}): exit {proc.returncode}: {proc.stderr.strip()}")
+        loops[mode] = summary([dt])
+        print(f"{LOOP} runs, {mode} tier: {dt:.1f} s (load {_load()})", file=sys.stderr)
+    return {"run_compiled_s": compiled, "run_interpreted_s": interpreted,
+            "interpreted_over_compiled": ratio(interpreted, compiled),
+            "loop_runs": LOOP, "loop_auto_s": loops["auto"], "loop_compiled_s": loops["compiled"],
+            "load_average_1min": _load()}
 
 
 def main() -> None:
@@ -149,15 +203,24 @@ def main() -> None:
                 notes.append(proc.stderr.strip().splitlines()[0] if proc.stderr.strip() else "")
                 print(f"{name}: cold {dt:.1f} s, CPU {CPU[-1]:.1f} s (load {loads[-1]})", file=sys.stderr)
                 warm += [_run(argv, cache, source, source)[0] for _ in range(3)]
+            compiled = []
+            for i in range(args.repeat):
+                dt, proc = _run(argv, str(Path(tmp) / f"{name}-compiled-{i}"), source, source, "compiled")
+                if proc.returncode != 0:
+                    raise SystemExit(f"{name} (compiled tier): exit {proc.returncode}: {proc.stderr.strip()}")
+                compiled.append(dt)
+                print(f"{name}: cold, compiled tier {dt:.1f} s (load {_load()})", file=sys.stderr)
             rows[name] = {"cold_s": summary(cold), "cold_cpu_s": summary(cold_cpu), "warm_s": summary(warm),
                           "load_average_1min": loads,
                           "stderr_first_line": notes[0],
+                          "cold_compiled_s": summary(compiled),
                           "cold_goal_s": GOALS_COLD[name],
                           "meets_cold_goal": summary(cold)["median"] <= GOALS_COLD[name],
                           "warm_goal_s": GOALS_WARM.get(name),
                           "meets_warm_goal": (summary(warm)["median"] <= GOALS_WARM[name]) if name in GOALS_WARM
                           else None}
-        _, proc = _run([py, "-c", BREAKDOWN], str(Path(tmp) / "breakdown"), source, source)
+        tiers = _tiers(py, tmp, source)
+        _, proc = _run([py, "-c", BREAKDOWN], str(Path(tmp) / "breakdown"), source, source, "compiled")
         if proc.returncode != 0:
             raise SystemExit(f"breakdown: exit {proc.returncode}: {proc.stderr.strip()}")
         breakdown = json.loads(proc.stdout.strip().splitlines()[-1])
@@ -171,7 +234,7 @@ def main() -> None:
         f = per_function.setdefault(name, [0, 0.0, parallel])
         f[0] += n
         f[1] += own
-    figures = {"repeat": args.repeat, "python_start_s": baseline, "commands": rows,
+    figures = {"repeat": args.repeat, "python_start_s": baseline, "commands": rows, "tiers": tiers,
                "compile": {"phases_s": breakdown["phases"],
                            "batch_kernel_compiled_by_one_run": breakdown["batch_compiled_by_simulate"],
                            "load_average_1min": breakdown["load_average_1min"],

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .jit import jit as _jit
 
@@ -82,8 +82,10 @@ PI = math.pi
 
 
 @_jit
-def _sign(x: float) -> int:
-    return (x > 0.0) - (x < 0.0)
+def sign(x: float) -> int:
+    """-1, 0 or 1 as ``x`` is negative, zero (or NaN) or positive (``int`` of each comparison: the
+    same in an interpreted run, where numpy refuses to subtract booleans)."""
+    return int(x > 0.0) - int(x < 0.0)
 
 
 # -- flows -----------------------------------------------------------------------------------------
@@ -493,16 +495,16 @@ def first_nonzero_derivative(f, cx: float, cv: float, w: float, v: float) -> tup
     a_scale = accel_scale(f, w, v)
     d = cx * v + cv * a
     if abs(d) > ZTOL * (abs(cx * v) + abs(cv) * a_scale):
-        return 1, _sign(d)
+        return 1, sign(d)
     j = -k * v - beta * a
     j_scale = abs(k * v) + beta * a_scale
     d = cx * a + cv * j
     if abs(d) > ZTOL * (abs(cx) * a_scale + abs(cv) * j_scale):
-        return 2, _sign(d)
+        return 2, sign(d)
     s_scale = k * a_scale + beta * j_scale
     d = cx * j + cv * (-k * a - beta * j)
     if abs(d) > ZTOL * (abs(cx) * j_scale + abs(cv) * s_scale):
-        return 3, _sign(d)
+        return 3, sign(d)
     return 0, 0
 
 
@@ -510,7 +512,7 @@ def first_nonzero_derivative(f, cx: float, cv: float, w: float, v: float) -> tup
 def sign_after(f, cx: float, cv: float, h0: float, w: float, v: float) -> int:
     """Sign of ``h`` just after the instant along ``f`` (``h0`` its value; 0 on the surface)."""
     if h0 != 0.0:
-        return _sign(h0)
+        return sign(h0)
     return first_nonzero_derivative(f, cx, cv, w, v)[1]
 
 
@@ -518,9 +520,9 @@ def sign_after(f, cx: float, cv: float, h0: float, w: float, v: float) -> int:
 def sign_before(f, cx: float, cv: float, h0: float, w: float, v: float) -> int:
     """Sign of ``h`` just before the instant along ``f`` (odd derivatives flip)."""
     if h0 != 0.0:
-        return _sign(h0)
-    order, sign = first_nonzero_derivative(f, cx, cv, w, v)
-    return -sign if order % 2 else sign
+        return sign(h0)
+    order, s = first_nonzero_derivative(f, cx, cv, w, v)
+    return -s if order % 2 else s
 
 
 @_jit
@@ -724,15 +726,15 @@ def feedforward_sliding_margin(ff_after: float, position: float, stiffness_d: fl
 def predicts_velocity_surface_sliding(side_before: int, margin: float) -> bool:
     """Sliding on ``xdot = 0`` iff the acceleration after the switch pushes back to the side the
     state came from: (63) for ``side_before = +1``, (68) for -1."""
-    return _sign(margin) == side_before
+    return sign(margin) == side_before
 
 
 @_jit
 def predicts_acceleration_surface_sliding(total_stiffness: float, velocity: float, m_before: float,
                                           m_after: float) -> bool:
     """Eqs. (47)-(48): ``Sdot_2 ~ -(K_d + K_e) xdot / M_d`` before and after a mass switch."""
-    before = _sign(-total_stiffness * velocity / m_before)
-    after = _sign(-total_stiffness * velocity / m_after)
+    before = sign(-total_stiffness * velocity / m_before)
+    after = sign(-total_stiffness * velocity / m_after)
     return before != 0 and after == -before
 
 
@@ -979,7 +981,7 @@ def fast_forward(p, fl, ev, ne: int, sg, ns: int, es: int, ss: int, ws: float, v
     ke, be, xe = p[P_KE], p[P_BE], p[P_XE]
     n = 1
     while True:
-        scale, shift = lam ** n, n * period
+        scale, shift = math.pow(lam, float(n)), n * period  # libm pow in both compiled and interpreted runs
         flip = scale < 0.0
         for j in range(m):
             si, ei = ss + j, es + 1 + j
@@ -1378,7 +1380,7 @@ def settling_time(p, fl, sg, ns: int, f_end: float, band: float) -> float:
 
 
 # -- many rows -------------------------------------------------------------------------------------
-@njit(cache=True, parallel=True, error_model="numpy")
+@_jit(parallel=True)
 def run_rows(P, F, max_events: int, fast: bool, cap_events: int, cap_segments: int, band: float, record: bool,
              EV, SG, OUT) -> None:
     """:func:`run_one` on every row of ``P`` / ``F`` in parallel, with the first force peak and (with

@@ -94,11 +94,6 @@ Q_T, Q_Y, Q_V, Q_TAU, Q_CONTACT, Q_K = 0, 1, 2, 3, 4, 5
 N_PIECE = 6
 
 
-@_jit
-def _sign(x: float) -> int:
-    return (x > 0.0) - (x < 0.0)
-
-
 # =================================================================================================
 # 1. Flow helpers: ``xddot = u - k x - beta xdot`` of one interval, in closed form -- adapters of the
 #    engine's kernels (hybrid.kernel), the one implementation of the flows, roots and signs
@@ -200,13 +195,13 @@ def contact_after(ke: float, be: float, mr: float, unilateral: bool, y: float, v
     if on & ON_CONTACT:
         sy = _first_nonzero_sign(k, beta, u, relative, 1.0, 0.0, w, v)
     else:
-        sy = _sign(y)
+        sy = K.sign(y)
     if not unilateral or sy <= 0:
         return sy > 0
     if on & ON_FORCE:
         sf = _first_nonzero_sign(k, beta, u, relative, ke, be, w, v)
     else:
-        sf = _sign(ke * y + be * v)
+        sf = K.sign(ke * y + be * v)
     return sf > 0
 
 
@@ -489,7 +484,7 @@ def run_block(p: np.ndarray, st: np.ndarray, k0: int, k1: int, noise: np.ndarray
     return status, n_ch, n_pc
 
 
-@numba.njit(cache=True, error_model="numpy", parallel=True, nogil=True)  # under PARALLEL_LOCK
+@_jit(parallel=True)  # under PARALLEL_LOCK
 def run_seeds(p: np.ndarray, st: np.ndarray, k0: int, k1: int, noise: np.ndarray, record_every: int,
               rec: np.ndarray) -> None:
     """:func:`run_block` in ``MODE_MONTE_CARLO`` for every seed, in parallel (``numba.prange``).

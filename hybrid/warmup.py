@@ -18,17 +18,18 @@ calls: one exact run (:func:`hybrid.simulate`, ``impswitch sliding``) compiles
 
 from __future__ import annotations
 
-import hashlib
 import importlib
 import time
 from typing import Any
 
-__all__ = ["warm_up", "needs_compile", "cache_dirs", "ENTRY_POINTS", "COMPILE_SECONDS", "compile_message"]
+from .jit import on_disk, tier
+
+__all__ = ["warm_up", "needs_compile", "cache_dirs", "ENTRY_POINTS", "COMPILE_SECONDS", "compile_message", "entry_of"]
 
 ENTRY_POINTS: dict[str, tuple[str, ...]] = {
     "simulate": ("hybrid.kernel:run_into", "hybrid.kernel:run_peaks"),
     "sampled": ("hybrid.sampled_kernel:init_state", "hybrid.sampled_kernel:run_block",
-                "hybrid.sampled_kernel:peak_table"),
+                "hybrid.sampled_kernel:peak_table", "hybrid.sampled_kernel:run_seeds"),
     "batch": ("hybrid.kernel:run_rows",),
 }
 """The kernels each entry point calls from Python (``module:name``): ``simulate``, one exact run
@@ -46,18 +47,8 @@ def _kernel(ref: str) -> Any:
 
 
 def _cached(disp: Any) -> bool:
-    """Whether ``disp`` has a version in memory, or one in numba's disk cache index for this
-    machine (the codegen's magic tuple: CPU name and features) and this source (the index's
-    source stamp, checked by numba, and the bytecode's hash in the key)."""
-    if disp.signatures:
-        return True
-    cache_file = getattr(getattr(disp, "_cache", None), "_cache_file", None)
-    if cache_file is None:  # caching off (NUMBA_DISABLE_JIT, or a kernel without cache=True)
-        return False
-    index = cache_file._load_index()  # {} when missing, of another numba version, or stale
-    magic = disp.targetctx.codegen().magic_tuple()
-    code = hashlib.sha256(disp.py_func.__code__.co_code).hexdigest()
-    return any(key[1] == magic and key[2][0] == code for key in index)
+    """Whether ``disp`` has a version in memory or in numba's disk cache (:func:`hybrid.jit.on_disk`)."""
+    return bool(disp.signatures) or on_disk(disp)
 
 
 def needs_compile(entry: str) -> bool:
@@ -70,6 +61,14 @@ def needs_compile(entry: str) -> bool:
         return not all(_cached(_kernel(ref)) for ref in names)
     except (AttributeError, TypeError, IndexError, KeyError, OSError, ValueError):
         return False
+
+
+def entry_of(kernel: Any) -> str:
+    """The entry point (a key of :data:`ENTRY_POINTS`) whose kernels include ``kernel``; ``"simulate"``
+    for a kernel of no entry point (a helper called from Python compiles part of the single-run
+    engine)."""
+    ref = f"{kernel.py_func.__module__}:{kernel.py_func.__name__}"
+    return next((entry for entry, refs in ENTRY_POINTS.items() if ref in refs), "simulate")
 
 
 def compile_message(entry: str) -> str:
@@ -89,15 +88,22 @@ def cache_dirs() -> list[str]:
 
 
 def warm_up() -> float:
-    """Run every compiled entry point once (the exact engine, a batch, the object layer's calls,
-    a sampled run and a noise Monte Carlo); returns the seconds it took."""
+    """Run every compiled entry point once, compiled (the exact engine, a batch, the object layer's
+    calls, a sampled run and a noise Monte Carlo): each kernel is compiled, or loaded from numba's
+    cache; returns the seconds it took."""
+    start = time.perf_counter()
+    with tier("compiled"):
+        _run_every_entry_point()
+    return time.perf_counter() - start
+
+
+def _run_every_entry_point() -> None:
     from .automaton import build_automaton
     from .grid import simulate_batch
     from .model import Environment, FeedforwardSwitching, Impedance, MassSwitching
     from .scenario import Scenario
     from .simulate import simulate
 
-    start = time.perf_counter()
     scs = [Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0), (MassSwitching(10.0, 20.0),),
                     0.01),
            Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0),
@@ -119,4 +125,3 @@ def warm_up() -> float:
     traj = simulate(sampled)
     _ = traj.peaks, traj.settling_time(0.05), traj.sample([0.0, 0.001])
     noise_monte_carlo(replace(sampled, noise=AccelerometerNoise("z", 1.0e5, 0)), [0, 1])
-    return time.perf_counter() - start

@@ -5,6 +5,7 @@ The compile itself is timed by ``benchmarks/bench_cold_start.py``, never here.
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import re
@@ -17,7 +18,7 @@ import pytest
 import hybrid.kernel as K
 import hybrid.warmup as W
 from analysis.cli import main
-from hybrid.jit import KernelDispatcher
+from hybrid.jit import KernelDispatcher, tier
 
 ROOT = Path(__file__).resolve().parents[2]
 MESSAGE = re.compile(r"^impswitch: compiling the engine \(once per install, about \d+ s\)$", re.M)
@@ -42,19 +43,24 @@ def test_a_constant_argument_does_not_specialise_a_kernel() -> None:
         return inner(x, True) * inner(x, False)
 
     outer = KernelDispatcher(py_func=caller, locals={}, targetoptions=opts)
-    assert outer(3.0) == 8.0
+    with tier("compiled"):
+        assert outer(3.0) == 8.0
     assert [str(s) for s in inner.signatures] == ["(float64, bool)"]
 
 
 def test_one_run_does_not_run_the_batch_kernel() -> None:
-    """``impswitch sliding`` and ``hybrid.simulate`` call the single-run kernel only: the ``prange``
-    batch kernel is neither compiled nor loaded in that process."""
+    """``impswitch sliding`` and ``hybrid.simulate`` call the single-run kernel only: compiled, the
+    ``prange`` batch kernel is neither compiled nor loaded in that process; in the default tier,
+    a one-shot ``sliding`` runs interpreted and loads no kernel at all."""
     code = ("import io, contextlib, json; from analysis.cli import main; import hybrid.kernel as K\n"
             "with contextlib.redirect_stdout(io.StringIO()): main(['sliding', 'example:paper_mass', '--quiet'])\n"
             "print(json.dumps({'rows': len(K.run_rows.signatures), 'one': len(K.run_into.signatures)}))")
-    proc = _python(code)
+    proc = _python(code, IMPSWITCH_TIER="compiled")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout.splitlines()[-1]) == {"rows": 0, "one": 1}
+    proc = _python(code, IMPSWITCH_TIER="auto")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout.splitlines()[-1]) == {"rows": 0, "one": 0}
 
 
 def test_an_empty_cache_needs_a_compile(tmp_path: Path) -> None:
@@ -73,17 +79,28 @@ def test_an_empty_cache_needs_a_compile(tmp_path: Path) -> None:
 @pytest.mark.parametrize("command", ["sliding", "simulate"])
 def test_the_compile_is_announced_and_quiet_silences_it(command: str, monkeypatch: pytest.MonkeyPatch,
                                                          capsys: pytest.CaptureFixture[str]) -> None:
-    """When a compile is needed the command says so on stderr, in the issue's words; ``--quiet``
-    silences it; when none is needed it says nothing."""
-    asked = []
-    monkeypatch.setattr(W, "needs_compile", lambda entry: asked.append(entry) or True)
+    """When a compile starts (here: the dispatcher's notice, given as :mod:`hybrid.jit` gives it before
+    compiling ``run_into``) the command says so on stderr, once, in the issue's words, with the
+    compile time of the kernel's entry point; ``--quiet`` silences it; when none starts it says
+    nothing."""
+    from hybrid.runtime import fire_compile_notice
+
+    S = importlib.import_module("hybrid.simulate")  # the module (``hybrid.simulate`` is the function)
+
+    real = S.simulate
+
+    def compiling(*args, **kws):  # noqa: ANN002, ANN003, ANN202
+        fire_compile_notice(K.run_into)
+        fire_compile_notice(K.run_into)  # a second compile in the same command: no second line
+        return real(*args, **kws)
+
+    monkeypatch.setattr(S, "simulate", compiling)
     assert main([command, "example:paper_mass"]) == 0
-    assert asked == ["simulate"]
     assert MESSAGE.findall(capsys.readouterr().err) == [f"impswitch: compiling the engine (once per install, about "
                                                         f"{W.COMPILE_SECONDS['simulate']} s)"]
     assert main([command, "example:paper_mass", "--quiet"]) == 0
     assert capsys.readouterr().err == ""
-    monkeypatch.setattr(W, "needs_compile", lambda entry: False)
+    monkeypatch.setattr(S, "simulate", real)
     assert main([command, "example:paper_mass"]) == 0
     assert capsys.readouterr().err == ""
 
@@ -112,14 +129,17 @@ def test_pytest_prints_its_header_before_the_compile() -> None:
 
 
 @pytest.mark.slow
-def test_a_cold_sliding_says_it_compiles_once(tmp_path: Path) -> None:
-    """End to end on an empty ``NUMBA_CACHE_DIR``: ``--quiet`` compiles silently, the next run finds
-    the cache and says nothing; a second empty cache makes ``sliding`` say it compiles."""
+def test_a_cold_compiled_sliding_says_it_compiles_once(tmp_path: Path) -> None:
+    """End to end on an empty ``NUMBA_CACHE_DIR``, in the compiled tier (``IMPSWITCH_TIER=compiled``;
+    the default tier interprets a one-shot run and compiles nothing: ``test_tiers.py``): ``--quiet``
+    compiles silently, the next run finds the cache and says nothing; a second empty cache makes
+    ``sliding`` say it compiles."""
     cli = [sys.executable, "-m", "analysis.cli", "sliding", "example:paper_mass"]
 
     def run(*extra: str, cache: Path) -> subprocess.CompletedProcess:
         return subprocess.run([*cli, *extra], capture_output=True, text=True, check=False, cwd=ROOT, timeout=900,
-                              env={**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": str(cache)})
+                              env={**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": str(cache),
+                                   "IMPSWITCH_TIER": "compiled"})
 
     quiet = run("--quiet", cache=tmp_path / "a")
     assert quiet.returncode == 0 and quiet.stderr == ""
