@@ -507,7 +507,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``impswitch`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
-    from hybrid.runtime import tier_variable, set_compile_notice
+    from hybrid.runtime import set_compile_notice, tier_variable
 
     try:
         args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
