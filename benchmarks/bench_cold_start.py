@@ -22,10 +22,12 @@ numba's ``numba:compile`` events. Goals of P14 on 2 cores: cold sliding and simu
 gate.sh at most 15 s; warm sliding at most 1 s. The load average is printed beside each figure:
 the machine may be shared.
 
-    python benchmarks/bench_cold_start.py [--repeat N] [--source DIR]
+    python benchmarks/bench_cold_start.py [--repeat N] [--source DIR] [--busy N]
 
 ``--source DIR`` measures the package in ``DIR`` (e.g. an older checkout, for a before/after
-comparison made on the same machine in the same hour).
+comparison made on the same machine in the same hour). ``--busy N`` keeps N other processes
+spinning on the CPU for the whole measurement: ``--busy 2`` on 2 cores is the newcomer's "2 busy
+cores" of P14, reproducibly.
 """
 
 from __future__ import annotations
@@ -127,7 +129,8 @@ def doc_rows(figures: dict) -> list[tuple[str, str]]:
     """The rows of the docs' table (docs/guide/benchmarks.md) from the ``figures`` of a run."""
     label = {"sliding": "`impswitch sliding example:paper_mass`", "simulate": "first `hybrid.simulate(...)`",
              "gate.sh": "`examples/ci/gate.sh example:paper_mass CERT.json`"}
-    doc = [("`python -c pass` (the interpreter's start)", seconds(figures["python_start_s"]))]
+    doc = [("processes spinning on the CPU during the measurement (`--busy`)", str(figures["busy_processes"])),
+           ("`python -c pass` (the interpreter's start)", seconds(figures["python_start_s"]))]
     for name, r in figures["commands"].items():
         loads = ", ".join(map(str, r["load_average_1min"]))
         doc.append((f"{label[name]}, cold, wall (goal at most {GOALS_COLD[name]:g} s; load {loads})",
@@ -176,7 +179,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=2, help="cold runs per command (warm: 3 per cold run)")
     parser.add_argument("--source", type=Path, default=ROOT, help="the package's source tree (default: this one)")
+    parser.add_argument("--busy", type=int, default=0, metavar="N",
+                        help="N processes spinning on the CPU during the measurement (default 0)")
     args = parser.parse_args()
+    spinners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(args.busy)]
+    try:
+        figures = _measure(args)
+    finally:
+        for p in spinners:
+            p.kill()
+    figures["busy_processes"] = args.busy
+    write_results("bench_cold_start", figures, doc_rows(figures))
+
+
+def _measure(args: argparse.Namespace) -> dict:
+    """Every figure of the benchmark (the module's docstring)."""
     source = args.source.resolve()
     py = sys.executable
     gate = str(source / "examples" / "ci" / "gate.sh")
@@ -244,7 +261,7 @@ def main() -> None:
                                                                              key=lambda kv: -kv[1][1])},
                            "signatures": [{"kernel": k[0], "signature": k[1], "parallel": k[2], "own_s": k[4]}
                                           for k in kernels]}}
-    write_results("bench_cold_start", figures, doc_rows(figures))
+    return figures
 
 
 if __name__ == "__main__":

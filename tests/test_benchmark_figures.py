@@ -54,13 +54,42 @@ def test_a_changed_figure_is_detected(tmp_path: Path) -> None:
 
 
 def test_the_ci_guide_states_the_measured_gate_times() -> None:
-    """docs/guide/ci.md states the cold and warm times of ``gate.sh`` that bench_cold_start.py measured
-    (medians, rounded as printed)."""
+    """docs/guide/ci.md states the cold, warm and compiled-tier times of ``gate.sh`` and the number of
+    spinning processes that bench_cold_start.py measured with (medians, rounded as printed)."""
     page = (ROOT / "docs" / "guide" / "ci.md").read_text(encoding="utf-8")
     gate = json.loads((render_docs.RESULTS / "bench_cold_start.json").read_text(encoding="utf-8"))
+    busy = gate["figures"]["busy_processes"]
     gate = gate["figures"]["commands"]["gate.sh"]
     text = " ".join(page.split())
-    stated = re.search(r"took (\d+) s with an empty `NUMBA_CACHE_DIR` and ([\d.]+) s with the cache", text)
+    stated = re.search(r"with (\d+) other processes spinning on the 2 cores "
+                       r"\(`benchmarks/bench_cold_start.py --busy (\d+)`\), .*? took ([\d.]+) s with an empty "
+                       r"`NUMBA_CACHE_DIR` and ([\d.]+) s with the cache \(medians\); forcing the compile "
+                       r"\(`IMPSWITCH_TIER=compiled`\) took ([\d.]+) s", text)
     assert stated, "ci.md: the sentence with the gate's cold and warm times"
-    assert int(stated.group(1)) == round(gate["cold_s"]["median"])
-    assert float(stated.group(2)) == round(gate["warm_s"]["median"], 1)
+    assert int(stated.group(1)) == int(stated.group(2)) == busy
+    assert float(stated.group(3)) == round(gate["cold_s"]["median"], 1)
+    assert float(stated.group(4)) == round(gate["warm_s"]["median"], 1)
+    assert float(stated.group(5)) == round(gate["cold_compiled_s"]["median"])
+
+
+def test_the_cli_guide_states_the_tiers_as_built_and_measured() -> None:
+    """docs/guide/cli.md states the two budgets of :mod:`hybrid.jit` and that a cold one-shot
+    ``sliding`` and ``simulate`` take under a second on busy cores, as bench_cold_start.py measured."""
+    from hybrid import jit
+
+    text = " ".join((ROOT / "docs" / "guide" / "cli.md").read_text(encoding="utf-8").split())
+    budgets = re.search(r"reaches what the switch would cost \(([\d.]+) s when the cache holds the kernels, "
+                        r"([\d.]+) s when they must be compiled\)", text)
+    assert budgets, "cli.md: the sentence with the two budgets"
+    assert (float(budgets.group(1)), float(budgets.group(2))) == (jit.LOAD_BUDGET_S, jit.COMPILE_BUDGET_S)
+    ci = " ".join((ROOT / "docs" / "guide" / "ci.md").read_text(encoding="utf-8").split())
+    stated = re.search(r"reaches what compiling would cost \(about ([\d.]+) s; ([\d.]+) s when the cache holds", ci)
+    assert stated, "ci.md: the sentence with the two budgets"
+    assert (float(stated.group(2)), float(stated.group(1))) == (jit.LOAD_BUDGET_S, jit.COMPILE_BUDGET_S)
+    assert "a first `sliding` or `simulate` after an install takes under a second, as a later one does, even on " \
+           "2 busy cores" in text
+    bench = json.loads((render_docs.RESULTS / "bench_cold_start.json").read_text(encoding="utf-8"))["figures"]
+    assert bench["busy_processes"] >= 2
+    for name in ("sliding", "simulate"):
+        assert bench["commands"][name]["cold_s"]["median"] < 1.0
+        assert bench["commands"][name]["warm_s"]["median"] < 1.0

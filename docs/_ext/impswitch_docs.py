@@ -696,9 +696,9 @@ def _generate(app: Sphinx, config: Any) -> None:
 
 
 def _warm_up(app: Sphinx) -> None:
-    """Compile (or load) the engine before the first ``impswitch-run``: a build on an empty numba
-    cache would otherwise show the compile note (``impswitch: compiling the engine ...``) in the
-    output of whichever command runs first."""
+    """Compile (or load) the engine before the first ``impswitch-run``: on an empty numba cache a
+    command that compiles (a sweep, whose batch kernel is always compiled) would otherwise show the
+    compile note (``impswitch: compiling the engine ...``) in its output."""
     from hybrid.warmup import warm_up
 
     warm_up()

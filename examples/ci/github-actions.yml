@@ -2,8 +2,8 @@
 # .github/workflows/impswitch.yml and gate.sh (next to this file) to ci/gate.sh of your repository.
 #
 # Every push and pull request: the sliding check of each scenario and the re-check of its stored
-# certificate (`ci/gate.sh SCENARIO CERT.json`, no solver: seconds per scenario once the engine's
-# compile is cached, see docs/guide/ci.md). Store each
+# certificate (`ci/gate.sh SCENARIO CERT.json`, no solver: about a second per scenario, with or
+# without numba's cache: a one-shot run is interpreted, see docs/guide/ci.md). Store each
 # certificate once, on your machine, and commit it next to its scenario:
 #
 #   ci/gate.sh --store scenarios/my_robot.toml scenarios/my_robot.cert.json
@@ -32,7 +32,8 @@ env:
   IMPSWITCH_PACKAGE: "impedance-switching @ git+https://github.com/OWNER/impedance-switching@COMMIT"
   # The installed environment and numba's cache of the compiled engine, cached between runs: numba
   # checks its cache against the source files' modification times, so the environment that holds
-  # them is cached with it. A miss costs the engine's compile once (see docs/guide/ci.md).
+  # them is cached with it. A miss costs the install, and the compile of whatever compiles (a long
+  # loop, a sweep; the gate compiles nothing: see docs/guide/ci.md).
   IMPSWITCH_HOME: ${{ github.workspace }}/.impswitch
   NUMBA_CACHE_DIR: ${{ github.workspace }}/.impswitch/numba
 
