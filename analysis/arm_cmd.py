@@ -110,8 +110,11 @@ def run_arm(args: argparse.Namespace) -> int:
     from hybrid.records import EventKind
 
     arm = result["arm"]  # in contact from the start (at rest on the plane) or a contact event
-    touched = bool(arm.segments and arm.segments[0].mode.contact) or any(
-        e.kind is EventKind.CONTACT for e in arm.events)
+    if "sampled_decoupling" in result:
+        touched = arm.touched
+    else:
+        touched = bool(arm.segments and arm.segments[0].mode.contact) or any(
+            e.kind is EventKind.CONTACT for e in arm.events)
     if args.json != "-":
         print(format_arm(result))
         if not touched:
@@ -123,7 +126,8 @@ def run_arm(args: argparse.Namespace) -> int:
             write_json(document(result), outs.target("--json"))
         if args.plot:
             plot_arm(result, outs.target("--plot"))
-    ok = result["decoupling"].passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)
+    check = result.get("decoupling") or result["sampled_decoupling"]
+    ok = check.passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)
     if not ok:
         return 1
     return 0 if touched else 3  # a check that did not happen is not a pass
@@ -131,6 +135,8 @@ def run_arm(args: argparse.Namespace) -> int:
 
 def document(result: dict[str, Any]) -> dict[str, Any]:
     """The JSON document of ``impswitch arm``."""
+    if "sampled_decoupling" in result:
+        return {**result["arm"].to_dict(), "sampled_decoupling": result["sampled_decoupling"].to_dict()}
     arm, dec = result["arm"], result["decoupling"]
     doc = arm.to_dict()
     doc["tangential_deviation"] = dec.tangential_deviation
@@ -151,6 +157,8 @@ def document(result: dict[str, Any]) -> dict[str, Any]:
 
 def format_arm(result: dict[str, Any]) -> str:
     """A short text summary of the run and its checks."""
+    if "sampled_decoupling" in result:
+        return _format_sampled(result)
     arm, dec = result["arm"], result["decoupling"]
     lines = [f"robot {arm.task.robot_name}: {len(arm.events)} events, {len(arm.peaks)} force peaks"
              + (f" (first {arm.peaks[0].force:.6g} N at {arm.peaks[0].t * 1e3:.4f} ms)" if arm.peaks else ""),
@@ -174,6 +182,24 @@ def format_arm(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _format_sampled(result: dict[str, Any]) -> str:
+    """The summary of a sampled run (``simulation.sample_rate``) and its comparison with the 1-DOF loop."""
+    arm, ref, rep = result["arm"], result["reference"], result["sampled_decoupling"]
+    sc = arm.task.scenario
+    noise = "" if sc.noise is None else f", accelerometer noise {sc.noise.rms:.3g} m/s^2 r.m.s."
+    first = (f" (first {arm.peaks[0].force:.6g} N at {arm.peaks[0].t * 1e3:.4f} ms)" if arm.peaks else "")
+    ref_first = (f"{ref.peaks[0].force:.6g} N at {ref.peaks[0].t * 1e3:.4f} ms" if ref.peaks else "no peak")
+    return "\n".join([
+        f"robot {arm.task.robot_name}: controller of eq. (14) at {sc.sampling.rate:g} Hz, torque held between "
+        f"samples{noise}; lambda(q) along the normal {arm.task_masses.min():.6g} to {arm.task_masses.max():.6g} kg",
+        f"{len(arm.changes)} contact changes, {len(arm.peaks)} force peaks{first}; final force {arm.final.force:.6g} N",
+        f"1-DOF sampled loop (robot_mass = lambda(q0) = {sc.sampling.robot_mass:.6g} kg): first peak {ref_first}; "
+        f"first peak {rep.first_peak_force_error:.2e}, forces at the samples {rep.force_error:.2e} (relative; "
+        f"tolerance {rep.tolerance:.3g}, the spread of lambda), settling {rep.settling_error * 1e3:.3g} ms: "
+        f"{'passed' if rep.passed else 'FAILED'}",
+        f"{arm.wall_time / sc.duration:.3g} s per simulated second"])
+
+
 def _ms(t: float | None) -> str:
     return "-" if t is None else f"{t * 1e3:.4f}"
 
@@ -193,7 +219,8 @@ def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) ->
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
     run = result.get("mujoco")
     for ax, key, unit, scale in ((axes[0], "position", "mm", 1e3), (axes[1], "force", "N", 1.0)):
-        ax.plot(t * 1e3, r[key] * scale, lw=2.5, color="0.75", label="1-DOF model (hybrid.simulate)")
+        ax.plot(t * 1e3, r[key] * scale, lw=2.5, color="0.75", label="1-DOF sampled loop (hybrid.simulate_sampled)"
+                if "sampled_decoupling" in result else "1-DOF model (hybrid.simulate)")
         ax.plot(t * 1e3, a[key] * scale, lw=1.0, label=f"{arm.task.robot_name} (eq. 14)")
         if run is not None:
             ax.plot(run.t * 1e3, getattr(run, key) * scale, lw=0.8, ls="--", label="MuJoCo")
@@ -201,6 +228,16 @@ def plot_arm(result: dict[str, Any], path: str | Path, *, points: int = 1500) ->
         ax.set_ylabel(f"normal {key} [{unit}]")
         ax.legend(fontsize=8)
     ax = axes[2]
+    if "tangential" not in a:  # the sampled run: the controller's mass at the samples instead
+        ax.step(arm.sample_times * 1e3, arm.masses, where="post", lw=1.0)
+        ax.set_xlabel("time [ms]")
+        ax.set_ylabel("M_k [kg] (law (39) at the samples)")
+        from .outputs import save_figure
+
+        try:
+            return save_figure(fig, path)
+        finally:
+            plt.close(fig)
     dev = np.linalg.norm(a["tangential"], axis=1) if a["tangential"].size else np.zeros_like(t)
     ax.semilogy(t * 1e3, np.maximum(dev, 1e-18), lw=1.0)
     ax.set_xlabel("time [ms]")

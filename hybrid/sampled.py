@@ -335,7 +335,7 @@ def _require_sampling(scenario: Scenario) -> Sampling:
 
 
 # -- the loop ----------------------------------------------------------------------------------
-class _Loop:
+class SampledLoop:
     """The constants of one scenario's loop, for the kernel (:data:`params`) and the summaries."""
 
     def __init__(self, sc: Scenario) -> None:
@@ -454,7 +454,7 @@ def simulate_sampled(scenario: Scenario | str | os.PathLike[str], *,
     """
     scenario = as_scenario(scenario)
     max_events = check_count("max_events", max_events)
-    lp = _Loop(scenario)
+    lp = SampledLoop(scenario)
     stability = tuple(sampled_stability(scenario))
     _warn_stability(scenario, stability)
     n, ke, be, xe = lp.n, lp.ke, lp.be, lp.xe
@@ -628,7 +628,7 @@ class SampledTrajectory:
         switching of M_k near a force minimum (where ``a`` is small) can make kinks that are
         genuine, if tiny, local maxima at sample instants.
         """
-        lp = _Loop(self.scenario)
+        lp = SampledLoop(self.scenario)
         table = self._peak_table
         cap = max(16, table.shape[0] // 8)
         while True:
@@ -641,7 +641,7 @@ class SampledTrajectory:
     @functools.cached_property
     def _peak_table(self) -> np.ndarray:
         """The engine's segment table of the pieces (positions about the surface)."""
-        lp = _Loop(self.scenario)
+        lp = SampledLoop(self.scenario)
         pt, py, pv, ptau, pc, _ = self._pieces
         t1, _, _ = self._ends()
         return K.peak_table(lp.ke, lp.be, lp.mr, pt, t1, py, pv, ptau, pc.astype(np.bool_))
@@ -650,7 +650,7 @@ class SampledTrajectory:
         """The exact settling time (:func:`hybrid.kernel.table_settling_time`, the one definition):
         the last time ``|f - f(T)| > band |f(T)|``, 0 if never, NaN if ``f(T) = 0``."""
         band = check_band("band", band)
-        lp = _Loop(self.scenario)
+        lp = SampledLoop(self.scenario)
         return float(E.table_settling_time(self._peak_table, lp.ke, lp.be, 0.0, float(self.final.force), band))
 
     def sample(self, t: np.ndarray | float) -> dict[str, np.ndarray]:
@@ -787,7 +787,7 @@ def noise_monte_carlo(scenario: Scenario, seeds: Sequence[int] | np.ndarray, *,
     record_every = check_count("record_every", record_every)
     if progress is not None and not callable(progress):
         raise ScenarioError("progress", "a function progress(done, total), or None", type(progress).__name__)
-    lp = _Loop(scenario)
+    lp = SampledLoop(scenario)
     if scenario.noise is None:
         raise ScenarioError("noise", "a noise table (the Monte Carlo draws one noise stream per seed)",
                             "nothing (the table is missing)")

@@ -205,6 +205,27 @@ def contact_after(ke: float, be: float, mr: float, unilateral: bool, y: float, v
     return sf > 0
 
 
+@_jit
+def sampled_laws(mass_law: bool, ff_law: bool, m_lo: float, m_hi: float, ff_lo: float, ff_hi: float, mass: float,
+                 ff: float, v: float, a_measured: float) -> tuple[float, float]:
+    """The controller's ``(M_k, ff_k)`` at a sample ``k >= 1`` from ``(M_k-1, ff_k-1)``: law (39),
+    ``m_max`` if ``v_k a_k > 0``, ``m_min`` if ``< 0``, unchanged if 0 (``a_k`` as measured, noise
+    included); law (56), ``ff_max`` if ``v_k < 0``, ``ff_min`` if ``> 0``, unchanged if 0. The one
+    implementation of the sampled laws (the 1-DOF loop and the arm's, :mod:`hybrid.arm.sampled_run`)."""
+    if mass_law:  # law (39)
+        prod = v * a_measured
+        if prod > 0.0:
+            mass = m_hi
+        elif prod < 0.0:
+            mass = m_lo
+    if ff_law:  # law (56)
+        if v < 0.0:
+            ff = ff_hi
+        elif v > 0.0:
+            ff = ff_lo
+    return mass, ff
+
+
 # =================================================================================================
 # 3. The stepper
 # =================================================================================================
@@ -396,17 +417,7 @@ def run_block(p: np.ndarray, st: np.ndarray, k0: int, k1: int, noise: np.ndarray
         a = (tau_prev - f) / mr
         am = a + noise[kk - k0]
         if kk:
-            if mass_law:  # law (39)
-                prod = v * am
-                if prod > 0.0:
-                    M = m_hi
-                elif prod < 0.0:
-                    M = m_lo
-            if ff_law:  # law (56)
-                if v < 0.0:
-                    ff = ff_hi
-                elif v > 0.0:
-                    ff = ff_lo
+            M, ff = sampled_laws(mass_law, ff_law, m_lo, m_hi, ff_lo, ff_hi, M, ff, v, am)
         num = ff - f - bd * v
         if kd != 0.0:  # (without K_d the same number: subtracting K_d x = 0 changes nothing)
             num -= kd * (xe + y)

@@ -122,7 +122,8 @@ TASKS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
      "The controller of eq. (14) on rigid-body robot models, against the 1-DOF model and in MuJoCo (the ``robot`` "
      "extra; what ``impswitch arm`` runs).",
      ("hybrid.arm.load_arm_task", "hybrid.arm.arm_task_from_dict", "hybrid.arm.simulate_arm", "hybrid.arm.run_checks",
-      "hybrid.arm.check_decoupling", "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco",
+      "hybrid.arm.check_decoupling", "hybrid.arm.simulate_arm_sampled", "hybrid.arm.check_sampled_decoupling",
+      "hybrid.arm.ArmSampledTrajectory", "hybrid.arm.SampledDecouplingReport", "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco",
       "hybrid.arm.load_robot", "hybrid.arm.urdf_robot", "hybrid.arm.place_plane", "hybrid.arm.ArmTask",
       "hybrid.arm.ArmTrajectory", "hybrid.arm.DecouplingReport", "hybrid.arm.MujocoSettings", "hybrid.arm.MujocoRun",
       "hybrid.arm.MujocoComparison", "hybrid.arm.Plane", "hybrid.arm.Posture", "hybrid.arm.TaskImpedance",
@@ -147,6 +148,7 @@ EXAMPLED: tuple[str, ...] = (
     "analysis.sweep.sweep", "analysis.sweep.parse_vary", "analysis.sweep.SweepResult",
     "hybrid.arm.load_arm_task", "hybrid.arm.simulate_arm", "hybrid.arm.run_checks", "hybrid.arm.check_decoupling",
     "hybrid.arm.simulate_mujoco", "hybrid.arm.compare_mujoco", "hybrid.arm.load_robot", "hybrid.arm.arm_task_from_dict",
+    "hybrid.arm.simulate_arm_sampled", "hybrid.arm.check_sampled_decoupling",
     "analysis.load_example", "analysis.example_names", "analysis.example_path",
     "hybrid.Impedance", "hybrid.Environment", "hybrid.MassSwitching", "hybrid.FeedforwardSwitching",
     "hybrid.StiffnessSwitching", "hybrid.EnvironmentBox", "hybrid.Sampling", "hybrid.AccelerometerNoise",

@@ -19,12 +19,13 @@ task in MuJoCo, an independent physics engine with its own import of the URDF an
 # force at ``ff = 10 N`` with the mass switched by law (39). Its ``[robot]`` table gives the
 # robot, the initial configuration, the plane (normal into the environment and a point) and the
 # tangential hold; the other tables are a scenario of the normal axis.
+import dataclasses
 import time
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from hybrid import example_path
+from hybrid import example_path, simulate_sampled
 from hybrid.arm import MujocoSettings, load_arm_task, run_checks
 
 print(example_path("arm_planar2").read_text(encoding="utf-8").split("[impedance]")[0])
@@ -94,3 +95,53 @@ plt.show()
 #
 # ``example:arm_panda`` runs the 7-joint Franka Panda (dynamically consistent inverse and a
 # null-space posture term) with the feedforward law (56) and its sliding regime.
+
+# %%
+# The controller as deployed: sampled at 1 kHz, with a noisy accelerometer
+# ------------------------------------------------------------------------
+# A real controller runs at a sample rate and holds its torque between samples (zero-order hold).
+# With ``simulation.sample_rate`` the arm runs that loop: eq. (14) at each sample, on the
+# measured ``q``, ``qdot`` and contact force, the mass law (39) reading the sampled velocity and
+# the measured acceleration with the accelerometer noise of ``[noise]`` (eq. 49). Between samples
+# Pinocchio's rigid-body dynamics are integrated under the held torque, and the contact is located
+# inside the interval. ``example:arm_panda_1khz`` is the Panda at 1 kHz; its ``robot_mass`` is
+# not in the file: it is the arm's inertia along the normal at ``q0``, computed from the model.
+from hybrid.arm import check_sampled_decoupling, simulate_arm_sampled  # noqa: E402
+
+panda = load_arm_task("example:arm_panda_1khz")
+sampled = simulate_arm_sampled(panda)
+report = check_sampled_decoupling(sampled)
+lam = panda.scenario.sampling.robot_mass
+print(f"lambda(q0) = {lam:.4g} kg; over the run {sampled.task_masses.min():.4g} to {sampled.task_masses.max():.4g} kg")
+print(f"first peak {sampled.peaks[0].force:.4g} N; against the 1-DOF sampled loop: first peak "
+      f"{report.first_peak_force_error:.1e}, forces at the samples {report.force_error:.1e} (relative)")
+
+# %%
+# Along the normal the sampled arm is the 1-DOF sampled loop of :func:`hybrid.simulate_sampled`
+# with ``robot_mass = lambda(q0)``: the forces agree within the spread of the arm's inertia
+# along the normal over the run (the posture changes; the 1-DOF loop has one mass):
+assert report.passed and report.force_error <= report.lambda_range < 0.01
+switches = int(np.count_nonzero(sampled.masses[1:] != sampled.masses[:-1]))
+quiet = simulate_arm_sampled(dataclasses.replace(panda, scenario=dataclasses.replace(panda.scenario, noise=None)))
+assert not np.array_equal(quiet.masses, sampled.masses)  # the noise changes when the mass law switches
+print(f"{switches} switches of M_k at the samples; without the noise the law switches at other samples")
+fig, axs = plt.subplots(1, 2, figsize=(11, 4.0), constrained_layout=True)
+tt = sampled.sample_times
+axs[0].plot(tt * 1e3, sampled.forces, lw=1.0, label="Panda at 1 kHz, eq. (14) held (Pinocchio)")
+axs[0].plot(tt * 1e3, simulate_sampled(panda.scenario).forces, lw=2.5, color="0.75", ls=":",
+            label="1-DOF sampled loop, robot_mass = lambda(q0)")
+axs[0].set_xlabel("time [ms]")
+axs[0].set_ylabel("contact force at the samples [N]")
+axs[0].legend(fontsize=8)
+axs[1].step(tt * 1e3, sampled.masses, where="post", lw=1.0, label="with noise")
+axs[1].step(tt * 1e3, quiet.masses, where="post", lw=1.0, ls="--", label="without")
+axs[1].set_xlabel("time [ms]")
+axs[1].set_ylabel("M_k [kg], law (39) at the samples")
+axs[1].legend(fontsize=8)
+plt.show()
+
+# %%
+# The same on the command line (``--mujoco`` is refused with a sample rate: MuJoCo runs the
+# continuous controller only, for now)::
+#
+#     impswitch arm example:arm_panda_1khz --plot panda_1khz.png

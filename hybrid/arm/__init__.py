@@ -44,6 +44,8 @@ The subpackage, by what each module does (each imports only the ones above it):
 * :mod:`hybrid.arm.task`: the contact task, its plane and task frame, and the ``[robot]`` table;
 * :mod:`hybrid.arm.controller`: the controller of eq. (14), shared by both runs;
 * :mod:`hybrid.arm.run`: the Pinocchio run, :func:`simulate_arm`;
+* :mod:`hybrid.arm.sampled_run`: the sampled-data loop on the Pinocchio model,
+  :func:`simulate_arm_sampled`, and its comparison with the 1-DOF sampled loop;
 * :mod:`hybrid.arm.mujoco_run`: the MuJoCo run and its comparison (check 2);
 * :mod:`hybrid.arm.checks`: the decoupling check (check 1) and :func:`run_checks` (both).
 
@@ -62,11 +64,13 @@ from .robots import ROBOTS, Robot, RobotSpec, load_robot, urdf_robot
 from .robots import Kinematics as Kinematics
 from .run import ArmSegment as ArmSegment
 from .run import ArmTrajectory, simulate_arm
+from .sampled_run import ArmSampledTrajectory, SampledDecouplingReport, check_sampled_decoupling, simulate_arm_sampled
 from .task import ArmTask, Plane, Posture, TaskImpedance, arm_task_from_dict, load_arm_task, place_plane
 from .task import TaskFrame as TaskFrame
 
 __all__ = [
     "ROBOTS",
+    "ArmSampledTrajectory",
     "ArmTask",
     "ArmTrajectory",
     "DecouplingReport",
@@ -77,16 +81,19 @@ __all__ = [
     "Posture",
     "Robot",
     "RobotSpec",
+    "SampledDecouplingReport",
     "SingularConfigurationError",
     "TaskImpedance",
     "arm_task_from_dict",
     "check_decoupling",
+    "check_sampled_decoupling",
     "compare_mujoco",
     "load_arm_task",
     "load_robot",
     "place_plane",
     "run_checks",
     "simulate_arm",
+    "simulate_arm_sampled",
     "simulate_mujoco",
     "urdf_robot",
 ]

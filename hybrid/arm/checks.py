@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..automaton import Surface
+from ..errors import ScenarioError
 from ..records import Event, Peak
 from ..simulate import Trajectory, simulate
 from .mujoco_run import MujocoSettings, compare_mujoco, simulate_mujoco
@@ -153,6 +154,11 @@ def check_decoupling(arm: ArmTrajectory, reference: Trajectory | None = None, *,
 def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[str, Any]:
     """Both checks on ``task``: the arm, its decoupling report and (when ``mujoco``) the MuJoCo comparison.
 
+    With ``simulation.sample_rate``: the sampled arm (:func:`~hybrid.arm.simulate_arm_sampled`), the
+    1-DOF sampled loop and their comparison (``"sampled_decoupling"``,
+    :func:`~hybrid.arm.check_sampled_decoupling`); MuJoCo is not run on the sampled loop yet
+    (``mujoco`` is then refused).
+
     See Also
     --------
     hybrid.arm.check_decoupling : The decoupling check.
@@ -171,6 +177,16 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
     >>> result["decoupling"].passed
     True
     """
+    if task.scenario.sampling is not None:  # the sampled loop against the 1-DOF sampled loop
+        from ..sampled import simulate_sampled
+        from .sampled_run import check_sampled_decoupling, simulate_arm_sampled
+
+        if mujoco is not None:
+            raise ScenarioError("--mujoco", "a scenario without simulation.sample_rate (MuJoCo runs the "
+                                "continuous controller only, for now)", f"{task.scenario.sampling.rate:g} Hz")
+        run = simulate_arm_sampled(task)
+        ref = simulate_sampled(task.scenario)
+        return {"arm": run, "reference": ref, "sampled_decoupling": check_sampled_decoupling(run, reference=ref)}
     arm = simulate_arm(task)
     ref = simulate(task.scenario)
     out: dict[str, Any] = {"arm": arm, "reference": ref, "decoupling": check_decoupling(arm, ref)}

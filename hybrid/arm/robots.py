@@ -231,6 +231,16 @@ class Robot:
         D = np.triu(D) + np.triu(D, 1).T
         return D, pin.nonLinearEffects(self.model, self.data, q, v).copy()
 
+    def task_space_mass(self, q: np.ndarray, normal: np.ndarray) -> float:
+        """The inertia along the unit ``normal`` at ``q``, ``lambda(q) = 1 / (n^T J D^-1 J^T n)`` [kg]:
+        a force ``f n`` at the end effector gives it the acceleration ``f / lambda`` along n (the
+        ``robot_mass`` of the 1-DOF sampled loop that the arm's normal axis is)."""
+        q = np.asarray(q, dtype=float)
+        J = self.kinematics(q, np.zeros(self.nv)).J
+        D, _ = self.dynamics(q, np.zeros(self.nv))
+        Jn = np.asarray(normal, dtype=float) @ J
+        return float(1.0 / (Jn @ np.linalg.solve(D, Jn)))
+
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``qddot`` of eq. (2) (Pinocchio's ABA; ``tau`` already includes ``-J^T F``)."""
         pin = optional_import("pinocchio")

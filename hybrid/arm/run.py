@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -19,6 +19,9 @@ from ..simulate import handle_event, start_sliding
 from .controller import Controller, ControlParams, control_params, initial_state
 from .robots import Robot, load_robot
 from .task import ArmTask
+
+if TYPE_CHECKING:
+    from .sampled_run import ArmSampledTrajectory
 
 __all__ = [
     "ArmSegment",
@@ -144,8 +147,9 @@ def _guard_value(g: Any, ev: _Eval) -> float:
 
 
 def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14, resolution: float = 1.0e-9,
-                 max_events: int = 10_000) -> ArmTrajectory:
-    """Integrate the arm under equation (14) through the events of the scenario's hybrid automaton.
+                 max_events: int = 10_000) -> ArmTrajectory | ArmSampledTrajectory:
+    """Integrate the arm under equation (14) through the events of the scenario's hybrid automaton
+    (with ``simulation.sample_rate``: the sampled-data loop, :func:`hybrid.arm.simulate_arm_sampled`).
 
     Parameters
     ----------
@@ -200,6 +204,10 @@ def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14,
     >>> round(arm.peaks[0].force, 2)  # [N]: above the reference ff = 10 N
     18.16
     """
+    if task.scenario.sampling is not None:  # the sampled-data loop (simulation.sample_rate)
+        from .sampled_run import simulate_arm_sampled
+
+        return simulate_arm_sampled(task, rtol=rtol, atol=atol, max_events=max_events)
     eta = check.number("resolution", resolution, positive=True)
     start = time.perf_counter()
     robot = load_robot(task.robot)

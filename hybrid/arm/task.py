@@ -128,13 +128,6 @@ class ArmTask:
         if self.scenario.stiffness_law is not None:
             raise ScenarioError("switching.stiffness", "no stiffness law on the arm (law 52 needs K_e: analysis only)",
                                 "a [switching.stiffness] table")
-        unsimulated = "the arm runs the continuous controller of eq. (14); the sampled loop is not simulated on the arm"
-        if self.scenario.noise is not None:  # never a silent default: refused until simulated on the arm
-            raise ScenarioError("noise", f"no [noise] table ({unsimulated}, nor its accelerometer noise)",
-                                "a [noise] table")
-        if self.scenario.sampling is not None:
-            raise ScenarioError("simulation.sample_rate", f"no sample_rate ({unsimulated})",
-                                f"{self.scenario.sampling.rate:g} Hz")
         rob = load_robot(self.robot)
         object.__setattr__(self, "q0", vector("robot.q0", self.q0, rob.nv))
         object.__setattr__(self, "singular_threshold",
@@ -144,6 +137,12 @@ class ArmTask:
         if np.linalg.norm(n - axes.T @ (axes @ n)) > 1e-9:
             raise ScenarioError("robot.normal", f"a direction in the span of the task axes of '{self.robot_name}' "
                                 f"({', '.join(str(list(a)) for a in self.robot_axes())})", list(self.plane.normal))
+        if self.scenario.sampling is not None:
+            lam = rob.task_space_mass(np.array(self.q0), self.frame().E[0])
+            if abs(self.scenario.sampling.robot_mass - lam) > 1e-9 * lam:
+                raise ScenarioError("simulation.robot_mass", f"the arm's inertia along the normal at q0, lambda(q0) = "
+                                    f"{lam:.9g} kg (omit robot_mass in the file: it is computed from the model)",
+                                    f"{self.scenario.sampling.robot_mass:.9g} kg")
         x0 = self.frame().normal_position(rob.kinematics(np.array(self.q0), np.zeros(rob.nv)).p)
         if abs(x0 - self.scenario.initial_position) > 1e-9:
             raise ScenarioError("robot.point", f"a plane at which the end effector starts at x = "
@@ -307,6 +306,15 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
         rob = load_robot(which)
         x0 = frame.normal_position(rob.kinematics(np.array(vector("robot.q0", q0, rob.nv)), np.zeros(rob.nv)).p)
         data["simulation"] = {**sim, "initial_position": x0}
+    sim = data.get("simulation")
+    if isinstance(sim, Mapping) and "sample_rate" in sim:
+        if "robot_mass" in sim:
+            raise ScenarioError("simulation.robot_mass", "no robot_mass on an arm (the inertia along the normal is the "
+                                "model's, lambda(q0), computed)", sim["robot_mass"])
+        rob = load_robot(which)
+        normal = Plane(table["normal"], (0.0, 0.0, 0.0)).normal
+        data["simulation"] = {**sim, "robot_mass": rob.task_space_mass(np.array(vector("robot.q0", q0, rob.nv)),
+                                                                       np.array(normal))}
     scenario = scenario_from_dict(data)
     plane = Plane(table["normal"], table["point"]) if "point" in table else place_plane(
         which, q0, table["normal"], scenario)

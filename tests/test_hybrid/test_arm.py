@@ -453,26 +453,25 @@ def test_template_own_robot_matches_mujoco(pin, mujoco, tmp_path: Path) -> None:
     assert doc["mujoco"]["inertia_mismatch"] < 1e-12  # the locked finger is rigid in both
 
 
-# -- input the arm does not simulate (P12, section 7) ---------------------------------------------
-@pytest.mark.parametrize(("extra", "field"), [
-    ("sample_rate = 1000.0\nrobot_mass = 2.0\n", "simulation.sample_rate"),
-    ("sample_rate = 1000.0\nrobot_mass = 2.0\n[noise]\naxis = \"z\"\nbandwidth = 1000.0\nseed = 0\n", "noise"),
-])
-def test_arm_refuses_the_sampled_loop_and_noise_it_does_not_simulate(pin, tmp_path: Path, extra: str, field: str,
-                                                                     capfd: pytest.CaptureFixture) -> None:
-    """``impswitch arm`` simulates the continuous controller of eq. (14) only: a sample rate or a
-    [noise] table would be silently ignored, so it is bad input (exit 2, one line naming the field)."""
+# -- the sampled loop on the arm (P15; refused before it was simulated, P12 section 7) -------------
+def test_arm_refuses_a_robot_mass_it_computes(pin, tmp_path: Path, capfd: pytest.CaptureFixture) -> None:
+    """With ``sample_rate`` the arm runs the sampled loop on its own inertia along the normal: a
+    ``robot_mass`` in the file would be ignored, so it is bad input (exit 2, one line naming the
+    field); without it, the sampled loop and its noise run."""
     from analysis.cli import main
     from hybrid.arm import arm_task_from_dict
     from hybrid.scenario import read_toml
 
     path = tmp_path / "sampled.toml"
-    path.write_text(ON_PLANE + extra)
-    with pytest.raises(ScenarioError, match=rf"^{re.escape(field)}: expected no .*not simulated on the arm"):
+    path.write_text(ON_PLANE + "sample_rate = 1000.0\nrobot_mass = 2.0\n")
+    with pytest.raises(ScenarioError, match=r"^simulation.robot_mass: expected no robot_mass on an arm"):
         arm_task_from_dict(read_toml(path))
     assert main(["arm", str(path)]) == 2
     err = capfd.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and field in err[0] and "Traceback" not in err[0], err
+    assert len(err) == 1 and "simulation.robot_mass" in err[0] and "Traceback" not in err[0], err
+    path.write_text(ON_PLANE + "sample_rate = 1000.0\n[noise]\naxis = \"z\"\nbandwidth = 1000.0\nseed = 0\n")
+    task = arm_task_from_dict(read_toml(path))
+    assert task.scenario.noise is not None and task.scenario.sampling.rate == 1000.0
 
 
 def test_arm_plot_is_written_in_the_format_its_extension_names(pin, tmp_path: Path) -> None:

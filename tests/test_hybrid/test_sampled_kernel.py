@@ -70,13 +70,13 @@ def test_the_monte_carlo_of_seed_s_is_simulate_sampled_of_seed_s_bit_for_bit(con
 def test_a_run_resumed_at_any_sample_is_the_same_run() -> None:
     """The Monte Carlo advances the kernel in blocks, simulate_sampled resumes it when its records fill up:
     stopping and resuming changes nothing, here across contact changes inside intervals."""
-    from hybrid.sampled import _Loop  # the kernel's constants of a scenario
+    from hybrid.sampled import SampledLoop  # the kernel's constants of a scenario
 
     sc = _case(rate=100.0, duration=0.3, x0=1e-4, v0=-0.2)
     tr = simulate_sampled(sc)
     changes = [e for e in tr.events if e.kind is not EventKind.SWITCH]
     assert len(changes) >= 2
-    lp = _Loop(sc)
+    lp = SampledLoop(sc)
     n, noise = lp.n, sc.noise.samples(lp.n)
     ch, pc = np.empty((100 + K.MAX_SUBPIECES, K.N_CHANGE)), np.empty((100 + K.MAX_SUBPIECES, K.N_PIECE))
     rec = np.empty((K.N_FIELDS, n))
