@@ -135,12 +135,13 @@ def run_arm(args: argparse.Namespace) -> int:
 
 def document(result: dict[str, Any]) -> dict[str, Any]:
     """The JSON document of ``impswitch arm``."""
-    if "sampled_decoupling" in result:
-        return {**result["arm"].to_dict(), "sampled_decoupling": result["sampled_decoupling"].to_dict()}
-    arm, dec = result["arm"], result["decoupling"]
+    arm = result["arm"]
     doc = arm.to_dict()
-    doc["tangential_deviation"] = dec.tangential_deviation
-    doc["decoupling"] = dec.to_dict()
+    if "sampled_decoupling" in result:
+        doc["sampled_decoupling"] = result["sampled_decoupling"].to_dict()
+    else:
+        doc["tangential_deviation"] = result["decoupling"].tangential_deviation
+        doc["decoupling"] = result["decoupling"].to_dict()
     if "mujoco" in result:
         run = result["mujoco"]
         doc["mujoco"] = {
@@ -172,6 +173,13 @@ def format_arm(result: dict[str, Any]) -> str:
                 else "") + f"): {'passed' if dec.passed else 'FAILED'}",
              f"tangential deviation {dec.tangential_deviation:.2e} m; "
              f"{arm.time_per_simulated_second:.3g} s per simulated second"]
+    lines += _mujoco_line(result)
+    return "\n".join(lines)
+
+
+def _mujoco_line(result: dict[str, Any]) -> list[str]:
+    """The MuJoCo line of the summary (none without ``--mujoco``)."""
+    lines = []
     if "mujoco" in result:
         run, cmp = result["mujoco"], result["mujoco_comparison"]
         onset = "no sliding" if cmp.sliding_onset_reference is None and cmp.sliding_onset_mujoco is None else (
@@ -179,7 +187,7 @@ def format_arm(result: dict[str, Any]) -> str:
         lines.append(f"MuJoCo (dt = {run.settings.timestep:g} s): peak forces within {cmp.peak_error:.2e} "
                      f"(tolerance {cmp.peak_tolerance:g}), {onset}: {'passed' if cmp.passed else 'FAILED'}; "
                      f"{run.time_per_simulated_second:.3g} s per simulated second")
-    return "\n".join(lines)
+    return lines
 
 
 def _format_sampled(result: dict[str, Any]) -> str:
@@ -197,7 +205,7 @@ def _format_sampled(result: dict[str, Any]) -> str:
         f"first peak {rep.first_peak_force_error:.2e}, forces at the samples {rep.force_error:.2e} (relative; "
         f"tolerance {rep.tolerance:.3g}, the spread of lambda), settling {rep.settling_error * 1e3:.3g} ms: "
         f"{'passed' if rep.passed else 'FAILED'}",
-        f"{arm.wall_time / sc.duration:.3g} s per simulated second"])
+        f"{arm.wall_time / sc.duration:.3g} s per simulated second"] + _mujoco_line(result))
 
 
 def _ms(t: float | None) -> str:

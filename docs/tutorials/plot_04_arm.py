@@ -141,7 +141,7 @@ axs[1].legend(fontsize=8)
 plt.show()
 
 # %%
-# The same on the command line (``--mujoco`` is refused with a sample rate: MuJoCo runs the
-# continuous controller only, for now)::
+# The same on the command line; ``--mujoco`` runs the controller at the same 1 kHz in MuJoCo, its
+# torque held over the sample's physics steps, and compares the force peaks with this run::
 #
-#     impswitch arm example:arm_panda_1khz --plot panda_1khz.png
+#     impswitch arm example:arm_panda_1khz --mujoco --plot panda_1khz.png

@@ -11,7 +11,6 @@ from typing import Any
 import numpy as np
 
 from ..automaton import Surface
-from ..errors import ScenarioError
 from ..records import Event, Peak
 from ..simulate import Trajectory, simulate
 from .mujoco_run import MujocoSettings, compare_mujoco, simulate_mujoco
@@ -156,8 +155,8 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
 
     With ``simulation.sample_rate``: the sampled arm (:func:`~hybrid.arm.simulate_arm_sampled`), the
     1-DOF sampled loop and their comparison (``"sampled_decoupling"``,
-    :func:`~hybrid.arm.check_sampled_decoupling`); MuJoCo is not run on the sampled loop yet
-    (``mujoco`` is then refused).
+    :func:`~hybrid.arm.check_sampled_decoupling`), and MuJoCo at the same controller rate against
+    the sampled arm.
 
     See Also
     --------
@@ -181,12 +180,13 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
         from ..sampled import simulate_sampled
         from .sampled_run import check_sampled_decoupling, simulate_arm_sampled
 
-        if mujoco is not None:
-            raise ScenarioError("--mujoco", "a scenario without simulation.sample_rate (MuJoCo runs the "
-                                "continuous controller only, for now)", f"{task.scenario.sampling.rate:g} Hz")
         run = simulate_arm_sampled(task)
         ref = simulate_sampled(task.scenario)
-        return {"arm": run, "reference": ref, "sampled_decoupling": check_sampled_decoupling(run, reference=ref)}
+        out = {"arm": run, "reference": ref, "sampled_decoupling": check_sampled_decoupling(run, reference=ref)}
+        if mujoco is not None:
+            out["mujoco"] = simulate_mujoco(task, mujoco)
+            out["mujoco_comparison"] = compare_mujoco(run, out["mujoco"])
+        return out
     arm = simulate_arm(task)
     ref = simulate(task.scenario)
     out: dict[str, Any] = {"arm": arm, "reference": ref, "decoupling": check_decoupling(arm, ref)}

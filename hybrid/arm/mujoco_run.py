@@ -13,9 +13,11 @@ from typing import Any
 
 import numpy as np
 
+from .. import sampled_kernel as SK
 from .. import validate as check
 from ..automaton import Signs, build_automaton
 from ..errors import HybridModelError, ScenarioError
+from ..sampled import SampledLoop
 from ..simulate import Trajectory
 from .controller import Controller, ControlParams, initial_state
 from .robots import Kinematics, Robot, load_robot, optional_import
@@ -136,7 +138,11 @@ def simulate_mujoco(task: ArmTask, settings: MujocoSettings | None = None) -> Mu
     (``mj_jacDot``) at the end-effector point, the contact force MuJoCo computes at the current
     state (``mj_forward`` before each step) as the force measurement, and the switching laws on
     the measured normal-axis ``x, xdot, xddot`` (the acceleration MuJoCo computes at the current
-    state). The torque is applied as ``qfrc_applied`` for one step (zero-order hold).
+    state). The torque is applied as ``qfrc_applied`` for one step (zero-order hold). With
+    ``simulation.sample_rate`` the controller runs at the samples only (the time step must divide
+    the sample period) and its torque is held over the sample's steps; the laws are the 1-DOF
+    sampled loop's (:func:`hybrid.sampled_kernel.sampled_laws`) on the sampled velocity and the
+    acceleration MuJoCo computes under the held torque, plus the noise of ``[noise]``.
 
     The plane is a MuJoCo plane geom with frictionless contact (condim 1) and *direct* solref
     (negative values). MuJoCo's direct solref is a reference acceleration: with
@@ -218,6 +224,12 @@ def simulate_mujoco(task: ArmTask, settings: MujocoSettings | None = None) -> Mu
         mode = auto.select(None, sc.initial_position, sc.initial_velocity, frozenset(), nominal=True,
                            forced={"v": 1}).mode
     steps = int(math.ceil(sc.duration / settings.timestep - 1e-9))
+    sub, sampled = _sample_steps(sc, settings), sc.sampling is not None
+    if sampled:  # the 1-DOF sampled loop's M_0, ff_0 and laws (hybrid.sampled_kernel), its noise stream
+        lp = SampledLoop(sc)
+        st = lp.initial_state()
+        mass, ff = float(st[SK.S_M]), float(st[SK.S_FF])
+        noise = sc.noise.samples(lp.n) if sc.noise is not None else np.zeros(lp.n)
     rec = np.zeros((steps, 6))
     tan_dev, switches, law_err, fmax = 0.0, [], 0.0, 0.0
     for k in range(steps):
@@ -226,6 +238,24 @@ def simulate_mujoco(task: ArmTask, settings: MujocoSettings | None = None) -> Mu
             pen_force = env.force(x, xd)
             law_err = max(law_err, abs(f - max(pen_force, 0.0)))
         fmax = max(fmax, abs(f))
+        if sampled:
+            if k % sub == 0:  # a sample: the laws on v_k and the measured a_k (under the held torque)
+                j = k // sub
+                if j:
+                    new_mass, new_ff = SK.sampled_laws(lp.mass_law, lp.ff_law, lp.m_lo, lp.m_hi, lp.ff_lo, lp.ff_hi,
+                                                       mass, ff, xd, a + noise[j])
+                    if new_mass != mass or new_ff != ff:
+                        switches.append(k * settings.timestep)
+                    mass, ff = new_mass, new_ff
+                mj.mj_fullM(m, d, M)
+                par = ControlParams(bool(d.ncon), mass, ff, sc.impedance.stiffness)
+                d.qfrc_applied[:] = ctrl.torque(d.qpos.copy(), d.qvel.copy(), kin, M, d.qfrc_bias.copy(), f, par,
+                                                k * settings.timestep)
+            xi_t = (frame.E @ (kin.p - frame.point))[1:] - ctrl.xi_ref
+            tan_dev = max(tan_dev, float(np.linalg.norm(xi_t)) if xi_t.size else 0.0)
+            rec[k] = (k * settings.timestep, x, xd, f, ff, mass)
+            mj.mj_step(m, d)  # qfrc_applied is held until the next sample
+            continue
         signs = Signs(_sign(xd), _sign(a), _sign(x - env.surface), _sign(f), 0)
         new, _ = auto._law(mode, signs, x, xd, False)
         if new.feedforward != mode.feedforward or new.mass != mode.mass:
@@ -247,6 +277,19 @@ def simulate_mujoco(task: ArmTask, settings: MujocoSettings | None = None) -> Mu
 
 def _sign(x: float) -> int:
     return (x > 0.0) - (x < 0.0)
+
+
+def _sample_steps(sc: Any, settings: MujocoSettings) -> int:
+    """MuJoCo steps per controller sample (1 without ``simulation.sample_rate``); the time step must
+    divide the sample period (to 1e-6)."""
+    if sc.sampling is None:
+        return 1
+    ratio = sc.sampling.period / settings.timestep
+    sub = round(ratio)
+    if sub < 1 or abs(ratio - sub) > 1e-6 * ratio:
+        raise ScenarioError("mujoco.timestep", f"a divisor of the sample period {sc.sampling.period:g} s "
+                            f"(simulation.sample_rate = {sc.sampling.rate:g} Hz)", f"{settings.timestep:g} s")
+    return sub
 
 
 def _chatter_onset(switches: Sequence[float], dt: float, count: int = 10, window: int = 20) -> float | None:

@@ -124,5 +124,20 @@ def test_impswitch_arm_runs_the_sampled_loop_and_says_so(capsys: pytest.CaptureF
     doc = json.loads(out.read_text(encoding="utf-8"))
     assert doc["sampled_decoupling"]["passed"] is True
     assert doc["sampling"]["rate"] == 1000.0 and doc["sampling"]["samples"] == 200
-    assert main(["arm", "example:arm_planar2_1khz", "--mujoco"]) == 2
-    assert "--mujoco: expected a scenario without simulation.sample_rate" in capsys.readouterr().err
+    assert main(["arm", "example:arm_planar2_1khz", "--mujoco", "--timestep", "3e-5"]) == 2
+    assert capsys.readouterr().err == ("impswitch: error: mujoco.timestep: expected a divisor of the sample period "
+                                       "0.001 s (simulation.sample_rate = 1000 Hz), got 3e-05 s\n")
+
+
+def test_mujoco_at_the_controller_rate_agrees_with_the_sampled_arm(runs: dict) -> None:
+    """MuJoCo runs eq. (14) at the samples only (its torque held over 100 steps of 1e-5 s) and the
+    laws switch at samples only; its force peaks agree with the Pinocchio run within the tolerance
+    of :func:`compare_mujoco` (its soft contact, 20 d)."""
+    from hybrid.arm import MujocoSettings, compare_mujoco, simulate_mujoco
+
+    run = runs["arm_planar2_1khz"]
+    mj = simulate_mujoco(run.task, MujocoSettings(timestep=1.0e-5))
+    ts = run.task.scenario.sampling.period
+    assert mj.switch_times and all(abs(t / ts - round(t / ts)) < 1e-6 for t in mj.switch_times)
+    cmp = compare_mujoco(run, mj)
+    assert cmp.passed and cmp.peak_error < cmp.peak_tolerance and len(cmp.peaks) == 3
