@@ -126,6 +126,11 @@ def run_arm(args: argparse.Namespace) -> int:
             write_json(document(result), outs.target("--json"))
         if args.plot:
             plot_arm(result, outs.target("--plot"))
+    if "model_error" in result:  # the plant is not the controller's model: nothing to check it against
+        if args.json != "-":
+            print("cannot decide: with robot.model_error the plant is not the controller's model, so the "
+                  "comparisons with the nominal 1-DOF loop measure the error's effect and decide nothing")
+        return 3
     check = result.get("decoupling") or result["sampled_decoupling"]
     ok = check.passed and ("mujoco_comparison" not in result or result["mujoco_comparison"].passed)
     if not ok:
@@ -137,6 +142,10 @@ def document(result: dict[str, Any]) -> dict[str, Any]:
     """The JSON document of ``impswitch arm``."""
     arm = result["arm"]
     doc = arm.to_dict()
+    if "model_error" in result:
+        err = arm.task.model_error
+        doc["model_error"] = {"payload": err.payload, "offset": list(err.offset), "inertia_scale": err.inertia_scale,
+                              **result["model_error"].to_dict()}
     if "sampled_decoupling" in result:
         doc["sampled_decoupling"] = result["sampled_decoupling"].to_dict()
     else:
@@ -159,7 +168,7 @@ def document(result: dict[str, Any]) -> dict[str, Any]:
 def format_arm(result: dict[str, Any]) -> str:
     """A short text summary of the run and its checks."""
     if "sampled_decoupling" in result:
-        return _format_sampled(result)
+        return _format_sampled(result) + _model_error_line(result)
     arm, dec = result["arm"], result["decoupling"]
     lines = [f"robot {arm.task.robot_name}: {len(arm.events)} events, {len(arm.peaks)} force peaks"
              + (f" (first {arm.peaks[0].force:.6g} N at {arm.peaks[0].t * 1e3:.4f} ms)" if arm.peaks else ""),
@@ -170,11 +179,29 @@ def format_arm(result: dict[str, Any]) -> str:
              f"{dec.tolerance:g}), events {'match' if dec.events_matched else 'DIFFER'} "
              f"({dec.events_arm} vs {dec.events_reference}"
              + (f"; {dec.events_beyond_resolution} below the resolution not compared" if dec.events_beyond_resolution
-                else "") + f"): {'passed' if dec.passed else 'FAILED'}",
+                else "") + f"): {_verdict(result, dec.passed)}",
              f"tangential deviation {dec.tangential_deviation:.2e} m; "
              f"{arm.time_per_simulated_second:.3g} s per simulated second"]
     lines += _mujoco_line(result)
-    return "\n".join(lines)
+    return "\n".join(lines) + _model_error_line(result)
+
+
+def _verdict(result: dict[str, Any], passed: bool) -> str:
+    """``passed`` or ``FAILED``; with a model error, not a check (the plant is not the nominal model)."""
+    if "model_error" in result:
+        return "not a check (model error: the difference is its effect)"
+    return "passed" if passed else "FAILED"
+
+
+def _model_error_line(result: dict[str, Any]) -> str:
+    """The model error's line of the summary (empty without ``robot.model_error``)."""
+    if "model_error" not in result:
+        return ""
+    rep, err = result["model_error"], result["arm"].task.model_error
+    return (f"\nmodel error (payload {err.payload:g} kg, inertia scale {err.inertia_scale:g}; the controller keeps "
+            f"the nominal model): gamma = lambda_hat/lambda {rep.gamma.min():.4g} to {rep.gamma.max():.4g}, normal "
+            f"gain (Lambda^-1 Lambda_hat)_nn {rep.normal_gain.min():.4g} to {rep.normal_gain.max():.4g}, off-axis "
+            f"coupling up to {rep.coupling.max():.3g}")
 
 
 def _mujoco_line(result: dict[str, Any]) -> list[str]:
@@ -204,7 +231,7 @@ def _format_sampled(result: dict[str, Any]) -> str:
         f"1-DOF sampled loop (robot_mass = lambda(q0) = {sc.sampling.robot_mass:.6g} kg): first peak {ref_first}; "
         f"first peak {rep.first_peak_force_error:.2e}, forces at the samples {rep.force_error:.2e} (relative; "
         f"tolerance {rep.tolerance:.3g}, the spread of lambda), settling {rep.settling_error * 1e3:.3g} ms: "
-        f"{'passed' if rep.passed else 'FAILED'}",
+        f"{_verdict(result, rep.passed)}",
         f"{arm.wall_time / sc.duration:.3g} s per simulated second"] + _mujoco_line(result))
 
 

@@ -46,6 +46,7 @@ The subpackage, by what each module does (each imports only the ones above it):
 * :mod:`hybrid.arm.run`: the Pinocchio run, :func:`simulate_arm`;
 * :mod:`hybrid.arm.sampled_run`: the sampled-data loop on the Pinocchio model,
   :func:`simulate_arm_sampled`, and its comparison with the 1-DOF sampled loop;
+* :mod:`hybrid.arm.model_error`: what a model error of the plant does along the normal;
 * :mod:`hybrid.arm.mujoco_run`: the MuJoCo run and its comparison (check 2);
 * :mod:`hybrid.arm.checks`: the decoupling check (check 1) and :func:`run_checks` (both).
 
@@ -58,6 +59,7 @@ from __future__ import annotations
 
 from .checks import DecouplingReport, check_decoupling, run_checks
 from .controller import SingularConfigurationError
+from .model_error import ModelErrorReport, axis_ratios, model_error_along_run
 from .mujoco_run import MujocoComparison, MujocoRun, MujocoSettings, compare_mujoco, simulate_mujoco
 from .robots import MAX_URDF_BYTES as MAX_URDF_BYTES
 from .robots import ROBOTS, Robot, RobotSpec, load_robot, urdf_robot
@@ -65,7 +67,7 @@ from .robots import Kinematics as Kinematics
 from .run import ArmSegment as ArmSegment
 from .run import ArmTrajectory, simulate_arm
 from .sampled_run import ArmSampledTrajectory, SampledDecouplingReport, check_sampled_decoupling, simulate_arm_sampled
-from .task import ArmTask, Plane, Posture, TaskImpedance, arm_task_from_dict, load_arm_task, place_plane
+from .task import ArmTask, ModelError, Plane, Posture, TaskImpedance, arm_task_from_dict, load_arm_task, place_plane
 from .task import TaskFrame as TaskFrame
 
 __all__ = [
@@ -74,6 +76,8 @@ __all__ = [
     "ArmTask",
     "ArmTrajectory",
     "DecouplingReport",
+    "ModelError",
+    "ModelErrorReport",
     "MujocoComparison",
     "MujocoRun",
     "MujocoSettings",
@@ -85,11 +89,13 @@ __all__ = [
     "SingularConfigurationError",
     "TaskImpedance",
     "arm_task_from_dict",
+    "axis_ratios",
     "check_decoupling",
     "check_sampled_decoupling",
     "compare_mujoco",
     "load_arm_task",
     "load_robot",
+    "model_error_along_run",
     "place_plane",
     "run_checks",
     "simulate_arm",

@@ -13,6 +13,7 @@ import numpy as np
 from ..automaton import Surface
 from ..records import Event, Peak
 from ..simulate import Trajectory, simulate
+from .model_error import model_error_along_run
 from .mujoco_run import MujocoSettings, compare_mujoco, simulate_mujoco
 from .run import ArmTrajectory, simulate_arm
 from .task import ArmTask
@@ -156,7 +157,9 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
     With ``simulation.sample_rate``: the sampled arm (:func:`~hybrid.arm.simulate_arm_sampled`), the
     1-DOF sampled loop and their comparison (``"sampled_decoupling"``,
     :func:`~hybrid.arm.check_sampled_decoupling`), and MuJoCo at the same controller rate against
-    the sampled arm.
+    the sampled arm. With a model error (``task.model_error``) also ``"model_error"``
+    (:func:`~hybrid.arm.model_error_along_run`); the comparisons are then against the controller's
+    nominal model, which the plant is not: they measure the error's effect and decide nothing.
 
     See Also
     --------
@@ -183,6 +186,8 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
         run = simulate_arm_sampled(task)
         ref = simulate_sampled(task.scenario)
         out = {"arm": run, "reference": ref, "sampled_decoupling": check_sampled_decoupling(run, reference=ref)}
+        if task.model_error is not None:
+            out["model_error"] = model_error_along_run(run)
         if mujoco is not None:
             out["mujoco"] = simulate_mujoco(task, mujoco)
             out["mujoco_comparison"] = compare_mujoco(run, out["mujoco"])
@@ -190,6 +195,8 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
     arm = simulate_arm(task)
     ref = simulate(task.scenario)
     out: dict[str, Any] = {"arm": arm, "reference": ref, "decoupling": check_decoupling(arm, ref)}
+    if task.model_error is not None:
+        out["model_error"] = model_error_along_run(arm)
     if mujoco is not None:
         run = simulate_mujoco(task, mujoco)
         out["mujoco"] = run

@@ -241,6 +241,23 @@ class Robot:
         Jn = np.asarray(normal, dtype=float) @ J
         return float(1.0 / (Jn @ np.linalg.solve(D, Jn)))
 
+    def with_model_error(self, error: Any) -> Robot:
+        """This robot as the plant of a :class:`~hybrid.arm.task.ModelError`: every link's inertia
+        scaled by ``error.inertia_scale``, a point mass ``error.payload`` at ``error.offset`` in the
+        end-effector frame added to the link that carries it (a copy: this one is unchanged)."""
+        pin = optional_import("pinocchio")
+        model = self.model.copy()
+        s = error.inertia_scale
+        for j in range(1, model.njoints):
+            inertia = model.inertias[j]
+            model.inertias[j] = pin.Inertia(inertia.mass * s, inertia.lever.copy(), inertia.inertia * s)
+        if error.payload > 0.0:
+            frame = model.frames[self.frame_id]
+            at = frame.placement.translation + frame.placement.rotation @ np.asarray(error.offset, dtype=float)
+            joint = frame.parentJoint
+            model.inertias[joint] = model.inertias[joint] + pin.Inertia(error.payload, at, np.zeros((3, 3)))
+        return Robot(self.spec, self.urdf, model, model.createData(), self.frame_id)
+
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``qddot`` of eq. (2) (Pinocchio's ABA; ``tau`` already includes ``-J^T F``)."""
         pin = optional_import("pinocchio")

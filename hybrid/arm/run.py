@@ -54,6 +54,7 @@ class _Plant:
     task: ArmTask
     robot: Robot
     ctrl: Controller
+    true: Robot  # the plant's model: ``robot`` with the task's model error (``robot`` itself without one)
 
     def evaluate(self, y: np.ndarray, par: ControlParams, t: float | None = None) -> _Eval:
         nv = self.robot.nv
@@ -66,7 +67,7 @@ class _Plant:
         f = env.force(x, xd) if par.contact else 0.0  # eq. (15) along n
         D, h = self.robot.dynamics(q, v)
         tau = self.ctrl.torque(q, v, kin, D, h, f, par, t)
-        qdd = self.robot.forward_dynamics(q, v, tau - kin.J.T @ (E[0] * f))  # eq. (2)
+        qdd = self.true.forward_dynamics(q, v, tau - kin.J.T @ (E[0] * f))  # eq. (2), on the true model
         a = float(E[0] @ (kin.J @ qdd + kin.dJv))
         return _Eval(x, xd, a, f, xi[1:] - self.ctrl.xi_ref, qdd)
 
@@ -142,6 +143,12 @@ class ArmTrajectory:
         }
 
 
+def plant_robot(task: ArmTask, robot: Robot) -> Robot:
+    """The model the plant is integrated on: ``robot`` (the controller's) with the task's
+    :class:`~hybrid.arm.task.ModelError` applied, or ``robot`` itself without one."""
+    return robot if task.model_error is None else robot.with_model_error(task.model_error)
+
+
 def _guard_value(g: Any, ev: _Eval) -> float:
     return ev.a if g.surface is Surface.ACCELERATION else g.cx * ev.x + g.cv * ev.v + g.d
 
@@ -214,7 +221,7 @@ def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14,
     frame = task.frame()
     y = initial_state(task, robot, frame)
     xi0 = frame.E @ (robot.kinematics(y[: robot.nv], y[robot.nv:]).p - frame.point)
-    plant = _Plant(task, robot, Controller(task, frame, xi0[1:]))
+    plant = _Plant(task, robot, Controller(task, frame, xi0[1:]), plant_robot(task, robot))
     sc = task.scenario
     env, T = sc.environment, sc.duration
     auto = build_automaton(sc)

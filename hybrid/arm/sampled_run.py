@@ -36,6 +36,7 @@ from ..records import Peak, State
 from ..sampled import SampledLoop, SampledTrajectory, simulate_sampled
 from .controller import Controller, ControlParams, initial_state
 from .robots import Robot, load_robot
+from .run import plant_robot
 from .task import ArmTask
 
 __all__ = ["ArmSampledTrajectory", "SampledDecouplingReport", "check_sampled_decoupling", "simulate_arm_sampled"]
@@ -52,7 +53,7 @@ class ArmSampledTrajectory:
     Per-sample arrays (index k, time ``sample_times[k] = k T_s``) along the normal: ``positions``,
     ``velocities``, ``forces`` (measured, 0 in free motion), ``accelerations`` (``xddot(t_k^-)``;
     at ``k = 0`` the acceleration under the first torque), ``accel_measured`` (plus the noise),
-    ``masses``, ``feedforwards``, ``in_contact``, ``task_masses`` (``lambda(q_k)``). ``changes``
+    ``masses``, ``feedforwards``, ``in_contact``, ``task_masses`` (``lambda(q_k)`` of the plant). ``changes``
     are the contact changes ``(t, made)``; ``peaks`` the local maxima of the contact force (roots
     of ``df/dt`` and kinks at the samples); ``dense`` the solver's pieces ``(t0, t1, contact,
     sol)``. ``sliding`` is always ``None``: a sampled loop chatters.
@@ -113,15 +114,19 @@ class ArmSampledTrajectory:
         }
 
     def sample(self, t: np.ndarray | float) -> dict[str, np.ndarray]:
-        """The normal axis at times ``t``: position, velocity and contact force (from the pieces)."""
+        """The normal axis at times ``t``: position, velocity and contact force, and ``q`` (from the pieces)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         starts = np.array([p[0] for p in self.dense])
         index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.dense) - 1)
         env = self.task.scenario.environment
         out = {key: np.empty(t.shape) for key in ("position", "velocity", "force")}
+        nv = self.plant.robot.nv
+        out["q"] = np.empty((t.size, nv))
         for i, ti in enumerate(t):
             t0, t1, contact, sol = self.dense[index[i]]
-            x, v = self.plant.normal(sol(min(max(ti, t0), t1)))
+            y = sol(min(max(ti, t0), t1))
+            out["q"][i] = y[:nv]
+            x, v = self.plant.normal(y)
             out["position"][i], out["velocity"][i] = x, v
             out["force"][i] = env.force(x, v) if contact else 0.0
         return out
@@ -207,7 +212,8 @@ def simulate_arm_sampled(task: ArmTask, *, rtol: float = 1.0e-10, atol: float = 
     nv = robot.nv
     xi0 = frame.E @ (robot.kinematics(y[:nv], y[nv:]).p - frame.point)
     ctrl = Controller(task, frame, xi0[1:])
-    plant = _HeldPlant(task, robot, ctrl)
+    true = plant_robot(task, robot)  # the controller keeps `robot`, the plant is integrated on `true`
+    plant = _HeldPlant(task, true, ctrl)
     env, normal = sc.environment, frame.E[0]
     st = lp.initial_state()  # M_0, ff_0 and the contact at the start, as the 1-DOF loop decides them
     mass, ff, contact = float(st[SK.S_M]), float(st[SK.S_FF]), bool(st[SK.S_CONTACT])
@@ -238,7 +244,7 @@ def simulate_arm_sampled(task: ArmTask, *, rtol: float = 1.0e-10, atol: float = 
         a = plant.state(y, tau_prev if tau_prev is not None else tau, contact)[2]
         rec["x"][k], rec["v"][k], rec["f"][k], rec["a"][k], rec["am"][k] = x, v, f, a, a + noise[k]
         rec["m"][k], rec["ff"][k] = mass, ff
-        rec["lam"][k] = robot.task_space_mass(y[:nv], normal)
+        rec["lam"][k] = true.task_space_mass(y[:nv], normal)
         touch[k] = contact
         if contact:
             s_new = env.stiffness * v + env.damping * plant.state(y, tau, contact)[2]

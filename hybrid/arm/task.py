@@ -77,6 +77,30 @@ class TaskImpedance:
 
 
 @dataclass(frozen=True)
+class ModelError:
+    """What the plant has that the controller's model does not (``[robot.model_error]``).
+
+    The controller of eq. (14) keeps the nominal model (its D, H + G); the plant integrated is the
+    nominal one with every link's inertia (mass and rotational inertia) scaled by
+    ``inertia_scale`` and a point ``payload`` [kg] added at ``offset`` [m] from the end-effector
+    frame (in that frame). Along the normal the controller then sees
+    ``gamma(q) = lambda_hat(q) / lambda(q)``, its inertia over the true one
+    (:func:`hybrid.arm.model_error_along_run`).
+    """
+
+    payload: float = 0.0
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia_scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "payload", check.number("robot.model_error.payload", self.payload,
+                                                         nonnegative=True))
+        object.__setattr__(self, "offset", vector("robot.model_error.offset", self.offset, 3))
+        object.__setattr__(self, "inertia_scale", check.number("robot.model_error.inertia_scale",
+                                                               self.inertia_scale, positive=True))
+
+
+@dataclass(frozen=True)
 class Posture:
     """Null-space posture term of a redundant arm, ``qddot_0 = -K_n (q - q_0) - B_n qdot``.
 
@@ -112,6 +136,8 @@ class ArmTask:
     tangential, posture, singular_threshold
         Tangential impedance, null-space posture term, and the smallest admissible singular
         value of the task Jacobian [m/rad].
+    model_error
+        What the plant has that the controller's model does not (:class:`ModelError`), or ``None``.
     """
 
     scenario: Scenario
@@ -121,6 +147,7 @@ class ArmTask:
     tangential: TaskImpedance = field(default_factory=TaskImpedance)
     posture: Posture = field(default_factory=Posture)
     singular_threshold: float = 1.0e-3
+    model_error: ModelError | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.scenario, Scenario):
@@ -224,9 +251,10 @@ def place_plane(robot: str | RobotSpec, q0: Sequence[float], normal: Sequence[fl
 
 
 _ROBOT_KEYS = ("name", "urdf", "frame", "task_axes", "locked", "q0", "normal", "point", "singular_threshold",
-               "tangential", "nullspace")
+               "tangential", "nullspace", "model_error")
 _URDF_KEYS = ("frame", "task_axes", "locked")
-_SUB_KEYS = {"tangential": ("mass", "damping", "stiffness"), "nullspace": ("stiffness", "damping")}
+_SUB_KEYS = {"tangential": ("mass", "damping", "stiffness"), "nullspace": ("stiffness", "damping"),
+             "model_error": ("payload", "offset", "inertia_scale")}
 
 
 def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
@@ -237,7 +265,8 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     ``normal``, ``point`` (optional: placed from ``simulation.initial_position`` when omitted;
     when given without ``initial_position``, that is taken from the geometry),
     ``singular_threshold``, ``[robot.tangential]`` (mass, damping, stiffness) and
-    ``[robot.nullspace]`` (stiffness, damping). The rest goes to :func:`hybrid.scenario_from_dict`.
+    ``[robot.nullspace]`` (stiffness, damping), ``[robot.model_error]`` (payload, offset,
+    inertia_scale: :class:`ModelError`). The rest goes to :func:`hybrid.scenario_from_dict`.
     Unknown keys are rejected with the closest name.
 
     One's own robot: ``urdf`` (a path, relative to ``base``: the scenario file's directory),
@@ -318,8 +347,9 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     scenario = scenario_from_dict(data)
     plane = Plane(table["normal"], table["point"]) if "point" in table else place_plane(
         which, q0, table["normal"], scenario)
+    error = ModelError(**table["model_error"]) if "model_error" in table else None
     return ArmTask(scenario, which, q0, plane, TaskImpedance(**table.get("tangential", {})),
-                   Posture(**table.get("nullspace", {})), table.get("singular_threshold", 1.0e-3))
+                   Posture(**table.get("nullspace", {})), table.get("singular_threshold", 1.0e-3), error)
 
 
 def load_arm_task(path: str | Path, *, robot: str | None = None) -> ArmTask:
