@@ -145,3 +145,29 @@ plt.show()
 # torque held over the sample's physics steps, and compares the force peaks with this run::
 #
 #     impswitch arm example:arm_panda_1khz --mujoco --plot panda_1khz.png
+
+# %%
+# A model the controller does not know exactly
+# --------------------------------------------
+# ``[robot.model_error]`` gives the plant what the controller's model lacks: a payload (its mass
+# and offset from the end-effector frame) or a scale of every link's inertia. The controller of
+# eq. (14) keeps the nominal model. Along the normal it then commands with ``lambda_hat`` while
+# the arm has ``lambda``: :func:`hybrid.arm.model_error_along_run` gives ``gamma = lambda_hat /
+# lambda``, the gain ``(Lambda^-1 Lambda_hat)_nn`` that multiplies the commanded normal
+# acceleration, and the coupling of the other task axes. ``example:arm_panda_1khz_payload`` is
+# the Panda above carrying 0.5 kg it does not know:
+from hybrid.arm import model_error_along_run  # noqa: E402
+
+loaded_task = load_arm_task("example:arm_panda_1khz_payload")
+loaded = simulate_arm_sampled(loaded_task)
+err = model_error_along_run(loaded)
+print(f"gamma {err.gamma.min():.4f} to {err.gamma.max():.4f}; normal gain {err.normal_gain.min():.4f} to "
+      f"{err.normal_gain.max():.4f}; off-axis coupling up to {err.coupling.max():.3f}")
+print(f"first peak {loaded.peaks[0].force:.4g} N with the payload, {sampled.peaks[0].force:.4g} N without")
+assert err.gamma.max() < 1.0 and loaded.peaks[0].force > sampled.peaks[0].force  # a harder impact
+
+# %%
+# The payload's inertia is not compensated (``gamma < 1``), so the impact is harder, and its weight
+# is not either, which adds to the contact force. ``impswitch arm example:arm_panda_1khz_payload``
+# prints these figures and exits 3 (cannot decide): its plant is not the controller's model, so the
+# comparison with the nominal 1-DOF loop measures the error's effect and decides nothing.
