@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..automaton import Surface
+from ..errors import ScenarioError
 from ..records import Event, Peak
 from ..simulate import Trajectory, simulate
 from .model_error import model_error_along_run
@@ -179,6 +180,9 @@ def run_checks(task: ArmTask, *, mujoco: MujocoSettings | None = None) -> dict[s
     >>> result["decoupling"].passed
     True
     """
+    if mujoco is not None and task.model_error is not None:  # never a silent default: MuJoCo has the nominal model
+        raise ScenarioError("--mujoco", "a task without robot.model_error (MuJoCo runs the nominal model only)",
+                            "a [robot.model_error] table")
     if task.scenario.sampling is not None:  # the sampled loop against the 1-DOF sampled loop
         from ..sampled import simulate_sampled
         from .sampled_run import check_sampled_decoupling, simulate_arm_sampled

@@ -94,3 +94,6 @@ def test_impswitch_arm_reports_the_model_error_and_decides_nothing(capsys: pytes
     assert "model error (payload 0.5 kg, inertia scale 1; the controller keeps the nominal model): gamma" in out
     assert "not a check (model error" in out and "FAILED" not in out
     assert out.rstrip().endswith("decide nothing")
+    assert main(["arm", "example:arm_ur5_1khz_payload", "--mujoco"]) == 2  # MuJoCo has the nominal model only
+    assert capsys.readouterr().err == ("impswitch: error: --mujoco: expected a task without robot.model_error "
+                                       "(MuJoCo runs the nominal model only), got a [robot.model_error] table\n")
