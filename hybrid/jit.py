@@ -16,7 +16,8 @@
   The callees of an interpreted kernel are interpreted, except one already compiled in the
   automatic tier (a :class:`CompiledKernel`, called by numba directly), which gives the same bits.
   An interpreted call that raises where numba's error model gives inf or NaN (``1.0 / 0.0``,
-  ``math.exp(1e3)``) is run again compiled, on its array arguments as they were;
+  ``math.exp(1e3)``) is run again compiled, on its array arguments as they were, and so is one
+  during which the budget is spent (each call of a callee checks the time);
   ``IMPSWITCH_TIER`` (``auto``, ``compiled`` or ``interpreted``; :func:`engine` in code) fixes
   the tier; ``parallel`` kernels are always compiled;
 * the threading layer of the parallel kernels is numba's own work queue (unless the user chose
@@ -30,6 +31,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import threading
 import time
@@ -56,9 +58,10 @@ first one starts numba's compiler: about 0.6 s on 2 cores, ``benchmarks/bench_co
 COMPILE_BUDGET_S = 20.0
 """Interpreted seconds per process before a kernel is compiled (the engine's first compile: about
 20 s on 2 cores)."""
-MAX_INTERPRETED_ELEMENTS = 65_536
-"""A call with a larger array argument is compiled: one such call could exceed the budget alone
-(e.g. :meth:`hybrid.Trajectory.sample` at a million times)."""
+MAX_INTERPRETED_ELEMENTS = 1_048_576
+"""A call with a larger array argument is compiled (a loop over it could not be stopped at the budget
+if it called no other kernel). Any other interpreted call is stopped, and run again compiled, when
+the budget is spent during it: each callee's call checks the time."""
 FALLBACK_ERRORS = (ArithmeticError, ValueError, TypeError, IndexError)
 """What an interpreted call may raise where the compiled kernel returns inf, NaN or a status."""
 
@@ -99,6 +102,8 @@ class KernelDispatcher(CompiledKernel):
         """Run the kernel: interpreted inside an interpreted kernel, or when :func:`_interpret_now`
         says so; otherwise compiled (loaded from the cache, or compiled first)."""
         if _THREAD.interpreting:
+            if time.perf_counter() > _THREAD.deadline:  # the budget is spent inside a long call: compile
+                raise _OverBudget
             return self.py_func(*args, **kws)
         if _interpret_now(self, args):
             result = _interpret(self, args, kws)
@@ -107,7 +112,7 @@ class KernelDispatcher(CompiledKernel):
         if not self.overloads and runtime.has_callback() and not on_disk(self):
             runtime.fire_compile_notice(self)
         result = super().__call__(*args, **kws)
-        if not _OVERRIDES[0] and _ENV_TIER == "auto":
+        if not _OVERRIDES[0] and _ENV_TIER in ("auto", "compiled"):
             self.__class__ = CompiledKernel  # compiled from now on: numba's own call
         return result
 
@@ -129,8 +134,13 @@ def jit(func: Callable[..., Any] | None = None, *, parallel: bool = False) -> An
 
 
 # -- tiers -------------------------------------------------------------------------------------------
+class _OverBudget(Exception):
+    """Raised inside an interpreted call when the budget is spent (the call is then run compiled)."""
+
+
 class _Thread(threading.local):
     interpreting = False  # inside an interpreted kernel: its callees are interpreted too
+    deadline = float("inf")  # perf_counter() at which the interpreted call in progress is stopped
     mode: str | None = None  # set by tier()
 
 
@@ -227,7 +237,12 @@ def _interpret_now(disp: KernelDispatcher, args: tuple) -> bool:
         return False
     if any(isinstance(a, np.ndarray) and a.size > MAX_INTERPRETED_ELEMENTS for a in args):
         return False
-    return COUNTERS.interpreted_s < (LOAD_BUDGET_S if on_disk(disp) else COMPILE_BUDGET_S)
+    return COUNTERS.interpreted_s < _budget(disp)
+
+
+def _budget(disp: KernelDispatcher) -> float:
+    """The interpreted seconds a process may spend before ``disp`` is compiled (or loaded)."""
+    return LOAD_BUDGET_S if on_disk(disp) else COMPILE_BUDGET_S
 
 
 def _plain(value: Any) -> Any:
@@ -244,19 +259,20 @@ def _interpret(disp: KernelDispatcher, args: tuple, kws: dict) -> Any:
     :data:`_FALLBACK`, with every array argument restored, if it raised one of
     :data:`FALLBACK_ERRORS`."""
     saved = [(a, a.copy()) for a in (*args, *kws.values()) if isinstance(a, np.ndarray) and a.flags.writeable]
-    _THREAD.interpreting = True
     start = time.perf_counter()
+    _THREAD.deadline = math.inf if tier_in_force() == "interpreted" else start + _budget(disp) - COUNTERS.interpreted_s
+    _THREAD.interpreting = True
     failed = False
     try:
         with np.errstate(all="ignore"):
             return _plain(disp.py_func(*args, **kws))
-    except FALLBACK_ERRORS:
+    except (*FALLBACK_ERRORS, _OverBudget):
         failed = True
         for array, copy in saved:
             array[...] = copy
         return _FALLBACK
     finally:
-        _THREAD.interpreting = False
+        _THREAD.interpreting, _THREAD.deadline = False, math.inf
         with _COUNT_LOCK:
             COUNTERS.interpreted_s += time.perf_counter() - start
             COUNTERS.interpreted_calls += 1
@@ -267,11 +283,13 @@ PARALLEL_LOCK = threading.Lock()
 
 
 def _release_in_child() -> None:
-    """In a forked child: release the lock a thread of the parent held at the fork (only the forking
-    thread is in the child, so no kernel of the child holds it; kept, it blocks the child's first
-    parallel kernel forever)."""
+    """In a forked child: release the locks a thread of the parent held at the fork (only the forking
+    thread is in the child, so no kernel of the child holds them; kept, the parallel lock blocks the
+    child's first parallel kernel forever, and the count lock its first interpreted call)."""
+    global _COUNT_LOCK
     if PARALLEL_LOCK.locked():
         PARALLEL_LOCK.release()
+    _COUNT_LOCK = threading.Lock()
 
 
 os.register_at_fork(after_in_child=_release_in_child)

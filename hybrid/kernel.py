@@ -287,9 +287,14 @@ def crit_next(state: tuple, hi: float, last: float) -> tuple:
     and an error flag (two zeros closer than the spacing of doubles: :data:`E_RESOLUTION`)."""
     osc, w, base, k, single = state
     if osc:
+        if not (math.isfinite(base) and math.isfinite(w)):  # a NaN or infinite state has no critical point
+            return NAN, (osc, w, base, k, single), False
+        k = max(k, math.floor(-base / PI) - 1.0)  # skip the zeros before t = 0 (t < 0 up to there)
         while True:
             t = (base + k * PI) / w
             k += 1.0
+            if not math.isfinite(t):
+                return NAN, (osc, w, base, k, single), False
             if t > 0.0:
                 if t >= hi:
                     return NAN, (osc, w, base, k, single), False

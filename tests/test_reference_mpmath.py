@@ -38,7 +38,10 @@ OUT_OF_REFERENCE = {"full_task_switching": "free motion before the contact, unil
                     "paper_mass_robust": "an interval environment: certified, not simulated",
                     "paper_mass_unilateral": "unilateral contact (the reference is the linear model)",
                     "arm_planar2": "a robot arm (the joint-space model, not the 1-DOF one)",
-                    "template_own_robot": "a robot arm (the joint-space model, not the 1-DOF one)"}
+                    "template_own_robot": "a robot arm (the joint-space model, not the 1-DOF one)",
+                    **{name: "a robot arm, sampled (the joint-space model, not the 1-DOF one)" for name in (
+                        "arm_planar2_1khz", "arm_panda_1khz", "arm_ur5_1khz", "arm_panda_1khz_payload",
+                        "arm_ur5_1khz_payload")}}
 
 
 def reference_for(sc: Scenario) -> list:

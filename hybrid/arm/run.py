@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 __all__ = [
     "ArmSegment",
     "ArmTrajectory",
+    "plant_robot",
     "simulate_arm",
 ]
 

@@ -348,6 +348,8 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     plane = Plane(table["normal"], table["point"]) if "point" in table else place_plane(
         which, q0, table["normal"], scenario)
     error = ModelError(**table["model_error"]) if "model_error" in table else None
+    if error is not None and error.payload == 0.0 and error.inertia_scale == 1.0:
+        error = None  # the plant is the model: no error (the table's defaults, as in the template)
     return ArmTask(scenario, which, q0, plane, TaskImpedance(**table.get("tangential", {})),
                    Posture(**table.get("nullspace", {})), table.get("singular_threshold", 1.0e-3), error)
 

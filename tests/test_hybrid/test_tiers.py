@@ -296,3 +296,89 @@ def test_a_cold_sliding_compiles_nothing_and_prints_what_the_compiled_engine_doe
                               env={**os.environ, "PYTHONPATH": str(ROOT), "IMPSWITCH_TIER": "compiled"})
     assert compiled.returncode == 0
     assert cold.stdout == compiled.stdout
+
+
+# -- found by an adversarial review ------------------------------------------------------------------
+def test_a_fork_while_another_thread_interprets_does_not_hang_the_child() -> None:
+    """The count lock held by a thread of the parent at the fork is not held in the child (only the
+    forking thread is there); kept, the child's first interpreted call waited forever."""
+    import threading
+    import time
+
+    stop = threading.Event()
+
+    def spin() -> None:
+        with tier("interpreted"):
+            while not stop.is_set():
+                K.sign(1.0)
+
+    worker = threading.Thread(target=spin, daemon=True)
+    worker.start()
+    try:
+        for _ in range(60):
+            pid = os.fork()
+            if pid == 0:  # the child: one interpreted call, then out
+                with tier("interpreted"):
+                    os._exit(0 if K.sign(2.0) == 1 else 1)
+            deadline = time.monotonic() + 20.0
+            while True:
+                done, status = os.waitpid(pid, os.WNOHANG)
+                if done:
+                    assert os.waitstatus_to_exitcode(status) == 0
+                    break
+                if time.monotonic() > deadline:
+                    os.kill(pid, 9)
+                    os.waitpid(pid, 0)
+                    pytest.fail("a forked child hung on its first interpreted call")
+                time.sleep(0.005)
+    finally:
+        stop.set()
+        worker.join()
+
+
+def test_a_long_interpreted_call_is_stopped_at_the_budget_and_run_compiled(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The budget is checked at every callee's call, not only before the call: a call that would
+    run interpreted for long is stopped when the budget is spent, and run again compiled."""
+    monkeypatch.setattr(J, "_ENV_TIER", "auto")
+    monkeypatch.setattr(J, "COMPILE_BUDGET_S", 0.05)
+    monkeypatch.setattr(COUNTERS, "interpreted_s", 0.0)
+    monkeypatch.setattr(J, "on_disk", lambda disp: False)
+
+    def step(x):
+        return x + 1.0
+
+    inner = KernelDispatcher(py_func=step, locals={}, targetoptions=OPTIONS)
+
+    def count(n):
+        s = 0.0
+        for _ in range(n):
+            s = inner(s)
+        return s
+
+    outer = KernelDispatcher(py_func=count, locals={}, targetoptions=OPTIONS)
+    fallbacks = COUNTERS.fallbacks
+    assert outer(3_000_000) == 3_000_000.0  # interpreted: several seconds; stopped at 0.05 s
+    assert COUNTERS.fallbacks == fallbacks + 1 and len(outer.signatures) == 1
+    assert COUNTERS.interpreted_s < 0.5
+
+
+def test_a_nan_state_has_no_critical_point_and_does_not_hang() -> None:
+    """crit_next looped forever on a NaN or infinite phase (found through AffineFlow's methods)."""
+    code = ("from hybrid.flows import AffineFlow\n"
+            "f = AffineFlow(1.0, 0.0, 0.0)\n"
+            "print(list(f.critical_points_rel(1.0, 0.0, float('nan'), 0.0, 1.0)),"
+            " f.first_root_rel(1.0, 0.0, 0.5, float('nan'), 1.0, 10.0))")
+    for mode in ("compiled", "interpreted"):
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False, cwd=ROOT,
+                              env={**os.environ, "PYTHONPATH": str(ROOT), "IMPSWITCH_TIER": mode}, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.split()[0] == "[]"
+
+
+def test_the_compiled_tier_calls_numba_directly_after_the_first_call() -> None:
+    code = ("import hybrid.kernel as K, hybrid.jit as J\n"
+            "K.sign(1.0); print(type(K.sign).__name__)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False, cwd=ROOT,
+                          env={**os.environ, "PYTHONPATH": str(ROOT), "IMPSWITCH_TIER": "compiled"}, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "CompiledKernel"
