@@ -356,17 +356,17 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .outputs import OutputDir, reproduce_files
 
     out = OutputDir("--out", args.out, "reproduce", overwrite=args.overwrite)
-    noise = _noise_study()
+    noise, arm = _noise_study(), _arm_study()
     pdf = not args.no_pdf and not args.quick and shutil.which("pdflatex") is not None
     if not args.no_pdf and not args.quick and not pdf and not args.quiet:
         print("impswitch: note: pdflatex is not installed: derivations.pdf is skipped (derivations.tex is written; "
               "install it with e.g. apt-get install texlive-latex-base, or pass --no-pdf)", file=sys.stderr)
-    out.check(reproduce_files(quick=args.quick, pdf=pdf, noise=noise is not None))  # fail fast
+    out.check(reproduce_files(quick=args.quick, pdf=pdf, noise=noise is not None, arm=arm is not None))  # fail fast
     from .report import reproduce
 
     with out as stage:  # written in DIR/.impswitch-staging-*, moved into DIR when every target may be replaced
         progress = None if args.quiet else out.stream(sys.stderr)
-        rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, progress=progress)
+        rep = reproduce(stage, quick=args.quick, pdf=not args.no_pdf, noise=noise, arm=arm, progress=progress)
     counts: dict[str, int] = {}
     for claim in rep.claims:
         counts[claim.verdict] = counts.get(claim.verdict, 0) + 1
@@ -398,6 +398,17 @@ def _noise_study():
     except ImportError:  # the sampled-data engine is not part of this installation
         return None
     return noise_study
+
+
+def _arm_study():
+    """The arm's payload study, or ``None`` without the ``robot`` extra (Pinocchio)."""
+    import importlib.util
+
+    if importlib.util.find_spec("pinocchio") is None or importlib.util.find_spec("example_robot_data") is None:
+        return None
+    from .arm_study import payload_study
+
+    return payload_study
 
 
 def _cmd_examples(args: argparse.Namespace) -> int:

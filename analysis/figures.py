@@ -25,7 +25,7 @@ from .studies import ReboundRow, ellipse, paper_case, quadrant_switching_portrai
 
 __all__ = ["Figure", "write_csv", "force_cases", "phase_ellipses", "quadrant_portrait", "feedforward_policy",
            "rebound_figure", "sliding_phase_plane", "certified_decay", "noise_figure", "PAPER_FORCE_CASES",
-           "box_map", "sampled_box_figure"]
+           "box_map", "sampled_box_figure", "arm_payload_figure"]
 
 
 @dataclass(frozen=True)
@@ -377,3 +377,25 @@ def sampled_box_figure(out: Path, doc: dict) -> Figure:
              f"an environment box: {len(cells)} cells, box rate {doc.get('rate')} 1/s, certified part >= "
              f"{doc['covered_fraction']:.4g}")
     return Figure("sampled_box_map", png, write_csv(out / "sampled_box_map.csv", cols), title)
+
+
+def arm_payload_figure(out: Path, series: dict[str, list[dict]]) -> Figure:
+    """The first force peak of the sampled arm against the payload, and of the 1-DOF loop with the
+    masses over the normal gain, per robot (:mod:`analysis.arm_study`)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.0, 4.2), constrained_layout=True)
+    cols: dict[str, list[float]] = {}
+    for i, (robot, rows) in enumerate(series.items()):
+        pct = [100 * r["fraction"] for r in rows]
+        ax.plot(pct, [r["peak_N"] for r in rows], "o-", color=f"C{i}", label=f"{robot} (Pinocchio, sampled)")
+        ax.plot(pct, [r["scaled_peak_N"] for r in rows], "x--", color=f"C{i}",
+                label=f"{robot}: 1-DOF loop, masses / normal gain")
+        cols[f"payload_{robot}_norm"] = [r["fraction"] for r in rows]  # of lambda(q0)
+        cols[f"peak_{robot}_N"] = [r["peak_N"] for r in rows]
+        cols[f"peak_scaled_1dof_{robot}_N"] = [r["scaled_peak_N"] for r in rows]
+    ax.set_xlabel("payload unknown to the controller [% of lambda(q0)]")
+    ax.set_ylabel("first force peak [N]")
+    title = "Arm at 1 kHz: the first force peak against a payload the controller does not know"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    return _save(fig, out, "arm_payload", "arm_payload", title, cols)

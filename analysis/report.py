@@ -569,7 +569,8 @@ Step = tuple[str, Callable[[], Any]]
 
 
 def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progress: Any = sys.stderr,
-              noise: Callable[[Report, bool], None] | None = None) -> Report:
+              noise: Callable[[Report, bool], None] | None = None,
+              arm: Callable[[Report, bool], None] | None = None) -> Report:
     """Run everything and write ``out/report.md`` and ``out/report.html``.
 
     Parameters
@@ -578,6 +579,9 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
         A fast subset (for tests): no PDF, 8 sectors, no robust certificate, fewer runs.
     noise
         The noise study (Fig. 8), given by the caller when the sampled-data engine is available.
+    arm
+        The arm's payload study (:func:`analysis.arm_study.payload_study`), given by the caller when
+        the ``robot`` extra is installed.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -597,6 +601,8 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
     ]
     if noise is not None:
         steps.append(("accelerometer noise and sampled-data control: Fig. 8", lambda: noise(rep, quick)))
+    if arm is not None:
+        steps.append(("arm at 1 kHz with a payload its controller does not know", lambda: arm(rep, quick)))
     tick = StepProgress(len(steps) + 1, progress)
     for what, fn in steps:
         tick.start(what)

@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from timing import write_results  # noqa: E402
+from timing import summary, write_results  # noqa: E402
 
 ROBOTS = ("panda", "ur5")
 RATES = (1000.0, 10000.0)
@@ -59,7 +59,9 @@ def main() -> None:
                          "reference_first_peak_force": ref.peaks[0].force, "mujoco_peak_error": cmp.peak_error,
                          "mujoco_peak_tolerance": cmp.peak_tolerance, "mujoco_passed": cmp.passed,
                          "arm_s_per_simulated_s": run.wall_time / T, "mujoco_s_per_simulated_s": t_mj / T,
-                         "one_dof_s_per_simulated_s": t_ref / T, "arm_over_one_dof": run.wall_time / t_ref}
+                         "one_dof_s_per_simulated_s": t_ref / T, "arm_over_one_dof": run.wall_time / t_ref,
+                         "arm_wall_s": summary([run.wall_time]), "mujoco_wall_s": summary([t_mj]),
+                         "one_dof_wall_s": summary([t_ref])}
             r = rows[key]
             print(f"{key}: first peak {r['first_peak_force']:.5g} N (1-DOF {r['reference_first_peak_force']:.5g}), "
                   f"errors: first peak {r['first_peak_force_error']:.2e}, forces {r['force_error']:.2e} "

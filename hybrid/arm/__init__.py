@@ -66,7 +66,6 @@ from .robots import ROBOTS, Robot, RobotSpec, load_robot, urdf_robot
 from .robots import Kinematics as Kinematics
 from .run import ArmSegment as ArmSegment
 from .run import ArmTrajectory, simulate_arm
-from .run import plant_robot as plant_robot
 from .sampled_run import ArmSampledTrajectory, SampledDecouplingReport, check_sampled_decoupling, simulate_arm_sampled
 from .task import ArmTask, ModelError, Plane, Posture, TaskImpedance, arm_task_from_dict, load_arm_task, place_plane
 from .task import TaskFrame as TaskFrame

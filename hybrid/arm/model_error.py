@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .robots import Robot
+from .robots import Robot, load_robot
 
 __all__ = ["ModelErrorReport", "axis_ratios", "model_error_along_run"]
 
@@ -62,14 +62,11 @@ class ModelErrorReport:
 def model_error_along_run(run: Any, samples: int = 101) -> ModelErrorReport | None:
     """:func:`axis_ratios` on ``samples`` postures of a run (continuous or sampled); ``None`` when the
     task has no model error."""
-    from .robots import load_robot
-    from .run import plant_robot
-
     task = run.task
     if task.model_error is None:
         return None
     nominal = load_robot(task.robot)
-    true = plant_robot(task, nominal)
+    true = nominal.plant(task.model_error)
     E = task.frame().E
     t = np.linspace(0.0, task.scenario.duration, samples)
     rows = np.array([axis_ratios(nominal, true, q, E) for q in run.sample(t)["q"]])

@@ -258,6 +258,11 @@ class Robot:
             model.inertias[joint] = model.inertias[joint] + pin.Inertia(error.payload, at, np.zeros((3, 3)))
         return Robot(self.spec, self.urdf, model, model.createData(), self.frame_id)
 
+    def plant(self, error: Any | None) -> Robot:
+        """The model a plant with the model error ``error`` is integrated on: :meth:`with_model_error`,
+        or this robot itself when ``error`` is ``None``."""
+        return self if error is None else self.with_model_error(error)
+
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``qddot`` of eq. (2) (Pinocchio's ABA; ``tau`` already includes ``-J^T F``)."""
         pin = optional_import("pinocchio")

@@ -26,7 +26,6 @@ if TYPE_CHECKING:
 __all__ = [
     "ArmSegment",
     "ArmTrajectory",
-    "plant_robot",
     "simulate_arm",
 ]
 
@@ -144,12 +143,6 @@ class ArmTrajectory:
         }
 
 
-def plant_robot(task: ArmTask, robot: Robot) -> Robot:
-    """The model the plant is integrated on: ``robot`` (the controller's) with the task's
-    :class:`~hybrid.arm.task.ModelError` applied, or ``robot`` itself without one."""
-    return robot if task.model_error is None else robot.with_model_error(task.model_error)
-
-
 def _guard_value(g: Any, ev: _Eval) -> float:
     return ev.a if g.surface is Surface.ACCELERATION else g.cx * ev.x + g.cv * ev.v + g.d
 
@@ -222,7 +215,7 @@ def simulate_arm(task: ArmTask, *, rtol: float = 1.0e-12, atol: float = 1.0e-14,
     frame = task.frame()
     y = initial_state(task, robot, frame)
     xi0 = frame.E @ (robot.kinematics(y[: robot.nv], y[robot.nv:]).p - frame.point)
-    plant = _Plant(task, robot, Controller(task, frame, xi0[1:]), plant_robot(task, robot))
+    plant = _Plant(task, robot, Controller(task, frame, xi0[1:]), robot.plant(task.model_error))
     sc = task.scenario
     env, T = sc.environment, sc.duration
     auto = build_automaton(sc)

@@ -36,12 +36,11 @@ from ..records import Peak, State
 from ..sampled import SampledLoop, SampledTrajectory, simulate_sampled
 from .controller import Controller, ControlParams, initial_state
 from .robots import Robot, load_robot
-from .run import plant_robot
 from .task import ArmTask
 
 __all__ = ["ArmSampledTrajectory", "SampledDecouplingReport", "check_sampled_decoupling", "simulate_arm_sampled"]
 
-SURFACE_TOL = 1.0e-12
+_SURFACE_TOL = 1.0e-12
 """|x - x_e| [m] below which the end effector is on the surface at a sample (its contact is then
 decided by the direction of motion)."""
 
@@ -212,7 +211,7 @@ def simulate_arm_sampled(task: ArmTask, *, rtol: float = 1.0e-10, atol: float = 
     nv = robot.nv
     xi0 = frame.E @ (robot.kinematics(y[:nv], y[nv:]).p - frame.point)
     ctrl = Controller(task, frame, xi0[1:])
-    true = plant_robot(task, robot)  # the controller keeps `robot`, the plant is integrated on `true`
+    true = robot.plant(task.model_error)  # the controller keeps `robot`, the plant is integrated on `true`
     plant = _HeldPlant(task, true, ctrl)
     env, normal = sc.environment, frame.E[0]
     st = lp.initial_state()  # M_0, ff_0 and the contact at the start, as the 1-DOF loop decides them
@@ -229,7 +228,7 @@ def simulate_arm_sampled(task: ArmTask, *, rtol: float = 1.0e-10, atol: float = 
     for k in range(n):
         t_k = k / lp.rate
         x, v = plant.normal(y)
-        on_surface = abs(x - env.surface) <= SURFACE_TOL
+        on_surface = abs(x - env.surface) <= _SURFACE_TOL
         if on_surface and v != 0.0:  # on the surface at a sample: in contact when moving into it
             contact = v > 0.0
         f = env.force(x, v) if contact else 0.0

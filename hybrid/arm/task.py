@@ -23,6 +23,7 @@ from .robots import ROBOTS, SPATIAL_AXES, RobotSpec, load_robot, urdf_robot, vec
 
 __all__ = [
     "ArmTask",
+    "ModelError",
     "Plane",
     "Posture",
     "TaskFrame",

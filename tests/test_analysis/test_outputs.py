@@ -225,7 +225,7 @@ def cheap(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
         calls["derive"] += 1
         return write_outputs(out, pdf=pdf, report=Report([], []), progress=progress)
 
-    def reproduce(out: Path, *, quick: bool = False, pdf: bool = True, progress=None, noise=None):
+    def reproduce(out: Path, *, quick: bool = False, pdf: bool = True, progress=None, noise=None, arm=None):
         calls["reproduce"] += 1
         for name in REPORT_SUBSET:
             (Path(out) / name).parent.mkdir(parents=True, exist_ok=True)
