@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from timing import summary, write_results  # noqa: E402
+from timing import seconds, summary, write_results  # noqa: E402
 
 ROBOTS = ("panda", "ur5")
 RATES = (1000.0, 10000.0)
@@ -76,6 +76,7 @@ def main() -> None:
                      f"{r['first_peak_time_error'] * 1e6:.3g} µs; {r['settling_error'] * 1e6:.3g} µs"),
                     (f"{label}: MuJoCo peaks against the arm (tolerance {r['mujoco_peak_tolerance']:g})",
                      f"{r['mujoco_peak_error']:.2e}"),
+                    (f"{label}: wall time of the arm run (Pinocchio, {T:g} s simulated)", seconds(r["arm_wall_s"])),
                     (f"{label}: s per simulated s, arm (Pinocchio) / MuJoCo / 1-DOF loop",
                      f"{r['arm_s_per_simulated_s']:.3g} / {r['mujoco_s_per_simulated_s']:.3g} / "
                      f"{r['one_dof_s_per_simulated_s']:.2g} ({r['arm_over_one_dof']:.3g}x)")]
