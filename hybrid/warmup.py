@@ -36,10 +36,10 @@ ENTRY_POINTS: dict[str, tuple[str, ...]] = {
 (the peaks included: ``impswitch sliding``); ``sampled``, one sampled-data run; ``batch``,
 :func:`hybrid.simulate_batch` and :func:`hybrid.simulate_grid`."""
 
-COMPILE_SECONDS: dict[str, int] = {"simulate": 35, "sampled": 15, "batch": 40, "all": 60}
+COMPILE_SECONDS: dict[str, int] = {"simulate": 40, "sampled": 15, "batch": 45, "all": 60}
 """First-compile times on 2 busy cores, rounded up: the ``N`` of :func:`compile_message`. Measured by
-``benchmarks/bench_cold_start.py --busy 2`` (one exact run in the compiled tier: 29-35 s; the batch
-kernel after it: 9 s idle, so about 40 s from an empty cache when busy)."""
+``benchmarks/bench_cold_start.py --busy 2`` in a fresh clone (a command in the compiled tier:
+36-39 s; the batch kernel after one exact run: 14 s, so about 45 s from an empty cache)."""
 
 
 def _kernel(ref: str) -> Any:
