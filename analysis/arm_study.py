@@ -66,8 +66,8 @@ def payload_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
 
 
 def payload_study(rep: Report, quick: bool) -> None:
-    """The table and the figure of the study (``quick``: Panda only, 0, 10 and 20 %)."""
-    fractions = (0.0, 0.1, 0.2) if quick else FRACTIONS
+    """The table and the figure of the study (``quick``: Panda only, 0 and 20 %)."""
+    fractions = (0.0, 0.2) if quick else FRACTIONS
     robots = ROBOTS[:1] if quick else ROBOTS
     head = ["robot", "payload [kg] (% of lambda)", "gamma = lambda_hat/lambda", "normal gain",
             "off-axis coupling", "first peak [N]", "1-DOF loop with masses / gain [N]", "final force [N]"]

@@ -131,9 +131,10 @@ def test_pytest_prints_its_header_before_the_compile() -> None:
 @pytest.mark.slow
 def test_a_cold_compiled_sliding_says_it_compiles_once(tmp_path: Path) -> None:
     """End to end on an empty ``NUMBA_CACHE_DIR``, in the compiled tier (``IMPSWITCH_TIER=compiled``;
-    the default tier interprets a one-shot run and compiles nothing: ``test_tiers.py``): ``--quiet``
-    compiles silently, the next run finds the cache and says nothing; a second empty cache makes
-    ``sliding`` say it compiles."""
+    the default tier interprets a one-shot run and compiles nothing: ``test_tiers.py``): ``sliding``
+    says it compiles, once; the next run finds the cache and says nothing. (``--quiet`` on a compile:
+    ``test_the_compile_is_announced_and_quiet_silences_it``; one compile here, not two, for the
+    suite's time.)"""
     cli = [sys.executable, "-m", "analysis.cli", "sliding", "example:paper_mass"]
 
     def run(*extra: str, cache: Path) -> subprocess.CompletedProcess:
@@ -141,13 +142,12 @@ def test_a_cold_compiled_sliding_says_it_compiles_once(tmp_path: Path) -> None:
                               env={**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": str(cache),
                                    "IMPSWITCH_TIER": "compiled"})
 
-    quiet = run("--quiet", cache=tmp_path / "a")
-    assert quiet.returncode == 0 and quiet.stderr == ""
-    again = run(cache=tmp_path / "a")
-    assert again.returncode == 0 and again.stderr == ""
-    loud = run(cache=tmp_path / "b")
+    loud = run(cache=tmp_path / "a")
     assert loud.returncode == 0
     assert MESSAGE.fullmatch(loud.stderr.strip()), loud.stderr
+    assert list((tmp_path / "a").rglob("*.nbi"))  # it did compile, into the cache it names
+    again = run(cache=tmp_path / "a")
+    assert again.returncode == 0 and again.stderr == ""
 
 
 def test_a_changed_numba_cache_api_gives_no_note_and_no_failure(monkeypatch) -> None:
