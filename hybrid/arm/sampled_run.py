@@ -232,15 +232,18 @@ def simulate_arm_sampled(task: ArmTask, *, rtol: float = 1.0e-10, atol: float = 
         if on_surface and v != 0.0:  # on the surface at a sample: in contact when moving into it
             contact = v > 0.0
         f = env.force(x, v) if contact else 0.0
+        read = contact
+        a = plant.state(y, tau_prev, contact)[2] if k else math.nan  # xddot(t_k^-), under the held torque
         if k:
             mass, ff = SK.sampled_laws(lp.mass_law, lp.ff_law, lp.m_lo, lp.m_hi, lp.ff_lo, lp.ff_hi, mass, ff, v,
-                                       plant.state(y, tau_prev, contact)[2] + noise[k])
+                                       a + noise[k])
         kin = robot.kinematics(y[:nv], y[nv:])
         D, h = robot.dynamics(y[:nv], y[nv:])
         tau = ctrl.torque(y[:nv], y[nv:], kin, D, h, f, ControlParams(contact, mass, ff, sc.impedance.stiffness), t_k)
         if on_surface and v == 0.0:  # at rest on it (f = 0 either way): in contact when pushed into it
             contact = plant.state(y, tau, False)[2] > 0.0
-        a = plant.state(y, tau_prev if tau_prev is not None else tau, contact)[2]
+        if not k or contact != read:  # k = 0: under the first torque; a contact decided at rest: again
+            a = plant.state(y, tau_prev if k else tau, contact)[2]
         rec["x"][k], rec["v"][k], rec["f"][k], rec["a"][k], rec["am"][k] = x, v, f, a, a + noise[k]
         rec["m"][k], rec["ff"][k] = mass, ff
         rec["lam"][k] = true.task_space_mass(y[:nv], normal)
