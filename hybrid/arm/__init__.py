@@ -47,6 +47,8 @@ The subpackage, by what each module does (each imports only the ones above it):
 * :mod:`hybrid.arm.sampled_run`: the sampled-data loop on the Pinocchio model,
   :func:`simulate_arm_sampled`, and its comparison with the 1-DOF sampled loop;
 * :mod:`hybrid.arm.model_error`: what a model error of the plant does along the normal;
+* :mod:`hybrid.arm.region`: the intervals of the contact axis over a box of postures
+  (``[robot.region]``), :func:`axis_intervals`, and their re-check;
 * :mod:`hybrid.arm.mujoco_run`: the MuJoCo run and its comparison (check 2);
 * :mod:`hybrid.arm.checks`: the decoupling check (check 1) and :func:`run_checks` (both).
 
@@ -61,13 +63,24 @@ from .checks import DecouplingReport, check_decoupling, run_checks
 from .controller import SingularConfigurationError
 from .model_error import ModelErrorReport, axis_ratios, model_error_along_run
 from .mujoco_run import MujocoComparison, MujocoRun, MujocoSettings, compare_mujoco, simulate_mujoco
+from .region import AxisIntervals, axis_intervals, recheck_intervals
 from .robots import MAX_URDF_BYTES as MAX_URDF_BYTES
 from .robots import ROBOTS, Robot, RobotSpec, load_robot, urdf_robot
 from .robots import Kinematics as Kinematics
 from .run import ArmSegment as ArmSegment
 from .run import ArmTrajectory, simulate_arm
 from .sampled_run import ArmSampledTrajectory, SampledDecouplingReport, check_sampled_decoupling, simulate_arm_sampled
-from .task import ArmTask, ModelError, Plane, Posture, TaskImpedance, arm_task_from_dict, load_arm_task, place_plane
+from .task import (
+    ArmTask,
+    ModelError,
+    Plane,
+    Posture,
+    PostureRegion,
+    TaskImpedance,
+    arm_task_from_dict,
+    load_arm_task,
+    place_plane,
+)
 from .task import TaskFrame as TaskFrame
 
 __all__ = [
@@ -75,6 +88,7 @@ __all__ = [
     "ArmSampledTrajectory",
     "ArmTask",
     "ArmTrajectory",
+    "AxisIntervals",
     "DecouplingReport",
     "ModelError",
     "ModelErrorReport",
@@ -83,12 +97,14 @@ __all__ = [
     "MujocoSettings",
     "Plane",
     "Posture",
+    "PostureRegion",
     "Robot",
     "RobotSpec",
     "SampledDecouplingReport",
     "SingularConfigurationError",
     "TaskImpedance",
     "arm_task_from_dict",
+    "axis_intervals",
     "axis_ratios",
     "check_decoupling",
     "check_sampled_decoupling",
@@ -97,6 +113,7 @@ __all__ = [
     "load_robot",
     "model_error_along_run",
     "place_plane",
+    "recheck_intervals",
     "run_checks",
     "simulate_arm",
     "simulate_arm_sampled",

@@ -24,22 +24,48 @@ import numpy as np
 
 from .robots import Robot, load_robot
 
-__all__ = ["ModelErrorReport", "axis_ratios", "model_error_along_run"]
+__all__ = ["ModelErrorReport", "axis_quantities", "axis_ratios", "model_error_along_run"]
+
+
+def axis_quantities(J: np.ndarray, D_hat: np.ndarray, D: np.ndarray) -> dict[str, np.ndarray]:
+    """The contact axis's quantities of the task Jacobians ``J`` (rows of the task frame, the normal
+    first), the nominal ``D_hat`` and the plant's ``D``, batched over leading axes.
+
+    Parameters
+    ----------
+    J
+        ``E @ J(q)``, shape ``(..., k, nv)``.
+    D_hat, D
+        The joint-space inertias of the controller's model and of the plant, ``(..., nv, nv)``.
+
+    Returns
+    -------
+    dict
+        ``model_mass`` (``lambda_hat``), ``plant_mass`` (``lambda``), ``gamma``, ``gain`` and
+        ``coupling`` (module docstring), each of shape ``(...)``.
+    """
+    JT = np.swapaxes(J, -1, -2)
+    inv_hat = J @ np.linalg.solve(D_hat, JT)  # Lambda_hat^-1
+    inv_true = J @ np.linalg.solve(D, JT)  # Lambda^-1
+    C = inv_true @ np.linalg.inv(inv_hat)  # Lambda^-1 Lambda_hat
+    diag = np.diagonal(C, axis1=-2, axis2=-1)
+    if C.shape[-1] > 1:
+        d = np.sqrt(np.abs(diag[..., :, None] * diag[..., None, :]))
+        off = np.abs(C - diag[..., :, None] * np.eye(C.shape[-1])) / d
+        coupling = off.max(axis=(-2, -1))
+    else:
+        coupling = np.zeros(C.shape[:-2])
+    return {"model_mass": 1.0 / inv_hat[..., 0, 0], "plant_mass": 1.0 / inv_true[..., 0, 0],
+            "gamma": inv_true[..., 0, 0] / inv_hat[..., 0, 0], "gain": C[..., 0, 0], "coupling": coupling}
 
 
 def axis_ratios(nominal: Robot, true: Robot, q: np.ndarray, E: np.ndarray) -> tuple[float, float, float]:
     """``(gamma, normal_gain, coupling)`` at ``q`` for the task frame rows ``E`` (the normal first):
-    ``lambda_hat / lambda``, ``(Lambda^-1 Lambda_hat)_nn`` and the off-axis coupling (module docstring)."""
+    ``lambda_hat / lambda``, ``(Lambda^-1 Lambda_hat)_nn`` and the off-axis coupling (module docstring,
+    :func:`axis_quantities`)."""
     q = np.asarray(q, dtype=float)
-    zero = np.zeros(nominal.nv)
-    J = E @ nominal.kinematics(q, zero).J
-    inv_hat = J @ np.linalg.solve(nominal.dynamics(q, zero)[0], J.T)  # Lambda_hat^-1
-    inv_true = J @ np.linalg.solve(true.dynamics(q, zero)[0], J.T)  # Lambda^-1
-    C = inv_true @ np.linalg.inv(inv_hat)  # Lambda^-1 Lambda_hat
-    gamma = float(inv_true[0, 0] / inv_hat[0, 0])
-    d = np.sqrt(np.abs(np.outer(np.diag(C), np.diag(C))))
-    off = np.abs(C - np.diag(np.diag(C))) / d
-    return gamma, float(C[0, 0]), float(off.max()) if C.shape[0] > 1 else 0.0
+    out = axis_quantities(E @ nominal.jacobian(q), nominal.mass_matrix(q), true.mass_matrix(q))
+    return float(out["gamma"]), float(out["gain"]), float(out["coupling"])
 
 
 @dataclass(frozen=True)

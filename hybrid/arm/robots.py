@@ -220,16 +220,24 @@ class Robot:
         pin.updateFramePlacement(model, data, fid)
         p = data.oMf[fid].translation.copy()
         dJv = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).linear.copy()
-        pin.computeJointJacobians(model, data, q)
-        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3].copy()
-        return Kinematics(p, J, dJv)
+        return Kinematics(p, self.jacobian(q), dJv)
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """The linear Jacobian ``J(q)`` of the end-effector point (3 x nv, world frame) of eq. (3)."""
+        pin = optional_import("pinocchio")
+        pin.computeJointJacobians(self.model, self.data, q)
+        return pin.getFrameJacobian(self.model, self.data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[:3].copy()
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """``D(q)`` of eq. (1) (Pinocchio's CRBA, made symmetric)."""
+        pin = optional_import("pinocchio")
+        D = pin.crba(self.model, self.data, q)
+        return np.triu(D) + np.triu(D, 1).T
 
     def dynamics(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``D(q)`` (CRBA) and ``H(q, qdot) + G(q)`` (RNEA at zero acceleration) of eq. (1)."""
         pin = optional_import("pinocchio")
-        D = pin.crba(self.model, self.data, q)
-        D = np.triu(D) + np.triu(D, 1).T
-        return D, pin.nonLinearEffects(self.model, self.data, q, v).copy()
+        return self.mass_matrix(q), pin.nonLinearEffects(self.model, self.data, q, v).copy()
 
     def task_space_mass(self, q: np.ndarray, normal: np.ndarray) -> float:
         """The inertia along the unit ``normal`` at ``q``, ``lambda(q) = 1 / (n^T J D^-1 J^T n)`` [kg]:

@@ -26,6 +26,7 @@ __all__ = [
     "ModelError",
     "Plane",
     "Posture",
+    "PostureRegion",
     "TaskFrame",
     "TaskImpedance",
     "arm_task_from_dict",
@@ -119,6 +120,38 @@ class Posture:
 
 
 @dataclass(frozen=True)
+class PostureRegion:
+    """The box of joint space ``q0 +- radius`` (every joint) that the contact-axis intervals cover
+    (``[robot.region]``, :func:`hybrid.arm.axis_intervals`).
+
+    Parameters
+    ----------
+    radius
+        Half-width of the box in every joint [rad], >= 0 (0: the posture q0 alone).
+    points
+        Grid points per joint over ``[q0 - radius, q0 + radius]``, an odd integer from 1 to 9 (so
+        that q0 is one of them; with 3 or more the box's corners are too); 1 only with radius 0.
+    """
+
+    radius: float
+    points: int = 3
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", check.number("robot.region.radius", self.radius, nonnegative=True))
+        p = self.points
+        if isinstance(p, bool) or not isinstance(p, int) or not 1 <= p <= 9 or p % 2 == 0:
+            raise ScenarioError("robot.region.points", "an odd integer from 1 to 9 (grid points per joint, "
+                                "q0 among them)", p)
+        if p == 1 and self.radius > 0.0:
+            raise ScenarioError("robot.region.points", "3 or more with a radius > 0 (one point, q0, samples no "
+                                "gradient across the box: its margin would rest on the slope at q0 alone)", p)
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"radius": ..., "points": ...}`` (the ``[robot.region]`` table)."""
+        return {"radius": self.radius, "points": self.points}
+
+
+@dataclass(frozen=True)
 class ArmTask:
     """The contact task of the arm: the 1-DOF scenario along the plane's normal, on a robot.
 
@@ -139,6 +172,10 @@ class ArmTask:
         value of the task Jacobian [m/rad].
     model_error
         What the plant has that the controller's model does not (:class:`ModelError`), or ``None``.
+    region
+        The box of joint space around q0 that the contact-axis intervals cover
+        (:class:`PostureRegion`, :func:`hybrid.arm.axis_intervals`), or ``None``. It does not
+        change a run.
     """
 
     scenario: Scenario
@@ -149,6 +186,7 @@ class ArmTask:
     posture: Posture = field(default_factory=Posture)
     singular_threshold: float = 1.0e-3
     model_error: ModelError | None = None
+    region: PostureRegion | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.scenario, Scenario):
@@ -156,6 +194,8 @@ class ArmTask:
         if self.scenario.stiffness_law is not None:
             raise ScenarioError("switching.stiffness", "no stiffness law on the arm (law 52 needs K_e: analysis only)",
                                 "a [switching.stiffness] table")
+        if self.region is not None and not isinstance(self.region, PostureRegion):
+            raise ScenarioError("robot.region", "a PostureRegion (radius, points) or None", type(self.region).__name__)
         rob = load_robot(self.robot)
         object.__setattr__(self, "q0", vector("robot.q0", self.q0, rob.nv))
         object.__setattr__(self, "singular_threshold",
@@ -252,10 +292,10 @@ def place_plane(robot: str | RobotSpec, q0: Sequence[float], normal: Sequence[fl
 
 
 _ROBOT_KEYS = ("name", "urdf", "frame", "task_axes", "locked", "q0", "normal", "point", "singular_threshold",
-               "tangential", "nullspace", "model_error")
+               "tangential", "nullspace", "model_error", "region")
 _URDF_KEYS = ("frame", "task_axes", "locked")
 _SUB_KEYS = {"tangential": ("mass", "damping", "stiffness"), "nullspace": ("stiffness", "damping"),
-             "model_error": ("payload", "offset", "inertia_scale")}
+             "model_error": ("payload", "offset", "inertia_scale"), "region": ("radius", "points")}
 
 
 def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
@@ -267,7 +307,8 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     when given without ``initial_position``, that is taken from the geometry),
     ``singular_threshold``, ``[robot.tangential]`` (mass, damping, stiffness) and
     ``[robot.nullspace]`` (stiffness, damping), ``[robot.model_error]`` (payload, offset,
-    inertia_scale: :class:`ModelError`). The rest goes to :func:`hybrid.scenario_from_dict`.
+    inertia_scale: :class:`ModelError`), ``[robot.region]`` (radius, points: :class:`PostureRegion`).
+    The rest goes to :func:`hybrid.scenario_from_dict`.
     Unknown keys are rejected with the closest name.
 
     One's own robot: ``urdf`` (a path, relative to ``base``: the scenario file's directory),
@@ -351,8 +392,12 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     error = ModelError(**table["model_error"]) if "model_error" in table else None
     if error is not None and error.payload == 0.0 and error.inertia_scale == 1.0:
         error = None  # the plant is the model: no error (the table's defaults, as in the template)
+    if "region" in table and "radius" not in table["region"]:
+        raise ScenarioError("robot.region.radius", "the box's half-width in every joint [rad], a number >= 0",
+                            "nothing (the key is missing)")
+    region = PostureRegion(**table["region"]) if "region" in table else None
     return ArmTask(scenario, which, q0, plane, TaskImpedance(**table.get("tangential", {})),
-                   Posture(**table.get("nullspace", {})), table.get("singular_threshold", 1.0e-3), error)
+                   Posture(**table.get("nullspace", {})), table.get("singular_threshold", 1.0e-3), error, region)
 
 
 def load_arm_task(path: str | Path, *, robot: str | None = None) -> ArmTask:

@@ -1,0 +1,379 @@
+"""The intervals of the arm's contact axis over a box of postures (P15 section 3): what the 1-DOF
+certificate of the contact axis assumes about the arm, computed with Pinocchio.
+
+Along the normal n the arm of eq. (14) is the 1-DOF loop of the paper with the plant's inertia
+``lambda(q) = 1 / (n^T J D^-1 J^T n)``, the controller's ``lambda_hat(q)`` (its nominal model), the
+ratio ``gamma = lambda_hat / lambda``, the normal gain ``(Lambda^-1 Lambda_hat)_nn`` and the off-axis
+coupling of :mod:`hybrid.arm.model_error`. A certificate holds for every value in an interval;
+:func:`axis_intervals` gives those intervals over the box ``q0 +- radius`` of a
+:class:`~hybrid.arm.task.PostureRegion` (``[robot.region]``), and the smallest singular value of
+the task Jacobian ``E J`` over it (the rank condition of eq. 13).
+
+How (:attr:`AxisIntervals.method` states it in each result): every quantity ``f`` is evaluated on the
+grid of ``points`` values per joint over ``[q0 - r, q0 + r]`` (q0 and, for 3 points or more, the
+box's corners among them); its interval is ``[min - margin, max + margin]`` over the grid with
+``margin = 2 d max_grid ||grad f||_1``, ``d`` the largest distance, in each joint, of a posture of the
+box from its nearest grid point (half the spacing; 0 for one point, allowed with radius 0 only), the gradient by central
+differences (step 1e-6 rad); then widened outward by a relative 1e-12 for rounding. The factor 2
+allows the gradient between grid points to reach twice its largest value on the grid: a stated
+margin, **not a proof** between the grid points. Without a model error the controller's model is the
+plant: ``plant_mass == model_mass`` and ``gain == gamma == 1``, coupling 0, exactly (not sampled).
+
+:func:`recheck_intervals` is what ``impswitch verify --robot`` runs: it recomputes the intervals
+from the model and tries random postures of the box.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import validate as check
+from ..errors import ScenarioError
+from .model_error import axis_quantities
+from .robots import Robot, load_robot, vector
+from .task import ArmTask, PostureRegion
+
+__all__ = ["AxisIntervals", "axis_intervals", "recheck_intervals"]
+
+STEP = 1.0e-6
+"""The central-difference step of the gradients [rad]."""
+
+SAFETY = 2.0
+"""The margin's factor on the largest gradient norm over the grid."""
+
+ROUNDING = 1.0e-12
+"""The relative outward widening of every interval, for rounding."""
+
+_CHUNK = 2048  # grid postures per batch (each with its 2 nv neighbours): bounds the memory
+_INTERVALS = ("plant_mass", "model_mass", "gain", "gamma")
+_SAMPLED_WITH_ERROR = ("plant_mass", "model_mass", "gain", "gamma", "coupling", "singular")
+_SAMPLED_EXACT = ("model_mass", "singular")  # no model error: the rest is known exactly
+_KEYS = ("region", "q0", "normal", *_INTERVALS, "coupling", "singular", "samples", "margins", "method")
+
+
+@dataclass(frozen=True)
+class AxisIntervals:
+    """The intervals of the contact axis over a :class:`~hybrid.arm.task.PostureRegion`
+    (:func:`axis_intervals`).
+
+    Attributes
+    ----------
+    region
+        The box ``q0 +- radius`` and its grid.
+    q0, normal
+        The task's initial posture [rad] and the plane's unit normal.
+    plant_mass
+        ``[lambda_lo, lambda_hi]`` [kg], the plant's inertia along the normal,
+        ``1 / (n^T J D^-1 J^T n)`` (``D`` of the plant: the model with the model error).
+    model_mass
+        ``[lambda_hat_lo, lambda_hat_hi]`` [kg], the same of the nominal model the controller uses.
+    gain
+        The normal gain ``(Lambda^-1 Lambda_hat)_nn``.
+    gamma
+        ``[gamma_lo, gamma_hi]``, ``gamma = lambda_hat / lambda``.
+    coupling
+        An upper bound of the off-axis coupling of ``Lambda^-1 Lambda_hat``.
+    singular
+        A lower bound of the smallest singular value of the task Jacobian ``E J`` [m/rad].
+    samples
+        The number of grid postures evaluated.
+    margins
+        The margin added to each sampled quantity (module docstring); the quantities known exactly
+        have none.
+    method
+        One sentence: how the intervals were obtained.
+    """
+
+    region: PostureRegion
+    q0: tuple[float, ...]
+    normal: tuple[float, float, float]
+    plant_mass: tuple[float, float]
+    model_mass: tuple[float, float]
+    gain: tuple[float, float]
+    gamma: tuple[float, float]
+    coupling: float
+    singular: float
+    samples: int
+    margins: dict[str, float] = field(default_factory=dict)
+    method: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The intervals as JSON (lists for the intervals; :meth:`from_dict` reads it back)."""
+        return {"region": self.region.to_dict(), "q0": list(self.q0), "normal": list(self.normal),
+                **{k: list(getattr(self, k)) for k in _INTERVALS}, "coupling": self.coupling,
+                "singular": self.singular, "samples": self.samples, "margins": dict(self.margins),
+                "method": self.method}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], *, where: str = "intervals") -> AxisIntervals:
+        """Read :meth:`to_dict`'s output back, checked.
+
+        Parameters
+        ----------
+        d
+            The dict.
+        where
+            Its dotted name, for the messages (``"intervals"``; a certificate's key).
+
+        Raises
+        ------
+        ScenarioError
+            Naming ``where.key``: a missing or unknown key, an interval that is not two finite
+            numbers in order, a bad region, a non-integer ``samples``.
+        """
+        if not isinstance(d, Mapping):
+            raise ScenarioError(where, "a table of the contact axis's intervals", type(d).__name__)
+        check.reject_unknown(where, d, _KEYS)
+        for key in _KEYS:
+            if key not in d:
+                raise ScenarioError(f"{where}.{key}", "a value", "nothing (the key is missing)")
+        reg = d["region"]
+        if not isinstance(reg, Mapping):
+            raise ScenarioError(f"{where}.region", "a table (radius, points)", type(reg).__name__)
+        check.reject_unknown(f"{where}.region", reg, ("radius", "points"))
+        try:
+            region = PostureRegion(**reg)
+        except (ScenarioError, TypeError) as err:
+            raise ScenarioError(f"{where}.region", "radius (a number >= 0) and points (an odd integer from 1 to 9)",
+                                dict(reg)) from err
+        intervals = {}
+        for key in _INTERVALS:
+            lo, hi = vector(f"{where}.{key}", d[key], 2)
+            if not lo <= hi:
+                raise ScenarioError(f"{where}.{key}", "an interval [lo, hi] with lo <= hi", [lo, hi])
+            intervals[key] = (lo, hi)
+        samples = d["samples"]
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise ScenarioError(f"{where}.samples", "a positive integer", samples)
+        margins = d["margins"]
+        if not isinstance(margins, Mapping):
+            raise ScenarioError(f"{where}.margins", "a table of the margins", type(margins).__name__)
+        checked = {}
+        for key, value in margins.items():
+            if key not in _SAMPLED_WITH_ERROR:
+                raise ScenarioError(f"{where}.margins", f"keys among {', '.join(_SAMPLED_WITH_ERROR)}", repr(key))
+            checked[key] = check.number(f"{where}.margins.{key}", value, nonnegative=True)
+        if not isinstance(d["method"], str) or not d["method"].strip():
+            raise ScenarioError(f"{where}.method", "a sentence (a string)", repr(d["method"])[:80])
+        normal = vector(f"{where}.normal", d["normal"], 3)
+        return cls(region, vector(f"{where}.q0", d["q0"]), (normal[0], normal[1], normal[2]), **intervals,
+                   coupling=check.number(f"{where}.coupling", d["coupling"], nonnegative=True),
+                   singular=check.number(f"{where}.singular", d["singular"]), samples=samples, margins=checked,
+                   method=d["method"])
+
+
+def _models(task: ArmTask) -> tuple[Robot, Robot | None]:
+    """The controller's model and the plant's (``None`` without a model error: the same)."""
+    nominal = load_robot(task.robot)
+    return nominal, (None if task.model_error is None else nominal.with_model_error(task.model_error))
+
+
+def _evaluate(nominal: Robot, plant: Robot | None, E: np.ndarray, Q: np.ndarray) -> dict[str, np.ndarray]:
+    """The sampled quantities at the postures ``Q`` (rows): one Jacobian and one CRBA per model and
+    posture, the rest batched (:func:`~hybrid.arm.model_error.axis_quantities`)."""
+    J = np.stack([E @ nominal.jacobian(q) for q in Q])
+    D_hat = np.stack([nominal.mass_matrix(q) for q in Q])
+    singular = np.linalg.svd(J, compute_uv=False)[:, -1]
+    if plant is None:
+        JT = np.swapaxes(J, -1, -2)
+        return {"model_mass": 1.0 / (J @ np.linalg.solve(D_hat, JT))[:, 0, 0], "singular": singular}
+    out = axis_quantities(J, D_hat, np.stack([plant.mass_matrix(q) for q in Q]))
+    out["singular"] = singular
+    return out
+
+
+def _grid(q0: np.ndarray, region: PostureRegion) -> np.ndarray:
+    """The ``points ** nv`` postures of the grid (rows), q0 among them."""
+    axes = [q + region.radius * np.linspace(-1.0, 1.0, region.points) for q in q0]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, q0.size)
+
+
+def _spacing(region: PostureRegion) -> float:
+    """``d``: the largest distance, per joint, of a box posture from its nearest grid point [rad]."""
+    return 0.0 if region.points == 1 else region.radius / (region.points - 1)  # points 1: radius 0
+
+
+def _raw(task: ArmTask, region: PostureRegion) -> tuple[dict[str, tuple[float, float]], dict[str, float], int]:
+    """``[min - margin, max + margin]`` of each sampled quantity over the grid (not yet widened),
+    the margins, and the number of grid postures."""
+    nominal, plant = _models(task)
+    E = task.frame().E
+    q0 = np.array(task.q0)
+    nv = q0.size
+    names = _SAMPLED_EXACT if plant is None else _SAMPLED_WITH_ERROR
+    grid = _grid(q0, region)
+    d = _spacing(region)
+    steps = np.vstack([np.zeros(nv), STEP * np.eye(nv), -STEP * np.eye(nv)])  # q, q + h e_i, q - h e_i
+    lo = dict.fromkeys(names, math.inf)
+    hi = dict.fromkeys(names, -math.inf)
+    slope = dict.fromkeys(names, 0.0)
+    for start in range(0, grid.shape[0], _CHUNK):
+        block = grid[start:start + _CHUNK]
+        if d > 0.0:
+            Q = (block[:, None, :] + steps[None, :, :]).reshape(-1, nv)
+        else:
+            Q = block
+        values = _evaluate(nominal, plant, E, Q)
+        for name in names:
+            v = values[name].reshape(block.shape[0], -1)
+            lo[name] = min(lo[name], float(v[:, 0].min()))
+            hi[name] = max(hi[name], float(v[:, 0].max()))
+            if d > 0.0:
+                grad = (v[:, 1:1 + nv] - v[:, 1 + nv:]) / (2.0 * STEP)
+                slope[name] = max(slope[name], float(np.abs(grad).sum(axis=1).max()))
+    margins = {name: SAFETY * d * slope[name] for name in names}
+    raw = {name: (lo[name] - margins[name], hi[name] + margins[name]) for name in names}
+    return raw, margins, grid.shape[0]
+
+
+def _widen(lo: float, hi: float) -> tuple[float, float]:
+    """``[lo, hi]`` widened outward by a relative :data:`ROUNDING`."""
+    return lo - ROUNDING * abs(lo), hi + ROUNDING * abs(hi)
+
+
+def _method(region: PostureRegion, nv: int, samples: int, exact: bool) -> str:
+    """The sentence of :attr:`AxisIntervals.method`."""
+    d = _spacing(region)
+    known = ("; without a model error the controller's model is the plant, so plant_mass = model_mass, "
+             "gain = gamma = 1 and coupling = 0 exactly (not sampled)") if exact else ""
+    return (f"Sampled with Pinocchio on the grid of {region.points} values per joint over q0 +- {region.radius:g} rad "
+            f"({region.points}^{nv} = {samples} postures, q0 and the box's corners among them), each interval "
+            f"[min - margin, max + margin] over the grid with margin = {SAFETY:g} d max_grid ||grad f||_1, "
+            f"d = {d:g} rad (half the grid spacing), "
+            f"grad by central differences (step {STEP:g} rad), then widened by a relative {ROUNDING:g} for "
+            f"rounding{known}; between the grid points this is a stated margin, not a proof.")
+
+
+def axis_intervals(task: ArmTask, region: PostureRegion | None = None) -> AxisIntervals:
+    """The intervals of the contact axis of ``task`` over the box of ``region`` (module docstring).
+
+    Parameters
+    ----------
+    task
+        The arm task: its robot, q0, plane and model error (the plant is
+        ``robot.plant(task.model_error)``, the controller keeps the nominal model).
+    region
+        The box; default ``task.region`` (``[robot.region]``).
+
+    Returns
+    -------
+    AxisIntervals
+        With :attr:`~AxisIntervals.method` stating how they were obtained.
+
+    Raises
+    ------
+    ScenarioError
+        ``robot.region`` when neither ``region`` nor ``task.region`` is given.
+
+    See Also
+    --------
+    hybrid.arm.recheck_intervals : Re-check stated intervals against the model.
+    hybrid.arm.axis_ratios : The same ratios at one posture.
+
+    Examples
+    --------
+    >>> from hybrid.arm import PostureRegion, axis_intervals, load_arm_task
+    >>> box = axis_intervals(load_arm_task("example:arm_planar2"), PostureRegion(0.01))
+    >>> box.samples, box.gamma  # 3 points per joint, 2 joints; no model error: gamma is 1 exactly
+    (9, (1.0, 1.0))
+    """
+    region = task.region if region is None else region
+    if region is None:
+        raise ScenarioError("robot.region", "a table with radius [rad] (and points) to compute the intervals "
+                            "over, or a PostureRegion", "nothing (the task has no [robot.region])")
+    if not isinstance(region, PostureRegion):
+        raise ScenarioError("robot.region", "a PostureRegion (radius, points)", type(region).__name__)
+    raw, margins, samples = _raw(task, region)
+    exact = task.model_error is None
+    box = {k: _widen(*v) for k, v in raw.items()}
+    if exact:  # known exactly: not sampled, not widened
+        box = {**box, "plant_mass": box["model_mass"], "gain": (1.0, 1.0), "gamma": (1.0, 1.0), "coupling": (0.0, 0.0)}
+    return AxisIntervals(region, tuple(task.q0), task.plane.normal, *(box[k] for k in _INTERVALS),
+                         coupling=0.0 if exact else box["coupling"][1], singular=box["singular"][0],
+                         samples=samples, margins=margins, method=_method(region, len(task.q0), samples, exact))
+
+
+def _bounds(stated: AxisIntervals) -> dict[str, tuple[float, float]]:
+    """Each quantity's stated interval (coupling ``[0, c]``, singular ``[s, inf]``)."""
+    return {**{k: getattr(stated, k) for k in _INTERVALS}, "coupling": (-math.inf, stated.coupling),
+            "singular": (stated.singular, math.inf)}
+
+
+def _shown(lo: float, hi: float) -> str:
+    return f"[{lo:.12g}, {hi:.12g}]"
+
+
+def recheck_intervals(stated: AxisIntervals, task: ArmTask, *, extra: int = 64, seed: int = 0) -> list[str]:
+    """Re-check ``stated`` against the model of ``task`` (what ``impswitch verify --robot`` runs).
+
+    The intervals are recomputed with :func:`axis_intervals` over ``stated.region`` (before the
+    rounding widening, which is the slack of this comparison) and the quantities evaluated at q0 and
+    at ``extra`` random postures of the box (``numpy.random.default_rng(seed)``): every recomputed
+    interval must lie inside the stated one and every value in it.
+
+    Parameters
+    ----------
+    stated
+        The intervals to check (e.g. read from a certificate, :meth:`AxisIntervals.from_dict`).
+    task
+        The arm task they claim to be of.
+    extra, seed
+        The number of random postures and the seed of their generator.
+
+    Returns
+    -------
+    list of str
+        One line per failure (the quantity, the recomputed interval or the posture and its value,
+        and the stated interval); empty when everything holds.
+
+    See Also
+    --------
+    hybrid.arm.axis_intervals : The intervals it recomputes.
+    """
+    failures = []
+    if tuple(stated.q0) != tuple(task.q0):
+        failures.append(f"q0: the intervals are of q0 = {list(stated.q0)}, the task's is {list(task.q0)}")
+    if tuple(stated.normal) != tuple(task.plane.normal):
+        failures.append(f"normal: the intervals are of n = {list(stated.normal)}, the task's is "
+                        f"{list(task.plane.normal)}")
+    if task.region is not None and task.region != stated.region:
+        failures.append(f"region: the intervals cover {stated.region.to_dict()}, the task's [robot.region] is "
+                        f"{task.region.to_dict()}")
+    if failures:
+        return failures
+    raw, _, _ = _raw(task, stated.region)
+    exact = task.model_error is None
+    if exact:
+        raw = {**raw, "plant_mass": raw["model_mass"], "gain": (1.0, 1.0), "gamma": (1.0, 1.0), "coupling": (0.0, 0.0)}
+    bounds = _bounds(stated)
+    for name, (lo, hi) in bounds.items():
+        rlo, rhi = raw[name]
+        if name == "coupling":
+            rlo = lo
+        if name == "singular":
+            rhi = hi
+        if not (lo <= rlo and rhi <= hi):
+            shown = (f"{rhi:.12g} > stated {hi:.12g}" if name == "coupling" else
+                     f"{rlo:.12g} < stated {lo:.12g}" if name == "singular" else
+                     f"{_shown(rlo, rhi)} is not inside the stated {_shown(lo, hi)}")
+            failures.append(f"{name}: recomputed over the region (radius {stated.region.radius:g} rad, "
+                            f"{stated.region.points} points): {shown}")
+    q0 = np.array(task.q0)
+    r = stated.region.radius
+    Q = np.vstack([q0, np.random.default_rng(seed).uniform(q0 - r, q0 + r, size=(extra, q0.size))])
+    nominal, plant = _models(task)
+    values = _evaluate(nominal, plant, task.frame().E, Q)
+    if exact:
+        values["plant_mass"] = values["model_mass"]
+    for name, arr in values.items():
+        lo, hi = bounds[name]
+        for i in np.flatnonzero(~((arr >= lo) & (arr <= hi))):
+            where = "q0" if i == 0 else f"random posture {i} of the box"
+            failures.append(f"{name}: {arr[i]:.12g} at {where}, q = {np.round(Q[i], 9).tolist()}, leaves the stated "
+                            f"{_shown(lo, hi)}")
+    return failures
