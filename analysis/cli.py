@@ -11,6 +11,7 @@ sympy, cvxpy or matplotlib.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from collections.abc import Sequence
@@ -135,6 +136,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     if args.sectors < 4 or args.sectors % 4 or args.sectors > MAX_SECTORS:
         raise UsageError(f"--sectors: expected a multiple of 4 from 4 to {MAX_SECTORS} (what impswitch verify "
                          f"re-checks), got {args.sectors}")
+    if _is_arm_file(args.scenario):
+        return _certify_arm(args, outs)
     scenario, box = _scenario_box(args.scenario)
 
     if args.find_sample_rate:
@@ -147,6 +150,34 @@ def _cmd_certify(args: argparse.Namespace) -> int:
             write_json(cert.document, outs.target("--json"))
         if args.plot:
             _plot_certificate(args, cert, outs.target("--plot"))
+    return cert.exit_code
+
+
+def _is_arm_file(arg: str) -> bool:
+    """Whether the scenario file (or example) ``arg`` is an arm's: it has a ``[robot]`` table."""
+    from hybrid.scenario import read_toml, scenario_source
+
+    return "robot" in read_toml(scenario_source(arg))
+
+
+def _certify_arm(args: argparse.Namespace, outs: Any) -> int:
+    """``certify ARM.toml``: the contact-axis certificate of an arm (:func:`proofs.certify_arm`)."""
+    for flag, given in (("--find-sample-rate", args.find_sample_rate), ("--plot", args.plot),
+                        ("--workers", args.workers), ("--dask", args.dask)):
+        if given:
+            raise UsageError(f"{flag}: expected a 1-DOF scenario, got an arm scenario (a [robot] table): its "
+                             "certificate is the contact axis' over the posture region")
+    from proofs.certificates.issuers.arm import certify_arm
+
+    try:
+        cert = certify_arm(args.scenario, sectors=args.sectors)
+    except ImportError as err:  # as `impswitch arm`: the robot extra is missing (exit 2)
+        raise UsageError(str(err)) from err
+    if args.json != "-":
+        print(cert.summary)
+    with outs:
+        if args.json:
+            write_json(cert.document, outs.target("--json"))
     return cert.exit_code
 
 
@@ -196,7 +227,6 @@ def _plot_certificate(args: argparse.Namespace, cert: Any, path: Any) -> None:
 def _find_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, box: Any) -> int:
     """``certify --find-sample-rate``: a low certified sample rate (not the lowest: certification is
     not monotone in the rate), the rates tried with their outcomes, then the certificate there."""
-    import dataclasses
 
     from hybrid.model import Sampling
     from proofs.certificates.checkers.scope import (
@@ -249,7 +279,6 @@ def _find_box_sample_rate(args: argparse.Namespace, outs: Any, scenario: Any, bo
     at which the whole box is certified (the rates tried and the bracket; rates below it and between
     the rates tried are not claimed), then the box certificate there (cells run by ``--workers`` /
     ``--dask``)."""
-    import dataclasses
 
     from hybrid.model import Sampling
     from proofs.certificates.issuers.certify import certify
@@ -304,12 +333,35 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     except CertificateFormatError as err:
         raise UsageError(f"CERT: {err} in '{args.certificate}'") from err
     scenario, box = _scenario_box(args.scenario) if args.scenario else (None, None)
+    if args.robot and (not isinstance(doc, dict) or doc.get("kind") != "arm-contact-axis"):
+        raise UsageError(f"--robot: expected an arm-contact-axis certificate (impswitch certify ARM.toml), got a "
+                         f"{doc.get('kind') if isinstance(doc, dict) else type(doc).__name__!s} document")
     try:
         check = verify_certificate(doc, scenario, box)
     except CertificateFormatError as err:
         raise UsageError(f"CERT: {err}") from err
+    robot_failures: list[str] = []
+    if args.robot and check.ok:
+        robot_failures = _robot_recheck(doc)
+        if robot_failures:
+            check = dataclasses.replace(check, ok=False, valid=False,
+                                        failures=tuple(f"--robot: {f}" for f in robot_failures))
     if args.json != "-":
-        if check.ok:
+        if check.ok and doc.get("kind") == "arm-contact-axis":
+            print(f"verified: {check.checked} conditions hold exactly, rebuilt from the model (arm-contact-axis: "
+                  f"{doc['axis']['kind']} axis)")
+            print(f"covers: {doc['covers']['arm']}")
+            for item in doc["covers"]["not_covered"]:
+                print(f"not covered: {item}")
+            if check.rate is not None:
+                print(f"certified rate: >= {float(check.rate):.9g} 1/s (rational bound rounded toward zero)")
+            if args.robot:
+                print("--robot: the intervals recomputed with Pinocchio over the region (its grid and random "
+                      "postures in it) lie inside the document's")
+            else:
+                print("the intervals are the document's (Pinocchio's, over its region): impswitch verify --robot "
+                      "recomputes them")
+        elif check.ok:
             print(f"verified: {check.checked} conditions hold exactly, rebuilt from the model ({doc['kind']})")
             print("covers: " + "; ".join(check.covers.get("laws", [])) + f"; {check.covers.get('loop')}; "
                   f"{check.covers.get('phase')}")
@@ -348,6 +400,32 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         return EXIT_OK
     # a valid certificate of another scenario proves nothing, either way, about SCENARIO: not decided
     return EXIT_UNDECIDED if check.valid else EXIT_CHECK_FAILED
+
+
+def _robot_recheck(doc: dict[str, Any]) -> list[str]:
+    """``verify --robot``: the arm certificate's intervals recomputed with Pinocchio over its region
+    (:func:`hybrid.arm.recheck_intervals`) and its ``lambda_hat(q0)``; the failures (empty: they hold).
+    Without Pinocchio: cannot decide (exit 3)."""
+    try:
+        from hybrid.arm import AxisIntervals, arm_task_from_dict, recheck_intervals
+        from hybrid.arm.robots import optional_import
+
+        optional_import("pinocchio")
+    except ImportError as err:  # as `impswitch arm`: the robot extra is missing, bad set-up (exit 2)
+        raise UsageError(f"--robot: {err}") from None
+    task = arm_task_from_dict(doc["arm_scenario"])
+    try:
+        stated = AxisIntervals.from_dict(doc["intervals"])
+    except (ValueError, TypeError) as err:
+        return [f"intervals: {err}"]
+    failures = recheck_intervals(stated, task)
+    if task.scenario.sampling is not None:
+        mass = task.scenario.sampling.robot_mass
+        given = doc["axis"]["scenario"]["simulation"]["robot_mass"]
+        if abs(given - mass) > 1e-12 * mass:
+            failures.append(f"axis.scenario.simulation.robot_mass: lambda_hat(q0) is {mass!r} kg (Pinocchio), the "
+                            f"document says {given!r}")
+    return failures
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -495,6 +573,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("certificate", metavar="CERT.json", help="a certificate written by impswitch certify --json")
     p.add_argument("scenario", metavar="SCENARIO", nargs="?",
                    help="a scenario (TOML file or example:NAME) that the certificate must cover")
+    p.add_argument("--robot", action="store_true", help="an arm certificate: recompute its intervals with Pinocchio "
+                   "over its posture region (fails if a posture leaves them)")
     p.add_argument("--json", metavar="OUT", help="write the checked conditions, failures and margins to OUT "
                    "('-' for stdout)")
     _add_overwrite(p)

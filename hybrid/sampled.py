@@ -181,17 +181,22 @@ def _transition(ke: float, be: float, mr: float, h: float) -> tuple[float, float
     return float(e[0, 0]), float(e[0, 1]), float(e[1, 0]), float(e[1, 1]), float(e[0, 2]), float(e[1, 2])
 
 
-def _closed_loop(scenario: Scenario, mass: float, rate: float) -> np.ndarray:
-    """``Phi + Gamma L`` of the loop in contact with the controller mass ``mass`` at ``rate``.
+def _force_row(scenario: Scenario, mass: float, model_mass: float) -> tuple[float, float]:
+    """``L``: the held force ``tau = m_hat (ff - f - B_d v - K_d x)/M + f`` (eqs. 12, 14) with
+    ``f = K_e y + B_e v`` is ``L z + const``, ``L = (K_e - m_hat (K_e + K_d)/M, B_e - m_hat (B_e + B_d)/M)``,
+    ``m_hat`` the controller's model of the robot's inertia."""
+    env, imp = scenario.environment, scenario.impedance
+    return (env.stiffness - model_mass * (env.stiffness + imp.stiffness) / mass,
+            env.damping - model_mass * (env.damping + imp.damping) / mass)
 
-    ``tau = m_r (ff - f - B_d v - K_d x)/M + f`` with ``f = K_e y + B_e v`` is
-    ``L z + const``, ``L = (K_e - m_r (K_e + K_d)/M, B_e - m_r (B_e + B_d)/M)``.
-    """
-    env, imp, mr = scenario.environment, scenario.impedance, scenario.sampling.robot_mass
+
+def _closed_loop(scenario: Scenario, mass: float, rate: float, model_mass: float | None = None) -> np.ndarray:
+    """``Phi + Gamma L`` of the loop in contact with the controller mass ``mass`` at ``rate``
+    (:func:`_force_row`; ``model_mass`` the controller's inertia, default the robot's own ``m_r``)."""
+    env, mr = scenario.environment, scenario.sampling.robot_mass
     ke, be = env.stiffness, env.damping
     p00, p01, p10, p11, g0, g1 = _transition(ke, be, mr, 1.0 / rate)
-    lx = ke - mr * (ke + imp.stiffness) / mass
-    lv = be - mr * (be + imp.damping) / mass
+    lx, lv = _force_row(scenario, mass, mr if model_mass is None else model_mass)
     A = np.array([[p00 + g0 * lx, p01 + g0 * lv], [p10 + g1 * lx, p11 + g1 * lv]])
     if not np.all(np.isfinite(A)):
         raise ScenarioError("simulation.sample_rate", "a rate at which the exact one-sample map of the loop in contact "
@@ -201,7 +206,8 @@ def _closed_loop(scenario: Scenario, mass: float, rate: float) -> np.ndarray:
     return A
 
 
-def contact_step(scenario: Scenario, mass: float, rate: float) -> tuple[np.ndarray, np.ndarray]:
+def contact_step(scenario: Scenario, mass: float, rate: float,
+                 model_mass: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The exact one-sample map of the loop in contact with the controller mass ``mass``.
 
     About the rest point ``y* = (ff - K_d x_e) / (K_d + K_e)`` (the same for every mass of law
@@ -213,16 +219,19 @@ def contact_step(scenario: Scenario, mass: float, rate: float) -> tuple[np.ndarr
     eqs. (12), (14)) and ``c = (L - (K_e, B_e) A) / m_r``: the acceleration the next sample
     measures (before noise, eq. 49) is a linear function of the current state and mode.
 
+    ``model_mass``: the inertia the controller's model assigns the robot in eq. (14) (``m_hat`` in
+    ``tau = m_hat u + f``), when it is not the plant's ``robot_mass`` (an arm whose model does not know
+    its payload, P15); default the plant's own. The rest point is the same for every ``m_hat``.
+
     Returns
     -------
     tuple of numpy.ndarray
         ``A`` (2x2) and ``c`` (2,).
     """
-    env, imp, mr = scenario.environment, scenario.impedance, scenario.sampling.robot_mass
-    ke, be = env.stiffness, env.damping
-    A = _closed_loop(scenario, mass, rate)
-    L = np.array([ke - mr * (ke + imp.stiffness) / mass, be - mr * (be + imp.damping) / mass])
-    c = (L - np.array([ke, be]) @ A) / mr
+    env, mr = scenario.environment, scenario.sampling.robot_mass
+    A = _closed_loop(scenario, mass, rate, model_mass)
+    L = np.array(_force_row(scenario, mass, mr if model_mass is None else model_mass))
+    c = (L - np.array([env.stiffness, env.damping]) @ A) / mr
     return A, c
 
 

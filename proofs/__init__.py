@@ -34,6 +34,7 @@ _EXPORTS = {
     "PwqResult": "certificates.issuers.search",
     "build_problem": "certificates.issuers.search",
     "certify": "certificates.issuers.certify",
+    "certify_arm": "certificates.issuers.arm",
     "certify_feedforward_band": "certificates.issuers.band",
     "certify_mass_feedforward_band": "certificates.issuers.band",
     "check_along_trajectory": "certificates.issuers.certify",
@@ -103,6 +104,7 @@ if TYPE_CHECKING:  # static analysers see the eager imports
     from .certificates.checkers.exact import ExactCheck  # noqa: F401
     from .certificates.checkers.rates import RateEnclosure, rate_enclosure  # noqa: F401
     from .certificates.checkers.verify import verify_certificate  # noqa: F401
+    from .certificates.issuers.arm import certify_arm  # noqa: F401
     from .certificates.issuers.band import BandCertificate, certify_feedforward_band, certify_mass_feedforward_band  # noqa: F401
     from .certificates.issuers.certify import Certificate, certify, check_along_trajectory, lyapunov_value  # noqa: F401
     from .certificates.issuers.sampled import SampleRateSearch, find_min_sample_rate  # noqa: F401

@@ -374,7 +374,7 @@ def test_the_backed_off_rates_pass_and_the_secant_is_near_the_least_failing_one(
     import math
 
     from proofs.certificates.checkers.exact_sampled_box import check_cell
-    from proofs.certificates.issuers import sampled_box
+    from proofs.certificates.issuers import sampled, sampled_box
     from proofs.certificates.issuers.sampled import build_layout, build_sampled_problem, search_sampled, sector_body
 
     sc = _paper()
@@ -382,7 +382,7 @@ def test_the_backed_off_rates_pass_and_the_secant_is_near_the_least_failing_one(
     w = cell_scale(sc, cell[0][0])
     center = _at(sc, math.sqrt(1e4 * 1.02e4), 1.0)
     problem, layout = build_sampled_problem(center, w), build_layout(center, 8, cell)
-    points = tuple((build_sampled_problem(_at(sc, k, b), w), sampled_box._cones(_at(sc, k, b), w, problem, layout))
+    points = tuple((build_sampled_problem(_at(sc, k, b), w), sampled.piece_cones(_at(sc, k, b), w, problem, layout))
                    for k, b in sampled_box._points(cell))
     res = search_sampled(problem, layout, points=points, margin=1e-4, steps=6)
     sol = (res.P, res.t_pos, res.t_dec)
@@ -419,7 +419,7 @@ def test_a_started_search_finds_the_same_rate_in_fewer_solves(factor: float) -> 
     precision (2 %), in fewer solves."""
     import math
 
-    from proofs.certificates.issuers import sampled_box
+    from proofs.certificates.issuers import sampled, sampled_box
     from proofs.certificates.issuers.sampled import build_layout, build_sampled_problem, search_sampled
 
     sc = _paper()
@@ -427,7 +427,7 @@ def test_a_started_search_finds_the_same_rate_in_fewer_solves(factor: float) -> 
     w = cell_scale(sc, cell[0][0])
     center = _at(sc, math.sqrt(1e5 * 1.05e5), 2.5)
     problem, layout = build_sampled_problem(center, w), build_layout(center, 8, cell)
-    points = tuple((build_sampled_problem(_at(sc, k, b), w), sampled_box._cones(_at(sc, k, b), w, problem, layout))
+    points = tuple((build_sampled_problem(_at(sc, k, b), w), sampled.piece_cones(_at(sc, k, b), w, problem, layout))
                    for k, b in sampled_box._points(cell))
     plain = search_sampled(problem, layout, points=points, margin=1e-4, steps=6)
     started = search_sampled(problem, layout, points=points, margin=1e-4, steps=6, start=factor * plain.sigma * w)

@@ -64,7 +64,9 @@ from .checking import (
     sqrt_bounds,
 )
 
-__all__ = ["Form", "first_order_maps", "first_order_cones", "expm_derivative_enclosure", "vertex_positive_definite",
+__all__ = ["MassIntervals", "parse_mass_intervals", "MASS_INTERVAL_KEYS", "first_order_mass_maps", "inverse_form",
+           "expm_second_derivative_enclosure",
+           "Form", "first_order_maps", "first_order_cones", "expm_derivative_enclosure", "vertex_positive_definite",
            "SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
            "required_transitions", "sector_cones", "h_rows", "MAX_TRANSITIONS_PER_SECTOR", "TransitionBudget"]
@@ -95,7 +97,7 @@ SAMPLED_KEYS = {"generator", "covers_contact_loss", "scenario", "environment_box
                 "kind", "status", "reason", "coordinates", "sample_rate", "robot_mass", "m_max", "m_min", "w_K",
                 "pieces", "transitions", "rate", "rate_lower_bound", "exact_rate", "exact_rate_source", "rate_ratio",
                 "mode_stability", "solver_status", "solves", "seconds", "exact_check", "informational",
-                "noise_bound", "P_float", "sectors", "rays"}
+                "noise_bound", "P_float", "sectors", "rays", "mass_intervals"}
 
 Interval = tuple[list[list[Fraction]], list[list[Fraction]]]  # (center, radius)
 _ONE = 1 << GRID_BITS
@@ -226,7 +228,21 @@ def cell_scale(scenario: Scenario, k_lo: Fraction) -> float:
     return math.sqrt((scenario.impedance.stiffness + float(k_lo)) / masses_of(scenario)[1])
 
 
-def enclosed_maps(scenario: Scenario, cell: Cell | None = None
+MassIntervals = tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+"""The inertia of a loop whose controller's model is not its plant (the arm's contact axis, P15):
+``((m_r,lo, m_r,hi), (g_lo, g_hi))``, exact rationals, ``0 < lo <= hi``: the plant's inertia ``m_r``
+along the normal [kg] and the gain ``g`` by which the plant multiplies the commanded acceleration (the
+arm's normal gain ``(Lambda^-1 Lambda_hat)_nn``, :mod:`hybrid.arm.model_error`), so that the
+controller's force of eq. (14) is ``tau = g m_r u + f`` (``m_hat = g m_r``; ``g = 1``: the model is the
+plant). Both may take any value of their intervals at each sample (held over the sample)."""
+
+
+def _span(lo: Fraction, hi: Fraction) -> Interval:
+    """The interval ``[lo, hi]`` as a 1x1 midpoint-radius interval matrix."""
+    return [[(lo + hi) / 2]], [[(hi - lo) / 2]]
+
+
+def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassIntervals | None = None
                   ) -> tuple[list[Interval], list[Interval], Fraction, list[Interval]]:
     """Enclosures of the scaled ``A_M`` and ``G_M`` (index 0 m_max, 1 m_min), ``T_s``, and the scaled
     rows ``c_M`` (1x2) of the next measured acceleration.
@@ -235,7 +251,16 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None
     enclosed: ``K_e`` and ``B_e`` enter the midpoint-radius arithmetic as the intervals of the cell
     (center and radius), through the matrix exponential (:func:`expm_enclosure`), the force ``L`` and
     the acceleration row ``c``; the scale is :func:`cell_scale`. Without it, the scenario's own
-    environment (a point) and :func:`scale_of`."""
+    environment (a point) and :func:`scale_of`.
+
+    With ``masses`` (:data:`MassIntervals`) every map of every plant inertia ``m_r`` and gain ``g`` of the
+    intervals is enclosed: ``1/m_r`` (the interval ``[1/m_r,hi, 1/m_r,lo]``) enters the step's exponential
+    (``X = [[0, h, 0], [-K_e h/m_r, -B_e h/m_r, h/m_r], [0, 0, 0]]``) and the acceleration row
+    ``c = (L - (K_e, B_e) A) / m_r``, the controller's ``m_hat = g m_r`` the force
+    ``L = (K_e, B_e) (1 - m_hat/M) - m_hat (K_d, B_d)/M`` (eqs. 12, 14); each interval independently
+    (the box of the maps: for the transitions and the noise bound's norms; the conditions use the
+    first-order forms of :func:`first_order_mass_maps`, which keep the dependence). Without it,
+    ``m_r = m_hat =`` the scenario's ``robot_mass``."""
     env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
     zero, one = Fraction(0), Fraction(1)
     if cell is None:
@@ -246,21 +271,24 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None
         ke, be, rk, rb = (k0 + k1) / 2, (b0 + b1) / 2, (k1 - k0) / 2, (b1 - b0) / 2
         w = Fraction(cell_scale(scenario, k0))
     mr = Fraction(smp.robot_mass)
+    (r_lo, r_hi), (g_lo, g_hi) = ((mr, mr), (Fraction(1), Fraction(1))) if masses is None else masses
+    inv_mass = _span(1 / r_hi, 1 / r_lo)  # 1/m_r, a 1x1 interval
+    model = _mul(_span(g_lo, g_hi), _span(r_lo, r_hi))  # m_hat = g m_r
     kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
     h = 1 / Fraction(smp.rate)
-    E = expm_enclosure([[zero, h, zero], [-ke / mr * h, -be / mr * h, h / mr], [zero] * 3],
-                       [[zero] * 3, [rk / mr * h, rb / mr * h, zero], [zero] * 3])
+    KB = ([[ke, be]], [[rk, rb]])  # the environment's row (K_e, B_e), an interval on a cell
+    row = _mul(inv_mass, ([[-ke * h, -be * h, h]], [[rk * h, rb * h, zero]]))  # (-K_e h, -B_e h, h) / m_r
+    E = expm_enclosure([[zero, h, zero], row[0][0], [zero] * 3], [[zero] * 3, row[1][0], [zero] * 3])
     Phi = ([r[:2] for r in E[0][:2]], [r[:2] for r in E[1][:2]])
     Gam = ([[r[2]] for r in E[0][:2]], [[r[2]] for r in E[1][:2]])
     S, Si = _exact([[w, zero], [zero, one]]), _exact([[1 / w, zero], [zero, one]])
-    KB = ([[ke, be]], [[rk, rb]])  # the environment's row (K_e, B_e), an interval on a cell
     As, Gs, Cs = [], [], []
     for m in masses_of(scenario):
         M = Fraction(m)
-        q = 1 - mr / M  # L = (K_e, B_e) (1 - m_r/M) - m_r (K_d, B_d)/M
-        L = _add(_scale(KB, q), _exact([[-mr * kd / M, -mr * bd / M]]))
+        q = _add(_exact([[one]]), _scale(model, 1 / M), -1)  # 1 - m_hat/M
+        L = _add(_mul(q, KB), _mul(model, _exact([[-kd / M, -bd / M]])))
         A = _add(Phi, _mul(Gam, L))
-        c = _scale(_add(L, _mul(KB, A), -1), 1 / mr)  # 1x2
+        c = _mul(inv_mass, _add(L, _mul(KB, A), -1))  # 1x2
         a_s = _tidy(_mul(_mul(S, A), Si))
         c_s = _tidy(_scale(_mul(c, Si), 1 / w))
         row_v = ([a_s[0][1]], [a_s[1][1]])  # 1x2: v_k = e_v^T A w
@@ -403,6 +431,25 @@ def expm_derivative_enclosure(X: list[list[Fraction]], radius: list[list[Fractio
     return [row[n:] for row in E[0][:n]], [row[n:] for row in E[1][:n]]
 
 
+def expm_second_derivative_enclosure(X: list[list[Fraction]], radius: list[list[Fraction]],
+                                     V: list[list[Fraction]]) -> Interval:
+    """A rigorous enclosure of ``(1/2) d^2/ds^2 exp(Y + s V)`` at ``s = 0`` for every ``Y`` within ``radius``
+    (entrywise) of ``X``: the top-right block of ``exp([[Y, V, 0], [0, Y, V], [0, 0, Y]])`` (the block form
+    of the Frechet derivatives: Najfeld and Havel, Derivatives of the matrix exponential and their
+    computation, Adv. Appl. Math. 16, 1995), enclosed by :func:`expm_enclosure` with ``radius`` on the three
+    diagonal blocks. With it, ``exp(X + e V) = exp(X) + e D + e^2 R``, ``D`` the derivative at ``X``
+    (:func:`expm_derivative_enclosure` with no radius) and ``R`` in the enclosure over ``|e| <= 1``
+    (Taylor's theorem with the integral remainder, whose weight ``1 - s`` integrates to 1/2)."""
+    n = len(X)
+    zero = _zeros(n, n)
+    big = ([X[i] + V[i] + zero[i] for i in range(n)] + [zero[i] + X[i] + V[i] for i in range(n)]
+           + [zero[i] + zero[i] + X[i] for i in range(n)])
+    rad = ([radius[i] + zero[i] + zero[i] for i in range(n)] + [zero[i] + radius[i] + zero[i] for i in range(n)]
+           + [zero[i] + zero[i] + radius[i] for i in range(n)])
+    E = expm_enclosure(big, rad)
+    return [row[2 * n:] for row in E[0][:n]], [row[2 * n:] for row in E[1][:n]]
+
+
 def first_order_maps(scenario: Scenario, cell: Cell) -> tuple[list[Form], list[Form]]:
     """First-order forms (:data:`Form`) of the scaled ``A_M`` and ``c_M`` (index 0 m_max, 1 m_min) over
     every environment of ``cell``, in the coordinates of :func:`enclosed_maps` with the cell.
@@ -416,14 +463,12 @@ def first_order_maps(scenario: Scenario, cell: Cell) -> tuple[list[Form], list[F
     r_B J_B,r`` (``O(r^2)``). ``Phi`` and ``Gam`` are its blocks; ``L`` (eqs. 12, 14) and the row
     ``(K_e, B_e)`` are affine in ``e``; ``A = Phi + Gam L``, ``c = (L - (K_e, B_e) A) / m_r`` and the scaling
     ``S A S^-1`` follow by the products of forms (:func:`_f_mul`), all rigorous."""
-    env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
-    del env
-    zero, one = Fraction(0), Fraction(1)
+    smp = scenario.sampling
+    zero = Fraction(0)
     (k0, k1), (b0, b1) = cell
     ke, be, rk, rb = (k0 + k1) / 2, (b0 + b1) / 2, (k1 - k0) / 2, (b1 - b0) / 2
     w = Fraction(cell_scale(scenario, k0))
     mr = Fraction(smp.robot_mass)
-    kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
     h = 1 / Fraction(smp.rate)
     X = [[zero, h, zero], [-ke / mr * h, -be / mr * h, h / mr], [zero] * 3]
     R = [[zero] * 3, [rk / mr * h, rb / mr * h, zero], [zero] * 3]
@@ -439,19 +484,84 @@ def first_order_maps(scenario: Scenario, cell: Cell) -> tuple[list[Form], list[F
         G.append(Jc)
         Zr = _padd(Zr, Jr)
     E = _f_tidy((E0[0], tuple(G), (_zeros(3, 3), Zr)))
-    Phi, Gam = _f_block(E, slice(0, 2), slice(0, 2)), _f_block(E, slice(0, 2), slice(2, 3))
     KB = ([[ke, be]], ([[rk, zero]], [[zero, rb]]), (_zeros(1, 2), _zeros(1, 2)))
+    return _closed_loop_forms(scenario, E, KB, _f_point([[1 / mr]]), _f_point([[mr]]), w)
+
+
+def _closed_loop_forms(scenario: Scenario, E: Form, KB: Form, inv_mass: Form, model: Form, w: Fraction
+                       ) -> tuple[list[Form], list[Form]]:
+    """The scaled ``A_M`` and ``c_M`` (index 0 m_max, 1 m_min) as forms, from the forms of the step's
+    exponential ``E`` (3x3), the environment's row ``KB = (K_e, B_e)``, ``1/m_r`` and the controller's
+    ``m_hat`` (1x1): ``L = KB (1 - m_hat/M) - m_hat (K_d, B_d)/M`` (eqs. 12, 14), ``A = Phi + Gam L``,
+    ``c = (L - KB A) / m_r``, and the scaling ``S A S^-1``, ``c S^-1 / w``."""
+    imp = scenario.impedance
+    zero, one = Fraction(0), Fraction(1)
+    kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
+    Phi, Gam = _f_block(E, slice(0, 2), slice(0, 2)), _f_block(E, slice(0, 2), slice(2, 3))
     S, Si = _f_point([[w, zero], [zero, one]]), _f_point([[1 / w, zero], [zero, one]])
     As, Cs = [], []
     for m in masses_of(scenario):
         M = Fraction(m)
-        q = 1 - mr / M  # L = (K_e, B_e) (1 - m_r/M) - m_r (K_d, B_d)/M
-        L = _f_add(_f_scale(KB, q), _f_point([[-mr * kd / M, -mr * bd / M]]))
+        q = _f_add(_f_point([[one]]), _f_scale(model, 1 / M), -1)  # 1 - m_hat/M
+        L = _f_add(_f_mul(q, KB), _f_mul(model, _f_point([[-kd / M, -bd / M]])))
         A = _f_tidy(_f_add(Phi, _f_mul(Gam, L)))
-        c = _f_scale(_f_add(L, _f_mul(KB, A), -1), 1 / mr)  # 1x2
+        c = _f_mul(inv_mass, _f_add(L, _f_mul(KB, A), -1))  # 1x2
         As.append(_f_tidy(_f_mul(_f_mul(S, A), Si)))
         Cs.append(_f_tidy(_f_scale(_f_mul(c, Si), 1 / w)))
     return As, Cs
+
+
+def first_order_mass_maps(scenario: Scenario, masses: MassIntervals) -> tuple[list[Form], list[Form]]:
+    """First-order forms (:data:`Form`) of the scaled ``A_M`` and ``c_M`` (index 0 m_max, 1 m_min) over
+    every plant inertia ``m_r`` and gain ``g`` of ``masses`` (:data:`MassIntervals`), the scenario's point
+    environment, in the coordinates of :func:`enclosed_maps` with the masses.
+
+    The two symbols are ``e_p = (1/m_r - p_c)/r_p`` (``1/m_r`` in ``[1/m_r,hi, 1/m_r,lo]``, centre ``p_c``,
+    radius ``r_p``) and ``e_g = (g - g_c)/r_g``. The step matrix ``X = [[0, h, 0], [-K_e h/m_r, -B_e h/m_r,
+    h/m_r], [0, 0, 0]]`` is affine in ``1/m_r``, so its exponential is ``E_c + e_p r_p J_c + e_p^2 R`` with the
+    Jacobian ``J_c = dE/d(1/m_r)`` at the centre (:func:`expm_derivative_enclosure`, no interval) and ``R`` the
+    second-order rest enclosed over the whole interval (:func:`expm_second_derivative_enclosure`): the force
+    compensation cancels most of the first-order dependence on ``m_r`` in ``A = Phi + Gam L``, so the rest
+    must be second order, not the mean-value theorem's first-order interval of :func:`first_order_maps`
+    (whose wrapping would exceed the map's own variation). ``m_r = 1/(p_c + r_p e_p)`` is
+    ``1/p_c - (r_p/p_c^2) e_p + z`` with ``|z| <= (r_p/p_c)^2 / (p_c - r_p)`` (the geometric series'
+    remainder), and ``m_hat = g m_r`` is their product of forms. ``L`` and the rest follow by
+    :func:`_closed_loop_forms`, all rigorous. Tested at the symbols' vertices
+    (:func:`vertex_positive_definite`), a condition then holds for every pair ``(m_r, g)`` of the
+    intervals, whichever each sample takes."""
+    env, smp = scenario.environment, scenario.sampling
+    zero = Fraction(0)
+    ke, be = Fraction(env.stiffness), Fraction(env.damping)
+    (r_lo, r_hi), (g_lo, g_hi) = masses
+    p_lo, p_hi = 1 / r_hi, 1 / r_lo
+    pc, rp, gc, rg = (p_lo + p_hi) / 2, (p_hi - p_lo) / 2, (g_lo + g_hi) / 2, (g_hi - g_lo) / 2
+    w = Fraction(scale_of(scenario))
+    h = 1 / Fraction(smp.rate)
+    dX = [[zero] * 3, [-ke * h, -be * h, h], [zero] * 3]  # dX/d(1/m_r)
+    X = [[zero, h, zero], [pc * x for x in dX[1]], [zero] * 3]
+    E0 = expm_enclosure(X)
+    Gp, Zc, Zr = _zeros(3, 3), _zeros(3, 3), E0[1]
+    if rp:
+        V = [[rp * x for x in row] for row in dX]
+        Jc, Jr = expm_derivative_enclosure(X, _zeros(3, 3), V)  # at the centre: no interval to wrap
+        Hc, Hr = expm_second_derivative_enclosure(X, [[rp * abs(x) for x in row] for row in dX], V)
+        # the rest e_p^2 [H], e_p^2 in [0, 1]: centre H_c / 2, radius |H_c| / 2 + H_r
+        Gp, Zc = Jc, [[x / 2 for x in row] for row in Hc]
+        Zr = _padd(_padd(_padd(Zr, Jr), [[abs(x) / 2 for x in row] for row in Hc]), Hr)
+    E = _f_tidy((E0[0], (Gp, _zeros(3, 3)), (Zc, Zr)))
+    KB = _f_point([[ke, be]])
+    inv_mass = ([[pc]], ([[rp]], [[zero]]), (_zeros(1, 1), _zeros(1, 1)))
+    gain = ([[gc]], ([[zero]], [[rg]]), (_zeros(1, 1), _zeros(1, 1)))
+    return _closed_loop_forms(scenario, E, KB, inv_mass, _f_mul(gain, inverse_form(pc, rp)), w)
+
+
+def inverse_form(pc: Fraction, rp: Fraction) -> Form:
+    """``1/p`` for ``p = pc + rp e_p`` (``0 <= rp < pc``, ``e_p`` in ``[-1, 1]``, the first symbol) as a 1x1
+    form: ``1/pc - (rp/pc^2) e_p + z`` with ``|z| <= rp^2 / (pc^2 (pc - rp))``, the remainder of the geometric
+    series ``1/(pc + d) = (1/pc) sum (-d/pc)^k`` after its linear term, attained at ``e_p = -1``."""
+    zero = Fraction(0)
+    rest = rp**2 / (pc**2 * (pc - rp))
+    return [[1 / pc]], ([[-rp / pc**2]], [[zero]]), ([[zero]], [[rest]])
 
 
 def vertex_positive_definite(M: Form) -> tuple[bool, float]:
@@ -553,16 +663,22 @@ def parse_pieces(doc: Mapping[str, Any], where: str) -> tuple[dict, dict, dict]:
 
 
 def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, lam: Fraction, As: list[Interval],
-                Gs: list[Interval], h: Fraction, out: Collector, where: str) -> int:
+                Gs: list[Interval], h: Fraction, out: Collector, where: str,
+                first_order: tuple[list[Form], list[Form]] | None = None) -> int:
     """Positivity (``P_i - t (sg G_p + eps I) - lam I`` > 0) and decrease over every transition, on the
-    cones enlarged by ``eps`` (0: the law's own cones); the number of conditions."""
-    eye = _exact([[Fraction(1), Fraction(0)], [Fraction(0), Fraction(1)]])
-    cone = [[_add(_scale(Gs[p], Fraction(SIGNS[s])), _scale(eye, eps)) for s in (0, 1)] for p in (0, 1)]
+    cones enlarged by ``eps`` (0: the law's own cones); the number of conditions. With ``first_order``
+    (:func:`first_order_mass_maps`: the forms of ``A_p`` and ``c_p``) the conditions are built as forms and
+    tested at the symbols' vertices (:data:`FORMS`), else on the intervals ``As``, ``Gs``."""
+    alg = INTERVALS if first_order is None else FORMS
+    if first_order is not None:
+        As, Gs = first_order[0], [g_form(A, C) for A, C in zip(*first_order, strict=True)]
+    eye = alg.point([[Fraction(1), Fraction(0)], [Fraction(0), Fraction(1)]])
+    cone = [[alg.add(alg.scale(Gs[p], Fraction(SIGNS[s])), alg.scale(eye, eps)) for s in (0, 1)] for p in (0, 1)]
     count = 0
     for i in PIECES:
         p, s = i
-        M = _add(_add(_exact(P[i]), _scale(cone[p][s], -tpos[i])), _scale(eye, -lam))
-        ok, margin = _pd_margin(M)
+        M = alg.add(alg.add(alg.point(P[i]), alg.scale(cone[p][s], -tpos[i])), alg.scale(eye, -lam))
+        ok, margin = alg.positive_definite(M)
         count += 1
         out.condition(f"{where}positive {PIECE_NAMES[p]}->{PIECE_NAMES[s]}", "positive", ok, margin,
                       f"{where}positive: P of piece ({PIECE_NAMES[p]}, {PIECE_NAMES[s]}) is not positive definite "
@@ -571,22 +687,26 @@ def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, 
         i, j = PIECES[a], PIECES[b]
         p, s, s2 = i[0], i[1], j[1]
         A = As[p]
-        At = _transpose(A)
-        APA = _mul(_mul(At, _exact(P[j])), A)
-        AGA = _mul(_mul(At, cone[s][s2]), A)
-        M = _add(_scale(_exact(P[i]), rho2), APA, -1)
-        M = _add(M, _scale(cone[p][s], -t1))
-        M = _add(M, _scale(AGA, -t2))
-        C, R = M
-        Cs = [[C[0][0], (C[0][1] + C[1][0]) / 2], [(C[0][1] + C[1][0]) / 2, C[1][1]]]
-        asym = abs(C[0][1] - C[1][0]) / 2
-        Rs = [[R[0][0], max(R[0][1], R[1][0]) + asym], [max(R[0][1], R[1][0]) + asym, R[1][1]]]
-        ok, margin = _pd_margin((Cs, Rs))
+        At = alg.transpose(A)
+        APA = alg.mul(alg.mul(At, alg.point(P[j])), A)
+        AGA = alg.mul(alg.mul(At, cone[s][s2]), A)
+        M = alg.add(alg.scale(alg.point(P[i]), rho2), APA, -1)
+        M = alg.add(M, alg.scale(cone[p][s], -t1))
+        M = alg.add(M, alg.scale(AGA, -t2))
+        ok, margin = alg.positive_definite(M)
         count += 1
         name = f"({PIECE_NAMES[p]},{PIECE_NAMES[s]})->({PIECE_NAMES[s]},{PIECE_NAMES[s2]})"
         out.condition(f"{where}decrease {name}", "decrease", ok, margin / safe_float(h),
                       f"{where}decrease: V does not decrease by rho^2 = 1 - 2 sigma T_s over the transition {name}")
     return count
+
+
+def g_form(A: Form, c: Form) -> Form:
+    """``G_p = sym(A^T e_v c)`` as a form (``v_k a_k = w^T G_p w``, scaled), from the forms of ``A_p`` and
+    ``c_p`` (as :func:`enclosed_maps` builds its interval)."""
+    row_v = _f_block(A, slice(1, 2), slice(0, 2))
+    G = _f_mul(_f_transpose(row_v), c)
+    return _f_tidy(_f_scale(_f_add(G, _f_transpose(G)), Fraction(1, 2)))
 
 
 NOISE_FREE_KEYS = {"rate_without_noise", "rate_lower_bound_without_noise"}
@@ -605,7 +725,8 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
     ``sector_only`` (the issuer's search): re-check the sector function alone, as if noise-free."""
     noisy = scenario.noise is not None and not sector_only
     search_keys = {"certified_sample_rate", "sample_rate_search"} & set(doc)  # written by --find-sample-rate
-    check_common_fields(doc, SAMPLED_KEYS | search_keys | (NOISE_FREE_KEYS if noisy else set()), scope, out)
+    keys = SAMPLED_KEYS if "mass_intervals" in doc else SAMPLED_KEYS - {"mass_intervals"}  # absent: null (P14's)
+    check_common_fields(doc, keys | search_keys | (NOISE_FREE_KEYS if noisy else set()), scope, out)
     smp = scenario.sampling
     if search_keys and (search_keys != {"certified_sample_rate", "sample_rate_search"}
                         or doc["certified_sample_rate"] != smp.rate):
@@ -631,8 +752,10 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         raise Rejected(f"rate_lower_bound: expected a rate > 0, got {sigma}")
     if noisy:
         check_stated_rate("rate_without_noise", doc.get("rate_without_noise"), sigma, out)
-    As, Gs, h, Cs = enclosed_maps(scenario)
-    count, P = check_sector_function(doc, sigma, As, Cs, h, out)
+    masses = parse_mass_intervals(doc.get("mass_intervals"))
+    As, Gs, h, Cs = enclosed_maps(scenario, masses=masses)
+    first_order = None if masses is None else first_order_mass_maps(scenario, masses)
+    count, P = check_sector_function(doc, sigma, As, Cs, h, out, first_order=first_order)
     nb = doc.get("noise_bound")
     if sector_only:
         return sigma, count
@@ -642,7 +765,7 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         out.fail("noise_bound: the scenario has accelerometer noise (49) in the mode decision: without an ultimate "
                  "bound the noisy loop is not certified (the sector rate holds for noise-free decisions only)")
     elif scenario.noise is not None:
-        count += check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
+        count += check_noise_bound(nb, scenario, As, Gs, h, Cs, out, first_order)
     if not json_equal(doc.get("P_float"), [[[float(x) for x in row] for row in Pi] for Pi in P]):
         out.fail("P_float: not the float values of the pieces' P")
     stated = doc.get("exact_check")  # null claims nothing; a stated check must be this one
@@ -651,6 +774,30 @@ def check_sampled(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBo
         out.fail(f"exact_check: expected {{'ok': true, 'conditions': {len(out.conditions)}, 'failures': []}} "
                  "(as this check finds it)")
     return (None if noisy else sigma), count
+
+
+MASS_INTERVAL_KEYS = ("robot_mass", "gain")
+
+
+def parse_mass_intervals(value: Any) -> MassIntervals | None:
+    """The document's ``mass_intervals`` (``null``, or ``{"robot_mass": [lo, hi], "gain": [lo, hi]}``, the
+    plant's inertia [kg] and the gain, numbers or ``"p/q"`` strings read exactly): :data:`MassIntervals`;
+    anything else is rejected naming the field."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping) or set(value) != set(MASS_INTERVAL_KEYS):
+        raise Rejected(f"mass_intervals: expected null or {{'robot_mass': [lo, hi], 'gain': [lo, hi]}}, got "
+                       f"{str(value)[:120]}")
+    out = []
+    for key in MASS_INTERVAL_KEYS:
+        pair = value[key]
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise Rejected(f"mass_intervals.{key}: expected [lo, hi], got {str(pair)[:80]}")
+        lo, hi = frac(pair[0]), frac(pair[1])
+        if not 0 < lo <= hi:
+            raise Rejected(f"mass_intervals.{key}: expected 0 < lo <= hi, got [{pair[0]!r}, {pair[1]!r}]")
+        out.append((lo, hi))
+    return out[0], out[1]
 
 
 def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Interval], Cs: list[Interval],
@@ -813,8 +960,10 @@ def contact_reach(scenario: Scenario, position_bound: float) -> dict[str, Any]:
 
 
 def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[Interval], h: Fraction,
-                      Cs: list[Interval], out: Collector) -> int:
-    """Re-check the document's ``noise_bound`` (enlarged-cone conditions and every stated bound)."""
+                      Cs: list[Interval], out: Collector,
+                      first_order: tuple[list[Form], list[Form]] | None = None) -> int:
+    """Re-check the document's ``noise_bound`` (enlarged-cone conditions and every stated bound); with
+    ``first_order`` (inertias in intervals, :func:`first_order_mass_maps`) the conditions on the forms."""
     if not isinstance(nb, Mapping) or set(nb) != NOISE_KEYS:
         raise Rejected(f"noise_bound: expected the fields {', '.join(sorted(NOISE_KEYS))}")
     if nb["noise_rms"] != scenario.noise.rms or nb["sigmas"] != NOISE_SIGMAS or nb["statement"] != NOISE_STATEMENT:
@@ -825,7 +974,7 @@ def check_noise_bound(nb: Any, scenario: Scenario, As: list[Interval], Gs: list[
         raise Rejected(f"noise_bound: expected eps > 0, lambda > 0 and a rate_lower_bound sigma with "
                        f"0 < 2 sigma T_s < 1, got eps = {eps}, lambda = {lam}, sigma = {sigma}")
     P, tpos, tdec = parse_pieces(nb, "noise_bound.")
-    count = _conditions(P, tpos, tdec, 1 - 2 * sigma * h, eps, lam, As, Gs, h, out, "noise_bound.")
+    count = _conditions(P, tpos, tdec, 1 - 2 * sigma * h, eps, lam, As, Gs, h, out, "noise_bound.", first_order)
     bounds = {key: float_up(value) for key, value in noise_bounds(scenario, P, eps, lam, As, Cs).items()}
     for key, value in bounds.items():
         if nb[key] != value:

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from . import exact, exact_energy, exact_loss, exact_sampled, exact_sampled_band, exact_sampled_box
+from . import arm, exact, exact_energy, exact_loss, exact_sampled, exact_sampled_band, exact_sampled_box
 from .checking import (
     CertificateFormatError,
     Collector,
@@ -90,6 +90,7 @@ RECORD_TYPES: dict[str, tuple[tuple[type | None, ...], str]] = {
     "sample_rate_search": ((dict,), "the record of --find-sample-rate"),
     "min_width": ((dict,), "the record of the cover's branch and bound"),
     "cell_seconds": ((list,), "a list of the cells' times [s]"),
+    "measured": ((dict,), "the measured sizes of what an arm certificate does not cover"),
 }
 """The shape the issuer writes for each informational record (:attr:`KindChecker.informational`): a
 record proves nothing, but it is what the issuer writes or the document is refused."""
@@ -192,6 +193,8 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
                                      "'environment_box', 'zeta', 'lyapunov', ...), got only its 'lyapunov' part")
     check_bounds(doc)
     check_format(doc)
+    if doc.get("kind") == arm.ARM_CONTACT_AXIS:
+        return _verify_arm(doc, scenario)
     if doc.get("kind") not in KINDS:
         raise CertificateFormatError(f"kind: expected one of {', '.join(KINDS)}, got {doc.get('kind')!r}")
     out = Collector()
@@ -234,3 +237,29 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
     return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
                       tuple(out.conditions), rate if not out.failures else None,
                       scenario_rate if not out.failures else None, covers, valid)
+
+
+def _verify_arm(doc: Mapping[str, Any], scenario: Scenario | None) -> ExactCheck:
+    """:func:`verify_certificate` of an ``arm-contact-axis`` document (:mod:`proofs.certificates.checkers.arm`):
+    its axis re-checked whole, the rest rebuilt from its arm scenario. Another SCENARIO is never covered
+    (the certificate is about its own arm task)."""
+    out = Collector()
+    rate, checked, covers = None, 0, {}
+    try:
+        rate, checked = arm.check_arm(doc, out, verify_certificate)
+        check_records(doc, arm.ARM_INFORMATIONAL, out)
+        covers = dict(doc.get("axis", {}).get("covers") or {}) | {"arm": doc.get("covers")}
+    except Rejected as err:
+        out.fail(str(err))
+    except CertificateFormatError as err:
+        raise field_error(doc, err) from None
+    except (TypeError, KeyError, ValueError, AttributeError) as err:
+        out.fail(f"malformed document: {err}")
+    except ArithmeticError as err:
+        out.fail(f"a value of the document is out of range: {type(err).__name__}: {err}")
+    valid = not out.failures
+    if scenario is not None and valid:
+        out.fail("SCENARIO: an arm-contact-axis certificate covers its own arm task only (verify it without SCENARIO, "
+                 "with --robot to recompute its intervals)")
+    return ExactCheck(not out.failures, checked or len(out.conditions), tuple(out.failures), out.margins,
+                      tuple(out.conditions), rate if not out.failures else None, None, covers, valid)

@@ -65,6 +65,7 @@ paper's initial state); this certificate never issues "not-stable".
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -109,9 +110,11 @@ def scale_of(scenario: Scenario) -> float:
     return math.sqrt((scenario.impedance.stiffness + scenario.environment.stiffness) / m_min)
 
 
-def build_sampled_problem(scenario: Scenario, w: float | None = None) -> SampledProblem:
+def build_sampled_problem(scenario: Scenario, w: float | None = None,
+                          model_mass: float | None = None) -> SampledProblem:
     """The maps of the sampled loop of ``scenario`` in contact (its own sample rate), scaled by ``w``
-    (default :func:`scale_of`; a cell of a box uses its own, :func:`proofs.exact_sampled.cell_scale`)."""
+    (default :func:`scale_of`; a cell of a box uses its own, :func:`proofs.exact_sampled.cell_scale`);
+    ``model_mass``: the controller's inertia when it is not the plant's (:func:`hybrid.sampled.contact_step`)."""
     law = scenario.mass_law
     masses = (law.m_max, law.m_min) if law is not None else (scenario.impedance.mass,) * 2
     rate = scenario.sampling.rate
@@ -120,7 +123,7 @@ def build_sampled_problem(scenario: Scenario, w: float | None = None) -> Sampled
     tn = w / rate
     As, Fs, Gs, rates = [], [], [], []
     for m in masses:
-        A, c = contact_step(scenario, m, rate)
+        A, c = contact_step(scenario, m, rate, model_mass)
         a = S @ A @ Si
         cs = (c @ Si) / w
         G = np.outer(a[1], cs)
@@ -176,7 +179,7 @@ class SectorLayout:
     cones: tuple[np.ndarray, ...]  # H_p^T E H_p, piece order p * N/2 + sector
 
 
-def build_layout(scenario: Scenario, sectors: int = SECTORS, cell: Any = None) -> SectorLayout:
+def build_layout(scenario: Scenario, sectors: int = SECTORS, cell: Any = None, masses: Any = None) -> SectorLayout:
     """The sector layout of the sampled loop of ``scenario``.
 
     Parameters
@@ -188,6 +191,9 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS, cell: Any = None) -
     cell
         ``((K_lo, K_hi), (B_lo, B_hi))`` (rationals): the transitions and cones of every map of the
         cell's enclosure (:func:`proofs.exact_sampled.enclosed_maps`); default the scenario's point.
+    masses
+        :data:`proofs.certificates.checkers.exact_sampled.MassIntervals`: the same, for every plant and
+        controller inertia of the intervals; default the scenario's ``robot_mass`` (both).
 
     Returns
     -------
@@ -205,7 +211,7 @@ def build_layout(scenario: Scenario, sectors: int = SECTORS, cell: Any = None) -
     half = half_rays(sectors)
     doc = {"sectors": sectors, "rays": [[_fr_q(a), _fr_q(b)] for a, b in half]}
     n, rays = parse_rays(doc)
-    As, _, _, Cs = enclosed_maps(scenario, cell)
+    As, _, _, Cs = enclosed_maps(scenario, cell, masses)
     Hs = h_rows(As, Cs)
     trans = tuple(sorted(required_transitions(n, rays, As, Hs)))
     cones = tuple(np.array([[float(x) for x in row] for row in c[0]]) for c in sector_cones(n, rays, Hs))
@@ -239,7 +245,7 @@ class _SectorLMI:
 
     def __init__(self, problem: SampledProblem, layout: SectorLayout,
                  points: tuple[tuple[SampledProblem, tuple[np.ndarray, ...]], ...] = (),
-                 margin: float = MARGIN) -> None:
+                 margin: float = MARGIN, cap: float = 1e6) -> None:
         import cvxpy as cp
 
         n, half, tn = layout.sectors, layout.sectors // 2, problem.tn
@@ -267,7 +273,7 @@ class _SectorLMI:
             for cones in (layout.cones, *(c for _, c in points)):
                 # P_i - tp_i C_i >= I
                 add([(3 * i + k, E) for k, E in enumerate(_BASIS)] + [(tp0 + i, -cones[i])], -eye)
-            add([(3 * i + k, -E) for k, E in enumerate(_BASIS)], 1e6 * eye)  # P_i <= 1e6 I
+            add([(3 * i + k, -E) for k, E in enumerate(_BASIS)], cap * eye)  # P_i <= cap I
         # the maps of the layout (one environment, or a cell's center), then those of the extra points
         # (environments of a cell, each with its own cones, the same function and multipliers):
         # (P_a - P_b)/tn - F^T P_b - P_b F - tn F^T P_b F - 2 sigma P_a - t1 C_a - t2 A^T C_b A >= margin I
@@ -342,7 +348,7 @@ class SampledResult:
 
 def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int = 8, check: Any = None,
                    bisect: bool = True, points: tuple = (), margin: float = MARGIN,
-                   start: float | None = None) -> SampledResult:
+                   start: float | None = None, cap: float = 1e6) -> SampledResult:
     """The largest normalised rate ``sigma`` of the sector conditions: one solve at a tiny rate, then
     doubling from 1 1/s and ``steps`` bisections (relative precision ~ 2^-steps), the rate a
     parameter of the compiled problem.
@@ -358,7 +364,7 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     starts there; infeasible, the rate is halved from there until feasible (each then bisected).
     """
     began = time.perf_counter()
-    lmi = _SectorLMI(problem, layout, points, margin)
+    lmi = _SectorLMI(problem, layout, points, margin, cap)
     cap = 0.5 / problem.tn * (1 - 1e-9)  # rho^2 = 1 - 2 sigma T_s > 0
     floor = 1e-6 / problem.w
     solves = 0
@@ -430,10 +436,13 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     return SampledResult("certified", sigma, *sol, solves, time.perf_counter() - began, "certified")
 
 
-def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool, Any]:
+def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0, points: tuple[SampledProblem, ...] = (),
+         margin: float = MARGIN) -> tuple[bool, Any]:
     """Feasibility of the conditions at the normalised rate ``sigma``; ``eps > 0`` enlarges every cone
     ``{sg w^T G w >= 0}`` to ``{sg w^T G w + eps |w|^2 >= 0}`` (the noise bound) and then minimises
-    the condition bound ``kappa`` (``P <= kappa I``), on which the ultimate bound grows."""
+    the condition bound ``kappa`` (``P <= kappa I``), on which the ultimate bound grows. ``points``: the
+    maps of more loops (the corners of the inertias' intervals) on which the same function and
+    multipliers must hold; ``margin``: of every decrease condition (normalised)."""
     import cvxpy as cp
 
     tn = problem.tn
@@ -444,18 +453,20 @@ def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool,
     eye = np.eye(2)
     kappa = cp.Variable()
     for i in PIECES:
-        p, s = i
-        cons.append(P[i] - tp[i] * (SIGNS[s] * problem.G[p] + eps * eye) >> eye)
         cons.append(P[i] << (kappa if eps > 0 else 1e6) * eye)
-    for (i, j) in transitions():
-        p, s = i
-        s2 = j[1]
-        F, A = problem.F[p], problem.A[p]
-        # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
-        D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
-             - td[(i, j)][0] * (SIGNS[s] * problem.G[p] + eps * eye)
-             - td[(i, j)][1] * (A.T @ (SIGNS[s2] * problem.G[s] + eps * eye) @ A))
-        cons.append(0.5 * (D + D.T) >> MARGIN * eye)
+    for pb in (problem, *points):
+        for i in PIECES:
+            p, s = i
+            cons.append(P[i] - tp[i] * (SIGNS[s] * pb.G[p] + eps * eye) >> eye)
+        for (i, j) in transitions():
+            p, s = i
+            s2 = j[1]
+            F, A = pb.F[p], pb.A[p]
+            # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
+            D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
+                 - td[(i, j)][0] * (SIGNS[s] * pb.G[p] + eps * eye)
+                 - td[(i, j)][1] * (A.T @ (SIGNS[s2] * pb.G[s] + eps * eye) @ A))
+            cons.append(0.5 * (D + D.T) >> margin * eye)
     prob = cp.Problem(cp.Minimize(kappa if eps > 0 else 0), cons + ([kappa <= 1e6] if eps > 0 else []))
     try:
         prob.solve(solver="CLARABEL")
@@ -468,20 +479,22 @@ def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0) -> tuple[bool,
     return True, sol
 
 
-def four_piece_rate(problem: SampledProblem, *, steps: int = 14) -> float | None:
+def four_piece_rate(problem: SampledProblem, *, steps: int = 14, points: tuple[SampledProblem, ...] = (),
+                    margin: float = MARGIN) -> float | None:
     """The normalised rate of the 4-piece form (pieces (previous, current mode), :func:`_lmi`), by
-    bisection, not re-checked: the starting point of the noise bound, and the earlier form's figure."""
+    bisection, not re-checked: the starting point of the noise bound, and the earlier form's figure
+    (``points``, ``margin``: as :func:`_lmi`)."""
     hi = max(1e-12, 1.05 * max(r for r in problem.mode_rates) / problem.w)
     if not math.isfinite(hi):
         hi = 1.0
     lo = hi * 1e-6
-    if not _lmi(problem, lo)[0]:
+    if not _lmi(problem, lo, 0.0, points, margin)[0]:
         return None
-    if _lmi(problem, hi)[0]:
+    if _lmi(problem, hi, 0.0, points, margin)[0]:
         return hi
     for _ in range(steps):
         mid = math.sqrt(lo * hi) if hi / lo > 4 else 0.5 * (lo + hi)
-        if _lmi(problem, mid)[0]:
+        if _lmi(problem, mid, 0.0, points, margin)[0]:
             lo = mid
         else:
             hi = mid
@@ -608,7 +621,7 @@ def _head(scenario: Scenario, problem: SampledProblem, base: dict[str, Any]) -> 
     return {**base, "kind": SAMPLED_PIECEWISE_QUADRATIC, "coordinates": COORDINATES, "sample_rate": smp.rate,
             "robot_mass": smp.robot_mass, "m_max": m_max, "m_min": m_min, "w_K": problem.w,
             "informational": list(SAMPLED_INFORMATIONAL), "noise_bound": None,
-            "mode_stability": mode_stability_text(scenario)}
+            "mode_stability": mode_stability_text(scenario), "mass_intervals": None}
 
 
 def _full(problem: SampledProblem, layout: SectorLayout, head: dict[str, Any], sigma_n: float,
@@ -659,12 +672,17 @@ def is_certifiable(scenario: Scenario, sectors: int = SECTORS) -> bool:
     return search_sampled(problem, layout, check=check, bisect=False).status == "certified"
 
 
-def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
+def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int,
+                  masses: Any = None) -> Any:
     """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
 
     ``sectors``: the number of sectors of the measured plane (a multiple of 4; pieces: previous mode x
     double-cone sector, ``sectors`` in all). Parameters beyond what the maps can be computed for
     (e.g. 1e300, a singular measured plane on the enclosure) give "inconclusive" (cannot decide).
+    ``masses`` (:data:`proofs.certificates.checkers.exact_sampled.MassIntervals`): one function for every
+    plant inertia and gain of the intervals, each free to change from sample to sample (the arm's
+    contact axis, :mod:`proofs.certificates.issuers.arm`): searched on the maps at the intervals'
+    corners with the margin :data:`MASS_MARGIN`, checked on the enclosure of every map.
     """
     from ..checkers.checking import Rejected
     from ..checkers.exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS, TransitionBudget
@@ -673,7 +691,7 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
 
     try:
         with np.errstate(all="ignore"):
-            return _issue_sampled(scenario, box, scope, base, sectors=sectors)
+            return _issue_sampled(scenario, box, scope, base, sectors=sectors, masses=masses)
     except TransitionBudget as err:  # a layout the checker would refuse is never issued
         reason = f"inconclusive: the sector layout is not issued: {err}"
     except (Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
@@ -685,7 +703,69 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     return Certificate("inconclusive", SAMPLED_PIECEWISE_QUADRATIC, "cannot decide: " + reason, doc)
 
 
-def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int) -> Any:
+def mass_problems(scenario: Scenario, masses: Any, layout: SectorLayout) -> tuple[SampledProblem, tuple]:
+    """The maps the LMI searches on for :data:`~proofs.certificates.checkers.exact_sampled.MassIntervals`
+    (plant inertia ``m_r`` and gain ``g``; the controller's inertia ``g m_r``): the problem at the
+    intervals' midpoints and, as ``points`` of :func:`search_sampled`, the problems and cones at their four
+    corners (floats; the exact check covers everything between)."""
+    (r_lo, r_hi), (g_lo, g_hi) = ((float(a), float(b)) for a, b in masses)
+
+    def at(plant: float) -> Scenario:
+        return dataclasses.replace(scenario, sampling=dataclasses.replace(scenario.sampling, robot_mass=plant))
+
+    w = scale_of(scenario)
+    r_c, g_c = 0.5 * (r_lo + r_hi), 0.5 * (g_lo + g_hi)
+    centre = build_sampled_problem(at(r_c), w, g_c * r_c)
+    corners = tuple(dict.fromkeys((r, g) for r in (r_lo, r_hi) for g in (g_lo, g_hi)))
+    points = tuple((build_sampled_problem(at(r), w, g * r), piece_cones(at(r), w, centre, layout, g * r))
+                   for r, g in corners)
+    return centre, points
+
+
+def piece_cones(scenario: Scenario, w: float, problem: Any, layout: Any,
+           model_mass: float | None = None) -> tuple[np.ndarray, ...]:
+    """The pieces' cones ``H_p^T E H_p`` of one environment's maps (floats, scaled by ``w``; ``model_mass``
+    the controller's inertia when it is not the plant's, :func:`hybrid.sampled.contact_step`)."""
+    from ..checkers.exact_sampled import sector_matrix
+
+    half = layout.sectors // 2
+    rays = list(layout.rays) + [(-a, -b) for a, b in layout.rays]
+    out = []
+    Si = np.diag([1.0 / w, 1.0])
+    for p, m in enumerate(problem.masses):
+        A, c = contact_step(scenario, m, scenario.sampling.rate, model_mass)
+        a_s = np.diag([w, 1.0]) @ A @ Si
+        c_s = (c @ Si) / w
+        H = np.array([a_s[1], c_s])
+        for sec in range(half):
+            E = np.array([[float(x) for x in row] for row in sector_matrix(rays[sec], rays[sec + 1])])
+            out.append(H.T @ E @ H)
+        del p
+    return tuple(out)
+
+
+MASS_MARGIN = 0.1
+"""The decrease margin (normalised) of the LMI on the corners' maps when the inertias are intervals: room
+for the enclosure of the maps between them (as :attr:`proofs.certificates.issuers.sampled_box.BoxOptions.margin`),
+with the pieces' matrices capped at :data:`MASS_CAP` (the margin is absolute: a function whose ``P`` reaches
+1e6 would leave it no room relative to the second-order rest of the enclosure, which grows with ``P``).
+Measured on the Panda's contact axis (plant inertia +-1 %, gain [0.89, 0.90], 16 sectors): caps 1e6/1e3/1e2
+with margins 1e-3..0.1 fail the exact check, cap 30 with margin 0.1 passes at 96 % of the point's rate."""
+MASS_CAP = 30.0
+"""The bound ``P <= MASS_CAP I`` of the pieces (``P >= I``) when the inertias are intervals (:data:`MASS_MARGIN`)."""
+
+
+def mass_intervals_document(masses: Any) -> dict[str, list[str]] | None:
+    """``mass_intervals`` as the document states it (exact ``"p/q"`` strings), or ``None``."""
+    if masses is None:
+        return None
+    (r_lo, r_hi), (m_lo, m_hi) = masses
+    return {"robot_mass": [_fr_q(Fraction(r_lo)), _fr_q(Fraction(r_hi))],
+            "gain": [_fr_q(Fraction(m_lo)), _fr_q(Fraction(m_hi))]}
+
+
+def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int,
+                   masses: Any = None) -> Any:
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled import check_sampled
     from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC
@@ -694,11 +774,16 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     smp = scenario.sampling
     problem = build_sampled_problem(scenario)
     m_max, m_min = problem.masses
-    head = _head(scenario, problem, base)
+    head = _head(scenario, problem, base) | {"mass_intervals": mass_intervals_document(masses)}
     modes = head["mode_stability"]
-    layout = build_layout(scenario, sectors)
+    layout = build_layout(scenario, sectors, masses=masses)
+    if masses is None:
+        points, margin, cap = (), MARGIN, 1e6
+    else:
+        problem, points = mass_problems(scenario, masses, layout)
+        margin, cap = MASS_MARGIN, MASS_CAP
     check = _checker(scenario, box, scope, problem, layout, head)
-    result = search_sampled(problem, layout, check=check)
+    result = search_sampled(problem, layout, check=check, points=points, margin=margin, cap=cap)
     exact, source = simulated_rate(scenario)
     laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
             else f"constant mass {m_min:g} kg")
@@ -717,7 +802,7 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
         return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
     doc = _full(problem, layout, head, result.sigma, (result.P, result.t_pos, result.t_dec))
     if scenario.noise is not None:
-        nb = noise_bound_document(problem, scenario)
+        nb = noise_bound_document(problem, scenario, masses, tuple(pb for pb, _ in points))
         doc["noise_bound"] = nb
         if nb is None:
             noise_text = ("; accelerometer noise (49) given: its ultimate bound could NOT be certified (no function "
@@ -882,7 +967,8 @@ def scan_rates(certified: Any) -> SampleRateSearch:
 NOISE_EPS = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)
 
 
-def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[str, Any] | None:
+def noise_bound_document(problem: SampledProblem, scenario: Scenario, masses: Any = None,
+                         points: tuple[SampledProblem, ...] = ()) -> dict[str, Any] | None:
     """The ultimate bound of the state for accelerometer noise bounded by 3 sigma (eq. 49), or ``None``.
 
     The 4-piece form (pieces (previous, current mode), :func:`_lmi`): the sector pieces do not carry
@@ -898,17 +984,20 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
         check_noise_bound,
         contact_reach,
         enclosed_maps,
+        first_order_mass_maps,
         noise_bounds,
         parse_pieces,
     )
 
-    As, Gs, h, Cs = enclosed_maps(scenario)
+    As, Gs, h, Cs = enclosed_maps(scenario, masses=masses)
+    first_order = None if masses is None else first_order_mass_maps(scenario, masses)
+    margin = MARGIN if masses is None else MASS_MARGIN
     best = None
-    sigma_n = four_piece_rate(problem)
+    sigma_n = four_piece_rate(problem, points=points, margin=margin)
     if sigma_n is None:
         return None
     for eps in NOISE_EPS:
-        ok, sol = _lmi(problem, 0.25 * sigma_n, eps)
+        ok, sol = _lmi(problem, 0.25 * sigma_n, eps, points, margin)
         if not ok:
             continue
         body = _body(problem, 0.25 * sigma_n, sol)
@@ -922,7 +1011,7 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario) -> dict[st
               **contact_reach(scenario, stated["position_bound"])}
         out = Collector()
         try:
-            check_noise_bound(nb, scenario, As, Gs, h, Cs, out)
+            check_noise_bound(nb, scenario, As, Gs, h, Cs, out, first_order)
         except Exception:  # noqa: BLE001 - a candidate the checker rejects is no bound
             continue
         if not out.failures and (best is None or nb["state_bound"] < best["state_bound"]):

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from hybrid.sampled import contact_step, simulate_sampled
+from hybrid.sampled import simulate_sampled
 from hybrid.scenario import EnvironmentBox, Scenario
 
 __all__ = ["BoxOptions", "certify_cell", "issue_sampled_box", "cell_width", "initial_cells", "split_cell",
@@ -183,7 +183,7 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions, start: flo
     from ..checkers.checking import Collector, Rejected, float_toward_zero
     from ..checkers.exact_sampled import TransitionBudget, cell_scale
     from ..checkers.exact_sampled_box import check_cell
-    from .sampled import build_layout, build_sampled_problem, search_sampled, sector_body
+    from .sampled import build_layout, build_sampled_problem, piece_cones, search_sampled, sector_body
 
     start = time.perf_counter()
     bounds = {"stiffness": [_fr(cell[0][0]), _fr(cell[0][1])], "damping": [_fr(cell[1][0]), _fr(cell[1][1])]}
@@ -198,7 +198,7 @@ def certify_cell(scenario: Scenario, cell: Cell, options: BoxOptions, start: flo
         with np.errstate(all="ignore"):
             problem = build_sampled_problem(center, w)
             layout = build_layout(center, options.sectors, cell)
-            points = tuple((build_sampled_problem(_at(scenario, k, b), w), _cones(_at(scenario, k, b), w, problem,
+            points = tuple((build_sampled_problem(_at(scenario, k, b), w), piece_cones(_at(scenario, k, b), w, problem,
                                                                                layout))
                            for k, b in _points(cell))
     except (TransitionBudget, Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
@@ -335,26 +335,6 @@ def secant_rate(failing: tuple[float, list[dict[str, Any]]], passing: tuple[floa
 BACKOFF = (0.97, 0.9, 0.75, 0.5, 0.25, 1 / 16, 1 / 256)
 """The fractions of the solver's rate :func:`certify_cell` checks, from the top, when the exact check fails
 at the solver's own rate (then it bisects between the last failing and the first passing one)."""
-
-
-def _cones(scenario: Scenario, w: float, problem: Any, layout: Any) -> tuple[np.ndarray, ...]:
-    """The pieces' cones ``H_p^T E H_p`` of one environment's maps (floats, scaled by ``w``)."""
-    from ..checkers.exact_sampled import sector_matrix
-
-    half = layout.sectors // 2
-    rays = list(layout.rays) + [(-a, -b) for a, b in layout.rays]
-    out = []
-    Si = np.diag([1.0 / w, 1.0])
-    for p, m in enumerate(problem.masses):
-        A, c = contact_step(scenario, m, scenario.sampling.rate)
-        a_s = np.diag([w, 1.0]) @ A @ Si
-        c_s = (c @ Si) / w
-        H = np.array([a_s[1], c_s])
-        for sec in range(half):
-            E = np.array([[float(x) for x in row] for row in sector_matrix(rays[sec], rays[sec + 1])])
-            out.append(H.T @ E @ H)
-        del p
-    return tuple(out)
 
 
 def diverges(scenario: Scenario, periods: float = 60.0) -> bool:

@@ -1,0 +1,194 @@
+"""The checker of the arm's contact-axis certificate (kind ``arm-contact-axis``, P15), solver-free and
+Pinocchio-free.
+
+What the certificate states
+---------------------------
+Under the controller of eq. (14) the arm's contact axis is the 1-DOF loop of the paper with two
+inertias that the arm's posture sets (:mod:`hybrid.arm.model_error`): the plant's ``lambda(q)`` along
+the normal and the one the controller's model assigns it, ``lambda_hat(q)``. The document carries
+
+* ``arm_scenario``: the arm scenario file as read (its ``[robot]`` table, the posture region
+  ``[robot.region]`` among it, and the 1-DOF tables);
+* ``intervals``: the intervals of these inertias, of the normal gain ``(Lambda^-1 Lambda_hat)_nn``, and
+  of the task Jacobian's smallest singular value over the region, with how they were obtained
+  (computed with Pinocchio: :func:`hybrid.arm.region.axis_intervals`);
+* ``axis``: a complete 1-DOF certificate of the contact axis over those intervals:
+
+  - the sampled loop (``simulation.sample_rate``): a ``sampled-piecewise-quadratic`` document with
+    ``mass_intervals`` = the plant's inertia and the normal gain intervals (the controller's inertia is
+    their product), each free to change from one sample to the next
+    (:func:`proofs.certificates.checkers.exact_sampled.first_order_mass_maps`);
+  - the continuous loop: any 1-DOF kind, only without a model error: then ``Lambda_hat = Lambda`` at
+    every posture and eq. (14) makes the task acceleration exactly the commanded one wherever the
+    task Jacobian has full rank, so the gain is exactly 1 (no interval is sampled). With a model
+    error the gain ``g(q(t))`` varies along the run and its derivative enters the continuous
+    functions (in ``(xdot, xddot)`` coordinates, or the energy of law 56): not covered.
+
+What this checker rebuilds (never trusting the document)
+--------------------------------------------------------
+* the ``axis`` document, re-checked whole by :func:`proofs.certificates.checkers.verify.verify_certificate`;
+* the 1-DOF scenario of the axis from ``arm_scenario`` (the tables other than ``[robot]``, through
+  :func:`hybrid.scenario.scenario_from_dict`): only ``simulation.robot_mass`` (``lambda_hat(q0)``,
+  Pinocchio's) is taken from the axis, and it must lie in the model's interval;
+* the agreement of the axis' ``mass_intervals`` with ``intervals`` (exactly: ``plant_mass`` and ``gain``), the
+  continuous axis' exact gain 1, the rank
+  condition (``singular`` above ``robot.singular_threshold``), the region and ``q0`` with the file's;
+* the statement ``covers`` (:func:`arm_covers`) and the rate (the axis').
+
+What it cannot rebuild without Pinocchio is the intervals themselves: that the region's postures
+keep the inertias inside them. ``impswitch verify --robot`` recomputes them
+(:func:`hybrid.arm.region.recheck_intervals`) and fails when a posture leaves them. Standard library,
+numpy and :mod:`hybrid.scenario` only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from fractions import Fraction
+from typing import Any
+
+from hybrid.errors import ScenarioError
+from hybrid.scenario import scenario_from_dict
+
+from .checking import Collector, Rejected, check_keys, frac, json_equal
+
+__all__ = ["ARM_CONTACT_AXIS", "ARM_KEYS", "ARM_INFORMATIONAL", "arm_covers", "check_arm", "interval_of",
+           "has_model_error"]
+
+ARM_CONTACT_AXIS = "arm-contact-axis"
+ARM_KEYS = {"format", "kind", "status", "reason", "rate", "generator", "arm_scenario", "intervals", "axis", "covers",
+            "measured", "seconds", "informational"}
+ARM_INFORMATIONAL = ("generator", "seconds", "measured")
+"""Not re-checked: how the document was produced, and the measured sizes of what it does not cover (the
+off-axis coupling, the payload's weight: records of the issuer's Pinocchio run, stated, proving nothing)."""
+_INTERVAL_KEYS = ("plant_mass", "model_mass", "gain")
+SINGULAR_THRESHOLD = 1.0e-3  # robot.singular_threshold's default (hybrid.arm.ArmTask)
+
+
+def has_model_error(robot: Mapping[str, Any]) -> bool:
+    """Whether the ``[robot]`` table states a model error (``[robot.model_error]`` with a payload > 0 or an
+    inertia scale other than 1, as :func:`hybrid.arm.arm_task_from_dict` reads it)."""
+    error = robot.get("model_error")
+    if not isinstance(error, Mapping):
+        return False
+    return float(error.get("payload", 0.0)) != 0.0 or float(error.get("inertia_scale", 1.0)) != 1.0
+
+
+def interval_of(intervals: Mapping[str, Any], key: str) -> tuple[Fraction, Fraction]:
+    """``intervals[key]`` as exact rationals ``0 < lo <= hi`` (rejected otherwise, naming the key)."""
+    pair = intervals.get(key)
+    if not isinstance(pair, list) or len(pair) != 2:
+        raise Rejected(f"intervals.{key}: expected [lo, hi], got {str(pair)[:80]}")
+    lo, hi = frac(pair[0]), frac(pair[1])
+    if not 0 < lo <= hi:
+        raise Rejected(f"intervals.{key}: expected 0 < lo <= hi, got [{pair[0]!r}, {pair[1]!r}]")
+    return lo, hi
+
+
+def arm_covers(axis_kind: str, intervals: Mapping[str, Any], model_error: bool) -> dict[str, Any]:
+    """The statement of an arm certificate: what it covers and what it leaves out (rebuilt by the checker)."""
+    region = intervals["region"]
+    where = (f"every posture q of the box q0 +- {region['radius']!r} rad in each joint (robot.region), "
+             f"the intervals computed over it: {intervals['method']}")
+    if axis_kind.startswith("sampled"):
+        (p_lo, p_hi), (g_lo, g_hi) = intervals["plant_mass"], intervals["gain"]
+        loop = (f"the arm's contact axis as the sampled 1-DOF loop of eq. (14) whose plant inertia along the normal "
+                f"is any value in [{p_lo!r}, {p_hi!r}] kg and whose normal gain (Lambda^-1 Lambda_hat)_nn (the "
+                f"controller's inertia over the plant's) is any value in [{g_lo!r}, {g_hi!r}] at each sample, "
+                "independently, held over the sample")
+    else:
+        loop = ("the arm's contact axis as the continuous 1-DOF loop of eq. (14): the controller's model is the "
+                "plant's (no model error), so the normal gain (Lambda^-1 Lambda_hat)_nn is exactly 1 wherever the "
+                "task Jacobian has full rank")
+    not_covered = [
+        "the off-axis coupling of Lambda^-1 Lambda_hat (the tangential commands' effect on the normal axis; its "
+        "measured size is the document's measured.coupling)" if model_error else
+        "tangential motion: the tangential axes' own impedance (decoupled from the normal exactly by eq. 14)",
+        "what eq. (14) does not compensate with a model error: the payload's weight and velocity terms "
+        "(J D^-1 (H_hat + G_hat - H - G)), a force disturbance" if model_error else
+        "joint limits, actuator limits and friction (not in the model)",
+        "postures outside the region, and the change of the inertias within one sample (the arm's held joint "
+        "torque is not a held task force)" if axis_kind.startswith("sampled") else
+        "postures outside the region (the rank condition is checked over it only)",
+    ]
+    return {"arm": f"{loop}; for {where}", "not_covered": not_covered}
+
+
+def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Fraction | None, int]:
+    """Re-check an ``arm-contact-axis`` document (module docstring); ``verify`` is
+    :func:`proofs.certificates.checkers.verify.verify_certificate` (for the axis document). Returns the
+    axis' rate and the number of exact conditions."""
+    check_keys("document", doc, ARM_KEYS, out)
+    if doc.get("status") != "certified":
+        out.fail(f"status: the document says {doc.get('status')!r}, a verified certificate is 'certified'")
+    axis, arm, intervals = doc.get("axis"), doc.get("arm_scenario"), doc.get("intervals")
+    if not isinstance(axis, Mapping) or axis.get("kind") == ARM_CONTACT_AXIS:
+        raise Rejected("axis: expected the 1-DOF certificate of the contact axis (a document, not an arm's)")
+    if not isinstance(arm, Mapping) or not isinstance(arm.get("robot"), Mapping):
+        raise Rejected("arm_scenario: expected the arm scenario (a table with a [robot] table)")
+    if not isinstance(intervals, Mapping):
+        raise Rejected("intervals: expected the intervals of the contact axis over the region (a table)")
+    robot = arm["robot"]
+    inner = verify(axis)
+    for failure in inner.failures:
+        out.fail(f"axis: {failure}")
+    kind = str(axis.get("kind"))
+    sampled = kind.startswith("sampled")
+    # the 1-DOF scenario of the axis, rebuilt from the arm's file (robot_mass is Pinocchio's lambda_hat(q0))
+    one = {key: value for key, value in arm.items() if key != "robot"}
+    stated = axis.get("scenario")
+    sim_stated = stated.get("simulation") if isinstance(stated, Mapping) else None
+    if not isinstance(sim_stated, Mapping):
+        raise Rejected("axis.scenario: expected the 1-DOF scenario with its [simulation] table")
+    sim = dict(one.get("simulation") or {})
+    if sampled:
+        sim["robot_mass"] = sim_stated.get("robot_mass")
+    sim.setdefault("initial_position", sim_stated.get("initial_position"))
+    one["simulation"] = sim
+    try:
+        rebuilt = scenario_from_dict(one).to_dict()
+    except ScenarioError as err:
+        raise Rejected(f"arm_scenario: its 1-DOF tables are not a scenario ({err})") from None
+    if not json_equal(rebuilt, stated):
+        out.fail("axis.scenario: not the 1-DOF part of arm_scenario (the impedance, environment, laws, simulation "
+                 "and noise of the arm's file)")
+    region = robot.get("region")
+    stated_region = intervals.get("region")
+    if not isinstance(region, Mapping) or not isinstance(stated_region, Mapping) or not json_equal(
+            {"radius": region.get("radius"), "points": region.get("points", 3)}, stated_region):
+        out.fail(f"intervals.region: expected the file's robot.region {region!r}, got {stated_region!r}")
+    if "q0" in robot and not json_equal([float(x) for x in robot["q0"]], intervals.get("q0")):
+        out.fail("intervals.q0: not the file's robot.q0")
+    plant, model, gain = (interval_of(intervals, key) for key in _INTERVAL_KEYS)
+    singular = frac(intervals.get("singular"))
+    threshold = Fraction(robot.get("singular_threshold", SINGULAR_THRESHOLD))
+    if not singular > threshold:
+        out.fail(f"intervals.singular: the task Jacobian's smallest singular value over the region, {singular}, is "
+                 f"not above robot.singular_threshold = {threshold}: the task is not of full rank there")
+    error = has_model_error(robot)
+    if sampled:
+        from .exact_sampled import parse_mass_intervals
+
+        masses = parse_mass_intervals(axis.get("mass_intervals"))
+        if masses != (plant, gain):
+            out.fail("axis.mass_intervals: expected exactly the intervals' plant_mass and gain")
+        mass = frac(sim_stated.get("robot_mass"))
+        if not model[0] <= mass <= model[1]:
+            out.fail(f"axis.scenario.simulation.robot_mass: lambda_hat(q0) = {float(mass)!r} kg is not in the "
+                     "model's interval")
+    else:
+        if error:
+            out.fail("axis: a continuous contact axis with a model error is not covered (the gain varies with the "
+                     "posture and its derivative enters the continuous functions)")
+        if not (gain == (1, 1) and plant == model):
+            out.fail("intervals: without a model error the gain is exactly [1, 1] and the plant's inertia is the "
+                     "model's")
+    try:
+        expected = arm_covers(kind, intervals, error)
+    except (KeyError, TypeError) as err:
+        raise Rejected(f"intervals: incomplete ({err})") from None
+    if not json_equal(doc.get("covers"), expected):
+        out.fail("covers: not what the certificate covers (rebuilt from the axis' kind and the intervals)")
+    if not json_equal(doc.get("rate"), axis.get("rate")):
+        out.fail(f"rate: expected the axis' rate {axis.get('rate')!r}, got {doc.get('rate')!r}")
+    return (inner.rate if inner.ok else None), inner.checked
