@@ -156,6 +156,33 @@ def test_the_intervals_contain_random_postures_of_the_box_panda_payload() -> Non
     assert not bad, bad[:3]
 
 
+def test_the_margin_covers_what_the_grid_misses_planar_payload() -> None:
+    """On the planar arm the quantities have extremes between the grid points: random postures leave
+    the grid's range (so this test needs the margin) and stay in the intervals."""
+    task = _task("arm_planar2_1khz", model_error=ModelError(payload=0.3))
+    r = 0.1
+    iv = axis_intervals(task, PostureRegion(r, 3))
+    q0 = np.array(task.q0)
+    values = [_values(task, q) for q in np.random.default_rng(3).uniform(q0 - r, q0 + r, size=(400, 2))]
+    bad = [b for v in values if (b := _inside(iv, v))]
+    assert not bad, bad[:3]
+    beyond = {k for v in values for k in QUANTITIES if _inside(iv, {**v, "coupling": 0.0, "singular": np.inf},
+                                                               shrink=True)}
+    assert beyond, "no random posture leaves the grid's range: the margin is not tested"
+
+
+@pytest.mark.parametrize("points", [3, 5, 9])
+def test_the_margin_of_a_linear_function_is_its_stated_share_of_the_range(points: int) -> None:
+    """On a small box f is linear: the grid's range is 2 r ||grad f||_1 (its extremes at corners) and the
+    margin 2 d ||grad f||_1 with d = r / (points - 1), so margin / range = 1 / (points - 1)."""
+    task = _task("arm_planar2_1khz", model_error=ModelError(payload=0.3))
+    iv = axis_intervals(task, PostureRegion(1e-4, points))
+    for k in QUANTITIES:
+        lo, hi = getattr(iv, k)
+        m = iv.margins[k]
+        assert m / (hi - lo - 2 * m) == pytest.approx(1 / (points - 1), rel=5e-3), k
+
+
 def test_a_single_grid_point_is_refused_with_a_radius() -> None:
     """points = 1 with a radius: the margin would rest on the slope at q0 alone, and it does not cover
     the box (the UR5 with a payload, radius 0.01 rad: 2 r ||grad f(q0)||_1 misses the corners)."""
