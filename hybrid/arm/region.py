@@ -179,12 +179,9 @@ def _evaluate(nominal: Robot, plant: Robot | None, E: np.ndarray, Q: np.ndarray)
     J = np.stack([E @ nominal.jacobian(q) for q in Q])
     D_hat = np.stack([nominal.mass_matrix(q) for q in Q])
     singular = np.linalg.svd(J, compute_uv=False)[:, -1]
-    if plant is None:
-        JT = np.swapaxes(J, -1, -2)
-        return {"model_mass": 1.0 / (J @ np.linalg.solve(D_hat, JT))[:, 0, 0], "singular": singular}
-    out = axis_quantities(J, D_hat, np.stack([plant.mass_matrix(q) for q in Q]))
-    out["singular"] = singular
-    return out
+    if plant is None:  # the plant is the model: only its inertia along n varies
+        return {"model_mass": axis_quantities(J, D_hat, D_hat)["model_mass"], "singular": singular}
+    return {**axis_quantities(J, D_hat, np.stack([plant.mass_matrix(q) for q in Q])), "singular": singular}
 
 
 def _grid(q0: np.ndarray, region: PostureRegion) -> np.ndarray:
