@@ -95,22 +95,29 @@ def test_the_first_order_forms_hold_scipys_maps_at_random_inertias() -> None:
         (1.0 / rng.uniform(1 / r_hi, 1 / r_lo), rng.uniform(g_lo, g_hi)) for _ in range(40)]
     for m_r, g in points:
         e = ((1 / m_r - pc) / rp, (g - gc) / rg)
+        s = 2 * e[0] ** 2 - 1  # the square's symbol (SQUARE_SYMBOL)
         for k, M in enumerate((8.0, 4.0)):
             A, c = _scaled(sc, m_r, g, M)
             for form, value in ((As[k], A), (Cs[k], c.reshape(1, 2))):
                 C, G, (Zc, Zr) = form
-                affine = _f(C) + e[0] * _f(G[0]) + e[1] * _f(G[1]) + _f(Zc)
+                assert len(G) == 3
+                affine = _f(C) + e[0] * _f(G[0]) + e[1] * _f(G[1]) + s * _f(G[2]) + _f(Zc)
                 assert np.all(np.abs(value - affine) <= _f(Zr) + 1e-12 * (1 + np.abs(value))), (m_r, g)
 
 
 def test_the_inverse_form_holds_1_over_p_and_its_remainder_is_attained() -> None:
-    """``m_r = 1/p`` as a form: the exact value at every ``p`` of the interval, and the remainder bound is
-    the exact error at ``e_p = -1`` (tight: a smaller one would be wrong there)."""
+    """``m_r = 1/p`` as a form (its square as the symbol ``s = 2 e_p^2 - 1``): the exact value at every ``p``
+    of the interval, and the remainder bound is the exact error at ``e_p = -1`` (tight: a smaller one would
+    be wrong there)."""
     pc, rp = Fraction(4, 15), Fraction(1, 15)  # p in [1/5, 1/3]: m_r in [3, 5]
     C, G, (_, Zr) = X.inverse_form(pc, rp)
+
+    def affine(e: Fraction) -> Fraction:
+        return C[0][0] + e * G[0][0][0] + (2 * e * e - 1) * G[2][0][0]
+
     for e in [Fraction(k, 8) for k in range(-8, 9)]:
-        assert abs(1 / (pc + rp * e) - (C[0][0] + e * G[0][0][0])) <= Zr[0][0]
-    assert 1 / (pc - rp) - (C[0][0] - G[0][0][0]) == Zr[0][0]
+        assert abs(1 / (pc + rp * e) - affine(e)) <= Zr[0][0]
+    assert 1 / (pc - rp) - affine(Fraction(-1)) == Zr[0][0]
 
 
 def test_the_interval_enclosure_holds_scipys_maps_at_random_inertias() -> None:

@@ -89,7 +89,7 @@ def arm_covers(axis_kind: str, intervals: Mapping[str, Any], model_error: bool) 
     """The statement of an arm certificate: what it covers and what it leaves out (rebuilt by the checker)."""
     region = intervals["region"]
     where = (f"every posture q of the box q0 +- {region['radius']!r} rad in each joint (robot.region), "
-             f"the intervals computed over it: {intervals['method']}")
+             f"the intervals computed over it: {str(intervals['method']).rstrip('.')}")
     if axis_kind.startswith("sampled"):
         (p_lo, p_hi), (g_lo, g_hi) = intervals["plant_mass"], intervals["gain"]
         loop = (f"the arm's contact axis as the sampled 1-DOF loop of eq. (14) whose plant inertia along the normal "
@@ -118,7 +118,9 @@ def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Frac
     """Re-check an ``arm-contact-axis`` document (module docstring); ``verify`` is
     :func:`proofs.certificates.checkers.verify.verify_certificate` (for the axis document). Returns the
     axis' rate and the number of exact conditions."""
-    check_keys("document", doc, ARM_KEYS, out)
+    check_keys("document", doc, ARM_KEYS if "generator" in doc else ARM_KEYS - {"generator"}, out)  # written on output
+    if doc.get("informational") != list(ARM_INFORMATIONAL):
+        out.fail(f"informational: expected {list(ARM_INFORMATIONAL)!r}")
     if doc.get("status") != "certified":
         out.fail(f"status: the document says {doc.get('status')!r}, a verified certificate is 'certified'")
     axis, arm, intervals = doc.get("axis"), doc.get("arm_scenario"), doc.get("intervals")

@@ -345,8 +345,22 @@ def _f_point(M: list[list[Fraction]]) -> Form:
     return [list(r) for r in M], (_zeros(n, m), _zeros(n, m)), (_zeros(n, m), _zeros(n, m))
 
 
+SQUARE_SYMBOL = {3: (0, 2)}
+"""Forms of three symbols (the inertias' forms, :func:`first_order_mass_maps`) carry the square of their first
+symbol as their third: ``e_p^2 = (1 + s)/2`` with ``s`` in ``[-1, 1]`` (so a quadratic term stays a symbol,
+tested at the vertices, instead of going into the remainder; the vertices of the box of ``(e_p, s)`` hold the
+curve ``s = 2 e_p^2 - 1``). Forms of two symbols (a cell of environments) have none."""
+
+
+def _padded(a: Form, n: int) -> tuple:
+    """The symbols' matrices of ``a``, with zero matrices up to ``n`` symbols (a point form has two)."""
+    G = a[1]
+    return G if len(G) >= n else G + tuple(_zeros(len(a[0]), len(a[0][0])) for _ in range(n - len(G)))
+
+
 def _f_add(a: Form, b: Form, sb: int = 1) -> Form:
-    return (_padd(a[0], b[0], sb), tuple(_padd(x, y, sb) for x, y in zip(a[1], b[1], strict=True)),
+    n = max(len(a[1]), len(b[1]))
+    return (_padd(a[0], b[0], sb), tuple(_padd(x, y, sb) for x, y in zip(_padded(a, n), _padded(b, n), strict=True)),
             _add(a[2], b[2], sb))
 
 
@@ -379,21 +393,29 @@ def _f_hull(a: Form) -> Interval:
 def _f_mul(a: Form, b: Form) -> Form:
     """The product of two forms: the affine part exactly, ``C_a C_b + e_i (C_a G_b,i + G_a,i C_b)``; into
     ``Z``: the products of two symbols (``e_i^2`` in ``[0, 1]``, ``e_K e_B`` in ``[-1, 1]``) and every
-    product with a remainder (``A_a Z_b + Z_a A_b + Z_a Z_b``, ``A`` the affine part as its hull)."""
-    (Ca, Ga, Za), (Cb, Gb, Zb) = a, b
+    product with a remainder (``A_a Z_b + Z_a A_b + Z_a Z_b``, ``A`` the affine part as its hull); with
+    :data:`SQUARE_SYMBOL`, the square of the first symbol goes to its symbol instead: ``Q e_p^2 = Q/2 +
+    (Q/2) s``."""
+    n_sym = max(len(a[1]), len(b[1]))
+    (Ca, _, Za), (Cb, _, Zb) = a, b
+    Ga, Gb = _padded(a, n_sym), _padded(b, n_sym)
+    square = SQUARE_SYMBOL.get(n_sym)
     n, m = len(Ca), len(Cb[0])
     C = _pmul(Ca, Cb)
-    G = tuple(_padd(_pmul(Ca, gb), _pmul(ga, Cb)) for ga, gb in zip(Ga, Gb, strict=True))
+    G = [_padd(_pmul(Ca, gb), _pmul(ga, Cb)) for ga, gb in zip(Ga, Gb, strict=True)]
     Qc, Qr = _zeros(n, m), _zeros(n, m)
     half = Fraction(1, 2)
     for i, (ga, gb) in enumerate(zip(Ga, Gb, strict=True)):  # e_i^2 in [0, 1]: center 1/2, radius 1/2
         sq = _pmul(ga, gb)
         Qc = _padd(Qc, [[half * x for x in r] for r in sq])
-        Qr = _padd(Qr, [[half * abs(x) for x in r] for r in sq])
+        if square is not None and i == square[0]:
+            G[square[1]] = _padd(G[square[1]], [[half * x for x in r] for r in sq])
+        else:
+            Qr = _padd(Qr, [[half * abs(x) for x in r] for r in sq])
         for j in range(i + 1, len(Ga)):  # e_i e_j in [-1, 1]
             Qr = _padd(Qr, _pabs(_padd(_pmul(ga, Gb[j]), _pmul(Ga[j], gb))))
     Z = _add(_add(_add((Qc, Qr), _mul(_f_hull(a), Zb)), _mul(Za, _f_hull(b))), _mul(Za, Zb))
-    return C, G, Z
+    return C, tuple(G), Z
 
 
 def _f_tidy(a: Form) -> Form:
@@ -540,28 +562,30 @@ def first_order_mass_maps(scenario: Scenario, masses: MassIntervals) -> tuple[li
     dX = [[zero] * 3, [-ke * h, -be * h, h], [zero] * 3]  # dX/d(1/m_r)
     X = [[zero, h, zero], [pc * x for x in dX[1]], [zero] * 3]
     E0 = expm_enclosure(X)
-    Gp, Zc, Zr = _zeros(3, 3), _zeros(3, 3), E0[1]
+    Gp, Hs, Zc, Zr = _zeros(3, 3), _zeros(3, 3), _zeros(3, 3), E0[1]
     if rp:
         V = [[rp * x for x in row] for row in dX]
         Jc, Jr = expm_derivative_enclosure(X, _zeros(3, 3), V)  # at the centre: no interval to wrap
         Hc, Hr = expm_second_derivative_enclosure(X, [[rp * abs(x) for x in row] for row in dX], V)
-        # the rest e_p^2 [H], e_p^2 in [0, 1]: centre H_c / 2, radius |H_c| / 2 + H_r
-        Gp, Zc = Jc, [[x / 2 for x in row] for row in Hc]
-        Zr = _padd(_padd(_padd(Zr, Jr), [[abs(x) / 2 for x in row] for row in Hc]), Hr)
-    E = _f_tidy((E0[0], (Gp, _zeros(3, 3)), (Zc, Zr)))
+        # the rest e_p^2 [H] = e_p^2 H_c + e_p^2 [-H_r, H_r]: e_p^2 = (1 + s)/2 (SQUARE_SYMBOL) for H_c
+        Gp, Zc, Hs = Jc, [[x / 2 for x in row] for row in Hc], [[x / 2 for x in row] for row in Hc]
+        Zr = _padd(_padd(Zr, Jr), Hr)
+    E = _f_tidy((E0[0], (Gp, _zeros(3, 3), Hs), (Zc, Zr)))
     KB = _f_point([[ke, be]])
-    inv_mass = ([[pc]], ([[rp]], [[zero]]), (_zeros(1, 1), _zeros(1, 1)))
-    gain = ([[gc]], ([[zero]], [[rg]]), (_zeros(1, 1), _zeros(1, 1)))
+    inv_mass = ([[pc]], ([[rp]], [[zero]], [[zero]]), (_zeros(1, 1), _zeros(1, 1)))
+    gain = ([[gc]], ([[zero]], [[rg]], [[zero]]), (_zeros(1, 1), _zeros(1, 1)))
     return _closed_loop_forms(scenario, E, KB, inv_mass, _f_mul(gain, inverse_form(pc, rp)), w)
 
 
 def inverse_form(pc: Fraction, rp: Fraction) -> Form:
-    """``1/p`` for ``p = pc + rp e_p`` (``0 <= rp < pc``, ``e_p`` in ``[-1, 1]``, the first symbol) as a 1x1
-    form: ``1/pc - (rp/pc^2) e_p + z`` with ``|z| <= rp^2 / (pc^2 (pc - rp))``, the remainder of the geometric
-    series ``1/(pc + d) = (1/pc) sum (-d/pc)^k`` after its linear term, attained at ``e_p = -1``."""
+    """``1/p`` for ``p = pc + rp e_p`` (``0 <= rp < pc``, ``e_p`` in ``[-1, 1]``) as a 1x1 form of the three
+    symbols of :data:`SQUARE_SYMBOL`: ``1/pc - (rp/pc^2) e_p + (rp^2/pc^3) e_p^2 + z``, the square as the
+    symbol ``s`` (``e_p^2 = (1 + s)/2``), ``|z| <= rp^3 / (pc^3 (pc - rp))``: the remainder of the geometric
+    series ``1/(pc + d) = (1/pc) sum (-d/pc)^k`` after its quadratic term, attained at ``e_p = -1``."""
     zero = Fraction(0)
-    rest = rp**2 / (pc**2 * (pc - rp))
-    return [[1 / pc]], ([[-rp / pc**2]], [[zero]]), ([[zero]], [[rest]])
+    quad = rp**2 / pc**3
+    rest = rp**3 / (pc**3 * (pc - rp))
+    return [[1 / pc + quad / 2]], ([[-rp / pc**2]], [[zero]], [[quad / 2]]), ([[zero]], [[rest]])
 
 
 def vertex_positive_definite(M: Form) -> tuple[bool, float]:

@@ -682,7 +682,7 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     ``masses`` (:data:`proofs.certificates.checkers.exact_sampled.MassIntervals`): one function for every
     plant inertia and gain of the intervals, each free to change from sample to sample (the arm's
     contact axis, :mod:`proofs.certificates.issuers.arm`): searched on the maps at the intervals'
-    corners with the margin :data:`MASS_MARGIN`, checked on the enclosure of every map.
+    corners with the margins and caps of :data:`MASS_LADDER`, checked on the enclosure of every map.
     """
     from ..checkers.checking import Rejected
     from ..checkers.exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS, TransitionBudget
@@ -744,15 +744,14 @@ def piece_cones(scenario: Scenario, w: float, problem: Any, layout: Any,
     return tuple(out)
 
 
-MASS_MARGIN = 0.1
-"""The decrease margin (normalised) of the LMI on the corners' maps when the inertias are intervals: room
-for the enclosure of the maps between them (as :attr:`proofs.certificates.issuers.sampled_box.BoxOptions.margin`),
-with the pieces' matrices capped at :data:`MASS_CAP` (the margin is absolute: a function whose ``P`` reaches
-1e6 would leave it no room relative to the second-order rest of the enclosure, which grows with ``P``).
-Measured on the Panda's contact axis (plant inertia +-1 %, gain [0.89, 0.90], 16 sectors): caps 1e6/1e3/1e2
-with margins 1e-3..0.1 fail the exact check, cap 30 with margin 0.1 passes at 96 % of the point's rate."""
-MASS_CAP = 30.0
-"""The bound ``P <= MASS_CAP I`` of the pieces (``P >= I``) when the inertias are intervals (:data:`MASS_MARGIN`)."""
+MASS_LADDER = ((0.1, 30.0), (0.3, 30.0), (0.3, 10.0), (1.0, 10.0))
+"""The ``(margin, cap)`` pairs the LMI tries in turn when the inertias are intervals, until the exact check
+passes: the decrease margin (normalised) on the corners' maps, room for the enclosure of the maps between
+them, and the bound ``P <= cap I`` of the pieces (``P >= I``): the margin is absolute, and a function whose
+``P`` reaches 1e6 leaves it no room relative to the second-order rest of the enclosure, which grows with
+``P``. A larger margin and a smaller cap cost rate. Measured on the Panda's contact axis (16 sectors,
+gain [0.88, 0.90]): plant inertia +-1 % passes at (0.1, 30), 96 % of the point's rate; +-2.5 % at (0.3, 30),
+89 %; +-5 % at (0.3, 10), 75 %; caps 1e6/1e3/1e2 fail at every margin tried."""
 
 
 def mass_intervals_document(masses: Any) -> dict[str, list[str]] | None:
@@ -778,12 +777,16 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     modes = head["mode_stability"]
     layout = build_layout(scenario, sectors, masses=masses)
     if masses is None:
-        points, margin, cap = (), MARGIN, 1e6
+        check = _checker(scenario, box, scope, problem, layout, head)
+        result = search_sampled(problem, layout, check=check)
+        points, noise_margin = (), MARGIN
     else:
         problem, points = mass_problems(scenario, masses, layout)
-        margin, cap = MASS_MARGIN, MASS_CAP
-    check = _checker(scenario, box, scope, problem, layout, head)
-    result = search_sampled(problem, layout, check=check, points=points, margin=margin, cap=cap)
+        check = _checker(scenario, box, scope, problem, layout, head)
+        for noise_margin, cap in MASS_LADDER:
+            result = search_sampled(problem, layout, check=check, points=points, margin=noise_margin, cap=cap)
+            if result.status != "inconclusive":
+                break
     exact, source = simulated_rate(scenario)
     laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
             else f"constant mass {m_min:g} kg")
@@ -802,7 +805,11 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
         return Certificate(result.status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
     doc = _full(problem, layout, head, result.sigma, (result.P, result.t_pos, result.t_dec))
     if scenario.noise is not None:
-        nb = noise_bound_document(problem, scenario, masses, tuple(pb for pb, _ in points))
+        nb = None
+        for margin in ((MARGIN,) if masses is None else dict.fromkeys((noise_margin, 1e-2, 1e-3))):
+            nb = noise_bound_document(problem, scenario, masses, tuple(pb for pb, _ in points), margin)
+            if nb is not None:
+                break
         doc["noise_bound"] = nb
         if nb is None:
             noise_text = ("; accelerometer noise (49) given: its ultimate bound could NOT be certified (no function "
@@ -968,7 +975,7 @@ NOISE_EPS = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)
 
 
 def noise_bound_document(problem: SampledProblem, scenario: Scenario, masses: Any = None,
-                         points: tuple[SampledProblem, ...] = ()) -> dict[str, Any] | None:
+                         points: tuple[SampledProblem, ...] = (), margin: float = MARGIN) -> dict[str, Any] | None:
     """The ultimate bound of the state for accelerometer noise bounded by 3 sigma (eq. 49), or ``None``.
 
     The 4-piece form (pieces (previous, current mode), :func:`_lmi`): the sector pieces do not carry
@@ -991,7 +998,6 @@ def noise_bound_document(problem: SampledProblem, scenario: Scenario, masses: An
 
     As, Gs, h, Cs = enclosed_maps(scenario, masses=masses)
     first_order = None if masses is None else first_order_mass_maps(scenario, masses)
-    margin = MARGIN if masses is None else MASS_MARGIN
     best = None
     sigma_n = four_piece_rate(problem, points=points, margin=margin)
     if sigma_n is None:
