@@ -61,7 +61,7 @@ from __future__ import annotations
 
 from .checks import DecouplingReport, check_decoupling, run_checks
 from .controller import SingularConfigurationError
-from .model_error import ModelErrorReport, axis_ratios, model_error_along_run
+from .model_error import ModelErrorReport, WeightEffect, axis_ratios, model_error_along_run, weight_effect
 from .mujoco_run import MujocoComparison, MujocoRun, MujocoSettings, compare_mujoco, simulate_mujoco
 from .region import AxisIntervals, axis_intervals, recheck_intervals
 from .robots import MAX_URDF_BYTES as MAX_URDF_BYTES
@@ -112,6 +112,8 @@ __all__ = [
     "load_arm_task",
     "load_robot",
     "model_error_along_run",
+    "WeightEffect",
+    "weight_effect",
     "place_plane",
     "recheck_intervals",
     "run_checks",

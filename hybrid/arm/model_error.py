@@ -24,7 +24,8 @@ import numpy as np
 
 from .robots import Robot, load_robot
 
-__all__ = ["ModelErrorReport", "axis_quantities", "axis_ratios", "model_error_along_run"]
+__all__ = ["WeightEffect", "weight_effect", "ModelErrorReport", "axis_quantities", "axis_ratios",
+           "model_error_along_run"]
 
 
 def axis_quantities(J: np.ndarray, D_hat: np.ndarray, D: np.ndarray) -> dict[str, np.ndarray]:
@@ -97,3 +98,71 @@ def model_error_along_run(run: Any, samples: int = 101) -> ModelErrorReport | No
     t = np.linspace(0.0, task.scenario.duration, samples)
     rows = np.array([axis_ratios(nominal, true, q, E) for q in run.sample(t)["q"]])
     return ModelErrorReport(t, rows[:, 0], rows[:, 1], rows[:, 2])
+
+
+@dataclass(frozen=True)
+class WeightEffect:
+    """What the uncompensated bias of a model error does along the normal at rest (:func:`weight_effect`).
+
+    Attributes
+    ----------
+    acceleration
+        ``d_n`` [m/s^2]: the normal task acceleration of ``J D^-1 (H_hat + G_hat - H - G)`` at ``q0`` and
+        zero velocity (a payload's weight that eq. (14) does not compensate; > 0 into the surface).
+    gain
+        The normal gain ``(Lambda^-1 Lambda_hat)_nn`` at ``q0``.
+    rest_forces
+        The contact force at rest of each virtual mass ``M`` of the scenario (law (39): ``m_min``, ``m_max``;
+        else the constant mass): where the commanded acceleration ``g (ff - f - K_d x) / M`` cancels ``d_n``,
+        ``f* = K_e (x* - x_e)``, ``x* = (ff + M d_n / g + K_e x_e) / (K_e + K_d)``. With law (39) two different
+        values: the two modes have different rest points, and the loop cannot converge to one.
+    """
+
+    acceleration: float
+    gain: float
+    rest_forces: tuple[float, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The figures as JSON."""
+        return {"acceleration_along_normal": self.acceleration, "gain": self.gain,
+                "rest_forces": list(self.rest_forces)}
+
+
+def weight_effect(task: Any) -> WeightEffect | None:
+    """The rest points of the normal axis under the uncompensated bias of the task's model error at ``q0``
+    (:class:`WeightEffect`), or ``None`` without a model error.
+
+    At rest (``xdot = 0``) eq. (14) commands ``a = (ff - f - K_d x) / M`` along the normal and the plant
+    moves by ``g a + d_n``; the rest force is where that vanishes (with ``K_d = 0``, as in the examples,
+    ``f* = ff + M d_n / g``). ``d_n`` is evaluated at ``q0`` (the posture moves by millimetres in contact).
+
+    See Also
+    --------
+    hybrid.arm.axis_intervals : The inertias and the gain over a posture region.
+    proofs.certify_arm : States these rest forces as what its certificate does not cover.
+
+    Examples
+    --------
+    >>> from hybrid.arm import load_arm_task, weight_effect
+    >>> effect = weight_effect(load_arm_task("example:arm_ur5_1khz_payload"))  # 0.5 kg unknown to eq. (14)
+    >>> round(effect.acceleration, 3), [round(f, 2) for f in effect.rest_forces]  # [m/s^2], [N]: M = 4, 8 kg
+    (1.149, [25.21, 30.41])
+    """
+    if task.model_error is None:
+        return None
+    nominal = load_robot(task.robot)
+    true = nominal.plant(task.model_error)
+    q = np.asarray(task.q0, dtype=float)
+    zero = np.zeros(nominal.nv)
+    E = task.frame().E
+    J = E @ nominal.jacobian(q)
+    D, bias = true.dynamics(q, zero)
+    _, bias_hat = nominal.dynamics(q, zero)
+    d_n = float((J @ np.linalg.solve(D, bias_hat - bias))[0])
+    g = float(axis_quantities(J, nominal.mass_matrix(q), D)["gain"])
+    sc = task.scenario
+    masses = (sc.mass_law.m_min, sc.mass_law.m_max) if sc.mass_law is not None else (sc.impedance.mass,)
+    ke, kd, xe = sc.environment.stiffness, sc.impedance.stiffness, sc.environment.surface
+    # at rest in contact: ff - K_e (x - x_e) - K_d x + M d_n / g = 0
+    rest = tuple(ke * ((sc.impedance.feedforward + M * d_n / g + ke * xe) / (ke + kd) - xe) for M in masses)
+    return WeightEffect(d_n, g, rest)

@@ -8,12 +8,20 @@ to D, so for a square task Jacobian ``Lambda = Lambda_hat + m I`` in closed form
 from __future__ import annotations
 
 import dataclasses
+import importlib
+import os
 import tomllib
 
 import numpy as np
 import pytest
 
-pytest.importorskip("pinocchio")
+if os.environ.get("CI") == "true":  # never skip silently in CI
+    try:
+        importlib.import_module("pinocchio")
+    except ImportError as err:
+        pytest.fail(f"CI=true but the robot extra is missing (pinocchio: {err}); install '.[robot]'", pytrace=False)
+else:
+    pytest.importorskip("pinocchio")
 
 from analysis.cli import main  # noqa: E402
 from hybrid import ScenarioError, example_path  # noqa: E402
@@ -97,3 +105,35 @@ def test_impswitch_arm_reports_the_model_error_and_decides_nothing(capsys: pytes
     assert main(["arm", "example:arm_ur5_1khz_payload", "--mujoco"]) == 2  # MuJoCo has the nominal model only
     assert capsys.readouterr().err == ("impswitch: error: --mujoco: expected a task without robot.model_error "
                                        "(MuJoCo runs the nominal model only), got a [robot.model_error] table\n")
+
+
+def test_the_weight_of_a_payload_is_its_acceleration_along_the_normal() -> None:
+    """At rest the bias eq. (14) leaves uncompensated is the payload's weight: ``d_n = m g (Lambda^-1)_nn = m g /
+    lambda(q0)`` for a point payload at the flange and the normal pointing down (closed form)."""
+    from hybrid.arm import load_arm_task, load_robot, weight_effect
+
+    task = load_arm_task("example:arm_ur5_1khz_payload")
+    effect = weight_effect(task)
+    lam = load_robot(task.robot).plant(task.model_error).task_space_mass(np.array(task.q0), task.frame().E[0])
+    assert effect.acceleration == pytest.approx(task.model_error.payload * 9.81 / lam, rel=1e-9)
+    assert weight_effect(dataclasses.replace(task, model_error=None)) is None
+
+
+@pytest.mark.slow  # a 1.5 s sampled arm run: about 4 s
+def test_with_law_39_the_weight_gives_two_rest_forces_and_the_arm_oscillates_between_them() -> None:
+    """The two virtual masses of law (39) rest at ``ff + M d_n / g`` (25.2 and 30.4 N for the UR5 with 0.5 kg):
+    the noise-free arm does not converge; its force keeps visiting both and its mean is their midpoint."""
+    from hybrid.arm import load_arm_task, simulate_arm, weight_effect
+
+    task = load_arm_task("example:arm_ur5_1khz_payload")
+    task = dataclasses.replace(task, scenario=dataclasses.replace(task.scenario, noise=None, duration=1.5))
+    low, high = weight_effect(task).rest_forces
+    assert high - low > 4.0
+    run = simulate_arm(task)
+    late = run.sample_times > 1.0
+    f = run.forces[late]
+    assert f.min() < low and f.max() > high  # it never settles to either
+    assert f.mean() == pytest.approx(0.5 * (low + high), rel=0.03)
+    quiet = dataclasses.replace(task, model_error=None)  # the same loop without the error converges
+    f0 = simulate_arm(quiet).forces[late]
+    assert f0.max() - f0.min() < 0.02 * (high - low)  # still decaying, at 6.7 1/s

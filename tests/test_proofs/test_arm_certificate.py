@@ -11,6 +11,7 @@ import copy
 import importlib
 import json
 import os
+import re
 from fractions import Fraction
 from pathlib import Path
 
@@ -36,8 +37,9 @@ PAYLOAD = "[robot.model_error]\npayload = 0.1\n"
 
 def _file(tmp: Path, name: str, *, example: str = "arm_planar2_1khz", extra: str = REGION,
           replace: tuple[str, str] | None = None) -> Path:
-    text = example_path(example).read_text(encoding="utf-8").replace("[robot.tangential]",
-                                                                   extra + "[robot.tangential]", 1)
+    text = example_path(example).read_text(encoding="utf-8")
+    text = re.sub(r"\[robot\.region\][^\n]*\nradius = [^\n]*\n", "", text)  # the example's own region, replaced
+    text = text.replace("[robot.tangential]", extra + "[robot.tangential]", 1)
     if replace is not None:
         assert replace[0] in text
         text = text.replace(*replace)

@@ -105,7 +105,9 @@ def arm_covers(axis_kind: str, intervals: Mapping[str, Any], model_error: bool) 
         "measured size is the document's measured.coupling)" if model_error else
         "tangential motion: the tangential axes' own impedance (decoupled from the normal exactly by eq. 14)",
         "what eq. (14) does not compensate with a model error: the payload's weight and velocity terms "
-        "(J D^-1 (H_hat + G_hat - H - G)), a force disturbance" if model_error else
+        "(J D^-1 (H_hat + G_hat - H - G)), a normal acceleration d_n; with law (39) the two virtual masses then "
+        "rest at different forces ff + M d_n / g, so the axis has no single rest point (measured.bias)"
+        if model_error else
         "joint limits, actuator limits and friction (not in the model)",
         "postures outside the region, and the change of the inertias within one sample (the arm's held joint "
         "torque is not a held task force)" if axis_kind.startswith("sampled") else

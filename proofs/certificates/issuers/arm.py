@@ -44,7 +44,7 @@ from .search import DEFAULT_SECTORS
 
 __all__ = ["certify_arm", "read_arm_scenario", "GRAVITY"]
 
-GRAVITY = 9.81  # [m/s^2], the payload's weight in the measured record (pinocchio's default model gravity)
+GRAVITY = 9.81  # [m/s^2], the payload's weight in the measured record (Pinocchio's default gravity, 9.81)
 
 
 def read_arm_scenario(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Any]:
@@ -67,15 +67,21 @@ def _refused(status: str, reason: str, head: dict[str, Any]) -> Certificate:
 
 def _measured(task: Any, intervals: Any) -> dict[str, Any]:
     """The sizes of what the certificate leaves out (records): the coupling bound over the region, the
-    payload's weight and its component along the normal."""
+    payload's weight, and what the uncompensated bias does at rest (:func:`hybrid.arm.weight_effect`: the
+    normal acceleration and the rest force of each virtual mass)."""
+    from hybrid.arm import weight_effect
+
     error = task.model_error
     payload = 0.0 if error is None else error.payload
-    normal = task.frame().E[0]
+    effect = weight_effect(task)
     return {"coupling_max": intervals.coupling, "gamma": list(intervals.gamma),
             "payload_weight": payload * GRAVITY,
-            "payload_weight_along_normal": payload * GRAVITY * abs(float(normal[2])),
-            "note": "measured with Pinocchio over the region (coupling: the grid's largest, with its margin); the "
-                    "payload's weight enters as a constant force disturbance that eq. (14) does not compensate"}
+            "bias": None if effect is None else effect.to_dict(),
+            "note": "measured with Pinocchio (coupling: over the region, the grid's largest with its margin; bias: "
+                    "at q0): the payload's weight and the inertia error's gravity term are a normal acceleration "
+                    "d_n that eq. (14) does not compensate; with law (39) the two virtual masses then rest at "
+                    "different forces (bias.rest_forces), so the axis has no single rest point and oscillates "
+                    "between them: not covered"}
 
 
 def certify_arm(path: str | os.PathLike[str], *, sectors: int = DEFAULT_SECTORS) -> Certificate:
@@ -99,10 +105,20 @@ def certify_arm(path: str | os.PathLike[str], *, sectors: int = DEFAULT_SECTORS)
     hybrid.ScenarioError
         A bad file, or no ``[robot.region]`` (the region the certificate is about must be stated).
 
+    See Also
+    --------
+    proofs.verify_certificate : Re-checks the document (``impswitch verify``; ``--robot`` recomputes the intervals).
+    hybrid.arm.axis_intervals : The intervals over the region.
+
     Examples
     --------
-    >>> from proofs import certify_arm
-    >>> cert = certify_arm("example:arm_planar2_1khz", sectors=8)  # doctest: +SKIP
+    >>> from proofs import certify_arm, verify_certificate
+    >>> cert = certify_arm("example:arm_planar2_1khz", sectors=8)  # the robot extra (Pinocchio)
+    >>> cert.status, cert.document["axis"]["kind"]
+    ('certified', 'sampled-piecewise-quadratic')
+    >>> lo, hi = cert.document["intervals"]["plant_mass"]  # lambda over q0 +- 0.01 rad [kg]
+    >>> round(lo, 3), round(hi, 3), verify_certificate(cert.document).ok
+    (1.646, 1.719, True)
     """
     from hybrid.arm import axis_intervals
 
