@@ -171,3 +171,55 @@ assert err.gamma.max() < 1.0 and loaded.peaks[0].force > sampled.peaks[0].force 
 # is not either, which adds to the contact force. ``impswitch arm example:arm_panda_1khz_payload``
 # prints these figures and exits 3 (cannot decide): its plant is not the controller's model, so the
 # comparison with the nominal 1-DOF loop measures the error's effect and decides nothing.
+
+# %%
+# A certificate of the contact axis
+# ---------------------------------
+# ``impswitch certify ARM.toml`` (:func:`proofs.certify_arm`) certifies the arm's contact axis over
+# the region of joint space that ``[robot.region]`` states (here the box ``q0 +- 0.01`` rad of the
+# planar arm at 1 kHz). Pinocchio gives the intervals of the plant's inertia along the normal and of
+# the normal gain over the region (a grid with a stated margin: not a proof between its points);
+# the sampled 1-DOF certificate then holds for every inertia and gain of the intervals, each free to
+# change from one sample to the next, and is re-checked exactly without Pinocchio.
+# ``impswitch verify CERT.json --robot`` recomputes the intervals with Pinocchio.
+from proofs import certify_arm, verify_certificate  # noqa: E402
+
+cert = certify_arm("example:arm_planar2_1khz", sectors=16)
+doc = cert.document
+lo, hi = doc["intervals"]["plant_mass"]
+print(f"{cert.status}: lambda in [{lo:.4f}, {hi:.4f}] kg over the region, rate {doc['rate']:.4g} 1/s")
+for item in doc["covers"]["not_covered"]:
+    print("not covered:", item)
+assert cert.status == "certified" and verify_certificate(doc).ok
+assert lo < doc["axis"]["scenario"]["simulation"]["robot_mass"] < hi  # lambda(q0) inside its interval
+
+# %%
+# What the certificate leaves out matters. A payload's weight is an acceleration ``d_n`` along the
+# normal that eq. (14) does not compensate; with the mass law (39) each virtual mass ``M`` then
+# rests at its own force ``ff + M d_n / g`` (:func:`hybrid.arm.weight_effect`), so the axis has no
+# single rest point. The UR5 with 0.5 kg it does not know rests at 25.2 N with ``M_d = 4`` kg and at
+# 30.4 N with 8 kg, and the noise-free arm keeps oscillating between the two, while the same arm
+# without the payload converges:
+from hybrid.arm import simulate_arm, weight_effect  # noqa: E402
+
+ur5 = load_arm_task("example:arm_ur5_1khz_payload")
+ur5 = dataclasses.replace(ur5, scenario=dataclasses.replace(ur5.scenario, noise=None, duration=1.5))
+low, high = weight_effect(ur5).rest_forces
+heavy = simulate_arm(ur5)
+light = simulate_arm(dataclasses.replace(ur5, model_error=None))
+late = heavy.sample_times > 1.0
+print(f"rest forces {low:.1f} N and {high:.1f} N; the arm's force after 1 s: {heavy.forces[late].min():.1f} to "
+      f"{heavy.forces[late].max():.1f} N (without the payload: {light.forces[late].min():.3f} to "
+      f"{light.forces[late].max():.3f} N)")
+assert (round(low, 1), round(high, 1)) == (25.2, 30.4)  # the figures of the text above
+assert heavy.forces[late].min() < low < high < heavy.forces[late].max()
+fig, ax = plt.subplots(figsize=(7, 3.6), constrained_layout=True)
+ax.plot(heavy.sample_times, heavy.forces, lw=1.0, label="UR5 with 0.5 kg unknown to eq. (14)")
+ax.plot(light.sample_times, light.forces, lw=1.0, label="without the payload")
+for f, M in zip((low, high), (4, 8), strict=True):
+    ax.axhline(f, color="0.5", ls=":", lw=1.0)
+    ax.annotate(f"rest force with M_d = {M} kg", (1.5, f), ha="right", va="bottom", fontsize=8)
+ax.set_xlabel("time [s]")
+ax.set_ylabel("contact force at the samples [N]")
+ax.legend(fontsize=8)
+plt.show()
