@@ -1,5 +1,7 @@
 """A payload the controller does not know (P15 section 2): the first force peak of the sampled arm
-against the payload, 0-20 % of the arm's inertia along the normal, on Panda and UR5.
+against the payload, 0-20 % of the arm's inertia along the normal, on Panda and UR5; and the onset of
+the sliding regime of the continuous arm with law (56) (``examples/arm_{robot}.toml``) against the same
+payloads (:func:`sliding_rows`).
 
 Each run is ``examples/arm_{robot}_1khz.toml`` (eq. (14) at 1 kHz, law (39), accelerometer noise)
 with a point payload at the end-effector frame on the plant only (:class:`hybrid.arm.ModelError`).
@@ -21,7 +23,7 @@ import numpy as np
 from . import figures as F
 from .report import Report
 
-__all__ = ["payload_study", "FRACTIONS", "ROBOTS"]
+__all__ = ["payload_study", "sliding_rows", "equivalent_loop", "FRACTIONS", "ROBOTS"]
 
 FRACTIONS = (0.0, 0.05, 0.1, 0.15, 0.2)
 """The payloads, as fractions of the arm's inertia along the normal at ``q0``."""
@@ -65,6 +67,56 @@ def payload_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
     return rows
 
 
+def equivalent_loop(scenario, gain: float, acceleration: float):
+    """The 1-DOF loop the continuous contact axis is with a model error, to first order: every virtual mass
+    over the normal gain ``g`` (the plant multiplies the command by ``g``) and the uncompensated normal
+    acceleration ``d_n`` as feedforward (``M d_n / g`` added to ``ff`` and to law (56)'s band; a constant
+    mass, :func:`hybrid.arm.weight_effect`)."""
+    from hybrid import FeedforwardSwitching
+
+    M = scenario.impedance.mass
+    shift = M * acceleration / gain
+    laws = tuple(FeedforwardSwitching(s.ff_min + shift, s.ff_max + shift, s.sliding)
+                 if isinstance(s, FeedforwardSwitching) else s for s in scenario.switching)
+    imp = dataclasses.replace(scenario.impedance, mass=M / gain, feedforward=scenario.impedance.feedforward + shift)
+    return dataclasses.replace(scenario, impedance=imp, switching=laws)
+
+
+def sliding_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
+    """One row per payload fraction of the continuous arm with law (56) (``examples/arm_{robot}.toml``): the
+    onset of its sliding regime on ``xdot = 0`` (time, force), the first peak, and the same of the
+    equivalent 1-DOF loop (:func:`equivalent_loop`, simulated by :func:`hybrid.simulate`, whose analytic
+    verdict of eq. (63) is beside its Filippov one)."""
+    from hybrid import simulate
+    from hybrid.arm import ModelError, load_arm_task, simulate_arm, weight_effect
+
+    task = load_arm_task(f"example:arm_{robot}")
+    lam = _lambda_q0(task)
+    rows = []
+    for frac in fractions:
+        t = dataclasses.replace(task, model_error=ModelError(payload=frac * lam) if frac else None)
+        run = simulate_arm(t)
+        effect = weight_effect(t)
+        gain, acc = (1.0, 0.0) if effect is None else (effect.gain, effect.acceleration)
+        one = simulate(equivalent_loop(t.scenario, gain, acc))
+        rows.append({"fraction": frac, "payload_kg": frac * lam, "gain": gain, "acceleration": acc,
+                     "onset_s": None if run.sliding is None else run.sliding.t,
+                     "onset_force_N": None if run.sliding is None else run.sliding.force,
+                     "peak_N": run.peaks[0].force,
+                     "equivalent_onset_s": None if one.sliding is None else one.sliding.t,
+                     "equivalent_peak_N": one.peaks[0].force,
+                     "analytic_agrees": all(e.predicted_sliding == e.filippov_sliding for e in one.events
+                                            if e.predicted_sliding is not None)})
+    return rows
+
+
+def _lambda_q0(task) -> float:
+    """``lambda(q0)`` of the nominal model along the normal [kg]."""
+    from hybrid.arm import load_robot
+
+    return load_robot(task.robot).task_space_mass(np.array(task.q0), task.frame().E[0])
+
+
 def payload_study(rep: Report, quick: bool) -> None:
     """The table and the figure of the study (``quick``: Panda only, 0 and 20 %)."""
     fractions = (0.0, 0.2) if quick else FRACTIONS
@@ -82,3 +134,17 @@ def payload_study(rep: Report, quick: bool) -> None:
     rep.tables["Arm with a payload its controller does not know (P15): eq. (14) at 1 kHz, law (39), noise"] = (
         head, table)
     rep.figures.append(F.arm_payload_figure(rep.out, series))
+    head = ["robot", "payload [kg] (% of lambda)", "normal gain", "d_n [m/s^2]", "sliding onset [s]",
+            "force there [N]", "1-DOF equivalent onset [s]", "first peak, arm / 1-DOF [N]", "eq. (63) agrees"]
+    table, series = [], {}
+    for robot in robots:
+        rows = sliding_rows(robot, fractions)
+        series[robot] = rows
+        for r in rows:
+            table.append([robot, f"{r['payload_kg']:.3g} ({100 * r['fraction']:.0f} %)", f"{r['gain']:.4f}",
+                          f"{r['acceleration']:.4g}", f"{r['onset_s']:.5g}", f"{r['onset_force_N']:.5g}",
+                          f"{r['equivalent_onset_s']:.5g}", f"{r['peak_N']:.5g} / {r['equivalent_peak_N']:.5g}",
+                          "yes" if r["analytic_agrees"] else "no"])
+    rep.tables["Continuous arm, law (56), with a payload its controller does not know (P15): the sliding onset"] = (
+        head, table)
+    rep.figures.append(F.arm_sliding_figure(rep.out, series))

@@ -379,6 +379,28 @@ def sampled_box_figure(out: Path, doc: dict) -> Figure:
     return Figure("sampled_box_map", png, write_csv(out / "sampled_box_map.csv", cols), title)
 
 
+def arm_sliding_figure(out: Path, series: dict[str, list[dict]]) -> Figure:
+    """The sliding onset of the continuous arm (law 56) against the payload, and of the equivalent 1-DOF
+    loop (masses over the normal gain, the weight as feedforward), per robot (:mod:`analysis.arm_study`)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.0, 4.2), constrained_layout=True)
+    cols: dict[str, list[float]] = {}
+    for i, (robot, rows) in enumerate(series.items()):
+        pct = [100 * r["fraction"] for r in rows]
+        ax.plot(pct, [1e3 * r["onset_s"] for r in rows], "o-", color=f"C{i}", label=f"{robot} (Pinocchio)")
+        ax.plot(pct, [1e3 * r["equivalent_onset_s"] for r in rows], "x--", color=f"C{i}",
+                label=f"{robot}: 1-DOF loop, masses / gain, weight as feedforward")
+        cols[f"payload_{robot}_norm"] = [r["fraction"] for r in rows]
+        cols[f"onset_{robot}_s"] = [r["onset_s"] for r in rows]
+        cols[f"onset_1dof_{robot}_s"] = [r["equivalent_onset_s"] for r in rows]
+    ax.set_xlabel("payload unknown to the controller [% of lambda(q0)]")
+    ax.set_ylabel("onset of the sliding regime on xdot = 0 [ms]")
+    title = "Continuous arm, law (56): the sliding onset against a payload the controller does not know"
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    return _save(fig, out, "arm_sliding", "arm_sliding", title, cols)
+
+
 def arm_payload_figure(out: Path, series: dict[str, list[dict]]) -> Figure:
     """The first force peak of the sampled arm against the payload, and of the 1-DOF loop with the
     masses over the normal gain, per robot (:mod:`analysis.arm_study`)."""

@@ -1,14 +1,23 @@
-"""The arm's payload study (P15 section 2): its rows against the runs they summarise."""
+"""The arm's payload study (P15 section 2): its rows against the runs they summarise, and the sliding onset
+of the continuous arm against the equivalent 1-DOF loop."""
 
 from __future__ import annotations
 
 import dataclasses
+import importlib
+import os
 
 import pytest
 
-pytest.importorskip("pinocchio")
+if os.environ.get("CI") == "true":  # never skip silently in CI
+    try:
+        importlib.import_module("pinocchio")
+    except ImportError as err:
+        pytest.fail(f"CI=true but the robot extra is missing (pinocchio: {err}); install '.[robot]'", pytrace=False)
+else:
+    pytest.importorskip("pinocchio")
 
-from analysis.arm_study import payload_rows  # noqa: E402
+from analysis.arm_study import payload_rows, sliding_rows  # noqa: E402
 from hybrid import simulate_sampled  # noqa: E402
 from hybrid.arm import ModelError, load_arm_task, simulate_arm_sampled  # noqa: E402
 
@@ -26,3 +35,17 @@ def test_the_payload_rows_are_the_runs() -> None:
     assert loaded["peak_N"] == run.peaks[0].force and loaded["peak_N"] > 1.3 * zero["peak_N"]
     assert abs(loaded["scaled_peak_N"] - zero["scaled_peak_N"]) < 0.02 * zero["scaled_peak_N"]
     assert loaded["gamma"] < loaded["gain"] < 1.0
+
+
+def test_the_sliding_onset_of_the_arm_is_its_equivalent_1dof_loops() -> None:
+    """Without a payload the continuous arm is the 1-DOF loop exactly (eq. 14): the same onset to 1e-9 s;
+    with 20 % of lambda the sliding starts later (the heavier plant answers the command by the gain g < 1),
+    and the 1-DOF loop with the masses over g and the weight as feedforward puts it within 1 %; eq. (63)'s
+    analytic verdicts agree with the Filippov ones along the 1-DOF runs."""
+    zero, loaded = sliding_rows("panda", (0.0, 0.2))
+    assert zero["gain"] == 1.0 and zero["acceleration"] == 0.0
+    assert zero["onset_s"] == pytest.approx(zero["equivalent_onset_s"], abs=1e-9)
+    assert loaded["onset_s"] > zero["onset_s"] + 0.01
+    assert loaded["equivalent_onset_s"] == pytest.approx(loaded["onset_s"], rel=0.01)
+    assert loaded["acceleration"] > 1.0 and loaded["gain"] < 0.9
+    assert zero["analytic_agrees"] and loaded["analytic_agrees"]
