@@ -80,7 +80,8 @@ DERIVE_FILES = ("derivations.tex", "errata.json", "derivations.pdf")
 _REPORT_FIGURES = ("fig02_ellipses", "fig03_ellipses", "fig04_quadrant_switching", "fig05_force", "fig06_force",
                    "fig09_force", "fig10_allow", "fig11_skip", "fig12_readjust_paper", "fig12_readjust_midpoint",
                    "fig13_force", "fig14_rebound_mmax", "fig15_rebound_mmin", "fig16_rebound_ffmin",
-                   "fig17_rebound_ffmax", "sliding_phase_plane", "certified_decay", "fig08_noise", "arm_payload")
+                   "fig17_rebound_ffmax", "sliding_phase_plane", "certified_decay", "fig08_noise", "arm_payload",
+                   "arm_sliding")
 
 
 def reproduce_files(*, quick: bool, pdf: bool, noise: bool = True, arm: bool = True) -> tuple[str, ...]:
@@ -94,7 +95,8 @@ def reproduce_files(*, quick: bool, pdf: bool, noise: bool = True, arm: bool = T
     noise
         Whether the noise study (Fig. 8) runs.
     arm
-        Whether the arm's payload study runs (the ``robot`` extra is installed).
+        Whether the arm's payload study runs (the ``robot`` extra is installed): its figures
+        ``arm_payload`` and ``arm_sliding``.
 
     Returns
     -------
@@ -109,7 +111,7 @@ def reproduce_files(*, quick: bool, pdf: bool, noise: bool = True, arm: bool = T
     if not quick:
         names.append("certificates/paper_mass_robust.json")
     for stem in _REPORT_FIGURES:
-        if (noise or stem != "fig08_noise") and (arm or stem != "arm_payload"):
+        if (noise or stem != "fig08_noise") and (arm or stem not in ("arm_payload", "arm_sliding")):
             names += [f"{stem}.png", f"{stem}.csv"]
     return tuple(names)
 
