@@ -121,24 +121,42 @@ class Posture:
 
 @dataclass(frozen=True)
 class PostureRegion:
-    """The box of joint space ``q0 +- radius`` (every joint) that the contact-axis intervals cover
-    (``[robot.region]``, :func:`hybrid.arm.axis_intervals`).
+    """The region of joint space that the contact-axis intervals cover (``[robot.region]``,
+    :func:`hybrid.arm.axis_intervals`): the box ``q0 +- radius`` (every joint), or the tube of the
+    postures within ``radius`` (infinity norm) of the postures of the task's own run.
 
     Parameters
     ----------
     radius
-        Half-width of the box in every joint [rad], >= 0 (0: the posture q0 alone).
+        Half-width of the box in every joint [rad], or the tube's radius around the run's postures
+        (infinity norm) [rad]; >= 0 (0: the posture q0 alone, or the run's postures alone).
     points
-        Grid points per joint over ``[q0 - radius, q0 + radius]``, an odd integer from 1 to 9 (so
-        that q0 is one of them; with 3 or more the box's corners are too); 1 only with radius 0.
+        For the box: grid points per joint over ``[q0 - radius, q0 + radius]``, an odd integer from 1
+        to 9 (so that q0 is one of them; with 3 or more the box's corners are too); 1 only with radius
+        0; default 3. For the tube: none (refused: the tube is evaluated at the run's postures, not on
+        a grid).
+    around
+        ``"q0"`` (the box, the default) or ``"run"`` (the tube around the run of
+        :func:`hybrid.arm.simulate_arm`, which the region is then defined by).
     """
 
     radius: float
-    points: int = 3
+    points: int | None = None
+    around: str = "q0"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", check.number("robot.region.radius", self.radius, nonnegative=True))
+        if not isinstance(self.around, str) or self.around not in ("q0", "run"):
+            raise ScenarioError("robot.region.around", '"q0" (the box q0 +- radius) or "run" (the tube of radius '
+                                "radius around the postures of the task's run)", repr(self.around))
         p = self.points
+        if self.around == "run":
+            if p is not None:
+                raise ScenarioError("robot.region.points", 'no value with around = "run" (the tube is evaluated at '
+                                    "the postures of the run, not on a grid)", p)
+            return
+        if p is None:
+            object.__setattr__(self, "points", p := 3)
         if isinstance(p, bool) or not isinstance(p, int) or not 1 <= p <= 9 or p % 2 == 0:
             raise ScenarioError("robot.region.points", "an odd integer from 1 to 9 (grid points per joint, "
                                 "q0 among them)", p)
@@ -147,8 +165,11 @@ class PostureRegion:
                                 "gradient across the box: its margin would rest on the slope at q0 alone)", p)
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"radius": ..., "points": ...}`` (the ``[robot.region]`` table)."""
-        return {"radius": self.radius, "points": self.points}
+        """The ``[robot.region]`` table: ``{"radius", "points", "around"}`` (the box) or
+        ``{"radius", "around"}`` (the tube around the run); ``around`` always stated."""
+        if self.around == "run":
+            return {"radius": self.radius, "around": self.around}
+        return {"radius": self.radius, "points": self.points, "around": self.around}
 
 
 @dataclass(frozen=True)
@@ -173,9 +194,9 @@ class ArmTask:
     model_error
         What the plant has that the controller's model does not (:class:`ModelError`), or ``None``.
     region
-        The box of joint space around q0 that the contact-axis intervals cover
-        (:class:`PostureRegion`, :func:`hybrid.arm.axis_intervals`), or ``None``. It does not
-        change a run.
+        The region of joint space (the box around q0, or the tube around the run) that the
+        contact-axis intervals cover (:class:`PostureRegion`, :func:`hybrid.arm.axis_intervals`), or
+        ``None``. It does not change a run.
     """
 
     scenario: Scenario
@@ -295,7 +316,7 @@ _ROBOT_KEYS = ("name", "urdf", "frame", "task_axes", "locked", "q0", "normal", "
                "tangential", "nullspace", "model_error", "region")
 _URDF_KEYS = ("frame", "task_axes", "locked")
 _SUB_KEYS = {"tangential": ("mass", "damping", "stiffness"), "nullspace": ("stiffness", "damping"),
-             "model_error": ("payload", "offset", "inertia_scale"), "region": ("radius", "points")}
+             "model_error": ("payload", "offset", "inertia_scale"), "region": ("radius", "points", "around")}
 
 
 def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
@@ -307,7 +328,7 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     when given without ``initial_position``, that is taken from the geometry),
     ``singular_threshold``, ``[robot.tangential]`` (mass, damping, stiffness) and
     ``[robot.nullspace]`` (stiffness, damping), ``[robot.model_error]`` (payload, offset,
-    inertia_scale: :class:`ModelError`), ``[robot.region]`` (radius, points: :class:`PostureRegion`).
+    inertia_scale: :class:`ModelError`), ``[robot.region]`` (radius, points, around: :class:`PostureRegion`).
     The rest goes to :func:`hybrid.scenario_from_dict`.
     Unknown keys are rejected with the closest name.
 
@@ -393,7 +414,8 @@ def arm_task_from_dict(data: Mapping[str, Any], *, robot: str | None = None,
     if error is not None and error.payload == 0.0 and error.inertia_scale == 1.0:
         error = None  # the plant is the model: no error (the table's defaults, as in the template)
     if "region" in table and "radius" not in table["region"]:
-        raise ScenarioError("robot.region.radius", "the box's half-width in every joint [rad], a number >= 0",
+        raise ScenarioError("robot.region.radius", "the box's half-width in every joint (or the tube's radius "
+                            "around the run) [rad], a number >= 0",
                             "nothing (the key is missing)")
     region = PostureRegion(**table["region"]) if "region" in table else None
     return ArmTask(scenario, which, q0, plane, TaskImpedance(**table.get("tangential", {})),

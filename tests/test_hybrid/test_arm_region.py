@@ -40,11 +40,15 @@ from hybrid.arm import (  # noqa: E402
     axis_ratios,
     load_robot,
     recheck_intervals,
+    simulate_arm,
 )
 
 ROOT = Path(__file__).resolve().parents[2]
-EXAMPLES = ("arm_panda", "arm_ur5", "arm_panda_1khz", "arm_ur5_1khz", "arm_panda_1khz_payload",
-            "arm_ur5_1khz_payload")
+BOX_EXAMPLES = ("arm_panda", "arm_ur5")  # continuous: the rank condition alone, over the box
+TUBE_EXAMPLES = ("arm_panda_1khz", "arm_ur5_1khz", "arm_panda_1khz_payload", "arm_ur5_1khz_payload")
+EXAMPLES = BOX_EXAMPLES + TUBE_EXAMPLES
+TUBE_RADIUS = {"arm_panda_1khz": 0.001, "arm_ur5_1khz": 0.002, "arm_panda_1khz_payload": 0.001,
+               "arm_ur5_1khz_payload": 0.002}  # plant_mass's relative half-width 1.1 to 1.5 % (Panda), 0.9 % (UR5)
 QUANTITIES = ("plant_mass", "model_mass", "gain", "gamma")
 
 
@@ -131,7 +135,7 @@ def test_a_payload_on_the_planar_arm_gives_lambda_hat_plus_m_identity() -> None:
 
 
 def test_without_a_model_error_the_known_is_exact_and_stated() -> None:
-    iv = axis_intervals(_task("arm_ur5_1khz"))  # the file's [robot.region]
+    iv = axis_intervals(_task("arm_ur5"))  # the file's [robot.region]
     assert iv.region == PostureRegion(0.02, 3) and iv.samples == 3 ** 6
     assert iv.plant_mass == iv.model_mass and iv.gain == (1.0, 1.0) and iv.gamma == (1.0, 1.0)
     assert iv.coupling == 0.0 and set(iv.margins) == {"model_mass", "singular"}
@@ -216,7 +220,7 @@ def test_a_wider_box_gives_wider_intervals() -> None:
 # -- the re-check of verify --robot --------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def stated():
-    task = _task("arm_ur5_1khz_payload")
+    task = _task("arm_ur5_1khz_payload", region=PostureRegion(0.02, 3))
     return task, axis_intervals(task)
 
 
@@ -268,13 +272,144 @@ def test_recheck_tries_random_postures_beyond_the_recomputation(stated, monkeypa
 
     task, _ = stated
     at_q0 = axis_intervals(task, PostureRegion(0.0, 1))
-    claimed = dataclasses.replace(at_q0, region=task.region)
-    monkeypatch.setattr(module, "_raw", lambda t, r: ({k: getattr(claimed, k) for k in QUANTITIES}
+    claimed = dataclasses.replace(at_q0, region=task.region, run_inside=None, run_excursion=None)
+    monkeypatch.setattr(module, "_raw", lambda t, r, run: ({k: getattr(claimed, k) for k in QUANTITIES}
                                                       | {"coupling": (0.0, claimed.coupling),
                                                          "singular": (claimed.singular, np.inf)}, {}, 1))
     failures = recheck_intervals(claimed, task)
     assert failures and all("random posture" in f for f in failures), failures[:3]
     assert any(f.startswith("plant_mass: ") and "leaves the stated" in f for f in failures)
+
+
+# -- the tube around the run ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def tube():
+    """The Panda with a payload (the sampled run, the plant with the model error), its tube of radius
+    1e-3 rad, and the run itself (simulated here, independently of the intervals)."""
+    task = _task("arm_panda_1khz_payload", region=PostureRegion(1e-3, around="run"))
+    return task, axis_intervals(task), simulate_arm(task)
+
+
+def test_the_tube_contains_random_postures_of_the_tube(tube) -> None:
+    """Oracle: each quantity evaluated directly (the robot's own methods) at a random time of the run
+    plus a random offset in [-r, r]^nv, and at offsets to the tube's corners (every joint at +-r)."""
+    task, iv, run = tube
+    r = iv.region.radius
+    rng = np.random.default_rng(2024)
+    centres = run.sample(rng.uniform(0.0, task.scenario.duration, size=60))["q"]
+    offsets = np.vstack([rng.uniform(-r, r, size=(40, centres.shape[1])),
+                         r * rng.choice([-1.0, 1.0], size=(20, centres.shape[1]))])
+    bad = [b for q in centres + offsets if (b := _inside(iv, _values(task, q)))]
+    assert not bad, bad[:3]
+
+
+def test_the_tube_contains_the_runs_own_inertia_along_the_normal(tube) -> None:
+    """``run.task_masses`` is lambda(q_k) of the plant computed by the run itself, at its samples: inside
+    plant_mass, and inside the tube of radius 0 (the run's postures alone) too; not inside the box of
+    radius 0 (q0 alone): the test tells the run from q0."""
+    task, iv, run = tube
+    lam = run.task_masses
+    assert iv.plant_mass[0] <= lam.min() and lam.max() <= iv.plant_mass[1]
+    alone = axis_intervals(task, PostureRegion(0.0, around="run"))
+    assert alone.plant_mass[0] <= lam.min() and lam.max() <= alone.plant_mass[1]
+    assert alone.plant_mass[1] - alone.plant_mass[0] < 1.2 * (lam.max() - lam.min())  # delta / 2 only: tight
+    at_q0 = axis_intervals(task, PostureRegion(0.0, 1))
+    assert not (at_q0.plant_mass[0] <= lam.min() and lam.max() <= at_q0.plant_mass[1])
+
+
+def test_the_tube_states_its_run_and_margin(tube) -> None:
+    task, iv, run = tube
+    assert iv.samples == module_run_times() and iv.run_inside is True and iv.run_excursion == 0.0
+    q = run.sample(np.linspace(0.0, task.scenario.duration, iv.samples))["q"]
+    delta = float(np.abs(np.diff(q, axis=0)).max())
+    for k in ("plant_mass", "gain", "singular"):
+        assert iv.margins[k] > 0.0
+    assert f"delta = {delta:.3g} rad" in iv.method and "margin = 2 (radius + delta/2) max ||grad f||_1" in iv.method
+    assert "not a proof" in iv.method and "another run is covered only while its postures stay within 0.001 rad" \
+        in iv.method and f"{iv.samples} postures" in iv.method
+
+
+def module_run_times() -> int:
+    from hybrid.arm import region as module
+
+    return module.RUN_TIMES
+
+
+def test_a_wider_tube_contains_a_narrower_one() -> None:
+    task = _task("arm_ur5_1khz_payload")
+    narrow, wide = (axis_intervals(task, PostureRegion(r, around="run")) for r in (0.001, 0.002))
+    for k in QUANTITIES:
+        (alo, ahi), (blo, bhi) = getattr(narrow, k), getattr(wide, k)
+        assert blo <= alo and ahi <= bhi and (blo < alo or ahi < bhi), k
+    assert narrow.coupling <= wide.coupling and wide.singular <= narrow.singular
+
+
+def test_recheck_passes_on_the_tube(tube) -> None:
+    task, iv, _ = tube
+    assert recheck_intervals(iv, task) == []
+    assert recheck_intervals(AxisIntervals.from_dict(json.loads(json.dumps(iv.to_dict()))), task, seed=3) == []
+
+
+def test_recheck_fails_on_a_narrowed_tube_interval_or_a_changed_around(tube) -> None:
+    task, iv, _ = tube
+    lo, hi = iv.plant_mass
+    failures = recheck_intervals(dataclasses.replace(iv, plant_mass=(lo, hi - 0.01 * (hi - lo))), task)
+    assert failures and failures[0].startswith("plant_mass: recomputed over the region (radius 0.001 rad, around "
+                                               "the run): "), failures
+    box = PostureRegion(1e-3, 3)
+    assert recheck_intervals(dataclasses.replace(iv, region=box), task)[0].startswith(
+        "region: the intervals cover {'radius': 0.001, 'points': 3, 'around': 'q0'}, the task's [robot.region] is "
+        "{'radius': 0.001, 'around': 'run'}")
+
+
+def test_recheck_fails_on_a_widened_tube(tube) -> None:
+    task, iv, _ = tube
+    wider = PostureRegion(2e-3, around="run")
+    failures = recheck_intervals(dataclasses.replace(iv, region=wider), dataclasses.replace(task, region=wider))
+    assert failures and {f.split(":")[0] for f in failures} >= {"plant_mass", "model_mass"}, failures
+
+
+def test_recheck_tries_random_postures_of_the_tube(tube, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the recomputation made to agree with the intervals of the run's postures alone (radius 0),
+    the random postures of the tube (radius 1e-3) leave them."""
+    from hybrid.arm import region as module
+
+    task, iv, _ = tube
+    alone = axis_intervals(task, PostureRegion(0.0, around="run"))
+    claimed = dataclasses.replace(alone, region=iv.region)
+    monkeypatch.setattr(module, "_raw", lambda t, r, run: ({k: getattr(claimed, k) for k in QUANTITIES}
+                                                           | {"coupling": (0.0, claimed.coupling),
+                                                              "singular": (claimed.singular, np.inf)}, {}, 1))
+    failures = recheck_intervals(claimed, task)
+    assert failures and all("random posture" in f and "of the tube" in f for f in failures), failures[:3]
+
+
+def test_the_box_states_whether_the_run_stays_inside() -> None:
+    """The UR5's run (with a payload) moves its joints by up to about 0.008 rad: inside the box of
+    0.01 rad, not inside that of 0.003 rad, by the run's largest distance from q0 less 0.003 (oracle:
+    the run's postures at its samples, other times than the intervals' evaluation)."""
+    task = _task("arm_ur5_1khz_payload")
+    run = simulate_arm(task)
+    far = float(np.abs(run.sample(run.sample_times)["q"] - np.array(task.q0)).max())
+    assert 0.005 < far < 0.01
+    inside = axis_intervals(task, PostureRegion(0.01, 3))
+    assert inside.run_inside is True and inside.run_excursion == 0.0
+    assert "stays inside the box: yes" in inside.method
+    small = axis_intervals(task, PostureRegion(0.003, 3))
+    assert small.run_inside is False and small.run_excursion == pytest.approx(far - 0.003, abs=1e-5)
+    assert f"stays inside the box: no (largest excursion beyond the box {small.run_excursion:.3g} rad)" in small.method
+    smaller = dataclasses.replace(task, region=small.region)
+    assert recheck_intervals(small, smaller) == []
+    lying = dataclasses.replace(small, run_inside=True, run_excursion=0.0)
+    assert recheck_intervals(lying, smaller)[0].startswith("run_inside: the run re-simulated goes")
+
+
+def test_the_tube_round_trips_and_states_around() -> None:
+    region = PostureRegion(0.002, around="run")
+    assert region.to_dict() == {"radius": 0.002, "around": "run"} and PostureRegion(**region.to_dict()) == region
+    assert PostureRegion(0.02).to_dict() == {"radius": 0.02, "points": 3, "around": "q0"}
+    with pytest.raises(ScenarioError, match=r'^robot.region.points: expected no value with around = "run"'):
+        PostureRegion(0.002, 3, "run")
 
 
 # -- [robot.region] --------------------------------------------------------------------------------------
@@ -286,7 +421,11 @@ def test_recheck_tries_random_postures_beyond_the_recomputation(stated, monkeypa
     ({"radius": 0.1, "points": 3.0}, r"^robot.region.points: .*got 3.0$"),
     ({"radius": 0.1, "points": True}, r"^robot.region.points: .*got True$"),
     ({"radius": 0.1, "points": 1}, r"^robot.region.points: expected 3 or more with a radius > 0"),
-    ({"radius": 0.1, "grid": 3}, r"^robot.region.grid: expected one of radius, points, got an unknown key"),
+    ({"radius": 0.1, "grid": 3}, r"^robot.region.grid: expected one of radius, points, around, got an unknown key"),
+    ({"radius": 0.1, "around": "path"}, r'^robot.region.around: expected "q0" \(the box .*or "run" .*got \'path\'$'),
+    ({"radius": 0.1, "around": 1}, r'^robot.region.around: expected "q0" .*got 1$'),
+    ({"radius": 0.1, "around": "run", "points": 3},
+     r'^robot.region.points: expected no value with around = "run" .*not on a grid\), got 3$'),
     ({"points": 3}, r"^robot.region.radius: expected .*got nothing \(the key is missing\)$"),
     (0.1, r"^robot.region: expected a table, got float$"),
 ])
@@ -319,10 +458,12 @@ def test_impswitch_arm_exits_2_on_a_bad_region(tmp_path: Path, capsys: pytest.Ca
 def test_the_examples_state_the_region_and_it_changes_nothing_else() -> None:
     for name in EXAMPLES:
         doc = _doc(name)
-        assert doc["robot"]["region"] == {"radius": 0.02, "points": 3}, name
+        expected = ({"radius": 0.02, "points": 3} if name in BOX_EXAMPLES
+                    else {"radius": TUBE_RADIUS[name], "around": "run"})
+        assert doc["robot"]["region"] == expected, name
         task = arm_task_from_dict(doc)
         del doc["robot"]["region"]
-        assert task.region == PostureRegion(0.02, 3)
+        assert task.region == PostureRegion(**expected)
         assert dataclasses.replace(task, region=None) == arm_task_from_dict(doc), name
 
 
@@ -337,7 +478,10 @@ def test_the_intervals_round_trip_and_from_dict_checks(stated) -> None:
         ({**d, "gamma": [1.0, 0.5]}, r"^intervals.gamma: expected an interval \[lo, hi\] with lo <= hi"),
         ({**d, "gain": [1.0]}, r"^intervals.gain: expected a list of 2 numbers"),
         ({**d, "extra": 1}, r"^intervals.extra: expected one of region"),
-        ({**d, "region": {"radius": 0.02, "points": 2}}, r"^intervals.region: expected radius"),
+        ({**d, "region": {"radius": 0.02, "points": 2, "around": "q0"}}, r"^intervals.region: expected radius"),
+        ({**d, "region": {"radius": 0.02, "points": 3}}, r"^intervals.region.around: expected .*got nothing"),
+        ({**d, "run_inside": False}, r"^intervals.run_inside: expected true exactly when run_excursion is 0"),
+        ({**d, "run_inside": 1}, r"^intervals.run_inside: expected true, false or null"),
         ({**d, "samples": 0}, r"^intervals.samples: expected a positive integer"),
         ({**d, "coupling": -1.0}, r"^intervals.coupling: expected a finite number >= 0"),
         ({**d, "margins": {"mass": 1.0}}, r"^intervals.margins: expected keys among"),
