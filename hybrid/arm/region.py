@@ -1,26 +1,36 @@
-"""The intervals of the arm's contact axis over a box of postures (P15 section 3): what the 1-DOF
+"""The intervals of the arm's contact axis over a region of postures (P15 section 3): what the 1-DOF
 certificate of the contact axis assumes about the arm, computed with Pinocchio.
 
 Along the normal n the arm of eq. (14) is the 1-DOF loop of the paper with the plant's inertia
 ``lambda(q) = 1 / (n^T J D^-1 J^T n)``, the controller's ``lambda_hat(q)`` (its nominal model), the
 ratio ``gamma = lambda_hat / lambda``, the normal gain ``(Lambda^-1 Lambda_hat)_nn`` and the off-axis
 coupling of :mod:`hybrid.arm.model_error`. A certificate holds for every value in an interval;
-:func:`axis_intervals` gives those intervals over the box ``q0 +- radius`` of a
-:class:`~hybrid.arm.task.PostureRegion` (``[robot.region]``), and the smallest singular value of
-the task Jacobian ``E J`` over it (the rank condition of eq. 13).
+:func:`axis_intervals` gives those intervals over the region of a
+:class:`~hybrid.arm.task.PostureRegion` (``[robot.region]``): the box ``q0 +- radius``
+(``around = "q0"``) or the tube of the postures within ``radius`` (infinity norm) of the postures of
+the task's own run (``around = "run"``), and the smallest singular value of the task Jacobian ``E J``
+over it (the rank condition of eq. 13).
 
-How (:attr:`AxisIntervals.method` states it in each result): every quantity ``f`` is evaluated on the
-grid of ``points`` values per joint over ``[q0 - r, q0 + r]`` (q0 and, for 3 points or more, the
-box's corners among them); its interval is ``[min - margin, max + margin]`` over the grid with
-``margin = 2 d max_grid ||grad f||_1``, ``d`` the largest distance, in each joint, of a posture of the
-box from its nearest grid point (half the spacing; 0 for one point, allowed with radius 0 only), the gradient by central
-differences (step 1e-6 rad); then widened outward by a relative 1e-12 for rounding. The factor 2
-allows the gradient between grid points to reach twice its largest value on the grid: a stated
-margin, **not a proof** between the grid points. Without a model error the controller's model is the
-plant: ``plant_mass == model_mass`` and ``gain == gamma == 1``, coupling 0, exactly (not sampled).
+How (:attr:`AxisIntervals.method` states it in each result): every quantity ``f`` is evaluated at a
+finite set of postures of the region, and its interval is ``[min - margin, max + margin]`` over them
+with ``margin = 2 d max ||grad f||_1`` (max over the evaluated postures), ``d`` the largest
+infinity-norm distance of a posture of the region from its nearest evaluated one, the gradient by
+central differences (step 1e-6 rad); then widened outward by a relative 1e-12 for rounding. For the
+box the postures are the grid of ``points`` values per joint over ``[q0 - r, q0 + r]`` (q0 and, for 3
+points or more, the box's corners among them) and ``d`` is half the spacing (0 for one point,
+allowed with radius 0 only). For the tube they are the run's postures ``q(t)`` at :data:`RUN_TIMES`
+equally spaced times (:func:`~hybrid.arm.simulate_arm`'s dense output: the sampled loop when the
+scenario has a sample rate, the plant with its model error; deterministic) and
+``d = radius + delta / 2``, ``delta`` the largest joint change between consecutive ones; the tube is
+defined by this run (another run is covered only while its postures stay within ``radius`` of this
+one's). The factor 2 allows the gradient between the evaluated postures to reach twice its largest
+value at them: a stated margin, **not a proof** between them. Without a model error the controller's
+model is the plant: ``plant_mass == model_mass`` and ``gain == gamma == 1``, coupling 0, exactly
+(not sampled). For the box, :attr:`AxisIntervals.run_inside` states whether the scenario's own run
+stays inside it.
 
-:func:`recheck_intervals` is what ``impswitch verify --robot`` runs: it recomputes the intervals
-from the model and tries random postures of the box.
+:func:`recheck_intervals` is what ``impswitch verify --robot`` runs: it re-simulates the run,
+recomputes the intervals from the model and tries random postures of the region.
 """
 
 from __future__ import annotations
@@ -44,7 +54,7 @@ STEP = 1.0e-6
 """The central-difference step of the gradients [rad]."""
 
 SAFETY = 2.0
-"""The margin's factor on the largest gradient norm over the grid."""
+"""The margin's factor on the largest gradient norm over the evaluated postures."""
 
 ROUNDING = 1.0e-12
 """The relative outward widening of every interval, for rounding."""
@@ -65,13 +75,13 @@ _KEYS = ("region", "q0", "normal", *_INTERVALS, "coupling", "singular", "samples
 
 @dataclass(frozen=True)
 class AxisIntervals:
-    """The intervals of the contact axis over a :class:`~hybrid.arm.task.PostureRegion`
-    (:func:`axis_intervals`).
+    """The intervals of the contact axis over a :class:`~hybrid.arm.task.PostureRegion`, the box or
+    the tube around the run (:func:`axis_intervals`).
 
     Attributes
     ----------
     region
-        The box ``q0 +- radius`` and its grid.
+        The box ``q0 +- radius`` and its grid, or the tube of radius ``radius`` around the run.
     q0, normal
         The task's initial posture [rad] and the plane's unit normal.
     plant_mass
@@ -88,7 +98,7 @@ class AxisIntervals:
     singular
         A lower bound of the smallest singular value of the task Jacobian ``E J`` [m/rad].
     samples
-        The number of grid postures evaluated.
+        The number of postures evaluated (the grid's, or the run's).
     margins
         The margin added to each sampled quantity (module docstring); the quantities known exactly
         have none.
@@ -323,7 +333,8 @@ def _method(region: PostureRegion, nv: int, samples: int, exact: bool, run: _Run
 
 
 def axis_intervals(task: ArmTask, region: PostureRegion | None = None) -> AxisIntervals:
-    """The intervals of the contact axis of ``task`` over the box of ``region`` (module docstring).
+    """The intervals of the contact axis of ``task`` over ``region``: the box around q0 or the tube
+    around the task's run (module docstring).
 
     Parameters
     ----------
@@ -331,7 +342,8 @@ def axis_intervals(task: ArmTask, region: PostureRegion | None = None) -> AxisIn
         The arm task: its robot, q0, plane and model error (the plant is
         ``robot.plant(task.model_error)``, the controller keeps the nominal model).
     region
-        The box; default ``task.region`` (``[robot.region]``).
+        The box or the tube; default ``task.region`` (``[robot.region]``). The task's run is simulated
+        in both cases (the tube's postures; the box's :attr:`~AxisIntervals.run_inside`).
 
     Returns
     -------
