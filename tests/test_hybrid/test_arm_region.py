@@ -329,6 +329,25 @@ def test_the_tube_states_its_run_and_margin(tube) -> None:
         in iv.method and f"{iv.samples} postures" in iv.method
 
 
+def test_the_tube_of_radius_zero_is_the_runs_range_and_its_margin_scales_with_radius_plus_delta(tube) -> None:
+    """Oracle: the plant's inertia along n evaluated directly (``task_space_mass``) at the run's postures
+    at the stated number of equally spaced times: the tube of radius 0 is their [min, max] less and plus
+    its margin; the margins of radius r and 0 are in the ratio (r + delta/2) / (delta/2) (same postures,
+    same gradients), delta measured here from the run."""
+    task, iv, run = tube
+    alone = axis_intervals(task, PostureRegion(0.0, around="run"))
+    q = run.sample(np.linspace(0.0, task.scenario.duration, iv.samples))["q"]
+    delta = float(np.abs(np.diff(q, axis=0)).max())
+    plant, n = load_robot(task.robot).plant(task.model_error), np.array(task.plane.normal)
+    lam = np.array([plant.task_space_mass(p, n) for p in q])
+    m = alone.margins["plant_mass"]
+    assert m > 0.0
+    assert alone.plant_mass == pytest.approx((lam.min() - m, lam.max() + m), rel=1e-10)
+    r = iv.region.radius
+    for k in ("plant_mass", "model_mass", "gain", "gamma", "coupling", "singular"):
+        assert iv.margins[k] / alone.margins[k] == pytest.approx((r + delta / 2) / (delta / 2), rel=1e-9), k
+
+
 def module_run_times() -> int:
     from hybrid.arm import region as module
 
@@ -370,18 +389,20 @@ def test_recheck_fails_on_a_widened_tube(tube) -> None:
 
 
 def test_recheck_tries_random_postures_of_the_tube(tube, monkeypatch: pytest.MonkeyPatch) -> None:
-    """With the recomputation made to agree with the intervals of the run's postures alone (radius 0),
-    the random postures of the tube (radius 1e-3) leave them."""
+    """With the recomputation made to agree with the intervals of the box q0 +- r (the run's start
+    alone), the random postures of the tube (along the whole run, which moves a joint by 0.018 rad)
+    leave them."""
     from hybrid.arm import region as module
 
     task, iv, _ = tube
-    alone = axis_intervals(task, PostureRegion(0.0, around="run"))
-    claimed = dataclasses.replace(alone, region=iv.region)
+    start = axis_intervals(task, PostureRegion(iv.region.radius, 3))
+    claimed = dataclasses.replace(start, region=iv.region, run_inside=None, run_excursion=None)
     monkeypatch.setattr(module, "_raw", lambda t, r, run: ({k: getattr(claimed, k) for k in QUANTITIES}
                                                            | {"coupling": (0.0, claimed.coupling),
                                                               "singular": (claimed.singular, np.inf)}, {}, 1))
     failures = recheck_intervals(claimed, task)
     assert failures and all("random posture" in f and "of the tube" in f for f in failures), failures[:3]
+    assert any(f.startswith("plant_mass: ") for f in failures), failures[:3]
 
 
 def test_the_box_states_whether_the_run_stays_inside() -> None:
