@@ -234,3 +234,20 @@ def test_a_stated_rank_below_the_threshold_fails(sampled) -> None:
     bad = copy.deepcopy(doc)
     bad["intervals"]["singular"] = 1e-4  # below robot.singular_threshold (1e-3): eq. (14) undefined there
     _fails(bad, "intervals.singular")
+
+
+def test_a_tube_around_the_run_is_certified_and_rechecked(tmp_path: Path) -> None:
+    """``around = "run"``: the postures within the radius of the scenario's own run; --robot re-simulates the
+    run and recomputes; a widened tube (stated and in the file) passes verify and fails --robot."""
+    cert = certify_arm(_file(tmp_path, "tube", extra='[robot.region]\naround = "run"\nradius = 0.001\n'), sectors=16)
+    assert cert.status == "certified", cert.summary
+    doc = json.loads(json.dumps(cert.document))
+    assert doc["intervals"]["region"] == {"radius": 0.001, "around": "run"}
+    assert "of the scenario's own run" in doc["covers"]["arm"] and "within 0.001 rad of its run" in cert.summary
+    assert verify_certificate(doc).ok and _robot(doc, tmp_path) == 0
+    bad = copy.deepcopy(doc)
+    bad["arm_scenario"]["robot"]["region"]["radius"] = bad["intervals"]["region"]["radius"] = 0.01
+    bad["intervals"]["method"] = bad["intervals"]["method"].replace("0.001 rad", "0.01 rad")
+    bad["covers"]["arm"] = bad["covers"]["arm"].replace("0.001 rad", "0.01 rad")
+    assert verify_certificate(bad).ok
+    assert _robot(bad, tmp_path) == 1

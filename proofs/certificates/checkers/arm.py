@@ -88,8 +88,12 @@ def interval_of(intervals: Mapping[str, Any], key: str) -> tuple[Fraction, Fract
 def arm_covers(axis_kind: str, intervals: Mapping[str, Any], model_error: bool) -> dict[str, Any]:
     """The statement of an arm certificate: what it covers and what it leaves out (rebuilt by the checker)."""
     region = intervals["region"]
-    where = (f"every posture q of the box q0 +- {region['radius']!r} rad in each joint (robot.region), "
-             f"the intervals computed over it: {str(intervals['method']).rstrip('.')}")
+    if region.get("around") == "run":
+        shape = (f"every posture q within {region['radius']!r} rad (infinity norm) of a posture of the scenario's "
+                 "own run (robot.region, around = \"run\")")
+    else:
+        shape = f"every posture q of the box q0 +- {region['radius']!r} rad in each joint (robot.region)"
+    where = f"{shape}, the intervals computed over it: {str(intervals['method']).rstrip('.')}"
     if axis_kind.startswith("sampled"):
         (p_lo, p_hi), (g_lo, g_hi) = intervals["plant_mass"], intervals["gain"]
         loop = (f"the arm's contact axis as the sampled 1-DOF loop of eq. (14) whose plant inertia along the normal "
@@ -156,11 +160,16 @@ def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Frac
     if not json_equal(rebuilt, stated):
         out.fail("axis.scenario: not the 1-DOF part of arm_scenario (the impedance, environment, laws, simulation "
                  "and noise of the arm's file)")
+    from hybrid.arm.task import PostureRegion  # numpy only: Pinocchio is imported on first use, not here
+
     region = robot.get("region")
     stated_region = intervals.get("region")
-    if not isinstance(region, Mapping) or not isinstance(stated_region, Mapping) or not json_equal(
-            {"radius": region.get("radius"), "points": region.get("points", 3)}, stated_region):
-        out.fail(f"intervals.region: expected the file's robot.region {region!r}, got {stated_region!r}")
+    try:
+        expected_region = PostureRegion(**region).to_dict() if isinstance(region, Mapping) else None
+    except (ScenarioError, TypeError) as err:
+        raise Rejected(f"arm_scenario.robot.region: {err}") from None
+    if expected_region is None or not json_equal(expected_region, stated_region):
+        out.fail(f"intervals.region: expected the file's robot.region {expected_region!r}, got {stated_region!r}")
     if "q0" in robot and not json_equal([float(x) for x in robot["q0"]], intervals.get("q0")):
         out.fail("intervals.q0: not the file's robot.q0")
     plant, model, gain = (interval_of(intervals, key) for key in _INTERVAL_KEYS)

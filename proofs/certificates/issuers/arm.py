@@ -175,6 +175,8 @@ def certify_arm(path: str | os.PathLike[str], *, sectors: int = DEFAULT_SECTORS)
         doc["status"] = "inconclusive"
         doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(check.failures)
         return Certificate("inconclusive", ARM_CONTACT_AXIS, doc["reason"], doc)
-    summary = (f"certified and exactly verified, the contact axis of {task.robot_name} over the region q0 +- "
-               f"{task.region.radius:g} rad: {doc['covers']['arm']}; the axis: {axis.summary}")
+    where = (f"within {task.region.radius:g} rad of its run" if task.region.around == "run"
+             else f"q0 +- {task.region.radius:g} rad")
+    summary = (f"certified and exactly verified, the contact axis of {task.robot_name} over the region {where}: "
+               f"{doc['covers']['arm']}; the axis: {axis.summary}")
     return Certificate("certified", ARM_CONTACT_AXIS, summary, doc)
