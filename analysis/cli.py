@@ -394,8 +394,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                 print(f"  {failure}")
     with outs:
         if args.json:
-            write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict()},
-                        outs.target("--json"))
+            write_json({"certificate": args.certificate, "scenario": args.scenario, **check.to_dict(),
+                        "robot_recheck": ({"ran": True, "failures": robot_failures} if args.robot
+                                          else {"ran": False, "failures": []})}, outs.target("--json"))
     if check.ok:
         return EXIT_OK
     # a valid certificate of another scenario proves nothing, either way, about SCENARIO: not decided
@@ -405,7 +406,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 def _robot_recheck(doc: dict[str, Any]) -> list[str]:
     """``verify --robot``: the arm certificate's intervals recomputed with Pinocchio over its region
     (:func:`hybrid.arm.recheck_intervals`) and its ``lambda_hat(q0)``; the failures (empty: they hold).
-    Without Pinocchio: cannot decide (exit 3)."""
+    Without Pinocchio: bad set-up, exit 2 (as ``impswitch arm``)."""
     try:
         from hybrid.arm import AxisIntervals, arm_task_from_dict, recheck_intervals
         from hybrid.arm.robots import optional_import

@@ -102,8 +102,9 @@ def main() -> None:
                          "position_bound"] else "-")]
         else:
             doc += [(f"{label}: status", f"{cert.status}: {cert.summary[:160]}")]
-        doc += [(f"{label}: time to certify (arm, intervals included) / 1-DOF point certificate",
-                 f"{seconds(r['arm_s'])} / {seconds(r['point_s'])} ({r['arm_over_point']:.3g}x)")]
+        doc += [(f"{label}: time to certify (arm, intervals included)", seconds(r["arm_s"])),
+                (f"{label}: baseline, the 1-DOF point certificate of the same scenario (arm / point = "
+                 f"{r['arm_over_point']:.3g}x)", seconds(r["point_s"]))]
     write_results("bench_arm_certify", rows, doc)
 
 

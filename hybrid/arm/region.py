@@ -48,7 +48,7 @@ from .model_error import axis_quantities
 from .robots import Robot, load_robot, vector
 from .task import ArmTask, PostureRegion
 
-__all__ = ["AxisIntervals", "axis_intervals", "recheck_intervals"]
+__all__ = ["AxisIntervals", "axis_intervals", "recheck_intervals", "STEP", "SAFETY", "ROUNDING", "RUN_TIMES"]
 
 STEP = 1.0e-6
 """The central-difference step of the gradients [rad]."""

@@ -77,10 +77,15 @@ def test_the_sampled_axis_is_certified_over_the_regions_intervals(sampled, tmp_p
     assert _robot(doc, tmp_path) == 0
 
 
-def test_a_payload_the_controller_does_not_know_is_certified_with_its_gain(tmp_path: Path) -> None:
-    cert = certify_arm(_file(tmp_path, "payload", extra=REGION + PAYLOAD), sectors=16)
+@pytest.fixture(scope="module")
+def payload(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    cert = certify_arm(_file(tmp_path_factory.mktemp("arm"), "payload", extra=REGION + PAYLOAD), sectors=16)
     assert cert.status == "certified", cert.summary
-    doc = json.loads(json.dumps(cert.document))
+    return json.loads(json.dumps(cert.document))
+
+
+def test_a_payload_the_controller_does_not_know_is_certified_with_its_gain(payload, tmp_path: Path) -> None:
+    doc = payload
     g_lo, g_hi = doc["intervals"]["gain"]
     assert 0.9 < g_lo <= g_hi < 1.0  # the plant is heavier than the model: the commanded acceleration falls short
     assert doc["intervals"]["plant_mass"][0] > doc["intervals"]["model_mass"][0]
@@ -129,15 +134,52 @@ def test_an_interval_narrowed_in_both_is_caught_by_the_robot(sampled, tmp_path: 
     assert _robot(bad, tmp_path) == 1
 
 
-def test_a_claim_the_axis_does_not_use_narrowed_is_caught_by_the_robot_only(sampled, tmp_path: Path) -> None:
-    """The model's inertia interval is a statement the 1-DOF check cannot rebuild without Pinocchio: narrowed
-    (still holding lambda(q0)), plain verify passes and says the intervals are the document's; --robot fails."""
+def test_a_claim_the_axis_does_not_use_is_caught_by_the_robot_only(sampled, tmp_path: Path) -> None:
+    """The task Jacobian's smallest singular value over the region is a statement the 1-DOF check cannot
+    rebuild without Pinocchio: raised, plain verify passes (the rank is still above the threshold) and says
+    the intervals are the document's; --robot fails. Without a model error the inertias and the gain are
+    exact, so narrowing the model's inertia alone fails plain verify."""
     _, doc = sampled
+    bad = copy.deepcopy(doc)
+    bad["intervals"]["singular"] *= 1.5
+    assert verify_certificate(bad).ok
+    assert _robot(bad, tmp_path) == 1
     bad = copy.deepcopy(doc)
     lam = bad["axis"]["scenario"]["simulation"]["robot_mass"]
     bad["intervals"]["model_mass"] = [lam * 0.999, lam * 1.001]
-    assert verify_certificate(bad).ok
-    assert _robot(bad, tmp_path) == 1
+    _fails(bad, "without a model error the controller's model is the plant")
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda d: d["intervals"].__setitem__("gain", [1.001, 1.002]), "without a model error"),
+    (lambda d: d["intervals"].__setitem__("proof", "yes"), "intervals"),
+    (lambda d: d["intervals"].__setitem__("samples", "x"), "intervals.samples"),
+    (lambda d: d["arm_scenario"]["robot"].__setitem__("model_error", [0.5]), "robot.model_error"),
+    (lambda d: d["arm_scenario"]["robot"].__setitem__("model_error", {"Payload": 0.5}), "robot.model_error"),
+    (lambda d: d["arm_scenario"]["robot"].__setitem__("singular_threshold", -1), "singular_threshold"),
+])
+def test_forgeries_of_the_review_are_refused(sampled, change, words: str) -> None:
+    """From the adversarial review: a gain excluding 1 on an arm without a model error, free or malformed
+    interval fields, a malformed model-error table, a negative rank threshold."""
+    _, doc = sampled
+    bad = copy.deepcopy(doc)
+    change(bad)
+    _fails(bad, words)
+
+
+def test_removing_the_model_error_from_a_payload_certificate_fails(payload) -> None:
+    bad = copy.deepcopy(payload)
+    del bad["arm_scenario"]["robot"]["model_error"]
+    _fails(bad, "without a model error the controller's model is the plant")
+
+
+def test_the_method_sentence_is_a_record_and_the_statement_says_not_a_proof(sampled) -> None:
+    _, doc = sampled
+    assert "not a proof" in doc["covers"]["arm"] and doc["intervals"]["method"] not in doc["covers"]["arm"]
+    bad = copy.deepcopy(doc)
+    bad["intervals"]["method"] = "Proved rigorously by interval arithmetic (a proof, no sampling)."
+    check = verify_certificate(bad)
+    assert check.ok and "not a proof" in check.covers["arm"]["arm"]  # the record changes nothing it states
 
 
 def test_the_region_widened_is_caught_by_the_robot(sampled, tmp_path: Path) -> None:

@@ -13,6 +13,7 @@ import copy
 import dataclasses
 import json
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -215,3 +216,19 @@ def test_a_point_document_without_the_field_is_still_read(issued) -> None:
     assert cert.status == "certified" and doc["mass_intervals"] is None and verify_certificate(doc).ok
     del doc["mass_intervals"]
     assert verify_certificate(doc).ok
+
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def test_the_next_samples_inertias_are_independent_of_this_samples(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The next piece's cone belongs to the next sample, whose inertia may differ. A document whose function
+    decreases only when two consecutive samples have the same inertia (the planar arm's axis, issued before
+    the fix; the review found the decrease matrix of transition 7 -> 8 at -1.6e-3 |P| in floats with m_r =
+    1.6455 kg on one sample and 1.7186 kg on the next) is refused, at that transition; with the next sample's
+    symbols merged into this sample's (the defect) it is accepted."""
+    axis = json.loads((DATA / "axis_same_sample_inertias.json").read_text(encoding="utf-8"))
+    check = verify_certificate(axis)
+    assert not check.ok and any("decrease" in f and "7 -> 8" in f for f in check.failures), check.failures
+    monkeypatch.setattr(X, "next_sample", lambda form: form)
+    assert verify_certificate(axis).ok

@@ -58,20 +58,32 @@ __all__ = ["ARM_CONTACT_AXIS", "ARM_KEYS", "ARM_INFORMATIONAL", "arm_covers", "c
 ARM_CONTACT_AXIS = "arm-contact-axis"
 ARM_KEYS = {"format", "kind", "status", "reason", "rate", "generator", "arm_scenario", "intervals", "axis", "covers",
             "measured", "seconds", "informational"}
-ARM_INFORMATIONAL = ("generator", "seconds", "measured")
-"""Not re-checked: how the document was produced, and the measured sizes of what it does not cover (the
-off-axis coupling, the payload's weight: records of the issuer's Pinocchio run, stated, proving nothing)."""
+ARM_INFORMATIONAL = ("generator", "seconds", "measured", "intervals.method")
+"""Not re-checked by ``verify``: how the document was produced, the measured sizes of what it does not cover
+(the off-axis coupling, the payload's weight), and the sentence saying how the intervals were computed:
+records of the issuer's Pinocchio run, stated, proving nothing (``verify --robot`` recomputes the intervals;
+the statement ``covers`` says, in the checker's own words, that they are sampled, not proved)."""
 _INTERVAL_KEYS = ("plant_mass", "model_mass", "gain")
 SINGULAR_THRESHOLD = 1.0e-3  # robot.singular_threshold's default (hybrid.arm.ArmTask)
 
 
 def has_model_error(robot: Mapping[str, Any]) -> bool:
     """Whether the ``[robot]`` table states a model error (``[robot.model_error]`` with a payload > 0 or an
-    inertia scale other than 1, as :func:`hybrid.arm.arm_task_from_dict` reads it)."""
-    error = robot.get("model_error")
-    if not isinstance(error, Mapping):
+    inertia scale other than 1, read by :class:`hybrid.arm.ModelError` as :func:`hybrid.arm.arm_task_from_dict`
+    reads it: a table that is not one is rejected, naming it)."""
+    from hybrid.arm.task import ModelError  # numpy only
+
+    table = robot.get("model_error")
+    if table is None:
         return False
-    return float(error.get("payload", 0.0)) != 0.0 or float(error.get("inertia_scale", 1.0)) != 1.0
+    if not isinstance(table, Mapping) or set(table) - {"payload", "offset", "inertia_scale"}:
+        raise Rejected(f"arm_scenario.robot.model_error: expected a table of payload, offset, inertia_scale, got "
+                       f"{str(table)[:80]}")
+    try:
+        error = ModelError(**table)
+    except (ScenarioError, TypeError) as err:
+        raise Rejected(f"arm_scenario.{err}") from None
+    return error.payload != 0.0 or error.inertia_scale != 1.0
 
 
 def interval_of(intervals: Mapping[str, Any], key: str) -> tuple[Fraction, Fraction]:
@@ -93,7 +105,9 @@ def arm_covers(axis_kind: str, intervals: Mapping[str, Any], model_error: bool) 
                  "own run (robot.region, around = \"run\")")
     else:
         shape = f"every posture q of the box q0 +- {region['radius']!r} rad in each joint (robot.region)"
-    where = f"{shape}, the intervals computed over it: {str(intervals['method']).rstrip('.')}"
+    where = (f"{shape}, the intervals computed over it with Pinocchio by sampling with a stated margin, not a proof "
+             "between the sampled postures (how: intervals.method, the issuer's record; impswitch verify --robot "
+             "recomputes them)")
     if axis_kind.startswith("sampled"):
         (p_lo, p_hi), (g_lo, g_hi) = intervals["plant_mass"], intervals["gain"]
         loop = (f"the arm's contact axis as the sampled 1-DOF loop of eq. (14) whose plant inertia along the normal "
@@ -106,7 +120,7 @@ def arm_covers(axis_kind: str, intervals: Mapping[str, Any], model_error: bool) 
                 "task Jacobian has full rank")
     not_covered = [
         "the off-axis coupling of Lambda^-1 Lambda_hat (the tangential commands' effect on the normal axis; its "
-        "measured size is the document's measured.coupling)" if model_error else
+        "measured size is the document's measured.coupling_max)" if model_error else
         "tangential motion: the tangential axes' own impedance (decoupled from the normal exactly by eq. 14)",
         "what eq. (14) does not compensate with a model error: the payload's weight and velocity terms "
         "(J D^-1 (H_hat + G_hat - H - G)), a normal acceleration d_n; with law (39) the two virtual masses then "
@@ -172,13 +186,26 @@ def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Frac
         out.fail(f"intervals.region: expected the file's robot.region {expected_region!r}, got {stated_region!r}")
     if "q0" in robot and not json_equal([float(x) for x in robot["q0"]], intervals.get("q0")):
         out.fail("intervals.q0: not the file's robot.q0")
+    from hybrid.arm.region import AxisIntervals  # numpy only: Pinocchio is imported on first use, not here
+
+    try:
+        AxisIntervals.from_dict(intervals)  # the block's shape (numbers, keys, region); its values: --robot
+    except (ScenarioError, ValueError, TypeError) as err:
+        raise Rejected(str(err)) from None
     plant, model, gain = (interval_of(intervals, key) for key in _INTERVAL_KEYS)
     singular = frac(intervals.get("singular"))
-    threshold = Fraction(robot.get("singular_threshold", SINGULAR_THRESHOLD))
+    threshold_value = robot.get("singular_threshold", SINGULAR_THRESHOLD)
+    if isinstance(threshold_value, bool) or not isinstance(threshold_value, int | float) or not threshold_value > 0:
+        raise Rejected(f"arm_scenario.robot.singular_threshold: expected a number > 0, got {threshold_value!r}")
+    threshold = Fraction(threshold_value)
     if not singular > threshold:
         out.fail(f"intervals.singular: the task Jacobian's smallest singular value over the region, {singular}, is "
                  f"not above robot.singular_threshold = {threshold}: the task is not of full rank there")
     error = has_model_error(robot)
+    if not error and not (gain == (1, 1) and plant == model and interval_of(intervals, "gamma") == (1, 1)
+                          and intervals.get("coupling") == 0):
+        out.fail("intervals: without a model error the controller's model is the plant: the gain and gamma are "
+                 "exactly [1, 1], plant_mass is model_mass and the coupling is 0")
     if sampled:
         from .exact_sampled import parse_mass_intervals
 
@@ -193,9 +220,6 @@ def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Frac
         if error:
             out.fail("axis: a continuous contact axis with a model error is not covered (the gain varies with the "
                      "posture and its derivative enters the continuous functions)")
-        if not (gain == (1, 1) and plant == model):
-            out.fail("intervals: without a model error the gain is exactly [1, 1] and the plant's inertia is the "
-                     "model's")
     try:
         expected = arm_covers(kind, intervals, error)
     except (KeyError, TypeError) as err:

@@ -65,7 +65,7 @@ from .checking import (
 )
 
 __all__ = ["MassIntervals", "parse_mass_intervals", "MASS_INTERVAL_KEYS", "first_order_mass_maps", "inverse_form",
-           "expm_second_derivative_enclosure",
+           "expm_second_derivative_enclosure", "next_sample",
            "Form", "first_order_maps", "first_order_cones", "expm_derivative_enclosure", "vertex_positive_definite",
            "SAMPLED_KEYS", "SAMPLED_INFORMATIONAL", "check_sampled", "covers_sampled", "enclosed_maps", "contact_reach",
            "TAYLOR_DEGREE", "GRID_BITS", "PIECE_NAMES", "COORDINATES", "parse_rays", "sector_mode",
@@ -345,11 +345,21 @@ def _f_point(M: list[list[Fraction]]) -> Form:
     return [list(r) for r in M], (_zeros(n, m), _zeros(n, m)), (_zeros(n, m), _zeros(n, m))
 
 
-SQUARE_SYMBOL = {3: (0, 2)}
+SQUARE_SYMBOL = {3: {0: 2}, 6: {0: 2, 3: 5}}
 """Forms of three symbols (the inertias' forms, :func:`first_order_mass_maps`) carry the square of their first
 symbol as their third: ``e_p^2 = (1 + s)/2`` with ``s`` in ``[-1, 1]`` (so a quadratic term stays a symbol,
 tested at the vertices, instead of going into the remainder; the vertices of the box of ``(e_p, s)`` hold the
-curve ``s = 2 e_p^2 - 1``). Forms of two symbols (a cell of environments) have none."""
+curve ``s = 2 e_p^2 - 1``). Forms of six symbols are the products of one sample's forms (symbols 0-2) with
+the next sample's (3-5, :func:`next_sample`), whose inertias are independent. Forms of two symbols (a cell
+of environments, constant along a run) have none."""
+
+
+def next_sample(form: Form) -> Form:
+    """A form of the inertias' three symbols as a form of the NEXT sample's (symbols 3-5 of six): the
+    inertias may change from one sample to the next, so a quantity of the next sample (the cone of the next
+    piece, ``H_s(theta_k)^T E H_s(theta_k)``) has its own symbols, independent of the current sample's."""
+    C, G, Z = form
+    return C, tuple(_zeros(len(C), len(C[0])) for _ in range(3)) + tuple(G), Z
 
 
 def _padded(a: Form, n: int) -> tuple:
@@ -399,7 +409,7 @@ def _f_mul(a: Form, b: Form) -> Form:
     n_sym = max(len(a[1]), len(b[1]))
     (Ca, _, Za), (Cb, _, Zb) = a, b
     Ga, Gb = _padded(a, n_sym), _padded(b, n_sym)
-    square = SQUARE_SYMBOL.get(n_sym)
+    square = SQUARE_SYMBOL.get(n_sym, {})
     n, m = len(Ca), len(Cb[0])
     C = _pmul(Ca, Cb)
     G = [_padd(_pmul(Ca, gb), _pmul(ga, Cb)) for ga, gb in zip(Ga, Gb, strict=True)]
@@ -408,8 +418,8 @@ def _f_mul(a: Form, b: Form) -> Form:
     for i, (ga, gb) in enumerate(zip(Ga, Gb, strict=True)):  # e_i^2 in [0, 1]: center 1/2, radius 1/2
         sq = _pmul(ga, gb)
         Qc = _padd(Qc, [[half * x for x in r] for r in sq])
-        if square is not None and i == square[0]:
-            G[square[1]] = _padd(G[square[1]], [[half * x for x in r] for r in sq])
+        if i in square:
+            G[square[i]] = _padd(G[square[i]], [[half * x for x in r] for r in sq])
         else:
             Qr = _padd(Qr, [[half * abs(x) for x in r] for r in sq])
         for j in range(i + 1, len(Ga)):  # e_i e_j in [-1, 1]
@@ -698,6 +708,8 @@ def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, 
         As, Gs = first_order[0], [g_form(A, C) for A, C in zip(*first_order, strict=True)]
     eye = alg.point([[Fraction(1), Fraction(0)], [Fraction(0), Fraction(1)]])
     cone = [[alg.add(alg.scale(Gs[p], Fraction(SIGNS[s])), alg.scale(eye, eps)) for s in (0, 1)] for p in (0, 1)]
+    # the next sample's cone has its own inertias (next_sample): in A^T cone A below
+    later = cone if first_order is None else [[next_sample(c) for c in row] for row in cone]
     count = 0
     for i in PIECES:
         p, s = i
@@ -713,7 +725,7 @@ def _conditions(P: dict, tpos: dict, tdec: dict, rho2: Fraction, eps: Fraction, 
         A = As[p]
         At = alg.transpose(A)
         APA = alg.mul(alg.mul(At, alg.point(P[j])), A)
-        AGA = alg.mul(alg.mul(At, cone[s][s2]), A)
+        AGA = alg.mul(alg.mul(At, later[s][s2]), A)
         M = alg.add(alg.scale(alg.point(P[i]), rho2), APA, -1)
         M = alg.add(M, alg.scale(cone[p][s], -t1))
         M = alg.add(M, alg.scale(AGA, -t2))
@@ -863,7 +875,10 @@ def check_sector_function(part: Mapping[str, Any], sigma: Fraction, As: list[Int
             cones = first_order_cones(n, rays, *first_order)
             if memo is not None:
                 memo[key] = cones
-        forms = (first_order[0], cones if memo is None else memo[key])
+        cones = cones if memo is None else memo[key]
+        # the inertias' forms (three symbols): the next piece's cone is the next sample's, with its own symbols
+        nxt = [next_sample(c) for c in cones] if len(first_order[0][0][1]) == 3 else None
+        forms = (first_order[0], cones, nxt)
     count = sector_conditions(n, P, tpos, tdec, rho2, As, sector_cones(n, rays, Hs), h, out, where, forms, memo)
     return count, P
 
@@ -1268,7 +1283,8 @@ def sector_conditions(n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, A
 
     if forms is None:
         return _piece_conditions(INTERVALS, n, P, tpos, tdec, rho2, As, cones, h, out, where, shown, memo)
-    return _piece_conditions(FORMS, n, P, tpos, tdec, rho2, forms[0], forms[1], h, out, where, shown, memo)
+    return _piece_conditions(FORMS, n, P, tpos, tdec, rho2, forms[0], forms[1], h, out, where, shown, memo,
+                             forms[2] if len(forms) > 2 else None)
 
 
 class Algebra(NamedTuple):
@@ -1290,9 +1306,12 @@ def _interval_positive_definite(M: Interval) -> tuple[bool, float]:
 
 
 def _piece_conditions(alg: Algebra, n: int, P: list, tpos: list, tdec: dict, rho2: Fraction, As: list, cones: list,
-                      h: Fraction, out: Collector, where: str, shown: Any, memo: dict | None = None) -> int:
+                      h: Fraction, out: Collector, where: str, shown: Any, memo: dict | None = None,
+                      next_cones: list | None = None) -> int:
     """The conditions of :func:`sector_conditions` in the algebra ``alg`` (``P`` and the multipliers
-    already normalised): positivity of every piece on its cone, decrease over every transition."""
+    already normalised): positivity of every piece on its cone, decrease over every transition.
+    ``next_cones``: the cones of the next sample's pieces when its maps may differ from this sample's
+    (:func:`next_sample`), used in ``A_p^T C_b A_p``; default ``cones``."""
     half = n // 2
     count = 0
     for i in range(n):
@@ -1310,7 +1329,8 @@ def _piece_conditions(alg: Algebra, n: int, P: list, tpos: list, tdec: dict, rho
         if apa_key not in kept:
             kept[apa_key] = alg.tidy(alg.mul(alg.mul(alg.transpose(A), alg.point(P[b])), A))
         if aea_key not in kept:
-            kept[aea_key] = alg.tidy(alg.mul(alg.mul(alg.transpose(A), cones[b]), A))
+            cone_b = cones[b] if next_cones is None else next_cones[b]
+            kept[aea_key] = alg.tidy(alg.mul(alg.mul(alg.transpose(A), cone_b), A))
         M = alg.add(alg.scale(alg.point(P[a]), rho2), kept[apa_key], -1)
         M = alg.add(M, alg.scale(cones[a], -t1))
         M = alg.add(M, alg.scale(kept[aea_key], -t2))

@@ -245,7 +245,7 @@ class _SectorLMI:
 
     def __init__(self, problem: SampledProblem, layout: SectorLayout,
                  points: tuple[tuple[SampledProblem, tuple[np.ndarray, ...]], ...] = (),
-                 margin: float = MARGIN, cap: float = 1e6) -> None:
+                 margin: float = MARGIN, cap: float = 1e6, mixed: bool = False) -> None:
         import cvxpy as cp
 
         n, half, tn = layout.sectors, layout.sectors // 2, problem.tn
@@ -277,13 +277,18 @@ class _SectorLMI:
         # the maps of the layout (one environment, or a cell's center), then those of the extra points
         # (environments of a cell, each with its own cones, the same function and multipliers):
         # (P_a - P_b)/tn - F^T P_b - P_b F - tn F^T P_b F - 2 sigma P_a - t1 C_a - t2 A^T C_b A >= margin I
-        for pr, cones in ((problem, layout.cones), *points):
-            for m, (a, b) in enumerate(trans):
-                F, A = pr.F[a // half], pr.A[a // half]
-                terms = [(3 * a + k, E / tn) for k, E in enumerate(_BASIS)]
-                terms += [(3 * b + k, -(E / tn + F.T @ E + E @ F + tn * (F.T @ E @ F))) for k, E in enumerate(_BASIS)]
-                terms += [(td0 + 2 * m, -cones[a]), (td0 + 2 * m + 1, -(A.T @ cones[b] @ A))]
-                add(terms, -margin * eye, [(3 * a + k, -2.0 * E) for k, E in enumerate(_BASIS)])
+        # ``mixed`` (inertias that change from one sample to the next): the next piece's cone of every point
+        # with this sample's map of every point
+        every = ((problem, layout.cones), *points)
+        for pr, cones in every:
+            for later in ([c for _, c in every] if mixed else [cones]):
+                for m, (a, b) in enumerate(trans):
+                    F, A = pr.F[a // half], pr.A[a // half]
+                    terms = [(3 * a + k, E / tn) for k, E in enumerate(_BASIS)]
+                    terms += [(3 * b + k, -(E / tn + F.T @ E + E @ F + tn * (F.T @ E @ F)))
+                              for k, E in enumerate(_BASIS)]
+                    terms += [(td0 + 2 * m, -cones[a]), (td0 + 2 * m + 1, -(A.T @ later[b] @ A))]
+                    add(terms, -margin * eye, [(3 * a + k, -2.0 * E) for k, E in enumerate(_BASIS)])
         L0, L1, c0 = np.vstack(rows0), np.vstack(rows1), np.array(consts).reshape(-1)
         self.n, self.trans = n, trans
         self.sigma = cp.Parameter(nonneg=True)
@@ -348,7 +353,7 @@ class SampledResult:
 
 def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int = 8, check: Any = None,
                    bisect: bool = True, points: tuple = (), margin: float = MARGIN,
-                   start: float | None = None, cap: float = 1e6) -> SampledResult:
+                   start: float | None = None, cap: float = 1e6, mixed: bool = False) -> SampledResult:
     """The largest normalised rate ``sigma`` of the sector conditions: one solve at a tiny rate, then
     doubling from 1 1/s and ``steps`` bisections (relative precision ~ 2^-steps), the rate a
     parameter of the compiled problem.
@@ -364,7 +369,7 @@ def search_sampled(problem: SampledProblem, layout: SectorLayout, *, steps: int 
     starts there; infeasible, the rate is halved from there until feasible (each then bisected).
     """
     began = time.perf_counter()
-    lmi = _SectorLMI(problem, layout, points, margin, cap)
+    lmi = _SectorLMI(problem, layout, points, margin, cap, mixed)
     cap = 0.5 / problem.tn * (1 - 1e-9)  # rho^2 = 1 - 2 sigma T_s > 0
     floor = 1e-6 / problem.w
     solves = 0
@@ -458,15 +463,16 @@ def _lmi(problem: SampledProblem, sigma: float, eps: float = 0.0, points: tuple[
         for i in PIECES:
             p, s = i
             cons.append(P[i] - tp[i] * (SIGNS[s] * pb.G[p] + eps * eye) >> eye)
-        for (i, j) in transitions():
-            p, s = i
-            s2 = j[1]
-            F, A = pb.F[p], pb.A[p]
-            # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
-            D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
-                 - td[(i, j)][0] * (SIGNS[s] * pb.G[p] + eps * eye)
-                 - td[(i, j)][1] * (A.T @ (SIGNS[s2] * pb.G[s] + eps * eye) @ A))
-            cons.append(0.5 * (D + D.T) >> margin * eye)
+        for later in (problem, *points) if points else (pb,):  # the next sample's inertias: any corner's
+            for (i, j) in transitions():
+                p, s = i
+                s2 = j[1]
+                F, A = pb.F[p], pb.A[p]
+                # (rho^2 P_i - A^T P_j A) / tn with A = I + tn F, rho^2 = 1 - 2 sigma tn
+                D = ((P[i] - P[j]) / tn - F.T @ P[j] - P[j] @ F - tn * (F.T @ P[j] @ F) - 2 * sigma * P[i]
+                     - td[(i, j)][0] * (SIGNS[s] * pb.G[p] + eps * eye)
+                     - td[(i, j)][1] * (A.T @ (SIGNS[s2] * later.G[s] + eps * eye) @ A))
+                cons.append(0.5 * (D + D.T) >> margin * eye)
     prob = cp.Problem(cp.Minimize(kappa if eps > 0 else 0), cons + ([kappa <= 1e6] if eps > 0 else []))
     try:
         prob.solve(solver="CLARABEL")
@@ -784,7 +790,8 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
         problem, points = mass_problems(scenario, masses, layout)
         check = _checker(scenario, box, scope, problem, layout, head)
         for noise_margin, cap in MASS_LADDER:
-            result = search_sampled(problem, layout, check=check, points=points, margin=noise_margin, cap=cap)
+            result = search_sampled(problem, layout, check=check, points=points, margin=noise_margin, cap=cap,
+                                    mixed=True)
             if result.status != "inconclusive":
                 break
     exact, source = simulated_rate(scenario)
