@@ -57,6 +57,21 @@ def pytest_collection(session: pytest.Session) -> None:
     _warm_up(session.config)
 
 
+SHARED_FIXTURES = {"docs_build": "docs-build", "docs_site": "docs-build", "reproduced": "report",
+                   "report_dir": "report"}
+"""Session fixtures that build something long once (the Sphinx site: minutes; ``reproduce --quick``: about a
+minute): every test that uses one goes to the same xdist worker (``--dist loadgroup``, pyproject's addopts),
+so that one worker builds it while the other runs the rest of the suite, instead of both building it (or one
+waiting for the other's build)."""
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        groups = {SHARED_FIXTURES[name] for name in getattr(item, "fixturenames", ()) if name in SHARED_FIXTURES}
+        if groups:
+            item.add_marker(pytest.mark.xdist_group(sorted(groups)[0]))
+
+
 def _memoize_certify() -> None:
     """Mutation runs only (``IMPSWITCH_MUTATION_RUN=1``, docs/reliability.md "Mutation testing"):
     ``proofs.certificates.issuers.certify.certify`` returns a deep copy of its first result for the same arguments.

@@ -77,6 +77,7 @@ def _report(request: pytest.FixtureRequest) -> Path:
     return request.getfixturevalue("report_dir")
 
 
+@pytest.mark.xdist_group("report")  # the session's report, asked for late (tests/conftest.py SHARED_FIXTURES)
 def test_report_html_renders_in_chromium(browser, request: pytest.FixtureRequest, tmp_path: Path) -> None:
     report_dir = _report(request)
     result = render(browser, report_dir / "report.html", tmp_path / "report.png", checks=_page_checks)
