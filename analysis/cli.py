@@ -332,6 +332,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         doc = parse_document(text)
     except CertificateFormatError as err:
         raise UsageError(f"CERT: {err} in '{args.certificate}'") from err
+    if args.scenario and _is_arm_file(args.scenario):
+        raise UsageError(f"SCENARIO: expected a 1-DOF scenario, got the arm scenario '{args.scenario}' (a [robot] "
+                         "table): an arm's certificate covers its own arm task only; verify it alone, with --robot")
     scenario, box = _scenario_box(args.scenario) if args.scenario else (None, None)
     if args.robot and (not isinstance(doc, dict) or doc.get("kind") != "arm-contact-axis"):
         raise UsageError(f"--robot: expected an arm-contact-axis certificate (impswitch certify ARM.toml), got a "

@@ -9,6 +9,7 @@ with a ``[robot]`` table (docs/guide/scenarios.md).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -146,6 +147,8 @@ class PostureRegion:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", check.number("robot.region.radius", self.radius, nonnegative=True))
+        if self.radius > math.pi:  # a joint angle's whole turn: beyond, the box repeats itself
+            raise ScenarioError("robot.region.radius", "a radius from 0 to pi rad (a joint's half turn)", self.radius)
         if not isinstance(self.around, str) or self.around not in ("q0", "run"):
             raise ScenarioError("robot.region.around", '"q0" (the box q0 +- radius) or "run" (the tube of radius '
                                 "radius around the postures of the task's run)", repr(self.around))

@@ -293,3 +293,18 @@ def test_a_tube_around_the_run_is_certified_and_rechecked(tmp_path: Path) -> Non
     bad["covers"]["arm"] = bad["covers"]["arm"].replace("0.001 rad", "0.01 rad")
     assert verify_certificate(bad).ok
     assert _robot(bad, tmp_path) == 1
+
+
+def test_verify_with_an_arm_scenario_says_scenario_must_be_1dof(sampled, tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    path, doc = sampled
+    cert = tmp_path / "arm.json"
+    cert.write_text(json.dumps(doc), encoding="utf-8")
+    assert main(["verify", str(cert), str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "SCENARIO: expected a 1-DOF scenario" in err
+
+
+def test_a_radius_beyond_half_a_turn_is_bad_input(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match="robot.region.radius"):
+        certify_arm(_file(tmp_path, "huge", extra="[robot.region]\nradius = 1e300\n"))
