@@ -423,6 +423,13 @@ def _robot_recheck(doc: dict[str, Any]) -> list[str]:
     except (ValueError, TypeError) as err:
         return [f"intervals: {err}"]
     failures = recheck_intervals(stated, task)
+    if doc.get("urdf_sha256") is not None:
+        import hashlib
+
+        urdf = Path(task.spec.urdf)
+        if hashlib.sha256(urdf.read_bytes()).hexdigest() != doc["urdf_sha256"]:
+            failures.append(f"robot.urdf: '{urdf}' is not the certificate's robot (its sha256 differs from "
+                            "urdf_sha256): run verify --robot where robot.urdf resolves to the certified file")
     if task.scenario.sampling is not None:
         mass = task.scenario.sampling.robot_mass
         given = doc["axis"]["scenario"]["simulation"]["robot_mass"]

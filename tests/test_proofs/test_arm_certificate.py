@@ -308,3 +308,44 @@ def test_verify_with_an_arm_scenario_says_scenario_must_be_1dof(sampled, tmp_pat
 def test_a_radius_beyond_half_a_turn_is_bad_input(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match="robot.region.radius"):
         certify_arm(_file(tmp_path, "huge", extra="[robot.region]\nradius = 1e300\n"))
+
+
+def test_a_named_robot_states_no_urdf_digest(sampled) -> None:
+    _, doc = sampled
+    assert doc["urdf_sha256"] is None
+    bad = copy.deepcopy(doc)
+    bad["urdf_sha256"] = "0" * 64
+    _fails(bad, "urdf_sha256")
+
+
+@pytest.mark.slow  # one certificate of one's own robot: about 15 s
+def test_ones_own_urdf_is_pinned_by_its_digest(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``verify --robot`` resolves ``robot.urdf`` from the current directory: another file there with the same
+    name (a heavier robot) fails, naming the digest, instead of silently re-checking another robot."""
+    import hashlib
+    import shutil
+
+    own = tmp_path / "own"
+    own.mkdir()
+    shutil.copy(example_path("template_own_robot").with_suffix(".urdf"), own / "template_own_robot.urdf")
+    text = example_path("template_own_robot").read_text(encoding="utf-8")
+    text = re.sub(r"radius = 0.02[^\n]*\npoints = 3[^\n]*\n", 'radius = 0.001\naround = "run"\n', text)
+    text = text.replace("[simulation]", "[simulation]\nsample_rate = 1000.0", 1)
+    (own / "own.toml").write_text(text, encoding="utf-8")
+    cert = certify_arm(own / "own.toml", sectors=16)
+    assert cert.status == "certified", cert.summary
+    doc = json.loads(json.dumps(cert.document))
+    assert doc["urdf_sha256"] == hashlib.sha256((own / "template_own_robot.urdf").read_bytes()).hexdigest()
+    monkeypatch.chdir(own)
+    assert _robot(doc, tmp_path) == 0
+    other = tmp_path / "other"
+    other.mkdir()
+    heavier = re.sub(r'<mass value="', '<mass value="1', (own / "template_own_robot.urdf").read_text())
+    (other / "template_own_robot.urdf").write_text(heavier, encoding="utf-8")
+    monkeypatch.chdir(other)
+    path = tmp_path / "cert.json"
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    out = tmp_path / "report.json"
+    assert main(["verify", str(path), "--robot", "--json", str(out)]) == 1
+    report = json.loads(out.read_text(encoding="utf-8"))
+    assert report["robot_recheck"]["ran"] and any("sha256" in f for f in report["robot_recheck"]["failures"])

@@ -43,6 +43,7 @@ numpy and :mod:`hybrid.scenario` only.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from fractions import Fraction
 from typing import Any
@@ -56,7 +57,8 @@ __all__ = ["ARM_CONTACT_AXIS", "ARM_KEYS", "ARM_INFORMATIONAL", "arm_covers", "c
            "has_model_error"]
 
 ARM_CONTACT_AXIS = "arm-contact-axis"
-ARM_KEYS = {"format", "kind", "status", "reason", "rate", "generator", "arm_scenario", "intervals", "axis", "covers",
+ARM_KEYS = {"format", "kind", "status", "reason", "rate", "generator", "arm_scenario", "urdf_sha256", "intervals",
+            "axis", "covers",
             "measured", "seconds", "informational"}
 ARM_INFORMATIONAL = ("generator", "seconds", "measured", "intervals.method")
 """Not re-checked by ``verify``: how the document was produced, the measured sizes of what it does not cover
@@ -151,6 +153,11 @@ def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Frac
     if not isinstance(intervals, Mapping):
         raise Rejected("intervals: expected the intervals of the contact axis over the region (a table)")
     robot = arm["robot"]
+    digest = doc.get("urdf_sha256")
+    if ("urdf" in robot) != (digest is not None) or (
+            digest is not None and not (isinstance(digest, str) and re.fullmatch(r"[0-9a-f]{64}", digest))):
+        out.fail("urdf_sha256: expected the sha256 (64 hex digits) of robot.urdf for one's own robot, null for a "
+                 f"named one; got {str(digest)[:80]!r}")
     inner = verify(axis)
     for failure in inner.failures:
         out.fail(f"axis: {failure}")

@@ -28,9 +28,11 @@ stated in the scenario (``[robot.region]``: the box ``q0 +- radius``):
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 from fractions import Fraction
+from pathlib import Path
 from typing import Any
 
 from hybrid.errors import ScenarioError
@@ -128,8 +130,10 @@ def certify_arm(path: str | os.PathLike[str], *, sectors: int = DEFAULT_SECTORS)
         raise ScenarioError("robot.region", "a table with radius [rad] (the box q0 +- radius of joint space the "
                             "contact-axis certificate covers) for a certificate of the arm", "nothing (no table)")
     scenario = task.scenario
-    head = {"format": FORMAT, "kind": ARM_CONTACT_AXIS, "arm_scenario": data, "intervals": None, "measured": None,
-            "informational": list(ARM_INFORMATIONAL)}
+    urdf = task.spec.urdf if "urdf" in data["robot"] else None  # one's own robot: pinned (verify --robot)
+    digest = None if urdf is None else hashlib.sha256(Path(urdf).read_bytes()).hexdigest()
+    head = {"format": FORMAT, "kind": ARM_CONTACT_AXIS, "arm_scenario": data, "urdf_sha256": digest,
+            "intervals": None, "measured": None, "informational": list(ARM_INFORMATIONAL)}
     error = task.model_error is not None
     if scenario.sampling is None and error:
         return _refused("not-covered", "the continuous contact axis with a model error is the 1-DOF loop with both "
