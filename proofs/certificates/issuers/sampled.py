@@ -755,9 +755,8 @@ MASS_LADDER = ((0.1, 30.0), (0.3, 30.0), (0.3, 10.0), (1.0, 10.0))
 passes: the decrease margin (normalised) on the corners' maps, room for the enclosure of the maps between
 them, and the bound ``P <= cap I`` of the pieces (``P >= I``): the margin is absolute, and a function whose
 ``P`` reaches 1e6 leaves it no room relative to the second-order rest of the enclosure, which grows with
-``P``. A larger margin and a smaller cap cost rate. Measured on the Panda's contact axis (16 sectors,
-gain [0.88, 0.90]): plant inertia +-1 % passes at (0.1, 30), 96 % of the point's rate; +-2.5 % at (0.3, 30),
-89 %; +-5 % at (0.3, 10), 75 %; caps 1e6/1e3/1e2 fail at every margin tried."""
+``P``. A larger margin and a smaller cap cost rate; wider intervals need them (the certified rates of the
+Panda's and the UR5's axes: ``benchmarks/bench_arm_certify.py``)."""
 
 
 def mass_intervals_document(masses: Any) -> dict[str, list[str]] | None:
