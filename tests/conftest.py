@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,6 +20,17 @@ if os.environ.get("CI") == "true":
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
+
+
+def need_robot_extra(name: str = "pinocchio"):  # noqa: ANN201 - the module
+    """Import ``name``, a package of the ``robot`` extra: skipped when missing locally, a failure when missing
+    in CI (``CI=true``: never skip silently there). Call it at a test module's top, or in a test."""
+    if os.environ.get("CI") == "true":
+        try:
+            return importlib.import_module(name)
+        except ImportError as err:
+            pytest.fail(f"CI=true but the robot extra is missing ({name}: {err}); install '.[robot]'", pytrace=False)
+    return pytest.importorskip(name)
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -4,18 +4,11 @@ of the continuous arm against the equivalent 1-DOF loop."""
 from __future__ import annotations
 
 import dataclasses
-import importlib
-import os
 
 import pytest
+from conftest import need_robot_extra
 
-if os.environ.get("CI") == "true":  # never skip silently in CI
-    try:
-        importlib.import_module("pinocchio")
-    except ImportError as err:
-        pytest.fail(f"CI=true but the robot extra is missing (pinocchio: {err}); install '.[robot]'", pytrace=False)
-else:
-    pytest.importorskip("pinocchio")
+need_robot_extra()
 
 from analysis.arm_study import payload_rows, sliding_rows  # noqa: E402
 from hybrid import simulate_sampled  # noqa: E402

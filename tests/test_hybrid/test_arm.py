@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import need_robot_extra
 
 from hybrid import Environment, FeedforwardSwitching, Impedance, MassSwitching, Scenario, ScenarioError, simulate
 
@@ -26,14 +27,7 @@ ROOT = Path(__file__).resolve().parents[2]
 IN_CI = os.environ.get("CI") == "true"
 
 
-def _need(name: str):
-    """Import ``name``; skip when missing locally, fail when missing in CI."""
-    if IN_CI:
-        try:
-            return importlib.import_module(name)
-        except ImportError as err:  # never skip silently in CI
-            pytest.fail(f"CI=true but the robot extra is missing ({name}: {err}); install '.[robot]'")
-    return pytest.importorskip(name)
+_need = need_robot_extra  # skip when missing locally, fail when missing in CI (tests/conftest.py)
 
 
 def _need_distribution(name: str) -> None:

@@ -8,20 +8,13 @@ to D, so for a square task Jacobian ``Lambda = Lambda_hat + m I`` in closed form
 from __future__ import annotations
 
 import dataclasses
-import importlib
-import os
 import tomllib
 
 import numpy as np
 import pytest
+from conftest import need_robot_extra
 
-if os.environ.get("CI") == "true":  # never skip silently in CI
-    try:
-        importlib.import_module("pinocchio")
-    except ImportError as err:
-        pytest.fail(f"CI=true but the robot extra is missing (pinocchio: {err}); install '.[robot]'", pytrace=False)
-else:
-    pytest.importorskip("pinocchio")
+need_robot_extra()
 
 from analysis.cli import main  # noqa: E402
 from hybrid import ScenarioError, example_path  # noqa: E402

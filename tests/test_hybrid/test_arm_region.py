@@ -11,23 +11,15 @@ the grid) lie in the intervals.
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import json
-import os
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import need_robot_extra
 
-if os.environ.get("CI") == "true":  # never skip silently in CI
-    try:
-        importlib.import_module("pinocchio")
-    except ImportError as err:
-        pytest.fail(f"CI=true but the robot extra is missing (pinocchio: {err}); install '.[robot]'",
-                    pytrace=False)
-else:
-    pytest.importorskip("pinocchio")
+need_robot_extra()
 
 from analysis.cli import main  # noqa: E402
 from hybrid import ScenarioError  # noqa: E402
