@@ -158,18 +158,19 @@ def _run_tutorial(script: Path) -> None:
         plt.close("all")
 
 
-@pytest.mark.slow  # 3 to 10 s each
+@pytest.mark.slow  # the documentation build (shared, tests/conftest.py SHARED_FIXTURES)
 @pytest.mark.parametrize("script", sorted((DOCS / "tutorials").glob("plot_*.py")), ids=lambda p: p.stem)
-def test_a_tutorial_runs_and_its_printed_claims_hold(script: Path, tmp_path: Path,
-                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_tutorial_runs_and_its_printed_claims_hold(script: Path, docs_site: Path) -> None:
     """Every tutorial asserts each fact it prints (a forged certificate fails, a scenario outside the box
     is not covered, the two verdicts agree in every run, the CSV is identical on 2 processes, ...) before
-    printing it: running it here runs those asserts, as the documentation build does."""
-    if script.stem == "plot_04_arm":
-        _require("pinocchio", "robot")
-        _require("mujoco", "robot")
-    monkeypatch.chdir(tmp_path)
-    _run_tutorial(script)
+    printing it. The documentation build runs every tutorial to its end, asserts included, and stops at
+    the first error (``abort_on_example_error``, docs/conf.py): its page with the script's running time is
+    the proof that the tutorial ran and its asserts held (running the tutorials a second time here cost
+    about a minute of the suite)."""
+    page = docs_site / "auto_tutorials" / f"{script.stem}.html"
+    assert page.is_file(), f"the documentation build did not render {script.name}"
+    html = page.read_text(encoding="utf-8")
+    assert "Total running time of the script" in html and "Traceback" not in html, script.name
 
 
 @pytest.mark.slow  # issues the tutorial's box certificate: about 7 s
