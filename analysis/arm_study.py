@@ -30,17 +30,6 @@ FRACTIONS = (0.0, 0.05, 0.1, 0.15, 0.2)
 ROBOTS = ("panda", "ur5")
 
 
-def _scaled_loop(scenario, gain: float, true_mass: float):
-    """The 1-DOF sampled loop with ``robot_mass = true_mass`` and the controller's masses over ``gain``."""
-    from hybrid import MassSwitching
-
-    imp = dataclasses.replace(scenario.impedance, mass=scenario.impedance.mass / gain)
-    laws = tuple(MassSwitching(s.m_min / gain, s.m_max / gain) if isinstance(s, MassSwitching) else s
-                 for s in scenario.switching)
-    return dataclasses.replace(scenario, impedance=imp, switching=laws,
-                               sampling=dataclasses.replace(scenario.sampling, robot_mass=true_mass))
-
-
 def payload_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
     """One row per payload fraction: payload, gamma and gain at q0, the arm's first peak (force, time),
     the scaled 1-DOF loop's first peak, the final force."""
@@ -60,26 +49,34 @@ def payload_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
         run = simulate_arm_sampled(t)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # an unstable scaled loop is reported by its figures
-            loop = simulate_sampled(_scaled_loop(task.scenario, gain, true.task_space_mass(q0, E[0])))
+            loop = simulate_sampled(equivalent_loop(task.scenario, gain, 0.0, true.task_space_mass(q0, E[0])))
         rows.append({"fraction": frac, "payload_kg": frac * lam, "gamma": gamma, "gain": gain,
                      "coupling": coupling, "peak_N": run.peaks[0].force, "peak_t_s": run.peaks[0].t,
                      "scaled_peak_N": loop.peaks[0].force, "final_N": run.final.force})
     return rows
 
 
-def equivalent_loop(scenario, gain: float, acceleration: float):
-    """The 1-DOF loop the continuous contact axis is with a model error, to first order: every virtual mass
-    over the normal gain ``g`` (the plant multiplies the command by ``g``) and the uncompensated normal
-    acceleration ``d_n`` as feedforward (``M d_n / g`` added to ``ff`` and to law (56)'s band; a constant
-    mass, :func:`hybrid.arm.weight_effect`)."""
-    from hybrid import FeedforwardSwitching
+def equivalent_loop(scenario, gain: float, acceleration: float, robot_mass: float | None = None):
+    """The 1-DOF loop the contact axis is with a model error, to first order: every virtual mass (the
+    impedance's and law (39)'s) over the normal gain ``g`` (the plant multiplies the command by ``g``), the
+    uncompensated normal acceleration ``d_n`` as feedforward (``M d_n / g`` added to ``ff`` and to law (56)'s
+    band: one mass only, :func:`hybrid.arm.weight_effect`: with law (39) each mass rests elsewhere), and for a
+    sampled loop the plant's inertia ``robot_mass`` (the true ``lambda(q0)``)."""
+    from hybrid import FeedforwardSwitching, MassSwitching
 
     M = scenario.impedance.mass
+    if acceleration and scenario.mass_law is not None:
+        raise ValueError("acceleration: law (39) has no single equivalent feedforward (each mass rests at "
+                         "ff + M d_n / g); give 0 (the inertia alone)")
     shift = M * acceleration / gain
     laws = tuple(FeedforwardSwitching(s.ff_min + shift, s.ff_max + shift, s.sliding)
-                 if isinstance(s, FeedforwardSwitching) else s for s in scenario.switching)
+                 if isinstance(s, FeedforwardSwitching) else
+                 MassSwitching(s.m_min / gain, s.m_max / gain) if isinstance(s, MassSwitching) else s
+                 for s in scenario.switching)
     imp = dataclasses.replace(scenario.impedance, mass=M / gain, feedforward=scenario.impedance.feedforward + shift)
-    return dataclasses.replace(scenario, impedance=imp, switching=laws)
+    sampling = scenario.sampling if robot_mass is None else dataclasses.replace(scenario.sampling,
+                                                                               robot_mass=robot_mass)
+    return dataclasses.replace(scenario, impedance=imp, switching=laws, sampling=sampling)
 
 
 def sliding_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
@@ -105,9 +102,15 @@ def sliding_rows(robot: str, fractions: tuple[float, ...]) -> list[dict]:
                      "peak_N": run.peaks[0].force,
                      "equivalent_onset_s": None if one.sliding is None else one.sliding.t,
                      "equivalent_peak_N": one.peaks[0].force,
-                     "analytic_agrees": all(e.predicted_sliding == e.filippov_sliding for e in one.events
-                                            if e.predicted_sliding is not None)})
+                     "analytic_agrees": _agrees(one)})
     return rows
+
+
+def _agrees(traj) -> bool | None:
+    """Whether eq. (63)'s analytic verdicts agree with the Filippov ones at every switch of ``traj`` that
+    has one; ``None`` (not checkable) when no switch has an analytic verdict."""
+    pairs = [(e.predicted_sliding, e.filippov_sliding) for e in traj.events if e.predicted_sliding is not None]
+    return None if not pairs else all(p == f for p, f in pairs)
 
 
 def _lambda_q0(task) -> float:
@@ -144,7 +147,7 @@ def payload_study(rep: Report, quick: bool) -> None:
             table.append([robot, f"{r['payload_kg']:.3g} ({100 * r['fraction']:.0f} %)", f"{r['gain']:.4f}",
                           f"{r['acceleration']:.4g}", f"{r['onset_s']:.5g}", f"{r['onset_force_N']:.5g}",
                           f"{r['equivalent_onset_s']:.5g}", f"{r['peak_N']:.5g} / {r['equivalent_peak_N']:.5g}",
-                          "yes" if r["analytic_agrees"] else "no"])
+                          {True: "yes", False: "no", None: "not checkable (no prediction)"}[r["analytic_agrees"]]])
     rep.tables["Continuous arm, law (56), with a payload its controller does not know (P15): the sliding onset"] = (
         head, table)
     rep.figures.append(F.arm_sliding_figure(rep.out, series))

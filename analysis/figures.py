@@ -379,45 +379,43 @@ def sampled_box_figure(out: Path, doc: dict) -> Figure:
     return Figure("sampled_box_map", png, write_csv(out / "sampled_box_map.csv", cols), title)
 
 
-def arm_sliding_figure(out: Path, series: dict[str, list[dict]]) -> Figure:
-    """The sliding onset of the continuous arm (law 56) against the payload, and of the equivalent 1-DOF
-    loop (masses over the normal gain, the weight as feedforward), per robot (:mod:`analysis.arm_study`)."""
+def _against_payload(out: Path, series: dict[str, list[dict]], arm: tuple[str, str, str, float],
+                     loop: tuple[str, str, str], ylabel: str, title: str, stem: str) -> Figure:
+    """One quantity of the arm and of its 1-DOF loop against the payload, per robot: ``arm`` = (row key,
+    legend, CSV column stem, plot scale), ``loop`` = (row key, legend, CSV column stem)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7.0, 4.2), constrained_layout=True)
     cols: dict[str, list[float]] = {}
+    (a_key, a_label, a_col, scale), (l_key, l_label, l_col) = arm, loop
     for i, (robot, rows) in enumerate(series.items()):
         pct = [100 * r["fraction"] for r in rows]
-        ax.plot(pct, [1e3 * r["onset_s"] for r in rows], "o-", color=f"C{i}", label=f"{robot} (Pinocchio)")
-        ax.plot(pct, [1e3 * r["equivalent_onset_s"] for r in rows], "x--", color=f"C{i}",
-                label=f"{robot}: 1-DOF loop, masses / gain, weight as feedforward")
-        cols[f"payload_{robot}_norm"] = [r["fraction"] for r in rows]
-        cols[f"onset_{robot}_s"] = [r["onset_s"] for r in rows]
-        cols[f"onset_1dof_{robot}_s"] = [r["equivalent_onset_s"] for r in rows]
+        ax.plot(pct, [scale * r[a_key] for r in rows], "o-", color=f"C{i}", label=f"{robot} {a_label}")
+        ax.plot(pct, [scale * r[l_key] for r in rows], "x--", color=f"C{i}", label=f"{robot}: {l_label}")
+        cols[f"payload_{robot}_norm"] = [r["fraction"] for r in rows]  # of lambda(q0)
+        cols[a_col.format(robot=robot)] = [r[a_key] for r in rows]
+        cols[l_col.format(robot=robot)] = [r[l_key] for r in rows]
     ax.set_xlabel("payload unknown to the controller [% of lambda(q0)]")
-    ax.set_ylabel("onset of the sliding regime on xdot = 0 [ms]")
-    title = "Continuous arm, law (56): the sliding onset against a payload the controller does not know"
+    ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
-    return _save(fig, out, "arm_sliding", "arm_sliding", title, cols)
+    return _save(fig, out, stem, stem, title, cols)
+
+
+def arm_sliding_figure(out: Path, series: dict[str, list[dict]]) -> Figure:
+    """The sliding onset of the continuous arm (law 56) against the payload, and of the equivalent 1-DOF
+    loop (masses over the normal gain, the weight as feedforward), per robot (:mod:`analysis.arm_study`)."""
+    return _against_payload(
+        out, series, ("onset_s", "(Pinocchio)", "onset_{robot}_s", 1e3),
+        ("equivalent_onset_s", "1-DOF loop, masses / gain, weight as feedforward", "onset_1dof_{robot}_s"),
+        "onset of the sliding regime on xdot = 0 [ms]",
+        "Continuous arm, law (56): the sliding onset against a payload the controller does not know", "arm_sliding")
 
 
 def arm_payload_figure(out: Path, series: dict[str, list[dict]]) -> Figure:
     """The first force peak of the sampled arm against the payload, and of the 1-DOF loop with the
     masses over the normal gain, per robot (:mod:`analysis.arm_study`)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.0, 4.2), constrained_layout=True)
-    cols: dict[str, list[float]] = {}
-    for i, (robot, rows) in enumerate(series.items()):
-        pct = [100 * r["fraction"] for r in rows]
-        ax.plot(pct, [r["peak_N"] for r in rows], "o-", color=f"C{i}", label=f"{robot} (Pinocchio, sampled)")
-        ax.plot(pct, [r["scaled_peak_N"] for r in rows], "x--", color=f"C{i}",
-                label=f"{robot}: 1-DOF loop, masses / normal gain")
-        cols[f"payload_{robot}_norm"] = [r["fraction"] for r in rows]  # of lambda(q0)
-        cols[f"peak_{robot}_N"] = [r["peak_N"] for r in rows]
-        cols[f"peak_scaled_1dof_{robot}_N"] = [r["scaled_peak_N"] for r in rows]
-    ax.set_xlabel("payload unknown to the controller [% of lambda(q0)]")
-    ax.set_ylabel("first force peak [N]")
-    title = "Arm at 1 kHz: the first force peak against a payload the controller does not know"
-    ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=8)
-    return _save(fig, out, "arm_payload", "arm_payload", title, cols)
+    return _against_payload(
+        out, series, ("peak_N", "(Pinocchio, sampled)", "peak_{robot}_N", 1.0),
+        ("scaled_peak_N", "1-DOF loop, masses / normal gain", "peak_scaled_1dof_{robot}_N"),
+        "first force peak [N]", "Arm at 1 kHz: the first force peak against a payload the controller does not know",
+        "arm_payload")

@@ -41,4 +41,17 @@ def test_the_sliding_onset_of_the_arm_is_its_equivalent_1dof_loops() -> None:
     assert loaded["onset_s"] > zero["onset_s"] + 0.01
     assert loaded["equivalent_onset_s"] == pytest.approx(loaded["onset_s"], rel=0.01)
     assert loaded["acceleration"] > 1.0 and loaded["gain"] < 0.9
-    assert zero["analytic_agrees"] and loaded["analytic_agrees"]
+    assert zero["analytic_agrees"] is True and loaded["analytic_agrees"] is True  # computed, not vacuous
+
+
+def test_law_39_has_no_single_equivalent_feedforward() -> None:
+    """Each mass of law (39) rests at its own force under the weight: the equivalent loop refuses to fold
+    the weight into one feedforward, and scales both masses by the gain for the inertia alone."""
+    from analysis.arm_study import equivalent_loop
+
+    sc = load_arm_task("example:arm_panda_1khz").scenario
+    with pytest.raises(ValueError, match="law \\(39\\)"):
+        equivalent_loop(sc, 0.9, 1.0)
+    eq = equivalent_loop(sc, 0.5, 0.0, 5.0)
+    assert (eq.mass_law.m_min, eq.mass_law.m_max) == (2 * sc.mass_law.m_min, 2 * sc.mass_law.m_max)
+    assert eq.sampling.robot_mass == 5.0 and eq.impedance.feedforward == sc.impedance.feedforward
