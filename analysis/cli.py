@@ -11,6 +11,7 @@ sympy, cvxpy or matplotlib.
 from __future__ import annotations
 
 import argparse
+import math
 import dataclasses
 import os
 import sys
@@ -200,7 +201,7 @@ def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any
         if args.workers is not None or args.dask is not None:
             raise UsageError("--workers/--dask: expected a sampled loop over an environment box (its cells run in "
                              "parallel), got a scenario whose certificate has no cells")
-        return certify(scenario, box, sectors=args.sectors)
+        return certify(scenario, box, sectors=args.sectors, **_initial_args(args, scenario))
     from .sweep import parallel_map
 
     try:
@@ -210,6 +211,34 @@ def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any
         if args.dask is None:
             raise
         raise UsageError(f"--dask: expected a reachable dask scheduler, got '{args.dask}' ({err})") from err
+
+
+def _initial_args(args: argparse.Namespace, scenario: Any) -> dict[str, Any]:
+    """``--impact-velocity V`` or ``--initial-states X_LO:X_HI,V_LO:V_HI``: the initial set of the force bound."""
+    from fractions import Fraction
+
+    from proofs.certificates.checkers.force_bound import InitialSet
+
+    if args.impact_velocity is not None and args.initial_states is not None:
+        raise UsageError("--impact-velocity, --initial-states: expected at most one of the two, got both")
+    if args.impact_velocity is not None:
+        v = args.impact_velocity
+        if not (math.isfinite(v) and v >= 0):
+            raise UsageError(f"--impact-velocity: expected a finite number >= 0 [m/s], got {v!r}")
+        return {"impact_velocity": v}
+    if args.initial_states is None:
+        return {}
+    text = args.initial_states
+    try:
+        (x0, x1), (v0, v1) = ((Fraction(a), Fraction(b)) for a, b in (part.split(":") for part in text.split(",")))
+    except (ValueError, ZeroDivisionError):
+        raise UsageError(f"--initial-states: expected X_LO:X_HI,V_LO:V_HI (numbers, m and m/s), got {text!r}") from None
+    xe = Fraction(repr(scenario.environment.surface))
+    if not (x0 <= x1 and v0 <= v1):
+        raise UsageError(f"--initial-states: expected X_LO <= X_HI and V_LO <= V_HI, got {text!r}")
+    if x0 < xe:
+        raise UsageError(f"--initial-states: expected contact states, X_LO >= x_e = {float(xe):g} m, got {text!r}")
+    return {"initial_set": InitialSet((x0, x1), (v0, v1), x0 == x1 == xe and v0 == 0)}
 
 
 def _plot_certificate(args: argparse.Namespace, cert: Any, path: Any) -> None:
@@ -382,6 +411,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
                 print(f"covers SCENARIO {args.scenario} (K_e in [{box.stiffness[0]:g}, {box.stiffness[1]:g}] N/m, "
                       f"B_e in [{box.damping[0]:g}, {box.damping[1]:g}] N s/m){rate}")
             print("covers contact loss and re-impact: " + ("yes" if doc["covers_contact_loss"] else "no"))
+            print(_force_line(doc))
             for item in check.covers.get("not_covered", []):
                 print(f"not covered: {item}")
             print("not re-checked (records of the solver, the search or the simulation; they prove nothing): "
@@ -404,6 +434,19 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         return EXIT_OK
     # a valid certificate of another scenario proves nothing, either way, about SCENARIO: not decided
     return EXIT_UNDECIDED if check.valid else EXIT_CHECK_FAILED
+
+
+def _force_line(doc: dict[str, Any]) -> str:
+    """``verify``'s line on the force bound: rebuilt and equal to the document's, or why there is none."""
+    proof = doc.get("force_bound_proof")
+    if doc.get("force_bound") is None:
+        return "certified force bound: none" + (f" ({proof['statement']})" if proof else " (this kind states none)")
+    from proofs.certificates.checkers.force_bound import InitialSet
+
+    surface = doc["scenario"]["environment"]["surface"]
+    return (f"certified force bound of its own box: f <= {doc['force_bound']:.9g} N (rebuilt: the rational bound "
+            f"rounded up) from {InitialSet.from_dict(proof['initial_set'], surface).describe(surface)}; "
+            + proof["statement"].rsplit("; ", 1)[-1])
 
 
 def _robot_recheck(doc: dict[str, Any]) -> list[str]:
@@ -563,6 +606,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="number of sectors of a piecewise-quadratic function (multiple of 4; default "
                         "40: 90 %% of the exact rate up to m_max/m_min = 50)")
     p.add_argument("--json", metavar="OUT", help="write the certificate to OUT ('-' for stdout)")
+    p.add_argument("--impact-velocity", type=float, metavar="V",
+                   help="the certified force bound's initial set: every impact at the surface with a velocity in "
+                        "[0, V] m/s (default: the scenario's own initial state, when it is in contact)")
+    p.add_argument("--initial-states", metavar="X_LO:X_HI,V_LO:V_HI",
+                   help="the certified force bound's initial set: a box of contact states (x >= x_e) [m, m/s]")
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "
                    "upward, then bisection to 5%%); not the lowest: certification is not monotone in the rate, so "

@@ -67,7 +67,7 @@ def test_v_decreases_by_lambda_plus_mu_at_every_sample_of_the_engine(issued) -> 
         assert np.all(V[1:] <= lam * V[:-1] + mu + 1e-9 * V[:-1]), (y0, v0)
         tail = slice(-500, None)
         assert np.abs(run.velocities[tail]).max() <= doc["velocity_bound"]
-        assert np.abs(run.forces[tail] - doc["force_mid"]).max() <= doc["force_bound"]
+        assert np.abs(run.forces[tail] - doc["force_mid"]).max() <= doc["force_deviation_bound"]
 
 
 def test_the_bound_holds_the_sampled_rest_points_and_the_orbit(issued) -> None:
@@ -79,7 +79,7 @@ def test_the_bound_holds_the_sampled_rest_points_and_the_orbit(issued) -> None:
     for f in (1000.0, 1200.0):
         z = np.array([f / 1.0e5 - 0.011, 0.0])
         assert z @ P @ z <= level
-    assert doc["force_bound"] >= 100.0
+    assert doc["force_deviation_bound"] >= 100.0
     orbit = period_two_orbit(scenario)
     assert doc["velocity_bound"] >= float(orbit.velocity[1])
     assert doc["no_convergence_to_band"] == orbit.reason()
@@ -121,7 +121,7 @@ TAMPERS = {
     "tau": _set(("tau",), lambda q: _scaled(q, Fraction(3))),
     "level lowered": _set(("level",), lambda q: _scaled(q, Fraction(9, 10))),
     "velocity_bound lowered": _set(("velocity_bound",), lambda x: x / 2),
-    "force_bound lowered": _set(("force_bound",), lambda x: x / 2),
+    "force_deviation_bound lowered": _set(("force_deviation_bound",), lambda x: x / 2),
     "force_mid": _set(("force_mid",), 1000.0),
     "inside_contact flipped": _set(("inside_contact",), lambda b: not b),
     "no_convergence_to_band dropped": _set(("no_convergence_to_band",), None),
@@ -203,7 +203,7 @@ def test_the_guide_states_the_issued_bound(issued) -> None:
     text = (Path(__file__).resolve().parents[2] / "docs" / "guide" / "certificates.md").read_text()
     row = next(line for line in text.splitlines() if line.startswith("| 10 kg (= `M_d`) | certified"))
     assert f"`\\|xdot\\| <= {doc['velocity_bound']:.4g}` m/s" in row
-    assert f"`\\|f - 1100 N\\| <= {doc['force_bound']:.4g}` N" in row and doc["force_mid"] == 1100.0
+    assert f"`\\|f - 1100 N\\| <= {doc['force_deviation_bound']:.4g}` N" in row and doc["force_mid"] == 1100.0
     assert f"`lambda = {float(Fraction(doc['lambda'])):.9g}` per sample" in row and doc["inside_contact"] is True
 
 

@@ -158,8 +158,9 @@ def test_the_untampered_certificate_is_verified(cert32) -> None:
     check = verify_certificate(cert32, PAPER)
     assert check.ok, check.failures
     # sectors, decrease at two zeta ends, switching rays, continuity rays; and contact loss (K_d = 0, ff > 0):
-    # 5 preconditions, 3 flows x 2 energy masses x 2 active masses, the factor's and the threshold's floats
-    assert check.checked == 32 + 2 * 32 + 4 + 28 + (5 + 12 + 2)
+    # 5 preconditions, 3 flows x 2 energy masses x 2 active masses, the factor's and the threshold's floats;
+    # the force bound from its initial state at the surface, rebuilt
+    assert check.checked == 32 + 2 * 32 + 4 + 28 + (5 + 12 + 2) + 1
     assert check.rate is not None and float(check.rate) <= cert32["exact_rate"]
     assert Fraction(cert32["alpha"]) <= check.rate  # the document's float never exceeds the exact bound
 

@@ -565,7 +565,8 @@ def close(a: Any, b: float | None, rel: float = 1e-12) -> bool:
 
 def check_common_fields(doc: Mapping[str, Any], keys: set[str], scope: Any, out: Collector) -> None:
     """What every document states about itself must be what the model gives."""
-    keys = keys | {"format", "rate"}  # checked by check_format before any checker runs; `rate` by verify_certificate
+    keys = keys | {"format", "rate", "force_bound", "force_bound_proof"}  # checked by check_format before any
+    # checker runs; `rate` and the force bound by verify_certificate
     extra, missing = sorted(set(doc) - keys), sorted(keys - set(doc) - {"generator", "rate"})
     if extra:
         out.fail(f"document: unexpected field(s) {', '.join(map(str, extra))}")

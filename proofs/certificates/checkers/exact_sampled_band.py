@@ -288,7 +288,7 @@ BOUND_STATEMENT = ("V(z) = z^T P z satisfies V_(k+1) <= lambda V_k + mu at every
                    "(S-procedure on the sign of v_k, which law (56) reads: Q >= 0 on the enclosure of the one-sample "
                    "map), so V_k - level <= lambda^k (V_0 - level), level = mu / (1 - lambda): every trajectory that "
                    "stays in contact enters every set V <= c with c > level, and V <= level is invariant; there, at "
-                   "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_bound (f = K_e (x - x_e) + B_e "
+                   "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_deviation_bound (f = K_e (x - x_e) + B_e "
                    "xdot). When inside_contact, V <= level and the flow over one sample from it lie in the contact "
                    "region (a Gronwall bound between the samples), so a trajectory that starts in V <= level keeps "
                    "contact and stays in it. Not convergence to the band: see no_convergence_to_band")
@@ -297,7 +297,7 @@ BOUND_INFORMATIONAL = ("generator", "solver", "solver_status", "seconds")
 """The fields that record how the bound was found and decide nothing."""
 BOUND_KEYS = {"kind", "status", "reason", "scenario", "environment_box", "solver", "covers", "covers_contact_loss",
               "scope", "generator", "coordinates", "statement", "sample_rate", "robot_mass", "M_d", "P", "lambda",
-              "mu", "tau", "level", "velocity_bound", "force_mid", "force_bound", "inside_contact",
+              "mu", "tau", "level", "velocity_bound", "force_mid", "force_deviation_bound", "inside_contact",
               "no_convergence_to_band", "informational", "solver_status", "seconds", "exact_check"}
 """The fields of a ``sampled-feedforward-bound`` document (``format`` besides)."""
 
@@ -342,7 +342,7 @@ def _minors_positive(M: list[list[Fraction]]) -> tuple[bool, float]:
 def bound_fields(scenario: Scenario, P: list[list[Fraction]], lam: Fraction, mu: Fraction) -> dict[str, Any]:
     """The fields a bound document states that follow from ``P``, ``lambda`` and ``mu`` (rebuilt by the
     checker, written by the issuer: one implementation): ``level``, ``velocity_bound``, ``force_mid``,
-    ``force_bound`` (upper bounds rounded up to floats), ``inside_contact`` (the set ``V <= level`` and the
+    ``force_deviation_bound`` (upper bounds rounded up to floats), ``inside_contact`` (the set ``V <= level`` and the
     flow of one sample from it in the contact region: :func:`_interval_drift` with ``ff_min`` and ``ff_max``
     from the box of the set) and ``no_convergence_to_band``."""
     env, imp = scenario.environment, scenario.impedance
@@ -364,7 +364,7 @@ def bound_fields(scenario: Scenario, P: list[list[Fraction]], lam: Fraction, mu:
         inside = inside and drift is not None and drift[0] > 0 and (env.contact != "unilateral" or drift[1] > 0)
     orbit = period_two_orbit(scenario)
     return {"level": _q(level), "velocity_bound": float_up(v_hi), "force_mid": float(ke * y_mid),
-            "force_bound": float_up(f_hi), "inside_contact": inside,
+            "force_deviation_bound": float_up(f_hi), "inside_contact": inside,
             "no_convergence_to_band": None if orbit is None else orbit.reason()}
 
 

@@ -29,6 +29,7 @@ from .checking import (
     document_model,
     field_error,
 )
+from .force_bound import check_force_bound
 from .rate_search import check_search_record
 from .scope import (
     FEEDFORWARD_BAND,
@@ -215,6 +216,8 @@ def verify_certificate(doc: Any, scenario: Scenario | None = None, box: Environm
             raise Rejected(f"the document's own scenario is not covered by a {doc['kind']} certificate: {scope.reason}")
         rate, checked = check(doc, doc_scenario, doc_box, scope, out)
         check_rate(doc, rate, out)
+        if not out.failures:  # the bound is the maximum over a level set of the function just verified
+            checked += check_force_bound(doc, doc_scenario, doc_box, out)
         check_records(doc, CHECKERS[doc["kind"]].informational, out)
         valid = not out.failures
         if scenario is not None and not out.failures:

@@ -75,6 +75,7 @@ from ..checkers.scope import (
     certificate_scope,
     point_box,
 )
+from ..checkers.force_bound import FORCE_KINDS, InitialSet, force_bound_fields
 from ..checkers.verify import verify_certificate
 from .band import certify_feedforward_band
 from .outcome import EXIT_CODES, Certificate, box_text
@@ -110,7 +111,8 @@ def _sampled_note(scenario: Scenario) -> str:
 
 
 def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | None = None, *,
-            sectors: int = DEFAULT_SECTORS, map: Callable[..., Any] | None = None) -> Certificate:
+            sectors: int = DEFAULT_SECTORS, map: Callable[..., Any] | None = None,
+            impact_velocity: float | None = None, initial_set: InitialSet | None = None) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
@@ -126,6 +128,11 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     map
         The sampled loop over a box only: ``map(f, *iterables) -> list`` that runs its cells (a process
         pool's or a Dask client's, e.g. :func:`analysis.sweep.parallel_map`); default the builtin.
+    impact_velocity, initial_set
+        The runs the certified force bound is about (``force_bound``,
+        :mod:`proofs.certificates.checkers.force_bound`): every impact at the surface with a velocity in
+        ``[0, impact_velocity]`` [m/s], or a box of contact states; default (both ``None``) the
+        scenario's own initial state when it is in contact (else no force bound). At most one of the two.
 
     Returns
     -------
@@ -155,6 +162,7 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         scenario, box = load_scenario_box(scenario)
     scenario = as_scenario(scenario)
     box = box or point_box(scenario)
+    initial = _initial_set(scenario, impact_velocity, initial_set)
     scope = certificate_scope(scenario, box)
     base = document_base(scenario, box, scope)
     if not scope.covered:
@@ -170,7 +178,49 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
                                                                   "status": "not-covered", "reason": reason})
     if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
         return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
+    if scope.kind in FORCE_KINDS:
+        return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors, initial=initial)
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
+
+
+def _initial_set(scenario: Scenario, impact_velocity: float | None, initial_set: InitialSet | None
+                 ) -> InitialSet | None:
+    """The initial set of the force bound: the one given, the impacts up to ``impact_velocity``, or the
+    scenario's own initial state in contact (``None`` when it starts in free motion)."""
+    if impact_velocity is not None and initial_set is not None:
+        raise ValueError("impact_velocity, initial_set: expected at most one of the two, got both")
+    if impact_velocity is not None:
+        if isinstance(impact_velocity, bool) or not isinstance(impact_velocity, int | float) or not (
+                math.isfinite(impact_velocity) and impact_velocity >= 0):
+            raise ValueError(f"impact_velocity: expected a finite number >= 0 [m/s], got {impact_velocity!r}")
+        return InitialSet.impact_at(impact_velocity, scenario.environment.surface)
+    if initial_set is not None:
+        if not isinstance(initial_set, InitialSet):
+            raise TypeError(f"initial_set: expected an InitialSet, got {type(initial_set).__name__}")
+        if initial_set.position[0] < Fraction(scenario.environment.surface):
+            raise ValueError(f"initial_set: expected contact states, x >= x_e = {scenario.environment.surface:g} m, "
+                             f"got x from {float(initial_set.position[0]):g} m")
+        return initial_set
+    return InitialSet.of_scenario(scenario)
+
+
+def _with_force_bound(doc: dict[str, Any], scenario: Scenario, box: EnvironmentBox, initial: InitialSet | None
+                      ) -> None:
+    """Add ``force_bound`` and ``force_bound_proof`` to a document before its re-check (which rebuilds them)."""
+    doc.update(force_bound_fields(doc, scenario, box, initial))
+
+
+def _force_text(doc: dict[str, Any]) -> str:
+    """The summary's clause on the force bound."""
+    proof = doc.get("force_bound_proof")
+    if not proof:
+        return ""
+    if doc.get("force_bound") is None:
+        return "; " + proof["statement"]
+    initial = InitialSet.from_dict(proof["initial_set"], doc["scenario"]["environment"]["surface"])
+    tail = proof["statement"].rsplit("; ", 1)[-1]
+    return (f"; certified force bound f <= {doc['force_bound']:.6g} N from "
+            f"{initial.describe(doc['scenario']['environment']['surface'])}, every environment of the box ({tail})")
 
 
 def document_base(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any]:
@@ -184,7 +234,8 @@ def document_base(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict
     (:func:`proofs.certificates.checkers.verify.check_rate`)."""
     stated = scenario.to_dict()
     stated["environment"]["stiffness"], stated["environment"]["damping"] = box.nominal()
-    return {"format": FORMAT, "rate": None, "scenario": stated, "environment_box": box.to_dict(), "solver": SOLVER,
+    return {"format": FORMAT, "rate": None, "force_bound": None, "force_bound_proof": None, "scenario": stated,
+            "environment_box": box.to_dict(), "solver": SOLVER,
             "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
 
 
@@ -248,7 +299,7 @@ def _rechecked(doc: dict[str, Any], scenario: Scenario, box: EnvironmentBox) -> 
 
 
 def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
-                sectors: int) -> Certificate:
+                sectors: int, initial: InitialSet | None = None) -> Certificate:
     """Law (56) alone: convergence to the band by the energy argument (:mod:`proofs.certificates.issuers.band`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     from ..checkers.exact_energy import contact_loss_fields
@@ -262,16 +313,17 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
     doc = {**base, "kind": FEEDFORWARD_BAND, "status": status, **band.to_dict(), "contact_loss": loss,
            "rate_to_band": band_rate(scenario, box, sectors)}
     doc["rate"] = doc["rate_to_band"].get("alpha")  # the rate toward the band, or null (convergence only)
+    _with_force_bound(doc, scenario, box, initial)
     status = _rechecked(doc, scenario, box)
     tail = "" if loss is None else _loss_text(loss, "sqrt(ff_min/ff_max)")
     summary = (f"{status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
                f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {box_text(box)}: "
-               f"{doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{left_out}")
+               f"{doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{_force_text(doc)}{left_out}")
     return Certificate(status, FEEDFORWARD_BAND, summary, doc)
 
 
 def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
-                                 sectors: int) -> Certificate:
+                                 sectors: int, initial: InitialSet | None = None) -> Certificate:
     """Laws (39) and (56) together: convergence to the band by the energy argument with the active mass
     (:func:`proofs.certificates.issuers.band.certify_mass_feedforward_band`), over contact loss when the
     scope says so; the finished document is re-checked by :func:`verify_certificate`, as ``impswitch
@@ -282,6 +334,7 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     doc = {**base, "kind": MASS_FEEDFORWARD_BAND, "status": status, **fields,
            "rate_to_band": band_rate(scenario, box, sectors)}
     doc["rate"] = doc["rate_to_band"].get("alpha")  # the rate toward the band, or null (convergence only)
+    _with_force_bound(doc, scenario, box, initial)
     status = _rechecked(doc, scenario, box)
     ml, fl = scenario.mass_law, scenario.feedforward_law
     laws = (f"laws (39) and (56): M in {{{ml.m_min:g}, {ml.m_max:g}}} kg, ff in [{fl.ff_min:g}, {fl.ff_max:g}] N, "
@@ -291,13 +344,13 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     loss = doc["contact_loss"]
     tail = "; covers_contact_loss: false" if loss is None else _loss_text(loss, "sqrt(m_min ff_min/(m_max ff_max))")
     summary = (f"certified: convergence to the band {{{doc['band']['set']}}} (a set of rest points), "
-               f"{laws}: {doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}; "
+               f"{laws}: {doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{_force_text(doc)}; "
                f"not covered: {'; '.join(scope.not_covered)}")
     return Certificate(status, MASS_FEEDFORWARD_BAND, summary, doc)
 
 
 def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
-               sectors: int) -> Certificate:
+               sectors: int, initial: InitialSet | None = None) -> Certificate:
     """Law (39) alone or no switching: a piecewise-quadratic function by LMI
     (:mod:`proofs.certificates.issuers.search`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
@@ -322,6 +375,7 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
     status = result.status
     if status == "certified":  # the model-bound checker on the finished document, as `impswitch verify` runs it
         doc["exact_check"] = {"ok": True, "conditions": result.check.checked, "failures": []}
+        _with_force_bound(doc, scenario, box, initial)
         check = verify_certificate(doc, scenario, box)
         if not check.ok:
             status = doc["status"] = "inconclusive"
@@ -334,7 +388,7 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
                    f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
                    f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}"
-                   f"{_mass_loss_text(doc['contact_loss'])}{left_out}")
+                   f"{_mass_loss_text(doc['contact_loss'])}{_force_text(doc)}{left_out}")
     else:
         rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box, scenario)}"
         summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"

@@ -663,7 +663,8 @@ def _base(scenario: Scenario) -> tuple[Any, Any, dict[str, Any]]:
 
     box = point_box(scenario)
     scope = certificate_scope(scenario, box)
-    base = {"format": FORMAT, "scenario": scenario.to_dict(), "environment_box": box.to_dict(), "solver": "CLARABEL",
+    base = {"format": FORMAT, "force_bound": None, "force_bound_proof": None, "scenario": scenario.to_dict(),
+            "environment_box": box.to_dict(), "solver": "CLARABEL",
             "covers": scope.to_dict(), "covers_contact_loss": scope.covers_contact_loss, "scope": scope.reason}
     return box, scope, base
 

@@ -194,7 +194,7 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
             orbit = doc["no_convergence_to_band"] or ("" if zero_band else "no period-2 orbit is proved")
             summary = (f"certified: {what} ({loop}): every trajectory that "
                        f"stays in contact ends with |xdot| <= {doc['velocity_bound']:.4g} m/s and |f - "
-                       f"{doc['force_mid']:g} N| <= {doc['force_bound']:.4g} N at the samples ({where}); "
+                       f"{doc['force_mid']:g} N| <= {doc['force_deviation_bound']:.4g} N at the samples ({where}); "
                        f"V_k - level <= lambda^k (V_0 - level), lambda = {float(lam):.9g} per sample; "
                        + (orbit + "; " if orbit else "") + "not covered: " + "; ".join(scope.not_covered))
             return Certificate("certified", SAMPLED_FEEDFORWARD_BOUND, summary, doc)

@@ -1,0 +1,484 @@
+"""A certified bound on the contact force, from the level set of a certificate's function.
+
+Along a certified run the certificate's function never increases: ``V(y(t)) <= V(y(0))`` (the
+piecewise-quadratic function of law (39), mass jumps included) or ``E(t) <= E(0)`` (the energy of
+the band kinds). The contact force of eq. (15), ``f = K_e (x - x_e) + B_e xdot``, is therefore at
+most its maximum over the level set through the initial state. Both maxima are closed forms:
+
+* **piecewise-quadratic** (``y = (xdot, xddot / w_K)``, eq. (16) in contact): with
+  ``e = x - x* = -(M xddot + B xdot) / K`` the force is affine in ``y`` in each sector,
+  ``f = f* + c1 y1 + c2 y2`` with ``c1 = (B_e K_d - K_e B_d) / K``, ``c2 = -K_e M / sqrt(K m_min)``
+  (``M`` the sector's mode) and ``f* = K_e (ff - K_d x_e) / K`` the rest force. The maximum of
+  ``c^T y`` over ``{y^T P y <= L}`` restricted to a sector (a cone of opening below pi) is
+  ``sqrt(L c^T P^-1 c)`` when ``P^-1 c`` points into the sector, and otherwise its largest value on
+  the two rays, ``sqrt(L) max(0, c^T r) / sqrt(r^T P r)`` (:func:`sector_support_squared`);
+* **energy** ``E = M xdot^2/2 + K (x - x_mid)^2/2`` (band kinds): the maximum of
+  ``K_e (x - x_mid) + B_e xdot`` over ``{m_min xdot^2/2 + K (x - x_mid)^2/2 <= E_0}`` is
+  ``sqrt(2 E_0 (K_e^2/K + B_e^2/m_min))``.
+
+The level (``L = max V(y_0)``, ``E_0``) is the largest value over a stated **initial set** of
+contact states (:class:`InitialSet`; an impact at the surface with a velocity in ``[0, v0]`` is
+one), and every quantity is maximised over the environment box: the bound of a sub-box is an
+enclosure in rational interval arithmetic (square roots rounded outward by
+:func:`proofs.certificates.checkers.checking.sqrt_bounds`), and a deterministic branch and bound
+(:func:`branch_and_bound`) refines the sub-boxes of ``(K_e, B_e, x_0, xdot_0)`` until the largest
+enclosure is within :data:`TOLERANCE` of the largest point value. The issuer and the checker
+run the same function, so the checker rebuilds the bound from the model and the (already
+verified) function alone, and the document's ``force_bound`` must be its float rounded up.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from hybrid.scenario import EnvironmentBox, Scenario
+
+from .checking import Collector, Rejected, float_up, frac, sqrt_bounds
+
+__all__ = ["InitialSet", "ForceBound", "Sector", "sector_support_squared", "branch_and_bound", "pwq_force_bound",
+           "energy_force_bound", "force_bound_fields", "check_force_bound", "TOLERANCE", "BUDGET"]
+
+Interval = tuple[Fraction, Fraction]
+TOLERANCE = Fraction(1, 1000)
+"""The branch and bound stops when the largest enclosure is within this fraction of the largest
+point value (or after :data:`BUDGET` sub-boxes): the stated bound is then at most 0.1 % above the
+level-set maximum over the box (it is an upper bound of it in any case)."""
+BUDGET = 512
+"""The largest number of sub-boxes the branch and bound evaluates."""
+_BITS = 64  # outward rounding of interval ends: relative 2^-64, keeps the rationals short
+
+
+def _dn(x: Fraction) -> Fraction:
+    """``x`` rounded down to about 64 significant bits."""
+    if x == 0:
+        return x
+    shift = _BITS - (abs(x.numerator).bit_length() - x.denominator.bit_length())
+    scaled = x * (Fraction(2) ** shift)
+    return Fraction(math.floor(scaled)) / (Fraction(2) ** shift)
+
+
+def _up(x: Fraction) -> Fraction:
+    return -_dn(-x)
+
+
+def _mul(a: Interval, b: Interval) -> Interval:
+    p = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
+    return _dn(min(p)), _up(max(p))
+
+
+def _add(a: Interval, b: Interval) -> Interval:
+    return a[0] + b[0], a[1] + b[1]
+
+
+def _scale(a: Interval, q: Fraction) -> Interval:
+    return (a[0] * q, a[1] * q) if q >= 0 else (a[1] * q, a[0] * q)
+
+
+def _inverse_positive(a: Interval) -> Interval:
+    if not a[0] > 0:
+        raise ValueError("expected a positive interval")
+    return _dn(1 / a[1]), _up(1 / a[0])
+
+
+def _sqrt(a: Interval) -> Interval:
+    lo, _ = sqrt_bounds(max(a[0], Fraction(0)))
+    _, hi = sqrt_bounds(a[1])
+    return _dn(lo), _up(hi)
+
+
+def _q(x: Fraction) -> str:
+    return f"{x.numerator}/{x.denominator}"
+
+
+@dataclass(frozen=True)
+class InitialSet:
+    """A box of contact states ``x`` in ``position`` (``x >= x_e``, in contact) and ``xdot`` in
+    ``velocity`` [m, m/s]: the runs the force bound is about.
+
+    ``InitialSet.impact(v0, x_e)`` is every impact at the surface with a velocity in ``[0, v0]``
+    (which contains the later impacts when contact loss is covered: their velocities decrease)."""
+
+    position: Interval
+    velocity: Interval
+    impact: bool = False
+
+    @classmethod
+    def impact_at(cls, velocity: float | Fraction, surface: float | Fraction) -> InitialSet:
+        v, x = (Fraction(repr(q)) if isinstance(q, float) else Fraction(q) for q in (velocity, surface))  # 0.3 is 3/10
+        if not v >= 0:
+            raise ValueError(f"impact velocity: expected a number >= 0 [m/s] (toward the surface), got {float(v)}")
+        return cls((x, x), (Fraction(0), v), True)
+
+    @classmethod
+    def of_scenario(cls, scenario: Scenario) -> InitialSet | None:
+        """The scenario's own initial state, or ``None`` when it starts in free motion (``x_0 < x_e``)."""
+        x, v, xe = (Fraction(scenario.initial_position), Fraction(scenario.initial_velocity),
+                    Fraction(scenario.environment.surface))
+        if x < xe:
+            return None
+        return cls((x, x), (v, v), x == xe and v == 0)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"position": [_q(self.position[0]), _q(self.position[1])],
+                "velocity": [_q(self.velocity[0]), _q(self.velocity[1])], "impact": self.impact}
+
+    @classmethod
+    def from_dict(cls, value: Any, surface: float) -> InitialSet:
+        """Read and validate a document's ``initial_set`` (:class:`Rejected` names the fault)."""
+        if not isinstance(value, Mapping) or set(value) != {"position", "velocity", "impact"}:
+            raise Rejected("force_bound_proof.initial_set: expected {position: [lo, hi], velocity: [lo, hi], "
+                           "impact: true|false}")
+        pair = []
+        for key in ("position", "velocity"):
+            v = value[key]
+            if not (isinstance(v, list) and len(v) == 2):
+                raise Rejected(f"force_bound_proof.initial_set.{key}: expected [lo, hi]")
+            lo, hi = frac(v[0]), frac(v[1])
+            if not lo <= hi:
+                raise Rejected(f"force_bound_proof.initial_set.{key}: expected lo <= hi, got [{float(lo)}, {float(hi)}]")
+            pair.append((lo, hi))
+        if pair[0][0] < Fraction(surface):
+            raise Rejected(f"force_bound_proof.initial_set.position: expected states in contact, x >= x_e = {surface:g} m, "
+                           f"got x from {float(pair[0][0]):g} m")
+        impact = value["impact"] is True and pair[0] == (Fraction(surface), Fraction(surface)) and pair[1][0] == 0
+        if value["impact"] is not impact:
+            raise Rejected("force_bound_proof.initial_set.impact: true exactly when the set is x = x_e, xdot in [0, v0]")
+        return cls(pair[0], pair[1], impact)
+
+    def describe(self, unit_surface: float) -> str:
+        (x0, x1), (v0, v1) = self.position, self.velocity
+        if self.impact:
+            return f"an impact at the surface x = x_e with a velocity in [0, {float(v1):.6g}] m/s"
+        xs = f"x = {float(x0):.6g}" if x0 == x1 else f"x in [{float(x0):.6g}, {float(x1):.6g}]"
+        vs = f"xdot = {float(v0):.6g}" if v0 == v1 else f"xdot in [{float(v0):.6g}, {float(v1):.6g}]"
+        return f"the contact states {xs} m, {vs} m/s (x_e = {unit_surface:g} m)"
+
+
+@dataclass(frozen=True)
+class ForceBound:
+    """The certified bound [N] (a rational upper bound) and how many sub-boxes it took."""
+
+    upper: Fraction
+    point: Fraction
+    pieces: int
+
+
+@dataclass(frozen=True)
+class Sector:
+    """One piece of a piecewise-quadratic function: rays ``a -> b`` counter-clockwise, its matrix ``P`` and
+    the mass of its mode."""
+
+    a: tuple[Fraction, Fraction]
+    b: tuple[Fraction, Fraction]
+    P: tuple[tuple[Fraction, Fraction], tuple[Fraction, Fraction]]
+    mass: Fraction
+
+
+def _cross(a: Sequence[Fraction], b: Sequence[Fraction]) -> Fraction:
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def _quad(P: Any, y: Sequence[Fraction]) -> Fraction:
+    return P[0][0] * y[0] * y[0] + 2 * P[0][1] * y[0] * y[1] + P[1][1] * y[1] * y[1]
+
+
+def sector_support_squared(s: Sector, c: tuple[Fraction, Fraction]) -> Fraction:
+    """``max(0, max{c^T y : y in the sector, y^T P y <= 1})^2``, exactly (a rational).
+
+    The maximiser over the whole ellipse is along ``P^-1 c``; when that direction lies in the sector
+    the value is ``c^T P^-1 c``. Otherwise the maximum of the linear function over the convex piece
+    (ellipse and cone) lies on its two boundary segments, ``max(0, c^T r)^2 / (r^T P r)`` on the ray
+    ``r`` (``P`` positive definite: the checker proved it)."""
+    (p, q), (_, t) = s.P
+    d = (t * c[0] - q * c[1], -q * c[0] + p * c[1])  # adj(P) c: the direction of P^-1 c (det P > 0)
+    if _cross(s.a, d) >= 0 and _cross(d, s.b) >= 0:
+        return (c[0] * d[0] + c[1] * d[1]) / (p * t - q * q)
+    best = Fraction(0)
+    for r in (s.a, s.b):
+        dot = c[0] * r[0] + c[1] * r[1]
+        if dot > 0:
+            best = max(best, dot * dot / _quad(s.P, r))
+    return best
+
+
+def _clip(polygon: list[tuple[Fraction, Fraction]], s: Sector) -> list[tuple[Fraction, Fraction]]:
+    """The vertices of ``polygon`` (convex, possibly degenerate) intersected with the sector's cone
+    ``{cross(a, y) >= 0, cross(y, b) >= 0}`` (Sutherland-Hodgman, exactly)."""
+    for side in (lambda y: _cross(s.a, y), lambda y: _cross(y, s.b)):
+        clipped: list[tuple[Fraction, Fraction]] = []
+        for i, p in enumerate(polygon):
+            q = polygon[(i + 1) % len(polygon)]
+            sp, sq = side(p), side(q)
+            if sp >= 0:
+                clipped.append(p)
+            if (sp > 0 > sq) or (sp < 0 < sq):
+                t = sp / (sp - sq)
+                clipped.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])))
+        polygon = clipped
+        if not polygon:
+            break
+    return polygon
+
+
+def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval]], Fraction],
+                     tolerance: Fraction = TOLERANCE, budget: int = BUDGET,
+                     geometric: Sequence[bool] | None = None) -> ForceBound:
+    """The largest ``upper(sub-box)`` over a refinement of ``box`` (a valid bound of the maximum when
+    ``upper`` encloses the function on each sub-box), refined where it is largest until it is within
+    ``tolerance`` of the largest value at a sub-box's centre, or ``budget`` sub-boxes were evaluated.
+
+    Deterministic (rational arithmetic, ties broken by creation order), so the checker rebuilds the
+    issuer's number exactly. ``geometric[i]`` splits dimension ``i`` at a rational near the geometric
+    mean (a stiffness spanning decades)."""
+    geometric = geometric or [False] * len(box)
+    width0 = [hi - lo for lo, hi in box]
+    count = 0
+    heap: list[tuple[Fraction, int, tuple[Interval, ...]]] = []
+
+    def push(piece: tuple[Interval, ...]) -> Fraction:
+        nonlocal count
+        value = upper(piece)
+        centre = tuple((_mid(lo, hi, g), _mid(lo, hi, g)) for (lo, hi), g in zip(piece, geometric))
+        point = upper(centre)
+        heapq.heappush(heap, (-value, count, piece))
+        count += 1
+        return point
+
+    best = push(tuple(box))
+    while count < budget:
+        top = -heap[0][0]
+        if top - best <= tolerance * abs(best):
+            break
+        _, _, piece = heapq.heappop(heap)
+        widths = [(hi - lo) / w if w else Fraction(0) for (lo, hi), w in zip(piece, width0)]
+        k = max(range(len(piece)), key=lambda i: widths[i])
+        if widths[k] == 0:  # a point: nothing left to refine
+            heapq.heappush(heap, (-top, count, piece))
+            count += 1
+            break
+        lo, hi = piece[k]
+        m = _mid(lo, hi, geometric[k])
+        for part in ((lo, m), (m, hi)):
+            best = max(best, push(piece[:k] + (part,) + piece[k + 1:]))
+    return ForceBound(-heap[0][0], best, count)
+
+
+def _mid(lo: Fraction, hi: Fraction, geometric: bool) -> Fraction:
+    if lo == hi:
+        return lo
+    if geometric and lo > 0:
+        m = Fraction(math.sqrt(float(lo)) * math.sqrt(float(hi))).limit_denominator(1 << 20)
+        if lo < m < hi:
+            return m
+    return (lo + hi) / 2
+
+
+def _environment(scenario: Scenario, box: EnvironmentBox) -> tuple[Interval, Interval]:
+    return ((Fraction(box.stiffness[0]), Fraction(box.stiffness[1])),
+            (Fraction(box.damping[0]), Fraction(box.damping[1])))
+
+
+def _stiffness_share(Ke: Interval, Kd: Fraction) -> Interval:
+    """``K_e / (K_d + K_e)`` over ``K_e`` in ``Ke`` (increasing in ``K_e``; 1 when ``K_d = 0``)."""
+    if Kd == 0:
+        return Fraction(1), Fraction(1)
+    return _dn(Ke[0] / (Kd + Ke[0])), _up(Ke[1] / (Kd + Ke[1]))
+
+
+def _rest_force(Ke: Interval, Kd: Fraction, p: Fraction) -> Interval:
+    """``f* = K_e p / (K_d + K_e)`` (``p = ff - K_d x_e``), the force at the rest point."""
+    return _scale(_stiffness_share(Ke, Kd), p)
+
+
+def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: EnvironmentBox, initial: InitialSet,
+                    m_min: Fraction) -> ForceBound:
+    """The certified bound on the contact force of a piecewise-quadratic certificate of law (39) (or
+    the constant mass), over the environment box and the initial set (see the module)."""
+    imp, env = scenario.impedance, scenario.environment
+    Kd, Bd, ff, xe = (Fraction(imp.stiffness), Fraction(imp.damping), Fraction(imp.feedforward),
+                      Fraction(env.surface))
+    p = ff - Kd * xe
+
+    supports: dict[tuple[Interval, Interval], Fraction] = {}
+
+    def support(Ke: Interval, Be: Interval) -> Fraction:
+        """``max_t max{ c_hat^T S_t c_hat }``, ``c_hat = c / sqrt(K m_min)``, over the sub-box (cached)."""
+        key = (Ke, Be)
+        if key not in supports:
+            # c1 / sigma = (B_e K_d - K_e B_d) / (K sigma), c2 / sigma = -M K_e / (K m_min), sigma = sqrt(K m_min)
+            share = _stiffness_share(Ke, Kd)  # K_e / K, and K_d / K = 1 - K_e / K, without dependency loss
+            c1 = _mul(_add(_mul(Be, (1 - share[1], 1 - share[0])), _scale(share, -Bd)),
+                      _inverse_positive(_sqrt((Kd * m_min + Ke[0] * m_min, Kd * m_min + Ke[1] * m_min))))
+            ratio = share
+            best = Fraction(0)
+            for s in sectors:
+                c2 = _scale(ratio, -s.mass / m_min)
+                best = max(best, *(sector_support_squared(s, (a, b)) for a in c1 for b in c2))
+            supports[key] = best
+        return supports[key]
+
+    def upper(piece: Sequence[Interval]) -> Fraction:
+        """The bound over a sub-box, in the scaled coordinates ``y_hat = sigma y0``, ``c_hat = c / sigma``:
+        ``V(y0) max(c^T y)^2 = V(y_hat) max(c_hat^T y)^2`` exactly, and the dominant terms no longer
+        depend on the stiffness (an enclosure of each factor alone would lose the product's cancellation)."""
+        Ke, Be, X, V = piece
+        K = (Kd + Ke[0], Kd + Ke[1])
+        B = (Bd + Be[0], Bd + Be[1])
+        sigma = _sqrt((K[0] * m_min, K[1] * m_min))
+        # the initial states: p0 = ff - K_d x_e - K (x - x_e) - B xdot, y_hat = (sigma xdot, p0 m_min / M)
+        p0 = _add(_add((p, p), _scale(_mul(K, (X[0] - xe, X[1] - xe)), Fraction(-1))), _scale(_mul(B, V), Fraction(-1)))
+        y1 = _mul(sigma, V)
+        level = Fraction(0)
+        for s in sectors:
+            y2 = _scale(p0, m_min / s.mass)
+            piece_of_sector = _clip([(y1[0], y2[0]), (y1[1], y2[0]), (y1[1], y2[1]), (y1[0], y2[1])], s)
+            if piece_of_sector:  # V is the convex y^T P y there: its maximum is at a vertex
+                level = max(level, max(_quad(s.P, y) for y in piece_of_sector))
+        rest = _rest_force(Ke, Kd, p)
+        return _up(rest[1] + sqrt_bounds(_up(level * support(Ke, Be)))[1])
+
+    Ke, Be = _environment(scenario, box)
+    return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper,
+                            geometric=(True, False, False, False))
+
+
+def energy_force_bound(scenario: Scenario, box: EnvironmentBox, initial: InitialSet, m_min: Fraction,
+                       m_max: Fraction) -> ForceBound:
+    """The certified bound on the contact force of the band kinds, from their energy
+    ``E = M xdot^2/2 + K (x - x_mid)^2/2`` (``x_mid = (ff_mid + K_e x_e)/K``): ``E(t) <= E_0`` with
+    ``E_0 <= m_max xdot_0^2/2 + K (x_0 - x_mid)^2/2`` and ``E >= m_min xdot^2/2 + K (x - x_mid)^2/2``, so
+    ``f <= f_mid + sqrt(2 E_0 (K_e^2/K + B_e^2/m_min))``, ``f_mid = K_e (x_mid - x_e)``."""
+    imp, env, law = scenario.impedance, scenario.environment, scenario.feedforward_law
+    assert law is not None
+    Kd, xe = Fraction(imp.stiffness), Fraction(env.surface)
+    ff_mid = (Fraction(law.ff_min) + Fraction(law.ff_max)) / 2
+    p = ff_mid - Kd * xe
+
+    def upper(piece: Sequence[Interval]) -> Fraction:
+        """``f_mid + sqrt(2 E_0 g)``, ``g = K_e^2/K + B_e^2/m_min``, as ``sqrt(2 (K E_0)(g / K))``: the
+        dominant terms of the two factors then do not depend on the stiffness."""
+        Ke, Be, X, V = piece
+        K = (Kd + Ke[0], Kd + Ke[1])
+        # K (x - x_mid) = K (x - x_e) - p: the spring's force about the middle of the band
+        spring = _add(_mul(K, (X[0] - xe, X[1] - xe)), (-p, -p))
+        v2 = max(V[0] ** 2, V[1] ** 2)
+        s2 = max(spring[0] ** 2, spring[1] ** 2)
+        energy = _up(K[1] * m_max * v2 / 2 + s2 / 2)  # K E_0
+        share = _stiffness_share(Ke, Kd)
+        gain = _up(share[1] ** 2 + Be[1] ** 2 / (m_min * K[0]))  # g / K
+        rest = _rest_force(Ke, Kd, p)
+        return _up(rest[1] + sqrt_bounds(_up(2 * energy * gain))[1])
+
+    Ke, Be = _environment(scenario, box)
+    return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper,
+                            geometric=(True, False, False, False))
+
+
+# -- the document's fields ------------------------------------------------------------------------
+PWQ_STATEMENT = ("f = K_e (x - x_e) + B_e xdot <= force_bound for every run of the certified contact dynamics from "
+                 "the initial set, for every constant environment of the box: V(y(t)) <= V(y(0)) (V the certified "
+                 "piecewise-quadratic function, mass jumps included), and force_bound is the maximum of f over "
+                 "{V <= max of V over the initial set} in each sector, enclosed over the box")
+ENERGY_STATEMENT = ("f = K_e (x - x_e) + B_e xdot <= force_bound for every run from the initial set, for every "
+                    "constant environment of the box: E(t) <= E(0) (the certificate's energy argument), and "
+                    "force_bound is the maximum of f over {m_min xdot^2/2 + K (x - x_mid)^2/2 <= max of E over the "
+                    "initial set}, enclosed over the box")
+ALL_TIME = ("; it holds for all time (contact loss is covered: later impacts lie in the initial set, their "
+            "velocities decrease)")
+ALL_TIME_ENERGY = "; it holds for all time (contact loss is covered: the energy does not increase in free motion)"
+FIRST_PHASE = "; it holds until the first contact loss (what follows is not claimed)"
+NO_INITIAL_SET = ("no force bound: the scenario starts in free motion (x_0 < x_e); state an initial set in contact "
+                  "(impswitch certify --impact-velocity V)")
+
+
+def force_statement(kind: str, initial: InitialSet | None, covers_contact_loss: bool, contact: str) -> str:
+    """The statement of the ``force_bound_proof``, rebuilt from the kind and the initial set."""
+    from .scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND
+
+    if initial is None:
+        return NO_INITIAL_SET
+    if kind in (FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND):
+        return ENERGY_STATEMENT + (ALL_TIME_ENERGY if covers_contact_loss else FIRST_PHASE)
+    return PWQ_STATEMENT + (ALL_TIME if covers_contact_loss and contact == "linear" and initial.impact else FIRST_PHASE)
+
+
+def _sectors(doc: Mapping[str, Any], m_min: Fraction, m_max: Fraction) -> list[Sector]:
+    out = []
+    for s in doc["lyapunov"]["sectors"]:
+        a, b = (tuple(frac(c) for c in r) for r in s["rays"])
+        P = tuple(tuple(frac(c) for c in row) for row in s["P"])
+        out.append(Sector(a, b, P, m_max if s["mode"] == "m_max" else m_min))
+    return out
+
+
+def rebuild(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, initial: InitialSet | None
+            ) -> ForceBound | None:
+    """The bound of a verified document's kind over ``initial`` (``None``: the kind has none)."""
+    from .exact import masses
+    from .scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND, PIECEWISE_QUADRATIC
+
+    if initial is None:
+        return None
+    m_min, m_max = (Fraction(m) for m in masses(scenario))
+    if doc["kind"] == PIECEWISE_QUADRATIC:
+        return pwq_force_bound(_sectors(doc, m_min, m_max), scenario, box, initial, m_min)
+    if doc["kind"] in (FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND):
+        return energy_force_bound(scenario, box, initial, m_min, m_max)
+    return None
+
+
+FORCE_KINDS = ("piecewise-quadratic", "feedforward-band", "mass-feedforward-band")
+"""The kinds that carry a force bound (the others state ``force_bound: null``, ``force_bound_proof: null``)."""
+
+
+def force_bound_fields(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
+                       initial: InitialSet | None) -> dict[str, Any]:
+    """``force_bound`` [N] (the rational bound's float rounded up, or null) and ``force_bound_proof`` (the
+    initial set, the rational bound, the statement) of a certified document of kind ``doc["kind"]``."""
+    if doc.get("kind") not in FORCE_KINDS or doc.get("status") != "certified":
+        return {"force_bound": None, "force_bound_proof": None}
+    bound = rebuild(doc, scenario, box, initial)
+    statement = force_statement(doc["kind"], initial, bool(doc.get("covers_contact_loss")),
+                                scenario.environment.contact)
+    return {"force_bound": None if bound is None else float_up(bound.upper),
+            "force_bound_proof": {"initial_set": None if initial is None else initial.to_dict(),
+                                  "upper_bound": None if bound is None else _q(bound.upper),
+                                  "statement": statement}}
+
+
+def check_force_bound(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, out: Collector) -> int:
+    """Rebuild the force bound of a document whose function is verified, from its model and its stated
+    initial set, and compare: ``force_bound`` must be the rebuilt bound's float rounded up and
+    ``force_bound_proof`` the rebuilt fields (a lowered or raised bound fails). Returns 1 (one exact
+    condition) when a bound is stated, else 0."""
+    stated, proof = doc.get("force_bound", "missing"), doc.get("force_bound_proof", "missing")
+    if doc.get("kind") not in FORCE_KINDS:
+        if stated is not None or proof is not None:
+            out.fail(f"force_bound: a {doc.get('kind')} certificate states none (null), got {str(stated)[:40]}")
+        return 0
+    if not isinstance(proof, Mapping) or set(proof) != {"initial_set", "upper_bound", "statement"}:
+        out.fail("force_bound_proof: expected {initial_set, upper_bound, statement}")
+        return 0
+    initial = (None if proof["initial_set"] is None
+               else InitialSet.from_dict(proof["initial_set"], scenario.environment.surface))
+    if initial is None and InitialSet.of_scenario(scenario) is not None:
+        out.fail("force_bound_proof.initial_set: null, but the scenario starts in contact (its initial state is the "
+                 "set)")
+    expected = force_bound_fields(doc, scenario, box, initial)
+    bound = expected["force_bound"]
+    if not (stated is None if bound is None else (isinstance(stated, float | int) and not isinstance(stated, bool)
+                                                  and stated == bound)):
+        out.fail(f"force_bound: expected {bound!r} N (the bound rebuilt from the model and the function over the "
+                 f"initial set, rounded up), got {stated!r}")
+    given = proof.get("upper_bound")
+    rebuilt = expected["force_bound_proof"]["upper_bound"]
+    if (given is None) != (rebuilt is None) or (given is not None and frac(given) != frac(rebuilt)):
+        out.fail("force_bound_proof.upper_bound: not the rational bound rebuilt from the model")
+    if proof.get("statement") != expected["force_bound_proof"]["statement"]:
+        out.fail("force_bound_proof.statement: not the statement of this kind, initial set and contact coverage")
+    return 0 if bound is None else 1
