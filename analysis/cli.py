@@ -11,8 +11,8 @@ sympy, cvxpy or matplotlib.
 from __future__ import annotations
 
 import argparse
-import math
 import dataclasses
+import math
 import os
 import sys
 from collections.abc import Sequence

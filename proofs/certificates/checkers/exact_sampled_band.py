@@ -288,8 +288,8 @@ BOUND_STATEMENT = ("V(z) = z^T P z satisfies V_(k+1) <= lambda V_k + mu at every
                    "(S-procedure on the sign of v_k, which law (56) reads: Q >= 0 on the enclosure of the one-sample "
                    "map), so V_k - level <= lambda^k (V_0 - level), level = mu / (1 - lambda): every trajectory that "
                    "stays in contact enters every set V <= c with c > level, and V <= level is invariant; there, at "
-                   "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_deviation_bound (f = K_e (x - x_e) + B_e "
-                   "xdot). When inside_contact, V <= level and the flow over one sample from it lie in the contact "
+                   "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_deviation_bound "
+                   "(f = K_e (x - x_e) + B_e xdot). When inside_contact, V <= level and the flow over one sample from it lie in the contact "
                    "region (a Gronwall bound between the samples), so a trajectory that starts in V <= level keeps "
                    "contact and stays in it. Not convergence to the band: see no_convergence_to_band")
 """What a ``sampled-feedforward-bound`` document proves (its ``statement``)."""

@@ -140,14 +140,16 @@ class InitialSet:
                 raise Rejected(f"force_bound_proof.initial_set.{key}: expected [lo, hi]")
             lo, hi = frac(v[0]), frac(v[1])
             if not lo <= hi:
-                raise Rejected(f"force_bound_proof.initial_set.{key}: expected lo <= hi, got [{float(lo)}, {float(hi)}]")
+                raise Rejected(f"force_bound_proof.initial_set.{key}: expected lo <= hi, got "
+                               f"[{float(lo)}, {float(hi)}]")
             pair.append((lo, hi))
         if pair[0][0] < Fraction(surface):
-            raise Rejected(f"force_bound_proof.initial_set.position: expected states in contact, x >= x_e = {surface:g} m, "
-                           f"got x from {float(pair[0][0]):g} m")
+            raise Rejected(f"force_bound_proof.initial_set.position: expected states in contact, x >= x_e = "
+                           f"{surface:g} m, got x from {float(pair[0][0]):g} m")
         impact = value["impact"] is True and pair[0] == (Fraction(surface), Fraction(surface)) and pair[1][0] == 0
         if value["impact"] is not impact:
-            raise Rejected("force_bound_proof.initial_set.impact: true exactly when the set is x = x_e, xdot in [0, v0]")
+            raise Rejected("force_bound_proof.initial_set.impact: true exactly when the set is x = x_e, "
+                           "xdot in [0, v0]")
         return cls(pair[0], pair[1], impact)
 
     def describe(self, unit_surface: float) -> str:
@@ -243,7 +245,7 @@ def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval
     def push(piece: tuple[Interval, ...]) -> Fraction:
         nonlocal count
         value = upper(piece)
-        centre = tuple((_mid(lo, hi, g), _mid(lo, hi, g)) for (lo, hi), g in zip(piece, geometric))
+        centre = tuple((_mid(lo, hi, g), _mid(lo, hi, g)) for (lo, hi), g in zip(piece, geometric, strict=True))
         point = upper(centre)
         heapq.heappush(heap, (-value, count, piece))
         count += 1
@@ -255,7 +257,7 @@ def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval
         if top - best <= tolerance * abs(best):
             break
         _, _, piece = heapq.heappop(heap)
-        widths = [(hi - lo) / w if w else Fraction(0) for (lo, hi), w in zip(piece, width0)]
+        widths = [(hi - lo) / w if w else Fraction(0) for (lo, hi), w in zip(piece, width0, strict=True)]
         k = max(range(len(piece)), key=lambda i: widths[i])
         if widths[k] == 0:  # a point: nothing left to refine
             heapq.heappush(heap, (-top, count, piece))

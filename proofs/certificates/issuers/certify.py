@@ -64,6 +64,7 @@ from ..checkers.exact import (
     frac,
     rate_lower_bound,
 )
+from ..checkers.force_bound import FORCE_KINDS, InitialSet, force_bound_fields
 from ..checkers.scope import (
     FEEDFORWARD_BAND,
     MASS_FEEDFORWARD_BAND,
@@ -75,7 +76,6 @@ from ..checkers.scope import (
     certificate_scope,
     point_box,
 )
-from ..checkers.force_bound import FORCE_KINDS, InitialSet, force_bound_fields
 from ..checkers.verify import verify_certificate
 from .band import certify_feedforward_band
 from .outcome import EXIT_CODES, Certificate, box_text
