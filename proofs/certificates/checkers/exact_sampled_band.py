@@ -291,7 +291,8 @@ BOUND_STATEMENT = ("V(z) = z^T P z satisfies V_(k+1) <= lambda V_k + mu at every
                    "the samples, |xdot| <= velocity_bound and |f - force_mid| <= force_deviation_bound "
                    "(f = K_e (x - x_e) + B_e xdot). When inside_contact, V <= level and the flow over one sample from "
                    "it lie in the contact region (a Gronwall bound between the samples), so a trajectory that starts "
-                   "in V <= level keeps contact and stays in it. Not convergence to the band: see no_convergence_to_band")
+                   "in V <= level keeps contact and stays in it. Not convergence to the band: see "
+                   "no_convergence_to_band")
 """What a ``sampled-feedforward-bound`` document proves (its ``statement``)."""
 BOUND_INFORMATIONAL = ("generator", "solver", "solver_status", "seconds")
 """The fields that record how the bound was found and decide nothing."""
