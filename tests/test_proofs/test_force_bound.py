@@ -23,7 +23,6 @@ from hypothesis import strategies as st
 
 from hybrid import (
     Environment,
-    EnvironmentBox,
     FeedforwardSwitching,
     Impedance,
     MassSwitching,
