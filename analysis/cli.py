@@ -201,7 +201,13 @@ def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any
         if args.workers is not None or args.dask is not None:
             raise UsageError("--workers/--dask: expected a sampled loop over an environment box (its cells run in "
                              "parallel), got a scenario whose certificate has no cells")
-        return certify(scenario, box, sectors=args.sectors, **_initial_args(args, scenario))
+        if args.objective == "force" and certificate_scope(scenario, box).kind != "piecewise-quadratic":
+            raise UsageError("--objective force: expected a scenario with a piecewise-quadratic certificate (law (39) "
+                             "alone or no switching, ideal loop): the other kinds' force bound has no function to choose")
+        if not 0 < args.rate_fraction <= 1:
+            raise UsageError(f"--rate-fraction: expected a number in (0, 1], got {args.rate_fraction!r}")
+        return certify(scenario, box, sectors=args.sectors, objective=args.objective, rate_fraction=args.rate_fraction,
+                       **_initial_args(args, scenario))
     from .sweep import parallel_map
 
     try:
@@ -611,6 +617,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "[0, V] m/s (default: the scenario's own initial state, when it is in contact)")
     p.add_argument("--initial-states", metavar="X_LO:X_HI,V_LO:V_HI",
                    help="the certified force bound's initial set: a box of contact states (x >= x_e) [m, m/s]")
+    p.add_argument("--objective", choices=("rate", "force"), default="rate",
+                   help="rate: the function of the largest certified rate (default); force: then, at --rate-fraction "
+                        "of that rate, the function of the smallest certified force bound (both are reported)")
+    p.add_argument("--rate-fraction", type=float, default=0.5, metavar="F",
+                   help="--objective force: the rate kept, as a fraction of the largest (default 0.5)")
     p.add_argument("--find-sample-rate", action="store_true",
                    help="sampled loop: search [1, 1e7] Hz for a low certified sample rate (grid 1, 2, 4, ... Hz "
                    "upward, then bisection to 5%%); not the lowest: certification is not monotone in the rate, so "

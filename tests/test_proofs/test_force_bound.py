@@ -115,17 +115,20 @@ def test_the_bound_holds_and_its_tightness_is_the_documented_one(path: str, stat
     assert round(result.ratio, 2) == stated, result.to_dict()
 
 
-def _pwq_float(doc: dict, y: np.ndarray) -> float:
-    """V(y) of the document's function in floats (the sector that contains y)."""
-    ang = math.atan2(y[1], y[0]) % (2 * math.pi)
+def _pwq_float(doc: dict, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """V(y) of the document's function in floats for the rows of ``ys``, and the mass of the mode of the sector
+    that contains each (the sector whose start ray is the last at or before its angle)."""
+    starts, Ps, masses = [], [], []
     for s in doc["lyapunov"]["sectors"]:
-        (a1, a2), (b1, b2) = ([float(Fraction(c)) for c in r] for r in s["rays"])
-        lo, hi = math.atan2(a2, a1) % (2 * math.pi), math.atan2(b2, b1) % (2 * math.pi)
-        inside = lo <= ang <= hi if lo <= hi else (ang >= lo or ang <= hi)
-        if inside:
-            P = np.array(s["P_float"])
-            return float(y @ P @ y)
-    raise AssertionError("no sector")
+        a1, a2 = (float(Fraction(c)) for c in s["rays"][0])
+        starts.append(math.atan2(a2, a1) % (2 * math.pi))
+        Ps.append(np.array(s["P_float"]))
+        masses.append(doc["m_max"] if s["mode"] == "m_max" else doc["m_min"])
+    order = np.argsort(starts)
+    starts, Ps, masses = np.array(starts)[order], np.array(Ps)[order], np.array(masses)[order]
+    ang = np.arctan2(ys[:, 1], ys[:, 0]) % (2 * np.pi)
+    k = (np.searchsorted(starts, ang, side="right") - 1) % len(starts)
+    return np.einsum("ni,nij,nj->n", ys, Ps[k], ys), masses[k]
 
 
 def test_the_bound_exceeds_the_level_set_maximum_at_every_environment_tried() -> None:
@@ -146,14 +149,12 @@ def test_the_bound_exceeds_the_level_set_maximum_at_every_environment_tried() ->
         w = math.sqrt(Ke / m_min)
         M0 = 20.0  # v0 > 0 and xddot(0) = (ff - B v0)/M > 0: law (39) picks m_max
         y0 = np.array([v0, (1000.0 - (10.0 + Be) * v0) / (M0 * w)])
-        level = _pwq_float(doc, y0)
-        for d in dirs:
-            radius = math.sqrt(level / _pwq_float(doc, d))
-            y = radius * d
-            mass = 20.0 if y[0] * y[1] > 0 else 10.0
-            force = 1000.0 - 10.0 * y[0] - mass * w * y[1]  # f = ff - B_d xdot - M xddot (K_d = 0)
-            best = max(best, force)
-            assert force <= bound * (1 + 1e-9), (Ke, Be, v0)
+        level = _pwq_float(doc, y0[None, :])[0][0]
+        values, mass = _pwq_float(doc, dirs)
+        ys = np.sqrt(level / values)[:, None] * dirs  # the boundary of {V <= V(y0)}, with each sector's mode
+        force = 1000.0 - 10.0 * ys[:, 0] - mass * w * ys[:, 1]  # f = ff - B_d xdot - M xddot (K_d = 0)
+        best = max(best, float(force.max()))
+        assert force.max() <= bound * (1 + 1e-9), (Ke, Be, v0)
     assert best >= 0.98 * bound
 
 
@@ -245,6 +246,14 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "analysis.cli", *args], capture_output=True, text=True, timeout=300)
 
 
+def _main(capsys, *args: str) -> tuple[int, str, str]:
+    from analysis.cli import main
+
+    code = main(list(args))
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
 @pytest.mark.parametrize(("args", "field"), [
     (("--impact-velocity", "-1"), "--impact-velocity"),
     (("--impact-velocity", "nan"), "--impact-velocity"),
@@ -253,10 +262,9 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
     (("--initial-states", "0:1,2:1"), "--initial-states"),
     (("--impact-velocity", "0.3", "--initial-states", "0:0,0:1"), "--impact-velocity"),
 ])
-def test_bad_initial_sets_exit_2_with_one_line(args: tuple, field: str) -> None:
-    proc = _cli("certify", "example:paper_mass", "--sectors", "8", *args)
-    assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and field in proc.stderr
+def test_bad_initial_sets_exit_2_with_one_line(capsys, args: tuple, field: str) -> None:
+    code, _, err = _main(capsys, "certify", "example:paper_mass", "--sectors", "8", *args)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and field in err
 
 
 def test_certify_and_verify_print_the_bound(tmp_path) -> None:
@@ -267,3 +275,38 @@ def test_certify_and_verify_print_the_bound(tmp_path) -> None:
     assert f"certified force bound f <= {doc['force_bound']:.6g} N" in proc.stdout
     proc = _cli("verify", str(out))
     assert proc.returncode == 0 and f"f <= {doc['force_bound']:.9g} N" in proc.stdout
+
+
+# -- the second objective: the function of the smallest bound -------------------------------------------
+@pytest.mark.parametrize(("path", "fraction", "stated"), [(PAPER, 0.9, 1.15), (ROBUST, 0.5, 1.07)])
+def test_the_force_objective_lowers_the_bound_and_states_both(path: str, fraction: float, stated: float) -> None:
+    """objective='force' keeps ``fraction`` of the largest rate and lowers the exact bound; the record states the
+    rate-optimal function's rate and bound, the document is verified like any other, and the tightness ratio is
+    the documented one (docs/guide/certificates.md)."""
+    from analysis.force_study import force_tightness
+
+    scenario, box = load_scenario_box(path)
+    doc = _doc(scenario, box, sectors=40, impact_velocity=0.3, objective="force", rate_fraction=fraction)
+    record = doc["force_objective"]
+    assert record["outcome"] == "used the force-optimal function"
+    first = record["rate_optimal"]
+    assert doc["force_bound"] < first["force_bound"] and fraction * first["rate"] * 0.999 <= doc["rate"] < first["rate"]
+    assert verify_certificate(doc).ok
+    result = force_tightness(scenario, box, 0.3, document=doc)
+    assert result.peak <= result.bound and round(result.ratio, 2) == stated, result.to_dict()
+
+
+def test_the_force_objective_record_is_type_checked(paper_doc: dict) -> None:
+    doc = copy.deepcopy(paper_doc)
+    assert doc["force_objective"] is None
+    doc["force_objective"] = [1, 2]
+    assert any("force_objective" in f for f in verify_certificate(doc).failures)
+
+
+def test_bad_objectives_are_refused() -> None:
+    with pytest.raises(ValueError, match="objective"):
+        certify(PAPER, objective="peak")
+    with pytest.raises(ValueError, match="rate_fraction"):
+        certify(PAPER, objective="force", rate_fraction=1.5)
+    proc = _cli("certify", "examples/fig09a_ffmax1000.toml", "--objective", "force")  # a fresh process: no traceback
+    assert proc.returncode == 2 and "--objective force" in proc.stderr and "Traceback" not in proc.stderr

@@ -546,8 +546,9 @@ PWQ_KEYS = {"generator", "covers_contact_loss",
             "scenario", "environment_box", "solver", "covers", "scope", "kind", "status", "reason",
             "coordinates", "zeta", "zeta_float", "m_min", "m_max", "sectors", "alpha_normalized", "alpha",
             "alpha_lower_bound", "exact_rate", "rate_ratio", "solver_status", "solves", "seconds", "cqlf",
-            "lyapunov", "margins", "exact_check", "exact_rate_source", "contact_loss"}
-INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin")
+            "lyapunov", "margins", "exact_check", "exact_rate_source", "contact_loss", "force_objective"}
+INFORMATIONAL = ("generator", "solver", "solver_status", "solves", "seconds", "cqlf.sdp_status", "cqlf.margin",
+                 "force_objective")
 """Fields that record how the certificate was produced and decide nothing (the SDP's margin never
 decides the common-quadratic verdict by itself); they are not re-checked."""
 

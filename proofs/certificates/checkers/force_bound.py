@@ -409,9 +409,10 @@ def force_statement(kind: str, initial: InitialSet | None, covers_contact_loss: 
     return PWQ_STATEMENT + (ALL_TIME if covers_contact_loss and contact == "linear" and initial.impact else FIRST_PHASE)
 
 
-def _sectors(doc: Mapping[str, Any], m_min: Fraction, m_max: Fraction) -> list[Sector]:
+def sectors_of(lyapunov: Mapping[str, Any], m_min: Fraction, m_max: Fraction) -> list[Sector]:
+    """The sectors of a ``lyapunov`` document (rays, ``P``, the mode's mass)."""
     out = []
-    for s in doc["lyapunov"]["sectors"]:
+    for s in lyapunov["sectors"]:
         a, b = (tuple(frac(c) for c in r) for r in s["rays"])
         P = tuple(tuple(frac(c) for c in row) for row in s["P"])
         out.append(Sector(a, b, P, m_max if s["mode"] == "m_max" else m_min))
@@ -428,7 +429,7 @@ def rebuild(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, ini
         return None
     m_min, m_max = (Fraction(m) for m in masses(scenario))
     if doc["kind"] == PIECEWISE_QUADRATIC:
-        return pwq_force_bound(_sectors(doc, m_min, m_max), scenario, box, initial, m_min)
+        return pwq_force_bound(sectors_of(doc["lyapunov"], m_min, m_max), scenario, box, initial, m_min)
     if doc["kind"] in (FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND):
         return energy_force_bound(scenario, box, initial, m_min, m_max)
     return None

@@ -93,6 +93,7 @@ RECORD_TYPES: dict[str, tuple[tuple[type | None, ...], str]] = {
     "cell_seconds": ((list,), "a list of the cells' times [s]"),
     "measured": ((dict,), "the measured sizes of what an arm certificate does not cover"),
     "intervals.method": ((str,), "a text (how the issuer computed the intervals)"),
+    "force_objective": ((dict, None), "the record of objective 'force' (or null)"),
 }
 """The shape the issuer writes for each informational record (:attr:`KindChecker.informational`): a
 record proves nothing, but it is what the issuer writes or the document is refused."""

@@ -53,7 +53,7 @@ import numpy as np
 from hybrid import EnvironmentBox, Scenario, simulate
 from hybrid.scenario import as_scenario
 
-from ..checkers.checking import FORMAT
+from ..checkers.checking import FORMAT, float_up
 from ..checkers.exact import (
     BAND_RATE,
     COORDINATES,
@@ -64,7 +64,8 @@ from ..checkers.exact import (
     frac,
     rate_lower_bound,
 )
-from ..checkers.force_bound import FORCE_KINDS, InitialSet, force_bound_fields
+from ..checkers.force_bound import FORCE_KINDS, InitialSet, force_bound_fields, pwq_force_bound
+from ..checkers.force_bound import sectors_of as force_sectors
 from ..checkers.scope import (
     FEEDFORWARD_BAND,
     MASS_FEEDFORWARD_BAND,
@@ -78,6 +79,7 @@ from ..checkers.scope import (
 )
 from ..checkers.verify import verify_certificate
 from .band import certify_feedforward_band
+from .force_search import ALPHA_FRACTION, search_force_function
 from .outcome import EXIT_CODES, Certificate, box_text
 from .sampled import issue_sampled
 from .sampled_band import issue_sampled_bound
@@ -112,7 +114,8 @@ def _sampled_note(scenario: Scenario) -> str:
 
 def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | None = None, *,
             sectors: int = DEFAULT_SECTORS, map: Callable[..., Any] | None = None,
-            impact_velocity: float | None = None, initial_set: InitialSet | None = None) -> Certificate:
+            impact_velocity: float | None = None, initial_set: InitialSet | None = None,
+            objective: str = "rate", rate_fraction: float = ALPHA_FRACTION) -> Certificate:
     """Certify the stability of ``scenario``'s contact dynamics over the environment ``box``.
 
     Parameters
@@ -133,6 +136,11 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         :mod:`proofs.certificates.checkers.force_bound`): every impact at the surface with a velocity in
         ``[0, impact_velocity]`` [m/s], or a box of contact states; default (both ``None``) the
         scenario's own initial state when it is in contact (else no force bound). At most one of the two.
+    objective, rate_fraction
+        ``"rate"`` (default): the piecewise-quadratic function of the largest certified rate.
+        ``"force"``: then, at ``rate_fraction`` of that rate, the function of the smallest force bound
+        (:mod:`proofs.certificates.issuers.force_search`), used when its exact bound is lower; the
+        document's ``force_objective`` records both (piecewise-quadratic kind only).
 
     Returns
     -------
@@ -163,6 +171,10 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     scenario = as_scenario(scenario)
     box = box or point_box(scenario)
     initial = _initial_set(scenario, impact_velocity, initial_set)
+    if objective not in ("rate", "force"):
+        raise ValueError(f"objective: expected 'rate' or 'force', got {objective!r}")
+    if isinstance(rate_fraction, bool) or not isinstance(rate_fraction, int | float) or not 0 < rate_fraction <= 1:
+        raise ValueError(f"rate_fraction: expected a number in (0, 1], got {rate_fraction!r}")
     scope = certificate_scope(scenario, box)
     base = document_base(scenario, box, scope)
     if not scope.covered:
@@ -178,6 +190,9 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
                                                                   "status": "not-covered", "reason": reason})
     if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
         return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
+    if scope.kind == PIECEWISE_QUADRATIC:
+        return _issue_pwq(scenario, box, scope, base, sectors=sectors, initial=initial,
+                          objective=(objective, rate_fraction))
     if scope.kind in FORCE_KINDS:
         return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors, initial=initial)
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
@@ -246,17 +261,26 @@ def pwq_function(scenario: Scenario, box: EnvironmentBox, sectors: int
     (:data:`proofs.certificates.checkers.exact.PWQ_FUNCTION_KEYS`; the rates are ``None`` unless certified)."""
     problem = build_problem(scenario, box, sectors=sectors)
     result = search_pwq(problem)
+    return problem, result, function_fields(scenario, box, problem, result.alpha_exact, result.alpha,
+                                            result.document, result.check)
+
+
+def function_fields(scenario: Scenario, box: EnvironmentBox, problem: MassSwitchingProblem,
+                    alpha_exact: Fraction | None, alpha_float: float | None, lyapunov: dict[str, Any] | None,
+                    check: Any) -> dict[str, Any]:
+    """The document's fields of a piecewise-quadratic function of normalised rate ``alpha_exact``
+    (:data:`proofs.certificates.checkers.exact.PWQ_FUNCTION_KEYS`; the rates are ``None`` without one)."""
+    sectors = problem.sectors
     K_lo = Fraction(scenario.impedance.stiffness) + Fraction(box.stiffness[0])  # exactly, as the checker adds
-    bound = None if result.alpha_exact is None else rate_lower_bound(result.alpha_exact, K_lo, problem.m_min)
-    function = {"coordinates": COORDINATES,
-                "zeta": [f"{z.numerator}/{z.denominator}" for z in problem.zeta],
-                "zeta_float": [float(z) for z in problem.zeta],
-                "m_min": float(problem.m_min), "m_max": float(problem.m_max), "sectors": sectors,
-                "alpha_normalized": result.alpha,  # floats rounded toward zero
-                "alpha": None if bound is None else float_toward_zero(bound),
-                "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
-                "lyapunov": result.document, "margins": dict(result.check.margins) if result.check else None}
-    return problem, result, function
+    bound = None if alpha_exact is None else rate_lower_bound(alpha_exact, K_lo, problem.m_min)
+    return {"coordinates": COORDINATES,
+            "zeta": [f"{z.numerator}/{z.denominator}" for z in problem.zeta],
+            "zeta_float": [float(z) for z in problem.zeta],
+            "m_min": float(problem.m_min), "m_max": float(problem.m_max), "sectors": sectors,
+            "alpha_normalized": alpha_float,  # floats rounded toward zero
+            "alpha": None if bound is None else float_toward_zero(bound),
+            "alpha_lower_bound": None if bound is None else f"{bound.numerator}/{bound.denominator}",
+            "lyapunov": lyapunov, "margins": dict(check.margins) if check else None}
 
 
 def band_rate(scenario: Scenario, box: EnvironmentBox, sectors: int) -> dict[str, Any]:
@@ -350,12 +374,16 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
 
 
 def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict[str, Any], *,
-               sectors: int, initial: InitialSet | None = None) -> Certificate:
+               sectors: int, initial: InitialSet | None = None,
+               objective: tuple[str, float] = ("rate", ALPHA_FRACTION)) -> Certificate:
     """Law (39) alone or no switching: a piecewise-quadratic function by LMI
     (:mod:`proofs.certificates.issuers.search`)."""
     left_out = "; not covered: " + "; ".join(scope.not_covered)
     try:
         problem, result, function = pwq_function(scenario, box, sectors)
+        record = None
+        if objective[0] == "force":
+            function, record = _force_objective(scenario, box, problem, result, function, initial, objective[1])
         cqlf = search_cqlf(problem)
     except (ArithmeticError, ValueError) as err:  # e.g. a normalised damping beyond double precision
         reason = (f"cannot decide: the normalised problem is beyond what the solver can represent "
@@ -371,7 +399,8 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
            "exact_rate": rate, "rate_ratio": (alpha / rate) if alpha and rate else None,
            "exact_rate_source": rate_source,
            "solver_status": result.solver_status, "solves": result.solves, "seconds": result.seconds,
-           "cqlf": cqlf.to_dict(), "exact_check": None, "contact_loss": _mass_loss(scenario, box, scope)}
+           "cqlf": cqlf.to_dict(), "exact_check": None, "contact_loss": _mass_loss(scenario, box, scope),
+           "force_objective": record}
     status = result.status
     if status == "certified":  # the model-bound checker on the finished document, as `impswitch verify` runs it
         doc["exact_check"] = {"ok": True, "conditions": result.check.checked, "failures": []}
@@ -388,11 +417,49 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
                    f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
                    f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}"
-                   f"{_mass_loss_text(doc['contact_loss'])}{_force_text(doc)}{left_out}")
+                   f"{_mass_loss_text(doc['contact_loss'])}{_force_text(doc)}{_objective_text(record)}{left_out}")
     else:
         rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box, scenario)}"
         summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"
     return Certificate(status, PIECEWISE_QUADRATIC, summary, doc)
+
+
+def _force_objective(scenario: Scenario, box: EnvironmentBox, problem: MassSwitchingProblem, result: PwqResult,
+                     function: dict[str, Any], initial: InitialSet | None, fraction: float
+                     ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``objective="force"``: the function of the smallest force bound at ``fraction`` of the largest rate,
+    when its exact bound is below the rate-optimal function's; the record states both (it proves nothing:
+    the document's own function and bound are what ``verify`` rebuilds)."""
+    record: dict[str, Any] = {"rate_fraction": fraction, "rate_optimal": None, "outcome": ""}
+    if result.status != "certified" or initial is None:
+        record["outcome"] = "not searched: " + ("no initial set in contact" if initial is None else "no function")
+        return function, record
+    sectors = force_sectors(result.document, problem.m_min, problem.m_max)
+    first = pwq_force_bound(sectors, scenario, box, initial, problem.m_min).upper
+    record["rate_optimal"] = {"rate": function["alpha"], "force_bound": float_up(first)}
+    alpha_hat = Fraction(fraction).limit_denominator(1000) * result.alpha_exact
+    alpha_hat = Fraction(math.floor(alpha_hat * 10**9), 10**9)
+    found = search_force_function(problem, scenario, box, initial, alpha_hat)
+    if found.status != "certified":
+        record["outcome"] = f"kept the rate-optimal function: {found.reason}"
+        return function, record
+    if not found.bound < first:
+        record["outcome"] = (f"kept the rate-optimal function: the force-optimal one bounds {float_up(found.bound):.6g} N, "
+                             "no lower")
+        return function, record
+    record["outcome"] = "used the force-optimal function"
+    return function_fields(scenario, box, problem, found.alpha, float_toward_zero(found.alpha), found.lyapunov,
+                           found.check), record
+
+
+def _objective_text(record: dict[str, Any] | None) -> str:
+    """The summary's clause on ``objective="force"``: both functions' rate and bound."""
+    if record is None:
+        return ""
+    first = record["rate_optimal"]
+    both = "" if first is None else (f" (the rate-optimal function: rate {first['rate']:.6g} 1/s, force bound "
+                                     f"{first['force_bound']:.6g} N)")
+    return f"; objective force at {record['rate_fraction']:g} of the largest rate{both}: {record['outcome']}"
 
 
 def _mass_loss(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any] | None:

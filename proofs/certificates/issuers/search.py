@@ -594,7 +594,7 @@ class _Compiled:
     """
 
     def __init__(self, sectors: int, vertices: int, problem: MassSwitchingProblem | None = None,
-                 placement: str = "adaptive") -> None:
+                 placement: str = "adaptive", normalise: bool = True) -> None:
         self.sectors, self.n_vertices = sectors, vertices
         split = problem.split if problem is not None else quadrant_split(sectors, placement)
         self.split = split
@@ -619,10 +619,10 @@ class _Compiled:
             k = (s + 1) % N
             end = self.e_axis[axes.index(k)] if k in axes else self.d[k]
             self.Q.append(cp.bmat([[self.d[s], self.p[s]], [self.p[s], end]]))
-        cons = [self.t <= 1]
+        cons = [self.t <= 1] if normalise else []  # without: the caller fixes the scale (a level set)
         for s in range(N):
             Q = self.Q[s]
-            cons += [cp.trace(Q) <= 1, Q - self.mu[s] * _CONE >> self.t * I2]
+            cons += ([cp.trace(Q) <= 1] if normalise else []) + [Q - self.mu[s] * _CONE >> self.t * I2]
             for v in range(vertices):
                 F = self.flow[s][v]
                 L = F.T @ Q + Q @ F + 2 * self.alpha * Q
@@ -631,6 +631,7 @@ class _Compiled:
             # on xdot = 0, J = diag(1, m_min / m_max) maps the ray to jump times itself; on xddot = 0, J = I
             gain = self.gain[q] if problem is None else _boundary_gains(problem)[q]
             cons.append(self.d[k] - gain * self.e_axis[q] >= self.t)
+        self.constraints = cons
         self.cp_problem = cp.Problem(cp.Maximize(self.t), cons)
         self.quadrants = quadrants
         if problem is not None:
