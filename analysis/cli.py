@@ -203,7 +203,8 @@ def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any
                              "parallel), got a scenario whose certificate has no cells")
         if args.objective == "force" and certificate_scope(scenario, box).kind != "piecewise-quadratic":
             raise UsageError("--objective force: expected a scenario with a piecewise-quadratic certificate (law (39) "
-                             "alone or no switching, ideal loop): the other kinds' force bound has no function to choose")
+                             "alone or no switching, ideal loop): the other kinds' force bound has no function to "
+                             "choose")
         if not 0 < args.rate_fraction <= 1:
             raise UsageError(f"--rate-fraction: expected a number in (0, 1], got {args.rate_fraction!r}")
         return certify(scenario, box, sectors=args.sectors, objective=args.objective, rate_fraction=args.rate_fraction,

@@ -444,8 +444,8 @@ def _force_objective(scenario: Scenario, box: EnvironmentBox, problem: MassSwitc
         record["outcome"] = f"kept the rate-optimal function: {found.reason}"
         return function, record
     if not found.bound < first:
-        record["outcome"] = (f"kept the rate-optimal function: the force-optimal one bounds {float_up(found.bound):.6g} N, "
-                             "no lower")
+        record["outcome"] = ("kept the rate-optimal function: the force-optimal one bounds "
+                             f"{float_up(found.bound):.6g} N, no lower")
         return function, record
     record["outcome"] = "used the force-optimal function"
     return function_fields(scenario, box, problem, found.alpha, float_toward_zero(found.alpha), found.lyapunov,

@@ -99,7 +99,8 @@ def search_force_function(problem: MassSwitchingProblem, scenario: Scenario, box
             pts = [(lam * v, lam * (ff - Kd * xe - K * (x - xe) - B * v) * m_min / (M * sigma)) for x, v in corners]
             hull = [pts[0], pts[1], pts[3], pts[2]] if len(pts) == 4 else pts
             a, b = problem.sector_rays(s)
-            piece = _clip([(Fraction(p), Fraction(q)) for p, q in hull], Sector(a, b, ((zero, zero), (zero, zero)), zero))
+            cone = Sector(a, b, ((zero, zero), (zero, zero)), zero)  # only its rays are used
+            piece = _clip([(Fraction(p), Fraction(q)) for p, q in hull], cone)
             inv = np.linalg.inv(frames[s])
             for y in piece:
                 c = inv @ np.array([float(y[0]), float(y[1])])
@@ -107,7 +108,8 @@ def search_force_function(problem: MassSwitchingProblem, scenario: Scenario, box
             force = np.array([(Be * Kd - Ke * Bd) / K, -M * Ke / sigma]) / lam / scale
             g = frames[s].T @ force
             nu = cp.Variable(nonneg=True)
-            block = cp.bmat([[comp.Q[s] - nu * _CONE, g.reshape(2, 1)], [g.reshape(1, 2), cp.reshape(gamma, (1, 1), order="C")]])
+            block = cp.bmat([[comp.Q[s] - nu * _CONE, g.reshape(2, 1)],
+                             [g.reshape(1, 2), cp.reshape(gamma, (1, 1), order="C")]])
             cons.append((block + block.T) / 2 >> 0)
     problem_cp = cp.Problem(cp.Minimize(gamma), cons)
     try:
