@@ -15,6 +15,7 @@ import math
 import subprocess
 import sys
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -103,16 +104,38 @@ def test_the_energy_bound_is_its_closed_form_at_a_point(masses) -> None:
 
 
 # -- soundness against the engine, and the figures of the documentation ---------------------------------
-@pytest.mark.parametrize(("path", "stated"), [(PAPER, 1.17), (ROBUST, 1.15), ("examples/fig09a_ffmax1000.toml", 1.02)])
-def test_the_bound_holds_and_its_tightness_is_the_documented_one(path: str, stated: float) -> None:
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "guide" / "certificates.md"
+
+
+def _documented_row(example: str, function: str) -> list[str]:
+    """The cells of the tightness table of docs/guide/certificates.md for ``example`` and ``function``."""
+    for line in DOCS.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 7 and cells[1] == f"`{example}`" and function in cells[2]:
+            return cells
+    raise AssertionError(f"no row for {example}, {function} in {DOCS.name}")
+
+
+def _assert_documented(result, example: str, function: str) -> None:
+    """Every figure of the row at its printed precision: rate (3 significant digits), bound and peak (0.1 N),
+    ratio (0.01)."""
+    _, _, _, rate, bound, peak, ratio = _documented_row(example, function)
+    assert rate == f"{result.rate:.3g} 1/s" or rate == f"{result.rate:.2f} 1/s", (rate, result.rate)
+    assert bound == f"{result.bound:.1f} N" and peak == f"{result.peak:.1f} N", (bound, peak, result.to_dict())
+    assert ratio == f"{result.ratio:.2f}", (ratio, result.ratio)
+
+
+@pytest.mark.parametrize(("path", "function"), [(PAPER, "rate-optimal"), (ROBUST, "rate-optimal"),
+                                                ("examples/fig09a_ffmax1000.toml", "energy")])
+def test_the_bound_holds_and_its_tightness_is_the_documented_one(path: str, function: str) -> None:
     """docs/guide/certificates.md states bound / largest simulated peak over the box and impacts in [0, 0.3] m/s
-    (9 x 9 x 31 grid, 40 sectors): the engine never exceeds the bound, and the ratio is the stated one."""
+    (9 x 9 x 31 grid, 40 sectors): the engine never exceeds the bound, and every figure is the stated one."""
     from analysis.force_study import force_tightness
 
     scenario, box = load_scenario_box(path)
     result = force_tightness(scenario, box, 0.3)
     assert result.peak <= result.bound
-    assert round(result.ratio, 2) == stated, result.to_dict()
+    _assert_documented(result, Path(path).stem, function)
 
 
 def _pwq_float(doc: dict, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -278,8 +301,8 @@ def test_certify_and_verify_print_the_bound(tmp_path) -> None:
 
 
 # -- the second objective: the function of the smallest bound -------------------------------------------
-@pytest.mark.parametrize(("path", "fraction", "stated"), [(PAPER, 0.9, 1.15), (ROBUST, 0.5, 1.07)])
-def test_the_force_objective_lowers_the_bound_and_states_both(path: str, fraction: float, stated: float) -> None:
+@pytest.mark.parametrize(("path", "fraction"), [(PAPER, 0.9), (ROBUST, 0.5)])
+def test_the_force_objective_lowers_the_bound_and_states_both(path: str, fraction: float) -> None:
     """objective='force' keeps ``fraction`` of the largest rate and lowers the exact bound; the record states the
     rate-optimal function's rate and bound, the document is verified like any other, and the tightness ratio is
     the documented one (docs/guide/certificates.md)."""
@@ -293,7 +316,8 @@ def test_the_force_objective_lowers_the_bound_and_states_both(path: str, fractio
     assert doc["force_bound"] < first["force_bound"] and fraction * first["rate"] * 0.999 <= doc["rate"] < first["rate"]
     assert verify_certificate(doc).ok
     result = force_tightness(scenario, box, 0.3, document=doc)
-    assert result.peak <= result.bound and round(result.ratio, 2) == stated, result.to_dict()
+    assert result.peak <= result.bound
+    _assert_documented(result, Path(path).stem, f"--rate-fraction {fraction:g}")
 
 
 def test_the_force_objective_record_is_type_checked(paper_doc: dict) -> None:
