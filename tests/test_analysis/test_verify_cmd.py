@@ -100,8 +100,9 @@ def test_json_gives_the_checked_conditions_failures_and_margins(stored: Path, ca
     doc = json.loads(capsys.readouterr().out)
     assert doc["verified"] is True and doc["failures"] == []
     # sectors, decrease at two zeta ends, switching rays, continuity rays; contact loss: 5 preconditions,
-    # 12 identities, the factor's and the threshold's floats
-    assert doc["checked"] == len(doc["conditions"]) == 16 + 2 * 16 + 4 + 12 + (5 + 12 + 2)
+    # 12 identities, the factor's and the threshold's floats; the force bound from its initial state, rebuilt
+    assert doc["checked"] == len(doc["conditions"]) == 16 + 2 * 16 + 4 + 12 + (5 + 12 + 2) + 1
+    assert doc["conditions"][-1]["condition"].startswith("force bound rebuilt")
     assert set(doc["margins"]) == {"positive", "decrease", "boundary", "continuity", "energy", "factor"}
     assert all(c["ok"] for c in doc["conditions"])
     assert doc["rate"]["float"] <= json.loads(stored.read_text())["exact_rate"]

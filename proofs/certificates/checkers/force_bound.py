@@ -484,4 +484,10 @@ def check_force_bound(doc: Mapping[str, Any], scenario: Scenario, box: Environme
         out.fail("force_bound_proof.upper_bound: not the rational bound rebuilt from the model")
     if proof.get("statement") != expected["force_bound_proof"]["statement"]:
         out.fail("force_bound_proof.statement: not the statement of this kind, initial set and contact coverage")
-    return 0 if bound is None else 1
+    if bound is None:
+        return 0
+    ok = stated == bound
+    out.conditions.append({"condition": "force bound rebuilt from the level set of the verified function "
+                                        f"({expected['force_bound_proof']['upper_bound']} N, rounded up)",
+                           "ok": ok, "margin": 0.0})
+    return 1
