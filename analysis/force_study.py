@@ -32,7 +32,8 @@ class ForceTightness:
     bound
         The certificate's ``force_bound`` [N].
     peak
-        The largest force peak over the grid [N] (the largest over each run's peaks, not only its first).
+        The largest force over the grid [N]: the largest of each run's peaks (not only its first) and of its
+        final force (a contact without overshoot has no peak).
     ratio
         ``bound / peak`` (>= 1 when the bound holds).
     at
@@ -104,12 +105,15 @@ def force_tightness(scenario: Scenario, box: EnvironmentBox, impact_velocity: fl
     base = dataclasses.replace(scenario, initial_position=scenario.environment.surface)
     values = _grid(box, impact_velocity, grid)
     result = simulate_grid(base, values, errors="raise", settling_band=None)
-    first = np.where(result.ok, result.first_peak_force, np.nan)
-    order = np.argsort(-np.nan_to_num(first, nan=-np.inf))
+    # the largest force of a run: a peak (a local maximum), or its end (an overdamped contact rises to the
+    # final force without a peak); the first peak screens the rows, the runs' every peak decides
+    screen = np.fmax(np.where(result.ok, result.first_peak_force, np.nan), np.where(result.ok, result.final_force,
+                                                                                   np.nan))
+    order = np.argsort(-np.nan_to_num(screen, nan=-np.inf))
     best, where = -np.inf, 0
     for i in order[:8]:  # the largest first peaks: the run's largest peak may come later
-        peaks = [p.force for p in result[int(i)].peaks]
-        top = max(peaks) if peaks else -np.inf
+        run = result[int(i)]
+        top = max([p.force for p in run.peaks] + [run.final.force])
         if top > best:
             best, where = top, int(i)
     at = {"stiffness": float(values["environment.stiffness"][where]),
