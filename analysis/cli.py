@@ -222,30 +222,26 @@ def _certify_box_aware(args: argparse.Namespace, scenario: Any, box: Any) -> Any
 
 def _initial_args(args: argparse.Namespace, scenario: Any) -> dict[str, Any]:
     """``--impact-velocity V`` or ``--initial-states X_LO:X_HI,V_LO:V_HI``: the initial set of the force bound."""
-    from fractions import Fraction
-
     from proofs.certificates.checkers.force_bound import InitialSet
 
     if args.impact_velocity is not None and args.initial_states is not None:
         raise UsageError("--impact-velocity, --initial-states: expected at most one of the two, got both")
     if args.impact_velocity is not None:
         v = args.impact_velocity
-        if not (math.isfinite(v) and v >= 0):
-            raise UsageError(f"--impact-velocity: expected a finite number >= 0 [m/s], got {v!r}")
+        if not (math.isfinite(v) and 0 <= v <= 1e6):
+            raise UsageError(f"--impact-velocity: expected a number from 0 to 1e6 [m/s], got {v!r}")
         return {"impact_velocity": v}
     if args.initial_states is None:
         return {}
     text = args.initial_states
     try:
-        (x0, x1), (v0, v1) = ((Fraction(a), Fraction(b)) for a, b in (part.split(":") for part in text.split(",")))
-    except (ValueError, ZeroDivisionError):
+        (x0, x1), (v0, v1) = ((float(a), float(b)) for a, b in (part.split(":") for part in text.split(",")))
+    except ValueError:
         raise UsageError(f"--initial-states: expected X_LO:X_HI,V_LO:V_HI (numbers, m and m/s), got {text!r}") from None
-    xe = Fraction(repr(scenario.environment.surface))
-    if not (x0 <= x1 and v0 <= v1):
-        raise UsageError(f"--initial-states: expected X_LO <= X_HI and V_LO <= V_HI, got {text!r}")
-    if x0 < xe:
-        raise UsageError(f"--initial-states: expected contact states, X_LO >= x_e = {float(xe):g} m, got {text!r}")
-    return {"initial_set": InitialSet((x0, x1), (v0, v1), x0 == x1 == xe and v0 == 0)}
+    try:
+        return {"initial_set": InitialSet((x0, x1), (v0, v1)).for_surface(scenario.environment.surface)}
+    except ValueError as err:
+        raise UsageError(f"--initial-states: {str(err).removeprefix('initial_set: ')} (from {text!r})") from None
 
 
 def _plot_certificate(args: argparse.Namespace, cert: Any, path: Any) -> None:

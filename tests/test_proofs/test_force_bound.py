@@ -185,7 +185,9 @@ def test_the_bound_exceeds_the_level_set_maximum_at_every_environment_tried() ->
 def test_the_checker_rebuilds_the_issuers_number(paper_doc: dict) -> None:
     scenario, box = load_scenario_box(PAPER)
     proof = paper_doc["force_bound_proof"]
-    assert proof["initial_set"] == {"position": ["0/1", "0/1"], "velocity": ["0/1", "3/10"], "impact": True}
+    v0 = Fraction(0.3)  # the float's exact value, as every number of the scenario is read
+    assert proof["initial_set"] == {"position": ["0/1", "0/1"], "velocity": ["0/1", f"{v0.numerator}/{v0.denominator}"],
+                                    "impact": True}
     rebuilt = rebuild(paper_doc, scenario, box, InitialSet.impact_at(0.3, 0.0))
     assert Fraction(proof["upper_bound"]) == rebuilt.upper and rebuilt.point <= rebuilt.upper
     assert paper_doc["force_bound"] >= float(rebuilt.upper) and Fraction(paper_doc["force_bound"]) >= rebuilt.upper
@@ -334,3 +336,52 @@ def test_bad_objectives_are_refused() -> None:
         certify(PAPER, objective="force", rate_fraction=1.5)
     proc = _cli("certify", "examples/fig09a_ffmax1000.toml", "--objective", "force")  # a fresh process: no traceback
     assert proc.returncode == 2 and "--objective force" in proc.stderr and "Traceback" not in proc.stderr
+
+
+# -- found by review ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("surface", [0.05, 0.1, -0.02])
+def test_a_decimal_surface_gets_its_bound(surface: float) -> None:
+    """x_e read one way everywhere (its float's exact value): an impact set at x_e = 0.05 is in contact, is an
+    impact set, and its certificate is issued and verified (it was inconclusive)."""
+    import dataclasses
+
+    scenario, box = load_scenario_box(PAPER)
+    env = dataclasses.replace(scenario.environment, surface=surface)
+    moved = dataclasses.replace(scenario, environment=env, initial_position=surface)
+    doc = _doc(moved, box, impact_velocity=0.3)
+    assert doc["force_bound_proof"]["initial_set"]["impact"] is True and verify_certificate(doc).ok
+    states = InitialSet((surface, surface + 0.001), (0.0, 0.3))
+    doc = _doc(moved, box, initial_set=states)
+    assert doc["force_bound_proof"]["initial_set"]["impact"] is False and verify_certificate(doc).ok
+
+
+@pytest.mark.parametrize(("position", "velocity", "needle"), [
+    ((0.0, float("inf")), (0.0, 1.0), "finite"), ((0.0, 1.0), (1.0, 0.0), "lo <= hi"),
+    ((0.0, 1e7), (0.0, 1.0), "magnitude"), (("0", "1"), (0.0, 1.0), "number")])
+def test_an_initial_set_is_validated_when_made(position, velocity, needle) -> None:
+    with pytest.raises(ValueError, match=needle):
+        InitialSet(position, velocity)
+
+
+@pytest.mark.parametrize("text", ["0:1e400,0:1", "0:1e-100000,0:1", "0:1,0:1e308"])
+def test_extreme_initial_states_exit_2_fast(capsys, text: str) -> None:
+    code, _, err = _main(capsys, "certify", "example:paper_mass", "--sectors", "8", "--initial-states", text)
+    assert code in (0, 2) and (code == 0 or len(err.strip().splitlines()) == 1)
+
+
+@pytest.mark.parametrize("record", [{}, {"rate_fraction": 0.5, "rate_optimal": None, "outcome": "trust me"},
+                                    {"rate_fraction": 0.5, "rate_optimal": {"rate": 99, "force_bound": 12, "x": 1},
+                                     "outcome": "used the force-optimal function"},
+                                    {"rate_fraction": 2, "rate_optimal": None, "outcome": "not searched: x"}])
+def test_a_malformed_force_objective_record_is_refused(paper_doc: dict, record) -> None:
+    doc = copy.deepcopy(paper_doc)
+    doc["force_objective"] = record
+    assert any("force_objective" in f for f in verify_certificate(doc).failures)
+
+
+def test_a_wide_stiffness_box_from_zero_splits_geometrically_in_K() -> None:
+    """K_d > 0 and K_e from 0: the split is geometric in K = K_d + K_e, and the enclosure converges."""
+    from proofs.certificates.checkers.force_bound import _mid
+
+    m = _mid(Fraction(0), Fraction(10**8), Fraction(100))
+    assert abs(float(m) - (math.sqrt(100 * (100 + 1e8)) - 100)) < 1e-3 * float(m)

@@ -95,24 +95,61 @@ def _q(x: Fraction) -> str:
     return f"{x.numerator}/{x.denominator}"
 
 
+MAX_STATE = Fraction(10**6)
+"""The largest magnitude of an initial set's position [m] and velocity [m/s] (far beyond any robot)."""
+
+
+def _exact(value: Any, what: str) -> Fraction:
+    """A finite number as an exact rational (a float by its binary value, as the scenario's own numbers)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | Fraction):
+        raise ValueError(f"{what}: expected a number, got {type(value).__name__}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{what}: expected a finite number, got {value!r}")
+    q = Fraction(value)
+    if abs(q) > MAX_STATE:
+        raise ValueError(f"{what}: expected a magnitude of at most {MAX_STATE} (m or m/s), got {float(q):g}")
+    return q
+
+
 @dataclass(frozen=True)
 class InitialSet:
     """A box of contact states ``x`` in ``position`` (``x >= x_e``, in contact) and ``xdot`` in
-    ``velocity`` [m, m/s]: the runs the force bound is about.
+    ``velocity`` [m, m/s]: the runs the force bound is about. Numbers are read exactly (a float by its
+    binary value); each interval must have ``lo <= hi`` and magnitudes of at most :data:`MAX_STATE`.
 
-    ``InitialSet.impact(v0, x_e)`` is every impact at the surface with a velocity in ``[0, v0]``
-    (which contains the later impacts when contact loss is covered: their velocities decrease)."""
+    ``impact`` says that the set is ``x = x_e``, ``xdot in [0, v0]``: every impact at the surface up to
+    ``v0``, which contains the later impacts when contact loss is covered (their velocities decrease).
+    :meth:`impact_at` builds one; :meth:`for_surface` sets the flag from the surface (``certify`` does)."""
 
     position: Interval
     velocity: Interval
     impact: bool = False
 
+    def __post_init__(self) -> None:
+        for name in ("position", "velocity"):
+            pair = getattr(self, name)
+            if not (isinstance(pair, tuple | list) and len(pair) == 2):
+                raise ValueError(f"initial_set.{name}: expected (lo, hi), got {pair!r}")
+            lo, hi = (_exact(v, f"initial_set.{name}") for v in pair)
+            if not lo <= hi:
+                raise ValueError(f"initial_set.{name}: expected lo <= hi, got [{float(lo):g}, {float(hi):g}]")
+            object.__setattr__(self, name, (lo, hi))
+
     @classmethod
     def impact_at(cls, velocity: float | Fraction, surface: float | Fraction) -> InitialSet:
-        v, x = (Fraction(repr(q)) if isinstance(q, float) else Fraction(q) for q in (velocity, surface))  # 0.3 is 3/10
+        v, x = _exact(velocity, "impact velocity"), _exact(surface, "surface")
         if not v >= 0:
             raise ValueError(f"impact velocity: expected a number >= 0 [m/s] (toward the surface), got {float(v)}")
         return cls((x, x), (Fraction(0), v), True)
+
+    def for_surface(self, surface: float) -> InitialSet:
+        """The same set with ``impact`` set from the surface ``x_e`` (exactly: the set is ``x = x_e``,
+        ``xdot in [0, v0]``); :class:`ValueError` when it leaves the contact region ``x >= x_e``."""
+        xe = Fraction(surface)
+        if self.position[0] < xe:
+            raise ValueError(f"initial_set: expected contact states, x >= x_e = {surface:g} m, got x from "
+                             f"{float(self.position[0]):g} m")
+        return InitialSet(self.position, self.velocity, self.position == (xe, xe) and self.velocity[0] == 0)
 
     @classmethod
     def of_scenario(cls, scenario: Scenario) -> InitialSet | None:
@@ -139,6 +176,8 @@ class InitialSet:
             if not (isinstance(v, list) and len(v) == 2):
                 raise Rejected(f"force_bound_proof.initial_set.{key}: expected [lo, hi]")
             lo, hi = frac(v[0]), frac(v[1])
+            if max(abs(lo), abs(hi)) > MAX_STATE:
+                raise Rejected(f"force_bound_proof.initial_set.{key}: expected magnitudes of at most {MAX_STATE}")
             if not lo <= hi:
                 raise Rejected(f"force_bound_proof.initial_set.{key}: expected lo <= hi, got "
                                f"[{float(lo)}, {float(hi)}]")
@@ -163,11 +202,17 @@ class InitialSet:
 
 @dataclass(frozen=True)
 class ForceBound:
-    """The certified bound [N] (a rational upper bound) and how many sub-boxes it took."""
+    """The certified bound [N] (a rational upper bound), the largest value found at a sub-box's centre
+    and how many sub-boxes it took."""
 
     upper: Fraction
     point: Fraction
     pieces: int
+
+    @property
+    def converged(self) -> bool:
+        """The bound is within :data:`TOLERANCE` of the largest value found (else the budget ran out)."""
+        return self.upper - self.point <= TOLERANCE * abs(self.point)
 
 
 @dataclass(frozen=True)
@@ -208,6 +253,31 @@ def sector_support_squared(s: Sector, c: tuple[Fraction, Fraction]) -> Fraction:
     return best
 
 
+def _angle_span(s: Sector) -> tuple[float, float]:
+    """The sector's start angle in [0, 2 pi) and its opening (floats)."""
+    a = math.atan2(float(s.a[1]), float(s.a[0])) % (2 * math.pi)
+    b = math.atan2(float(s.b[1]), float(s.b[0])) % (2 * math.pi)
+    return a, (b - a) % (2 * math.pi)
+
+
+def _may_meet(span: tuple[float, float], y1: Interval, y2: Interval, margin: float = 1e-9) -> bool:
+    """Whether the sector of angular ``span`` may meet the box ``y1 x y2`` (conservative: ``False`` only
+    when, in floats, the box's angular range misses the sector's by more than ``margin`` rad; float angles
+    err by about 1e-16 rad, so the exact clipping that follows sees every sector that meets the box)."""
+    if y1[0] <= 0 <= y1[1] and y2[0] <= 0 <= y2[1]:
+        return True  # the box contains the origin: every sector meets it
+    corners = [math.atan2(float(b), float(a)) for a in y1 for b in y2]
+    ref = corners[0]
+    rel = [((c - ref + math.pi) % (2 * math.pi)) - math.pi for c in corners]  # unwrapped around the first corner
+    lo, hi = ref + min(rel) - margin, ref + max(rel) + margin
+    start, opening = span
+    for shift in (-2 * math.pi, 0.0, 2 * math.pi):
+        a = start + shift
+        if a <= hi and lo <= a + opening:
+            return True
+    return False
+
+
 def _clip(polygon: list[tuple[Fraction, Fraction]], s: Sector) -> list[tuple[Fraction, Fraction]]:
     """The vertices of ``polygon`` (convex, possibly degenerate) intersected with the sector's cone
     ``{cross(a, y) >= 0, cross(y, b) >= 0}`` (Sutherland-Hodgman, exactly)."""
@@ -229,15 +299,15 @@ def _clip(polygon: list[tuple[Fraction, Fraction]], s: Sector) -> list[tuple[Fra
 
 def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval]], Fraction],
                      tolerance: Fraction = TOLERANCE, budget: int = BUDGET,
-                     geometric: Sequence[bool] | None = None) -> ForceBound:
+                     geometric: Sequence[Fraction | bool | None] | None = None) -> ForceBound:
     """The largest ``upper(sub-box)`` over a refinement of ``box`` (a valid bound of the maximum when
     ``upper`` encloses the function on each sub-box), refined where it is largest until it is within
     ``tolerance`` of the largest value at a sub-box's centre, or ``budget`` sub-boxes were evaluated.
 
     Deterministic (rational arithmetic, ties broken by creation order), so the checker rebuilds the
     issuer's number exactly. ``geometric[i]`` splits dimension ``i`` at a rational near the geometric
-    mean (a stiffness spanning decades)."""
-    geometric = geometric or [False] * len(box)
+    mean (a stiffness spanning decades; an offset ``c``: of ``c + x``, :func:`_mid`)."""
+    geometric = geometric or [None] * len(box)
     width0 = [hi - lo for lo, hi in box]
     count = 0
     heap: list[tuple[Fraction, int, tuple[Interval, ...]]] = []
@@ -270,13 +340,20 @@ def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval
     return ForceBound(-heap[0][0], best, count)
 
 
-def _mid(lo: Fraction, hi: Fraction, geometric: bool) -> Fraction:
+def _mid(lo: Fraction, hi: Fraction, geometric: Fraction | bool | None) -> Fraction:
+    """The split point of ``[lo, hi]``: the middle, or (``geometric`` an offset ``c``, ``True`` for 0) a
+    rational near ``sqrt((c + lo)(c + hi)) - c``: the geometric middle of the stiffness ``K = K_d + K_e``
+    when ``geometric = K_d``, which spans decades even from ``K_e = 0``."""
     if lo == hi:
         return lo
-    if geometric and lo > 0:
-        m = Fraction(math.sqrt(float(lo)) * math.sqrt(float(hi))).limit_denominator(1 << 20)
-        if lo < m < hi:
-            return m
+    if geometric is not None and geometric is not False:
+        c = Fraction(0) if geometric is True else Fraction(geometric)
+        if c + lo > 0:
+            g = math.sqrt(float(c + lo)) * math.sqrt(float(c + hi)) - float(c)
+            if math.isfinite(g):
+                m = Fraction(g).limit_denominator(1 << 20)
+                if lo < m < hi:
+                    return m
     return (lo + hi) / 2
 
 
@@ -320,9 +397,11 @@ def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: Environm
             best = Fraction(0)
             for s in sectors:
                 c2 = _scale(ratio, -s.mass / m_min)
-                best = max(best, *(sector_support_squared(s, (a, b)) for a in c1 for b in c2))
+                best = max(best, *(sector_support_squared(s, (a, b)) for a in set(c1) for b in set(c2)))
             supports[key] = best
         return supports[key]
+
+    spans = [_angle_span(s) for s in sectors]
 
     def upper(piece: Sequence[Interval]) -> Fraction:
         """The bound over a sub-box, in the scaled coordinates ``y_hat = sigma y0``, ``c_hat = c / sigma``:
@@ -336,8 +415,10 @@ def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: Environm
         p0 = _add(_add((p, p), _scale(_mul(K, (X[0] - xe, X[1] - xe)), Fraction(-1))), _scale(_mul(B, V), Fraction(-1)))
         y1 = _mul(sigma, V)
         level = Fraction(0)
-        for s in sectors:
+        for s, span in zip(sectors, spans, strict=True):
             y2 = _scale(p0, m_min / s.mass)
+            if not _may_meet(span, y1, y2):
+                continue  # the sector's cone misses the box by more than 1e-9 rad (floats, a safe margin)
             piece_of_sector = _clip([(y1[0], y2[0]), (y1[1], y2[0]), (y1[1], y2[1]), (y1[0], y2[1])], s)
             if piece_of_sector:  # V is the convex y^T P y there: its maximum is at a vertex
                 level = max(level, max(_quad(s.P, y) for y in piece_of_sector))
@@ -345,8 +426,7 @@ def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: Environm
         return _up(rest[1] + sqrt_bounds(_up(level * support(Ke, Be)))[1])
 
     Ke, Be = _environment(scenario, box)
-    return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper,
-                            geometric=(True, False, False, False))
+    return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper, geometric=(Kd, None, None, None))
 
 
 def energy_force_bound(scenario: Scenario, box: EnvironmentBox, initial: InitialSet, m_min: Fraction,
@@ -377,8 +457,7 @@ def energy_force_bound(scenario: Scenario, box: EnvironmentBox, initial: Initial
         return _up(rest[1] + sqrt_bounds(_up(2 * energy * gain))[1])
 
     Ke, Be = _environment(scenario, box)
-    return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper,
-                            geometric=(True, False, False, False))
+    return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper, geometric=(Kd, None, None, None))
 
 
 # -- the document's fields ------------------------------------------------------------------------
@@ -387,12 +466,14 @@ PWQ_STATEMENT = ("f = K_e (x - x_e) + B_e xdot <= force_bound for every run of t
                  "piecewise-quadratic function, mass jumps included), and force_bound is the maximum of f over "
                  "{V <= max of V over the initial set} in each sector, enclosed over the box")
 ENERGY_STATEMENT = ("f = K_e (x - x_e) + B_e xdot <= force_bound for every run from the initial set, for every "
-                    "constant environment of the box: E(t) <= E(0) (the certificate's energy argument), and "
-                    "force_bound is the maximum of f over {m_min xdot^2/2 + K (x - x_mid)^2/2 <= max of E over the "
-                    "initial set}, enclosed over the box")
+                    "constant environment of the box: in contact E = M xdot^2/2 + K (x - x_mid)^2/2 does not increase "
+                    "(the certificate's energy argument), and force_bound is the maximum of f over "
+                    "{m_min xdot^2/2 + K (x - x_mid)^2/2 <= max of E over the initial set}, enclosed over the box")
 ALL_TIME = ("; it holds for all time (contact loss is covered: later impacts lie in the initial set, their "
             "velocities decrease)")
-ALL_TIME_ENERGY = "; it holds for all time (contact loss is covered: the energy does not increase in free motion)"
+ALL_TIME_ENERGY = ("; it holds for all time (contact loss is covered: the energy of the contact_loss argument, "
+                   "M xdot^2/2 + U(x), equal to E plus a constant in contact, does not increase over flights and "
+                   "re-impacts either, and f = 0 in flight)")
 FIRST_PHASE = "; it holds until the first contact loss (what follows is not claimed)"
 NO_INITIAL_SET = ("no force bound: the scenario starts in free motion (x_0 < x_e); state an initial set in contact "
                   "(impswitch certify --impact-velocity V)")
@@ -448,6 +529,10 @@ def force_bound_fields(doc: Mapping[str, Any], scenario: Scenario, box: Environm
     bound = rebuild(doc, scenario, box, initial)
     statement = force_statement(doc["kind"], initial, bool(doc.get("covers_contact_loss")),
                                 scenario.environment.contact)
+    if bound is not None and not bound.converged:
+        gap = float((bound.upper - bound.point) / abs(bound.point)) if bound.point else math.inf
+        statement += (f"; the enclosure reached its budget of {BUDGET} sub-boxes before {float(TOLERANCE):.1%}: the "
+                      f"bound is {gap:.3g} times the largest value found above it (an upper bound in any case)")
     return {"force_bound": None if bound is None else float_up(bound.upper),
             "force_bound_proof": {"initial_set": None if initial is None else initial.to_dict(),
                                   "upper_bound": None if bound is None else _q(bound.upper),

@@ -111,6 +111,11 @@ def check_records(doc: Mapping[str, Any], names: tuple[str, ...], out: Collector
         if not isinstance(node, Mapping) or last not in node:
             continue  # a missing record (or its parent) is the checker's business (missing fields)
         value, (types, expected) = node[last], RECORD_TYPES[name]
+        if name == "force_objective" and doc.get("force_objective") is not None:
+            problem = force_objective_problem(doc["force_objective"])
+            if problem:
+                out.fail(f"force_objective: {problem}")
+            continue
         if name == "sample_rate_search" and doc.get("sample_rate_search") is not None:
             problem = check_search_record(value, doc.get("certified_sample_rate", doc.get("min_sample_rate")))
             if problem:
@@ -123,6 +128,27 @@ def check_records(doc: Mapping[str, Any], names: tuple[str, ...], out: Collector
                 isinstance(value, _NUMBER) and types[0] is not str and value < 0 and name in ("solves", "seconds")):
             out.fail(f"{name}: expected {expected} (a record, as the issuer writes it), got {str(value)[:60]!r}")
 
+
+
+_OUTCOMES = ("used the force-optimal function", "kept the rate-optimal function: ", "not searched: ")
+
+
+def force_objective_problem(record: Any) -> str | None:
+    """What is wrong with the shape of a ``force_objective`` record (``None``: it is what the issuer
+    writes). Its numbers are a record of the search and prove nothing; its shape is checked."""
+    if not isinstance(record, Mapping) or set(record) != {"rate_fraction", "rate_optimal", "outcome"}:
+        return "expected {rate_fraction, rate_optimal, outcome} (the record of objective 'force')"
+    fraction, first, outcome = record["rate_fraction"], record["rate_optimal"], record["outcome"]
+    if isinstance(fraction, bool) or not isinstance(fraction, _NUMBER) or not 0 < fraction <= 1:
+        return f"rate_fraction: expected a number in (0, 1], got {str(fraction)[:40]!r}"
+    if first is not None and not (isinstance(first, Mapping) and set(first) == {"rate", "force_bound"} and all(
+            v is None or (not isinstance(v, bool) and isinstance(v, _NUMBER) and v > 0) for v in first.values())):
+        return "rate_optimal: expected null or {rate, force_bound} (numbers > 0 or null)"
+    if not isinstance(outcome, str) or not any(outcome.startswith(o) for o in _OUTCOMES) or len(outcome) > 200:
+        return f"outcome: expected one of the issuer's outcomes, got {str(outcome)[:60]!r}"
+    if outcome == _OUTCOMES[0] and (first is None or first["force_bound"] is None):
+        return "outcome: the force-optimal function is used only beside a rate-optimal one"
+    return None
 
 
 def check_rate(doc: Mapping[str, Any], rate: Fraction | None, out: Collector) -> None:

@@ -195,7 +195,11 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
                           objective=(objective, rate_fraction))
     if scope.kind in FORCE_KINDS:
         return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors, initial=initial)
-    return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
+    cert = ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
+    if impact_velocity is not None or initial_set is not None:  # asked for, and this kind states none: say so
+        cert = Certificate(cert.status, cert.kind, f"{cert.summary}; no force bound: a {scope.kind} certificate "
+                           "states none", cert.document)
+    return cert
 
 
 def _initial_set(scenario: Scenario, impact_velocity: float | None, initial_set: InitialSet | None
@@ -212,10 +216,7 @@ def _initial_set(scenario: Scenario, impact_velocity: float | None, initial_set:
     if initial_set is not None:
         if not isinstance(initial_set, InitialSet):
             raise TypeError(f"initial_set: expected an InitialSet, got {type(initial_set).__name__}")
-        if initial_set.position[0] < Fraction(scenario.environment.surface):
-            raise ValueError(f"initial_set: expected contact states, x >= x_e = {scenario.environment.surface:g} m, "
-                             f"got x from {float(initial_set.position[0]):g} m")
-        return initial_set
+        return initial_set.for_surface(scenario.environment.surface)  # in contact; `impact` from the surface
     return InitialSet.of_scenario(scenario)
 
 
@@ -233,7 +234,7 @@ def _force_text(doc: dict[str, Any]) -> str:
     if doc.get("force_bound") is None:
         return "; " + proof["statement"]
     initial = InitialSet.from_dict(proof["initial_set"], doc["scenario"]["environment"]["surface"])
-    tail = proof["statement"].rsplit("; ", 1)[-1]
+    tail = "; ".join(part for part in proof["statement"].split("; ")[1:])
     return (f"; certified force bound f <= {doc['force_bound']:.6g} N from "
             f"{initial.describe(doc['scenario']['environment']['surface'])}, every environment of the box ({tail})")
 
