@@ -398,12 +398,20 @@ NO_INITIAL_SET = ("no force bound: the scenario starts in free motion (x_0 < x_e
                   "(impswitch certify --impact-velocity V)")
 
 
-def force_statement(kind: str, initial: InitialSet | None, covers_contact_loss: bool, contact: str) -> str:
-    """The statement of the ``force_bound_proof``, rebuilt from the kind and the initial set."""
+def force_statement(kind: str, initial: InitialSet | None, covers_contact_loss: bool, contact: str,
+                    refusal: str | None = None) -> str:
+    """The statement of the ``force_bound_proof``, rebuilt from the kind and the initial set (``refusal``:
+    why a document of a force kind states no bound,
+    :func:`proofs.certificates.checkers.sampled_force.sampled_refusal`)."""
+    from . import sampled_force
     from .scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND
 
+    if refusal is not None:
+        return refusal
     if initial is None:
         return NO_INITIAL_SET
+    if kind in SAMPLED_FORCE_KINDS:
+        return sampled_force.statement(kind)
     if kind in (FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND):
         return ENERGY_STATEMENT + (ALL_TIME_ENERGY if covers_contact_loss else FIRST_PHASE)
     return PWQ_STATEMENT + (ALL_TIME if covers_contact_loss and contact == "linear" and initial.impact else FIRST_PHASE)
@@ -426,6 +434,10 @@ def rebuild(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, ini
 
     if initial is None:
         return None
+    if doc["kind"] in SAMPLED_FORCE_KINDS:
+        from .sampled_force import sampled_refusal
+
+        return None if sampled_refusal(doc, scenario) else _rebuild_sampled(doc, scenario, initial)
     m_min, m_max = (Fraction(m) for m in masses(scenario))
     if doc["kind"] == PIECEWISE_QUADRATIC:
         return pwq_force_bound(_sectors(doc, m_min, m_max), scenario, box, initial, m_min)
@@ -434,19 +446,35 @@ def rebuild(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, ini
     return None
 
 
-FORCE_KINDS = ("piecewise-quadratic", "feedforward-band", "mass-feedforward-band")
+SAMPLED_FORCE_KINDS = ("sampled-piecewise-quadratic", "sampled-piecewise-quadratic-box", "sampled-feedforward-bound")
+"""The sampled kinds with a force bound (:mod:`proofs.certificates.checkers.sampled_force`)."""
+FORCE_KINDS = ("piecewise-quadratic", "feedforward-band", "mass-feedforward-band") + SAMPLED_FORCE_KINDS
 """The kinds that carry a force bound (the others state ``force_bound: null``, ``force_bound_proof: null``)."""
+
+
+def _rebuild_sampled(doc: Mapping[str, Any], scenario: Scenario, initial: InitialSet) -> ForceBound:
+    from . import sampled_force
+
+    if doc["kind"] == "sampled-feedforward-bound":
+        return sampled_force.band_force_bound(doc, scenario, initial)
+    if doc["kind"] == "sampled-piecewise-quadratic-box":
+        return sampled_force.sampled_box_force_bound(doc, scenario, initial)
+    return sampled_force.sampled_force_bound(doc, scenario, initial)
 
 
 def force_bound_fields(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
                        initial: InitialSet | None) -> dict[str, Any]:
     """``force_bound`` [N] (the rational bound's float rounded up, or null) and ``force_bound_proof`` (the
     initial set, the rational bound, the statement) of a certified document of kind ``doc["kind"]``."""
-    if doc.get("kind") not in FORCE_KINDS or doc.get("status") != "certified":
+    from .sampled_force import sampled_refusal
+
+    sampled = doc.get("kind") in SAMPLED_FORCE_KINDS
+    shown = {"certified", "partial"} if sampled else {"certified"}  # a partial box states why it has none
+    if doc.get("kind") not in FORCE_KINDS or doc.get("status") not in shown:
         return {"force_bound": None, "force_bound_proof": None}
     bound = rebuild(doc, scenario, box, initial)
     statement = force_statement(doc["kind"], initial, bool(doc.get("covers_contact_loss")),
-                                scenario.environment.contact)
+                                scenario.environment.contact, sampled_refusal(doc, scenario) if sampled else None)
     return {"force_bound": None if bound is None else float_up(bound.upper),
             "force_bound_proof": {"initial_set": None if initial is None else initial.to_dict(),
                                   "upper_bound": None if bound is None else _q(bound.upper),

@@ -177,7 +177,7 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         return Certificate("not-covered", "not-covered", reason, {**base, "kind": "not-covered",
                                                                   "status": "not-covered", "reason": reason})
     if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
-        return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
+        return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map, initial=initial)
     if scope.kind in FORCE_KINDS:
         return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors, initial=initial)
     return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)

@@ -680,7 +680,7 @@ def is_certifiable(scenario: Scenario, sectors: int = SECTORS) -> bool:
 
 
 def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int,
-                  masses: Any = None) -> Any:
+                  masses: Any = None, initial: Any = None) -> Any:
     """The sampled-data loop, law (39) alone or no switching: a discrete-time PWQ function by LMI.
 
     ``sectors``: the number of sectors of the measured plane (a multiple of 4; pieces: previous mode x
@@ -690,6 +690,9 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
     plant inertia and gain of the intervals, each free to change from sample to sample (the arm's
     contact axis, :mod:`proofs.certificates.issuers.arm`): searched on the maps at the intervals'
     corners with the margins and caps of :data:`MASS_LADDER`, checked on the enclosure of every map.
+    ``initial`` (:class:`~proofs.certificates.checkers.force_bound.InitialSet`): the runs of the certified
+    force bound (:mod:`proofs.certificates.checkers.sampled_force`); default the scenario's own initial
+    state when it is in contact.
     """
     from ..checkers.checking import Rejected
     from ..checkers.exact_sampled import COORDINATES, SAMPLED_INFORMATIONAL, SAMPLED_KEYS, TransitionBudget
@@ -698,7 +701,7 @@ def issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any]
 
     try:
         with np.errstate(all="ignore"):
-            return _issue_sampled(scenario, box, scope, base, sectors=sectors, masses=masses)
+            return _issue_sampled(scenario, box, scope, base, sectors=sectors, masses=masses, initial=initial)
     except TransitionBudget as err:  # a layout the checker would refuse is never issued
         reason = f"inconclusive: the sector layout is not issued: {err}"
     except (Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
@@ -770,7 +773,7 @@ def mass_intervals_document(masses: Any) -> dict[str, list[str]] | None:
 
 
 def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any], *, sectors: int,
-                   masses: Any = None) -> Any:
+                   masses: Any = None, initial: Any = None) -> Any:
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled import check_sampled
     from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC
@@ -848,6 +851,12 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     doc["exact_check"] = {"ok": not out.failures, "conditions": len(out.conditions), "failures": out.failures}
     status = "certified" if not out.failures else "inconclusive"
     doc["status"] = status
+    force_text = ""
+    if status == "certified":  # the bound over the level set of the function just checked (verify rebuilds it)
+        from ..checkers.force_bound import InitialSet, force_bound_fields
+
+        doc.update(force_bound_fields(doc, scenario, box, initial or InitialSet.of_scenario(scenario)))
+        force_text = force_summary(doc)
     exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
     if exact is not None and exact > 0 and scenario.noise is None and doc["rate"] is not None:
         ratio = doc["rate"] / exact
@@ -867,11 +876,29 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
                    f"{scenario.environment.stiffness:g} N/m, B_e = {scenario.environment.damping:g} N s/m: "
                    f"{rate_text}; discrete-time "
                    f"piecewise-quadratic function, {layout.sectors} pieces (previous mode x double-cone sector of the "
-                   f"measured plane (v_k, a_k / w_K)){noise_text}{left_out}")
+                   f"measured plane (v_k, a_k / w_K)){noise_text}{force_text}{left_out}")
     else:
         doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures)
         summary = doc["reason"]
     return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
+
+
+def force_summary(doc: dict[str, Any]) -> str:
+    """The summary's clause on the certified force bound of a sampled document (or why it has none)."""
+    proof = doc.get("force_bound_proof")
+    if not proof:
+        return ""
+    if doc.get("force_bound") is None:
+        return "; " + proof["statement"]
+    from ..checkers.force_bound import InitialSet
+
+    surface = doc["scenario"]["environment"]["surface"]
+    where = ("at the samples" if proof["statement"].startswith(
+        "f = K_e (x - x_e) + B_e xdot <= force_bound at every sample t_k, k >= 0, of") else
+        "at the samples and between them")
+    return (f"; certified force bound f <= {doc['force_bound']:.6g} N {where}, from "
+            f"{InitialSet.from_dict(proof['initial_set'], surface).describe(surface)} at a sample instant, while "
+            "in contact")
 
 
 def reach_text(nb: dict[str, Any]) -> str:

@@ -106,18 +106,20 @@ def _mu_needed(scenario: Scenario, P: np.ndarray, lam: float, tau: float) -> flo
 
 
 def issue_sampled_bound(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any], *,
-                        sectors: int) -> Any:
+                        sectors: int, initial: Any = None) -> Any:
     """Issue the ultimate bound of the sampled loop with law (56) alone (``sectors`` is not used).
 
     The document is re-checked by :func:`proofs.verify_certificate` before it is returned, as
     ``impswitch verify`` does; a search that finds no bound gives ``infeasible`` (exit 1), which
-    proves no instability.
+    proves no instability. ``initial``: the runs of the certified force bound
+    (:mod:`proofs.certificates.checkers.sampled_force`); default the scenario's own initial state when it
+    is in contact.
     """
     from ..checkers.checking import Rejected
 
     try:
         with np.errstate(all="ignore"):
-            return _issue(scenario, box, scope, base)
+            return _issue(scenario, box, scope, base, initial)
     except (Rejected, np.linalg.LinAlgError, ArithmeticError, ValueError) as err:
         reason = (f"inconclusive: the bound of this sampled loop cannot be computed or checked reliably "
                   f"({type(err).__name__}: {err}); parameters this extreme are out of the certificate's reach")
@@ -139,7 +141,7 @@ def _candidates(scenario: Scenario, found: list[tuple[np.ndarray, float, float, 
             yield point
 
 
-def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any]) -> Any:
+def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any], initial: Any = None) -> Any:
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled_band import (
         BOUND_COORDINATES,
@@ -149,9 +151,11 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
         bound_fields,
         check_sampled_bound,
     )
+    from ..checkers.force_bound import InitialSet, force_bound_fields
     from ..checkers.scope import SAMPLED_FEEDFORWARD_BOUND
     from ..checkers.verify import verify_certificate
     from .outcome import Certificate
+    from .sampled import force_summary
 
     t0 = time.perf_counter()
     smp = scenario.sampling
@@ -178,6 +182,7 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
             if out.failures:
                 continue
             doc["exact_check"] = {"ok": True, "conditions": len(out.conditions), "failures": []}
+            doc.update(force_bound_fields(doc, scenario, box, initial or InitialSet.of_scenario(scenario)))
             check = verify_certificate(doc, scenario, box)
             if not check.ok:
                 doc["status"] = "inconclusive"
@@ -195,8 +200,9 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
             summary = (f"certified: {what} ({loop}): every trajectory that "
                        f"stays in contact ends with |xdot| <= {doc['velocity_bound']:.4g} m/s and |f - "
                        f"{doc['force_mid']:g} N| <= {doc['force_deviation_bound']:.4g} N at the samples ({where}); "
-                       f"V_k - level <= lambda^k (V_0 - level), lambda = {float(lam):.9g} per sample; "
-                       + (orbit + "; " if orbit else "") + "not covered: " + "; ".join(scope.not_covered))
+                       f"V_k - level <= lambda^k (V_0 - level), lambda = {float(lam):.9g} per sample"
+                       f"{force_summary(doc)}; " + (orbit + "; " if orbit else "") + "not covered: "
+                       + "; ".join(scope.not_covered))
             return Certificate("certified", SAMPLED_FEEDFORWARD_BOUND, summary, doc)
     reason = ("infeasible: no quadratic ultimate bound found on the grid of lambda (a failed search proves no "
               "instability)")

@@ -446,7 +446,8 @@ def _cover(scenario: Scenario, box: EnvironmentBox, options: BoxOptions,
 
 
 def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, Any], *, sectors: int,
-                      map: Callable[..., Iterable[Any]] | None = None, options: BoxOptions | None = None) -> Any:
+                      map: Callable[..., Iterable[Any]] | None = None, options: BoxOptions | None = None,
+                      initial: Any = None) -> Any:
     """The sampled-data loop over an environment box, law (39) alone or no law (module docstring).
 
     Parameters
@@ -461,6 +462,9 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
         or ``--dask ADDRESS``).
     options
         :class:`BoxOptions` (default: ``sectors`` and the defaults).
+    initial
+        The runs of the certified force bound (:mod:`proofs.certificates.checkers.sampled_force`; a partial
+        box states none); default the scenario's own initial state when it is in contact.
     """
     from ..checkers.checking import Collector, float_toward_zero
     from ..checkers.exact_sampled_box import (
@@ -474,7 +478,7 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
     )
     from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
     from .outcome import Certificate, box_text
-    from .sampled import mode_stability_text
+    from .sampled import force_summary, mode_stability_text
 
     options = options or BoxOptions(sectors=sectors)
     start = time.perf_counter()
@@ -509,6 +513,10 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
     if out.failures:
         doc["status"] = status = "inconclusive"
         doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures[:5])
+    else:  # the bound over the level sets of the cells' functions just checked (verify rebuilds it)
+        from ..checkers.force_bound import InitialSet, force_bound_fields
+
+        doc.update(force_bound_fields(doc, scenario, box, initial or InitialSet.of_scenario(scenario)))
     laws = (f"law (39) with m_min = {m_min:g}, m_max = {m_max:g} kg" if scenario.mass_law
             else f"constant mass {m_min:g} kg")
     loop = f"sampled-data loop at {smp.rate:g} Hz, robot mass {smp.robot_mass:g} kg"
@@ -518,7 +526,7 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
     summary = (f"{status}: {laws}, {loop}, {box_text(box)}: {len(cells)} cells ({sum(certified)} certified, each "
                f"exactly verified on an enclosure of its one-sample maps, {len(out.conditions)} conditions in all), "
                f"{rate_text}; certified part >= {float_toward_zero(fraction):.6g} of the box's area in log K_e x B_e"
-               + ("" if status == "certified" else f"; {reason}")
+               + ("" if status == "certified" else f"; {reason}") + force_summary(doc)
                + "; not covered: " + "; ".join(scope.not_covered))
     return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC_BOX, summary, doc)
 

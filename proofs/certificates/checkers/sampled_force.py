@@ -1,0 +1,264 @@
+"""The certified force bound of the sampled kinds (:mod:`proofs.certificates.checkers.force_bound`'s fields).
+
+``sampled-piecewise-quadratic`` (and each certified cell of ``sampled-piecewise-quadratic-box``)
+-----------------------------------------------------------------------------------------------
+The certificate's function is ``V_k = w_k^T P_i w_k`` with ``w_k = S x_(k-1)`` (the state of the
+PREVIOUS sample, ``x = (y - y*, v)``, ``S = diag(w_K, 1)``) and the piece ``i = (M_(k-1), sector of
+u_k)`` (:mod:`proofs.certificates.issuers.sampled`); it proves ``V_(k+1) <= rho^2 V_k`` for ``k >= 1``
+along every run in contact, so ``V_k <= V_1 = V(S x_0)`` for every ``k >= 1``. A run that starts at a
+sample ``t_0`` in the initial set (:class:`~proofs.certificates.checkers.force_bound.InitialSet`: an
+impact at the surface is the loop started at a sample with ``x_0 = x_e``, ``xdot_0`` in ``[0, v0]``)
+therefore has ``V_1 <= L``, ``L`` the largest ``w^T P_i w`` over the initial box and over EVERY piece
+(both previous modes: whichever mode ``M_0`` is held over the first sample -- the simulator's is
+``m_min`` -- and whichever sector ``u_1`` lies in), computed exactly (:func:`box_quadratic_max`).
+
+The force of eq. (15) is ``f = f* + k^T w`` with ``f* = K_e y*`` and ``k = (K_e / w_K, B_e)``. Between
+the samples the held command's exact flow is ``x(t_(k-1) + s) = A_p(s) x_(k-1)`` for ``s`` in
+``[0, T_s]`` (``p = M_(k-1)``, the piece's previous mode), so ``f(t_(k-1) + s) = f* + (A_p(s)^T k)^T w_k``
+with ``w_k`` in the piece ``i``. The maps ``A_p(s)`` are enclosed over :data:`HOLD_PIECES` sub-intervals
+of ``[0, T_s]`` (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with ``hold``: the
+rigorous matrix exponential over an interval of time), which gives a box of rows ``c = A_p(s)^T k``
+(``s = 0``, the sample itself, is in the first). On the piece, ``w^T P_i w <= L``; the cone is
+dropped (an upper bound), and ``max{c^T w : w^T Q w <= L} = sqrt(L c^T Q^-1 c)`` with ``Q = P_i`` when
+``P_i`` is positive definite (tested exactly), else ``Q = P_i - t_i C_i`` (the S-procedure term of the
+positivity condition, ``w^T C_i w >= 0`` on the cone), taken at the lower end of its enclosure
+(``Q_c - r I``, ``r`` the Frobenius norm of the radius: Weyl). ``c^T Q^-1 c`` is convex in ``c``, so
+its largest value over the box of rows is at a vertex (exactly, :func:`support_squared`). Hence::
+
+    f <= f*_hi + sqrt(L max_(i, s, vertex) c^T Q_i^-1 c)
+
+at every sample ``t_k``, ``k >= 0``, and between them, while the run stays in contact. The box kind
+takes the largest of its cells' bounds, each from the cell's own function and scale, with ``K_e``,
+``B_e`` (so ``y*``, ``f*`` and ``k``) as the cell's intervals; a ``partial`` box states none.
+
+With ``mass_intervals`` (an arm's axis) the same holds: ``V`` is proved for every inertia sequence and
+the flow is enclosed over the intervals too. With accelerometer noise (49) no bound is stated
+(:data:`NOISE_REFUSAL`): the sector function's decrease holds for noise-free decisions only, and the
+noise bound is an ultimate bound without a level through the initial set.
+
+``sampled-feedforward-bound``
+-----------------------------
+``V(z) = z^T P z``, ``z = (y - y_mid, v)``, ``V_(k+1) <= lambda V_k + mu`` at every sample in contact from
+``k = 0`` (law (56) reads ``v_0``), so ``V_k - level <= lambda^k (V_0 - level)`` and ``V_k <= max(V_0,
+level)``; with ``V_0 <=`` the largest ``z^T P z`` over the initial box, ``f_k <= force_mid + sqrt(max(V_0,
+level) k^T P^-1 k)``, ``k = (K_e, B_e)``, at the samples (between them not claimed).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from fractions import Fraction
+from typing import Any
+
+from hybrid.scenario import Scenario
+
+from .checking import Rejected, frac, sqrt_bounds
+from .force_bound import ForceBound, InitialSet, Interval, _add, _dn, _mul, _rest_force, _scale, _up
+
+__all__ = ["HOLD_PIECES", "box_quadratic_max", "support_squared", "sampled_force_bound", "sampled_box_force_bound",
+           "band_force_bound", "sampled_refusal", "NOISE_REFUSAL", "SAMPLED_STATEMENT", "SAMPLED_BOX_STATEMENT",
+           "BAND_STATEMENT", "PARTIAL_REFUSAL"]
+
+HOLD_PIECES = 16
+"""The sub-intervals of ``[0, T_s]`` on which the flow between two samples is enclosed."""
+
+Matrix = Sequence[Sequence[Fraction]]
+
+
+def _quad(P: Matrix, w: Sequence[Fraction]) -> Fraction:
+    return P[0][0] * w[0] * w[0] + 2 * P[0][1] * w[0] * w[1] + P[1][1] * w[1] * w[1]
+
+
+def box_quadratic_max(P: Matrix, box: Sequence[Interval]) -> Fraction:
+    """``max(0, max{w^T P w : w in box})`` exactly (``P`` symmetric, any sign): the largest of the values
+    at the vertices and at the stationary points of the edges (a quadratic form has no other interior
+    maximum than 0)."""
+    (a0, a1), (b0, b1) = box
+    best = Fraction(0)
+    for w in ((a0, b0), (a0, b1), (a1, b0), (a1, b1)):
+        best = max(best, _quad(P, w))
+    # along an edge w0 fixed: d/dw1 = 2 (P01 w0 + P11 w1) = 0; w1 fixed: 2 (P00 w0 + P01 w1) = 0
+    for w0 in (a0, a1):
+        if P[1][1] != 0:
+            w1 = -P[0][1] * w0 / P[1][1]
+            if b0 < w1 < b1:
+                best = max(best, _quad(P, (w0, w1)))
+    for w1 in (b0, b1):
+        if P[0][0] != 0:
+            w0 = -P[0][1] * w1 / P[0][0]
+            if a0 < w0 < a1:
+                best = max(best, _quad(P, (w0, w1)))
+    return best
+
+
+def _positive_definite(Q: Matrix) -> bool:
+    return Q[0][0] > 0 and Q[0][0] * Q[1][1] - Q[0][1] * Q[1][0] > 0
+
+
+def support_squared(Q: Matrix, c: Sequence[Interval]) -> Fraction:
+    """An upper bound of ``max{c^T Q^-1 c}`` over the box ``c`` (``Q`` positive definite): the exact
+    largest value at the box's vertices (``c^T Q^-1 c`` is convex in ``c``), rounded up to 64 bits.
+    ``sqrt(L c^T Q^-1 c)`` is ``max{c^T w : w^T Q w <= L}``."""
+    det = Q[0][0] * Q[1][1] - Q[0][1] * Q[1][0]
+    best = Fraction(0)
+    for c0 in c[0]:
+        for c1 in c[1]:
+            best = max(best, (Q[1][1] * c0 * c0 - 2 * Q[0][1] * c0 * c1 + Q[0][0] * c1 * c1) / det)
+    return _up(best)
+
+
+def _piece_forms(P: list, tpos: list, cones: list) -> list[Matrix]:
+    """The matrix ``Q_i`` of each piece, ``w^T Q_i w <= V`` on the piece: ``P_i`` if positive definite, else
+    the lower end of ``P_i - t_i C_i`` over the cone's enclosure (positive definite, else Rejected)."""
+    out = []
+    for i, (Pi, t, (Cc, Cr)) in enumerate(zip(P, tpos, cones, strict=True)):
+        if _positive_definite(Pi):
+            out.append(Pi)
+            continue
+        r = sqrt_bounds(sum((t * x) ** 2 for row in Cr for x in row))[1]
+        off = Pi[0][1] - t * (Cc[0][1] + Cc[1][0]) / 2
+        Q = ((Pi[0][0] - t * Cc[0][0] - r, off), (off, Pi[1][1] - t * Cc[1][1] - r))
+        if not _positive_definite(Q):
+            raise Rejected(f"pieces[{i}]: neither P nor P - t C (on the cone's enclosure) is positive definite: no "
+                           "ellipse holds the piece's level set")
+        out.append(Q)
+    return out
+
+
+def _env(scenario: Scenario, cell: Any) -> tuple[Interval, Interval]:
+    if cell is None:
+        ke, be = Fraction(scenario.environment.stiffness), Fraction(scenario.environment.damping)
+        return (ke, ke), (be, be)
+    return cell
+
+
+def _hold_rows(scenario: Scenario, cell: Any, masses: Any, Ke: Interval, Be: Interval, w: Fraction
+               ) -> list[list[tuple[Interval, Interval]]]:
+    """Per mode (0 m_max, 1 m_min), the boxes of ``c = A_p(s)^T k``, ``k = (K_e / w_K, B_e)``, over each of the
+    :data:`HOLD_PIECES` sub-intervals of ``[0, T_s]`` (scaled coordinates)."""
+    from .exact_sampled import enclosed_maps
+
+    h = 1 / Fraction(scenario.sampling.rate)
+    k = (_scale(Ke, 1 / w), Be)
+    rows: list[list[tuple[Interval, Interval]]] = [[], []]
+    for j in range(HOLD_PIECES):
+        As, _, _, _ = enclosed_maps(scenario, cell, masses, hold=(h * j / HOLD_PIECES, h * (j + 1) / HOLD_PIECES))
+        for p, (C, R) in enumerate(As):
+            col = []
+            for m in range(2):  # c_m = sum_n k_n A[n][m]
+                total = (Fraction(0), Fraction(0))
+                for n in range(2):
+                    total = _add(total, _mul(k[n], (C[n][m] - R[n][m], C[n][m] + R[n][m])))
+                col.append(total)
+            rows[p].append((col[0], col[1]))
+    return rows
+
+
+def _part_bound(part: Mapping[str, Any], scenario: Scenario, initial: InitialSet, cell: Any, masses: Any,
+                w: Fraction) -> tuple[Fraction, Fraction]:
+    """``(bound, bound at the samples alone)`` of one sector function (the document, or a cell of a box)."""
+    from .exact_sampled import enclosed_maps, h_rows, parse_rays, parse_sector_pieces, sector_cones
+
+    imp, env = scenario.impedance, scenario.environment
+    n, rays = parse_rays(part)
+    P, tpos, _ = parse_sector_pieces(part, n)
+    As, _, _, Cs = enclosed_maps(scenario, cell, masses)
+    Q = _piece_forms(P, tpos, sector_cones(n, rays, h_rows(As, Cs)))
+    Ke, Be = _env(scenario, cell)
+    Kd, xe = Fraction(imp.stiffness), Fraction(env.surface)
+    p = Fraction(imp.feedforward) - Kd * xe
+    # y* = p / (K_d + K_e), monotone in K_e; the initial states in scaled coordinates w = (w_K (y0 - y*), v0)
+    ends = (p / (Kd + Ke[0]), p / (Kd + Ke[1]))
+    star = (min(ends), max(ends))
+    y0 = (initial.position[0] - xe, initial.position[1] - xe)
+    w0 = (_dn(w * (y0[0] - star[1])), _up(w * (y0[1] - star[0])))
+    level = max(box_quadratic_max(Pi, (w0, initial.velocity)) for Pi in P)
+    half = n // 2
+    rows = _hold_rows(scenario, cell, masses, Ke, Be, w)
+    at_samples = max(support_squared(Qi, (_scale(Ke, 1 / w), Be)) for Qi in Q)
+    between = max(support_squared(Qi, c) for i, Qi in enumerate(Q) for c in rows[i // half])
+    rest = _rest_force(Ke, Kd, p)[1]
+
+    def total(s: Fraction) -> Fraction:
+        return _up(rest + sqrt_bounds(_up(level * s))[1])
+
+    return total(max(between, at_samples)), total(at_samples)
+
+
+NOISE_REFUSAL = ("no force bound: with accelerometer noise (49) the sector function decreases for noise-free "
+                 "decisions only, and the noise bound is an ultimate bound with no level through the initial set "
+                 "(not claimed)")
+PARTIAL_REFUSAL = ("no force bound: the box is certified in part only (a partial document); the cells that are not "
+                   "certified bound nothing")
+SAMPLED_STATEMENT = (
+    "f = K_e (x - x_e) + B_e xdot <= force_bound at every sample t_k, k >= 0, and between the samples, along every run "
+    "of the sampled loop in contact that starts at a sample t_0 in the initial set (an impact at a sample instant), "
+    "whichever mode M_0 is held over the first sample: V_k <= V_1 for k >= 1 (V the certified discrete-time "
+    "piecewise-quadratic function of w_k = S x_(k-1), so V_1 = V(S x_0)), V_1 <= L = the largest w^T P w over the "
+    "initial set and every piece, and force_bound >= f* + sqrt(L c^T Q^-1 c) for every piece (Q = P, or P - t C "
+    "where P is not positive definite; the cone dropped) and every row c = A_p(s)^T k of the held command's exact "
+    "flow over s in [0, T_s] (enclosed on 16 sub-intervals)")
+SAMPLED_BOX_STATEMENT = SAMPLED_STATEMENT + (", for every constant environment of the box: the largest of the cells' "
+                                             "bounds, each from the cell's own function over its K_e and B_e")
+BAND_STATEMENT = (
+    "f = K_e (x - x_e) + B_e xdot <= force_bound at every sample t_k, k >= 0, of every run of the sampled loop that "
+    "starts at a sample t_0 in the initial set: V_k <= max(V_0, level) (V_k - level <= lambda^k (V_0 - level)), "
+    "V_0 <= the largest z^T P z over the initial set, and force_bound >= force_mid + sqrt(max(V_0, level) k^T P^-1 "
+    "k), k = (K_e, B_e); at the samples only (between them not claimed)")
+IN_CONTACT = "; while the run stays in contact (what follows a contact loss is not claimed)"
+
+
+def sampled_refusal(doc: Mapping[str, Any], scenario: Scenario) -> str | None:
+    """Why a sampled document of a force kind states no bound (``None``: it states one)."""
+    if doc.get("status") == "partial":
+        return PARTIAL_REFUSAL
+    if doc.get("kind") == "sampled-piecewise-quadratic" and scenario.noise is not None:
+        return NOISE_REFUSAL
+    return None
+
+
+def sampled_force_bound(doc: Mapping[str, Any], scenario: Scenario, initial: InitialSet) -> ForceBound:
+    """The bound of a verified ``sampled-piecewise-quadratic`` document (module docstring)."""
+    from .exact_sampled import parse_mass_intervals, scale_of
+
+    bound, samples = _part_bound(doc, scenario, initial, None, parse_mass_intervals(doc.get("mass_intervals")),
+                                 Fraction(scale_of(scenario)))
+    return ForceBound(bound, samples, HOLD_PIECES)
+
+
+def sampled_box_force_bound(doc: Mapping[str, Any], scenario: Scenario, initial: InitialSet) -> ForceBound:
+    """The bound of a verified, wholly certified ``sampled-piecewise-quadratic-box`` document: the largest
+    of its cells' (module docstring)."""
+    from .exact_sampled import cell_scale
+    from .exact_sampled_box import cell_bounds
+
+    best = samples = Fraction(0)
+    for cell in doc["cells"]:
+        bounds = cell_bounds(cell, "")
+        b, s = _part_bound(cell, scenario, initial, bounds, None, Fraction(cell_scale(scenario, bounds[0][0])))
+        best, samples = max(best, b), max(samples, s)
+    return ForceBound(best, samples, HOLD_PIECES * len(doc["cells"]))
+
+
+def band_force_bound(doc: Mapping[str, Any], scenario: Scenario, initial: InitialSet) -> ForceBound:
+    """The bound of a verified ``sampled-feedforward-bound`` document, at the samples (module docstring)."""
+    env, imp, law = scenario.environment, scenario.impedance, scenario.feedforward_law
+    ke, be, kd, xe = (Fraction(env.stiffness), Fraction(env.damping), Fraction(imp.stiffness),
+                      Fraction(env.surface))
+    y_mid = ((Fraction(law.ff_min) + Fraction(law.ff_max)) / 2 - kd * xe) / (kd + ke)
+    P = [[frac(x) for x in row] for row in doc["P"]]
+    level = frac(doc["level"])
+    z0 = (initial.position[0] - xe - y_mid, initial.position[1] - xe - y_mid)
+    v0 = box_quadratic_max(P, (z0, initial.velocity))
+    s = support_squared(P, ((ke, ke), (be, be)))
+    bound = _up(ke * y_mid + sqrt_bounds(_up(max(v0, level) * s))[1])
+    return ForceBound(bound, bound, 1)
+
+
+def statement(kind: str) -> str:
+    """The statement of a sampled kind's bound (with its contact clause)."""
+    from .scope import SAMPLED_FEEDFORWARD_BOUND, SAMPLED_PIECEWISE_QUADRATIC_BOX
+
+    text = {SAMPLED_FEEDFORWARD_BOUND: BAND_STATEMENT,
+            SAMPLED_PIECEWISE_QUADRATIC_BOX: SAMPLED_BOX_STATEMENT}.get(kind, SAMPLED_STATEMENT)
+    return text + IN_CONTACT
