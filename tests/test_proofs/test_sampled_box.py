@@ -184,6 +184,12 @@ def test_an_honest_partial_document_verifies_with_its_fraction(two_cells: tuple[
     from proofs.certificates.checkers.checking import float_toward_zero
 
     bad["covered_fraction"] = float_toward_zero(frac)
+    from proofs.certificates.checkers.sampled_force import PARTIAL_REFUSAL
+
+    check = verify_certificate(bad)
+    assert not check.ok and any(f.startswith("force_bound") for f in check.failures)  # the whole box's bound
+    bad["force_bound"] = None
+    bad["force_bound_proof"].update(upper_bound=None, statement=PARTIAL_REFUSAL)  # a partial box states none
     check = verify_certificate(bad)
     assert check.ok, check.failures
     path = tmp_path / "partial.json"

@@ -170,7 +170,8 @@ def test_a_stable_sampled_loop_is_certified_and_verified(stable) -> None:
     check = verify_certificate(doc)
     elapsed = time.perf_counter() - start
     assert check.ok, check.failures
-    assert check.checked == n + len(doc["transitions"]) and elapsed < 1.0
+    force = doc["force_bound"] is not None  # the force bound's one exact condition (the scenario starts in contact)
+    assert force and check.checked == n + len(doc["transitions"]) + 1 and elapsed < 1.0
     assert check.rate == Fraction(doc["rate_lower_bound"]) > 0
     assert verify_certificate(doc, scenario).ok
     # the certified rate is below the decay of the exact simulation, and close to it (the 4 pieces gave 0.667)

@@ -242,8 +242,16 @@ def _span(lo: Fraction, hi: Fraction) -> Interval:
     return [[(lo + hi) / 2]], [[(hi - lo) / 2]]
 
 
+def step_exponential(scenario: Scenario, cell: Cell | None = None, masses: MassIntervals | None = None,
+                     hold: tuple[Fraction, Fraction] | None = None) -> Interval:
+    """The enclosure of ``exp(X)`` of :func:`enclosed_maps` (its ``cell``, ``masses`` and ``hold``) alone:
+    ``exp(X s)`` for every ``s`` of ``hold`` (default the sample time) and every environment and inertia."""
+    return enclosed_maps(scenario, cell, masses, hold, exponential_only=True)  # type: ignore[return-value]
+
+
 def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassIntervals | None = None,
-                  hold: tuple[Fraction, Fraction] | None = None
+                  hold: tuple[Fraction, Fraction] | None = None, exponential: Interval | None = None,
+                  exponential_only: bool = False
                   ) -> tuple[list[Interval], list[Interval], Fraction, list[Interval]]:
     """Enclosures of the scaled ``A_M`` and ``G_M`` (index 0 m_max, 1 m_min), ``T_s``, and the scaled
     rows ``c_M`` (1x2) of the next measured acceleration.
@@ -251,7 +259,10 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassInte
     With ``hold = (s_lo, s_hi)`` (``0 <= s_lo <= s_hi <= T_s``) the maps are those of the state a time
     ``s`` after the sample, for every ``s`` of the interval (the held command's flow, between the
     samples: ``x(t_k + s) = A_M(s) x_k``; ``h`` below is then the interval ``[s_lo, s_hi]``, and ``c_M``
-    the acceleration at ``t_k + s``); the returned ``T_s`` is still the sample time.
+    the acceleration at ``t_k + s``); the returned ``T_s`` is still the sample time. ``exponential``: an
+    enclosure of that ``exp(X)`` computed elsewhere (:func:`step_exponential` and interval products, the
+    flow between the samples of :mod:`proofs.certificates.checkers.sampled_force`), used instead of computing
+    it; ``exponential_only``: return the enclosure alone (:func:`step_exponential`).
 
     With ``cell`` (``((K_lo, K_hi), (B_lo, B_hi))``) every map of every environment of the cell is
     enclosed: ``K_e`` and ``B_e`` enter the midpoint-radius arithmetic as the intervals of the cell
@@ -283,7 +294,9 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassInte
     kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
     h = 1 / Fraction(smp.rate)
     KB = ([[ke, be]], [[rk, rb]])  # the environment's row (K_e, B_e), an interval on a cell
-    if hold is None:
+    if exponential is not None:
+        E = exponential
+    elif hold is None:
         row = _mul(inv_mass, ([[-ke * h, -be * h, h]], [[rk * h, rb * h, zero]]))  # (-K_e h, -B_e h, h) / m_r
         E = expm_enclosure([[zero, h, zero], row[0][0], [zero] * 3], [[zero] * 3, row[1][0], [zero] * 3])
     else:  # the flow over a time s in [s_lo, s_hi]: X(s) = s X(1), every s of the interval
@@ -291,6 +304,8 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassInte
         row = _mul(_mul(inv_mass, s_int), ([[-ke, -be, one]], [[rk, rb, zero]]))
         E = expm_enclosure([[zero, s_int[0][0][0], zero], row[0][0], [zero] * 3],
                            [[zero, s_int[1][0][0], zero], row[1][0], [zero] * 3])
+    if exponential_only:
+        return E  # type: ignore[return-value]
     Phi = ([r[:2] for r in E[0][:2]], [r[:2] for r in E[1][:2]])
     Gam = ([[r[2]] for r in E[0][:2]], [[r[2]] for r in E[1][:2]])
     S, Si = _exact([[w, zero], [zero, one]]), _exact([[1 / w, zero], [zero, one]])

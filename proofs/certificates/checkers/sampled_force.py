@@ -18,12 +18,16 @@ the samples the held command's exact flow is ``x(t_(k-1) + s) = A_p(s) x_(k-1)``
 with ``w_k`` in the piece ``i``. The maps ``A_p(s)`` are enclosed over :data:`HOLD_PIECES` sub-intervals
 of ``[0, T_s]`` (:func:`proofs.certificates.checkers.exact_sampled.enclosed_maps` with ``hold``: the
 rigorous matrix exponential over an interval of time), which gives a box of rows ``c = A_p(s)^T k``
-(``s = 0``, the sample itself, is in the first). On the piece, ``w^T P_i w <= L``; the cone is
-dropped (an upper bound), and ``max{c^T w : w^T Q w <= L} = sqrt(L c^T Q^-1 c)`` with ``Q = P_i`` when
-``P_i`` is positive definite (tested exactly), else ``Q = P_i - t_i C_i`` (the S-procedure term of the
-positivity condition, ``w^T C_i w >= 0`` on the cone), taken at the lower end of its enclosure
-(``Q_c - r I``, ``r`` the Frobenius norm of the radius: Weyl). ``c^T Q^-1 c`` is convex in ``c``, so
-its largest value over the box of rows is at a vertex (exactly, :func:`support_squared`). Hence::
+(``s = 0``, the sample itself, is in the first; ``exp(X s)`` on the ``j``-th is ``exp(X d)^j exp(X [0, d])``,
+interval products of two enclosures). On the piece, ``w^T P_i w <= L`` and ``w^T C w >= 0`` for the piece's
+cone ``C = H_p^T E H_p`` (every ``C`` of its enclosure is below ``C_c + r I``: Weyl), so for every
+``tau >= 0`` with ``Q(tau) = P_i - tau (C_c + r I)`` positive definite, ``w^T Q(tau) w <= L`` there (the
+S-procedure), and ``max{c^T w : w^T Q w <= L} = sqrt(L c^T Q^-1 c)``. ``c^T Q(tau)^-1 c`` is convex in
+``tau`` and in ``c``: its largest value over the box of rows is at a vertex (computed exactly,
+:func:`support_squared`), and ``tau`` is chosen near its least value over the vertices by a
+deterministic search in Python floats (:func:`_float_tau`; any ``tau`` gives a valid bound, then computed
+exactly; the least value is the support over the cone itself, the S-procedure being lossless for two
+quadratic forms in the plane). Hence::
 
     f <= f*_hi + sqrt(L max_(i, s, vertex) c^T Q_i^-1 c)
 
@@ -46,6 +50,7 @@ level) k^T P^-1 k)``, ``k = (K_e, B_e)``, at the samples (between them not claim
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from fractions import Fraction
 from typing import Any
@@ -107,22 +112,98 @@ def support_squared(Q: Matrix, c: Sequence[Interval]) -> Fraction:
     return _up(best)
 
 
-def _piece_forms(P: list, tpos: list, cones: list) -> list[Matrix]:
-    """The matrix ``Q_i`` of each piece, ``w^T Q_i w <= V`` on the piece: ``P_i`` if positive definite, else
-    the lower end of ``P_i - t_i C_i`` over the cone's enclosure (positive definite, else Rejected)."""
-    out = []
-    for i, (Pi, t, (Cc, Cr)) in enumerate(zip(P, tpos, cones, strict=True)):
-        if _positive_definite(Pi):
-            out.append(Pi)
-            continue
-        r = sqrt_bounds(sum((t * x) ** 2 for row in Cr for x in row))[1]
-        off = Pi[0][1] - t * (Cc[0][1] + Cc[1][0]) / 2
-        Q = ((Pi[0][0] - t * Cc[0][0] - r, off), (off, Pi[1][1] - t * Cc[1][1] - r))
-        if not _positive_definite(Q):
-            raise Rejected(f"pieces[{i}]: neither P nor P - t C (on the cone's enclosure) is positive definite: no "
-                           "ellipse holds the piece's level set")
-        out.append(Q)
-    return out
+Form = tuple[Matrix, Matrix, Fraction, Fraction, tuple[float, ...]]
+"""A piece's ``(P, C, r, tau_0, floats)``: see :func:`_cone_form`."""
+
+
+def _cone_form(i: int, P: Matrix, t: Fraction, cone: Any) -> Form:
+    """``(P_i, C, r, tau_0, floats)`` of a piece: ``C + r I`` above (Loewner) every cone matrix of the
+    enclosure ``{w^T C' w >= 0}`` (its centre rounded to short rationals, ``r`` a Frobenius bound of its
+    radius plus twice the rounding error: Weyl and Gershgorin), a multiplier ``tau_0`` at which ``Q(tau) =
+    P - tau (C + r I)`` is positive definite (0 when ``P`` is, else the positivity condition's ``t_i``;
+    Rejected if neither), and the floats of ``P`` and ``C + r I`` for :func:`_float_tau`."""
+    Cc, Cr = cone
+    centre = (Cc[0][0], (Cc[0][1] + Cc[1][0]) / 2, Cc[1][1])
+    short = [_dn(x) for x in centre]
+    e = max(abs(x - y) for x, y in zip(centre, short, strict=True))
+    r = _up(sqrt_bounds(sum((x * x for row in Cr for x in row), Fraction(0)))[1] + 2 * e)
+    C = ((short[0], short[1]), (short[1], short[2]))
+    floats = (float(P[0][0]), float(P[0][1]), float(P[1][1]), float(C[0][0] + r), float(C[0][1]), float(C[1][1] + r))
+    for tau in (Fraction(0), t):
+        if _positive_definite(_lowered(P, C, r, tau)):
+            return P, C, r, tau, floats
+    raise Rejected(f"pieces[{i}]: neither P nor P - t C (on the cone's enclosure) is positive definite: no ellipse "
+                   "holds the piece's level set")
+
+
+def _lowered(P: Matrix, C: Matrix, r: Fraction, tau: Fraction) -> Matrix:
+    """``P - tau (C + r I)`` rounded down in the Loewner order to about 64 bits: below ``P - tau C'`` for every
+    cone matrix ``C'`` of the enclosure (Weyl), so ``w^T Q w <= w^T P w`` on the cone ``w^T C' w >= 0``
+    (``tau >= 0``). The entries are rounded to nearby short rationals and ``2 e I`` subtracted, ``e`` the
+    largest rounding error (the error matrix's eigenvalues are within ``2 e``: Gershgorin)."""
+    exact = (P[0][0] - tau * (C[0][0] + r), P[0][1] - tau * C[0][1], P[1][1] - tau * (C[1][1] + r))
+    short = [_dn(x) for x in exact]
+    e = max(abs(x - y) for x, y in zip(exact, short, strict=True))
+    e = _up(2 * e) if e else e
+    return ((short[0] - e, short[1]), (short[1], short[2] - e))
+
+
+def _float_tau(form: Form, c: Sequence[Interval]) -> Fraction:
+    """A multiplier ``tau`` that nearly minimises the largest ``c^T Q(tau)^-1 c`` over the vertices of ``c``
+    (golden section in Python floats, correctly rounded per operation: the checker finds the same number).
+    ``c^T Q(tau)^-1 c`` is convex in ``tau`` (the matrix-fractional function of an affine matrix), and its
+    least value is the support over the cone exactly (the S-procedure is lossless for two quadratic forms in
+    the plane); any ``tau`` gives a valid bound, which is then computed exactly."""
+    tau0 = form[3]
+    p0, p1, p2, d0, d1, d2 = form[4]
+    vertices = [(float(a), float(b)) for a in c[0] for b in c[1]]
+
+    def phi(tau: float) -> float:
+        q0, q1, q2 = p0 - tau * d0, p1 - tau * d1, p2 - tau * d2
+        det = q0 * q2 - q1 * q1
+        if not (q0 > 0 and det > 0):
+            return math.inf
+        return max((q2 * a * a - 2 * q1 * a * b + q0 * b * b) / det for a, b in vertices)
+
+    # the domain {Q(tau) > 0} is an interval containing tau0: it ends at q0 = 0 or at the root of
+    # det Q(tau) = det P - tau (p0 d2 + p2 d0 - 2 p1 d1) + tau^2 (d0 d2 - d1^2) above tau0
+    if not math.isfinite(phi(float(tau0))):
+        return tau0
+    ends = [p0 / d0] if d0 > 0 else []
+    qa, qb, qc = d0 * d2 - d1 * d1, -(p0 * d2 + p2 * d0 - 2 * p1 * d1), p0 * p2 - p1 * p1
+    if qa != 0:
+        disc = qb * qb - 4 * qa * qc
+        if disc >= 0:
+            ends += [x for x in ((-qb - math.sqrt(disc)) / (2 * qa), (-qb + math.sqrt(disc)) / (2 * qa))
+                     if x > tau0]
+    elif qb != 0:
+        ends += [x for x in (-qc / qb,) if x > tau0]
+    above = [x for x in ends if x > tau0]
+    lo = (1 - 1e-9) * min(above) if above else 1e6 * max(1.0, float(tau0), abs(p0) + abs(p2))
+    a, b = float(tau0), lo
+    g = (math.sqrt(5.0) - 1) / 2
+    x1, x2 = b - g * (b - a), a + g * (b - a)
+    f1, f2 = phi(x1), phi(x2)
+    for _ in range(48):
+        if f1 <= f2:
+            b, x2, f2 = x2, x1, f1
+            x1 = b - g * (b - a)
+            f1 = phi(x1)
+        else:
+            a, x1, f1 = x1, x2, f2
+            x2 = a + g * (b - a)
+            f2 = phi(x2)
+    best = x1 if f1 <= f2 else x2
+    return Fraction(best) if phi(best) <= phi(float(tau0)) else tau0
+
+
+def cone_support_squared(form: Form, c: Sequence[Interval]) -> Fraction:
+    """An upper bound of ``max{(c^T w)^2 : w^T P w <= 1, w in the piece's cone}`` over the box ``c``:
+    :func:`support_squared` of ``Q(tau)`` at the multiplier of :func:`_float_tau` (or ``tau_0`` should
+    ``Q`` not be positive definite there, tested exactly)."""
+    P, C, r, tau0, _ = form
+    Q = _lowered(P, C, r, _float_tau(form, c))
+    return support_squared(Q if _positive_definite(Q) else _lowered(P, C, r, tau0), c)
 
 
 def _env(scenario: Scenario, cell: Any) -> tuple[Interval, Interval]:
@@ -136,13 +217,19 @@ def _hold_rows(scenario: Scenario, cell: Any, masses: Any, Ke: Interval, Be: Int
                ) -> list[list[tuple[Interval, Interval]]]:
     """Per mode (0 m_max, 1 m_min), the boxes of ``c = A_p(s)^T k``, ``k = (K_e / w_K, B_e)``, over each of the
     :data:`HOLD_PIECES` sub-intervals of ``[0, T_s]`` (scaled coordinates)."""
-    from .exact_sampled import enclosed_maps
+    from .exact_sampled import _mul as imul
+    from .exact_sampled import _tidy, enclosed_maps, step_exponential
 
-    h = 1 / Fraction(scenario.sampling.rate)
+    d = 1 / (Fraction(scenario.sampling.rate) * HOLD_PIECES)
     k = (_scale(Ke, 1 / w), Be)
     rows: list[list[tuple[Interval, Interval]]] = [[], []]
-    for j in range(HOLD_PIECES):
-        As, _, _, _ = enclosed_maps(scenario, cell, masses, hold=(h * j / HOLD_PIECES, h * (j + 1) / HOLD_PIECES))
+    # exp(X s) for s in [j d, (j + 1) d] is exp(X d)^j exp(X [0, d]): two enclosures and interval products
+    step, start = step_exponential(scenario, cell, masses, (d, d)), step_exponential(scenario, cell, masses, (0, d))
+    power = None
+    for _ in range(HOLD_PIECES):
+        E = start if power is None else _tidy(imul(power, start))
+        As, _, _, _ = enclosed_maps(scenario, cell, masses, exponential=E)
+        power = step if power is None else _tidy(imul(power, step))
         for p, (C, R) in enumerate(As):
             col = []
             for m in range(2):  # c_m = sum_n k_n A[n][m]
@@ -163,7 +250,8 @@ def _part_bound(part: Mapping[str, Any], scenario: Scenario, initial: InitialSet
     n, rays = parse_rays(part)
     P, tpos, _ = parse_sector_pieces(part, n)
     As, _, _, Cs = enclosed_maps(scenario, cell, masses)
-    Q = _piece_forms(P, tpos, sector_cones(n, rays, h_rows(As, Cs)))
+    forms = [_cone_form(i, Pi, t, cone) for i, (Pi, t, cone)
+             in enumerate(zip(P, tpos, sector_cones(n, rays, h_rows(As, Cs)), strict=True))]
     Ke, Be = _env(scenario, cell)
     Kd, xe = Fraction(imp.stiffness), Fraction(env.surface)
     p = Fraction(imp.feedforward) - Kd * xe
@@ -175,8 +263,8 @@ def _part_bound(part: Mapping[str, Any], scenario: Scenario, initial: InitialSet
     level = max(box_quadratic_max(Pi, (w0, initial.velocity)) for Pi in P)
     half = n // 2
     rows = _hold_rows(scenario, cell, masses, Ke, Be, w)
-    at_samples = max(support_squared(Qi, (_scale(Ke, 1 / w), Be)) for Qi in Q)
-    between = max(support_squared(Qi, c) for i, Qi in enumerate(Q) for c in rows[i // half])
+    at_samples = max(cone_support_squared(f, (_scale(Ke, 1 / w), Be)) for f in forms)
+    between = max(cone_support_squared(f, c) for i, f in enumerate(forms) for c in rows[i // half])
     rest = _rest_force(Ke, Kd, p)[1]
 
     def total(s: Fraction) -> Fraction:
@@ -195,9 +283,9 @@ SAMPLED_STATEMENT = (
     "of the sampled loop in contact that starts at a sample t_0 in the initial set (an impact at a sample instant), "
     "whichever mode M_0 is held over the first sample: V_k <= V_1 for k >= 1 (V the certified discrete-time "
     "piecewise-quadratic function of w_k = S x_(k-1), so V_1 = V(S x_0)), V_1 <= L = the largest w^T P w over the "
-    "initial set and every piece, and force_bound >= f* + sqrt(L c^T Q^-1 c) for every piece (Q = P, or P - t C "
-    "where P is not positive definite; the cone dropped) and every row c = A_p(s)^T k of the held command's exact "
-    "flow over s in [0, T_s] (enclosed on 16 sub-intervals)")
+    "initial set and every piece, and force_bound >= f* + sqrt(L c^T Q^-1 c) for every piece (Q = P - tau (C + r I) "
+    "on the piece's cone w^T C w >= 0 by the S-procedure, tau >= 0) and every row c = A_p(s)^T k of the held "
+    "command's exact flow over s in [0, T_s] (enclosed on 16 sub-intervals)")
 SAMPLED_BOX_STATEMENT = SAMPLED_STATEMENT + (", for every constant environment of the box: the largest of the cells' "
                                              "bounds, each from the cell's own function over its K_e and B_e")
 BAND_STATEMENT = (
