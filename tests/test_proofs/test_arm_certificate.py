@@ -104,6 +104,15 @@ def test_the_rate_raised_fails(sampled, where: str) -> None:
         _fails(bad, "rate: expected the axis' rate")
 
 
+def test_the_wrappers_force_bound_is_the_axis_and_a_changed_one_fails(sampled) -> None:
+    """The wrapper states its axis' certified force bound (the proof is the axis' force_bound_proof)."""
+    _, doc = sampled
+    assert doc["force_bound"] == doc["axis"]["force_bound"] and doc["axis"]["force_bound_proof"] is not None
+    bad = copy.deepcopy(doc)
+    bad["force_bound"] = 1.0 if doc["force_bound"] is None else doc["force_bound"] * 0.99
+    _fails(bad, "force_bound: expected the axis' force bound")
+
+
 def test_an_interval_narrowed_in_the_wrapper_alone_fails(sampled) -> None:
     _, doc = sampled
     bad = copy.deepcopy(doc)

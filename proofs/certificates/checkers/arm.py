@@ -33,7 +33,8 @@ What this checker rebuilds (never trusting the document)
 * the agreement of the axis' ``mass_intervals`` with ``intervals`` (exactly: ``plant_mass`` and ``gain``), the
   continuous axis' exact gain 1, the rank
   condition (``singular`` above ``robot.singular_threshold``), the region and ``q0`` with the file's;
-* the statement ``covers`` (:func:`arm_covers`) and the rate (the axis').
+* the statement ``covers`` (:func:`arm_covers`), the rate and the force bound (the axis'; the force
+  bound's proof is the axis' ``force_bound_proof``).
 
 What it cannot rebuild without Pinocchio is the intervals themselves: that the region's postures
 keep the inertias inside them. ``impswitch verify --robot`` recomputes them
@@ -57,7 +58,8 @@ __all__ = ["ARM_CONTACT_AXIS", "ARM_KEYS", "ARM_INFORMATIONAL", "arm_covers", "c
            "has_model_error"]
 
 ARM_CONTACT_AXIS = "arm-contact-axis"
-ARM_KEYS = {"format", "kind", "status", "reason", "rate", "generator", "arm_scenario", "urdf_sha256", "intervals",
+ARM_KEYS = {"format", "kind", "status", "reason", "rate", "force_bound", "generator", "arm_scenario", "urdf_sha256",
+            "intervals",
             "axis", "covers",
             "measured", "seconds", "informational"}
 ARM_INFORMATIONAL = ("generator", "seconds", "measured", "intervals.method")
@@ -235,4 +237,7 @@ def check_arm(doc: Mapping[str, Any], out: Collector, verify: Any) -> tuple[Frac
         out.fail("covers: not what the certificate covers (rebuilt from the axis' kind and the intervals)")
     if not json_equal(doc.get("rate"), axis.get("rate")):
         out.fail(f"rate: expected the axis' rate {axis.get('rate')!r}, got {doc.get('rate')!r}")
+    if not json_equal(doc.get("force_bound"), axis.get("force_bound")):  # its proof is the axis' force_bound_proof
+        out.fail(f"force_bound: expected the axis' force bound {axis.get('force_bound')!r} N, got "
+                 f"{doc.get('force_bound')!r}")
     return (inner.rate if inner.ok else None), inner.checked

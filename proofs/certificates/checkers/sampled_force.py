@@ -206,6 +206,17 @@ def cone_support_squared(form: Form, c: Sequence[Interval]) -> Fraction:
     return support_squared(Q if _positive_definite(Q) else _lowered(P, C, r, tau0), c)
 
 
+def _normalised(P: list, multipliers: list) -> tuple[list, list]:
+    """``P`` and the multipliers divided by the largest ``|P|`` entry, exactly: the bound is a function of
+    ``V`` up to its scale (``L`` and ``c^T Q^-1 c`` scale inversely), and the same document scaled by any
+    factor gives the same numbers to the last digit (the roundings and the float search see the same
+    values)."""
+    top = max(abs(x) for Pi in P for row in Pi for x in row)
+    if not top > 0:
+        raise Rejected("pieces: every P is zero")
+    return ([[[x / top for x in row] for row in Pi] for Pi in P], [t / top for t in multipliers])
+
+
 def _env(scenario: Scenario, cell: Any) -> tuple[Interval, Interval]:
     if cell is None:
         ke, be = Fraction(scenario.environment.stiffness), Fraction(scenario.environment.damping)
@@ -249,6 +260,7 @@ def _part_bound(part: Mapping[str, Any], scenario: Scenario, initial: InitialSet
     imp, env = scenario.impedance, scenario.environment
     n, rays = parse_rays(part)
     P, tpos, _ = parse_sector_pieces(part, n)
+    P, tpos = _normalised(P, tpos)
     As, _, _, Cs = enclosed_maps(scenario, cell, masses)
     forms = [_cone_form(i, Pi, t, cone) for i, (Pi, t, cone)
              in enumerate(zip(P, tpos, sector_cones(n, rays, h_rows(As, Cs)), strict=True))]
@@ -334,8 +346,7 @@ def band_force_bound(doc: Mapping[str, Any], scenario: Scenario, initial: Initia
     ke, be, kd, xe = (Fraction(env.stiffness), Fraction(env.damping), Fraction(imp.stiffness),
                       Fraction(env.surface))
     y_mid = ((Fraction(law.ff_min) + Fraction(law.ff_max)) / 2 - kd * xe) / (kd + ke)
-    P = [[frac(x) for x in row] for row in doc["P"]]
-    level = frac(doc["level"])
+    (P,), (level,) = _normalised([[[frac(x) for x in row] for row in doc["P"]]], [frac(doc["level"])])
     z0 = (initial.position[0] - xe - y_mid, initial.position[1] - xe - y_mid)
     v0 = box_quadratic_max(P, (z0, initial.velocity))
     s = support_squared(P, ((ke, ke), (be, be)))

@@ -63,7 +63,8 @@ def read_arm_scenario(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Any
 def _refused(status: str, reason: str, head: dict[str, Any]) -> Certificate:
     word = "not stable" if status == "not-stable" else ("cannot decide" if status in ("not-covered", "inconclusive")
                                                         else status)
-    doc = {**head, "status": status, "reason": reason, "axis": None, "covers": None, "rate": None}
+    doc = {**head, "status": status, "reason": reason, "axis": None, "covers": None, "rate": None,
+           "force_bound": None}
     return Certificate(status, ARM_CONTACT_AXIS, f"{word}: {reason}", doc)
 
 
@@ -166,7 +167,7 @@ def certify_arm(path: str | os.PathLike[str], *, sectors: int = DEFAULT_SECTORS)
         axis = issue_sampled(scenario, box, scope, document_base(scenario, box, scope), sectors=sectors,
                              masses=masses)
     doc = {**head, "status": axis.status, "reason": axis.document.get("reason"), "axis": axis.document,
-           "rate": axis.document.get("rate"), "seconds": None}
+           "rate": axis.document.get("rate"), "force_bound": axis.document.get("force_bound"), "seconds": None}
     if axis.status != "certified":
         doc["covers"] = None
         doc["seconds"] = time.perf_counter() - began
