@@ -269,3 +269,48 @@ def test_the_box_bound_holds_at_the_cells_environments() -> None:
     bad = copy.deepcopy(doc)
     TAMPERS["lowered by 1 ulp"](bad)
     assert not verify_certificate(bad).ok
+
+
+def test_the_rows_between_the_samples_enclose_the_exact_flow(impact) -> None:
+    """The boxes of rows c = A_p(s)^T k on each sub-interval of [0, T_s] (exp(X d)^j exp(X [0, d])) contain
+    scipy's row at every s of a dense grid of the sub-interval, for both modes."""
+    from proofs.certificates.checkers import sampled_force as SF
+
+    scenario, doc = impact
+    env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
+    ke, be, mr, w = env.stiffness, env.damping, smp.robot_mass, doc["w_K"]
+    K, B = (Fraction(ke), Fraction(ke)), (Fraction(be), Fraction(be))
+    rows = SF._hold_rows(scenario, None, None, K, B, Fraction(w))
+    S, Si, k = np.diag([w, 1.0]), np.diag([1.0 / w, 1.0]), np.array([ke / w, be])
+    d = 1.0 / (smp.rate * SF.HOLD_PIECES)
+    for p, M in enumerate((20.0, 10.0)):
+        L = np.array([ke - mr * (ke + imp.stiffness) / M, be - mr * (be + imp.damping) / M])
+        for j, box in enumerate(rows[p]):
+            cs = []
+            for s in np.linspace(j * d, (j + 1) * d, 9):
+                E = expm(np.array([[0.0, s, 0.0], [-ke / mr * s, -be / mr * s, s / mr], [0.0, 0.0, 0.0]]))
+                cs.append((S @ (E[:2, :2] + np.outer(E[:2, 2], L)) @ Si).T @ k)
+            cs = np.array(cs)
+            for m in range(2):
+                lo, hi = float(box[m][0]), float(box[m][1])
+                assert np.all(lo - 1e-9 * abs(lo) <= cs[:, m]) and np.all(cs[:, m] <= hi + 1e-9 * abs(hi)), (p, j, m)
+                spread = float(cs[:, m].max() - cs[:, m].min())  # the flow's own variation over the sub-interval
+                assert hi - lo <= 1.5 * spread + 1e-9 * max(abs(lo), abs(hi)), (p, j, m)  # a box, not everything
+
+
+def test_the_rows_between_the_samples_enter_the_bound(impact, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The bound is over the flow between the samples, not the samples alone: rows scaled up raise it, and
+    leave the samples' own bound unchanged."""
+    from proofs.certificates.checkers import sampled_force as SF
+
+    scenario, doc = impact
+    initial = InitialSet.impact_at(0.3, 0.0)
+    before = rebuild(doc, scenario, point_box(scenario), initial)
+    rows = SF._hold_rows
+
+    def wider(*args):  # noqa: ANN002, ANN202  (every row's interval doubled)
+        return [[tuple((2 * lo, 2 * hi) for lo, hi in box) for box in mode] for mode in rows(*args)]
+
+    monkeypatch.setattr(SF, "_hold_rows", wider)
+    after = rebuild(doc, scenario, point_box(scenario), initial)
+    assert after.point == before.point and after.upper > 1.3 * before.upper
