@@ -57,9 +57,11 @@ def _dn(x: Fraction) -> Fraction:
     """``x`` rounded down to about 64 significant bits."""
     if x == 0:
         return x
-    shift = _BITS - (abs(x.numerator).bit_length() - x.denominator.bit_length())
-    scaled = x * (Fraction(2) ** shift)
-    return Fraction(math.floor(scaled)) / (Fraction(2) ** shift)
+    num, den = x.numerator, x.denominator
+    shift = _BITS - (abs(num).bit_length() - den.bit_length())
+    if shift >= 0:  # floor(x 2^shift) / 2^shift, in integers
+        return Fraction((num << shift) // den, 1 << shift)
+    return Fraction((num // (den << -shift)) << -shift)
 
 
 def _up(x: Fraction) -> Fraction:

@@ -24,10 +24,10 @@ cone ``C = H_p^T E H_p`` (every ``C`` of its enclosure is below ``C_c + r I``: W
 ``tau >= 0`` with ``Q(tau) = P_i - tau (C_c + r I)`` positive definite, ``w^T Q(tau) w <= L`` there (the
 S-procedure), and ``max{c^T w : w^T Q w <= L} = sqrt(L c^T Q^-1 c)``. ``c^T Q(tau)^-1 c`` is convex in
 ``tau`` and in ``c``: its largest value over the box of rows is at a vertex (computed exactly,
-:func:`support_squared`), and ``tau`` is chosen near its least value over the vertices by a
-deterministic search in Python floats (:func:`_float_tau`; any ``tau`` gives a valid bound, then computed
-exactly; the least value is the support over the cone itself, the S-procedure being lossless for two
-quadratic forms in the plane). Hence::
+:func:`support_squared`), and ``tau`` is chosen near its least value for the samples' row ``k`` by a
+deterministic search in Python floats (:func:`_float_tau`), the same ``tau`` for the rows between the
+samples (any ``tau`` gives a valid bound, then computed exactly; the least value is the support over the
+cone itself, the S-procedure being lossless for two quadratic forms in the plane). Hence::
 
     f <= f*_hi + sqrt(L max_(i, s, vertex) c^T Q_i^-1 c)
 
@@ -104,12 +104,14 @@ def support_squared(Q: Matrix, c: Sequence[Interval]) -> Fraction:
     """An upper bound of ``max{c^T Q^-1 c}`` over the box ``c`` (``Q`` positive definite): the exact
     largest value at the box's vertices (``c^T Q^-1 c`` is convex in ``c``), rounded up to 64 bits.
     ``sqrt(L c^T Q^-1 c)`` is ``max{c^T w : w^T Q w <= L}``."""
-    det = Q[0][0] * Q[1][1] - Q[0][1] * Q[1][0]
-    best = Fraction(0)
-    for c0 in c[0]:
-        for c1 in c[1]:
-            best = max(best, (Q[1][1] * c0 * c0 - 2 * Q[0][1] * c0 * c1 + Q[0][0] * c1 * c1) / det)
-    return _up(best)
+    # in integers over common denominators (the vertices share the denominator det): q = Q dq, v = c dc
+    dq = math.lcm(Q[0][0].denominator, Q[0][1].denominator, Q[1][1].denominator)
+    q0, q1, q2 = (int(x * dq) for x in (Q[0][0], Q[0][1], Q[1][1]))
+    dc = math.lcm(*(x.denominator for pair in c for x in pair))
+    a, b = [int(x * dc) for x in c[0]], [int(x * dc) for x in c[1]]
+    top = max(q2 * x * x - 2 * q1 * x * y + q0 * y * y for x in a for y in b)
+    # c^T Q^-1 c = (c^T adj(Q) c) / det(Q) = (top / dc^2 / dq) / ((q0 q2 - q1^2) / dq^2)
+    return _up(Fraction(max(top, 0) * dq, dc * dc * (q0 * q2 - q1 * q1)))
 
 
 Form = tuple[Matrix, Matrix, Fraction, Fraction, tuple[float, ...]]
@@ -184,7 +186,7 @@ def _float_tau(form: Form, c: Sequence[Interval]) -> Fraction:
     g = (math.sqrt(5.0) - 1) / 2
     x1, x2 = b - g * (b - a), a + g * (b - a)
     f1, f2 = phi(x1), phi(x2)
-    for _ in range(48):
+    for _ in range(32):
         if f1 <= f2:
             b, x2, f2 = x2, x1, f1
             x1 = b - g * (b - a)
@@ -197,13 +199,18 @@ def _float_tau(form: Form, c: Sequence[Interval]) -> Fraction:
     return Fraction(best) if phi(best) <= phi(float(tau0)) else tau0
 
 
-def cone_support_squared(form: Form, c: Sequence[Interval]) -> Fraction:
-    """An upper bound of ``max{(c^T w)^2 : w^T P w <= 1, w in the piece's cone}`` over the box ``c``:
-    :func:`support_squared` of ``Q(tau)`` at the multiplier of :func:`_float_tau` (or ``tau_0`` should
-    ``Q`` not be positive definite there, tested exactly)."""
+def cone_matrix(form: Form, c: Sequence[Interval]) -> Matrix:
+    """``Q(tau)`` of a piece at the multiplier of :func:`_float_tau` for the rows ``c`` (or at ``tau_0``
+    should it not be positive definite there, tested exactly)."""
     P, C, r, tau0, _ = form
     Q = _lowered(P, C, r, _float_tau(form, c))
-    return support_squared(Q if _positive_definite(Q) else _lowered(P, C, r, tau0), c)
+    return Q if _positive_definite(Q) else _lowered(P, C, r, tau0)
+
+
+def cone_support_squared(form: Form, c: Sequence[Interval]) -> Fraction:
+    """An upper bound of ``max{(c^T w)^2 : w^T P w <= 1, w in the piece's cone}`` over the box ``c``:
+    :func:`support_squared` of :func:`cone_matrix`."""
+    return support_squared(cone_matrix(form, c), c)
 
 
 def _normalised(P: list, multipliers: list) -> tuple[list, list]:
@@ -275,8 +282,10 @@ def _part_bound(part: Mapping[str, Any], scenario: Scenario, initial: InitialSet
     level = max(box_quadratic_max(Pi, (w0, initial.velocity)) for Pi in P)
     half = n // 2
     rows = _hold_rows(scenario, cell, masses, Ke, Be, w)
-    at_samples = max(cone_support_squared(f, (_scale(Ke, 1 / w), Be)) for f in forms)
-    between = max(cone_support_squared(f, c) for i, f in enumerate(forms) for c in rows[i // half])
+    k = (_scale(Ke, 1 / w), Be)
+    Qs = [cone_matrix(f, k) for f in forms]  # tau for the samples' row, used for the rows between them too
+    at_samples = max(support_squared(Q, k) for Q in Qs)
+    between = max(support_squared(Q, c) for i, Q in enumerate(Qs) for c in rows[i // half])
     rest = _rest_force(Ke, Kd, p)[1]
 
     def total(s: Fraction) -> Fraction:
