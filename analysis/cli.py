@@ -441,11 +441,13 @@ def _force_line(doc: dict[str, Any]) -> str:
     proof = doc.get("force_bound_proof")
     if doc.get("force_bound") is None:
         return "certified force bound: none" + (f" ({proof['statement']})" if proof else " (this kind states none)")
-    from proofs.certificates.checkers.force_bound import InitialSet
+    from proofs.certificates.checkers.force_bound import SAMPLED_FORCE_KINDS, InitialSet
+    from proofs.certificates.checkers.sampled_force import coverage
 
     surface = doc["scenario"]["environment"]["surface"]
+    where = f" ({coverage(doc['kind'])})" if doc.get("kind") in SAMPLED_FORCE_KINDS else ""
     return (f"certified force bound of its own box: f <= {doc['force_bound']:.9g} N (rebuilt: the rational bound "
-            f"rounded up) from {InitialSet.from_dict(proof['initial_set'], surface).describe(surface)}; "
+            f"rounded up) from {InitialSet.from_dict(proof['initial_set'], surface).describe(surface)}{where}; "
             + proof["statement"].rsplit("; ", 1)[-1])
 
 

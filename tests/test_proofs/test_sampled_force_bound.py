@@ -314,3 +314,15 @@ def test_the_rows_between_the_samples_enter_the_bound(impact, monkeypatch: pytes
     monkeypatch.setattr(SF, "_hold_rows", wider)
     after = rebuild(doc, scenario, point_box(scenario), initial)
     assert after.point == before.point and after.upper > 1.3 * before.upper
+
+
+def test_verify_prints_the_bound_and_where_it_holds(impact, tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    from analysis.cli import main
+
+    _, doc = impact
+    path = tmp_path / "cert.json"
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    assert main(["verify", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert (f"f <= {doc['force_bound']:.9g} N" in out and "with a velocity in [0, 0.3] m/s (the loop started at a "
+            "sample in the set, at the samples and between them)" in out)

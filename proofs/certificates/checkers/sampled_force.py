@@ -61,8 +61,8 @@ from .checking import Rejected, frac, sqrt_bounds
 from .force_bound import ForceBound, InitialSet, Interval, _add, _dn, _mul, _rest_force, _scale, _up
 
 __all__ = ["HOLD_PIECES", "box_quadratic_max", "support_squared", "sampled_force_bound", "sampled_box_force_bound",
-           "band_force_bound", "sampled_refusal", "NOISE_REFUSAL", "SAMPLED_STATEMENT", "SAMPLED_BOX_STATEMENT",
-           "BAND_STATEMENT", "PARTIAL_REFUSAL"]
+           "band_force_bound", "sampled_refusal", "coverage", "NOISE_REFUSAL", "SAMPLED_STATEMENT",
+           "SAMPLED_BOX_STATEMENT", "BAND_STATEMENT", "PARTIAL_REFUSAL"]
 
 HOLD_PIECES = 16
 """The sub-intervals of ``[0, T_s]`` on which the flow between two samples is enclosed."""
@@ -361,6 +361,12 @@ def band_force_bound(doc: Mapping[str, Any], scenario: Scenario, initial: Initia
     s = support_squared(P, ((ke, ke), (be, be)))
     bound = _up(ke * y_mid + sqrt_bounds(_up(max(v0, level) * s))[1])
     return ForceBound(bound, bound, 1)
+
+
+def coverage(kind: str) -> str:
+    """Where a sampled kind's bound holds along the run, in words (the summaries' and ``verify``'s clause)."""
+    where = "at the samples only" if kind == "sampled-feedforward-bound" else "at the samples and between them"
+    return f"the loop started at a sample in the set, {where}"
 
 
 def statement(kind: str) -> str:

@@ -891,14 +891,12 @@ def force_summary(doc: dict[str, Any]) -> str:
     if doc.get("force_bound") is None:
         return "; " + proof["statement"]
     from ..checkers.force_bound import InitialSet
+    from ..checkers.sampled_force import coverage
 
     surface = doc["scenario"]["environment"]["surface"]
-    where = ("at the samples" if proof["statement"].startswith(
-        "f = K_e (x - x_e) + B_e xdot <= force_bound at every sample t_k, k >= 0, of") else
-        "at the samples and between them")
-    return (f"; certified force bound f <= {doc['force_bound']:.6g} N {where}, from "
-            f"{InitialSet.from_dict(proof['initial_set'], surface).describe(surface)} at a sample instant, while "
-            "in contact")
+    return (f"; certified force bound f <= {doc['force_bound']:.6g} N from "
+            f"{InitialSet.from_dict(proof['initial_set'], surface).describe(surface)} ({coverage(doc['kind'])}), "
+            "while in contact")
 
 
 def reach_text(nb: dict[str, Any]) -> str:
