@@ -326,3 +326,17 @@ def test_verify_prints_the_bound_and_where_it_holds(impact, tmp_path, capsys: py
     out = capsys.readouterr().out
     assert (f"f <= {doc['force_bound']:.9g} N" in out and "with a velocity in [0, 0.3] m/s (the loop started at a "
             "sample in the set, at the samples and between them)" in out)
+
+
+def test_the_level_is_over_every_piece_of_both_previous_modes(impact) -> None:
+    """The run may hold either mode over its first sample: the level is the largest V over the initial set
+    on the pieces of both previous modes. With the m_max pieces' P raised fourfold (a formula check, not a
+    certificate), the bound follows the float maximisation, which takes every piece."""
+    scenario, doc = impact
+    changed = copy.deepcopy(doc)
+    for piece in changed["pieces"][:changed["sectors"] // 2]:  # previous mode m_max
+        piece["P"] = [[str(4 * Fraction(x)) for x in row] for row in piece["P"]]
+    bound = rebuild(changed, scenario, point_box(scenario), InitialSet.impact_at(0.3, 0.0)).upper
+    value = _float_formula(changed, scenario, 0.3)
+    assert value <= bound <= value * (1 + 1e-3)
+    assert bound > Fraction(doc["force_bound_proof"]["upper_bound"]) * Fraction(11, 10)
