@@ -94,11 +94,13 @@ def test_a_box_of_contact_states_is_bounded_too() -> None:
         assert _largest_simulated(scenario, float(x), float(v))[1] <= doc["force_bound"], (x, v)
 
 
-def _float_formula(doc: dict, scenario: Scenario, v_max: float, grid: int = 300) -> float:
+def _float_formula(doc: dict, scenario: Scenario, v_max: float, grid: int = 300,
+                   box: tuple[tuple[float, float], tuple[float, float]] | None = None) -> float:
     """The bound's maximisation in floats, independently of the checker: the level over a dense grid of
-    impact velocities and every piece; then, for every piece, the states of its level set on its cone (dense
-    directions u of the measured plane's sector, w = H_p^-1 u scaled to w^T P w = L) and their force after a
-    time s (dense in [0, T_s]) of the held command's flow (scipy's expm of the augmented ZOH matrix)."""
+    impact velocities (or of the initial ``box`` of positions and velocities) and every piece; then, for
+    every piece, the states of its level set on its cone (dense directions u of the measured plane's sector,
+    w = H_p^-1 u scaled to w^T P w = L) and their force after a time s (dense in [0, T_s]) of the held
+    command's flow (scipy's expm of the augmented ZOH matrix)."""
     env, imp, smp = scenario.environment, scenario.impedance, scenario.sampling
     ke, be, mr, h = env.stiffness, env.damping, smp.robot_mass, 1.0 / smp.rate
     w = doc["w_K"]
@@ -107,8 +109,10 @@ def _float_formula(doc: dict, scenario: Scenario, v_max: float, grid: int = 300)
     rays = rays + [-r for r in rays]
     P = [np.array([[float(Fraction(x)) for x in row] for row in pc["P"]]) for pc in doc["pieces"]]
     y_star = (imp.feedforward - imp.stiffness * env.surface) / (imp.stiffness + ke)
-    level = max(float(np.array([-w * y_star, v]) @ Pi @ np.array([-w * y_star, v]))
-                for Pi in P for v in np.linspace(0.0, v_max, grid))
+    (x0, x1), (v0, v1) = box or ((env.surface, env.surface), (0.0, v_max))  # the initial states
+    X, V = np.meshgrid(np.linspace(x0, x1, grid if x1 > x0 else 1), np.linspace(v0, v1, grid))
+    W = np.stack([w * (X.ravel() - env.surface - y_star), V.ravel()])
+    level = max(float(np.einsum("ik,ij,jk->k", W, Pi, W).max()) for Pi in P)
     S, Si, k = np.diag([w, 1.0]), np.diag([1.0 / w, 1.0]), np.array([ke / w, be])
     best = 0.0
     for p, M in enumerate((20.0, 10.0)):
@@ -220,14 +224,29 @@ def test_noise_states_no_bound_with_its_reason() -> None:
     assert not verify_certificate(bad).ok
 
 
-def test_the_feedforward_bound_holds_at_the_samples() -> None:
-    """sampled-feedforward-bound: V_k <= max(V_0, level), so the force at every sample is below the bound
-    (the exact engine from impacts up to 0.3 m/s); tampered, it fails."""
+@pytest.fixture(scope="module")
+def band() -> tuple[Scenario, dict]:
     scenario = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0),
                         (FeedforwardSwitching(1000.0, 1200.0, "allow"),), 0.5, sampling=Sampling(1000.0, 10.0))
     cert = certify(scenario, impact_velocity=0.3)
     assert cert.status == "certified" and cert.kind == "sampled-feedforward-bound", cert.summary
-    doc = json.loads(json.dumps(cert.document))
+    return scenario, json.loads(json.dumps(cert.document))
+
+
+def test_the_feedforward_bound_from_inside_its_level_set_is_the_documents_own(band) -> None:
+    """From the middle rest point (V_0 = 0 < level) the bound is force_mid + the document's own bound on
+    |f - force_mid| over V <= level (bound_fields, rebuilt by the band's checker), up to its rounding."""
+    scenario, doc = band
+    mid = Fraction(1100, 10**5)  # y_mid = ff_mid / (K_d + K_e), x_e = 0
+    inside = rebuild(doc, scenario, point_box(scenario), InitialSet((mid, mid), (Fraction(0), Fraction(0)))).upper
+    oracle = doc["force_mid"] + doc["force_deviation_bound"]
+    assert oracle * (1 - 1e-12) <= inside <= oracle * (1 + 1e-9)
+
+
+def test_the_feedforward_bound_holds_at_the_samples(band) -> None:
+    """sampled-feedforward-bound: V_k <= max(V_0, level), so the force at every sample is below the bound
+    (the exact engine from impacts up to 0.3 m/s); tampered, it fails."""
+    scenario, doc = band
     assert doc["force_bound"] is not None and "at the samples only" in doc["force_bound_proof"]["statement"]
     assert verify_certificate(doc).ok
     for v0 in np.linspace(0.0, 0.3, 7):
@@ -340,3 +359,31 @@ def test_the_level_is_over_every_piece_of_both_previous_modes(impact) -> None:
     value = _float_formula(changed, scenario, 0.3)
     assert value <= bound <= value * (1 + 1e-3)
     assert bound > Fraction(doc["force_bound_proof"]["upper_bound"]) * Fraction(11, 10)
+
+
+def test_the_level_is_the_largest_over_a_box_of_initial_states(impact) -> None:
+    """An asymmetric box of contact states (the level's maximum at its low velocity end): the bound follows
+    the float maximisation over a dense grid of the box."""
+    scenario, doc = impact
+    initial = InitialSet((Fraction(1, 200), Fraction(3, 250)), (Fraction(-3, 10), Fraction(1, 20)))
+    bound = rebuild(doc, scenario, point_box(scenario), initial).upper
+    value = _float_formula(doc, scenario, 0.0, grid=200, box=((0.005, 0.012), (-0.3, 0.05)))
+    assert value <= bound <= value * (1 + 1e-3)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_lowered_matrix_is_below_the_exact_one(seed: int) -> None:
+    """``P - tau (C + r I)`` rounded to short rationals stays below the exact matrix in the Loewner order
+    (exact minors of the difference), the condition for the S-procedure's ellipse to hold the piece."""
+    from proofs.certificates.checkers.sampled_force import _lowered
+
+    rng = np.random.default_rng(seed)
+    for _ in range(40):
+        a, b, c, d, e, g = (Fraction(float(x)) / 3 for x in rng.normal(size=6))
+        P = ((abs(a) + 2, b), (b, abs(c) + 2))
+        C = ((d, e), (e, g))
+        r, tau = Fraction(1, 7) * abs(a), Fraction(float(rng.uniform(0, 1))) / 11
+        Q = _lowered(P, C, r, tau)
+        exact = (P[0][0] - tau * (C[0][0] + r), P[0][1] - tau * C[0][1], P[1][1] - tau * (C[1][1] + r))
+        gap = (exact[0] - Q[0][0], exact[1] - Q[0][1], exact[2] - Q[1][1])
+        assert gap[0] >= 0 and gap[2] >= 0 and gap[0] * gap[2] - gap[1] ** 2 >= 0
