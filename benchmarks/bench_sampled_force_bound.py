@@ -67,10 +67,12 @@ def main() -> None:
         figures[key] = {"force_bound": doc["force_bound"], "largest_simulated": worst,
                         "tightness": doc["force_bound"] / worst, "verify": with_bound,
                         "verify_without_bound": without, "verify_ratio": ratio(with_bound, without)}
-        rows.append((f"paper's set, 20 kg robot, {key}, impacts 0-0.3 m/s",
-                     f"bound {doc['force_bound']:.6g} N, largest simulated {worst:.6g} N: ratio "
-                     f"{doc['force_bound'] / worst:.3g}; verify {seconds(with_bound)} "
-                     f"({times(ratio(with_bound, without))} the kind's own checks)"))
+        head = f"paper's set, 20 kg robot, {key}, impacts 0-0.3 m/s"
+        rows += [(f"{head}: certified force bound / largest simulated force",
+                  f"{doc['force_bound']:.6g} N / {worst:.6g} N = {doc['force_bound'] / worst:.3g}"),
+                 (f"{head}: verify with the force bound", seconds(with_bound)),
+                 (f"{head}: verify without it (the kind's own checks)", seconds(without)),
+                 (f"{head}: with / without", times(ratio(with_bound, without)))]
     write_results("bench_sampled_force_bound", figures, rows)
 
 
