@@ -25,6 +25,11 @@ enclosure in rational interval arithmetic (square roots rounded outward by
 enclosure is within :data:`TOLERANCE` of the largest point value. The issuer and the checker
 run the same function, so the checker rebuilds the bound from the model and the (already
 verified) function alone, and the document's ``force_bound`` must be its float rounded up.
+
+The sampled kinds (:data:`SAMPLED_FORCE_KINDS`: the discrete-time function of the previous sample's
+state, the flow between the samples, the cells of a box, the band's ultimate bound) have their own
+mathematics in :mod:`proofs.certificates.checkers.sampled_force`, through the same fields and functions
+(:func:`force_bound_fields`, :func:`rebuild`, :func:`force_statement`, :func:`check_force_bound`).
 """
 
 from __future__ import annotations
@@ -41,7 +46,8 @@ from hybrid.scenario import EnvironmentBox, Scenario
 from .checking import Collector, Rejected, float_up, frac, sqrt_bounds
 
 __all__ = ["InitialSet", "ForceBound", "Sector", "sector_support_squared", "branch_and_bound", "pwq_force_bound",
-           "energy_force_bound", "force_bound_fields", "check_force_bound", "TOLERANCE", "BUDGET"]
+           "energy_force_bound", "force_bound_fields", "check_force_bound", "TOLERANCE", "BUDGET", "FORCE_KINDS",
+           "SAMPLED_FORCE_KINDS", "rebuild", "force_statement"]
 
 Interval = tuple[Fraction, Fraction]
 TOLERANCE = Fraction(1, 1000)
