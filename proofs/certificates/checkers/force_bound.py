@@ -25,6 +25,11 @@ enclosure in rational interval arithmetic (square roots rounded outward by
 enclosure is within :data:`TOLERANCE` of the largest point value. The issuer and the checker
 run the same function, so the checker rebuilds the bound from the model and the (already
 verified) function alone, and the document's ``force_bound`` must be its float rounded up.
+
+The sampled kinds (:data:`SAMPLED_FORCE_KINDS`: the discrete-time function of the previous sample's
+state, the flow between the samples, the cells of a box, the band's ultimate bound) have their own
+mathematics in :mod:`proofs.certificates.checkers.sampled_force`, through the same fields and functions
+(:func:`force_bound_fields`, :func:`rebuild`, :func:`force_statement`, :func:`check_force_bound`).
 """
 
 from __future__ import annotations
@@ -41,7 +46,8 @@ from hybrid.scenario import EnvironmentBox, Scenario
 from .checking import Collector, Rejected, float_up, frac, sqrt_bounds
 
 __all__ = ["InitialSet", "ForceBound", "Sector", "sector_support_squared", "branch_and_bound", "pwq_force_bound",
-           "energy_force_bound", "force_bound_fields", "check_force_bound", "TOLERANCE", "BUDGET"]
+           "energy_force_bound", "force_bound_fields", "check_force_bound", "TOLERANCE", "BUDGET", "FORCE_KINDS",
+           "SAMPLED_FORCE_KINDS", "rebuild", "force_statement"]
 
 Interval = tuple[Fraction, Fraction]
 TOLERANCE = Fraction(1, 1000)
@@ -57,9 +63,11 @@ def _dn(x: Fraction) -> Fraction:
     """``x`` rounded down to about 64 significant bits."""
     if x == 0:
         return x
-    shift = _BITS - (abs(x.numerator).bit_length() - x.denominator.bit_length())
-    scaled = x * (Fraction(2) ** shift)
-    return Fraction(math.floor(scaled)) / (Fraction(2) ** shift)
+    num, den = x.numerator, x.denominator
+    shift = _BITS - (abs(num).bit_length() - den.bit_length())
+    if shift >= 0:  # floor(x 2^shift) / 2^shift, in integers
+        return Fraction((num << shift) // den, 1 << shift)
+    return Fraction((num // (den << -shift)) << -shift)
 
 
 def _up(x: Fraction) -> Fraction:
@@ -479,12 +487,20 @@ NO_INITIAL_SET = ("no force bound: the scenario starts in free motion (x_0 < x_e
                   "(impswitch certify --impact-velocity V)")
 
 
-def force_statement(kind: str, initial: InitialSet | None, covers_contact_loss: bool, contact: str) -> str:
-    """The statement of the ``force_bound_proof``, rebuilt from the kind and the initial set."""
+def force_statement(kind: str, initial: InitialSet | None, covers_contact_loss: bool, contact: str,
+                    refusal: str | None = None) -> str:
+    """The statement of the ``force_bound_proof``, rebuilt from the kind and the initial set (``refusal``:
+    why a document of a force kind states no bound,
+    :func:`proofs.certificates.checkers.sampled_force.sampled_refusal`)."""
+    from . import sampled_force
     from .scope import FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND
 
+    if refusal is not None:
+        return refusal
     if initial is None:
         return NO_INITIAL_SET
+    if kind in SAMPLED_FORCE_KINDS:
+        return sampled_force.statement(kind)
     if kind in (FEEDFORWARD_BAND, MASS_FEEDFORWARD_BAND):
         return ENERGY_STATEMENT + (ALL_TIME_ENERGY if covers_contact_loss else FIRST_PHASE)
     return PWQ_STATEMENT + (ALL_TIME if covers_contact_loss and contact == "linear" and initial.impact else FIRST_PHASE)
@@ -508,6 +524,10 @@ def rebuild(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, ini
 
     if initial is None:
         return None
+    if doc["kind"] in SAMPLED_FORCE_KINDS:
+        from .sampled_force import sampled_refusal
+
+        return None if sampled_refusal(doc, scenario) else _rebuild_sampled(doc, scenario, initial)
     m_min, m_max = (Fraction(m) for m in masses(scenario))
     if doc["kind"] == PIECEWISE_QUADRATIC:
         return pwq_force_bound(sectors_of(doc["lyapunov"], m_min, m_max), scenario, box, initial, m_min)
@@ -516,20 +536,36 @@ def rebuild(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox, ini
     return None
 
 
-FORCE_KINDS = ("piecewise-quadratic", "feedforward-band", "mass-feedforward-band")
+SAMPLED_FORCE_KINDS = ("sampled-piecewise-quadratic", "sampled-piecewise-quadratic-box", "sampled-feedforward-bound")
+"""The sampled kinds with a force bound (:mod:`proofs.certificates.checkers.sampled_force`)."""
+FORCE_KINDS = ("piecewise-quadratic", "feedforward-band", "mass-feedforward-band") + SAMPLED_FORCE_KINDS
 """The kinds that carry a force bound (the others state ``force_bound: null``, ``force_bound_proof: null``)."""
+
+
+def _rebuild_sampled(doc: Mapping[str, Any], scenario: Scenario, initial: InitialSet) -> ForceBound:
+    from . import sampled_force
+
+    if doc["kind"] == "sampled-feedforward-bound":
+        return sampled_force.band_force_bound(doc, scenario, initial)
+    if doc["kind"] == "sampled-piecewise-quadratic-box":
+        return sampled_force.sampled_box_force_bound(doc, scenario, initial)
+    return sampled_force.sampled_force_bound(doc, scenario, initial)
 
 
 def force_bound_fields(doc: Mapping[str, Any], scenario: Scenario, box: EnvironmentBox,
                        initial: InitialSet | None) -> dict[str, Any]:
     """``force_bound`` [N] (the rational bound's float rounded up, or null) and ``force_bound_proof`` (the
     initial set, the rational bound, the statement) of a certified document of kind ``doc["kind"]``."""
-    if doc.get("kind") not in FORCE_KINDS or doc.get("status") != "certified":
+    from .sampled_force import sampled_refusal
+
+    sampled = doc.get("kind") in SAMPLED_FORCE_KINDS
+    shown = {"certified", "partial"} if sampled else {"certified"}  # a partial box states why it has none
+    if doc.get("kind") not in FORCE_KINDS or doc.get("status") not in shown:
         return {"force_bound": None, "force_bound_proof": None}
     bound = rebuild(doc, scenario, box, initial)
     statement = force_statement(doc["kind"], initial, bool(doc.get("covers_contact_loss")),
-                                scenario.environment.contact)
-    if bound is not None and not bound.converged:
+                                scenario.environment.contact, sampled_refusal(doc, scenario) if sampled else None)
+    if bound is not None and not sampled and not bound.converged:  # the sampled bounds: no branch and bound
         gap = float((bound.upper - bound.point) / abs(bound.point)) if bound.point else math.inf
         statement += (f"; the enclosure reached its budget of {BUDGET} sub-boxes before {float(TOLERANCE):.1%}: the "
                       f"bound is {gap:.3g} times the largest value found above it (an upper bound in any case)")

@@ -189,7 +189,7 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
         return Certificate("not-covered", "not-covered", reason, {**base, "kind": "not-covered",
                                                                   "status": "not-covered", "reason": reason})
     if scope.kind == SAMPLED_PIECEWISE_QUADRATIC_BOX:
-        return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map)
+        return issue_sampled_box(scenario, box, scope, base, sectors=sectors, map=map, initial=initial)
     if scope.kind == PIECEWISE_QUADRATIC:
         return _issue_pwq(scenario, box, scope, base, sectors=sectors, initial=initial,
                           objective=(objective, rate_fraction))
