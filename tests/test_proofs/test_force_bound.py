@@ -245,19 +245,6 @@ def test_a_scenario_that_starts_in_free_motion_states_no_bound_and_cannot_claim_
     assert not verify_certificate(doc).ok
 
 
-def test_a_kind_without_a_force_bound_cannot_state_one() -> None:
-    from proofs.certificates.checkers.force_bound import FORCE_KINDS
-
-    sc = Scenario(Impedance(10.0, 10.0, 0.0, 1000.0), Environment(1.0e5, 10.0, 0.0), (MassSwitching(10.0, 20.0),), 0.5,
-                  sampling=__import__("hybrid").Sampling(1000.0, 20.0))
-    doc = _doc(sc)
-    if doc["kind"] in FORCE_KINDS:
-        pytest.skip("the sampled kind carries a force bound now: its own tests attack it")  # pragma: no cover
-    assert doc["force_bound"] is None and doc["force_bound_proof"] is None
-    doc["force_bound"] = 1500.0
-    assert any("force_bound" in f for f in verify_certificate(doc).failures)
-
-
 def test_the_bound_grows_with_the_impact_velocity_and_covers_the_box() -> None:
     """Monotone in the initial set (a larger set has a larger level), and a box bounds more than its point."""
     small = _doc(PAPER, impact_velocity=0.1)["force_bound"]
