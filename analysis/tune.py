@@ -1,0 +1,571 @@
+"""``impswitch tune``: choose the impedance parameters for a spec, screened by simulation and
+certified (:func:`tune`).
+
+1. **Screening.** Every candidate (the decision vector of :class:`~analysis.tune_spec.Decision`)
+   is simulated by :func:`hybrid.simulate_grid` at every point of a grid of the environment box and
+   of the impact velocity (``grid_stiffness`` values of ``K_e``, geometric; ``grid_damping`` of
+   ``B_e``; ``grid_velocity`` of ``v0`` in ``[0, v0]``), many candidates in one call. Its score is
+   the **worst ratio** over the requirements: ``peak / force_max``, ``settling / settling_time``,
+   the final force's distance to the band's middle over its half-width, ``rate_min / r`` with ``r``
+   the slowest decay of the contact modes over the grid and the masses (the roots (17) of
+   ``M s^2 + (B_d + B_e) s + K_e``: for a fixed mass the exact rate, a screening estimate under law
+   39), and ``2 +`` the fraction of failed runs (or of runs with a contact loss under
+   ``contact_loss = "none"``). A score ``<= 1`` meets every screened requirement.
+2. **Optimiser.** :func:`scipy.optimize.differential_evolution` minimises the score over the
+   decision ranges: bounded, derivative-free (the score has kinks), deterministic for a seed, and
+   its ``workers`` takes any ``map``, so :func:`analysis.sweep.parallel_map` runs a generation's
+   candidates on local processes or a Dask cluster; scipy is already a dependency (optuna and
+   nevergrad would add one for no gain here).
+3. **Certification.** The best distinct screened candidates are certified by :func:`proofs.certify`
+   over the box with ``impact_velocity``, each document re-checked by
+   :func:`proofs.verify_certificate`; a candidate meets the spec when its certificate is certified
+   and verified, its ``force_bound <= force_max``, its ``rate >= rate_min``, it covers contact loss
+   where asked, and its screening meets the simulated requirements.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hybrid.errors import ScenarioError
+
+from .tune_spec import TuneSpec
+
+__all__ = ["Candidate", "Screening", "TuneResult", "tune", "candidate_document", "screen", "rules_candidate",
+           "EXIT_MET", "EXIT_MISSED", "EXIT_NOT_COVERED"]
+
+EXIT_MET, EXIT_MISSED, EXIT_NOT_COVERED = 0, 1, 3
+_ROWS = 200_000  # rows per simulate_grid call (the recorded events of contact_loss = "none" take memory)
+_DISTINCT = 0.01  # two candidates closer than this in the normalised decision box are one
+
+
+# -- candidates ----------------------------------------------------------------------------------------------
+
+
+def candidate_values(spec: TuneSpec, x: Sequence[float]) -> dict[str, float]:
+    """The parameters of the decision vector ``x`` (fixed ones filled in; ``m_max >= m_min`` and
+    ``ff_max >= ff_min`` by clipping)."""
+    d = spec.decision
+    values = {n: r[0] for n in ("m_min", "m_max", "damping", "feedforward", "ff_min", "ff_max")
+              if (r := getattr(d, n)) is not None}
+    for (name, _), xi in zip(d.free(), x, strict=True):
+        values[name] = float(xi)
+    if "m_max" in values:
+        values["m_max"] = max(values["m_max"], values["m_min"])
+    if "ff_max" in values:
+        values["ff_max"] = max(values["ff_max"], values["ff_min"])
+    return values
+
+
+def candidate_document(spec: TuneSpec, values: dict[str, float], *, box: bool = True) -> dict[str, Any]:
+    """The scenario document (the TOML tables) of a candidate: an impact at the surface at ``v0``,
+    the environment as the box's intervals (``box``) or its nominal point."""
+    r = spec.requirements
+    ff = values.get("feedforward", values.get("ff_min"))
+    doc: dict[str, Any] = {
+        "impedance": {"mass": values["m_min"], "damping": values["damping"], "stiffness": 0.0, "feedforward": ff},
+        "environment": {"stiffness": list(spec.stiffness) if box else spec.stiffness[0],
+                        "damping": list(spec.damping) if box else spec.damping[0],
+                        "surface": spec.surface, "contact": spec.contact},
+        "simulation": {"duration": spec.search.duration, "initial_position": spec.surface,
+                       "initial_velocity": r.impact_velocity},
+    }
+    switching: dict[str, Any] = {}
+    if values.get("m_max", values["m_min"]) > values["m_min"]:
+        switching["mass"] = {"min": values["m_min"], "max": values["m_max"]}
+    if "ff_min" in values:
+        switching["feedforward"] = {"min": values["ff_min"], "max": values["ff_max"], "sliding": "allow"}
+    if switching:
+        doc["switching"] = switching
+    if spec.sample_rate is not None:
+        doc["simulation"]["sample_rate"] = spec.sample_rate
+        doc["simulation"]["robot_mass"] = spec.robot_mass
+        if spec.noise is not None:
+            doc["noise"] = dict(spec.noise)
+    return doc
+
+
+# -- screening -----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Screening:
+    """The screening of candidates over the grid (one entry per candidate; NaN where every run failed).
+
+    Attributes
+    ----------
+    score
+        The worst requirement ratio (``<= 1``: every screened requirement met).
+    peak, settling, final_lo, final_hi
+        The largest force peak [N] (the first peak, or the final force of a run without one), the
+        largest settling time [s], the least and largest final force [N] over the grid.
+    rate_estimate
+        The slowest decay of the contact modes over the grid and the masses [1/s].
+    failed, lost
+        The fraction of runs that failed, and of runs with a contact loss (``nan`` when not recorded).
+    ratios
+        Per requirement, the ratio that enters ``score``.
+    """
+
+    score: np.ndarray
+    peak: np.ndarray
+    settling: np.ndarray
+    final_lo: np.ndarray
+    final_hi: np.ndarray
+    rate_estimate: np.ndarray
+    failed: np.ndarray
+    lost: np.ndarray
+    ratios: dict[str, np.ndarray]
+
+    def row(self, i: int) -> dict[str, Any]:
+        """Candidate ``i``'s figures as JSON."""
+        def f(a: np.ndarray) -> float | None:
+            return None if not math.isfinite(float(a[i])) else float(a[i])
+        return {"score": f(self.score), "peak": f(self.peak), "settling_time": f(self.settling),
+                "final_force": [f(self.final_lo), f(self.final_hi)], "rate_estimate": f(self.rate_estimate),
+                "failed_fraction": f(self.failed), "contact_loss_fraction": f(self.lost),
+                "ratios": {k: f(v) for k, v in self.ratios.items()}}
+
+
+def grid_points(spec: TuneSpec) -> dict[str, np.ndarray]:
+    """The screening grid: ``K_e`` (geometric), ``B_e`` (linear), impact velocity in ``[0, v0]``
+    (``[v0]`` for one point), every combination (columns of equal length)."""
+    s = spec.search
+    (k0, k1), (b0, b1) = spec.stiffness, spec.damping
+    ke = np.geomspace(k0, k1, s.grid_stiffness) if k0 < k1 else np.array([k0])
+    be = np.linspace(b0, b1, s.grid_damping) if b0 < b1 else np.array([b0])
+    v0 = spec.requirements.impact_velocity
+    vv = np.linspace(0.0, v0, s.grid_velocity) if s.grid_velocity > 1 and v0 > 0 else np.array([v0])
+    K, B, V = np.meshgrid(ke, be, vv, indexing="ij")
+    return {"environment.stiffness": K.ravel(), "environment.damping": B.ravel(),
+            "simulation.initial_velocity": V.ravel()}
+
+
+def _decay(mass: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The decay rate of the slow root of ``mass s^2 + c s + k`` (17): ``c / 2M`` when complex."""
+    disc = c * c - 4.0 * mass * k
+    return np.where(disc > 0.0, 2.0 * k / (c + np.sqrt(np.maximum(disc, 0.0))), c / (2.0 * mass))
+
+
+def screen(spec: TuneSpec, values: Sequence[dict[str, float]]) -> Screening:
+    """Simulate every candidate at every grid point (:func:`hybrid.simulate_grid`, ``C x G`` rows in
+    calls of at most 200,000 rows) and score it (module docstring)."""
+    from hybrid import simulate_grid
+    from hybrid.engine import KINDS
+    from hybrid.records import EventKind
+    from hybrid.scenario import scenario_from_dict
+
+    r = spec.requirements
+    grid = grid_points(spec)
+    G, C = len(grid["environment.stiffness"]), len(values)
+    base_doc = candidate_document(spec, values[0], box=False)
+    base_doc.pop("noise", None)  # screening runs the ideal continuous loop (simulate_grid has no sampled loop)
+    for key in ("sample_rate", "robot_mass"):
+        base_doc["simulation"].pop(key, None)
+    base = scenario_from_dict(base_doc)
+    law39, law56 = base.mass_law is not None, base.feedforward_law is not None
+    cand = {"impedance.damping": [v["damping"] for v in values]}
+    if law39:
+        cand["switching.mass.min"] = [v["m_min"] for v in values]
+        cand["switching.mass.max"] = [v["m_max"] for v in values]
+    else:
+        cand["impedance.mass"] = [v["m_min"] for v in values]
+    if law56:
+        cand["switching.feedforward.min"] = [v["ff_min"] for v in values]
+        cand["switching.feedforward.max"] = [v["ff_max"] for v in values]
+    else:
+        cand["impedance.feedforward"] = [v["feedforward"] for v in values]
+    cols = {k: np.repeat(np.asarray(v, dtype=float), G) for k, v in cand.items()}
+    cols.update({k: np.tile(v, C) for k, v in grid.items()})
+    record = r.contact_loss == "none"
+    n = C * G
+    first = np.full(n, np.nan)
+    settle = np.full(n, np.nan)
+    final = np.full(n, np.nan)
+    ok = np.zeros(n, dtype=bool)
+    lost = np.full(n, np.nan)
+    sep = KINDS.index(EventKind.SEPARATION)
+    step = max(G, (_ROWS // G) * G if record else n)
+    for a in range(0, n, step):
+        sl = slice(a, min(a + step, n))
+        res = simulate_grid(base, {k: v[sl] for k, v in cols.items()}, settling_band=r.settling_band, record=record)
+        ok[sl] = res.ok
+        first[sl], settle[sl], final[sl] = res.first_peak_force, res.settling_time, res.final_force
+        if record:
+            lost[sl] = np.any(res.kind == sep, axis=1)
+    shape = (C, G)
+    ok2 = ok.reshape(shape)
+    failed = 1.0 - ok2.mean(axis=1)
+
+    def worst(a: np.ndarray, fn: Callable[..., np.ndarray]) -> np.ndarray:
+        m = np.where(ok2, a.reshape(shape), np.nan)
+        with np.errstate(all="ignore"):
+            out = fn(np.where(np.isnan(m), -np.inf if fn is np.max else np.inf, m), axis=1)
+        return np.where(ok2.any(axis=1), out, np.nan)
+
+    peak = worst(np.fmax(first, final), np.max)  # no overshoot (no peak): the force ends at its largest
+    settling = worst(settle, np.max)
+    flo, fhi = worst(final, np.min), worst(final, np.max)
+    masses = [np.asarray([v["m_min"] for v in values]), np.asarray([v.get("m_max", v["m_min"]) for v in values])]
+    Bd = np.asarray(cand["impedance.damping"])[:, None]
+    ke, be = grid["environment.stiffness"][None, :], grid["environment.damping"][None, :]
+    rate = np.min([_decay(m[:, None], Bd + be, ke).min(axis=1) for m in masses], axis=0)
+    ratios: dict[str, np.ndarray] = {"failed": np.where(failed > 0.0, 2.0 + failed, 0.0)}
+    if r.force_max is not None:
+        ratios["force_max"] = peak / r.force_max
+    if r.settling_time is not None:
+        ratios["settling_time"] = settling / r.settling_time
+    if r.final_force is not None:
+        mid, half = 0.5 * (r.final_force[0] + r.final_force[1]), 0.5 * (r.final_force[1] - r.final_force[0])
+        ratios["final_force"] = np.maximum(np.abs(flo - mid), np.abs(fhi - mid)) / half
+    if r.rate_min is not None:
+        ratios["rate_min"] = r.rate_min / rate
+    frac_lost = np.full(C, np.nan)
+    if record:
+        frac_lost = np.where(ok2, lost.reshape(shape), 0.0).mean(axis=1)
+        ratios["contact_loss"] = np.where(frac_lost > 0.0, 2.0 + frac_lost, 0.0)
+    if len(ratios) == 1:  # nothing screened but the runs: the lowest peak relative to the force held
+        ratios["peak"] = peak / spec.force_ref
+    stack = np.vstack([np.nan_to_num(v, nan=np.inf) for v in ratios.values()])
+    return Screening(stack.max(axis=0), peak, settling, flo, fhi, rate, failed, frac_lost, ratios)
+
+
+def _score_chunk(spec: TuneSpec, xs: list[np.ndarray]) -> list[float]:
+    """The scores of a chunk of decision vectors (one :func:`screen`): what the workers run."""
+    return [float(s) for s in screen(spec, [candidate_values(spec, x) for x in xs]).score]
+
+
+class _Population:
+    """The ``workers`` of :func:`scipy.optimize.differential_evolution`: a generation is cut into one
+    chunk per worker, each screened in one vectorised call through ``map``; every evaluation is kept."""
+
+    def __init__(self, spec: TuneSpec, map: Callable[..., list], chunks: int) -> None:
+        self.spec, self.map, self.chunks = spec, map, max(1, chunks)
+        self.xs: list[np.ndarray] = []
+        self.scores: list[float] = []
+
+    def __call__(self, func: Any, iterable: Any) -> list[float]:
+        xs = [np.asarray(x, dtype=float) for x in iterable]
+        k = min(self.chunks, len(xs))
+        parts = [xs[i::k] for i in range(k)]
+        out = self.map(_score_chunk, [self.spec] * k, parts)
+        scores = [0.0] * len(xs)
+        for i in range(k):
+            scores[i::k] = out[i]
+        self.xs += xs
+        self.scores += scores
+        return scores
+
+
+# -- certification -------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One certified candidate: its parameters, screening, certificate and the requirements it misses.
+
+    Attributes
+    ----------
+    values
+        ``m_min``, ``m_max``, ``damping``, ``feedforward`` or ``ff_min``/``ff_max``.
+    screening
+        :meth:`Screening.row` of the candidate.
+    status, kind
+        The certificate's status and kind.
+    verified
+        :func:`proofs.verify_certificate` accepted the document.
+    force_bound, rate, covers_contact_loss
+        From the certificate (``None`` when it has none).
+    misses
+        One line per requirement not met (empty: the candidate meets the spec).
+    not_covered
+        The misses that no certificate of this structure can meet (exit 3 when every candidate has one).
+    document
+        The certificate document (JSON).
+    label
+        ``"tune"`` or ``"section 2.4"``.
+    """
+
+    values: dict[str, float]
+    screening: dict[str, Any]
+    status: str
+    kind: str
+    verified: bool
+    force_bound: float | None
+    rate: float | None
+    covers_contact_loss: bool
+    misses: tuple[str, ...]
+    not_covered: tuple[str, ...]
+    document: dict[str, Any] = field(repr=False)
+    label: str = "tune"
+
+    @property
+    def meets(self) -> bool:
+        """Every requirement met, with a verified certificate."""
+        return not self.misses
+
+    def to_dict(self) -> dict[str, Any]:
+        """The candidate as JSON (without the certificate document)."""
+        return {"label": self.label, "values": self.values, "screening": self.screening, "status": self.status,
+                "kind": self.kind, "verified": self.verified, "force_bound": self.force_bound, "rate": self.rate,
+                "covers_contact_loss": self.covers_contact_loss, "misses": list(self.misses),
+                "not_covered": list(self.not_covered), "meets": self.meets}
+
+
+def _certify(spec: TuneSpec, values: dict[str, float], screening: dict[str, Any], label: str = "tune") -> Candidate:
+    """Certify one candidate over the box (:func:`proofs.certify` with ``impact_velocity``), re-check its
+    document and list the requirements it misses."""
+    from hybrid.scenario import scenario_box_from_dict
+    from proofs import certify, verify_certificate
+
+    r = spec.requirements
+    scenario, box = scenario_box_from_dict(candidate_document(spec, values))
+    cert = certify(scenario, box, sectors=spec.search.sectors, impact_velocity=r.impact_velocity)
+    doc = cert.document
+    verified = bool(verify_certificate(doc).ok) if cert.status == "certified" else False
+    fb, rate = doc.get("force_bound"), doc.get("rate")
+    loss = bool(doc.get("covers_contact_loss"))
+    misses, uncovered = [], []
+    if cert.status != "certified":
+        misses.append(f"certificate: {cert.status} ({cert.kind})")
+        if cert.status == "not-covered":
+            uncovered.append(misses[-1])
+    elif not verified:
+        misses.append("certificate: not accepted by verify_certificate")
+    if r.force_max is not None and cert.status == "certified":
+        if fb is None:
+            misses.append(f"force_max: no certified force bound in a {cert.kind} certificate")
+            uncovered.append(misses[-1])
+        elif fb > r.force_max:
+            misses.append(f"force_max: certified force bound {fb:.6g} N > {r.force_max:g} N")
+    if r.rate_min is not None and cert.status == "certified":
+        if rate is None:
+            misses.append(f"rate_min: no certified rate in a {cert.kind} certificate")
+            uncovered.append(misses[-1])
+        elif rate < r.rate_min:
+            misses.append(f"rate_min: certified rate {rate:.6g} 1/s < {r.rate_min:g} 1/s")
+    if r.contact_loss == "covered" and not loss:
+        misses.append("contact_loss: the certificate does not cover contact loss")
+    ratios = screening["ratios"]
+    if (ratios.get("failed") or 0.0) > 0.0:
+        misses.append(f"screening: {100 * screening['failed_fraction']:.3g} % of the runs failed")
+    if r.contact_loss == "none" and (ratios.get("contact_loss") or 0.0) > 0.0:
+        misses.append(f"contact_loss: contact lost in {100 * screening['contact_loss_fraction']:.3g} % of the runs")
+    if r.final_force is not None and (ratios.get("final_force") is None or ratios["final_force"] > 1.0):
+        lo, hi = screening["final_force"]
+        misses.append(f"final_force: simulated final force in [{lo:.6g}, {hi:.6g}] N, not inside "
+                      f"[{r.final_force[0]:g}, {r.final_force[1]:g}] N")
+    if r.settling_time is not None and (ratios.get("settling_time") is None or ratios["settling_time"] > 1.0):
+        misses.append(f"settling_time: simulated settling time {screening['settling_time']} s > {r.settling_time:g} s")
+    return Candidate(values, screening, cert.status, cert.kind, verified, fb, rate, loss, tuple(misses),
+                     tuple(uncovered), doc, label)
+
+
+def _certify_job(args: tuple[TuneSpec, dict[str, float], dict[str, Any], str]) -> Candidate:
+    return _certify(*args)
+
+
+def rules_candidate(spec: TuneSpec) -> tuple[dict[str, float] | None, str]:
+    """Section 2.4's design for the spec (:func:`analysis.design.select_parameters`): ``F_ref`` =
+    :attr:`~analysis.tune_spec.TuneSpec.force_ref`, ``v_ref`` = the impact velocity, the box's largest
+    ``K_e`` and least ``B_e`` (the smallest critical mass, eq. 25); a fixed mass, constant ff. Returns
+    the values (``None`` when the rules do not apply) and how they were obtained."""
+    from .design import select_parameters
+
+    v0 = spec.requirements.impact_velocity
+    try:
+        d = select_parameters(spec.force_ref, v0, env_stiffness=spec.stiffness[1], env_damping=spec.damping[0])
+    except ScenarioError as err:
+        return None, f"section 2.4 does not apply: {err}"
+    how = (f"select_parameters(F_ref={spec.force_ref:g}, v_ref={v0:g}, K_e={spec.stiffness[1]:g}, "
+           f"B_e={spec.damping[0]:g}): M_d = {d.mass:.6g} kg, B_d = {d.damping:.6g} N s/m, ff = {d.feedforward:g} N")
+    return {"m_min": d.mass, "damping": d.damping, "feedforward": d.feedforward}, how
+
+
+# -- the search ------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """The outcome of :func:`tune`.
+
+    Attributes
+    ----------
+    spec
+        The spec.
+    chosen
+        The candidate that meets the spec (the least worst certified ratio among those that do), or ``None``.
+    candidates
+        Every certified candidate, in screening order.
+    rules, rules_note
+        Section 2.4's design certified and screened the same way (``None`` when the rules do not apply),
+        and how it was obtained.
+    screened, screen_seconds, certify_seconds
+        Candidates screened (each over the whole grid), and the time of screening and certification [s].
+    grid_points
+        Runs per candidate.
+    exit_code, reason
+        0 met, 1 missed (the closest candidates with their misses), 3 not covered; one line why.
+    """
+
+    spec: TuneSpec
+    chosen: Candidate | None
+    candidates: tuple[Candidate, ...]
+    rules: Candidate | None
+    rules_note: str
+    screened: int
+    screen_seconds: float
+    certify_seconds: float
+    grid_points: int
+    exit_code: int
+    reason: str
+
+    @property
+    def rate_screened(self) -> float:
+        """Candidates screened per second."""
+        return self.screened / self.screen_seconds if self.screen_seconds > 0 else math.inf
+
+    def scenario_toml(self, candidate: Candidate | None = None) -> str:
+        """The scenario file of ``candidate`` (default the chosen one): the environment as the box's
+        intervals (``impswitch certify`` reads them), with the spec and its certified figures as comments."""
+        from .design import _toml_value
+
+        c = candidate or self.chosen
+        if c is None:
+            raise ValueError("candidate: expected a candidate (no candidate meets the spec)")
+        doc = candidate_document(self.spec, c.values)
+        fb = "none" if c.force_bound is None else f"{c.force_bound:.6g} N"
+        rate = "none" if c.rate is None else f"{c.rate:.6g} 1/s"
+        lines = [f"# impswitch tune {self.spec.name}: {c.label} candidate, certificate {c.status} ({c.kind}),",
+                 f"#   certified force bound {fb} for impacts up to {self.spec.requirements.impact_velocity:g} m/s,"
+                 f" certified rate {rate}, over the box below",
+                 "# the environment's intervals are the box (impswitch certify reads them; impswitch simulate needs "
+                 "one value)"]
+
+        def table(name: str, values: dict[str, Any]) -> None:
+            lines.append(f"[{name}]")
+            for k, v in values.items():
+                lines.append(f"{k} = [{_toml_value(v[0])}, {_toml_value(v[1])}]" if isinstance(v, list)
+                             else f"{k} = {_toml_value(v)}")
+
+        for name in ("impedance", "environment"):
+            table(name, doc[name])
+        for law, values in doc.get("switching", {}).items():
+            table(f"switching.{law}", values)
+        table("simulation", doc["simulation"])
+        if "noise" in doc:
+            table("noise", doc["noise"])
+        return "\n".join(lines) + "\n"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON (the candidates without their certificate documents)."""
+        return {"spec": self.spec.name, "exit_code": self.exit_code, "reason": self.reason,
+                "chosen": None if self.chosen is None else self.chosen.to_dict(),
+                "candidates": [c.to_dict() for c in self.candidates],
+                "rules": None if self.rules is None else self.rules.to_dict(), "rules_note": self.rules_note,
+                "screened": self.screened, "grid_points": self.grid_points, "screen_seconds": self.screen_seconds,
+                "certify_seconds": self.certify_seconds, "candidates_per_second": self.rate_screened}
+
+
+def _distinct(spec: TuneSpec, xs: list[np.ndarray], scores: list[float], k: int) -> list[int]:
+    """The indices of the ``k`` best scores whose decision vectors differ by more than :data:`_DISTINCT` in
+    the normalised box."""
+    free = spec.decision.free()
+    lo = np.array([r[0] for _, r in free])
+    span = np.array([r[1] - r[0] for _, r in free])
+    kept: list[int] = []
+    for i in np.argsort(np.asarray(scores), kind="stable"):
+        z = (xs[i] - lo) / span if len(free) else xs[i]
+        if all(np.max(np.abs(z - (xs[j] - lo) / span), initial=0.0) > _DISTINCT for j in kept) or not kept:
+            if not len(free) and kept:
+                break
+            kept.append(int(i))
+        if len(kept) == k:
+            break
+    return kept
+
+
+def _worst_certified(spec: TuneSpec, c: Candidate) -> float:
+    r = spec.requirements
+    ratios = [v for v in c.screening["ratios"].values() if v is not None]
+    if r.force_max is not None and c.force_bound is not None:
+        ratios.append(c.force_bound / r.force_max)
+    if r.rate_min is not None and c.rate:
+        ratios.append(r.rate_min / c.rate)
+    return max(ratios, default=0.0)
+
+
+def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
+         progress: Callable[[str], None] | None = None) -> TuneResult:
+    """Choose parameters meeting ``spec``: screen by simulation, optimise, certify (module docstring).
+
+    Parameters
+    ----------
+    spec
+        A :class:`~analysis.tune_spec.TuneSpec` (:func:`analysis.load_spec`).
+    workers, dask
+        Run the screening chunks and the certifications in ``workers`` local processes or on the Dask
+        scheduler ``dask`` (:func:`analysis.sweep.parallel_map`); the result is the same as serial.
+    progress
+        Called with a line at each stage.
+
+    Returns
+    -------
+    TuneResult
+        With ``exit_code`` 0 (met), 1 (missed: the closest candidates and their misses) or 3 (not covered).
+    """
+    from scipy.optimize import differential_evolution
+
+    from .sweep import parallel_map
+
+    say = progress or (lambda _line: None)
+    if spec.arm is not None:
+        return TuneResult(spec, None, (), None, "", 0, 0.0, 0.0, 0, EXIT_NOT_COVERED,
+                          f"robot.arm: an arm task ('{spec.arm}') is not covered by tune (the 1-DOF loop only: "
+                          "give robot.mass and robot.sample_rate of the contact axis)")
+    free = spec.decision.free()
+    G = len(grid_points(spec)["environment.stiffness"])
+    s = spec.search
+    with parallel_map(workers, dask) as pmap:
+        pop = _Population(spec, pmap, workers or (1 if dask is None else 4))
+        t0 = time.perf_counter()
+        if free:
+            differential_evolution(lambda x: 0.0, [r for _, r in free], seed=s.seed, maxiter=s.maxiter,
+                                   popsize=s.popsize, workers=pop, updating="deferred", polish=False, tol=0.0)
+        else:
+            pop(None, [np.zeros(0)])
+        screen_s = time.perf_counter() - t0
+        say(f"screened {len(pop.xs)} candidates x {G} runs in {screen_s:.3g} s")
+        best = _distinct(spec, pop.xs, pop.scores, s.candidates)
+        values = [candidate_values(spec, pop.xs[i]) for i in best]
+        screening = screen(spec, values)
+        rule_values, rules_note = rules_candidate(spec)
+        jobs = [(spec, v, screening.row(j), "tune") for j, v in enumerate(values)]
+        if rule_values is not None:
+            jobs.append((spec, rule_values, screen(spec, [rule_values]).row(0), "section 2.4"))
+        t1 = time.perf_counter()
+        certified = pmap(_certify_job, jobs)
+        cert_s = time.perf_counter() - t1
+    say(f"certified {len(certified)} candidates in {cert_s:.3g} s")
+    rules = certified[-1] if rule_values is not None else None
+    cands = tuple(certified[:len(values)])
+    meeting = [c for c in cands if c.meets]
+    if rules is not None and rules.meets:
+        meeting.append(rules)
+    if meeting:
+        chosen = min(meeting, key=lambda c: _worst_certified(spec, c))
+        code, reason = EXIT_MET, f"{chosen.label} candidate meets the spec"
+    elif all(c.not_covered for c in cands):
+        chosen, code = None, EXIT_NOT_COVERED
+        reason = f"not covered: {cands[0].not_covered[0]}"
+    else:
+        chosen, code = None, EXIT_MISSED
+        closest = min(cands, key=lambda c: (len(c.misses), _worst_certified(spec, c)))
+        reason = f"no candidate meets the spec; the closest misses {'; '.join(closest.misses)}"
+    return TuneResult(spec, chosen, cands, rules, rules_note, len(pop.xs), screen_s, cert_s, G, code, reason)
