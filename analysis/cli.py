@@ -593,9 +593,11 @@ def build_parser() -> argparse.ArgumentParser:
     from .derive_cmd import add_derive_parser
     from .design_cmd import add_design_parser
     from .sweep_cmd import add_sweep_parser
+    from .tune_cmd import add_tune_parser
 
     add_derive_parser(sub)
     add_design_parser(sub)
+    add_tune_parser(sub)
     add_arm_parser(sub)
     add_sweep_parser(sub)
     p = sub.add_parser("certify", help="stability certificate by LMI search, exactly re-verified: "

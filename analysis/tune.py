@@ -10,16 +10,19 @@ certified (:func:`tune`).
    the slowest decay of the contact modes over the grid and the masses (the roots (17) of
    ``M s^2 + (B_d + B_e) s + K_e``: for a fixed mass the exact rate, a screening estimate under law
    39), and ``2 +`` the fraction of failed runs (or of runs with a contact loss under
-   ``contact_loss = "none"``). A score ``<= 1`` meets every screened requirement.
+   ``contact_loss = "none"``), ``2`` for a structure whose certificate cannot cover contact loss
+   under ``contact_loss = "covered"`` (:func:`proofs.certificates.checkers.scope.certificate_scope`
+   decides it). A score ``<= 1`` meets every screened requirement.
 2. **Optimiser.** :func:`scipy.optimize.differential_evolution` minimises the score over the
    decision ranges: bounded, derivative-free (the score has kinks), deterministic for a seed, and
    its ``workers`` takes any ``map``, so :func:`analysis.sweep.parallel_map` runs a generation's
    candidates on local processes or a Dask cluster; scipy is already a dependency (optuna and
    nevergrad would add one for no gain here).
-3. **Certification.** The best distinct screened candidates are certified by :func:`proofs.certify`
-   over the box with ``impact_velocity``, each document re-checked by
-   :func:`proofs.verify_certificate`; a candidate meets the spec when its certificate is certified
-   and verified, its ``force_bound <= force_max``, its ``rate >= rate_min``, it covers contact loss
+3. **Certification.** The best screened candidate and the screened-feasible candidates farthest apart
+   (:func:`_pick`) are certified by :func:`proofs.certify`
+   over the box with ``impact_velocity``; a candidate meets the spec when its certificate is certified
+   (certify re-checks every finished document with :func:`proofs.verify_certificate`, and tune the chosen
+   one once more), its ``force_bound <= force_max``, its ``rate >= rate_min``, it covers contact loss
    where asked, and its screening meets the simulated requirements.
 """
 
@@ -230,6 +233,13 @@ def screen(spec: TuneSpec, values: Sequence[dict[str, float]]) -> Screening:
     if record:
         frac_lost = np.where(ok2, lost.reshape(shape), 0.0).mean(axis=1)
         ratios["contact_loss"] = np.where(frac_lost > 0.0, 2.0 + frac_lost, 0.0)
+    if r.contact_loss == "covered":  # the certificate's scope decides it from the structure alone
+        from hybrid.scenario import scenario_box_from_dict
+        from proofs.certificates.checkers.scope import certificate_scope
+
+        covered = np.array([certificate_scope(*scenario_box_from_dict(candidate_document(spec, v)))
+                            .covers_contact_loss for v in values])
+        ratios["contact_loss"] = np.where(covered, 0.0, 2.0)
     if len(ratios) == 1:  # nothing screened but the runs: the lowest peak relative to the force held
         ratios["peak"] = peak / spec.force_ref
     stack = np.vstack([np.nan_to_num(v, nan=np.inf) for v in ratios.values()])
@@ -279,7 +289,8 @@ class Candidate:
     status, kind
         The certificate's status and kind.
     verified
-        :func:`proofs.verify_certificate` accepted the document.
+        Certified: :func:`proofs.certify` re-checked the finished document with
+        :func:`proofs.verify_certificate` (its status is "certified" only then).
     force_bound, rate, covers_contact_loss
         From the certificate (``None`` when it has none).
     misses
@@ -322,13 +333,15 @@ def _certify(spec: TuneSpec, values: dict[str, float], screening: dict[str, Any]
     """Certify one candidate over the box (:func:`proofs.certify` with ``impact_velocity``), re-check its
     document and list the requirements it misses."""
     from hybrid.scenario import scenario_box_from_dict
-    from proofs import certify, verify_certificate
+    from proofs import certify
 
     r = spec.requirements
     scenario, box = scenario_box_from_dict(candidate_document(spec, values))
     cert = certify(scenario, box, sectors=spec.search.sectors, impact_velocity=r.impact_velocity)
     doc = cert.document
-    verified = bool(verify_certificate(doc).ok) if cert.status == "certified" else False
+    # certify re-checks the finished document with verify_certificate (status "certified" only if it passes);
+    # tune re-checks the chosen one once more in its own process
+    verified = cert.status == "certified"
     fb, rate = doc.get("force_bound"), doc.get("rate")
     loss = bool(doc.get("covers_contact_loss"))
     misses, uncovered = [], []
@@ -336,8 +349,6 @@ def _certify(spec: TuneSpec, values: dict[str, float], screening: dict[str, Any]
         misses.append(f"certificate: {cert.status} ({cert.kind})")
         if cert.status == "not-covered":
             uncovered.append(misses[-1])
-    elif not verified:
-        misses.append("certificate: not accepted by verify_certificate")
     if r.force_max is not None and cert.status == "certified":
         if fb is None:
             misses.append(f"force_max: no certified force bound in a {cert.kind} certificate")
@@ -473,21 +484,34 @@ class TuneResult:
                 "certify_seconds": self.certify_seconds, "candidates_per_second": self.rate_screened}
 
 
-def _distinct(spec: TuneSpec, xs: list[np.ndarray], scores: list[float], k: int) -> list[int]:
-    """The indices of the ``k`` best scores whose decision vectors differ by more than :data:`_DISTINCT` in
-    the normalised box."""
+def _pick(spec: TuneSpec, xs: list[np.ndarray], scores: list[float], k: int) -> list[int]:
+    """The indices of the candidates to certify: the best score first, then, among the candidates that
+    meet every screened requirement (score <= 1), the one farthest (max-min distance in the normalised
+    decision box) from those already picked, so that the certificates sample the whole screened
+    feasible region; when none meets them, the ``k`` best scores at least :data:`_DISTINCT` apart."""
     free = spec.decision.free()
+    if not free:
+        return [0]
     lo = np.array([r[0] for _, r in free])
     span = np.array([r[1] - r[0] for _, r in free])
-    kept: list[int] = []
-    for i in np.argsort(np.asarray(scores), kind="stable"):
-        z = (xs[i] - lo) / span if len(free) else xs[i]
-        if all(np.max(np.abs(z - (xs[j] - lo) / span), initial=0.0) > _DISTINCT for j in kept) or not kept:
-            if not len(free) and kept:
+    z = (np.asarray(xs) - lo) / span
+    score = np.asarray(scores)
+    order = np.argsort(score, kind="stable")
+    kept = [int(order[0])]
+    pool = [int(i) for i in order if score[i] <= 1.0]
+    if len(pool) > 1:
+        while len(kept) < k:
+            dist = np.min(np.max(np.abs(z[pool][:, None, :] - z[kept][None, :, :]), axis=2), axis=1)
+            j = int(np.argmax(dist))
+            if dist[j] <= _DISTINCT:
                 break
-            kept.append(int(i))
+            kept.append(pool[j])
+        return kept
+    for i in order[1:]:
         if len(kept) == k:
             break
+        if np.min(np.max(np.abs(z[kept] - z[i]), axis=1)) > _DISTINCT:
+            kept.append(int(i))
     return kept
 
 
@@ -542,7 +566,7 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
             pop(None, [np.zeros(0)])
         screen_s = time.perf_counter() - t0
         say(f"screened {len(pop.xs)} candidates x {G} runs in {screen_s:.3g} s")
-        best = _distinct(spec, pop.xs, pop.scores, s.candidates)
+        best = _pick(spec, pop.xs, pop.scores, s.candidates)
         values = [candidate_values(spec, pop.xs[i]) for i in best]
         screening = screen(spec, values)
         rule_values, rules_note = rules_candidate(spec)
@@ -559,8 +583,12 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
     if rules is not None and rules.meets:
         meeting.append(rules)
     if meeting:
+        from proofs import verify_certificate
+
         chosen = min(meeting, key=lambda c: _worst_certified(spec, c))
         code, reason = EXIT_MET, f"{chosen.label} candidate meets the spec"
+        if not verify_certificate(chosen.document).ok:  # the re-check of the document --out gets
+            raise AssertionError("the chosen certificate failed verify_certificate after certify accepted it")
     elif all(c.not_covered for c in cands):
         chosen, code = None, EXIT_NOT_COVERED
         reason = f"not covered: {cands[0].not_covered[0]}"

@@ -1,0 +1,184 @@
+"""``impswitch tune`` (analysis.tune): the screening against closed forms, the chosen design inside the
+region a theorem allows, its certificates re-checked, the misses named, bad specs refused."""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import analysis.cli
+from analysis.tune import candidate_values, screen
+from analysis.tune_spec import load_spec, spec_from_dict, spec_names
+
+K_E, M, FF = 1.0e4, 1.0, 100.0  # a point environment without damping, a fixed mass and feedforward
+
+# the slowest decay of M s^2 + B s + K_E is B / 2 below critical damping (B < 2 sqrt(K_E M) = 200) and
+# (B - sqrt(B^2 - 4 K_E M)) / 2 above: its largest value is 100 1/s at B = 200; it is >= 80 1/s
+# exactly for B in [160, 205] (80^2 - 80 B + K_E = 0 at B = 205)
+RATE_MIN, B_LO, B_HI, RATE_MAX = 80.0, 160.0, 205.0, 100.0
+
+
+def oracle_spec(**requirements: Any) -> dict[str, Any]:
+    """Only the damping is searched, over [10, 400] N s/m."""
+    return {
+        "environment": {"stiffness": K_E, "damping": 0.0, "contact": "linear"},
+        "requirements": {"impact_velocity": 0.0, **requirements},
+        "decision": {"m_min": M, "damping": [10.0, 400.0], "feedforward": FF},
+        "search": {"maxiter": 3, "popsize": 4, "candidates": 2, "sectors": 8, "grid_velocity": 1, "duration": 0.3},
+    }
+
+
+def write_spec(tmp_path: Path, doc: dict[str, Any], name: str = "spec.toml") -> Path:
+    def value(v: Any) -> str:
+        return json.dumps(v) if not isinstance(v, list) else "[" + ", ".join(json.dumps(x) for x in v) + "]"
+
+    lines = []
+    for table, values in doc.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {value(v)}" for k, v in values.items()]
+    path = tmp_path / name
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def test_screened_peak_meets_force_max_exactly_above_the_closed_form_damping() -> None:
+    """From rest at the surface (no environment damping) the force is K_E times the step response of
+    M s^2 + B s + K_E: its peak is FF (1 + exp(-zeta pi / sqrt(1 - zeta^2))), so peak <= 1.2 FF exactly
+    for zeta >= -ln 0.2 / sqrt(pi^2 + ln^2 0.2), B >= 2 zeta sqrt(K_E M)."""
+    spec = spec_from_dict(oracle_spec(force_max=1.2 * FF))
+    zeta = -math.log(0.2) / math.sqrt(math.pi**2 + math.log(0.2) ** 2)
+    b_star = 2.0 * zeta * math.sqrt(K_E * M)
+    dampings = np.linspace(20.0, 180.0, 321)
+    res = screen(spec, [candidate_values(spec, [b]) for b in dampings])
+    overshoot = np.exp(-(dampings / 200.0) * math.pi / np.sqrt(1.0 - (dampings / 200.0) ** 2))
+    np.testing.assert_allclose(res.peak, FF * (1.0 + overshoot), rtol=1e-9)
+    meets = res.ratios["force_max"] <= 1.0
+    assert np.array_equal(meets, dampings >= b_star)
+
+
+def test_screened_rate_estimate_is_the_slowest_root() -> None:
+    spec = spec_from_dict(oracle_spec(rate_min=RATE_MIN))
+    dampings = np.linspace(10.0, 400.0, 79)
+    res = screen(spec, [candidate_values(spec, [b]) for b in dampings])
+    slowest = [min(-r.real for r in np.roots([M, b, K_E])) for b in dampings]
+    np.testing.assert_allclose(res.rate_estimate, slowest, rtol=1e-9)
+    assert np.array_equal(res.score <= 1.0, (dampings >= B_LO) & (dampings <= B_HI))
+
+
+def test_tune_meets_the_rate_inside_the_region_the_theorem_allows(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture) -> None:
+    """A certified rate never exceeds the slowest root's decay, so a certified rate >= 80 1/s is possible
+    only for B in [160, 205]; the chosen design is there, its certificate verifies, the files are written."""
+    from hybrid import load_scenario_box
+    from proofs import verify_certificate
+
+    path = write_spec(tmp_path, oracle_spec(rate_min=RATE_MIN))
+    out = tmp_path / "out"
+    code = analysis.cli.main(["tune", str(path), "--out", str(out), "--json", str(tmp_path / "r.json"),
+                              "--plot", str(tmp_path / "p.png"), "--quiet"])
+    assert code == 0, capsys.readouterr()
+    doc = json.loads((tmp_path / "r.json").read_text())
+    chosen = doc["chosen"]
+    assert B_LO <= chosen["values"]["damping"] <= B_HI
+    assert RATE_MIN <= chosen["rate"] <= RATE_MAX
+    cert = json.loads((out / "tuned.certificate.json").read_text())
+    assert verify_certificate(cert).ok
+    scenario, box = load_scenario_box(out / "tuned.toml")
+    assert scenario.impedance.damping == chosen["values"]["damping"]
+    assert box.stiffness == (K_E, K_E)
+    assert (tmp_path / "p.png").stat().st_size > 0
+    assert analysis.cli.main(["verify", str(out / "tuned.certificate.json"), str(out / "tuned.toml")]) == 0
+
+
+def test_tune_names_the_missed_rate_beyond_the_theorem(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """No design has a certified rate above 100 1/s (the largest slowest-root decay): exit 1, rate_min named."""
+    path = write_spec(tmp_path, oracle_spec(rate_min=1.2 * RATE_MAX))
+    out = tmp_path / "out"
+    assert analysis.cli.main(["tune", str(path), "--out", str(out), "--quiet"]) == 1
+    text = capsys.readouterr().out
+    assert "missed: " in text and "rate_min: certified rate" in text
+    assert not (out / "tuned.toml").exists()
+
+
+def test_an_arm_task_is_not_covered(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    doc = oracle_spec(rate_min=RATE_MIN)
+    doc["robot"] = {"arm": "example:arm_panda_1khz"}
+    assert analysis.cli.main(["tune", str(write_spec(tmp_path, doc)), "--quiet"]) == 3
+    assert "robot.arm" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("edit", "field"), [
+    (("requirements", "contact_loss", "never"), "requirements.contact_loss"),
+    (("requirements", "impact_velocity", -1.0), "requirements.impact_velocity"),
+    (("decision", "damping", [400.0, 10.0]), "decision.damping"),
+    (("decision", "ff_min", 10.0), "decision.feedforward"),
+    (("environment", "stiffness", "soft"), "environment.stiffness"),
+    (("robot", "mass", 5.0), "robot.mass"),
+    (("search", "sectors", 6), "search.sectors"),
+    (("search", "colour", 1), "search.colour"),
+    (("requirements", "final_force", [900.0]), "requirements.final_force"),
+])
+def test_bad_specs_exit_2_with_one_line_naming_the_field(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                                         edit: tuple[str, str, Any], field: str) -> None:
+    doc = oracle_spec(rate_min=RATE_MIN)
+    table, key, value = edit
+    doc.setdefault(table, {})[key] = value
+    assert analysis.cli.main(["tune", str(write_spec(tmp_path, doc)), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"error: {field}:" in err[0] and "Traceback" not in err[0]
+
+
+def test_missing_table_and_file(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    doc = oracle_spec(rate_min=RATE_MIN)
+    del doc["decision"]
+    assert analysis.cli.main(["tune", str(write_spec(tmp_path, doc)), "--quiet"]) == 2
+    assert "[decision]: expected a table" in capsys.readouterr().err
+    assert analysis.cli.main(["tune", str(tmp_path / "none.toml"), "--quiet"]) == 2
+    assert analysis.cli.main(["tune", "spec:nothing", "--quiet"]) == 2
+
+
+def test_a_foreign_file_in_out_is_never_overwritten(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "tuned.toml").write_text("mine\n")
+    path = write_spec(tmp_path, oracle_spec(rate_min=RATE_MIN))
+    assert analysis.cli.main(["tune", str(path), "--out", str(out), "--quiet"]) == 2
+    assert (out / "tuned.toml").read_text() == "mine\n"
+
+
+def test_shipped_specs_load_and_are_not_scenarios() -> None:
+    """The three specs of section 3 ship under examples/specs (spec:NAME), outside `impswitch examples`."""
+    from hybrid.example_files import example_names
+
+    assert {"paper", "stiff", "soft"} <= set(spec_names())
+    assert not {"paper", "stiff", "soft"} & set(example_names())
+    stiff, soft = load_spec("spec:stiff"), load_spec("spec:soft")
+    assert stiff.stiffness == (1.0e5, 1.0e7) and soft.stiffness == (1.0e3, 1.0e4)
+    assert load_spec("spec:paper").requirements.impact_velocity == 0.3
+
+
+@pytest.mark.slow
+def test_workers_give_the_serial_result(tmp_path: Path) -> None:
+    path = write_spec(tmp_path, oracle_spec(rate_min=RATE_MIN))
+    docs = []
+    for extra in ([], ["--workers", "2"]):
+        out = tmp_path / f"r{len(extra)}.json"
+        assert analysis.cli.main(["tune", str(path), "--json", str(out), "--quiet", *extra]) == 0
+        doc = json.loads(out.read_text())
+        docs.append([(c["values"], c["rate"], c["force_bound"]) for c in doc["candidates"]])
+    assert docs[0] == docs[1]
+
+
+def test_spec_file_is_toml_of_the_documented_tables() -> None:
+    """Every shipped spec has only the documented tables (load_spec refuses the others)."""
+    for name in spec_names():
+        from analysis.tune_spec import spec_path
+
+        data = tomllib.loads(spec_path(f"spec:{name}").read_text())
+        assert set(data) <= {"robot", "environment", "requirements", "decision", "search"}
