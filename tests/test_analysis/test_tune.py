@@ -87,6 +87,9 @@ def test_tune_meets_the_rate_inside_the_region_the_theorem_allows(tmp_path: Path
     chosen = doc["chosen"]
     assert B_LO <= chosen["values"]["damping"] <= B_HI
     assert RATE_MIN <= chosen["rate"] <= RATE_MAX
+    # the least worst certified ratio: here (rate only) the highest certified rate of those that meet
+    assert chosen["rate"] == max(c["rate"] for c in doc["candidates"] if c["meets"])
+    assert sum(c["meets"] for c in doc["candidates"]) >= 2  # a choice was made
     cert = json.loads((out / "tuned.certificate.json").read_text())
     assert verify_certificate(cert).ok
     scenario, box = load_scenario_box(out / "tuned.toml")
