@@ -423,6 +423,8 @@ class TuneResult:
         Runs per candidate.
     exit_code, reason
         0 met, 1 missed (the closest candidates with their misses), 3 not covered; one line why.
+    evaluated, scores
+        Every decision vector the optimiser evaluated, in order, and its screening score.
     """
 
     spec: TuneSpec
@@ -436,6 +438,8 @@ class TuneResult:
     grid_points: int
     exit_code: int
     reason: str
+    evaluated: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
+    scores: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     @property
     def rate_screened(self) -> float:
@@ -596,4 +600,5 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
         chosen, code = None, EXIT_MISSED
         closest = min(cands, key=lambda c: (len(c.misses), _worst_certified(spec, c)))
         reason = f"no candidate meets the spec; the closest misses {'; '.join(closest.misses)}"
-    return TuneResult(spec, chosen, cands, rules, rules_note, len(pop.xs), screen_s, cert_s, G, code, reason)
+    return TuneResult(spec, chosen, cands, rules, rules_note, len(pop.xs), screen_s, cert_s, G, code, reason,
+                      np.asarray(pop.xs), np.asarray(pop.scores))

@@ -168,14 +168,14 @@ def test_shipped_specs_load_and_are_not_scenarios() -> None:
 
 @pytest.mark.slow
 def test_workers_give_the_serial_result(tmp_path: Path) -> None:
-    path = write_spec(tmp_path, oracle_spec(rate_min=RATE_MIN))
-    docs = []
-    for extra in ([], ["--workers", "2"]):
-        out = tmp_path / f"r{len(extra)}.json"
-        assert analysis.cli.main(["tune", str(path), "--json", str(out), "--quiet", *extra]) == 0
-        doc = json.loads(out.read_text())
-        docs.append([(c["values"], c["rate"], c["force_bound"]) for c in doc["candidates"]])
-    assert docs[0] == docs[1]
+    """Every evaluation of the optimiser, and the certified candidates, are those of the serial run."""
+    from analysis import tune
+
+    spec = spec_from_dict(oracle_spec(rate_min=RATE_MIN))
+    serial, pooled = tune(spec), tune(spec, workers=2)
+    assert len(serial.scores) > 4  # more than one generation
+    assert np.array_equal(serial.evaluated, pooled.evaluated) and np.array_equal(serial.scores, pooled.scores)
+    assert [c.to_dict() for c in serial.candidates] == [c.to_dict() for c in pooled.candidates]
 
 
 def test_spec_file_is_toml_of_the_documented_tables() -> None:
