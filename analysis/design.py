@@ -466,12 +466,13 @@ class Design:
                      f"surface at {env.surface!r} m, {sc.duration!r} s")
         for table, values in data.items():
             lines.append(f"[{table}]")
-            lines += [f"{key} = {_toml_value(value)}" for key, value in values.items() if value is not None]
+            lines += [f"{key} = {toml_value(value)}" for key, value in values.items() if value is not None]
         return "\n".join(lines) + "\n"
 
 
-def _toml_value(value: object) -> str:
-    """A TOML literal: a float's ``repr`` round-trips exactly through :mod:`tomllib`."""
+def toml_value(value: object) -> str:
+    """A TOML literal of a bool, string, int or float (a float's ``repr`` round-trips exactly through
+    :mod:`tomllib`)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):

@@ -41,6 +41,7 @@ from hybrid.errors import ScenarioError
 from .tune_spec import TuneSpec
 
 __all__ = ["Candidate", "Screening", "TuneResult", "tune", "candidate_document", "screen", "rules_candidate",
+           "worst_certified",
            "EXIT_MET", "EXIT_MISSED", "EXIT_NOT_COVERED"]
 
 EXIT_MET, EXIT_MISSED, EXIT_NOT_COVERED = 0, 1, 3
@@ -449,7 +450,7 @@ class TuneResult:
     def scenario_toml(self, candidate: Candidate | None = None) -> str:
         """The scenario file of ``candidate`` (default the chosen one): the environment as the box's
         intervals (``impswitch certify`` reads them), with the spec and its certified figures as comments."""
-        from .design import _toml_value
+        from .design import toml_value
 
         c = candidate or self.chosen
         if c is None:
@@ -466,8 +467,8 @@ class TuneResult:
         def table(name: str, values: dict[str, Any]) -> None:
             lines.append(f"[{name}]")
             for k, v in values.items():
-                lines.append(f"{k} = [{_toml_value(v[0])}, {_toml_value(v[1])}]" if isinstance(v, list)
-                             else f"{k} = {_toml_value(v)}")
+                lines.append(f"{k} = [{toml_value(v[0])}, {toml_value(v[1])}]" if isinstance(v, list)
+                             else f"{k} = {toml_value(v)}")
 
         for name in ("impedance", "environment"):
             table(name, doc[name])
@@ -519,7 +520,9 @@ def _pick(spec: TuneSpec, xs: list[np.ndarray], scores: list[float], k: int) -> 
     return kept
 
 
-def _worst_certified(spec: TuneSpec, c: Candidate) -> float:
+def worst_certified(spec: TuneSpec, c: Candidate) -> float:
+    """The worst ratio of ``c`` over the requirements, the certified force bound and rate in place of
+    their screening estimates (``<= 1`` for a candidate that meets the spec)."""
     r = spec.requirements
     ratios = [v for v in c.screening["ratios"].values() if v is not None]
     if r.force_max is not None and c.force_bound is not None:
@@ -547,6 +550,23 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
     -------
     TuneResult
         With ``exit_code`` 0 (met), 1 (missed: the closest candidates and their misses) or 3 (not covered).
+
+    See Also
+    --------
+    analysis.load_spec : Read a spec file.
+    analysis.plot_pareto : The figure of the certified candidates.
+    proofs.certify : The certificate of each candidate.
+
+    Examples
+    --------
+    >>> from analysis import load_spec, tune
+    >>> result = tune(load_spec("spec:quick"))  # B_d in [10, 400] N s/m for a certified rate >= 80 1/s
+    >>> result.exit_code, result.chosen.status
+    (0, 'certified')
+    >>> 160.0 <= result.chosen.values["damping"] <= 205.0  # where the slowest root decays at >= 80 1/s
+    True
+    >>> result.chosen.rate >= 80.0
+    True
     """
     from scipy.optimize import differential_evolution
 
@@ -589,7 +609,7 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
     if meeting:
         from proofs import verify_certificate
 
-        chosen = min(meeting, key=lambda c: _worst_certified(spec, c))
+        chosen = min(meeting, key=lambda c: worst_certified(spec, c))
         code, reason = EXIT_MET, f"{chosen.label} candidate meets the spec"
         if not verify_certificate(chosen.document).ok:  # the re-check of the document --out gets
             raise AssertionError("the chosen certificate failed verify_certificate after certify accepted it")
@@ -598,7 +618,7 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
         reason = f"not covered: {cands[0].not_covered[0]}"
     else:
         chosen, code = None, EXIT_MISSED
-        closest = min(cands, key=lambda c: (len(c.misses), _worst_certified(spec, c)))
+        closest = min(cands, key=lambda c: (len(c.misses), worst_certified(spec, c)))
         reason = f"no candidate meets the spec; the closest misses {'; '.join(closest.misses)}"
     return TuneResult(spec, chosen, cands, rules, rules_note, len(pop.xs), screen_s, cert_s, G, code, reason,
                       np.asarray(pop.xs), np.asarray(pop.scores))

@@ -17,6 +17,17 @@ def plot_pareto(result: TuneResult, path: str | Path) -> Path:
     as PNG, SVG or PDF by the extension of ``path`` (:func:`analysis.outputs.save_figure`).
 
     Candidates without a certified bound or rate are left out (the title counts them).
+
+    See Also
+    --------
+    analysis.tune : The result it draws.
+
+    Examples
+    --------
+    >>> from analysis import load_spec, plot_pareto, tune
+    >>> path = plot_pareto(tune(load_spec("spec:quick")), "pareto.png")
+    >>> path.name, path.stat().st_size > 0
+    ('pareto.png', True)
     """
     import matplotlib
 

@@ -332,9 +332,9 @@ def spec_names() -> list[str]:
 def _spec_folder() -> Path:
     """``specs/`` of the installed examples (``hybrid.examples``), or ``examples/specs`` of a source
     checkout when the installed package has none."""
-    from hybrid.example_files import _folder
+    from hybrid.example_files import examples_folder
 
-    installed = _folder() / "specs"
+    installed = examples_folder() / "specs"
     return installed if installed.is_dir() else Path(__file__).resolve().parents[1] / "examples" / "specs"
 
 
@@ -345,6 +345,10 @@ def load_spec(path: str | os.PathLike[str]) -> TuneSpec:
     ------
     hybrid.ScenarioError
         When the file cannot be read, is not TOML, or a field is invalid (one line naming it).
+
+    See Also
+    --------
+    analysis.tune : Choose the parameters for the spec.
 
     Examples
     --------

@@ -10,14 +10,15 @@ from pathlib import Path
 
 from .errors import ScenarioError
 
-__all__ = ["example_names", "example_path", "example_description", "EXAMPLE_PREFIX"]
+__all__ = ["example_names", "example_path", "example_description", "examples_folder", "EXAMPLE_PREFIX"]
 
 EXAMPLE_PREFIX = "example:"
 
 
-def _folder() -> Path:
-    """The installed package ``hybrid.examples``, or ``examples/`` of a source checkout
-    (where ``hybrid`` is imported from the working tree and the mapped package is absent)."""
+def examples_folder() -> Path:
+    """The folder of the embedded examples: the installed package ``hybrid.examples``, or ``examples/``
+    of a source checkout (where ``hybrid`` is imported from the working tree and the mapped package is
+    absent)."""
     try:
         return Path(str(resources.files("hybrid.examples")))
     except ModuleNotFoundError:
@@ -41,7 +42,7 @@ def example_names() -> list[str]:
     >>> names == sorted(names)
     True
     """
-    return sorted(p.stem for p in _folder().glob("*.toml"))
+    return sorted(p.stem for p in examples_folder().glob("*.toml"))
 
 
 def example_path(name: str) -> Path:
@@ -62,7 +63,7 @@ def example_path(name: str) -> Path:
     True
     """
     name = name.removeprefix(EXAMPLE_PREFIX)
-    path = _folder() / f"{name}.toml"
+    path = examples_folder() / f"{name}.toml"
     if not path.is_file():
         import difflib
 

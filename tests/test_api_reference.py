@@ -26,9 +26,10 @@ sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 
 import impswitch_docs  # noqa: E402
 
-SLOW_EXAMPLES = {"proofs.check_all", "proofs.check_equations", "proofs.find_min_sample_rate"}
+SLOW_EXAMPLES = {"proofs.check_all", "proofs.check_equations", "proofs.find_min_sample_rate", "analysis.tune",
+                 "analysis.plot_pareto"}
 """Examples that take more than a few seconds: every equation of the paper (10 to 30 s), a search over
-sample rates (about 5 s)."""
+sample rates (about 5 s), a tune of ``spec:quick`` (about 5 s)."""
 
 ROBOT_EXAMPLES = {name for name in impswitch_docs.EXAMPLED if name.startswith("hybrid.arm.")}
 """Examples that need the ``robot`` extra (Pinocchio, MuJoCo)."""

@@ -118,6 +118,10 @@ TASKS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
       "analysis.sweep.run_chunk", "analysis.sweep.Chunk", "analysis.sweep.compute_metrics",
       "analysis.sweep.settling_times", "analysis.sweep.SCALES", "analysis.sweep.CERTIFIED_CHUNK_SIZE",
       "analysis.sweep.CERTIFIED_RATE_SECONDS")),
+    ("Tune",
+     "Choose the parameters for a spec over an environment box: screened by simulation, optimised, certified "
+     "(what ``impswitch tune`` runs).",
+     ("analysis.tune", "analysis.load_spec", "analysis.TuneResult", "analysis.TuneSpec", "analysis.plot_pareto")),
     ("Arms",
      "The controller of eq. (14) on rigid-body robot models, against the 1-DOF model and in MuJoCo (the ``robot`` "
      "extra; what ``impswitch arm`` runs).",
@@ -156,6 +160,7 @@ EXAMPLED: tuple[str, ...] = (
     "hybrid.arm.simulate_arm_sampled", "hybrid.arm.check_sampled_decoupling", "hybrid.arm.axis_intervals",
     "hybrid.arm.weight_effect", "proofs.certify_arm",
     "analysis.load_example", "analysis.example_names", "analysis.example_path",
+    "analysis.tune", "analysis.load_spec", "analysis.plot_pareto",
     "hybrid.Impedance", "hybrid.Environment", "hybrid.MassSwitching", "hybrid.FeedforwardSwitching",
     "hybrid.StiffnessSwitching", "hybrid.EnvironmentBox", "hybrid.Sampling", "hybrid.AccelerometerNoise",
     "hybrid.homogeneous_zeros",
