@@ -110,6 +110,10 @@ def reproduce_files(*, quick: bool, pdf: bool, noise: bool = True, arm: bool = T
         names.append("derivations/derivations.pdf")
     if not quick:
         names.append("certificates/paper_mass_robust.json")
+        from .tune_compare import COMPARED_SPECS
+
+        names += ["tune/tune_comparison.csv", "tune/tune_comparison.md",
+                  *(f"tune/pareto_{spec}.png" for spec in COMPARED_SPECS)]
     for stem in _REPORT_FIGURES:
         if (noise or stem != "fig08_noise") and (arm or stem not in ("arm_payload", "arm_sliding")):
             names += [f"{stem}.png", f"{stem}.csv"]

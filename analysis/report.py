@@ -537,6 +537,51 @@ def _design_claim(rep: Report) -> None:
                             "confirmed" if ok else "contradicted"))
 
 
+TUNE_TABLE = "Certified design: impswitch tune against the rules of section 2.4 (P16)"
+"""The title of the report's table of :func:`analysis.tune_compare.compare_specs`."""
+
+
+def _tune_comparison(rep: Report, names: tuple[Any, ...] | None = None) -> None:
+    """Section 3 of P16: tune and section 2.4's design on the shipped specs, on the same certified force
+    bound, certified rate and simulated peak (files in ``tune/``: the CSV, the markdown, a Pareto figure
+    per spec). The verdict is computed: confirmed if section 2.4's design meets every spec, contradicted if
+    its simulated peak exceeds a spec's ``force_max``, refined otherwise (within it in simulation, not
+    certified)."""
+    from .tune_compare import COMPARED_SPECS, compare_specs
+    from .tune_spec import load_spec
+
+    names = COMPARED_SPECS if names is None else names
+    (rep.out / "tune").mkdir(exist_ok=True)
+    rows = compare_specs(rep.out / "tune", names)
+
+    def cell(x: Any) -> str:
+        return "none" if x is None else f"{x:.5g}" if isinstance(x, float) else str(x)
+
+    rep.tables[TUNE_TABLE] = (
+        ["spec", "design", "M_d [kg]", "B_d [N s/m]", "certified force bound [N]", "certified rate [1/s]",
+         "simulated peak [N]", "meets the spec", "misses"],
+        [[r["spec"], r["design"], cell(r["m_min"]) if r["m_max"] == r["m_min"] else
+          f"{cell(r['m_min'])}..{cell(r['m_max'])}", cell(r["damping"]), cell(r["force_bound"]), cell(r["rate"]),
+          cell(r["simulated_peak"]), "yes" if r["meets"] else "no", r["misses"] or "-"] for r in rows])
+    rules = [r for r in rows if r["design"] == "section 2.4"]
+    if not rules:
+        return
+    specs = [load_spec(f"spec:{n}") if isinstance(n, str) else n for n in names]
+    fmax = {spec.name: spec.requirements.force_max for spec in specs}
+    over = [r for r in rules if fmax[r["spec"]] is not None and r["simulated_peak"] is not None
+            and r["simulated_peak"] > fmax[r["spec"]]]
+    verdict = "confirmed" if all(r["meets"] for r in rules) else "contradicted" if over else "refined"
+    tuned = {r["spec"]: r for r in rows if r["design"].startswith("tune")}
+    measured = "; ".join(
+        f"{r['spec']}: section 2.4 certified bound {cell(r['force_bound'])} N, rate {cell(r['rate'])} 1/s, "
+        f"simulated peak {cell(r['simulated_peak'])} N ({'meets' if r['meets'] else 'misses'} the spec); tune "
+        f"{cell(tuned[r['spec']]['force_bound'])} N, {cell(tuned[r['spec']]['rate'])} 1/s, "
+        f"{cell(tuned[r['spec']]['simulated_peak'])} N ({'meets' if tuned[r['spec']]['meets'] else 'misses'})"
+        for r in rules)
+    rep.claims.append(Claim("The rules of section 2.4 choose parameters that limit the force at the impact",
+                            "2.4, (24), (25)", "rules of thumb for B_d and M_d", measured, verdict))
+
+
 def _extra_figures(rep: Report, cert_doc: dict | None) -> None:
     traj = simulate(load_example("fig09b_ffmax1200"))
     rep.figures.append(F.sliding_phase_plane(rep.out, traj))
@@ -576,7 +621,8 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
     Parameters
     ----------
     quick
-        A fast subset (for tests): no PDF, 8 sectors, no robust certificate, fewer runs.
+        A fast subset (for tests): no PDF, 8 sectors, no robust certificate, fewer runs, no tune
+        comparison (``impswitch tune`` on three specs takes minutes).
     noise
         The noise study (Fig. 8), given by the caller when the sampled-data engine is available.
     arm
@@ -599,6 +645,9 @@ def reproduce(out: str | Path, *, quick: bool = False, pdf: bool = True, progres
         ("mass law never slides (random runs)", lambda: _mass_never_slides(rep, 20 if quick else 200)),
         ("phase portraits and our figures", lambda: _extra_figures(rep, state.get("cert"))),
     ]
+    if not quick:
+        steps.append(("certified design: impswitch tune against section 2.4 on three specs",
+                      lambda: _tune_comparison(rep)))
     if noise is not None:
         steps.append(("accelerometer noise and sampled-data control: Fig. 8", lambda: noise(rep, quick)))
     if arm is not None:

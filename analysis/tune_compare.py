@@ -6,7 +6,10 @@ from __future__ import annotations
 import csv
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .tune_spec import TuneSpec
 
 __all__ = ["compare_specs", "COMPARED_SPECS", "COLUMNS"]
 
@@ -33,11 +36,13 @@ def _cell(x: Any) -> str:
     return str(x).replace("|", "\\|")
 
 
-def compare_specs(out: str | Path, names: Sequence[str] = COMPARED_SPECS, *, workers: int | None = None,
-                  dask: Any = None, progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
-    """Run :func:`analysis.tune.tune` on each shipped spec and write to ``out``: ``tune_comparison.csv``,
-    ``tune_comparison.md`` (one row per spec and design: tune's chosen design, or its closest candidate
-    when none meets, and section 2.4's) and ``pareto_NAME.png`` (:func:`analysis.tune_figure.plot_pareto`).
+def compare_specs(out: str | Path, names: Sequence[str | TuneSpec] = COMPARED_SPECS, *,
+                  workers: int | None = None, dask: Any = None,
+                  progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+    """Run :func:`analysis.tune.tune` on each shipped spec (the NAME of ``spec:NAME``, or a spec) and write
+    to ``out``: ``tune_comparison.csv``, ``tune_comparison.md`` (one row per spec and design: tune's chosen
+    design, or its closest candidate when none meets, and section 2.4's) and ``pareto_NAME.png``
+    (:func:`analysis.tune_figure.plot_pareto`).
 
     Returns
     -------
@@ -50,8 +55,9 @@ def compare_specs(out: str | Path, names: Sequence[str] = COMPARED_SPECS, *, wor
 
     out = Path(out)
     rows = []
-    for name in names:
-        spec = load_spec(f"spec:{name}")
+    for item in names:
+        spec = load_spec(f"spec:{item}") if isinstance(item, str) else item
+        name = spec.name
         result = tune(spec, workers=workers, dask=dask, progress=progress)
         seconds = result.screen_seconds + result.certify_seconds
         best = result.chosen or min(result.candidates, key=lambda c: (len(c.misses), worst_certified(spec, c)))

@@ -393,7 +393,9 @@ def test_the_early_check_knows_what_reproduce_writes() -> None:
     quick = set(reproduce_files(quick=True, pdf=False))
     full = set(reproduce_files(quick=False, pdf=True))
     assert {"report.md", "report.html", "derivations/errata.json", "fig08_noise.png"} <= quick
-    assert full - quick == {"derivations/derivations.pdf", "certificates/paper_mass_robust.json"}
+    assert full - quick == {"derivations/derivations.pdf", "certificates/paper_mass_robust.json",
+                            "tune/tune_comparison.csv", "tune/tune_comparison.md", "tune/pareto_paper.png",
+                            "tune/pareto_stiff.png", "tune/pareto_soft.png"}
     assert "fig08_noise.png" not in reproduce_files(quick=True, pdf=False, noise=False)
 
 

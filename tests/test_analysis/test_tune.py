@@ -185,3 +185,28 @@ def test_spec_file_is_toml_of_the_documented_tables() -> None:
 
         data = tomllib.loads(spec_path(f"spec:{name}").read_text())
         assert set(data) <= {"robot", "environment", "requirements", "decision", "search"}
+
+
+@pytest.mark.slow  # about a minute: the force bounds of impacts up to 0.5 m/s (the branch and bound over xdot_0)
+def test_the_report_section_compares_tune_with_section_2_4(tmp_path: Path) -> None:
+    """The report's table has tune's row and section 2.4's per spec, the same figures as the CSV, and a
+    computed claim: section 2.4's design (a fixed mass, B_d = F / v) is certified like tune's."""
+    import csv
+
+    from analysis.report import TUNE_TABLE, Report, _tune_comparison
+
+    doc = oracle_spec(rate_min=RATE_MIN)
+    doc["requirements"]["impact_velocity"] = 0.5  # section 2.4: B_d = FF / 0.5 = 200 N s/m, M_d from (25)
+    spec = spec_from_dict(doc, "oracle")
+    rep = Report(tmp_path)
+    _tune_comparison(rep, (spec,))
+    head, rows = rep.tables[TUNE_TABLE]
+    assert [r[:2] for r in rows] == [["oracle", "tune (chosen)"], ["oracle", "section 2.4"]]
+    assert rows[1][3] == "200"  # B_d = F_ref / v_ref (eq. 24)
+    with open(tmp_path / "tune" / "tune_comparison.csv", encoding="utf-8") as f:
+        table = list(csv.DictReader(f))
+    assert [f"{float(r['rate']):.5g}" for r in table] == [r[5] for r in rows]
+    rules = table[1]
+    expected = "confirmed" if rules["meets"] == "True" else "refined"  # no force_max: never contradicted
+    assert rep.claims[-1].verdict == expected
+    assert (tmp_path / "tune" / "pareto_oracle.png").stat().st_size > 0
