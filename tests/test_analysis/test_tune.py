@@ -210,3 +210,33 @@ def test_the_report_section_compares_tune_with_section_2_4(tmp_path: Path) -> No
     expected = "confirmed" if rules["meets"] == "True" else "refined"  # no force_max: never contradicted
     assert rep.claims[-1].verdict == expected
     assert (tmp_path / "tune" / "pareto_oracle.png").stat().st_size > 0
+
+
+def sampled_spec(**requirements: Any) -> dict[str, Any]:
+    """The paper's set sampled at 1 kHz on a 5 kg robot, law (39) searched."""
+    return {
+        "robot": {"sample_rate": 1000.0, "mass": 5.0},
+        "environment": {"stiffness": 1.0e5, "damping": 10.0, "contact": "linear"},
+        "requirements": {"impact_velocity": 0.0, **requirements},
+        "decision": {"m_min": [5.0, 20.0], "m_max": [20.0, 40.0], "damping": 10.0, "feedforward": 1000.0},
+        "search": {"maxiter": 2, "popsize": 3, "candidates": 2, "sectors": 8, "grid_velocity": 1, "duration": 0.5},
+    }
+
+
+def test_the_sampled_loop_is_certified_as_sampled(tmp_path: Path) -> None:
+    """With a sample rate the certificate is the sampled loop's, and its rate is the one compared."""
+    from analysis import tune
+
+    result = tune(spec_from_dict(sampled_spec(rate_min=2.0)))
+    assert result.exit_code == 0
+    assert result.chosen.kind == "sampled-piecewise-quadratic"
+    assert result.chosen.document["scenario"]["simulation"]["sample_rate"] == 1000.0
+    assert result.chosen.rate >= 2.0
+
+
+def test_a_force_bound_the_sampled_certificate_does_not_state_is_not_covered(capsys: pytest.CaptureFixture,
+                                                                              tmp_path: Path) -> None:
+    """The sampled certificates state no force bound (yet): force_max there is not covered, exit 3."""
+    path = write_spec(tmp_path, sampled_spec(force_max=5000.0))
+    assert analysis.cli.main(["tune", str(path), "--quiet"]) == 3
+    assert "not covered: force_max: no certified force bound in a sampled-piecewise-quadratic" in capsys.readouterr().out
