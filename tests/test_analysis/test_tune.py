@@ -239,4 +239,5 @@ def test_a_force_bound_the_sampled_certificate_does_not_state_is_not_covered(cap
     """The sampled certificates state no force bound (yet): force_max there is not covered, exit 3."""
     path = write_spec(tmp_path, sampled_spec(force_max=5000.0))
     assert analysis.cli.main(["tune", str(path), "--quiet"]) == 3
-    assert "not covered: force_max: no certified force bound in a sampled-piecewise-quadratic" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "not covered: force_max: no certified force bound in a sampled-piecewise-quadratic" in out
