@@ -58,7 +58,7 @@ def _loop_peaks(spec, values: list[dict[str, float]]) -> list[float]:
     return out
 
 
-def bench(name: str) -> tuple[dict, list[tuple[str, str]]]:
+def bench(name: str) -> dict:
     spec = load_spec(f"spec:{name}")
     free = spec.decision.free()
     rng = np.random.default_rng(SEED)
@@ -97,23 +97,42 @@ def bench(name: str) -> tuple[dict, list[tuple[str, str]]]:
                                                     "rate": result.rules.rate,
                                                     "simulated_peak": result.rules.screening["peak"]},
     }
-    doc = [
-        (f"`{name}`: screening, {CANDIDATES} candidates x {G} runs (`screen`, one `simulate_grid`)",
-         f"{seconds(vec)}: {fig['screen_candidates_per_s']:,.0f} candidates/s"),
+    return fig
+
+
+def doc_rows(name: str, fig: dict) -> list[tuple[str, str]]:
+    """The rows of the benchmarks page for one spec's figures."""
+    def design(d: dict | None) -> str:
+        if d is None:
+            return "none"
+        v = d["values"]
+        mass = f"{v['m_min']:.4g}" + (f"..{v['m_max']:.4g}" if v.get("m_max", v["m_min"]) > v["m_min"] else "")
+        fb = "none" if d["force_bound"] is None else f"{d['force_bound']:.4g} N"
+        rate = "none" if d["rate"] is None else f"{d['rate']:.4g} 1/s"
+        return (f"M_d {mass} kg, B_d {v['damping']:.4g} N s/m: certified bound {fb}, certified rate {rate}, "
+                f"simulated peak {d['simulated_peak']:.4g} N")
+
+    G, n = fig["grid_points"], fig["candidates"]
+    return [
+        (f"`{name}`: screening, {n} candidates x {G} runs (`screen`, one `simulate_grid`)",
+         f"{seconds(fig['screen_s'])}: {fig['screen_candidates_per_s']:,.0f} candidates/s"),
         (f"`{name}`: the same by a loop of `simulate` ({BASELINE} candidates, extrapolated) / `screen` (median)",
-         f"{fig['ratio_loop_over_screen']:,.0f}x (peaks agree: {agree})"),
-        (f"`{name}`: `tune` (serial): {result.screened} candidates screened, {certified} certified",
-         f"{total:.3g} s (screening {result.screen_seconds:.3g} s, certification {result.certify_seconds:.3g} s, "
-         f"{fig['certify_s_per_candidate']:.3g} s per candidate); exit {result.exit_code}"),
+         f"{fig['ratio_loop_over_screen']:,.0f}x (peaks agree: {fig['agree_on_baseline_candidates']})"),
+        (f"`{name}`: `tune` (serial): {fig['tune_screened']} candidates screened, {fig['certified']} certified",
+         f"{fig['tune_s']:.3g} s (screening {fig['tune_screen_s']:.3g} s, certification "
+         f"{fig['tune_certify_s']:.3g} s, {fig['certify_s_per_candidate']:.3g} s per candidate); "
+         f"exit {fig['exit_code']}"),
+        (f"`{name}`: tune's chosen design", design(fig["chosen"])),
+        (f"`{name}`: section 2.4's design", design(fig["rules"])),
     ]
-    return fig, doc
 
 
 def main() -> None:
     names = sys.argv[1:] or ["paper", "stiff", "soft"]
     figures, doc = {}, []
     for name in names:
-        figures[name], rows = bench(name)
+        figures[name] = bench(name)
+        rows = doc_rows(name, figures[name])
         doc += rows
         print(name, rows, flush=True)
     write_results("bench_tune", figures, doc)
