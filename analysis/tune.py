@@ -158,8 +158,9 @@ def _decay(mass: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
 
 
 def screen(spec: TuneSpec, values: Sequence[dict[str, float]]) -> Screening:
-    """Simulate every candidate at every grid point (:func:`hybrid.simulate_grid`, ``C x G`` rows in
-    calls of at most 200,000 rows) and score it (module docstring)."""
+    """Simulate every candidate at every grid point (:func:`hybrid.simulate_grid`, ``C x G`` rows, one
+    call per structure of the candidates: law (39) or one mass, law (56) or one ff; calls of at most
+    200,000 rows when the events are recorded) and score it (module docstring)."""
     from hybrid import simulate_grid
     from hybrid.engine import KINDS
     from hybrid.records import EventKind
@@ -168,43 +169,50 @@ def screen(spec: TuneSpec, values: Sequence[dict[str, float]]) -> Screening:
     r = spec.requirements
     grid = grid_points(spec)
     G, C = len(grid["environment.stiffness"]), len(values)
-    base_doc = candidate_document(spec, values[0], box=False)
-    base_doc.pop("noise", None)  # screening runs the ideal continuous loop (simulate_grid has no sampled loop)
-    for key in ("sample_rate", "robot_mass"):
-        base_doc["simulation"].pop(key, None)
-    base = scenario_from_dict(base_doc)
-    law39, law56 = base.mass_law is not None, base.feedforward_law is not None
-    cand = {"impedance.damping": [v["damping"] for v in values]}
-    if law39:
-        cand["switching.mass.min"] = [v["m_min"] for v in values]
-        cand["switching.mass.max"] = [v["m_max"] for v in values]
-    else:
-        cand["impedance.mass"] = [v["m_min"] for v in values]
-    if law56:
-        cand["switching.feedforward.min"] = [v["ff_min"] for v in values]
-        cand["switching.feedforward.max"] = [v["ff_max"] for v in values]
-    else:
-        cand["impedance.feedforward"] = [v["feedforward"] for v in values]
-    cols = {k: np.repeat(np.asarray(v, dtype=float), G) for k, v in cand.items()}
-    cols.update({k: np.tile(v, C) for k, v in grid.items()})
     record = r.contact_loss == "none"
-    n = C * G
-    first = np.full(n, np.nan)
-    settle = np.full(n, np.nan)
-    final = np.full(n, np.nan)
-    ok = np.zeros(n, dtype=bool)
-    lost = np.full(n, np.nan)
+    first = np.full((C, G), np.nan)
+    settle = np.full((C, G), np.nan)
+    final = np.full((C, G), np.nan)
+    ok = np.zeros((C, G), dtype=bool)
+    lost = np.full((C, G), np.nan)
     sep = KINDS.index(EventKind.SEPARATION)
-    step = max(G, (_ROWS // G) * G if record else n)
-    for a in range(0, n, step):
-        sl = slice(a, min(a + step, n))
-        res = simulate_grid(base, {k: v[sl] for k, v in cols.items()}, settling_band=r.settling_band, record=record)
-        ok[sl] = res.ok
-        first[sl], settle[sl], final[sl] = res.first_peak_force, res.settling_time, res.final_force
-        if record:
-            lost[sl] = np.any(res.kind == sep, axis=1)
+    groups: dict[tuple[str, ...], list[int]] = {}
+    for i, v in enumerate(values):  # one simulate_grid per structure (law 39 or one mass, law 56 or one ff)
+        doc = candidate_document(spec, v, box=False)
+        groups.setdefault(tuple(sorted(doc.get("switching", {}))), []).append(i)
+    for idx in groups.values():
+        base_doc = candidate_document(spec, values[idx[0]], box=False)
+        base_doc.pop("noise", None)  # screening runs the ideal continuous loop (simulate_grid has no sampled loop)
+        for key in ("sample_rate", "robot_mass"):
+            base_doc["simulation"].pop(key, None)
+        base = scenario_from_dict(base_doc)
+        vs = [values[i] for i in idx]
+        cand = {"impedance.damping": [v["damping"] for v in vs]}
+        if base.mass_law is not None:
+            cand["switching.mass.min"] = [v["m_min"] for v in vs]
+            cand["switching.mass.max"] = [v["m_max"] for v in vs]
+        else:
+            cand["impedance.mass"] = [v["m_min"] for v in vs]
+        if base.feedforward_law is not None:
+            cand["switching.feedforward.min"] = [v["ff_min"] for v in vs]
+            cand["switching.feedforward.max"] = [v["ff_max"] for v in vs]
+        else:
+            cand["impedance.feedforward"] = [v["feedforward"] for v in vs]
+        step = max(1, _ROWS // G) if record else len(vs)  # candidates per call
+        for a in range(0, len(vs), step):
+            rows = idx[a:a + step]
+            cols = {k: np.repeat(np.asarray(v[a:a + step], dtype=float), G) for k, v in cand.items()}
+            cols.update({k: np.tile(v, len(rows)) for k, v in grid.items()})
+            res = simulate_grid(base, cols, settling_band=r.settling_band, record=record)
+            shape = (len(rows), G)
+            ok[rows] = res.ok.reshape(shape)
+            first[rows] = res.first_peak_force.reshape(shape)
+            settle[rows] = res.settling_time.reshape(shape)
+            final[rows] = res.final_force.reshape(shape)
+            if record:
+                lost[rows] = np.any(res.kind == sep, axis=1).reshape(shape)
     shape = (C, G)
-    ok2 = ok.reshape(shape)
+    ok2 = ok
     failed = 1.0 - ok2.mean(axis=1)
 
     def worst(a: np.ndarray, fn: Callable[..., np.ndarray]) -> np.ndarray:
@@ -217,7 +225,7 @@ def screen(spec: TuneSpec, values: Sequence[dict[str, float]]) -> Screening:
     settling = worst(settle, np.max)
     flo, fhi = worst(final, np.min), worst(final, np.max)
     masses = [np.asarray([v["m_min"] for v in values]), np.asarray([v.get("m_max", v["m_min"]) for v in values])]
-    Bd = np.asarray(cand["impedance.damping"])[:, None]
+    Bd = np.asarray([v["damping"] for v in values])[:, None]
     ke, be = grid["environment.stiffness"][None, :], grid["environment.damping"][None, :]
     rate = np.min([_decay(m[:, None], Bd + be, ke).min(axis=1) for m in masses], axis=0)
     ratios: dict[str, np.ndarray] = {"failed": np.where(failed > 0.0, 2.0 + failed, 0.0)}

@@ -241,3 +241,18 @@ def test_a_force_bound_the_sampled_certificate_does_not_state_is_not_covered(cap
     assert analysis.cli.main(["tune", str(path), "--quiet"]) == 3
     out = capsys.readouterr().out
     assert "not covered: force_max: no certified force bound in a sampled-piecewise-quadratic" in out
+
+
+def test_a_candidate_scores_the_same_in_any_batch() -> None:
+    """A batch mixing one-mass candidates (m_max clipped to m_min) with law (39) ones: each is screened
+    with its own structure, so its score is the one it gets alone (regression: the first candidate's
+    structure was applied to the whole batch)."""
+    doc = oracle_spec(force_max=1.2 * FF)
+    doc["decision"] = {"m_min": [1.0, 2.0], "m_max": [1.0, 4.0], "damping": [20.0, 180.0], "feedforward": FF}
+    spec = spec_from_dict(doc)
+    xs = [[1.5, 1.0, 60.0], [1.0, 4.0, 60.0], [1.2, 3.0, 100.0]]  # the first has one mass (m_max < m_min)
+    values = [candidate_values(spec, x) for x in xs]
+    batch = screen(spec, values)
+    alone = [screen(spec, [v]).score[0] for v in values]
+    assert values[0]["m_max"] == values[0]["m_min"] and batch.score.tolist() == alone
+    assert batch.score[1] != screen(spec, [candidate_values(spec, [1.0, 1.0, 60.0])]).score[0]  # law (39) matters
