@@ -113,15 +113,17 @@ def doc_rows(name: str, fig: dict) -> list[tuple[str, str]]:
                 f"simulated peak {d['simulated_peak']:.4g} N")
 
     G, n = fig["grid_points"], fig["candidates"]
+    closest = "" if fig["exit_code"] != 1 else f" ({fig['reason']})"
     return [
-        (f"`{name}`: screening, {n} candidates x {G} runs (`screen`, one `simulate_grid`)",
-         f"{seconds(fig['screen_s'])}: {fig['screen_candidates_per_s']:,.0f} candidates/s"),
+        (f"`{name}`: screening, {n} candidates x {G} runs (`screen`, one `simulate_grid` per structure)",
+         seconds(fig["screen_s"])),
+        (f"`{name}`: candidates screened per second (median)", f"{fig['screen_candidates_per_s']:,.0f}"),
         (f"`{name}`: the same by a loop of `simulate` ({BASELINE} candidates, extrapolated) / `screen` (median)",
          f"{fig['ratio_loop_over_screen']:,.0f}x (peaks agree: {fig['agree_on_baseline_candidates']})"),
         (f"`{name}`: `tune` (serial): {fig['tune_screened']} candidates screened, {fig['certified']} certified",
          f"{fig['tune_s']:.3g} s (screening {fig['tune_screen_s']:.3g} s, certification "
          f"{fig['tune_certify_s']:.3g} s, {fig['certify_s_per_candidate']:.3g} s per candidate); "
-         f"exit {fig['exit_code']}"),
+         f"exit {fig['exit_code']}{closest}"),
         (f"`{name}`: tune's chosen design", design(fig["chosen"])),
         (f"`{name}`: section 2.4's design", design(fig["rules"])),
     ]
