@@ -382,7 +382,9 @@ def _certify(spec: TuneSpec, values: dict[str, float], screening: dict[str, Any]
         misses.append(f"final_force: simulated final force in [{lo:.6g}, {hi:.6g}] N, not inside "
                       f"[{r.final_force[0]:g}, {r.final_force[1]:g}] N")
     if r.settling_time is not None and (ratios.get("settling_time") is None or ratios["settling_time"] > 1.0):
-        misses.append(f"settling_time: simulated settling time {screening['settling_time']} s > {r.settling_time:g} s")
+        st = screening["settling_time"]
+        misses.append(f"settling_time: simulated settling time {'n/a' if st is None else f'{st:.4g}'} s > "
+                      f"{r.settling_time:g} s")
     return Candidate(values, screening, cert.status, cert.kind, verified, fb, rate, loss, tuple(misses),
                      tuple(uncovered), doc, label)
 

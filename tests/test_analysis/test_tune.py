@@ -256,3 +256,11 @@ def test_a_candidate_scores_the_same_in_any_batch() -> None:
     alone = [screen(spec, [v]).score[0] for v in values]
     assert values[0]["m_max"] == values[0]["m_min"] and batch.score.tolist() == alone
     assert batch.score[1] != screen(spec, [candidate_values(spec, [1.0, 1.0, 60.0])]).score[0]  # law (39) matters
+
+
+def test_a_settling_time_shorter_than_possible_is_named(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """The slowest root decays at most at 100 1/s (a time constant of 10 ms for every B_d), so no design
+    settles to 5 % in 1 ms: exit 1, settling_time named."""
+    path = write_spec(tmp_path, oracle_spec(rate_min=RATE_MIN, settling_time=1.0e-3))
+    assert analysis.cli.main(["tune", str(path), "--quiet"]) == 1
+    assert "settling_time: simulated settling time" in capsys.readouterr().out
