@@ -568,6 +568,7 @@ class ImpswitchRun(SphinxDirective):
             keep = self.options["lines"]
             text = "\n".join(lines[:keep] + ([f"... ({len(lines) - keep} more lines)"] if len(lines) > keep else []))
         shown_cmd = shown.replace("{tmp}/", "")
+        text, stderr = (t.replace(f"{tmp}/", "") for t in (text, stderr))  # the paths as the command shows them
         shown_out = f"$ impswitch {shown_cmd}\n" + (f"{text.rstrip()}\n" if text.strip() else "")
         if stderr.strip():
             shown_out += stderr.rstrip() + "\n"
