@@ -48,7 +48,8 @@ def test_ci_folder_is_not_an_example_and_is_not_installed() -> None:
     assert GATE.is_file() and WORKFLOW.is_file() and os.access(GATE, os.X_OK)
     assert not any(n in example_names() for n in ("gate", "github-actions", "ci"))
     data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
-    assert all("/" not in pattern for pattern in data["hybrid.examples"])  # nothing under examples/ci/
+    # nothing under examples/ci/; examples/specs/ (the specs of impswitch tune) is installed
+    assert all("/" not in pattern.removeprefix("specs/") for pattern in data["hybrid.examples"])
 
 
 def test_every_urdf_of_an_example_is_installed_with_it() -> None:
