@@ -689,7 +689,7 @@ def test_reproduce_overwrite_replaces_a_linked_certificates_directory(
 @pytest.mark.parametrize("argv", [["simulate", "x"], ["sliding", "x"], ["certify", "x"], ["verify", "c.json"],
                                   ["derive", "--out", "d"],
                                   ["reproduce", "--out", "d"], ["sweep", "x", "--vary", "a=1:2:2", "--out", "d"],
-                                  ["arm", "x"], ["design", "--force-ref", "1", "--velocity", "1"]],
+                                  ["arm", "x"], ["design", "--force-ref", "1", "--velocity", "1"], ["tune", "x"]],
                          ids=lambda a: a[0])
 def test_every_writing_command_accepts_overwrite(argv: list[str]) -> None:
     parser = build_parser()
