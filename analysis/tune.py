@@ -153,8 +153,9 @@ def grid_points(spec: TuneSpec) -> dict[str, np.ndarray]:
 
 def _decay(mass: np.ndarray, c: np.ndarray, k: np.ndarray) -> np.ndarray:
     """The decay rate of the slow root of ``mass s^2 + c s + k`` (17): ``c / 2M`` when complex."""
-    disc = c * c - 4.0 * mass * k
-    return np.where(disc > 0.0, 2.0 * k / (c + np.sqrt(np.maximum(disc, 0.0))), c / (2.0 * mass))
+    with np.errstate(all="ignore"):  # an overflow (a hostile spec) is an inf or nan rate, scored as a miss
+        disc = c * c - 4.0 * mass * k
+        return np.where(disc > 0.0, 2.0 * k / (c + np.sqrt(np.maximum(disc, 0.0))), c / (2.0 * mass))
 
 
 def screen(spec: TuneSpec, values: Sequence[dict[str, float]]) -> Screening:
