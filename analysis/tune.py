@@ -19,7 +19,8 @@ certified (:func:`tune`).
    candidates on local processes or a Dask cluster; scipy is already a dependency (optuna and
    nevergrad would add one for no gain here).
 3. **Certification.** The best screened candidate and the screened-feasible candidates farthest apart
-   (:func:`_pick`) are certified by :func:`proofs.certify`
+   (:func:`_pick`) are certified by :func:`proofs.certify` (another such batch while none meets the
+   spec, up to ``rounds``)
    over the box with ``impact_velocity``; a candidate meets the spec when its certificate is certified
    (certify re-checks every finished document with :func:`proofs.verify_certificate`, and tune the chosen
    one once more), its ``force_bound <= force_max``, its ``rate >= rate_min``, it covers contact loss
@@ -500,35 +501,42 @@ class TuneResult:
                 "certify_seconds": self.certify_seconds, "candidates_per_second": self.rate_screened}
 
 
-def _pick(spec: TuneSpec, xs: list[np.ndarray], scores: list[float], k: int) -> list[int]:
-    """The indices of the candidates to certify: the best score first, then, among the candidates that
-    meet every screened requirement (score <= 1), the one farthest (max-min distance in the normalised
-    decision box) from those already picked, so that the certificates sample the whole screened
-    feasible region; when none meets them, the ``k`` best scores at least :data:`_DISTINCT` apart."""
+def _pick(spec: TuneSpec, xs: list[np.ndarray], scores: list[float], k: int,
+          taken: Sequence[int] = ()) -> list[int]:
+    """The indices of the (at most ``k``) next candidates to certify, besides those ``taken`` already:
+    the best score first (when nothing is taken), then, among the candidates that meet every screened
+    requirement (score <= 1), the one farthest (max-min distance in the normalised decision box) from
+    those already picked, so that the certificates sample the whole screened feasible region; when
+    none is left there, the best scores at least :data:`_DISTINCT` from every one picked."""
     free = spec.decision.free()
     if not free:
-        return [0]
+        return [] if taken else [0]
     lo = np.array([r[0] for _, r in free])
     span = np.array([r[1] - r[0] for _, r in free])
     z = (np.asarray(xs) - lo) / span
     score = np.asarray(scores)
-    order = np.argsort(score, kind="stable")
-    kept = [int(order[0])]
-    pool = [int(i) for i in order if score[i] <= 1.0]
-    if len(pool) > 1:
-        while len(kept) < k:
+    order = [int(i) for i in np.argsort(score, kind="stable")]
+    kept, new = list(taken), []
+    if not kept:
+        kept.append(order[0])
+        new.append(order[0])
+    pool = [i for i in order if score[i] <= 1.0 and i not in kept]
+    if pool:
+        while len(new) < k and pool:
             dist = np.min(np.max(np.abs(z[pool][:, None, :] - z[kept][None, :, :]), axis=2), axis=1)
             j = int(np.argmax(dist))
             if dist[j] <= _DISTINCT:
                 break
             kept.append(pool[j])
-        return kept
-    for i in order[1:]:
-        if len(kept) == k:
+            new.append(pool.pop(j))
+        return new
+    for i in order:
+        if len(new) == k:
             break
-        if np.min(np.max(np.abs(z[kept] - z[i]), axis=1)) > _DISTINCT:
-            kept.append(int(i))
-    return kept
+        if i not in kept and np.min(np.max(np.abs(z[kept] - z[i]), axis=1)) > _DISTINCT:
+            kept.append(i)
+            new.append(i)
+    return new
 
 
 def worst_certified(spec: TuneSpec, c: Candidate) -> float:
@@ -601,19 +609,31 @@ def tune(spec: TuneSpec, workers: int | None = None, dask: Any = None, *,
             pop(None, [np.zeros(0)])
         screen_s = time.perf_counter() - t0
         say(f"screened {len(pop.xs)} candidates x {G} runs in {screen_s:.3g} s")
-        best = _pick(spec, pop.xs, pop.scores, s.candidates)
-        values = [candidate_values(spec, pop.xs[i]) for i in best]
-        screening = screen(spec, values)
         rule_values, rules_note = rules_candidate(spec)
-        jobs = [(spec, v, screening.row(j), "tune") for j, v in enumerate(values)]
-        if rule_values is not None:
-            jobs.append((spec, rule_values, screen(spec, [rule_values]).row(0), "section 2.4"))
+        picked: list[int] = []
+        cands_list: list[Candidate] = []
+        rules = None
         t1 = time.perf_counter()
-        certified = pmap(_certify_job, jobs)
+        for round_ in range(s.rounds):  # another round of candidates while none meets the spec
+            best = _pick(spec, pop.xs, pop.scores, s.candidates, picked)
+            if not best:
+                break
+            picked += best
+            values = [candidate_values(spec, pop.xs[i]) for i in best]
+            screening = screen(spec, values)
+            jobs = [(spec, v, screening.row(j), "tune") for j, v in enumerate(values)]
+            if round_ == 0 and rule_values is not None:
+                jobs.append((spec, rule_values, screen(spec, [rule_values]).row(0), "section 2.4"))
+            certified = pmap(_certify_job, jobs)
+            if round_ == 0 and rule_values is not None:
+                rules = certified.pop()
+            cands_list += certified
+            say(f"round {round_ + 1}: certified {len(jobs)} candidates")
+            if any(c.meets for c in cands_list) or (rules is not None and rules.meets):
+                break
         cert_s = time.perf_counter() - t1
-    say(f"certified {len(certified)} candidates in {cert_s:.3g} s")
-    rules = certified[-1] if rule_values is not None else None
-    cands = tuple(certified[:len(values)])
+    say(f"certified {len(cands_list) + (rules is not None)} candidates in {cert_s:.3g} s")
+    cands = tuple(cands_list)
     meeting = [c for c in cands if c.meets]
     if rules is not None and rules.meets:
         meeting.append(rules)

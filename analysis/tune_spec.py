@@ -33,7 +33,7 @@ _TABLES = {
                      "settling_band"),
     "decision": ("m_min", "m_max", "damping", "feedforward", "ff_min", "ff_max"),
     "search": ("seed", "maxiter", "popsize", "grid_stiffness", "grid_damping", "grid_velocity", "candidates",
-               "sectors", "duration"),
+               "rounds", "sectors", "duration"),
 }
 
 
@@ -135,6 +135,7 @@ class Search:
     grid_damping: int = 3
     grid_velocity: int = 3
     candidates: int = 6
+    rounds: int = 2
     sectors: int = 16
     duration: float = 1.0
 
@@ -261,7 +262,7 @@ def _search(t: dict[str, Any]) -> Search:
     d = Search()
     kw: dict[str, Any] = {}
     for key, minimum in (("seed", 0), ("maxiter", 1), ("popsize", 1), ("grid_stiffness", 1), ("grid_damping", 1),
-                         ("grid_velocity", 1), ("candidates", 1)):
+                         ("grid_velocity", 1), ("candidates", 1), ("rounds", 1)):
         kw[key] = _integer(f"search.{key}", t.get(key, getattr(d, key)), minimum)
     sectors = _integer("search.sectors", t.get("sectors", d.sectors), 4)
     if sectors % 4:

@@ -264,3 +264,17 @@ def test_a_settling_time_shorter_than_possible_is_named(tmp_path: Path, capsys: 
     path = write_spec(tmp_path, oracle_spec(rate_min=RATE_MIN, settling_time=1.0e-3))
     assert analysis.cli.main(["tune", str(path), "--quiet"]) == 1
     assert "settling_time: simulated settling time" in capsys.readouterr().out
+
+
+def test_a_missed_spec_gets_another_round_of_candidates() -> None:
+    """While no candidate meets the spec, ``rounds`` batches of ``candidates`` are certified, each new one
+    away from those certified before."""
+    from analysis import tune
+
+    doc = oracle_spec(rate_min=1.2 * RATE_MAX)  # no design meets it (the rate theorem)
+    one = tune(spec_from_dict({**doc, "search": {**doc["search"], "rounds": 1}}))
+    two = tune(spec_from_dict({**doc, "search": {**doc["search"], "rounds": 2}}))
+    assert one.exit_code == two.exit_code == 1
+    assert len(one.candidates) == 2 and len(two.candidates) == 4
+    assert [c.values for c in two.candidates[:2]] == [c.values for c in one.candidates]
+    assert len({c.values["damping"] for c in two.candidates}) == 4
