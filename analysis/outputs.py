@@ -110,7 +110,7 @@ def reproduce_files(*, quick: bool, pdf: bool, noise: bool = True, arm: bool = T
         names.append("derivations/derivations.pdf")
     if not quick:
         names.append("certificates/paper_mass_robust.json")
-        from .tune_compare import COMPARED_SPECS
+        from .tune_spec import COMPARED_SPECS
 
         names += ["tune/tune_comparison.csv", "tune/tune_comparison.md",
                   *(f"tune/pareto_{spec}.png" for spec in COMPARED_SPECS)]

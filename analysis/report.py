@@ -547,8 +547,8 @@ def _tune_comparison(rep: Report, names: tuple[Any, ...] | None = None) -> None:
     per spec). The verdict is computed: confirmed if section 2.4's design meets every spec, contradicted if
     its simulated peak exceeds a spec's ``force_max``, refined otherwise (within it in simulation, not
     certified)."""
-    from .tune_compare import COMPARED_SPECS, compare_specs
-    from .tune_spec import load_spec
+    from .tune_compare import compare_specs
+    from .tune_spec import COMPARED_SPECS, load_spec
 
     names = COMPARED_SPECS if names is None else names
     (rep.out / "tune").mkdir(exist_ok=True)

@@ -8,13 +8,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .tune_spec import COMPARED_SPECS
+
 if TYPE_CHECKING:
     from .tune_spec import TuneSpec
 
 __all__ = ["compare_specs", "COMPARED_SPECS", "COLUMNS"]
 
-COMPARED_SPECS = ("paper", "stiff", "soft")
-"""The shipped specs of section 3 (``spec:NAME``): the paper's set, a stiff and a soft surface."""
 COLUMNS = ("spec", "design", "exit_code", "m_min", "m_max", "damping", "feedforward", "status", "kind",
            "force_bound", "rate", "simulated_peak", "meets", "misses", "tune_seconds")
 

@@ -18,11 +18,13 @@ from typing import Any
 from hybrid.errors import ScenarioError
 
 __all__ = ["TuneSpec", "Requirements", "Decision", "Search", "load_spec", "spec_from_dict", "CONTACT_LOSS",
-           "SPEC_PREFIX"]
+           "SPEC_PREFIX", "COMPARED_SPECS"]
 
 CONTACT_LOSS = ("any", "none", "covered")
 """``requirements.contact_loss``: no requirement; no contact loss in any screening run; a
 certificate that covers contact loss (``covers_contact_loss: true``)."""
+COMPARED_SPECS = ("paper", "stiff", "soft")
+"""The shipped specs of section 3 (``spec:NAME``): the paper's set, a stiff and a soft surface."""
 SPEC_PREFIX = "spec:"
 """``impswitch tune spec:NAME`` reads the shipped spec ``examples/specs/NAME.toml``."""
 
