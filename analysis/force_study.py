@@ -55,6 +55,7 @@ class ForceTightness:
     document: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """The figures as JSON (without the document)."""
         return {"force_bound": self.bound, "largest_simulated_peak": self.peak, "ratio": self.ratio, "at": self.at,
                 "rows": self.rows, "rate": self.rate}
 

@@ -348,7 +348,13 @@ def _certify(spec: TuneSpec, values: dict[str, float], screening: dict[str, Any]
 
     r = spec.requirements
     scenario, box = scenario_box_from_dict(candidate_document(spec, values))
-    cert = certify(scenario, box, sectors=spec.search.sectors, impact_velocity=r.impact_velocity)
+    cert = certify(scenario, box, sectors=spec.search.sectors, impact_velocity=r.impact_velocity,
+                   **_objective(spec, scenario, box))
+    first = (cert.document.get("force_objective") or {}).get("rate_optimal")
+    if (r.rate_min is not None and first and cert.document.get("rate") is not None and first["rate"] is not None
+            and cert.document["rate"] < r.rate_min <= first["rate"]):  # keep just the rate the spec asks for
+        cert = certify(scenario, box, sectors=spec.search.sectors, impact_velocity=r.impact_velocity,
+                       objective="force", rate_fraction=min(1.0, 1.01 * r.rate_min / first["rate"]))
     doc = cert.document
     # certify re-checks the finished document with verify_certificate (status "certified" only if it passes);
     # tune re-checks the chosen one once more in its own process
@@ -389,6 +395,23 @@ def _certify(spec: TuneSpec, values: dict[str, float], screening: dict[str, Any]
                       f"{r.settling_time:g} s")
     return Candidate(values, screening, cert.status, cert.kind, verified, fb, rate, loss, tuple(misses),
                      tuple(uncovered), doc, label)
+
+
+FORCE_RATE_FRACTION = 0.5
+"""With a ``force_max``, a piecewise-quadratic candidate is certified with ``objective="force"`` at this
+fraction of its largest rate (more when ``rate_min`` needs it): the function of the smallest certified
+bound, not the one of the largest rate, whose level sets are shaped for the decay
+(:mod:`proofs.certificates.issuers.force_search`)."""
+
+
+def _objective(spec: TuneSpec, scenario: Any, box: Any) -> dict[str, Any]:
+    """The certify options of a candidate: the force objective where a force bound is asked of a
+    piecewise-quadratic certificate."""
+    from proofs.certificates.checkers.scope import PIECEWISE_QUADRATIC, certificate_scope
+
+    if spec.requirements.force_max is None or certificate_scope(scenario, box).kind != PIECEWISE_QUADRATIC:
+        return {}
+    return {"objective": "force", "rate_fraction": FORCE_RATE_FRACTION}
 
 
 def _certify_job(args: tuple[TuneSpec, dict[str, float], dict[str, Any], str]) -> Candidate:

@@ -234,13 +234,19 @@ def test_the_sampled_loop_is_certified_as_sampled(tmp_path: Path) -> None:
     assert result.chosen.rate >= 2.0
 
 
-def test_a_force_bound_the_sampled_certificate_does_not_state_is_not_covered(capsys: pytest.CaptureFixture,
-                                                                              tmp_path: Path) -> None:
-    """The sampled certificates state no force bound (yet): force_max there is not covered, exit 3."""
-    path = write_spec(tmp_path, sampled_spec(force_max=5000.0))
-    assert analysis.cli.main(["tune", str(path), "--quiet"]) == 3
-    out = capsys.readouterr().out
-    assert "not covered: force_max: no certified force bound in a sampled-piecewise-quadratic" in out
+def test_the_sampled_loops_force_bound_is_the_one_compared() -> None:
+    """The sampled certificate states a force bound (at the samples and between them, for the loop started at a
+    sample on the surface): force_max is met or missed on it, never 'not covered'; a force_max below the
+    certified bound is named as missed."""
+    from analysis import tune
+
+    result = tune(spec_from_dict(sampled_spec(force_max=5000.0)))
+    assert result.exit_code == 0 and result.chosen.kind == "sampled-piecewise-quadratic"
+    assert result.chosen.force_bound is not None and result.chosen.force_bound <= 5000.0
+    assert result.chosen.force_bound == result.chosen.document["force_bound"]
+    low = tune(spec_from_dict(sampled_spec(force_max=500.0)))  # below the rest force ff = 1000 N: never met
+    assert low.exit_code == 1 and all(any(m.startswith("force_max: certified force bound") for m in c.misses)
+                                      for c in low.candidates)
 
 
 def test_a_candidate_scores_the_same_in_any_batch() -> None:

@@ -368,7 +368,7 @@ def test_a_malformed_force_objective_record_is_refused(paper_doc: dict, record) 
 
 def test_a_wide_stiffness_box_from_zero_splits_geometrically_in_K() -> None:
     """K_d > 0 and K_e from 0: the split is geometric in K = K_d + K_e, and the enclosure converges."""
-    from proofs.certificates.checkers.force_bound import _mid
+    from proofs.certificates.checkers.force_bound import split_point as _mid
 
     m = _mid(Fraction(0), Fraction(10**8), Fraction(100))
     assert abs(float(m) - (math.sqrt(100 * (100 + 1e8)) - 100)) < 1e-3 * float(m)

@@ -115,7 +115,8 @@ def _up(r: Fraction) -> Fraction:
     return Fraction(-((-r.numerator * _ONE) // r.denominator), _ONE)
 
 
-def _tidy(m: Interval) -> Interval:
+def tidy(m: Interval) -> Interval:
+    """An interval matrix with its rationals shortened (rounded outward)."""
     C, R = m
     Cn = [[Fraction(0)] * len(C[0]) for _ in C]
     Rn = [[Fraction(0)] * len(C[0]) for _ in C]
@@ -126,7 +127,7 @@ def _tidy(m: Interval) -> Interval:
     return Cn, Rn
 
 
-def _mul(a: Interval, b: Interval) -> Interval:
+def interval_matmul(a: Interval, b: Interval) -> Interval:
     """The product of two interval matrices: center ``Ac Bc``, radius ``|Ac| Br + Ar |Bc| + Ar Br``; the
     zero entries are skipped (the step matrices are sparse: a row of zeros, Van Loan's zero block)."""
     (Ac, Ar), (Bc, Br) = a, b
@@ -194,15 +195,15 @@ def expm_enclosure(X: list[list[Fraction]], radius: list[list[Fraction]] | None 
 
     N = TAYLOR_DEGREE
     for k in range(1, TAYLOR_DEGREE + 1):
-        term = _tidy(_scale(_mul(term, Ye), Fraction(1, k)))
+        term = tidy(_scale(interval_matmul(term, Ye), Fraction(1, k)))
         total = _add(total, term)
         if tail(k) <= TAIL_FLOOR:  # the rest is below the grid: more terms would not narrow the result
             N = k
             break
     rem = tail(N)
-    total = _tidy((total[0], [[r + rem for r in row] for row in total[1]]))
+    total = tidy((total[0], [[r + rem for r in row] for row in total[1]]))
     for _ in range(s):
-        total = _tidy(_mul(total, total))
+        total = tidy(interval_matmul(total, total))
     return total
 
 
@@ -290,18 +291,19 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassInte
     mr = Fraction(smp.robot_mass)
     (r_lo, r_hi), (g_lo, g_hi) = ((mr, mr), (Fraction(1), Fraction(1))) if masses is None else masses
     inv_mass = _span(1 / r_hi, 1 / r_lo)  # 1/m_r, a 1x1 interval
-    model = _mul(_span(g_lo, g_hi), _span(r_lo, r_hi))  # m_hat = g m_r
+    model = interval_matmul(_span(g_lo, g_hi), _span(r_lo, r_hi))  # m_hat = g m_r
     kd, bd = Fraction(imp.stiffness), Fraction(imp.damping)
     h = 1 / Fraction(smp.rate)
     KB = ([[ke, be]], [[rk, rb]])  # the environment's row (K_e, B_e), an interval on a cell
     if exponential is not None:
         E = exponential
     elif hold is None:
-        row = _mul(inv_mass, ([[-ke * h, -be * h, h]], [[rk * h, rb * h, zero]]))  # (-K_e h, -B_e h, h) / m_r
+        # (-K_e h, -B_e h, h) / m_r
+        row = interval_matmul(inv_mass, ([[-ke * h, -be * h, h]], [[rk * h, rb * h, zero]]))
         E = expm_enclosure([[zero, h, zero], row[0][0], [zero] * 3], [[zero] * 3, row[1][0], [zero] * 3])
     else:  # the flow over a time s in [s_lo, s_hi]: X(s) = s X(1), every s of the interval
         s_int = _span(*hold)
-        row = _mul(_mul(inv_mass, s_int), ([[-ke, -be, one]], [[rk, rb, zero]]))
+        row = interval_matmul(interval_matmul(inv_mass, s_int), ([[-ke, -be, one]], [[rk, rb, zero]]))
         E = expm_enclosure([[zero, s_int[0][0][0], zero], row[0][0], [zero] * 3],
                            [[zero, s_int[1][0][0], zero], row[1][0], [zero] * 3])
     if exponential_only:
@@ -313,15 +315,15 @@ def enclosed_maps(scenario: Scenario, cell: Cell | None = None, masses: MassInte
     for m in masses_of(scenario):
         M = Fraction(m)
         q = _add(_exact([[one]]), _scale(model, 1 / M), -1)  # 1 - m_hat/M
-        L = _add(_mul(q, KB), _mul(model, _exact([[-kd / M, -bd / M]])))
-        A = _add(Phi, _mul(Gam, L))
-        c = _mul(inv_mass, _add(L, _mul(KB, A), -1))  # 1x2
-        a_s = _tidy(_mul(_mul(S, A), Si))
-        c_s = _tidy(_scale(_mul(c, Si), 1 / w))
+        L = _add(interval_matmul(q, KB), interval_matmul(model, _exact([[-kd / M, -bd / M]])))
+        A = _add(Phi, interval_matmul(Gam, L))
+        c = interval_matmul(inv_mass, _add(L, interval_matmul(KB, A), -1))  # 1x2
+        a_s = tidy(interval_matmul(interval_matmul(S, A), Si))
+        c_s = tidy(_scale(interval_matmul(c, Si), 1 / w))
         row_v = ([a_s[0][1]], [a_s[1][1]])  # 1x2: v_k = e_v^T A w
-        G = _mul(_transpose(row_v), c_s)  # 2x2 outer product
+        G = interval_matmul(_transpose(row_v), c_s)  # 2x2 outer product
         Gt = _transpose(G)
-        Gsym = _tidy(_scale(_add(G, Gt), Fraction(1, 2)))
+        Gsym = tidy(_scale(_add(G, Gt), Fraction(1, 2)))
         As.append(a_s)
         Gs.append(Gsym)
         Cs.append(c_s)
@@ -451,7 +453,8 @@ def _f_mul(a: Form, b: Form) -> Form:
             Qr = _padd(Qr, [[half * abs(x) for x in r] for r in sq])
         for j in range(i + 1, len(Ga)):  # e_i e_j in [-1, 1]
             Qr = _padd(Qr, _pabs(_padd(_pmul(ga, Gb[j]), _pmul(Ga[j], gb))))
-    Z = _add(_add(_add((Qc, Qr), _mul(_f_hull(a), Zb)), _mul(Za, _f_hull(b))), _mul(Za, Zb))
+    Z = _add(_add(_add((Qc, Qr), interval_matmul(_f_hull(a), Zb)), interval_matmul(Za, _f_hull(b))),
+             interval_matmul(Za, Zb))
     return C, tuple(G), Z
 
 
@@ -991,7 +994,7 @@ def noise_bounds(scenario: Scenario, P: dict, eps: Fraction, lam: Fraction, As: 
     for (p, s) in PIECES:
         for s2 in (0, 1):
             A = As[p]
-            beta = max(beta, _frob_up(_mul(_mul(_transpose(A), _exact(P[(s, s2)])), A)))
+            beta = max(beta, _frob_up(interval_matmul(interval_matmul(_transpose(A), _exact(P[(s, s2)])), A)))
     top = max(_frob_up(_exact(P[i])) for i in PIECES)
     level = R * R * max(beta, top)
     state = max(R, sqrt_bounds(level / lam)[1])
@@ -1182,7 +1185,7 @@ def required_transitions(n: int, rays: list[tuple[Fraction, Fraction]], As: list
     need: set[tuple[int, int]] = set()
     for p in (0, 1):
         for s in (0, 1):
-            Fp = _tidy(_mul(_mul(Hs[s], As[p]), adj[p]))
+            Fp = tidy(interval_matmul(interval_matmul(Hs[s], As[p]), adj[p]))
             orient = _excludes_zero(_det(Fp))
             if orient == 0:
                 raise Rejected("the one-sample map of the measured plane may be singular on the enclosure")
@@ -1229,7 +1232,8 @@ def sector_cones(n: int, rays: list[tuple[Fraction, Fraction]], Hs: list[Interva
     for p in (0, 1):
         Ht = _transpose(Hs[p])
         for sec in range(n // 2):
-            out.append(_tidy(_mul(_mul(Ht, _exact(sector_matrix(rays[sec], rays[sec + 1]))), Hs[p])))
+            cone = _exact(sector_matrix(rays[sec], rays[sec + 1]))
+            out.append(tidy(interval_matmul(interval_matmul(Ht, cone), Hs[p])))
     return out
 
 
@@ -1368,7 +1372,7 @@ def _piece_conditions(alg: Algebra, n: int, P: list, tpos: list, tdec: dict, rho
     return count
 
 
-INTERVALS = Algebra(_exact, _add, _scale, _mul, _transpose, _tidy, _interval_positive_definite)
+INTERVALS = Algebra(_exact, _add, _scale, interval_matmul, _transpose, tidy, _interval_positive_definite)
 """Midpoint-radius interval matrices, the positive-definite test on the symmetric part."""
 FORMS = Algebra(_f_point, _f_add, _f_scale, _f_mul, _f_transpose, _f_tidy, vertex_positive_definite)
 """First-order forms over a cell, the positive-definite test at the cell's vertices."""

@@ -43,184 +43,30 @@ from typing import Any
 
 from hybrid.scenario import EnvironmentBox, Scenario
 
-from .checking import Collector, Rejected, float_up, frac, sqrt_bounds
+from .checking import Collector, float_up, frac, sqrt_bounds
+from .force_common import (
+    TOLERANCE,
+    ForceBound,
+    InitialSet,
+    Interval,
+    interval_add,
+    interval_inverse,
+    interval_mul,
+    interval_scale,
+    interval_sqrt,
+    rational_text,
+    rest_force,
+    round_up,
+    stiffness_share,
+)
 
 __all__ = ["InitialSet", "ForceBound", "Sector", "sector_support_squared", "branch_and_bound", "pwq_force_bound",
            "energy_force_bound", "force_bound_fields", "check_force_bound", "TOLERANCE", "BUDGET", "FORCE_KINDS",
-           "SAMPLED_FORCE_KINDS", "rebuild", "force_statement"]
+           "SAMPLED_FORCE_KINDS", "rebuild", "force_statement", "sectors_of", "clip_to_sector", "NO_INITIAL_SET",
+           "split_point"]
 
-Interval = tuple[Fraction, Fraction]
-TOLERANCE = Fraction(1, 1000)
-"""The branch and bound stops when the largest enclosure is within this fraction of the largest
-point value (or after :data:`BUDGET` sub-boxes): the stated bound is then at most 0.1 % above the
-level-set maximum over the box (it is an upper bound of it in any case)."""
 BUDGET = 512
 """The largest number of sub-boxes the branch and bound evaluates."""
-_BITS = 64  # outward rounding of interval ends: relative 2^-64, keeps the rationals short
-
-
-def _dn(x: Fraction) -> Fraction:
-    """``x`` rounded down to about 64 significant bits."""
-    if x == 0:
-        return x
-    num, den = x.numerator, x.denominator
-    shift = _BITS - (abs(num).bit_length() - den.bit_length())
-    if shift >= 0:  # floor(x 2^shift) / 2^shift, in integers
-        return Fraction((num << shift) // den, 1 << shift)
-    return Fraction((num // (den << -shift)) << -shift)
-
-
-def _up(x: Fraction) -> Fraction:
-    return -_dn(-x)
-
-
-def _mul(a: Interval, b: Interval) -> Interval:
-    p = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
-    return _dn(min(p)), _up(max(p))
-
-
-def _add(a: Interval, b: Interval) -> Interval:
-    return a[0] + b[0], a[1] + b[1]
-
-
-def _scale(a: Interval, q: Fraction) -> Interval:
-    return (a[0] * q, a[1] * q) if q >= 0 else (a[1] * q, a[0] * q)
-
-
-def _inverse_positive(a: Interval) -> Interval:
-    if not a[0] > 0:
-        raise ValueError("expected a positive interval")
-    return _dn(1 / a[1]), _up(1 / a[0])
-
-
-def _sqrt(a: Interval) -> Interval:
-    lo, _ = sqrt_bounds(max(a[0], Fraction(0)))
-    _, hi = sqrt_bounds(a[1])
-    return _dn(lo), _up(hi)
-
-
-def _q(x: Fraction) -> str:
-    return f"{x.numerator}/{x.denominator}"
-
-
-MAX_STATE = Fraction(10**6)
-"""The largest magnitude of an initial set's position [m] and velocity [m/s] (far beyond any robot)."""
-
-
-def _exact(value: Any, what: str) -> Fraction:
-    """A finite number as an exact rational (a float by its binary value, as the scenario's own numbers)."""
-    if isinstance(value, bool) or not isinstance(value, int | float | Fraction):
-        raise ValueError(f"{what}: expected a number, got {type(value).__name__}")
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ValueError(f"{what}: expected a finite number, got {value!r}")
-    q = Fraction(value)
-    if abs(q) > MAX_STATE:
-        raise ValueError(f"{what}: expected a magnitude of at most {MAX_STATE} (m or m/s), got {float(q):g}")
-    return q
-
-
-@dataclass(frozen=True)
-class InitialSet:
-    """A box of contact states ``x`` in ``position`` (``x >= x_e``, in contact) and ``xdot`` in
-    ``velocity`` [m, m/s]: the runs the force bound is about. Numbers are read exactly (a float by its
-    binary value); each interval must have ``lo <= hi`` and magnitudes of at most :data:`MAX_STATE`.
-
-    ``impact`` says that the set is ``x = x_e``, ``xdot in [0, v0]``: every impact at the surface up to
-    ``v0``, which contains the later impacts when contact loss is covered (their velocities decrease).
-    :meth:`impact_at` builds one; :meth:`for_surface` sets the flag from the surface (``certify`` does)."""
-
-    position: Interval
-    velocity: Interval
-    impact: bool = False
-
-    def __post_init__(self) -> None:
-        for name in ("position", "velocity"):
-            pair = getattr(self, name)
-            if not (isinstance(pair, tuple | list) and len(pair) == 2):
-                raise ValueError(f"initial_set.{name}: expected (lo, hi), got {pair!r}")
-            lo, hi = (_exact(v, f"initial_set.{name}") for v in pair)
-            if not lo <= hi:
-                raise ValueError(f"initial_set.{name}: expected lo <= hi, got [{float(lo):g}, {float(hi):g}]")
-            object.__setattr__(self, name, (lo, hi))
-
-    @classmethod
-    def impact_at(cls, velocity: float | Fraction, surface: float | Fraction) -> InitialSet:
-        v, x = _exact(velocity, "impact velocity"), _exact(surface, "surface")
-        if not v >= 0:
-            raise ValueError(f"impact velocity: expected a number >= 0 [m/s] (toward the surface), got {float(v)}")
-        return cls((x, x), (Fraction(0), v), True)
-
-    def for_surface(self, surface: float) -> InitialSet:
-        """The same set with ``impact`` set from the surface ``x_e`` (exactly: the set is ``x = x_e``,
-        ``xdot in [0, v0]``); :class:`ValueError` when it leaves the contact region ``x >= x_e``."""
-        xe = Fraction(surface)
-        if self.position[0] < xe:
-            raise ValueError(f"initial_set: expected contact states, x >= x_e = {surface:g} m, got x from "
-                             f"{float(self.position[0]):g} m")
-        return InitialSet(self.position, self.velocity, self.position == (xe, xe) and self.velocity[0] == 0)
-
-    @classmethod
-    def of_scenario(cls, scenario: Scenario) -> InitialSet | None:
-        """The scenario's own initial state, or ``None`` when it starts in free motion (``x_0 < x_e``)."""
-        x, v, xe = (Fraction(scenario.initial_position), Fraction(scenario.initial_velocity),
-                    Fraction(scenario.environment.surface))
-        if x < xe:
-            return None
-        return cls((x, x), (v, v), x == xe and v == 0)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"position": [_q(self.position[0]), _q(self.position[1])],
-                "velocity": [_q(self.velocity[0]), _q(self.velocity[1])], "impact": self.impact}
-
-    @classmethod
-    def from_dict(cls, value: Any, surface: float) -> InitialSet:
-        """Read and validate a document's ``initial_set`` (:class:`Rejected` names the fault)."""
-        if not isinstance(value, Mapping) or set(value) != {"position", "velocity", "impact"}:
-            raise Rejected("force_bound_proof.initial_set: expected {position: [lo, hi], velocity: [lo, hi], "
-                           "impact: true|false}")
-        pair = []
-        for key in ("position", "velocity"):
-            v = value[key]
-            if not (isinstance(v, list) and len(v) == 2):
-                raise Rejected(f"force_bound_proof.initial_set.{key}: expected [lo, hi]")
-            lo, hi = frac(v[0]), frac(v[1])
-            if max(abs(lo), abs(hi)) > MAX_STATE:
-                raise Rejected(f"force_bound_proof.initial_set.{key}: expected magnitudes of at most {MAX_STATE}")
-            if not lo <= hi:
-                raise Rejected(f"force_bound_proof.initial_set.{key}: expected lo <= hi, got "
-                               f"[{float(lo)}, {float(hi)}]")
-            pair.append((lo, hi))
-        if pair[0][0] < Fraction(surface):
-            raise Rejected(f"force_bound_proof.initial_set.position: expected states in contact, x >= x_e = "
-                           f"{surface:g} m, got x from {float(pair[0][0]):g} m")
-        impact = value["impact"] is True and pair[0] == (Fraction(surface), Fraction(surface)) and pair[1][0] == 0
-        if value["impact"] is not impact:
-            raise Rejected("force_bound_proof.initial_set.impact: true exactly when the set is x = x_e, "
-                           "xdot in [0, v0]")
-        return cls(pair[0], pair[1], impact)
-
-    def describe(self, unit_surface: float) -> str:
-        (x0, x1), (v0, v1) = self.position, self.velocity
-        if self.impact:
-            return f"an impact at the surface x = x_e with a velocity in [0, {float(v1):.6g}] m/s"
-        xs = f"x = {float(x0):.6g}" if x0 == x1 else f"x in [{float(x0):.6g}, {float(x1):.6g}]"
-        vs = f"xdot = {float(v0):.6g}" if v0 == v1 else f"xdot in [{float(v0):.6g}, {float(v1):.6g}]"
-        return f"the contact states {xs} m, {vs} m/s (x_e = {unit_surface:g} m)"
-
-
-@dataclass(frozen=True)
-class ForceBound:
-    """The certified bound [N] (a rational upper bound), the largest value found at a sub-box's centre
-    and how many sub-boxes it took."""
-
-    upper: Fraction
-    point: Fraction
-    pieces: int
-
-    @property
-    def converged(self) -> bool:
-        """The bound is within :data:`TOLERANCE` of the largest value found (else the budget ran out)."""
-        return self.upper - self.point <= TOLERANCE * abs(self.point)
 
 
 @dataclass(frozen=True)
@@ -286,7 +132,7 @@ def _may_meet(span: tuple[float, float], y1: Interval, y2: Interval, margin: flo
     return False
 
 
-def _clip(polygon: list[tuple[Fraction, Fraction]], s: Sector) -> list[tuple[Fraction, Fraction]]:
+def clip_to_sector(polygon: list[tuple[Fraction, Fraction]], s: Sector) -> list[tuple[Fraction, Fraction]]:
     """The vertices of ``polygon`` (convex, possibly degenerate) intersected with the sector's cone
     ``{cross(a, y) >= 0, cross(y, b) >= 0}`` (Sutherland-Hodgman, exactly)."""
     for side in (lambda y: _cross(s.a, y), lambda y: _cross(y, s.b)):
@@ -323,7 +169,7 @@ def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval
     def push(piece: tuple[Interval, ...]) -> Fraction:
         nonlocal count
         value = upper(piece)
-        centre = tuple((_mid(lo, hi, g), _mid(lo, hi, g)) for (lo, hi), g in zip(piece, geometric, strict=True))
+        centre = tuple((split_point(lo, hi, g),) * 2 for (lo, hi), g in zip(piece, geometric, strict=True))
         point = upper(centre)
         heapq.heappush(heap, (-value, count, piece))
         count += 1
@@ -342,13 +188,13 @@ def branch_and_bound(box: Sequence[Interval], upper: Callable[[Sequence[Interval
             count += 1
             break
         lo, hi = piece[k]
-        m = _mid(lo, hi, geometric[k])
+        m = split_point(lo, hi, geometric[k])
         for part in ((lo, m), (m, hi)):
             best = max(best, push(piece[:k] + (part,) + piece[k + 1:]))
     return ForceBound(-heap[0][0], best, count)
 
 
-def _mid(lo: Fraction, hi: Fraction, geometric: Fraction | bool | None) -> Fraction:
+def split_point(lo: Fraction, hi: Fraction, geometric: Fraction | bool | None) -> Fraction:
     """The split point of ``[lo, hi]``: the middle, or (``geometric`` an offset ``c``, ``True`` for 0) a
     rational near ``sqrt((c + lo)(c + hi)) - c``: the geometric middle of the stiffness ``K = K_d + K_e``
     when ``geometric = K_d``, which spans decades even from ``K_e = 0``."""
@@ -370,18 +216,6 @@ def _environment(scenario: Scenario, box: EnvironmentBox) -> tuple[Interval, Int
             (Fraction(box.damping[0]), Fraction(box.damping[1])))
 
 
-def _stiffness_share(Ke: Interval, Kd: Fraction) -> Interval:
-    """``K_e / (K_d + K_e)`` over ``K_e`` in ``Ke`` (increasing in ``K_e``; 1 when ``K_d = 0``)."""
-    if Kd == 0:
-        return Fraction(1), Fraction(1)
-    return _dn(Ke[0] / (Kd + Ke[0])), _up(Ke[1] / (Kd + Ke[1]))
-
-
-def _rest_force(Ke: Interval, Kd: Fraction, p: Fraction) -> Interval:
-    """``f* = K_e p / (K_d + K_e)`` (``p = ff - K_d x_e``), the force at the rest point."""
-    return _scale(_stiffness_share(Ke, Kd), p)
-
-
 def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: EnvironmentBox, initial: InitialSet,
                     m_min: Fraction) -> ForceBound:
     """The certified bound on the contact force of a piecewise-quadratic certificate of law (39) (or
@@ -398,13 +232,13 @@ def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: Environm
         key = (Ke, Be)
         if key not in supports:
             # c1 / sigma = (B_e K_d - K_e B_d) / (K sigma), c2 / sigma = -M K_e / (K m_min), sigma = sqrt(K m_min)
-            share = _stiffness_share(Ke, Kd)  # K_e / K, and K_d / K = 1 - K_e / K, without dependency loss
-            c1 = _mul(_add(_mul(Be, (1 - share[1], 1 - share[0])), _scale(share, -Bd)),
-                      _inverse_positive(_sqrt((Kd * m_min + Ke[0] * m_min, Kd * m_min + Ke[1] * m_min))))
+            share = stiffness_share(Ke, Kd)  # K_e / K, and K_d / K = 1 - K_e / K, without dependency loss
+            c1 = interval_mul(interval_add(interval_mul(Be, (1 - share[1], 1 - share[0])), interval_scale(share, -Bd)),
+                      interval_inverse(interval_sqrt((Kd * m_min + Ke[0] * m_min, Kd * m_min + Ke[1] * m_min))))
             ratio = share
             best = Fraction(0)
             for s in sectors:
-                c2 = _scale(ratio, -s.mass / m_min)
+                c2 = interval_scale(ratio, -s.mass / m_min)
                 best = max(best, *(sector_support_squared(s, (a, b)) for a in set(c1) for b in set(c2)))
             supports[key] = best
         return supports[key]
@@ -418,20 +252,21 @@ def pwq_force_bound(sectors: Sequence[Sector], scenario: Scenario, box: Environm
         Ke, Be, X, V = piece
         K = (Kd + Ke[0], Kd + Ke[1])
         B = (Bd + Be[0], Bd + Be[1])
-        sigma = _sqrt((K[0] * m_min, K[1] * m_min))
+        sigma = interval_sqrt((K[0] * m_min, K[1] * m_min))
         # the initial states: p0 = ff - K_d x_e - K (x - x_e) - B xdot, y_hat = (sigma xdot, p0 m_min / M)
-        p0 = _add(_add((p, p), _scale(_mul(K, (X[0] - xe, X[1] - xe)), Fraction(-1))), _scale(_mul(B, V), Fraction(-1)))
-        y1 = _mul(sigma, V)
+        spring = interval_scale(interval_mul(K, (X[0] - xe, X[1] - xe)), Fraction(-1))
+        p0 = interval_add(interval_add((p, p), spring), interval_scale(interval_mul(B, V), Fraction(-1)))
+        y1 = interval_mul(sigma, V)
         level = Fraction(0)
         for s, span in zip(sectors, spans, strict=True):
-            y2 = _scale(p0, m_min / s.mass)
+            y2 = interval_scale(p0, m_min / s.mass)
             if not _may_meet(span, y1, y2):
                 continue  # the sector's cone misses the box by more than 1e-9 rad (floats, a safe margin)
-            piece_of_sector = _clip([(y1[0], y2[0]), (y1[1], y2[0]), (y1[1], y2[1]), (y1[0], y2[1])], s)
+            piece_of_sector = clip_to_sector([(y1[0], y2[0]), (y1[1], y2[0]), (y1[1], y2[1]), (y1[0], y2[1])], s)
             if piece_of_sector:  # V is the convex y^T P y there: its maximum is at a vertex
                 level = max(level, max(_quad(s.P, y) for y in piece_of_sector))
-        rest = _rest_force(Ke, Kd, p)
-        return _up(rest[1] + sqrt_bounds(_up(level * support(Ke, Be)))[1])
+        rest = rest_force(Ke, Kd, p)
+        return round_up(rest[1] + sqrt_bounds(round_up(level * support(Ke, Be)))[1])
 
     Ke, Be = _environment(scenario, box)
     return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper, geometric=(Kd, None, None, None))
@@ -455,14 +290,14 @@ def energy_force_bound(scenario: Scenario, box: EnvironmentBox, initial: Initial
         Ke, Be, X, V = piece
         K = (Kd + Ke[0], Kd + Ke[1])
         # K (x - x_mid) = K (x - x_e) - p: the spring's force about the middle of the band
-        spring = _add(_mul(K, (X[0] - xe, X[1] - xe)), (-p, -p))
+        spring = interval_add(interval_mul(K, (X[0] - xe, X[1] - xe)), (-p, -p))
         v2 = max(V[0] ** 2, V[1] ** 2)
         s2 = max(spring[0] ** 2, spring[1] ** 2)
-        energy = _up(K[1] * m_max * v2 / 2 + s2 / 2)  # K E_0
-        share = _stiffness_share(Ke, Kd)
-        gain = _up(share[1] ** 2 + Be[1] ** 2 / (m_min * K[0]))  # g / K
-        rest = _rest_force(Ke, Kd, p)
-        return _up(rest[1] + sqrt_bounds(_up(2 * energy * gain))[1])
+        energy = round_up(K[1] * m_max * v2 / 2 + s2 / 2)  # K E_0
+        share = stiffness_share(Ke, Kd)
+        gain = round_up(share[1] ** 2 + Be[1] ** 2 / (m_min * K[0]))  # g / K
+        rest = rest_force(Ke, Kd, p)
+        return round_up(rest[1] + sqrt_bounds(round_up(2 * energy * gain))[1])
 
     Ke, Be = _environment(scenario, box)
     return branch_and_bound((Ke, Be, initial.position, initial.velocity), upper, geometric=(Kd, None, None, None))
@@ -571,7 +406,7 @@ def force_bound_fields(doc: Mapping[str, Any], scenario: Scenario, box: Environm
                       f"bound is {gap:.3g} times the largest value found above it (an upper bound in any case)")
     return {"force_bound": None if bound is None else float_up(bound.upper),
             "force_bound_proof": {"initial_set": None if initial is None else initial.to_dict(),
-                                  "upper_bound": None if bound is None else _q(bound.upper),
+                                  "upper_bound": None if bound is None else rational_text(bound.upper),
                                   "statement": statement}}
 
 

@@ -58,7 +58,17 @@ from typing import Any
 from hybrid.scenario import Scenario
 
 from .checking import Rejected, frac, sqrt_bounds
-from .force_bound import ForceBound, InitialSet, Interval, _add, _dn, _mul, _rest_force, _scale, _up
+from .force_common import (
+    ForceBound,
+    InitialSet,
+    Interval,
+    interval_add,
+    interval_mul,
+    interval_scale,
+    rest_force,
+    round_down,
+    round_up,
+)
 
 __all__ = ["HOLD_PIECES", "box_quadratic_max", "support_squared", "sampled_force_bound", "sampled_box_force_bound",
            "band_force_bound", "sampled_refusal", "coverage", "NOISE_REFUSAL", "SAMPLED_STATEMENT",
@@ -111,7 +121,7 @@ def support_squared(Q: Matrix, c: Sequence[Interval]) -> Fraction:
     a, b = [int(x * dc) for x in c[0]], [int(x * dc) for x in c[1]]
     top = max(q2 * x * x - 2 * q1 * x * y + q0 * y * y for x in a for y in b)
     # c^T Q^-1 c = (c^T adj(Q) c) / det(Q) = (top / dc^2 / dq) / ((q0 q2 - q1^2) / dq^2)
-    return _up(Fraction(max(top, 0) * dq, dc * dc * (q0 * q2 - q1 * q1)))
+    return round_up(Fraction(max(top, 0) * dq, dc * dc * (q0 * q2 - q1 * q1)))
 
 
 Form = tuple[Matrix, Matrix, Fraction, Fraction, tuple[float, ...]]
@@ -126,9 +136,9 @@ def _cone_form(i: int, P: Matrix, t: Fraction, cone: Any) -> Form:
     Rejected if neither), and the floats of ``P`` and ``C + r I`` for :func:`_float_tau`."""
     Cc, Cr = cone
     centre = (Cc[0][0], (Cc[0][1] + Cc[1][0]) / 2, Cc[1][1])
-    short = [_dn(x) for x in centre]
+    short = [round_down(x) for x in centre]
     e = max(abs(x - y) for x, y in zip(centre, short, strict=True))
-    r = _up(sqrt_bounds(sum((x * x for row in Cr for x in row), Fraction(0)))[1] + 2 * e)
+    r = round_up(sqrt_bounds(sum((x * x for row in Cr for x in row), Fraction(0)))[1] + 2 * e)
     C = ((short[0], short[1]), (short[1], short[2]))
     floats = (float(P[0][0]), float(P[0][1]), float(P[1][1]), float(C[0][0] + r), float(C[0][1]), float(C[1][1] + r))
     for tau in (Fraction(0), t):
@@ -144,9 +154,9 @@ def _lowered(P: Matrix, C: Matrix, r: Fraction, tau: Fraction) -> Matrix:
     (``tau >= 0``). The entries are rounded to nearby short rationals and ``2 e I`` subtracted, ``e`` the
     largest rounding error (the error matrix's eigenvalues are within ``2 e``: Gershgorin)."""
     exact = (P[0][0] - tau * (C[0][0] + r), P[0][1] - tau * C[0][1], P[1][1] - tau * (C[1][1] + r))
-    short = [_dn(x) for x in exact]
+    short = [round_down(x) for x in exact]
     e = max(abs(x - y) for x, y in zip(exact, short, strict=True))
-    e = _up(2 * e) if e else e
+    e = round_up(2 * e) if e else e
     return ((short[0] - e, short[1]), (short[1], short[2] - e))
 
 
@@ -235,25 +245,24 @@ def _hold_rows(scenario: Scenario, cell: Any, masses: Any, Ke: Interval, Be: Int
                ) -> list[list[tuple[Interval, Interval]]]:
     """Per mode (0 m_max, 1 m_min), the boxes of ``c = A_p(s)^T k``, ``k = (K_e / w_K, B_e)``, over each of the
     :data:`HOLD_PIECES` sub-intervals of ``[0, T_s]`` (scaled coordinates)."""
-    from .exact_sampled import _mul as imul
-    from .exact_sampled import _tidy, enclosed_maps, step_exponential
+    from .exact_sampled import enclosed_maps, interval_matmul, step_exponential, tidy
 
     d = 1 / (Fraction(scenario.sampling.rate) * HOLD_PIECES)
-    k = (_scale(Ke, 1 / w), Be)
+    k = (interval_scale(Ke, 1 / w), Be)
     rows: list[list[tuple[Interval, Interval]]] = [[], []]
     # exp(X s) for s in [j d, (j + 1) d] is exp(X d)^j exp(X [0, d]): two enclosures and interval products
     step, start = step_exponential(scenario, cell, masses, (d, d)), step_exponential(scenario, cell, masses, (0, d))
     power = None
     for _ in range(HOLD_PIECES):
-        E = start if power is None else _tidy(imul(power, start))
+        E = start if power is None else tidy(interval_matmul(power, start))
         As, _, _, _ = enclosed_maps(scenario, cell, masses, exponential=E)
-        power = step if power is None else _tidy(imul(power, step))
+        power = step if power is None else tidy(interval_matmul(power, step))
         for p, (C, R) in enumerate(As):
             col = []
             for m in range(2):  # c_m = sum_n k_n A[n][m]
                 total = (Fraction(0), Fraction(0))
                 for n in range(2):
-                    total = _add(total, _mul(k[n], (C[n][m] - R[n][m], C[n][m] + R[n][m])))
+                    total = interval_add(total, interval_mul(k[n], (C[n][m] - R[n][m], C[n][m] + R[n][m])))
                 col.append(total)
             rows[p].append((col[0], col[1]))
     return rows
@@ -278,18 +287,18 @@ def _part_bound(part: Mapping[str, Any], scenario: Scenario, initial: InitialSet
     ends = (p / (Kd + Ke[0]), p / (Kd + Ke[1]))
     star = (min(ends), max(ends))
     y0 = (initial.position[0] - xe, initial.position[1] - xe)
-    w0 = (_dn(w * (y0[0] - star[1])), _up(w * (y0[1] - star[0])))
+    w0 = (round_down(w * (y0[0] - star[1])), round_up(w * (y0[1] - star[0])))
     level = max(box_quadratic_max(Pi, (w0, initial.velocity)) for Pi in P)
     half = n // 2
     rows = _hold_rows(scenario, cell, masses, Ke, Be, w)
-    k = (_scale(Ke, 1 / w), Be)
+    k = (interval_scale(Ke, 1 / w), Be)
     Qs = [cone_matrix(f, k) for f in forms]  # tau for the samples' row, used for the rows between them too
     at_samples = max(support_squared(Q, k) for Q in Qs)
     between = max(support_squared(Q, c) for i, Q in enumerate(Qs) for c in rows[i // half])
-    rest = _rest_force(Ke, Kd, p)[1]
+    rest = rest_force(Ke, Kd, p)[1]
 
     def total(s: Fraction) -> Fraction:
-        return _up(rest + sqrt_bounds(_up(level * s))[1])
+        return round_up(rest + sqrt_bounds(round_up(level * s))[1])
 
     return total(max(between, at_samples)), total(at_samples)
 
@@ -359,7 +368,7 @@ def band_force_bound(doc: Mapping[str, Any], scenario: Scenario, initial: Initia
     z0 = (initial.position[0] - xe - y_mid, initial.position[1] - xe - y_mid)
     v0 = box_quadratic_max(P, (z0, initial.velocity))
     s = support_squared(P, ((ke, ke), (be, be)))
-    bound = _up(ke * y_mid + sqrt_bounds(_up(max(v0, level) * s))[1])
+    bound = round_up(ke * y_mid + sqrt_bounds(round_up(max(v0, level) * s))[1])
     return ForceBound(bound, bound, 1)
 
 

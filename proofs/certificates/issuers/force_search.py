@@ -31,8 +31,8 @@ import numpy as np
 from hybrid.scenario import EnvironmentBox, Scenario
 
 from ..checkers.exact import check_lyapunov
-from ..checkers.force_bound import InitialSet, Sector, _clip, pwq_force_bound, sectors_of
-from .search import _CONE, SOLVER, MassSwitchingProblem, _Compiled, _document, _ray_matrix
+from ..checkers.force_bound import InitialSet, Sector, clip_to_sector, pwq_force_bound, sectors_of
+from .search import CONE, SOLVER, CompiledSearch, MassSwitchingProblem, lyapunov_document, ray_matrix
 
 __all__ = ["ForceSearch", "search_force_function", "ALPHA_FRACTION"]
 
@@ -73,14 +73,14 @@ def search_force_function(problem: MassSwitchingProblem, scenario: Scenario, box
     Kd, Bd, ff, xe = imp.stiffness, imp.damping, imp.feedforward, scenario.environment.surface
     m_min = float(problem.m_min)
     N = problem.sectors
-    comp = _Compiled(N, len(dict.fromkeys(problem.zeta)), problem, normalise=False)
+    comp = CompiledSearch(N, len(dict.fromkeys(problem.zeta)), problem, normalise=False)
     comp.alpha.value = float(alpha_hat)
     gamma = cp.Variable(nonneg=True)
     cons = list(comp.constraints) + [comp.t >= 1e-7]
     masses = [float(problem.quadrant_mass(problem.sector_quadrant(s))) for s in range(N)]
     frames = []
     for s in range(N):
-        R, _, _ = _ray_matrix(*problem.sector_rays(s))
+        R, _, _ = ray_matrix(*problem.sector_rays(s))
         lengths = np.array([float(x) for x in problem.scales[s]])
         frames.append(np.array(R, dtype=float) * lengths)  # y = (R L) c
     sigma_ref = math.sqrt((Kd + math.sqrt(box.stiffness[0] * box.stiffness[1])) * m_min)
@@ -100,7 +100,7 @@ def search_force_function(problem: MassSwitchingProblem, scenario: Scenario, box
             hull = [pts[0], pts[1], pts[3], pts[2]] if len(pts) == 4 else pts
             a, b = problem.sector_rays(s)
             cone = Sector(a, b, ((zero, zero), (zero, zero)), zero)  # only its rays are used
-            piece = _clip([(Fraction(p), Fraction(q)) for p, q in hull], cone)
+            piece = clip_to_sector([(Fraction(p), Fraction(q)) for p, q in hull], cone)
             inv = np.linalg.inv(frames[s])
             for y in piece:
                 c = inv @ np.array([float(y[0]), float(y[1])])
@@ -108,7 +108,7 @@ def search_force_function(problem: MassSwitchingProblem, scenario: Scenario, box
             force = np.array([(Be * Kd - Ke * Bd) / K, -M * Ke / sigma]) / lam / scale
             g = frames[s].T @ force
             nu = cp.Variable(nonneg=True)
-            block = cp.bmat([[comp.Q[s] - nu * _CONE, g.reshape(2, 1)],
+            block = cp.bmat([[comp.Q[s] - nu * CONE, g.reshape(2, 1)],
                              [g.reshape(1, 2), cp.reshape(gamma, (1, 1), order="C")]])
             cons.append((block + block.T) / 2 >> 0)
     problem_cp = cp.Problem(cp.Minimize(gamma), cons)
@@ -122,7 +122,7 @@ def search_force_function(problem: MassSwitchingProblem, scenario: Scenario, box
     if status not in ("optimal", "optimal_inaccurate"):  # an inaccurate solution may still pass the exact check
         verdict = "infeasible" if status.startswith("infeasible") else "inconclusive"
         return ForceSearch(verdict, f"no function at this rate (solver status {status})", None, None, None, status)
-    doc = _document(problem, comp, alpha_hat)
+    doc = lyapunov_document(problem, comp, alpha_hat)
     check = check_lyapunov(doc, problem.m_min, problem.m_max, problem.zeta)
     if not check.ok:
         return ForceSearch("inconclusive", "the solution failed the exact re-check: " + "; ".join(check.failures[:2]),

@@ -56,7 +56,7 @@ certified rate is at least 90 % of the exact one for every ``mu <= 50`` and ``ze
 (``benchmarks/bench_certify.py``; 32 sectors reach 88 % at ``mu = 50, zeta = 0.99``).
 
 The LMIs are written in each sector's own ray coordinates ``y = c_1 l_1 r_1 + c_2 l_2 r_2``
-(:class:`_Compiled`): the cone is then a constant matrix, continuity a shared variable (exact by
+(:class:`CompiledSearch`): the cone is then a constant matrix, continuity a shared variable (exact by
 construction) and the rays enter only through the flow matrices ``(R L)^{-1} A (R L)``, which are
 cvxpy Parameters -- one compiled problem of a sector count serves every mass ratio, damping and
 placement of a sweep. The lengths ``l`` (:func:`ray_scales`, powers of two) follow the growth of
@@ -210,7 +210,7 @@ def ray_scales(m_min: Fraction, m_max: Fraction, zeta: tuple[Fraction, Fraction]
     """Lengths ``(l_1, l_2)`` of the first and last ray of each sector for the solver's coordinates.
 
     The solver writes sector ``s``'s function in the coordinates ``y = c_1 l_1 r_1 + c_2 l_2 r_2``
-    (:class:`_Compiled`). Any positive lengths give the same certificates; these make ``V`` of
+    (:class:`CompiledSearch`). Any positive lengths give the same certificates; these make ``V`` of
     order one on every scaled ray, so that one absolute margin suits every sector (the function
     of a large mass ratio varies by many orders of magnitude around the circle). They follow
     the half cycle of law (39) from ``(0, 1)``: ``ln l = ln|y| + alpha tau`` along the flow
@@ -544,7 +544,7 @@ def _axis_sectors(split: tuple[int, int]) -> tuple[int, int, int, int]:
     return 0, n_max, n_max + n_min, 2 * n_max + n_min
 
 
-def _ray_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) -> tuple[Matrix, Matrix, Fraction]:
+def ray_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) -> tuple[Matrix, Matrix, Fraction]:
     """``R = [r1 r2]`` (columns), ``R^{-1}`` and ``det R`` (``> 0``: an opening in ``(0, pi)``), exactly."""
     det = r1[0] * r2[1] - r2[0] * r1[1]
     R = ((r1[0], r2[0]), (r1[1], r2[1]))
@@ -555,7 +555,7 @@ def _ray_matrix(r1: tuple[Fraction, Fraction], r2: tuple[Fraction, Fraction]) ->
 def _sector_flow(problem: MassSwitchingProblem, s: int) -> list[np.ndarray]:
     """``(R L)^{-1} A (R L)`` of sector ``s`` at each ``zeta`` end, ``L = diag(l_1, l_2)``
     (:func:`ray_scales`): the flow in the sector's scaled ray coordinates."""
-    R, Rinv, _ = _ray_matrix(*problem.sector_rays(s))
+    R, Rinv, _ = ray_matrix(*problem.sector_rays(s))
     lengths = np.array([float(x) for x in problem.scales[s]])
     Rf, Rif = np.array(R, dtype=float) * lengths, np.array(Rinv, dtype=float) / lengths[:, None]
     return [Rif @ np.array(A, dtype=float) @ Rf
@@ -573,11 +573,11 @@ def _boundary_gains(problem: MassSwitchingProblem) -> np.ndarray:
     return np.array(out)
 
 
-_CONE = np.array([[0.0, 0.5], [0.5, 0.0]])
+CONE = np.array([[0.0, 0.5], [0.5, 0.0]])
 """The cone of a sector in its ray coordinates ``c`` (``y = c_1 r_1 + c_2 r_2``): ``c_1 c_2 >= 0``."""
 
 
-class _Compiled:
+class CompiledSearch:
     """The cvxpy problem of a sector count, compiled once, ``alpha_hat`` a Parameter.
 
     Every sector's function is written in its own ray coordinates, ``y = c_1 r_1 + c_2 r_2``
@@ -622,11 +622,11 @@ class _Compiled:
         cons = [self.t <= 1] if normalise else []  # without: the caller fixes the scale (a level set)
         for s in range(N):
             Q = self.Q[s]
-            cons += ([cp.trace(Q) <= 1] if normalise else []) + [Q - self.mu[s] * _CONE >> self.t * I2]
+            cons += ([cp.trace(Q) <= 1] if normalise else []) + [Q - self.mu[s] * CONE >> self.t * I2]
             for v in range(vertices):
                 F = self.flow[s][v]
                 L = F.T @ Q + Q @ F + 2 * self.alpha * Q
-                cons.append(_sym(-L - self.lam[s][v] * _CONE) >> self.t * I2)
+                cons.append(_sym(-L - self.lam[s][v] * CONE) >> self.t * I2)
         for q, k in enumerate(axes):  # the flow turns clockwise: from sector k across its first ray into k - 1
             # on xdot = 0, J = diag(1, m_min / m_max) maps the ray to jump times itself; on xddot = 0, J = I
             gain = self.gain[q] if problem is None else _boundary_gains(problem)[q]
@@ -651,6 +651,7 @@ class _Compiled:
                          for s in range(problem.sectors)]
 
     def solve(self, alpha_hat: float) -> tuple[str, float]:
+        """Solve at the normalised rate ``alpha_hat``: the solver status and the margin ``t``."""
         self.alpha.value = alpha_hat
         try:
             self.cp_problem.solve(solver=SOLVER)
@@ -661,12 +662,12 @@ class _Compiled:
 
 
 @functools.lru_cache(maxsize=16)
-def compiled_problem(sectors: int, vertices: int, placement: str = "adaptive") -> _Compiled:
+def compiled_problem(sectors: int, vertices: int, placement: str = "adaptive") -> CompiledSearch:
     """The parametric compiled problem for ``sectors`` and ``vertices`` zeta ends, built once per
     process (certificate maps and sweeps; see :func:`search_pwq`'s ``compiled``). The rays are
     data of it (the flow Parameters), so it serves every problem of ``sectors`` and ``placement``
     (the placement fixes the sectors per quadrant, :func:`quadrant_split`)."""
-    return _Compiled(sectors, vertices, placement=placement)
+    return CompiledSearch(sectors, vertices, placement=placement)
 
 
 def _sym(M: Any) -> Any:
@@ -689,7 +690,7 @@ def _mat_mul(A: Matrix, B: Matrix) -> Matrix:
                  for i in range(2))  # type: ignore[return-value]
 
 
-def _document(problem: MassSwitchingProblem, comp: _Compiled, alpha_hat: Fraction) -> dict[str, Any]:
+def lyapunov_document(problem: MassSwitchingProblem, comp: CompiledSearch, alpha_hat: Fraction) -> dict[str, Any]:
     """The exact certificate document from the float solution (its exact binary values).
 
     With ``L = diag(l_1, l_2)`` the ray lengths: ``P_s = R^{-T} L^{-1} Q_s L^{-1} R^{-1}`` and the
@@ -707,7 +708,7 @@ def _document(problem: MassSwitchingProblem, comp: _Compiled, alpha_hat: Fractio
         l1, l2 = problem.scales[s]
         Q = ((frac(float(d[s])) / (l1 * l1), frac(float(p[s])) / (l1 * l2)),
              (frac(float(p[s])) / (l1 * l2), frac(float(end)) / (l2 * l2)))  # V in the unscaled ray coordinates
-        _, Rinv, det = _ray_matrix(r1, r2)
+        _, Rinv, det = ray_matrix(r1, r2)
         RinvT = ((Rinv[0][0], Rinv[1][0]), (Rinv[0][1], Rinv[1][1]))
         P = _mat_mul(_mat_mul(RinvT, Q), Rinv)
         P = ((P[0][0], P[0][1]), (P[0][1], P[1][1]))  # symmetric: a congruence of a symmetric matrix
@@ -729,7 +730,7 @@ def _document(problem: MassSwitchingProblem, comp: _Compiled, alpha_hat: Fractio
 
 
 def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solves: int = 60,
-               compiled: _Compiled | None = None) -> PwqResult:
+               compiled: CompiledSearch | None = None) -> PwqResult:
     """Largest certified decay rate of a piecewise-quadratic function, exactly verified.
 
     Bisection on ``alpha`` over one compiled problem; a step counts as feasible only when the
@@ -752,7 +753,7 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
     """
     start = time.perf_counter()
     if compiled is None:
-        comp = _Compiled(problem.sectors, len(dict.fromkeys(problem.zeta)), problem)
+        comp = CompiledSearch(problem.sectors, len(dict.fromkeys(problem.zeta)), problem)
     else:
         comp = compiled
         comp.load(problem)
@@ -790,7 +791,7 @@ def search_pwq(problem: MassSwitchingProblem, *, rel_tol: float = 1e-3, max_solv
         status, margin = comp.solve(float(alpha_hat))
         solves += 1
         if status == "optimal" and margin > 1e-9:
-            doc = _document(problem, comp, alpha_hat)
+            doc = lyapunov_document(problem, comp, alpha_hat)
             check = check_lyapunov(doc, problem.m_min, problem.m_max, problem.zeta)
             if check.ok:
                 return PwqResult("certified", "exactly verified", float_toward_zero(alpha_hat), doc, check,
