@@ -57,8 +57,9 @@ def main() -> None:
         initial = InitialSet.impact_at(V0, scenario.environment.surface)
         rebuilt = timed(lambda: rebuild(first.document, scenario, box, initial), 5)  # noqa: B023
         entry["times"] = {"certify_without_bound": without, "certify_with_bound": with_bound, "rebuild": rebuilt}
-        doc.append((f"{label}: certify with the bound / without", f"{seconds(with_bound)} / {seconds(without)} = "
-                    f"{times(ratio(with_bound, without))}"))
+        doc.append((f"{label}: certify with the bound", seconds(with_bound)))
+        doc.append((f"{label}: certify without it (no initial set in contact: the baseline)", seconds(without)))
+        doc.append((f"{label}: with / without", times(ratio(with_bound, without))))
         doc.append((f"{label}: the bound's exact rebuild (verify)", seconds(rebuilt)))
         figures[label] = entry
     write_results("bench_force_bound", figures, doc)

@@ -185,7 +185,8 @@ def bunched_rays(scenario, n: int, digits: int = 42) -> list[tuple[Fraction, Fra
         for p in (0, 1):
             for s in (0, 1):
                 C = Hs[p][0]
-                F = es._mul(es._mul(Hs[s], As[p]), es._exact([[C[1][1], -C[0][1]], [-C[1][0], C[0][0]]]))[0]
+                adjugate = es._exact([[C[1][1], -C[0][1]], [-C[1][0], C[0][0]]])
+                F = es.interval_matmul(es.interval_matmul(Hs[s], As[p]), adjugate)[0]
                 _, V = mpmath.eig(mpmath.matrix([[mpmath.mpf(x.numerator) / x.denominator for x in r] for r in F]))
                 for i in range(2):
                     if max(abs(mpmath.im(V[0, i])), abs(mpmath.im(V[1, i]))) > 1e-50:

@@ -131,7 +131,7 @@ def test_solver_statuses_are_mapped_honestly(monkeypatch: pytest.MonkeyPatch) ->
 
     problem = build_problem(PAPER, sectors=8)
     for status in ("optimal_inaccurate", "infeasible", "solver_error: boom"):
-        monkeypatch.setattr(certificates._Compiled, "solve", lambda self, a, s=status: (s, 1.0))
+        monkeypatch.setattr(certificates.CompiledSearch, "solve", lambda self, a, s=status: (s, 1.0))
         res = search_pwq(problem)
         assert res.status != "certified" and res.alpha is None and res.document is None
         expected = "infeasible" if status == "infeasible" else "inconclusive"

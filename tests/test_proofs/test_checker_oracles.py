@@ -95,8 +95,8 @@ def test_a_small_exponential_stops_early_below_the_grid(monkeypatch) -> None:
     degree's to within that floor."""
     X = CLOSED_FORMS["rotation 1/50 (a sample of the loop), an early stop"]()[0]
     calls = []
-    real = exact_sampled._mul
-    monkeypatch.setattr(exact_sampled, "_mul", lambda a, b: calls.append(1) or real(a, b))
+    real = exact_sampled.interval_matmul
+    monkeypatch.setattr(exact_sampled, "interval_matmul", lambda a, b: calls.append(1) or real(a, b))
     early = expm_enclosure(X)
     assert len(calls) < exact_sampled.TAYLOR_DEGREE
     monkeypatch.setattr(exact_sampled, "TAIL_FLOOR", Fraction(0))
@@ -128,7 +128,7 @@ def test_the_interval_product_contains_every_product_of_members(seed: int) -> No
                 [[Fraction(rng.randint(0, 9), rng.randint(1, 4)) for _ in range(2)] for _ in range(2)])
 
     a, b = draw(), draw()
-    C, R = exact_sampled._mul(a, b)
+    C, R = exact_sampled.interval_matmul(a, b)
     signs = list(itertools.product((-1, 1), repeat=4))
     for sa in signs:
         A = [[a[0][i][j] + sa[2 * i + j] * a[1][i][j] for j in range(2)] for i in range(2)]
@@ -144,9 +144,9 @@ def test_the_interval_product_keeps_the_radius_of_a_zero_center() -> None:
     zero and whose radius is not: ``[0 +- 1] [3 +- 0]`` is ``[0 +- 3]``, and ``[2 +- 0] [0 +- 1/2]``
     is ``[0 +- 1]``."""
     zero, one = Fraction(0), Fraction(1)
-    C, R = exact_sampled._mul(([[zero]], [[one]]), ([[Fraction(3)]], [[zero]]))
+    C, R = exact_sampled.interval_matmul(([[zero]], [[one]]), ([[Fraction(3)]], [[zero]]))
     assert C == [[0]] and R == [[3]]
-    C, R = exact_sampled._mul(([[Fraction(2)]], [[zero]]), ([[zero]], [[Fraction(1, 2)]]))
+    C, R = exact_sampled.interval_matmul(([[Fraction(2)]], [[zero]]), ([[zero]], [[Fraction(1, 2)]]))
     assert C == [[0]] and R == [[1]]
 
 
