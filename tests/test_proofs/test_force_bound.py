@@ -39,8 +39,8 @@ from proofs.certificates.checkers.force_bound import (
     sector_support_squared,
 )
 
-PAPER = "examples/paper_mass.toml"
-ROBUST = "examples/paper_mass_robust.toml"
+PAPER = "example:paper_mass"
+ROBUST = "example:paper_mass_robust"
 
 
 def _doc(path_or_scenario, box=None, sectors: int = 8, **kw) -> dict:
@@ -126,7 +126,7 @@ def _assert_documented(result, example: str, function: str) -> None:
 
 
 @pytest.mark.parametrize(("path", "function"), [(PAPER, "rate-optimal"), (ROBUST, "rate-optimal"),
-                                                ("examples/fig09a_ffmax1000.toml", "energy")])
+                                                ("example:fig09a_ffmax1000", "energy")])
 def test_the_bound_holds_and_its_tightness_is_the_documented_one(path: str, function: str) -> None:
     """docs/guide/certificates.md states bound / largest simulated peak over the box and impacts in [0, 0.3] m/s
     (9 x 9 x 31 grid, 40 sectors): the engine never exceeds the bound, and every figure is the stated one."""
@@ -135,7 +135,7 @@ def test_the_bound_holds_and_its_tightness_is_the_documented_one(path: str, func
     scenario, box = load_scenario_box(path)
     result = force_tightness(scenario, box, 0.3)
     assert result.peak <= result.bound
-    _assert_documented(result, Path(path).stem, function)
+    _assert_documented(result, path.split(":")[1], function)
 
 
 def _pwq_float(doc: dict, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -306,7 +306,7 @@ def test_the_force_objective_lowers_the_bound_and_states_both(path: str, fractio
     assert verify_certificate(doc).ok
     result = force_tightness(scenario, box, 0.3, document=doc)
     assert result.peak <= result.bound
-    _assert_documented(result, Path(path).stem, f"--rate-fraction {fraction:g}")
+    _assert_documented(result, path.split(":")[1], f"--rate-fraction {fraction:g}")
 
 
 def test_the_force_objective_record_is_type_checked(paper_doc: dict) -> None:
@@ -321,7 +321,7 @@ def test_bad_objectives_are_refused() -> None:
         certify(PAPER, objective="peak")
     with pytest.raises(ValueError, match="rate_fraction"):
         certify(PAPER, objective="force", rate_fraction=1.5)
-    proc = _cli("certify", "examples/fig09a_ffmax1000.toml", "--objective", "force")  # a fresh process: no traceback
+    proc = _cli("certify", "example:fig09a_ffmax1000", "--objective", "force")  # a fresh process: no traceback
     assert proc.returncode == 2 and "--objective force" in proc.stderr and "Traceback" not in proc.stderr
 
 
