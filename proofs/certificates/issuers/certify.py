@@ -80,7 +80,7 @@ from ..checkers.scope import (
 from ..checkers.verify import verify_certificate
 from .band import certify_feedforward_band
 from .force_search import ALPHA_FRACTION, search_force_function
-from .outcome import EXIT_CODES, Certificate, box_text
+from .outcome import EXIT_CODES, Certificate, box_text, force_clause
 from .sampled import issue_sampled
 from .sampled_band import issue_sampled_bound
 from .sampled_box import issue_sampled_box
@@ -226,19 +226,6 @@ def _with_force_bound(doc: dict[str, Any], scenario: Scenario, box: EnvironmentB
     doc.update(force_bound_fields(doc, scenario, box, initial))
 
 
-def _force_text(doc: dict[str, Any]) -> str:
-    """The summary's clause on the force bound."""
-    proof = doc.get("force_bound_proof")
-    if not proof:
-        return ""
-    if doc.get("force_bound") is None:
-        return "; " + proof["statement"]
-    initial = InitialSet.from_dict(proof["initial_set"], doc["scenario"]["environment"]["surface"])
-    tail = "; ".join(part for part in proof["statement"].split("; ")[1:])
-    return (f"; certified force bound f <= {doc['force_bound']:.6g} N from "
-            f"{initial.describe(doc['scenario']['environment']['surface'])}, every environment of the box ({tail})")
-
-
 def document_base(scenario: Scenario, box: EnvironmentBox, scope: Scope) -> dict[str, Any]:
     """The fields every document has (format, rate, scenario, environment_box, solver, covers,
     covers_contact_loss, scope); the scenario states the box's nominal point (the box is what counts).
@@ -343,7 +330,7 @@ def _issue_band(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dic
     tail = "" if loss is None else _loss_text(loss, "sqrt(ff_min/ff_max)")
     summary = (f"{status}: law (56) with ff in [{scenario.feedforward_law.ff_min:g}, "
                f"{scenario.feedforward_law.ff_max:g}] N, policy 'allow', ideal continuous loop, {box_text(box)}: "
-               f"{doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{_force_text(doc)}{left_out}")
+               f"{doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{force_clause(doc)}{left_out}")
     return Certificate(status, FEEDFORWARD_BAND, summary, doc)
 
 
@@ -369,7 +356,7 @@ def _issue_mass_feedforward_band(scenario: Scenario, box: EnvironmentBox, scope:
     loss = doc["contact_loss"]
     tail = "; covers_contact_loss: false" if loss is None else _loss_text(loss, "sqrt(m_min ff_min/(m_max ff_max))")
     summary = (f"certified: convergence to the band {{{doc['band']['set']}}} (a set of rest points), "
-               f"{laws}: {doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{_force_text(doc)}; "
+               f"{laws}: {doc['reason']}; {_rate_text(doc['rate_to_band'])}{tail}{force_clause(doc)}; "
                f"not covered: {'; '.join(scope.not_covered)}")
     return Certificate(status, MASS_FEEDFORWARD_BAND, summary, doc)
 
@@ -418,7 +405,7 @@ def _issue_pwq(scenario: Scenario, box: EnvironmentBox, scope: Scope, base: dict
                    f"arithmetic, rebuilt from the model): {m_text}, ideal continuous loop, every constant "
                    f"environment with {box_text(box)}: V(t) <= V(0) exp(-2 alpha t) with alpha = {alpha:.6g} 1/s"
                    f"{ratio} (normalised: {alpha_n:.6g} w_K), {sectors} sectors; {cqlf.summary}"
-                   f"{_mass_loss_text(doc['contact_loss'])}{_force_text(doc)}{_objective_text(record)}{left_out}")
+                   f"{_mass_loss_text(doc['contact_loss'])}{force_clause(doc)}{_objective_text(record)}{left_out}")
     else:
         rate_text = "" if rate is None else f"; exact rate {rate:.6g} 1/s{_estimated(box, scenario)}"
         summary = f"{doc['reason']}; {m_text}, {box_text(box)}{rate_text}; {cqlf.summary}"

@@ -777,7 +777,7 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
     from ..checkers.checking import Collector
     from ..checkers.exact_sampled import check_sampled
     from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC
-    from .outcome import Certificate
+    from .outcome import Certificate, force_clause
 
     smp = scenario.sampling
     problem = build_sampled_problem(scenario)
@@ -856,7 +856,7 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
         from ..checkers.force_bound import InitialSet, force_bound_fields
 
         doc.update(force_bound_fields(doc, scenario, box, initial or InitialSet.of_scenario(scenario)))
-        force_text = force_summary(doc)
+        force_text = force_clause(doc)
     exact_text = ("" if exact is None else f", the simulated decay is {exact:.6g} 1/s ({source})")
     if exact is not None and exact > 0 and scenario.noise is None and doc["rate"] is not None:
         ratio = doc["rate"] / exact
@@ -881,22 +881,6 @@ def _issue_sampled(scenario: Scenario, box: Any, scope: Any, base: dict[str, Any
         doc["reason"] = "inconclusive: the document failed the exact re-check: " + "; ".join(out.failures)
         summary = doc["reason"]
     return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC, summary, doc)
-
-
-def force_summary(doc: dict[str, Any]) -> str:
-    """The summary's clause on the certified force bound of a sampled document (or why it has none)."""
-    proof = doc.get("force_bound_proof")
-    if not proof:
-        return ""
-    if doc.get("force_bound") is None:
-        return "; " + proof["statement"]
-    from ..checkers.force_bound import InitialSet
-    from ..checkers.sampled_force import coverage
-
-    surface = doc["scenario"]["environment"]["surface"]
-    return (f"; certified force bound f <= {doc['force_bound']:.6g} N from "
-            f"{InitialSet.from_dict(proof['initial_set'], surface).describe(surface)} ({coverage(doc['kind'])}), "
-            "while in contact")
 
 
 def reach_text(nb: dict[str, Any]) -> str:

@@ -154,8 +154,7 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
     from ..checkers.force_bound import InitialSet, force_bound_fields
     from ..checkers.scope import SAMPLED_FEEDFORWARD_BOUND
     from ..checkers.verify import verify_certificate
-    from .outcome import Certificate
-    from .sampled import force_summary
+    from .outcome import Certificate, force_clause
 
     t0 = time.perf_counter()
     smp = scenario.sampling
@@ -201,7 +200,7 @@ def _issue(scenario: Scenario, box: EnvironmentBox, scope: Any, base: dict[str, 
                        f"stays in contact ends with |xdot| <= {doc['velocity_bound']:.4g} m/s and |f - "
                        f"{doc['force_mid']:g} N| <= {doc['force_deviation_bound']:.4g} N at the samples ({where}); "
                        f"V_k - level <= lambda^k (V_0 - level), lambda = {float(lam):.9g} per sample"
-                       f"{force_summary(doc)}; " + (orbit + "; " if orbit else "") + "not covered: "
+                       f"{force_clause(doc)}; " + (orbit + "; " if orbit else "") + "not covered: "
                        + "; ".join(scope.not_covered))
             return Certificate("certified", SAMPLED_FEEDFORWARD_BOUND, summary, doc)
     reason = ("infeasible: no quadratic ultimate bound found on the grid of lambda (a failed search proves no "

@@ -477,8 +477,8 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
         covered_fraction,
     )
     from ..checkers.scope import SAMPLED_PIECEWISE_QUADRATIC_BOX
-    from .outcome import Certificate, box_text
-    from .sampled import force_summary, mode_stability_text
+    from .outcome import Certificate, box_text, force_clause
+    from .sampled import mode_stability_text
 
     options = options or BoxOptions(sectors=sectors)
     start = time.perf_counter()
@@ -526,7 +526,7 @@ def issue_sampled_box(scenario: Scenario, box: EnvironmentBox, scope: Any, base:
     summary = (f"{status}: {laws}, {loop}, {box_text(box)}: {len(cells)} cells ({sum(certified)} certified, each "
                f"exactly verified on an enclosure of its one-sample maps, {len(out.conditions)} conditions in all), "
                f"{rate_text}; certified part >= {float_toward_zero(fraction):.6g} of the box's area in log K_e x B_e"
-               + ("" if status == "certified" else f"; {reason}") + force_summary(doc)
+               + ("" if status == "certified" else f"; {reason}") + force_clause(doc)
                + "; not covered: " + "; ".join(scope.not_covered))
     return Certificate(status, SAMPLED_PIECEWISE_QUADRATIC_BOX, summary, doc)
 
