@@ -64,7 +64,7 @@ from ..checkers.exact import (
     frac,
     rate_lower_bound,
 )
-from ..checkers.force_bound import FORCE_KINDS, InitialSet, force_bound_fields, pwq_force_bound
+from ..checkers.force_bound import InitialSet, force_bound_fields, pwq_force_bound
 from ..checkers.force_bound import sectors_of as force_sectors
 from ..checkers.scope import (
     FEEDFORWARD_BAND,
@@ -193,13 +193,7 @@ def certify(scenario: Scenario | str | os.PathLike[str], box: EnvironmentBox | N
     if scope.kind == PIECEWISE_QUADRATIC:
         return _issue_pwq(scenario, box, scope, base, sectors=sectors, initial=initial,
                           objective=(objective, rate_fraction))
-    if scope.kind in FORCE_KINDS:
-        return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors, initial=initial)
-    cert = ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors)
-    if impact_velocity is not None or initial_set is not None:  # asked for, and this kind states none: say so
-        cert = Certificate(cert.status, cert.kind, f"{cert.summary}; no force bound: a {scope.kind} certificate "
-                           "states none", cert.document)
-    return cert
+    return ISSUERS[scope.kind](scenario, box, scope, base, sectors=sectors, initial=initial)  # every kind has a bound
 
 
 def _initial_set(scenario: Scenario, impact_velocity: float | None, initial_set: InitialSet | None
